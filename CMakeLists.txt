@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.16)
+# C is needed: PCL's CMake config pulls VTK, whose MPI_C lookup requires the C language.
+project(trolleybot VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+  set(CMAKE_C_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+option(TROLLEYBOT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TROLLEYBOT_BUILD_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
+# PCL is used privately (PCD I/O, KD-trees, hulls) from .cpp files only.
+find_package(PCL 1.10 REQUIRED COMPONENTS common io surface)
+
+# Where tests and benchmarks find the shared, read-only test data (../shared/data).
+set(TROLLEYBOT_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test data")
+
+add_subdirectory(common)
+add_subdirectory(world_model)
+add_subdirectory(skills)
+add_subdirectory(hw)
+add_subdirectory(apps)
+
+if(TROLLEYBOT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(TROLLEYBOT_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,6 @@
+add_library(trolleybot_common
+  errors.cpp
+  geometry.cpp
+  yaml_node.cpp)
+target_include_directories(trolleybot_common PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(trolleybot_common PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)

@@ -1,0 +1,64 @@
+# trolleybot parameters. Defaults follow the paper (Gao et al., Table I and
+# Sec. V); every key is checked on load: an unknown key or an out-of-range
+# value stops the program with the file, line and key. Override one value per
+# run with `--set section.key=value` (e.g. --set world_model.wall_separator.lambda1=0.85).
+
+world_model:
+  ground_ceiling:              # Alg. 1, Eq. 1
+    theta_thresh_deg: 6.0      # θ_thresh: tilt below which a pixel continues floor/ceiling
+    h_thresh: 0.5              # [m] h_thresh: max height change within a floor/ceiling
+    min_cluster_points: 30     # clusters with fewer points are dropped
+  wall_separator:              # Sec. III-A.2, Eqs. 2-3
+    lambda1: 0.8               # λ1: P_contour keeps points above λ1·h_ceiling
+    d_thresh: 1.0              # [m] d_thresh: range jump that marks an occluder
+    layer_height: 0.1          # [m] height of one polar-scan layer
+    image_resolution: 0.05     # [m/px] wall projection image
+    robot_size: 0.3            # [m] dilation of the wall projection
+  proposals:                   # Sec. III-C, Eq. 4
+    s_thresh: [0.25, 0.5]      # [m²] footprint area
+    v_thresh: [0.25, 0.5]      # [m³] convex-hull volume
+    I_thresh1: [1.0, 1.5]      # I_max / I_mid
+    I_thresh2: [1.0, 1.5]      # I_mid / I_min
+
+skills:
+  targets:                     # Sec. IV-A
+    lambda2: 0.8               # λ2: viewpoint at λ2·min(d_range, |c r|) from a proposal
+    frontier_split_length: 2.0 # [m] frontier segments longer than this are split
+
+sim:
+  lidar_rate: 10.0             # [Hz]
+  control_rate: 20.0           # [Hz]
+  coverage_resolution: 0.1     # [m] ground-truth coverage grid
+  lidar:                       # Ouster OS1-64-like
+    rows: 64
+    cols: 1024
+    vertical_fov_deg: 90.0     # ±45°
+    max_range: 10.0            # [m] as in the paper's simulations
+    min_range: 0.3             # [m]
+    range_noise: 0.01          # [m] std-dev
+    dropout: 0.0               # probability that a return is lost
+    mount_x: 0.3               # [m] ahead of the rear axle
+    mount_height: 1.0          # [m]
+  base:                        # kinematic bicycle
+    wheelbase: 0.8             # [m]
+    max_steer_deg: 34.4
+    max_steer_rate_deg: 86.0
+    max_speed: 1.5             # [m/s] paper Sec. V
+    max_reverse_speed: 0.5     # [m/s]
+    max_accel: 1.0             # [m/s²]
+    max_decel: 2.0             # [m/s²]
+    rear_overhang: 0.25        # [m] behind the rear axle
+    front_overhang: 0.95       # [m] ahead of the rear axle
+    width: 0.6                 # [m]
+    body_height: 1.0           # [m] solids lower than this collide
+  camera:
+    horizontal_fov_deg: 70.0
+    range: 5.0                 # [m] d_range of Eq. 6
+    mount_height: 0.8          # [m]
+    position_noise: 0.03       # [m]
+    heading_noise: 0.03        # [rad]
+    miss_rate: 0.0
+  gripper:
+    offset: 0.95               # [m] ahead of the rear axle
+    position_tolerance: 0.15   # [m]
+    heading_tolerance_deg: 10.0

@@ -1,0 +1,3 @@
+add_library(trolleybot_hw INTERFACE)
+target_link_libraries(trolleybot_hw INTERFACE trolleybot_common)
+add_subdirectory(sim)

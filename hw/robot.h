@@ -1,0 +1,53 @@
+#pragma once
+/// The robot boundary: everything the mission executive may ask of a robot.
+/// Implemented by the built-in simulator (hw/sim) and by the roscpp bridge (hw/ros).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/clock.h"
+#include "common/geometry.h"
+#include "common/scan.h"
+
+namespace trolleybot::hw {
+
+/// A drive command for a car-like (bicycle) base.
+struct Command {
+  double v = 0.0;      ///< [m/s] desired forward speed (negative reverses)
+  double steer = 0.0;  ///< [rad] desired front-wheel steering angle
+};
+
+/// A trolley seen by the front camera, in the map frame.
+struct TrolleyDetection {
+  Pose2 pose;            ///< trolley centre and heading (+x points away from the handle)
+  double range = 0.0;    ///< [m] from the camera
+  double bearing = 0.0;  ///< [rad] in the camera frame
+};
+
+struct GraspResult {
+  bool success = false;
+  std::string reason;  ///< why it failed (tolerances, nothing in reach)
+};
+
+class Robot {
+ public:
+  virtual ~Robot() = default;
+  virtual const Clock& clock() const = 0;
+  /// Odometry pose in the map frame (FAST-LIO on the real robot).
+  virtual Pose2 pose() const = 0;
+  virtual double speed() const = 0;
+  /// The newest LiDAR scan not yet returned, if any.
+  virtual std::optional<Scan> pollScan() = 0;
+  /// Trolleys the camera sees now.
+  virtual std::vector<TrolleyDetection> detections() = 0;
+  virtual void command(const Command& cmd) = 0;
+  virtual GraspResult grasp() = 0;
+  /// Releases a held trolley; false when nothing is held.
+  virtual bool release() = 0;
+  virtual bool holdingTrolley() const = 0;
+  /// Advances one control period: the simulator integrates, ROS spins and sleeps.
+  virtual void step() = 0;
+};
+
+}  // namespace trolleybot::hw

@@ -1,0 +1,46 @@
+#pragma once
+/// Ground-truth exploration coverage: the fraction of the world's reachable
+/// free floor that has been within LiDAR range and line of sight so far,
+/// computed on the simulator's own grid, independent of any mapping.
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "hw/sim/floor_grid.h"
+#include "hw/sim/ray_caster.h"
+
+namespace trolleybot::hw::sim {
+
+class CoverageTracker {
+ public:
+  /// Reachable floor: free cells 4-connected to world.start (trolleys do not
+  /// block floor, they move).
+  CoverageTracker(const World& world, double resolution);
+
+  /// Marks reachable cells seen from a sensor at (xy, z): along `rays`
+  /// horizontal rays up to `range`, stopped by the first solid spanning the
+  /// sensor height (low furniture does not block the view over it).
+  void observe(const RayCaster& caster, const Vec2& sensor_xy, double sensor_z, double range, int rays,
+               double stamp);
+
+  double fraction() const { return reachable_cells_ ? static_cast<double>(seen_cells_) / reachable_cells_ : 0.0; }
+  double reachableArea() const { return reachable_cells_ * grid_.resolution() * grid_.resolution(); }
+  double seenArea() const { return seen_cells_ * grid_.resolution() * grid_.resolution(); }
+  /// (stamp, fraction) after each observe().
+  const std::vector<std::pair<double, double>>& series() const { return series_; }
+  const FloorGrid& grid() const { return grid_; }
+  const std::vector<uint8_t>& reachable() const { return reachable_; }
+  const std::vector<uint8_t>& seen() const { return seen_; }
+
+ private:
+  FloorGrid grid_;
+  std::vector<uint8_t> reachable_;
+  std::vector<uint8_t> seen_;
+  size_t reachable_cells_ = 0;
+  size_t seen_cells_ = 0;
+  std::vector<std::pair<double, double>> series_;
+  std::vector<RayInterval> scratch_;
+};
+
+}  // namespace trolleybot::hw::sim

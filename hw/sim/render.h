@@ -1,0 +1,51 @@
+#pragma once
+/// Pictures of the simulator's ground truth: a top-down map of a world with
+/// optional overlays (scan, trajectory, coverage, robot), and coverage curves.
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "hw/sim/coverage.h"
+#include "hw/sim/lidar.h"
+#include "hw/sim/sim_options.h"
+#include "hw/sim/simulator.h"
+#include "hw/sim/world.h"
+
+namespace trolleybot::hw::sim {
+
+class WorldRenderer {
+ public:
+  /// Scales the world to at most `max_pixels` on its longer side.
+  explicit WorldRenderer(const World& world, int max_pixels = 1400);
+  ~WorldRenderer();
+
+  /// Floor, ceiling regions (tinted by height), walls, obstacles, pillars, dock, start.
+  void drawWorld();
+  void drawTrolleys(const std::vector<TrolleyState>& trolleys);
+  void drawCoverage(const CoverageTracker& coverage);
+  void drawTrajectory(const std::vector<Pose2>& poses);
+  /// Scan points coloured by ground-truth class.
+  void drawScan(const SimScan& scan);
+  void drawRobot(const Pose2& pose, const BaseOptions& base);
+  void drawTitle(const std::string& text);
+  /// Writes a PNG; throws InputError when the file cannot be written.
+  void save(const std::string& path) const;
+  int width() const;
+  int height() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// A coverage-vs-time plot (one or more labelled curves) as PNG.
+void writeCoveragePlot(const std::vector<std::pair<std::string, std::vector<std::pair<double, double>>>>& curves,
+                       const std::string& title, const std::string& path);
+
+/// Writes one scan as an organized binary PCD (PCL) with fields x y z label
+/// (label = PointClass), in the sensor frame; NaN where no return.
+void writeScanPcd(const SimScan& scan, const std::string& path);
+
+}  // namespace trolleybot::hw::sim

@@ -1,0 +1,128 @@
+#include "hw/sim/route.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+
+namespace trolleybot::hw::sim {
+
+GroundTruthRouter::GroundTruthRouter(const World& world, double clearance, double resolution)
+    : grid_(world, resolution, /*with_trolleys=*/true), cspace_(grid_.clearanceMask(clearance)) {}
+
+bool GroundTruthRouter::reachable(const Vec2& p) const {
+  const int c = grid_.cellIndex(p);
+  return c >= 0 && cspace_[c];
+}
+
+std::vector<Vec2> GroundTruthRouter::reachableCells(const Vec2& from) const {
+  const auto mask = grid_.floodFill(cspace_, from);
+  std::vector<Vec2> out;
+  for (size_t i = 0; i < mask.size(); ++i)
+    if (mask[i]) out.push_back(grid_.cellCenter(static_cast<int>(i)));
+  return out;
+}
+
+bool GroundTruthRouter::lineFree(const Vec2& a, const Vec2& b) const {
+  const double len = (b - a).norm();
+  const int n = std::max(1, static_cast<int>(std::ceil(len / (0.5 * grid_.resolution()))));
+  for (int k = 0; k <= n; ++k)
+    if (!reachable(a + (b - a) * (static_cast<double>(k) / n))) return false;
+  return true;
+}
+
+std::vector<Vec2> GroundTruthRouter::path(const Vec2& from, const Vec2& to) const {
+  const int s = grid_.cellIndex(from), g = grid_.cellIndex(to);
+  if (s < 0 || g < 0 || !cspace_[s] || !cspace_[g]) return {};
+  const int nx = grid_.nx(), ny = grid_.ny();
+  std::vector<double> cost(cspace_.size(), std::numeric_limits<double>::infinity());
+  std::vector<int> parent(cspace_.size(), -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  auto h = [&](int c) { return (grid_.cellCenter(c) - grid_.cellCenter(g)).norm(); };
+  cost[s] = 0.0;
+  open.push({h(s), s});
+  while (!open.empty()) {
+    const auto [f, c] = open.top();
+    open.pop();
+    if (c == g) break;
+    if (f - h(c) > cost[c] + 1e-9) continue;
+    const int x = c % nx, y = c / nx;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (!dx && !dy) continue;
+        const int xx = x + dx, yy = y + dy;
+        if (xx < 0 || yy < 0 || xx >= nx || yy >= ny) continue;
+        const int n = yy * nx + xx;
+        if (!cspace_[n]) continue;
+        const double nc = cost[c] + grid_.resolution() * std::hypot(dx, dy);
+        if (nc < cost[n]) {
+          cost[n] = nc;
+          parent[n] = c;
+          open.push({nc + h(n), n});
+        }
+      }
+  }
+  if (parent[g] < 0 && g != s) return {};
+  std::vector<Vec2> raw;
+  for (int c = g; c >= 0; c = parent[c]) raw.push_back(grid_.cellCenter(c));
+  std::reverse(raw.begin(), raw.end());
+  raw.front() = from;
+  raw.back() = to;
+  // Line-of-sight shortcutting, then resampling so pure pursuit sees corners coming.
+  std::vector<Vec2> sparse{raw.front()};
+  size_t i = 0;
+  while (i + 1 < raw.size()) {
+    size_t j = raw.size() - 1;
+    while (j > i + 1 && !lineFree(raw[i], raw[j])) --j;
+    sparse.push_back(raw[j]);
+    i = j;
+  }
+  std::vector<Vec2> out{sparse.front()};
+  for (size_t k = 1; k < sparse.size(); ++k) {
+    const Vec2 a = sparse[k - 1], b = sparse[k];
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.25)));
+    for (int m = 1; m <= n; ++m) out.push_back(a + (b - a) * (static_cast<double>(m) / n));
+  }
+  return out;
+}
+
+PurePursuit::PurePursuit(const BaseOptions& base, double lookahead, double speed)
+    : base_(base), lookahead_(lookahead), speed_(speed) {}
+
+void PurePursuit::setPath(std::vector<Vec2> path) {
+  path_ = std::move(path);
+  next_ = 0;
+  done_ = path_.empty();
+  stall_time_ = 0.0;
+  reverse_left_ = 0.0;
+}
+
+Command PurePursuit::update(const Pose2& pose, double dt) {
+  if (done_) return {};
+  const Vec2 p = pose.position();
+  if ((p - path_.back()).norm() < 0.3) {
+    done_ = true;
+    return {};
+  }
+  if ((p - last_pose_.position()).norm() < 0.2 * speed_ * dt && reverse_left_ <= 0.0) stall_time_ += dt;
+  else stall_time_ = 0.0;
+  last_pose_ = pose;
+  while (next_ + 1 < path_.size() && (path_[next_] - p).norm() < lookahead_) ++next_;
+  const Vec2 local = pose.inverseTransform(path_[next_]);
+  const double curvature = 2.0 * local.y() / std::max(local.squaredNorm(), 1e-6);
+  double steer = std::atan(curvature * base_.wheelbase);
+  if (stall_time_ > 1.0) {  // pushing against something: back off with the wheel turned the other way
+    reverse_left_ = 1.0;
+    stall_time_ = 0.0;
+  }
+  if (reverse_left_ > 0.0) {
+    reverse_left_ -= dt;
+    return {-0.4, -steer};
+  }
+  // Slow down for sharp turns and points behind the base.
+  const double v = local.x() < 0.0 ? 0.3 : speed_ / (1.0 + 2.0 * std::abs(curvature));
+  return {v, steer};
+}
+
+}  // namespace trolleybot::hw::sim

@@ -1,0 +1,50 @@
+#pragma once
+/// Scripted driving on ground truth, for demos, evaluation routes and tests
+/// (never for the mission, which must plan on its own map): shortest paths on
+/// the simulator's configuration-space grid and a pure-pursuit follower.
+
+#include <vector>
+
+#include "hw/robot.h"
+#include "hw/sim/floor_grid.h"
+#include "hw/sim/sim_options.h"
+
+namespace trolleybot::hw::sim {
+
+class GroundTruthRouter {
+ public:
+  /// Plans for the base's centre with `clearance` [m] from every floor solid.
+  GroundTruthRouter(const World& world, double clearance, double resolution = 0.1);
+  bool reachable(const Vec2& p) const;
+  /// 8-connected A* from `from` to `to`, shortcut by line of sight; empty when unreachable.
+  std::vector<Vec2> path(const Vec2& from, const Vec2& to) const;
+  /// Reachable cell centres, for choosing goals.
+  std::vector<Vec2> reachableCells(const Vec2& from) const;
+
+ private:
+  bool lineFree(const Vec2& a, const Vec2& b) const;
+  FloorGrid grid_;
+  std::vector<uint8_t> cspace_;
+};
+
+/// Pure pursuit for the bicycle base, with a short reverse when it stalls.
+class PurePursuit {
+ public:
+  PurePursuit(const BaseOptions& base, double lookahead = 1.0, double speed = 1.0);
+  void setPath(std::vector<Vec2> path);
+  /// Command for the current pose and speed; `stalled` when the base did not move.
+  Command update(const Pose2& pose, double dt);
+  bool done() const { return done_; }
+
+ private:
+  BaseOptions base_;
+  double lookahead_, speed_;
+  std::vector<Vec2> path_;
+  size_t next_ = 0;
+  bool done_ = true;
+  Pose2 last_pose_;
+  double stall_time_ = 0.0;
+  double reverse_left_ = 0.0;
+};
+
+}  // namespace trolleybot::hw::sim

@@ -1,0 +1,243 @@
+#include "hw/sim/simulator.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/errors.h"
+#include "hw/sim/trolley_model.h"
+
+namespace trolleybot::hw::sim {
+
+namespace {
+constexpr double kMaxSubstep = 0.01;  // [s] at 1.5 m/s the base moves at most 1.5 cm between checks
+}
+
+Simulator::Simulator(World world, SimOptions options, uint64_t seed)
+    : world_(std::make_unique<World>(std::move(world))),
+      options_(options),
+      seed_(seed),
+      lidar_(options.lidar),
+      camera_rng_(Rng::mix(seed, 0xca3e7a)) {
+  std::string why;
+  if (!options_.isValid(&why)) throw InputError("sim options", why);
+  caster_ = std::make_unique<RayCaster>(*world_, 1.0);
+  coverage_ = std::make_unique<CoverageTracker>(*world_, options_.coverage_resolution);
+  for (const auto& t : world_->trolleys) trolleys_.push_back({t.pose, false, false});
+  refreshMovable();
+  base_.pose = world_->start;
+  CollisionEvent hit;
+  if (collidesAt(base_.pose, &hit)) {
+    throw InputError(world_->source, std::string("the start pose collides with a ") + toString(hit.with));
+  }
+  steps_per_scan_ = std::max(1, static_cast<int>(std::lround(options_.control_rate / options_.lidar_rate)));
+  trajectory_.push_back(base_.pose);
+  takeScan();
+}
+
+void Simulator::refreshMovable() {
+  std::vector<Prism> parts;
+  for (size_t i = 0; i < trolleys_.size(); ++i) {
+    if (trolleys_[i].collected) continue;
+    auto p = TrolleyModel::parts(trolleys_[i].pose, static_cast<int>(i));
+    parts.insert(parts.end(), p.begin(), p.end());
+  }
+  caster_->setMovable(std::move(parts));
+}
+
+int Simulator::collectedCount() const {
+  return static_cast<int>(std::count_if(trolleys_.begin(), trolleys_.end(), [](const auto& t) { return t.collected; }));
+}
+
+Vec2 Simulator::gripperPoint() const { return base_.pose.transform({options_.gripper.offset, 0.0}); }
+
+bool Simulator::collidesAt(const Pose2& base_pose, CollisionEvent* what) const {
+  std::vector<Polygon2> body{transformPolygon(base_pose, options_.base.footprint())};
+  if (held_ >= 0) body.push_back(TrolleyModel::footprint(base_pose.compose(held_offset_)));
+  Vec2 lo = body[0][0], hi = body[0][0];
+  for (const auto& part : body)
+    for (const auto& v : part) { lo = lo.cwiseMin(v); hi = hi.cwiseMax(v); }
+  std::vector<const Prism*> candidates;
+  caster_->query(lo, hi, &candidates);
+  auto report = [&](PointClass with, int trolley) {
+    if (what) *what = {clock_.now(), base_pose, with, trolley};
+    return true;
+  };
+  for (const Prism* p : candidates) {
+    if (p->trolley >= 0) continue;  // trolleys collide with their solid footprint below
+    if (p->z_min >= options_.base.body_height || p->z_max <= 0.02) continue;
+    for (const auto& part : body) {
+      const bool overlap = p->shape == Prism::Shape::kCylinder
+                               ? convexPolygonIntersectsDisc(part, p->center, p->radius)
+                               : convexPolygonsOverlap(part, p->footprint());
+      if (overlap) return report(p->label, -1);
+    }
+  }
+  for (size_t i = 0; i < trolleys_.size(); ++i) {
+    if (trolleys_[i].collected || static_cast<int>(i) == held_) continue;
+    const Polygon2 fp = TrolleyModel::footprint(trolleys_[i].pose);
+    for (const auto& part : body)
+      if (convexPolygonsOverlap(part, fp)) return report(PointClass::kTrolley, static_cast<int>(i));
+  }
+  return false;
+}
+
+BaseState Simulator::propagate(const BaseState& s, const Command& cmd, double dt) const {
+  const BaseOptions& b = options_.base;
+  BaseState n = s;
+  const double v_cmd = std::clamp(cmd.v, -b.max_reverse_speed, b.max_speed);
+  const double steer_cmd = std::clamp(cmd.steer, -b.max_steer, b.max_steer);
+  const bool speeding_up = v_cmd * s.v >= 0.0 && std::abs(v_cmd) > std::abs(s.v);
+  const double dv_max = (speeding_up ? b.max_accel : b.max_decel) * dt;
+  n.v = s.v + std::clamp(v_cmd - s.v, -dv_max, dv_max);
+  n.steer = s.steer + std::clamp(steer_cmd - s.steer, -b.max_steer_rate * dt, b.max_steer_rate * dt);
+  const double v = 0.5 * (s.v + n.v);
+  const double yaw_mid = s.pose.yaw + 0.5 * v * std::tan(n.steer) / b.wheelbase * dt;
+  n.pose.x = s.pose.x + v * std::cos(yaw_mid) * dt;
+  n.pose.y = s.pose.y + v * std::sin(yaw_mid) * dt;
+  n.pose.yaw = wrapAngle(s.pose.yaw + v * std::tan(n.steer) / b.wheelbase * dt);
+  return n;
+}
+
+void Simulator::integrate(double dt) {
+  const int n = std::max(1, static_cast<int>(std::ceil(dt / kMaxSubstep)));
+  const double h = dt / n;
+  for (int i = 0; i < n; ++i) {
+    BaseState next = propagate(base_, command_, h);
+    CollisionEvent hit;
+    if (!collidesAt(next.pose, &hit)) {
+      base_ = next;
+      in_contact_ = false;
+      continue;
+    }
+    // Bisect the substep for the last contact-free state and stop there.
+    double lo = 0.0, hi = 1.0;
+    BaseState best = base_;
+    for (int k = 0; k < 10; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      BaseState trial = propagate(base_, command_, h * mid);
+      if (collidesAt(trial.pose)) {
+        hi = mid;
+      } else {
+        lo = mid;
+        best = trial;
+      }
+    }
+    base_ = best;
+    base_.v = 0.0;
+    if (!in_contact_) collisions_.push_back(hit);  // one event per contact, not per pushing step
+    in_contact_ = true;
+    break;
+  }
+  if (held_ >= 0) {
+    trolleys_[held_].pose = base_.pose.compose(held_offset_);
+    refreshMovable();
+  }
+}
+
+void Simulator::step() {
+  const double dt = 1.0 / options_.control_rate;
+  integrate(dt);
+  clock_.advance(dt);
+  ++steps_;
+  trajectory_.push_back(base_.pose);
+  if (steps_ % steps_per_scan_ == 0) takeScan();
+}
+
+void Simulator::takeScan() {
+  auto scan = std::make_unique<SimScan>(
+      lidar_.scan(*caster_, base_.pose, clock_.now(), Rng::mix(seed_, static_cast<uint64_t>(scans_))));
+  ++scans_;
+  const Pose2 sensor = scan->scan.sensor_pose;
+  coverage_->observe(*caster_, sensor.position(), options_.lidar.mount_height, options_.lidar.max_range,
+                     options_.lidar.cols, clock_.now());
+  last_scan_ = std::move(scan);
+  scan_pending_ = true;
+}
+
+std::optional<Scan> Simulator::pollScan() {
+  if (!scan_pending_ || !last_scan_) return std::nullopt;
+  scan_pending_ = false;
+  return last_scan_->scan;
+}
+
+SimScan Simulator::scanFrom(const Pose2& base_pose) const {
+  return lidar_.scan(*caster_, base_pose, clock_.now(), Rng::mix(seed_, 0x5ca1ab1e));
+}
+
+std::vector<TrolleyDetection> Simulator::detections() {
+  std::vector<TrolleyDetection> out;
+  const CameraOptions& cam = options_.camera;
+  const Vec2 origin = gripperPoint();
+  const double z0 = cam.mount_height;
+  std::vector<RayInterval> iv;
+  std::vector<CeilingSpan> cs;
+  for (size_t i = 0; i < trolleys_.size(); ++i) {
+    const auto& t = trolleys_[i];
+    if (t.collected || static_cast<int>(i) == held_) continue;
+    const Vec2 rel = t.pose.position() - origin;
+    const double dist = rel.norm();
+    if (dist > cam.range || dist < 1e-6) continue;
+    const double bearing = wrapAngle(std::atan2(rel.y(), rel.x()) - base_.pose.yaw);
+    if (std::abs(bearing) > cam.horizontal_fov / 2) continue;
+    // Line of sight to the basket centre, passing through this trolley's own parts.
+    const Vec2 dir = rel / dist;
+    caster_->intervals(origin, dir, dist, &iv);
+    caster_->ceilingSpans(origin, dir, dist, &cs);
+    const double slope = (0.5 - z0) / dist;
+    const RayHit hit = RayCaster::firstHit(iv, cs, z0, slope, dist, static_cast<int>(i));
+    if (hit.hit && hit.distance < dist - 1e-6) continue;
+    if (cam.miss_rate > 0.0 && camera_rng_.bernoulli(cam.miss_rate)) continue;
+    TrolleyDetection d;
+    d.pose = {t.pose.x + cam.position_noise * camera_rng_.gaussian(),
+              t.pose.y + cam.position_noise * camera_rng_.gaussian(),
+              wrapAngle(t.pose.yaw + cam.heading_noise * camera_rng_.gaussian())};
+    d.range = dist;
+    d.bearing = bearing;
+    out.push_back(d);
+  }
+  return out;
+}
+
+GraspResult Simulator::grasp() {
+  if (held_ >= 0) return {false, "already holding a trolley"};
+  const Vec2 g = gripperPoint();
+  int best = -1;
+  double best_d = 1e18;
+  for (size_t i = 0; i < trolleys_.size(); ++i) {
+    if (trolleys_[i].collected) continue;
+    const double d = (TrolleyModel::handlePose(trolleys_[i].pose).position() - g).norm();
+    if (d < best_d) {
+      best_d = d;
+      best = static_cast<int>(i);
+    }
+  }
+  if (best < 0) return {false, "no trolley in the world"};
+  const Pose2 handle = TrolleyModel::handlePose(trolleys_[best].pose);
+  const double yaw_err = std::abs(wrapAngle(base_.pose.yaw - handle.yaw));
+  if (best_d > options_.gripper.position_tolerance) {
+    return {false, "nearest handle is " + std::to_string(best_d) + " m from the gripper (tolerance " +
+                       std::to_string(options_.gripper.position_tolerance) + " m)"};
+  }
+  if (yaw_err > options_.gripper.heading_tolerance) {
+    return {false, "heading error " + std::to_string(yaw_err) + " rad exceeds tolerance " +
+                       std::to_string(options_.gripper.heading_tolerance) + " rad"};
+  }
+  held_ = best;
+  trolleys_[best].held = true;
+  // Pose of the trolley in the base frame, kept rigid while held.
+  const Vec2 p = base_.pose.inverseTransform(trolleys_[best].pose.position());
+  held_offset_ = {p.x(), p.y(), wrapAngle(trolleys_[best].pose.yaw - base_.pose.yaw)};
+  return {true, ""};
+}
+
+bool Simulator::release() {
+  if (held_ < 0) return false;
+  TrolleyState& t = trolleys_[held_];
+  t.held = false;
+  if ((t.pose.position() - world_->dock.pose.position()).norm() <= world_->dock.radius) t.collected = true;
+  held_ = -1;
+  refreshMovable();
+  return true;
+}
+
+}  // namespace trolleybot::hw::sim

@@ -1,0 +1,109 @@
+#pragma once
+/// The built-in deterministic simulator: a World, an Ouster-like LiDAR, a
+/// kinematic bicycle base that stops at contact, a front camera, a gripper, a
+/// dock and ground-truth coverage, behind the hw::Robot interface. The same
+/// (world, options, seed, command sequence) gives the same scans and trajectory.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "hw/robot.h"
+#include "hw/sim/coverage.h"
+#include "hw/sim/lidar.h"
+#include "hw/sim/ray_caster.h"
+#include "hw/sim/rng.h"
+#include "hw/sim/sim_options.h"
+#include "hw/sim/world.h"
+
+namespace trolleybot::hw::sim {
+
+struct TrolleyState {
+  Pose2 pose;
+  bool held = false;
+  bool collected = false;  ///< released at the dock; removed from the floor
+};
+
+/// The robot touched something; it stopped at the contact.
+struct CollisionEvent {
+  double stamp = 0.0;
+  Pose2 pose;
+  PointClass with = PointClass::kNone;
+  int trolley = -1;
+};
+
+/// Kinematic state of the bicycle base.
+struct BaseState {
+  Pose2 pose;           ///< rear-axle centre
+  double v = 0.0;       ///< [m/s]
+  double steer = 0.0;   ///< [rad]
+};
+
+class Simulator : public Robot {
+ public:
+  /// Throws InputError when the options are invalid or the start pose collides.
+  Simulator(World world, SimOptions options, uint64_t seed);
+
+  // hw::Robot
+  const Clock& clock() const override { return clock_; }
+  Pose2 pose() const override { return base_.pose; }
+  double speed() const override { return base_.v; }
+  std::optional<Scan> pollScan() override;
+  std::vector<TrolleyDetection> detections() override;
+  void command(const Command& cmd) override { command_ = cmd; }
+  GraspResult grasp() override;
+  bool release() override;
+  bool holdingTrolley() const override { return held_ >= 0; }
+  void step() override;
+
+  // Ground truth, for evaluation and tests only.
+  const World& world() const { return *world_; }
+  const SimOptions& options() const { return options_; }
+  const BaseState& baseState() const { return base_; }
+  const std::vector<TrolleyState>& trolleys() const { return trolleys_; }
+  int collectedCount() const;
+  const std::vector<CollisionEvent>& collisions() const { return collisions_; }
+  const CoverageTracker& coverage() const { return *coverage_; }
+  const std::vector<Pose2>& trajectory() const { return trajectory_; }
+  /// The labelled scan behind the newest pollScan() result (nullptr before the first).
+  const SimScan* lastScan() const { return last_scan_.get(); }
+  const RayCaster& rayCaster() const { return *caster_; }
+  const Lidar& lidar() const { return lidar_; }
+  /// A scan from an arbitrary base pose, without advancing time or coverage.
+  SimScan scanFrom(const Pose2& base_pose) const;
+  /// Whether the robot footprint (and held trolley) at `base_pose` touches anything.
+  bool collidesAt(const Pose2& base_pose, CollisionEvent* what = nullptr) const;
+  /// Gripper point in the world for the current pose.
+  Vec2 gripperPoint() const;
+
+ private:
+  void integrate(double dt);
+  BaseState propagate(const BaseState& s, const Command& cmd, double dt) const;
+  void refreshMovable();
+  void takeScan();
+
+  std::unique_ptr<World> world_;
+  SimOptions options_;
+  uint64_t seed_;
+  SimClock clock_;
+  std::unique_ptr<RayCaster> caster_;
+  Lidar lidar_;
+  std::unique_ptr<CoverageTracker> coverage_;
+  BaseState base_;
+  Command command_;
+  std::vector<TrolleyState> trolleys_;
+  int held_ = -1;
+  Pose2 held_offset_;  ///< trolley pose in the base frame while held
+  std::vector<CollisionEvent> collisions_;
+  bool in_contact_ = false;
+  std::vector<Pose2> trajectory_;
+  int64_t steps_ = 0;
+  int64_t scans_ = 0;
+  int steps_per_scan_ = 2;
+  std::unique_ptr<SimScan> last_scan_;
+  bool scan_pending_ = false;
+  Rng camera_rng_;
+};
+
+}  // namespace trolleybot::hw::sim

@@ -1,0 +1,340 @@
+// Importers of real floor plans (ROS map_server maps, bare images) and Gazebo
+// SDF box worlds, and the world-spec dispatcher.
+
+#include <tinyxml2.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "common/yaml_node.h"
+#include "hw/sim/world_io.h"
+
+namespace trolleybot::hw::sim {
+
+namespace {
+
+enum class Pixel : uint8_t { kFree, kWall, kFurniture };
+
+/// Greedy rectangle cover of the pixels of one class: runs per row, merged
+/// with identical runs of the rows below. Rectangles as [x0, x1) x [y0, y1).
+struct PixelRect {
+  int x0, x1, y0, y1;
+};
+std::vector<PixelRect> coverRectangles(const std::vector<Pixel>& px, int w, int h, Pixel cls) {
+  std::vector<PixelRect> done;
+  std::map<std::pair<int, int>, PixelRect> open;  // (x0, x1) -> rectangle growing downwards
+  for (int y = 0; y <= h; ++y) {
+    std::map<std::pair<int, int>, PixelRect> next;
+    if (y < h) {
+      for (int x = 0; x < w;) {
+        if (px[static_cast<size_t>(y) * w + x] != cls) {
+          ++x;
+          continue;
+        }
+        int e = x;
+        while (e < w && px[static_cast<size_t>(y) * w + e] == cls) ++e;
+        auto it = open.find({x, e});
+        if (it != open.end()) {
+          PixelRect r = it->second;
+          r.y1 = y + 1;
+          next[{x, e}] = r;
+          open.erase(it);
+        } else {
+          next[{x, e}] = {x, e, y, y + 1};
+        }
+        x = e;
+      }
+    }
+    for (const auto& kv : open) done.push_back(kv.second);
+    open.swap(next);
+  }
+  return done;
+}
+
+World worldFromPixels(const std::vector<Pixel>& px, int w, int h, double res, const Vec2& origin,
+                      const ImportOptions& opt, const std::string& source) {
+  World world;
+  world.source = source;
+  world.name = std::filesystem::path(source).stem().string();
+  world.default_ceiling = opt.ceiling > 0 ? opt.ceiling : 3.0;
+  for (Pixel cls : {Pixel::kWall, Pixel::kFurniture}) {
+    for (const auto& r : coverRectangles(px, w, h, cls)) {
+      // Image row 0 is the top of the map; the origin is the lower-left pixel.
+      const Vec2 lo = origin + Vec2(r.x0 * res, (h - r.y1) * res);
+      const Vec2 hi = origin + Vec2(r.x1 * res, (h - r.y0) * res);
+      if (cls == Pixel::kWall) {
+        Prism p = Prism::box(0.5 * (lo + hi), hi - lo, 0.0, 0.0, kToCeiling, PointClass::kWall);
+        world.solids.push_back(p);
+      } else {
+        world.solids.push_back(
+            Prism::box(0.5 * (lo + hi), hi - lo, 0.0, 0.0, opt.furniture_height, PointClass::kObstacle));
+      }
+    }
+  }
+  if (world.solids.empty()) throw InputError(source, "the map has no occupied pixels: nothing to extrude");
+  world.bounds_min = origin;
+  world.bounds_max = origin + Vec2(w * res, h * res);
+  BaseOptions base;
+  placeStartAndDock(world, base);
+  world.bounds_min = origin;
+  world.bounds_max = origin + Vec2(w * res, h * res);
+  placeTrolleys(world, opt.trolleys, opt.seed, base);
+  return world;
+}
+
+cv::Mat readGrey(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path, "file not found");
+  cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (img.empty()) throw InputError(path, "cannot decode image (expected PNG or PGM)");
+  return img;
+}
+
+}  // namespace
+
+World importImage(const std::string& path, const ImportOptions& opt) {
+  if (!(opt.resolution > 0)) throw InputError(path, "resolution must be positive");
+  const cv::Mat img = readGrey(path);
+  std::vector<Pixel> px(static_cast<size_t>(img.rows) * img.cols);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      const uint8_t v = img.at<uint8_t>(y, x);
+      px[static_cast<size_t>(y) * img.cols + x] = v < 64 ? Pixel::kWall : (v > 250 ? Pixel::kFree : Pixel::kFurniture);
+    }
+  return worldFromPixels(px, img.cols, img.rows, opt.resolution, {0.0, 0.0}, opt, path);
+}
+
+World importRosMap(const std::string& yaml_path, const ImportOptions& opt) {
+  const YamlNode y = YamlNode::loadFile(yaml_path);
+  y.allowOnly({"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"});
+  std::string image = y["image"].asString();
+  if (!std::filesystem::path(image).is_absolute())
+    image = (std::filesystem::path(yaml_path).parent_path() / image).string();
+  const double res = y["resolution"].asDouble();
+  if (!(res > 0)) y["resolution"].fail("resolution must be positive");
+  const auto origin = y["origin"].asDoubles();
+  if (origin.size() != 3) y["origin"].fail("expected [x, y, yaw]");
+  if (std::abs(origin[2]) > 1e-9) y["origin"].fail("rotated map origins are not supported (yaw must be 0)");
+  int negate = 0;
+  readInt(y, "negate", negate, 0, 1);
+  double occ = 0.65, fre = 0.196;
+  readDouble(y, "occupied_thresh", occ, 0.0, 1.0);
+  readDouble(y, "free_thresh", fre, 0.0, 1.0);
+  if (!(fre < occ)) y.fail("free_thresh must be below occupied_thresh");
+  if (auto m = y.find("mode")) {
+    if (m->asString() != "trinary") m->fail("only mode 'trinary' is supported");
+  }
+  const cv::Mat img = readGrey(image);
+  std::vector<Pixel> px(static_cast<size_t>(img.rows) * img.cols);
+  for (int r = 0; r < img.rows; ++r)
+    for (int c = 0; c < img.cols; ++c) {
+      const double v = img.at<uint8_t>(r, c);
+      const double p = negate ? v / 255.0 : (255.0 - v) / 255.0;
+      // Unknown space is not floor the robot may enter: it is extruded like a wall.
+      px[static_cast<size_t>(r) * img.cols + c] = p < fre ? Pixel::kFree : Pixel::kWall;
+    }
+  return worldFromPixels(px, img.cols, img.rows, res, {origin[0], origin[1]}, opt, yaml_path);
+}
+
+namespace {
+
+struct SdfImport {
+  std::string path;
+  World* world;
+  int skipped = 0;
+  double wall_top = 0.0;
+
+  Eigen::Isometry3d poseOf(const tinyxml2::XMLElement* e) const {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    const tinyxml2::XMLElement* p = e->FirstChildElement("pose");
+    if (!p || !p->GetText()) return T;
+    std::istringstream is(p->GetText());
+    double v[6];
+    for (double& x : v) {
+      if (!(is >> x)) {
+        throw InputError(sourceLocation(path, p->GetLineNum()), "<pose> needs six numbers 'x y z roll pitch yaw'");
+      }
+    }
+    T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+    T.linear() = (Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(v[4], Eigen::Vector3d::UnitY()) *
+                  Eigen::AngleAxisd(v[3], Eigen::Vector3d::UnitX()))
+                     .toRotationMatrix();
+    return T;
+  }
+
+  void collision(const tinyxml2::XMLElement* c, const Eigen::Isometry3d& parent, const std::string& owner) {
+    const Eigen::Isometry3d T = parent * poseOf(c);
+    const tinyxml2::XMLElement* geom = c->FirstChildElement("geometry");
+    const tinyxml2::XMLElement* box = geom ? geom->FirstChildElement("box") : nullptr;
+    if (!box) {
+      ++skipped;
+      return;
+    }
+    const tinyxml2::XMLElement* size = box->FirstChildElement("size");
+    std::istringstream is(size && size->GetText() ? size->GetText() : "");
+    Eigen::Vector3d s;
+    if (!(is >> s.x() >> s.y() >> s.z()) || s.minCoeff() <= 0.0) {
+      throw InputError(sourceLocation(path, box->GetLineNum()), "<box><size> needs three positive numbers");
+    }
+    // Find the box axis that is vertical; the other two span its footprint.
+    const Eigen::Matrix3d R = T.linear();
+    int up = -1;
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(R(2, k)) > 0.999) up = k;
+    if (up < 0) {  // tilted: not a vertical prism
+      ++skipped;
+      return;
+    }
+    const int a = (up + 1) % 3, b = (up + 2) % 3;
+    const Eigen::Vector3d ax = R.col(a);
+    const Vec2 center(T.translation().x(), T.translation().y());
+    const double yaw = std::atan2(ax.y(), ax.x());
+    const double z0 = T.translation().z() - s[up] / 2, z1 = T.translation().z() + s[up] / 2;
+    std::string lower = owner;
+    std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
+    const double thin = std::min(s[a], s[b]);
+    const bool is_wall = lower.find("wall") != std::string::npos || (thin <= 0.3 && s[up] >= 1.5);
+    Prism p = Prism::box(center, {s[a], s[b]}, yaw, std::max(0.0, z0), z1,
+                         is_wall ? PointClass::kWall : PointClass::kObstacle);
+    if (z1 <= 0.0) {
+      ++skipped;  // below the floor (ground planes)
+      return;
+    }
+    if (is_wall) wall_top = std::max(wall_top, z1);
+    world->solids.push_back(p);
+  }
+
+  void visit(const tinyxml2::XMLElement* e, const Eigen::Isometry3d& parent, const std::string& owner) {
+    for (const tinyxml2::XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+      const std::string tag = c->Name();
+      const char* name_attr = c->Attribute("name");
+      const std::string name = owner + "/" + (name_attr ? name_attr : "");
+      if (tag == "model" || tag == "link") {
+        visit(c, parent * poseOf(c), name);
+      } else if (tag == "collision") {
+        collision(c, parent, name);
+      } else if (tag == "include") {
+        ++skipped;
+      }
+    }
+  }
+};
+
+}  // namespace
+
+World importSdf(const std::string& path, const ImportOptions& opt, int* skipped_out) {
+  tinyxml2::XMLDocument doc;
+  if (!std::filesystem::exists(path)) throw InputError(path, "file not found");
+  if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS) {
+    throw InputError(sourceLocation(path, doc.ErrorLineNum()), std::string("XML error: ") + doc.ErrorStr());
+  }
+  const tinyxml2::XMLElement* root = doc.FirstChildElement("sdf");
+  if (!root) throw InputError(path, "not an SDF file: no <sdf> root element");
+  World world;
+  world.source = path;
+  world.name = std::filesystem::path(path).stem().string();
+  SdfImport imp{path, &world};
+  const tinyxml2::XMLElement* scope = root->FirstChildElement("world");
+  imp.visit(scope ? scope : root, Eigen::Isometry3d::Identity(), "");
+  if (world.solids.empty()) throw InputError(path, "the SDF has no <box> collision geometry to import");
+  if (imp.skipped > 0) {
+    std::fprintf(stderr, "warning: %s: skipped %d collision geometries that are not vertical boxes\n", path.c_str(),
+                 imp.skipped);
+  }
+  if (skipped_out) *skipped_out = imp.skipped;
+  // Walls meet the ceiling: unless told, the ceiling is at the tallest wall.
+  world.default_ceiling = opt.ceiling > 0 ? opt.ceiling : (imp.wall_top > 0 ? imp.wall_top : 3.0);
+  BaseOptions base;
+  placeStartAndDock(world, base);
+  placeTrolleys(world, opt.trolleys, opt.seed, base);
+  return world;
+}
+
+World loadWorld(const std::string& spec) {
+  std::string head = spec, query;
+  const size_t q = spec.find('?');
+  if (q != std::string::npos) {
+    head = spec.substr(0, q);
+    query = spec.substr(q + 1);
+  }
+  std::map<std::string, std::string> params;
+  std::stringstream qs(query);
+  for (std::string kv; std::getline(qs, kv, '&');) {
+    if (kv.empty()) continue;
+    const size_t eq = kv.find('=');
+    if (eq == std::string::npos) throw InputError(spec, "expected key=value in '" + kv + "'");
+    params[kv.substr(0, eq)] = kv.substr(eq + 1);
+  }
+  auto number = [&](const std::string& key, double lo, double hi) {
+    const std::string& v = params.at(key);
+    char* end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    if (v.empty() || *end != '\0' || !(x >= lo && x <= hi)) {
+      std::ostringstream os;
+      os << "'" << key << "' must be a number in [" << lo << ", " << hi << "], got '" << v << "'";
+      throw InputError(spec, os.str());
+    }
+    return x;
+  };
+  auto allow = [&](std::initializer_list<const char*> keys) {
+    for (const auto& kv : params) {
+      bool ok = false;
+      for (const char* k : keys) ok |= kv.first == k;
+      if (!ok) {
+        std::string all;
+        for (const char* k : keys) all += std::string(all.empty() ? "" : ", ") + k;
+        throw InputError(spec, "unknown parameter '" + kv.first + "'; expected one of: " + all);
+      }
+    }
+  };
+  if (head.rfind("gen:", 0) == 0) {
+    allow({"seed", "trolleys"});
+    GeneratorOptions g;
+    if (params.count("seed")) g.seed = static_cast<uint64_t>(number("seed", 0, 1e15));
+    if (params.count("trolleys")) g.trolleys = static_cast<int>(number("trolleys", 0, 100));
+    const std::string kind = head.substr(4);
+    if (kind == "office") return generateOffice(g);
+    if (kind == "terminal") return generateTerminal(g);
+    throw InputError(spec, "unknown generator '" + kind + "'; expected office or terminal");
+  }
+  ImportOptions imp;
+  imp.ceiling = 0.0;
+  auto importParams = [&](bool with_resolution) {
+    if (with_resolution) allow({"resolution", "ceiling", "trolleys", "seed", "furniture_height"});
+    else allow({"ceiling", "trolleys", "seed", "furniture_height"});
+    if (params.count("resolution")) imp.resolution = number("resolution", 1e-4, 10.0);
+    if (params.count("ceiling")) imp.ceiling = number("ceiling", 0.5, 100.0);
+    if (params.count("trolleys")) imp.trolleys = static_cast<int>(number("trolleys", 0, 100));
+    if (params.count("seed")) imp.seed = static_cast<uint64_t>(number("seed", 0, 1e15));
+    if (params.count("furniture_height")) imp.furniture_height = number("furniture_height", 0.05, 10.0);
+  };
+  std::string ext = std::filesystem::path(head).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+  if (ext == ".sdf" || ext == ".world") {
+    importParams(false);
+    return importSdf(head, imp);
+  }
+  if (ext == ".png" || ext == ".pgm") {
+    importParams(true);
+    return importImage(head, imp);
+  }
+  if (ext == ".yaml" || ext == ".yml") {
+    if (!std::filesystem::exists(head)) throw InputError(head, "file not found");
+    const YamlNode doc = YamlNode::loadFile(head);
+    if (doc.isMap() && doc.has("image")) {
+      importParams(false);
+      return importRosMap(head, imp);
+    }
+    allow({});
+    return parseWorldYamlNode(doc);
+  }
+  throw InputError(spec, "unknown world source: expected gen:office, gen:terminal, a .yaml world or ROS map, "
+                         "a .png/.pgm floor plan or a .sdf world");
+}
+
+}  // namespace trolleybot::hw::sim

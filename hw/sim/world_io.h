@@ -1,0 +1,72 @@
+#pragma once
+/// Where worlds come from: the YAML world format (docs/worlds.md), seeded
+/// generators, real floor plans (ROS map_server maps, bare images) and Gazebo
+/// SDF box worlds. Every loader rejects bad input with InputError naming the
+/// file, line or key.
+
+#include <cstdint>
+#include <string>
+
+#include "hw/sim/sim_options.h"
+#include "hw/sim/world.h"
+
+namespace trolleybot {
+class YamlNode;
+}
+
+namespace trolleybot::hw::sim {
+
+/// Loads a world from a spec:
+///  - `gen:office?seed=3&trolleys=4`, `gen:terminal?seed=3&trolleys=8`
+///  - a YAML world file (`*.yaml` with a `walls`/`obstacles` document)
+///  - a ROS map_server map (`*.yaml` with an `image:` key) or an image
+///    (`*.png`, `*.pgm`, with `?resolution=0.05`)
+///  - a Gazebo SDF world (`*.sdf`, `*.world`)
+/// Imports take `?ceiling=H&trolleys=N&seed=K&furniture_height=H`.
+World loadWorld(const std::string& spec);
+
+World loadWorldYaml(const std::string& path);
+World parseWorldYamlNode(const YamlNode& root);
+World parseWorldYaml(const std::string& text, const std::string& source);
+/// Writes the YAML world format (round-trips through loadWorldYaml).
+void saveWorldYaml(const World& world, const std::string& path);
+
+struct GeneratorOptions {
+  uint64_t seed = 1;
+  int trolleys = 4;
+};
+/// 20 m x 20 m: rooms off a corridor, doors, furniture, pillars, a lowered corridor ceiling.
+World generateOffice(const GeneratorOptions& options);
+/// 40 m x 100 m: two halls, a corridor, side rooms, check-in islands, pillars, two ceiling heights.
+World generateTerminal(const GeneratorOptions& options);
+
+struct ImportOptions {
+  double resolution = 0.05;       ///< [m/px] for a bare image
+  double ceiling = 3.0;           ///< [m] walls are extruded to it
+  double furniture_height = 0.75; ///< [m] grey pixels of a furniture map become obstacles this high
+  int trolleys = 0;               ///< placed in reachable free space after import
+  uint64_t seed = 1;
+};
+/// A ROS map_server YAML (image, resolution, origin, negate, occupied_thresh, free_thresh).
+World importRosMap(const std::string& yaml_path, const ImportOptions& options);
+/// A bare PNG/PGM: black is wall, white free, grey (furniture maps) low obstacles.
+World importImage(const std::string& image_path, const ImportOptions& options);
+/// Gazebo SDF: every <box> collision with its composed pose becomes a box;
+/// other geometry is skipped and counted in one warning on stderr.
+World importSdf(const std::string& sdf_path, const ImportOptions& options, int* skipped = nullptr);
+
+/// Chooses a start pose (the free cell with the most clearance in the largest
+/// free region) and puts the dock beside it; used by imports.
+void placeStartAndDock(World& world, const BaseOptions& base);
+/// Places n trolleys in free space that the base can reach from world.start,
+/// each with a clear approach lane behind its handle; in turn anywhere, behind
+/// furniture, and inside one of `rooms` (when given). Throws InputError when
+/// the world has no room for them.
+void placeTrolleys(World& world, int n, uint64_t seed, const BaseOptions& base,
+                   const std::vector<Polygon2>& rooms = {});
+
+/// Why a trolley at `pose` cannot stand there ("" when it can): overlap with a
+/// solid or another trolley, or outside the world.
+std::string trolleyPlacementProblem(const World& world, const Pose2& pose, int ignore_index = -1);
+
+}  // namespace trolleybot::hw::sim

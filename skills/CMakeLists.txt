@@ -1,0 +1,3 @@
+add_library(trolleybot_skills
+  target_options.cpp)
+target_link_libraries(trolleybot_skills PUBLIC trolleybot_world_model trolleybot_common)

@@ -1,0 +1,3 @@
+add_library(trolleybot_world_model
+  options.cpp)
+target_link_libraries(trolleybot_world_model PUBLIC trolleybot_common)

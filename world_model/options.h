@@ -1,0 +1,52 @@
+#pragma once
+/// Options of the hybrid-map stages (paper Sec. III, Table I). Plain structs
+/// with the paper's values as defaults; filled from config/params.yaml by
+/// loadWorldModelOptions(), never read from YAML by the algorithms themselves.
+
+#include <cmath>
+#include <string>
+
+namespace trolleybot {
+class YamlNode;
+}
+
+namespace trolleybot::world_model {
+
+/// Alg. 1: ground and ceiling labelling on the range image.
+struct GroundCeilingOptions {
+  double theta_thresh = 6.0 * M_PI / 180.0;  ///< [rad] tilt threshold θ_thresh (Eq. 1)
+  double h_thresh = 0.5;                     ///< [m] max floor/ceiling height change h_thresh (Eq. 1)
+  int min_cluster_points = 30;               ///< clusters with fewer points are dropped
+  bool isValid(std::string* why) const;
+};
+
+/// Sec. III-A.2: walls vs non-architectural components.
+struct WallSeparatorOptions {
+  double lambda1 = 0.8;          ///< P_contour: h > λ1·h_ceiling (Eq. 2)
+  double d_thresh = 1.0;         ///< [m] range jump that marks an occluder (Eq. 3)
+  double layer_height = 0.1;     ///< [m] height of one polar-scan layer
+  double image_resolution = 0.05;  ///< [m/px] of the wall projection image
+  double robot_size = 0.3;       ///< [m] dilation of the wall projection (robot size)
+  bool isValid(std::string* why) const;
+};
+
+/// Sec. III-C, Eq. 4: which non-architectural polygons are trolley proposals.
+struct ObjectProposalOptions {
+  double s_lower = 0.25, s_upper = 0.5;    ///< [m²] footprint area s_thresh
+  double v_lower = 0.25, v_upper = 0.5;    ///< [m³] convex-hull volume v_thresh
+  double i1_lower = 1.0, i1_upper = 1.5;   ///< I_max / I_mid, I_thresh1
+  double i2_lower = 1.0, i2_upper = 1.5;   ///< I_mid / I_min, I_thresh2
+  bool isValid(std::string* why) const;
+};
+
+struct WorldModelOptions {
+  GroundCeilingOptions ground_ceiling;
+  WallSeparatorOptions wall_separator;
+  ObjectProposalOptions proposals;
+};
+
+/// Fills the options from the `world_model` section of params.yaml; unknown
+/// keys and out-of-range values throw InputError naming the key.
+WorldModelOptions loadWorldModelOptions(const YamlNode& section);
+
+}  // namespace trolleybot::world_model
