@@ -1,1 +1,38 @@
+include(GoogleTest)
 
+# One executable per source folder, mirroring the tree; tests are registered
+# with CTest one by one (gtest_discover_tests).
+function(trolleybot_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    TROLLEYBOT_SHARED_DATA="${TROLLEYBOT_SHARED_DATA}"
+    TROLLEYBOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+trolleybot_test(common_test
+  SOURCES common/geometry_test.cpp common/yaml_node_test.cpp
+  LIBS trolleybot_common)
+
+trolleybot_test(sim_test
+  SOURCES
+    hw/sim/ray_caster_test.cpp
+    hw/sim/lidar_test.cpp
+    hw/sim/world_yaml_test.cpp
+    hw/sim/world_import_test.cpp
+    hw/sim/world_generators_test.cpp
+    hw/sim/simulator_test.cpp
+    hw/sim/coverage_test.cpp
+    hw/sim/trolley_model_test.cpp
+  LIBS trolleybot_sim ${PCL_LIBRARIES} ${OpenCV_LIBS})
+target_include_directories(sim_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+
+trolleybot_test(apps_test
+  SOURCES apps/params_test.cpp apps/cli_test.cpp
+  LIBS trolleybot_app ${PCL_LIBRARIES})
+target_include_directories(apps_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(apps_test PRIVATE TROLLEYBOT_BIN="$<TARGET_FILE:trolleybot>")
+add_dependencies(apps_test trolleybot)

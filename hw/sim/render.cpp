@@ -171,8 +171,11 @@ void WorldRenderer::drawRobot(const Pose2& pose, const BaseOptions& base) {
 }
 
 void WorldRenderer::drawTitle(const std::string& text) {
-  cv::putText(impl_->img, text, {impl_->img.cols / 2 - 4 * static_cast<int>(text.size()), 18},
-              cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
+  // In the legend band, right-aligned, so that it never covers the map.
+  int baseline = 0;
+  const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &baseline);
+  cv::putText(impl_->img, text, {std::max(8, impl_->img.cols - size.width - 8), impl_->img.rows - 12},
+              cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
 }
 
 void WorldRenderer::save(const std::string& path) const {

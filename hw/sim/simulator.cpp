@@ -135,9 +135,29 @@ void Simulator::integrate(double dt) {
 }
 
 void Simulator::step() {
+  integrate(1.0 / options_.control_rate);
+  finishStep();
+}
+
+bool Simulator::stepTo(const Pose2& pose) {
   const double dt = 1.0 / options_.control_rate;
-  integrate(dt);
-  clock_.advance(dt);
+  const bool free = pose.isFinite() && !collidesAt(pose);
+  if (free) {
+    base_.v = (pose.position() - base_.pose.position()).norm() / dt;
+    base_.pose = pose;
+    if (held_ >= 0) {
+      trolleys_[held_].pose = base_.pose.compose(held_offset_);
+      refreshMovable();
+    }
+  } else {
+    base_.v = 0.0;
+  }
+  finishStep();
+  return free;
+}
+
+void Simulator::finishStep() {
+  clock_.advance(1.0 / options_.control_rate);
   ++steps_;
   trajectory_.push_back(base_.pose);
   if (steps_ % steps_per_scan_ == 0) takeScan();

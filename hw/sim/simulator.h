@@ -74,6 +74,10 @@ class Simulator : public Robot {
   SimScan scanFrom(const Pose2& base_pose) const;
   /// Whether the robot footprint (and held trolley) at `base_pose` touches anything.
   bool collidesAt(const Pose2& base_pose, CollisionEvent* what = nullptr) const;
+  /// One control period in which the base is placed at `pose` instead of being
+  /// driven (scripted ground-truth sweeps). The move is refused, and the base
+  /// stays, when the footprint at `pose` would touch anything. Returns whether it moved.
+  bool stepTo(const Pose2& pose);
   /// Gripper point in the world for the current pose.
   Vec2 gripperPoint() const;
 
@@ -82,6 +86,7 @@ class Simulator : public Robot {
   BaseState propagate(const BaseState& s, const Command& cmd, double dt) const;
   void refreshMovable();
   void takeScan();
+  void finishStep();
 
   std::unique_ptr<World> world_;
   SimOptions options_;

@@ -7,14 +7,64 @@
 
 namespace trolleybot::hw::sim {
 
+namespace {
+
+/// Moves the footprint centre along `path` at `speed`, heading along the path,
+/// one control period per call. Returns false when the path is done or blocked.
+class PathPlayer {
+ public:
+  PathPlayer(const std::vector<Vec2>& path, double centre_offset) : path_(path), offset_(centre_offset) {}
+  bool advance(Simulator& sim, double distance) {
+    while (seg_ + 1 < path_.size()) {
+      const Vec2 a = path_[seg_], b = path_[seg_ + 1];
+      const double len = (b - a).norm();
+      if (along_ + distance <= len) {
+        along_ += distance;
+        const Vec2 d = (b - a) / std::max(len, 1e-9);
+        const Vec2 c = a + along_ * d;
+        const double yaw = std::atan2(d.y(), d.x());
+        // Turn towards the path heading as far as the rectangle fits here.
+        const double current = sim.pose().yaw;
+        const double turn = wrapAngle(yaw - current);
+        std::vector<double> headings;
+        for (double f : {1.0, 0.5, 0.25, 0.0}) headings.push_back(current + f * turn);
+        // Wedged (a door too tight to turn in): any heading that fits, nearest first.
+        for (int k = 1; k <= 8; ++k)
+          for (double sgn : {1.0, -1.0}) headings.push_back(yaw + sgn * k * M_PI / 8);
+        for (double h : headings) {
+          const Pose2 base{c.x() - offset_ * std::cos(h), c.y() - offset_ * std::sin(h), wrapAngle(h)};
+          if (!sim.collidesAt(base)) return sim.stepTo(base);
+        }
+        return false;
+      }
+      distance -= len - along_;
+      along_ = 0.0;
+      ++seg_;
+    }
+    return false;
+  }
+
+ private:
+  const std::vector<Vec2>& path_;
+  double offset_;
+  size_t seg_ = 0;
+  double along_ = 0.0;
+};
+
+}  // namespace
+
 SweepResult runCoverageSweep(Simulator& sim, double max_time, double target,
                              const std::function<void(const Simulator&)>& progress, double progress_period) {
   const BaseOptions& base = sim.options().base;
   const double dt = 1.0 / sim.options().control_rate;
-  // Clearance for the rear axle: half the width, and room for the front to swing.
-  GroundTruthRouter router(sim.world(), base.width / 2 + 0.2);
-  PurePursuit follower(base, 1.0, 1.0);
-  const std::vector<Vec2> cells = router.reachableCells(sim.pose().position());
+  const double speed = base.max_speed;
+  // The path is for the footprint centre, with the clearance of half the
+  // footprint's width plus a margin; the heading turns only as far as it fits.
+  const double centre_offset = 0.5 * (base.front_overhang - base.rear_overhang);
+  const double clearance = 0.5 * base.width + 0.15;
+  GroundTruthRouter router(sim.world(), clearance);
+  const Vec2 centre0 = sim.pose().transform({centre_offset, 0.0});
+  const std::vector<Vec2> cells = router.reachableCells(centre0);
   const FloorGrid& cov_grid = sim.coverage().grid();
   SweepResult r;
   const double t0 = sim.clock().now();
@@ -22,7 +72,7 @@ SweepResult runCoverageSweep(Simulator& sim, double max_time, double target,
   std::vector<uint8_t> abandoned(cov_grid.size(), 0);
   while (sim.clock().now() - t0 < max_time && sim.coverage().fraction() < target) {
     // Nearest reachable cell whose floor is not yet seen (straight-line distance).
-    const Vec2 p = sim.pose().position();
+    const Vec2 p = sim.pose().transform({centre_offset, 0.0});
     double best = std::numeric_limits<double>::infinity();
     Vec2 goal = p;
     for (const Vec2& c : cells) {
@@ -35,30 +85,26 @@ SweepResult runCoverageSweep(Simulator& sim, double max_time, double target,
       }
     }
     if (!std::isfinite(best)) break;  // everything reachable is seen (or given up on)
-    const auto path = router.path(p, goal);
     const int goal_cell = cov_grid.cellIndex(goal);
+    const auto path = router.path(p, goal);
     if (path.empty()) {
       abandoned[goal_cell] = 1;
       continue;
     }
     ++r.goals;
-    follower.setPath(path);
-    const double goal_start = sim.clock().now();
-    while (!follower.done() && sim.clock().now() - t0 < max_time) {
-      sim.command(follower.update(sim.pose(), dt));
-      sim.step();
+    PathPlayer player(path, centre_offset);
+    while (sim.clock().now() - t0 < max_time) {
+      if (!player.advance(sim, speed * dt)) break;
       if (progress && sim.clock().now() >= next_progress) {
         progress(sim);
         next_progress += progress_period;
       }
       if (sim.coverage().seen()[goal_cell]) break;  // seen on the way: pick the next one
-      if (sim.clock().now() - goal_start > 60.0) {
-        abandoned[goal_cell] = 1;
-        break;
-      }
     }
+    // Wait for the next scan at the goal before judging it unseeable.
+    for (int k = 0; k < 2 && !sim.coverage().seen()[goal_cell]; ++k) sim.stepTo(sim.pose());
+    if (!sim.coverage().seen()[goal_cell]) abandoned[goal_cell] = 1;
   }
-  sim.command({});
   r.coverage = sim.coverage().fraction();
   r.time = sim.clock().now() - t0;
   r.collisions = static_cast<int>(sim.collisions().size());

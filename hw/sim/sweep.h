@@ -1,6 +1,8 @@
 #pragma once
-/// An oracle coverage sweep on ground truth: drive to the nearest reachable
-/// floor the LiDAR has not seen yet, until coverage reaches a target. It is
+/// An oracle coverage sweep on ground truth: move to the nearest reachable
+/// floor the LiDAR has not seen yet, until coverage reaches a target. The base
+/// is placed along a ground-truth path at max speed (Simulator::stepTo), not
+/// driven through the bicycle dynamics: driving is the planner and NMPC's job. It is
 /// the simulator's own demo and test driver, and an upper reference for the
 /// exploration benchmark (it knows the map; the mission does not).
 

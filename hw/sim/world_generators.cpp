@@ -88,7 +88,7 @@ void furnishRoom(World& w, Rng& rng, const Vec2& lo, const Vec2& hi, int pieces,
       }
       if (against_wall) {
         const int side = rng.uniformInt(0, 3);
-        const double gap = kWallThickness / 2 + 0.02;
+        const double gap = kWallThickness / 2;  // flush: no unreachable slit behind it
         const double hy = p.half_extent.y(), hx = p.half_extent.x();
         if (side < 2) {
           p.yaw = 0.0;

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
@@ -100,11 +101,29 @@ cv::Mat readGrey(const std::string& path) {
 World importImage(const std::string& path, const ImportOptions& opt) {
   if (!(opt.resolution > 0)) throw InputError(path, "resolution must be positive");
   const cv::Mat img = readGrey(path);
+  // Everything that is not white is wall (plans draw walls black and the
+  // outside in grey). A furniture map NAME_furnitures.png next to its bare
+  // NAME.png: pixels free in the bare plan but not in the furnished one are
+  // furniture, extruded as low obstacles.
+  cv::Mat bare;
+  const std::string suffix = "_furnitures";
+  const std::filesystem::path p(path);
+  const std::string stem = p.stem().string();
+  if (stem.size() > suffix.size() && stem.compare(stem.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    const auto sibling = p.parent_path() / (stem.substr(0, stem.size() - suffix.size()) + p.extension().string());
+    if (std::filesystem::exists(sibling)) {
+      bare = readGrey(sibling.string());
+      if (bare.size() != img.size()) throw InputError(sibling.string(), "size differs from " + path);
+    }
+  }
   std::vector<Pixel> px(static_cast<size_t>(img.rows) * img.cols);
   for (int y = 0; y < img.rows; ++y)
     for (int x = 0; x < img.cols; ++x) {
-      const uint8_t v = img.at<uint8_t>(y, x);
-      px[static_cast<size_t>(y) * img.cols + x] = v < 64 ? Pixel::kWall : (v > 250 ? Pixel::kFree : Pixel::kFurniture);
+      Pixel cls = Pixel::kFree;
+      if (img.at<uint8_t>(y, x) <= 250) {
+        cls = !bare.empty() && bare.at<uint8_t>(y, x) > 250 ? Pixel::kFurniture : Pixel::kWall;
+      }
+      px[static_cast<size_t>(y) * img.cols + x] = cls;
     }
   return worldFromPixels(px, img.cols, img.rows, opt.resolution, {0.0, 0.0}, opt, path);
 }

@@ -49,7 +49,9 @@ struct ImportOptions {
 };
 /// A ROS map_server YAML (image, resolution, origin, negate, occupied_thresh, free_thresh).
 World importRosMap(const std::string& yaml_path, const ImportOptions& options);
-/// A bare PNG/PGM: black is wall, white free, grey (furniture maps) low obstacles.
+/// A bare PNG/PGM: white (> 250) is free floor, everything else wall. For
+/// NAME_furnitures.png beside NAME.png, what is free in NAME.png but not in
+/// the furnished plan becomes obstacles `furniture_height` high.
 World importImage(const std::string& image_path, const ImportOptions& options);
 /// Gazebo SDF: every <box> collision with its composed pose becomes a box;
 /// other geometry is skipped and counted in one warning on stderr.

@@ -1,0 +1,92 @@
+// End-to-end checks of the trolleybot executable: outputs, exit codes, messages.
+
+#include <gtest/gtest.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+namespace {
+
+struct CmdResult {
+  int code;
+  std::string out;
+};
+
+CmdResult run(const std::string& args) {
+  const std::string cmd = std::string(TROLLEYBOT_BIN) + " " + args + " 2>&1";
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
+  std::string out;
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe.get())) > 0) out.append(buf.data(), n);
+  const int status = pclose(pipe.release());
+  return {WEXITSTATUS(status), out};
+}
+
+std::string tmp(const std::string& name) { return (std::filesystem::temp_directory_path() / name).string(); }
+
+TEST(Cli, HelpExitsZeroAndListsCommands) {
+  const CmdResult r = run("--help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("sim"), std::string::npos);
+  const CmdResult s = run("sim --help");
+  EXPECT_EQ(s.code, 0);
+  EXPECT_NE(s.out.find("render WORLD"), std::string::npos);
+  EXPECT_NE(s.out.find("gen:terminal"), std::string::npos);
+}
+
+TEST(Cli, RenderWritesAPng) {
+  const std::string out = tmp("trolleybot_cli_world.png");
+  std::filesystem::remove(out);
+  const CmdResult r = run("sim render 'gen:terminal?seed=3&trolleys=8' -o " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_TRUE(std::filesystem::exists(out));
+  EXPECT_GT(std::filesystem::file_size(out), 5000u);
+}
+
+TEST(Cli, ScanWritesAnOrganizedLabelledPcd) {
+  const std::string out = tmp("trolleybot_cli_scan.pcd");
+  const CmdResult r = run("sim scan 'gen:office?seed=1&trolleys=4' --pose 3,10,0 -o " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  pcl::PointCloud<pcl::PointXYZL> cloud;
+  ASSERT_EQ(pcl::io::loadPCDFile(out, cloud), 0);
+  EXPECT_EQ(cloud.width, 1024u);
+  EXPECT_EQ(cloud.height, 64u);
+  int floor = 0, walls = 0, valid = 0;
+  for (const auto& p : cloud.points) {
+    if (!std::isfinite(p.x)) continue;
+    ++valid;
+    floor += p.label == 1;
+    walls += p.label == 3;
+  }
+  EXPECT_GT(valid, 30000);
+  EXPECT_GT(floor, 1000);
+  EXPECT_GT(walls, 1000);
+}
+
+TEST(Cli, BadInputGivesOneClearMessageAndExitTwo) {
+  const CmdResult world = run("sim render gen:airport -o " + tmp("x.png"));
+  EXPECT_EQ(world.code, 2);
+  EXPECT_NE(world.out.find("unknown generator 'airport'"), std::string::npos) << world.out;
+  const CmdResult pose = run("sim scan 'gen:office' --pose 1,2 -o " + tmp("x.pcd"));
+  EXPECT_EQ(pose.code, 2);
+  EXPECT_NE(pose.out.find("--pose"), std::string::npos) << pose.out;
+  const CmdResult opt = run("sim render gen:office --out x.png");
+  EXPECT_EQ(opt.code, 2);
+  EXPECT_NE(opt.out.find("unknown option"), std::string::npos) << opt.out;
+  const CmdResult missing = run("sim render /nonexistent/world.yaml -o " + tmp("x.png"));
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.out.find("/nonexistent/world.yaml"), std::string::npos) << missing.out;
+  const CmdResult inside = run("sim scan 'gen:office?seed=1' --pose 0,0,0 -o " + tmp("x.pcd"));
+  EXPECT_EQ(inside.code, 2);
+  EXPECT_NE(inside.out.find("collides"), std::string::npos) << inside.out;
+  const CmdResult scan_param = run("sim scan gen:office --pose 2,10,0 -o " + tmp("x.pcd") + " --set sim.lidar.rowz=3");
+  EXPECT_EQ(scan_param.code, 2);
+  EXPECT_NE(scan_param.out.find("rowz"), std::string::npos) << scan_param.out;
+}
+
+}  // namespace

@@ -1,0 +1,166 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "common/errors.h"
+#include "hw/sim/floor_grid.h"
+#include "hw/sim/world_io.h"
+
+namespace trolleybot::hw::sim {
+namespace {
+
+const std::string kIpa = std::string(TROLLEYBOT_SHARED_DATA) + "/floorplans/ipa/";
+const std::string kSdf = std::string(TROLLEYBOT_SHARED_DATA) + "/gazebo/turtlebot3_house.sdf";
+
+#define REQUIRE_DATA(path) \
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "shared data not found: " << (path)
+
+/// Free area of the image itself: white pixels times the pixel area.
+double imageFreeArea(const std::string& png, double res) {
+  const cv::Mat img = cv::imread(png, cv::IMREAD_GRAYSCALE);
+  return cv::countNonZero(img > 250) * res * res;
+}
+
+class IpaImport : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(IpaImport, ExtrudesWallsWithTheImagesFreeAreaAndExtent) {
+  const std::string png = kIpa + GetParam() + ".png";
+  REQUIRE_DATA(png);
+  ImportOptions opt;
+  opt.resolution = 0.05;
+  opt.trolleys = 2;
+  const World w = importImage(png, opt);
+  const cv::Mat img = cv::imread(png, cv::IMREAD_GRAYSCALE);
+  EXPECT_NEAR(w.bounds_max.x() - w.bounds_min.x(), img.cols * 0.05, 1e-6);
+  EXPECT_NEAR(w.bounds_max.y() - w.bounds_min.y(), img.rows * 0.05, 1e-6);
+  int walls = 0;
+  for (const auto& s : w.solids) walls += s.label == PointClass::kWall;
+  EXPECT_GT(walls, 20);
+  const double image_free = imageFreeArea(png, 0.05);
+  const FloorGrid grid(w, 0.05, false);
+  EXPECT_NEAR(grid.freeArea(), image_free, 0.03 * image_free);
+  EXPECT_EQ(w.trolleys.size(), 2u);
+  // Start and dock are on free floor.
+  EXPECT_TRUE(grid.isFree(grid.cellIndex(w.start.position())));
+  EXPECT_TRUE(grid.isFree(grid.cellIndex(w.dock.pose.position())));
+}
+
+INSTANTIATE_TEST_SUITE_P(Buildings, IpaImport,
+                         ::testing::Values("lab_a_scan", "lab_ipa", "office_a", "office_e", "Freiburg52_scan"));
+
+TEST(IpaImport, FurnitureGreyBecomesLowObstacles) {
+  const std::string png = kIpa + "office_a_furnitures.png";
+  REQUIRE_DATA(png);
+  ImportOptions opt;
+  opt.furniture_height = 0.8;
+  const World w = importImage(png, opt);
+  int furniture = 0;
+  for (const auto& s : w.solids) {
+    if (s.label != PointClass::kObstacle) continue;
+    ++furniture;
+    EXPECT_DOUBLE_EQ(s.z_max, 0.8);
+  }
+  EXPECT_GT(furniture, 10);
+  // The furnished map has less free floor than the bare one.
+  const World bare = importImage(kIpa + "office_a.png", opt);
+  EXPECT_LT(FloorGrid(w, 0.05, false).freeArea(), FloorGrid(bare, 0.05, false).freeArea());
+}
+
+TEST(RosMapImport, ReadsMapServerYamlWithOrigin) {
+  const std::string png = kIpa + "lab_ipa.png";
+  REQUIRE_DATA(png);
+  const auto dir = std::filesystem::temp_directory_path() / "trolleybot_rosmap";
+  std::filesystem::create_directories(dir);
+  const auto yaml = dir / "map.yaml";
+  std::ofstream(yaml) << "image: " << png << "\nresolution: 0.05\norigin: [-10.0, -5.0, 0.0]\n"
+                      << "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  const World w = loadWorld(yaml.string() + "?ceiling=2.8");
+  EXPECT_NEAR(w.bounds_min.x(), -10.0, 1e-9);
+  EXPECT_NEAR(w.bounds_min.y(), -5.0, 1e-9);
+  EXPECT_DOUBLE_EQ(w.default_ceiling, 2.8);
+  const double image_free = imageFreeArea(png, 0.05);
+  EXPECT_NEAR(FloorGrid(w, 0.05, false).freeArea(), image_free, 0.03 * image_free);
+
+  std::ofstream(yaml) << "image: missing.png\nresolution: 0.05\norigin: [0, 0, 0]\n";
+  EXPECT_THROW(loadWorld(yaml.string()), InputError);
+  std::ofstream(yaml) << "image: " << png << "\nresolution: 0.05\norigin: [0, 0, 0]\nnegat: 1\n";
+  try {
+    loadWorld(yaml.string());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("negat"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ImageImport, UnreadableImageIsAnInputError) {
+  const auto path = std::filesystem::temp_directory_path() / "trolleybot_not_an_image.png";
+  std::ofstream(path) << "this is not a png";
+  try {
+    loadWorld(path.string());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot decode"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(SdfImport, TurtlebotHouseBoxesWithComposedPoses) {
+  REQUIRE_DATA(kSdf);
+  int skipped = 0;
+  ImportOptions opt;
+  opt.ceiling = 0.0;  // auto: the tallest wall
+  const World w = importSdf(kSdf, opt, &skipped);
+  int walls = 0;
+  for (const auto& s : w.solids) walls += s.label == PointClass::kWall;
+  EXPECT_GT(walls, 30);
+  EXPECT_GT(skipped, 0);  // the furniture meshes
+  EXPECT_NEAR(w.default_ceiling, 2.5, 1e-6);
+  // Wall_101 is a 4.5 m x 0.15 m box at (-0.05, 3.1) turned by -90°: it runs along y.
+  bool found = false;
+  for (const auto& s : w.solids) {
+    if ((s.center - Vec2(-0.05, 3.1)).norm() < 1e-6 && std::abs(2 * s.half_extent.x() - 4.5) < 1e-6) {
+      found = true;
+      const Polygon2 fp = s.footprint();
+      double ymin = 1e9, ymax = -1e9;
+      for (const auto& v : fp) { ymin = std::min(ymin, v.y()); ymax = std::max(ymax, v.y()); }
+      EXPECT_NEAR(ymax - ymin, 4.5, 1e-3);
+    }
+  }
+  EXPECT_TRUE(found);
+  // The house spans roughly 15 m x 10 m.
+  const Vec2 ext = w.bounds_max - w.bounds_min;
+  EXPECT_GT(ext.x(), 10.0);
+  EXPECT_LT(ext.x(), 25.0);
+  EXPECT_GT(ext.y(), 7.0);
+  EXPECT_LT(ext.y(), 20.0);
+}
+
+TEST(SdfImport, NoBoxesAndBrokenXmlAreInputErrors) {
+  const auto dir = std::filesystem::temp_directory_path();
+  const auto none = dir / "trolleybot_nobox.sdf";
+  std::ofstream(none) << "<?xml version='1.0'?>\n<sdf version='1.6'><world name='w'><model name='m'><link name='l'>"
+                         "<collision name='c'><geometry><sphere><radius>1</radius></sphere></geometry></collision>"
+                         "</link></model></world></sdf>\n";
+  try {
+    importSdf(none.string(), ImportOptions{});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no <box>"), std::string::npos) << e.what();
+  }
+  const auto broken = dir / "trolleybot_broken.sdf";
+  std::ofstream(broken) << "<?xml version='1.0'?>\n<sdf>\n<world>\n<model>\n</world>\n</sdf>\n";
+  try {
+    importSdf(broken.string(), ImportOptions{});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("trolleybot_broken.sdf:"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(none);
+  std::filesystem::remove(broken);
+}
+
+}  // namespace
+}  // namespace trolleybot::hw::sim
