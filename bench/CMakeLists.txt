@@ -1,1 +1,2 @@
-
+add_executable(sim_bench sim_bench.cpp)
+target_link_libraries(sim_bench PRIVATE trolleybot_sim benchmark::benchmark)

@@ -25,15 +25,24 @@ class Rng {
   /// Uniform integer in [lo, hi].
   int uniformInt(int lo, int hi) { return lo + static_cast<int>(uniform() * (hi - lo + 1)); }
   bool bernoulli(double p) { return uniform() < p; }
-  /// Standard normal (Box–Muller).
+  /// Standard normal (Box–Muller; each pair of uniforms gives two variates).
   double gaussian() {
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
     const double u1 = 1.0 - uniform();
     const double u2 = uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+    const double r = std::sqrt(-2.0 * std::log(u1));
+    spare_ = r * std::sin(2.0 * M_PI * u2);
+    has_spare_ = true;
+    return r * std::cos(2.0 * M_PI * u2);
   }
 
  private:
   std::mt19937_64 engine_;
+  double spare_ = 0.0;
+  bool has_spare_ = false;
 };
 
 }  // namespace trolleybot::hw::sim
