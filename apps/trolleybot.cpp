@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "apps/sim_commands.h"
+#include "apps/tsp_commands.h"
 #include "common/errors.h"
 
 namespace {
@@ -20,6 +21,7 @@ const char* kHelp =
     "commands:\n"
     "  demo [--world WORLD] [--out DIR]    the main job in the built-in simulator, with its report\n"
     "  sim ...                             the simulator: render, scan, export, sweep (trolleybot sim --help)\n"
+    "  tsp ...                             the TSP-PC solver on TSPLIB SOP files: solve, bench (trolleybot tsp --help)\n"
     "\n"
     "trolleybot <command> --help tells more.\n";
 
@@ -39,6 +41,7 @@ int main(int argc, char** argv) {
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   try {
     if (cmd == "sim") return trolleybot::apps::runSimCommand(rest);
+    if (cmd == "tsp") return trolleybot::apps::runTspCommand(rest);
     if (cmd == "demo") {
       if (!rest.empty() && (rest[0] == "--help" || rest[0] == "-h")) {
         std::puts("usage: trolleybot demo [--world WORLD] [--out DIR] [--seconds S] [--params FILE] [--set K=V]\n"

@@ -1,2 +1,5 @@
 add_executable(sim_bench sim_bench.cpp)
 target_link_libraries(sim_bench PRIVATE trolleybot_sim benchmark::benchmark)
+
+add_executable(tsp_bench tsp_bench.cpp)
+target_link_libraries(tsp_bench PRIVATE trolleybot_skills)

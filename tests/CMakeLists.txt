@@ -36,3 +36,7 @@ trolleybot_test(apps_test
 target_include_directories(apps_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(apps_test PRIVATE TROLLEYBOT_BIN="$<TARGET_FILE:trolleybot>")
 add_dependencies(apps_test trolleybot)
+
+trolleybot_test(skills_test
+  SOURCES skills/tsp_pc_solver_test.cpp
+  LIBS trolleybot_skills)

@@ -90,3 +90,44 @@ TEST(Cli, BadInputGivesOneClearMessageAndExitTwo) {
 }
 
 }  // namespace
+
+namespace {
+
+const std::string kSopDir = std::string(TROLLEYBOT_SHARED_DATA) + "/tsplib-sop";
+
+TEST(CliTsp, SolvePrintsCostStatusAndTour) {
+  if (!std::filesystem::exists(kSopDir)) GTEST_SKIP() << "no shared TSPLIB data";
+  const CmdResult r = run("tsp solve " + kSopDir + "/ESC07.sop --time 0.1");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("cost: 2125\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("status: optimal"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("tour: 1 "), std::string::npos) << r.out;
+}
+
+TEST(CliTsp, BenchPrintsOneRowPerInstanceAndTheMeanGap) {
+  if (!std::filesystem::exists(kSopDir)) GTEST_SKIP() << "no shared TSPLIB data";
+  const auto dir = std::filesystem::temp_directory_path() / "trolleybot_tsp_bench";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  for (const char* f : {"ESC07.sop", "ESC11.sop", "best_known.tsv"})
+    std::filesystem::create_symlink(kSopDir + "/" + f, dir / f);
+  const CmdResult r = run("tsp bench " + dir.string() + " --time 0.1");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("ESC07"), std::string::npos);
+  EXPECT_NE(r.out.find("ESC11"), std::string::npos);
+  EXPECT_NE(r.out.find("mean gap: 0.00 % over 2 instances (2 at best known)"), std::string::npos) << r.out;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliTsp, BadFileExitsTwoWithTheLine) {
+  const std::string f = tmp("trolleybot_bad.sop");
+  std::FILE* out = std::fopen(f.c_str(), "w");
+  std::fputs("NAME: x\nTYPE: TSP\n", out);
+  std::fclose(out);
+  const CmdResult r = run("tsp solve " + f);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.out.find("trolleybot_bad.sop:2"), std::string::npos) << r.out;
+  EXPECT_EQ(run("tsp solve " + f + " --time abc").code, 2);
+}
+
+}  // namespace

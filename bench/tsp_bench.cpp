@@ -1,0 +1,86 @@
+// TSP-PC solver on exploration-size instances (issue 4): 20-80 targets in
+// four precedence groups with Euclidean-like asymmetric costs, the shape of
+// the mission's target-selection problem (paper Sec. IV-C). For each size and
+// seed: a 1 s reference run, then the configurations the mission could use;
+// prints median solve time and the gap to the reference.
+//
+//   build/bench/tsp_bench [--seeds N] [--reference-seconds S]
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "../tests/skills/tsp_test_util.h"
+#include "skills/tsp_pc_solver.h"
+
+using namespace trolleybot::skills;
+
+namespace {
+
+struct Config {
+  const char* name;
+  double time_limit;
+  int64_t iterations;
+  int max_segment;
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int seeds = 10;
+  double reference_seconds = 1.0;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--seeds")) seeds = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--reference-seconds")) reference_seconds = std::atof(argv[i + 1]);
+  }
+  const std::vector<Config> configs{{"4 ms", 0.004, -1, 0},
+                                    {"4 ms seg<=12", 0.004, -1, 12},
+                                    {"4 ms seg<=6", 0.004, -1, 6},
+                                    {"1000 kicks", 10.0, 1000, 0}};
+  std::printf("%-8s %-12s %12s %12s %12s %10s\n", "targets", "config", "median ms", "mean gap %", "max gap %",
+              "at ref");
+  for (int m : {20, 40, 60, 80}) {
+    std::vector<double> ref_cost(seeds);
+    std::vector<SopProblem> problems;
+    for (int s = 0; s < seeds; ++s) {
+      problems.push_back(groupedTargetsProblem(trolleybot::skills::testing::euclideanLikeCosts(m + 1, 1000 + s),
+                                               trolleybot::skills::testing::randomGroups(m, 1000 + s)));
+      TspPcOptions o;
+      o.time_limit = reference_seconds;
+      o.seed = 77;
+      ref_cost[s] = TspPcSolver(o).solve(problems[s]).cost;
+    }
+    for (const auto& c : configs) {
+      std::vector<double> ms, gaps;
+      int at_ref = 0;
+      for (int s = 0; s < seeds; ++s) {
+        TspPcOptions o;
+        o.time_limit = c.time_limit;
+        o.max_iterations = c.iterations;
+        o.max_segment = c.max_segment;
+        o.seed = 1 + s;
+        const auto t0 = std::chrono::steady_clock::now();
+        const TspPcResult r = TspPcSolver(o).solve(problems[s]);
+        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        const double gap = 100.0 * (r.cost - ref_cost[s]) / ref_cost[s];
+        gaps.push_back(gap);
+        at_ref += gap <= 1e-9;
+      }
+      double mean = 0.0;
+      for (double g : gaps) mean += g;
+      mean /= gaps.size();
+      std::printf("%-8d %-12s %12.2f %12.3f %12.3f %7d/%d\n", m, c.name, median(ms), mean,
+                  *std::max_element(gaps.begin(), gaps.end()), at_ref, seeds);
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
