@@ -41,10 +41,8 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--seeds")) seeds = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--reference-seconds")) reference_seconds = std::atof(argv[i + 1]);
   }
-  const std::vector<Config> configs{{"4 ms", 0.004, -1, 0},
-                                    {"4 ms seg<=12", 0.004, -1, 12},
-                                    {"4 ms seg<=6", 0.004, -1, 6},
-                                    {"1000 kicks", 10.0, 1000, 0}};
+  // The segment caps were tried too (max_segment 6 and 12): worse at 40-80 targets.
+  const std::vector<Config> configs{{"4 ms", 0.004, -1, 0}, {"1000 kicks", 10.0, 1000, 0}};
   std::printf("%-8s %-12s %12s %12s %12s %10s\n", "targets", "config", "median ms", "mean gap %", "max gap %",
               "at ref");
   for (int m : {20, 40, 60, 80}) {

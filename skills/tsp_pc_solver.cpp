@@ -416,7 +416,7 @@ TspPcResult TspPcSolver::solve(const SopProblem& p, const std::vector<int>* warm
   double best_cost = ls.cost();
 
   const int max_len = std::max(2, std::min(in.n / 10, 8));
-  const int64_t restart_after = 30 + 5 * static_cast<int64_t>(in.n);
+  const int64_t restart_after = 30 + 2 * static_cast<int64_t>(in.n);
   int64_t since_improvement = 0;
   auto budget_left = [&]() {
     if (options_.max_iterations >= 0 && r.iterations >= options_.max_iterations) return false;
