@@ -33,6 +33,7 @@ find_package(PCL 1.10 REQUIRED COMPONENTS common io surface)
 set(TROLLEYBOT_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test data")
 
 add_subdirectory(common)
+add_subdirectory(bt)
 add_subdirectory(world_model)
 add_subdirectory(skills)
 add_subdirectory(hw)

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/bt_commands.h"
 #include "apps/sim_commands.h"
 #include "apps/tsp_commands.h"
 #include "common/errors.h"
@@ -21,6 +22,7 @@ const char* kHelp =
     "commands:\n"
     "  demo [--world WORLD] [--out DIR]    the main job in the built-in simulator, with its report\n"
     "  sim ...                             the simulator: render, scan, export, sweep (trolleybot sim --help)\n"
+    "  bt ...                              the behavior-tree engine: run any tree, print the palette (trolleybot bt --help)\n"
     "  tsp ...                             the TSP-PC solver on TSPLIB SOP files: solve, bench (trolleybot tsp --help)\n"
     "\n"
     "trolleybot <command> --help tells more.\n";
@@ -42,6 +44,7 @@ int main(int argc, char** argv) {
   try {
     if (cmd == "sim") return trolleybot::apps::runSimCommand(rest);
     if (cmd == "tsp") return trolleybot::apps::runTspCommand(rest);
+    if (cmd == "bt") return trolleybot::apps::runBtCommand(rest);
     if (cmd == "demo") {
       if (!rest.empty() && (rest[0] == "--help" || rest[0] == "-h")) {
         std::puts("usage: trolleybot demo [--world WORLD] [--out DIR] [--seconds S] [--params FILE] [--set K=V]\n"

@@ -40,3 +40,7 @@ add_dependencies(apps_test trolleybot)
 trolleybot_test(skills_test
   SOURCES skills/tsp_pc_solver_test.cpp
   LIBS trolleybot_skills)
+
+trolleybot_test(bt_test
+  SOURCES bt/controls_test.cpp bt/decorators_test.cpp bt/blackboard_script_test.cpp bt/xml_loading_test.cpp
+  LIBS trolleybot_bt)

@@ -131,3 +131,68 @@ TEST(CliTsp, BadFileExitsTwoWithTheLine) {
 }
 
 }  // namespace
+
+namespace {
+
+std::string writeTree(const std::string& name, const std::string& xml) {
+  const std::string path = tmp(name);
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  std::fputs(xml.c_str(), f);
+  std::fclose(f);
+  return path;
+}
+
+TEST(CliBt, RunPrintsStatusTicksAndTheBlackboard) {
+  const std::string tree = writeTree("trolleybot_cli_tree.xml", R"(<root BTCPP_format="4">
+  <BehaviorTree ID="Main">
+    <Sequence>
+      <Script code="n := 0; name := 'trolley'; ok := true; ratio := 0.5"/>
+      <Repeat num_cycles="3"><Script code="n += 1"/></Repeat>
+      <Sleep msec="30"/>
+    </Sequence>
+  </BehaviorTree>
+</root>)");
+  const CmdResult r = run("bt run " + tree + " --tick-ms 10");
+  EXPECT_EQ(r.code, 0) << r.out;
+  // Repeat hands back the flow after each instant success (2 ticks), then the
+  // Sleep needs ticks at 0, 10, 20 and 30 ms.
+  EXPECT_NE(r.out.find("status: SUCCESS\nticks: 6\nblackboard: {\"n\": 3, \"name\": \"trolley\", \"ok\": true, \"ratio\": 0.5}\n"),
+            std::string::npos)
+      << r.out;
+  const CmdResult traced = run("bt run " + tree + " --trace");
+  EXPECT_NE(traced.out.find("[0.000] Main/Sequence: IDLE -> RUNNING"), std::string::npos) << traced.out;
+  EXPECT_NE(traced.out.find("Main/Sequence/Sleep: RUNNING -> SUCCESS"), std::string::npos) << traced.out;
+}
+
+TEST(CliBt, ExitCodesForFailureRunningAndLoadErrors) {
+  const std::string fail = writeTree("trolleybot_cli_fail.xml",
+                                     R"(<root BTCPP_format="4"><BehaviorTree ID="M"><AlwaysFailure/></BehaviorTree></root>)");
+  const CmdResult f = run("bt run " + fail);
+  EXPECT_EQ(f.code, 1);
+  EXPECT_NE(f.out.find("status: FAILURE\nticks: 1\nblackboard: {}"), std::string::npos) << f.out;
+  const std::string slow = writeTree("trolleybot_cli_slow.xml",
+                                     R"(<root BTCPP_format="4"><BehaviorTree ID="M"><Sleep msec="1000"/></BehaviorTree></root>)");
+  const CmdResult s = run("bt run " + slow + " --max-ticks 5");
+  EXPECT_EQ(s.code, 1);
+  EXPECT_NE(s.out.find("status: RUNNING\nticks: 5\n"), std::string::npos) << s.out;
+  const std::string bad = writeTree("trolleybot_cli_bad.xml",
+                                    "<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"M\">\n<Sequense/>\n</BehaviorTree></root>");
+  const CmdResult b = run("bt run " + bad);
+  EXPECT_EQ(b.code, 2);
+  EXPECT_NE(b.out.find("trolleybot_cli_bad.xml:3"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("did you mean 'Sequence'"), std::string::npos) << b.out;
+  EXPECT_EQ(run("bt run " + fail + " --max-ticks zero").code, 2);
+  const std::string two = writeTree("trolleybot_cli_two.xml", R"(<root BTCPP_format="4">
+    <BehaviorTree ID="A"><AlwaysFailure/></BehaviorTree><BehaviorTree ID="B"><AlwaysSuccess/></BehaviorTree></root>)");
+  EXPECT_EQ(run("bt run " + two).code, 2);
+  EXPECT_EQ(run("bt run " + two + " --tree B").code, 0);
+}
+
+TEST(CliBt, ModelsPrintsThePalette) {
+  const CmdResult r = run("bt models");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("<TreeNodesModel>"), std::string::npos);
+  EXPECT_NE(r.out.find("<Decorator ID=\"RetryUntilSuccessful\">"), std::string::npos) << r.out.substr(0, 400);
+}
+
+}  // namespace

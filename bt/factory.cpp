@@ -1,0 +1,525 @@
+#include "bt/factory.h"
+
+#include <tinyxml2.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "common/yaml_node.h"  // closestMatch
+
+namespace trolleybot::bt {
+
+void registerBuiltinNodes(BehaviorTreeFactory& factory);
+
+TreeLoadError::TreeLoadError(const std::string& f, int l, const std::string& p, const std::string& what)
+    : std::runtime_error((l > 0 ? f + ":" + std::to_string(l) : f) + (p.empty() ? "" : ": " + p) + ": " + what),
+      file(f),
+      line(l),
+      node_path(p) {}
+
+Tree::Tree() : context_(std::make_unique<TreeContext>()) {}
+Tree::~Tree() {
+  // Nodes refer to the context and to each other: destroy them first.
+  nodes_.clear();
+}
+Tree::Tree(Tree&&) noexcept = default;
+Tree& Tree::operator=(Tree&&) noexcept = default;
+
+NodeStatus Tree::tickOnce() {
+  if (!root_) throw LogicError("empty tree");
+  try {
+    const NodeStatus s = root_->executeTick();
+    // As BT.CPP's tickRoot: a completed root is reset for the next run.
+    if (isStatusCompleted(s)) root_->resetStatus();
+    return s;
+  } catch (...) {
+    haltTree();
+    throw;
+  }
+}
+
+void Tree::haltTree() {
+  if (!root_) return;
+  root_->haltNode();
+  // In case a node did not propagate the halt to its children.
+  for (auto& n : nodes_)
+    if (n->status() == NodeStatus::RUNNING) n->haltNode();
+  for (auto& n : nodes_) n->resetStatus();
+}
+
+void Tree::subscribe(TreeContext::Observer observer) { context_->observers.push_back(std::move(observer)); }
+
+namespace {
+
+using tinyxml2::XMLDocument;
+using tinyxml2::XMLElement;
+
+const std::map<std::string, PreCond> kPre{{"_failureIf", PreCond::kFailureIf},
+                                          {"_successIf", PreCond::kSuccessIf},
+                                          {"_skipIf", PreCond::kSkipIf},
+                                          {"_while", PreCond::kWhile}};
+const std::map<std::string, PostCond> kPost{{"_onSuccess", PostCond::kOnSuccess},
+                                            {"_onFailure", PostCond::kOnFailure},
+                                            {"_post", PostCond::kPost},
+                                            {"_onHalted", PostCond::kOnHalted}};
+
+struct TreeDef {
+  const XMLElement* element;
+  std::string file;
+};
+
+}  // namespace
+
+struct BehaviorTreeFactory::Impl {
+  explicit Impl(const BehaviorTreeFactory& f) : factory(f) {}
+  const BehaviorTreeFactory& factory;
+  std::vector<std::unique_ptr<XMLDocument>> docs;
+  std::map<std::string, TreeDef> trees;
+  std::string main_from_xml;
+  Tree* tree = nullptr;
+  uint16_t next_uid = 1;
+
+  [[noreturn]] void fail(const std::string& file, const XMLElement* e, const std::string& path, const std::string& what) {
+    throw TreeLoadError(file, e ? e->GetLineNum() : 0, path, what);
+  }
+
+  void loadDocument(const std::string& text, const std::string& source, const std::string& base_dir,
+                    std::vector<std::string>& stack, bool is_main) {
+    auto doc = std::make_unique<XMLDocument>();
+    if (doc->Parse(text.c_str(), text.size()) != tinyxml2::XML_SUCCESS) {
+      throw TreeLoadError(source, doc->ErrorLineNum(), "", std::string("XML syntax error: ") + doc->ErrorStr());
+    }
+    const XMLElement* root = doc->RootElement();
+    if (!root || std::string(root->Name()) != "root") fail(source, root, "", "the document element must be <root>");
+    if (const char* fmt = root->Attribute("BTCPP_format")) {
+      if (std::string(fmt) != "4")
+        fail(source, root, "", std::string("BTCPP_format=\"") + fmt + "\" is not supported; expected \"4\"");
+    }
+    if (is_main) {
+      if (const char* m = root->Attribute("main_tree_to_execute")) main_from_xml = m;
+    }
+    for (const XMLElement* e = root->FirstChildElement(); e; e = e->NextSiblingElement()) {
+      const std::string tag = e->Name();
+      if (tag == "include") {
+        const char* p = e->Attribute("path");
+        if (!p) fail(source, e, "", "<include> needs a path attribute");
+        if (e->Attribute("ros_pkg")) fail(source, e, "", "<include ros_pkg=...> is not supported; give a path");
+        std::filesystem::path inc(p);
+        if (inc.is_relative()) inc = std::filesystem::path(base_dir) / inc;
+        std::error_code ec;
+        const auto canonical = std::filesystem::weakly_canonical(inc, ec).string();
+        if (std::find(stack.begin(), stack.end(), canonical) != stack.end()) {
+          std::string chain;
+          for (const auto& s : stack) chain += s + " -> ";
+          fail(source, e, "", "include cycle: " + chain + canonical);
+        }
+        std::ifstream f(inc);
+        if (!f) fail(source, e, "", "cannot read included file '" + inc.string() + "'");
+        std::stringstream ss;
+        ss << f.rdbuf();
+        stack.push_back(canonical);
+        loadDocument(ss.str(), inc.string(), inc.parent_path().string(), stack, false);
+        stack.pop_back();
+      } else if (tag == "BehaviorTree") {
+        const char* id = e->Attribute("ID");
+        if (!id) fail(source, e, "", "<BehaviorTree> needs an ID attribute");
+        if (trees.count(id)) fail(source, e, "", std::string("BehaviorTree '") + id + "' is defined twice");
+        int children = 0;
+        for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) ++children;
+        if (children != 1) fail(source, e, id, "a <BehaviorTree> must have exactly one child, it has " + std::to_string(children));
+        trees[id] = {e, source};
+      } else if (tag == "TreeNodesModel") {
+        continue;  // palette for Groot; the factory knows the real models
+      } else {
+        fail(source, e, "", "unexpected <" + tag + "> under <root>; expected <BehaviorTree>, <include> or <TreeNodesModel>");
+      }
+    }
+    docs.push_back(std::move(doc));
+  }
+
+  std::vector<std::string> knownIds() const {
+    std::vector<std::string> ids;
+    for (const auto& kv : factory.manifests_) ids.push_back(kv.first);
+    ids.push_back("SubTree");
+    return ids;
+  }
+
+  Script parseScript(const std::string& text, const std::string& attr, const std::string& file, const XMLElement* e,
+                     const std::string& path) {
+    try {
+      return Script::parse(text);
+    } catch (const ScriptError& err) {
+      fail(file, e, path, "script in '" + attr + "' at column " + std::to_string(err.column) + ": " + err.what() +
+                               " (in \"" + text + "\")");
+    }
+  }
+
+  /// Builds the node for element `e` and its children; returns it.
+  TreeNode* build(const XMLElement* e, const std::string& file, const std::string& parent_path,
+                  const Blackboard::Ptr& bb, std::vector<std::string>& subtree_stack) {
+    const std::string tag = e->Name();
+    std::string id = tag;
+    const bool explicit_form = tag == "Action" || tag == "Condition" || tag == "Control" || tag == "Decorator";
+    if (explicit_form) {
+      const char* a = e->Attribute("ID");
+      if (!a) fail(file, e, parent_path, "<" + tag + "> needs an ID attribute");
+      id = a;
+    }
+    const char* name_attr = e->Attribute("name");
+    // A SubTree instance is named after the tree it instantiates.
+    const char* sub_attr = id == "SubTree" ? e->Attribute("ID") : nullptr;
+    const std::string name = name_attr ? name_attr : (sub_attr ? sub_attr : id);
+    const std::string path = parent_path.empty() ? name : parent_path + "/" + name;
+
+    NodeConfig cfg;
+    cfg.blackboard = bb;
+    cfg.context = tree->context_.get();
+    cfg.path = path;
+    std::map<std::string, std::string> attrs;
+
+    if (id == "SubTree") {
+      const char* sub = e->Attribute("ID");
+      if (!sub) fail(file, e, path, "<SubTree> needs an ID attribute");
+      const std::string sub_id = sub;
+      auto def = trees.find(sub_id);
+      if (def == trees.end()) {
+        std::vector<std::string> ids;
+        for (const auto& kv : trees) ids.push_back(kv.first);
+        const std::string guess = closestMatch(sub_id, ids);
+        fail(file, e, path, "unknown SubTree '" + sub_id + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
+      }
+      if (std::find(subtree_stack.begin(), subtree_stack.end(), sub_id) != subtree_stack.end()) {
+        std::string chain;
+        for (const auto& s : subtree_stack) chain += s + " -> ";
+        fail(file, e, path, "recursive SubTree: " + chain + sub_id);
+      }
+      if (e->FirstChildElement()) fail(file, e, path, "<SubTree> must not have children");
+      auto child_bb = Blackboard::create(bb);
+      tree->blackboards_.push_back(child_bb);
+      cfg.registration_id = "SubTree";
+      cfg.uid = next_uid++;
+      for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next()) {
+        const std::string key = a->Name(), value = a->Value();
+        attrs[key] = value;
+        if (key == "ID" || key == "name" || key == "_uid" || key == "_fullpath") continue;
+        if (key == "_autoremap") {
+          try {
+            child_bb->enableAutoRemapping(convertFromString<bool>(value));
+          } catch (const std::exception& ex) {
+            fail(file, e, path, std::string("_autoremap: ") + ex.what());
+          }
+          continue;
+        }
+        if (kPre.count(key)) {
+          cfg.pre[static_cast<size_t>(kPre.at(key))] = parseScript(value, key, file, e, path);
+          continue;
+        }
+        if (kPost.count(key)) {
+          cfg.post[static_cast<size_t>(kPost.at(key))] = parseScript(value, key, file, e, path);
+          continue;
+        }
+        if (!key.empty() && key[0] == '_') fail(file, e, path, "unknown attribute '" + key + "'");
+        if (auto k = blackboardKey(value, key)) child_bb->addSubtreeRemapping(key, *k);
+        else child_bb->set(key, Any(value));  // a literal on a SubTree port
+      }
+      auto node = std::make_unique<SubTreeNode>(name, cfg);
+      SubTreeNode* raw = node.get();
+      raw->setSubtreeID(sub_id);
+      tree->nodes_.push_back(std::move(node));
+      tree->attributes_[raw] = attrs;
+      subtree_stack.push_back(sub_id);
+      const XMLElement* sub_root = def->second.element->FirstChildElement();
+      raw->setChild(build(sub_root, def->second.file, path, child_bb, subtree_stack));
+      subtree_stack.pop_back();
+      return raw;
+    }
+
+    auto mit = factory.manifests_.find(id);
+    if (mit == factory.manifests_.end()) {
+      const std::string guess = closestMatch(id, knownIds());
+      fail(file, e, path, "unknown node type '" + id + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
+    }
+    const NodeManifest& m = mit->second;
+    if (explicit_form) {
+      const bool ok = (tag == "Action" && m.type == NodeType::ACTION) ||
+                      (tag == "Condition" && m.type == NodeType::CONDITION) ||
+                      (tag == "Control" && m.type == NodeType::CONTROL) ||
+                      (tag == "Decorator" && m.type == NodeType::DECORATOR);
+      if (!ok) fail(file, e, path, "'" + id + "' is a " + toStr(m.type) + ", not a " + tag);
+    }
+    cfg.registration_id = id;
+    cfg.manifest = &m.ports;
+    cfg.uid = next_uid++;
+    for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next()) {
+      const std::string key = a->Name(), value = a->Value();
+      attrs[key] = value;
+      if (key == "name" || (explicit_form && key == "ID") || key == "_uid" || key == "_fullpath") continue;
+      if (kPre.count(key)) {
+        cfg.pre[static_cast<size_t>(kPre.at(key))] = parseScript(value, key, file, e, path);
+        continue;
+      }
+      if (kPost.count(key)) {
+        cfg.post[static_cast<size_t>(kPost.at(key))] = parseScript(value, key, file, e, path);
+        continue;
+      }
+      auto port = m.ports.find(key);
+      if (port == m.ports.end()) {
+        std::vector<std::string> names;
+        std::string list;
+        for (const auto& p : m.ports) {
+          names.push_back(p.first);
+          list += (list.empty() ? "" : ", ") + p.first;
+        }
+        const std::string guess = closestMatch(key, names);
+        fail(file, e, path, "'" + id + "' has no port '" + key + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
+                                 (list.empty() ? "; it has no ports" : "; its ports: " + list));
+      }
+      const PortInfo& info = port->second;
+      if (!blackboardKey(value, key)) {
+        if (info.direction == PortDirection::OUTPUT)
+          fail(file, e, path, "output port '" + key + "' must name a blackboard entry, like \"{" + key + "}\", got \"" + value + "\"");
+        if (info.parse) {
+          try {
+            // Integer ports also accept registered enum names.
+            if (!(tree->context_->enums.count(value) && (info.type == typeid(int) || info.type == typeid(int64_t) ||
+                                                         info.type == typeid(unsigned))))
+              info.parse(value);
+          } catch (const std::exception& ex) {
+            fail(file, e, path, "port '" + key + "' expects " + info.type_name + ": " + ex.what());
+          }
+        }
+      }
+      cfg.ports[key] = value;
+    }
+    for (const auto& [pname, info] : m.ports) {
+      if (info.direction != PortDirection::OUTPUT && !info.default_value && !cfg.ports.count(pname))
+        fail(file, e, path, "missing required port '" + pname + "' of " + id);
+    }
+    int children = 0;
+    for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) ++children;
+    if (children < m.min_children || (m.max_children >= 0 && children > m.max_children)) {
+      std::string expected = m.max_children < 0 ? "at least " + std::to_string(m.min_children)
+                             : m.min_children == m.max_children ? std::to_string(m.min_children)
+                                                                : std::to_string(m.min_children) + " to " + std::to_string(m.max_children);
+      fail(file, e, path, "'" + id + "' needs " + expected + " child" + (expected == "1" ? "" : "ren") + ", it has " +
+                               std::to_string(children));
+    }
+    std::unique_ptr<TreeNode> node;
+    try {
+      node = factory.builders_.at(id)(name, cfg);
+    } catch (const ScriptError& err) {
+      fail(file, e, path, "script at column " + std::to_string(err.column) + ": " + err.what());
+    } catch (const std::exception& err) {
+      fail(file, e, path, std::string("cannot create the node: ") + err.what());
+    }
+    TreeNode* raw = node.get();
+    tree->nodes_.push_back(std::move(node));
+    tree->attributes_[raw] = attrs;
+    for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+      TreeNode* child = build(c, file, path, bb, subtree_stack);
+      if (auto* ctrl = dynamic_cast<ControlNode*>(raw)) ctrl->addChild(child);
+      else if (auto* deco = dynamic_cast<DecoratorNode*>(raw)) deco->setChild(child);
+    }
+    return raw;
+  }
+};
+
+BehaviorTreeFactory::BehaviorTreeFactory() {
+  registerBuiltinNodes(*this);
+  for (const auto& kv : manifests_) builtins_.insert(kv.first);
+}
+
+void BehaviorTreeFactory::registerBuilder(const NodeManifest& manifest, Builder builder) {
+  if (manifest.id.empty() || manifest.id == "SubTree" || manifest.id == "Action" || manifest.id == "Condition" ||
+      manifest.id == "Control" || manifest.id == "Decorator")
+    throw LogicError("invalid node ID '" + manifest.id + "'");
+  if (manifests_.count(manifest.id)) throw LogicError("node ID '" + manifest.id + "' is already registered");
+  manifests_[manifest.id] = manifest;
+  builders_[manifest.id] = std::move(builder);
+}
+
+namespace {
+class SimpleAction : public SyncActionNode {
+ public:
+  SimpleAction(const std::string& name, const NodeConfig& cfg, std::function<NodeStatus(TreeNode&)> fn)
+      : SyncActionNode(name, cfg), fn_(std::move(fn)) {}
+
+ protected:
+  NodeStatus tick() override { return fn_(*this); }
+
+ private:
+  std::function<NodeStatus(TreeNode&)> fn_;
+};
+class SimpleCondition : public ConditionNode {
+ public:
+  SimpleCondition(const std::string& name, const NodeConfig& cfg, std::function<NodeStatus(TreeNode&)> fn)
+      : ConditionNode(name, cfg), fn_(std::move(fn)) {}
+
+ protected:
+  NodeStatus tick() override { return fn_(*this); }
+
+ private:
+  std::function<NodeStatus(TreeNode&)> fn_;
+};
+}  // namespace
+
+void BehaviorTreeFactory::registerSimpleAction(const std::string& id, std::function<NodeStatus(TreeNode&)> fn,
+                                               PortsList ports) {
+  NodeManifest m{id, NodeType::ACTION, std::move(ports), "", 0, 0};
+  registerBuilder(m, [fn](const std::string& name, const NodeConfig& cfg) {
+    return std::unique_ptr<TreeNode>(new SimpleAction(name, cfg, fn));
+  });
+}
+
+void BehaviorTreeFactory::registerSimpleCondition(const std::string& id, std::function<NodeStatus(TreeNode&)> fn,
+                                                  PortsList ports) {
+  NodeManifest m{id, NodeType::CONDITION, std::move(ports), "", 0, 0};
+  registerBuilder(m, [fn](const std::string& name, const NodeConfig& cfg) {
+    return std::unique_ptr<TreeNode>(new SimpleCondition(name, cfg, fn));
+  });
+}
+
+Tree BehaviorTreeFactory::createTreeFromFile(const std::string& path, const std::string& main_tree,
+                                             Blackboard::Ptr blackboard, const Clock* clock) const {
+  std::ifstream f(path);
+  if (!f) throw TreeLoadError(path, 0, "", "cannot read file");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return createTreeFromText(ss.str(), main_tree, std::move(blackboard), clock, path,
+                            std::filesystem::path(path).parent_path().string());
+}
+
+namespace {
+const SteadyClock& steadyClock() {
+  static const SteadyClock c;
+  return c;
+}
+}  // namespace
+
+Tree BehaviorTreeFactory::createTreeFromText(const std::string& xml, const std::string& main_tree,
+                                             Blackboard::Ptr blackboard, const Clock* clock, const std::string& source,
+                                             const std::string& base_dir) const {
+  Tree tree;
+  tree.context_->clock = clock ? clock : &steadyClock();
+  tree.context_->enums = enums_;
+  Impl impl(*this);
+  impl.tree = &tree;
+  std::vector<std::string> stack;
+  std::error_code ec;
+  stack.push_back(std::filesystem::weakly_canonical(source, ec).string());
+  impl.loadDocument(xml, source, base_dir.empty() ? "." : base_dir, stack, true);
+  std::string main = main_tree.empty() ? impl.main_from_xml : main_tree;
+  if (main.empty()) {
+    if (impl.trees.size() != 1) {
+      throw TreeLoadError(source, 0, "",
+                          impl.trees.empty() ? "no <BehaviorTree> found"
+                                             : "several <BehaviorTree>s and no main_tree_to_execute: say which one (--tree ID)");
+    }
+    main = impl.trees.begin()->first;
+  }
+  auto def = impl.trees.find(main);
+  if (def == impl.trees.end()) {
+    std::vector<std::string> ids;
+    for (const auto& kv : impl.trees) ids.push_back(kv.first);
+    const std::string guess = closestMatch(main, ids);
+    throw TreeLoadError(source, 0, "", "main tree '" + main + "' is not defined" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
+  }
+  tree.root_blackboard_ = blackboard ? blackboard : Blackboard::create();
+  tree.blackboards_.push_back(tree.root_blackboard_);
+  tree.main_tree_id_ = main;
+  std::vector<std::string> subtree_stack{main};
+  tree.root_ = impl.build(def->second.element->FirstChildElement(), def->second.file, main, tree.root_blackboard_,
+                          subtree_stack);
+  tree.models_xml_ = treeNodesModelXml(true);
+  return tree;
+}
+
+std::string BehaviorTreeFactory::treeNodesModelXml(bool include_builtins) const {
+  XMLDocument doc;
+  XMLElement* root = doc.NewElement("root");
+  root->SetAttribute("BTCPP_format", "4");
+  doc.InsertFirstChild(root);
+  XMLElement* models = doc.NewElement("TreeNodesModel");
+  root->InsertEndChild(models);
+  for (const auto& [id, m] : manifests_) {
+    if (!include_builtins && builtins_.count(id)) continue;
+    XMLElement* el = doc.NewElement(toStr(m.type));
+    el->SetAttribute("ID", id.c_str());
+    for (const auto& [pname, p] : m.ports) {
+      XMLElement* pe = doc.NewElement(toStr(p.direction));
+      pe->SetAttribute("name", pname.c_str());
+      pe->SetAttribute("type", p.type_name.c_str());
+      if (p.default_value) pe->SetAttribute("default", p.default_value->c_str());
+      if (!p.description.empty()) pe->SetText(p.description.c_str());
+      el->InsertEndChild(pe);
+    }
+    if (!m.description.empty()) {
+      XMLElement* d = doc.NewElement("MetadataFields");
+      XMLElement* md = doc.NewElement("Metadata");
+      md->SetAttribute("description", m.description.c_str());
+      d->InsertEndChild(md);
+      el->InsertEndChild(d);
+    }
+    models->InsertEndChild(el);
+  }
+  tinyxml2::XMLPrinter printer;
+  doc.Print(&printer);
+  return printer.CStr();
+}
+
+std::string Tree::toXml(bool with_models) const {
+  XMLDocument doc;
+  XMLElement* root = doc.NewElement("root");
+  root->SetAttribute("BTCPP_format", "4");
+  root->SetAttribute("main_tree_to_execute", main_tree_id_.c_str());
+  doc.InsertFirstChild(root);
+  std::vector<const SubTreeNode*> pending;
+  std::function<XMLElement*(const TreeNode*)> write = [&](const TreeNode* n) {
+    const bool sub = n->type() == NodeType::SUBTREE;
+    XMLElement* el = doc.NewElement(sub ? "SubTree" : n->registrationID().c_str());
+    auto attrs = attributes_.find(n);
+    if (attrs != attributes_.end())
+      for (const auto& [k, v] : attrs->second)
+        if (k != "_uid" && k != "_fullpath") el->SetAttribute(k.c_str(), v.c_str());
+    if (sub) {
+      el->SetAttribute("ID", static_cast<const SubTreeNode*>(n)->subtreeID().c_str());
+      el->SetAttribute("_fullpath", n->fullPath().c_str());
+      pending.push_back(static_cast<const SubTreeNode*>(n));
+    }
+    el->SetAttribute("_uid", n->UID());
+    if (!sub) {
+      if (const auto* c = dynamic_cast<const ControlNode*>(n))
+        for (const TreeNode* ch : c->children()) el->InsertEndChild(write(ch));
+      if (const auto* d = dynamic_cast<const DecoratorNode*>(n))
+        if (d->child()) el->InsertEndChild(write(d->child()));
+    }
+    return el;
+  };
+  XMLElement* main = doc.NewElement("BehaviorTree");
+  main->SetAttribute("ID", main_tree_id_.c_str());
+  main->SetAttribute("_fullpath", "");
+  if (root_) main->InsertEndChild(write(root_));
+  root->InsertEndChild(main);
+  for (size_t i = 0; i < pending.size(); ++i) {
+    const SubTreeNode* s = pending[i];
+    XMLElement* bt = doc.NewElement("BehaviorTree");
+    bt->SetAttribute("ID", s->subtreeID().c_str());
+    bt->SetAttribute("_fullpath", s->fullPath().c_str());
+    if (s->child()) bt->InsertEndChild(write(s->child()));
+    root->InsertEndChild(bt);
+  }
+  if (with_models && !models_xml_.empty()) {
+    XMLDocument models;
+    models.Parse(models_xml_.c_str());
+    if (const XMLElement* m = models.RootElement() ? models.RootElement()->FirstChildElement("TreeNodesModel") : nullptr)
+      root->InsertEndChild(m->DeepClone(&doc));
+  }
+  tinyxml2::XMLPrinter printer;
+  doc.Print(&printer);
+  return printer.CStr();
+}
+
+}  // namespace trolleybot::bt
