@@ -1,6 +1,8 @@
 add_library(trolleybot_app
   bt_commands.cpp
   cli_args.cpp
+  eval_commands.cpp
+  segmentation_eval.cpp
   params.cpp
   sim_commands.cpp
   tsp_commands.cpp)

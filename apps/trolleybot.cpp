@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "apps/bt_commands.h"
+#include "apps/eval_commands.h"
 #include "apps/sim_commands.h"
 #include "apps/tsp_commands.h"
 #include "common/errors.h"
@@ -23,6 +24,7 @@ const char* kHelp =
     "  demo [--world WORLD] [--out DIR]    the main job in the built-in simulator, with its report\n"
     "  sim ...                             the simulator: render, scan, export, sweep (trolleybot sim --help)\n"
     "  bt ...                              the behavior-tree engine: run any tree, print the palette (trolleybot bt --help)\n"
+    "  eval segmentation ...               cloud segmentation quality against the simulator's labels\n"
     "  tsp ...                             the TSP-PC solver on TSPLIB SOP files: solve, bench (trolleybot tsp --help)\n"
     "\n"
     "trolleybot <command> --help tells more.\n";
@@ -45,6 +47,7 @@ int main(int argc, char** argv) {
     if (cmd == "sim") return trolleybot::apps::runSimCommand(rest);
     if (cmd == "tsp") return trolleybot::apps::runTspCommand(rest);
     if (cmd == "bt") return trolleybot::apps::runBtCommand(rest);
+    if (cmd == "eval") return trolleybot::apps::runEvalCommand(rest);
     if (cmd == "demo") {
       if (!rest.empty() && (rest[0] == "--help" || rest[0] == "-h")) {
         std::puts("usage: trolleybot demo [--world WORLD] [--out DIR] [--seconds S] [--params FILE] [--set K=V]\n"

@@ -11,9 +11,10 @@ world_model:
   wall_separator:              # Sec. III-A.2, Eqs. 2-3
     lambda1: 0.8               # λ1: P_contour keeps points above λ1·h_ceiling
     d_thresh: 1.0              # [m] d_thresh: range jump that marks an occluder
-    layer_height: 0.1          # [m] height of one polar-scan layer
+    layer_height: 1.0          # [m] height of one polar-scan layer
     image_resolution: 0.05     # [m/px] wall projection image
     robot_size: 0.3            # [m] dilation of the wall projection
+    max_occluder_width: 2.0    # [m] widest stretch removed as an occluder (not in the paper)
   proposals:                   # Sec. III-C, Eq. 4
     s_thresh: [0.25, 0.5]      # [m²] footprint area
     v_thresh: [0.25, 0.5]      # [m³] convex-hull volume

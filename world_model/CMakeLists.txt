@@ -1,3 +1,8 @@
 add_library(trolleybot_world_model
+  cloud_segmenter.cpp
   options.cpp)
-target_link_libraries(trolleybot_world_model PUBLIC trolleybot_common)
+target_link_libraries(trolleybot_world_model
+  PUBLIC trolleybot_common
+  PRIVATE ${OpenCV_LIBS} ${PCL_LIBRARIES})
+target_include_directories(trolleybot_world_model SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(trolleybot_world_model PRIVATE ${PCL_DEFINITIONS})

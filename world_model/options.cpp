@@ -24,6 +24,7 @@ bool WallSeparatorOptions::isValid(std::string* why) const {
   if (!(layer_height > 0.0)) return explain(why, "layer_height must be positive");
   if (!(image_resolution > 0.0)) return explain(why, "image_resolution must be positive");
   if (!(robot_size >= 0.0)) return explain(why, "robot_size must be >= 0");
+  if (!(max_occluder_width > 0.0)) return explain(why, "max_occluder_width must be positive");
   return true;
 }
 
@@ -45,12 +46,13 @@ WorldModelOptions loadWorldModelOptions(const YamlNode& section) {
     readInt(*n, "min_cluster_points", o.ground_ceiling.min_cluster_points, 1, 1000000);
   }
   if (auto n = section.find("wall_separator")) {
-    n->allowOnly({"lambda1", "d_thresh", "layer_height", "image_resolution", "robot_size"});
+    n->allowOnly({"lambda1", "d_thresh", "layer_height", "image_resolution", "robot_size", "max_occluder_width"});
     readDouble(*n, "lambda1", o.wall_separator.lambda1, 0.01, 0.999);
     readDouble(*n, "d_thresh", o.wall_separator.d_thresh, 0.01, 100.0);
     readDouble(*n, "layer_height", o.wall_separator.layer_height, 0.005, 5.0);
     readDouble(*n, "image_resolution", o.wall_separator.image_resolution, 0.005, 1.0);
     readDouble(*n, "robot_size", o.wall_separator.robot_size, 0.0, 5.0);
+    readDouble(*n, "max_occluder_width", o.wall_separator.max_occluder_width, 0.05, 50.0);
   }
   if (auto n = section.find("proposals")) {
     n->allowOnly({"s_thresh", "v_thresh", "I_thresh1", "I_thresh2"});

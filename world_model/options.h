@@ -24,9 +24,13 @@ struct GroundCeilingOptions {
 struct WallSeparatorOptions {
   double lambda1 = 0.8;          ///< P_contour: h > λ1·h_ceiling (Eq. 2)
   double d_thresh = 1.0;         ///< [m] range jump that marks an occluder (Eq. 3)
-  double layer_height = 0.1;     ///< [m] height of one polar-scan layer
+  double layer_height = 1.0;     ///< [m] height of one polar-scan layer (thin layers are patchy: one row crosses them only here and there)
   double image_resolution = 0.05;  ///< [m/px] of the wall projection image
   double robot_size = 0.3;       ///< [m] dilation of the wall projection (robot size)
+  /// [m] widest stretch the polar scan removes as an occluder (pillars, tall
+  /// furniture); wider ones are walls seen between two openings. Not in the
+  /// paper, which does not bound the stretch.
+  double max_occluder_width = 2.0;
   bool isValid(std::string* why) const;
 };
 

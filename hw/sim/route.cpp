@@ -3,12 +3,25 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <queue>
 
 namespace trolleybot::hw::sim {
 
 GroundTruthRouter::GroundTruthRouter(const World& world, double clearance, double resolution)
-    : grid_(world, resolution, /*with_trolleys=*/true), cspace_(grid_.clearanceMask(clearance)) {}
+    : grid_(world, resolution, /*with_trolleys=*/true), cspace_(grid_.clearanceMask(clearance)) {
+  // Distance to the nearest occupied cell, for paths that keep to the middle
+  // of corridors and rooms instead of hugging walls.
+  cv::Mat free(grid_.ny(), grid_.nx(), CV_8UC1);
+  for (int y = 0; y < grid_.ny(); ++y)
+    for (int x = 0; x < grid_.nx(); ++x) free.at<uint8_t>(y, x) = grid_.freeMask()[static_cast<size_t>(y) * grid_.nx() + x] ? 255 : 0;
+  cv::Mat dist;
+  cv::distanceTransform(free, dist, cv::DIST_L2, 3);
+  clearance_.resize(cspace_.size());
+  for (int y = 0; y < grid_.ny(); ++y)
+    for (int x = 0; x < grid_.nx(); ++x)
+      clearance_[static_cast<size_t>(y) * grid_.nx() + x] = dist.at<float>(y, x) * static_cast<float>(resolution);
+}
 
 bool GroundTruthRouter::reachable(const Vec2& p) const {
   const int c = grid_.cellIndex(p);
@@ -55,7 +68,10 @@ std::vector<Vec2> GroundTruthRouter::path(const Vec2& from, const Vec2& to) cons
         if (xx < 0 || yy < 0 || xx >= nx || yy >= ny) continue;
         const int n = yy * nx + xx;
         if (!cspace_[n]) continue;
-        const double nc = cost[c] + grid_.resolution() * std::hypot(dx, dy);
+        // Cells closer than kPreferred to an obstacle cost up to 1 + kWeight times more.
+        constexpr double kPreferred = 1.2, kWeight = 4.0;
+        const double near = std::max(0.0, (kPreferred - clearance_[n]) / kPreferred);
+        const double nc = cost[c] + grid_.resolution() * std::hypot(dx, dy) * (1.0 + kWeight * near);
         if (nc < cost[n]) {
           cost[n] = nc;
           parent[n] = c;
@@ -69,11 +85,12 @@ std::vector<Vec2> GroundTruthRouter::path(const Vec2& from, const Vec2& to) cons
   std::reverse(raw.begin(), raw.end());
   raw.front() = from;
   raw.back() = to;
-  // Line-of-sight shortcutting, then resampling so pure pursuit sees corners coming.
+  // Shortcut by line of sight only where it keeps the clearance the cost
+  // asked for, then resample so that followers see corners coming.
   std::vector<Vec2> sparse{raw.front()};
   size_t i = 0;
   while (i + 1 < raw.size()) {
-    size_t j = raw.size() - 1;
+    size_t j = std::min(raw.size() - 1, i + 20);
     while (j > i + 1 && !lineFree(raw[i], raw[j])) --j;
     sparse.push_back(raw[j]);
     i = j;

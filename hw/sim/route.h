@@ -16,7 +16,8 @@ class GroundTruthRouter {
   /// Plans for the base's centre with `clearance` [m] from every floor solid.
   GroundTruthRouter(const World& world, double clearance, double resolution = 0.1);
   bool reachable(const Vec2& p) const;
-  /// 8-connected A* from `from` to `to`, shortcut by line of sight; empty when unreachable.
+  /// 8-connected A* from `from` to `to`, preferring cells at least 1.2 m from
+  /// obstacles, shortcut by line of sight; empty when unreachable.
   std::vector<Vec2> path(const Vec2& from, const Vec2& to) const;
   /// Reachable cell centres, for choosing goals.
   std::vector<Vec2> reachableCells(const Vec2& from) const;
@@ -25,6 +26,7 @@ class GroundTruthRouter {
   bool lineFree(const Vec2& a, const Vec2& b) const;
   FloorGrid grid_;
   std::vector<uint8_t> cspace_;
+  std::vector<float> clearance_;  // [m] to the nearest occupied cell
 };
 
 /// Pure pursuit for the bicycle base, with a short reverse when it stalls.

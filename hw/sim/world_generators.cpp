@@ -18,8 +18,11 @@ namespace {
 constexpr double kWallThickness = 0.15;
 
 /// A straight wall from a to b with door gaps given as (centre offset along
-/// the wall from a, width).
-void addWall(World& w, const Vec2& a, const Vec2& b, std::vector<std::pair<double, double>> doors = {}) {
+/// the wall from a, width). Above each gap a lintel closes the wall from
+/// `door_height` to the ceiling, as in real buildings: the wall stays
+/// continuous for the LiDAR layers near the ceiling (paper Eq. 2-3).
+void addWall(World& w, const Vec2& a, const Vec2& b, std::vector<std::pair<double, double>> doors = {},
+             double door_height = 2.1) {
   const double len = (b - a).norm();
   const Vec2 dir = (b - a) / len;
   std::sort(doors.begin(), doors.end());
@@ -27,6 +30,10 @@ void addWall(World& w, const Vec2& a, const Vec2& b, std::vector<std::pair<doubl
   for (const auto& [c, width] : doors) {
     const double e = c - width / 2;
     if (e - s > 0.05) w.solids.push_back(Prism::wall(a + s * dir, a + e * dir, kWallThickness));
+    Prism lintel = Prism::wall(a + e * dir, a + (c + width / 2) * dir, kWallThickness);
+    lintel.half_extent.x() -= kWallThickness / 2;  // spans the gap only
+    lintel.z_min = door_height;
+    w.solids.push_back(lintel);
     s = c + width / 2;
   }
   if (len - s > 0.05) w.solids.push_back(Prism::wall(a + s * dir, a + len * dir, kWallThickness));
@@ -173,13 +180,6 @@ World generateOffice(const GeneratorOptions& options) {
       furnishRoom(w, rng, lo, hi, rng.uniformInt(2, 4), doors);
     }
   }
-  // Pillars along the corridor walls.
-  for (double x = 4.0 + rng.uniform(0.0, 2.0); x < W - 2.0; x += rng.uniform(5.0, 7.0)) {
-    const double y = rng.bernoulli(0.5) ? cy - half + 0.35 : cy + half - 0.35;
-    bool near_door = false;
-    for (const auto& d : doors) near_door |= (d - Vec2(x, y)).norm() < 1.8;
-    if (!near_door) w.solids.push_back(Prism::cylinder({x, y}, 0.2, 0.0, kToCeiling, PointClass::kPillar));
-  }
   w.start = {2.0, cy, 0.0};
   w.dock = {{0.9, cy + 0.0, M_PI}, 0.8};
   w.fitBounds(0.3);
@@ -221,11 +221,11 @@ World generateTerminal(const GeneratorOptions& options) {
     openings.push_back({x, 3.0});
     doors.push_back({x, corridor_y});
   }
-  addWall(w, {0, corridor_y}, {L, corridor_y}, openings);
+  addWall(w, {0, corridor_y}, {L, corridor_y}, openings, 2.6);
   // Two halls divided by a wall with two wide passages.
   const double split_x = 50.0 + rng.uniform(-3.0, 3.0);
   const double p1 = rng.uniform(5.0, 10.0), p2 = rng.uniform(17.0, 24.0);
-  addWall(w, {split_x, corridor_y}, {split_x, H}, {{p1, 5.0}, {p2, 5.0}});
+  addWall(w, {split_x, corridor_y}, {split_x, H}, {{p1, 5.0}, {p2, 5.0}}, 3.5);
   doors.push_back({split_x, corridor_y + p1});
   doors.push_back({split_x, corridor_y + p2});
   // Check-in islands: two rows in each hall.

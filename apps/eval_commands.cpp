@@ -1,0 +1,70 @@
+#include "apps/eval_commands.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+
+#include "apps/cli_args.h"
+#include "apps/params.h"
+#include "apps/segmentation_eval.h"
+
+namespace trolleybot::apps {
+
+namespace {
+const char* kEvalHelp =
+    "usage: trolleybot eval segmentation [--worlds office,terminal] [--scans N] [--seed K]\n"
+    "                                    [--params FILE] [--set KEY=VALUE] [--kdtree]\n"
+    "\n"
+    "Drives an oracle sweep through generated worlds and segments one scan every 0.5 s\n"
+    "(N per world, default 60), then prints per-class precision and recall against the\n"
+    "simulator's point labels and the median time of each stage.\n";
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+}  // namespace
+
+int runEvalCommand(const std::vector<std::string>& args) {
+  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
+    std::fputs(kEvalHelp, args.empty() ? stderr : stdout);
+    return args.empty() ? 2 : 0;
+  }
+  if (args[0] != "segmentation") throw InputError("trolleybot eval", "unknown evaluation '" + args[0] + "'");
+  CliArgs a({args.begin() + 1, args.end()}, {"--worlds", "--scans", "--seed", "--params", "--set"}, {"--kdtree"});
+  SegmentationEvalOptions o;
+  o.scans_per_world = a.getInt("--scans", 60, 1, 100000);
+  o.seed = static_cast<uint64_t>(a.getInt("--seed", 1, 0, 1 << 30));
+  if (a.has("--worlds")) {
+    o.worlds.clear();
+    std::stringstream ss(a.get("--worlds"));
+    for (std::string w; std::getline(ss, w, ',');) {
+      if (w != "office" && w != "terminal") throw InputError("--worlds", "unknown world '" + w + "'; expected office or terminal");
+      o.worlds.push_back(w);
+    }
+  }
+  const Params p = loadParams(a.get("--params", defaultParamsPath()), a.all("--set"));
+  world_model::CloudSegmenterOptions seg;
+  seg.ground_ceiling = p.world_model.ground_ceiling;
+  seg.wall_separator = p.world_model.wall_separator;
+  seg.kdtree_membership = a.flag("--kdtree");
+  std::vector<world_model::SegmentedScan::Timings> t;
+  const SegmentationCounts c = evaluateSegmentation(o, seg, &t);
+  std::printf("\n%s\n%s", c.table().c_str(), c.confusionTable().c_str());
+  std::vector<double> total, ri, gc, ct, pg, mb;
+  for (const auto& x : t) {
+    total.push_back(x.total_ms);
+    ri.push_back(x.range_image_ms);
+    gc.push_back(x.ground_ceiling_ms);
+    ct.push_back(x.contour_ms);
+    pg.push_back(x.polygons_ms);
+    mb.push_back(x.membership_ms);
+  }
+  std::printf("\nmedian ms per scan: total %.2f (range image %.2f, ground/ceiling %.2f, contour %.2f, polygons %.2f, "
+              "membership %.2f)\n",
+              median(total), median(ri), median(gc), median(ct), median(pg), median(mb));
+  return 0;
+}
+
+}  // namespace trolleybot::apps

@@ -1,0 +1,111 @@
+#include "apps/segmentation_eval.h"
+
+#include <cstdio>
+#include <sstream>
+
+#include "hw/sim/simulator.h"
+#include "hw/sim/sweep.h"
+#include "hw/sim/world_io.h"
+
+namespace trolleybot::apps {
+
+using hw::sim::PointClass;
+using world_model::SegmentClass;
+
+void SegmentationCounts::add(const hw::sim::SimScan& truth, const world_model::SegmentedScan& r) {
+  ++scans;
+  for (size_t i = 0; i < truth.labels.size() && i < r.label.size(); ++i) {
+    const PointClass t = truth.labels[i];
+    const SegmentClass s = r.label[i];
+    if (t == PointClass::kNone) continue;
+    ++confusion[static_cast<int>(t)][static_cast<int>(s)];
+    const bool removed_here = s == SegmentClass::kGround || s == SegmentClass::kCeiling;
+    const bool fc = t == PointClass::kFloor || t == PointClass::kCeiling;
+    floor_ceiling_truth += fc;
+    removed += removed_here;
+    removed_correct += removed_here && fc;
+    wall_truth += t == PointClass::kWall;
+    walls_predicted += s == SegmentClass::kWall;
+    walls_correct += s == SegmentClass::kWall && t == PointClass::kWall;
+    if (t == PointClass::kPillar) {
+      ++pillar_truth;
+      pillar_not_in_walls += s != SegmentClass::kWall;
+    }
+    if (t == PointClass::kTrolley) {
+      ++trolley_truth;
+      trolley_in_non_arch += s == SegmentClass::kNonArch;
+    }
+  }
+}
+
+void SegmentationCounts::add(const SegmentationCounts& o) {
+  floor_ceiling_truth += o.floor_ceiling_truth;
+  removed += o.removed;
+  removed_correct += o.removed_correct;
+  wall_truth += o.wall_truth;
+  walls_predicted += o.walls_predicted;
+  walls_correct += o.walls_correct;
+  pillar_truth += o.pillar_truth;
+  pillar_not_in_walls += o.pillar_not_in_walls;
+  trolley_truth += o.trolley_truth;
+  trolley_in_non_arch += o.trolley_in_non_arch;
+  scans += o.scans;
+  for (int i = 0; i < 7; ++i)
+    for (int j = 0; j < 5; ++j) confusion[i][j] += o.confusion[i][j];
+}
+
+std::string SegmentationCounts::confusionTable() const {
+  std::ostringstream os;
+  os << "| truth \\ result | invalid | ground | ceiling | wall | non-arch |\n|---|---|---|---|---|---|\n";
+  for (int i = 1; i < 7; ++i) {
+    os << "| " << hw::sim::toString(static_cast<PointClass>(i));
+    for (int j = 0; j < 5; ++j) os << " | " << confusion[i][j];
+    os << " |\n";
+  }
+  return os.str();
+}
+
+std::string SegmentationCounts::table() const {
+  char buf[2048];
+  std::snprintf(buf, sizeof(buf),
+                "| class | precision | recall | points (truth) | target |\n"
+                "|---|---|---|---|---|\n"
+                "| ground + ceiling removed | %.4f | %.4f | %ld | P >= 0.98, R >= 0.99 |\n"
+                "| walls (P_walls vs wall) | %.4f | %.4f | %ld | P >= 0.95, R >= 0.90 |\n"
+                "| pillar points not in P_walls | | %.4f | %ld | >= 0.90 |\n"
+                "| trolley points in P_non_arch | | %.4f | %ld | >= 0.98 |\n",
+                removalPrecision(), removalRecall(), floor_ceiling_truth, wallPrecision(), wallRecall(), wall_truth,
+                pillarsKept(), pillar_truth, trolleysKept(), trolley_truth);
+  return std::string(buf) + "\n" + std::to_string(scans) + " scans\n";
+}
+
+SegmentationCounts evaluateSegmentation(const SegmentationEvalOptions& options,
+                                        const world_model::CloudSegmenterOptions& segmenter,
+                                        std::vector<world_model::SegmentedScan::Timings>* timings) {
+  const world_model::CloudSegmenter seg(segmenter);
+  SegmentationCounts total;
+  for (const auto& kind : options.worlds) {
+    const int trolleys = kind == "terminal" ? 10 : 6;
+    const std::string spec =
+        "gen:" + kind + "?seed=" + std::to_string(options.seed) + "&trolleys=" + std::to_string(trolleys);
+    const hw::sim::World world = hw::sim::loadWorld(spec);
+    hw::sim::Simulator sim(world, hw::sim::SimOptions{}, options.seed);
+    SegmentationCounts here;
+    auto take = [&](const hw::sim::Simulator& s) {
+      if (here.scans >= options.scans_per_world || !s.lastScan()) return;
+      const world_model::SegmentedScan r = seg.segment(s.lastScan()->scan);
+      here.add(*s.lastScan(), r);
+      if (timings) timings->push_back(r.timings);
+    };
+    take(sim);
+    hw::sim::runCoverageSweep(sim, 4000.0, 0.99, take, 0.5);
+    if (options.verbose) {
+      std::printf("%s: %d scans, coverage %.1f %%\n", spec.c_str(), here.scans, 100.0 * sim.coverage().fraction());
+      std::fflush(stdout);
+    }
+    total.add(here);
+  }
+  return total;
+}
+
+}  // namespace trolleybot::apps

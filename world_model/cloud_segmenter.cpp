@@ -1,0 +1,582 @@
+#include "world_model/cloud_segmenter.h"
+
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+#include "common/errors.h"
+
+namespace trolleybot::world_model {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+}  // namespace
+
+// ------------------------------------------------------------------ CeilingMap
+
+CeilingMap::CeilingMap(const Vec2& origin, double cell, int nx, int ny)
+    : origin_(origin), cell_(cell), nx_(nx), ny_(ny), h_(static_cast<size_t>(nx) * ny, std::nanf("")) {}
+
+void CeilingMap::setCell(int ix, int iy, double h) {
+  if (ix < 0 || iy < 0 || ix >= nx_ || iy >= ny_) return;
+  float& v = h_[static_cast<size_t>(iy) * nx_ + ix];
+  if (std::isnan(v)) ++known_;
+  v = static_cast<float>(h);
+}
+
+void CeilingMap::fillUnknown() {
+  if (known_ == 0 || known_ == static_cast<int>(h_.size())) return;
+  // Multi-source BFS from the known cells: each unknown cell takes its nearest.
+  std::deque<int> q;
+  for (size_t i = 0; i < h_.size(); ++i)
+    if (!std::isnan(h_[i])) q.push_back(static_cast<int>(i));
+  while (!q.empty()) {
+    const int c = q.front();
+    q.pop_front();
+    const int x = c % nx_, y = c / nx_;
+    const int nb[4][2] = {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}};
+    for (const auto& n : nb) {
+      if (n[0] < 0 || n[1] < 0 || n[0] >= nx_ || n[1] >= ny_) continue;
+      const int j = n[1] * nx_ + n[0];
+      if (std::isnan(h_[j])) {
+        h_[j] = h_[c];
+        q.push_back(j);
+      }
+    }
+  }
+}
+
+double CeilingMap::heightAt(const Vec2& p) const {
+  if (known_ == 0) return fallback;
+  const int ix = static_cast<int>(std::floor((p.x() - origin_.x()) / cell_));
+  const int iy = static_cast<int>(std::floor((p.y() - origin_.y()) / cell_));
+  const int cx = std::clamp(ix, 0, nx_ - 1), cy = std::clamp(iy, 0, ny_ - 1);
+  const float v = h_[static_cast<size_t>(cy) * nx_ + cx];
+  return std::isnan(v) ? fallback : v;
+}
+
+// ------------------------------------------------------------------- options
+
+bool CloudSegmenterOptions::isValid(std::string* why) const {
+  return ground_ceiling.isValid(why) && wall_separator.isValid(why);
+}
+
+CloudSegmenter::CloudSegmenter(const CloudSegmenterOptions& options) : options_(options) {
+  std::string why;
+  if (!options_.isValid(&why)) throw InputError("cloud segmenter options", why);
+}
+
+Eigen::Vector3d mapPoint(const Scan& scan, int i) {
+  const auto& p = scan.points[i];
+  const Vec2 xy = scan.sensor_pose.transform({p.x(), p.y()});
+  return {xy.x(), xy.y(), p.z() + scan.sensor_height};
+}
+
+// ----------------------------------------------------------------- segmenter
+
+namespace {
+
+/// Alg. 1 state on the range image.
+struct RangeImage {
+  int rows = 0, cols = 0;
+  std::vector<uint8_t> valid;
+  std::vector<float> z;      // height above the floor [m]
+  std::vector<float> d;      // horizontal distance from the sensor [m]
+  std::vector<float> theta;  // M_θ for the current labelling pass [rad]
+  int idx(int r, int c) const { return r * cols + c; }
+};
+
+/// M_θ: the tilt to the horizontal of the segment from each pixel to a
+/// neighbour in its column, looking towards the floor (`towards_bottom`, used
+/// for ground) or towards the ceiling. The neighbour is the nearest one at
+/// least kBaseline away, so that 1 cm of range noise on 5 cm spacing near the
+/// robot does not read as a slope; then Savitzky–Golay smoothing along each
+/// column, as Bogoslavskyi & Stachniss smooth their angle image.
+std::vector<float> computeAngles(const RangeImage& im, bool towards_bottom) {
+  constexpr float kBaseline = 0.15f;  // [m]
+  const int R = im.rows, C = im.cols;
+  std::vector<float> raw(im.valid.size(), std::nanf(""));
+  const int dir = towards_bottom ? 1 : -1;
+  for (int c = 0; c < C; ++c) {
+    for (int r = 0; r < R; ++r) {
+      const int i = im.idx(r, c);
+      if (!im.valid[i]) continue;
+      int j = -1;
+      for (int pass = 0; pass < 2 && j < 0; ++pass) {
+        const int d = pass == 0 ? dir : -dir;  // fall back to the other side at the image edge
+        for (int k = 1; k <= 4; ++k) {
+          const int rr = r + d * k;
+          if (rr < 0 || rr >= R) break;
+          const int q = im.idx(rr, c);
+          if (!im.valid[q]) continue;
+          j = q;
+          const float dz = im.z[i] - im.z[q], dd = im.d[i] - im.d[q];
+          if (dz * dz + dd * dd >= kBaseline * kBaseline) break;
+        }
+      }
+      if (j < 0) continue;
+      const float dz = std::abs(im.z[i] - im.z[j]);
+      const float dd = std::abs(im.d[i] - im.d[j]);
+      raw[i] = (dz < 1e-6f && dd < 1e-6f) ? 0.0f : std::atan2(dz, dd);
+    }
+  }
+  std::vector<float> theta = raw;
+  for (int c = 0; c < C; ++c)
+    for (int r = 2; r + 2 < R; ++r) {
+      float v[5];
+      bool ok = true;
+      for (int k = -2; k <= 2 && ok; ++k) {
+        v[k + 2] = raw[im.idx(r + k, c)];
+        ok = !std::isnan(v[k + 2]);
+      }
+      if (ok) theta[im.idx(r, c)] = (-3 * v[0] + 12 * v[1] + 17 * v[2] + 12 * v[3] - 3 * v[4]) / 35.0f;
+    }
+  return theta;
+}
+
+/// BFS labelling of one surface family (ground: from the lowest row up;
+/// ceiling: from the highest row down). Returns per-pixel cluster ids (-1 none)
+/// and fills cluster sizes / mean heights / whether seeded from the edge row.
+struct Clusters {
+  std::vector<int> id;
+  std::vector<int> size;
+  std::vector<double> sum_z;
+  std::vector<bool> seeded;
+};
+
+Clusters labelSurface(const RangeImage& im, bool ground, double sensor_z, const GroundCeilingOptions& o) {
+  const int R = im.rows, C = im.cols;
+  Clusters cl;
+  cl.id.assign(im.valid.size(), -1);
+  const float flat = static_cast<float>(o.theta_thresh);
+  // Column edge heights h(1, c) / h(rows, c) of Eq. 1.
+  std::vector<float> edge_h(C, std::nanf(""));
+  std::vector<int> edge_r(C, -1);
+  for (int c = 0; c < C; ++c) {
+    if (ground) {
+      for (int r = R - 1; r >= 0; --r)
+        if (im.valid[im.idx(r, c)]) {
+          edge_r[c] = r;
+          break;
+        }
+    } else {
+      for (int r = 0; r < R; ++r)
+        if (im.valid[im.idx(r, c)]) {
+          edge_r[c] = r;
+          break;
+        }
+    }
+    if (edge_r[c] >= 0) edge_h[c] = im.z[im.idx(edge_r[c], c)];
+  }
+  // Ground lies below the sensor, ceilings above it.
+  auto side = [&](int i) { return ground ? im.z[i] < sensor_z - 0.2 : im.z[i] > sensor_z + 0.2; };
+  auto candidate = [&](int i) {
+    if (!im.valid[i] || cl.id[i] >= 0 || std::isnan(im.theta[i]) || im.theta[i] >= flat) return false;
+    return side(i);
+  };
+  std::vector<int> stack;
+  auto grow = [&](int seed, bool from_edge) {
+    const int id = static_cast<int>(cl.size.size());
+    cl.size.push_back(0);
+    cl.sum_z.push_back(0.0);
+    cl.seeded.push_back(from_edge);
+    cl.id[seed] = id;
+    stack.assign(1, seed);
+    while (!stack.empty()) {
+      const int p = stack.back();
+      stack.pop_back();
+      ++cl.size[id];
+      cl.sum_z[id] += im.z[p];
+      const int r = p / C, c = p % C;
+      const int nb[4][2] = {{r - 1, c}, {r + 1, c}, {r, (c + 1) % C}, {r, (c + C - 1) % C}};
+      for (const auto& n : nb) {
+        if (n[0] < 0 || n[0] >= R) continue;
+        const int q = im.idx(n[0], n[1]);
+        if (!candidate(q)) continue;
+        // Continuity: the same flat surface rises at most by its tilt.
+        const float dz = std::abs(im.z[q] - im.z[p]);
+        const float dd = std::abs(im.d[q] - im.d[p]);
+        if (dz > 0.05f + dd * std::tan(flat) * 2.0f) continue;
+        cl.id[q] = id;
+        stack.push_back(q);
+      }
+    }
+  };
+  // Seeds at the edge row of every column (Alg. 1, lines 2-6).
+  for (int c = 0; c < C; ++c) {
+    const int r = edge_r[c];
+    if (r < 0) continue;
+    const int i = im.idx(r, c);
+    // Alg. 1 seeds at the edge row whatever its tilt; the floor is expected
+    // within h_thresh of z = 0.
+    if (im.valid[i] && cl.id[i] < 0 && side(i) && (!ground || std::abs(im.z[i]) < o.h_thresh)) grow(i, true);
+  }
+  // New clusters (Eq. 1): a flat pixel within h_thresh of its column's edge
+  // height starts one (a floor after a step, a ceiling past a bulkhead).
+  for (int c = 0; c < C; ++c) {
+    if (std::isnan(edge_h[c])) continue;
+    for (int k = 0; k < R; ++k) {
+      const int r = ground ? R - 1 - k : k;
+      const int i = im.idx(r, c);
+      if (candidate(i) && std::abs(im.z[i] - edge_h[c]) < o.h_thresh) grow(i, false);
+    }
+  }
+  return cl;
+}
+
+/// Removes small clusters and keeps those that belong with the main surface
+/// (Alg. 1 RemoveSmallClusters + MergeLabels). Returns which ids survive.
+std::vector<bool> keepClusters(const Clusters& cl, const GroundCeilingOptions& o, bool ground) {
+  const size_t n = cl.size.size();
+  std::vector<bool> keep(n, false);
+  int main = -1;
+  for (size_t k = 0; k < n; ++k)
+    if (cl.seeded[k] && (main < 0 || cl.size[k] > cl.size[main])) main = static_cast<int>(k);
+  if (main < 0) return keep;
+  const double main_h = cl.sum_z[main] / cl.size[main];
+  for (size_t k = 0; k < n; ++k) {
+    if (cl.size[k] < o.min_cluster_points) continue;
+    const double h = cl.sum_z[k] / cl.size[k];
+    if (cl.seeded[k]) {
+      // Edge-seeded clusters: the floor is one height band; ceilings may have several.
+      keep[k] = !ground || std::abs(h - main_h) < o.h_thresh;
+    } else {
+      // A cluster started mid-column is a floor or ceiling level only if it is
+      // large (a bench top or a trolley deck is not) and merges with a kept one.
+      keep[k] = cl.size[k] >= std::max(o.min_cluster_points, cl.size[main] / 20) &&
+                (!ground || std::abs(h - main_h) < o.h_thresh);
+    }
+  }
+  return keep;
+}
+
+}  // namespace
+
+SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
+  const auto t0 = Clock::now();
+  SegmentedScan out;
+  const int R = scan.rows, C = scan.cols;
+  const size_t N = static_cast<size_t>(std::max(0, R)) * static_cast<size_t>(std::max(0, C));
+  if (R < 2 || C < 1 || scan.points.size() != N || scan.range.size() != N) {
+    out.label.assign(scan.points.size(), SegmentClass::kInvalid);
+    out.invalid_points = static_cast<int>(scan.points.size());
+    out.warnings.push_back("scan is not an organized cloud of at least 2 rows (rows " + std::to_string(R) + ", cols " +
+                           std::to_string(C) + ", " + std::to_string(scan.points.size()) + " points)");
+    return out;
+  }
+  out.label.assign(N, SegmentClass::kInvalid);
+  if (!scan.sensor_pose.isFinite() || !std::isfinite(scan.sensor_height)) {
+    out.warnings.push_back("sensor pose is not finite: scan skipped");
+    out.invalid_points = static_cast<int>(N);
+    return out;
+  }
+  const double sensor_z = scan.sensor_height;
+  const GroundCeilingOptions& gc = options_.ground_ceiling;
+  const WallSeparatorOptions& ws = options_.wall_separator;
+
+  // Range image.
+  RangeImage im;
+  im.rows = R;
+  im.cols = C;
+  im.valid.assign(N, 0);
+  im.z.assign(N, 0.0f);
+  im.d.assign(N, 0.0f);
+  int valid_count = 0;
+  for (size_t i = 0; i < N; ++i) {
+    const float rg = scan.range[i];
+    const auto& p = scan.points[i];
+    const bool finite = std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
+    if (rg == 0.0f && !finite) continue;  // no return
+    if (!std::isfinite(rg) || rg <= 0.0f || !finite || p.squaredNorm() < 1e-12f) {
+      ++out.invalid_points;
+      continue;
+    }
+    im.valid[i] = 1;
+    im.z[i] = p.z() + static_cast<float>(sensor_z);
+    im.d[i] = std::hypot(p.x(), p.y());
+    ++valid_count;
+  }
+  if (out.invalid_points > 0) out.warnings.push_back(std::to_string(out.invalid_points) + " NaN, infinite or zero points skipped");
+  if (valid_count == 0) {
+    out.warnings.push_back("scan has no valid points");
+    out.timings.total_ms = msSince(t0);
+    return out;
+  }
+  const std::vector<float> theta_down = computeAngles(im, true);
+  const std::vector<float> theta_up = computeAngles(im, false);
+  out.timings.range_image_ms = msSince(t0);
+
+  // Alg. 1: ground and ceiling.
+  const auto t1 = Clock::now();
+  im.theta = theta_down;
+  const Clusters g = labelSurface(im, true, sensor_z, gc);
+  const std::vector<bool> keep_g = keepClusters(g, gc, true);
+  im.theta = theta_up;
+  const Clusters c = labelSurface(im, false, sensor_z, gc);
+  const std::vector<bool> keep_c = keepClusters(c, gc, false);
+  // h_ceiling: each kept ceiling cluster's mean height, on a 1 m grid around the sensor.
+  const double range = scan.max_range > 0 ? scan.max_range : 20.0;
+  const Vec2 s = scan.sensor_pose.position();
+  const int cells = static_cast<int>(std::ceil(2 * range)) + 2;
+  out.h_ceiling = CeilingMap(s - Vec2(range + 1, range + 1), 1.0, cells, cells);
+  std::vector<double> level_h(c.size.size(), 0.0);
+  for (size_t k = 0; k < c.size.size(); ++k)
+    if (keep_c[k]) {
+      level_h[k] = c.sum_z[k] / c.size[k];
+      out.h_ceiling.levels.push_back(level_h[k]);
+    }
+  std::sort(out.h_ceiling.levels.begin(), out.h_ceiling.levels.end());
+  double ceiling_sum = 0.0;
+  int ceiling_n = 0;
+  for (size_t i = 0; i < N; ++i) {
+    if (!im.valid[i]) continue;
+    if (g.id[i] >= 0 && keep_g[g.id[i]]) {
+      out.label[i] = SegmentClass::kGround;
+    } else if (c.id[i] >= 0 && keep_c[c.id[i]]) {
+      out.label[i] = SegmentClass::kCeiling;
+      const Eigen::Vector3d m = mapPoint(scan, static_cast<int>(i));
+      const int ix = static_cast<int>(std::floor(m.x() - (s.x() - range - 1)));
+      const int iy = static_cast<int>(std::floor(m.y() - (s.y() - range - 1)));
+      out.h_ceiling.setCell(ix, iy, level_h[c.id[i]]);
+      ceiling_sum += level_h[c.id[i]];
+      ++ceiling_n;
+    } else {
+      out.env.push_back(static_cast<int>(i));
+    }
+  }
+  out.h_ceiling.fallback = ceiling_n ? ceiling_sum / ceiling_n : 3.0;
+  if (ceiling_n == 0) out.warnings.push_back("no ceiling found: h_ceiling falls back to 3 m");
+  out.h_ceiling.fillUnknown();
+  out.timings.ground_ceiling_ms = msSince(t1);
+
+  // Eq. 2: P_contour; Eq. 3: per layer, the polar scan removes occluders.
+  const auto t2 = Clock::now();
+  std::vector<Eigen::Vector3d> env_map(out.env.size());
+  for (size_t k = 0; k < out.env.size(); ++k) env_map[k] = mapPoint(scan, out.env[k]);
+  std::vector<int> contour0;  // indices into env
+  int max_layer = 0;
+  std::vector<int> layer_of;
+  for (size_t k = 0; k < out.env.size(); ++k) {
+    const double h = out.h_ceiling.heightAt(env_map[k].head<2>());
+    if (env_map[k].z() > ws.lambda1 * h) {
+      contour0.push_back(static_cast<int>(k));
+      const int layer = static_cast<int>(env_map[k].z() / ws.layer_height);
+      layer_of.push_back(layer);
+      max_layer = std::max(max_layer, layer);
+    }
+  }
+  std::vector<uint8_t> removed(contour0.size(), 0);
+  {
+    // Per layer: the nearest point in every column is the layer's polar profile.
+    std::vector<std::vector<int>> by_layer(max_layer + 1);
+    for (size_t k = 0; k < contour0.size(); ++k) by_layer[layer_of[k]].push_back(static_cast<int>(k));
+    std::vector<float> profile(C);
+    std::vector<uint8_t> drop(C);
+    for (const auto& members : by_layer) {
+      if (members.size() < 3) continue;
+      std::fill(profile.begin(), profile.end(), std::numeric_limits<float>::infinity());
+      std::fill(drop.begin(), drop.end(), 0);
+      for (int k : members) {
+        const int col = out.env[contour0[k]] % C;
+        profile[col] = std::min(profile[col], im.d[out.env[contour0[k]]]);
+      }
+      // The layer's profile in azimuth order; an angular gap of more than a few
+      // columns (nothing of this layer there: open space, or beyond range)
+      // counts as a far point, so that an occluder in front of nothing is found.
+      constexpr int kMaxGap = 3;
+      const float kFar = std::numeric_limits<float>::infinity();
+      std::vector<int> cols;      // column of each entry, -1 for a virtual far point
+      std::vector<float> dist;
+      int first = -1, last = -1;
+      for (int col = 0; col < C; ++col) {
+        if (!std::isfinite(profile[col])) continue;
+        if (last >= 0 && col - last > kMaxGap) {
+          cols.push_back(-1);
+          dist.push_back(kFar);
+        }
+        if (first < 0) first = col;
+        cols.push_back(col);
+        dist.push_back(profile[col]);
+        last = col;
+      }
+      if (cols.size() < 3) continue;
+      if (first + C - last > kMaxGap) {  // the wrap-around gap
+        cols.push_back(-1);
+        dist.push_back(kFar);
+      }
+      // Counter-clockwise from the farthest point A: a stretch that starts
+      // with an inward jump (r_c - r_d > d_thresh) and ends with an outward
+      // jump (r_e - r_f < -d_thresh) occludes the wall behind it.
+      const size_t n = cols.size();
+      const size_t a = std::max_element(dist.begin(), dist.end()) - dist.begin();
+      long stretch_start = -1;
+      for (size_t step = 1; step <= n; ++step) {
+        const size_t ip = (a + step - 1) % n, ic = (a + step) % n, in = (a + step + 1) % n;
+        if (cols[ic] < 0) {
+          stretch_start = -1;
+          continue;
+        }
+        if (stretch_start < 0 && dist[ip] - dist[ic] > ws.d_thresh) stretch_start = static_cast<long>(step);
+        if (stretch_start >= 0 && dist[in] - dist[ic] > ws.d_thresh) {
+          // Occluders are pillars and furniture: a stretch whose points spread
+          // wider than max_occluder_width is a wall seen between two openings.
+          Vec2 lo(1e9, 1e9), hi(-1e9, -1e9);
+          for (long s2 = stretch_start; s2 <= static_cast<long>(step); ++s2) {
+            const size_t e = (a + s2) % n;
+            if (cols[e] < 0) continue;
+            const double az = 2.0 * M_PI * cols[e] / C;
+            const Vec2 p = dist[e] * Vec2(std::cos(az), std::sin(az));
+            lo = lo.cwiseMin(p);
+            hi = hi.cwiseMax(p);
+          }
+          if ((hi - lo).norm() <= ws.max_occluder_width)
+            for (long s2 = stretch_start; s2 <= static_cast<long>(step); ++s2) {
+              const int col = cols[(a + s2) % n];
+              if (col >= 0) drop[col] = 1;
+            }
+          stretch_start = -1;
+        }
+      }
+      for (int k : members)
+        if (drop[out.env[contour0[k]] % C]) removed[k] = 1;
+    }
+  }
+  for (size_t k = 0; k < contour0.size(); ++k)
+    if (!removed[k]) out.contour.push_back(out.env[contour0[k]]);
+  out.timings.contour_ms = msSince(t2);
+
+  // Projection of P_contour, blur, dilation by the robot size, contours.
+  const auto t3 = Clock::now();
+  const double res = ws.image_resolution;
+  const int size = static_cast<int>(std::ceil(2.0 * range / res)) + 3;
+  const Vec2 origin = s - Vec2(range + res, range + res);
+  auto pixel = [&](const Eigen::Vector3d& m, int* px, int* py) {
+    *px = static_cast<int>(std::floor((m.x() - origin.x()) / res));
+    *py = static_cast<int>(std::floor((m.y() - origin.y()) / res));
+    return *px >= 0 && *py >= 0 && *px < size && *py < size;
+  };
+  cv::Mat binary = cv::Mat::zeros(size, size, CV_8UC1);
+  std::vector<uint8_t> is_contour(N, 0);
+  for (int i : out.contour) {
+    is_contour[i] = 1;
+    int px, py;
+    if (pixel(mapPoint(scan, i), &px, &py)) binary.at<uint8_t>(py, px) = 255;
+  }
+  cv::Mat mask;
+  cv::GaussianBlur(binary, mask, cv::Size(3, 3), 0.0);
+  cv::threshold(mask, mask, 0, 255, cv::THRESH_BINARY);
+  const int k = std::max(1, static_cast<int>(std::lround(ws.robot_size / res)) | 1);
+  cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k)));
+  std::vector<std::vector<cv::Point>> contours;
+  std::vector<cv::Vec4i> hierarchy;
+  cv::findContours(mask, contours, hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_SIMPLE);
+  auto toMap = [&](const cv::Point& q) { return Vec2(origin.x() + (q.x + 0.5) * res, origin.y() + (q.y + 0.5) * res); };
+  for (size_t ci = 0; ci < contours.size(); ++ci) {
+    if (hierarchy[ci][3] >= 0) continue;  // holes belong to their outer polygon
+    Polygon2 poly;
+    for (const auto& q : contours[ci]) poly.push_back(toMap(q));
+    out.wall_polygons.push_back(std::move(poly));
+  }
+  out.timings.polygons_ms = msSince(t3);
+
+  // Membership of P_env: inside a wall polygon (and not in one of its holes).
+  const auto t4 = Clock::now();
+  std::vector<uint8_t> in_wall(out.env.size(), 0);
+  if (!options_.kdtree_membership) {
+    for (size_t k2 = 0; k2 < out.env.size(); ++k2) {
+      int px, py;
+      in_wall[k2] = pixel(env_map[k2], &px, &py) && mask.at<uint8_t>(py, px) != 0;
+    }
+  } else if (!out.env.empty()) {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+    cloud->resize(out.env.size());
+    for (size_t k2 = 0; k2 < out.env.size(); ++k2) {
+      // Pixel coordinates, so that the polygons can be tested as found.
+      (*cloud)[k2] = pcl::PointXYZ(static_cast<float>((env_map[k2].x() - origin.x()) / res - 0.5),
+                                   static_cast<float>((env_map[k2].y() - origin.y()) / res - 0.5), 0.0f);
+    }
+    pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+    tree.setInputCloud(cloud);
+    std::vector<int> found;
+    std::vector<float> dist;
+    for (size_t ci = 0; ci < contours.size(); ++ci) {
+      if (hierarchy[ci][3] >= 0) continue;
+      // Circumcircle of the polygon (centroid and farthest vertex) narrows the search.
+      cv::Point2f centre(0, 0);
+      for (const auto& q : contours[ci]) centre += cv::Point2f(q);
+      centre *= 1.0f / contours[ci].size();
+      float radius = 0.0f;
+      for (const auto& q : contours[ci]) radius = std::max(radius, static_cast<float>(cv::norm(cv::Point2f(q) - centre)));
+      tree.radiusSearch(pcl::PointXYZ(centre.x, centre.y, 0.0f), radius + 1.0f, found, dist);
+      for (int idx : found) {
+        if (in_wall[idx]) continue;
+        const cv::Point2f q((*cloud)[idx].x, (*cloud)[idx].y);
+        if (cv::pointPolygonTest(contours[ci], q, false) < 0) continue;
+        bool in_hole = false;
+        for (int h = hierarchy[ci][2]; h >= 0 && !in_hole; h = hierarchy[h][0])
+          in_hole = cv::pointPolygonTest(contours[h], q, false) > 0;
+        if (!in_hole) in_wall[idx] = 1;
+      }
+    }
+  }
+  for (size_t k2 = 0; k2 < out.env.size(); ++k2) {
+    const int i = out.env[k2];
+    if (in_wall[k2]) {
+      out.walls.push_back(i);
+      out.label[i] = SegmentClass::kWall;
+    } else {
+      out.non_arch.push_back(i);
+      out.label[i] = SegmentClass::kNonArch;
+    }
+  }
+  out.timings.membership_ms = msSince(t4);
+  out.timings.total_ms = msSince(t0);
+  return out;
+}
+
+Scan organizeCloud(const std::vector<Eigen::Vector3f>& points, const SpinningLidarModel& model,
+                   const Pose2& sensor_pose, double sensor_height, double stamp) {
+  Scan s;
+  s.rows = model.rows;
+  s.cols = model.cols;
+  const size_t n = static_cast<size_t>(model.rows) * model.cols;
+  s.points.assign(n, Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
+  s.range.assign(n, 0.0f);
+  s.row_elevation.resize(model.rows);
+  for (int r = 0; r < model.rows; ++r)
+    s.row_elevation[r] = static_cast<float>(model.vertical_fov / 2 - r * model.vertical_fov / (model.rows - 1));
+  s.sensor_pose = sensor_pose;
+  s.sensor_height = sensor_height;
+  s.max_range = model.max_range;
+  s.stamp = stamp;
+  const double row_step = model.vertical_fov / (model.rows - 1);
+  for (const auto& p : points) {
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) continue;
+    const float range = p.norm();
+    if (range <= 0.0f) continue;
+    const double elev = std::asin(std::clamp(p.z() / range, -1.0f, 1.0f));
+    const int r = static_cast<int>(std::lround((model.vertical_fov / 2 - elev) / row_step));
+    if (r < 0 || r >= model.rows) continue;
+    double az = std::atan2(p.y(), p.x());
+    if (az < 0) az += 2 * M_PI;
+    const int c = static_cast<int>(std::lround(az / (2 * M_PI) * model.cols)) % model.cols;
+    const size_t i = static_cast<size_t>(r) * model.cols + c;
+    if (s.range[i] == 0.0f || range < s.range[i]) {
+      s.range[i] = range;
+      s.points[i] = p;
+    }
+  }
+  return s;
+}
+
+}  // namespace trolleybot::world_model
