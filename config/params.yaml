@@ -8,6 +8,7 @@ world_model:
     theta_thresh_deg: 6.0      # θ_thresh: tilt below which a pixel continues floor/ceiling
     h_thresh: 0.5              # [m] h_thresh: max height change within a floor/ceiling
     min_cluster_points: 30     # clusters with fewer points are dropped
+    max_fit_residual: 0.025    # [m] line-fit rms above which a pixel is not on a flat surface
   wall_separator:              # Sec. III-A.2, Eqs. 2-3
     lambda1: 0.8               # λ1: P_contour keeps points above λ1·h_ceiling
     d_thresh: 1.0              # [m] d_thresh: range jump that marks an occluder

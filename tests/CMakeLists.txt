@@ -44,3 +44,7 @@ trolleybot_test(skills_test
 trolleybot_test(bt_test
   SOURCES bt/controls_test.cpp bt/decorators_test.cpp bt/blackboard_script_test.cpp bt/xml_loading_test.cpp
   LIBS trolleybot_bt)
+
+trolleybot_test(world_model_test
+  SOURCES world_model/cloud_segmenter_test.cpp
+  LIBS trolleybot_app trolleybot_world_model)

@@ -96,51 +96,67 @@ struct RangeImage {
   int idx(int r, int c) const { return r * cols + c; }
 };
 
-/// M_θ: the tilt to the horizontal of the segment from each pixel to a
-/// neighbour in its column, looking towards the floor (`towards_bottom`, used
-/// for ground) or towards the ceiling. The neighbour is the nearest one at
-/// least kBaseline away, so that 1 cm of range noise on 5 cm spacing near the
-/// robot does not read as a slope; then Savitzky–Golay smoothing along each
-/// column, as Bogoslavskyi & Stachniss smooth their angle image.
-std::vector<float> computeAngles(const RangeImage& im, bool towards_bottom) {
-  constexpr float kBaseline = 0.15f;  // [m]
+/// M_θ: the tilt to the horizontal of the surface at each pixel, from a
+/// least-squares line z(d) through the pixel and the next valid pixels of its
+/// column towards the floor (`towards_bottom`, used for ground) or towards the
+/// ceiling, spanning at least kBaseline. Bogoslavskyi & Stachniss take the
+/// angle between consecutive pixels and smooth it (Savitzky–Golay); the fit
+/// does both at once and also holds at the image's edge rows, where 1 cm of
+/// range noise on 5 cm pixel spacing would otherwise read as a slope.
+std::vector<float> computeAngles(const RangeImage& im, bool towards_bottom, double max_residual, double sensor_z) {
+  constexpr float kBaseline = 0.2f;  // [m]
+  constexpr int kMaxRows = 5;
   const int R = im.rows, C = im.cols;
-  std::vector<float> raw(im.valid.size(), std::nanf(""));
+  std::vector<float> theta(im.valid.size(), std::nanf(""));
   const int dir = towards_bottom ? 1 : -1;
+  int members[kMaxRows + 2];
   for (int c = 0; c < C; ++c) {
     for (int r = 0; r < R; ++r) {
       const int i = im.idx(r, c);
       if (!im.valid[i]) continue;
-      int j = -1;
-      for (int pass = 0; pass < 2 && j < 0; ++pass) {
-        const int d = pass == 0 ? dir : -dir;  // fall back to the other side at the image edge
-        for (int k = 1; k <= 4; ++k) {
-          const int rr = r + d * k;
-          if (rr < 0 || rr >= R) break;
+      // Only the pixels that can be ground or ceiling (not at the sensor's height).
+      if (std::abs(im.z[i] - sensor_z) <= 0.2) continue;
+      int m = 0;
+      members[m++] = i;
+      bool spanned = false;
+      for (int pass = 0; pass < 2 && !spanned; ++pass) {
+        const int d = pass == 0 ? dir : -dir;  // the other side when the image edge cuts the window short
+        for (int rr = r + d; rr >= 0 && rr < R && m <= kMaxRows; rr += d) {
           const int q = im.idx(rr, c);
           if (!im.valid[q]) continue;
-          j = q;
+          members[m++] = q;
           const float dz = im.z[i] - im.z[q], dd = im.d[i] - im.d[q];
-          if (dz * dz + dd * dd >= kBaseline * kBaseline) break;
+          if (m >= 3 && dz * dz + dd * dd >= kBaseline * kBaseline) {
+            spanned = true;
+            break;
+          }
         }
       }
-      if (j < 0) continue;
-      const float dz = std::abs(im.z[i] - im.z[j]);
-      const float dd = std::abs(im.d[i] - im.d[j]);
-      raw[i] = (dz < 1e-6f && dd < 1e-6f) ? 0.0f : std::atan2(dz, dd);
+      if (m < 2) continue;
+      double sd = 0, sz = 0;
+      for (int k = 0; k < m; ++k) {
+        sd += im.d[members[k]];
+        sz += im.z[members[k]];
+      }
+      sd /= m;
+      sz /= m;
+      double sdd = 0, sdz = 0, szz = 0;
+      for (int k = 0; k < m; ++k) {
+        const double a = im.d[members[k]] - sd, b = im.z[members[k]] - sz;
+        sdd += a * a;
+        sdz += a * b;
+        szz += b * b;
+      }
+      // Total least squares: the direction of the principal axis of (d, z).
+      const double angle = 0.5 * std::atan2(2.0 * sdz, sdd - szz);
+      theta[i] = static_cast<float>(std::abs(angle));
+      if (szz + sdd < 1e-12) theta[i] = 0.0f;
+      // A window across two surfaces (the foot of a wall and the floor before
+      // it) fits no line well: it is no flat surface, whatever the fitted tilt.
+      const double lambda_min = 0.5 * ((sdd + szz) - std::sqrt((sdd - szz) * (sdd - szz) + 4.0 * sdz * sdz));
+      if (std::sqrt(std::max(0.0, lambda_min) / m) > max_residual) theta[i] = static_cast<float>(M_PI / 2);
     }
   }
-  std::vector<float> theta = raw;
-  for (int c = 0; c < C; ++c)
-    for (int r = 2; r + 2 < R; ++r) {
-      float v[5];
-      bool ok = true;
-      for (int k = -2; k <= 2 && ok; ++k) {
-        v[k + 2] = raw[im.idx(r + k, c)];
-        ok = !std::isnan(v[k + 2]);
-      }
-      if (ok) theta[im.idx(r, c)] = (-3 * v[0] + 12 * v[1] + 17 * v[2] + 12 * v[3] - 3 * v[4]) / 35.0f;
-    }
   return theta;
 }
 
@@ -203,10 +219,10 @@ Clusters labelSurface(const RangeImage& im, bool ground, double sensor_z, const 
         if (n[0] < 0 || n[0] >= R) continue;
         const int q = im.idx(n[0], n[1]);
         if (!candidate(q)) continue;
-        // Continuity: the same flat surface rises at most by its tilt.
+        // Continuity: the same surface rises by its own tilt, plus noise.
         const float dz = std::abs(im.z[q] - im.z[p]);
         const float dd = std::abs(im.d[q] - im.d[p]);
-        if (dz > 0.05f + dd * std::tan(flat) * 2.0f) continue;
+        if (dz > 0.02f + dd * std::tan(im.theta[p])) continue;
         cl.id[q] = id;
         stack.push_back(q);
       }
@@ -237,6 +253,10 @@ Clusters labelSurface(const RangeImage& im, bool ground, double sensor_z, const 
 /// Removes small clusters and keeps those that belong with the main surface
 /// (Alg. 1 RemoveSmallClusters + MergeLabels). Returns which ids survive.
 std::vector<bool> keepClusters(const Clusters& cl, const GroundCeilingOptions& o, bool ground) {
+  // A patch of floor seen under a table or between furniture is cut off from
+  // the main floor in the image but lies at its level: merged when within
+  // kSameLevel. A bench top or a trolley deck is higher and stays.
+  constexpr double kSameLevel = 0.06;  // [m]
   const size_t n = cl.size.size();
   std::vector<bool> keep(n, false);
   int main = -1;
@@ -244,18 +264,24 @@ std::vector<bool> keepClusters(const Clusters& cl, const GroundCeilingOptions& o
     if (cl.seeded[k] && (main < 0 || cl.size[k] > cl.size[main])) main = static_cast<int>(k);
   if (main < 0) return keep;
   const double main_h = cl.sum_z[main] / cl.size[main];
+  std::vector<double> kept_levels;
   for (size_t k = 0; k < n; ++k) {
-    if (cl.size[k] < o.min_cluster_points) continue;
+    if (!cl.seeded[k] || cl.size[k] < o.min_cluster_points) continue;
     const double h = cl.sum_z[k] / cl.size[k];
-    if (cl.seeded[k]) {
-      // Edge-seeded clusters: the floor is one height band; ceilings may have several.
-      keep[k] = !ground || std::abs(h - main_h) < o.h_thresh;
-    } else {
-      // A cluster started mid-column is a floor or ceiling level only if it is
-      // large (a bench top or a trolley deck is not) and merges with a kept one.
-      keep[k] = cl.size[k] >= std::max(o.min_cluster_points, cl.size[main] / 20) &&
-                (!ground || std::abs(h - main_h) < o.h_thresh);
-    }
+    // Edge-seeded clusters: the floor is one height band; ceilings may have several.
+    keep[k] = !ground || std::abs(h - main_h) < o.h_thresh;
+    if (keep[k]) kept_levels.push_back(h);
+  }
+  for (size_t k = 0; k < n; ++k) {
+    if (cl.seeded[k]) continue;
+    const double h = cl.sum_z[k] / cl.size[k];
+    bool same_level = false;
+    for (double l : kept_levels) same_level |= std::abs(h - l) < kSameLevel;
+    // A new level (a step, a bulkhead) must be large; a patch at a known level
+    // only needs to be more than noise.
+    const bool large = cl.size[k] >= std::max(o.min_cluster_points, cl.size[main] / 20) &&
+                       (!ground || std::abs(h - main_h) < o.h_thresh);
+    keep[k] = (same_level && cl.size[k] >= 3) || large;
   }
   return keep;
 }
@@ -312,16 +338,22 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
     out.timings.total_ms = msSince(t0);
     return out;
   }
-  const std::vector<float> theta_down = computeAngles(im, true);
-  const std::vector<float> theta_up = computeAngles(im, false);
+  // A pixel is on a flat surface if its window fits a flat line towards the
+  // floor or towards the ceiling: at a step edge or the foot of a wall one
+  // side crosses the other surface, the other side does not.
+  std::vector<float> theta = computeAngles(im, true, gc.max_fit_residual, sensor_z);
+  {
+    const std::vector<float> up = computeAngles(im, false, gc.max_fit_residual, sensor_z);
+    for (size_t i = 0; i < theta.size(); ++i)
+      if (std::isnan(theta[i]) || (!std::isnan(up[i]) && up[i] < theta[i])) theta[i] = up[i];
+  }
   out.timings.range_image_ms = msSince(t0);
 
   // Alg. 1: ground and ceiling.
   const auto t1 = Clock::now();
-  im.theta = theta_down;
+  im.theta = std::move(theta);
   const Clusters g = labelSurface(im, true, sensor_z, gc);
   const std::vector<bool> keep_g = keepClusters(g, gc, true);
-  im.theta = theta_up;
   const Clusters c = labelSurface(im, false, sensor_z, gc);
   const std::vector<bool> keep_c = keepClusters(c, gc, false);
   // h_ceiling: each kept ceiling cluster's mean height, on a 1 m grid around the sensor.

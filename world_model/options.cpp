@@ -15,6 +15,7 @@ bool GroundCeilingOptions::isValid(std::string* why) const {
   if (!(theta_thresh > 0.0 && theta_thresh < M_PI / 2)) return explain(why, "theta_thresh must be in (0, 90) deg");
   if (!(h_thresh > 0.0)) return explain(why, "h_thresh must be positive");
   if (min_cluster_points < 1) return explain(why, "min_cluster_points must be >= 1");
+  if (!(max_fit_residual > 0.0)) return explain(why, "max_fit_residual must be positive");
   return true;
 }
 
@@ -40,10 +41,11 @@ WorldModelOptions loadWorldModelOptions(const YamlNode& section) {
   WorldModelOptions o;
   section.allowOnly({"ground_ceiling", "wall_separator", "proposals"});
   if (auto n = section.find("ground_ceiling")) {
-    n->allowOnly({"theta_thresh_deg", "h_thresh", "min_cluster_points"});
+    n->allowOnly({"theta_thresh_deg", "h_thresh", "min_cluster_points", "max_fit_residual"});
     readDegrees(*n, "theta_thresh_deg", o.ground_ceiling.theta_thresh, 0.1, 89.9);
     readDouble(*n, "h_thresh", o.ground_ceiling.h_thresh, 0.01, 10.0);
     readInt(*n, "min_cluster_points", o.ground_ceiling.min_cluster_points, 1, 1000000);
+    readDouble(*n, "max_fit_residual", o.ground_ceiling.max_fit_residual, 0.001, 1.0);
   }
   if (auto n = section.find("wall_separator")) {
     n->allowOnly({"lambda1", "d_thresh", "layer_height", "image_resolution", "robot_size", "max_occluder_width"});

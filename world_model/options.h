@@ -17,6 +17,9 @@ struct GroundCeilingOptions {
   double theta_thresh = 6.0 * M_PI / 180.0;  ///< [rad] tilt threshold θ_thresh (Eq. 1)
   double h_thresh = 0.5;                     ///< [m] max floor/ceiling height change h_thresh (Eq. 1)
   int min_cluster_points = 30;               ///< clusters with fewer points are dropped
+  /// [m] rms residual of the line fit behind M_θ above which a pixel's window
+  /// spans two surfaces (not flat); about twice the range noise.
+  double max_fit_residual = 0.025;
   bool isValid(std::string* why) const;
 };
 
