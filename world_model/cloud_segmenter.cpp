@@ -103,58 +103,91 @@ struct RangeImage {
 /// angle between consecutive pixels and smooth it (Savitzky–Golay); the fit
 /// does both at once and also holds at the image's edge rows, where 1 cm of
 /// range noise on 5 cm pixel spacing would otherwise read as a slope.
-std::vector<float> computeAngles(const RangeImage& im, bool towards_bottom, double max_residual, double sensor_z) {
+/// The fitted tilt at pixel (r, c) with its window towards `dir` (+1: the
+/// floor side), NaN when the column has too few valid pixels.
+/// One column of the range image, contiguous (the fits walk along columns).
+struct Column {
+  const uint8_t* valid;
+  const float* z;
+  const float* d;
+};
+
+float fitTilt(const Column& col, int R, int r, int dir, double max_residual) {
   constexpr float kBaseline = 0.2f;  // [m]
   constexpr int kMaxRows = 5;
+  const int i = r;
+  int members[kMaxRows + 2];
+  int m = 0;
+  members[m++] = i;
+  bool spanned = false;
+  for (int pass = 0; pass < 2 && !spanned; ++pass) {
+    const int d = pass == 0 ? dir : -dir;  // the other side when the image edge cuts the window short
+    for (int rr = r + d; rr >= 0 && rr < R && m <= kMaxRows; rr += d) {
+      const int q = rr;
+      if (!col.valid[q]) continue;
+      members[m++] = q;
+      const float dz = col.z[i] - col.z[q], dd = col.d[i] - col.d[q];
+      if (m >= 3 && dz * dz + dd * dd >= kBaseline * kBaseline) {
+        spanned = true;
+        break;
+      }
+    }
+  }
+  if (m < 2) return std::nanf("");
+  double sd = 0, sz = 0;
+  for (int k = 0; k < m; ++k) {
+    sd += col.d[members[k]];
+    sz += col.z[members[k]];
+  }
+  sd /= m;
+  sz /= m;
+  double sdd = 0, sdz = 0, szz = 0;
+  for (int k = 0; k < m; ++k) {
+    const double a = col.d[members[k]] - sd, b = col.z[members[k]] - sz;
+    sdd += a * a;
+    sdz += a * b;
+    szz += b * b;
+  }
+  if (szz + sdd < 1e-12) return 0.0f;
+  // Total least squares: the principal axis of (d, z). A window across two
+  // surfaces (the foot of a wall and the floor before it) fits no line well:
+  // it is no flat surface, whatever the fitted tilt.
+  const double lambda_min = 0.5 * ((sdd + szz) - std::sqrt((sdd - szz) * (sdd - szz) + 4.0 * sdz * sdz));
+  if (std::sqrt(std::max(0.0, lambda_min) / m) > max_residual) return static_cast<float>(M_PI / 2);
+  return static_cast<float>(std::abs(0.5 * std::atan2(2.0 * sdz, sdd - szz)));
+}
+
+/// M_θ: the tilt of the surface to the horizontal at each pixel, from a
+/// least-squares line z(d) through the pixel and the next valid pixels of its
+/// column spanning at least 0.2 m, towards the floor and, when that is not
+/// flat, towards the ceiling (at a step edge or the foot of a wall one side
+/// crosses the other surface, the other side does not). Bogoslavskyi &
+/// Stachniss take the angle between consecutive pixels and smooth it
+/// (Savitzky–Golay); the fit does both at once and also holds at the image's
+/// edge rows, where 1 cm of range noise on 5 cm pixel spacing would otherwise
+/// read as a slope. Pixels at the sensor's height can be neither floor nor
+/// ceiling and are skipped.
+std::vector<float> computeAngles(const RangeImage& im, double flat, double max_residual, double sensor_z) {
   const int R = im.rows, C = im.cols;
   std::vector<float> theta(im.valid.size(), std::nanf(""));
-  const int dir = towards_bottom ? 1 : -1;
-  int members[kMaxRows + 2];
+  std::vector<uint8_t> valid(R);
+  std::vector<float> z(R), d(R);
+  const Column col{valid.data(), z.data(), d.data()};
   for (int c = 0; c < C; ++c) {
     for (int r = 0; r < R; ++r) {
       const int i = im.idx(r, c);
-      if (!im.valid[i]) continue;
-      // Only the pixels that can be ground or ceiling (not at the sensor's height).
-      if (std::abs(im.z[i] - sensor_z) <= 0.2) continue;
-      int m = 0;
-      members[m++] = i;
-      bool spanned = false;
-      for (int pass = 0; pass < 2 && !spanned; ++pass) {
-        const int d = pass == 0 ? dir : -dir;  // the other side when the image edge cuts the window short
-        for (int rr = r + d; rr >= 0 && rr < R && m <= kMaxRows; rr += d) {
-          const int q = im.idx(rr, c);
-          if (!im.valid[q]) continue;
-          members[m++] = q;
-          const float dz = im.z[i] - im.z[q], dd = im.d[i] - im.d[q];
-          if (m >= 3 && dz * dz + dd * dd >= kBaseline * kBaseline) {
-            spanned = true;
-            break;
-          }
-        }
+      valid[r] = im.valid[i];
+      z[r] = im.z[i];
+      d[r] = im.d[i];
+    }
+    for (int r = 0; r < R; ++r) {
+      if (!valid[r] || std::abs(z[r] - sensor_z) <= 0.2) continue;
+      float t = fitTilt(col, R, r, +1, max_residual);
+      if (std::isnan(t) || t >= flat) {
+        const float up = fitTilt(col, R, r, -1, max_residual);
+        if (std::isnan(t) || (!std::isnan(up) && up < t)) t = up;
       }
-      if (m < 2) continue;
-      double sd = 0, sz = 0;
-      for (int k = 0; k < m; ++k) {
-        sd += im.d[members[k]];
-        sz += im.z[members[k]];
-      }
-      sd /= m;
-      sz /= m;
-      double sdd = 0, sdz = 0, szz = 0;
-      for (int k = 0; k < m; ++k) {
-        const double a = im.d[members[k]] - sd, b = im.z[members[k]] - sz;
-        sdd += a * a;
-        sdz += a * b;
-        szz += b * b;
-      }
-      // Total least squares: the direction of the principal axis of (d, z).
-      const double angle = 0.5 * std::atan2(2.0 * sdz, sdd - szz);
-      theta[i] = static_cast<float>(std::abs(angle));
-      if (szz + sdd < 1e-12) theta[i] = 0.0f;
-      // A window across two surfaces (the foot of a wall and the floor before
-      // it) fits no line well: it is no flat surface, whatever the fitted tilt.
-      const double lambda_min = 0.5 * ((sdd + szz) - std::sqrt((sdd - szz) * (sdd - szz) + 4.0 * sdz * sdz));
-      if (std::sqrt(std::max(0.0, lambda_min) / m) > max_residual) theta[i] = static_cast<float>(M_PI / 2);
+      theta[im.idx(r, c)] = t;
     }
   }
   return theta;
@@ -338,15 +371,7 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
     out.timings.total_ms = msSince(t0);
     return out;
   }
-  // A pixel is on a flat surface if its window fits a flat line towards the
-  // floor or towards the ceiling: at a step edge or the foot of a wall one
-  // side crosses the other surface, the other side does not.
-  std::vector<float> theta = computeAngles(im, true, gc.max_fit_residual, sensor_z);
-  {
-    const std::vector<float> up = computeAngles(im, false, gc.max_fit_residual, sensor_z);
-    for (size_t i = 0; i < theta.size(); ++i)
-      if (std::isnan(theta[i]) || (!std::isnan(up[i]) && up[i] < theta[i])) theta[i] = up[i];
-  }
+  std::vector<float> theta = computeAngles(im, gc.theta_thresh, gc.max_fit_residual, sensor_z);
   out.timings.range_image_ms = msSince(t0);
 
   // Alg. 1: ground and ceiling.

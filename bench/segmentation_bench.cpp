@@ -1,0 +1,64 @@
+// CloudSegmenter::segment() on 64 x 1024 scans of the terminal world
+// (issue: hybrid map I; target <= 5 ms median on one core), with the paper's
+// KD-tree membership against the raster lookup, and the office world.
+//
+//   taskset -c 0 build/bench/segmentation_bench --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
+
+#include <benchmark/benchmark.h>
+
+#include "hw/sim/simulator.h"
+#include "hw/sim/sweep.h"
+#include "hw/sim/world_io.h"
+#include "world_model/cloud_segmenter.h"
+
+namespace {
+
+using namespace trolleybot;
+
+/// Scans along an oracle sweep, one every 2 s of simulated time.
+const std::vector<Scan>& scans(const std::string& kind) {
+  static std::map<std::string, std::vector<Scan>> cache;
+  auto& v = cache[kind];
+  if (v.empty()) {
+    const hw::sim::World w = hw::sim::loadWorld("gen:" + kind + "?seed=1&trolleys=8");
+    hw::sim::Simulator sim(w, hw::sim::SimOptions{}, 1);
+    hw::sim::runCoverageSweep(
+        sim, 200.0, 0.99, [&](const hw::sim::Simulator& s) { if (v.size() < 20) v.push_back(s.lastScan()->scan); }, 2.0);
+  }
+  return v;
+}
+
+void run(benchmark::State& state, const std::string& kind, bool kdtree) {
+  world_model::CloudSegmenterOptions o;
+  o.kdtree_membership = kdtree;
+  const world_model::CloudSegmenter seg(o);
+  const auto& v = scans(kind);
+  size_t k = 0;
+  world_model::SegmentedScan::Timings sum;
+  for (auto _ : state) {
+    const auto r = seg.segment(v[k++ % v.size()]);
+    benchmark::DoNotOptimize(r.walls.data());
+    sum.range_image_ms += r.timings.range_image_ms;
+    sum.ground_ceiling_ms += r.timings.ground_ceiling_ms;
+    sum.contour_ms += r.timings.contour_ms;
+    sum.polygons_ms += r.timings.polygons_ms;
+    sum.membership_ms += r.timings.membership_ms;
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["range_image_ms"] = sum.range_image_ms / n;
+  state.counters["ground_ceiling_ms"] = sum.ground_ceiling_ms / n;
+  state.counters["contour_ms"] = sum.contour_ms / n;
+  state.counters["polygons_ms"] = sum.polygons_ms / n;
+  state.counters["membership_ms"] = sum.membership_ms / n;
+}
+
+void BM_SegmentTerminal_Raster(benchmark::State& s) { run(s, "terminal", false); }
+void BM_SegmentTerminal_KdTree(benchmark::State& s) { run(s, "terminal", true); }
+void BM_SegmentOffice_Raster(benchmark::State& s) { run(s, "office", false); }
+
+}  // namespace
+
+BENCHMARK(BM_SegmentTerminal_Raster)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SegmentTerminal_KdTree)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SegmentOffice_Raster)->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();
