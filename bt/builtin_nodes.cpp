@@ -13,7 +13,10 @@ namespace {
 
 // ---------------------------------------------------------------- controls
 
-class Sequence : public ControlNode {
+/// Sequence (a child's SUCCESS moves on, FAILURE ends it) and Fallback (the
+/// mirror image): the same loop with the roles of SUCCESS and FAILURE swapped.
+template <NodeStatus kNext>
+class Sequential : public ControlNode {
  public:
   using ControlNode::ControlNode;
   static PortsList providedPorts() { return {}; }
@@ -24,34 +27,33 @@ class Sequence : public ControlNode {
   }
 
  protected:
+  static constexpr NodeStatus kEnd = kNext == NodeStatus::SUCCESS ? NodeStatus::FAILURE : NodeStatus::SUCCESS;
   NodeStatus tick() override {
     if (!isStatusActive(status())) skipped_ = 0;
     setStatus(NodeStatus::RUNNING);
     while (index_ < children_.size()) {
       const NodeStatus s = children_[index_]->executeTick();
-      switch (s) {
-        case NodeStatus::RUNNING: return s;
-        case NodeStatus::FAILURE:
-          resetChildren();
-          index_ = 0;
-          return s;
-        case NodeStatus::SUCCESS: ++index_; break;
-        case NodeStatus::SKIPPED:
-          ++index_;
-          ++skipped_;
-          break;
-        case NodeStatus::IDLE: throw LogicError("a child returned IDLE");
+      if (s == NodeStatus::RUNNING) return s;
+      if (s == kEnd) {
+        resetChildren();
+        index_ = 0;
+        return s;
       }
+      if (s == NodeStatus::IDLE) throw LogicError("a child returned IDLE");
+      ++index_;
+      if (s == NodeStatus::SKIPPED) ++skipped_;
     }
     const bool all_skipped = skipped_ == children_.size();
     resetChildren();
     index_ = 0;
     skipped_ = 0;
-    return all_skipped ? NodeStatus::SKIPPED : NodeStatus::SUCCESS;
+    return all_skipped ? NodeStatus::SKIPPED : kNext;
   }
 
   size_t index_ = 0, skipped_ = 0;
 };
+using Sequence = Sequential<NodeStatus::SUCCESS>;
+using Fallback = Sequential<NodeStatus::FAILURE>;
 
 class SequenceWithMemory : public ControlNode {
  public:
@@ -97,106 +99,41 @@ class SequenceWithMemory : public ControlNode {
   size_t index_ = 0, skipped_ = 0;
 };
 
-class ReactiveSequence : public ControlNode {
+/// ReactiveSequence and ReactiveFallback: every tick starts from the first
+/// child; a RUNNING child halts any other that was running.
+template <NodeStatus kNext>
+class Reactive : public ControlNode {
  public:
   using ControlNode::ControlNode;
   static PortsList providedPorts() { return {}; }
 
  protected:
+  static constexpr NodeStatus kEnd = kNext == NodeStatus::SUCCESS ? NodeStatus::FAILURE : NodeStatus::SUCCESS;
   NodeStatus tick() override {
     bool all_skipped = true;
     setStatus(NodeStatus::RUNNING);
     for (size_t i = 0; i < children_.size(); ++i) {
       const NodeStatus s = children_[i]->executeTick();
       all_skipped &= s == NodeStatus::SKIPPED;
-      switch (s) {
-        case NodeStatus::RUNNING:
-          // Halt whatever else was running (an asynchronous child further on).
-          for (size_t k = 0; k < children_.size(); ++k)
-            if (k != i) haltChild(k);
-          return s;
-        case NodeStatus::FAILURE:
-          resetChildren();
-          return s;
-        case NodeStatus::SUCCESS: break;
-        case NodeStatus::SKIPPED: haltChild(i); break;
-        case NodeStatus::IDLE: throw LogicError("a child returned IDLE");
+      if (s == NodeStatus::RUNNING) {
+        // Halt whatever else was running (an asynchronous child further on).
+        for (size_t k = 0; k < children_.size(); ++k)
+          if (k != i) haltChild(k);
+        return s;
       }
+      if (s == kEnd) {
+        resetChildren();
+        return s;
+      }
+      if (s == NodeStatus::SKIPPED) haltChild(i);
+      if (s == NodeStatus::IDLE) throw LogicError("a child returned IDLE");
     }
     resetChildren();
-    return all_skipped ? NodeStatus::SKIPPED : NodeStatus::SUCCESS;
+    return all_skipped ? NodeStatus::SKIPPED : kNext;
   }
 };
-
-class Fallback : public ControlNode {
- public:
-  using ControlNode::ControlNode;
-  static PortsList providedPorts() { return {}; }
-  void halt() override {
-    index_ = 0;
-    skipped_ = 0;
-    ControlNode::halt();
-  }
-
- protected:
-  NodeStatus tick() override {
-    if (!isStatusActive(status())) skipped_ = 0;
-    setStatus(NodeStatus::RUNNING);
-    while (index_ < children_.size()) {
-      const NodeStatus s = children_[index_]->executeTick();
-      switch (s) {
-        case NodeStatus::RUNNING: return s;
-        case NodeStatus::SUCCESS:
-          resetChildren();
-          index_ = 0;
-          return s;
-        case NodeStatus::FAILURE: ++index_; break;
-        case NodeStatus::SKIPPED:
-          ++index_;
-          ++skipped_;
-          break;
-        case NodeStatus::IDLE: throw LogicError("a child returned IDLE");
-      }
-    }
-    const bool all_skipped = skipped_ == children_.size();
-    resetChildren();
-    index_ = 0;
-    skipped_ = 0;
-    return all_skipped ? NodeStatus::SKIPPED : NodeStatus::FAILURE;
-  }
-
-  size_t index_ = 0, skipped_ = 0;
-};
-
-class ReactiveFallback : public ControlNode {
- public:
-  using ControlNode::ControlNode;
-  static PortsList providedPorts() { return {}; }
-
- protected:
-  NodeStatus tick() override {
-    bool all_skipped = true;
-    setStatus(NodeStatus::RUNNING);
-    for (size_t i = 0; i < children_.size(); ++i) {
-      const NodeStatus s = children_[i]->executeTick();
-      all_skipped &= s == NodeStatus::SKIPPED;
-      switch (s) {
-        case NodeStatus::RUNNING:
-          for (size_t k = 0; k < children_.size(); ++k)
-            if (k != i) haltChild(k);
-          return s;
-        case NodeStatus::FAILURE: break;
-        case NodeStatus::SUCCESS:
-          resetChildren();
-          return s;
-        case NodeStatus::SKIPPED: haltChild(i); break;
-        case NodeStatus::IDLE: throw LogicError("a child returned IDLE");
-      }
-    }
-    resetChildren();
-    return all_skipped ? NodeStatus::SKIPPED : NodeStatus::FAILURE;
-  }
-};
+using ReactiveSequence = Reactive<NodeStatus::SUCCESS>;
+using ReactiveFallback = Reactive<NodeStatus::FAILURE>;
 
 class Parallel : public ControlNode {
  public:

@@ -342,10 +342,12 @@ void BehaviorTreeFactory::registerBuilder(const NodeManifest& manifest, Builder 
 }
 
 namespace {
-class SimpleAction : public SyncActionNode {
+/// A leaf whose tick is a function (registerSimpleAction / Condition).
+template <typename Base>
+class SimpleLeaf : public Base {
  public:
-  SimpleAction(const std::string& name, const NodeConfig& cfg, std::function<NodeStatus(TreeNode&)> fn)
-      : SyncActionNode(name, cfg), fn_(std::move(fn)) {}
+  SimpleLeaf(const std::string& name, const NodeConfig& cfg, std::function<NodeStatus(TreeNode&)> fn)
+      : Base(name, cfg), fn_(std::move(fn)) {}
 
  protected:
   NodeStatus tick() override { return fn_(*this); }
@@ -353,17 +355,8 @@ class SimpleAction : public SyncActionNode {
  private:
   std::function<NodeStatus(TreeNode&)> fn_;
 };
-class SimpleCondition : public ConditionNode {
- public:
-  SimpleCondition(const std::string& name, const NodeConfig& cfg, std::function<NodeStatus(TreeNode&)> fn)
-      : ConditionNode(name, cfg), fn_(std::move(fn)) {}
-
- protected:
-  NodeStatus tick() override { return fn_(*this); }
-
- private:
-  std::function<NodeStatus(TreeNode&)> fn_;
-};
+using SimpleAction = SimpleLeaf<SyncActionNode>;
+using SimpleCondition = SimpleLeaf<ConditionNode>;
 }  // namespace
 
 void BehaviorTreeFactory::registerSimpleAction(const std::string& id, std::function<NodeStatus(TreeNode&)> fn,

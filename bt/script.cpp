@@ -320,31 +320,27 @@ Any arithmetic(const std::string& op, const Any& x, const Any& y) {
   throw RuntimeError("unknown operator " + op);
 }
 
-bool compare(const std::string& op, const Any& x, const Any& y) {
-  Any a, b;
-  const bool numeric = (x.isNumber() || y.isNumber()) ? (asNumber(x, &a) && asNumber(y, &b))
-                                                       : (!x.isString() || !y.isString()) && asNumber(x, &a) && asNumber(y, &b);
-  if (numeric) {
-    const double p = a.toDouble(), q = b.toDouble();
-    if (op == "==") return p == q;
-    if (op == "!=") return p != q;
-    if (op == "<") return p < q;
-    if (op == "<=") return p <= q;
-    if (op == ">") return p > q;
-    return p >= q;
-  }
-  if ((x.isNumber() && y.isString()) || (x.isString() && y.isNumber())) {
-    if (op == "==") return false;
-    if (op == "!=") return true;
-    throw RuntimeError("cannot compare '" + x.toString() + "' with '" + y.toString() + "'");
-  }
-  const std::string p = x.toString(), q = y.toString();
+template <typename T>
+bool ordered(const std::string& op, const T& p, const T& q) {
   if (op == "==") return p == q;
   if (op == "!=") return p != q;
   if (op == "<") return p < q;
   if (op == "<=") return p <= q;
   if (op == ">") return p > q;
   return p >= q;
+}
+
+bool compare(const std::string& op, const Any& x, const Any& y) {
+  Any a, b;
+  const bool numeric = (x.isNumber() || y.isNumber()) ? (asNumber(x, &a) && asNumber(y, &b))
+                                                       : (!x.isString() || !y.isString()) && asNumber(x, &a) && asNumber(y, &b);
+  if (numeric) return ordered(op, a.toDouble(), b.toDouble());
+  if ((x.isNumber() && y.isString()) || (x.isString() && y.isNumber())) {
+    if (op == "==") return false;
+    if (op == "!=") return true;
+    throw RuntimeError("cannot compare '" + x.toString() + "' with '" + y.toString() + "'");
+  }
+  return ordered(op, x.toString(), y.toString());
 }
 
 Any eval(const Script::Node& n, Blackboard& bb, const ScriptingEnums* enums) {
