@@ -112,6 +112,9 @@ struct Column {
   const float* d;
 };
 
+/// fitTilt's answer for a window that spans two surfaces.
+constexpr float kMixedWindow = 10.0f;
+
 float fitTilt(const Column& col, int R, int r, int dir, double max_residual) {
   constexpr float kBaseline = 0.2f;  // [m]
   constexpr int kMaxRows = 5;
@@ -153,7 +156,7 @@ float fitTilt(const Column& col, int R, int r, int dir, double max_residual) {
   // surfaces (the foot of a wall and the floor before it) fits no line well:
   // it is no flat surface, whatever the fitted tilt.
   const double lambda_min = 0.5 * ((sdd + szz) - std::sqrt((sdd - szz) * (sdd - szz) + 4.0 * sdz * sdz));
-  if (std::sqrt(std::max(0.0, lambda_min) / m) > max_residual) return static_cast<float>(M_PI / 2);
+  if (std::sqrt(std::max(0.0, lambda_min) / m) > max_residual) return kMixedWindow;
   return static_cast<float>(std::abs(0.5 * std::atan2(2.0 * sdz, sdd - szz)));
 }
 
@@ -183,11 +186,17 @@ std::vector<float> computeAngles(const RangeImage& im, double flat, double max_r
     for (int r = 0; r < R; ++r) {
       if (!valid[r] || std::abs(z[r] - sensor_z) <= 0.2) continue;
       float t = fitTilt(col, R, r, +1, max_residual);
-      if (std::isnan(t) || t >= flat) {
+      // Below the sensor only a window that crossed onto another surface (a
+      // step edge) or found too few pixels is worth a second look from the
+      // other side: a clean steep fit there is a wall or an obstacle side.
+      // Above it, the window towards the floor of a ceiling pixel at a corner
+      // runs down the wall, which can fit cleanly, so both sides are fitted.
+      const bool above = z[r] > sensor_z;
+      if (std::isnan(t) || t == kMixedWindow || (above && t >= flat)) {
         const float up = fitTilt(col, R, r, -1, max_residual);
         if (std::isnan(t) || (!std::isnan(up) && up < t)) t = up;
       }
-      theta[im.idx(r, c)] = t;
+      theta[im.idx(r, c)] = t == kMixedWindow ? static_cast<float>(M_PI / 2) : t;
     }
   }
   return theta;
