@@ -84,7 +84,7 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
   }
   auto progress = [&](const hw::sim::Simulator& s) {
     if (!quiet)
-      std::printf("  t = %6.0f s   coverage %5.1f %%   distance-driven steps %zu   collisions %zu\n", s.clock().now(),
+      std::printf("  t = %6.0f s   coverage %5.1f %%   control steps %zu   collisions %zu\n", s.clock().now(),
                   100.0 * s.coverage().fraction(), s.trajectory().size(), s.collisions().size());
     std::fflush(stdout);
   };
