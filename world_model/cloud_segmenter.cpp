@@ -432,11 +432,29 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
   std::vector<int> contour0;  // indices into env
   int max_layer = 0;
   std::vector<int> layer_of;
+  // A vertical surface that fills the top beam of its column while still
+  // below λ1·h_ceiling is cut off by the field of view, not by its own top:
+  // near the robot a ±45° LiDAR never sees a wall's upper part. Such a top
+  // pixel stands in for the wall above it (assumption 1 with the sensor's
+  // view), in the layer just above λ1·h_ceiling.
+  std::vector<int> top_env(C, -1);
+  for (size_t k = 0; k < out.env.size(); ++k) {
+    const int i = out.env[k], r = i / C, c = i % C;
+    if (r <= 1 && top_env[c] < 0) {
+      bool first = true;
+      for (int rr = 0; rr < r; ++rr) first &= !im.valid[im.idx(rr, c)];
+      if (first) top_env[c] = static_cast<int>(k);
+    }
+  }
   for (size_t k = 0; k < out.env.size(); ++k) {
     const double h = out.h_ceiling.heightAt(env_map[k].head<2>());
-    if (env_map[k].z() > ws.lambda1 * h) {
+    const int i = out.env[k];
+    const bool fov_cut = top_env[i % C] == static_cast<int>(k) && im.theta.size() == N &&
+                         !std::isnan(im.theta[i]) && im.theta[i] > M_PI / 3 && env_map[k].z() > sensor_z;
+    if (env_map[k].z() > ws.lambda1 * h || fov_cut) {
       contour0.push_back(static_cast<int>(k));
-      const int layer = static_cast<int>(env_map[k].z() / ws.layer_height);
+      const double z = fov_cut ? std::max(env_map[k].z(), ws.lambda1 * h + 1e-3) : env_map[k].z();
+      const int layer = static_cast<int>(z / ws.layer_height);
       layer_of.push_back(layer);
       max_layer = std::max(max_layer, layer);
     }
