@@ -291,12 +291,13 @@ TEST(SegmentationQuality, FixedSeedOfficeRouteRegression) {
   o.verbose = false;
   const apps::SegmentationCounts c = apps::evaluateSegmentation(o, CloudSegmenterOptions{});
   EXPECT_EQ(c.scans, 12);
-  // Measured on this route: removal P 0.974 R 0.970, walls P 0.978 R 0.88,
-  // trolleys 0.87 (one trolley close to a wall).
+  // Measured on this route: removal P 0.974 R 0.969, walls P 0.980 R 0.965
+  // (the wall targets, 0.95 / 0.90), trolleys 0.87 (one trolley close
+  // to a wall).
   EXPECT_GT(c.removalPrecision(), 0.96);
   EXPECT_GT(c.removalRecall(), 0.95);
   EXPECT_GT(c.wallPrecision(), 0.95);
-  EXPECT_GT(c.wallRecall(), 0.8);
+  EXPECT_GT(c.wallRecall(), 0.90);
   EXPECT_GT(c.trolleysKept(), 0.8);
 }
 
