@@ -115,28 +115,8 @@ struct Column {
 /// fitTilt's answer for a window that spans two surfaces.
 constexpr float kMixedWindow = 10.0f;
 
-float fitTilt(const Column& col, int R, int r, int dir, double max_residual) {
-  constexpr float kBaseline = 0.2f;  // [m]
-  constexpr int kMaxRows = 5;
-  const int i = r;
-  int members[kMaxRows + 2];
-  int m = 0;
-  members[m++] = i;
-  bool spanned = false;
-  for (int pass = 0; pass < 2 && !spanned; ++pass) {
-    const int d = pass == 0 ? dir : -dir;  // the other side when the image edge cuts the window short
-    for (int rr = r + d; rr >= 0 && rr < R && m <= kMaxRows; rr += d) {
-      const int q = rr;
-      if (!col.valid[q]) continue;
-      members[m++] = q;
-      const float dz = col.z[i] - col.z[q], dd = col.d[i] - col.d[q];
-      if (m >= 3 && dz * dz + dd * dd >= kBaseline * kBaseline) {
-        spanned = true;
-        break;
-      }
-    }
-  }
-  if (m < 2) return std::nanf("");
+/// Principal-axis fit of the window's (d, z): tilt [rad] and rms residual [m].
+void lineFit(const Column& col, const int* members, int m, float* tilt, double* rms) {
   double sd = 0, sz = 0;
   for (int k = 0; k < m; ++k) {
     sd += col.d[members[k]];
@@ -151,13 +131,58 @@ float fitTilt(const Column& col, int R, int r, int dir, double max_residual) {
     sdz += a * b;
     szz += b * b;
   }
-  if (szz + sdd < 1e-12) return 0.0f;
-  // Total least squares: the principal axis of (d, z). A window across two
-  // surfaces (the foot of a wall and the floor before it) fits no line well:
-  // it is no flat surface, whatever the fitted tilt.
+  if (szz + sdd < 1e-12) {
+    *tilt = 0.0f;
+    *rms = 0.0;
+    return;
+  }
   const double lambda_min = 0.5 * ((sdd + szz) - std::sqrt((sdd - szz) * (sdd - szz) + 4.0 * sdz * sdz));
-  if (std::sqrt(std::max(0.0, lambda_min) / m) > max_residual) return kMixedWindow;
-  return static_cast<float>(std::abs(0.5 * std::atan2(2.0 * sdz, sdd - szz)));
+  *rms = std::sqrt(std::max(0.0, lambda_min) / m);
+  *tilt = static_cast<float>(std::abs(0.5 * std::atan2(2.0 * sdz, sdd - szz)));
+}
+
+float fitTilt(const Column& col, int R, int r, int dir, double max_residual) {
+  constexpr float kBaseline = 0.2f;     // [m] wanted span of the window
+  constexpr float kMinBaseline = 0.1f;  // [m] shortest span that is still trusted
+  constexpr int kMaxRows = 5;
+  const int i = r;
+  int members[kMaxRows + 2];
+  int m = 0;
+  members[m++] = i;
+  float span = 0.0f;
+  bool done = false;
+  for (int pass = 0; pass < 2 && !done; ++pass) {
+    const int d = pass == 0 ? dir : -dir;  // the other side when the image edge cuts the window short
+    for (int rr = r + d; rr >= 0 && rr < R && m <= kMaxRows; rr += d) {
+      const int q = rr;
+      if (!col.valid[q]) continue;
+      members[m++] = q;
+      if (m >= 3) {
+        float t;
+        double rms;
+        lineFit(col, members, m, &t, &rms);
+        if (rms > max_residual) {
+          // The window ran onto another surface: keep what came before if it
+          // spans enough, otherwise the pixel sits where two surfaces meet.
+          --m;
+          if (span < kMinBaseline) return kMixedWindow;
+          done = true;
+          break;
+        }
+      }
+      const float dz = col.z[i] - col.z[q], dd = col.d[i] - col.d[q];
+      span = std::sqrt(dz * dz + dd * dd);
+      if (m >= 3 && span >= kBaseline) {
+        done = true;
+        break;
+      }
+    }
+  }
+  if (m < 2) return std::nanf("");
+  float tilt;
+  double rms;
+  lineFit(col, members, m, &tilt, &rms);
+  return rms > max_residual ? kMixedWindow : tilt;
 }
 
 /// M_θ: the tilt of the surface to the horizontal at each pixel, from a
