@@ -115,74 +115,78 @@ struct Column {
 /// fitTilt's answer for a window that spans two surfaces.
 constexpr float kMixedWindow = 10.0f;
 
-/// Principal-axis fit of the window's (d, z): tilt [rad] and rms residual [m].
-void lineFit(const Column& col, const int* members, int m, float* tilt, double* rms) {
-  double sd = 0, sz = 0;
-  for (int k = 0; k < m; ++k) {
-    sd += col.d[members[k]];
-    sz += col.z[members[k]];
+/// Running sums of a window's (d, z) for an incremental principal-axis fit.
+struct LineSums {
+  double n = 0, d = 0, z = 0, dd = 0, zz = 0, dz = 0;
+  void add(double x, double y) {
+    n += 1;
+    d += x;
+    z += y;
+    dd += x * x;
+    zz += y * y;
+    dz += x * y;
   }
-  sd /= m;
-  sz /= m;
-  double sdd = 0, sdz = 0, szz = 0;
-  for (int k = 0; k < m; ++k) {
-    const double a = col.d[members[k]] - sd, b = col.z[members[k]] - sz;
-    sdd += a * a;
-    sdz += a * b;
-    szz += b * b;
+  void remove(double x, double y) {
+    n -= 1;
+    d -= x;
+    z -= y;
+    dd -= x * x;
+    zz -= y * y;
+    dz -= x * y;
   }
-  if (szz + sdd < 1e-12) {
-    *tilt = 0.0f;
-    *rms = 0.0;
-    return;
+  // Central second moments.
+  void moments(double* sdd, double* szz, double* sdz) const {
+    *sdd = std::max(0.0, dd - d * d / n);
+    *szz = std::max(0.0, zz - z * z / n);
+    *sdz = dz - d * z / n;
   }
-  const double lambda_min = 0.5 * ((sdd + szz) - std::sqrt((sdd - szz) * (sdd - szz) + 4.0 * sdz * sdz));
-  *rms = std::sqrt(std::max(0.0, lambda_min) / m);
-  *tilt = static_cast<float>(std::abs(0.5 * std::atan2(2.0 * sdz, sdd - szz)));
-}
+  double rms() const {
+    double sdd, szz, sdz;
+    moments(&sdd, &szz, &sdz);
+    const double lambda_min = 0.5 * ((sdd + szz) - std::sqrt((sdd - szz) * (sdd - szz) + 4.0 * sdz * sdz));
+    return std::sqrt(std::max(0.0, lambda_min) / n);
+  }
+  float tilt() const {
+    double sdd, szz, sdz;
+    moments(&sdd, &szz, &sdz);
+    if (sdd + szz < 1e-12) return 0.0f;
+    return static_cast<float>(std::abs(0.5 * std::atan2(2.0 * sdz, sdd - szz)));
+  }
+};
 
 float fitTilt(const Column& col, int R, int r, int dir, double max_residual) {
   constexpr float kBaseline = 0.2f;     // [m] wanted span of the window
   constexpr float kMinBaseline = 0.1f;  // [m] shortest span that is still trusted
   constexpr int kMaxRows = 5;
   const int i = r;
-  int members[kMaxRows + 2];
-  int m = 0;
-  members[m++] = i;
+  LineSums sums;
+  // Relative to the pixel, so the sums stay well conditioned.
+  sums.add(0.0, 0.0);
   float span = 0.0f;
   bool done = false;
   for (int pass = 0; pass < 2 && !done; ++pass) {
     const int d = pass == 0 ? dir : -dir;  // the other side when the image edge cuts the window short
-    for (int rr = r + d; rr >= 0 && rr < R && m <= kMaxRows; rr += d) {
-      const int q = rr;
-      if (!col.valid[q]) continue;
-      members[m++] = q;
-      if (m >= 3) {
-        float t;
-        double rms;
-        lineFit(col, members, m, &t, &rms);
-        if (rms > max_residual) {
-          // The window ran onto another surface: keep what came before if it
-          // spans enough, otherwise the pixel sits where two surfaces meet.
-          --m;
-          if (span < kMinBaseline) return kMixedWindow;
-          done = true;
-          break;
-        }
+    for (int rr = r + d; rr >= 0 && rr < R && sums.n <= kMaxRows; rr += d) {
+      if (!col.valid[rr]) continue;
+      const float dz = col.z[rr] - col.z[i], dd = col.d[rr] - col.d[i];
+      sums.add(dd, dz);
+      if (sums.n >= 3 && sums.rms() > max_residual) {
+        // The window ran onto another surface: keep what came before if it
+        // spans enough, otherwise the pixel sits where two surfaces meet.
+        sums.remove(dd, dz);
+        if (span < kMinBaseline) return kMixedWindow;
+        done = true;
+        break;
       }
-      const float dz = col.z[i] - col.z[q], dd = col.d[i] - col.d[q];
       span = std::sqrt(dz * dz + dd * dd);
-      if (m >= 3 && span >= kBaseline) {
+      if (sums.n >= 3 && span >= kBaseline) {
         done = true;
         break;
       }
     }
   }
-  if (m < 2) return std::nanf("");
-  float tilt;
-  double rms;
-  lineFit(col, members, m, &tilt, &rms);
-  return rms > max_residual ? kMixedWindow : tilt;
+  if (sums.n < 2) return std::nanf("");
+  return sums.rms() > max_residual ? kMixedWindow : sums.tilt();
 }
 
 /// M_θ: the tilt of the surface to the horizontal at each pixel, from a
