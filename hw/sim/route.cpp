@@ -104,42 +104,4 @@ std::vector<Vec2> GroundTruthRouter::path(const Vec2& from, const Vec2& to) cons
   return out;
 }
 
-PurePursuit::PurePursuit(const BaseOptions& base, double lookahead, double speed)
-    : base_(base), lookahead_(lookahead), speed_(speed) {}
-
-void PurePursuit::setPath(std::vector<Vec2> path) {
-  path_ = std::move(path);
-  next_ = 0;
-  done_ = path_.empty();
-  stall_time_ = 0.0;
-  reverse_left_ = 0.0;
-}
-
-Command PurePursuit::update(const Pose2& pose, double dt) {
-  if (done_) return {};
-  const Vec2 p = pose.position();
-  if ((p - path_.back()).norm() < 0.3) {
-    done_ = true;
-    return {};
-  }
-  if ((p - last_pose_.position()).norm() < 0.2 * speed_ * dt && reverse_left_ <= 0.0) stall_time_ += dt;
-  else stall_time_ = 0.0;
-  last_pose_ = pose;
-  while (next_ + 1 < path_.size() && (path_[next_] - p).norm() < lookahead_) ++next_;
-  const Vec2 local = pose.inverseTransform(path_[next_]);
-  const double curvature = 2.0 * local.y() / std::max(local.squaredNorm(), 1e-6);
-  double steer = std::atan(curvature * base_.wheelbase);
-  if (stall_time_ > 1.0) {  // pushing against something: back off with the wheel turned the other way
-    reverse_left_ = 1.0;
-    stall_time_ = 0.0;
-  }
-  if (reverse_left_ > 0.0) {
-    reverse_left_ -= dt;
-    return {-0.4, -steer};
-  }
-  // Slow down for sharp turns and points behind the base.
-  const double v = local.x() < 0.0 ? 0.3 : speed_ / (1.0 + 2.0 * std::abs(curvature));
-  return {v, steer};
-}
-
 }  // namespace trolleybot::hw::sim

@@ -1,11 +1,10 @@
 #pragma once
-/// Scripted driving on ground truth, for demos, evaluation routes and tests
-/// (never for the mission, which must plan on its own map): shortest paths on
-/// the simulator's configuration-space grid and a pure-pursuit follower.
+/// Routes on ground truth, for demos, evaluation routes and tests (never for
+/// the mission, which must plan on its own map): shortest paths on the
+/// simulator's configuration-space grid.
 
 #include <vector>
 
-#include "hw/robot.h"
 #include "hw/sim/floor_grid.h"
 #include "hw/sim/sim_options.h"
 
@@ -27,26 +26,6 @@ class GroundTruthRouter {
   FloorGrid grid_;
   std::vector<uint8_t> cspace_;
   std::vector<float> clearance_;  // [m] to the nearest occupied cell
-};
-
-/// Pure pursuit for the bicycle base, with a short reverse when it stalls.
-class PurePursuit {
- public:
-  PurePursuit(const BaseOptions& base, double lookahead = 1.0, double speed = 1.0);
-  void setPath(std::vector<Vec2> path);
-  /// Command for the current pose and speed; `stalled` when the base did not move.
-  Command update(const Pose2& pose, double dt);
-  bool done() const { return done_; }
-
- private:
-  BaseOptions base_;
-  double lookahead_, speed_;
-  std::vector<Vec2> path_;
-  size_t next_ = 0;
-  bool done_ = true;
-  Pose2 last_pose_;
-  double stall_time_ = 0.0;
-  double reverse_left_ = 0.0;
 };
 
 }  // namespace trolleybot::hw::sim
