@@ -30,10 +30,7 @@ const char* kBtHelp =
 }  // namespace
 
 int runBtCommand(const std::vector<std::string>& args) {
-  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
-    std::fputs(kBtHelp, args.empty() ? stderr : stdout);
-    return args.empty() ? 2 : 0;
-  }
+  if (auto code = helpRequested(args, kBtHelp)) return *code;
   const std::string cmd = args[0];
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   bt::BehaviorTreeFactory factory;

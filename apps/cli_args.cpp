@@ -1,6 +1,7 @@
 #include "apps/cli_args.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 
@@ -94,6 +95,12 @@ Pose2 CliArgs::getPose(const std::string& name) const {
   }
   if (xs.size() != 3) throw InputError(name, "expects x,y,yaw (three numbers), got '" + v + "'");
   return {xs[0], xs[1], xs[2]};
+}
+
+std::optional<int> helpRequested(const std::vector<std::string>& args, const char* help) {
+  if (!args.empty() && args[0] != "--help" && args[0] != "-h") return std::nullopt;
+  std::fputs(help, args.empty() ? stderr : stdout);
+  return args.empty() ? 2 : 0;
 }
 
 }  // namespace trolleybot::apps

@@ -4,6 +4,7 @@
 /// unknown or malformed flag is an InputError naming it.
 
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -35,5 +36,10 @@ class CliArgs {
   std::multimap<std::string, std::string> values_;
   std::set<std::string> flags_;
 };
+
+/// The subcommand preamble every `trolleybot X ...` shares: with no
+/// arguments prints `help` to stderr (exit 2), with --help/-h to stdout
+/// (exit 0); nullopt when there is a command to run.
+std::optional<int> helpRequested(const std::vector<std::string>& args, const char* help);
 
 }  // namespace trolleybot::apps

@@ -27,10 +27,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int runEvalCommand(const std::vector<std::string>& args) {
-  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
-    std::fputs(kEvalHelp, args.empty() ? stderr : stdout);
-    return args.empty() ? 2 : 0;
-  }
+  if (auto code = helpRequested(args, kEvalHelp)) return *code;
   if (args[0] != "segmentation") throw InputError("trolleybot eval", "unknown evaluation '" + args[0] + "'");
   CliArgs a({args.begin() + 1, args.end()}, {"--worlds", "--scans", "--seed", "--params", "--set"}, {"--kdtree"});
   SegmentationEvalOptions o;

@@ -117,10 +117,7 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
 }  // namespace
 
 int runSimCommand(const std::vector<std::string>& args) {
-  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
-    std::fputs(kSimHelp, args.empty() ? stderr : stdout);
-    return args.empty() ? 2 : 0;
-  }
+  if (auto code = helpRequested(args, kSimHelp)) return *code;
   const std::string cmd = args[0];
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   const std::set<std::string> common{"--params", "--set", "--seed"};

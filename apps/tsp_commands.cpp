@@ -71,10 +71,7 @@ std::map<std::string, double> readBestKnown(const std::string& dir) {
 }  // namespace
 
 int runTspCommand(const std::vector<std::string>& args) {
-  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
-    std::fputs(kTspHelp, args.empty() ? stderr : stdout);
-    return args.empty() ? 2 : 0;
-  }
+  if (auto code = helpRequested(args, kTspHelp)) return *code;
   const std::string cmd = args[0];
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   CliArgs a(rest, {"--time", "--seed"}, {});

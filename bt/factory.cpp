@@ -157,6 +157,21 @@ struct BehaviorTreeFactory::Impl {
     }
   }
 
+  /// A pre- or post-condition attribute (_skipIf, _onSuccess, ...): parsed
+  /// into `cfg`; false for any other attribute.
+  bool conditionAttribute(const std::string& key, const std::string& value, const std::string& file,
+                          const XMLElement* e, const std::string& path, NodeConfig* cfg) {
+    if (auto pre = kPre.find(key); pre != kPre.end()) {
+      cfg->pre[static_cast<size_t>(pre->second)] = parseScript(value, key, file, e, path);
+      return true;
+    }
+    if (auto post = kPost.find(key); post != kPost.end()) {
+      cfg->post[static_cast<size_t>(post->second)] = parseScript(value, key, file, e, path);
+      return true;
+    }
+    return false;
+  }
+
   /// Builds the node for element `e` and its children; returns it.
   TreeNode* build(const XMLElement* e, const std::string& file, const std::string& parent_path,
                   const Blackboard::Ptr& bb, std::vector<std::string>& subtree_stack) {
@@ -213,14 +228,7 @@ struct BehaviorTreeFactory::Impl {
           }
           continue;
         }
-        if (kPre.count(key)) {
-          cfg.pre[static_cast<size_t>(kPre.at(key))] = parseScript(value, key, file, e, path);
-          continue;
-        }
-        if (kPost.count(key)) {
-          cfg.post[static_cast<size_t>(kPost.at(key))] = parseScript(value, key, file, e, path);
-          continue;
-        }
+        if (conditionAttribute(key, value, file, e, path, &cfg)) continue;
         if (!key.empty() && key[0] == '_') fail(file, e, path, "unknown attribute '" + key + "'");
         if (auto k = blackboardKey(value, key)) child_bb->addSubtreeRemapping(key, *k);
         else child_bb->set(key, Any(value));  // a literal on a SubTree port
@@ -257,14 +265,7 @@ struct BehaviorTreeFactory::Impl {
       const std::string key = a->Name(), value = a->Value();
       attrs[key] = value;
       if (key == "name" || (explicit_form && key == "ID") || key == "_uid" || key == "_fullpath") continue;
-      if (kPre.count(key)) {
-        cfg.pre[static_cast<size_t>(kPre.at(key))] = parseScript(value, key, file, e, path);
-        continue;
-      }
-      if (kPost.count(key)) {
-        cfg.post[static_cast<size_t>(kPost.at(key))] = parseScript(value, key, file, e, path);
-        continue;
-      }
+      if (conditionAttribute(key, value, file, e, path, &cfg)) continue;
       auto port = m.ports.find(key);
       if (port == m.ports.end()) {
         std::vector<std::string> names;

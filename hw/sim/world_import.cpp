@@ -128,8 +128,17 @@ World importImage(const std::string& path, const ImportOptions& opt) {
   return worldFromPixels(px, img.cols, img.rows, opt.resolution, {0.0, 0.0}, opt, path);
 }
 
+namespace {
+World importRosMapNode(const YamlNode& y, const ImportOptions& opt);
+}  // namespace
+
 World importRosMap(const std::string& yaml_path, const ImportOptions& opt) {
-  const YamlNode y = YamlNode::loadFile(yaml_path);
+  return importRosMapNode(YamlNode::loadFile(yaml_path), opt);
+}
+
+namespace {
+World importRosMapNode(const YamlNode& y, const ImportOptions& opt) {
+  const std::string& yaml_path = y.file();
   y.allowOnly({"image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"});
   std::string image = y["image"].asString();
   if (!std::filesystem::path(image).is_absolute())
@@ -159,6 +168,7 @@ World importRosMap(const std::string& yaml_path, const ImportOptions& opt) {
     }
   return worldFromPixels(px, img.cols, img.rows, res, {origin[0], origin[1]}, opt, yaml_path);
 }
+}  // namespace
 
 namespace {
 
@@ -347,7 +357,7 @@ World loadWorld(const std::string& spec) {
     const YamlNode doc = YamlNode::loadFile(head);
     if (doc.isMap() && doc.has("image")) {
       importParams(false);
-      return importRosMap(head, imp);
+      return importRosMapNode(doc, imp);
     }
     allow({});
     return parseWorldYamlNode(doc);
