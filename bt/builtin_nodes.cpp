@@ -11,6 +11,16 @@ namespace trolleybot::bt {
 
 namespace {
 
+/// A script given literally on a port, parsed once when the node is built (a
+/// syntax error is then a load error); nullopt when the port names a
+/// blackboard entry, read at tick time.
+std::optional<Script> literalScript(const NodeConfig& cfg, const std::string& port) {
+  auto it = cfg.ports.find(port);
+  if (it == cfg.ports.end() || blackboardKey(it->second, port)) return std::nullopt;
+  return Script::parse(it->second);
+}
+
+
 // ---------------------------------------------------------------- controls
 
 /// Sequence (a child's SUCCESS moves on, FAILURE ends it) and Fallback (the
@@ -765,8 +775,7 @@ class Precondition : public DecoratorNode {
  public:
   Precondition(const std::string& name, const NodeConfig& cfg) : DecoratorNode(name, cfg) {
     // Parsed once; a syntax error is a load error (checked by the factory too).
-    auto it = cfg.ports.find("if");
-    if (it != cfg.ports.end() && !blackboardKey(it->second, "if")) script_ = Script::parse(it->second);
+    script_ = literalScript(cfg, "if");
   }
   static PortsList providedPorts() {
     return {InputPort<std::string>("if"), InputPort<NodeStatus>("else", "FAILURE",
@@ -823,6 +832,7 @@ class RateController : public DecoratorNode {
 
 // ----------------------------------------------------------------- actions
 
+
 template <NodeStatus kResult>
 class Always : public SyncActionNode {
  public:
@@ -836,8 +846,7 @@ class Always : public SyncActionNode {
 class ScriptNode : public SyncActionNode {
  public:
   ScriptNode(const std::string& name, const NodeConfig& cfg) : SyncActionNode(name, cfg) {
-    auto it = cfg.ports.find("code");
-    if (it != cfg.ports.end() && !blackboardKey(it->second, "code")) script_ = Script::parse(it->second);
+    script_ = literalScript(cfg, "code");
   }
   static PortsList providedPorts() { return {InputPort<std::string>("code", "Piece of code that can be parsed")}; }
 
@@ -855,8 +864,7 @@ class ScriptNode : public SyncActionNode {
 class ScriptCondition : public ConditionNode {
  public:
   ScriptCondition(const std::string& name, const NodeConfig& cfg) : ConditionNode(name, cfg) {
-    auto it = cfg.ports.find("code");
-    if (it != cfg.ports.end() && !blackboardKey(it->second, "code")) script_ = Script::parse(it->second);
+    script_ = literalScript(cfg, "code");
   }
   static PortsList providedPorts() {
     return {InputPort<std::string>("code", "Piece of code that can be parsed. Must return false or true")};
