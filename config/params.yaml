@@ -8,7 +8,7 @@ world_model:
     theta_thresh_deg: 6.0      # θ_thresh: tilt below which a pixel continues floor/ceiling
     h_thresh: 0.5              # [m] h_thresh: max height change within a floor/ceiling
     min_cluster_points: 30     # clusters with fewer points are dropped
-    max_fit_residual: 0.025    # [m] line-fit rms above which a pixel is not on a flat surface
+    max_fit_residual: 0.01     # [m] line-fit rms above which a pixel is not on a flat surface (~ range noise σ)
   wall_separator:              # Sec. III-A.2, Eqs. 2-3
     lambda1: 0.8               # λ1: P_contour keeps points above λ1·h_ceiling
     d_thresh: 1.0              # [m] d_thresh: range jump that marks an occluder
@@ -16,6 +16,7 @@ world_model:
     image_resolution: 0.05     # [m/px] wall projection image
     robot_size: 0.3            # [m] dilation of the wall projection
     max_occluder_width: 2.0    # [m] widest stretch removed as an occluder (not in the paper)
+    row_polar_scan: true       # Eq. 3 also per beam row, not only per height layer (not in the paper)
   proposals:                   # Sec. III-C, Eq. 4
     s_thresh: [0.25, 0.5]      # [m²] footprint area
     v_thresh: [0.25, 0.5]      # [m³] convex-hull volume

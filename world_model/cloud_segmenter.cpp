@@ -154,7 +154,7 @@ struct LineSums {
   }
 };
 
-float fitTilt(const Column& col, int R, int r, int dir, double max_residual) {
+float fitTilt(const Column& col, int R, int r, int dir, double max_residual, float two_point_max) {
   constexpr float kBaseline = 0.2f;     // [m] wanted span of the window
   constexpr float kMinBaseline = 0.1f;  // [m] shortest span that is still trusted
   constexpr int kMaxRows = 5;
@@ -186,6 +186,14 @@ float fitTilt(const Column& col, int R, int r, int dir, double max_residual) {
     }
   }
   if (sums.n < 2) return std::nanf("");
+  if (sums.n == 2) {
+    // A line through two points always fits, so their residual says nothing:
+    // trusted only when they are far apart (far along a floor or ceiling the
+    // rows are sparse) and clearly level; the foot of a wall a few cm above
+    // the floor pixel before it is neither.
+    const float t = sums.tilt();
+    return span >= kBaseline && t < two_point_max ? t : kMixedWindow;
+  }
   return sums.rms() > max_residual ? kMixedWindow : sums.tilt();
 }
 
@@ -205,6 +213,7 @@ std::vector<float> computeAngles(const RangeImage& im, double flat, double max_r
   std::vector<uint8_t> valid(R);
   std::vector<float> z(R), d(R);
   const Column col{valid.data(), z.data(), d.data()};
+  const float two_point_max = static_cast<float>(flat / 2);  // see fitTilt
   for (int c = 0; c < C; ++c) {
     for (int r = 0; r < R; ++r) {
       const int i = im.idx(r, c);
@@ -214,7 +223,7 @@ std::vector<float> computeAngles(const RangeImage& im, double flat, double max_r
     }
     for (int r = 0; r < R; ++r) {
       if (!valid[r] || std::abs(z[r] - sensor_z) <= 0.2) continue;
-      float t = fitTilt(col, R, r, +1, max_residual);
+      float t = fitTilt(col, R, r, +1, max_residual, two_point_max);
       // Below the sensor only a window that crossed onto another surface (a
       // step edge) or found too few pixels is worth a second look from the
       // other side: a clean steep fit there is a wall or an obstacle side.
@@ -222,10 +231,10 @@ std::vector<float> computeAngles(const RangeImage& im, double flat, double max_r
       // runs down the wall, which can fit cleanly, so both sides are fitted.
       const bool above = z[r] > sensor_z;
       if (std::isnan(t) || t == kMixedWindow || (above && t >= flat)) {
-        const float up = fitTilt(col, R, r, -1, max_residual);
+        const float up = fitTilt(col, R, r, -1, max_residual, two_point_max);
         if (std::isnan(t) || (!std::isnan(up) && up < t)) t = up;
       }
-      theta[im.idx(r, c)] = t == kMixedWindow ? static_cast<float>(M_PI / 2) : t;
+      theta[im.idx(r, c)] = t;  // kMixedWindow stays: completeSurface() looks for it
     }
   }
   return theta;
@@ -315,7 +324,13 @@ Clusters labelSurface(const RangeImage& im, bool ground, double sensor_z, const 
     for (int k = 0; k < R; ++k) {
       const int r = ground ? R - 1 - k : k;
       const int i = im.idx(r, c);
-      if (candidate(i) && std::abs(im.z[i] - edge_h[c]) < o.h_thresh) grow(i, false);
+      // Beyond the paper: a ceiling higher than the column's first one (a
+      // double-height hall seen under a lintel or past a bulkhead) may rise
+      // by more than h_thresh; seen from below, a flat surface above the
+      // nearest ceiling is a ceiling too. Floors keep the h_thresh band (a
+      // table top is flat as well).
+      const bool higher_ceiling = !ground && im.z[i] > edge_h[c];
+      if (candidate(i) && (std::abs(im.z[i] - edge_h[c]) < o.h_thresh || higher_ceiling)) grow(i, false);
     }
   }
   return cl;
@@ -348,13 +363,135 @@ std::vector<bool> keepClusters(const Clusters& cl, const GroundCeilingOptions& o
     const double h = cl.sum_z[k] / cl.size[k];
     bool same_level = false;
     for (double l : kept_levels) same_level |= std::abs(h - l) < kSameLevel;
-    // A new level (a step, a bulkhead) must be large; a patch at a known level
-    // only needs to be more than noise.
-    const bool large = cl.size[k] >= std::max(o.min_cluster_points, cl.size[main] / 20) &&
-                       (!ground || std::abs(h - main_h) < o.h_thresh);
+    // A new floor level (a step) must be large; a patch at a known level only
+    // needs to be more than noise. A ceiling at a new level (the next room's,
+    // seen through a door; past a bulkhead) only needs min_cluster_points: from
+    // below, a flat surface above the sensor is a ceiling or an underside.
+    const int new_level_points = ground ? std::max(o.min_cluster_points, cl.size[main] / 20) : o.min_cluster_points;
+    const bool large = cl.size[k] >= new_level_points && (!ground || std::abs(h - main_h) < o.h_thresh);
     keep[k] = (same_level && cl.size[k] >= 3) || large;
   }
   return keep;
+}
+
+/// Where a floor or ceiling is only a strip a few pixels wide (the floor
+/// between the robot and a wall it passes close to, the ceiling of a narrow
+/// corridor seen in the top rows), no column window spans enough of it to fit
+/// a tilt, and M_θ is undefined there. Such pixels join a kept cluster they
+/// touch when they continue its height within the range noise: only pixels
+/// whose tilt is undefined (window too short or across two surfaces), never
+/// a pixel with a clean steep fit, so the growth cannot climb a wall.
+void completeSurface(const RangeImage& im, bool ground, double sensor_z, const GroundCeilingOptions& o,
+                     const std::vector<bool>& keep, Clusters* cl) {
+  // Two range-noise σ (max_fit_residual is about one).
+  const float kHeightNoise = static_cast<float>(2.0 * o.max_fit_residual);
+  const int R = im.rows, C = im.cols;
+  auto open = [&](int q, int p) {
+    if (!im.valid[q] || (cl->id[q] >= 0 && keep[cl->id[q]])) return false;
+    const int id = cl->id[p];
+    if (std::abs(im.z[q] - cl->sum_z[id] / cl->size[id]) > kHeightNoise) return false;
+    if (ground) return im.z[q] < sensor_z - 0.2 && std::abs(im.z[q]) < o.h_thresh;
+    return im.z[q] > sensor_z + 0.2;
+  };
+  std::vector<int> stack;
+  for (size_t i = 0; i < im.valid.size(); ++i)
+    if (cl->id[i] >= 0 && keep[cl->id[i]]) stack.push_back(static_cast<int>(i));
+  while (!stack.empty()) {
+    const int p = stack.back();
+    stack.pop_back();
+    const int r = p / C, c = p % C;
+    const int nb[4][2] = {{r - 1, c}, {r + 1, c}, {r, (c + 1) % C}, {r, (c + C - 1) % C}};
+    for (const auto& n : nb) {
+      if (n[0] < 0 || n[0] >= R) continue;
+      const int q = im.idx(n[0], n[1]);
+      if (!open(q, p) || std::abs(im.z[q] - im.z[p]) > kHeightNoise) continue;
+      cl->id[q] = cl->id[p];
+      stack.push_back(q);
+    }
+  }
+}
+
+/// Eq. 3 on one polar profile (the distance of the wall candidate in each
+/// column, +inf where there is none): counter-clockwise from the farthest
+/// point, a stretch that starts with an inward jump larger than d_thresh and
+/// ends with an outward one occludes the wall behind it; its columns are
+/// marked in `drop`.
+void markOccluders(const std::vector<float>& profile, const WallSeparatorOptions& ws, bool gaps_are_far,
+                   std::vector<uint8_t>* drop_out) {
+  const int C = static_cast<int>(profile.size());
+  std::vector<uint8_t>& drop = *drop_out;
+  std::fill(drop.begin(), drop.end(), 0);
+  // The layer's profile in azimuth order; an angular gap of more than a few
+  // columns (nothing of this layer there: open space, or beyond range)
+  // counts as a far point, so that an occluder in front of nothing is found.
+  constexpr int kMaxGap = 3;
+  const float kFar = std::numeric_limits<float>::infinity();
+  std::vector<int> cols;      // column of each entry, -1 for a virtual far point
+  std::vector<float> dist;
+  int first = -1, last = -1;
+  for (int col = 0; col < C; ++col) {
+    if (!std::isfinite(profile[col])) continue;
+    if (gaps_are_far && last >= 0 && col - last > kMaxGap) {
+      cols.push_back(-1);
+      dist.push_back(kFar);
+    }
+    if (first < 0) first = col;
+    cols.push_back(col);
+    dist.push_back(profile[col]);
+    last = col;
+  }
+  if (cols.size() < 3) return;
+  if (gaps_are_far && first + C - last > kMaxGap) {  // the wrap-around gap
+    cols.push_back(-1);
+    dist.push_back(kFar);
+  }
+  // Counter-clockwise from the farthest point A: a stretch that starts with
+  // an inward jump (r_c - r_d > d_thresh) and ends with an outward jump
+  // (r_e - r_f < -d_thresh) occludes the wall behind it. Stretches nest (a
+  // pillar in front of a cabinet in front of the wall): open starts are kept
+  // on a stack and each outward jump closes the innermost one.
+  const size_t n = cols.size();
+  const size_t a = std::max_element(dist.begin(), dist.end()) - dist.begin();
+  // The outward jump is measured from the farthest point of the stretch, so
+  // that one stray nearer return inside it (a ceiling pixel at the top of a
+  // pillar) does not end it early.
+  struct Open {
+    long start;
+    float farthest;
+  };
+  std::vector<Open> open;
+  for (size_t step = 1; step <= n; ++step) {
+    const size_t ip = (a + step - 1) % n, ic = (a + step) % n, in = (a + step + 1) % n;
+    if (cols[ic] < 0) {
+      open.clear();  // nothing is known behind a gap
+      continue;
+    }
+    if (dist[ip] - dist[ic] > ws.d_thresh) open.push_back({static_cast<long>(step), dist[ic]});
+    if (open.empty()) continue;
+    open.back().farthest = std::max(open.back().farthest, dist[ic]);
+    if (dist[in] - open.back().farthest > ws.d_thresh) {
+      const long start = open.back().start;
+      const float farthest = open.back().farthest;
+      open.pop_back();
+      if (!open.empty()) open.back().farthest = std::max(open.back().farthest, farthest);
+      // Occluders are pillars and furniture: a stretch whose points spread
+      // wider than max_occluder_width is a wall seen between two openings.
+      Vec2 lo(1e9, 1e9), hi(-1e9, -1e9);
+      for (long s2 = start; s2 <= static_cast<long>(step); ++s2) {
+        const size_t e = (a + s2) % n;
+        if (cols[e] < 0) continue;
+        const double az = 2.0 * M_PI * cols[e] / C;
+        const Vec2 p = dist[e] * Vec2(std::cos(az), std::sin(az));
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+      if ((hi - lo).norm() <= ws.max_occluder_width)
+        for (long s2 = start; s2 <= static_cast<long>(step); ++s2) {
+          const int col = cols[(a + s2) % n];
+          if (col >= 0) drop[col] = 1;
+        }
+    }
+  }
 }
 
 }  // namespace
@@ -415,10 +552,12 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
   // Alg. 1: ground and ceiling.
   const auto t1 = Clock::now();
   im.theta = std::move(theta);
-  const Clusters g = labelSurface(im, true, sensor_z, gc);
+  Clusters g = labelSurface(im, true, sensor_z, gc);
   const std::vector<bool> keep_g = keepClusters(g, gc, true);
-  const Clusters c = labelSurface(im, false, sensor_z, gc);
+  completeSurface(im, true, sensor_z, gc, keep_g, &g);
+  Clusters c = labelSurface(im, false, sensor_z, gc);
   const std::vector<bool> keep_c = keepClusters(c, gc, false);
+  completeSurface(im, false, sensor_z, gc, keep_c, &c);
   // h_ceiling: each kept ceiling cluster's mean height, on a 1 m grid around the sensor.
   const double range = scan.max_range > 0 ? scan.max_range : 20.0;
   const Vec2 s = scan.sensor_pose.position();
@@ -490,78 +629,42 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
   }
   std::vector<uint8_t> removed(contour0.size(), 0);
   {
-    // Per layer: the nearest point in every column is the layer's polar profile.
-    std::vector<std::vector<int>> by_layer(max_layer + 1);
-    for (size_t k = 0; k < contour0.size(); ++k) by_layer[layer_of[k]].push_back(static_cast<int>(k));
     std::vector<float> profile(C);
     std::vector<uint8_t> drop(C);
+    // Per height layer: the nearest point of the layer in every column is the
+    // layer's polar profile.
+    std::vector<std::vector<int>> by_layer(max_layer + 1);
+    for (size_t k = 0; k < contour0.size(); ++k) by_layer[layer_of[k]].push_back(static_cast<int>(k));
     for (const auto& members : by_layer) {
       if (members.size() < 3) continue;
       std::fill(profile.begin(), profile.end(), std::numeric_limits<float>::infinity());
-      std::fill(drop.begin(), drop.end(), 0);
       for (int k : members) {
         const int col = out.env[contour0[k]] % C;
         profile[col] = std::min(profile[col], im.d[out.env[contour0[k]]]);
       }
-      // The layer's profile in azimuth order; an angular gap of more than a few
-      // columns (nothing of this layer there: open space, or beyond range)
-      // counts as a far point, so that an occluder in front of nothing is found.
-      constexpr int kMaxGap = 3;
-      const float kFar = std::numeric_limits<float>::infinity();
-      std::vector<int> cols;      // column of each entry, -1 for a virtual far point
-      std::vector<float> dist;
-      int first = -1, last = -1;
-      for (int col = 0; col < C; ++col) {
-        if (!std::isfinite(profile[col])) continue;
-        if (last >= 0 && col - last > kMaxGap) {
-          cols.push_back(-1);
-          dist.push_back(kFar);
-        }
-        if (first < 0) first = col;
-        cols.push_back(col);
-        dist.push_back(profile[col]);
-        last = col;
-      }
-      if (cols.size() < 3) continue;
-      if (first + C - last > kMaxGap) {  // the wrap-around gap
-        cols.push_back(-1);
-        dist.push_back(kFar);
-      }
-      // Counter-clockwise from the farthest point A: a stretch that starts
-      // with an inward jump (r_c - r_d > d_thresh) and ends with an outward
-      // jump (r_e - r_f < -d_thresh) occludes the wall behind it.
-      const size_t n = cols.size();
-      const size_t a = std::max_element(dist.begin(), dist.end()) - dist.begin();
-      long stretch_start = -1;
-      for (size_t step = 1; step <= n; ++step) {
-        const size_t ip = (a + step - 1) % n, ic = (a + step) % n, in = (a + step + 1) % n;
-        if (cols[ic] < 0) {
-          stretch_start = -1;
-          continue;
-        }
-        if (stretch_start < 0 && dist[ip] - dist[ic] > ws.d_thresh) stretch_start = static_cast<long>(step);
-        if (stretch_start >= 0 && dist[in] - dist[ic] > ws.d_thresh) {
-          // Occluders are pillars and furniture: a stretch whose points spread
-          // wider than max_occluder_width is a wall seen between two openings.
-          Vec2 lo(1e9, 1e9), hi(-1e9, -1e9);
-          for (long s2 = stretch_start; s2 <= static_cast<long>(step); ++s2) {
-            const size_t e = (a + s2) % n;
-            if (cols[e] < 0) continue;
-            const double az = 2.0 * M_PI * cols[e] / C;
-            const Vec2 p = dist[e] * Vec2(std::cos(az), std::sin(az));
-            lo = lo.cwiseMin(p);
-            hi = hi.cwiseMax(p);
-          }
-          if ((hi - lo).norm() <= ws.max_occluder_width)
-            for (long s2 = stretch_start; s2 <= static_cast<long>(step); ++s2) {
-              const int col = cols[(a + s2) % n];
-              if (col >= 0) drop[col] = 1;
-            }
-          stretch_start = -1;
-        }
-      }
+      markOccluders(profile, ws, true, &drop);
       for (int k : members)
         if (drop[out.env[contour0[k]] % C]) removed[k] = 1;
+    }
+    // Per beam row as well: a layer's nearest point per column hides what lies
+    // behind it in the same column (a pillar in the next room seen through a
+    // door, under the wall above the door), one beam sees each of them alone.
+    if (ws.row_polar_scan) {
+      std::vector<std::vector<int>> by_row(R);
+      for (size_t k = 0; k < contour0.size(); ++k) by_row[out.env[contour0[k]] / C].push_back(static_cast<int>(k));
+      for (const auto& members : by_row) {
+        if (members.size() < 3) continue;
+        // The whole beam row is the profile (a nearer return below λ1·h_ceiling
+        // or a ceiling return is what the beam saw beside the candidate).
+        const int row = out.env[contour0[members[0]]] / C;
+        for (int col = 0; col < C; ++col) {
+          const int i = im.idx(row, col);
+          profile[col] = im.valid[i] ? im.d[i] : std::numeric_limits<float>::infinity();
+        }
+        markOccluders(profile, ws, true, &drop);
+        for (int k : members)
+          if (drop[out.env[contour0[k]] % C]) removed[k] = 1;
+      }
     }
   }
   for (size_t k = 0; k < contour0.size(); ++k)

@@ -48,13 +48,15 @@ WorldModelOptions loadWorldModelOptions(const YamlNode& section) {
     readDouble(*n, "max_fit_residual", o.ground_ceiling.max_fit_residual, 0.001, 1.0);
   }
   if (auto n = section.find("wall_separator")) {
-    n->allowOnly({"lambda1", "d_thresh", "layer_height", "image_resolution", "robot_size", "max_occluder_width"});
+    n->allowOnly({"lambda1", "d_thresh", "layer_height", "image_resolution", "robot_size", "max_occluder_width",
+                  "row_polar_scan"});
     readDouble(*n, "lambda1", o.wall_separator.lambda1, 0.01, 0.999);
     readDouble(*n, "d_thresh", o.wall_separator.d_thresh, 0.01, 100.0);
     readDouble(*n, "layer_height", o.wall_separator.layer_height, 0.005, 5.0);
     readDouble(*n, "image_resolution", o.wall_separator.image_resolution, 0.005, 1.0);
     readDouble(*n, "robot_size", o.wall_separator.robot_size, 0.0, 5.0);
     readDouble(*n, "max_occluder_width", o.wall_separator.max_occluder_width, 0.05, 50.0);
+    readBool(*n, "row_polar_scan", o.wall_separator.row_polar_scan);
   }
   if (auto n = section.find("proposals")) {
     n->allowOnly({"s_thresh", "v_thresh", "I_thresh1", "I_thresh2"});

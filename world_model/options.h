@@ -18,8 +18,9 @@ struct GroundCeilingOptions {
   double h_thresh = 0.5;                     ///< [m] max floor/ceiling height change h_thresh (Eq. 1)
   int min_cluster_points = 30;               ///< clusters with fewer points are dropped
   /// [m] rms residual of the line fit behind M_θ above which a pixel's window
-  /// spans two surfaces (not flat); about twice the range noise.
-  double max_fit_residual = 0.025;
+  /// spans two surfaces (not flat); about the range noise σ (the rms of a
+  /// line through noisy points of one plane stays below σ).
+  double max_fit_residual = 0.01;
   bool isValid(std::string* why) const;
 };
 
@@ -34,6 +35,9 @@ struct WallSeparatorOptions {
   /// furniture); wider ones are walls seen between two openings. Not in the
   /// paper, which does not bound the stretch.
   double max_occluder_width = 2.0;
+  /// Also run the polar scan of Eq. 3 on every beam row of P_contour, not
+  /// only on the height layers' nearest points (see CloudSegmenter).
+  bool row_polar_scan = true;
   bool isValid(std::string* why) const;
 };
 
