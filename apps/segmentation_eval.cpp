@@ -98,9 +98,11 @@ SegmentationCounts evaluateSegmentation(const SegmentationEvalOptions& options,
       if (timings) timings->push_back(r.timings);
     };
     take(sim);
-    hw::sim::runCoverageSweep(sim, 4000.0, 0.99, take, 0.5);
+    hw::sim::runCoverageSweep(sim, 4000.0, 0.99, take, options.scan_period,
+                              [&](const hw::sim::Simulator&) { return here.scans < options.scans_per_world; });
     if (options.verbose) {
-      std::printf("%s: %d scans, coverage %.1f %%\n", spec.c_str(), here.scans, 100.0 * sim.coverage().fraction());
+      std::printf("%s: %d scans along %.0f s of the route (coverage %.1f %%)\n", spec.c_str(), here.scans,
+                  sim.clock().now(), 100.0 * sim.coverage().fraction());
       std::fflush(stdout);
     }
     total.add(here);

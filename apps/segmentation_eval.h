@@ -35,13 +35,14 @@ struct SegmentationCounts {
 struct SegmentationEvalOptions {
   std::vector<std::string> worlds{"office", "terminal"};
   int scans_per_world = 60;
+  double scan_period = 2.0;  ///< [s] of simulated route between two segmented scans
   uint64_t seed = 1;
   bool verbose = true;
 };
 
 /// Drives an oracle sweep through each generated world (seeded; trolleys,
 /// two ceiling heights, pillars, furniture) and segments one scan every
-/// 0.5 s of simulated time, up to `scans_per_world`. Also returns the stage
+/// `scan_period` s of simulated time, up to `scans_per_world`. Also returns the stage
 /// timings (ms) of every scan.
 SegmentationCounts evaluateSegmentation(const SegmentationEvalOptions& options,
                                         const world_model::CloudSegmenterOptions& segmenter,

@@ -17,6 +17,7 @@ world_model:
     robot_size: 0.3            # [m] dilation of the wall projection
     max_occluder_width: 2.0    # [m] widest stretch removed as an occluder (not in the paper)
     row_polar_scan: true       # Eq. 3 also per beam row, not only per height layer (not in the paper)
+    wall_depth_margin: 0.1     # [m] in a wall polygon but not on the wall below its column's contour: non-arch (not in the paper; 0 = off)
   proposals:                   # Sec. III-C, Eq. 4
     s_thresh: [0.25, 0.5]      # [m²] footprint area
     v_thresh: [0.25, 0.5]      # [m³] convex-hull volume

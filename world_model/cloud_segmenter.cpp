@@ -90,21 +90,15 @@ namespace {
 struct RangeImage {
   int rows = 0, cols = 0;
   std::vector<uint8_t> valid;
+  std::vector<float> x, y;   // map frame [m]
   std::vector<float> z;      // height above the floor [m]
   std::vector<float> d;      // horizontal distance from the sensor [m]
-  std::vector<float> theta;  // M_θ for the current labelling pass [rad]
+  /// M_θ, kept as its tangent |dz/dd| (what the BFS compares and multiplies
+  /// with): NaN undefined, kMixedWindow where the window spans two surfaces.
+  std::vector<float> slope;
   int idx(int r, int c) const { return r * cols + c; }
 };
 
-/// M_θ: the tilt to the horizontal of the surface at each pixel, from a
-/// least-squares line z(d) through the pixel and the next valid pixels of its
-/// column towards the floor (`towards_bottom`, used for ground) or towards the
-/// ceiling, spanning at least kBaseline. Bogoslavskyi & Stachniss take the
-/// angle between consecutive pixels and smooth it (Savitzky–Golay); the fit
-/// does both at once and also holds at the image's edge rows, where 1 cm of
-/// range noise on 5 cm pixel spacing would otherwise read as a slope.
-/// The fitted tilt at pixel (r, c) with its window towards `dir` (+1: the
-/// floor side), NaN when the column has too few valid pixels.
 /// One column of the range image, contiguous (the fits walk along columns).
 struct Column {
   const uint8_t* valid;
@@ -112,8 +106,11 @@ struct Column {
   const float* d;
 };
 
-/// fitTilt's answer for a window that spans two surfaces.
-constexpr float kMixedWindow = 10.0f;
+/// fitSlope's answer for a window that spans two surfaces (steeper than any
+/// real slope, so never flat).
+constexpr float kMixedWindow = std::numeric_limits<float>::max();
+/// tan 60°: steeper than this is a vertical surface for the field-of-view cut.
+constexpr float kSteep = 1.7320508f;
 
 /// Running sums of a window's (d, z) for an incremental principal-axis fit.
 struct LineSums {
@@ -134,67 +131,89 @@ struct LineSums {
     zz -= y * y;
     dz -= x * y;
   }
-  // Central second moments.
+  // Central second moments times n (no division).
   void moments(double* sdd, double* szz, double* sdz) const {
-    *sdd = std::max(0.0, dd - d * d / n);
-    *szz = std::max(0.0, zz - z * z / n);
-    *sdz = dz - d * z / n;
+    *sdd = std::max(0.0, n * dd - d * d);
+    *szz = std::max(0.0, n * zz - z * z);
+    *sdz = n * dz - d * z;
   }
-  double rms() const {
-    double sdd, szz, sdz;
-    moments(&sdd, &szz, &sdz);
-    const double lambda_min = 0.5 * ((sdd + szz) - std::sqrt((sdd - szz) * (sdd - szz) + 4.0 * sdz * sdz));
-    return std::sqrt(std::max(0.0, lambda_min) / n);
+  /// Whether the rms distance of the points from their principal axis
+  /// exceeds `max_rms`: the smaller eigenvalue λ of the scatter matrix S is
+  /// n·rms², and λ > t exactly when S − t·I is positive definite, which needs
+  /// neither a square root nor a division (S is kept times n, so t is too).
+  bool rmsAbove(double max_rms) const {
+    double a, b, c;
+    moments(&a, &b, &c);
+    const double t = max_rms * max_rms * n * n;
+    return a > t && (a - t) * (b - t) > c * c;
   }
-  float tilt() const {
-    double sdd, szz, sdz;
-    moments(&sdd, &szz, &sdz);
-    if (sdd + szz < 1e-12) return 0.0f;
-    return static_cast<float>(std::abs(0.5 * std::atan2(2.0 * sdz, sdd - szz)));
+  /// |tan| of the principal axis' tilt: from its eigenvector (λ1 − b, c) or
+  /// (c, λ1 − a), whichever is well conditioned.
+  float slope() const {
+    double a, b, c;
+    moments(&a, &b, &c);
+    const double h = 0.5 * (a - b), r = std::sqrt(h * h + c * c);
+    if (h >= 0.0) return h + r > 0.0 ? static_cast<float>(std::abs(c) / (h + r)) : 0.0f;
+    return c != 0.0 ? static_cast<float>((r - h) / std::abs(c)) : 1e6f;  // vertical
   }
 };
 
-float fitTilt(const Column& col, int R, int r, int dir, double max_residual, float two_point_max) {
-  constexpr float kBaseline = 0.2f;     // [m] wanted span of the window
-  constexpr float kMinBaseline = 0.1f;  // [m] shortest span that is still trusted
+/// M_θ at pixel r of a column (as a slope): a least-squares line z(d) through
+/// the pixel and the next valid pixels of its column towards `dir` (+1: the
+/// floor side), spanning at least kBaseline, continued on the other side when
+/// the image edge cuts it short. Bogoslavskyi & Stachniss take the angle
+/// between consecutive pixels and smooth it (Savitzky–Golay); the fit does
+/// both at once and also holds at the image's edge rows, where 1 cm of range
+/// noise on 5 cm pixel spacing would otherwise read as a tilt. NaN when the
+/// column has too few valid pixels.
+float fitSlope(const Column& col, int R, int r, int dir, double max_residual, float two_point_max) {
+  constexpr float kBaseline2 = 0.2f * 0.2f;     // [m²] wanted span of the window, squared
+  constexpr float kMinBaseline2 = 0.1f * 0.1f;  // [m²] shortest span that is still trusted, squared
   constexpr int kMaxRows = 5;
-  const int i = r;
-  LineSums sums;
-  // Relative to the pixel, so the sums stay well conditioned.
-  sums.add(0.0, 0.0);
-  float span = 0.0f;
-  bool done = false;
-  for (int pass = 0; pass < 2 && !done; ++pass) {
-    const int d = pass == 0 ? dir : -dir;  // the other side when the image edge cuts the window short
-    for (int rr = r + d; rr >= 0 && rr < R && sums.n <= kMaxRows; rr += d) {
-      if (!col.valid[rr]) continue;
-      const float dz = col.z[rr] - col.z[i], dd = col.d[rr] - col.d[i];
-      sums.add(dd, dz);
-      if (sums.n >= 3 && sums.rms() > max_residual) {
-        // The window ran onto another surface: keep what came before if it
-        // spans enough, otherwise the pixel sits where two surfaces meet.
-        sums.remove(dd, dz);
-        if (span < kMinBaseline) return kMixedWindow;
-        done = true;
-        break;
-      }
-      span = std::sqrt(dz * dz + dd * dd);
-      if (sums.n >= 3 && span >= kBaseline) {
-        done = true;
-        break;
+  // Most windows lie on one surface: the first attempt tests the residual
+  // only once the window is complete; when that fails, the second walks it
+  // again testing after every pixel, to keep the part before the other surface.
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const bool check_each = attempt == 1;
+    LineSums sums;
+    // Relative to the pixel, so the sums stay well conditioned.
+    sums.add(0.0, 0.0);
+    float span2 = 0.0f;
+    bool done = false, cut = false;
+    for (int pass = 0; pass < 2 && !done; ++pass) {
+      const int d = pass == 0 ? dir : -dir;  // the other side when the image edge cuts the window short
+      for (int rr = r + d; rr >= 0 && rr < R && sums.n <= kMaxRows; rr += d) {
+        if (!col.valid[rr]) continue;
+        const float dz = col.z[rr] - col.z[r], dd = col.d[rr] - col.d[r];
+        sums.add(dd, dz);
+        if (check_each && sums.n >= 3 && sums.rmsAbove(max_residual)) {
+          // The window ran onto another surface: keep what came before if it
+          // spans enough, otherwise the pixel sits where two surfaces meet.
+          sums.remove(dd, dz);
+          if (span2 < kMinBaseline2) return kMixedWindow;
+          done = cut = true;
+          break;
+        }
+        span2 = dz * dz + dd * dd;
+        if (sums.n >= 3 && span2 >= kBaseline2) {
+          done = true;
+          break;
+        }
       }
     }
+    if (sums.n < 2) return std::nanf("");
+    if (sums.n == 2) {
+      // A line through two points always fits, so their residual says
+      // nothing: trusted only when they are far apart (far along a floor or
+      // ceiling the rows are sparse) and clearly level; the foot of a wall a
+      // few cm above the floor pixel before it is neither.
+      const float t = sums.slope();
+      return span2 >= kBaseline2 && t < two_point_max ? t : kMixedWindow;
+    }
+    if (!sums.rmsAbove(max_residual)) return sums.slope();
+    if (check_each && !cut) return kMixedWindow;
   }
-  if (sums.n < 2) return std::nanf("");
-  if (sums.n == 2) {
-    // A line through two points always fits, so their residual says nothing:
-    // trusted only when they are far apart (far along a floor or ceiling the
-    // rows are sparse) and clearly level; the foot of a wall a few cm above
-    // the floor pixel before it is neither.
-    const float t = sums.tilt();
-    return span >= kBaseline && t < two_point_max ? t : kMixedWindow;
-  }
-  return sums.rms() > max_residual ? kMixedWindow : sums.tilt();
+  return kMixedWindow;
 }
 
 /// M_θ: the tilt of the surface to the horizontal at each pixel, from a
@@ -207,13 +226,16 @@ float fitTilt(const Column& col, int R, int r, int dir, double max_residual, flo
 /// edge rows, where 1 cm of range noise on 5 cm pixel spacing would otherwise
 /// read as a slope. Pixels at the sensor's height can be neither floor nor
 /// ceiling and are skipped.
-std::vector<float> computeAngles(const RangeImage& im, double flat, double max_residual, double sensor_z) {
+void computeSlopes(RangeImage* image, double theta_thresh, double max_residual, double sensor_z) {
+  const RangeImage& im = *image;
   const int R = im.rows, C = im.cols;
-  std::vector<float> theta(im.valid.size(), std::nanf(""));
+  std::vector<float>& slope = image->slope;
+  slope.assign(im.valid.size(), std::nanf(""));
   std::vector<uint8_t> valid(R);
   std::vector<float> z(R), d(R);
   const Column col{valid.data(), z.data(), d.data()};
-  const float two_point_max = static_cast<float>(flat / 2);  // see fitTilt
+  const float flat = static_cast<float>(std::tan(theta_thresh));
+  const float two_point_max = static_cast<float>(std::tan(theta_thresh / 2));  // see fitSlope
   for (int c = 0; c < C; ++c) {
     for (int r = 0; r < R; ++r) {
       const int i = im.idx(r, c);
@@ -223,21 +245,28 @@ std::vector<float> computeAngles(const RangeImage& im, double flat, double max_r
     }
     for (int r = 0; r < R; ++r) {
       if (!valid[r] || std::abs(z[r] - sensor_z) <= 0.2) continue;
-      float t = fitTilt(col, R, r, +1, max_residual, two_point_max);
+      float t = fitSlope(col, R, r, +1, max_residual, two_point_max);
       // Below the sensor only a window that crossed onto another surface (a
       // step edge) or found too few pixels is worth a second look from the
       // other side: a clean steep fit there is a wall or an obstacle side.
       // Above it, the window towards the floor of a ceiling pixel at a corner
       // runs down the wall, which can fit cleanly, so both sides are fitted.
+      // (Only when the pixel above continues less steeply than 30°: on a wall
+      // both windows run along the wall.)
       const bool above = z[r] > sensor_z;
-      if (std::isnan(t) || t == kMixedWindow || (above && t >= flat)) {
-        const float up = fitTilt(col, R, r, -1, max_residual, two_point_max);
+      bool corner = false;
+      if (above && t >= flat && t != kMixedWindow) {
+        int q = r - 1;
+        while (q >= 0 && !valid[q]) --q;
+        corner = q >= 0 && std::abs(z[q] - z[r]) < 0.577f * std::abs(d[q] - d[r]);
+      }
+      if (std::isnan(t) || t == kMixedWindow || corner) {
+        const float up = fitSlope(col, R, r, -1, max_residual, two_point_max);
         if (std::isnan(t) || (!std::isnan(up) && up < t)) t = up;
       }
-      theta[im.idx(r, c)] = t;  // kMixedWindow stays: completeSurface() looks for it
+      slope[im.idx(r, c)] = t;
     }
   }
-  return theta;
 }
 
 /// BFS labelling of one surface family (ground: from the lowest row up;
@@ -250,11 +279,16 @@ struct Clusters {
   std::vector<bool> seeded;
 };
 
-Clusters labelSurface(const RangeImage& im, bool ground, double sensor_z, const GroundCeilingOptions& o) {
+/// Fills `out` (its buffers are reused from call to call).
+void labelSurface(const RangeImage& im, bool ground, double sensor_z, const GroundCeilingOptions& o, Clusters* out,
+                  std::vector<int>* stack_buffer) {
   const int R = im.rows, C = im.cols;
-  Clusters cl;
+  Clusters& cl = *out;
   cl.id.assign(im.valid.size(), -1);
-  const float flat = static_cast<float>(o.theta_thresh);
+  cl.size.clear();
+  cl.sum_z.clear();
+  cl.seeded.clear();
+  const float flat = static_cast<float>(std::tan(o.theta_thresh));
   // Column edge heights h(1, c) / h(rows, c) of Eq. 1.
   std::vector<float> edge_h(C, std::nanf(""));
   std::vector<int> edge_r(C, -1);
@@ -277,10 +311,10 @@ Clusters labelSurface(const RangeImage& im, bool ground, double sensor_z, const 
   // Ground lies below the sensor, ceilings above it.
   auto side = [&](int i) { return ground ? im.z[i] < sensor_z - 0.2 : im.z[i] > sensor_z + 0.2; };
   auto candidate = [&](int i) {
-    if (!im.valid[i] || cl.id[i] >= 0 || std::isnan(im.theta[i]) || im.theta[i] >= flat) return false;
+    if (!im.valid[i] || cl.id[i] >= 0 || std::isnan(im.slope[i]) || im.slope[i] >= flat) return false;
     return side(i);
   };
-  std::vector<int> stack;
+  std::vector<int>& stack = *stack_buffer;
   auto grow = [&](int seed, bool from_edge) {
     const int id = static_cast<int>(cl.size.size());
     cl.size.push_back(0);
@@ -302,7 +336,7 @@ Clusters labelSurface(const RangeImage& im, bool ground, double sensor_z, const 
         // Continuity: the same surface rises by its own tilt, plus noise.
         const float dz = std::abs(im.z[q] - im.z[p]);
         const float dd = std::abs(im.d[q] - im.d[p]);
-        if (dz > 0.02f + dd * std::tan(im.theta[p])) continue;
+        if (dz > 0.02f + dd * im.slope[p]) continue;
         cl.id[q] = id;
         stack.push_back(q);
       }
@@ -333,7 +367,6 @@ Clusters labelSurface(const RangeImage& im, bool ground, double sensor_z, const 
       if (candidate(i) && (std::abs(im.z[i] - edge_h[c]) < o.h_thresh || higher_ceiling)) grow(i, false);
     }
   }
-  return cl;
 }
 
 /// Removes small clusters and keeps those that belong with the main surface
@@ -354,8 +387,13 @@ std::vector<bool> keepClusters(const Clusters& cl, const GroundCeilingOptions& o
   for (size_t k = 0; k < n; ++k) {
     if (!cl.seeded[k] || cl.size[k] < o.min_cluster_points) continue;
     const double h = cl.sum_z[k] / cl.size[k];
-    // Edge-seeded clusters: the floor is one height band; ceilings may have several.
-    keep[k] = !ground || std::abs(h - main_h) < o.h_thresh;
+    // Edge-seeded clusters: the floor is one height band; ceilings may have
+    // several. A floor patch at another level than the main floor must also
+    // be large, like any new level below: the deck of a trolley right in
+    // front of the robot fills the lowest rows too, 0.15 m up.
+    const bool at_main_level = std::abs(h - main_h) < kSameLevel;
+    const bool large_step = cl.size[k] >= cl.size[main] / 20 && std::abs(h - main_h) < o.h_thresh;
+    keep[k] = !ground || at_main_level || large_step;
     if (keep[k]) kept_levels.push_back(h);
   }
   for (size_t k = 0; k < n; ++k) {
@@ -377,12 +415,12 @@ std::vector<bool> keepClusters(const Clusters& cl, const GroundCeilingOptions& o
 /// Where a floor or ceiling is only a strip a few pixels wide (the floor
 /// between the robot and a wall it passes close to, the ceiling of a narrow
 /// corridor seen in the top rows), no column window spans enough of it to fit
-/// a tilt, and M_θ is undefined there. Such pixels join a kept cluster they
-/// touch when they continue its height within the range noise: only pixels
-/// whose tilt is undefined (window too short or across two surfaces), never
-/// a pixel with a clean steep fit, so the growth cannot climb a wall.
+/// a tilt, and M_θ is undefined or mixed there. Such pixels join a kept
+/// cluster they touch when they continue both the neighbour's height and the
+/// cluster's mean height within twice the range noise; the second bound keeps
+/// the growth from climbing a wall pixel by pixel near the robot.
 void completeSurface(const RangeImage& im, bool ground, double sensor_z, const GroundCeilingOptions& o,
-                     const std::vector<bool>& keep, Clusters* cl) {
+                     const std::vector<bool>& keep, Clusters* cl, std::vector<int>* stack_buffer) {
   // Two range-noise σ (max_fit_residual is about one).
   const float kHeightNoise = static_cast<float>(2.0 * o.max_fit_residual);
   const int R = im.rows, C = im.cols;
@@ -393,7 +431,8 @@ void completeSurface(const RangeImage& im, bool ground, double sensor_z, const G
     if (ground) return im.z[q] < sensor_z - 0.2 && std::abs(im.z[q]) < o.h_thresh;
     return im.z[q] > sensor_z + 0.2;
   };
-  std::vector<int> stack;
+  std::vector<int>& stack = *stack_buffer;
+  stack.clear();
   for (size_t i = 0; i < im.valid.size(); ++i)
     if (cl->id[i] >= 0 && keep[cl->id[i]]) stack.push_back(static_cast<int>(i));
   while (!stack.empty()) {
@@ -494,6 +533,17 @@ void markOccluders(const std::vector<float>& profile, const WallSeparatorOptions
   }
 }
 
+/// What segment() keeps between calls (one per thread).
+struct Workspace {
+  RangeImage im;
+  Clusters ground, ceiling;
+  std::vector<Eigen::Vector3d> env_map;
+  cv::Mat binary, mask;
+  std::vector<uint8_t> in_wall;
+  std::vector<int> stack;
+  std::vector<uint8_t> on_wall, is_contour, column_has_wall;
+};
+
 }  // namespace
 
 SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
@@ -518,14 +568,22 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
   const GroundCeilingOptions& gc = options_.ground_ceiling;
   const WallSeparatorOptions& ws = options_.wall_separator;
 
-  // Range image.
-  RangeImage im;
+  // Buffers of the size of the image live on from scan to scan: allocating
+  // them afresh costs a page fault per 4 KiB every time (several ms a scan
+  // on a virtual machine).
+  thread_local Workspace work;
+  RangeImage& im = work.im;
   im.rows = R;
   im.cols = C;
   im.valid.assign(N, 0);
+  im.x.assign(N, 0.0f);
+  im.y.assign(N, 0.0f);
   im.z.assign(N, 0.0f);
   im.d.assign(N, 0.0f);
   int valid_count = 0;
+  const float cos_yaw = static_cast<float>(std::cos(scan.sensor_pose.yaw));
+  const float sin_yaw = static_cast<float>(std::sin(scan.sensor_pose.yaw));
+  const float sx = static_cast<float>(scan.sensor_pose.x), sy = static_cast<float>(scan.sensor_pose.y);
   for (size_t i = 0; i < N; ++i) {
     const float rg = scan.range[i];
     const auto& p = scan.points[i];
@@ -536,6 +594,8 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
       continue;
     }
     im.valid[i] = 1;
+    im.x[i] = sx + cos_yaw * p.x() - sin_yaw * p.y();
+    im.y[i] = sy + sin_yaw * p.x() + cos_yaw * p.y();
     im.z[i] = p.z() + static_cast<float>(sensor_z);
     im.d[i] = std::hypot(p.x(), p.y());
     ++valid_count;
@@ -546,18 +606,19 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
     out.timings.total_ms = msSince(t0);
     return out;
   }
-  std::vector<float> theta = computeAngles(im, gc.theta_thresh, gc.max_fit_residual, sensor_z);
+  computeSlopes(&im, gc.theta_thresh, gc.max_fit_residual, sensor_z);
   out.timings.range_image_ms = msSince(t0);
 
   // Alg. 1: ground and ceiling.
   const auto t1 = Clock::now();
-  im.theta = std::move(theta);
-  Clusters g = labelSurface(im, true, sensor_z, gc);
+  Clusters& g = work.ground;
+  labelSurface(im, true, sensor_z, gc, &g, &work.stack);
   const std::vector<bool> keep_g = keepClusters(g, gc, true);
-  completeSurface(im, true, sensor_z, gc, keep_g, &g);
-  Clusters c = labelSurface(im, false, sensor_z, gc);
+  completeSurface(im, true, sensor_z, gc, keep_g, &g, &work.stack);
+  Clusters& c = work.ceiling;
+  labelSurface(im, false, sensor_z, gc, &c, &work.stack);
   const std::vector<bool> keep_c = keepClusters(c, gc, false);
-  completeSurface(im, false, sensor_z, gc, keep_c, &c);
+  completeSurface(im, false, sensor_z, gc, keep_c, &c, &work.stack);
   // h_ceiling: each kept ceiling cluster's mean height, on a 1 m grid around the sensor.
   const double range = scan.max_range > 0 ? scan.max_range : 20.0;
   const Vec2 s = scan.sensor_pose.position();
@@ -572,13 +633,14 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
   std::sort(out.h_ceiling.levels.begin(), out.h_ceiling.levels.end());
   double ceiling_sum = 0.0;
   int ceiling_n = 0;
+  out.env.reserve(valid_count);
   for (size_t i = 0; i < N; ++i) {
     if (!im.valid[i]) continue;
     if (g.id[i] >= 0 && keep_g[g.id[i]]) {
       out.label[i] = SegmentClass::kGround;
     } else if (c.id[i] >= 0 && keep_c[c.id[i]]) {
       out.label[i] = SegmentClass::kCeiling;
-      const Eigen::Vector3d m = mapPoint(scan, static_cast<int>(i));
+      const Eigen::Vector3d m(im.x[i], im.y[i], im.z[i]);
       const int ix = static_cast<int>(std::floor(m.x() - (s.x() - range - 1)));
       const int iy = static_cast<int>(std::floor(m.y() - (s.y() - range - 1)));
       out.h_ceiling.setCell(ix, iy, level_h[c.id[i]]);
@@ -595,8 +657,12 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
 
   // Eq. 2: P_contour; Eq. 3: per layer, the polar scan removes occluders.
   const auto t2 = Clock::now();
-  std::vector<Eigen::Vector3d> env_map(out.env.size());
-  for (size_t k = 0; k < out.env.size(); ++k) env_map[k] = mapPoint(scan, out.env[k]);
+  std::vector<Eigen::Vector3d>& env_map = work.env_map;
+  env_map.resize(out.env.size());
+  for (size_t k = 0; k < out.env.size(); ++k) {
+    const int i = out.env[k];
+    env_map[k] = Eigen::Vector3d(im.x[i], im.y[i], im.z[i]);
+  }
   std::vector<int> contour0;  // indices into env
   int max_layer = 0;
   std::vector<int> layer_of;
@@ -617,8 +683,8 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
   for (size_t k = 0; k < out.env.size(); ++k) {
     const double h = out.h_ceiling.heightAt(env_map[k].head<2>());
     const int i = out.env[k];
-    const bool fov_cut = top_env[i % C] == static_cast<int>(k) && im.theta.size() == N &&
-                         !std::isnan(im.theta[i]) && im.theta[i] > M_PI / 3 && env_map[k].z() > sensor_z;
+    const bool fov_cut = top_env[i % C] == static_cast<int>(k) && im.slope.size() == N &&
+                         !std::isnan(im.slope[i]) && im.slope[i] > kSteep && env_map[k].z() > sensor_z;
     if (env_map[k].z() > ws.lambda1 * h || fov_cut) {
       contour0.push_back(static_cast<int>(k));
       const double z = fov_cut ? std::max(env_map[k].z(), ws.lambda1 * h + 1e-3) : env_map[k].z();
@@ -681,14 +747,14 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
     *py = static_cast<int>(std::floor((m.y() - origin.y()) / res));
     return *px >= 0 && *py >= 0 && *px < size && *py < size;
   };
-  cv::Mat binary = cv::Mat::zeros(size, size, CV_8UC1);
-  std::vector<uint8_t> is_contour(N, 0);
+  cv::Mat& binary = work.binary;
+  binary.create(size, size, CV_8UC1);
+  binary.setTo(0);
   for (int i : out.contour) {
-    is_contour[i] = 1;
     int px, py;
-    if (pixel(mapPoint(scan, i), &px, &py)) binary.at<uint8_t>(py, px) = 255;
+    if (pixel(Eigen::Vector3d(im.x[i], im.y[i], im.z[i]), &px, &py)) binary.at<uint8_t>(py, px) = 255;
   }
-  cv::Mat mask;
+  cv::Mat& mask = work.mask;
   cv::GaussianBlur(binary, mask, cv::Size(3, 3), 0.0);
   cv::threshold(mask, mask, 0, 255, cv::THRESH_BINARY);
   const int k = std::max(1, static_cast<int>(std::lround(ws.robot_size / res)) | 1);
@@ -707,7 +773,8 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
 
   // Membership of P_env: inside a wall polygon (and not in one of its holes).
   const auto t4 = Clock::now();
-  std::vector<uint8_t> in_wall(out.env.size(), 0);
+  std::vector<uint8_t>& in_wall = work.in_wall;
+  in_wall.assign(out.env.size(), 0);
   if (!options_.kdtree_membership) {
     for (size_t k2 = 0; k2 < out.env.size(); ++k2) {
       int px, py;
@@ -743,6 +810,49 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
           in_hole = cv::pointPolygonTest(contours[h], q, false) > 0;
         if (!in_hole) in_wall[idx] = 1;
       }
+    }
+  }
+  // The dilation by the robot size also swallows what stands against a wall
+  // (a trolley parked along it) or under one (in a doorway, below the
+  // lintel). A vertical wall (assumption 3) has one distance per column and
+  // runs down from its contour points to the floor (assumption 1): walking
+  // down a column from the top, a pixel is on the wall while it keeps the
+  // distance of the contour point above it. Something nearer is an occluder
+  // in front (the wall goes on behind it); something farther is seen through
+  // an opening, and the wall has ended. Columns without P_contour keep the
+  // polygon's answer.
+  if (ws.wall_depth_margin > 0.0) {
+    const float margin = static_cast<float>(ws.wall_depth_margin);
+    std::vector<uint8_t>& on_wall = work.on_wall;
+    on_wall.assign(N, 0);
+    std::vector<uint8_t>& is_contour = work.is_contour;
+    is_contour.assign(N, 0);
+    std::vector<uint8_t>& has = work.column_has_wall;
+    has.assign(C, 0);
+    for (int i : out.contour) {
+      is_contour[i] = 1;
+      has[i % C] = 1;
+    }
+    for (int col = 0; col < C; ++col) {
+      if (!has[col]) continue;
+      float wall_d = std::numeric_limits<float>::quiet_NaN();
+      for (int row = 0; row < R; ++row) {
+        const int i = im.idx(row, col);
+        if (!im.valid[i]) continue;
+        if (is_contour[i]) {
+          wall_d = im.d[i];
+          on_wall[i] = 1;
+        } else if (std::isnan(wall_d) || im.d[i] > wall_d + margin) {
+          wall_d = std::numeric_limits<float>::quiet_NaN();
+        } else if (im.d[i] >= wall_d - margin) {
+          wall_d = im.d[i];
+          on_wall[i] = 1;
+        }
+      }
+    }
+    for (size_t k2 = 0; k2 < out.env.size(); ++k2) {
+      const int i = out.env[k2];
+      if (in_wall[k2] && has[i % C] && !on_wall[i]) in_wall[k2] = 0;
     }
   }
   for (size_t k2 = 0; k2 < out.env.size(); ++k2) {

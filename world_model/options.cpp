@@ -49,7 +49,7 @@ WorldModelOptions loadWorldModelOptions(const YamlNode& section) {
   }
   if (auto n = section.find("wall_separator")) {
     n->allowOnly({"lambda1", "d_thresh", "layer_height", "image_resolution", "robot_size", "max_occluder_width",
-                  "row_polar_scan"});
+                  "row_polar_scan", "wall_depth_margin"});
     readDouble(*n, "lambda1", o.wall_separator.lambda1, 0.01, 0.999);
     readDouble(*n, "d_thresh", o.wall_separator.d_thresh, 0.01, 100.0);
     readDouble(*n, "layer_height", o.wall_separator.layer_height, 0.005, 5.0);
@@ -57,6 +57,7 @@ WorldModelOptions loadWorldModelOptions(const YamlNode& section) {
     readDouble(*n, "robot_size", o.wall_separator.robot_size, 0.0, 5.0);
     readDouble(*n, "max_occluder_width", o.wall_separator.max_occluder_width, 0.05, 50.0);
     readBool(*n, "row_polar_scan", o.wall_separator.row_polar_scan);
+    readDouble(*n, "wall_depth_margin", o.wall_separator.wall_depth_margin, 0.0, 10.0);
   }
   if (auto n = section.find("proposals")) {
     n->allowOnly({"s_thresh", "v_thresh", "I_thresh1", "I_thresh2"});

@@ -38,6 +38,13 @@ struct WallSeparatorOptions {
   /// Also run the polar scan of Eq. 3 on every beam row of P_contour, not
   /// only on the height layers' nearest points (see CloudSegmenter).
   bool row_polar_scan = true;
+  /// [m] distance tolerance of the column check after the polygon test: a
+  /// point of P_env inside a wall polygon stays a wall point only if, going
+  /// down its column from a P_contour point, the distance stayed within this
+  /// of that point's (nearer things in between are occluders); otherwise it
+  /// stands in front of or under the wall and goes to P_non_arch. Columns
+  /// without P_contour keep the polygon's answer (0 disables; not in the paper).
+  double wall_depth_margin = 0.1;
   bool isValid(std::string* why) const;
 };
 

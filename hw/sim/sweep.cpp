@@ -54,7 +54,8 @@ class PathPlayer {
 }  // namespace
 
 SweepResult runCoverageSweep(Simulator& sim, double max_time, double target,
-                             const std::function<void(const Simulator&)>& progress, double progress_period) {
+                             const std::function<void(const Simulator&)>& progress, double progress_period,
+                             const std::function<bool(const Simulator&)>& keep_going) {
   const BaseOptions& base = sim.options().base;
   const double dt = 1.0 / sim.options().control_rate;
   const double speed = base.max_speed;
@@ -70,7 +71,8 @@ SweepResult runCoverageSweep(Simulator& sim, double max_time, double target,
   const double t0 = sim.clock().now();
   double next_progress = t0 + progress_period;
   std::vector<uint8_t> abandoned(cov_grid.size(), 0);
-  while (sim.clock().now() - t0 < max_time && sim.coverage().fraction() < target) {
+  bool stopped = false;
+  while (!stopped && sim.clock().now() - t0 < max_time && sim.coverage().fraction() < target) {
     // Nearest reachable cell whose floor is not yet seen (straight-line distance).
     const Vec2 p = sim.pose().transform({centre_offset, 0.0});
     double best = std::numeric_limits<double>::infinity();
@@ -98,9 +100,14 @@ SweepResult runCoverageSweep(Simulator& sim, double max_time, double target,
       if (progress && sim.clock().now() >= next_progress) {
         progress(sim);
         next_progress += progress_period;
+        if (keep_going && !keep_going(sim)) {
+          stopped = true;
+          break;
+        }
       }
       if (sim.coverage().seen()[goal_cell]) break;  // seen on the way: pick the next one
     }
+    if (stopped) break;
     // Wait for the next scan at the goal before judging it unseeable.
     for (int k = 0; k < 2 && !sim.coverage().seen()[goal_cell]; ++k) sim.stepTo(sim.pose());
     if (!sim.coverage().seen()[goal_cell]) abandoned[goal_cell] = 1;
