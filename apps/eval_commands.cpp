@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 
 #include "apps/cli_args.h"
@@ -13,11 +14,12 @@ namespace trolleybot::apps {
 namespace {
 const char* kEvalHelp =
     "usage: trolleybot eval segmentation [--worlds office,terminal] [--scans N] [--every S] [--seed K]\n"
-    "                                    [--params FILE] [--set KEY=VALUE] [--kdtree]\n"
+    "                                    [--params FILE] [--set KEY=VALUE] [--kdtree] [--png DIR]\n"
     "\n"
     "Drives an oracle sweep through generated worlds and segments one scan every S s of\n"
     "the route (default 2; N per world, default 60), then prints per-class precision and\n"
-    "recall against the simulator's point labels and the median time of each stage.\n";
+    "recall against the simulator's point labels and the median time of each stage.\n"
+    "--png DIR also writes DIR/segmentation_<world>.png, one segmented scan of each route.\n";
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -29,11 +31,15 @@ double median(std::vector<double> v) {
 int runEvalCommand(const std::vector<std::string>& args) {
   if (auto code = helpRequested(args, kEvalHelp)) return *code;
   if (args[0] != "segmentation") throw InputError("trolleybot eval", "unknown evaluation '" + args[0] + "'");
-  CliArgs a({args.begin() + 1, args.end()}, {"--worlds", "--scans", "--every", "--seed", "--params", "--set"}, {"--kdtree"});
+  CliArgs a({args.begin() + 1, args.end()}, {"--worlds", "--scans", "--every", "--seed", "--params", "--set", "--png"}, {"--kdtree"});
   SegmentationEvalOptions o;
   o.scans_per_world = a.getInt("--scans", 60, 1, 100000);
   o.seed = static_cast<uint64_t>(a.getInt("--seed", 1, 0, 1 << 30));
   o.scan_period = a.getDouble("--every", o.scan_period, 0.1, 100.0);
+  if (a.has("--png")) {
+    o.png_dir = a.get("--png");
+    std::filesystem::create_directories(o.png_dir);
+  }
   if (a.has("--worlds")) {
     o.worlds.clear();
     std::stringstream ss(a.get("--worlds"));

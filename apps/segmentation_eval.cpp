@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "hw/sim/render.h"
 #include "hw/sim/simulator.h"
 #include "hw/sim/sweep.h"
 #include "hw/sim/world_io.h"
@@ -79,6 +80,26 @@ std::string SegmentationCounts::table() const {
   return std::string(buf) + "\n" + std::to_string(scans) + " scans\n";
 }
 
+void writeSegmentationPng(const hw::sim::Simulator& sim, const world_model::SegmentedScan& result,
+                          const std::string& title, const std::string& path) {
+  const Scan& scan = sim.lastScan()->scan;
+  hw::sim::WorldRenderer r(sim.world());
+  r.drawWorld();
+  auto points = [&](const std::vector<int>& idx) {
+    std::vector<Vec2> v;
+    v.reserve(idx.size());
+    for (int i : idx) v.push_back(world_model::mapPoint(scan, i).head<2>());
+    return v;
+  };
+  for (const Polygon2& poly : result.wall_polygons) r.drawOutline(poly, {160, 60, 20}, 1);
+  r.drawPoints(points(result.walls), {230, 120, 30}, 1);
+  r.drawPoints(points(result.non_arch), {40, 170, 40}, 1);
+  r.drawTrolleys(sim.trolleys());
+  r.drawRobot(sim.pose(), sim.options().base);
+  r.drawTitle(title);
+  r.save(path);
+}
+
 SegmentationCounts evaluateSegmentation(const SegmentationEvalOptions& options,
                                         const world_model::CloudSegmenterOptions& segmenter,
                                         std::vector<world_model::SegmentedScan::Timings>* timings) {
@@ -94,6 +115,9 @@ SegmentationCounts evaluateSegmentation(const SegmentationEvalOptions& options,
     auto take = [&](const hw::sim::Simulator& s) {
       if (here.scans >= options.scans_per_world || !s.lastScan()) return;
       const world_model::SegmentedScan r = seg.segment(s.lastScan()->scan);
+      if (!options.png_dir.empty() && here.scans == std::min(options.scans_per_world / 2, 12))
+        writeSegmentationPng(s, r, kind + ": P_walls blue, P_non_arch green, W_contour outlines",
+                             options.png_dir + "/segmentation_" + kind + ".png");
       here.add(*s.lastScan(), r);
       if (timings) timings->push_back(r.timings);
     };

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "hw/sim/lidar.h"
+#include "hw/sim/simulator.h"
 #include "world_model/cloud_segmenter.h"
 
 namespace trolleybot::apps {
@@ -38,7 +39,16 @@ struct SegmentationEvalOptions {
   double scan_period = 2.0;  ///< [s] of simulated route between two segmented scans
   uint64_t seed = 1;
   bool verbose = true;
+  /// When set, writes <dir>/segmentation_<world>.png: one scan of each
+  /// world's route (the 13th, or the middle one of fewer), segmented, over
+  /// the world map.
+  std::string png_dir;
 };
+
+/// Draws one segmented scan over its world: P_walls blue, P_non_arch green,
+/// W_contour outlines, ground-truth trolleys and the robot.
+void writeSegmentationPng(const hw::sim::Simulator& sim, const world_model::SegmentedScan& result,
+                          const std::string& title, const std::string& path);
 
 /// Drives an oracle sweep through each generated world (seeded; trolleys,
 /// two ceiling heights, pillars, furniture) and segments one scan every

@@ -2,9 +2,11 @@
 // (issue: hybrid map I; target <= 5 ms median on one core), with the paper's
 // KD-tree membership against the raster lookup, and the office world.
 //
-//   taskset -c 0 build/bench/segmentation_bench --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
+//   taskset -c 0 build/bench/segmentation_bench --benchmark_min_warmup_time=1 --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 
 #include <benchmark/benchmark.h>
+
+#include <functional>
 
 #include "hw/sim/simulator.h"
 #include "hw/sim/sweep.h"
@@ -28,9 +30,11 @@ const std::vector<Scan>& scans(const std::string& kind) {
   return v;
 }
 
-void run(benchmark::State& state, const std::string& kind, bool kdtree) {
+void run(benchmark::State& state, const std::string& kind, bool kdtree,
+         const std::function<void(world_model::CloudSegmenterOptions&)>& change = {}) {
   world_model::CloudSegmenterOptions o;
   o.kdtree_membership = kdtree;
+  if (change) change(o);
   const world_model::CloudSegmenter seg(o);
   const auto& v = scans(kind);
   size_t k = 0;
@@ -55,10 +59,19 @@ void run(benchmark::State& state, const std::string& kind, bool kdtree) {
 void BM_SegmentTerminal_Raster(benchmark::State& s) { run(s, "terminal", false); }
 void BM_SegmentTerminal_KdTree(benchmark::State& s) { run(s, "terminal", true); }
 void BM_SegmentOffice_Raster(benchmark::State& s) { run(s, "office", false); }
+// The two additions to the paper's wall separation, switched off one at a time.
+void BM_SegmentTerminal_NoRowPolarScan(benchmark::State& s) {
+  run(s, "terminal", false, [](auto& o) { o.wall_separator.row_polar_scan = false; });
+}
+void BM_SegmentTerminal_NoColumnCheck(benchmark::State& s) {
+  run(s, "terminal", false, [](auto& o) { o.wall_separator.wall_depth_margin = 0.0; });
+}
 
 }  // namespace
 
 BENCHMARK(BM_SegmentTerminal_Raster)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentTerminal_KdTree)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentOffice_Raster)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SegmentTerminal_NoRowPolarScan)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SegmentTerminal_NoColumnCheck)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -166,6 +166,17 @@ void WorldRenderer::drawScan(const SimScan& s) {
   }
 }
 
+void WorldRenderer::drawPoints(const std::vector<Vec2>& points, const std::array<uint8_t, 3>& bgr, int radius) {
+  const cv::Scalar c(bgr[0], bgr[1], bgr[2]);
+  for (const Vec2& p : points) cv::circle(impl_->img, impl_->px(p), radius, c, cv::FILLED);
+}
+
+void WorldRenderer::drawOutline(const Polygon2& polygon, const std::array<uint8_t, 3>& bgr, int thickness) {
+  if (polygon.size() < 2) return;
+  const std::vector<std::vector<cv::Point>> pts{impl_->poly(polygon)};
+  cv::polylines(impl_->img, pts, true, cv::Scalar(bgr[0], bgr[1], bgr[2]), thickness, cv::LINE_AA);
+}
+
 void WorldRenderer::drawRobot(const Pose2& pose, const BaseOptions& base) {
   cv::fillConvexPoly(impl_->img, impl_->poly(transformPolygon(pose, base.footprint())), {0, 0, 200}, cv::LINE_AA);
 }

@@ -2,6 +2,8 @@
 /// Pictures of the simulator's ground truth: a top-down map of a world with
 /// optional overlays (scan, trajectory, coverage, robot), and coverage curves.
 
+#include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <utility>
@@ -28,6 +30,9 @@ class WorldRenderer {
   void drawTrajectory(const std::vector<Pose2>& poses);
   /// Scan points coloured by ground-truth class.
   void drawScan(const SimScan& scan);
+  /// Map-frame points as dots and polygons as outlines, colour as (B, G, R).
+  void drawPoints(const std::vector<Vec2>& points, const std::array<uint8_t, 3>& bgr, int radius = 1);
+  void drawOutline(const Polygon2& polygon, const std::array<uint8_t, 3>& bgr, int thickness = 1);
   void drawRobot(const Pose2& pose, const BaseOptions& base);
   void drawTitle(const std::string& text);
   /// Writes a PNG; throws InputError when the file cannot be written.

@@ -176,6 +176,96 @@ TEST(CloudSegmenter, TrolleyNearAWallIsNonArchitectural) {
   EXPECT_GT(c.trolleysKept(), 0.98);
 }
 
+TEST(CloudSegmenter, FloorStripBeforeANearWallIsGround) {
+  // Facing a wall 1.1 m from the sensor (the lowest beam meets the floor at
+  // 1.0 m): the floor between the robot and the wall is a strip of two to
+  // four rows, too short for any column window.
+  const hw::sim::World w = roomWith([](hw::sim::World&) {});
+  const apps::SegmentationCounts c = scoreAt(w, {1.5, 4.0, M_PI});
+  ASSERT_GT(c.floor_ceiling_truth, 10000);
+  EXPECT_GT(c.removalRecall(), 0.99);
+  EXPECT_GT(c.removalPrecision(), 0.98);
+}
+
+/// A 3 m room (x < 6) opening under a 2.6 m lintel into a 5 m hall with a
+/// pillar and a trolley in the opening's view.
+hw::sim::World roomAndHall(bool trolley_in_doorway) {
+  hw::sim::World w;
+  w.source = "test";
+  w.default_ceiling = 3.0;
+  w.ceiling_regions.push_back({rectanglePolygon({6.0, 0.0}, {18.0, 8.0}), 5.0});
+  w.solids.push_back(hw::sim::Prism::wall({0, 0}, {18, 0}, 0.2));
+  w.solids.push_back(hw::sim::Prism::wall({18, 0}, {18, 8}, 0.2));
+  w.solids.push_back(hw::sim::Prism::wall({18, 8}, {0, 8}, 0.2));
+  w.solids.push_back(hw::sim::Prism::wall({0, 8}, {0, 0}, 0.2));
+  w.solids.push_back(hw::sim::Prism::wall({6, 0}, {6, 2.5}, 0.2));
+  w.solids.push_back(hw::sim::Prism::wall({6, 5.5}, {6, 8}, 0.2));
+  w.solids.push_back(hw::sim::Prism::box({6.0, 4.0}, {0.2, 3.0}, 0.0, 2.6, hw::sim::kToCeiling, PointClass::kWall));
+  w.solids.push_back(hw::sim::Prism::cylinder({11.0, 4.6}, 0.3, 0.0, hw::sim::kToCeiling, PointClass::kPillar));
+  if (trolley_in_doorway) w.trolleys.push_back({{6.0, 3.4, M_PI / 2}});
+  w.start = {2.0, 4.0, 0.0};
+  w.dock = {{1.0, 1.0, 0.0}, 0.5};
+  w.fitBounds(0.5);
+  return w;
+}
+
+TEST(CloudSegmenter, HigherCeilingSeenUnderALintelIsACeiling) {
+  // Through the opening the robot sees a strip of the hall's 5 m ceiling,
+  // 2 m above its own: more than h_thresh, a new ceiling level all the same.
+  hw::sim::World world = roomAndHall(false);
+  // 2.5 m before the opening: the top beam meets the room's ceiling, the
+  // hall's is seen only lower down in the columns through the opening.
+  world.start = {3.8, 4.0, 0.0};
+  hw::sim::Simulator sim(world, hw::sim::SimOptions{}, 1);
+  const SegmentedScan r = segmenter().segment(sim.lastScan()->scan);
+  // (The top beam also sees the lintel's underside, a third level at 2.6 m.)
+  auto hasLevel = [&](double h) {
+    for (double l : r.h_ceiling.levels)
+      if (std::abs(l - h) < 0.05) return true;
+    return false;
+  };
+  EXPECT_TRUE(hasLevel(3.0));
+  EXPECT_TRUE(hasLevel(5.0));
+  EXPECT_NEAR(r.h_ceiling.heightAt({3.0, 4.0}), 3.0, 0.05);
+  EXPECT_NEAR(r.h_ceiling.heightAt({10.0, 4.0}), 5.0, 0.05);
+  apps::SegmentationCounts c;
+  c.add(*sim.lastScan(), r);
+  EXPECT_GT(c.removalRecall(), 0.99);
+  // The pillar in the hall stands in front of the hall's ceiling strip: with
+  // that strip left in P_env it was taken for a wall behind a 0.3 m jump.
+  ASSERT_GT(c.pillar_truth, 50);
+  EXPECT_GT(c.pillarsKept(), 0.9);
+}
+
+TEST(CloudSegmenter, TrolleyUnderALintelIsNonArchitectural) {
+  // A trolley in the doorway: in the top view it lies inside the dilated
+  // polygon of the wall above the opening; along its beams it is not on that
+  // wall (the beams between it and the lintel pass through the opening).
+  const hw::sim::World w = roomAndHall(true);
+  const apps::SegmentationCounts with = scoreAt(w, {3.0, 4.0, 0.0});
+  ASSERT_GT(with.trolley_truth, 300);
+  EXPECT_GT(with.trolleysKept(), 0.98);
+  EXPECT_GT(with.wallRecall(), 0.9);
+  // The column check is what does it: without it most of the trolley is wall.
+  CloudSegmenterOptions o;
+  o.wall_separator.wall_depth_margin = 0.0;
+  hw::sim::World world = w;
+  world.start = {3.0, 4.0, 0.0};
+  hw::sim::Simulator sim(world, hw::sim::SimOptions{}, 1);
+  apps::SegmentationCounts without;
+  without.add(*sim.lastScan(), CloudSegmenter(o).segment(sim.lastScan()->scan));
+  EXPECT_LT(without.trolleysKept(), 0.9);
+}
+
+TEST(CloudSegmenter, TrolleyDeckRightInFrontIsNotFloor) {
+  // The deck (0.10-0.15 m) of a trolley 1 m ahead fills the lowest beams like
+  // floor after a step, but is far smaller than a step onto another floor.
+  const hw::sim::World w = roomWith([](hw::sim::World& w) { w.trolleys.push_back({{5.3, 4.0, M_PI / 2}}); });
+  const apps::SegmentationCounts c = scoreAt(w, {4.0, 4.0, 0.0});
+  ASSERT_GT(c.trolley_truth, 300);
+  EXPECT_GT(c.trolleysKept(), 0.98);
+}
+
 TEST(CloudSegmenter, KdTreeAndRasterMembershipAgree) {
   const hw::sim::World w = hw::sim::loadWorld("gen:office?seed=4&trolleys=3");
   hw::sim::Simulator sim(w, hw::sim::SimOptions{}, 1);
@@ -279,26 +369,27 @@ TEST(CloudSegmenterOptions, InvalidOptionsAreRejected) {
 }
 
 // ---------------------------------------------------------------------------
-// Quality on a small fixed-seed route. These bounds pin what the segmenter
-// reaches today (see docs/segmentation.md); the targets are higher
-// and are tracked with `trolleybot eval segmentation`.
+// The quality thresholds on a small fixed-seed set: 12 scans, one
+// every 4 s, along the oracle route through each generated world (the full
+// evaluation, `trolleybot eval segmentation`, is in docs/segmentation.md).
 
-TEST(SegmentationQuality, FixedSeedOfficeRouteRegression) {
+TEST(SegmentationQuality, FixedSeedRoutesMeetTheTargets) {
   apps::SegmentationEvalOptions o;
-  o.worlds = {"office"};
+  o.worlds = {"office", "terminal"};
   o.scans_per_world = 12;
-  o.seed = 3;
+  o.scan_period = 4.0;
+  o.seed = 1;
   o.verbose = false;
   const apps::SegmentationCounts c = apps::evaluateSegmentation(o, CloudSegmenterOptions{});
-  EXPECT_EQ(c.scans, 12);
-  // Measured on this route: removal P 0.974 R 0.969, walls P 0.980 R 0.965
-  // (the wall targets, 0.95 / 0.90), trolleys 0.87 (one trolley close
-  // to a wall).
-  EXPECT_GT(c.removalPrecision(), 0.96);
-  EXPECT_GT(c.removalRecall(), 0.95);
-  EXPECT_GT(c.wallPrecision(), 0.95);
-  EXPECT_GT(c.wallRecall(), 0.90);
-  EXPECT_GT(c.trolleysKept(), 0.8);
+  EXPECT_EQ(c.scans, 24);
+  ASSERT_GT(c.pillar_truth, 1000);
+  ASSERT_GT(c.trolley_truth, 500);
+  EXPECT_GE(c.removalPrecision(), 0.98);
+  EXPECT_GE(c.removalRecall(), 0.99);
+  EXPECT_GE(c.wallPrecision(), 0.95);
+  EXPECT_GE(c.wallRecall(), 0.90);
+  EXPECT_GE(c.pillarsKept(), 0.90);
+  EXPECT_GE(c.trolleysKept(), 0.98);
 }
 
 }  // namespace
