@@ -581,6 +581,7 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
   im.z.assign(N, 0.0f);
   im.d.assign(N, 0.0f);
   int valid_count = 0;
+  float farthest = 0.0f;
   const float cos_yaw = static_cast<float>(std::cos(scan.sensor_pose.yaw));
   const float sin_yaw = static_cast<float>(std::sin(scan.sensor_pose.yaw));
   const float sx = static_cast<float>(scan.sensor_pose.x), sy = static_cast<float>(scan.sensor_pose.y);
@@ -599,6 +600,7 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
     im.z[i] = p.z() + static_cast<float>(sensor_z);
     im.d[i] = std::hypot(p.x(), p.y());
     ++valid_count;
+    farthest = std::max(farthest, im.d[i]);
   }
   if (out.invalid_points > 0) out.warnings.push_back(std::to_string(out.invalid_points) + " NaN, infinite or zero points skipped");
   if (valid_count == 0) {
@@ -620,7 +622,14 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
   const std::vector<bool> keep_c = keepClusters(c, gc, false);
   completeSurface(im, false, sensor_z, gc, keep_c, &c, &work.stack);
   // h_ceiling: each kept ceiling cluster's mean height, on a 1 m grid around the sensor.
-  const double range = scan.max_range > 0 ? scan.max_range : 20.0;
+  // Extent of h_ceiling and of the wall image around the sensor: the farthest
+  // return, within the sensor's range when that is known, and never more
+  // than kMaxExtent (a scan with a bogus range or stray far points must not
+  // ask for a gigapixel image); points beyond it are simply not projected.
+  constexpr double kMaxExtent = 100.0;  // [m]
+  double range = std::min<double>(farthest + 0.5, kMaxExtent);
+  if (std::isfinite(scan.max_range) && scan.max_range > 0) range = std::min(range, scan.max_range);
+  range = std::max(range, 1.0);
   const Vec2 s = scan.sensor_pose.position();
   const int cells = static_cast<int>(std::ceil(2 * range)) + 2;
   out.h_ceiling = CeilingMap(s - Vec2(range + 1, range + 1), 1.0, cells, cells);

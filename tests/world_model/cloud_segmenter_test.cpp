@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <limits>
 #include <random>
 
 #include "apps/segmentation_eval.h"
@@ -355,6 +356,18 @@ TEST(CloudSegmenterBadInput, DegenerateScansGiveEmptySets) {
   ASSERT_NO_THROW(r = segmenter().segment(nan_pose));
   EXPECT_TRUE(r.env.empty());
   EXPECT_FALSE(r.warnings.empty());
+
+  // A bogus sensor range and a stray return a million metres away: the
+  // image and h_ceiling keep a bounded size, the scan is still segmented.
+  hw::sim::World room = roomWith([](hw::sim::World&) {});
+  hw::sim::Simulator room_sim(room, hw::sim::SimOptions{}, 1);
+  Scan far = room_sim.lastScan()->scan;
+  far.max_range = std::numeric_limits<double>::infinity();
+  far.points[100] = Eigen::Vector3f(1e6f, 0.0f, 0.0f);
+  far.range[100] = 1e6f;
+  ASSERT_NO_THROW(r = segmenter().segment(far));
+  EXPECT_FALSE(r.walls.empty());
+  EXPECT_GT(r.h_ceiling.levels.size(), 0u);
 
   Scan all_nan = equal;
   for (auto& p : all_nan.points) p = Eigen::Vector3f::Constant(std::nanf(""));
