@@ -12,6 +12,7 @@
 #include "hw/sim/sweep.h"
 #include "hw/sim/world_io.h"
 #include "world_model/cloud_segmenter.h"
+#include "world_model/object_proposals.h"
 
 namespace {
 
@@ -67,8 +68,30 @@ void BM_SegmentTerminal_NoColumnCheck(benchmark::State& s) {
   run(s, "terminal", false, [](auto& o) { o.wall_separator.wall_depth_margin = 0.0; });
 }
 
+// Object proposals (Eq. 4) on the segmented terminal scans; the paper's
+// "objects" column of Table II is 0.27-0.52 ms.
+void BM_ObjectsTerminal(benchmark::State& state) {
+  const world_model::CloudSegmenter seg(world_model::CloudSegmenterOptions{});
+  const world_model::ObjectProposalExtractor ex{world_model::ObjectProposalOptions{}};
+  const auto& v = scans("terminal");
+  std::vector<world_model::SegmentedScan> segmented;
+  for (const Scan& s : v) segmented.push_back(seg.segment(s));
+  size_t k = 0;
+  double proposals = 0, obstacles = 0;
+  for (auto _ : state) {
+    const size_t i = k++ % v.size();
+    const auto x = ex.extract(v[i], segmented[i]);
+    proposals += x.proposals.size();
+    obstacles += x.obstacles.size();
+    benchmark::DoNotOptimize(x.obstacles.data());
+  }
+  state.counters["proposals"] = proposals / state.iterations();
+  state.counters["obstacles"] = obstacles / state.iterations();
+}
+
 }  // namespace
 
+BENCHMARK(BM_ObjectsTerminal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentTerminal_Raster)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentTerminal_KdTree)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentOffice_Raster)->Unit(benchmark::kMillisecond);

@@ -23,6 +23,9 @@ world_model:
     v_thresh: [0.25, 0.5]      # [m³] convex-hull volume
     I_thresh1: [1.0, 1.5]      # I_max / I_mid
     I_thresh2: [1.0, 1.5]      # I_mid / I_min
+    cluster_gap: 0.3           # [m] P_non_arch gaps up to this are closed into one object (not in the paper)
+    min_cluster_points: 20     # smaller clusters are noise (not in the paper)
+    min_height: 0.05           # [m] lower points are floor residue and join no object (not in the paper)
 
 skills:
   targets:                     # Sec. IV-A

@@ -27,7 +27,7 @@ trolleybot_test(sim_test
     hw/sim/simulator_test.cpp
     hw/sim/coverage_test.cpp
     hw/sim/trolley_model_test.cpp
-  LIBS trolleybot_sim ${PCL_LIBRARIES} ${OpenCV_LIBS})
+  LIBS trolleybot_sim trolleybot_world_model ${PCL_LIBRARIES} ${OpenCV_LIBS})
 target_include_directories(sim_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 
 trolleybot_test(apps_test
@@ -46,5 +46,5 @@ trolleybot_test(bt_test
   LIBS trolleybot_bt)
 
 trolleybot_test(world_model_test
-  SOURCES world_model/cloud_segmenter_test.cpp
+  SOURCES world_model/cloud_segmenter_test.cpp world_model/object_proposals_test.cpp
   LIBS trolleybot_app trolleybot_world_model)

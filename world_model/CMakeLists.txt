@@ -1,5 +1,6 @@
 add_library(trolleybot_world_model
   cloud_segmenter.cpp
+  object_proposals.cpp
   options.cpp)
 target_link_libraries(trolleybot_world_model
   PUBLIC trolleybot_common

@@ -54,6 +54,14 @@ struct ObjectProposalOptions {
   double v_lower = 0.25, v_upper = 0.5;    ///< [m³] convex-hull volume v_thresh
   double i1_lower = 1.0, i1_upper = 1.5;   ///< I_max / I_mid, I_thresh1
   double i2_lower = 1.0, i2_upper = 1.5;   ///< I_mid / I_min, I_thresh2
+  // Clustering of P_non_arch into objects (not in the paper's Table I).
+  double resolution = 0.05;   ///< [m/px] of the floor projection
+  double cluster_gap = 0.3;   ///< [m] gaps up to this are closed (a trolley seen from 4 m, beams 0.1 m apart, is one object)
+  int min_points = 20;        ///< smaller clusters are noise, neither proposal nor obstacle
+  /// [m] points of P_non_arch lower than this are floor residue (the foot of
+  /// a wall, floor pixels the segmentation left) and join no cluster: one of
+  /// them beside a trolley widens its hull beyond s_thresh.
+  double min_height = 0.05;
   bool isValid(std::string* why) const;
 };
 

@@ -1,0 +1,150 @@
+#include "world_model/object_proposals.h"
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/surface/convex_hull.h>
+
+#include <Eigen/Eigenvalues>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+#include "common/errors.h"
+
+namespace trolleybot::world_model {
+
+namespace {
+
+double hullVolume(const std::vector<Eigen::Vector3d>& points) {
+  if (points.size() < 4) return 0.0;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  cloud->reserve(points.size());
+  for (const auto& p : points)
+    cloud->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())));
+  pcl::ConvexHull<pcl::PointXYZ> hull;
+  hull.setInputCloud(cloud);
+  hull.setDimension(3);
+  pcl::PointCloud<pcl::PointXYZ> vertices;
+  std::vector<pcl::Vertices> facets;
+  hull.reconstruct(vertices, facets);  // degenerate (flat) input gives no facets
+  if (facets.empty() || vertices.empty()) return 0.0;
+  // Divergence theorem over the facets (triangle fans) from an inner point.
+  // (PCL's own setComputeAreaVolume makes qhull print its statistics.)
+  Eigen::Vector3d inner = Eigen::Vector3d::Zero();
+  for (const auto& v : vertices) inner += Eigen::Vector3d(v.x, v.y, v.z);
+  inner /= static_cast<double>(vertices.size());
+  auto at = [&](uint32_t k) -> Eigen::Vector3d {
+    const auto& v = vertices[k];
+    return Eigen::Vector3d(v.x, v.y, v.z) - inner;
+  };
+  double volume = 0.0;
+  for (const auto& f : facets)
+    for (size_t k = 1; k + 1 < f.vertices.size(); ++k)
+      volume += std::abs(at(f.vertices[0]).dot(at(f.vertices[k]).cross(at(f.vertices[k + 1])))) / 6.0;
+  return volume;
+}
+
+}  // namespace
+
+ShapeFeatures shapeOf(const std::vector<Eigen::Vector3d>& points, bool with_volume) {
+  ShapeFeatures f;
+  f.points = static_cast<int>(points.size());
+  if (points.empty()) return f;
+  for (const auto& p : points) f.centroid += p;
+  f.centroid /= static_cast<double>(points.size());
+  // Footprint: the 2D convex hull of the floor projection.
+  std::vector<cv::Point2f> flat;
+  flat.reserve(points.size());
+  for (const auto& p : points) flat.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+  std::vector<cv::Point2f> hull;
+  cv::convexHull(flat, hull, /*clockwise=*/false);
+  for (const auto& q : hull) f.footprint.push_back({q.x, q.y});
+  f.area = hull.size() >= 3 ? std::abs(cv::contourArea(hull)) : 0.0;
+  // Inertia tensor of unit point masses about the centroid.
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) {
+    const Eigen::Vector3d r = p - f.centroid;
+    inertia += r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose();
+  }
+  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly).eigenvalues();
+  auto ratio = [](double a, double b) { return b > 1e-12 ? a / b : std::numeric_limits<double>::infinity(); };
+  f.i1 = ratio(ev[2], ev[1]);
+  f.i2 = ratio(ev[1], ev[0]);
+  if (with_volume) f.volume = hullVolume(points);
+  return f;
+}
+
+bool isProposal(const ShapeFeatures& f, const ObjectProposalOptions& o) {
+  auto in = [](double x, double lo, double hi) { return x > lo && x < hi; };
+  return in(f.area, o.s_lower, o.s_upper) && in(f.volume, o.v_lower, o.v_upper) && in(f.i1, o.i1_lower, o.i1_upper) &&
+         in(f.i2, o.i2_lower, o.i2_upper);
+}
+
+ObjectProposalExtractor::ObjectProposalExtractor(const ObjectProposalOptions& options) : options_(options) {
+  std::string why;
+  if (!options_.isValid(&why)) throw InputError("object proposal options", why);
+}
+
+ObjectExtraction ObjectProposalExtractor::extract(const Scan& scan, const SegmentedScan& seg) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  ObjectExtraction out;
+  const size_t n = scan.points.size();
+  if (seg.label.size() != n || seg.non_arch.empty() || !scan.sensor_pose.isFinite()) return out;
+  // Map-frame points of P_non_arch and their bounding box.
+  std::vector<Eigen::Vector3d> pts;
+  pts.reserve(seg.non_arch.size());
+  Eigen::Vector2d lo(std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  std::vector<int> index;  // scan index of each point in pts
+  index.reserve(seg.non_arch.size());
+  for (int i : seg.non_arch) {
+    const Eigen::Vector3d m = mapPoint(scan, i);
+    if (!(m.z() >= options_.min_height)) continue;
+    pts.push_back(m);
+    index.push_back(i);
+    lo = lo.cwiseMin(m.head<2>());
+    hi = hi.cwiseMax(m.head<2>());
+  }
+  if (pts.empty()) return out;
+  // Floor projection, gaps up to cluster_gap closed, 8-connected components.
+  const double res = options_.resolution;
+  const int margin = 2;
+  const int w = static_cast<int>(std::ceil((hi.x() - lo.x()) / res)) + 2 * margin + 1;
+  const int h = static_cast<int>(std::ceil((hi.y() - lo.y()) / res)) + 2 * margin + 1;
+  if (w <= 0 || h <= 0 || static_cast<double>(w) * h > 4e7) return out;  // a stray far point: no sane image
+  cv::Mat mask = cv::Mat::zeros(h, w, CV_8UC1);
+  std::vector<cv::Point> pixel(pts.size());
+  for (size_t k = 0; k < pts.size(); ++k) {
+    pixel[k] = {static_cast<int>((pts[k].x() - lo.x()) / res) + margin, static_cast<int>((pts[k].y() - lo.y()) / res) + margin};
+    mask.at<uint8_t>(pixel[k]) = 255;
+  }
+  const int k = 2 * static_cast<int>(std::lround(options_.cluster_gap / res / 2)) + 1;
+  if (k > 1) cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k)));
+  cv::Mat labels;
+  const int count = cv::connectedComponents(mask, labels, 8, CV_32S);
+  std::vector<std::vector<int>> members(count);
+  for (size_t q = 0; q < pts.size(); ++q) members[labels.at<int>(pixel[q])].push_back(static_cast<int>(q));
+  std::vector<Eigen::Vector3d> cluster;
+  for (int c = 1; c < count; ++c) {
+    if (static_cast<int>(members[c].size()) < options_.min_points) continue;
+    cluster.clear();
+    ObjectCandidate cand;
+    for (int q : members[c]) {
+      cluster.push_back(pts[q]);
+      cand.point_indices.push_back(index[q]);
+    }
+    // The hull volume (qhull) only for clusters whose footprint can pass.
+    const ShapeFeatures flat = shapeOf(cluster, false);
+    const ObjectProposalOptions& e = options_;
+    const bool may_pass = flat.area > e.s_lower && flat.area < e.s_upper && flat.i1 > e.i1_lower && flat.i1 < e.i1_upper &&
+                          flat.i2 > e.i2_lower && flat.i2 < e.i2_upper;
+    cand.shape = may_pass ? shapeOf(cluster, true) : flat;
+    cand.proposal = may_pass && isProposal(cand.shape, e);
+    (cand.proposal ? out.proposals : out.obstacles).push_back(std::move(cand));
+  }
+  out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace trolleybot::world_model
