@@ -1,15 +1,20 @@
 #include "apps/sim_commands.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "apps/cli_args.h"
 #include "apps/params.h"
+#include "apps/segmentation_eval.h"
 #include "hw/sim/render.h"
 #include "hw/sim/simulator.h"
 #include "hw/sim/sweep.h"
 #include "hw/sim/world_io.h"
+#include "world_model/cloud_segmenter.h"
+#include "world_model/object_proposals.h"
 
 namespace trolleybot::apps {
 
@@ -82,13 +87,60 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
     s.save(out_dir + "/scan.png");
     hw::sim::writeScanPcd(*sim.lastScan(), out_dir + "/scan.pcd");
   }
+  // Hybrid map I along the way: one scan a second segmented (walls vs
+  // non-architectural parts) and clustered into object proposals.
+  world_model::CloudSegmenterOptions seg_options;
+  seg_options.ground_ceiling = p.world_model.ground_ceiling;
+  seg_options.wall_separator = p.world_model.wall_separator;
+  const world_model::CloudSegmenter segmenter(seg_options);
+  const world_model::ObjectProposalExtractor extractor(p.world_model.proposals);
+  std::vector<double> seg_ms, obj_ms;
+  std::vector<Vec2> wall_points, proposal_at_trolley, proposal_elsewhere;
+  std::set<size_t> trolleys_proposed;
+  double next_print = sim.clock().now() + 20.0;
   auto progress = [&](const hw::sim::Simulator& s) {
-    if (!quiet)
-      std::printf("  t = %6.0f s   coverage %5.1f %%   control steps %zu   collisions %zu\n", s.clock().now(),
-                  100.0 * s.coverage().fraction(), s.trajectory().size(), s.collisions().size());
+    const Scan& scan = s.lastScan()->scan;
+    const world_model::SegmentedScan seg = segmenter.segment(scan);
+    const world_model::ObjectExtraction objects = extractor.extract(scan, seg);
+    seg_ms.push_back(seg.timings.total_ms);
+    obj_ms.push_back(objects.ms);
+    for (size_t k = 0; k < seg.walls.size(); k += 8) wall_points.push_back(world_model::mapPoint(scan, seg.walls[k]).head<2>());
+    for (const auto& o : objects.proposals) {
+      const Vec2 c = o.shape.centroid.head<2>();
+      bool at_trolley = false;
+      for (size_t t = 0; t < s.trolleys().size(); ++t)
+        if ((s.trolleys()[t].pose.position() - c).norm() < 0.5) {
+          at_trolley = true;
+          trolleys_proposed.insert(t);
+        }
+      (at_trolley ? proposal_at_trolley : proposal_elsewhere).push_back(c);
+    }
+    if (seg_ms.size() == 10) writeSegmentationPng(s, seg, "one scan: P_walls blue, P_non_arch green, W_contour outlines",
+                                                  out_dir + "/segmentation.png");
+    if (!quiet && s.clock().now() >= next_print) {
+      std::printf("  t = %6.0f s   coverage %5.1f %%   control steps %zu   collisions %zu   proposals %zu\n",
+                  s.clock().now(), 100.0 * s.coverage().fraction(), s.trajectory().size(), s.collisions().size(),
+                  proposal_at_trolley.size() + proposal_elsewhere.size());
+      next_print += 20.0;
+    }
     std::fflush(stdout);
   };
-  const hw::sim::SweepResult r = hw::sim::runCoverageSweep(sim, seconds, 0.99, progress, 20.0);
+  const hw::sim::SweepResult r = hw::sim::runCoverageSweep(sim, seconds, 0.99, progress, 1.0);
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  {
+    hw::sim::WorldRenderer h(sim.world());
+    h.drawWorld();
+    h.drawPoints(wall_points, {230, 120, 30}, 1);
+    h.drawTrolleys(sim.trolleys());
+    h.drawPoints(proposal_elsewhere, {0, 0, 220}, 4);
+    h.drawPoints(proposal_at_trolley, {0, 160, 0}, 4);
+    h.drawTitle("P_walls of all scans; proposals: green at a trolley, red not");
+    h.save(out_dir + "/hybrid_map.png");
+  }
   double length = 0.0;
   for (size_t i = 1; i < sim.trajectory().size(); ++i)
     length += (sim.trajectory()[i].position() - sim.trajectory()[i - 1].position()).norm();
@@ -107,10 +159,18 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
          << "- reachable floor: " << sim.coverage().reachableArea() << " m²\n"
          << "- coverage: " << 100.0 * r.coverage << " % after " << r.time << " s simulated\n"
          << "- path length: " << length << " m, goals: " << r.goals << ", collisions: " << r.collisions << "\n"
-         << "- pictures: world.png, scan.png, sweep.png, coverage.png; scan.pcd\n";
+         << "- hybrid map I, one scan a second: " << seg_ms.size() << " scans, median " << median(seg_ms)
+         << " ms segmentation + " << median(obj_ms) << " ms object proposals; "
+         << proposal_at_trolley.size() + proposal_elsewhere.size() << " proposals, " << proposal_at_trolley.size()
+         << " of them at a trolley; " << trolleys_proposed.size() << " of " << sim.trolleys().size()
+         << " trolleys proposed at least once\n"
+         << "- pictures: world.png, scan.png, segmentation.png, hybrid_map.png, sweep.png, coverage.png; scan.pcd\n";
   std::printf("coverage %.1f %% after %.0f s simulated, %.0f m driven, %d goals, %d collisions\n", 100.0 * r.coverage,
               r.time, length, r.goals, r.collisions);
-  std::printf("wrote %s/{world.png, scan.png, scan.pcd, sweep.png, coverage.png, report.md}\n", out_dir.c_str());
+  std::printf("hybrid map I: %zu scans, median %.2f ms segmentation + %.2f ms objects; %zu of %zu trolleys proposed\n",
+              seg_ms.size(), median(seg_ms), median(obj_ms), trolleys_proposed.size(), sim.trolleys().size());
+  std::printf("wrote %s/{world.png, scan.png, scan.pcd, segmentation.png, hybrid_map.png, sweep.png, coverage.png, report.md}\n",
+              out_dir.c_str());
   return 0;
 }
 
