@@ -28,6 +28,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
 # PCL is used privately (PCD I/O, KD-trees, hulls) from .cpp files only.
 find_package(PCL 1.10 REQUIRED COMPONENTS common io surface)
+# OctoMap (liboctomap-dev): the 3D occupancy behind the 2D map M_o, private to world_model.
+find_package(octomap REQUIRED)
 
 # Where tests and benchmarks find the shared, read-only test data (../shared/data).
 set(TROLLEYBOT_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test data")

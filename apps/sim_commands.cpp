@@ -1,6 +1,7 @@
 #include "apps/sim_commands.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +16,7 @@
 #include "hw/sim/world_io.h"
 #include "world_model/cloud_segmenter.h"
 #include "world_model/object_proposals.h"
+#include "world_model/occupancy_map.h"
 
 namespace trolleybot::apps {
 
@@ -94,7 +96,8 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
   seg_options.wall_separator = p.world_model.wall_separator;
   const world_model::CloudSegmenter segmenter(seg_options);
   const world_model::ObjectProposalExtractor extractor(p.world_model.proposals);
-  std::vector<double> seg_ms, obj_ms;
+  world_model::OccupancyMap occupancy(world_model::OccupancyOptions{});
+  std::vector<double> seg_ms, obj_ms, occ_ms;
   std::vector<Vec2> wall_points, proposal_at_trolley, proposal_elsewhere;
   std::set<size_t> trolleys_proposed;
   double next_print = sim.clock().now() + 20.0;
@@ -102,6 +105,10 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
     const Scan& scan = s.lastScan()->scan;
     const world_model::SegmentedScan seg = segmenter.segment(scan);
     const world_model::ObjectExtraction objects = extractor.extract(scan, seg);
+    const auto t_occ = std::chrono::steady_clock::now();
+    occupancy.insert(scan, seg);
+    occupancy.project();
+    occ_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_occ).count());
     seg_ms.push_back(seg.timings.total_ms);
     obj_ms.push_back(objects.ms);
     for (size_t k = 0; k < seg.walls.size(); k += 8) wall_points.push_back(world_model::mapPoint(scan, seg.walls[k]).head<2>());
@@ -141,6 +148,25 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
     h.drawTitle("P_walls of all scans; proposals: green at a trolley, red not");
     h.save(out_dir + "/hybrid_map.png");
   }
+  const world_model::OccupancyGrid2D& grid = occupancy.project();
+  const std::vector<world_model::FrontierCluster> frontiers = world_model::findFrontiers(grid);
+  {
+    hw::sim::WorldRenderer o(sim.world());
+    o.drawWorld();
+    std::vector<Vec2> free_cells, occupied_cells, frontier_cells;
+    for (int iy = 0; iy < grid.height; ++iy)
+      for (int ix = 0; ix < grid.width; ++ix) {
+        const world_model::Cell c = grid.cells[static_cast<size_t>(iy) * grid.width + ix];
+        if (c == world_model::Cell::kFree) free_cells.push_back(grid.center(ix, iy));
+        if (c == world_model::Cell::kOccupied) occupied_cells.push_back(grid.center(ix, iy));
+      }
+    for (const auto& f : frontiers) frontier_cells.insert(frontier_cells.end(), f.cells.begin(), f.cells.end());
+    o.drawPoints(free_cells, {200, 235, 200}, 1);
+    o.drawPoints(occupied_cells, {40, 40, 40}, 1);
+    o.drawPoints(frontier_cells, {0, 0, 230}, 2);
+    o.drawTitle("M_o: free green, occupied black, frontiers red");
+    o.save(out_dir + "/occupancy.png");
+  }
   double length = 0.0;
   for (size_t i = 1; i < sim.trajectory().size(); ++i)
     length += (sim.trajectory()[i].position() - sim.trajectory()[i - 1].position()).norm();
@@ -163,13 +189,16 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
          << " ms segmentation + " << median(obj_ms) << " ms object proposals; "
          << proposal_at_trolley.size() + proposal_elsewhere.size() << " proposals, " << proposal_at_trolley.size()
          << " of them at a trolley; " << trolleys_proposed.size() << " of " << sim.trolleys().size()
-         << " trolleys proposed at least once\n"
-         << "- pictures: world.png, scan.png, segmentation.png, hybrid_map.png, sweep.png, coverage.png; scan.pcd\n";
+         << " trolleys proposed at least once; occupancy (OctoMap + M_o) median " << median(occ_ms) << " ms a scan, "
+         << grid.count(world_model::Cell::kFree) << " free cells, " << frontiers.size() << " frontier clusters left\n"
+         << "- pictures: world.png, scan.png, segmentation.png, hybrid_map.png, occupancy.png, sweep.png, coverage.png; "
+            "scan.pcd\n";
   std::printf("coverage %.1f %% after %.0f s simulated, %.0f m driven, %d goals, %d collisions\n", 100.0 * r.coverage,
               r.time, length, r.goals, r.collisions);
   std::printf("hybrid map I: %zu scans, median %.2f ms segmentation + %.2f ms objects; %zu of %zu trolleys proposed\n",
               seg_ms.size(), median(seg_ms), median(obj_ms), trolleys_proposed.size(), sim.trolleys().size());
-  std::printf("wrote %s/{world.png, scan.png, scan.pcd, segmentation.png, hybrid_map.png, sweep.png, coverage.png, report.md}\n",
+  std::printf("wrote %s/{world.png, scan.png, scan.pcd, segmentation.png, hybrid_map.png, occupancy.png, sweep.png, "
+              "coverage.png, report.md}\n",
               out_dir.c_str());
   return 0;
 }

@@ -13,6 +13,7 @@
 #include "hw/sim/world_io.h"
 #include "world_model/cloud_segmenter.h"
 #include "world_model/object_proposals.h"
+#include "world_model/occupancy_map.h"
 
 namespace {
 
@@ -89,8 +90,29 @@ void BM_ObjectsTerminal(benchmark::State& state) {
   state.counters["obstacles"] = obstacles / state.iterations();
 }
 
+// The occupancy layer (OctoMap + incremental M_o) over the 20 scans of a
+// world, a fresh map per iteration; time per scan = Time / 20.
+void occupancy(benchmark::State& state, const std::string& kind) {
+  const world_model::CloudSegmenter seg(world_model::CloudSegmenterOptions{});
+  const auto& v = scans(kind);
+  std::vector<world_model::SegmentedScan> segmented;
+  for (const Scan& s : v) segmented.push_back(seg.segment(s));
+  for (auto _ : state) {
+    world_model::OccupancyMap map(world_model::OccupancyOptions{});
+    for (size_t i = 0; i < v.size(); ++i) {
+      map.insert(v[i], segmented[i]);
+      benchmark::DoNotOptimize(map.project().cells.data());
+    }
+  }
+  state.counters["scans"] = static_cast<double>(v.size());
+}
+void BM_OccupancyOffice(benchmark::State& s) { occupancy(s, "office"); }
+void BM_OccupancyTerminal(benchmark::State& s) { occupancy(s, "terminal"); }
+
 }  // namespace
 
+BENCHMARK(BM_OccupancyOffice)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OccupancyTerminal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ObjectsTerminal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentTerminal_Raster)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentTerminal_KdTree)->Unit(benchmark::kMillisecond);

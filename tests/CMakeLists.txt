@@ -46,5 +46,5 @@ trolleybot_test(bt_test
   LIBS trolleybot_bt)
 
 trolleybot_test(world_model_test
-  SOURCES world_model/cloud_segmenter_test.cpp world_model/object_proposals_test.cpp
+  SOURCES world_model/cloud_segmenter_test.cpp world_model/object_proposals_test.cpp world_model/occupancy_map_test.cpp
   LIBS trolleybot_app trolleybot_world_model)

@@ -1,9 +1,10 @@
 add_library(trolleybot_world_model
   cloud_segmenter.cpp
   object_proposals.cpp
+  occupancy_map.cpp
   options.cpp)
 target_link_libraries(trolleybot_world_model
   PUBLIC trolleybot_common
-  PRIVATE ${OpenCV_LIBS} ${PCL_LIBRARIES})
-target_include_directories(trolleybot_world_model SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+  PRIVATE ${OpenCV_LIBS} ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES})
+target_include_directories(trolleybot_world_model SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 target_compile_definitions(trolleybot_world_model PRIVATE ${PCL_DEFINITIONS})

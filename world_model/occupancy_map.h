@@ -1,0 +1,79 @@
+#pragma once
+/// The occupancy layer of the hybrid map (paper Sec. III-B; DESIGN.md stage
+/// 3, first half): segmented scans update a 3D OctoMap (walls and
+/// non-architectural points occupied, the beams to them and to the floor
+/// free), projected to the 2D grid M_o (occupied / free / unknown) over the
+/// robot's height band; frontier cells are free cells next to unknown ones.
+/// Only returns up to the top of the band are cast (M_o is all the 3D map is
+/// used for so far). OctoMap stays inside the .cpp (pimpl).
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/geometry.h"
+#include "common/scan.h"
+#include "world_model/cloud_segmenter.h"
+
+namespace trolleybot::world_model {
+
+struct OccupancyOptions {
+  double resolution = 0.1;   ///< [m] voxel and grid cell size
+  double band_low = 0.1;     ///< [m] occupied voxels between band_low and band_high block the robot
+  double band_high = 1.2;    ///< [m] (above the floor; the base and a held trolley are below 1 m)
+  double max_range = 10.0;   ///< [m] longer beams are cut here (free up to it, no endpoint)
+  bool isValid(std::string* why) const;
+};
+
+enum class Cell : uint8_t { kUnknown = 0, kFree = 1, kOccupied = 2 };
+
+/// M_o: a 2D grid in the map frame, row-major from `origin` (cell (0, 0)'s
+/// lower-left corner), x along columns.
+struct OccupancyGrid2D {
+  Vec2 origin{0.0, 0.0};
+  double resolution = 0.1;
+  int width = 0, height = 0;
+  std::vector<Cell> cells;
+  Cell at(const Vec2& p) const;  ///< kUnknown outside
+  Vec2 center(int ix, int iy) const { return origin + Vec2((ix + 0.5) * resolution, (iy + 0.5) * resolution); }
+  int count(Cell c) const;
+};
+
+/// Frontier cells (free, 4-adjacent to unknown, not adjacent to occupied
+/// cells on the unknown side), grouped 8-connected.
+struct FrontierCluster {
+  std::vector<Vec2> cells;  ///< cell centres
+  Vec2 centroid{0.0, 0.0};
+};
+std::vector<FrontierCluster> findFrontiers(const OccupancyGrid2D& grid, int min_cells = 3);
+
+class OccupancyMap {
+ public:
+  /// Throws InputError for invalid options.
+  explicit OccupancyMap(const OccupancyOptions& options);
+  ~OccupancyMap();
+  OccupancyMap(OccupancyMap&&) noexcept;
+  OccupancyMap& operator=(OccupancyMap&&) noexcept;
+
+  /// Integrates one segmented scan (its label per point). A scan whose
+  /// labels do not match it, or with a non-finite pose, is ignored (returns
+  /// false); never throws for bad data.
+  bool insert(const Scan& scan, const SegmentedScan& segmented);
+  /// M_o over the known part of the map. Incremental: only the cells in the
+  /// box of the beams inserted since the last call are recomputed.
+  const OccupancyGrid2D& project();
+  size_t leafCount() const;
+  int scans() const { return scans_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  OccupancyOptions options_;
+  int scans_ = 0;
+  OccupancyGrid2D grid_;
+  bool dirty_ = false;
+  Vec2 dirty_lo_{0.0, 0.0}, dirty_hi_{0.0, 0.0};
+};
+
+}  // namespace trolleybot::world_model
