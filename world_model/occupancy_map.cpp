@@ -9,21 +9,6 @@
 
 namespace trolleybot::world_model {
 
-namespace {
-bool explain(std::string* why, const std::string& text) {
-  if (why) *why = text;
-  return false;
-}
-}  // namespace
-
-bool OccupancyOptions::isValid(std::string* why) const {
-  if (!(resolution >= 0.01 && resolution <= 1.0)) return explain(why, "resolution must be in [0.01, 1] m");
-  if (!(band_low >= 0.0 && band_low < band_high && band_high <= 10.0))
-    return explain(why, "the height band must satisfy 0 <= band_low < band_high <= 10 m");
-  if (!(max_range > 0.0 && max_range <= 200.0)) return explain(why, "max_range must be in (0, 200] m");
-  return true;
-}
-
 // ------------------------------------------------------------------ grid
 
 Cell OccupancyGrid2D::at(const Vec2& p) const {

@@ -15,16 +15,9 @@
 #include "common/geometry.h"
 #include "common/scan.h"
 #include "world_model/cloud_segmenter.h"
+#include "world_model/options.h"
 
 namespace trolleybot::world_model {
-
-struct OccupancyOptions {
-  double resolution = 0.1;   ///< [m] voxel and grid cell size
-  double band_low = 0.1;     ///< [m] occupied voxels between band_low and band_high block the robot
-  double band_high = 1.2;    ///< [m] (above the floor; the base and a held trolley are below 1 m)
-  double max_range = 10.0;   ///< [m] longer beams are cut here (free up to it, no endpoint)
-  bool isValid(std::string* why) const;
-};
 
 enum class Cell : uint8_t { kUnknown = 0, kFree = 1, kOccupied = 2 };
 

@@ -41,6 +41,14 @@ bool ObjectProposalOptions::isValid(std::string* why) const {
   return true;
 }
 
+bool OccupancyOptions::isValid(std::string* why) const {
+  if (!(resolution >= 0.01 && resolution <= 1.0)) return explain(why, "resolution must be in [0.01, 1] m");
+  if (!(band_low >= 0.0 && band_low < band_high && band_high <= 10.0))
+    return explain(why, "the height band must satisfy 0 <= band_low < band_high <= 10 m");
+  if (!(max_range > 0.0 && max_range <= 200.0)) return explain(why, "max_range must be in (0, 200] m");
+  return true;
+}
+
 WorldModelOptions loadWorldModelOptions(const YamlNode& section) {
   WorldModelOptions o;
   section.allowOnly({"ground_ceiling", "wall_separator", "proposals"});

@@ -65,6 +65,15 @@ struct ObjectProposalOptions {
   bool isValid(std::string* why) const;
 };
 
+/// The occupancy layer (OccupancyMap): OctoMap voxels and the robot's band.
+struct OccupancyOptions {
+  double resolution = 0.1;   ///< [m] voxel and grid cell size
+  double band_low = 0.1;     ///< [m] occupied voxels between band_low and band_high block the robot
+  double band_high = 1.2;    ///< [m] (above the floor; the base and a held trolley are below 1 m)
+  double max_range = 10.0;   ///< [m] longer beams are cut here (free up to it, no endpoint)
+  bool isValid(std::string* why) const;
+};
+
 struct WorldModelOptions {
   GroundCeilingOptions ground_ceiling;
   WallSeparatorOptions wall_separator;

@@ -11,6 +11,7 @@
 #include "common/errors.h"
 #include "hw/sim/simulator.h"
 #include "hw/sim/world_io.h"
+#include "test_rooms.h"
 
 namespace trolleybot::world_model {
 namespace {
@@ -115,20 +116,7 @@ TEST(CloudSegmenter, FloorAfterAStepIsANewGroundCluster) {
 // ---------------------------------------------------------------------------
 // Scenes from the simulator, scored against its labels.
 
-hw::sim::World roomWith(std::function<void(hw::sim::World&)> add) {
-  hw::sim::World w;
-  w.source = "test";
-  w.default_ceiling = 3.0;
-  w.solids.push_back(hw::sim::Prism::wall({0, 0}, {12, 0}, 0.2));
-  w.solids.push_back(hw::sim::Prism::wall({12, 0}, {12, 8}, 0.2));
-  w.solids.push_back(hw::sim::Prism::wall({12, 8}, {0, 8}, 0.2));
-  w.solids.push_back(hw::sim::Prism::wall({0, 8}, {0, 0}, 0.2));
-  w.start = {4.0, 4.0, 0.0};
-  w.dock = {{1.0, 1.0, 0.0}, 0.5};
-  add(w);
-  w.fitBounds(0.5);
-  return w;
-}
+hw::sim::World roomWith(const std::function<void(hw::sim::World&)>& add) { return testing::walledRoom(add); }
 
 apps::SegmentationCounts scoreAt(const hw::sim::World& w, const Pose2& pose) {
   hw::sim::SimOptions o;

@@ -13,28 +13,17 @@
 #include "hw/sim/simulator.h"
 #include "hw/sim/sweep.h"
 #include "hw/sim/world_io.h"
+#include "test_rooms.h"
 
 namespace trolleybot::world_model {
 namespace {
 
 using hw::sim::PointClass;
 
-hw::sim::World room() {
-  hw::sim::World w;
-  w.source = "test";
-  w.default_ceiling = 3.0;
-  w.solids.push_back(hw::sim::Prism::wall({0, 0}, {12, 0}, 0.2));
-  w.solids.push_back(hw::sim::Prism::wall({12, 0}, {12, 8}, 0.2));
-  w.solids.push_back(hw::sim::Prism::wall({12, 8}, {0, 8}, 0.2));
-  w.solids.push_back(hw::sim::Prism::wall({0, 8}, {0, 0}, 0.2));
-  w.start = {3.0, 4.0, 0.0};
-  w.dock = {{1.0, 1.0, 0.0}, 0.5};
-  return w;
-}
+hw::sim::World room() { return testing::walledRoom(); }
 
 ObjectExtraction extractAt(hw::sim::World w, const Pose2& pose) {
   w.start = pose;
-  w.fitBounds(0.5);
   hw::sim::Simulator sim(w, hw::sim::SimOptions{}, 1);
   const Scan& scan = sim.lastScan()->scan;
   const SegmentedScan seg = CloudSegmenter(CloudSegmenterOptions{}).segment(scan);

@@ -7,6 +7,7 @@
 
 #include "common/errors.h"
 #include "hw/sim/simulator.h"
+#include "test_rooms.h"
 
 namespace trolleybot::world_model {
 namespace {
@@ -16,21 +17,11 @@ using hw::sim::PointClass;
 /// A 12 x 8 m room; with `door`, a wall at x = 6 with a 2 m opening (y 3..5)
 /// splits it into two 6 x 8 m rooms.
 hw::sim::World rooms(bool door) {
-  hw::sim::World w;
-  w.source = "test";
-  w.default_ceiling = 3.0;
-  w.solids.push_back(hw::sim::Prism::wall({0, 0}, {12, 0}, 0.2));
-  w.solids.push_back(hw::sim::Prism::wall({12, 0}, {12, 8}, 0.2));
-  w.solids.push_back(hw::sim::Prism::wall({12, 8}, {0, 8}, 0.2));
-  w.solids.push_back(hw::sim::Prism::wall({0, 8}, {0, 0}, 0.2));
-  if (door) {
+  return testing::walledRoom([door](hw::sim::World& w) {
+    if (!door) return;
     w.solids.push_back(hw::sim::Prism::wall({6, 0}, {6, 3}, 0.2));
     w.solids.push_back(hw::sim::Prism::wall({6, 5}, {6, 8}, 0.2));
-  }
-  w.start = {3.0, 4.0, 0.0};
-  w.dock = {{1.0, 1.0, 0.0}, 0.5};
-  w.fitBounds(0.5);
-  return w;
+  });
 }
 
 void insertAt(OccupancyMap* map, hw::sim::Simulator* sim, const Pose2& pose) {
