@@ -96,7 +96,7 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
   seg_options.wall_separator = p.world_model.wall_separator;
   const world_model::CloudSegmenter segmenter(seg_options);
   const world_model::ObjectProposalExtractor extractor(p.world_model.proposals);
-  world_model::OccupancyMap occupancy(world_model::OccupancyOptions{});
+  world_model::OccupancyMap occupancy(p.world_model.occupancy);
   std::vector<double> seg_ms, obj_ms, occ_ms;
   std::vector<Vec2> wall_points, proposal_at_trolley, proposal_elsewhere;
   std::set<size_t> trolleys_proposed;

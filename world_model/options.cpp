@@ -51,7 +51,7 @@ bool OccupancyOptions::isValid(std::string* why) const {
 
 WorldModelOptions loadWorldModelOptions(const YamlNode& section) {
   WorldModelOptions o;
-  section.allowOnly({"ground_ceiling", "wall_separator", "proposals"});
+  section.allowOnly({"ground_ceiling", "wall_separator", "proposals", "occupancy"});
   if (auto n = section.find("ground_ceiling")) {
     n->allowOnly({"theta_thresh_deg", "h_thresh", "min_cluster_points", "max_fit_residual"});
     readDegrees(*n, "theta_thresh_deg", o.ground_ceiling.theta_thresh, 0.1, 89.9);
@@ -80,6 +80,12 @@ WorldModelOptions loadWorldModelOptions(const YamlNode& section) {
     readDouble(*n, "cluster_gap", o.proposals.cluster_gap, 0.0, 2.0);
     readInt(*n, "min_cluster_points", o.proposals.min_points, 1, 1000000);
     readDouble(*n, "min_height", o.proposals.min_height, 0.0, 0.99);
+  }
+  if (auto n = section.find("occupancy")) {
+    n->allowOnly({"resolution", "band", "max_range"});
+    readDouble(*n, "resolution", o.occupancy.resolution, 0.01, 1.0);
+    readInterval(*n, "band", o.occupancy.band_low, o.occupancy.band_high, 0.0, 10.0);
+    readDouble(*n, "max_range", o.occupancy.max_range, 0.1, 200.0);
   }
   return o;
 }

@@ -78,6 +78,7 @@ struct WorldModelOptions {
   GroundCeilingOptions ground_ceiling;
   WallSeparatorOptions wall_separator;
   ObjectProposalOptions proposals;
+  OccupancyOptions occupancy;
 };
 
 /// Fills the options from the `world_model` section of params.yaml; unknown
