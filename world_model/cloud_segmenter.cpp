@@ -216,16 +216,13 @@ float fitSlope(const Column& col, int R, int r, int dir, double max_residual, fl
   return kMixedWindow;
 }
 
-/// M_θ: the tilt of the surface to the horizontal at each pixel, from a
-/// least-squares line z(d) through the pixel and the next valid pixels of its
-/// column spanning at least 0.2 m, towards the floor and, when that is not
-/// flat, towards the ceiling (at a step edge or the foot of a wall one side
-/// crosses the other surface, the other side does not). Bogoslavskyi &
-/// Stachniss take the angle between consecutive pixels and smooth it
-/// (Savitzky–Golay); the fit does both at once and also holds at the image's
-/// edge rows, where 1 cm of range noise on 5 cm pixel spacing would otherwise
-/// read as a slope. Pixels at the sensor's height can be neither floor nor
-/// ceiling and are skipped.
+/// M_θ for the whole image, stored as slopes in image->slope: fitSlope()
+/// towards the floor and, where that window found too few pixels or crossed
+/// onto another surface (or, above the sensor, where the pixel is a ceiling
+/// corner candidate), towards the ceiling; the flatter wins (at a step edge
+/// or the foot of a wall one side crosses the other surface, the other side
+/// does not). Pixels at the sensor's height can be neither floor nor ceiling
+/// and are skipped.
 void computeSlopes(RangeImage* image, double theta_thresh, double max_residual, double sensor_z) {
   const RangeImage& im = *image;
   const int R = im.rows, C = im.cols;

@@ -74,7 +74,9 @@ class CloudSegmenter {
   /// Throws InputError for invalid options.
   explicit CloudSegmenter(const CloudSegmenterOptions& options);
   /// Never throws for bad data: NaN/inf/zero points are skipped and counted,
-  /// an empty or degenerate scan gives empty sets and a warning.
+  /// an empty or degenerate scan gives empty sets and a warning. Thread-safe:
+  /// the image-sized working buffers are kept per thread (thread_local) and
+  /// reused from scan to scan.
   SegmentedScan segment(const Scan& scan) const;
   const CloudSegmenterOptions& options() const { return options_; }
 
