@@ -2,8 +2,10 @@
 
 #include <octomap/OcTree.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "common/errors.h"
 
@@ -59,6 +61,42 @@ std::vector<FrontierCluster> findFrontiers(const OccupancyGrid2D& g, int min_cel
     for (const Vec2& p : c.cells) c.centroid += p;
     c.centroid /= static_cast<double>(c.cells.size());
     out.push_back(std::move(c));
+  }
+  return out;
+}
+
+std::vector<FrontierCluster> splitFrontiers(const std::vector<FrontierCluster>& clusters, double max_length) {
+  std::vector<FrontierCluster> out;
+  for (const FrontierCluster& c : clusters) {
+    if (c.cells.empty()) continue;
+    // Principal axis of the cell centres.
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (const Vec2& p : c.cells) cov += (p - c.centroid) * (p - c.centroid).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+    const Vec2 axis = es.eigenvectors().col(1);
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Vec2& p : c.cells) {
+      const double t = (p - c.centroid).dot(axis);
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+    }
+    const int pieces = max_length > 0.0 ? std::max(1, static_cast<int>(std::ceil((hi - lo) / max_length - 1e-9))) : 1;
+    std::vector<FrontierCluster> parts(pieces);
+    for (const Vec2& p : c.cells) {
+      const double t = (p - c.centroid).dot(axis);
+      const int k = std::min(pieces - 1, static_cast<int>((t - lo) / (hi - lo + 1e-12) * pieces));
+      parts[k].cells.push_back(p);
+    }
+    for (FrontierCluster& part : parts) {
+      if (part.cells.empty()) continue;
+      Vec2 mean = Vec2::Zero();
+      for (const Vec2& p : part.cells) mean += p;
+      mean /= static_cast<double>(part.cells.size());
+      part.centroid = *std::min_element(part.cells.begin(), part.cells.end(), [&](const Vec2& a, const Vec2& b) {
+        return (a - mean).squaredNorm() < (b - mean).squaredNorm();
+      });
+      out.push_back(std::move(part));
+    }
   }
   return out;
 }

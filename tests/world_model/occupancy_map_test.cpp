@@ -86,6 +86,35 @@ TEST(OccupancyMap, TheNextRoomSeenThroughADoorHasFrontiers) {
   EXPECT_TRUE(whole.cells == two.cells);
 }
 
+TEST(Frontiers, ALongFrontierIsSplitIntoPiecesWithTargetsOnIt) {
+  // A free 5.9 x 2.8 m area, walled on three sides, whose right edge
+  // (x = 6) borders unknown space: one straight frontier, 2.7 m long.
+  OccupancyGrid2D g;
+  g.resolution = 0.1;
+  g.width = 80;
+  g.height = 40;
+  g.cells.assign(80 * 40, Cell::kUnknown);
+  for (int y = 5; y < 35; ++y)
+    for (int x = 0; x < 60; ++x) g.cells[y * 80 + x] = x == 0 || y == 5 || y == 34 ? Cell::kOccupied : Cell::kFree;
+  const std::vector<FrontierCluster> clusters = findFrontiers(g);
+  ASSERT_EQ(clusters.size(), 1u);
+  EXPECT_NEAR(clusters[0].centroid.x(), 5.95, 1e-9);
+  const std::vector<FrontierCluster> pieces = splitFrontiers(clusters, 2.0);
+  ASSERT_EQ(pieces.size(), 2u);  // 2.8 m long
+  for (const FrontierCluster& p : pieces) {
+    EXPECT_NEAR(p.centroid.x(), 5.95, 1e-9);  // on the frontier
+    double lo = 1e9, hi = -1e9;
+    for (const Vec2& c : p.cells) {
+      lo = std::min(lo, c.y());
+      hi = std::max(hi, c.y());
+    }
+    EXPECT_LE(hi - lo, 2.0);
+  }
+  EXPECT_EQ(splitFrontiers(clusters, 0.5).size(), 6u);
+  EXPECT_EQ(splitFrontiers(clusters, 10.0).size(), 1u);
+  EXPECT_TRUE(splitFrontiers({}, 2.0).empty());
+}
+
 TEST(OccupancyMapBadInput, MismatchedScansAreIgnoredAndOptionsChecked) {
   OccupancyMap map(OccupancyOptions{});
   Scan scan;
