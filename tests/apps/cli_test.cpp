@@ -7,6 +7,8 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 
 namespace {
@@ -66,6 +68,36 @@ TEST(Cli, ScanWritesAnOrganizedLabelledPcd) {
   EXPECT_GT(valid, 30000);
   EXPECT_GT(floor, 1000);
   EXPECT_GT(walls, 1000);
+}
+
+TEST(Cli, DemoRunsTheHybridMapAlongTheSweepAndWritesItsReport) {
+  const std::string out = tmp("trolleybot_cli_demo");
+  std::filesystem::remove_all(out);
+  const CmdResult r = run("demo --world 'gen:office?seed=2&trolleys=2' --seconds 20 --quiet --out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("hybrid map I: 2"), std::string::npos) << r.out;  // 20 or 21 scans, one a second
+  for (const char* f : {"world.png", "scan.png", "segmentation.png", "hybrid_map.png", "occupancy.png", "sweep.png",
+                        "coverage.png", "report.md"})
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  std::ifstream report(out + "/report.md");
+  const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("hybrid map I, one scan a second"), std::string::npos);
+  EXPECT_NE(text.find("frontier clusters"), std::string::npos);
+  // A bad override stops it before the sweep with the key named.
+  const CmdResult bad = run("demo --quiet --out " + out + " --set world_model.occupancy.band=[1.5,0.1]");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("world_model.occupancy.band"), std::string::npos) << bad.out;
+}
+
+TEST(CliEval, SegmentationPrintsTheTableAndStageTimes) {
+  const CmdResult r = run("eval segmentation --worlds office --scans 3 --every 4");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("| ground + ceiling removed |"), std::string::npos);
+  EXPECT_NE(r.out.find("3 scans"), std::string::npos);
+  EXPECT_NE(r.out.find("median ms per scan"), std::string::npos);
+  const CmdResult bad = run("eval segmentation --worlds moon");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("unknown world 'moon'"), std::string::npos) << bad.out;
 }
 
 TEST(Cli, BadInputGivesOneClearMessageAndExitTwo) {
