@@ -26,6 +26,7 @@ world_model:
     cluster_gap: 0.3           # [m] P_non_arch gaps up to this are closed into one object (not in the paper)
     min_cluster_points: 20     # smaller clusters are noise (not in the paper)
     min_height: 0.05           # [m] lower points are floor residue and join no object (not in the paper)
+    max_height: 2.0            # [m] higher points join no object either (not in the paper)
   occupancy:                   # OctoMap behind the 2D map M_o
     resolution: 0.1            # [m] voxel and cell size
     band: [0.1, 1.2]           # [m] occupied voxels in this height band block the robot

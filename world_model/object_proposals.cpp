@@ -5,6 +5,7 @@
 #include <pcl/surface/convex_hull.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -100,7 +101,7 @@ ObjectExtraction ObjectProposalExtractor::extract(const Scan& scan, const Segmen
   index.reserve(seg.non_arch.size());
   for (int i : seg.non_arch) {
     const Eigen::Vector3d m = mapPoint(scan, i);
-    if (!(m.z() >= options_.min_height)) continue;
+    if (!(m.z() >= options_.min_height && m.z() <= options_.max_height)) continue;
     pts.push_back(m);
     index.push_back(i);
     lo = lo.cwiseMin(m.head<2>());
@@ -144,6 +145,88 @@ ObjectExtraction ObjectProposalExtractor::extract(const Scan& scan, const Segmen
     (cand.proposal ? out.proposals : out.obstacles).push_back(std::move(cand));
   }
   out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+// ------------------------------------------------------------- tracking
+
+const char* toString(ProposalState s) {
+  switch (s) {
+    case ProposalState::kNew:
+      return "new";
+    case ProposalState::kTrolley:
+      return "trolley";
+    case ProposalState::kRejected:
+      return "rejected";
+  }
+  return "?";
+}
+
+ProposalTracker::ProposalTracker(double match_distance) : match_distance_(match_distance) {
+  if (!(match_distance > 0.0)) throw InputError("proposal tracker", "match_distance must be positive");
+}
+
+std::vector<int> ProposalTracker::update(const ObjectExtraction& x, double stamp) {
+  const size_t n = x.proposals.size();
+  std::vector<int> ids(n, -1);
+  // All (proposal, track) pairs within reach, nearest first; greedy one-to-one.
+  struct Pair {
+    double d;
+    size_t proposal, track;
+  };
+  std::vector<Pair> pairs;
+  for (size_t p = 0; p < n; ++p)
+    for (size_t t = 0; t < tracks_.size(); ++t) {
+      const double d = (x.proposals[p].shape.centroid.head<2>() - tracks_[t].centroid).norm();
+      if (d < match_distance_) pairs.push_back({d, p, t});
+    }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.d < b.d; });
+  std::vector<uint8_t> track_taken(tracks_.size(), 0);
+  for (const Pair& pr : pairs) {
+    if (ids[pr.proposal] >= 0 || track_taken[pr.track]) continue;
+    TrackedProposal& t = tracks_[pr.track];
+    const ShapeFeatures& f = x.proposals[pr.proposal].shape;
+    t.centroid = (t.centroid * t.sightings + f.centroid.head<2>()) / (t.sightings + 1.0);
+    t.last = f;
+    ++t.sightings;
+    t.last_seen = stamp;
+    track_taken[pr.track] = 1;
+    ids[pr.proposal] = t.id;
+  }
+  for (size_t p = 0; p < n; ++p) {
+    if (ids[p] >= 0) continue;
+    TrackedProposal t;
+    t.id = next_id_++;
+    t.last = x.proposals[p].shape;
+    t.centroid = t.last.centroid.head<2>();
+    t.sightings = 1;
+    t.first_seen = t.last_seen = stamp;
+    ids[p] = t.id;
+    tracks_.push_back(std::move(t));
+  }
+  return ids;
+}
+
+bool ProposalTracker::judge(int id, bool is_trolley) {
+  for (TrackedProposal& t : tracks_)
+    if (t.id == id) {
+      t.state = is_trolley ? ProposalState::kTrolley : ProposalState::kRejected;
+      return true;
+    }
+  return false;
+}
+
+bool ProposalTracker::remove(int id) {
+  const auto it = std::find_if(tracks_.begin(), tracks_.end(), [&](const TrackedProposal& t) { return t.id == id; });
+  if (it == tracks_.end()) return false;
+  tracks_.erase(it);
+  return true;
+}
+
+std::vector<TrackedProposal> ProposalTracker::pending() const {
+  std::vector<TrackedProposal> out;
+  for (const TrackedProposal& t : tracks_)
+    if (t.state == ProposalState::kNew) out.push_back(t);
   return out;
 }
 

@@ -3,9 +3,9 @@
 /// P_non_arch projected to the floor and grouped into clusters; a cluster
 /// whose footprint area s, convex-hull volume v and inertia eigenvalue ratios
 /// I_max/I_mid, I_mid/I_min all lie in the Table I intervals is a trolley
-/// proposal, every other cluster a polygonal obstacle. Per scan only: the
-/// tracking of proposals across scans (new -> inspected -> trolley |
-/// rejected) and the camera-frustum filter belong to the hybrid mapper.
+/// proposal, every other cluster a polygonal obstacle. ProposalTracker keeps
+/// proposals across scans with the camera's verdict (new -> trolley |
+/// rejected). The camera-frustum filter belongs to the hybrid mapper.
 
 #include <Eigen/Core>
 #include <string>
@@ -59,6 +59,44 @@ class ObjectProposalExtractor {
 
  private:
   ObjectProposalOptions options_;
+};
+
+/// What the camera made of a tracked proposal.
+enum class ProposalState : uint8_t { kNew = 0, kTrolley, kRejected };
+const char* toString(ProposalState s);
+
+struct TrackedProposal {
+  int id = -1;
+  Vec2 centroid{0.0, 0.0};  ///< mean of the matched scans' centroids
+  ShapeFeatures last;       ///< features of the latest sighting
+  ProposalState state = ProposalState::kNew;
+  int sightings = 0;
+  double first_seen = 0.0, last_seen = 0.0;  ///< [s] scan stamps
+};
+
+/// Proposals across scans (DESIGN.md stage 4): each scan's proposals are
+/// matched one-to-one, nearest first, to the tracked ones within
+/// `match_distance`; the others start new tracks. A track keeps the camera's
+/// verdict (new -> trolley | rejected), so a rejected cluster seen again is
+/// not proposed again.
+class ProposalTracker {
+ public:
+  /// Throws InputError unless match_distance > 0.
+  explicit ProposalTracker(double match_distance = 0.5);
+  /// Returns the track id of each proposal of `x`, in order.
+  std::vector<int> update(const ObjectExtraction& x, double stamp);
+  /// The camera's verdict on track `id`; false for an unknown id.
+  bool judge(int id, bool is_trolley);
+  /// A collected trolley leaves the map; false for an unknown id.
+  bool remove(int id);
+  /// Tracks not judged yet: the object targets T_obj are built from these.
+  std::vector<TrackedProposal> pending() const;
+  const std::vector<TrackedProposal>& tracks() const { return tracks_; }
+
+ private:
+  double match_distance_;
+  int next_id_ = 0;
+  std::vector<TrackedProposal> tracks_;
 };
 
 }  // namespace trolleybot::world_model

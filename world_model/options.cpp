@@ -38,6 +38,7 @@ bool ObjectProposalOptions::isValid(std::string* why) const {
   if (!(cluster_gap >= 0.0 && cluster_gap <= 2.0)) return explain(why, "cluster_gap must be in [0, 2] m");
   if (min_points < 1) return explain(why, "min_cluster_points must be at least 1");
   if (!(min_height >= 0.0 && min_height < 1.0)) return explain(why, "min_height must be in [0, 1) m");
+  if (!(max_height > min_height)) return explain(why, "max_height must be above min_height");
   return true;
 }
 
@@ -72,7 +73,8 @@ WorldModelOptions loadWorldModelOptions(const YamlNode& section) {
     readDouble(*n, "wall_depth_margin", o.wall_separator.wall_depth_margin, 0.0, 10.0);
   }
   if (auto n = section.find("proposals")) {
-    n->allowOnly({"s_thresh", "v_thresh", "I_thresh1", "I_thresh2", "cluster_gap", "min_cluster_points", "min_height"});
+    n->allowOnly({"s_thresh", "v_thresh", "I_thresh1", "I_thresh2", "cluster_gap", "min_cluster_points", "min_height",
+                  "max_height"});
     readInterval(*n, "s_thresh", o.proposals.s_lower, o.proposals.s_upper, 0.0, 100.0);
     readInterval(*n, "v_thresh", o.proposals.v_lower, o.proposals.v_upper, 0.0, 100.0);
     readInterval(*n, "I_thresh1", o.proposals.i1_lower, o.proposals.i1_upper, 1.0, 100.0);
@@ -80,6 +82,7 @@ WorldModelOptions loadWorldModelOptions(const YamlNode& section) {
     readDouble(*n, "cluster_gap", o.proposals.cluster_gap, 0.0, 2.0);
     readInt(*n, "min_cluster_points", o.proposals.min_points, 1, 1000000);
     readDouble(*n, "min_height", o.proposals.min_height, 0.0, 0.99);
+    readDouble(*n, "max_height", o.proposals.max_height, 0.1, 10.0);
   }
   if (auto n = section.find("occupancy")) {
     n->allowOnly({"resolution", "band", "max_range"});

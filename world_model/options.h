@@ -62,6 +62,9 @@ struct ObjectProposalOptions {
   /// a wall, floor pixels the segmentation left) and join no cluster: one of
   /// them beside a trolley widens its hull beyond s_thresh.
   double min_height = 0.05;
+  /// [m] higher points join no cluster either: a stray ceiling or lamp
+  /// return above a trolley would swell its hull volume beyond v_thresh.
+  double max_height = 2.0;
   bool isValid(std::string* why) const;
 };
 

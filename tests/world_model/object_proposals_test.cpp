@@ -87,6 +87,47 @@ TEST(ObjectProposals, ShapeFeaturesOfABoxOfPoints) {
   EXPECT_EQ(shapeOf({}).points, 0);
 }
 
+TEST(ProposalTracker, ProposalsAreTrackedAcrossScansWithTheCamerasVerdict) {
+  hw::sim::World w = room();
+  w.trolleys.push_back({{6.0, 2.5, 0.4}});
+  w.trolleys.push_back({{6.0, 5.5, -0.3}});
+  w.start = {3.0, 4.0, 0.0};
+  w.fitBounds(0.5);
+  hw::sim::Simulator sim(w, hw::sim::SimOptions{}, 1);
+  const CloudSegmenter seg(CloudSegmenterOptions{});
+  const ObjectProposalExtractor ex{ObjectProposalOptions{}};
+  ProposalTracker tracker;
+  // Three scans while driving past: the same two tracks each time.
+  for (double x : {3.0, 3.4, 3.8}) {
+    sim.stepTo({x, 4.0, 0.0});
+    const Scan& scan = sim.lastScan()->scan;
+    const std::vector<int> ids = tracker.update(ex.extract(scan, seg.segment(scan)), scan.stamp);
+    EXPECT_EQ(ids.size(), 2u);
+  }
+  ASSERT_EQ(tracker.tracks().size(), 2u);
+  for (const TrackedProposal& t : tracker.tracks()) {
+    EXPECT_EQ(t.sightings, 3);
+    EXPECT_EQ(t.state, ProposalState::kNew);
+    const double d = std::min((t.centroid - Vec2(6.0, 2.5)).norm(), (t.centroid - Vec2(6.0, 5.5)).norm());
+    EXPECT_LT(d, 0.3);
+  }
+  // The camera rejects one and confirms the other: nothing is pending, and a
+  // fourth scan does not bring either back as new.
+  const int a = tracker.tracks()[0].id, b = tracker.tracks()[1].id;
+  EXPECT_TRUE(tracker.judge(a, false));
+  EXPECT_TRUE(tracker.judge(b, true));
+  EXPECT_FALSE(tracker.judge(99, true));
+  sim.stepTo({4.0, 4.0, 0.0});
+  tracker.update(ex.extract(sim.lastScan()->scan, seg.segment(sim.lastScan()->scan)), 1.0);
+  EXPECT_EQ(tracker.tracks().size(), 2u);
+  EXPECT_TRUE(tracker.pending().empty());
+  EXPECT_TRUE(tracker.remove(b));
+  EXPECT_FALSE(tracker.remove(b));
+  EXPECT_EQ(tracker.tracks().size(), 1u);
+  EXPECT_STREQ(toString(tracker.tracks()[0].state), "rejected");
+  EXPECT_THROW(ProposalTracker{0.0}, InputError);
+}
+
 TEST(ObjectProposalsBadInput, MismatchedOrEmptyInputGivesNothing) {
   const ObjectProposalExtractor ex{ObjectProposalOptions{}};
   Scan scan;
@@ -147,9 +188,9 @@ TEST(ObjectProposals, FixedSeedRoutesProposeTrolleysOnly) {
   }
   std::printf("trolley views proposed: %ld of %ld; proposals that are trolleys: %ld of %ld\n", found, seen, correct,
               proposals);
-  // Measured: 12 of 16 views proposed (misses: area just above 0.5 m² with a
-  // stray point of a neighbour, I_mid/I_min on the bound, a partial view),
-  // 19 of 19 proposals trolleys.
+  // Measured: 14 of 16 views proposed (misses: a footprint just above
+  // 0.5 m² with stray points of a neighbour, a partial view), 21 of 21
+  // proposals trolleys.
   ASSERT_GT(seen, 10);
   EXPECT_GE(static_cast<double>(found) / seen, 0.65);
   ASSERT_GT(proposals, 10);
