@@ -97,11 +97,14 @@ ObjectExtraction ObjectProposalExtractor::extract(const Scan& scan, const Segmen
   pts.reserve(seg.non_arch.size());
   Eigen::Vector2d lo(std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity());
   Eigen::Vector2d hi = -lo;
+  const Vec2 sensor = scan.sensor_pose.position();
+  const double reach = std::isfinite(scan.max_range) && scan.max_range > 0 ? scan.max_range + 1.0 : 100.0;
   std::vector<int> index;  // scan index of each point in pts
   index.reserve(seg.non_arch.size());
   for (int i : seg.non_arch) {
     const Eigen::Vector3d m = mapPoint(scan, i);
     if (!(m.z() >= options_.min_height && m.z() <= options_.max_height)) continue;
+    if (!((m.head<2>() - sensor).norm() <= reach)) continue;  // a stray far return must not blow up the image
     pts.push_back(m);
     index.push_back(i);
     lo = lo.cwiseMin(m.head<2>());

@@ -139,6 +139,18 @@ TEST(ObjectProposalsBadInput, MismatchedOrEmptyInputGivesNothing) {
   scan.range.assign(4, 1.0f);
   seg.non_arch = {0, 1, 2, 3};  // labels missing: sizes do not match
   EXPECT_TRUE(ex.extract(scan, seg).obstacles.empty());
+  // A stray return 100 km away does not cost the scan its objects.
+  hw::sim::World w = room();
+  w.trolleys.push_back({{6.0, 4.5, 0.4}});
+  w.start = {3.0, 4.0, 0.0};
+  w.fitBounds(0.5);
+  hw::sim::Simulator sim(w, hw::sim::SimOptions{}, 1);
+  Scan far = sim.lastScan()->scan;
+  SegmentedScan far_seg = CloudSegmenter(CloudSegmenterOptions{}).segment(far);
+  ASSERT_FALSE(far_seg.non_arch.empty());
+  const int stray = far_seg.non_arch.front();
+  far.points[stray] = Eigen::Vector3f(1e5f, 0.0f, 0.0f);
+  EXPECT_EQ(ex.extract(far, far_seg).proposals.size(), 1u);
   ObjectProposalOptions bad;
   bad.cluster_gap = -1.0;
   EXPECT_THROW(ObjectProposalExtractor{bad}, InputError);
