@@ -10,6 +10,9 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <string>
+
+#include <unistd.h>
 
 namespace {
 
@@ -29,7 +32,10 @@ CmdResult run(const std::string& args) {
   return {WEXITSTATUS(status), out};
 }
 
-std::string tmp(const std::string& name) { return (std::filesystem::temp_directory_path() / name).string(); }
+// Per process, so that two checkouts testing at once do not share outputs.
+std::string tmp(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / (std::to_string(getpid()) + "_" + name)).string();
+}
 
 TEST(Cli, HelpExitsZeroAndListsCommands) {
   const CmdResult r = run("--help");
