@@ -39,7 +39,8 @@ void scanLoop(benchmark::State& state, const World& w, double cell, double noise
   const std::vector<Pose2> poses{w.start, {w.start.x + 6, w.start.y + 3, 0.5}, {w.start.x + 12, w.start.y + 8, 1.0}};
   size_t k = 0, returns = 0;
   for (auto _ : state) {
-    const SimScan s = lidar.scan(rc, poses[k++ % poses.size()], 0.0, k);
+    const size_t i = k++;
+    const SimScan s = lidar.scan(rc, poses[i % poses.size()], 0.0, i);
     returns += s.scan.range.size();
     benchmark::DoNotOptimize(s.scan.points.data());
   }
