@@ -452,8 +452,7 @@ void completeSurface(const RangeImage& im, bool ground, double sensor_z, const G
 /// point, a stretch that starts with an inward jump larger than d_thresh and
 /// ends with an outward one occludes the wall behind it; its columns are
 /// marked in `drop`.
-void markOccluders(const std::vector<float>& profile, const WallSeparatorOptions& ws, bool gaps_are_far,
-                   std::vector<uint8_t>* drop_out) {
+void markOccluders(const std::vector<float>& profile, const WallSeparatorOptions& ws, std::vector<uint8_t>* drop_out) {
   const int C = static_cast<int>(profile.size());
   std::vector<uint8_t>& drop = *drop_out;
   std::fill(drop.begin(), drop.end(), 0);
@@ -467,7 +466,7 @@ void markOccluders(const std::vector<float>& profile, const WallSeparatorOptions
   int first = -1, last = -1;
   for (int col = 0; col < C; ++col) {
     if (!std::isfinite(profile[col])) continue;
-    if (gaps_are_far && last >= 0 && col - last > kMaxGap) {
+    if (last >= 0 && col - last > kMaxGap) {
       cols.push_back(-1);
       dist.push_back(kFar);
     }
@@ -477,7 +476,7 @@ void markOccluders(const std::vector<float>& profile, const WallSeparatorOptions
     last = col;
   }
   if (cols.size() < 3) return;
-  if (gaps_are_far && first + C - last > kMaxGap) {  // the wrap-around gap
+  if (first + C - last > kMaxGap) {  // the wrap-around gap
     cols.push_back(-1);
     dist.push_back(kFar);
   }
@@ -689,7 +688,7 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
   for (size_t k = 0; k < out.env.size(); ++k) {
     const double h = out.h_ceiling.heightAt(env_map[k].head<2>());
     const int i = out.env[k];
-    const bool fov_cut = top_env[i % C] == static_cast<int>(k) && im.slope.size() == N &&
+    const bool fov_cut = top_env[i % C] == static_cast<int>(k) &&
                          !std::isnan(im.slope[i]) && im.slope[i] > kSteep && env_map[k].z() > sensor_z;
     if (env_map[k].z() > ws.lambda1 * h || fov_cut) {
       contour0.push_back(static_cast<int>(k));
@@ -714,7 +713,7 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
         const int col = out.env[contour0[k]] % C;
         profile[col] = std::min(profile[col], im.d[out.env[contour0[k]]]);
       }
-      markOccluders(profile, ws, true, &drop);
+      markOccluders(profile, ws, &drop);
       for (int k : members)
         if (drop[out.env[contour0[k]] % C]) removed[k] = 1;
     }
@@ -733,7 +732,7 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
           const int i = im.idx(row, col);
           profile[col] = im.valid[i] ? im.d[i] : std::numeric_limits<float>::infinity();
         }
-        markOccluders(profile, ws, true, &drop);
+        markOccluders(profile, ws, &drop);
         for (int k : members)
           if (drop[out.env[contour0[k]] % C]) removed[k] = 1;
       }
