@@ -88,7 +88,8 @@ void writeSegmentationPng(const hw::sim::Simulator& sim, const world_model::Segm
   auto points = [&](const std::vector<int>& idx) {
     std::vector<Vec2> v;
     v.reserve(idx.size());
-    for (int i : idx) v.push_back(world_model::mapPoint(scan, i).head<2>());
+    const world_model::ScanToMap to_map(scan);
+    for (int i : idx) v.push_back(to_map(scan.points[i]).head<2>());
     return v;
   };
   for (const Polygon2& poly : result.wall_polygons) r.drawOutline(poly, {160, 60, 20}, 1);

@@ -111,7 +111,8 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
     occ_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_occ).count());
     seg_ms.push_back(seg.timings.total_ms);
     obj_ms.push_back(objects.ms);
-    for (size_t k = 0; k < seg.walls.size(); k += 8) wall_points.push_back(world_model::mapPoint(scan, seg.walls[k]).head<2>());
+    const world_model::ScanToMap to_map(scan);
+    for (size_t k = 0; k < seg.walls.size(); k += 8) wall_points.push_back(to_map(scan.points[seg.walls[k]]).head<2>());
     for (const auto& o : objects.proposals) {
       const Vec2 c = o.shape.centroid.head<2>();
       bool at_trolley = false;

@@ -76,12 +76,6 @@ CloudSegmenter::CloudSegmenter(const CloudSegmenterOptions& options) : options_(
   if (!options_.isValid(&why)) throw InputError("cloud segmenter options", why);
 }
 
-Eigen::Vector3d mapPoint(const Scan& scan, int i) {
-  const auto& p = scan.points[i];
-  const Vec2 xy = scan.sensor_pose.transform({p.x(), p.y()});
-  return {xy.x(), xy.y(), p.z() + scan.sensor_height};
-}
-
 // ----------------------------------------------------------------- segmenter
 
 namespace {
@@ -578,9 +572,7 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
   im.d.assign(N, 0.0f);
   int valid_count = 0;
   float farthest = 0.0f;
-  const float cos_yaw = static_cast<float>(std::cos(scan.sensor_pose.yaw));
-  const float sin_yaw = static_cast<float>(std::sin(scan.sensor_pose.yaw));
-  const float sx = static_cast<float>(scan.sensor_pose.x), sy = static_cast<float>(scan.sensor_pose.y);
+  const ScanToMap to_map(scan);
   for (size_t i = 0; i < N; ++i) {
     const float rg = scan.range[i];
     const auto& p = scan.points[i];
@@ -591,9 +583,10 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
       continue;
     }
     im.valid[i] = 1;
-    im.x[i] = sx + cos_yaw * p.x() - sin_yaw * p.y();
-    im.y[i] = sy + sin_yaw * p.x() + cos_yaw * p.y();
-    im.z[i] = p.z() + static_cast<float>(sensor_z);
+    const Eigen::Vector3d m = to_map(p);
+    im.x[i] = static_cast<float>(m.x());
+    im.y[i] = static_cast<float>(m.y());
+    im.z[i] = static_cast<float>(m.z());
     im.d[i] = std::hypot(p.x(), p.y());
     ++valid_count;
     farthest = std::max(farthest, im.d[i]);

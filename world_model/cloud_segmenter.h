@@ -6,6 +6,7 @@
 /// projection, blur + dilation, contours, membership). Works on common::Scan;
 /// knows nothing of the simulator or ROS.
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -84,8 +85,23 @@ class CloudSegmenter {
   CloudSegmenterOptions options_;
 };
 
+/// Sensor frame -> map frame for one scan, the pose's sine and cosine taken
+/// once (loops over a scan's points use this, not mapPoint()).
+class ScanToMap {
+ public:
+  explicit ScanToMap(const Scan& scan)
+      : x_(scan.sensor_pose.x), y_(scan.sensor_pose.y), c_(std::cos(scan.sensor_pose.yaw)),
+        s_(std::sin(scan.sensor_pose.yaw)), h_(scan.sensor_height) {}
+  Eigen::Vector3d operator()(const Eigen::Vector3f& p) const {
+    return {x_ + c_ * p.x() - s_ * p.y(), y_ + s_ * p.x() + c_ * p.y(), p.z() + h_};
+  }
+
+ private:
+  double x_, y_, c_, s_, h_;
+};
+
 /// Map-frame point of scan point i (sensor pose + mount height).
-Eigen::Vector3d mapPoint(const Scan& scan, int i);
+inline Eigen::Vector3d mapPoint(const Scan& scan, int i) { return ScanToMap(scan)(scan.points[i]); }
 
 /// A sensor model for clouds without ring/column order.
 struct SpinningLidarModel {

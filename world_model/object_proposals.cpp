@@ -101,8 +101,9 @@ ObjectExtraction ObjectProposalExtractor::extract(const Scan& scan, const Segmen
   const double reach = std::isfinite(scan.max_range) && scan.max_range > 0 ? scan.max_range + 1.0 : 100.0;
   std::vector<int> index;  // scan index of each point in pts
   index.reserve(seg.non_arch.size());
+  const ScanToMap to_map(scan);
   for (int i : seg.non_arch) {
-    const Eigen::Vector3d m = mapPoint(scan, i);
+    const Eigen::Vector3d m = to_map(scan.points[i]);
     if (!(m.z() >= options_.min_height && m.z() <= options_.max_height)) continue;
     if (!((m.head<2>() - sensor).norm() <= reach)) continue;  // a stray far return must not blow up the image
     pts.push_back(m);

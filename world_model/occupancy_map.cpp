@@ -135,10 +135,11 @@ bool OccupancyMap::insert(const Scan& scan, const SegmentedScan& seg) {
   // beams to it cross are what makes the floor free.
   octomap::Pointcloud cloud;
   cloud.reserve(seg.label.size());
+  const ScanToMap to_map(scan);
   for (size_t i = 0; i < seg.label.size(); ++i) {
     const SegmentClass c = seg.label[i];
     if (c != SegmentClass::kWall && c != SegmentClass::kNonArch && c != SegmentClass::kGround) continue;
-    const Eigen::Vector3d m = mapPoint(scan, static_cast<int>(i));
+    const Eigen::Vector3d m = to_map(scan.points[i]);
     // Beams to points above the band cross it only near the robot, where
     // the beams to the floor and to the band already pass: M_o does not
     // need them, and they are half of the ray casting.
