@@ -140,11 +140,12 @@ ObjectExtraction ObjectProposalExtractor::extract(const Scan& scan, const Segmen
       cand.point_indices.push_back(index[q]);
     }
     // The hull volume (qhull) only for clusters whose footprint can pass.
-    const ShapeFeatures flat = shapeOf(cluster, false);
+    cand.shape = shapeOf(cluster, false);
     const ObjectProposalOptions& e = options_;
-    const bool may_pass = flat.area > e.s_lower && flat.area < e.s_upper && flat.i1 > e.i1_lower && flat.i1 < e.i1_upper &&
-                          flat.i2 > e.i2_lower && flat.i2 < e.i2_upper;
-    cand.shape = may_pass ? shapeOf(cluster, true) : flat;
+    const ShapeFeatures& f = cand.shape;
+    const bool may_pass = f.area > e.s_lower && f.area < e.s_upper && f.i1 > e.i1_lower && f.i1 < e.i1_upper &&
+                          f.i2 > e.i2_lower && f.i2 < e.i2_upper;
+    if (may_pass) cand.shape.volume = hullVolume(cluster);
     cand.proposal = may_pass && isProposal(cand.shape, e);
     (cand.proposal ? out.proposals : out.obstacles).push_back(std::move(cand));
   }
