@@ -21,11 +21,6 @@ const char* kEvalHelp =
     "recall against the simulator's point labels and the median time of each stage.\n"
     "--png DIR also writes DIR/segmentation_<world>.png, one segmented scan of each route.\n";
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 }  // namespace
 
 int runEvalCommand(const std::vector<std::string>& args) {

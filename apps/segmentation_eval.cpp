@@ -1,5 +1,6 @@
 #include "apps/segmentation_eval.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 
@@ -78,6 +79,12 @@ std::string SegmentationCounts::table() const {
                 removalPrecision(), removalRecall(), floor_ceiling_truth, wallPrecision(), wallRecall(), wall_truth,
                 pillarsKept(), pillar_truth, trolleysKept(), trolley_truth);
   return std::string(buf) + "\n" + std::to_string(scans) + " scans\n";
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
 }
 
 void writeSegmentationPng(const hw::sim::Simulator& sim, const world_model::SegmentedScan& result,

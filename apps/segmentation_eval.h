@@ -45,6 +45,9 @@ struct SegmentationEvalOptions {
   std::string png_dir;
 };
 
+/// The median the reports quote (the upper one of an even count; 0 when empty).
+double median(std::vector<double> values);
+
 /// Draws one segmented scan over its world: P_walls blue, P_non_arch green,
 /// W_contour outlines, ground-truth trolleys and the robot.
 void writeSegmentationPng(const hw::sim::Simulator& sim, const world_model::SegmentedScan& result,

@@ -134,11 +134,6 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
     std::fflush(stdout);
   };
   const hw::sim::SweepResult r = hw::sim::runCoverageSweep(sim, seconds, 0.99, progress, 1.0);
-  auto median = [](std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
   {
     hw::sim::WorldRenderer h(sim.world());
     h.drawWorld();
