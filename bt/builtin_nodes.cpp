@@ -676,72 +676,75 @@ class KeepRunningUntilFailure : public DecoratorNode {
   }
 };
 
-class Timeout : public DecoratorNode {
+/// A decorator timing its child from the first tick after it was idle
+/// (Timeout, Delay); halting it or stopTimer() starts the next run afresh.
+class TimedDecorator : public DecoratorNode {
  public:
   using DecoratorNode::DecoratorNode;
-  static PortsList providedPorts() {
-    return {InputPort<unsigned>("msec", "After a certain amount of time, halt() the child if it is still running.")};
-  }
   void halt() override {
     started_ = false;
     DecoratorNode::halt();
+  }
+
+ protected:
+  /// Seconds since this run's first tick (0 on it, which also reports RUNNING).
+  double elapsed() {
+    if (!started_) {
+      started_ = true;
+      start_ = now();
+      setStatus(NodeStatus::RUNNING);
+    }
+    return now() - start_;
+  }
+  void stopTimer() { started_ = false; }
+
+ private:
+  bool started_ = false;
+  double start_ = 0.0;
+};
+
+class Timeout : public TimedDecorator {
+ public:
+  using TimedDecorator::TimedDecorator;
+  static PortsList providedPorts() {
+    return {InputPort<unsigned>("msec", "After a certain amount of time, halt() the child if it is still running.")};
   }
 
  protected:
   NodeStatus tick() override {
     const double limit = requireInput<unsigned>("msec") / 1000.0;
-    if (!started_) {
-      started_ = true;
-      start_ = now();
-      setStatus(NodeStatus::RUNNING);
-    }
-    if (now() - start_ >= limit && limit > 0.0) {
+    if (elapsed() >= limit && limit > 0.0) {
       resetChild();
-      started_ = false;
+      stopTimer();
       return NodeStatus::FAILURE;
     }
     const NodeStatus s = child_->executeTick();
     if (isStatusCompleted(s) || s == NodeStatus::SKIPPED) {
-      started_ = false;
+      stopTimer();
       if (isStatusCompleted(s)) resetChild();
     }
     return s;
   }
-
-  bool started_ = false;
-  double start_ = 0.0;
 };
 
-class Delay : public DecoratorNode {
+class Delay : public TimedDecorator {
  public:
-  using DecoratorNode::DecoratorNode;
+  using TimedDecorator::TimedDecorator;
   static PortsList providedPorts() {
     return {InputPort<unsigned>("delay_msec", "Tick the child after a few milliseconds")};
-  }
-  void halt() override {
-    started_ = false;
-    DecoratorNode::halt();
   }
 
  protected:
   NodeStatus tick() override {
     const double delay = requireInput<unsigned>("delay_msec") / 1000.0;
-    if (!started_) {
-      started_ = true;
-      start_ = now();
-      setStatus(NodeStatus::RUNNING);
-    }
-    if (now() - start_ < delay) return NodeStatus::RUNNING;
+    if (elapsed() < delay) return NodeStatus::RUNNING;
     const NodeStatus s = child_->executeTick();
     if (isStatusCompleted(s)) {
-      started_ = false;
+      stopTimer();
       resetChild();
     }
     return s;
   }
-
-  bool started_ = false;
-  double start_ = 0.0;
 };
 
 class RunOnce : public DecoratorNode {
