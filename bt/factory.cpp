@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/text.h"
 #include "common/yaml_node.h"  // closestMatch
 
 namespace trolleybot::bt {
@@ -66,6 +67,23 @@ const std::map<std::string, PostCond> kPost{{"_onSuccess", PostCond::kOnSuccess}
                                             {"_post", PostCond::kPost},
                                             {"_onHalted", PostCond::kOnHalted}};
 
+/// TinyXML2's error, in our words (its own text names enum values and IDs).
+std::string xmlProblem(const XMLDocument& doc) {
+  switch (doc.ErrorID()) {
+    case tinyxml2::XML_ERROR_EMPTY_DOCUMENT: return "the document is empty";
+    case tinyxml2::XML_ERROR_MISMATCHED_ELEMENT: return "a closing tag does not match the element it closes";
+    case tinyxml2::XML_ERROR_PARSING_ELEMENT: return "a malformed or unclosed element";
+    case tinyxml2::XML_ERROR_PARSING_ATTRIBUTE: return "a malformed attribute (name=\"value\" expected)";
+    case tinyxml2::XML_ERROR_PARSING_TEXT: return "malformed text (an unescaped '<' or '&'?)";
+    case tinyxml2::XML_ERROR_PARSING_CDATA: return "a malformed CDATA section";
+    case tinyxml2::XML_ERROR_PARSING_COMMENT: return "a malformed comment";
+    case tinyxml2::XML_ERROR_PARSING_DECLARATION: return "a malformed <?xml ...?> declaration";
+    case tinyxml2::XML_ERROR_PARSING_UNKNOWN: return "a malformed <!...> construct";
+    case tinyxml2::XML_ELEMENT_DEPTH_EXCEEDED: return "elements nest too deeply";
+    default: return "the text is not well-formed XML";
+  }
+}
+
 struct TreeDef {
   const XMLElement* element;
   std::string file;
@@ -90,7 +108,7 @@ struct BehaviorTreeFactory::Impl {
                     std::vector<std::string>& stack, bool is_main) {
     auto doc = std::make_unique<XMLDocument>();
     if (doc->Parse(text.c_str(), text.size()) != tinyxml2::XML_SUCCESS) {
-      throw TreeLoadError(source, doc->ErrorLineNum(), "", std::string("XML syntax error: ") + doc->ErrorStr());
+      throw TreeLoadError(source, doc->ErrorLineNum(), "", "XML syntax error: " + xmlProblem(*doc));
     }
     const XMLElement* root = doc->RootElement();
     if (!root || std::string(root->Name()) != "root") fail(source, root, "", "the document element must be <root>");
@@ -111,13 +129,16 @@ struct BehaviorTreeFactory::Impl {
         if (inc.is_relative()) inc = std::filesystem::path(base_dir) / inc;
         std::error_code ec;
         const auto canonical = std::filesystem::weakly_canonical(inc, ec).string();
+        if (static_cast<int>(stack.size()) > kMaxIncludeDepth)
+          fail(source, e, "", "includes nest deeper than " + std::to_string(kMaxIncludeDepth) + " files");
         if (std::find(stack.begin(), stack.end(), canonical) != stack.end()) {
           std::string chain;
           for (const auto& s : stack) chain += s + " -> ";
           fail(source, e, "", "include cycle: " + chain + canonical);
         }
         std::ifstream f(inc);
-        if (!f) fail(source, e, "", "cannot read included file '" + inc.string() + "'");
+        if (!f || std::filesystem::is_directory(inc, ec))
+          fail(source, e, "", "cannot read included file '" + inc.string() + "'");
         std::stringstream ss;
         ss << f.rdbuf();
         stack.push_back(canonical);
@@ -172,100 +193,160 @@ struct BehaviorTreeFactory::Impl {
     return false;
   }
 
-  /// Builds the node for element `e` and its children; returns it.
-  TreeNode* build(const XMLElement* e, const std::string& file, const std::string& parent_path,
-                  const Blackboard::Ptr& bb, std::vector<std::string>& subtree_stack) {
-    const std::string tag = e->Name();
-    std::string id = tag;
-    const bool explicit_form = tag == "Action" || tag == "Condition" || tag == "Control" || tag == "Decorator";
-    if (explicit_form) {
+  /// What an element instantiates: its node ID, instance name and path.
+  struct Element {
+    std::string tag, id, name, path;
+    bool explicit_form = false;  ///< <Action ID="..."> rather than <ID>
+  };
+
+  Element describe(const XMLElement* e, const std::string& file, const std::string& parent_path) {
+    Element el;
+    el.tag = e->Name();
+    el.id = el.tag;
+    el.explicit_form = el.tag == "Action" || el.tag == "Condition" || el.tag == "Control" || el.tag == "Decorator";
+    if (el.explicit_form) {
       const char* a = e->Attribute("ID");
-      if (!a) fail(file, e, parent_path, "<" + tag + "> needs an ID attribute");
-      id = a;
+      if (!a) fail(file, e, parent_path, "<" + el.tag + "> needs an ID attribute");
+      el.id = a;
     }
     const char* name_attr = e->Attribute("name");
     // A SubTree instance is named after the tree it instantiates.
-    const char* sub_attr = id == "SubTree" ? e->Attribute("ID") : nullptr;
-    const std::string name = name_attr ? name_attr : (sub_attr ? sub_attr : id);
-    const std::string path = parent_path.empty() ? name : parent_path + "/" + name;
+    const char* sub_attr = el.id == "SubTree" ? e->Attribute("ID") : nullptr;
+    el.name = name_attr ? name_attr : (sub_attr ? sub_attr : el.id);
+    el.path = parent_path.empty() ? el.name : parent_path + "/" + el.name;
+    return el;
+  }
 
+  static int countChildren(const XMLElement* e) {
+    int n = 0;
+    for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) ++n;
+    return n;
+  }
+
+  /// The tree's own copy of a node type's ports, which its nodes point to.
+  const PortsList* ownedPorts(const NodeManifest& m) {
+    auto& owned = tree->manifests_[m.id];
+    if (!owned) owned = std::make_shared<const PortsList>(m.ports);
+    return owned.get();
+  }
+
+  /// Builds the node for element `e` and its children; returns it.
+  TreeNode* build(const XMLElement* e, const std::string& file, const std::string& parent_path,
+                  const Blackboard::Ptr& bb, std::vector<std::string>& subtree_stack, int depth) {
+    const Element el = describe(e, file, parent_path);
+    if (depth > kMaxTreeDepth)
+      fail(file, e, el.path, "the tree nests deeper than " + std::to_string(kMaxTreeDepth) + " levels");
     NodeConfig cfg;
     cfg.blackboard = bb;
     cfg.context = tree->context_.get();
-    cfg.path = path;
-    std::map<std::string, std::string> attrs;
-
-    if (id == "SubTree") {
-      const char* sub = e->Attribute("ID");
-      if (!sub) fail(file, e, path, "<SubTree> needs an ID attribute");
-      const std::string sub_id = sub;
-      auto def = trees.find(sub_id);
-      if (def == trees.end()) {
-        std::vector<std::string> ids;
-        for (const auto& kv : trees) ids.push_back(kv.first);
-        const std::string guess = closestMatch(sub_id, ids);
-        fail(file, e, path, "unknown SubTree '" + sub_id + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
-      }
-      if (std::find(subtree_stack.begin(), subtree_stack.end(), sub_id) != subtree_stack.end()) {
-        std::string chain;
-        for (const auto& s : subtree_stack) chain += s + " -> ";
-        fail(file, e, path, "recursive SubTree: " + chain + sub_id);
-      }
-      if (e->FirstChildElement()) fail(file, e, path, "<SubTree> must not have children");
-      auto child_bb = Blackboard::create(bb);
-      tree->blackboards_.push_back(child_bb);
-      cfg.registration_id = "SubTree";
-      cfg.uid = next_uid++;
-      for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next()) {
-        const std::string key = a->Name(), value = a->Value();
-        attrs[key] = value;
-        if (key == "ID" || key == "name" || key == "_uid" || key == "_fullpath") continue;
-        if (key == "_autoremap") {
-          try {
-            child_bb->enableAutoRemapping(convertFromString<bool>(value));
-          } catch (const std::exception& ex) {
-            fail(file, e, path, std::string("_autoremap: ") + ex.what());
-          }
-          continue;
-        }
-        if (conditionAttribute(key, value, file, e, path, &cfg)) continue;
-        if (!key.empty() && key[0] == '_') fail(file, e, path, "unknown attribute '" + key + "'");
-        if (auto k = blackboardKey(value, key)) child_bb->addSubtreeRemapping(key, *k);
-        else child_bb->set(key, Any(value));  // a literal on a SubTree port
-      }
-      auto node = std::make_unique<SubTreeNode>(name, cfg);
-      SubTreeNode* raw = node.get();
-      raw->setSubtreeID(sub_id);
-      tree->nodes_.push_back(std::move(node));
-      tree->attributes_[raw] = attrs;
-      subtree_stack.push_back(sub_id);
-      const XMLElement* sub_root = def->second.element->FirstChildElement();
-      raw->setChild(build(sub_root, def->second.file, path, child_bb, subtree_stack));
-      subtree_stack.pop_back();
-      return raw;
-    }
-
-    auto mit = factory.manifests_.find(id);
-    if (mit == factory.manifests_.end()) {
-      const std::string guess = closestMatch(id, knownIds());
-      fail(file, e, path, "unknown node type '" + id + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
-    }
-    const NodeManifest& m = mit->second;
-    if (explicit_form) {
-      const bool ok = (tag == "Action" && m.type == NodeType::ACTION) ||
-                      (tag == "Condition" && m.type == NodeType::CONDITION) ||
-                      (tag == "Control" && m.type == NodeType::CONTROL) ||
-                      (tag == "Decorator" && m.type == NodeType::DECORATOR);
-      if (!ok) fail(file, e, path, "'" + id + "' is a " + toStr(m.type) + ", not a " + tag);
-    }
-    cfg.registration_id = id;
-    cfg.manifest = &m.ports;
+    cfg.path = el.path;
     cfg.uid = next_uid++;
+    if (el.id == "SubTree") return buildSubTree(e, el, file, bb, std::move(cfg), subtree_stack, depth);
+
+    const NodeManifest& m = manifestOf(e, el, file);
+    cfg.registration_id = el.id;
+    cfg.manifest = ownedPorts(m);
+    std::map<std::string, std::string> attrs = readPorts(e, el, m, file, &cfg);
+    const int children = countChildren(e);
+    checkChildren(e, el, m, file, children);
+    if (m.load_check) {
+      std::string why;
+      try {
+        why = m.load_check(cfg, children);
+      } catch (const std::exception& ex) {
+        why = ex.what();
+      }
+      if (!why.empty()) fail(file, e, el.path, why);
+    }
+    TreeNode* raw = instantiate(e, el, file, cfg, std::move(attrs));
+    for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+      TreeNode* child = build(c, file, el.path, bb, subtree_stack, depth + 1);
+      if (auto* ctrl = dynamic_cast<ControlNode*>(raw)) ctrl->addChild(child);
+      else if (auto* deco = dynamic_cast<DecoratorNode*>(raw)) deco->setChild(child);
+    }
+    return raw;
+  }
+
+  TreeNode* buildSubTree(const XMLElement* e, const Element& el, const std::string& file, const Blackboard::Ptr& bb,
+                         NodeConfig cfg, std::vector<std::string>& subtree_stack, int depth) {
+    const char* sub = e->Attribute("ID");
+    if (!sub) fail(file, e, el.path, "<SubTree> needs an ID attribute");
+    const std::string sub_id = sub;
+    auto def = trees.find(sub_id);
+    if (def == trees.end()) {
+      std::vector<std::string> ids;
+      for (const auto& kv : trees) ids.push_back(kv.first);
+      const std::string guess = closestMatch(sub_id, ids);
+      fail(file, e, el.path, "unknown SubTree '" + sub_id + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
+    }
+    if (std::find(subtree_stack.begin(), subtree_stack.end(), sub_id) != subtree_stack.end()) {
+      std::string chain;
+      for (const auto& s : subtree_stack) chain += s + " -> ";
+      fail(file, e, el.path, "recursive SubTree: " + chain + sub_id);
+    }
+    if (e->FirstChildElement()) fail(file, e, el.path, "<SubTree> must not have children");
+    auto child_bb = Blackboard::create(bb);
+    tree->blackboards_.push_back(child_bb);
+    cfg.registration_id = "SubTree";
+    std::map<std::string, std::string> attrs;
     for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next()) {
       const std::string key = a->Name(), value = a->Value();
       attrs[key] = value;
-      if (key == "name" || (explicit_form && key == "ID") || key == "_uid" || key == "_fullpath") continue;
-      if (conditionAttribute(key, value, file, e, path, &cfg)) continue;
+      if (key == "ID" || key == "name" || key == "_uid" || key == "_fullpath") continue;
+      if (key == "_autoremap") {
+        try {
+          child_bb->enableAutoRemapping(convertFromString<bool>(value));
+        } catch (const std::exception& ex) {
+          fail(file, e, el.path, std::string("_autoremap: ") + ex.what());
+        }
+        continue;
+      }
+      if (conditionAttribute(key, value, file, e, el.path, &cfg)) continue;
+      if (!key.empty() && key[0] == '_') fail(file, e, el.path, "unknown attribute '" + key + "'");
+      if (auto k = blackboardKey(value, key)) child_bb->addSubtreeRemapping(key, *k);
+      else child_bb->set(key, Any(value));  // a literal on a SubTree port
+    }
+    auto node = std::make_unique<SubTreeNode>(el.name, cfg);
+    SubTreeNode* raw = node.get();
+    raw->setSubtreeID(sub_id);
+    tree->nodes_.push_back(std::move(node));
+    tree->attributes_[raw] = attrs;
+    subtree_stack.push_back(sub_id);
+    const XMLElement* sub_root = def->second.element->FirstChildElement();
+    raw->setChild(build(sub_root, def->second.file, el.path, child_bb, subtree_stack, depth + 1));
+    subtree_stack.pop_back();
+    return raw;
+  }
+
+  const NodeManifest& manifestOf(const XMLElement* e, const Element& el, const std::string& file) {
+    auto mit = factory.manifests_.find(el.id);
+    if (mit == factory.manifests_.end()) {
+      const std::string guess = closestMatch(el.id, knownIds());
+      fail(file, e, el.path, "unknown node type '" + el.id + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
+    }
+    const NodeManifest& m = mit->second;
+    if (el.explicit_form) {
+      const bool ok = (el.tag == "Action" && m.type == NodeType::ACTION) ||
+                      (el.tag == "Condition" && m.type == NodeType::CONDITION) ||
+                      (el.tag == "Control" && m.type == NodeType::CONTROL) ||
+                      (el.tag == "Decorator" && m.type == NodeType::DECORATOR);
+      if (!ok) fail(file, e, el.path, "'" + el.id + "' is " + withArticle(toStr(m.type)) + ", not " + withArticle(el.tag));
+    }
+    return m;
+  }
+
+  /// The element's attributes: pre/post conditions and ports, each checked
+  /// against the manifest (unknown ports, outputs that are not "{key}",
+  /// literals that do not convert, required ports missing). Returns the
+  /// attributes as written.
+  std::map<std::string, std::string> readPorts(const XMLElement* e, const Element& el, const NodeManifest& m,
+                                               const std::string& file, NodeConfig* cfg) {
+    std::map<std::string, std::string> attrs;
+    for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next()) {
+      const std::string key = a->Name(), value = a->Value();
+      attrs[key] = value;
+      if (key == "name" || (el.explicit_form && key == "ID") || key == "_uid" || key == "_fullpath") continue;
+      if (conditionAttribute(key, value, file, e, el.path, cfg)) continue;
       auto port = m.ports.find(key);
       if (port == m.ports.end()) {
         std::vector<std::string> names;
@@ -275,13 +356,13 @@ struct BehaviorTreeFactory::Impl {
           list += (list.empty() ? "" : ", ") + p.first;
         }
         const std::string guess = closestMatch(key, names);
-        fail(file, e, path, "'" + id + "' has no port '" + key + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
-                                 (list.empty() ? "; it has no ports" : "; its ports: " + list));
+        fail(file, e, el.path, "'" + el.id + "' has no port '" + key + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
+                                   (list.empty() ? "; it has no ports" : "; its ports: " + list));
       }
       const PortInfo& info = port->second;
       if (!blackboardKey(value, key)) {
         if (info.direction == PortDirection::OUTPUT)
-          fail(file, e, path, "output port '" + key + "' must name a blackboard entry, like \"{" + key + "}\", got \"" + value + "\"");
+          fail(file, e, el.path, "output port '" + key + "' must name a blackboard entry, like \"{" + key + "}\", got \"" + value + "\"");
         if (info.parse) {
           try {
             // Integer ports also accept registered enum names.
@@ -289,41 +370,42 @@ struct BehaviorTreeFactory::Impl {
                                                          info.type == typeid(unsigned))))
               info.parse(value);
           } catch (const std::exception& ex) {
-            fail(file, e, path, "port '" + key + "' expects " + info.type_name + ": " + ex.what());
+            fail(file, e, el.path, "port '" + key + "' expects " + info.type_name + ": " + ex.what());
           }
         }
       }
-      cfg.ports[key] = value;
+      cfg->ports[key] = value;
     }
     for (const auto& [pname, info] : m.ports) {
-      if (info.direction != PortDirection::OUTPUT && !info.default_value && !cfg.ports.count(pname))
-        fail(file, e, path, "missing required port '" + pname + "' of " + id);
+      if (info.direction != PortDirection::OUTPUT && !info.default_value && !cfg->ports.count(pname))
+        fail(file, e, el.path, "missing required port '" + pname + "' of " + el.id);
     }
-    int children = 0;
-    for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) ++children;
-    if (children < m.min_children || (m.max_children >= 0 && children > m.max_children)) {
-      std::string expected = m.max_children < 0 ? "at least " + std::to_string(m.min_children)
-                             : m.min_children == m.max_children ? std::to_string(m.min_children)
-                                                                : std::to_string(m.min_children) + " to " + std::to_string(m.max_children);
-      fail(file, e, path, "'" + id + "' needs " + expected + " child" + (expected == "1" ? "" : "ren") + ", it has " +
+    return attrs;
+  }
+
+  void checkChildren(const XMLElement* e, const Element& el, const NodeManifest& m, const std::string& file, int children) {
+    if (children >= m.min_children && (m.max_children < 0 || children <= m.max_children)) return;
+    const std::string expected = m.max_children < 0 ? "at least " + std::to_string(m.min_children)
+                                 : m.min_children == m.max_children
+                                     ? std::to_string(m.min_children)
+                                     : std::to_string(m.min_children) + " to " + std::to_string(m.max_children);
+    fail(file, e, el.path, "'" + el.id + "' needs " + expected + " child" + (expected == "1" ? "" : "ren") + ", it has " +
                                std::to_string(children));
-    }
+  }
+
+  TreeNode* instantiate(const XMLElement* e, const Element& el, const std::string& file, const NodeConfig& cfg,
+                        std::map<std::string, std::string> attrs) {
     std::unique_ptr<TreeNode> node;
     try {
-      node = factory.builders_.at(id)(name, cfg);
+      node = factory.builders_.at(el.id)(el.name, cfg);
     } catch (const ScriptError& err) {
-      fail(file, e, path, "script at column " + std::to_string(err.column) + ": " + err.what());
+      fail(file, e, el.path, "script at column " + std::to_string(err.column) + ": " + err.what());
     } catch (const std::exception& err) {
-      fail(file, e, path, std::string("cannot create the node: ") + err.what());
+      fail(file, e, el.path, std::string("cannot create the node: ") + err.what());
     }
     TreeNode* raw = node.get();
     tree->nodes_.push_back(std::move(node));
-    tree->attributes_[raw] = attrs;
-    for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
-      TreeNode* child = build(c, file, path, bb, subtree_stack);
-      if (auto* ctrl = dynamic_cast<ControlNode*>(raw)) ctrl->addChild(child);
-      else if (auto* deco = dynamic_cast<DecoratorNode*>(raw)) deco->setChild(child);
-    }
+    tree->attributes_[raw] = std::move(attrs);
     return raw;
   }
 };
@@ -362,7 +444,7 @@ using SimpleCondition = SimpleLeaf<ConditionNode>;
 
 void BehaviorTreeFactory::registerSimpleAction(const std::string& id, std::function<NodeStatus(TreeNode&)> fn,
                                                PortsList ports) {
-  NodeManifest m{id, NodeType::ACTION, std::move(ports), "", 0, 0};
+  NodeManifest m{id, NodeType::ACTION, std::move(ports), "", 0, 0, {}};
   registerBuilder(m, [fn](const std::string& name, const NodeConfig& cfg) {
     return std::unique_ptr<TreeNode>(new SimpleAction(name, cfg, fn));
   });
@@ -370,7 +452,7 @@ void BehaviorTreeFactory::registerSimpleAction(const std::string& id, std::funct
 
 void BehaviorTreeFactory::registerSimpleCondition(const std::string& id, std::function<NodeStatus(TreeNode&)> fn,
                                                   PortsList ports) {
-  NodeManifest m{id, NodeType::CONDITION, std::move(ports), "", 0, 0};
+  NodeManifest m{id, NodeType::CONDITION, std::move(ports), "", 0, 0, {}};
   registerBuilder(m, [fn](const std::string& name, const NodeConfig& cfg) {
     return std::unique_ptr<TreeNode>(new SimpleCondition(name, cfg, fn));
   });
@@ -378,6 +460,8 @@ void BehaviorTreeFactory::registerSimpleCondition(const std::string& id, std::fu
 
 Tree BehaviorTreeFactory::createTreeFromFile(const std::string& path, const std::string& main_tree,
                                              Blackboard::Ptr blackboard, const Clock* clock) const {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw TreeLoadError(path, 0, "", "is a directory, not a tree file");
   std::ifstream f(path);
   if (!f) throw TreeLoadError(path, 0, "", "cannot read file");
   std::stringstream ss;
@@ -426,7 +510,7 @@ Tree BehaviorTreeFactory::createTreeFromText(const std::string& xml, const std::
   tree.main_tree_id_ = main;
   std::vector<std::string> subtree_stack{main};
   tree.root_ = impl.build(def->second.element->FirstChildElement(), def->second.file, main, tree.root_blackboard_,
-                          subtree_stack);
+                          subtree_stack, 1);
   tree.models_xml_ = treeNodesModelXml(true);
   return tree;
 }

@@ -24,6 +24,11 @@ class TreeLoadError : public std::runtime_error {
   std::string node_path;
 };
 
+/// Checks a node's configuration when the tree is loaded (literal port values
+/// against each other and the number of children): "" when fine, otherwise
+/// what is wrong. Ports that name a blackboard entry are checked when ticked.
+using LoadCheck = std::function<std::string(const NodeConfig& config, int children)>;
+
 struct NodeManifest {
   std::string id;
   NodeType type = NodeType::ACTION;
@@ -31,7 +36,25 @@ struct NodeManifest {
   std::string description;
   int min_children = 0;
   int max_children = 0;  ///< -1: unbounded
+  LoadCheck load_check;  ///< optional
 };
+
+/// True when T has `static std::string loadCheck(const NodeConfig&, int children)`.
+template <typename T, typename = void>
+inline constexpr bool kHasLoadCheck = false;
+template <typename T>
+inline constexpr bool kHasLoadCheck<T, std::void_t<decltype(&T::loadCheck)>> = true;
+
+/// How deep elements (SubTrees included) may nest in one tree, and includes in
+/// one another: building, ticking and halting recurse, so deeper input is a
+/// load error rather than a stack overflow.
+inline constexpr int kMaxTreeDepth = 256;
+inline constexpr int kMaxIncludeDepth = 64;
+
+/// A loaded tree. It owns its nodes, their blackboards and the port manifests
+/// they read, so it may outlive the factory that built it. The Clock given to
+/// the factory is not owned: it must outlive the tree (a null clock means the
+/// process-wide steady clock, which always does).
 
 class Tree {
  public:
@@ -67,6 +90,7 @@ class Tree {
   std::string main_tree_id_;
   std::string models_xml_;
   std::map<const TreeNode*, std::map<std::string, std::string>> attributes_;  // as written in the XML
+  std::map<std::string, std::shared_ptr<const PortsList>> manifests_;         // what nodes' config.manifest points to
 };
 
 class BehaviorTreeFactory {
@@ -92,7 +116,8 @@ class BehaviorTreeFactory {
   bool isBuiltin(const std::string& id) const { return builtins_.count(id) > 0; }
 
   /// Loads a tree. `main_tree` overrides main_tree_to_execute. The clock
-  /// drives Timeout, Delay, Sleep and RateController (a steady clock when null).
+  /// drives Timeout, Delay, Sleep and RateController (a steady clock when
+  /// null); it is not copied and must outlive the tree.
   Tree createTreeFromFile(const std::string& path, const std::string& main_tree = "",
                           Blackboard::Ptr blackboard = nullptr, const Clock* clock = nullptr) const;
   Tree createTreeFromText(const std::string& xml, const std::string& main_tree = "",
@@ -113,7 +138,6 @@ void BehaviorTreeFactory::registerNodeType(const std::string& id, const std::str
   m.id = id;
   m.ports = T::providedPorts();
   m.description = description;
-  NodeConfig probe_config;
   // The node kind comes from the class hierarchy.
   if constexpr (std::is_base_of_v<ControlNode, T>) {
     m.type = NodeType::CONTROL;
@@ -127,6 +151,7 @@ void BehaviorTreeFactory::registerNodeType(const std::string& id, const std::str
   } else {
     m.type = NodeType::ACTION;
   }
+  if constexpr (kHasLoadCheck<T>) m.load_check = &T::loadCheck;
   registerBuilder(m, [](const std::string& name, const NodeConfig& config) {
     return std::unique_ptr<TreeNode>(new T(name, config));
   });

@@ -1,5 +1,6 @@
 #include "bt/script.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 
@@ -103,6 +104,7 @@ struct Script::Node {
   std::string name;  // variable, or the operator
   std::shared_ptr<const Node> a, b, c;
   int column = 0;
+  int depth = 1;  ///< of the subtree rooted here (bounded: evaluation recurses)
 };
 
 namespace {
@@ -131,8 +133,30 @@ class Parser {
   const Token& peek(int k = 0) const { return t_[std::min(p_ + k, t_.size() - 1)]; }
   bool isOp(const char* op, int k = 0) const { return peek(k).kind == Tok::kOp && peek(k).text == op; }
 
+  /// Bounds the parser's recursion (nested parentheses, `!!!...`): deeper
+  /// input is an error, not a stack overflow.
+  class Nesting {
+   public:
+    Nesting(Parser& p, int column) : p_(p) {
+      if (++p_.nesting_ > kMaxScriptDepth)
+        throw ScriptError("the script nests deeper than " + std::to_string(kMaxScriptDepth) + " levels", column);
+    }
+    ~Nesting() { --p_.nesting_; }
+
+   private:
+    Parser& p_;
+  };
+
   NodePtr make(Script::Node::Kind kind, std::string name, NodePtr a, NodePtr b, int col, NodePtr c = nullptr) {
+    int depth = 0;
+    for (const NodePtr* child : {&a, &b, &c})
+      if (*child) depth = std::max(depth, (*child)->depth);
+    // A long chain like 1+1+1+... is parsed by a loop but evaluated (and
+    // destroyed) recursively: bound the tree's depth too.
+    if (depth + 1 > kMaxScriptDepth)
+      throw ScriptError("the expression nests deeper than " + std::to_string(kMaxScriptDepth) + " levels", col);
     auto n = std::make_shared<Script::Node>();
+    n->depth = depth + 1;
     n->kind = kind;
     n->name = std::move(name);
     n->a = std::move(a);
@@ -150,6 +174,7 @@ class Parser {
         p_ += 2;
         NodePtr value = expr();
         auto n = std::make_shared<Script::Node>();
+        n->depth = value->depth + 1;
         n->kind = Script::Node::Kind::kAssign;
         n->name = op;
         n->literal = Any(id.text);
@@ -162,6 +187,7 @@ class Parser {
   }
 
   NodePtr expr() {
+    const Nesting guard(*this, peek().column);
     NodePtr cond = logicOr();
     if (peek().kind == Tok::kQuestion) {
       const int col = peek().column;
@@ -219,6 +245,7 @@ class Parser {
   NodePtr unary() {
     if (isOp("-") || isOp("!") || isOp("~")) {
       const Token op = peek();
+      const Nesting guard(*this, op.column);
       ++p_;
       return make(Script::Node::Kind::kUnary, op.text, unary(), nullptr, op.column);
     }
@@ -236,10 +263,14 @@ class Parser {
     };
     switch (tok.kind) {
       case Tok::kNumber: {
-        if (tok.text.size() > 2 && (tok.text[1] == 'x' || tok.text[1] == 'X'))
-          return lit(Any(static_cast<int64_t>(std::stoll(tok.text, nullptr, 16))));
-        if (tok.text.find_first_of(".eE") != std::string::npos) return lit(Any(std::stod(tok.text)));
-        return lit(Any(static_cast<int64_t>(std::stoll(tok.text))));
+        try {
+          if (tok.text.size() > 2 && (tok.text[1] == 'x' || tok.text[1] == 'X'))
+            return lit(Any(static_cast<int64_t>(std::stoll(tok.text, nullptr, 16))));
+          if (tok.text.find_first_of(".eE") != std::string::npos) return lit(Any(std::stod(tok.text)));
+          return lit(Any(static_cast<int64_t>(std::stoll(tok.text))));
+        } catch (const std::logic_error&) {  // out_of_range, invalid_argument
+          throw ScriptError("the number '" + tok.text + "' is out of range", tok.column);
+        }
       }
       case Tok::kString: return lit(Any(tok.text));
       case Tok::kIdent: {
@@ -266,6 +297,7 @@ class Parser {
 
   std::vector<Token> t_;
   size_t p_ = 0;
+  int nesting_ = 0;
 };
 
 /// A number for arithmetic: numbers as they are, numeric strings parsed.
@@ -297,26 +329,22 @@ Any arithmetic(const std::string& op, const Any& x, const Any& y) {
     throw RuntimeError("operator " + op + " needs numbers, got '" + x.toString() + "' and '" + y.toString() + "'");
   }
   const bool ints = a.kind() == Any::Kind::kInt && b.kind() == Any::Kind::kInt;
-  if (op == "/") {
-    if (b.toDouble() == 0.0) throw RuntimeError("division by zero");
-    if (ints && a.toInt() % b.toInt() == 0) return Any(a.toInt() / b.toInt());
-    return Any(a.toDouble() / b.toDouble());
-  }
-  if (ints) {
+  if (op == "&" || op == "|" || op == "^") {
+    // As BT.CPP v4: bitwise operators take integral values (a double such as
+    // 4.0 counts), everything else is computed in doubles.
+    if (!ints && (a.toDouble() != std::floor(a.toDouble()) || b.toDouble() != std::floor(b.toDouble())))
+      throw RuntimeError("bitwise operator " + op + " needs integers");
     const int64_t p = a.toInt(), q = b.toInt();
-    if (op == "+") return Any(p + q);
-    if (op == "-") return Any(p - q);
-    if (op == "*") return Any(p * q);
     if (op == "&") return Any(p & q);
     if (op == "|") return Any(p | q);
-    if (op == "^") return Any(p ^ q);
-  } else {
-    if (op == "&" || op == "|" || op == "^") throw RuntimeError("bitwise operator " + op + " needs integers");
-    const double p = a.toDouble(), q = b.toDouble();
-    if (op == "+") return Any(p + q);
-    if (op == "-") return Any(p - q);
-    if (op == "*") return Any(p * q);
+    return Any(p ^ q);
   }
+  // BT.CPP v4 computes arithmetic in doubles: 8 / 2 is 4.0, 1 / 0 is inf.
+  const double p = a.toDouble(), q = b.toDouble();
+  if (op == "+") return Any(p + q);
+  if (op == "-") return Any(p - q);
+  if (op == "*") return Any(p * q);
+  if (op == "/") return Any(p / q);
   throw RuntimeError("unknown operator " + op);
 }
 

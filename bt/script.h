@@ -22,6 +22,10 @@ class ScriptError : public std::runtime_error {
   int column;
 };
 
+/// How deep a script may nest (parentheses, unary operators, operator chains):
+/// parsing and evaluation recurse, so deeper input is rejected at load time.
+inline constexpr int kMaxScriptDepth = 256;
+
 class Script {
  public:
   struct Node;

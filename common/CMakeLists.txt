@@ -1,5 +1,6 @@
 add_library(trolleybot_common
   errors.cpp
+  text.cpp
   geometry.cpp
   yaml_node.cpp)
 target_include_directories(trolleybot_common PUBLIC ${CMAKE_SOURCE_DIR})

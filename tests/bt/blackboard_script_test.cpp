@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "bt/script.h"
 #include "bt_test_util.h"
 
@@ -21,7 +23,14 @@ TEST(Script, ArithmeticPrecedenceAndTypes) {
   EXPECT_EQ(eval("1 + 2 * 3").toInt(), 7);
   EXPECT_EQ(eval("(1 + 2) * 3").toInt(), 9);
   EXPECT_DOUBLE_EQ(eval("7 / 2").toDouble(), 3.5);
-  EXPECT_EQ(eval("8 / 2").kind(), Any::Kind::kInt);
+  // As BT.CPP v4, arithmetic is computed in doubles.
+  EXPECT_EQ(eval("8 / 2").kind(), Any::Kind::kDouble);
+  EXPECT_DOUBLE_EQ(eval("8 / 2").toDouble(), 4.0);
+  EXPECT_EQ(eval("1 + 2").kind(), Any::Kind::kDouble);
+  EXPECT_EQ(eval("1 + 2").toString(), "3");
+  EXPECT_TRUE(std::isinf(eval("1 / 0").toDouble()));
+  EXPECT_GT(eval("1 / 0").toDouble(), 0.0);
+  EXPECT_TRUE(std::isnan(eval("0 / 0").toDouble()));
   EXPECT_DOUBLE_EQ(eval("-2.5 * 2").toDouble(), -5.0);
   EXPECT_EQ(eval("0x10 | 1").toInt(), 17);
   EXPECT_EQ(eval("6 & 3").toInt(), 2);
@@ -51,7 +60,8 @@ TEST(Script, AssignmentOperators) {
   EXPECT_EQ(eval("n + 1", bb).toInt(), 42);
   EXPECT_THROW(eval("missing = 1", bb), RuntimeError);  // '=' does not create
   EXPECT_THROW(eval("missing + 1", bb), RuntimeError);
-  EXPECT_THROW(eval("1 / 0", bb), RuntimeError);
+  EXPECT_THROW(eval("1.5 | 1", bb), RuntimeError);
+  EXPECT_THROW(Script::parse("99999999999999999999"), ScriptError);
   EXPECT_THROW(eval("'a' * 2", bb), RuntimeError);
   EXPECT_THROW(eval("RED := 3", bb), RuntimeError);
 }

@@ -9,6 +9,7 @@
 
 #include "bt/loggers.h"
 #include "bt_test_util.h"
+#include "tests/support/temp_dir.h"
 
 namespace trolleybot::bt {
 namespace {
@@ -83,27 +84,117 @@ TEST(XmlErrors, FormatMainTreeAndKinds) {
   expectAll(loadError("<root BTCPP_format=\"4\"><BehaviorTree ID=\"A\"><AlwaysSuccess/></BehaviorTree>"
                       "<BehaviorTree ID=\"B\"><AlwaysSuccess/></BehaviorTree></root>"),
             {"several <BehaviorTree>s"});
-  expectAll(loadError(wrap("<Action ID=\"Sequence\"><AlwaysSuccess/></Action>")), {"'Sequence' is a Control, not a Action"});
+  expectAll(loadError(wrap("<Action ID=\"Sequence\"><AlwaysSuccess/></Action>")), {"'Sequence' is a Control, not an Action"});
   expectAll(loadError(wrap("<Action ID=\"Nope\"/>")), {"unknown node type 'Nope'"});
 }
 
 TEST(XmlLoading, ExplicitAndCompactFormsAreTheSame) {
   SimClock clock;
-  Tree t = testing::factory().createTreeFromText(
-      wrap("<Control ID=\"Sequence\"><Action ID=\"Script\" code=\"a := 1\"/><Condition ID=\"ScriptCondition\" code=\"a == 1\"/></Control>"),
+  Tree explicit_form = testing::factory().createTreeFromText(
+      wrap("<Control ID=\"Sequence\"><Action ID=\"Script\" code=\"a := 1\"/><Condition ID=\"ScriptCondition\" code=\"a == 1\"/>"
+           "<Decorator ID=\"Inverter\"><Action ID=\"AlwaysFailure\"/></Decorator></Control>"),
       "", nullptr, &clock);
+  Tree compact_form = testing::factory().createTreeFromText(
+      wrap("<Sequence><Script code=\"a := 1\"/><ScriptCondition code=\"a == 1\"/><Inverter><AlwaysFailure/></Inverter></Sequence>"),
+      "", nullptr, &clock);
+  // The same nodes, in the same places, with the same ports.
+  ASSERT_EQ(explicit_form.nodes().size(), compact_form.nodes().size());
+  for (size_t i = 0; i < explicit_form.nodes().size(); ++i) {
+    const TreeNode& a = *explicit_form.nodes()[i];
+    const TreeNode& b = *compact_form.nodes()[i];
+    EXPECT_EQ(a.registrationID(), b.registrationID());
+    EXPECT_EQ(a.fullPath(), b.fullPath());
+    EXPECT_EQ(a.type(), b.type());
+    EXPECT_EQ(a.config().ports, b.config().ports);
+  }
+  EXPECT_EQ(explicit_form.tickOnce(), S::SUCCESS);
+  EXPECT_EQ(compact_form.tickOnce(), S::SUCCESS);
+  EXPECT_EQ(explicit_form.rootBlackboard()->get("a")->toInt(), 1);
+  EXPECT_EQ(compact_form.rootBlackboard()->get("a")->toInt(), 1);
+}
+
+TEST(TreeLifetime, ATreeOutlivesItsFactory) {
+  SimClock clock;
+  Tree tree;
+  const PortsList* factory_ports = nullptr;
+  {
+    BehaviorTreeFactory factory;
+    factory_ports = &factory.manifests().at("Repeat").ports;
+    tree = factory.createTreeFromText(wrap("<RunOnce><Repeat num_cycles=\"2\"><Script code=\"a := 1\"/></Repeat></RunOnce>"),
+                                      "", nullptr, &clock);
+  }
+  // The nodes read their ports' manifests (RunOnce's then_skip default) from
+  // memory the tree owns, not from the destroyed factory.
+  for (const auto& n : tree.nodes()) {
+    ASSERT_NE(n->config().manifest, nullptr);
+    EXPECT_NE(n->config().manifest, factory_ports);
+  }
+  NodeStatus s = tree.tickOnce();
+  for (int i = 0; i < 10 && s == S::RUNNING; ++i) s = tree.tickOnce();  // Repeat hands back the flow once
+  EXPECT_EQ(s, S::SUCCESS);
+  EXPECT_EQ(tree.tickOnce(), S::SKIPPED);  // RunOnce's then_skip defaults to true
+}
+
+TEST(XmlErrors, DeepInputIsALoadErrorNotAStackOverflow) {
+  // A chain of 4000 SubTrees.
+  std::string xml = "<root BTCPP_format=\"4\" main_tree_to_execute=\"T0\">";
+  for (int i = 0; i < 4000; ++i)
+    xml += "<BehaviorTree ID=\"T" + std::to_string(i) + "\"><SubTree ID=\"T" + std::to_string(i + 1) + "\"/></BehaviorTree>";
+  xml += "<BehaviorTree ID=\"T4000\"><AlwaysSuccess/></BehaviorTree></root>";
+  expectAll(loadError(xml), {"nests deeper than 256 levels"});
+  // 300 nested Inverters.
+  std::string deep;
+  for (int i = 0; i < 300; ++i) deep += "<Inverter>";
+  deep += "<AlwaysSuccess/>";
+  for (int i = 0; i < 300; ++i) deep += "</Inverter>";
+  expectAll(loadError(wrap(deep)), {"bad.xml:", "nest too deeply"});
+  // Scripts: 10 000 parentheses, 200 000 '!', a 100 000-term sum.
+  expectAll(loadError(wrap("<Script code=\"" + std::string(10000, '(') + "1" + std::string(10000, ')') + "\"/>")),
+            {"nests deeper than 256 levels"});
+  expectAll(loadError(wrap("<Script code=\"" + std::string(200000, '!') + "true\"/>")), {"nests deeper than 256 levels"});
+  std::string sum = "1";
+  for (int i = 0; i < 100000; ++i) sum += "+1";
+  expectAll(loadError(wrap("<Script code=\"" + sum + "\"/>")), {"nests deeper than 256 levels"});
+  // Within the bounds, deep input still loads and runs.
+  SimClock clock;
+  std::string ok = "x := " + std::string(200, '(') + "1" + std::string(200, ')');
+  Tree t = testing::factory().createTreeFromText(wrap("<Script code=\"" + ok + "\"/>"), "", nullptr, &clock);
   EXPECT_EQ(t.tickOnce(), S::SUCCESS);
+}
+
+TEST(XmlErrors, ImpossibleLiteralPortsAreLoadErrors) {
+  expectAll(loadError(wrap("<RateController hz=\"0\"><AlwaysSuccess/></RateController>")),
+            {"bad.xml:3", "RateController", "hz must be a positive rate, got 0"});
+  expectAll(loadError(wrap("<Parallel success_count=\"5\"><AlwaysSuccess/></Parallel>")),
+            {"bad.xml:3", "success_count=5 cannot be reached with 1 child"});
+  expectAll(loadError(wrap("<Parallel failure_count=\"3\"><AlwaysSuccess/><AlwaysSuccess/></Parallel>")),
+            {"failure_count=3 cannot be reached with 2 children"});
+  expectAll(loadError(wrap("<Repeat num_cycles=\"-2\"><AlwaysSuccess/></Repeat>")), {"num_cycles must be -1"});
+  expectAll(loadError(wrap("<RetryUntilSuccessful num_attempts=\"-3\"><AlwaysSuccess/></RetryUntilSuccessful>")),
+            {"num_attempts must be -1"});
+  expectAll(loadError(wrap("<RecoveryNode number_of_retries=\"-1\"><AlwaysSuccess/><AlwaysSuccess/></RecoveryNode>")),
+            {"number_of_retries must be at least 0"});
+  // Blackboard ports are checked when ticked, not at load.
+  SimClock clock;
+  EXPECT_NO_THROW(testing::factory().createTreeFromText(wrap("<RateController hz=\"{rate}\"><AlwaysSuccess/></RateController>"),
+                                                        "", nullptr, &clock));
+}
+
+TEST(XmlErrors, SyntaxErrorsInOurWords) {
+  const std::string msg = loadError("<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"M\">\n<Sequence>\n</root>");
+  expectAll(msg, {"bad.xml:", "XML syntax error: a closing tag does not match"});
+  EXPECT_EQ(msg.find("XML_ERROR"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("ErrorID"), std::string::npos) << msg;
 }
 
 class IncludeFiles : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / "trolleybot_bt_include";
-    std::filesystem::remove_all(dir_);
+    dir_ = tmp_.path();
     std::filesystem::create_directories(dir_ / "subtrees");
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
   void write(const std::string& rel, const std::string& text) { std::ofstream(dir_ / rel) << text; }
+  testsupport::TempDir tmp_;
   std::filesystem::path dir_;
 };
 
@@ -146,7 +237,8 @@ TEST(Models, PaletteListsEveryNodeWithItsPorts) {
 }
 
 TEST(FileLogger2, RoundTripOfTheBtlogFormat) {
-  const std::string path = (std::filesystem::temp_directory_path() / "trolleybot_test.btlog").string();
+  const testsupport::TempDir tmp;
+  const std::string path = tmp.file("test.btlog");
   testing::Harness h(R"(<Sequence><Script code="a := 1"/><AsyncAction name="wait" duration="2"/><SubTree ID="Sub"/></Sequence>)",
                      R"(<BehaviorTree ID="Sub"><AlwaysSuccess/></BehaviorTree>)");
   std::vector<std::tuple<double, uint16_t, NodeStatus>> seen;
@@ -177,7 +269,8 @@ TEST(FileLogger2, RoundTripOfTheBtlogFormat) {
 }
 
 TEST(FileLogger2, RejectsMalformedFiles) {
-  const std::string path = (std::filesystem::temp_directory_path() / "trolleybot_bad.btlog").string();
+  const testsupport::TempDir tmp;
+  const std::string path = tmp.file("bad.btlog");
   std::ofstream(path) << "not a log";
   EXPECT_THROW(readBtLog(path), std::runtime_error);
   std::filesystem::remove(path);
