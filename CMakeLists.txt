@@ -19,7 +19,15 @@ endif()
 option(TROLLEYBOT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TROLLEYBOT_BUILD_BENCH "Build the benchmarks" ON)
 
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+add_compile_options(-Wall -Wextra -Wshadow -Wno-unused-parameter)
+
+# AddressSanitizer + UndefinedBehaviorSanitizer: cmake -DTROLLEYBOT_SANITIZE=ON
+# (CI runs the bt, common and skills tests built this way).
+option(TROLLEYBOT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(TROLLEYBOT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1 -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)

@@ -34,7 +34,10 @@ const char* kTspHelp =
 
 skills::TspPcOptions optionsFrom(const CliArgs& a) {
   skills::TspPcOptions o;
+  // The command line is for measuring the solver: a wall-clock budget, with
+  // the kick count unbounded unless --kicks is given.
   o.time_limit = a.getDouble("--time", 1.0, 0.0, 3600.0);
+  o.max_iterations = -1;
   o.seed = static_cast<uint64_t>(a.getInt("--seed", 1, 0, 1 << 30));
   return o;
 }

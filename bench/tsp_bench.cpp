@@ -1,4 +1,4 @@
-// TSP-PC solver on exploration-size instances (issue 4): 20-80 targets in
+// TSP-PC solver on exploration-size instances: 20-80 targets in
 // four precedence groups with Euclidean-like asymmetric costs, the shape of
 // the mission's target-selection problem (paper Sec. IV-C). For each size and
 // seed: a 1 s reference run, then the configurations the mission could use;
@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "../tests/skills/tsp_test_util.h"
+#include "skills/testing/random_sop.h"
 #include "skills/tsp_pc_solver.h"
 
 using namespace trolleybot::skills;
@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--reference-seconds")) reference_seconds = std::atof(argv[i + 1]);
   }
   // The segment caps were tried too (max_segment 6 and 12): worse at 40-80 targets.
-  const std::vector<Config> configs{{"4 ms", 0.004, -1, 0}, {"1000 kicks", 10.0, 1000, 0}};
+  const std::vector<Config> configs{{"4 ms", 0.004, -1, 0}, {"1000 kicks", 0.0, 1000, 0}};
   std::printf("%-8s %-12s %12s %12s %12s %10s\n", "targets", "config", "median ms", "mean gap %", "max gap %",
               "at ref");
   for (int m : {20, 40, 60, 80}) {
@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
                                                trolleybot::skills::testing::randomGroups(m, 1000 + s)));
       TspPcOptions o;
       o.time_limit = reference_seconds;
+      o.max_iterations = -1;
       o.seed = 77;
       ref_cost[s] = TspPcSolver(o).solve(problems[s]).cost;
     }

@@ -275,7 +275,9 @@ bool TspPcOptions::isValid(std::string* why) const {
     if (why) *why = w;
     return false;
   };
-  if (!(time_limit >= 0.0)) return fail("time_limit must be >= 0");
+  if (!(time_limit >= 0.0) || !std::isfinite(time_limit)) return fail("time_limit must be a finite number >= 0");
+  if (max_iterations < 0 && time_limit == 0.0)
+    return fail("an unbounded search: give max_iterations >= 0 or a time_limit > 0");
   if (exact_max_nodes < 0 || exact_max_nodes > 24) return fail("exact_max_nodes must be in [0, 24]");
   if (max_segment < 0) return fail("max_segment must be >= 0");
   if (max_iterations < -1) return fail("max_iterations must be >= -1");
@@ -420,8 +422,8 @@ TspPcResult TspPcSolver::solve(const SopProblem& p, const std::vector<int>* warm
   int64_t since_improvement = 0;
   auto budget_left = [&]() {
     if (options_.max_iterations >= 0 && r.iterations >= options_.max_iterations) return false;
-    if (options_.max_iterations < 0 && seconds(t0) >= options_.time_limit) return false;
-    if (options_.max_iterations >= 0 && options_.time_limit > 0 && seconds(t0) >= options_.time_limit) return false;
+    // The clock is read only when a wall-clock budget was asked for.
+    if (options_.time_limit > 0.0 && seconds(t0) >= options_.time_limit) return false;
     return true;
   };
   std::vector<int> current = best;

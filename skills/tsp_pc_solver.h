@@ -11,7 +11,9 @@
 ///    don't-look bits; 2-opt reversals of segments without internal
 ///    precedences, whose delta counts every reversed arc (so they are exact
 ///    for asymmetric costs); random feasible segment-swap kicks and restarts,
-///    in the spirit of LKH's perturbation. Seeded, time- or iteration-bounded.
+///    in the spirit of LKH's perturbation. Seeded and bounded by a kick count,
+///    so that a mission's choice depends on (problem, seed, options) alone;
+///    a wall-clock budget is opt-in (the `tsp solve/bench` commands).
 ///  - Warm start from a previous tour: the result is never worse than it.
 
 #include <cstdint>
@@ -23,8 +25,8 @@
 namespace trolleybot::skills {
 
 struct TspPcOptions {
-  double time_limit = 1.0;       ///< [s] wall-clock budget of the heuristic
-  int64_t max_iterations = -1;   ///< kicks of the local search; -1 = until time_limit (set both for reproducible runs)
+  int64_t max_iterations = 1000;  ///< kicks of the local search (-1: no limit, then time_limit must bound it)
+  double time_limit = 0.0;        ///< [s] optional wall-clock budget (0: none). Not reproducible: never in a mission
   uint64_t seed = 1;
   int exact_max_nodes = 18;      ///< Held–Karp when the problem has at most this many nodes (memory 2^(n-1)·n·9 B)
   int max_segment = 0;           ///< longest segment in a 3-exchange (0 = no limit)

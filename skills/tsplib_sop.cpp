@@ -1,11 +1,21 @@
 #include "skills/tsplib_sop.h"
 
+#include <cerrno>
+#include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "common/errors.h"
 
 namespace trolleybot::skills {
+
+namespace {
+/// The largest instance read: the matrix is held in memory (n² doubles).
+constexpr int kMaxDimension = 5000;
+/// Tour costs are sums of n - 1 weights held as doubles, exact below 2^53.
+constexpr double kExactBelow = 9007199254740992.0;
+}  // namespace
 
 SopProblem parseTsplibSop(const std::string& text, const std::string& source) {
   SopProblem p;
@@ -43,6 +53,9 @@ SopProblem parseTsplibSop(const std::string& text, const std::string& source) {
           throw InputError(sourceLocation(source, line_no), "DIMENSION must be an integer, got '" + value + "'");
         }
         if (dimension < 2) throw InputError(sourceLocation(source, line_no), "DIMENSION must be at least 2");
+        if (dimension > kMaxDimension)
+          throw InputError(sourceLocation(source, line_no), "DIMENSION " + value + " is beyond the largest instance read (" +
+                                                                std::to_string(kMaxDimension) + " nodes)");
       } else if (key == "EDGE_WEIGHT_TYPE") {
         if (value != "EXPLICIT") throw InputError(sourceLocation(source, line_no), "EDGE_WEIGHT_TYPE must be EXPLICIT");
       } else if (key == "EDGE_WEIGHT_FORMAT") {
@@ -57,8 +70,10 @@ SopProblem parseTsplibSop(const std::string& text, const std::string& source) {
     std::string tok;
     while (ls >> tok) {
       char* end = nullptr;
+      errno = 0;
       const long long v = std::strtoll(tok.c_str(), &end, 10);
       if (*end != '\0') throw InputError(sourceLocation(source, line_no), "expected an integer weight, got '" + tok + "'");
+      if (errno == ERANGE) throw InputError(sourceLocation(source, line_no), "the weight " + tok + " does not fit in 64 bits");
       numbers.push_back(v);
     }
   }
@@ -92,14 +107,25 @@ SopProblem parseTsplibSop(const std::string& text, const std::string& source) {
         throw InputError(source, "weight " + std::to_string(w) + " from node " + std::to_string(j + 1) + " to " +
                                      std::to_string(i + 1) + " is negative (only -1, a precedence, is allowed)");
       } else {
+        if (static_cast<double>(w) * (dimension - 1) >= kExactBelow)
+          throw InputError(source, "weight " + std::to_string(w) + " from node " + std::to_string(j + 1) + " to " +
+                                       std::to_string(i + 1) + " is too large: a tour of " + std::to_string(dimension) +
+                                       " nodes could cost more than 2^53, beyond exact arithmetic");
         p.cost[static_cast<size_t>(j) * dimension + i] = static_cast<double>(w);
       }
     }
-  validateSop(p);
+  try {
+    validateSop(p);
+  } catch (const InputError& e) {
+    // Name the file, not the NAME: field; the problem's nodes count from 0.
+    throw InputError(source, e.reason() + " (nodes numbered from 0, the file's from 1)");
+  }
   return p;
 }
 
 SopProblem readTsplibSop(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, not a .sop file");
   std::ifstream f(path);
   if (!f) throw InputError(path, "cannot read file");
   std::stringstream ss;

@@ -8,10 +8,11 @@
 #include <map>
 #include <numeric>
 #include <random>
+#include <sstream>
 
 #include "common/errors.h"
 #include "skills/tsplib_sop.h"
-#include "tsp_test_util.h"
+#include "skills/testing/random_sop.h"
 
 namespace trolleybot::skills {
 namespace {
@@ -27,6 +28,61 @@ std::map<std::string, double> bestKnown() {
     out[name] = std::stod(best);
     std::getline(f, line);
   }
+  return out;
+}
+
+/// The least cost any tour can have: the proven optimum, or the literature's
+/// lower bound where the instance is open (best_known.tsv's third column).
+std::map<std::string, double> lowerBounds() {
+  std::map<std::string, double> out;
+  std::ifstream f(kSop + "best_known.tsv");
+  std::string line;
+  std::getline(f, line);  // header
+  while (std::getline(f, line)) {
+    std::vector<std::string> cols;
+    std::stringstream ss(line);
+    std::string col;
+    while (std::getline(ss, col, '\t')) cols.push_back(col);
+    if (cols.size() < 2) continue;
+    out[cols[0]] = std::stod(cols.size() >= 3 && !cols[2].empty() ? cols[2] : cols[1]);
+  }
+  return out;
+}
+
+/// Checks a tour against the raw TSPLIB file, independently of the solver's
+/// reader and of its isFeasibleTour/tourCost: a permutation of 0..n-1 from
+/// node 0 to node n-1, no node before one that must precede it (row j, column
+/// i = -1: i before j), and the cost summed from the file's own numbers.
+struct RawCheck {
+  bool ok = false;
+  std::string why;
+  double cost = 0.0;
+};
+RawCheck checkAgainstFile(const std::string& path, const std::vector<int>& tour) {
+  RawCheck out;
+  std::ifstream f(path);
+  std::string word;
+  while (f >> word && word != "EDGE_WEIGHT_SECTION") {
+  }
+  size_t n = 0;
+  f >> n;
+  std::vector<long long> w(n * n);
+  for (auto& x : w) f >> x;
+  if (!f || n == 0) return {false, "cannot read " + path, 0.0};
+  if (tour.size() != n) return {false, "the tour has " + std::to_string(tour.size()) + " nodes, not " + std::to_string(n), 0.0};
+  std::vector<int> pos(n, -1);
+  for (size_t k = 0; k < n; ++k) {
+    const int v = tour[k];
+    if (v < 0 || static_cast<size_t>(v) >= n || pos[v] >= 0) return {false, "not a permutation", 0.0};
+    pos[v] = static_cast<int>(k);
+  }
+  if (tour.front() != 0 || tour.back() != static_cast<int>(n) - 1) return {false, "wrong start or end", 0.0};
+  for (size_t j = 0; j < n; ++j)
+    for (size_t i = 0; i < n; ++i)
+      if (w[j * n + i] == -1 && pos[i] > pos[j])
+        return {false, std::to_string(i + 1) + " must precede " + std::to_string(j + 1), 0.0};
+  for (size_t k = 0; k + 1 < n; ++k) out.cost += static_cast<double>(w[static_cast<size_t>(tour[k]) * n + tour[k + 1]]);
+  out.ok = true;
   return out;
 }
 
@@ -131,7 +187,9 @@ TEST(TsplibSop, SmallInstancesAreProvenOptimal) {
     ASSERT_LE(p.n, 20);
     const TspPcResult r = solver.solve(p);
     EXPECT_TRUE(r.provenOptimal()) << name;
-    EXPECT_TRUE(isFeasibleTour(p, r.tour)) << name;
+    const RawCheck check = checkAgainstFile(kSop + name + ".sop", r.tour);
+    EXPECT_TRUE(check.ok) << name << ": " << check.why;
+    EXPECT_DOUBLE_EQ(check.cost, best.at(name)) << name;
     EXPECT_DOUBLE_EQ(r.cost, best.at(name)) << name;
   }
 }
@@ -139,20 +197,19 @@ TEST(TsplibSop, SmallInstancesAreProvenOptimal) {
 TEST(TsplibSop, EveryReturnedTourIsFeasible) {
   const auto names = instances();
   if (names.empty()) GTEST_SKIP() << "no shared TSPLIB data";
-  const auto best = bestKnown();
+  const auto bound = lowerBounds();
   TspPcOptions o;
   o.max_iterations = 30;  // a short run: this checks feasibility, not quality
-  o.time_limit = 0.0;
   const TspPcSolver solver(o);
   for (const auto& name : names) {
     const SopProblem p = readTsplibSop(kSop + name + ".sop");
     const TspPcResult r = solver.solve(p);
     ASSERT_TRUE(r.feasible()) << name << ": " << r.reason;
-    std::string why;
-    EXPECT_TRUE(isFeasibleTour(p, r.tour, &why)) << name << ": " << why;
-    EXPECT_DOUBLE_EQ(r.cost, tourCost(p, r.tour)) << name;
-    // No tour beats a proven optimum or lower bound.
-    EXPECT_GE(r.cost, 0.9 * best.at(name)) << name;
+    const RawCheck check = checkAgainstFile(kSop + name + ".sop", r.tour);
+    EXPECT_TRUE(check.ok) << name << ": " << check.why;
+    EXPECT_DOUBLE_EQ(r.cost, check.cost) << name;
+    // No tour beats a proven optimum or a lower bound.
+    EXPECT_GE(r.cost, bound.at(name) - 1e-9) << name;
   }
 }
 
@@ -214,12 +271,28 @@ TEST(TspPcWarmStart, NeverWorseThanTheStartingTour) {
     std::vector<int> bad = first.tour;
     std::swap(bad[1], bad[2]);
     std::reverse(bad.begin() + 1, bad.end());
+    // Reversed, the tour visits a higher group before a lower one: infeasible.
+    const auto groups = testing::randomGroups(m, seed);
+    ASSERT_NE(*std::min_element(groups.begin(), groups.end()), *std::max_element(groups.begin(), groups.end()));
     const TspPcResult ignored = TspPcSolver(o).solve(p, &bad);
     EXPECT_TRUE(ignored.feasible());
-    if (!isFeasibleTour(p, bad)) {
-      EXPECT_NE(ignored.reason.find("warm start ignored"), std::string::npos);
-    }
+    EXPECT_NE(ignored.reason.find("warm start ignored"), std::string::npos) << ignored.reason;
   }
+}
+
+TEST(TspPcSolver, TheDefaultBudgetIsAKickCountNotAClock) {
+  // A mission's choices may not depend on the machine's load: by default the
+  // search stops after a fixed number of kicks and never reads the clock.
+  const TspPcOptions defaults;
+  EXPECT_GE(defaults.max_iterations, 0);
+  EXPECT_EQ(defaults.time_limit, 0.0);
+  const SopProblem p = groupedTargetsProblem(testing::euclideanLikeCosts(61, 4), testing::randomGroups(60, 4));
+  const TspPcResult a = TspPcSolver().solve(p), b = TspPcSolver().solve(p);
+  EXPECT_EQ(a.iterations, defaults.max_iterations);
+  EXPECT_EQ(a.tour, b.tour);
+  TspPcOptions unbounded;
+  unbounded.max_iterations = -1;
+  EXPECT_THROW(TspPcSolver{unbounded}, InputError);
 }
 
 TEST(TspPcSolver, SameSeedSameTour) {
@@ -292,6 +365,19 @@ TEST(TsplibSop, MalformedFilesNameTheLine) {
   expect(head + "EDGE_WEIGHT_SECTION\n3\n0 0 0\n-1 0 -5\n-1 -1 0\nEOF\n", "negative");
   expect("TYPE: SOP\nDIMENSION: 3\nFOO: 1\n", "bad.sop:3: unknown TSPLIB keyword 'FOO'");
   EXPECT_THROW(readTsplibSop("/nonexistent.sop"), InputError);
+  expect(head + "EDGE_WEIGHT_SECTION\n3\n0 99999999999999999999 0\n-1 0 0\n-1 -1 0\nEOF\n", "bad.sop:8: the weight 99999999999999999999 does not fit in 64 bits");
+  expect(head + "EDGE_WEIGHT_SECTION\n3\n0 9000000000000000000 0\n-1 0 0\n-1 -1 0\nEOF\n", "too large");
+  expect("NAME: t\nTYPE: SOP\nDIMENSION: 100000000\n", "bad.sop:3: DIMENSION 100000000 is beyond");
+  // A precedence cycle names the file (not the NAME: field).
+  expect("NAME: cyc\nTYPE: SOP\nDIMENSION: 4\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: FULL_MATRIX\n"
+         "EDGE_WEIGHT_SECTION\n4\n0 1 1 1\n-1 0 -1 1\n-1 -1 0 1\n-1 -1 -1 0\nEOF\n",
+         "bad.sop: cyclic");
+  try {
+    readTsplibSop(kSop.empty() ? "/" : "/tmp");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
   // A valid 3-node file: 1 -> 2 -> 3.
   const SopProblem ok = parseTsplibSop(head + "EDGE_WEIGHT_SECTION\n3\n0 4 9\n-1 0 5\n-1 -1 0\nEOF\n", "ok.sop");
   EXPECT_EQ(TspPcSolver().solve(ok).cost, 9.0);

@@ -1,5 +1,6 @@
 #pragma once
-// Random SOP instances for solver tests and benchmarks.
+// Random SOP instances shaped like the mission's target-selection problem,
+// for solver tests and benchmarks (part of the skills test fixtures).
 
 #include <cmath>
 #include <random>
