@@ -40,13 +40,14 @@ find_package(PCL 1.10 REQUIRED COMPONENTS common io surface)
 find_package(octomap REQUIRED)
 
 # Where tests and benchmarks find the shared, read-only test data (../shared/data).
-set(TROLLEYBOT_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test data")
+set(TROLLEYBOT_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test data")
 
 add_subdirectory(common)
 add_subdirectory(bt)
 add_subdirectory(world_model)
 add_subdirectory(skills)
 add_subdirectory(hw)
+add_subdirectory(eval)
 add_subdirectory(apps)
 
 if(TROLLEYBOT_BUILD_TESTS)

@@ -7,9 +7,15 @@
 
 #include "apps/cli_args.h"
 #include "apps/params.h"
-#include "apps/segmentation_eval.h"
+#include "eval/segmentation_eval.h"
 
 namespace trolleybot::apps {
+
+using eval::median;
+using eval::SegmentationCounts;
+using eval::SegmentationEvalOptions;
+using eval::evaluateSegmentation;
+using eval::writeSegmentationPng;
 
 namespace {
 const char* kEvalHelp =

@@ -9,7 +9,7 @@
 
 #include "apps/cli_args.h"
 #include "apps/params.h"
-#include "apps/segmentation_eval.h"
+#include "eval/segmentation_eval.h"
 #include "hw/sim/render.h"
 #include "hw/sim/simulator.h"
 #include "hw/sim/sweep.h"
@@ -19,6 +19,12 @@
 #include "world_model/occupancy_map.h"
 
 namespace trolleybot::apps {
+
+using eval::median;
+using eval::SegmentationCounts;
+using eval::SegmentationEvalOptions;
+using eval::evaluateSegmentation;
+using eval::writeSegmentationPng;
 
 namespace {
 

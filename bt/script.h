@@ -18,7 +18,7 @@ namespace trolleybot::bt {
 /// A script syntax error; `column` is 1-based.
 class ScriptError : public std::runtime_error {
  public:
-  ScriptError(const std::string& what, int column) : std::runtime_error(what), column(column) {}
+  ScriptError(const std::string& what, int at_column) : std::runtime_error(what), column(at_column) {}
   int column;
 };
 

@@ -126,8 +126,8 @@ class SyncActionNode : public LeafNode {
 /// An exception escaping a node's tick, with the path of the node it escaped.
 class NodeExecutionError : public RuntimeError {
  public:
-  NodeExecutionError(const std::string& path, const std::string& what)
-      : RuntimeError(path + ": " + what), path(path) {}
+  NodeExecutionError(const std::string& node_path, const std::string& what)
+      : RuntimeError(node_path + ": " + what), path(node_path) {}
   std::string path;
 };
 

@@ -3,5 +3,5 @@ add_library(trolleybot_common
   text.cpp
   geometry.cpp
   yaml_node.cpp)
-target_include_directories(trolleybot_common PUBLIC ${CMAKE_SOURCE_DIR})
+target_include_directories(trolleybot_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trolleybot_common PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)

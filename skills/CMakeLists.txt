@@ -3,4 +3,6 @@ add_library(trolleybot_skills
   target_options.cpp
   tsp_pc_solver.cpp
   tsplib_sop.cpp)
-target_link_libraries(trolleybot_skills PUBLIC trolleybot_world_model trolleybot_common)
+# Target selection will read the hybrid map; PRIVATE so that world_model's
+# dependencies (PCL, OpenCV) do not reach every user of skills.
+target_link_libraries(trolleybot_skills PUBLIC trolleybot_common PRIVATE trolleybot_world_model)

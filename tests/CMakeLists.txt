@@ -6,10 +6,10 @@ function(trolleybot_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     TROLLEYBOT_SHARED_DATA="${TROLLEYBOT_SHARED_DATA}"
-    TROLLEYBOT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    TROLLEYBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -46,5 +46,10 @@ trolleybot_test(bt_test
   LIBS trolleybot_bt)
 
 trolleybot_test(world_model_test
-  SOURCES world_model/cloud_segmenter_test.cpp world_model/object_proposals_test.cpp world_model/occupancy_map_test.cpp
-  LIBS trolleybot_app trolleybot_world_model)
+  SOURCES
+    world_model/cloud_segmenter_test.cpp
+    world_model/object_proposals_test.cpp
+    world_model/occupancy_map_test.cpp
+    world_model/segmentation_stages_test.cpp
+  LIBS trolleybot_eval trolleybot_world_model ${OpenCV_LIBS})
+target_include_directories(world_model_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

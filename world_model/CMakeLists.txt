@@ -1,5 +1,9 @@
 add_library(trolleybot_world_model
   cloud_segmenter.cpp
+  ground_ceiling.cpp
+  organize_cloud.cpp
+  range_image.cpp
+  wall_separation.cpp
   object_proposals.cpp
   occupancy_map.cpp
   options.cpp)

@@ -53,7 +53,7 @@ class Thrower : public SyncActionNode {
 };
 
 inline BehaviorTreeFactory& factory() {
-  static BehaviorTreeFactory f = [] {
+  static BehaviorTreeFactory shared = [] {
     BehaviorTreeFactory f;
     f.registerNodeType<AsyncAction>("AsyncAction");
     f.registerNodeType<Thrower>("Thrower");
@@ -66,7 +66,7 @@ inline BehaviorTreeFactory& factory() {
     f.registerScriptingEnum("BLUE", 3);
     return f;
   }();
-  return f;
+  return shared;
 }
 
 /// A loaded tree and its clock.

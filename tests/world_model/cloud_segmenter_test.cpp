@@ -7,7 +7,7 @@
 #include <limits>
 #include <random>
 
-#include "apps/segmentation_eval.h"
+#include "eval/segmentation_eval.h"
 #include "common/errors.h"
 #include "hw/sim/simulator.h"
 #include "hw/sim/world_io.h"
@@ -118,19 +118,19 @@ TEST(CloudSegmenter, FloorAfterAStepIsANewGroundCluster) {
 
 hw::sim::World roomWith(const std::function<void(hw::sim::World&)>& add) { return testing::walledRoom(add); }
 
-apps::SegmentationCounts scoreAt(const hw::sim::World& w, const Pose2& pose) {
+eval::SegmentationCounts scoreAt(const hw::sim::World& w, const Pose2& pose) {
   hw::sim::SimOptions o;
   hw::sim::World world = w;
   world.start = pose;
   hw::sim::Simulator sim(world, o, 1);
-  apps::SegmentationCounts c;
+  eval::SegmentationCounts c;
   c.add(*sim.lastScan(), segmenter().segment(sim.lastScan()->scan));
   return c;
 }
 
 TEST(CloudSegmenter, TwoCeilingHeightsGiveTwoLevels) {
-  const hw::sim::World w = roomWith([](hw::sim::World& w) {
-    w.ceiling_regions.push_back({rectanglePolygon({6, 0}, {12, 8}), 4.5});
+  const hw::sim::World w = roomWith([](hw::sim::World& room) {
+    room.ceiling_regions.push_back({rectanglePolygon({6, 0}, {12, 8}), 4.5});
   });
   hw::sim::World world = w;
   world.start = {5.0, 4.0, 0.0};
@@ -141,17 +141,17 @@ TEST(CloudSegmenter, TwoCeilingHeightsGiveTwoLevels) {
   EXPECT_NEAR(r.h_ceiling.levels.back(), 4.5, 0.05);
   EXPECT_NEAR(r.h_ceiling.heightAt({3.0, 4.0}), 3.0, 0.05);
   EXPECT_NEAR(r.h_ceiling.heightAt({9.0, 4.0}), 4.5, 0.05);
-  apps::SegmentationCounts c;
+  eval::SegmentationCounts c;
   c.add(*sim.lastScan(), r);
   EXPECT_GT(c.removalRecall(), 0.97);
   EXPECT_GT(c.removalPrecision(), 0.97);
 }
 
 TEST(CloudSegmenter, PillarInFrontOfAWallIsNotAWall) {
-  const hw::sim::World w = roomWith([](hw::sim::World& w) {
-    w.solids.push_back(hw::sim::Prism::cylinder({7.5, 4.0}, 0.3, 0.0, hw::sim::kToCeiling, PointClass::kPillar));
+  const hw::sim::World w = roomWith([](hw::sim::World& room) {
+    room.solids.push_back(hw::sim::Prism::cylinder({7.5, 4.0}, 0.3, 0.0, hw::sim::kToCeiling, PointClass::kPillar));
   });
-  const apps::SegmentationCounts c = scoreAt(w, {4.0, 4.0, 0.0});
+  const eval::SegmentationCounts c = scoreAt(w, {4.0, 4.0, 0.0});
   ASSERT_GT(c.pillar_truth, 200);
   EXPECT_GT(c.pillarsKept(), 0.9);
   EXPECT_GT(c.wallPrecision(), 0.95);
@@ -159,8 +159,8 @@ TEST(CloudSegmenter, PillarInFrontOfAWallIsNotAWall) {
 }
 
 TEST(CloudSegmenter, TrolleyNearAWallIsNonArchitectural) {
-  const hw::sim::World w = roomWith([](hw::sim::World& w) { w.trolleys.push_back({{9.0, 7.1, 0.0}}); });
-  const apps::SegmentationCounts c = scoreAt(w, {6.0, 5.0, 0.5});
+  const hw::sim::World w = roomWith([](hw::sim::World& room) { room.trolleys.push_back({{9.0, 7.1, 0.0}}); });
+  const eval::SegmentationCounts c = scoreAt(w, {6.0, 5.0, 0.5});
   ASSERT_GT(c.trolley_truth, 100);
   EXPECT_GT(c.trolleysKept(), 0.98);
 }
@@ -170,7 +170,7 @@ TEST(CloudSegmenter, FloorStripBeforeANearWallIsGround) {
   // 1.0 m): the floor between the robot and the wall is a strip of two to
   // four rows, too short for any column window.
   const hw::sim::World w = roomWith([](hw::sim::World&) {});
-  const apps::SegmentationCounts c = scoreAt(w, {1.5, 4.0, M_PI});
+  const eval::SegmentationCounts c = scoreAt(w, {1.5, 4.0, M_PI});
   ASSERT_GT(c.floor_ceiling_truth, 10000);
   EXPECT_GT(c.removalRecall(), 0.99);
   EXPECT_GT(c.removalPrecision(), 0.98);
@@ -217,7 +217,7 @@ TEST(CloudSegmenter, HigherCeilingSeenUnderALintelIsACeiling) {
   EXPECT_TRUE(hasLevel(5.0));
   EXPECT_NEAR(r.h_ceiling.heightAt({3.0, 4.0}), 3.0, 0.05);
   EXPECT_NEAR(r.h_ceiling.heightAt({10.0, 4.0}), 5.0, 0.05);
-  apps::SegmentationCounts c;
+  eval::SegmentationCounts c;
   c.add(*sim.lastScan(), r);
   EXPECT_GT(c.removalRecall(), 0.99);
   // The pillar in the hall stands in front of the hall's ceiling strip: with
@@ -231,7 +231,7 @@ TEST(CloudSegmenter, TrolleyUnderALintelIsNonArchitectural) {
   // polygon of the wall above the opening; along its beams it is not on that
   // wall (the beams between it and the lintel pass through the opening).
   const hw::sim::World w = roomAndHall(true);
-  const apps::SegmentationCounts with = scoreAt(w, {3.0, 4.0, 0.0});
+  const eval::SegmentationCounts with = scoreAt(w, {3.0, 4.0, 0.0});
   ASSERT_GT(with.trolley_truth, 300);
   EXPECT_GT(with.trolleysKept(), 0.98);
   EXPECT_GT(with.wallRecall(), 0.9);
@@ -241,7 +241,7 @@ TEST(CloudSegmenter, TrolleyUnderALintelIsNonArchitectural) {
   hw::sim::World world = w;
   world.start = {3.0, 4.0, 0.0};
   hw::sim::Simulator sim(world, hw::sim::SimOptions{}, 1);
-  apps::SegmentationCounts without;
+  eval::SegmentationCounts without;
   without.add(*sim.lastScan(), CloudSegmenter(o).segment(sim.lastScan()->scan));
   EXPECT_LT(without.trolleysKept(), 0.9);
 }
@@ -249,8 +249,8 @@ TEST(CloudSegmenter, TrolleyUnderALintelIsNonArchitectural) {
 TEST(CloudSegmenter, TrolleyDeckRightInFrontIsNotFloor) {
   // The deck (0.10-0.15 m) of a trolley 1 m ahead fills the lowest beams like
   // floor after a step, but is far smaller than a step onto another floor.
-  const hw::sim::World w = roomWith([](hw::sim::World& w) { w.trolleys.push_back({{5.3, 4.0, M_PI / 2}}); });
-  const apps::SegmentationCounts c = scoreAt(w, {4.0, 4.0, 0.0});
+  const hw::sim::World w = roomWith([](hw::sim::World& room) { room.trolleys.push_back({{5.3, 4.0, M_PI / 2}}); });
+  const eval::SegmentationCounts c = scoreAt(w, {4.0, 4.0, 0.0});
   ASSERT_GT(c.trolley_truth, 300);
   EXPECT_GT(c.trolleysKept(), 0.98);
 }
@@ -375,13 +375,13 @@ TEST(CloudSegmenterOptions, InvalidOptionsAreRejected) {
 // evaluation, `trolleybot eval segmentation`, is in docs/segmentation.md).
 
 TEST(SegmentationQuality, FixedSeedRoutesMeetTheTargets) {
-  apps::SegmentationEvalOptions o;
+  eval::SegmentationEvalOptions o;
   o.worlds = {"office", "terminal"};
   o.scans_per_world = 12;
   o.scan_period = 4.0;
   o.seed = 1;
   o.verbose = false;
-  const apps::SegmentationCounts c = apps::evaluateSegmentation(o, CloudSegmenterOptions{});
+  const eval::SegmentationCounts c = eval::evaluateSegmentation(o, CloudSegmenterOptions{});
   EXPECT_EQ(c.scans, 24);
   ASSERT_GT(c.pillar_truth, 1000);
   ASSERT_GT(c.trolley_truth, 500);

@@ -9,7 +9,7 @@
 #include "hw/sim/simulator.h"
 #include "world_model/cloud_segmenter.h"
 
-namespace trolleybot::apps {
+namespace trolleybot::eval {
 
 struct SegmentationCounts {
   long floor_ceiling_truth = 0, removed = 0, removed_correct = 0;
@@ -61,4 +61,4 @@ SegmentationCounts evaluateSegmentation(const SegmentationEvalOptions& options,
                                         const world_model::CloudSegmenterOptions& segmenter,
                                         std::vector<world_model::SegmentedScan::Timings>* timings = nullptr);
 
-}  // namespace trolleybot::apps
+}  // namespace trolleybot::eval

@@ -1,4 +1,4 @@
-#include "apps/segmentation_eval.h"
+#include "eval/segmentation_eval.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -9,7 +9,7 @@
 #include "hw/sim/sweep.h"
 #include "hw/sim/world_io.h"
 
-namespace trolleybot::apps {
+namespace trolleybot::eval {
 
 using hw::sim::PointClass;
 using world_model::SegmentClass;
@@ -142,4 +142,4 @@ SegmentationCounts evaluateSegmentation(const SegmentationEvalOptions& options,
   return total;
 }
 
-}  // namespace trolleybot::apps
+}  // namespace trolleybot::eval
