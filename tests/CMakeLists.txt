@@ -13,6 +13,25 @@ function(trolleybot_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# The layering test reads every target's direct links from this file.
+set(_graph "")
+foreach(t trolleybot_common trolleybot_bt trolleybot_world_model trolleybot_skills trolleybot_hw trolleybot_sim trolleybot_eval trolleybot_app)
+  if(TARGET ${t})
+    get_target_property(_type ${t} TYPE)
+    if(_type STREQUAL "INTERFACE_LIBRARY")
+      string(APPEND _graph "${t}: $<TARGET_PROPERTY:${t},INTERFACE_LINK_LIBRARIES>\n")
+    else()
+      string(APPEND _graph "${t}: $<TARGET_PROPERTY:${t},LINK_LIBRARIES>\n")
+    endif()
+  endif()
+endforeach()
+file(GENERATE OUTPUT "${PROJECT_BINARY_DIR}/link_graph.txt" CONTENT "${_graph}")
+
+trolleybot_test(layering_test
+  SOURCES layering_test.cpp
+  LIBS trolleybot_common)
+target_compile_definitions(layering_test PRIVATE TROLLEYBOT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
 trolleybot_test(common_test
   SOURCES common/geometry_test.cpp common/yaml_node_test.cpp
   LIBS trolleybot_common)
