@@ -6,7 +6,12 @@ add_library(trolleybot_app
   sim_commands.cpp
   tsp_commands.cpp)
 target_link_libraries(trolleybot_app PUBLIC trolleybot_eval trolleybot_bt trolleybot_sim trolleybot_skills trolleybot_world_model trolleybot_common)
-target_compile_definitions(trolleybot_app PRIVATE TROLLEYBOT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
 
 add_executable(trolleybot trolleybot.cpp)
 target_link_libraries(trolleybot PRIVATE trolleybot_app)
+target_compile_definitions(trolleybot PRIVATE TROLLEYBOT_VERSION="${PROJECT_VERSION}")
+
+include(GNUInstallDirs)
+install(TARGETS trolleybot RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/config/params.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/trolleybot/config)

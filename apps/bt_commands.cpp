@@ -11,47 +11,19 @@ namespace trolleybot::apps {
 
 namespace {
 
-const char* kBtHelp =
-    "usage: trolleybot bt <command> [options]\n"
-    "\n"
-    "The behavior-tree engine (BehaviorTree.CPP v4 XML and semantics).\n"
-    "\n"
-    "commands:\n"
-    "  run FILE.xml [--tree ID] [--max-ticks N] [--tick-ms MS] [--trace] [--log FILE.btlog]\n"
-    "      Loads a tree of built-in nodes and ticks it on a simulated clock (advanced by MS,\n"
-    "      default 10, after every RUNNING tick) until it is no longer RUNNING or N ticks\n"
-    "      (default 10000) pass. --trace prints every transition as '[time] path: OLD -> NEW'.\n"
-    "      Then prints 'status: SUCCESS|FAILURE|RUNNING', 'ticks: N' and the root blackboard\n"
-    "      as one JSON line 'blackboard: {...}'. Exit 0 on SUCCESS, 1 on FAILURE or still\n"
-    "      RUNNING (or an exception in a node), 2 on a load error. --log writes a Groot2 .btlog.\n"
-    "  models\n"
-    "      Prints the TreeNodesModel XML of every registered node (a palette for Groot2).\n";
-
-}  // namespace
-
-int runBtCommand(const std::vector<std::string>& args) {
-  if (auto code = helpRequested(args, kBtHelp)) return *code;
-  const std::string cmd = args[0];
-  const std::vector<std::string> rest(args.begin() + 1, args.end());
+int btModels(const CliArgs&) {
   bt::BehaviorTreeFactory factory;
-  if (cmd == "models") {
-    CliArgs a(rest, {}, {});
-    std::fputs(factory.treeNodesModelXml(true).c_str(), stdout);
-    return 0;
-  }
-  if (cmd != "run") throw InputError("trolleybot bt", "unknown command '" + cmd + "' (see trolleybot bt --help)");
-  CliArgs a(rest, {"--tree", "--max-ticks", "--tick-ms", "--log"}, {"--trace"});
-  if (a.positional().size() != 1) throw InputError("trolleybot bt run", "expects one FILE.xml");
+  std::fputs(factory.treeNodesModelXml(true).c_str(), stdout);
+  return 0;
+}
+
+int btRun(const CliArgs& a) {
+  bt::BehaviorTreeFactory factory;
   const int max_ticks = a.getInt("--max-ticks", 10000, 1, 1000000000);
   const double tick_ms = a.getDouble("--tick-ms", 10.0, 0.0, 1e9);
+  if (a.has("--log")) prepareOutputFile("--log", a.get("--log"), {".btlog"});
   SimClock clock;
-  bt::Tree tree;
-  try {
-    tree = factory.createTreeFromFile(a.positional()[0], a.get("--tree"), nullptr, &clock);
-  } catch (const bt::TreeLoadError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 2;
-  }
+  bt::Tree tree = factory.createTreeFromFile(a.positional()[0], a.get("--tree"), nullptr, &clock);
   std::unique_ptr<bt::ConsoleLogger> console;
   if (a.flag("--trace")) console = std::make_unique<bt::ConsoleLogger>(tree, stdout);
   std::unique_ptr<bt::FileLogger2> file_log;
@@ -78,7 +50,7 @@ int runBtCommand(const std::vector<std::string>& args) {
     }
     code = status == bt::NodeStatus::SUCCESS ? 0 : 1;
   } catch (const bt::NodeExecutionError& e) {
-    std::fprintf(stderr, "error: exception in %s\n", e.what());
+    std::fprintf(stderr, "trolleybot bt run: error: exception in %s\n", e.what());
     status = bt::NodeStatus::FAILURE;
     code = 1;
   }
@@ -87,6 +59,34 @@ int runBtCommand(const std::vector<std::string>& args) {
   std::printf("ticks: %d\n", ticks);
   std::printf("blackboard: %s\n", tree.rootBlackboard()->toJson().c_str());
   return code;
+}
+
+}  // namespace
+
+int runBtCommand(const std::vector<std::string>& args) {
+  static const CommandGroup group{
+      "bt",
+      "The behavior-tree engine (BehaviorTree.CPP v4 XML and semantics).",
+      {{CommandSpec{"bt run", "FILE.xml", "load a tree of built-in nodes and tick it on a simulated clock",
+                    "Ticks the tree, advancing the simulated clock by MS after every RUNNING tick, until it\n"
+                    "is no longer RUNNING or N ticks pass. Prints 'status: SUCCESS|FAILURE|RUNNING',\n"
+                    "'ticks: N' and the root blackboard as one JSON line 'blackboard: {...}'.\n"
+                    "Exit 0 on SUCCESS, 1 on FAILURE, still RUNNING or an exception in a node, 2 on a\n"
+                    "load error (file, line, node path). --log writes a Groot2 .btlog file.",
+                    1, 1,
+                    {{"--tree", "ID", "the tree to run (default: main_tree_to_execute, or the only tree)"},
+                     {"--max-ticks", "N", "stop after N ticks (default 10000)"},
+                     {"--tick-ms", "MS", "simulated milliseconds between ticks (default 10)"},
+                     {"--trace", "", "print every transition as '[time] path: OLD -> NEW'"},
+                     {"--log", "FILE.btlog", "write the transitions for Groot2"}}},
+        &btRun},
+       {CommandSpec{"bt models", "", "print the TreeNodesModel XML of every registered node",
+                    "The palette Groot2 reads: every node ID with its ports, types, defaults and\n"
+                    "descriptions, on standard output.",
+                    0, 0, {}},
+        &btModels}},
+      ""};
+  return group.run(args);
 }
 
 }  // namespace trolleybot::apps

@@ -18,28 +18,17 @@ using eval::evaluateSegmentation;
 using eval::writeSegmentationPng;
 
 namespace {
-const char* kEvalHelp =
-    "usage: trolleybot eval segmentation [--worlds office,terminal] [--scans N] [--every S] [--seed K]\n"
-    "                                    [--params FILE] [--set KEY=VALUE] [--kdtree] [--png DIR]\n"
-    "\n"
-    "Drives an oracle sweep through generated worlds and segments one scan every S s of\n"
-    "the route (default 2; N per world, default 60), then prints per-class precision and\n"
-    "recall against the simulator's point labels and the median time of each stage.\n"
-    "--png DIR also writes DIR/segmentation_<world>.png, one segmented scan of each route.\n";
 
-}  // namespace
-
-int runEvalCommand(const std::vector<std::string>& args) {
-  if (auto code = helpRequested(args, kEvalHelp)) return *code;
-  if (args[0] != "segmentation") throw InputError("trolleybot eval", "unknown evaluation '" + args[0] + "'");
-  CliArgs a({args.begin() + 1, args.end()}, {"--worlds", "--scans", "--every", "--seed", "--params", "--set", "--png"}, {"--kdtree"});
+int evalSegmentation(const CliArgs& a) {
   SegmentationEvalOptions o;
   o.scans_per_world = a.getInt("--scans", 60, 1, 100000);
   o.seed = static_cast<uint64_t>(a.getInt("--seed", 1, 0, 1 << 30));
   o.scan_period = a.getDouble("--every", o.scan_period, 0.1, 100.0);
   if (a.has("--png")) {
     o.png_dir = a.get("--png");
-    std::filesystem::create_directories(o.png_dir);
+    std::error_code ec;
+    std::filesystem::create_directories(o.png_dir, ec);
+    if (ec || !std::filesystem::is_directory(o.png_dir)) throw InputError("--png", "cannot create the folder '" + o.png_dir + "'");
   }
   if (a.has("--worlds")) {
     o.worlds.clear();
@@ -48,12 +37,11 @@ int runEvalCommand(const std::vector<std::string>& args) {
       if (w != "office" && w != "terminal") throw InputError("--worlds", "unknown world '" + w + "'; expected office or terminal");
       o.worlds.push_back(w);
     }
+    if (o.worlds.empty()) throw InputError("--worlds", "names no world; expected office, terminal or office,terminal");
   }
-  const Params p = loadParams(a.get("--params", defaultParamsPath()), a.all("--set"));
-  world_model::CloudSegmenterOptions seg;
-  seg.ground_ceiling = p.world_model.ground_ceiling;
-  seg.wall_separator = p.world_model.wall_separator;
-  seg.kdtree_membership = a.flag("--kdtree");
+  const Params p = loadParams(a.get("--params"), a.all("--set"));
+  world_model::CloudSegmenterOptions seg = p.world_model.segmentation;
+  if (a.flag("--kdtree")) seg.kdtree_membership = true;
   std::vector<world_model::SegmentedScan::Timings> t;
   const SegmentationCounts c = evaluateSegmentation(o, seg, &t);
   std::printf("\n%s\n%s", c.table().c_str(), c.confusionTable().c_str());
@@ -70,6 +58,30 @@ int runEvalCommand(const std::vector<std::string>& args) {
               "membership %.2f)\n",
               median(total), median(ri), median(gc), median(ct), median(pg), median(mb));
   return 0;
+}
+
+}  // namespace
+
+int runEvalCommand(const std::vector<std::string>& args) {
+  std::vector<OptionDoc> options{
+      {"--worlds", "LIST", "office, terminal or office,terminal (default both)"},
+      {"--scans", "N", "scans per world (default 60)"},
+      {"--every", "S", "one scan every S s of the route (default 2)"},
+      {"--seed", "K", "world and noise seed (default 1)"},
+      {"--kdtree", "", "wall membership by the paper's KD-tree instead of the raster"},
+      {"--png", "DIR", "also write DIR/segmentation_<world>.png, one segmented scan of each route"}};
+  for (auto& o : parameterOptions()) options.push_back(o);
+  static const CommandGroup group{
+      "eval",
+      "Evaluations against the simulator's ground truth.",
+      {{CommandSpec{"eval segmentation", "", "cloud segmentation quality against the simulator's point labels",
+                    "Drives an oracle sweep through generated worlds and segments one scan every S s of the\n"
+                    "route, then prints per-class precision and recall, the confusion table and the median\n"
+                    "time of each stage.",
+                    0, 0, options},
+        &evalSegmentation}},
+      ""};
+  return group.run(args);
 }
 
 }  // namespace trolleybot::apps

@@ -1,13 +1,36 @@
 #include "apps/params.h"
 
-#include <cstdlib>
+#include <sstream>
 
 #include "common/yaml_node.h"
 
 namespace trolleybot::apps {
 
+void writeDefaultParams(std::ostream& os) {
+  os << "# trolleybot parameters. Defaults follow the paper (Gao et al., Table I and\n"
+        "# Sec. V); every key is checked on load: an unknown key or an out-of-range\n"
+        "# value stops the program with the file, line and key. Override one value per\n"
+        "# run with `--set section.key=value` (e.g. --set world_model.wall_separator.lambda1=0.85).\n"
+        "# Written by `trolleybot params` from the options' declarations; edit a copy\n"
+        "# and pass it with --params FILE.\n\n";
+  const Params defaults;
+  os << "world_model:\n";
+  world_model::worldModelOptionTable().write(defaults.world_model, os, 2);
+  os << "\nskills:\n";
+  skills::skillsOptionTable().write(defaults.skills, os, 2);
+  os << "\nsim:\n";
+  hw::sim::simOptionTable().write(defaults.sim, os, 2);
+}
+
 Params loadParams(const std::string& path, const std::vector<std::string>& overrides) {
-  YamlNode root = YamlNode::loadFile(path);
+  YamlNode root;
+  if (path.empty()) {
+    std::ostringstream text;
+    writeDefaultParams(text);
+    root = YamlNode::loadString(text.str(), "<built-in parameters>");
+  } else {
+    root = YamlNode::loadFile(path);
+  }
   if (!root.isMap()) root.fail("a parameter file must be a mapping");
   for (const auto& o : overrides) {
     const size_t eq = o.find('=');
@@ -20,11 +43,6 @@ Params loadParams(const std::string& path, const std::vector<std::string>& overr
   if (auto n = root.find("skills")) p.skills = skills::loadSkillsOptions(*n);
   if (auto n = root.find("sim")) p.sim = hw::sim::loadSimOptions(*n);
   return p;
-}
-
-std::string defaultParamsPath() {
-  if (const char* env = std::getenv("TROLLEYBOT_PARAMS")) return env;
-  return std::string(TROLLEYBOT_CONFIG_DIR) + "/params.yaml";
 }
 
 }  // namespace trolleybot::apps

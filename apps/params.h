@@ -1,7 +1,9 @@
 #pragma once
-/// All of trolleybot's parameters, loaded from config/params.yaml plus
-/// `--set key=value` overrides, into the options struct of each module.
+/// All of trolleybot's parameters: the built-in defaults (each module's
+/// OptionTable), optionally a parameter file, then `--set key=value`
+/// overrides, into the options struct of each module.
 
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -17,12 +19,14 @@ struct Params {
   hw::sim::SimOptions sim;
 };
 
-/// Loads `path` (sections world_model, skills, sim; each optional) and applies
-/// overrides "section.key=value" in order. Throws InputError naming the file,
-/// line and key of anything unknown or out of range.
+/// Loads `path` (sections world_model, skills, sim; each optional; "" = the
+/// built-in defaults only) and applies overrides "section.key=value" in
+/// order. Throws InputError naming the file, line and key (or the --set
+/// argument) of anything unknown or out of range.
 Params loadParams(const std::string& path, const std::vector<std::string>& overrides = {});
 
-/// The params.yaml shipped with the source tree (TROLLEYBOT_CONFIG_DIR).
-std::string defaultParamsPath();
+/// The defaults as a commented parameter file (config/params.yaml is this
+/// text; `trolleybot params` prints it).
+void writeDefaultParams(std::ostream& os);
 
 }  // namespace trolleybot::apps

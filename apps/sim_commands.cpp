@@ -9,6 +9,7 @@
 
 #include "apps/cli_args.h"
 #include "apps/params.h"
+#include "common/text.h"
 #include "eval/segmentation_eval.h"
 #include "hw/sim/render.h"
 #include "hw/sim/simulator.h"
@@ -28,50 +29,15 @@ using eval::writeSegmentationPng;
 
 namespace {
 
-const char* kSimHelp =
-    "usage: trolleybot sim <command> WORLD [options]\n"
-    "\n"
-    "The built-in deterministic simulator.\n"
-    "\n"
-    "commands:\n"
-    "  render WORLD -o world.png            top-down picture: walls, obstacles, pillars, trolleys,\n"
-    "                                       dock, start, ceiling regions\n"
-    "  scan WORLD --pose x,y,yaw -o s.pcd   one LiDAR scan as an organized binary PCD (fields x y z\n"
-    "                                       label, sensor frame); --png s.png also draws it\n"
-    "  export WORLD -o world.yaml           write the world in the YAML world format\n"
-    "  sweep WORLD --out DIR [--seconds S]  oracle coverage sweep on ground truth; writes the\n"
-    "                                       trajectory, coverage map and coverage curve as PNG\n"
-    "\n"
-    "WORLD is one of:\n"
-    "  gen:office?seed=K&trolleys=N         20 m x 20 m office (rooms, corridor, furniture, pillars)\n"
-    "  gen:terminal?seed=K&trolleys=N       40 m x 100 m terminal (halls, side rooms, check-in islands)\n"
-    "  FILE.yaml                            a world file (docs/worlds.md) or a ROS map_server map\n"
-    "  FILE.png?resolution=0.05             a floor plan image (black walls, grey furniture)\n"
-    "  FILE.sdf                             a Gazebo SDF world of <box> geometry\n"
-    "  imports take &ceiling=H&trolleys=N&seed=K&furniture_height=H\n"
-    "\n"
-    "common options:\n"
-    "  --params FILE      parameter file (default: config/params.yaml)\n"
-    "  --set KEY=VALUE    override one parameter, e.g. --set sim.lidar.range_noise=0\n"
-    "  --seed K           simulator noise seed (default 1)\n";
+/// Every command that reads parameters validates all of them (and every
+/// --set key), whether or not it uses them.
+Params paramsFrom(const CliArgs& a) { return loadParams(a.get("--params"), a.all("--set")); }
 
-Params paramsFrom(const CliArgs& a) {
-  return loadParams(a.get("--params", defaultParamsPath()), a.all("--set"));
-}
+uint64_t seedFrom(const CliArgs& a) { return static_cast<uint64_t>(a.getInt("--seed", 1, 0, 1 << 30)); }
 
-std::string requireWorld(const CliArgs& a, size_t index) {
-  if (a.positional().size() <= index) throw InputError("trolleybot sim", "missing WORLD (see trolleybot sim --help)");
-  return a.positional()[index];
-}
-
-std::string requireOut(const CliArgs& a, const std::string& what) {
-  if (!a.has("-o")) throw InputError("trolleybot sim", "missing -o " + what);
-  return a.get("-o");
-}
-
-void ensureParent(const std::string& path) {
-  const auto parent = std::filesystem::path(path).parent_path();
-  if (!parent.empty()) std::filesystem::create_directories(parent);
+std::vector<OptionDoc> withParams(std::vector<OptionDoc> options) {
+  for (auto& o : parameterOptions()) options.push_back(o);
+  return options;
 }
 
 int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir, double seconds, bool quiet) {
@@ -80,27 +46,28 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
   hw::sim::World world = hw::sim::loadWorld(spec);
   std::filesystem::create_directories(out_dir);
   hw::sim::Simulator sim(world, p.sim, seed);
-  std::printf("world %s: %.0f m x %.0f m, %zu solids, %zu trolleys, reachable floor %.0f m²\n", spec.c_str(),
+  std::printf("world %s: %.0f m x %.0f m, %s, %s, reachable floor %.0f m²\n", spec.c_str(),
               (world.bounds_max - world.bounds_min).x(), (world.bounds_max - world.bounds_min).y(),
-              world.solids.size(), world.trolleys.size(), sim.coverage().reachableArea());
+              countOf(static_cast<long long>(world.solids.size()), "solid").c_str(),
+              countOf(static_cast<long long>(world.trolleys.size()), "trolley").c_str(), sim.coverage().reachableArea());
   {
     hw::sim::WorldRenderer r(sim.world());
     r.drawWorld();
     r.save(out_dir + "/world.png");
     hw::sim::WorldRenderer s(sim.world());
+    s.zoomTo(sim.pose().position(), 2.4 * p.sim.lidar.max_range);
     s.drawWorld();
     s.drawScan(*sim.lastScan());
     s.drawRobot(sim.pose(), p.sim.base);
-    s.drawTitle("one 64 x 1024 scan, coloured by ground-truth class");
+    s.drawTitle("the first " + std::to_string(p.sim.lidar.rows) + " x " + std::to_string(p.sim.lidar.cols) +
+                " scan around the robot, points coloured by ground-truth class");
     s.save(out_dir + "/scan.png");
     hw::sim::writeScanPcd(*sim.lastScan(), out_dir + "/scan.pcd");
   }
-  // Hybrid map I along the way: one scan a second segmented (walls vs
-  // non-architectural parts) and clustered into object proposals.
-  world_model::CloudSegmenterOptions seg_options;
-  seg_options.ground_ceiling = p.world_model.ground_ceiling;
-  seg_options.wall_separator = p.world_model.wall_separator;
-  const world_model::CloudSegmenter segmenter(seg_options);
+  // The hybrid map's first stages along the way: one scan a second segmented
+  // (walls vs non-architectural parts), clustered into object proposals and
+  // inserted into the occupancy map.
+  const world_model::CloudSegmenter segmenter(p.world_model.segmentation);
   const world_model::ObjectProposalExtractor extractor(p.world_model.proposals);
   world_model::OccupancyMap occupancy(p.world_model.occupancy);
   std::vector<double> seg_ms, obj_ms, occ_ms;
@@ -129,8 +96,7 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
         }
       (at_trolley ? proposal_at_trolley : proposal_elsewhere).push_back(c);
     }
-    if (seg_ms.size() == 10) writeSegmentationPng(s, seg, "one scan: P_walls blue, P_non_arch green, W_contour outlines",
-                                                  out_dir + "/segmentation.png");
+    if (seg_ms.size() == 10) writeSegmentationPng(s, seg, "one segmented scan (the 10th)", out_dir + "/segmentation.png");
     if (!quiet && s.clock().now() >= next_print) {
       std::printf("  t = %6.0f s   coverage %5.1f %%   control steps %zu   collisions %zu   proposals %zu\n",
                   s.clock().now(), 100.0 * s.coverage().fraction(), s.trajectory().size(), s.collisions().size(),
@@ -143,11 +109,11 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
   {
     hw::sim::WorldRenderer h(sim.world());
     h.drawWorld();
-    h.drawPoints(wall_points, {230, 120, 30}, 1);
+    h.drawPoints(wall_points, {230, 120, 30}, 1, "P_walls (every 8th point of every scan)");
     h.drawTrolleys(sim.trolleys());
-    h.drawPoints(proposal_elsewhere, {0, 0, 220}, 4);
-    h.drawPoints(proposal_at_trolley, {0, 160, 0}, 4);
-    h.drawTitle("P_walls of all scans; proposals: green at a trolley, red not");
+    h.drawPoints(proposal_elsewhere, {0, 0, 220}, 4, "proposal not at a trolley");
+    h.drawPoints(proposal_at_trolley, {0, 160, 0}, 4, "proposal at a trolley");
+    h.drawTitle("the hybrid map's walls and object proposals after the sweep");
     h.save(out_dir + "/hybrid_map.png");
   }
   const world_model::OccupancyGrid2D& grid = occupancy.project();
@@ -163,10 +129,10 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
         if (c == world_model::Cell::kOccupied) occupied_cells.push_back(grid.center(ix, iy));
       }
     for (const auto& f : frontiers) frontier_cells.insert(frontier_cells.end(), f.cells.begin(), f.cells.end());
-    o.drawPoints(free_cells, {200, 235, 200}, 1);
-    o.drawPoints(occupied_cells, {40, 40, 40}, 1);
-    o.drawPoints(frontier_cells, {0, 0, 230}, 2);
-    o.drawTitle("M_o: free green, occupied black, frontiers red");
+    o.drawPoints(free_cells, {200, 235, 200}, 1, "M_o free");
+    o.drawPoints(occupied_cells, {40, 40, 40}, 1, "M_o occupied");
+    o.drawPoints(frontier_cells, {0, 0, 230}, 2, "frontier");
+    o.drawTitle("the occupancy map M_o and its frontiers after the sweep");
     o.save(out_dir + "/occupancy.png");
   }
   double length = 0.0;
@@ -177,27 +143,31 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
   m.drawCoverage(sim.coverage());
   m.drawTrajectory(sim.trajectory());
   m.drawRobot(sim.pose(), p.sim.base);
-  m.drawTitle("oracle sweep: seen floor (green) and trajectory (blue)");
+  m.drawTitle("oracle sweep: the floor the LiDAR saw and the trajectory");
   m.save(out_dir + "/sweep.png");
   hw::sim::writeCoveragePlot({{"oracle sweep (knows the map)", sim.coverage().series()}},
                              "ground-truth coverage of reachable floor", out_dir + "/coverage.png");
+  const size_t proposals = proposal_at_trolley.size() + proposal_elsewhere.size();
   std::ofstream report(out_dir + "/report.md");
   report << "# trolleybot simulator demo\n\n"
          << "- world: `" << spec << "`\n"
-         << "- reachable floor: " << sim.coverage().reachableArea() << " m²\n"
-         << "- coverage: " << 100.0 * r.coverage << " % after " << r.time << " s simulated\n"
-         << "- path length: " << length << " m, goals: " << r.goals << ", collisions: " << r.collisions << "\n"
-         << "- hybrid map I, one scan a second: " << seg_ms.size() << " scans, median " << median(seg_ms)
-         << " ms segmentation + " << median(obj_ms) << " ms object proposals; "
-         << proposal_at_trolley.size() + proposal_elsewhere.size() << " proposals, " << proposal_at_trolley.size()
-         << " of them at a trolley; " << trolleys_proposed.size() << " of " << sim.trolleys().size()
-         << " trolleys proposed at least once; occupancy (OctoMap + M_o) median " << median(occ_ms) << " ms a scan, "
-         << grid.count(world_model::Cell::kFree) << " free cells, " << frontiers.size() << " frontier clusters left\n"
+         << "- reachable floor: " << fixed(sim.coverage().reachableArea(), 0) << " m²\n"
+         << "- coverage: " << fixed(100.0 * r.coverage, 1) << " % after " << fixed(r.time, 0) << " s simulated\n"
+         << "- path length: " << fixed(length, 0) << " m, " << countOf(r.goals, "goal") << ", "
+         << countOf(r.collisions, "collision") << "\n"
+         << "- hybrid map, one scan a second: " << countOf(static_cast<long long>(seg_ms.size()), "scan") << ", median "
+         << fixed(median(seg_ms), 2) << " ms segmentation + " << fixed(median(obj_ms), 2) << " ms object proposals; "
+         << countOf(static_cast<long long>(proposals), "proposal") << ", " << proposal_at_trolley.size()
+         << " of them at a trolley; " << trolleys_proposed.size() << " of "
+         << countOf(static_cast<long long>(sim.trolleys().size()), "trolley")
+         << " proposed at least once; occupancy (OctoMap + M_o) median " << fixed(median(occ_ms), 1) << " ms a scan, "
+         << grid.count(world_model::Cell::kFree) << " free cells, "
+         << countOf(static_cast<long long>(frontiers.size()), "frontier cluster") << " left\n"
          << "- pictures: world.png, scan.png, segmentation.png, hybrid_map.png, occupancy.png, sweep.png, coverage.png; "
             "scan.pcd\n";
-  std::printf("coverage %.1f %% after %.0f s simulated, %.0f m driven, %d goals, %d collisions\n", 100.0 * r.coverage,
-              r.time, length, r.goals, r.collisions);
-  std::printf("hybrid map I: %zu scans, median %.2f ms segmentation + %.2f ms objects; %zu of %zu trolleys proposed\n",
+  std::printf("coverage %.1f %% after %.0f s simulated, %.0f m driven, %s, %s\n", 100.0 * r.coverage, r.time, length,
+              countOf(r.goals, "goal").c_str(), countOf(r.collisions, "collision").c_str());
+  std::printf("hybrid map: %zu scans, median %.2f ms segmentation + %.2f ms objects; %zu of %zu trolleys proposed\n",
               seg_ms.size(), median(seg_ms), median(obj_ms), trolleys_proposed.size(), sim.trolleys().size());
   std::printf("wrote %s/{world.png, scan.png, scan.pcd, segmentation.png, hybrid_map.png, occupancy.png, sweep.png, "
               "coverage.png, report.md}\n",
@@ -205,79 +175,131 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
   return 0;
 }
 
+
+int simRender(const CliArgs& a) {
+  paramsFrom(a);
+  const std::string out = a.require("-o");
+  prepareOutputFile("-o", out, {".png"});
+  const hw::sim::World world = hw::sim::loadWorld(a.positional()[0]);
+  hw::sim::WorldRenderer r(world);
+  r.drawWorld();
+  r.save(out);
+  std::printf("wrote %s (%d x %d px): %s, %s\n", out.c_str(), r.width(), r.height(),
+              countOf(static_cast<long long>(world.solids.size()), "solid").c_str(),
+              countOf(static_cast<long long>(world.trolleys.size()), "trolley").c_str());
+  return 0;
+}
+
+int simScan(const CliArgs& a) {
+  const std::string out = a.require("-o");
+  prepareOutputFile("-o", out, {".pcd"});
+  if (a.has("--png")) prepareOutputFile("--png", a.get("--png"), {".png"});
+  a.require("--pose");
+  const Pose2 pose = a.getPose("--pose");
+  const Params p = paramsFrom(a);
+  hw::sim::World world = hw::sim::loadWorld(a.positional()[0]);
+  const std::string problem = hw::sim::poseProblem(world, pose, p.sim.base);
+  if (!problem.empty()) throw InputError("--pose", problem);
+  world.start = pose;
+  hw::sim::Simulator sim(world, p.sim, seedFrom(a));
+  hw::sim::writeScanPcd(*sim.lastScan(), out);
+  int valid = 0;
+  for (float r : sim.lastScan()->scan.range) valid += r > 0.0f;
+  std::printf("wrote %s: %d x %d points, %d returns\n", out.c_str(), sim.lastScan()->scan.rows,
+              sim.lastScan()->scan.cols, valid);
+  if (a.has("--png")) {
+    hw::sim::WorldRenderer r(sim.world());
+    if (a.has("--zoom")) r.zoomTo(pose.position(), a.getDouble("--zoom", 12.0, 1.0, 1000.0));
+    r.drawWorld();
+    r.drawScan(*sim.lastScan());
+    r.drawRobot(pose, p.sim.base);
+    r.drawTitle("one " + std::to_string(p.sim.lidar.rows) + " x " + std::to_string(p.sim.lidar.cols) +
+                " scan, points coloured by ground-truth class");
+    r.save(a.get("--png"));
+    std::printf("wrote %s\n", a.get("--png").c_str());
+  }
+  return 0;
+}
+
+int simExport(const CliArgs& a) {
+  paramsFrom(a);
+  const std::string out = a.require("-o");
+  prepareOutputFile("-o", out, {".yaml", ".yml"});
+  const hw::sim::World world = hw::sim::loadWorld(a.positional()[0]);
+  hw::sim::saveWorldYaml(world, out);
+  std::printf("wrote %s\n", out.c_str());
+  return 0;
+}
+
+int simSweep(const CliArgs& a) {
+  return sweep(a, a.positional()[0], a.get("--out", "out/sweep"), a.getDouble("--seconds", 600.0, 1.0, 1e6),
+               a.flag("--quiet"));
+}
+
+const char* const kSweepWrites =
+    "Writes to DIR: world.png, scan.png, scan.pcd (the first scan), segmentation.png, hybrid_map.png,\n"
+    "occupancy.png, sweep.png (trajectory), coverage.png (coverage against time) and report.md.";
+
 }  // namespace
 
 int runSimCommand(const std::vector<std::string>& args) {
-  if (auto code = helpRequested(args, kSimHelp)) return *code;
-  const std::string cmd = args[0];
-  const std::vector<std::string> rest(args.begin() + 1, args.end());
-  const std::set<std::string> common{"--params", "--set", "--seed"};
-  auto with = [&](std::set<std::string> extra) {
-    extra.insert(common.begin(), common.end());
-    return extra;
-  };
-  if (cmd == "render") {
-    CliArgs a(rest, with({"-o"}), {});
-    const std::string out = requireOut(a, "world.png");
-    const hw::sim::World world = hw::sim::loadWorld(requireWorld(a, 0));
-    hw::sim::WorldRenderer r(world);
-    r.drawWorld();
-    ensureParent(out);
-    r.save(out);
-    std::printf("wrote %s (%d x %d px): %zu solids, %zu trolleys\n", out.c_str(), r.width(), r.height(),
-                world.solids.size(), world.trolleys.size());
-    return 0;
-  }
-  if (cmd == "scan") {
-    CliArgs a(rest, with({"-o", "--pose", "--png"}), {});
-    const std::string out = requireOut(a, "scan.pcd");
-    if (!a.has("--pose")) throw InputError("trolleybot sim scan", "missing --pose x,y,yaw");
-    const Pose2 pose = a.getPose("--pose");
-    const Params p = paramsFrom(a);
-    hw::sim::World world = hw::sim::loadWorld(requireWorld(a, 0));
-    world.start = pose;
-    hw::sim::Simulator sim(world, p.sim, static_cast<uint64_t>(a.getInt("--seed", 1, 0, 1 << 30)));
-    ensureParent(out);
-    hw::sim::writeScanPcd(*sim.lastScan(), out);
-    int valid = 0;
-    for (float r : sim.lastScan()->scan.range) valid += r > 0.0f;
-    std::printf("wrote %s: %d x %d points, %d returns\n", out.c_str(), sim.lastScan()->scan.rows,
-                sim.lastScan()->scan.cols, valid);
-    if (a.has("--png")) {
-      hw::sim::WorldRenderer r(sim.world());
-      r.drawWorld();
-      r.drawScan(*sim.lastScan());
-      r.drawRobot(pose, p.sim.base);
-      ensureParent(a.get("--png"));
-      r.save(a.get("--png"));
-      std::printf("wrote %s\n", a.get("--png").c_str());
-    }
-    return 0;
-  }
-  if (cmd == "export") {
-    CliArgs a(rest, with({"-o"}), {});
-    const std::string out = requireOut(a, "world.yaml");
-    const hw::sim::World world = hw::sim::loadWorld(requireWorld(a, 0));
-    ensureParent(out);
-    hw::sim::saveWorldYaml(world, out);
-    std::printf("wrote %s\n", out.c_str());
-    return 0;
-  }
-  if (cmd == "sweep") {
-    CliArgs a(rest, with({"--out", "--seconds"}), {"--quiet"});
-    return sweep(a, requireWorld(a, 0), a.get("--out", "out/sweep"), a.getDouble("--seconds", 600.0, 1.0, 1e6),
-                 a.flag("--quiet"));
-  }
-  throw InputError("trolleybot sim", "unknown command '" + cmd + "' (see trolleybot sim --help)");
+  static const CommandGroup group{
+      "sim",
+      "The built-in deterministic simulator.",
+      {{CommandSpec{"sim render", "WORLD", "a top-down picture of the world",
+                    "Draws walls, obstacles, pillars, trolleys, the dock, the start pose and ceiling regions,\n"
+                    "with a scale bar in metres and a key; writes FILE.png and prints its size.",
+                    1, 1,
+                    withParams({{"-o", "FILE.png", "the picture to write (required)"}})},
+        &simRender},
+       {CommandSpec{"sim scan", "WORLD", "one LiDAR scan at a pose",
+                    "Simulates one scan from the pose and writes it as an organized binary PCD (fields x y z\n"
+                    "label, sensor frame); --png also draws it over the world.",
+                    1, 1,
+                    withParams({{"--pose", "x,y,yaw", "the robot's pose in the world [m, m, rad] (required)"},
+                                {"-o", "FILE.pcd", "the scan to write (required)"},
+                                {"--png", "FILE.png", "also draw the scan"},
+                                {"--zoom", "M", "with --png: draw only M metres around the robot"},
+                                {"--seed", "K", "simulator noise seed (default 1)"}})},
+        &simScan},
+       {CommandSpec{"sim export", "WORLD", "write the world in the YAML world format",
+                    "Writes FILE.yaml; doubles are written so that they read back exactly, so simulating\n"
+                    "the exported file gives the same world.",
+                    1, 1, withParams({{"-o", "FILE.yaml", "the world file to write (required)"}})},
+        &simExport},
+       {CommandSpec{"sim sweep", "WORLD", "an oracle coverage sweep on ground truth",
+                    std::string("Drives the robot along a coverage route planned on the ground truth, running the\n"
+                                "hybrid map's stages on one scan a second. ") + kSweepWrites,
+                    1, 1,
+                    withParams({{"--out", "DIR", "output folder (default out/sweep)"},
+                                {"--seconds", "S", "simulated time limit (default 600)"},
+                                {"--seed", "K", "simulator noise seed (default 1)"},
+                                {"--quiet", "", "no progress lines"}})},
+        &simSweep}},
+      kWorldForms};
+  return group.run(args);
+}
+
+const CommandSpec& demoSpec() {
+  static const CommandSpec spec{
+      "demo", "", "the main job: the simulator demo with its report",
+      std::string("Runs the oracle sweep of `trolleybot sim sweep` on WORLD (default\n"
+                  "gen:office?seed=1&trolleys=4). ") + kSweepWrites,
+      0, 0,
+      withParams({{"--world", "WORLD", "the world (default gen:office?seed=1&trolleys=4)"},
+                  {"--out", "DIR", "output folder (default out/demo)"},
+                  {"--seconds", "S", "simulated time limit (default 600)"},
+                  {"--seed", "K", "simulator noise seed (default 1)"},
+                  {"--quiet", "", "no progress lines"}})};
+  return spec;
 }
 
 int runDemo(const std::vector<std::string>& args) {
-  CliArgs a(args, {"--world", "--out", "--seconds", "--params", "--set", "--seed"}, {"--quiet"});
+  if (printHelpIfAsked(demoSpec(), args)) return 0;
+  const CliArgs a(demoSpec(), args);
   const std::string world = a.get("--world", "gen:office?seed=1&trolleys=4");
   const std::string out = a.get("--out", "out/demo");
-  std::printf("trolleybot demo: simulator sweep of %s (the find-and-fetch mission replaces this demo once the\n"
-              "mission stack lands; see the issues)\n",
-              world.c_str());
+  std::printf("trolleybot demo: oracle sweep of %s with the hybrid map's first stages\n", world.c_str());
   return sweep(a, world, out, a.getDouble("--seconds", 600.0, 1.0, 1e6), a.flag("--quiet"));
 }
 

@@ -1,16 +1,29 @@
-// trolleybot: the command-line entry point. Every subcommand reports bad input
-// as one line naming the file, line or key, and exits with code 2.
+// trolleybot: the command-line entry point. Bad input (a world, tree,
+// parameter file or command line) is reported as one line
+// "trolleybot <command>: error: <where>: <what>" with exit code 2; a failure
+// at run time (a file that cannot be written) exits 1; a bug in trolleybot
+// itself is reported as an internal error, exit 70.
 
 #include <cstdio>
 #include <exception>
+#include <iostream>
+#include <new>
 #include <string>
 #include <vector>
 
 #include "apps/bt_commands.h"
+#include "apps/cli_args.h"
 #include "apps/eval_commands.h"
+#include "apps/params.h"
 #include "apps/sim_commands.h"
 #include "apps/tsp_commands.h"
+#include "bt/factory.h"
+#include "bt/script.h"
 #include "common/errors.h"
+
+#ifndef TROLLEYBOT_VERSION
+#define TROLLEYBOT_VERSION "unknown"
+#endif
 
 namespace {
 
@@ -21,13 +34,40 @@ const char* kHelp =
     "collect trolleys (after Gao et al., Task-Oriented Environment Partitioning).\n"
     "\n"
     "commands:\n"
-    "  demo [--world WORLD] [--out DIR]    the main job in the built-in simulator, with its report\n"
-    "  sim ...                             the simulator: render, scan, export, sweep (trolleybot sim --help)\n"
-    "  bt ...                              the behavior-tree engine: run any tree, print the palette (trolleybot bt --help)\n"
-    "  eval segmentation ...               cloud segmentation quality against the simulator's labels\n"
-    "  tsp ...                             the TSP-PC solver on TSPLIB SOP files: solve, bench (trolleybot tsp --help)\n"
+    "  demo                the main job in the built-in simulator, with its report\n"
+    "  sim                 the simulator: render, scan, export, sweep\n"
+    "  bt                  the behavior-tree engine: run any tree, print the node palette\n"
+    "  tsp                 the TSP-PC solver on TSPLIB SOP files: solve, bench\n"
+    "  eval                evaluations against the simulator's ground truth: segmentation\n"
+    "  params              print the built-in parameters as a commented parameter file\n"
     "\n"
-    "trolleybot <command> --help tells more.\n";
+    "options:\n"
+    "  --help, -h          print this help\n"
+    "  --version           print the version\n"
+    "\n"
+    "trolleybot <command> --help lists each command's subcommands, options and what it writes.\n";
+
+int runParams(const std::vector<std::string>& args) {
+  using namespace trolleybot::apps;
+  static const CommandSpec spec{"params", "", "print the built-in parameters as a commented parameter file",
+                                "Every option with its default, unit and meaning (config/params.yaml is this text).\n"
+                                "Redirect it to a file, edit it and pass it with --params FILE.",
+                                0, 0, {}};
+  if (printHelpIfAsked(spec, args)) return 0;
+  const CliArgs a(spec, args);
+  writeDefaultParams(std::cout);
+  return 0;
+}
+
+/// "trolleybot sim render" from the arguments, for error messages.
+std::string commandName(const std::vector<std::string>& args) {
+  std::string name = "trolleybot";
+  if (args.empty()) return name;
+  name += " " + args[0];
+  const bool group = args[0] == "sim" || args[0] == "bt" || args[0] == "tsp" || args[0] == "eval";
+  if (group && args.size() > 1 && !args[1].empty() && args[1][0] != '-') name += " " + args[1];
+  return name;
+}
 
 }  // namespace
 
@@ -41,29 +81,37 @@ int main(int argc, char** argv) {
     std::fputs(kHelp, stdout);
     return 0;
   }
+  if (args[0] == "--version") {
+    std::printf("trolleybot %s\n", TROLLEYBOT_VERSION);
+    return 0;
+  }
   const std::string cmd = args[0];
+  const std::string name = commandName(args);
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   try {
     if (cmd == "sim") return trolleybot::apps::runSimCommand(rest);
     if (cmd == "tsp") return trolleybot::apps::runTspCommand(rest);
     if (cmd == "bt") return trolleybot::apps::runBtCommand(rest);
     if (cmd == "eval") return trolleybot::apps::runEvalCommand(rest);
-    if (cmd == "demo") {
-      if (!rest.empty() && (rest[0] == "--help" || rest[0] == "-h")) {
-        std::puts("usage: trolleybot demo [--world WORLD] [--out DIR] [--seconds S] [--params FILE] [--set K=V]\n"
-                  "Runs the simulator demo on WORLD (default gen:office?seed=1&trolleys=4) and writes\n"
-                  "world.png, scan.png, sweep.png, coverage.png and report.md to DIR (default out/demo).");
-        return 0;
-      }
-      return trolleybot::apps::runDemo(rest);
-    }
-    std::fprintf(stderr, "trolleybot: unknown command '%s'\n%s", cmd.c_str(), kHelp);
+    if (cmd == "demo") return trolleybot::apps::runDemo(rest);
+    if (cmd == "params") return runParams(rest);
+    std::fprintf(stderr, "trolleybot: error: unknown command '%s'; see trolleybot --help\n", cmd.c_str());
     return 2;
   } catch (const trolleybot::InputError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
+    std::fprintf(stderr, "%s: error: %s\n", name.c_str(), e.what());
     return 2;
+  } catch (const trolleybot::bt::TreeLoadError& e) {
+    std::fprintf(stderr, "%s: error: %s\n", name.c_str(), e.what());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "%s: error: out of memory\n", name.c_str());
+    return 1;
+  } catch (const std::logic_error& e) {
+    // A broken invariant: a bug in trolleybot, not the user's input.
+    std::fprintf(stderr, "%s: internal error (please report it): %s\n", name.c_str(), e.what());
+    return 70;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 2;
+    std::fprintf(stderr, "%s: error: %s\n", name.c_str(), e.what());
+    return 1;
   }
 }

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <map>
 #include <sstream>
 
 namespace trolleybot {
@@ -13,6 +15,10 @@ struct YamlNode::Impl {
   std::string file;
   std::string path;
   int line = 0;
+  /// Key paths replaced by setPath() and the override that did it ("--set
+  /// k=v"), shared by every node of the document: errors in them name the
+  /// override, not the file.
+  std::shared_ptr<std::map<std::string, std::string>> overridden = std::make_shared<std::map<std::string, std::string>>();
 };
 
 YamlNode::YamlNode() : impl_(std::make_unique<Impl>()) {}
@@ -29,6 +35,25 @@ int lineOf(const YAML::Node& n) {
   const YAML::Mark m = n.Mark();
   return m.line >= 0 ? m.line + 1 : 0;
 }
+
+/// yaml-cpp keeps both entries of a key given twice; we reject it.
+void rejectDuplicateKeys(const YAML::Node& n, const std::string& file, const std::string& path, int depth = 0) {
+  if (depth > 64) throw InputError(sourceLocation(file, lineOf(n)), "the document nests deeper than 64 levels");
+  if (n.IsMap()) {
+    std::map<std::string, int> seen;
+    for (const auto& kv : n) {
+      const std::string key = kv.first.Scalar();
+      const std::string child = path.empty() ? key : path + "." + key;
+      auto [it, fresh] = seen.insert({key, lineOf(kv.first)});
+      if (!fresh)
+        throw InputError(sourceLocation(file, lineOf(kv.first)) + ": key '" + child + "'",
+                         "given twice (first at line " + std::to_string(it->second) + ")");
+      rejectDuplicateKeys(kv.second, file, child, depth + 1);
+    }
+  } else if (n.IsSequence()) {
+    for (size_t i = 0; i < n.size(); ++i) rejectDuplicateKeys(n[i], file, path + "[" + std::to_string(i) + "]", depth + 1);
+  }
+}
 }  // namespace
 
 YamlNode YamlNode::loadString(const std::string& text, const std::string& source) {
@@ -38,6 +63,7 @@ YamlNode YamlNode::loadString(const std::string& text, const std::string& source
   } catch (const YAML::Exception& e) {
     throw InputError(sourceLocation(source, e.mark.line + 1), "YAML syntax error: " + e.msg);
   }
+  rejectDuplicateKeys(impl->node, source, "");
   impl->file = source;
   impl->line = lineOf(impl->node);
   return YamlNode(std::move(impl));
@@ -45,6 +71,8 @@ YamlNode YamlNode::loadString(const std::string& text, const std::string& source
 
 YamlNode YamlNode::loadFile(const std::string& path) {
   auto impl = std::make_unique<Impl>();
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, not a file");
   try {
     impl->node = YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {
@@ -52,6 +80,7 @@ YamlNode YamlNode::loadFile(const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw InputError(sourceLocation(path, e.mark.line + 1), "YAML syntax error: " + e.msg);
   }
+  rejectDuplicateKeys(impl->node, path, "");
   impl->file = path;
   impl->line = lineOf(impl->node);
   return YamlNode(std::move(impl));
@@ -66,6 +95,10 @@ const std::string& YamlNode::keyPath() const { return impl_->path; }
 int YamlNode::line() const { return impl_->line; }
 
 std::string YamlNode::where() const {
+  // A value replaced by an override (or inside one) is the override's fault.
+  for (const auto& [key, source] : *impl_->overridden)
+    if (impl_->path == key || impl_->path.rfind(key + ".", 0) == 0 || impl_->path.rfind(key + "[", 0) == 0)
+      return source + ": key '" + impl_->path + "'";
   std::string w = sourceLocation(impl_->file, impl_->line);
   if (!impl_->path.empty()) w += ": key '" + impl_->path + "'";
   return w;
@@ -84,6 +117,7 @@ std::optional<YamlNode> YamlNode::find(const std::string& key) const {
   auto impl = std::make_unique<Impl>();
   impl->node = child;
   impl->file = impl_->file;
+  impl->overridden = impl_->overridden;
   impl->path = impl_->path.empty() ? key : impl_->path + "." + key;
   impl->line = lineOf(child) > 0 ? lineOf(child) : impl_->line;
   return YamlNode(std::move(impl));
@@ -132,6 +166,7 @@ YamlNode YamlNode::at(size_t i) const {
   auto impl = std::make_unique<Impl>();
   impl->node = impl_->node[i];
   impl->file = impl_->file;
+  impl->overridden = impl_->overridden;
   impl->path = impl_->path + "[" + std::to_string(i) + "]";
   impl->line = lineOf(impl->node) > 0 ? lineOf(impl->node) : impl_->line;
   return YamlNode(std::move(impl));
@@ -227,6 +262,8 @@ void YamlNode::setPath(const std::string& dotted_key, const std::string& value, 
     throw InputError(source, msg);
   }
   cur[parts.back()] = parsed;
+  const std::string full = impl_->path.empty() ? dotted_key : impl_->path + "." + dotted_key;
+  (*impl_->overridden)[full] = source;
 }
 
 namespace {

@@ -2,6 +2,8 @@
 # Sec. V); every key is checked on load: an unknown key or an out-of-range
 # value stops the program with the file, line and key. Override one value per
 # run with `--set section.key=value` (e.g. --set world_model.wall_separator.lambda1=0.85).
+# Written by `trolleybot params` from the options' declarations; edit a copy
+# and pass it with --params FILE.
 
 world_model:
   ground_ceiling:              # Alg. 1, Eq. 1
@@ -17,12 +19,15 @@ world_model:
     robot_size: 0.3            # [m] dilation of the wall projection
     max_occluder_width: 2.0    # [m] widest stretch removed as an occluder (not in the paper)
     row_polar_scan: true       # Eq. 3 also per beam row, not only per height layer (not in the paper)
-    wall_depth_margin: 0.1     # [m] in a wall polygon but not on the wall below its column's contour: non-arch (not in the paper; 0 = off)
+    wall_depth_margin: 0.1     # [m] in a wall polygon but off the wall below its column's contour: non-arch (not in the paper; 0 = off)
+  segmentation:                # the segmenter as a whole
+    kdtree_membership: false   # wall membership by the paper's KD-tree instead of the raster lookup
   proposals:                   # Sec. III-C, Eq. 4
     s_thresh: [0.25, 0.5]      # [m²] footprint area
     v_thresh: [0.25, 0.5]      # [m³] convex-hull volume
     I_thresh1: [1.0, 1.5]      # I_max / I_mid
     I_thresh2: [1.0, 1.5]      # I_mid / I_min
+    resolution: 0.05           # [m/px] floor projection of P_non_arch (not in the paper)
     cluster_gap: 0.3           # [m] P_non_arch gaps up to this are closed into one object (not in the paper)
     min_cluster_points: 20     # smaller clusters are noise (not in the paper)
     min_height: 0.05           # [m] lower points are floor residue and join no object (not in the paper)
@@ -42,19 +47,19 @@ sim:
   control_rate: 20.0           # [Hz]
   coverage_resolution: 0.1     # [m] ground-truth coverage grid
   lidar:                       # Ouster OS1-64-like
-    rows: 64
-    cols: 1024
-    vertical_fov_deg: 90.0     # ±45°
+    rows: 64                   # beams
+    cols: 1024                 # columns of one revolution
+    vertical_fov_deg: 90.0     # symmetric about the horizon
     max_range: 10.0            # [m] as in the paper's simulations
-    min_range: 0.3             # [m]
-    range_noise: 0.01          # [m] std-dev
+    min_range: 0.3             # [m] closer returns are dropped
+    range_noise: 0.01          # [m] std-dev of Gaussian range noise
     dropout: 0.0               # probability that a return is lost
     mount_x: 0.3               # [m] ahead of the rear axle
-    mount_height: 1.0          # [m]
+    mount_height: 1.0          # [m] above the floor
   base:                        # kinematic bicycle
-    wheelbase: 0.8             # [m]
-    max_steer_deg: 34.4
-    max_steer_rate_deg: 86.0
+    wheelbase: 0.8             # [m] kinematic bicycle
+    max_steer_deg: 34.4        # steering angle limit
+    max_steer_rate_deg: 86.0   # per second
     max_speed: 1.5             # [m/s] paper Sec. V
     max_reverse_speed: 0.5     # [m/s]
     max_accel: 1.0             # [m/s²]
@@ -63,14 +68,14 @@ sim:
     front_overhang: 0.95       # [m] ahead of the rear axle
     width: 0.6                 # [m]
     body_height: 1.0           # [m] solids lower than this collide
-  camera:
+  camera:                      # confirms trolleys
     horizontal_fov_deg: 70.0
     range: 5.0                 # [m] d_range of Eq. 6
     mount_height: 0.8          # [m]
-    position_noise: 0.03       # [m]
-    heading_noise: 0.03        # [rad]
-    miss_rate: 0.0
+    position_noise: 0.03       # [m] std-dev of the reported position
+    heading_noise: 0.03        # [rad] std-dev of the reported heading
+    miss_rate: 0.0             # probability that a visible trolley is missed
   gripper:
     offset: 0.95               # [m] ahead of the rear axle
-    position_tolerance: 0.15   # [m]
+    position_tolerance: 0.15   # [m] gripper to handle
     heading_tolerance_deg: 10.0

@@ -91,6 +91,8 @@ void writeSegmentationPng(const hw::sim::Simulator& sim, const world_model::Segm
                           const std::string& title, const std::string& path) {
   const Scan& scan = sim.lastScan()->scan;
   hw::sim::WorldRenderer r(sim.world());
+  // Around the sensor: the scan's reach, not the whole building.
+  r.zoomTo(sim.pose().position(), 2.4 * sim.options().lidar.max_range);
   r.drawWorld();
   auto points = [&](const std::vector<int>& idx) {
     std::vector<Vec2> v;
@@ -99,9 +101,9 @@ void writeSegmentationPng(const hw::sim::Simulator& sim, const world_model::Segm
     for (int i : idx) v.push_back(to_map(scan.points[i]).head<2>());
     return v;
   };
-  for (const Polygon2& poly : result.wall_polygons) r.drawOutline(poly, {160, 60, 20}, 1);
-  r.drawPoints(points(result.walls), {230, 120, 30}, 1);
-  r.drawPoints(points(result.non_arch), {40, 170, 40}, 1);
+  for (const Polygon2& poly : result.wall_polygons) r.drawOutline(poly, {160, 60, 20}, 1, "wall polygon W_contour");
+  r.drawPoints(points(result.walls), {230, 120, 30}, 1, "P_walls");
+  r.drawPoints(points(result.non_arch), {40, 170, 40}, 1, "P_non_arch");
   r.drawTrolleys(sim.trolleys());
   r.drawRobot(sim.pose(), sim.options().base);
   r.drawTitle(title);

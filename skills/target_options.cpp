@@ -4,26 +4,27 @@
 
 namespace trolleybot::skills {
 
-bool TargetOptions::isValid(std::string* why) const {
-  if (!(lambda2 > 0.0 && lambda2 < 1.0)) {
-    if (why) *why = "lambda2 must be in (0, 1)";
-    return false;
-  }
-  if (!(frontier_split_length > 0.0)) {
-    if (why) *why = "frontier_split_length must be positive";
-    return false;
-  }
-  return true;
+namespace {
+const OptionTable<TargetOptions>& targetOptionTable() {
+  using O = TargetOptions;
+  static const auto t = OptionTable<O>()
+      .number("lambda2", &O::lambda2, 0.01, 0.99, "", "λ2: viewpoint at λ2·min(d_range, |c r|) from a proposal")
+      .number("frontier_split_length", &O::frontier_split_length, 0.1, 100.0, "m", "frontier segments longer than this are split");
+  return t;
 }
+}  // namespace
+
+const OptionTable<SkillsOptions>& skillsOptionTable() {
+  static const auto t = OptionTable<SkillsOptions>().section<TargetOptions>(
+      "targets", [](SkillsOptions& o) -> TargetOptions& { return o.targets; }, targetOptionTable(), "Sec. IV-A");
+  return t;
+}
+
+bool TargetOptions::isValid(std::string* why) const { return targetOptionTable().check(*this, why); }
 
 SkillsOptions loadSkillsOptions(const YamlNode& section) {
   SkillsOptions o;
-  section.allowOnly({"targets"});
-  if (auto n = section.find("targets")) {
-    n->allowOnly({"lambda2", "frontier_split_length"});
-    readDouble(*n, "lambda2", o.targets.lambda2, 0.01, 0.99);
-    readDouble(*n, "frontier_split_length", o.targets.frontier_split_length, 0.1, 100.0);
-  }
+  skillsOptionTable().read(section, &o);
   return o;
 }
 

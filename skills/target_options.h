@@ -4,9 +4,7 @@
 
 #include <string>
 
-namespace trolleybot {
-class YamlNode;
-}
+#include "common/option_table.h"
 
 namespace trolleybot::skills {
 
@@ -19,6 +17,8 @@ struct TargetOptions {
 struct SkillsOptions {
   TargetOptions targets;
 };
+
+const OptionTable<SkillsOptions>& skillsOptionTable();
 
 SkillsOptions loadSkillsOptions(const YamlNode& section);
 

@@ -73,10 +73,6 @@ double CeilingMap::heightAt(const Vec2& p) const {
 
 // ------------------------------------------------------------------- options
 
-bool CloudSegmenterOptions::isValid(std::string* why) const {
-  return ground_ceiling.isValid(why) && wall_separator.isValid(why);
-}
-
 CloudSegmenter::CloudSegmenter(const CloudSegmenterOptions& options) : options_(options) {
   std::string why;
   if (!options_.isValid(&why)) throw InputError("cloud segmenter options", why);

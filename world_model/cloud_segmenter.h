@@ -60,16 +60,6 @@ struct SegmentedScan {
   } timings;
 };
 
-struct CloudSegmenterOptions {
-  GroundCeilingOptions ground_ceiling;
-  WallSeparatorOptions wall_separator;
-  /// Membership of P_env in the wall polygons: the paper's KD-tree over the
-  /// projected points narrowed by each polygon's circumcircle, or a lookup in
-  /// the rasterised polygons (same result up to the raster, faster).
-  bool kdtree_membership = false;
-  bool isValid(std::string* why) const;
-};
-
 class CloudSegmenter {
  public:
   /// Throws InputError for invalid options.

@@ -132,7 +132,7 @@ ObjectExtraction ObjectProposalExtractor::extract(const Scan& scan, const Segmen
   for (size_t q = 0; q < pts.size(); ++q) members[labels.at<int>(pixel[q])].push_back(static_cast<int>(q));
   std::vector<Eigen::Vector3d> cluster;
   for (int c = 1; c < count; ++c) {
-    if (static_cast<int>(members[c].size()) < options_.min_points) continue;
+    if (static_cast<int>(members[c].size()) < options_.min_cluster_points) continue;
     cluster.clear();
     ObjectCandidate cand;
     for (int q : members[c]) {

@@ -1,14 +1,13 @@
 #pragma once
 /// Options of the hybrid-map stages (paper Sec. III, Table I). Plain structs
-/// with the paper's values as defaults; filled from config/params.yaml by
-/// loadWorldModelOptions(), never read from YAML by the algorithms themselves.
+/// with the paper's values as defaults; each is declared once, in an
+/// OptionTable (options.cpp) from which the YAML reader, isValid() and the
+/// documented defaults follow. The algorithms never read YAML themselves.
 
 #include <cmath>
 #include <string>
 
-namespace trolleybot {
-class YamlNode;
-}
+#include "common/option_table.h"
 
 namespace trolleybot::world_model {
 
@@ -57,7 +56,7 @@ struct ObjectProposalOptions {
   // Clustering of P_non_arch into objects (not in the paper's Table I).
   double resolution = 0.05;   ///< [m/px] of the floor projection
   double cluster_gap = 0.3;   ///< [m] gaps up to this are closed (a trolley seen from 4 m, beams 0.1 m apart, is one object)
-  int min_points = 20;        ///< smaller clusters are noise, neither proposal nor obstacle
+  int min_cluster_points = 20;  ///< smaller clusters are noise, neither proposal nor obstacle
   /// [m] points of P_non_arch lower than this are floor residue (the foot of
   /// a wall, floor pixels the segmentation left) and join no cluster: one of
   /// them beside a trolley widens its hull beyond s_thresh.
@@ -77,12 +76,30 @@ struct OccupancyOptions {
   bool isValid(std::string* why) const;
 };
 
-struct WorldModelOptions {
+/// The cloud segmentation as a whole (CloudSegmenter).
+struct CloudSegmenterOptions {
   GroundCeilingOptions ground_ceiling;
   WallSeparatorOptions wall_separator;
+  /// Membership of P_env in the wall polygons: the paper's KD-tree over the
+  /// projected points narrowed by each polygon's circumcircle, or a lookup in
+  /// the rasterised polygons (same result up to the raster, faster).
+  bool kdtree_membership = false;
+  bool isValid(std::string* why) const;
+};
+
+struct WorldModelOptions {
+  CloudSegmenterOptions segmentation;  ///< its sections sit directly under world_model: in params.yaml
   ObjectProposalOptions proposals;
   OccupancyOptions occupancy;
+  bool isValid(std::string* why) const;
 };
+
+/// The declarations behind each options struct.
+const OptionTable<GroundCeilingOptions>& groundCeilingOptionTable();
+const OptionTable<WallSeparatorOptions>& wallSeparatorOptionTable();
+const OptionTable<ObjectProposalOptions>& objectProposalOptionTable();
+const OptionTable<OccupancyOptions>& occupancyOptionTable();
+const OptionTable<WorldModelOptions>& worldModelOptionTable();
 
 /// Fills the options from the `world_model` section of params.yaml; unknown
 /// keys and out-of-range values throw InputError naming the key.

@@ -11,6 +11,7 @@ add_library(trolleybot_sim
   simulator.cpp
   trolley_model.cpp
   world.cpp
+  world_check.cpp
   world_generators.cpp
   world_import.cpp
   world_yaml.cpp)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 
+#include "common/errors.h"
 #include "hw/sim/trolley_model.h"
 
 namespace trolleybot::hw::sim {
@@ -11,6 +12,15 @@ namespace trolleybot::hw::sim {
 FloorGrid::FloorGrid(const World& world, double resolution, bool with_trolleys)
     : res_(resolution), origin_(world.bounds_min) {
   const Vec2 ext = world.bounds_max - world.bounds_min;
+  // A raster of more than kMaxCells (100 MB) is a world too large for the
+  // resolution asked, not something to allocate.
+  constexpr double kMaxCells = 1e8;
+  const double cells = std::ceil(ext.x() / res_) * std::ceil(ext.y() / res_);
+  if (!(res_ > 0.0) || !std::isfinite(cells) || cells > kMaxCells)
+    throw InputError(world.source.empty() ? "world" : world.source,
+                     "a floor raster of " + std::to_string(ext.x()) + " m x " + std::to_string(ext.y()) + " m at " +
+                         std::to_string(res_) + " m would have more than 1e8 cells; the world is too large for "
+                         "this resolution (e.g. sim.coverage_resolution)");
   nx_ = std::max(1, static_cast<int>(std::ceil(ext.x() / res_)));
   ny_ = std::max(1, static_cast<int>(std::ceil(ext.y() / res_)));
   free_.assign(static_cast<size_t>(nx_) * ny_, 1);

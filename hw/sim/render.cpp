@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <sstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -11,7 +13,6 @@
 namespace trolleybot::hw::sim {
 
 namespace {
-constexpr int kLegendBand = 56;  // [px] below the map
 
 cv::Scalar ceilingTint(double h, double reference) {
   if (h > reference) return {255, 225, 205};
@@ -30,53 +31,204 @@ cv::Scalar classColor(PointClass c) {
     default: return {0, 0, 0};
   }
 }
+
+const cv::Scalar kWallColor{30, 30, 30}, kPillarColor{140, 40, 120}, kTrolleyColor{0, 120, 255};
+const cv::Scalar kDockColor{60, 180, 60}, kStartColor{0, 0, 220}, kRobotColor{0, 0, 200};
+const cv::Scalar kTrajectoryColor{200, 0, 0}, kCoverageColor{150, 230, 150};
+constexpr double kFont = 0.42;
+
+/// A nice scale-bar length: 1, 2 or 5 × 10^k metres, about a fifth of `width_m`.
+double niceLength(double width_m) {
+  const double target = std::max(width_m / 5.0, 0.01);
+  const double p = std::pow(10.0, std::floor(std::log10(target)));
+  for (double m : {5.0, 2.0, 1.0})
+    if (m * p <= target) return m * p;
+  return p;
+}
+
+std::string metres(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, x >= 1.0 ? "%.0f m" : "%.2g m", x);
+  return buf;
+}
+
 }  // namespace
 
 struct WorldRenderer::Impl {
+  enum class Mark { kBox, kDot, kLine, kOutline };
+  struct Entry {
+    std::string text;
+    cv::Scalar color;
+    Mark mark;
+  };
   const World* world;
-  double scale;
-  cv::Mat img;
+  Vec2 view_min, view_max;  ///< [m] the part of the world shown
+  double scale = 1.0;       ///< [px/m]
+  int max_pixels = 1400;
+  cv::Mat img;              ///< the map; the band is added by compose()
+  std::vector<Entry> legend;
+  std::string title;
+
+  void setView(const Vec2& lo, const Vec2& hi) {
+    view_min = lo;
+    view_max = hi;
+    const Vec2 ext = hi - lo;
+    scale = std::min(max_pixels / std::max({ext.x(), ext.y(), 1e-3}), 40.0);
+    img = cv::Mat(static_cast<int>(std::ceil(ext.y() * scale)) + 1, static_cast<int>(std::ceil(ext.x() * scale)) + 1,
+                  CV_8UC3, cv::Scalar(255, 255, 255));
+  }
   cv::Point px(const Vec2& p) const {
-    return {static_cast<int>(std::lround((p.x() - world->bounds_min.x()) * scale)),
-            static_cast<int>(std::lround((world->bounds_max.y() - p.y()) * scale))};
+    return {static_cast<int>(std::lround((p.x() - view_min.x()) * scale)),
+            static_cast<int>(std::lround((view_max.y() - p.y()) * scale))};
   }
   std::vector<cv::Point> poly(const Polygon2& p) const {
     std::vector<cv::Point> out;
     for (const auto& v : p) out.push_back(px(v));
     return out;
   }
+  void key(const std::string& text, const cv::Scalar& color, Mark mark) {
+    if (text.empty()) return;
+    for (const auto& e : legend)
+      if (e.text == text) return;
+    legend.push_back({text, color, mark});
+  }
+  /// The map with the band below it: title lines, key entries (flowing onto
+  /// as many lines as needed), the scale bar.
+  cv::Mat compose() const;
 };
+
+namespace {
+/// Splits `text` into lines of at most `width` pixels.
+std::vector<std::string> wrap(const std::string& text, int width) {
+  std::vector<std::string> lines;
+  std::string line, word;
+  std::istringstream in(text);
+  int baseline = 0;
+  while (in >> word) {
+    const std::string candidate = line.empty() ? word : line + " " + word;
+    if (!line.empty() && cv::getTextSize(candidate, cv::FONT_HERSHEY_SIMPLEX, kFont, 1, &baseline).width > width) {
+      lines.push_back(line);
+      line = word;
+    } else {
+      line = candidate;
+    }
+  }
+  if (!line.empty()) lines.push_back(line);
+  return lines;
+}
+}  // namespace
+
+cv::Mat WorldRenderer::Impl::compose() const {
+  const int W = std::max(560, img.cols);
+  constexpr int kLine = 20, kPad = 8;
+  int baseline = 0;
+  // Lay out the key first to know the band's height.
+  struct Placed {
+    const Entry* e;
+    int x, line;
+  };
+  std::vector<Placed> placed;
+  int x = kPad, line = 0;
+  for (const auto& e : legend) {
+    const int w = 22 + cv::getTextSize(e.text, cv::FONT_HERSHEY_SIMPLEX, kFont, 1, &baseline).width + 14;
+    if (x + w > W - kPad && x > kPad) {
+      x = kPad;
+      ++line;
+    }
+    placed.push_back({&e, x, line});
+    x += w;
+  }
+  const std::vector<std::string> title_lines = wrap(title, W - 2 * kPad);
+  const int key_lines = legend.empty() ? 0 : line + 1;
+  const int band = kPad + kLine * (static_cast<int>(title_lines.size()) + key_lines + 1) + kPad;
+  cv::Mat out(img.rows + band, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  img.copyTo(out(cv::Rect(0, 0, img.cols, img.rows)));
+  cv::line(out, {0, img.rows}, {W, img.rows}, {0, 0, 0}, 1);
+  int y = img.rows + kPad + 14;
+  for (const auto& t : title_lines) {
+    cv::putText(out, t, {kPad, y}, cv::FONT_HERSHEY_SIMPLEX, kFont, {0, 0, 0}, 1, cv::LINE_AA);
+    y += kLine;
+  }
+  for (const auto& p : placed) {
+    const int yy = y + kLine * p.line;
+    const cv::Point c(p.x + 6, yy - 4);
+    switch (p.e->mark) {
+      case Mark::kBox:
+        cv::rectangle(out, {p.x, yy - 10}, {p.x + 12, yy + 2}, p.e->color, cv::FILLED);
+        cv::rectangle(out, {p.x, yy - 10}, {p.x + 12, yy + 2}, {0, 0, 0}, 1);
+        break;
+      case Mark::kDot: cv::circle(out, c, 3, p.e->color, cv::FILLED, cv::LINE_AA); break;
+      case Mark::kLine: cv::line(out, {p.x, yy - 4}, {p.x + 14, yy - 4}, p.e->color, 2, cv::LINE_AA); break;
+      case Mark::kOutline: cv::rectangle(out, {p.x, yy - 10}, {p.x + 12, yy + 2}, p.e->color, 1); break;
+    }
+    cv::putText(out, p.e->text, {p.x + 20, yy}, cv::FONT_HERSHEY_SIMPLEX, kFont, {0, 0, 0}, 1, cv::LINE_AA);
+  }
+  y += kLine * key_lines;
+  // Scale bar, and the view's extent.
+  const double len = niceLength(img.cols / scale);
+  const int bar = static_cast<int>(std::lround(len * scale));
+  cv::rectangle(out, {kPad, y - 8}, {kPad + bar, y - 3}, {0, 0, 0}, cv::FILLED);
+  cv::putText(out, "0", {kPad - 3, y + 10}, cv::FONT_HERSHEY_SIMPLEX, 0.35, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(out, metres(len), {kPad + bar - 8, y + 10}, cv::FONT_HERSHEY_SIMPLEX, 0.35, {0, 0, 0}, 1, cv::LINE_AA);
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "view x %.1f .. %.1f m, y %.1f .. %.1f m (world frame)", view_min.x(), view_max.x(),
+                view_min.y(), view_max.y());
+  cv::putText(out, buf, {kPad + bar + 50, y}, cv::FONT_HERSHEY_SIMPLEX, kFont, {0, 0, 0}, 1, cv::LINE_AA);
+  return out;
+}
 
 WorldRenderer::WorldRenderer(const World& world, int max_pixels) : impl_(std::make_unique<Impl>()) {
   impl_->world = &world;
-  const Vec2 ext = world.bounds_max - world.bounds_min;
-  impl_->scale = max_pixels / std::max({ext.x(), ext.y(), 1e-3});
-  impl_->scale = std::min(impl_->scale, 40.0);
-  // The map, and a legend band below it.
-  impl_->img = cv::Mat(static_cast<int>(std::ceil(ext.y() * impl_->scale)) + 1 + kLegendBand,
-                       std::max(520, static_cast<int>(std::ceil(ext.x() * impl_->scale)) + 1), CV_8UC3,
-                       cv::Scalar(255, 255, 255));
+  impl_->max_pixels = max_pixels;
+  impl_->setView(world.bounds_min, world.bounds_max);
 }
 
 WorldRenderer::~WorldRenderer() = default;
-int WorldRenderer::width() const { return impl_->img.cols; }
-int WorldRenderer::height() const { return impl_->img.rows; }
+int WorldRenderer::width() const { return impl_->compose().cols; }
+int WorldRenderer::height() const { return impl_->compose().rows; }
+
+std::vector<std::string> WorldRenderer::legendEntries() const {
+  std::vector<std::string> out;
+  for (const auto& e : impl_->legend) out.push_back(e.text);
+  return out;
+}
+
+void WorldRenderer::zoomTo(const Vec2& center, double size) {
+  const Vec2 half(size / 2, size / 2);
+  impl_->setView(center - half, center + half);
+}
 
 void WorldRenderer::drawWorld() {
   const World& w = *impl_->world;
   cv::Mat& img = impl_->img;
+  using Mark = Impl::Mark;
   // Ceiling regions: blue above the default height, yellow below it.
   for (const auto& r : w.ceiling_regions) {
-    cv::fillPoly(img, std::vector<std::vector<cv::Point>>{impl_->poly(r.polygon)}, ceilingTint(r.height, w.default_ceiling));
+    const cv::Scalar tint = ceilingTint(r.height, w.default_ceiling);
+    cv::fillPoly(img, std::vector<std::vector<cv::Point>>{impl_->poly(r.polygon)}, tint);
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "ceiling %.1f m", r.height);
+    impl_->key(buf, tint, Mark::kBox);
+  }
+  if (!w.ceiling_regions.empty()) {
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "ceiling %.1f m (elsewhere)", w.default_ceiling);
+    impl_->key(buf, {255, 255, 255}, Mark::kBox);
   }
   for (const auto& s : w.solids) {
     cv::Scalar color;
-    if (s.label == PointClass::kWall) color = {30, 30, 30};
-    else if (s.label == PointClass::kPillar) color = {140, 40, 120};
-    else {
+    if (s.label == PointClass::kWall) {
+      color = kWallColor;
+      impl_->key("wall", color, Mark::kBox);
+    } else if (s.label == PointClass::kPillar) {
+      color = kPillarColor;
+      impl_->key("pillar", color, Mark::kBox);
+    } else {
       const double h = std::isinf(s.z_max) ? 3.0 : s.z_max;
       const int g = static_cast<int>(200 - 40 * std::clamp(h, 0.0, 2.5));
       color = {static_cast<double>(g), static_cast<double>(g), static_cast<double>(g)};
+      impl_->key(s.touchesFloor() ? "obstacle (darker = taller)" : "overhang (outline)", {130, 130, 130},
+                 s.touchesFloor() ? Mark::kBox : Mark::kOutline);
     }
     if (!s.touchesFloor()) {
       cv::polylines(img, std::vector<std::vector<cv::Point>>{impl_->poly(s.footprint())}, true, color, 1);
@@ -86,50 +238,30 @@ void WorldRenderer::drawWorld() {
   }
   // Dock and start.
   cv::circle(img, impl_->px(w.dock.pose.position()), std::max(2, static_cast<int>(w.dock.radius * impl_->scale)),
-             {60, 180, 60}, 2, cv::LINE_AA);
-  cv::putText(img, "dock", impl_->px(w.dock.pose.position() + Vec2(-0.5, w.dock.radius + 0.2)),
-              cv::FONT_HERSHEY_SIMPLEX, 0.4, {60, 140, 60}, 1, cv::LINE_AA);
+             kDockColor, 2, cv::LINE_AA);
+  impl_->key("dock", kDockColor, Mark::kOutline);
   const Vec2 s = w.start.position();
   const Vec2 tip = s + 1.0 * Vec2(std::cos(w.start.yaw), std::sin(w.start.yaw));
-  cv::arrowedLine(img, impl_->px(s), impl_->px(tip), {0, 0, 220}, 2, cv::LINE_AA, 0, 0.4);
+  cv::arrowedLine(img, impl_->px(s), impl_->px(tip), kStartColor, 2, cv::LINE_AA, 0, 0.4);
+  impl_->key("start pose", kStartColor, Mark::kLine);
   drawTrolleys([&] {
     std::vector<TrolleyState> ts;
     for (const auto& t : w.trolleys) ts.push_back({t.pose, false, false});
     return ts;
   }());
-  // Legend band.
-  const int top = img.rows - kLegendBand;
-  cv::line(img, {0, top}, {img.cols, top}, {0, 0, 0}, 1);
-  int x = 8, y = top + 18;
-  auto legend = [&](const std::string& text, cv::Scalar color) {
-    cv::rectangle(img, {x, y - 9}, {x + 10, y + 1}, color, cv::FILLED);
-    cv::rectangle(img, {x, y - 9}, {x + 10, y + 1}, {0, 0, 0}, 1);
-    cv::putText(img, text, {x + 15, y}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
-    x += 22 + 8 * static_cast<int>(text.size());
-  };
-  legend("wall", {30, 30, 30});
-  legend("obstacle (darker = taller)", {130, 130, 130});
-  legend("pillar", {140, 40, 120});
-  legend("trolley (handle dark)", {0, 120, 255});
-  x = 8;
-  y += 22;
-  char buf[96];
-  std::snprintf(buf, sizeof(buf), "ceiling %.1f m", w.default_ceiling);
-  legend(buf, {255, 255, 255});
-  std::vector<double> seen;
-  for (const auto& r : w.ceiling_regions) {
-    if (std::find(seen.begin(), seen.end(), r.height) != seen.end()) continue;
-    seen.push_back(r.height);
-    std::snprintf(buf, sizeof(buf), "ceiling %.1f m", r.height);
-    legend(buf, ceilingTint(r.height, w.default_ceiling));
+  // The world origin's axes, 1 m long, when in view.
+  const cv::Point o = impl_->px({0.0, 0.0});
+  if (o.x >= 0 && o.y >= 0 && o.x < img.cols && o.y < img.rows) {
+    cv::arrowedLine(img, o, impl_->px({1.0, 0.0}), {0, 0, 255}, 1, cv::LINE_AA, 0, 0.25);
+    cv::arrowedLine(img, o, impl_->px({0.0, 1.0}), {0, 160, 0}, 1, cv::LINE_AA, 0, 0.25);
+    impl_->key("origin: x (red), y (green), 1 m", {0, 0, 255}, Mark::kLine);
   }
-  std::snprintf(buf, sizeof(buf), "%.0f m x %.0f m", (w.bounds_max - w.bounds_min).x(), (w.bounds_max - w.bounds_min).y());
-  cv::putText(img, buf, {x + 10, y}, cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1, cv::LINE_AA);
 }
 
 void WorldRenderer::drawTrolleys(const std::vector<TrolleyState>& trolleys) {
   for (const auto& t : trolleys) {
     if (t.collected) continue;
+    impl_->key("trolley (handle dark)", kTrolleyColor, Impl::Mark::kBox);
     cv::fillConvexPoly(impl_->img, impl_->poly(TrolleyModel::footprint(t.pose)), {0, 120, 255}, cv::LINE_AA);
     const Pose2 h = TrolleyModel::handlePose(t.pose);
     const Vec2 side(-std::sin(h.yaw), std::cos(h.yaw));
@@ -145,14 +277,16 @@ void WorldRenderer::drawCoverage(const CoverageTracker& cov) {
     if (!cov.seen()[i]) continue;
     const Vec2 c = g.cellCenter(static_cast<int>(i));
     const double h = 0.5 * g.resolution();
-    cv::rectangle(overlay, impl_->px(c + Vec2(-h, h)), impl_->px(c + Vec2(h, -h)), {150, 230, 150}, cv::FILLED);
+    cv::rectangle(overlay, impl_->px(c + Vec2(-h, h)), impl_->px(c + Vec2(h, -h)), kCoverageColor, cv::FILLED);
   }
+  impl_->key("floor seen", kCoverageColor, Impl::Mark::kBox);
   cv::addWeighted(overlay, 0.5, impl_->img, 0.5, 0.0, impl_->img);
 }
 
 void WorldRenderer::drawTrajectory(const std::vector<Pose2>& poses) {
+  if (poses.size() > 1) impl_->key("trajectory", kTrajectoryColor, Impl::Mark::kLine);
   for (size_t i = 1; i < poses.size(); ++i)
-    cv::line(impl_->img, impl_->px(poses[i - 1].position()), impl_->px(poses[i].position()), {200, 0, 0}, 2,
+    cv::line(impl_->img, impl_->px(poses[i - 1].position()), impl_->px(poses[i].position()), kTrajectoryColor, 2,
              cv::LINE_AA);
 }
 
@@ -163,36 +297,36 @@ void WorldRenderer::drawScan(const SimScan& s) {
     const auto& p = s.scan.points[i];
     const Vec2 w = sensor.transform({p.x(), p.y()});
     cv::circle(impl_->img, impl_->px(w), 1, classColor(s.labels[i]), cv::FILLED);
+    impl_->key(std::string("scan: ") + toString(s.labels[i]), classColor(s.labels[i]), Impl::Mark::kDot);
   }
 }
 
-void WorldRenderer::drawPoints(const std::vector<Vec2>& points, const std::array<uint8_t, 3>& bgr, int radius) {
+void WorldRenderer::drawPoints(const std::vector<Vec2>& points, const std::array<uint8_t, 3>& bgr, int radius,
+                               const std::string& label) {
   const cv::Scalar c(bgr[0], bgr[1], bgr[2]);
+  if (!points.empty()) impl_->key(label, c, Impl::Mark::kDot);
   for (const Vec2& p : points) cv::circle(impl_->img, impl_->px(p), radius, c, cv::FILLED);
 }
 
-void WorldRenderer::drawOutline(const Polygon2& polygon, const std::array<uint8_t, 3>& bgr, int thickness) {
+void WorldRenderer::drawOutline(const Polygon2& polygon, const std::array<uint8_t, 3>& bgr, int thickness,
+                                const std::string& label) {
   if (polygon.size() < 2) return;
+  impl_->key(label, cv::Scalar(bgr[0], bgr[1], bgr[2]), Impl::Mark::kOutline);
   const std::vector<std::vector<cv::Point>> pts{impl_->poly(polygon)};
   cv::polylines(impl_->img, pts, true, cv::Scalar(bgr[0], bgr[1], bgr[2]), thickness, cv::LINE_AA);
 }
 
 void WorldRenderer::drawRobot(const Pose2& pose, const BaseOptions& base) {
-  cv::fillConvexPoly(impl_->img, impl_->poly(transformPolygon(pose, base.footprint())), {0, 0, 200}, cv::LINE_AA);
+  cv::fillConvexPoly(impl_->img, impl_->poly(transformPolygon(pose, base.footprint())), kRobotColor, cv::LINE_AA);
+  impl_->key("robot", kRobotColor, Impl::Mark::kBox);
 }
 
-void WorldRenderer::drawTitle(const std::string& text) {
-  // In the legend band, right-aligned, so that it never covers the map.
-  int baseline = 0;
-  const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &baseline);
-  cv::putText(impl_->img, text, {std::max(8, impl_->img.cols - size.width - 8), impl_->img.rows - 12},
-              cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
-}
+void WorldRenderer::drawTitle(const std::string& text) { impl_->title = text; }
 
 void WorldRenderer::save(const std::string& path) const {
   bool ok = false;
   try {
-    ok = cv::imwrite(path, impl_->img);
+    ok = cv::imwrite(path, impl_->compose());
   } catch (const cv::Exception& e) {
     throw InputError(path, std::string("cannot write image: ") + e.what());
   }

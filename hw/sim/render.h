@@ -17,11 +17,19 @@
 
 namespace trolleybot::hw::sim {
 
+/// A top-down picture in metres. Everything drawn with a name gets a key
+/// entry (only what the picture shows is in the key); save() adds the key,
+/// the title (wrapped to fit), a scale bar and, when in view, the world
+/// origin's axes, in a band below the map.
 class WorldRenderer {
  public:
   /// Scales the world to at most `max_pixels` on its longer side.
   explicit WorldRenderer(const World& world, int max_pixels = 1400);
   ~WorldRenderer();
+
+  /// Shows only the `size` m square around `center` (e.g. a scan around the
+  /// sensor), at the same pixel budget. Call before drawing.
+  void zoomTo(const Vec2& center, double size);
 
   /// Floor, ceiling regions (tinted by height), walls, obstacles, pillars, dock, start.
   void drawWorld();
@@ -30,15 +38,20 @@ class WorldRenderer {
   void drawTrajectory(const std::vector<Pose2>& poses);
   /// Scan points coloured by ground-truth class.
   void drawScan(const SimScan& scan);
-  /// Map-frame points as dots and polygons as outlines, colour as (B, G, R).
-  void drawPoints(const std::vector<Vec2>& points, const std::array<uint8_t, 3>& bgr, int radius = 1);
-  void drawOutline(const Polygon2& polygon, const std::array<uint8_t, 3>& bgr, int thickness = 1);
+  /// Map-frame points as dots and polygons as outlines, colour as (B, G, R);
+  /// `label` names them in the key ("" = not in the key).
+  void drawPoints(const std::vector<Vec2>& points, const std::array<uint8_t, 3>& bgr, int radius = 1,
+                  const std::string& label = "");
+  void drawOutline(const Polygon2& polygon, const std::array<uint8_t, 3>& bgr, int thickness = 1,
+                   const std::string& label = "");
   void drawRobot(const Pose2& pose, const BaseOptions& base);
   void drawTitle(const std::string& text);
   /// Writes a PNG; throws InputError when the file cannot be written.
   void save(const std::string& path) const;
   int width() const;
   int height() const;
+  /// The key's entries so far, in order.
+  std::vector<std::string> legendEntries() const;
 
  private:
   struct Impl;

@@ -4,103 +4,88 @@
 
 namespace trolleybot::hw::sim {
 
-namespace {
-bool explain(std::string* why, const std::string& text) {
-  if (why) *why = text;
-  return false;
+const OptionTable<LidarOptions>& lidarOptionTable() {
+  using O = LidarOptions;
+  static const auto t = OptionTable<O>()
+      .integer("rows", &O::rows, 2, 512, "beams")
+      .integer("cols", &O::cols, 8, 8192, "columns of one revolution")
+      .degrees("vertical_fov_deg", &O::vertical_fov, 1.0, 179.0, "symmetric about the horizon")
+      .number("max_range", &O::max_range, 0.5, 500.0, "m", "as in the paper's simulations")
+      .number("min_range", &O::min_range, 0.0, 10.0, "m", "closer returns are dropped")
+      .number("range_noise", &O::range_noise, 0.0, 1.0, "m", "std-dev of Gaussian range noise")
+      .number("dropout", &O::dropout, 0.0, 0.99, "", "probability that a return is lost")
+      .number("mount_x", &O::mount_x, -5.0, 5.0, "m", "ahead of the rear axle")
+      .number("mount_height", &O::mount_height, 0.05, 5.0, "m", "above the floor")
+      .require([](const O& o) { return o.min_range < o.max_range; }, "min_range must be below max_range");
+  return t;
 }
-}  // namespace
 
-bool LidarOptions::isValid(std::string* why) const {
-  if (rows < 2 || cols < 8) return explain(why, "lidar needs at least 2 rows and 8 columns");
-  if (!(vertical_fov > 0 && vertical_fov < M_PI)) return explain(why, "vertical_fov must be in (0, 180) deg");
-  if (!(max_range > min_range && min_range >= 0)) return explain(why, "need 0 <= min_range < max_range");
-  if (range_noise < 0 || dropout < 0 || dropout >= 1) return explain(why, "noise must be >= 0 and dropout in [0, 1)");
-  if (!(mount_height > 0)) return explain(why, "mount_height must be positive");
-  return true;
+const OptionTable<BaseOptions>& baseOptionTable() {
+  using O = BaseOptions;
+  static const auto t = OptionTable<O>()
+      .number("wheelbase", &O::wheelbase, 0.05, 10.0, "m", "kinematic bicycle")
+      .degrees("max_steer_deg", &O::max_steer, 1.0, 89.0, "steering angle limit")
+      .degrees("max_steer_rate_deg", &O::max_steer_rate, 1.0, 3600.0, "per second")
+      .number("max_speed", &O::max_speed, 0.01, 20.0, "m/s", "paper Sec. V")
+      .number("max_reverse_speed", &O::max_reverse_speed, 0.0, 20.0, "m/s", "")
+      .number("max_accel", &O::max_accel, 0.01, 50.0, "m/s²", "")
+      .number("max_decel", &O::max_decel, 0.01, 50.0, "m/s²", "")
+      .number("rear_overhang", &O::rear_overhang, -5.0, 10.0, "m", "behind the rear axle")
+      .number("front_overhang", &O::front_overhang, -5.0, 10.0, "m", "ahead of the rear axle")
+      .number("width", &O::width, 0.05, 10.0, "m", "")
+      .number("body_height", &O::body_height, 0.05, 10.0, "m", "solids lower than this collide")
+      .require([](const O& o) { return o.front_overhang + o.rear_overhang > 0; }, "the footprint must have a positive length");
+  return t;
 }
 
-bool BaseOptions::isValid(std::string* why) const {
-  if (!(wheelbase > 0 && max_steer > 0 && max_steer < M_PI / 2)) return explain(why, "need wheelbase > 0 and max_steer in (0, 90) deg");
-  if (!(max_speed > 0 && max_accel > 0 && max_decel > 0 && max_steer_rate > 0)) return explain(why, "speed, acceleration and steer-rate limits must be positive");
-  if (!(width > 0 && front_overhang + rear_overhang > 0)) return explain(why, "footprint must have positive size");
-  return true;
+const OptionTable<CameraOptions>& cameraOptionTable() {
+  using O = CameraOptions;
+  static const auto t = OptionTable<O>()
+      .degrees("horizontal_fov_deg", &O::horizontal_fov, 1.0, 359.0, "")
+      .number("range", &O::range, 0.1, 100.0, "m", "d_range of Eq. 6")
+      .number("mount_height", &O::mount_height, 0.05, 5.0, "m", "")
+      .number("position_noise", &O::position_noise, 0.0, 5.0, "m", "std-dev of the reported position")
+      .number("heading_noise", &O::heading_noise, 0.0, 3.0, "rad", "std-dev of the reported heading")
+      .number("miss_rate", &O::miss_rate, 0.0, 1.0, "", "probability that a visible trolley is missed");
+  return t;
 }
+
+const OptionTable<GripperOptions>& gripperOptionTable() {
+  using O = GripperOptions;
+  static const auto t = OptionTable<O>()
+      .number("offset", &O::offset, -5.0, 5.0, "m", "ahead of the rear axle")
+      .number("position_tolerance", &O::position_tolerance, 0.001, 5.0, "m", "gripper to handle")
+      .degrees("heading_tolerance_deg", &O::heading_tolerance, 0.1, 180.0, "");
+  return t;
+}
+
+const OptionTable<SimOptions>& simOptionTable() {
+  using O = SimOptions;
+  static const auto t = OptionTable<O>()
+      .number("lidar_rate", &O::lidar_rate, 0.1, 100.0, "Hz", "")
+      .number("control_rate", &O::control_rate, 0.1, 1000.0, "Hz", "")
+      .number("coverage_resolution", &O::coverage_resolution, 0.01, 2.0, "m", "ground-truth coverage grid")
+      .section<LidarOptions>("lidar", [](O& o) -> LidarOptions& { return o.lidar; }, lidarOptionTable(), "Ouster OS1-64-like")
+      .section<BaseOptions>("base", [](O& o) -> BaseOptions& { return o.base; }, baseOptionTable(), "kinematic bicycle")
+      .section<CameraOptions>("camera", [](O& o) -> CameraOptions& { return o.camera; }, cameraOptionTable(), "confirms trolleys")
+      .section<GripperOptions>("gripper", [](O& o) -> GripperOptions& { return o.gripper; }, gripperOptionTable(), "")
+      .require([](const O& o) { return o.control_rate >= o.lidar_rate; }, "control_rate must be at least lidar_rate");
+  return t;
+}
+
+bool LidarOptions::isValid(std::string* why) const { return lidarOptionTable().check(*this, why); }
+bool BaseOptions::isValid(std::string* why) const { return baseOptionTable().check(*this, why); }
+bool CameraOptions::isValid(std::string* why) const { return cameraOptionTable().check(*this, why); }
+bool GripperOptions::isValid(std::string* why) const { return gripperOptionTable().check(*this, why); }
+bool SimOptions::isValid(std::string* why) const { return simOptionTable().check(*this, why); }
 
 Polygon2 BaseOptions::footprint() const {
   return rectanglePolygon({-rear_overhang, -width / 2}, {front_overhang, width / 2});
 }
 
-bool CameraOptions::isValid(std::string* why) const {
-  if (!(horizontal_fov > 0 && horizontal_fov < 2 * M_PI)) return explain(why, "camera horizontal_fov must be in (0, 360) deg");
-  if (!(range > 0)) return explain(why, "camera range must be positive");
-  if (miss_rate < 0 || miss_rate > 1) return explain(why, "camera miss_rate must be in [0, 1]");
-  return true;
-}
-
-bool GripperOptions::isValid(std::string* why) const {
-  if (!(position_tolerance > 0 && heading_tolerance > 0)) return explain(why, "gripper tolerances must be positive");
-  return true;
-}
-
-bool SimOptions::isValid(std::string* why) const {
-  if (!lidar.isValid(why) || !base.isValid(why) || !camera.isValid(why) || !gripper.isValid(why)) return false;
-  if (!(lidar_rate > 0 && control_rate >= lidar_rate)) return explain(why, "need control_rate >= lidar_rate > 0");
-  if (!(coverage_resolution > 0)) return explain(why, "coverage_resolution must be positive");
-  return true;
-}
-
 SimOptions loadSimOptions(const YamlNode& s) {
   SimOptions o;
-  s.allowOnly({"lidar", "base", "camera", "gripper", "lidar_rate", "control_rate", "coverage_resolution"});
-  readDouble(s, "lidar_rate", o.lidar_rate, 0.1, 100.0);
-  readDouble(s, "control_rate", o.control_rate, 0.1, 1000.0);
-  readDouble(s, "coverage_resolution", o.coverage_resolution, 0.01, 2.0);
-  if (auto n = s.find("lidar")) {
-    n->allowOnly({"rows", "cols", "vertical_fov_deg", "max_range", "min_range", "range_noise", "dropout", "mount_x",
-                  "mount_height"});
-    readInt(*n, "rows", o.lidar.rows, 2, 512);
-    readInt(*n, "cols", o.lidar.cols, 8, 8192);
-    readDegrees(*n, "vertical_fov_deg", o.lidar.vertical_fov, 1.0, 179.0);
-    readDouble(*n, "max_range", o.lidar.max_range, 0.5, 500.0);
-    readDouble(*n, "min_range", o.lidar.min_range, 0.0, 10.0);
-    readDouble(*n, "range_noise", o.lidar.range_noise, 0.0, 1.0);
-    readDouble(*n, "dropout", o.lidar.dropout, 0.0, 0.99);
-    readDouble(*n, "mount_x", o.lidar.mount_x, -5.0, 5.0);
-    readDouble(*n, "mount_height", o.lidar.mount_height, 0.05, 5.0);
-  }
-  if (auto n = s.find("base")) {
-    n->allowOnly({"wheelbase", "max_steer_deg", "max_steer_rate_deg", "max_speed", "max_reverse_speed", "max_accel",
-                  "max_decel", "rear_overhang", "front_overhang", "width", "body_height"});
-    readDouble(*n, "wheelbase", o.base.wheelbase, 0.05, 10.0);
-    readDegrees(*n, "max_steer_deg", o.base.max_steer, 1.0, 89.0);
-    readDegrees(*n, "max_steer_rate_deg", o.base.max_steer_rate, 1.0, 3600.0);
-    readDouble(*n, "max_speed", o.base.max_speed, 0.01, 20.0);
-    readDouble(*n, "max_reverse_speed", o.base.max_reverse_speed, 0.0, 20.0);
-    readDouble(*n, "max_accel", o.base.max_accel, 0.01, 50.0);
-    readDouble(*n, "max_decel", o.base.max_decel, 0.01, 50.0);
-    readDouble(*n, "rear_overhang", o.base.rear_overhang, -5.0, 10.0);
-    readDouble(*n, "front_overhang", o.base.front_overhang, -5.0, 10.0);
-    readDouble(*n, "width", o.base.width, 0.05, 10.0);
-    readDouble(*n, "body_height", o.base.body_height, 0.05, 10.0);
-  }
-  if (auto n = s.find("camera")) {
-    n->allowOnly({"horizontal_fov_deg", "range", "mount_height", "position_noise", "heading_noise", "miss_rate"});
-    readDegrees(*n, "horizontal_fov_deg", o.camera.horizontal_fov, 1.0, 359.0);
-    readDouble(*n, "range", o.camera.range, 0.1, 100.0);
-    readDouble(*n, "mount_height", o.camera.mount_height, 0.05, 5.0);
-    readDouble(*n, "position_noise", o.camera.position_noise, 0.0, 5.0);
-    readDouble(*n, "heading_noise", o.camera.heading_noise, 0.0, 3.0);
-    readDouble(*n, "miss_rate", o.camera.miss_rate, 0.0, 1.0);
-  }
-  if (auto n = s.find("gripper")) {
-    n->allowOnly({"offset", "position_tolerance", "heading_tolerance_deg"});
-    readDouble(*n, "offset", o.gripper.offset, -5.0, 5.0);
-    readDouble(*n, "position_tolerance", o.gripper.position_tolerance, 0.001, 5.0);
-    readDegrees(*n, "heading_tolerance_deg", o.gripper.heading_tolerance, 0.1, 180.0);
-  }
-  std::string why;
-  if (!o.isValid(&why)) s.fail(why);
+  simOptionTable().read(s, &o);
   return o;
 }
 

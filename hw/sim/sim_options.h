@@ -6,10 +6,7 @@
 #include <string>
 
 #include "common/geometry.h"
-
-namespace trolleybot {
-class YamlNode;
-}
+#include "common/option_table.h"
 
 namespace trolleybot::hw::sim {
 
@@ -30,8 +27,8 @@ struct LidarOptions {
 /// Kinematic bicycle base; the origin of the base frame is the rear axle centre.
 struct BaseOptions {
   double wheelbase = 0.8;          ///< [m]
-  double max_steer = 0.6;          ///< [rad]
-  double max_steer_rate = 1.5;     ///< [rad/s]
+  double max_steer = 34.4 * M_PI / 180.0;       ///< [rad]
+  double max_steer_rate = 86.0 * M_PI / 180.0;  ///< [rad/s]
   double max_speed = 1.5;          ///< [m/s] (paper Sec. V)
   double max_reverse_speed = 0.5;  ///< [m/s]
   double max_accel = 1.0;          ///< [m/s²]
@@ -74,6 +71,9 @@ struct SimOptions {
   double coverage_resolution = 0.1;   ///< [m] of the ground-truth coverage grid
   bool isValid(std::string* why) const;
 };
+
+/// The declaration of every simulator option (sim_options.cpp).
+const OptionTable<SimOptions>& simOptionTable();
 
 /// Fills SimOptions from the `sim` section; InputError names a bad key.
 SimOptions loadSimOptions(const YamlNode& section);

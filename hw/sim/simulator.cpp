@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/errors.h"
+#include "common/text.h"
 #include "hw/sim/trolley_model.h"
 
 namespace trolleybot::hw::sim {
@@ -20,6 +21,16 @@ Simulator::Simulator(World world, SimOptions options, uint64_t seed)
       camera_rng_(Rng::mix(seed, 0xca3e7a)) {
   std::string why;
   if (!options_.isValid(&why)) throw InputError("sim options", why);
+  // The LiDAR must fit under every ceiling the robot may drive under.
+  const double sensor = options_.lidar.mount_height;
+  auto checkCeiling = [&](double h, const std::string& which) {
+    if (!(h > sensor))
+      throw InputError(world_->source, which + " (" + fixed(h, 2) + " m) is not above the LiDAR (mounted at " +
+                                           fixed(sensor, 2) + " m, sim.lidar.mount_height)");
+  };
+  checkCeiling(world_->default_ceiling, "the ceiling");
+  for (size_t i = 0; i < world_->ceiling_regions.size(); ++i)
+    checkCeiling(world_->ceiling_regions[i].height, "the ceiling of region " + std::to_string(i));
   caster_ = std::make_unique<RayCaster>(*world_, 1.0);
   coverage_ = std::make_unique<CoverageTracker>(*world_, options_.coverage_resolution);
   for (const auto& t : world_->trolleys) trolleys_.push_back({t.pose, false, false});
@@ -27,7 +38,7 @@ Simulator::Simulator(World world, SimOptions options, uint64_t seed)
   base_.pose = world_->start;
   CollisionEvent hit;
   if (collidesAt(base_.pose, &hit)) {
-    throw InputError(world_->source, std::string("the start pose collides with a ") + toString(hit.with));
+    throw InputError(world_->source, std::string("the start pose collides with ") + withArticle(toString(hit.with)));
   }
   steps_per_scan_ = std::max(1, static_cast<int>(std::lround(options_.control_rate / options_.lidar_rate)));
   trajectory_.push_back(base_.pose);

@@ -289,34 +289,65 @@ World generateTerminal(const GeneratorOptions& options) {
 void placeStartAndDock(World& w, const BaseOptions& base) {
   w.fitBounds(0.3);
   FloorGrid grid(w, 0.1, false);
+  // What the robot's body hits is not floor for it either (a table top at
+  // 1 m over free floor, in the SDF house).
+  for (const auto& s : w.solids)
+    if (!s.touchesFloor() && s.z_min < base.body_height) grid.occupy(s.footprint());
   std::vector<int> sizes;
   const std::vector<int> label = grid.components(&sizes);
   if (sizes.empty()) throw InputError(w.source, "the world has no free floor");
-  const int largest = static_cast<int>(std::max_element(sizes.begin(), sizes.end()) - sizes.begin());
-  // The most open cell of the largest region: shrink the free space until it vanishes.
-  std::vector<uint8_t> region(label.size());
-  for (size_t i = 0; i < label.size(); ++i) region[i] = label[i] == largest;
-  const double need = std::hypot(base.front_overhang + 1.5, base.width / 2);
-  auto mask = grid.clearanceMask(need);
+  // The largest region inside the building: floor connected to the edge of
+  // the raster is outside (a floor plan's white surroundings), unless there
+  // is no other.
+  std::vector<uint8_t> at_edge(sizes.size(), 0);
+  for (int x = 0; x < grid.nx(); ++x)
+    for (int y : {0, grid.ny() - 1})
+      if (const int l = label[static_cast<size_t>(y) * grid.nx() + x]; l >= 0) at_edge[l] = 1;
+  for (int y = 0; y < grid.ny(); ++y)
+    for (int x : {0, grid.nx() - 1})
+      if (const int l = label[static_cast<size_t>(y) * grid.nx() + x]; l >= 0) at_edge[l] = 1;
+  // Candidate regions in order: enclosed ones of at least a quarter of the
+  // largest region's size (largest first), then every region by size.
+  std::vector<int> order(sizes.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+  const int biggest = *std::max_element(sizes.begin(), sizes.end());
+  auto preferred = [&](int k) { return !at_edge[k] && 4 * sizes[k] >= biggest; };
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    if (preferred(a) != preferred(b)) return preferred(a);
+    return sizes[a] > sizes[b];
+  });
+  // Room to turn and for the dock beside the start; in tight buildings, less
+  // (down to the footprint's own reach plus a margin).
+  const double roomy = std::hypot(base.front_overhang + 1.5, base.width / 2);
+  const double tight = std::hypot(std::max(base.front_overhang, base.rear_overhang), base.width / 2) + 0.2;
   int best = -1;
-  double best_clear = -1.0;
-  for (size_t i = 0; i < mask.size(); ++i) {
-    if (!mask[i] || !region[i]) continue;
-    // Prefer cells that stay free with even more clearance; sampled coarsely.
-    const Vec2 c = grid.cellCenter(static_cast<int>(i));
-    double clear = need;
-    for (double r = need + 0.25; r < need + 3.0; r += 0.25) {
-      bool ok = true;
-      for (int k = 0; k < 8 && ok; ++k) {
-        const double a = k * M_PI / 4;
-        ok = grid.isFree(grid.cellIndex(c + r * Vec2(std::cos(a), std::sin(a))));
+  for (size_t o = 0; o < order.size() && best < 0 && sizes[order[o]] * 0.01 >= 1.0; ++o) {
+    const int largest = order[o];
+    std::vector<uint8_t> region(label.size());
+    for (size_t i = 0; i < label.size(); ++i) region[i] = label[i] == largest;
+    double best_clear = -1.0;
+    for (double need = roomy; best < 0 && need >= tight - 1e-9;
+         need = need > tight ? std::max(tight, need - 0.3) : 0.0) {
+      const auto mask = grid.clearanceMask(need);
+      for (size_t i = 0; i < mask.size(); ++i) {
+        if (!mask[i] || !region[i]) continue;
+        // Prefer cells that stay free with even more clearance; sampled coarsely.
+        const Vec2 c = grid.cellCenter(static_cast<int>(i));
+        double clear = need;
+        for (double r = need + 0.25; r < need + 3.0; r += 0.25) {
+          bool ok = true;
+          for (int k = 0; k < 8 && ok; ++k) {
+            const double ang = k * M_PI / 4;
+            ok = grid.isFree(grid.cellIndex(c + r * Vec2(std::cos(ang), std::sin(ang))));
+          }
+          if (!ok) break;
+          clear = r;
+        }
+        if (clear > best_clear) {
+          best_clear = clear;
+          best = static_cast<int>(i);
+        }
       }
-      if (!ok) break;
-      clear = r;
-    }
-    if (clear > best_clear) {
-      best_clear = clear;
-      best = static_cast<int>(i);
     }
   }
   if (best < 0) throw InputError(w.source, "no free spot large enough for the robot and the dock");

@@ -89,10 +89,47 @@ World worldFromPixels(const std::vector<Pixel>& px, int w, int h, double res, co
   return world;
 }
 
+/// The largest floor plan read: 16384 pixels a side (at 5 cm, 819 m).
+constexpr long kMaxImageSide = 16384;
+
+/// Width and height from a PNG's IHDR or a PGM's header, read before the
+/// image is decoded, so that a file claiming 100000² pixels or not being an
+/// image at all is rejected in our words (not by the decoder).
+void checkImageHeader(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw InputError(path, "cannot read file");
+  unsigned char h[64] = {0};
+  const size_t n = std::fread(h, 1, sizeof h, f);
+  std::fclose(f);
+  long w = -1, ht = -1;
+  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (n >= 24 && std::equal(kPng, kPng + 8, h)) {
+    w = (long(h[16]) << 24) | (long(h[17]) << 16) | (long(h[18]) << 8) | long(h[19]);
+    ht = (long(h[20]) << 24) | (long(h[21]) << 16) | (long(h[22]) << 8) | long(h[23]);
+  } else if (n >= 2 && h[0] == 'P' && (h[1] == '2' || h[1] == '5')) {
+    std::istringstream in(std::string(reinterpret_cast<const char*>(h) + 2, n - 2));
+    in >> w >> ht;
+  } else {
+    throw InputError(path, "not a PNG or PGM image");
+  }
+  if (w <= 0 || ht <= 0) throw InputError(path, "the image header gives no valid size");
+  if (w > kMaxImageSide || ht > kMaxImageSide)
+    throw InputError(path, "the image is " + std::to_string(w) + " x " + std::to_string(ht) + " pixels; at most " +
+                               std::to_string(kMaxImageSide) + " a side is read");
+}
+
 cv::Mat readGrey(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw InputError(path, "file not found");
-  cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  if (img.empty()) throw InputError(path, "cannot decode image (expected PNG or PGM)");
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path, "file not found");
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, not an image");
+  checkImageHeader(path);
+  cv::Mat img;
+  try {
+    img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  } catch (const cv::Exception&) {
+    img.release();
+  }
+  if (img.empty()) throw InputError(path, "cannot decode the image (a damaged PNG or PGM?)");
   return img;
 }
 
@@ -284,7 +321,19 @@ World importSdf(const std::string& path, const ImportOptions& opt, int* skipped_
   return world;
 }
 
+namespace {
+World loadUnchecked(const std::string& spec);
+}  // namespace
+
 World loadWorld(const std::string& spec) {
+  World w = loadUnchecked(spec);
+  validateWorld(w, spec);
+  return w;
+}
+
+namespace {
+
+World loadUnchecked(const std::string& spec) {
   std::string head = spec, query;
   const size_t q = spec.find('?');
   if (q != std::string::npos) {
@@ -297,7 +346,8 @@ World loadWorld(const std::string& spec) {
     if (kv.empty()) continue;
     const size_t eq = kv.find('=');
     if (eq == std::string::npos) throw InputError(spec, "expected key=value in '" + kv + "'");
-    params[kv.substr(0, eq)] = kv.substr(eq + 1);
+    if (!params.insert({kv.substr(0, eq), kv.substr(eq + 1)}).second)
+      throw InputError(spec, "parameter '" + kv.substr(0, eq) + "' is given twice");
   }
   auto number = [&](const std::string& key, double lo, double hi) {
     const std::string& v = params.at(key);
@@ -308,6 +358,12 @@ World loadWorld(const std::string& spec) {
       os << "'" << key << "' must be a number in [" << lo << ", " << hi << "], got '" << v << "'";
       throw InputError(spec, os.str());
     }
+    return x;
+  };
+  // Counts and seeds are whole numbers: 1.5 is an error, not 1.
+  auto whole = [&](const std::string& key, double lo, double hi) {
+    const double x = number(key, lo, hi);
+    if (x != std::floor(x)) throw InputError(spec, "'" + key + "' must be a whole number, got '" + params.at(key) + "'");
     return x;
   };
   auto allow = [&](std::initializer_list<const char*> keys) {
@@ -324,8 +380,8 @@ World loadWorld(const std::string& spec) {
   if (head.rfind("gen:", 0) == 0) {
     allow({"seed", "trolleys"});
     GeneratorOptions g;
-    if (params.count("seed")) g.seed = static_cast<uint64_t>(number("seed", 0, 1e15));
-    if (params.count("trolleys")) g.trolleys = static_cast<int>(number("trolleys", 0, 100));
+    if (params.count("seed")) g.seed = static_cast<uint64_t>(whole("seed", 0, 1e15));
+    if (params.count("trolleys")) g.trolleys = static_cast<int>(whole("trolleys", 0, 100));
     const std::string kind = head.substr(4);
     if (kind == "office") return generateOffice(g);
     if (kind == "terminal") return generateTerminal(g);
@@ -338,8 +394,8 @@ World loadWorld(const std::string& spec) {
     else allow({"ceiling", "trolleys", "seed", "furniture_height"});
     if (params.count("resolution")) imp.resolution = number("resolution", 1e-4, 10.0);
     if (params.count("ceiling")) imp.ceiling = number("ceiling", 0.5, 100.0);
-    if (params.count("trolleys")) imp.trolleys = static_cast<int>(number("trolleys", 0, 100));
-    if (params.count("seed")) imp.seed = static_cast<uint64_t>(number("seed", 0, 1e15));
+    if (params.count("trolleys")) imp.trolleys = static_cast<int>(whole("trolleys", 0, 100));
+    if (params.count("seed")) imp.seed = static_cast<uint64_t>(whole("seed", 0, 1e15));
     if (params.count("furniture_height")) imp.furniture_height = number("furniture_height", 0.05, 10.0);
   };
   std::string ext = std::filesystem::path(head).extension().string();
@@ -359,11 +415,16 @@ World loadWorld(const std::string& spec) {
       importParams(false);
       return importRosMapNode(doc, imp);
     }
+    if (doc.isMap() && (doc.has("resolution") || doc.has("occupied_thresh") || doc.has("free_thresh")))
+      doc.fail("looks like a ROS map_server map (it has resolution/occupied_thresh/free_thresh) but has no "
+               "'image:' key naming its picture");
     allow({});
     return parseWorldYamlNode(doc);
   }
   throw InputError(spec, "unknown world source: expected gen:office, gen:terminal, a .yaml world or ROS map, "
                          "a .png/.pgm floor plan or a .sdf world");
 }
+
+}  // namespace
 
 }  // namespace trolleybot::hw::sim

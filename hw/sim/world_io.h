@@ -67,6 +67,25 @@ void placeStartAndDock(World& world, const BaseOptions& base);
 void placeTrolleys(World& world, int n, uint64_t seed, const BaseOptions& base,
                    const std::vector<Polygon2>& rooms = {});
 
+/// Every coordinate of a world lies within this of its origin [m]: larger
+/// worlds (or a wall to 1e12 m) are rejected where they are loaded.
+constexpr double kMaxWorldExtent = 2000.0;
+
+/// Something wrong with a world: the element ("start", "dock", "trolleys[2]",
+/// "solids[5]") and what.
+struct WorldProblem {
+  std::string element, what;
+};
+/// Everything that keeps a world from being simulated: coordinates beyond
+/// kMaxWorldExtent or not finite, solids that start at or above the ceiling,
+/// a start, dock or trolley outside the building or inside a solid.
+std::vector<WorldProblem> worldProblems(const World& world);
+/// Throws InputError(where, the first problem) when there is one.
+void validateWorld(const World& world, const std::string& where);
+/// Why the robot cannot stand at `pose` ("" when it can): outside the
+/// building, or its footprint overlapping a solid lower than its body.
+std::string poseProblem(const World& world, const Pose2& pose, const BaseOptions& base);
+
 /// Why a trolley at `pose` cannot stand there ("" when it can): overlap with a
 /// solid or another trolley, or outside the world.
 std::string trolleyPlacementProblem(const World& world, const Pose2& pose, int ignore_index = -1);

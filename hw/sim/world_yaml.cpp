@@ -1,8 +1,11 @@
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
 
+#include "common/option_table.h"
+#include "common/text.h"
 #include "common/yaml_node.h"
 #include "hw/sim/trolley_model.h"
 #include "hw/sim/world_io.h"
@@ -10,6 +13,13 @@
 namespace trolleybot::hw::sim {
 
 namespace {
+
+/// Coordinates beyond kMaxWorldExtent are rejected where they are read.
+void checkExtent(const YamlNode& n, const Vec2& p) {
+  if (!(std::abs(p.x()) <= kMaxWorldExtent && std::abs(p.y()) <= kMaxWorldExtent))
+    n.fail("is beyond the simulator's extent (every coordinate within " + std::to_string(static_cast<int>(kMaxWorldExtent)) +
+           " m of the origin)");
+}
 
 double readPositive(const YamlNode& n, const std::string& what) {
   const double v = n.asDouble();
@@ -24,7 +34,7 @@ double readTop(const YamlNode& n) {
 }
 
 Prism readSolid(const YamlNode& n) {
-  n.allowOnly({"shape", "center", "size", "radius", "yaw", "height", "z_min", "class"});
+  n.allowOnly({"shape", "center", "size", "radius", "yaw", "height", "top", "z_min", "class"});
   const std::string shape = n.has("shape") ? n["shape"].asString() : "box";
   PointClass label = PointClass::kObstacle;
   if (auto c = n.find("class")) {
@@ -35,9 +45,19 @@ Prism readSolid(const YamlNode& n) {
     z_min = z->asDouble();
     if (z_min < 0.0) z->fail("z_min must be >= 0");
   }
-  const double top = readTop(n["height"]);
-  const double z_max = std::isinf(top) ? kToCeiling : z_min + top;
+  // `height` above z_min, or `top`, the absolute height of its top.
+  if (n.has("height") == n.has("top")) n.fail("give the solid's height (above z_min) or its top, one of the two");
+  double z_max = 0.0;
+  if (n.has("top")) {
+    const YamlNode t = n["top"];
+    z_max = t.isScalar() && t.asString() == "ceiling" ? kToCeiling : t.asDouble();
+    if (!(z_max > z_min)) t.fail("top must be above z_min");
+  } else {
+    const double height = readTop(n["height"]);
+    z_max = std::isinf(height) ? kToCeiling : z_min + height;
+  }
   const Vec2 center = n["center"].asVec2();
+  checkExtent(n["center"], center);
   if (shape == "box") {
     if (n.has("radius")) n["radius"].fail("a box has no radius; use size: [sx, sy]");
     const YamlNode sn = n["size"];
@@ -57,7 +77,7 @@ Prism readSolid(const YamlNode& n) {
 
 World parseWorldYamlNode(const YamlNode& root) {
   if (!root.isMap()) root.fail("a world file must be a mapping");
-  root.allowOnly({"name", "ceiling", "walls", "obstacles", "trolleys", "dock", "start"});
+  root.allowOnly({"name", "bounds", "ceiling", "walls", "obstacles", "trolleys", "dock", "start"});
   World w;
   w.source = root.file();
   w.name = root.has("name") ? root["name"].asString() : root.file();
@@ -77,6 +97,8 @@ World parseWorldYamlNode(const YamlNode& root) {
       const YamlNode wn = walls->at(i);
       wn.allowOnly({"from", "to", "thickness"});
       const Vec2 a = wn["from"].asVec2(), b = wn["to"].asVec2();
+      checkExtent(wn["from"], a);
+      checkExtent(wn["to"], b);
       if ((b - a).norm() < 1e-6) wn.fail("wall has zero length");
       const double t = wn.has("thickness") ? readPositive(wn["thickness"], "thickness") : 0.15;
       w.solids.push_back(Prism::wall(a, b, t));
@@ -89,23 +111,45 @@ World parseWorldYamlNode(const YamlNode& root) {
   if (auto d = root.find("dock")) {
     d->allowOnly({"pose", "radius"});
     w.dock.pose = (*d)["pose"].asPose2();
+    checkExtent((*d)["pose"], w.dock.pose.position());
     if (d->has("radius")) w.dock.radius = readPositive((*d)["radius"], "dock radius");
   } else {
     root.fail("missing required key 'dock'");
   }
   w.start = root["start"].asPose2();
+  checkExtent(root["start"], w.start.position());
   w.fitBounds();
+  if (auto b = root.find("bounds")) {
+    // An exported world keeps its box (an imported floor plan's is its image).
+    b->allowOnly({"min", "max"});
+    const Vec2 lo = (*b)["min"].asVec2(), hi = (*b)["max"].asVec2();
+    checkExtent((*b)["min"], lo);
+    checkExtent((*b)["max"], hi);
+    if (!(lo.x() <= w.bounds_min.x() + 1e-9 && lo.y() <= w.bounds_min.y() + 1e-9 && hi.x() >= w.bounds_max.x() - 1e-9 &&
+          hi.y() >= w.bounds_max.y() - 1e-9))
+      b->fail("bounds must enclose every solid, the dock and the start");
+    w.bounds_min = lo;
+    w.bounds_max = hi;
+  }
   if (auto ts = root.find("trolleys")) {
     for (size_t i = 0; i < ts->size(); ++i) {
       const YamlNode tn = ts->at(i);
       tn.allowOnly({"pose"});
       w.trolleys.push_back({tn["pose"].asPose2()});
     }
-    w.fitBounds();
-    for (size_t i = 0; i < ts->size(); ++i) {
-      const std::string why = trolleyPlacementProblem(w, w.trolleys[i].pose, static_cast<int>(i));
-      if (!why.empty()) ts->at(i).fail("trolley " + std::to_string(i) + " " + why);
+  }
+  // Everything the simulator needs of a world, each problem at its key.
+  const size_t walls = root.has("walls") ? root["walls"].size() : 0;
+  for (const WorldProblem& p : worldProblems(w)) {
+    if (p.element == "start") root["start"].fail(p.what);
+    if (p.element == "dock") root["dock"].fail(p.what);
+    if (p.element.rfind("trolleys[", 0) == 0) root["trolleys"].at(std::stoul(p.element.substr(9))).fail(p.what);
+    if (p.element.rfind("solids[", 0) == 0) {
+      const size_t i = std::stoul(p.element.substr(7));
+      if (i < walls) root["walls"].at(i).fail(p.what);
+      root["obstacles"].at(i - walls).fail(p.what);
     }
+    root.fail(p.element + ": " + p.what);
   }
   return w;
 }
@@ -116,46 +160,65 @@ World parseWorldYaml(const std::string& text, const std::string& source) {
   return parseWorldYamlNode(YamlNode::loadString(text, source));
 }
 
+namespace {
+/// A YAML double-quoted string: names may hold any character, and control
+/// characters are escaped rather than written raw.
+std::string quoted(const std::string& text) {
+  std::string out = "\"";
+  for (unsigned char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c < 0x20 || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out + "\"";
+}
+}  // namespace
+
 void saveWorldYaml(const World& w, const std::string& path) {
   std::ofstream out(path);
   if (!out) throw InputError(path, "cannot write file");
-  out << std::setprecision(6);
-  auto vec = [](const Vec2& v) {
-    std::ostringstream s;
-    s << std::setprecision(6) << "[" << v.x() << ", " << v.y() << "]";
-    return s.str();
-  };
-  auto pose = [](const Pose2& p) {
-    std::ostringstream s;
-    s << std::setprecision(6) << "[" << p.x << ", " << p.y << ", " << p.yaw << "]";
-    return s.str();
-  };
+  // Every number is written so that it reads back to the same double: the
+  // exported world simulates exactly like the one it came from.
+  const auto num = [](double x) { return formatExact(x); };
+  auto vec = [&](const Vec2& v) { return "[" + num(v.x()) + ", " + num(v.y()) + "]"; };
+  auto pose = [&](const Pose2& p) { return "[" + num(p.x) + ", " + num(p.y) + ", " + num(p.yaw) + "]"; };
   out << "# trolleybot world (docs/worlds.md)\n";
-  out << "name: " << (w.name.empty() ? "world" : w.name) << "\n";
-  out << "ceiling:\n  height: " << w.default_ceiling << "\n";
+  out << "name: " << quoted(w.name.empty() ? "world" : w.name) << "\n";
+  out << "bounds: {min: " << vec(w.bounds_min) << ", max: " << vec(w.bounds_max) << "}\n";
+  out << "ceiling:\n  height: " << num(w.default_ceiling) << "\n";
   if (!w.ceiling_regions.empty()) {
     out << "  regions:\n";
     for (const auto& r : w.ceiling_regions) {
-      out << "    - {height: " << r.height << ", polygon: [";
+      out << "    - {height: " << num(r.height) << ", polygon: [";
       for (size_t i = 0; i < r.polygon.size(); ++i) out << (i ? ", " : "") << vec(r.polygon[i]);
       out << "]}\n";
     }
   }
   out << "obstacles:\n";
   for (const auto& s : w.solids) {
-    const std::string height = std::isinf(s.z_max) ? "ceiling" : std::to_string(s.z_max - s.z_min);
-    out << "  - {class: " << toString(s.label) << ", center: " << vec(s.center) << ", height: " << height;
-    if (s.z_min > 0) out << ", z_min: " << s.z_min;
+    out << "  - {class: " << toString(s.label) << ", center: " << vec(s.center);
+    if (std::isinf(s.z_max)) out << ", height: ceiling";
+    else if (s.z_min == 0.0) out << ", height: " << num(s.z_max);
+    else out << ", top: " << num(s.z_max);
+    if (s.z_min > 0) out << ", z_min: " << num(s.z_min);
     if (s.shape == Prism::Shape::kBox)
-      out << ", shape: box, size: " << vec(2.0 * s.half_extent) << ", yaw: " << s.yaw << "}\n";
+      out << ", shape: box, size: " << vec(2.0 * s.half_extent) << ", yaw: " << num(s.yaw) << "}\n";
     else
-      out << ", shape: cylinder, radius: " << s.radius << "}\n";
+      out << ", shape: cylinder, radius: " << num(s.radius) << "}\n";
   }
   out << "trolleys:\n";
   for (const auto& t : w.trolleys) out << "  - {pose: " << pose(t.pose) << "}\n";
   if (w.trolleys.empty()) out << "  []\n";
-  out << "dock: {pose: " << pose(w.dock.pose) << ", radius: " << w.dock.radius << "}\n";
+  out << "dock: {pose: " << pose(w.dock.pose) << ", radius: " << num(w.dock.radius) << "}\n";
   out << "start: " << pose(w.start) << "\n";
+  if (!out) throw InputError(path, "cannot write file");
 }
 
 std::string trolleyPlacementProblem(const World& world, const Pose2& pose, int ignore_index) {
@@ -172,7 +235,7 @@ std::string trolleyPlacementProblem(const World& world, const Pose2& pose, int i
                                                             : convexPolygonsOverlap(fp, s.footprint());
     if (overlap) {
       std::ostringstream os;
-      os << "overlaps a " << toString(s.label) << " at (" << s.center.x() << ", " << s.center.y() << ")";
+      os << "overlaps " << withArticle(toString(s.label)) << " at (" << s.center.x() << ", " << s.center.y() << ")";
       return os.str();
     }
   }

@@ -14,7 +14,13 @@
 
 #include <unistd.h>
 
+#include <regex>
+
+#include "tests/support/temp_dir.h"
+
 namespace {
+
+using trolleybot::testsupport::TempDir;
 
 struct CmdResult {
   int code;
@@ -32,9 +38,37 @@ CmdResult run(const std::string& args) {
   return {WEXITSTATUS(status), out};
 }
 
-// Per process, so that two checkouts testing at once do not share outputs.
+/// Per test and process, so that tests run in parallel, or two checkouts
+/// testing at once, never share an output.
 std::string tmp(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / (std::to_string(getpid()) + "_" + name)).string();
+  static TempDir* dir = nullptr;
+  static std::string owner;
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string test = info ? std::string(info->test_suite_name()) + "." + info->name() : "";
+  if (!dir || owner != test) {
+    delete dir;
+    dir = new TempDir();
+    owner = test;
+  }
+  return dir->file(name);
+}
+
+/// Width and height of a PNG file (0, 0 when it is not one).
+std::pair<int, int> pngSize(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  unsigned char h[24] = {0};
+  f.read(reinterpret_cast<char*>(h), 24);
+  if (!f || h[1] != 'P' || h[2] != 'N' || h[3] != 'G') return {0, 0};
+  auto be = [&](int o) { return (h[o] << 24) | (h[o + 1] << 16) | (h[o + 2] << 8) | h[o + 3]; };
+  return {be(16), be(20)};
+}
+
+/// One line, "trolleybot <command>: error: ...", and nothing else.
+void expectOneErrorLine(const CmdResult& r, const std::string& command, const std::string& fragment) {
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_EQ(r.out.rfind(command + ": error: ", 0), 0u) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  EXPECT_NE(r.out.find(fragment), std::string::npos) << "'" << fragment << "' not in: " << r.out;
 }
 
 TEST(Cli, HelpExitsZeroAndListsCommands) {
@@ -77,18 +111,28 @@ TEST(Cli, ScanWritesAnOrganizedLabelledPcd) {
 }
 
 TEST(Cli, DemoRunsTheHybridMapAlongTheSweepAndWritesItsReport) {
-  const std::string out = tmp("trolleybot_cli_demo");
-  std::filesystem::remove_all(out);
+  const std::string out = tmp("demo");
   const CmdResult r = run("demo --world 'gen:office?seed=2&trolleys=2' --seconds 20 --quiet --out " + out);
   ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_NE(r.out.find("hybrid map I: 2"), std::string::npos) << r.out;  // 20 or 21 scans, one a second
+  // One scan a second of simulated time: 20 or 21 scans in 20 s.
+  const std::regex scans("hybrid map: ([0-9]+) scans, median ([0-9.]+) ms segmentation");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, scans)) << r.out;
+  EXPECT_GE(std::stoi(m[1]), 20);
+  EXPECT_LE(std::stoi(m[1]), 21);
+  EXPECT_GT(std::stod(m[2]), 0.0);
+  // Every picture decodes as a PNG of a sensible size.
   for (const char* f : {"world.png", "scan.png", "segmentation.png", "hybrid_map.png", "occupancy.png", "sweep.png",
-                        "coverage.png", "report.md"})
-    EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+                        "coverage.png"}) {
+    const auto [w, h] = pngSize(out + "/" + f);
+    EXPECT_GE(w, 400) << f;
+    EXPECT_GE(h, 300) << f;
+  }
   std::ifstream report(out + "/report.md");
   const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("hybrid map I, one scan a second"), std::string::npos);
-  EXPECT_NE(text.find("frontier clusters"), std::string::npos);
+  EXPECT_NE(text.find("- hybrid map, one scan a second: " + std::string(m[1]) + " scans"), std::string::npos) << text;
+  EXPECT_TRUE(std::regex_search(text, std::regex("coverage: [0-9]+\\.[0-9] % after 2[01] s simulated"))) << text;
+  EXPECT_TRUE(std::regex_search(text, std::regex("[0-9]+ frontier clusters? left"))) << text;
   // A bad override stops it before the sweep with the key named.
   const CmdResult bad = run("demo --quiet --out " + out + " --set world_model.occupancy.band=[1.5,0.1]");
   EXPECT_EQ(bad.code, 2);
@@ -121,7 +165,7 @@ TEST(Cli, BadInputGivesOneClearMessageAndExitTwo) {
   EXPECT_NE(missing.out.find("/nonexistent/world.yaml"), std::string::npos) << missing.out;
   const CmdResult inside = run("sim scan 'gen:office?seed=1' --pose 0,0,0 -o " + tmp("x.pcd"));
   EXPECT_EQ(inside.code, 2);
-  EXPECT_NE(inside.out.find("collides"), std::string::npos) << inside.out;
+  EXPECT_NE(inside.out.find("--pose: the pose lies inside a wall or an obstacle"), std::string::npos) << inside.out;
   const CmdResult scan_param = run("sim scan gen:office --pose 2,10,0 -o " + tmp("x.pcd") + " --set sim.lidar.rowz=3");
   EXPECT_EQ(scan_param.code, 2);
   EXPECT_NE(scan_param.out.find("rowz"), std::string::npos) << scan_param.out;
@@ -144,9 +188,8 @@ TEST(CliTsp, SolvePrintsCostStatusAndTour) {
 
 TEST(CliTsp, BenchPrintsOneRowPerInstanceAndTheMeanGap) {
   if (!std::filesystem::exists(kSopDir)) GTEST_SKIP() << "no shared TSPLIB data";
-  const auto dir = std::filesystem::temp_directory_path() / "trolleybot_tsp_bench";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const TempDir tmp_dir;
+  const auto dir = tmp_dir.path();
   for (const char* f : {"ESC07.sop", "ESC11.sop", "best_known.tsv"})
     std::filesystem::create_symlink(kSopDir + "/" + f, dir / f);
   const CmdResult r = run("tsp bench " + dir.string() + " --time 0.1");
@@ -154,17 +197,16 @@ TEST(CliTsp, BenchPrintsOneRowPerInstanceAndTheMeanGap) {
   EXPECT_NE(r.out.find("ESC07"), std::string::npos);
   EXPECT_NE(r.out.find("ESC11"), std::string::npos);
   EXPECT_NE(r.out.find("mean gap: 0.00 % over 2 instances (2 at best known)"), std::string::npos) << r.out;
-  std::filesystem::remove_all(dir);
 }
 
 TEST(CliTsp, BadFileExitsTwoWithTheLine) {
-  const std::string f = tmp("trolleybot_bad.sop");
+  const std::string f = tmp("bad.sop");
   std::FILE* out = std::fopen(f.c_str(), "w");
   std::fputs("NAME: x\nTYPE: TSP\n", out);
   std::fclose(out);
   const CmdResult r = run("tsp solve " + f);
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.out.find("trolleybot_bad.sop:2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("bad.sop:2"), std::string::npos) << r.out;
   EXPECT_EQ(run("tsp solve " + f + " --time abc").code, 2);
 }
 
@@ -217,7 +259,7 @@ TEST(CliBt, ExitCodesForFailureRunningAndLoadErrors) {
                                     "<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"M\">\n<Sequense/>\n</BehaviorTree></root>");
   const CmdResult b = run("bt run " + bad);
   EXPECT_EQ(b.code, 2);
-  EXPECT_NE(b.out.find("trolleybot_cli_bad.xml:3"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("cli_bad.xml:3"), std::string::npos) << b.out;
   EXPECT_NE(b.out.find("did you mean 'Sequence'"), std::string::npos) << b.out;
   EXPECT_EQ(run("bt run " + fail + " --max-ticks zero").code, 2);
   const std::string two = writeTree("trolleybot_cli_two.xml", R"(<root BTCPP_format="4">
@@ -231,6 +273,83 @@ TEST(CliBt, ModelsPrintsThePalette) {
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("<TreeNodesModel>"), std::string::npos);
   EXPECT_NE(r.out.find("<Decorator ID=\"RetryUntilSuccessful\">"), std::string::npos) << r.out.substr(0, 400);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Cli, EveryCommandExplainsItselfAndVersionExists) {
+  for (const char* cmd : {"demo", "params", "sim render", "sim scan", "sim export", "sim sweep", "bt run", "bt models",
+                          "tsp solve", "tsp bench", "eval segmentation"}) {
+    const CmdResult r = run(std::string(cmd) + " --help");
+    EXPECT_EQ(r.code, 0) << cmd << ": " << r.out;
+    EXPECT_EQ(r.out.rfind(std::string("usage: trolleybot ") + cmd, 0), 0u) << r.out;
+    EXPECT_NE(r.out.find("--help"), std::string::npos) << cmd;
+  }
+  for (const char* group : {"sim", "bt", "tsp", "eval"}) {
+    const CmdResult r = run(std::string(group) + " --help");
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("commands:"), std::string::npos) << r.out;
+  }
+  // Help names every file a command writes.
+  const CmdResult demo = run("demo --help");
+  for (const char* f : {"world.png", "scan.png", "scan.pcd", "segmentation.png", "hybrid_map.png", "occupancy.png",
+                        "sweep.png", "coverage.png", "report.md", "--seed"})
+    EXPECT_NE(demo.out.find(f), std::string::npos) << f;
+  const CmdResult v = run("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_TRUE(std::regex_match(v.out, std::regex("trolleybot [0-9]+\\.[0-9]+\\.[0-9]+\n"))) << v.out;
+}
+
+TEST(Cli, MalformedCommandLinesAreOneErrorLine) {
+  const std::string png = tmp("x.png");
+  expectOneErrorLine(run("sim render gen:office -o " + png + " extra"), "trolleybot sim render", "unexpected extra argument 'extra'");
+  expectOneErrorLine(run("sim render gen:office -o " + png + " -o " + tmp("y.png")), "trolleybot sim render", "-o: given twice");
+  expectOneErrorLine(run("sim export gen:office -o " + png), "trolleybot sim export", "must end in .yaml");
+  expectOneErrorLine(run("sim render gen:office -o " + tmp("")), "trolleybot sim render", "is a directory");
+  expectOneErrorLine(run("sim render gen:office -o " + tmp("x.bmpx")), "trolleybot sim render", "must end in .png");
+  expectOneErrorLine(run("sim render gen:office -o " + png + " --set nonsense.key=1"), "trolleybot sim render",
+                     "unknown key 'nonsense.key'");
+  expectOneErrorLine(run("sim render gen:office -o " + png + " --set sim.lidar.rows=abc"), "trolleybot sim render",
+                     "--set sim.lidar.rows=abc: key 'sim.lidar.rows': expected an integer");
+  expectOneErrorLine(run("sim rendr gen:office"), "trolleybot sim rendr", "did you mean 'render'");
+  expectOneErrorLine(run("eval segmentation --worlds ''"), "trolleybot eval segmentation", "names no world");
+  expectOneErrorLine(run("sim render /tmp -o " + png), "trolleybot sim render", "unknown world source");
+  expectOneErrorLine(run("sim render gen:office -o " + png + " --params /tmp"), "trolleybot sim render",
+                     "/tmp: is a directory");
+  expectOneErrorLine(run("tsp solve /tmp"), "trolleybot tsp solve", "/tmp: is a directory");
+}
+
+TEST(Cli, WorldSpecsAreStrict) {
+  const std::string png = tmp("x.png");
+  expectOneErrorLine(run("sim render 'gen:office?seed=1.5' -o " + png), "trolleybot sim render", "'seed' must be a whole number");
+  expectOneErrorLine(run("sim render 'gen:office?trolleys=2.7' -o " + png), "trolleybot sim render",
+                     "'trolleys' must be a whole number");
+  expectOneErrorLine(run("sim render 'gen:office?seed=1&seed=2' -o " + png), "trolleybot sim render",
+                     "'seed' is given twice");
+  const CmdResult pose = run("sim scan 'gen:office?seed=1' --pose 500,500,0 -o " + tmp("x.pcd"));
+  expectOneErrorLine(pose, "trolleybot sim scan", "--pose: the pose lies outside the building");
+}
+
+TEST(Cli, TheShippedSdfHouseCanBeSimulated) {
+  const std::string house = std::string(TROLLEYBOT_SHARED_DATA) + "/gazebo/turtlebot3_house.sdf";
+  if (!std::filesystem::exists(house)) GTEST_SKIP() << "no shared Gazebo data at " << house;
+  const CmdResult r = run("sim scan " + house + " --pose 0,0,0 -o " + tmp("h.pcd"));
+  // Either the pose is free or it is refused with a clear reason; the
+  // importer's own start pose always simulates.
+  const CmdResult sweep = run("sim sweep " + house + " --seconds 5 --quiet --out " + tmp("sweep"));
+  EXPECT_EQ(sweep.code, 0) << sweep.out;
+  EXPECT_NE(sweep.out.find("coverage"), std::string::npos) << sweep.out;
+  EXPECT_TRUE(r.code == 0 || r.code == 2) << r.out;
+}
+
+TEST(Cli, ParamsPrintsTheShippedParameterFile) {
+  const CmdResult r = run("params");
+  ASSERT_EQ(r.code, 0);
+  std::ifstream f(std::string(TROLLEYBOT_SOURCE_DIR) + "/config/params.yaml");
+  const std::string shipped((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(r.out, shipped) << "config/params.yaml is out of date: regenerate it with `trolleybot params > config/params.yaml`";
 }
 
 }  // namespace

@@ -21,10 +21,10 @@ std::string writeTemp(const std::string& name, const std::string& text) {
 TEST(Params, ShippedFileHoldsThePapersTableI) {
   const Params p = loadParams(kParams);
   const auto& wm = p.world_model;
-  EXPECT_NEAR(wm.ground_ceiling.theta_thresh, 6.0 * M_PI / 180, 1e-12);
-  EXPECT_DOUBLE_EQ(wm.ground_ceiling.h_thresh, 0.5);
-  EXPECT_DOUBLE_EQ(wm.wall_separator.lambda1, 0.8);
-  EXPECT_DOUBLE_EQ(wm.wall_separator.d_thresh, 1.0);
+  EXPECT_NEAR(wm.segmentation.ground_ceiling.theta_thresh, 6.0 * M_PI / 180, 1e-12);
+  EXPECT_DOUBLE_EQ(wm.segmentation.ground_ceiling.h_thresh, 0.5);
+  EXPECT_DOUBLE_EQ(wm.segmentation.wall_separator.lambda1, 0.8);
+  EXPECT_DOUBLE_EQ(wm.segmentation.wall_separator.d_thresh, 1.0);
   EXPECT_DOUBLE_EQ(wm.proposals.s_lower, 0.25);
   EXPECT_DOUBLE_EQ(wm.proposals.s_upper, 0.5);
   EXPECT_DOUBLE_EQ(wm.proposals.v_lower, 0.25);
@@ -40,7 +40,7 @@ TEST(Params, ShippedFileHoldsThePapersTableI) {
 
 TEST(Params, OverridesApplyAndUnknownOverridesFail) {
   const Params p = loadParams(kParams, {"world_model.wall_separator.lambda1=0.85", "sim.lidar.cols=512"});
-  EXPECT_DOUBLE_EQ(p.world_model.wall_separator.lambda1, 0.85);
+  EXPECT_DOUBLE_EQ(p.world_model.segmentation.wall_separator.lambda1, 0.85);
   EXPECT_EQ(p.sim.lidar.cols, 512);
   EXPECT_THROW(loadParams(kParams, {"world_model.wall_separator.lamda1=0.85"}), InputError);
   EXPECT_THROW(loadParams(kParams, {"lambda1"}), InputError);

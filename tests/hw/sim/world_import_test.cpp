@@ -102,7 +102,7 @@ TEST(ImageImport, UnreadableImageIsAnInputError) {
     loadWorld(path.string());
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot decode"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not a PNG or PGM image"), std::string::npos) << e.what();
   }
   std::filesystem::remove(path);
 }
