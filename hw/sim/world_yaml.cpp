@@ -125,6 +125,7 @@ World parseWorldYamlNode(const YamlNode& root) {
     const Vec2 lo = (*b)["min"].asVec2(), hi = (*b)["max"].asVec2();
     checkExtent((*b)["min"], lo);
     checkExtent((*b)["max"], hi);
+    w.fitBounds(0.0);
     if (!(lo.x() <= w.bounds_min.x() + 1e-9 && lo.y() <= w.bounds_min.y() + 1e-9 && hi.x() >= w.bounds_max.x() - 1e-9 &&
           hi.y() >= w.bounds_max.y() - 1e-9))
       b->fail("bounds must enclose every solid, the dock and the start");

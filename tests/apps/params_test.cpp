@@ -5,7 +5,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include <sstream>
+
 #include "common/errors.h"
+#include "tests/support/temp_dir.h"
 
 namespace trolleybot::apps {
 namespace {
@@ -13,9 +16,10 @@ namespace {
 const std::string kParams = std::string(TROLLEYBOT_SOURCE_DIR) + "/config/params.yaml";
 
 std::string writeTemp(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / name;
+  static testsupport::TempDir* dir = new testsupport::TempDir();  // one per process, removed with /tmp
+  const std::string path = dir->file(name);
   std::ofstream(path) << text;
-  return path.string();
+  return path;
 }
 
 TEST(Params, ShippedFileHoldsThePapersTableI) {
@@ -81,6 +85,82 @@ TEST(Params, OutOfRangeAndWrongTypeValues) {
     EXPECT_NE(std::string(e.what()).find("sim.lidar.rows"), std::string::npos) << e.what();
   }
   EXPECT_THROW(loadParams("/nonexistent/params.yaml"), InputError);
+}
+
+TEST(Params, TheBuiltInDefaultsAreTheStructsDefaultsAndTheShippedFile) {
+  // "" reads the built-in defaults, generated from the option tables.
+  const Params built_in = loadParams("");
+  const Params shipped = loadParams(kParams);
+  const Params structs;
+  EXPECT_DOUBLE_EQ(built_in.world_model.segmentation.wall_separator.lambda1, structs.world_model.segmentation.wall_separator.lambda1);
+  EXPECT_DOUBLE_EQ(shipped.sim.base.max_steer, structs.sim.base.max_steer);
+  EXPECT_EQ(shipped.world_model.proposals.min_cluster_points, structs.world_model.proposals.min_cluster_points);
+  std::string why;
+  EXPECT_TRUE(structs.world_model.isValid(&why)) << why;
+  EXPECT_TRUE(structs.sim.isValid(&why)) << why;
+}
+
+TEST(Params, EveryDeclaredOptionCanBeSetAndIsRangeChecked) {
+  // Walk the generated file: every scalar key can be overridden with its own
+  // value, and a value far outside every range is refused naming the --set.
+  std::ostringstream text;
+  writeDefaultParams(text);
+  std::istringstream in(text.str());
+  std::vector<std::string> path;
+  std::string line;
+  int checked = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const size_t indent = line.find_first_not_of(' ');
+    const size_t colon = line.find(':');
+    const std::string key = line.substr(indent, colon - indent);
+    path.resize(indent / 2);
+    path.push_back(key);
+    std::string value = line.substr(colon + 1);
+    value = value.substr(0, value.find('#'));
+    value.erase(0, value.find_first_not_of(' '));
+    value.erase(value.find_last_not_of(' ') + 1);
+    if (value.empty()) continue;  // a section
+    std::string dotted;
+    for (const auto& p : path) dotted += (dotted.empty() ? "" : ".") + p;
+    EXPECT_NO_THROW(loadParams("", {dotted + "=" + value})) << dotted;
+    if (value == "true" || value == "false" || value[0] == '[') continue;
+    try {
+      loadParams("", {dotted + "=1e9"});
+      ADD_FAILURE() << dotted << " accepted 1e9";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("--set " + dotted + "=1e9: key '" + dotted + "'", 0), 0u) << e.what();
+    }
+    ++checked;
+  }
+  EXPECT_GT(checked, 50);
+}
+
+TEST(Params, DuplicateKeysAndDirectoriesAreRejected) {
+  const std::string dup = writeTemp("dup.yaml", "sim:\n  lidar_rate: 10\n  lidar_rate: 5\n");
+  try {
+    loadParams(dup);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(dup + ":3: key 'sim.lidar_rate': given twice (first at line 2)"), std::string::npos)
+        << e.what();
+  }
+  try {
+    loadParams(std::filesystem::temp_directory_path().string());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Params, CrossFieldConstraintsHold) {
+  EXPECT_THROW(loadParams("", {"world_model.proposals.min_height=0.5", "world_model.proposals.max_height=0.4"}), InputError);
+  EXPECT_THROW(loadParams("", {"sim.control_rate=5"}), InputError);  // below the 10 Hz LiDAR
+  hw::sim::SimOptions o;
+  o.lidar.min_range = 20.0;
+  std::string why;
+  EXPECT_FALSE(o.isValid(&why));
+  EXPECT_NE(why.find("min_range"), std::string::npos) << why;
 }
 
 }  // namespace

@@ -35,9 +35,19 @@ TEST(RetryUntilSuccessful, RetriesUpToTheAttempts) {
   h.tree.rootBlackboard()->set("n", Any(0));
   EXPECT_EQ(h.run(), S::SUCCESS);
   EXPECT_EQ(h.bb("n").toInt(), 3);
-  Harness f(R"(<RetryUntilSuccessful num_attempts="2"><Script code="n += 1; x := n > 10" _failureIf="n >= 0"/></RetryUntilSuccessful>)");
-  f.tree.rootBlackboard()->set("n", Any(0));
+  // A child failed by its _failureIf is never ticked, but every attempt
+  // counts: three attempts, three failures, no tick.
+  Harness f(R"(<RetryUntilSuccessful num_attempts="3"><Count name="c" _failureIf="true" _onFailure="tries += 1"/></RetryUntilSuccessful>)");
+  f.tree.rootBlackboard()->set("tries", Any(0));
   EXPECT_EQ(f.run(), S::FAILURE);
+  EXPECT_EQ(f.bb("tries").toInt(), 3);
+  EXPECT_EQ(calls().ticks["c"], 0);
+  // Failing until the third attempt succeeds.
+  Harness g(R"(<RetryUntilSuccessful num_attempts="5"><Sequence><Script code="n += 1"/><Count name="d" _failureIf="n < 3"/></Sequence></RetryUntilSuccessful>)");
+  g.tree.rootBlackboard()->set("n", Any(0));
+  EXPECT_EQ(g.run(), S::SUCCESS);
+  EXPECT_EQ(g.bb("n").toInt(), 3);
+  EXPECT_EQ(calls().ticks["d"], 1);
 }
 
 TEST(KeepRunningUntilFailure, TurnsSuccessIntoRunning) {

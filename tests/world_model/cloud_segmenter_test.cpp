@@ -338,6 +338,16 @@ TEST(CloudSegmenterBadInput, DegenerateScansGiveEmptySets) {
   equal.sensor_height = 1.0;
   ASSERT_NO_THROW(r = segmenter().segment(equal));
   EXPECT_EQ(r.label.size(), 16u * 32u);
+  // 512 copies of one point 0.5 m above the sensor: one flat "surface" seen
+  // from below, so it is all ceiling at 1.5 m, nothing is left for P_env,
+  // and the classes still partition the scan.
+  EXPECT_EQ(r.invalid_points, 0);
+  EXPECT_TRUE(std::all_of(r.label.begin(), r.label.end(), [](SegmentClass c) { return c == SegmentClass::kCeiling; }));
+  EXPECT_TRUE(r.env.empty());
+  EXPECT_TRUE(r.walls.empty());
+  EXPECT_TRUE(r.wall_polygons.empty());
+  ASSERT_EQ(r.h_ceiling.levels.size(), 1u);
+  EXPECT_NEAR(r.h_ceiling.levels[0], 1.5, 1e-6);
 
   Scan nan_pose = equal;
   nan_pose.sensor_pose.x = std::nan("");

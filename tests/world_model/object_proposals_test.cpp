@@ -75,8 +75,20 @@ TEST(ObjectProposals, ShapeFeaturesOfABoxOfPoints) {
   EXPECT_NEAR(f.volume, 0.48, 1e-3);
   EXPECT_NEAR(f.centroid.x(), 0.3, 1e-6);
   EXPECT_NEAR(f.centroid.z(), 0.5, 1e-6);
-  EXPECT_GT(f.i1, 1.0);
-  EXPECT_GT(f.i2, 1.0);
+  // Inertia of a hollow box (uniform area density) with half sizes
+  // (hx, hy, hz): second moments over its six faces; I_xx = S_yy + S_zz ...
+  const double hx = 0.3, hy = 0.4, hz = 0.5;
+  const double sxx = 2 * (2 * hy) * (2.0 / 3) * std::pow(hx, 3) + 2 * (2 * hz) * (2.0 / 3) * std::pow(hx, 3) +
+                     2 * (4 * hy * hz) * hx * hx;
+  const double syy = 2 * (2 * hx) * (2.0 / 3) * std::pow(hy, 3) + 2 * (2 * hz) * (2.0 / 3) * std::pow(hy, 3) +
+                     2 * (4 * hx * hz) * hy * hy;
+  const double szz = 2 * (2 * hx) * (2.0 / 3) * std::pow(hz, 3) + 2 * (2 * hy) * (2.0 / 3) * std::pow(hz, 3) +
+                     2 * (4 * hx * hy) * hz * hz;
+  std::vector<double> inertia{syy + szz, sxx + szz, sxx + syy};
+  std::sort(inertia.begin(), inertia.end());
+  // 1.1755 and 1.2695; the 5 cm sampling (edges counted twice) is within 0.3 %.
+  EXPECT_NEAR(f.i1, inertia[2] / inertia[1], 0.01);
+  EXPECT_NEAR(f.i2, inertia[1] / inertia[0], 0.01);
   // Flat input: no volume, and an infinite ratio is not a proposal.
   std::vector<Eigen::Vector3d> flat;
   for (double x = 0.0; x < 0.7; x += 0.1)

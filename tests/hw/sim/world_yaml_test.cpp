@@ -4,7 +4,10 @@
 #include <filesystem>
 
 #include "common/errors.h"
+#include "hw/sim/coverage.h"
+#include "hw/sim/simulator.h"
 #include "hw/sim/world_io.h"
+#include "tests/support/temp_dir.h"
 
 namespace trolleybot::hw::sim {
 namespace {
@@ -55,7 +58,8 @@ TEST(WorldYaml, LoadsEveryElement) {
 
 TEST(WorldYaml, SaveAndLoadRoundTrip) {
   const World a = parseWorldYaml(kRoom, "w.yaml");
-  const std::string path = (std::filesystem::temp_directory_path() / "trolleybot_roundtrip.yaml").string();
+  const testsupport::TempDir tmp;
+  const std::string path = tmp.file("roundtrip.yaml");
   saveWorldYaml(a, path);
   const World b = loadWorldYaml(path);
   ASSERT_EQ(a.solids.size(), b.solids.size());
@@ -123,6 +127,104 @@ TEST(WorldSpec, BadSpecsGiveClearErrors) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("'trolleys'"), std::string::npos) << e.what();
+  }
+}
+
+/// Every number and name of `a` reads back exactly from its export.
+void expectSameWorld(const World& a, const World& b) {
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.bounds_min, b.bounds_min);
+  EXPECT_EQ(a.bounds_max, b.bounds_max);
+  EXPECT_EQ(a.default_ceiling, b.default_ceiling);
+  ASSERT_EQ(a.solids.size(), b.solids.size());
+  for (size_t i = 0; i < a.solids.size(); ++i) {
+    EXPECT_EQ(a.solids[i].center, b.solids[i].center) << i;
+    EXPECT_EQ(a.solids[i].half_extent, b.solids[i].half_extent) << i;
+    EXPECT_EQ(a.solids[i].yaw, b.solids[i].yaw) << i;
+    EXPECT_EQ(a.solids[i].radius, b.solids[i].radius) << i;
+    EXPECT_EQ(a.solids[i].z_min, b.solids[i].z_min) << i;
+    EXPECT_EQ(a.solids[i].z_max, b.solids[i].z_max) << i;
+    EXPECT_EQ(a.solids[i].label, b.solids[i].label) << i;
+  }
+  ASSERT_EQ(a.trolleys.size(), b.trolleys.size());
+  for (size_t i = 0; i < a.trolleys.size(); ++i) {
+    EXPECT_EQ(a.trolleys[i].pose.x, b.trolleys[i].pose.x);
+    EXPECT_EQ(a.trolleys[i].pose.yaw, b.trolleys[i].pose.yaw);
+  }
+  EXPECT_EQ(a.start.x, b.start.x);
+  EXPECT_EQ(a.start.yaw, b.start.yaw);
+  EXPECT_EQ(a.dock.pose.y, b.dock.pose.y);
+  EXPECT_EQ(a.dock.radius, b.dock.radius);
+}
+
+TEST(WorldYaml, ExportedWorldsSimulateExactlyLikeTheOriginal) {
+  const testsupport::TempDir tmp;
+  for (const std::string spec : {"gen:office?seed=2&trolleys=3", "gen:terminal?seed=1&trolleys=4"}) {
+    const World a = loadWorld(spec);
+    saveWorldYaml(a, tmp.file("w.yaml"));
+    const World b = loadWorld(tmp.file("w.yaml"));
+    expectSameWorld(a, b);
+    // The same reachable floor and the same first scan.
+    const Simulator sa(a, SimOptions{}, 7), sb(b, SimOptions{}, 7);
+    EXPECT_EQ(sa.coverage().reachableArea(), sb.coverage().reachableArea()) << spec;
+    EXPECT_EQ(sa.lastScan()->scan.range, sb.lastScan()->scan.range) << spec;
+  }
+}
+
+TEST(WorldYaml, NamesWithControlCharactersAreQuoted) {
+  World w = parseWorldYaml(kRoom, "w.yaml");
+  w.name = "lab \"B\"\n\tfloor: 2 # east";
+  const testsupport::TempDir tmp;
+  saveWorldYaml(w, tmp.file("w.yaml"));
+  EXPECT_EQ(loadWorldYaml(tmp.file("w.yaml")).name, w.name);
+}
+
+TEST(WorldYaml, FarAwayCoordinatesAreRejectedWhereTheyAreRead) {
+  std::string text = kRoom;
+  text.replace(text.find("to: [10, 0], thickness"), 11, "to: [0, 1e7]");
+  const std::string msg = expectError(text);
+  EXPECT_NE(msg.find("w.yaml:7"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("walls[0].to"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("within 2000 m of the origin"), std::string::npos) << msg;
+  std::string huge = kRoom;
+  huge.replace(huge.find("center: [2, 4.5]"), 16, "center: [1e12, 4.5]");
+  EXPECT_NE(expectError(huge).find("obstacles[0].center"), std::string::npos);
+}
+
+TEST(WorldYaml, PosesOutsideTheBuildingAreRejectedAtTheirKey) {
+  std::string trolley = kRoom;
+  trolley.replace(trolley.find("pose: [8, 1.5, 1.57]"), 20, "pose: [30, 1.5, 1.57]");
+  std::string msg = expectError(trolley);
+  EXPECT_NE(msg.find("w.yaml:17: key 'trolleys[0]'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("lies outside the building"), std::string::npos) << msg;
+  std::string start = kRoom;
+  start.replace(start.find("start: [1.5, 3, 0]"), 18, "start: [-40, 3, 0]");
+  msg = expectError(start);
+  EXPECT_NE(msg.find("key 'start'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("the start pose lies outside the building"), std::string::npos) << msg;
+  std::string dock = kRoom;
+  dock.replace(dock.find("pose: [1, 1, 0]"), 15, "pose: [1, 60, 0]");
+  msg = expectError(dock);
+  EXPECT_NE(msg.find("key 'dock'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("the dock lies outside the building"), std::string::npos) << msg;
+}
+
+TEST(WorldYaml, SolidsAboveTheCeilingAndCeilingsBelowTheLidarAreRejected) {
+  std::string above = kRoom;
+  above.replace(above.find("height: 0.75}"), 13, "height: 0.5, z_min: 3.2}");
+  const std::string msg = expectError(above);
+  EXPECT_NE(msg.find("obstacles[0]"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("above the ceiling"), std::string::npos) << msg;
+  std::string low = kRoom;
+  low.replace(low.find("height: 3.0"), 11, "height: 0.9");
+  const World w = parseWorldYaml(low, "w.yaml");
+  try {
+    Simulator sim(w, SimOptions{}, 1);
+    FAIL() << "a 0.9 m ceiling is below the 1 m LiDAR";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("the ceiling (0.90 m) is not above the LiDAR (mounted at 1.00 m"),
+              std::string::npos)
+        << e.what();
   }
 }
 
