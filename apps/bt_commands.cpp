@@ -67,23 +67,30 @@ int runBtCommand(const std::vector<std::string>& args) {
   static const CommandGroup group{
       "bt",
       "The behavior-tree engine (BehaviorTree.CPP v4 XML and semantics).",
-      {{CommandSpec{"bt run", "FILE.xml", "load a tree of built-in nodes and tick it on a simulated clock",
+      {{CommandSpec{"bt run",
+                    "FILE.xml",
+                    "load a tree of built-in nodes and tick it on a simulated clock",
                     "Ticks the tree, advancing the simulated clock by MS after every RUNNING tick, until it\n"
                     "is no longer RUNNING or N ticks pass. Prints 'status: SUCCESS|FAILURE|RUNNING',\n"
                     "'ticks: N' and the root blackboard as one JSON line 'blackboard: {...}'.\n"
                     "Exit 0 on SUCCESS, 1 on FAILURE, still RUNNING or an exception in a node, 2 on a\n"
                     "load error (file, line, node path). --log writes a Groot2 .btlog file.",
-                    1, 1,
+                    1,
+                    1,
                     {{"--tree", "ID", "the tree to run (default: main_tree_to_execute, or the only tree)"},
                      {"--max-ticks", "N", "stop after N ticks (default 10000)"},
                      {"--tick-ms", "MS", "simulated milliseconds between ticks (default 10)"},
                      {"--trace", "", "print every transition as '[time] path: OLD -> NEW'"},
                      {"--log", "FILE.btlog", "write the transitions for Groot2"}}},
         &btRun},
-       {CommandSpec{"bt models", "", "print the TreeNodesModel XML of every registered node",
+       {CommandSpec{"bt models",
+                    "",
+                    "print the TreeNodesModel XML of every registered node",
                     "The palette Groot2 reads: every node ID with its ports, types, defaults and\n"
                     "descriptions, on standard output.",
-                    0, 0, {}},
+                    0,
+                    0,
+                    {}},
         &btModels}},
       ""};
   return group.run(args);

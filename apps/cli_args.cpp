@@ -39,8 +39,10 @@ std::string CommandSpec::help() const {
   all.push_back({"--help", "", "print this help and exit"});
   for (const auto& o : all) {
     std::string left = "  " + o.name + (o.value.empty() ? "" : " " + o.value);
-    if (left.size() < 24) left.resize(24, ' ');
-    else left += "\n" + std::string(24, ' ');
+    if (left.size() < 24)
+      left.resize(24, ' ');
+    else
+      left += "\n" + std::string(24, ' ');
     h += left + o.doc + "\n";
   }
   return h;
@@ -98,9 +100,9 @@ CliArgs::CliArgs(const CommandSpec& spec, const std::vector<std::string>& args) 
     throw InputError(command_, "missing " + spec.arguments + "; see " + command_ + " --help");
   if (n > spec.max_positionals) {
     const std::string extra = positional_[static_cast<size_t>(spec.max_positionals)];
-    throw InputError(command_, spec.max_positionals == 0 ? "takes no arguments, got '" + extra + "'"
-                                                         : "unexpected extra argument '" + extra + "' (expects " +
-                                                               spec.arguments + ")");
+    throw InputError(command_, spec.max_positionals == 0
+                                   ? "takes no arguments, got '" + extra + "'"
+                                   : "unexpected extra argument '" + extra + "' (expects " + spec.arguments + ")");
   }
 }
 
@@ -140,8 +142,8 @@ int CliArgs::getInt(const std::string& name, int fallback, int lo, int hi) const
   char* end = nullptr;
   const long x = std::strtol(v.c_str(), &end, 10);
   if (v.empty() || *end != '\0' || x < lo || x > hi) {
-    throw InputError(name, "expects an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" +
-                               v + "'");
+    throw InputError(name,
+                     "expects an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + v + "'");
   }
   return static_cast<int>(x);
 }
@@ -174,9 +176,12 @@ bool printHelpIfAsked(const CommandSpec& spec, const std::vector<std::string>& a
 std::string CommandGroup::help() const {
   std::string h = "usage: trolleybot " + name + " <command> [options]\n\n" + summary + "\n\ncommands:\n";
   for (const auto& [spec, run] : commands) {
-    std::string left = "  " + spec.name.substr(spec.name.find(' ') + 1) + (spec.arguments.empty() ? "" : " " + spec.arguments);
-    if (left.size() < 30) left.resize(30, ' ');
-    else left += "\n" + std::string(30, ' ');
+    std::string left =
+        "  " + spec.name.substr(spec.name.find(' ') + 1) + (spec.arguments.empty() ? "" : " " + spec.arguments);
+    if (left.size() < 30)
+      left.resize(30, ' ');
+    else
+      left += "\n" + std::string(30, ' ');
     h += left + spec.summary + "\n";
   }
   if (!extra_help.empty()) h += "\n" + extra_help;

@@ -11,10 +11,10 @@
 
 namespace trolleybot::apps {
 
+using eval::evaluateSegmentation;
 using eval::median;
 using eval::SegmentationCounts;
 using eval::SegmentationEvalOptions;
-using eval::evaluateSegmentation;
 using eval::writeSegmentationPng;
 
 namespace {
@@ -28,13 +28,15 @@ int evalSegmentation(const CliArgs& a) {
     o.png_dir = a.get("--png");
     std::error_code ec;
     std::filesystem::create_directories(o.png_dir, ec);
-    if (ec || !std::filesystem::is_directory(o.png_dir)) throw InputError("--png", "cannot create the folder '" + o.png_dir + "'");
+    if (ec || !std::filesystem::is_directory(o.png_dir))
+      throw InputError("--png", "cannot create the folder '" + o.png_dir + "'");
   }
   if (a.has("--worlds")) {
     o.worlds.clear();
     std::stringstream ss(a.get("--worlds"));
     for (std::string w; std::getline(ss, w, ',');) {
-      if (w != "office" && w != "terminal") throw InputError("--worlds", "unknown world '" + w + "'; expected office or terminal");
+      if (w != "office" && w != "terminal")
+        throw InputError("--worlds", "unknown world '" + w + "'; expected office or terminal");
       o.worlds.push_back(w);
     }
     if (o.worlds.empty()) throw InputError("--worlds", "names no world; expected office, terminal or office,terminal");
@@ -54,9 +56,10 @@ int evalSegmentation(const CliArgs& a) {
     pg.push_back(x.polygons_ms);
     mb.push_back(x.membership_ms);
   }
-  std::printf("\nmedian ms per scan: total %.2f (range image %.2f, ground/ceiling %.2f, contour %.2f, polygons %.2f, "
-              "membership %.2f)\n",
-              median(total), median(ri), median(gc), median(ct), median(pg), median(mb));
+  std::printf(
+      "\nmedian ms per scan: total %.2f (range image %.2f, ground/ceiling %.2f, contour %.2f, polygons %.2f, "
+      "membership %.2f)\n",
+      median(total), median(ri), median(gc), median(ct), median(pg), median(mb));
   return 0;
 }
 

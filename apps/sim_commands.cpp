@@ -21,10 +21,10 @@
 
 namespace trolleybot::apps {
 
+using eval::evaluateSegmentation;
 using eval::median;
 using eval::SegmentationCounts;
 using eval::SegmentationEvalOptions;
-using eval::evaluateSegmentation;
 using eval::writeSegmentationPng;
 
 namespace {
@@ -49,7 +49,8 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
   std::printf("world %s: %.0f m x %.0f m, %s, %s, reachable floor %.0f m²\n", spec.c_str(),
               (world.bounds_max - world.bounds_min).x(), (world.bounds_max - world.bounds_min).y(),
               countOf(static_cast<long long>(world.solids.size()), "solid").c_str(),
-              countOf(static_cast<long long>(world.trolleys.size()), "trolley").c_str(), sim.coverage().reachableArea());
+              countOf(static_cast<long long>(world.trolleys.size()), "trolley").c_str(),
+              sim.coverage().reachableArea());
   {
     hw::sim::WorldRenderer r(sim.world());
     r.drawWorld();
@@ -96,7 +97,8 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
         }
       (at_trolley ? proposal_at_trolley : proposal_elsewhere).push_back(c);
     }
-    if (seg_ms.size() == 10) writeSegmentationPng(s, seg, "one segmented scan (the 10th)", out_dir + "/segmentation.png");
+    if (seg_ms.size() == 10)
+      writeSegmentationPng(s, seg, "one segmented scan (the 10th)", out_dir + "/segmentation.png");
     if (!quiet && s.clock().now() >= next_print) {
       std::printf("  t = %6.0f s   coverage %5.1f %%   control steps %zu   collisions %zu   proposals %zu\n",
                   s.clock().now(), 100.0 * s.coverage().fraction(), s.trajectory().size(), s.collisions().size(),
@@ -149,32 +151,33 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
                              "ground-truth coverage of reachable floor", out_dir + "/coverage.png");
   const size_t proposals = proposal_at_trolley.size() + proposal_elsewhere.size();
   std::ofstream report(out_dir + "/report.md");
-  report << "# trolleybot simulator demo\n\n"
-         << "- world: `" << spec << "`\n"
-         << "- reachable floor: " << fixed(sim.coverage().reachableArea(), 0) << " m²\n"
-         << "- coverage: " << fixed(100.0 * r.coverage, 1) << " % after " << fixed(r.time, 0) << " s simulated\n"
-         << "- path length: " << fixed(length, 0) << " m, " << countOf(r.goals, "goal") << ", "
-         << countOf(r.collisions, "collision") << "\n"
-         << "- hybrid map, one scan a second: " << countOf(static_cast<long long>(seg_ms.size()), "scan") << ", median "
-         << fixed(median(seg_ms), 2) << " ms segmentation + " << fixed(median(obj_ms), 2) << " ms object proposals; "
-         << countOf(static_cast<long long>(proposals), "proposal") << ", " << proposal_at_trolley.size()
-         << " of them at a trolley; " << trolleys_proposed.size() << " of "
-         << countOf(static_cast<long long>(sim.trolleys().size()), "trolley")
-         << " proposed at least once; occupancy (OctoMap + M_o) median " << fixed(median(occ_ms), 1) << " ms a scan, "
-         << grid.count(world_model::Cell::kFree) << " free cells, "
-         << countOf(static_cast<long long>(frontiers.size()), "frontier cluster") << " left\n"
-         << "- pictures: world.png, scan.png, segmentation.png, hybrid_map.png, occupancy.png, sweep.png, coverage.png; "
-            "scan.pcd\n";
+  report
+      << "# trolleybot simulator demo\n\n"
+      << "- world: `" << spec << "`\n"
+      << "- reachable floor: " << fixed(sim.coverage().reachableArea(), 0) << " m²\n"
+      << "- coverage: " << fixed(100.0 * r.coverage, 1) << " % after " << fixed(r.time, 0) << " s simulated\n"
+      << "- path length: " << fixed(length, 0) << " m, " << countOf(r.goals, "goal") << ", "
+      << countOf(r.collisions, "collision") << "\n"
+      << "- hybrid map, one scan a second: " << countOf(static_cast<long long>(seg_ms.size()), "scan") << ", median "
+      << fixed(median(seg_ms), 2) << " ms segmentation + " << fixed(median(obj_ms), 2) << " ms object proposals; "
+      << countOf(static_cast<long long>(proposals), "proposal") << ", " << proposal_at_trolley.size()
+      << " of them at a trolley; " << trolleys_proposed.size() << " of "
+      << countOf(static_cast<long long>(sim.trolleys().size()), "trolley")
+      << " proposed at least once; occupancy (OctoMap + M_o) median " << fixed(median(occ_ms), 1) << " ms a scan, "
+      << grid.count(world_model::Cell::kFree) << " free cells, "
+      << countOf(static_cast<long long>(frontiers.size()), "frontier cluster") << " left\n"
+      << "- pictures: world.png, scan.png, segmentation.png, hybrid_map.png, occupancy.png, sweep.png, coverage.png; "
+         "scan.pcd\n";
   std::printf("coverage %.1f %% after %.0f s simulated, %.0f m driven, %s, %s\n", 100.0 * r.coverage, r.time, length,
               countOf(r.goals, "goal").c_str(), countOf(r.collisions, "collision").c_str());
   std::printf("hybrid map: %zu scans, median %.2f ms segmentation + %.2f ms objects; %zu of %zu trolleys proposed\n",
               seg_ms.size(), median(seg_ms), median(obj_ms), trolleys_proposed.size(), sim.trolleys().size());
-  std::printf("wrote %s/{world.png, scan.png, scan.pcd, segmentation.png, hybrid_map.png, occupancy.png, sweep.png, "
-              "coverage.png, report.md}\n",
-              out_dir.c_str());
+  std::printf(
+      "wrote %s/{world.png, scan.png, scan.pcd, segmentation.png, hybrid_map.png, occupancy.png, sweep.png, "
+      "coverage.png, report.md}\n",
+      out_dir.c_str());
   return 0;
 }
-
 
 int simRender(const CliArgs& a) {
   paramsFrom(a);
@@ -249,8 +252,7 @@ int runSimCommand(const std::vector<std::string>& args) {
       {{CommandSpec{"sim render", "WORLD", "a top-down picture of the world",
                     "Draws walls, obstacles, pillars, trolleys, the dock, the start pose and ceiling regions,\n"
                     "with a scale bar in metres and a key; writes FILE.png and prints its size.",
-                    1, 1,
-                    withParams({{"-o", "FILE.png", "the picture to write (required)"}})},
+                    1, 1, withParams({{"-o", "FILE.png", "the picture to write (required)"}})},
         &simRender},
        {CommandSpec{"sim scan", "WORLD", "one LiDAR scan at a pose",
                     "Simulates one scan from the pose and writes it as an organized binary PCD (fields x y z\n"
@@ -269,7 +271,8 @@ int runSimCommand(const std::vector<std::string>& args) {
         &simExport},
        {CommandSpec{"sim sweep", "WORLD", "an oracle coverage sweep on ground truth",
                     std::string("Drives the robot along a coverage route planned on the ground truth, running the\n"
-                                "hybrid map's stages on one scan a second. ") + kSweepWrites,
+                                "hybrid map's stages on one scan a second. ") +
+                        kSweepWrites,
                     1, 1,
                     withParams({{"--out", "DIR", "output folder (default out/sweep)"},
                                 {"--seconds", "S", "simulated time limit (default 600)"},
@@ -281,16 +284,19 @@ int runSimCommand(const std::vector<std::string>& args) {
 }
 
 const CommandSpec& demoSpec() {
-  static const CommandSpec spec{
-      "demo", "", "the main job: the simulator demo with its report",
-      std::string("Runs the oracle sweep of `trolleybot sim sweep` on WORLD (default\n"
-                  "gen:office?seed=1&trolleys=4). ") + kSweepWrites,
-      0, 0,
-      withParams({{"--world", "WORLD", "the world (default gen:office?seed=1&trolleys=4)"},
-                  {"--out", "DIR", "output folder (default out/demo)"},
-                  {"--seconds", "S", "simulated time limit (default 600)"},
-                  {"--seed", "K", "simulator noise seed (default 1)"},
-                  {"--quiet", "", "no progress lines"}})};
+  static const CommandSpec spec{"demo",
+                                "",
+                                "the main job: the simulator demo with its report",
+                                std::string("Runs the oracle sweep of `trolleybot sim sweep` on WORLD (default\n"
+                                            "gen:office?seed=1&trolleys=4). ") +
+                                    kSweepWrites,
+                                0,
+                                0,
+                                withParams({{"--world", "WORLD", "the world (default gen:office?seed=1&trolleys=4)"},
+                                            {"--out", "DIR", "output folder (default out/demo)"},
+                                            {"--seconds", "S", "simulated time limit (default 600)"},
+                                            {"--seed", "K", "simulator noise seed (default 1)"},
+                                            {"--quiet", "", "no progress lines"}})};
   return spec;
 }
 

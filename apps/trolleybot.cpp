@@ -49,10 +49,14 @@ const char* kHelp =
 
 int runParams(const std::vector<std::string>& args) {
   using namespace trolleybot::apps;
-  static const CommandSpec spec{"params", "", "print the built-in parameters as a commented parameter file",
+  static const CommandSpec spec{"params",
+                                "",
+                                "print the built-in parameters as a commented parameter file",
                                 "Every option with its default, unit and meaning (config/params.yaml is this text).\n"
                                 "Redirect it to a file, edit it and pass it with --params FILE.",
-                                0, 0, {}};
+                                0,
+                                0,
+                                {}};
   if (printHelpIfAsked(spec, args)) return 0;
   const CliArgs a(spec, args);
   writeDefaultParams(std::cout);

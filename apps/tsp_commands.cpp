@@ -50,12 +50,12 @@ std::map<std::string, double> readBestKnown(const std::string& dir) {
     try {
       out[name] = std::stod(best);
     } catch (...) {
-      throw InputError(sourceLocation(dir + "/best_known.tsv", line_no), "expected a best-known cost, got '" + best + "'");
+      throw InputError(sourceLocation(dir + "/best_known.tsv", line_no),
+                       "expected a best-known cost, got '" + best + "'");
     }
   }
   return out;
 }
-
 
 int tspSolve(const CliArgs& a) {
   const skills::TspPcSolver solver(optionsFrom(a));

@@ -2,7 +2,8 @@
 // (issue: hybrid map I; target <= 5 ms median on one core), with the paper's
 // KD-tree membership against the raster lookup, and the office world.
 //
-//   taskset -c 0 build/bench/segmentation_bench --benchmark_min_warmup_time=1 --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
+//   taskset -c 0 build/bench/segmentation_bench --benchmark_min_warmup_time=1 --benchmark_repetitions=10
+//   --benchmark_report_aggregates_only=true
 
 #include <benchmark/benchmark.h>
 
@@ -27,7 +28,11 @@ const std::vector<Scan>& scans(const std::string& kind) {
     const hw::sim::World w = hw::sim::loadWorld("gen:" + kind + "?seed=1&trolleys=8");
     hw::sim::Simulator sim(w, hw::sim::SimOptions{}, 1);
     hw::sim::runCoverageSweep(
-        sim, 200.0, 0.99, [&](const hw::sim::Simulator& s) { if (v.size() < 20) v.push_back(s.lastScan()->scan); }, 2.0);
+        sim, 200.0, 0.99,
+        [&](const hw::sim::Simulator& s) {
+          if (v.size() < 20) v.push_back(s.lastScan()->scan);
+        },
+        2.0);
   }
   return v;
 }

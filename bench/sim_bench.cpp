@@ -54,7 +54,6 @@ void BM_ScanOffice_Grid(benchmark::State& state) { scanLoop(state, office(), 1.0
 
 }  // namespace
 
-
 BENCHMARK(BM_ScanTerminal_Grid)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ScanTerminal_NoIndex)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ScanTerminal_Grid_Noiseless)->Unit(benchmark::kMillisecond);

@@ -12,7 +12,6 @@ namespace {
 
 // ----------------------------------------------------------------- actions
 
-
 template <NodeStatus kResult>
 class Always : public SyncActionNode {
  public:
@@ -54,7 +53,7 @@ class ScriptCondition : public ConditionNode {
   NodeStatus tick() override {
     if (!script_) script_ = Script::parse(requireInput<std::string>("code"));
     return script_->evaluate(*config().blackboard, &config().context->enums).truthy() ? NodeStatus::SUCCESS
-                                                                                       : NodeStatus::FAILURE;
+                                                                                      : NodeStatus::FAILURE;
   }
 
  private:

@@ -193,8 +193,8 @@ double convertFromString<double>(const std::string& s) {
 
 template <>
 NodeStatus convertFromString<NodeStatus>(const std::string& s) {
-  for (NodeStatus st : {NodeStatus::IDLE, NodeStatus::RUNNING, NodeStatus::SUCCESS, NodeStatus::FAILURE,
-                        NodeStatus::SKIPPED})
+  for (NodeStatus st :
+       {NodeStatus::IDLE, NodeStatus::RUNNING, NodeStatus::SUCCESS, NodeStatus::FAILURE, NodeStatus::SKIPPED})
     if (s == toStr(st)) return st;
   throw RuntimeError("'" + s + "' is not a NodeStatus (expected SUCCESS, FAILURE, RUNNING, SKIPPED or IDLE)");
 }

@@ -100,13 +100,20 @@ void registerConverter(const std::string& type_name, std::function<T(const std::
 /// Parses a port string into T; throws RuntimeError saying what was expected.
 template <typename T>
 T convertFromString(const std::string& s);
-template <> std::string convertFromString<std::string>(const std::string& s);
-template <> bool convertFromString<bool>(const std::string& s);
-template <> int convertFromString<int>(const std::string& s);
-template <> int64_t convertFromString<int64_t>(const std::string& s);
-template <> unsigned convertFromString<unsigned>(const std::string& s);
-template <> double convertFromString<double>(const std::string& s);
-template <> NodeStatus convertFromString<NodeStatus>(const std::string& s);
+template <>
+std::string convertFromString<std::string>(const std::string& s);
+template <>
+bool convertFromString<bool>(const std::string& s);
+template <>
+int convertFromString<int>(const std::string& s);
+template <>
+int64_t convertFromString<int64_t>(const std::string& s);
+template <>
+unsigned convertFromString<unsigned>(const std::string& s);
+template <>
+double convertFromString<double>(const std::string& s);
+template <>
+NodeStatus convertFromString<NodeStatus>(const std::string& s);
 template <typename T>
 T convertFromString(const std::string& s) {
   const auto* f = Converters::from(typeid(T));
@@ -117,14 +124,22 @@ T convertFromString(const std::string& s) {
 /// Type names as BT.CPP prints them in TreeNodesModel.
 template <typename T>
 std::string typeName() {
-  if constexpr (std::is_same_v<T, std::string>) return "std::string";
-  else if constexpr (std::is_same_v<T, bool>) return "bool";
-  else if constexpr (std::is_same_v<T, int>) return "int";
-  else if constexpr (std::is_same_v<T, int64_t>) return "int64_t";
-  else if constexpr (std::is_same_v<T, unsigned>) return "unsigned int";
-  else if constexpr (std::is_same_v<T, double>) return "double";
-  else if constexpr (std::is_same_v<T, NodeStatus>) return "NodeStatus";
-  else return Converters::name(typeid(T));
+  if constexpr (std::is_same_v<T, std::string>)
+    return "std::string";
+  else if constexpr (std::is_same_v<T, bool>)
+    return "bool";
+  else if constexpr (std::is_same_v<T, int>)
+    return "int";
+  else if constexpr (std::is_same_v<T, int64_t>)
+    return "int64_t";
+  else if constexpr (std::is_same_v<T, unsigned>)
+    return "unsigned int";
+  else if constexpr (std::is_same_v<T, double>)
+    return "double";
+  else if constexpr (std::is_same_v<T, NodeStatus>)
+    return "NodeStatus";
+  else
+    return Converters::name(typeid(T));
 }
 
 /// One port of a node type, as providedPorts() declares it.
@@ -162,7 +177,8 @@ std::pair<std::string, PortInfo> InputPort(const std::string& name, const std::s
   return makePort<T>(PortDirection::INPUT, name, std::nullopt, description);
 }
 template <typename T = void>
-std::pair<std::string, PortInfo> InputPort(const std::string& name, const std::string& def, const std::string& description) {
+std::pair<std::string, PortInfo> InputPort(const std::string& name, const std::string& def,
+                                           const std::string& description) {
   return makePort<T>(PortDirection::INPUT, name, def, description);
 }
 template <typename T = void>

@@ -39,7 +39,8 @@ void registerControl(BehaviorTreeFactory& f, const std::string& id, int min_chil
                      const std::string& description = "") {
   NodeManifest m{id, NodeType::CONTROL, T::providedPorts(), description, min_children, max_children, {}};
   if constexpr (kHasLoadCheck<T>) m.load_check = &T::loadCheck;
-  f.registerBuilder(m, [](const std::string& name, const NodeConfig& cfg) { return std::unique_ptr<TreeNode>(new T(name, cfg)); });
+  f.registerBuilder(
+      m, [](const std::string& name, const NodeConfig& cfg) { return std::unique_ptr<TreeNode>(new T(name, cfg)); });
 }
 
 void registerControlNodes(BehaviorTreeFactory& f);

@@ -138,9 +138,9 @@ class Parallel : public ControlNode {
  public:
   using ControlNode::ControlNode;
   static PortsList providedPorts() {
-    return {InputPort<int>("success_count", "-1",
-                           "number of children that need to succeed to trigger a SUCCESS (-1: all)"),
-            InputPort<int>("failure_count", "1", "number of children that need to fail to trigger a FAILURE")};
+    return {
+        InputPort<int>("success_count", "-1", "number of children that need to succeed to trigger a SUCCESS (-1: all)"),
+        InputPort<int>("failure_count", "1", "number of children that need to fail to trigger a FAILURE")};
   }
   /// A count beyond the number of children can never be reached (BT.CPP
   /// throws when ticked; we say so when the tree loads).

@@ -63,7 +63,8 @@ class Looping : public DecoratorNode {
       return {InputPort<int>("num_attempts",
                              "Execute again a failing child up to N times. Use -1 to create an infinite loop.")};
     else
-      return {InputPort<int>("num_cycles", "Repeat a successful child up to N times. Use -1 to create an infinite loop.")};
+      return {
+          InputPort<int>("num_cycles", "Repeat a successful child up to N times. Use -1 to create an infinite loop.")};
   }
   static std::string loadCheck(const NodeConfig& cfg, int) {
     const auto n = literalPort<int>(cfg, portName());
@@ -242,8 +243,8 @@ class Precondition : public DecoratorNode {
     script_ = literalScript(cfg, "if");
   }
   static PortsList providedPorts() {
-    return {InputPort<std::string>("if"), InputPort<NodeStatus>("else", "FAILURE",
-                                                                "Return status if condition is false")};
+    return {InputPort<std::string>("if"),
+            InputPort<NodeStatus>("else", "FAILURE", "Return status if condition is false")};
   }
 
  protected:
@@ -263,7 +264,6 @@ class Precondition : public DecoratorNode {
  private:
   std::optional<Script> script_;
 };
-
 
 }  // namespace
 

@@ -100,7 +100,8 @@ struct BehaviorTreeFactory::Impl {
   Tree* tree = nullptr;
   uint16_t next_uid = 1;
 
-  [[noreturn]] void fail(const std::string& file, const XMLElement* e, const std::string& path, const std::string& what) {
+  [[noreturn]] void fail(const std::string& file, const XMLElement* e, const std::string& path,
+                         const std::string& what) {
     throw TreeLoadError(file, e ? e->GetLineNum() : 0, path, what);
   }
 
@@ -150,12 +151,14 @@ struct BehaviorTreeFactory::Impl {
         if (trees.count(id)) fail(source, e, "", std::string("BehaviorTree '") + id + "' is defined twice");
         int children = 0;
         for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) ++children;
-        if (children != 1) fail(source, e, id, "a <BehaviorTree> must have exactly one child, it has " + std::to_string(children));
+        if (children != 1)
+          fail(source, e, id, "a <BehaviorTree> must have exactly one child, it has " + std::to_string(children));
         trees[id] = {e, source};
       } else if (tag == "TreeNodesModel") {
         continue;  // palette for Groot; the factory knows the real models
       } else {
-        fail(source, e, "", "unexpected <" + tag + "> under <root>; expected <BehaviorTree>, <include> or <TreeNodesModel>");
+        fail(source, e, "",
+             "unexpected <" + tag + "> under <root>; expected <BehaviorTree>, <include> or <TreeNodesModel>");
       }
     }
     docs.push_back(std::move(doc));
@@ -173,8 +176,9 @@ struct BehaviorTreeFactory::Impl {
     try {
       return Script::parse(text);
     } catch (const ScriptError& err) {
-      fail(file, e, path, "script in '" + attr + "' at column " + std::to_string(err.column) + ": " + err.what() +
-                               " (in \"" + text + "\")");
+      fail(file, e, path,
+           "script in '" + attr + "' at column " + std::to_string(err.column) + ": " + err.what() + " (in \"" + text +
+               "\")");
     }
   }
 
@@ -261,8 +265,10 @@ struct BehaviorTreeFactory::Impl {
     TreeNode* raw = instantiate(e, el, file, cfg, std::move(attrs));
     for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
       TreeNode* child = build(c, file, el.path, bb, subtree_stack, depth + 1);
-      if (auto* ctrl = dynamic_cast<ControlNode*>(raw)) ctrl->addChild(child);
-      else if (auto* deco = dynamic_cast<DecoratorNode*>(raw)) deco->setChild(child);
+      if (auto* ctrl = dynamic_cast<ControlNode*>(raw))
+        ctrl->addChild(child);
+      else if (auto* deco = dynamic_cast<DecoratorNode*>(raw))
+        deco->setChild(child);
     }
     return raw;
   }
@@ -277,7 +283,8 @@ struct BehaviorTreeFactory::Impl {
       std::vector<std::string> ids;
       for (const auto& kv : trees) ids.push_back(kv.first);
       const std::string guess = closestMatch(sub_id, ids);
-      fail(file, e, el.path, "unknown SubTree '" + sub_id + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
+      fail(file, e, el.path,
+           "unknown SubTree '" + sub_id + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
     }
     if (std::find(subtree_stack.begin(), subtree_stack.end(), sub_id) != subtree_stack.end()) {
       std::string chain;
@@ -303,8 +310,10 @@ struct BehaviorTreeFactory::Impl {
       }
       if (conditionAttribute(key, value, file, e, el.path, &cfg)) continue;
       if (!key.empty() && key[0] == '_') fail(file, e, el.path, "unknown attribute '" + key + "'");
-      if (auto k = blackboardKey(value, key)) child_bb->addSubtreeRemapping(key, *k);
-      else child_bb->set(key, Any(value));  // a literal on a SubTree port
+      if (auto k = blackboardKey(value, key))
+        child_bb->addSubtreeRemapping(key, *k);
+      else
+        child_bb->set(key, Any(value));  // a literal on a SubTree port
     }
     auto node = std::make_unique<SubTreeNode>(el.name, cfg);
     SubTreeNode* raw = node.get();
@@ -322,7 +331,8 @@ struct BehaviorTreeFactory::Impl {
     auto mit = factory.manifests_.find(el.id);
     if (mit == factory.manifests_.end()) {
       const std::string guess = closestMatch(el.id, knownIds());
-      fail(file, e, el.path, "unknown node type '" + el.id + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
+      fail(file, e, el.path,
+           "unknown node type '" + el.id + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
     }
     const NodeManifest& m = mit->second;
     if (el.explicit_form) {
@@ -330,7 +340,8 @@ struct BehaviorTreeFactory::Impl {
                       (el.tag == "Condition" && m.type == NodeType::CONDITION) ||
                       (el.tag == "Control" && m.type == NodeType::CONTROL) ||
                       (el.tag == "Decorator" && m.type == NodeType::DECORATOR);
-      if (!ok) fail(file, e, el.path, "'" + el.id + "' is " + withArticle(toStr(m.type)) + ", not " + withArticle(el.tag));
+      if (!ok)
+        fail(file, e, el.path, "'" + el.id + "' is " + withArticle(toStr(m.type)) + ", not " + withArticle(el.tag));
     }
     return m;
   }
@@ -356,18 +367,20 @@ struct BehaviorTreeFactory::Impl {
           list += (list.empty() ? "" : ", ") + p.first;
         }
         const std::string guess = closestMatch(key, names);
-        fail(file, e, el.path, "'" + el.id + "' has no port '" + key + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
-                                   (list.empty() ? "; it has no ports" : "; its ports: " + list));
+        fail(file, e, el.path,
+             "'" + el.id + "' has no port '" + key + "'" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
+                 (list.empty() ? "; it has no ports" : "; its ports: " + list));
       }
       const PortInfo& info = port->second;
       if (!blackboardKey(value, key)) {
         if (info.direction == PortDirection::OUTPUT)
-          fail(file, e, el.path, "output port '" + key + "' must name a blackboard entry, like \"{" + key + "}\", got \"" + value + "\"");
+          fail(file, e, el.path,
+               "output port '" + key + "' must name a blackboard entry, like \"{" + key + "}\", got \"" + value + "\"");
         if (info.parse) {
           try {
             // Integer ports also accept registered enum names.
-            if (!(tree->context_->enums.count(value) && (info.type == typeid(int) || info.type == typeid(int64_t) ||
-                                                         info.type == typeid(unsigned))))
+            if (!(tree->context_->enums.count(value) &&
+                  (info.type == typeid(int) || info.type == typeid(int64_t) || info.type == typeid(unsigned))))
               info.parse(value);
           } catch (const std::exception& ex) {
             fail(file, e, el.path, "port '" + key + "' expects " + info.type_name + ": " + ex.what());
@@ -383,14 +396,16 @@ struct BehaviorTreeFactory::Impl {
     return attrs;
   }
 
-  void checkChildren(const XMLElement* e, const Element& el, const NodeManifest& m, const std::string& file, int children) {
+  void checkChildren(const XMLElement* e, const Element& el, const NodeManifest& m, const std::string& file,
+                     int children) {
     if (children >= m.min_children && (m.max_children < 0 || children <= m.max_children)) return;
     const std::string expected = m.max_children < 0 ? "at least " + std::to_string(m.min_children)
                                  : m.min_children == m.max_children
                                      ? std::to_string(m.min_children)
                                      : std::to_string(m.min_children) + " to " + std::to_string(m.max_children);
-    fail(file, e, el.path, "'" + el.id + "' needs " + expected + " child" + (expected == "1" ? "" : "ren") + ", it has " +
-                               std::to_string(children));
+    fail(file, e, el.path,
+         "'" + el.id + "' needs " + expected + " child" + (expected == "1" ? "" : "ren") + ", it has " +
+             std::to_string(children));
   }
 
   TreeNode* instantiate(const XMLElement* e, const Element& el, const std::string& file, const NodeConfig& cfg,
@@ -493,8 +508,9 @@ Tree BehaviorTreeFactory::createTreeFromText(const std::string& xml, const std::
   if (main.empty()) {
     if (impl.trees.size() != 1) {
       throw TreeLoadError(source, 0, "",
-                          impl.trees.empty() ? "no <BehaviorTree> found"
-                                             : "several <BehaviorTree>s and no main_tree_to_execute: say which one (--tree ID)");
+                          impl.trees.empty()
+                              ? "no <BehaviorTree> found"
+                              : "several <BehaviorTree>s and no main_tree_to_execute: say which one (--tree ID)");
     }
     main = impl.trees.begin()->first;
   }
@@ -503,7 +519,9 @@ Tree BehaviorTreeFactory::createTreeFromText(const std::string& xml, const std::
     std::vector<std::string> ids;
     for (const auto& kv : impl.trees) ids.push_back(kv.first);
     const std::string guess = closestMatch(main, ids);
-    throw TreeLoadError(source, 0, "", "main tree '" + main + "' is not defined" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
+    throw TreeLoadError(
+        source, 0, "",
+        "main tree '" + main + "' is not defined" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)"));
   }
   tree.root_blackboard_ = blackboard ? blackboard : Blackboard::create();
   tree.blackboards_.push_back(tree.root_blackboard_);
@@ -592,7 +610,8 @@ std::string Tree::toXml(bool with_models) const {
   if (with_models && !models_xml_.empty()) {
     XMLDocument models;
     models.Parse(models_xml_.c_str());
-    if (const XMLElement* m = models.RootElement() ? models.RootElement()->FirstChildElement("TreeNodesModel") : nullptr)
+    if (const XMLElement* m =
+            models.RootElement() ? models.RootElement()->FirstChildElement("TreeNodesModel") : nullptr)
       root->InsertEndChild(m->DeepClone(&doc));
   }
   tinyxml2::XMLPrinter printer;

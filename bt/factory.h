@@ -5,9 +5,9 @@
 /// names the file, the line, the node path and what was expected.
 
 #include <functional>
-#include <set>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 

@@ -1,8 +1,8 @@
 #include "bt/loggers.h"
 
 #include <chrono>
-#include <cstring>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 
@@ -38,7 +38,8 @@ FileLogger2::FileLogger2(Tree& tree, const std::string& path)
   putLE(f, static_cast<uint32_t>(xml.size()), 4);
   f.write(xml.data(), static_cast<std::streamsize>(xml.size()));
   const int64_t first_us =
-      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+          .count();
   putLE(f, static_cast<uint64_t>(first_us), 8);
   const double t0 = tree.context().now();
   auto file = file_;
@@ -74,8 +75,8 @@ BtLog readBtLog(const std::string& path) {
   for (; at + 9 <= data.size(); at += 9) {
     const uint64_t status = getLE(data, at + 8, 1);
     if (status > 4) throw std::runtime_error(path + ": bad status byte");
-    log.transitions.push_back({getLE(data, at, 6), static_cast<uint16_t>(getLE(data, at + 6, 2)),
-                               static_cast<NodeStatus>(status)});
+    log.transitions.push_back(
+        {getLE(data, at, 6), static_cast<uint16_t>(getLE(data, at + 6, 2)), static_cast<NodeStatus>(status)});
   }
   return log;
 }

@@ -13,9 +13,7 @@ namespace {
 class RecoveryNode : public ControlNode {
  public:
   using ControlNode::ControlNode;
-  static PortsList providedPorts() {
-    return {InputPort<int>("number_of_retries", "1", "number of retries")};
-  }
+  static PortsList providedPorts() { return {InputPort<int>("number_of_retries", "1", "number of retries")}; }
   static std::string loadCheck(const NodeConfig& cfg, int) {
     const auto n = literalPort<int>(cfg, "number_of_retries");
     if (n && *n < 0) return "number_of_retries must be at least 0, got " + std::to_string(*n);
@@ -186,8 +184,10 @@ class RateController : public DecoratorNode {
 }  // namespace
 
 void registerNav2Nodes(BehaviorTreeFactory& f) {
-  registerControl<RecoveryNode>(f, "RecoveryNode", 2, 2, "Nav2: retry the first child after the second (recovery) succeeds");
-  registerControl<PipelineSequence>(f, "PipelineSequence", 1, -1, "Nav2: re-ticks earlier children while a later one runs");
+  registerControl<RecoveryNode>(f, "RecoveryNode", 2, 2,
+                                "Nav2: retry the first child after the second (recovery) succeeds");
+  registerControl<PipelineSequence>(f, "PipelineSequence", 1, -1,
+                                    "Nav2: re-ticks earlier children while a later one runs");
   registerControl<RoundRobin>(f, "RoundRobin", 1, -1, "Nav2: ticks the children in turn until one succeeds");
   f.registerNodeType<RateController>("RateController", "Nav2: ticks the child at most at the given rate");
 }

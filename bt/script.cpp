@@ -83,12 +83,18 @@ std::vector<Token> lex(const std::string& s) {
       }
     }
     if (matched) continue;
-    if (c == '(') out.push_back({Tok::kLParen, "(", col});
-    else if (c == ')') out.push_back({Tok::kRParen, ")", col});
-    else if (c == ';') out.push_back({Tok::kSemicolon, ";", col});
-    else if (c == '?') out.push_back({Tok::kQuestion, "?", col});
-    else if (c == ':') out.push_back({Tok::kColon, ":", col});
-    else throw ScriptError(std::string("unexpected character '") + c + "'", col);
+    if (c == '(')
+      out.push_back({Tok::kLParen, "(", col});
+    else if (c == ')')
+      out.push_back({Tok::kRParen, ")", col});
+    else if (c == ';')
+      out.push_back({Tok::kSemicolon, ";", col});
+    else if (c == '?')
+      out.push_back({Tok::kQuestion, "?", col});
+    else if (c == ':')
+      out.push_back({Tok::kColon, ":", col});
+    else
+      throw ScriptError(std::string("unexpected character '") + c + "'", col);
     ++i;
   }
   out.push_back({Tok::kEnd, "", static_cast<int>(s.size()) + 1});
@@ -208,7 +214,7 @@ class Parser {
       const char* found = nullptr;
       for (const char* op : ops)
         if (isOp(op) || (peek().kind == Tok::kIdent && ((std::string(op) == "&&" && peek().text == "and") ||
-                                                          (std::string(op) == "||" && peek().text == "or"))))
+                                                        (std::string(op) == "||" && peek().text == "or"))))
           found = op;
       if (!found) return left;
       const int col = peek().column;
@@ -360,8 +366,9 @@ bool ordered(const std::string& op, const T& p, const T& q) {
 
 bool compare(const std::string& op, const Any& x, const Any& y) {
   Any a, b;
-  const bool numeric = (x.isNumber() || y.isNumber()) ? (asNumber(x, &a) && asNumber(y, &b))
-                                                       : (!x.isString() || !y.isString()) && asNumber(x, &a) && asNumber(y, &b);
+  const bool numeric = (x.isNumber() || y.isNumber())
+                           ? (asNumber(x, &a) && asNumber(y, &b))
+                           : (!x.isString() || !y.isString()) && asNumber(x, &a) && asNumber(y, &b);
   if (numeric) return ordered(op, a.toDouble(), b.toDouble());
   if ((x.isNumber() && y.isString()) || (x.isString() && y.isNumber())) {
     if (op == "==") return false;

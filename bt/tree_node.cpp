@@ -47,8 +47,10 @@ void TreeNode::runPostConditions(NodeStatus s) {
     const auto& script = config_.post[static_cast<size_t>(c)];
     if (script) script->evaluate(*config_.blackboard, config_.context ? &config_.context->enums : nullptr);
   };
-  if (s == NodeStatus::SUCCESS) run(PostCond::kOnSuccess);
-  else if (s == NodeStatus::FAILURE) run(PostCond::kOnFailure);
+  if (s == NodeStatus::SUCCESS)
+    run(PostCond::kOnSuccess);
+  else if (s == NodeStatus::FAILURE)
+    run(PostCond::kOnFailure);
   if (isStatusCompleted(s)) run(PostCond::kPost);
 }
 

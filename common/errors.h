@@ -30,5 +30,7 @@ std::string sourceLocation(const std::string& file, int line);
 }  // namespace trolleybot
 
 /// Aborts on a broken internal invariant (a bug in trolleybot, never user input).
-#define TROLLEYBOT_DEMAND(condition) \
-  do { if (!(condition)) ::trolleybot::demandFailed(#condition, __FILE__, __LINE__); } while (0)
+#define TROLLEYBOT_DEMAND(condition)                                              \
+  do {                                                                            \
+    if (!(condition)) ::trolleybot::demandFailed(#condition, __FILE__, __LINE__); \
+  } while (0)

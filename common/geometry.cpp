@@ -57,8 +57,16 @@ bool separatedAlongEdgesOf(const Polygon2& a, const Polygon2& b) {
     const Vec2 axis(-e.y(), e.x());
     double amin = std::numeric_limits<double>::infinity(), amax = -amin;
     double bmin = amin, bmax = -amin;
-    for (const Vec2& p : a) { const double v = axis.dot(p); amin = std::min(amin, v); amax = std::max(amax, v); }
-    for (const Vec2& p : b) { const double v = axis.dot(p); bmin = std::min(bmin, v); bmax = std::max(bmax, v); }
+    for (const Vec2& p : a) {
+      const double v = axis.dot(p);
+      amin = std::min(amin, v);
+      amax = std::max(amax, v);
+    }
+    for (const Vec2& p : b) {
+      const double v = axis.dot(p);
+      bmin = std::min(bmin, v);
+      bmax = std::max(bmax, v);
+    }
     if (amax < bmin || bmax < amin) return true;
   }
   return false;

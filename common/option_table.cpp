@@ -52,8 +52,10 @@ void writeLine(std::ostream& os, int indent, const std::string& key, const std::
   if (!value.empty()) line += " " + value;
   std::string comment = unit.empty() ? doc : doc.empty() ? "[" + unit + "]" : "[" + unit + "] " + doc;
   if (!comment.empty()) {
-    if (line.size() < 31) line.resize(31, ' ');
-    else line += " ";
+    if (line.size() < 31)
+      line.resize(31, ' ');
+    else
+      line += " ";
     line += "# " + comment;
   }
   os << line << "\n";

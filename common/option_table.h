@@ -43,55 +43,60 @@ class OptionTable {
  public:
   /// Options as they are written and read.
   OptionTable& number(const char* key, double S::*member, double lo, double hi, const char* unit, const char* doc) {
-    return add(key, unit, doc,
-               [=](const YamlNode& m, S& s) { s.*member = checked(m, key, option_table_detail::readNumber(m, key), lo, hi); },
-               [=](const S& s) { return outside(s.*member, lo, hi) ? message(key, s.*member, lo, hi) : std::string(); },
-               [=](const S& s) { return formatExact(s.*member); });
+    return add(
+        key, unit, doc,
+        [=](const YamlNode& m, S& s) { s.*member = checked(m, key, option_table_detail::readNumber(m, key), lo, hi); },
+        [=](const S& s) { return outside(s.*member, lo, hi) ? message(key, s.*member, lo, hi) : std::string(); },
+        [=](const S& s) { return formatExact(s.*member); });
   }
   OptionTable& integer(const char* key, int S::*member, int lo, int hi, const char* doc) {
-    return add(key, "", doc,
-               [=](const YamlNode& m, S& s) {
-                 s.*member = static_cast<int>(checked(m, key, option_table_detail::readInteger(m, key), lo, hi));
-               },
-               [=](const S& s) { return outside(s.*member, lo, hi) ? message(key, s.*member, lo, hi) : std::string(); },
-               [=](const S& s) { return std::to_string(s.*member); });
+    return add(
+        key, "", doc,
+        [=](const YamlNode& m, S& s) {
+          s.*member = static_cast<int>(checked(m, key, option_table_detail::readInteger(m, key), lo, hi));
+        },
+        [=](const S& s) { return outside(s.*member, lo, hi) ? message(key, s.*member, lo, hi) : std::string(); },
+        [=](const S& s) { return std::to_string(s.*member); });
   }
   OptionTable& flag(const char* key, bool S::*member, const char* doc) {
-    return add(key, "", doc, [=](const YamlNode& m, S& s) { s.*member = option_table_detail::readFlag(m, key); },
-               [](const S&) { return std::string(); }, [=](const S& s) { return std::string(s.*member ? "true" : "false"); });
+    return add(
+        key, "", doc, [=](const YamlNode& m, S& s) { s.*member = option_table_detail::readFlag(m, key); },
+        [](const S&) { return std::string(); }, [=](const S& s) { return std::string(s.*member ? "true" : "false"); });
   }
   /// An angle written in degrees (the key ends in _deg), held in radians.
   OptionTable& degrees(const char* key, double S::*member, double lo_deg, double hi_deg, const char* doc) {
     constexpr double kDeg = 3.14159265358979323846 / 180.0;
-    return add(key, "", doc,
-               [=](const YamlNode& m, S& s) {
-                 s.*member = checked(m, key, option_table_detail::readNumber(m, key), lo_deg, hi_deg) * kDeg;
-               },
-               [=](const S& s) {
-                 const double d = s.*member / kDeg;
-                 return outside(d, lo_deg - 1e-9, hi_deg + 1e-9) ? message(key, d, lo_deg, hi_deg) : std::string();
-               },
-               [=](const S& s) { return formatExact(std::round(s.*member / kDeg * 1e9) / 1e9); });
+    return add(
+        key, "", doc,
+        [=](const YamlNode& m, S& s) {
+          s.*member = checked(m, key, option_table_detail::readNumber(m, key), lo_deg, hi_deg) * kDeg;
+        },
+        [=](const S& s) {
+          const double d = s.*member / kDeg;
+          return outside(d, lo_deg - 1e-9, hi_deg + 1e-9) ? message(key, d, lo_deg, hi_deg) : std::string();
+        },
+        [=](const S& s) { return formatExact(std::round(s.*member / kDeg * 1e9) / 1e9); });
   }
   /// "[lower, upper]" with lo <= lower < upper <= hi.
   OptionTable& interval(const char* key, double S::*lower, double S::*upper, double lo, double hi, const char* unit,
                         const char* doc) {
-    return add(key, unit, doc,
-               [=](const YamlNode& m, S& s) {
-                 const std::vector<double> v = option_table_detail::readPair(m, key);
-                 if (!(v[0] >= lo && v[0] < v[1] && v[1] <= hi))
-                   option_table_detail::failAt(m, key, "expected [lower, upper] with " + formatExact(lo) +
-                                                           " <= lower < upper <= " + formatExact(hi));
-                 s.*lower = v[0];
-                 s.*upper = v[1];
-               },
-               [=](const S& s) {
-                 return s.*lower >= lo && s.*lower < s.*upper && s.*upper <= hi
-                            ? std::string()
-                            : std::string(key) + " must be [lower, upper] with " + formatExact(lo) +
-                                  " <= lower < upper <= " + formatExact(hi);
-               },
-               [=](const S& s) { return "[" + formatExact(s.*lower) + ", " + formatExact(s.*upper) + "]"; });
+    return add(
+        key, unit, doc,
+        [=](const YamlNode& m, S& s) {
+          const std::vector<double> v = option_table_detail::readPair(m, key);
+          if (!(v[0] >= lo && v[0] < v[1] && v[1] <= hi))
+            option_table_detail::failAt(
+                m, key, "expected [lower, upper] with " + formatExact(lo) + " <= lower < upper <= " + formatExact(hi));
+          s.*lower = v[0];
+          s.*upper = v[1];
+        },
+        [=](const S& s) {
+          return s.*lower >= lo && s.*lower < s.*upper && s.*upper <= hi
+                     ? std::string()
+                     : std::string(key) + " must be [lower, upper] with " + formatExact(lo) +
+                           " <= lower < upper <= " + formatExact(hi);
+        },
+        [=](const S& s) { return "[" + formatExact(s.*lower) + ", " + formatExact(s.*upper) + "]"; });
   }
   /// A nested section with its own table; `get` reaches it inside S.
   template <typename Sub>
@@ -177,7 +182,8 @@ class OptionTable {
   }
   static double checked(const YamlNode& m, const char* key, double v, double lo, double hi) {
     if (outside(v, lo, hi))
-      option_table_detail::failAt(m, key, "value " + formatExact(v) + " out of range " + option_table_detail::rangeText(lo, hi));
+      option_table_detail::failAt(
+          m, key, "value " + formatExact(v) + " out of range " + option_table_detail::rangeText(lo, hi));
     return v;
   }
   static bool explain(std::string* why, const std::string& w) {

@@ -18,7 +18,8 @@ struct YamlNode::Impl {
   /// Key paths replaced by setPath() and the override that did it ("--set
   /// k=v"), shared by every node of the document: errors in them name the
   /// override, not the file.
-  std::shared_ptr<std::map<std::string, std::string>> overridden = std::make_shared<std::map<std::string, std::string>>();
+  std::shared_ptr<std::map<std::string, std::string>> overridden =
+      std::make_shared<std::map<std::string, std::string>>();
 };
 
 YamlNode::YamlNode() : impl_(std::make_unique<Impl>()) {}
@@ -51,7 +52,8 @@ void rejectDuplicateKeys(const YAML::Node& n, const std::string& file, const std
       rejectDuplicateKeys(kv.second, file, child, depth + 1);
     }
   } else if (n.IsSequence()) {
-    for (size_t i = 0; i < n.size(); ++i) rejectDuplicateKeys(n[i], file, path + "[" + std::to_string(i) + "]", depth + 1);
+    for (size_t i = 0; i < n.size(); ++i)
+      rejectDuplicateKeys(n[i], file, path + "[" + std::to_string(i) + "]", depth + 1);
   }
 }
 }  // namespace
@@ -106,9 +108,7 @@ std::string YamlNode::where() const {
 
 void YamlNode::fail(const std::string& what) const { throw InputError(where(), what); }
 
-bool YamlNode::has(const std::string& key) const {
-  return impl_->node.IsMap() && impl_->node[key];
-}
+bool YamlNode::has(const std::string& key) const { return impl_->node.IsMap() && impl_->node[key]; }
 
 std::optional<YamlNode> YamlNode::find(const std::string& key) const {
   if (!impl_->node.IsMap()) fail("expected a mapping");
@@ -255,7 +255,8 @@ void YamlNode::setPath(const std::string& dotted_key, const std::string& value, 
   const YAML::Node& leaf_parent = cur;
   if (!leaf_parent.IsMap() || !leaf_parent[parts.back()]) {
     std::vector<std::string> cands;
-    if (leaf_parent.IsMap()) for (const auto& kv : leaf_parent) cands.push_back(kv.first.as<std::string>());
+    if (leaf_parent.IsMap())
+      for (const auto& kv : leaf_parent) cands.push_back(kv.first.as<std::string>());
     std::string msg = "unknown key '" + dotted_key + "'";
     const std::string g = closestMatch(parts.back(), cands);
     if (!g.empty()) msg += " (did you mean '" + g + "'?)";

@@ -23,7 +23,8 @@ void validateSop(const SopProblem& p) {
     }
   }
   if (p.start < 0 || p.start >= p.n) throw InputError(where, "start node out of range");
-  if (p.end >= p.n || (p.end == p.start && p.n > 1)) throw InputError(where, "end node out of range or equal to the start");
+  if (p.end >= p.n || (p.end == p.start && p.n > 1))
+    throw InputError(where, "end node out of range or equal to the start");
   std::vector<std::vector<int>> succ(p.n);
   std::vector<int> indeg(p.n, 0);
   for (const auto& [a, b] : p.precedences) {
@@ -63,7 +64,8 @@ bool isFeasibleTour(const SopProblem& p, const std::vector<int>& tour, std::stri
     if (why) *why = w;
     return false;
   };
-  if (tour.size() != static_cast<size_t>(p.n)) return fail("tour has " + std::to_string(tour.size()) + " nodes, expected " + std::to_string(p.n));
+  if (tour.size() != static_cast<size_t>(p.n))
+    return fail("tour has " + std::to_string(tour.size()) + " nodes, expected " + std::to_string(p.n));
   std::vector<int> pos(p.n, -1);
   for (size_t k = 0; k < tour.size(); ++k) {
     const int x = tour[k];

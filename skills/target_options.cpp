@@ -7,9 +7,11 @@ namespace trolleybot::skills {
 namespace {
 const OptionTable<TargetOptions>& targetOptionTable() {
   using O = TargetOptions;
-  static const auto t = OptionTable<O>()
-      .number("lambda2", &O::lambda2, 0.01, 0.99, "", "λ2: viewpoint at λ2·min(d_range, |c r|) from a proposal")
-      .number("frontier_split_length", &O::frontier_split_length, 0.1, 100.0, "m", "frontier segments longer than this are split");
+  static const auto t =
+      OptionTable<O>()
+          .number("lambda2", &O::lambda2, 0.01, 0.99, "", "λ2: viewpoint at λ2·min(d_range, |c r|) from a proposal")
+          .number("frontier_split_length", &O::frontier_split_length, 0.1, 100.0, "m",
+                  "frontier segments longer than this are split");
   return t;
 }
 }  // namespace

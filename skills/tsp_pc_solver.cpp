@@ -390,8 +390,8 @@ TspPcResult TspPcSolver::solve(const SopProblem& p, const std::vector<int>* warm
     }
     if (!in_arc || !out_arc) {
       r.status = TspPcResult::Status::kInfeasible;
-      r.reason = "node " + std::to_string(x) + (in_arc ? " cannot be left" : " cannot be entered") +
-                 ": every arc " + (in_arc ? "out of" : "into") + " it is missing";
+      r.reason = "node " + std::to_string(x) + (in_arc ? " cannot be left" : " cannot be entered") + ": every arc " +
+                 (in_arc ? "out of" : "into") + " it is missing";
       r.seconds = seconds(t0);
       return r;
     }

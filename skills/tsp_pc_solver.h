@@ -28,8 +28,8 @@ struct TspPcOptions {
   int64_t max_iterations = 1000;  ///< kicks of the local search (-1: no limit, then time_limit must bound it)
   double time_limit = 0.0;        ///< [s] optional wall-clock budget (0: none). Not reproducible: never in a mission
   uint64_t seed = 1;
-  int exact_max_nodes = 18;      ///< Held–Karp when the problem has at most this many nodes (memory 2^(n-1)·n·9 B)
-  int max_segment = 0;           ///< longest segment in a 3-exchange (0 = no limit)
+  int exact_max_nodes = 18;  ///< Held–Karp when the problem has at most this many nodes (memory 2^(n-1)·n·9 B)
+  int max_segment = 0;       ///< longest segment in a 3-exchange (0 = no limit)
   bool isValid(std::string* why) const;
 };
 

@@ -42,7 +42,8 @@ SopProblem parseTsplibSop(const std::string& text, const std::string& source) {
         continue;
       }
       if (key == "EOF") break;
-      if (key == "NAME") p.name = value;
+      if (key == "NAME")
+        p.name = value;
       else if (key == "TYPE") {
         if (value != "SOP") throw InputError(sourceLocation(source, line_no), "TYPE is '" + value + "', expected SOP");
         saw_type = true;
@@ -54,12 +55,14 @@ SopProblem parseTsplibSop(const std::string& text, const std::string& source) {
         }
         if (dimension < 2) throw InputError(sourceLocation(source, line_no), "DIMENSION must be at least 2");
         if (dimension > kMaxDimension)
-          throw InputError(sourceLocation(source, line_no), "DIMENSION " + value + " is beyond the largest instance read (" +
+          throw InputError(sourceLocation(source, line_no), "DIMENSION " + value +
+                                                                " is beyond the largest instance read (" +
                                                                 std::to_string(kMaxDimension) + " nodes)");
       } else if (key == "EDGE_WEIGHT_TYPE") {
         if (value != "EXPLICIT") throw InputError(sourceLocation(source, line_no), "EDGE_WEIGHT_TYPE must be EXPLICIT");
       } else if (key == "EDGE_WEIGHT_FORMAT") {
-        if (value != "FULL_MATRIX") throw InputError(sourceLocation(source, line_no), "EDGE_WEIGHT_FORMAT must be FULL_MATRIX");
+        if (value != "FULL_MATRIX")
+          throw InputError(sourceLocation(source, line_no), "EDGE_WEIGHT_FORMAT must be FULL_MATRIX");
       } else if (key != "COMMENT") {
         throw InputError(sourceLocation(source, line_no), "unknown TSPLIB keyword '" + key + "'");
       }
@@ -72,8 +75,10 @@ SopProblem parseTsplibSop(const std::string& text, const std::string& source) {
       char* end = nullptr;
       errno = 0;
       const long long v = std::strtoll(tok.c_str(), &end, 10);
-      if (*end != '\0') throw InputError(sourceLocation(source, line_no), "expected an integer weight, got '" + tok + "'");
-      if (errno == ERANGE) throw InputError(sourceLocation(source, line_no), "the weight " + tok + " does not fit in 64 bits");
+      if (*end != '\0')
+        throw InputError(sourceLocation(source, line_no), "expected an integer weight, got '" + tok + "'");
+      if (errno == ERANGE)
+        throw InputError(sourceLocation(source, line_no), "the weight " + tok + " does not fit in 64 bits");
       numbers.push_back(v);
     }
   }
@@ -82,15 +87,15 @@ SopProblem parseTsplibSop(const std::string& text, const std::string& source) {
   if (!in_section) throw InputError(source, "missing EDGE_WEIGHT_SECTION");
   const size_t need = static_cast<size_t>(dimension) * dimension + 1;
   if (numbers.size() != need) {
-    throw InputError(sourceLocation(source, section_line),
-                     "EDGE_WEIGHT_SECTION has " + std::to_string(numbers.size()) + " numbers, expected " +
-                         std::to_string(need) + " (the dimension, then " + std::to_string(dimension) + "x" +
-                         std::to_string(dimension) + " weights)");
+    throw InputError(sourceLocation(source, section_line), "EDGE_WEIGHT_SECTION has " + std::to_string(numbers.size()) +
+                                                               " numbers, expected " + std::to_string(need) +
+                                                               " (the dimension, then " + std::to_string(dimension) +
+                                                               "x" + std::to_string(dimension) + " weights)");
   }
   if (numbers[0] != dimension) {
     throw InputError(sourceLocation(source, section_line), "EDGE_WEIGHT_SECTION starts with " +
-                                                               std::to_string(numbers[0]) + ", expected the dimension " +
-                                                               std::to_string(dimension));
+                                                               std::to_string(numbers[0]) +
+                                                               ", expected the dimension " + std::to_string(dimension));
   }
   p.n = dimension;
   p.cost.assign(static_cast<size_t>(dimension) * dimension, 0.0);

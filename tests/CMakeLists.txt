@@ -27,6 +27,12 @@ foreach(t trolleybot_common trolleybot_bt trolleybot_world_model trolleybot_skil
 endforeach()
 file(GENERATE OUTPUT "${PROJECT_BINARY_DIR}/link_graph.txt" CONTENT "${_graph}")
 
+# The layout of every C++ file (.clang-format), checked when clang-format is there.
+find_program(CLANG_FORMAT_PROGRAM clang-format)
+if(CLANG_FORMAT_PROGRAM)
+  add_test(NAME Format.SourcesFollowClangFormat COMMAND ${PROJECT_SOURCE_DIR}/scripts/format --check)
+endif()
+
 trolleybot_test(layering_test
   SOURCES layering_test.cpp
   LIBS trolleybot_common)

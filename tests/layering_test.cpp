@@ -64,7 +64,8 @@ const std::map<std::string, std::set<std::string>>& allowedLinks() {
       {"trolleybot_skills", {"trolleybot_world_model", "trolleybot_common"}},
       {"trolleybot_hw", {"trolleybot_common"}},
       {"trolleybot_sim", {"trolleybot_hw", "trolleybot_common"}},
-      {"trolleybot_eval", {"trolleybot_world_model", "trolleybot_skills", "trolleybot_sim", "trolleybot_hw", "trolleybot_common"}},
+      {"trolleybot_eval",
+       {"trolleybot_world_model", "trolleybot_skills", "trolleybot_sim", "trolleybot_hw", "trolleybot_common"}},
   };
   return m;
 }
@@ -91,13 +92,15 @@ std::vector<std::string> includeViolations(const fs::path& root) {
         if (!std::regex_search(line, m, include_re)) continue;
         const std::string target = m[1];
         if (target.rfind("../", 0) == 0) {
-          out.push_back(rel + ":" + std::to_string(line_no) + ": includes " + target + " (relative paths out of a folder)");
+          out.push_back(rel + ":" + std::to_string(line_no) + ": includes " + target +
+                        " (relative paths out of a folder)");
           continue;
         }
         const std::string to = moduleOf(target);
         if (to.empty() || !allowedIncludes().count(to)) continue;  // a file of the same folder, or a library
         if (!allowed.count(to))
-          out.push_back(rel + ":" + std::to_string(line_no) + ": includes " + target + " (" + module + " may not include " + to + ")");
+          out.push_back(rel + ":" + std::to_string(line_no) + ": includes " + target + " (" + module +
+                        " may not include " + to + ")");
       }
     }
   }
@@ -119,8 +122,7 @@ std::vector<std::string> linkViolations(const std::string& graph) {
     std::string lib;
     while (std::getline(libs, lib, ';')) {
       lib.erase(0, lib.find_first_not_of(' '));
-      if (lib.rfind("trolleybot_", 0) == 0 && !allowed->second.count(lib))
-        out.push_back(target + " links " + lib);
+      if (lib.rfind("trolleybot_", 0) == 0 && !allowed->second.count(lib)) out.push_back(target + " links " + lib);
     }
   }
   return out;

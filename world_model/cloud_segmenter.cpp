@@ -108,7 +108,8 @@ SegmentedScan CloudSegmenter::segment(const Scan& scan) const {
 
   float farthest = 0.0f;
   const int valid_count = fillRangeImage(scan, &work.im, &out, &farthest);
-  if (out.invalid_points > 0) out.warnings.push_back(std::to_string(out.invalid_points) + " NaN, infinite or zero points skipped");
+  if (out.invalid_points > 0)
+    out.warnings.push_back(std::to_string(out.invalid_points) + " NaN, infinite or zero points skipped");
   if (valid_count == 0) {
     out.warnings.push_back("scan has no valid points");
     out.timings.total_ms = msSince(t0);

@@ -80,8 +80,11 @@ class CloudSegmenter {
 class ScanToMap {
  public:
   explicit ScanToMap(const Scan& scan)
-      : x_(scan.sensor_pose.x), y_(scan.sensor_pose.y), c_(std::cos(scan.sensor_pose.yaw)),
-        s_(std::sin(scan.sensor_pose.yaw)), h_(scan.sensor_height) {}
+      : x_(scan.sensor_pose.x),
+        y_(scan.sensor_pose.y),
+        c_(std::cos(scan.sensor_pose.yaw)),
+        s_(std::sin(scan.sensor_pose.yaw)),
+        h_(scan.sensor_height) {}
   Eigen::Vector3d operator()(const Eigen::Vector3f& p) const {
     return {x_ + c_ * p.x() - s_ * p.y(), y_ + s_ * p.x() + c_ * p.y(), p.z() + h_};
   }

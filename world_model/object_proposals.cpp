@@ -68,7 +68,8 @@ ShapeFeatures shapeOf(const std::vector<Eigen::Vector3d>& points, bool with_volu
     const Eigen::Vector3d r = p - f.centroid;
     inertia += r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose();
   }
-  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly).eigenvalues();
+  const Eigen::Vector3d ev =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(inertia, Eigen::EigenvaluesOnly).eigenvalues();
   auto ratio = [](double a, double b) { return b > 1e-12 ? a / b : std::numeric_limits<double>::infinity(); };
   f.i1 = ratio(ev[2], ev[1]);
   f.i2 = ratio(ev[1], ev[0]);
@@ -121,11 +122,13 @@ ObjectExtraction ObjectProposalExtractor::extract(const Scan& scan, const Segmen
   cv::Mat mask = cv::Mat::zeros(h, w, CV_8UC1);
   std::vector<cv::Point> pixel(pts.size());
   for (size_t k = 0; k < pts.size(); ++k) {
-    pixel[k] = {static_cast<int>((pts[k].x() - lo.x()) / res) + margin, static_cast<int>((pts[k].y() - lo.y()) / res) + margin};
+    pixel[k] = {static_cast<int>((pts[k].x() - lo.x()) / res) + margin,
+                static_cast<int>((pts[k].y() - lo.y()) / res) + margin};
     mask.at<uint8_t>(pixel[k]) = 255;
   }
   const int k = 2 * static_cast<int>(std::lround(options_.cluster_gap / res / 2)) + 1;
-  if (k > 1) cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k)));
+  if (k > 1)
+    cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k)));
   cv::Mat labels;
   const int count = cv::connectedComponents(mask, labels, 8, CV_32S);
   std::vector<std::vector<int>> members(count);
@@ -157,12 +160,9 @@ ObjectExtraction ObjectProposalExtractor::extract(const Scan& scan, const Segmen
 
 const char* toString(ProposalState s) {
   switch (s) {
-    case ProposalState::kNew:
-      return "new";
-    case ProposalState::kTrolley:
-      return "trolley";
-    case ProposalState::kRejected:
-      return "rejected";
+    case ProposalState::kNew: return "new";
+    case ProposalState::kTrolley: return "trolley";
+    case ProposalState::kRejected: return "rejected";
   }
   return "?";
 }

@@ -26,7 +26,7 @@ struct ShapeFeatures {
   double i1 = 0.0;      ///< I_max / I_mid of the inertia tensor about the centroid
   double i2 = 0.0;      ///< I_mid / I_min
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  Polygon2 footprint;   ///< the 2D convex hull, counter-clockwise
+  Polygon2 footprint;  ///< the 2D convex hull, counter-clockwise
 };
 
 /// Computes all features; `with_volume` false skips the 3D hull (volume 0).

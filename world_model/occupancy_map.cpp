@@ -26,14 +26,16 @@ std::vector<FrontierCluster> findFrontiers(const OccupancyGrid2D& g, int min_cel
   std::vector<FrontierCluster> out;
   if (g.width <= 0 || g.height <= 0) return out;
   auto cell = [&](int x, int y) {
-    return x < 0 || y < 0 || x >= g.width || y >= g.height ? Cell::kUnknown : g.cells[static_cast<size_t>(y) * g.width + x];
+    return x < 0 || y < 0 || x >= g.width || y >= g.height ? Cell::kUnknown
+                                                           : g.cells[static_cast<size_t>(y) * g.width + x];
   };
   std::vector<uint8_t> frontier(g.cells.size(), 0);
   for (int y = 0; y < g.height; ++y)
     for (int x = 0; x < g.width; ++x) {
       if (cell(x, y) != Cell::kFree) continue;
-      frontier[static_cast<size_t>(y) * g.width + x] = cell(x - 1, y) == Cell::kUnknown || cell(x + 1, y) == Cell::kUnknown ||
-                                                       cell(x, y - 1) == Cell::kUnknown || cell(x, y + 1) == Cell::kUnknown;
+      frontier[static_cast<size_t>(y) * g.width + x] =
+          cell(x - 1, y) == Cell::kUnknown || cell(x + 1, y) == Cell::kUnknown || cell(x, y - 1) == Cell::kUnknown ||
+          cell(x, y + 1) == Cell::kUnknown;
     }
   std::vector<int> stack;
   for (int start = 0; start < static_cast<int>(frontier.size()); ++start) {
@@ -204,9 +206,11 @@ const OccupancyGrid2D& OccupancyMap::project() {
   if (cx0 > cx1 || cy0 > cy1) return grid_;
   for (int iy = cy0; iy <= cy1; ++iy)
     std::fill_n(grid_.cells.begin() + static_cast<size_t>(iy) * width + cx0, cx1 - cx0 + 1, Cell::kUnknown);
-  const octomap::point3d lo(static_cast<float>(origin.x() + cx0 * res), static_cast<float>(origin.y() + cy0 * res), -1.0f);
+  const octomap::point3d lo(static_cast<float>(origin.x() + cx0 * res), static_cast<float>(origin.y() + cy0 * res),
+                            -1.0f);
   const octomap::point3d hi(static_cast<float>(origin.x() + (cx1 + 1) * res - 1e-4),
-                            static_cast<float>(origin.y() + (cy1 + 1) * res - 1e-4), static_cast<float>(options_.band_high));
+                            static_cast<float>(origin.y() + (cy1 + 1) * res - 1e-4),
+                            static_cast<float>(options_.band_high));
   for (auto it = tree.begin_leafs_bbx(lo, hi), end = tree.end_leafs_bbx(); it != end; ++it) {
     const double s = it.getSize(), cz = it.getZ();
     const bool occupied = tree.isNodeOccupied(*it);

@@ -6,72 +6,89 @@ namespace trolleybot::world_model {
 
 const OptionTable<GroundCeilingOptions>& groundCeilingOptionTable() {
   using O = GroundCeilingOptions;
-  static const auto t = OptionTable<O>()
-      .degrees("theta_thresh_deg", &O::theta_thresh, 0.1, 89.9, "θ_thresh: tilt below which a pixel continues floor/ceiling")
-      .number("h_thresh", &O::h_thresh, 0.01, 10.0, "m", "h_thresh: max height change within a floor/ceiling")
-      .integer("min_cluster_points", &O::min_cluster_points, 1, 1000000, "clusters with fewer points are dropped")
-      .number("max_fit_residual", &O::max_fit_residual, 0.001, 1.0, "m",
-              "line-fit rms above which a pixel is not on a flat surface (~ range noise σ)");
+  static const auto t =
+      OptionTable<O>()
+          .degrees("theta_thresh_deg", &O::theta_thresh, 0.1, 89.9,
+                   "θ_thresh: tilt below which a pixel continues floor/ceiling")
+          .number("h_thresh", &O::h_thresh, 0.01, 10.0, "m", "h_thresh: max height change within a floor/ceiling")
+          .integer("min_cluster_points", &O::min_cluster_points, 1, 1000000, "clusters with fewer points are dropped")
+          .number("max_fit_residual", &O::max_fit_residual, 0.001, 1.0, "m",
+                  "line-fit rms above which a pixel is not on a flat surface (~ range noise σ)");
   return t;
 }
 
 const OptionTable<WallSeparatorOptions>& wallSeparatorOptionTable() {
   using O = WallSeparatorOptions;
-  static const auto t = OptionTable<O>()
-      .number("lambda1", &O::lambda1, 0.01, 0.999, "", "λ1: P_contour keeps points above λ1·h_ceiling")
-      .number("d_thresh", &O::d_thresh, 0.01, 100.0, "m", "d_thresh: range jump that marks an occluder")
-      .number("layer_height", &O::layer_height, 0.005, 5.0, "m", "height of one polar-scan layer")
-      .number("image_resolution", &O::image_resolution, 0.005, 1.0, "m/px", "wall projection image")
-      .number("robot_size", &O::robot_size, 0.0, 5.0, "m", "dilation of the wall projection")
-      .number("max_occluder_width", &O::max_occluder_width, 0.05, 50.0, "m",
-              "widest stretch removed as an occluder (not in the paper)")
-      .flag("row_polar_scan", &O::row_polar_scan, "Eq. 3 also per beam row, not only per height layer (not in the paper)")
-      .number("wall_depth_margin", &O::wall_depth_margin, 0.0, 10.0, "m",
+  static const auto t =
+      OptionTable<O>()
+          .number("lambda1", &O::lambda1, 0.01, 0.999, "", "λ1: P_contour keeps points above λ1·h_ceiling")
+          .number("d_thresh", &O::d_thresh, 0.01, 100.0, "m", "d_thresh: range jump that marks an occluder")
+          .number("layer_height", &O::layer_height, 0.005, 5.0, "m", "height of one polar-scan layer")
+          .number("image_resolution", &O::image_resolution, 0.005, 1.0, "m/px", "wall projection image")
+          .number("robot_size", &O::robot_size, 0.0, 5.0, "m", "dilation of the wall projection")
+          .number("max_occluder_width", &O::max_occluder_width, 0.05, 50.0, "m",
+                  "widest stretch removed as an occluder (not in the paper)")
+          .flag("row_polar_scan", &O::row_polar_scan,
+                "Eq. 3 also per beam row, not only per height layer (not in the paper)")
+          .number(
+              "wall_depth_margin", &O::wall_depth_margin, 0.0, 10.0, "m",
               "in a wall polygon but off the wall below its column's contour: non-arch (not in the paper; 0 = off)");
   return t;
 }
 
 const OptionTable<ObjectProposalOptions>& objectProposalOptionTable() {
   using O = ObjectProposalOptions;
-  static const auto t = OptionTable<O>()
-      .interval("s_thresh", &O::s_lower, &O::s_upper, 0.0, 100.0, "m²", "footprint area")
-      .interval("v_thresh", &O::v_lower, &O::v_upper, 0.0, 100.0, "m³", "convex-hull volume")
-      .interval("I_thresh1", &O::i1_lower, &O::i1_upper, 1.0, 100.0, "", "I_max / I_mid")
-      .interval("I_thresh2", &O::i2_lower, &O::i2_upper, 1.0, 100.0, "", "I_mid / I_min")
-      .number("resolution", &O::resolution, 0.005, 1.0, "m/px", "floor projection of P_non_arch (not in the paper)")
-      .number("cluster_gap", &O::cluster_gap, 0.0, 2.0, "m", "P_non_arch gaps up to this are closed into one object (not in the paper)")
-      .integer("min_cluster_points", &O::min_cluster_points, 1, 1000000, "smaller clusters are noise (not in the paper)")
-      .number("min_height", &O::min_height, 0.0, 0.99, "m", "lower points are floor residue and join no object (not in the paper)")
-      .number("max_height", &O::max_height, 0.1, 10.0, "m", "higher points join no object either (not in the paper)")
-      .require([](const O& o) { return o.max_height > o.min_height; }, "max_height must be above min_height");
+  static const auto t =
+      OptionTable<O>()
+          .interval("s_thresh", &O::s_lower, &O::s_upper, 0.0, 100.0, "m²", "footprint area")
+          .interval("v_thresh", &O::v_lower, &O::v_upper, 0.0, 100.0, "m³", "convex-hull volume")
+          .interval("I_thresh1", &O::i1_lower, &O::i1_upper, 1.0, 100.0, "", "I_max / I_mid")
+          .interval("I_thresh2", &O::i2_lower, &O::i2_upper, 1.0, 100.0, "", "I_mid / I_min")
+          .number("resolution", &O::resolution, 0.005, 1.0, "m/px", "floor projection of P_non_arch (not in the paper)")
+          .number("cluster_gap", &O::cluster_gap, 0.0, 2.0, "m",
+                  "P_non_arch gaps up to this are closed into one object (not in the paper)")
+          .integer("min_cluster_points", &O::min_cluster_points, 1, 1000000,
+                   "smaller clusters are noise (not in the paper)")
+          .number("min_height", &O::min_height, 0.0, 0.99, "m",
+                  "lower points are floor residue and join no object (not in the paper)")
+          .number("max_height", &O::max_height, 0.1, 10.0, "m",
+                  "higher points join no object either (not in the paper)")
+          .require([](const O& o) { return o.max_height > o.min_height; }, "max_height must be above min_height");
   return t;
 }
 
 const OptionTable<OccupancyOptions>& occupancyOptionTable() {
   using O = OccupancyOptions;
   static const auto t = OptionTable<O>()
-      .number("resolution", &O::resolution, 0.01, 1.0, "m", "voxel and cell size")
-      .interval("band", &O::band_low, &O::band_high, 0.0, 10.0, "m", "occupied voxels in this height band block the robot")
-      .number("max_range", &O::max_range, 0.1, 200.0, "m", "beams are cut here");
+                            .number("resolution", &O::resolution, 0.01, 1.0, "m", "voxel and cell size")
+                            .interval("band", &O::band_low, &O::band_high, 0.0, 10.0, "m",
+                                      "occupied voxels in this height band block the robot")
+                            .number("max_range", &O::max_range, 0.1, 200.0, "m", "beams are cut here");
   return t;
 }
 
 const OptionTable<WorldModelOptions>& worldModelOptionTable() {
   using O = WorldModelOptions;
-  static const auto t = OptionTable<O>()
-      .section<GroundCeilingOptions>("ground_ceiling", [](O& o) -> GroundCeilingOptions& { return o.segmentation.ground_ceiling; },
-                                     groundCeilingOptionTable(), "Alg. 1, Eq. 1")
-      .section<WallSeparatorOptions>("wall_separator", [](O& o) -> WallSeparatorOptions& { return o.segmentation.wall_separator; },
-                                     wallSeparatorOptionTable(), "Sec. III-A.2, Eqs. 2-3")
-      .section<CloudSegmenterOptions>("segmentation", [](O& o) -> CloudSegmenterOptions& { return o.segmentation; },
-                                      OptionTable<CloudSegmenterOptions>().flag(
-                                          "kdtree_membership", &CloudSegmenterOptions::kdtree_membership,
-                                          "wall membership by the paper's KD-tree instead of the raster lookup"),
-                                      "the segmenter as a whole")
-      .section<ObjectProposalOptions>("proposals", [](O& o) -> ObjectProposalOptions& { return o.proposals; },
-                                      objectProposalOptionTable(), "Sec. III-C, Eq. 4")
-      .section<OccupancyOptions>("occupancy", [](O& o) -> OccupancyOptions& { return o.occupancy; }, occupancyOptionTable(),
-                                 "OctoMap behind the 2D map M_o");
+  static const auto t =
+      OptionTable<O>()
+          .section<GroundCeilingOptions>(
+              "ground_ceiling", [](O& o) -> GroundCeilingOptions& { return o.segmentation.ground_ceiling; },
+              groundCeilingOptionTable(), "Alg. 1, Eq. 1")
+          .section<WallSeparatorOptions>(
+              "wall_separator", [](O& o) -> WallSeparatorOptions& { return o.segmentation.wall_separator; },
+              wallSeparatorOptionTable(), "Sec. III-A.2, Eqs. 2-3")
+          .section<CloudSegmenterOptions>(
+              "segmentation", [](O& o) -> CloudSegmenterOptions& { return o.segmentation; },
+              OptionTable<CloudSegmenterOptions>().flag(
+                  "kdtree_membership", &CloudSegmenterOptions::kdtree_membership,
+                  "wall membership by the paper's KD-tree instead of the raster lookup"),
+              "the segmenter as a whole")
+          .section<ObjectProposalOptions>(
+              "proposals", [](O& o) -> ObjectProposalOptions& { return o.proposals; }, objectProposalOptionTable(),
+              "Sec. III-C, Eq. 4")
+          .section<OccupancyOptions>(
+              "occupancy", [](O& o) -> OccupancyOptions& { return o.occupancy; }, occupancyOptionTable(),
+              "OctoMap behind the 2D map M_o");
   return t;
 }
 

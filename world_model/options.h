@@ -25,11 +25,12 @@ struct GroundCeilingOptions {
 
 /// Sec. III-A.2: walls vs non-architectural components.
 struct WallSeparatorOptions {
-  double lambda1 = 0.8;          ///< P_contour: h > λ1·h_ceiling (Eq. 2)
-  double d_thresh = 1.0;         ///< [m] range jump that marks an occluder (Eq. 3)
-  double layer_height = 1.0;     ///< [m] height of one polar-scan layer (thin layers are patchy: one row crosses them only here and there)
+  double lambda1 = 0.8;   ///< P_contour: h > λ1·h_ceiling (Eq. 2)
+  double d_thresh = 1.0;  ///< [m] range jump that marks an occluder (Eq. 3)
+  double layer_height =
+      1.0;  ///< [m] height of one polar-scan layer (thin layers are patchy: one row crosses them only here and there)
   double image_resolution = 0.05;  ///< [m/px] of the wall projection image
-  double robot_size = 0.3;       ///< [m] dilation of the wall projection (robot size)
+  double robot_size = 0.3;         ///< [m] dilation of the wall projection (robot size)
   /// [m] widest stretch the polar scan removes as an occluder (pillars, tall
   /// furniture); wider ones are walls seen between two openings. Not in the
   /// paper, which does not bound the stretch.
@@ -49,13 +50,14 @@ struct WallSeparatorOptions {
 
 /// Sec. III-C, Eq. 4: which non-architectural polygons are trolley proposals.
 struct ObjectProposalOptions {
-  double s_lower = 0.25, s_upper = 0.5;    ///< [m²] footprint area s_thresh
-  double v_lower = 0.25, v_upper = 0.5;    ///< [m³] convex-hull volume v_thresh
-  double i1_lower = 1.0, i1_upper = 1.5;   ///< I_max / I_mid, I_thresh1
-  double i2_lower = 1.0, i2_upper = 1.5;   ///< I_mid / I_min, I_thresh2
+  double s_lower = 0.25, s_upper = 0.5;   ///< [m²] footprint area s_thresh
+  double v_lower = 0.25, v_upper = 0.5;   ///< [m³] convex-hull volume v_thresh
+  double i1_lower = 1.0, i1_upper = 1.5;  ///< I_max / I_mid, I_thresh1
+  double i2_lower = 1.0, i2_upper = 1.5;  ///< I_mid / I_min, I_thresh2
   // Clustering of P_non_arch into objects (not in the paper's Table I).
-  double resolution = 0.05;   ///< [m/px] of the floor projection
-  double cluster_gap = 0.3;   ///< [m] gaps up to this are closed (a trolley seen from 4 m, beams 0.1 m apart, is one object)
+  double resolution = 0.05;  ///< [m/px] of the floor projection
+  double cluster_gap =
+      0.3;  ///< [m] gaps up to this are closed (a trolley seen from 4 m, beams 0.1 m apart, is one object)
   int min_cluster_points = 20;  ///< smaller clusters are noise, neither proposal nor obstacle
   /// [m] points of P_non_arch lower than this are floor residue (the foot of
   /// a wall, floor pixels the segmentation left) and join no cluster: one of
@@ -69,10 +71,10 @@ struct ObjectProposalOptions {
 
 /// The occupancy layer (OccupancyMap): OctoMap voxels and the robot's band.
 struct OccupancyOptions {
-  double resolution = 0.1;   ///< [m] voxel and grid cell size
-  double band_low = 0.1;     ///< [m] occupied voxels between band_low and band_high block the robot
-  double band_high = 1.2;    ///< [m] (above the floor; the base and a held trolley are below 1 m)
-  double max_range = 10.0;   ///< [m] longer beams are cut here (free up to it, no endpoint)
+  double resolution = 0.1;  ///< [m] voxel and grid cell size
+  double band_low = 0.1;    ///< [m] occupied voxels between band_low and band_high block the robot
+  double band_high = 1.2;   ///< [m] (above the floor; the base and a held trolley are below 1 m)
+  double max_range = 10.0;  ///< [m] longer beams are cut here (free up to it, no endpoint)
   bool isValid(std::string* why) const;
 };
 

@@ -23,9 +23,9 @@ namespace trolleybot::world_model::segmentation {
 struct RangeImage {
   int rows = 0, cols = 0;
   std::vector<uint8_t> valid;
-  std::vector<float> x, y;   // map frame [m]
-  std::vector<float> z;      // height above the floor [m]
-  std::vector<float> d;      // horizontal distance from the sensor [m]
+  std::vector<float> x, y;  // map frame [m]
+  std::vector<float> z;     // height above the floor [m]
+  std::vector<float> d;     // horizontal distance from the sensor [m]
   /// M_θ, kept as its tangent |dz/dd| (what the BFS compares and multiplies
   /// with): NaN undefined, kMixedWindow where the window spans two surfaces.
   std::vector<float> slope;

@@ -30,7 +30,7 @@ void markOccluders(const std::vector<float>& profile, const WallSeparatorOptions
   // counts as a far point, so that an occluder in front of nothing is found.
   constexpr int kMaxGap = 3;
   const float kFar = std::numeric_limits<float>::infinity();
-  std::vector<int> cols;      // column of each entry, -1 for a virtual far point
+  std::vector<int> cols;  // column of each entry, -1 for a virtual far point
   std::vector<float> dist;
   int first = -1, last = -1;
   for (int col = 0; col < C; ++col) {
@@ -122,8 +122,8 @@ void extractContour(const WallSeparatorOptions& ws, double sensor_z, Workspace* 
   for (size_t k = 0; k < out->env.size(); ++k) {
     const double h = out->h_ceiling.heightAt(env_map[k].head<2>());
     const int i = out->env[k];
-    const bool fov_cut = top_env[i % C] == static_cast<int>(k) &&
-                         !std::isnan(im.slope[i]) && im.slope[i] > kSteep && env_map[k].z() > sensor_z;
+    const bool fov_cut = top_env[i % C] == static_cast<int>(k) && !std::isnan(im.slope[i]) && im.slope[i] > kSteep &&
+                         env_map[k].z() > sensor_z;
     if (env_map[k].z() > ws.lambda1 * h || fov_cut) {
       contour0.push_back(static_cast<int>(k));
       const double z = fov_cut ? std::max(env_map[k].z(), ws.lambda1 * h + 1e-3) : env_map[k].z();
@@ -248,7 +248,8 @@ void separateWalls(const WallSeparatorOptions& ws, bool kdtree_membership, const
       for (const auto& q : contours[ci]) centre += cv::Point2f(q);
       centre *= 1.0f / contours[ci].size();
       float radius = 0.0f;
-      for (const auto& q : contours[ci]) radius = std::max(radius, static_cast<float>(cv::norm(cv::Point2f(q) - centre)));
+      for (const auto& q : contours[ci])
+        radius = std::max(radius, static_cast<float>(cv::norm(cv::Point2f(q) - centre)));
       tree.radiusSearch(pcl::PointXYZ(centre.x, centre.y, 0.0f), radius + 1.0f, found, dist);
       for (int idx : found) {
         if (in_wall[idx]) continue;

@@ -12,8 +12,7 @@ CoverageTracker::CoverageTracker(const World& world, double resolution)
   seen_.assign(reachable_.size(), 0);
 }
 
-void CoverageTracker::observe(const RayCaster& caster, const Vec2& o, double z, double range, int rays,
-                              double stamp) {
+void CoverageTracker::observe(const RayCaster& caster, const Vec2& o, double z, double range, int rays, double stamp) {
   const double step = 0.5 * grid_.resolution();
   for (int k = 0; k < rays; ++k) {
     const double a = 2.0 * M_PI * k / rays;

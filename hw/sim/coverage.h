@@ -21,8 +21,7 @@ class CoverageTracker {
   /// Marks reachable cells seen from a sensor at (xy, z): along `rays`
   /// horizontal rays up to `range`, stopped by the first solid spanning the
   /// sensor height (low furniture does not block the view over it).
-  void observe(const RayCaster& caster, const Vec2& sensor_xy, double sensor_z, double range, int rays,
-               double stamp);
+  void observe(const RayCaster& caster, const Vec2& sensor_xy, double sensor_z, double range, int rays, double stamp);
 
   double fraction() const { return reachable_cells_ ? static_cast<double>(seen_cells_) / reachable_cells_ : 0.0; }
   double reachableArea() const { return reachable_cells_ * grid_.resolution() * grid_.resolution(); }

@@ -19,7 +19,8 @@ FloorGrid::FloorGrid(const World& world, double resolution, bool with_trolleys)
   if (!(res_ > 0.0) || !std::isfinite(cells) || cells > kMaxCells)
     throw InputError(world.source.empty() ? "world" : world.source,
                      "a floor raster of " + std::to_string(ext.x()) + " m x " + std::to_string(ext.y()) + " m at " +
-                         std::to_string(res_) + " m would have more than 1e8 cells; the world is too large for "
+                         std::to_string(res_) +
+                         " m would have more than 1e8 cells; the world is too large for "
                          "this resolution (e.g. sim.coverage_resolution)");
   nx_ = std::max(1, static_cast<int>(std::ceil(ext.x() / res_)));
   ny_ = std::max(1, static_cast<int>(std::ceil(ext.y() / res_)));
@@ -34,7 +35,10 @@ FloorGrid::FloorGrid(const World& world, double resolution, bool with_trolleys)
 
 void FloorGrid::occupy(const Polygon2& fp) {
   Vec2 lo = fp[0], hi = fp[0];
-  for (const auto& v : fp) { lo = lo.cwiseMin(v); hi = hi.cwiseMax(v); }
+  for (const auto& v : fp) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
   const int x0 = std::max(0, static_cast<int>(std::floor((lo.x() - origin_.x()) / res_)));
   const int x1 = std::min(nx_ - 1, static_cast<int>(std::floor((hi.x() - origin_.x()) / res_)));
   const int y0 = std::max(0, static_cast<int>(std::floor((lo.y() - origin_.y()) / res_)));
@@ -117,7 +121,8 @@ std::vector<uint8_t> FloorGrid::clearanceMask(double clearance) const {
   // The grid's border counts as a wall.
   for (int y = 0; y < ny_; ++y)
     for (int x = 0; x < nx_; ++x)
-      if (std::min({x, y, nx_ - 1 - x, ny_ - 1 - y}) * res_ + 0.5 * res_ < clearance) out[static_cast<size_t>(y) * nx_ + x] = 0;
+      if (std::min({x, y, nx_ - 1 - x, ny_ - 1 - y}) * res_ + 0.5 * res_ < clearance)
+        out[static_cast<size_t>(y) * nx_ + x] = 0;
   return out;
 }
 

@@ -21,7 +21,10 @@ RayCaster::RayCaster(const World& world, double cell_size) : world_(world), cell
   for (size_t i = 0; i < world.solids.size(); ++i) {
     const Polygon2 fp = world.solids[i].footprint();
     Vec2 lo = fp[0], hi = fp[0];
-    for (const auto& v : fp) { lo = lo.cwiseMin(v); hi = hi.cwiseMax(v); }
+    for (const auto& v : fp) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
     const int x0 = std::clamp(static_cast<int>(std::floor((lo.x() - origin_.x()) / cell_)), 0, nx_ - 1);
     const int x1 = std::clamp(static_cast<int>(std::floor((hi.x() - origin_.x()) / cell_)), 0, nx_ - 1);
     const int y0 = std::clamp(static_cast<int>(std::floor((lo.y() - origin_.y()) / cell_)), 0, ny_ - 1);
@@ -163,8 +166,10 @@ void RayCaster::ceilingSpans(const Vec2& o, const Vec2& d, double max_d, std::ve
     for (size_t i = 0, m = poly.size(); i < m; ++i) {
       const double t = raySegmentIntersection(o, d, poly[i], poly[(i + 1) % m]);
       if (t > 0.0 && t < max_d) {
-        if (n < 63) cuts[n++] = t;
-        else extra.push_back(t);
+        if (n < 63)
+          cuts[n++] = t;
+        else
+          extra.push_back(t);
       }
     }
   }
@@ -176,8 +181,10 @@ void RayCaster::ceilingSpans(const Vec2& o, const Vec2& d, double max_d, std::ve
     const double t0 = all[i], t1 = all[i + 1];
     if (t1 - t0 < 1e-9) continue;
     const double h = world_.ceilingAt(o + 0.5 * (t0 + t1) * d);
-    if (!out->empty() && out->back().height == h) out->back().t1 = t1;
-    else out->push_back({t0, t1, h});
+    if (!out->empty() && out->back().height == h)
+      out->back().t1 = t1;
+    else
+      out->push_back({t0, t1, h});
   }
 }
 

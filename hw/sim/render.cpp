@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "common/errors.h"
 #include "hw/sim/trolley_model.h"
@@ -65,7 +65,7 @@ struct WorldRenderer::Impl {
   Vec2 view_min, view_max;  ///< [m] the part of the world shown
   double scale = 1.0;       ///< [px/m]
   int max_pixels = 1400;
-  cv::Mat img;              ///< the map; the band is added by compose()
+  cv::Mat img;  ///< the map; the band is added by compose()
   std::vector<Entry> legend;
   std::string title;
 

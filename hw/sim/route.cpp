@@ -14,7 +14,8 @@ GroundTruthRouter::GroundTruthRouter(const World& world, double clearance, doubl
   // of corridors and rooms instead of hugging walls.
   cv::Mat free(grid_.ny(), grid_.nx(), CV_8UC1);
   for (int y = 0; y < grid_.ny(); ++y)
-    for (int x = 0; x < grid_.nx(); ++x) free.at<uint8_t>(y, x) = grid_.freeMask()[static_cast<size_t>(y) * grid_.nx() + x] ? 255 : 0;
+    for (int x = 0; x < grid_.nx(); ++x)
+      free.at<uint8_t>(y, x) = grid_.freeMask()[static_cast<size_t>(y) * grid_.nx() + x] ? 255 : 0;
   cv::Mat dist;
   cv::distanceTransform(free, dist, cv::DIST_L2, 3);
   clearance_.resize(cspace_.size());

@@ -26,17 +26,17 @@ struct LidarOptions {
 
 /// Kinematic bicycle base; the origin of the base frame is the rear axle centre.
 struct BaseOptions {
-  double wheelbase = 0.8;          ///< [m]
+  double wheelbase = 0.8;                       ///< [m]
   double max_steer = 34.4 * M_PI / 180.0;       ///< [rad]
   double max_steer_rate = 86.0 * M_PI / 180.0;  ///< [rad/s]
-  double max_speed = 1.5;          ///< [m/s] (paper Sec. V)
-  double max_reverse_speed = 0.5;  ///< [m/s]
-  double max_accel = 1.0;          ///< [m/s²]
-  double max_decel = 2.0;          ///< [m/s²]
-  double rear_overhang = 0.25;     ///< [m] behind the rear axle
-  double front_overhang = 0.95;    ///< [m] ahead of the rear axle
-  double width = 0.6;              ///< [m]
-  double body_height = 1.0;        ///< [m] solids below this height collide (the LiDAR sits on top)
+  double max_speed = 1.5;                       ///< [m/s] (paper Sec. V)
+  double max_reverse_speed = 0.5;               ///< [m/s]
+  double max_accel = 1.0;                       ///< [m/s²]
+  double max_decel = 2.0;                       ///< [m/s²]
+  double rear_overhang = 0.25;                  ///< [m] behind the rear axle
+  double front_overhang = 0.95;                 ///< [m] ahead of the rear axle
+  double width = 0.6;                           ///< [m]
+  double body_height = 1.0;                     ///< [m] solids below this height collide (the LiDAR sits on top)
   bool isValid(std::string* why) const;
   /// Footprint rectangle in the base frame.
   Polygon2 footprint() const;
@@ -55,8 +55,8 @@ struct CameraOptions {
 
 /// Gripper at the front of the base.
 struct GripperOptions {
-  double offset = 0.95;                        ///< [m] ahead of the rear axle (the front bumper)
-  double position_tolerance = 0.15;            ///< [m] gripper to handle
+  double offset = 0.95;                          ///< [m] ahead of the rear axle (the front bumper)
+  double position_tolerance = 0.15;              ///< [m] gripper to handle
   double heading_tolerance = 10.0 * M_PI / 180;  ///< [rad]
   bool isValid(std::string* why) const;
 };
@@ -66,9 +66,9 @@ struct SimOptions {
   BaseOptions base;
   CameraOptions camera;
   GripperOptions gripper;
-  double lidar_rate = 10.0;           ///< [Hz]
-  double control_rate = 20.0;         ///< [Hz]
-  double coverage_resolution = 0.1;   ///< [m] of the ground-truth coverage grid
+  double lidar_rate = 10.0;          ///< [Hz]
+  double control_rate = 20.0;        ///< [Hz]
+  double coverage_resolution = 0.1;  ///< [m] of the ground-truth coverage grid
   bool isValid(std::string* why) const;
 };
 

@@ -66,7 +66,10 @@ bool Simulator::collidesAt(const Pose2& base_pose, CollisionEvent* what) const {
   if (held_ >= 0) body.push_back(TrolleyModel::footprint(base_pose.compose(held_offset_)));
   Vec2 lo = body[0][0], hi = body[0][0];
   for (const auto& part : body)
-    for (const auto& v : part) { lo = lo.cwiseMin(v); hi = hi.cwiseMax(v); }
+    for (const auto& v : part) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
   std::vector<const Prism*> candidates;
   caster_->query(lo, hi, &candidates);
   auto report = [&](PointClass with, int trolley) {
@@ -77,9 +80,8 @@ bool Simulator::collidesAt(const Pose2& base_pose, CollisionEvent* what) const {
     if (p->trolley >= 0) continue;  // trolleys collide with their solid footprint below
     if (p->z_min >= options_.base.body_height || p->z_max <= 0.02) continue;
     for (const auto& part : body) {
-      const bool overlap = p->shape == Prism::Shape::kCylinder
-                               ? convexPolygonIntersectsDisc(part, p->center, p->radius)
-                               : convexPolygonsOverlap(part, p->footprint());
+      const bool overlap = p->shape == Prism::Shape::kCylinder ? convexPolygonIntersectsDisc(part, p->center, p->radius)
+                                                               : convexPolygonsOverlap(part, p->footprint());
       if (overlap) return report(p->label, -1);
     }
   }

@@ -35,9 +35,9 @@ struct CollisionEvent {
 
 /// Kinematic state of the bicycle base.
 struct BaseState {
-  Pose2 pose;           ///< rear-axle centre
-  double v = 0.0;       ///< [m/s]
-  double steer = 0.0;   ///< [rad]
+  Pose2 pose;          ///< rear-axle centre
+  double v = 0.0;      ///< [m/s]
+  double steer = 0.0;  ///< [rad]
 };
 
 class Simulator : public Robot {

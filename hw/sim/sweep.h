@@ -24,8 +24,7 @@ struct SweepResult {
 /// or `keep_going` (checked after every progress call) returns false.
 /// `progress` is called about once per simulated `progress_period` seconds.
 SweepResult runCoverageSweep(Simulator& sim, double max_time, double target = 0.99,
-                             const std::function<void(const Simulator&)>& progress = {},
-                             double progress_period = 10.0,
+                             const std::function<void(const Simulator&)>& progress = {}, double progress_period = 10.0,
                              const std::function<bool(const Simulator&)>& keep_going = {});
 
 }  // namespace trolleybot::hw::sim

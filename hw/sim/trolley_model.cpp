@@ -5,8 +5,8 @@ namespace trolleybot::hw::sim {
 namespace {
 constexpr double kHalfL = TrolleyModel::kLength / 2;
 constexpr double kHalfW = TrolleyModel::kWidth / 2;
-constexpr double kSlat = 0.02;             // slat and rail cross-section [m]
-constexpr double kBasketLow = 0.40;        // basket bottom rail [m]
+constexpr double kSlat = 0.02;                               // slat and rail cross-section [m]
+constexpr double kBasketLow = 0.40;                          // basket bottom rail [m]
 constexpr double kBasketTop = TrolleyModel::kHeight - 0.05;  // basket top rail [m]
 }  // namespace
 
@@ -17,7 +17,8 @@ std::vector<Prism> TrolleyModel::parts(const Pose2& pose, int index) {
   local.push_back(Prism::box({0.0, 0.0}, {kLength - 0.04, kWidth - 0.04}, 0.0, 0.10, 0.15, T));
   // The handle bar stands kHandleBehind behind the frame at the top, above the
   // base's bumper, so a robot can bring its gripper to it without touching the frame.
-  local.push_back(Prism::box({-kHalfL - TrolleyModel::kHandleBehind, 0.0}, {0.03, kWidth}, 0.0, kBasketTop, TrolleyModel::kHeight, T));
+  local.push_back(Prism::box({-kHalfL - TrolleyModel::kHandleBehind, 0.0}, {0.03, kWidth}, 0.0, kBasketTop,
+                             TrolleyModel::kHeight, T));
   // Corner posts, floor (wheels) to the top rail.
   for (double sx : {-1.0, 1.0})
     for (double sy : {-1.0, 1.0})

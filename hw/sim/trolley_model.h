@@ -11,9 +11,9 @@
 namespace trolleybot::hw::sim {
 
 struct TrolleyModel {
-  static constexpr double kLength = 0.70;  ///< [m] along +x (handle at -x)
-  static constexpr double kWidth = 0.60;   ///< [m]
-  static constexpr double kHeight = 0.95;  ///< [m] top of the handle bar
+  static constexpr double kLength = 0.70;        ///< [m] along +x (handle at -x)
+  static constexpr double kWidth = 0.60;         ///< [m]
+  static constexpr double kHeight = 0.95;        ///< [m] top of the handle bar
   static constexpr double kHandleBehind = 0.05;  ///< [m] handle bar behind the frame's rear edge
 
   /// Parts in the world frame for a trolley at `pose`, each tagged with `index`.

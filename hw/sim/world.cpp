@@ -19,10 +19,14 @@ const char* toString(PointClass c) {
 }
 
 bool parseSolidClass(const std::string& s, PointClass* out) {
-  if (s == "wall") *out = PointClass::kWall;
-  else if (s == "obstacle") *out = PointClass::kObstacle;
-  else if (s == "pillar") *out = PointClass::kPillar;
-  else return false;
+  if (s == "wall")
+    *out = PointClass::kWall;
+  else if (s == "obstacle")
+    *out = PointClass::kObstacle;
+  else if (s == "pillar")
+    *out = PointClass::kPillar;
+  else
+    return false;
   return true;
 }
 
@@ -94,8 +98,12 @@ double World::maxCeiling() const {
 void World::fitBounds(double margin) {
   Vec2 lo(std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity());
   Vec2 hi = -lo;
-  auto grow = [&](const Vec2& p) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); };
-  for (const auto& s : solids) for (const auto& v : s.footprint()) grow(v);
+  auto grow = [&](const Vec2& p) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  };
+  for (const auto& s : solids)
+    for (const auto& v : s.footprint()) grow(v);
   for (const auto& t : trolleys) grow(t.pose.position());
   grow(dock.pose.position());
   grow(start.position());

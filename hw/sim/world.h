@@ -14,7 +14,15 @@
 namespace trolleybot::hw::sim {
 
 /// Ground-truth class of a LiDAR return (kept aside for evaluation only).
-enum class PointClass : uint8_t { kNone = 0, kFloor = 1, kCeiling = 2, kWall = 3, kObstacle = 4, kPillar = 5, kTrolley = 6 };
+enum class PointClass : uint8_t {
+  kNone = 0,
+  kFloor = 1,
+  kCeiling = 2,
+  kWall = 3,
+  kObstacle = 4,
+  kPillar = 5,
+  kTrolley = 6
+};
 const char* toString(PointClass c);
 /// Parses "wall", "obstacle", "pillar" (the classes a world file may give a solid).
 bool parseSolidClass(const std::string& s, PointClass* out);

@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <memory>
 #include <limits>
+#include <memory>
 
 #include "common/errors.h"
 #include "common/text.h"
@@ -63,8 +63,11 @@ class BuildingInterior {
 
 std::vector<WorldProblem> worldProblems(const World& w) {
   std::vector<WorldProblem> out;
-  auto far = [](const Vec2& p) { return !finite(p) || std::abs(p.x()) > kMaxWorldExtent || std::abs(p.y()) > kMaxWorldExtent; };
-  const std::string limit = "beyond the simulator's extent (every coordinate within " + km(kMaxWorldExtent) + " of the origin)";
+  auto far = [](const Vec2& p) {
+    return !finite(p) || std::abs(p.x()) > kMaxWorldExtent || std::abs(p.y()) > kMaxWorldExtent;
+  };
+  const std::string limit =
+      "beyond the simulator's extent (every coordinate within " + km(kMaxWorldExtent) + " of the origin)";
   for (size_t i = 0; i < w.solids.size(); ++i) {
     const Prism& s = w.solids[i];
     const std::string id = "solids[" + std::to_string(i) + "]";
@@ -76,7 +79,8 @@ std::vector<WorldProblem> worldProblems(const World& w) {
     }
     const double ceiling = w.ceilingAt(s.center);
     if (s.z_min >= ceiling)
-      out.push_back({id, "starts at " + std::to_string(s.z_min) + " m, at or above the ceiling (" + std::to_string(ceiling) + " m)"});
+      out.push_back({id, "starts at " + std::to_string(s.z_min) + " m, at or above the ceiling (" +
+                             std::to_string(ceiling) + " m)"});
   }
   if (!out.empty()) return out;  // the checks below raster the world
   if (!(w.default_ceiling > 0.0)) out.push_back({"ceiling", "must be positive"});

@@ -57,7 +57,10 @@ std::vector<double> splitSpan(Rng& rng, double lo, double hi, double min_w, doub
 double clearanceTo(const World& w, const Polygon2& fp, double limit, bool ignore_walls = false) {
   double best = limit;
   Vec2 lo = fp[0], hi = fp[0];
-  for (const auto& v : fp) { lo = lo.cwiseMin(v); hi = hi.cwiseMax(v); }
+  for (const auto& v : fp) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
   for (const auto& s : w.solids) {
     if (!s.touchesFloor() || (ignore_walls && s.label == PointClass::kWall)) continue;
     const double r = s.boundingRadius();
@@ -99,10 +102,12 @@ void furnishRoom(World& w, Rng& rng, const Vec2& lo, const Vec2& hi, int pieces,
         const double hy = p.half_extent.y(), hx = p.half_extent.x();
         if (side < 2) {
           p.yaw = 0.0;
-          p.center = {rng.uniform(lo.x() + hx + 0.2, hi.x() - hx - 0.2), side == 0 ? lo.y() + gap + hy : hi.y() - gap - hy};
+          p.center = {rng.uniform(lo.x() + hx + 0.2, hi.x() - hx - 0.2),
+                      side == 0 ? lo.y() + gap + hy : hi.y() - gap - hy};
         } else {
           p.yaw = M_PI / 2;
-          p.center = {side == 2 ? lo.x() + gap + hy : hi.x() - gap - hy, rng.uniform(lo.y() + hx + 0.2, hi.y() - hx - 0.2)};
+          p.center = {side == 2 ? lo.x() + gap + hy : hi.x() - gap - hy,
+                      rng.uniform(lo.y() + hx + 0.2, hi.y() - hx - 0.2)};
         }
       } else {
         const double r = p.boundingRadius();
@@ -261,11 +266,11 @@ World generateTerminal(const GeneratorOptions& options) {
   for (int k = 0; k < 14; ++k) {
     for (int attempt = 0; attempt < 30; ++attempt) {
       const bool kiosk = rng.bernoulli(0.3);
-      const Prism p = kiosk ? Prism::box({rng.uniform(3.0, L - 3.0), rng.uniform(corridor_y + 2.0, H - 2.0)},
-                                         {1.2, 1.2}, 0.0, 0.0, 2.0, PointClass::kObstacle)
-                            : Prism::box({rng.uniform(3.0, L - 3.0), rng.uniform(corridor_y + 2.0, H - 2.0)},
-                                         {3.0, 0.6}, rng.bernoulli(0.5) ? 0.0 : M_PI / 2, 0.0, 0.45,
-                                         PointClass::kObstacle);
+      const Prism p = kiosk
+                          ? Prism::box({rng.uniform(3.0, L - 3.0), rng.uniform(corridor_y + 2.0, H - 2.0)}, {1.2, 1.2},
+                                       0.0, 0.0, 2.0, PointClass::kObstacle)
+                          : Prism::box({rng.uniform(3.0, L - 3.0), rng.uniform(corridor_y + 2.0, H - 2.0)}, {3.0, 0.6},
+                                       rng.bernoulli(0.5) ? 0.0 : M_PI / 2, 0.0, 0.45, PointClass::kObstacle);
       bool near_door = false;
       for (const auto& d : doors) near_door |= convexPolygonIntersectsDisc(p.footprint(), d, 2.5);
       if (near_door || clearanceTo(w, p.footprint(), 1.3) < 1.3) continue;
@@ -379,7 +384,10 @@ void placeTrolleys(World& w, int n, uint64_t seed, const BaseOptions& base, cons
     if (placed % 3 == 2 && !rooms.empty()) {
       const Polygon2& room = rooms[rng.uniformInt(0, static_cast<int>(rooms.size()) - 1)];
       Vec2 lo = room[0], hi = room[0];
-      for (const auto& v : room) { lo = lo.cwiseMin(v); hi = hi.cwiseMax(v); }
+      for (const auto& v : room) {
+        lo = lo.cwiseMin(v);
+        hi = hi.cwiseMax(v);
+      }
       pose = {rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(-M_PI, M_PI)};
       if (!pointInPolygon(room, pose.position())) continue;
     } else if (placed % 3 == 1 && !furniture.empty()) {

@@ -227,8 +227,8 @@ struct SdfImport {
       }
     }
     T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
-    T.linear() = (Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(v[4], Eigen::Vector3d::UnitY()) *
-                  Eigen::AngleAxisd(v[3], Eigen::Vector3d::UnitX()))
+    T.linear() = (Eigen::AngleAxisd(v[5], Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(v[4], Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(v[3], Eigen::Vector3d::UnitX()))
                      .toRotationMatrix();
     return T;
   }
@@ -363,7 +363,8 @@ World loadUnchecked(const std::string& spec) {
   // Counts and seeds are whole numbers: 1.5 is an error, not 1.
   auto whole = [&](const std::string& key, double lo, double hi) {
     const double x = number(key, lo, hi);
-    if (x != std::floor(x)) throw InputError(spec, "'" + key + "' must be a whole number, got '" + params.at(key) + "'");
+    if (x != std::floor(x))
+      throw InputError(spec, "'" + key + "' must be a whole number, got '" + params.at(key) + "'");
     return x;
   };
   auto allow = [&](std::initializer_list<const char*> keys) {
@@ -390,8 +391,10 @@ World loadUnchecked(const std::string& spec) {
   ImportOptions imp;
   imp.ceiling = 0.0;
   auto importParams = [&](bool with_resolution) {
-    if (with_resolution) allow({"resolution", "ceiling", "trolleys", "seed", "furniture_height"});
-    else allow({"ceiling", "trolleys", "seed", "furniture_height"});
+    if (with_resolution)
+      allow({"resolution", "ceiling", "trolleys", "seed", "furniture_height"});
+    else
+      allow({"ceiling", "trolleys", "seed", "furniture_height"});
     if (params.count("resolution")) imp.resolution = number("resolution", 1e-4, 10.0);
     if (params.count("ceiling")) imp.ceiling = number("ceiling", 0.5, 100.0);
     if (params.count("trolleys")) imp.trolleys = static_cast<int>(whole("trolleys", 0, 100));
@@ -416,13 +419,15 @@ World loadUnchecked(const std::string& spec) {
       return importRosMapNode(doc, imp);
     }
     if (doc.isMap() && (doc.has("resolution") || doc.has("occupied_thresh") || doc.has("free_thresh")))
-      doc.fail("looks like a ROS map_server map (it has resolution/occupied_thresh/free_thresh) but has no "
-               "'image:' key naming its picture");
+      doc.fail(
+          "looks like a ROS map_server map (it has resolution/occupied_thresh/free_thresh) but has no "
+          "'image:' key naming its picture");
     allow({});
     return parseWorldYamlNode(doc);
   }
-  throw InputError(spec, "unknown world source: expected gen:office, gen:terminal, a .yaml world or ROS map, "
-                         "a .png/.pgm floor plan or a .sdf world");
+  throw InputError(spec,
+                   "unknown world source: expected gen:office, gen:terminal, a .yaml world or ROS map, "
+                   "a .png/.pgm floor plan or a .sdf world");
 }
 
 }  // namespace

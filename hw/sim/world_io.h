@@ -41,10 +41,10 @@ World generateOffice(const GeneratorOptions& options);
 World generateTerminal(const GeneratorOptions& options);
 
 struct ImportOptions {
-  double resolution = 0.05;       ///< [m/px] for a bare image
-  double ceiling = 3.0;           ///< [m] walls are extruded to it
-  double furniture_height = 0.75; ///< [m] grey pixels of a furniture map become obstacles this high
-  int trolleys = 0;               ///< placed in reachable free space after import
+  double resolution = 0.05;        ///< [m/px] for a bare image
+  double ceiling = 3.0;            ///< [m] walls are extruded to it
+  double furniture_height = 0.75;  ///< [m] grey pixels of a furniture map become obstacles this high
+  int trolleys = 0;                ///< placed in reachable free space after import
   uint64_t seed = 1;
 };
 /// A ROS map_server YAML (image, resolution, origin, negate, occupied_thresh, free_thresh).

@@ -17,8 +17,8 @@ namespace {
 /// Coordinates beyond kMaxWorldExtent are rejected where they are read.
 void checkExtent(const YamlNode& n, const Vec2& p) {
   if (!(std::abs(p.x()) <= kMaxWorldExtent && std::abs(p.y()) <= kMaxWorldExtent))
-    n.fail("is beyond the simulator's extent (every coordinate within " + std::to_string(static_cast<int>(kMaxWorldExtent)) +
-           " m of the origin)");
+    n.fail("is beyond the simulator's extent (every coordinate within " +
+           std::to_string(static_cast<int>(kMaxWorldExtent)) + " m of the origin)");
 }
 
 double readPositive(const YamlNode& n, const std::string& what) {
@@ -38,7 +38,8 @@ Prism readSolid(const YamlNode& n) {
   const std::string shape = n.has("shape") ? n["shape"].asString() : "box";
   PointClass label = PointClass::kObstacle;
   if (auto c = n.find("class")) {
-    if (!parseSolidClass(c->asString(), &label)) c->fail("unknown class '" + c->asString() + "'; expected wall, obstacle or pillar");
+    if (!parseSolidClass(c->asString(), &label))
+      c->fail("unknown class '" + c->asString() + "'; expected wall, obstacle or pillar");
   }
   double z_min = 0.0;
   if (auto z = n.find("z_min")) {
@@ -205,9 +206,12 @@ void saveWorldYaml(const World& w, const std::string& path) {
   out << "obstacles:\n";
   for (const auto& s : w.solids) {
     out << "  - {class: " << toString(s.label) << ", center: " << vec(s.center);
-    if (std::isinf(s.z_max)) out << ", height: ceiling";
-    else if (s.z_min == 0.0) out << ", height: " << num(s.z_max);
-    else out << ", top: " << num(s.z_max);
+    if (std::isinf(s.z_max))
+      out << ", height: ceiling";
+    else if (s.z_min == 0.0)
+      out << ", height: " << num(s.z_max);
+    else
+      out << ", top: " << num(s.z_max);
     if (s.z_min > 0) out << ", z_min: " << num(s.z_min);
     if (s.shape == Prism::Shape::kBox)
       out << ", shape: box, size: " << vec(2.0 * s.half_extent) << ", yaw: " << num(s.yaw) << "}\n";

@@ -122,8 +122,8 @@ TEST(Cli, DemoRunsTheHybridMapAlongTheSweepAndWritesItsReport) {
   EXPECT_LE(std::stoi(m[1]), 21);
   EXPECT_GT(std::stod(m[2]), 0.0);
   // Every picture decodes as a PNG of a sensible size.
-  for (const char* f : {"world.png", "scan.png", "segmentation.png", "hybrid_map.png", "occupancy.png", "sweep.png",
-                        "coverage.png"}) {
+  for (const char* f :
+       {"world.png", "scan.png", "segmentation.png", "hybrid_map.png", "occupancy.png", "sweep.png", "coverage.png"}) {
     const auto [w, h] = pngSize(out + "/" + f);
     EXPECT_GE(w, 400) << f;
     EXPECT_GE(h, 300) << f;
@@ -236,8 +236,10 @@ TEST(CliBt, RunPrintsStatusTicksAndTheBlackboard) {
   EXPECT_EQ(r.code, 0) << r.out;
   // Repeat hands back the flow after each instant success (2 ticks), then the
   // Sleep needs ticks at 0, 10, 20 and 30 ms.
-  EXPECT_NE(r.out.find("status: SUCCESS\nticks: 6\nblackboard: {\"n\": 3, \"name\": \"trolley\", \"ok\": true, \"ratio\": 0.5}\n"),
-            std::string::npos)
+  EXPECT_NE(
+      r.out.find(
+          "status: SUCCESS\nticks: 6\nblackboard: {\"n\": 3, \"name\": \"trolley\", \"ok\": true, \"ratio\": 0.5}\n"),
+      std::string::npos)
       << r.out;
   const CmdResult traced = run("bt run " + tree + " --trace");
   EXPECT_NE(traced.out.find("[0.000] Main/Sequence: IDLE -> RUNNING"), std::string::npos) << traced.out;
@@ -245,18 +247,21 @@ TEST(CliBt, RunPrintsStatusTicksAndTheBlackboard) {
 }
 
 TEST(CliBt, ExitCodesForFailureRunningAndLoadErrors) {
-  const std::string fail = writeTree("trolleybot_cli_fail.xml",
-                                     R"(<root BTCPP_format="4"><BehaviorTree ID="M"><AlwaysFailure/></BehaviorTree></root>)");
+  const std::string fail =
+      writeTree("trolleybot_cli_fail.xml",
+                R"(<root BTCPP_format="4"><BehaviorTree ID="M"><AlwaysFailure/></BehaviorTree></root>)");
   const CmdResult f = run("bt run " + fail);
   EXPECT_EQ(f.code, 1);
   EXPECT_NE(f.out.find("status: FAILURE\nticks: 1\nblackboard: {}"), std::string::npos) << f.out;
-  const std::string slow = writeTree("trolleybot_cli_slow.xml",
-                                     R"(<root BTCPP_format="4"><BehaviorTree ID="M"><Sleep msec="1000"/></BehaviorTree></root>)");
+  const std::string slow =
+      writeTree("trolleybot_cli_slow.xml",
+                R"(<root BTCPP_format="4"><BehaviorTree ID="M"><Sleep msec="1000"/></BehaviorTree></root>)");
   const CmdResult s = run("bt run " + slow + " --max-ticks 5");
   EXPECT_EQ(s.code, 1);
   EXPECT_NE(s.out.find("status: RUNNING\nticks: 5\n"), std::string::npos) << s.out;
-  const std::string bad = writeTree("trolleybot_cli_bad.xml",
-                                    "<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"M\">\n<Sequense/>\n</BehaviorTree></root>");
+  const std::string bad =
+      writeTree("trolleybot_cli_bad.xml",
+                "<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"M\">\n<Sequense/>\n</BehaviorTree></root>");
   const CmdResult b = run("bt run " + bad);
   EXPECT_EQ(b.code, 2);
   EXPECT_NE(b.out.find("cli_bad.xml:3"), std::string::npos) << b.out;
@@ -304,8 +309,10 @@ TEST(Cli, EveryCommandExplainsItselfAndVersionExists) {
 
 TEST(Cli, MalformedCommandLinesAreOneErrorLine) {
   const std::string png = tmp("x.png");
-  expectOneErrorLine(run("sim render gen:office -o " + png + " extra"), "trolleybot sim render", "unexpected extra argument 'extra'");
-  expectOneErrorLine(run("sim render gen:office -o " + png + " -o " + tmp("y.png")), "trolleybot sim render", "-o: given twice");
+  expectOneErrorLine(run("sim render gen:office -o " + png + " extra"), "trolleybot sim render",
+                     "unexpected extra argument 'extra'");
+  expectOneErrorLine(run("sim render gen:office -o " + png + " -o " + tmp("y.png")), "trolleybot sim render",
+                     "-o: given twice");
   expectOneErrorLine(run("sim export gen:office -o " + png), "trolleybot sim export", "must end in .yaml");
   expectOneErrorLine(run("sim render gen:office -o " + tmp("")), "trolleybot sim render", "is a directory");
   expectOneErrorLine(run("sim render gen:office -o " + tmp("x.bmpx")), "trolleybot sim render", "must end in .png");
@@ -323,7 +330,8 @@ TEST(Cli, MalformedCommandLinesAreOneErrorLine) {
 
 TEST(Cli, WorldSpecsAreStrict) {
   const std::string png = tmp("x.png");
-  expectOneErrorLine(run("sim render 'gen:office?seed=1.5' -o " + png), "trolleybot sim render", "'seed' must be a whole number");
+  expectOneErrorLine(run("sim render 'gen:office?seed=1.5' -o " + png), "trolleybot sim render",
+                     "'seed' must be a whole number");
   expectOneErrorLine(run("sim render 'gen:office?trolleys=2.7' -o " + png), "trolleybot sim render",
                      "'trolleys' must be a whole number");
   expectOneErrorLine(run("sim render 'gen:office?seed=1&seed=2' -o " + png), "trolleybot sim render",
@@ -349,7 +357,8 @@ TEST(Cli, ParamsPrintsTheShippedParameterFile) {
   ASSERT_EQ(r.code, 0);
   std::ifstream f(std::string(TROLLEYBOT_SOURCE_DIR) + "/config/params.yaml");
   const std::string shipped((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  EXPECT_EQ(r.out, shipped) << "config/params.yaml is out of date: regenerate it with `trolleybot params > config/params.yaml`";
+  EXPECT_EQ(r.out, shipped)
+      << "config/params.yaml is out of date: regenerate it with `trolleybot params > config/params.yaml`";
 }
 
 }  // namespace

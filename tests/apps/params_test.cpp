@@ -58,8 +58,8 @@ TEST(Params, OverridesApplyAndUnknownOverridesFail) {
 }
 
 TEST(Params, UnknownKeyNamesFileLineAndKey) {
-  const std::string path = writeTemp("trolleybot_params_bad.yaml",
-                                     "world_model:\n  wall_separator:\n    lambda1: 0.8\n    dthresh: 1.0\n");
+  const std::string path =
+      writeTemp("trolleybot_params_bad.yaml", "world_model:\n  wall_separator:\n    lambda1: 0.8\n    dthresh: 1.0\n");
   try {
     loadParams(path);
     FAIL();
@@ -92,7 +92,8 @@ TEST(Params, TheBuiltInDefaultsAreTheStructsDefaultsAndTheShippedFile) {
   const Params built_in = loadParams("");
   const Params shipped = loadParams(kParams);
   const Params structs;
-  EXPECT_DOUBLE_EQ(built_in.world_model.segmentation.wall_separator.lambda1, structs.world_model.segmentation.wall_separator.lambda1);
+  EXPECT_DOUBLE_EQ(built_in.world_model.segmentation.wall_separator.lambda1,
+                   structs.world_model.segmentation.wall_separator.lambda1);
   EXPECT_DOUBLE_EQ(shipped.sim.base.max_steer, structs.sim.base.max_steer);
   EXPECT_EQ(shipped.world_model.proposals.min_cluster_points, structs.world_model.proposals.min_cluster_points);
   std::string why;
@@ -142,7 +143,8 @@ TEST(Params, DuplicateKeysAndDirectoriesAreRejected) {
     loadParams(dup);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(dup + ":3: key 'sim.lidar_rate': given twice (first at line 2)"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find(dup + ":3: key 'sim.lidar_rate': given twice (first at line 2)"),
+              std::string::npos)
         << e.what();
   }
   try {
@@ -154,7 +156,8 @@ TEST(Params, DuplicateKeysAndDirectoriesAreRejected) {
 }
 
 TEST(Params, CrossFieldConstraintsHold) {
-  EXPECT_THROW(loadParams("", {"world_model.proposals.min_height=0.5", "world_model.proposals.max_height=0.4"}), InputError);
+  EXPECT_THROW(loadParams("", {"world_model.proposals.min_height=0.5", "world_model.proposals.max_height=0.4"}),
+               InputError);
   EXPECT_THROW(loadParams("", {"sim.control_rate=5"}), InputError);  // below the 10 Hz LiDAR
   hw::sim::SimOptions o;
   o.lidar.min_range = 20.0;

@@ -107,7 +107,8 @@ TEST(Blackboard, AtKeysReachTheRootFromAnySubtree) {
 TEST(Blackboard, PortsReadLiteralsEntriesDefaultsAndSameName) {
   BehaviorTreeFactory& f = testing::factory();
   (void)f;
-  Harness h(R"(<Sequence><Script code="duration := 1"/><AsyncAction name="a" duration="{=}"/><AsyncAction name="b"/></Sequence>)");
+  Harness h(
+      R"(<Sequence><Script code="duration := 1"/><AsyncAction name="a" duration="{=}"/><AsyncAction name="b"/></Sequence>)");
   EXPECT_EQ(h.run(), S::SUCCESS);
   EXPECT_EQ(calls().running["a"], 1);  // duration 1 from the entry of the same name
   EXPECT_EQ(calls().running["b"], 2);  // the default, 2
@@ -124,7 +125,8 @@ TEST(PrePostConditions, SkipFailSucceedAndWhile) {
   EXPECT_EQ(calls().ticks["forced"], 0);
   EXPECT_EQ(h.bb("ok").toInt(), 1);
   EXPECT_EQ(h.bb("post").toInt(), 1);
-  Harness f(R"(<Fallback><AlwaysSuccess _failureIf="true" _onFailure="failed := 1"/><Script code="second := 1"/></Fallback>)");
+  Harness f(
+      R"(<Fallback><AlwaysSuccess _failureIf="true" _onFailure="failed := 1"/><Script code="second := 1"/></Fallback>)");
   EXPECT_EQ(f.tick(), S::SUCCESS);
   EXPECT_EQ(f.bb("failed").toInt(), 1);
   EXPECT_EQ(f.bb("second").toInt(), 1);
@@ -150,7 +152,8 @@ TEST(Tree, HaltTreeHaltsRunningNodesAndResetsAll) {
 }
 
 TEST(Tree, AnExceptionInATickNamesTheNodeAndHaltsTheTree) {
-  Harness h(R"(<Parallel><AsyncAction name="busy" duration="9"/><Sequence name="seq"><Thrower name="boom"/></Sequence></Parallel>)");
+  Harness h(
+      R"(<Parallel><AsyncAction name="busy" duration="9"/><Sequence name="seq"><Thrower name="boom"/></Sequence></Parallel>)");
   try {
     h.tick();
     FAIL() << "expected NodeExecutionError";
@@ -169,25 +172,27 @@ struct Pose {
 TEST(Ports, RegisteredConvertersForOwnTypes) {
   registerConverter<Pose>("Pose", [](const std::string& s) {
     Pose p{};
-    if (std::sscanf(s.c_str(), "%lf;%lf;%lf", &p.x, &p.y, &p.yaw) != 3) throw RuntimeError("expected x;y;yaw, got '" + s + "'");
+    if (std::sscanf(s.c_str(), "%lf;%lf;%lf", &p.x, &p.y, &p.yaw) != 3)
+      throw RuntimeError("expected x;y;yaw, got '" + s + "'");
     return p;
   });
   BehaviorTreeFactory f;
   double seen = 0.0;
-  f.registerSimpleAction(
-      "GoTo",
-      [&](TreeNode& n) {
-        seen = n.requireInput<Pose>("goal").y;
-        return NodeStatus::SUCCESS;
-      },
-      {InputPort<Pose>("goal")});
+  f.registerSimpleAction("GoTo",
+                         [&](TreeNode& n) {
+                           seen = n.requireInput<Pose>("goal").y;
+                           return NodeStatus::SUCCESS;
+                         },
+                         {InputPort<Pose>("goal")});
   SimClock clock;
-  Tree t = f.createTreeFromText(R"(<root BTCPP_format="4"><BehaviorTree ID="M"><GoTo goal="1;2.5;0"/></BehaviorTree></root>)", "",
-                                nullptr, &clock);
+  Tree t = f.createTreeFromText(
+      R"(<root BTCPP_format="4"><BehaviorTree ID="M"><GoTo goal="1;2.5;0"/></BehaviorTree></root>)", "", nullptr,
+      &clock);
   EXPECT_EQ(t.tickOnce(), S::SUCCESS);
   EXPECT_DOUBLE_EQ(seen, 2.5);
-  EXPECT_THROW(f.createTreeFromText(R"(<root BTCPP_format="4"><BehaviorTree ID="M"><GoTo goal="1;2"/></BehaviorTree></root>)"),
-               TreeLoadError);
+  EXPECT_THROW(
+      f.createTreeFromText(R"(<root BTCPP_format="4"><BehaviorTree ID="M"><GoTo goal="1;2"/></BehaviorTree></root>)"),
+      TreeLoadError);
 }
 
 }  // namespace

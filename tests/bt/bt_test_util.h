@@ -75,9 +75,10 @@ struct Harness {
   Tree tree;
   explicit Harness(const std::string& body, const std::string& extra_trees = "") {
     calls().clear();
-    tree = factory().createTreeFromText("<root BTCPP_format=\"4\" main_tree_to_execute=\"Main\"><BehaviorTree ID=\"Main\">" +
-                                            body + "</BehaviorTree>" + extra_trees + "</root>",
-                                        "", nullptr, &clock, "test.xml");
+    tree = factory().createTreeFromText(
+        "<root BTCPP_format=\"4\" main_tree_to_execute=\"Main\"><BehaviorTree ID=\"Main\">" + body + "</BehaviorTree>" +
+            extra_trees + "</root>",
+        "", nullptr, &clock, "test.xml");
   }
   NodeStatus tick(double dt = 0.01) {
     const NodeStatus s = tree.tickOnce();

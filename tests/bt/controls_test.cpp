@@ -34,7 +34,8 @@ TEST(Sequence, AllChildrenSkippedIsSkipped) {
 }
 
 TEST(SequenceWithMemory, ResumesAtTheFailedChild) {
-  Harness h(R"(<SequenceWithMemory><Count name="a"/><ScriptCondition code="ok"/><Count name="c"/></SequenceWithMemory>)");
+  Harness h(
+      R"(<SequenceWithMemory><Count name="a"/><ScriptCondition code="ok"/><Count name="c"/></SequenceWithMemory>)");
   h.tree.rootBlackboard()->set("ok", Any(false));
   EXPECT_NE(h.run(), S::SUCCESS);
   h.tree.rootBlackboard()->set("ok", Any(true));
@@ -44,7 +45,8 @@ TEST(SequenceWithMemory, ResumesAtTheFailedChild) {
 }
 
 TEST(ReactiveSequence, HaltsTheRunningChildWhenAConditionFails) {
-  Harness h(R"(<ReactiveSequence><ScriptCondition code="go"/><AsyncAction name="move" duration="5"/></ReactiveSequence>)");
+  Harness h(
+      R"(<ReactiveSequence><ScriptCondition code="go"/><AsyncAction name="move" duration="5"/></ReactiveSequence>)");
   h.tree.rootBlackboard()->set("go", Any(true));
   EXPECT_EQ(h.tick(), S::RUNNING);
   EXPECT_EQ(h.tick(), S::RUNNING);
@@ -55,14 +57,16 @@ TEST(ReactiveSequence, HaltsTheRunningChildWhenAConditionFails) {
 }
 
 TEST(ReactiveSequence, AnEarlierRunningChildHaltsALaterOne) {
-  Harness h(R"(<ReactiveSequence><AsyncAction name="first" duration="0"/><AsyncAction name="second" duration="5"/></ReactiveSequence>)",
-            "");
+  Harness h(
+      R"(<ReactiveSequence><AsyncAction name="first" duration="0"/><AsyncAction name="second" duration="5"/></ReactiveSequence>)",
+      "");
   EXPECT_EQ(h.tick(), S::RUNNING);  // first succeeds at once, second runs
   EXPECT_EQ(calls().start["second"], 1);
 }
 
 TEST(ReactiveFallback, HaltsTheRunningChildWhenAConditionSucceeds) {
-  Harness h(R"(<ReactiveFallback><ScriptCondition code="done"/><AsyncAction name="work" duration="5"/></ReactiveFallback>)");
+  Harness h(
+      R"(<ReactiveFallback><ScriptCondition code="done"/><AsyncAction name="work" duration="5"/></ReactiveFallback>)");
   h.tree.rootBlackboard()->set("done", Any(false));
   EXPECT_EQ(h.tick(), S::RUNNING);
   h.tree.rootBlackboard()->set("done", Any(true));
@@ -88,17 +92,20 @@ TEST(Parallel, SuccessAndFailureThresholds) {
   EXPECT_EQ(h.tick(), S::SUCCESS);
   EXPECT_EQ(calls().halted["slow"], 1);
   // Default: all must succeed, one failure fails.
-  Harness f(R"(<Parallel><AsyncAction name="a" duration="3"/><AsyncAction name="b" duration="1" result="FAILURE"/></Parallel>)");
+  Harness f(
+      R"(<Parallel><AsyncAction name="a" duration="3"/><AsyncAction name="b" duration="1" result="FAILURE"/></Parallel>)");
   EXPECT_EQ(f.tick(), S::RUNNING);
   EXPECT_EQ(f.tick(), S::FAILURE);
   EXPECT_EQ(calls().halted["a"], 1);
   // Success becomes impossible: 2 needed, 2 of 3 failed.
-  Harness g(R"(<Parallel success_count="2" failure_count="3"><AlwaysFailure/><AlwaysFailure/><AsyncAction name="x" duration="5"/></Parallel>)");
+  Harness g(
+      R"(<Parallel success_count="2" failure_count="3"><AlwaysFailure/><AlwaysFailure/><AsyncAction name="x" duration="5"/></Parallel>)");
   EXPECT_EQ(g.tick(), S::FAILURE);
 }
 
 TEST(ParallelAll, WaitsForAllAndCountsFailures) {
-  Harness h(R"(<ParallelAll max_failures="2"><AsyncAction name="a" duration="1" result="FAILURE"/><AsyncAction name="b" duration="3"/></ParallelAll>)");
+  Harness h(
+      R"(<ParallelAll max_failures="2"><AsyncAction name="a" duration="1" result="FAILURE"/><AsyncAction name="b" duration="3"/></ParallelAll>)");
   EXPECT_EQ(h.tick(), S::RUNNING);
   EXPECT_EQ(h.tick(), S::RUNNING);  // a failed, b still running: keep going
   EXPECT_EQ(h.run(), S::SUCCESS);   // one failure < max_failures
@@ -108,7 +115,8 @@ TEST(ParallelAll, WaitsForAllAndCountsFailures) {
 }
 
 TEST(IfThenElse, BranchesOnTheCondition) {
-  Harness h(R"(<IfThenElse><ScriptCondition code="x > 1"/><Script code="r := 'then'"/><Script code="r := 'else'"/></IfThenElse>)");
+  Harness h(
+      R"(<IfThenElse><ScriptCondition code="x > 1"/><Script code="r := 'then'"/><Script code="r := 'else'"/></IfThenElse>)");
   h.tree.rootBlackboard()->set("x", Any(2));
   EXPECT_EQ(h.tick(), S::SUCCESS);
   EXPECT_EQ(h.bb("r").toString(), "then");
@@ -120,7 +128,8 @@ TEST(IfThenElse, BranchesOnTheCondition) {
 }
 
 TEST(WhileDoElse, ReevaluatesTheConditionAndHaltsTheOtherBranch) {
-  Harness h(R"(<WhileDoElse><ScriptCondition code="c"/><AsyncAction name="do" duration="9"/><AsyncAction name="else" duration="9"/></WhileDoElse>)");
+  Harness h(
+      R"(<WhileDoElse><ScriptCondition code="c"/><AsyncAction name="do" duration="9"/><AsyncAction name="else" duration="9"/></WhileDoElse>)");
   h.tree.rootBlackboard()->set("c", Any(true));
   EXPECT_EQ(h.tick(), S::RUNNING);
   h.tree.rootBlackboard()->set("c", Any(false));

@@ -24,26 +24,30 @@ TEST(Repeat, RepeatsSuccessesAndStopsAtAFailure) {
   h.tree.rootBlackboard()->set("n", Any(0));
   EXPECT_EQ(h.run(), S::SUCCESS);
   EXPECT_EQ(h.bb("n").toInt(), 4);
-  Harness f(R"(<Repeat num_cycles="4"><Sequence><Script code="n += 1"/><ScriptCondition code="n &lt; 2"/></Sequence></Repeat>)");
+  Harness f(
+      R"(<Repeat num_cycles="4"><Sequence><Script code="n += 1"/><ScriptCondition code="n &lt; 2"/></Sequence></Repeat>)");
   f.tree.rootBlackboard()->set("n", Any(0));
   EXPECT_EQ(f.run(), S::FAILURE);
   EXPECT_EQ(f.bb("n").toInt(), 2);
 }
 
 TEST(RetryUntilSuccessful, RetriesUpToTheAttempts) {
-  Harness h(R"(<RetryUntilSuccessful num_attempts="5"><Sequence><Script code="n += 1"/><ScriptCondition code="n == 3"/></Sequence></RetryUntilSuccessful>)");
+  Harness h(
+      R"(<RetryUntilSuccessful num_attempts="5"><Sequence><Script code="n += 1"/><ScriptCondition code="n == 3"/></Sequence></RetryUntilSuccessful>)");
   h.tree.rootBlackboard()->set("n", Any(0));
   EXPECT_EQ(h.run(), S::SUCCESS);
   EXPECT_EQ(h.bb("n").toInt(), 3);
   // A child failed by its _failureIf is never ticked, but every attempt
   // counts: three attempts, three failures, no tick.
-  Harness f(R"(<RetryUntilSuccessful num_attempts="3"><Count name="c" _failureIf="true" _onFailure="tries += 1"/></RetryUntilSuccessful>)");
+  Harness f(
+      R"(<RetryUntilSuccessful num_attempts="3"><Count name="c" _failureIf="true" _onFailure="tries += 1"/></RetryUntilSuccessful>)");
   f.tree.rootBlackboard()->set("tries", Any(0));
   EXPECT_EQ(f.run(), S::FAILURE);
   EXPECT_EQ(f.bb("tries").toInt(), 3);
   EXPECT_EQ(calls().ticks["c"], 0);
   // Failing until the third attempt succeeds.
-  Harness g(R"(<RetryUntilSuccessful num_attempts="5"><Sequence><Script code="n += 1"/><Count name="d" _failureIf="n < 3"/></Sequence></RetryUntilSuccessful>)");
+  Harness g(
+      R"(<RetryUntilSuccessful num_attempts="5"><Sequence><Script code="n += 1"/><Count name="d" _failureIf="n < 3"/></Sequence></RetryUntilSuccessful>)");
   g.tree.rootBlackboard()->set("n", Any(0));
   EXPECT_EQ(g.run(), S::SUCCESS);
   EXPECT_EQ(g.bb("n").toInt(), 3);
@@ -96,7 +100,8 @@ TEST(RateController, TicksTheChildAtMostAtTheRate) {
   // 8 Hz: the child is ticked at 0 and then whenever 0.125 s have passed
   // since its last success (0.13, 0.26, 0.39 s with 10 ms ticks); the
   // PipelineSequence keeps the decorator from being reset, as in Nav2 trees.
-  Harness h(R"(<PipelineSequence><RateController hz="8"><Count name="c"/></RateController><AsyncAction duration="100"/></PipelineSequence>)");
+  Harness h(
+      R"(<PipelineSequence><RateController hz="8"><Count name="c"/></RateController><AsyncAction duration="100"/></PipelineSequence>)");
   for (int i = 0; i < 50; ++i) h.tick(0.01);  // 0 .. 0.49 s
   EXPECT_EQ(calls().ticks["c"], 4);
 }
@@ -124,7 +129,8 @@ TEST(Precondition, GuardsTheChild) {
 }
 
 TEST(Actions, SetBlackboardCopiesLiteralsAndEntries) {
-  Harness h(R"(<Sequence><SetBlackboard value="42" output_key="answer"/><SetBlackboard value="{answer}" output_key="copy"/>
+  Harness h(
+      R"(<Sequence><SetBlackboard value="42" output_key="answer"/><SetBlackboard value="{answer}" output_key="copy"/>
       <ScriptCondition code="copy + 1 == 43"/></Sequence>)");
   EXPECT_EQ(h.tick(), S::SUCCESS);
   EXPECT_EQ(h.bb("copy").toString(), "42");

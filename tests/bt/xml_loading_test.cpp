@@ -34,7 +34,10 @@ void expectAll(const std::string& msg, std::initializer_list<const char*> parts)
   for (const char* p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
 }
 
-TEST(XmlErrors, SyntaxError) { expectAll(loadError("<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"M\">\n<Sequence>\n</root>"), {"bad.xml:", "XML syntax error"}); }
+TEST(XmlErrors, SyntaxError) {
+  expectAll(loadError("<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"M\">\n<Sequence>\n</root>"),
+            {"bad.xml:", "XML syntax error"});
+}
 
 TEST(XmlErrors, UnknownNodeWithSuggestion) {
   expectAll(loadError(wrap("<Sequence>\n<Sequnce/>\n</Sequence>")),
@@ -58,7 +61,8 @@ TEST(XmlErrors, UnknownPortAndUnconvertibleValue) {
 TEST(XmlErrors, WrongNumberOfChildren) {
   expectAll(loadError(wrap("<Inverter>\n<AlwaysSuccess/>\n<AlwaysSuccess/>\n</Inverter>")),
             {"bad.xml:3", "'Inverter' needs 1 child, it has 2"});
-  expectAll(loadError(wrap("<IfThenElse><AlwaysSuccess/></IfThenElse>")), {"'IfThenElse' needs 2 to 3 children, it has 1"});
+  expectAll(loadError(wrap("<IfThenElse><AlwaysSuccess/></IfThenElse>")),
+            {"'IfThenElse' needs 2 to 3 children, it has 1"});
   expectAll(loadError(wrap("<Sequence/>")), {"'Sequence' needs at least 1 children, it has 0"});
   expectAll(loadError(wrap("<AlwaysSuccess><AlwaysSuccess/></AlwaysSuccess>")), {"needs 0 children"});
   expectAll(loadError(wrap("<Switch2 variable=\"a\" case_1=\"1\" case_2=\"2\"><AlwaysSuccess/></Switch2>")),
@@ -67,7 +71,8 @@ TEST(XmlErrors, WrongNumberOfChildren) {
 
 TEST(XmlErrors, UnknownAndRecursiveSubTrees) {
   expectAll(loadError(wrap("<SubTree ID=\"Mian\"/>")), {"unknown SubTree 'Mian'", "did you mean 'Main'"});
-  expectAll(loadError("<root BTCPP_format=\"4\" main_tree_to_execute=\"A\">\n<BehaviorTree ID=\"A\"><SubTree ID=\"B\"/></BehaviorTree>\n"
+  expectAll(loadError("<root BTCPP_format=\"4\" main_tree_to_execute=\"A\">\n<BehaviorTree ID=\"A\"><SubTree "
+                      "ID=\"B\"/></BehaviorTree>\n"
                       "<BehaviorTree ID=\"B\">\n<Sequence><SubTree ID=\"A\"/></Sequence></BehaviorTree>\n</root>"),
             {"bad.xml:4", "recursive SubTree: A -> B -> A"});
 }
@@ -84,19 +89,22 @@ TEST(XmlErrors, FormatMainTreeAndKinds) {
   expectAll(loadError("<root BTCPP_format=\"4\"><BehaviorTree ID=\"A\"><AlwaysSuccess/></BehaviorTree>"
                       "<BehaviorTree ID=\"B\"><AlwaysSuccess/></BehaviorTree></root>"),
             {"several <BehaviorTree>s"});
-  expectAll(loadError(wrap("<Action ID=\"Sequence\"><AlwaysSuccess/></Action>")), {"'Sequence' is a Control, not an Action"});
+  expectAll(loadError(wrap("<Action ID=\"Sequence\"><AlwaysSuccess/></Action>")),
+            {"'Sequence' is a Control, not an Action"});
   expectAll(loadError(wrap("<Action ID=\"Nope\"/>")), {"unknown node type 'Nope'"});
 }
 
 TEST(XmlLoading, ExplicitAndCompactFormsAreTheSame) {
   SimClock clock;
   Tree explicit_form = testing::factory().createTreeFromText(
-      wrap("<Control ID=\"Sequence\"><Action ID=\"Script\" code=\"a := 1\"/><Condition ID=\"ScriptCondition\" code=\"a == 1\"/>"
+      wrap("<Control ID=\"Sequence\"><Action ID=\"Script\" code=\"a := 1\"/><Condition ID=\"ScriptCondition\" code=\"a "
+           "== 1\"/>"
            "<Decorator ID=\"Inverter\"><Action ID=\"AlwaysFailure\"/></Decorator></Control>"),
       "", nullptr, &clock);
-  Tree compact_form = testing::factory().createTreeFromText(
-      wrap("<Sequence><Script code=\"a := 1\"/><ScriptCondition code=\"a == 1\"/><Inverter><AlwaysFailure/></Inverter></Sequence>"),
-      "", nullptr, &clock);
+  Tree compact_form =
+      testing::factory().createTreeFromText(wrap("<Sequence><Script code=\"a := 1\"/><ScriptCondition code=\"a == "
+                                                 "1\"/><Inverter><AlwaysFailure/></Inverter></Sequence>"),
+                                            "", nullptr, &clock);
   // The same nodes, in the same places, with the same ports.
   ASSERT_EQ(explicit_form.nodes().size(), compact_form.nodes().size());
   for (size_t i = 0; i < explicit_form.nodes().size(); ++i) {
@@ -120,8 +128,8 @@ TEST(TreeLifetime, ATreeOutlivesItsFactory) {
   {
     BehaviorTreeFactory factory;
     factory_ports = &factory.manifests().at("Repeat").ports;
-    tree = factory.createTreeFromText(wrap("<RunOnce><Repeat num_cycles=\"2\"><Script code=\"a := 1\"/></Repeat></RunOnce>"),
-                                      "", nullptr, &clock);
+    tree = factory.createTreeFromText(
+        wrap("<RunOnce><Repeat num_cycles=\"2\"><Script code=\"a := 1\"/></Repeat></RunOnce>"), "", nullptr, &clock);
   }
   // The nodes read their ports' manifests (RunOnce's then_skip default) from
   // memory the tree owns, not from the destroyed factory.
@@ -139,7 +147,8 @@ TEST(XmlErrors, DeepInputIsALoadErrorNotAStackOverflow) {
   // A chain of 4000 SubTrees.
   std::string xml = "<root BTCPP_format=\"4\" main_tree_to_execute=\"T0\">";
   for (int i = 0; i < 4000; ++i)
-    xml += "<BehaviorTree ID=\"T" + std::to_string(i) + "\"><SubTree ID=\"T" + std::to_string(i + 1) + "\"/></BehaviorTree>";
+    xml += "<BehaviorTree ID=\"T" + std::to_string(i) + "\"><SubTree ID=\"T" + std::to_string(i + 1) +
+           "\"/></BehaviorTree>";
   xml += "<BehaviorTree ID=\"T4000\"><AlwaysSuccess/></BehaviorTree></root>";
   expectAll(loadError(xml), {"nests deeper than 256 levels"});
   // 300 nested Inverters.
@@ -151,7 +160,8 @@ TEST(XmlErrors, DeepInputIsALoadErrorNotAStackOverflow) {
   // Scripts: 10 000 parentheses, 200 000 '!', a 100 000-term sum.
   expectAll(loadError(wrap("<Script code=\"" + std::string(10000, '(') + "1" + std::string(10000, ')') + "\"/>")),
             {"nests deeper than 256 levels"});
-  expectAll(loadError(wrap("<Script code=\"" + std::string(200000, '!') + "true\"/>")), {"nests deeper than 256 levels"});
+  expectAll(loadError(wrap("<Script code=\"" + std::string(200000, '!') + "true\"/>")),
+            {"nests deeper than 256 levels"});
   std::string sum = "1";
   for (int i = 0; i < 100000; ++i) sum += "+1";
   expectAll(loadError(wrap("<Script code=\"" + sum + "\"/>")), {"nests deeper than 256 levels"});
@@ -176,8 +186,8 @@ TEST(XmlErrors, ImpossibleLiteralPortsAreLoadErrors) {
             {"number_of_retries must be at least 0"});
   // Blackboard ports are checked when ticked, not at load.
   SimClock clock;
-  EXPECT_NO_THROW(testing::factory().createTreeFromText(wrap("<RateController hz=\"{rate}\"><AlwaysSuccess/></RateController>"),
-                                                        "", nullptr, &clock));
+  EXPECT_NO_THROW(testing::factory().createTreeFromText(
+      wrap("<RateController hz=\"{rate}\"><AlwaysSuccess/></RateController>"), "", nullptr, &clock));
 }
 
 TEST(XmlErrors, SyntaxErrorsInOurWords) {
@@ -199,10 +209,14 @@ class IncludeFiles : public ::testing::Test {
 };
 
 TEST_F(IncludeFiles, IncludesAreRelativeToTheIncludingFile) {
-  write("main.xml", "<root BTCPP_format=\"4\" main_tree_to_execute=\"Main\">\n<include path=\"subtrees/a.xml\"/>\n"
-                    "<BehaviorTree ID=\"Main\"><SubTree ID=\"A\"/></BehaviorTree></root>");
-  write("subtrees/a.xml", "<root BTCPP_format=\"4\"><include path=\"b.xml\"/><BehaviorTree ID=\"A\"><SubTree ID=\"B\"/></BehaviorTree></root>");
-  write("subtrees/b.xml", "<root BTCPP_format=\"4\"><BehaviorTree ID=\"B\"><Script code=\"@deep := 1\"/></BehaviorTree></root>");
+  write("main.xml",
+        "<root BTCPP_format=\"4\" main_tree_to_execute=\"Main\">\n<include path=\"subtrees/a.xml\"/>\n"
+        "<BehaviorTree ID=\"Main\"><SubTree ID=\"A\"/></BehaviorTree></root>");
+  write("subtrees/a.xml",
+        "<root BTCPP_format=\"4\"><include path=\"b.xml\"/><BehaviorTree ID=\"A\"><SubTree "
+        "ID=\"B\"/></BehaviorTree></root>");
+  write("subtrees/b.xml",
+        "<root BTCPP_format=\"4\"><BehaviorTree ID=\"B\"><Script code=\"@deep := 1\"/></BehaviorTree></root>");
   SimClock clock;
   Tree t = testing::factory().createTreeFromFile((dir_ / "main.xml").string(), "", nullptr, &clock);
   EXPECT_EQ(t.tickOnce(), S::SUCCESS);
@@ -210,7 +224,9 @@ TEST_F(IncludeFiles, IncludesAreRelativeToTheIncludingFile) {
 }
 
 TEST_F(IncludeFiles, IncludeCyclesAndMissingFilesAreErrors) {
-  write("a.xml", "<root BTCPP_format=\"4\">\n<include path=\"b.xml\"/>\n<BehaviorTree ID=\"A\"><AlwaysSuccess/></BehaviorTree></root>");
+  write("a.xml",
+        "<root BTCPP_format=\"4\">\n<include path=\"b.xml\"/>\n<BehaviorTree "
+        "ID=\"A\"><AlwaysSuccess/></BehaviorTree></root>");
   write("b.xml", "<root BTCPP_format=\"4\">\n\n<include path=\"a.xml\"/></root>");
   try {
     testing::factory().createTreeFromFile((dir_ / "a.xml").string());
@@ -218,38 +234,71 @@ TEST_F(IncludeFiles, IncludeCyclesAndMissingFilesAreErrors) {
   } catch (const TreeLoadError& e) {
     expectAll(e.what(), {"b.xml:3", "include cycle"});
   }
-  write("c.xml", "<root BTCPP_format=\"4\"><include path=\"nope.xml\"/><BehaviorTree ID=\"A\"><AlwaysSuccess/></BehaviorTree></root>");
+  write("c.xml",
+        "<root BTCPP_format=\"4\"><include path=\"nope.xml\"/><BehaviorTree "
+        "ID=\"A\"><AlwaysSuccess/></BehaviorTree></root>");
   EXPECT_THROW(testing::factory().createTreeFromFile((dir_ / "c.xml").string()), TreeLoadError);
   EXPECT_THROW(testing::factory().createTreeFromFile((dir_ / "missing.xml").string()), TreeLoadError);
 }
 
 TEST(Models, PaletteListsEveryNodeWithItsPorts) {
   const std::string xml = testing::factory().treeNodesModelXml(true);
-  for (const char* id : {"Sequence", "SequenceWithMemory", "ReactiveSequence", "Fallback", "ReactiveFallback", "Parallel",
-                         "ParallelAll", "IfThenElse", "WhileDoElse", "Switch2", "Switch6", "Inverter", "ForceSuccess",
-                         "ForceFailure", "Repeat", "RetryUntilSuccessful", "KeepRunningUntilFailure", "Timeout", "Delay",
-                         "RunOnce", "Precondition", "AlwaysSuccess", "AlwaysFailure", "Script", "ScriptCondition",
-                         "SetBlackboard", "Sleep", "RecoveryNode", "PipelineSequence", "RateController", "RoundRobin",
+  for (const char* id : {"Sequence",
+                         "SequenceWithMemory",
+                         "ReactiveSequence",
+                         "Fallback",
+                         "ReactiveFallback",
+                         "Parallel",
+                         "ParallelAll",
+                         "IfThenElse",
+                         "WhileDoElse",
+                         "Switch2",
+                         "Switch6",
+                         "Inverter",
+                         "ForceSuccess",
+                         "ForceFailure",
+                         "Repeat",
+                         "RetryUntilSuccessful",
+                         "KeepRunningUntilFailure",
+                         "Timeout",
+                         "Delay",
+                         "RunOnce",
+                         "Precondition",
+                         "AlwaysSuccess",
+                         "AlwaysFailure",
+                         "Script",
+                         "ScriptCondition",
+                         "SetBlackboard",
+                         "Sleep",
+                         "RecoveryNode",
+                         "PipelineSequence",
+                         "RateController",
+                         "RoundRobin",
                          "AsyncAction"})
     EXPECT_NE(xml.find(std::string("ID=\"") + id + "\""), std::string::npos) << id;
-  expectAll(xml, {"<TreeNodesModel>", "<input_port name=\"num_cycles\" type=\"int\"", "name=\"success_count\" type=\"int\" default=\"-1\"",
-                  "<inout_port name=\"output_key\"", "<Decorator ID=\"Timeout\"", "<Control ID=\"Parallel\""});
+  expectAll(xml, {"<TreeNodesModel>", "<input_port name=\"num_cycles\" type=\"int\"",
+                  "name=\"success_count\" type=\"int\" default=\"-1\"", "<inout_port name=\"output_key\"",
+                  "<Decorator ID=\"Timeout\"", "<Control ID=\"Parallel\""});
 }
 
 TEST(FileLogger2, RoundTripOfTheBtlogFormat) {
   const testsupport::TempDir tmp;
   const std::string path = tmp.file("test.btlog");
-  testing::Harness h(R"(<Sequence><Script code="a := 1"/><AsyncAction name="wait" duration="2"/><SubTree ID="Sub"/></Sequence>)",
-                     R"(<BehaviorTree ID="Sub"><AlwaysSuccess/></BehaviorTree>)");
+  testing::Harness h(
+      R"(<Sequence><Script code="a := 1"/><AsyncAction name="wait" duration="2"/><SubTree ID="Sub"/></Sequence>)",
+      R"(<BehaviorTree ID="Sub"><AlwaysSuccess/></BehaviorTree>)");
   std::vector<std::tuple<double, uint16_t, NodeStatus>> seen;
-  h.tree.subscribe([&](double t, const TreeNode& n, NodeStatus, NodeStatus next) { seen.push_back({t, n.UID(), next}); });
+  h.tree.subscribe([&](double t, const TreeNode& n, NodeStatus, NodeStatus next) {
+    seen.push_back({t, n.UID(), next});
+  });
   {
     FileLogger2 log(h.tree, path);
     EXPECT_EQ(h.run(), NodeStatus::SUCCESS);
   }
   const BtLog log = readBtLog(path);
-  expectAll(log.xml, {"BTCPP_format=\"4\"", "<BehaviorTree ID=\"Main\" _fullpath=\"\"", "<SubTree", "_fullpath=\"Main/Sequence/Sub\"",
-                      "<BehaviorTree ID=\"Sub\" _fullpath=\"Main/Sequence/Sub\"", "_uid=\"1\"", "<TreeNodesModel>"});
+  expectAll(log.xml, {"BTCPP_format=\"4\"", "<BehaviorTree ID=\"Main\" _fullpath=\"\"", "<SubTree",
+                      "_fullpath=\"Main/Sequence/Sub\"", "<BehaviorTree ID=\"Sub\" _fullpath=\"Main/Sequence/Sub\"",
+                      "_uid=\"1\"", "<TreeNodesModel>"});
   EXPECT_GT(log.first_timestamp_us, 1600000000LL * 1000000LL);  // µs since the epoch, after 2020
   ASSERT_EQ(log.transitions.size(), seen.size());
   for (size_t i = 0; i < seen.size(); ++i) {

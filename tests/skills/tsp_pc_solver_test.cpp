@@ -11,8 +11,8 @@
 #include <sstream>
 
 #include "common/errors.h"
-#include "skills/tsplib_sop.h"
 #include "skills/testing/random_sop.h"
+#include "skills/tsplib_sop.h"
 
 namespace trolleybot::skills {
 namespace {
@@ -69,7 +69,8 @@ RawCheck checkAgainstFile(const std::string& path, const std::vector<int>& tour)
   std::vector<long long> w(n * n);
   for (auto& x : w) f >> x;
   if (!f || n == 0) return {false, "cannot read " + path, 0.0};
-  if (tour.size() != n) return {false, "the tour has " + std::to_string(tour.size()) + " nodes, not " + std::to_string(n), 0.0};
+  if (tour.size() != n)
+    return {false, "the tour has " + std::to_string(tour.size()) + " nodes, not " + std::to_string(n), 0.0};
   std::vector<int> pos(n, -1);
   for (size_t k = 0; k < n; ++k) {
     const int v = tour[k];
@@ -256,7 +257,8 @@ TEST(TspPcGroups, OpenPathEndsWhereItIsCheapest) {
 TEST(TspPcWarmStart, NeverWorseThanTheStartingTour) {
   for (uint64_t seed = 1; seed <= 5; ++seed) {
     const int m = 60;
-    const SopProblem p = groupedTargetsProblem(testing::euclideanLikeCosts(m + 1, seed), testing::randomGroups(m, seed));
+    const SopProblem p =
+        groupedTargetsProblem(testing::euclideanLikeCosts(m + 1, seed), testing::randomGroups(m, seed));
     TspPcOptions o;
     o.max_iterations = 50;
     o.time_limit = 0.0;
@@ -357,7 +359,8 @@ TEST(TsplibSop, MalformedFilesNameTheLine) {
       EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
     }
   };
-  const std::string head = "NAME: t\nTYPE: SOP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: FULL_MATRIX\n";
+  const std::string head =
+      "NAME: t\nTYPE: SOP\nDIMENSION: 3\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: FULL_MATRIX\n";
   expect("NAME: t\nTYPE: TSP\n", "bad.sop:2");
   expect(head + "EDGE_WEIGHT_SECTION\n3\n0 0 0\n-1 0 0\n-1 -1\nEOF\n", "expected 10");
   expect(head + "EDGE_WEIGHT_SECTION\n4\n0 0 0\n-1 0 0\n-1 -1 0\nEOF\n", "expected the dimension 3");
@@ -365,15 +368,17 @@ TEST(TsplibSop, MalformedFilesNameTheLine) {
   expect(head + "EDGE_WEIGHT_SECTION\n3\n0 0 0\n-1 0 -5\n-1 -1 0\nEOF\n", "negative");
   expect("TYPE: SOP\nDIMENSION: 3\nFOO: 1\n", "bad.sop:3: unknown TSPLIB keyword 'FOO'");
   EXPECT_THROW(readTsplibSop("/nonexistent.sop"), InputError);
-  expect(head + "EDGE_WEIGHT_SECTION\n3\n0 99999999999999999999 0\n-1 0 0\n-1 -1 0\nEOF\n", "bad.sop:8: the weight 99999999999999999999 does not fit in 64 bits");
+  expect(head + "EDGE_WEIGHT_SECTION\n3\n0 99999999999999999999 0\n-1 0 0\n-1 -1 0\nEOF\n",
+         "bad.sop:8: the weight 99999999999999999999 does not fit in 64 bits");
   expect(head + "EDGE_WEIGHT_SECTION\n3\n0 9000000000000000000 0\n-1 0 0\n-1 -1 0\nEOF\n", "too large");
   expect("NAME: t\nTYPE: SOP\nDIMENSION: 100000000\n", "bad.sop:3: DIMENSION 100000000 is beyond");
   // A precedence cycle names the file (not the NAME: field).
-  expect("NAME: cyc\nTYPE: SOP\nDIMENSION: 4\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: FULL_MATRIX\n"
-         "EDGE_WEIGHT_SECTION\n4\n0 1 1 1\n-1 0 -1 1\n-1 -1 0 1\n-1 -1 -1 0\nEOF\n",
-         "bad.sop: cyclic");
+  expect(
+      "NAME: cyc\nTYPE: SOP\nDIMENSION: 4\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: FULL_MATRIX\n"
+      "EDGE_WEIGHT_SECTION\n4\n0 1 1 1\n-1 0 -1 1\n-1 -1 0 1\n-1 -1 -1 0\nEOF\n",
+      "bad.sop: cyclic");
   try {
-    readTsplibSop(kSop.empty() ? "/" : "/tmp");
+    readTsplibSop(std::filesystem::temp_directory_path().string());
     ADD_FAILURE();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();

@@ -7,8 +7,8 @@
 #include <limits>
 #include <random>
 
-#include "eval/segmentation_eval.h"
 #include "common/errors.h"
+#include "eval/segmentation_eval.h"
 #include "hw/sim/simulator.h"
 #include "hw/sim/world_io.h"
 #include "test_rooms.h"
@@ -27,8 +27,8 @@ struct SceneScan {
   std::vector<int> truth;  // 1 floor, 2 ceiling, 3 other
 };
 
-SceneScan marchScene(const std::function<double(double, double)>& floor, const std::function<double(double, double)>& ceiling,
-                     double noise = 0.0, int cols = 1024) {
+SceneScan marchScene(const std::function<double(double, double)>& floor,
+                     const std::function<double(double, double)>& ceiling, double noise = 0.0, int cols = 1024) {
   SceneScan out;
   Scan& s = out.scan;
   s.rows = 64;
@@ -52,7 +52,8 @@ SceneScan marchScene(const std::function<double(double, double)>& floor, const s
           const double rg = t + (noise > 0 ? n(rng) : 0.0);
           const int i = r * cols + c;
           s.range[i] = static_cast<float>(rg);
-          s.points[i] = Eigen::Vector3f(rg * std::cos(e) * std::cos(a), rg * std::cos(e) * std::sin(a), rg * std::sin(e));
+          s.points[i] =
+              Eigen::Vector3f(rg * std::cos(e) * std::cos(a), rg * std::cos(e) * std::sin(a), rg * std::sin(e));
           out.truth[i] = z <= f ? 1 : 2;
           break;
         }
@@ -90,15 +91,16 @@ TEST(CloudSegmenter, FlatFloorAndCeilingAreRemoved) {
 TEST(CloudSegmenter, RampBelowThetaThreshIsGround) {
   // A 4° ramp rising towards +x from x = 1 m (below θ_thresh = 6°).
   const double slope = std::tan(4.0 * M_PI / 180);
-  const SceneScan sc =
-      marchScene([&](double x, double) { return x > 1.0 ? (x - 1.0) * slope : 0.0; }, [](double, double) { return 4.0; }, 0.005);
+  const SceneScan sc = marchScene([&](double x, double) { return x > 1.0 ? (x - 1.0) * slope : 0.0; },
+                                  [](double, double) { return 4.0; }, 0.005);
   const SegmentedScan r = segmenter().segment(sc.scan);
   EXPECT_GT(fraction(sc, r, 1, SegmentClass::kGround), 0.97);
 }
 
 TEST(CloudSegmenter, FloorAfterAStepIsANewGroundCluster) {
   // A 0.15 m step up at x = 3 m: the upper floor starts a new cluster (Eq. 1).
-  const SceneScan sc = marchScene([](double x, double) { return x > 3.0 ? 0.15 : 0.0; }, [](double, double) { return 3.0; });
+  const SceneScan sc =
+      marchScene([](double x, double) { return x > 3.0 ? 0.15 : 0.0; }, [](double, double) { return 3.0; });
   const SegmentedScan r = segmenter().segment(sc.scan);
   long upper = 0, upper_ground = 0;
   for (size_t i = 0; i < sc.truth.size(); ++i) {

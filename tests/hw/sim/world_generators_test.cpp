@@ -73,8 +73,8 @@ TEST_P(Generator, SameSeedSameWorldOtherSeedOtherWorld) {
   ASSERT_EQ(a.solids.size(), b.solids.size());
   for (size_t i = 0; i < a.solids.size(); ++i) EXPECT_EQ(a.solids[i].center, b.solids[i].center);
   const Spec s = GetParam();
-  const World c = loadWorld("gen:" + s.kind + "?seed=" + std::to_string(s.seed + 100) + "&trolleys=" +
-                            std::to_string(s.trolleys));
+  const World c =
+      loadWorld("gen:" + s.kind + "?seed=" + std::to_string(s.seed + 100) + "&trolleys=" + std::to_string(s.trolleys));
   bool differs = a.solids.size() != c.solids.size();
   for (size_t i = 0; !differs && i < a.solids.size(); ++i) differs = a.solids[i].center != c.solids[i].center;
   EXPECT_TRUE(differs);

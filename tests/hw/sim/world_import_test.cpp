@@ -5,7 +5,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "common/errors.h"
+#include "hw/sim/coverage.h"
 #include "hw/sim/floor_grid.h"
+#include "hw/sim/simulator.h"
 #include "hw/sim/world_io.h"
 
 namespace trolleybot::hw::sim {
@@ -125,7 +127,10 @@ TEST(SdfImport, TurtlebotHouseBoxesWithComposedPoses) {
       found = true;
       const Polygon2 fp = s.footprint();
       double ymin = 1e9, ymax = -1e9;
-      for (const auto& v : fp) { ymin = std::min(ymin, v.y()); ymax = std::max(ymax, v.y()); }
+      for (const auto& v : fp) {
+        ymin = std::min(ymin, v.y());
+        ymax = std::max(ymax, v.y());
+      }
       EXPECT_NEAR(ymax - ymin, 4.5, 1e-3);
     }
   }
@@ -136,6 +141,27 @@ TEST(SdfImport, TurtlebotHouseBoxesWithComposedPoses) {
   EXPECT_LT(ext.x(), 25.0);
   EXPECT_GT(ext.y(), 7.0);
   EXPECT_LT(ext.y(), 20.0);
+  // The importer's start pose is free for the robot's whole body (a table
+  // top 1 m up once made it collide) and inside the building.
+  EXPECT_TRUE(worldProblems(w).empty()) << worldProblems(w).front().what;
+  EXPECT_EQ(poseProblem(w, w.start, BaseOptions{}), "");
+  EXPECT_NO_THROW(Simulator(w, SimOptions{}, 1));
+}
+
+TEST(IpaImport, TheStartIsInsideTheBuilding) {
+  // The plans' white surroundings are floor too; the start must not be there.
+  for (const char* name : {"lab_ipa_furnitures", "office_a_furnitures", "office_e", "Freiburg79_scan"}) {
+    const std::string png = kIpa + std::string(name) + ".png";
+    REQUIRE_DATA(png);
+    ImportOptions opt;
+    const World w = importImage(png, opt);
+    EXPECT_TRUE(worldProblems(w).empty()) << name << ": " << worldProblems(w).front().what;
+    // Reachable floor from the start is a building's, not the page around it.
+    const CoverageTracker cov(w, 0.1);
+    const double page = (w.bounds_max - w.bounds_min).prod();
+    EXPECT_LT(cov.reachableArea(), 0.8 * page) << name;
+    EXPECT_GT(cov.reachableArea(), 50.0) << name;
+  }
 }
 
 TEST(SdfImport, NoBoxesAndBrokenXmlAreInputErrors) {
