@@ -1,5 +1,5 @@
 // CloudSegmenter::segment() on 64 x 1024 scans of the terminal world
-// (issue: hybrid map I; target <= 5 ms median on one core), with the paper's
+// (target <= 5 ms median on one core), with the paper's
 // KD-tree membership against the raster lookup, and the office world.
 //
 //   taskset -c 0 build/bench/segmentation_bench --benchmark_min_warmup_time=1 --benchmark_repetitions=10

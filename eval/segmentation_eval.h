@@ -1,6 +1,6 @@
 #pragma once
 /// Quality of the cloud segmentation against the simulator's per-point labels
-/// (issue: hybrid map I): ground+ceiling removal, walls, pillars, trolleys.
+/// (the first stages of the hybrid map): ground+ceiling removal, walls, pillars, trolleys.
 
 #include <string>
 #include <vector>

@@ -382,7 +382,7 @@ TEST(CloudSegmenterOptions, InvalidOptionsAreRejected) {
 }
 
 // ---------------------------------------------------------------------------
-// The quality thresholds on a small fixed-seed set: 12 scans, one
+// The segmentation's quality targets on a small fixed-seed set: 12 scans, one
 // every 4 s, along the oracle route through each generated world (the full
 // evaluation, `trolleybot eval segmentation`, is in docs/segmentation.md).
 
