@@ -46,11 +46,11 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
   hw::sim::World world = hw::sim::loadWorld(spec);
   std::filesystem::create_directories(out_dir);
   hw::sim::Simulator sim(world, p.sim, seed);
-  std::printf("world %s: %.0f m x %.0f m, %s, %s, reachable floor %.0f m²\n", spec.c_str(),
-              (world.bounds_max - world.bounds_min).x(), (world.bounds_max - world.bounds_min).y(),
+  std::printf("world %s: %.0f m x %.0f m, %s, %s, reachable floor %.0f m², start (%.2f, %.2f) m, yaw %.0f deg\n",
+              spec.c_str(), (world.bounds_max - world.bounds_min).x(), (world.bounds_max - world.bounds_min).y(),
               countOf(static_cast<long long>(world.solids.size()), "solid").c_str(),
-              countOf(static_cast<long long>(world.trolleys.size()), "trolley").c_str(),
-              sim.coverage().reachableArea());
+              countOf(static_cast<long long>(world.trolleys.size()), "trolley").c_str(), sim.coverage().reachableArea(),
+              world.start.x, world.start.y, world.start.yaw * 180.0 / M_PI);
   {
     hw::sim::WorldRenderer r(sim.world());
     r.drawWorld();

@@ -58,6 +58,16 @@ std::vector<PixelRect> coverRectangles(const std::vector<Pixel>& px, int w, int 
   return done;
 }
 
+/// A start given with the import (start=x,y,yaw): checked like any pose; the
+/// dock moves behind it when the importer's dock would sit under the robot.
+void useGivenStart(World& world, const Pose2& start, const BaseOptions& base) {
+  world.start = start;
+  if ((world.dock.pose.position() - start.position()).norm() < 1.5)
+    world.dock.pose = {start.x - 1.5 * std::cos(start.yaw), start.y - 1.5 * std::sin(start.yaw), start.yaw + M_PI};
+  const std::string why = poseProblem(world, start, base);
+  if (!why.empty()) throw InputError(world.source, "start: " + why);
+}
+
 World worldFromPixels(const std::vector<Pixel>& px, int w, int h, double res, const Vec2& origin,
                       const ImportOptions& opt, const std::string& source) {
   World world;
@@ -83,6 +93,7 @@ World worldFromPixels(const std::vector<Pixel>& px, int w, int h, double res, co
   world.bounds_max = origin + Vec2(w * res, h * res);
   BaseOptions base;
   placeStartAndDock(world, base);
+  if (opt.start) useGivenStart(world, *opt.start, base);
   world.bounds_min = origin;
   world.bounds_max = origin + Vec2(w * res, h * res);
   placeTrolleys(world, opt.trolleys, opt.seed, base);
@@ -308,16 +319,17 @@ World importSdf(const std::string& path, const ImportOptions& opt, int* skipped_
   const tinyxml2::XMLElement* scope = root->FirstChildElement("world");
   imp.visit(scope ? scope : root, Eigen::Isometry3d::Identity(), "");
   if (world.solids.empty()) throw InputError(path, "the SDF has no <box> collision geometry to import");
-  if (imp.skipped > 0) {
-    std::fprintf(stderr, "warning: %s: skipped %d collision geometries that are not vertical boxes\n", path.c_str(),
-                 imp.skipped);
-  }
   if (skipped_out) *skipped_out = imp.skipped;
   // Walls meet the ceiling: unless told, the ceiling is at the tallest wall.
   world.default_ceiling = opt.ceiling > 0 ? opt.ceiling : (imp.wall_top > 0 ? imp.wall_top : 3.0);
   BaseOptions base;
   placeStartAndDock(world, base);
+  if (opt.start) useGivenStart(world, *opt.start, base);
   placeTrolleys(world, opt.trolleys, opt.seed, base);
+  if (imp.skipped > 0) {
+    std::fprintf(stderr, "warning: %s: skipped %d collision geometries that are not vertical boxes\n", path.c_str(),
+                 imp.skipped);
+  }
   return world;
 }
 
@@ -392,9 +404,23 @@ World loadUnchecked(const std::string& spec) {
   imp.ceiling = 0.0;
   auto importParams = [&](bool with_resolution) {
     if (with_resolution)
-      allow({"resolution", "ceiling", "trolleys", "seed", "furniture_height"});
+      allow({"resolution", "ceiling", "trolleys", "seed", "furniture_height", "start"});
     else
-      allow({"ceiling", "trolleys", "seed", "furniture_height"});
+      allow({"ceiling", "trolleys", "seed", "furniture_height", "start"});
+    if (params.count("start")) {
+      std::vector<double> v;
+      std::stringstream ss(params.at("start"));
+      for (std::string part; std::getline(ss, part, ',');) {
+        char* end = nullptr;
+        const double x = std::strtod(part.c_str(), &end);
+        if (part.empty() || *end != '\0' || !std::isfinite(x))
+          throw InputError(spec, "'start' must be x,y,yaw, got '" + params.at("start") + "'");
+        v.push_back(x);
+      }
+      if (v.size() != 3)
+        throw InputError(spec, "'start' must be x,y,yaw (three numbers), got '" + params.at("start") + "'");
+      imp.start = Pose2{v[0], v[1], v[2]};
+    }
     if (params.count("resolution")) imp.resolution = number("resolution", 1e-4, 10.0);
     if (params.count("ceiling")) imp.ceiling = number("ceiling", 0.5, 100.0);
     if (params.count("trolleys")) imp.trolleys = static_cast<int>(whole("trolleys", 0, 100));

@@ -5,7 +5,9 @@
 /// file, line or key.
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "hw/sim/sim_options.h"
 #include "hw/sim/world.h"
@@ -46,6 +48,9 @@ struct ImportOptions {
   double furniture_height = 0.75;  ///< [m] grey pixels of a furniture map become obstacles this high
   int trolleys = 0;                ///< placed in reachable free space after import
   uint64_t seed = 1;
+  /// The robot's start; when not given, the free cell with the most room in
+  /// the largest region inside the building (the dock goes beside it).
+  std::optional<Pose2> start;
 };
 /// A ROS map_server YAML (image, resolution, origin, negate, occupied_thresh, free_thresh).
 World importRosMap(const std::string& yaml_path, const ImportOptions& options);

@@ -148,6 +148,25 @@ TEST(SdfImport, TurtlebotHouseBoxesWithComposedPoses) {
   EXPECT_NO_THROW(Simulator(w, SimOptions{}, 1));
 }
 
+TEST(SdfImport, AStartCanBeGivenAndIsChecked) {
+  REQUIRE_DATA(kSdf);
+  const World chosen = loadWorld(kSdf);
+  char spec[256];
+  std::snprintf(spec, sizeof spec, "%s?start=%.17g,%.17g,1.0", kSdf.c_str(), chosen.start.x, chosen.start.y);
+  const World given = loadWorld(spec);
+  EXPECT_EQ(given.start.x, chosen.start.x);
+  EXPECT_EQ(given.start.yaw, 1.0);
+  EXPECT_TRUE(worldProblems(given).empty());
+  for (const char* bad : {"?start=-30,1,0", "?start=1,2", "?start=a,b,c"}) {
+    try {
+      loadWorld(kSdf + bad);
+      ADD_FAILURE() << bad;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("start"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(IpaImport, TheStartIsInsideTheBuilding) {
   // The plans' white surroundings are floor too; the start must not be there.
   for (const char* name : {"lab_ipa_furnitures", "office_a_furnitures", "office_e", "Freiburg79_scan"}) {
