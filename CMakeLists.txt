@@ -27,6 +27,11 @@ option(TROLLEYBOT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSan
 if(TROLLEYBOT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1 -g)
   add_link_options(-fsanitize=address,undefined)
+  # Under ASan, Eigen switches to its own aligned allocator; Debian's PCL was
+  # built without ASan and uses malloc, so memory allocated in PCL and freed
+  # here (a hull's vertex cloud) would be freed the wrong way. glibc's and
+  # ASan's malloc are 16-byte aligned, which is what Eigen needs here.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -38,6 +43,8 @@ pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
 find_package(PCL 1.10 REQUIRED COMPONENTS common io surface)
 # OctoMap (liboctomap-dev): the 3D occupancy behind the 2D map M_o, private to world_model.
 find_package(octomap REQUIRED)
+# OMPL 1.5 (libompl-dev): Reeds–Shepp and Dubins curves, private to skills; no imported target.
+find_package(ompl REQUIRED)
 
 # Where tests and benchmarks find the shared, read-only test data (../shared/data).
 set(TROLLEYBOT_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test data")

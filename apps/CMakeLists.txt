@@ -3,6 +3,7 @@ add_library(trolleybot_app
   cli_args.cpp
   eval_commands.cpp
   params.cpp
+  plan_commands.cpp
   sim_commands.cpp
   tsp_commands.cpp)
 target_link_libraries(trolleybot_app PUBLIC trolleybot_eval trolleybot_bt trolleybot_sim trolleybot_skills trolleybot_world_model trolleybot_common)

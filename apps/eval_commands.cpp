@@ -15,7 +15,6 @@ using eval::evaluateSegmentation;
 using eval::median;
 using eval::SegmentationCounts;
 using eval::SegmentationEvalOptions;
-using eval::writeSegmentationPng;
 
 namespace {
 

@@ -21,10 +21,7 @@
 
 namespace trolleybot::apps {
 
-using eval::evaluateSegmentation;
 using eval::median;
-using eval::SegmentationCounts;
-using eval::SegmentationEvalOptions;
 using eval::writeSegmentationPng;
 
 namespace {

@@ -15,6 +15,7 @@
 #include "apps/cli_args.h"
 #include "apps/eval_commands.h"
 #include "apps/params.h"
+#include "apps/plan_commands.h"
 #include "apps/sim_commands.h"
 #include "apps/tsp_commands.h"
 #include "bt/factory.h"
@@ -39,6 +40,7 @@ const char* kHelp =
     "  bt                  the behavior-tree engine: run any tree, print the node palette\n"
     "  tsp                 the TSP-PC solver on TSPLIB SOP files: solve, bench\n"
     "  eval                evaluations against the simulator's ground truth: segmentation\n"
+    "  plan                plan one path (Hybrid A*) on a world's ground-truth obstacles\n"
     "  params              print the built-in parameters as a commented parameter file\n"
     "\n"
     "options:\n"
@@ -99,6 +101,7 @@ int main(int argc, char** argv) {
     if (cmd == "eval") return trolleybot::apps::runEvalCommand(rest);
     if (cmd == "demo") return trolleybot::apps::runDemo(rest);
     if (cmd == "params") return runParams(rest);
+    if (cmd == "plan") return trolleybot::apps::runPlanCommand(rest);
     std::fprintf(stderr, "trolleybot: error: unknown command '%s'; see trolleybot --help\n", cmd.c_str());
     return 2;
   } catch (const trolleybot::InputError& e) {

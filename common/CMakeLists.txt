@@ -1,5 +1,6 @@
 add_library(trolleybot_common
   errors.cpp
+  occupancy_grid.cpp
   option_table.cpp
   text.cpp
   geometry.cpp

@@ -63,7 +63,7 @@ target_compile_definitions(apps_test PRIVATE TROLLEYBOT_BIN="$<TARGET_FILE:troll
 add_dependencies(apps_test trolleybot)
 
 trolleybot_test(skills_test
-  SOURCES skills/tsp_pc_solver_test.cpp
+  SOURCES skills/tsp_pc_solver_test.cpp skills/hybrid_astar_test.cpp
   LIBS trolleybot_skills)
 
 trolleybot_test(bt_test

@@ -13,15 +13,6 @@ namespace trolleybot::world_model {
 
 // ------------------------------------------------------------------ grid
 
-Cell OccupancyGrid2D::at(const Vec2& p) const {
-  const int ix = static_cast<int>(std::floor((p.x() - origin.x()) / resolution));
-  const int iy = static_cast<int>(std::floor((p.y() - origin.y()) / resolution));
-  if (ix < 0 || iy < 0 || ix >= width || iy >= height) return Cell::kUnknown;
-  return cells[static_cast<size_t>(iy) * width + ix];
-}
-
-int OccupancyGrid2D::count(Cell c) const { return static_cast<int>(std::count(cells.begin(), cells.end(), c)); }
-
 std::vector<FrontierCluster> findFrontiers(const OccupancyGrid2D& g, int min_cells) {
   std::vector<FrontierCluster> out;
   if (g.width <= 0 || g.height <= 0) return out;

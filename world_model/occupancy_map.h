@@ -13,25 +13,16 @@
 #include <vector>
 
 #include "common/geometry.h"
+#include "common/occupancy_grid.h"
 #include "common/scan.h"
 #include "world_model/cloud_segmenter.h"
 #include "world_model/options.h"
 
 namespace trolleybot::world_model {
 
-enum class Cell : uint8_t { kUnknown = 0, kFree = 1, kOccupied = 2 };
-
-/// M_o: a 2D grid in the map frame, row-major from `origin` (cell (0, 0)'s
-/// lower-left corner), x along columns.
-struct OccupancyGrid2D {
-  Vec2 origin{0.0, 0.0};
-  double resolution = 0.1;
-  int width = 0, height = 0;
-  std::vector<Cell> cells;
-  Cell at(const Vec2& p) const;  ///< kUnknown outside
-  Vec2 center(int ix, int iy) const { return origin + Vec2((ix + 0.5) * resolution, (iy + 0.5) * resolution); }
-  int count(Cell c) const;
-};
+/// M_o is a common::OccupancyGrid2D, the type the planners read too.
+using ::trolleybot::Cell;
+using ::trolleybot::OccupancyGrid2D;
 
 /// Frontier cells (free, 4-adjacent to unknown, not adjacent to occupied
 /// cells on the unknown side), grouped 8-connected.

@@ -1,0 +1,115 @@
+#include "apps/plan_commands.h"
+
+#include <chrono>
+#include <cstdio>
+
+#include "apps/cli_args.h"
+#include "apps/params.h"
+#include "common/text.h"
+#include "hw/sim/floor_grid.h"
+#include "hw/sim/render.h"
+#include "hw/sim/world_io.h"
+#include "skills/planning/hybrid_astar.h"
+
+namespace trolleybot::apps {
+
+namespace {
+
+/// The world's ground truth as the planner's grid: occupied where a solid
+/// the robot's body would hit stands (walls, furniture, trolleys; a table top
+/// above the body is free), free elsewhere.
+OccupancyGrid2D groundTruthGrid(const hw::sim::World& world, const hw::sim::BaseOptions& base, double resolution) {
+  hw::sim::FloorGrid floor(world, resolution, true);
+  for (const auto& s : world.solids)
+    if (!s.touchesFloor() && s.z_min < base.body_height) floor.occupy(s.footprint());
+  OccupancyGrid2D g;
+  g.origin = floor.origin();
+  g.resolution = floor.resolution();
+  g.width = floor.nx();
+  g.height = floor.ny();
+  g.cells.resize(floor.size());
+  for (size_t i = 0; i < floor.size(); ++i) g.cells[i] = floor.freeMask()[i] ? Cell::kFree : Cell::kOccupied;
+  return g;
+}
+
+skills::VehicleGeometry vehicleOf(const hw::sim::BaseOptions& b) {
+  skills::VehicleGeometry v;
+  v.wheelbase = b.wheelbase;
+  v.max_steer = b.max_steer;
+  v.rear_overhang = b.rear_overhang;
+  v.front_overhang = b.front_overhang;
+  v.width = b.width;
+  return v;
+}
+
+int plan(const CliArgs& a) {
+  const Params p = loadParams(a.get("--params"), a.all("--set"));
+  a.require("--from");
+  a.require("--to");
+  const Pose2 from = a.getPose("--from"), to = a.getPose("--to");
+  const std::string planner = a.get("--planner", "hybrid_astar");
+  if (planner != "hybrid_astar")
+    throw InputError("--planner", "'" + planner + "' is not available; expected hybrid_astar (the OMPL planners are "
+                                  "compared in bench/, not offered here yet)");
+  if (a.has("-o")) prepareOutputFile("-o", a.get("-o"), {".png"});
+  const hw::sim::World world = hw::sim::loadWorld(a.positional()[0]);
+  skills::HybridAStarOptions o;
+  o.clearance_margin = a.getDouble("--margin", o.clearance_margin, 0.0, 2.0);
+  o.allow_reverse = !a.flag("--no-reverse");
+  const OccupancyGrid2D grid = groundTruthGrid(world, p.sim.base, 0.05);
+  const skills::HybridAStar astar(grid, vehicleOf(p.sim.base), o);
+  const auto t0 = std::chrono::steady_clock::now();
+  const skills::PlanResult r = astar.plan(from, to);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("status: %s\n", skills::toString(r.status));
+  if (!r.found()) std::printf("reason: %s\n", r.reason.c_str());
+  std::printf("length_m: %s\ntime_ms: %s\nmin_clearance_m: %s\nexpansions: %lld\n", fixed(r.length, 2).c_str(),
+              fixed(ms, 1).c_str(), fixed(r.found() ? r.min_clearance : 0.0, 3).c_str(),
+              static_cast<long long>(r.expansions));
+  if (a.has("-o")) {
+    hw::sim::WorldRenderer img(world);
+    img.drawWorld();
+    std::vector<Pose2> poses;
+    for (const auto& q : r.path) poses.push_back(q.pose);
+    img.drawTrajectory(poses);
+    // The footprint about every metre, and at both ends.
+    double since = 1e9;
+    for (size_t i = 0; i < r.path.size(); ++i) {
+      if (i > 0) since += (r.path[i].pose.position() - r.path[i - 1].pose.position()).norm();
+      if (since >= 1.0 || i + 1 == r.path.size()) {
+        img.drawOutline(transformPolygon(r.path[i].pose, p.sim.base.footprint()), {0, 0, 200}, 1,
+                        "footprint along the path");
+        since = 0.0;
+      }
+    }
+    img.drawRobot(from, p.sim.base);
+    img.drawOutline(transformPolygon(to, p.sim.base.footprint()), {0, 160, 0}, 2, "goal");
+    img.drawTitle("Hybrid A*: " + std::string(skills::toString(r.status)) + ", " + fixed(r.length, 1) + " m, min clearance " +
+                  fixed(r.found() ? r.min_clearance : 0.0, 2) + " m");
+    img.save(a.get("-o"));
+    std::printf("wrote %s\n", a.get("-o").c_str());
+  }
+  return r.found() ? 0 : 1;
+}
+
+}  // namespace
+
+int runPlanCommand(const std::vector<std::string>& args) {
+  std::vector<OptionDoc> options{{"--from", "x,y,yaw", "start pose of the rear axle [m, m, rad] (required)"},
+                                 {"--to", "x,y,yaw", "goal pose (required)"},
+                                 {"--planner", "NAME", "hybrid_astar (default)"},
+                                 {"--margin", "M", "clearance kept between the footprint and obstacles (default 0.10 m)"},
+                                 {"--no-reverse", "", "forward driving only (Dubins shots)"},
+                                 {"-o", "FILE.png", "draw the world, the path and the footprint along it"}};
+  for (auto& o : parameterOptions()) options.push_back(o);
+  static const CommandSpec spec{
+      "plan", "WORLD", "plan one path on the world's ground-truth obstacles",
+      std::string("Prints 'status: found|no_path|budget_exhausted|start_blocked|goal_blocked' (and 'reason:'),\n"
+                  "'length_m:', 'time_ms:', 'min_clearance_m:' and 'expansions:'. Exit 0 when a path is\n"
+                  "found, 1 when not, 2 for bad input. The robot's geometry is sim.base.\n\n") + kWorldForms,
+      1, 1, options};
+  if (printHelpIfAsked(spec, args)) return 0;
+  return plan(CliArgs(spec, args));
+}
+
+}  // namespace trolleybot::apps

@@ -1,0 +1,25 @@
+#include "common/occupancy_grid.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace trolleybot {
+
+bool OccupancyGrid2D::cellOf(const Vec2& p, int* ix, int* iy) const {
+  if (!(resolution > 0.0) || !std::isfinite(p.x()) || !std::isfinite(p.y())) return false;
+  const double fx = std::floor((p.x() - origin.x()) / resolution), fy = std::floor((p.y() - origin.y()) / resolution);
+  if (fx < 0 || fy < 0 || fx >= width || fy >= height) return false;
+  *ix = static_cast<int>(fx);
+  *iy = static_cast<int>(fy);
+  return true;
+}
+
+Cell OccupancyGrid2D::at(const Vec2& p) const {
+  int ix = 0, iy = 0;
+  if (!cellOf(p, &ix, &iy)) return Cell::kUnknown;
+  return cells[static_cast<size_t>(iy) * width + ix];
+}
+
+int OccupancyGrid2D::count(Cell c) const { return static_cast<int>(std::count(cells.begin(), cells.end(), c)); }
+
+}  // namespace trolleybot

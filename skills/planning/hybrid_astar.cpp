@@ -1,0 +1,361 @@
+#include "skills/planning/hybrid_astar.h"
+
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/spaces/DubinsStateSpace.h>
+#include <ompl/base/spaces/ReedsSheppStateSpace.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <unordered_map>
+
+#include "common/errors.h"
+
+namespace trolleybot::skills {
+
+namespace ob = ompl::base;
+
+const char* toString(PlanResult::Status s) {
+  switch (s) {
+    case PlanResult::Status::kFound: return "found";
+    case PlanResult::Status::kNoPath: return "no_path";
+    case PlanResult::Status::kBudgetExhausted: return "budget_exhausted";
+    case PlanResult::Status::kStartBlocked: return "start_blocked";
+    case PlanResult::Status::kGoalBlocked: return "goal_blocked";
+  }
+  return "?";
+}
+
+bool HybridAStarOptions::isValid(std::string* why) const {
+  auto fail = [&](const char* w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (!(xy_resolution >= 0.02 && xy_resolution <= 2.0)) return fail("xy_resolution must be in [0.02, 2] m");
+  if (heading_bins < 8 || heading_bins > 720) return fail("heading_bins must be in [8, 720]");
+  if (!(step > 0.0 && step <= 5.0)) return fail("step must be in (0, 5] m");
+  if (steer_samples < 3 || steer_samples % 2 == 0) return fail("steer_samples must be odd and at least 3");
+  if (!(reverse_penalty >= 1.0) || !(switch_penalty >= 0.0) || !(steer_penalty >= 0.0) || !(steer_change_penalty >= 0.0))
+    return fail("penalties must be >= 0 (reverse_penalty >= 1)");
+  if (!(clearance_margin >= 0.0)) return fail("clearance_margin must be >= 0");
+  if (analytic_every < 1) return fail("analytic_every must be >= 1");
+  if (max_expansions < 1) return fail("max_expansions must be >= 1");
+  return true;
+}
+
+namespace {
+
+double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+/// Drives the bicycle along an arc of length `s` (negative: backwards) with
+/// curvature `kappa` from `p`.
+Pose2 drive(const Pose2& p, double kappa, double s) {
+  if (std::abs(kappa) < 1e-9) return {p.x + s * std::cos(p.yaw), p.y + s * std::sin(p.yaw), p.yaw};
+  const double yaw = p.yaw + kappa * s;
+  return {p.x + (std::sin(yaw) - std::sin(p.yaw)) / kappa, p.y - (std::cos(yaw) - std::cos(p.yaw)) / kappa, wrap(yaw)};
+}
+
+struct Node {
+  Pose2 pose;
+  double g = 0.0;
+  int parent = -1;
+  int direction = 1;     ///< +1 forward, -1 reverse, into this node
+  double steer = 0.0;    ///< steering angle used into this node
+};
+
+}  // namespace
+
+struct HybridAStar::Impl {
+  std::shared_ptr<ob::StateSpace> analytic_space;  // Reeds–Shepp or Dubins, at the minimum turning radius
+  std::shared_ptr<ob::ReedsSheppStateSpace> rs;
+  std::shared_ptr<ob::DubinsStateSpace> dubins;
+  /// The curve's pose at fraction t of it; `first` computes it (then reused).
+  void interpolate(const ob::State* from, const ob::State* to, double t, bool* first, ob::State* out) {
+    if (rs) rs->interpolate(from, to, t, *first, rs_path, out);
+    else dubins->interpolate(from, to, t, *first, dubins_path, out);
+  }
+  ob::ReedsSheppStateSpace::ReedsSheppPath rs_path;
+  ob::DubinsStateSpace::DubinsPath dubins_path;
+  // 2D heuristic grid (cells of xy_resolution): which cells the rear axle
+  // may be in at all, for the obstacle-aware Dijkstra.
+  int hw = 0, hh = 0;
+  Vec2 origin{0.0, 0.0};
+  double res = 0.2;
+  std::vector<uint8_t> passable;
+};
+
+HybridAStar::HybridAStar(const OccupancyGrid2D& grid, const VehicleGeometry& vehicle, const HybridAStarOptions& options)
+    : vehicle_(vehicle), options_(options), impl_(std::make_unique<Impl>()) {
+  std::string why;
+  if (!options_.isValid(&why)) throw InputError("hybrid A* options", why);
+  if (!vehicle_.isValid(&why)) throw InputError("vehicle geometry", why);
+  if (grid.width <= 0 || grid.height <= 0 || grid.cells.size() != static_cast<size_t>(grid.width) * grid.height)
+    throw InputError("planner grid", "the occupancy grid is empty or its cells do not match its size");
+  field_ = DistanceField(grid, options_.unknown_blocks);
+  circles_ = CoveringCircles::of(vehicle_);
+  const double radius = vehicle_.minTurningRadius();
+  if (options_.allow_reverse) {
+    impl_->rs = std::make_shared<ob::ReedsSheppStateSpace>(radius);
+    impl_->analytic_space = impl_->rs;
+  } else {
+    impl_->dubins = std::make_shared<ob::DubinsStateSpace>(radius);
+    impl_->analytic_space = impl_->dubins;
+  }
+  // The rear axle is at least min(half width, overhangs) inside the
+  // footprint's edge: cells with less clearance are never the axle's, so the
+  // Dijkstra over the others is a lower bound on any feasible path.
+  Impl& im = *impl_;
+  im.res = options_.xy_resolution;
+  im.origin = grid.origin;
+  im.hw = std::max(1, static_cast<int>(std::ceil(grid.width * grid.resolution / im.res)));
+  im.hh = std::max(1, static_cast<int>(std::ceil(grid.height * grid.resolution / im.res)));
+  const double axle_clearance =
+      std::min({vehicle_.width / 2, std::max(0.0, vehicle_.rear_overhang), std::max(0.0, vehicle_.front_overhang)});
+  im.passable.assign(static_cast<size_t>(im.hw) * im.hh, 0);
+  for (int y = 0; y < im.hh; ++y)
+    for (int x = 0; x < im.hw; ++x) {
+      const Vec2 c = im.origin + Vec2((x + 0.5) * im.res, (y + 0.5) * im.res);
+      im.passable[static_cast<size_t>(y) * im.hw + x] = field_.clearance(c) + 0.5 * im.res * std::sqrt(2.0) >= axle_clearance;
+    }
+}
+
+HybridAStar::~HybridAStar() = default;
+HybridAStar::HybridAStar(HybridAStar&&) noexcept = default;
+
+double HybridAStar::footprintClearance(const Pose2& pose) const {
+  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+  double worst = std::numeric_limits<double>::infinity();
+  for (double off : circles_.offsets)
+    worst = std::min(worst, field_.clearance({pose.x + off * c, pose.y + off * s}) - circles_.radius);
+  return worst;
+}
+
+PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal) const {
+  PlanResult r;
+  Impl& im = *impl_;
+  const double margin = options_.clearance_margin;
+  auto free = [&](const Pose2& p) { return footprintClearance(p) >= margin; };
+  if (!start.isFinite() || !goal.isFinite()) {
+    r.reason = "the start or the goal is not a finite pose";
+    return r;
+  }
+  if (!free(start)) {
+    r.status = PlanResult::Status::kStartBlocked;
+    r.reason = "the footprint at the start is " + std::to_string(footprintClearance(start)) +
+               " m from an obstacle, less than the margin " + std::to_string(margin) + " m";
+    return r;
+  }
+  if (!free(goal)) {
+    r.status = PlanResult::Status::kGoalBlocked;
+    r.reason = "the footprint at the goal is " + std::to_string(footprintClearance(goal)) +
+               " m from an obstacle, less than the margin " + std::to_string(margin) + " m";
+    return r;
+  }
+
+  // Obstacle-aware 2D distance to the goal (8-connected Dijkstra).
+  auto cellOf = [&](const Vec2& p, int* x, int* y) {
+    *x = static_cast<int>(std::floor((p.x() - im.origin.x()) / im.res));
+    *y = static_cast<int>(std::floor((p.y() - im.origin.y()) / im.res));
+    return *x >= 0 && *y >= 0 && *x < im.hw && *y < im.hh;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> h2d(im.passable.size(), inf);
+  {
+    int gx = 0, gy = 0;
+    cellOf(goal.position(), &gx, &gy);
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
+    const int gi = gy * im.hw + gx;
+    h2d[gi] = 0.0;
+    q.push({0.0, gi});
+    static const int dx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+    while (!q.empty()) {
+      const auto [d, i] = q.top();
+      q.pop();
+      if (d > h2d[i]) continue;
+      const int x = i % im.hw, y = i / im.hw;
+      for (int k = 0; k < 8; ++k) {
+        const int nx = x + dx[k], ny = y + dy[k];
+        if (nx < 0 || ny < 0 || nx >= im.hw || ny >= im.hh) continue;
+        const int j = ny * im.hw + nx;
+        if (!im.passable[j]) continue;
+        const double nd = d + im.res * (k < 4 ? 1.0 : std::sqrt(2.0));
+        if (nd < h2d[j]) {
+          h2d[j] = nd;
+          q.push({nd, j});
+        }
+      }
+    }
+  }
+  int sx = 0, sy = 0;
+  if (!cellOf(start.position(), &sx, &sy) || !std::isfinite(h2d[sy * im.hw + sx])) {
+    r.status = PlanResult::Status::kNoPath;
+    r.reason = "no corridor wide enough for the robot joins the start to the goal";
+    return r;
+  }
+
+  ob::ScopedState<ob::SE2StateSpace> a(im.analytic_space), b(im.analytic_space);
+  auto analyticLength = [&](const Pose2& from, const Pose2& to) {
+    a->setXY(from.x, from.y);
+    a->setYaw(from.yaw);
+    b->setXY(to.x, to.y);
+    b->setYaw(to.yaw);
+    return im.analytic_space->distance(a.get(), b.get());
+  };
+  auto heuristic = [&](const Pose2& p) {
+    int x = 0, y = 0;
+    const double d2 = cellOf(p.position(), &x, &y) ? h2d[y * im.hw + x] : inf;
+    return std::max(analyticLength(p, goal), d2);
+  };
+
+  std::vector<Node> nodes;
+  nodes.push_back({start, 0.0, -1, 1, 0.0});
+  auto keyOf = [&](const Pose2& p) -> int64_t {
+    const int64_t x = static_cast<int64_t>(std::floor((p.x - im.origin.x()) / im.res));
+    const int64_t y = static_cast<int64_t>(std::floor((p.y - im.origin.y()) / im.res));
+    int64_t t = static_cast<int64_t>(std::floor((wrap(p.yaw) + M_PI) / (2 * M_PI) * options_.heading_bins));
+    t = std::clamp<int64_t>(t, 0, options_.heading_bins - 1);
+    return (y * im.hw + x) * options_.heading_bins + t;
+  };
+  std::unordered_map<int64_t, int> best;  // key -> node index of the best g so far
+  best[keyOf(start)] = 0;
+  struct Open {
+    double f;
+    int64_t order;  // insertion order: deterministic ties
+    int node;
+    bool operator>(const Open& o) const { return f != o.f ? f > o.f : order > o.order; }
+  };
+  std::priority_queue<Open, std::vector<Open>, std::greater<Open>> open;
+  int64_t order = 0;
+  open.push({heuristic(start), order++, 0});
+  // Collision checks along motions every 0.1 m: the covering circles (0.3 m)
+  // cannot pass a blocked cell between two checks, and the margin absorbs
+  // what a check between them would add.
+  const double sample = 0.1;
+  const std::vector<int> directions = options_.allow_reverse ? std::vector<int>{1, -1} : std::vector<int>{1};
+  std::vector<double> steers;
+  for (int k = 0; k < options_.steer_samples; ++k)
+    steers.push_back(-vehicle_.max_steer + 2.0 * vehicle_.max_steer * k / (options_.steer_samples - 1));
+
+  int goal_node = -1;
+  std::vector<Pose2> analytic_tail;
+  std::vector<bool> analytic_reverse;
+  std::vector<uint8_t> closed;
+  while (!open.empty()) {
+    const Open top = open.top();
+    open.pop();
+    if (static_cast<size_t>(top.node) >= closed.size()) closed.resize(nodes.size() + 1, 0);
+    if (closed[top.node]) continue;
+    closed[top.node] = 1;
+    const Node cur = nodes[top.node];
+    if (++r.expansions > options_.max_expansions) {
+      r.status = PlanResult::Status::kBudgetExhausted;
+      r.reason = "no path within " + std::to_string(options_.max_expansions) + " expansions";
+      r.expansions = options_.max_expansions;
+      return r;
+    }
+    // Reached (within a cell and a heading bin)?
+    if ((cur.pose.position() - goal.position()).norm() < 0.5 * im.res &&
+        std::abs(wrap(cur.pose.yaw - goal.yaw)) < M_PI / options_.heading_bins) {
+      goal_node = top.node;
+      break;
+    }
+    // The analytic shot: sample the Reeds–Shepp (Dubins) curve to the goal.
+    if (r.expansions % options_.analytic_every == 1 || options_.analytic_every == 1) {
+      const double len = analyticLength(cur.pose, goal);
+      bool ok = std::isfinite(len);
+      std::vector<Pose2> tail;
+      std::vector<bool> rev;
+      const int n = std::max(1, static_cast<int>(std::ceil(len / sample)));
+      a->setXY(cur.pose.x, cur.pose.y);
+      a->setYaw(cur.pose.yaw);
+      b->setXY(goal.x, goal.y);
+      b->setYaw(goal.yaw);
+      ob::ScopedState<ob::SE2StateSpace> s(im.analytic_space);
+      bool first = true;
+      auto at = [&](int i) {
+        im.interpolate(a.get(), b.get(), static_cast<double>(i) / n, &first, s.get());
+        return Pose2{s->getX(), s->getY(), s->getYaw()};
+      };
+      // Coarse first (every 5th sample), so that most failing shots fail fast.
+      for (int i = 5; ok && i < n; i += 5) ok = free(at(i));
+      Pose2 prev = cur.pose;
+      for (int i = 1; ok && i <= n; ++i) {
+        const Pose2 p = at(i);
+        ok = free(p);
+        // Backwards when the step points against the heading.
+        const Vec2 d = p.position() - prev.position();
+        rev.push_back(d.dot(Vec2(std::cos(prev.yaw), std::sin(prev.yaw))) < 0.0);
+        tail.push_back(p);
+        prev = p;
+      }
+      if (ok) {
+        goal_node = top.node;
+        analytic_tail = std::move(tail);
+        analytic_reverse = std::move(rev);
+        r.analytic = true;
+        break;
+      }
+    }
+    for (int dir : directions) {
+      for (double steer : steers) {
+        const double kappa = std::tan(steer) / vehicle_.wheelbase;
+        // Integrate the primitive in short pieces, checking each.
+        Pose2 p = cur.pose;
+        bool ok = true;
+        const int pieces = std::max(1, static_cast<int>(std::ceil(options_.step / sample)));
+        for (int i = 0; i < pieces && ok; ++i) {
+          p = drive(p, kappa, dir * options_.step / pieces);
+          ok = free(p);
+        }
+        if (!ok) continue;
+        double g = cur.g + options_.step * (dir < 0 ? options_.reverse_penalty : 1.0) +
+                   options_.steer_penalty * std::abs(steer) * options_.step +
+                   options_.steer_change_penalty * std::abs(steer - cur.steer);
+        if (cur.parent >= 0 && dir != cur.direction) g += options_.switch_penalty;
+        const int64_t key = keyOf(p);
+        auto it = best.find(key);
+        if (it != best.end() && nodes[it->second].g <= g) continue;
+        nodes.push_back({p, g, top.node, dir, steer});
+        const int idx = static_cast<int>(nodes.size()) - 1;
+        best[key] = idx;
+        open.push({g + heuristic(p), order++, idx});
+      }
+    }
+  }
+  if (goal_node < 0) {
+    r.status = PlanResult::Status::kNoPath;
+    r.reason = "every reachable state was explored without reaching the goal (" + std::to_string(r.expansions) +
+               " expansions)";
+    return r;
+  }
+  // Back to the start, re-sampling every primitive for the output path.
+  std::vector<int> chain;
+  for (int i = goal_node; i >= 0; i = nodes[i].parent) chain.push_back(i);
+  std::reverse(chain.begin(), chain.end());
+  r.path.push_back({start, false});
+  for (size_t k = 1; k < chain.size(); ++k) {
+    const Node& n = nodes[chain[k]];
+    const double kappa = std::tan(n.steer) / vehicle_.wheelbase;
+    Pose2 p = nodes[chain[k - 1]].pose;
+    const int pieces = std::max(1, static_cast<int>(std::ceil(options_.step / sample)));
+    for (int i = 0; i < pieces; ++i) {
+      p = drive(p, kappa, n.direction * options_.step / pieces);
+      r.path.push_back({p, n.direction < 0});
+    }
+  }
+  for (size_t i = 0; i < analytic_tail.size(); ++i) r.path.push_back({analytic_tail[i], analytic_reverse[i]});
+  // Without the analytic shot the search stopped within half a cell and a
+  // heading bin of the goal; the path ends there (never snapped, which would
+  // be a jump the vehicle cannot drive).
+  r.min_clearance = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < r.path.size(); ++i) {
+    if (i > 0) r.length += (r.path[i].pose.position() - r.path[i - 1].pose.position()).norm();
+    r.min_clearance = std::min(r.min_clearance, footprintClearance(r.path[i].pose));
+  }
+  r.status = PlanResult::Status::kFound;
+  return r;
+}
+
+}  // namespace trolleybot::skills

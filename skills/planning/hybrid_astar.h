@@ -1,0 +1,81 @@
+#pragma once
+/// Hybrid A* (Dolgov, Thrun, Montemerlo & Diebel 2010) for the kinematic
+/// bicycle: a search over (x, y, θ) cells with heading bins whose edges are
+/// arcs the vehicle can drive (forward and, penalised, reverse), a heuristic
+/// max(Reeds–Shepp length without obstacles, 2D shortest path with them),
+/// and an analytic Reeds–Shepp (or Dubins) shot to the goal whenever it is
+/// collision-free. The footprint, covered by circles, keeps a clearance
+/// margin from every blocked cell. Bounded by an expansion count, never a
+/// clock; it never throws for an unreachable goal.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/geometry.h"
+#include "common/occupancy_grid.h"
+#include "skills/planning/distance_field.h"
+#include "skills/planning/vehicle.h"
+
+namespace trolleybot::skills {
+
+struct HybridAStarOptions {
+  double xy_resolution = 0.2;         ///< [m] search cells
+  int heading_bins = 72;              ///< 5° each
+  double step = 0.3;                  ///< [m] arc length of one motion primitive
+  int steer_samples = 5;              ///< steering angles from -max to +max
+  bool allow_reverse = true;
+  double reverse_penalty = 2.0;       ///< cost factor of reversing
+  double switch_penalty = 2.0;        ///< [m] added at a change of direction
+  double steer_penalty = 0.1;         ///< [m/rad] per metre driven with the wheel turned
+  double steer_change_penalty = 0.2;  ///< [m/rad] per change of the steering angle
+  double clearance_margin = 0.10;     ///< [m] kept between the footprint and obstacles
+  bool unknown_blocks = true;         ///< unknown cells are obstacles
+  int analytic_every = 4;             ///< try the Reeds–Shepp shot every N expansions
+  int64_t max_expansions = 200000;    ///< the budget (deterministic)
+  bool isValid(std::string* why) const;
+};
+
+struct PathPose {
+  Pose2 pose;
+  bool reverse = false;  ///< driven backwards into this pose
+};
+
+struct PlanResult {
+  enum class Status { kFound, kNoPath, kBudgetExhausted, kStartBlocked, kGoalBlocked };
+  Status status = Status::kNoPath;
+  std::string reason;
+  std::vector<PathPose> path;  ///< from the start to the goal, about every 0.1 m
+  double length = 0.0;         ///< [m]
+  double min_clearance = 0.0;  ///< [m] between the footprint and the nearest obstacle along the path
+  int64_t expansions = 0;
+  bool analytic = false;       ///< ended with the Reeds–Shepp shot
+  bool found() const { return status == Status::kFound; }
+};
+const char* toString(PlanResult::Status s);
+
+class HybridAStar {
+ public:
+  /// Throws InputError for invalid options or geometry.
+  HybridAStar(const OccupancyGrid2D& grid, const VehicleGeometry& vehicle, const HybridAStarOptions& options = {});
+  ~HybridAStar();
+  HybridAStar(HybridAStar&&) noexcept;
+
+  PlanResult plan(const Pose2& start, const Pose2& goal) const;
+
+  /// [m] between the footprint at `pose` and the nearest obstacle (negative
+  /// when it overlaps one), from the covering circles.
+  double footprintClearance(const Pose2& pose) const;
+  const DistanceField& distanceField() const { return field_; }
+
+ private:
+  struct Impl;
+  VehicleGeometry vehicle_;
+  HybridAStarOptions options_;
+  DistanceField field_;
+  CoveringCircles circles_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace trolleybot::skills

@@ -1,0 +1,31 @@
+#include "skills/planning/vehicle.h"
+
+#include <algorithm>
+
+namespace trolleybot::skills {
+
+bool VehicleGeometry::isValid(std::string* why) const {
+  auto fail = [&](const char* w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (!(wheelbase > 0.0)) return fail("wheelbase must be positive");
+  if (!(max_steer > 0.0 && max_steer < M_PI / 2)) return fail("max_steer must be in (0, 90) deg");
+  if (!(width > 0.0 && front_overhang + rear_overhang > 0.0)) return fail("the footprint must have a positive size");
+  return true;
+}
+
+CoveringCircles CoveringCircles::of(const VehicleGeometry& v, double inflation) {
+  // n circles split the length L into n pieces of L/n; a circle through the
+  // corners of its piece has r = sqrt((L/2n)² + (w/2)²) <= inflation·w/2.
+  const double length = v.front_overhang + v.rear_overhang, hw = v.width / 2;
+  const double max_half_piece = hw * std::sqrt(std::max(1e-6, inflation * inflation - 1.0));
+  const int n = std::max(1, static_cast<int>(std::ceil(length / (2.0 * max_half_piece))));
+  CoveringCircles c;
+  const double piece = length / n;
+  c.radius = std::sqrt(0.25 * piece * piece + hw * hw);
+  for (int i = 0; i < n; ++i) c.offsets.push_back(-v.rear_overhang + (i + 0.5) * piece);
+  return c;
+}
+
+}  // namespace trolleybot::skills

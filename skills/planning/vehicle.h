@@ -1,0 +1,32 @@
+#pragma once
+/// The robot as the planners and the controller see it: a kinematic bicycle
+/// (rear-axle reference point) with a rectangular footprint, and the circles
+/// that cover that footprint for clearance checks against a DistanceField.
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "common/geometry.h"
+
+namespace trolleybot::skills {
+
+struct VehicleGeometry {
+  double wheelbase = 0.8;                   ///< [m]
+  double max_steer = 34.4 * M_PI / 180.0;   ///< [rad]
+  double rear_overhang = 0.25;              ///< [m] footprint behind the rear axle
+  double front_overhang = 0.95;             ///< [m] footprint ahead of the rear axle
+  double width = 0.6;                       ///< [m]
+  double minTurningRadius() const { return wheelbase / std::tan(max_steer); }
+  bool isValid(std::string* why) const;
+};
+
+/// Circles along the footprint's axis whose union covers the rectangle; each
+/// radius is at most `inflation` × half the width.
+struct CoveringCircles {
+  std::vector<double> offsets;  ///< [m] along the body axis from the rear axle
+  double radius = 0.0;          ///< [m]
+  static CoveringCircles of(const VehicleGeometry& v, double inflation = 1.05);
+};
+
+}  // namespace trolleybot::skills

@@ -1,0 +1,174 @@
+// Hybrid A* on analytic scenes: a corridor, a U-turn, a door just wider than
+// the robot, an unreachable goal, a goal inside an obstacle; the distance
+// field against brute force; the footprint's covering circles.
+
+#include "skills/planning/hybrid_astar.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/errors.h"
+
+namespace trolleybot::skills {
+namespace {
+
+/// A free `w` x `h` m grid at `res` with the listed rectangles occupied.
+OccupancyGrid2D scene(double w, double h, double res, const std::vector<std::pair<Vec2, Vec2>>& occupied) {
+  OccupancyGrid2D g;
+  g.resolution = res;
+  g.width = static_cast<int>(std::round(w / res));
+  g.height = static_cast<int>(std::round(h / res));
+  g.cells.assign(static_cast<size_t>(g.width) * g.height, Cell::kFree);
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const Vec2 c = g.center(x, y);
+      for (const auto& [lo, hi] : occupied)
+        if (c.x() >= lo.x() && c.x() <= hi.x() && c.y() >= lo.y() && c.y() <= hi.y())
+          g.cells[static_cast<size_t>(y) * g.width + x] = Cell::kOccupied;
+    }
+  return g;
+}
+
+/// Every path pose keeps the margin, every step is a drivable arc.
+void expectDrivable(const HybridAStar& planner, const PlanResult& r, const VehicleGeometry& v, double margin) {
+  ASSERT_TRUE(r.found()) << toString(r.status) << ": " << r.reason;
+  EXPECT_GE(r.min_clearance, margin - 1e-9);
+  const double kmax = 1.0 / v.minTurningRadius();
+  for (size_t i = 1; i < r.path.size(); ++i) {
+    const Pose2& a = r.path[i - 1].pose;
+    const Pose2& b = r.path[i].pose;
+    const double ds = (b.position() - a.position()).norm();
+    ASSERT_LT(ds, 0.2) << "a jump at " << i;
+    EXPECT_GE(planner.footprintClearance(b), margin - 1e-9) << i;
+    // At a cusp (the direction changes) the chord between two samples is not
+    // the arc driven: skip those steps.
+    if (ds > 1e-4 && r.path[i].reverse == r.path[i - 1].reverse && (i < 2 || r.path[i - 1].reverse == r.path[i - 2].reverse)) {
+      const double dyaw = std::abs(std::atan2(std::sin(b.yaw - a.yaw), std::cos(b.yaw - a.yaw)));
+      EXPECT_LE(dyaw / ds, kmax * 1.02 + 1e-6) << "curvature beyond 1/R_min at " << i << " of " << r.path.size()
+                                                 << " reverse " << r.path[i].reverse;
+    }
+  }
+}
+
+TEST(HybridAStar, StraightCorridorIsDrivenStraight) {
+  const OccupancyGrid2D g = scene(12, 3, 0.05, {{{0, 0}, {12, 0.3}}, {{0, 2.7}, {12, 3}}});
+  const VehicleGeometry v;
+  const HybridAStar planner(g, v);
+  const PlanResult r = planner.plan({1.5, 1.5, 0.0}, {10.0, 1.5, 0.0});
+  expectDrivable(planner, r, v, 0.10);
+  EXPECT_NEAR(r.length, 8.5, 0.1);
+  EXPECT_TRUE(r.analytic);  // the goal is in sight: the Reeds–Shepp shot takes it
+  for (const auto& p : r.path) EXPECT_FALSE(p.reverse);
+}
+
+TEST(HybridAStar, UTurnInADeadEndNeedsReverseOrAWideTurn) {
+  // A 2.2 m wide dead-end corridor: too narrow to turn in one go (R_min is
+  // about 1.17 m), so the robot must reverse at least once.
+  const OccupancyGrid2D g = scene(10, 2.8, 0.05, {{{0, 0}, {10, 0.3}}, {{0, 2.5}, {10, 2.8}}, {{9.7, 0}, {10, 2.8}}});
+  const VehicleGeometry v;
+  const HybridAStar planner(g, v);
+  const PlanResult r = planner.plan({5.0, 1.4, 0.0}, {5.0, 1.4, M_PI});
+  expectDrivable(planner, r, v, 0.10);
+  bool reversed = false;
+  for (const auto& p : r.path) reversed |= p.reverse;
+  EXPECT_TRUE(reversed);
+  // Without reverse there is no way to turn around in that corridor.
+  HybridAStarOptions forward_only;
+  forward_only.allow_reverse = false;
+  forward_only.max_expansions = 20000;
+  const PlanResult f = HybridAStar(g, v, forward_only).plan({5.0, 1.4, 0.0}, {5.0, 1.4, M_PI});
+  EXPECT_FALSE(f.found());
+}
+
+TEST(HybridAStar, PassesADoorJustWiderThanTheFootprintPlusMargin) {
+  // A wall at x = 5 with a door; the robot is 0.6 m wide, the margin 0.1 m.
+  const double res = 0.05;
+  for (double door : {1.0, 0.7}) {
+    const double lo = 2.5 - door / 2, hi = 2.5 + door / 2;
+    const OccupancyGrid2D g = scene(10, 5, res, {{{4.9, 0}, {5.1, lo}}, {{4.9, hi}, {5.1, 5}}});
+    const VehicleGeometry v;
+    const HybridAStar planner(g, v);
+    const PlanResult r = planner.plan({2.0, 2.5, 0.0}, {8.0, 2.5, 0.0});
+    if (door == 1.0) {
+      expectDrivable(planner, r, v, 0.10);
+    } else {
+      // 0.7 m: narrower than 0.6 m + 2 x 0.1 m.
+      EXPECT_EQ(r.status, PlanResult::Status::kNoPath) << r.reason;
+      EXPECT_FALSE(r.reason.empty());
+    }
+  }
+}
+
+TEST(HybridAStar, UnreachableAndBlockedGoalsHaveAStatusNotAThrow) {
+  const OccupancyGrid2D g = scene(10, 5, 0.05, {{{4.9, 0}, {5.1, 5}}});  // a wall across
+  const VehicleGeometry v;
+  const HybridAStar planner(g, v);
+  const PlanResult unreachable = planner.plan({2.0, 2.5, 0.0}, {8.0, 2.5, 0.0});
+  EXPECT_EQ(unreachable.status, PlanResult::Status::kNoPath);
+  const PlanResult inside = planner.plan({2.0, 2.5, 0.0}, {5.0, 2.5, 0.0});
+  EXPECT_EQ(inside.status, PlanResult::Status::kGoalBlocked);
+  EXPECT_NE(inside.reason.find("goal"), std::string::npos);
+  const PlanResult start = planner.plan({5.0, 2.5, 0.0}, {2.0, 2.5, 0.0});
+  EXPECT_EQ(start.status, PlanResult::Status::kStartBlocked);
+  const PlanResult nan = planner.plan({std::nan(""), 2.5, 0.0}, {2.0, 2.5, 0.0});
+  EXPECT_FALSE(nan.found());
+  // A tiny budget ends with its own status.
+  HybridAStarOptions tiny;
+  tiny.max_expansions = 3;
+  tiny.analytic_every = 1000;
+  const OccupancyGrid2D open = scene(20, 20, 0.1, {{{9.5, 0}, {10.5, 15}}});
+  const PlanResult b = HybridAStar(open, v, tiny).plan({2, 2, 0}, {18, 2, 0});
+  EXPECT_EQ(b.status, PlanResult::Status::kBudgetExhausted);
+  EXPECT_EQ(b.expansions, 3);
+}
+
+TEST(HybridAStar, SamePlanEveryTime) {
+  const OccupancyGrid2D g = scene(15, 10, 0.05, {{{5, 0}, {5.3, 7}}, {{10, 3}, {10.3, 10}}});
+  const HybridAStar planner(g, VehicleGeometry{});
+  const PlanResult a = planner.plan({2, 2, 0}, {13, 8, M_PI / 2}), b = planner.plan({2, 2, 0}, {13, 8, M_PI / 2});
+  ASSERT_TRUE(a.found()) << a.reason;
+  ASSERT_EQ(a.path.size(), b.path.size());
+  for (size_t i = 0; i < a.path.size(); ++i) EXPECT_EQ(a.path[i].pose.x, b.path[i].pose.x);
+  EXPECT_EQ(a.expansions, b.expansions);
+}
+
+TEST(HybridAStar, BadGridsAndOptionsAreInputErrors) {
+  OccupancyGrid2D empty;
+  EXPECT_THROW(HybridAStar(empty, VehicleGeometry{}), InputError);
+  HybridAStarOptions even;
+  even.steer_samples = 4;
+  EXPECT_THROW(HybridAStar(scene(5, 5, 0.1, {}), VehicleGeometry{}, even), InputError);
+}
+
+TEST(DistanceField, MatchesBruteForceDistances) {
+  const OccupancyGrid2D g = scene(6, 4, 0.1, {{{1.0, 1.0}, {1.5, 1.2}}, {{4.0, 2.0}, {4.2, 3.5}}});
+  const DistanceField f(g, true);
+  for (int y = 0; y < g.height; y += 3)
+    for (int x = 0; x < g.width; x += 3) {
+      // Brute force: the nearest blocked cell centre, or the border.
+      const Vec2 c = g.center(x, y);
+      double best = std::min({c.x(), c.y(), 6.0 - c.x(), 4.0 - c.y()}) + 0.5 * g.resolution;  // border cells at -0.5 res
+      for (int yy = 0; yy < g.height; ++yy)
+        for (int xx = 0; xx < g.width; ++xx)
+          if (g.cells[static_cast<size_t>(yy) * g.width + xx] == Cell::kOccupied)
+            best = std::min(best, (g.center(xx, yy) - c).norm());
+      EXPECT_NEAR(f.cellClearance(x, y), std::max(0.0, best - 0.5 * g.resolution), 1e-4) << x << "," << y;
+    }
+}
+
+TEST(CoveringCircles, CoverTheFootprint) {
+  const VehicleGeometry v;
+  const CoveringCircles c = CoveringCircles::of(v);
+  EXPECT_LE(c.radius, 1.05 * v.width / 2 + 1e-9);
+  // Every point of the rectangle is inside some circle.
+  for (double x = -v.rear_overhang; x <= v.front_overhang + 1e-9; x += 0.02)
+    for (double y = -v.width / 2; y <= v.width / 2 + 1e-9; y += 0.02) {
+      bool in = false;
+      for (double off : c.offsets) in |= std::hypot(x - off, y) <= c.radius + 1e-9;
+      EXPECT_TRUE(in) << x << "," << y;
+    }
+}
+
+}  // namespace
+}  // namespace trolleybot::skills
