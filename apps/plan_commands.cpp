@@ -49,13 +49,15 @@ int plan(const CliArgs& a) {
   const Pose2 from = a.getPose("--from"), to = a.getPose("--to");
   const std::string planner = a.get("--planner", "hybrid_astar");
   if (planner != "hybrid_astar")
-    throw InputError("--planner", "'" + planner + "' is not available; expected hybrid_astar (the OMPL planners are "
-                                  "compared in bench/, not offered here yet)");
+    throw InputError("--planner", "'" + planner +
+                                      "' is not available; expected hybrid_astar (the OMPL planners are "
+                                      "compared in bench/, not offered here yet)");
   if (a.has("-o")) prepareOutputFile("-o", a.get("-o"), {".png"});
   const hw::sim::World world = hw::sim::loadWorld(a.positional()[0]);
   skills::HybridAStarOptions o;
   o.clearance_margin = a.getDouble("--margin", o.clearance_margin, 0.0, 2.0);
   o.allow_reverse = !a.flag("--no-reverse");
+  o.heuristic_weight = a.getDouble("--weight", o.heuristic_weight, 1.0, 10.0);
   const OccupancyGrid2D grid = groundTruthGrid(world, p.sim.base, 0.05);
   const skills::HybridAStar astar(grid, vehicleOf(p.sim.base), o);
   const auto t0 = std::chrono::steady_clock::now();
@@ -84,8 +86,8 @@ int plan(const CliArgs& a) {
     }
     img.drawRobot(from, p.sim.base);
     img.drawOutline(transformPolygon(to, p.sim.base.footprint()), {0, 160, 0}, 2, "goal");
-    img.drawTitle("Hybrid A*: " + std::string(skills::toString(r.status)) + ", " + fixed(r.length, 1) + " m, min clearance " +
-                  fixed(r.found() ? r.min_clearance : 0.0, 2) + " m");
+    img.drawTitle("Hybrid A*: " + std::string(skills::toString(r.status)) + ", " + fixed(r.length, 1) +
+                  " m, min clearance " + fixed(r.found() ? r.min_clearance : 0.0, 2) + " m");
     img.save(a.get("-o"));
     std::printf("wrote %s\n", a.get("-o").c_str());
   }
@@ -95,19 +97,26 @@ int plan(const CliArgs& a) {
 }  // namespace
 
 int runPlanCommand(const std::vector<std::string>& args) {
-  std::vector<OptionDoc> options{{"--from", "x,y,yaw", "start pose of the rear axle [m, m, rad] (required)"},
-                                 {"--to", "x,y,yaw", "goal pose (required)"},
-                                 {"--planner", "NAME", "hybrid_astar (default)"},
-                                 {"--margin", "M", "clearance kept between the footprint and obstacles (default 0.10 m)"},
-                                 {"--no-reverse", "", "forward driving only (Dubins shots)"},
-                                 {"-o", "FILE.png", "draw the world, the path and the footprint along it"}};
+  std::vector<OptionDoc> options{
+      {"--from", "x,y,yaw", "start pose of the rear axle [m, m, rad] (required)"},
+      {"--to", "x,y,yaw", "goal pose (required)"},
+      {"--planner", "NAME", "hybrid_astar (default)"},
+      {"--margin", "M", "clearance kept between the footprint and obstacles (default 0.10 m)"},
+      {"--no-reverse", "", "forward driving only (Dubins shots)"},
+      {"--weight", "W", "heuristic weight of the search (default 1: shortest under its costs)"},
+      {"-o", "FILE.png", "draw the world, the path and the footprint along it"}};
   for (auto& o : parameterOptions()) options.push_back(o);
   static const CommandSpec spec{
-      "plan", "WORLD", "plan one path on the world's ground-truth obstacles",
+      "plan",
+      "WORLD",
+      "plan one path on the world's ground-truth obstacles",
       std::string("Prints 'status: found|no_path|budget_exhausted|start_blocked|goal_blocked' (and 'reason:'),\n"
                   "'length_m:', 'time_ms:', 'min_clearance_m:' and 'expansions:'. Exit 0 when a path is\n"
-                  "found, 1 when not, 2 for bad input. The robot's geometry is sim.base.\n\n") + kWorldForms,
-      1, 1, options};
+                  "found, 1 when not, 2 for bad input. The robot's geometry is sim.base.\n\n") +
+          kWorldForms,
+      1,
+      1,
+      options};
   if (printHelpIfAsked(spec, args)) return 0;
   return plan(CliArgs(spec, args));
 }

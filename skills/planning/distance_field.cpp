@@ -100,10 +100,12 @@ double DistanceField::clearance(const Vec2& p) const {
   const int cx = static_cast<int>(std::floor(gx + 0.5)), cy = static_cast<int>(std::floor(gy + 0.5));
   if (cx < 0 || cy < 0 || cx >= width_ || cy >= height_ || blocked(cx, cy)) return 0.0;
   // Bilinear between the four surrounding cell centres (clamped at the edge).
-  const int x0 = std::clamp(static_cast<int>(std::floor(gx)), 0, width_ - 1), y0 = std::clamp(static_cast<int>(std::floor(gy)), 0, height_ - 1);
+  const int x0 = std::clamp(static_cast<int>(std::floor(gx)), 0, width_ - 1),
+            y0 = std::clamp(static_cast<int>(std::floor(gy)), 0, height_ - 1);
   const int x1 = std::min(x0 + 1, width_ - 1), y1 = std::min(y0 + 1, height_ - 1);
   const double tx = std::clamp(gx - x0, 0.0, 1.0), ty = std::clamp(gy - y0, 0.0, 1.0);
-  const double a = cellClearance(x0, y0), b = cellClearance(x1, y0), c = cellClearance(x0, y1), d = cellClearance(x1, y1);
+  const double a = cellClearance(x0, y0), b = cellClearance(x1, y0), c = cellClearance(x0, y1),
+               d = cellClearance(x1, y1);
   return (1 - ty) * ((1 - tx) * a + tx * b) + ty * ((1 - tx) * c + tx * d);
 }
 

@@ -36,11 +36,13 @@ bool HybridAStarOptions::isValid(std::string* why) const {
   if (heading_bins < 8 || heading_bins > 720) return fail("heading_bins must be in [8, 720]");
   if (!(step > 0.0 && step <= 5.0)) return fail("step must be in (0, 5] m");
   if (steer_samples < 3 || steer_samples % 2 == 0) return fail("steer_samples must be odd and at least 3");
-  if (!(reverse_penalty >= 1.0) || !(switch_penalty >= 0.0) || !(steer_penalty >= 0.0) || !(steer_change_penalty >= 0.0))
+  if (!(reverse_penalty >= 1.0) || !(switch_penalty >= 0.0) || !(steer_penalty >= 0.0) ||
+      !(steer_change_penalty >= 0.0))
     return fail("penalties must be >= 0 (reverse_penalty >= 1)");
   if (!(clearance_margin >= 0.0)) return fail("clearance_margin must be >= 0");
   if (analytic_every < 1) return fail("analytic_every must be >= 1");
   if (max_expansions < 1) return fail("max_expansions must be >= 1");
+  if (!(heuristic_weight >= 1.0 && heuristic_weight <= 10.0)) return fail("heuristic_weight must be in [1, 10]");
   return true;
 }
 
@@ -60,8 +62,8 @@ struct Node {
   Pose2 pose;
   double g = 0.0;
   int parent = -1;
-  int direction = 1;     ///< +1 forward, -1 reverse, into this node
-  double steer = 0.0;    ///< steering angle used into this node
+  int direction = 1;   ///< +1 forward, -1 reverse, into this node
+  double steer = 0.0;  ///< steering angle used into this node
 };
 
 }  // namespace
@@ -72,8 +74,10 @@ struct HybridAStar::Impl {
   std::shared_ptr<ob::DubinsStateSpace> dubins;
   /// The curve's pose at fraction t of it; `first` computes it (then reused).
   void interpolate(const ob::State* from, const ob::State* to, double t, bool* first, ob::State* out) {
-    if (rs) rs->interpolate(from, to, t, *first, rs_path, out);
-    else dubins->interpolate(from, to, t, *first, dubins_path, out);
+    if (rs)
+      rs->interpolate(from, to, t, *first, rs_path, out);
+    else
+      dubins->interpolate(from, to, t, *first, dubins_path, out);
   }
   ob::ReedsSheppStateSpace::ReedsSheppPath rs_path;
   ob::DubinsStateSpace::DubinsPath dubins_path;
@@ -116,7 +120,8 @@ HybridAStar::HybridAStar(const OccupancyGrid2D& grid, const VehicleGeometry& veh
   for (int y = 0; y < im.hh; ++y)
     for (int x = 0; x < im.hw; ++x) {
       const Vec2 c = im.origin + Vec2((x + 0.5) * im.res, (y + 0.5) * im.res);
-      im.passable[static_cast<size_t>(y) * im.hw + x] = field_.clearance(c) + 0.5 * im.res * std::sqrt(2.0) >= axle_clearance;
+      im.passable[static_cast<size_t>(y) * im.hw + x] =
+          field_.clearance(c) + 0.5 * im.res * std::sqrt(2.0) >= axle_clearance;
     }
 }
 
@@ -206,7 +211,7 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal) const {
   auto heuristic = [&](const Pose2& p) {
     int x = 0, y = 0;
     const double d2 = cellOf(p.position(), &x, &y) ? h2d[y * im.hw + x] : inf;
-    return std::max(analyticLength(p, goal), d2);
+    return options_.heuristic_weight * std::max(analyticLength(p, goal), d2);
   };
 
   std::vector<Node> nodes;
@@ -224,11 +229,14 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal) const {
     double f;
     int64_t order;  // insertion order: deterministic ties
     int node;
-    bool operator>(const Open& o) const { return f != o.f ? f > o.f : order > o.order; }
+    double g;
+    // Equal f: the deeper node first (fewer expansions on plateaus), then
+    // the earlier one (deterministic).
+    bool operator>(const Open& o) const { return f != o.f ? f > o.f : g != o.g ? g < o.g : order > o.order; }
   };
   std::priority_queue<Open, std::vector<Open>, std::greater<Open>> open;
   int64_t order = 0;
-  open.push({heuristic(start), order++, 0});
+  open.push({heuristic(start), order++, 0, 0.0});
   // Collision checks along motions every 0.1 m: the covering circles (0.3 m)
   // cannot pass a blocked cell between two checks, and the margin absorbs
   // what a check between them would add.
@@ -320,7 +328,7 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal) const {
         nodes.push_back({p, g, top.node, dir, steer});
         const int idx = static_cast<int>(nodes.size()) - 1;
         best[key] = idx;
-        open.push({g + heuristic(p), order++, idx});
+        open.push({g + heuristic(p), order++, idx, g});
       }
     }
   }

@@ -21,10 +21,10 @@
 namespace trolleybot::skills {
 
 struct HybridAStarOptions {
-  double xy_resolution = 0.2;         ///< [m] search cells
-  int heading_bins = 72;              ///< 5° each
-  double step = 0.3;                  ///< [m] arc length of one motion primitive
-  int steer_samples = 5;              ///< steering angles from -max to +max
+  double xy_resolution = 0.2;  ///< [m] search cells
+  int heading_bins = 72;       ///< 5° each
+  double step = 0.3;           ///< [m] arc length of one motion primitive
+  int steer_samples = 5;       ///< steering angles from -max to +max
   bool allow_reverse = true;
   double reverse_penalty = 2.0;       ///< cost factor of reversing
   double switch_penalty = 2.0;        ///< [m] added at a change of direction
@@ -33,7 +33,10 @@ struct HybridAStarOptions {
   double clearance_margin = 0.10;     ///< [m] kept between the footprint and obstacles
   bool unknown_blocks = true;         ///< unknown cells are obstacles
   int analytic_every = 4;             ///< try the Reeds–Shepp shot every N expansions
-  int64_t max_expansions = 200000;    ///< the budget (deterministic)
+  /// f = g + w·h: w > 1 trades optimality (paths at most w times the best
+  /// under the heuristic's model) for far fewer expansions (weighted A*).
+  double heuristic_weight = 1.0;
+  int64_t max_expansions = 200000;  ///< the budget (deterministic)
   bool isValid(std::string* why) const;
 };
 
@@ -50,7 +53,7 @@ struct PlanResult {
   double length = 0.0;         ///< [m]
   double min_clearance = 0.0;  ///< [m] between the footprint and the nearest obstacle along the path
   int64_t expansions = 0;
-  bool analytic = false;       ///< ended with the Reeds–Shepp shot
+  bool analytic = false;  ///< ended with the Reeds–Shepp shot
   bool found() const { return status == Status::kFound; }
 };
 const char* toString(PlanResult::Status s);

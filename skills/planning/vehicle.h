@@ -12,11 +12,11 @@
 namespace trolleybot::skills {
 
 struct VehicleGeometry {
-  double wheelbase = 0.8;                   ///< [m]
-  double max_steer = 34.4 * M_PI / 180.0;   ///< [rad]
-  double rear_overhang = 0.25;              ///< [m] footprint behind the rear axle
-  double front_overhang = 0.95;             ///< [m] footprint ahead of the rear axle
-  double width = 0.6;                       ///< [m]
+  double wheelbase = 0.8;                  ///< [m]
+  double max_steer = 34.4 * M_PI / 180.0;  ///< [rad]
+  double rear_overhang = 0.25;             ///< [m] footprint behind the rear axle
+  double front_overhang = 0.95;            ///< [m] footprint ahead of the rear axle
+  double width = 0.6;                      ///< [m]
   double minTurningRadius() const { return wheelbase / std::tan(max_steer); }
   bool isValid(std::string* why) const;
 };

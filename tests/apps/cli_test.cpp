@@ -362,3 +362,29 @@ TEST(Cli, ParamsPrintsTheShippedParameterFile) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(CliPlan, PlansOnGroundTruthAndDrawsThePath) {
+  const std::string png = tmp("plan.png");
+  const CmdResult r = run("plan 'gen:office?seed=1&trolleys=4' --from 3,10,0 --to 17,4,1.57 -o " + png);
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(
+      r.out, m, std::regex("status: found\nlength_m: ([0-9.]+)\ntime_ms: [0-9.]+\nmin_clearance_m: ([0-9.]+)")))
+      << r.out;
+  // From the corridor through a door into a room 14 m east and 6 m south.
+  EXPECT_GT(std::stod(m[1]), 15.0);
+  EXPECT_LT(std::stod(m[1]), 30.0);
+  EXPECT_GE(std::stod(m[2]), 0.10 - 1e-3);  // the default clearance margin
+  EXPECT_GE(pngSize(png).first, 400);
+  // A goal in a wall: status and reason, exit 1; bad input: exit 2.
+  const CmdResult blocked = run("plan 'gen:office?seed=1' --from 3,10,0 --to 0,0,0");
+  EXPECT_EQ(blocked.code, 1) << blocked.out;
+  EXPECT_NE(blocked.out.find("status: goal_blocked\nreason: "), std::string::npos) << blocked.out;
+  expectOneErrorLine(run("plan 'gen:office?seed=1' --from 3,10 --to 0,0,0"), "trolleybot plan",
+                     "--from: expects x,y,yaw");
+  expectOneErrorLine(run("plan 'gen:office?seed=1' --to 0,0,0"), "trolleybot plan", "--from: is required");
+}
+
+}  // namespace

@@ -43,10 +43,11 @@ void expectDrivable(const HybridAStar& planner, const PlanResult& r, const Vehic
     EXPECT_GE(planner.footprintClearance(b), margin - 1e-9) << i;
     // At a cusp (the direction changes) the chord between two samples is not
     // the arc driven: skip those steps.
-    if (ds > 1e-4 && r.path[i].reverse == r.path[i - 1].reverse && (i < 2 || r.path[i - 1].reverse == r.path[i - 2].reverse)) {
+    if (ds > 1e-4 && r.path[i].reverse == r.path[i - 1].reverse &&
+        (i < 2 || r.path[i - 1].reverse == r.path[i - 2].reverse)) {
       const double dyaw = std::abs(std::atan2(std::sin(b.yaw - a.yaw), std::cos(b.yaw - a.yaw)));
-      EXPECT_LE(dyaw / ds, kmax * 1.02 + 1e-6) << "curvature beyond 1/R_min at " << i << " of " << r.path.size()
-                                                 << " reverse " << r.path[i].reverse;
+      EXPECT_LE(dyaw / ds, kmax * 1.02 + 1e-6)
+          << "curvature beyond 1/R_min at " << i << " of " << r.path.size() << " reverse " << r.path[i].reverse;
     }
   }
 }
@@ -148,7 +149,8 @@ TEST(DistanceField, MatchesBruteForceDistances) {
     for (int x = 0; x < g.width; x += 3) {
       // Brute force: the nearest blocked cell centre, or the border.
       const Vec2 c = g.center(x, y);
-      double best = std::min({c.x(), c.y(), 6.0 - c.x(), 4.0 - c.y()}) + 0.5 * g.resolution;  // border cells at -0.5 res
+      double best =
+          std::min({c.x(), c.y(), 6.0 - c.x(), 4.0 - c.y()}) + 0.5 * g.resolution;  // border cells at -0.5 res
       for (int yy = 0; yy < g.height; ++yy)
         for (int xx = 0; xx < g.width; ++xx)
           if (g.cells[static_cast<size_t>(yy) * g.width + xx] == Cell::kOccupied)
