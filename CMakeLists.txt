@@ -45,6 +45,8 @@ find_package(PCL 1.10 REQUIRED COMPONENTS common io surface)
 find_package(octomap REQUIRED)
 # OMPL 1.5 (libompl-dev): Reeds–Shepp and Dubins curves, private to skills; no imported target.
 find_package(ompl REQUIRED)
+# Ipopt 3.11 (coinor-libipopt-dev): the NMPC's solver, private to skills (headers coin/IpTNLP.hpp).
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
 # Where tests and benchmarks find the shared, read-only test data (../shared/data).
 set(TROLLEYBOT_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test data")

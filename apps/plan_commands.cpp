@@ -15,23 +15,6 @@ namespace trolleybot::apps {
 
 namespace {
 
-/// The world's ground truth as the planner's grid: occupied where a solid
-/// the robot's body would hit stands (walls, furniture, trolleys; a table top
-/// above the body is free), free elsewhere.
-OccupancyGrid2D groundTruthGrid(const hw::sim::World& world, const hw::sim::BaseOptions& base, double resolution) {
-  hw::sim::FloorGrid floor(world, resolution, true);
-  for (const auto& s : world.solids)
-    if (!s.touchesFloor() && s.z_min < base.body_height) floor.occupy(s.footprint());
-  OccupancyGrid2D g;
-  g.origin = floor.origin();
-  g.resolution = floor.resolution();
-  g.width = floor.nx();
-  g.height = floor.ny();
-  g.cells.resize(floor.size());
-  for (size_t i = 0; i < floor.size(); ++i) g.cells[i] = floor.freeMask()[i] ? Cell::kFree : Cell::kOccupied;
-  return g;
-}
-
 skills::VehicleGeometry vehicleOf(const hw::sim::BaseOptions& b) {
   skills::VehicleGeometry v;
   v.wheelbase = b.wheelbase;
@@ -58,7 +41,7 @@ int plan(const CliArgs& a) {
   o.clearance_margin = a.getDouble("--margin", o.clearance_margin, 0.0, 2.0);
   o.allow_reverse = !a.flag("--no-reverse");
   o.heuristic_weight = a.getDouble("--weight", o.heuristic_weight, 1.0, 10.0);
-  const OccupancyGrid2D grid = groundTruthGrid(world, p.sim.base, 0.05);
+  const OccupancyGrid2D grid = hw::sim::blockingGrid(world, p.sim.base, 0.05);
   const skills::HybridAStar astar(grid, vehicleOf(p.sim.base), o);
   const auto t0 = std::chrono::steady_clock::now();
   const skills::PlanResult r = astar.plan(from, to);

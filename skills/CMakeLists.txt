@@ -5,9 +5,11 @@ add_library(trolleybot_skills
   tsplib_sop.cpp
   planning/distance_field.cpp
   planning/hybrid_astar.cpp
-  planning/vehicle.cpp)
+  planning/vehicle.cpp
+  control/nmpc.cpp
+  control/path_follower.cpp)
 # Target selection will read the hybrid map; PRIVATE so that world_model's
 # dependencies (PCL, OpenCV) do not reach every user of skills.
 target_link_libraries(trolleybot_skills PUBLIC trolleybot_common PRIVATE trolleybot_world_model)
 target_include_directories(trolleybot_skills SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-target_link_libraries(trolleybot_skills PRIVATE ${OMPL_LIBRARIES})
+target_link_libraries(trolleybot_skills PRIVATE ${OMPL_LIBRARIES} PkgConfig::IPOPT)

@@ -63,8 +63,13 @@ target_compile_definitions(apps_test PRIVATE TROLLEYBOT_BIN="$<TARGET_FILE:troll
 add_dependencies(apps_test trolleybot)
 
 trolleybot_test(skills_test
-  SOURCES skills/tsp_pc_solver_test.cpp skills/hybrid_astar_test.cpp
+  SOURCES skills/tsp_pc_solver_test.cpp skills/hybrid_astar_test.cpp skills/nmpc_test.cpp
   LIBS trolleybot_skills)
+
+# The path follower drives the simulator: a skills test that needs hw/sim.
+trolleybot_test(control_test
+  SOURCES skills/path_follower_test.cpp
+  LIBS trolleybot_skills trolleybot_sim)
 
 trolleybot_test(bt_test
   SOURCES bt/controls_test.cpp bt/decorators_test.cpp bt/blackboard_script_test.cpp bt/xml_loading_test.cpp

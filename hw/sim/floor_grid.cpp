@@ -151,4 +151,18 @@ std::vector<uint8_t> FloorGrid::floodFill(const std::vector<uint8_t>& mask, cons
   return out;
 }
 
+OccupancyGrid2D blockingGrid(const World& world, const BaseOptions& base, double resolution, bool with_trolleys) {
+  FloorGrid floor(world, resolution, with_trolleys);
+  for (const auto& s : world.solids)
+    if (!s.touchesFloor() && s.z_min < base.body_height) floor.occupy(s.footprint());
+  OccupancyGrid2D g;
+  g.origin = floor.origin();
+  g.resolution = floor.resolution();
+  g.width = floor.nx();
+  g.height = floor.ny();
+  g.cells.resize(floor.size());
+  for (size_t i = 0; i < floor.size(); ++i) g.cells[i] = floor.freeMask()[i] ? Cell::kFree : Cell::kOccupied;
+  return g;
+}
+
 }  // namespace trolleybot::hw::sim

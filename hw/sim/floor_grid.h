@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/occupancy_grid.h"
+#include "hw/sim/sim_options.h"
 #include "hw/sim/world.h"
 
 namespace trolleybot::hw::sim {
@@ -44,5 +46,11 @@ class FloorGrid {
   int nx_ = 0, ny_ = 0;
   std::vector<uint8_t> free_;
 };
+
+/// The world's ground truth as a planner's grid at `resolution`: occupied
+/// where a solid the robot's body would hit stands (walls, furniture,
+/// trolleys when `with_trolleys`; a table top above the body is free), free
+/// elsewhere. For planning on ground truth in tests, benches and `plan`.
+OccupancyGrid2D blockingGrid(const World& world, const BaseOptions& base, double resolution, bool with_trolleys = true);
 
 }  // namespace trolleybot::hw::sim

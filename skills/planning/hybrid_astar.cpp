@@ -42,6 +42,7 @@ bool HybridAStarOptions::isValid(std::string* why) const {
   if (!(clearance_margin >= 0.0)) return fail("clearance_margin must be >= 0");
   if (analytic_every < 1) return fail("analytic_every must be >= 1");
   if (max_expansions < 1) return fail("max_expansions must be >= 1");
+  if (!(steer_fraction > 0.1 && steer_fraction <= 1.0)) return fail("steer_fraction must be in (0.1, 1]");
   if (!(heuristic_weight >= 1.0 && heuristic_weight <= 10.0)) return fail("heuristic_weight must be in [1, 10]");
   return true;
 }
@@ -98,7 +99,10 @@ HybridAStar::HybridAStar(const OccupancyGrid2D& grid, const VehicleGeometry& veh
     throw InputError("planner grid", "the occupancy grid is empty or its cells do not match its size");
   field_ = DistanceField(grid, options_.unknown_blocks);
   circles_ = CoveringCircles::of(vehicle_);
-  const double radius = vehicle_.minTurningRadius();
+  // Paths use steer_fraction of the steering limit (their turning radius is
+  // larger than the vehicle's smallest).
+  planning_steer_ = vehicle_.max_steer * options_.steer_fraction;
+  const double radius = vehicle_.wheelbase / std::tan(planning_steer_);
   if (options_.allow_reverse) {
     impl_->rs = std::make_shared<ob::ReedsSheppStateSpace>(radius);
     impl_->analytic_space = impl_->rs;
@@ -244,7 +248,7 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal) const {
   const std::vector<int> directions = options_.allow_reverse ? std::vector<int>{1, -1} : std::vector<int>{1};
   std::vector<double> steers;
   for (int k = 0; k < options_.steer_samples; ++k)
-    steers.push_back(-vehicle_.max_steer + 2.0 * vehicle_.max_steer * k / (options_.steer_samples - 1));
+    steers.push_back(-planning_steer_ + 2.0 * planning_steer_ * k / (options_.steer_samples - 1));
 
   int goal_node = -1;
   std::vector<Pose2> analytic_tail;
@@ -282,21 +286,41 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal) const {
       b->setYaw(goal.yaw);
       ob::ScopedState<ob::SE2StateSpace> s(im.analytic_space);
       bool first = true;
-      auto at = [&](int i) {
-        im.interpolate(a.get(), b.get(), static_cast<double>(i) / n, &first, s.get());
+      auto at = [&](double t) {
+        im.interpolate(a.get(), b.get(), t, &first, s.get());
         return Pose2{s->getX(), s->getY(), s->getYaw()};
       };
       // Coarse first (every 5th sample), so that most failing shots fail fast.
-      for (int i = 5; ok && i < n; i += 5) ok = free(at(i));
-      Pose2 prev = cur.pose;
-      for (int i = 1; ok && i <= n; ++i) {
-        const Pose2 p = at(i);
-        ok = free(p);
-        // Backwards when the step points against the heading.
-        const Vec2 d = p.position() - prev.position();
-        rev.push_back(d.dot(Vec2(std::cos(prev.yaw), std::sin(prev.yaw))) < 0.0);
-        tail.push_back(p);
-        prev = p;
+      for (int i = 5; ok && i < n; i += 5) ok = free(at(static_cast<double>(i) / n));
+      if (ok) {
+        // The curve's segments (t where each ends, driven backwards?): every
+        // change of direction is sampled exactly, and each sample's direction
+        // is its segment's.
+        std::vector<std::pair<double, bool>> segments;
+        if (im.rs) {
+          const ob::ReedsSheppStateSpace::ReedsSheppPath& path = im.rs_path;
+          double done = 0.0;
+          for (double piece : path.length_) {
+            if (std::abs(piece) < 1e-12) continue;
+            done += std::abs(piece);
+            segments.push_back({done / path.length(), piece < 0.0});
+          }
+        }
+        if (segments.empty()) segments.push_back({1.0, false});
+        segments.back().first = 1.0;
+        std::vector<double> ts;
+        for (int i = 1; i <= n; ++i) ts.push_back(static_cast<double>(i) / n);
+        for (const auto& seg : segments) ts.push_back(seg.first);
+        std::sort(ts.begin(), ts.end());
+        ts.erase(std::unique(ts.begin(), ts.end(), [](double x, double y) { return y - x < 1e-9; }), ts.end());
+        size_t seg = 0;
+        for (size_t i = 0; ok && i < ts.size(); ++i) {
+          while (seg + 1 < segments.size() && ts[i] > segments[seg].first + 1e-9) ++seg;
+          const Pose2 p = at(ts[i]);
+          ok = free(p);
+          rev.push_back(segments[seg].second);
+          tail.push_back(p);
+        }
       }
       if (ok) {
         goal_node = top.node;

@@ -25,6 +25,9 @@ struct HybridAStarOptions {
   int heading_bins = 72;       ///< 5° each
   double step = 0.3;           ///< [m] arc length of one motion primitive
   int steer_samples = 5;       ///< steering angles from -max to +max
+  /// The fraction of the vehicle's steering limit the paths use: the rest is
+  /// the controller's, to correct errors on the tightest curves.
+  double steer_fraction = 0.85;
   bool allow_reverse = true;
   double reverse_penalty = 2.0;       ///< cost factor of reversing
   double switch_penalty = 2.0;        ///< [m] added at a change of direction
@@ -78,6 +81,7 @@ class HybridAStar {
   HybridAStarOptions options_;
   DistanceField field_;
   CoveringCircles circles_;
+  double planning_steer_ = 0.0;  ///< [rad] the steering limit of the paths
   std::unique_ptr<Impl> impl_;
 };
 

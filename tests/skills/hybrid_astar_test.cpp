@@ -34,7 +34,8 @@ OccupancyGrid2D scene(double w, double h, double res, const std::vector<std::pai
 void expectDrivable(const HybridAStar& planner, const PlanResult& r, const VehicleGeometry& v, double margin) {
   ASSERT_TRUE(r.found()) << toString(r.status) << ": " << r.reason;
   EXPECT_GE(r.min_clearance, margin - 1e-9);
-  const double kmax = 1.0 / v.minTurningRadius();
+  // Paths keep to 85 % of the steering limit (HybridAStarOptions::steer_fraction).
+  const double kmax = std::tan(0.85 * v.max_steer) / v.wheelbase;
   for (size_t i = 1; i < r.path.size(); ++i) {
     const Pose2& a = r.path[i - 1].pose;
     const Pose2& b = r.path[i].pose;
@@ -64,8 +65,8 @@ TEST(HybridAStar, StraightCorridorIsDrivenStraight) {
 }
 
 TEST(HybridAStar, UTurnInADeadEndNeedsReverseOrAWideTurn) {
-  // A 2.2 m wide dead-end corridor: too narrow to turn in one go (R_min is
-  // about 1.17 m), so the robot must reverse at least once.
+  // A 2.2 m wide dead-end corridor: too narrow to turn in one go (the paths'
+  // turning radius is about 1.4 m), so the robot must reverse at least once.
   const OccupancyGrid2D g = scene(10, 2.8, 0.05, {{{0, 0}, {10, 0.3}}, {{0, 2.5}, {10, 2.8}}, {{9.7, 0}, {10, 2.8}}});
   const VehicleGeometry v;
   const HybridAStar planner(g, v);

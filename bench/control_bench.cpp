@@ -1,0 +1,49 @@
+// NMPC solve time at N = 20 (target: median <= 8 ms, 95th percentile <= 15 ms):
+// closed-loop tracking of a 3 m circle at 1 m/s from 0.3 m off it, each
+// solve warm-started from the last, as the controller runs at 10 Hz.
+//
+//   taskset -c 0 build/bench/control_bench --benchmark_repetitions=5
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "skills/control/nmpc.h"
+
+using namespace trolleybot::skills;
+
+namespace {
+
+void BM_NmpcCircle(benchmark::State& st) {
+  const VehicleGeometry v;
+  NmpcOptions o;
+  o.horizon = static_cast<int>(st.range(0));
+  Nmpc nmpc(v, o);
+  const double R = 3.0, w = 1.0 / R;
+  VehicleState s{{0.0, -0.3, 0.0}, 1.0, 0.0};
+  double t = 0.0;
+  int64_t iterations = 0, solves = 0;
+  for (auto _ : st) {
+    std::vector<ReferencePoint> ref;
+    for (int k = 1; k <= o.horizon; ++k) {
+      const double tk = t + k * o.dt;
+      ref.push_back({{R * std::sin(w * tk), R - R * std::cos(w * tk), w * tk}, 1.0});
+    }
+    const NmpcResult r = nmpc.solve(s, ref);
+    iterations += r.iterations;
+    ++solves;
+    // The vehicle moves on (outside the timing would hide nothing: it is cheap).
+    s.pose.x += o.dt * s.speed * std::cos(s.pose.yaw);
+    s.pose.y += o.dt * s.speed * std::sin(s.pose.yaw);
+    s.pose.yaw += o.dt * s.speed * std::tan(s.steer) / v.wheelbase;
+    s.speed = r.command.speed;
+    s.steer = r.command.steer;
+    t += o.dt;
+  }
+  st.counters["ipopt_iterations"] = benchmark::Counter(static_cast<double>(iterations) / std::max<int64_t>(1, solves));
+}
+BENCHMARK(BM_NmpcCircle)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,210 @@
+#include "skills/control/path_follower.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "common/errors.h"
+
+namespace trolleybot::skills {
+
+const char* toString(FollowResult::Status s) {
+  switch (s) {
+    case FollowResult::Status::kFollowing: return "following";
+    case FollowResult::Status::kReached: return "reached";
+    case FollowResult::Status::kOffPath: return "off_path";
+    case FollowResult::Status::kControllerFailed: return "controller_failed";
+    case FollowResult::Status::kStalled: return "stalled";
+  }
+  return "?";
+}
+
+bool PathFollowerOptions::isValid(std::string* why) const {
+  if (max_lateral_accel > 0 && stop_decel > 0 && start_accel > 0 && goal_position_tolerance > 0 && goal_heading_tolerance > 0 &&
+      cusp_tolerance > 0 && max_cross_track > 0)
+    return true;
+  if (why) *why = "every path-follower option must be positive";
+  return false;
+}
+
+PathFollower::PathFollower(const VehicleGeometry& vehicle, const NmpcOptions& nmpc, const PathFollowerOptions& options)
+    : vehicle_(vehicle), options_(options), nmpc_(vehicle, nmpc) {
+  std::string why;
+  if (!options_.isValid(&why)) throw InputError("path follower options", why);
+}
+
+void PathFollower::setPath(const std::vector<PathPose>& path) {
+  path_ = path;
+  segment_ = 0;
+  nearest_ = 0;
+  stalled_ = 0;
+  nmpc_.reset();
+  computeProfile();
+}
+
+void PathFollower::computeProfile() {
+  const size_t n = path_.size();
+  s_.assign(n, 0.0);
+  speed_.assign(n, 0.0);
+  steer_.assign(n, 0.0);
+  segment_end_.clear();
+  if (n == 0) return;
+  for (size_t i = 1; i < n; ++i) s_[i] = s_[i - 1] + (path_[i].pose.position() - path_[i - 1].pose.position()).norm();
+  // Direction segments: a point's flag says how it was reached.
+  for (size_t i = 1; i < n; ++i)
+    if (i + 1 < n && path_[i + 1].reverse != path_[i].reverse) segment_end_.push_back(i);
+  segment_end_.push_back(n - 1);
+  const NmpcOptions& o = nmpc_.options();
+  for (size_t i = 0; i < n; ++i) {
+    const bool rev = i + 1 < n ? path_[i + 1].reverse : path_[i].reverse;
+    double v = rev ? o.max_reverse_speed : o.max_speed;
+    // Curvature from the heading change over the neighbouring points.
+    if (i > 0 && i + 1 < n) {
+      const double ds = s_[i + 1] - s_[i - 1];
+      const double dth = std::atan2(std::sin(path_[i + 1].pose.yaw - path_[i - 1].pose.yaw),
+                                    std::cos(path_[i + 1].pose.yaw - path_[i - 1].pose.yaw));
+      const double kappa = ds > 1e-6 ? std::abs(dth) / ds : 0.0;
+      if (kappa > 1e-6) v = std::min(v, std::sqrt(options_.max_lateral_accel / kappa));
+      // The wheel angle that drives this curvature (signed; reversing
+      // flips the sign of the heading change per metre driven forward).
+      const double signed_kappa = ds > 1e-6 ? dth / ds * (rev ? -1.0 : 1.0) : 0.0;
+      steer_[i] = std::atan(signed_kappa * vehicle_.wheelbase);
+    }
+    speed_[i] = v;
+  }
+  // Stop at the end of every segment: v <= sqrt(2·b·distance to its end).
+  // (The start from rest is in the reference: see update().)
+  size_t seg = 0;
+  for (size_t i = 0; i < n; ++i) {
+    while (seg < segment_end_.size() && segment_end_[seg] < i) ++seg;
+    const size_t end = segment_end_[std::min(seg, segment_end_.size() - 1)];
+    speed_[i] = std::min(speed_[i], std::sqrt(2.0 * options_.stop_decel * std::max(0.0, s_[end] - s_[i])));
+  }
+}
+
+Pose2 PathFollower::poseAt(double s) const {
+  if (path_.empty()) return {};
+  if (s <= s_.front()) return path_.front().pose;
+  if (s >= s_.back()) return path_.back().pose;
+  const size_t j = static_cast<size_t>(std::upper_bound(s_.begin(), s_.end(), s) - s_.begin());
+  const size_t i = j - 1;
+  const double t = s_[j] > s_[i] ? (s - s_[i]) / (s_[j] - s_[i]) : 0.0;
+  const Pose2& a = path_[i].pose;
+  const Pose2& b = path_[j].pose;
+  const double dyaw = std::atan2(std::sin(b.yaw - a.yaw), std::cos(b.yaw - a.yaw));
+  return {a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), a.yaw + t * dyaw};
+}
+
+FollowResult PathFollower::update(const VehicleState& state) {
+  FollowResult r;
+  const NmpcOptions& o = nmpc_.options();
+  if (path_.empty()) {
+    r.status = FollowResult::Status::kReached;
+    r.reason = "no path";
+    return r;
+  }
+  if (!state.pose.isFinite()) {
+    r.status = FollowResult::Status::kControllerFailed;
+    r.reason = "the vehicle state is not finite";
+    return r;
+  }
+  // Project onto the current segment, searching forward from the last projection.
+  const size_t seg_end = segment_end_[segment_];
+  const size_t seg_begin = segment_ == 0 ? 0 : segment_end_[segment_ - 1];
+  nearest_ = std::clamp(nearest_, seg_begin, seg_end);
+  double best = std::numeric_limits<double>::infinity();
+  size_t best_i = nearest_;
+  for (size_t i = nearest_; i <= seg_end; ++i) {
+    const double d = (path_[i].pose.position() - state.pose.position()).norm();
+    if (d < best) {
+      best = d;
+      best_i = i;
+    }
+    if (s_[i] - s_[nearest_] > 3.0) break;  // a window ahead is enough at 10-20 Hz
+  }
+  nearest_ = best_i;
+  r.cross_track = best;
+  r.progress = s_[nearest_];
+  r.remaining = s_.back() - r.progress;
+  const Pose2& end = path_[seg_end].pose;
+  const double to_end = (end.position() - state.pose.position()).norm();
+  const bool last = segment_ + 1 == segment_end_.size();
+  if (last && to_end < options_.goal_position_tolerance &&
+      std::abs(std::atan2(std::sin(end.yaw - state.pose.yaw), std::cos(end.yaw - state.pose.yaw))) <
+          options_.goal_heading_tolerance &&
+      std::abs(state.speed) < 0.05) {
+    r.status = FollowResult::Status::kReached;
+    r.command = {0.0, state.steer};
+    r.remaining = 0.0;
+    return r;
+  }
+  // A change of direction is reached when the vehicle has stopped at it, or
+  // has stopped with its projection at the segment's last point (a cusp
+  // cannot be reached more exactly than the bicycle can move sideways).
+  const bool at_cusp = to_end < options_.cusp_tolerance || (nearest_ + 1 >= seg_end && to_end < 3 * options_.cusp_tolerance);
+  if (!last && at_cusp && std::abs(state.speed) < 0.05) {
+    ++segment_;  // the change of direction: on to the next segment
+    nearest_ = seg_end;
+    nmpc_.reset();
+  }
+  // Stopped at the end of the path but not within the tolerances: the
+  // controller cannot do better from here (a re-plan can).
+  if (last && nearest_ + 1 >= path_.size() && std::abs(state.speed) < 0.02) {
+    if (++stalled_ >= 20) {
+      r.status = FollowResult::Status::kStalled;
+      r.reason = "stopped " + std::to_string(to_end) + " m from the goal, outside the tolerances";
+      r.command = {0.0, state.steer};
+      return r;
+    }
+  } else {
+    stalled_ = 0;
+  }
+  if (best > options_.max_cross_track) {
+    r.status = FollowResult::Status::kOffPath;
+    r.reason = "the vehicle is " + std::to_string(best) + " m from the path";
+    r.command = {0.0, state.steer};
+    return r;
+  }
+  // The reference: N steps along the profile from the projection, stopping
+  // at the segment's end (it is reached at speed 0 and held there).
+  const size_t cur_end = segment_end_[segment_];
+  const bool reverse = cur_end + 1 < path_.size() ? path_[std::min(cur_end, nearest_ + 1)].reverse
+                                                  : path_[std::min(path_.size() - 1, nearest_ + 1)].reverse;
+  // From rest, turn the wheel to the path's angle before moving off (at a
+  // start or a change of direction the path may begin with a full lock the
+  // other way; driving while the wheel turns would leave the path).
+  const size_t ahead = std::min(path_.size() - 1, nearest_ + 2);
+  const double wheel = std::clamp(steer_[ahead], -vehicle_.max_steer, vehicle_.max_steer);
+  if (std::abs(state.speed) < 0.05 && std::abs(wheel - state.steer) > 0.05) {
+    r.command = {0.0, wheel};
+    nmpc_.reset();
+    return r;
+  }
+  // The reference speed starts from the vehicle's own and rises at most at
+  // start_accel: from rest (a start, a change of direction) the controller
+  // has time to turn the wheel before the robot moves on.
+  std::vector<ReferencePoint> ref;
+  double s = s_[nearest_];
+  const double s_end = s_[cur_end];
+  double v = std::abs(state.speed);
+  auto profileAt = [&](double at) {
+    const size_t i = static_cast<size_t>(std::upper_bound(s_.begin(), s_.end(), at) - s_.begin()) - 1;
+    return speed_[std::min(i, path_.size() - 1)];
+  };
+  for (int k = 1; k <= o.horizon; ++k) {
+    v = std::min(v + options_.start_accel * o.dt, std::max(profileAt(s), 0.05));
+    s = std::min(s_end, s + v * o.dt);
+    const double vk = s >= s_end - 1e-9 ? 0.0 : std::min(v, profileAt(s));
+    ref.push_back({poseAt(s), reverse ? -vk : vk});
+  }
+  const NmpcResult c = nmpc_.solve(state, ref);
+  r.controller = c.status;
+  r.command = c.command;
+  if (!c.ok()) {
+    r.status = FollowResult::Status::kControllerFailed;
+    r.reason = c.reason;
+  }
+  return r;
+}
+
+}  // namespace trolleybot::skills

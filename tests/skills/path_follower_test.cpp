@@ -1,0 +1,115 @@
+// The path follower drives the simulated robot along Hybrid A* paths: through
+// a door into the next room, and a turn that needs reversing; the command is
+// applied by the test loop, as the executive will.
+
+#include "skills/control/path_follower.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "hw/sim/floor_grid.h"
+#include "hw/sim/simulator.h"
+#include "hw/sim/world_io.h"
+
+namespace trolleybot::skills {
+namespace {
+
+const char* kTwoRooms = R"(name: two_rooms
+ceiling: {height: 3.0}
+walls:
+  - {from: [0, 0], to: [12, 0]}
+  - {from: [12, 0], to: [12, 6]}
+  - {from: [12, 6], to: [0, 6]}
+  - {from: [0, 6], to: [0, 0]}
+  - {from: [6, 0], to: [6, 2.5]}
+  - {from: [6, 3.5], to: [6, 6]}
+obstacles:
+  - {shape: box, center: [9, 4.5], size: [1.2, 0.8], height: 0.75}
+dock: {pose: [1, 1, 0], radius: 0.8}
+start: [2.0, 3.0, 0.0]
+)";
+
+VehicleGeometry vehicleOf(const hw::sim::BaseOptions& b) {
+  VehicleGeometry v;
+  v.wheelbase = b.wheelbase;
+  v.max_steer = b.max_steer;
+  v.rear_overhang = b.rear_overhang;
+  v.front_overhang = b.front_overhang;
+  v.width = b.width;
+  return v;
+}
+
+struct FollowRun {
+  FollowResult::Status status = FollowResult::Status::kFollowing;
+  double worst_cross_track = 0.0, rms_cross_track = 0.0, seconds = 0.0;
+  Pose2 end;
+  size_t collisions = 0;
+};
+
+/// Plans on the ground truth and follows at the simulator's control rate.
+FollowRun follow(const hw::sim::World& world, const Pose2& goal) {
+  hw::sim::SimOptions so;
+  so.lidar.rows = 8;  // scans are not used here
+  so.lidar.cols = 64;
+  hw::sim::Simulator sim(world, so, 1);
+  const VehicleGeometry v = vehicleOf(so.base);
+  const HybridAStar planner(hw::sim::blockingGrid(world, so.base, 0.05), v);
+  const PlanResult plan = planner.plan(sim.pose(), goal);
+  EXPECT_TRUE(plan.found()) << plan.reason;
+  NmpcOptions no;
+  no.max_speed = so.base.max_speed;
+  no.max_reverse_speed = so.base.max_reverse_speed;
+  no.max_accel = so.base.max_accel;
+  no.max_decel = so.base.max_decel;
+  no.max_steer_rate = so.base.max_steer_rate;
+  PathFollower follower(v, no);
+  follower.setPath(plan.path);
+  FollowRun run{};
+  run.status = FollowResult::Status::kFollowing;
+  double sum_sq = 0.0;
+  int n = 0;
+  const double dt = 1.0 / so.control_rate;
+  for (int i = 0; i < 120 * static_cast<int>(so.control_rate); ++i) {
+    const FollowResult r = follower.update({sim.pose(), sim.speed(), sim.baseState().steer});
+    run.status = r.status;
+    if (r.status != FollowResult::Status::kFollowing) break;
+    sim.command({r.command.speed, r.command.steer});
+    sim.step();
+    run.worst_cross_track = std::max(run.worst_cross_track, r.cross_track);
+    sum_sq += r.cross_track * r.cross_track;
+    ++n;
+    run.seconds += dt;
+  }
+  run.rms_cross_track = n ? std::sqrt(sum_sq / n) : 0.0;
+  run.end = sim.pose();
+  run.collisions = sim.collisions().size();
+  return run;
+}
+
+TEST(PathFollower, DrivesThroughADoorIntoTheNextRoom) {
+  const hw::sim::World w = hw::sim::parseWorldYaml(kTwoRooms, "two_rooms.yaml");
+  const Pose2 goal{9.5, 2.0, 0.0};
+  const FollowRun run = follow(w, goal);
+  EXPECT_EQ(run.status, FollowResult::Status::kReached) << toString(run.status);
+  EXPECT_EQ(run.collisions, 0u);
+  EXPECT_LT((run.end.position() - goal.position()).norm(), 0.2);
+  EXPECT_LT(std::abs(std::remainder(run.end.yaw - goal.yaw, 2 * M_PI)), 0.1);
+  // The cross-track error stays inside the planner's 0.10 m clearance margin.
+  EXPECT_LT(run.worst_cross_track, 0.10);
+  EXPECT_LT(run.rms_cross_track, 0.05);
+}
+
+TEST(PathFollower, FollowsAPathWithAChangeOfDirection) {
+  const hw::sim::World w = hw::sim::parseWorldYaml(kTwoRooms, "two_rooms.yaml");
+  // Turn around in the first room: ends facing back towards the west wall.
+  const Pose2 goal{3.0, 3.0, M_PI};
+  const FollowRun run = follow(w, goal);
+  EXPECT_EQ(run.status, FollowResult::Status::kReached) << toString(run.status);
+  EXPECT_EQ(run.collisions, 0u);
+  EXPECT_LT((run.end.position() - goal.position()).norm(), 0.2);
+  EXPECT_LT(run.worst_cross_track, 0.10);
+}
+
+}  // namespace
+}  // namespace trolleybot::skills
