@@ -6,7 +6,10 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <vector>
 
 #include "skills/control/nmpc.h"
 
@@ -23,13 +26,16 @@ void BM_NmpcCircle(benchmark::State& st) {
   VehicleState s{{0.0, -0.3, 0.0}, 1.0, 0.0};
   double t = 0.0;
   int64_t iterations = 0, solves = 0;
+  std::vector<double> ms;
   for (auto _ : st) {
     std::vector<ReferencePoint> ref;
     for (int k = 1; k <= o.horizon; ++k) {
       const double tk = t + k * o.dt;
       ref.push_back({{R * std::sin(w * tk), R - R * std::cos(w * tk), w * tk}, 1.0});
     }
+    const auto t0 = std::chrono::steady_clock::now();
     const NmpcResult r = nmpc.solve(s, ref);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     iterations += r.iterations;
     ++solves;
     // The vehicle moves on (outside the timing would hide nothing: it is cheap).
@@ -39,6 +45,11 @@ void BM_NmpcCircle(benchmark::State& st) {
     s.speed = r.command.speed;
     s.steer = r.command.steer;
     t += o.dt;
+  }
+  std::sort(ms.begin(), ms.end());
+  if (!ms.empty()) {
+    st.counters["p50_ms"] = ms[ms.size() / 2];
+    st.counters["p95_ms"] = ms[std::min(ms.size() - 1, ms.size() * 95 / 100)];
   }
   st.counters["ipopt_iterations"] = benchmark::Counter(static_cast<double>(iterations) / std::max<int64_t>(1, solves));
 }

@@ -290,6 +290,7 @@ struct Nmpc::Impl {
   Ipopt::SmartPtr<TrackingProblem> problem;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
   bool warm = false;
+  bool solved_once = false;
 };
 
 Nmpc::Nmpc(const VehicleGeometry& vehicle, const NmpcOptions& options)
@@ -306,7 +307,8 @@ Nmpc::Nmpc(const VehicleGeometry& vehicle, const NmpcOptions& options)
   opts->SetStringValue("hessian_approximation", "exact");
   opts->SetNumericValue("tol", 1e-6);
   opts->SetNumericValue("acceptable_tol", 1e-4);
-  opts->SetStringValue("mu_strategy", "adaptive");
+  opts->SetStringValue("mu_strategy", "monotone");
+  opts->SetNumericValue("mu_init", 1e-2);
   opts->SetNumericValue("bound_push", 1e-6);
   opts->SetNumericValue("bound_frac", 1e-6);
   opts->SetIntegerValue("mumps_mem_percent", 5);
@@ -378,7 +380,11 @@ NmpcResult Nmpc::solve(const VehicleState& state, const std::vector<ReferencePoi
     }
   }
   const std::vector<double> start = z;
-  const Ipopt::ApplicationReturnStatus status = impl_->app->OptimizeTNLP(impl_->problem);
+  // The problem's structure never changes: after the first solve, Ipopt
+  // re-optimises it (keeping its symbolic factorisation and set-up).
+  const Ipopt::ApplicationReturnStatus status =
+      impl_->solved_once ? impl_->app->ReOptimizeTNLP(impl_->problem) : impl_->app->OptimizeTNLP(impl_->problem);
+  impl_->solved_once = true;
   const auto stats = impl_->app->Statistics();
   r.iterations = Ipopt::IsValid(stats) ? stats->IterationCount() : 0;
   const bool solved = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
