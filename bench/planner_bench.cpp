@@ -1,0 +1,154 @@
+// Hybrid A* against OMPL's RRT* and BIT* on Reeds–Shepp curves, all with
+// the same footprint clearance check, on random start/goal queries in
+// generated worlds and real floor plans (ground truth). Per world and
+// planner: success over the queries any planner solved, median and 95th
+// percentile planning time, and the path length relative to BIT*'s.
+//
+//   build/bench/planner_bench [--queries N] [--ompl-seconds S] [--data DIR]
+
+#include <ompl/base/spaces/ReedsSheppStateSpace.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "hw/sim/floor_grid.h"
+#include "hw/sim/world_io.h"
+#include "skills/planning/hybrid_astar.h"
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+using namespace trolleybot;
+
+namespace {
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(p * v.size()))];
+}
+
+struct Outcome {
+  bool found = false;
+  double ms = 0.0, length = 0.0;
+};
+
+Outcome runOmpl(const std::string& which, const skills::HybridAStar& checker, const skills::VehicleGeometry& v,
+                const OccupancyGrid2D& grid, const Pose2& a, const Pose2& b, double seconds, double margin) {
+  auto space = std::make_shared<ob::ReedsSheppStateSpace>(v.wheelbase / std::tan(0.85 * v.max_steer));
+  ob::RealVectorBounds bounds(2);
+  bounds.setLow(0, grid.origin.x());
+  bounds.setHigh(0, grid.origin.x() + grid.width * grid.resolution);
+  bounds.setLow(1, grid.origin.y());
+  bounds.setHigh(1, grid.origin.y() + grid.height * grid.resolution);
+  space->setBounds(bounds);
+  og::SimpleSetup ss(space);
+  ss.setStateValidityChecker([&](const ob::State* s) {
+    const auto* se = s->as<ob::SE2StateSpace::StateType>();
+    return checker.footprintClearance({se->getX(), se->getY(), se->getYaw()}) >= margin;
+  });
+  ss.getSpaceInformation()->setStateValidityCheckingResolution(0.1 / space->getMaximumExtent());
+  ob::ScopedState<ob::SE2StateSpace> s(space), g(space);
+  s->setXY(a.x, a.y);
+  s->setYaw(a.yaw);
+  g->setXY(b.x, b.y);
+  g->setYaw(b.yaw);
+  ss.setStartAndGoalStates(s, g, 0.05);
+  if (which == "rrtstar") ss.setPlanner(std::make_shared<og::RRTstar>(ss.getSpaceInformation()));
+  else ss.setPlanner(std::make_shared<og::BITstar>(ss.getSpaceInformation()));
+  const auto t0 = std::chrono::steady_clock::now();
+  const ob::PlannerStatus st = ss.solve(seconds);
+  Outcome o;
+  o.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  o.found = st == ob::PlannerStatus::EXACT_SOLUTION;
+  if (o.found) o.length = ss.getSolutionPath().length();
+  return o;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int queries = 20;
+  double ompl_seconds = 1.0;
+  std::string data = TROLLEYBOT_SHARED_DATA;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--queries")) queries = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--ompl-seconds")) ompl_seconds = std::atof(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--data")) data = argv[i + 1];
+  }
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  ompl::RNG::setSeed(1);
+  std::vector<std::string> worlds{"gen:office?seed=1&trolleys=0", "gen:terminal?seed=1&trolleys=0"};
+  for (const char* plan : {"office_a_furnitures.png", "lab_ipa_furnitures.png"}) {
+    const std::string p = data + "/floorplans/ipa/" + plan;
+    if (std::filesystem::exists(p)) worlds.push_back(p + "?resolution=0.05");
+  }
+  const hw::sim::BaseOptions base;
+  skills::VehicleGeometry v;
+  v.wheelbase = base.wheelbase;
+  v.max_steer = base.max_steer;
+  v.rear_overhang = base.rear_overhang;
+  v.front_overhang = base.front_overhang;
+  v.width = base.width;
+  const skills::HybridAStarOptions hopt;
+  std::printf("%-40s %-12s %8s %10s %10s %12s\n", "world", "planner", "success", "median ms", "p95 ms", "len / BIT*");
+  for (const std::string& spec : worlds) {
+    const hw::sim::World world = hw::sim::loadWorld(spec);
+    const OccupancyGrid2D grid = hw::sim::blockingGrid(world, base, 0.05, false);
+    const skills::HybridAStar astar(grid, v, hopt);
+    // Random valid queries, the same for every planner (seeded).
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> ux(world.bounds_min.x(), world.bounds_max.x()),
+        uy(world.bounds_min.y(), world.bounds_max.y()), uyaw(-M_PI, M_PI);
+    auto sample = [&] {
+      for (;;) {
+        const Pose2 p{ux(rng), uy(rng), uyaw(rng)};
+        if (astar.footprintClearance(p) >= hopt.clearance_margin + 0.1) return p;
+      }
+    };
+    std::vector<std::pair<Pose2, Pose2>> qs;
+    while (static_cast<int>(qs.size()) < queries) {
+      const Pose2 a = sample(), b = sample();
+      if ((a.position() - b.position()).norm() > 3.0) qs.push_back({a, b});
+    }
+    std::vector<Outcome> ha, rrt, bit;
+    for (const auto& [a, b] : qs) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const skills::PlanResult r = astar.plan(a, b);
+      ha.push_back({r.found(), std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(),
+                    r.length});
+      rrt.push_back(runOmpl("rrtstar", astar, v, grid, a, b, ompl_seconds, hopt.clearance_margin));
+      bit.push_back(runOmpl("bitstar", astar, v, grid, a, b, ompl_seconds, hopt.clearance_margin));
+      std::fflush(stdout);
+    }
+    // Feasible: some planner found a path.
+    int feasible = 0;
+    for (int i = 0; i < queries; ++i) feasible += ha[i].found || rrt[i].found || bit[i].found;
+    for (const auto& [name, out] : std::vector<std::pair<std::string, std::vector<Outcome>*>>{
+             {"hybrid_astar", &ha}, {"rrtstar", &rrt}, {"bitstar", &bit}}) {
+      int ok = 0;
+      std::vector<double> ms, ratio;
+      for (int i = 0; i < queries; ++i) {
+        ms.push_back((*out)[i].ms);
+        if (!(*out)[i].found) continue;
+        ++ok;
+        if (bit[i].found) ratio.push_back((*out)[i].length / bit[i].length);
+      }
+      char succ[32];
+      std::snprintf(succ, sizeof succ, "%d/%d", ok, feasible);
+      std::printf("%-40s %-12s %8s %10.1f %10.1f %12.3f\n", std::filesystem::path(spec).filename().string().substr(0, 40).c_str(),
+                  name.c_str(), succ, percentile(ms, 0.5), percentile(ms, 0.95), percentile(ratio, 0.5));
+    }
+  }
+  return 0;
+}
