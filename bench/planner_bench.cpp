@@ -25,6 +25,7 @@
 #include "hw/sim/floor_grid.h"
 #include "hw/sim/world_io.h"
 #include "skills/planning/hybrid_astar.h"
+#include "skills/planning/path_cost_oracle.h"
 
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
@@ -64,8 +65,10 @@ Outcome runOmpl(const std::string& which, const skills::HybridAStar& checker, co
   g->setXY(b.x, b.y);
   g->setYaw(b.yaw);
   ss.setStartAndGoalStates(s, g, 0.05);
-  if (which == "rrtstar") ss.setPlanner(std::make_shared<og::RRTstar>(ss.getSpaceInformation()));
-  else ss.setPlanner(std::make_shared<og::BITstar>(ss.getSpaceInformation()));
+  if (which == "rrtstar")
+    ss.setPlanner(std::make_shared<og::RRTstar>(ss.getSpaceInformation()));
+  else
+    ss.setPlanner(std::make_shared<og::BITstar>(ss.getSpaceInformation()));
   const auto t0 = std::chrono::steady_clock::now();
   const ob::PlannerStatus st = ss.solve(seconds);
   Outcome o;
@@ -131,6 +134,32 @@ int main(int argc, char** argv) {
       bit.push_back(runOmpl("bitstar", astar, v, grid, a, b, ompl_seconds, hopt.clearance_margin));
       std::fflush(stdout);
     }
+    // The path-cost oracle on the same queries: its length over Hybrid A*'s.
+    skills::PathCostOracle oracle(v);
+    oracle.setGrid(grid);
+    std::vector<double> oracle_ratio;
+    for (int i = 0; i < queries; ++i) {
+      if (!ha[i].found) continue;
+      const std::vector<double> c = oracle.costMatrix({qs[i].first.position(), qs[i].second.position()});
+      if (std::isfinite(c[1])) oracle_ratio.push_back(c[1] / ha[i].length);
+    }
+    // 50 targets: a cold matrix, then the same targets again (cached rows).
+    std::vector<Vec2> targets;
+    for (int i = 0; i < 50; ++i) targets.push_back(sample().position());
+    skills::PathCostOracle timed(v);
+    timed.setGrid(grid);
+    const auto c0 = std::chrono::steady_clock::now();
+    timed.costMatrix(targets);
+    const auto c1 = std::chrono::steady_clock::now();
+    timed.costMatrix(targets);
+    const auto c2 = std::chrono::steady_clock::now();
+    std::printf(
+        "%-40s %-12s oracle / Hybrid A* length: median %.3f, min %.3f, max %.3f; 50 targets: cold %.1f ms, cached %.2f "
+        "ms\n",
+        std::filesystem::path(spec).filename().string().substr(0, 40).c_str(), "oracle", percentile(oracle_ratio, 0.5),
+        percentile(oracle_ratio, 0.0), percentile(oracle_ratio, 0.999),
+        std::chrono::duration<double, std::milli>(c1 - c0).count(),
+        std::chrono::duration<double, std::milli>(c2 - c1).count());
     // Feasible: some planner found a path.
     int feasible = 0;
     for (int i = 0; i < queries; ++i) feasible += ha[i].found || rrt[i].found || bit[i].found;
@@ -146,8 +175,9 @@ int main(int argc, char** argv) {
       }
       char succ[32];
       std::snprintf(succ, sizeof succ, "%d/%d", ok, feasible);
-      std::printf("%-40s %-12s %8s %10.1f %10.1f %12.3f\n", std::filesystem::path(spec).filename().string().substr(0, 40).c_str(),
-                  name.c_str(), succ, percentile(ms, 0.5), percentile(ms, 0.95), percentile(ratio, 0.5));
+      std::printf("%-40s %-12s %8s %10.1f %10.1f %12.3f\n",
+                  std::filesystem::path(spec).filename().string().substr(0, 40).c_str(), name.c_str(), succ,
+                  percentile(ms, 0.5), percentile(ms, 0.95), percentile(ratio, 0.5));
     }
   }
   return 0;

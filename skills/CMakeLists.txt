@@ -5,6 +5,7 @@ add_library(trolleybot_skills
   tsplib_sop.cpp
   planning/distance_field.cpp
   planning/hybrid_astar.cpp
+  planning/path_cost_oracle.cpp
   planning/vehicle.cpp
   control/nmpc.cpp
   control/path_follower.cpp)

@@ -352,6 +352,8 @@ World loadUnchecked(const std::string& spec) {
     head = spec.substr(0, q);
     query = spec.substr(q + 1);
   }
+  std::error_code ec;
+  if (std::filesystem::is_directory(head, ec)) throw InputError(head, "is a directory, not a world file");
   std::map<std::string, std::string> params;
   std::stringstream qs(query);
   for (std::string kv; std::getline(qs, kv, '&');) {

@@ -192,7 +192,8 @@ class TrackingProblem : public Ipopt::TNLP {
     const double dt = o_.dt, L = veh_.wheelbase;
     int e = 0;
     auto put = [&](int r, int c, double v) {
-      if (val) val[e] = v;
+      if (val)
+        val[e] = v;
       else {
         rows[e] = r;
         cols[e] = c;
@@ -414,7 +415,8 @@ NmpcResult Nmpc::solve(const VehicleState& state, const std::vector<ReferencePoi
   r.status = solved ? NmpcResult::Status::kSolved : NmpcResult::Status::kIterationLimit;
   r.cost = pb.cost;
   for (int k = 0; k <= N; ++k)
-    r.predicted.push_back({{z[pb.X(k, 0)], z[pb.X(k, 1)], wrapAngle(z[pb.X(k, 2)])}, z[pb.X(k, 3)],
+    r.predicted.push_back({{z[pb.X(k, 0)], z[pb.X(k, 1)], wrapAngle(z[pb.X(k, 2)])},
+                           z[pb.X(k, 3)],
                            k < N ? z[pb.U(k, 1)] : z[pb.U(N - 1, 1)]});
   r.command = {z[pb.X(1, 3)], z[pb.U(0, 1)]};
   impl_->warm = true;

@@ -19,20 +19,20 @@
 namespace trolleybot::skills {
 
 struct NmpcOptions {
-  int horizon = 20;                   ///< N
-  double dt = 0.1;                    ///< [s]
-  double max_speed = 1.5;             ///< [m/s]
-  double max_reverse_speed = 0.5;     ///< [m/s]
-  double max_accel = 1.0;             ///< [m/s²]
-  double max_decel = 2.0;             ///< [m/s²]
-  double max_steer_rate = 86.0 * M_PI / 180.0;  ///< [rad/s]
-  double w_position = 10.0;           ///< per m² of position error
-  double w_heading = 2.0;             ///< per rad²
-  double w_speed = 1.0;               ///< per (m/s)²
-  double w_accel = 0.1, w_steer = 0.1;             ///< input costs
-  double w_accel_rate = 0.5, w_steer_rate = 1.0;   ///< input-rate costs (per unit²/step)
-  double terminal_factor = 5.0;       ///< weight of the last state's tracking terms
-  int max_iterations = 50;            ///< Ipopt's iteration limit
+  int horizon = 20;                               ///< N
+  double dt = 0.1;                                ///< [s]
+  double max_speed = 1.5;                         ///< [m/s]
+  double max_reverse_speed = 0.5;                 ///< [m/s]
+  double max_accel = 1.0;                         ///< [m/s²]
+  double max_decel = 2.0;                         ///< [m/s²]
+  double max_steer_rate = 86.0 * M_PI / 180.0;    ///< [rad/s]
+  double w_position = 10.0;                       ///< per m² of position error
+  double w_heading = 2.0;                         ///< per rad²
+  double w_speed = 1.0;                           ///< per (m/s)²
+  double w_accel = 0.1, w_steer = 0.1;            ///< input costs
+  double w_accel_rate = 0.5, w_steer_rate = 1.0;  ///< input-rate costs (per unit²/step)
+  double terminal_factor = 5.0;                   ///< weight of the last state's tracking terms
+  int max_iterations = 50;                        ///< Ipopt's iteration limit
   bool isValid(std::string* why) const;
 };
 
@@ -57,7 +57,7 @@ struct NmpcResult {
   enum class Status { kSolved, kIterationLimit, kFailed };
   Status status = Status::kFailed;
   std::string reason;
-  ControlCommand command;           ///< always safe: a brake when the solve failed
+  ControlCommand command;               ///< always safe: a brake when the solve failed
   std::vector<VehicleState> predicted;  ///< x_0..x_N when solved
   int iterations = 0;
   double cost = 0.0;

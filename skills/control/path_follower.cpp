@@ -20,8 +20,8 @@ const char* toString(FollowResult::Status s) {
 }
 
 bool PathFollowerOptions::isValid(std::string* why) const {
-  if (max_lateral_accel > 0 && stop_decel > 0 && start_accel > 0 && goal_position_tolerance > 0 && goal_heading_tolerance > 0 &&
-      cusp_tolerance > 0 && max_cross_track > 0)
+  if (max_lateral_accel > 0 && stop_decel > 0 && start_accel > 0 && goal_position_tolerance > 0 &&
+      goal_heading_tolerance > 0 && cusp_tolerance > 0 && max_cross_track > 0)
     return true;
   if (why) *why = "every path-follower option must be positive";
   return false;
@@ -141,7 +141,8 @@ FollowResult PathFollower::update(const VehicleState& state) {
   // A change of direction is reached when the vehicle has stopped at it, or
   // has stopped with its projection at the segment's last point (a cusp
   // cannot be reached more exactly than the bicycle can move sideways).
-  const bool at_cusp = to_end < options_.cusp_tolerance || (nearest_ + 1 >= seg_end && to_end < 3 * options_.cusp_tolerance);
+  const bool at_cusp =
+      to_end < options_.cusp_tolerance || (nearest_ + 1 >= seg_end && to_end < 3 * options_.cusp_tolerance);
   if (!last && at_cusp && std::abs(state.speed) < 0.05) {
     ++segment_;  // the change of direction: on to the next segment
     nearest_ = seg_end;

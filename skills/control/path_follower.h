@@ -15,13 +15,13 @@
 namespace trolleybot::skills {
 
 struct PathFollowerOptions {
-  double max_lateral_accel = 0.5;    ///< [m/s²] curve speed: v <= sqrt(a_lat / |κ|)
-  double stop_decel = 0.8;           ///< [m/s²] the profile's braking towards a stop
-  double start_accel = 0.5;          ///< [m/s²] the profile's start from rest
+  double max_lateral_accel = 0.5;        ///< [m/s²] curve speed: v <= sqrt(a_lat / |κ|)
+  double stop_decel = 0.8;               ///< [m/s²] the profile's braking towards a stop
+  double start_accel = 0.5;              ///< [m/s²] the profile's start from rest
   double goal_position_tolerance = 0.2;  ///< [m]
   double goal_heading_tolerance = 0.1;   ///< [rad]
-  double cusp_tolerance = 0.15;      ///< [m] a change of direction counts as reached within this
-  double max_cross_track = 0.5;      ///< [m] farther from the path is kOffPath (re-plan)
+  double cusp_tolerance = 0.15;          ///< [m] a change of direction counts as reached within this
+  double max_cross_track = 0.5;          ///< [m] farther from the path is kOffPath (re-plan)
   bool isValid(std::string* why) const;
 };
 
@@ -30,10 +30,10 @@ struct FollowResult {
   /// the caller to re-plan.
   enum class Status { kFollowing, kReached, kOffPath, kStalled, kControllerFailed };
   Status status = Status::kFollowing;
-  ControlCommand command;   ///< always finite; a stop when reached, a brake on a failure
-  double progress = 0.0;    ///< [m] along the path
-  double remaining = 0.0;   ///< [m] to the goal
-  double cross_track = 0.0; ///< [m] distance from the path
+  ControlCommand command;    ///< always finite; a stop when reached, a brake on a failure
+  double progress = 0.0;     ///< [m] along the path
+  double remaining = 0.0;    ///< [m] to the goal
+  double cross_track = 0.0;  ///< [m] distance from the path
   NmpcResult::Status controller = NmpcResult::Status::kSolved;
   std::string reason;
 };
@@ -59,10 +59,10 @@ class PathFollower {
   Nmpc nmpc_;
   std::vector<PathPose> path_;
   std::vector<double> s_, speed_, steer_;  ///< per path point: arc length, profile speed, wheel angle
-  std::vector<size_t> segment_end_;   ///< index of the last point of each direction segment
-  size_t segment_ = 0;                ///< the segment being driven
-  size_t nearest_ = 0;                ///< last projection (searched forward from here)
-  int stalled_ = 0;                   ///< updates stopped at the end outside the tolerances
+  std::vector<size_t> segment_end_;        ///< index of the last point of each direction segment
+  size_t segment_ = 0;                     ///< the segment being driven
+  size_t nearest_ = 0;                     ///< last projection (searched forward from here)
+  int stalled_ = 0;                        ///< updates stopped at the end outside the tolerances
 };
 
 }  // namespace trolleybot::skills

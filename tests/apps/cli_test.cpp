@@ -322,7 +322,8 @@ TEST(Cli, MalformedCommandLinesAreOneErrorLine) {
                      "--set sim.lidar.rows=abc: key 'sim.lidar.rows': expected an integer");
   expectOneErrorLine(run("sim rendr gen:office"), "trolleybot sim rendr", "did you mean 'render'");
   expectOneErrorLine(run("eval segmentation --worlds ''"), "trolleybot eval segmentation", "names no world");
-  expectOneErrorLine(run("sim render /tmp -o " + png), "trolleybot sim render", "unknown world source");
+  expectOneErrorLine(run("sim render /tmp -o " + png), "trolleybot sim render",
+                     "/tmp: is a directory, not a world file");
   expectOneErrorLine(run("sim render gen:office -o " + png + " --params /tmp"), "trolleybot sim render",
                      "/tmp: is a directory");
   expectOneErrorLine(run("tsp solve /tmp"), "trolleybot tsp solve", "/tmp: is a directory");

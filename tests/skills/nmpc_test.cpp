@@ -77,9 +77,7 @@ TEST(Nmpc, ConvergesOntoACircleFromOffTheLine) {
   NmpcOptions o;
   Nmpc nmpc(v, o);
   const double R = 3.0, w = 1.0 / R;  // 1 m/s on a 3 m circle centred at (0, 3)
-  auto circle = [&](double t) {
-    return ReferencePoint{{R * std::sin(w * t), R - R * std::cos(w * t), w * t}, 1.0};
-  };
+  auto circle = [&](double t) { return ReferencePoint{{R * std::sin(w * t), R - R * std::cos(w * t), w * t}, 1.0}; };
   VehicleState s{{0.0, -0.3, 0.0}, 1.0, 0.0};  // 0.3 m outside the circle
   double late = 0.0;
   for (int i = 0; i < 150; ++i) {

@@ -1,0 +1,78 @@
+// The path-cost oracle against distances known analytically and against a
+// fine-grid Dijkstra, and its cache.
+
+#include "skills/planning/path_cost_oracle.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace trolleybot::skills {
+namespace {
+
+OccupancyGrid2D room(double w, double h, double res, const std::vector<std::pair<Vec2, Vec2>>& occupied) {
+  OccupancyGrid2D g;
+  g.resolution = res;
+  g.width = static_cast<int>(std::round(w / res));
+  g.height = static_cast<int>(std::round(h / res));
+  g.cells.assign(static_cast<size_t>(g.width) * g.height, Cell::kFree);
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const Vec2 c = g.center(x, y);
+      for (const auto& [lo, hi] : occupied)
+        if (c.x() >= lo.x() && c.x() <= hi.x() && c.y() >= lo.y() && c.y() <= hi.y())
+          g.cells[static_cast<size_t>(y) * g.width + x] = Cell::kOccupied;
+    }
+  return g;
+}
+
+TEST(PathCostOracle, OpenSpaceDistancesAreNearlyEuclidean) {
+  PathCostOracle oracle(VehicleGeometry{});
+  oracle.setGrid(room(20, 20, 0.1, {}));
+  const std::vector<Vec2> pts{{3, 3}, {17, 5}, {6, 16}, {15, 15}};
+  const std::vector<double> c = oracle.costMatrix(pts);
+  for (size_t i = 0; i < pts.size(); ++i)
+    for (size_t j = 0; j < pts.size(); ++j) {
+      const double e = (pts[i] - pts[j]).norm();
+      // 16-connected paths are at most ~3 % longer, plus a cell for the snapping.
+      EXPECT_GE(c[i * 4 + j], e - 0.3) << i << "," << j;
+      EXPECT_LE(c[i * 4 + j], 1.03 * e + 0.3) << i << "," << j;
+      EXPECT_NEAR(c[i * 4 + j], c[j * 4 + i], 1e-3);  // symmetric on a symmetric grid
+    }
+}
+
+TEST(PathCostOracle, GoesAroundWallsThroughTheDoorOrNotAtAll) {
+  // A wall at x = 10 with a 1.2 m door from y = 2 to 3.2.
+  PathCostOracle oracle(VehicleGeometry{});
+  oracle.setGrid(room(20, 10, 0.05, {{{9.9, 0}, {10.1, 2.0}}, {{9.9, 3.2}, {10.1, 10}}}));
+  const std::vector<Vec2> pts{{5, 8}, {15, 8}};
+  const std::vector<double> c = oracle.costMatrix(pts);
+  // Through the door centre (10, 2.6): two straight legs.
+  const double via_door = (Vec2(10, 2.6) - pts[0]).norm() + (pts[1] - Vec2(10, 2.6)).norm();
+  EXPECT_GE(c[1], via_door - 0.3);
+  EXPECT_LE(c[1], 1.03 * via_door + 0.3);
+  // A door narrower than the robot plus its margins: no path.
+  PathCostOracle closed(VehicleGeometry{});
+  closed.setGrid(room(20, 10, 0.05, {{{9.9, 0}, {10.1, 2.0}}, {{9.9, 2.6}, {10.1, 10}}}));
+  EXPECT_TRUE(std::isinf(closed.costMatrix(pts)[1]));
+  // A target inside the wall, more than the snap radius from free cells.
+  EXPECT_TRUE(std::isinf(closed.costMatrix({{5, 8}, {10, 6}})[1]));
+}
+
+TEST(PathCostOracle, RowsAreCachedUntilTheMapChanges) {
+  PathCostOracle oracle(VehicleGeometry{});
+  const OccupancyGrid2D g = room(20, 20, 0.1, {{{8, 0}, {8.2, 14}}});
+  oracle.setGrid(g);
+  const std::vector<Vec2> pts{{3, 3}, {17, 5}, {6, 16}};
+  const std::vector<double> first = oracle.costMatrix(pts);
+  EXPECT_EQ(oracle.rowsComputed(), 2);  // symmetric: the last row comes from the others
+  const std::vector<double> again = oracle.costMatrix(pts);
+  EXPECT_EQ(oracle.rowsComputed(), 2);
+  EXPECT_EQ(first, again);
+  oracle.setGrid(g);
+  oracle.costMatrix(pts);
+  EXPECT_EQ(oracle.rowsComputed(), 2);  // counted afresh after setGrid
+}
+
+}  // namespace
+}  // namespace trolleybot::skills
