@@ -20,6 +20,15 @@ class DistanceField {
   /// half a cell, bilinear between cell centres); 0 inside a blocked cell or
   /// outside the grid.
   double clearance(const Vec2& p) const;
+  /// A lower bound on clearance(p), from the nearest cell centre (the field
+  /// is 1-Lipschitz: it changes by at most half a cell diagonal from there);
+  /// what the search checks, several times faster.
+  double clearanceLowerBound(const Vec2& p) const {
+    const double fx = (p.x() - origin_.x()) / res_, fy = (p.y() - origin_.y()) / res_;
+    if (!(fx >= 0.0 && fy >= 0.0 && fx < width_ && fy < height_)) return 0.0;
+    const size_t i = static_cast<size_t>(fy) * width_ + static_cast<size_t>(fx);
+    return blocked_[i] ? 0.0 : dist_[i] - 0.7072 * res_;
+  }
   /// [m] at a cell's centre.
   double cellClearance(int ix, int iy) const { return dist_[static_cast<size_t>(iy) * width_ + ix]; }
   bool blocked(int ix, int iy) const { return blocked_[static_cast<size_t>(iy) * width_ + ix] != 0; }

@@ -49,7 +49,12 @@ bool HybridAStarOptions::isValid(std::string* why) const {
 
 namespace {
 
-double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+double wrap(double a) {
+  // Angles here are never more than a few turns off: cheaper than atan2.
+  while (a > M_PI) a -= 2 * M_PI;
+  while (a <= -M_PI) a += 2 * M_PI;
+  return a;
+}
 
 /// Drives the bicycle along an arc of length `s` (negative: backwards) with
 /// curvature `kappa` from `p`.
@@ -144,7 +149,20 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal) const {
   PlanResult r;
   Impl& im = *impl_;
   const double margin = options_.clearance_margin;
-  auto free = [&](const Pose2& p) { return footprintClearance(p) >= margin; };
+  // The search's check, circle by circle, stopping at the first that fails:
+  // the nearest cell's bound decides unless it falls within one cell
+  // diagonal of the need, where the exact (interpolated) clearance decides.
+  const double need = margin + circles_.radius, band = 1.4143 * field_.resolution();
+  auto free = [&](const Pose2& p) {
+    const double c = std::cos(p.yaw), s = std::sin(p.yaw);
+    for (double off : circles_.offsets) {
+      const Vec2 q(p.x + off * c, p.y + off * s);
+      const double lower = field_.clearanceLowerBound(q);
+      if (lower >= need) continue;
+      if (lower + band < need || field_.clearance(q) < need) return false;
+    }
+    return true;
+  };
   if (!start.isFinite() || !goal.isFinite()) {
     r.reason = "the start or the goal is not a finite pose";
     return r;
@@ -212,10 +230,16 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal) const {
     b->setYaw(to.yaw);
     return im.analytic_space->distance(a.get(), b.get());
   };
+  // The Reeds–Shepp length (4-5 µs a call, the search's largest cost) only
+  // matters near the goal: farther, the obstacle-aware 2D distance exceeds
+  // it, and both are lower bounds, so skipping it there keeps the heuristic
+  // admissible.
+  const double rs_radius = options_.analytic_heuristic_radius;
   auto heuristic = [&](const Pose2& p) {
     int x = 0, y = 0;
     const double d2 = cellOf(p.position(), &x, &y) ? h2d[y * im.hw + x] : inf;
-    return options_.heuristic_weight * std::max(analyticLength(p, goal), d2);
+    const double rs = d2 < rs_radius ? analyticLength(p, goal) : 0.0;
+    return options_.heuristic_weight * std::max(rs, d2);
   };
 
   std::vector<Node> nodes;

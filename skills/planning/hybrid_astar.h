@@ -39,6 +39,9 @@ struct HybridAStarOptions {
   /// f = g + w·h: w > 1 trades optimality (paths at most w times the best
   /// under the heuristic's model) for far fewer expansions (weighted A*).
   double heuristic_weight = 1.0;
+  /// [m] within this 2D distance of the goal the heuristic also takes the
+  /// Reeds–Shepp length (farther it only costs time: 0 never, ∞ always).
+  double analytic_heuristic_radius = 8.0;
   int64_t max_expansions = 200000;  ///< the budget (deterministic)
   bool isValid(std::string* why) const;
 };

@@ -96,7 +96,8 @@ const std::vector<float>& PathCostOracle::row(int source, const std::vector<int>
         const bool long_x = std::abs(dx[k]) == 2;
         const int sx = long_x ? dx[k] / 2 : 0, sy = long_x ? 0 : dy[k] / 2;
         const int ax = x + sx, ay = y + sy, bx = x + sx + (long_x ? 0 : dx[k]), by = y + sy + (long_x ? dy[k] : 0);
-        if (!passable_[static_cast<size_t>(ay) * width_ + ax] || !passable_[static_cast<size_t>(by) * width_ + bx]) continue;
+        if (!passable_[static_cast<size_t>(ay) * width_ + ax] || !passable_[static_cast<size_t>(by) * width_ + bx])
+          continue;
       }
       const float nd = d + static_cast<float>(res * std::hypot(dx[k], dy[k]));
       if (nd < dist[j]) {

@@ -17,9 +17,9 @@
 namespace trolleybot::skills {
 
 struct PathCostOptions {
-  double resolution = 0.2;        ///< [m] of the oracle's grid
-  double clearance_margin = 0.10; ///< [m] as the planner's
-  double snap_radius = 1.0;       ///< [m] a target off the passable cells is moved to the nearest within this
+  double resolution = 0.2;         ///< [m] of the oracle's grid
+  double clearance_margin = 0.10;  ///< [m] as the planner's
+  double snap_radius = 1.0;        ///< [m] a target off the passable cells is moved to the nearest within this
   bool unknown_blocks = true;
 };
 
