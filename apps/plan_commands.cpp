@@ -6,6 +6,7 @@
 #include "apps/cli_args.h"
 #include "apps/params.h"
 #include "common/text.h"
+#include "eval/robot_geometry.h"
 #include "hw/sim/floor_grid.h"
 #include "hw/sim/render.h"
 #include "hw/sim/world_io.h"
@@ -14,16 +15,6 @@
 namespace trolleybot::apps {
 
 namespace {
-
-skills::VehicleGeometry vehicleOf(const hw::sim::BaseOptions& b) {
-  skills::VehicleGeometry v;
-  v.wheelbase = b.wheelbase;
-  v.max_steer = b.max_steer;
-  v.rear_overhang = b.rear_overhang;
-  v.front_overhang = b.front_overhang;
-  v.width = b.width;
-  return v;
-}
 
 int plan(const CliArgs& a) {
   const Params p = loadParams(a.get("--params"), a.all("--set"));
@@ -42,7 +33,7 @@ int plan(const CliArgs& a) {
   o.allow_reverse = !a.flag("--no-reverse");
   o.heuristic_weight = a.getDouble("--weight", o.heuristic_weight, 1.0, 10.0);
   const OccupancyGrid2D grid = hw::sim::blockingGrid(world, p.sim.base, 0.05);
-  const skills::HybridAStar astar(grid, vehicleOf(p.sim.base), o);
+  const skills::HybridAStar astar(grid, eval::vehicleGeometryOf(p.sim.base), o);
   const auto t0 = std::chrono::steady_clock::now();
   const skills::PlanResult r = astar.plan(from, to);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -11,6 +11,6 @@ add_executable(control_bench control_bench.cpp)
 target_link_libraries(control_bench PRIVATE trolleybot_skills benchmark::benchmark)
 
 add_executable(planner_bench planner_bench.cpp)
-target_link_libraries(planner_bench PRIVATE trolleybot_skills trolleybot_sim ${OMPL_LIBRARIES})
+target_link_libraries(planner_bench PRIVATE trolleybot_eval trolleybot_skills trolleybot_sim ${OMPL_LIBRARIES})
 target_include_directories(planner_bench SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_compile_definitions(planner_bench PRIVATE TROLLEYBOT_SHARED_DATA="${TROLLEYBOT_SHARED_DATA}")

@@ -2,6 +2,6 @@
 # never by the product code (the layering test checks it).
 add_library(trolleybot_eval segmentation_eval.cpp)
 target_link_libraries(trolleybot_eval
-  PUBLIC trolleybot_world_model trolleybot_sim trolleybot_common
+  PUBLIC trolleybot_world_model trolleybot_skills trolleybot_sim trolleybot_common
   PRIVATE ${OpenCV_LIBS})
 target_include_directories(trolleybot_eval SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -69,7 +69,7 @@ trolleybot_test(skills_test
 # The path follower drives the simulator: a skills test that needs hw/sim.
 trolleybot_test(control_test
   SOURCES skills/path_follower_test.cpp
-  LIBS trolleybot_skills trolleybot_sim)
+  LIBS trolleybot_skills trolleybot_eval trolleybot_sim)
 
 trolleybot_test(bt_test
   SOURCES bt/controls_test.cpp bt/decorators_test.cpp bt/blackboard_script_test.cpp bt/xml_loading_test.cpp

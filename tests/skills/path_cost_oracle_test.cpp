@@ -7,28 +7,16 @@
 
 #include <cmath>
 
+#include "grid_scenes.h"
+
 namespace trolleybot::skills {
 namespace {
 
-OccupancyGrid2D room(double w, double h, double res, const std::vector<std::pair<Vec2, Vec2>>& occupied) {
-  OccupancyGrid2D g;
-  g.resolution = res;
-  g.width = static_cast<int>(std::round(w / res));
-  g.height = static_cast<int>(std::round(h / res));
-  g.cells.assign(static_cast<size_t>(g.width) * g.height, Cell::kFree);
-  for (int y = 0; y < g.height; ++y)
-    for (int x = 0; x < g.width; ++x) {
-      const Vec2 c = g.center(x, y);
-      for (const auto& [lo, hi] : occupied)
-        if (c.x() >= lo.x() && c.x() <= hi.x() && c.y() >= lo.y() && c.y() <= hi.y())
-          g.cells[static_cast<size_t>(y) * g.width + x] = Cell::kOccupied;
-    }
-  return g;
-}
+using testing::scene;
 
 TEST(PathCostOracle, OpenSpaceDistancesAreNearlyEuclidean) {
   PathCostOracle oracle(VehicleGeometry{});
-  oracle.setGrid(room(20, 20, 0.1, {}));
+  oracle.setGrid(scene(20, 20, 0.1, {}));
   const std::vector<Vec2> pts{{3, 3}, {17, 5}, {6, 16}, {15, 15}};
   const std::vector<double> c = oracle.costMatrix(pts);
   for (size_t i = 0; i < pts.size(); ++i)
@@ -44,7 +32,7 @@ TEST(PathCostOracle, OpenSpaceDistancesAreNearlyEuclidean) {
 TEST(PathCostOracle, GoesAroundWallsThroughTheDoorOrNotAtAll) {
   // A wall at x = 10 with a 1.2 m door from y = 2 to 3.2.
   PathCostOracle oracle(VehicleGeometry{});
-  oracle.setGrid(room(20, 10, 0.05, {{{9.9, 0}, {10.1, 2.0}}, {{9.9, 3.2}, {10.1, 10}}}));
+  oracle.setGrid(scene(20, 10, 0.05, {{{9.9, 0}, {10.1, 2.0}}, {{9.9, 3.2}, {10.1, 10}}}));
   const std::vector<Vec2> pts{{5, 8}, {15, 8}};
   const std::vector<double> c = oracle.costMatrix(pts);
   // Through the door centre (10, 2.6): two straight legs.
@@ -53,7 +41,7 @@ TEST(PathCostOracle, GoesAroundWallsThroughTheDoorOrNotAtAll) {
   EXPECT_LE(c[1], 1.03 * via_door + 0.3);
   // A door narrower than the robot plus its margins: no path.
   PathCostOracle closed(VehicleGeometry{});
-  closed.setGrid(room(20, 10, 0.05, {{{9.9, 0}, {10.1, 2.0}}, {{9.9, 2.6}, {10.1, 10}}}));
+  closed.setGrid(scene(20, 10, 0.05, {{{9.9, 0}, {10.1, 2.0}}, {{9.9, 2.6}, {10.1, 10}}}));
   EXPECT_TRUE(std::isinf(closed.costMatrix(pts)[1]));
   // A target inside the wall, more than the snap radius from free cells.
   EXPECT_TRUE(std::isinf(closed.costMatrix({{5, 8}, {10, 6}})[1]));
@@ -61,7 +49,7 @@ TEST(PathCostOracle, GoesAroundWallsThroughTheDoorOrNotAtAll) {
 
 TEST(PathCostOracle, RowsAreCachedUntilTheMapChanges) {
   PathCostOracle oracle(VehicleGeometry{});
-  const OccupancyGrid2D g = room(20, 20, 0.1, {{{8, 0}, {8.2, 14}}});
+  const OccupancyGrid2D g = scene(20, 20, 0.1, {{{8, 0}, {8.2, 14}}});
   oracle.setGrid(g);
   const std::vector<Vec2> pts{{3, 3}, {17, 5}, {6, 16}};
   const std::vector<double> first = oracle.costMatrix(pts);

@@ -8,6 +8,7 @@
 
 #include <cmath>
 
+#include "eval/robot_geometry.h"
 #include "hw/sim/floor_grid.h"
 #include "hw/sim/simulator.h"
 #include "hw/sim/world_io.h"
@@ -30,16 +31,6 @@ dock: {pose: [1, 1, 0], radius: 0.8}
 start: [2.0, 3.0, 0.0]
 )";
 
-VehicleGeometry vehicleOf(const hw::sim::BaseOptions& b) {
-  VehicleGeometry v;
-  v.wheelbase = b.wheelbase;
-  v.max_steer = b.max_steer;
-  v.rear_overhang = b.rear_overhang;
-  v.front_overhang = b.front_overhang;
-  v.width = b.width;
-  return v;
-}
-
 struct FollowRun {
   FollowResult::Status status = FollowResult::Status::kFollowing;
   double worst_cross_track = 0.0, rms_cross_track = 0.0, seconds = 0.0;
@@ -53,7 +44,7 @@ FollowRun follow(const hw::sim::World& world, const Pose2& goal) {
   so.lidar.rows = 8;  // scans are not used here
   so.lidar.cols = 64;
   hw::sim::Simulator sim(world, so, 1);
-  const VehicleGeometry v = vehicleOf(so.base);
+  const VehicleGeometry v = eval::vehicleGeometryOf(so.base);
   const HybridAStar planner(hw::sim::blockingGrid(world, so.base, 0.05), v);
   const PlanResult plan = planner.plan(sim.pose(), goal);
   EXPECT_TRUE(plan.found()) << plan.reason;
