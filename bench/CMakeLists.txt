@@ -14,3 +14,7 @@ add_executable(planner_bench planner_bench.cpp)
 target_link_libraries(planner_bench PRIVATE trolleybot_eval trolleybot_skills trolleybot_sim ${OMPL_LIBRARIES})
 target_include_directories(planner_bench SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_compile_definitions(planner_bench PRIVATE TROLLEYBOT_SHARED_DATA="${TROLLEYBOT_SHARED_DATA}")
+
+add_executable(follow_bench follow_bench.cpp)
+target_link_libraries(follow_bench PRIVATE trolleybot_eval trolleybot_skills trolleybot_sim)
+target_compile_definitions(follow_bench PRIVATE TROLLEYBOT_SHARED_DATA="${TROLLEYBOT_SHARED_DATA}")

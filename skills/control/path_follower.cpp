@@ -38,6 +38,7 @@ void PathFollower::setPath(const std::vector<PathPose>& path) {
   segment_ = 0;
   nearest_ = 0;
   stalled_ = 0;
+  stall_progress_ = -1.0;
   nmpc_.reset();
   computeProfile();
 }
@@ -96,6 +97,22 @@ Pose2 PathFollower::poseAt(double s) const {
 }
 
 FollowResult PathFollower::update(const VehicleState& state) {
+  FollowResult r = step(state);
+  // A stall: the vehicle at rest, the command keeping it at rest with the
+  // wheel where it is (turning the wheel in place is progress), and the
+  // projection not moving.
+  const bool idle = std::abs(state.speed) < 0.02 && std::abs(r.command.speed) < 0.02 &&
+                    std::abs(r.command.steer - state.steer) < 0.02;
+  if (r.status == FollowResult::Status::kFollowing && idle && std::abs(r.progress - stall_progress_) < 0.02) {
+    ++stalled_;
+  } else {
+    stalled_ = 0;
+    stall_progress_ = r.progress;
+  }
+  return r;
+}
+
+FollowResult PathFollower::step(const VehicleState& state) {
   FollowResult r;
   const NmpcOptions& o = nmpc_.options();
   if (path_.empty()) {
@@ -150,15 +167,15 @@ FollowResult PathFollower::update(const VehicleState& state) {
   }
   // Stopped at the end of the path but not within the tolerances: the
   // controller cannot do better from here (a re-plan can).
-  if (last && nearest_ + 1 >= path_.size() && std::abs(state.speed) < 0.02) {
-    if (++stalled_ >= 20) {
-      r.status = FollowResult::Status::kStalled;
-      r.reason = "stopped " + std::to_string(to_end) + " m from the goal, outside the tolerances";
-      r.command = {0.0, state.steer};
-      return r;
-    }
-  } else {
-    stalled_ = 0;
+  // Standing still by choice without progress (at the end outside the
+  // tolerances, or short of a change of direction): the controller cannot do
+  // better from here, a re-plan can. Never a wait without end.
+  if (stalled_ >= (last && nearest_ + 1 >= path_.size() ? 20 : 60)) {
+    r.status = FollowResult::Status::kStalled;
+    r.reason = "stopped " + std::to_string(to_end) + " m from the end of the " +
+               (last ? std::string("path") : std::string("direction segment")) + " without progress";
+    r.command = {0.0, state.steer};
+    return r;
   }
   if (best > options_.max_cross_track) {
     r.status = FollowResult::Status::kOffPath;
@@ -169,8 +186,10 @@ FollowResult PathFollower::update(const VehicleState& state) {
   // The reference: N steps along the profile from the projection, stopping
   // at the segment's end (it is reached at speed 0 and held there).
   const size_t cur_end = segment_end_[segment_];
-  const bool reverse = cur_end + 1 < path_.size() ? path_[std::min(cur_end, nearest_ + 1)].reverse
-                                                  : path_[std::min(path_.size() - 1, nearest_ + 1)].reverse;
+  // The direction is the current segment's (the flag of its first point
+  // after its start), whatever point the projection found.
+  const size_t cur_begin = segment_ == 0 ? 0 : segment_end_[segment_ - 1];
+  const bool reverse = path_[std::min(path_.size() - 1, cur_begin + 1)].reverse;
   // From rest, turn the wheel to the path's angle before moving off (at a
   // start or a change of direction the path may begin with a full lock the
   // other way; driving while the wheel turns would leave the path).

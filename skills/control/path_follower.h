@@ -26,8 +26,8 @@ struct PathFollowerOptions {
 };
 
 struct FollowResult {
-  /// kOffPath and kStalled (stopped at the end outside the tolerances) ask
-  /// the caller to re-plan.
+  /// kOffPath and kStalled (stopped without progress for 3 s, or 1 s at the
+  /// end outside the tolerances) ask the caller to re-plan.
   enum class Status { kFollowing, kReached, kOffPath, kStalled, kControllerFailed };
   Status status = Status::kFollowing;
   ControlCommand command;    ///< always finite; a stop when reached, a brake on a failure
@@ -49,6 +49,8 @@ class PathFollower {
   const std::vector<double>& profile() const { return speed_; }
 
  private:
+  /// update() without the stall accounting.
+  FollowResult step(const VehicleState& state);
   /// Arc length, curvature and the profile's speed at each path point.
   void computeProfile();
   /// The path's pose at arc length s (interpolated).
@@ -62,7 +64,8 @@ class PathFollower {
   std::vector<size_t> segment_end_;        ///< index of the last point of each direction segment
   size_t segment_ = 0;                     ///< the segment being driven
   size_t nearest_ = 0;                     ///< last projection (searched forward from here)
-  int stalled_ = 0;                        ///< updates stopped at the end outside the tolerances
+  int stalled_ = 0;                        ///< updates stopped without progress
+  double stall_progress_ = -1.0;           ///< [m] the progress when the vehicle stopped
 };
 
 }  // namespace trolleybot::skills
