@@ -105,8 +105,8 @@ int main(int argc, char** argv) {
     const std::string p = data + "/floorplans/ipa/" + plan;
     if (std::filesystem::exists(p)) worlds.push_back(p + "?resolution=0.05");
   }
-  std::printf("%-40s %-13s %8s %10s %10s %10s %10s\n", "world", "controller", "reached", "rms cte", "max cte", "median s",
-              "collisions");
+  std::printf("%-40s %-13s %8s %10s %10s %10s %10s\n", "world", "controller", "reached", "rms cte", "max cte",
+              "median s", "collisions");
   for (const std::string& spec : worlds) {
     const hw::sim::World world = hw::sim::loadWorld(spec);
     hw::sim::SimOptions so;
@@ -159,10 +159,11 @@ int main(int argc, char** argv) {
             c = r.command;
             cte = r.cross_track;
             if (getenv("FOLLOW_TRACE") && i % 40 == 0)
-              std::fprintf(stderr, "t=%.0f pose=(%.2f,%.2f,%.2f) v=%.2f st=%.2f prog=%.2f rem=%.2f cte=%.3f cmd=(%.2f,%.2f) %s\n",
-                           i / so.control_rate, sim.pose().x, sim.pose().y, sim.pose().yaw, sim.speed(),
-                           sim.baseState().steer, r.progress, r.remaining, r.cross_track, c.speed, c.steer,
-                           skills::toString(r.controller));
+              std::fprintf(
+                  stderr,
+                  "t=%.0f pose=(%.2f,%.2f,%.2f) v=%.2f st=%.2f prog=%.2f rem=%.2f cte=%.3f cmd=(%.2f,%.2f) %s\n",
+                  i / so.control_rate, sim.pose().x, sim.pose().y, sim.pose().yaw, sim.speed(), sim.baseState().steer,
+                  r.progress, r.remaining, r.cross_track, c.speed, c.steer, skills::toString(r.controller));
           } else {
             if (pursuit.reached(sim.pose(), sim.speed())) {
               reached = true;
