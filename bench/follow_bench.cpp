@@ -130,13 +130,7 @@ int main(int argc, char** argv) {
         hw::sim::World w = world;
         w.start = a;
         hw::sim::Simulator sim(w, so, 1);
-        skills::NmpcOptions no;
-        no.max_speed = so.base.max_speed;
-        no.max_reverse_speed = so.base.max_reverse_speed;
-        no.max_accel = so.base.max_accel;
-        no.max_decel = so.base.max_decel;
-        no.max_steer_rate = so.base.max_steer_rate;
-        skills::PathFollower follower(v, no);
+        skills::PathFollower follower(v, eval::nmpcOptionsOf(so.base));
         follower.setPath(plan.path);
         PurePursuit pursuit(v, plan.path);
         Stats& st = which == 0 ? nmpc : pp;

@@ -334,18 +334,21 @@ World importSdf(const std::string& path, const ImportOptions& opt, int* skipped_
 }
 
 namespace {
-World loadUnchecked(const std::string& spec);
+/// Loads without the final check; `checked` says whether the loader already
+/// ran it (the YAML reader does, to name the key of a problem).
+World loadUnchecked(const std::string& spec, bool* checked);
 }  // namespace
 
 World loadWorld(const std::string& spec) {
-  World w = loadUnchecked(spec);
-  validateWorld(w, spec);
+  bool checked = false;
+  World w = loadUnchecked(spec, &checked);
+  if (!checked) validateWorld(w, spec);
   return w;
 }
 
 namespace {
 
-World loadUnchecked(const std::string& spec) {
+World loadUnchecked(const std::string& spec, bool* checked) {
   std::string head = spec, query;
   const size_t q = spec.find('?');
   if (q != std::string::npos) {
@@ -451,6 +454,7 @@ World loadUnchecked(const std::string& spec) {
           "looks like a ROS map_server map (it has resolution/occupied_thresh/free_thresh) but has no "
           "'image:' key naming its picture");
     allow({});
+    *checked = true;  // parseWorldYamlNode checks every worldProblems() item at its key
     return parseWorldYamlNode(doc);
   }
   throw InputError(spec,

@@ -46,7 +46,6 @@ class PathFollower {
   void setPath(const std::vector<PathPose>& path);
   /// One control period at the vehicle's measured state.
   FollowResult update(const VehicleState& state);
-  const std::vector<double>& profile() const { return speed_; }
 
  private:
   /// update() without the stall accounting.

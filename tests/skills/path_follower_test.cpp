@@ -48,13 +48,7 @@ FollowRun follow(const hw::sim::World& world, const Pose2& goal) {
   const HybridAStar planner(hw::sim::blockingGrid(world, so.base, 0.05), v);
   const PlanResult plan = planner.plan(sim.pose(), goal);
   EXPECT_TRUE(plan.found()) << plan.reason;
-  NmpcOptions no;
-  no.max_speed = so.base.max_speed;
-  no.max_reverse_speed = so.base.max_reverse_speed;
-  no.max_accel = so.base.max_accel;
-  no.max_decel = so.base.max_decel;
-  no.max_steer_rate = so.base.max_steer_rate;
-  PathFollower follower(v, no);
+  PathFollower follower(v, eval::nmpcOptionsOf(so.base));
   follower.setPath(plan.path);
   FollowRun run{};
   run.status = FollowResult::Status::kFollowing;
