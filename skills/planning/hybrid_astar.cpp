@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <queue>
+#include <tuple>
 #include <unordered_map>
 
 #include "common/errors.h"
@@ -167,6 +168,18 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal) const {
     r.reason = "the start or the goal is not a finite pose";
     return r;
   }
+  auto outside = [&](const Pose2& p) {
+    const Vec2 lo = field_.origin(), hi = lo + field_.resolution() * Vec2(field_.width(), field_.height());
+    return p.x < lo.x() || p.y < lo.y() || p.x >= hi.x() || p.y >= hi.y();
+  };
+  for (const auto& [pose, what, status] : {std::tuple{start, "start", PlanResult::Status::kStartBlocked},
+                                           std::tuple{goal, "goal", PlanResult::Status::kGoalBlocked}})
+    if (outside(pose)) {
+      r.status = status;
+      r.reason = std::string("the ") + what + " (" + std::to_string(pose.x) + ", " + std::to_string(pose.y) +
+                 ") lies outside the map";
+      return r;
+    }
   if (!free(start)) {
     r.status = PlanResult::Status::kStartBlocked;
     r.reason = "the footprint at the start is " + std::to_string(footprintClearance(start)) +

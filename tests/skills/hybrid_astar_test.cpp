@@ -99,6 +99,9 @@ TEST(HybridAStar, UnreachableAndBlockedGoalsHaveAStatusNotAThrow) {
   EXPECT_NE(inside.reason.find("goal"), std::string::npos);
   const PlanResult start = planner.plan({5.0, 2.5, 0.0}, {2.0, 2.5, 0.0});
   EXPECT_EQ(start.status, PlanResult::Status::kStartBlocked);
+  const PlanResult off_map = planner.plan({2.0, 2.5, 0.0}, {50.0, 2.5, 0.0});
+  EXPECT_EQ(off_map.status, PlanResult::Status::kGoalBlocked);
+  EXPECT_NE(off_map.reason.find("outside the map"), std::string::npos) << off_map.reason;
   const PlanResult nan = planner.plan({std::nan(""), 2.5, 0.0}, {2.0, 2.5, 0.0});
   EXPECT_FALSE(nan.found());
   // A tiny budget ends with its own status.
