@@ -14,7 +14,9 @@ void writeDefaultParams(std::ostream& os) {
         "# Written by `trolleybot params` from the options' declarations; edit a copy\n"
         "# and pass it with --params FILE.\n\n";
   const Params defaults;
-  os << "world_model:\n";
+  os << "robot:                         # the robot's geometry, limits and mounts (simulator, planners, controller)\n";
+  robotOptionTable().write(defaults.robot, os, 2);
+  os << "\nworld_model:\n";
   world_model::worldModelOptionTable().write(defaults.world_model, os, 2);
   os << "\nskills:\n";
   skills::skillsOptionTable().write(defaults.skills, os, 2);
@@ -37,11 +39,13 @@ Params loadParams(const std::string& path, const std::vector<std::string>& overr
     if (eq == std::string::npos || eq == 0) throw InputError("--set " + o, "expected section.key=value");
     root.setPath(o.substr(0, eq), o.substr(eq + 1), "--set " + o);
   }
-  root.allowOnly({"world_model", "skills", "sim"});
+  root.allowOnly({"robot", "world_model", "skills", "sim"});
   Params p;
+  if (auto n = root.find("robot")) p.robot = loadRobotModel(*n);
   if (auto n = root.find("world_model")) p.world_model = world_model::loadWorldModelOptions(*n);
   if (auto n = root.find("skills")) p.skills = skills::loadSkillsOptions(*n);
   if (auto n = root.find("sim")) p.sim = hw::sim::loadSimOptions(*n);
+  p.sim.robot = p.robot;
   return p;
 }
 

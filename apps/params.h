@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "common/robot_model.h"
 #include "hw/sim/sim_options.h"
 #include "skills/target_options.h"
 #include "world_model/options.h"
@@ -14,12 +15,13 @@
 namespace trolleybot::apps {
 
 struct Params {
+  RobotModel robot;  ///< also sim.robot: the simulator simulates this robot
   world_model::WorldModelOptions world_model;
   skills::SkillsOptions skills;
   hw::sim::SimOptions sim;
 };
 
-/// Loads `path` (sections world_model, skills, sim; each optional; "" = the
+/// Loads `path` (sections robot, world_model, skills, sim; each optional; "" = the
 /// built-in defaults only) and applies overrides "section.key=value" in
 /// order. Throws InputError naming the file, line and key (or the --set
 /// argument) of anything unknown or out of range.

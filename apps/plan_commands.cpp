@@ -6,7 +6,6 @@
 #include "apps/cli_args.h"
 #include "apps/params.h"
 #include "common/text.h"
-#include "eval/robot_geometry.h"
 #include "hw/sim/floor_grid.h"
 #include "hw/sim/render.h"
 #include "hw/sim/world_io.h"
@@ -28,12 +27,12 @@ int plan(const CliArgs& a) {
                                       "compared in bench/, not offered here yet)");
   if (a.has("-o")) prepareOutputFile("-o", a.get("-o"), {".png"});
   const hw::sim::World world = hw::sim::loadWorld(a.positional()[0]);
-  skills::HybridAStarOptions o;
+  skills::HybridAStarOptions o = p.skills.planning;  // --margin, --no-reverse, --weight override skills.planning
   o.clearance_margin = a.getDouble("--margin", o.clearance_margin, 0.0, 2.0);
-  o.allow_reverse = !a.flag("--no-reverse");
+  if (a.flag("--no-reverse")) o.allow_reverse = false;
   o.heuristic_weight = a.getDouble("--weight", o.heuristic_weight, 1.0, 10.0);
-  const OccupancyGrid2D grid = hw::sim::blockingGrid(world, p.sim.base, 0.05);
-  const skills::HybridAStar astar(grid, eval::vehicleGeometryOf(p.sim.base), o);
+  const OccupancyGrid2D grid = hw::sim::blockingGrid(world, p.robot.base, 0.05);
+  const skills::HybridAStar astar(grid, skills::vehicleGeometryOf(p.robot.base), o);
   const auto t0 = std::chrono::steady_clock::now();
   const skills::PlanResult r = astar.plan(from, to);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -53,13 +52,13 @@ int plan(const CliArgs& a) {
     for (size_t i = 0; i < r.path.size(); ++i) {
       if (i > 0) since += (r.path[i].pose.position() - r.path[i - 1].pose.position()).norm();
       if (since >= 1.0 || i + 1 == r.path.size()) {
-        img.drawOutline(transformPolygon(r.path[i].pose, p.sim.base.footprint()), {0, 0, 200}, 1,
+        img.drawOutline(transformPolygon(r.path[i].pose, p.robot.base.footprint()), {0, 0, 200}, 1,
                         "footprint along the path");
         since = 0.0;
       }
     }
-    img.drawRobot(from, p.sim.base);
-    img.drawOutline(transformPolygon(to, p.sim.base.footprint()), {0, 160, 0}, 2, "goal");
+    img.drawRobot(from, p.robot.base);
+    img.drawOutline(transformPolygon(to, p.robot.base.footprint()), {0, 160, 0}, 2, "goal");
     img.drawTitle("Hybrid A*: " + std::string(skills::toString(r.status)) + ", " + fixed(r.length, 1) +
                   " m, min clearance " + fixed(r.found() ? r.min_clearance : 0.0, 2) + " m");
     img.save(a.get("-o"));
@@ -75,9 +74,11 @@ int runPlanCommand(const std::vector<std::string>& args) {
       {"--from", "x,y,yaw", "start pose of the rear axle [m, m, rad] (required)"},
       {"--to", "x,y,yaw", "goal pose (required)"},
       {"--planner", "NAME", "hybrid_astar (default)"},
-      {"--margin", "M", "clearance kept between the footprint and obstacles (default 0.10 m)"},
+      {"--margin", "M",
+       "clearance kept between the footprint and obstacles (default skills.planning.clearance_margin)"},
       {"--no-reverse", "", "forward driving only (Dubins shots)"},
-      {"--weight", "W", "heuristic weight of the search (default 1: shortest under its costs)"},
+      {"--weight", "W",
+       "heuristic weight of the search (default skills.planning.heuristic_weight, 1: shortest under its costs)"},
       {"-o", "FILE.png", "draw the world, the path and the footprint along it"}};
   for (auto& o : parameterOptions()) options.push_back(o);
   static const CommandSpec spec{
@@ -86,7 +87,7 @@ int runPlanCommand(const std::vector<std::string>& args) {
       "plan one path on the world's ground-truth obstacles",
       std::string("Prints 'status: found|no_path|budget_exhausted|start_blocked|goal_blocked' (and 'reason:'),\n"
                   "'length_m:', 'time_ms:', 'min_clearance_m:' and 'expansions:'. Exit 0 when a path is\n"
-                  "found, 1 when not, 2 for bad input. The robot's geometry is sim.base.\n\n") +
+                  "found, 1 when not, 2 for bad input. The robot's geometry is robot.base.\n\n") +
           kWorldForms,
       1,
       1,

@@ -56,7 +56,7 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
     s.zoomTo(sim.pose().position(), 2.4 * p.sim.lidar.max_range);
     s.drawWorld();
     s.drawScan(*sim.lastScan());
-    s.drawRobot(sim.pose(), p.sim.base);
+    s.drawRobot(sim.pose(), p.robot.base);
     s.drawTitle("the first " + std::to_string(p.sim.lidar.rows) + " x " + std::to_string(p.sim.lidar.cols) +
                 " scan around the robot, points coloured by ground-truth class");
     s.save(out_dir + "/scan.png");
@@ -141,7 +141,7 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
   m.drawWorld();
   m.drawCoverage(sim.coverage());
   m.drawTrajectory(sim.trajectory());
-  m.drawRobot(sim.pose(), p.sim.base);
+  m.drawRobot(sim.pose(), p.robot.base);
   m.drawTitle("oracle sweep: the floor the LiDAR saw and the trajectory");
   m.save(out_dir + "/sweep.png");
   hw::sim::writeCoveragePlot({{"oracle sweep (knows the map)", sim.coverage().series()}},
@@ -198,7 +198,7 @@ int simScan(const CliArgs& a) {
   const Pose2 pose = a.getPose("--pose");
   const Params p = paramsFrom(a);
   hw::sim::World world = hw::sim::loadWorld(a.positional()[0]);
-  const std::string problem = hw::sim::poseProblem(world, pose, p.sim.base);
+  const std::string problem = hw::sim::poseProblem(world, pose, p.robot.base);
   if (!problem.empty()) throw InputError("--pose", problem);
   world.start = pose;
   hw::sim::Simulator sim(world, p.sim, seedFrom(a));
@@ -212,7 +212,7 @@ int simScan(const CliArgs& a) {
     if (a.has("--zoom")) r.zoomTo(pose.position(), a.getDouble("--zoom", 12.0, 1.0, 1000.0));
     r.drawWorld();
     r.drawScan(*sim.lastScan());
-    r.drawRobot(pose, p.sim.base);
+    r.drawRobot(pose, p.robot.base);
     r.drawTitle("one " + std::to_string(p.sim.lidar.rows) + " x " + std::to_string(p.sim.lidar.cols) +
                 " scan, points coloured by ground-truth class");
     r.save(a.get("--png"));

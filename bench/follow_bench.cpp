@@ -2,11 +2,12 @@
 // Hybrid A* paths between random poses on each world's ground truth, each
 // driven by both controllers at the control rate (20 Hz), the command applied
 // by this loop as the executive will. Per world and controller: goals reached
-// (within 0.2 m / 0.1 rad), RMS and worst cross-track error, time to goal,
-// collisions.
+// (within 0.2 m / 0.1 rad; `within`: 0.2 m whatever the heading, as pure
+// pursuit does not control the final heading), RMS and worst cross-track
+// error, time to goal, collisions.
 //
-//   build/bench/follow_bench [--paths N] [--data DIR]
-//   FOLLOW_DEBUG=1 prints why a follower run ended early; FOLLOW_TRACE=1 its state every 2 s.
+//   build/bench/follow_bench [--paths N] [--data DIR] [--world SUBSTRING]
+//   FOLLOW_DEBUG=1 prints why a follower run ended early; FOLLOW_TRACE=K its state every K control periods.
 
 #include <algorithm>
 #include <chrono>
@@ -19,7 +20,6 @@
 #include <string>
 #include <vector>
 
-#include "eval/robot_geometry.h"
 #include "hw/sim/floor_grid.h"
 #include "hw/sim/simulator.h"
 #include "hw/sim/world_io.h"
@@ -39,6 +39,14 @@ class PurePursuit {
     for (size_t i = 1; i + 1 < path_.size(); ++i)
       if (path_[i + 1].reverse != path_[i].reverse) ends_.push_back(i);
     ends_.push_back(path_.size() - 1);
+    s_.assign(path_.size(), 0.0);
+    for (size_t i = 1; i < path_.size(); ++i)
+      s_[i] = s_[i - 1] + (path_[i].pose.position() - path_[i - 1].pose.position()).norm();
+  }
+  std::string where() const {
+    return "segment " + std::to_string(seg_) + "/" + std::to_string(ends_.size()) + " at " + std::to_string(near_) +
+           "/" + std::to_string(ends_[seg_]) + " goal " + std::to_string(path_.back().pose.x) + "," +
+           std::to_string(path_.back().pose.y);
   }
   bool reached(const Pose2& p, double speed) const {
     const Pose2& g = path_.back().pose;
@@ -57,7 +65,8 @@ class PurePursuit {
       }
     }
     *cross_track = best;
-    const double to_end = (path_[end].pose.position() - p.position()).norm();
+    // Along the path (past the segment's end the distance to it grows again).
+    const double to_end = s_[end] - s_[near_];
     if (seg_ + 1 < ends_.size() && to_end < 0.15 && std::abs(speed) < 0.05) ++seg_;
     const bool rev = path_[std::min(path_.size() - 1, near_ + 1)].reverse;
     const double lookahead = 0.6;
@@ -65,11 +74,13 @@ class PurePursuit {
     while (t < ends_[seg_] && (path_[t].pose.position() - p.position()).norm() < lookahead) ++t;
     const Vec2 local = p.inverseTransform(path_[t].pose.position());
     const double l2 = std::max(1e-6, local.squaredNorm());
-    const double curvature = 2.0 * local.y() / l2 * (rev ? -1.0 : 1.0);
+    // The arc through the target tangent to the body's x axis: its curvature
+    // is tan(steer)/L in either direction of travel.
+    const double curvature = 2.0 * local.y() / l2;
     const double steer = std::clamp(std::atan(curvature * v_.wheelbase), -v_.max_steer, v_.max_steer);
     double v = rev ? 0.5 : 1.5;
     v = std::min(v, std::sqrt(0.5 / std::max(1e-6, std::abs(curvature))));
-    v = std::min(v, std::sqrt(2.0 * 0.8 * to_end));
+    v = std::min(v, std::sqrt(2.0 * 0.8 * (s_[ends_[seg_]] - s_[near_])));
     return {rev ? -v : v, steer};
   }
 
@@ -77,11 +88,12 @@ class PurePursuit {
   skills::VehicleGeometry v_;
   std::vector<skills::PathPose> path_;
   std::vector<size_t> ends_;
+  std::vector<double> s_;  // arc length
   size_t seg_ = 0, near_ = 0;
 };
 
 struct Stats {
-  int runs = 0, reached = 0, collisions = 0;
+  int runs = 0, reached = 0, at_position = 0, collisions = 0;
   std::vector<double> rms, worst, seconds;
 };
 
@@ -96,24 +108,27 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
   int paths = 8;
   std::string data = TROLLEYBOT_SHARED_DATA;
+  std::string only;  // a substring of the worlds to run
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--paths")) paths = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--data")) data = argv[i + 1];
+    if (!std::strcmp(argv[i], "--world")) only = argv[i + 1];
   }
   std::vector<std::string> worlds{"gen:office?seed=1&trolleys=0", "gen:terminal?seed=1&trolleys=0"};
   for (const char* plan : {"office_a_furnitures.png", "lab_ipa_furnitures.png"}) {
     const std::string p = data + "/floorplans/ipa/" + plan;
     if (std::filesystem::exists(p)) worlds.push_back(p + "?resolution=0.05");
   }
-  std::printf("%-40s %-13s %8s %10s %10s %10s %10s\n", "world", "controller", "reached", "rms cte", "max cte",
-              "median s", "collisions");
+  std::printf("%-40s %-13s %8s %8s %10s %10s %10s %10s\n", "world", "controller", "reached", "within", "rms cte",
+              "max cte", "median s", "collisions");
   for (const std::string& spec : worlds) {
+    if (spec.find(only) == std::string::npos) continue;
     const hw::sim::World world = hw::sim::loadWorld(spec);
     hw::sim::SimOptions so;
     so.lidar.rows = 8;  // scans are not used here
     so.lidar.cols = 64;
-    const skills::VehicleGeometry v = eval::vehicleGeometryOf(so.base);
-    const skills::HybridAStar planner(hw::sim::blockingGrid(world, so.base, 0.05, false), v);
+    const skills::VehicleGeometry v = skills::vehicleGeometryOf(so.robot.base);
+    const skills::HybridAStar planner(hw::sim::blockingGrid(world, so.robot.base, 0.05, false), v);
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> ux(world.bounds_min.x(), world.bounds_max.x()),
         uy(world.bounds_min.y(), world.bounds_max.y()), uyaw(-M_PI, M_PI);
@@ -130,7 +145,7 @@ int main(int argc, char** argv) {
         hw::sim::World w = world;
         w.start = a;
         hw::sim::Simulator sim(w, so, 1);
-        skills::PathFollower follower(v, eval::nmpcOptionsOf(so.base));
+        skills::PathFollower follower(v, skills::nmpcOptionsFor(so.robot.base));
         follower.setPath(plan.path);
         PurePursuit pursuit(v, plan.path);
         Stats& st = which == 0 ? nmpc : pp;
@@ -152,7 +167,7 @@ int main(int argc, char** argv) {
             }
             c = r.command;
             cte = r.cross_track;
-            if (getenv("FOLLOW_TRACE") && i % 40 == 0)
+            if (getenv("FOLLOW_TRACE") && i % std::max(1, std::atoi(getenv("FOLLOW_TRACE"))) == 0)
               std::fprintf(
                   stderr,
                   "t=%.0f pose=(%.2f,%.2f,%.2f) v=%.2f st=%.2f prog=%.2f rem=%.2f cte=%.3f cmd=(%.2f,%.2f) %s\n",
@@ -164,6 +179,10 @@ int main(int argc, char** argv) {
               break;
             }
             c = pursuit.update(sim.pose(), sim.speed(), &cte);
+            if (getenv("PURSUIT_TRACE") && i % 10 == 0)
+              std::fprintf(stderr, "pp t=%.1f pose=(%.2f,%.2f,%.2f) v=%.2f st=%.2f cte=%.3f cmd=(%.2f,%.2f) %s\n",
+                           i / so.control_rate, sim.pose().x, sim.pose().y, sim.pose().yaw, sim.speed(),
+                           sim.baseState().steer, cte, c.speed, c.steer, pursuit.where().c_str());
           }
           sim.command({c.speed, c.steer});
           sim.step();
@@ -171,8 +190,12 @@ int main(int argc, char** argv) {
           worst = std::max(worst, cte);
           ++n;
         }
+        if (!reached && which == 0 && getenv("FOLLOW_DEBUG") && n == steps)
+          std::fprintf(stderr, "nmpc ran out of time after %.1f s at (%.2f,%.2f,%.2f), path %.1f m\n",
+                       n / so.control_rate, sim.pose().x, sim.pose().y, sim.pose().yaw, plan.length);
         ++st.runs;
         st.reached += reached;
+        st.at_position += (sim.pose().position() - b.position()).norm() < 0.2;
         st.collisions += static_cast<int>(sim.collisions().size());
         st.rms.push_back(n ? std::sqrt(sum / n) : 0.0);
         st.worst.push_back(worst);
@@ -180,10 +203,12 @@ int main(int argc, char** argv) {
       }
     }
     for (const auto& [name, st] : {std::pair<const char*, const Stats*>{"nmpc", &nmpc}, {"pure_pursuit", &pp}}) {
-      char reached[32];
+      char reached[32], within[32];
       std::snprintf(reached, sizeof reached, "%d/%d", st->reached, st->runs);
-      std::printf("%-40s %-13s %8s %10.3f %10.3f %10.1f %10d\n",
-                  std::filesystem::path(spec).filename().string().substr(0, 40).c_str(), name, reached, median(st->rms),
+      std::snprintf(within, sizeof within, "%d/%d", st->at_position, st->runs);
+      std::printf("%-40s %-13s %8s %8s %10.3f %10.3f %10.1f %10d\n",
+                  std::filesystem::path(spec).filename().string().substr(0, 40).c_str(), name, reached, within,
+                  median(st->rms),
                   st->worst.empty() ? std::nan("") : *std::max_element(st->worst.begin(), st->worst.end()),
                   median(st->seconds), st->collisions);
       std::fflush(stdout);

@@ -22,7 +22,6 @@
 #include <string>
 #include <vector>
 
-#include "eval/robot_geometry.h"
 #include "hw/sim/floor_grid.h"
 #include "hw/sim/world_io.h"
 #include "skills/planning/hybrid_astar.h"
@@ -98,7 +97,7 @@ int main(int argc, char** argv) {
     if (std::filesystem::exists(p)) worlds.push_back(p + "?resolution=0.05");
   }
   const hw::sim::BaseOptions base;
-  const skills::VehicleGeometry v = eval::vehicleGeometryOf(base);
+  const skills::VehicleGeometry v = skills::vehicleGeometryOf(base);
   const skills::HybridAStarOptions hopt;
   std::printf("%-40s %-12s %8s %10s %10s %12s\n", "world", "planner", "success", "median ms", "p95 ms", "len / BIT*");
   for (const std::string& spec : worlds) {

@@ -2,6 +2,7 @@ add_library(trolleybot_common
   errors.cpp
   occupancy_grid.cpp
   option_table.cpp
+  robot_model.cpp
   text.cpp
   geometry.cpp
   yaml_node.cpp)

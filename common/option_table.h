@@ -8,6 +8,7 @@
 /// the shipped file is what the tables say).
 
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <ostream>
@@ -54,6 +55,15 @@ class OptionTable {
         key, "", doc,
         [=](const YamlNode& m, S& s) {
           s.*member = static_cast<int>(checked(m, key, option_table_detail::readInteger(m, key), lo, hi));
+        },
+        [=](const S& s) { return outside(s.*member, lo, hi) ? message(key, s.*member, lo, hi) : std::string(); },
+        [=](const S& s) { return std::to_string(s.*member); });
+  }
+  OptionTable& integer(const char* key, int64_t S::*member, int64_t lo, int64_t hi, const char* doc) {
+    return add(
+        key, "", doc,
+        [=](const YamlNode& m, S& s) {
+          s.*member = static_cast<int64_t>(checked(m, key, option_table_detail::readInteger(m, key), lo, hi));
         },
         [=](const S& s) { return outside(s.*member, lo, hi) ? message(key, s.*member, lo, hi) : std::string(); },
         [=](const S& s) { return std::to_string(s.*member); });

@@ -5,6 +5,31 @@
 # Written by `trolleybot params` from the options' declarations; edit a copy
 # and pass it with --params FILE.
 
+robot:                         # the robot's geometry, limits and mounts (simulator, planners, controller)
+  base:                        # kinematic bicycle
+    wheelbase: 0.8             # [m] kinematic bicycle
+    max_steer_deg: 34.4        # steering angle limit
+    max_steer_rate_deg: 86.0   # per second
+    max_speed: 1.5             # [m/s] paper Sec. V
+    max_reverse_speed: 0.5     # [m/s]
+    max_accel: 1.0             # [m/s²]
+    max_decel: 2.0             # [m/s²]
+    rear_overhang: 0.25        # [m] behind the rear axle
+    front_overhang: 0.95       # [m] ahead of the rear axle
+    width: 0.6                 # [m]
+    body_height: 1.0           # [m] solids lower than this collide
+  lidar:                       # where the LiDAR sits
+    mount_x: 0.3               # [m] ahead of the rear axle
+    mount_height: 1.0          # [m] above the floor
+  camera:                      # confirms trolleys
+    horizontal_fov_deg: 70.0
+    range: 5.0                 # [m] d_range of Eq. 6
+    mount_height: 0.8          # [m]
+  gripper:
+    offset: 0.95               # [m] ahead of the rear axle
+    position_tolerance: 0.15   # [m] gripper to handle
+    heading_tolerance_deg: 10.0
+
 world_model:
   ground_ceiling:              # Alg. 1, Eq. 1
     theta_thresh_deg: 6.0      # θ_thresh: tilt below which a pixel continues floor/ceiling
@@ -41,6 +66,41 @@ skills:
   targets:                     # Sec. IV-A
     lambda2: 0.8               # λ2: viewpoint at λ2·min(d_range, |c r|) from a proposal
     frontier_split_length: 2.0 # [m] frontier segments longer than this are split
+  planning:                    # Hybrid A*, Sec. IV-D
+    xy_resolution: 0.2         # [m] search cells
+    heading_bins: 72
+    step: 0.3                  # [m] arc length of one motion primitive
+    steer_samples: 5           # steering angles from -max to +max (odd)
+    steer_fraction: 0.85       # of the steering limit the paths use
+    allow_reverse: true
+    reverse_penalty: 2.0       # cost factor of reversing
+    switch_penalty: 2.0        # [m] added at a change of direction
+    clearance_margin: 0.1      # [m] kept between the footprint and obstacles
+    unknown_blocks: true       # unknown cells are obstacles
+    heuristic_weight: 1.0      # f = g + w·h (weighted A*)
+    max_expansions: 200000     # the search budget (no clock)
+  nmpc:                        # Sec. IV-D; the limits are robot.base's
+    horizon: 20                # N steps
+    dt: 0.1                    # [s]
+    w_position: 10.0           # per m² of position error
+    w_heading: 5.0             # per rad²
+    w_speed: 1.0               # per (m/s)²
+    w_accel: 0.1
+    w_steer: 0.1
+    w_accel_rate: 0.5          # per (m/s²)² and step
+    w_steer_rate: 1.0          # per rad² and step
+    terminal_factor: 5.0
+    max_iterations: 50         # Ipopt's (no clock)
+  follower:                    # the NMPC's reference from a path
+    max_lateral_accel: 0.5     # [m/s²] curve speed
+    stop_decel: 0.8            # [m/s²] the profile's braking
+    start_accel: 0.5           # [m/s²] the reference's start from rest
+    goal_position_tolerance: 0.2 # [m]
+    goal_heading_tolerance: 0.1 # [rad]
+    cusp_tolerance: 0.15       # [m] a change of direction is reached within this
+    max_cross_track: 0.5       # [m] farther is off the path (re-plan)
+    steer_rate_fraction: 0.6   # of the steering rate the speed profile plans with
+    min_turn_speed: 0.3        # [m/s]
 
 sim:
   lidar_rate: 10.0             # [Hz]
@@ -54,28 +114,7 @@ sim:
     min_range: 0.3             # [m] closer returns are dropped
     range_noise: 0.01          # [m] std-dev of Gaussian range noise
     dropout: 0.0               # probability that a return is lost
-    mount_x: 0.3               # [m] ahead of the rear axle
-    mount_height: 1.0          # [m] above the floor
-  base:                        # kinematic bicycle
-    wheelbase: 0.8             # [m] kinematic bicycle
-    max_steer_deg: 34.4        # steering angle limit
-    max_steer_rate_deg: 86.0   # per second
-    max_speed: 1.5             # [m/s] paper Sec. V
-    max_reverse_speed: 0.5     # [m/s]
-    max_accel: 1.0             # [m/s²]
-    max_decel: 2.0             # [m/s²]
-    rear_overhang: 0.25        # [m] behind the rear axle
-    front_overhang: 0.95       # [m] ahead of the rear axle
-    width: 0.6                 # [m]
-    body_height: 1.0           # [m] solids lower than this collide
-  camera:                      # confirms trolleys
-    horizontal_fov_deg: 70.0
-    range: 5.0                 # [m] d_range of Eq. 6
-    mount_height: 0.8          # [m]
+  camera:                      # the trolley detector's errors
     position_noise: 0.03       # [m] std-dev of the reported position
     heading_noise: 0.03        # [rad] std-dev of the reported heading
     miss_rate: 0.0             # probability that a visible trolley is missed
-  gripper:
-    offset: 0.95               # [m] ahead of the rear axle
-    position_tolerance: 0.15   # [m] gripper to handle
-    heading_tolerance_deg: 10.0

@@ -105,7 +105,7 @@ void writeSegmentationPng(const hw::sim::Simulator& sim, const world_model::Segm
   r.drawPoints(points(result.walls), {230, 120, 30}, 1, "P_walls");
   r.drawPoints(points(result.non_arch), {40, 170, 40}, 1, "P_non_arch");
   r.drawTrolleys(sim.trolleys());
-  r.drawRobot(sim.pose(), sim.options().base);
+  r.drawRobot(sim.pose(), sim.options().robot.base);
   r.drawTitle(title);
   r.save(path);
 }

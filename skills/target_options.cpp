@@ -14,11 +14,78 @@ const OptionTable<TargetOptions>& targetOptionTable() {
                   "frontier segments longer than this are split");
   return t;
 }
+
+const OptionTable<HybridAStarOptions>& planningOptionTable() {
+  using O = HybridAStarOptions;
+  static const auto t =
+      OptionTable<O>()
+          .number("xy_resolution", &O::xy_resolution, 0.02, 2.0, "m", "search cells")
+          .integer("heading_bins", &O::heading_bins, 8, 720, "")
+          .number("step", &O::step, 0.02, 5.0, "m", "arc length of one motion primitive")
+          .integer("steer_samples", &O::steer_samples, 3, 41, "steering angles from -max to +max (odd)")
+          .number("steer_fraction", &O::steer_fraction, 0.1, 1.0, "", "of the steering limit the paths use")
+          .flag("allow_reverse", &O::allow_reverse, "")
+          .number("reverse_penalty", &O::reverse_penalty, 1.0, 100.0, "", "cost factor of reversing")
+          .number("switch_penalty", &O::switch_penalty, 0.0, 100.0, "m", "added at a change of direction")
+          .number("clearance_margin", &O::clearance_margin, 0.0, 2.0, "m", "kept between the footprint and obstacles")
+          .flag("unknown_blocks", &O::unknown_blocks, "unknown cells are obstacles")
+          .number("heuristic_weight", &O::heuristic_weight, 1.0, 10.0, "", "f = g + w·h (weighted A*)")
+          .integer("max_expansions", &O::max_expansions, 100, 100000000, "the search budget (no clock)")
+          .require([](const O& o) { return o.steer_samples % 2 == 1; }, "steer_samples must be odd");
+  return t;
+}
+
+const OptionTable<NmpcOptions>& nmpcOptionTable() {
+  using O = NmpcOptions;
+  static const auto t = OptionTable<O>()
+                            .integer("horizon", &O::horizon, 2, 200, "N steps")
+                            .number("dt", &O::dt, 0.01, 1.0, "s", "")
+                            .number("w_position", &O::w_position, 0.0, 1e6, "", "per m² of position error")
+                            .number("w_heading", &O::w_heading, 0.0, 1e6, "", "per rad²")
+                            .number("w_speed", &O::w_speed, 0.0, 1e6, "", "per (m/s)²")
+                            .number("w_accel", &O::w_accel, 0.0, 1e6, "", "")
+                            .number("w_steer", &O::w_steer, 0.0, 1e6, "", "")
+                            .number("w_accel_rate", &O::w_accel_rate, 0.0, 1e6, "", "per (m/s²)² and step")
+                            .number("w_steer_rate", &O::w_steer_rate, 0.0, 1e6, "", "per rad² and step")
+                            .number("terminal_factor", &O::terminal_factor, 0.0, 1e6, "", "")
+                            .integer("max_iterations", &O::max_iterations, 1, 10000, "Ipopt's (no clock)");
+  return t;
+}
+
+const OptionTable<PathFollowerOptions>& followerOptionTable() {
+  using O = PathFollowerOptions;
+  static const auto t =
+      OptionTable<O>()
+          .number("max_lateral_accel", &O::max_lateral_accel, 0.01, 20.0, "m/s²", "curve speed")
+          .number("stop_decel", &O::stop_decel, 0.01, 20.0, "m/s²", "the profile's braking")
+          .number("start_accel", &O::start_accel, 0.01, 20.0, "m/s²", "the reference's start from rest")
+          .number("goal_position_tolerance", &O::goal_position_tolerance, 0.01, 5.0, "m", "")
+          .number("goal_heading_tolerance", &O::goal_heading_tolerance, 0.001, 3.14, "rad", "")
+          .number("cusp_tolerance", &O::cusp_tolerance, 0.01, 2.0, "m", "a change of direction is reached within this")
+          .number("max_cross_track", &O::max_cross_track, 0.05, 10.0, "m", "farther is off the path (re-plan)")
+          .number("steer_rate_fraction", &O::steer_rate_fraction, 0.05, 1.0, "",
+                  "of the steering rate the speed profile plans with")
+          .number("min_turn_speed", &O::min_turn_speed, 0.01, 5.0, "m/s", "");
+  return t;
+}
+
 }  // namespace
 
 const OptionTable<SkillsOptions>& skillsOptionTable() {
-  static const auto t = OptionTable<SkillsOptions>().section<TargetOptions>(
-      "targets", [](SkillsOptions& o) -> TargetOptions& { return o.targets; }, targetOptionTable(), "Sec. IV-A");
+  using O = SkillsOptions;
+  static const auto t =
+      OptionTable<O>()
+          .section<TargetOptions>(
+              "targets", [](O& o) -> TargetOptions& { return o.targets; }, targetOptionTable(), "Sec. IV-A")
+          .section<HybridAStarOptions>(
+              "planning", [](O& o) -> HybridAStarOptions& { return o.planning; }, planningOptionTable(),
+              "Hybrid A*, Sec. IV-D")
+          .section<NmpcOptions>(
+              "nmpc", [](O& o) -> NmpcOptions& { return o.nmpc; }, nmpcOptionTable(),
+              "Sec. IV-D; the limits are robot.base's")
+          .section<PathFollowerOptions>(
+              "follower", [](O& o) -> PathFollowerOptions& { return o.follower; }, followerOptionTable(),
+              "the NMPC's reference from a path");
   return t;
 }
 

@@ -1,10 +1,13 @@
 #pragma once
-/// Options of target generation (paper Sec. IV-A), filled from the `skills`
-/// section of params.yaml.
+/// Options of the skills — target generation (paper Sec. IV-A), planning
+/// and control (Sec. IV-D) — filled from the `skills` section of
+/// params.yaml. The robot's limits are not here: they are robot.base.
 
 #include <string>
 
 #include "common/option_table.h"
+#include "skills/control/path_follower.h"
+#include "skills/planning/hybrid_astar.h"
 
 namespace trolleybot::skills {
 
@@ -16,6 +19,10 @@ struct TargetOptions {
 
 struct SkillsOptions {
   TargetOptions targets;
+  HybridAStarOptions planning;
+  /// The controller's tuning; its limits come from robot.base (nmpcOptionsFor).
+  NmpcOptions nmpc;
+  PathFollowerOptions follower;
 };
 
 const OptionTable<SkillsOptions>& skillsOptionTable();

@@ -7,7 +7,7 @@
 
 namespace trolleybot::hw::sim {
 
-Lidar::Lidar(const LidarOptions& options) : options_(options) {
+Lidar::Lidar(const LidarOptions& options, const LidarMount& mount) : options_(options), mount_(mount) {
   for (int r = 0; r < options_.rows; ++r) {
     const double e = rowElevation(r);
     tan_elev_.push_back(std::tan(e));
@@ -27,7 +27,7 @@ double Lidar::rowElevation(int row) const {
 
 double Lidar::columnAzimuth(int col) const { return 2.0 * M_PI * col / options_.cols; }
 
-Pose2 Lidar::sensorPose(const Pose2& base_pose) const { return base_pose.compose({options_.mount_x, 0.0, 0.0}); }
+Pose2 Lidar::sensorPose(const Pose2& base_pose) const { return base_pose.compose({mount_.x, 0.0, 0.0}); }
 
 SimScan Lidar::scan(const RayCaster& caster, const Pose2& base_pose, double stamp, uint64_t seed) const {
   const int rows = options_.rows, cols = options_.cols;
@@ -40,7 +40,7 @@ SimScan Lidar::scan(const RayCaster& caster, const Pose2& base_pose, double stam
   s.row_elevation.resize(rows);
   for (int r = 0; r < rows; ++r) s.row_elevation[r] = static_cast<float>(rowElevation(r));
   s.sensor_pose = sensorPose(base_pose);
-  s.sensor_height = options_.mount_height;
+  s.sensor_height = mount_.height;
   s.max_range = options_.max_range;
   s.stamp = stamp;
   out.labels.assign(static_cast<size_t>(rows) * cols, PointClass::kNone);
@@ -49,7 +49,7 @@ SimScan Lidar::scan(const RayCaster& caster, const Pose2& base_pose, double stam
   Rng rng(seed);
   const Vec2 origin = s.sensor_pose.position();
   const double cy = std::cos(s.sensor_pose.yaw), sy = std::sin(s.sensor_pose.yaw);
-  const double z0 = options_.mount_height;
+  const double z0 = mount_.height;
   std::vector<RayInterval> intervals;
   std::vector<CeilingSpan> ceiling;
   intervals.reserve(64);

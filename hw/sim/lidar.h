@@ -19,7 +19,8 @@ struct SimScan {
 
 class Lidar {
  public:
-  explicit Lidar(const LidarOptions& options);
+  /// `mount`: where the sensor sits on the robot (robot.lidar).
+  explicit Lidar(const LidarOptions& options, const LidarMount& mount = {});
   const LidarOptions& options() const { return options_; }
 
   /// Elevation of row r [rad]: row 0 is the top beam.
@@ -30,11 +31,12 @@ class Lidar {
   /// Scans from the robot at `base_pose` (noise drawn from `seed`).
   SimScan scan(const RayCaster& caster, const Pose2& base_pose, double stamp, uint64_t seed) const;
 
-  /// Sensor pose for a base pose (the LiDAR sits mount_x ahead of the rear axle).
+  /// Sensor pose for a base pose (the LiDAR sits mount.x ahead of the rear axle).
   Pose2 sensorPose(const Pose2& base_pose) const;
 
  private:
   LidarOptions options_;
+  LidarMount mount_;
   std::vector<double> tan_elev_, cos_elev_, sin_elev_;
   std::vector<double> cos_az_, sin_az_;
 };

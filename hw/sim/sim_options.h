@@ -1,12 +1,14 @@
 #pragma once
-/// Options of the built-in simulator: sensors, base, gripper, rates. Plain
-/// structs with defaults; filled from the `sim` section of params.yaml.
+/// Options of the built-in simulator: the sensors' errors, rates, and the
+/// robot it simulates. Plain structs with defaults; filled from the `sim`
+/// section of params.yaml (and the robot from the `robot` section).
 
 #include <cmath>
 #include <string>
 
 #include "common/geometry.h"
 #include "common/option_table.h"
+#include "common/robot_model.h"
 
 namespace trolleybot::hw::sim {
 
@@ -19,53 +21,25 @@ struct LidarOptions {
   double min_range = 0.3;          ///< [m] returns closer than this are dropped
   double range_noise = 0.01;       ///< [m] std-dev of Gaussian range noise
   double dropout = 0.0;            ///< probability that a return is lost
-  double mount_x = 0.3;            ///< [m] ahead of the rear axle
-  double mount_height = 1.0;       ///< [m] above the floor
   bool isValid(std::string* why) const;
 };
 
-/// Kinematic bicycle base; the origin of the base frame is the rear axle centre.
-struct BaseOptions {
-  double wheelbase = 0.8;                       ///< [m]
-  double max_steer = 34.4 * M_PI / 180.0;       ///< [rad]
-  double max_steer_rate = 86.0 * M_PI / 180.0;  ///< [rad/s]
-  double max_speed = 1.5;                       ///< [m/s] (paper Sec. V)
-  double max_reverse_speed = 0.5;               ///< [m/s]
-  double max_accel = 1.0;                       ///< [m/s²]
-  double max_decel = 2.0;                       ///< [m/s²]
-  double rear_overhang = 0.25;                  ///< [m] behind the rear axle
-  double front_overhang = 0.95;                 ///< [m] ahead of the rear axle
-  double width = 0.6;                           ///< [m]
-  double body_height = 1.0;                     ///< [m] solids below this height collide (the LiDAR sits on top)
-  bool isValid(std::string* why) const;
-  /// Footprint rectangle in the base frame.
-  Polygon2 footprint() const;
-};
+/// The simulated robot's base (the `robot.base` section).
+using BaseOptions = RobotBase;
 
-/// Front camera that confirms trolleys.
 struct CameraOptions {
-  double horizontal_fov = 70.0 * M_PI / 180.0;  ///< [rad]
-  double range = 5.0;                           ///< [m] d_range of paper Eq. 6
-  double mount_height = 0.8;                    ///< [m]
-  double position_noise = 0.03;                 ///< [m] std-dev of the reported position
-  double heading_noise = 0.03;                  ///< [rad] std-dev of the reported heading
-  double miss_rate = 0.0;                       ///< probability that a visible trolley is missed
-  bool isValid(std::string* why) const;
-};
-
-/// Gripper at the front of the base.
-struct GripperOptions {
-  double offset = 0.95;                          ///< [m] ahead of the rear axle (the front bumper)
-  double position_tolerance = 0.15;              ///< [m] gripper to handle
-  double heading_tolerance = 10.0 * M_PI / 180;  ///< [rad]
+  double position_noise = 0.03;  ///< [m] std-dev of the reported position
+  double heading_noise = 0.03;   ///< [rad] std-dev of the reported heading
+  double miss_rate = 0.0;        ///< probability that a visible trolley is missed
   bool isValid(std::string* why) const;
 };
 
 struct SimOptions {
-  LidarOptions lidar;
-  BaseOptions base;
-  CameraOptions camera;
-  GripperOptions gripper;
+  /// The robot being simulated: its geometry, limits and mounts. Not part
+  /// of the `sim` section: the apps set it from the `robot` section.
+  RobotModel robot;
+  LidarOptions lidar;                ///< the sensor's own properties (the mount is robot.lidar)
+  CameraOptions camera;              ///< the detector's errors (the camera's geometry is robot.camera)
   double lidar_rate = 10.0;          ///< [Hz]
   double control_rate = 20.0;        ///< [Hz]
   double coverage_resolution = 0.1;  ///< [m] of the ground-truth coverage grid

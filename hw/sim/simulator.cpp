@@ -17,16 +17,16 @@ Simulator::Simulator(World world, SimOptions options, uint64_t seed)
     : world_(std::make_unique<World>(std::move(world))),
       options_(options),
       seed_(seed),
-      lidar_(options.lidar),
+      lidar_(options.lidar, options.robot.lidar),
       camera_rng_(Rng::mix(seed, 0xca3e7a)) {
   std::string why;
   if (!options_.isValid(&why)) throw InputError("sim options", why);
   // The LiDAR must fit under every ceiling the robot may drive under.
-  const double sensor = options_.lidar.mount_height;
+  const double sensor = options_.robot.lidar.height;
   auto checkCeiling = [&](double h, const std::string& which) {
     if (!(h > sensor))
       throw InputError(world_->source, which + " (" + fixed(h, 2) + " m) is not above the LiDAR (mounted at " +
-                                           fixed(sensor, 2) + " m, sim.lidar.mount_height)");
+                                           fixed(sensor, 2) + " m, robot.lidar.mount_height)");
   };
   checkCeiling(world_->default_ceiling, "the ceiling");
   for (size_t i = 0; i < world_->ceiling_regions.size(); ++i)
@@ -59,10 +59,10 @@ int Simulator::collectedCount() const {
   return static_cast<int>(std::count_if(trolleys_.begin(), trolleys_.end(), [](const auto& t) { return t.collected; }));
 }
 
-Vec2 Simulator::gripperPoint() const { return base_.pose.transform({options_.gripper.offset, 0.0}); }
+Vec2 Simulator::gripperPoint() const { return base_.pose.transform({options_.robot.gripper.offset, 0.0}); }
 
 bool Simulator::collidesAt(const Pose2& base_pose, CollisionEvent* what) const {
-  std::vector<Polygon2> body{transformPolygon(base_pose, options_.base.footprint())};
+  std::vector<Polygon2> body{transformPolygon(base_pose, options_.robot.base.footprint())};
   if (held_ >= 0) body.push_back(TrolleyModel::footprint(base_pose.compose(held_offset_)));
   Vec2 lo = body[0][0], hi = body[0][0];
   for (const auto& part : body)
@@ -78,7 +78,7 @@ bool Simulator::collidesAt(const Pose2& base_pose, CollisionEvent* what) const {
   };
   for (const Prism* p : candidates) {
     if (p->trolley >= 0) continue;  // trolleys collide with their solid footprint below
-    if (p->z_min >= options_.base.body_height || p->z_max <= 0.02) continue;
+    if (p->z_min >= options_.robot.base.body_height || p->z_max <= 0.02) continue;
     for (const auto& part : body) {
       const bool overlap = p->shape == Prism::Shape::kCylinder ? convexPolygonIntersectsDisc(part, p->center, p->radius)
                                                                : convexPolygonsOverlap(part, p->footprint());
@@ -95,7 +95,7 @@ bool Simulator::collidesAt(const Pose2& base_pose, CollisionEvent* what) const {
 }
 
 BaseState Simulator::propagate(const BaseState& s, const Command& cmd, double dt) const {
-  const BaseOptions& b = options_.base;
+  const BaseOptions& b = options_.robot.base;
   BaseState n = s;
   const double v_cmd = std::clamp(cmd.v, -b.max_reverse_speed, b.max_speed);
   const double steer_cmd = std::clamp(cmd.steer, -b.max_steer, b.max_steer);
@@ -181,7 +181,7 @@ void Simulator::takeScan() {
       lidar_.scan(*caster_, base_.pose, clock_.now(), Rng::mix(seed_, static_cast<uint64_t>(scans_))));
   ++scans_;
   const Pose2 sensor = scan->scan.sensor_pose;
-  coverage_->observe(*caster_, sensor.position(), options_.lidar.mount_height, options_.lidar.max_range,
+  coverage_->observe(*caster_, sensor.position(), options_.robot.lidar.height, options_.lidar.max_range,
                      options_.lidar.cols, clock_.now());
   last_scan_ = std::move(scan);
   scan_pending_ = true;
@@ -199,7 +199,8 @@ SimScan Simulator::scanFrom(const Pose2& base_pose) const {
 
 std::vector<TrolleyDetection> Simulator::detections() {
   std::vector<TrolleyDetection> out;
-  const CameraOptions& cam = options_.camera;
+  const CameraModel& cam = options_.robot.camera;
+  const CameraOptions& errors = options_.camera;
   const Vec2 origin = gripperPoint();
   const double z0 = cam.mount_height;
   std::vector<RayInterval> iv;
@@ -219,11 +220,11 @@ std::vector<TrolleyDetection> Simulator::detections() {
     const double slope = (0.5 - z0) / dist;
     const RayHit hit = RayCaster::firstHit(iv, cs, z0, slope, dist, static_cast<int>(i));
     if (hit.hit && hit.distance < dist - 1e-6) continue;
-    if (cam.miss_rate > 0.0 && camera_rng_.bernoulli(cam.miss_rate)) continue;
+    if (errors.miss_rate > 0.0 && camera_rng_.bernoulli(errors.miss_rate)) continue;
     TrolleyDetection d;
-    d.pose = {t.pose.x + cam.position_noise * camera_rng_.gaussian(),
-              t.pose.y + cam.position_noise * camera_rng_.gaussian(),
-              wrapAngle(t.pose.yaw + cam.heading_noise * camera_rng_.gaussian())};
+    d.pose = {t.pose.x + errors.position_noise * camera_rng_.gaussian(),
+              t.pose.y + errors.position_noise * camera_rng_.gaussian(),
+              wrapAngle(t.pose.yaw + errors.heading_noise * camera_rng_.gaussian())};
     d.range = dist;
     d.bearing = bearing;
     out.push_back(d);
@@ -247,13 +248,13 @@ GraspResult Simulator::grasp() {
   if (best < 0) return {false, "no trolley in the world"};
   const Pose2 handle = TrolleyModel::handlePose(trolleys_[best].pose);
   const double yaw_err = std::abs(wrapAngle(base_.pose.yaw - handle.yaw));
-  if (best_d > options_.gripper.position_tolerance) {
+  if (best_d > options_.robot.gripper.position_tolerance) {
     return {false, "nearest handle is " + std::to_string(best_d) + " m from the gripper (tolerance " +
-                       std::to_string(options_.gripper.position_tolerance) + " m)"};
+                       std::to_string(options_.robot.gripper.position_tolerance) + " m)"};
   }
-  if (yaw_err > options_.gripper.heading_tolerance) {
+  if (yaw_err > options_.robot.gripper.heading_tolerance) {
     return {false, "heading error " + std::to_string(yaw_err) + " rad exceeds tolerance " +
-                       std::to_string(options_.gripper.heading_tolerance) + " rad"};
+                       std::to_string(options_.robot.gripper.heading_tolerance) + " rad"};
   }
   held_ = best;
   trolleys_[best].held = true;

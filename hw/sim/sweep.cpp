@@ -56,7 +56,7 @@ class PathPlayer {
 SweepResult runCoverageSweep(Simulator& sim, double max_time, double target,
                              const std::function<void(const Simulator&)>& progress, double progress_period,
                              const std::function<bool(const Simulator&)>& keep_going) {
-  const BaseOptions& base = sim.options().base;
+  const BaseOptions& base = sim.options().robot.base;
   const double dt = 1.0 / sim.options().control_rate;
   const double speed = base.max_speed;
   // The path is for the footprint centre, with the clearance of half the

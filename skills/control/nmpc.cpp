@@ -423,4 +423,13 @@ NmpcResult Nmpc::solve(const VehicleState& state, const std::vector<ReferencePoi
   return r;
 }
 
+NmpcOptions nmpcOptionsFor(const RobotBase& base, NmpcOptions tuning) {
+  tuning.max_speed = base.max_speed;
+  tuning.max_reverse_speed = base.max_reverse_speed;
+  tuning.max_accel = base.max_accel;
+  tuning.max_decel = base.max_decel;
+  tuning.max_steer_rate = base.max_steer_rate;
+  return tuning;
+}
+
 }  // namespace trolleybot::skills

@@ -27,7 +27,7 @@ struct NmpcOptions {
   double max_decel = 2.0;                         ///< [m/s²]
   double max_steer_rate = 86.0 * M_PI / 180.0;    ///< [rad/s]
   double w_position = 10.0;                       ///< per m² of position error
-  double w_heading = 2.0;                         ///< per rad²
+  double w_heading = 5.0;                         ///< per rad²
   double w_speed = 1.0;                           ///< per (m/s)²
   double w_accel = 0.1, w_steer = 0.1;            ///< input costs
   double w_accel_rate = 0.5, w_steer_rate = 1.0;  ///< input-rate costs (per unit²/step)
@@ -35,6 +35,10 @@ struct NmpcOptions {
   int max_iterations = 50;                        ///< Ipopt's iteration limit
   bool isValid(std::string* why) const;
 };
+
+/// `tuning` with the base's speed, acceleration and steering-rate limits
+/// (robot.base).
+NmpcOptions nmpcOptionsFor(const RobotBase& base, NmpcOptions tuning = {});
 
 /// One reference point per step k = 1..N.
 struct ReferencePoint {

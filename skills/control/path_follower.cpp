@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "common/errors.h"
+#include "common/text.h"
 
 namespace trolleybot::skills {
 
@@ -21,9 +22,10 @@ const char* toString(FollowResult::Status s) {
 
 bool PathFollowerOptions::isValid(std::string* why) const {
   if (max_lateral_accel > 0 && stop_decel > 0 && start_accel > 0 && goal_position_tolerance > 0 &&
-      goal_heading_tolerance > 0 && cusp_tolerance > 0 && max_cross_track > 0)
+      goal_heading_tolerance > 0 && cusp_tolerance > 0 && max_cross_track > 0 && steer_rate_fraction > 0 &&
+      min_turn_speed > 0 && steer_rate_fraction <= 1)
     return true;
-  if (why) *why = "every path-follower option must be positive";
+  if (why) *why = "every path-follower option must be positive (steer_rate_fraction at most 1)";
   return false;
 }
 
@@ -39,6 +41,7 @@ void PathFollower::setPath(const std::vector<PathPose>& path) {
   nearest_ = 0;
   stalled_ = 0;
   stall_progress_ = -1.0;
+  wheel_set_ = false;
   nmpc_.reset();
   computeProfile();
 }
@@ -73,13 +76,36 @@ void PathFollower::computeProfile() {
     }
     speed_[i] = v;
   }
-  // Stop at the end of every segment: v <= sqrt(2·b·distance to its end).
-  // (The start from rest is in the reference: see update().)
-  size_t seg = 0;
-  for (size_t i = 0; i < n; ++i) {
-    while (seg < segment_end_.size() && segment_end_[seg] < i) ++seg;
-    const size_t end = segment_end_[std::min(seg, segment_end_.size() - 1)];
-    speed_[i] = std::min(speed_[i], std::sqrt(2.0 * options_.stop_decel * std::max(0.0, s_[end] - s_[i])));
+  // The ends of the path and of its segments have no curvature of their
+  // own (it would be measured across the change of direction): they take
+  // their neighbour's inside the segment.
+  if (n >= 2) {
+    steer_[0] = steer_[1];
+    steer_[n - 1] = steer_[n - 2];
+  }
+  for (size_t end : segment_end_)
+    if (end > 0 && end + 1 < n) steer_[end] = steer_[end - 1];
+  // Where the curvature changes, the wheel must turn in time: over each
+  // stretch of 0.3 m (a motion primitive), at most steer_rate_fraction of
+  // the steering rate, v <= rate·ds / |Δδ|, but not below min_turn_speed
+  // (a crawl would stall; the error it costs is within the margin).
+  for (size_t i = 0; i + 1 < n; ++i) {
+    size_t j = i + 1;
+    while (j + 1 < n && s_[j] - s_[i] < 0.3) ++j;
+    const double d_steer = std::abs(steer_[j] - steer_[i]);
+    if (d_steer < 1e-6) continue;
+    const double v =
+        std::max(options_.min_turn_speed, options_.steer_rate_fraction * o.max_steer_rate * (s_[j] - s_[i]) / d_steer);
+    for (size_t k = i; k <= j; ++k) speed_[k] = std::min(speed_[k], v);
+  }
+  // Stop at the end of every segment, and brake in time for every limit
+  // ahead: backwards, v_i <= sqrt(v_{i+1}² + 2·b·ds).
+  for (size_t end : segment_end_) speed_[end] = 0.0;
+  for (size_t i = n - 1; i-- > 0;) {
+    const bool segment_end = std::find(segment_end_.begin(), segment_end_.end(), i) != segment_end_.end();
+    if (segment_end) continue;
+    speed_[i] =
+        std::min(speed_[i], std::sqrt(speed_[i + 1] * speed_[i + 1] + 2.0 * options_.stop_decel * (s_[i + 1] - s_[i])));
   }
 }
 
@@ -98,11 +124,12 @@ Pose2 PathFollower::poseAt(double s) const {
 
 FollowResult PathFollower::update(const VehicleState& state) {
   FollowResult r = step(state);
-  // A stall: the vehicle at rest, the command keeping it at rest with the
-  // wheel where it is (turning the wheel in place is progress), and the
+  // A stall: the vehicle at rest, the command keeping it at rest, and the
   // projection not moving.
-  const bool idle = std::abs(state.speed) < 0.02 && std::abs(r.command.speed) < 0.02 &&
-                    std::abs(r.command.steer - state.steer) < 0.02;
+  // Turning the wheel in place is bounded by the steering rate (about a
+  // second lock to lock), so 3 s at rest count as a stall whatever the wheel
+  // does.
+  const bool idle = std::abs(state.speed) < 0.02 && std::abs(r.command.speed) < 0.02;
   if (r.status == FollowResult::Status::kFollowing && idle && std::abs(r.progress - stall_progress_) < 0.02) {
     ++stalled_;
   } else {
@@ -158,11 +185,16 @@ FollowResult PathFollower::step(const VehicleState& state) {
   // A change of direction is reached when the vehicle has stopped at it, or
   // has stopped with its projection at the segment's last point (a cusp
   // cannot be reached more exactly than the bicycle can move sideways).
-  const bool at_cusp =
-      to_end < options_.cusp_tolerance || (nearest_ + 1 >= seg_end && to_end < 3 * options_.cusp_tolerance);
+  // At a cusp both segments share the tangent, so a vehicle stopped on the
+  // path short of it is also on the next segment's line: when it has stood
+  // still for half a second within 0.4 m along the path (the controller's
+  // stopping error on the tightest curves), the change of direction is taken.
+  const bool at_cusp = to_end < options_.cusp_tolerance ||
+                       (stalled_ >= 10 && s_[seg_end] - s_[nearest_] < 0.4 && best < options_.cusp_tolerance);
   if (!last && at_cusp && std::abs(state.speed) < 0.05) {
     ++segment_;  // the change of direction: on to the next segment
     nearest_ = seg_end;
+    wheel_set_ = false;
     nmpc_.reset();
   }
   // Stopped at the end of the path but not within the tolerances: the
@@ -172,7 +204,9 @@ FollowResult PathFollower::step(const VehicleState& state) {
   // better from here, a re-plan can. Never a wait without end.
   if (stalled_ >= (last && nearest_ + 1 >= path_.size() ? 20 : 60)) {
     r.status = FollowResult::Status::kStalled;
-    r.reason = "stopped " + std::to_string(to_end) + " m from the end of the " +
+    const double heading_error =
+        std::abs(std::atan2(std::sin(end.yaw - state.pose.yaw), std::cos(end.yaw - state.pose.yaw)));
+    r.reason = "stopped " + fixed(to_end, 2) + " m and " + fixed(heading_error, 2) + " rad from the end of the " +
                (last ? std::string("path") : std::string("direction segment")) + " without progress";
     r.command = {0.0, state.steer};
     return r;
@@ -195,11 +229,14 @@ FollowResult PathFollower::step(const VehicleState& state) {
   // other way; driving while the wheel turns would leave the path).
   const size_t ahead = std::min(path_.size() - 1, nearest_ + 2);
   const double wheel = std::clamp(steer_[ahead], -vehicle_.max_steer, vehicle_.max_steer);
-  if (std::abs(state.speed) < 0.05 && std::abs(wheel - state.steer) > 0.05) {
+  // Only once per segment: afterwards the controller owns the wheel (it may
+  // want another angle than the path's at rest, and the two must not fight).
+  if (!wheel_set_ && std::abs(state.speed) < 0.05 && std::abs(wheel - state.steer) > 0.05) {
     r.command = {0.0, wheel};
     nmpc_.reset();
     return r;
   }
+  wheel_set_ = true;
   // The reference speed starts from the vehicle's own and rises at most at
   // start_accel: from rest (a start, a change of direction) the controller
   // has time to turn the wheel before the robot moves on.
@@ -207,8 +244,13 @@ FollowResult PathFollower::step(const VehicleState& state) {
   double s = s_[nearest_];
   const double s_end = s_[cur_end];
   double v = std::abs(state.speed);
+  // The profile's speed over the point before `at`; the segment's first
+  // point is the previous segment's stop, so the segment starts at its
+  // second point's speed (else a start at a change of direction would creep
+  // at the ramp's minimum).
   auto profileAt = [&](double at) {
-    const size_t i = static_cast<size_t>(std::upper_bound(s_.begin(), s_.end(), at) - s_.begin()) - 1;
+    size_t i = static_cast<size_t>(std::upper_bound(s_.begin(), s_.end(), at) - s_.begin()) - 1;
+    if (segment_ > 0) i = std::max(i, cur_begin + 1);
     return speed_[std::min(i, path_.size() - 1)];
   };
   for (int k = 1; k <= o.horizon; ++k) {

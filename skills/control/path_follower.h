@@ -16,7 +16,9 @@ namespace trolleybot::skills {
 
 struct PathFollowerOptions {
   double max_lateral_accel = 0.5;        ///< [m/s²] curve speed: v <= sqrt(a_lat / |κ|)
-  double stop_decel = 0.8;               ///< [m/s²] the profile's braking towards a stop
+  double stop_decel = 0.8;               ///< [m/s²] the profile's braking towards a stop and every slower part
+  double steer_rate_fraction = 0.6;      ///< the profile turns the wheel at most this share of its rate limit
+  double min_turn_speed = 0.3;           ///< [m/s] ... but never slows below this for it
   double start_accel = 0.5;              ///< [m/s²] the profile's start from rest
   double goal_position_tolerance = 0.2;  ///< [m]
   double goal_heading_tolerance = 0.1;   ///< [rad]
@@ -65,6 +67,7 @@ class PathFollower {
   size_t nearest_ = 0;                     ///< last projection (searched forward from here)
   int stalled_ = 0;                        ///< updates stopped without progress
   double stall_progress_ = -1.0;           ///< [m] the progress when the vehicle stopped
+  bool wheel_set_ = false;                 ///< the wheel was turned to the segment's start angle
 };
 
 }  // namespace trolleybot::skills

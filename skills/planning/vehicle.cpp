@@ -28,4 +28,14 @@ CoveringCircles CoveringCircles::of(const VehicleGeometry& v, double inflation) 
   return c;
 }
 
+VehicleGeometry vehicleGeometryOf(const RobotBase& base) {
+  VehicleGeometry v;
+  v.wheelbase = base.wheelbase;
+  v.max_steer = base.max_steer;
+  v.rear_overhang = base.rear_overhang;
+  v.front_overhang = base.front_overhang;
+  v.width = base.width;
+  return v;
+}
+
 }  // namespace trolleybot::skills

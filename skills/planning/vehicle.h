@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/geometry.h"
+#include "common/robot_model.h"
 
 namespace trolleybot::skills {
 
@@ -20,6 +21,9 @@ struct VehicleGeometry {
   double minTurningRadius() const { return wheelbase / std::tan(max_steer); }
   bool isValid(std::string* why) const;
 };
+
+/// The planning geometry of the robot's base (robot.base).
+VehicleGeometry vehicleGeometryOf(const RobotBase& base);
 
 /// Circles along the footprint's axis whose union covers the rectangle; each
 /// radius is at most `inflation` × half the width.

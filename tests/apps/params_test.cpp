@@ -36,7 +36,7 @@ TEST(Params, ShippedFileHoldsThePapersTableI) {
   EXPECT_DOUBLE_EQ(wm.proposals.i1_upper, 1.5);
   EXPECT_DOUBLE_EQ(wm.proposals.i2_lower, 1.0);
   EXPECT_DOUBLE_EQ(p.skills.targets.lambda2, 0.8);
-  EXPECT_DOUBLE_EQ(p.sim.base.max_speed, 1.5);
+  EXPECT_DOUBLE_EQ(p.robot.base.max_speed, 1.5);
   EXPECT_DOUBLE_EQ(p.sim.lidar.max_range, 10.0);
   EXPECT_EQ(p.sim.lidar.rows, 64);
   EXPECT_NEAR(p.sim.lidar.vertical_fov, M_PI / 2, 1e-12);
@@ -57,6 +57,24 @@ TEST(Params, OverridesApplyAndUnknownOverridesFail) {
   }
 }
 
+TEST(Params, TheRobotSectionIsTheSimulatedRobot) {
+  const Params p = loadParams(kParams, {"robot.base.width=0.7", "robot.lidar.mount_height=1.2", "robot.camera.range=4",
+                                        "robot.gripper.offset=1.0"});
+  EXPECT_DOUBLE_EQ(p.robot.base.width, 0.7);
+  EXPECT_DOUBLE_EQ(p.robot.lidar.height, 1.2);
+  EXPECT_DOUBLE_EQ(p.robot.camera.range, 4.0);
+  EXPECT_DOUBLE_EQ(p.robot.gripper.offset, 1.0);
+  // One robot: the simulator simulates the robot the planners plan for.
+  EXPECT_DOUBLE_EQ(p.sim.robot.base.width, 0.7);
+  EXPECT_DOUBLE_EQ(p.sim.robot.lidar.height, 1.2);
+  EXPECT_DOUBLE_EQ(p.sim.robot.camera.range, 4.0);
+  EXPECT_DOUBLE_EQ(p.sim.robot.gripper.offset, 1.0);
+  // The old places of these keys are unknown now, not silently ignored.
+  for (const char* old :
+       {"sim.base.width=0.7", "sim.lidar.mount_height=1.2", "sim.camera.range=4", "sim.gripper.offset=1"})
+    EXPECT_THROW(loadParams(kParams, {old}), InputError) << old;
+}
+
 TEST(Params, UnknownKeyNamesFileLineAndKey) {
   const std::string path =
       writeTemp("trolleybot_params_bad.yaml", "world_model:\n  wall_separator:\n    lambda1: 0.8\n    dthresh: 1.0\n");
@@ -72,7 +90,7 @@ TEST(Params, UnknownKeyNamesFileLineAndKey) {
 }
 
 TEST(Params, OutOfRangeAndWrongTypeValues) {
-  const std::string neg = writeTemp("trolleybot_params_neg.yaml", "sim:\n  base:\n    max_speed: -1\n");
+  const std::string neg = writeTemp("trolleybot_params_neg.yaml", "robot:\n  base:\n    max_speed: -1\n");
   EXPECT_THROW(loadParams(neg), InputError);
   const std::string interval =
       writeTemp("trolleybot_params_int.yaml", "world_model:\n  proposals:\n    s_thresh: [0.5, 0.25]\n");
@@ -94,7 +112,7 @@ TEST(Params, TheBuiltInDefaultsAreTheStructsDefaultsAndTheShippedFile) {
   const Params structs;
   EXPECT_DOUBLE_EQ(built_in.world_model.segmentation.wall_separator.lambda1,
                    structs.world_model.segmentation.wall_separator.lambda1);
-  EXPECT_DOUBLE_EQ(shipped.sim.base.max_steer, structs.sim.base.max_steer);
+  EXPECT_DOUBLE_EQ(shipped.robot.base.max_steer, structs.robot.base.max_steer);
   EXPECT_EQ(shipped.world_model.proposals.min_cluster_points, structs.world_model.proposals.min_cluster_points);
   std::string why;
   EXPECT_TRUE(structs.world_model.isValid(&why)) << why;

@@ -8,7 +8,6 @@
 
 #include <cmath>
 
-#include "eval/robot_geometry.h"
 #include "hw/sim/floor_grid.h"
 #include "hw/sim/simulator.h"
 #include "hw/sim/world_io.h"
@@ -39,16 +38,17 @@ struct FollowRun {
 };
 
 /// Plans on the ground truth and follows at the simulator's control rate.
-FollowRun follow(const hw::sim::World& world, const Pose2& goal) {
+FollowRun follow(hw::sim::World world, const Pose2& goal, const Pose2* start = nullptr) {
+  if (start) world.start = *start;
   hw::sim::SimOptions so;
   so.lidar.rows = 8;  // scans are not used here
   so.lidar.cols = 64;
   hw::sim::Simulator sim(world, so, 1);
-  const VehicleGeometry v = eval::vehicleGeometryOf(so.base);
-  const HybridAStar planner(hw::sim::blockingGrid(world, so.base, 0.05), v);
+  const VehicleGeometry v = skills::vehicleGeometryOf(so.robot.base);
+  const HybridAStar planner(hw::sim::blockingGrid(world, so.robot.base, 0.05), v);
   const PlanResult plan = planner.plan(sim.pose(), goal);
   EXPECT_TRUE(plan.found()) << plan.reason;
-  PathFollower follower(v, eval::nmpcOptionsOf(so.base));
+  PathFollower follower(v, skills::nmpcOptionsFor(so.robot.base));
   follower.setPath(plan.path);
   FollowRun run{};
   run.status = FollowResult::Status::kFollowing;
@@ -94,6 +94,23 @@ TEST(PathFollower, FollowsAPathWithAChangeOfDirection) {
   EXPECT_EQ(run.collisions, 0u);
   EXPECT_LT((run.end.position() - goal.position()).norm(), 0.2);
   EXPECT_LT(run.worst_cross_track, 0.10);
+}
+
+// A turn on the spot between office furniture: several changes of
+// direction, each started from rest (the profile's speed at a cusp is the
+// previous segment's stop; the next must start anyway), the vehicle stopping
+// a little short of some (it must still take them, and not skip a short one).
+TEST(PathFollower, TurnsAroundWithSeveralChangesOfDirectionInTheOffice) {
+  const hw::sim::World w = hw::sim::loadWorld("gen:office?seed=1&trolleys=0");
+  for (const auto& [start, goal] : {std::pair<Pose2, Pose2>{{10.19, 13.60, 2.32}, {10.4, 13.4, -0.82}},
+                                    std::pair<Pose2, Pose2>{{14.82, 4.34, -2.19}, {14.6, 4.6, 0.95}}}) {
+    const FollowRun run = follow(w, goal, &start);
+    EXPECT_EQ(run.status, FollowResult::Status::kReached) << toString(run.status) << " to " << goal.x << "," << goal.y;
+    EXPECT_EQ(run.collisions, 0u);
+    EXPECT_LT((run.end.position() - goal.position()).norm(), 0.2);
+    EXPECT_LT(std::abs(std::remainder(run.end.yaw - goal.yaw, 2 * M_PI)), 0.1);
+    EXPECT_LT(run.worst_cross_track, 0.10);
+  }
 }
 
 }  // namespace

@@ -35,14 +35,14 @@ TEST(Simulator, StopsAtContactAndNeverPassesThroughAWall) {
   ASSERT_EQ(sim.collisions().size(), 1u);
   EXPECT_EQ(sim.collisions()[0].with, PointClass::kWall);
   // Front bumper (0.95 m ahead of the rear axle) stops within 2 cm of the wall face at x = 9.9.
-  const double front = sim.pose().x + sim.options().base.front_overhang;
+  const double front = sim.pose().x + sim.options().robot.base.front_overhang;
   EXPECT_LE(front, 9.9);
   EXPECT_GT(front, 9.88);
   EXPECT_DOUBLE_EQ(sim.speed(), 0.0);
-  for (const auto& p : sim.trajectory()) EXPECT_LE(p.x + sim.options().base.front_overhang, 9.9);
+  for (const auto& p : sim.trajectory()) EXPECT_LE(p.x + sim.options().robot.base.front_overhang, 9.9);
   // Reversing away works and is not a new collision.
   drive(sim, {-0.5, 0.0}, 2.0);
-  EXPECT_LT(sim.pose().x + sim.options().base.front_overhang, 9.5);
+  EXPECT_LT(sim.pose().x + sim.options().robot.base.front_overhang, 9.5);
   EXPECT_EQ(sim.collisions().size(), 1u);
 }
 
@@ -56,7 +56,7 @@ TEST(Simulator, BicycleTurnsOnItsKinematicRadius) {
   drive(sim, {1.0, steer}, 3.0);
   const Pose2 b = sim.pose();
   // Yaw rate v·tan(δ)/L at a steady 1 m/s.
-  const double expected = 1.0 * std::tan(steer) / sim.options().base.wheelbase * 3.0;
+  const double expected = 1.0 * std::tan(steer) / sim.options().robot.base.wheelbase * 3.0;
   EXPECT_NEAR(wrapAngle(b.yaw - a.yaw), wrapAngle(expected), 0.01);
   EXPECT_NEAR(sim.speed(), 1.0, 1e-9);
 }
@@ -84,7 +84,7 @@ Pose2 graspPose(const World& w, const SimOptions& o, double offset, double yaw_e
   const Pose2 h = TrolleyModel::handlePose(w.trolleys[0].pose);
   const double yaw = h.yaw + yaw_error;
   const Vec2 g = h.position() - Vec2(offset, 0.0);
-  return {g.x() - o.gripper.offset * std::cos(yaw), g.y() - o.gripper.offset * std::sin(yaw), yaw};
+  return {g.x() - o.robot.gripper.offset * std::cos(yaw), g.y() - o.robot.gripper.offset * std::sin(yaw), yaw};
 }
 
 TEST(Simulator, GraspNeedsPositionAndHeadingWithinTolerance) {
@@ -118,7 +118,7 @@ TEST(Simulator, GraspedTrolleyMovesWithTheRobotAndCountsAtTheDock) {
   ASSERT_FALSE(sim.collisions().empty());
   const double trolley_nose = sim.trolleys()[0].pose.x + TrolleyModel::kLength / 2;
   EXPECT_NEAR(trolley_nose, 11.9, 0.03);
-  EXPECT_LT(sim.pose().x + o.base.front_overhang, trolley_nose - TrolleyModel::kLength);
+  EXPECT_LT(sim.pose().x + o.robot.base.front_overhang, trolley_nose - TrolleyModel::kLength);
   ASSERT_TRUE(sim.release());
   EXPECT_EQ(sim.collectedCount(), 1);
   EXPECT_FALSE(sim.holdingTrolley());

@@ -50,7 +50,7 @@ TEST(TrolleyModel, LidarClusterMeetsThePapersProposalThresholds) {
       const double a = k * M_PI / 4 + 0.2;
       const Vec2 sensor = Vec2(8.0, 8.0) + dist * Vec2(std::cos(a), std::sin(a));
       const double yaw = a + M_PI;  // facing the trolley
-      const Pose2 base{sensor.x() - o.lidar.mount_x * std::cos(yaw), sensor.y() - o.lidar.mount_x * std::sin(yaw), yaw};
+      const Pose2 base{sensor.x() - o.robot.lidar.x * std::cos(yaw), sensor.y() - o.robot.lidar.x * std::sin(yaw), yaw};
       const SimScan s = sim.scanFrom(base);
       std::vector<Eigen::Vector3d> pts;
       for (size_t i = 0; i < s.labels.size(); ++i) {
