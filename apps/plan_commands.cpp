@@ -10,6 +10,7 @@
 #include "hw/sim/render.h"
 #include "hw/sim/world_io.h"
 #include "skills/planning/hybrid_astar.h"
+#include "skills/planning/topological_graph.h"
 
 namespace trolleybot::apps {
 
@@ -21,10 +22,10 @@ int plan(const CliArgs& a) {
   a.require("--to");
   const Pose2 from = a.getPose("--from"), to = a.getPose("--to");
   const std::string planner = a.get("--planner", "hybrid_astar");
-  if (planner != "hybrid_astar")
+  if (planner != "hybrid_astar" && planner != "topological")
     throw InputError("--planner", "'" + planner +
-                                      "' is not available; expected hybrid_astar (the OMPL planners are "
-                                      "compared in bench/, not offered here yet)");
+                                      "' is not available; expected hybrid_astar or topological (the OMPL planners "
+                                      "are compared in bench/planner_bench, not offered here)");
   if (a.has("-o")) prepareOutputFile("-o", a.get("-o"), {".png"});
   const hw::sim::World world = hw::sim::loadWorld(a.positional()[0]);
   skills::HybridAStarOptions o = p.skills.planning;  // --margin, --no-reverse, --weight override skills.planning
@@ -34,19 +35,34 @@ int plan(const CliArgs& a) {
   const OccupancyGrid2D grid = hw::sim::blockingGrid(world, p.robot.base, 0.05);
   const skills::HybridAStar astar(grid, skills::vehicleGeometryOf(p.robot.base), o);
   const auto t0 = std::chrono::steady_clock::now();
-  const skills::PlanResult r = astar.plan(from, to);
+  skills::SegmentedPlan segmented;
+  if (planner == "topological") {
+    // The graph over the world's obstacles with the footprint's half width
+    // plus the margin as its clearance; Hybrid A* along its route.
+    skills::TopologicalGraphOptions go;
+    go.clearance = p.robot.base.width / 2 + o.clearance_margin;
+    const skills::TopologicalGraph graph(hw::sim::blockingPolygons(world, p.robot.base), world.bounds_min,
+                                         world.bounds_max, go);
+    segmented = skills::planSegmented(astar, graph, from, to);
+  } else {
+    segmented.plan = astar.plan(from, to);
+  }
+  const skills::PlanResult& r = segmented.plan;
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::printf("status: %s\n", skills::toString(r.status));
   if (!r.found()) std::printf("reason: %s\n", r.reason.c_str());
   std::printf("length_m: %s\ntime_ms: %s\nmin_clearance_m: %s\nexpansions: %lld\n", fixed(r.length, 2).c_str(),
               fixed(ms, 1).c_str(), fixed(r.found() ? r.min_clearance : 0.0, 3).c_str(),
               static_cast<long long>(r.expansions));
+  if (planner == "topological")
+    std::printf("waypoints: %zu\nsegments: %d\n", segmented.waypoints.size(), segmented.segments);
   if (a.has("-o")) {
     hw::sim::WorldRenderer img(world);
     img.drawWorld();
     std::vector<Pose2> poses;
     for (const auto& q : r.path) poses.push_back(q.pose);
     img.drawTrajectory(poses);
+    if (!segmented.waypoints.empty()) img.drawPoints(segmented.waypoints, {200, 120, 0}, 4, "topological waypoints");
     // The footprint about every metre, and at both ends.
     double since = 1e9;
     for (size_t i = 0; i < r.path.size(); ++i) {
@@ -73,7 +89,9 @@ int runPlanCommand(const std::vector<std::string>& args) {
   std::vector<OptionDoc> options{
       {"--from", "x,y,yaw", "start pose of the rear axle [m, m, rad] (required)"},
       {"--to", "x,y,yaw", "goal pose (required)"},
-      {"--planner", "NAME", "hybrid_astar (default)"},
+      {"--planner", "NAME",
+       "hybrid_astar (default: one search) or topological (the graph's route, then Hybrid A* leg by leg; "
+       "time_ms includes building the graph)"},
       {"--margin", "M",
        "clearance kept between the footprint and obstacles (default skills.planning.clearance_margin)"},
       {"--no-reverse", "", "forward driving only (Dubins shots)"},

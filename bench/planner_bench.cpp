@@ -1,10 +1,11 @@
-// Hybrid A* against OMPL's RRT* and BIT* on Reeds–Shepp curves, all with
+// Hybrid A* (directly, and segmented along the topological graph's route)
+// against OMPL's RRT* and BIT* on Reeds–Shepp curves, all with
 // the same footprint clearance check, on random start/goal queries in
 // generated worlds and real floor plans (ground truth). Per world and
 // planner: success over the queries any planner solved, median and 95th
 // percentile planning time, and the path length relative to BIT*'s.
 //
-//   build/bench/planner_bench [--queries N] [--ompl-seconds S] [--data DIR]
+//   build/bench/planner_bench [--queries N] [--ompl-seconds S (0: skip OMPL)] [--data DIR]
 
 #include <ompl/base/spaces/ReedsSheppStateSpace.h>
 #include <ompl/geometric/SimpleSetup.h>
@@ -26,6 +27,7 @@
 #include "hw/sim/world_io.h"
 #include "skills/planning/hybrid_astar.h"
 #include "skills/planning/path_cost_oracle.h"
+#include "skills/planning/topological_graph.h"
 
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
@@ -119,14 +121,33 @@ int main(int argc, char** argv) {
       const Pose2 a = sample(), b = sample();
       if ((a.position() - b.position()).norm() > 3.0) qs.push_back({a, b});
     }
-    std::vector<Outcome> ha, rrt, bit;
+    // The topological graph over the same obstacles as polygons (built once
+    // per world; the mission builds it locally around the robot).
+    const auto g0 = std::chrono::steady_clock::now();
+    const skills::TopologicalGraph graph(hw::sim::blockingPolygons(world, base, false), world.bounds_min,
+                                         world.bounds_max);
+    const double graph_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - g0).count();
+    std::printf("%-40s %-12s %zu nodes, built in %.0f ms\n",
+                std::filesystem::path(spec).filename().string().substr(0, 40).c_str(), "graph", graph.nodes().size(),
+                graph_ms);
+    std::vector<Outcome> ha, seg, rrt, bit;
     for (const auto& [a, b] : qs) {
       const auto t0 = std::chrono::steady_clock::now();
       const skills::PlanResult r = astar.plan(a, b);
       ha.push_back({r.found(), std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(),
                     r.length});
-      rrt.push_back(runOmpl("rrtstar", astar, v, grid, a, b, ompl_seconds, hopt.clearance_margin));
-      bit.push_back(runOmpl("bitstar", astar, v, grid, a, b, ompl_seconds, hopt.clearance_margin));
+      const auto s0 = std::chrono::steady_clock::now();
+      const skills::SegmentedPlan sp = skills::planSegmented(astar, graph, a, b);
+      seg.push_back({sp.plan.found(),
+                     std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - s0).count(),
+                     sp.plan.length});
+      if (ompl_seconds > 0) {  // 0: our planners only
+        rrt.push_back(runOmpl("rrtstar", astar, v, grid, a, b, ompl_seconds, hopt.clearance_margin));
+        bit.push_back(runOmpl("bitstar", astar, v, grid, a, b, ompl_seconds, hopt.clearance_margin));
+      } else {
+        rrt.push_back({});
+        bit.push_back({});
+      }
       std::fflush(stdout);
     }
     // The path-cost oracle on the same queries: its length over Hybrid A*'s.
@@ -157,9 +178,9 @@ int main(int argc, char** argv) {
         std::chrono::duration<double, std::milli>(c2 - c1).count());
     // Feasible: some planner found a path.
     int feasible = 0;
-    for (int i = 0; i < queries; ++i) feasible += ha[i].found || rrt[i].found || bit[i].found;
+    for (int i = 0; i < queries; ++i) feasible += ha[i].found || seg[i].found || rrt[i].found || bit[i].found;
     for (const auto& [name, out] : std::vector<std::pair<std::string, std::vector<Outcome>*>>{
-             {"hybrid_astar", &ha}, {"rrtstar", &rrt}, {"bitstar", &bit}}) {
+             {"hybrid_astar", &ha}, {"topo+hybrid", &seg}, {"rrtstar", &rrt}, {"bitstar", &bit}}) {
       int ok = 0;
       std::vector<double> ms, ratio;
       for (int i = 0; i < queries; ++i) {

@@ -64,12 +64,13 @@ add_dependencies(apps_test trolleybot)
 
 trolleybot_test(skills_test
   SOURCES skills/tsp_pc_solver_test.cpp skills/hybrid_astar_test.cpp skills/nmpc_test.cpp skills/path_cost_oracle_test.cpp
+    skills/topological_graph_test.cpp
   LIBS trolleybot_skills)
 
 # The path follower drives the simulator: a skills test that needs hw/sim.
 trolleybot_test(control_test
   SOURCES skills/path_follower_test.cpp
-  LIBS trolleybot_skills trolleybot_eval trolleybot_sim)
+  LIBS trolleybot_skills trolleybot_sim)
 
 trolleybot_test(bt_test
   SOURCES bt/controls_test.cpp bt/decorators_test.cpp bt/blackboard_script_test.cpp bt/xml_loading_test.cpp

@@ -165,4 +165,15 @@ OccupancyGrid2D blockingGrid(const World& world, const BaseOptions& base, double
   return g;
 }
 
+std::vector<Polygon2> blockingPolygons(const World& world, const BaseOptions& base, bool with_trolleys) {
+  std::vector<Polygon2> out;
+  for (const auto& s : world.solids) {
+    if (s.z_min >= base.body_height || s.z_max <= 0.02 || s.trolley >= 0) continue;
+    out.push_back(s.footprint());
+  }
+  if (with_trolleys)
+    for (const auto& t : world.trolleys) out.push_back(TrolleyModel::footprint(t.pose));
+  return out;
+}
+
 }  // namespace trolleybot::hw::sim

@@ -53,4 +53,8 @@ class FloorGrid {
 /// elsewhere. For planning on ground truth in tests, benches and `plan`.
 OccupancyGrid2D blockingGrid(const World& world, const BaseOptions& base, double resolution, bool with_trolleys = true);
 
+/// The floor footprints of the solids that block the base (those below its
+/// body height), as polygons; trolleys' parts only with `with_trolleys`.
+std::vector<Polygon2> blockingPolygons(const World& world, const BaseOptions& base, bool with_trolleys = true);
+
 }  // namespace trolleybot::hw::sim

@@ -77,6 +77,7 @@ class HybridAStar {
   /// when it overlaps one), from the covering circles.
   double footprintClearance(const Pose2& pose) const;
   const DistanceField& distanceField() const { return field_; }
+  const HybridAStarOptions& options() const { return options_; }
 
  private:
   struct Impl;

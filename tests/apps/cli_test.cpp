@@ -386,6 +386,24 @@ TEST(CliPlan, PlansOnGroundTruthAndDrawsThePath) {
   expectOneErrorLine(run("plan 'gen:office?seed=1' --from 3,10 --to 0,0,0"), "trolleybot plan",
                      "--from: expects x,y,yaw");
   expectOneErrorLine(run("plan 'gen:office?seed=1' --to 0,0,0"), "trolleybot plan", "--from: is required");
+  expectOneErrorLine(run("plan 'gen:office?seed=1' --from 3,10,0 --to 17,4,1.57 --planner rrt"), "trolleybot plan",
+                     "--planner: 'rrt' is not available");
+}
+
+TEST(CliPlan, TheTopologicalPlannerSearchesLegByLeg) {
+  // Across the terminal: from a gate room, along the concourse, into a hall.
+  const CmdResult r = run("plan 'gen:terminal?seed=1' --from 5,5,0 --to 70,15,1.57 --planner topological");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m,
+                                std::regex("status: found\nlength_m: ([0-9.]+)\n[^]*min_clearance_m: ([0-9.]+)\n[^]*"
+                                           "waypoints: ([0-9]+)\nsegments: ([0-9]+)")))
+      << r.out;
+  EXPECT_GT(std::stod(m[1]), 65.0);  // at least the straight line
+  EXPECT_LT(std::stod(m[1]), 90.0);
+  EXPECT_GE(std::stod(m[2]), 0.10 - 1e-3);
+  EXPECT_GE(std::stoi(m[3]), 3);  // start, doors, goal
+  EXPECT_GE(std::stoi(m[4]), 2);
 }
 
 }  // namespace
