@@ -10,6 +10,7 @@
 #include "hw/sim/render.h"
 #include "hw/sim/world_io.h"
 #include "skills/planning/hybrid_astar.h"
+#include "skills/planning/sampling_planner.h"
 #include "skills/planning/topological_graph.h"
 
 namespace trolleybot::apps {
@@ -22,10 +23,10 @@ int plan(const CliArgs& a) {
   a.require("--to");
   const Pose2 from = a.getPose("--from"), to = a.getPose("--to");
   const std::string planner = a.get("--planner", "hybrid_astar");
-  if (planner != "hybrid_astar" && planner != "topological")
-    throw InputError("--planner", "'" + planner +
-                                      "' is not available; expected hybrid_astar or topological (the OMPL planners "
-                                      "are compared in bench/planner_bench, not offered here)");
+  if (planner != "hybrid_astar" && planner != "topological" && planner != "rrtstar" && planner != "bitstar")
+    throw InputError("--planner",
+                     "'" + planner + "' is not available; expected hybrid_astar, topological, rrtstar or bitstar");
+  const double seconds = a.getDouble("--seconds", 1.0, 0.01, 600.0);
   if (a.has("-o")) prepareOutputFile("-o", a.get("-o"), {".png"});
   const hw::sim::World world = hw::sim::loadWorld(a.positional()[0]);
   skills::HybridAStarOptions o = p.skills.planning;  // --margin, --no-reverse, --weight override skills.planning
@@ -44,6 +45,12 @@ int plan(const CliArgs& a) {
     const skills::TopologicalGraph graph(hw::sim::blockingPolygons(world, p.robot.base), world.bounds_min,
                                          world.bounds_max, go);
     segmented = skills::planSegmented(astar, graph, from, to);
+  } else if (planner == "rrtstar" || planner == "bitstar") {
+    skills::SamplingPlannerOptions so;
+    so.kind = planner == "rrtstar" ? skills::SamplingPlannerOptions::Kind::kRrtStar
+                                   : skills::SamplingPlannerOptions::Kind::kBitStar;
+    so.seconds = seconds;
+    segmented.plan = skills::planSampling(astar, from, to, so);
   } else {
     segmented.plan = astar.plan(from, to);
   }
@@ -91,7 +98,9 @@ int runPlanCommand(const std::vector<std::string>& args) {
       {"--to", "x,y,yaw", "goal pose (required)"},
       {"--planner", "NAME",
        "hybrid_astar (default: one search) or topological (the graph's route, then Hybrid A* leg by leg; "
-       "time_ms includes building the graph)"},
+       "time_ms includes building the graph), rrtstar or bitstar (OMPL, with the same clearance check, "
+       "for comparison: wall-clock bounded, so not reproducible)"},
+      {"--seconds", "S", "the OMPL planners' budget (default 1)"},
       {"--margin", "M",
        "clearance kept between the footprint and obstacles (default skills.planning.clearance_margin)"},
       {"--no-reverse", "", "forward driving only (Dubins shots)"},

@@ -5,12 +5,9 @@
 // planner: success over the queries any planner solved, median and 95th
 // percentile planning time, and the path length relative to BIT*'s.
 //
-//   build/bench/planner_bench [--queries N] [--ompl-seconds S (0: skip OMPL)] [--data DIR]
+//   build/bench/planner_bench [--queries N] [--ompl-seconds S (0: skip OMPL)] [--weight W]
+//                             [--reference-seconds S (BIT* given S as the reference)] [--world SUBSTRING] [--data DIR]
 
-#include <ompl/base/spaces/ReedsSheppStateSpace.h>
-#include <ompl/geometric/SimpleSetup.h>
-#include <ompl/geometric/planners/informedtrees/BITstar.h>
-#include <ompl/geometric/planners/rrt/RRTstar.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
@@ -27,10 +24,9 @@
 #include "hw/sim/world_io.h"
 #include "skills/planning/hybrid_astar.h"
 #include "skills/planning/path_cost_oracle.h"
+#include "skills/planning/sampling_planner.h"
 #include "skills/planning/topological_graph.h"
 
-namespace ob = ompl::base;
-namespace og = ompl::geometric;
 using namespace trolleybot;
 
 namespace {
@@ -46,38 +42,19 @@ struct Outcome {
   double ms = 0.0, length = 0.0;
 };
 
-Outcome runOmpl(const std::string& which, const skills::HybridAStar& checker, const skills::VehicleGeometry& v,
-                const OccupancyGrid2D& grid, const Pose2& a, const Pose2& b, double seconds, double margin) {
-  auto space = std::make_shared<ob::ReedsSheppStateSpace>(v.wheelbase / std::tan(0.85 * v.max_steer));
-  ob::RealVectorBounds bounds(2);
-  bounds.setLow(0, grid.origin.x());
-  bounds.setHigh(0, grid.origin.x() + grid.width * grid.resolution);
-  bounds.setLow(1, grid.origin.y());
-  bounds.setHigh(1, grid.origin.y() + grid.height * grid.resolution);
-  space->setBounds(bounds);
-  og::SimpleSetup ss(space);
-  ss.setStateValidityChecker([&](const ob::State* s) {
-    const auto* se = s->as<ob::SE2StateSpace::StateType>();
-    return checker.footprintClearance({se->getX(), se->getY(), se->getYaw()}) >= margin;
-  });
-  ss.getSpaceInformation()->setStateValidityCheckingResolution(0.1 / space->getMaximumExtent());
-  ob::ScopedState<ob::SE2StateSpace> s(space), g(space);
-  s->setXY(a.x, a.y);
-  s->setYaw(a.yaw);
-  g->setXY(b.x, b.y);
-  g->setYaw(b.yaw);
-  ss.setStartAndGoalStates(s, g, 0.05);
-  if (which == "rrtstar")
-    ss.setPlanner(std::make_shared<og::RRTstar>(ss.getSpaceInformation()));
-  else
-    ss.setPlanner(std::make_shared<og::BITstar>(ss.getSpaceInformation()));
+Outcome runOmpl(const std::string& which, const skills::HybridAStar& checker, const Pose2& a, const Pose2& b,
+                double seconds) {
+  skills::SamplingPlannerOptions o;
+  o.kind = which == "rrtstar" ? skills::SamplingPlannerOptions::Kind::kRrtStar
+                              : skills::SamplingPlannerOptions::Kind::kBitStar;
+  o.seconds = seconds;
   const auto t0 = std::chrono::steady_clock::now();
-  const ob::PlannerStatus st = ss.solve(seconds);
-  Outcome o;
-  o.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  o.found = st == ob::PlannerStatus::EXACT_SOLUTION;
-  if (o.found) o.length = ss.getSolutionPath().length();
-  return o;
+  const skills::PlanResult r = skills::planSampling(checker, a, b, o);
+  Outcome out;
+  out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  out.found = r.found();
+  out.length = r.length;
+  return out;
 }
 
 }  // namespace
@@ -85,11 +62,17 @@ Outcome runOmpl(const std::string& which, const skills::HybridAStar& checker, co
 int main(int argc, char** argv) {
   int queries = 20;
   double ompl_seconds = 1.0;
+  double weight = 1.0;             // Hybrid A*'s heuristic weight
+  double reference_seconds = 0.0;  // > 0: BIT* with this budget as the near-optimal reference
+  std::string only;                // a substring of the worlds to run
   std::string data = TROLLEYBOT_SHARED_DATA;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--queries")) queries = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--ompl-seconds")) ompl_seconds = std::atof(argv[i + 1]);
     if (!std::strcmp(argv[i], "--data")) data = argv[i + 1];
+    if (!std::strcmp(argv[i], "--weight")) weight = std::atof(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--reference-seconds")) reference_seconds = std::atof(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--world")) only = argv[i + 1];
   }
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
   ompl::RNG::setSeed(1);
@@ -100,9 +83,12 @@ int main(int argc, char** argv) {
   }
   const hw::sim::BaseOptions base;
   const skills::VehicleGeometry v = skills::vehicleGeometryOf(base);
-  const skills::HybridAStarOptions hopt;
-  std::printf("%-40s %-12s %8s %10s %10s %12s\n", "world", "planner", "success", "median ms", "p95 ms", "len / BIT*");
+  skills::HybridAStarOptions hopt;
+  hopt.heuristic_weight = weight;
+  std::printf("%-40s %-12s %8s %10s %10s %12s %12s\n", "world", "planner", "success", "median ms", "p95 ms",
+              "len / BIT*", "len / ref");
   for (const std::string& spec : worlds) {
+    if (spec.find(only) == std::string::npos) continue;
     const hw::sim::World world = hw::sim::loadWorld(spec);
     const OccupancyGrid2D grid = hw::sim::blockingGrid(world, base, 0.05, false);
     const skills::HybridAStar astar(grid, v, hopt);
@@ -130,7 +116,7 @@ int main(int argc, char** argv) {
     std::printf("%-40s %-12s %zu nodes, built in %.0f ms\n",
                 std::filesystem::path(spec).filename().string().substr(0, 40).c_str(), "graph", graph.nodes().size(),
                 graph_ms);
-    std::vector<Outcome> ha, seg, rrt, bit;
+    std::vector<Outcome> ha, seg, rrt, bit, ref;
     for (const auto& [a, b] : qs) {
       const auto t0 = std::chrono::steady_clock::now();
       const skills::PlanResult r = astar.plan(a, b);
@@ -142,12 +128,13 @@ int main(int argc, char** argv) {
                      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - s0).count(),
                      sp.plan.length});
       if (ompl_seconds > 0) {  // 0: our planners only
-        rrt.push_back(runOmpl("rrtstar", astar, v, grid, a, b, ompl_seconds, hopt.clearance_margin));
-        bit.push_back(runOmpl("bitstar", astar, v, grid, a, b, ompl_seconds, hopt.clearance_margin));
+        rrt.push_back(runOmpl("rrtstar", astar, a, b, ompl_seconds));
+        bit.push_back(runOmpl("bitstar", astar, a, b, ompl_seconds));
       } else {
         rrt.push_back({});
         bit.push_back({});
       }
+      ref.push_back(reference_seconds > 0 ? runOmpl("bitstar", astar, a, b, reference_seconds) : Outcome{});
       std::fflush(stdout);
     }
     // The path-cost oracle on the same queries: its length over Hybrid A*'s.
@@ -178,22 +165,24 @@ int main(int argc, char** argv) {
         std::chrono::duration<double, std::milli>(c2 - c1).count());
     // Feasible: some planner found a path.
     int feasible = 0;
-    for (int i = 0; i < queries; ++i) feasible += ha[i].found || seg[i].found || rrt[i].found || bit[i].found;
+    for (int i = 0; i < queries; ++i)
+      feasible += ha[i].found || seg[i].found || rrt[i].found || bit[i].found || ref[i].found;
     for (const auto& [name, out] : std::vector<std::pair<std::string, std::vector<Outcome>*>>{
              {"hybrid_astar", &ha}, {"topo+hybrid", &seg}, {"rrtstar", &rrt}, {"bitstar", &bit}}) {
       int ok = 0;
-      std::vector<double> ms, ratio;
+      std::vector<double> ms, ratio, ref_ratio;
       for (int i = 0; i < queries; ++i) {
         ms.push_back((*out)[i].ms);
         if (!(*out)[i].found) continue;
         ++ok;
         if (bit[i].found) ratio.push_back((*out)[i].length / bit[i].length);
+        if (ref[i].found) ref_ratio.push_back((*out)[i].length / ref[i].length);
       }
       char succ[32];
       std::snprintf(succ, sizeof succ, "%d/%d", ok, feasible);
-      std::printf("%-40s %-12s %8s %10.1f %10.1f %12.3f\n",
+      std::printf("%-40s %-12s %8s %10.1f %10.1f %12.3f %12.3f\n",
                   std::filesystem::path(spec).filename().string().substr(0, 40).c_str(), name.c_str(), succ,
-                  percentile(ms, 0.5), percentile(ms, 0.95), percentile(ratio, 0.5));
+                  percentile(ms, 0.5), percentile(ms, 0.95), percentile(ratio, 0.5), percentile(ref_ratio, 0.5));
     }
   }
   return 0;

@@ -78,6 +78,9 @@ class HybridAStar {
   double footprintClearance(const Pose2& pose) const;
   const DistanceField& distanceField() const { return field_; }
   const HybridAStarOptions& options() const { return options_; }
+  const VehicleGeometry& vehicle() const { return vehicle_; }
+  /// [m] the paths' smallest turning radius (steer_fraction of the limit).
+  double turningRadius() const { return vehicle_.wheelbase / std::tan(planning_steer_); }
 
  private:
   struct Impl;

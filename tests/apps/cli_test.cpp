@@ -388,6 +388,14 @@ TEST(CliPlan, PlansOnGroundTruthAndDrawsThePath) {
   expectOneErrorLine(run("plan 'gen:office?seed=1' --to 0,0,0"), "trolleybot plan", "--from: is required");
   expectOneErrorLine(run("plan 'gen:office?seed=1' --from 3,10,0 --to 17,4,1.57 --planner rrt"), "trolleybot plan",
                      "--planner: 'rrt' is not available");
+  // OMPL's BIT* on the same query, with the same clearance check.
+  const CmdResult bit = run("plan 'gen:office?seed=1' --from 3,10,0 --to 8,10,0 --planner bitstar --seconds 2");
+  ASSERT_EQ(bit.code, 0) << bit.out;
+  ASSERT_TRUE(
+      std::regex_search(bit.out, m, std::regex("status: found\nlength_m: ([0-9.]+)\n[^]*min_clearance_m: ([0-9.]+)")))
+      << bit.out;
+  EXPECT_GE(std::stod(m[1]), 5.0 - 1e-2);
+  EXPECT_GE(std::stod(m[2]), 0.10 - 1e-3);
 }
 
 TEST(CliPlan, TheTopologicalPlannerSearchesLegByLeg) {
