@@ -1,13 +1,16 @@
 #include "apps/eval_commands.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
 
 #include "apps/cli_args.h"
 #include "apps/params.h"
+#include "eval/room_eval.h"
 #include "eval/segmentation_eval.h"
+#include "world_model/room_segmentation.h"
 
 namespace trolleybot::apps {
 
@@ -62,6 +65,73 @@ int evalSegmentation(const CliArgs& a) {
   return 0;
 }
 
+/// One map against its ground truth: the scores, and the pictures asked for.
+eval::RoomScores scoreMap(const std::string& map, const std::string& gt, double resolution, const std::string& png,
+                          const std::string& labels, world_model::RoomSegmentation* seg_out = nullptr) {
+  const OccupancyGrid2D grid = eval::occupancyFromImage(map, resolution);
+  // Ground-truth regions under 0.5 m² are specks, not rooms.
+  const std::vector<int32_t> truth =
+      eval::roomsFromImage(gt, grid.width, grid.height, static_cast<int>(std::ceil(0.5 / (resolution * resolution))));
+  const world_model::RoomSegmentation seg = world_model::segmentRooms(grid);
+  eval::writeRoomImages(seg, png, labels);
+  if (seg_out) *seg_out = seg;
+  return eval::scoreRooms(seg.label, truth);
+}
+
+int evalRooms(const CliArgs& a) {
+  const double res = a.getDouble("--resolution", 0.05, 0.001, 10.0);
+  if (a.has("--dataset")) {
+    // Every NAME.png with a NAME_gt_segmentation.png: plain and furnished.
+    const std::string dir = a.get("--dataset");
+    if (!std::filesystem::is_directory(dir)) throw InputError("--dataset", "'" + dir + "' is not a folder");
+    std::vector<std::string> names;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+      const std::string f = e.path().filename().string();
+      const std::string suffix = "_gt_segmentation.png";
+      if (f.size() > suffix.size() && f.compare(f.size() - suffix.size(), suffix.size(), suffix) == 0)
+        names.push_back(f.substr(0, f.size() - suffix.size()));
+    }
+    std::sort(names.begin(), names.end());
+    if (names.empty()) throw InputError("--dataset", "'" + dir + "' holds no NAME_gt_segmentation.png");
+    std::string out_dir = a.has("--png") ? a.get("--png") : "";
+    if (!out_dir.empty()) std::filesystem::create_directories(out_dir);
+    std::printf("%-22s %-10s %9s %9s %9s %9s %11s\n", "map", "variant", "precision", "recall", "P (area)", "R (area)",
+                "rooms/gt");
+    for (const char* variant : {"plain", "furnished"}) {
+      double p = 0, r = 0;
+      int n = 0;
+      for (const auto& name : names) {
+        const std::string map = dir + "/" + name + (std::string(variant) == "plain" ? ".png" : "_furnitures.png");
+        if (!std::filesystem::exists(map)) continue;
+        const std::string png = out_dir.empty() ? "" : out_dir + "/" + name + "_" + variant + "_rooms.png";
+        const eval::RoomScores s = scoreMap(map, dir + "/" + name + "_gt_segmentation.png", res, png, "");
+        std::printf("%-22s %-10s %9.3f %9.3f %9.3f %9.3f %5d/%-5d\n", name.c_str(), variant, s.precision, s.recall,
+                    s.precision_area, s.recall_area, s.rooms_found, s.rooms_gt);
+        std::fflush(stdout);
+        p += s.precision;
+        r += s.recall;
+        ++n;
+      }
+      if (n) std::printf("%-22s %-10s %9.3f %9.3f   (mean of %d maps)\n", "mean", variant, p / n, r / n, n);
+    }
+    return 0;
+  }
+  if (a.positional().size() != 1) throw InputError("eval rooms", "expects one MAP.png (or --dataset DIR)");
+  a.require("--gt");
+  if (a.has("--png")) prepareOutputFile("--png", a.get("--png"), {".png"});
+  if (a.has("--labels")) prepareOutputFile("--labels", a.get("--labels"), {".png"});
+  world_model::RoomSegmentation seg;
+  const eval::RoomScores s =
+      scoreMap(a.positional()[0], a.get("--gt"), res, a.get("--png", ""), a.get("--labels", ""), &seg);
+  std::printf(
+      "precision: %.4f\nrecall: %.4f\nprecision_area: %.4f\nrecall_area: %.4f\nrooms: %d\ngt_rooms: %d\n"
+      "furniture_islands: %d\n",
+      s.precision, s.recall, s.precision_area, s.recall_area, s.rooms_found, s.rooms_gt, seg.furniture_islands);
+  if (a.has("--png")) std::printf("wrote %s\n", a.get("--png").c_str());
+  if (a.has("--labels")) std::printf("wrote %s\n", a.get("--labels").c_str());
+  return 0;
+}
+
 }  // namespace
 
 int runEvalCommand(const std::vector<std::string>& args) {
@@ -81,7 +151,23 @@ int runEvalCommand(const std::vector<std::string>& args) {
                     "route, then prints per-class precision and recall, the confusion table and the median\n"
                     "time of each stage.",
                     0, 0, options},
-        &evalSegmentation}},
+        &evalSegmentation},
+       {CommandSpec{"eval rooms",
+                    "[MAP.png]",
+                    "room segmentation of a complete occupancy map against its ground truth",
+                    "Segments the free space of MAP.png (white free, everything else occupied) into rooms and\n"
+                    "scores it as the ipa room-segmentation benchmark does: 'precision:' and 'recall:' (means\n"
+                    "over segments and over ground-truth rooms), area-weighted too, and the room counts. With\n"
+                    "--dataset DIR: every NAME.png / NAME_furnitures.png with a NAME_gt_segmentation.png in DIR,\n"
+                    "a per-map table and the means.",
+                    0,
+                    1,
+                    {{"--gt", "GT.png", "ground truth: rooms as white regions separated by black lines"},
+                     {"--png", "OUT", "the segmentation as a colour picture (with --dataset: a folder of them)"},
+                     {"--labels", "OUT.png", "the segmentation as a 16-bit label image (0 = not free, k = room k)"},
+                     {"--resolution", "M", "metres per pixel (default 0.05, the ipa maps')"},
+                     {"--dataset", "DIR", "score every map of the folder"}}},
+        &evalRooms}},
       ""};
   return group.run(args);
 }

@@ -77,7 +77,7 @@ skills:
     switch_penalty: 2.0        # [m] added at a change of direction
     clearance_margin: 0.1      # [m] kept between the footprint and obstacles
     unknown_blocks: true       # unknown cells are obstacles
-    heuristic_weight: 1.0      # f = g + w·h (weighted A*)
+    heuristic_weight: 1.5      # f = g + w·h (weighted A*)
     max_expansions: 200000     # the search budget (no clock)
   nmpc:                        # Sec. IV-D; the limits are robot.base's
     horizon: 20                # N steps

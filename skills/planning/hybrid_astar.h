@@ -38,7 +38,7 @@ struct HybridAStarOptions {
   int analytic_every = 4;             ///< try the Reeds–Shepp shot every N expansions
   /// f = g + w·h: w > 1 trades optimality (paths at most w times the best
   /// under the heuristic's model) for far fewer expansions (weighted A*).
-  double heuristic_weight = 1.0;
+  double heuristic_weight = 1.5;
   /// [m] within this 2D distance of the goal the heuristic also takes the
   /// Reeds–Shepp length (farther it only costs time: 0 never, ∞ always).
   double analytic_heuristic_radius = 8.0;

@@ -415,3 +415,35 @@ TEST(CliPlan, TheTopologicalPlannerSearchesLegByLeg) {
 }
 
 }  // namespace
+
+namespace {
+
+const std::string kIpa = std::string(TROLLEYBOT_SHARED_DATA) + "/floorplans/ipa/";
+
+TEST(CliEvalRooms, SegmentsARealFloorPlanAgainstItsGroundTruth) {
+  const std::string png = tmp("office_d_rooms.png"), labels = tmp("office_d_labels.png");
+  const CmdResult r = run("eval rooms " + kIpa + "office_d_furnitures.png --gt " + kIpa +
+                          "office_d_gt_segmentation.png --png " + png + " --labels " + labels);
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m,
+                                std::regex("precision: ([0-9.]+)\nrecall: ([0-9.]+)\n[^]*rooms: ([0-9]+)\n"
+                                           "gt_rooms: ([0-9]+)")))
+      << r.out;
+  // A furnished office of 25 rooms (the benchmark's floor: P 0.92 / R 0.90).
+  EXPECT_GE(std::stod(m[1]), 0.92);
+  EXPECT_GE(std::stod(m[2]), 0.90);
+  EXPECT_EQ(std::stoi(m[4]), 25);
+  EXPECT_GE(std::stoi(m[3]), 20);
+  EXPECT_LE(std::stoi(m[3]), 30);
+  EXPECT_EQ(pngSize(png), pngSize(kIpa + "office_d.png"));
+  EXPECT_EQ(pngSize(labels), pngSize(kIpa + "office_d.png"));
+  // A ground truth of another building (another size): one error line, exit 2.
+  expectOneErrorLine(run("eval rooms " + kIpa + "office_d.png --gt " + kIpa + "office_a_gt_segmentation.png"),
+                     "trolleybot eval rooms", "the ground truth is");
+  expectOneErrorLine(run("eval rooms " + kIpa + "office_d.png"), "trolleybot eval rooms", "--gt: is required");
+  expectOneErrorLine(run("eval rooms /nonexistent.png --gt " + kIpa + "office_d_gt_segmentation.png"),
+                     "trolleybot eval rooms", "cannot read the image");
+}
+
+}  // namespace

@@ -1,0 +1,129 @@
+#include "eval/room_eval.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+
+#include "common/errors.h"
+
+namespace trolleybot::eval {
+
+RoomScores scoreRooms(const std::vector<int32_t>& labels, const std::vector<int32_t>& gt) {
+  if (labels.size() != gt.size())
+    throw InputError("room scores", "the segmentation and the ground truth differ in size");
+  std::map<std::pair<int, int>, int64_t> overlap;  // (segment, gt room) -> cells
+  std::map<int, int64_t> seg_cells, gt_cells;
+  for (size_t i = 0; i < labels.size(); ++i) {
+    if (labels[i] <= 0 || gt[i] <= 0) continue;
+    ++overlap[{labels[i], gt[i]}];
+    ++seg_cells[labels[i]];
+    ++gt_cells[gt[i]];
+  }
+  std::map<int, int64_t> seg_best, gt_best;
+  for (const auto& [key, n] : overlap) {
+    seg_best[key.first] = std::max(seg_best[key.first], n);
+    gt_best[key.second] = std::max(gt_best[key.second], n);
+  }
+  RoomScores s;
+  int64_t seg_total = 0, seg_hit = 0, gt_total = 0, gt_hit = 0;
+  for (const auto& [l, n] : seg_cells) {
+    s.precision += static_cast<double>(seg_best[l]) / n;
+    seg_total += n;
+    seg_hit += seg_best[l];
+  }
+  for (const auto& [g, n] : gt_cells) {
+    s.recall += static_cast<double>(gt_best[g]) / n;
+    gt_total += n;
+    gt_hit += gt_best[g];
+  }
+  s.rooms_found = static_cast<int>(seg_cells.size());
+  s.rooms_gt = static_cast<int>(gt_cells.size());
+  if (s.rooms_found) s.precision /= s.rooms_found;
+  if (s.rooms_gt) s.recall /= s.rooms_gt;
+  s.precision_area = seg_total ? static_cast<double>(seg_hit) / seg_total : 0.0;
+  s.recall_area = gt_total ? static_cast<double>(gt_hit) / gt_total : 0.0;
+  return s;
+}
+
+namespace {
+
+/// Free / room pixels: white, allowing for maps saved a few levels off 255.
+constexpr uint8_t kWhite = 250;
+
+cv::Mat readGrey(const std::string& path) {
+  // Checked first: OpenCV would also print a warning of its own.
+  if (!std::filesystem::is_regular_file(path))
+    throw InputError(path, std::filesystem::exists(path) ? "is not a file" : "cannot read the image: no such file");
+  cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (img.empty()) throw InputError(path, "cannot read the image (missing, or not a PNG/PGM OpenCV can decode)");
+  return img;
+}
+
+}  // namespace
+
+OccupancyGrid2D occupancyFromImage(const std::string& path, double resolution) {
+  const cv::Mat img = readGrey(path);
+  OccupancyGrid2D g;
+  g.resolution = resolution;
+  g.width = img.cols;
+  g.height = img.rows;
+  g.cells.resize(static_cast<size_t>(g.width) * g.height);
+  for (int r = 0; r < img.rows; ++r)
+    for (int c = 0; c < img.cols; ++c)
+      g.cells[static_cast<size_t>(img.rows - 1 - r) * g.width + c] =
+          img.at<uint8_t>(r, c) >= kWhite ? Cell::kFree : Cell::kOccupied;
+  return g;
+}
+
+std::vector<int32_t> roomsFromImage(const std::string& path, int width, int height, int min_room_cells) {
+  const cv::Mat img = readGrey(path);
+  if (img.cols != width || img.rows != height)
+    throw InputError(path, "the ground truth is " + std::to_string(img.cols) + " x " + std::to_string(img.rows) +
+                               " px, the map " + std::to_string(width) + " x " + std::to_string(height));
+  cv::Mat white = img >= kWhite, labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(white, labels, stats, centroids, 4, CV_32S);
+  // Specks between separator lines are no rooms (they would count as
+  // perfectly recalled rooms in the means).
+  std::vector<int> keep(n, 0);
+  int kept = 0;
+  for (int i = 1; i < n; ++i)
+    if (stats.at<int>(i, cv::CC_STAT_AREA) >= min_room_cells) keep[i] = ++kept;
+  std::vector<int32_t> out(static_cast<size_t>(width) * height, 0);
+  for (int r = 0; r < height; ++r)
+    for (int c = 0; c < width; ++c) out[static_cast<size_t>(height - 1 - r) * width + c] = keep[labels.at<int>(r, c)];
+  return out;
+}
+
+void writeRoomImages(const world_model::RoomSegmentation& seg, const std::string& png, const std::string& labels16) {
+  const int w = seg.width, h = seg.height;
+  if (!png.empty()) {
+    cv::Mat img(h, w, CV_8UC3);
+    for (int r = 0; r < h; ++r)
+      for (int c = 0; c < w; ++c) {
+        const int l = seg.label[static_cast<size_t>(h - 1 - r) * w + c];
+        if (l <= 0) {
+          img.at<cv::Vec3b>(r, c) = {0, 0, 0};
+          continue;
+        }
+        // A fixed, well-spread colour per label (golden-ratio hues).
+        const double hue = std::fmod(l * 0.618033988749895, 1.0) * 180.0;
+        cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(hue, 150 + (l * 37) % 100, 200 + (l * 17) % 55)), bgr;
+        cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+        img.at<cv::Vec3b>(r, c) = bgr.at<cv::Vec3b>(0, 0);
+      }
+    if (!cv::imwrite(png, img)) throw InputError(png, "cannot write the image");
+  }
+  if (!labels16.empty()) {
+    cv::Mat img(h, w, CV_16U);
+    for (int r = 0; r < h; ++r)
+      for (int c = 0; c < w; ++c)
+        img.at<uint16_t>(r, c) =
+            static_cast<uint16_t>(std::min(65535, seg.label[static_cast<size_t>(h - 1 - r) * w + c]));
+    if (!cv::imwrite(labels16, img)) throw InputError(labels16, "cannot write the label image");
+  }
+}
+
+}  // namespace trolleybot::eval

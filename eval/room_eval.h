@@ -1,0 +1,41 @@
+#pragma once
+/// Room segmentation against ground truth, as in the ipa room-segmentation
+/// benchmark (Bormann et al. 2016): every ground-truth room is matched to the
+/// segment that covers most of it (recall: the covered fraction) and every
+/// segment to the room it lies in most (precision), averaged over rooms, and
+/// area-weighted too. Maps are the ipa PNGs: white free, everything else
+/// occupied; ground truth: white regions separated by black lines.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/occupancy_grid.h"
+#include "world_model/room_segmentation.h"
+
+namespace trolleybot::eval {
+
+struct RoomScores {
+  double precision = 0.0, recall = 0.0;            ///< means over segments / over GT rooms
+  double precision_area = 0.0, recall_area = 0.0;  ///< area-weighted
+  int rooms_found = 0, rooms_gt = 0;
+};
+
+/// `labels` and `gt`: per cell, 0 = none; the same size.
+RoomScores scoreRooms(const std::vector<int32_t>& labels, const std::vector<int32_t>& gt);
+
+/// The PNG as a grid (row 0 of the image is the top, the grid's y is up);
+/// InputError for an unreadable or empty image.
+OccupancyGrid2D occupancyFromImage(const std::string& path, double resolution);
+/// Ground-truth rooms: the 4-connected white regions of the image of at
+/// least `min_room_cells` pixels (smaller ones are specks between separator
+/// lines), in the grid's orientation. InputError when its size is not
+/// width x height.
+std::vector<int32_t> roomsFromImage(const std::string& path, int width, int height, int min_room_cells = 1);
+
+/// A colour picture of a segmentation (rooms in distinct colours, occupied
+/// black); `labels16`: a 16-bit label image (0 = not free, k = room k), in
+/// the image's orientation. Either path may be empty.
+void writeRoomImages(const world_model::RoomSegmentation& seg, const std::string& png, const std::string& labels16);
+
+}  // namespace trolleybot::eval

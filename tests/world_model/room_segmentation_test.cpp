@@ -1,0 +1,98 @@
+#include "world_model/room_segmentation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "common/errors.h"
+
+namespace trolleybot::world_model {
+namespace {
+
+/// A free `w` x `h` m grid at 5 cm, walled all round, with extra occupied
+/// rectangles (lower-left, upper-right in metres).
+OccupancyGrid2D walledGrid(double w, double h, const std::vector<std::pair<Vec2, Vec2>>& occupied) {
+  OccupancyGrid2D g;
+  g.resolution = 0.05;
+  g.width = static_cast<int>(std::lround(w / g.resolution));
+  g.height = static_cast<int>(std::lround(h / g.resolution));
+  g.cells.assign(static_cast<size_t>(g.width) * g.height, Cell::kFree);
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const Vec2 c = g.center(x, y);
+      bool occ = x < 2 || y < 2 || x >= g.width - 2 || y >= g.height - 2;
+      for (const auto& [lo, hi] : occupied)
+        occ |= c.x() >= lo.x() && c.x() <= hi.x() && c.y() >= lo.y() && c.y() <= hi.y();
+      if (occ) g.cells[static_cast<size_t>(y) * g.width + x] = Cell::kOccupied;
+    }
+  return g;
+}
+
+int labelAt(const RoomSegmentation& s, const OccupancyGrid2D& g, const Vec2& p) {
+  int x, y;
+  EXPECT_TRUE(g.cellOf(p, &x, &y));
+  return s.label[static_cast<size_t>(y) * g.width + x];
+}
+
+TEST(RoomSegmentation, TwoRoomsJoinedByADoorAreTwoRooms) {
+  // 12 x 6 m, a wall at x = 6 with a 1 m door.
+  const OccupancyGrid2D g = walledGrid(12, 6, {{{5.95, 0}, {6.05, 2.5}}, {{5.95, 3.5}, {6.05, 6}}});
+  const RoomSegmentation s = segmentRooms(g);
+  EXPECT_EQ(s.rooms, 2);
+  const int left = labelAt(s, g, {3, 3}), right = labelAt(s, g, {9, 3});
+  EXPECT_GT(left, 0);
+  EXPECT_GT(right, 0);
+  EXPECT_NE(left, right);
+  // Every free cell is labelled, every occupied one is not; the boundary is
+  // at the door (every cell more than 1 m from it takes its room.s label).
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const size_t i = static_cast<size_t>(y) * g.width + x;
+      EXPECT_EQ(s.label[i] > 0, g.cells[i] == Cell::kFree);
+      const double cx = g.center(x, y).x();
+      if (g.cells[i] == Cell::kFree && cx < 5.0) EXPECT_EQ(s.label[i], left);
+      if (g.cells[i] == Cell::kFree && cx > 7.0) EXPECT_EQ(s.label[i], right);
+    }
+}
+
+TEST(RoomSegmentation, ATableInTheMiddleDoesNotSplitARoom) {
+  // One 8 x 5 m room with a 2 x 1.5 m table in the middle.
+  const OccupancyGrid2D g = walledGrid(8, 5, {{{3, 1.75}, {5, 3.25}}});
+  const RoomSegmentation s = segmentRooms(g);
+  EXPECT_EQ(s.rooms, 1);
+  EXPECT_EQ(s.furniture_islands, 1);
+}
+
+TEST(RoomSegmentation, AnLShapedCorridorWithSideRooms) {
+  // A 2 m corridor along the bottom (y < 2) and up the right side
+  // (x > 14); three 4 x 4 m rooms above the bottom one, each with a 1 m
+  // door; the rest of the block solid.
+  const std::vector<std::pair<Vec2, Vec2>> occupied{
+      {{0, 1.95}, {1.5, 2.05}}, {{2.5, 1.95}, {5.5, 2.05}}, {{6.5, 1.95}, {9.5, 2.05}}, {{10.5, 1.95}, {14, 2.05}},
+      {{3.95, 2}, {4.05, 6}},   {{7.95, 2}, {8.05, 6}},     {{11.95, 2}, {14, 6}},      {{0, 5.95}, {14, 10}}};
+  const OccupancyGrid2D g = walledGrid(16, 10, occupied);
+  const RoomSegmentation s = segmentRooms(g);
+  const std::set<int> rooms{labelAt(s, g, {2, 4}), labelAt(s, g, {6, 4}), labelAt(s, g, {10, 4})};
+  EXPECT_EQ(rooms.size(), 3u);
+  EXPECT_EQ(rooms.count(0), 0u);
+  const int corridor = labelAt(s, g, {7, 1});
+  EXPECT_EQ(rooms.count(corridor), 0u);
+  EXPECT_EQ(labelAt(s, g, {15, 8}), corridor);  // the L is one corridor
+  EXPECT_EQ(s.rooms, 4);
+}
+
+TEST(RoomSegmentation, DegenerateGridsAndBadOptions) {
+  OccupancyGrid2D all_occupied = walledGrid(4, 4, {{{0, 0}, {4, 4}}});
+  EXPECT_EQ(segmentRooms(all_occupied).rooms, 0);
+  EXPECT_EQ(segmentRooms(OccupancyGrid2D{}).rooms, 0);
+  OccupancyGrid2D all_free = walledGrid(4, 4, {});
+  for (auto& c : all_free.cells) c = Cell::kFree;
+  EXPECT_EQ(segmentRooms(all_free).rooms, 1);
+  RoomSegmentationOptions bad;
+  bad.door_ratio = 0;
+  EXPECT_THROW(segmentRooms(all_free, bad), InputError);
+}
+
+}  // namespace
+}  // namespace trolleybot::world_model

@@ -1,0 +1,185 @@
+#include "world_model/room_segmentation.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <queue>
+
+#include "common/errors.h"
+
+namespace trolleybot::world_model {
+
+bool RoomSegmentationOptions::isValid(std::string* why) const {
+  if (max_furniture_area >= 0 && max_furniture_extent >= 0 && min_core_area >= 0 && min_room_area >= 0 &&
+      max_door_width > 0 && door_ratio > 0 && door_ratio <= 1)
+    return true;
+  if (why) *why = "areas and extents must be >= 0, max_door_width > 0 and door_ratio in (0, 1]";
+  return false;
+}
+
+RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentationOptions& o) {
+  std::string why;
+  if (!o.isValid(&why)) throw InputError("room segmentation options", why);
+  RoomSegmentation out;
+  out.width = grid.width;
+  out.height = grid.height;
+  out.label.assign(static_cast<size_t>(grid.width) * grid.height, 0);
+  if (grid.width == 0 || grid.height == 0) return out;
+  const double res = grid.resolution;
+  const double cell_area = res * res;
+  cv::Mat free(grid.height, grid.width, CV_8U);
+  for (int y = 0; y < grid.height; ++y)
+    for (int x = 0; x < grid.width; ++x)
+      free.at<uint8_t>(y, x) = grid.cells[static_cast<size_t>(y) * grid.width + x] == Cell::kFree ? 255 : 0;
+  if (cv::countNonZero(free) == 0) return out;
+
+  // 1. Furniture islands become free for the partition.
+  cv::Mat blocked = 255 - free, islands, stats, centroids;
+  const int n_blocked = cv::connectedComponentsWithStats(blocked, islands, stats, centroids, 8, CV_32S);
+  std::vector<uint8_t> furniture(n_blocked, 0);
+  for (int i = 1; i < n_blocked; ++i) {
+    const int bx = stats.at<int>(i, cv::CC_STAT_LEFT), by = stats.at<int>(i, cv::CC_STAT_TOP);
+    const int bw = stats.at<int>(i, cv::CC_STAT_WIDTH), bh = stats.at<int>(i, cv::CC_STAT_HEIGHT);
+    const bool border = bx == 0 || by == 0 || bx + bw == grid.width || by + bh == grid.height;
+    const double area = stats.at<int>(i, cv::CC_STAT_AREA) * cell_area;
+    const double extent = std::max(bw, bh) * res;
+    if (!border && area <= o.max_furniture_area && extent <= o.max_furniture_extent) {
+      furniture[i] = 1;
+      ++out.furniture_islands;
+    }
+  }
+  cv::Mat space = free.clone();
+  for (int y = 0; y < grid.height; ++y)
+    for (int x = 0; x < grid.width; ++x)
+      if (furniture[islands.at<int>(y, x)]) space.at<uint8_t>(y, x) = 255;
+
+  // 2.-3. Immersion with persistence: free cells in order of decreasing
+  //    distance to an obstacle; a cell next to no region starts one (a
+  //    peak), a cell next to one joins it, a cell where regions meet joins
+  //    the one with the highest peak and the others merge into it unless
+  //    the meeting is a door: at a level d no more than max_door_width / 2
+  //    and below door_ratio times the lower of the two peaks (a narrowing
+  //    much narrower than the smaller room). Regions smaller than
+  //    min_core_area when they meet always merge (noise in the distance).
+  cv::Mat dist;
+  cv::distanceTransform(space, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  dist *= res;  // metres
+  const int w = grid.width, h = grid.height;
+  std::vector<int> order;
+  order.reserve(static_cast<size_t>(cv::countNonZero(space)));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      if (space.at<uint8_t>(y, x)) order.push_back(y * w + x);
+  const float* D = dist.ptr<float>(0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return D[a] > D[b]; });
+  std::vector<int> region(static_cast<size_t>(w) * h, -1);
+  std::vector<int> parent;
+  std::vector<float> peak;
+  std::vector<int64_t> area;
+  auto find = [&](int a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  };
+  const int64_t min_core_cells = std::max<int64_t>(1, static_cast<int64_t>(std::ceil(o.min_core_area / cell_area)));
+  for (int i : order) {
+    const int x = i % w, y = i / w;
+    const float d = D[i];
+    int roots[8], n = 0;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int nx = x + dx, ny = y + dy;
+        if ((!dx && !dy) || nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+        const int r0 = region[static_cast<size_t>(ny) * w + nx];
+        if (r0 < 0) continue;
+        const int r = find(r0);
+        if (std::find(roots, roots + n, r) == roots + n) roots[n++] = r;
+      }
+    if (n == 0) {
+      region[i] = static_cast<int>(parent.size());
+      parent.push_back(region[i]);
+      peak.push_back(d);
+      area.push_back(1);
+      continue;
+    }
+    int c = roots[0];
+    for (int k = 1; k < n; ++k)
+      if (peak[roots[k]] > peak[c]) c = roots[k];
+    for (int k = 0; k < n; ++k) {
+      const int r = roots[k];
+      if (r == c) continue;
+      const bool door = d <= o.max_door_width / 2 && d < o.door_ratio * std::min(peak[r], peak[c]) &&
+                        area[r] >= min_core_cells && area[c] >= min_core_cells;
+      if (!door) {
+        parent[r] = c;
+        area[c] += area[r];
+      }
+    }
+    region[i] = c;
+    ++area[c];
+  }
+  // Regions, numbered 1..n, as the markers of the clean-up.
+  cv::Mat markers = cv::Mat::zeros(h, w, CV_32S);
+  std::vector<int> number(parent.size(), 0);
+  int best_count = 0;
+  for (int i : order) {
+    const int r = find(region[i]);
+    if (!number[r]) number[r] = ++best_count;
+    markers.at<int>(i / w, i % w) = number[r];
+  }
+  // 4. Clean-up: segments too small for a room join a neighbour (union-find).
+  std::vector<int> merge_to(best_count + 1);
+  for (int i = 0; i <= best_count; ++i) merge_to[i] = i;
+  auto root = [&](int a) {
+    while (merge_to[a] != a) a = merge_to[a] = merge_to[merge_to[a]];
+    return a;
+  };
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<double> area(best_count + 1, 0.0);
+    std::map<std::pair<int, int>, int> border;  // 4-neighbour cell pairs between two rooms
+    for (int y = 0; y < grid.height; ++y)
+      for (int x = 0; x < grid.width; ++x) {
+        const int a = markers.at<int>(y, x) > 0 ? root(markers.at<int>(y, x)) : 0;
+        if (!a) continue;
+        area[a] += cell_area;
+        for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}}) {
+          if (x + dx >= grid.width || y + dy >= grid.height) continue;
+          const int m = markers.at<int>(y + dy, x + dx);
+          const int b = m > 0 ? root(m) : 0;
+          if (b && b != a) ++border[{std::min(a, b), std::max(a, b)}];
+        }
+      }
+    bool merged = false;
+    // Small segments: into the neighbour with the longest border.
+    for (int a = 1; a <= best_count; ++a) {
+      if (root(a) != a || area[a] >= o.min_room_area || area[a] == 0.0) continue;
+      int best = 0, best_cells = 0;
+      for (const auto& [ab, cells] : border) {
+        const int other = ab.first == a ? ab.second : ab.second == a ? ab.first : 0;
+        if (other && root(other) != a && cells > best_cells) {
+          best_cells = cells;
+          best = root(other);
+        }
+      }
+      if (best) {
+        merge_to[a] = best;
+        merged = true;
+      }
+    }
+    if (!merged) break;
+  }
+  // Renumber 1..rooms; only the originally free cells are labelled.
+  std::vector<int> room_number(best_count + 1, 0);
+  for (int y = 0; y < grid.height; ++y)
+    for (int x = 0; x < grid.width; ++x) {
+      const int m = markers.at<int>(y, x);
+      if (m <= 0 || !free.at<uint8_t>(y, x)) continue;
+      const int r = root(m);
+      if (!room_number[r]) room_number[r] = ++out.rooms;
+      out.label[static_cast<size_t>(y) * grid.width + x] = room_number[r];
+    }
+  return out;
+}
+
+}  // namespace trolleybot::world_model

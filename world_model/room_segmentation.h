@@ -1,0 +1,53 @@
+#pragma once
+/// Room segmentation of an occupancy grid (paper Sec. III-B's room layout;
+/// the method is ours, in the family of the distance-transform and Voronoi
+/// segmentations surveyed by Bormann et al. 2016, "Room segmentation:
+/// survey, implementation, and analysis"):
+///
+/// 1. Furniture out of the way: obstacle islands (occupied components that
+///    do not touch the grid's border) no larger than a piece of furniture
+///    are treated as free for the partition (they would otherwise cut rooms
+///    into pieces); their cells stay unlabelled.
+/// 2. Immersion with persistence: the free cells in order of decreasing
+///    distance to an obstacle (the distance transform); a cell next to no
+///    region starts one at its peak, a cell next to one joins it, and where
+///    regions meet they merge unless the meeting is a door — at a level of
+///    at most max_door_width / 2 and below door_ratio times the smaller
+///    region's peak (a narrowing much narrower than the smaller room). The
+///    boundaries settle where the free space is narrowest.
+/// 3. Clean-up: segments smaller than `min_room_area` join the neighbour
+///    they share the longest border with.
+///
+/// Pure function of the grid and the options. The ipa benchmark figures are
+/// in docs/rooms.md (`trolleybot eval rooms --dataset DIR`).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/occupancy_grid.h"
+
+namespace trolleybot::world_model {
+
+struct RoomSegmentationOptions {
+  double max_furniture_area = 4.0;    ///< [m²] obstacle islands up to this are furniture
+  double max_furniture_extent = 3.0;  ///< [m] ... and no longer than this (a free-standing wall is structure)
+  double min_core_area = 0.5;         ///< [m²] regions smaller than this when they meet always merge
+  double min_room_area = 3.0;         ///< [m²] smaller segments merge into a neighbour
+  double max_door_width = 2.0;        ///< [m] wider narrowings are no door
+  double door_ratio = 0.7;            ///< a narrowing is a door below this share of the smaller room's peak distance
+  bool isValid(std::string* why) const;
+};
+
+struct RoomSegmentation {
+  int width = 0, height = 0;   ///< the grid's
+  std::vector<int32_t> label;  ///< per cell, row-major like the grid: 0 = not free, 1..rooms = room
+  int rooms = 0;
+  int furniture_islands = 0;  ///< obstacle islands ignored as furniture
+};
+
+/// Free cells are partitioned; occupied and unknown cells get label 0.
+/// Throws InputError for invalid options.
+RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentationOptions& options = {});
+
+}  // namespace trolleybot::world_model
