@@ -10,6 +10,8 @@
 #include "apps/params.h"
 #include "eval/room_eval.h"
 #include "eval/segmentation_eval.h"
+#include "hw/sim/floor_grid.h"
+#include "hw/sim/world_io.h"
 #include "world_model/room_segmentation.h"
 
 namespace trolleybot::apps {
@@ -78,6 +80,40 @@ eval::RoomScores scoreMap(const std::string& map, const std::string& gt, double 
   return eval::scoreRooms(seg.label, truth);
 }
 
+/// A world with ground-truth rooms (the generators'): its complete map
+/// (walls and every obstacle below the robot's body, at 5 cm) segmented and
+/// scored, with the room/corridor labels.
+int evalRoomsOfWorld(const CliArgs& a, const std::string& spec) {
+  const Params p = loadParams(a.get("--params"), a.all("--set"));
+  const hw::sim::World world = hw::sim::loadWorld(spec);
+  if (world.rooms.empty()) throw InputError(spec, "the world has no ground-truth rooms (the generators' worlds do)");
+  if (a.has("--png")) prepareOutputFile("--png", a.get("--png"), {".png"});
+  if (a.has("--labels")) prepareOutputFile("--labels", a.get("--labels"), {".png"});
+  const OccupancyGrid2D grid = hw::sim::blockingGrid(world, p.robot.base, 0.05, false);
+  std::vector<int32_t> truth(grid.cells.size(), 0);
+  std::vector<bool> corridor(world.rooms.size() + 1, false);
+  for (size_t k = 0; k < world.rooms.size(); ++k)
+    corridor[k + 1] = world.rooms[k].kind == hw::sim::GroundTruthRoom::Kind::kCorridor;
+  for (int y = 0; y < grid.height; ++y)
+    for (int x = 0; x < grid.width; ++x)
+      for (size_t k = 0; k < world.rooms.size(); ++k)
+        if (pointInPolygon(world.rooms[k].polygon, grid.center(x, y))) {
+          truth[static_cast<size_t>(y) * grid.width + x] = static_cast<int32_t>(k + 1);
+          break;
+        }
+  const world_model::RoomSegmentation seg = world_model::segmentRooms(grid);
+  eval::writeRoomImages(seg, a.get("--png", ""), a.get("--labels", ""));
+  const eval::RoomScores s = eval::scoreRooms(seg.label, truth);
+  const eval::RoomLabelScores l = eval::scoreRoomLabels(seg, truth, corridor);
+  int corridors = 0;
+  for (int k = 1; k <= seg.rooms; ++k) corridors += seg.corridor[k];
+  std::printf("precision: %.4f\nrecall: %.4f\nrooms matched: %d/%d\nlabel accuracy: %.4f\nrooms: %d (%d corridors)\n",
+              s.precision, s.recall, l.matched, l.rooms, l.label_accuracy, seg.rooms, corridors);
+  if (a.has("--png")) std::printf("wrote %s\n", a.get("--png").c_str());
+  if (a.has("--labels")) std::printf("wrote %s\n", a.get("--labels").c_str());
+  return 0;
+}
+
 int evalRooms(const CliArgs& a) {
   const double res = a.getDouble("--resolution", 0.05, 0.001, 10.0);
   if (a.has("--dataset")) {
@@ -117,6 +153,9 @@ int evalRooms(const CliArgs& a) {
     return 0;
   }
   if (a.positional().size() != 1) throw InputError("eval rooms", "expects one MAP.png (or --dataset DIR)");
+  const std::string map = a.positional()[0];
+  const std::string ext = std::filesystem::path(map).extension().string();
+  if (ext != ".png" && ext != ".pgm") return evalRoomsOfWorld(a, map);
   a.require("--gt");
   if (a.has("--png")) prepareOutputFile("--png", a.get("--png"), {".png"});
   if (a.has("--labels")) prepareOutputFile("--labels", a.get("--labels"), {".png"});
@@ -159,7 +198,9 @@ int runEvalCommand(const std::vector<std::string>& args) {
                     "scores it as the ipa room-segmentation benchmark does: 'precision:' and 'recall:' (means\n"
                     "over segments and over ground-truth rooms), area-weighted too, and the room counts. With\n"
                     "--dataset DIR: every NAME.png / NAME_furnitures.png with a NAME_gt_segmentation.png in DIR,\n"
-                    "a per-map table and the means.",
+                    "a per-map table and the means. MAP may also be a generated world (gen:office?seed=K,\n"
+                    "gen:terminal?seed=K): its complete map against its ground-truth rooms, with 'rooms matched:'\n"
+                    "(IoU >= 0.7) and 'label accuracy:' (room/corridor by the paper's rule).",
                     0,
                     1,
                     {{"--gt", "GT.png", "ground truth: rooms as white regions separated by black lines"},

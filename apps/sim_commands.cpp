@@ -183,10 +183,21 @@ int simRender(const CliArgs& a) {
   const hw::sim::World world = hw::sim::loadWorld(a.positional()[0]);
   hw::sim::WorldRenderer r(world);
   r.drawWorld();
+  if (a.flag("--rooms")) {
+    if (world.rooms.empty()) throw InputError("--rooms", "the world '" + world.source + "' has no ground-truth rooms");
+    for (const auto& room : world.rooms) {
+      const bool corridor = room.kind == hw::sim::GroundTruthRoom::Kind::kCorridor;
+      r.drawOutline(room.polygon, corridor ? std::array<uint8_t, 3>{0, 140, 255} : std::array<uint8_t, 3>{200, 0, 160},
+                    3, corridor ? "ground-truth corridor" : "ground-truth room");
+    }
+  }
   r.save(out);
-  std::printf("wrote %s (%d x %d px): %s, %s\n", out.c_str(), r.width(), r.height(),
+  std::printf("wrote %s (%d x %d px): %s, %s%s\n", out.c_str(), r.width(), r.height(),
               countOf(static_cast<long long>(world.solids.size()), "solid").c_str(),
-              countOf(static_cast<long long>(world.trolleys.size()), "trolley").c_str());
+              countOf(static_cast<long long>(world.trolleys.size()), "trolley").c_str(),
+              world.rooms.empty()
+                  ? ""
+                  : (", " + countOf(static_cast<long long>(world.rooms.size()), "ground-truth room")).c_str());
   return 0;
 }
 
@@ -246,10 +257,13 @@ int runSimCommand(const std::vector<std::string>& args) {
   static const CommandGroup group{
       "sim",
       "The built-in deterministic simulator.",
-      {{CommandSpec{"sim render", "WORLD", "a top-down picture of the world",
-                    "Draws walls, obstacles, pillars, trolleys, the dock, the start pose and ceiling regions,\n"
-                    "with a scale bar in metres and a key; writes FILE.png and prints its size.",
-                    1, 1, withParams({{"-o", "FILE.png", "the picture to write (required)"}})},
+      {{CommandSpec{
+            "sim render", "WORLD", "a top-down picture of the world",
+            "Draws walls, obstacles, pillars, trolleys, the dock, the start pose and ceiling regions,\n"
+            "with a scale bar in metres and a key; writes FILE.png and prints its size.",
+            1, 1,
+            withParams({{"-o", "FILE.png", "the picture to write (required)"},
+                        {"--rooms", "", "also outline the ground-truth rooms and corridors (generated worlds)"}})},
         &simRender},
        {CommandSpec{"sim scan", "WORLD", "one LiDAR scan at a pose",
                     "Simulates one scan from the pose and writes it as an organized binary PCD (fields x y z\n"

@@ -48,6 +48,37 @@ RoomScores scoreRooms(const std::vector<int32_t>& labels, const std::vector<int3
   return s;
 }
 
+RoomLabelScores scoreRoomLabels(const world_model::RoomSegmentation& seg, const std::vector<int32_t>& gt,
+                                const std::vector<bool>& gt_corridor) {
+  if (seg.label.size() != gt.size()) throw InputError("room labels", "the segmentation and the truth differ in size");
+  std::map<std::pair<int, int>, int64_t> overlap;  // (gt room, segment) -> cells
+  std::map<int, int64_t> seg_cells, gt_cells;
+  for (size_t i = 0; i < gt.size(); ++i) {
+    if (seg.label[i] > 0) ++seg_cells[seg.label[i]];
+    if (gt[i] > 0) ++gt_cells[gt[i]];
+    if (seg.label[i] > 0 && gt[i] > 0) ++overlap[{gt[i], seg.label[i]}];
+  }
+  RoomLabelScores r;
+  int correct = 0;
+  for (const auto& [g, cells] : gt_cells) {
+    int best = 0;
+    int64_t best_n = 0;
+    for (auto it = overlap.lower_bound({g, 0}); it != overlap.end() && it->first.first == g; ++it)
+      if (it->second > best_n) {
+        best_n = it->second;
+        best = it->first.second;
+      }
+    ++r.rooms;
+    if (!best) continue;
+    const double iou = static_cast<double>(best_n) / static_cast<double>(cells + seg_cells[best] - best_n);
+    r.matched += iou >= 0.7;
+    const bool truth = g < static_cast<int>(gt_corridor.size()) && gt_corridor[g];
+    correct += best < static_cast<int>(seg.corridor.size()) && seg.corridor[best] == truth;
+  }
+  r.label_accuracy = r.rooms ? static_cast<double>(correct) / r.rooms : 0.0;
+  return r;
+}
+
 namespace {
 
 /// Free / room pixels: white, allowing for maps saved a few levels off 255.

@@ -24,6 +24,16 @@ struct RoomScores {
 /// `labels` and `gt`: per cell, 0 = none; the same size.
 RoomScores scoreRooms(const std::vector<int32_t>& labels, const std::vector<int32_t>& gt);
 
+/// Ground-truth rooms matched by a segment with IoU >= 0.7, and the
+/// room/corridor label of each GT room's best segment against its truth.
+struct RoomLabelScores {
+  int matched = 0, rooms = 0;
+  double label_accuracy = 0.0;  ///< over the GT rooms (best segment by overlap)
+};
+/// `gt_corridor[k]`: GT room k (1-based) is a corridor.
+RoomLabelScores scoreRoomLabels(const world_model::RoomSegmentation& seg, const std::vector<int32_t>& gt,
+                                const std::vector<bool>& gt_corridor);
+
 /// The PNG as a grid (row 0 of the image is the top, the grid's y is up);
 /// InputError for an unreadable or empty image.
 OccupancyGrid2D occupancyFromImage(const std::string& path, double resolution);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 #include <queue>
+#include <set>
 
 #include "common/errors.h"
 
@@ -13,7 +14,7 @@ namespace trolleybot::world_model {
 
 bool RoomSegmentationOptions::isValid(std::string* why) const {
   if (max_furniture_area >= 0 && max_furniture_extent >= 0 && min_core_area >= 0 && min_room_area >= 0 &&
-      max_door_width > 0 && door_ratio > 0 && door_ratio <= 1)
+      max_door_width > 0 && door_ratio > 0 && door_ratio <= 1 && corridor_min_neighbours >= 0)
     return true;
   if (why) *why = "areas and extents must be >= 0, max_door_width > 0 and door_ratio in (0, 1]";
   return false;
@@ -179,6 +180,33 @@ RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentatio
       if (!room_number[r]) room_number[r] = ++out.rooms;
       out.label[static_cast<size_t>(y) * grid.width + x] = room_number[r];
     }
+  // Labels, the paper's rule (Sec. III-B): a room adjacent to more than
+  // three others is a corridor. Adjacent: touching (8-neighbours) across
+  // free cells of the partition.
+  std::vector<std::set<int>> adjacent(out.rooms + 1);
+  for (int y = 0; y < grid.height; ++y)
+    for (int x = 0; x < grid.width; ++x) {
+      const int m = markers.at<int>(y, x);
+      if (m <= 0) continue;
+      const int a = room_number[root(m)];
+      for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}, std::pair{1, 1}, std::pair{-1, 1}}) {
+        const int nx = x + dx, ny = y + dy;
+        if (nx < 0 || ny < 0 || nx >= grid.width || ny >= grid.height) continue;
+        const int n = markers.at<int>(ny, nx);
+        if (n <= 0) continue;
+        const int b = room_number[root(n)];
+        if (a && b && a != b) {
+          adjacent[a].insert(b);
+          adjacent[b].insert(a);
+        }
+      }
+    }
+  out.corridor.assign(out.rooms + 1, false);
+  out.neighbours.assign(out.rooms + 1, 0);
+  for (int k = 1; k <= out.rooms; ++k) {
+    out.neighbours[k] = static_cast<int>(adjacent[k].size());
+    out.corridor[k] = out.neighbours[k] > o.corridor_min_neighbours;
+  }
   return out;
 }
 

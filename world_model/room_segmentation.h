@@ -17,6 +17,8 @@
 ///    boundaries settle where the free space is narrowest.
 /// 3. Clean-up: segments smaller than `min_room_area` join the neighbour
 ///    they share the longest border with.
+/// 4. Labels (the paper's rule): a room touching more than three others is
+///    a corridor, otherwise a separate room.
 ///
 /// Pure function of the grid and the options. The ipa benchmark figures are
 /// in docs/rooms.md (`trolleybot eval rooms --dataset DIR`).
@@ -36,6 +38,7 @@ struct RoomSegmentationOptions {
   double min_room_area = 3.0;         ///< [m²] smaller segments merge into a neighbour
   double max_door_width = 2.0;        ///< [m] wider narrowings are no door
   double door_ratio = 0.7;            ///< a narrowing is a door below this share of the smaller room's peak distance
+  int corridor_min_neighbours = 3;    ///< the paper's rule: more neighbours than this make a corridor
   bool isValid(std::string* why) const;
 };
 
@@ -43,7 +46,9 @@ struct RoomSegmentation {
   int width = 0, height = 0;   ///< the grid's
   std::vector<int32_t> label;  ///< per cell, row-major like the grid: 0 = not free, 1..rooms = room
   int rooms = 0;
-  int furniture_islands = 0;  ///< obstacle islands ignored as furniture
+  int furniture_islands = 0;    ///< obstacle islands ignored as furniture
+  std::vector<bool> corridor;   ///< per room (index 1..rooms): labelled corridor by the paper's rule
+  std::vector<int> neighbours;  ///< per room: how many rooms it touches
 };
 
 /// Free cells are partitioned; occupied and unknown cells get label 0.

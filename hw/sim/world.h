@@ -73,6 +73,14 @@ struct Dock {
   double radius = 1.0;  ///< [m] a trolley whose centre ends within it counts as collected
 };
 
+/// A room of the ground truth (generators and imports that know them):
+/// for scoring the room layout, never visible to the mapper.
+struct GroundTruthRoom {
+  enum class Kind : uint8_t { kRoom, kCorridor };
+  Polygon2 polygon;
+  Kind kind = Kind::kRoom;
+};
+
 struct World {
   std::string name;
   std::string source;  ///< file or generator spec it came from
@@ -84,6 +92,7 @@ struct World {
   Pose2 start;
   Vec2 bounds_min{0.0, 0.0};
   Vec2 bounds_max{0.0, 0.0};
+  std::vector<GroundTruthRoom> rooms;  ///< empty when the source gives none
 
   double ceilingAt(const Vec2& p) const;
   double maxCeiling() const;

@@ -185,6 +185,11 @@ World generateOffice(const GeneratorOptions& options) {
       furnishRoom(w, rng, lo, hi, rng.uniformInt(2, 4), doors);
     }
   }
+  // Ground truth: the side rooms, and the corridor between them.
+  for (const auto& r : rooms) w.rooms.push_back({r, GroundTruthRoom::Kind::kRoom});
+  w.rooms.push_back({rectanglePolygon({kWallThickness / 2, cy - half + kWallThickness / 2},
+                                      {W - kWallThickness / 2, cy + half - kWallThickness / 2}),
+                     GroundTruthRoom::Kind::kCorridor});
   w.start = {2.0, cy, 0.0};
   w.dock = {{0.9, cy + 0.0, M_PI}, 0.8};
   w.fitBounds(0.3);
@@ -286,6 +291,12 @@ World generateTerminal(const GeneratorOptions& options) {
     rooms.push_back(rectanglePolygon(lo, hi));
     furnishRoom(w, rng, lo, hi, rng.uniformInt(2, 5), doors);
   }
+  // Ground truth: the side rooms, the corridor, and the two halls.
+  for (const auto& r : rooms) w.rooms.push_back({r, GroundTruthRoom::Kind::kRoom});
+  const double t = kWallThickness / 2;
+  w.rooms.push_back({rectanglePolygon({t, room_y + t}, {L - t, corridor_y - t}), GroundTruthRoom::Kind::kCorridor});
+  w.rooms.push_back({rectanglePolygon({t, corridor_y + t}, {split_x - t, H - t}), GroundTruthRoom::Kind::kRoom});
+  w.rooms.push_back({rectanglePolygon({split_x + t, corridor_y + t}, {L - t, H - t}), GroundTruthRoom::Kind::kRoom});
   w.fitBounds(0.3);
   placeTrolleys(w, options.trolleys, Rng::mix(options.seed, 0x7a11), BaseOptions{}, rooms);
   return w;

@@ -442,6 +442,24 @@ TEST(CliEvalRooms, SegmentsARealFloorPlanAgainstItsGroundTruth) {
   expectOneErrorLine(run("eval rooms " + kIpa + "office_d.png --gt " + kIpa + "office_a_gt_segmentation.png"),
                      "trolleybot eval rooms", "the ground truth is");
   expectOneErrorLine(run("eval rooms " + kIpa + "office_d.png"), "trolleybot eval rooms", "--gt: is required");
+}
+
+TEST(CliEvalRooms, AGeneratedWorldAgainstItsOwnRoomsWithLabels) {
+  const CmdResult r = run("eval rooms 'gen:office?seed=1'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("rooms matched: ([0-9]+)/([0-9]+)\nlabel accuracy: ([0-9.]+)")))
+      << r.out;
+  // Eight or nine offices off one corridor: every room found, the corridor labelled as one.
+  EXPECT_EQ(m[1], m[2]);
+  EXPECT_GE(std::stoi(m[2]), 7);
+  EXPECT_GE(std::stod(m[3]), 0.99);
+  const std::string png = tmp("rooms_render.png");
+  const CmdResult render = run("sim render 'gen:office?seed=1' --rooms -o " + png);
+  ASSERT_EQ(render.code, 0) << render.out;
+  EXPECT_NE(render.out.find("ground-truth rooms"), std::string::npos) << render.out;
+  expectOneErrorLine(run("sim render " + kIpa + "office_d.png --rooms -o " + png), "trolleybot sim render",
+                     "has no ground-truth rooms");
   expectOneErrorLine(run("eval rooms /nonexistent.png --gt " + kIpa + "office_d_gt_segmentation.png"),
                      "trolleybot eval rooms", "cannot read the image");
 }

@@ -104,6 +104,30 @@ TEST_P(Generator, HasTheStructureItPromises) {
   }
 }
 
+TEST_P(Generator, GroundTruthRoomsCoverTheFloorWithoutOverlapping) {
+  const World w = make();
+  ASSERT_GE(w.rooms.size(), 3u);
+  int corridors = 0;
+  for (const auto& r : w.rooms) corridors += r.kind == GroundTruthRoom::Kind::kCorridor;
+  EXPECT_EQ(corridors, 1);
+  // Every reachable floor cell (sampled) lies in at most one room, and
+  // almost all of it in one (doorways lie between rooms).
+  FloorGrid floor(w, 0.25, false);
+  int free = 0, in_one = 0;
+  for (int y = 0; y < floor.ny(); ++y)
+    for (int x = 0; x < floor.nx(); ++x) {
+      if (!floor.freeMask()[static_cast<size_t>(y) * floor.nx() + x]) continue;
+      const Vec2 c = floor.origin() + Vec2((x + 0.5) * 0.25, (y + 0.5) * 0.25);
+      if (c.x() < 0 || c.y() < 0 || c.x() > w.bounds_max.x() - 0.3 || c.y() > w.bounds_max.y() - 0.3) continue;
+      ++free;
+      int n = 0;
+      for (const auto& r : w.rooms) n += pointInPolygon(r.polygon, c);
+      EXPECT_LE(n, 1) << c.transpose();
+      in_one += n == 1;
+    }
+  EXPECT_GT(in_one, 0.97 * free) << in_one << " of " << free;
+}
+
 TEST_P(Generator, SomeTrolleysAreHiddenFromTheStart) {
   const World w = make();
   RayCaster rc(w);
