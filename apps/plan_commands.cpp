@@ -61,6 +61,7 @@ int plan(const CliArgs& a) {
   std::printf("length_m: %s\ntime_ms: %s\nmin_clearance_m: %s\nexpansions: %lld\n", fixed(r.length, 2).c_str(),
               fixed(ms, 1).c_str(), fixed(r.found() ? r.min_clearance : 0.0, 3).c_str(),
               static_cast<long long>(r.expansions));
+  if (planner == "hybrid_astar") std::printf("smoothed_segments: %d\n", r.smoothed_segments);
   if (planner == "topological")
     std::printf("waypoints: %zu\nsegments: %d\n", segmented.waypoints.size(), segmented.segments);
   if (a.has("-o")) {

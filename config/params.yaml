@@ -79,6 +79,12 @@ skills:
     unknown_blocks: true       # unknown cells are obstacles
     heuristic_weight: 1.5      # f = g + w·h (weighted A*)
     max_expansions: 200000     # the search budget (no clock)
+    smoother:                  # Dolgov et al. 2010, every path found
+      iterations: 0            # gradient iterations (0: off)
+      smooth_weight: 0.25      # the pull towards straight
+      obstacle_weight: 0.5     # the push from obstacles
+      push_clearance: 0.15     # [m] beyond the margin, where the push acts
+      curvature_slack: 1.05    # the bound: max(the path's, slack x the planning limit)
   nmpc:                        # Sec. IV-D; the limits are robot.base's
     horizon: 20                # N steps
     dt: 0.1                    # [s]

@@ -6,6 +6,7 @@ add_library(trolleybot_skills
   planning/distance_field.cpp
   planning/hybrid_astar.cpp
   planning/path_cost_oracle.cpp
+  planning/path_smoother.cpp
   planning/sampling_planner.cpp
   planning/topological_graph.cpp
   planning/vehicle.cpp

@@ -15,6 +15,19 @@ const OptionTable<TargetOptions>& targetOptionTable() {
   return t;
 }
 
+const OptionTable<PathSmootherOptions>& smootherOptionTable() {
+  using O = PathSmootherOptions;
+  static const auto t =
+      OptionTable<O>()
+          .integer("iterations", &O::iterations, 0, 10000, "gradient iterations (0: off)")
+          .number("smooth_weight", &O::smooth_weight, 0.0, 0.5, "", "the pull towards straight")
+          .number("obstacle_weight", &O::obstacle_weight, 0.0, 10.0, "", "the push from obstacles")
+          .number("push_clearance", &O::push_clearance, 0.0, 2.0, "m", "beyond the margin, where the push acts")
+          .number("curvature_slack", &O::curvature_slack, 1.0, 2.0, "",
+                  "the bound: max(the path's, slack x the planning limit)");
+  return t;
+}
+
 const OptionTable<HybridAStarOptions>& planningOptionTable() {
   using O = HybridAStarOptions;
   static const auto t =
@@ -31,6 +44,9 @@ const OptionTable<HybridAStarOptions>& planningOptionTable() {
           .flag("unknown_blocks", &O::unknown_blocks, "unknown cells are obstacles")
           .number("heuristic_weight", &O::heuristic_weight, 1.0, 10.0, "", "f = g + w·h (weighted A*)")
           .integer("max_expansions", &O::max_expansions, 100, 100000000, "the search budget (no clock)")
+          .section<PathSmootherOptions>(
+              "smoother", [](O& o) -> PathSmootherOptions& { return o.smoother; }, smootherOptionTable(),
+              "Dolgov et al. 2010, every path found")
           .require([](const O& o) { return o.steer_samples % 2 == 1; }, "steer_samples must be odd");
   return t;
 }

@@ -45,6 +45,7 @@ bool HybridAStarOptions::isValid(std::string* why) const {
   if (max_expansions < 1) return fail("max_expansions must be >= 1");
   if (!(steer_fraction > 0.1 && steer_fraction <= 1.0)) return fail("steer_fraction must be in (0.1, 1]");
   if (!(heuristic_weight >= 1.0 && heuristic_weight <= 10.0)) return fail("heuristic_weight must be in [1, 10]");
+  if (!smoother.isValid(why)) return false;
   return true;
 }
 
@@ -418,6 +419,9 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal) const {
   // Without the analytic shot the search stopped within half a cell and a
   // heading bin of the goal; the path ends there (never snapped, which would
   // be a jump the vehicle cannot drive).
+  r.smoothed_segments = smoothPath(
+      &r.path, [this](const Pose2& q) { return footprintClearance(q); }, margin, 1.0 / turningRadius(),
+      options_.smoother);
   r.min_clearance = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < r.path.size(); ++i) {
     if (i > 0) r.length += (r.path[i].pose.position() - r.path[i - 1].pose.position()).norm();

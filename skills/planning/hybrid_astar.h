@@ -16,6 +16,8 @@
 #include "common/geometry.h"
 #include "common/occupancy_grid.h"
 #include "skills/planning/distance_field.h"
+#include "skills/planning/path.h"
+#include "skills/planning/path_smoother.h"
 #include "skills/planning/vehicle.h"
 
 namespace trolleybot::skills {
@@ -43,12 +45,8 @@ struct HybridAStarOptions {
   /// Reeds–Shepp length (farther it only costs time: 0 never, ∞ always).
   double analytic_heuristic_radius = 8.0;
   int64_t max_expansions = 200000;  ///< the budget (deterministic)
+  PathSmootherOptions smoother;     ///< applied to every path found (iterations 0: off)
   bool isValid(std::string* why) const;
-};
-
-struct PathPose {
-  Pose2 pose;
-  bool reverse = false;  ///< driven backwards into this pose
 };
 
 struct PlanResult {
@@ -59,7 +57,8 @@ struct PlanResult {
   double length = 0.0;         ///< [m]
   double min_clearance = 0.0;  ///< [m] between the footprint and the nearest obstacle along the path
   int64_t expansions = 0;
-  bool analytic = false;  ///< ended with the Reeds–Shepp shot
+  bool analytic = false;      ///< ended with the Reeds–Shepp shot
+  int smoothed_segments = 0;  ///< direction segments the smoother changed
   bool found() const { return status == Status::kFound; }
 };
 const char* toString(PlanResult::Status s);
