@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <queue>
+#include <set>
+#include <thread>
 
 #include "skills/planning/distance_field.h"
 
@@ -48,19 +50,25 @@ int PathCostOracle::cellOf(const Vec2& p) const {
   return best;
 }
 
-const std::vector<float>& PathCostOracle::row(int source, const std::vector<int>& targets) {
+const PathCostOracle::Row* PathCostOracle::cached(int source, const std::vector<int>& targets) const {
   auto it = rows_.find(source);
-  if (it != rows_.end()) {
-    // Reuse a cached row when it is complete (every reachable cell settled:
-    // infinity means unreachable) or already has every target asked now.
-    const Row& r = it->second;
-    bool all = true;
-    for (int t : targets) all &= t < 0 || std::isfinite(r.dist[t]);
-    if (r.complete || all) return r.dist;
-  }
-  ++rows_computed_;
+  if (it == rows_.end()) return nullptr;
+  // A cached row serves when it is complete (every reachable cell settled:
+  // infinity means unreachable) or already has every target asked now.
+  const Row& r = it->second;
+  bool all = true;
+  for (int t : targets) all &= t < 0 || std::isfinite(r.dist[t]);
+  return r.complete || all ? &r : nullptr;
+}
+
+PathCostOracle::Row PathCostOracle::computeRow(int source, const std::vector<int>& targets) const {
   const float inf = std::numeric_limits<float>::infinity();
-  std::vector<float> dist(passable_.size(), inf);
+  // Dial's algorithm (a bucket queue): the step lengths as whole
+  // millimetres, so that every key is an integer and the queue a ring of
+  // buckets one longest step long — O(1) per push and pop, and exact
+  // integer comparisons (the result does not depend on float ties).
+  constexpr int32_t kUnset = std::numeric_limits<int32_t>::max();
+  std::vector<int32_t> dist_mm(passable_.size(), kUnset);
   std::vector<uint8_t> settled(passable_.size(), 0);
   std::vector<uint8_t> wanted(passable_.size(), 0);
   int left = 0;
@@ -74,14 +82,29 @@ const std::vector<float>& PathCostOracle::row(int source, const std::vector<int>
   static const int dx[16] = {1, -1, 0, 0, 1, 1, -1, -1, 2, 2, -2, -2, 1, 1, -1, -1};
   static const int dy[16] = {0, 0, 1, -1, 1, -1, 1, -1, 1, -1, 1, -1, 2, -2, 2, -2};
   const double res = options_.resolution;
-  using Item = std::pair<float, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> q;
-  dist[source] = 0.0f;
-  q.push({0.0f, source});
-  while (!q.empty() && left > 0) {
-    const auto [d, i] = q.top();
-    q.pop();
-    if (settled[i]) continue;
+  int32_t step_mm[16];
+  int32_t longest = 0;
+  for (int k = 0; k < 16; ++k) {
+    step_mm[k] = static_cast<int32_t>(std::lround(1000.0 * res * std::hypot(dx[k], dy[k])));
+    longest = std::max(longest, step_mm[k]);
+  }
+  const size_t ring = static_cast<size_t>(longest) + 1;
+  std::vector<std::vector<int>> buckets(ring);
+  size_t queued = 0;
+  dist_mm[source] = 0;
+  buckets[0].push_back(source);
+  ++queued;
+  int64_t current = 0;
+  while (queued > 0 && left > 0) {
+    std::vector<int>& bucket = buckets[static_cast<size_t>(current % static_cast<int64_t>(ring))];
+    if (bucket.empty()) {
+      ++current;
+      continue;
+    }
+    const int i = bucket.back();
+    bucket.pop_back();
+    --queued;
+    if (settled[i] || dist_mm[i] != current) continue;  // a stale entry
     settled[i] = 1;
     if (wanted[i]) --left;
     const int x = i % width_, y = i / width_;
@@ -99,21 +122,24 @@ const std::vector<float>& PathCostOracle::row(int source, const std::vector<int>
         if (!passable_[static_cast<size_t>(ay) * width_ + ax] || !passable_[static_cast<size_t>(by) * width_ + bx])
           continue;
       }
-      const float nd = d + static_cast<float>(res * std::hypot(dx[k], dy[k]));
-      if (nd < dist[j]) {
-        dist[j] = nd;
-        q.push({nd, j});
+      const int32_t nd = static_cast<int32_t>(current) + step_mm[k];
+      if (nd < dist_mm[j]) {
+        dist_mm[j] = nd;
+        buckets[static_cast<size_t>(nd) % ring].push_back(j);
+        ++queued;
       }
     }
   }
-  // Unsettled cells keep their tentative distances out of the row.
-  const bool complete = q.empty();
+  std::vector<float> dist(passable_.size(), inf);
   for (size_t i = 0; i < dist.size(); ++i)
-    if (!settled[i]) dist[i] = inf;
-  Row& r = rows_[source];
+    if (settled[i]) dist[i] = static_cast<float>(dist_mm[i] * 1e-3);
+  // Unsettled cells stay out of the row; the search ran out (complete)
+  // when nothing was left queued.
+  const bool complete = queued == 0;
+  Row r;
   r.dist = std::move(dist);
   r.complete = complete;
-  return r.dist;
+  return r;
 }
 
 std::vector<double> PathCostOracle::costMatrix(const std::vector<Vec2>& points) {
@@ -123,12 +149,44 @@ std::vector<double> PathCostOracle::costMatrix(const std::vector<Vec2>& points) 
   std::vector<int> cells(n);
   for (size_t i = 0; i < n; ++i) cells[i] = cellOf(points[i]);
   // The grid graph is undirected: row i only has to reach the targets after
-  // it, and the matrix is filled symmetrically.
+  // it, and the matrix is filled symmetrically. The rows not cached are
+  // computed on up to `threads` threads, each row by one of them start to
+  // finish: the matrix does not depend on their timing.
+  std::vector<std::vector<int>> later(n);
+  std::vector<const Row*> rows(n, nullptr);
+  std::vector<size_t> todo;
+  std::set<int> queued_cells;  // two targets in one cell: one row (the first's targets include the later's)
+  for (size_t i = 0; i + 1 < n; ++i) {
+    if (cells[i] < 0) continue;
+    later[i].assign(cells.begin() + static_cast<long>(i) + 1, cells.end());
+    rows[i] = cached(cells[i], later[i]);
+    if (!rows[i] && queued_cells.insert(cells[i]).second) todo.push_back(i);
+  }
+  std::vector<Row> fresh(todo.size());
+  const size_t workers = std::min<size_t>(std::max(1, options_.threads), todo.size());
+  auto work = [&](size_t w) {
+    for (size_t k = w; k < todo.size(); k += workers) fresh[k] = computeRow(cells[todo[k]], later[todo[k]]);
+  };
+  if (workers <= 1) {
+    if (!todo.empty()) work(0);
+  } else {
+    std::vector<std::thread> pool;
+    for (size_t w = 1; w < workers; ++w) pool.emplace_back(work, w);
+    work(0);
+    for (auto& t : pool) t.join();
+  }
+  rows_computed_ += static_cast<int64_t>(todo.size());
+  for (size_t k = 0; k < todo.size(); ++k) {
+    Row& slot = rows_[cells[todo[k]]];
+    slot = std::move(fresh[k]);
+  }
+  // Pointers into the map after every insertion (std::map keeps them valid).
+  for (size_t i = 0; i + 1 < n; ++i)
+    if (cells[i] >= 0 && !rows[i]) rows[i] = &rows_.at(cells[i]);
   for (size_t i = 0; i < n; ++i) {
     costs[i * n + i] = 0.0;
-    if (cells[i] < 0 || i + 1 == n) continue;
-    const std::vector<int> later(cells.begin() + static_cast<long>(i) + 1, cells.end());
-    const std::vector<float>& d = row(cells[i], later);
+    if (!rows[i]) continue;
+    const std::vector<float>& d = rows[i]->dist;
     for (size_t j = i + 1; j < n; ++j)
       if (cells[j] >= 0 && std::isfinite(d[cells[j]])) costs[i * n + j] = costs[j * n + i] = d[cells[j]];
   }

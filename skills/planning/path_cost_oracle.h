@@ -21,6 +21,7 @@ struct PathCostOptions {
   double clearance_margin = 0.10;  ///< [m] as the planner's
   double snap_radius = 1.0;        ///< [m] a target off the passable cells is moved to the nearest within this
   bool unknown_blocks = true;
+  int threads = 2;  ///< rows computed in parallel (the result does not depend on it)
 };
 
 class PathCostOracle {
@@ -37,7 +38,11 @@ class PathCostOracle {
 
  private:
   int cellOf(const Vec2& p) const;  ///< the passable cell for p (snapped), -1 if none
-  const std::vector<float>& row(int source, const std::vector<int>& targets);
+  struct Row;
+  /// The cached row for source if it serves these targets, else null.
+  const Row* cached(int source, const std::vector<int>& targets) const;
+  /// One Dijkstra (Dial's bucket queue) from source until every target is settled.
+  Row computeRow(int source, const std::vector<int>& targets) const;
 
   VehicleGeometry vehicle_;
   PathCostOptions options_;
