@@ -17,6 +17,7 @@
 #include "hw/sim/world_io.h"
 #include "world_model/cloud_segmenter.h"
 #include "world_model/object_proposals.h"
+#include "world_model/occupancy_layers.h"
 #include "world_model/occupancy_map.h"
 
 namespace trolleybot::apps {
@@ -68,7 +69,8 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
   const world_model::CloudSegmenter segmenter(p.world_model.segmentation);
   const world_model::ObjectProposalExtractor extractor(p.world_model.proposals);
   world_model::OccupancyMap occupancy(p.world_model.occupancy);
-  std::vector<double> seg_ms, obj_ms, occ_ms;
+  world_model::OccupancyLayers layers(p.world_model.occupancy);  // the 2D fast path, compared with OctoMap's M_o
+  std::vector<double> seg_ms, obj_ms, occ_ms, layer_ms;
   std::vector<Vec2> wall_points, proposal_at_trolley, proposal_elsewhere;
   std::set<size_t> trolleys_proposed;
   double next_print = sim.clock().now() + 20.0;
@@ -80,6 +82,9 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
     occupancy.insert(scan, seg);
     occupancy.project();
     occ_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_occ).count());
+    const auto t_layers = std::chrono::steady_clock::now();
+    layers.insert(scan, seg);
+    layer_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_layers).count());
     seg_ms.push_back(seg.timings.total_ms);
     obj_ms.push_back(objects.ms);
     const world_model::ScanToMap to_map(scan);
@@ -147,6 +152,19 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
   hw::sim::writeCoveragePlot({{"oracle sweep (knows the map)", sim.coverage().series()}},
                              "ground-truth coverage of reachable floor", out_dir + "/coverage.png");
   const size_t proposals = proposal_at_trolley.size() + proposal_elsewhere.size();
+  // The 2D layers against OctoMap's M_o over the cells both call known.
+  int64_t known_both = 0, agree = 0;
+  {
+    const OccupancyGrid2D band = layers.band();
+    for (int y = 0; y < grid.height; ++y)
+      for (int x = 0; x < grid.width; ++x) {
+        const Cell a = grid.cells[static_cast<size_t>(y) * grid.width + x], b = band.at(grid.center(x, y));
+        if (a == Cell::kUnknown || b == Cell::kUnknown) continue;
+        ++known_both;
+        agree += a == b;
+      }
+  }
+  const double agreement = known_both ? static_cast<double>(agree) / known_both : 0.0;
   std::ofstream report(out_dir + "/report.md");
   report
       << "# trolleybot simulator demo\n\n"
@@ -163,6 +181,9 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
       << " proposed at least once; occupancy (OctoMap + M_o) median " << fixed(median(occ_ms), 1) << " ms a scan, "
       << grid.count(world_model::Cell::kFree) << " free cells, "
       << countOf(static_cast<long long>(frontiers.size()), "frontier cluster") << " left\n"
+      << "- 2D occupancy layers (from each scan directly): median " << fixed(median(layer_ms), 2)
+      << " ms a scan; agree with the OctoMap M_o on " << fixed(100.0 * agreement, 2) << " % of the " << known_both
+      << " cells both call known\n"
       << "- pictures: world.png, scan.png, segmentation.png, hybrid_map.png, occupancy.png, sweep.png, coverage.png; "
          "scan.pcd\n";
   std::printf("coverage %.1f %% after %.0f s simulated, %.0f m driven, %s, %s\n", 100.0 * r.coverage, r.time, length,

@@ -14,6 +14,7 @@
 #include "hw/sim/world_io.h"
 #include "world_model/cloud_segmenter.h"
 #include "world_model/object_proposals.h"
+#include "world_model/occupancy_layers.h"
 #include "world_model/occupancy_map.h"
 
 namespace {
@@ -114,10 +115,49 @@ void occupancy(benchmark::State& state, const std::string& kind) {
 void BM_OccupancyOffice(benchmark::State& s) { occupancy(s, "office"); }
 void BM_OccupancyTerminal(benchmark::State& s) { occupancy(s, "terminal"); }
 
+// The 2D layers updated from each scan directly (band and walls-only M_o),
+// the same scans; counters: agreement with the OctoMap M_o above over the
+// cells both call known after all scans, and how many cells that is.
+void layers(benchmark::State& state, const std::string& kind) {
+  const world_model::CloudSegmenter seg(world_model::CloudSegmenterOptions{});
+  const auto& v = scans(kind);
+  std::vector<world_model::SegmentedScan> segmented;
+  for (const Scan& s : v) segmented.push_back(seg.segment(s));
+  for (auto _ : state) {
+    world_model::OccupancyLayers map(world_model::OccupancyOptions{});
+    for (size_t i = 0; i < v.size(); ++i) map.insert(v[i], segmented[i]);
+    benchmark::DoNotOptimize(map.scans());
+  }
+  world_model::OccupancyMap octo(world_model::OccupancyOptions{});
+  world_model::OccupancyLayers flat(world_model::OccupancyOptions{});
+  for (size_t i = 0; i < v.size(); ++i) {
+    octo.insert(v[i], segmented[i]);
+    flat.insert(v[i], segmented[i]);
+  }
+  const OccupancyGrid2D& a = octo.project();
+  const OccupancyGrid2D b = flat.band();
+  int64_t both = 0, same = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      const Cell ca = a.cells[static_cast<size_t>(y) * a.width + x];
+      const Cell cb = b.at(a.center(x, y));
+      if (ca == Cell::kUnknown || cb == Cell::kUnknown) continue;
+      ++both;
+      same += ca == cb;
+    }
+  state.counters["scans"] = static_cast<double>(v.size());
+  state.counters["agree"] = both ? static_cast<double>(same) / both : 0.0;
+  state.counters["known_both"] = static_cast<double>(both);
+}
+void BM_LayersOffice(benchmark::State& s) { layers(s, "office"); }
+void BM_LayersTerminal(benchmark::State& s) { layers(s, "terminal"); }
+
 }  // namespace
 
 BENCHMARK(BM_OccupancyOffice)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OccupancyTerminal)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LayersOffice)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LayersTerminal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ObjectsTerminal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentTerminal_Raster)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentTerminal_KdTree)->Unit(benchmark::kMillisecond);

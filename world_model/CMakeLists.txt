@@ -6,6 +6,7 @@ add_library(trolleybot_world_model
   wall_separation.cpp
   object_proposals.cpp
   occupancy_map.cpp
+  occupancy_layers.cpp
   room_segmentation.cpp
   options.cpp)
 target_link_libraries(trolleybot_world_model

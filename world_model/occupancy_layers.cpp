@@ -1,0 +1,166 @@
+#include "world_model/occupancy_layers.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/errors.h"
+
+namespace trolleybot::world_model {
+
+namespace {
+// OctoMap's defaults: P(hit) 0.7, P(miss) 0.4, clamping 0.1192 / 0.971.
+constexpr float kHit = 0.847298f, kMiss = -0.405465f, kMin = -1.99243f, kMax = 3.50656f;
+constexpr uint8_t kFreeMark = 1, kBandHit = 2, kWallHit = 4;
+}  // namespace
+
+OccupancyLayers::OccupancyLayers(const OccupancyOptions& options) : options_(options) {
+  std::string why;
+  if (!options_.isValid(&why)) throw InputError("occupancy options", why);
+}
+
+void OccupancyLayers::ensure(const Vec2& lo, const Vec2& hi) {
+  const double res = options_.resolution;
+  if (width_ > 0 && lo.x() >= origin_.x() && lo.y() >= origin_.y() && hi.x() < origin_.x() + width_ * res &&
+      hi.y() < origin_.y() + height_ * res)
+    return;
+  // Grow with a margin (10 m) on the lattice of multiples of res, so that
+  // growth is rare and cells keep their places.
+  const double margin = 10.0;
+  Vec2 new_lo = lo - Vec2(margin, margin), new_hi = hi + Vec2(margin, margin);
+  if (width_ > 0) {
+    new_lo = new_lo.cwiseMin(origin_);
+    new_hi = new_hi.cwiseMax(origin_ + res * Vec2(width_, height_));
+  }
+  const Vec2 o(std::floor(new_lo.x() / res) * res, std::floor(new_lo.y() / res) * res);
+  const int w = static_cast<int>(std::ceil((new_hi.x() - o.x()) / res));
+  const int h = static_cast<int>(std::ceil((new_hi.y() - o.y()) / res));
+  std::vector<float> band(static_cast<size_t>(w) * h, 0.0f), walls(band.size(), 0.0f);
+  std::vector<uint8_t> seen(band.size(), 0), mark(band.size(), 0);
+  std::vector<int32_t> stamp(band.size(), -1), end_stamp(band.size(), -1), end_index(band.size(), 0);
+  const int dx = static_cast<int>(std::lround((origin_.x() - o.x()) / res));
+  const int dy = static_cast<int>(std::lround((origin_.y() - o.y()) / res));
+  for (int y = 0; y < height_; ++y)
+    for (int x = 0; x < width_; ++x) {
+      const size_t from = static_cast<size_t>(y) * width_ + x, to = static_cast<size_t>(y + dy) * w + (x + dx);
+      band[to] = band_[from];
+      walls[to] = walls_[from];
+      seen[to] = seen_[from];
+    }
+  origin_ = o;
+  width_ = w;
+  height_ = h;
+  band_.swap(band);
+  walls_.swap(walls);
+  seen_.swap(seen);
+  stamp_.swap(stamp);
+  mark_.swap(mark);
+  end_stamp_.swap(end_stamp);
+  end_index_.swap(end_index);
+}
+
+bool OccupancyLayers::insert(const Scan& scan, const SegmentedScan& seg) {
+  if (seg.label.size() != scan.points.size() || scan.points.empty() || !scan.sensor_pose.isFinite() ||
+      !std::isfinite(scan.sensor_height))
+    return false;
+  const double res = options_.resolution, max_range = options_.max_range;
+  const Vec2 sensor = scan.sensor_pose.position();
+  ensure(sensor - Vec2(max_range, max_range), sensor + Vec2(max_range, max_range));
+  const ScanToMap to_map(scan);
+  const int32_t id = scans_;
+  std::vector<int> touched;  // cells marked in this scan
+  auto cellIndex = [&](const Vec2& p) {
+    const int x = static_cast<int>(std::floor((p.x() - origin_.x()) / res));
+    const int y = static_cast<int>(std::floor((p.y() - origin_.y()) / res));
+    return std::pair{x, y};
+  };
+  auto markCell = [&](int x, int y, uint8_t m) {
+    const size_t i = static_cast<size_t>(y) * width_ + x;
+    if (stamp_[i] != id) {
+      stamp_[i] = id;
+      mark_[i] = 0;
+      touched.push_back(static_cast<int>(i));
+    }
+    mark_[i] |= m;
+  };
+  // Endpoints first (one ray per endpoint cell), with what they hit.
+  std::vector<std::pair<int, int>> ends;
+  std::vector<Vec2> end_points;
+  std::vector<uint8_t> end_hits;
+  for (size_t k = 0; k < seg.label.size(); ++k) {
+    const SegmentClass c = seg.label[k];
+    if (c != SegmentClass::kWall && c != SegmentClass::kNonArch && c != SegmentClass::kGround) continue;
+    const Eigen::Vector3d m = to_map(scan.points[k]);
+    if (!m.allFinite() || m.z() > options_.band_high + res) continue;
+    Vec2 p(m.x(), m.y());
+    uint8_t hit = 0;
+    const double d = (p - sensor).norm();
+    if (d > max_range) {
+      p = sensor + (p - sensor) * (max_range / d);  // cut: free up to max_range, no endpoint
+    } else if (c != SegmentClass::kGround && m.z() > options_.band_low && m.z() < options_.band_high) {
+      hit = kBandHit | (c == SegmentClass::kWall ? kWallHit : 0);
+    }
+    const auto [x, y] = cellIndex(p);
+    if (x < 0 || y < 0 || x >= width_ || y >= height_) continue;  // cannot happen (ensure), but never out of bounds
+    const size_t i = static_cast<size_t>(y) * width_ + x;
+    if (end_stamp_[i] != id) {
+      end_stamp_[i] = id;
+      end_index_[i] = static_cast<int32_t>(ends.size());
+      ends.push_back({x, y});
+      end_points.push_back(p);
+      end_hits.push_back(hit);
+    } else {
+      end_hits[end_index_[i]] |= hit;
+    }
+  }
+  // Rays: every cell from the sensor's to the endpoint's, exclusive.
+  const auto [sx, sy] = cellIndex(sensor);
+  for (size_t e = 0; e < ends.size(); ++e) {
+    const Vec2 dir = end_points[e] - sensor;
+    int x = sx, y = sy;
+    const int ex = ends[e].first, ey = ends[e].second;
+    const int step_x = dir.x() > 0 ? 1 : -1, step_y = dir.y() > 0 ? 1 : -1;
+    const double inv_x = std::abs(dir.x()) > 1e-12 ? 1.0 / std::abs(dir.x()) : 1e30;
+    const double inv_y = std::abs(dir.y()) > 1e-12 ? 1.0 / std::abs(dir.y()) : 1e30;
+    const double bx = origin_.x() + (x + (step_x > 0 ? 1 : 0)) * res,
+                 by = origin_.y() + (y + (step_y > 0 ? 1 : 0)) * res;
+    double t_x = std::abs(bx - sensor.x()) * inv_x, t_y = std::abs(by - sensor.y()) * inv_y;
+    const double dt_x = res * inv_x, dt_y = res * inv_y;
+    // t runs over [0, 1] along the beam: past 1 (rounding at a cell
+    // corner) the endpoint's cell is reached whatever x, y say.
+    while ((x != ex || y != ey) && std::min(t_x, t_y) <= 1.0 && x >= 0 && y >= 0 && x < width_ && y < height_) {
+      markCell(x, y, kFreeMark);
+      if (t_x < t_y) {
+        x += step_x;
+        t_x += dt_x;
+      } else {
+        y += step_y;
+        t_y += dt_y;
+      }
+    }
+    markCell(ex, ey, end_hits[e] ? end_hits[e] : kFreeMark);
+  }
+  // Apply: a hit in a cell this scan wins over its misses (OctoMap's
+  // discretized insertion does the same per voxel).
+  for (int i : touched) {
+    const uint8_t m = mark_[i];
+    seen_[i] = 1;
+    band_[i] = std::clamp(band_[i] + ((m & kBandHit) ? kHit : kMiss), kMin, kMax);
+    walls_[i] = std::clamp(walls_[i] + ((m & kWallHit) ? kHit : kMiss), kMin, kMax);
+  }
+  ++scans_;
+  return true;
+}
+
+OccupancyGrid2D OccupancyLayers::layer(const std::vector<float>& lo) const {
+  OccupancyGrid2D g;
+  g.origin = origin_;
+  g.resolution = options_.resolution;
+  g.width = width_;
+  g.height = height_;
+  g.cells.resize(lo.size());
+  for (size_t i = 0; i < lo.size(); ++i)
+    g.cells[i] = !seen_[i] ? Cell::kUnknown : lo[i] > 0.0f ? Cell::kOccupied : Cell::kFree;
+  return g;
+}
+
+}  // namespace trolleybot::world_model
