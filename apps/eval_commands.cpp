@@ -173,6 +173,17 @@ int evalRooms(const CliArgs& a) {
 
 }  // namespace
 
+static std::vector<OptionDoc> roomOptions() {
+  std::vector<OptionDoc> o{
+      {"--gt", "GT.png", "ground truth: rooms as white regions separated by black lines"},
+      {"--png", "OUT", "the segmentation as a colour picture (with --dataset: a folder of them)"},
+      {"--labels", "OUT.png", "the segmentation as a 16-bit label image (0 = not free, k = room k)"},
+      {"--resolution", "M", "metres per pixel (default 0.05, the ipa maps')"},
+      {"--dataset", "DIR", "score every map of the folder"}};
+  for (auto& p : parameterOptions()) o.push_back(p);  // a world's robot (its body height) comes from them
+  return o;
+}
+
 int runEvalCommand(const std::vector<std::string>& args) {
   std::vector<OptionDoc> options{
       {"--worlds", "LIST", "office, terminal or office,terminal (default both)"},
@@ -191,9 +202,7 @@ int runEvalCommand(const std::vector<std::string>& args) {
                     "time of each stage.",
                     0, 0, options},
         &evalSegmentation},
-       {CommandSpec{"eval rooms",
-                    "[MAP.png]",
-                    "room segmentation of a complete occupancy map against its ground truth",
+       {CommandSpec{"eval rooms", "[MAP.png]", "room segmentation of a complete occupancy map against its ground truth",
                     "Segments the free space of MAP.png (white free, everything else occupied) into rooms and\n"
                     "scores it as the ipa room-segmentation benchmark does: 'precision:' and 'recall:' (means\n"
                     "over segments and over ground-truth rooms), area-weighted too, and the room counts. With\n"
@@ -201,13 +210,7 @@ int runEvalCommand(const std::vector<std::string>& args) {
                     "a per-map table and the means. MAP may also be a generated world (gen:office?seed=K,\n"
                     "gen:terminal?seed=K): its complete map against its ground-truth rooms, with 'rooms matched:'\n"
                     "(IoU >= 0.7) and 'label accuracy:' (room/corridor by the paper's rule).",
-                    0,
-                    1,
-                    {{"--gt", "GT.png", "ground truth: rooms as white regions separated by black lines"},
-                     {"--png", "OUT", "the segmentation as a colour picture (with --dataset: a folder of them)"},
-                     {"--labels", "OUT.png", "the segmentation as a 16-bit label image (0 = not free, k = room k)"},
-                     {"--resolution", "M", "metres per pixel (default 0.05, the ipa maps')"},
-                     {"--dataset", "DIR", "score every map of the folder"}}},
+                    0, 1, roomOptions()},
         &evalRooms}},
       ""};
   return group.run(args);
