@@ -11,6 +11,7 @@
 #include <map>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "common/yaml_node.h"
@@ -173,7 +174,42 @@ World importImage(const std::string& path, const ImportOptions& opt) {
       }
       px[static_cast<size_t>(y) * img.cols + x] = cls;
     }
-  return worldFromPixels(px, img.cols, img.rows, opt.resolution, {0.0, 0.0}, opt, path);
+  World world = worldFromPixels(px, img.cols, img.rows, opt.resolution, {0.0, 0.0}, opt, path);
+  // Ground-truth rooms: NAME_gt_segmentation.png next to the plan (the ipa
+  // benchmark's: rooms as white regions between black separator lines),
+  // each region of at least 0.5 m² traced into a polygon.
+  const std::string base =
+      stem.size() > suffix.size() && stem.compare(stem.size() - suffix.size(), suffix.size(), suffix) == 0
+          ? stem.substr(0, stem.size() - suffix.size())
+          : stem;
+  const auto gt_path = p.parent_path() / (base + "_gt_segmentation" + p.extension().string());
+  if (std::filesystem::exists(gt_path)) {
+    const cv::Mat gt = readGrey(gt_path.string());
+    if (gt.size() != img.size()) throw InputError(gt_path.string(), "size differs from " + path);
+    cv::Mat white = gt > 250, labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(white, labels, stats, centroids, 4, CV_32S);
+    const double res = opt.resolution;
+    const int min_cells = static_cast<int>(std::ceil(0.5 / (res * res)));
+    for (int k = 1; k < n; ++k) {
+      if (stats.at<int>(k, cv::CC_STAT_AREA) < min_cells) continue;
+      const cv::Rect box(stats.at<int>(k, cv::CC_STAT_LEFT), stats.at<int>(k, cv::CC_STAT_TOP),
+                         stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT));
+      cv::Mat mask = labels(box) == k;
+      std::vector<std::vector<cv::Point>> contours;
+      cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE, box.tl());
+      if (contours.empty()) continue;
+      const auto& outline = *std::max_element(contours.begin(), contours.end(), [](const auto& a, const auto& b) {
+        return cv::contourArea(a) < cv::contourArea(b);
+      });
+      std::vector<cv::Point> simple;
+      cv::approxPolyDP(outline, simple, 1.0, true);
+      if (simple.size() < 3) continue;
+      Polygon2 poly;
+      for (const cv::Point& q : simple) poly.push_back({(q.x + 0.5) * res, (img.rows - q.y - 0.5) * res});
+      world.rooms.push_back({poly, GroundTruthRoom::Kind::kRoom});
+    }
+  }
+  return world;
 }
 
 namespace {

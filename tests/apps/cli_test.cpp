@@ -458,7 +458,15 @@ TEST(CliEvalRooms, AGeneratedWorldAgainstItsOwnRoomsWithLabels) {
   const CmdResult render = run("sim render 'gen:office?seed=1' --rooms -o " + png);
   ASSERT_EQ(render.code, 0) << render.out;
   EXPECT_NE(render.out.find("ground-truth rooms"), std::string::npos) << render.out;
-  expectOneErrorLine(run("sim render " + kIpa + "office_d.png --rooms -o " + png), "trolleybot sim render",
+  // An ipa plan takes its rooms from the NAME_gt_segmentation.png next to it; a YAML world has none.
+  const CmdResult ipa = run("sim render " + kIpa + "office_d_furnitures.png --rooms -o " + png);
+  ASSERT_EQ(ipa.code, 0) << ipa.out;
+  EXPECT_NE(ipa.out.find("25 ground-truth rooms"), std::string::npos) << ipa.out;
+  const std::string yaml = tmp("no_rooms.yaml");
+  std::ofstream(yaml) << "name: box\nceiling: {height: 3.0}\nwalls:\n  - {from: [0, 0], to: [6, 0]}\n"
+                         "  - {from: [6, 0], to: [6, 6]}\n  - {from: [6, 6], to: [0, 6]}\n"
+                         "  - {from: [0, 6], to: [0, 0]}\ndock: {pose: [1, 1, 0], radius: 0.8}\nstart: [3, 3, 0]\n";
+  expectOneErrorLine(run("sim render " + yaml + " --rooms -o " + png), "trolleybot sim render",
                      "has no ground-truth rooms");
   expectOneErrorLine(run("eval rooms /nonexistent.png --gt " + kIpa + "office_d_gt_segmentation.png"),
                      "trolleybot eval rooms", "cannot read the image");

@@ -70,6 +70,29 @@ TEST(IpaImport, FurnitureGreyBecomesLowObstacles) {
   EXPECT_LT(FloorGrid(w, 0.05, false).freeArea(), FloorGrid(bare, 0.05, false).freeArea());
 }
 
+TEST(IpaImport, GroundTruthRoomsComeFromTheSegmentationNextToThePlan) {
+  const std::string png = kIpa + "office_d_furnitures.png";
+  REQUIRE_DATA(png);
+  const World w = importImage(png, ImportOptions{});
+  ASSERT_EQ(w.rooms.size(), 25u);  // the regions of at least 0.5 m² in office_d_gt_segmentation.png
+  // Each room is a polygon inside the plan.
+  double total = 0.0;
+  for (const auto& r : w.rooms) {
+    ASSERT_GE(r.polygon.size(), 3u);
+    const double area = std::abs(signedArea(r.polygon));
+    EXPECT_GT(area, 0.5);
+    total += area;
+    for (const Vec2& v : r.polygon) {
+      EXPECT_GE(v.x(), w.bounds_min.x() - 1e-9);
+      EXPECT_LE(v.y(), w.bounds_max.y() + 1e-9);
+    }
+  }
+  // The rooms cover most of the plan's floor (separator lines and doorways excepted).
+  EXPECT_GT(total, 0.8 * FloorGrid(importImage(kIpa + "office_d.png", ImportOptions{}), 0.05, false).freeArea());
+  // The bare plan takes the same ground truth.
+  EXPECT_EQ(importImage(kIpa + "office_d.png", ImportOptions{}).rooms.size(), 25u);
+}
+
 TEST(RosMapImport, ReadsMapServerYamlWithOrigin) {
   const std::string png = kIpa + "lab_ipa.png";
   REQUIRE_DATA(png);
