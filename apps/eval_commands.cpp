@@ -69,12 +69,13 @@ int evalSegmentation(const CliArgs& a) {
 
 /// One map against its ground truth: the scores, and the pictures asked for.
 eval::RoomScores scoreMap(const std::string& map, const std::string& gt, double resolution, const std::string& png,
-                          const std::string& labels, world_model::RoomSegmentation* seg_out = nullptr) {
+                          const std::string& labels, const world_model::RoomSegmentationOptions& options,
+                          world_model::RoomSegmentation* seg_out = nullptr) {
   const OccupancyGrid2D grid = eval::occupancyFromImage(map, resolution);
   // Ground-truth regions under 0.5 m² are specks, not rooms.
   const std::vector<int32_t> truth =
       eval::roomsFromImage(gt, grid.width, grid.height, static_cast<int>(std::ceil(0.5 / (resolution * resolution))));
-  const world_model::RoomSegmentation seg = world_model::segmentRooms(grid);
+  const world_model::RoomSegmentation seg = world_model::segmentRooms(grid, options);
   eval::writeRoomImages(seg, png, labels);
   if (seg_out) *seg_out = seg;
   return eval::scoreRooms(seg.label, truth);
@@ -101,7 +102,7 @@ int evalRoomsOfWorld(const CliArgs& a, const std::string& spec) {
           truth[static_cast<size_t>(y) * grid.width + x] = static_cast<int32_t>(k + 1);
           break;
         }
-  const world_model::RoomSegmentation seg = world_model::segmentRooms(grid);
+  const world_model::RoomSegmentation seg = world_model::segmentRooms(grid, p.world_model.rooms);
   eval::writeRoomImages(seg, a.get("--png", ""), a.get("--labels", ""));
   const eval::RoomScores s = eval::scoreRooms(seg.label, truth);
   const eval::RoomLabelScores l = eval::scoreRoomLabels(seg, truth, corridor);
@@ -116,6 +117,7 @@ int evalRoomsOfWorld(const CliArgs& a, const std::string& spec) {
 
 int evalRooms(const CliArgs& a) {
   const double res = a.getDouble("--resolution", 0.05, 0.001, 10.0);
+  const world_model::RoomSegmentationOptions rooms = loadParams(a.get("--params"), a.all("--set")).world_model.rooms;
   if (a.has("--dataset")) {
     // Every NAME.png with a NAME_gt_segmentation.png: plain and furnished.
     const std::string dir = a.get("--dataset");
@@ -140,7 +142,7 @@ int evalRooms(const CliArgs& a) {
         const std::string map = dir + "/" + name + (std::string(variant) == "plain" ? ".png" : "_furnitures.png");
         if (!std::filesystem::exists(map)) continue;
         const std::string png = out_dir.empty() ? "" : out_dir + "/" + name + "_" + variant + "_rooms.png";
-        const eval::RoomScores s = scoreMap(map, dir + "/" + name + "_gt_segmentation.png", res, png, "");
+        const eval::RoomScores s = scoreMap(map, dir + "/" + name + "_gt_segmentation.png", res, png, "", rooms);
         std::printf("%-22s %-10s %9.3f %9.3f %9.3f %9.3f %5d/%-5d\n", name.c_str(), variant, s.precision, s.recall,
                     s.precision_area, s.recall_area, s.rooms_found, s.rooms_gt);
         std::fflush(stdout);
@@ -161,7 +163,7 @@ int evalRooms(const CliArgs& a) {
   if (a.has("--labels")) prepareOutputFile("--labels", a.get("--labels"), {".png"});
   world_model::RoomSegmentation seg;
   const eval::RoomScores s =
-      scoreMap(a.positional()[0], a.get("--gt"), res, a.get("--png", ""), a.get("--labels", ""), &seg);
+      scoreMap(a.positional()[0], a.get("--gt"), res, a.get("--png", ""), a.get("--labels", ""), rooms, &seg);
   std::printf(
       "precision: %.4f\nrecall: %.4f\nprecision_area: %.4f\nrecall_area: %.4f\nrooms: %d\ngt_rooms: %d\n"
       "furniture_islands: %d\n",
@@ -180,7 +182,7 @@ static std::vector<OptionDoc> roomOptions() {
       {"--labels", "OUT.png", "the segmentation as a 16-bit label image (0 = not free, k = room k)"},
       {"--resolution", "M", "metres per pixel (default 0.05, the ipa maps')"},
       {"--dataset", "DIR", "score every map of the folder"}};
-  for (auto& p : parameterOptions()) o.push_back(p);  // a world's robot (its body height) comes from them
+  for (auto& p : parameterOptions()) o.push_back(p);  // world_model.rooms, and a world's robot
   return o;
 }
 

@@ -61,6 +61,14 @@ world_model:
     resolution: 0.1            # [m] voxel and cell size
     band: [0.1, 1.2]           # [m] occupied voxels in this height band block the robot
     max_range: 10.0            # [m] beams are cut here
+  rooms:                       # room segmentation (Sec. III-B; docs/rooms.md)
+    max_furniture_area: 4.0    # [m²] obstacle islands up to this are furniture (ignored for the partition)
+    max_furniture_extent: 3.0  # [m] ... and no longer than this
+    min_core_area: 0.5         # [m²] smaller regions always merge where they meet
+    min_room_area: 3.0         # [m²] smaller segments join a neighbour
+    max_door_width: 2.0        # [m] wider narrowings are no door
+    door_ratio: 0.7            # a narrowing is a door below this share of the smaller room's peak distance
+    corridor_min_neighbours: 3 # the paper's rule: more neighbours than this make a corridor
 
 skills:
   targets:                     # Sec. IV-A

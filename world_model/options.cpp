@@ -67,6 +67,23 @@ const OptionTable<OccupancyOptions>& occupancyOptionTable() {
   return t;
 }
 
+const OptionTable<RoomSegmentationOptions>& roomSegmentationOptionTable() {
+  using O = RoomSegmentationOptions;
+  static const auto t =
+      OptionTable<O>()
+          .number("max_furniture_area", &O::max_furniture_area, 0.0, 100.0, "m²",
+                  "obstacle islands up to this are furniture (ignored for the partition)")
+          .number("max_furniture_extent", &O::max_furniture_extent, 0.0, 100.0, "m", "... and no longer than this")
+          .number("min_core_area", &O::min_core_area, 0.0, 100.0, "m²", "smaller regions always merge where they meet")
+          .number("min_room_area", &O::min_room_area, 0.0, 1000.0, "m²", "smaller segments join a neighbour")
+          .number("max_door_width", &O::max_door_width, 0.1, 20.0, "m", "wider narrowings are no door")
+          .number("door_ratio", &O::door_ratio, 0.01, 1.0, "",
+                  "a narrowing is a door below this share of the smaller room's peak distance")
+          .integer("corridor_min_neighbours", &O::corridor_min_neighbours, 0, 100,
+                   "the paper's rule: more neighbours than this make a corridor");
+  return t;
+}
+
 const OptionTable<WorldModelOptions>& worldModelOptionTable() {
   using O = WorldModelOptions;
   static const auto t =
@@ -88,7 +105,10 @@ const OptionTable<WorldModelOptions>& worldModelOptionTable() {
               "Sec. III-C, Eq. 4")
           .section<OccupancyOptions>(
               "occupancy", [](O& o) -> OccupancyOptions& { return o.occupancy; }, occupancyOptionTable(),
-              "OctoMap behind the 2D map M_o");
+              "OctoMap behind the 2D map M_o")
+          .section<RoomSegmentationOptions>(
+              "rooms", [](O& o) -> RoomSegmentationOptions& { return o.rooms; }, roomSegmentationOptionTable(),
+              "room segmentation (Sec. III-B; docs/rooms.md)");
   return t;
 }
 

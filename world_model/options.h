@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <string>
+#include "world_model/room_segmentation.h"
 
 #include "common/option_table.h"
 
@@ -93,6 +94,7 @@ struct WorldModelOptions {
   CloudSegmenterOptions segmentation;  ///< its sections sit directly under world_model: in params.yaml
   ObjectProposalOptions proposals;
   OccupancyOptions occupancy;
+  RoomSegmentationOptions rooms;
   bool isValid(std::string* why) const;
 };
 
