@@ -153,18 +153,8 @@ int sweep(const CliArgs& a, const std::string& spec, const std::string& out_dir,
                              "ground-truth coverage of reachable floor", out_dir + "/coverage.png");
   const size_t proposals = proposal_at_trolley.size() + proposal_elsewhere.size();
   // The 2D layers against OctoMap's M_o over the cells both call known.
-  int64_t known_both = 0, agree = 0;
-  {
-    const OccupancyGrid2D band = layers.band();
-    for (int y = 0; y < grid.height; ++y)
-      for (int x = 0; x < grid.width; ++x) {
-        const Cell a = grid.cells[static_cast<size_t>(y) * grid.width + x], b = band.at(grid.center(x, y));
-        if (a == Cell::kUnknown || b == Cell::kUnknown) continue;
-        ++known_both;
-        agree += a == b;
-      }
-  }
-  const double agreement = known_both ? static_cast<double>(agree) / known_both : 0.0;
+  int64_t known_both = 0;
+  const double agreement = agreementOnKnown(grid, layers.band(), &known_both);
   std::ofstream report(out_dir + "/report.md");
   report
       << "# trolleybot simulator demo\n\n"

@@ -36,9 +36,7 @@ namespace {
 class PurePursuit {
  public:
   PurePursuit(const skills::VehicleGeometry& v, const std::vector<skills::PathPose>& path) : v_(v), path_(path) {
-    for (size_t i = 1; i + 1 < path_.size(); ++i)
-      if (path_[i + 1].reverse != path_[i].reverse) ends_.push_back(i);
-    ends_.push_back(path_.size() - 1);
+    ends_ = skills::directionSegmentEnds(path_);
     s_.assign(path_.size(), 0.0);
     for (size_t i = 1; i < path_.size(); ++i)
       s_[i] = s_[i - 1] + (path_[i].pose.position() - path_[i - 1].pose.position()).norm();

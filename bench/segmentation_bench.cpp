@@ -134,19 +134,10 @@ void layers(benchmark::State& state, const std::string& kind) {
     octo.insert(v[i], segmented[i]);
     flat.insert(v[i], segmented[i]);
   }
-  const OccupancyGrid2D& a = octo.project();
-  const OccupancyGrid2D b = flat.band();
-  int64_t both = 0, same = 0;
-  for (int y = 0; y < a.height; ++y)
-    for (int x = 0; x < a.width; ++x) {
-      const Cell ca = a.cells[static_cast<size_t>(y) * a.width + x];
-      const Cell cb = b.at(a.center(x, y));
-      if (ca == Cell::kUnknown || cb == Cell::kUnknown) continue;
-      ++both;
-      same += ca == cb;
-    }
+  int64_t both = 0;
+  const double agree = agreementOnKnown(octo.project(), flat.band(), &both);
   state.counters["scans"] = static_cast<double>(v.size());
-  state.counters["agree"] = both ? static_cast<double>(same) / both : 0.0;
+  state.counters["agree"] = agree;
   state.counters["known_both"] = static_cast<double>(both);
 }
 void BM_LayersOffice(benchmark::State& s) { layers(s, "office"); }

@@ -22,4 +22,17 @@ Cell OccupancyGrid2D::at(const Vec2& p) const {
 
 int OccupancyGrid2D::count(Cell c) const { return static_cast<int>(std::count(cells.begin(), cells.end(), c)); }
 
+double agreementOnKnown(const OccupancyGrid2D& a, const OccupancyGrid2D& b, int64_t* known_both) {
+  int64_t both = 0, same = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      const Cell ca = a.cells[static_cast<size_t>(y) * a.width + x], cb = b.at(a.center(x, y));
+      if (ca == Cell::kUnknown || cb == Cell::kUnknown) continue;
+      ++both;
+      same += ca == cb;
+    }
+  if (known_both) *known_both = both;
+  return both ? static_cast<double>(same) / static_cast<double>(both) : 0.0;
+}
+
 }  // namespace trolleybot

@@ -25,4 +25,9 @@ struct OccupancyGrid2D {
   int count(Cell c) const;
 };
 
+/// How far two grids (any origins and sizes) agree: over the cells of `a`
+/// that both call known (`b` looked up at each cell's centre), the fraction
+/// with the same state; *known_both gets their number. 0 when there are none.
+double agreementOnKnown(const OccupancyGrid2D& a, const OccupancyGrid2D& b, int64_t* known_both = nullptr);
+
 }  // namespace trolleybot

@@ -4,10 +4,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
-#include <filesystem>
 #include <map>
 
 #include "common/errors.h"
+#include "hw/sim/image_io.h"
 
 namespace trolleybot::eval {
 
@@ -84,19 +84,10 @@ namespace {
 /// Free / room pixels: white, allowing for maps saved a few levels off 255.
 constexpr uint8_t kWhite = 250;
 
-cv::Mat readGrey(const std::string& path) {
-  // Checked first: OpenCV would also print a warning of its own.
-  if (!std::filesystem::is_regular_file(path))
-    throw InputError(path, std::filesystem::exists(path) ? "is not a file" : "cannot read the image: no such file");
-  cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  if (img.empty()) throw InputError(path, "cannot read the image (missing, or not a PNG/PGM OpenCV can decode)");
-  return img;
-}
-
 }  // namespace
 
 OccupancyGrid2D occupancyFromImage(const std::string& path, double resolution) {
-  const cv::Mat img = readGrey(path);
+  const cv::Mat img = hw::sim::readGreyImage(path);
   OccupancyGrid2D g;
   g.resolution = resolution;
   g.width = img.cols;
@@ -110,7 +101,7 @@ OccupancyGrid2D occupancyFromImage(const std::string& path, double resolution) {
 }
 
 std::vector<int32_t> roomsFromImage(const std::string& path, int width, int height, int min_room_cells) {
-  const cv::Mat img = readGrey(path);
+  const cv::Mat img = hw::sim::readGreyImage(path);
   if (img.cols != width || img.rows != height)
     throw InputError(path, "the ground truth is " + std::to_string(img.cols) + " x " + std::to_string(img.rows) +
                                " px, the map " + std::to_string(width) + " x " + std::to_string(height));

@@ -39,7 +39,7 @@ trolleybot_test(layering_test
 target_compile_definitions(layering_test PRIVATE TROLLEYBOT_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 trolleybot_test(common_test
-  SOURCES common/geometry_test.cpp common/yaml_node_test.cpp
+  SOURCES common/geometry_test.cpp common/yaml_node_test.cpp common/occupancy_grid_test.cpp
   LIBS trolleybot_common)
 
 trolleybot_test(sim_test

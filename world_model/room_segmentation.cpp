@@ -137,13 +137,13 @@ RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentatio
     return a;
   };
   for (int pass = 0; pass < 2; ++pass) {
-    std::vector<double> area(best_count + 1, 0.0);
+    std::vector<double> room_area(best_count + 1, 0.0);
     std::map<std::pair<int, int>, int> border;  // 4-neighbour cell pairs between two rooms
     for (int y = 0; y < grid.height; ++y)
       for (int x = 0; x < grid.width; ++x) {
         const int a = markers.at<int>(y, x) > 0 ? root(markers.at<int>(y, x)) : 0;
         if (!a) continue;
-        area[a] += cell_area;
+        room_area[a] += cell_area;
         for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}}) {
           if (x + dx >= grid.width || y + dy >= grid.height) continue;
           const int m = markers.at<int>(y + dy, x + dx);
@@ -154,7 +154,7 @@ RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentatio
     bool merged = false;
     // Small segments: into the neighbour with the longest border.
     for (int a = 1; a <= best_count; ++a) {
-      if (root(a) != a || area[a] >= o.min_room_area || area[a] == 0.0) continue;
+      if (root(a) != a || room_area[a] >= o.min_room_area || room_area[a] == 0.0) continue;
       int best = 0, best_cells = 0;
       for (const auto& [ab, cells] : border) {
         const int other = ab.first == a ? ab.second : ab.second == a ? ab.first : 0;

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "common/yaml_node.h"
+#include "hw/sim/image_io.h"
 #include "hw/sim/world_io.h"
 
 namespace trolleybot::hw::sim {
@@ -130,7 +131,9 @@ void checkImageHeader(const std::string& path) {
                                std::to_string(kMaxImageSide) + " a side is read");
 }
 
-cv::Mat readGrey(const std::string& path) {
+}  // namespace
+
+cv::Mat readGreyImage(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path, "file not found");
   if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, not an image");
@@ -145,11 +148,9 @@ cv::Mat readGrey(const std::string& path) {
   return img;
 }
 
-}  // namespace
-
 World importImage(const std::string& path, const ImportOptions& opt) {
   if (!(opt.resolution > 0)) throw InputError(path, "resolution must be positive");
-  const cv::Mat img = readGrey(path);
+  const cv::Mat img = readGreyImage(path);
   // Everything that is not white is wall (plans draw walls black and the
   // outside in grey). A furniture map NAME_furnitures.png next to its bare
   // NAME.png: pixels free in the bare plan but not in the furnished one are
@@ -161,7 +162,7 @@ World importImage(const std::string& path, const ImportOptions& opt) {
   if (stem.size() > suffix.size() && stem.compare(stem.size() - suffix.size(), suffix.size(), suffix) == 0) {
     const auto sibling = p.parent_path() / (stem.substr(0, stem.size() - suffix.size()) + p.extension().string());
     if (std::filesystem::exists(sibling)) {
-      bare = readGrey(sibling.string());
+      bare = readGreyImage(sibling.string());
       if (bare.size() != img.size()) throw InputError(sibling.string(), "size differs from " + path);
     }
   }
@@ -184,7 +185,7 @@ World importImage(const std::string& path, const ImportOptions& opt) {
           : stem;
   const auto gt_path = p.parent_path() / (base + "_gt_segmentation" + p.extension().string());
   if (std::filesystem::exists(gt_path)) {
-    const cv::Mat gt = readGrey(gt_path.string());
+    const cv::Mat gt = readGreyImage(gt_path.string());
     if (gt.size() != img.size()) throw InputError(gt_path.string(), "size differs from " + path);
     cv::Mat white = gt > 250, labels, stats, centroids;
     const int n = cv::connectedComponentsWithStats(white, labels, stats, centroids, 4, CV_32S);
@@ -241,7 +242,7 @@ World importRosMapNode(const YamlNode& y, const ImportOptions& opt) {
   if (auto m = y.find("mode")) {
     if (m->asString() != "trinary") m->fail("only mode 'trinary' is supported");
   }
-  const cv::Mat img = readGrey(image);
+  const cv::Mat img = readGreyImage(image);
   std::vector<Pixel> px(static_cast<size_t>(img.rows) * img.cols);
   for (int r = 0; r < img.rows; ++r)
     for (int c = 0; c < img.cols; ++c) {

@@ -51,13 +51,9 @@ void PathFollower::computeProfile() {
   s_.assign(n, 0.0);
   speed_.assign(n, 0.0);
   steer_.assign(n, 0.0);
-  segment_end_.clear();
+  segment_end_ = directionSegmentEnds(path_);
   if (n == 0) return;
   for (size_t i = 1; i < n; ++i) s_[i] = s_[i - 1] + (path_[i].pose.position() - path_[i - 1].pose.position()).norm();
-  // Direction segments: a point's flag says how it was reached.
-  for (size_t i = 1; i < n; ++i)
-    if (i + 1 < n && path_[i + 1].reverse != path_[i].reverse) segment_end_.push_back(i);
-  segment_end_.push_back(n - 1);
   const NmpcOptions& o = nmpc_.options();
   for (size_t i = 0; i < n; ++i) {
     const bool rev = i + 1 < n ? path_[i + 1].reverse : path_[i].reverse;

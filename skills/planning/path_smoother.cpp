@@ -42,11 +42,10 @@ double maxCurvature(const std::vector<Vec2>& x, double spacing) {
   return worst;
 }
 
+/// 0, then the last pose of each direction segment.
 std::vector<size_t> segmentEnds(const std::vector<PathPose>& p) {
   std::vector<size_t> ends{0};
-  for (size_t i = 1; i + 1 < p.size(); ++i)
-    if (p[i + 1].reverse != p[i].reverse) ends.push_back(i);
-  ends.push_back(p.size() - 1);
+  for (size_t e : directionSegmentEnds(p)) ends.push_back(e);
   return ends;
 }
 

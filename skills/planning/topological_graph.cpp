@@ -69,15 +69,12 @@ TopologicalGraph::TopologicalGraph(std::vector<Polygon2> obstacles, const Vec2& 
   bucket_nx_ = static_cast<int>(std::ceil((hi.x() - lo.x() + 2 * pad) / bucket_size_)) + 1;
   bucket_ny_ = static_cast<int>(std::ceil((hi.y() - lo.y() + 2 * pad) / bucket_size_)) + 1;
   buckets_.assign(static_cast<size_t>(bucket_nx_) * bucket_ny_, {});
-  auto cellOf = [&](double v, double o, int n) {
-    return std::clamp(static_cast<int>(std::floor((v - o) / bucket_size_)), 0, n - 1);
-  };
   for (size_t e = 0; e < obstacle_edges_.size(); ++e) {
     const Segment2& s = obstacle_edges_[e].segment;
-    const int x0 = cellOf(std::min(s.a.x(), s.b.x()), bucket_origin_.x(), bucket_nx_);
-    const int x1 = cellOf(std::max(s.a.x(), s.b.x()), bucket_origin_.x(), bucket_nx_);
-    const int y0 = cellOf(std::min(s.a.y(), s.b.y()), bucket_origin_.y(), bucket_ny_);
-    const int y1 = cellOf(std::max(s.a.y(), s.b.y()), bucket_origin_.y(), bucket_ny_);
+    const int x0 = bucketX(std::min(s.a.x(), s.b.x()));
+    const int x1 = bucketX(std::max(s.a.x(), s.b.x()));
+    const int y0 = bucketY(std::min(s.a.y(), s.b.y()));
+    const int y1 = bucketY(std::max(s.a.y(), s.b.y()));
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) buckets_[static_cast<size_t>(y) * bucket_nx_ + x].push_back(static_cast<int>(e));
   }
@@ -107,16 +104,15 @@ TopologicalGraph::TopologicalGraph(std::vector<Polygon2> obstacles, const Vec2& 
       }
     std::vector<std::vector<int>> vb(buckets_.size());
     for (size_t i = 0; i < verts.size(); ++i)
-      vb[static_cast<size_t>(cellOf(verts[i].y(), bucket_origin_.y(), bucket_ny_)) * bucket_nx_ +
-         cellOf(verts[i].x(), bucket_origin_.x(), bucket_nx_)]
-          .push_back(static_cast<int>(i));
+      vb[static_cast<size_t>(bucketY(verts[i].y())) * bucket_nx_ + bucketX(verts[i].x())].push_back(
+          static_cast<int>(i));
     const double min_gap = 2.0 * options_.clearance, max_gap = options_.max_gap;
     const double half = options_.spacing / 2;
     constexpr int64_t kKeyStride = int64_t{1} << 32;
     std::unordered_set<int64_t> seen;
     for (size_t i = 0; i < verts.size(); ++i) {
-      const int cx = cellOf(verts[i].x(), bucket_origin_.x(), bucket_nx_);
-      const int cy = cellOf(verts[i].y(), bucket_origin_.y(), bucket_ny_);
+      const int cx = bucketX(verts[i].x());
+      const int cy = bucketY(verts[i].y());
       for (int y = std::max(0, cy - 1); y <= std::min(bucket_ny_ - 1, cy + 1); ++y)
         for (int x = std::max(0, cx - 1); x <= std::min(bucket_nx_ - 1, cx + 1); ++x)
           for (int j : vb[static_cast<size_t>(y) * bucket_nx_ + x]) {
@@ -145,13 +141,12 @@ TopologicalGraph::TopologicalGraph(std::vector<Polygon2> obstacles, const Vec2& 
   edges_.assign(nodes_.size(), {});
   std::vector<std::vector<int>> node_buckets(buckets_.size());
   for (size_t i = 0; i < nodes_.size(); ++i)
-    node_buckets[static_cast<size_t>(cellOf(nodes_[i].position.y(), bucket_origin_.y(), bucket_ny_)) * bucket_nx_ +
-                 cellOf(nodes_[i].position.x(), bucket_origin_.x(), bucket_nx_)]
+    node_buckets[static_cast<size_t>(bucketY(nodes_[i].position.y())) * bucket_nx_ + bucketX(nodes_[i].position.x())]
         .push_back(static_cast<int>(i));
   const double r2 = options_.connect_radius * options_.connect_radius;
   for (size_t i = 0; i < nodes_.size(); ++i) {
     const Vec2& p = nodes_[i].position;
-    const int cx = cellOf(p.x(), bucket_origin_.x(), bucket_nx_), cy = cellOf(p.y(), bucket_origin_.y(), bucket_ny_);
+    const int cx = bucketX(p.x()), cy = bucketY(p.y());
     for (int y = std::max(0, cy - 1); y <= std::min(bucket_ny_ - 1, cy + 1); ++y)
       for (int x = std::max(0, cx - 1); x <= std::min(bucket_nx_ - 1, cx + 1); ++x)
         for (int j : node_buckets[static_cast<size_t>(y) * bucket_nx_ + x]) {
@@ -165,17 +160,22 @@ TopologicalGraph::TopologicalGraph(std::vector<Polygon2> obstacles, const Vec2& 
   }
 }
 
+int TopologicalGraph::bucketX(double x) const {
+  return std::clamp(static_cast<int>(std::floor((x - bucket_origin_.x()) / bucket_size_)), 0, bucket_nx_ - 1);
+}
+
+int TopologicalGraph::bucketY(double y) const {
+  return std::clamp(static_cast<int>(std::floor((y - bucket_origin_.y()) / bucket_size_)), 0, bucket_ny_ - 1);
+}
+
 void TopologicalGraph::edgesNear(const Vec2& lo, const Vec2& hi, std::vector<int>* out) const {
   out->clear();
   if (++stamp_now_ == std::numeric_limits<int>::max()) {
     std::fill(stamp_.begin(), stamp_.end(), 0);
     stamp_now_ = 1;
   }
-  auto cell = [&](double v, double o, int n) {
-    return std::clamp(static_cast<int>(std::floor((v - o) / bucket_size_)), 0, n - 1);
-  };
-  const int x0 = cell(lo.x(), bucket_origin_.x(), bucket_nx_), x1 = cell(hi.x(), bucket_origin_.x(), bucket_nx_);
-  const int y0 = cell(lo.y(), bucket_origin_.y(), bucket_ny_), y1 = cell(hi.y(), bucket_origin_.y(), bucket_ny_);
+  const int x0 = bucketX(lo.x()), x1 = bucketX(hi.x());
+  const int y0 = bucketY(lo.y()), y1 = bucketY(hi.y());
   for (int y = y0; y <= y1; ++y)
     for (int x = x0; x <= x1; ++x)
       for (int e : buckets_[static_cast<size_t>(y) * bucket_nx_ + x])

@@ -61,6 +61,9 @@ class TopologicalGraph {
     Segment2 segment;
     int polygon;
   };
+  /// The bucket column / row of a coordinate (clamped to the grid).
+  int bucketX(double x) const;
+  int bucketY(double y) const;
   /// Obstacle edges whose bounding boxes meet [lo, hi] (bucketed).
   void edgesNear(const Vec2& lo, const Vec2& hi, std::vector<int>* out) const;
 

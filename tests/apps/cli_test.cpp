@@ -469,7 +469,7 @@ TEST(CliEvalRooms, AGeneratedWorldAgainstItsOwnRoomsWithLabels) {
   expectOneErrorLine(run("sim render " + yaml + " --rooms -o " + png), "trolleybot sim render",
                      "has no ground-truth rooms");
   expectOneErrorLine(run("eval rooms /nonexistent.png --gt " + kIpa + "office_d_gt_segmentation.png"),
-                     "trolleybot eval rooms", "cannot read the image");
+                     "trolleybot eval rooms", "/nonexistent.png: file not found");
 }
 
 }  // namespace

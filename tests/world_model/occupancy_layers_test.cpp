@@ -28,18 +28,11 @@ TEST(OccupancyLayers, AgreeWithTheOctoMapProjectionAndSeparateWallsFromObstacles
     ASSERT_TRUE(flat.insert(scan, seg));
   }
   EXPECT_EQ(flat.scans(), 5);
-  const OccupancyGrid2D& a = octo.project();
   const OccupancyGrid2D band = flat.band(), walls = flat.walls();
-  int64_t both = 0, same = 0;
-  for (int y = 0; y < a.height; ++y)
-    for (int x = 0; x < a.width; ++x) {
-      const Cell ca = a.cells[static_cast<size_t>(y) * a.width + x], cb = band.at(a.center(x, y));
-      if (ca == Cell::kUnknown || cb == Cell::kUnknown) continue;
-      ++both;
-      same += ca == cb;
-    }
+  int64_t both = 0;
+  const double agree = agreementOnKnown(octo.project(), band, &both);
   ASSERT_GT(both, 5000);
-  EXPECT_GT(static_cast<double>(same) / both, 0.98) << same << " of " << both;
+  EXPECT_GT(agree, 0.98) << both << " cells known to both";
   // Walls-only occupied cells are band-occupied too; the band has more
   // (furniture, pillars seen from the corridor), and both agree on free.
   int walls_occ = 0, band_occ = 0;

@@ -51,8 +51,13 @@ TEST(RoomSegmentation, TwoRoomsJoinedByADoorAreTwoRooms) {
       const size_t i = static_cast<size_t>(y) * g.width + x;
       EXPECT_EQ(s.label[i] > 0, g.cells[i] == Cell::kFree);
       const double cx = g.center(x, y).x();
-      if (g.cells[i] == Cell::kFree && cx < 5.0) EXPECT_EQ(s.label[i], left);
-      if (g.cells[i] == Cell::kFree && cx > 7.0) EXPECT_EQ(s.label[i], right);
+      if (g.cells[i] != Cell::kFree) continue;
+      if (cx < 5.0) {
+        EXPECT_EQ(s.label[i], left);
+      }
+      if (cx > 7.0) {
+        EXPECT_EQ(s.label[i], right);
+      }
     }
 }
 
