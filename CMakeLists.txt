@@ -56,6 +56,7 @@ add_subdirectory(bt)
 add_subdirectory(world_model)
 add_subdirectory(skills)
 add_subdirectory(hw)
+add_subdirectory(nodes)
 add_subdirectory(eval)
 add_subdirectory(apps)
 

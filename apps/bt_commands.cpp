@@ -6,15 +6,32 @@
 #include "apps/cli_args.h"
 #include "bt/factory.h"
 #include "bt/loggers.h"
+#include "nodes/mission_nodes.h"
 
 namespace trolleybot::apps {
 
 namespace {
 
-int btModels(const CliArgs&) {
+int btModels(const CliArgs& a) {
   bt::BehaviorTreeFactory factory;
-  std::fputs(factory.treeNodesModelXml(true).c_str(), stdout);
+  nodes::registerMissionNodes(factory, nullptr);
+  std::fputs(factory.treeNodesModelXml(!a.flag("--mission")).c_str(), stdout);
   return 0;
+}
+
+/// Loads a tree against the mission's palette (built-in and mission nodes)
+/// without running it: unknown nodes, missing or misspelt ports, bad remaps
+/// and missing subtrees are load errors with the file and line (exit 2).
+int btCheck(const CliArgs& a) {
+  bt::BehaviorTreeFactory factory;
+  nodes::registerMissionNodes(factory, nullptr);
+  int ok = 0;
+  for (const std::string& path : a.positional()) {
+    bt::Tree tree = factory.createTreeFromFile(path, a.get("--tree"));
+    std::printf("ok: %s (main tree %s, %zu nodes)\n", path.c_str(), tree.mainTreeID().c_str(), tree.nodes().size());
+    ++ok;
+  }
+  return ok > 0 ? 0 : 2;
 }
 
 int btRun(const CliArgs& a) {
@@ -87,11 +104,23 @@ int runBtCommand(const std::vector<std::string>& args) {
                     "",
                     "print the TreeNodesModel XML of every registered node",
                     "The palette Groot2 reads: every node ID with its ports, types, defaults and\n"
-                    "descriptions, on standard output.",
+                    "descriptions, on standard output — the built-in nodes and the mission's\n"
+                    "(trees/trolleybot_nodes.xml is the output of --mission).",
                     0,
                     0,
-                    {}},
-        &btModels}},
+                    {{"--mission", "", "only the mission's nodes (the Groot2 palette of trees/)"}}},
+        &btModels},
+       {CommandSpec{"bt check",
+                    "TREE.xml...",
+                    "validate trees against the mission's node palette without moving a robot",
+                    "Loads each tree with every built-in and mission node registered and reports the first\n"
+                    "problem of each — an unknown node, a missing or misspelt port, a bad remap, a missing\n"
+                    "subtree or include — as 'file:line: node path: what' (exit 2). Prints 'ok: FILE\n"
+                    "(main tree ID, N nodes)' for a tree that loads.",
+                    1,
+                    100,
+                    {{"--tree", "ID", "the tree to check (default: main_tree_to_execute, or the only tree)"}}},
+        &btCheck}},
       ""};
   return group.run(args);
 }

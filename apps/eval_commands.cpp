@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "apps/cli_args.h"
+#include "apps/map_commands.h"
 #include "apps/params.h"
 #include "eval/room_eval.h"
 #include "eval/segmentation_eval.h"
@@ -213,7 +214,15 @@ int runEvalCommand(const std::vector<std::string>& args) {
                     "gen:terminal?seed=K): its complete map against its ground-truth rooms, with 'rooms matched:'\n"
                     "(IoU >= 0.7) and 'label accuracy:' (room/corridor by the paper's rule).",
                     0, 1, roomOptions()},
-        &evalRooms}},
+        &evalRooms},
+       {CommandSpec{"eval layout", "WORLD", "the incremental room layout after a sweep against the world's rooms",
+                    "Maps a generated world along the simulator's oracle sweep with the HybridMapper and\n"
+                    "prints 'rooms matched: M/N' (GT rooms whose best map room has IoU >= 0.7 over the map's\n"
+                    "free cells), 'label accuracy: A' (room/corridor, the paper's rule), 'id changes: K'\n"
+                    "(a fully seen room's id changing over the sweep) and 'frontiers left: F', then the\n"
+                    "per-room table and every frontier left.",
+                    1, 1, layoutOptions()},
+        &evalLayout}},
       ""};
   return group.run(args);
 }

@@ -14,8 +14,10 @@
 #include "apps/bt_commands.h"
 #include "apps/cli_args.h"
 #include "apps/eval_commands.h"
+#include "apps/map_commands.h"
 #include "apps/params.h"
 #include "apps/plan_commands.h"
+#include "apps/run_command.h"
 #include "apps/sim_commands.h"
 #include "apps/tsp_commands.h"
 #include "bt/factory.h"
@@ -35,12 +37,14 @@ const char* kHelp =
     "collect trolleys (after Gao et al., Task-Oriented Environment Partitioning).\n"
     "\n"
     "commands:\n"
-    "  demo                the main job in the built-in simulator, with its report\n"
+    "  run                 the find-and-fetch mission in the built-in simulator, with its report\n"
+    "  demo                the simulator demo: an oracle sweep with the hybrid map's stages\n"
     "  sim                 the simulator: render, scan, export, sweep\n"
     "  bt                  the behavior-tree engine: run any tree, print the node palette\n"
     "  tsp                 the TSP-PC solver on TSPLIB SOP files: solve, bench\n"
-    "  eval                evaluations against the simulator's ground truth: segmentation\n"
+    "  eval                evaluations against the simulator's ground truth: segmentation, rooms, layout\n"
     "  plan                plan one path (Hybrid A*) on a world's ground-truth obstacles\n"
+    "  map                 the hybrid map along the simulator's oracle sweep, every layer drawn\n"
     "  params              print the built-in parameters as a commented parameter file\n"
     "\n"
     "options:\n"
@@ -102,6 +106,8 @@ int main(int argc, char** argv) {
     if (cmd == "demo") return trolleybot::apps::runDemo(rest);
     if (cmd == "params") return runParams(rest);
     if (cmd == "plan") return trolleybot::apps::runPlanCommand(rest);
+    if (cmd == "map") return trolleybot::apps::runMapCommand(rest);
+    if (cmd == "run") return trolleybot::apps::runMission(rest);
     std::fprintf(stderr, "trolleybot: error: unknown command '%s'; see trolleybot --help\n", cmd.c_str());
     return 2;
   } catch (const trolleybot::InputError& e) {

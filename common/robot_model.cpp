@@ -44,10 +44,15 @@ const OptionTable<CameraModel>& cameraTable() {
 
 const OptionTable<GripperModel>& gripperTable() {
   using O = GripperModel;
-  static const auto t = OptionTable<O>()
-                            .number("offset", &O::offset, -5.0, 5.0, "m", "ahead of the rear axle")
-                            .number("position_tolerance", &O::position_tolerance, 0.001, 5.0, "m", "gripper to handle")
-                            .degrees("heading_tolerance_deg", &O::heading_tolerance, 0.1, 180.0, "");
+  static const auto t =
+      OptionTable<O>()
+          .number("offset", &O::offset, -5.0, 5.0, "m", "ahead of the rear axle")
+          .number("position_tolerance", &O::position_tolerance, 0.001, 5.0, "m", "gripper to handle")
+          .degrees("heading_tolerance_deg", &O::heading_tolerance, 0.1, 180.0, "")
+          .number("handle_to_centre", &O::handle_to_centre, 0.0, 5.0, "m", "a trolley's handle behind its centre")
+          .number("load_length", &O::load_length, 0.0, 5.0, "m", "a held trolley reaches this far ahead of the gripper")
+          .number("load_width", &O::load_width, 0.0, 5.0, "m", "a held trolley's width")
+          .number("load_height", &O::load_height, 0.0, 5.0, "m", "a held trolley's height");
   return t;
 }
 

@@ -50,6 +50,13 @@ struct GripperModel {
   double offset = 0.95;                          ///< [m] ahead of the rear axle (the front bumper)
   double position_tolerance = 0.15;              ///< [m] gripper to handle
   double heading_tolerance = 10.0 * M_PI / 180;  ///< [rad]
+  /// The load (an airport trolley) as the mission knows it: its handle is
+  /// `handle_to_centre` behind its centre along its heading, and held, it
+  /// reaches `load_length` ahead of the gripper, `load_width` wide.
+  double handle_to_centre = 0.40;  ///< [m]
+  double load_length = 0.75;       ///< [m]
+  double load_width = 0.60;        ///< [m]
+  double load_height = 0.95;       ///< [m]
 };
 
 struct RobotModel {

@@ -29,6 +29,10 @@ robot:                         # the robot's geometry, limits and mounts (simula
     offset: 0.95               # [m] ahead of the rear axle
     position_tolerance: 0.15   # [m] gripper to handle
     heading_tolerance_deg: 10.0
+    handle_to_centre: 0.4      # [m] a trolley's handle behind its centre
+    load_length: 0.75          # [m] a held trolley reaches this far ahead of the gripper
+    load_width: 0.6            # [m] a held trolley's width
+    load_height: 0.95          # [m] a held trolley's height
 
 world_model:
   ground_ceiling:              # Alg. 1, Eq. 1
@@ -69,11 +73,35 @@ world_model:
     max_door_width: 2.0        # [m] wider narrowings are no door
     door_ratio: 0.7            # a narrowing is a door below this share of the smaller room's peak distance
     corridor_min_neighbours: 3 # the paper's rule: more neighbours than this make a corridor
+  frontiers:                   # frontier pieces (Sec. IV-A.1)
+    min_length: 0.5            # [m] shorter frontier pieces are dropped
+    split_length: 2.0          # [m] longer pieces are split (one exploration target each)
+    min_unknown_width: 0.6     # [m] narrower unknown pockets (shadows of pillars and furniture) are no frontier
+    min_pocket_area: 1.0       # [m²] an enclosed unknown pocket smaller than this gives no frontier
+  mapper:                      # the hybrid mapper
+    layout_every: 10           # the room layout and frontiers run every N-th scan
+    self_mask_margin: 0.15     # [m] returns this near the robot's body or its load are masked out
+    complete_area_change: 0.02 # a room with no frontier whose area changed less than this share is frozen
 
 skills:
   targets:                     # Sec. IV-A
     lambda2: 0.8               # λ2: viewpoint at λ2·min(d_range, |c r|) from a proposal
-    frontier_split_length: 2.0 # [m] frontier segments longer than this are split
+  mission:                     # inspect, approach, return; the executive's safety check
+    pre_grasp_distance: 1.0    # [m] the coarse approach stops this far behind the handle
+    inspect_dwell: 1.0         # [s] a look at a proposal lasts this long
+    trolley_match_distance: 0.8 # [m] a detection this near a known trolley is that trolley
+    proposal_match_distance: 1.0 # [m] a detection this near a proposal confirms it
+    frontier_done_radius: 1.0  # [m] exploring is done when no frontier point is this near the target
+    blacklist_radius: 1.0      # [m] targets this near one that failed are not selected again
+    replan_period: 1.0         # [s] the path is checked against the map this often
+    max_replans: 4             # per navigation, before it fails
+    stall_time: 5.0            # [s] no progress this long while driving: re-plan (a straight move fails)
+    tsp_iterations: 300        # TSP-PC kicks per selection (no clock)
+    max_frontier_targets: 60   # the nearest frontier pieces enter the TSP
+    safety_margin: 0.03        # [m] the safety check stops a command bringing the footprint this near a return
+    goal_search_radius: 2.0    # [m] around a frontier point, where a goal pose is looked for
+    approach_position_tolerance: 0.06 # [m] the final approach ends this near the grasp pose
+    approach_heading_tolerance: 0.06 # [rad]
   planning:                    # Hybrid A*, Sec. IV-D
     xy_resolution: 0.2         # [m] search cells
     heading_bins: 72

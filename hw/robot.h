@@ -37,6 +37,8 @@ class Robot {
   /// Odometry pose in the map frame (FAST-LIO on the real robot).
   virtual Pose2 pose() const = 0;
   virtual double speed() const = 0;
+  /// [rad] the front wheel's measured steering angle.
+  virtual double steeringAngle() const = 0;
   /// The newest LiDAR scan not yet returned, if any.
   virtual std::optional<Scan> pollScan() = 0;
   /// Trolleys the camera sees now.

@@ -1,5 +1,8 @@
 add_library(trolleybot_skills
+  navigator.cpp
   sop_problem.cpp
+  target_selector.cpp
+  trolley_registry.cpp
   target_options.cpp
   tsp_pc_solver.cpp
   tsplib_sop.cpp
@@ -14,6 +17,6 @@ add_library(trolleybot_skills
   control/path_follower.cpp)
 # Target selection will read the hybrid map; PRIVATE so that world_model's
 # dependencies (PCL, OpenCV) do not reach every user of skills.
-target_link_libraries(trolleybot_skills PUBLIC trolleybot_common PRIVATE trolleybot_world_model)
+target_link_libraries(trolleybot_skills PUBLIC trolleybot_common trolleybot_world_model)
 target_include_directories(trolleybot_skills SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(trolleybot_skills PRIVATE ${OMPL_LIBRARIES} PkgConfig::IPOPT)

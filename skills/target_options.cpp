@@ -7,11 +7,40 @@ namespace trolleybot::skills {
 namespace {
 const OptionTable<TargetOptions>& targetOptionTable() {
   using O = TargetOptions;
+  static const auto t = OptionTable<O>().number("lambda2", &O::lambda2, 0.01, 0.99, "",
+                                                "λ2: viewpoint at λ2·min(d_range, |c r|) from a proposal");
+  return t;
+}
+
+const OptionTable<MissionOptions>& missionOptionTable() {
+  using O = MissionOptions;
   static const auto t =
       OptionTable<O>()
-          .number("lambda2", &O::lambda2, 0.01, 0.99, "", "λ2: viewpoint at λ2·min(d_range, |c r|) from a proposal")
-          .number("frontier_split_length", &O::frontier_split_length, 0.1, 100.0, "m",
-                  "frontier segments longer than this are split");
+          .number("pre_grasp_distance", &O::pre_grasp_distance, 0.2, 5.0, "m",
+                  "the coarse approach stops this far behind the handle")
+          .number("inspect_dwell", &O::inspect_dwell, 0.0, 60.0, "s", "a look at a proposal lasts this long")
+          .number("trolley_match_distance", &O::trolley_match_distance, 0.05, 5.0, "m",
+                  "a detection this near a known trolley is that trolley")
+          .number("proposal_match_distance", &O::proposal_match_distance, 0.05, 5.0, "m",
+                  "a detection this near a proposal confirms it")
+          .number("frontier_done_radius", &O::frontier_done_radius, 0.1, 10.0, "m",
+                  "exploring is done when no frontier point is this near the target")
+          .number("blacklist_radius", &O::blacklist_radius, 0.0, 10.0, "m",
+                  "targets this near one that failed are not selected again")
+          .number("replan_period", &O::replan_period, 0.1, 60.0, "s", "the path is checked against the map this often")
+          .integer("max_replans", &O::max_replans, 0, 100, "per navigation, before it fails")
+          .number("stall_time", &O::stall_time, 0.5, 600.0, "s",
+                  "no progress this long while driving: re-plan (a straight move fails)")
+          .integer("tsp_iterations", &O::tsp_iterations, 0, 1000000, "TSP-PC kicks per selection (no clock)")
+          .integer("max_frontier_targets", &O::max_frontier_targets, 1, 1000,
+                   "the nearest frontier pieces enter the TSP")
+          .number("safety_margin", &O::safety_margin, 0.0, 1.0, "m",
+                  "the safety check stops a command bringing the footprint this near a return")
+          .number("goal_search_radius", &O::goal_search_radius, 0.2, 10.0, "m",
+                  "around a frontier point, where a goal pose is looked for")
+          .number("approach_position_tolerance", &O::approach_position_tolerance, 0.005, 1.0, "m",
+                  "the final approach ends this near the grasp pose")
+          .number("approach_heading_tolerance", &O::approach_heading_tolerance, 0.005, 1.0, "rad", "");
   return t;
 }
 
@@ -93,6 +122,9 @@ const OptionTable<SkillsOptions>& skillsOptionTable() {
       OptionTable<O>()
           .section<TargetOptions>(
               "targets", [](O& o) -> TargetOptions& { return o.targets; }, targetOptionTable(), "Sec. IV-A")
+          .section<MissionOptions>(
+              "mission", [](O& o) -> MissionOptions& { return o.mission; }, missionOptionTable(),
+              "inspect, approach, return; the executive's safety check")
           .section<HybridAStarOptions>(
               "planning", [](O& o) -> HybridAStarOptions& { return o.planning; }, planningOptionTable(),
               "Hybrid A*, Sec. IV-D")
@@ -106,6 +138,7 @@ const OptionTable<SkillsOptions>& skillsOptionTable() {
 }
 
 bool TargetOptions::isValid(std::string* why) const { return targetOptionTable().check(*this, why); }
+bool MissionOptions::isValid(std::string* why) const { return missionOptionTable().check(*this, why); }
 
 SkillsOptions loadSkillsOptions(const YamlNode& section) {
   SkillsOptions o;

@@ -12,13 +12,33 @@
 namespace trolleybot::skills {
 
 struct TargetOptions {
-  double lambda2 = 0.8;                ///< λ2 of Eq. 6: viewpoint distance factor
-  double frontier_split_length = 2.0;  ///< [m] frontier segments longer than this are halved
+  double lambda2 = 0.8;  ///< λ2 of Eq. 6: viewpoint distance factor
+  bool isValid(std::string* why) const;
+};
+
+/// The mission's skills (inspect, approach, return) and the executive's safety check.
+struct MissionOptions {
+  double pre_grasp_distance = 1.0;       ///< [m] the coarse approach stops this far behind the handle
+  double inspect_dwell = 1.0;            ///< [s] a look at a proposal lasts this long
+  double trolley_match_distance = 0.8;   ///< [m] a detection this near a known trolley is that trolley
+  double proposal_match_distance = 1.0;  ///< [m] a detection this near a proposal confirms it
+  double frontier_done_radius = 1.0;     ///< [m] exploring a target is done when no frontier point is this near
+  double blacklist_radius = 1.0;         ///< [m] targets this near one that failed are not selected again
+  double replan_period = 1.0;            ///< [s] the path is checked against the map this often
+  int max_replans = 4;                   ///< per navigation, before it fails
+  double stall_time = 5.0;               ///< [s] no progress this long while driving: re-plan (a straight move fails)
+  int tsp_iterations = 300;              ///< kicks of the TSP-PC local search per selection (no clock)
+  int max_frontier_targets = 60;         ///< the nearest frontier pieces (straight line) enter the TSP
+  double safety_margin = 0.03;      ///< [m] the safety check stops a command bringing the footprint this near a return
+  double goal_search_radius = 2.0;  ///< [m] around a frontier point, where a goal pose is looked for
+  double approach_position_tolerance = 0.06;  ///< [m] the final approach ends this near the grasp pose
+  double approach_heading_tolerance = 0.06;   ///< [rad]
   bool isValid(std::string* why) const;
 };
 
 struct SkillsOptions {
   TargetOptions targets;
+  MissionOptions mission;
   HybridAStarOptions planning;
   /// The controller's tuning; its limits come from robot.base (nmpcOptionsFor).
   NmpcOptions nmpc;

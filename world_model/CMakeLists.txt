@@ -7,6 +7,7 @@ add_library(trolleybot_world_model
   object_proposals.cpp
   occupancy_map.cpp
   occupancy_layers.cpp
+  hybrid_mapper.cpp
   room_segmentation.cpp
   options.cpp)
 target_link_libraries(trolleybot_world_model

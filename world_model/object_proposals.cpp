@@ -163,6 +163,7 @@ const char* toString(ProposalState s) {
     case ProposalState::kNew: return "new";
     case ProposalState::kTrolley: return "trolley";
     case ProposalState::kRejected: return "rejected";
+    case ProposalState::kInspected: return "inspected";
   }
   return "?";
 }
@@ -221,6 +222,20 @@ bool ProposalTracker::judge(int id, bool is_trolley) {
   return false;
 }
 
+bool ProposalTracker::setState(int id, ProposalState state) {
+  for (TrackedProposal& t : tracks_)
+    if (t.id == id) {
+      t.state = state;
+      return true;
+    }
+  return false;
+}
+
+void ProposalTracker::restore(std::vector<TrackedProposal> tracks, int next_id) {
+  tracks_ = std::move(tracks);
+  next_id_ = next_id;
+}
+
 bool ProposalTracker::remove(int id) {
   const auto it = std::find_if(tracks_.begin(), tracks_.end(), [&](const TrackedProposal& t) { return t.id == id; });
   if (it == tracks_.end()) return false;
@@ -231,7 +246,7 @@ bool ProposalTracker::remove(int id) {
 std::vector<TrackedProposal> ProposalTracker::pending() const {
   std::vector<TrackedProposal> out;
   for (const TrackedProposal& t : tracks_)
-    if (t.state == ProposalState::kNew) out.push_back(t);
+    if (t.state == ProposalState::kNew || t.state == ProposalState::kInspected) out.push_back(t);
   return out;
 }
 

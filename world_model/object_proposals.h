@@ -61,8 +61,9 @@ class ObjectProposalExtractor {
   ObjectProposalOptions options_;
 };
 
-/// What the camera made of a tracked proposal.
-enum class ProposalState : uint8_t { kNew = 0, kTrolley, kRejected };
+/// What the camera made of a tracked proposal: new -> inspected (one look
+/// saw no trolley) -> trolley | rejected (a second look saw none either).
+enum class ProposalState : uint8_t { kNew = 0, kTrolley, kRejected, kInspected };
 const char* toString(ProposalState s);
 
 struct TrackedProposal {
@@ -87,11 +88,16 @@ class ProposalTracker {
   std::vector<int> update(const ObjectExtraction& x, double stamp);
   /// The camera's verdict on track `id`; false for an unknown id.
   bool judge(int id, bool is_trolley);
+  /// Sets the state of track `id` (e.g. kInspected); false for an unknown id.
+  bool setState(int id, ProposalState state);
   /// A collected trolley leaves the map; false for an unknown id.
   bool remove(int id);
-  /// Tracks not judged yet: the object targets T_obj are built from these.
+  /// Tracks not judged yet (new or inspected): the object targets T_obj are built from these.
   std::vector<TrackedProposal> pending() const;
   const std::vector<TrackedProposal>& tracks() const { return tracks_; }
+  /// Restores saved tracks; the next new track gets `next_id`.
+  void restore(std::vector<TrackedProposal> tracks, int next_id);
+  int nextId() const { return next_id_; }
 
  private:
   double match_distance_;

@@ -151,6 +151,48 @@ bool OccupancyLayers::insert(const Scan& scan, const SegmentedScan& seg) {
   return true;
 }
 
+void OccupancyLayers::clearArea(const Polygon2& area) {
+  if (area.size() < 3 || width_ <= 0) return;
+  Vec2 lo = area[0], hi = area[0];
+  for (const Vec2& p : area) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double res = options_.resolution;
+  const int x0 = std::max(0, static_cast<int>(std::floor((lo.x() - origin_.x()) / res)));
+  const int y0 = std::max(0, static_cast<int>(std::floor((lo.y() - origin_.y()) / res)));
+  const int x1 = std::min(width_ - 1, static_cast<int>(std::floor((hi.x() - origin_.x()) / res)));
+  const int y1 = std::min(height_ - 1, static_cast<int>(std::floor((hi.y() - origin_.y()) / res)));
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      if (!pointInPolygon(area, origin_ + Vec2((x + 0.5) * res, (y + 0.5) * res))) continue;
+      const size_t i = static_cast<size_t>(y) * width_ + x;
+      seen_[i] = 1;
+      band_[i] = walls_[i] = kMin;
+    }
+}
+
+OccupancyLayers::State OccupancyLayers::state() const {
+  return {origin_, width_, height_, scans_, band_, walls_, seen_};
+}
+
+bool OccupancyLayers::restore(State s) {
+  const size_t n = static_cast<size_t>(std::max(0, s.width)) * std::max(0, s.height);
+  if (s.width < 0 || s.height < 0 || s.band.size() != n || s.walls.size() != n || s.seen.size() != n) return false;
+  origin_ = s.origin;
+  width_ = s.width;
+  height_ = s.height;
+  scans_ = s.scans;
+  band_ = std::move(s.band);
+  walls_ = std::move(s.walls);
+  seen_ = std::move(s.seen);
+  stamp_.assign(n, -1);
+  mark_.assign(n, 0);
+  end_stamp_.assign(n, -1);
+  end_index_.assign(n, 0);
+  return true;
+}
+
 OccupancyGrid2D OccupancyLayers::layer(const std::vector<float>& lo) const {
   OccupancyGrid2D g;
   g.origin = origin_;

@@ -35,6 +35,20 @@ class OccupancyLayers {
   OccupancyGrid2D band() const { return layer(band_); }
   OccupancyGrid2D walls() const { return layer(walls_); }
   int scans() const { return scans_; }
+  /// Marks the cells whose centres lie inside `area` known and free in both
+  /// layers (where a grasped trolley stood; the robot's own place).
+  void clearArea(const Polygon2& area);
+
+  /// The whole state, for saving and restoring (restore checks the sizes).
+  struct State {
+    Vec2 origin{0.0, 0.0};
+    int width = 0, height = 0, scans = 0;
+    std::vector<float> band, walls;
+    std::vector<uint8_t> seen;
+  };
+  State state() const;
+  /// False (nothing changes) when the sizes do not match width x height.
+  bool restore(State s);
 
  private:
   OccupancyGrid2D layer(const std::vector<float>& logodds) const;

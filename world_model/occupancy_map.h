@@ -33,7 +33,7 @@ struct FrontierCluster {
 std::vector<FrontierCluster> findFrontiers(const OccupancyGrid2D& grid, int min_cells = 3);
 
 /// Splits each cluster along its principal axis into pieces no longer than
-/// `max_length` (`skills.targets.frontier_split_length`, 2 m), so that a long
+/// `max_length` (`world_model.frontiers.split_length`, 2 m), so that a long
 /// frontier gives several exploration targets (paper Sec. IV-A). Each piece's
 /// centroid is replaced by its cell nearest to the centroid: a target on the
 /// frontier, also for a curved one.

@@ -84,6 +84,32 @@ const OptionTable<RoomSegmentationOptions>& roomSegmentationOptionTable() {
   return t;
 }
 
+const OptionTable<FrontierOptions>& frontierOptionTable() {
+  using O = FrontierOptions;
+  static const auto t =
+      OptionTable<O>()
+          .number("min_length", &O::min_length, 0.0, 100.0, "m", "shorter frontier pieces are dropped")
+          .number("split_length", &O::split_length, 0.1, 100.0, "m",
+                  "longer pieces are split (one exploration target each)")
+          .number("min_unknown_width", &O::min_unknown_width, 0.0, 10.0, "m",
+                  "narrower unknown pockets (shadows of pillars and furniture) are no frontier")
+          .number("min_pocket_area", &O::min_pocket_area, 0.0, 1000.0, "m²",
+                  "an enclosed unknown pocket smaller than this gives no frontier");
+  return t;
+}
+
+const OptionTable<MapperOptions>& mapperOptionTable() {
+  using O = MapperOptions;
+  static const auto t =
+      OptionTable<O>()
+          .integer("layout_every", &O::layout_every, 1, 1000, "the room layout and frontiers run every N-th scan")
+          .number("self_mask_margin", &O::self_mask_margin, 0.0, 2.0, "m",
+                  "returns this near the robot's body or its load are masked out")
+          .number("complete_area_change", &O::complete_area_change, 0.0, 1.0, "",
+                  "a room with no frontier whose area changed less than this share is frozen");
+  return t;
+}
+
 const OptionTable<WorldModelOptions>& worldModelOptionTable() {
   using O = WorldModelOptions;
   static const auto t =
@@ -108,7 +134,12 @@ const OptionTable<WorldModelOptions>& worldModelOptionTable() {
               "OctoMap behind the 2D map M_o")
           .section<RoomSegmentationOptions>(
               "rooms", [](O& o) -> RoomSegmentationOptions& { return o.rooms; }, roomSegmentationOptionTable(),
-              "room segmentation (Sec. III-B; docs/rooms.md)");
+              "room segmentation (Sec. III-B; docs/rooms.md)")
+          .section<FrontierOptions>(
+              "frontiers", [](O& o) -> FrontierOptions& { return o.frontiers; }, frontierOptionTable(),
+              "frontier pieces (Sec. IV-A.1)")
+          .section<MapperOptions>(
+              "mapper", [](O& o) -> MapperOptions& { return o.mapper; }, mapperOptionTable(), "the hybrid mapper");
   return t;
 }
 
@@ -116,6 +147,8 @@ bool GroundCeilingOptions::isValid(std::string* why) const { return groundCeilin
 bool WallSeparatorOptions::isValid(std::string* why) const { return wallSeparatorOptionTable().check(*this, why); }
 bool ObjectProposalOptions::isValid(std::string* why) const { return objectProposalOptionTable().check(*this, why); }
 bool OccupancyOptions::isValid(std::string* why) const { return occupancyOptionTable().check(*this, why); }
+bool FrontierOptions::isValid(std::string* why) const { return frontierOptionTable().check(*this, why); }
+bool MapperOptions::isValid(std::string* why) const { return mapperOptionTable().check(*this, why); }
 bool CloudSegmenterOptions::isValid(std::string* why) const {
   return ground_ceiling.isValid(why) && wall_separator.isValid(why);
 }

@@ -90,11 +90,41 @@ struct CloudSegmenterOptions {
   bool isValid(std::string* why) const;
 };
 
+/// Frontiers from the map (paper Sec. IV-A.1; HybridMapper).
+struct FrontierOptions {
+  double min_length = 0.5;    ///< [m] shorter frontier pieces are dropped
+  double split_length = 2.0;  ///< [m] longer pieces are split (one exploration target each)
+  /// [m] unknown pockets narrower than this (the shadows of pillars and
+  /// furniture, a cell missed in a wall) are no frontier: the unknown space
+  /// behind a frontier must hold a disc of this diameter.
+  double min_unknown_width = 0.6;
+  /// [m²] an unknown pocket enclosed by known cells (not reaching the
+  /// outside of the map) gives frontiers only when it is at least this
+  /// large: the part of a room seen only from its door, yes; the shadow
+  /// behind a cabinet, no.
+  double min_pocket_area = 1.0;
+  bool isValid(std::string* why) const;
+};
+
+/// The hybrid mapper as a whole (HybridMapper).
+struct MapperOptions {
+  int layout_every = 10;  ///< the room layout (and the frontiers) is updated every N-th scan
+  /// [m] returns within this of the robot's body, or of the load it holds,
+  /// are masked out of every scan before mapping.
+  double self_mask_margin = 0.15;
+  /// A room is complete (its id and cells frozen) when no frontier lies in
+  /// it and its area changed by less than this share over the last layout update.
+  double complete_area_change = 0.02;
+  bool isValid(std::string* why) const;
+};
+
 struct WorldModelOptions {
   CloudSegmenterOptions segmentation;  ///< its sections sit directly under world_model: in params.yaml
   ObjectProposalOptions proposals;
   OccupancyOptions occupancy;
   RoomSegmentationOptions rooms;
+  FrontierOptions frontiers;
+  MapperOptions mapper;
   bool isValid(std::string* why) const;
 };
 

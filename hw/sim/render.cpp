@@ -283,6 +283,48 @@ void WorldRenderer::drawCoverage(const CoverageTracker& cov) {
   cv::addWeighted(overlay, 0.5, impl_->img, 0.5, 0.0, impl_->img);
 }
 
+void WorldRenderer::drawText(const Vec2& at, const std::string& text, const std::array<uint8_t, 3>& bgr) {
+  int base = 0;
+  const cv::Size sz = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, 0.4, 1, &base);
+  const cv::Point p = impl_->px(at) - cv::Point(sz.width / 2, -sz.height / 2);
+  cv::putText(impl_->img, text, p, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(bgr[0], bgr[1], bgr[2]), 1, cv::LINE_AA);
+}
+
+void WorldRenderer::drawGrid(const OccupancyGrid2D& g, const std::vector<int32_t>* labels,
+                             const std::function<bool(int)>& corridor) {
+  const double h = 0.5 * g.resolution;
+  bool any_free = false, any_occupied = false, any_room = false, any_corridor = false;
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const size_t i = static_cast<size_t>(y) * g.width + x;
+      const Cell c = g.cells[i];
+      if (c == Cell::kUnknown) continue;
+      cv::Scalar colour(235, 235, 235);
+      if (c == Cell::kOccupied) {
+        colour = cv::Scalar(40, 40, 40);
+        any_occupied = true;
+      } else if (labels && i < labels->size() && (*labels)[i] > 0) {
+        const int l = (*labels)[i];
+        const bool is_corridor = corridor && corridor(l);
+        // A pale hue per room (golden-angle steps), corridors in yellow tones.
+        const double hue = std::fmod(l * 137.508, 360.0);
+        const double r = 0.5 + 0.5 * std::cos(hue * M_PI / 180), gr = 0.5 + 0.5 * std::cos((hue - 120) * M_PI / 180),
+                     b = 0.5 + 0.5 * std::cos((hue + 120) * M_PI / 180);
+        colour =
+            is_corridor ? cv::Scalar(150 + 40 * b, 230, 245) : cv::Scalar(150 + 90 * b, 150 + 90 * gr, 150 + 90 * r);
+        (is_corridor ? any_corridor : any_room) = true;
+      } else {
+        any_free = true;
+      }
+      const Vec2 ctr = g.center(x, y);
+      cv::rectangle(impl_->img, impl_->px(ctr + Vec2(-h, h)), impl_->px(ctr + Vec2(h, -h)), colour, cv::FILLED);
+    }
+  if (any_free) impl_->key("free", cv::Scalar(235, 235, 235), Impl::Mark::kBox);
+  if (any_room) impl_->key("room (tint per id)", cv::Scalar(200, 170, 230), Impl::Mark::kBox);
+  if (any_corridor) impl_->key("corridor", cv::Scalar(170, 230, 245), Impl::Mark::kBox);
+  if (any_occupied) impl_->key("occupied", cv::Scalar(40, 40, 40), Impl::Mark::kBox);
+}
+
 void WorldRenderer::drawTrajectory(const std::vector<Pose2>& poses) {
   if (poses.size() > 1) impl_->key("trajectory", kTrajectoryColor, Impl::Mark::kLine);
   for (size_t i = 1; i < poses.size(); ++i)

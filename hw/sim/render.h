@@ -4,11 +4,13 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "common/occupancy_grid.h"
 #include "hw/sim/coverage.h"
 #include "hw/sim/lidar.h"
 #include "hw/sim/sim_options.h"
@@ -45,7 +47,14 @@ class WorldRenderer {
   void drawOutline(const Polygon2& polygon, const std::array<uint8_t, 3>& bgr, int thickness = 1,
                    const std::string& label = "");
   void drawRobot(const Pose2& pose, const BaseOptions& base);
+  /// A map's occupancy grid (free light, occupied dark, unknown left as it
+  /// is); with `labels` (one per cell, 0 = none) free cells are tinted by
+  /// label, and `corridor(label)` true draws that label in the corridor hue.
+  void drawGrid(const OccupancyGrid2D& grid, const std::vector<int32_t>* labels = nullptr,
+                const std::function<bool(int)>& corridor = {});
   void drawTitle(const std::string& text);
+  /// A short text (an id) centred at a map point.
+  void drawText(const Vec2& at, const std::string& text, const std::array<uint8_t, 3>& bgr);
   /// Writes a PNG; throws InputError when the file cannot be written.
   void save(const std::string& path) const;
   int width() const;

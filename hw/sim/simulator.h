@@ -49,6 +49,7 @@ class Simulator : public Robot {
   const Clock& clock() const override { return clock_; }
   Pose2 pose() const override { return base_.pose; }
   double speed() const override { return base_.v; }
+  double steeringAngle() const override { return base_.steer; }
   std::optional<Scan> pollScan() override;
   std::vector<TrolleyDetection> detections() override;
   void command(const Command& cmd) override { command_ = cmd; }

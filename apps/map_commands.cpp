@@ -1,0 +1,191 @@
+#include "apps/map_commands.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+
+#include "apps/params.h"
+#include "eval/layout_eval.h"
+#include "eval/segmentation_eval.h"
+#include "hw/sim/simulator.h"
+#include "hw/sim/sweep.h"
+#include "hw/sim/world_io.h"
+#include "world_model/hybrid_mapper.h"
+
+namespace trolleybot::apps {
+
+namespace {
+
+struct MapSweepStats {
+  std::vector<double> total_ms, layout_total_ms;
+  int scans = 0;
+  double coverage = 0.0, sim_time = 0.0;
+};
+
+/// Drives the oracle sweep of `world` and maps every scan; `on_scan` sees
+/// the mapper after each one.
+MapSweepStats mapSweep(const Params& p, const hw::sim::World& world, uint64_t seed, double seconds,
+                       world_model::HybridMapper* mapper,
+                       const std::function<void(const hw::sim::Simulator&, const world_model::HybridMapper&)>& on_scan,
+                       hw::sim::Simulator** sim_out = nullptr) {
+  static std::unique_ptr<hw::sim::Simulator> keep;
+  keep = std::make_unique<hw::sim::Simulator>(world, p.sim, seed);
+  hw::sim::Simulator& sim = *keep;
+  if (sim_out) *sim_out = &sim;
+  MapSweepStats st;
+  double last_stamp = -1.0;
+  auto step = [&](const hw::sim::Simulator& s) {
+    const hw::sim::SimScan* scan = s.lastScan();
+    if (!scan || scan->scan.stamp <= last_stamp) return;
+    last_stamp = scan->scan.stamp;
+    mapper->update(scan->scan, false);
+    const world_model::MapperStageTimes& t = mapper->lastTimes();
+    st.total_ms.push_back(t.total_ms);
+    if (t.layout_ran) st.layout_total_ms.push_back(t.total_ms);
+    ++st.scans;
+    if (on_scan) on_scan(s, *mapper);
+  };
+  step(sim);
+  const double period = 1.0 / p.sim.lidar_rate;
+  hw::sim::runCoverageSweep(sim, seconds, 0.99, step, period);
+  mapper->updateLayout();
+  st.coverage = sim.coverage().fraction();
+  st.sim_time = sim.clock().now();
+  return st;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
+}
+
+int mapCommand(const CliArgs& a) {
+  const Params p = loadParams(a.get("--params"), a.all("--set"));
+  const std::string spec = a.positional()[0];
+  const std::string out = a.get("-o", "out/map");
+  const double every = a.getDouble("--snapshot", 60.0, 1.0, 1e6);
+  const uint64_t seed = static_cast<uint64_t>(a.getInt("--seed", 1, 0, 1 << 30));
+  const hw::sim::World world = hw::sim::loadWorld(spec);
+  std::filesystem::create_directories(out);
+  world_model::HybridMapper mapper(p.world_model, p.robot);
+  double next_snapshot = every;
+  int snapshot = 0;
+  double next_print = 20.0;
+  std::vector<Pose2> sweep_trajectory;
+  const MapSweepStats st = mapSweep(
+      p, world, seed, a.getDouble("--seconds", 900.0, 1.0, 1e6), &mapper,
+      [&](const hw::sim::Simulator& sim, const world_model::HybridMapper& m) {
+        const double t = sim.clock().now();
+        if (t >= next_snapshot) {
+          char name[64];
+          std::snprintf(name, sizeof name, "/snapshot_%03d.png", ++snapshot);
+          char title[160];
+          std::snprintf(title, sizeof title, "hybrid map at t = %.0f s: %zu rooms, %zu frontiers, %zu proposals", t,
+                        m.map().rooms.size(), m.map().frontiers.size(), m.map().proposals.size());
+          eval::writeHybridMapPng(m.map(), world, title, out + name, &sim.trajectory(), &p.robot.base);
+          next_snapshot += every;
+        }
+        sweep_trajectory = sim.trajectory();
+        if (!a.flag("--quiet") && t >= next_print) {
+          std::printf("  t = %6.0f s   coverage %5.1f %%   scans %d   rooms %zu   frontiers %zu   proposals %zu\n", t,
+                      100.0 * sim.coverage().fraction(), m.map().scans, m.map().rooms.size(), m.map().frontiers.size(),
+                      m.map().proposals.size());
+          std::fflush(stdout);
+          next_print += 20.0;
+        }
+      });
+  const world_model::HybridMap& map = mapper.map();
+  eval::writeHybridMapPng(map, world, "the hybrid map after the sweep", out + "/map.png");
+  if (a.has("--zoom")) {
+    const Pose2 z = a.getPose("--zoom");  // x, y, size
+    const Vec2 c(z.x, z.y);
+    eval::writeHybridMapPng(map, world, "the hybrid map after the sweep (zoomed)", out + "/map_zoom.png",
+                            &sweep_trajectory, &p.robot.base, &c, z.yaw);
+  }
+  mapper.save(out + "/map");
+  std::printf("scans: %d\ncoverage: %.4f\nrooms: %zu\nfrontiers: %zu\nproposals: %zu\n", st.scans, st.coverage,
+              map.rooms.size(), map.frontiers.size(), map.proposals.size());
+  std::printf("update_ms: median %.2f, p95 %.2f; with the layout: median %.2f, p95 %.2f (%zu scans)\n",
+              eval::median(st.total_ms), percentile(st.total_ms, 0.95), eval::median(st.layout_total_ms),
+              percentile(st.layout_total_ms, 0.95), st.layout_total_ms.size());
+  std::printf("wrote %s/map.png, %d snapshots, the saved map in %s/map\n", out.c_str(), snapshot, out.c_str());
+  return 0;
+}
+
+}  // namespace
+
+std::vector<OptionDoc> layoutOptions() {
+  std::vector<OptionDoc> o{{"--sweep", "", "map along the simulator's oracle coverage sweep (the only mode so far)"},
+                           {"--seed", "K", "simulator seed (default 1)"},
+                           {"--seconds", "S", "longest sweep in simulated seconds (default 900)"},
+                           {"--png", "FILE.png", "also draw the final map"}};
+  for (auto& p : parameterOptions()) o.push_back(p);
+  return o;
+}
+
+int evalLayout(const CliArgs& a) {
+  if (a.positional().empty()) throw InputError("eval layout", "needs a WORLD");
+  const Params p = loadParams(a.get("--params"), a.all("--set"));
+  const std::string spec = a.positional()[0];
+  const hw::sim::World world = hw::sim::loadWorld(spec);
+  if (world.rooms.empty()) throw InputError(spec, "the world has no ground-truth rooms (the generators' worlds do)");
+  if (a.has("--png")) prepareOutputFile("--png", a.get("--png"), {".png"});
+  world_model::HybridMapper mapper(p.world_model, p.robot);
+  eval::RoomIdMonitor monitor;
+  int last_layout = -1;
+  const MapSweepStats st = mapSweep(p, world, static_cast<uint64_t>(a.getInt("--seed", 1, 0, 1 << 30)),
+                                    a.getDouble("--seconds", 900.0, 1.0, 1e6), &mapper,
+                                    [&](const hw::sim::Simulator&, const world_model::HybridMapper& m) {
+                                      if (m.map().layout_updates == last_layout) return;
+                                      last_layout = m.map().layout_updates;
+                                      monitor.observe(m.map(), world);
+                                    });
+  monitor.observe(mapper.map(), world);
+  const eval::LayoutScore s = eval::scoreLayout(mapper.map(), world);
+  std::printf("rooms matched: %d/%d\nlabel accuracy: %.4f\nid changes: %d\nfrontiers left: %zu\n", s.matched, s.rooms,
+              s.label_accuracy, monitor.changes(), mapper.map().frontiers.size());
+  std::printf("coverage: %.4f\nscans: %d\nmap rooms: %zu\n", st.coverage, st.scans, mapper.map().rooms.size());
+  std::printf("%-6s %-9s %8s %7s %6s %-9s %s\n", "gt", "kind", "cells", "map_id", "iou", "map_kind", "complete");
+  for (const eval::LayoutRoomRow& r : s.rows)
+    std::printf("%-6d %-9s %8d %7d %6.3f %-9s %s\n", r.gt, r.gt_corridor ? "corridor" : "room", r.gt_cells, r.map_id,
+                r.iou, r.map_id ? (r.map_corridor ? "corridor" : "room") : "-", r.complete ? "yes" : "no");
+  for (const world_model::Frontier& f : mapper.map().frontiers)
+    std::printf("frontier at (%.2f, %.2f) m, %.2f m long, room %d\n", f.target.x(), f.target.y(), f.length(), f.room);
+  if (a.has("--png")) {
+    eval::writeHybridMapPng(mapper.map(), world, "the hybrid map after the sweep", a.get("--png"));
+    std::printf("wrote %s\n", a.get("--png").c_str());
+  }
+  return 0;
+}
+
+int runMapCommand(const std::vector<std::string>& args) {
+  std::vector<OptionDoc> options{
+      {"--sweep", "", "drive the simulator's oracle coverage sweep (the only mode so far)"},
+      {"-o", "DIR", "output directory (default out/map)"},
+      {"--snapshot", "S", "a picture every S simulated seconds (default 60)"},
+      {"--seed", "K", "simulator seed (default 1)"},
+      {"--seconds", "S", "longest sweep in simulated seconds (default 900)"},
+      {"--zoom", "x,y,size", "also DIR/map_zoom.png: the size x size m square around (x, y), with the trajectory"},
+      {"--quiet", "", "no progress lines"}};
+  for (auto& o : parameterOptions()) options.push_back(o);
+  static const CommandSpec spec{
+      "map",
+      "WORLD",
+      "build the hybrid map along the oracle sweep and draw every layer",
+      std::string("Drives the simulated robot along its ground-truth coverage sweep and maps every scan with\n"
+                  "the HybridMapper (segmentation, 2D occupancy, objects, room layout, frontiers). Writes\n"
+                  "DIR/snapshot_NNN.png every --snapshot seconds and DIR/map.png at the end (rooms tinted by\n"
+                  "id, corridors yellow, ids at their centroids, '?' while not complete; frontiers red;\n"
+                  "proposals by state), and the saved map in DIR/map/. Prints the counts and the update\n"
+                  "times.\n\n") +
+          kWorldForms,
+      1,
+      1,
+      options};
+  if (printHelpIfAsked(spec, args)) return 0;
+  return mapCommand(CliArgs(spec, args));
+}
+
+}  // namespace trolleybot::apps

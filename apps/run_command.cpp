@@ -1,0 +1,263 @@
+#include "apps/run_command.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "apps/cli_args.h"
+#include "apps/params.h"
+#include "bt/loggers.h"
+#include "eval/layout_eval.h"
+#include "eval/segmentation_eval.h"
+#include "hw/sim/render.h"
+#include "hw/sim/simulator.h"
+#include "hw/sim/world_io.h"
+#include "nodes/executive.h"
+#include "nodes/mission_nodes.h"
+
+#ifndef TROLLEYBOT_TREES_DIR
+#define TROLLEYBOT_TREES_DIR "trees"
+#endif
+
+namespace trolleybot::apps {
+
+std::string treesDir() {
+  if (const char* env = std::getenv("TROLLEYBOT_TREES")) return env;
+  return TROLLEYBOT_TREES_DIR;
+}
+
+namespace {
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+double maxOf(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
+
+struct TrolleyFate {
+  int world_index = -1;
+  Pose2 pose;
+  int mission_id = -1;  ///< the mission's trolley matched to it
+  std::string fate;     ///< collected | failed | seen | never_seen
+  std::string reason;
+  double first_seen = -1.0, collected_at = -1.0;
+};
+
+int run(const CliArgs& a) {
+  const std::string params_file = a.has("--config") ? a.get("--config") : a.get("--params");
+  const Params p = loadParams(params_file, a.all("--set"));
+  const std::string spec = a.get("--world", "gen:office?seed=1&trolleys=4");
+  const std::string tree_file = a.get("--tree", treesDir() + "/find_and_fetch.xml");
+  const std::string out = a.get("--out", "out/mission");
+  const uint64_t seed = static_cast<uint64_t>(a.getInt("--seed", 1, 0, 1 << 30));
+  nodes::ExecutiveOptions eo;
+  eo.max_sim_time = a.getDouble("--max-sim-time", 1800.0, 1.0, 1e7);
+  eo.tick_rate = a.getDouble("--tick-rate", 10.0, 0.1, 1000.0);
+  eo.progress_period = a.flag("--quiet") ? 0.0 : a.getDouble("--progress", 10.0, 0.1, 1e6);
+
+  const hw::sim::World world = hw::sim::loadWorld(spec);
+  hw::sim::Simulator sim(world, p.sim, seed);
+  nodes::MissionInputs inputs;
+  inputs.dock = world.dock.pose;
+  inputs.dock_radius = world.dock.radius;
+  nodes::MissionContext ctx(sim, p.robot, p.world_model, p.skills, inputs);
+  bt::BehaviorTreeFactory factory;
+  nodes::registerMissionNodes(factory, &ctx);
+  // The tree is checked before the robot moves (a load error exits 2).
+  bt::Tree tree = factory.createTreeFromFile(tree_file, "", nullptr, &sim.clock());
+  std::filesystem::create_directories(out);
+  bt::FileLogger2 btlog(tree, out + "/mission.btlog");
+
+  std::printf("trolleybot run: %s, seed %llu, tree %s\n", spec.c_str(), static_cast<unsigned long long>(seed),
+              tree_file.c_str());
+  std::printf("world %.0f m x %.0f m, %zu trolleys, reachable floor %.0f m², dock (%.2f, %.2f)\n",
+              (world.bounds_max - world.bounds_min).x(), (world.bounds_max - world.bounds_min).y(),
+              world.trolleys.size(), sim.coverage().reachableArea(), world.dock.pose.x, world.dock.pose.y);
+  std::vector<std::pair<double, double>> coverage{{0.0, sim.coverage().fraction()}};
+  double next_sample = 1.0;
+  nodes::Executive exec(ctx, tree, eo);
+  char cov_text[64];
+  const nodes::MissionResult r = exec.run(
+      [&](const nodes::MissionContext& c) {
+        if (c.now >= next_sample) {
+          coverage.push_back({c.now, sim.coverage().fraction()});
+          next_sample += 1.0;
+        }
+      },
+      [&] {
+        std::snprintf(cov_text, sizeof cov_text, "coverage %5.1f %%", 100.0 * sim.coverage().fraction());
+        return std::string(cov_text);
+      });
+  btlog.flush();
+  coverage.push_back({sim.clock().now(), sim.coverage().fraction()});
+
+  // What became of every trolley: the world's, matched to the mission's.
+  std::vector<TrolleyFate> fates;
+  std::vector<bool> used(ctx.trolleys.trolleys().size(), false);
+  for (size_t i = 0; i < world.trolleys.size(); ++i) {
+    TrolleyFate f;
+    f.world_index = static_cast<int>(i);
+    f.pose = world.trolleys[i].pose;
+    // The mission's trolley first seen nearest to where this one stood
+    // (a confirmed trolley's estimate is its sightings' mean, before it moved).
+    double best = 1.5;
+    for (size_t k = 0; k < ctx.trolleys.trolleys().size(); ++k) {
+      const skills::KnownTrolley& kt = ctx.trolleys.trolleys()[k];
+      const double d = (kt.pose.position() - f.pose.position()).norm();
+      if (!used[k] && d < best) {
+        best = d;
+        f.mission_id = kt.id;
+      }
+    }
+    if (f.mission_id >= 0)
+      for (size_t k = 0; k < ctx.trolleys.trolleys().size(); ++k)
+        if (ctx.trolleys.trolleys()[k].id == f.mission_id) used[k] = true;
+    const skills::KnownTrolley* kt = f.mission_id >= 0 ? ctx.trolleys.find(f.mission_id) : nullptr;
+    if (sim.trolleys()[i].collected) {
+      f.fate = "collected";
+    } else if (kt) {
+      f.fate = kt->state == skills::KnownTrolley::State::kFailed ? "failed" : "seen";
+      f.reason = kt->reason.empty()
+                     ? (kt->state == skills::KnownTrolley::State::kSeen ? "not collected before the end" : "")
+                     : kt->reason;
+    } else {
+      f.fate = "never_seen";
+      f.reason = "the camera never confirmed it";
+    }
+    if (kt) {
+      f.first_seen = kt->first_seen;
+      f.collected_at = kt->collected_at;
+    }
+    fates.push_back(f);
+  }
+  const int collected = sim.collectedCount();
+  std::vector<double> planning = ctx.navigator.planningTimes();
+  std::vector<double> selection = ctx.selection_ms;
+
+  // summary.json
+  {
+    std::ofstream js(out + "/summary.json");
+    js << "{\n";
+    js << "  \"outcome\": " << jsonString(r.outcome) << ",\n";
+    js << "  \"world\": " << jsonString(spec) << ",\n  \"seed\": " << seed << ",\n";
+    js << "  \"tree\": " << jsonString(tree_file) << ",\n";
+    js << "  \"sim_time_s\": " << r.sim_time << ",\n  \"wall_time_s\": " << r.wall_time << ",\n";
+    js << "  \"realtime_factor\": " << (r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0) << ",\n";
+    js << "  \"distance_m\": " << r.distance << ",\n";
+    js << "  \"coverage\": " << sim.coverage().fraction() << ",\n";
+    js << "  \"trolleys_total\": " << world.trolleys.size() << ",\n";
+    js << "  \"trolleys_collected\": " << collected << ",\n";
+    js << "  \"collisions\": " << sim.collisions().size() << ",\n";
+    js << "  \"safety_stops\": " << r.safety_stops << ",\n";
+    js << "  \"scans\": " << r.scans << ",\n  \"ticks\": " << r.ticks << ",\n";
+    js << "  \"mapping_ms\": {\"median\": " << eval::median(r.times.mapping) << ", \"max\": " << maxOf(r.times.mapping)
+       << "},\n";
+    js << "  \"selection_ms\": {\"median\": " << eval::median(selection) << ", \"max\": " << maxOf(selection)
+       << ", \"count\": " << selection.size() << "},\n";
+    js << "  \"planning_ms\": {\"median\": " << eval::median(planning) << ", \"max\": " << maxOf(planning)
+       << ", \"count\": " << planning.size() << "},\n";
+    js << "  \"control_ms\": {\"median\": " << eval::median(r.times.control) << ", \"max\": " << maxOf(r.times.control)
+       << "},\n";
+    js << "  \"tick_ms\": {\"median\": " << eval::median(r.times.tick) << ", \"max\": " << maxOf(r.times.tick)
+       << "},\n";
+    js << "  \"simulation_ms\": {\"median\": " << eval::median(r.times.robot_step)
+       << ", \"max\": " << maxOf(r.times.robot_step) << "},\n";
+    js << "  \"trolleys\": [\n";
+    for (size_t i = 0; i < fates.size(); ++i) {
+      const TrolleyFate& f = fates[i];
+      js << "    {\"world_index\": " << f.world_index << ", \"x\": " << f.pose.x << ", \"y\": " << f.pose.y
+         << ", \"mission_id\": " << f.mission_id << ", \"fate\": " << jsonString(f.fate)
+         << ", \"first_seen_s\": " << f.first_seen << ", \"collected_at_s\": " << f.collected_at
+         << ", \"reason\": " << jsonString(f.reason) << "}" << (i + 1 < fates.size() ? "," : "") << "\n";
+    }
+    js << "  ],\n  \"events\": [\n";
+    for (size_t i = 0; i < ctx.events.size(); ++i)
+      js << "    {\"t\": " << ctx.events[i].t << ", \"what\": " << jsonString(ctx.events[i].what) << "}"
+         << (i + 1 < ctx.events.size() ? "," : "") << "\n";
+    js << "  ]\n}\n";
+  }
+  {
+    std::ofstream csv(out + "/coverage.csv");
+    csv << "time,coverage\n";
+    for (const auto& [t, c] : coverage) csv << t << ',' << c << '\n';
+  }
+  hw::sim::writeCoveragePlot({{"find and fetch", coverage}}, "coverage of the reachable floor", out + "/coverage.png");
+  {
+    eval::writeHybridMapPng(ctx.mapper.map(), world,
+                            "the final hybrid map: " + r.outcome + ", " + std::to_string(collected) + "/" +
+                                std::to_string(world.trolleys.size()) + " trolleys collected",
+                            out + "/map.png", &sim.trajectory(), &p.robot.base);
+  }
+  ctx.mapper.save(out + "/map");
+  {
+    std::ofstream st(out + "/mission_state.txt");
+    st << "trolleybot-mission-state 1\n";
+    for (const skills::KnownTrolley& k : ctx.trolleys.trolleys())
+      st << "trolley " << k.id << ' ' << skills::toString(k.state) << ' ' << k.pose.x << ' ' << k.pose.y << ' '
+         << k.pose.yaw << ' ' << k.first_seen << ' ' << k.collected_at << ' ' << k.proposal << " \"" << k.reason
+         << "\"\n";
+    for (const Vec2& b : ctx.blacklist) st << "blacklist " << b.x() << ' ' << b.y() << '\n';
+  }
+  std::printf("outcome: %s\n", r.outcome.c_str());
+  std::printf("trolleys collected: %d/%zu\n", collected, world.trolleys.size());
+  std::printf("coverage: %.4f\n", sim.coverage().fraction());
+  std::printf("collisions: %zu\nsafety stops: %d\n", sim.collisions().size(), r.safety_stops);
+  std::printf("sim time: %.1f s, wall time: %.1f s (%.1fx real time), distance %.1f m\n", r.sim_time, r.wall_time,
+              r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0, r.distance);
+  for (const TrolleyFate& f : fates)
+    std::printf("  trolley %d at (%.1f, %.1f): %s%s%s\n", f.world_index, f.pose.x, f.pose.y, f.fate.c_str(),
+                f.reason.empty() ? "" : " — ", f.reason.c_str());
+  std::printf("wrote %s/summary.json, coverage.csv, coverage.png, map.png, mission.btlog, map/, mission_state.txt\n",
+              out.c_str());
+  return r.outcome == "complete" ? 0 : 1;
+}
+
+}  // namespace
+
+int runMission(const std::vector<std::string>& args) {
+  std::vector<OptionDoc> options{
+      {"--world", "WORLD", "the world (default gen:office?seed=1&trolleys=4)"},
+      {"--tree", "FILE.xml", "the mission tree (default trees/find_and_fetch.xml)"},
+      {"--config", "FILE", "parameter file (same as --params)"},
+      {"--seed", "K", "simulator seed (default 1)"},
+      {"--out", "DIR", "output directory (default out/mission)"},
+      {"--max-sim-time", "S", "the mission ends (timeout) after S simulated seconds (default 1800)"},
+      {"--tick-rate", "HZ", "BT ticks per simulated second (default 10)"},
+      {"--progress", "S", "a progress line every S simulated seconds (default 10)"},
+      {"--quiet", "", "no progress lines"}};
+  for (auto& o : parameterOptions()) options.push_back(o);
+  static const CommandSpec spec{
+      "run",
+      "",
+      "the find-and-fetch mission in the built-in simulator, with its report",
+      std::string("Runs the mission tree on the simulated robot in one deterministic loop (LiDAR 10 Hz,\n"
+                  "control 20 Hz, the tree at --tick-rate, all on simulated time): explore, inspect\n"
+                  "proposals, collect every trolley to the dock, until exploration is complete. The mission\n"
+                  "sees the world only through the robot's sensors; ground truth scores the summary. Prints\n"
+                  "progress lines and the outcome; writes DIR/summary.json (outcome complete|gave_up|timeout,\n"
+                  "times, distance, coverage, trolleys and what became of each, collisions, safety stops,\n"
+                  "stage times), coverage.csv and coverage.png, map.png (the final hybrid map with the\n"
+                  "trajectory), mission.btlog (Groot2), the saved hybrid map in map/ and mission_state.txt.\n"
+                  "Exit 0 when complete, 1 otherwise, 2 for bad input (a tree that does not load is\n"
+                  "rejected before the robot moves).\n\n") +
+          kWorldForms,
+      0,
+      0,
+      options};
+  if (printHelpIfAsked(spec, args)) return 0;
+  return run(CliArgs(spec, args));
+}
+
+}  // namespace trolleybot::apps

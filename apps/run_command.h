@@ -1,0 +1,16 @@
+#pragma once
+/// `trolleybot run`: the find-and-fetch mission in the built-in simulator,
+/// with its report (summary.json, coverage, pictures, the BT log, the saved map).
+
+#include <string>
+#include <vector>
+
+namespace trolleybot::apps {
+
+int runMission(const std::vector<std::string>& args);
+
+/// The folder of the shipped trees (trees/ of the source tree, or
+/// $TROLLEYBOT_TREES).
+std::string treesDir();
+
+}  // namespace trolleybot::apps

@@ -1,0 +1,173 @@
+#include "nodes/executive.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "common/errors.h"
+
+namespace trolleybot::nodes {
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+Executive::Executive(MissionContext& context, bt::Tree& tree, const ExecutiveOptions& options)
+    : ctx_(context), tree_(tree), options_(options) {
+  trace_ = std::getenv("TROLLEYBOT_TRACE") != nullptr;  // debugging output only
+  if (!(options_.tick_rate > 0.0) || !(options_.max_sim_time > 0.0))
+    throw InputError("executive", "tick_rate and max_sim_time must be positive");
+  tree_.subscribe([this](double, const bt::TreeNode& node, bt::NodeStatus, bt::NodeStatus next) {
+    if (next == bt::NodeStatus::RUNNING && node.type() == bt::NodeType::ACTION) ctx_.active_node = node.name();
+  });
+}
+
+void Executive::prepareSafetyPoints(const Scan& raw) {
+  Scan scan = raw;
+  world_model::maskSelf(&scan, ctx_.model, ctx_.holding(), ctx_.mapper.options().mapper.self_mask_margin);
+  safety_points_.clear();
+  const double c = std::cos(scan.sensor_pose.yaw), s = std::sin(scan.sensor_pose.yaw);
+  const double top = ctx_.model.base.body_height;
+  for (size_t i = 0; i < scan.points.size(); ++i) {
+    if (!(scan.range[i] > 0.0f) || scan.range[i] > 3.0f) continue;
+    const Eigen::Vector3f& p = scan.points[i];
+    const double z = p.z() + scan.sensor_height;
+    if (z < 0.08 || z > top) continue;  // the floor; above the body
+    safety_points_.push_back({scan.sensor_pose.x + c * p.x() - s * p.y(), scan.sensor_pose.y + s * p.x() + c * p.y()});
+  }
+}
+
+bool Executive::unsafe(const skills::ControlCommand& cmd) const {
+  if (std::abs(cmd.speed) < 1e-3 || safety_points_.empty()) return false;
+  // Where the footprint would be after this period and a stop from the
+  // commanded speed, along the current heading.
+  const RobotBase& b = ctx_.model.base;
+  const double dt = 0.05;
+  const double v = cmd.speed;
+  const double reach = std::abs(v) * dt + v * v / (2.0 * b.max_decel);
+  // Along the arc of the commanded steering angle (a bicycle at constant
+  // curvature), in steps of 5 cm.
+  Pose2 ahead = ctx_.state.pose;
+  const double sign = v > 0 ? 1.0 : -1.0;
+  const double kappa = std::tan(std::clamp(cmd.steer, -b.max_steer, b.max_steer)) / b.wheelbase;
+  for (double s = 0.0; s < reach; s += 0.05) {
+    const double ds = sign * std::min(0.05, reach - s);
+    ahead = {ahead.x + ds * std::cos(ahead.yaw + 0.5 * ds * kappa),
+             ahead.y + ds * std::sin(ahead.yaw + 0.5 * ds * kappa), ahead.yaw + ds * kappa};
+  }
+  const skills::VehicleGeometry g = skills::vehicleGeometryOf(ctx_.model, ctx_.holding());
+  const Polygon2 fp =
+      transformPolygon(ahead, rectanglePolygon({-g.rear_overhang, -g.width / 2}, {g.front_overhang, g.width / 2}));
+  const double margin = ctx_.skills.mission.safety_margin;
+  for (const Vec2& p : safety_points_) {
+    bool ignored = false;
+    for (const Polygon2& area : ctx_.safety_ignore) ignored = ignored || pointInPolygon(area, p);
+    if (ignored) continue;
+    if (pointInPolygon(fp, p) || distanceToPolygonBoundary(fp, p) < margin) return true;
+  }
+  return false;
+}
+
+MissionResult Executive::run(const std::function<void(const MissionContext&)>& after_period,
+                             const std::function<std::string()>& progress) {
+  MissionResult res;
+  const auto wall0 = std::chrono::steady_clock::now();
+  hw::Robot& robot = ctx_.robot;
+  const double t0 = robot.clock().now();
+  double next_tick = t0, next_progress = t0 + options_.progress_period;
+  Vec2 last_position = robot.pose().position();
+  bt::NodeStatus status = bt::NodeStatus::IDLE;
+  for (;;) {
+    ctx_.now = robot.clock().now();
+    ctx_.state = {robot.pose(), robot.speed(), robot.steeringAngle()};
+    res.distance += (ctx_.state.pose.position() - last_position).norm();
+    last_position = ctx_.state.pose.position();
+    if (ctx_.now - t0 >= options_.max_sim_time) {
+      res.outcome = "timeout";
+      break;
+    }
+    // Sensing.
+    while (std::optional<Scan> scan = robot.pollScan()) {
+      const auto t = std::chrono::steady_clock::now();
+      ctx_.mapper.update(*scan, ctx_.holding());
+      prepareSafetyPoints(*scan);
+      res.times.mapping.push_back(msSince(t));
+      ++res.scans;
+    }
+    std::vector<Pose2> seen;
+    if (!ctx_.holding())  // a held trolley blocks the camera: its silence means nothing
+      for (const hw::TrolleyDetection& d : robot.detections()) seen.push_back(d.pose);
+    const skills::TrolleyRegistry::Observation obs = ctx_.trolleys.observe(seen, ctx_.now, ctx_.mapper.map().proposals);
+    for (const auto& [trolley, proposal] : obs.confirmed) {
+      ctx_.mapper.judgeProposal(proposal, world_model::ProposalState::kTrolley);
+      ctx_.log("proposal " + std::to_string(proposal) + " confirmed: trolley " + std::to_string(trolley));
+    }
+    for (const auto& k : ctx_.trolleys.trolleys())
+      if (k.sightings == 1 && k.last_seen == ctx_.now && k.proposal < 0)
+        ctx_.log("trolley " + std::to_string(k.id) + " seen by the camera");
+    ctx_.trolleys_in_view = obs.in_view;
+    // Deciding.
+    if (ctx_.now + 1e-9 >= next_tick) {
+      next_tick += 1.0 / options_.tick_rate;
+      const auto t = std::chrono::steady_clock::now();
+      status = tree_.tickOnce();
+      res.times.tick.push_back(msSince(t));
+      ++res.ticks;
+      if (status == bt::NodeStatus::SUCCESS || status == bt::NodeStatus::FAILURE) {
+        res.outcome = status == bt::NodeStatus::SUCCESS ? "complete" : "gave_up";
+        break;
+      }
+    }
+    // Acting.
+    const auto tc = std::chrono::steady_clock::now();
+    skills::ControlCommand cmd;
+    if (ctx_.navigator.status() == skills::Navigator::Status::kFollowing)
+      ctx_.navigator.step(ctx_.mapper.map(), ctx_.state, ctx_.now, &cmd);
+    if (unsafe(cmd)) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "safety stop at (%.2f, %.2f, %.2f), command %.2f m/s, in %s", ctx_.state.pose.x,
+                    ctx_.state.pose.y, ctx_.state.pose.yaw, cmd.speed, ctx_.active_node.c_str());
+      if (ctx_.now - last_stop_log_ > 2.0) ctx_.log(buf);
+      last_stop_log_ = ctx_.now;
+      cmd = {0.0, cmd.steer};
+      ++res.safety_stops;
+    }
+    res.times.control.push_back(msSince(tc));
+    if (trace_ && (trace_count_++ % 20) == 0)
+      std::printf(
+          "    trace t=%.2f pose (%.2f, %.2f, %.2f) v %.2f steer %.2f nav %s cmd (%.2f, %.2f) node %s path %zu\n",
+          ctx_.now, ctx_.state.pose.x, ctx_.state.pose.y, ctx_.state.pose.yaw, ctx_.state.speed, ctx_.state.steer,
+          skills::toString(ctx_.navigator.status()), cmd.speed, cmd.steer, ctx_.active_node.c_str(),
+          ctx_.navigator.path().size());
+    robot.command({cmd.speed, cmd.steer});
+    const auto ts = std::chrono::steady_clock::now();
+    robot.step();
+    res.times.robot_step.push_back(msSince(ts));
+    if (after_period) after_period(ctx_);
+    if (options_.progress_period > 0.0 && ctx_.now >= next_progress) {
+      next_progress += options_.progress_period;
+      int seen_n = 0, collected = 0;
+      for (const auto& k : ctx_.trolleys.trolleys()) {
+        ++seen_n;
+        collected += k.state == skills::KnownTrolley::State::kCollected;
+      }
+      std::printf("  t = %6.0f s  %s  trolleys seen %d collected %d  frontiers %d  proposals %d  [%s]\n", ctx_.now - t0,
+                  progress ? progress().c_str() : "", seen_n, collected, ctx_.openFrontiers(), ctx_.pendingProposals(),
+                  ctx_.active_node.c_str());
+      std::fflush(stdout);
+    }
+  }
+  if (status == bt::NodeStatus::RUNNING) tree_.haltTree();
+  robot.command({0.0, 0.0});
+  res.sim_time = robot.clock().now() - t0;
+  res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+}  // namespace trolleybot::nodes

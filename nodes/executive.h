@@ -1,0 +1,62 @@
+#pragma once
+/// The mission executive (DESIGN.md "The mission loop"): one deterministic
+/// loop on the robot's clock. Every control period it maps each new scan
+/// (HybridMapper, the robot's body and load masked), matches the camera's
+/// detections to the confirmed trolleys (a detection on a proposal confirms
+/// it), ticks the tree at its own rate, steps the navigator (the NMPC) and
+/// sends its command through a safety check — a command that would bring
+/// the footprint within `safety_margin` of a return in the newest raw scan
+/// is replaced by a stop and counted — then steps the robot. Nothing it
+/// decides with reads a wall clock; the wall-clock times it records are
+/// statistics.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "bt/factory.h"
+#include "nodes/mission_context.h"
+
+namespace trolleybot::nodes {
+
+struct ExecutiveOptions {
+  double tick_rate = 10.0;        ///< [Hz] BT ticks (on the robot's clock)
+  double max_sim_time = 1800.0;   ///< [s] the mission ends (timeout) here
+  double progress_period = 10.0;  ///< [s] of simulated time between progress lines (0: none)
+};
+
+/// Wall-clock milliseconds per stage, one entry per event.
+struct MissionTimes {
+  std::vector<double> mapping, tick, control, robot_step;
+};
+
+struct MissionResult {
+  std::string outcome;  ///< complete | gave_up | timeout
+  double sim_time = 0.0, wall_time = 0.0, distance = 0.0;
+  int scans = 0, ticks = 0, safety_stops = 0;
+  MissionTimes times;
+};
+
+class Executive {
+ public:
+  Executive(MissionContext& context, bt::Tree& tree, const ExecutiveOptions& options);
+  /// Runs the mission to its end. `after_period` is called after every
+  /// control period (the caller's ground-truth bookkeeping); `progress`
+  /// returns extra text for the progress lines (e.g. the coverage).
+  MissionResult run(const std::function<void(const MissionContext&)>& after_period = {},
+                    const std::function<std::string()>& progress = {});
+
+ private:
+  bool unsafe(const skills::ControlCommand& cmd) const;
+  void prepareSafetyPoints(const Scan& scan);
+
+  MissionContext& ctx_;
+  bt::Tree& tree_;
+  ExecutiveOptions options_;
+  std::vector<Vec2> safety_points_;
+  bool trace_ = false;
+  long trace_count_ = 0;
+  double last_stop_log_ = -1e9;  ///< band-height returns of the newest scan, map frame
+};
+
+}  // namespace trolleybot::nodes

@@ -1,0 +1,49 @@
+#include "nodes/mission_context.h"
+
+#include <cstdio>
+
+namespace trolleybot::nodes {
+
+MissionContext::MissionContext(hw::Robot& r, const RobotModel& m, const world_model::WorldModelOptions& wm,
+                               const skills::SkillsOptions& s, const MissionInputs& in)
+    : robot(r), model(m), skills(s), inputs(in), mapper(wm, m), trolleys(s.mission), selector(m, s), navigator(m, s) {}
+
+bool MissionContext::frontierNear(const Vec2& p, double r) const {
+  for (const world_model::Frontier& f : mapper.map().frontiers)
+    for (const Vec2& c : f.cells)
+      if ((c - p).norm() < r) return true;
+  return false;
+}
+
+int MissionContext::openFrontiers() const {
+  int n = 0;
+  for (const world_model::Frontier& f : mapper.map().frontiers) {
+    bool black = false;
+    for (const Vec2& b : blacklist) black = black || (b - f.target).norm() < skills.mission.blacklist_radius;
+    n += !black;
+  }
+  return n;
+}
+
+int MissionContext::pendingProposals() const {
+  int n = 0;
+  for (const world_model::TrackedProposal& p : mapper.map().proposals) {
+    if (p.state != world_model::ProposalState::kNew && p.state != world_model::ProposalState::kInspected) continue;
+    bool black = false;
+    for (const Vec2& b : blacklist) black = black || (b - p.centroid).norm() < skills.mission.blacklist_radius;
+    n += !black;
+  }
+  return n;
+}
+
+void MissionContext::log(const std::string& what) { events.push_back({now, what}); }
+
+Polygon2 MissionContext::trolleyFootprint(const Pose2& pose, double margin) const {
+  // The load's box: from the handle forward load_length, load_width wide.
+  const GripperModel& g = model.gripper;
+  const double back = g.handle_to_centre + margin, front = g.load_length - g.handle_to_centre + margin;
+  return transformPolygon(pose,
+                          rectanglePolygon({-back, -g.load_width / 2 - margin}, {front, g.load_width / 2 + margin}));
+}
+
+}  // namespace trolleybot::nodes

@@ -1,0 +1,41 @@
+#pragma once
+/// The value types the mission's skills exchange (paper Sec. IV): a target
+/// for the next cycle, and the trolleys the camera has confirmed.
+
+#include <string>
+
+#include "common/geometry.h"
+
+namespace trolleybot::skills {
+
+enum class TargetKind { kNone = 0, kFrontier, kProposal, kTrolley };
+const char* toString(TargetKind k);
+/// "frontier" | "proposal" | "trolley" | "none"; false for anything else.
+bool parseTargetKind(const std::string& s, TargetKind* out);
+
+/// One target of target selection: where it is and where the robot goes for it.
+struct Target {
+  TargetKind kind = TargetKind::kNone;
+  Vec2 point{0, 0};  ///< the frontier point, the proposal's centroid, the trolley's centre
+  Pose2 goal;        ///< the pose to drive to: before the frontier, the viewpoint, the pre-grasp pose
+  int id = -1;       ///< proposal track id or trolley id; frontier: its index in the map
+  int room = 0;      ///< the map room it lies in (0: none)
+  int group = 0;     ///< T1..T4 (0: chosen without the TSP — a trolley in view)
+};
+
+/// A trolley the camera confirmed, and what became of it.
+struct KnownTrolley {
+  enum class State { kSeen, kHeld, kCollected, kFailed };
+  int id = -1;
+  Pose2 pose;  ///< centre and heading (handle at -x), the latest detections' mean
+  State state = State::kSeen;
+  int sightings = 0;
+  double first_seen = 0.0, last_seen = 0.0;  ///< [s]
+  double collected_at = -1.0;                ///< [s]
+  int grasp_attempts = 0;
+  int proposal = -1;   ///< the proposal track it confirmed (-1: seen directly)
+  std::string reason;  ///< why it failed
+};
+const char* toString(KnownTrolley::State s);
+
+}  // namespace trolleybot::skills

@@ -1,0 +1,244 @@
+#include "skills/navigator.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace trolleybot::skills {
+
+const char* toString(Navigator::Status s) {
+  switch (s) {
+    case Navigator::Status::kIdle: return "idle";
+    case Navigator::Status::kFollowing: return "following";
+    case Navigator::Status::kReached: return "reached";
+    case Navigator::Status::kFailed: return "failed";
+  }
+  return "?";
+}
+
+VehicleGeometry vehicleGeometryOf(const RobotModel& robot, bool holding) {
+  VehicleGeometry v = vehicleGeometryOf(robot.base);
+  if (holding) {
+    v.front_overhang = std::max(v.front_overhang, robot.gripper.offset + robot.gripper.load_length);
+    v.width = std::max(v.width, robot.gripper.load_width);
+  }
+  return v;
+}
+
+Navigator::Navigator(const RobotModel& robot, const SkillsOptions& options)
+    : robot_(robot),
+      options_(options),
+      follower_(vehicleGeometryOf(robot, false), nmpcOptionsFor(robot.base, options.nmpc), options.follower),
+      holding_follower_(vehicleGeometryOf(robot, true), nmpcOptionsFor(robot.base, options.nmpc), options.follower),
+      approach_follower_(vehicleGeometryOf(robot, false), nmpcOptionsFor(robot.base, options.nmpc), [&] {
+        PathFollowerOptions o = options.follower;
+        o.goal_position_tolerance = options.mission.approach_position_tolerance;
+        o.goal_heading_tolerance = options.mission.approach_heading_tolerance;
+        return o;
+      }()) {}
+
+std::unique_ptr<HybridAStar> Navigator::plannerFor(const world_model::HybridMap& map, const NavigationGoal& goal,
+                                                   double margin) const {
+  OccupancyGrid2D grid = map.band;
+  for (const Polygon2& area : goal.passable) {
+    if (area.size() < 3) continue;
+    for (int y = 0; y < grid.height; ++y)
+      for (int x = 0; x < grid.width; ++x) {
+        Cell& c = grid.cells[static_cast<size_t>(y) * grid.width + x];
+        if (c != Cell::kFree && pointInPolygon(area, grid.center(x, y))) c = Cell::kFree;
+      }
+  }
+  HybridAStarOptions o = options_.planning;
+  o.clearance_margin = margin;
+  return std::make_unique<HybridAStar>(grid, vehicleGeometryOf(robot_, goal.holding), o);
+}
+
+bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::unique_ptr<HybridAStar> planner = plannerFor(map, goal_, options_.planning.clearance_margin);
+  PlanResult r = planner->plan(from, goal_.pose);
+  if (r.status == PlanResult::Status::kStartBlocked) {
+    // Too near something to leave with the full margin (after an approach,
+    // beside a wall): leave with none, the search keeps the footprint clear.
+    planner = plannerFor(map, goal_, 0.0);
+    r = planner->plan(from, goal_.pose);
+  }
+  plan_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  if (!r.found()) {
+    reason_ = std::string("no path (") + toString(r.status) + "): " + r.reason;
+    return false;
+  }
+  path_ = r.path;
+  active_->setPath(path_);
+  stall_reset_ = true;
+  return true;
+}
+
+bool Navigator::start(const world_model::HybridMap& map, const Pose2& robot, const NavigationGoal& goal, double now) {
+  goal_ = goal;
+  active_ = goal.holding ? &holding_follower_ : &follower_;
+  replans_ = 0;
+  reason_.clear();
+  planned_ = true;
+  next_check_ = now + options_.mission.replan_period;
+  if (!plan(map, robot)) {
+    status_ = Status::kFailed;
+    return false;
+  }
+  status_ = Status::kFollowing;
+  return true;
+}
+
+void Navigator::startStraight(const Pose2& robot, double distance, bool holding) {
+  stall_reset_ = true;
+  goal_ = {};
+  goal_.holding = holding;
+  active_ = holding ? &holding_follower_ : &follower_;
+  planned_ = false;
+  replans_ = 0;
+  reason_.clear();
+  path_.clear();
+  const int n = std::max(2, static_cast<int>(std::ceil(std::abs(distance) / 0.1)) + 1);
+  const Vec2 dir(std::cos(robot.yaw), std::sin(robot.yaw));
+  for (int i = 0; i < n; ++i) {
+    const Vec2 p = robot.position() + dir * (distance * i / (n - 1));
+    path_.push_back({{p.x(), p.y(), robot.yaw}, distance < 0.0 && i > 0});
+  }
+  goal_.pose = path_.back().pose;
+  active_->setPath(path_);
+  status_ = Status::kFollowing;
+}
+
+void Navigator::startApproach(const Pose2& robot, const Pose2& goal) {
+  stall_reset_ = true;
+  goal_ = {};
+  goal_.pose = goal;
+  active_ = &approach_follower_;
+  planned_ = false;
+  replans_ = 0;
+  reason_.clear();
+  path_.clear();
+  const Vec2 along(std::cos(goal.yaw), std::sin(goal.yaw));
+  const double distance = std::max(0.1, along.dot(goal.position() - robot.position()));
+  const int n = std::max(2, static_cast<int>(std::ceil(distance / 0.1)) + 1);
+  for (int i = 0; i < n; ++i) {
+    const Vec2 p = goal.position() - along * (distance * (n - 1 - i) / (n - 1));
+    path_.push_back({{p.x(), p.y(), goal.yaw}, false});
+  }
+  active_->setPath(path_);
+  status_ = Status::kFollowing;
+}
+
+void Navigator::cancel() {
+  status_ = Status::kIdle;
+  path_.clear();
+}
+
+bool Navigator::pathBlocked(const world_model::HybridMap& map, const Pose2& now) const {
+  if (path_.empty()) return false;
+  std::unique_ptr<HybridAStar> checker = plannerFor(map, goal_, 0.0);
+  // From the path point nearest the robot on: a footprint that now touches
+  // an obstacle (the margin is the planner's; touching is the check here).
+  size_t nearest = 0;
+  double best = 1e18;
+  for (size_t i = 0; i < path_.size(); ++i) {
+    const double d = (path_[i].pose.position() - now.position()).squaredNorm();
+    if (d < best) {
+      best = d;
+      nearest = i;
+    }
+  }
+  for (size_t i = nearest + 3; i < path_.size(); i += 2)
+    if (checker->footprintClearance(path_[i].pose) < 0.0) return true;
+  return false;
+}
+
+Navigator::Status Navigator::step(const world_model::HybridMap& map, const VehicleState& state, double now,
+                                  ControlCommand* command) {
+  *command = {};
+  if (status_ != Status::kFollowing) return status_;
+  auto replan = [&](const std::string& why) {
+    if (replans_ >= options_.mission.max_replans) {
+      reason_ = why + "; gave up after " + std::to_string(replans_) + " re-plans";
+      status_ = Status::kFailed;
+      return false;
+    }
+    ++replans_;
+    if (!plan(map, state.pose)) {
+      reason_ = why + "; " + reason_;
+      status_ = Status::kFailed;
+      return false;
+    }
+    return true;
+  };
+  // No progress for stall_time while commanding motion: stuck (in contact,
+  // or creeping at a speed the base does not move at).
+  if (stall_reset_ || (state.pose.position() - stall_from_).norm() > 0.05) {
+    stall_reset_ = false;
+    stall_from_ = state.pose.position();
+    stall_since_ = now;
+  } else if (now - stall_since_ > options_.mission.stall_time) {
+    stall_since_ = now;
+    if (!planned_) {
+      reason_ = "no progress for " + std::to_string(options_.mission.stall_time) + " s";
+      status_ = Status::kFailed;
+      return status_;
+    }
+    if (!replan("no progress")) return status_;
+  }
+  if (planned_ && now >= next_check_) {
+    next_check_ = now + options_.mission.replan_period;
+    if (pathBlocked(map, state.pose) && !replan("the path became blocked")) return status_;
+  }
+  FollowResult f = active_->update(state);
+  switch (f.status) {
+    case FollowResult::Status::kReached: status_ = Status::kReached; return status_;
+    case FollowResult::Status::kFollowing: *command = f.command; return status_;
+    default:
+      if (!planned_) {
+        reason_ = std::string("straight move ") + toString(f.status) + ": " + f.reason;
+        status_ = Status::kFailed;
+        return status_;
+      }
+      if (!replan(std::string("follower ") + toString(f.status) + ": " + f.reason)) return status_;
+      f = active_->update(state);
+      *command = f.command;
+      return status_;
+  }
+}
+
+double Navigator::clearance(const world_model::HybridMap& map, const Pose2& pose, bool holding) const {
+  if (!cached_ || cached_scans_ != map.version || cached_layouts_ != map.layout_updates || cached_holding_ != holding) {
+    NavigationGoal g;
+    g.holding = holding;
+    cached_ = plannerFor(map, g, options_.planning.clearance_margin);
+    cached_scans_ = map.version;
+    cached_layouts_ = map.layout_updates;
+    cached_holding_ = holding;
+  }
+  return cached_->footprintClearance(pose);
+}
+
+std::optional<Pose2> Navigator::freePoseNear(const world_model::HybridMap& map, const Vec2& target, double r_min,
+                                             double r_max, bool holding, const std::optional<double>& heading) const {
+  const double margin = options_.planning.clearance_margin;
+  const double step = std::max(0.1, map.band.resolution * 2);
+  for (double r = r_min; r <= r_max + 1e-9; r += step) {
+    const int n = std::max(8, static_cast<int>(std::ceil(2 * M_PI * r / step)));
+    for (int k = 0; k < n; ++k) {
+      // Alternate sides from angle 0 so that the order is symmetric.
+      const int j = (k % 2 == 0) ? k / 2 : -(k + 1) / 2;
+      const double a = 2 * M_PI * j / n;
+      const Vec2 p = target + r * Vec2(std::cos(a), std::sin(a));
+      const double yaw = heading ? *heading : std::atan2(target.y() - p.y(), target.x() - p.x());
+      // The pose is of the rear axle: put the footprint's middle at p.
+      const VehicleGeometry v = vehicleGeometryOf(robot_, holding);
+      const double mid = 0.5 * (v.front_overhang - v.rear_overhang);
+      const Pose2 pose{p.x() - mid * std::cos(yaw), p.y() - mid * std::sin(yaw), yaw};
+      if (clearance(map, pose, holding) >= margin) return pose;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace trolleybot::skills

@@ -1,0 +1,100 @@
+#pragma once
+/// Driving to a pose on the hybrid map (paper Sec. IV-D): Hybrid A* on the
+/// band layer (unknown space blocks), the NMPC path follower each control
+/// period, and re-planning — every `replan_period` the rest of the path is
+/// checked against the newest map, and a path that is now blocked, a robot
+/// off its path or stalled, gets a new plan (at most `max_replans`, then the
+/// navigation fails with the reason). Holding a trolley, the footprint
+/// reaches over the load. Deterministic: no clocks, only the map and the
+/// state given. Also straight moves without planning (the final approach to
+/// a handle, backing up), and the search for a free goal pose near a point.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/robot_model.h"
+#include "skills/control/path_follower.h"
+#include "skills/planning/hybrid_astar.h"
+#include "skills/target_options.h"
+#include "world_model/hybrid_mapper.h"
+
+namespace trolleybot::skills {
+
+/// The footprint geometry of the robot, with the held load when `holding`.
+VehicleGeometry vehicleGeometryOf(const RobotModel& robot, bool holding);
+
+struct NavigationGoal {
+  Pose2 pose;
+  bool holding = false;            ///< plan for the footprint with the load
+  std::vector<Polygon2> passable;  ///< areas taken as free (the trolley being approached)
+};
+
+class Navigator {
+ public:
+  enum class Status { kIdle, kFollowing, kReached, kFailed };
+
+  Navigator(const RobotModel& robot, const SkillsOptions& options);
+
+  /// Plans from `robot` to the goal on `map`; false (and `reason()`) when
+  /// no path is found. `now` [s] starts the re-planning clock.
+  bool start(const world_model::HybridMap& map, const Pose2& robot, const NavigationGoal& goal, double now);
+  /// A straight move of `distance` [m] (negative: backwards) from `robot`,
+  /// without planning and without a map check (the caller knows it is free).
+  void startStraight(const Pose2& robot, double distance, bool holding);
+  /// The final approach: straight along `goal`'s heading to `goal`, from
+  /// the robot's projection on that line, with the tight tolerances a
+  /// grasp needs (approach_position_tolerance), without a map check.
+  void startApproach(const Pose2& robot, const Pose2& goal);
+  /// One control period.
+  Status step(const world_model::HybridMap& map, const VehicleState& state, double now, ControlCommand* command);
+  void cancel();
+
+  Status status() const { return status_; }
+  const std::string& reason() const { return reason_; }
+  const std::vector<PathPose>& path() const { return path_; }
+  int replans() const { return replans_; }
+  const NavigationGoal& goal() const { return goal_; }
+  /// Wall-clock milliseconds of each plan (statistics only; nothing depends on it).
+  const std::vector<double>& planningTimes() const { return plan_ms_; }
+
+  /// The nearest pose to `target` within [r_min, r_max] whose footprint
+  /// keeps the margin on `map`, facing `target` (or `heading` when given);
+  /// nothing when none is free.
+  std::optional<Pose2> freePoseNear(const world_model::HybridMap& map, const Vec2& target, double r_min, double r_max,
+                                    bool holding, const std::optional<double>& heading = std::nullopt) const;
+  /// The footprint's clearance at `pose` on `map` (negative: inside).
+  double clearance(const world_model::HybridMap& map, const Pose2& pose, bool holding) const;
+
+ private:
+  std::unique_ptr<HybridAStar> plannerFor(const world_model::HybridMap& map, const NavigationGoal& goal,
+                                          double margin) const;
+  bool plan(const world_model::HybridMap& map, const Pose2& from);
+  bool pathBlocked(const world_model::HybridMap& map, const Pose2& now) const;
+
+  RobotModel robot_;
+  SkillsOptions options_;
+  PathFollower follower_, holding_follower_, approach_follower_;
+  PathFollower* active_ = nullptr;
+  NavigationGoal goal_;
+  std::vector<PathPose> path_;
+  Status status_ = Status::kIdle;
+  std::string reason_;
+  int replans_ = 0;
+  double next_check_ = 0.0;
+  bool planned_ = false;
+  Vec2 stall_from_{0, 0};
+  double stall_since_ = 0.0;
+  bool stall_reset_ = true;  ///< a planned path (re-planned when blocked), not a straight move
+  std::vector<double> plan_ms_;
+  // Cache of the planner for the map it was built on.
+  mutable std::unique_ptr<HybridAStar> cached_;
+  mutable int cached_scans_ = -1;
+  mutable int cached_layouts_ = -1;
+  mutable bool cached_holding_ = false;
+};
+
+const char* toString(Navigator::Status s);
+
+}  // namespace trolleybot::skills

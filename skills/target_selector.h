@@ -1,0 +1,75 @@
+#pragma once
+/// Target selection (paper Sec. IV-A-C). A trolley the camera sees now is
+/// the goal at once. Otherwise the targets are gathered —
+///   T1: pending proposals, at their viewpoints v_i on the segment from the
+///       centroid c_i towards the robot r, λ2·min(d_range, |c_i r|) from
+///       c_i (Eq. 6), and confirmed trolleys not in view, at their
+///       pre-grasp poses;
+///   T2: frontier pieces in the robot's room when it is a separate room;
+///   T3: frontier pieces in other separate rooms;
+///   T4: frontier pieces in corridors (and outside every room) —
+/// each with a goal pose whose footprint fits the map (targets that have
+/// none, and those near a target that failed, are dropped), the path-cost
+/// oracle's matrix between the robot and the goals (the way back to the
+/// robot costs 0: an open tour), and the TSP-PC solved with every T_i
+/// before every T_j (i < j), warm-started from the previous tour. The
+/// first target of the tour is the next goal.
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "skills/mission_types.h"
+#include "skills/navigator.h"
+#include "skills/planning/path_cost_oracle.h"
+#include "skills/target_options.h"
+#include "skills/tsp_pc_solver.h"
+#include "world_model/hybrid_mapper.h"
+
+namespace trolleybot::skills {
+
+struct SelectionInput {
+  Pose2 robot;
+  const world_model::HybridMap* map = nullptr;
+  const std::vector<KnownTrolley>* trolleys = nullptr;
+  std::vector<int> trolleys_in_view;                                ///< ids the camera sees now
+  std::vector<Vec2> blacklist;                                      ///< targets that failed
+  bool frontiers = true, proposals = true, trolleys_wanted = true;  ///< the kinds to consider
+};
+
+struct SelectionStats {
+  int targets = 0;              ///< entered the TSP
+  int dropped_no_goal = 0;      ///< no free goal pose
+  int dropped_unreachable = 0;  ///< the oracle found no path
+  int dropped_blacklisted = 0;
+  int groups[5] = {0, 0, 0, 0, 0};      ///< per group T1..T4
+  std::vector<int> dropped_proposals;   ///< ids without a free viewpoint or a path to it
+  std::vector<int> dropped_trolleys;    ///< ids without a path to the pre-grasp pose
+  std::vector<Vec2> dropped_frontiers;  ///< frontier targets without a goal pose or a path
+  double ms = 0.0;                      ///< wall clock (statistics only)
+  double tour_cost = 0.0;
+};
+
+class TargetSelector {
+ public:
+  TargetSelector(const RobotModel& robot, const SkillsOptions& options);
+  /// The next target; kind kNone when nothing is left to do.
+  Target select(const SelectionInput& in, const Navigator& geometry);
+  /// The pre-grasp pose of a trolley (the gripper `pre_grasp_distance`
+  /// behind its handle, facing along the trolley) and the grasp pose.
+  Pose2 preGraspPose(const Pose2& trolley) const;
+  Pose2 graspPose(const Pose2& trolley) const;
+  const SelectionStats& lastStats() const { return stats_; }
+
+ private:
+  RobotModel robot_;
+  SkillsOptions options_;
+  PathCostOracle oracle_;
+  int oracle_version_ = -1;
+  TspPcSolver solver_;
+  std::vector<std::string> last_tour_;  ///< target keys of the previous tour, in order (warm start)
+  SelectionStats stats_;
+};
+
+}  // namespace trolleybot::skills

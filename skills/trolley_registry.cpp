@@ -1,0 +1,116 @@
+#include "skills/trolley_registry.h"
+
+#include <cmath>
+#include <limits>
+
+namespace trolleybot::skills {
+
+const char* toString(TargetKind k) {
+  switch (k) {
+    case TargetKind::kNone: return "none";
+    case TargetKind::kFrontier: return "frontier";
+    case TargetKind::kProposal: return "proposal";
+    case TargetKind::kTrolley: return "trolley";
+  }
+  return "?";
+}
+
+bool parseTargetKind(const std::string& s, TargetKind* out) {
+  for (TargetKind k : {TargetKind::kNone, TargetKind::kFrontier, TargetKind::kProposal, TargetKind::kTrolley})
+    if (s == toString(k)) {
+      *out = k;
+      return true;
+    }
+  return false;
+}
+
+const char* toString(KnownTrolley::State s) {
+  switch (s) {
+    case KnownTrolley::State::kSeen: return "seen";
+    case KnownTrolley::State::kHeld: return "held";
+    case KnownTrolley::State::kCollected: return "collected";
+    case KnownTrolley::State::kFailed: return "failed";
+  }
+  return "?";
+}
+
+TrolleyRegistry::TrolleyRegistry(const MissionOptions& options) : options_(options) {}
+
+TrolleyRegistry::Observation TrolleyRegistry::observe(const std::vector<Pose2>& detections, double t,
+                                                      const std::vector<world_model::TrackedProposal>& proposals) {
+  Observation out;
+  for (const Pose2& d : detections) {
+    if (!d.isFinite()) continue;
+    KnownTrolley* best = nullptr;
+    double best_d = options_.trolley_match_distance;
+    for (KnownTrolley& k : trolleys_) {
+      if (k.state == KnownTrolley::State::kHeld) continue;
+      const double dist = (k.pose.position() - d.position()).norm();
+      if (dist < best_d) {
+        best_d = dist;
+        best = &k;
+      }
+    }
+    if (!best) {
+      KnownTrolley k;
+      k.id = next_id_++;
+      k.pose = d;
+      k.first_seen = t;
+      trolleys_.push_back(k);
+      best = &trolleys_.back();
+      // The proposal it stands on, if any.
+      double pd = options_.proposal_match_distance;
+      for (const world_model::TrackedProposal& p : proposals) {
+        if (p.state == world_model::ProposalState::kRejected || p.state == world_model::ProposalState::kTrolley)
+          continue;
+        const double dist = (p.centroid - d.position()).norm();
+        if (dist < pd) {
+          pd = dist;
+          best->proposal = p.id;
+        }
+      }
+      if (best->proposal >= 0) out.confirmed.push_back({best->id, best->proposal});
+    }
+    if (best->state != KnownTrolley::State::kSeen) continue;
+    // Running mean of the sightings (positions; headings on the circle).
+    const double n = best->sightings;
+    const Vec2 p = (best->pose.position() * n + d.position()) / (n + 1.0);
+    const double c = std::cos(best->pose.yaw) * n + std::cos(d.yaw), s = std::sin(best->pose.yaw) * n + std::sin(d.yaw);
+    best->pose = {p.x(), p.y(), std::atan2(s, c)};
+    ++best->sightings;
+    best->last_seen = t;
+    bool listed = false;
+    for (int id : out.in_view) listed = listed || id == best->id;
+    if (!listed) out.in_view.push_back(best->id);
+  }
+  return out;
+}
+
+KnownTrolley* TrolleyRegistry::find(int id) {
+  for (KnownTrolley& k : trolleys_)
+    if (k.id == id) return &k;
+  return nullptr;
+}
+
+const KnownTrolley* TrolleyRegistry::find(int id) const {
+  for (const KnownTrolley& k : trolleys_)
+    if (k.id == id) return &k;
+  return nullptr;
+}
+
+bool TrolleyRegistry::setState(int id, KnownTrolley::State state, double t, const std::string& reason) {
+  KnownTrolley* k = find(id);
+  if (!k) return false;
+  k->state = state;
+  if (state == KnownTrolley::State::kCollected) k->collected_at = t;
+  if (!reason.empty()) k->reason = reason;
+  return true;
+}
+
+void TrolleyRegistry::restore(std::vector<KnownTrolley> trolleys) {
+  trolleys_ = std::move(trolleys);
+  next_id_ = 0;
+  for (const KnownTrolley& k : trolleys_) next_id_ = std::max(next_id_, k.id + 1);
+}
+
+}  // namespace trolleybot::skills

@@ -1,0 +1,42 @@
+#pragma once
+/// The trolleys the camera has confirmed (paper Sec. IV-A: a trolley the
+/// camera identifies becomes the goal at once). Each detection (map frame)
+/// is matched to the nearest known trolley within `trolley_match_distance`
+/// — held ones excepted — or starts a new one; a new trolley near a pending
+/// proposal confirms that proposal. A detection of a collected or failed
+/// trolley is recognised as such and changes nothing.
+
+#include <vector>
+
+#include "skills/mission_types.h"
+#include "skills/target_options.h"
+#include "world_model/object_proposals.h"
+
+namespace trolleybot::skills {
+
+class TrolleyRegistry {
+ public:
+  explicit TrolleyRegistry(const MissionOptions& options = {});
+
+  struct Observation {
+    std::vector<int> in_view;                    ///< trolleys (state kSeen) seen by this call
+    std::vector<std::pair<int, int>> confirmed;  ///< (trolley, proposal) pairs newly confirmed
+  };
+  /// Camera detections (trolley centre poses, map frame) at time `t`.
+  Observation observe(const std::vector<Pose2>& detections, double t,
+                      const std::vector<world_model::TrackedProposal>& proposals);
+
+  KnownTrolley* find(int id);
+  const KnownTrolley* find(int id) const;
+  const std::vector<KnownTrolley>& trolleys() const { return trolleys_; }
+  /// Marks a trolley; false for an unknown id.
+  bool setState(int id, KnownTrolley::State state, double t = -1.0, const std::string& reason = "");
+  void restore(std::vector<KnownTrolley> trolleys);
+
+ private:
+  MissionOptions options_;
+  std::vector<KnownTrolley> trolleys_;
+  int next_id_ = 0;
+};
+
+}  // namespace trolleybot::skills

@@ -1,0 +1,675 @@
+#include "world_model/hybrid_mapper.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "common/errors.h"
+#include "world_model/cloud_segmenter.h"
+#include "world_model/occupancy_layers.h"
+#include "world_model/occupancy_map.h"
+#include "world_model/room_segmentation.h"
+
+namespace trolleybot::world_model {
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+double Frontier::length() const {
+  if (cells.size() < 2) return 0.0;
+  Vec2 lo = cells[0], hi = cells[0];
+  for (const Vec2& c : cells) {
+    lo = lo.cwiseMin(c);
+    hi = hi.cwiseMax(c);
+  }
+  return (hi - lo).norm();
+}
+
+int HybridMap::roomAt(const Vec2& p) const {
+  int ix = 0, iy = 0;
+  if (room_label.empty() || !walls.cellOf(p, &ix, &iy)) return 0;
+  return room_label[static_cast<size_t>(iy) * walls.width + ix];
+}
+
+const MapRoom* HybridMap::room(int id) const {
+  for (const MapRoom& r : rooms)
+    if (r.id == id) return &r;
+  return nullptr;
+}
+
+int maskSelf(Scan* scan, const RobotModel& robot, bool holding, double margin) {
+  // Boxes in the sensor frame: the body, and the load ahead of the gripper.
+  const double lx = robot.lidar.x;
+  const RobotBase& b = robot.base;
+  struct Box {
+    double x0, x1, y0, y1, top;
+  };
+  std::vector<Box> boxes{{-b.rear_overhang - lx - margin, b.front_overhang - lx + margin, -b.width / 2 - margin,
+                          b.width / 2 + margin, b.body_height + margin}};
+  if (holding) {
+    const GripperModel& g = robot.gripper;
+    boxes.push_back({g.offset - lx - margin, g.offset + g.load_length - lx + margin, -g.load_width / 2 - margin,
+                     g.load_width / 2 + margin, g.load_height + margin});
+  }
+  int masked = 0;
+  const float h = static_cast<float>(scan->sensor_height);
+  for (size_t i = 0; i < scan->points.size(); ++i) {
+    const Eigen::Vector3f& p = scan->points[i];
+    if (!(scan->range[i] > 0.0f) || !p.allFinite()) continue;
+    for (const Box& box : boxes) {
+      if (p.x() >= box.x0 && p.x() <= box.x1 && p.y() >= box.y0 && p.y() <= box.y1 && p.z() + h <= box.top) {
+        scan->points[i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+        scan->range[i] = 0.0f;
+        ++masked;
+        break;
+      }
+    }
+  }
+  return masked;
+}
+
+bool inCameraView(const RobotModel& robot, const Pose2& base, const Vec2& p) {
+  const Vec2 origin = base.transform({robot.gripper.offset, 0.0});
+  const Vec2 rel = p - origin;
+  const double d = rel.norm();
+  if (d > robot.camera.range || d < 1e-9) return false;
+  return std::abs(wrapAngle(std::atan2(rel.y(), rel.x()) - base.yaw)) <= robot.camera.horizontal_fov / 2;
+}
+
+struct HybridMapper::Impl {
+  Impl(const WorldModelOptions& o)
+      : segmenter(o.segmentation), layers(o.occupancy), extractor(o.proposals), tracker(0.5) {}
+  CloudSegmenter segmenter;
+  OccupancyLayers layers;
+  ObjectProposalExtractor extractor;
+  ProposalTracker tracker;
+  // The layout's memory: labels on the grid of `label_origin` / `label_width`.
+  Vec2 label_origin{0, 0};
+  int label_width = 0, label_height = 0;
+  std::vector<int32_t> labels;
+  std::map<int, int> previous_cells;  ///< room id -> cells at the last update
+  std::set<int> frozen;
+  int next_room_id = 1;
+  int since_layout = 0;
+};
+
+HybridMapper::HybridMapper(const WorldModelOptions& options, const RobotModel& robot)
+    : options_(options), robot_(robot) {
+  std::string why;
+  if (!options_.isValid(&why)) throw InputError("world_model options", why);
+  if (!robot_.isValid(&why)) throw InputError("robot options", why);
+  impl_ = std::make_unique<Impl>(options_);
+}
+
+HybridMapper::~HybridMapper() = default;
+HybridMapper::HybridMapper(HybridMapper&&) noexcept = default;
+HybridMapper& HybridMapper::operator=(HybridMapper&&) noexcept = default;
+
+const HybridMap& HybridMapper::update(const Scan& input, bool holding) {
+  times_ = {};
+  const auto t0 = std::chrono::steady_clock::now();
+  if (input.points.empty() || input.points.size() != input.range.size() || !input.sensor_pose.isFinite() ||
+      !std::isfinite(input.sensor_height)) {
+    ++warnings_;
+    return map_;
+  }
+  Scan scan = input;
+  times_.masked_points = maskSelf(&scan, robot_, holding, options_.mapper.self_mask_margin);
+  times_.mask_ms = msSince(t0);
+
+  auto t = std::chrono::steady_clock::now();
+  const SegmentedScan seg = impl_->segmenter.segment(scan);
+  times_.segmentation_ms = msSince(t);
+  times_.env_points = static_cast<int>(seg.env.size());
+  warnings_ += static_cast<int>(seg.warnings.size());
+
+  t = std::chrono::steady_clock::now();
+  if (!impl_->layers.insert(scan, seg)) ++warnings_;
+  // The robot stands where it is: its own cells are free.
+  const Pose2 base = scan.sensor_pose.compose({-robot_.lidar.x, 0.0, 0.0});
+  impl_->layers.clearArea(transformPolygon(base, robot_.base.footprint()));
+  times_.occupancy_ms = msSince(t);
+
+  t = std::chrono::steady_clock::now();
+  ObjectExtraction objects = impl_->extractor.extract(scan, seg);
+  times_.polygons = static_cast<int>(objects.proposals.size() + objects.obstacles.size());
+  // Proposals in the camera's view are the camera's to judge (paper
+  // Sec. III-C) — unless a held trolley blocks its view.
+  ObjectExtraction tracked;
+  for (ObjectCandidate& c : objects.proposals) {
+    if (!holding && inCameraView(robot_, base, c.shape.centroid.head<2>())) continue;
+    tracked.proposals.push_back(std::move(c));
+  }
+  impl_->tracker.update(tracked, scan.stamp);
+  map_.obstacles.clear();
+  for (const ObjectCandidate& c : objects.obstacles) map_.obstacles.push_back(c.shape.footprint);
+  times_.objects_ms = msSince(t);
+
+  ++map_.scans;
+  ++map_.version;
+  map_.stamp = scan.stamp;
+  if (++impl_->since_layout >= options_.mapper.layout_every || map_.layout_updates == 0) {
+    updateLayout();
+  } else {
+    refreshMap();
+  }
+  times_.total_ms = msSince(t0);
+  return map_;
+}
+
+void HybridMapper::refreshMap() {
+  map_.band = impl_->layers.band();
+  map_.walls = impl_->layers.walls();
+  map_.proposals = impl_->tracker.tracks();
+  // The layout's labels follow the grid when it grew.
+  Impl& m = *impl_;
+  if (m.label_width != map_.walls.width || m.label_height != map_.walls.height ||
+      (m.label_origin - map_.walls.origin).norm() > 1e-9) {
+    std::vector<int32_t> moved(static_cast<size_t>(map_.walls.width) * map_.walls.height, 0);
+    const double res = map_.walls.resolution;
+    const int dx = static_cast<int>(std::lround((m.label_origin.x() - map_.walls.origin.x()) / res));
+    const int dy = static_cast<int>(std::lround((m.label_origin.y() - map_.walls.origin.y()) / res));
+    for (int y = 0; y < m.label_height; ++y)
+      for (int x = 0; x < m.label_width; ++x) {
+        const int nx = x + dx, ny = y + dy;
+        if (nx < 0 || ny < 0 || nx >= map_.walls.width || ny >= map_.walls.height) continue;
+        moved[static_cast<size_t>(ny) * map_.walls.width + nx] = m.labels[static_cast<size_t>(y) * m.label_width + x];
+      }
+    m.labels.swap(moved);
+    m.label_origin = map_.walls.origin;
+    m.label_width = map_.walls.width;
+    m.label_height = map_.walls.height;
+  }
+  map_.room_label = m.labels;
+}
+
+void HybridMapper::updateLayout() {
+  times_.layout_ran = true;
+  const auto t0 = std::chrono::steady_clock::now();
+  impl_->since_layout = 0;
+  refreshMap();  // grids current, old labels moved onto them
+  Impl& m = *impl_;
+  const OccupancyGrid2D& g = map_.walls;
+  const size_t n = g.cells.size();
+  const RoomSegmentation seg = segmentRooms(g, options_.rooms);
+  std::vector<int32_t> out(n, 0);
+  // Frozen rooms keep their cells.
+  for (size_t i = 0; i < n; ++i)
+    if (m.labels[i] > 0 && m.frozen.count(m.labels[i])) out[i] = m.labels[i];
+  // Overlaps of the new segments' unfrozen cells with the old rooms.
+  std::vector<int> seg_cells(seg.rooms + 1, 0);
+  std::map<std::pair<int, int>, int> overlap;  // (segment, old id) -> cells
+  std::map<int, int> old_cells;
+  for (size_t i = 0; i < n; ++i) {
+    const int s = seg.label[i], old = m.labels[i];
+    if (old > 0) ++old_cells[old];
+    if (s <= 0) continue;
+    if (out[i] > 0) {
+      ++overlap[{s, -out[i]}];  // negative: a frozen room
+      continue;
+    }
+    ++seg_cells[s];
+    if (old > 0) ++overlap[{s, old}];
+  }
+  const int min_cells = static_cast<int>(std::ceil(options_.rooms.min_room_area / (g.resolution * g.resolution)));
+  std::vector<int> id_of(seg.rooms + 1, 0);
+  // Small leftovers of a segment that lies mostly in a frozen room join it.
+  for (const auto& [key, count] : overlap) {
+    const auto [s, old] = key;
+    if (old >= 0 || seg_cells[s] >= min_cells) continue;
+    if (id_of[s] == 0 || count > overlap[{s, -id_of[s]}]) id_of[s] = -old;
+  }
+  struct Match {
+    int count, segment, old;
+  };
+  std::vector<Match> matches;
+  for (const auto& [key, count] : overlap)
+    if (key.second > 0 && !m.frozen.count(key.second)) matches.push_back({count, key.first, key.second});
+  std::sort(matches.begin(), matches.end(), [](const Match& a, const Match& b) {
+    return a.count != b.count ? a.count > b.count : std::tie(a.segment, a.old) < std::tie(b.segment, b.old);
+  });
+  std::set<int> used;
+  for (const Match& mt : matches) {
+    if (id_of[mt.segment] != 0 || used.count(mt.old)) continue;
+    if (3 * mt.count < std::min(seg_cells[mt.segment], old_cells[mt.old])) continue;
+    id_of[mt.segment] = mt.old;
+    used.insert(mt.old);
+  }
+  for (int s = 1; s <= seg.rooms; ++s)
+    if (id_of[s] == 0 && seg_cells[s] >= min_cells) id_of[s] = m.next_room_id++;
+  for (size_t i = 0; i < n; ++i)
+    if (out[i] == 0 && seg.label[i] > 0) out[i] = id_of[seg.label[i]];
+  // Too small to be a room (free cells in a wall's gaps, behind furniture,
+  // cut off from every room): dropped.
+  std::map<int, int> cells_of;
+  for (size_t i = 0; i < n; ++i)
+    if (out[i] > 0) ++cells_of[out[i]];
+  for (size_t i = 0; i < n; ++i)
+    if (out[i] > 0 && cells_of[out[i]] < min_cells && !m.frozen.count(out[i])) out[i] = 0;
+  m.labels = out;
+  map_.room_label = out;
+
+  // Rooms: cells, centroids, neighbours (8-touching), the paper's label.
+  std::map<int, MapRoom> rooms;
+  std::map<int, std::set<int>> adjacent;
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const int a = out[static_cast<size_t>(y) * g.width + x];
+      if (a <= 0) continue;
+      MapRoom& r = rooms[a];
+      r.id = a;
+      ++r.cells;
+      r.centroid += g.center(x, y);
+      for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}, std::pair{1, 1}, std::pair{-1, 1}}) {
+        const int nx = x + dx, ny = y + dy;
+        if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
+        const int b = out[static_cast<size_t>(ny) * g.width + nx];
+        if (b > 0 && b != a) {
+          adjacent[a].insert(b);
+          adjacent[b].insert(a);
+        }
+      }
+    }
+  map_.rooms.clear();
+  for (auto& [id, r] : rooms) {
+    r.centroid /= static_cast<double>(r.cells);
+    r.neighbours = static_cast<int>(adjacent[id].size());
+    r.corridor = r.neighbours > options_.rooms.corridor_min_neighbours;
+    map_.rooms.push_back(r);
+  }
+  times_.layout_ms = msSince(t0);
+
+  const auto t1 = std::chrono::steady_clock::now();
+  computeFrontiers();
+  times_.frontiers_ms = msSince(t1);
+
+  // Completeness: no frontier in the room and a stable area.
+  std::set<int> with_frontier;
+  for (const Frontier& f : map_.frontiers)
+    for (const Vec2& c : f.cells) with_frontier.insert(map_.roomAt(c));
+  for (MapRoom& r : map_.rooms) {
+    const auto prev = m.previous_cells.find(r.id);
+    if (!m.frozen.count(r.id) && prev != m.previous_cells.end() && !with_frontier.count(r.id) &&
+        std::abs(r.cells - prev->second) <= options_.mapper.complete_area_change * r.cells)
+      m.frozen.insert(r.id);
+    r.complete = m.frozen.count(r.id) > 0;
+  }
+  m.previous_cells.clear();
+  for (const MapRoom& r : map_.rooms) m.previous_cells[r.id] = r.cells;
+  ++map_.layout_updates;
+}
+
+void HybridMapper::computeFrontiers() {
+  map_.frontiers.clear();
+  const OccupancyGrid2D& g = map_.band;
+  if (g.width <= 0 || g.height <= 0) return;
+  const double res = g.resolution;
+  const int k = std::max(1, static_cast<int>(std::lround(options_.frontiers.min_unknown_width / res)));
+  const int pad = k + 1;
+  // Unknown cells, the outside of the grid counted unknown.
+  cv::Mat unknown(g.height + 2 * pad, g.width + 2 * pad, CV_8U, cv::Scalar(255));
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x)
+      unknown.at<uint8_t>(y + pad, x + pad) = g.cells[static_cast<size_t>(y) * g.width + x] == Cell::kUnknown ? 255 : 0;
+  cv::Mat opened = unknown.clone();  // not a view: `unknown` is read below
+  if (k > 1) {
+    const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, {k, k});
+    cv::morphologyEx(unknown, opened, cv::MORPH_OPEN, disc);
+  }
+  // Keep the unknown space that reaches the outside, and enclosed pockets
+  // large enough to be part of a room (a small one is a shadow or the
+  // inside of a solid thing).
+  cv::Mat components, stats, centroids;
+  const int nc = cv::connectedComponentsWithStats(opened, components, stats, centroids, 8, CV_32S);
+  std::vector<uint8_t> open_component(nc, 0);
+  const int min_pocket = static_cast<int>(std::ceil(options_.frontiers.min_pocket_area / (res * res)));
+  for (int i = 1; i < nc; ++i) open_component[i] = stats.at<int>(i, cv::CC_STAT_AREA) >= min_pocket;
+  for (int x = 0; x < components.cols; ++x) {
+    open_component[components.at<int>(0, x)] = 1;
+    open_component[components.at<int>(components.rows - 1, x)] = 1;
+  }
+  for (int y = 0; y < components.rows; ++y) {
+    open_component[components.at<int>(y, 0)] = 1;
+    open_component[components.at<int>(y, components.cols - 1)] = 1;
+  }
+  open_component[0] = 0;  // the background (not unknown)
+  // The kept space grown back by two cells onto the unknown cells: the
+  // opening also trims the staircase of a diagonal boundary, which is where
+  // the free cells touch the unknown.
+  cv::Mat kept(opened.size(), CV_8U, cv::Scalar(0));
+  for (int y = 0; y < kept.rows; ++y)
+    for (int x = 0; x < kept.cols; ++x)
+      if (opened.at<uint8_t>(y, x) && open_component[components.at<int>(y, x)]) kept.at<uint8_t>(y, x) = 255;
+  cv::dilate(kept, kept, cv::Mat(), cv::Point(-1, -1), 2);
+  auto explorable = [&](int x, int y) {  // grid coordinates
+    return kept.at<uint8_t>(y + pad, x + pad) != 0 && unknown.at<uint8_t>(y + pad, x + pad) != 0;
+  };
+  auto cell = [&](int x, int y) {
+    return x < 0 || y < 0 || x >= g.width || y >= g.height ? Cell::kUnknown
+                                                           : g.cells[static_cast<size_t>(y) * g.width + x];
+  };
+  std::vector<uint8_t> mark(g.cells.size(), 0);
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      if (cell(x, y) != Cell::kFree) continue;
+      bool near_occupied = false;
+      for (int dy = -1; dy <= 1 && !near_occupied; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if (cell(x + dx, y + dy) == Cell::kOccupied) {
+            near_occupied = true;
+            break;
+          }
+      if (near_occupied) continue;
+      if (explorable(x - 1, y) || explorable(x + 1, y) || explorable(x, y - 1) || explorable(x, y + 1))
+        mark[static_cast<size_t>(y) * g.width + x] = 1;
+    }
+  // 8-connected clusters, in scan order (deterministic).
+  const size_t min_cells = std::max(1, static_cast<int>(std::ceil(options_.frontiers.min_length / res)));
+  std::vector<FrontierCluster> found;
+  std::vector<int> stack;
+  for (int start = 0; start < static_cast<int>(mark.size()); ++start) {
+    if (!mark[start]) continue;
+    FrontierCluster c;
+    mark[start] = 0;
+    stack.assign(1, start);
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      const int x = i % g.width, y = i / g.width;
+      c.cells.push_back(g.center(x, y));
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int nx = x + dx, ny = y + dy;
+          if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
+          const int j = ny * g.width + nx;
+          if (mark[j]) {
+            mark[j] = 0;
+            stack.push_back(j);
+          }
+        }
+    }
+    if (c.cells.size() < min_cells) continue;
+    Frontier extent;  // shorter than min_length end to end: dropped
+    extent.cells = c.cells;
+    if (extent.length() + res < options_.frontiers.min_length) continue;
+    for (const Vec2& p : c.cells) c.centroid += p;
+    c.centroid /= static_cast<double>(c.cells.size());
+    found.push_back(std::move(c));
+  }
+  const std::vector<FrontierCluster> clusters = splitFrontiers(found, options_.frontiers.split_length);
+  for (const FrontierCluster& c : clusters) {
+    Frontier f;
+    f.cells = c.cells;
+    f.target = c.centroid;
+    f.room = map_.roomAt(f.target);
+    map_.frontiers.push_back(std::move(f));
+  }
+}
+
+bool HybridMapper::judgeProposal(int id, ProposalState state) {
+  const bool ok = impl_->tracker.setState(id, state);
+  map_.proposals = impl_->tracker.tracks();
+  return ok;
+}
+
+bool HybridMapper::removeProposal(int id) {
+  const bool ok = impl_->tracker.remove(id);
+  map_.proposals = impl_->tracker.tracks();
+  return ok;
+}
+
+void HybridMapper::clearArea(const Polygon2& area) {
+  impl_->layers.clearArea(area);
+  ++map_.version;
+  map_.band = impl_->layers.band();
+  map_.walls = impl_->layers.walls();
+}
+
+// ------------------------------------------------------------------ save / load
+
+namespace {
+
+std::string hex(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%a", v);
+  return buf;
+}
+
+template <typename T>
+void writeBlob(std::ofstream& os, const std::vector<T>& v) {
+  const uint64_t n = v.size();
+  os.write(reinterpret_cast<const char*>(&n), sizeof n);
+  os.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+}
+
+template <typename T>
+bool readBlob(std::ifstream& is, std::vector<T>* v, uint64_t expected) {
+  uint64_t n = 0;
+  if (!is.read(reinterpret_cast<char*>(&n), sizeof n) || n != expected) return false;
+  v->resize(n);
+  return static_cast<bool>(is.read(reinterpret_cast<char*>(v->data()), static_cast<std::streamsize>(n * sizeof(T))));
+}
+
+void writePolygon(std::ostream& os, const Polygon2& p) {
+  os << p.size();
+  for (const Vec2& v : p) os << ' ' << hex(v.x()) << ' ' << hex(v.y());
+}
+
+}  // namespace
+
+void HybridMapper::save(const std::string& dir) const {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const Impl& m = *impl_;
+  const OccupancyLayers::State s = m.layers.state();
+  {
+    std::ofstream os(fs::path(dir) / "layers.bin", std::ios::binary);
+    if (!os) throw InputError(dir + "/layers.bin", "cannot write");
+    writeBlob(os, s.band);
+    writeBlob(os, s.walls);
+    writeBlob(os, s.seen);
+    writeBlob(os, m.labels);
+  }
+  std::ofstream os(fs::path(dir) / "hybrid_map.txt");
+  if (!os) throw InputError(dir + "/hybrid_map.txt", "cannot write");
+  os << "trolleybot-hybrid-map 1\n";
+  os << "grid " << hex(s.origin.x()) << ' ' << hex(s.origin.y()) << ' ' << s.width << ' ' << s.height << ' ' << s.scans
+     << '\n';
+  os << "labels " << hex(m.label_origin.x()) << ' ' << hex(m.label_origin.y()) << ' ' << m.label_width << ' '
+     << m.label_height << '\n';
+  os << "counters " << map_.scans << ' ' << map_.layout_updates << ' ' << hex(map_.stamp) << ' ' << m.next_room_id
+     << ' ' << m.since_layout << ' ' << warnings_ << ' ' << m.tracker.nextId() << '\n';
+  os << "frozen " << m.frozen.size();
+  for (int id : m.frozen) os << ' ' << id;
+  os << '\n';
+  os << "previous " << m.previous_cells.size();
+  for (const auto& [id, cells] : m.previous_cells) os << ' ' << id << ' ' << cells;
+  os << '\n';
+  for (const MapRoom& r : map_.rooms)
+    os << "room " << r.id << ' ' << r.corridor << ' ' << r.neighbours << ' ' << r.cells << ' ' << hex(r.centroid.x())
+       << ' ' << hex(r.centroid.y()) << ' ' << r.complete << '\n';
+  for (const TrackedProposal& t : m.tracker.tracks()) {
+    const ShapeFeatures& f = t.last;
+    os << "proposal " << t.id << ' ' << static_cast<int>(t.state) << ' ' << hex(t.centroid.x()) << ' '
+       << hex(t.centroid.y()) << ' ' << t.sightings << ' ' << hex(t.first_seen) << ' ' << hex(t.last_seen) << ' '
+       << f.points << ' ' << hex(f.area) << ' ' << hex(f.volume) << ' ' << hex(f.i1) << ' ' << hex(f.i2) << ' '
+       << hex(f.centroid.x()) << ' ' << hex(f.centroid.y()) << ' ' << hex(f.centroid.z()) << ' ';
+    writePolygon(os, f.footprint);
+    os << '\n';
+  }
+  for (const Polygon2& p : map_.obstacles) {
+    os << "obstacle ";
+    writePolygon(os, p);
+    os << '\n';
+  }
+  os << "end\n";
+  if (!os) throw InputError(dir + "/hybrid_map.txt", "write failed");
+}
+
+HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions& options, const RobotModel& robot) {
+  namespace fs = std::filesystem;
+  HybridMapper mapper(options, robot);
+  Impl& m = *mapper.impl_;
+  const std::string txt = (fs::path(dir) / "hybrid_map.txt").string();
+  std::ifstream is(txt);
+  if (!is) throw InputError(txt, "cannot open");
+  std::string line;
+  int line_no = 0;
+  auto fail = [&](const std::string& what) -> void { throw InputError(txt + ":" + std::to_string(line_no), what); };
+  auto next = [&]() -> std::istringstream {
+    if (!std::getline(is, line)) fail("unexpected end of file");
+    ++line_no;
+    return std::istringstream(line);
+  };
+  auto real = [&](std::istringstream& ls) {
+    std::string tok;
+    ls >> tok;
+    char* end = nullptr;
+    const double v = std::strtod(tok.c_str(), &end);
+    if (tok.empty() || *end != '\0') fail("expected a number, got '" + tok + "'");
+    return v;
+  };
+  auto integer = [&](std::istringstream& ls) {
+    long long v = 0;
+    if (!(ls >> v)) fail("expected an integer");
+    return v;
+  };
+  auto polygon = [&](std::istringstream& ls) {
+    const long long k = integer(ls);
+    if (k < 0 || k > 100000) fail("bad vertex count");
+    Polygon2 p;
+    for (long long i = 0; i < k; ++i) {
+      const double x = real(ls), y = real(ls);
+      p.emplace_back(x, y);
+    }
+    return p;
+  };
+  auto expect = [&](std::istringstream& ls, const char* word) {
+    std::string w;
+    ls >> w;
+    if (w != word) fail(std::string("expected '") + word + "', got '" + w + "'");
+  };
+  {
+    auto ls = next();
+    std::string magic;
+    int version = 0;
+    ls >> magic >> version;
+    if (magic != "trolleybot-hybrid-map" || version != 1) fail("not a trolleybot hybrid map (version 1)");
+  }
+  OccupancyLayers::State s;
+  {
+    auto ls = next();
+    expect(ls, "grid");
+    s.origin = {real(ls), real(ls)};
+    s.width = static_cast<int>(integer(ls));
+    s.height = static_cast<int>(integer(ls));
+    s.scans = static_cast<int>(integer(ls));
+    if (s.width < 0 || s.height < 0 || static_cast<int64_t>(s.width) * s.height > 400000000) fail("bad grid size");
+  }
+  {
+    auto ls = next();
+    expect(ls, "labels");
+    m.label_origin = {real(ls), real(ls)};
+    m.label_width = static_cast<int>(integer(ls));
+    m.label_height = static_cast<int>(integer(ls));
+    if (m.label_width < 0 || m.label_height < 0 || static_cast<int64_t>(m.label_width) * m.label_height > 400000000)
+      fail("bad label grid size");
+  }
+  int next_proposal = 0;
+  {
+    auto ls = next();
+    expect(ls, "counters");
+    mapper.map_.scans = static_cast<int>(integer(ls));
+    mapper.map_.layout_updates = static_cast<int>(integer(ls));
+    mapper.map_.stamp = real(ls);
+    m.next_room_id = static_cast<int>(integer(ls));
+    m.since_layout = static_cast<int>(integer(ls));
+    mapper.warnings_ = static_cast<int>(integer(ls));
+    next_proposal = static_cast<int>(integer(ls));
+  }
+  {
+    auto ls = next();
+    expect(ls, "frozen");
+    const long long k = integer(ls);
+    for (long long i = 0; i < k; ++i) m.frozen.insert(static_cast<int>(integer(ls)));
+  }
+  {
+    auto ls = next();
+    expect(ls, "previous");
+    const long long k = integer(ls);
+    for (long long i = 0; i < k; ++i) {
+      const int id = static_cast<int>(integer(ls));
+      m.previous_cells[id] = static_cast<int>(integer(ls));
+    }
+  }
+  std::vector<TrackedProposal> tracks;
+  for (;;) {
+    auto ls = next();
+    std::string kind;
+    ls >> kind;
+    if (kind == "end") break;
+    if (kind == "room") {
+      MapRoom r;
+      r.id = static_cast<int>(integer(ls));
+      r.corridor = integer(ls) != 0;
+      r.neighbours = static_cast<int>(integer(ls));
+      r.cells = static_cast<int>(integer(ls));
+      r.centroid = {real(ls), real(ls)};
+      r.complete = integer(ls) != 0;
+      mapper.map_.rooms.push_back(r);
+    } else if (kind == "proposal") {
+      TrackedProposal t;
+      t.id = static_cast<int>(integer(ls));
+      const long long st = integer(ls);
+      if (st < 0 || st > 3) fail("bad proposal state");
+      t.state = static_cast<ProposalState>(st);
+      t.centroid = {real(ls), real(ls)};
+      t.sightings = static_cast<int>(integer(ls));
+      t.first_seen = real(ls);
+      t.last_seen = real(ls);
+      ShapeFeatures& f = t.last;
+      f.points = static_cast<int>(integer(ls));
+      f.area = real(ls);
+      f.volume = real(ls);
+      f.i1 = real(ls);
+      f.i2 = real(ls);
+      f.centroid = {real(ls), real(ls), real(ls)};
+      f.footprint = polygon(ls);
+      tracks.push_back(std::move(t));
+    } else if (kind == "obstacle") {
+      mapper.map_.obstacles.push_back(polygon(ls));
+    } else {
+      fail("unknown record '" + kind + "'");
+    }
+  }
+  m.tracker.restore(std::move(tracks), next_proposal);
+  const std::string bin = (fs::path(dir) / "layers.bin").string();
+  std::ifstream bs(bin, std::ios::binary);
+  if (!bs) throw InputError(bin, "cannot open");
+  const uint64_t cells = static_cast<uint64_t>(s.width) * s.height;
+  if (!readBlob(bs, &s.band, cells) || !readBlob(bs, &s.walls, cells) || !readBlob(bs, &s.seen, cells) ||
+      !readBlob(bs, &m.labels, static_cast<uint64_t>(m.label_width) * m.label_height))
+    throw InputError(bin, "truncated or does not match hybrid_map.txt's grid");
+  if (!m.layers.restore(std::move(s))) throw InputError(bin, "layer sizes do not match");
+  std::vector<MapRoom> rooms = mapper.map_.rooms;
+  mapper.refreshMap();
+  mapper.map_.rooms = rooms;
+  mapper.computeFrontiers();
+  return mapper;
+}
+
+}  // namespace trolleybot::world_model

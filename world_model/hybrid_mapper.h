@@ -1,0 +1,145 @@
+#pragma once
+/// The hybrid map (paper Sec. III; DESIGN.md stages 1-5) and the mapper that
+/// keeps it: every scan is masked (the robot's own body and the trolley it
+/// holds), segmented (CloudSegmenter), inserted into the 2D occupancy layers
+/// (OccupancyLayers) and clustered into object proposals and obstacles
+/// (ObjectProposalExtractor); proposals outside the camera's frustum are
+/// tracked (ProposalTracker; those inside are left to the camera, as in the
+/// paper). Every `layout_every`-th scan the room layout (segmentRooms on the
+/// walls-only layer, ids kept from update to update) and the frontiers are
+/// recomputed. Deterministic: the map is a function of the scans in order and
+/// of the calls that judge, remove or clear.
+///
+/// Room ids and stability: each new segment takes the id of the previous
+/// room it overlaps most (largest overlaps first, one segment per id; an
+/// overlap must cover a third of the smaller of the two); the others get new
+/// ids. A room with no frontier in it whose area changed by less than
+/// `complete_area_change` is complete: from then on its cells and id are
+/// frozen, and a later segmentation only adds new rooms around it.
+///
+/// Frontiers: free cells of the band layer 4-adjacent to unknown space that
+/// can hold a disc of `min_unknown_width` (a morphological opening of the
+/// unknown cells; outside the grid counts as unknown), with no occupied
+/// 8-neighbour, grouped 8-connected, pieces shorter than `min_length`
+/// dropped and longer than `split_length` split; each has its target cell
+/// and the id of the room it lies in. An unknown pocket that the opening
+/// keeps but that is enclosed by known cells gives frontiers only when it
+/// holds at least `min_pocket_area` (the part of a room seen only through
+/// its door does; the shadow behind a cabinet does not).
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/geometry.h"
+#include "common/occupancy_grid.h"
+#include "common/robot_model.h"
+#include "common/scan.h"
+#include "world_model/object_proposals.h"
+#include "world_model/options.h"
+
+namespace trolleybot::world_model {
+
+struct MapRoom {
+  int id = 0;
+  bool corridor = false;  ///< the paper's rule (more than corridor_min_neighbours neighbours)
+  int neighbours = 0;     ///< rooms it touches
+  int cells = 0;          ///< its free cells in the layout
+  Vec2 centroid{0, 0};    ///< of its cells
+  bool complete = false;  ///< frozen: no frontier in it, area stable
+};
+
+struct Frontier {
+  Vec2 target{0, 0};        ///< a frontier cell near the piece's middle
+  std::vector<Vec2> cells;  ///< cell centres
+  int room = 0;             ///< id of the room at the target (0: none)
+  double length() const;    ///< [m] about cells x resolution
+};
+
+struct HybridMap {
+  OccupancyGrid2D band;                    ///< walls and obstacles in the robot's height band (planning)
+  OccupancyGrid2D walls;                   ///< walls only (layout); same geometry as `band`
+  std::vector<int32_t> room_label;         ///< per cell of `walls`: room id, 0 none (as of the last layout update)
+  std::vector<MapRoom> rooms;              ///< by ascending id
+  std::vector<TrackedProposal> proposals;  ///< every track with its state
+  std::vector<Polygon2> obstacles;         ///< this scan's non-proposal P_non_arch footprints (map frame)
+  std::vector<Frontier> frontiers;
+  int scans = 0;
+  int layout_updates = 0;
+  int version = 0;     ///< changes whenever the grids change (every scan, clearArea)
+  double stamp = 0.0;  ///< [s] of the last scan
+
+  /// The room id at p (0 when none or outside).
+  int roomAt(const Vec2& p) const;
+  const MapRoom* room(int id) const;
+};
+
+struct MapperStageTimes {
+  double mask_ms = 0, segmentation_ms = 0, occupancy_ms = 0, objects_ms = 0, layout_ms = 0, frontiers_ms = 0,
+         total_ms = 0;
+  int env_points = 0;
+  int polygons = 0;       ///< P_non_arch polygons (proposals + obstacles) of the scan
+  int masked_points = 0;  ///< returns of the robot and its load removed
+  bool layout_ran = false;
+};
+
+class HybridMapper {
+ public:
+  /// Throws InputError for invalid options.
+  HybridMapper(const WorldModelOptions& options, const RobotModel& robot);
+  ~HybridMapper();
+  HybridMapper(HybridMapper&&) noexcept;
+  HybridMapper& operator=(HybridMapper&&) noexcept;
+
+  /// One scan. `holding` says whether the gripper holds a trolley (its
+  /// returns are masked and the camera, blocked, judges nothing: no
+  /// proposal is left to it). A scan whose pose is not finite or that is
+  /// empty changes nothing but the warning count. Never throws for bad data.
+  const HybridMap& update(const Scan& scan, bool holding = false);
+  /// Recomputes the room layout and frontiers now (also done every
+  /// layout_every-th scan).
+  void updateLayout();
+  const HybridMap& map() const { return map_; }
+  const MapperStageTimes& lastTimes() const { return times_; }
+
+  /// The camera's verdict on proposal `id` (ProposalTracker::judge), or a
+  /// first look that saw nothing (inspected).
+  bool judgeProposal(int id, ProposalState state);
+  /// A collected trolley leaves the map.
+  bool removeProposal(int id);
+  /// Marks the cells inside `area` free in both layers (the place a grasped
+  /// trolley stood: it moves with the robot now).
+  void clearArea(const Polygon2& area);
+
+  /// Saves to / loads from a directory (hybrid_map.txt + layers); a loaded
+  /// mapper gives the same map and continues identically. Throws
+  /// InputError naming the file and line for a malformed save.
+  void save(const std::string& dir) const;
+  static HybridMapper load(const std::string& dir, const WorldModelOptions& options, const RobotModel& robot);
+
+  int warnings() const { return warnings_; }
+  const WorldModelOptions& options() const { return options_; }
+
+ private:
+  struct Impl;
+  void refreshMap();
+  void computeFrontiers();
+  WorldModelOptions options_;
+  RobotModel robot_;
+  std::unique_ptr<Impl> impl_;
+  HybridMap map_;
+  MapperStageTimes times_;
+  int warnings_ = 0;
+};
+
+/// Masks (range 0, point NaN) every return of `scan` inside the robot's
+/// footprint, or the held load's when `holding`, grown by `margin` and
+/// below the top of the body / load. Returns how many were masked.
+int maskSelf(Scan* scan, const RobotModel& robot, bool holding, double margin);
+
+/// The camera's field of view (range and horizontal angle) from the camera
+/// at the gripper point of `base`.
+bool inCameraView(const RobotModel& robot, const Pose2& base, const Vec2& p);
+
+}  // namespace trolleybot::world_model
