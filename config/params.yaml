@@ -65,6 +65,7 @@ world_model:
     resolution: 0.1            # [m] voxel and cell size
     band: [0.1, 1.2]           # [m] occupied voxels in this height band block the robot
     max_range: 10.0            # [m] beams are cut here
+    near_range: 4.0            # [m] cells seen within this are seen near (object search)
   rooms:                       # room segmentation (Sec. III-B; docs/rooms.md)
     max_furniture_area: 4.0    # [m²] obstacle islands up to this are furniture (ignored for the partition)
     max_furniture_extent: 3.0  # [m] ... and no longer than this
@@ -78,6 +79,7 @@ world_model:
     split_length: 2.0          # [m] longer pieces are split (one exploration target each)
     min_unknown_width: 0.6     # [m] narrower unknown pockets (shadows of pillars and furniture) are no frontier
     min_pocket_area: 1.0       # [m²] an enclosed unknown pocket smaller than this gives no frontier
+    near_only: true            # free space seen only from beyond occupancy.near_range is still to be explored (object search)
   mapper:                      # the hybrid mapper
     layout_every: 10           # the room layout and frontiers run every N-th scan
     self_mask_margin: 0.15     # [m] returns this near the robot's body or its load are masked out
@@ -95,6 +97,8 @@ skills:
     blacklist_radius: 1.0      # [m] targets this near one that failed are not selected again
     replan_period: 1.0         # [s] the path is checked against the map this often
     max_replans: 4             # per navigation, before it fails
+    max_deferrals: 2           # an approach failing on unseen space puts the trolley off this often, then gives up
+    defer_time: 60.0           # [s] for this long
     stall_time: 5.0            # [s] no progress this long while driving: re-plan (a straight move fails)
     tsp_iterations: 300        # TSP-PC kicks per selection (no clock)
     max_frontier_targets: 60   # the nearest frontier pieces enter the TSP

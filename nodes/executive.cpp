@@ -111,7 +111,10 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
     for (const auto& k : ctx_.trolleys.trolleys())
       if (k.sightings == 1 && k.last_seen == ctx_.now && k.proposal < 0)
         ctx_.log("trolley " + std::to_string(k.id) + " seen by the camera");
-    ctx_.trolleys_in_view = obs.in_view;
+    ctx_.trolleys_in_view.clear();
+    for (int id : obs.in_view)  // a trolley put off until later does not interrupt the mission
+      if (const skills::KnownTrolley* k = ctx_.trolleys.find(id); k && ctx_.now >= k->retry_after)
+        ctx_.trolleys_in_view.push_back(id);
     // Deciding.
     if (ctx_.now + 1e-9 >= next_tick) {
       next_tick += 1.0 / options_.tick_rate;

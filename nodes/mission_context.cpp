@@ -36,6 +36,13 @@ int MissionContext::pendingProposals() const {
   return n;
 }
 
+int MissionContext::recordFailure(const Vec2& p) {
+  for (auto& [at, n] : failures)
+    if ((at - p).norm() < skills.mission.blacklist_radius) return ++n;
+  failures.push_back({p, 1});
+  return 1;
+}
+
 void MissionContext::log(const std::string& what) { events.push_back({now, what}); }
 
 Polygon2 MissionContext::trolleyFootprint(const Pose2& pose, double margin) const {

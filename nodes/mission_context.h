@@ -53,8 +53,9 @@ class MissionContext {
   std::vector<int> trolleys_in_view;  ///< confirmed trolleys the camera sees now (state kSeen)
 
   // Kept by the nodes.
-  int held_trolley = -1;                 ///< the trolley in the gripper
-  std::vector<Vec2> blacklist;           ///< targets that failed
+  int held_trolley = -1;                       ///< the trolley in the gripper
+  std::vector<Vec2> blacklist;                 ///< targets that failed
+  std::vector<std::pair<Vec2, int>> failures;  ///< places where navigation failed, and how often
   std::map<int, int> proposal_failures;  ///< per proposal: navigations to it that failed, selections that dropped it
   std::map<int, int> trolley_failures;   ///< per trolley: selections that found no path to it
   std::vector<Polygon2> safety_ignore;   ///< returns inside these do not stop the robot (the trolley approached)
@@ -69,6 +70,8 @@ class MissionContext {
   int openFrontiers() const;
   int pendingProposals() const;
   void log(const std::string& what);
+  /// Counts a failure at p (failures within blacklist_radius are one place); returns the count there.
+  int recordFailure(const Vec2& p);
   /// The footprint of a trolley at `pose` (centre, heading), grown by `margin`.
   Polygon2 trolleyFootprint(const Pose2& pose, double margin) const;
 };

@@ -56,6 +56,7 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
     MissionContext& c = ctx(*this);
     skills::SelectionInput in;
     in.robot = c.state.pose;
+    in.now = c.now;
     in.map = &c.mapper.map();
     in.trolleys = &c.trolleys.trolleys();
     in.trolleys_in_view = c.trolleys_in_view;
@@ -64,7 +65,17 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
     in.frontiers = kinds.find("frontier") != std::string::npos;
     in.proposals = kinds.find("proposal") != std::string::npos;
     in.trolleys_wanted = kinds.find("trolley") != std::string::npos;
-    const Target t = c.selector.select(in, c.navigator);
+    Target t = c.selector.select(in, c.navigator);
+    if (t.kind == TargetKind::kNone) {
+      // Nothing else left: the trolleys put off are due now.
+      bool deferred = false;
+      for (const KnownTrolley& k : c.trolleys.trolleys())
+        if (k.state == KnownTrolley::State::kSeen && k.retry_after > c.now) {
+          c.trolleys.find(k.id)->retry_after = c.now;
+          deferred = true;
+        }
+      if (deferred) t = c.selector.select(in, c.navigator);
+    }
     const skills::SelectionStats& st = c.selector.lastStats();
     c.selection_ms.push_back(st.ms);
     // Targets the robot cannot get to: a proposal or trolley dropped three
@@ -206,6 +217,7 @@ class NavigateTo : public Driving {
   static PortsList providedPorts() { return {InputPort<Target>("target", "{target}", "where to go")}; }
   NodeStatus onStart() override {
     target_ = targetInput(*this);
+    regoaled_ = false;
     if (explored()) return NodeStatus::SUCCESS;
     if (!drive(target_.goal, ctx(*this).holding())) return fail(why_);
     return NodeStatus::RUNNING;
@@ -228,11 +240,22 @@ class NavigateTo : public Driving {
         }
         return NodeStatus::SUCCESS;
       case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
-      default: return fail(c.navigator.reason());
+      default:
+        // The goal pose itself became blocked (the map filled in around
+        // it): once, a new one near the same target point.
+        if (c.navigator.lastPlanStatus() == skills::PlanResult::Status::kGoalBlocked && !regoaled_ &&
+            target_.kind == TargetKind::kFrontier) {
+          regoaled_ = true;
+          if (const auto g = c.navigator.freePoseNear(c.mapper.map(), target_.point, 0.6,
+                                                      c.skills.mission.goal_search_radius, c.holding()))
+            if (drive(*g, c.holding())) return NodeStatus::RUNNING;
+        }
+        return fail(c.navigator.reason());
     }
   }
 
  private:
+  bool regoaled_ = false;
   bool explored() const {
     const MissionContext& c = ctx(*this);
     return target_.kind == TargetKind::kFrontier &&
@@ -241,8 +264,15 @@ class NavigateTo : public Driving {
   NodeStatus fail(const std::string& why) {
     MissionContext& c = ctx(*this);
     started_ = false;
-    c.blacklist.push_back(target_.point);
-    c.log("navigation to " + describe(target_) + " failed: " + why);
+    // A target is given up after its second failure (the next selection
+    // finds it a new goal pose); a robot that cannot leave where it stands
+    // is no fault of the target.
+    if (!c.navigator.lastPlanTrapped() && c.recordFailure(target_.point) >= 2) {
+      c.blacklist.push_back(target_.point);
+      c.log("navigation to " + describe(target_) + " failed again, not selected again: " + why);
+    } else {
+      c.log("navigation to " + describe(target_) + " failed: " + why);
+    }
     return NodeStatus::FAILURE;
   }
   Target target_;
@@ -324,17 +354,22 @@ class ApproachTrolley : public Driving {
     const KnownTrolley* k = trolley();
     if (!k) return fail("the target is no known trolley");
     final_ = false;
+    looking_ = false;
+    looked_ = false;
     const Pose2 pre = c.selector.preGraspPose(k->pose);
     // Near and lined up already (a retry): straight to the handle.
     if (lined_up(pre)) return startFinal();
-    if (!drive(pre, false)) return fail(why_);
-    return NodeStatus::RUNNING;
+    return startCoarse();
   }
   NodeStatus onRunning() override {
     MissionContext& c = ctx(*this);
     switch (navStatus()) {
       case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
       case Navigator::Status::kReached:
+        if (looking_) {  // seen the space behind the trolley: now to the pre-grasp pose
+          looking_ = false;
+          return startCoarse();
+        }
         if (!final_) return startFinal();
         started_ = false;
         c.safety_ignore.clear();
@@ -352,6 +387,42 @@ class ApproachTrolley : public Driving {
 
  private:
   KnownTrolley* trolley() { return ctx(*this).trolleys.find(target_.id); }
+  /// To the pre-grasp pose — nearer the handle when a wall or furniture is
+  /// in the way behind the trolley; when the space there is not known yet
+  /// (the trolley hides it), first to a free pose that looks at it.
+  NodeStatus startCoarse() {
+    MissionContext& c = ctx(*this);
+    const KnownTrolley* k = trolley();
+    if (!k) return fail("the target is no known trolley");
+    const Pose2 grasp = c.selector.graspPose(k->pose);
+    std::string why = "no room behind the trolley for the pre-grasp pose";
+    // Farther first, on the handle's line first; then up to 8 cm beside it
+    // (the final approach steers back onto the line, the gripper takes
+    // 15 cm); then with half the margin.
+    const double margin = c.skills.planning.clearance_margin;
+    for (double need : {margin, 0.5 * margin})
+      for (double f : {1.0, 0.7, 0.4})
+        for (double side : {0.0, 0.08, -0.08}) {
+          const double d = f * c.skills.mission.pre_grasp_distance;
+          const double cy = std::cos(grasp.yaw), sy = std::sin(grasp.yaw);
+          const Pose2 p{grasp.x - d * cy - side * sy, grasp.y - d * sy + side * cy, grasp.yaw};
+          if (c.navigator.clearance(c.mapper.map(), p, false) < need) continue;
+          if (drive(p, false)) return NodeStatus::RUNNING;
+          why = why_;
+        }
+    if (!looked_) {
+      looked_ = true;
+      const Pose2 pre = c.selector.preGraspPose(k->pose);
+      if (const std::optional<Pose2> look = c.navigator.freePoseNear(c.mapper.map(), pre.position(), 0.8, 3.0, false)) {
+        if (drive(*look, false)) {
+          looking_ = true;
+          c.log("approach to " + describe(target_) + ": looking at the space behind it first");
+          return NodeStatus::RUNNING;
+        }
+      }
+    }
+    return fail(why);
+  }
   bool lined_up(const Pose2& pre) {
     const MissionContext& c = ctx(*this);
     const Pose2& r = c.state.pose;
@@ -395,6 +466,7 @@ class ApproachTrolley : public Driving {
   }
   Target target_;
   bool final_ = false;
+  bool looking_ = false, looked_ = false;
 };
 
 class ReturnToDock : public Driving {
@@ -539,6 +611,15 @@ class MarkTrolleyFailed : public bt::SyncActionNode, WithContext {
     }
     KnownTrolley* k = c.trolleys.find(id);
     if (k) {
+      // The first time an approach fails on space not yet seen, put the
+      // trolley off: exploring on may show a way to its handle.
+      if (k->deferrals < c.skills.mission.max_deferrals && k->reason.find("no room behind") != std::string::npos) {
+        ++k->deferrals;
+        k->retry_after = c.now + c.skills.mission.defer_time;
+        c.log("trolley " + std::to_string(id) + " put off for " + std::to_string(c.skills.mission.defer_time) +
+              " s: " + k->reason);
+        return NodeStatus::SUCCESS;
+      }
       c.trolleys.setState(id, KnownTrolley::State::kFailed, c.now, k->reason.empty() ? "given up" : k->reason);
       c.log("gave up on trolley " + std::to_string(id) + ": " + k->reason);
     }

@@ -63,6 +63,19 @@ bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
     planner = plannerFor(map, goal_, 0.0);
     r = planner->plan(from, goal_.pose);
   }
+  if (r.status == PlanResult::Status::kStartBlocked) {
+    // Touching it in the map (a return at the footprint's edge, the covering
+    // circles' bulge): the cells within 10 cm of where the robot stands are
+    // taken as free — it stands there, so they are.
+    NavigationGoal g = goal_;
+    const VehicleGeometry v = vehicleGeometryOf(robot_, goal_.holding);
+    g.passable.push_back(transformPolygon(from, rectanglePolygon({-v.rear_overhang - 0.1, -v.width / 2 - 0.1},
+                                                                 {v.front_overhang + 0.1, v.width / 2 + 0.1})));
+    planner = plannerFor(map, g, 0.0);
+    r = planner->plan(from, goal_.pose);
+  }
+  last_plan_status_ = r.status;
+  last_plan_expansions_ = r.expansions;
   plan_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   if (!r.found()) {
     reason_ = std::string("no path (") + toString(r.status) + "): " + r.reason;

@@ -55,6 +55,14 @@ class Navigator {
   const std::string& reason() const { return reason_; }
   const std::vector<PathPose>& path() const { return path_; }
   int replans() const { return replans_; }
+  /// The status of the last search (kStartBlocked: the robot stands too near something to leave).
+  PlanResult::Status lastPlanStatus() const { return last_plan_status_; }
+  /// The last search could not leave the start: blocked there, or boxed in
+  /// (no path after a handful of expansions). No fault of the goal.
+  bool lastPlanTrapped() const {
+    return last_plan_status_ == PlanResult::Status::kStartBlocked ||
+           (last_plan_status_ == PlanResult::Status::kNoPath && last_plan_expansions_ < 100);
+  }
   const NavigationGoal& goal() const { return goal_; }
   /// Wall-clock milliseconds of each plan (statistics only; nothing depends on it).
   const std::vector<double>& planningTimes() const { return plan_ms_; }
@@ -82,6 +90,8 @@ class Navigator {
   Status status_ = Status::kIdle;
   std::string reason_;
   int replans_ = 0;
+  PlanResult::Status last_plan_status_ = PlanResult::Status::kFound;
+  int64_t last_plan_expansions_ = 0;
   double next_check_ = 0.0;
   bool planned_ = false;
   Vec2 stall_from_{0, 0};

@@ -26,9 +26,11 @@ struct MissionOptions {
   double blacklist_radius = 1.0;         ///< [m] targets this near one that failed are not selected again
   double replan_period = 1.0;            ///< [s] the path is checked against the map this often
   int max_replans = 4;                   ///< per navigation, before it fails
-  double stall_time = 5.0;               ///< [s] no progress this long while driving: re-plan (a straight move fails)
-  int tsp_iterations = 300;              ///< kicks of the TSP-PC local search per selection (no clock)
-  int max_frontier_targets = 60;         ///< the nearest frontier pieces (straight line) enter the TSP
+  int max_deferrals = 2;     ///< an approach failing on unseen space puts the trolley off this often, then gives up
+  double defer_time = 60.0;  ///< [s] for this long
+  double stall_time = 5.0;   ///< [s] no progress this long while driving: re-plan (a straight move fails)
+  int tsp_iterations = 300;  ///< kicks of the TSP-PC local search per selection (no clock)
+  int max_frontier_targets = 60;    ///< the nearest frontier pieces (straight line) enter the TSP
   double safety_margin = 0.03;      ///< [m] the safety check stops a command bringing the footprint this near a return
   double goal_search_radius = 2.0;  ///< [m] around a frontier point, where a goal pose is looked for
   double approach_position_tolerance = 0.06;  ///< [m] the final approach ends this near the grasp pose

@@ -57,7 +57,7 @@ Target TargetSelector::select(const SelectionInput& in, const Navigator& geometr
   if (in.trolleys && in.trolleys_wanted && !in.trolleys_in_view.empty()) {
     const KnownTrolley* best = nullptr;
     for (const KnownTrolley& k : *in.trolleys) {
-      if (k.state != KnownTrolley::State::kSeen) continue;
+      if (k.state != KnownTrolley::State::kSeen || in.now < k.retry_after) continue;
       if (std::find(in.trolleys_in_view.begin(), in.trolleys_in_view.end(), k.id) == in.trolleys_in_view.end())
         continue;
       if (!best ||
@@ -134,7 +134,7 @@ Target TargetSelector::select(const SelectionInput& in, const Navigator& geometr
   }
   if (in.trolleys && in.trolleys_wanted)
     for (const KnownTrolley& k : *in.trolleys) {
-      if (k.state != KnownTrolley::State::kSeen) continue;
+      if (k.state != KnownTrolley::State::kSeen || in.now < k.retry_after) continue;
       Candidate c;
       c.target.kind = TargetKind::kTrolley;
       c.target.point = k.pose.position();

@@ -31,6 +31,7 @@ namespace trolleybot::skills {
 
 struct SelectionInput {
   Pose2 robot;
+  double now = 0.0;  ///< [s] trolleys put off until later are skipped before their time
   const world_model::HybridMap* map = nullptr;
   const std::vector<KnownTrolley>* trolleys = nullptr;
   std::vector<int> trolleys_in_view;                                ///< ids the camera sees now

@@ -15,7 +15,7 @@ endfunction()
 
 # The layering test reads every target's direct links from this file.
 set(_graph "")
-foreach(t trolleybot_common trolleybot_bt trolleybot_world_model trolleybot_skills trolleybot_hw trolleybot_sim trolleybot_eval trolleybot_app)
+foreach(t trolleybot_common trolleybot_bt trolleybot_world_model trolleybot_skills trolleybot_hw trolleybot_sim trolleybot_eval trolleybot_nodes trolleybot_app)
   if(TARGET ${t})
     get_target_property(_type ${t} TYPE)
     if(_type STREQUAL "INTERFACE_LIBRARY")
@@ -84,5 +84,11 @@ trolleybot_test(world_model_test
     world_model/segmentation_stages_test.cpp
     world_model/room_segmentation_test.cpp
     world_model/occupancy_layers_test.cpp
+    world_model/hybrid_mapper_test.cpp
   LIBS trolleybot_eval trolleybot_world_model ${OpenCV_LIBS})
 target_include_directories(world_model_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# The mission: nodes, trees and the executive on the simulator.
+trolleybot_test(mission_test
+  SOURCES nodes/mission_test.cpp skills/mission_skills_test.cpp
+  LIBS trolleybot_nodes trolleybot_sim)

@@ -66,6 +66,8 @@ const std::map<std::string, std::set<std::string>>& allowedLinks() {
       {"trolleybot_sim", {"trolleybot_hw", "trolleybot_common"}},
       {"trolleybot_eval",
        {"trolleybot_world_model", "trolleybot_skills", "trolleybot_sim", "trolleybot_hw", "trolleybot_common"}},
+      {"trolleybot_nodes",
+       {"trolleybot_skills", "trolleybot_world_model", "trolleybot_bt", "trolleybot_hw", "trolleybot_common"}},
   };
   return m;
 }

@@ -104,6 +104,7 @@ struct HybridMapper::Impl {
   std::set<int> frozen;
   int next_room_id = 1;
   int since_layout = 0;
+  Vec2 last_base{0, 0};  ///< the robot's rear axle at the last scan (frontiers: the free space it is in)
 };
 
 HybridMapper::HybridMapper(const WorldModelOptions& options, const RobotModel& robot)
@@ -141,6 +142,7 @@ const HybridMap& HybridMapper::update(const Scan& input, bool holding) {
   // The robot stands where it is: its own cells are free.
   const Pose2 base = scan.sensor_pose.compose({-robot_.lidar.x, 0.0, 0.0});
   impl_->layers.clearArea(transformPolygon(base, robot_.base.footprint()));
+  impl_->last_base = base.position();
   times_.occupancy_ms = msSince(t);
 
   t = std::chrono::steady_clock::now();
@@ -226,12 +228,6 @@ void HybridMapper::updateLayout() {
   }
   const int min_cells = static_cast<int>(std::ceil(options_.rooms.min_room_area / (g.resolution * g.resolution)));
   std::vector<int> id_of(seg.rooms + 1, 0);
-  // Small leftovers of a segment that lies mostly in a frozen room join it.
-  for (const auto& [key, count] : overlap) {
-    const auto [s, old] = key;
-    if (old >= 0 || seg_cells[s] >= min_cells) continue;
-    if (id_of[s] == 0 || count > overlap[{s, -id_of[s]}]) id_of[s] = -old;
-  }
   struct Match {
     int count, segment, old;
   };
@@ -319,11 +315,17 @@ void HybridMapper::computeFrontiers() {
   const double res = g.resolution;
   const int k = std::max(1, static_cast<int>(std::lround(options_.frontiers.min_unknown_width / res)));
   const int pad = k + 1;
-  // Unknown cells, the outside of the grid counted unknown.
+  // Unknown cells, the outside of the grid counted unknown — and for an
+  // object search (near_only) free cells seen only from far.
+  const std::vector<uint8_t>& near = impl_->layers.nearSeen();
+  const bool near_only = options_.frontiers.near_only && near.size() == g.cells.size();
+  auto unexplored = [&](size_t i) {
+    return g.cells[i] == Cell::kUnknown || (near_only && g.cells[i] == Cell::kFree && !near[i]);
+  };
   cv::Mat unknown(g.height + 2 * pad, g.width + 2 * pad, CV_8U, cv::Scalar(255));
   for (int y = 0; y < g.height; ++y)
     for (int x = 0; x < g.width; ++x)
-      unknown.at<uint8_t>(y + pad, x + pad) = g.cells[static_cast<size_t>(y) * g.width + x] == Cell::kUnknown ? 255 : 0;
+      unknown.at<uint8_t>(y + pad, x + pad) = unexplored(static_cast<size_t>(y) * g.width + x) ? 255 : 0;
   cv::Mat opened = unknown.clone();  // not a view: `unknown` is read below
   if (k > 1) {
     const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, {k, k});
@@ -361,10 +363,37 @@ void HybridMapper::computeFrontiers() {
     return x < 0 || y < 0 || x >= g.width || y >= g.height ? Cell::kUnknown
                                                            : g.cells[static_cast<size_t>(y) * g.width + x];
   };
+  // Only the free space connected to the robot (4-neighbours): a ray that
+  // leaked through a gap in a wall leaves free cells outside that no robot
+  // can reach, and no frontier.
+  std::vector<uint8_t> reach(g.cells.size(), 0);
+  {
+    int rx = 0, ry = 0;
+    std::vector<int> stack;
+    if (g.cellOf(impl_->last_base, &rx, &ry) && cell(rx, ry) == Cell::kFree) {
+      stack.push_back(ry * g.width + rx);
+      reach[stack.back()] = 1;
+    }
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      const int x = i % g.width, y = i / g.width;
+      for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+        const int nx = x + dx, ny = y + dy;
+        if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
+        const int j = ny * g.width + nx;
+        if (!reach[j] && g.cells[j] == Cell::kFree) {
+          reach[j] = 1;
+          stack.push_back(j);
+        }
+      }
+    }
+  }
   std::vector<uint8_t> mark(g.cells.size(), 0);
   for (int y = 0; y < g.height; ++y)
     for (int x = 0; x < g.width; ++x) {
-      if (cell(x, y) != Cell::kFree) continue;
+      const size_t i = static_cast<size_t>(y) * g.width + x;
+      if (cell(x, y) != Cell::kFree || !reach[i] || unexplored(i)) continue;
       bool near_occupied = false;
       for (int dy = -1; dy <= 1 && !near_occupied; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
@@ -482,6 +511,7 @@ void HybridMapper::save(const std::string& dir) const {
     writeBlob(os, s.band);
     writeBlob(os, s.walls);
     writeBlob(os, s.seen);
+    writeBlob(os, s.near);
     writeBlob(os, m.labels);
   }
   std::ofstream os(fs::path(dir) / "hybrid_map.txt");
@@ -492,7 +522,8 @@ void HybridMapper::save(const std::string& dir) const {
   os << "labels " << hex(m.label_origin.x()) << ' ' << hex(m.label_origin.y()) << ' ' << m.label_width << ' '
      << m.label_height << '\n';
   os << "counters " << map_.scans << ' ' << map_.layout_updates << ' ' << hex(map_.stamp) << ' ' << m.next_room_id
-     << ' ' << m.since_layout << ' ' << warnings_ << ' ' << m.tracker.nextId() << '\n';
+     << ' ' << m.since_layout << ' ' << warnings_ << ' ' << m.tracker.nextId() << ' ' << hex(m.last_base.x()) << ' '
+     << hex(m.last_base.y()) << '\n';
   os << "frozen " << m.frozen.size();
   for (int id : m.frozen) os << ' ' << id;
   os << '\n';
@@ -509,6 +540,11 @@ void HybridMapper::save(const std::string& dir) const {
        << f.points << ' ' << hex(f.area) << ' ' << hex(f.volume) << ' ' << hex(f.i1) << ' ' << hex(f.i2) << ' '
        << hex(f.centroid.x()) << ' ' << hex(f.centroid.y()) << ' ' << hex(f.centroid.z()) << ' ';
     writePolygon(os, f.footprint);
+    os << '\n';
+  }
+  for (const Frontier& f : map_.frontiers) {
+    os << "frontier " << f.room << ' ' << hex(f.target.x()) << ' ' << hex(f.target.y()) << ' ';
+    writePolygon(os, f.cells);  // the cells as a point list
     os << '\n';
   }
   for (const Polygon2& p : map_.obstacles) {
@@ -600,6 +636,7 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
     m.since_layout = static_cast<int>(integer(ls));
     mapper.warnings_ = static_cast<int>(integer(ls));
     next_proposal = static_cast<int>(integer(ls));
+    m.last_base = {real(ls), real(ls)};
   }
   {
     auto ls = next();
@@ -617,6 +654,7 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
     }
   }
   std::vector<TrackedProposal> tracks;
+  std::vector<Frontier> frontiers;
   for (;;) {
     auto ls = next();
     std::string kind;
@@ -650,6 +688,12 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
       f.centroid = {real(ls), real(ls), real(ls)};
       f.footprint = polygon(ls);
       tracks.push_back(std::move(t));
+    } else if (kind == "frontier") {
+      Frontier f;
+      f.room = static_cast<int>(integer(ls));
+      f.target = {real(ls), real(ls)};
+      f.cells = polygon(ls);
+      frontiers.push_back(std::move(f));
     } else if (kind == "obstacle") {
       mapper.map_.obstacles.push_back(polygon(ls));
     } else {
@@ -662,13 +706,13 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
   if (!bs) throw InputError(bin, "cannot open");
   const uint64_t cells = static_cast<uint64_t>(s.width) * s.height;
   if (!readBlob(bs, &s.band, cells) || !readBlob(bs, &s.walls, cells) || !readBlob(bs, &s.seen, cells) ||
-      !readBlob(bs, &m.labels, static_cast<uint64_t>(m.label_width) * m.label_height))
+      !readBlob(bs, &s.near, cells) || !readBlob(bs, &m.labels, static_cast<uint64_t>(m.label_width) * m.label_height))
     throw InputError(bin, "truncated or does not match hybrid_map.txt's grid");
   if (!m.layers.restore(std::move(s))) throw InputError(bin, "layer sizes do not match");
   std::vector<MapRoom> rooms = mapper.map_.rooms;
   mapper.refreshMap();
   mapper.map_.rooms = rooms;
-  mapper.computeFrontiers();
+  mapper.map_.frontiers = std::move(frontiers);  // as of the last layout update, like the saved mapper's
   return mapper;
 }
 

@@ -10,7 +10,7 @@ namespace trolleybot::world_model {
 namespace {
 // OctoMap's defaults: P(hit) 0.7, P(miss) 0.4, clamping 0.1192 / 0.971.
 constexpr float kHit = 0.847298f, kMiss = -0.405465f, kMin = -1.99243f, kMax = 3.50656f;
-constexpr uint8_t kFreeMark = 1, kBandHit = 2, kWallHit = 4;
+constexpr uint8_t kFreeMark = 1, kBandHit = 2, kWallHit = 4, kNear = 8;
 }  // namespace
 
 OccupancyLayers::OccupancyLayers(const OccupancyOptions& options) : options_(options) {
@@ -35,7 +35,7 @@ void OccupancyLayers::ensure(const Vec2& lo, const Vec2& hi) {
   const int w = static_cast<int>(std::ceil((new_hi.x() - o.x()) / res));
   const int h = static_cast<int>(std::ceil((new_hi.y() - o.y()) / res));
   std::vector<float> band(static_cast<size_t>(w) * h, 0.0f), walls(band.size(), 0.0f);
-  std::vector<uint8_t> seen(band.size(), 0), mark(band.size(), 0);
+  std::vector<uint8_t> seen(band.size(), 0), mark(band.size(), 0), near(band.size(), 0);
   std::vector<int32_t> stamp(band.size(), -1), end_stamp(band.size(), -1), end_index(band.size(), 0);
   const int dx = static_cast<int>(std::lround((origin_.x() - o.x()) / res));
   const int dy = static_cast<int>(std::lround((origin_.y() - o.y()) / res));
@@ -45,6 +45,7 @@ void OccupancyLayers::ensure(const Vec2& lo, const Vec2& hi) {
       band[to] = band_[from];
       walls[to] = walls_[from];
       seen[to] = seen_[from];
+      near[to] = near_[from];
     }
   origin_ = o;
   width_ = w;
@@ -52,6 +53,7 @@ void OccupancyLayers::ensure(const Vec2& lo, const Vec2& hi) {
   band_.swap(band);
   walls_.swap(walls);
   seen_.swap(seen);
+  near_.swap(near);
   stamp_.swap(stamp);
   mark_.swap(mark);
   end_stamp_.swap(end_stamp);
@@ -127,8 +129,12 @@ bool OccupancyLayers::insert(const Scan& scan, const SegmentedScan& seg) {
     const double dt_x = res * inv_x, dt_y = res * inv_y;
     // t runs over [0, 1] along the beam: past 1 (rounding at a cell
     // corner) the endpoint's cell is reached whatever x, y say.
+    const double len = dir.norm();
+    const double near_t = len > 1e-9 ? options_.near_range / len : 1e30;  // the part of the beam seen near
+    double t_prev = 0.0;
     while ((x != ex || y != ey) && std::min(t_x, t_y) <= 1.0 && x >= 0 && y >= 0 && x < width_ && y < height_) {
-      markCell(x, y, kFreeMark);
+      markCell(x, y, t_prev <= near_t ? kFreeMark | kNear : kFreeMark);
+      t_prev = std::min(t_x, t_y);
       if (t_x < t_y) {
         x += step_x;
         t_x += dt_x;
@@ -137,13 +143,14 @@ bool OccupancyLayers::insert(const Scan& scan, const SegmentedScan& seg) {
         t_y += dt_y;
       }
     }
-    markCell(ex, ey, end_hits[e] ? end_hits[e] : kFreeMark);
+    markCell(ex, ey, (end_hits[e] ? end_hits[e] : kFreeMark) | (len <= options_.near_range ? kNear : 0));
   }
   // Apply: a hit in a cell this scan wins over its misses (OctoMap's
   // discretized insertion does the same per voxel).
   for (int i : touched) {
     const uint8_t m = mark_[i];
     seen_[i] = 1;
+    if (m & kNear) near_[i] = 1;
     band_[i] = std::clamp(band_[i] + ((m & kBandHit) ? kHit : kMiss), kMin, kMax);
     walls_[i] = std::clamp(walls_[i] + ((m & kWallHit) ? kHit : kMiss), kMin, kMax);
   }
@@ -167,18 +174,20 @@ void OccupancyLayers::clearArea(const Polygon2& area) {
     for (int x = x0; x <= x1; ++x) {
       if (!pointInPolygon(area, origin_ + Vec2((x + 0.5) * res, (y + 0.5) * res))) continue;
       const size_t i = static_cast<size_t>(y) * width_ + x;
-      seen_[i] = 1;
+      seen_[i] = near_[i] = 1;
       band_[i] = walls_[i] = kMin;
     }
 }
 
 OccupancyLayers::State OccupancyLayers::state() const {
-  return {origin_, width_, height_, scans_, band_, walls_, seen_};
+  return {origin_, width_, height_, scans_, band_, walls_, seen_, near_};
 }
 
 bool OccupancyLayers::restore(State s) {
   const size_t n = static_cast<size_t>(std::max(0, s.width)) * std::max(0, s.height);
-  if (s.width < 0 || s.height < 0 || s.band.size() != n || s.walls.size() != n || s.seen.size() != n) return false;
+  if (s.width < 0 || s.height < 0 || s.band.size() != n || s.walls.size() != n || s.seen.size() != n ||
+      s.near.size() != n)
+    return false;
   origin_ = s.origin;
   width_ = s.width;
   height_ = s.height;
@@ -186,6 +195,7 @@ bool OccupancyLayers::restore(State s) {
   band_ = std::move(s.band);
   walls_ = std::move(s.walls);
   seen_ = std::move(s.seen);
+  near_ = std::move(s.near);
   stamp_.assign(n, -1);
   mark_.assign(n, 0);
   end_stamp_.assign(n, -1);

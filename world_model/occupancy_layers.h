@@ -35,6 +35,9 @@ class OccupancyLayers {
   OccupancyGrid2D band() const { return layer(band_); }
   OccupancyGrid2D walls() const { return layer(walls_); }
   int scans() const { return scans_; }
+  /// Per cell (same geometry): 1 where a beam passed or ended within
+  /// `near_range` of the sensor — seen from near enough to find a trolley.
+  const std::vector<uint8_t>& nearSeen() const { return near_; }
   /// Marks the cells whose centres lie inside `area` known and free in both
   /// layers (where a grasped trolley stood; the robot's own place).
   void clearArea(const Polygon2& area);
@@ -44,7 +47,7 @@ class OccupancyLayers {
     Vec2 origin{0.0, 0.0};
     int width = 0, height = 0, scans = 0;
     std::vector<float> band, walls;
-    std::vector<uint8_t> seen;
+    std::vector<uint8_t> seen, near;
   };
   State state() const;
   /// False (nothing changes) when the sizes do not match width x height.
@@ -60,6 +63,7 @@ class OccupancyLayers {
   int width_ = 0, height_ = 0;
   std::vector<float> band_, walls_;             ///< log-odds per cell
   std::vector<uint8_t> seen_;                   ///< touched by a beam
+  std::vector<uint8_t> near_;                   ///< touched within near_range of the sensor
   std::vector<int32_t> stamp_;                  ///< per cell: the scan that last marked it (de-duplication)
   std::vector<uint8_t> mark_;                   ///< per cell, this scan: 1 free, 2 band hit, 4 wall hit
   std::vector<int32_t> end_stamp_, end_index_;  ///< per cell: the scan whose endpoint it is, and which

@@ -63,7 +63,9 @@ const OptionTable<OccupancyOptions>& occupancyOptionTable() {
                             .number("resolution", &O::resolution, 0.01, 1.0, "m", "voxel and cell size")
                             .interval("band", &O::band_low, &O::band_high, 0.0, 10.0, "m",
                                       "occupied voxels in this height band block the robot")
-                            .number("max_range", &O::max_range, 0.1, 200.0, "m", "beams are cut here");
+                            .number("max_range", &O::max_range, 0.1, 200.0, "m", "beams are cut here")
+                            .number("near_range", &O::near_range, 0.0, 200.0, "m",
+                                    "cells seen within this are seen near (object search)");
   return t;
 }
 
@@ -94,7 +96,9 @@ const OptionTable<FrontierOptions>& frontierOptionTable() {
           .number("min_unknown_width", &O::min_unknown_width, 0.0, 10.0, "m",
                   "narrower unknown pockets (shadows of pillars and furniture) are no frontier")
           .number("min_pocket_area", &O::min_pocket_area, 0.0, 1000.0, "m²",
-                  "an enclosed unknown pocket smaller than this gives no frontier");
+                  "an enclosed unknown pocket smaller than this gives no frontier")
+          .flag("near_only", &O::near_only,
+                "free space seen only from beyond occupancy.near_range is still to be explored (object search)");
   return t;
 }
 

@@ -76,6 +76,10 @@ struct OccupancyOptions {
   double band_low = 0.1;    ///< [m] occupied voxels between band_low and band_high block the robot
   double band_high = 1.2;   ///< [m] (above the floor; the base and a held trolley are below 1 m)
   double max_range = 10.0;  ///< [m] longer beams are cut here (free up to it, no endpoint)
+  /// [m] cells seen within this of the sensor are seen "near": close enough
+  /// for a trolley on them to become a proposal (the frontiers of an object
+  /// search, FrontierOptions::near_only).
+  double near_range = 4.0;
   bool isValid(std::string* why) const;
 };
 
@@ -103,6 +107,11 @@ struct FrontierOptions {
   /// large: the part of a room seen only from its door, yes; the shadow
   /// behind a cabinet, no.
   double min_pocket_area = 1.0;
+  /// Object search: free space seen only from farther than
+  /// occupancy.near_range counts as unexplored (a trolley there would not
+  /// have been proposed), so frontiers also lie between near-seen and
+  /// far-seen free space. False: the paper's frontiers (known vs unknown).
+  bool near_only = true;
   bool isValid(std::string* why) const;
 };
 

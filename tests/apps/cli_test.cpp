@@ -285,8 +285,9 @@ TEST(CliBt, ModelsPrintsThePalette) {
 namespace {
 
 TEST(Cli, EveryCommandExplainsItselfAndVersionExists) {
-  for (const char* cmd : {"demo", "params", "sim render", "sim scan", "sim export", "sim sweep", "bt run", "bt models",
-                          "tsp solve", "tsp bench", "eval segmentation"}) {
+  for (const char* cmd :
+       {"run", "demo", "params", "sim render", "sim scan", "sim export", "sim sweep", "bt run", "bt models", "bt check",
+        "tsp solve", "tsp bench", "eval segmentation", "eval rooms", "eval layout", "map"}) {
     const CmdResult r = run(std::string(cmd) + " --help");
     EXPECT_EQ(r.code, 0) << cmd << ": " << r.out;
     EXPECT_EQ(r.out.rfind(std::string("usage: trolleybot ") + cmd, 0), 0u) << r.out;
@@ -302,6 +303,10 @@ TEST(Cli, EveryCommandExplainsItselfAndVersionExists) {
   for (const char* f : {"world.png", "scan.png", "scan.pcd", "segmentation.png", "hybrid_map.png", "occupancy.png",
                         "sweep.png", "coverage.png", "report.md", "--seed"})
     EXPECT_NE(demo.out.find(f), std::string::npos) << f;
+  const CmdResult mission = run("run --help");
+  for (const char* f : {"summary.json", "coverage.csv", "coverage.png", "map.png", "mission.btlog", "map/", "--tree",
+                        "--world", "--seed", "--max-sim-time", "--set"})
+    EXPECT_NE(mission.out.find(f), std::string::npos) << f;
   const CmdResult v = run("--version");
   EXPECT_EQ(v.code, 0);
   EXPECT_TRUE(std::regex_match(v.out, std::regex("trolleybot [0-9]+\\.[0-9]+\\.[0-9]+\n"))) << v.out;
@@ -470,6 +475,52 @@ TEST(CliEvalRooms, AGeneratedWorldAgainstItsOwnRoomsWithLabels) {
                      "has no ground-truth rooms");
   expectOneErrorLine(run("eval rooms /nonexistent.png --gt " + kIpa + "office_d_gt_segmentation.png"),
                      "trolleybot eval rooms", "/nonexistent.png: file not found");
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Cli, BtCheckValidatesTreesAgainstTheMissionPalette) {
+  const std::string trees = std::string(TROLLEYBOT_SOURCE_DIR) + "/trees";
+  const CmdResult ok = run("bt check " + trees + "/find_and_fetch.xml " + trees + "/explore_only.xml");
+  EXPECT_EQ(ok.code, 0) << ok.out;
+  EXPECT_NE(ok.out.find("ok: " + trees + "/find_and_fetch.xml (main tree FindAndFetch"), std::string::npos) << ok.out;
+  TempDir dir;
+  const std::string bad = (dir.path() / "bad.xml").string();
+  {
+    std::ofstream f(bad);
+    f << "<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"T\">\n<Sequence>\n"
+         "<SelectNextTarget target=\"{t}\" target_kind=\"{k}\"/>\n<NavigateToo target=\"{t}\"/>\n"
+         "</Sequence>\n</BehaviorTree>\n</root>\n";
+  }
+  const CmdResult r = run("bt check " + bad);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("bad.xml:5:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("did you mean 'NavigateTo'"), std::string::npos) << r.out;
+  // `run` rejects the same tree before the robot moves: exit 2, no report.
+  const std::string out = (dir.path() / "mission").string();
+  const CmdResult m = run("run --tree " + bad + " --quiet --out " + out);
+  EXPECT_EQ(m.code, 2) << m.out;
+  EXPECT_FALSE(std::filesystem::exists(out + "/summary.json"));
+}
+
+TEST(Cli, RunWritesTheMissionReport) {
+  TempDir dir;
+  const std::string out = (dir.path() / "mission").string();
+  // A mission cut short by its time bound still writes its whole report.
+  const CmdResult r = run("run --world 'gen:office?seed=2&trolleys=2' --max-sim-time 20 --quiet --out " + out);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("outcome: timeout"), std::string::npos) << r.out;
+  for (const char* f : {"summary.json", "coverage.csv", "coverage.png", "map.png", "mission.btlog",
+                        "map/hybrid_map.txt", "map/layers.bin", "mission_state.txt"})
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  std::ifstream js(out + "/summary.json");
+  const std::string summary((std::istreambuf_iterator<char>(js)), std::istreambuf_iterator<char>());
+  for (const char* key : {"\"outcome\": \"timeout\"", "\"sim_time_s\"", "\"wall_time_s\"", "\"distance_m\"",
+                          "\"coverage\"", "\"trolleys_total\": 2", "\"trolleys_collected\"", "\"collisions\"",
+                          "\"trolleys\": [", "\"mapping_ms\"", "\"selection_ms\"", "\"planning_ms\""})
+    EXPECT_NE(summary.find(key), std::string::npos) << key;
 }
 
 }  // namespace

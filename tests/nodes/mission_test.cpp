@@ -1,0 +1,125 @@
+// The mission's trees and nodes: the shipped trees load against the
+// palette, broken trees are rejected with their line, halting a driving
+// node stops the robot, and two short whole missions in the simulator.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "bt/factory.h"
+#include "nodes/mission_nodes.h"
+#include "tests/support/mission_fixture.h"
+#include "tests/support/temp_dir.h"
+
+namespace trolleybot::nodes {
+namespace {
+
+using testsupport::MissionFixture;
+using testsupport::oneRoom;
+
+const std::string kTrees = std::string(TROLLEYBOT_SOURCE_DIR) + "/trees";
+
+TEST(MissionTrees, ShippedTreesLoadAgainstThePalette) {
+  bt::BehaviorTreeFactory f;
+  registerMissionNodes(f, nullptr);
+  for (const char* name : {"find_and_fetch.xml", "explore_only.xml", "explore_then_collect.xml"}) {
+    SCOPED_TRACE(name);
+    const bt::Tree t = f.createTreeFromFile(kTrees + "/" + name);
+    EXPECT_GT(t.nodes().size(), 4u);
+  }
+}
+
+TEST(MissionTrees, PaletteFileIsTheRegisteredNodes) {
+  bt::BehaviorTreeFactory f;
+  registerMissionNodes(f, nullptr);
+  std::ifstream in(kTrees + "/trolleybot_nodes.xml");
+  ASSERT_TRUE(in)
+      << "trees/trolleybot_nodes.xml is missing (trolleybot bt models --mission > trees/trolleybot_nodes.xml)";
+  const std::string file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(file, f.treeNodesModelXml(false))
+      << "regenerate with: trolleybot bt models --mission > trees/trolleybot_nodes.xml";
+}
+
+TEST(MissionTrees, BrokenTreesAreRejectedWithTheirLine) {
+  bt::BehaviorTreeFactory f;
+  registerMissionNodes(f, nullptr);
+  struct Case {
+    const char* body;
+    const char* expect;
+  };
+  const Case cases[] = {
+      {"<NavigateToo target=\"{target}\"/>", "unknown node type 'NavigateToo'"},
+      {"<IsTargetKind target_kind=\"{k}\" knd=\"frontier\"/>", "no port 'knd'"},
+      {"<IsTargetKind target_kind=\"{k}\"/>", "missing required port 'kind'"},
+      {"<SubTree ID=\"NoSuchTree\"/>", "NoSuchTree"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.body);
+    const std::string xml = std::string("<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"T\">\n<Sequence>\n") + c.body +
+                            "\n</Sequence>\n</BehaviorTree>\n</root>\n";
+    try {
+      f.createTreeFromText(xml, "", nullptr, nullptr, "broken.xml");
+      ADD_FAILURE() << "loaded";
+    } catch (const bt::TreeLoadError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.expect), std::string::npos) << e.what();
+      EXPECT_EQ(e.line, 4) << e.what();
+      EXPECT_EQ(e.file, "broken.xml");
+    }
+  }
+}
+
+TEST(MissionNodes, HaltingNavigationStopsTheRobot) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(0.5);
+  // Explore for 1.5 s, then the Timeout halts NavigateTo.
+  const MissionResult r = f.run(R"(<root BTCPP_format="4"><BehaviorTree ID="T"><Sequence>
+      <SelectNextTarget target="{target}" target_kind="{kind}"/>
+      <Timeout msec="1500"><NavigateTo target="{target}"/></Timeout>
+    </Sequence></BehaviorTree></root>)",
+                                60.0);
+  EXPECT_EQ(r.outcome, "gave_up");
+  EXPECT_GT(r.distance, 0.2) << "it drove before the halt";
+  EXPECT_EQ(f.ctx.navigator.status(), skills::Navigator::Status::kIdle);
+  // The executive's last command was a stop; the base brakes to rest.
+  for (int i = 0; i < 40; ++i) f.sim.step();
+  EXPECT_NEAR(f.sim.speed(), 0.0, 1e-9);
+}
+
+TEST(Mission, ShortMissionCollectsItsTrolley) {
+  MissionFixture f(oneRoom({{6.5, 2.0, 0.0}}));
+  bt::Tree tree = f.factory.createTreeFromFile(kTrees + "/find_and_fetch.xml", "", nullptr, &f.sim.clock());
+  ExecutiveOptions o;
+  o.max_sim_time = 400.0;
+  o.progress_period = 0.0;
+  Executive exec(f.ctx, tree, o);
+  const MissionResult r = exec.run();
+  EXPECT_EQ(r.outcome, "complete") << f.eventsText();
+  EXPECT_EQ(f.sim.collectedCount(), 1);
+  EXPECT_TRUE(f.sim.collisions().empty());
+  EXPECT_GT(f.sim.coverage().fraction(), 0.9);
+  ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u);
+  EXPECT_EQ(f.ctx.trolleys.trolleys()[0].state, skills::KnownTrolley::State::kCollected);
+}
+
+// The paper's Fig. 9: a trolley the camera cannot see (behind the robot,
+// outside the frustum) is found through its LiDAR proposal, inspected,
+// confirmed and collected.
+TEST(Mission, TrolleyOutOfTheCamerasViewIsFoundThroughItsProposal) {
+  MissionFixture f(oneRoom({{2.8, 3.0, M_PI}}, 10.0, 6.0, Pose2{5.0, 3.0, 0.0}));
+  ASSERT_FALSE(world_model::inCameraView(f.robot, f.sim.pose(), {2.8, 3.0}));
+  ASSERT_TRUE(f.sim.detections().empty());
+  bt::Tree tree = f.factory.createTreeFromFile(kTrees + "/find_and_fetch.xml", "", nullptr, &f.sim.clock());
+  ExecutiveOptions o;
+  o.max_sim_time = 400.0;
+  o.progress_period = 0.0;
+  Executive exec(f.ctx, tree, o);
+  const MissionResult r = exec.run();
+  EXPECT_EQ(f.sim.collectedCount(), 1) << r.outcome << "\n" << f.eventsText();
+  ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u);
+  EXPECT_GE(f.ctx.trolleys.trolleys()[0].proposal, 0) << "confirmed through a proposal";
+  EXPECT_TRUE(f.sim.collisions().empty());
+}
+
+}  // namespace
+}  // namespace trolleybot::nodes

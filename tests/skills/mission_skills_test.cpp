@@ -1,0 +1,123 @@
+// The mission's skills on the fixture library (tests/support/mission_fixture.h):
+// the trolley registry, target selection and the navigator.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "skills/trolley_registry.h"
+#include "tests/support/mission_fixture.h"
+
+namespace trolleybot::skills {
+namespace {
+
+using testsupport::MissionFixture;
+using testsupport::oneRoom;
+
+TEST(TrolleyRegistry, MatchesDetectionsAndConfirmsTheProposalUnderThem) {
+  TrolleyRegistry reg;
+  world_model::TrackedProposal p;
+  p.id = 7;
+  p.centroid = {3.1, 2.0};
+  auto o = reg.observe({{3.0, 2.0, 0.1}}, 1.0, {p});
+  ASSERT_EQ(reg.trolleys().size(), 1u);
+  ASSERT_EQ(o.confirmed.size(), 1u);
+  EXPECT_EQ(o.confirmed[0].second, 7);
+  EXPECT_EQ(reg.trolleys()[0].proposal, 7);
+  // A second sighting nearby is the same trolley, averaged; a far one is new.
+  o = reg.observe({{3.1, 2.1, 0.2}, {8.0, 1.0, 0.0}}, 2.0, {});
+  ASSERT_EQ(reg.trolleys().size(), 2u);
+  EXPECT_NEAR(reg.trolleys()[0].pose.x, 3.05, 1e-9);
+  EXPECT_NEAR(reg.trolleys()[0].pose.yaw, 0.15, 1e-6);
+  EXPECT_EQ(o.in_view.size(), 2u);
+  // A collected trolley seen again changes nothing and is not in view.
+  reg.setState(reg.trolleys()[0].id, KnownTrolley::State::kCollected, 3.0);
+  o = reg.observe({{3.0, 2.0, 0.0}}, 4.0, {});
+  EXPECT_EQ(reg.trolleys().size(), 2u);
+  EXPECT_TRUE(o.in_view.empty());
+}
+
+TEST(TargetSelector, GraspPosePutsTheGripperOnTheHandle) {
+  MissionFixture f(oneRoom());
+  const Pose2 trolley{5.0, 3.0, 0.7};
+  const Pose2 g = f.ctx.selector.graspPose(trolley);
+  const Vec2 gripper = g.transform({f.robot.gripper.offset, 0.0});
+  const Vec2 handle = trolley.transform({-f.robot.gripper.handle_to_centre, 0.0});
+  EXPECT_NEAR((gripper - handle).norm(), 0.0, 1e-9);
+  EXPECT_NEAR(g.yaw, trolley.yaw, 1e-12);
+  const Pose2 pre = f.ctx.selector.preGraspPose(trolley);
+  EXPECT_NEAR((pre.position() - g.position()).norm(), f.skills.mission.pre_grasp_distance, 1e-9);
+}
+
+TEST(TargetSelector, ProposalsComeBeforeFrontiers) {
+  // A trolley behind the robot: the LiDAR proposes it, the camera cannot judge it.
+  MissionFixture f(oneRoom({{0.9 + 0.1, 1.2, M_PI / 2}}, 12.0, 6.0));
+  f.look(0.5);
+  ASSERT_FALSE(f.ctx.mapper.map().frontiers.empty());
+  int pending = 0;
+  for (const auto& p : f.ctx.mapper.map().proposals) pending += p.state == world_model::ProposalState::kNew;
+  ASSERT_GE(pending, 1);
+  const Target t = f.select();
+  EXPECT_EQ(t.kind, TargetKind::kProposal);
+  EXPECT_EQ(t.group, 1);
+  EXPECT_GE(f.ctx.selector.lastStats().groups[1], 1);
+  // Its viewpoint keeps the footprint clear and faces the proposal from the camera.
+  EXPECT_GE(f.ctx.navigator.clearance(f.ctx.mapper.map(), t.goal, false), f.skills.planning.clearance_margin);
+}
+
+TEST(TargetSelector, ATrolleyInViewIsTheGoalAtOnce) {
+  MissionFixture f(oneRoom({{5.5, 3.0, 0.0}}, 12.0, 6.0));
+  f.look(0.5);
+  std::vector<Pose2> seen;
+  for (const auto& d : f.sim.detections()) seen.push_back(d.pose);
+  ASSERT_EQ(seen.size(), 1u);
+  f.ctx.trolleys_in_view = f.ctx.trolleys.observe(seen, f.ctx.now, f.ctx.mapper.map().proposals).in_view;
+  const Target t = f.select();
+  EXPECT_EQ(t.kind, TargetKind::kTrolley);
+  EXPECT_EQ(t.group, 0) << "chosen without the TSP";
+  EXPECT_NEAR((t.goal.position() - f.ctx.selector.preGraspPose(f.ctx.trolleys.trolleys()[0].pose).position()).norm(),
+              0.0, 1e-9);
+}
+
+TEST(TargetSelector, NothingLeftInAFullySeenEmptyRoom) {
+  MissionFixture f(oneRoom({}, 5.0, 4.0));
+  f.look(0.5);
+  EXPECT_TRUE(f.ctx.mapper.map().frontiers.empty());
+  EXPECT_EQ(f.select().kind, TargetKind::kNone);
+}
+
+TEST(Navigator, DrivesToAFreePoseOnTheMap) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(0.5);
+  const Pose2 goal{6.0, 2.0, -M_PI / 2};
+  ASSERT_GE(f.ctx.navigator.clearance(f.ctx.mapper.map(), goal, false), 0.1);
+  NavigationGoal g;
+  g.pose = goal;
+  ASSERT_TRUE(f.ctx.navigator.start(f.ctx.mapper.map(), f.sim.pose(), g, f.sim.clock().now()))
+      << f.ctx.navigator.reason();
+  Navigator::Status s = Navigator::Status::kFollowing;
+  for (int i = 0; i < 20 * 60 && s == Navigator::Status::kFollowing; ++i) {
+    while (std::optional<Scan> scan = f.sim.pollScan()) f.ctx.mapper.update(*scan);
+    ControlCommand cmd;
+    s = f.ctx.navigator.step(f.ctx.mapper.map(), {f.sim.pose(), f.sim.speed(), f.sim.steeringAngle()},
+                             f.sim.clock().now(), &cmd);
+    f.sim.command({cmd.speed, cmd.steer});
+    f.sim.step();
+  }
+  EXPECT_EQ(s, Navigator::Status::kReached) << f.ctx.navigator.reason();
+  EXPECT_LT((f.sim.pose().position() - goal.position()).norm(), 0.25);
+  EXPECT_TRUE(f.sim.collisions().empty());
+}
+
+TEST(Navigator, NoPathIntoUnknownSpace) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(0.2);
+  NavigationGoal g;
+  g.pose = {30.0, 3.0, 0.0};  // outside the building: never seen
+  EXPECT_FALSE(f.ctx.navigator.start(f.ctx.mapper.map(), f.sim.pose(), g, 0.0));
+  EXPECT_EQ(f.ctx.navigator.status(), Navigator::Status::kFailed);
+  EXPECT_NE(f.ctx.navigator.reason().find("no path"), std::string::npos) << f.ctx.navigator.reason();
+}
+
+}  // namespace
+}  // namespace trolleybot::skills

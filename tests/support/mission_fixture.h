@@ -1,0 +1,115 @@
+#pragma once
+// The fixture library for skill- and mission-level tests (docs/skills.md):
+// a tiny world, the simulated robot in it, the hybrid mapper and every skill
+// wired into a MissionContext, and a factory with the mission's BT nodes —
+// so that a test of a skill is a few lines:
+//
+//   MissionFixture f(oneRoom({{6.0, 2.5, 0.0}}));
+//   f.look(1.0);                                   // map what the robot sees
+//   const auto t = f.select();                     // the next target
+//   EXPECT_EQ(t.kind, skills::TargetKind::kProposal);
+//   const auto r = f.run(kTreeXml, 300.0);         // or a whole (sub)tree
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bt/factory.h"
+#include "hw/sim/simulator.h"
+#include "hw/sim/world.h"
+#include "nodes/executive.h"
+#include "nodes/mission_context.h"
+#include "nodes/mission_nodes.h"
+
+namespace trolleybot::testsupport {
+
+/// A single walled room, `length` x `width` m with a 3 m ceiling, the robot
+/// at `start` (default (1.5, width / 2) facing +x), the dock near the
+/// room's upper left corner, and trolleys at the given poses (centre,
+/// heading: the handle is at -x).
+inline hw::sim::World oneRoom(const std::vector<Pose2>& trolleys = {}, double length = 9.0, double width = 6.0,
+                              const std::optional<Pose2>& start = std::nullopt) {
+  hw::sim::World w;
+  w.source = "test:one_room";
+  w.default_ceiling = 3.0;
+  w.solids.push_back(hw::sim::Prism::wall({0, 0}, {length, 0}, 0.2));
+  w.solids.push_back(hw::sim::Prism::wall({length, 0}, {length, width}, 0.2));
+  w.solids.push_back(hw::sim::Prism::wall({length, width}, {0, width}, 0.2));
+  w.solids.push_back(hw::sim::Prism::wall({0, width}, {0, 0}, 0.2));
+  w.start = start ? *start : Pose2{1.5, width / 2, 0.0};
+  w.dock = {{1.6, width - 1.2, M_PI}, 0.8};
+  for (const Pose2& t : trolleys) w.trolleys.push_back({t});
+  w.fitBounds(0.5);
+  return w;
+}
+
+class MissionFixture {
+ public:
+  explicit MissionFixture(hw::sim::World world, uint64_t seed = 1)
+      : sim(std::move(world), simOptions(robot), seed), ctx(sim, robot, world_model, skills, inputsOf(sim.world())) {
+    nodes::registerMissionNodes(factory, &ctx);
+  }
+
+  /// Maps the scans taken while the robot stands still for `seconds`.
+  void look(double seconds) {
+    const double until = sim.clock().now() + seconds;
+    while (sim.clock().now() < until) {
+      sim.command({0.0, 0.0});
+      sim.step();
+      while (std::optional<Scan> s = sim.pollScan()) ctx.mapper.update(*s, ctx.holding());
+    }
+    ctx.now = sim.clock().now();
+    ctx.state = {sim.pose(), sim.speed(), sim.steeringAngle()};
+    ctx.mapper.updateLayout();
+  }
+  /// The target selection as SelectNextTarget calls it.
+  skills::Target select() {
+    skills::SelectionInput in;
+    in.robot = sim.pose();
+    in.map = &ctx.mapper.map();
+    in.trolleys = &ctx.trolleys.trolleys();
+    in.trolleys_in_view = ctx.trolleys_in_view;
+    in.blacklist = ctx.blacklist;
+    return ctx.selector.select(in, ctx.navigator);
+  }
+  /// Runs a tree (XML text) through the executive for at most `seconds`.
+  nodes::MissionResult run(const std::string& xml, double seconds) {
+    tree = std::make_unique<bt::Tree>(factory.createTreeFromText(xml, "", nullptr, &sim.clock()));
+    nodes::ExecutiveOptions o;
+    o.max_sim_time = seconds;
+    o.progress_period = 0.0;
+    nodes::Executive exec(ctx, *tree, o);
+    return exec.run();
+  }
+
+  /// The mission's events, one per line (for failure messages).
+  std::string eventsText() const {
+    std::string out;
+    for (const nodes::MissionEvent& e : ctx.events) out += "  " + std::to_string(e.t) + " s: " + e.what + "\n";
+    return out;
+  }
+
+  RobotModel robot;
+  world_model::WorldModelOptions world_model;
+  skills::SkillsOptions skills;
+  hw::sim::Simulator sim;
+  nodes::MissionContext ctx;
+  bt::BehaviorTreeFactory factory;
+  std::unique_ptr<bt::Tree> tree;
+
+ private:
+  static hw::sim::SimOptions simOptions(const RobotModel& r) {
+    hw::sim::SimOptions o;
+    o.robot = r;
+    return o;
+  }
+  static nodes::MissionInputs inputsOf(const hw::sim::World& w) {
+    nodes::MissionInputs in;
+    in.dock = w.dock.pose;
+    in.dock_radius = w.dock.radius;
+    return in;
+  }
+};
+
+}  // namespace trolleybot::testsupport

@@ -1,0 +1,211 @@
+// The HybridMapper on simulated scans: self masking, the camera-frustum
+// proposal filter, frontiers on a half-seen and a fully seen room, room ids
+// over a sweep, save/load, bad input.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+
+#include "common/errors.h"
+#include "hw/sim/simulator.h"
+#include "tests/support/temp_dir.h"
+#include "tests/world_model/test_rooms.h"
+#include "world_model/hybrid_mapper.h"
+
+namespace trolleybot::world_model {
+namespace {
+
+hw::sim::SimOptions simOptions() { return {}; }
+
+TEST(HybridMapper, MasksTheRobotsBodyAndItsLoad) {
+  RobotModel robot;
+  Scan s;
+  s.rows = 1;
+  s.cols = 4;
+  s.sensor_height = robot.lidar.height;
+  // Sensor frame: the body's front at x = 0.65, the load to 1.40; a wall at 3 m.
+  s.points = {{0.5f, 0.0f, -0.5f}, {1.2f, 0.1f, -0.4f}, {3.0f, 0.0f, -0.5f}, {0.5f, 0.0f, 0.5f}};
+  s.range = {0.7f, 1.3f, 3.0f, 0.7f};
+  Scan a = s;
+  EXPECT_EQ(maskSelf(&a, robot, false, 0.1), 1);  // the body only; the point above it stays
+  EXPECT_EQ(a.range[0], 0.0f);
+  EXPECT_GT(a.range[1], 0.0f);
+  Scan b = s;
+  EXPECT_EQ(maskSelf(&b, robot, true, 0.1), 2);  // and the held trolley
+  EXPECT_EQ(b.range[1], 0.0f);
+  EXPECT_GT(b.range[2], 0.0f);
+  EXPECT_GT(b.range[3], 0.0f);
+}
+
+TEST(HybridMapper, ProposalsInTheCamerasViewAreLeftToTheCamera) {
+  // One trolley ahead of the robot (in the frustum), one behind it.
+  for (const bool ahead : {true, false}) {
+    SCOPED_TRACE(ahead ? "ahead" : "behind");
+    hw::sim::World w = testing::walledRoom([&](hw::sim::World& w) {
+      w.trolleys.push_back({{ahead ? 7.0 : 1.8, 4.0, 0.0}});
+    });
+    hw::sim::Simulator sim(w, simOptions(), 1);
+    HybridMapper m({}, RobotModel{});
+    ASSERT_EQ(inCameraView(RobotModel{}, sim.pose(), w.trolleys[0].pose.position()), ahead);
+    for (int i = 0; i < 6; ++i) {
+      sim.step();
+      while (auto scan = sim.pollScan()) m.update(*scan);
+    }
+    int near_trolley = 0;
+    for (const TrackedProposal& p : m.map().proposals)
+      near_trolley += (p.centroid - w.trolleys[0].pose.position()).norm() < 0.5;
+    EXPECT_EQ(near_trolley, ahead ? 0 : 1);
+  }
+}
+
+TEST(HybridMapper, FrontiersOnAHalfSeenRoomAndNoneOnceItIsSeen) {
+  // Two rooms joined by a door; from the first, the second is half seen.
+  // The walls overlap at the corners: a closed building.
+  hw::sim::World w;
+  w.default_ceiling = 3.0;
+  for (const auto& [a, b] : {std::pair<Vec2, Vec2>{{-0.1, 0}, {12.1, 0}},
+                             {{12, -0.1}, {12, 8.1}},
+                             {{12.1, 8}, {-0.1, 8}},
+                             {{0, 8.1}, {0, -0.1}},
+                             {{6, 0}, {6, 3.4}},
+                             {{6, 4.6}, {6, 8}}})
+    w.solids.push_back(hw::sim::Prism::wall(a, b, 0.2));
+  w.start = {2.0, 4.0, 0.0};
+  w.dock = {{1.0, 1.0, 0.0}, 0.5};
+  w.fitBounds(0.5);
+  hw::sim::Simulator sim(w, simOptions(), 1);
+  HybridMapper m({}, RobotModel{});
+  for (int i = 0; i < 4; ++i) {
+    sim.step();
+    while (auto scan = sim.pollScan()) m.update(*scan);
+  }
+  m.updateLayout();
+  ASSERT_FALSE(m.map().frontiers.empty());
+  bool beyond_door = false;
+  for (const Frontier& f : m.map().frontiers) beyond_door = beyond_door || f.target.x() > 6.0;
+  EXPECT_TRUE(beyond_door) << "the second room is to be explored";
+  // No frontier cell touches an occupied cell.
+  for (const Frontier& f : m.map().frontiers)
+    for (const Vec2& c : f.cells)
+      for (double dx : {-0.1, 0.0, 0.1})
+        for (double dy : {-0.1, 0.0, 0.1}) EXPECT_NE(m.map().band.at(c + Vec2(dx, dy)), Cell::kOccupied);
+  // After a sweep of both rooms: no frontier left, two rooms.
+  std::vector<int> ids_when_complete;
+  int id_changes = 0;
+  std::map<int, int> frozen_cells;
+  // Through both rooms along a scripted route (placed, not driven).
+  const std::vector<Vec2> route{{2.0, 4.0}, {2.0, 2.0}, {4.5, 2.0},  {4.5, 6.0},  {2.0, 6.0}, {4.0, 4.0},
+                                {8.0, 4.0}, {8.0, 2.0}, {10.5, 2.0}, {10.5, 6.0}, {8.0, 6.0}, {9.0, 4.0}};
+  for (size_t k = 1; k < route.size(); ++k) {
+    const Vec2 d = route[k] - route[k - 1];
+    const double yaw = std::atan2(d.y(), d.x());
+    for (double s = 0.0; s <= d.norm(); s += 0.05) {
+      const Vec2 p = route[k - 1] + d * (s / d.norm());
+      sim.stepTo({p.x(), p.y(), yaw});
+      while (auto scan = sim.pollScan()) m.update(*scan);
+      for (const MapRoom& r : m.map().rooms) {
+        if (!r.complete) continue;
+        const auto it = frozen_cells.find(r.id);
+        if (it == frozen_cells.end())
+          frozen_cells[r.id] = r.cells;
+        else
+          id_changes += it->second != r.cells;  // a complete room keeps its cells
+      }
+    }
+  }
+  m.updateLayout();
+  if (std::getenv("DUMP_MAP")) m.save(std::getenv("DUMP_MAP"));
+  EXPECT_TRUE(m.map().frontiers.empty()) << m.map().frontiers.size() << " left, first at ("
+                                         << (m.map().frontiers.empty() ? 0.0 : m.map().frontiers[0].target.x()) << ", "
+                                         << (m.map().frontiers.empty() ? 0.0 : m.map().frontiers[0].target.y()) << ")";
+  EXPECT_EQ(m.map().rooms.size(), 2u);
+  EXPECT_EQ(id_changes, 0);
+  EXPECT_FALSE(frozen_cells.empty()) << "rooms become complete";
+  // Each room's id at its centre stays the one it had when it became complete.
+  EXPECT_NE(m.map().roomAt({3.0, 4.0}), m.map().roomAt({9.0, 4.0}));
+}
+
+TEST(HybridMapper, SaveAndLoadGiveTheSameMapAndContinueIdentically) {
+  testsupport::TempDir dir;
+  hw::sim::World w = testing::walledRoom([](hw::sim::World& w) { w.trolleys.push_back({{2.0, 6.0, 0.3}}); });
+  hw::sim::Simulator sim(w, simOptions(), 3);
+  HybridMapper m({}, RobotModel{});
+  std::vector<Scan> scans;
+  for (int i = 0; i < 30; ++i) {
+    sim.command({0.8, 0.2});
+    sim.step();
+    while (auto scan = sim.pollScan()) scans.push_back(*scan);
+  }
+  const size_t half = scans.size() / 2;
+  for (size_t i = 0; i < half; ++i) m.update(scans[i]);
+  m.save(dir.path().string());
+  HybridMapper l = HybridMapper::load(dir.path().string(), {}, RobotModel{});
+  auto same = [](const HybridMap& a, const HybridMap& b) {
+    EXPECT_EQ(a.band.cells, b.band.cells);
+    EXPECT_EQ(a.walls.cells, b.walls.cells);
+    EXPECT_EQ(a.room_label, b.room_label);
+    ASSERT_EQ(a.rooms.size(), b.rooms.size());
+    for (size_t i = 0; i < a.rooms.size(); ++i) EXPECT_EQ(a.rooms[i].id, b.rooms[i].id);
+    ASSERT_EQ(a.proposals.size(), b.proposals.size());
+    for (size_t i = 0; i < a.proposals.size(); ++i) {
+      EXPECT_EQ(a.proposals[i].id, b.proposals[i].id);
+      EXPECT_EQ(a.proposals[i].centroid, b.proposals[i].centroid);
+      EXPECT_EQ(a.proposals[i].state, b.proposals[i].state);
+    }
+    ASSERT_EQ(a.frontiers.size(), b.frontiers.size());
+    for (size_t i = 0; i < a.frontiers.size(); ++i) EXPECT_EQ(a.frontiers[i].target, b.frontiers[i].target);
+    EXPECT_EQ(a.scans, b.scans);
+  };
+  same(m.map(), l.map());
+  for (size_t i = half; i < scans.size(); ++i) {
+    m.update(scans[i]);
+    l.update(scans[i]);
+  }
+  same(m.map(), l.map());
+}
+
+TEST(HybridMapper, MalformedSaveIsRejectedWithItsLine) {
+  testsupport::TempDir dir;
+  HybridMapper m({}, RobotModel{});
+  m.save(dir.path().string());
+  {
+    std::ofstream out(dir.path() / "hybrid_map.txt");
+    out << "trolleybot-hybrid-map 1\ngrid 0x0p+0 0x0p+0 abc 0 0\n";
+  }
+  try {
+    HybridMapper::load(dir.path().string(), {}, RobotModel{});
+    ADD_FAILURE() << "loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("hybrid_map.txt:2"), std::string::npos) << e.what();
+  }
+}
+
+TEST(HybridMapper, BadScansChangeNothingButTheWarnings) {
+  HybridMapper m({}, RobotModel{});
+  Scan empty;
+  m.update(empty);
+  Scan nan_pose;
+  nan_pose.rows = 1;
+  nan_pose.cols = 1;
+  nan_pose.points = {{1.0f, 0.0f, 0.0f}};
+  nan_pose.range = {1.0f};
+  nan_pose.sensor_pose = {std::nan(""), 0.0, 0.0};
+  m.update(nan_pose);
+  EXPECT_EQ(m.warnings(), 2);
+  EXPECT_EQ(m.map().scans, 0);
+  EXPECT_TRUE(m.map().frontiers.empty());
+  // A scan that sees nothing (all beams lost): mapped, no crash.
+  hw::sim::World w = testing::walledRoom();
+  hw::sim::Simulator sim(w, simOptions(), 1);
+  Scan blind = sim.lastScan()->scan;
+  for (auto& r : blind.range) r = 0.0f;
+  for (auto& p : blind.points) p = Eigen::Vector3f::Constant(std::nanf(""));
+  m.update(blind);
+  EXPECT_EQ(m.map().scans, 1);
+}
+
+}  // namespace
+}  // namespace trolleybot::world_model
