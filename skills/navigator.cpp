@@ -74,6 +74,14 @@ bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
     planner = plannerFor(map, g, 0.0);
     r = planner->plan(from, goal_.pose);
   }
+  if (r.status == PlanResult::Status::kNoPath || r.status == PlanResult::Status::kBudgetExhausted) {
+    // A passage the path-cost oracle (at half the margin) saw but the full
+    // margin does not fit: once more with half of it (the follower keeps
+    // within a few centimetres; the executive's safety check stays).
+    std::unique_ptr<HybridAStar> narrow = plannerFor(map, goal_, 0.5 * options_.planning.clearance_margin);
+    const PlanResult n = narrow->plan(from, goal_.pose);
+    if (n.found()) r = n;
+  }
   last_plan_status_ = r.status;
   last_plan_expansions_ = r.expansions;
   plan_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
