@@ -161,6 +161,14 @@ int run(const CliArgs& a) {
     js << "  \"trolleys_collected\": " << collected << ",\n";
     js << "  \"collisions\": " << sim.collisions().size() << ",\n";
     js << "  \"safety_stops\": " << r.safety_stops << ",\n";
+    js << "  \"collision_events\": [";
+    for (size_t i = 0; i < sim.collisions().size(); ++i) {
+      const hw::sim::CollisionEvent& e = sim.collisions()[i];
+      js << (i ? ", " : "") << "{\"t\": " << e.stamp << ", \"x\": " << e.pose.x << ", \"y\": " << e.pose.y
+         << ", \"yaw\": " << e.pose.yaw << ", \"with\": " << jsonString(hw::sim::toString(e.with))
+         << ", \"trolley\": " << e.trolley << "}";
+    }
+    js << "],\n";
     js << "  \"scans\": " << r.scans << ",\n  \"ticks\": " << r.ticks << ",\n";
     js << "  \"mapping_ms\": {\"median\": " << eval::median(r.times.mapping) << ", \"max\": " << maxOf(r.times.mapping)
        << "},\n";
@@ -195,10 +203,12 @@ int run(const CliArgs& a) {
   }
   hw::sim::writeCoveragePlot({{"find and fetch", coverage}}, "coverage of the reachable floor", out + "/coverage.png");
   {
+    std::vector<std::pair<Vec2, std::string>> notes;
+    for (const TrolleyFate& f : fates) notes.push_back({f.pose.position(), f.fate});
     eval::writeHybridMapPng(ctx.mapper.map(), world,
                             "the final hybrid map: " + r.outcome + ", " + std::to_string(collected) + "/" +
                                 std::to_string(world.trolleys.size()) + " trolleys collected",
-                            out + "/map.png", &sim.trajectory(), &p.robot.base);
+                            out + "/map.png", &sim.trajectory(), &p.robot.base, nullptr, 0.0, &notes);
   }
   ctx.mapper.save(out + "/map");
   {

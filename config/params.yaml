@@ -82,7 +82,8 @@ world_model:
     near_only: true            # free space seen only from beyond occupancy.near_range is still to be explored (object search)
   mapper:                      # the hybrid mapper
     layout_every: 10           # the room layout and frontiers run every N-th scan
-    self_mask_margin: 0.15     # [m] returns this near the robot's body or its load are masked out
+    self_mask_margin: 0.15     # [m] returns this near the held load are masked out
+    body_mask_margin: 0.03     # [m] returns this near the robot's body are masked out (small: obstacles that close must be seen)
     complete_area_change: 0.02 # a room with no frontier whose area changed less than this share is frozen
 
 skills:

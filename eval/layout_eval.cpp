@@ -93,7 +93,8 @@ void RoomIdMonitor::observe(const world_model::HybridMap& map, const hw::sim::Wo
 
 void writeHybridMapPng(const world_model::HybridMap& map, const hw::sim::World& world, const std::string& title,
                        const std::string& path, const std::vector<Pose2>* trajectory, const hw::sim::BaseOptions* base,
-                       const Vec2* zoom_centre, double zoom_size) {
+                       const Vec2* zoom_centre, double zoom_size,
+                       const std::vector<std::pair<Vec2, std::string>>* notes) {
   hw::sim::WorldRenderer r(world);
   if (zoom_centre && zoom_size > 0.0) r.zoomTo(*zoom_centre, zoom_size);
   std::map<int, bool> corridor;
@@ -122,6 +123,12 @@ void writeHybridMapPng(const world_model::HybridMap& map, const hw::sim::World& 
   for (const world_model::MapRoom& room : map.rooms)
     r.drawText(room.centroid, std::to_string(room.id) + (room.complete ? "" : "?"), {20, 20, 20});
   if (base && trajectory && !trajectory->empty()) r.drawRobot(trajectory->back(), *base);
+  if (notes) {
+    std::vector<Vec2> at;
+    for (const auto& [p, text] : *notes) at.push_back(p);
+    r.drawPoints(at, {0, 90, 230}, 6, "trolley (where it stood), with its fate");
+    for (const auto& [p, text] : *notes) r.drawText(p + Vec2(0.0, -0.6), text, {0, 60, 160});
+  }
   r.drawTitle(title);
   r.save(path);
 }

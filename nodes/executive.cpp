@@ -30,7 +30,8 @@ Executive::Executive(MissionContext& context, bt::Tree& tree, const ExecutiveOpt
 
 void Executive::prepareSafetyPoints(const Scan& raw) {
   Scan scan = raw;
-  world_model::maskSelf(&scan, ctx_.model, ctx_.holding(), ctx_.mapper.options().mapper.self_mask_margin);
+  const world_model::MapperOptions& mo = ctx_.mapper.options().mapper;
+  world_model::maskSelf(&scan, ctx_.model, ctx_.holding(), mo.self_mask_margin, mo.body_mask_margin);
   safety_points_.clear();
   const double c = std::cos(scan.sensor_pose.yaw), s = std::sin(scan.sensor_pose.yaw);
   const double top = ctx_.model.base.body_height;

@@ -236,7 +236,7 @@ class NavigateTo : public Driving {
         if (target_.kind == TargetKind::kFrontier &&
             c.frontierNear(target_.point, c.skills.mission.frontier_done_radius)) {
           c.blacklist.push_back(target_.point);
-          c.log("frontier at " + describe(target_) + " reached and still open: not selected again");
+          c.log(describe(target_) + " reached and still open: not selected again");
         }
         return NodeStatus::SUCCESS;
       case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
@@ -317,7 +317,7 @@ class InspectProposal : public Driving {
                                                      ? world_model::ProposalState::kInspected
                                                      : world_model::ProposalState::kRejected;
     c.mapper.judgeProposal(target_.id, now_state);
-    c.log("proposal " + describe(target_) + ": no trolley seen, " + world_model::toString(now_state));
+    c.log(describe(target_) + ": no trolley seen, " + world_model::toString(now_state));
     return NodeStatus::SUCCESS;
   }
 
@@ -333,9 +333,9 @@ class InspectProposal : public Driving {
     started_ = false;
     if (++c.proposal_failures[target_.id] >= 2) {
       c.mapper.judgeProposal(target_.id, world_model::ProposalState::kRejected);
-      c.log("proposal " + describe(target_) + " unreachable, rejected: " + why);
+      c.log(describe(target_) + " unreachable, rejected: " + why);
     } else {
-      c.log("proposal " + describe(target_) + ": viewpoint not reached: " + why);
+      c.log(describe(target_) + ": viewpoint not reached: " + why);
     }
     return NodeStatus::FAILURE;
   }

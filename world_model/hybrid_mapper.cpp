@@ -50,15 +50,15 @@ const MapRoom* HybridMap::room(int id) const {
   return nullptr;
 }
 
-int maskSelf(Scan* scan, const RobotModel& robot, bool holding, double margin) {
+int maskSelf(Scan* scan, const RobotModel& robot, bool holding, double margin, double body_margin) {
   // Boxes in the sensor frame: the body, and the load ahead of the gripper.
   const double lx = robot.lidar.x;
   const RobotBase& b = robot.base;
   struct Box {
     double x0, x1, y0, y1, top;
   };
-  std::vector<Box> boxes{{-b.rear_overhang - lx - margin, b.front_overhang - lx + margin, -b.width / 2 - margin,
-                          b.width / 2 + margin, b.body_height + margin}};
+  std::vector<Box> boxes{{-b.rear_overhang - lx - body_margin, b.front_overhang - lx + body_margin,
+                          -b.width / 2 - body_margin, b.width / 2 + body_margin, b.body_height + body_margin}};
   if (holding) {
     const GripperModel& g = robot.gripper;
     boxes.push_back({g.offset - lx - margin, g.offset + g.load_length - lx + margin, -g.load_width / 2 - margin,
@@ -128,7 +128,8 @@ const HybridMap& HybridMapper::update(const Scan& input, bool holding) {
     return map_;
   }
   Scan scan = input;
-  times_.masked_points = maskSelf(&scan, robot_, holding, options_.mapper.self_mask_margin);
+  times_.masked_points =
+      maskSelf(&scan, robot_, holding, options_.mapper.self_mask_margin, options_.mapper.body_mask_margin);
   times_.mask_ms = msSince(t0);
 
   auto t = std::chrono::steady_clock::now();

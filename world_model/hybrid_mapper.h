@@ -134,9 +134,11 @@ class HybridMapper {
 };
 
 /// Masks (range 0, point NaN) every return of `scan` inside the robot's
-/// footprint, or the held load's when `holding`, grown by `margin` and
-/// below the top of the body / load. Returns how many were masked.
-int maskSelf(Scan* scan, const RobotModel& robot, bool holding, double margin);
+/// footprint grown by `body_margin`, or the held load's grown by `margin`
+/// when `holding`, below the top of the body / load. The body's margin is
+/// small: a wall or door jamb that close must still be seen (and stop the
+/// robot); a held trolley sits less exactly. Returns how many were masked.
+int maskSelf(Scan* scan, const RobotModel& robot, bool holding, double margin, double body_margin = 0.03);
 
 /// The camera's field of view (range and horizontal angle) from the camera
 /// at the gripper point of `base`.

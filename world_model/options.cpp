@@ -108,7 +108,9 @@ const OptionTable<MapperOptions>& mapperOptionTable() {
       OptionTable<O>()
           .integer("layout_every", &O::layout_every, 1, 1000, "the room layout and frontiers run every N-th scan")
           .number("self_mask_margin", &O::self_mask_margin, 0.0, 2.0, "m",
-                  "returns this near the robot's body or its load are masked out")
+                  "returns this near the held load are masked out")
+          .number("body_mask_margin", &O::body_mask_margin, 0.0, 2.0, "m",
+                  "returns this near the robot's body are masked out (small: obstacles that close must be seen)")
           .number("complete_area_change", &O::complete_area_change, 0.0, 1.0, "",
                   "a room with no frontier whose area changed less than this share is frozen");
   return t;

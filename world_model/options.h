@@ -118,9 +118,11 @@ struct FrontierOptions {
 /// The hybrid mapper as a whole (HybridMapper).
 struct MapperOptions {
   int layout_every = 10;  ///< the room layout (and the frontiers) is updated every N-th scan
-  /// [m] returns within this of the robot's body, or of the load it holds,
-  /// are masked out of every scan before mapping.
+  /// [m] returns within this of the load the robot holds are masked out of
+  /// every scan before mapping.
   double self_mask_margin = 0.15;
+  /// [m] ... of the robot's own body (small: an obstacle that close must be seen).
+  double body_mask_margin = 0.03;
   /// A room is complete (its id and cells frozen) when no frontier lies in
   /// it and its area changed by less than this share over the last layout update.
   double complete_area_change = 0.02;

@@ -30,11 +30,11 @@ TEST(HybridMapper, MasksTheRobotsBodyAndItsLoad) {
   s.points = {{0.5f, 0.0f, -0.5f}, {1.2f, 0.1f, -0.4f}, {3.0f, 0.0f, -0.5f}, {0.5f, 0.0f, 0.5f}};
   s.range = {0.7f, 1.3f, 3.0f, 0.7f};
   Scan a = s;
-  EXPECT_EQ(maskSelf(&a, robot, false, 0.1), 1);  // the body only; the point above it stays
+  EXPECT_EQ(maskSelf(&a, robot, false, 0.1, 0.1), 1);  // the body only; the point above it stays
   EXPECT_EQ(a.range[0], 0.0f);
   EXPECT_GT(a.range[1], 0.0f);
   Scan b = s;
-  EXPECT_EQ(maskSelf(&b, robot, true, 0.1), 2);  // and the held trolley
+  EXPECT_EQ(maskSelf(&b, robot, true, 0.1, 0.1), 2);  // and the held trolley
   EXPECT_EQ(b.range[1], 0.0f);
   EXPECT_GT(b.range[2], 0.0f);
   EXPECT_GT(b.range[3], 0.0f);
