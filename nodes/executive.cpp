@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include "common/errors.h"
+#include "world_model/cloud_segmenter.h"
 
 namespace trolleybot::nodes {
 
@@ -33,14 +34,13 @@ void Executive::prepareSafetyPoints(const Scan& raw) {
   const world_model::MapperOptions& mo = ctx_.mapper.options().mapper;
   world_model::maskSelf(&scan, ctx_.model, ctx_.holding(), mo.self_mask_margin, mo.body_mask_margin);
   safety_points_.clear();
-  const double c = std::cos(scan.sensor_pose.yaw), s = std::sin(scan.sensor_pose.yaw);
+  const world_model::ScanToMap to_map(scan);
   const double top = ctx_.model.base.body_height;
   for (size_t i = 0; i < scan.points.size(); ++i) {
     if (!(scan.range[i] > 0.0f) || scan.range[i] > 3.0f) continue;
-    const Eigen::Vector3f& p = scan.points[i];
-    const double z = p.z() + scan.sensor_height;
-    if (z < 0.08 || z > top) continue;  // the floor; above the body
-    safety_points_.push_back({scan.sensor_pose.x + c * p.x() - s * p.y(), scan.sensor_pose.y + s * p.x() + c * p.y()});
+    const Eigen::Vector3d m = to_map(scan.points[i]);
+    if (m.z() < 0.08 || m.z() > top) continue;  // the floor; above the body
+    safety_points_.push_back(m.head<2>());
   }
 }
 

@@ -97,9 +97,9 @@ Target TargetSelector::select(const SelectionInput& in, const Navigator& geometr
     const double dist = to_robot.norm();
     const Vec2 dir = dist > 1e-6 ? Vec2(to_robot / dist) : Vec2(1.0, 0.0);
     const double r = options_.targets.lambda2 * std::min(d_range, dist);
-    // The viewpoint of Eq. 6, or the nearest free one around the proposal
-    // at about that distance; the camera (at the gripper) faces the centroid.
-    const Vec2 v = p.centroid + r * dir;
+    // The viewpoint of Eq. 6 (r from the centroid towards the robot), or the
+    // nearest free one around the proposal at about that distance; the
+    // camera (at the gripper) faces the centroid.
     std::optional<Pose2> goal;
     const double cam = robot_.gripper.offset;
     for (double dr : {0.0, -0.5, 0.5, -1.0, 1.0}) {
@@ -116,7 +116,6 @@ Target TargetSelector::select(const SelectionInput& in, const Navigator& geometr
       }
       if (goal) break;
     }
-    (void)v;
     if (!goal) {
       ++stats_.dropped_no_goal;
       stats_.dropped_proposals.push_back(p.id);

@@ -28,7 +28,10 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-double Frontier::length() const {
+namespace {
+
+/// The diagonal of the points' bounding box.
+double extentOf(const std::vector<Vec2>& cells) {
   if (cells.size() < 2) return 0.0;
   Vec2 lo = cells[0], hi = cells[0];
   for (const Vec2& c : cells) {
@@ -37,6 +40,10 @@ double Frontier::length() const {
   }
   return (hi - lo).norm();
 }
+
+}  // namespace
+
+double Frontier::length() const { return extentOf(cells); }
 
 int HybridMap::roomAt(const Vec2& p) const {
   int ix = 0, iy = 0;
@@ -406,39 +413,14 @@ void HybridMapper::computeFrontiers() {
       if (explorable(x - 1, y) || explorable(x + 1, y) || explorable(x, y - 1) || explorable(x, y + 1))
         mark[static_cast<size_t>(y) * g.width + x] = 1;
     }
-  // 8-connected clusters, in scan order (deterministic).
-  const size_t min_cells = std::max(1, static_cast<int>(std::ceil(options_.frontiers.min_length / res)));
-  std::vector<FrontierCluster> found;
-  std::vector<int> stack;
-  for (int start = 0; start < static_cast<int>(mark.size()); ++start) {
-    if (!mark[start]) continue;
-    FrontierCluster c;
-    mark[start] = 0;
-    stack.assign(1, start);
-    while (!stack.empty()) {
-      const int i = stack.back();
-      stack.pop_back();
-      const int x = i % g.width, y = i / g.width;
-      c.cells.push_back(g.center(x, y));
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int nx = x + dx, ny = y + dy;
-          if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
-          const int j = ny * g.width + nx;
-          if (mark[j]) {
-            mark[j] = 0;
-            stack.push_back(j);
-          }
-        }
-    }
-    if (c.cells.size() < min_cells) continue;
-    Frontier extent;  // shorter than min_length end to end: dropped
-    extent.cells = c.cells;
-    if (extent.length() + res < options_.frontiers.min_length) continue;
-    for (const Vec2& p : c.cells) c.centroid += p;
-    c.centroid /= static_cast<double>(c.cells.size());
-    found.push_back(std::move(c));
-  }
+  // 8-connected clusters, in scan order (deterministic); shorter than
+  // min_length end to end: dropped.
+  const int min_cells = std::max(1, static_cast<int>(std::ceil(options_.frontiers.min_length / res)));
+  std::vector<FrontierCluster> found = clusterMarkedCells(std::move(mark), g, min_cells);
+  found.erase(
+      std::remove_if(found.begin(), found.end(),
+                     [&](const FrontierCluster& c) { return extentOf(c.cells) + res < options_.frontiers.min_length; }),
+      found.end());
   const std::vector<FrontierCluster> clusters = splitFrontiers(found, options_.frontiers.split_length);
   for (const FrontierCluster& c : clusters) {
     Frontier f;

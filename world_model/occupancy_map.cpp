@@ -28,11 +28,17 @@ std::vector<FrontierCluster> findFrontiers(const OccupancyGrid2D& g, int min_cel
           cell(x - 1, y) == Cell::kUnknown || cell(x + 1, y) == Cell::kUnknown || cell(x, y - 1) == Cell::kUnknown ||
           cell(x, y + 1) == Cell::kUnknown;
     }
+  return clusterMarkedCells(std::move(frontier), g, min_cells);
+}
+
+std::vector<FrontierCluster> clusterMarkedCells(std::vector<uint8_t> mark, const OccupancyGrid2D& g, int min_cells) {
+  std::vector<FrontierCluster> out;
+  if (mark.size() != g.cells.size()) return out;
   std::vector<int> stack;
-  for (int start = 0; start < static_cast<int>(frontier.size()); ++start) {
-    if (!frontier[start]) continue;
+  for (int start = 0; start < static_cast<int>(mark.size()); ++start) {
+    if (!mark[start]) continue;
     FrontierCluster c;
-    frontier[start] = 0;
+    mark[start] = 0;
     stack.assign(1, start);
     while (!stack.empty()) {
       const int k = stack.back();
@@ -44,8 +50,8 @@ std::vector<FrontierCluster> findFrontiers(const OccupancyGrid2D& g, int min_cel
           const int nx = x + dx, ny = y + dy;
           if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
           const int j = ny * g.width + nx;
-          if (frontier[j]) {
-            frontier[j] = 0;
+          if (mark[j]) {
+            mark[j] = 0;
             stack.push_back(j);
           }
         }

@@ -32,6 +32,10 @@ struct FrontierCluster {
 };
 std::vector<FrontierCluster> findFrontiers(const OccupancyGrid2D& grid, int min_cells = 3);
 
+/// The marked cells of `grid` (one flag per cell) grouped 8-connected, in
+/// scan order; clusters of fewer than `min_cells` dropped.
+std::vector<FrontierCluster> clusterMarkedCells(std::vector<uint8_t> mark, const OccupancyGrid2D& grid, int min_cells);
+
 /// Splits each cluster along its principal axis into pieces no longer than
 /// `max_length` (`world_model.frontiers.split_length`, 2 m), so that a long
 /// frontier gives several exploration targets (paper Sec. IV-A). Each piece's

@@ -88,12 +88,7 @@ TEST(MissionNodes, HaltingNavigationStopsTheRobot) {
 
 TEST(Mission, ShortMissionCollectsItsTrolley) {
   MissionFixture f(oneRoom({{6.5, 2.0, 0.0}}));
-  bt::Tree tree = f.factory.createTreeFromFile(kTrees + "/find_and_fetch.xml", "", nullptr, &f.sim.clock());
-  ExecutiveOptions o;
-  o.max_sim_time = 400.0;
-  o.progress_period = 0.0;
-  Executive exec(f.ctx, tree, o);
-  const MissionResult r = exec.run();
+  const MissionResult r = f.runFile(kTrees + "/find_and_fetch.xml", 400.0);
   EXPECT_EQ(r.outcome, "complete") << f.eventsText();
   EXPECT_EQ(f.sim.collectedCount(), 1);
   EXPECT_TRUE(f.sim.collisions().empty());
@@ -109,12 +104,7 @@ TEST(Mission, TrolleyOutOfTheCamerasViewIsFoundThroughItsProposal) {
   MissionFixture f(oneRoom({{2.8, 3.0, M_PI}}, 10.0, 6.0, Pose2{5.0, 3.0, 0.0}));
   ASSERT_FALSE(world_model::inCameraView(f.robot, f.sim.pose(), {2.8, 3.0}));
   ASSERT_TRUE(f.sim.detections().empty());
-  bt::Tree tree = f.factory.createTreeFromFile(kTrees + "/find_and_fetch.xml", "", nullptr, &f.sim.clock());
-  ExecutiveOptions o;
-  o.max_sim_time = 400.0;
-  o.progress_period = 0.0;
-  Executive exec(f.ctx, tree, o);
-  const MissionResult r = exec.run();
+  const MissionResult r = f.runFile(kTrees + "/find_and_fetch.xml", 400.0);
   EXPECT_EQ(f.sim.collectedCount(), 1) << r.outcome << "\n" << f.eventsText();
   ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u);
   EXPECT_GE(f.ctx.trolleys.trolleys()[0].proposal, 0) << "confirmed through a proposal";

@@ -8,7 +8,7 @@
 //   f.look(1.0);                                   // map what the robot sees
 //   const auto t = f.select();                     // the next target
 //   EXPECT_EQ(t.kind, skills::TargetKind::kProposal);
-//   const auto r = f.run(kTreeXml, 300.0);         // or a whole (sub)tree
+//   const auto r = f.run(kTreeXml, 300.0);         // or a whole (sub)tree; runFile(path, s) for a file
 
 #include <memory>
 #include <optional>
@@ -75,7 +75,14 @@ class MissionFixture {
   }
   /// Runs a tree (XML text) through the executive for at most `seconds`.
   nodes::MissionResult run(const std::string& xml, double seconds) {
-    tree = std::make_unique<bt::Tree>(factory.createTreeFromText(xml, "", nullptr, &sim.clock()));
+    return execute(std::make_unique<bt::Tree>(factory.createTreeFromText(xml, "", nullptr, &sim.clock())), seconds);
+  }
+  /// Runs a tree file (e.g. one of trees/) for at most `seconds`.
+  nodes::MissionResult runFile(const std::string& path, double seconds) {
+    return execute(std::make_unique<bt::Tree>(factory.createTreeFromFile(path, "", nullptr, &sim.clock())), seconds);
+  }
+  nodes::MissionResult execute(std::unique_ptr<bt::Tree> t, double seconds) {
+    tree = std::move(t);
     nodes::ExecutiveOptions o;
     o.max_sim_time = seconds;
     o.progress_period = 0.0;
