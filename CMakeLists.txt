@@ -47,6 +47,8 @@ find_package(octomap REQUIRED)
 find_package(ompl REQUIRED)
 # Ipopt 3.11 (coinor-libipopt-dev): the NMPC's solver, private to skills (headers coin/IpTNLP.hpp).
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+# CGAL 5.5 (libcgal-dev, header-only with GMP/MPFR): the obstacle layer's polygon booleans, in one .cpp.
+find_package(CGAL REQUIRED)
 
 # Where tests and benchmarks find the shared, read-only test data (../shared/data).
 set(TROLLEYBOT_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test data")

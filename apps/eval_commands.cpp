@@ -222,7 +222,16 @@ int runEvalCommand(const std::vector<std::string>& args) {
                     "(a fully seen room's id changing over the sweep) and 'frontiers left: F', then the\n"
                     "per-room table and every frontier left.",
                     1, 1, layoutOptions()},
-        &evalLayout}},
+        &evalLayout},
+       {CommandSpec{"eval objects", "WORLD", "proposals and the obstacle layer after a sweep against the ground truth",
+                    "Maps a world along the simulator's oracle sweep with the HybridMapper and prints\n"
+                    "'proposal recall:' (trolleys the LiDAR saw outside the camera's view — at least 150\n"
+                    "returns within near_range in one scan — that have a tracked proposal within 0.6 m),\n"
+                    "'false proposals:' (tracks on no trolley, also per 200 m2 of explored floor), and the\n"
+                    "obstacle layer's 'obstacle precision:' / 'obstacle recall:' of occupied area against\n"
+                    "the world's obstacles (rasterised at 5 cm, one cell of tolerance), then per trolley.",
+                    1, 1, objectOptions()},
+        &evalObjects}},
       ""};
   return group.run(args);
 }

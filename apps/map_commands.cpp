@@ -7,6 +7,7 @@
 
 #include "apps/params.h"
 #include "eval/layout_eval.h"
+#include "eval/object_eval.h"
 #include "eval/segmentation_eval.h"
 #include "hw/sim/simulator.h"
 #include "hw/sim/sweep.h"
@@ -171,6 +172,62 @@ int evalLayout(const CliArgs& a) {
     std::printf("frontier at (%.2f, %.2f) m, %.2f m long, room %d\n", f.target.x(), f.target.y(), f.length(), f.room);
   if (a.has("--png")) {
     eval::writeHybridMapPng(mapper.map(), world, "the hybrid map after the sweep", a.get("--png"));
+    std::printf("wrote %s\n", a.get("--png").c_str());
+  }
+  return 0;
+}
+
+std::vector<OptionDoc> objectOptions() {
+  std::vector<OptionDoc> o{{"--sweep", "", "map along the simulator's oracle coverage sweep (the only mode so far)"},
+                           {"--seed", "K", "simulator seed (default 1)"},
+                           {"--seconds", "S", "longest sweep in simulated seconds (default 900)"},
+                           {"--png", "FILE.png", "also draw the final map with the obstacle layer"}};
+  for (auto& p : parameterOptions()) o.push_back(p);
+  return o;
+}
+
+int evalObjects(const CliArgs& a) {
+  if (a.positional().empty()) throw InputError("eval objects", "needs a WORLD");
+  const Params p = loadParams(a.get("--params"), a.all("--set"));
+  const std::string spec = a.positional()[0];
+  const hw::sim::World world = hw::sim::loadWorld(spec);
+  if (a.has("--png")) prepareOutputFile("--png", a.get("--png"), {".png"});
+  world_model::HybridMapper mapper(p.world_model, p.robot);
+  eval::ObjectEvalOptions eo;
+  eo.near_range = p.world_model.occupancy.near_range;
+  eo.band_low = p.world_model.occupancy.band_low;
+  eo.band_high = p.world_model.occupancy.band_high;
+  eval::ObjectVisibilityMonitor monitor(world, p.robot, eo);
+  std::vector<double> obstacle_ms;
+  std::vector<Pose2> trolleys;
+  const MapSweepStats st = mapSweep(p, world, static_cast<uint64_t>(a.getInt("--seed", 1, 0, 1 << 30)),
+                                    a.getDouble("--seconds", 900.0, 1.0, 1e6), &mapper,
+                                    [&](const hw::sim::Simulator& sim, const world_model::HybridMapper& m) {
+                                      trolleys.clear();
+                                      for (const auto& t : sim.trolleys()) trolleys.push_back(t.pose);
+                                      monitor.observe(*sim.lastScan(), sim.pose(), trolleys);
+                                      obstacle_ms.push_back(m.lastTimes().obstacles_ms);
+                                    });
+  const eval::ObjectScore s = eval::scoreObjects(mapper.map(), monitor, trolleys);
+  std::printf("proposal recall: %.4f (%d/%d trolleys seen by the LiDAR outside the camera's view)\n", s.proposal_recall,
+              s.trolleys_proposed, s.trolleys_counted);
+  std::printf("false proposals: %d (%.2f per 200 m2 of %.0f m2 explored)\n", s.false_proposals, s.false_per_200m2,
+              s.explored_m2);
+  std::printf("obstacle precision: %.4f (%.2f of %.2f m2 of the layer on a true obstacle)\n", s.obstacle_precision,
+              s.layer_on_truth_m2, s.layer_m2);
+  std::printf("obstacle recall: %.4f (%.2f of %.2f m2 of %d/%d obstacles seen)\n", s.obstacle_recall,
+              s.truth_covered_m2, s.truth_m2, s.obstacles_counted, s.obstacles_total);
+  std::printf("layer polygons: %d\ncoverage: %.4f\nscans: %d\n", s.layer_polygons, st.coverage, st.scans);
+  std::printf("obstacle layer ms: median %.3f, p95 %.3f\n", eval::median(obstacle_ms), percentile(obstacle_ms, 0.95));
+  std::printf("%-8s %8s %8s %10s %8s %9s %8s\n", "trolley", "x", "y", "points", "outside", "proposal", "dist");
+  for (const eval::TrolleyProposalRow& r : s.rows)
+    std::printf("%-8d %8.2f %8.2f %10d %8d %9d %8.2f%s\n", r.trolley, r.centre.x(), r.centre.y(), r.best_points,
+                r.best_points_outside, r.proposal, r.distance, r.counted ? "" : "   (not counted)");
+  if (a.has("--png")) {
+    std::vector<Polygon2> truth;
+    for (int k : monitor.obstacles()) truth.push_back(world.solids[k].footprint());
+    eval::writeHybridMapPng(mapper.map(), world, "the hybrid map after the sweep: obstacle layer", a.get("--png"),
+                            nullptr, nullptr, nullptr, 0.0, nullptr, &truth);
     std::printf("wrote %s\n", a.get("--png").c_str());
   }
   return 0;

@@ -15,5 +15,8 @@ int runMapCommand(const std::vector<std::string>& args);
 int evalLayout(const CliArgs& a);
 /// The options of `eval layout` (for the eval command group).
 std::vector<OptionDoc> layoutOptions();
+/// `trolleybot eval objects WORLD --sweep`: proposals and the obstacle layer against the ground truth.
+int evalObjects(const CliArgs& a);
+std::vector<OptionDoc> objectOptions();
 
 }  // namespace trolleybot::apps

@@ -42,7 +42,7 @@ const char* kHelp =
     "  sim                 the simulator: render, scan, export, sweep\n"
     "  bt                  the behavior-tree engine: run any tree, print the node palette\n"
     "  tsp                 the TSP-PC solver on TSPLIB SOP files: solve, bench\n"
-    "  eval                evaluations against the simulator's ground truth: segmentation, rooms, layout\n"
+    "  eval                evaluations against the simulator's ground truth: segmentation, rooms, layout, objects\n"
     "  plan                plan one path (Hybrid A*) on a world's ground-truth obstacles\n"
     "  map                 the hybrid map along the simulator's oracle sweep, every layer drawn\n"
     "  params              print the built-in parameters as a commented parameter file\n"

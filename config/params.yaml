@@ -80,6 +80,16 @@ world_model:
     min_unknown_width: 0.6     # [m] narrower unknown pockets (shadows of pillars and furniture) are no frontier
     min_pocket_area: 1.0       # [m²] an enclosed unknown pocket smaller than this gives no frontier
     near_only: true            # free space seen only from beyond occupancy.near_range is still to be explored (object search)
+  obstacles:                   # the global polygonal obstacle layer
+    merge_tolerance: 0.05      # [m] a footprint this close to an obstacle held adds nothing
+    simplify_tolerance: 0.02   # [m] Douglas-Peucker tolerance of a fused outline
+    min_area: 0.005            # [m²] smaller footprints and pieces are dropped
+    wall_distance: 0.15        # [m] a footprint with every vertex this near an occupied wall cell is wall residue, no obstacle
+    prune_margin: 0.15         # [m] the scan's free space is shortened by this before it cuts obstacles
+    prune_range: 6.0           # [m] free space is trusted up to this range
+    prune_min_range: 0.8       # [m] obstacles nearer the sensor are not pruned (low ones may lie under every beam)
+    prune_bins: 720            # azimuth bins of the scan's free space
+    prune_every: 5             # prune on every N-th scan
   mapper:                      # the hybrid mapper
     layout_every: 10           # the room layout and frontiers run every N-th scan
     self_mask_margin: 0.15     # [m] returns this near the held load are masked out

@@ -94,7 +94,8 @@ void RoomIdMonitor::observe(const world_model::HybridMap& map, const hw::sim::Wo
 void writeHybridMapPng(const world_model::HybridMap& map, const hw::sim::World& world, const std::string& title,
                        const std::string& path, const std::vector<Pose2>* trajectory, const hw::sim::BaseOptions* base,
                        const Vec2* zoom_centre, double zoom_size,
-                       const std::vector<std::pair<Vec2, std::string>>* notes) {
+                       const std::vector<std::pair<Vec2, std::string>>* notes,
+                       const std::vector<Polygon2>* truth_outlines) {
   hw::sim::WorldRenderer r(world);
   if (zoom_centre && zoom_size > 0.0) r.zoomTo(*zoom_centre, zoom_size);
   std::map<int, bool> corridor;
@@ -109,7 +110,10 @@ void writeHybridMapPng(const world_model::HybridMap& map, const hw::sim::World& 
   std::vector<Vec2> targets;
   for (const world_model::Frontier& f : map.frontiers) targets.push_back(f.target);
   r.drawPoints(targets, {0, 0, 140}, 4, "frontier target");
-  for (const Polygon2& o : map.obstacles) r.drawOutline(o, {120, 60, 160}, 1, "obstacle (this scan)");
+  if (truth_outlines)
+    for (const Polygon2& o : *truth_outlines) r.drawOutline(o, {0, 150, 0}, 1, "ground-truth obstacle");
+  for (const world_model::MapObstacle& o : map.obstacle_layer)
+    r.drawOutline(o.polygon, {160, 0, 160}, 2, "obstacle layer (fused, pruned)");
   std::map<world_model::ProposalState, std::vector<Vec2>> by_state;
   for (const auto& p : map.proposals) by_state[p.state].push_back(p.centroid);
   const std::map<world_model::ProposalState, std::array<uint8_t, 3>> colour{

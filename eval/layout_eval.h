@@ -57,6 +57,7 @@ class RoomIdMonitor {
 void writeHybridMapPng(const world_model::HybridMap& map, const hw::sim::World& world, const std::string& title,
                        const std::string& path, const std::vector<Pose2>* trajectory = nullptr,
                        const hw::sim::BaseOptions* base = nullptr, const Vec2* zoom_centre = nullptr,
-                       double zoom_size = 0.0, const std::vector<std::pair<Vec2, std::string>>* notes = nullptr);
+                       double zoom_size = 0.0, const std::vector<std::pair<Vec2, std::string>>* notes = nullptr,
+                       const std::vector<Polygon2>* truth_outlines = nullptr);
 
 }  // namespace trolleybot::eval

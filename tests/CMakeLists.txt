@@ -85,6 +85,7 @@ trolleybot_test(world_model_test
     world_model/room_segmentation_test.cpp
     world_model/occupancy_layers_test.cpp
     world_model/hybrid_mapper_test.cpp
+    world_model/obstacle_layer_test.cpp
   LIBS trolleybot_eval trolleybot_world_model ${OpenCV_LIBS})
 target_include_directories(world_model_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 

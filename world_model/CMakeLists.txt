@@ -8,10 +8,11 @@ add_library(trolleybot_world_model
   occupancy_map.cpp
   occupancy_layers.cpp
   hybrid_mapper.cpp
+  obstacle_layer.cpp
   room_segmentation.cpp
   options.cpp)
 target_link_libraries(trolleybot_world_model
   PUBLIC trolleybot_common
-  PRIVATE ${OpenCV_LIBS} ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES})
+  PRIVATE ${OpenCV_LIBS} ${PCL_LIBRARIES} ${OCTOMAP_LIBRARIES} CGAL::CGAL)
 target_include_directories(trolleybot_world_model SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 target_compile_definitions(trolleybot_world_model PRIVATE ${PCL_DEFINITIONS})

@@ -14,6 +14,7 @@
 
 #include "common/errors.h"
 #include "world_model/cloud_segmenter.h"
+#include "world_model/obstacle_layer.h"
 #include "world_model/occupancy_layers.h"
 #include "world_model/occupancy_map.h"
 #include "world_model/room_segmentation.h"
@@ -44,6 +45,33 @@ double extentOf(const std::vector<Vec2>& cells) {
 }  // namespace
 
 double Frontier::length() const { return extentOf(cells); }
+
+double HybridMap::clearance(const Vec2& p, double max_range) const {
+  double best = max_range;
+  for (const MapObstacle& o : obstacle_layer) {
+    const double dx = std::max({o.lo.x() - p.x(), 0.0, p.x() - o.hi.x()});
+    const double dy = std::max({o.lo.y() - p.y(), 0.0, p.y() - o.hi.y()});
+    if (std::hypot(dx, dy) >= best) continue;
+    if (pointInPolygon(o.polygon, p)) return 0.0;
+    best = std::min(best, distanceToPolygonBoundary(o.polygon, p));
+  }
+  // Occupied wall cells, each a square of the grid's resolution.
+  const OccupancyGrid2D& g = walls;
+  if (g.width == 0 || g.height == 0) return best;
+  const double res = g.resolution;
+  const int cx = static_cast<int>(std::floor((p.x() - g.origin.x()) / res));
+  const int cy = static_cast<int>(std::floor((p.y() - g.origin.y()) / res));
+  const int r = static_cast<int>(std::ceil(best / res)) + 1;
+  for (int y = std::max(0, cy - r); y <= std::min(g.height - 1, cy + r); ++y)
+    for (int x = std::max(0, cx - r); x <= std::min(g.width - 1, cx + r); ++x) {
+      if (g.cells[static_cast<size_t>(y) * g.width + x] != Cell::kOccupied) continue;
+      const Vec2 lo = g.origin + Vec2(x * res, y * res);
+      const double dx = std::max({lo.x() - p.x(), 0.0, p.x() - lo.x() - res});
+      const double dy = std::max({lo.y() - p.y(), 0.0, p.y() - lo.y() - res});
+      best = std::min(best, std::hypot(dx, dy));
+    }
+  return best;
+}
 
 int HybridMap::roomAt(const Vec2& p) const {
   int ix = 0, iy = 0;
@@ -98,11 +126,17 @@ bool inCameraView(const RobotModel& robot, const Pose2& base, const Vec2& p) {
 
 struct HybridMapper::Impl {
   Impl(const WorldModelOptions& o)
-      : segmenter(o.segmentation), layers(o.occupancy), extractor(o.proposals), tracker(0.5) {}
+      : segmenter(o.segmentation),
+        layers(o.occupancy),
+        extractor(o.proposals),
+        tracker(0.5),
+        obstacle_layer(o.obstacles) {}
   CloudSegmenter segmenter;
   OccupancyLayers layers;
   ObjectProposalExtractor extractor;
   ProposalTracker tracker;
+  ObstacleLayer obstacle_layer;
+  int since_prune = 0;
   // The layout's memory: labels on the grid of `label_origin` / `label_width`.
   Vec2 label_origin{0, 0};
   int label_width = 0, label_height = 0;
@@ -159,11 +193,20 @@ const HybridMap& HybridMapper::update(const Scan& input, bool holding) {
   // Proposals in the camera's view are the camera's to judge (paper
   // Sec. III-C) — unless a held trolley blocks its view.
   ObjectExtraction tracked;
+  // Footprints for the obstacle layer: the obstacles, and the proposals
+  // left to the camera (obstacles unless they lie on a trolley candidate).
+  // (Traced outlines of the clusters' cells instead of hulls were tried:
+  // office seed 1, precision 0.81 and recall 0.78 against 0.82 / 0.85.)
+  std::vector<Polygon2> outlines;
+  for (const ObjectCandidate& c : objects.obstacles) outlines.push_back(c.shape.footprint);
   for (ObjectCandidate& c : objects.proposals) {
-    if (!holding && inCameraView(robot_, base, c.shape.centroid.head<2>())) continue;
+    if (!holding && inCameraView(robot_, base, c.shape.centroid.head<2>())) {
+      outlines.push_back(c.shape.footprint);
+      continue;
+    }
     tracked.proposals.push_back(std::move(c));
   }
-  impl_->tracker.update(tracked, scan.stamp);
+  const std::vector<int> ids = impl_->tracker.update(tracked, scan.stamp);
   map_.obstacles.clear();
   for (const ObjectCandidate& c : objects.obstacles) map_.obstacles.push_back(c.shape.footprint);
   times_.objects_ms = msSince(t);
@@ -176,8 +219,97 @@ const HybridMap& HybridMapper::update(const Scan& input, bool holding) {
   } else {
     refreshMap();
   }
+  t = std::chrono::steady_clock::now();
+  updateObstacleLayer(scan, base, tracked, ids, outlines);  // reads the walls layer just refreshed
+  times_.obstacles_ms = msSince(t);
   times_.total_ms = msSince(t0);
   return map_;
+}
+
+void HybridMapper::updateObstacleLayer(const Scan& scan, const Pose2& base, const ObjectExtraction& tracked,
+                                       const std::vector<int>& ids, const std::vector<Polygon2>& outlines) {
+  Impl& m = *impl_;
+  // The scan's obstacles, the proposals left to the camera and those it
+  // rejected; not the parts of a trolley candidate (they lie on a pending
+  // or confirmed proposal: a trolley seen in part fails Eq. 4).
+  std::vector<Polygon2> footprints;
+  const std::vector<TrackedProposal>& tracks = m.tracker.tracks();
+  auto onCandidate = [&](const Vec2& c) {
+    for (const TrackedProposal& t : tracks)
+      if (t.state != ProposalState::kRejected && (t.centroid - c).norm() < kCandidateRadius) return true;
+    return false;
+  };
+  // Wall residue (non-architectural returns at a wall, a door jamb, a
+  // corner) is no obstacle: a footprint whose vertices all lie within
+  // wall_distance of an occupied cell of the walls layer is dropped. A
+  // cabinet against a wall keeps its front.
+  const OccupancyGrid2D& g = map_.walls;
+  const int reach = static_cast<int>(std::ceil(options_.obstacles.wall_distance / g.resolution));
+  auto nearWall = [&](const Vec2& v) {
+    int cx = 0, cy = 0;
+    if (!g.cellOf(v, &cx, &cy)) return false;
+    for (int y = std::max(0, cy - reach); y <= std::min(g.height - 1, cy + reach); ++y)
+      for (int x = std::max(0, cx - reach); x <= std::min(g.width - 1, cx + reach); ++x)
+        if (g.cells[static_cast<size_t>(y) * g.width + x] == Cell::kOccupied &&
+            (g.center(x, y) - v).norm() <= options_.obstacles.wall_distance + 0.5 * g.resolution)
+          return true;
+    return false;
+  };
+  for (const Polygon2& f : outlines) {
+    Vec2 c{0, 0};
+    for (const Vec2& v : f) c += v;
+    if (f.empty() || onCandidate(c / static_cast<double>(f.size()))) continue;
+    if (reach > 0 && std::all_of(f.begin(), f.end(), nearWall)) continue;
+    footprints.push_back(f);
+  }
+  for (size_t i = 0; i < ids.size() && i < tracked.proposals.size(); ++i)
+    for (const TrackedProposal& t : tracks)
+      if (t.id == ids[i] && t.state == ProposalState::kRejected)
+        footprints.push_back(tracked.proposals[i].shape.footprint);
+  m.obstacle_layer.insert(footprints, scan.stamp);
+  // Pockets of an obstacle's hull that the band layer never saw free join it.
+  const OccupancyGrid2D& band = map_.band;
+  m.obstacle_layer.fillPockets([&](const Polygon2& pocket) {
+    Vec2 lo = pocket.front(), hi = pocket.front();
+    for (const Vec2& v : pocket) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    const double res = band.resolution;
+    const int x0 = static_cast<int>(std::floor((lo.x() - band.origin.x()) / res));
+    const int y0 = static_cast<int>(std::floor((lo.y() - band.origin.y()) / res));
+    const int x1 = static_cast<int>(std::floor((hi.x() - band.origin.x()) / res));
+    const int y1 = static_cast<int>(std::floor((hi.y() - band.origin.y()) / res));
+    int inside = 0, free = 0;
+    for (int y = std::max(0, y0); y <= std::min(band.height - 1, y1); ++y)
+      for (int x = std::max(0, x0); x <= std::min(band.width - 1, x1); ++x) {
+        if (!pointInPolygon(pocket, band.center(x, y))) continue;
+        ++inside;
+        free += band.cells[static_cast<size_t>(y) * band.width + x] == Cell::kFree;
+      }
+    return inside ? static_cast<double>(free) / inside : 0.0;
+  });
+  // The robot stands where it is.
+  m.obstacle_layer.subtract(transformPolygon(base, robot_.base.footprint()));
+  if (++m.since_prune >= options_.obstacles.prune_every) {
+    m.since_prune = 0;
+    const Pose2& sp = scan.sensor_pose;
+    const double c = std::cos(sp.yaw), s = std::sin(sp.yaw);
+    std::vector<Vec2> xy;
+    std::vector<double> z;
+    xy.reserve(scan.points.size());
+    z.reserve(scan.points.size());
+    for (size_t i = 0; i < scan.points.size(); ++i) {
+      const Eigen::Vector3f& p = scan.points[i];
+      if (!(scan.range[i] > 0.0f) || !p.allFinite()) continue;
+      xy.emplace_back(sp.x + c * p.x() - s * p.y(), sp.y + s * p.x() + c * p.y());
+      z.push_back(p.z() + scan.sensor_height);
+    }
+    m.obstacle_layer.prune(scanFreeSpace(sp.position(), xy, z, options_.occupancy.band_low,
+                                         options_.occupancy.band_high, options_.obstacles.prune_range,
+                                         options_.obstacles.prune_bins));
+  }
+  map_.obstacle_layer = m.obstacle_layer.obstacles();
 }
 
 void HybridMapper::refreshMap() {
@@ -434,6 +566,13 @@ void HybridMapper::computeFrontiers() {
 bool HybridMapper::judgeProposal(int id, ProposalState state) {
   const bool ok = impl_->tracker.setState(id, state);
   map_.proposals = impl_->tracker.tracks();
+  // A rejected proposal is an obstacle.
+  if (ok && state == ProposalState::kRejected)
+    for (const TrackedProposal& t : map_.proposals)
+      if (t.id == id) {
+        impl_->obstacle_layer.insert({t.last.footprint}, map_.stamp);
+        map_.obstacle_layer = impl_->obstacle_layer.obstacles();
+      }
   return ok;
 }
 
@@ -445,6 +584,8 @@ bool HybridMapper::removeProposal(int id) {
 
 void HybridMapper::clearArea(const Polygon2& area) {
   impl_->layers.clearArea(area);
+  impl_->obstacle_layer.subtract(area);
+  map_.obstacle_layer = impl_->obstacle_layer.obstacles();
   ++map_.version;
   map_.band = impl_->layers.band();
   map_.walls = impl_->layers.walls();
@@ -533,6 +674,12 @@ void HybridMapper::save(const std::string& dir) const {
   for (const Polygon2& p : map_.obstacles) {
     os << "obstacle ";
     writePolygon(os, p);
+    os << '\n';
+  }
+  os << "obstacle_layer " << m.obstacle_layer.nextId() << ' ' << m.since_prune << '\n';
+  for (const MapObstacle& o : m.obstacle_layer.obstacles()) {
+    os << "map_obstacle " << o.id << ' ' << o.sightings << ' ' << hex(o.first_seen) << ' ' << hex(o.last_seen) << ' ';
+    writePolygon(os, o.polygon);
     os << '\n';
   }
   os << "end\n";
@@ -638,6 +785,8 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
   }
   std::vector<TrackedProposal> tracks;
   std::vector<Frontier> frontiers;
+  std::vector<MapObstacle> layer;
+  int next_obstacle = 1;
   for (;;) {
     auto ls = next();
     std::string kind;
@@ -679,11 +828,24 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
       frontiers.push_back(std::move(f));
     } else if (kind == "obstacle") {
       mapper.map_.obstacles.push_back(polygon(ls));
+    } else if (kind == "obstacle_layer") {
+      next_obstacle = static_cast<int>(integer(ls));
+      m.since_prune = static_cast<int>(integer(ls));
+    } else if (kind == "map_obstacle") {
+      MapObstacle o;
+      o.id = static_cast<int>(integer(ls));
+      o.sightings = static_cast<int>(integer(ls));
+      o.first_seen = real(ls);
+      o.last_seen = real(ls);
+      o.polygon = polygon(ls);
+      layer.push_back(std::move(o));
     } else {
       fail("unknown record '" + kind + "'");
     }
   }
   m.tracker.restore(std::move(tracks), next_proposal);
+  if (!m.obstacle_layer.restore(std::move(layer), next_obstacle))
+    fail("an obstacle of the layer is degenerate or its id is not below the next id");
   const std::string bin = (fs::path(dir) / "layers.bin").string();
   std::ifstream bs(bin, std::ios::binary);
   if (!bs) throw InputError(bin, "cannot open");
@@ -696,6 +858,7 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
   mapper.refreshMap();
   mapper.map_.rooms = rooms;
   mapper.map_.frontiers = std::move(frontiers);  // as of the last layout update, like the saved mapper's
+  mapper.map_.obstacle_layer = m.obstacle_layer.obstacles();
   return mapper;
 }
 

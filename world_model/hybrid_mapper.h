@@ -37,6 +37,7 @@
 #include "common/robot_model.h"
 #include "common/scan.h"
 #include "world_model/object_proposals.h"
+#include "world_model/obstacle_layer.h"
 #include "world_model/options.h"
 
 namespace trolleybot::world_model {
@@ -58,26 +59,30 @@ struct Frontier {
 };
 
 struct HybridMap {
-  OccupancyGrid2D band;                    ///< walls and obstacles in the robot's height band (planning)
-  OccupancyGrid2D walls;                   ///< walls only (layout); same geometry as `band`
-  std::vector<int32_t> room_label;         ///< per cell of `walls`: room id, 0 none (as of the last layout update)
-  std::vector<MapRoom> rooms;              ///< by ascending id
-  std::vector<TrackedProposal> proposals;  ///< every track with its state
-  std::vector<Polygon2> obstacles;         ///< this scan's non-proposal P_non_arch footprints (map frame)
+  OccupancyGrid2D band;                     ///< walls and obstacles in the robot's height band (planning)
+  OccupancyGrid2D walls;                    ///< walls only (layout); same geometry as `band`
+  std::vector<int32_t> room_label;          ///< per cell of `walls`: room id, 0 none (as of the last layout update)
+  std::vector<MapRoom> rooms;               ///< by ascending id
+  std::vector<TrackedProposal> proposals;   ///< every track with its state
+  std::vector<Polygon2> obstacles;          ///< this scan's non-proposal P_non_arch footprints (map frame)
+  std::vector<MapObstacle> obstacle_layer;  ///< the global polygonal obstacle layer (fused, pruned)
   std::vector<Frontier> frontiers;
   int scans = 0;
   int layout_updates = 0;
   int version = 0;     ///< changes whenever the grids change (every scan, clearArea)
   double stamp = 0.0;  ///< [s] of the last scan
 
+  /// Distance from p to the nearest obstacle of the layer or occupied cell of
+  /// the walls layer (0 inside either), up to `max_range`.
+  double clearance(const Vec2& p, double max_range = 2.0) const;
   /// The room id at p (0 when none or outside).
   int roomAt(const Vec2& p) const;
   const MapRoom* room(int id) const;
 };
 
 struct MapperStageTimes {
-  double mask_ms = 0, segmentation_ms = 0, occupancy_ms = 0, objects_ms = 0, layout_ms = 0, frontiers_ms = 0,
-         total_ms = 0;
+  double mask_ms = 0, segmentation_ms = 0, occupancy_ms = 0, objects_ms = 0, obstacles_ms = 0, layout_ms = 0,
+         frontiers_ms = 0, total_ms = 0;
   int env_points = 0;
   int polygons = 0;       ///< P_non_arch polygons (proposals + obstacles) of the scan
   int masked_points = 0;  ///< returns of the robot and its load removed
@@ -125,6 +130,11 @@ class HybridMapper {
   struct Impl;
   void refreshMap();
   void computeFrontiers();
+  void updateObstacleLayer(const Scan& scan, const Pose2& base, const ObjectExtraction& tracked,
+                           const std::vector<int>& ids, const std::vector<Polygon2>& in_view);
+  /// [m] an obstacle footprint whose centre lies this near a pending or
+  /// confirmed proposal is part of that trolley candidate, not an obstacle.
+  static constexpr double kCandidateRadius = 0.6;
   WorldModelOptions options_;
   RobotModel robot_;
   std::unique_ptr<Impl> impl_;

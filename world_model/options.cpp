@@ -102,6 +102,27 @@ const OptionTable<FrontierOptions>& frontierOptionTable() {
   return t;
 }
 
+const OptionTable<ObstacleLayerOptions>& obstacleLayerOptionTable() {
+  using O = ObstacleLayerOptions;
+  static const auto t =
+      OptionTable<O>()
+          .number("merge_tolerance", &O::merge_tolerance, 0.0, 1.0, "m",
+                  "a footprint this close to an obstacle held adds nothing")
+          .number("simplify_tolerance", &O::simplify_tolerance, 0.0, 0.5, "m",
+                  "Douglas-Peucker tolerance of a fused outline")
+          .number("min_area", &O::min_area, 0.0, 10.0, "m²", "smaller footprints and pieces are dropped")
+          .number("wall_distance", &O::wall_distance, 0.0, 2.0, "m",
+                  "a footprint with every vertex this near an occupied wall cell is wall residue, no obstacle")
+          .number("prune_margin", &O::prune_margin, 0.0, 2.0, "m",
+                  "the scan's free space is shortened by this before it cuts obstacles")
+          .number("prune_range", &O::prune_range, 0.1, 100.0, "m", "free space is trusted up to this range")
+          .number("prune_min_range", &O::prune_min_range, 0.0, 100.0, "m",
+                  "obstacles nearer the sensor are not pruned (low ones may lie under every beam)")
+          .integer("prune_bins", &O::prune_bins, 8, 100000, "azimuth bins of the scan's free space")
+          .integer("prune_every", &O::prune_every, 1, 1000, "prune on every N-th scan");
+  return t;
+}
+
 const OptionTable<MapperOptions>& mapperOptionTable() {
   using O = MapperOptions;
   static const auto t =
@@ -144,6 +165,9 @@ const OptionTable<WorldModelOptions>& worldModelOptionTable() {
           .section<FrontierOptions>(
               "frontiers", [](O& o) -> FrontierOptions& { return o.frontiers; }, frontierOptionTable(),
               "frontier pieces (Sec. IV-A.1)")
+          .section<ObstacleLayerOptions>(
+              "obstacles", [](O& o) -> ObstacleLayerOptions& { return o.obstacles; }, obstacleLayerOptionTable(),
+              "the global polygonal obstacle layer")
           .section<MapperOptions>(
               "mapper", [](O& o) -> MapperOptions& { return o.mapper; }, mapperOptionTable(), "the hybrid mapper");
   return t;
@@ -155,6 +179,7 @@ bool ObjectProposalOptions::isValid(std::string* why) const { return objectPropo
 bool OccupancyOptions::isValid(std::string* why) const { return occupancyOptionTable().check(*this, why); }
 bool FrontierOptions::isValid(std::string* why) const { return frontierOptionTable().check(*this, why); }
 bool MapperOptions::isValid(std::string* why) const { return mapperOptionTable().check(*this, why); }
+bool ObstacleLayerOptions::isValid(std::string* why) const { return obstacleLayerOptionTable().check(*this, why); }
 bool CloudSegmenterOptions::isValid(std::string* why) const {
   return ground_ceiling.isValid(why) && wall_separator.isValid(why);
 }

@@ -115,6 +115,20 @@ struct FrontierOptions {
   bool isValid(std::string* why) const;
 };
 
+/// The global polygonal obstacle layer (ObstacleLayer).
+struct ObstacleLayerOptions {
+  double merge_tolerance = 0.05;     ///< [m] a footprint this close to an obstacle held adds nothing
+  double simplify_tolerance = 0.02;  ///< [m] Douglas–Peucker tolerance of a fused outline
+  double min_area = 0.005;           ///< [m²] smaller footprints and pieces are dropped
+  double wall_distance = 0.15;       ///< [m] a footprint with every vertex this near a wall is wall residue
+  double prune_margin = 0.15;        ///< [m] the scan's free space is shortened by this before cutting
+  double prune_range = 6.0;          ///< [m] free space is trusted up to this range
+  double prune_min_range = 0.8;  ///< [m] obstacles nearer the sensor are not pruned (low ones may be under every beam)
+  int prune_bins = 720;          ///< azimuth bins of the scan's free space
+  int prune_every = 5;           ///< prune on every N-th scan
+  bool isValid(std::string* why) const;
+};
+
 /// The hybrid mapper as a whole (HybridMapper).
 struct MapperOptions {
   int layout_every = 10;  ///< the room layout (and the frontiers) is updated every N-th scan
@@ -135,6 +149,7 @@ struct WorldModelOptions {
   OccupancyOptions occupancy;
   RoomSegmentationOptions rooms;
   FrontierOptions frontiers;
+  ObstacleLayerOptions obstacles;
   MapperOptions mapper;
   bool isValid(std::string* why) const;
 };

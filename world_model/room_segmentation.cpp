@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <queue>
 #include <set>
@@ -19,6 +20,31 @@ bool RoomSegmentationOptions::isValid(std::string* why) const {
   if (why) *why = "areas and extents must be >= 0, max_door_width > 0 and door_ratio in (0, 1]";
   return false;
 }
+
+namespace {
+
+/// `order` (cell indices, ascending) stably sorted by decreasing distance:
+/// the exact Euclidean distance transform's values (in cells) are square
+/// roots of integers, so a counting sort on the squared distance gives the
+/// same order as std::stable_sort on the floats with `>`, in two passes.
+void sortByDecreasingDistance(const float* D, std::vector<int>* order) {
+  const size_t n = order->size();
+  std::vector<uint32_t> key(n);
+  uint32_t top = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const float d = D[(*order)[i]];
+    key[i] = static_cast<uint32_t>(std::lround(static_cast<double>(d) * d));
+    top = std::max(top, key[i]);
+  }
+  std::vector<size_t> start(static_cast<size_t>(top) + 2, 0);
+  for (size_t i = 0; i < n; ++i) ++start[top - key[i] + 1];  // bucket 0: the largest distance
+  for (size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
+  std::vector<int> sorted(n);
+  for (size_t i = 0; i < n; ++i) sorted[start[top - key[i]]++] = (*order)[i];
+  order->swap(sorted);
+}
+
+}  // namespace
 
 RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentationOptions& o) {
   std::string why;
@@ -66,15 +92,15 @@ RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentatio
   //    min_core_area when they meet always merge (noise in the distance).
   cv::Mat dist;
   cv::distanceTransform(space, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
-  dist *= res;  // metres
   const int w = grid.width, h = grid.height;
   std::vector<int> order;
   order.reserve(static_cast<size_t>(cv::countNonZero(space)));
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       if (space.at<uint8_t>(y, x)) order.push_back(y * w + x);
+  sortByDecreasingDistance(dist.ptr<float>(0), &order);  // in cells: square roots of integers
+  dist *= res;                                           // metres
   const float* D = dist.ptr<float>(0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return D[a] > D[b]; });
   std::vector<int> region(static_cast<size_t>(w) * h, -1);
   std::vector<int> parent;
   std::vector<float> peak;

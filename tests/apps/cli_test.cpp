@@ -110,6 +110,25 @@ TEST(Cli, ScanWritesAnOrganizedLabelledPcd) {
   EXPECT_GT(walls, 1000);
 }
 
+TEST(Cli, EvalObjectsScoresProposalsAndTheObstacleLayer) {
+  const std::string png = tmp("objects") + "/map.png";
+  const CmdResult r = run("eval objects 'gen:office?seed=2&trolleys=4' --sweep --seconds 90 --png " + png);
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("obstacle precision: ([0-9.]+)"))) << r.out;
+  EXPECT_GT(std::stod(m[1]), 0.7) << r.out;  // the layer lies on the furniture
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("obstacle recall: ([0-9.]+)"))) << r.out;
+  EXPECT_GT(std::stod(m[1]), 0.5) << r.out;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex("layer polygons: ([0-9]+)"))) << r.out;
+  EXPECT_GT(std::stoi(m[1]), 3);
+  EXPECT_TRUE(std::regex_search(r.out, std::regex("proposal recall: [0-9.]+ \\([0-9]+/[0-9]+ trolleys"))) << r.out;
+  const auto [w, h] = pngSize(png);
+  EXPECT_GE(w, 400);
+  // A world that does not parse: one line, exit 2.
+  const CmdResult bad = run("eval objects 'gen:nowhere' --sweep");
+  EXPECT_EQ(bad.code, 2) << bad.out;
+}
+
 TEST(Cli, DemoRunsTheHybridMapAlongTheSweepAndWritesItsReport) {
   const std::string out = tmp("demo");
   const CmdResult r = run("demo --world 'gen:office?seed=2&trolleys=2' --seconds 20 --quiet --out " + out);
@@ -287,7 +306,7 @@ namespace {
 TEST(Cli, EveryCommandExplainsItselfAndVersionExists) {
   for (const char* cmd :
        {"run", "demo", "params", "sim render", "sim scan", "sim export", "sim sweep", "bt run", "bt models", "bt check",
-        "tsp solve", "tsp bench", "eval segmentation", "eval rooms", "eval layout", "map"}) {
+        "tsp solve", "tsp bench", "eval segmentation", "eval rooms", "eval layout", "eval objects", "map"}) {
     const CmdResult r = run(std::string(cmd) + " --help");
     EXPECT_EQ(r.code, 0) << cmd << ": " << r.out;
     EXPECT_EQ(r.out.rfind(std::string("usage: trolleybot ") + cmd, 0), 0u) << r.out;

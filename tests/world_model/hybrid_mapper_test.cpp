@@ -130,7 +130,10 @@ TEST(HybridMapper, FrontiersOnAHalfSeenRoomAndNoneOnceItIsSeen) {
 
 TEST(HybridMapper, SaveAndLoadGiveTheSameMapAndContinueIdentically) {
   testsupport::TempDir dir;
-  hw::sim::World w = testing::walledRoom([](hw::sim::World& w) { w.trolleys.push_back({{2.0, 6.0, 0.3}}); });
+  hw::sim::World w = testing::walledRoom([](hw::sim::World& w) {
+    w.trolleys.push_back({{2.0, 6.0, 0.3}});
+    w.solids.push_back(hw::sim::Prism::box({8.0, 2.5}, {0.8, 0.6}, 0.3, 0.0, 1.0, hw::sim::PointClass::kObstacle));
+  });
   hw::sim::Simulator sim(w, simOptions(), 3);
   HybridMapper m({}, RobotModel{});
   std::vector<Scan> scans;
@@ -157,9 +160,15 @@ TEST(HybridMapper, SaveAndLoadGiveTheSameMapAndContinueIdentically) {
     }
     ASSERT_EQ(a.frontiers.size(), b.frontiers.size());
     for (size_t i = 0; i < a.frontiers.size(); ++i) EXPECT_EQ(a.frontiers[i].target, b.frontiers[i].target);
+    ASSERT_EQ(a.obstacle_layer.size(), b.obstacle_layer.size());
+    for (size_t i = 0; i < a.obstacle_layer.size(); ++i) {
+      EXPECT_EQ(a.obstacle_layer[i].id, b.obstacle_layer[i].id);
+      EXPECT_EQ(a.obstacle_layer[i].polygon, b.obstacle_layer[i].polygon);
+    }
     EXPECT_EQ(a.scans, b.scans);
   };
   same(m.map(), l.map());
+  EXPECT_FALSE(m.map().obstacle_layer.empty());
   for (size_t i = half; i < scans.size(); ++i) {
     m.update(scans[i]);
     l.update(scans[i]);
