@@ -20,7 +20,8 @@ namespace {
 
 struct MapSweepStats {
   std::vector<double> total_ms, layout_total_ms;
-  std::vector<double> segmentation_ms, occupancy_ms, objects_ms, layout_ms, frontiers_ms, env_points, polygons;
+  std::vector<double> segmentation_ms, occupancy_ms, objects_ms, obstacles_ms, layout_ms, frontiers_ms, env_points,
+      polygons;
   int scans = 0;
   double coverage = 0.0, sim_time = 0.0;
 };
@@ -47,6 +48,7 @@ MapSweepStats mapSweep(const Params& p, const hw::sim::World& world, uint64_t se
     st.segmentation_ms.push_back(t.segmentation_ms);
     st.occupancy_ms.push_back(t.occupancy_ms);
     st.objects_ms.push_back(t.objects_ms);
+    st.obstacles_ms.push_back(t.obstacles_ms);
     st.env_points.push_back(t.env_points);
     st.polygons.push_back(t.polygons);
     if (t.layout_ran) {
@@ -122,11 +124,11 @@ int mapCommand(const CliArgs& a) {
               eval::median(st.total_ms), percentile(st.total_ms, 0.95), eval::median(st.layout_total_ms),
               percentile(st.layout_total_ms, 0.95), st.layout_total_ms.size());
   std::printf(
-      "stage medians (ms): segmentation %.2f, occupancy %.2f, objects %.2f; on layout scans: layout %.2f, "
-      "frontiers %.2f; P_env points median %.0f, polygons median %.0f\n",
+      "stage medians (ms): segmentation %.2f, occupancy %.2f, objects %.2f, obstacle layer %.2f (p95 %.2f); on "
+      "layout scans: layout %.2f, frontiers %.2f; P_env points median %.0f, polygons median %.0f\n",
       eval::median(st.segmentation_ms), eval::median(st.occupancy_ms), eval::median(st.objects_ms),
-      eval::median(st.layout_ms), eval::median(st.frontiers_ms), eval::median(st.env_points),
-      eval::median(st.polygons));
+      eval::median(st.obstacles_ms), percentile(st.obstacles_ms, 0.95), eval::median(st.layout_ms),
+      eval::median(st.frontiers_ms), eval::median(st.env_points), eval::median(st.polygons));
   std::printf("wrote %s/map.png, %d snapshots, the saved map in %s/map\n", out.c_str(), snapshot, out.c_str());
   return 0;
 }

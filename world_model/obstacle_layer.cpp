@@ -4,6 +4,7 @@
 #include <CGAL/Boolean_set_operations_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Polygon_2.h>
+#include <CGAL/Polygon_set_2.h>
 #include <CGAL/Polygon_with_holes_2.h>
 #include <CGAL/convex_hull_2.h>
 
@@ -22,6 +23,7 @@ using Kernel = CGAL::Exact_predicates_exact_constructions_kernel;
 using CPoint = Kernel::Point_2;
 using CPolygon = CGAL::Polygon_2<Kernel>;
 using CPolygonWithHoles = CGAL::Polygon_with_holes_2<Kernel>;
+using CPolygonSet = CGAL::Polygon_set_2<Kernel>;
 
 CPolygon toCgal(const Polygon2& p) {
   CPolygon out;
@@ -159,11 +161,36 @@ namespace {
 
 /// A CGAL result ring back in doubles, simplified and repaired; the
 /// unsimplified ring when simplifying broke it; empty when neither is valid.
+/// (An outer boundary out of CGAL may be only relatively simple — a vertex
+/// touching the boundary — which no boolean operation takes as a Polygon_2;
+/// the repair's simplicity check on the doubles catches it, and the convex
+/// hull, always simple, stands in.)
 Polygon2 finish(const CPolygon& ring, double tolerance) {
   const Polygon2 raw = fromCgal(ring);
   Polygon2 p = repairPolygon(simplifyRing(raw, tolerance));
   if (p.empty()) p = repairPolygon(raw);
+  if (p.empty() && raw.size() >= 3) {
+    std::vector<CPoint> in, hull;
+    for (const Vec2& v : raw) in.emplace_back(v.x(), v.y());
+    CGAL::convex_hull_2(in.begin(), in.end(), std::back_inserter(hull));
+    p = repairPolygon(fromCgal(CPolygon(hull.begin(), hull.end())));
+  }
   return p;
+}
+
+/// The outer boundary of the largest piece of a polygon set (empty set: none).
+bool largestOuter(const CPolygonSet& set, CPolygon* out) {
+  std::list<CPolygonWithHoles> pieces;
+  set.polygons_with_holes(std::back_inserter(pieces));
+  double best = -1.0;
+  for (const CPolygonWithHoles& p : pieces) {
+    const double a = CGAL::to_double(p.outer_boundary().area());
+    if (a > best) {
+      best = a;
+      *out = p.outer_boundary();
+    }
+  }
+  return best > 0.0;
 }
 
 void setBox(MapObstacle* o) {
@@ -202,17 +229,19 @@ ObstacleLayerStats ObstacleLayer::insert(const std::vector<Polygon2>& footprints
       ++stats.unchanged;
       continue;
     }
-    CPolygon joined = toCgal(f);
+    const CPolygon own = toCgal(f);
+    CPolygonSet joined(own);
     std::vector<size_t> absorbed;
     for (size_t k : near) {
       const CPolygon other = toCgal(obstacles_[k].polygon);
-      if (!CGAL::do_intersect(joined, other)) continue;
-      CPolygonWithHoles u;
-      if (!CGAL::join(joined, other, u)) continue;  // touching only at a point: kept apart
-      joined = u.outer_boundary();
+      if (!CGAL::do_intersect(own, other)) continue;
+      joined.join(other);
       absorbed.push_back(k);
     }
-    Polygon2 merged = finish(joined, options_.simplify_tolerance);
+    // The union's largest piece (touching only at a point leaves two).
+    CPolygon outer;
+    Polygon2 merged;
+    if (largestOuter(joined, &outer)) merged = finish(outer, options_.simplify_tolerance);
     if (merged.empty()) {
       ++stats.rejected;
       continue;
@@ -373,18 +402,17 @@ ObstacleLayerStats ObstacleLayer::fillPockets(const std::function<double(const P
     if (CGAL::to_double(hull.area()) - std::abs(signedArea(ob.polygon)) < options_.min_area) continue;
     std::list<CPolygonWithHoles> pockets;
     CGAL::difference(hull, poly, std::back_inserter(pockets));
-    CPolygon filled = poly;
+    CPolygonSet filled(poly);
     bool grew = false;
     for (const CPolygonWithHoles& pocket : pockets) {
       const Polygon2 p = fromCgal(pocket.outer_boundary());
       if (std::abs(signedArea(p)) < options_.min_area || free_share(p) >= max_free_share) continue;
-      CPolygonWithHoles u;
-      if (!CGAL::join(filled, pocket.outer_boundary(), u)) continue;
-      filled = u.outer_boundary();
+      filled.join(pocket);
       grew = true;
     }
-    if (!grew) continue;
-    Polygon2 out = finish(filled, options_.simplify_tolerance);
+    CPolygon outer;
+    if (!grew || !largestOuter(filled, &outer)) continue;
+    Polygon2 out = finish(outer, options_.simplify_tolerance);
     if (out.empty()) continue;
     ob.polygon = std::move(out);
     setBox(&ob);

@@ -191,6 +191,52 @@ TEST(ObstacleLayer, DegeneratePolygonsAreRejectedNotThrown) {
   EXPECT_EQ(layer.prune(ScanFreeSpace{}).removed, 0);                          // no bins
 }
 
+TEST(ObstacleLayer, ThousandsOfRandomOperationsKeepEveryPolygonValid) {
+  // Overlapping, touching, nearly collinear and sliver footprints, cut by
+  // random fans and areas and closed over random pockets: never a crash,
+  // every obstacle a simple counter-clockwise polygon above min_area, ids
+  // ascending and below the next id.
+  ObstacleLayer layer({});
+  hw::sim::Rng rng(11);
+  auto randomPolygon = [&](const Vec2& c, double size) {
+    Polygon2 p;
+    const int n = 3 + static_cast<int>(rng.uniform() * 6);
+    for (int i = 0; i < n; ++i) {
+      const double a = 2 * M_PI * i / n + rng.uniform(-0.3, 0.3);
+      const double r = size * rng.uniform(0.2, 1.0);
+      // Snap to a 1 cm grid now and then: exactly touching edges and vertices.
+      Vec2 v = c + r * Vec2(std::cos(a), std::sin(a));
+      if (rng.bernoulli(0.5)) v = (v * 100.0).array().round() / 100.0;
+      p.push_back(v);
+    }
+    return p;
+  };
+  for (int step = 0; step < 600; ++step) {
+    std::vector<Polygon2> f;
+    for (int k = 0; k < 4; ++k)
+      f.push_back(randomPolygon({rng.uniform(0, 6), rng.uniform(0, 6)}, rng.uniform(0.05, 1.2)));
+    f.push_back(rectanglePolygon({1.0, 1.0}, {1.0 + rng.uniform(0.01, 2.0), 1.02}));  // slivers on one line
+    layer.insert(f, step * 0.1);
+    if (step % 3 == 0) {
+      ScanFreeSpace free = everywhere({rng.uniform(-2, 8), rng.uniform(-2, 8)}, 0.0, 360);
+      for (double& r : free.free_range) r = rng.uniform(0.0, 6.0);
+      layer.prune(free);
+    }
+    if (step % 5 == 0) layer.subtract(randomPolygon({rng.uniform(0, 6), rng.uniform(0, 6)}, 0.8));
+    layer.fillPockets([&](const Polygon2&) { return rng.uniform(); });
+  }
+  ASSERT_FALSE(layer.obstacles().empty());
+  int previous = 0;
+  for (const MapObstacle& o : layer.obstacles()) {
+    EXPECT_EQ(repairPolygon(o.polygon).size(), o.polygon.size()) << "obstacle " << o.id;
+    EXPECT_GT(signedArea(o.polygon), 0.0);
+    EXPECT_GE(o.area(), layer.options().min_area);
+    EXPECT_GT(o.id, previous);
+    EXPECT_LT(o.id, layer.nextId());
+    previous = o.id;
+  }
+}
+
 TEST(ObstacleLayer, ScanFreeSpaceIsTheNearestBandReturnPerBin) {
   // Two returns in the bin straight ahead (the nearer counts), one above
   // the band (ignored), one behind.
