@@ -161,6 +161,9 @@ int run(const CliArgs& a) {
     js << "  \"trolleys_collected\": " << collected << ",\n";
     js << "  \"collisions\": " << sim.collisions().size() << ",\n";
     js << "  \"safety_stops\": " << r.safety_stops << ",\n";
+    // Frontiers given up as unreachable (their reasons are in the events): a
+    // mission can end complete with parts of the building it could not reach.
+    js << "  \"frontiers_abandoned\": " << ctx.blacklist.size() << ",\n";
     js << "  \"collision_events\": [";
     for (size_t i = 0; i < sim.collisions().size(); ++i) {
       const hw::sim::CollisionEvent& e = sim.collisions()[i];
@@ -224,6 +227,8 @@ int run(const CliArgs& a) {
   std::printf("trolleys collected: %d/%zu\n", collected, world.trolleys.size());
   std::printf("coverage: %.4f\n", sim.coverage().fraction());
   std::printf("collisions: %zu\nsafety stops: %d\n", sim.collisions().size(), r.safety_stops);
+  if (!ctx.blacklist.empty())
+    std::printf("frontiers abandoned: %zu (no path for the robot; see the events)\n", ctx.blacklist.size());
   std::printf("sim time: %.1f s, wall time: %.1f s (%.1fx real time), distance %.1f m\n", r.sim_time, r.wall_time,
               r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0, r.distance);
   for (const TrolleyFate& f : fates)

@@ -53,8 +53,12 @@ class MissionContext {
   std::vector<int> trolleys_in_view;  ///< confirmed trolleys the camera sees now (state kSeen)
 
   // Kept by the nodes.
-  int held_trolley = -1;                       ///< the trolley in the gripper
-  std::vector<Vec2> blacklist;                 ///< targets that failed
+  int held_trolley = -1;  ///< the trolley in the gripper
+  std::vector<Vec2> blacklist;
+  /// Where the robot last moved 0.3 m from, and when (the stuck guard).
+  Vec2 moved_from{0, 0};
+  double moved_at = 0.0;
+  bool stuck = false;                          ///< targets that failed
   std::vector<std::pair<Vec2, int>> failures;  ///< places where navigation failed, and how often
   std::map<int, int> proposal_failures;  ///< per proposal: navigations to it that failed, selections that dropped it
   std::map<int, int> trolley_failures;   ///< per trolley: selections that found no path to it

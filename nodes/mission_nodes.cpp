@@ -54,6 +54,22 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
   }
   NodeStatus tick() override {
     MissionContext& c = ctx(*this);
+    // The stuck guard: no 0.3 m of motion for stuck_time (every way out
+    // failed, again and again) ends the mission with its reason instead of
+    // retrying at the tick rate until the time runs out.
+    if ((c.state.pose.position() - c.moved_from).norm() > 0.3 || c.moved_at <= 0.0) {
+      c.moved_from = c.state.pose.position();
+      c.moved_at = c.now;
+    } else if (c.now - c.moved_at > c.skills.mission.stuck_time) {
+      if (!c.stuck) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "stuck: not moved 0.3 m from (%.2f, %.2f) for %.0f s; the mission gives up",
+                      c.moved_from.x(), c.moved_from.y(), c.now - c.moved_at);
+        c.log(buf);
+        c.stuck = true;
+      }
+      return NodeStatus::FAILURE;
+    }
     skills::SelectionInput in;
     in.robot = c.state.pose;
     in.now = c.now;
@@ -151,8 +167,9 @@ class ExplorationComplete : public bt::ConditionNode, WithContext {
     const MissionContext& c = ctx(*this);
     int seen = 0;
     for (const KnownTrolley& k : c.trolleys.trolleys()) seen += k.state == KnownTrolley::State::kSeen;
-    return c.openFrontiers() == 0 && c.pendingProposals() == 0 && seen == 0 && !c.holding() ? NodeStatus::SUCCESS
-                                                                                            : NodeStatus::FAILURE;
+    return !c.stuck && c.openFrontiers() == 0 && c.pendingProposals() == 0 && seen == 0 && !c.holding()
+               ? NodeStatus::SUCCESS
+               : NodeStatus::FAILURE;
   }
 };
 

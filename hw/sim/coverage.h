@@ -22,12 +22,6 @@ class CoverageTracker {
   /// horizontal rays up to `range`, stopped by the first solid spanning the
   /// sensor height (low furniture does not block the view over it).
   void observe(const RayCaster& caster, const Vec2& sensor_xy, double sensor_z, double range, int rays, double stamp);
-  /// Marks reachable cells along rays that are already cast: ray k leaves
-  /// `sensor_xy` at `headings[k]` and reaches `reach[k]` metres (the
-  /// simulator passes its LiDAR's most nearly horizontal beams, so that
-  /// coverage casts no rays of its own).
-  void observeRays(const Vec2& sensor_xy, const std::vector<double>& headings, const std::vector<double>& reach,
-                   double stamp);
 
   double fraction() const { return reachable_cells_ ? static_cast<double>(seen_cells_) / reachable_cells_ : 0.0; }
   double reachableArea() const { return reachable_cells_ * grid_.resolution() * grid_.resolution(); }

@@ -181,22 +181,8 @@ void Simulator::takeScan() {
       lidar_.scan(*caster_, base_.pose, clock_.now(), Rng::mix(seed_, static_cast<uint64_t>(scans_))));
   ++scans_;
   const Pose2 sensor = scan->scan.sensor_pose;
-  // Coverage along the LiDAR's most nearly horizontal row: each column up
-  // to its return (horizontal distance), or the range where it saw nothing.
-  const Scan& sc = scan->scan;
-  if (sc.rows > 0 && sc.cols > 0 && static_cast<int>(sc.row_elevation.size()) == sc.rows) {
-    int row = 0;
-    for (int r = 1; r < sc.rows; ++r)
-      if (std::abs(sc.row_elevation[r]) < std::abs(sc.row_elevation[row])) row = r;
-    const double c = std::cos(sc.row_elevation[row]);
-    std::vector<double> headings(sc.cols), reach(sc.cols);
-    for (int col = 0; col < sc.cols; ++col) {
-      const float r = sc.range[sc.index(row, col)];
-      headings[col] = sensor.yaw + lidar_.columnAzimuth(col);
-      reach[col] = r > 0.0f ? r * c : options_.lidar.max_range;
-    }
-    coverage_->observeRays(sensor.position(), headings, reach, clock_.now());
-  }
+  coverage_->observe(*caster_, sensor.position(), options_.robot.lidar.height, options_.lidar.max_range,
+                     options_.lidar.cols, clock_.now());
   last_scan_ = std::move(scan);
   scan_pending_ = true;
 }

@@ -97,6 +97,27 @@ TEST(Mission, ShortMissionCollectsItsTrolley) {
   EXPECT_EQ(f.ctx.trolleys.trolleys()[0].state, skills::KnownTrolley::State::kCollected);
 }
 
+// A robot that never gets anywhere (here: a tree that selects targets and
+// never drives to them) ends the mission as given up once it has not moved
+// for skills.mission.stuck_time, with the reason, instead of retrying until
+// the time runs out.
+TEST(Mission, AStuckRobotGivesUpWithItsReasonBeforeTheTimeout) {
+  skills::SkillsOptions options;
+  options.mission.stuck_time = 5.0;
+  MissionFixture f(oneRoom({{6.5, 2.0, 0.0}}), options);
+  const std::string xml = R"(<root BTCPP_format="4"><BehaviorTree ID="Main"><Sequence>
+      <ForceSuccess><KeepRunningUntilFailure><Sequence>
+        <SelectNextTarget target="{target}" target_kind="{target_kind}"/>
+        <AlwaysSuccess/>
+      </Sequence></KeepRunningUntilFailure></ForceSuccess>
+      <ExplorationComplete/>
+    </Sequence></BehaviorTree></root>)";
+  const MissionResult r = f.run(xml, 60.0);
+  EXPECT_EQ(r.outcome, "gave_up") << f.eventsText();
+  EXPECT_LT(r.sim_time, 10.0);
+  EXPECT_NE(f.eventsText().find("stuck: not moved 0.3 m"), std::string::npos) << f.eventsText();
+}
+
 // The paper's Fig. 9: a trolley the camera cannot see (behind the robot,
 // outside the frustum) is found through its LiDAR proposal, inspected,
 // confirmed and collected.

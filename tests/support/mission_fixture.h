@@ -47,7 +47,12 @@ inline hw::sim::World oneRoom(const std::vector<Pose2>& trolleys = {}, double le
 class MissionFixture {
  public:
   explicit MissionFixture(hw::sim::World world, uint64_t seed = 1)
-      : sim(std::move(world), simOptions(robot), seed), ctx(sim, robot, world_model, skills, inputsOf(sim.world())) {
+      : MissionFixture(std::move(world), skills::SkillsOptions{}, seed) {}
+  /// With the skills' options changed (e.g. a shorter stuck_time).
+  MissionFixture(hw::sim::World world, const skills::SkillsOptions& skill_options, uint64_t seed = 1)
+      : skills(skill_options),
+        sim(std::move(world), simOptions(robot), seed),
+        ctx(sim, robot, world_model, skills, inputsOf(sim.world())) {
     nodes::registerMissionNodes(factory, &ctx);
   }
 

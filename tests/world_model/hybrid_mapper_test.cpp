@@ -44,8 +44,8 @@ TEST(HybridMapper, ProposalsInTheCamerasViewAreLeftToTheCamera) {
   // One trolley ahead of the robot (in the frustum), one behind it.
   for (const bool ahead : {true, false}) {
     SCOPED_TRACE(ahead ? "ahead" : "behind");
-    hw::sim::World w = testing::walledRoom([&](hw::sim::World& w) {
-      w.trolleys.push_back({{ahead ? 7.0 : 1.8, 4.0, 0.0}});
+    hw::sim::World w = testing::walledRoom([&](hw::sim::World& room) {
+      room.trolleys.push_back({{ahead ? 7.0 : 1.8, 4.0, 0.0}});
     });
     hw::sim::Simulator sim(w, simOptions(), 1);
     HybridMapper m({}, RobotModel{});
@@ -130,9 +130,9 @@ TEST(HybridMapper, FrontiersOnAHalfSeenRoomAndNoneOnceItIsSeen) {
 
 TEST(HybridMapper, SaveAndLoadGiveTheSameMapAndContinueIdentically) {
   testsupport::TempDir dir;
-  hw::sim::World w = testing::walledRoom([](hw::sim::World& w) {
-    w.trolleys.push_back({{2.0, 6.0, 0.3}});
-    w.solids.push_back(hw::sim::Prism::box({8.0, 2.5}, {0.8, 0.6}, 0.3, 0.0, 1.0, hw::sim::PointClass::kObstacle));
+  hw::sim::World w = testing::walledRoom([](hw::sim::World& room) {
+    room.trolleys.push_back({{2.0, 6.0, 0.3}});
+    room.solids.push_back(hw::sim::Prism::box({8.0, 2.5}, {0.8, 0.6}, 0.3, 0.0, 1.0, hw::sim::PointClass::kObstacle));
   });
   hw::sim::Simulator sim(w, simOptions(), 3);
   HybridMapper m({}, RobotModel{});
