@@ -180,11 +180,9 @@ int evalLayout(const CliArgs& a) {
 }
 
 std::vector<OptionDoc> objectOptions() {
-  std::vector<OptionDoc> o{{"--sweep", "", "map along the simulator's oracle coverage sweep (the only mode so far)"},
-                           {"--seed", "K", "simulator seed (default 1)"},
-                           {"--seconds", "S", "longest sweep in simulated seconds (default 900)"},
-                           {"--png", "FILE.png", "also draw the final map with the obstacle layer"}};
-  for (auto& p : parameterOptions()) o.push_back(p);
+  std::vector<OptionDoc> o = layoutOptions();  // the same sweep options
+  for (OptionDoc& d : o)
+    if (d.name == "--png") d.doc = "also draw the final map with the obstacle layer and the true obstacles";
   return o;
 }
 
