@@ -8,6 +8,7 @@
 #include <cstdlib>
 
 #include "hw/sim/trolley_model.h"
+#include "world_model/cloud_segmenter.h"
 
 namespace trolleybot::eval {
 
@@ -82,8 +83,7 @@ ObjectVisibilityMonitor::~ObjectVisibilityMonitor() = default;
 void ObjectVisibilityMonitor::observe(const hw::sim::SimScan& sim_scan, const Pose2& base,
                                       const std::vector<Pose2>& trolleys) {
   const Scan& scan = sim_scan.scan;
-  const Pose2& sp = scan.sensor_pose;
-  const double c = std::cos(sp.yaw), s = std::sin(sp.yaw);
+  const world_model::ScanToMap to_map(scan);
   std::vector<int> trolley_points(trolleys_.size(), 0);
   const Raster& r = *raster_;
   for (size_t i = 0; i < scan.points.size() && i < sim_scan.labels.size(); ++i) {
@@ -94,7 +94,7 @@ void ObjectVisibilityMonitor::observe(const hw::sim::SimScan& sim_scan, const Po
     const Eigen::Vector3f& p = scan.points[i];
     if (!(scan.range[i] > 0.0f) || !p.allFinite()) continue;
     if (std::hypot(p.x(), p.y()) > options_.near_range) continue;
-    const Vec2 q(sp.x + c * p.x() - s * p.y(), sp.y + s * p.x() + c * p.y());
+    const Vec2 q = to_map(p).head<2>();
     if (label == hw::sim::PointClass::kTrolley) {
       int best = -1;
       double best_d = 1.0;  // a return belongs to a trolley within 1 m of its centre

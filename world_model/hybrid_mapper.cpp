@@ -47,14 +47,8 @@ double extentOf(const std::vector<Vec2>& cells) {
 double Frontier::length() const { return extentOf(cells); }
 
 double HybridMap::clearance(const Vec2& p, double max_range) const {
-  double best = max_range;
-  for (const MapObstacle& o : obstacle_layer) {
-    const double dx = std::max({o.lo.x() - p.x(), 0.0, p.x() - o.hi.x()});
-    const double dy = std::max({o.lo.y() - p.y(), 0.0, p.y() - o.hi.y()});
-    if (std::hypot(dx, dy) >= best) continue;
-    if (pointInPolygon(o.polygon, p)) return 0.0;
-    best = std::min(best, distanceToPolygonBoundary(o.polygon, p));
-  }
+  double best = clearanceTo(obstacle_layer, p, max_range);
+  if (best <= 0.0) return 0.0;
   // Occupied wall cells, each a square of the grid's resolution.
   const OccupancyGrid2D& g = walls;
   if (g.width == 0 || g.height == 0) return best;
@@ -293,8 +287,7 @@ void HybridMapper::updateObstacleLayer(const Scan& scan, const Pose2& base, cons
   m.obstacle_layer.subtract(transformPolygon(base, robot_.base.footprint()));
   if (++m.since_prune >= options_.obstacles.prune_every) {
     m.since_prune = 0;
-    const Pose2& sp = scan.sensor_pose;
-    const double c = std::cos(sp.yaw), s = std::sin(sp.yaw);
+    const ScanToMap to_map(scan);
     std::vector<Vec2> xy;
     std::vector<double> z;
     xy.reserve(scan.points.size());
@@ -302,10 +295,11 @@ void HybridMapper::updateObstacleLayer(const Scan& scan, const Pose2& base, cons
     for (size_t i = 0; i < scan.points.size(); ++i) {
       const Eigen::Vector3f& p = scan.points[i];
       if (!(scan.range[i] > 0.0f) || !p.allFinite()) continue;
-      xy.emplace_back(sp.x + c * p.x() - s * p.y(), sp.y + s * p.x() + c * p.y());
-      z.push_back(p.z() + scan.sensor_height);
+      const Eigen::Vector3d q = to_map(p);
+      xy.emplace_back(q.x(), q.y());
+      z.push_back(q.z());
     }
-    m.obstacle_layer.prune(scanFreeSpace(sp.position(), xy, z, options_.occupancy.band_low,
+    m.obstacle_layer.prune(scanFreeSpace(scan.sensor_pose.position(), xy, z, options_.occupancy.band_low,
                                          options_.occupancy.band_high, options_.obstacles.prune_range,
                                          options_.obstacles.prune_bins));
   }

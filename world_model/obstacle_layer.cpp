@@ -435,15 +435,17 @@ ObstacleLayerStats ObstacleLayer::subtract(const Polygon2& area) {
   });
 }
 
-double ObstacleLayer::clearance(const Vec2& p, double max_range) const {
+double clearanceTo(const std::vector<MapObstacle>& obstacles, const Vec2& p, double max_range) {
   double best = max_range;
-  for (const MapObstacle& o : obstacles_) {
+  for (const MapObstacle& o : obstacles) {
     if (boxDistance(o.lo, o.hi, p) >= best) continue;
     best = std::min(best, distanceTo(o, p));
     if (best <= 0.0) return 0.0;
   }
   return best;
 }
+
+double ObstacleLayer::clearance(const Vec2& p, double max_range) const { return clearanceTo(obstacles_, p, max_range); }
 
 double ObstacleLayer::totalArea() const {
   double a = 0.0;

@@ -110,6 +110,11 @@ class ObstacleLayer {
   int next_id_ = 1;
 };
 
+/// Distance from p to the nearest of `obstacles` (0 inside one), or
+/// `max_range` when none is nearer (ObstacleLayer::clearance, and the
+/// hybrid map's copy of the layer).
+double clearanceTo(const std::vector<MapObstacle>& obstacles, const Vec2& p, double max_range = 1e9);
+
 /// The free space of `points` (map frame; `z` their heights above the floor)
 /// seen from `sensor`: per bin the distance to the nearest return whose
 /// height lies in [band_low, band_high], capped at `max_range`; a bin with
