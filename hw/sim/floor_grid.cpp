@@ -151,6 +151,44 @@ std::vector<uint8_t> FloorGrid::floodFill(const std::vector<uint8_t>& mask, cons
   return out;
 }
 
+std::vector<uint8_t> FloorGrid::largestComponent(const std::vector<uint8_t>& mask) const {
+  std::vector<int> label(mask.size(), -1);
+  int best_label = -1;
+  size_t best_size = 0;
+  std::vector<int> stack;
+  int next = 0;
+  for (size_t seed = 0; seed < mask.size(); ++seed) {
+    if (!mask[seed] || label[seed] >= 0) continue;
+    size_t size = 0;
+    label[seed] = next;
+    stack.assign(1, static_cast<int>(seed));
+    while (!stack.empty()) {
+      const int c = stack.back();
+      stack.pop_back();
+      ++size;
+      const int x = c % nx_, y = c / nx_;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          if (xx < 0 || yy < 0 || xx >= nx_ || yy >= ny_) continue;
+          const int j = yy * nx_ + xx;
+          if (mask[j] && label[j] < 0) {
+            label[j] = next;
+            stack.push_back(j);
+          }
+        }
+    }
+    if (size > best_size) {
+      best_size = size;
+      best_label = next;
+    }
+    ++next;
+  }
+  std::vector<uint8_t> out(mask.size(), 0);
+  for (size_t i = 0; i < mask.size(); ++i) out[i] = best_label >= 0 && label[i] == best_label;
+  return out;
+}
+
 OccupancyGrid2D blockingGrid(const World& world, const BaseOptions& base, double resolution, bool with_trolleys) {
   FloorGrid floor(world, resolution, with_trolleys);
   for (const auto& s : world.solids)

@@ -37,6 +37,8 @@ class FloorGrid {
   std::vector<uint8_t> clearanceMask(double clearance) const;
   /// Cells of `mask` connected (8- or 4-neighbour) to the cell containing p.
   std::vector<uint8_t> floodFill(const std::vector<uint8_t>& mask, const Vec2& p, bool eight_connected = true) const;
+  /// The largest 8-connected component of `mask` (all zeros when the mask is empty).
+  std::vector<uint8_t> largestComponent(const std::vector<uint8_t>& mask) const;
   /// Marks solids in the raster as occupied (used to add trolleys or furniture).
   void occupy(const Polygon2& convex_footprint);
 

@@ -304,7 +304,9 @@ World generateTerminal(const GeneratorOptions& options) {
 
 void placeStartAndDock(World& w, const BaseOptions& base) {
   w.fitBounds(0.3);
-  FloorGrid grid(w, 0.1, false);
+  // 5 cm cells: at 10 cm a chair leg (a floor plan's two-pixel dot) can fall
+  // between cell centres and the gaps between legs look wide open.
+  FloorGrid grid(w, 0.05, false);
   // What the robot's body hits is not floor for it either (a table top at
   // 1 m over free floor, in the SDF house).
   for (const auto& s : w.solids)
@@ -337,10 +339,16 @@ void placeStartAndDock(World& w, const BaseOptions& base) {
   const double roomy = std::hypot(base.front_overhang + 1.5, base.width / 2);
   const double tight = std::hypot(std::max(base.front_overhang, base.rear_overhang), base.width / 2) + 0.2;
   int best = -1;
-  for (size_t o = 0; o < order.size() && best < 0 && sizes[order[o]] * 0.01 >= 1.0; ++o) {
+  for (size_t o = 0; o < order.size() && best < 0 && sizes[order[o]] * 0.0025 >= 1.0; ++o) {
     const int largest = order[o];
-    std::vector<uint8_t> region(label.size());
-    for (size_t i = 0; i < label.size(); ++i) region[i] = label[i] == largest;
+    // Within it, the largest part the robot drives through with room to
+    // spare (0.2 m a side, twice a planner's margin):
+    // free floor can be a maze of gaps between chair legs (the ipa plans'
+    // meeting tables are rings of chairs around open floor), and a start
+    // inside such a ring would see the building but never leave it.
+    std::vector<uint8_t> drive = grid.clearanceMask(base.width / 2 + 0.2);
+    for (size_t i = 0; i < label.size(); ++i) drive[i] = drive[i] && label[i] == largest;
+    const std::vector<uint8_t> region = grid.largestComponent(drive);
     double best_clear = -1.0;
     for (double need = roomy; best < 0 && need >= tight - 1e-9;
          need = need > tight ? std::max(tight, need - 0.3) : 0.0) {
@@ -368,8 +376,29 @@ void placeStartAndDock(World& w, const BaseOptions& base) {
   }
   if (best < 0) throw InputError(w.source, "no free spot large enough for the robot and the dock");
   const Vec2 c = grid.cellCenter(best);
-  w.start = {c.x(), c.y(), 0.0};
-  w.dock = {{c.x() - 1.5, c.y(), M_PI}, 0.8};
+  // The dock 1.5 m behind the start, on the side with the most room (behind
+  // the +x heading first); the start faces away from it.
+  auto room_at = [&](const Vec2& p) {
+    double r = 0.0;
+    for (; r < 2.0; r += 0.1)
+      for (int k = 0; k < 16; ++k) {
+        const double ang = k * M_PI / 8;
+        if (!grid.isFree(grid.cellIndex(p + r * Vec2(std::cos(ang), std::sin(ang))))) return r;
+      }
+    return r;
+  };
+  double dock_dir = M_PI, dock_room = -1.0;
+  for (int k = 0; k < 8; ++k) {
+    const double ang = M_PI + k * M_PI / 4;
+    const double room = room_at(c + 1.5 * Vec2(std::cos(ang), std::sin(ang)));
+    if (room > dock_room + 1e-9) {
+      dock_room = room;
+      dock_dir = ang;
+    }
+  }
+  const Vec2 d = c + 1.5 * Vec2(std::cos(dock_dir), std::sin(dock_dir));
+  w.start = {c.x(), c.y(), wrapAngle(dock_dir + M_PI)};
+  w.dock = {{d.x(), d.y(), wrapAngle(dock_dir)}, 0.8};
 }
 
 void placeTrolleys(World& w, int n, uint64_t seed, const BaseOptions& base, const std::vector<Polygon2>& rooms) {

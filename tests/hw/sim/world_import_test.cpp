@@ -206,6 +206,47 @@ TEST(IpaImport, TheStartIsInsideTheBuilding) {
   }
 }
 
+TEST(IpaImport, TheStartIsNotInsideARingOfChairs) {
+  // A 10 m x 8 m room whose middle is a 5 m square of open floor ringed by
+  // chair legs (two-pixel dots 0.7 m apart): the most open spot is inside
+  // the ring, but the robot could never drive out of it. The start must be
+  // outside, where the rest of the room is.
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("trolleybot_chair_ring_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  std::filesystem::create_directories(dir);
+  const double res = 0.05;
+  cv::Mat bare(static_cast<int>(8.0 / res), static_cast<int>(10.0 / res), CV_8UC1, cv::Scalar(255));
+  for (int r = 0; r < bare.rows; ++r)
+    for (int c = 0; c < bare.cols; ++c)
+      if (std::min({r, c, bare.rows - 1 - r, bare.cols - 1 - c}) < 4) bare.at<uint8_t>(r, c) = 0;
+  cv::Mat furnished = bare.clone();
+  const Vec2 lo(2.5, 1.5), hi(7.5, 6.5);
+  auto dot = [&](const Vec2& p) {
+    const int c = static_cast<int>(p.x() / res), r = furnished.rows - 1 - static_cast<int>(p.y() / res);
+    furnished(cv::Rect(c, r - 1, 2, 2)).setTo(128);
+  };
+  for (double t = 0.0; t <= 5.0 + 1e-9; t += 0.7) {
+    dot({lo.x() + t, lo.y()});
+    dot({lo.x() + t, hi.y()});
+    dot({lo.x(), lo.y() + t});
+    dot({hi.x(), lo.y() + t});
+  }
+  const std::string base = (dir / "ring").string();
+  ASSERT_TRUE(cv::imwrite(base + ".png", bare));
+  ASSERT_TRUE(cv::imwrite(base + "_furnitures.png", furnished));
+  ImportOptions opt;
+  opt.resolution = res;
+  const World w = importImage(base + "_furnitures.png", opt);
+  auto inside_ring = [&](const Vec2& p) {
+    return p.x() > lo.x() && p.x() < hi.x() && p.y() > lo.y() && p.y() < hi.y();
+  };
+  EXPECT_FALSE(inside_ring(w.start.position())) << w.start.x << ", " << w.start.y;
+  EXPECT_FALSE(inside_ring(w.dock.pose.position())) << w.dock.pose.x << ", " << w.dock.pose.y;
+  const auto problems = worldProblems(w);
+  EXPECT_TRUE(problems.empty()) << problems.front().what;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(SdfImport, NoBoxesAndBrokenXmlAreInputErrors) {
   const auto dir = std::filesystem::temp_directory_path();
   const auto none = dir / "trolleybot_nobox.sdf";
