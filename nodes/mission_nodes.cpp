@@ -203,12 +203,13 @@ class Driving : public bt::StatefulActionNode, protected WithContext {
 
  protected:
   /// Starts a planned drive; false (reason in `why_`) when no path.
-  bool drive(const Pose2& goal, bool holding, std::vector<Polygon2> passable = {}) {
+  bool drive(const Pose2& goal, bool holding, std::vector<Polygon2> passable = {}, bool any_heading = false) {
     MissionContext& c = ctx(*this);
     skills::NavigationGoal g;
     g.pose = goal;
     g.holding = holding;
     g.passable = std::move(passable);
+    g.any_heading = any_heading;
     started_ = true;
     c.active_node = fullPath();
     if (!c.navigator.start(c.mapper.map(), c.state.pose, g, c.now)) {
@@ -236,7 +237,9 @@ class NavigateTo : public Driving {
     target_ = targetInput(*this);
     regoaled_ = false;
     if (explored()) return NodeStatus::SUCCESS;
-    if (!drive(target_.goal, ctx(*this).holding())) return fail(why_);
+    // A frontier is a place to look from: the 360° LiDAR does not care
+    // which way the robot faces there.
+    if (!drive(target_.goal, ctx(*this).holding(), {}, target_.kind == TargetKind::kFrontier)) return fail(why_);
     return NodeStatus::RUNNING;
   }
   NodeStatus onRunning() override {
@@ -265,7 +268,7 @@ class NavigateTo : public Driving {
           regoaled_ = true;
           if (const auto g = c.navigator.freePoseNear(c.mapper.map(), target_.point, 0.6,
                                                       c.skills.mission.goal_search_radius, c.holding()))
-            if (drive(*g, c.holding())) return NodeStatus::RUNNING;
+            if (drive(*g, c.holding(), {}, true)) return NodeStatus::RUNNING;
         }
         return fail(c.navigator.reason());
     }
@@ -503,7 +506,9 @@ class ReturnToDock : public Driving {
       const double yaw = wrapAngle(c.inputs.dock.yaw + j * M_PI / 4);
       const Pose2 goal{c.inputs.dock.x - reach * std::cos(yaw), c.inputs.dock.y - reach * std::sin(yaw), yaw};
       if (drive(goal, true)) return NodeStatus::RUNNING;
-      last = why_;
+      // The reason to report: a search that failed says more than a dock
+      // heading whose pose is blocked.
+      if (last.empty() || last.find("goal_blocked") != std::string::npos) last = why_;
     }
     return fail("no path to the dock holding the trolley: " + last);
   }
@@ -539,7 +544,7 @@ class BackUp : public Driving {
     double ok = 0.0;
     for (double s = 0.1; s <= d + 1e-9; s += 0.1) {
       const Pose2 p{r.x - s * std::cos(r.yaw), r.y - s * std::sin(r.yaw), r.yaw};
-      if (c.navigator.clearance(c.mapper.map(), p, c.holding()) < 0.02) break;
+      if (c.navigator.bodyClearance(c.mapper.map(), p, c.holding()) < 0.05) break;
       ok = s;
     }
     if (ok < 0.1) {

@@ -38,7 +38,7 @@ Navigator::Navigator(const RobotModel& robot, const SkillsOptions& options)
       }()) {}
 
 std::unique_ptr<HybridAStar> Navigator::plannerFor(const world_model::HybridMap& map, const NavigationGoal& goal,
-                                                   double margin) const {
+                                                   double margin, bool escape) const {
   OccupancyGrid2D grid = map.band;
   for (const Polygon2& area : goal.passable) {
     if (area.size() < 3) continue;
@@ -50,18 +50,19 @@ std::unique_ptr<HybridAStar> Navigator::plannerFor(const world_model::HybridMap&
   }
   HybridAStarOptions o = options_.planning;
   o.clearance_margin = margin;
+  o.escape_blocked_start = escape;
   return std::make_unique<HybridAStar>(grid, vehicleGeometryOf(robot_, goal.holding), o);
 }
 
 bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
   const auto t0 = std::chrono::steady_clock::now();
   std::unique_ptr<HybridAStar> planner = plannerFor(map, goal_, options_.planning.clearance_margin);
-  PlanResult r = planner->plan(from, goal_.pose);
+  PlanResult r = planner->plan(from, goal_.pose, goal_.any_heading);
   if (r.status == PlanResult::Status::kStartBlocked) {
     // Too near something to leave with the full margin (after an approach,
     // beside a wall): leave with none, the search keeps the footprint clear.
     planner = plannerFor(map, goal_, 0.0);
-    r = planner->plan(from, goal_.pose);
+    r = planner->plan(from, goal_.pose, goal_.any_heading);
   }
   if (r.status == PlanResult::Status::kStartBlocked) {
     // Touching it in the map (a return at the footprint's edge, the covering
@@ -72,14 +73,21 @@ bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
     g.passable.push_back(transformPolygon(from, rectanglePolygon({-v.rear_overhang - 0.1, -v.width / 2 - 0.1},
                                                                  {v.front_overhang + 0.1, v.width / 2 + 0.1})));
     planner = plannerFor(map, g, 0.0);
-    r = planner->plan(from, goal_.pose);
+    r = planner->plan(from, goal_.pose, goal_.any_heading);
+  }
+  if (r.status == PlanResult::Status::kStartBlocked) {
+    // Wedged within the circles' bulge past a bumper (up against a chair):
+    // leave by states that keep the body's rectangle clear and come no
+    // nearer to anything, then with the full margin.
+    planner = plannerFor(map, goal_, options_.planning.clearance_margin, true);
+    r = planner->plan(from, goal_.pose, goal_.any_heading);
   }
   if (r.status == PlanResult::Status::kNoPath || r.status == PlanResult::Status::kBudgetExhausted) {
     // A passage the path-cost oracle (at half the margin) saw but the full
     // margin does not fit: once more with half of it (the follower keeps
     // within a few centimetres; the executive's safety check stays).
     std::unique_ptr<HybridAStar> narrow = plannerFor(map, goal_, 0.5 * options_.planning.clearance_margin);
-    const PlanResult n = narrow->plan(from, goal_.pose);
+    const PlanResult n = narrow->plan(from, goal_.pose, goal_.any_heading);
     if (n.found()) r = n;
   }
   last_plan_status_ = r.status;
@@ -228,7 +236,7 @@ Navigator::Status Navigator::step(const world_model::HybridMap& map, const Vehic
   }
 }
 
-double Navigator::clearance(const world_model::HybridMap& map, const Pose2& pose, bool holding) const {
+const HybridAStar& Navigator::cachedPlanner(const world_model::HybridMap& map, bool holding) const {
   if (!cached_ || cached_scans_ != map.version || cached_layouts_ != map.layout_updates || cached_holding_ != holding) {
     NavigationGoal g;
     g.holding = holding;
@@ -237,7 +245,15 @@ double Navigator::clearance(const world_model::HybridMap& map, const Pose2& pose
     cached_layouts_ = map.layout_updates;
     cached_holding_ = holding;
   }
-  return cached_->footprintClearance(pose);
+  return *cached_;
+}
+
+double Navigator::clearance(const world_model::HybridMap& map, const Pose2& pose, bool holding) const {
+  return cachedPlanner(map, holding).footprintClearance(pose);
+}
+
+double Navigator::bodyClearance(const world_model::HybridMap& map, const Pose2& pose, bool holding) const {
+  return cachedPlanner(map, holding).bodyClearance(pose);
 }
 
 std::optional<Pose2> Navigator::freePoseNear(const world_model::HybridMap& map, const Vec2& target, double r_min,

@@ -29,6 +29,7 @@ struct NavigationGoal {
   Pose2 pose;
   bool holding = false;            ///< plan for the footprint with the load
   std::vector<Polygon2> passable;  ///< areas taken as free (the trolley being approached)
+  bool any_heading = false;        ///< a position goal (exploring): the path ends with any heading
 };
 
 class Navigator {
@@ -74,11 +75,15 @@ class Navigator {
                                     bool holding, const std::optional<double>& heading = std::nullopt) const;
   /// The footprint's clearance at `pose` on `map` (negative: inside).
   double clearance(const world_model::HybridMap& map, const Pose2& pose, bool holding) const;
+  /// The body rectangle's own clearance (HybridAStar::bodyClearance): what
+  /// a straight move near obstacles checks, where the circles bulge.
+  double bodyClearance(const world_model::HybridMap& map, const Pose2& pose, bool holding) const;
 
  private:
-  std::unique_ptr<HybridAStar> plannerFor(const world_model::HybridMap& map, const NavigationGoal& goal,
-                                          double margin) const;
+  std::unique_ptr<HybridAStar> plannerFor(const world_model::HybridMap& map, const NavigationGoal& goal, double margin,
+                                          bool escape = false) const;
   bool plan(const world_model::HybridMap& map, const Pose2& from);
+  const HybridAStar& cachedPlanner(const world_model::HybridMap& map, bool holding) const;
   bool pathBlocked(const world_model::HybridMap& map, const Pose2& now) const;
 
   RobotModel robot_;

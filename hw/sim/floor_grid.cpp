@@ -46,7 +46,11 @@ void FloorGrid::occupy(const Polygon2& fp) {
   for (int y = y0; y <= y1; ++y)
     for (int x = x0; x <= x1; ++x) {
       const Vec2 c = origin_ + Vec2((x + 0.5) * res_, (y + 0.5) * res_);
-      if (pointInPolygon(fp, c)) free_[static_cast<size_t>(y) * nx_ + x] = 0;
+      // A centre on the outline counts as inside: two boxes that share an
+      // edge (an imported plan's rectangles, built from centre and size)
+      // can both miss a centre on it by rounding, and a row of such cells
+      // is a leak through a wall.
+      if (pointInPolygon(fp, c) || distanceToPolygonBoundary(fp, c) < 1e-6) free_[static_cast<size_t>(y) * nx_ + x] = 0;
     }
 }
 

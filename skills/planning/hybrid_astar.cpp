@@ -147,15 +147,28 @@ double HybridAStar::footprintClearance(const Pose2& pose) const {
   return worst;
 }
 
-PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal) const {
+double HybridAStar::bodyClearance(const Pose2& pose) const {
+  const double x0 = -vehicle_.rear_overhang, x1 = vehicle_.front_overhang, hw = vehicle_.width / 2;
+  const Vec2 corners[4] = {{x0, -hw}, {x1, -hw}, {x1, hw}, {x0, hw}};
+  double worst = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 4; ++k) {
+    const Vec2 a = corners[k], b = corners[(k + 1) % 4];
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.05)));
+    for (int i = 0; i < n; ++i) worst = std::min(worst, field_.clearance(pose.transform(a + (b - a) * i / n)));
+  }
+  return worst;
+}
+
+PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal_in, bool any_heading) const {
   PlanResult r;
+  Pose2 goal = goal_in;
   Impl& im = *impl_;
   const double margin = options_.clearance_margin;
   // The search's check, circle by circle, stopping at the first that fails:
   // the nearest cell's bound decides unless it falls within one cell
   // diagonal of the need, where the exact (interpolated) clearance decides.
   const double need = margin + circles_.radius, band = 1.4143 * field_.resolution();
-  auto free = [&](const Pose2& p) {
+  auto circles_free = [&](const Pose2& p) {
     const double c = std::cos(p.yaw), s = std::sin(p.yaw);
     for (double off : circles_.offsets) {
       const Vec2 q(p.x + off * c, p.y + off * s);
@@ -164,6 +177,17 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal) const {
       if (lower + band < need || field_.clearance(q) < need) return false;
     }
     return true;
+  };
+  // Escaping a start the circles call blocked (options_.escape_blocked_start):
+  // no nearer to anything than the start's circles, the body itself clear.
+  double escape_floor = std::numeric_limits<double>::infinity();
+  if (options_.escape_blocked_start && start.isFinite() && !circles_free(start) &&
+      bodyClearance(start) >= options_.escape_margin)
+    escape_floor = footprintClearance(start) - 1e-9;
+  auto free = [&](const Pose2& p) {
+    if (circles_free(p)) return true;
+    return std::isfinite(escape_floor) && footprintClearance(p) >= escape_floor &&
+           bodyClearance(p) >= options_.escape_margin;
   };
   if (!start.isFinite() || !goal.isFinite()) {
     r.reason = "the start or the goal is not a finite pose";
@@ -187,7 +211,18 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal) const {
                " m from an obstacle, less than the margin " + std::to_string(margin) + " m";
     return r;
   }
-  if (!free(goal)) {
+  if (any_heading && goal.isFinite() && !circles_free(goal)) {
+    // A position goal: any heading whose footprint fits there.
+    for (int k = 1; k < 16; ++k) {
+      const int j = (k % 2 == 1) ? (k + 1) / 2 : -k / 2;
+      const Pose2 g{goal.x, goal.y, wrap(goal_in.yaw + j * M_PI / 8)};
+      if (circles_free(g)) {
+        goal = g;
+        break;
+      }
+    }
+  }
+  if (!circles_free(goal)) {
     r.status = PlanResult::Status::kGoalBlocked;
     r.reason = "the footprint at the goal is " + std::to_string(footprintClearance(goal)) +
                " m from an obstacle, less than the margin " + std::to_string(margin) + " m";
@@ -252,7 +287,7 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal) const {
   auto heuristic = [&](const Pose2& p) {
     int x = 0, y = 0;
     const double d2 = cellOf(p.position(), &x, &y) ? h2d[y * im.hw + x] : inf;
-    const double rs = d2 < rs_radius ? analyticLength(p, goal) : 0.0;
+    const double rs = !any_heading && d2 < rs_radius ? analyticLength(p, goal) : 0.0;
     return options_.heuristic_weight * std::max(rs, d2);
   };
 
@@ -307,21 +342,27 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal) const {
     }
     // Reached (within a cell and a heading bin)?
     if ((cur.pose.position() - goal.position()).norm() < 0.5 * im.res &&
-        std::abs(wrap(cur.pose.yaw - goal.yaw)) < M_PI / options_.heading_bins) {
+        (any_heading || std::abs(wrap(cur.pose.yaw - goal.yaw)) < M_PI / options_.heading_bins)) {
       goal_node = top.node;
       break;
     }
     // The analytic shot: sample the Reeds–Shepp (Dubins) curve to the goal.
     if (r.expansions % options_.analytic_every == 1 || options_.analytic_every == 1) {
-      const double len = analyticLength(cur.pose, goal);
+      // A position goal is shot at along the chord from the node to it.
+      Pose2 aim = goal;
+      if (any_heading) {
+        const Vec2 d = goal.position() - cur.pose.position();
+        aim.yaw = d.norm() > 1e-6 ? std::atan2(d.y(), d.x()) : cur.pose.yaw;
+      }
+      const double len = analyticLength(cur.pose, aim);
       bool ok = std::isfinite(len);
       std::vector<Pose2> tail;
       std::vector<bool> rev;
       const int n = std::max(1, static_cast<int>(std::ceil(len / sample)));
       a->setXY(cur.pose.x, cur.pose.y);
       a->setYaw(cur.pose.yaw);
-      b->setXY(goal.x, goal.y);
-      b->setYaw(goal.yaw);
+      b->setXY(aim.x, aim.y);
+      b->setYaw(aim.yaw);
       ob::ScopedState<ob::SE2StateSpace> s(im.analytic_space);
       bool first = true;
       auto at = [&](double t) {

@@ -45,7 +45,14 @@ struct HybridAStarOptions {
   /// Reeds–Shepp length (farther it only costs time: 0 never, ∞ always).
   double analytic_heuristic_radius = 8.0;
   int64_t max_expansions = 200000;  ///< the budget (deterministic)
-  PathSmootherOptions smoother;     ///< applied to every path found (iterations 0: off)
+  /// A start the covering circles find blocked (they bulge 0.2 m past the
+  /// bumpers: a robot that drove up to a chair is "inside" it) may be left
+  /// by states whose body rectangle stays `escape_margin` clear and whose
+  /// circles come no nearer to anything than the start's do. Off: such a
+  /// start is kStartBlocked.
+  bool escape_blocked_start = false;
+  double escape_margin = 0.02;   ///< [m]
+  PathSmootherOptions smoother;  ///< applied to every path found (iterations 0: off)
   bool isValid(std::string* why) const;
 };
 
@@ -70,11 +77,19 @@ class HybridAStar {
   ~HybridAStar();
   HybridAStar(HybridAStar&&) noexcept;
 
-  PlanResult plan(const Pose2& start, const Pose2& goal) const;
+  /// With `any_heading` the goal is a position: the path ends within half a
+  /// cell of it with whatever heading is cheapest (an exploration goal,
+  /// where a 360° LiDAR does not care), the analytic shot aims at it
+  /// straight from each node, and the goal's own yaw only says which
+  /// footprint is checked there first.
+  PlanResult plan(const Pose2& start, const Pose2& goal, bool any_heading = false) const;
 
   /// [m] between the footprint at `pose` and the nearest obstacle (negative
   /// when it overlaps one), from the covering circles.
   double footprintClearance(const Pose2& pose) const;
+  /// [m] between the body's rectangle itself and the nearest obstacle,
+  /// sampled along its outline every 5 cm (tighter than the circles, slower).
+  double bodyClearance(const Pose2& pose) const;
   const DistanceField& distanceField() const { return field_; }
   const HybridAStarOptions& options() const { return options_; }
   const VehicleGeometry& vehicle() const { return vehicle_; }

@@ -114,6 +114,60 @@ TEST(HybridAStar, UnreachableAndBlockedGoalsHaveAStatusNotAThrow) {
   EXPECT_EQ(b.expansions, 3);
 }
 
+TEST(HybridAStar, EscapesAStartWhoseCirclesBulgeIntoAChair) {
+  // The bumper 5 cm short of a chair: the covering circles (0.2 m past the
+  // bumper) overlap it, the body does not. Without escape the start is
+  // blocked; with it the robot backs away and drives round, its body clear
+  // all the way and never nearer to anything than at the start.
+  const OccupancyGrid2D g = scene(10, 6, 0.05, {{{4.0, 2.8}, {4.2, 3.2}}});
+  const VehicleGeometry v;
+  const Pose2 start{3.0, 3.0, 0.0}, goal{7.5, 3.0, 0.0};
+  const HybridAStar strict(g, v);
+  EXPECT_LT(strict.footprintClearance(start), 0.0);
+  EXPECT_GT(strict.bodyClearance(start), 0.03);
+  EXPECT_EQ(strict.plan(start, goal).status, PlanResult::Status::kStartBlocked);
+  HybridAStarOptions o;
+  o.escape_blocked_start = true;
+  const HybridAStar escape(g, v, o);
+  const PlanResult r = escape.plan(start, goal);
+  ASSERT_TRUE(r.found()) << toString(r.status) << ": " << r.reason;
+  for (const auto& p : r.path) {
+    EXPECT_GE(escape.bodyClearance(p.pose), o.escape_margin - 1e-9);
+    EXPECT_GE(escape.footprintClearance(p.pose), escape.footprintClearance(start) - 1e-6);
+  }
+  EXPECT_TRUE(r.path.front().reverse || r.path[1].reverse) << "it must back away from the chair first";
+  // A body really overlapping the chair is still blocked.
+  EXPECT_EQ(escape.plan({3.2, 3.0, 0.0}, goal).status, PlanResult::Status::kStartBlocked);
+  // Escape leaves a free start alone: the same path as without it.
+  const PlanResult a = strict.plan({1.0, 1.0, 0.0}, goal), b = escape.plan({1.0, 1.0, 0.0}, goal);
+  ASSERT_TRUE(a.found() && b.found());
+  EXPECT_EQ(a.path.size(), b.path.size());
+}
+
+TEST(HybridAStar, APositionGoalEndsWithWhicheverHeadingIsCheapest) {
+  // A 2.2 m corridor: the goal 6 m ahead faces back the way the robot came.
+  // As a pose it needs a turn on the spot (a multi-point manoeuvre); as a
+  // position (an exploration goal) the robot just drives there.
+  const OccupancyGrid2D g = scene(12, 2.8, 0.05, {{{0, 0}, {12, 0.3}}, {{0, 2.5}, {12, 2.8}}});
+  const VehicleGeometry v;
+  const HybridAStar planner(g, v);
+  const Pose2 start{2.0, 1.4, 0.0}, goal{8.0, 1.4, M_PI};
+  const PlanResult pose = planner.plan(start, goal);
+  const PlanResult position = planner.plan(start, goal, true);
+  expectDrivable(planner, position, v, 0.1);
+  ASSERT_TRUE(pose.found()) << pose.reason;
+  EXPECT_LT(position.length, pose.length - 2.0);
+  EXPECT_LT((position.path.back().pose.position() - goal.position()).norm(), 0.25);
+  EXPECT_LT(position.expansions, pose.expansions);
+  // Across a 1.4 m corridor no footprint fits: blocked as a pose; as a
+  // position another heading fits.
+  const Pose2 across{8.0, 1.4, M_PI / 2};
+  EXPECT_EQ(planner.plan(start, across).status, PlanResult::Status::kGoalBlocked);
+  const PlanResult turned = planner.plan(start, across, true);
+  ASSERT_TRUE(turned.found()) << turned.reason;
+  EXPECT_LT((turned.path.back().pose.position() - across.position()).norm(), 0.25);
+}
+
 TEST(HybridAStar, SamePlanEveryTime) {
   const OccupancyGrid2D g = scene(15, 10, 0.05, {{{5, 0}, {5.3, 7}}, {{10, 3}, {10.3, 10}}});
   const HybridAStar planner(g, VehicleGeometry{});
