@@ -83,11 +83,17 @@ bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
     r = planner->plan(from, goal_.pose, goal_.any_heading);
   }
   if (r.status == PlanResult::Status::kNoPath || r.status == PlanResult::Status::kBudgetExhausted) {
-    // A passage the path-cost oracle (at half the margin) saw but the full
+    // A passage the path-cost oracle (at a fifth of the margin) saw but the full
     // margin does not fit: once more with half of it (the follower keeps
     // within a few centimetres; the executive's safety check stays).
     std::unique_ptr<HybridAStar> narrow = plannerFor(map, goal_, 0.5 * options_.planning.clearance_margin);
-    const PlanResult n = narrow->plan(from, goal_.pose, goal_.any_heading);
+    PlanResult n = narrow->plan(from, goal_.pose, goal_.any_heading);
+    if (!n.found()) {
+      // A door the robot drove in through can look narrower from inside
+      // (its jambs seen up close): a fifth of the margin, the last try.
+      narrow = plannerFor(map, goal_, 0.2 * options_.planning.clearance_margin);
+      n = narrow->plan(from, goal_.pose, goal_.any_heading);
+    }
     if (n.found()) r = n;
   }
   last_plan_status_ = r.status;

@@ -23,11 +23,20 @@ void PathCostOracle::setGrid(const OccupancyGrid2D& grid) {
   passable_.assign(static_cast<size_t>(width_) * height_, 0);
   if (grid.width <= 0 || grid.height <= 0) return;
   const DistanceField field(grid, options_.unknown_blocks);
+  // A cell is passable when the axle fits somewhere in it: its centre or
+  // one of eight points a third of a cell off it. By the centre alone, a door
+  // only a little wider than the robot's need is open or shut by where the
+  // 0.2 m grid happens to fall (a robot that drove in through one could
+  // find every way out shut and call the building explored).
   const double need = vehicle_.width / 2 + options_.clearance_margin;
   for (int y = 0; y < height_; ++y)
-    for (int x = 0; x < width_; ++x)
-      passable_[static_cast<size_t>(y) * width_ + x] =
-          field.clearance(origin_ + Vec2((x + 0.5) * res, (y + 0.5) * res)) >= need;
+    for (int x = 0; x < width_; ++x) {
+      const Vec2 c = origin_ + Vec2((x + 0.5) * res, (y + 0.5) * res);
+      bool fits = field.clearance(c) >= need;
+      for (int k = 0; k < 9 && !fits; ++k)
+        if (k != 4) fits = field.clearance(c + res / 3 * Vec2(k % 3 - 1, k / 3 - 1)) >= need;
+      passable_[static_cast<size_t>(y) * width_ + x] = fits;
+    }
 }
 
 int PathCostOracle::cellOf(const Vec2& p) const {
