@@ -41,13 +41,14 @@ CmdResult run(const std::string& args) {
 /// Per test and process, so that tests run in parallel, or two checkouts
 /// testing at once, never share an output.
 std::string tmp(const std::string& name) {
-  static TempDir* dir = nullptr;
+  // A static owner: the last test's directory goes when the process ends.
+  static std::unique_ptr<TempDir> dir;
   static std::string owner;
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   const std::string test = info ? std::string(info->test_suite_name()) + "." + info->name() : "";
   if (!dir || owner != test) {
-    delete dir;
-    dir = new TempDir();
+    dir.reset();
+    dir = std::make_unique<TempDir>();
     owner = test;
   }
   return dir->file(name);

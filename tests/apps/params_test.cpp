@@ -16,8 +16,8 @@ namespace {
 const std::string kParams = std::string(TROLLEYBOT_SOURCE_DIR) + "/config/params.yaml";
 
 std::string writeTemp(const std::string& name, const std::string& text) {
-  static testsupport::TempDir* dir = new testsupport::TempDir();  // one per process, removed with /tmp
-  const std::string path = dir->file(name);
+  static testsupport::TempDir dir;  // one per process, removed when it ends
+  const std::string path = dir.file(name);
   std::ofstream(path) << text;
   return path;
 }

@@ -9,6 +9,7 @@
 #include "hw/sim/floor_grid.h"
 #include "hw/sim/simulator.h"
 #include "hw/sim/world_io.h"
+#include "tests/support/temp_dir.h"
 
 namespace trolleybot::hw::sim {
 namespace {
@@ -96,8 +97,8 @@ TEST(IpaImport, GroundTruthRoomsComeFromTheSegmentationNextToThePlan) {
 TEST(RosMapImport, ReadsMapServerYamlWithOrigin) {
   const std::string png = kIpa + "lab_ipa.png";
   REQUIRE_DATA(png);
-  const auto dir = std::filesystem::temp_directory_path() / "trolleybot_rosmap";
-  std::filesystem::create_directories(dir);
+  const testsupport::TempDir tmp;
+  const auto& dir = tmp.path();
   const auto yaml = dir / "map.yaml";
   std::ofstream(yaml) << "image: " << png << "\nresolution: 0.05\norigin: [-10.0, -5.0, 0.0]\n"
                       << "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
@@ -117,11 +118,11 @@ TEST(RosMapImport, ReadsMapServerYamlWithOrigin) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("negat"), std::string::npos) << e.what();
   }
-  std::filesystem::remove_all(dir);
 }
 
 TEST(ImageImport, UnreadableImageIsAnInputError) {
-  const auto path = std::filesystem::temp_directory_path() / "trolleybot_not_an_image.png";
+  const testsupport::TempDir tmp;
+  const auto path = tmp.path() / "trolleybot_not_an_image.png";
   std::ofstream(path) << "this is not a png";
   try {
     loadWorld(path.string());
@@ -129,7 +130,6 @@ TEST(ImageImport, UnreadableImageIsAnInputError) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("not a PNG or PGM image"), std::string::npos) << e.what();
   }
-  std::filesystem::remove(path);
 }
 
 TEST(SdfImport, TurtlebotHouseBoxesWithComposedPoses) {
@@ -211,9 +211,8 @@ TEST(IpaImport, TheStartIsNotInsideARingOfChairs) {
   // chair legs (two-pixel dots 0.7 m apart): the most open spot is inside
   // the ring, but the robot could never drive out of it. The start must be
   // outside, where the rest of the room is.
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("trolleybot_chair_ring_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
-  std::filesystem::create_directories(dir);
+  const testsupport::TempDir tmp;
+  const auto& dir = tmp.path();
   const double res = 0.05;
   cv::Mat bare(static_cast<int>(8.0 / res), static_cast<int>(10.0 / res), CV_8UC1, cv::Scalar(255));
   for (int r = 0; r < bare.rows; ++r)
@@ -244,11 +243,11 @@ TEST(IpaImport, TheStartIsNotInsideARingOfChairs) {
   EXPECT_FALSE(inside_ring(w.dock.pose.position())) << w.dock.pose.x << ", " << w.dock.pose.y;
   const auto problems = worldProblems(w);
   EXPECT_TRUE(problems.empty()) << problems.front().what;
-  std::filesystem::remove_all(dir);
 }
 
 TEST(SdfImport, NoBoxesAndBrokenXmlAreInputErrors) {
-  const auto dir = std::filesystem::temp_directory_path();
+  const testsupport::TempDir tmp;
+  const auto& dir = tmp.path();
   const auto none = dir / "trolleybot_nobox.sdf";
   std::ofstream(none) << "<?xml version='1.0'?>\n<sdf version='1.6'><world name='w'><model name='m'><link name='l'>"
                          "<collision name='c'><geometry><sphere><radius>1</radius></sphere></geometry></collision>"
@@ -267,8 +266,6 @@ TEST(SdfImport, NoBoxesAndBrokenXmlAreInputErrors) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("trolleybot_broken.sdf:"), std::string::npos) << e.what();
   }
-  std::filesystem::remove(none);
-  std::filesystem::remove(broken);
 }
 
 }  // namespace
