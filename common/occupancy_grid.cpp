@@ -20,6 +20,15 @@ Cell OccupancyGrid2D::at(const Vec2& p) const {
   return cells[static_cast<size_t>(iy) * width + ix];
 }
 
+bool lineOfSight(const OccupancyGrid2D& grid, const Vec2& a, const Vec2& b) {
+  if (!a.allFinite() || !b.allFinite() || !(grid.resolution > 0.0)) return false;
+  const double len = (b - a).norm();
+  const int n = std::max(1, static_cast<int>(std::ceil(len / (0.5 * grid.resolution))));
+  for (int i = 0; i <= n; ++i)
+    if (grid.at(a + (b - a) * (static_cast<double>(i) / n)) == Cell::kOccupied) return false;
+  return true;
+}
+
 int OccupancyGrid2D::count(Cell c) const { return static_cast<int>(std::count(cells.begin(), cells.end(), c)); }
 
 double agreementOnKnown(const OccupancyGrid2D& a, const OccupancyGrid2D& b, int64_t* known_both) {

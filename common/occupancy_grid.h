@@ -25,6 +25,10 @@ struct OccupancyGrid2D {
   int count(Cell c) const;
 };
 
+/// No occupied cell on the segment a–b (sampled every half cell; unknown
+/// cells and the outside do not block).
+bool lineOfSight(const OccupancyGrid2D& grid, const Vec2& a, const Vec2& b);
+
 /// How far two grids (any origins and sizes) agree: over the cells of `a`
 /// that both call known (`b` looked up at each cell's centre), the fraction
 /// with the same state; *known_both gets their number. 0 when there are none.

@@ -113,7 +113,14 @@ Target TargetSelector::select(const SelectionInput& in, const Navigator& geometr
         const Vec2 at = p.centroid + rr * Vec2(std::cos(a), std::sin(a));
         const double yaw = std::atan2(p.centroid.y() - at.y(), p.centroid.x() - at.x());
         const Pose2 pose{at.x() - cam * std::cos(yaw), at.y() - cam * std::sin(yaw), yaw};
-        if (geometry.clearance(map, pose, false) >= options_.planning.clearance_margin) goal = pose;
+        // The camera must see the proposal from there: no wall or obstacle
+        // of the map between them (up to its own cells, 0.6 m short of the
+        // centroid). Without it a viewpoint behind a wall looked twice at
+        // nothing and rejected a trolley.
+        const Vec2 near = p.centroid + std::min(0.6, 0.5 * rr) * Vec2(std::cos(a), std::sin(a));
+        if (geometry.clearance(map, pose, false) >= options_.planning.clearance_margin &&
+            lineOfSight(map.band, at, near))
+          goal = pose;
       }
       if (goal) break;
     }

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace trolleybot {
 namespace {
 
@@ -26,6 +28,22 @@ TEST(OccupancyGrid, AgreementCountsOnlyCellsBothKnowAcrossOrigins) {
   EXPECT_EQ(both, 2);
   EXPECT_DOUBLE_EQ(agreementOnKnown(a, grid({10, 10}, 2, 2, Cell::kFree), &both), 0.0);
   EXPECT_EQ(both, 0);
+}
+
+TEST(OccupancyGrid, LineOfSightIsBlockedOnlyByOccupiedCells) {
+  OccupancyGrid2D g;
+  g.resolution = 0.1;
+  g.width = 50;
+  g.height = 20;
+  g.cells.assign(1000, Cell::kFree);
+  for (int y = 0; y < 15; ++y) g.cells[static_cast<size_t>(y) * 50 + 25] = Cell::kOccupied;  // a wall at x 2.5-2.6
+  g.cells[static_cast<size_t>(17) * 50 + 10] = Cell::kUnknown;
+  EXPECT_FALSE(lineOfSight(g, {1.0, 0.5}, {4.0, 0.5}));
+  EXPECT_FALSE(lineOfSight(g, {1.0, 0.5}, {4.0, 1.4}));   // across it at a slant
+  EXPECT_TRUE(lineOfSight(g, {1.0, 1.75}, {4.0, 1.75}));  // over its end, through an unknown cell
+  EXPECT_TRUE(lineOfSight(g, {1.0, 0.5}, {2.4, 0.5}));    // up to it
+  EXPECT_TRUE(lineOfSight(g, {-3.0, 0.5}, {-1.0, 0.5}));  // outside the grid
+  EXPECT_FALSE(lineOfSight(g, {std::nan(""), 0.5}, {1.0, 0.5}));
 }
 
 }  // namespace

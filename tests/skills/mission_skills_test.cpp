@@ -63,6 +63,9 @@ TEST(TargetSelector, ProposalsComeBeforeFrontiers) {
   EXPECT_GE(f.ctx.selector.lastStats().groups[1], 1);
   // Its viewpoint keeps the footprint clear and faces the proposal from the camera.
   EXPECT_GE(f.ctx.navigator.clearance(f.ctx.mapper.map(), t.goal, false), f.skills.planning.clearance_margin);
+  // ... and sees it: nothing of the map between the camera and the proposal.
+  const Vec2 camera = t.goal.transform({f.robot.gripper.offset, 0.0});
+  EXPECT_TRUE(lineOfSight(f.ctx.mapper.map().band, camera, camera + 0.7 * (t.point - camera)));
 }
 
 TEST(TargetSelector, ATrolleyInViewIsTheGoalAtOnce) {
