@@ -82,10 +82,13 @@ bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
     planner = plannerFor(map, goal_, options_.planning.clearance_margin, true);
     r = planner->plan(from, goal_.pose, goal_.any_heading);
   }
-  if (r.status == PlanResult::Status::kNoPath || r.status == PlanResult::Status::kBudgetExhausted) {
+  if (r.status == PlanResult::Status::kNoPath || r.status == PlanResult::Status::kBudgetExhausted ||
+      r.status == PlanResult::Status::kGoalBlocked) {
     // A passage the path-cost oracle (at a fifth of the margin) saw but the full
-    // margin does not fit: once more with half of it (the follower keeps
-    // within a few centimetres; the executive's safety check stays).
+    // margin does not fit, or a goal the caller chose nearer something than
+    // the margin (a pre-grasp pose beside furniture, 1.4 mm short in the
+    // terminal): once more with half of it (the follower keeps within a few
+    // centimetres; the executive's safety check stays).
     std::unique_ptr<HybridAStar> narrow = plannerFor(map, goal_, 0.5 * options_.planning.clearance_margin);
     PlanResult n = narrow->plan(from, goal_.pose, goal_.any_heading);
     if (!n.found()) {
