@@ -203,13 +203,15 @@ class Driving : public bt::StatefulActionNode, protected WithContext {
 
  protected:
   /// Starts a planned drive; false (reason in `why_`) when no path.
-  bool drive(const Pose2& goal, bool holding, std::vector<Polygon2> passable = {}, bool any_heading = false) {
+  bool drive(const Pose2& goal, bool holding, std::vector<Polygon2> passable = {}, bool any_heading = false,
+             bool tight_goal = false) {
     MissionContext& c = ctx(*this);
     skills::NavigationGoal g;
     g.pose = goal;
     g.holding = holding;
     g.passable = std::move(passable);
     g.any_heading = any_heading;
+    g.tight_goal = tight_goal;
     started_ = true;
     c.active_node = fullPath();
     if (!c.navigator.start(c.mapper.map(), c.state.pose, g, c.now)) {
@@ -427,7 +429,7 @@ class ApproachTrolley : public Driving {
           const double cy = std::cos(grasp.yaw), sy = std::sin(grasp.yaw);
           const Pose2 p{grasp.x - d * cy - side * sy, grasp.y - d * sy + side * cy, grasp.yaw};
           if (c.navigator.clearance(c.mapper.map(), p, false) < need) continue;
-          if (drive(p, false)) return NodeStatus::RUNNING;
+          if (drive(p, false, {}, false, need < margin)) return NodeStatus::RUNNING;
           why = why_;
         }
     if (!looked_) {

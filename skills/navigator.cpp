@@ -83,18 +83,20 @@ bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
     r = planner->plan(from, goal_.pose, goal_.any_heading);
   }
   if (r.status == PlanResult::Status::kNoPath || r.status == PlanResult::Status::kBudgetExhausted ||
-      r.status == PlanResult::Status::kGoalBlocked) {
-    // A passage the path-cost oracle (at half the margin) saw but the full
+      (r.status == PlanResult::Status::kGoalBlocked && goal_.tight_goal)) {
+    // A passage the path-cost oracle (at a fifth of the margin) saw but the full
     // margin does not fit, or a goal the caller chose nearer something than
     // the margin (a pre-grasp pose beside furniture, 1.4 mm short in the
     // terminal): once more with half of it (the follower keeps within a few
     // centimetres; the executive's safety check stays).
     std::unique_ptr<HybridAStar> narrow = plannerFor(map, goal_, 0.5 * options_.planning.clearance_margin);
-    // Not below half: paths nearer than that hug walls the executive's
-    // safety check (a stopping distance ahead, 3 cm) then refuses, and the
-    // robot stops and re-plans in a loop (tried with a fifth: office seed 4
-    // made 929 safety stops and gave up five frontiers).
-    const PlanResult n = narrow->plan(from, goal_.pose, goal_.any_heading);
+    PlanResult n = narrow->plan(from, goal_.pose, goal_.any_heading);
+    if (!n.found() && r.status != PlanResult::Status::kGoalBlocked) {
+      // A door the robot drove in through can look narrower from inside
+      // (its jambs seen up close): a fifth of the margin, the last try.
+      narrow = plannerFor(map, goal_, 0.2 * options_.planning.clearance_margin);
+      n = narrow->plan(from, goal_.pose, goal_.any_heading);
+    }
     if (n.found()) r = n;
   }
   last_plan_status_ = r.status;

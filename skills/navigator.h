@@ -30,6 +30,10 @@ struct NavigationGoal {
   bool holding = false;            ///< plan for the footprint with the load
   std::vector<Polygon2> passable;  ///< areas taken as free (the trolley being approached)
   bool any_heading = false;        ///< a position goal (exploring): the path ends with any heading
+  /// The caller chose the goal nearer something than the margin on purpose
+  /// (a pre-grasp pose beside furniture): blocked at the full margin, it is
+  /// tried at half of it. Other blocked goals fail (the caller finds another).
+  bool tight_goal = false;
 };
 
 class Navigator {

@@ -13,10 +13,10 @@ namespace {
 
 PathCostOptions oracleOptions(const SkillsOptions& o) {
   PathCostOptions p;
-  // The planner's narrowest try (half its margin): the oracle's cells are
-  // coarse (0.2 m), and a door the planner fits through must not look shut
-  // to it.
-  p.clearance_margin = 0.5 * o.planning.clearance_margin;
+  // The planner's narrowest try (a fifth of its margin): the oracle's cells
+  // are coarse (0.2 m), and a door the planner fits through must not look
+  // shut to it.
+  p.clearance_margin = 0.2 * o.planning.clearance_margin;
   p.unknown_blocks = true;
   return p;
 }
