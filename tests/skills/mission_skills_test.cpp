@@ -89,6 +89,29 @@ TEST(TargetSelector, NothingLeftInAFullySeenEmptyRoom) {
   EXPECT_EQ(f.select().kind, TargetKind::kNone);
 }
 
+TEST(Navigator, AGoalInsideTheMarginIsPlannedOnlyWhenChosenSo) {
+  // A pose beside the room's wall, 5-9 cm clear of it (inside the 0.1 m
+  // margin): a goal like any other is blocked; one the caller chose that
+  // near on purpose (the approach's pre-grasp pose) is planned at half the
+  // margin.
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(0.5);
+  std::optional<Pose2> tight;
+  for (double y = 0.3; y < 1.0 && !tight; y += 0.005) {
+    const Pose2 p{6.0, y, 0.0};
+    const double c = f.ctx.navigator.clearance(f.ctx.mapper.map(), p, false);
+    if (c > 0.06 && c < 0.09) tight = p;
+  }
+  ASSERT_TRUE(tight.has_value());
+  NavigationGoal g;
+  g.pose = *tight;
+  EXPECT_FALSE(f.ctx.navigator.start(f.ctx.mapper.map(), f.sim.pose(), g, f.sim.clock().now()));
+  EXPECT_EQ(f.ctx.navigator.lastPlanStatus(), PlanResult::Status::kGoalBlocked);
+  g.tight_goal = true;
+  EXPECT_TRUE(f.ctx.navigator.start(f.ctx.mapper.map(), f.sim.pose(), g, f.sim.clock().now()))
+      << f.ctx.navigator.reason();
+}
+
 TEST(Navigator, DrivesToAFreePoseOnTheMap) {
   MissionFixture f(oneRoom({}, 12.0, 6.0));
   f.look(0.5);
