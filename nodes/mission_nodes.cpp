@@ -503,6 +503,7 @@ class ReturnToDock : public Driving {
     const GripperModel& g = c.model.gripper;
     const double reach = g.offset + g.handle_to_centre;
     std::string last;
+    bool last_blocked = true;
     for (int k = 0; k < 8; ++k) {
       const int j = (k % 2 == 0) ? k / 2 : -(k + 1) / 2;
       const double yaw = wrapAngle(c.inputs.dock.yaw + j * M_PI / 4);
@@ -510,7 +511,10 @@ class ReturnToDock : public Driving {
       if (drive(goal, true)) return NodeStatus::RUNNING;
       // The reason to report: a search that failed says more than a dock
       // heading whose pose is blocked.
-      if (last.empty() || last.find("goal_blocked") != std::string::npos) last = why_;
+      if (last_blocked) {
+        last = why_;
+        last_blocked = c.navigator.lastPlanStatus() == skills::PlanResult::Status::kGoalBlocked;
+      }
     }
     return fail("no path to the dock holding the trolley: " + last);
   }

@@ -69,12 +69,17 @@ double FloorGrid::freeArea() const {
   return static_cast<double>(std::count(free_.begin(), free_.end(), 1)) * res_ * res_;
 }
 
-std::vector<int> FloorGrid::components(std::vector<int>* sizes) const {
-  std::vector<int> label(free_.size(), -1);
+namespace {
+
+/// Connected components of the set cells of `mask` (labels, -1 where unset,
+/// numbered in raster order of their first cell) and their sizes.
+std::vector<int> labelComponents(const std::vector<uint8_t>& mask, int nx, int ny, bool eight_connected,
+                                 std::vector<int>* sizes) {
+  std::vector<int> label(mask.size(), -1);
   sizes->clear();
   std::vector<int> stack;
-  for (size_t i = 0; i < free_.size(); ++i) {
-    if (!free_[i] || label[i] >= 0) continue;
+  for (size_t i = 0; i < mask.size(); ++i) {
+    if (!mask[i] || label[i] >= 0) continue;
     const int id = static_cast<int>(sizes->size());
     int count = 0;
     stack.push_back(static_cast<int>(i));
@@ -83,20 +88,28 @@ std::vector<int> FloorGrid::components(std::vector<int>* sizes) const {
       const int c = stack.back();
       stack.pop_back();
       ++count;
-      const int x = c % nx_, y = c / nx_;
-      const int nb[4][2] = {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}};
-      for (const auto& n : nb) {
-        if (n[0] < 0 || n[1] < 0 || n[0] >= nx_ || n[1] >= ny_) continue;
-        const int j = n[1] * nx_ + n[0];
-        if (free_[j] && label[j] < 0) {
-          label[j] = id;
-          stack.push_back(j);
+      const int x = c % nx, y = c / nx;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if ((dx == 0 && dy == 0) || (!eight_connected && dx != 0 && dy != 0)) continue;
+          const int xx = x + dx, yy = y + dy;
+          if (xx < 0 || yy < 0 || xx >= nx || yy >= ny) continue;
+          const int j = yy * nx + xx;
+          if (mask[j] && label[j] < 0) {
+            label[j] = id;
+            stack.push_back(j);
+          }
         }
-      }
     }
     sizes->push_back(count);
   }
   return label;
+}
+
+}  // namespace
+
+std::vector<int> FloorGrid::components(std::vector<int>* sizes) const {
+  return labelComponents(free_, nx_, ny_, false, sizes);
 }
 
 std::vector<uint8_t> FloorGrid::componentOf(const Vec2& p) const { return floodFill(free_, p, false); }
@@ -156,40 +169,12 @@ std::vector<uint8_t> FloorGrid::floodFill(const std::vector<uint8_t>& mask, cons
 }
 
 std::vector<uint8_t> FloorGrid::largestComponent(const std::vector<uint8_t>& mask) const {
-  std::vector<int> label(mask.size(), -1);
-  int best_label = -1;
-  size_t best_size = 0;
-  std::vector<int> stack;
-  int next = 0;
-  for (size_t seed = 0; seed < mask.size(); ++seed) {
-    if (!mask[seed] || label[seed] >= 0) continue;
-    size_t size = 0;
-    label[seed] = next;
-    stack.assign(1, static_cast<int>(seed));
-    while (!stack.empty()) {
-      const int c = stack.back();
-      stack.pop_back();
-      ++size;
-      const int x = c % nx_, y = c / nx_;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int xx = x + dx, yy = y + dy;
-          if (xx < 0 || yy < 0 || xx >= nx_ || yy >= ny_) continue;
-          const int j = yy * nx_ + xx;
-          if (mask[j] && label[j] < 0) {
-            label[j] = next;
-            stack.push_back(j);
-          }
-        }
-    }
-    if (size > best_size) {
-      best_size = size;
-      best_label = next;
-    }
-    ++next;
-  }
+  std::vector<int> sizes;
+  const std::vector<int> label = labelComponents(mask, nx_, ny_, true, &sizes);
   std::vector<uint8_t> out(mask.size(), 0);
-  for (size_t i = 0; i < mask.size(); ++i) out[i] = best_label >= 0 && label[i] == best_label;
+  if (sizes.empty()) return out;
+  const int best = static_cast<int>(std::max_element(sizes.begin(), sizes.end()) - sizes.begin());
+  for (size_t i = 0; i < mask.size(); ++i) out[i] = label[i] == best;
   return out;
 }
 

@@ -338,16 +338,17 @@ void placeStartAndDock(World& w, const BaseOptions& base) {
   // (down to the footprint's own reach plus a margin).
   const double roomy = std::hypot(base.front_overhang + 1.5, base.width / 2);
   const double tight = std::hypot(std::max(base.front_overhang, base.rear_overhang), base.width / 2) + 0.2;
+  // Within a region, the largest part the robot drives through with room to
+  // spare (0.2 m a side, twice a planner's margin): free floor can be a maze
+  // of gaps between chair legs (the ipa plans' meeting tables are rings of
+  // chairs around open floor), and a start inside such a ring would see the
+  // building but never leave it.
+  const std::vector<uint8_t> roomy_floor = grid.clearanceMask(base.width / 2 + 0.2);
   int best = -1;
   for (size_t o = 0; o < order.size() && best < 0 && sizes[order[o]] * 0.0025 >= 1.0; ++o) {
     const int largest = order[o];
-    // Within it, the largest part the robot drives through with room to
-    // spare (0.2 m a side, twice a planner's margin):
-    // free floor can be a maze of gaps between chair legs (the ipa plans'
-    // meeting tables are rings of chairs around open floor), and a start
-    // inside such a ring would see the building but never leave it.
-    std::vector<uint8_t> drive = grid.clearanceMask(base.width / 2 + 0.2);
-    for (size_t i = 0; i < label.size(); ++i) drive[i] = drive[i] && label[i] == largest;
+    std::vector<uint8_t> drive(label.size());
+    for (size_t i = 0; i < label.size(); ++i) drive[i] = roomy_floor[i] && label[i] == largest;
     const std::vector<uint8_t> region = grid.largestComponent(drive);
     double best_clear = -1.0;
     for (double need = roomy; best < 0 && need >= tight - 1e-9;
