@@ -159,6 +159,8 @@ skills:
     max_cross_track: 0.5       # [m] farther is off the path (re-plan)
     steer_rate_fraction: 0.6   # of the steering rate the speed profile plans with
     min_turn_speed: 0.3        # [m/s]
+    clearance_slow_speed: 0.3  # [m/s] near obstacles: the profile's speed at zero body clearance
+    clearance_full_speed: 0.5  # [m] the body clearance from which the profile may drive at full speed
 
 sim:
   lidar_rate: 10.0             # [Hz]

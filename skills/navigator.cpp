@@ -97,7 +97,10 @@ bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
       narrow = plannerFor(map, goal_, 0.2 * options_.planning.clearance_margin);
       n = narrow->plan(from, goal_.pose, goal_.any_heading);
     }
-    if (n.found()) r = n;
+    if (n.found()) {
+      r = n;
+      planner = std::move(narrow);
+    }
   }
   last_plan_status_ = r.status;
   last_plan_expansions_ = r.expansions;
@@ -107,7 +110,11 @@ bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
     return false;
   }
   path_ = r.path;
-  active_->setPath(path_);
+  // The body's clearance along the path, on the grid it was planned on: the
+  // follower slows down where the path passes near something.
+  std::vector<double> clearance(path_.size());
+  for (size_t i = 0; i < path_.size(); ++i) clearance[i] = planner->bodyClearance(path_[i].pose);
+  active_->setPath(path_, clearance);
   stall_reset_ = true;
   return true;
 }

@@ -115,7 +115,11 @@ const OptionTable<PathFollowerOptions>& followerOptionTable() {
           .number("max_cross_track", &O::max_cross_track, 0.05, 10.0, "m", "farther is off the path (re-plan)")
           .number("steer_rate_fraction", &O::steer_rate_fraction, 0.05, 1.0, "",
                   "of the steering rate the speed profile plans with")
-          .number("min_turn_speed", &O::min_turn_speed, 0.01, 5.0, "m/s", "");
+          .number("min_turn_speed", &O::min_turn_speed, 0.01, 5.0, "m/s", "")
+          .number("clearance_slow_speed", &O::clearance_slow_speed, 0.01, 5.0, "m/s",
+                  "near obstacles: the profile's speed at zero body clearance")
+          .number("clearance_full_speed", &O::clearance_full_speed, 0.01, 10.0, "m",
+                  "the body clearance from which the profile may drive at full speed");
   return t;
 }
 

@@ -44,11 +44,59 @@ void sortByDecreasingDistance(const float* D, std::vector<int>* order) {
   order->swap(sorted);
 }
 
+RoomSegmentation segmentWholeGrid(const OccupancyGrid2D& grid, const RoomSegmentationOptions& o);
+
 }  // namespace
 
 RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentationOptions& o) {
   std::string why;
   if (!o.isValid(&why)) throw InputError("room segmentation options", why);
+  // Only the box of the free cells with one cell around it matters: outside
+  // it everything is not free and connected to the grid's border, so the
+  // furniture test (islands not touching the border), the distance
+  // transform and the immersion give the same result on the box as on the
+  // whole grid. A growing map is mostly unknown margin: the box is what it
+  // costs.
+  int x0 = grid.width, y0 = grid.height, x1 = -1, y1 = -1;
+  for (int y = 0; y < grid.height; ++y) {
+    const Cell* row = grid.cells.data() + static_cast<size_t>(y) * grid.width;
+    for (int x = 0; x < grid.width; ++x)
+      if (row[x] == Cell::kFree) {
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+      }
+  }
+  if (x1 < 0 || (x0 <= 1 && y0 <= 1 && x1 >= grid.width - 2 && y1 >= grid.height - 2))
+    return segmentWholeGrid(grid, o);
+  x0 = std::max(0, x0 - 1);
+  y0 = std::max(0, y0 - 1);
+  x1 = std::min(grid.width - 1, x1 + 1);
+  y1 = std::min(grid.height - 1, y1 + 1);
+  OccupancyGrid2D box;
+  box.resolution = grid.resolution;
+  box.origin = grid.origin + Vec2(x0 * grid.resolution, y0 * grid.resolution);
+  box.width = x1 - x0 + 1;
+  box.height = y1 - y0 + 1;
+  box.cells.resize(static_cast<size_t>(box.width) * box.height);
+  for (int y = 0; y < box.height; ++y)
+    std::copy_n(grid.cells.begin() + static_cast<std::ptrdiff_t>(y + y0) * grid.width + x0, box.width,
+                box.cells.begin() + static_cast<std::ptrdiff_t>(y) * box.width);
+  RoomSegmentation inner = segmentWholeGrid(box, o);
+  RoomSegmentation out = inner;
+  out.width = grid.width;
+  out.height = grid.height;
+  out.label.assign(static_cast<size_t>(grid.width) * grid.height, 0);
+  for (int y = 0; y < box.height; ++y)
+    std::copy_n(inner.label.begin() + static_cast<std::ptrdiff_t>(y) * box.width, box.width,
+                out.label.begin() + static_cast<std::ptrdiff_t>(y + y0) * grid.width + x0);
+  return out;
+}
+
+namespace {
+
+RoomSegmentation segmentWholeGrid(const OccupancyGrid2D& grid, const RoomSegmentationOptions& o) {
   RoomSegmentation out;
   out.width = grid.width;
   out.height = grid.height;
@@ -81,6 +129,17 @@ RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentatio
   for (int y = 0; y < grid.height; ++y)
     for (int x = 0; x < grid.width; ++x)
       if (furniture[islands.at<int>(y, x)]) space.at<uint8_t>(y, x) = 255;
+  if (cv::countNonZero(space) == grid.width * grid.height) {
+    // Nothing to measure a distance to (a free grid, or only furniture in
+    // it): one room.
+    for (int y = 0; y < grid.height; ++y)
+      for (int x = 0; x < grid.width; ++x)
+        if (free.at<uint8_t>(y, x)) out.label[static_cast<size_t>(y) * grid.width + x] = 1;
+    out.rooms = 1;
+    out.corridor.assign(2, false);
+    out.neighbours.assign(2, 0);
+    return out;
+  }
 
   // 2.-3. Immersion with persistence: free cells in order of decreasing
   //    distance to an obstacle; a cell next to no region starts one (a
@@ -236,4 +295,5 @@ RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentatio
   return out;
 }
 
+}  // namespace
 }  // namespace trolleybot::world_model

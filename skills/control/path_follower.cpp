@@ -23,7 +23,7 @@ const char* toString(FollowResult::Status s) {
 bool PathFollowerOptions::isValid(std::string* why) const {
   if (max_lateral_accel > 0 && stop_decel > 0 && start_accel > 0 && goal_position_tolerance > 0 &&
       goal_heading_tolerance > 0 && cusp_tolerance > 0 && max_cross_track > 0 && steer_rate_fraction > 0 &&
-      min_turn_speed > 0 && steer_rate_fraction <= 1)
+      min_turn_speed > 0 && steer_rate_fraction <= 1 && clearance_slow_speed > 0 && clearance_full_speed > 0)
     return true;
   if (why) *why = "every path-follower option must be positive (steer_rate_fraction at most 1)";
   return false;
@@ -35,8 +35,9 @@ PathFollower::PathFollower(const VehicleGeometry& vehicle, const NmpcOptions& nm
   if (!options_.isValid(&why)) throw InputError("path follower options", why);
 }
 
-void PathFollower::setPath(const std::vector<PathPose>& path) {
+void PathFollower::setPath(const std::vector<PathPose>& path, const std::vector<double>& clearance) {
   path_ = path;
+  clearance_ = clearance.size() == path.size() ? clearance : std::vector<double>{};
   segment_ = 0;
   nearest_ = 0;
   stalled_ = 0;
@@ -69,6 +70,12 @@ void PathFollower::computeProfile() {
       // flips the sign of the heading change per metre driven forward).
       const double signed_kappa = ds > 1e-6 ? dth / ds * (rev ? -1.0 : 1.0) : 0.0;
       steer_[i] = std::atan(signed_kappa * vehicle_.wheelbase);
+    }
+    if (!clearance_.empty()) {
+      const double vmax = rev ? o.max_reverse_speed : o.max_speed;
+      const double slow = std::min(vmax, options_.clearance_slow_speed);
+      const double share = std::clamp(clearance_[i] / options_.clearance_full_speed, 0.0, 1.0);
+      v = std::min(v, slow + (vmax - slow) * share);
     }
     speed_[i] = v;
   }

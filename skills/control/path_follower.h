@@ -24,6 +24,12 @@ struct PathFollowerOptions {
   double goal_heading_tolerance = 0.1;   ///< [rad]
   double cusp_tolerance = 0.15;          ///< [m] a change of direction counts as reached within this
   double max_cross_track = 0.5;          ///< [m] farther from the path is kOffPath (re-plan)
+  /// Near obstacles the profile slows down: with the body's clearance c at a
+  /// path point (given with the path), v <= slow + (v_max - slow)·min(1, c / full),
+  /// so that a door or a gap between chairs is passed at a speed whose braking
+  /// distance the safety check allows, and the open floor at full speed.
+  double clearance_slow_speed = 0.3;  ///< [m/s] at zero clearance
+  double clearance_full_speed = 0.5;  ///< [m] clearance from which the limit is v_max
   bool isValid(std::string* why) const;
 };
 
@@ -45,7 +51,10 @@ class PathFollower {
  public:
   PathFollower(const VehicleGeometry& vehicle, const NmpcOptions& nmpc = {}, const PathFollowerOptions& options = {});
   /// A new path (a re-plan); the controller's warm start is dropped.
-  void setPath(const std::vector<PathPose>& path);
+  /// `clearance`, when given, holds the body's clearance [m] at each path
+  /// point (HybridAStar::bodyClearance) for the clearance speed limit; empty
+  /// or of another size means none.
+  void setPath(const std::vector<PathPose>& path, const std::vector<double>& clearance = {});
   /// One control period at the vehicle's measured state.
   FollowResult update(const VehicleState& state);
 
@@ -62,6 +71,7 @@ class PathFollower {
   Nmpc nmpc_;
   std::vector<PathPose> path_;
   std::vector<double> s_, speed_, steer_;  ///< per path point: arc length, profile speed, wheel angle
+  std::vector<double> clearance_;          ///< per path point: the body's clearance [m], or empty
   std::vector<size_t> segment_end_;        ///< index of the last point of each direction segment
   size_t segment_ = 0;                     ///< the segment being driven
   size_t nearest_ = 0;                     ///< last projection (searched forward from here)

@@ -147,8 +147,9 @@ double HybridAStar::footprintClearance(const Pose2& pose) const {
   return worst;
 }
 
-double HybridAStar::bodyClearance(const Pose2& pose) const {
-  const double x0 = -vehicle_.rear_overhang, x1 = vehicle_.front_overhang, hw = vehicle_.width / 2;
+double HybridAStar::bodyClearance(const Pose2& pose, double inset) const {
+  const double x0 = -vehicle_.rear_overhang + inset, x1 = vehicle_.front_overhang - inset,
+               hw = vehicle_.width / 2 - inset;
   const Vec2 corners[4] = {{x0, -hw}, {x1, -hw}, {x1, hw}, {x0, hw}};
   double worst = std::numeric_limits<double>::infinity();
   for (int k = 0; k < 4; ++k) {
@@ -180,14 +181,16 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal_in, bool any_
   };
   // Escaping a start the circles call blocked (options_.escape_blocked_start):
   // no nearer to anything than the start's circles, the body itself clear.
-  double escape_floor = std::numeric_limits<double>::infinity();
-  if (options_.escape_blocked_start && start.isFinite() && !circles_free(start) &&
-      bodyClearance(start) >= options_.escape_margin)
+  double escape_floor = std::numeric_limits<double>::infinity(), body_floor = options_.escape_margin;
+  const double inset = 0.5 * field_.resolution();
+  if (options_.escape_blocked_start && start.isFinite() && !circles_free(start) && bodyClearance(start, inset) > 0.0) {
     escape_floor = footprintClearance(start) - 1e-9;
+    body_floor = std::min(options_.escape_margin, bodyClearance(start) - 1e-9);
+  }
   auto free = [&](const Pose2& p) {
     if (circles_free(p)) return true;
-    return std::isfinite(escape_floor) && footprintClearance(p) >= escape_floor &&
-           bodyClearance(p) >= options_.escape_margin;
+    return std::isfinite(escape_floor) && footprintClearance(p) >= escape_floor && bodyClearance(p) >= body_floor &&
+           bodyClearance(p, inset) > 0.0;
   };
   if (!start.isFinite() || !goal.isFinite()) {
     r.reason = "the start or the goal is not a finite pose";

@@ -48,8 +48,12 @@ struct HybridAStarOptions {
   /// A start the covering circles find blocked (they bulge 0.2 m past the
   /// bumpers: a robot that drove up to a chair is "inside" it) may be left
   /// by states whose body rectangle stays `escape_margin` clear and whose
-  /// circles come no nearer to anything than the start's do. Off: such a
-  /// start is kStartBlocked.
+  /// circles come no nearer to anything than the start's do. A body nearer
+  /// than that at the start (backed up to a wall: on a 10 cm grid a cell
+  /// turned against the body pokes its corner past the bumper) sets the
+  /// floor at its own clearance instead, as long as the body shrunk by half
+  /// a cell is clear (it touches, it does not overlap). Off: such a start is
+  /// kStartBlocked.
   bool escape_blocked_start = false;
   double escape_margin = 0.02;   ///< [m]
   PathSmootherOptions smoother;  ///< applied to every path found (iterations 0: off)
@@ -88,8 +92,10 @@ class HybridAStar {
   /// when it overlaps one), from the covering circles.
   double footprintClearance(const Pose2& pose) const;
   /// [m] between the body's rectangle itself and the nearest obstacle,
-  /// sampled along its outline every 5 cm (tighter than the circles, slower).
-  double bodyClearance(const Pose2& pose) const;
+  /// sampled along its outline every 5 cm (tighter than the circles, slower);
+  /// 0 when the outline touches a blocked cell. `inset` > 0 measures the
+  /// rectangle shrunk by that much on every side instead.
+  double bodyClearance(const Pose2& pose, double inset = 0.0) const;
   const DistanceField& distanceField() const { return field_; }
   const HybridAStarOptions& options() const { return options_; }
   const VehicleGeometry& vehicle() const { return vehicle_; }

@@ -136,6 +136,15 @@ TEST(HybridAStar, EscapesAStartWhoseCirclesBulgeIntoAChair) {
     EXPECT_GE(escape.footprintClearance(p.pose), escape.footprintClearance(start) - 1e-6);
   }
   EXPECT_TRUE(r.path.front().reverse || r.path[1].reverse) << "it must back away from the chair first";
+  // Backed (here: driven) right up to it, the bumper within 2 cm: the body's
+  // own clearance is the floor, and the way out never comes nearer.
+  const Pose2 touching{3.04, 3.0, 0.0};
+  const double body = escape.bodyClearance(touching);
+  EXPECT_LT(body, o.escape_margin);
+  EXPECT_GE(body, -0.025);
+  const PlanResult out = escape.plan(touching, goal);
+  ASSERT_TRUE(out.found()) << toString(out.status) << ": " << out.reason;
+  for (const auto& p : out.path) EXPECT_GE(escape.bodyClearance(p.pose), body - 1e-6);
   // A body really overlapping the chair is still blocked.
   EXPECT_EQ(escape.plan({3.2, 3.0, 0.0}, goal).status, PlanResult::Status::kStartBlocked);
   // Escape leaves a free start alone: the same path as without it.

@@ -33,12 +33,14 @@ start: [2.0, 3.0, 0.0]
 struct FollowRun {
   FollowResult::Status status = FollowResult::Status::kFollowing;
   double worst_cross_track = 0.0, rms_cross_track = 0.0, seconds = 0.0;
+  double fastest_in_door = 0.0;  ///< [m/s] with the rear axle within 0.8 m of x = 6 (the two rooms' door)
   Pose2 end;
   size_t collisions = 0;
 };
 
-/// Plans on the ground truth and follows at the simulator's control rate.
-FollowRun follow(hw::sim::World world, const Pose2& goal, const Pose2* start = nullptr) {
+/// Plans on the ground truth and follows at the simulator's control rate;
+/// with `with_clearance` the follower gets the path's body clearances.
+FollowRun follow(hw::sim::World world, const Pose2& goal, const Pose2* start = nullptr, bool with_clearance = false) {
   if (start) world.start = *start;
   hw::sim::SimOptions so;
   so.lidar.rows = 8;  // scans are not used here
@@ -49,7 +51,10 @@ FollowRun follow(hw::sim::World world, const Pose2& goal, const Pose2* start = n
   const PlanResult plan = planner.plan(sim.pose(), goal);
   EXPECT_TRUE(plan.found()) << plan.reason;
   PathFollower follower(v, skills::nmpcOptionsFor(so.robot.base));
-  follower.setPath(plan.path);
+  std::vector<double> clearance;
+  if (with_clearance)
+    for (const PathPose& p : plan.path) clearance.push_back(planner.bodyClearance(p.pose));
+  follower.setPath(plan.path, clearance);
   FollowRun run{};
   run.status = FollowResult::Status::kFollowing;
   double sum_sq = 0.0;
@@ -62,6 +67,7 @@ FollowRun follow(hw::sim::World world, const Pose2& goal, const Pose2* start = n
     sim.command({r.command.speed, r.command.steer});
     sim.step();
     run.worst_cross_track = std::max(run.worst_cross_track, r.cross_track);
+    if (std::abs(sim.pose().x - 6.0) < 0.8) run.fastest_in_door = std::max(run.fastest_in_door, std::abs(sim.speed()));
     sum_sq += r.cross_track * r.cross_track;
     ++n;
     run.seconds += dt;
@@ -83,6 +89,23 @@ TEST(PathFollower, DrivesThroughADoorIntoTheNextRoom) {
   // The cross-track error stays inside the planner's 0.10 m clearance margin.
   EXPECT_LT(run.worst_cross_track, 0.10);
   EXPECT_LT(run.rms_cross_track, 0.05);
+}
+
+// The 1 m door leaves the 0.6 m body 0.2 m a side: with the path's
+// clearances the profile passes it at most at 0.3 + 1.2·0.2/0.5 = 0.78 m/s
+// (a braking distance the safety check allows), and reaches the goal as
+// before; without them the robot crosses the door faster.
+TEST(PathFollower, SlowsDownInADoorWhenGivenThePathsClearance) {
+  const hw::sim::World w = hw::sim::parseWorldYaml(kTwoRooms, "two_rooms.yaml");
+  const Pose2 goal{9.5, 2.0, 0.0};
+  const FollowRun plain = follow(w, goal);
+  const FollowRun careful = follow(w, goal, nullptr, true);
+  EXPECT_EQ(careful.status, FollowResult::Status::kReached) << toString(careful.status);
+  EXPECT_EQ(careful.collisions, 0u);
+  EXPECT_LT((careful.end.position() - goal.position()).norm(), 0.2);
+  EXPECT_LT(careful.fastest_in_door, 0.8);
+  EXPECT_GT(plain.fastest_in_door, careful.fastest_in_door + 0.1);
+  EXPECT_LT(careful.worst_cross_track, 0.10);
 }
 
 TEST(PathFollower, FollowsAPathWithAChangeOfDirection) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "common/errors.h"
@@ -85,6 +86,48 @@ TEST(RoomSegmentation, AnLShapedCorridorWithSideRooms) {
   EXPECT_EQ(rooms.count(corridor), 0u);
   EXPECT_EQ(labelAt(s, g, {15, 8}), corridor);  // the L is one corridor
   EXPECT_EQ(s.rooms, 4);
+}
+
+// A growing map is mostly unknown margin; the segmentation works on the box
+// of the free cells and must give what the whole grid gives. Four free
+// specks in the corners make the box the whole grid: same rooms inside (up
+// to numbering), and the specks as four rooms of their own.
+TEST(RoomSegmentation, TheBoxOfTheFreeCellsGivesTheWholeGridsRooms) {
+  const std::vector<std::pair<Vec2, Vec2>> occupied{
+      {{0, 1.95}, {1.5, 2.05}}, {{2.5, 1.95}, {5.5, 2.05}}, {{6.5, 1.95}, {9.5, 2.05}}, {{10.5, 1.95}, {14, 2.05}},
+      {{3.95, 2}, {4.05, 6}},   {{7.95, 2}, {8.05, 6}},     {{11.95, 2}, {14, 6}},      {{0, 5.95}, {14, 10}},
+      {{14.6, 7.0}, {15.2, 7.4}}};  // a cabinet in the corridor's upper end
+  const OccupancyGrid2D inner = walledGrid(16, 10, occupied);
+  const int pad = 60;  // 3 m of unknown all round
+  OccupancyGrid2D padded;
+  padded.resolution = inner.resolution;
+  padded.width = inner.width + 2 * pad;
+  padded.height = inner.height + 2 * pad;
+  padded.cells.assign(static_cast<size_t>(padded.width) * padded.height, Cell::kUnknown);
+  for (int y = 0; y < inner.height; ++y)
+    for (int x = 0; x < inner.width; ++x)
+      padded.cells[static_cast<size_t>(y + pad) * padded.width + x + pad] =
+          inner.cells[static_cast<size_t>(y) * inner.width + x];
+  OccupancyGrid2D specks = padded;
+  for (const auto& [x, y] : {std::pair{0, 0}, std::pair{padded.width - 1, 0}, std::pair{0, padded.height - 1},
+                             std::pair{padded.width - 1, padded.height - 1}})
+    specks.cells[static_cast<size_t>(y) * padded.width + x] = Cell::kFree;
+  const RoomSegmentation boxed = segmentRooms(padded), whole = segmentRooms(specks);
+  EXPECT_EQ(boxed.rooms, 4);
+  EXPECT_EQ(whole.rooms, boxed.rooms + 4);
+  EXPECT_EQ(whole.furniture_islands, boxed.furniture_islands);
+  EXPECT_EQ(boxed.furniture_islands, 1);
+  std::map<int, int> to_whole;
+  for (int y = pad; y < pad + inner.height; ++y)
+    for (int x = pad; x < pad + inner.width; ++x) {
+      const size_t i = static_cast<size_t>(y) * padded.width + x;
+      ASSERT_EQ(boxed.label[i] > 0, whole.label[i] > 0);
+      if (boxed.label[i] == 0) continue;
+      const auto [it, fresh] = to_whole.emplace(boxed.label[i], whole.label[i]);
+      ASSERT_EQ(it->second, whole.label[i]) << "cell " << x << "," << y;
+    }
+  EXPECT_EQ(to_whole.size(), 4u);
+  for (size_t k = 1; k < boxed.corridor.size(); ++k) EXPECT_EQ(boxed.corridor[k], whole.corridor[to_whole[k]]);
 }
 
 TEST(RoomSegmentation, DegenerateGridsAndBadOptions) {
