@@ -341,24 +341,48 @@ void HybridMapper::updateLayout() {
   const OccupancyGrid2D& g = map_.walls;
   const size_t n = g.cells.size();
   const RoomSegmentation seg = segmentRooms(g, options_.rooms);
+  // Per-id tables (ids below next_room_id, segments 1..seg.rooms) instead of
+  // maps: this runs over every cell of the grid.
+  const size_t ids = static_cast<size_t>(m.next_room_id) + static_cast<size_t>(seg.rooms) + 1;
+  std::vector<uint8_t> frozen(ids, 0);
+  for (int id : m.frozen)
+    if (id > 0 && static_cast<size_t>(id) < ids) frozen[id] = 1;
+  auto is_frozen = [&](int id) { return id > 0 && static_cast<size_t>(id) < ids && frozen[id]; };
   std::vector<int32_t> out(n, 0);
   // Frozen rooms keep their cells.
   for (size_t i = 0; i < n; ++i)
-    if (m.labels[i] > 0 && m.frozen.count(m.labels[i])) out[i] = m.labels[i];
+    if (is_frozen(m.labels[i])) out[i] = m.labels[i];
   // Overlaps of the new segments' unfrozen cells with the old rooms.
   std::vector<int> seg_cells(seg.rooms + 1, 0);
-  std::map<std::pair<int, int>, int> overlap;  // (segment, old id) -> cells
-  std::map<int, int> old_cells;
-  for (size_t i = 0; i < n; ++i) {
-    const int s = seg.label[i], old = m.labels[i];
-    if (old > 0) ++old_cells[old];
-    if (s <= 0) continue;
-    if (out[i] > 0) {
-      ++overlap[{s, -out[i]}];  // negative: a frozen room
-      continue;
+  std::map<std::pair<int, int>, int> overlap;  // (segment, old id) -> cells, from the runs below
+  std::vector<int> old_cells(ids, 0);
+  {
+    // Runs of equal (segment, old) pairs along rows are counted at once.
+    int run_s = 0, run_old = 0, run = 0;
+    auto flush = [&] {
+      if (run > 0 && run_s > 0 && run_old != 0) overlap[{run_s, run_old}] += run;
+      run = 0;
+    };
+    for (size_t i = 0; i < n; ++i) {
+      const int s = seg.label[i], old = m.labels[i];
+      if (old > 0 && static_cast<size_t>(old) < ids) ++old_cells[old];
+      int key_old = 0;
+      if (s > 0) {
+        if (out[i] > 0) {
+          key_old = -out[i];  // negative: a frozen room
+        } else {
+          ++seg_cells[s];
+          key_old = old > 0 ? old : 0;
+        }
+      }
+      if (s != run_s || key_old != run_old) {
+        flush();
+        run_s = s;
+        run_old = key_old;
+      }
+      ++run;
     }
-    ++seg_cells[s];
-    if (old > 0) ++overlap[{s, old}];
+    flush();
   }
   const int min_cells = static_cast<int>(std::ceil(options_.rooms.min_room_area / (g.resolution * g.resolution)));
   std::vector<int> id_of(seg.rooms + 1, 0);
@@ -367,16 +391,16 @@ void HybridMapper::updateLayout() {
   };
   std::vector<Match> matches;
   for (const auto& [key, count] : overlap)
-    if (key.second > 0 && !m.frozen.count(key.second)) matches.push_back({count, key.first, key.second});
+    if (key.second > 0 && !is_frozen(key.second)) matches.push_back({count, key.first, key.second});
   std::sort(matches.begin(), matches.end(), [](const Match& a, const Match& b) {
     return a.count != b.count ? a.count > b.count : std::tie(a.segment, a.old) < std::tie(b.segment, b.old);
   });
-  std::set<int> used;
+  std::vector<uint8_t> used(ids, 0);
   for (const Match& mt : matches) {
-    if (id_of[mt.segment] != 0 || used.count(mt.old)) continue;
+    if (id_of[mt.segment] != 0 || used[mt.old]) continue;
     if (3 * mt.count < std::min(seg_cells[mt.segment], old_cells[mt.old])) continue;
     id_of[mt.segment] = mt.old;
-    used.insert(mt.old);
+    used[mt.old] = 1;
   }
   for (int s = 1; s <= seg.rooms; ++s)
     if (id_of[s] == 0 && seg_cells[s] >= min_cells) id_of[s] = m.next_room_id++;
@@ -384,17 +408,18 @@ void HybridMapper::updateLayout() {
     if (out[i] == 0 && seg.label[i] > 0) out[i] = id_of[seg.label[i]];
   // Too small to be a room (free cells in a wall's gaps, behind furniture,
   // cut off from every room): dropped.
-  std::map<int, int> cells_of;
+  const size_t top = static_cast<size_t>(m.next_room_id) + 1;
+  std::vector<int> cells_of(std::max(top, ids), 0);
   for (size_t i = 0; i < n; ++i)
     if (out[i] > 0) ++cells_of[out[i]];
   for (size_t i = 0; i < n; ++i)
-    if (out[i] > 0 && cells_of[out[i]] < min_cells && !m.frozen.count(out[i])) out[i] = 0;
+    if (out[i] > 0 && cells_of[out[i]] < min_cells && !is_frozen(out[i])) out[i] = 0;
   m.labels = out;
   map_.room_label = out;
 
   // Rooms: cells, centroids, neighbours (8-touching), the paper's label.
-  std::map<int, MapRoom> rooms;
-  std::map<int, std::set<int>> adjacent;
+  std::vector<MapRoom> rooms(cells_of.size());
+  std::vector<std::set<int>> adjacent(cells_of.size());
   for (int y = 0; y < g.height; ++y)
     for (int x = 0; x < g.width; ++x) {
       const int a = out[static_cast<size_t>(y) * g.width + x];
@@ -414,7 +439,9 @@ void HybridMapper::updateLayout() {
       }
     }
   map_.rooms.clear();
-  for (auto& [id, r] : rooms) {
+  for (size_t id = 1; id < rooms.size(); ++id) {
+    MapRoom& r = rooms[id];
+    if (r.cells == 0) continue;
     r.centroid /= static_cast<double>(r.cells);
     r.neighbours = static_cast<int>(adjacent[id].size());
     r.corridor = r.neighbours > options_.rooms.corridor_min_neighbours;
@@ -456,10 +483,27 @@ void HybridMapper::computeFrontiers() {
   auto unexplored = [&](size_t i) {
     return g.cells[i] == Cell::kUnknown || (near_only && g.cells[i] == Cell::kFree && !near[i]);
   };
-  cv::Mat unknown(g.height + 2 * pad, g.width + 2 * pad, CV_8U, cv::Scalar(255));
-  for (int y = 0; y < g.height; ++y)
+  // Only the box of the known cells matters: outside it everything is
+  // unknown and joined to the outside, as the padding is (the opening, the
+  // components and the growing below give the same inside the box as on the
+  // whole grid). A growing map is mostly unknown margin.
+  int bx0 = g.width, by0 = g.height, bx1 = -1, by1 = -1;
+  for (int y = 0; y < g.height; ++y) {
+    const Cell* row = g.cells.data() + static_cast<size_t>(y) * g.width;
     for (int x = 0; x < g.width; ++x)
-      unknown.at<uint8_t>(y + pad, x + pad) = unexplored(static_cast<size_t>(y) * g.width + x) ? 255 : 0;
+      if (row[x] != Cell::kUnknown) {
+        bx0 = std::min(bx0, x);
+        bx1 = std::max(bx1, x);
+        by0 = std::min(by0, y);
+        by1 = std::max(by1, y);
+      }
+  }
+  if (bx1 < 0) return;  // nothing known
+  const int bw = bx1 - bx0 + 1, bh = by1 - by0 + 1;
+  cv::Mat unknown(bh + 2 * pad, bw + 2 * pad, CV_8U, cv::Scalar(255));
+  for (int y = by0; y <= by1; ++y)
+    for (int x = bx0; x <= bx1; ++x)
+      unknown.at<uint8_t>(y - by0 + pad, x - bx0 + pad) = unexplored(static_cast<size_t>(y) * g.width + x) ? 255 : 0;
   cv::Mat opened = unknown.clone();  // not a view: `unknown` is read below
   if (k > 1) {
     const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, {k, k});
@@ -491,7 +535,8 @@ void HybridMapper::computeFrontiers() {
       if (opened.at<uint8_t>(y, x) && open_component[components.at<int>(y, x)]) kept.at<uint8_t>(y, x) = 255;
   cv::dilate(kept, kept, cv::Mat(), cv::Point(-1, -1), 2);
   auto explorable = [&](int x, int y) {  // grid coordinates
-    return kept.at<uint8_t>(y + pad, x + pad) != 0 && unknown.at<uint8_t>(y + pad, x + pad) != 0;
+    const int ux = x - bx0 + pad, uy = y - by0 + pad;
+    return kept.at<uint8_t>(uy, ux) != 0 && unknown.at<uint8_t>(uy, ux) != 0;
   };
   auto cell = [&](int x, int y) {
     return x < 0 || y < 0 || x >= g.width || y >= g.height ? Cell::kUnknown
@@ -524,8 +569,8 @@ void HybridMapper::computeFrontiers() {
     }
   }
   std::vector<uint8_t> mark(g.cells.size(), 0);
-  for (int y = 0; y < g.height; ++y)
-    for (int x = 0; x < g.width; ++x) {
+  for (int y = by0; y <= by1; ++y)
+    for (int x = bx0; x <= bx1; ++x) {
       const size_t i = static_cast<size_t>(y) * g.width + x;
       if (cell(x, y) != Cell::kFree || !reach[i] || unexplored(i)) continue;
       bool near_occupied = false;

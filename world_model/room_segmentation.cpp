@@ -68,8 +68,7 @@ RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentatio
         y1 = std::max(y1, y);
       }
   }
-  if (x1 < 0 || (x0 <= 1 && y0 <= 1 && x1 >= grid.width - 2 && y1 >= grid.height - 2))
-    return segmentWholeGrid(grid, o);
+  if (x1 < 0 || (x0 <= 1 && y0 <= 1 && x1 >= grid.width - 2 && y1 >= grid.height - 2)) return segmentWholeGrid(grid, o);
   x0 = std::max(0, x0 - 1);
   y0 = std::max(0, y0 - 1);
   x1 = std::min(grid.width - 1, x1 + 1);

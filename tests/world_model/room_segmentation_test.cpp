@@ -94,8 +94,8 @@ TEST(RoomSegmentation, AnLShapedCorridorWithSideRooms) {
 // to numbering), and the specks as four rooms of their own.
 TEST(RoomSegmentation, TheBoxOfTheFreeCellsGivesTheWholeGridsRooms) {
   const std::vector<std::pair<Vec2, Vec2>> occupied{
-      {{0, 1.95}, {1.5, 2.05}}, {{2.5, 1.95}, {5.5, 2.05}}, {{6.5, 1.95}, {9.5, 2.05}}, {{10.5, 1.95}, {14, 2.05}},
-      {{3.95, 2}, {4.05, 6}},   {{7.95, 2}, {8.05, 6}},     {{11.95, 2}, {14, 6}},      {{0, 5.95}, {14, 10}},
+      {{0, 1.95}, {1.5, 2.05}},  {{2.5, 1.95}, {5.5, 2.05}}, {{6.5, 1.95}, {9.5, 2.05}}, {{10.5, 1.95}, {14, 2.05}},
+      {{3.95, 2}, {4.05, 6}},    {{7.95, 2}, {8.05, 6}},     {{11.95, 2}, {14, 6}},      {{0, 5.95}, {14, 10}},
       {{14.6, 7.0}, {15.2, 7.4}}};  // a cabinet in the corridor's upper end
   const OccupancyGrid2D inner = walledGrid(16, 10, occupied);
   const int pad = 60;  // 3 m of unknown all round
