@@ -108,7 +108,7 @@ skills:
     blacklist_radius: 1.0      # [m] targets this near one that failed are not selected again
     replan_period: 1.0         # [s] the path is checked against the map this often
     max_replans: 4             # per navigation, before it fails
-    max_deferrals: 2           # an approach failing on unseen space puts the trolley off this often, then gives up
+    max_deferrals: 2           # a failed approach puts the trolley off this often (the map may show a way later), then it is given up
     defer_time: 60.0           # [s] for this long
     stall_time: 5.0            # [s] no progress this long while driving: re-plan (a straight move fails)
     stuck_time: 180.0          # [s] the robot has not moved 0.3 m for this long: the mission gives up (no retrying until the timeout)

@@ -639,9 +639,11 @@ class MarkTrolleyFailed : public bt::SyncActionNode, WithContext {
     }
     KnownTrolley* k = c.trolleys.find(id);
     if (k) {
-      // The first time an approach fails on space not yet seen, put the
-      // trolley off: exploring on may show a way to its handle.
-      if (k->deferrals < c.skills.mission.max_deferrals && k->reason.find("no room behind") != std::string::npos) {
+      // An approach that failed (no room behind the trolley yet, no path to
+      // its pre-grasp pose, the path blocked on the way) puts the trolley
+      // off: exploring on may show a way to its handle. After
+      // max_deferrals, or when the grasp itself failed, it is given up.
+      if (k->deferrals < c.skills.mission.max_deferrals && k->reason.rfind("approach failed", 0) == 0) {
         ++k->deferrals;
         k->retry_after = c.now + c.skills.mission.defer_time;
         c.log("trolley " + std::to_string(id) + " put off for " + std::to_string(c.skills.mission.defer_time) +

@@ -29,8 +29,9 @@ const OptionTable<MissionOptions>& missionOptionTable() {
                   "targets this near one that failed are not selected again")
           .number("replan_period", &O::replan_period, 0.1, 60.0, "s", "the path is checked against the map this often")
           .integer("max_replans", &O::max_replans, 0, 100, "per navigation, before it fails")
-          .integer("max_deferrals", &O::max_deferrals, 0, 100,
-                   "an approach failing on unseen space puts the trolley off this often, then gives up")
+          .integer(
+              "max_deferrals", &O::max_deferrals, 0, 100,
+              "a failed approach puts the trolley off this often (the map may show a way later), then it is given up")
           .number("defer_time", &O::defer_time, 0.0, 3600.0, "s", "for this long")
           .number("stall_time", &O::stall_time, 0.5, 600.0, "s",
                   "no progress this long while driving: re-plan (a straight move fails)")

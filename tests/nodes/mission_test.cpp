@@ -118,6 +118,39 @@ TEST(Mission, AStuckRobotGivesUpWithItsReasonBeforeTheTimeout) {
   EXPECT_NE(f.eventsText().find("stuck: not moved 0.3 m"), std::string::npos) << f.eventsText();
 }
 
+// A failed approach (no path to the pre-grasp pose yet, the path blocked on
+// the way) puts the trolley off: the map grows, a way may show. After
+// max_deferrals it is given up, and a failed grasp is given up at once.
+TEST(MissionNodes, AFailedApproachPutsTheTrolleyOffThenGivesItUp) {
+  MissionFixture f(oneRoom({{6.5, 2.0, 0.0}}));
+  f.ctx.trolleys.observe({{6.5, 2.0, 0.0}, {4.0, 4.5, 0.0}}, 0.0, {});
+  ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 2u);
+  const int a = f.ctx.trolleys.trolleys()[0].id, b = f.ctx.trolleys.trolleys()[1].id;
+  const std::string xml = R"(<root BTCPP_format="4"><BehaviorTree ID="Main">
+      <MarkTrolleyFailed target="{target}"/></BehaviorTree></root>)";
+  auto mark = [&](int id, const std::string& reason) {
+    f.ctx.trolleys.find(id)->reason = reason;
+    auto bb = bt::Blackboard::create();
+    skills::Target t;
+    t.kind = skills::TargetKind::kTrolley;
+    t.id = id;
+    bb->set("target", bt::Any(t));
+    f.execute(std::make_unique<bt::Tree>(f.factory.createTreeFromText(xml, "", bb, &f.sim.clock())), 1.0);
+    return f.ctx.trolleys.find(id)->state;
+  };
+  const int deferrals = f.skills.mission.max_deferrals;
+  ASSERT_GE(deferrals, 1);
+  for (int k = 0; k < deferrals; ++k) {
+    EXPECT_EQ(mark(a, "approach failed: no path (no_path): every reachable state was explored"),
+              skills::KnownTrolley::State::kSeen)
+        << f.eventsText();
+    EXPECT_GT(f.ctx.trolleys.find(a)->retry_after, f.sim.clock().now());
+  }
+  EXPECT_EQ(mark(a, "approach failed: the path became blocked"), skills::KnownTrolley::State::kFailed)
+      << f.eventsText();
+  EXPECT_EQ(mark(b, "grasp failed: the handle is not within reach"), skills::KnownTrolley::State::kFailed);
+}
+
 // The paper's Fig. 9: a trolley the camera cannot see (behind the robot,
 // outside the frustum) is found through its LiDAR proposal, inspected,
 // confirmed and collected.
