@@ -25,6 +25,30 @@ struct OccupancyGrid2D {
   int count(Cell c) const;
 };
 
+/// The smallest box of cells [x0, x1] x [y0, y1] whose state `pick(Cell)`
+/// accepts; false (and the outputs untouched) when there is none. The
+/// layout's passes work on such boxes: a growing map is mostly unknown margin.
+template <typename Pick>
+bool cellBox(const OccupancyGrid2D& g, Pick pick, int* x0, int* y0, int* x1, int* y1) {
+  int bx0 = g.width, by0 = g.height, bx1 = -1, by1 = -1;
+  for (int y = 0; y < g.height; ++y) {
+    const Cell* row = g.cells.data() + static_cast<size_t>(y) * g.width;
+    for (int x = 0; x < g.width; ++x)
+      if (pick(row[x])) {
+        bx0 = x < bx0 ? x : bx0;
+        bx1 = x > bx1 ? x : bx1;
+        by0 = y < by0 ? y : by0;
+        by1 = y;
+      }
+  }
+  if (bx1 < 0) return false;
+  *x0 = bx0;
+  *y0 = by0;
+  *x1 = bx1;
+  *y1 = by1;
+  return true;
+}
+
 /// No occupied cell on the segment a–b (sampled every half cell; unknown
 /// cells and the outside do not block).
 bool lineOfSight(const OccupancyGrid2D& grid, const Vec2& a, const Vec2& b);

@@ -74,6 +74,12 @@ world_model:
     max_door_width: 2.0        # [m] wider narrowings are no door
     door_ratio: 0.7            # a narrowing is a door below this share of the smaller room's peak distance
     corridor_min_neighbours: 3 # the paper's rule: more neighbours than this make a corridor
+  wall_layout:                 # wall line segments of the layout (Sec. III-B, M_layout^wall)
+    min_length: 0.5            # [m] shorter outline edges are no wall segment
+    simplify_tolerance: 0.15   # [m] Douglas-Peucker tolerance of the walls' outlines
+    association_distance: 0.2  # [m] a new edge this near a kept segment's line (both ends) runs along it
+    association_angle: 0.2     # [rad] ... at most this far off its direction
+    association_gap: 0.3       # [m] ... and overlapping it or at most this beyond its end
   frontiers:                   # frontier pieces (Sec. IV-A.1)
     min_length: 0.5            # [m] shorter frontier pieces are dropped
     split_length: 2.0          # [m] longer pieces are split (one exploration target each)

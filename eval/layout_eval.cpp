@@ -104,6 +104,10 @@ void writeHybridMapPng(const world_model::HybridMap& map, const hw::sim::World& 
     const auto it = corridor.find(id);
     return it != corridor.end() && it->second;
   });
+  for (const world_model::MapRoom& room : map.rooms)
+    if (room.polygon.size() >= 3) r.drawOutline(room.polygon, {90, 90, 90}, 1, "room polygon (M_layout^room)");
+  for (const world_model::WallSegment& w : map.wall_segments)
+    r.drawOutline({w.a, w.b}, {210, 110, 0}, 2, "wall segment (M_layout^wall)");
   std::vector<Vec2> frontier;
   for (const world_model::Frontier& f : map.frontiers) frontier.insert(frontier.end(), f.cells.begin(), f.cells.end());
   r.drawPoints(frontier, {0, 0, 230}, 2, "frontier");

@@ -10,6 +10,7 @@ add_library(trolleybot_world_model
   hybrid_mapper.cpp
   obstacle_layer.cpp
   room_segmentation.cpp
+  room_layout.cpp
   options.cpp)
 target_link_libraries(trolleybot_world_model
   PUBLIC trolleybot_common

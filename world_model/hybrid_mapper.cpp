@@ -124,12 +124,14 @@ struct HybridMapper::Impl {
         layers(o.occupancy),
         extractor(o.proposals),
         tracker(0.5),
-        obstacle_layer(o.obstacles) {}
+        obstacle_layer(o.obstacles),
+        wall_layout(o.wall_layout) {}
   CloudSegmenter segmenter;
   OccupancyLayers layers;
   ObjectProposalExtractor extractor;
   ProposalTracker tracker;
   ObstacleLayer obstacle_layer;
+  WallLayout wall_layout;
   int since_prune = 0;
   // The layout's memory: labels on the grid of `label_origin` / `label_width`.
   Vec2 label_origin{0, 0};
@@ -447,6 +449,14 @@ void HybridMapper::updateLayout() {
     r.corridor = r.neighbours > options_.rooms.corridor_min_neighbours;
     map_.rooms.push_back(r);
   }
+  // The layout's geometry: room polygons from the cells, wall segments from
+  // the walls layer.
+  std::vector<int> room_ids;
+  for (const MapRoom& r : map_.rooms) room_ids.push_back(r.id);
+  std::vector<Polygon2> outlines = roomPolygons(g, out, room_ids, g.resolution);
+  for (size_t k = 0; k < map_.rooms.size(); ++k) map_.rooms[k].polygon = std::move(outlines[k]);
+  m.wall_layout.update(g);
+  map_.wall_segments = m.wall_layout.segments();
   times_.layout_ms = msSince(t0);
 
   const auto t1 = std::chrono::steady_clock::now();
@@ -487,17 +497,9 @@ void HybridMapper::computeFrontiers() {
   // unknown and joined to the outside, as the padding is (the opening, the
   // components and the growing below give the same inside the box as on the
   // whole grid). A growing map is mostly unknown margin.
-  int bx0 = g.width, by0 = g.height, bx1 = -1, by1 = -1;
-  for (int y = 0; y < g.height; ++y) {
-    const Cell* row = g.cells.data() + static_cast<size_t>(y) * g.width;
-    for (int x = 0; x < g.width; ++x)
-      if (row[x] != Cell::kUnknown) {
-        bx0 = std::min(bx0, x);
-        bx1 = std::max(bx1, x);
-        by0 = std::min(by0, y);
-        by1 = std::max(by1, y);
-      }
-  }
+  int bx0 = 0, by0 = 0, bx1 = -1, by1 = -1;
+  cellBox(
+      g, [](Cell c) { return c != Cell::kUnknown; }, &bx0, &by0, &bx1, &by1);
   if (bx1 < 0) return;  // nothing known
   const int bw = bx1 - bx0 + 1, bh = by1 - by0 + 1;
   cv::Mat unknown(bh + 2 * pad, bw + 2 * pad, CV_8U, cv::Scalar(255));
@@ -693,9 +695,15 @@ void HybridMapper::save(const std::string& dir) const {
   os << "previous " << m.previous_cells.size();
   for (const auto& [id, cells] : m.previous_cells) os << ' ' << id << ' ' << cells;
   os << '\n';
-  for (const MapRoom& r : map_.rooms)
+  for (const MapRoom& r : map_.rooms) {
     os << "room " << r.id << ' ' << r.corridor << ' ' << r.neighbours << ' ' << r.cells << ' ' << hex(r.centroid.x())
-       << ' ' << hex(r.centroid.y()) << ' ' << r.complete << '\n';
+       << ' ' << hex(r.centroid.y()) << ' ' << r.complete << ' ';
+    writePolygon(os, r.polygon);
+    os << '\n';
+  }
+  for (const WallSegment& w : m.wall_layout.segments())
+    os << "wall " << w.id << ' ' << hex(w.a.x()) << ' ' << hex(w.a.y()) << ' ' << hex(w.b.x()) << ' ' << hex(w.b.y())
+       << '\n';
   for (const TrackedProposal& t : m.tracker.tracks()) {
     const ShapeFeatures& f = t.last;
     os << "proposal " << t.id << ' ' << static_cast<int>(t.state) << ' ' << hex(t.centroid.x()) << ' '
@@ -825,6 +833,7 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
   std::vector<TrackedProposal> tracks;
   std::vector<Frontier> frontiers;
   std::vector<MapObstacle> layer;
+  std::vector<WallSegment> walls;
   int next_obstacle = 1;
   for (;;) {
     auto ls = next();
@@ -839,7 +848,15 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
       r.cells = static_cast<int>(integer(ls));
       r.centroid = {real(ls), real(ls)};
       r.complete = integer(ls) != 0;
+      r.polygon = polygon(ls);
       mapper.map_.rooms.push_back(r);
+    } else if (kind == "wall") {
+      WallSegment w;
+      w.id = static_cast<int>(integer(ls));
+      w.a = {real(ls), real(ls)};
+      w.b = {real(ls), real(ls)};
+      if (w.id <= 0) fail("bad wall segment id");
+      walls.push_back(w);
     } else if (kind == "proposal") {
       TrackedProposal t;
       t.id = static_cast<int>(integer(ls));
@@ -883,6 +900,8 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
     }
   }
   m.tracker.restore(std::move(tracks), next_proposal);
+  m.wall_layout.restore(walls);
+  mapper.map_.wall_segments = std::move(walls);
   if (!m.obstacle_layer.restore(std::move(layer), next_obstacle))
     fail("an obstacle of the layer is degenerate or its id is not below the next id");
   const std::string bin = (fs::path(dir) / "layers.bin").string();

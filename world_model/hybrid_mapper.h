@@ -17,6 +17,10 @@
 /// `complete_area_change` is complete: from then on its cells and id are
 /// frozen, and a later segmentation only adds new rooms around it.
 ///
+/// Layout geometry: each room's polygon is traced from its cells (a frozen
+/// room's therefore stays as it is), and the wall segments are fitted to the
+/// walls layer and associated with the kept ones (WallLayout).
+///
 /// Frontiers: free cells of the band layer 4-adjacent to unknown space that
 /// can hold a disc of `min_unknown_width` (a morphological opening of the
 /// unknown cells; outside the grid counts as unknown), with no occupied
@@ -49,6 +53,7 @@ struct MapRoom {
   int cells = 0;          ///< its free cells in the layout
   Vec2 centroid{0, 0};    ///< of its cells
   bool complete = false;  ///< frozen: no frontier in it, area stable
+  Polygon2 polygon;       ///< M_layout^room: the outline of its cells (roomPolygons), counter-clockwise
 };
 
 struct Frontier {
@@ -63,6 +68,7 @@ struct HybridMap {
   OccupancyGrid2D walls;                    ///< walls only (layout); same geometry as `band`
   std::vector<int32_t> room_label;          ///< per cell of `walls`: room id, 0 none (as of the last layout update)
   std::vector<MapRoom> rooms;               ///< by ascending id
+  std::vector<WallSegment> wall_segments;   ///< M_layout^wall (WallLayout), as of the last layout update
   std::vector<TrackedProposal> proposals;   ///< every track with its state
   std::vector<Polygon2> obstacles;          ///< this scan's non-proposal P_non_arch footprints (map frame)
   std::vector<MapObstacle> obstacle_layer;  ///< the global polygonal obstacle layer (fused, pruned)

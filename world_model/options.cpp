@@ -86,6 +86,21 @@ const OptionTable<RoomSegmentationOptions>& roomSegmentationOptionTable() {
   return t;
 }
 
+const OptionTable<WallLayoutOptions>& wallLayoutOptionTable() {
+  using O = WallLayoutOptions;
+  static const auto t =
+      OptionTable<O>()
+          .number("min_length", &O::min_length, 0.01, 100.0, "m", "shorter outline edges are no wall segment")
+          .number("simplify_tolerance", &O::simplify_tolerance, 0.01, 2.0, "m",
+                  "Douglas-Peucker tolerance of the walls' outlines")
+          .number("association_distance", &O::association_distance, 0.0, 2.0, "m",
+                  "a new edge this near a kept segment's line (both ends) runs along it")
+          .number("association_angle", &O::association_angle, 0.0, 1.5, "rad", "... at most this far off its direction")
+          .number("association_gap", &O::association_gap, 0.0, 10.0, "m",
+                  "... and overlapping it or at most this beyond its end");
+  return t;
+}
+
 const OptionTable<FrontierOptions>& frontierOptionTable() {
   using O = FrontierOptions;
   static const auto t =
@@ -162,6 +177,9 @@ const OptionTable<WorldModelOptions>& worldModelOptionTable() {
           .section<RoomSegmentationOptions>(
               "rooms", [](O& o) -> RoomSegmentationOptions& { return o.rooms; }, roomSegmentationOptionTable(),
               "room segmentation (Sec. III-B; docs/rooms.md)")
+          .section<WallLayoutOptions>(
+              "wall_layout", [](O& o) -> WallLayoutOptions& { return o.wall_layout; }, wallLayoutOptionTable(),
+              "wall line segments of the layout (Sec. III-B, M_layout^wall)")
           .section<FrontierOptions>(
               "frontiers", [](O& o) -> FrontierOptions& { return o.frontiers; }, frontierOptionTable(),
               "frontier pieces (Sec. IV-A.1)")

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <string>
+#include "world_model/room_layout.h"
 #include "world_model/room_segmentation.h"
 
 #include "common/option_table.h"
@@ -148,6 +149,7 @@ struct WorldModelOptions {
   ObjectProposalOptions proposals;
   OccupancyOptions occupancy;
   RoomSegmentationOptions rooms;
+  WallLayoutOptions wall_layout;
   FrontierOptions frontiers;
   ObstacleLayerOptions obstacles;
   MapperOptions mapper;

@@ -57,17 +57,9 @@ RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentatio
   // transform and the immersion give the same result on the box as on the
   // whole grid. A growing map is mostly unknown margin: the box is what it
   // costs.
-  int x0 = grid.width, y0 = grid.height, x1 = -1, y1 = -1;
-  for (int y = 0; y < grid.height; ++y) {
-    const Cell* row = grid.cells.data() + static_cast<size_t>(y) * grid.width;
-    for (int x = 0; x < grid.width; ++x)
-      if (row[x] == Cell::kFree) {
-        x0 = std::min(x0, x);
-        x1 = std::max(x1, x);
-        y0 = std::min(y0, y);
-        y1 = std::max(y1, y);
-      }
-  }
+  int x0 = 0, y0 = 0, x1 = -1, y1 = -1;
+  cellBox(
+      grid, [](Cell c) { return c == Cell::kFree; }, &x0, &y0, &x1, &y1);
   if (x1 < 0 || (x0 <= 1 && y0 <= 1 && x1 >= grid.width - 2 && y1 >= grid.height - 2)) return segmentWholeGrid(grid, o);
   x0 = std::max(0, x0 - 1);
   y0 = std::max(0, y0 - 1);

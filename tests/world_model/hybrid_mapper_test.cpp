@@ -126,6 +126,29 @@ TEST(HybridMapper, FrontiersOnAHalfSeenRoomAndNoneOnceItIsSeen) {
   EXPECT_FALSE(frozen_cells.empty()) << "rooms become complete";
   // Each room's id at its centre stays the one it had when it became complete.
   EXPECT_NE(m.map().roomAt({3.0, 4.0}), m.map().roomAt({9.0, 4.0}));
+  // The layout's geometry: each room's polygon holds its centre and traces
+  // its cells (through the border cells' centres: a little less than their
+  // area), most of the 5.8 x 7.8 m inside the walls; the wall segments lie
+  // on the walls.
+  for (const MapRoom& r : m.map().rooms) {
+    ASSERT_GE(r.polygon.size(), 4u) << "room " << r.id;
+    const double cells_area = r.cells * m.map().walls.resolution * m.map().walls.resolution;
+    EXPECT_GT(signedArea(r.polygon), 0.85 * cells_area) << "room " << r.id;
+    EXPECT_LT(signedArea(r.polygon), 1.02 * cells_area) << "room " << r.id;
+    EXPECT_GT(signedArea(r.polygon), 0.8 * 5.8 * 7.8) << "room " << r.id;
+    EXPECT_TRUE(pointInPolygon(r.polygon, r.id == m.map().roomAt({3.0, 4.0}) ? Vec2(3.0, 4.0) : Vec2(9.0, 4.0)));
+  }
+  ASSERT_GE(m.map().wall_segments.size(), 7u);  // four outer walls, the middle wall's two pieces, and more faces
+  double along_walls = 0.0;
+  for (const WallSegment& ws : m.map().wall_segments) {
+    const Vec2 mid = 0.5 * (ws.a + ws.b);
+    const double to_wall = std::min({std::abs(mid.x()), std::abs(mid.x() - 12.0), std::abs(mid.x() - 6.0),
+                                     std::abs(mid.y()), std::abs(mid.y() - 8.0)});
+    EXPECT_LT(to_wall, 0.3) << "segment " << ws.id << " (" << ws.a.x() << ", " << ws.a.y() << ") - (" << ws.b.x()
+                            << ", " << ws.b.y() << ")";
+    along_walls += ws.length();
+  }
+  EXPECT_GT(along_walls, 2 * 12.0 + 2 * 8.0);  // every wall covered (both faces count)
 }
 
 TEST(HybridMapper, SaveAndLoadGiveTheSameMapAndContinueIdentically) {
@@ -151,7 +174,16 @@ TEST(HybridMapper, SaveAndLoadGiveTheSameMapAndContinueIdentically) {
     EXPECT_EQ(a.walls.cells, b.walls.cells);
     EXPECT_EQ(a.room_label, b.room_label);
     ASSERT_EQ(a.rooms.size(), b.rooms.size());
-    for (size_t i = 0; i < a.rooms.size(); ++i) EXPECT_EQ(a.rooms[i].id, b.rooms[i].id);
+    for (size_t i = 0; i < a.rooms.size(); ++i) {
+      EXPECT_EQ(a.rooms[i].id, b.rooms[i].id);
+      EXPECT_EQ(a.rooms[i].polygon, b.rooms[i].polygon);
+    }
+    ASSERT_EQ(a.wall_segments.size(), b.wall_segments.size());
+    for (size_t i = 0; i < a.wall_segments.size(); ++i) {
+      EXPECT_EQ(a.wall_segments[i].id, b.wall_segments[i].id);
+      EXPECT_EQ(a.wall_segments[i].a, b.wall_segments[i].a);
+      EXPECT_EQ(a.wall_segments[i].b, b.wall_segments[i].b);
+    }
     ASSERT_EQ(a.proposals.size(), b.proposals.size());
     for (size_t i = 0; i < a.proposals.size(); ++i) {
       EXPECT_EQ(a.proposals[i].id, b.proposals[i].id);

@@ -1,5 +1,7 @@
 #include "world_model/room_segmentation.h"
 
+#include "world_model/room_layout.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -128,6 +130,67 @@ TEST(RoomSegmentation, TheBoxOfTheFreeCellsGivesTheWholeGridsRooms) {
     }
   EXPECT_EQ(to_whole.size(), 4u);
   for (size_t k = 1; k < boxed.corridor.size(); ++k) EXPECT_EQ(boxed.corridor[k], whole.corridor[to_whole[k]]);
+}
+
+// The layout's geometry on the two rooms: a polygon per room (its area, its
+// side of the door), and wall segments on the walls that a second update
+// with the same grid leaves as they are, while a wall seen longer later
+// stretches its segment instead of adding one.
+TEST(RoomLayout, RoomPolygonsAndWallSegmentsOfTwoRooms) {
+  const OccupancyGrid2D g = walledGrid(12, 6, {{{5.95, 0}, {6.05, 2.5}}, {{5.95, 3.5}, {6.05, 6}}});
+  const RoomSegmentation s = segmentRooms(g);
+  ASSERT_EQ(s.rooms, 2);
+  const std::vector<Polygon2> polys = roomPolygons(g, s.label, {1, 2}, 0.05);
+  ASSERT_EQ(polys.size(), 2u);
+  double total = 0.0;
+  for (const Polygon2& p : polys) {
+    ASSERT_GE(p.size(), 4u);
+    EXPECT_GT(signedArea(p), 0.0) << "counter-clockwise";
+    total += signedArea(p);
+  }
+  EXPECT_NEAR(total, 11.8 * 5.8, 2.0);
+  const int left = labelAt(s, g, {3, 3});
+  EXPECT_TRUE(pointInPolygon(polys[left - 1], {3, 3}));
+  EXPECT_FALSE(pointInPolygon(polys[left - 1], {9, 3}));
+  EXPECT_TRUE(roomPolygons(g, s.label, {7}, 0.05)[0].empty()) << "an id with no cells has no polygon";
+
+  WallLayout walls;
+  EXPECT_GT(walls.update(g), 0);
+  const std::vector<WallSegment> first = walls.segments();
+  for (const WallSegment& w : first) {
+    EXPECT_GE(w.length(), 0.5);
+    const Vec2 mid = 0.5 * (w.a + w.b);
+    const double to_wall = std::min({std::abs(mid.x()), std::abs(mid.x() - 12.0), std::abs(mid.x() - 6.0),
+                                     std::abs(mid.y()), std::abs(mid.y() - 6.0)});
+    EXPECT_LT(to_wall, 0.2);
+  }
+  EXPECT_EQ(walls.update(g), 0) << "the same walls add nothing";
+  ASSERT_EQ(walls.segments().size(), first.size());
+  for (size_t i = 0; i < first.size(); ++i) EXPECT_EQ(walls.segments()[i].a, first[i].a);
+  // Half of the bottom wall first, then all of it: one segment, stretched.
+  OccupancyGrid2D half = g;
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x)
+      if (g.center(x, y).x() > 5.0 || g.center(x, y).y() > 0.3)
+        half.cells[static_cast<size_t>(y) * g.width + x] = Cell::kUnknown;
+  WallLayout grown;
+  grown.update(half);
+  const size_t before = grown.segments().size();
+  double longest_before = 0.0;
+  for (const WallSegment& w : grown.segments()) longest_before = std::max(longest_before, w.length());
+  EXPECT_LT(longest_before, 5.5);
+  OccupancyGrid2D bottom = g;
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x)
+      if (g.center(x, y).y() > 0.3) bottom.cells[static_cast<size_t>(y) * g.width + x] = Cell::kUnknown;
+  grown.update(bottom);
+  double longest = 0.0;
+  for (const WallSegment& w : grown.segments()) longest = std::max(longest, w.length());
+  EXPECT_GT(longest, 11.0) << "the bottom wall's segment covers all of it";
+  EXPECT_LE(grown.segments().size(), before + 2) << "stretched, not added (the new ends may add short pieces)";
+  WallLayoutOptions bad;
+  bad.min_length = 0.0;
+  EXPECT_THROW(WallLayout{bad}, InputError);
 }
 
 TEST(RoomSegmentation, DegenerateGridsAndBadOptions) {
