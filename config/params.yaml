@@ -101,6 +101,7 @@ world_model:
     self_mask_margin: 0.15     # [m] returns this near the held load are masked out
     body_mask_margin: 0.03     # [m] returns this near the robot's body are masked out (small: obstacles that close must be seen)
     complete_area_change: 0.02 # a room with no frontier whose area changed less than this share is frozen
+    layout_coarsening: 1       # the layout segments a grid this many times coarser than the walls layer (1: the layer itself)
 
 skills:
   targets:                     # Sec. IV-A

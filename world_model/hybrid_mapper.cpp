@@ -342,7 +342,18 @@ void HybridMapper::updateLayout() {
   Impl& m = *impl_;
   const OccupancyGrid2D& g = map_.walls;
   const size_t n = g.cells.size();
-  const RoomSegmentation seg = segmentRooms(g, options_.rooms);
+  // Labels exist only on free cells, inside the box of the known ones: the
+  // passes below run over that box (in row order, as over the whole grid).
+  int bx0 = 0, by0 = 0, bx1 = -1, by1 = -1;
+  cellBox(
+      g, [](Cell c) { return c != Cell::kUnknown; }, &bx0, &by0, &bx1, &by1);
+  auto forBox = [&](auto&& f) {
+    for (int y = by0; y <= by1; ++y) {
+      const size_t row = static_cast<size_t>(y) * g.width;
+      for (size_t i = row + bx0; i <= row + static_cast<size_t>(bx1); ++i) f(i);
+    }
+  };
+  const RoomSegmentation seg = segmentRoomsCoarse(g, options_.mapper.layout_coarsening, options_.rooms);
   // Per-id tables (ids below next_room_id, segments 1..seg.rooms) instead of
   // maps: this runs over every cell of the grid.
   const size_t ids = static_cast<size_t>(m.next_room_id) + static_cast<size_t>(seg.rooms) + 1;
@@ -352,8 +363,9 @@ void HybridMapper::updateLayout() {
   auto is_frozen = [&](int id) { return id > 0 && static_cast<size_t>(id) < ids && frozen[id]; };
   std::vector<int32_t> out(n, 0);
   // Frozen rooms keep their cells.
-  for (size_t i = 0; i < n; ++i)
+  forBox([&](size_t i) {
     if (is_frozen(m.labels[i])) out[i] = m.labels[i];
+  });
   // Overlaps of the new segments' unfrozen cells with the old rooms.
   std::vector<int> seg_cells(seg.rooms + 1, 0);
   std::map<std::pair<int, int>, int> overlap;  // (segment, old id) -> cells, from the runs below
@@ -365,7 +377,7 @@ void HybridMapper::updateLayout() {
       if (run > 0 && run_s > 0 && run_old != 0) overlap[{run_s, run_old}] += run;
       run = 0;
     };
-    for (size_t i = 0; i < n; ++i) {
+    forBox([&](size_t i) {
       const int s = seg.label[i], old = m.labels[i];
       if (old > 0 && static_cast<size_t>(old) < ids) ++old_cells[old];
       int key_old = 0;
@@ -383,7 +395,7 @@ void HybridMapper::updateLayout() {
         run_old = key_old;
       }
       ++run;
-    }
+    });
     flush();
   }
   const int min_cells = static_cast<int>(std::ceil(options_.rooms.min_room_area / (g.resolution * g.resolution)));
@@ -406,24 +418,27 @@ void HybridMapper::updateLayout() {
   }
   for (int s = 1; s <= seg.rooms; ++s)
     if (id_of[s] == 0 && seg_cells[s] >= min_cells) id_of[s] = m.next_room_id++;
-  for (size_t i = 0; i < n; ++i)
+  forBox([&](size_t i) {
     if (out[i] == 0 && seg.label[i] > 0) out[i] = id_of[seg.label[i]];
+  });
   // Too small to be a room (free cells in a wall's gaps, behind furniture,
   // cut off from every room): dropped.
   const size_t top = static_cast<size_t>(m.next_room_id) + 1;
   std::vector<int> cells_of(std::max(top, ids), 0);
-  for (size_t i = 0; i < n; ++i)
+  forBox([&](size_t i) {
     if (out[i] > 0) ++cells_of[out[i]];
-  for (size_t i = 0; i < n; ++i)
+  });
+  forBox([&](size_t i) {
     if (out[i] > 0 && cells_of[out[i]] < min_cells && !is_frozen(out[i])) out[i] = 0;
+  });
   m.labels = out;
   map_.room_label = out;
 
   // Rooms: cells, centroids, neighbours (8-touching), the paper's label.
   std::vector<MapRoom> rooms(cells_of.size());
   std::vector<std::set<int>> adjacent(cells_of.size());
-  for (int y = 0; y < g.height; ++y)
-    for (int x = 0; x < g.width; ++x) {
+  for (int y = by0; y <= by1; ++y)
+    for (int x = bx0; x <= bx1; ++x) {
       const int a = out[static_cast<size_t>(y) * g.width + x];
       if (a <= 0) continue;
       MapRoom& r = rooms[a];

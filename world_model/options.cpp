@@ -148,7 +148,9 @@ const OptionTable<MapperOptions>& mapperOptionTable() {
           .number("body_mask_margin", &O::body_mask_margin, 0.0, 2.0, "m",
                   "returns this near the robot's body are masked out (small: obstacles that close must be seen)")
           .number("complete_area_change", &O::complete_area_change, 0.0, 1.0, "",
-                  "a room with no frontier whose area changed less than this share is frozen");
+                  "a room with no frontier whose area changed less than this share is frozen")
+          .integer("layout_coarsening", &O::layout_coarsening, 1, 8,
+                   "the layout segments a grid this many times coarser than the walls layer (1: the layer itself)");
   return t;
 }
 

@@ -141,6 +141,9 @@ struct MapperOptions {
   /// A room is complete (its id and cells frozen) when no frontier lies in
   /// it and its area changed by less than this share over the last layout update.
   double complete_area_change = 0.02;
+  /// The layout segments a grid this many times coarser than the walls
+  /// layer (segmentRoomsCoarse): 1 segments the layer itself.
+  int layout_coarsening = 1;
   bool isValid(std::string* why) const;
 };
 

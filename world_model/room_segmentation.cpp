@@ -48,19 +48,20 @@ RoomSegmentation segmentWholeGrid(const OccupancyGrid2D& grid, const RoomSegment
 
 }  // namespace
 
-RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentationOptions& o) {
-  std::string why;
-  if (!o.isValid(&why)) throw InputError("room segmentation options", why);
-  // Only the box of the free cells with one cell around it matters: outside
-  // it everything is not free and connected to the grid's border, so the
-  // furniture test (islands not touching the border), the distance
-  // transform and the immersion give the same result on the box as on the
-  // whole grid. A growing map is mostly unknown margin: the box is what it
-  // costs.
+namespace {
+
+/// `segment` applied to the box of the grid's free cells with one cell
+/// around it, its labels put back on the whole grid. Outside that box
+/// everything is not free and joined to the grid's border, so the furniture
+/// test (islands not touching the border), the distance transform and the
+/// immersion give the same result on the box as on the whole grid. A growing
+/// map is mostly unknown margin: the box is what it costs.
+template <typename Segment>
+RoomSegmentation onFreeBox(const OccupancyGrid2D& grid, Segment segment) {
   int x0 = 0, y0 = 0, x1 = -1, y1 = -1;
   cellBox(
       grid, [](Cell c) { return c == Cell::kFree; }, &x0, &y0, &x1, &y1);
-  if (x1 < 0 || (x0 <= 1 && y0 <= 1 && x1 >= grid.width - 2 && y1 >= grid.height - 2)) return segmentWholeGrid(grid, o);
+  if (x1 < 0 || (x0 <= 1 && y0 <= 1 && x1 >= grid.width - 2 && y1 >= grid.height - 2)) return segment(grid);
   x0 = std::max(0, x0 - 1);
   y0 = std::max(0, y0 - 1);
   x1 = std::min(grid.width - 1, x1 + 1);
@@ -74,7 +75,7 @@ RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentatio
   for (int y = 0; y < box.height; ++y)
     std::copy_n(grid.cells.begin() + static_cast<std::ptrdiff_t>(y + y0) * grid.width + x0, box.width,
                 box.cells.begin() + static_cast<std::ptrdiff_t>(y) * box.width);
-  RoomSegmentation inner = segmentWholeGrid(box, o);
+  RoomSegmentation inner = segment(box);
   RoomSegmentation out = inner;
   out.width = grid.width;
   out.height = grid.height;
@@ -85,7 +86,77 @@ RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentatio
   return out;
 }
 
+RoomSegmentation segmentAtCoarserCells(const OccupancyGrid2D& grid, int factor, const RoomSegmentationOptions& o);
+
+}  // namespace
+
+RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentationOptions& o) {
+  std::string why;
+  if (!o.isValid(&why)) throw InputError("room segmentation options", why);
+  return onFreeBox(grid, [&](const OccupancyGrid2D& g) { return segmentWholeGrid(g, o); });
+}
+
+RoomSegmentation segmentRoomsCoarse(const OccupancyGrid2D& grid, int factor, const RoomSegmentationOptions& o) {
+  if (factor <= 1) return segmentRooms(grid, o);
+  std::string why;
+  if (!o.isValid(&why)) throw InputError("room segmentation options", why);
+  return onFreeBox(grid, [&](const OccupancyGrid2D& g) { return segmentAtCoarserCells(g, factor, o); });
+}
+
 namespace {
+
+RoomSegmentation segmentAtCoarserCells(const OccupancyGrid2D& grid, int factor, const RoomSegmentationOptions& o) {
+  OccupancyGrid2D coarse;
+  coarse.origin = grid.origin;
+  coarse.resolution = grid.resolution * factor;
+  coarse.width = (grid.width + factor - 1) / factor;
+  coarse.height = (grid.height + factor - 1) / factor;
+  coarse.cells.assign(static_cast<size_t>(coarse.width) * coarse.height, Cell::kFree);
+  for (int y = 0; y < grid.height; ++y)
+    for (int x = 0; x < grid.width; ++x) {
+      const Cell c = grid.cells[static_cast<size_t>(y) * grid.width + x];
+      Cell& k = coarse.cells[static_cast<size_t>(y / factor) * coarse.width + x / factor];
+      if (c == Cell::kOccupied)
+        k = Cell::kOccupied;
+      else if (c == Cell::kUnknown && k == Cell::kFree)
+        k = Cell::kUnknown;
+    }
+  // Coarse cells hanging over the grid's edge: their missing cells are not free.
+  for (int y = 0; y < coarse.height; ++y)
+    for (int x = 0; x < coarse.width; ++x)
+      if ((x + 1) * factor > grid.width || (y + 1) * factor > grid.height) {
+        Cell& k = coarse.cells[static_cast<size_t>(y) * coarse.width + x];
+        if (k == Cell::kFree) k = Cell::kUnknown;
+      }
+  const RoomSegmentation cs = segmentWholeGrid(coarse, o);
+  RoomSegmentation out = cs;
+  out.width = grid.width;
+  out.height = grid.height;
+  out.label.assign(static_cast<size_t>(grid.width) * grid.height, 0);
+  std::vector<int> queue;
+  for (int y = 0; y < grid.height; ++y)
+    for (int x = 0; x < grid.width; ++x) {
+      const size_t i = static_cast<size_t>(y) * grid.width + x;
+      if (grid.cells[i] != Cell::kFree) continue;
+      const int l = cs.label[static_cast<size_t>(y / factor) * coarse.width + x / factor];
+      if (l > 0) {
+        out.label[i] = l;
+        queue.push_back(static_cast<int>(i));
+      }
+    }
+  for (size_t head = 0; head < queue.size(); ++head) {
+    const int i = queue[head], x = i % grid.width, y = i / grid.width;
+    for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+      const int nx = x + dx, ny = y + dy;
+      if (nx < 0 || ny < 0 || nx >= grid.width || ny >= grid.height) continue;
+      const size_t j = static_cast<size_t>(ny) * grid.width + nx;
+      if (out.label[j] != 0 || grid.cells[j] != Cell::kFree) continue;
+      out.label[j] = out.label[i];
+      queue.push_back(static_cast<int>(j));
+    }
+  }
+  return out;
+}
 
 RoomSegmentation segmentWholeGrid(const OccupancyGrid2D& grid, const RoomSegmentationOptions& o) {
   RoomSegmentation out;

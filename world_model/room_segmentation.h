@@ -55,4 +55,14 @@ struct RoomSegmentation {
 /// Throws InputError for invalid options.
 RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentationOptions& options = {});
 
+/// segmentRooms on a grid `factor` times coarser (a coarse cell is free when
+/// all its cells are, occupied when any is), its labels carried back to the
+/// grid's free cells: those inside a free coarse cell take its label, the
+/// rest (along walls and unknown edges) the label reached first through free
+/// cells (4-neighbours, breadth first from the labelled cells in row order).
+/// About factor² fewer cells to segment; doors narrow by up to factor - 1
+/// cells. factor 1 is segmentRooms.
+RoomSegmentation segmentRoomsCoarse(const OccupancyGrid2D& grid, int factor,
+                                    const RoomSegmentationOptions& options = {});
+
 }  // namespace trolleybot::world_model

@@ -64,6 +64,42 @@ TEST(RoomSegmentation, TwoRoomsJoinedByADoorAreTwoRooms) {
     }
 }
 
+// Segmenting at twice the cell size gives the same rooms; every free cell
+// of the fine grid is labelled (those along the walls through their free
+// neighbours), each side of the door with its own room.
+TEST(RoomSegmentation, ACoarserGridGivesTheSameRoomsOnEveryFreeCell) {
+  const OccupancyGrid2D g = walledGrid(12, 6, {{{5.95, 0}, {6.05, 2.5}}, {{5.95, 3.5}, {6.05, 6}}});
+  const RoomSegmentation fine = segmentRooms(g), coarse = segmentRoomsCoarse(g, 2);
+  ASSERT_EQ(coarse.rooms, 2);
+  ASSERT_EQ(coarse.label.size(), g.cells.size());
+  const int left = labelAt(coarse, g, {3, 3}), right = labelAt(coarse, g, {9, 3});
+  EXPECT_NE(left, right);
+  int agree = 0, free_cells = 0;
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const size_t i = static_cast<size_t>(y) * g.width + x;
+      EXPECT_EQ(coarse.label[i] > 0, g.cells[i] == Cell::kFree);
+      if (g.cells[i] != Cell::kFree) continue;
+      ++free_cells;
+      const double cx = g.center(x, y).x();
+      if (cx < 5.0) {
+        EXPECT_EQ(coarse.label[i], left);
+      }
+      if (cx > 7.0) {
+        EXPECT_EQ(coarse.label[i], right);
+      }
+      agree += (fine.label[i] == labelAt(fine, g, {3, 3})) == (coarse.label[i] == left);
+    }
+  EXPECT_GT(agree, 0.99 * free_cells);
+  // The L-shaped corridor with its three side rooms.
+  const std::vector<std::pair<Vec2, Vec2>> occupied{
+      {{0, 1.95}, {1.5, 2.05}}, {{2.5, 1.95}, {5.5, 2.05}}, {{6.5, 1.95}, {9.5, 2.05}}, {{10.5, 1.95}, {14, 2.05}},
+      {{3.95, 2}, {4.05, 6}},   {{7.95, 2}, {8.05, 6}},     {{11.95, 2}, {14, 6}},      {{0, 5.95}, {14, 10}}};
+  const OccupancyGrid2D l = walledGrid(16, 10, occupied);
+  EXPECT_EQ(segmentRoomsCoarse(l, 2).rooms, 4);
+  EXPECT_EQ(segmentRoomsCoarse(l, 1).label, segmentRooms(l).label);
+}
+
 TEST(RoomSegmentation, ATableInTheMiddleDoesNotSplitARoom) {
   // One 8 x 5 m room with a 2 x 1.5 m table in the middle.
   const OccupancyGrid2D g = walledGrid(8, 5, {{{3, 1.75}, {5, 3.25}}});
