@@ -863,7 +863,8 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
       r.cells = static_cast<int>(integer(ls));
       r.centroid = {real(ls), real(ls)};
       r.complete = integer(ls) != 0;
-      r.polygon = polygon(ls);
+      ls >> std::ws;
+      if (!ls.eof()) r.polygon = polygon(ls);  // saves before the layout's geometry have none
       mapper.map_.rooms.push_back(r);
     } else if (kind == "wall") {
       WallSegment w;
