@@ -97,6 +97,34 @@ TEST(Mission, ShortMissionCollectsItsTrolley) {
   EXPECT_EQ(f.ctx.trolleys.trolleys()[0].state, skills::KnownTrolley::State::kCollected);
 }
 
+// A mission is a function of (world, seed, tree, params): the same mission
+// twice — here with a sensor seed of its own, so that the noise matters —
+// decides the same at every step: the same events at the same simulated
+// times, the same distance and end pose, to the last bit.
+TEST(Mission, TheSameMissionTwiceIsTheSameMission) {
+  auto once = [](std::string* events, Pose2* end) {
+    MissionFixture f(oneRoom({{6.5, 4.0, 0.3}}), 7);
+    const MissionResult r = f.runFile(kTrees + "/find_and_fetch.xml", 400.0);
+    *events = f.eventsText();
+    *end = f.sim.pose();
+    return r;
+  };
+  std::string ea, eb;
+  Pose2 pa, pb;
+  const MissionResult a = once(&ea, &pa), b = once(&eb, &pb);
+  EXPECT_EQ(a.outcome, "complete") << ea;
+  EXPECT_EQ(a.outcome, b.outcome);
+  EXPECT_EQ(a.sim_time, b.sim_time);
+  EXPECT_EQ(a.distance, b.distance);
+  EXPECT_EQ(a.scans, b.scans);
+  EXPECT_EQ(a.ticks, b.ticks);
+  EXPECT_EQ(a.safety_stops, b.safety_stops);
+  EXPECT_EQ(ea, eb);
+  EXPECT_EQ(pa.x, pb.x);
+  EXPECT_EQ(pa.y, pb.y);
+  EXPECT_EQ(pa.yaw, pb.yaw);
+}
+
 // A robot that never gets anywhere (here: a tree that selects targets and
 // never drives to them) ends the mission as given up once it has not moved
 // for skills.mission.stuck_time, with the reason, instead of retrying until
