@@ -4,6 +4,8 @@ target_link_libraries(sim_bench PRIVATE trolleybot_sim benchmark::benchmark)
 add_executable(tsp_bench tsp_bench.cpp)
 target_link_libraries(tsp_bench PRIVATE trolleybot_skills)
 
+add_executable(layout_bench layout_bench.cpp)
+target_link_libraries(layout_bench PRIVATE trolleybot_world_model trolleybot_sim benchmark::benchmark)
 add_executable(segmentation_bench segmentation_bench.cpp)
 target_link_libraries(segmentation_bench PRIVATE trolleybot_world_model trolleybot_sim benchmark::benchmark)
 
