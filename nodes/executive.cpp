@@ -87,6 +87,15 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
   for (;;) {
     ctx_.now = robot.clock().now();
     ctx_.state = {robot.pose(), robot.speed(), robot.steeringAngle()};
+    // The stuck guard's anchor follows the robot every period (SelectNextTarget
+    // only checks it): a robot that drove off to collect a trolley and came
+    // back to where the selection last ran has moved, it is not stuck (the
+    // anchor updated only at selections took terminal seed 2's return to the
+    // dock for 232 s without motion and ended the mission at 4/8).
+    if ((ctx_.state.pose.position() - ctx_.moved_from).norm() > 0.3 || ctx_.moved_at <= 0.0) {
+      ctx_.moved_from = ctx_.state.pose.position();
+      ctx_.moved_at = ctx_.now;
+    }
     res.distance += (ctx_.state.pose.position() - last_position).norm();
     last_position = ctx_.state.pose.position();
     if (ctx_.now - t0 >= options_.max_sim_time) {

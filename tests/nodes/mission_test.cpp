@@ -97,6 +97,26 @@ TEST(Mission, ShortMissionCollectsItsTrolley) {
   EXPECT_EQ(f.ctx.trolleys.trolleys()[0].state, skills::KnownTrolley::State::kCollected);
 }
 
+// The stuck guard's anchor follows the robot every control period, not only
+// when SelectNextTarget runs: a robot that drove off (to collect a trolley,
+// here to a frontier) and came back to where the selection last ran has
+// moved. With the anchor kept by the selection, terminal seed 2 returned to
+// the dock after 232 s of collecting and was taken for stuck (4/8).
+TEST(Mission, TheStuckGuardFollowsTheRobotBetweenSelections) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  const std::string xml = R"(<root BTCPP_format="4"><BehaviorTree ID="Main"><Sequence>
+      <SelectNextTarget target="{target}" target_kind="{target_kind}" kinds="frontier"/>
+      <NavigateTo target="{target}"/>
+    </Sequence></BehaviorTree></root>)";
+  const Pose2 start = f.sim.pose();
+  const MissionResult r = f.run(xml, 120.0);
+  EXPECT_EQ(r.outcome, "complete") << f.eventsText();
+  ASSERT_GT((f.sim.pose().position() - start.position()).norm(), 1.0) << "the robot drove somewhere";
+  EXPECT_LE((f.ctx.moved_from - f.sim.pose().position()).norm(), 0.3 + 1e-9);
+  EXPECT_GE(f.ctx.moved_at, f.ctx.now - r.sim_time);
+  EXPECT_GT(f.ctx.moved_at, 0.5);
+}
+
 // A mission is a function of (world, seed, tree, params): the same mission
 // twice — here with a sensor seed of its own, so that the noise matters —
 // decides the same at every step: the same events at the same simulated
