@@ -56,11 +56,9 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
     MissionContext& c = ctx(*this);
     // The stuck guard: no 0.3 m of motion for stuck_time (every way out
     // failed, again and again) ends the mission with its reason instead of
-    // retrying at the tick rate until the time runs out.
-    if ((c.state.pose.position() - c.moved_from).norm() > 0.3 || c.moved_at <= 0.0) {
-      c.moved_from = c.state.pose.position();
-      c.moved_at = c.now;
-    } else if (c.now - c.moved_at > c.skills.mission.stuck_time) {
+    // retrying at the tick rate until the time runs out. The executive moves
+    // the anchor (moved_from, moved_at) every control period; this checks it.
+    if (c.moved_at > 0.0 && c.now - c.moved_at > c.skills.mission.stuck_time) {
       if (!c.stuck) {
         char buf[160];
         std::snprintf(buf, sizeof buf, "stuck: not moved 0.3 m from (%.2f, %.2f) for %.0f s; the mission gives up",
