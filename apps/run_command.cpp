@@ -12,6 +12,7 @@
 #include "bt/loggers.h"
 #include "eval/layout_eval.h"
 #include "eval/segmentation_eval.h"
+#include "hw/sim/reachability.h"
 #include "hw/sim/render.h"
 #include "hw/sim/simulator.h"
 #include "hw/sim/world_io.h"
@@ -147,6 +148,14 @@ int run(const CliArgs& a) {
   std::vector<double> selection = ctx.selection_ms;
 
   // summary.json
+  // The floor the car-like body can drive to (CarReachability): on an
+  // imported building it leaves out rooms behind doors this base cannot pass.
+  const hw::sim::FloorGrid& floor = sim.coverage().grid();
+  const std::vector<uint8_t> drivable = hw::sim::drivableFloor(floor, world, p.robot.base);
+  const double coverage_drivable = sim.coverage().fractionOf(drivable);
+  size_t drivable_cells = 0;
+  for (size_t i = 0; i < drivable.size(); ++i) drivable_cells += drivable[i] && sim.coverage().reachable()[i] ? 1 : 0;
+  const double drivable_area = static_cast<double>(drivable_cells) * floor.resolution() * floor.resolution();
   {
     std::ofstream js(out + "/summary.json");
     js << "{\n";
@@ -157,6 +166,9 @@ int run(const CliArgs& a) {
     js << "  \"realtime_factor\": " << (r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0) << ",\n";
     js << "  \"distance_m\": " << r.distance << ",\n";
     js << "  \"coverage\": " << sim.coverage().fraction() << ",\n";
+    js << "  \"coverage_drivable\": " << coverage_drivable << ",\n";
+    js << "  \"reachable_floor_m2\": " << sim.coverage().reachableArea() << ",\n";
+    js << "  \"drivable_floor_m2\": " << drivable_area << ",\n";
     js << "  \"trolleys_total\": " << world.trolleys.size() << ",\n";
     js << "  \"trolleys_collected\": " << collected << ",\n";
     js << "  \"collisions\": " << sim.collisions().size() << ",\n";
@@ -225,7 +237,8 @@ int run(const CliArgs& a) {
   }
   std::printf("outcome: %s\n", r.outcome.c_str());
   std::printf("trolleys collected: %d/%zu\n", collected, world.trolleys.size());
-  std::printf("coverage: %.4f\n", sim.coverage().fraction());
+  std::printf("coverage: %.4f (of the floor the body can drive to: %.4f, %.0f of %.0f m²)\n", sim.coverage().fraction(),
+              coverage_drivable, drivable_area, sim.coverage().reachableArea());
   std::printf("collisions: %zu\nsafety stops: %d\n", sim.collisions().size(), r.safety_stops);
   if (!ctx.blacklist.empty())
     std::printf("frontiers abandoned: %zu (no path for the robot; see the events)\n", ctx.blacklist.size());

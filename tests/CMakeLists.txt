@@ -51,6 +51,7 @@ trolleybot_test(sim_test
     hw/sim/world_generators_test.cpp
     hw/sim/simulator_test.cpp
     hw/sim/coverage_test.cpp
+    hw/sim/reachability_test.cpp
     hw/sim/trolley_model_test.cpp
   LIBS trolleybot_sim trolleybot_world_model ${PCL_LIBRARIES} ${OpenCV_LIBS})
 target_include_directories(sim_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

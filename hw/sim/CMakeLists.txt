@@ -3,6 +3,7 @@ add_library(trolleybot_sim
   floor_grid.cpp
   lidar.cpp
   ray_caster.cpp
+  reachability.cpp
   render.cpp
   route.cpp
   sweep.cpp

@@ -12,6 +12,16 @@ CoverageTracker::CoverageTracker(const World& world, double resolution)
   seen_.assign(reachable_.size(), 0);
 }
 
+double CoverageTracker::fractionOf(const std::vector<uint8_t>& mask) const {
+  size_t total = 0, seen = 0;
+  for (size_t i = 0; i < mask.size() && i < seen_.size(); ++i) {
+    if (!mask[i] || !reachable_[i]) continue;  // the free floor across a thin wall is not this floor
+    ++total;
+    seen += seen_[i] ? 1 : 0;
+  }
+  return total ? static_cast<double>(seen) / total : 0.0;
+}
+
 void CoverageTracker::observe(const RayCaster& caster, const Vec2& o, double z, double range, int rays, double stamp) {
   const double step = 0.5 * grid_.resolution();
   for (int k = 0; k < rays; ++k) {

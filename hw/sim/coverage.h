@@ -24,6 +24,8 @@ class CoverageTracker {
   void observe(const RayCaster& caster, const Vec2& sensor_xy, double sensor_z, double range, int rays, double stamp);
 
   double fraction() const { return reachable_cells_ ? static_cast<double>(seen_cells_) / reachable_cells_ : 0.0; }
+  /// The seen fraction of the reachable cells set in `mask` (on grid()), e.g. drivableFloor().
+  double fractionOf(const std::vector<uint8_t>& mask) const;
   double reachableArea() const { return reachable_cells_ * grid_.resolution() * grid_.resolution(); }
   double seenArea() const { return seen_cells_ * grid_.resolution() * grid_.resolution(); }
   /// (stamp, fraction) after each observe().

@@ -3,10 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "common/errors.h"
 #include "hw/sim/floor_grid.h"
+#include "hw/sim/reachability.h"
 #include "hw/sim/rng.h"
 #include "hw/sim/trolley_model.h"
 #include "hw/sim/world_io.h"
@@ -402,6 +404,52 @@ void placeStartAndDock(World& w, const BaseOptions& base) {
   w.dock = {{d.x(), d.y(), wrapAngle(dock_dir)}, 0.8};
 }
 
+namespace {
+
+/// Where the car-like base can take a trolley from (CarReachability): its
+/// approach pose 1 m behind the grasp pose reached from the start, and the
+/// grasp pose reached holding the trolley from a pose that puts the load on
+/// the dock (any of eight headings, as ReturnToDock tries them).
+class FetchReachability {
+ public:
+  FetchReachability(const FloorGrid& grid, const World& w, const BaseOptions& base)
+      : base_(base),
+        bare_(grid, {base.rear_overhang, base.front_overhang, base.width}, turningRadius(base), {w.start}),
+        held_(grid,
+              {base.rear_overhang, base.front_overhang + TrolleyModel::kHandleBehind + TrolleyModel::kLength,
+               std::max(base.width, TrolleyModel::kWidth)},
+              turningRadius(base), dockPoses(w, base)) {}
+
+  bool canFetch(const Pose2& handle) const {
+    const Vec2 axis(std::cos(handle.yaw), std::sin(handle.yaw));
+    const Vec2 grasp = handle.position() - base_.front_overhang * axis;
+    const Vec2 approach = grasp - 1.0 * axis;
+    constexpr double kTolerance = 0.35;  // [rad] about one heading bin either way
+    return bare_.reached({approach.x(), approach.y(), handle.yaw}, kTolerance) &&
+           held_.reached({grasp.x(), grasp.y(), handle.yaw}, kTolerance);
+  }
+
+ private:
+  static double turningRadius(const BaseOptions& b) { return b.wheelbase / std::tan(b.max_steer); }
+  static std::vector<Pose2> dockPoses(const World& w, const BaseOptions& base) {
+    // The load's centre (the handle half a frame and the handle's offset
+    // ahead of the bumper) on the dock.
+    const double reach = base.front_overhang + TrolleyModel::kHandleBehind + 0.5 * TrolleyModel::kLength;
+    std::vector<Pose2> poses;
+    for (int j = 0; j < 8; ++j) {
+      const double yaw = wrapAngle(w.dock.pose.yaw + j * M_PI / 4);
+      poses.push_back({w.dock.pose.x - reach * std::cos(yaw), w.dock.pose.y - reach * std::sin(yaw), yaw});
+    }
+    return poses;
+  }
+
+  BaseOptions base_;
+  CarReachability bare_;
+  CarReachability held_;
+};
+
+}  // namespace
+
 void placeTrolleys(World& w, int n, uint64_t seed, const BaseOptions& base, const std::vector<Polygon2>& rooms) {
   if (n <= 0) return;
   Rng rng(seed);
@@ -416,7 +464,8 @@ void placeTrolleys(World& w, int n, uint64_t seed, const BaseOptions& base, cons
   for (const auto& s : w.solids)
     if (s.label == PointClass::kObstacle && s.touchesFloor()) furniture.push_back(&s);
   const Polygon2 body = base.footprint();
-  std::vector<Polygon2> lanes;  // base footprints along each placed trolley's approach
+  std::vector<Polygon2> lanes;               // base footprints along each placed trolley's approach
+  std::unique_ptr<FetchReachability> fetch;  // built when the first candidate gets that far
   int placed = 0;
   for (int attempt = 0; attempt < 20000 && placed < n; ++attempt) {
     Pose2 pose;
@@ -465,13 +514,19 @@ void placeTrolleys(World& w, int n, uint64_t seed, const BaseOptions& base, cons
         lane_ok = lane_ok && !convexPolygonsOverlap(bfp, TrolleyModel::footprint(t.pose));
     }
     if (!lane_ok) continue;
+    // And the body itself must get there, and back to the dock holding the
+    // trolley: the disc above lets a 0.6 m wide, 1.2 m long base with a
+    // 1.17 m turning radius through a 0.8 m door into a strip it cannot turn in.
+    if (!fetch) fetch = std::make_unique<FetchReachability>(grid, w, base);
+    if (!fetch->canFetch(handle)) continue;
     lanes.insert(lanes.end(), lane.begin(), lane.end());
     w.trolleys.push_back({pose});
     ++placed;
   }
   if (placed < n) {
     throw InputError(w.source, "could only place " + std::to_string(placed) + " of " + std::to_string(n) +
-                                   " trolleys in reachable free space");
+                                   " trolleys where the robot can fetch them (reachable free space with a clear "
+                                   "approach lane, the base able to drive there and back to the dock holding one)");
   }
 }
 

@@ -66,9 +66,11 @@ World importSdf(const std::string& sdf_path, const ImportOptions& options, int* 
 /// free region) and puts the dock beside it; used by imports.
 void placeStartAndDock(World& world, const BaseOptions& base);
 /// Places n trolleys in free space that the base can reach from world.start,
-/// each with a clear approach lane behind its handle; in turn anywhere, behind
-/// furniture, and inside one of `rooms` (when given). Throws InputError when
-/// the world has no room for them.
+/// each with a clear approach lane behind its handle that the car-like body
+/// can drive into, and from whose grasp pose it can drive back to the dock
+/// holding the trolley (CarReachability); in turn anywhere, behind furniture,
+/// and inside one of `rooms` (when given). Throws InputError when the world
+/// has no room for them.
 void placeTrolleys(World& world, int n, uint64_t seed, const BaseOptions& base,
                    const std::vector<Polygon2>& rooms = {});
 
