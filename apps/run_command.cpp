@@ -1,6 +1,7 @@
 #include "apps/run_command.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -73,6 +74,23 @@ int run(const CliArgs& a) {
   nodes::MissionInputs inputs;
   inputs.dock = world.dock.pose;
   inputs.dock_radius = world.dock.radius;
+  // The exploration area: --area, else the world's bounds (an SDF house with
+  // an open outside door would otherwise be explored into the street).
+  {
+    Vec2 lo = world.bounds_min, hi = world.bounds_max;
+    if (a.has("--area")) {
+      const std::string text = a.get("--area");
+      double v[4];
+      char tail = 0;
+      if (std::sscanf(text.c_str(), "%lf,%lf,%lf,%lf%c", &v[0], &v[1], &v[2], &v[3], &tail) != 4 ||
+          !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]) || !std::isfinite(v[3]) ||
+          !(v[2] > v[0]) || !(v[3] > v[1]))
+        throw InputError("--area", "expects XMIN,YMIN,XMAX,YMAX with XMAX > XMIN and YMAX > YMIN, got '" + text + "'");
+      lo = {v[0], v[1]};
+      hi = {v[2], v[3]};
+    }
+    inputs.area = {lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}};
+  }
   nodes::MissionContext ctx(sim, p.robot, p.world_model, p.skills, inputs);
   bt::BehaviorTreeFactory factory;
   nodes::registerMissionNodes(factory, &ctx);
@@ -262,6 +280,7 @@ int runMission(const std::vector<std::string>& args) {
       {"--seed", "K", "simulator seed (default 1)"},
       {"--out", "DIR", "output directory (default out/mission)"},
       {"--max-sim-time", "S", "the mission ends (timeout) after S simulated seconds (default 1800)"},
+      {"--area", "X0,Y0,X1,Y1", "the area to explore, a box in the world frame [m] (default the world's bounds)"},
       {"--tick-rate", "HZ", "BT ticks per simulated second (default 10)"},
       {"--progress", "S", "a progress line every S simulated seconds (default 10)"},
       {"--quiet", "", "no progress lines"}};

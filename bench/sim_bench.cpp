@@ -6,6 +6,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "hw/sim/coverage.h"
 #include "hw/sim/lidar.h"
 #include "hw/sim/ray_caster.h"
 #include "hw/sim/trolley_model.h"
@@ -46,6 +47,38 @@ void scanLoop(benchmark::State& state, const World& w, double cell, double noise
   }
   state.counters["beams/s"] = benchmark::Counter(static_cast<double>(returns), benchmark::Counter::kIsRate);
 }
+
+/// The ground-truth coverage's update from one sensor position, 1024 rays
+/// cast for it (what the simulator added to each scan before the scan handed
+/// its own rays' reach over), against the update from a scan's reaches.
+void BM_CoverageObserveOffice(benchmark::State& state) {
+  const World& w = office();
+  RayCaster rc(w, 1.0);
+  CoverageTracker cov(w, 0.1);
+  const std::vector<Pose2> poses{w.start, {w.start.x + 6, w.start.y + 3, 0.5}, {w.start.x + 12, w.start.y + 8, 1.0}};
+  size_t k = 0;
+  for (auto _ : state) {
+    const Pose2& p = poses[k++ % poses.size()];
+    cov.observe(rc, p.position(), 1.0, 10.0, 1024, 0.0);
+  }
+}
+BENCHMARK(BM_CoverageObserveOffice)->Unit(benchmark::kMillisecond);
+
+void BM_CoverageFromScanOffice(benchmark::State& state) {
+  const World& w = office();
+  RayCaster rc(w, 1.0);
+  CoverageTracker cov(w, 0.1);
+  Lidar lidar(LidarOptions{});
+  const std::vector<Pose2> poses{w.start, {w.start.x + 6, w.start.y + 3, 0.5}, {w.start.x + 12, w.start.y + 8, 1.0}};
+  std::vector<SimScan> scans;
+  for (size_t i = 0; i < poses.size(); ++i) scans.push_back(lidar.scan(rc, poses[i], 0.0, i));
+  size_t k = 0;
+  for (auto _ : state) {
+    const SimScan& s = scans[k++ % scans.size()];
+    cov.observeReaches(s.scan.sensor_pose.position(), s.scan.sensor_pose.yaw, s.horizontal_reach, 0.0);
+  }
+}
+BENCHMARK(BM_CoverageFromScanOffice)->Unit(benchmark::kMillisecond);
 
 void BM_ScanTerminal_Grid(benchmark::State& state) { scanLoop(state, terminal(), 1.0); }
 void BM_ScanTerminal_NoIndex(benchmark::State& state) { scanLoop(state, terminal(), 1e4); }

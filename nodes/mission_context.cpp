@@ -18,6 +18,7 @@ bool MissionContext::frontierNear(const Vec2& p, double r) const {
 int MissionContext::openFrontiers() const {
   int n = 0;
   for (const world_model::Frontier& f : mapper.map().frontiers) {
+    if (!inputs.area.empty() && !pointInPolygon(inputs.area, f.target)) continue;
     bool black = false;
     for (const Vec2& b : blacklist) black = black || (b - f.target).norm() < skills.mission.blacklist_radius;
     n += !black;

@@ -25,6 +25,11 @@ namespace trolleybot::nodes {
 struct MissionInputs {
   Pose2 dock;                ///< where trolleys are released (the operator's; the simulator's world dock)
   double dock_radius = 0.8;  ///< [m] a trolley whose centre ends within it counts as delivered
+  /// The area to explore (the operator's: the building's outline or the map
+  /// bounds; the simulator's world bounds): frontiers outside it are not
+  /// targets and do not keep the exploration open, so that a building with
+  /// an open outside door is explored, not the street. Empty: unbounded.
+  Polygon2 area;
 };
 
 /// One thing that happened, for the summary and the terminal.

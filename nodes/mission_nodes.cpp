@@ -75,6 +75,7 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
     in.trolleys = &c.trolleys.trolleys();
     in.trolleys_in_view = c.trolleys_in_view;
     in.blacklist = c.blacklist;
+    in.area = &c.inputs.area;
     const std::string kinds = requireInput<std::string>("kinds");
     in.frontiers = kinds.find("frontier") != std::string::npos;
     in.proposals = kinds.find("proposal") != std::string::npos;

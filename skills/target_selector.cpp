@@ -164,6 +164,10 @@ Target TargetSelector::select(const SelectionInput& in, const Navigator& geometr
   for (const auto& [dist, i] : order) {
     if (taken >= options_.mission.max_frontier_targets) break;
     const world_model::Frontier& f = map.frontiers[i];
+    if (in.area && !in.area->empty() && !pointInPolygon(*in.area, f.target)) {
+      ++stats_.outside_area;
+      continue;
+    }
     if (blacklisted(f.target)) {
       ++stats_.dropped_blacklisted;
       continue;

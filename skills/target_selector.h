@@ -34,8 +34,9 @@ struct SelectionInput {
   double now = 0.0;  ///< [s] trolleys put off until later are skipped before their time
   const world_model::HybridMap* map = nullptr;
   const std::vector<KnownTrolley>* trolleys = nullptr;
-  std::vector<int> trolleys_in_view;                                ///< ids the camera sees now
-  std::vector<Vec2> blacklist;                                      ///< targets that failed
+  std::vector<int> trolleys_in_view;  ///< ids the camera sees now
+  std::vector<Vec2> blacklist;        ///< targets that failed
+  const Polygon2* area = nullptr;     ///< frontiers outside it are skipped (MissionInputs::area); null or empty: none
   bool frontiers = true, proposals = true, trolleys_wanted = true;  ///< the kinds to consider
 };
 
@@ -44,6 +45,7 @@ struct SelectionStats {
   int dropped_no_goal = 0;      ///< no free goal pose
   int dropped_unreachable = 0;  ///< the oracle found no path
   int dropped_blacklisted = 0;
+  int outside_area = 0;                 ///< frontier pieces outside the exploration area
   int groups[5] = {0, 0, 0, 0, 0};      ///< per group T1..T4
   std::vector<int> dropped_proposals;   ///< ids without a free viewpoint or a path to it
   std::vector<int> dropped_trolleys;    ///< ids without a path to the pre-grasp pose

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace trolleybot::hw::sim {
 
@@ -23,7 +24,6 @@ double CoverageTracker::fractionOf(const std::vector<uint8_t>& mask) const {
 }
 
 void CoverageTracker::observe(const RayCaster& caster, const Vec2& o, double z, double range, int rays, double stamp) {
-  const double step = 0.5 * grid_.resolution();
   for (int k = 0; k < rays; ++k) {
     const double a = 2.0 * M_PI * k / rays;
     const Vec2 d(std::cos(a), std::sin(a));
@@ -36,16 +36,49 @@ void CoverageTracker::observe(const RayCaster& caster, const Vec2& o, double z, 
         break;
       }
     }
-    for (double t = 0.0; t <= reach; t += step) {
-      const int c = grid_.cellIndex(o + t * d);
-      if (c < 0) break;
-      if (reachable_[c] && !seen_[c]) {
-        seen_[c] = 1;
-        ++seen_cells_;
-      }
-    }
+    markRay(o, d, reach);
   }
   series_.push_back({stamp, fraction()});
+}
+
+void CoverageTracker::observeReaches(const Vec2& o, double yaw, const std::vector<float>& reach, double stamp) {
+  const size_t rays = reach.size();
+  for (size_t k = 0; k < rays; ++k) {
+    const double a = yaw + 2.0 * M_PI * static_cast<double>(k) / static_cast<double>(rays);
+    markRay(o, Vec2(std::cos(a), std::sin(a)), reach[k]);
+  }
+  series_.push_back({stamp, fraction()});
+}
+
+void CoverageTracker::markRay(const Vec2& o, const Vec2& d, double reach) {
+  // Every cell the segment [o, o + reach·d] passes through, once each
+  // (Amanatides & Woo 1987 grid traversal).
+  const double res = grid_.resolution();
+  const int nx = grid_.nx(), ny = grid_.ny();
+  const Vec2 g = (o - grid_.origin()) / res;  // in cells
+  int x = static_cast<int>(std::floor(g.x())), y = static_cast<int>(std::floor(g.y()));
+  const int sx = d.x() > 0 ? 1 : -1, sy = d.y() > 0 ? 1 : -1;
+  const double inf = std::numeric_limits<double>::infinity();
+  const double dtx = d.x() != 0.0 ? res / std::abs(d.x()) : inf, dty = d.y() != 0.0 ? res / std::abs(d.y()) : inf;
+  double tx = d.x() != 0.0 ? ((sx > 0 ? x + 1 - g.x() : g.x() - x) * res) / std::abs(d.x()) : inf;
+  double ty = d.y() != 0.0 ? ((sy > 0 ? y + 1 - g.y() : g.y() - y) * res) / std::abs(d.y()) : inf;
+  double t = 0.0;
+  while (t <= reach && x >= 0 && y >= 0 && x < nx && y < ny) {
+    const size_t c = static_cast<size_t>(y) * nx + x;
+    if (reachable_[c] && !seen_[c]) {
+      seen_[c] = 1;
+      ++seen_cells_;
+    }
+    if (tx < ty) {
+      t = tx;
+      tx += dtx;
+      x += sx;
+    } else {
+      t = ty;
+      ty += dty;
+      y += sy;
+    }
+  }
 }
 
 }  // namespace trolleybot::hw::sim

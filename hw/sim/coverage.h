@@ -22,6 +22,9 @@ class CoverageTracker {
   /// horizontal rays up to `range`, stopped by the first solid spanning the
   /// sensor height (low furniture does not block the view over it).
   void observe(const RayCaster& caster, const Vec2& sensor_xy, double sensor_z, double range, int rays, double stamp);
+  /// The same from rays already cast: ray k leaves at `sensor_yaw` +
+  /// 2πk/reach.size() and reaches reach[k] [m] (SimScan::horizontal_reach).
+  void observeReaches(const Vec2& sensor_xy, double sensor_yaw, const std::vector<float>& reach, double stamp);
 
   double fraction() const { return reachable_cells_ ? static_cast<double>(seen_cells_) / reachable_cells_ : 0.0; }
   /// The seen fraction of the reachable cells set in `mask` (on grid()), e.g. drivableFloor().
@@ -42,6 +45,8 @@ class CoverageTracker {
   size_t seen_cells_ = 0;
   std::vector<std::pair<double, double>> series_;
   std::vector<RayInterval> scratch_;
+  /// Marks the reachable cells along a ray from o in direction d up to `reach`.
+  void markRay(const Vec2& o, const Vec2& d, double reach);
 };
 
 }  // namespace trolleybot::hw::sim

@@ -44,6 +44,7 @@ SimScan Lidar::scan(const RayCaster& caster, const Pose2& base_pose, double stam
   s.max_range = options_.max_range;
   s.stamp = stamp;
   out.labels.assign(static_cast<size_t>(rows) * cols, PointClass::kNone);
+  out.horizontal_reach.assign(cols, static_cast<float>(options_.max_range));
 
   const bool noisy = options_.range_noise > 0.0 || options_.dropout > 0.0;
   Rng rng(seed);
@@ -59,6 +60,13 @@ SimScan Lidar::scan(const RayCaster& caster, const Pose2& base_pose, double stam
     // The longest horizontal reach of any row is at the smallest |elevation|.
     caster.intervals(origin, dir, options_.max_range, &intervals);
     caster.ceilingSpans(origin, dir, options_.max_range, &ceiling);
+    for (const auto& iv : intervals) {
+      if (iv.trolley >= 0) continue;  // trolleys are see-through baskets
+      if (iv.z_min <= z0 && iv.z_max >= z0) {
+        out.horizontal_reach[c] = static_cast<float>(std::min(options_.max_range, iv.t_in));
+        break;
+      }
+    }
     for (int r = 0; r < rows; ++r) {
       const double max_d = options_.max_range * cos_elev_[r];
       const RayHit hit = RayCaster::firstHit(intervals, ceiling, z0, tan_elev_[r], max_d);

@@ -15,6 +15,11 @@ namespace trolleybot::hw::sim {
 struct SimScan {
   Scan scan;
   std::vector<PointClass> labels;  ///< per point, kNone where no return
+  /// Per column: how far [m] the column's horizontal ray at the sensor's
+  /// height reaches before a solid spanning that height stops it (trolleys,
+  /// wire baskets, do not), at most the range; the ground-truth coverage's
+  /// line of sight, from the rays the scan cast anyway.
+  std::vector<float> horizontal_reach;
 };
 
 class Lidar {

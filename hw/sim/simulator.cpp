@@ -181,8 +181,8 @@ void Simulator::takeScan() {
       lidar_.scan(*caster_, base_.pose, clock_.now(), Rng::mix(seed_, static_cast<uint64_t>(scans_))));
   ++scans_;
   const Pose2 sensor = scan->scan.sensor_pose;
-  coverage_->observe(*caster_, sensor.position(), options_.robot.lidar.height, options_.lidar.max_range,
-                     options_.lidar.cols, clock_.now());
+  // The coverage's line of sight comes with the scan (the same rays).
+  coverage_->observeReaches(sensor.position(), sensor.yaw, scan->horizontal_reach, clock_.now());
   last_scan_ = std::move(scan);
   scan_pending_ = true;
 }

@@ -97,6 +97,37 @@ TEST(Mission, ShortMissionCollectsItsTrolley) {
   EXPECT_EQ(f.ctx.trolleys.trolleys()[0].state, skills::KnownTrolley::State::kCollected);
 }
 
+// A building with an open outside door: the exploration area (the world's
+// bounds, as `trolleybot run` passes them) keeps the robot from exploring
+// the street; without it the frontiers outside never run out.
+TEST(Mission, AnOpenOutsideDoorDoesNotSendTheRobotIntoTheStreet) {
+  hw::sim::World w = oneRoom({}, 9.0, 6.0);
+  // A 1.6 m doorway in the right-hand wall, the outside beyond it open.
+  w.solids.erase(w.solids.begin() + 1);
+  w.solids.push_back(hw::sim::Prism::wall({9.0, 0.0}, {9.0, 2.1}, 0.2));
+  w.solids.push_back(hw::sim::Prism::wall({9.0, 3.9}, {9.0, 6.0}, 0.2));
+  w.fitBounds(0.5);
+  const double farthest_allowed = w.bounds_max.x() + 1.5;
+  auto farthest = [](const std::vector<Pose2>& trajectory) {
+    double x = -1e9;
+    for (const Pose2& p : trajectory) x = std::max(x, p.x);
+    return x;
+  };
+  {
+    MissionFixture f(w);
+    const MissionResult r = f.runFile(kTrees + "/explore_only.xml", 400.0);
+    EXPECT_EQ(r.outcome, "complete") << f.eventsText();
+    EXPECT_LT(farthest(f.sim.trajectory()), farthest_allowed);
+    EXPECT_TRUE(f.sim.collisions().empty());
+  }
+  {
+    MissionFixture f(w, skills::SkillsOptions{}, 1, /*bounded=*/false);
+    const MissionResult r = f.runFile(kTrees + "/explore_only.xml", 120.0);
+    EXPECT_NE(r.outcome, "complete");
+    EXPECT_GT(farthest(f.sim.trajectory()), farthest_allowed) << "without an area it explores outside";
+  }
+}
+
 // The stuck guard's anchor follows the robot every control period, not only
 // when SelectNextTarget runs: a robot that drove off (to collect a trolley,
 // here to a frontier) and came back to where the selection last ran has

@@ -49,10 +49,12 @@ class MissionFixture {
   explicit MissionFixture(hw::sim::World world, uint64_t seed = 1)
       : MissionFixture(std::move(world), skills::SkillsOptions{}, seed) {}
   /// With the skills' options changed (e.g. a shorter stuck_time).
-  MissionFixture(hw::sim::World world, const skills::SkillsOptions& skill_options, uint64_t seed = 1)
+  /// `bounded`: the world's bounds are the exploration area (as in `trolleybot run`).
+  MissionFixture(hw::sim::World world, const skills::SkillsOptions& skill_options, uint64_t seed = 1,
+                 bool bounded = true)
       : skills(skill_options),
         sim(std::move(world), simOptions(robot), seed),
-        ctx(sim, robot, world_model, skills, inputsOf(sim.world())) {
+        ctx(sim, robot, world_model, skills, inputsOf(sim.world(), bounded)) {
     nodes::registerMissionNodes(factory, &ctx);
   }
 
@@ -76,6 +78,7 @@ class MissionFixture {
     in.trolleys = &ctx.trolleys.trolleys();
     in.trolleys_in_view = ctx.trolleys_in_view;
     in.blacklist = ctx.blacklist;
+    in.area = &ctx.inputs.area;
     return ctx.selector.select(in, ctx.navigator);
   }
   /// Runs a tree (XML text) through the executive for at most `seconds`.
@@ -116,10 +119,16 @@ class MissionFixture {
     o.robot = r;
     return o;
   }
-  static nodes::MissionInputs inputsOf(const hw::sim::World& w) {
+  /// As `trolleybot run` passes them: the dock, and the world's bounds as
+  /// the exploration area (none when `bounded` is false).
+  static nodes::MissionInputs inputsOf(const hw::sim::World& w, bool bounded = true) {
     nodes::MissionInputs in;
     in.dock = w.dock.pose;
     in.dock_radius = w.dock.radius;
+    if (bounded) {
+      const Vec2 lo = w.bounds_min, hi = w.bounds_max;
+      in.area = {lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}};
+    }
     return in;
   }
 };
