@@ -168,6 +168,7 @@ skills:
     min_turn_speed: 0.3        # [m/s]
     clearance_slow_speed: 0.3  # [m/s] near obstacles: the profile's speed at zero body clearance
     clearance_full_speed: 0.5  # [m] the body clearance from which the profile may drive at full speed
+    solve_every: 1             # the NMPC is solved every N-th control period, its command held between (fast profile: 2)
 
 sim:
   lidar_rate: 10.0             # [Hz]

@@ -120,7 +120,9 @@ const OptionTable<PathFollowerOptions>& followerOptionTable() {
           .number("clearance_slow_speed", &O::clearance_slow_speed, 0.01, 5.0, "m/s",
                   "near obstacles: the profile's speed at zero body clearance")
           .number("clearance_full_speed", &O::clearance_full_speed, 0.01, 10.0, "m",
-                  "the body clearance from which the profile may drive at full speed");
+                  "the body clearance from which the profile may drive at full speed")
+          .integer("solve_every", &O::solve_every, 1, 100,
+                   "the NMPC is solved every N-th control period, its command held between (fast profile: 2)");
   return t;
 }
 

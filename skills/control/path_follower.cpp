@@ -23,9 +23,10 @@ const char* toString(FollowResult::Status s) {
 bool PathFollowerOptions::isValid(std::string* why) const {
   if (max_lateral_accel > 0 && stop_decel > 0 && start_accel > 0 && goal_position_tolerance > 0 &&
       goal_heading_tolerance > 0 && cusp_tolerance > 0 && max_cross_track > 0 && steer_rate_fraction > 0 &&
-      min_turn_speed > 0 && steer_rate_fraction <= 1 && clearance_slow_speed > 0 && clearance_full_speed > 0)
+      min_turn_speed > 0 && steer_rate_fraction <= 1 && clearance_slow_speed > 0 && clearance_full_speed > 0 &&
+      solve_every >= 1)
     return true;
-  if (why) *why = "every path-follower option must be positive (steer_rate_fraction at most 1)";
+  if (why) *why = "every path-follower option must be positive (steer_rate_fraction at most 1, solve_every at least 1)";
   return false;
 }
 
@@ -44,6 +45,7 @@ void PathFollower::setPath(const std::vector<PathPose>& path, const std::vector<
   stall_progress_ = -1.0;
   wheel_set_ = false;
   nmpc_.reset();
+  hold_ = 0;
   computeProfile();
 }
 
@@ -199,6 +201,7 @@ FollowResult PathFollower::step(const VehicleState& state) {
     nearest_ = seg_end;
     wheel_set_ = false;
     nmpc_.reset();
+    hold_ = 0;
   }
   // Stopped at the end of the path but not within the tolerances: the
   // controller cannot do better from here (a re-plan can).
@@ -237,9 +240,17 @@ FollowResult PathFollower::step(const VehicleState& state) {
   if (!wheel_set_ && std::abs(state.speed) < 0.05 && std::abs(wheel - state.steer) > 0.05) {
     r.command = {0.0, wheel};
     nmpc_.reset();
+    hold_ = 0;
     return r;
   }
   wheel_set_ = true;
+  // Between solves (solve_every) the last one's command holds: its input is
+  // meant for the NMPC's whole dt.
+  if (hold_ > 0) {
+    --hold_;
+    r.command = held_;
+    return r;
+  }
   // The reference speed starts from the vehicle's own and rises at most at
   // start_accel: from rest (a start, a change of direction) the controller
   // has time to turn the wheel before the robot moves on.
@@ -268,6 +279,9 @@ FollowResult PathFollower::step(const VehicleState& state) {
   if (!c.ok()) {
     r.status = FollowResult::Status::kControllerFailed;
     r.reason = c.reason;
+  } else {
+    held_ = c.command;
+    hold_ = options_.solve_every - 1;
   }
   return r;
 }

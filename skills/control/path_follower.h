@@ -30,6 +30,11 @@ struct PathFollowerOptions {
   /// distance the safety check allows, and the open floor at full speed.
   double clearance_slow_speed = 0.3;  ///< [m/s] at zero clearance
   double clearance_full_speed = 0.5;  ///< [m] clearance from which the limit is v_max
+  /// The NMPC is solved every this many updates and its command held in
+  /// between (the projection, goal and stall checks still run every update):
+  /// 2 at a 10 Hz control rate with the NMPC's dt = 0.2 s solves once per
+  /// step of its own model, which holds each input for dt (the fast profile).
+  int solve_every = 1;
   bool isValid(std::string* why) const;
 };
 
@@ -78,6 +83,8 @@ class PathFollower {
   int stalled_ = 0;                        ///< updates stopped without progress
   double stall_progress_ = -1.0;           ///< [m] the progress when the vehicle stopped
   bool wheel_set_ = false;                 ///< the wheel was turned to the segment's start angle
+  int hold_ = 0;                           ///< updates left that reuse held_ (solve_every)
+  ControlCommand held_;                    ///< the last solve's command
 };
 
 }  // namespace trolleybot::skills

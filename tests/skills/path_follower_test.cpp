@@ -36,13 +36,24 @@ struct FollowRun {
   double fastest_in_door = 0.0;  ///< [m/s] with the rear axle within 0.8 m of x = 6 (the two rooms' door)
   Pose2 end;
   size_t collisions = 0;
+  int updates = 0, command_changes = 0;  ///< while following; a change: the command differs from the last
+};
+
+/// The fast profile's control: 10 Hz, the NMPC at N = 10, dt = 0.2 s, solved every second period.
+struct ControlSetup {
+  double control_rate = 20.0;
+  int horizon = 20;
+  double dt = 0.1;
+  int solve_every = 1;
 };
 
 /// Plans on the ground truth and follows at the simulator's control rate;
 /// with `with_clearance` the follower gets the path's body clearances.
-FollowRun follow(hw::sim::World world, const Pose2& goal, const Pose2* start = nullptr, bool with_clearance = false) {
+FollowRun follow(hw::sim::World world, const Pose2& goal, const Pose2* start = nullptr, bool with_clearance = false,
+                 const ControlSetup& setup = {}) {
   if (start) world.start = *start;
   hw::sim::SimOptions so;
+  so.control_rate = setup.control_rate;
   so.lidar.rows = 8;  // scans are not used here
   so.lidar.cols = 64;
   hw::sim::Simulator sim(world, so, 1);
@@ -50,7 +61,13 @@ FollowRun follow(hw::sim::World world, const Pose2& goal, const Pose2* start = n
   const HybridAStar planner(hw::sim::blockingGrid(world, so.robot.base, 0.05), v);
   const PlanResult plan = planner.plan(sim.pose(), goal);
   EXPECT_TRUE(plan.found()) << plan.reason;
-  PathFollower follower(v, skills::nmpcOptionsFor(so.robot.base));
+  NmpcOptions tuning;
+  tuning.horizon = setup.horizon;
+  tuning.dt = setup.dt;
+  PathFollowerOptions fo;
+  fo.solve_every = setup.solve_every;
+  PathFollower follower(v, skills::nmpcOptionsFor(so.robot.base, tuning), fo);
+  ControlCommand last{};
   std::vector<double> clearance;
   if (with_clearance)
     for (const PathPose& p : plan.path) clearance.push_back(planner.bodyClearance(p.pose));
@@ -64,6 +81,9 @@ FollowRun follow(hw::sim::World world, const Pose2& goal, const Pose2* start = n
     const FollowResult r = follower.update({sim.pose(), sim.speed(), sim.baseState().steer});
     run.status = r.status;
     if (r.status != FollowResult::Status::kFollowing) break;
+    ++run.updates;
+    run.command_changes += r.command.speed != last.speed || r.command.steer != last.steer;
+    last = r.command;
     sim.command({r.command.speed, r.command.steer});
     sim.step();
     run.worst_cross_track = std::max(run.worst_cross_track, r.cross_track);
@@ -89,6 +109,24 @@ TEST(PathFollower, DrivesThroughADoorIntoTheNextRoom) {
   // The cross-track error stays inside the planner's 0.10 m clearance margin.
   EXPECT_LT(run.worst_cross_track, 0.10);
   EXPECT_LT(run.rms_cross_track, 0.05);
+}
+
+// The fast profile's control (10 Hz, the NMPC at N = 10 with dt = 0.2 s
+// solved every second period, its command held for its dt): through the
+// door as well, with about half the solves.
+TEST(PathFollower, DrivesThroughTheDoorSolvingEverySecondPeriod) {
+  const hw::sim::World w = hw::sim::parseWorldYaml(kTwoRooms, "two_rooms.yaml");
+  const Pose2 goal{9.5, 2.0, 0.0};
+  const FollowRun every = follow(w, goal, nullptr, true, {10.0, 10, 0.2, 1});
+  const FollowRun held = follow(w, goal, nullptr, true, {10.0, 10, 0.2, 2});
+  for (const FollowRun* run : {&every, &held}) {
+    EXPECT_EQ(run->status, FollowResult::Status::kReached) << toString(run->status);
+    EXPECT_EQ(run->collisions, 0u);
+    EXPECT_LT((run->end.position() - goal.position()).norm(), 0.2);
+    EXPECT_LT(run->worst_cross_track, 0.10);
+  }
+  EXPECT_LE(held.command_changes, held.updates / 2 + 2) << "a command held for two periods";
+  EXPECT_GT(every.command_changes, every.updates * 2 / 3) << "a new command every period";
 }
 
 // The 1 m door leaves the 0.6 m body 0.2 m a side: with the path's
