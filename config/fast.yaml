@@ -1,0 +1,16 @@
+# The fast profile: about twice the default's simulated seconds per CPU
+# second, for long runs and sweeps over many seeds. Overrides only these
+# keys (every other one keeps its built-in value):
+#   build/apps/trolleybot run --config config/fast.yaml ...
+# Measured in docs/PERFORMANCE.md ("The fast profile").
+sim:
+  lidar_rate: 5.0          # [Hz] every second scan of the default's 10 Hz
+  control_rate: 10.0       # [Hz]
+  lidar:
+    cols: 512              # the OS1's 512-column mode
+skills:
+  nmpc:
+    horizon: 10            # N: the same 2 s horizon ...
+    dt: 0.2                # [s] ... in 0.2 s steps
+  follower:
+    solve_every: 2         # one NMPC solve per step of its own model (0.2 s), its command held between
