@@ -30,6 +30,7 @@ Executive::Executive(MissionContext& context, bt::Tree& tree, const ExecutiveOpt
 }
 
 void Executive::prepareSafetyPoints(const Scan& raw) {
+  safety_holding_ = ctx_.holding();
   Scan scan = raw;
   const world_model::MapperOptions& mo = ctx_.mapper.options().mapper;
   world_model::maskSelf(&scan, ctx_.model, ctx_.holding(), mo.self_mask_margin, mo.body_mask_margin);
@@ -49,7 +50,7 @@ bool Executive::unsafe(const skills::ControlCommand& cmd) const {
   // Where the footprint would be after this period and a stop from the
   // commanded speed, along the current heading.
   const RobotBase& b = ctx_.model.base;
-  const double dt = 0.05;
+  const double dt = period_;
   const double v = cmd.speed;
   const double reach = std::abs(v) * dt + v * v / (2.0 * b.max_decel);
   // Along the arc of the commanded steering angle (a bicycle at constant
@@ -84,8 +85,11 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
   double next_tick = t0, next_progress = t0 + options_.progress_period;
   Vec2 last_position = robot.pose().position();
   bt::NodeStatus status = bt::NodeStatus::IDLE;
+  double last_now = t0;
   for (;;) {
     ctx_.now = robot.clock().now();
+    if (ctx_.now > last_now + 1e-9) period_ = ctx_.now - last_now;  // the safety check's look-ahead
+    last_now = ctx_.now;
     ctx_.state = {robot.pose(), robot.speed(), robot.steeringAngle()};
     // The stuck guard's anchor follows the robot every period (SelectNextTarget
     // only checks it): a robot that drove off to collect a trolley and came
@@ -109,6 +113,7 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
       prepareSafetyPoints(*scan);
       res.times.mapping.push_back(msSince(t));
       ++res.scans;
+      safety_scan_ = std::move(*scan);
     }
     std::vector<Pose2> seen;
     if (!ctx_.holding())  // a held trolley blocks the camera: its silence means nothing
@@ -142,6 +147,7 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
     skills::ControlCommand cmd;
     if (ctx_.navigator.status() == skills::Navigator::Status::kFollowing)
       ctx_.navigator.step(ctx_.mapper.map(), ctx_.state, ctx_.now, &cmd);
+    if (safety_scan_ && safety_holding_ != ctx_.holding()) prepareSafetyPoints(*safety_scan_);
     if (unsafe(cmd)) {
       char buf[160];
       std::snprintf(buf, sizeof buf, "safety stop at (%.2f, %.2f, %.2f), command %.2f m/s, in %s", ctx_.state.pose.x,

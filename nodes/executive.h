@@ -11,6 +11,7 @@
 /// statistics.
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,13 @@ class Executive {
   bt::Tree& tree_;
   ExecutiveOptions options_;
   std::vector<Vec2> safety_points_;
+  /// The scan they came from and whether the load was masked out of it: a
+  /// grasp or a release between scans changes the mask (right after a grasp
+  /// the trolley's own returns lay inside the footprint with the load and
+  /// stopped the robot; right after a release they were missing).
+  std::optional<Scan> safety_scan_;
+  bool safety_holding_ = false;
+  double period_ = 0.05;  ///< [s] the control period, from the simulated clock
   bool trace_ = false;
   long trace_count_ = 0;
   double last_stop_log_ = -1e9;  ///< band-height returns of the newest scan, map frame

@@ -92,9 +92,40 @@ TEST(Mission, ShortMissionCollectsItsTrolley) {
   EXPECT_EQ(r.outcome, "complete") << f.eventsText();
   EXPECT_EQ(f.sim.collectedCount(), 1);
   EXPECT_TRUE(f.sim.collisions().empty());
+  // The grasp changes the safety check's mask at once: the trolley's own
+  // returns in the scan before the grasp are no obstacle to the footprint
+  // with the load (they stopped the robot for a period after every grasp).
+  EXPECT_EQ(r.safety_stops, 0) << f.eventsText();
   EXPECT_GT(f.sim.coverage().fraction(), 0.9);
   ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u);
   EXPECT_EQ(f.ctx.trolleys.trolleys()[0].state, skills::KnownTrolley::State::kCollected);
+}
+
+// Right after a grasp the scan before it still holds the trolley's own
+// returns, now inside the footprint with the load: the safety check must
+// take the load's mask at once (it stopped the robot on the first reverse
+// move after every grasp it started with the wheel already straight).
+TEST(Mission, AGraspDoesNotStopTheRobotOnItsOwnTrolley) {
+  // The robot at the grasp pose of a trolley ahead, the dock straight behind.
+  const Pose2 trolley{8.0, 3.0, 0.0};
+  const RobotModel model;
+  const double back = model.gripper.offset + model.gripper.handle_to_centre;
+  hw::sim::World w = oneRoom({trolley}, 12.0, 6.0, Pose2{trolley.x - back, trolley.y, 0.0});
+  w.dock = {{3.5, 3.0, 0.0}, 0.8};
+  MissionFixture f(w);
+  const MissionResult r = f.run(R"(
+    <root BTCPP_format="4"><BehaviorTree ID="GraspAndReturn"><Sequence>
+      <SelectNextTarget kinds="trolley" target="{target}" target_kind="{target_kind}"/>
+      <ApproachTrolley target="{target}"/>
+      <Grasp target="{target}"/>
+      <ReturnToDock/>
+      <Release/>
+    </Sequence></BehaviorTree></root>)",
+                                60.0);
+  EXPECT_EQ(r.outcome, "complete") << f.eventsText();
+  EXPECT_EQ(f.sim.collectedCount(), 1);
+  EXPECT_EQ(r.safety_stops, 0) << f.eventsText();
+  EXPECT_TRUE(f.sim.collisions().empty());
 }
 
 // A building with an open outside door: the exploration area (the world's
