@@ -43,6 +43,17 @@ Target targetInput(const bt::TreeNode& node) { return node.requireInput<Target>(
 
 // ------------------------------------------------------------------ selection
 
+/// Puts a trolley off for defer_time while it has deferrals left
+/// (max_deferrals); false when none is left (the caller gives it up).
+bool putOff(MissionContext& c, KnownTrolley* k, const std::string& why) {
+  if (k->deferrals >= c.skills.mission.max_deferrals) return false;
+  ++k->deferrals;
+  k->retry_after = c.now + c.skills.mission.defer_time;
+  c.log("trolley " + std::to_string(k->id) + " put off for " + std::to_string(c.skills.mission.defer_time) +
+        " s: " + why);
+  return true;
+}
+
 class SelectNextTarget : public bt::SyncActionNode, WithContext {
  public:
   SelectNextTarget(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
@@ -101,8 +112,15 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
         c.mapper.judgeProposal(id, world_model::ProposalState::kRejected);
         c.log("proposal " + std::to_string(id) + ": no viewpoint the robot can reach, rejected");
       }
+    // A trolley dropped three times in a row is put off like a failed
+    // approach (the map may show a way to its handle later), then given up
+    // (office seed 2 gave one up 90 s after it was first seen, its room
+    // half mapped).
     for (int id : st.dropped_trolleys)
       if (++c.trolley_failures[id] >= 3) {
+        c.trolley_failures[id] = 0;
+        KnownTrolley* k = c.trolleys.find(id);
+        if (k && putOff(c, k, "no path to its pre-grasp pose")) continue;
         c.trolleys.setState(id, KnownTrolley::State::kFailed, c.now, "no path to its pre-grasp pose");
         c.log("trolley " + std::to_string(id) + ": no path to its pre-grasp pose, given up");
       }
@@ -642,13 +660,7 @@ class MarkTrolleyFailed : public bt::SyncActionNode, WithContext {
       // its pre-grasp pose, the path blocked on the way) puts the trolley
       // off: exploring on may show a way to its handle. After
       // max_deferrals, or when the grasp itself failed, it is given up.
-      if (k->deferrals < c.skills.mission.max_deferrals && k->reason.rfind("approach failed", 0) == 0) {
-        ++k->deferrals;
-        k->retry_after = c.now + c.skills.mission.defer_time;
-        c.log("trolley " + std::to_string(id) + " put off for " + std::to_string(c.skills.mission.defer_time) +
-              " s: " + k->reason);
-        return NodeStatus::SUCCESS;
-      }
+      if (k->reason.rfind("approach failed", 0) == 0 && putOff(c, k, k->reason)) return NodeStatus::SUCCESS;
       c.trolleys.setState(id, KnownTrolley::State::kFailed, c.now, k->reason.empty() ? "given up" : k->reason);
       c.log("gave up on trolley " + std::to_string(id) + ": " + k->reason);
     }

@@ -231,6 +231,33 @@ TEST(Mission, AStuckRobotGivesUpWithItsReasonBeforeTheTimeout) {
 // A failed approach (no path to the pre-grasp pose yet, the path blocked on
 // the way) puts the trolley off: the map grows, a way may show. After
 // max_deferrals it is given up, and a failed grasp is given up at once.
+// A trolley the selection cannot reach (its pre-grasp pose outside the
+// room) is put off after three drops, like a failed approach, and given up
+// only when its deferrals are used up.
+TEST(MissionNodes, ATrolleyTheSelectionCannotReachIsPutOffBeforeItIsGivenUp) {
+  MissionFixture f(oneRoom({}, 9.0, 6.0));
+  f.look(0.5);
+  // Its handle faces the left wall: the pre-grasp pose lies beyond it.
+  f.ctx.trolleys.observe({{1.0, 3.0, 0.0}}, f.ctx.now, {});
+  ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u);
+  const int id = f.ctx.trolleys.trolleys()[0].id;
+  const std::string xml = R"(<root BTCPP_format="4"><BehaviorTree ID="Main">
+      <SelectNextTarget kinds="trolley" target="{target}" target_kind="{target_kind}"/></BehaviorTree></root>)";
+  auto selectOnce = [&] {
+    f.execute(std::make_unique<bt::Tree>(f.factory.createTreeFromText(xml, "", nullptr, &f.sim.clock())), 1.0);
+    return f.ctx.trolleys.find(id)->state;
+  };
+  const int deferrals = f.skills.mission.max_deferrals;
+  ASSERT_GE(deferrals, 1);
+  int selections = 0;
+  while (selectOnce() == skills::KnownTrolley::State::kSeen && selections < 50) ++selections;
+  EXPECT_EQ(f.ctx.trolleys.find(id)->state, skills::KnownTrolley::State::kFailed) << f.eventsText();
+  EXPECT_EQ(f.ctx.trolleys.find(id)->deferrals, deferrals) << f.eventsText();
+  EXPECT_EQ(f.ctx.trolleys.find(id)->reason, "no path to its pre-grasp pose");
+  // Three drops per deferral and three more before it is given up.
+  EXPECT_EQ(selections + 1, 3 * (deferrals + 1)) << f.eventsText();
+}
+
 TEST(MissionNodes, AFailedApproachPutsTheTrolleyOffThenGivesItUp) {
   MissionFixture f(oneRoom({{6.5, 2.0, 0.0}}));
   f.ctx.trolleys.observe({{6.5, 2.0, 0.0}, {4.0, 4.5, 0.0}}, 0.0, {});
