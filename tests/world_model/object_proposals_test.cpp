@@ -170,7 +170,7 @@ TEST(ObjectProposalsBadInput, MismatchedOrEmptyInputGivesNothing) {
 
 TEST(ObjectProposals, FixedSeedRoutesProposeTrolleysOnly) {
   // One scan every 2 s along the oracle routes (office: the whole route;
-  // terminal: 60 scans). A trolley counts as seen when at least 150 of its
+  // terminal: 90 scans). A trolley counts as seen when at least 150 of its
   // points are in the scan and it is within 4 m.
   long seen = 0, found = 0, proposals = 0, correct = 0;
   for (const char* spec : {"gen:office?seed=1&trolleys=6", "gen:terminal?seed=1&trolleys=10"}) {
@@ -208,13 +208,15 @@ TEST(ObjectProposals, FixedSeedRoutesProposeTrolleysOnly) {
         found += hit;
       }
     };
-    hw::sim::runCoverageSweep(sim, 4000.0, 0.99, take, 2.0, [&](const hw::sim::Simulator&) { return scans < 60; });
+    hw::sim::runCoverageSweep(sim, 4000.0, 0.99, take, 2.0, [&](const hw::sim::Simulator&) { return scans < 90; });
   }
   std::printf("trolley views proposed: %ld of %ld; proposals that are trolleys: %ld of %ld\n", found, seen, correct,
               proposals);
-  // Measured: 14 of 16 views proposed (misses: a footprint just above
-  // 0.5 m² with stray points of a neighbour, a partial view), 21 of 21
-  // proposals trolleys.
+  // Measured: 11 of 15 views proposed, 14 of 14 proposals trolleys (the
+  // routes since the coverage takes the LiDAR's own rays, 2026-12-17; on
+  // the routes before, with 60 terminal scans: 14 of 16 and 21 of 21; the
+  // misses: a footprint just above 0.5 m² with stray points of a
+  // neighbour, a partial view).
   ASSERT_GT(seen, 10);
   EXPECT_GE(static_cast<double>(found) / seen, 0.65);
   ASSERT_GT(proposals, 10);
