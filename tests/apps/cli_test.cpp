@@ -525,6 +525,17 @@ TEST(Cli, BtCheckValidatesTreesAgainstTheMissionPalette) {
   EXPECT_FALSE(std::filesystem::exists(out + "/summary.json"));
 }
 
+TEST(Cli, RunRejectsABadAreaBeforeTheRobotMoves) {
+  TempDir dir;
+  for (const char* area : {"1,2,3", "0,0,-1,5", "a,b,c,d", "0,0,5,5,6"}) {
+    const CmdResult r =
+        run(std::string("run --area ") + area + " --max-sim-time 5 --quiet --out " + dir.path().string());
+    EXPECT_EQ(r.code, 2) << area << ": " << r.out;
+    EXPECT_NE(r.out.find("--area"), std::string::npos) << r.out;
+    EXPECT_FALSE(std::filesystem::exists(dir.path() / "summary.json")) << area;
+  }
+}
+
 TEST(Cli, RunWritesTheMissionReport) {
   TempDir dir;
   const std::string out = (dir.path() / "mission").string();
