@@ -89,7 +89,7 @@ int run(const CliArgs& a) {
       lo = {v[0], v[1]};
       hi = {v[2], v[3]};
     }
-    inputs.area = {lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}};
+    inputs.area = rectanglePolygon(lo, hi);
   }
   nodes::MissionContext ctx(sim, p.robot, p.world_model, p.skills, inputs);
   bt::BehaviorTreeFactory factory;

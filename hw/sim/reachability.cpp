@@ -207,8 +207,7 @@ std::vector<uint8_t> CarReachability::floorNear(double within) const {
 }
 
 std::vector<uint8_t> drivableFloor(const FloorGrid& grid, const World& world, const RobotBase& base, double within) {
-  const CarReachability reach(grid, {base.rear_overhang, base.front_overhang, base.width},
-                              base.wheelbase / std::tan(base.max_steer), {world.start});
+  const CarReachability reach(grid, bodyRectangle(base), turningRadius(base), {world.start});
   return reach.floorNear(within);
 }
 

@@ -9,6 +9,7 @@
 /// answers whether the body itself can get there. Used by the world builders
 /// to keep trolleys where the robot can fetch them.
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -24,6 +25,10 @@ struct BaseRectangle {
   double front = 0.95;  ///< [m] ahead of the rear axle
   double width = 0.6;   ///< [m]
 };
+
+/// The base's body rectangle and its turning radius at full lock.
+inline BaseRectangle bodyRectangle(const RobotBase& b) { return {b.rear_overhang, b.front_overhang, b.width}; }
+inline double turningRadius(const RobotBase& b) { return b.wheelbase / std::tan(b.max_steer); }
 
 struct CarReachOptions {
   double cell = 0.2;     ///< [m] the lattice's cell

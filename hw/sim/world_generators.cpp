@@ -414,7 +414,7 @@ class FetchReachability {
  public:
   FetchReachability(const FloorGrid& grid, const World& w, const BaseOptions& base)
       : base_(base),
-        bare_(grid, {base.rear_overhang, base.front_overhang, base.width}, turningRadius(base), {w.start}),
+        bare_(grid, bodyRectangle(base), turningRadius(base), {w.start}),
         held_(grid,
               {base.rear_overhang, base.front_overhang + TrolleyModel::kHandleBehind + TrolleyModel::kLength,
                std::max(base.width, TrolleyModel::kWidth)},
@@ -430,7 +430,6 @@ class FetchReachability {
   }
 
  private:
-  static double turningRadius(const BaseOptions& b) { return b.wheelbase / std::tan(b.max_steer); }
   static std::vector<Pose2> dockPoses(const World& w, const BaseOptions& base) {
     // The load's centre (the handle half a frame and the handle's offset
     // ahead of the bumper) on the dock.

@@ -125,10 +125,7 @@ class MissionFixture {
     nodes::MissionInputs in;
     in.dock = w.dock.pose;
     in.dock_radius = w.dock.radius;
-    if (bounded) {
-      const Vec2 lo = w.bounds_min, hi = w.bounds_max;
-      in.area = {lo, {hi.x(), lo.y()}, hi, {lo.x(), hi.y()}};
-    }
+    if (bounded) in.area = rectanglePolygon(w.bounds_min, w.bounds_max);
     return in;
   }
 };

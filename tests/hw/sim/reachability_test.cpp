@@ -30,8 +30,7 @@ World doorWorld(double door, bool strip) {
 
 CarReachability bareReach(const World& w, const FloorGrid& g) {
   const RobotBase base;
-  return CarReachability(g, {base.rear_overhang, base.front_overhang, base.width},
-                         base.wheelbase / std::tan(base.max_steer), {w.start});
+  return CarReachability(g, bodyRectangle(base), turningRadius(base), {w.start});
 }
 
 TEST(CarReachability, DrivesThroughADoorWiderThanTheBody) {
