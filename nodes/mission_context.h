@@ -67,7 +67,14 @@ class MissionContext {
   std::vector<std::pair<Vec2, int>> failures;  ///< places where navigation failed, and how often
   std::map<int, int> proposal_failures;  ///< per proposal: navigations to it that failed, selections that dropped it
   std::map<int, int> trolley_failures;   ///< per trolley: selections that found no path to it
-  std::vector<Polygon2> safety_ignore;   ///< returns inside these do not stop the robot (the trolley approached)
+  /// Proposals put off because no viewpoint was reachable yet: deferrals used, and the time before which they are
+  /// skipped.
+  struct PutOff {
+    int deferrals = 0;
+    double retry_after = -1.0;
+  };
+  std::map<int, PutOff> proposals_put_off;
+  std::vector<Polygon2> safety_ignore;  ///< returns inside these do not stop the robot (the trolley approached)
   std::vector<MissionEvent> events;
   std::vector<double> selection_ms;  ///< wall clock, statistics only
   std::string active_node;           ///< the running leaf (for the terminal)

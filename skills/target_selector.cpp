@@ -90,6 +90,8 @@ Target TargetSelector::select(const SelectionInput& in, const Navigator& geometr
   for (const world_model::TrackedProposal& p : map.proposals) {
     if (!in.proposals) break;
     if (p.state != world_model::ProposalState::kNew && p.state != world_model::ProposalState::kInspected) continue;
+    if (std::find(in.proposals_put_off.begin(), in.proposals_put_off.end(), p.id) != in.proposals_put_off.end())
+      continue;
     if (blacklisted(p.centroid)) {
       ++stats_.dropped_blacklisted;
       continue;

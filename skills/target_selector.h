@@ -34,9 +34,10 @@ struct SelectionInput {
   double now = 0.0;  ///< [s] trolleys put off until later are skipped before their time
   const world_model::HybridMap* map = nullptr;
   const std::vector<KnownTrolley>* trolleys = nullptr;
-  std::vector<int> trolleys_in_view;  ///< ids the camera sees now
-  std::vector<Vec2> blacklist;        ///< targets that failed
-  const Polygon2* area = nullptr;     ///< frontiers outside it are skipped (MissionInputs::area); null or empty: none
+  std::vector<int> trolleys_in_view;   ///< ids the camera sees now
+  std::vector<Vec2> blacklist;         ///< targets that failed
+  std::vector<int> proposals_put_off;  ///< proposal ids skipped for now (the mission's deferrals)
+  const Polygon2* area = nullptr;      ///< frontiers outside it are skipped (MissionInputs::area); null or empty: none
   bool frontiers = true, proposals = true, trolleys_wanted = true;  ///< the kinds to consider
 };
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -256,6 +257,55 @@ TEST(MissionNodes, ATrolleyTheSelectionCannotReachIsPutOffBeforeItIsGivenUp) {
   EXPECT_EQ(f.ctx.trolleys.find(id)->reason, "no path to its pre-grasp pose");
   // Three drops per deferral and three more before it is given up.
   EXPECT_EQ(selections + 1, 3 * (deferrals + 1)) << f.eventsText();
+}
+
+// A proposal no viewpoint of which the robot can reach (here a trolley
+// behind a knee-high wall across the room: the LiDAR sees it over the wall,
+// the robot cannot drive round) is put off after three selections, skipped
+// while it is put off, and rejected only when its deferrals are used up
+// (held-out office seed 7 rejected a trolley's proposal at once, while its
+// side of the room was still unmapped).
+TEST(MissionNodes, AProposalWithoutAReachableViewpointIsPutOffBeforeItIsRejected) {
+  hw::sim::World w = oneRoom({{9.2, 3.0, 0.0}}, 12.0, 6.0, Pose2{5.5, 3.0, M_PI});
+  w.solids.push_back(hw::sim::Prism::box({7.5, 3.0}, {0.3, 6.0}, 0.0, 0.0, 0.4, hw::sim::PointClass::kObstacle));
+  skills::SkillsOptions options;
+  options.mission.defer_time = 5.0;
+  MissionFixture f(std::move(w), options);
+  f.look(0.5);
+  int id = -1;
+  for (const auto& p : f.ctx.mapper.map().proposals)
+    if (p.state == world_model::ProposalState::kNew && (p.centroid - Vec2(9.2, 3.0)).norm() < 0.8) id = p.id;
+  ASSERT_GE(id, 0) << "the LiDAR proposes the trolley behind the wall (" << f.ctx.mapper.map().proposals.size()
+                   << " proposals)";
+  auto state = [&] {
+    for (const auto& p : f.ctx.mapper.map().proposals)
+      if (p.id == id) return p.state;
+    return world_model::ProposalState::kRejected;
+  };
+  const std::string xml = R"(<root BTCPP_format="4"><BehaviorTree ID="Main">
+      <SelectNextTarget kinds="frontier,proposal" target="{target}" target_kind="{target_kind}"/></BehaviorTree></root>)";
+  auto selectOnce = [&] {
+    f.execute(std::make_unique<bt::Tree>(f.factory.createTreeFromText(xml, "", nullptr, &f.sim.clock())), 1.0);
+    const skills::SelectionStats& st = f.ctx.selector.lastStats();
+    return std::count(st.dropped_proposals.begin(), st.dropped_proposals.end(), id) > 0;
+  };
+  const int deferrals = f.skills.mission.max_deferrals;
+  ASSERT_GE(deferrals, 1);
+  for (int k = 0; k < deferrals; ++k) {
+    for (int drop = 0; drop < 3; ++drop) {
+      ASSERT_TRUE(selectOnce()) << "selection " << drop << " of deferral " << k << "\n" << f.eventsText();
+      ASSERT_NE(f.ctx.selector.lastStats().targets, 0) << "a frontier keeps the selection going";
+    }
+    EXPECT_EQ(state(), world_model::ProposalState::kNew) << f.eventsText();
+    EXPECT_EQ(f.ctx.proposals_put_off[id].deferrals, k + 1);
+    EXPECT_GT(f.ctx.proposals_put_off[id].retry_after, f.ctx.now);
+    // Put off: not a candidate until its time.
+    EXPECT_FALSE(selectOnce()) << f.eventsText();
+    f.look(f.skills.mission.defer_time);
+  }
+  for (int drop = 0; drop < 3; ++drop) ASSERT_TRUE(selectOnce()) << f.eventsText();
+  EXPECT_EQ(state(), world_model::ProposalState::kRejected) << f.eventsText();
+  EXPECT_NE(f.eventsText().find("no viewpoint the robot can reach, rejected"), std::string::npos) << f.eventsText();
 }
 
 TEST(MissionNodes, AFailedApproachPutsTheTrolleyOffThenGivesItUp) {
