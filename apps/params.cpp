@@ -24,21 +24,10 @@ void writeDefaultParams(std::ostream& os) {
   hw::sim::simOptionTable().write(defaults.sim, os, 2);
 }
 
-Params loadParams(const std::string& path, const std::vector<std::string>& overrides) {
-  YamlNode root;
-  if (path.empty()) {
-    std::ostringstream text;
-    writeDefaultParams(text);
-    root = YamlNode::loadString(text.str(), "<built-in parameters>");
-  } else {
-    root = YamlNode::loadFile(path);
-  }
+namespace {
+
+Params parseParams(const YamlNode& root) {
   if (!root.isMap()) root.fail("a parameter file must be a mapping");
-  for (const auto& o : overrides) {
-    const size_t eq = o.find('=');
-    if (eq == std::string::npos || eq == 0) throw InputError("--set " + o, "expected section.key=value");
-    root.setPath(o.substr(0, eq), o.substr(eq + 1), "--set " + o);
-  }
   root.allowOnly({"robot", "world_model", "skills", "sim"});
   Params p;
   if (auto n = root.find("robot")) p.robot = loadRobotModel(*n);
@@ -47,6 +36,45 @@ Params loadParams(const std::string& path, const std::vector<std::string>& overr
   if (auto n = root.find("sim")) p.sim = hw::sim::loadSimOptions(*n);
   p.sim.robot = p.robot;
   return p;
+}
+
+YamlNode builtInParams() {
+  std::ostringstream text;
+  writeDefaultParams(text);
+  return YamlNode::loadString(text.str(), "<built-in parameters>");
+}
+
+/// Every leaf of `file` written over `base` (same key paths).
+void overlay(const YamlNode& file, const std::string& prefix, YamlNode* base) {
+  for (const std::string& key : file.keys()) {
+    const YamlNode leaf = file[key];
+    const std::string path = prefix.empty() ? key : prefix + "." + key;
+    if (leaf.isMap())
+      overlay(leaf, path, base);
+    else
+      base->setPath(path, leaf.dump(), leaf.where());
+  }
+}
+
+}  // namespace
+
+Params loadParams(const std::string& path, const std::vector<std::string>& overrides) {
+  YamlNode root = builtInParams();
+  if (!path.empty()) {
+    // A file may give only some keys (config/fast.yaml): it is checked on
+    // its own first (its errors name its lines), then written over the
+    // built-in parameters, so that --set reaches every key, not only the
+    // file's.
+    const YamlNode file = YamlNode::loadFile(path);
+    parseParams(file);
+    overlay(file, "", &root);
+  }
+  for (const auto& o : overrides) {
+    const size_t eq = o.find('=');
+    if (eq == std::string::npos || eq == 0) throw InputError("--set " + o, "expected section.key=value");
+    root.setPath(o.substr(0, eq), o.substr(eq + 1), "--set " + o);
+  }
+  return parseParams(root);
 }
 
 }  // namespace trolleybot::apps

@@ -129,6 +129,8 @@ YamlNode YamlNode::operator[](const std::string& key) const {
   return *child;
 }
 
+std::string YamlNode::dump() const { return YAML::Dump(impl_->node); }
+
 std::vector<std::string> YamlNode::keys() const {
   std::vector<std::string> out;
   if (!impl_->node.IsMap()) return out;

@@ -67,6 +67,8 @@ class YamlNode {
   /// Replaces the value at a dotted key path ("segmentation.theta_thresh") with
   /// `value` parsed as YAML. The key must already exist: overrides never add keys.
   void setPath(const std::string& dotted_key, const std::string& value, const std::string& source);
+  /// The node as YAML text (a value setPath() takes back).
+  std::string dump() const;
 
  private:
   struct Impl;

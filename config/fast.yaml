@@ -3,6 +3,10 @@
 # keys (every other one keeps its built-in value):
 #   build/apps/trolleybot run --config config/fast.yaml ...
 # Measured in docs/PERFORMANCE.md ("The fast profile").
+world_model:
+  mapper:
+    latency_periods: 1     # a scan is mapped one control period (0.1 s) after it arrives ...
+    prepare_thread: true   # ... its segmentation done on a second core meanwhile (the same map either way)
 sim:
   lidar_rate: 5.0          # [Hz] every second scan of the default's 10 Hz
   control_rate: 10.0       # [Hz]

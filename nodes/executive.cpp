@@ -3,8 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
+#include <deque>
+#include <future>
+#include <mutex>
+#include <thread>
 
 #include "common/errors.h"
 #include "world_model/cloud_segmenter.h"
@@ -19,6 +24,67 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
+/// Scans taken in and not yet mapped, oldest first, and the worker thread
+/// that prepares them (HybridMapper::prepare) when prepare_thread is on.
+/// A scan is mapped latency_periods control periods after it arrived,
+/// waiting for its preparation if the thread has not finished it: when it
+/// is mapped never depends on how long anything took.
+struct Executive::Pipeline {
+  struct Pending {
+    long due = 0;  ///< the control period it is mapped in
+    std::future<world_model::PreparedScan> prepared;
+  };
+  explicit Pipeline(const world_model::HybridMapper& m, bool threaded) : mapper(m) {
+    if (threaded) worker = std::thread([this] { loop(); });
+  }
+  ~Pipeline() {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stop = true;
+    }
+    wake.notify_all();
+    if (worker.joinable()) worker.join();
+  }
+  std::future<world_model::PreparedScan> submit(Scan scan, bool holding) {
+    std::packaged_task<world_model::PreparedScan()> task(
+        [this, scan = std::move(scan), holding] { return mapper.prepare(scan, holding); });
+    std::future<world_model::PreparedScan> f = task.get_future();
+    if (!worker.joinable()) {
+      task();  // on this thread, now
+      return f;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      jobs.push_back(std::move(task));
+    }
+    wake.notify_one();
+    return f;
+  }
+  void loop() {
+    for (;;) {
+      std::packaged_task<world_model::PreparedScan()> job;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        wake.wait(lock, [this] { return stop || !jobs.empty(); });
+        if (stop && jobs.empty()) return;
+        job = std::move(jobs.front());
+        jobs.pop_front();
+      }
+      job();
+    }
+  }
+
+  const world_model::HybridMapper& mapper;  // prepare() is const and reads nothing integrate() changes
+  std::deque<Pending> pending;
+  std::deque<std::packaged_task<world_model::PreparedScan()>> jobs;
+  std::mutex mutex;
+  std::condition_variable wake;
+  bool stop = false;
+  std::thread worker;
+};
+
+Executive::~Executive() = default;
+
 Executive::Executive(MissionContext& context, bt::Tree& tree, const ExecutiveOptions& options)
     : ctx_(context), tree_(tree), options_(options) {
   trace_ = std::getenv("TROLLEYBOT_TRACE") != nullptr;  // debugging output only
@@ -27,6 +93,45 @@ Executive::Executive(MissionContext& context, bt::Tree& tree, const ExecutiveOpt
   tree_.subscribe([this](double, const bt::TreeNode& node, bt::NodeStatus, bt::NodeStatus next) {
     if (next == bt::NodeStatus::RUNNING && node.type() == bt::NodeType::ACTION) ctx_.active_node = node.name();
   });
+  const world_model::MapperOptions& mo = ctx_.mapper.options().mapper;
+  if (mo.latency_periods > 0) pipeline_ = std::make_unique<Pipeline>(ctx_.mapper, mo.prepare_thread);
+}
+
+int Executive::mapScans(hw::Robot& robot, MissionTimes* times) {
+  int mapped = 0;
+  if (!pipeline_) {
+    while (std::optional<Scan> scan = robot.pollScan()) {
+      const auto t = std::chrono::steady_clock::now();
+      ctx_.mapper.update(*scan, ctx_.holding());
+      prepareSafetyPoints(*scan);
+      times->mapping.push_back(msSince(t));
+      ++mapped;
+      safety_scan_ = std::move(*scan);
+    }
+    return mapped;
+  }
+  // Due scans first (they arrived latency_periods ago), in order.
+  while (!pipeline_->pending.empty() && pipeline_->pending.front().due <= period_index_) {
+    world_model::PreparedScan p = pipeline_->pending.front().prepared.get();
+    pipeline_->pending.pop_front();
+    // A scan taken before a grasp or a release saw the load where it was
+    // then: it would put the trolley in the gripper back into the map (or
+    // leave a released one out), so it is not mapped.
+    if (p.holding != ctx_.holding()) continue;
+    const auto t = std::chrono::steady_clock::now();
+    const double before = p.times.mask_ms + p.times.segmentation_ms + p.times.objects_ms;
+    ctx_.mapper.integrate(std::move(p));
+    times->mapping.push_back(before + msSince(t));
+    ++mapped;
+  }
+  // New scans: the safety check reads them at once; the map later.
+  const long due = period_index_ + ctx_.mapper.options().mapper.latency_periods;
+  while (std::optional<Scan> scan = robot.pollScan()) {
+    prepareSafetyPoints(*scan);
+    pipeline_->pending.push_back({due, pipeline_->submit(*scan, ctx_.holding())});
+    safety_scan_ = std::move(*scan);
+  }
+  return mapped;
 }
 
 void Executive::prepareSafetyPoints(const Scan& raw) {
@@ -107,14 +212,7 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
       break;
     }
     // Sensing.
-    while (std::optional<Scan> scan = robot.pollScan()) {
-      const auto t = std::chrono::steady_clock::now();
-      ctx_.mapper.update(*scan, ctx_.holding());
-      prepareSafetyPoints(*scan);
-      res.times.mapping.push_back(msSince(t));
-      ++res.scans;
-      safety_scan_ = std::move(*scan);
-    }
+    res.scans += mapScans(robot, &res.times);
     std::vector<Pose2> seen;
     if (!ctx_.holding())  // a held trolley blocks the camera: its silence means nothing
       for (const hw::TrolleyDetection& d : robot.detections()) seen.push_back(d.pose);
@@ -131,7 +229,9 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
       if (const skills::KnownTrolley* k = ctx_.trolleys.find(id); k && ctx_.now >= k->retry_after)
         ctx_.trolleys_in_view.push_back(id);
     // Deciding.
-    if (ctx_.now + 1e-9 >= next_tick) {
+    // (With a mapping latency the first scan is mapped a period late: the
+    // tree waits for it, the nodes plan on the map.)
+    if (ctx_.now + 1e-9 >= next_tick && (!pipeline_ || ctx_.mapper.map().scans > 0)) {
       next_tick += 1.0 / options_.tick_rate;
       const auto t = std::chrono::steady_clock::now();
       status = tree_.tickOnce();
@@ -167,6 +267,7 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
     robot.command({cmd.speed, cmd.steer});
     const auto ts = std::chrono::steady_clock::now();
     robot.step();
+    ++period_index_;
     res.times.robot_step.push_back(msSince(ts));
     if (after_period) after_period(ctx_);
     if (options_.progress_period > 0.0 && ctx_.now >= next_progress) {

@@ -11,6 +11,7 @@
 /// statistics.
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -41,6 +42,7 @@ struct MissionResult {
 class Executive {
  public:
   Executive(MissionContext& context, bt::Tree& tree, const ExecutiveOptions& options);
+  ~Executive();
   /// Runs the mission to its end. `after_period` is called after every
   /// control period (the caller's ground-truth bookkeeping); `progress`
   /// returns extra text for the progress lines (e.g. the coverage).
@@ -48,6 +50,10 @@ class Executive {
                     const std::function<std::string()>& progress = {});
 
  private:
+  struct Pipeline;
+  /// Maps the scans due this period (world_model.mapper.latency_periods
+  /// after they arrived) and takes in the new ones; returns the scans mapped.
+  int mapScans(hw::Robot& robot, MissionTimes* times);
   bool unsafe(const skills::ControlCommand& cmd) const;
   void prepareSafetyPoints(const Scan& scan);
 
@@ -62,6 +68,8 @@ class Executive {
   std::optional<Scan> safety_scan_;
   bool safety_holding_ = false;
   double period_ = 0.05;  ///< [s] the control period, from the simulated clock
+  std::unique_ptr<Pipeline> pipeline_;
+  long period_index_ = 0;  ///< control periods so far (the mapping latency counts them)
   bool trace_ = false;
   long trace_count_ = 0;
   double last_stop_log_ = -1e9;  ///< band-height returns of the newest scan, map frame

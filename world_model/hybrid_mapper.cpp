@@ -156,26 +156,46 @@ HybridMapper::~HybridMapper() = default;
 HybridMapper::HybridMapper(HybridMapper&&) noexcept = default;
 HybridMapper& HybridMapper::operator=(HybridMapper&&) noexcept = default;
 
-const HybridMap& HybridMapper::update(const Scan& input, bool holding) {
-  times_ = {};
+const HybridMap& HybridMapper::update(const Scan& input, bool holding) { return integrate(prepare(input, holding)); }
+
+PreparedScan HybridMapper::prepare(const Scan& input, bool holding) const {
+  PreparedScan p;
+  p.holding = holding;
   const auto t0 = std::chrono::steady_clock::now();
   if (input.points.empty() || input.points.size() != input.range.size() || !input.sensor_pose.isFinite() ||
-      !std::isfinite(input.sensor_height)) {
+      !std::isfinite(input.sensor_height))
+    return p;
+  p.valid = true;
+  p.scan = input;
+  p.times.masked_points =
+      maskSelf(&p.scan, robot_, holding, options_.mapper.self_mask_margin, options_.mapper.body_mask_margin);
+  p.times.mask_ms = msSince(t0);
+
+  auto t = std::chrono::steady_clock::now();
+  p.segmented = impl_->segmenter.segment(p.scan);
+  p.times.segmentation_ms = msSince(t);
+  p.times.env_points = static_cast<int>(p.segmented.env.size());
+
+  t = std::chrono::steady_clock::now();
+  p.objects = impl_->extractor.extract(p.scan, p.segmented);
+  p.times.polygons = static_cast<int>(p.objects.proposals.size() + p.objects.obstacles.size());
+  p.times.objects_ms = msSince(t);
+  return p;
+}
+
+const HybridMap& HybridMapper::integrate(PreparedScan p) {
+  times_ = p.times;
+  if (!p.valid) {
     ++warnings_;
     return map_;
   }
-  Scan scan = input;
-  times_.masked_points =
-      maskSelf(&scan, robot_, holding, options_.mapper.self_mask_margin, options_.mapper.body_mask_margin);
-  times_.mask_ms = msSince(t0);
-
-  auto t = std::chrono::steady_clock::now();
-  const SegmentedScan seg = impl_->segmenter.segment(scan);
-  times_.segmentation_ms = msSince(t);
-  times_.env_points = static_cast<int>(seg.env.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  const Scan& scan = p.scan;
+  const SegmentedScan& seg = p.segmented;
+  const bool holding = p.holding;
   warnings_ += static_cast<int>(seg.warnings.size());
 
-  t = std::chrono::steady_clock::now();
+  auto t = std::chrono::steady_clock::now();
   if (!impl_->layers.insert(scan, seg)) ++warnings_;
   // The robot stands where it is: its own cells are free.
   const Pose2 base = scan.sensor_pose.compose({-robot_.lidar.x, 0.0, 0.0});
@@ -184,8 +204,7 @@ const HybridMap& HybridMapper::update(const Scan& input, bool holding) {
   times_.occupancy_ms = msSince(t);
 
   t = std::chrono::steady_clock::now();
-  ObjectExtraction objects = impl_->extractor.extract(scan, seg);
-  times_.polygons = static_cast<int>(objects.proposals.size() + objects.obstacles.size());
+  ObjectExtraction& objects = p.objects;
   // Proposals in the camera's view are the camera's to judge (paper
   // Sec. III-C) — unless a held trolley blocks its view.
   ObjectExtraction tracked;
@@ -205,7 +224,7 @@ const HybridMap& HybridMapper::update(const Scan& input, bool holding) {
   const std::vector<int> ids = impl_->tracker.update(tracked, scan.stamp);
   map_.obstacles.clear();
   for (const ObjectCandidate& c : objects.obstacles) map_.obstacles.push_back(c.shape.footprint);
-  times_.objects_ms = msSince(t);
+  times_.objects_ms += msSince(t);
 
   ++map_.scans;
   ++map_.version;
@@ -218,7 +237,7 @@ const HybridMap& HybridMapper::update(const Scan& input, bool holding) {
   t = std::chrono::steady_clock::now();
   updateObstacleLayer(scan, base, tracked, ids, outlines);  // reads the walls layer just refreshed
   times_.obstacles_ms = msSince(t);
-  times_.total_ms = msSince(t0);
+  times_.total_ms = p.times.mask_ms + p.times.segmentation_ms + p.times.objects_ms + msSince(t0);
   return map_;
 }
 

@@ -95,6 +95,19 @@ struct MapperStageTimes {
   bool layout_ran = false;
 };
 
+/// A scan's update up to what reads the map (HybridMapper::prepare):
+/// masked, segmented, its objects extracted. A pure function of the scan
+/// and the load state, so it may be computed on another thread while the
+/// map is read (the executive's pipelined mapping).
+struct PreparedScan {
+  Scan scan;             ///< masked
+  bool holding = false;  ///< the load state the scan was taken with
+  bool valid = false;    ///< false: empty or with a non-finite pose (only counted as a warning)
+  SegmentedScan segmented;
+  ObjectExtraction objects;
+  MapperStageTimes times;  ///< mask, segmentation, objects
+};
+
 class HybridMapper {
  public:
   /// Throws InputError for invalid options.
@@ -108,6 +121,12 @@ class HybridMapper {
   /// proposal is left to it). A scan whose pose is not finite or that is
   /// empty changes nothing but the warning count. Never throws for bad data.
   const HybridMap& update(const Scan& scan, bool holding = false);
+  /// update() in two parts: `prepare` reads nothing the mapper changes (it
+  /// may run on another thread while the map is read or while an earlier
+  /// scan is integrated); `integrate` changes the map. update(s, h) is
+  /// integrate(prepare(s, h)) to the bit.
+  PreparedScan prepare(const Scan& scan, bool holding = false) const;
+  const HybridMap& integrate(PreparedScan prepared);
   /// Recomputes the room layout and frontiers now (also done every
   /// layout_every-th scan).
   void updateLayout();

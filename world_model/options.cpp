@@ -150,7 +150,11 @@ const OptionTable<MapperOptions>& mapperOptionTable() {
           .number("complete_area_change", &O::complete_area_change, 0.0, 1.0, "",
                   "a room with no frontier whose area changed less than this share is frozen")
           .integer("layout_coarsening", &O::layout_coarsening, 1, 8,
-                   "the layout segments a grid this many times coarser than the walls layer (1: the layer itself)");
+                   "the layout segments a grid this many times coarser than the walls layer (1: the layer itself)")
+          .integer("latency_periods", &O::latency_periods, 0, 10,
+                   "the executive integrates a scan this many control periods after it arrives (0: at once)")
+          .flag("prepare_thread", &O::prepare_thread,
+                "with latency_periods >= 1: segment the next scan on a second core meanwhile (the same map)");
   return t;
 }
 

@@ -144,6 +144,14 @@ struct MapperOptions {
   /// The layout segments a grid this many times coarser than the walls
   /// layer (segmentRoomsCoarse): 1 segments the layer itself.
   int layout_coarsening = 1;
+  /// The executive integrates a scan this many control periods after it
+  /// arrives (0: in the same period). With 1 or more, the part of the
+  /// update that reads no map (HybridMapper::prepare: masking, segmentation,
+  /// objects) can run on a second core meanwhile (`prepare_thread`); the
+  /// map is the same either way, as it lags by whole periods, never by
+  /// however long a thread took.
+  int latency_periods = 0;
+  bool prepare_thread = false;  ///< prepare on a worker thread (only with latency_periods >= 1)
   bool isValid(std::string* why) const;
 };
 

@@ -89,6 +89,32 @@ TEST(Params, UnknownKeyNamesFileLineAndKey) {
   }
 }
 
+// A file that gives only some keys (config/fast.yaml) keeps the built-in
+// value of every other, and --set reaches every key, not only the file's;
+// a bad value in the file still names the file's line.
+TEST(Params, APartialFileKeepsTheRestAndSetReachesEveryKey) {
+  const std::string path = writeTemp("trolleybot_params_partial.yaml", "sim:\n  lidar_rate: 5.0\n");
+  const Params p = loadParams(path, {"world_model.mapper.latency_periods=1", "sim.lidar.cols=512"});
+  const Params structs;
+  EXPECT_DOUBLE_EQ(p.sim.lidar_rate, 5.0);
+  EXPECT_EQ(p.world_model.mapper.latency_periods, 1);
+  EXPECT_EQ(p.sim.lidar.cols, 512);
+  EXPECT_DOUBLE_EQ(p.robot.base.max_steer, structs.robot.base.max_steer);
+  EXPECT_THROW(loadParams(path, {"world_model.mapper.latency_period=1"}), InputError);
+  const std::string bad =
+      writeTemp("trolleybot_params_partial_bad.yaml", "sim:\n  lidar_rate: 5.0\n  control_rate: -2\n");
+  try {
+    loadParams(bad, {"world_model.mapper.latency_periods=1"});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(bad + ":3"), std::string::npos) << e.what();
+  }
+  // The shipped fast profile loads, pipelined.
+  const Params fast = loadParams(std::string(TROLLEYBOT_SOURCE_DIR) + "/config/fast.yaml");
+  EXPECT_EQ(fast.world_model.mapper.latency_periods, 1);
+  EXPECT_TRUE(fast.world_model.mapper.prepare_thread);
+}
+
 TEST(Params, OutOfRangeAndWrongTypeValues) {
   const std::string neg = writeTemp("trolleybot_params_neg.yaml", "robot:\n  base:\n    max_speed: -1\n");
   EXPECT_THROW(loadParams(neg), InputError);

@@ -208,6 +208,39 @@ TEST(Mission, TheSameMissionTwiceIsTheSameMission) {
   EXPECT_EQ(pa.yaw, pb.yaw);
 }
 
+// The fast profile's pipelined mapping: a scan is mapped one control period
+// after it arrives, its segmentation done meanwhile — on the executive's
+// thread or on a second core. The mission is the same either way, to the
+// last bit (the map lags by whole periods, never by how long a thread took),
+// and it still collects its trolley.
+TEST(Mission, ThePipelinedMapperMapsTheSameOnASecondCore) {
+  auto once = [](bool threaded, std::string* events, Pose2* end) {
+    world_model::WorldModelOptions wm;
+    wm.mapper.latency_periods = 1;
+    wm.mapper.prepare_thread = threaded;
+    MissionFixture f(oneRoom({{6.5, 4.0, 0.3}}), skills::SkillsOptions{}, 7, true, wm);
+    const MissionResult r = f.runFile(kTrees + "/find_and_fetch.xml", 400.0);
+    *events = f.eventsText();
+    *end = f.sim.pose();
+    EXPECT_EQ(f.sim.collectedCount(), 1) << *events;
+    return r;
+  };
+  std::string ea, eb;
+  Pose2 pa, pb;
+  const MissionResult a = once(false, &ea, &pa), b = once(true, &eb, &pb);
+  EXPECT_EQ(a.outcome, "complete") << ea;
+  EXPECT_EQ(a.outcome, b.outcome);
+  EXPECT_EQ(a.sim_time, b.sim_time);
+  EXPECT_EQ(a.distance, b.distance);
+  EXPECT_EQ(a.scans, b.scans);
+  EXPECT_GT(a.scans, 0);
+  EXPECT_EQ(a.safety_stops, b.safety_stops);
+  EXPECT_EQ(ea, eb);
+  EXPECT_EQ(pa.x, pb.x);
+  EXPECT_EQ(pa.y, pb.y);
+  EXPECT_EQ(pa.yaw, pb.yaw);
+}
+
 // A robot that never gets anywhere (here: a tree that selects targets and
 // never drives to them) ends the mission as given up once it has not moved
 // for skills.mission.stuck_time, with the reason, instead of retrying until

@@ -50,9 +50,11 @@ class MissionFixture {
       : MissionFixture(std::move(world), skills::SkillsOptions{}, seed) {}
   /// With the skills' options changed (e.g. a shorter stuck_time).
   /// `bounded`: the world's bounds are the exploration area (as in `trolleybot run`).
+  /// `world_model_options`: the mapper's (e.g. its latency).
   MissionFixture(hw::sim::World world, const skills::SkillsOptions& skill_options, uint64_t seed = 1,
-                 bool bounded = true)
-      : skills(skill_options),
+                 bool bounded = true, const world_model::WorldModelOptions& world_model_options = {})
+      : world_model(world_model_options),
+        skills(skill_options),
         sim(std::move(world), simOptions(robot), seed),
         ctx(sim, robot, world_model, skills, inputsOf(sim.world(), bounded)) {
     nodes::registerMissionNodes(factory, &ctx);
