@@ -172,7 +172,16 @@ bool Executive::unsafe(const skills::ControlCommand& cmd) const {
   const Polygon2 fp =
       transformPolygon(ahead, rectanglePolygon({-g.rear_overhang, -g.width / 2}, {g.front_overhang, g.width / 2}));
   const double margin = ctx_.skills.mission.safety_margin;
+  // Points farther from the footprint's centre than its corners plus the
+  // margin cannot be within the margin (the exact test below is the cost).
+  Vec2 centre(0, 0);
+  for (const Vec2& corner : fp) centre += corner;
+  centre /= static_cast<double>(fp.size());
+  double reach2 = 0.0;
+  for (const Vec2& corner : fp) reach2 = std::max(reach2, (corner - centre).squaredNorm());
+  const double far = std::sqrt(reach2) + margin + 1e-6;
   for (const Vec2& p : safety_points_) {
+    if ((p - centre).squaredNorm() > far * far) continue;
     bool ignored = false;
     for (const Polygon2& area : ctx_.safety_ignore) ignored = ignored || pointInPolygon(area, p);
     if (ignored) continue;

@@ -524,8 +524,15 @@ void HybridMapper::computeFrontiers() {
   // object search (near_only) free cells seen only from far.
   const std::vector<uint8_t>& near = impl_->layers.nearSeen();
   const bool near_only = options_.frontiers.near_only && near.size() == g.cells.size();
+  // So are obstacles (occupied in the band, not walls) seen only from far: a
+  // trolley in a corner seen from 4.5 m was too thin for a proposal and
+  // became an obstacle that no frontier led to (held-out office seed 7).
+  const bool walls_known = map_.walls.cells.size() == g.cells.size();
   auto unexplored = [&](size_t i) {
-    return g.cells[i] == Cell::kUnknown || (near_only && g.cells[i] == Cell::kFree && !near[i]);
+    if (g.cells[i] == Cell::kUnknown) return true;
+    if (!near_only || near[i]) return false;
+    return g.cells[i] == Cell::kFree ||
+           (g.cells[i] == Cell::kOccupied && walls_known && map_.walls.cells[i] != Cell::kOccupied);
   };
   // Only the box of the known cells matters: outside it everything is
   // unknown and joined to the outside, as the padding is (the opening, the

@@ -151,6 +151,58 @@ TEST(HybridMapper, FrontiersOnAHalfSeenRoomAndNoneOnceItIsSeen) {
   EXPECT_GT(along_walls, 2 * 12.0 + 2 * 8.0);  // every wall covered (both faces count)
 }
 
+// The object search (frontiers.near_only): an obstacle the LiDAR saw only
+// from beyond near_range is still to be explored, like free space seen only
+// from there — a trolley in a corner seen from 4.5 m was too thin for a
+// proposal, became an obstacle and was never looked at again (held-out
+// office seed 7). Here a knee-high cabinet closes the end of a 2 m wide
+// room, its face 4.15 m from the LiDAR: the free floor before it is all
+// but a strip seen near, its inside too small for a pocket of its own.
+TEST(HybridMapper, AnObstacleSeenOnlyFromFarIsStillToBeExplored) {
+  const RobotModel robot;
+  const Pose2 start{1.0, 1.0, 0.0};
+  const double sensor_x = start.x + robot.lidar.x;
+  const double face = sensor_x + 4.15, end = face + 0.7;
+  hw::sim::World w;
+  w.default_ceiling = 3.0;
+  for (const auto& [a, b] : {std::pair<Vec2, Vec2>{{-0.1, 0}, {end + 0.1, 0}},
+                             {{end, -0.1}, {end, 2.1}},
+                             {{end + 0.1, 2}, {-0.1, 2}},
+                             {{0, 2.1}, {0, -0.1}}})
+    w.solids.push_back(hw::sim::Prism::wall(a, b, 0.2));
+  w.solids.push_back(hw::sim::Prism::box({face + 0.3, 1.0}, {0.6, 1.8}, 0.0, 0.0, 1.0, hw::sim::PointClass::kObstacle));
+  w.start = start;
+  w.dock = {{0.8, 1.5, 0.0}, 0.3};
+  w.fitBounds(0.5);
+  auto frontierAtTheCabinet = [&](const HybridMapper& m) {
+    for (const Frontier& f : m.map().frontiers)
+      if ((f.target - Vec2(face, 1.0)).norm() < 1.2) return true;
+    return false;
+  };
+  for (const bool near_only : {true, false}) {
+    SCOPED_TRACE(near_only ? "object search" : "exploration only");
+    WorldModelOptions o;
+    o.frontiers.near_only = near_only;
+    hw::sim::Simulator sim(w, simOptions(), 1);
+    HybridMapper m(o, robot);
+    for (int i = 0; i < 4; ++i) {
+      sim.step();
+      while (auto scan = sim.pollScan()) m.update(*scan);
+    }
+    m.updateLayout();
+    ASSERT_EQ(m.map().band.at({face + 0.02, 1.0}), Cell::kOccupied) << "the cabinet's face is mapped";
+    EXPECT_EQ(frontierAtTheCabinet(m), near_only) << m.map().frontiers.size() << " frontiers";
+    // Seen from 2 m, nothing is left to explore there.
+    sim.stepTo({start.x + 2.0, start.y, 0.0});
+    for (int i = 0; i < 4; ++i) {
+      sim.step();
+      while (auto scan = sim.pollScan()) m.update(*scan);
+    }
+    m.updateLayout();
+    EXPECT_FALSE(frontierAtTheCabinet(m));
+  }
+}
+
 TEST(HybridMapper, SaveAndLoadGiveTheSameMapAndContinueIdentically) {
   testsupport::TempDir dir;
   hw::sim::World w = testing::walledRoom([](hw::sim::World& room) {
