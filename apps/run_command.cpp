@@ -203,18 +203,21 @@ int run(const CliArgs& a) {
     }
     js << "],\n";
     js << "  \"scans\": " << r.scans << ",\n  \"ticks\": " << r.ticks << ",\n";
-    js << "  \"mapping_ms\": {\"median\": " << eval::median(r.times.mapping) << ", \"max\": " << maxOf(r.times.mapping)
-       << "},\n";
-    js << "  \"selection_ms\": {\"median\": " << eval::median(selection) << ", \"max\": " << maxOf(selection)
-       << ", \"count\": " << selection.size() << "},\n";
-    js << "  \"planning_ms\": {\"median\": " << eval::median(planning) << ", \"max\": " << maxOf(planning)
-       << ", \"count\": " << planning.size() << "},\n";
-    js << "  \"control_ms\": {\"median\": " << eval::median(r.times.control) << ", \"max\": " << maxOf(r.times.control)
-       << "},\n";
-    js << "  \"tick_ms\": {\"median\": " << eval::median(r.times.tick) << ", \"max\": " << maxOf(r.times.tick)
-       << "},\n";
-    js << "  \"simulation_ms\": {\"median\": " << eval::median(r.times.robot_step)
-       << ", \"max\": " << maxOf(r.times.robot_step) << "},\n";
+    // Wall-clock statistics (never decided with): median, max, how many and
+    // their total in seconds (where the time goes; a tick's total holds the
+    // selection and planning it ran).
+    auto timing = [&](const char* key, const std::vector<double>& v) {
+      double total = 0.0;
+      for (double x : v) total += x;
+      js << "  \"" << key << "\": {\"median\": " << eval::median(v) << ", \"max\": " << maxOf(v)
+         << ", \"count\": " << v.size() << ", \"total_s\": " << total / 1000.0 << "},\n";
+    };
+    timing("mapping_ms", r.times.mapping);
+    timing("selection_ms", selection);
+    timing("planning_ms", planning);
+    timing("control_ms", r.times.control);
+    timing("tick_ms", r.times.tick);
+    timing("simulation_ms", r.times.robot_step);
     js << "  \"trolleys\": [\n";
     for (size_t i = 0; i < fates.size(); ++i) {
       const TrolleyFate& f = fates[i];

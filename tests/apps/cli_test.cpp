@@ -548,9 +548,10 @@ TEST(Cli, RunWritesTheMissionReport) {
     EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
   std::ifstream js(out + "/summary.json");
   const std::string summary((std::istreambuf_iterator<char>(js)), std::istreambuf_iterator<char>());
-  for (const char* key : {"\"outcome\": \"timeout\"", "\"sim_time_s\"", "\"wall_time_s\"", "\"distance_m\"",
-                          "\"coverage\"", "\"trolleys_total\": 2", "\"trolleys_collected\"", "\"collisions\"",
-                          "\"trolleys\": [", "\"mapping_ms\"", "\"selection_ms\"", "\"planning_ms\""})
+  for (const char* key :
+       {"\"outcome\": \"timeout\"", "\"sim_time_s\"", "\"wall_time_s\"", "\"distance_m\"", "\"coverage\"",
+        "\"trolleys_total\": 2", "\"trolleys_collected\"", "\"collisions\"", "\"trolleys\": [",
+        "\"mapping_ms\": {\"median\": ", "\"selection_ms\"", "\"planning_ms\"", "\"total_s\": "})
     EXPECT_NE(summary.find(key), std::string::npos) << key;
 }
 
