@@ -113,7 +113,8 @@ const OptionTable<FrontierOptions>& frontierOptionTable() {
           .number("min_pocket_area", &O::min_pocket_area, 0.0, 1000.0, "m²",
                   "an enclosed unknown pocket smaller than this gives no frontier")
           .flag("near_only", &O::near_only,
-                "free space seen only from beyond occupancy.near_range is still to be explored (object search)");
+                "free space and obstacles seen only from beyond occupancy.near_range are still to be explored (object "
+                "search)");
   return t;
 }
 

@@ -110,8 +110,10 @@ struct FrontierOptions {
   double min_pocket_area = 1.0;
   /// Object search: free space seen only from farther than
   /// occupancy.near_range counts as unexplored (a trolley there would not
-  /// have been proposed), so frontiers also lie between near-seen and
-  /// far-seen free space. False: the paper's frontiers (known vs unknown).
+  /// have been proposed), and so do obstacles (band, not walls) with no
+  /// return from within that range (a trolley seen from afar fails Eq. 4 and
+  /// is an obstacle), so frontiers also lie between near-seen and far-seen
+  /// space. False: the paper's frontiers (known vs unknown).
   bool near_only = true;
   bool isValid(std::string* why) const;
 };
