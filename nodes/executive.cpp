@@ -118,10 +118,8 @@ int Executive::mapScans(hw::Robot& robot, MissionTimes* times) {
     // then: it would put the trolley in the gripper back into the map (or
     // leave a released one out), so it is not mapped.
     if (p.holding != ctx_.holding()) continue;
-    const auto t = std::chrono::steady_clock::now();
-    const double before = p.times.mask_ms + p.times.segmentation_ms + p.times.objects_ms;
     ctx_.mapper.integrate(std::move(p));
-    times->mapping.push_back(before + msSince(t));
+    times->mapping.push_back(ctx_.mapper.lastTimes().total_ms);  // prepare (on whichever thread) + integrate
     ++mapped;
   }
   // New scans: the safety check reads them at once; the map later.

@@ -117,10 +117,10 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
     c.selection_ms.push_back(st.ms);
     // Targets the robot cannot get to: a proposal dropped three times in a
     // row is put off (its surroundings may be mapped later: held-out office
-    // seed 7 rejected a trolley's proposal at 173 s, its side of the room
-    // unmapped, and never saw the trolley), then rejected when its deferrals
-    // are used up; when nothing at all is reachable, every frontier left is
-    // given up too (the building is explored as far as the robot can go).
+    // seed 7 dropped proposal 2 at 173 s, its side of the room unmapped, and
+    // inspected it at 265 s), then rejected when its deferrals are used up;
+    // when nothing at all is reachable, every frontier left is given up too
+    // (the building is explored as far as the robot can go).
     for (int id : st.dropped_proposals)
       if (++c.proposal_failures[id] >= 3) {
         c.proposal_failures[id] = 0;

@@ -296,8 +296,7 @@ TEST(MissionNodes, ATrolleyTheSelectionCannotReachIsPutOffBeforeItIsGivenUp) {
 // behind a knee-high wall across the room: the LiDAR sees it over the wall,
 // the robot cannot drive round) is put off after three selections, skipped
 // while it is put off, and rejected only when its deferrals are used up
-// (held-out office seed 7 rejected a trolley's proposal at once, while its
-// side of the room was still unmapped).
+// (a proposal's side of the room may simply not be mapped yet).
 TEST(MissionNodes, AProposalWithoutAReachableViewpointIsPutOffBeforeItIsRejected) {
   hw::sim::World w = oneRoom({{9.2, 3.0, 0.0}}, 12.0, 6.0, Pose2{5.5, 3.0, M_PI});
   w.solids.push_back(hw::sim::Prism::box({7.5, 3.0}, {0.3, 6.0}, 0.0, 0.0, 0.4, hw::sim::PointClass::kObstacle));
