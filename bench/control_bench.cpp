@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <vector>
 
 #include "skills/control/nmpc.h"
@@ -21,6 +22,8 @@ void BM_NmpcCircle(benchmark::State& st) {
   const VehicleGeometry v;
   NmpcOptions o;
   o.horizon = static_cast<int>(st.range(0));
+  o.warm_start_duals = std::getenv("WARM_DUALS") != nullptr;
+  if (const char* mu = std::getenv("WARM_MU")) o.warm_mu_init = std::atof(mu);
   Nmpc nmpc(v, o);
   const double R = 3.0, w = 1.0 / R;
   VehicleState s{{0.0, -0.3, 0.0}, 1.0, 0.0};

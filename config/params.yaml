@@ -158,6 +158,8 @@ skills:
     w_steer_rate: 1.0          # per rad² and step
     terminal_factor: 5.0
     max_iterations: 50         # Ipopt's (no clock)
+    warm_start_duals: true     # start from the last solve's multipliers too (fewer barrier iterations)
+    warm_mu_init: 1e-07        # the barrier parameter a warm start of the multipliers begins at
   follower:                    # the NMPC's reference from a path
     max_lateral_accel: 0.5     # [m/s²] curve speed
     stop_decel: 0.8            # [m/s²] the profile's braking

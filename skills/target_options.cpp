@@ -99,7 +99,11 @@ const OptionTable<NmpcOptions>& nmpcOptionTable() {
                             .number("w_accel_rate", &O::w_accel_rate, 0.0, 1e6, "", "per (m/s²)² and step")
                             .number("w_steer_rate", &O::w_steer_rate, 0.0, 1e6, "", "per rad² and step")
                             .number("terminal_factor", &O::terminal_factor, 0.0, 1e6, "", "")
-                            .integer("max_iterations", &O::max_iterations, 1, 10000, "Ipopt's (no clock)");
+                            .integer("max_iterations", &O::max_iterations, 1, 10000, "Ipopt's (no clock)")
+                            .flag("warm_start_duals", &O::warm_start_duals,
+                                  "start from the last solve's multipliers too (fewer barrier iterations)")
+                            .number("warm_mu_init", &O::warm_mu_init, 1e-12, 1.0, "",
+                                    "the barrier parameter a warm start of the multipliers begins at");
   return t;
 }
 

@@ -33,6 +33,7 @@ bool NmpcOptions::isValid(std::string* why) const {
   for (double w : {w_position, w_heading, w_speed, w_accel, w_steer, w_accel_rate, w_steer_rate, terminal_factor})
     if (!(w >= 0.0)) return fail("weights must be >= 0");
   if (max_iterations < 1) return fail("max_iterations must be >= 1");
+  if (!(warm_mu_init > 0.0 && warm_mu_init <= 1.0)) return fail("warm_mu_init must be in (0, 1]");
   return true;
 }
 
@@ -73,6 +74,9 @@ class TrackingProblem : public Ipopt::TNLP {
       }
     }
     z_.assign(n_, 0.0);
+    zl_.assign(n_, 0.0);
+    zu_.assign(n_, 0.0);
+    lambda_.assign(m_, 0.0);
   }
 
   // Problem data of this cycle.
@@ -81,6 +85,8 @@ class TrackingProblem : public Ipopt::TNLP {
   double prev_accel = 0.0;
   // Results.
   std::vector<double> z_;  ///< the last solution (also the next start, shifted)
+  /// Its multipliers: of the lower and upper bounds, of the constraints.
+  std::vector<double> zl_, zu_, lambda_;
   double cost = 0.0;
   bool have_solution = false;
 
@@ -127,9 +133,14 @@ class TrackingProblem : public Ipopt::TNLP {
     return true;
   }
 
-  bool get_starting_point(Index n, bool init_x, Number* x, bool, Number*, Number*, Index, bool, Number*) override {
-    if (!init_x) return true;
-    std::copy(z_.begin(), z_.begin() + n, x);
+  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_l, Number* z_u, Index m,
+                          bool init_lambda, Number* lambda) override {
+    if (init_x) std::copy(z_.begin(), z_.begin() + n, x);
+    if (init_z) {
+      std::copy(zl_.begin(), zl_.begin() + n, z_l);
+      std::copy(zu_.begin(), zu_.begin() + n, z_u);
+    }
+    if (init_lambda) std::copy(lambda_.begin(), lambda_.begin() + m, lambda);
     return true;
   }
 
@@ -270,10 +281,13 @@ class TrackingProblem : public Ipopt::TNLP {
     return true;
   }
 
-  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* z, const Number*, const Number*, Index,
-                         const Number*, const Number*, Number obj, const Ipopt::IpoptData*,
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* z, const Number* z_l, const Number* z_u, Index m,
+                         const Number*, const Number* lambda, Number obj, const Ipopt::IpoptData*,
                          Ipopt::IpoptCalculatedQuantities*) override {
     std::copy(z, z + n, z_.begin());
+    std::copy(z_l, z_l + n, zl_.begin());
+    std::copy(z_u, z_u + n, zu_.begin());
+    std::copy(lambda, lambda + m, lambda_.begin());
     cost = obj;
   }
 
@@ -292,6 +306,7 @@ struct Nmpc::Impl {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
   bool warm = false;
   bool solved_once = false;
+  bool duals_set = false;  ///< whether Ipopt is set to start from the multipliers
 };
 
 Nmpc::Nmpc(const VehicleGeometry& vehicle, const NmpcOptions& options)
@@ -313,6 +328,11 @@ Nmpc::Nmpc(const VehicleGeometry& vehicle, const NmpcOptions& options)
   opts->SetNumericValue("bound_push", 1e-6);
   opts->SetNumericValue("bound_frac", 1e-6);
   opts->SetIntegerValue("mumps_mem_percent", 5);
+  opts->SetNumericValue("warm_start_bound_push", 1e-6);
+  opts->SetNumericValue("warm_start_bound_frac", 1e-6);
+  opts->SetNumericValue("warm_start_slack_bound_push", 1e-6);
+  opts->SetNumericValue("warm_start_slack_bound_frac", 1e-6);
+  opts->SetNumericValue("warm_start_mult_bound_push", 1e-6);
   if (impl_->app->Initialize() != Ipopt::Solve_Succeeded) throw InputError("NMPC", "Ipopt could not be initialised");
 }
 
@@ -354,12 +374,27 @@ NmpcResult Nmpc::solve(const VehicleState& state, const std::vector<ReferencePoi
   std::vector<double>& z = pb.z_;
   if (impl_->warm) {
     pb.prev_accel = z[pb.U(0, 0)];
-    std::vector<double> shifted = z;
-    for (int k = 0; k < N; ++k)
-      for (int i = 0; i < 4; ++i) shifted[pb.X(k, i)] = z[pb.X(k + 1, i)];
-    for (int k = 0; k + 1 < N; ++k)
-      for (int j = 0; j < 2; ++j) shifted[pb.U(k, j)] = z[pb.U(k + 1, j)];
-    z = shifted;
+    // Every variable and its bound multipliers take the next step's value
+    // (the last step keeps its own).
+    auto shiftVariables = [&](std::vector<double>* v) {
+      std::vector<double> shifted = *v;
+      for (int k = 0; k < N; ++k)
+        for (int i = 0; i < 4; ++i) shifted[pb.X(k, i)] = (*v)[pb.X(k + 1, i)];
+      for (int k = 0; k + 1 < N; ++k)
+        for (int j = 0; j < 2; ++j) shifted[pb.U(k, j)] = (*v)[pb.U(k + 1, j)];
+      *v = std::move(shifted);
+    };
+    shiftVariables(&z);
+    if (options_.warm_start_duals) {
+      shiftVariables(&pb.zl_);
+      shiftVariables(&pb.zu_);
+      // Constraint rows: 4 dynamics rows per step, then one steering-rate row per step.
+      std::vector<double>& l = pb.lambda_;
+      for (int k = 0; k + 1 < N; ++k) {
+        for (int i = 0; i < 4; ++i) l[4 * k + i] = l[4 * (k + 1) + i];
+        l[4 * N + k] = l[4 * N + k + 1];
+      }
+    }
     // Re-anchor on the measured state, with the heading unwrapped like the reference.
     const double yaw_shift = state.pose.yaw - z[pb.X(0, 2)];
     const double unwrap = yaw_shift - wrapAngle(yaw_shift);
@@ -381,6 +416,16 @@ NmpcResult Nmpc::solve(const VehicleState& state, const std::vector<ReferencePoi
     }
   }
   const std::vector<double> start = z;
+  // A warm start of the multipliers too lets the barrier start near its end
+  // (the shifted solution is close to the new one); a cold start begins at
+  // mu_init 1e-2.
+  const bool warm_duals = impl_->warm && options_.warm_start_duals;
+  if (warm_duals != impl_->duals_set) {
+    auto opts = impl_->app->Options();
+    opts->SetStringValue("warm_start_init_point", warm_duals ? "yes" : "no");
+    opts->SetNumericValue("mu_init", warm_duals ? options_.warm_mu_init : 1e-2);
+    impl_->duals_set = warm_duals;
+  }
   // The problem's structure never changes: after the first solve, Ipopt
   // re-optimises it (keeping its symbolic factorisation and set-up).
   const Ipopt::ApplicationReturnStatus status =

@@ -33,6 +33,14 @@ struct NmpcOptions {
   double w_accel_rate = 0.5, w_steer_rate = 1.0;  ///< input-rate costs (per unit²/step)
   double terminal_factor = 5.0;                   ///< weight of the last state's tracking terms
   int max_iterations = 50;                        ///< Ipopt's iteration limit
+  /// Start each solve from the last one's multipliers as well (shifted like
+  /// the variables), with the barrier parameter at warm_mu_init: the shifted
+  /// solution is already near the new one, and a barrier that starts at 1e-2
+  /// spends most of its iterations driving μ down (4.6 -> 2.2 iterations a
+  /// solve in bench/control_bench). A cold start (the first solve, after a
+  /// reset or a failure) starts from the variables alone at μ = 1e-2.
+  bool warm_start_duals = true;
+  double warm_mu_init = 1e-7;
   bool isValid(std::string* why) const;
 };
 

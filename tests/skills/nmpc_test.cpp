@@ -117,6 +117,49 @@ TEST(Nmpc, AnInfeasibleStartBrakesWithAStatus) {
   EXPECT_TRUE(nmpc.solve(ok, ref).ok());
 }
 
+// Starting from the last solve's multipliers as well as its variables (the
+// default) must reach the same solutions as starting from the variables
+// alone, in fewer iterations: on the circle from off the line, through a
+// jump of the reference (a re-plan) and with the speed limit active.
+TEST(Nmpc, AWarmStartOfTheMultipliersReachesTheSameSolutionsInFewerIterations) {
+  const VehicleGeometry v;
+  NmpcOptions warm, primal;
+  ASSERT_TRUE(warm.warm_start_duals);
+  primal.warm_start_duals = false;
+  Nmpc a(v, warm), b(v, primal);
+  const double R = 3.0, w = 1.0 / R;
+  auto circle = [&](double t) { return ReferencePoint{{R * std::sin(w * t), R - R * std::cos(w * t), w * t}, 1.0}; };
+  // After 60 steps the reference jumps 0.5 m outwards and asks for more than
+  // the speed limit allows.
+  auto reference = [&](double t, bool jumped) {
+    ReferencePoint p = circle(t);
+    if (!jumped) return p;
+    p.pose.x *= (R + 0.5) / R;
+    p.speed = warm.max_speed + 0.5;
+    return p;
+  };
+  VehicleState s{{0.0, -0.3, 0.0}, 1.0, 0.0};
+  int iterations_warm = 0, iterations_primal = 0;
+  double worst_speed = 0.0, worst_steer = 0.0;
+  for (int i = 0; i < 120; ++i) {
+    std::vector<ReferencePoint> ref;
+    for (int k = 1; k <= warm.horizon; ++k) ref.push_back(reference((i + k) * warm.dt, i >= 60));
+    const NmpcResult ra = a.solve(s, ref), rb = b.solve(s, ref);
+    ASSERT_EQ(ra.status, NmpcResult::Status::kSolved) << "step " << i << ": " << ra.reason;
+    ASSERT_EQ(rb.status, NmpcResult::Status::kSolved) << "step " << i << ": " << rb.reason;
+    expectWithinBounds(ra, warm, v, s.steer);
+    worst_speed = std::max(worst_speed, std::abs(ra.command.speed - rb.command.speed));
+    worst_steer = std::max(worst_steer, std::abs(ra.command.steer - rb.command.steer));
+    EXPECT_NEAR(ra.cost, rb.cost, 1e-4 * std::max(1.0, rb.cost)) << "step " << i;
+    iterations_warm += ra.iterations;
+    iterations_primal += rb.iterations;
+    s = step(s, rb.command.speed, rb.command.steer, warm.dt, v.wheelbase);  // both see the same states
+  }
+  EXPECT_LT(worst_speed, 1e-3);
+  EXPECT_LT(worst_steer, 1e-3);
+  EXPECT_LT(iterations_warm, 0.75 * iterations_primal) << iterations_warm << " against " << iterations_primal;
+}
+
 TEST(Nmpc, SameInputSameCommand) {
   const VehicleGeometry v;
   Nmpc a(v), b(v);
