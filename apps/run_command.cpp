@@ -255,6 +255,7 @@ int run(const CliArgs& a) {
          << k.pose.yaw << ' ' << k.first_seen << ' ' << k.collected_at << ' ' << k.proposal << " \"" << k.reason
          << "\"\n";
     for (const Vec2& b : ctx.blacklist) st << "blacklist " << b.x() << ' ' << b.y() << '\n';
+    for (const Vec2& b : ctx.proposal_blacklist) st << "proposal_blacklist " << b.x() << ' ' << b.y() << '\n';
   }
   std::printf("outcome: %s\n", r.outcome.c_str());
   std::printf("trolleys collected: %d/%zu\n", collected, world.trolleys.size());

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "common/errors.h"
+#include "nodes/safety_check.h"
 #include "world_model/cloud_segmenter.h"
 
 namespace trolleybot::nodes {
@@ -149,43 +150,13 @@ void Executive::prepareSafetyPoints(const Scan& raw) {
 }
 
 bool Executive::unsafe(const skills::ControlCommand& cmd) const {
-  if (std::abs(cmd.speed) < 1e-3 || safety_points_.empty()) return false;
-  // Where the footprint would be after this period and a stop from the
-  // commanded speed, along the current heading.
-  const RobotBase& b = ctx_.model.base;
-  const double dt = period_;
-  const double v = cmd.speed;
-  const double reach = std::abs(v) * dt + v * v / (2.0 * b.max_decel);
-  // Along the arc of the commanded steering angle (a bicycle at constant
-  // curvature), in steps of 5 cm.
-  Pose2 ahead = ctx_.state.pose;
-  const double sign = v > 0 ? 1.0 : -1.0;
-  const double kappa = std::tan(std::clamp(cmd.steer, -b.max_steer, b.max_steer)) / b.wheelbase;
-  for (double s = 0.0; s < reach; s += 0.05) {
-    const double ds = sign * std::min(0.05, reach - s);
-    ahead = {ahead.x + ds * std::cos(ahead.yaw + 0.5 * ds * kappa),
-             ahead.y + ds * std::sin(ahead.yaw + 0.5 * ds * kappa), ahead.yaw + ds * kappa};
-  }
-  const skills::VehicleGeometry g = skills::vehicleGeometryOf(ctx_.model, ctx_.holding());
-  const Polygon2 fp =
-      transformPolygon(ahead, rectanglePolygon({-g.rear_overhang, -g.width / 2}, {g.front_overhang, g.width / 2}));
-  const double margin = ctx_.skills.mission.safety_margin;
-  // Points farther from the footprint's centre than its corners plus the
-  // margin cannot be within the margin (the exact test below is the cost).
-  Vec2 centre(0, 0);
-  for (const Vec2& corner : fp) centre += corner;
-  centre /= static_cast<double>(fp.size());
-  double reach2 = 0.0;
-  for (const Vec2& corner : fp) reach2 = std::max(reach2, (corner - centre).squaredNorm());
-  const double far = std::sqrt(reach2) + margin + 1e-6;
-  for (const Vec2& p : safety_points_) {
-    if ((p - centre).squaredNorm() > far * far) continue;
-    bool ignored = false;
-    for (const Polygon2& area : ctx_.safety_ignore) ignored = ignored || pointInPolygon(area, p);
-    if (ignored) continue;
-    if (pointInPolygon(fp, p) || distanceToPolygonBoundary(fp, p) < margin) return true;
-  }
-  return false;
+  SafetyCheckInput in;
+  in.pose = ctx_.state.pose;
+  in.period = period_;
+  in.margin = ctx_.skills.mission.safety_margin;
+  in.points = &safety_points_;
+  in.ignore = &ctx_.safety_ignore;
+  return commandUnsafe(ctx_.model.base, skills::vehicleGeometryOf(ctx_.model, ctx_.holding()), in, cmd);
 }
 
 MissionResult Executive::run(const std::function<void(const MissionContext&)>& after_period,

@@ -6,7 +6,8 @@
 /// it), ticks the tree at its own rate, steps the navigator (the NMPC) and
 /// sends its command through a safety check — a command that would bring
 /// the footprint within `safety_margin` of a return in the newest raw scan
-/// is replaced by a stop and counted — then steps the robot. Nothing it
+/// (nearer than it already is: nodes/safety_check.h) is replaced by a stop
+/// and counted — then steps the robot. Nothing it
 /// decides with reads a wall clock; the wall-clock times it records are
 /// statistics.
 

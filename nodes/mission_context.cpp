@@ -31,7 +31,7 @@ int MissionContext::pendingProposals() const {
   for (const world_model::TrackedProposal& p : mapper.map().proposals) {
     if (p.state != world_model::ProposalState::kNew && p.state != world_model::ProposalState::kInspected) continue;
     bool black = false;
-    for (const Vec2& b : blacklist) black = black || (b - p.centroid).norm() < skills.mission.blacklist_radius;
+    for (const Vec2& b : proposal_blacklist) black = black || (b - p.centroid).norm() < skills.mission.blacklist_radius;
     n += !black;
   }
   return n;

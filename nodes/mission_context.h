@@ -58,8 +58,9 @@ class MissionContext {
   std::vector<int> trolleys_in_view;  ///< confirmed trolleys the camera sees now (state kSeen)
 
   // Kept by the nodes.
-  int held_trolley = -1;  ///< the trolley in the gripper
-  std::vector<Vec2> blacklist;
+  int held_trolley = -1;                 ///< the trolley in the gripper
+  std::vector<Vec2> blacklist;           ///< frontier targets given up (SelectionInput::blacklist)
+  std::vector<Vec2> proposal_blacklist;  ///< proposals navigation failed to twice
   /// Where the robot last moved 0.3 m from, and when (the stuck guard).
   Vec2 moved_from{0, 0};
   double moved_at = 0.0;

@@ -89,6 +89,7 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
     in.trolleys = &c.trolleys.trolleys();
     in.trolleys_in_view = c.trolleys_in_view;
     in.blacklist = c.blacklist;
+    in.proposal_blacklist = c.proposal_blacklist;
     in.area = &c.inputs.area;
     for (const auto& [id, off] : c.proposals_put_off)
       if (off.retry_after > c.now) in.proposals_put_off.push_back(id);
@@ -326,7 +327,7 @@ class NavigateTo : public Driving {
     // finds it a new goal pose); a robot that cannot leave where it stands
     // is no fault of the target.
     if (!c.navigator.lastPlanTrapped() && c.recordFailure(target_.point) >= 2) {
-      c.blacklist.push_back(target_.point);
+      (target_.kind == TargetKind::kProposal ? c.proposal_blacklist : c.blacklist).push_back(target_.point);
       c.log("navigation to " + describe(target_) + " failed again, not selected again: " + why);
     } else {
       c.log("navigation to " + describe(target_) + " failed: " + why);

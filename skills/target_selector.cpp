@@ -75,11 +75,12 @@ Target TargetSelector::select(const SelectionInput& in, const Navigator& geometr
       return t;
     }
   }
-  auto blacklisted = [&](const Vec2& p) {
-    for (const Vec2& b : in.blacklist)
+  auto near = [&](const std::vector<Vec2>& list, const Vec2& p) {
+    for (const Vec2& b : list)
       if ((b - p).norm() < options_.mission.blacklist_radius) return true;
     return false;
   };
+  auto blacklisted = [&](const Vec2& p) { return near(in.blacklist, p); };
   struct Candidate {
     Target target;
     std::string key;
@@ -92,7 +93,7 @@ Target TargetSelector::select(const SelectionInput& in, const Navigator& geometr
     if (p.state != world_model::ProposalState::kNew && p.state != world_model::ProposalState::kInspected) continue;
     if (std::find(in.proposals_put_off.begin(), in.proposals_put_off.end(), p.id) != in.proposals_put_off.end())
       continue;
-    if (blacklisted(p.centroid)) {
+    if (near(in.proposal_blacklist, p.centroid)) {
       ++stats_.dropped_blacklisted;
       continue;
     }

@@ -34,8 +34,13 @@ struct SelectionInput {
   double now = 0.0;  ///< [s] trolleys put off until later are skipped before their time
   const world_model::HybridMap* map = nullptr;
   const std::vector<KnownTrolley>* trolleys = nullptr;
-  std::vector<int> trolleys_in_view;   ///< ids the camera sees now
-  std::vector<Vec2> blacklist;         ///< targets that failed
+  std::vector<int> trolleys_in_view;  ///< ids the camera sees now
+  std::vector<Vec2> blacklist;        ///< frontier targets given up (reached and still open, unreachable)
+  /// Proposals the robot failed to drive to twice. Apart from the frontiers'
+  /// list: a frontier given up beside a trolley (its shadow, reached and
+  /// still open) hid the trolley's proposal for the rest of the mission
+  /// (office seed 5, fast profile, stop 21: never inspected, 3/4).
+  std::vector<Vec2> proposal_blacklist;
   std::vector<int> proposals_put_off;  ///< proposal ids skipped for now (the mission's deferrals)
   const Polygon2* area = nullptr;      ///< frontiers outside it are skipped (MissionInputs::area); null or empty: none
   bool frontiers = true, proposals = true, trolleys_wanted = true;  ///< the kinds to consider

@@ -68,6 +68,26 @@ TEST(TargetSelector, ProposalsComeBeforeFrontiers) {
   EXPECT_TRUE(lineOfSight(f.ctx.mapper.map().band, camera, camera + 0.7 * (t.point - camera)));
 }
 
+// A frontier given up beside a trolley (its shadow, reached and still open)
+// does not hide the trolley's proposal; a proposal the robot failed to reach
+// twice (the proposals' own list) is skipped.
+TEST(TargetSelector, AFrontierGivenUpBesideAProposalDoesNotHideIt) {
+  MissionFixture f(oneRoom({{0.9 + 0.1, 1.2, M_PI / 2}}, 12.0, 6.0));
+  f.look(0.5);
+  const world_model::TrackedProposal* pending = nullptr;
+  for (const auto& p : f.ctx.mapper.map().proposals)
+    if (p.state == world_model::ProposalState::kNew) pending = &p;
+  ASSERT_NE(pending, nullptr);
+  f.ctx.blacklist.push_back(pending->centroid + Vec2(0.3, 0.0));
+  Target t = f.select();
+  EXPECT_EQ(t.kind, TargetKind::kProposal);
+  EXPECT_EQ(t.id, pending->id);
+  f.ctx.proposal_blacklist.push_back(pending->centroid + Vec2(0.3, 0.0));
+  t = f.select();
+  EXPECT_TRUE(t.kind != TargetKind::kProposal || t.id != pending->id);
+  EXPECT_GE(f.ctx.selector.lastStats().dropped_blacklisted, 1);
+}
+
 TEST(TargetSelector, ATrolleyInViewIsTheGoalAtOnce) {
   MissionFixture f(oneRoom({{5.5, 3.0, 0.0}}, 12.0, 6.0));
   f.look(0.5);

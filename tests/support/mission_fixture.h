@@ -80,6 +80,7 @@ class MissionFixture {
     in.trolleys = &ctx.trolleys.trolleys();
     in.trolleys_in_view = ctx.trolleys_in_view;
     in.blacklist = ctx.blacklist;
+    in.proposal_blacklist = ctx.proposal_blacklist;
     in.area = &ctx.inputs.area;
     return ctx.selector.select(in, ctx.navigator);
   }

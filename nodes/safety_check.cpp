@@ -1,0 +1,58 @@
+#include "nodes/safety_check.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace trolleybot::nodes {
+
+double footprintDistance(const Polygon2& footprint, const std::vector<Vec2>& points,
+                         const std::vector<Polygon2>* ignore, double reach) {
+  // Points farther from the footprint's centre than its corners plus the
+  // reach cannot be within the reach (the exact test below is the cost).
+  Vec2 centre(0, 0);
+  for (const Vec2& corner : footprint) centre += corner;
+  centre /= static_cast<double>(std::max<size_t>(1, footprint.size()));
+  double radius2 = 0.0;
+  for (const Vec2& corner : footprint) radius2 = std::max(radius2, (corner - centre).squaredNorm());
+  const double far = std::sqrt(radius2) + reach + 1e-6;
+  double best = std::numeric_limits<double>::infinity();
+  for (const Vec2& p : points) {
+    if ((p - centre).squaredNorm() > far * far) continue;
+    const bool inside = pointInPolygon(footprint, p);
+    const double d = inside ? -distanceToPolygonBoundary(footprint, p) : distanceToPolygonBoundary(footprint, p);
+    if (d >= reach || d >= best) continue;
+    bool ignored = false;
+    if (ignore)
+      for (const Polygon2& area : *ignore) ignored = ignored || pointInPolygon(area, p);
+    if (!ignored) best = d;
+  }
+  return best;
+}
+
+bool commandUnsafe(const RobotBase& base, const skills::VehicleGeometry& g, const SafetyCheckInput& in,
+                   const skills::ControlCommand& cmd) {
+  if (std::abs(cmd.speed) < 1e-3 || !in.points || in.points->empty()) return false;
+  // Where the footprint would be after this period and a stop from the
+  // commanded speed, along the arc of the commanded steering angle (a
+  // bicycle at constant curvature), in steps of 5 cm.
+  const double v = cmd.speed;
+  const double reach = std::abs(v) * in.period + v * v / (2.0 * base.max_decel);
+  Pose2 ahead = in.pose;
+  const double sign = v > 0 ? 1.0 : -1.0;
+  const double kappa = std::tan(std::clamp(cmd.steer, -base.max_steer, base.max_steer)) / base.wheelbase;
+  for (double s = 0.0; s < reach; s += 0.05) {
+    const double ds = sign * std::min(0.05, reach - s);
+    ahead = {ahead.x + ds * std::cos(ahead.yaw + 0.5 * ds * kappa),
+             ahead.y + ds * std::sin(ahead.yaw + 0.5 * ds * kappa), ahead.yaw + ds * kappa};
+  }
+  const Polygon2 body = rectanglePolygon({-g.rear_overhang, -g.width / 2}, {g.front_overhang, g.width / 2});
+  const double d_ahead = footprintDistance(transformPolygon(ahead, body), *in.points, in.ignore, in.margin);
+  if (d_ahead >= in.margin) return false;
+  // Within the margin there: unsafe unless the robot is already as near now.
+  const double d_now = footprintDistance(transformPolygon(in.pose, body), *in.points, in.ignore, in.margin);
+  if (d_ahead < 0.5 * in.margin) return !(d_ahead > d_now);
+  return d_ahead < d_now - 1e-4;
+}
+
+}  // namespace trolleybot::nodes

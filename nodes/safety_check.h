@@ -1,0 +1,41 @@
+#pragma once
+/// The executive's safety check (issue #11), outside the tree: every control
+/// period the command is checked against the returns of the newest raw scan
+/// (band height, the robot's body and load masked) before it reaches the
+/// base. A command is replaced by a stop when the footprint, where it would
+/// be after this period and a full stop from the commanded speed along the
+/// commanded arc, comes within `margin` of a return — unless the robot
+/// already stands that near and the command takes it no nearer: a robot
+/// that passed a door jamb at 2.5 cm (a plan at a fifth of the planner's
+/// margin, the follower a few millimetres off it) may drive on along it or
+/// away from it, never towards it. Below half the margin only a command that
+/// increases the distance passes.
+
+#include <vector>
+
+#include "common/geometry.h"
+#include "common/robot_model.h"
+#include "skills/control/nmpc.h"
+
+namespace trolleybot::nodes {
+
+struct SafetyCheckInput {
+  Pose2 pose;                                     ///< the robot now
+  double period = 0.05;                           ///< [s] the control period
+  double margin = 0.03;                           ///< [m]
+  const std::vector<Vec2>* points;                ///< returns, map frame
+  const std::vector<Polygon2>* ignore = nullptr;  ///< returns inside these never stop the robot
+};
+
+/// The smallest signed distance [m] from the footprint at `pose` to the
+/// points (negative: inside), looking only at points within `reach` of the
+/// footprint's boundary (+inf when none is).
+double footprintDistance(const Polygon2& footprint, const std::vector<Vec2>& points,
+                         const std::vector<Polygon2>* ignore, double reach);
+
+/// Whether `cmd` must be replaced by a stop (the rule above). `geometry`
+/// is the footprint with the load when one is held.
+bool commandUnsafe(const RobotBase& base, const skills::VehicleGeometry& geometry, const SafetyCheckInput& in,
+                   const skills::ControlCommand& cmd);
+
+}  // namespace trolleybot::nodes

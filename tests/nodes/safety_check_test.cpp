@@ -1,0 +1,87 @@
+// The executive's safety check on a wall of returns beside the robot: a
+// command towards a return within the margin stops (steering away too: the
+// rear overhang swings in), one along or away from a return the robot
+// already stands that near passes, a fast approach from
+// afar stops before the margin, and returns in an ignored area never stop.
+
+#include "nodes/safety_check.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "skills/navigator.h"
+
+namespace trolleybot::nodes {
+namespace {
+
+struct SafetyScene {
+  RobotBase base;
+  skills::VehicleGeometry g = skills::vehicleGeometryOf(base);
+  std::vector<Vec2> wall;  // returns every 2 cm along y = y_wall, x in [-3, 3]
+  explicit SafetyScene(double y_wall) {
+    for (double x = -3.0; x <= 3.0 + 1e-9; x += 0.02) wall.emplace_back(x, y_wall);
+  }
+  bool unsafe(const Pose2& pose, double speed, double steer, const std::vector<Polygon2>* ignore = nullptr) const {
+    SafetyCheckInput in;
+    in.pose = pose;
+    in.margin = 0.03;
+    in.points = &wall;
+    in.ignore = ignore;
+    return commandUnsafe(base, g, in, {speed, steer});
+  }
+};
+
+TEST(SafetyCheck, TowardsAReturnWithinTheMarginStopsAlongOrAwayFromItPasses) {
+  // The robot's left side 2 cm from the wall: already inside the 3 cm margin.
+  const double half = RobotBase{}.width / 2;
+  const SafetyScene s(half + 0.02);
+  const Pose2 pose{0.0, 0.0, 0.0};
+  EXPECT_FALSE(s.unsafe(pose, 0.3, 0.0)) << "straight on along the wall comes no nearer";
+  EXPECT_FALSE(s.unsafe(pose, -0.3, 0.0)) << "straight back along the wall comes no nearer";
+  EXPECT_TRUE(s.unsafe(pose, 0.3, 0.3)) << "steering towards the wall";
+  // Steering away swings the rear overhang into the wall (the body turns
+  // about the rear axle): that stops too.
+  EXPECT_TRUE(s.unsafe(pose, 0.3, -0.3));
+  // Turned 3 degrees away from the wall, straight on leaves it.
+  EXPECT_FALSE(s.unsafe({0.0, 0.0, -3.0 * M_PI / 180.0}, 0.3, 0.0));
+  // Turned 3 degrees towards the wall, straight on closes in.
+  EXPECT_TRUE(s.unsafe({0.0, 0.0, 3.0 * M_PI / 180.0}, 0.3, 0.0));
+  // Standing still is never unsafe.
+  EXPECT_FALSE(s.unsafe({0.0, 0.0, 3.0 * M_PI / 180.0}, 0.0, 0.3));
+}
+
+TEST(SafetyCheck, BelowHalfTheMarginOnlyMovingAwayPasses) {
+  const double half = RobotBase{}.width / 2;
+  const SafetyScene s(half + 0.01);  // 1 cm: below half of 3 cm
+  EXPECT_TRUE(s.unsafe({0.0, 0.0, 0.0}, 0.3, 0.0)) << "along the wall at 1 cm stops";
+  EXPECT_FALSE(s.unsafe({0.0, 0.0, -3.0 * M_PI / 180.0}, 0.3, 0.0)) << "heading away passes";
+}
+
+TEST(SafetyCheck, AFastApproachStopsBeforeTheMargin) {
+  // The wall ahead, across the path, 0.6 m beyond the front bumper.
+  RobotBase base;
+  SafetyScene s(0.0);
+  s.wall.clear();
+  for (double y = -2.0; y <= 2.0 + 1e-9; y += 0.02) s.wall.emplace_back(base.front_overhang + 0.6, y);
+  // From 1.5 m/s the stop takes 0.56 m plus 7.5 cm of this period: too near.
+  EXPECT_TRUE(s.unsafe({0.0, 0.0, 0.0}, 1.5, 0.0));
+  // From 0.5 m/s it takes 9 cm: safe; backing away is safe at any speed.
+  EXPECT_FALSE(s.unsafe({0.0, 0.0, 0.0}, 0.5, 0.0));
+  EXPECT_FALSE(s.unsafe({0.0, 0.0, 0.0}, -0.5, 0.0));
+  // Returns inside an ignored area (the trolley approached) never stop it.
+  const std::vector<Polygon2> ignore = {rectanglePolygon({base.front_overhang + 0.5, -3.0}, {5.0, 3.0})};
+  EXPECT_FALSE(s.unsafe({0.0, 0.0, 0.0}, 1.5, 0.0, &ignore));
+}
+
+TEST(SafetyCheck, FootprintDistanceIsSignedAndLimitedToItsReach) {
+  const Polygon2 box = rectanglePolygon({0.0, 0.0}, {1.0, 1.0});
+  const std::vector<Vec2> points = {{0.5, 0.5}, {1.02, 0.5}};
+  EXPECT_NEAR(footprintDistance(box, points, nullptr, 0.05), -0.5, 1e-9);  // the inside point
+  const std::vector<Vec2> outside = {{1.02, 0.5}, {1.5, 0.5}};
+  EXPECT_NEAR(footprintDistance(box, outside, nullptr, 0.05), 0.02, 1e-9);
+  EXPECT_TRUE(std::isinf(footprintDistance(box, {{1.5, 0.5}}, nullptr, 0.05)));
+}
+
+}  // namespace
+}  // namespace trolleybot::nodes
