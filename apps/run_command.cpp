@@ -191,6 +191,7 @@ int run(const CliArgs& a) {
     js << "  \"trolleys_collected\": " << collected << ",\n";
     js << "  \"collisions\": " << sim.collisions().size() << ",\n";
     js << "  \"safety_stops\": " << r.safety_stops << ",\n";
+    js << "  \"safety_stop_episodes\": " << r.safety_stop_episodes << ",\n";
     // Frontiers given up as unreachable (their reasons are in the events): a
     // mission can end complete with parts of the building it could not reach.
     js << "  \"frontiers_abandoned\": " << ctx.blacklist.size() << ",\n";
@@ -261,7 +262,8 @@ int run(const CliArgs& a) {
   std::printf("trolleys collected: %d/%zu\n", collected, world.trolleys.size());
   std::printf("coverage: %.4f (of the floor the body can drive to: %.4f, %.0f of %.0f m²)\n", sim.coverage().fraction(),
               coverage_drivable, drivable_area, sim.coverage().reachableArea());
-  std::printf("collisions: %zu\nsafety stops: %d\n", sim.collisions().size(), r.safety_stops);
+  std::printf("collisions: %zu\nsafety stops: %d (in %d episodes)\n", sim.collisions().size(), r.safety_stops,
+              r.safety_stop_episodes);
   if (!ctx.blacklist.empty())
     std::printf("frontiers abandoned: %zu (no path for the robot; see the events)\n", ctx.blacklist.size());
   std::printf("sim time: %.1f s, wall time: %.1f s (%.1fx real time), distance %.1f m\n", r.sim_time, r.wall_time,

@@ -234,6 +234,22 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
       last_stop_log_ = ctx_.now;
       cmd = {0.0, cmd.steer};
       ++res.safety_stops;
+      if (stopped_since_ < 0.0) {
+        stopped_since_ = ctx_.now;
+        ++res.safety_stop_episodes;
+      } else if (ctx_.now - stopped_since_ + 1e-9 >= ctx_.skills.mission.safety_stop_patience &&
+                 ctx_.navigator.status() == skills::Navigator::Status::kFollowing) {
+        // Waiting longer helps nothing (the stall timer used to re-plan into
+        // the same return after 5 s, four times): the navigation fails, and
+        // the tree backs up or re-plans from here.
+        std::snprintf(buf, sizeof buf, "stopped by the safety check for %.1f s: a return within %.0f cm ahead",
+                      ctx_.now - stopped_since_, 100.0 * ctx_.skills.mission.safety_margin);
+        ctx_.navigator.abort(buf);
+        ctx_.log(std::string(buf) + ", in " + ctx_.active_node);
+        stopped_since_ = ctx_.now;
+      }
+    } else {
+      stopped_since_ = -1.0;
     }
     res.times.control.push_back(msSince(tc));
     if (trace_ && (trace_count_++ % 20) == 0)

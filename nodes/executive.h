@@ -36,7 +36,9 @@ struct MissionTimes {
 struct MissionResult {
   std::string outcome;  ///< complete | gave_up | timeout
   double sim_time = 0.0, wall_time = 0.0, distance = 0.0;
-  int scans = 0, ticks = 0, safety_stops = 0;
+  int scans = 0, ticks = 0;
+  int safety_stops = 0;          ///< control periods whose command the safety check replaced by a stop
+  int safety_stop_episodes = 0;  ///< runs of such periods without a break
   MissionTimes times;
 };
 
@@ -73,7 +75,9 @@ class Executive {
   long period_index_ = 0;  ///< control periods so far (the mapping latency counts them)
   bool trace_ = false;
   long trace_count_ = 0;
-  double last_stop_log_ = -1e9;  ///< band-height returns of the newest scan, map frame
+  double last_stop_log_ = -1e9;
+  double stopped_since_ = -1.0;  ///< [s] when the current run of safety stops began (-1: none)  ///< band-height
+                                 ///< returns of the newest scan, map frame
 };
 
 }  // namespace trolleybot::nodes

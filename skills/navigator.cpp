@@ -174,6 +174,12 @@ void Navigator::startApproach(const Pose2& robot, const Pose2& goal) {
   status_ = Status::kFollowing;
 }
 
+void Navigator::abort(const std::string& why) {
+  if (status_ != Status::kFollowing) return;
+  status_ = Status::kFailed;
+  reason_ = why;
+}
+
 void Navigator::cancel() {
   status_ = Status::kIdle;
   path_.clear();

@@ -55,6 +55,9 @@ class Navigator {
   /// One control period.
   Status step(const world_model::HybridMap& map, const VehicleState& state, double now, ControlCommand* command);
   void cancel();
+  /// Ends a navigation that is following with kFailed and `why` (the
+  /// executive's safety check stopped it for too long).
+  void abort(const std::string& why);
 
   Status status() const { return status_; }
   const std::string& reason() const { return reason_; }

@@ -262,6 +262,29 @@ TEST(Mission, AStuckRobotGivesUpWithItsReasonBeforeTheTimeout) {
   EXPECT_NE(f.eventsText().find("stuck: not moved 0.3 m"), std::string::npos) << f.eventsText();
 }
 
+// A safety check stricter than the planner (a 0.6 m margin against the
+// planner's 0.1 m: every path past the pillar trips it, as a return the map
+// does not hold would) stops the robot; after
+// skills.mission.safety_stop_patience of stops without a break the
+// navigation fails with that reason and the tree recovers (backs up, tries
+// again, gives the target up) instead of standing there until the stall
+// timer re-plans into the same spot. No collision.
+TEST(Mission, StoppedByTheSafetyCheckTheNavigationFailsAfterItsPatience) {
+  hw::sim::World w = oneRoom({}, 12.0, 6.0);
+  // A pillar on the way: every path passes it nearer than 0.6 m.
+  w.solids.push_back(hw::sim::Prism::cylinder({4.5, 3.0}, 0.3, 0.0, 3.0, hw::sim::PointClass::kPillar));
+  skills::SkillsOptions options;
+  options.mission.safety_margin = 0.6;
+  options.mission.stuck_time = 60.0;
+  MissionFixture f(std::move(w), options);
+  const MissionResult r = f.runFile(kTrees + "/explore_only.xml", 150.0);
+  EXPECT_TRUE(f.sim.collisions().empty()) << f.eventsText();
+  ASSERT_GE(r.safety_stop_episodes, 1) << "the check never stopped the robot: " << f.eventsText();
+  EXPECT_NE(f.eventsText().find("stopped by the safety check for 1.0 s"), std::string::npos) << f.eventsText();
+  // No run of stops outlasts the patience (20 periods at 20 Hz) by more than a period.
+  EXPECT_LE(r.safety_stops, r.safety_stop_episodes * 21) << f.eventsText();
+}
+
 // A failed approach (no path to the pre-grasp pose yet, the path blocked on
 // the way) puts the trolley off: the map grows, a way may show. After
 // max_deferrals it is given up, and a failed grasp is given up at once.
