@@ -1,14 +1,13 @@
-# The fast profile: about 3.5 times the default's simulated seconds per
-# second (office seed 1, idle: 9.4x against 2.5x), for long runs and sweeps
+# The fast profile: about 3 times the default's simulated seconds per
+# second (docs/PERFORMANCE.md, stop 21), for long runs and sweeps
 # over many seeds. Overrides only these
 # keys (every other one keeps its built-in value):
 #   build/apps/trolleybot run --config config/fast.yaml ...
 # Measured in docs/PERFORMANCE.md ("The fast profile").
 world_model:
   mapper:
-    latency_periods: 1     # a scan is mapped one control period (0.1 s) after it arrives ...
-    prepare_thread: true   # ... its segmentation done on a second core meanwhile (the same map either way;
-                           # at latency 1 it gains little wall time, at 2 it saves 28 %: 10.7x, acceptance not run)
+    latency_periods: 2     # a scan is mapped two control periods (0.2 s, when the next one arrives) after it
+    prepare_thread: true   # arrives, its segmentation done on a second core meanwhile (the same map either way)
 sim:
   lidar_rate: 5.0          # [Hz] every second scan of the default's 10 Hz
   control_rate: 10.0       # [Hz]

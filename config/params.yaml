@@ -102,8 +102,8 @@ world_model:
     body_mask_margin: 0.03     # [m] returns this near the robot's body are masked out (small: obstacles that close must be seen)
     complete_area_change: 0.02 # a room with no frontier whose area changed less than this share is frozen
     layout_coarsening: 1       # the layout segments a grid this many times coarser than the walls layer (1: the layer itself)
-    latency_periods: 0         # the executive integrates a scan this many control periods after it arrives (0: at once)
-    prepare_thread: false      # with latency_periods >= 1: segment the next scan on a second core meanwhile (the same map)
+    latency_periods: 2         # the executive integrates a scan this many control periods after it arrives (0: at once)
+    prepare_thread: true       # with latency_periods >= 1: segment the next scan on a second core meanwhile (the same map)
 
 skills:
   targets:                     # Sec. IV-A

@@ -151,9 +151,14 @@ struct MapperOptions {
   /// update that reads no map (HybridMapper::prepare: masking, segmentation,
   /// objects) can run on a second core meanwhile (`prepare_thread`); the
   /// map is the same either way, as it lags by whole periods, never by
-  /// however long a thread took.
-  int latency_periods = 0;
-  bool prepare_thread = false;  ///< prepare on a worker thread (only with latency_periods >= 1)
+  /// however long a thread took. The default, 2 periods at 20 Hz, maps a
+  /// scan when the next one arrives (0.1 s; a real mapper lags too): its
+  /// preparation overlaps a whole scan interval of control, 25 % of the
+  /// wall time of a mission (office seed 1, first 200 s, stop 21; 1 period
+  /// saves 5 %: the period after a scan holds little of the main thread's
+  /// work).
+  int latency_periods = 2;
+  bool prepare_thread = true;  ///< prepare on a worker thread (only with latency_periods >= 1)
   bool isValid(std::string* why) const;
 };
 
