@@ -155,8 +155,10 @@ TEST(Mission, AnOpenOutsideDoorDoesNotSendTheRobotIntoTheStreet) {
   {
     MissionFixture f(w, skills::SkillsOptions{}, 1, /*bounded=*/false);
     const MissionResult r = f.runFile(kTrees + "/explore_only.xml", 120.0);
+    // The frontiers outside never run out, and the robot went out through
+    // the door (a metre past the wall's outer face).
     EXPECT_NE(r.outcome, "complete");
-    EXPECT_GT(farthest(f.sim.trajectory()), farthest_allowed) << "without an area it explores outside";
+    EXPECT_GT(farthest(f.sim.trajectory()), 9.1 + 1.0) << "without an area it explores outside\n" << f.eventsText();
   }
 }
 
