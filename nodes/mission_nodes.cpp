@@ -640,6 +640,20 @@ class Grasp : public bt::SyncActionNode, WithContext {
   }
 };
 
+/// A trolley put down away from where it was grasped is known there from
+/// then on: the camera's next look at it is the same trolley (given up or
+/// released), not a new one to approach (terminal seed 1, fast profile,
+/// stop 21: a trolley with no path to the dock was given up, put down 1.4 m
+/// on, seen again as new, grasped, given up... four times, until the robot
+/// had boxed itself in with it).
+void putDownHeld(MissionContext& c) {
+  if (KnownTrolley* k = c.trolleys.find(c.held_trolley)) {
+    const Vec2 centre = c.state.pose.transform({c.model.gripper.offset + c.model.gripper.handle_to_centre, 0.0});
+    k->pose = {centre.x(), centre.y(), c.state.pose.yaw};
+  }
+  c.held_trolley = -1;
+}
+
 class Release : public bt::SyncActionNode, WithContext {
  public:
   Release(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
@@ -656,7 +670,7 @@ class Release : public bt::SyncActionNode, WithContext {
                         at_dock ? "" : "released away from the dock");
     c.log(std::string("released trolley ") + std::to_string(c.held_trolley) +
           (at_dock ? " at the dock" : " away from the dock"));
-    c.held_trolley = -1;
+    putDownHeld(c);
     return at_dock ? NodeStatus::SUCCESS : NodeStatus::FAILURE;
   }
 };
@@ -672,7 +686,7 @@ class MarkTrolleyFailed : public bt::SyncActionNode, WithContext {
     const int id = c.holding() ? c.held_trolley : t.id;
     if (c.holding()) {
       c.robot.release();
-      c.held_trolley = -1;
+      putDownHeld(c);
     }
     KnownTrolley* k = c.trolleys.find(id);
     if (k) {

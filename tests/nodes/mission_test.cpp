@@ -264,6 +264,33 @@ TEST(Mission, AStuckRobotGivesUpWithItsReasonBeforeTheTimeout) {
   EXPECT_NE(f.eventsText().find("stuck: not moved 0.3 m"), std::string::npos) << f.eventsText();
 }
 
+// A trolley given up while held is put down where the robot stands, and is
+// known there: the camera's next look at it finds the same trolley, given
+// up, not a new one to approach.
+TEST(MissionNodes, ATrolleyGivenUpWhileHeldIsKnownWhereItWasPutDown) {
+  const Pose2 trolley{8.0, 3.0, 0.0};
+  const RobotModel model;
+  const double back = model.gripper.offset + model.gripper.handle_to_centre;
+  hw::sim::World w = oneRoom({trolley}, 12.0, 6.0, Pose2{trolley.x - back, trolley.y, 0.0});
+  MissionFixture f(w);
+  const MissionResult r = f.run(R"(
+    <root BTCPP_format="4"><BehaviorTree ID="GraspAndGiveUp"><Sequence>
+      <SelectNextTarget kinds="trolley" target="{target}" target_kind="{target_kind}"/>
+      <ApproachTrolley target="{target}"/>
+      <Grasp target="{target}"/>
+      <BackUp distance="1.5"/>
+      <MarkTrolleyFailed target="{target}"/>
+      <Sleep msec="3000"/>
+    </Sequence></BehaviorTree></root>)",
+                                60.0);
+  EXPECT_EQ(r.outcome, "complete") << f.eventsText();
+  ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u) << "seen again as a new trolley: " << f.eventsText();
+  const skills::KnownTrolley& k = f.ctx.trolleys.trolleys()[0];
+  EXPECT_EQ(k.state, skills::KnownTrolley::State::kFailed);
+  EXPECT_NEAR(k.pose.x, trolley.x - 1.5, 0.2) << "known where it was put down";
+  EXPECT_NEAR(k.pose.y, trolley.y, 0.2);
+}
+
 // A safety check stricter than the planner (a 0.6 m margin against the
 // planner's 0.1 m: every path past the pillar trips it, as a return the map
 // does not hold would) stops the robot; after
