@@ -111,7 +111,7 @@ TEST(Params, APartialFileKeepsTheRestAndSetReachesEveryKey) {
   }
   // The shipped fast profile loads, pipelined.
   const Params fast = loadParams(std::string(TROLLEYBOT_SOURCE_DIR) + "/config/fast.yaml");
-  EXPECT_EQ(fast.world_model.mapper.latency_periods, 1);
+  EXPECT_EQ(fast.world_model.mapper.latency_periods, 2);
   EXPECT_TRUE(fast.world_model.mapper.prepare_thread);
 }
 
