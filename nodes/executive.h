@@ -63,7 +63,7 @@ class Executive {
   MissionContext& ctx_;
   bt::Tree& tree_;
   ExecutiveOptions options_;
-  std::vector<Vec2> safety_points_;
+  std::vector<Vec2> safety_points_;  ///< band-height returns of the newest scan, map frame
   /// The scan they came from and whether the load was masked out of it: a
   /// grasp or a release between scans changes the mask (right after a grasp
   /// the trolley's own returns lay inside the footprint with the load and
@@ -75,9 +75,8 @@ class Executive {
   long period_index_ = 0;  ///< control periods so far (the mapping latency counts them)
   bool trace_ = false;
   long trace_count_ = 0;
-  double last_stop_log_ = -1e9;
-  double stopped_since_ = -1.0;  ///< [s] when the current run of safety stops began (-1: none)  ///< band-height
-                                 ///< returns of the newest scan, map frame
+  double last_stop_log_ = -1e9;  ///< [s] when a safety stop was last logged
+  double stopped_since_ = -1.0;  ///< [s] when the current run of safety stops began (-1: none)
 };
 
 }  // namespace trolleybot::nodes

@@ -23,7 +23,7 @@ struct SafetyCheckInput {
   Pose2 pose;                                     ///< the robot now
   double period = 0.05;                           ///< [s] the control period
   double margin = 0.03;                           ///< [m]
-  const std::vector<Vec2>* points;                ///< returns, map frame
+  const std::vector<Vec2>* points = nullptr;      ///< returns, map frame
   const std::vector<Polygon2>* ignore = nullptr;  ///< returns inside these never stop the robot
 };
 

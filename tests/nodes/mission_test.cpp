@@ -102,6 +102,14 @@ TEST(Mission, ShortMissionCollectsItsTrolley) {
   EXPECT_EQ(f.ctx.trolleys.trolleys()[0].state, skills::KnownTrolley::State::kCollected);
 }
 
+/// A 12 m x 6 m room with one trolley at `trolley` (heading 0) and the
+/// robot standing at its grasp pose, the gripper on the handle.
+hw::sim::World roomWithTheRobotAtTheGraspPose(const Pose2& trolley) {
+  const RobotModel model;
+  const double back = model.gripper.offset + model.gripper.handle_to_centre;
+  return oneRoom({trolley}, 12.0, 6.0, Pose2{trolley.x - back, trolley.y, 0.0});
+}
+
 // Right after a grasp the scan before it still holds the trolley's own
 // returns, now inside the footprint with the load: the safety check must
 // take the load's mask at once (it stopped the robot on the first reverse
@@ -109,9 +117,7 @@ TEST(Mission, ShortMissionCollectsItsTrolley) {
 TEST(Mission, AGraspDoesNotStopTheRobotOnItsOwnTrolley) {
   // The robot at the grasp pose of a trolley ahead, the dock straight behind.
   const Pose2 trolley{8.0, 3.0, 0.0};
-  const RobotModel model;
-  const double back = model.gripper.offset + model.gripper.handle_to_centre;
-  hw::sim::World w = oneRoom({trolley}, 12.0, 6.0, Pose2{trolley.x - back, trolley.y, 0.0});
+  hw::sim::World w = roomWithTheRobotAtTheGraspPose(trolley);
   w.dock = {{3.5, 3.0, 0.0}, 0.8};
   MissionFixture f(w);
   const MissionResult r = f.run(R"(
@@ -269,10 +275,7 @@ TEST(Mission, AStuckRobotGivesUpWithItsReasonBeforeTheTimeout) {
 // up, not a new one to approach.
 TEST(MissionNodes, ATrolleyGivenUpWhileHeldIsKnownWhereItWasPutDown) {
   const Pose2 trolley{8.0, 3.0, 0.0};
-  const RobotModel model;
-  const double back = model.gripper.offset + model.gripper.handle_to_centre;
-  hw::sim::World w = oneRoom({trolley}, 12.0, 6.0, Pose2{trolley.x - back, trolley.y, 0.0});
-  MissionFixture f(w);
+  MissionFixture f(roomWithTheRobotAtTheGraspPose(trolley));
   const MissionResult r = f.run(R"(
     <root BTCPP_format="4"><BehaviorTree ID="GraspAndGiveUp"><Sequence>
       <SelectNextTarget kinds="trolley" target="{target}" target_kind="{target_kind}"/>
