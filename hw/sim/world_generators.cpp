@@ -518,6 +518,26 @@ void placeTrolleys(World& w, int n, uint64_t seed, const BaseOptions& base, cons
     // 1.17 m turning radius through a 0.8 m door into a strip it cannot turn in.
     if (!fetch) fetch = std::make_unique<FetchReachability>(grid, w, base);
     if (!fetch->canFetch(handle)) continue;
+    // Nor may it cut off its own approach or another trolley's: a trolley
+    // parked just inside a room's only door, its handle towards the room,
+    // leaves its lane behind itself. Every lane's far end must still be
+    // reached with all the trolleys standing (each is taken home alone, so
+    // the way back holding one is canFetch's, without the others).
+    FloorGrid with_trolleys = grid;
+    std::vector<Pose2> parked;
+    for (const auto& t : w.trolleys) parked.push_back(t.pose);
+    parked.push_back(pose);
+    for (const auto& p : parked) with_trolleys.occupy(TrolleyModel::footprint(p));
+    const auto reach_now =
+        with_trolleys.floodFill(with_trolleys.clearanceMask(base.width / 2 + 0.1), w.start.position());
+    bool lanes_open = true;
+    for (const auto& p : parked) {
+      const Pose2 h = TrolleyModel::handlePose(p);
+      const double back = base.front_overhang + 1.5;
+      const int cell = grid.cellIndex({h.x - back * std::cos(h.yaw), h.y - back * std::sin(h.yaw)});
+      lanes_open = lanes_open && cell >= 0 && reach_now[cell];
+    }
+    if (!lanes_open) continue;
     lanes.insert(lanes.end(), lane.begin(), lane.end());
     w.trolleys.push_back({pose});
     ++placed;

@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "common/errors.h"
+#include "hw/sim/trolley_model.h"
 #include "hw/sim/world_io.h"
 #include "test_worlds.h"
 
@@ -100,6 +101,31 @@ TEST(CarReachability, TrolleysArePlacedWhereTheBodyCanFetchThem) {
   boxed.solids.push_back(Prism::wall({4.0, 2.5}, {4.0, 8.0}, 0.2));
   boxed.dock = {{1.5, 1.2, 0.0}, 0.5};
   EXPECT_THROW(placeTrolleys(boxed, 1, 1, RobotBase{}), InputError);
+}
+
+TEST(CarReachability, NoTrolleyIsParkedWhereItCutsOffATrolleysApproach) {
+  // With every trolley standing, the far end of each one's approach lane
+  // (1.5 m behind its grasp pose) is still reached from the start. Office
+  // seed 8 once parked one just inside a room's only door with its handle
+  // towards the room: the robot found it from the corridor and could
+  // neither get behind it nor into the room.
+  const RobotBase base;
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    GeneratorOptions options;
+    options.seed = seed;
+    options.trolleys = 4;
+    const World w = generateOffice(options);
+    const FloorGrid g(w, 0.1, true);
+    const auto reach = g.floodFill(g.clearanceMask(base.width / 2 + 0.1), w.start.position());
+    for (size_t i = 0; i < w.trolleys.size(); ++i) {
+      const Pose2 h = TrolleyModel::handlePose(w.trolleys[i].pose);
+      const double back = base.front_overhang + 1.5;
+      const int cell = g.cellIndex({h.x - back * std::cos(h.yaw), h.y - back * std::sin(h.yaw)});
+      ASSERT_GE(cell, 0);
+      EXPECT_TRUE(reach[cell]) << "office seed " << seed << ": trolley " << i << " at (" << h.x << ", " << h.y
+                               << ") has its approach cut off";
+    }
+  }
 }
 
 }  // namespace
