@@ -9,9 +9,11 @@
 #include "hw/sim/floor_grid.h"
 #include "hw/sim/render.h"
 #include "hw/sim/world_io.h"
+#include "skills/navigator.h"
 #include "skills/planning/hybrid_astar.h"
 #include "skills/planning/sampling_planner.h"
 #include "skills/planning/topological_graph.h"
+#include "world_model/hybrid_mapper.h"
 
 namespace trolleybot::apps {
 
@@ -33,8 +35,18 @@ int plan(const CliArgs& a) {
   o.clearance_margin = a.getDouble("--margin", o.clearance_margin, 0.0, 2.0);
   if (a.flag("--no-reverse")) o.allow_reverse = false;
   o.heuristic_weight = a.getDouble("--weight", o.heuristic_weight, 1.0, 10.0);
-  const OccupancyGrid2D grid = hw::sim::blockingGrid(world, p.robot.base, 0.05);
-  const skills::HybridAStar astar(grid, skills::vehicleGeometryOf(p.robot.base), o);
+  // On the world's ground truth, or on what a mission saw (its saved hybrid
+  // map's band layer, as the mission's planner reads it: why did it find no
+  // path there?).
+  const bool on_map = a.has("--map");
+  if (on_map && planner != "hybrid_astar")
+    throw InputError("--map", "plans with hybrid_astar only (the graph is built from ground-truth polygons)");
+  const OccupancyGrid2D grid = on_map
+                                   ? world_model::HybridMapper::load(a.get("--map"), p.world_model, p.robot).map().band
+                                   : hw::sim::blockingGrid(world, p.robot.base, 0.05);
+  const bool holding = a.flag("--holding");
+  const skills::VehicleGeometry geometry = skills::vehicleGeometryOf(p.robot, holding);
+  const skills::HybridAStar astar(grid, geometry, o);
   const auto t0 = std::chrono::steady_clock::now();
   skills::SegmentedPlan segmented;
   if (planner == "topological") {
@@ -65,8 +77,11 @@ int plan(const CliArgs& a) {
   if (planner == "topological")
     std::printf("waypoints: %zu\nsegments: %d\n", segmented.waypoints.size(), segmented.segments);
   if (a.has("-o")) {
+    const Polygon2 footprint =
+        rectanglePolygon({-geometry.rear_overhang, -geometry.width / 2}, {geometry.front_overhang, geometry.width / 2});
     hw::sim::WorldRenderer img(world);
     img.drawWorld();
+    if (on_map) img.drawGrid(grid);
     std::vector<Pose2> poses;
     for (const auto& q : r.path) poses.push_back(q.pose);
     img.drawTrajectory(poses);
@@ -76,13 +91,12 @@ int plan(const CliArgs& a) {
     for (size_t i = 0; i < r.path.size(); ++i) {
       if (i > 0) since += (r.path[i].pose.position() - r.path[i - 1].pose.position()).norm();
       if (since >= 1.0 || i + 1 == r.path.size()) {
-        img.drawOutline(transformPolygon(r.path[i].pose, p.robot.base.footprint()), {0, 0, 200}, 1,
-                        "footprint along the path");
+        img.drawOutline(transformPolygon(r.path[i].pose, footprint), {0, 0, 200}, 1, "footprint along the path");
         since = 0.0;
       }
     }
     img.drawRobot(from, p.robot.base);
-    img.drawOutline(transformPolygon(to, p.robot.base.footprint()), {0, 160, 0}, 2, "goal");
+    img.drawOutline(transformPolygon(to, footprint), {0, 160, 0}, 2, "goal");
     img.drawTitle("Hybrid A*: " + std::string(skills::toString(r.status)) + ", " + fixed(r.length, 1) +
                   " m, min clearance " + fixed(r.found() ? r.min_clearance : 0.0, 2) + " m");
     img.save(a.get("-o"));
@@ -107,6 +121,10 @@ int runPlanCommand(const std::vector<std::string>& args) {
       {"--no-reverse", "", "forward driving only (Dubins shots)"},
       {"--weight", "W",
        "heuristic weight of the search (default skills.planning.heuristic_weight, 1: shortest under its costs)"},
+      {"--map", "DIR",
+       "plan on a mission's saved hybrid map (DIR is the run's map/ directory; its band layer, as the mission's "
+       "planner sees it) instead of the world's ground truth; WORLD is still drawn"},
+      {"--holding", "", "the footprint with a held trolley ahead of the gripper (as ReturnToDock plans)"},
       {"-o", "FILE.png", "draw the world, the path and the footprint along it"}};
   for (auto& o : parameterOptions()) options.push_back(o);
   static const CommandSpec spec{
@@ -115,7 +133,8 @@ int runPlanCommand(const std::vector<std::string>& args) {
       "plan one path on the world's ground-truth obstacles",
       std::string("Prints 'status: found|no_path|budget_exhausted|start_blocked|goal_blocked' (and 'reason:'),\n"
                   "'length_m:', 'time_ms:', 'min_clearance_m:' and 'expansions:'. Exit 0 when a path is\n"
-                  "found, 1 when not, 2 for bad input. The robot's geometry is robot.base.\n\n") +
+                  "found, 1 when not, 2 for bad input. The robot's geometry is robot.base (with --holding, and the\n"
+                  "load of robot.gripper).\n\n") +
           kWorldForms,
       1,
       1,

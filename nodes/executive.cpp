@@ -232,11 +232,22 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
                     ctx_.state.pose.y, ctx_.state.pose.yaw, cmd.speed, ctx_.active_node.c_str());
       if (ctx_.now - last_stop_log_ > 2.0) ctx_.log(buf);
       last_stop_log_ = ctx_.now;
+      const double wanted_speed = cmd.speed;
       cmd = {0.0, cmd.steer};
       ++res.safety_stops;
       if (stopped_since_ < 0.0) {
         stopped_since_ = ctx_.now;
         ++res.safety_stop_episodes;
+        if (trace_) {
+          const skills::VehicleGeometry g = skills::vehicleGeometryOf(ctx_.model, ctx_.holding());
+          const Polygon2 body = rectanglePolygon({-g.rear_overhang, -g.width / 2}, {g.front_overhang, g.width / 2});
+          std::printf(
+              "    stop t=%.2f pose (%.2f, %.2f, %.2f) v %.2f steer %.2f cmd (%.2f, %.2f) clearance %.3f node %s\n",
+              ctx_.now, ctx_.state.pose.x, ctx_.state.pose.y, ctx_.state.pose.yaw, ctx_.state.speed, ctx_.state.steer,
+              wanted_speed, cmd.steer,
+              footprintDistance(transformPolygon(ctx_.state.pose, body), safety_points_, &ctx_.safety_ignore, 1.0),
+              ctx_.active_node.c_str());
+        }
       } else if (ctx_.now - stopped_since_ + 1e-9 >= ctx_.skills.mission.safety_stop_patience &&
                  ctx_.navigator.status() == skills::Navigator::Status::kFollowing) {
         // Waiting longer helps nothing (the stall timer used to re-plan into

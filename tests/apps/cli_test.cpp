@@ -553,6 +553,22 @@ TEST(Cli, RunWritesTheMissionReport) {
         "\"trolleys_total\": 2", "\"trolleys_collected\"", "\"collisions\"", "\"trolleys\": [",
         "\"mapping_ms\": {\"median\": ", "\"selection_ms\"", "\"planning_ms\"", "\"total_s\": "})
     EXPECT_NE(summary.find(key), std::string::npos) << key;
+
+  // `plan --map` plans on what the mission saw: along the corridor it saw,
+  // found; into the rooms it had not seen after 20 s, not (on ground truth,
+  // found). --holding plans with the load ahead: a goal facing the
+  // corridor's wall 1.3 m ahead fits the bare base, not the base holding.
+  const std::string world = "'gen:office?seed=2&trolleys=2'";
+  EXPECT_EQ(run("plan " + world + " --map " + out + "/map --from 2,9.3,0 --to 6,9.3,0").code, 0);
+  const CmdResult unseen = run("plan " + world + " --map " + out + "/map --from 2,9.3,0 --to 17,4,1.57");
+  EXPECT_EQ(unseen.code, 1) << unseen.out;
+  EXPECT_EQ(run("plan " + world + " --from 2,9.3,0 --to 17,4,1.57").code, 0);
+  EXPECT_EQ(run("plan " + world + " --map " + out + "/map --from 2,9.3,0 --to 5,9.0,1.5708").code, 0);
+  const CmdResult held = run("plan " + world + " --map " + out + "/map --from 2,9.3,0 --to 5,9.0,1.5708 --holding");
+  EXPECT_EQ(held.code, 1) << held.out;
+  EXPECT_NE(held.out.find("status: goal_blocked"), std::string::npos) << held.out;
+  expectOneErrorLine(run("plan " + world + " --map " + out + "/nothing --from 2,9.3,0 --to 6,9.3,0"), "trolleybot plan",
+                     "nothing/hybrid_map.txt");
 }
 
 }  // namespace
