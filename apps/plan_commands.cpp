@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cstdio>
+#include <limits>
+#include <optional>
 
 #include "apps/cli_args.h"
 #include "apps/params.h"
@@ -35,21 +37,42 @@ int plan(const CliArgs& a) {
   o.clearance_margin = a.getDouble("--margin", o.clearance_margin, 0.0, 2.0);
   if (a.flag("--no-reverse")) o.allow_reverse = false;
   o.heuristic_weight = a.getDouble("--weight", o.heuristic_weight, 1.0, 10.0);
-  // On the world's ground truth, or on what a mission saw (its saved hybrid
-  // map's band layer, as the mission's planner reads it: why did it find no
-  // path there?).
+  // On the world's ground truth, or on what a mission saw: its saved hybrid
+  // map, planned on as the mission's navigator plans (its band layer, the
+  // narrower margins it falls back to, a start it stands too near
+  // something to leave): why did it find no path there?
   const bool on_map = a.has("--map");
   if (on_map && planner != "hybrid_astar")
-    throw InputError("--map", "plans with hybrid_astar only (the graph is built from ground-truth polygons)");
-  const OccupancyGrid2D grid = on_map
-                                   ? world_model::HybridMapper::load(a.get("--map"), p.world_model, p.robot).map().band
-                                   : hw::sim::blockingGrid(world, p.robot.base, 0.05);
+    throw InputError("--map", "plans with the mission's navigator (Hybrid A*) only");
+  std::optional<world_model::HybridMapper> mapper;
+  if (on_map) mapper.emplace(world_model::HybridMapper::load(a.get("--map"), p.world_model, p.robot));
+  const OccupancyGrid2D grid = on_map ? mapper->map().band : hw::sim::blockingGrid(world, p.robot.base, 0.05);
   const bool holding = a.flag("--holding");
   const skills::VehicleGeometry geometry = skills::vehicleGeometryOf(p.robot, holding);
   const skills::HybridAStar astar(grid, geometry, o);
   const auto t0 = std::chrono::steady_clock::now();
   skills::SegmentedPlan segmented;
-  if (planner == "topological") {
+  if (on_map) {
+    skills::SkillsOptions so = p.skills;
+    so.planning = o;
+    skills::Navigator navigator(p.robot, so);
+    skills::NavigationGoal goal;
+    goal.pose = to;
+    goal.holding = holding;
+    skills::PlanResult& r = segmented.plan;
+    if (navigator.start(mapper->map(), from, goal, 0.0)) {
+      r.status = skills::PlanResult::Status::kFound;
+      r.path = navigator.path();
+      for (size_t i = 1; i < r.path.size(); ++i)
+        r.length += (r.path[i].pose.position() - r.path[i - 1].pose.position()).norm();
+      r.min_clearance = std::numeric_limits<double>::infinity();
+      for (const auto& q : r.path) r.min_clearance = std::min(r.min_clearance, astar.bodyClearance(q.pose));
+    } else {
+      r.status = navigator.lastPlanStatus();
+      r.reason = navigator.reason();
+    }
+    r.expansions = navigator.lastPlanExpansions();
+  } else if (planner == "topological") {
     // The graph over the world's obstacles with the footprint's half width
     // plus the margin as its clearance; Hybrid A* along its route.
     skills::TopologicalGraphOptions go;
@@ -80,6 +103,11 @@ int plan(const CliArgs& a) {
     const Polygon2 footprint =
         rectanglePolygon({-geometry.rear_overhang, -geometry.width / 2}, {geometry.front_overhang, geometry.width / 2});
     hw::sim::WorldRenderer img(world);
+    if (a.has("--zoom")) {
+      const Pose2 z = a.getPose("--zoom");  // x, y, size
+      if (!(z.yaw > 0.0)) throw InputError("--zoom", "expects x,y,size with size > 0");
+      img.zoomTo(z.position(), z.yaw);
+    }
     img.drawWorld();
     if (on_map) img.drawGrid(grid);
     std::vector<Pose2> poses;
@@ -122,10 +150,12 @@ int runPlanCommand(const std::vector<std::string>& args) {
       {"--weight", "W",
        "heuristic weight of the search (default skills.planning.heuristic_weight, 1: shortest under its costs)"},
       {"--map", "DIR",
-       "plan on a mission's saved hybrid map (DIR is the run's map/ directory; its band layer, as the mission's "
-       "planner sees it) instead of the world's ground truth; WORLD is still drawn"},
+       "plan on a mission's saved hybrid map (DIR is the run's map/ directory) as the mission's navigator plans "
+       "(its band layer, the narrower margins it falls back to, a start too near something to leave) instead of "
+       "on the world's ground truth; WORLD is still drawn"},
       {"--holding", "", "the footprint with a held trolley ahead of the gripper (as ReturnToDock plans)"},
-      {"-o", "FILE.png", "draw the world, the path and the footprint along it"}};
+      {"-o", "FILE.png", "draw the world, the path and the footprint along it"},
+      {"--zoom", "x,y,size", "draw only the size x size m square around (x, y)"}};
   for (auto& o : parameterOptions()) options.push_back(o);
   static const CommandSpec spec{
       "plan",

@@ -124,7 +124,7 @@ skills:
     tsp_iterations: 300        # TSP-PC kicks per selection (no clock)
     max_frontier_targets: 60   # the nearest frontier pieces enter the TSP
     safety_margin: 0.03        # [m] the safety check stops a command bringing the footprint this near a return
-    safety_stop_patience: 1.0  # [s] stopped by the safety check this long without a break: the navigation fails (the tree recovers)
+    safety_stop_patience: 1.0  # [s] stopped by the safety check this long within twice this span: the navigation fails (the tree recovers)
     goal_search_radius: 2.0    # [m] around a frontier point, where a goal pose is looked for
     approach_position_tolerance: 0.06 # [m] the final approach ends this near the grasp pose
     approach_heading_tolerance: 0.06 # [rad]

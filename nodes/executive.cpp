@@ -88,6 +88,7 @@ Executive::~Executive() = default;
 
 Executive::Executive(MissionContext& context, bt::Tree& tree, const ExecutiveOptions& options)
     : ctx_(context), tree_(tree), options_(options) {
+  stops_ = SafetyStopPatience(ctx_.skills.mission.safety_stop_patience);
   trace_ = std::getenv("TROLLEYBOT_TRACE") != nullptr;  // debugging output only
   if (!(options_.tick_rate > 0.0) || !(options_.max_sim_time > 0.0))
     throw InputError("executive", "tick_rate and max_sim_time must be positive");
@@ -235,32 +236,29 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
       const double wanted_speed = cmd.speed;
       cmd = {0.0, cmd.steer};
       ++res.safety_stops;
-      if (stopped_since_ < 0.0) {
-        stopped_since_ = ctx_.now;
-        ++res.safety_stop_episodes;
-        if (trace_) {
-          const skills::VehicleGeometry g = skills::vehicleGeometryOf(ctx_.model, ctx_.holding());
-          const Polygon2 body = rectanglePolygon({-g.rear_overhang, -g.width / 2}, {g.front_overhang, g.width / 2});
-          std::printf(
-              "    stop t=%.2f pose (%.2f, %.2f, %.2f) v %.2f steer %.2f cmd (%.2f, %.2f) clearance %.3f node %s\n",
-              ctx_.now, ctx_.state.pose.x, ctx_.state.pose.y, ctx_.state.pose.yaw, ctx_.state.speed, ctx_.state.steer,
-              wanted_speed, cmd.steer,
-              footprintDistance(transformPolygon(ctx_.state.pose, body), safety_points_, &ctx_.safety_ignore, 1.0),
-              ctx_.active_node.c_str());
-        }
-      } else if (ctx_.now - stopped_since_ + 1e-9 >= ctx_.skills.mission.safety_stop_patience &&
-                 ctx_.navigator.status() == skills::Navigator::Status::kFollowing) {
-        // Waiting longer helps nothing (the stall timer used to re-plan into
-        // the same return after 5 s, four times): the navigation fails, and
-        // the tree backs up or re-plans from here.
-        std::snprintf(buf, sizeof buf, "stopped by the safety check for %.1f s: a return within %.0f cm ahead",
-                      ctx_.now - stopped_since_, 100.0 * ctx_.skills.mission.safety_margin);
+      const bool give_up = stops_.stop(ctx_.now, period_);
+      res.safety_stop_episodes = stops_.episodes();
+      if (trace_ && stops_.newEpisode()) {
+        const skills::VehicleGeometry g = skills::vehicleGeometryOf(ctx_.model, ctx_.holding());
+        const Polygon2 body = rectanglePolygon({-g.rear_overhang, -g.width / 2}, {g.front_overhang, g.width / 2});
+        std::printf(
+            "    stop t=%.2f pose (%.2f, %.2f, %.2f) v %.2f steer %.2f cmd (%.2f, %.2f) clearance %.3f node %s\n",
+            ctx_.now, ctx_.state.pose.x, ctx_.state.pose.y, ctx_.state.pose.yaw, ctx_.state.speed, ctx_.state.steer,
+            wanted_speed, cmd.steer,
+            footprintDistance(transformPolygon(ctx_.state.pose, body), safety_points_, &ctx_.safety_ignore, 1.0),
+            ctx_.active_node.c_str());
+      }
+      // Waiting longer helps nothing (the stall timer used to re-plan into
+      // the same return after 5 s, four times): the navigation fails, and
+      // the tree backs up or re-plans from here.
+      if (give_up && ctx_.navigator.status() == skills::Navigator::Status::kFollowing) {
+        const double patience = ctx_.skills.mission.safety_stop_patience;
+        std::snprintf(buf, sizeof buf,
+                      "stopped by the safety check for %.1f s of %.1f s: a return within %.0f cm ahead", patience,
+                      2.0 * patience, 100.0 * ctx_.skills.mission.safety_margin);
         ctx_.navigator.abort(buf);
         ctx_.log(std::string(buf) + ", in " + ctx_.active_node);
-        stopped_since_ = ctx_.now;
       }
-    } else {
-      stopped_since_ = -1.0;
     }
     res.times.control.push_back(msSince(tc));
     if (trace_ && (trace_count_++ % 20) == 0)

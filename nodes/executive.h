@@ -19,6 +19,7 @@
 
 #include "bt/factory.h"
 #include "nodes/mission_context.h"
+#include "nodes/safety_check.h"
 
 namespace trolleybot::nodes {
 
@@ -75,8 +76,8 @@ class Executive {
   long period_index_ = 0;  ///< control periods so far (the mapping latency counts them)
   bool trace_ = false;
   long trace_count_ = 0;
-  double last_stop_log_ = -1e9;  ///< [s] when a safety stop was last logged
-  double stopped_since_ = -1.0;  ///< [s] when the current run of safety stops began (-1: none)
+  double last_stop_log_ = -1e9;    ///< [s] when a safety stop was last logged
+  SafetyStopPatience stops_{1.0};  ///< episodes and patience (set from skills.mission)
 };
 
 }  // namespace trolleybot::nodes

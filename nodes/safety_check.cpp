@@ -55,4 +55,20 @@ bool commandUnsafe(const RobotBase& base, const skills::VehicleGeometry& g, cons
   return d_ahead < d_now - 1e-4;
 }
 
+bool SafetyStopPatience::stop(double now, double period) {
+  new_episode_ = now - last_ > 0.5;
+  if (new_episode_) ++episodes_;
+  last_ = now;
+  recent_.push_back({now, period});
+  stopped_ += period;
+  while (!recent_.empty() && recent_.front().first < now - 2.0 * patience_ + 1e-9) {
+    stopped_ -= recent_.front().second;
+    recent_.pop_front();
+  }
+  if (stopped_ + 1e-9 < patience_) return false;
+  recent_.clear();
+  stopped_ = 0.0;
+  return true;
+}
+
 }  // namespace trolleybot::nodes

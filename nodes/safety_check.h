@@ -11,6 +11,8 @@
 /// away from it, never towards it. Below half the margin only a command that
 /// increases the distance passes.
 
+#include <deque>
+#include <utility>
 #include <vector>
 
 #include "common/geometry.h"
@@ -37,5 +39,31 @@ double footprintDistance(const Polygon2& footprint, const std::vector<Vec2>& poi
 /// is the footprint with the load when one is held.
 bool commandUnsafe(const RobotBase& base, const skills::VehicleGeometry& geometry, const SafetyCheckInput& in,
                    const skills::ControlCommand& cmd);
+
+/// Counts the safety check's stops and says when waiting longer helps
+/// nothing: stopped for `patience` [s] within twice that span (a robot
+/// creeping along a return alternates a stopped period and one that passes,
+/// so "without a break" never came: office seed 8 crept 10 s at 3 cm from a
+/// table). An episode is a stretch of stops less than half a second apart.
+class SafetyStopPatience {
+ public:
+  explicit SafetyStopPatience(double patience) : patience_(patience) {}
+  /// A stop at `now` [s], after a control period of `period` [s]; true when
+  /// the patience is used up (the window then starts afresh).
+  bool stop(double now, double period);
+  /// Whether the last stop() began an episode.
+  bool newEpisode() const { return new_episode_; }
+  int episodes() const { return episodes_; }
+  /// [s] stopped within the window after the last stop().
+  double stoppedInWindow() const { return stopped_; }
+
+ private:
+  double patience_;
+  double last_ = -1e9;
+  double stopped_ = 0.0;
+  bool new_episode_ = false;
+  int episodes_ = 0;
+  std::deque<std::pair<double, double>> recent_;  ///< (time, period) of the stops in the window
+};
 
 }  // namespace trolleybot::nodes

@@ -65,6 +65,8 @@ class Navigator {
   int replans() const { return replans_; }
   /// The status of the last search (kStartBlocked: the robot stands too near something to leave).
   PlanResult::Status lastPlanStatus() const { return last_plan_status_; }
+  /// The expansions of the last search.
+  int64_t lastPlanExpansions() const { return last_plan_expansions_; }
   /// The last search could not leave the start: blocked there, or boxed in
   /// (no path after a handful of expansions). No fault of the goal.
   bool lastPlanTrapped() const {

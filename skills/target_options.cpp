@@ -42,8 +42,9 @@ const OptionTable<MissionOptions>& missionOptionTable() {
                    "the nearest frontier pieces enter the TSP")
           .number("safety_margin", &O::safety_margin, 0.0, 1.0, "m",
                   "the safety check stops a command bringing the footprint this near a return")
-          .number("safety_stop_patience", &O::safety_stop_patience, 0.05, 600.0, "s",
-                  "stopped by the safety check this long without a break: the navigation fails (the tree recovers)")
+          .number(
+              "safety_stop_patience", &O::safety_stop_patience, 0.05, 600.0, "s",
+              "stopped by the safety check this long within twice this span: the navigation fails (the tree recovers)")
           .number("goal_search_radius", &O::goal_search_radius, 0.2, 10.0, "m",
                   "around a frontier point, where a goal pose is looked for")
           .number("approach_position_tolerance", &O::approach_position_tolerance, 0.005, 1.0, "m",

@@ -36,9 +36,10 @@ struct MissionOptions {
   int tsp_iterations = 300;       ///< kicks of the TSP-PC local search per selection (no clock)
   int max_frontier_targets = 60;  ///< the nearest frontier pieces (straight line) enter the TSP
   double safety_margin = 0.03;    ///< [m] the safety check stops a command bringing the footprint this near a return
-  /// [s] stopped by the safety check this long without a break: the
+  /// [s] stopped by the safety check this long within twice this span: the
   /// navigation fails with that reason (the tree backs up or re-plans)
-  /// instead of waiting for the stall timer to re-plan into the same return.
+  /// instead of waiting for the stall timer to re-plan into the same return
+  /// (or creeping along it between single stopped periods).
   double safety_stop_patience = 1.0;
   double goal_search_radius = 2.0;            ///< [m] around a frontier point, where a goal pose is looked for
   double approach_position_tolerance = 0.06;  ///< [m] the final approach ends this near the grasp pose

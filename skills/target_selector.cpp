@@ -120,9 +120,9 @@ Target TargetSelector::select(const SelectionInput& in, const Navigator& geometr
         // of the map between them (up to its own cells, 0.6 m short of the
         // centroid). Without it a viewpoint behind a wall looked twice at
         // nothing and rejected a trolley.
-        const Vec2 near = p.centroid + std::min(0.6, 0.5 * rr) * Vec2(std::cos(a), std::sin(a));
+        const Vec2 sight_end = p.centroid + std::min(0.6, 0.5 * rr) * Vec2(std::cos(a), std::sin(a));
         if (geometry.clearance(map, pose, false) >= options_.planning.clearance_margin &&
-            lineOfSight(map.band, at, near))
+            lineOfSight(map.band, at, sight_end))
           goal = pose;
       }
       if (goal) break;

@@ -117,22 +117,35 @@ HybridAStar::HybridAStar(const OccupancyGrid2D& grid, const VehicleGeometry& veh
     impl_->dubins = std::make_shared<ob::DubinsStateSpace>(radius);
     impl_->analytic_space = impl_->dubins;
   }
-  // The rear axle is at least min(half width, overhangs) inside the
-  // footprint's edge: cells with less clearance are never the axle's, so the
-  // Dijkstra over the others is a lower bound on any feasible path.
+  // Which cells the rear axle may be in at all, for the 2D heuristic: it
+  // is min(half width, overhangs) inside the footprint's edge, so a
+  // footprint that keeps the margin has it that much plus the margin from
+  // anything; and it may stand anywhere in its cell, so a cell counts when
+  // some point of it may be that far (the largest clearance over a 4 x 4
+  // sample of the cell plus half a sample's diagonal; the field is
+  // 1-Lipschitz). The Dijkstra over these cells is a lower bound on any
+  // feasible path. (Without the margin and with a whole cell's slack the
+  // mask passed 0.22 m gaps; on a terminal map they drew the search into a
+  // hall's pillars and furniture until its budget ran out.)
   Impl& im = *impl_;
   im.res = options_.xy_resolution;
   im.origin = grid.origin;
   im.hw = std::max(1, static_cast<int>(std::ceil(grid.width * grid.resolution / im.res)));
   im.hh = std::max(1, static_cast<int>(std::ceil(grid.height * grid.resolution / im.res)));
   const double axle_clearance =
-      std::min({vehicle_.width / 2, std::max(0.0, vehicle_.rear_overhang), std::max(0.0, vehicle_.front_overhang)});
+      std::min({vehicle_.width / 2, std::max(0.0, vehicle_.rear_overhang), std::max(0.0, vehicle_.front_overhang)}) +
+      options_.clearance_margin;
+  constexpr int kSub = 4;
+  const double sub = im.res / kSub, slack = 0.5 * sub * std::sqrt(2.0);
   im.passable.assign(static_cast<size_t>(im.hw) * im.hh, 0);
   for (int y = 0; y < im.hh; ++y)
     for (int x = 0; x < im.hw; ++x) {
-      const Vec2 c = im.origin + Vec2((x + 0.5) * im.res, (y + 0.5) * im.res);
-      im.passable[static_cast<size_t>(y) * im.hw + x] =
-          field_.clearance(c) + 0.5 * im.res * std::sqrt(2.0) >= axle_clearance;
+      double best = 0.0;
+      for (int j = 0; j < kSub && best + slack < axle_clearance; ++j)
+        for (int i = 0; i < kSub && best + slack < axle_clearance; ++i)
+          best = std::max(
+              best, field_.clearance(im.origin + Vec2(x * im.res + (i + 0.5) * sub, y * im.res + (j + 0.5) * sub)));
+      im.passable[static_cast<size_t>(y) * im.hw + x] = best + slack >= axle_clearance;
     }
 }
 

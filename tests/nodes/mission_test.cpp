@@ -297,7 +297,7 @@ TEST(MissionNodes, ATrolleyGivenUpWhileHeldIsKnownWhereItWasPutDown) {
 // A safety check stricter than the planner (a 0.6 m margin against the
 // planner's 0.1 m: every path past the pillar trips it, as a return the map
 // does not hold would) stops the robot; after
-// skills.mission.safety_stop_patience of stops without a break the
+// skills.mission.safety_stop_patience of stops (within twice that span) the
 // navigation fails with that reason and the tree recovers (backs up, tries
 // again, gives the target up) instead of standing there until the stall
 // timer re-plans into the same spot. No collision.
@@ -313,8 +313,15 @@ TEST(Mission, StoppedByTheSafetyCheckTheNavigationFailsAfterItsPatience) {
   EXPECT_TRUE(f.sim.collisions().empty()) << f.eventsText();
   ASSERT_GE(r.safety_stop_episodes, 1) << "the check never stopped the robot: " << f.eventsText();
   EXPECT_NE(f.eventsText().find("stopped by the safety check for 1.0 s"), std::string::npos) << f.eventsText();
-  // No run of stops outlasts the patience (20 periods at 20 Hz) by more than a period.
-  EXPECT_LE(r.safety_stops, r.safety_stop_episodes * 21) << f.eventsText();
+  // Here every run of stops is a stand-still before the pillar's return:
+  // each ends with the patience (20 periods at 20 Hz), none outlasts it by
+  // more than a period.
+  const std::string events = f.eventsText();
+  int aborts = 0;
+  for (size_t at = events.find("stopped by the safety check for"); at != std::string::npos;
+       at = events.find("stopped by the safety check for", at + 1))
+    ++aborts;
+  EXPECT_LE(r.safety_stops, 21 * (aborts + 1)) << events;
 }
 
 // A failed approach (no path to the pre-grasp pose yet, the path blocked on

@@ -83,5 +83,35 @@ TEST(SafetyCheck, FootprintDistanceIsSignedAndLimitedToItsReach) {
   EXPECT_TRUE(std::isinf(footprintDistance(box, {{1.5, 0.5}}, nullptr, 0.05)));
 }
 
+TEST(SafetyStopPatience, ARunOfStopsUsesThePatience) {
+  SafetyStopPatience p(1.0);
+  int gave_up_at = -1;
+  for (int k = 0; k < 40 && gave_up_at < 0; ++k)
+    if (p.stop(10.0 + 0.05 * k, 0.05)) gave_up_at = k;
+  EXPECT_EQ(gave_up_at, 19);  // the 20th stopped period of 50 ms
+  EXPECT_EQ(p.episodes(), 1);
+}
+
+TEST(SafetyStopPatience, CreepingBetweenSingleStopsUsesItToo) {
+  // Every other period stopped (the pattern of a robot creeping along a
+  // table at 3 cm): one episode, and the patience runs out after 2 s.
+  SafetyStopPatience p(1.0);
+  double gave_up_at = -1.0;
+  for (int k = 0; k < 200 && gave_up_at < 0.0; k += 2)
+    if (p.stop(0.05 * k, 0.05)) gave_up_at = 0.05 * k;
+  EXPECT_NEAR(gave_up_at, 1.9, 1e-9);
+  EXPECT_EQ(p.episodes(), 1);
+}
+
+TEST(SafetyStopPatience, StopsFarApartAreEpisodesThatNeverUseIt) {
+  SafetyStopPatience p(1.0);
+  for (int k = 0; k < 100; ++k) {
+    // Three stopped periods every 0.8 s: three such runs, 0.45 s, in any 2 s.
+    for (int j = 0; j < 3; ++j) EXPECT_FALSE(p.stop(0.8 * k + 0.05 * j, 0.05)) << k;
+    EXPECT_LE(p.stoppedInWindow(), 0.45 + 1e-9);
+  }
+  EXPECT_EQ(p.episodes(), 100);
+}
+
 }  // namespace
 }  // namespace trolleybot::nodes

@@ -88,6 +88,23 @@ TEST(HybridAStar, PassesADoorJustWiderThanTheFootprintPlusMargin) {
   }
 }
 
+TEST(HybridAStar, ASlitNoBodyPassesDoesNotDrawTheSearch) {
+  // A wall across a 30 m x 24 m hall with a 0.45 m slit on the straight
+  // line from start to goal and a 1.5 m door 16 m off it. The 2D heuristic's
+  // mask must not let the axle through the slit (with the margin it needs
+  // 0.35 m from anything): when it did, the search filled the hall before
+  // the wall with states the slit's short way rated cheap (a terminal map
+  // ran out of its 200000 expansions so).
+  const OccupancyGrid2D g =
+      scene(30, 24, 0.05, {{{14.9, 0}, {15.1, 1.5}}, {{14.9, 3.0}, {15.1, 17.775}}, {{14.9, 18.225}, {15.1, 24}}});
+  const VehicleGeometry v;
+  const HybridAStar planner(g, v);
+  const PlanResult r = planner.plan({12.0, 18.0, 0.0}, {18.0, 18.0, 0.0});
+  expectDrivable(planner, r, v, 0.10);
+  EXPECT_GT(r.length, 30.0);      // around by the door
+  EXPECT_LT(r.expansions, 5000);  // 105 here; 200000 (the budget, no path) with the loose mask
+}
+
 TEST(HybridAStar, UnreachableAndBlockedGoalsHaveAStatusNotAThrow) {
   const OccupancyGrid2D g = scene(10, 5, 0.05, {{{4.9, 0}, {5.1, 5}}});  // a wall across
   const VehicleGeometry v;
