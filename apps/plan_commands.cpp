@@ -100,8 +100,7 @@ int plan(const CliArgs& a) {
   if (planner == "topological")
     std::printf("waypoints: %zu\nsegments: %d\n", segmented.waypoints.size(), segmented.segments);
   if (a.has("-o")) {
-    const Polygon2 footprint =
-        rectanglePolygon({-geometry.rear_overhang, -geometry.width / 2}, {geometry.front_overhang, geometry.width / 2});
+    const Polygon2 footprint = geometry.footprint();
     hw::sim::WorldRenderer img(world);
     if (a.has("--zoom")) {
       const Pose2 z = a.getPose("--zoom");  // x, y, size

@@ -87,8 +87,7 @@ struct Executive::Pipeline {
 Executive::~Executive() = default;
 
 Executive::Executive(MissionContext& context, bt::Tree& tree, const ExecutiveOptions& options)
-    : ctx_(context), tree_(tree), options_(options) {
-  stops_ = SafetyStopPatience(ctx_.skills.mission.safety_stop_patience);
+    : ctx_(context), tree_(tree), options_(options), stops_(ctx_.skills.mission.safety_stop_patience) {
   trace_ = std::getenv("TROLLEYBOT_TRACE") != nullptr;  // debugging output only
   if (!(options_.tick_rate > 0.0) || !(options_.max_sim_time > 0.0))
     throw InputError("executive", "tick_rate and max_sim_time must be positive");
@@ -239,8 +238,7 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
       const bool give_up = stops_.stop(ctx_.now, period_);
       res.safety_stop_episodes = stops_.episodes();
       if (trace_ && stops_.newEpisode()) {
-        const skills::VehicleGeometry g = skills::vehicleGeometryOf(ctx_.model, ctx_.holding());
-        const Polygon2 body = rectanglePolygon({-g.rear_overhang, -g.width / 2}, {g.front_overhang, g.width / 2});
+        const Polygon2 body = skills::vehicleGeometryOf(ctx_.model, ctx_.holding()).footprint();
         std::printf(
             "    stop t=%.2f pose (%.2f, %.2f, %.2f) v %.2f steer %.2f cmd (%.2f, %.2f) clearance %.3f node %s\n",
             ctx_.now, ctx_.state.pose.x, ctx_.state.pose.y, ctx_.state.pose.yaw, ctx_.state.speed, ctx_.state.steer,

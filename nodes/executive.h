@@ -76,8 +76,8 @@ class Executive {
   long period_index_ = 0;  ///< control periods so far (the mapping latency counts them)
   bool trace_ = false;
   long trace_count_ = 0;
-  double last_stop_log_ = -1e9;    ///< [s] when a safety stop was last logged
-  SafetyStopPatience stops_{1.0};  ///< episodes and patience (set from skills.mission)
+  double last_stop_log_ = -1e9;  ///< [s] when a safety stop was last logged
+  SafetyStopPatience stops_;     ///< episodes and patience (skills.mission.safety_stop_patience)
 };
 
 }  // namespace trolleybot::nodes

@@ -46,7 +46,7 @@ bool commandUnsafe(const RobotBase& base, const skills::VehicleGeometry& g, cons
     ahead = {ahead.x + ds * std::cos(ahead.yaw + 0.5 * ds * kappa),
              ahead.y + ds * std::sin(ahead.yaw + 0.5 * ds * kappa), ahead.yaw + ds * kappa};
   }
-  const Polygon2 body = rectanglePolygon({-g.rear_overhang, -g.width / 2}, {g.front_overhang, g.width / 2});
+  const Polygon2 body = g.footprint();
   const double d_ahead = footprintDistance(transformPolygon(ahead, body), *in.points, in.ignore, in.margin);
   if (d_ahead >= in.margin) return false;
   // Within the margin there: unsafe unless the robot is already as near now.

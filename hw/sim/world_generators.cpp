@@ -532,9 +532,7 @@ void placeTrolleys(World& w, int n, uint64_t seed, const BaseOptions& base, cons
         with_trolleys.floodFill(with_trolleys.clearanceMask(base.width / 2 + 0.1), w.start.position());
     bool lanes_open = true;
     for (const auto& p : parked) {
-      const Pose2 h = TrolleyModel::handlePose(p);
-      const double back = base.front_overhang + 1.5;
-      const int cell = grid.cellIndex({h.x - back * std::cos(h.yaw), h.y - back * std::sin(h.yaw)});
+      const int cell = grid.cellIndex(TrolleyModel::handlePose(p).transform({-(base.front_overhang + 1.5), 0.0}));
       lanes_open = lanes_open && cell >= 0 && reach_now[cell];
     }
     if (!lanes_open) continue;

@@ -19,6 +19,8 @@ struct VehicleGeometry {
   double front_overhang = 0.95;            ///< [m] footprint ahead of the rear axle
   double width = 0.6;                      ///< [m]
   double minTurningRadius() const { return wheelbase / std::tan(max_steer); }
+  /// The footprint rectangle in the base frame (x forward from the rear axle).
+  Polygon2 footprint() const { return rectanglePolygon({-rear_overhang, -width / 2}, {front_overhang, width / 2}); }
   bool isValid(std::string* why) const;
 };
 

@@ -119,8 +119,7 @@ TEST(CarReachability, NoTrolleyIsParkedWhereItCutsOffATrolleysApproach) {
     const auto reach = g.floodFill(g.clearanceMask(base.width / 2 + 0.1), w.start.position());
     for (size_t i = 0; i < w.trolleys.size(); ++i) {
       const Pose2 h = TrolleyModel::handlePose(w.trolleys[i].pose);
-      const double back = base.front_overhang + 1.5;
-      const int cell = g.cellIndex({h.x - back * std::cos(h.yaw), h.y - back * std::sin(h.yaw)});
+      const int cell = g.cellIndex(h.transform({-(base.front_overhang + 1.5), 0.0}));
       ASSERT_GE(cell, 0);
       EXPECT_TRUE(reach[cell]) << "office seed " << seed << ": trolley " << i << " at (" << h.x << ", " << h.y
                                << ") has its approach cut off";
