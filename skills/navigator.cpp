@@ -58,6 +58,7 @@ bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
   const auto t0 = std::chrono::steady_clock::now();
   std::unique_ptr<HybridAStar> planner = plannerFor(map, goal_, options_.planning.clearance_margin);
   PlanResult r = planner->plan(from, goal_.pose, goal_.any_heading);
+  bool escaping = false;  // the narrower margins below leave the start as the last fallback did
   if (r.status == PlanResult::Status::kStartBlocked) {
     // Too near something to leave with the full margin (after an approach,
     // beside a wall): leave with none, the search keeps the footprint clear.
@@ -81,6 +82,7 @@ bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
     // nearer to anything, then with the full margin.
     planner = plannerFor(map, goal_, options_.planning.clearance_margin, true);
     r = planner->plan(from, goal_.pose, goal_.any_heading);
+    escaping = true;
   }
   if (r.status == PlanResult::Status::kNoPath || r.status == PlanResult::Status::kBudgetExhausted ||
       (r.status == PlanResult::Status::kGoalBlocked && goal_.tight_goal)) {
@@ -89,12 +91,12 @@ bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
     // the margin (a pre-grasp pose beside furniture, 1.4 mm short in the
     // terminal): once more with half of it (the follower keeps within a few
     // centimetres; the executive's safety check stays).
-    std::unique_ptr<HybridAStar> narrow = plannerFor(map, goal_, 0.5 * options_.planning.clearance_margin);
+    std::unique_ptr<HybridAStar> narrow = plannerFor(map, goal_, 0.5 * options_.planning.clearance_margin, escaping);
     PlanResult n = narrow->plan(from, goal_.pose, goal_.any_heading);
     if (!n.found() && r.status != PlanResult::Status::kGoalBlocked) {
       // A door the robot drove in through can look narrower from inside
       // (its jambs seen up close): a fifth of the margin, the last try.
-      narrow = plannerFor(map, goal_, 0.2 * options_.planning.clearance_margin);
+      narrow = plannerFor(map, goal_, 0.2 * options_.planning.clearance_margin, escaping);
       n = narrow->plan(from, goal_.pose, goal_.any_heading);
     }
     if (n.found()) {

@@ -45,6 +45,7 @@ bool HybridAStarOptions::isValid(std::string* why) const {
   if (max_expansions < 1) return fail("max_expansions must be >= 1");
   if (!(steer_fraction > 0.1 && steer_fraction <= 1.0)) return fail("steer_fraction must be in (0.1, 1]");
   if (!(heuristic_weight >= 1.0 && heuristic_weight <= 10.0)) return fail("heuristic_weight must be in [1, 10]");
+  if (!(escape_margin >= 0.0) || !(escape_radius >= 0.0)) return fail("escape_margin and escape_radius must be >= 0");
   if (!smoother.isValid(why)) return false;
   return true;
 }
@@ -95,6 +96,19 @@ struct HybridAStar::Impl {
   Vec2 origin{0.0, 0.0};
   double res = 0.2;
   std::vector<uint8_t> passable;
+  double axle_edge = 0.0;  ///< [m] from the rear axle to the footprint's nearest edge
+  /// Whether some point of cell (x, y) is `need` from everything: the
+  /// largest clearance over a 4 x 4 sample of the cell plus half a sample's
+  /// diagonal (the field is 1-Lipschitz).
+  bool reaches(const DistanceField& field, int x, int y, double need) const {
+    constexpr int kSub = 4;
+    const double sub = res / kSub, slack = 0.5 * sub * std::sqrt(2.0);
+    double best = 0.0;
+    for (int j = 0; j < kSub && best + slack < need; ++j)
+      for (int i = 0; i < kSub && best + slack < need; ++i)
+        best = std::max(best, field.clearance(origin + Vec2(x * res + (i + 0.5) * sub, y * res + (j + 0.5) * sub)));
+    return best + slack >= need;
+  }
 };
 
 HybridAStar::HybridAStar(const OccupancyGrid2D& grid, const VehicleGeometry& vehicle, const HybridAStarOptions& options)
@@ -121,9 +135,7 @@ HybridAStar::HybridAStar(const OccupancyGrid2D& grid, const VehicleGeometry& veh
   // is min(half width, overhangs) inside the footprint's edge, so a
   // footprint that keeps the margin has it that much plus the margin from
   // anything; and it may stand anywhere in its cell, so a cell counts when
-  // some point of it may be that far (the largest clearance over a 4 x 4
-  // sample of the cell plus half a sample's diagonal; the field is
-  // 1-Lipschitz). The Dijkstra over these cells is a lower bound on any
+  // some point of it may be that far (Impl::reaches). The Dijkstra over these cells is a lower bound on any
   // feasible path. (Without the margin and with a whole cell's slack the
   // mask passed 0.22 m gaps; on a terminal map they drew the search into a
   // hall's pillars and furniture until its budget ran out.)
@@ -132,21 +144,13 @@ HybridAStar::HybridAStar(const OccupancyGrid2D& grid, const VehicleGeometry& veh
   im.origin = grid.origin;
   im.hw = std::max(1, static_cast<int>(std::ceil(grid.width * grid.resolution / im.res)));
   im.hh = std::max(1, static_cast<int>(std::ceil(grid.height * grid.resolution / im.res)));
-  const double axle_clearance =
-      std::min({vehicle_.width / 2, std::max(0.0, vehicle_.rear_overhang), std::max(0.0, vehicle_.front_overhang)}) +
-      options_.clearance_margin;
-  constexpr int kSub = 4;
-  const double sub = im.res / kSub, slack = 0.5 * sub * std::sqrt(2.0);
+  im.axle_edge =
+      std::min({vehicle_.width / 2, std::max(0.0, vehicle_.rear_overhang), std::max(0.0, vehicle_.front_overhang)});
+  const double axle_clearance = im.axle_edge + options_.clearance_margin;
   im.passable.assign(static_cast<size_t>(im.hw) * im.hh, 0);
   for (int y = 0; y < im.hh; ++y)
-    for (int x = 0; x < im.hw; ++x) {
-      double best = 0.0;
-      for (int j = 0; j < kSub && best + slack < axle_clearance; ++j)
-        for (int i = 0; i < kSub && best + slack < axle_clearance; ++i)
-          best = std::max(
-              best, field_.clearance(im.origin + Vec2(x * im.res + (i + 0.5) * sub, y * im.res + (j + 0.5) * sub)));
-      im.passable[static_cast<size_t>(y) * im.hw + x] = best + slack >= axle_clearance;
-    }
+    for (int x = 0; x < im.hw; ++x)
+      im.passable[static_cast<size_t>(y) * im.hw + x] = im.reaches(field_, x, y, axle_clearance);
 }
 
 HybridAStar::~HybridAStar() = default;
@@ -200,10 +204,11 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal_in, bool any_
     escape_floor = footprintClearance(start) - 1e-9;
     body_floor = std::min(options_.escape_margin, bodyClearance(start) - 1e-9);
   }
+  const bool escaping = std::isfinite(escape_floor);
   auto free = [&](const Pose2& p) {
     if (circles_free(p)) return true;
-    return std::isfinite(escape_floor) && footprintClearance(p) >= escape_floor && bodyClearance(p) >= body_floor &&
-           bodyClearance(p, inset) > 0.0;
+    return escaping && (p.position() - start.position()).norm() <= options_.escape_radius &&
+           footprintClearance(p) >= escape_floor && bodyClearance(p) >= body_floor && bodyClearance(p, inset) > 0.0;
   };
   if (!start.isFinite() || !goal.isFinite()) {
     r.reason = "the start or the goal is not a finite pose";
@@ -252,6 +257,31 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal_in, bool any_
     return *x >= 0 && *y >= 0 && *x < im.hw && *y < im.hh;
   };
   const double inf = std::numeric_limits<double>::infinity();
+  // Escaping, the axle may be nearer to things within escape_radius of the
+  // start than the mask allows: its body's rectangle (or the rectangle
+  // shrunk by `inset`) is clear by body_floor (or by anything), so the axle
+  // is that much farther than min(half width, overhangs) (less `inset`).
+  // Those cells are opened for this plan, so that the start's own cells
+  // join the corridor (with the full margin's mask they need not: the
+  // escape plan then found "no corridor" from a start beside a wall).
+  std::vector<uint8_t> escape_mask;
+  const std::vector<uint8_t>* passable = &im.passable;
+  if (escaping) {
+    escape_mask = im.passable;
+    const double need_axle = std::max(im.axle_edge + body_floor, im.axle_edge - inset);
+    const double reach = options_.escape_radius + im.res;
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    cellOf(start.position() - Vec2(reach, reach), &x0, &y0);
+    cellOf(start.position() + Vec2(reach, reach), &x1, &y1);
+    for (int y = std::max(0, y0); y <= std::min(im.hh - 1, y1); ++y)
+      for (int x = std::max(0, x0); x <= std::min(im.hw - 1, x1); ++x) {
+        const size_t i = static_cast<size_t>(y) * im.hw + x;
+        const Vec2 centre = im.origin + Vec2((x + 0.5) * im.res, (y + 0.5) * im.res);
+        if (!escape_mask[i] && (centre - start.position()).norm() <= options_.escape_radius + 0.75 * im.res)
+          escape_mask[i] = im.reaches(field_, x, y, need_axle);
+      }
+    passable = &escape_mask;
+  }
   std::vector<double> h2d(im.passable.size(), inf);
   {
     int gx = 0, gy = 0;
@@ -271,7 +301,7 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal_in, bool any_
         const int nx = x + dx[k], ny = y + dy[k];
         if (nx < 0 || ny < 0 || nx >= im.hw || ny >= im.hh) continue;
         const int j = ny * im.hw + nx;
-        if (!im.passable[j]) continue;
+        if (!(*passable)[j]) continue;
         const double nd = d + im.res * (k < 4 ? 1.0 : std::sqrt(2.0));
         if (nd < h2d[j]) {
           h2d[j] = nd;

@@ -53,9 +53,12 @@ struct HybridAStarOptions {
   /// turned against the body pokes its corner past the bumper) sets the
   /// floor at its own clearance instead, as long as the body shrunk by half
   /// a cell is clear (it touches, it does not overlap). Off: such a start is
-  /// kStartBlocked.
+  /// kStartBlocked. Such states are allowed only within `escape_radius` of
+  /// the start (the rear axle's distance): beyond it the path keeps the
+  /// margin, and the 2D heuristic's mask is relaxed only there.
   bool escape_blocked_start = false;
   double escape_margin = 0.02;   ///< [m]
+  double escape_radius = 2.0;    ///< [m]
   PathSmootherOptions smoother;  ///< applied to every path found (iterations 0: off)
   bool isValid(std::string* why) const;
 };

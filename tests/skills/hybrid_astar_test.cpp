@@ -170,6 +170,38 @@ TEST(HybridAStar, EscapesAStartWhoseCirclesBulgeIntoAChair) {
   EXPECT_EQ(a.path.size(), b.path.size());
 }
 
+TEST(HybridAStar, BacksOutOfABayNarrowerThanTheMarginWants) {
+  // Nose first in a bay 2 cm wider than the body on either side: the
+  // circles (1.5 cm past the sides) overlap its walls, and nowhere in the bay
+  // does the axle have the 0.35 m the full margin's 2D mask wants. Escaping,
+  // the bay's cells within escape_radius are opened for the heuristic;
+  // before, the start's own cell was cut off and the plan ended "no
+  // corridor" (terminal seed 2, a return holding a trolley from a side room).
+  const OccupancyGrid2D g =
+      scene(10, 6, 0.01, {{{6.6, 2.39}, {8.0, 2.69}}, {{6.6, 3.31}, {8.0, 3.61}}, {{8.0, 2.39}, {8.2, 3.61}}});
+  const VehicleGeometry v;
+  const Pose2 start{8.0 - 0.02 - v.front_overhang, 3.0, 0.0}, goal{2.0, 3.0, 0.0};
+  HybridAStarOptions o;
+  o.escape_blocked_start = true;
+  const HybridAStar escape(g, v, o);
+  ASSERT_LT(escape.footprintClearance(start), 0.0);
+  ASSERT_GT(escape.bodyClearance(start), 0.005);
+  const PlanResult r = escape.plan(start, goal);
+  ASSERT_TRUE(r.found()) << toString(r.status) << ": " << r.reason;
+  EXPECT_TRUE(r.path.front().reverse || r.path[1].reverse) << "it backs out";
+  for (const auto& p : r.path) {
+    EXPECT_GE(escape.bodyClearance(p.pose), escape.bodyClearance(start) - 1e-9);
+    // Nearer to the walls than the margin only within escape_radius.
+    if ((p.pose.position() - start.position()).norm() > o.escape_radius + 1e-9) {
+      EXPECT_GE(escape.footprintClearance(p.pose), o.clearance_margin - 1e-9);
+    }
+  }
+  // A bay longer than escape_radius cannot be left that way.
+  const OccupancyGrid2D deep =
+      scene(10, 6, 0.01, {{{4.6, 2.39}, {8.0, 2.69}}, {{4.6, 3.31}, {8.0, 3.61}}, {{8.0, 2.39}, {8.2, 3.61}}});
+  EXPECT_FALSE(HybridAStar(deep, v, o).plan(start, goal).found());
+}
+
 TEST(HybridAStar, APositionGoalEndsWithWhicheverHeadingIsCheapest) {
   // A 2.2 m corridor: the goal 6 m ahead faces back the way the robot came.
   // As a pose it needs a turn on the spot (a multi-point manoeuvre); as a
