@@ -719,10 +719,11 @@ void HybridMapper::save(const std::string& dir) const {
     writeBlob(os, s.seen);
     writeBlob(os, s.near);
     writeBlob(os, m.labels);
+    writeBlob(os, s.top);  // version 2
   }
   std::ofstream os(fs::path(dir) / "hybrid_map.txt");
   if (!os) throw InputError(dir + "/hybrid_map.txt", "cannot write");
-  os << "trolleybot-hybrid-map 1\n";
+  os << "trolleybot-hybrid-map 2\n";
   os << "grid " << hex(s.origin.x()) << ' ' << hex(s.origin.y()) << ' ' << s.width << ' ' << s.height << ' ' << s.scans
      << '\n';
   os << "labels " << hex(m.label_origin.x()) << ' ' << hex(m.label_origin.y()) << ' ' << m.label_width << ' '
@@ -812,6 +813,7 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
     }
     return p;
   };
+  bool has_heights = false;  // version 2 saves each cell's highest band return
   auto expect = [&](std::istringstream& ls, const char* word) {
     std::string w;
     ls >> w;
@@ -822,7 +824,9 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
     std::string magic;
     int version = 0;
     ls >> magic >> version;
-    if (magic != "trolleybot-hybrid-map" || version != 1) fail("not a trolleybot hybrid map (version 1)");
+    if (magic != "trolleybot-hybrid-map" || (version != 1 && version != 2))
+      fail("not a trolleybot hybrid map (version 1 or 2)");
+    has_heights = version >= 2;
   }
   OccupancyLayers::State s;
   {
@@ -951,7 +955,9 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
   if (!bs) throw InputError(bin, "cannot open");
   const uint64_t cells = static_cast<uint64_t>(s.width) * s.height;
   if (!readBlob(bs, &s.band, cells) || !readBlob(bs, &s.walls, cells) || !readBlob(bs, &s.seen, cells) ||
-      !readBlob(bs, &s.near, cells) || !readBlob(bs, &m.labels, static_cast<uint64_t>(m.label_width) * m.label_height))
+      !readBlob(bs, &s.near, cells) ||
+      !readBlob(bs, &m.labels, static_cast<uint64_t>(m.label_width) * m.label_height) ||
+      (has_heights && !readBlob(bs, &s.top, cells)))
     throw InputError(bin, "truncated or does not match hybrid_map.txt's grid");
   if (!m.layers.restore(std::move(s))) throw InputError(bin, "layer sizes do not match");
   std::vector<MapRoom> rooms = mapper.map_.rooms;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "common/errors.h"
 
@@ -36,6 +37,7 @@ void OccupancyLayers::ensure(const Vec2& lo, const Vec2& hi) {
   const int h = static_cast<int>(std::ceil((new_hi.y() - o.y()) / res));
   std::vector<float> band(static_cast<size_t>(w) * h, 0.0f), walls(band.size(), 0.0f);
   std::vector<uint8_t> seen(band.size(), 0), mark(band.size(), 0), near(band.size(), 0);
+  std::vector<float> top(band.size(), -std::numeric_limits<float>::infinity());
   std::vector<int32_t> stamp(band.size(), -1), end_stamp(band.size(), -1), end_index(band.size(), 0);
   const int dx = static_cast<int>(std::lround((origin_.x() - o.x()) / res));
   const int dy = static_cast<int>(std::lround((origin_.y() - o.y()) / res));
@@ -46,6 +48,7 @@ void OccupancyLayers::ensure(const Vec2& lo, const Vec2& hi) {
       walls[to] = walls_[from];
       seen[to] = seen_[from];
       near[to] = near_[from];
+      top[to] = top_[from];
     }
   origin_ = o;
   width_ = w;
@@ -54,6 +57,7 @@ void OccupancyLayers::ensure(const Vec2& lo, const Vec2& hi) {
   walls_.swap(walls);
   seen_.swap(seen);
   near_.swap(near);
+  top_.swap(top);
   stamp_.swap(stamp);
   mark_.swap(mark);
   end_stamp_.swap(end_stamp);
@@ -87,6 +91,7 @@ bool OccupancyLayers::insert(const Scan& scan, const SegmentedScan& seg) {
   // Endpoints first (one ray per endpoint cell), with what they hit.
   std::vector<std::pair<int, int>> ends;
   std::vector<Vec2> end_points;
+  std::vector<double> end_z;
   std::vector<uint8_t> end_hits;
   for (size_t k = 0; k < seg.label.size(); ++k) {
     const SegmentClass c = seg.label[k];
@@ -94,10 +99,12 @@ bool OccupancyLayers::insert(const Scan& scan, const SegmentedScan& seg) {
     const Eigen::Vector3d m = to_map(scan.points[k]);
     if (!m.allFinite() || m.z() > options_.band_high + res) continue;
     Vec2 p(m.x(), m.y());
+    double z = m.z();
     uint8_t hit = 0;
     const double d = (p - sensor).norm();
     if (d > max_range) {
       p = sensor + (p - sensor) * (max_range / d);  // cut: free up to max_range, no endpoint
+      z = scan.sensor_height + (z - scan.sensor_height) * (max_range / d);
     } else if (c != SegmentClass::kGround && m.z() > options_.band_low && m.z() < options_.band_high) {
       hit = kBandHit | (c == SegmentClass::kWall ? kWallHit : 0);
     }
@@ -109,10 +116,12 @@ bool OccupancyLayers::insert(const Scan& scan, const SegmentedScan& seg) {
       end_index_[i] = static_cast<int32_t>(ends.size());
       ends.push_back({x, y});
       end_points.push_back(p);
+      end_z.push_back(z);
       end_hits.push_back(hit);
     } else {
       end_hits[end_index_[i]] |= hit;
     }
+    if (hit) top_[i] = std::max(top_[i], static_cast<float>(m.z()));
   }
   // Rays: every cell from the sensor's to the endpoint's, exclusive.
   const auto [sx, sy] = cellIndex(sensor);
@@ -131,10 +140,16 @@ bool OccupancyLayers::insert(const Scan& scan, const SegmentedScan& seg) {
     // corner) the endpoint's cell is reached whatever x, y say.
     const double len = dir.norm();
     const double near_t = len > 1e-9 ? options_.near_range / len : 1e30;  // the part of the beam seen near
+    // The beam's height along it: in a cell, lowest where it leaves it
+    // (descending) or enters it (rising).
+    const double z0 = scan.sensor_height, dz = end_z[e] - z0, pass = options_.pass_over_margin;
     double t_prev = 0.0;
     while ((x != ex || y != ey) && std::min(t_x, t_y) <= 1.0 && x >= 0 && y >= 0 && x < width_ && y < height_) {
-      markCell(x, y, t_prev <= near_t ? kFreeMark | kNear : kFreeMark);
-      t_prev = std::min(t_x, t_y);
+      const double t_next = std::min(t_x, t_y);
+      const double low = z0 + dz * (dz < 0.0 ? std::min(t_next, 1.0) : t_prev);
+      const bool over = low > top_[static_cast<size_t>(y) * width_ + x] + pass;
+      markCell(x, y, (t_prev <= near_t ? kNear : 0) | (over ? 0 : kFreeMark));
+      t_prev = t_next;
       if (t_x < t_y) {
         x += step_x;
         t_x += dt_x;
@@ -151,6 +166,7 @@ bool OccupancyLayers::insert(const Scan& scan, const SegmentedScan& seg) {
     const uint8_t m = mark_[i];
     seen_[i] = 1;
     if (m & kNear) near_[i] = 1;
+    if (!(m & (kBandHit | kWallHit | kFreeMark))) continue;  // only passed over
     band_[i] = std::clamp(band_[i] + ((m & kBandHit) ? kHit : kMiss), kMin, kMax);
     walls_[i] = std::clamp(walls_[i] + ((m & kWallHit) ? kHit : kMiss), kMin, kMax);
   }
@@ -176,17 +192,19 @@ void OccupancyLayers::clearArea(const Polygon2& area) {
       const size_t i = static_cast<size_t>(y) * width_ + x;
       seen_[i] = near_[i] = 1;
       band_[i] = walls_[i] = kMin;
+      top_[i] = -std::numeric_limits<float>::infinity();
     }
 }
 
 OccupancyLayers::State OccupancyLayers::state() const {
-  return {origin_, width_, height_, scans_, band_, walls_, seen_, near_};
+  return {origin_, width_, height_, scans_, band_, walls_, seen_, near_, top_};
 }
 
 bool OccupancyLayers::restore(State s) {
   const size_t n = static_cast<size_t>(std::max(0, s.width)) * std::max(0, s.height);
+  if (s.top.empty()) s.top.assign(n, -std::numeric_limits<float>::infinity());  // saved before the heights
   if (s.width < 0 || s.height < 0 || s.band.size() != n || s.walls.size() != n || s.seen.size() != n ||
-      s.near.size() != n)
+      s.near.size() != n || s.top.size() != n)
     return false;
   origin_ = s.origin;
   width_ = s.width;
@@ -196,6 +214,7 @@ bool OccupancyLayers::restore(State s) {
   walls_ = std::move(s.walls);
   seen_ = std::move(s.seen);
   near_ = std::move(s.near);
+  top_ = std::move(s.top);
   stamp_.assign(n, -1);
   mark_.assign(n, 0);
   end_stamp_.assign(n, -1);

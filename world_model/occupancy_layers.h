@@ -11,6 +11,9 @@
 ///            planners' M_o;
 ///   - walls: hits from wall points only — the paper's M_o from P_walls, for
 ///            the layout and the frontiers.
+/// A beam passing over a cell more than `pass_over_margin` above the highest
+/// band return the cell ever had gives it no miss (it passed above the
+/// obstacle there; OctoMap's 3D cast clears only the voxels above it too).
 /// A cell is occupied above probability 0.5, free below, unknown if no beam
 /// touched it. Deterministic: a function of the scans in order.
 
@@ -48,6 +51,7 @@ class OccupancyLayers {
     int width = 0, height = 0, scans = 0;
     std::vector<float> band, walls;
     std::vector<uint8_t> seen, near;
+    std::vector<float> top;  ///< [m] the highest band return per cell (-inf: none); empty: none anywhere
   };
   State state() const;
   /// False (nothing changes) when the sizes do not match width x height.
@@ -64,6 +68,7 @@ class OccupancyLayers {
   std::vector<float> band_, walls_;             ///< log-odds per cell
   std::vector<uint8_t> seen_;                   ///< touched by a beam
   std::vector<uint8_t> near_;                   ///< touched within near_range of the sensor
+  std::vector<float> top_;                      ///< [m] the highest band return per cell (-inf: none)
   std::vector<int32_t> stamp_;                  ///< per cell: the scan that last marked it (de-duplication)
   std::vector<uint8_t> mark_;                   ///< per cell, this scan: 1 free, 2 band hit, 4 wall hit
   std::vector<int32_t> end_stamp_, end_index_;  ///< per cell: the scan whose endpoint it is, and which

@@ -59,13 +59,15 @@ const OptionTable<ObjectProposalOptions>& objectProposalOptionTable() {
 
 const OptionTable<OccupancyOptions>& occupancyOptionTable() {
   using O = OccupancyOptions;
-  static const auto t = OptionTable<O>()
-                            .number("resolution", &O::resolution, 0.01, 1.0, "m", "voxel and cell size")
-                            .interval("band", &O::band_low, &O::band_high, 0.0, 10.0, "m",
-                                      "occupied voxels in this height band block the robot")
-                            .number("max_range", &O::max_range, 0.1, 200.0, "m", "beams are cut here")
-                            .number("near_range", &O::near_range, 0.0, 200.0, "m",
-                                    "cells seen within this are seen near (object search)");
+  static const auto t =
+      OptionTable<O>()
+          .number("resolution", &O::resolution, 0.01, 1.0, "m", "voxel and cell size")
+          .interval("band", &O::band_low, &O::band_high, 0.0, 10.0, "m",
+                    "occupied voxels in this height band block the robot")
+          .number("max_range", &O::max_range, 0.1, 200.0, "m", "beams are cut here")
+          .number("near_range", &O::near_range, 0.0, 200.0, "m", "cells seen within this are seen near (object search)")
+          .number("pass_over_margin", &O::pass_over_margin, 0.0, 10.0, "m",
+                  "a beam this far above a cell's highest return passes over it: no miss");
   return t;
 }
 

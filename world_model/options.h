@@ -81,6 +81,12 @@ struct OccupancyOptions {
   /// for a trolley on them to become a proposal (the frontiers of an object
   /// search, FrontierOptions::near_only).
   double near_range = 4.0;
+  /// [m] (2D layers) a beam passing over a cell more than this above the
+  /// highest band return the cell ever had gives it no miss: it passed above
+  /// the obstacle there (a table's top, seen from a 1 m LiDAR, was speckled
+  /// free by the beams over it to the far wall). A cell never hit is cleared
+  /// by any beam, as before.
+  double pass_over_margin = 0.1;
   bool isValid(std::string* why) const;
 };
 

@@ -48,6 +48,39 @@ TEST(OccupancyLayers, AgreeWithTheOctoMapProjectionAndSeparateWallsFromObstacles
   EXPECT_GT(band_occ, walls_occ);
 }
 
+TEST(OccupancyLayers, BeamsPassingOverALowTableDoNotEraseIt) {
+  // Office seed 4: along the corridor, through a door and down into a room
+  // with a 0.75 m table (1.49 m x 0.65 m at (13.65, 6.04)) 1.1 m inside the
+  // door. The LiDAR (1.0 m) sees the table's top and sides; beams that pass
+  // over it to the far wall cross its cells in 2D. They must not clear them:
+  // a beam above an obstacle's top says nothing about the obstacle (a
+  // mission was stopped by the safety check at the table's west end, which
+  // the band layer had lost).
+  hw::sim::Simulator sim(hw::sim::loadWorld("gen:office?seed=4&trolleys=4"), hw::sim::SimOptions{}, 1);
+  OccupancyLayers flat(OccupancyOptions{});
+  const CloudSegmenter segmenter(CloudSegmenterOptions{});
+  std::vector<Pose2> poses;
+  for (double x = 2.0; x <= 13.0; x += 0.1) poses.push_back({x, 9.38, 0.0});
+  for (double y = 9.2; y >= 7.4; y -= 0.04) poses.push_back({13.1 - 0.1 * (9.2 - y), y, -1.75});
+  for (const Pose2& p : poses) {
+    const Scan scan = sim.scanFrom(p).scan;
+    ASSERT_TRUE(flat.insert(scan, segmenter.segment(scan)));
+  }
+  const OccupancyGrid2D band = flat.band();
+  // The table's outline, sampled 2 cm inside its edges: every sample's cell occupied.
+  const Vec2 c(13.648031548265603, 6.041357339269338),
+      half(1.4945272764117483 / 2 - 0.02, 0.6469308541245706 / 2 - 0.02);
+  int samples = 0, occupied = 0;
+  for (double t = 0.0; t < 1.0; t += 0.02)
+    for (const Vec2& p : {Vec2(c.x() - half.x() + 2 * half.x() * t, c.y() + half.y()),
+                          Vec2(c.x() - half.x(), c.y() - half.y() + 2 * half.y() * t)}) {
+      ++samples;
+      occupied += band.at(p) == Cell::kOccupied;
+      EXPECT_EQ(band.at(p), Cell::kOccupied) << "(" << p.x() << ", " << p.y() << ")";
+    }
+  EXPECT_EQ(occupied, samples);  // 94 of 100 before: the far corner's cells were cleared
+}
+
 TEST(OccupancyLayers, BadScansAreIgnoredAndOptionsChecked) {
   OccupancyLayers flat(OccupancyOptions{});
   Scan scan;
