@@ -118,18 +118,20 @@ void BM_OccupancyTerminal(benchmark::State& s) { occupancy(s, "terminal"); }
 // The 2D layers updated from each scan directly (band and walls-only M_o),
 // the same scans; counters: agreement with the OctoMap M_o above over the
 // cells both call known after all scans, and how many cells that is.
-void layers(benchmark::State& state, const std::string& kind) {
+void layers(benchmark::State& state, const std::string& kind, bool pass_over = true) {
   const world_model::CloudSegmenter seg(world_model::CloudSegmenterOptions{});
   const auto& v = scans(kind);
   std::vector<world_model::SegmentedScan> segmented;
   for (const Scan& s : v) segmented.push_back(seg.segment(s));
+  world_model::OccupancyOptions o;
+  if (!pass_over) o.pass_over_margin = 10.0;  // every beam clears what it crosses (before stop 23)
   for (auto _ : state) {
-    world_model::OccupancyLayers map(world_model::OccupancyOptions{});
+    world_model::OccupancyLayers map(o);
     for (size_t i = 0; i < v.size(); ++i) map.insert(v[i], segmented[i]);
     benchmark::DoNotOptimize(map.scans());
   }
   world_model::OccupancyMap octo(world_model::OccupancyOptions{});
-  world_model::OccupancyLayers flat(world_model::OccupancyOptions{});
+  world_model::OccupancyLayers flat(o);
   for (size_t i = 0; i < v.size(); ++i) {
     octo.insert(v[i], segmented[i]);
     flat.insert(v[i], segmented[i]);
@@ -142,6 +144,8 @@ void layers(benchmark::State& state, const std::string& kind) {
 }
 void BM_LayersOffice(benchmark::State& s) { layers(s, "office"); }
 void BM_LayersTerminal(benchmark::State& s) { layers(s, "terminal"); }
+void BM_LayersOffice_NoPassOver(benchmark::State& s) { layers(s, "office", false); }
+void BM_LayersTerminal_NoPassOver(benchmark::State& s) { layers(s, "terminal", false); }
 
 }  // namespace
 
@@ -149,6 +153,8 @@ BENCHMARK(BM_OccupancyOffice)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OccupancyTerminal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LayersOffice)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LayersTerminal)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LayersOffice_NoPassOver)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LayersTerminal_NoPassOver)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ObjectsTerminal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentTerminal_Raster)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SegmentTerminal_KdTree)->Unit(benchmark::kMillisecond);
