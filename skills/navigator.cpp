@@ -58,32 +58,32 @@ bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
   const auto t0 = std::chrono::steady_clock::now();
   std::unique_ptr<HybridAStar> planner = plannerFor(map, goal_, options_.planning.clearance_margin);
   PlanResult r = planner->plan(from, goal_.pose, goal_.any_heading);
-  bool escaping = false;  // the narrower margins below leave the start as the last fallback did
+  // Too near something to keep the margin where it stands (after an
+  // approach, beside a wall, holding a trolley just taken from beside a
+  // table): leave no nearer to anything than it is, within escape_radius,
+  // then with the full margin. (Planning the whole way with no margin took a
+  // held trolley through a door at 1 mm: office seed 1, 53 safety stops.)
+  bool escaping = false;  // the narrower margins below leave the start the same way
   if (r.status == PlanResult::Status::kStartBlocked) {
-    // Too near something to leave with the full margin (after an approach,
-    // beside a wall): leave with none, the search keeps the footprint clear.
+    planner = plannerFor(map, goal_, options_.planning.clearance_margin, true);
+    r = planner->plan(from, goal_.pose, goal_.any_heading);
+    escaping = r.status != PlanResult::Status::kStartBlocked;
+  }
+  // The body itself touches something in the map (a return at the
+  // footprint's edge): with no margin, then with the cells within 10 cm of
+  // where the robot stands taken as free — it stands there, so they are.
+  auto withoutMargin = [&] {
     planner = plannerFor(map, goal_, 0.0);
     r = planner->plan(from, goal_.pose, goal_.any_heading);
-  }
-  if (r.status == PlanResult::Status::kStartBlocked) {
-    // Touching it in the map (a return at the footprint's edge, the covering
-    // circles' bulge): the cells within 10 cm of where the robot stands are
-    // taken as free — it stands there, so they are.
+    if (r.status != PlanResult::Status::kStartBlocked) return;
     NavigationGoal g = goal_;
     const VehicleGeometry v = vehicleGeometryOf(robot_, goal_.holding);
     g.passable.push_back(transformPolygon(from, rectanglePolygon({-v.rear_overhang - 0.1, -v.width / 2 - 0.1},
                                                                  {v.front_overhang + 0.1, v.width / 2 + 0.1})));
     planner = plannerFor(map, g, 0.0);
     r = planner->plan(from, goal_.pose, goal_.any_heading);
-  }
-  if (r.status == PlanResult::Status::kStartBlocked) {
-    // Wedged within the circles' bulge past a bumper (up against a chair):
-    // leave by states that keep the body's rectangle clear and come no
-    // nearer to anything, then with the full margin.
-    planner = plannerFor(map, goal_, options_.planning.clearance_margin, true);
-    r = planner->plan(from, goal_.pose, goal_.any_heading);
-    escaping = true;
-  }
+  };
+  if (r.status == PlanResult::Status::kStartBlocked) withoutMargin();
   if (r.status == PlanResult::Status::kNoPath || r.status == PlanResult::Status::kBudgetExhausted ||
       (r.status == PlanResult::Status::kGoalBlocked && goal_.tight_goal)) {
     // A passage the path-cost oracle (at a fifth of the margin) saw but the full
@@ -104,6 +104,9 @@ bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
       planner = std::move(narrow);
     }
   }
+  // An escape that found no way on with any margin: no margin at all, the
+  // last resort (the follower slows down near things; the safety check stays).
+  if (escaping && !r.found() && r.status != PlanResult::Status::kGoalBlocked) withoutMargin();
   last_plan_status_ = r.status;
   last_plan_expansions_ = r.expansions;
   plan_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());

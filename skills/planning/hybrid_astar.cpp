@@ -197,11 +197,16 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal_in, bool any_
     return true;
   };
   // Escaping a start the circles call blocked (options_.escape_blocked_start):
-  // no nearer to anything than the start's circles, the body itself clear.
+  // the circles no nearer to anything than at the start (or than touching,
+  // when they are clear there), the body itself clear.
   double escape_floor = std::numeric_limits<double>::infinity(), body_floor = options_.escape_margin;
   const double inset = 0.5 * field_.resolution();
   if (options_.escape_blocked_start && start.isFinite() && !circles_free(start) && bodyClearance(start, inset) > 0.0) {
-    escape_floor = footprintClearance(start) - 1e-9;
+    // Circles inside the margin but clear (blocked by the margin only) may
+    // come as near as touching: a car turning away from a wall swings its
+    // rear in by millimetres, and "no nearer" kept it along the wall (the
+    // body's rectangle keeps body_floor all the same).
+    escape_floor = std::min(footprintClearance(start), 0.0) - 1e-9;
     body_floor = std::min(options_.escape_margin, bodyClearance(start) - 1e-9);
   }
   const bool escaping = std::isfinite(escape_floor);

@@ -48,7 +48,9 @@ struct HybridAStarOptions {
   /// A start the covering circles find blocked (they bulge 0.2 m past the
   /// bumpers: a robot that drove up to a chair is "inside" it) may be left
   /// by states whose body rectangle stays `escape_margin` clear and whose
-  /// circles come no nearer to anything than the start's do. A body nearer
+  /// circles come no nearer to anything than the start's do (or, when they
+  /// are clear there and only the margin blocks the start, no nearer than
+  /// touching: a car turning away from a wall swings its rear in). A body nearer
   /// than that at the start (backed up to a wall: on a 10 cm grid a cell
   /// turned against the body pokes its corner past the bumper) sets the
   /// floor at its own clearance instead, as long as the body shrunk by half

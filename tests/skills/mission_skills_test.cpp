@@ -132,6 +132,37 @@ TEST(Navigator, AGoalInsideTheMarginIsPlannedOnlyWhenChosenSo) {
       << f.ctx.navigator.reason();
 }
 
+TEST(Navigator, AStartInsideTheMarginIsLeftWithoutGivingUpTheMarginElsewhere) {
+  // The robot starts 4-6 cm from the room's south wall (inside the 0.1 m
+  // margin: after an approach, holding a trolley taken from beside a table);
+  // a pillar stands between it and the goal. The plan may stay that near
+  // the wall while it leaves (escape_radius), and keeps the full margin
+  // beyond: planned with no margin all the way (before), it passed the
+  // pillar, or a door, at a millimetre, into the safety check.
+  hw::sim::World w = oneRoom({}, 12.0, 6.0);
+  w.solids.push_back(hw::sim::Prism::cylinder({6.0, 1.0}, 0.3, 0.0, 3.0, hw::sim::PointClass::kPillar));
+  MissionFixture f(std::move(w));
+  f.look(0.5);
+  const world_model::HybridMap& map = f.ctx.mapper.map();
+  std::optional<Pose2> tight;
+  for (double y = 0.3; y < 1.0 && !tight; y += 0.005) {
+    const Pose2 p{3.0, y, 0.0};
+    const double c = f.ctx.navigator.clearance(map, p, false);
+    if (c > 0.04 && c < 0.06) tight = p;
+  }
+  ASSERT_TRUE(tight.has_value());
+  NavigationGoal g;
+  g.pose = {9.0, 0.8, 0.0};
+  ASSERT_TRUE(f.ctx.navigator.start(map, *tight, g, f.sim.clock().now())) << f.ctx.navigator.reason();
+  const std::vector<PathPose>& path = f.ctx.navigator.path();
+  ASSERT_GT(path.size(), 10u);
+  double far_worst = 1e9;
+  for (const PathPose& p : path)
+    if ((p.pose.position() - tight->position()).norm() > 2.0 + 1e-6)
+      far_worst = std::min(far_worst, f.ctx.navigator.clearance(map, p.pose, false));
+  EXPECT_GE(far_worst, 0.1 - 1e-6) << "the margin was given up beyond the start";
+}
+
 TEST(Navigator, DrivesToAFreePoseOnTheMap) {
   MissionFixture f(oneRoom({}, 12.0, 6.0));
   f.look(0.5);
