@@ -135,8 +135,8 @@ HybridAStar::HybridAStar(const OccupancyGrid2D& grid, const VehicleGeometry& veh
   // is min(half width, overhangs) inside the footprint's edge, so a
   // footprint that keeps the margin has it that much plus the margin from
   // anything; and it may stand anywhere in its cell, so a cell counts when
-  // some point of it may be that far (Impl::reaches). The Dijkstra over these cells is a lower bound on any
-  // feasible path. (Without the margin and with a whole cell's slack the
+  // some point of it may be that far (Impl::reaches). The Dijkstra over
+  // these cells is a lower bound on any feasible path. (Without the margin and with a whole cell's slack the
   // mask passed 0.22 m gaps; on a terminal map they drew the search into a
   // hall's pillars and furniture until its budget ran out.)
   Impl& im = *impl_;

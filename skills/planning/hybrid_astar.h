@@ -50,8 +50,8 @@ struct HybridAStarOptions {
   /// by states whose body rectangle stays `escape_margin` clear and whose
   /// circles come no nearer to anything than the start's do (or, when they
   /// are clear there and only the margin blocks the start, no nearer than
-  /// touching: a car turning away from a wall swings its rear in). A body nearer
-  /// than that at the start (backed up to a wall: on a 10 cm grid a cell
+  /// touching: a car turning away from a wall swings its rear in). A body
+  /// nearer than that at the start (backed up to a wall: on a 10 cm grid a cell
   /// turned against the body pokes its corner past the bumper) sets the
   /// floor at its own clearance instead, as long as the body shrunk by half
   /// a cell is clear (it touches, it does not overlap). Off: such a start is
