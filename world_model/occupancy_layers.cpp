@@ -119,7 +119,10 @@ bool OccupancyLayers::insert(const Scan& scan, const SegmentedScan& seg) {
       end_z.push_back(z);
       end_hits.push_back(hit);
     } else {
+      // One ray per endpoint cell: the lowest beam's, the one nearest the
+      // floor all the way (rows come highest first).
       end_hits[end_index_[i]] |= hit;
+      end_z[end_index_[i]] = std::min(end_z[end_index_[i]], z);
     }
     if (hit) top_[i] = std::max(top_[i], static_cast<float>(m.z()));
   }
@@ -147,7 +150,11 @@ bool OccupancyLayers::insert(const Scan& scan, const SegmentedScan& seg) {
     while ((x != ex || y != ey) && std::min(t_x, t_y) <= 1.0 && x >= 0 && y >= 0 && x < width_ && y < height_) {
       const double t_next = std::min(t_x, t_y);
       const double low = z0 + dz * (dz < 0.0 ? std::min(t_next, 1.0) : t_prev);
-      const bool over = low > top_[static_cast<size_t>(y) * width_ + x] + pass;
+      // A cell never hit is cleared by a beam no higher than the sensor (one
+      // rising above it passes over whatever is lower than its own height
+      // there and saw none of it), one hit by a beam below its highest return.
+      const float top = top_[static_cast<size_t>(y) * width_ + x];
+      const bool over = low > (std::isfinite(top) ? top : z0) + pass;
       markCell(x, y, (t_prev <= near_t ? kNear : 0) | (over ? 0 : kFreeMark));
       t_prev = t_next;
       if (t_x < t_y) {
@@ -164,9 +171,9 @@ bool OccupancyLayers::insert(const Scan& scan, const SegmentedScan& seg) {
   // discretized insertion does the same per voxel).
   for (int i : touched) {
     const uint8_t m = mark_[i];
+    if (!(m & (kBandHit | kWallHit | kFreeMark))) continue;  // only passed over: not seen
     seen_[i] = 1;
     if (m & kNear) near_[i] = 1;
-    if (!(m & (kBandHit | kWallHit | kFreeMark))) continue;  // only passed over
     band_[i] = std::clamp(band_[i] + ((m & kBandHit) ? kHit : kMiss), kMin, kMax);
     walls_[i] = std::clamp(walls_[i] + ((m & kWallHit) ? kHit : kMiss), kMin, kMax);
   }

@@ -84,9 +84,12 @@ struct OccupancyOptions {
   /// [m] (2D layers) a beam passing over a cell more than this above the
   /// highest band return the cell ever had gives it no miss: it passed above
   /// the obstacle there (a table's top, seen from a 1 m LiDAR, was speckled
-  /// free by the beams over it to the far wall). A cell never hit is cleared
-  /// by any beam, as before.
-  double pass_over_margin = 0.1;
+  /// free by the beams over it to the far wall). A cell never hit gets no
+  /// miss from a beam more than this above the sensor: rising, it passed
+  /// over anything lower (the inside of a 1.1 m check-in island, seen only
+  /// over its sides, was free; with its sides speckled free the same way, a
+  /// frontier no robot could see).
+  double pass_over_margin = 0.03;
   bool isValid(std::string* why) const;
 };
 

@@ -81,6 +81,43 @@ TEST(OccupancyLayers, BeamsPassingOverALowTableDoNotEraseIt) {
   EXPECT_EQ(occupied, samples);  // 94 of 100 before: the far corner's cells were cleared
 }
 
+TEST(OccupancyLayers, BeamsRisingOverAnIslandDoNotClearItsInside) {
+  // A 1.1 m box (a check-in island) 3 m from a 1 m LiDAR: level and
+  // descending beams end on its face and clear the floor in front of it;
+  // rising beams pass over it to a wall 6 m away at 1.29 m. They saw nothing
+  // below them: the box's inside and the floor behind it stay unknown, and
+  // its face stays occupied (terminal seed 3: the inside was free and the
+  // sides speckled free by those beams, and frontiers inside the island
+  // cost the mission a quarter of an hour).
+  OccupancyLayers flat(OccupancyOptions{});
+  auto scanOf = [](const std::vector<Eigen::Vector3f>& points) {
+    Scan s;
+    s.rows = 1;
+    s.cols = static_cast<int>(points.size());
+    s.points = points;
+    for (const Eigen::Vector3f& p : points) s.range.push_back(p.norm());
+    s.row_elevation = {0.0f};
+    s.sensor_pose = {0.0, 0.0, 0.0};
+    s.sensor_height = 1.0;
+    s.max_range = 20.0;
+    return s;
+  };
+  std::vector<Eigen::Vector3f> face, over;
+  for (double y = -0.5; y <= 0.5; y += 0.05) {
+    for (float z : {0.1f, -0.5f}) face.emplace_back(3.02f, static_cast<float>(y), z);  // its top edge, 0.5 m
+    over.emplace_back(6.02f, static_cast<float>(y), 0.29f);                            // the far wall, above the band
+  }
+  SegmentedScan face_seg, over_seg;
+  face_seg.label.assign(face.size(), SegmentClass::kNonArch);
+  over_seg.label.assign(over.size(), SegmentClass::kWall);
+  ASSERT_TRUE(flat.insert(scanOf(face), face_seg));
+  for (int k = 0; k < 5; ++k) ASSERT_TRUE(flat.insert(scanOf(over), over_seg));
+  const OccupancyGrid2D band = flat.band();
+  for (double x : {1.05, 2.05}) EXPECT_EQ(band.at({x, 0.0}), Cell::kFree) << x;
+  EXPECT_EQ(band.at({3.05, 0.0}), Cell::kOccupied);
+  for (double x : {3.55, 4.55, 5.55}) EXPECT_EQ(band.at({x, 0.0}), Cell::kUnknown) << x;
+}
+
 TEST(OccupancyLayers, BadScansAreIgnoredAndOptionsChecked) {
   OccupancyLayers flat(OccupancyOptions{});
   Scan scan;
