@@ -109,6 +109,7 @@ bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
   if (escaping && !r.found() && r.status != PlanResult::Status::kGoalBlocked) withoutMargin();
   last_plan_status_ = r.status;
   last_plan_expansions_ = r.expansions;
+  last_plan_boxed_in_ = r.start_boxed_in;
   plan_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   if (!r.found()) {
     reason_ = std::string("no path (") + toString(r.status) + "): " + r.reason;

@@ -68,10 +68,12 @@ class Navigator {
   /// The expansions of the last search.
   int64_t lastPlanExpansions() const { return last_plan_expansions_; }
   /// The last search could not leave the start: blocked there, or boxed in
-  /// (no path after a handful of expansions). No fault of the goal.
+  /// (its corridor smaller than the goal's, or no path after a handful of
+  /// expansions). No fault of the goal.
   bool lastPlanTrapped() const {
     return last_plan_status_ == PlanResult::Status::kStartBlocked ||
-           (last_plan_status_ == PlanResult::Status::kNoPath && last_plan_expansions_ < 100);
+           (last_plan_status_ == PlanResult::Status::kNoPath &&
+            (last_plan_boxed_in_ || (last_plan_expansions_ > 0 && last_plan_expansions_ < 100)));
   }
   const NavigationGoal& goal() const { return goal_; }
   /// Wall-clock milliseconds of each plan (statistics only; nothing depends on it).
@@ -106,6 +108,7 @@ class Navigator {
   int replans_ = 0;
   PlanResult::Status last_plan_status_ = PlanResult::Status::kFound;
   int64_t last_plan_expansions_ = 0;
+  bool last_plan_boxed_in_ = false;
   double next_check_ = 0.0;
   bool planned_ = false;
   Vec2 stall_from_{0, 0};

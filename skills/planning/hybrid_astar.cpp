@@ -288,6 +288,7 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal_in, bool any_
     passable = &escape_mask;
   }
   std::vector<double> h2d(im.passable.size(), inf);
+  int64_t goal_corridor = 0;  // cells joined to the goal's
   {
     int gx = 0, gy = 0;
     cellOf(goal.position(), &gx, &gy);
@@ -301,6 +302,7 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal_in, bool any_
       const auto [d, i] = q.top();
       q.pop();
       if (d > h2d[i]) continue;
+      ++goal_corridor;
       const int x = i % im.hw, y = i / im.hw;
       for (int k = 0; k < 8; ++k) {
         const int nx = x + dx[k], ny = y + dy[k];
@@ -319,6 +321,33 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal_in, bool any_
   if (!cellOf(start.position(), &sx, &sy) || !std::isfinite(h2d[sy * im.hw + sx])) {
     r.status = PlanResult::Status::kNoPath;
     r.reason = "no corridor wide enough for the robot joins the start to the goal";
+    // Whose is the smaller corridor? A goal inside something the map leaks
+    // into (a check-in island seen over its sides) is the goal's fault, a
+    // robot boxed in by what it has just seen is not. Counted up to the
+    // goal's size.
+    int64_t start_corridor = 0;
+    if (cellOf(start.position(), &sx, &sy) && (*passable)[sy * im.hw + sx]) {
+      std::vector<uint8_t> seen(passable->size(), 0);
+      std::vector<int> stack{sy * im.hw + sx};
+      seen[stack.back()] = 1;
+      while (!stack.empty() && start_corridor < goal_corridor) {
+        const int i = stack.back();
+        stack.pop_back();
+        ++start_corridor;
+        const int x = i % im.hw, y = i / im.hw;
+        for (int k = 0; k < 8; ++k) {
+          static const int dx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+          const int nx = x + dx[k], ny = y + dy[k];
+          if (nx < 0 || ny < 0 || nx >= im.hw || ny >= im.hh) continue;
+          const int j = ny * im.hw + nx;
+          if ((*passable)[j] && !seen[j]) {
+            seen[j] = 1;
+            stack.push_back(j);
+          }
+        }
+      }
+    }
+    r.start_boxed_in = start_corridor < goal_corridor;
     return r;
   }
 

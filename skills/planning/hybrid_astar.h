@@ -75,6 +75,9 @@ struct PlanResult {
   int64_t expansions = 0;
   bool analytic = false;      ///< ended with the Reeds–Shepp shot
   int smoothed_segments = 0;  ///< direction segments the smoother changed
+  /// kNoPath before the search: the corridor the start lies in is smaller
+  /// than the goal's (the robot is boxed in, not the goal cut off).
+  bool start_boxed_in = false;
   bool found() const { return status == Status::kFound; }
 };
 const char* toString(PlanResult::Status s);

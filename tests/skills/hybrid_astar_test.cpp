@@ -105,6 +105,27 @@ TEST(HybridAStar, ASlitNoBodyPassesDoesNotDrawTheSearch) {
   EXPECT_LT(r.expansions, 5000);  // 105 here; 200000 (the budget, no path) with the loose mask
 }
 
+TEST(HybridAStar, NoCorridorSaysWhetherTheStartOrTheGoalIsShutIn) {
+  // A 3 m x 3 m pocket in a 20 m x 10 m hall, its 0.4 m gap too narrow for
+  // the robot (a check-in island whose sides the map leaks through): a goal
+  // inside is cut off, a start inside is boxed in. The navigator counts
+  // the first against the target and not the second.
+  const OccupancyGrid2D g = scene(20, 10, 0.05,
+                                  {{{8.5, 3.5}, {11.5, 3.6}},
+                                   {{8.5, 6.4}, {11.5, 6.5}},
+                                   {{8.5, 3.5}, {8.6, 6.5}},
+                                   {{11.4, 3.5}, {11.5, 4.8}},
+                                   {{11.4, 5.2}, {11.5, 6.5}}});
+  const VehicleGeometry v;
+  const HybridAStar planner(g, v);
+  const PlanResult in = planner.plan({3.0, 5.0, 0.0}, {10.0, 5.0, 0.0});
+  EXPECT_EQ(in.status, PlanResult::Status::kNoPath) << in.reason;
+  EXPECT_FALSE(in.start_boxed_in);
+  const PlanResult out = planner.plan({10.0, 5.0, 0.0}, {3.0, 5.0, 0.0});
+  EXPECT_EQ(out.status, PlanResult::Status::kNoPath) << out.reason;
+  EXPECT_TRUE(out.start_boxed_in);
+}
+
 TEST(HybridAStar, UnreachableAndBlockedGoalsHaveAStatusNotAThrow) {
   const OccupancyGrid2D g = scene(10, 5, 0.05, {{{4.9, 0}, {5.1, 5}}});  // a wall across
   const VehicleGeometry v;
