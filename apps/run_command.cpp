@@ -134,7 +134,7 @@ int run(const CliArgs& a) {
     double best = 1.5;
     for (size_t k = 0; k < ctx.trolleys.trolleys().size(); ++k) {
       const skills::KnownTrolley& kt = ctx.trolleys.trolleys()[k];
-      const double d = (kt.pose.position() - f.pose.position()).norm();
+      const double d = (kt.found_at.value_or(kt.pose).position() - f.pose.position()).norm();
       if (!used[k] && d < best) {
         best = d;
         f.mission_id = kt.id;

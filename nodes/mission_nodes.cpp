@@ -649,6 +649,7 @@ class Grasp : public bt::SyncActionNode, WithContext {
 void putDownHeld(MissionContext& c) {
   if (KnownTrolley* k = c.trolleys.find(c.held_trolley)) {
     const Vec2 centre = c.state.pose.transform({c.model.gripper.offset + c.model.gripper.handle_to_centre, 0.0});
+    if (!k->found_at) k->found_at = k->pose;
     k->pose = {centre.x(), centre.y(), c.state.pose.yaw};
   }
   c.held_trolley = -1;

@@ -2,6 +2,7 @@
 /// The value types the mission's skills exchange (paper Sec. IV): a target
 /// for the next cycle, and the trolleys the camera has confirmed.
 
+#include <optional>
 #include <string>
 
 #include "common/geometry.h"
@@ -28,6 +29,9 @@ struct KnownTrolley {
   enum class State { kSeen, kHeld, kCollected, kFailed };
   int id = -1;
   Pose2 pose;  ///< centre and heading (handle at -x), the latest detections' mean
+  /// Where it stood before the robot first put it down somewhere else (the
+  /// report matches the world's trolleys by it).
+  std::optional<Pose2> found_at;
   State state = State::kSeen;
   int sightings = 0;
   double first_seen = 0.0, last_seen = 0.0;  ///< [s]

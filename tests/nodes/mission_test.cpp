@@ -99,7 +99,15 @@ TEST(Mission, ShortMissionCollectsItsTrolley) {
   EXPECT_EQ(r.safety_stops, 0) << f.eventsText();
   EXPECT_GT(f.sim.coverage().fraction(), 0.9);
   ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u);
-  EXPECT_EQ(f.ctx.trolleys.trolleys()[0].state, skills::KnownTrolley::State::kCollected);
+  const skills::KnownTrolley& k = f.ctx.trolleys.trolleys()[0];
+  EXPECT_EQ(k.state, skills::KnownTrolley::State::kCollected);
+  // Known where it was found (the report matches the world's trolleys by
+  // it), not only at the dock where it was put down.
+  ASSERT_TRUE(k.found_at.has_value());
+  EXPECT_NEAR(k.found_at->x, 6.5, 0.2);
+  EXPECT_NEAR(k.found_at->y, 2.0, 0.2);
+  EXPECT_GT((k.pose.position() - k.found_at->position()).norm(), 2.0);
+  EXPECT_GT(k.collected_at, 0.0);
 }
 
 /// A 12 m x 6 m room with one trolley at `trolley` (heading 0) and the
@@ -292,6 +300,8 @@ TEST(MissionNodes, ATrolleyGivenUpWhileHeldIsKnownWhereItWasPutDown) {
   EXPECT_EQ(k.state, skills::KnownTrolley::State::kFailed);
   EXPECT_NEAR(k.pose.x, trolley.x - 1.5, 0.2) << "known where it was put down";
   EXPECT_NEAR(k.pose.y, trolley.y, 0.2);
+  ASSERT_TRUE(k.found_at.has_value());
+  EXPECT_NEAR(k.found_at->x, trolley.x, 0.2) << "and where it was found";
 }
 
 // A safety check stricter than the planner (a 0.6 m margin against the
