@@ -238,13 +238,23 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
       const bool give_up = stops_.stop(ctx_.now, period_);
       res.safety_stop_episodes = stops_.episodes();
       if (trace_ && stops_.newEpisode()) {
-        const Polygon2 body = skills::vehicleGeometryOf(ctx_.model, ctx_.holding()).footprint();
+        const Polygon2 footprint =
+            transformPolygon(ctx_.state.pose, skills::vehicleGeometryOf(ctx_.model, ctx_.holding()).footprint());
+        // The return nearest the footprint: what the map may lack.
+        Vec2 nearest(std::nan(""), std::nan(""));
+        double best = 1.0;
+        for (const Vec2& q : safety_points_) {
+          const double d = footprintDistance(footprint, {q}, &ctx_.safety_ignore, best);
+          if (d < best) {
+            best = d;
+            nearest = q;
+          }
+        }
         std::printf(
-            "    stop t=%.2f pose (%.2f, %.2f, %.2f) v %.2f steer %.2f cmd (%.2f, %.2f) clearance %.3f node %s\n",
+            "    stop t=%.2f pose (%.2f, %.2f, %.2f) v %.2f steer %.2f cmd (%.2f, %.2f) clearance %.3f to (%.2f, "
+            "%.2f) node %s\n",
             ctx_.now, ctx_.state.pose.x, ctx_.state.pose.y, ctx_.state.pose.yaw, ctx_.state.speed, ctx_.state.steer,
-            wanted_speed, cmd.steer,
-            footprintDistance(transformPolygon(ctx_.state.pose, body), safety_points_, &ctx_.safety_ignore, 1.0),
-            ctx_.active_node.c_str());
+            wanted_speed, cmd.steer, best, nearest.x(), nearest.y(), ctx_.active_node.c_str());
       }
       // Waiting longer helps nothing (the stall timer used to re-plan into
       // the same return after 5 s, four times): the navigation fails, and
