@@ -4,7 +4,8 @@
 /// Every wall, non-architectural and floor return up to the top of the
 /// robot's height band is a beam; its endpoint's (x, y) cell is cast in 2D
 /// (Amanatides & Woo 1987) from the sensor's cell, one ray per endpoint cell
-/// and scan as OctoMap's discretized insertion does; crossed cells get a miss,
+/// and scan (the lowest beam's) as OctoMap's discretized insertion does;
+/// crossed cells get a miss,
 /// endpoint cells a hit, in log-odds with OctoMap's default sensor model
 /// (hit 0.7, miss 0.4, clamped to [0.12, 0.97]). Two layers:
 ///   - band:  hits from walls and obstacles inside [band_low, band_high] — the
@@ -13,9 +14,11 @@
 ///            the layout and the frontiers.
 /// A beam passing over a cell more than `pass_over_margin` above the highest
 /// band return the cell ever had gives it no miss (it passed above the
-/// obstacle there; OctoMap's 3D cast clears only the voxels above it too).
-/// A cell is occupied above probability 0.5, free below, unknown if no beam
-/// touched it. Deterministic: a function of the scans in order.
+/// obstacle there; OctoMap's 3D cast clears only the voxels above it too),
+/// and a cell never hit none from a beam more than that above the sensor
+/// (rising, it passed over whatever is lower). A cell is occupied above
+/// probability 0.5, free below, unknown if no beam gave it a hit or a miss.
+/// Deterministic: a function of the scans in order.
 
 #include <cstdint>
 #include <vector>
