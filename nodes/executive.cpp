@@ -242,14 +242,7 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
             transformPolygon(ctx_.state.pose, skills::vehicleGeometryOf(ctx_.model, ctx_.holding()).footprint());
         // The return nearest the footprint: what the map may lack.
         Vec2 nearest(std::nan(""), std::nan(""));
-        double best = 1.0;
-        for (const Vec2& q : safety_points_) {
-          const double d = footprintDistance(footprint, {q}, &ctx_.safety_ignore, best);
-          if (d < best) {
-            best = d;
-            nearest = q;
-          }
-        }
+        const double best = footprintDistance(footprint, safety_points_, &ctx_.safety_ignore, 1.0, &nearest);
         std::printf(
             "    stop t=%.2f pose (%.2f, %.2f, %.2f) v %.2f steer %.2f cmd (%.2f, %.2f) clearance %.3f to (%.2f, "
             "%.2f) node %s\n",

@@ -7,7 +7,7 @@
 namespace trolleybot::nodes {
 
 double footprintDistance(const Polygon2& footprint, const std::vector<Vec2>& points,
-                         const std::vector<Polygon2>* ignore, double reach) {
+                         const std::vector<Polygon2>* ignore, double reach, Vec2* nearest) {
   // Points farther from the footprint's centre than its corners plus the
   // reach cannot be within the reach (the exact test below is the cost).
   Vec2 centre(0, 0);
@@ -25,7 +25,9 @@ double footprintDistance(const Polygon2& footprint, const std::vector<Vec2>& poi
     bool ignored = false;
     if (ignore)
       for (const Polygon2& area : *ignore) ignored = ignored || pointInPolygon(area, p);
-    if (!ignored) best = d;
+    if (ignored) continue;
+    best = d;
+    if (nearest) *nearest = p;
   }
   return best;
 }

@@ -31,9 +31,10 @@ struct SafetyCheckInput {
 
 /// The smallest signed distance [m] from the footprint at `pose` to the
 /// points (negative: inside), looking only at points within `reach` of the
-/// footprint's boundary (+inf when none is).
+/// footprint's boundary (+inf when none is); `nearest`, when given, gets
+/// that point (left as it is when none is).
 double footprintDistance(const Polygon2& footprint, const std::vector<Vec2>& points,
-                         const std::vector<Polygon2>* ignore, double reach);
+                         const std::vector<Polygon2>* ignore, double reach, Vec2* nearest = nullptr);
 
 /// Whether `cmd` must be replaced by a stop (the rule above). `geometry`
 /// is the footprint with the load when one is held.

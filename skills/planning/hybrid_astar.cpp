@@ -17,6 +17,11 @@ namespace trolleybot::skills {
 
 namespace ob = ompl::base;
 
+namespace {
+// 8-connected grid neighbours, the 4 axis ones first.
+constexpr int kDx8[8] = {1, -1, 0, 0, 1, 1, -1, -1}, kDy8[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+}  // namespace
+
 const char* toString(PlanResult::Status s) {
   switch (s) {
     case PlanResult::Status::kFound: return "found";
@@ -297,7 +302,6 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal_in, bool any_
     const int gi = gy * im.hw + gx;
     h2d[gi] = 0.0;
     q.push({0.0, gi});
-    static const int dx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
     while (!q.empty()) {
       const auto [d, i] = q.top();
       q.pop();
@@ -305,7 +309,7 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal_in, bool any_
       ++goal_corridor;
       const int x = i % im.hw, y = i / im.hw;
       for (int k = 0; k < 8; ++k) {
-        const int nx = x + dx[k], ny = y + dy[k];
+        const int nx = x + kDx8[k], ny = y + kDy8[k];
         if (nx < 0 || ny < 0 || nx >= im.hw || ny >= im.hh) continue;
         const int j = ny * im.hw + nx;
         if (!(*passable)[j]) continue;
@@ -336,8 +340,7 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal_in, bool any_
         ++start_corridor;
         const int x = i % im.hw, y = i / im.hw;
         for (int k = 0; k < 8; ++k) {
-          static const int dx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-          const int nx = x + dx[k], ny = y + dy[k];
+          const int nx = x + kDx8[k], ny = y + kDy8[k];
           if (nx < 0 || ny < 0 || nx >= im.hw || ny >= im.hh) continue;
           const int j = ny * im.hw + nx;
           if ((*passable)[j] && !seen[j]) {

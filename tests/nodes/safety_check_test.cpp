@@ -81,6 +81,13 @@ TEST(SafetyCheck, FootprintDistanceIsSignedAndLimitedToItsReach) {
   const std::vector<Vec2> outside = {{1.02, 0.5}, {1.5, 0.5}};
   EXPECT_NEAR(footprintDistance(box, outside, nullptr, 0.05), 0.02, 1e-9);
   EXPECT_TRUE(std::isinf(footprintDistance(box, {{1.5, 0.5}}, nullptr, 0.05)));
+  // The nearest point, for the trace: the inside one; untouched when none is within reach.
+  Vec2 nearest(-1.0, -1.0);
+  footprintDistance(box, {{1.02, 0.5}, {0.5, 0.5}, {1.5, 0.5}}, nullptr, 0.05, &nearest);
+  EXPECT_NEAR((nearest - Vec2(0.5, 0.5)).norm(), 0.0, 1e-12);
+  nearest = {-1.0, -1.0};
+  footprintDistance(box, {{1.5, 0.5}}, nullptr, 0.05, &nearest);
+  EXPECT_EQ(nearest, Vec2(-1.0, -1.0));
 }
 
 TEST(SafetyStopPatience, ARunOfStopsUsesThePatience) {
