@@ -151,7 +151,7 @@ int evalRooms(const CliArgs& a) {
         r += s.recall;
         ++n;
       }
-      if (n) std::printf("%-22s %-10s %9.3f %9.3f   (mean of %d maps)\n", "mean", variant, p / n, r / n, n);
+      if (n) std::printf("%-22s %-10s %9.4f %9.4f   (mean of %d maps)\n", "mean", variant, p / n, r / n, n);
     }
     return 0;
   }

@@ -29,7 +29,7 @@ struct MapSweepStats {
 /// Drives the oracle sweep of `world` and maps every scan; `on_scan` sees
 /// the mapper after each one.
 MapSweepStats mapSweep(const Params& p, const hw::sim::World& world, uint64_t seed, double seconds,
-                       world_model::HybridMapper* mapper,
+                       double coverage_target, world_model::HybridMapper* mapper,
                        const std::function<void(const hw::sim::Simulator&, const world_model::HybridMapper&)>& on_scan,
                        hw::sim::Simulator** sim_out = nullptr) {
   static std::unique_ptr<hw::sim::Simulator> keep;
@@ -61,12 +61,15 @@ MapSweepStats mapSweep(const Params& p, const hw::sim::World& world, uint64_t se
   };
   step(sim);
   const double period = 1.0 / p.sim.lidar_rate;
-  hw::sim::runCoverageSweep(sim, seconds, 0.99, step, period);
+  hw::sim::runCoverageSweep(sim, seconds, coverage_target, step, period);
   mapper->updateLayout();
   st.coverage = sim.coverage().fraction();
   st.sim_time = sim.clock().now();
   return st;
 }
+
+/// The oracle sweep's coverage target (`--coverage`, default 0.99).
+double sweepCoverage(const CliArgs& a) { return a.getDouble("--coverage", 0.99, 0.01, 1.0); }
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -88,7 +91,7 @@ int mapCommand(const CliArgs& a) {
   double next_print = 20.0;
   std::vector<Pose2> sweep_trajectory;
   const MapSweepStats st = mapSweep(
-      p, world, seed, a.getDouble("--seconds", 900.0, 1.0, 1e6), &mapper,
+      p, world, seed, a.getDouble("--seconds", 900.0, 1.0, 1e6), sweepCoverage(a), &mapper,
       [&](const hw::sim::Simulator& sim, const world_model::HybridMapper& m) {
         const double t = sim.clock().now();
         if (t >= next_snapshot) {
@@ -139,6 +142,7 @@ std::vector<OptionDoc> layoutOptions() {
   std::vector<OptionDoc> o{{"--sweep", "", "map along the simulator's oracle coverage sweep (the only mode so far)"},
                            {"--seed", "K", "simulator seed (default 1)"},
                            {"--seconds", "S", "longest sweep in simulated seconds (default 900)"},
+                           {"--coverage", "C", "the sweep ends at this floor coverage, 0-1 (default 0.99)"},
                            {"--png", "FILE.png", "also draw the final map"}};
   for (auto& p : parameterOptions()) o.push_back(p);
   return o;
@@ -155,7 +159,7 @@ int evalLayout(const CliArgs& a) {
   eval::RoomIdMonitor monitor;
   int last_layout = -1;
   const MapSweepStats st = mapSweep(p, world, static_cast<uint64_t>(a.getInt("--seed", 1, 0, 1 << 30)),
-                                    a.getDouble("--seconds", 900.0, 1.0, 1e6), &mapper,
+                                    a.getDouble("--seconds", 900.0, 1.0, 1e6), sweepCoverage(a), &mapper,
                                     [&](const hw::sim::Simulator&, const world_model::HybridMapper& m) {
                                       if (m.map().layout_updates == last_layout) return;
                                       last_layout = m.map().layout_updates;
@@ -201,7 +205,7 @@ int evalObjects(const CliArgs& a) {
   std::vector<double> obstacle_ms;
   std::vector<Pose2> trolleys;
   const MapSweepStats st = mapSweep(p, world, static_cast<uint64_t>(a.getInt("--seed", 1, 0, 1 << 30)),
-                                    a.getDouble("--seconds", 900.0, 1.0, 1e6), &mapper,
+                                    a.getDouble("--seconds", 900.0, 1.0, 1e6), sweepCoverage(a), &mapper,
                                     [&](const hw::sim::Simulator& sim, const world_model::HybridMapper& m) {
                                       trolleys.clear();
                                       for (const auto& t : sim.trolleys()) trolleys.push_back(t.pose);
@@ -240,6 +244,7 @@ int runMapCommand(const std::vector<std::string>& args) {
       {"--snapshot", "S", "a picture every S simulated seconds (default 60)"},
       {"--seed", "K", "simulator seed (default 1)"},
       {"--seconds", "S", "longest sweep in simulated seconds (default 900)"},
+      {"--coverage", "C", "the sweep ends at this floor coverage, 0-1 (default 0.99)"},
       {"--zoom", "x,y,size", "also DIR/map_zoom.png: the size x size m square around (x, y), with the trajectory"},
       {"--quiet", "", "no progress lines"}};
   for (auto& o : parameterOptions()) options.push_back(o);

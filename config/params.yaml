@@ -75,6 +75,9 @@ world_model:
     max_door_width: 2.0        # [m] wider narrowings are no door
     door_ratio: 0.7            # a narrowing is a door below this share of the smaller room's peak distance
     corridor_min_neighbours: 3 # the paper's rule: more neighbours than this make a corridor
+    max_wall_gap: 3.5          # [m] a gap along a wall's line up to this wide is a door (0 = off)
+    min_wall_gap: 0.3          # [m] ... and at least this wide
+    wall_end_radius: 0.5       # [m] the neighbourhood that tells a wall's end and its direction
   wall_layout:                 # wall line segments of the layout (Sec. III-B, M_layout^wall)
     min_length: 0.5            # [m] shorter outline edges are no wall segment
     simplify_tolerance: 0.15   # [m] Douglas-Peucker tolerance of the walls' outlines
@@ -102,6 +105,8 @@ world_model:
     self_mask_margin: 0.15     # [m] returns this near the held load are masked out
     body_mask_margin: 0.03     # [m] returns this near the robot's body are masked out (small: obstacles that close must be seen)
     complete_area_change: 0.02 # a room with no frontier whose area changed less than this share is frozen
+    complete_unknown_edge: 0.02 # ... and at most this share of its cells border unknown space larger than furniture
+    complete_min_area: 6.0     # [m²] ... and it is at least this large (smaller pieces are often fragments of a partly seen room)
     layout_coarsening: 1       # the layout segments a grid this many times coarser than the walls layer (1: the layer itself)
     latency_periods: 2         # the executive integrates a scan this many control periods after it arrives (0: at once)
     prepare_thread: true       # with latency_periods >= 1: segment the next scan on a second core meanwhile (the same map)

@@ -353,6 +353,46 @@ void HybridMapper::refreshMap() {
   map_.room_label = m.labels;
 }
 
+/// Per room id (labels `label` on the grid `g`, ids below `ids`): its cells
+/// with a 4-neighbour in an unknown piece larger than furniture (a
+/// connected unknown region over `rooms_.max_furniture_area` or
+/// `max_furniture_extent`, or touching the box [bx0, bx1] x [by0, by1]).
+std::vector<int> HybridMapper::unknownEdgeCells(const OccupancyGrid2D& g, const std::vector<int32_t>& label, int bx0,
+                                                int by0, int bx1, int by1, size_t ids) const {
+  std::vector<int> edge(ids, 0);
+  if (bx1 < bx0 || by1 < by0) return edge;
+  const int bw = bx1 - bx0 + 1, bh = by1 - by0 + 1;
+  cv::Mat unknown(bh, bw, CV_8U);
+  for (int y = 0; y < bh; ++y)
+    for (int x = 0; x < bw; ++x)
+      unknown.at<uint8_t>(y, x) = g.cells[static_cast<size_t>(y + by0) * g.width + x + bx0] == Cell::kUnknown ? 255 : 0;
+  cv::Mat comp, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(unknown, comp, stats, centroids, 4, CV_32S);
+  std::vector<uint8_t> large(n, 0);
+  const double res = g.resolution;
+  for (int k = 1; k < n; ++k) {
+    const int x = stats.at<int>(k, cv::CC_STAT_LEFT), y = stats.at<int>(k, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(k, cv::CC_STAT_WIDTH), h = stats.at<int>(k, cv::CC_STAT_HEIGHT);
+    const bool border = x == 0 || y == 0 || x + w == bw || y + h == bh;
+    large[k] = border || stats.at<int>(k, cv::CC_STAT_AREA) * res * res > options_.rooms.max_furniture_area ||
+               std::max(w, h) * res > options_.rooms.max_furniture_extent;
+  }
+  for (int y = 0; y < bh; ++y)
+    for (int x = 0; x < bw; ++x) {
+      const int id = label[static_cast<size_t>(y + by0) * g.width + x + bx0];
+      if (id <= 0 || static_cast<size_t>(id) >= ids) continue;
+      for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+        const int nx = x + dx, ny = y + dy;
+        const bool outside = nx < 0 || ny < 0 || nx >= bw || ny >= bh;
+        if (outside || large[comp.at<int>(ny, nx)]) {  // beyond the box: unknown
+          ++edge[id];
+          break;
+        }
+      }
+    }
+  return edge;
+}
+
 void HybridMapper::updateLayout() {
   times_.layout_ran = true;
   const auto t0 = std::chrono::steady_clock::now();
@@ -497,14 +537,20 @@ void HybridMapper::updateLayout() {
   computeFrontiers();
   times_.frontiers_ms = msSince(t1);
 
-  // Completeness: no frontier in the room and a stable area.
+  // Completeness: no frontier in the room, a stable area and fully seen —
+  // few of its cells border unknown space larger than furniture (a long
+  // shadow across a room, the unseen rest of the building).
   std::set<int> with_frontier;
   for (const Frontier& f : map_.frontiers)
     for (const Vec2& c : f.cells) with_frontier.insert(map_.roomAt(c));
+  const std::vector<int> unknown_edge = unknownEdgeCells(g, out, bx0, by0, bx1, by1, cells_of.size());
   for (MapRoom& r : map_.rooms) {
     const auto prev = m.previous_cells.find(r.id);
+    const int edge = static_cast<size_t>(r.id) < unknown_edge.size() ? unknown_edge[r.id] : 0;
     if (!m.frozen.count(r.id) && prev != m.previous_cells.end() && !with_frontier.count(r.id) &&
-        std::abs(r.cells - prev->second) <= options_.mapper.complete_area_change * r.cells)
+        std::abs(r.cells - prev->second) <= options_.mapper.complete_area_change * r.cells &&
+        edge <= options_.mapper.complete_unknown_edge * r.cells &&
+        r.cells * g.resolution * g.resolution >= options_.mapper.complete_min_area)
       m.frozen.insert(r.id);
     r.complete = m.frozen.count(r.id) > 0;
   }

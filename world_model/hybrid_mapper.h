@@ -154,6 +154,8 @@ class HybridMapper {
  private:
   struct Impl;
   void refreshMap();
+  std::vector<int> unknownEdgeCells(const OccupancyGrid2D& g, const std::vector<int32_t>& label, int bx0, int by0,
+                                    int bx1, int by1, size_t ids) const;
   void computeFrontiers();
   void updateObstacleLayer(const Scan& scan, const Pose2& base, const ObjectExtraction& tracked,
                            const std::vector<int>& ids, const std::vector<Polygon2>& in_view);

@@ -84,7 +84,12 @@ const OptionTable<RoomSegmentationOptions>& roomSegmentationOptionTable() {
           .number("door_ratio", &O::door_ratio, 0.01, 1.0, "",
                   "a narrowing is a door below this share of the smaller room's peak distance")
           .integer("corridor_min_neighbours", &O::corridor_min_neighbours, 0, 100,
-                   "the paper's rule: more neighbours than this make a corridor");
+                   "the paper's rule: more neighbours than this make a corridor")
+          .number("max_wall_gap", &O::max_wall_gap, 0.0, 20.0, "m",
+                  "a gap along a wall's line up to this wide is a door (0 = off)")
+          .number("min_wall_gap", &O::min_wall_gap, 0.0, 20.0, "m", "... and at least this wide")
+          .number("wall_end_radius", &O::wall_end_radius, 0.05, 5.0, "m",
+                  "the neighbourhood that tells a wall's end and its direction");
   return t;
 }
 
@@ -152,6 +157,10 @@ const OptionTable<MapperOptions>& mapperOptionTable() {
                   "returns this near the robot's body are masked out (small: obstacles that close must be seen)")
           .number("complete_area_change", &O::complete_area_change, 0.0, 1.0, "",
                   "a room with no frontier whose area changed less than this share is frozen")
+          .number("complete_unknown_edge", &O::complete_unknown_edge, 0.0, 1.0, "",
+                  "... and at most this share of its cells border unknown space larger than furniture")
+          .number("complete_min_area", &O::complete_min_area, 0.0, 1e4, "m²",
+                  "... and it is at least this large (smaller pieces are often fragments of a partly seen room)")
           .integer("layout_coarsening", &O::layout_coarsening, 1, 8,
                    "the layout segments a grid this many times coarser than the walls layer (1: the layer itself)")
           .integer("latency_periods", &O::latency_periods, 0, 10,

@@ -152,6 +152,15 @@ struct MapperOptions {
   /// A room is complete (its id and cells frozen) when no frontier lies in
   /// it and its area changed by less than this share over the last layout update.
   double complete_area_change = 0.02;
+  /// ... and at most this share of its cells border unknown space that is
+  /// no furniture's shadow (an unknown piece larger than furniture, see
+  /// RoomSegmentationOptions): "fully seen" (issue #12: >= 98 % known). A
+  /// room cut by a long shadow is not complete until the shadow is seen.
+  double complete_unknown_edge = 0.02;
+  /// [m²] ... and it is at least this large: a piece barely the smallest
+  /// room's size is more often a fragment of a room still partly seen (cut
+  /// off by its shadows) than a room, and a frozen fragment stays forever.
+  double complete_min_area = 6.0;
   /// The layout segments a grid this many times coarser than the walls
   /// layer (segmentRoomsCoarse): 1 segments the layer itself.
   int layout_coarsening = 1;

@@ -15,9 +15,11 @@ namespace trolleybot::world_model {
 
 bool RoomSegmentationOptions::isValid(std::string* why) const {
   if (max_furniture_area >= 0 && max_furniture_extent >= 0 && min_core_area >= 0 && min_room_area >= 0 &&
-      max_door_width > 0 && door_ratio > 0 && door_ratio <= 1 && corridor_min_neighbours >= 0)
+      max_door_width > 0 && door_ratio > 0 && door_ratio <= 1 && corridor_min_neighbours >= 0 && max_wall_gap >= 0 &&
+      min_wall_gap >= 0 && wall_end_radius > 0)
     return true;
-  if (why) *why = "areas and extents must be >= 0, max_door_width > 0 and door_ratio in (0, 1]";
+  if (why)
+    *why = "areas, extents and wall gaps must be >= 0, max_door_width and wall_end_radius > 0 and door_ratio in (0, 1]";
   return false;
 }
 
@@ -45,6 +47,136 @@ void sortByDecreasingDistance(const float* D, std::vector<int>* order) {
 }
 
 RoomSegmentation segmentWholeGrid(const OccupancyGrid2D& grid, const RoomSegmentationOptions& o);
+
+/// Door lines from the wall geometry (the "gap between two wall ends on one
+/// line" of ROSE²-style structure identification; the rule here is ours).
+/// A wall cell is a wall's *end* when the wall cells within
+/// `wall_end_radius` lie on a line through it (the spread across the line's
+/// principal direction at most a third of the radius) and all on one side of
+/// it (none more than a cell beyond it, at least 0.6 radius on the other
+/// side). From each end a ray goes on along the wall's line through free
+/// space; if it meets another wall between `min_wall_gap` and `max_wall_gap`
+/// away, the gap is a door: its cells are set in `lines` (4-connected, so
+/// that no 8-neighbour step crosses it). A ray that runs into unknown space
+/// or off the grid closes nothing (a partial map's open edge is no door).
+/// Returns the number of lines.
+int wallGapLines(const cv::Mat& wall, const cv::Mat& space, double res, const RoomSegmentationOptions& o,
+                 cv::Mat* lines) {
+  *lines = cv::Mat::zeros(wall.size(), CV_8U);
+  if (o.max_wall_gap <= 0.0) return 0;
+  const int w = wall.cols, h = wall.rows;
+  const int R = std::max(2, static_cast<int>(std::lround(o.wall_end_radius / res)));
+  std::vector<std::pair<int, int>> disk;
+  for (int dy = -R; dy <= R; ++dy)
+    for (int dx = -R; dx <= R; ++dx)
+      if (dx * dx + dy * dy <= R * R) disk.emplace_back(dx, dy);
+  const double max_gap = o.max_wall_gap / res, min_gap = o.min_wall_gap / res;
+  int n_lines = 0;
+  std::vector<std::pair<double, double>> pts;
+  // The wall cells within R of (x, y) on a line through it: its direction
+  // (ux, uy) and how far they reach along it either way [cells]. False for
+  // a corner, a junction or a blob (spread across the line over R / 3).
+  auto localLine = [&](int x, int y, double* ux, double* uy, double* lo, double* hi) {
+    pts.clear();
+    double mx = 0.0, my = 0.0;
+    for (const auto& [dx, dy] : disk) {
+      const int nx = x + dx, ny = y + dy;
+      if (nx < 0 || ny < 0 || nx >= w || ny >= h || !wall.at<uint8_t>(ny, nx)) continue;
+      pts.emplace_back(dx, dy);
+      mx += dx;
+      my += dy;
+    }
+    if (pts.size() < 3) return false;
+    mx /= pts.size();
+    my /= pts.size();
+    double sxx = 0.0, sxy = 0.0, syy = 0.0;
+    for (const auto& [px, py] : pts) {
+      sxx += (px - mx) * (px - mx);
+      sxy += (px - mx) * (py - my);
+      syy += (py - my) * (py - my);
+    }
+    const double angle = 0.5 * std::atan2(2.0 * sxy, sxx - syy);  // principal direction
+    *ux = std::cos(angle);
+    *uy = std::sin(angle);
+    double across = 0.0;
+    *lo = *hi = 0.0;
+    for (const auto& [px, py] : pts) {
+      const double along = px * *ux + py * *uy;
+      *lo = std::min(*lo, along);
+      *hi = std::max(*hi, along);
+      across = std::max(across, std::abs(-px * *uy + py * *ux));
+    }
+    return across <= R / 3.0;
+  };
+  const double kAligned = std::cos(0.35);  // 20 degrees
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      if (!wall.at<uint8_t>(y, x)) continue;
+      // A wall end faces free space: skip cells with no free 4-neighbour.
+      bool faces_free = false;
+      for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+        const int nx = x + dx, ny = y + dy;
+        if (nx >= 0 && ny >= 0 && nx < w && ny < h && space.at<uint8_t>(ny, nx)) faces_free = true;
+      }
+      if (!faces_free) continue;
+      double ux = 0.0, uy = 0.0, lo = 0.0, hi = 0.0;
+      if (!localLine(x, y, &ux, &uy, &lo, &hi)) continue;  // a corner, a junction or a blob: no straight wall
+      double sx = 0.0, sy = 0.0;                           // the ray goes on beyond the end
+      if (lo >= -1.0 && hi >= 0.6 * R) {
+        sx = -ux;
+        sy = -uy;
+      } else if (hi <= 1.0 && lo <= -0.6 * R) {
+        sx = ux;
+        sy = uy;
+      } else {
+        continue;  // the wall goes on both ways: no end
+      }
+      // March along the line: the first non-free cell ends the gap.
+      double t = 1.0;
+      int hx = -1, hy = -1;
+      for (; t <= max_gap + 1.0; t += 0.5) {
+        const int cx = static_cast<int>(std::lround(x + t * sx)), cy = static_cast<int>(std::lround(y + t * sy));
+        if (cx < 0 || cy < 0 || cx >= w || cy >= h) break;
+        if (cx == x && cy == y) continue;
+        if (!space.at<uint8_t>(cy, cx)) {
+          if (wall.at<uint8_t>(cy, cx)) {
+            hx = cx;
+            hy = cy;
+          }
+          break;
+        }
+        // A thin diagonal wall can pass between two steps: a wall cell
+        // beside the ray (8-neighbours) ends it too, once clear of its own.
+        if (t >= 2.5) {
+          for (int dy = -1; dy <= 1 && hx < 0; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const int nx = cx + dx, ny = cy + dy;
+              if (nx >= 0 && ny >= 0 && nx < w && ny < h && wall.at<uint8_t>(ny, nx)) {
+                hx = nx;
+                hy = ny;
+                break;
+              }
+            }
+          if (hx >= 0) break;
+        }
+      }
+      if (hx < 0) continue;
+      const double gap = std::hypot(hx - x, hy - y) - 1.0;  // free cells between the two walls
+      if (gap < min_gap || gap > max_gap) continue;
+      // The wall met runs on along the line (the next piece of the same
+      // wall) or across it (a door beside a corner); a wall met at a slant
+      // is no door's other side. A corner or junction met counts as across.
+      double vx = 0.0, vy = 0.0, vlo = 0.0, vhi = 0.0;
+      if (localLine(hx, hy, &vx, &vy, &vlo, &vhi)) {
+        const double c = std::abs(vx * sx + vy * sy);
+        if (c < kAligned && c > std::sqrt(1.0 - kAligned * kAligned)) continue;
+      }
+      cv::line(*lines, {x, y}, {hx, hy}, 255, 1, cv::LINE_4);
+      ++n_lines;
+    }
+  *lines &= space;  // only free cells are closed
+  return n_lines;
+}
 
 }  // namespace
 
@@ -191,6 +323,14 @@ RoomSegmentation segmentWholeGrid(const OccupancyGrid2D& grid, const RoomSegment
   for (int y = 0; y < grid.height; ++y)
     for (int x = 0; x < grid.width; ++x)
       if (furniture[islands.at<int>(y, x)]) space.at<uint8_t>(y, x) = 255;
+  // 1b. Doors from the wall geometry: gaps along a wall's line are closed.
+  cv::Mat wall_cells(grid.height, grid.width, CV_8U), gap_lines;
+  for (int y = 0; y < grid.height; ++y)
+    for (int x = 0; x < grid.width; ++x)
+      wall_cells.at<uint8_t>(y, x) =
+          grid.cells[static_cast<size_t>(y) * grid.width + x] == Cell::kOccupied && !space.at<uint8_t>(y, x) ? 255 : 0;
+  out.wall_gaps = wallGapLines(wall_cells, space, grid.resolution, o, &gap_lines);
+  if (out.wall_gaps > 0) space &= ~gap_lines;
   if (cv::countNonZero(space) == grid.width * grid.height) {
     // Nothing to measure a distance to (a free grid, or only furniture in
     // it): one room.
@@ -275,6 +415,23 @@ RoomSegmentation segmentWholeGrid(const OccupancyGrid2D& grid, const RoomSegment
     const int r = find(region[i]);
     if (!number[r]) number[r] = ++best_count;
     markers.at<int>(i / w, i % w) = number[r];
+  }
+  if (out.wall_gaps > 0) {
+    // The door lines' cells take the region reached first (4-neighbours,
+    // breadth first from the marked cells in row order).
+    std::vector<int> queue;
+    for (int i = 0; i < w * h; ++i)
+      if (markers.at<int>(i / w, i % w) > 0) queue.push_back(i);
+    for (size_t head = 0; head < queue.size(); ++head) {
+      const int i = queue[head], x = i % w, y = i / w;
+      for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+        const int nx = x + dx, ny = y + dy;
+        if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+        if (markers.at<int>(ny, nx) != 0 || !gap_lines.at<uint8_t>(ny, nx)) continue;
+        markers.at<int>(ny, nx) = markers.at<int>(y, x);
+        queue.push_back(ny * w + nx);
+      }
+    }
   }
   // 4. Clean-up: segments too small for a room join a neighbour (union-find).
   std::vector<int> merge_to(best_count + 1);

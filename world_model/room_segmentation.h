@@ -39,6 +39,12 @@ struct RoomSegmentationOptions {
   double max_door_width = 2.0;        ///< [m] wider narrowings are no door
   double door_ratio = 0.7;            ///< a narrowing is a door below this share of the smaller room's peak distance
   int corridor_min_neighbours = 3;    ///< the paper's rule: more neighbours than this make a corridor
+  /// Doors from the wall geometry: a gap from a straight wall's end, along
+  /// its line, to the next wall, at least `min_wall_gap` and at most
+  /// `max_wall_gap` wide, is closed before the partition. 0 = off.
+  double max_wall_gap = 3.5;     ///< [m]
+  double min_wall_gap = 0.3;     ///< [m]
+  double wall_end_radius = 0.5;  ///< [m] the neighbourhood that tells a wall's end and direction
   bool isValid(std::string* why) const;
 };
 
@@ -47,6 +53,7 @@ struct RoomSegmentation {
   std::vector<int32_t> label;  ///< per cell, row-major like the grid: 0 = not free, 1..rooms = room
   int rooms = 0;
   int furniture_islands = 0;    ///< obstacle islands ignored as furniture
+  int wall_gaps = 0;            ///< door lines drawn from wall ends (max_wall_gap)
   std::vector<bool> corridor;   ///< per room (index 1..rooms): labelled corridor by the paper's rule
   std::vector<int> neighbours;  ///< per room: how many rooms it touches
 };

@@ -229,6 +229,53 @@ TEST(RoomLayout, RoomPolygonsAndWallSegmentsOfTwoRooms) {
   EXPECT_THROW(WallLayout{bad}, InputError);
 }
 
+// A 3 x 2 m bay off a 2 m corridor, its mouth 1.8 m wide between two 0.6 m
+// wall stubs on one line: too wide for the distance rule (a narrowing of
+// 0.9 m against the bay's 1 m), a door by the wall-gap rule.
+OccupancyGrid2D corridorWithABay() {
+  return walledGrid(
+      12, 4.1, {{{0, 2.0}, {4.5, 4.1}}, {{7.5, 2.0}, {12, 4.1}}, {{4.5, 2.0}, {5.1, 2.1}}, {{6.9, 2.0}, {7.5, 2.1}}});
+}
+
+TEST(RoomSegmentation, AGapAlongAWallsLineIsADoor) {
+  const OccupancyGrid2D g = corridorWithABay();
+  RoomSegmentationOptions o;
+  o.max_wall_gap = 0.0;  // off
+  const RoomSegmentation without = segmentRooms(g, o);
+  EXPECT_EQ(without.wall_gaps, 0);
+  EXPECT_EQ(labelAt(without, g, {6, 3}), labelAt(without, g, {2, 1}));  // the bay is part of the corridor
+  o.max_wall_gap = 2.0;
+  const RoomSegmentation with = segmentRooms(g, o);
+  EXPECT_GT(with.wall_gaps, 0);
+  EXPECT_EQ(with.rooms, 2);
+  const int bay = labelAt(with, g, {6, 3}), corridor = labelAt(with, g, {2, 1});
+  EXPECT_GT(bay, 0);
+  EXPECT_GT(corridor, 0);
+  EXPECT_NE(bay, corridor);
+  EXPECT_EQ(labelAt(with, g, {6, 1}), corridor);  // the corridor below the mouth
+  EXPECT_EQ(labelAt(with, g, {6, 2.4}), bay);     // the bay just inside it
+  // Every free cell is labelled, the door line's too.
+  for (size_t i = 0; i < g.cells.size(); ++i) EXPECT_EQ(with.label[i] > 0, g.cells[i] == Cell::kFree);
+  // A mouth wider than max_wall_gap stays open.
+  o.max_wall_gap = 1.5;
+  EXPECT_EQ(labelAt(segmentRooms(g, o), g, {6, 3}), labelAt(segmentRooms(g, o), g, {2, 1}));
+}
+
+// On a partial map the bay's far stub is not seen yet: the gap runs into
+// unknown space and is no door.
+TEST(RoomSegmentation, AGapIntoUnknownSpaceIsNoDoor) {
+  OccupancyGrid2D g = corridorWithABay();
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const Vec2 c = g.center(x, y);
+      if (c.x() > 6.5 && c.y() > 1.5) g.cells[static_cast<size_t>(y) * g.width + x] = Cell::kUnknown;
+    }
+  RoomSegmentationOptions o;
+  o.max_wall_gap = 2.0;
+  const RoomSegmentation s = segmentRooms(g, o);
+  EXPECT_EQ(s.wall_gaps, 0);
+}
+
 TEST(RoomSegmentation, DegenerateGridsAndBadOptions) {
   OccupancyGrid2D all_occupied = walledGrid(4, 4, {{{0, 0}, {4, 4}}});
   EXPECT_EQ(segmentRooms(all_occupied).rooms, 0);
@@ -239,6 +286,9 @@ TEST(RoomSegmentation, DegenerateGridsAndBadOptions) {
   RoomSegmentationOptions bad;
   bad.door_ratio = 0;
   EXPECT_THROW(segmentRooms(all_free, bad), InputError);
+  RoomSegmentationOptions negative_gap;
+  negative_gap.max_wall_gap = -1;
+  EXPECT_THROW(segmentRooms(all_free, negative_gap), InputError);
 }
 
 }  // namespace
