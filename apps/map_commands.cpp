@@ -68,8 +68,10 @@ MapSweepStats mapSweep(const Params& p, const hw::sim::World& world, uint64_t se
   return st;
 }
 
-/// The oracle sweep's coverage target (`--coverage`, default 0.99).
-double sweepCoverage(const CliArgs& a) { return a.getDouble("--coverage", 0.99, 0.01, 1.0); }
+/// The oracle sweep's coverage target (`--coverage`, default 0.999: the
+/// whole floor; at 0.99 the terminal's sweep ended with its halls seen from
+/// far only, since the coverage counts what the LiDAR's own rays reach).
+double sweepCoverage(const CliArgs& a) { return a.getDouble("--coverage", 0.999, 0.01, 1.0); }
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -142,7 +144,7 @@ std::vector<OptionDoc> layoutOptions() {
   std::vector<OptionDoc> o{{"--sweep", "", "map along the simulator's oracle coverage sweep (the only mode so far)"},
                            {"--seed", "K", "simulator seed (default 1)"},
                            {"--seconds", "S", "longest sweep in simulated seconds (default 900)"},
-                           {"--coverage", "C", "the sweep ends at this floor coverage, 0-1 (default 0.99)"},
+                           {"--coverage", "C", "the sweep ends at this floor coverage, 0-1 (default 0.999: a full sweep)"},
                            {"--png", "FILE.png", "also draw the final map"}};
   for (auto& p : parameterOptions()) o.push_back(p);
   return o;
@@ -244,7 +246,7 @@ int runMapCommand(const std::vector<std::string>& args) {
       {"--snapshot", "S", "a picture every S simulated seconds (default 60)"},
       {"--seed", "K", "simulator seed (default 1)"},
       {"--seconds", "S", "longest sweep in simulated seconds (default 900)"},
-      {"--coverage", "C", "the sweep ends at this floor coverage, 0-1 (default 0.99)"},
+      {"--coverage", "C", "the sweep ends at this floor coverage, 0-1 (default 0.999: a full sweep)"},
       {"--zoom", "x,y,size", "also DIR/map_zoom.png: the size x size m square around (x, y), with the trajectory"},
       {"--quiet", "", "no progress lines"}};
   for (auto& o : parameterOptions()) options.push_back(o);
