@@ -141,11 +141,12 @@ int mapCommand(const CliArgs& a) {
 }  // namespace
 
 std::vector<OptionDoc> layoutOptions() {
-  std::vector<OptionDoc> o{{"--sweep", "", "map along the simulator's oracle coverage sweep (the only mode so far)"},
-                           {"--seed", "K", "simulator seed (default 1)"},
-                           {"--seconds", "S", "longest sweep in simulated seconds (default 900)"},
-                           {"--coverage", "C", "the sweep ends at this floor coverage, 0-1 (default 0.999: a full sweep)"},
-                           {"--png", "FILE.png", "also draw the final map"}};
+  std::vector<OptionDoc> o{
+      {"--sweep", "", "map along the simulator's oracle coverage sweep (the only mode so far)"},
+      {"--seed", "K", "simulator seed (default 1)"},
+      {"--seconds", "S", "longest sweep in simulated seconds (default 900)"},
+      {"--coverage", "C", "the sweep ends at this floor coverage, 0-1 (default 0.999: a full sweep)"},
+      {"--png", "FILE.png", "also draw the final map"}};
   for (auto& p : parameterOptions()) o.push_back(p);
   return o;
 }

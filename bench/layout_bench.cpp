@@ -61,9 +61,10 @@ std::string sweptMap(const std::string& kind) {
   return dir;
 }
 
-void layout(benchmark::State& state, const std::string& kind, int coarsening) {
+void layout(benchmark::State& state, const std::string& kind, int coarsening, bool wall_gaps = true) {
   world_model::WorldModelOptions o;
   o.mapper.layout_coarsening = coarsening;
+  if (!wall_gaps) o.rooms.max_wall_gap = 0.0;
   world_model::HybridMapper m = world_model::HybridMapper::load(sweptMap(kind), o, RobotModel{});
   m.updateLayout();  // the first update after a load freezes what is complete; the rest are alike
   double layout_ms = 0.0, frontiers_ms = 0.0;
@@ -81,10 +82,15 @@ void layout(benchmark::State& state, const std::string& kind, int coarsening) {
 void BM_LayoutOffice(benchmark::State& s) { layout(s, "office", 1); }
 void BM_LayoutTerminal(benchmark::State& s) { layout(s, "terminal", 1); }
 void BM_LayoutTerminal_Coarse2(benchmark::State& s) { layout(s, "terminal", 2); }
+// Without the doors from the wall geometry (rooms.max_wall_gap = 0).
+void BM_LayoutOffice_NoWallGaps(benchmark::State& s) { layout(s, "office", 1, false); }
+void BM_LayoutTerminal_NoWallGaps(benchmark::State& s) { layout(s, "terminal", 1, false); }
 
 }  // namespace
 
 BENCHMARK(BM_LayoutOffice)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LayoutTerminal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LayoutTerminal_Coarse2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LayoutOffice_NoWallGaps)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LayoutTerminal_NoWallGaps)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

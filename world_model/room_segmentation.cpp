@@ -16,7 +16,7 @@ namespace trolleybot::world_model {
 bool RoomSegmentationOptions::isValid(std::string* why) const {
   if (max_furniture_area >= 0 && max_furniture_extent >= 0 && min_core_area >= 0 && min_room_area >= 0 &&
       max_door_width > 0 && door_ratio > 0 && door_ratio <= 1 && corridor_min_neighbours >= 0 && max_wall_gap >= 0 &&
-      min_wall_gap >= 0 && wall_end_radius > 0)
+      max_corner_gap >= 0 && min_wall_gap >= 0 && wall_end_radius > 0)
     return true;
   if (why)
     *why = "areas, extents and wall gaps must be >= 0, max_door_width and wall_end_radius > 0 and door_ratio in (0, 1]";
@@ -71,6 +71,7 @@ int wallGapLines(const cv::Mat& wall, const cv::Mat& space, double res, const Ro
     for (int dx = -R; dx <= R; ++dx)
       if (dx * dx + dy * dy <= R * R) disk.emplace_back(dx, dy);
   const double max_gap = o.max_wall_gap / res, min_gap = o.min_wall_gap / res;
+  const double max_across = std::min(o.max_wall_gap, o.max_corner_gap) / res;
   int n_lines = 0;
   std::vector<std::pair<double, double>> pts;
   // The wall cells within R of (x, y) on a line through it: its direction
@@ -166,11 +167,18 @@ int wallGapLines(const cv::Mat& wall, const cv::Mat& space, double res, const Ro
       // The wall met runs on along the line (the next piece of the same
       // wall) or across it (a door beside a corner); a wall met at a slant
       // is no door's other side. A corner or junction met counts as across.
+      // A wall's end in front of another wall closes a gap up to
+      // max_corner_gap; only the next piece of the same wall closes a wider
+      // one (two halls' passage): a wall's end that far in front of another
+      // wall is a corridor's mouth.
       double vx = 0.0, vy = 0.0, vlo = 0.0, vhi = 0.0;
+      bool along = false;
       if (localLine(hx, hy, &vx, &vy, &vlo, &vhi)) {
         const double c = std::abs(vx * sx + vy * sy);
         if (c < kAligned && c > std::sqrt(1.0 - kAligned * kAligned)) continue;
+        along = c >= kAligned;
       }
+      if (!along && gap > max_across) continue;
       cv::line(*lines, {x, y}, {hx, hy}, 255, 1, cv::LINE_4);
       ++n_lines;
     }

@@ -40,9 +40,12 @@ struct RoomSegmentationOptions {
   double door_ratio = 0.7;            ///< a narrowing is a door below this share of the smaller room's peak distance
   int corridor_min_neighbours = 3;    ///< the paper's rule: more neighbours than this make a corridor
   /// Doors from the wall geometry: a gap from a straight wall's end, along
-  /// its line, to the next wall, at least `min_wall_gap` and at most
-  /// `max_wall_gap` wide, is closed before the partition. 0 = off.
-  double max_wall_gap = 3.5;     ///< [m]
+  /// its line, to the next wall, at least `min_wall_gap` wide and at most
+  /// `max_wall_gap` (the wall met runs on along the line) or
+  /// `max_corner_gap` (it runs across), is closed before the partition.
+  /// max_wall_gap 0 = off.
+  double max_wall_gap = 3.5;     ///< [m] to the next piece of the same wall (along the line)
+  double max_corner_gap = 3.5;   ///< [m] to a wall across the line (a door beside a corner)
   double min_wall_gap = 0.3;     ///< [m]
   double wall_end_radius = 0.5;  ///< [m] the neighbourhood that tells a wall's end and direction
   bool isValid(std::string* why) const;

@@ -256,6 +256,9 @@ TEST(RoomSegmentation, AGapAlongAWallsLineIsADoor) {
   EXPECT_EQ(labelAt(with, g, {6, 2.4}), bay);     // the bay just inside it
   // Every free cell is labelled, the door line's too.
   for (size_t i = 0; i < g.cells.size(); ++i) EXPECT_EQ(with.label[i] > 0, g.cells[i] == Cell::kFree);
+  // The far stub runs on along the line: max_corner_gap does not apply.
+  o.max_corner_gap = 1.0;
+  EXPECT_NE(labelAt(segmentRooms(g, o), g, {6, 3}), labelAt(segmentRooms(g, o), g, {2, 1}));
   // A mouth wider than max_wall_gap stays open.
   o.max_wall_gap = 1.5;
   EXPECT_EQ(labelAt(segmentRooms(g, o), g, {6, 3}), labelAt(segmentRooms(g, o), g, {2, 1}));
