@@ -91,6 +91,7 @@ world_model:
     min_unknown_width: 0.6     # [m] narrower unknown pockets (shadows of pillars and furniture) are no frontier
     min_pocket_area: 1.0       # [m²] an enclosed unknown pocket smaller than this gives no frontier
     near_only: true            # free space and obstacles seen only from beyond occupancy.near_range are still to be explored (object search)
+    close_unseen_wall_gaps: false # unknown gaps along a wall's line (behind furniture against it) count as wall for the frontiers
   obstacles:                   # the global polygonal obstacle layer
     merge_tolerance: 0.05      # [m] a footprint this close to an obstacle held adds nothing
     simplify_tolerance: 0.02   # [m] Douglas-Peucker tolerance of a fused outline

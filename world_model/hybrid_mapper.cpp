@@ -589,10 +589,16 @@ void HybridMapper::computeFrontiers() {
       g, [](Cell c) { return c != Cell::kUnknown; }, &bx0, &by0, &bx1, &by1);
   if (bx1 < 0) return;  // nothing known
   const int bw = bx1 - bx0 + 1, bh = by1 - by0 + 1;
+  std::vector<uint8_t> unseen_wall;
+  if (options_.frontiers.close_unseen_wall_gaps && walls_known)
+    unseen_wall = unseenWallGaps(map_.walls, options_.rooms);
   cv::Mat unknown(bh + 2 * pad, bw + 2 * pad, CV_8U, cv::Scalar(255));
   for (int y = by0; y <= by1; ++y)
-    for (int x = bx0; x <= bx1; ++x)
-      unknown.at<uint8_t>(y - by0 + pad, x - bx0 + pad) = unexplored(static_cast<size_t>(y) * g.width + x) ? 255 : 0;
+    for (int x = bx0; x <= bx1; ++x) {
+      const size_t i = static_cast<size_t>(y) * g.width + x;
+      unknown.at<uint8_t>(y - by0 + pad, x - bx0 + pad) =
+          unexplored(i) && (unseen_wall.empty() || !unseen_wall[i]) ? 255 : 0;
+    }
   cv::Mat opened = unknown.clone();  // not a view: `unknown` is read below
   if (k > 1) {
     const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, {k, k});

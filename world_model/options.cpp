@@ -123,7 +123,9 @@ const OptionTable<FrontierOptions>& frontierOptionTable() {
                   "an enclosed unknown pocket smaller than this gives no frontier")
           .flag("near_only", &O::near_only,
                 "free space and obstacles seen only from beyond occupancy.near_range are still to be explored (object "
-                "search)");
+                "search)")
+          .flag("close_unseen_wall_gaps", &O::close_unseen_wall_gaps,
+                "unknown gaps along a wall's line (behind furniture against it) count as wall for the frontiers");
   return t;
 }
 

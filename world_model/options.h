@@ -124,6 +124,13 @@ struct FrontierOptions {
   /// is an obstacle), so frontiers also lie between near-seen and far-seen
   /// space. False: the paper's frontiers (known vs unknown).
   bool near_only = true;
+  /// The unseen parts of walls (unseenWallGaps on the walls layer: a gap in
+  /// a straight wall's line, up to rooms.max_wall_gap, running through
+  /// unknown cells) count as wall: the shadow behind furniture standing
+  /// against a wall no longer reaches the unknown outside through it, and is
+  /// a frontier only as a pocket of min_pocket_area. Off by default until
+  /// the mission's acceptance runs are repeated with it (docs/rooms.md).
+  bool close_unseen_wall_gaps = false;
   bool isValid(std::string* why) const;
 };
 

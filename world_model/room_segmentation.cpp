@@ -60,8 +60,13 @@ RoomSegmentation segmentWholeGrid(const OccupancyGrid2D& grid, const RoomSegment
 /// that no 8-neighbour step crosses it). A ray that runs into unknown space
 /// or off the grid closes nothing (a partial map's open edge is no door).
 /// Returns the number of lines.
+///
+/// With `unseen` (a mask of unknown cells), the gaps of the other kind: a
+/// ray may also run through unknown cells, must pass at least one, and only
+/// the next piece of the same wall (met along the line) closes it — the
+/// part of a wall never seen, behind furniture standing against it.
 int wallGapLines(const cv::Mat& wall, const cv::Mat& space, double res, const RoomSegmentationOptions& o,
-                 cv::Mat* lines) {
+                 cv::Mat* lines, const cv::Mat* unseen = nullptr) {
   *lines = cv::Mat::zeros(wall.size(), CV_8U);
   if (o.max_wall_gap <= 0.0) return 0;
   const int w = wall.cols, h = wall.rows;
@@ -135,11 +140,14 @@ int wallGapLines(const cv::Mat& wall, const cv::Mat& space, double res, const Ro
       // March along the line: the first non-free cell ends the gap.
       double t = 1.0;
       int hx = -1, hy = -1;
+      bool passed_unseen = false;
       for (; t <= max_gap + 1.0; t += 0.5) {
         const int cx = static_cast<int>(std::lround(x + t * sx)), cy = static_cast<int>(std::lround(y + t * sy));
         if (cx < 0 || cy < 0 || cx >= w || cy >= h) break;
         if (cx == x && cy == y) continue;
-        if (!space.at<uint8_t>(cy, cx)) {
+        const bool through_unseen = unseen && unseen->at<uint8_t>(cy, cx);
+        passed_unseen |= through_unseen;
+        if (!space.at<uint8_t>(cy, cx) && !through_unseen) {
           if (wall.at<uint8_t>(cy, cx)) {
             hx = cx;
             hy = cy;
@@ -161,7 +169,7 @@ int wallGapLines(const cv::Mat& wall, const cv::Mat& space, double res, const Ro
           if (hx >= 0) break;
         }
       }
-      if (hx < 0) continue;
+      if (hx < 0 || (unseen && !passed_unseen)) continue;
       const double gap = std::hypot(hx - x, hy - y) - 1.0;  // free cells between the two walls
       if (gap < min_gap || gap > max_gap) continue;
       // The wall met runs on along the line (the next piece of the same
@@ -178,11 +186,14 @@ int wallGapLines(const cv::Mat& wall, const cv::Mat& space, double res, const Ro
         if (c < kAligned && c > std::sqrt(1.0 - kAligned * kAligned)) continue;
         along = c >= kAligned;
       }
-      if (!along && gap > max_across) continue;
+      if (!along && (unseen || gap > max_across)) continue;
       cv::line(*lines, {x, y}, {hx, hy}, 255, 1, cv::LINE_4);
       ++n_lines;
     }
-  *lines &= space;  // only free cells are closed
+  if (unseen)
+    *lines &= space | *unseen;
+  else
+    *lines &= space;  // only free cells are closed
   return n_lines;
 }
 
@@ -229,6 +240,25 @@ RoomSegmentation onFreeBox(const OccupancyGrid2D& grid, Segment segment) {
 RoomSegmentation segmentAtCoarserCells(const OccupancyGrid2D& grid, int factor, const RoomSegmentationOptions& o);
 
 }  // namespace
+
+std::vector<uint8_t> unseenWallGaps(const OccupancyGrid2D& grid, const RoomSegmentationOptions& o) {
+  std::vector<uint8_t> out(grid.cells.size(), 0);
+  if (grid.width <= 0 || grid.height <= 0 || o.max_wall_gap <= 0.0) return out;
+  cv::Mat wall(grid.height, grid.width, CV_8U), space(grid.height, grid.width, CV_8U),
+      unseen(grid.height, grid.width, CV_8U), lines;
+  for (int y = 0; y < grid.height; ++y)
+    for (int x = 0; x < grid.width; ++x) {
+      const Cell c = grid.cells[static_cast<size_t>(y) * grid.width + x];
+      wall.at<uint8_t>(y, x) = c == Cell::kOccupied ? 255 : 0;
+      space.at<uint8_t>(y, x) = c == Cell::kFree ? 255 : 0;
+      unseen.at<uint8_t>(y, x) = c == Cell::kUnknown ? 255 : 0;
+    }
+  wallGapLines(wall, space, grid.resolution, o, &lines, &unseen);
+  for (int y = 0; y < grid.height; ++y)
+    for (int x = 0; x < grid.width; ++x)
+      if (lines.at<uint8_t>(y, x)) out[static_cast<size_t>(y) * grid.width + x] = 1;
+  return out;
+}
 
 RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentationOptions& o) {
   std::string why;

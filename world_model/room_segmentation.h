@@ -61,6 +61,14 @@ struct RoomSegmentation {
   std::vector<int> neighbours;  ///< per room: how many rooms it touches
 };
 
+/// The unseen parts of walls: gaps along a straight wall's line (the rule of
+/// `max_wall_gap`, pieces of the same wall met along the line only) that
+/// run through unknown cells, as a mask over the grid's cells (1 = on such
+/// a gap). A wall behind furniture standing against it is never seen; the
+/// shadow there joins the unknown outside through the gap and looks like a
+/// frontier (HybridMapper, `frontiers.close_unseen_wall_gaps`).
+std::vector<uint8_t> unseenWallGaps(const OccupancyGrid2D& grid, const RoomSegmentationOptions& options = {});
+
 /// Free cells are partitioned; occupied and unknown cells get label 0.
 /// Throws InputError for invalid options.
 RoomSegmentation segmentRooms(const OccupancyGrid2D& grid, const RoomSegmentationOptions& options = {});

@@ -279,6 +279,41 @@ TEST(RoomSegmentation, AGapIntoUnknownSpaceIsNoDoor) {
   EXPECT_EQ(s.wall_gaps, 0);
 }
 
+// A wall behind a cabinet is never seen: on the grid, a stretch of the
+// wall's line that is unknown between two seen pieces. unseenWallGaps marks
+// it; a door (its cells seen free) and a gap into the unknown rest of a
+// map (no wall piece beyond) are not marked.
+TEST(RoomSegmentation, TheUnseenPartOfAWallIsMarked) {
+  OccupancyGrid2D g = walledGrid(12, 6, {});
+  auto set = [&](double x0, double y0, double x1, double y1, Cell c) {
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x) {
+        const Vec2 p = g.center(x, y);
+        if (p.x() >= x0 && p.x() <= x1 && p.y() >= y0 && p.y() <= y1) g.cells[static_cast<size_t>(y) * g.width + x] = c;
+      }
+  };
+  set(3.0, 0.0, 4.5, 0.6, Cell::kUnknown);    // behind a cabinet at the bottom wall: wall and floor unseen
+  set(8.0, 0.0, 9.0, 0.1, Cell::kFree);       // a door in the bottom wall, seen through
+  set(10.5, 5.9, 12.0, 6.0, Cell::kUnknown);  // the top wall's end not seen yet, nothing beyond it seen
+  set(11.0, 5.0, 12.0, 6.0, Cell::kUnknown);
+  const std::vector<uint8_t> m = unseenWallGaps(g);
+  auto marked = [&](double x, double y) {
+    int cx, cy;
+    EXPECT_TRUE(g.cellOf({x, y}, &cx, &cy));
+    return m[static_cast<size_t>(cy) * g.width + cx] != 0;
+  };
+  EXPECT_TRUE(marked(3.75, 0.05));
+  EXPECT_FALSE(marked(3.75, 0.4));  // the shadow's inside is not wall
+  EXPECT_FALSE(marked(8.5, 0.05));
+  EXPECT_FALSE(marked(11.0, 5.95));
+  int n = 0;
+  for (uint8_t v : m) n += v;
+  EXPECT_LT(n, 3 * 35);  // the one 1.5 m gap, a few cells thick
+  RoomSegmentationOptions off;
+  off.max_wall_gap = 0.0;
+  for (uint8_t v : unseenWallGaps(g, off)) EXPECT_EQ(v, 0);
+}
+
 TEST(RoomSegmentation, DegenerateGridsAndBadOptions) {
   OccupancyGrid2D all_occupied = walledGrid(4, 4, {{{0, 0}, {4, 4}}});
   EXPECT_EQ(segmentRooms(all_occupied).rooms, 0);
