@@ -137,6 +137,39 @@ int wallGapLines(const cv::Mat& wall, const cv::Mat& space, double res, const Ro
       } else {
         continue;  // the wall goes on both ways: no end
       }
+      // The direction from the radius is a few degrees off on a ragged
+      // wall, a miss over a gap of metres: refit it on the wall cells within
+      // four radii along the line (three cells of it either side), three
+      // times (each fit re-centres the band on the wall).
+      for (int pass = 0; pass < 3; ++pass) {
+        double rx = 0.0, ry = 0.0, rxx = 0.0, rxy = 0.0, ryy = 0.0;
+        int n = 0;
+        const int R4 = 4 * R;
+        for (int dy = -R4; dy <= R4; ++dy)
+          for (int dx = -R4; dx <= R4; ++dx) {
+            const int nx = x + dx, ny = y + dy;
+            if (nx < 0 || ny < 0 || nx >= w || ny >= h || !wall.at<uint8_t>(ny, nx)) continue;
+            const double along = -(dx * sx + dy * sy);  // >= 0 on the wall's side
+            if (along < -1.0 || along > R4 || std::abs(-dx * sy + dy * sx) > 3.0) continue;
+            rx += dx;
+            ry += dy;
+            rxx += dx * dx;
+            rxy += dx * dy;
+            ryy += dy * dy;
+            ++n;
+          }
+        if (n >= 3) {
+          const double cx = rx / n, cy = ry / n;
+          const double a = 0.5 * std::atan2(2.0 * (rxy / n - cx * cy), (rxx / n - cx * cx) - (ryy / n - cy * cy));
+          double nx = std::cos(a), ny = std::sin(a);
+          if (nx * sx + ny * sy < 0.0) {
+            nx = -nx;
+            ny = -ny;
+          }
+          sx = nx;
+          sy = ny;
+        }
+      }
       // March along the line: the first non-free cell ends the gap.
       double t = 1.0;
       int hx = -1, hy = -1;

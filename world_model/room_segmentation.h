@@ -44,7 +44,7 @@ struct RoomSegmentationOptions {
   /// `max_wall_gap` (the wall met runs on along the line) or
   /// `max_corner_gap` (it runs across), is closed before the partition.
   /// max_wall_gap 0 = off.
-  double max_wall_gap = 3.5;     ///< [m] to the next piece of the same wall (along the line)
+  double max_wall_gap = 5.5;     ///< [m] to the next piece of the same wall (along the line)
   double max_corner_gap = 3.5;   ///< [m] to a wall across the line (a door beside a corner)
   double min_wall_gap = 0.3;     ///< [m]
   double wall_end_radius = 0.5;  ///< [m] the neighbourhood that tells a wall's end and direction
