@@ -54,9 +54,12 @@ RoomSegmentation segmentWholeGrid(const OccupancyGrid2D& grid, const RoomSegment
 /// `wall_end_radius` lie on a line through it (the spread across the line's
 /// principal direction at most a third of the radius) and all on one side of
 /// it (none more than a cell beyond it, at least 0.6 radius on the other
-/// side). From each end a ray goes on along the wall's line through free
-/// space; if it meets another wall between `min_wall_gap` and `max_wall_gap`
-/// away, the gap is a door: its cells are set in `lines` (4-connected, so
+/// side). Its direction is refitted on the wall up to four radii along it.
+/// From each end a ray goes on along the wall's line through free space; if
+/// it meets a wall at least `min_wall_gap` away that runs on along the line
+/// (within 20°, up to `max_wall_gap`: the next piece of the same wall) or
+/// across it (or is a corner; up to `max_corner_gap`) — not one met at a
+/// slant — the gap is a door: its cells are set in `lines` (4-connected, so
 /// that no 8-neighbour step crosses it). A ray that runs into unknown space
 /// or off the grid closes nothing (a partial map's open edge is no door).
 /// Returns the number of lines.
