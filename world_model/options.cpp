@@ -89,6 +89,8 @@ const OptionTable<RoomSegmentationOptions>& roomSegmentationOptionTable() {
                   "a gap along a wall's line up to this wide is a door (0 = off)")
           .number("max_corner_gap", &O::max_corner_gap, 0.0, 20.0, "m",
                   "... up to this wide when the wall met runs across the line (a door beside a corner)")
+          .flag("refit_wall_direction", &O::refit_wall_direction,
+                "refit a wall end's direction on four radii of the wall (for gaps of metres)")
           .number("min_wall_gap", &O::min_wall_gap, 0.0, 20.0, "m", "... and at least this wide")
           .number("wall_end_radius", &O::wall_end_radius, 0.05, 5.0, "m",
                   "the neighbourhood that tells a wall's end and its direction");

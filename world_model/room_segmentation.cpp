@@ -144,7 +144,7 @@ int wallGapLines(const cv::Mat& wall, const cv::Mat& space, double res, const Ro
       // wall, a miss over a gap of metres: refit it on the wall cells within
       // four radii along the line (three cells of it either side), three
       // times (each fit re-centres the band on the wall).
-      for (int pass = 0; pass < 3; ++pass) {
+      for (int pass = 0; pass < (o.refit_wall_direction ? 3 : 0); ++pass) {
         double rx = 0.0, ry = 0.0, rxx = 0.0, rxy = 0.0, ryy = 0.0;
         int n = 0;
         const int R4 = 4 * R;
