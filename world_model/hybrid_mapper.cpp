@@ -543,15 +543,16 @@ void HybridMapper::updateLayout() {
   std::set<int> with_frontier;
   for (const Frontier& f : map_.frontiers)
     for (const Vec2& c : f.cells) with_frontier.insert(map_.roomAt(c));
-  const std::vector<int> unknown_edge = unknownEdgeCells(g, out, bx0, by0, bx1, by1, cells_of.size());
+  std::vector<int> unknown_edge;  // counted only once some room may freeze
   for (MapRoom& r : map_.rooms) {
     const auto prev = m.previous_cells.find(r.id);
-    const int edge = static_cast<size_t>(r.id) < unknown_edge.size() ? unknown_edge[r.id] : 0;
     if (!m.frozen.count(r.id) && prev != m.previous_cells.end() && !with_frontier.count(r.id) &&
         std::abs(r.cells - prev->second) <= options_.mapper.complete_area_change * r.cells &&
-        edge <= options_.mapper.complete_unknown_edge * r.cells &&
-        r.cells * g.resolution * g.resolution >= options_.mapper.complete_min_area)
-      m.frozen.insert(r.id);
+        r.cells * g.resolution * g.resolution >= options_.mapper.complete_min_area) {
+      if (unknown_edge.empty()) unknown_edge = unknownEdgeCells(g, out, bx0, by0, bx1, by1, cells_of.size());
+      const int edge = static_cast<size_t>(r.id) < unknown_edge.size() ? unknown_edge[r.id] : 0;
+      if (edge <= options_.mapper.complete_unknown_edge * r.cells) m.frozen.insert(r.id);
+    }
     r.complete = m.frozen.count(r.id) > 0;
   }
   m.previous_cells.clear();
