@@ -135,6 +135,8 @@ skills:
     safety_margin: 0.03        # [m] the safety check stops a command bringing the footprint this near a return
     safety_stop_patience: 1.0  # [s] stopped by the safety check this long within twice this span: the navigation fails (the tree recovers)
     goal_search_radius: 2.0    # [m] around a frontier point, where a goal pose is looked for
+    viewpoint_range: 3.0       # [m] a frontier the robot could not drive to is looked at once from a viewpoint this near (0 = off)
+    frontier_retries: 1        # frontiers given up after failed navigations are tried again this often when nothing else is left
     approach_position_tolerance: 0.06 # [m] the final approach ends this near the grasp pose
     approach_heading_tolerance: 0.06 # [rad]
   planning:                    # Hybrid A*, Sec. IV-D

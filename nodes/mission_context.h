@@ -61,6 +61,10 @@ class MissionContext {
   int held_trolley = -1;                 ///< the trolley in the gripper
   std::vector<Vec2> blacklist;           ///< frontier targets given up (SelectionInput::blacklist)
   std::vector<Vec2> proposal_blacklist;  ///< proposals navigation failed to twice
+  /// Blacklisted frontier targets that were never reached (navigation
+  /// failed): tried again when nothing else is left (mission.frontier_retries).
+  std::vector<Vec2> failed_frontiers;
+  std::vector<std::pair<Vec2, int>> frontier_retries;  ///< places tried again, and how often
   /// Where the robot last moved 0.3 m from, and when (the stuck guard).
   Vec2 moved_from{0, 0};
   double moved_at = 0.0;

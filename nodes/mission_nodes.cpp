@@ -1,5 +1,6 @@
 #include "nodes/mission_nodes.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -55,6 +56,43 @@ bool putOff(MissionContext& c, int* deferrals, double* retry_after, const std::s
 
 bool putOff(MissionContext& c, KnownTrolley* k, const std::string& why) {
   return putOff(c, &k->deferrals, &k->retry_after, "trolley " + std::to_string(k->id), why);
+}
+
+/// Nothing else left: frontiers given up after failed navigations that are
+/// still open (a frontier cell within frontier_done_radius) come off the
+/// blacklist, at most mission.frontier_retries times per place, their
+/// failure counts reset. The robot stands elsewhere now and the map has
+/// grown; a way that failed early may exist. True when any came back.
+bool retryFailedFrontiers(MissionContext& c) {
+  const skills::MissionOptions& o = c.skills.mission;
+  bool any = false;
+  std::vector<Vec2> still_failed;
+  for (const Vec2& p : c.failed_frontiers) {
+    int* tries = nullptr;
+    for (auto& [at, n] : c.frontier_retries)
+      if ((at - p).norm() < o.blacklist_radius) tries = &n;
+    if ((tries && *tries >= o.frontier_retries) || o.frontier_retries == 0 ||
+        !c.frontierNear(p, o.frontier_done_radius)) {
+      still_failed.push_back(p);
+      continue;
+    }
+    if (tries)
+      ++*tries;
+    else
+      c.frontier_retries.push_back({p, 1});
+    c.blacklist.erase(
+        std::remove_if(c.blacklist.begin(), c.blacklist.end(), [&](const Vec2& b) { return (b - p).norm() < 1e-9; }),
+        c.blacklist.end());
+    for (auto& [at, n] : c.failures)
+      if ((at - p).norm() < o.blacklist_radius) n = 0;
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "frontier at (%.2f, %.2f) given up earlier: tried again, nothing else is left",
+                  p.x(), p.y());
+    c.log(buf);
+    any = true;
+  }
+  c.failed_frontiers = std::move(still_failed);
+  return any;
 }
 
 class SelectNextTarget : public bt::SyncActionNode, WithContext {
@@ -113,6 +151,10 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
         }
       in.proposals_put_off.clear();
       if (deferred) t = c.selector.select(in, c.navigator);
+    }
+    if (t.kind == TargetKind::kNone && in.frontiers && retryFailedFrontiers(c)) {
+      in.blacklist = c.blacklist;
+      t = c.selector.select(in, c.navigator);
     }
     const skills::SelectionStats& st = c.selector.lastStats();
     c.selection_ms.push_back(st.ms);
@@ -275,10 +317,14 @@ class NavigateTo : public Driving {
   NodeStatus onStart() override {
     target_ = targetInput(*this);
     regoaled_ = false;
+    viewpoint_ = false;
     if (explored()) return NodeStatus::SUCCESS;
     // A frontier is a place to look from: the 360° LiDAR does not care
     // which way the robot faces there.
-    if (!drive(target_.goal, ctx(*this).holding(), {}, target_.kind == TargetKind::kFrontier)) return fail(why_);
+    if (!drive(target_.goal, ctx(*this).holding(), {}, target_.kind == TargetKind::kFrontier)) {
+      if (lookFromViewpoint(why_)) return NodeStatus::RUNNING;
+      return fail(why_);
+    }
     return NodeStatus::RUNNING;
   }
   NodeStatus onRunning() override {
@@ -295,7 +341,14 @@ class NavigateTo : public Driving {
         if (target_.kind == TargetKind::kFrontier &&
             c.frontierNear(target_.point, c.skills.mission.frontier_done_radius)) {
           c.blacklist.push_back(target_.point);
-          c.log(describe(target_) + " reached and still open: not selected again");
+          if (viewpoint_) {
+            // Looked at, not reached: the frontier may still be driven to
+            // once the rest is explored.
+            c.failed_frontiers.push_back(target_.point);
+            c.log(describe(target_) + " looked at from a viewpoint and still open: put off until nothing else is left");
+          } else {
+            c.log(describe(target_) + " reached and still open: not selected again");
+          }
         }
         return NodeStatus::SUCCESS;
       case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
@@ -309,12 +362,42 @@ class NavigateTo : public Driving {
                                                       c.skills.mission.goal_search_radius, c.holding()))
             if (drive(*g, c.holding(), {}, true)) return NodeStatus::RUNNING;
         }
-        return fail(c.navigator.reason());
+        {
+          if (lookFromViewpoint(c.navigator.reason())) return NodeStatus::RUNNING;
+          return fail(why_);
+        }
     }
   }
 
  private:
   bool regoaled_ = false;
+  bool viewpoint_ = false;  ///< driving to a viewpoint of the frontier, not to its goal pose
+  /// Once per frontier target, after its goal pose failed (no path, the
+  /// path blocked, the search budget spent): a drive to a pose in open
+  /// space that sees it (Navigator::viewpointNear). A room seen only
+  /// through its door has its frontier goal poses in the little of it that
+  /// is known, which the car-like base may not be able to turn into; from
+  /// the door the LiDAR maps the room and the next goals lie in open space.
+  bool lookFromViewpoint(const std::string& why) {
+    MissionContext& c = ctx(*this);
+    const double range = c.skills.mission.viewpoint_range;
+    const std::string first = why;
+    why_ = why;  // the reason when there is no viewpoint
+    if (target_.kind != TargetKind::kFrontier || viewpoint_ || range <= 0.0 || c.navigator.lastPlanTrapped())
+      return false;
+    viewpoint_ = true;
+    const std::optional<Pose2> v = c.navigator.viewpointNear(c.mapper.map(), target_.point, c.state.pose.position(),
+                                                             std::min(1.0, range), range, c.holding());
+    if (!v || (v->position() - target_.goal.position()).norm() < 0.3) return false;
+    if (!drive(*v, c.holding(), {}, true)) {
+      why_ = first + "; its viewpoint: " + why_;
+      return false;
+    }
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "; looking at it from (%.2f, %.2f)", v->x, v->y);
+    c.log("navigation to " + describe(target_) + " failed: " + first + buf);
+    return true;
+  }
   bool explored() const {
     const MissionContext& c = ctx(*this);
     return target_.kind == TargetKind::kFrontier &&
@@ -328,6 +411,7 @@ class NavigateTo : public Driving {
     // is no fault of the target.
     if (!c.navigator.lastPlanTrapped() && c.recordFailure(target_.point) >= 2) {
       (target_.kind == TargetKind::kProposal ? c.proposal_blacklist : c.blacklist).push_back(target_.point);
+      if (target_.kind == TargetKind::kFrontier) c.failed_frontiers.push_back(target_.point);
       c.log("navigation to " + describe(target_) + " failed again, not selected again: " + why);
     } else {
       c.log("navigation to " + describe(target_) + " failed: " + why);

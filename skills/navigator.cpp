@@ -306,4 +306,53 @@ std::optional<Pose2> Navigator::freePoseNear(const world_model::HybridMap& map, 
   return std::nullopt;
 }
 
+namespace {
+
+/// Every cell on a–b is known free on `grid` (sampled every half cell),
+/// but for the last `end_slack` metres before b (a frontier point borders
+/// unknown space), where only occupied cells block.
+bool clearSight(const OccupancyGrid2D& grid, const Vec2& a, const Vec2& b, double end_slack) {
+  const double len = (b - a).norm();
+  const int n = std::max(1, static_cast<int>(std::ceil(len / (0.5 * grid.resolution))));
+  for (int i = 0; i <= n; ++i) {
+    const double s = static_cast<double>(i) / n;
+    const Cell c = grid.at(a + (b - a) * s);
+    if (c == Cell::kOccupied || (c == Cell::kUnknown && (1.0 - s) * len > end_slack)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::optional<Pose2> Navigator::viewpointNear(const world_model::HybridMap& map, const Vec2& target, const Vec2& from,
+                                              double r_min, double r_max, bool holding) const {
+  const double margin = options_.planning.clearance_margin;
+  const double step = std::max(0.1, map.band.resolution * 2);
+  const VehicleGeometry v = vehicleGeometryOf(robot_, holding);
+  const double mid = 0.5 * (v.front_overhang - v.rear_overhang);
+  std::optional<Pose2> best;
+  int best_open = -1;
+  double best_dist = 0.0;
+  for (double r = r_min; r <= r_max + 1e-9; r += step) {
+    const int n = std::max(8, static_cast<int>(std::ceil(2 * M_PI * r / step)));
+    for (int k = 0; k < n; ++k) {
+      const double a = 2 * M_PI * k / n;
+      const Vec2 p = target + r * Vec2(std::cos(a), std::sin(a));
+      if (map.band.at(p) != Cell::kFree) continue;
+      const double yaw = std::atan2(target.y() - p.y(), target.x() - p.x());
+      const Pose2 pose{p.x() - mid * std::cos(yaw), p.y() - mid * std::sin(yaw), yaw};
+      const double c = clearance(map, pose, holding);
+      if (c < margin) continue;
+      const int open = static_cast<int>(std::floor(std::min(c, 0.6) / 0.1 + 1e-9));
+      const double dist = (p - from).norm();
+      if (open < best_open || (open == best_open && dist >= best_dist)) continue;
+      if (!clearSight(map.band, p, target, 0.3)) continue;
+      best = pose;
+      best_open = open;
+      best_dist = dist;
+    }
+  }
+  return best;
+}
+
 }  // namespace trolleybot::skills

@@ -84,6 +84,13 @@ class Navigator {
   /// nothing when none is free.
   std::optional<Pose2> freePoseNear(const world_model::HybridMap& map, const Vec2& target, double r_min, double r_max,
                                     bool holding, const std::optional<double>& heading = std::nullopt) const;
+  /// A pose to look at `target` from (a frontier the robot could not drive
+  /// to): within [r_min, r_max] of it, keeping the margin, facing it, with a
+  /// line of sight to it over known free cells of the band layer. The most
+  /// open such pose (clearance in 0.1 m steps, up to 0.6 m), the nearest to
+  /// `from` among equally open ones; nothing when there is none.
+  std::optional<Pose2> viewpointNear(const world_model::HybridMap& map, const Vec2& target, const Vec2& from,
+                                     double r_min, double r_max, bool holding) const;
   /// The footprint's clearance at `pose` on `map` (negative: inside).
   double clearance(const world_model::HybridMap& map, const Pose2& pose, bool holding) const;
   /// The body rectangle's own clearance (HybridAStar::bodyClearance): what

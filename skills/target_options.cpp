@@ -47,6 +47,10 @@ const OptionTable<MissionOptions>& missionOptionTable() {
               "stopped by the safety check this long within twice this span: the navigation fails (the tree recovers)")
           .number("goal_search_radius", &O::goal_search_radius, 0.2, 10.0, "m",
                   "around a frontier point, where a goal pose is looked for")
+          .number("viewpoint_range", &O::viewpoint_range, 0.0, 20.0, "m",
+                  "a frontier the robot could not drive to is looked at once from a viewpoint this near (0 = off)")
+          .integer("frontier_retries", &O::frontier_retries, 0, 100,
+                   "frontiers given up after failed navigations are tried again this often when nothing else is left")
           .number("approach_position_tolerance", &O::approach_position_tolerance, 0.005, 1.0, "m",
                   "the final approach ends this near the grasp pose")
           .number("approach_heading_tolerance", &O::approach_heading_tolerance, 0.005, 1.0, "rad", "");

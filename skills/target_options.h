@@ -41,7 +41,18 @@ struct MissionOptions {
   /// instead of waiting for the stall timer to re-plan into the same return
   /// (or creeping along it between single stopped periods).
   double safety_stop_patience = 1.0;
-  double goal_search_radius = 2.0;            ///< [m] around a frontier point, where a goal pose is looked for
+  double goal_search_radius = 2.0;  ///< [m] around a frontier point, where a goal pose is looked for
+  /// [m] a frontier the robot could not drive to is looked at once from a
+  /// viewpoint up to this far (a pose in open space with a line of sight
+  /// to it: a room seen only through its door is looked into from the
+  /// door); 0 = off.
+  double viewpoint_range = 3.0;
+  /// Frontiers given up after failed navigations (not those reached and
+  /// still open) are tried again this often, when nothing else is left:
+  /// the map and the robot's start have changed since (office seed 4 on a
+  /// wider door setting ended "complete" at 0.923 coverage, a room's two
+  /// frontiers given up early).
+  int frontier_retries = 1;
   double approach_position_tolerance = 0.06;  ///< [m] the final approach ends this near the grasp pose
   double approach_heading_tolerance = 0.06;   ///< [rad]
   bool isValid(std::string* why) const;

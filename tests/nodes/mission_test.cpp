@@ -18,6 +18,7 @@ namespace {
 
 using testsupport::MissionFixture;
 using testsupport::oneRoom;
+using testsupport::twoRooms;
 
 const std::string kTrees = std::string(TROLLEYBOT_SOURCE_DIR) + "/trees";
 
@@ -410,6 +411,58 @@ TEST(MissionNodes, AProposalWithoutAReachableViewpointIsPutOffBeforeItIsRejected
   for (int drop = 0; drop < 3; ++drop) ASSERT_TRUE(selectOnce()) << f.eventsText();
   EXPECT_EQ(state(), world_model::ProposalState::kRejected) << f.eventsText();
   EXPECT_NE(f.eventsText().find("no viewpoint the robot can reach, rejected"), std::string::npos) << f.eventsText();
+}
+
+// Frontiers given up after failed navigations come back once when nothing
+// else is left (the robot stands elsewhere, the map has grown); those
+// reached and still open do not, and a second give-up is final.
+TEST(MissionNodes, AFrontierGivenUpAfterFailedNavigationsIsTriedAgainWhenNothingElseIsLeft) {
+  MissionFixture f(twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}));
+  f.look(0.3);
+  const world_model::HybridMap& map = f.ctx.mapper.map();
+  const world_model::Frontier* behind = nullptr;
+  for (const world_model::Frontier& fr : map.frontiers)
+    if (fr.target.x() > 6.6 && (!behind || fr.target.x() < behind->target.x())) behind = &fr;
+  ASSERT_NE(behind, nullptr) << map.frontiers.size() << " frontiers, none in the east room";
+  const Vec2 failed = behind->target;
+  const std::string xml = R"(<root BTCPP_format="4"><BehaviorTree ID="Main">
+      <SelectNextTarget kinds="frontier" target="{target}" target_kind="{target_kind}"/></BehaviorTree></root>)";
+  // The selection's target, if any.
+  auto selectOnce = [&](MissionFixture& m) -> std::optional<skills::Target> {
+    auto bb = bt::Blackboard::create();
+    m.execute(std::make_unique<bt::Tree>(m.factory.createTreeFromText(xml, "", bb, &m.sim.clock())), 1.0);
+    const std::optional<bt::Any> got = bb->get("target");
+    if (!got) return std::nullopt;
+    return std::any_cast<skills::Target>(got->raw());
+  };
+  // Every frontier given up as reached and still open: none comes back.
+  for (const world_model::Frontier& fr : map.frontiers) f.ctx.blacklist.push_back(fr.target);
+  EXPECT_FALSE(selectOnce(f).has_value()) << f.eventsText();
+  EXPECT_EQ(f.eventsText().find("tried again"), std::string::npos) << f.eventsText();
+  // The east room's given up after failed navigations: it comes back once.
+  f.ctx.failed_frontiers.push_back(failed);
+  f.ctx.recordFailure(failed);
+  f.ctx.recordFailure(failed);
+  const std::optional<skills::Target> t = selectOnce(f);
+  ASSERT_TRUE(t.has_value()) << f.eventsText();
+  EXPECT_EQ(t->kind, skills::TargetKind::kFrontier);
+  EXPECT_LT((t->point - failed).norm(), f.skills.mission.blacklist_radius);
+  EXPECT_NE(f.eventsText().find("given up earlier: tried again"), std::string::npos) << f.eventsText();
+  EXPECT_EQ(f.ctx.recordFailure(failed), 1) << "its failures are counted afresh";
+  // Given up a second time: final, the exploration ends.
+  f.ctx.blacklist.push_back(failed);
+  f.ctx.failed_frontiers.push_back(failed);
+  EXPECT_FALSE(selectOnce(f).has_value()) << f.eventsText();
+  // Off: no retry at all.
+  skills::SkillsOptions off;
+  off.mission.frontier_retries = 0;
+  MissionFixture g(twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}), off);
+  g.look(0.3);
+  for (const world_model::Frontier& fr : g.ctx.mapper.map().frontiers) {
+    g.ctx.blacklist.push_back(fr.target);
+    g.ctx.failed_frontiers.push_back(fr.target);
+  }
+  EXPECT_FALSE(selectOnce(g).has_value()) << g.eventsText();
 }
 
 TEST(MissionNodes, AFailedApproachPutsTheTrolleyOffThenGivesItUp) {

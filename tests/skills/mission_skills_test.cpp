@@ -13,6 +13,7 @@ namespace {
 
 using testsupport::MissionFixture;
 using testsupport::oneRoom;
+using testsupport::twoRooms;
 
 TEST(TrolleyRegistry, MatchesDetectionsAndConfirmsTheProposalUnderThem) {
   TrolleyRegistry reg;
@@ -184,6 +185,38 @@ TEST(Navigator, DrivesToAFreePoseOnTheMap) {
   EXPECT_EQ(s, Navigator::Status::kReached) << f.ctx.navigator.reason();
   EXPECT_LT((f.sim.pose().position() - goal.position()).norm(), 0.25);
   EXPECT_TRUE(f.sim.collisions().empty());
+}
+
+// A room seen only through its door: the frontier inside it has a goal
+// pose in the little that is known of the room; its viewpoint is a pose in
+// open space that sees the frontier over known free floor, through the door.
+TEST(Navigator, AViewpointSeesAFrontierBehindADoor) {
+  MissionFixture f(twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}));
+  f.look(0.3);
+  const world_model::HybridMap& map = f.ctx.mapper.map();
+  const world_model::Frontier* behind = nullptr;
+  for (const world_model::Frontier& fr : map.frontiers)
+    if (fr.target.x() > 6.6 && (!behind || fr.target.x() < behind->target.x())) behind = &fr;
+  ASSERT_NE(behind, nullptr) << map.frontiers.size() << " frontiers, none in the east room";
+  const Vec2 robot = f.sim.pose().position();
+  const std::optional<Pose2> v = f.ctx.navigator.viewpointNear(map, behind->target, robot, 1.0, 3.0, false);
+  ASSERT_TRUE(v.has_value());
+  // The pose is the rear axle's; the footprint's middle is in [1, 3] m.
+  const double d = (v->position() - behind->target).norm();
+  EXPECT_GE(d, 1.0 - 0.5);
+  EXPECT_LE(d, 3.0 + 0.5);
+  EXPECT_GE(f.ctx.navigator.clearance(map, *v, false), 0.1);
+  EXPECT_TRUE(lineOfSight(map.band, v->position(), behind->target));
+  // It faces the frontier.
+  const double bearing = std::atan2(behind->target.y() - v->y, behind->target.x() - v->x);
+  EXPECT_LT(std::abs(std::remainder(bearing - v->yaw, 2 * M_PI)), 0.05);
+  // More open than the nearest free pose, the frontier's own goal pose.
+  const std::optional<Pose2> near = f.ctx.navigator.freePoseNear(map, behind->target, 0.6, 2.0, false);
+  ASSERT_TRUE(near.has_value());
+  EXPECT_GE(std::min(f.ctx.navigator.clearance(map, *v, false), 0.6),
+            std::min(f.ctx.navigator.clearance(map, *near, false), 0.6) - 1e-9);
+  // A target deep in unknown space has no viewpoint.
+  EXPECT_FALSE(f.ctx.navigator.viewpointNear(map, {10.5, 0.8}, robot, 1.0, 3.0, false).has_value());
 }
 
 TEST(Navigator, NoPathIntoUnknownSpace) {

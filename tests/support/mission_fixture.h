@@ -44,6 +44,19 @@ inline hw::sim::World oneRoom(const std::vector<Pose2>& trolleys = {}, double le
   return w;
 }
 
+/// oneRoom(length, width) split at x = length / 2 by a wall with a
+/// `door` m wide door whose middle is at y = width / 2; the robot in the
+/// west room.
+inline hw::sim::World twoRooms(double length = 12.0, double width = 6.0, double door = 1.0,
+                               const std::optional<Pose2>& start = std::nullopt) {
+  hw::sim::World w = oneRoom({}, length, width, start ? start : std::optional<Pose2>(Pose2{1.5, width / 2, 0.0}));
+  w.source = "test:two_rooms";
+  const double x = length / 2, y0 = width / 2 - door / 2, y1 = width / 2 + door / 2;
+  w.solids.push_back(hw::sim::Prism::wall({x, 0}, {x, y0}, 0.2));
+  w.solids.push_back(hw::sim::Prism::wall({x, y1}, {x, width}, 0.2));
+  return w;
+}
+
 class MissionFixture {
  public:
   explicit MissionFixture(hw::sim::World world, uint64_t seed = 1)
