@@ -78,6 +78,12 @@ void layout(benchmark::State& state, const std::string& kind, int coarsening, bo
   state.counters["frontiers_ms"] = frontiers_ms / n;
   state.counters["rooms"] = static_cast<double>(m.map().rooms.size());
   state.counters["cells"] = static_cast<double>(m.map().walls.cells.size());
+  double complete = 0.0, all = 0.0;
+  for (const world_model::MapRoom& r : m.map().rooms) {
+    all += r.cells;
+    complete += r.complete ? r.cells : 0;
+  }
+  state.counters["complete_share"] = all > 0 ? complete / all : 0.0;
 }
 void BM_LayoutOffice(benchmark::State& s) { layout(s, "office", 1); }
 void BM_LayoutTerminal(benchmark::State& s) { layout(s, "terminal", 1); }

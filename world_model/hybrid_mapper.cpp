@@ -669,6 +669,8 @@ void HybridMapper::computeFrontiers() {
     for (int x = bx0; x <= bx1; ++x) {
       const size_t i = static_cast<size_t>(y) * g.width + x;
       if (cell(x, y) != Cell::kFree || !reach[i] || unexplored(i)) continue;
+      // (Most free cells border nothing explorable: that test first.)
+      if (!(explorable(x - 1, y) || explorable(x + 1, y) || explorable(x, y - 1) || explorable(x, y + 1))) continue;
       bool near_occupied = false;
       for (int dy = -1; dy <= 1 && !near_occupied; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
@@ -676,9 +678,7 @@ void HybridMapper::computeFrontiers() {
             near_occupied = true;
             break;
           }
-      if (near_occupied) continue;
-      if (explorable(x - 1, y) || explorable(x + 1, y) || explorable(x, y - 1) || explorable(x, y + 1))
-        mark[static_cast<size_t>(y) * g.width + x] = 1;
+      if (!near_occupied) mark[static_cast<size_t>(y) * g.width + x] = 1;
     }
   // 8-connected clusters, in scan order (deterministic); shorter than
   // min_length end to end: dropped.

@@ -449,12 +449,15 @@ RoomSegmentation segmentWholeGrid(const OccupancyGrid2D& grid, const RoomSegment
     const int x = i % w, y = i / w;
     const float d = D[i];
     int roots[8], n = 0;
+    int last = -1;  // neighbours mostly share their part: its root is found once
+    const bool inside = x > 0 && y > 0 && x < w - 1 && y < h - 1;
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         const int nx = x + dx, ny = y + dy;
-        if ((!dx && !dy) || nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+        if ((!dx && !dy) || (!inside && (nx < 0 || ny < 0 || nx >= w || ny >= h))) continue;
         const int r0 = region[static_cast<size_t>(ny) * w + nx];
-        if (r0 < 0) continue;
+        if (r0 < 0 || r0 == last) continue;
+        last = r0;
         const int r = find(r0);
         if (std::find(roots, roots + n, r) == roots + n) roots[n++] = r;
       }
@@ -482,20 +485,39 @@ RoomSegmentation segmentWholeGrid(const OccupancyGrid2D& grid, const RoomSegment
     ++area[c];
   }
   // Regions, numbered 1..n, as the markers of the clean-up.
+  // A region is numbered where its first cell comes in the immersion's
+  // order: the cell that started its oldest part (parts are numbered as
+  // they start), so the parts in index order give the same numbers as the
+  // cells in that order, and the cells are then marked in row order.
   cv::Mat markers = cv::Mat::zeros(h, w, CV_32S);
-  std::vector<int> number(parent.size(), 0);
   int best_count = 0;
-  for (int i : order) {
-    const int r = find(region[i]);
-    if (!number[r]) number[r] = ++best_count;
-    markers.at<int>(i / w, i % w) = number[r];
+  {
+    std::vector<int> number(parent.size(), 0), root_number(parent.size(), 0);
+    for (size_t k = 0; k < parent.size(); ++k) {
+      const int r = find(static_cast<int>(k));
+      if (!root_number[r]) root_number[r] = ++best_count;
+      number[k] = root_number[r];
+    }
+    int* M = markers.ptr<int>(0);
+    for (size_t i = 0; i < region.size(); ++i)
+      if (region[i] >= 0) M[i] = number[region[i]];
   }
   if (out.wall_gaps > 0) {
     // The door lines' cells take the region reached first (4-neighbours,
     // breadth first from the marked cells in row order).
+    // Only marked cells beside an unmarked line cell can spread: they alone
+    // are queued, in the same row order.
     std::vector<int> queue;
-    for (int i = 0; i < w * h; ++i)
-      if (markers.at<int>(i / w, i % w) > 0) queue.push_back(i);
+    const int* M0 = markers.ptr<int>(0);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const int i = y * w + x;
+        if (M0[i] <= 0) continue;
+        auto open = [&](int nx, int ny) {
+          return nx >= 0 && ny >= 0 && nx < w && ny < h && M0[ny * w + nx] == 0 && gap_lines.at<uint8_t>(ny, nx);
+        };
+        if (open(x + 1, y) || open(x - 1, y) || open(x, y + 1) || open(x, y - 1)) queue.push_back(i);
+      }
     for (size_t head = 0; head < queue.size(); ++head) {
       const int i = queue[head], x = i % w, y = i / w;
       for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
@@ -514,18 +536,26 @@ RoomSegmentation segmentWholeGrid(const OccupancyGrid2D& grid, const RoomSegment
     while (merge_to[a] != a) a = merge_to[a] = merge_to[merge_to[a]];
     return a;
   };
+  const int* M = markers.ptr<int>(0);
+  std::vector<int> rt(best_count + 1, 0);  // root() of every marker, 0 for none
+  auto roots = [&] {
+    for (int a = 1; a <= best_count; ++a) rt[a] = root(a);
+  };
   for (int pass = 0; pass < 2; ++pass) {
     std::vector<double> room_area(best_count + 1, 0.0);
     std::map<std::pair<int, int>, int> border;  // 4-neighbour cell pairs between two rooms
-    for (int y = 0; y < grid.height; ++y)
-      for (int x = 0; x < grid.width; ++x) {
-        const int a = markers.at<int>(y, x) > 0 ? root(markers.at<int>(y, x)) : 0;
+    roots();
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const int a = rt[M[y * w + x]];
         if (!a) continue;
         room_area[a] += cell_area;
-        for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}}) {
-          if (x + dx >= grid.width || y + dy >= grid.height) continue;
-          const int m = markers.at<int>(y + dy, x + dx);
-          const int b = m > 0 ? root(m) : 0;
+        if (x + 1 < w) {
+          const int b = rt[M[y * w + x + 1]];
+          if (b && b != a) ++border[{std::min(a, b), std::max(a, b)}];
+        }
+        if (y + 1 < h) {
+          const int b = rt[M[(y + 1) * w + x]];
           if (b && b != a) ++border[{std::min(a, b), std::max(a, b)}];
         }
       }
@@ -550,30 +580,29 @@ RoomSegmentation segmentWholeGrid(const OccupancyGrid2D& grid, const RoomSegment
   }
   // Renumber 1..rooms; only the originally free cells are labelled.
   std::vector<int> room_number(best_count + 1, 0);
-  for (int y = 0; y < grid.height; ++y)
-    for (int x = 0; x < grid.width; ++x) {
-      const int m = markers.at<int>(y, x);
-      if (m <= 0 || !free.at<uint8_t>(y, x)) continue;
-      const int r = root(m);
-      if (!room_number[r]) room_number[r] = ++out.rooms;
-      out.label[static_cast<size_t>(y) * grid.width + x] = room_number[r];
-    }
+  roots();
+  const uint8_t* F = free.ptr<uint8_t>(0);
+  for (int i = 0; i < w * h; ++i) {
+    const int r = rt[M[i]];
+    if (!r || !F[i]) continue;
+    if (!room_number[r]) room_number[r] = ++out.rooms;
+    out.label[i] = room_number[r];
+  }
+  std::vector<int> room_of(best_count + 1, 0);  // per marker
+  for (int a = 1; a <= best_count; ++a) room_of[a] = room_number[rt[a]];
   // Labels, the paper's rule (Sec. III-B): a room adjacent to more than
   // three others is a corridor. Adjacent: touching (8-neighbours) across
   // free cells of the partition.
   std::vector<std::set<int>> adjacent(out.rooms + 1);
-  for (int y = 0; y < grid.height; ++y)
-    for (int x = 0; x < grid.width; ++x) {
-      const int m = markers.at<int>(y, x);
-      if (m <= 0) continue;
-      const int a = room_number[root(m)];
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int a = room_of[M[y * w + x]];
+      if (!a) continue;
       for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}, std::pair{1, 1}, std::pair{-1, 1}}) {
         const int nx = x + dx, ny = y + dy;
-        if (nx < 0 || ny < 0 || nx >= grid.width || ny >= grid.height) continue;
-        const int n = markers.at<int>(ny, nx);
-        if (n <= 0) continue;
-        const int b = room_number[root(n)];
-        if (a && b && a != b) {
+        if (nx < 0 || nx >= w || ny >= h) continue;
+        const int b = room_of[M[ny * w + nx]];
+        if (b && a != b) {
           adjacent[a].insert(b);
           adjacent[b].insert(a);
         }
