@@ -374,8 +374,7 @@ std::vector<int> HybridMapper::unknownEdgeCells(const OccupancyGrid2D& g, const 
     const int x = stats.at<int>(k, cv::CC_STAT_LEFT), y = stats.at<int>(k, cv::CC_STAT_TOP);
     const int w = stats.at<int>(k, cv::CC_STAT_WIDTH), h = stats.at<int>(k, cv::CC_STAT_HEIGHT);
     const bool border = x == 0 || y == 0 || x + w == bw || y + h == bh;
-    large[k] = border || stats.at<int>(k, cv::CC_STAT_AREA) * res * res > options_.rooms.max_furniture_area ||
-               std::max(w, h) * res > options_.rooms.max_furniture_extent;
+    large[k] = !furnitureSized(stats.at<int>(k, cv::CC_STAT_AREA), w, h, border, res, options_.rooms);
   }
   for (int y = 0; y < bh; ++y)
     for (int x = 0; x < bw; ++x) {

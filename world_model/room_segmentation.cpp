@@ -277,6 +277,12 @@ RoomSegmentation segmentAtCoarserCells(const OccupancyGrid2D& grid, int factor, 
 
 }  // namespace
 
+bool furnitureSized(int64_t area, int box_w, int box_h, bool touches_border, double resolution,
+                    const RoomSegmentationOptions& o) {
+  return !touches_border && static_cast<double>(area) * (resolution * resolution) <= o.max_furniture_area &&
+         std::max(box_w, box_h) * resolution <= o.max_furniture_extent;
+}
+
 std::vector<uint8_t> unseenWallGaps(const OccupancyGrid2D& grid, const RoomSegmentationOptions& o) {
   std::vector<uint8_t> out(grid.cells.size(), 0);
   if (grid.width <= 0 || grid.height <= 0 || o.max_wall_gap <= 0.0) return out;
@@ -386,9 +392,7 @@ RoomSegmentation segmentWholeGrid(const OccupancyGrid2D& grid, const RoomSegment
     const int bx = stats.at<int>(i, cv::CC_STAT_LEFT), by = stats.at<int>(i, cv::CC_STAT_TOP);
     const int bw = stats.at<int>(i, cv::CC_STAT_WIDTH), bh = stats.at<int>(i, cv::CC_STAT_HEIGHT);
     const bool border = bx == 0 || by == 0 || bx + bw == grid.width || by + bh == grid.height;
-    const double area = stats.at<int>(i, cv::CC_STAT_AREA) * cell_area;
-    const double extent = std::max(bw, bh) * res;
-    if (!border && area <= o.max_furniture_area && extent <= o.max_furniture_extent) {
+    if (furnitureSized(stats.at<int>(i, cv::CC_STAT_AREA), bw, bh, border, res, o)) {
       furniture[i] = 1;
       ++out.furniture_islands;
     }

@@ -66,6 +66,14 @@ struct RoomSegmentation {
   std::vector<int> neighbours;  ///< per room: how many rooms it touches
 };
 
+/// Whether a connected blob of cells — `area` cells in a `box_w` x `box_h`
+/// cell bounding box, touching the grid's border or not — is small enough
+/// to be furniture (`max_furniture_area`, `max_furniture_extent`): an
+/// obstacle island the partition ignores, or a patch of unknown space no
+/// larger than a piece of furniture's shadow.
+bool furnitureSized(int64_t area, int box_w, int box_h, bool touches_border, double resolution,
+                    const RoomSegmentationOptions& options);
+
 /// The unseen parts of walls: gaps along a straight wall's line (the rule of
 /// `max_wall_gap`, pieces of the same wall met along the line only) that
 /// run through unknown cells, as a mask over the grid's cells (1 = on such
