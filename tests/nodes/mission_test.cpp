@@ -420,9 +420,7 @@ TEST(MissionNodes, AFrontierGivenUpAfterFailedNavigationsIsTriedAgainWhenNothing
   MissionFixture f(twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}));
   f.look(0.3);
   const world_model::HybridMap& map = f.ctx.mapper.map();
-  const world_model::Frontier* behind = nullptr;
-  for (const world_model::Frontier& fr : map.frontiers)
-    if (fr.target.x() > 6.6 && (!behind || fr.target.x() < behind->target.x())) behind = &fr;
+  const world_model::Frontier* behind = testsupport::frontierBeyond(map, 6.6);
   ASSERT_NE(behind, nullptr) << map.frontiers.size() << " frontiers, none in the east room";
   const Vec2 failed = behind->target;
   const std::string xml = R"(<root BTCPP_format="4"><BehaviorTree ID="Main">

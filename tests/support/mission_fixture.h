@@ -57,6 +57,16 @@ inline hw::sim::World twoRooms(double length = 12.0, double width = 6.0, double 
   return w;
 }
 
+/// Of `map`'s frontiers beyond x = `beyond` (twoRooms' east room: its
+/// wall at length / 2 plus a margin), the one nearest that wall; nullptr
+/// when there is none.
+inline const world_model::Frontier* frontierBeyond(const world_model::HybridMap& map, double beyond) {
+  const world_model::Frontier* best = nullptr;
+  for (const world_model::Frontier& fr : map.frontiers)
+    if (fr.target.x() > beyond && (!best || fr.target.x() < best->target.x())) best = &fr;
+  return best;
+}
+
 class MissionFixture {
  public:
   explicit MissionFixture(hw::sim::World world, uint64_t seed = 1)
