@@ -137,6 +137,7 @@ skills:
     goal_search_radius: 2.0    # [m] around a frontier point, where a goal pose is looked for
     viewpoint_range: 3.0       # [m] a frontier the robot could not drive to is looked at once from a viewpoint this near (0 = off)
     frontier_retries: 1        # frontiers given up after failed navigations are tried again this often when nothing else is left
+    max_frontier_visits: 3     # a frontier done this often at one place and back again is not selected again (0 = off)
     approach_position_tolerance: 0.06 # [m] the final approach ends this near the grasp pose
     approach_heading_tolerance: 0.06 # [rad]
   planning:                    # Hybrid A*, Sec. IV-D

@@ -37,11 +37,22 @@ int MissionContext::pendingProposals() const {
   return n;
 }
 
-int MissionContext::recordFailure(const Vec2& p) {
-  for (auto& [at, n] : failures)
-    if ((at - p).norm() < skills.mission.blacklist_radius) return ++n;
-  failures.push_back({p, 1});
+namespace {
+
+/// Counts one more at p in `places` (places within `radius` are one); returns the count there.
+int countAt(std::vector<std::pair<Vec2, int>>* places, const Vec2& p, double radius) {
+  for (auto& [at, n] : *places)
+    if ((at - p).norm() < radius) return ++n;
+  places->push_back({p, 1});
   return 1;
+}
+
+}  // namespace
+
+int MissionContext::recordFailure(const Vec2& p) { return countAt(&failures, p, skills.mission.blacklist_radius); }
+
+int MissionContext::recordFrontierVisit(const Vec2& p) {
+  return countAt(&frontier_visits, p, skills.mission.blacklist_radius);
 }
 
 void MissionContext::log(const std::string& what) { events.push_back({now, what}); }

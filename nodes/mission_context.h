@@ -68,8 +68,9 @@ class MissionContext {
   /// Where the robot last moved 0.3 m from, and when (the stuck guard).
   Vec2 moved_from{0, 0};
   double moved_at = 0.0;
-  bool stuck = false;                          ///< targets that failed
-  std::vector<std::pair<Vec2, int>> failures;  ///< places where navigation failed, and how often
+  bool stuck = false;                                 ///< targets that failed
+  std::vector<std::pair<Vec2, int>> failures;         ///< places where navigation failed, and how often
+  std::vector<std::pair<Vec2, int>> frontier_visits;  ///< places where a frontier target was done, and how often
   std::map<int, int> proposal_failures;  ///< per proposal: navigations to it that failed, selections that dropped it
   std::map<int, int> trolley_failures;   ///< per trolley: selections that found no path to it
   /// Proposals put off because no viewpoint was reachable yet: deferrals used, and the time before which they are
@@ -93,6 +94,8 @@ class MissionContext {
   void log(const std::string& what);
   /// Counts a failure at p (failures within blacklist_radius are one place); returns the count there.
   int recordFailure(const Vec2& p);
+  /// Counts a frontier target done at p (within blacklist_radius: one place); returns the count there.
+  int recordFrontierVisit(const Vec2& p);
   /// The footprint of a trolley at `pose` (centre, heading), grown by `margin`.
   Polygon2 trolleyFootprint(const Pose2& pose, double margin) const;
 };

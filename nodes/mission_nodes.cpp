@@ -318,7 +318,10 @@ class NavigateTo : public Driving {
     target_ = targetInput(*this);
     regoaled_ = false;
     viewpoint_ = false;
-    if (explored()) return NodeStatus::SUCCESS;
+    if (explored()) {
+      countVisit();
+      return NodeStatus::SUCCESS;
+    }
     // A frontier is a place to look from: the 360° LiDAR does not care
     // which way the robot faces there.
     if (!drive(target_.goal, ctx(*this).holding(), {}, target_.kind == TargetKind::kFrontier)) {
@@ -332,6 +335,7 @@ class NavigateTo : public Driving {
     if (explored()) {
       c.navigator.cancel();
       started_ = false;
+      countVisit();
       return NodeStatus::SUCCESS;
     }
     switch (navStatus()) {
@@ -349,6 +353,8 @@ class NavigateTo : public Driving {
           } else {
             c.log(describe(target_) + " reached and still open: not selected again");
           }
+        } else {
+          countVisit();
         }
         return NodeStatus::SUCCESS;
       case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
@@ -372,6 +378,18 @@ class NavigateTo : public Driving {
  private:
   bool regoaled_ = false;
   bool viewpoint_ = false;  ///< driving to a viewpoint of the frontier, not to its goal pose
+  /// A frontier target done (reached, or no longer a frontier): the
+  /// max_frontier_visits-th time at one place, that place is not selected
+  /// again — a frontier that comes back there each time (the face of a
+  /// counter seen, then lost) would otherwise hold the robot for good,
+  /// first in its tour whenever it lies in the robot's own room.
+  void countVisit() {
+    MissionContext& c = ctx(*this);
+    const int most = c.skills.mission.max_frontier_visits;
+    if (target_.kind != TargetKind::kFrontier || most <= 0 || c.recordFrontierVisit(target_.point) < most) return;
+    c.blacklist.push_back(target_.point);
+    c.log(describe(target_) + " done " + std::to_string(most) + " times and back again: not selected again");
+  }
   /// Once per frontier target, after its goal pose failed (no path, the
   /// path blocked, the search budget spent): a drive to a pose in open
   /// space that sees it (Navigator::viewpointNear). A room seen only

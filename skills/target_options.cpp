@@ -51,6 +51,8 @@ const OptionTable<MissionOptions>& missionOptionTable() {
                   "a frontier the robot could not drive to is looked at once from a viewpoint this near (0 = off)")
           .integer("frontier_retries", &O::frontier_retries, 0, 100,
                    "frontiers given up after failed navigations are tried again this often when nothing else is left")
+          .integer("max_frontier_visits", &O::max_frontier_visits, 0, 1000,
+                   "a frontier done this often at one place and back again is not selected again (0 = off)")
           .number("approach_position_tolerance", &O::approach_position_tolerance, 0.005, 1.0, "m",
                   "the final approach ends this near the grasp pose")
           .number("approach_heading_tolerance", &O::approach_heading_tolerance, 0.005, 1.0, "rad", "");

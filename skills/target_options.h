@@ -53,6 +53,11 @@ struct MissionOptions {
   /// wider door setting ended "complete" at 0.923 coverage, a room's two
   /// frontiers given up early).
   int frontier_retries = 1;
+  /// A frontier target done (reached, or no longer a frontier) this often
+  /// within blacklist_radius of one place, and selected there again, is not
+  /// selected again: it keeps coming back (wide terminal seed 1 spent its
+  /// last 650 s on 83 such targets along check-in counters); 0 = off.
+  int max_frontier_visits = 3;
   double approach_position_tolerance = 0.06;  ///< [m] the final approach ends this near the grasp pose
   double approach_heading_tolerance = 0.06;   ///< [rad]
   bool isValid(std::string* why) const;

@@ -463,6 +463,41 @@ TEST(MissionNodes, AFrontierGivenUpAfterFailedNavigationsIsTriedAgainWhenNothing
   EXPECT_FALSE(selectOnce(g).has_value()) << g.eventsText();
 }
 
+// A frontier target done again and again at one place (it comes back each
+// time: the face of a counter seen, then lost) is not selected again after
+// max_frontier_visits; targets at other places count apart.
+TEST(MissionNodes, AFrontierDoneAgainAndAgainAtOnePlaceIsNotSelectedAgain) {
+  auto visits = [](int most) {
+    skills::SkillsOptions o;
+    o.mission.max_frontier_visits = most;
+    auto f = std::make_unique<MissionFixture>(oneRoom({}, 5.0, 4.0), o);
+    f->look(0.5);
+    EXPECT_TRUE(f->ctx.mapper.map().frontiers.empty()) << "a fully seen room: every frontier target is done at once";
+    const std::string xml = R"(<root BTCPP_format="4"><BehaviorTree ID="Main">
+        <NavigateTo target="{target}"/></BehaviorTree></root>)";
+    auto navigate = [&](const Vec2& p) {
+      auto bb = bt::Blackboard::create();
+      skills::Target t;
+      t.kind = skills::TargetKind::kFrontier;
+      t.point = p;
+      t.goal = {p.x() - 1.0, p.y(), 0.0};
+      bb->set("target", bt::Any(t));
+      f->execute(std::make_unique<bt::Tree>(f->factory.createTreeFromText(xml, "", bb, &f->sim.clock())), 1.0);
+    };
+    navigate({3.5, 2.0});
+    navigate({3.8, 2.2});  // the same place
+    navigate({1.0, 1.0});  // another
+    return f;
+  };
+  const auto on = visits(2);
+  ASSERT_EQ(on->ctx.blacklist.size(), 1u) << on->eventsText();
+  EXPECT_LT((on->ctx.blacklist[0] - Vec2(3.8, 2.2)).norm(), 1e-9);
+  EXPECT_NE(on->eventsText().find("done 2 times and back again: not selected again"), std::string::npos)
+      << on->eventsText();
+  const auto off = visits(0);
+  EXPECT_TRUE(off->ctx.blacklist.empty()) << off->eventsText();
+}
+
 TEST(MissionNodes, AFailedApproachPutsTheTrolleyOffThenGivesItUp) {
   MissionFixture f(oneRoom({{6.5, 2.0, 0.0}}));
   f.ctx.trolleys.observe({{6.5, 2.0, 0.0}, {4.0, 4.5, 0.0}}, 0.0, {});
