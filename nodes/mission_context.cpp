@@ -47,12 +47,32 @@ int countAt(std::vector<std::pair<Vec2, int>>* places, const Vec2& p, double rad
   return 1;
 }
 
+/// The count at p in `places` (places within `radius` are one), or 0.
+int countNear(const std::vector<std::pair<Vec2, int>>& places, const Vec2& p, double radius) {
+  for (const auto& [at, n] : places)
+    if ((at - p).norm() < radius) return n;
+  return 0;
+}
+
 }  // namespace
 
 int MissionContext::recordFailure(const Vec2& p) { return countAt(&failures, p, skills.mission.blacklist_radius); }
 
 int MissionContext::recordFrontierVisit(const Vec2& p) {
   return countAt(&frontier_visits, p, skills.mission.blacklist_radius);
+}
+
+int MissionContext::frontierRetries(const Vec2& p) const {
+  return countNear(frontier_retries, p, skills.mission.blacklist_radius);
+}
+
+void MissionContext::recordFrontierRetry(const Vec2& p) {
+  countAt(&frontier_retries, p, skills.mission.blacklist_radius);
+}
+
+void MissionContext::clearFailures(const Vec2& p) {
+  for (auto& [at, n] : failures)
+    if ((at - p).norm() < skills.mission.blacklist_radius) n = 0;
 }
 
 void MissionContext::log(const std::string& what) { events.push_back({now, what}); }

@@ -96,6 +96,11 @@ class MissionContext {
   int recordFailure(const Vec2& p);
   /// Counts a frontier target done at p (within blacklist_radius: one place); returns the count there.
   int recordFrontierVisit(const Vec2& p);
+  /// How often the frontier given up at p was tried again (within blacklist_radius: one place).
+  int frontierRetries(const Vec2& p) const;
+  void recordFrontierRetry(const Vec2& p);
+  /// The failures counted at p start again from none.
+  void clearFailures(const Vec2& p);
   /// The footprint of a trolley at `pose` (centre, heading), grown by `margin`.
   Polygon2 trolleyFootprint(const Pose2& pose, double margin) const;
 };

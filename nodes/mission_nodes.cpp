@@ -68,23 +68,15 @@ bool retryFailedFrontiers(MissionContext& c) {
   bool any = false;
   std::vector<Vec2> still_failed;
   for (const Vec2& p : c.failed_frontiers) {
-    int* tries = nullptr;
-    for (auto& [at, n] : c.frontier_retries)
-      if ((at - p).norm() < o.blacklist_radius) tries = &n;
-    if ((tries && *tries >= o.frontier_retries) || o.frontier_retries == 0 ||
-        !c.frontierNear(p, o.frontier_done_radius)) {
+    if (c.frontierRetries(p) >= o.frontier_retries || !c.frontierNear(p, o.frontier_done_radius)) {
       still_failed.push_back(p);
       continue;
     }
-    if (tries)
-      ++*tries;
-    else
-      c.frontier_retries.push_back({p, 1});
+    c.recordFrontierRetry(p);
     c.blacklist.erase(
         std::remove_if(c.blacklist.begin(), c.blacklist.end(), [&](const Vec2& b) { return (b - p).norm() < 1e-9; }),
         c.blacklist.end());
-    for (auto& [at, n] : c.failures)
-      if ((at - p).norm() < o.blacklist_radius) n = 0;
+    c.clearFailures(p);
     char buf[128];
     std::snprintf(buf, sizeof buf, "frontier at (%.2f, %.2f) given up earlier: tried again, nothing else is left",
                   p.x(), p.y());
@@ -368,10 +360,8 @@ class NavigateTo : public Driving {
                                                       c.skills.mission.goal_search_radius, c.holding()))
             if (drive(*g, c.holding(), {}, true)) return NodeStatus::RUNNING;
         }
-        {
-          if (lookFromViewpoint(c.navigator.reason())) return NodeStatus::RUNNING;
-          return fail(why_);
-        }
+        if (lookFromViewpoint(c.navigator.reason())) return NodeStatus::RUNNING;
+        return fail(why_);
     }
   }
 

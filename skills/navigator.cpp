@@ -284,6 +284,13 @@ double Navigator::bodyClearance(const world_model::HybridMap& map, const Pose2& 
   return cachedPlanner(map, holding).bodyClearance(pose);
 }
 
+Pose2 Navigator::poseWithMiddleAt(const Vec2& p, double yaw, bool holding) const {
+  // The pose is of the rear axle: the footprint's middle is at p.
+  const VehicleGeometry v = vehicleGeometryOf(robot_, holding);
+  const double mid = 0.5 * (v.front_overhang - v.rear_overhang);
+  return {p.x() - mid * std::cos(yaw), p.y() - mid * std::sin(yaw), yaw};
+}
+
 std::optional<Pose2> Navigator::freePoseNear(const world_model::HybridMap& map, const Vec2& target, double r_min,
                                              double r_max, bool holding, const std::optional<double>& heading) const {
   const double margin = options_.planning.clearance_margin;
@@ -296,10 +303,7 @@ std::optional<Pose2> Navigator::freePoseNear(const world_model::HybridMap& map, 
       const double a = 2 * M_PI * j / n;
       const Vec2 p = target + r * Vec2(std::cos(a), std::sin(a));
       const double yaw = heading ? *heading : std::atan2(target.y() - p.y(), target.x() - p.x());
-      // The pose is of the rear axle: put the footprint's middle at p.
-      const VehicleGeometry v = vehicleGeometryOf(robot_, holding);
-      const double mid = 0.5 * (v.front_overhang - v.rear_overhang);
-      const Pose2 pose{p.x() - mid * std::cos(yaw), p.y() - mid * std::sin(yaw), yaw};
+      const Pose2 pose = poseWithMiddleAt(p, yaw, holding);
       if (clearance(map, pose, holding) >= margin) return pose;
     }
   }
@@ -328,8 +332,6 @@ std::optional<Pose2> Navigator::viewpointNear(const world_model::HybridMap& map,
                                               double r_min, double r_max, bool holding) const {
   const double margin = options_.planning.clearance_margin;
   const double step = std::max(0.1, map.band.resolution * 2);
-  const VehicleGeometry v = vehicleGeometryOf(robot_, holding);
-  const double mid = 0.5 * (v.front_overhang - v.rear_overhang);
   std::optional<Pose2> best;
   int best_open = -1;
   double best_dist = 0.0;
@@ -339,8 +341,7 @@ std::optional<Pose2> Navigator::viewpointNear(const world_model::HybridMap& map,
       const double a = 2 * M_PI * k / n;
       const Vec2 p = target + r * Vec2(std::cos(a), std::sin(a));
       if (map.band.at(p) != Cell::kFree) continue;
-      const double yaw = std::atan2(target.y() - p.y(), target.x() - p.x());
-      const Pose2 pose{p.x() - mid * std::cos(yaw), p.y() - mid * std::sin(yaw), yaw};
+      const Pose2 pose = poseWithMiddleAt(p, std::atan2(target.y() - p.y(), target.x() - p.x()), holding);
       const double c = clearance(map, pose, holding);
       if (c < margin) continue;
       const int open = static_cast<int>(std::floor(std::min(c, 0.6) / 0.1 + 1e-9));

@@ -103,6 +103,8 @@ class Navigator {
   bool plan(const world_model::HybridMap& map, const Pose2& from);
   const HybridAStar& cachedPlanner(const world_model::HybridMap& map, bool holding) const;
   bool pathBlocked(const world_model::HybridMap& map, const Pose2& now) const;
+  /// The (rear-axle) pose heading `yaw` whose footprint's middle is at `p`.
+  Pose2 poseWithMiddleAt(const Vec2& p, double yaw, bool holding) const;
 
   RobotModel robot_;
   SkillsOptions options_;
