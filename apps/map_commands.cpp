@@ -20,6 +20,7 @@ namespace {
 
 struct MapSweepStats {
   std::vector<double> total_ms, layout_total_ms;
+  std::vector<double> apply_total_ms, wait_ms;  ///< mapper.layout_thread: the scans a worker's layout came in on
   std::vector<double> segmentation_ms, occupancy_ms, objects_ms, obstacles_ms, layout_ms, frontiers_ms, env_points,
       polygons;
   int scans = 0;
@@ -51,10 +52,14 @@ MapSweepStats mapSweep(const Params& p, const hw::sim::World& world, uint64_t se
     st.obstacles_ms.push_back(t.obstacles_ms);
     st.env_points.push_back(t.env_points);
     st.polygons.push_back(t.polygons);
-    if (t.layout_ran) {
-      st.layout_total_ms.push_back(t.total_ms);
+    if (t.layout_ran) st.layout_total_ms.push_back(t.total_ms);
+    if (t.layout_applied) {
       st.layout_ms.push_back(t.layout_ms);
       st.frontiers_ms.push_back(t.frontiers_ms);
+    }
+    if (t.layout_applied && !t.layout_ran) {
+      st.apply_total_ms.push_back(t.total_ms);
+      st.wait_ms.push_back(t.layout_wait_ms);
     }
     ++st.scans;
     if (on_scan) on_scan(s, *mapper);
@@ -128,9 +133,15 @@ int mapCommand(const CliArgs& a) {
   std::printf("update_ms: median %.2f, p95 %.2f; with the layout: median %.2f, p95 %.2f (%zu scans)\n",
               eval::median(st.total_ms), percentile(st.total_ms, 0.95), eval::median(st.layout_total_ms),
               percentile(st.layout_total_ms, 0.95), st.layout_total_ms.size());
+  if (!st.apply_total_ms.empty())
+    std::printf(
+        "layout on the worker (mapper.layout_thread): the scans it came in on: median %.2f, p95 %.2f (%zu scans), "
+        "waiting for it median %.2f, p95 %.2f\n",
+        eval::median(st.apply_total_ms), percentile(st.apply_total_ms, 0.95), st.apply_total_ms.size(),
+        eval::median(st.wait_ms), percentile(st.wait_ms, 0.95));
   std::printf(
-      "stage medians (ms): segmentation %.2f, occupancy %.2f, objects %.2f, obstacle layer %.2f (p95 %.2f); on "
-      "layout scans: layout %.2f, frontiers %.2f; P_env points median %.0f, polygons median %.0f\n",
+      "stage medians (ms): segmentation %.2f, occupancy %.2f, objects %.2f, obstacle layer %.2f (p95 %.2f); "
+      "layout updates: layout %.2f, frontiers %.2f; P_env points median %.0f, polygons median %.0f\n",
       eval::median(st.segmentation_ms), eval::median(st.occupancy_ms), eval::median(st.objects_ms),
       eval::median(st.obstacles_ms), percentile(st.obstacles_ms, 0.95), eval::median(st.layout_ms),
       eval::median(st.frontiers_ms), eval::median(st.env_points), eval::median(st.polygons));

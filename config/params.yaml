@@ -93,6 +93,7 @@ world_model:
     min_pocket_area: 1.0       # [m²] an enclosed unknown pocket smaller than this gives no frontier
     near_only: true            # free space and obstacles seen only from beyond occupancy.near_range are still to be explored (object search)
     close_unseen_wall_gaps: false # unknown gaps along a wall's line (behind furniture against it) count as wall for the frontiers
+    obstacle_insides_known: true # unknown cells inside the obstacle layer's polygons (the inside of a counter) give no frontier
   obstacles:                   # the global polygonal obstacle layer
     merge_tolerance: 0.05      # [m] a footprint this close to an obstacle held adds nothing
     simplify_tolerance: 0.02   # [m] Douglas-Peucker tolerance of a fused outline
@@ -111,6 +112,8 @@ world_model:
     complete_unknown_edge: 0.02 # ... and at most this share of its cells border unknown space larger than furniture
     complete_min_area: 6.0     # [m²] ... and it is at least this large (smaller pieces are often fragments of a partly seen room)
     layout_coarsening: 1       # the layout segments a grid this many times coarser than the walls layer (1: the layer itself)
+    layout_thread: false       # the layout runs on a worker thread on a copy of the grids, applied layout_lag scans later
+    layout_lag: 5              # with layout_thread: the layout comes into the map this many scans after the scan that started it
     latency_periods: 2         # the executive integrates a scan this many control periods after it arrives (0: at once)
     prepare_thread: true       # with latency_periods >= 1: segment the next scan on a second core meanwhile (the same map)
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "common/errors.h"
 
@@ -196,6 +197,13 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
         }
       return NodeStatus::FAILURE;
     }
+    static const bool trace = std::getenv("TROLLEYBOT_TRACE") != nullptr;  // debugging output only
+    if (trace)
+      std::printf(
+          "    select t=%.2f robot (%.2f, %.2f) -> %s (%.2f, %.2f) goal (%.2f, %.2f) room %d group %d of "
+          "T1..T4 %d/%d/%d/%d, tour cost %.1f\n",
+          c.now, c.state.pose.x, c.state.pose.y, skills::toString(t.kind), t.point.x(), t.point.y(), t.goal.x, t.goal.y,
+          t.room, t.group, st.groups[1], st.groups[2], st.groups[3], st.groups[4], st.tour_cost);
     setOutput("target", t);
     setOutput("target_kind", std::string(skills::toString(t.kind)));
     return NodeStatus::SUCCESS;

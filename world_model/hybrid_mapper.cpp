@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <map>
 #include <set>
 #include <sstream>
@@ -118,6 +119,32 @@ bool inCameraView(const RobotModel& robot, const Pose2& base, const Vec2& p) {
   return std::abs(wrapAngle(std::atan2(rel.y(), rel.x()) - base.yaw)) <= robot.camera.horizontal_fov / 2;
 }
 
+/// What the room layout remembers from one update to the next (ids, the
+/// rooms frozen, their sizes), on the grid of `label_origin` / `label_width`.
+struct LayoutMemory {
+  explicit LayoutMemory(const WallLayoutOptions& o) : wall_layout(o) {}
+  Vec2 label_origin{0, 0};
+  int label_width = 0, label_height = 0;
+  std::vector<int32_t> labels;
+  std::map<int, int> previous_cells;  ///< room id -> cells at the last update
+  std::set<int> frozen;
+  int next_room_id = 1;
+  WallLayout wall_layout;
+};
+
+/// One layout update off the mapper: its input (the grids and obstacle
+/// layer in `map`, the near-seen cells, the robot's base), the memory it
+/// updates, and its output (`map`'s room_label, rooms, wall segments,
+/// frontiers). A function of its input and memory only.
+struct LayoutJob {
+  explicit LayoutJob(LayoutMemory m) : mem(std::move(m)) {}
+  HybridMap map;
+  std::vector<uint8_t> near;
+  Vec2 base{0, 0};
+  LayoutMemory mem;
+  double layout_ms = 0.0, frontiers_ms = 0.0;
+};
+
 struct HybridMapper::Impl {
   Impl(const WorldModelOptions& o)
       : segmenter(o.segmentation),
@@ -125,23 +152,24 @@ struct HybridMapper::Impl {
         extractor(o.proposals),
         tracker(0.5),
         obstacle_layer(o.obstacles),
-        wall_layout(o.wall_layout) {}
+        mem(o.wall_layout) {}
   CloudSegmenter segmenter;
   OccupancyLayers layers;
   ObjectProposalExtractor extractor;
   ProposalTracker tracker;
   ObstacleLayer obstacle_layer;
-  WallLayout wall_layout;
   int since_prune = 0;
-  // The layout's memory: labels on the grid of `label_origin` / `label_width`.
-  Vec2 label_origin{0, 0};
-  int label_width = 0, label_height = 0;
-  std::vector<int32_t> labels;
-  std::map<int, int> previous_cells;  ///< room id -> cells at the last update
-  std::set<int> frozen;
-  int next_room_id = 1;
+  LayoutMemory mem;
   int since_layout = 0;
   Vec2 last_base{0, 0};  ///< the robot's rear axle at the last scan (frontiers: the free space it is in)
+  /// The published labels' grid (map_.room_label): the memory's while no
+  /// layout runs on the worker, the last applied one's meanwhile.
+  Vec2 pub_origin{0, 0};
+  int pub_width = 0, pub_height = 0;
+  /// The layout on the worker thread (mapper.layout_thread) and the scan
+  /// count at which it is applied.
+  std::future<LayoutJob> pending;
+  int apply_at = 0;
 };
 
 HybridMapper::HybridMapper(const WorldModelOptions& options, const RobotModel& robot)
@@ -229,11 +257,20 @@ const HybridMap& HybridMapper::integrate(PreparedScan p) {
   ++map_.scans;
   ++map_.version;
   map_.stamp = scan.stamp;
-  if (++impl_->since_layout >= options_.mapper.layout_every || map_.layout_updates == 0) {
+  // The layout every layout_every-th scan: here, or on the worker thread
+  // (mapper.layout_thread) and applied layout_lag scans later — a fixed
+  // number of scans, never however long the thread took. The first one
+  // here: a mission starts with frontiers.
+  Impl& m = *impl_;
+  const bool due = ++m.since_layout >= options_.mapper.layout_every || map_.layout_updates == 0;
+  const bool apply = m.pending.valid() && (map_.scans >= m.apply_at || due);
+  if (apply) applyLayout();
+  if (due && options_.mapper.layout_thread && map_.layout_updates > 0)
+    launchLayout();
+  else if (due)
     updateLayout();
-  } else {
+  else if (!apply)
     refreshMap();
-  }
   t = std::chrono::steady_clock::now();
   updateObstacleLayer(scan, base, tracked, ids, outlines);  // reads the walls layer just refreshed
   times_.obstacles_ms = msSince(t);
@@ -327,38 +364,38 @@ void HybridMapper::updateObstacleLayer(const Scan& scan, const Pose2& base, cons
   map_.obstacle_layer = m.obstacle_layer.obstacles();
 }
 
-void HybridMapper::refreshMap() {
-  map_.band = impl_->layers.band();
-  map_.walls = impl_->layers.walls();
-  map_.proposals = impl_->tracker.tracks();
-  // The layout's labels follow the grid when it grew.
-  Impl& m = *impl_;
-  if (m.label_width != map_.walls.width || m.label_height != map_.walls.height ||
-      (m.label_origin - map_.walls.origin).norm() > 1e-9) {
-    std::vector<int32_t> moved(static_cast<size_t>(map_.walls.width) * map_.walls.height, 0);
-    const double res = map_.walls.resolution;
-    const int dx = static_cast<int>(std::lround((m.label_origin.x() - map_.walls.origin.x()) / res));
-    const int dy = static_cast<int>(std::lround((m.label_origin.y() - map_.walls.origin.y()) / res));
-    for (int y = 0; y < m.label_height; ++y)
-      for (int x = 0; x < m.label_width; ++x) {
-        const int nx = x + dx, ny = y + dy;
-        if (nx < 0 || ny < 0 || nx >= map_.walls.width || ny >= map_.walls.height) continue;
-        moved[static_cast<size_t>(ny) * map_.walls.width + nx] = m.labels[static_cast<size_t>(y) * m.label_width + x];
-      }
-    m.labels.swap(moved);
-    m.label_origin = map_.walls.origin;
-    m.label_width = map_.walls.width;
-    m.label_height = map_.walls.height;
-  }
-  map_.room_label = m.labels;
+namespace {
+
+/// Moves `labels`, on the grid at `origin` of `width` x `height` cells,
+/// onto the grid of `g` (grown: same resolution, cells aligned).
+void moveLabels(const OccupancyGrid2D& g, std::vector<int32_t>* labels, Vec2* origin, int* width, int* height) {
+  if (*width == g.width && *height == g.height && (*origin - g.origin).norm() <= 1e-9) return;
+  std::vector<int32_t> moved(static_cast<size_t>(g.width) * g.height, 0);
+  const double res = g.resolution;
+  const int dx = static_cast<int>(std::lround((origin->x() - g.origin.x()) / res));
+  const int dy = static_cast<int>(std::lround((origin->y() - g.origin.y()) / res));
+  for (int y = 0; y < *height; ++y)
+    for (int x = 0; x < *width; ++x) {
+      const int nx = x + dx, ny = y + dy;
+      if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
+      moved[static_cast<size_t>(ny) * g.width + nx] = (*labels)[static_cast<size_t>(y) * *width + x];
+    }
+  labels->swap(moved);
+  *origin = g.origin;
+  *width = g.width;
+  *height = g.height;
 }
+
+}  // namespace
+
+namespace {
 
 /// Per room id (labels `label` on the grid `g`, ids below `ids`): its cells
 /// with a 4-neighbour in an unknown piece larger than furniture (a
 /// connected unknown region over `rooms_.max_furniture_area` or
 /// `max_furniture_extent`, or touching the box [bx0, bx1] x [by0, by1]).
-std::vector<int> HybridMapper::unknownEdgeCells(const OccupancyGrid2D& g, const std::vector<int32_t>& label, int bx0,
-                                                int by0, int bx1, int by1, size_t ids) const {
+std::vector<int> unknownEdgeCells(const OccupancyGrid2D& g, const std::vector<int32_t>& label, int bx0, int by0,
+                                  int bx1, int by1, size_t ids, const RoomSegmentationOptions& rooms) {
   std::vector<int> edge(ids, 0);
   if (bx1 < bx0 || by1 < by0) return edge;
   const int bw = bx1 - bx0 + 1, bh = by1 - by0 + 1;
@@ -374,7 +411,7 @@ std::vector<int> HybridMapper::unknownEdgeCells(const OccupancyGrid2D& g, const 
     const int x = stats.at<int>(k, cv::CC_STAT_LEFT), y = stats.at<int>(k, cv::CC_STAT_TOP);
     const int w = stats.at<int>(k, cv::CC_STAT_WIDTH), h = stats.at<int>(k, cv::CC_STAT_HEIGHT);
     const bool border = x == 0 || y == 0 || x + w == bw || y + h == bh;
-    large[k] = !furnitureSized(stats.at<int>(k, cv::CC_STAT_AREA), w, h, border, res, options_.rooms);
+    large[k] = !furnitureSized(stats.at<int>(k, cv::CC_STAT_AREA), w, h, border, res, rooms);
   }
   for (int y = 0; y < bh; ++y)
     for (int x = 0; x < bw; ++x) {
@@ -392,12 +429,169 @@ std::vector<int> HybridMapper::unknownEdgeCells(const OccupancyGrid2D& g, const 
   return edge;
 }
 
-void HybridMapper::updateLayout() {
-  times_.layout_ran = true;
+void computeFrontiers(const WorldModelOptions& o, const std::vector<uint8_t>& near, const Vec2& base, HybridMap* map) {
+  HybridMap& map_ = *map;
+  map_.frontiers.clear();
+  const OccupancyGrid2D& g = map_.band;
+  if (g.width <= 0 || g.height <= 0) return;
+  const double res = g.resolution;
+  const int k = std::max(1, static_cast<int>(std::lround(o.frontiers.min_unknown_width / res)));
+  const int pad = k + 1;
+  // Unknown cells, the outside of the grid counted unknown — and for an
+  // object search (near_only) free cells seen only from far.
+  const bool near_only = o.frontiers.near_only && near.size() == g.cells.size();
+  // So are obstacles (occupied in the band, not walls) seen only from far: a
+  // trolley in a corner seen from 4.5 m was too thin for a proposal and
+  // became an obstacle that no frontier led to (held-out office seed 7).
+  const bool walls_known = map_.walls.cells.size() == g.cells.size();
+  auto unexplored = [&](size_t i) {
+    if (g.cells[i] == Cell::kUnknown) return true;
+    if (!near_only || near[i]) return false;
+    return g.cells[i] == Cell::kFree ||
+           (g.cells[i] == Cell::kOccupied && walls_known && map_.walls.cells[i] != Cell::kOccupied);
+  };
+  // Only the box of the known cells matters: outside it everything is
+  // unknown and joined to the outside, as the padding is (the opening, the
+  // components and the growing below give the same inside the box as on the
+  // whole grid). A growing map is mostly unknown margin.
+  int bx0 = 0, by0 = 0, bx1 = -1, by1 = -1;
+  cellBox(
+      g, [](Cell c) { return c != Cell::kUnknown; }, &bx0, &by0, &bx1, &by1);
+  if (bx1 < 0) return;  // nothing known
+  const int bw = bx1 - bx0 + 1, bh = by1 - by0 + 1;
+  std::vector<uint8_t> unseen_wall;
+  if (o.frontiers.close_unseen_wall_gaps && walls_known) unseen_wall = unseenWallGaps(map_.walls, o.rooms);
+  // The unknown insides of the obstacle layer's polygons (box cells).
+  std::vector<uint8_t> solid;
+  if (o.frontiers.obstacle_insides_known) {
+    solid.assign(static_cast<size_t>(bw) * bh, 0);
+    for (const MapObstacle& ob : map_.obstacle_layer) {
+      const int x0 = std::max(bx0, static_cast<int>(std::floor((ob.lo.x() - g.origin.x()) / res)));
+      const int y0 = std::max(by0, static_cast<int>(std::floor((ob.lo.y() - g.origin.y()) / res)));
+      const int x1 = std::min(bx1, static_cast<int>(std::floor((ob.hi.x() - g.origin.x()) / res)));
+      const int y1 = std::min(by1, static_cast<int>(std::floor((ob.hi.y() - g.origin.y()) / res)));
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x)
+          if (g.cells[static_cast<size_t>(y) * g.width + x] == Cell::kUnknown &&
+              pointInPolygon(ob.polygon, g.center(x, y)))
+            solid[static_cast<size_t>(y - by0) * bw + (x - bx0)] = 1;
+    }
+  }
+  cv::Mat unknown(bh + 2 * pad, bw + 2 * pad, CV_8U, cv::Scalar(255));
+  for (int y = by0; y <= by1; ++y)
+    for (int x = bx0; x <= bx1; ++x) {
+      const size_t i = static_cast<size_t>(y) * g.width + x;
+      const bool inside_solid = !solid.empty() && solid[static_cast<size_t>(y - by0) * bw + (x - bx0)];
+      unknown.at<uint8_t>(y - by0 + pad, x - bx0 + pad) =
+          unexplored(i) && !inside_solid && (unseen_wall.empty() || !unseen_wall[i]) ? 255 : 0;
+    }
+  cv::Mat opened = unknown.clone();  // not a view: `unknown` is read below
+  if (k > 1) {
+    const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, {k, k});
+    cv::morphologyEx(unknown, opened, cv::MORPH_OPEN, disc);
+  }
+  // Keep the unknown space that reaches the outside, and enclosed pockets
+  // large enough to be part of a room (a small one is a shadow or the
+  // inside of a solid thing).
+  cv::Mat components, stats, centroids;
+  const int nc = cv::connectedComponentsWithStats(opened, components, stats, centroids, 8, CV_32S);
+  std::vector<uint8_t> open_component(nc, 0);
+  const int min_pocket = static_cast<int>(std::ceil(o.frontiers.min_pocket_area / (res * res)));
+  for (int i = 1; i < nc; ++i) open_component[i] = stats.at<int>(i, cv::CC_STAT_AREA) >= min_pocket;
+  for (int x = 0; x < components.cols; ++x) {
+    open_component[components.at<int>(0, x)] = 1;
+    open_component[components.at<int>(components.rows - 1, x)] = 1;
+  }
+  for (int y = 0; y < components.rows; ++y) {
+    open_component[components.at<int>(y, 0)] = 1;
+    open_component[components.at<int>(y, components.cols - 1)] = 1;
+  }
+  open_component[0] = 0;  // the background (not unknown)
+  // The kept space grown back by two cells onto the unknown cells: the
+  // opening also trims the staircase of a diagonal boundary, which is where
+  // the free cells touch the unknown.
+  cv::Mat kept(opened.size(), CV_8U, cv::Scalar(0));
+  for (int y = 0; y < kept.rows; ++y)
+    for (int x = 0; x < kept.cols; ++x)
+      if (opened.at<uint8_t>(y, x) && open_component[components.at<int>(y, x)]) kept.at<uint8_t>(y, x) = 255;
+  cv::dilate(kept, kept, cv::Mat(), cv::Point(-1, -1), 2);
+  auto explorable = [&](int x, int y) {  // grid coordinates
+    const int ux = x - bx0 + pad, uy = y - by0 + pad;
+    return kept.at<uint8_t>(uy, ux) != 0 && unknown.at<uint8_t>(uy, ux) != 0;
+  };
+  auto cell = [&](int x, int y) {
+    return x < 0 || y < 0 || x >= g.width || y >= g.height ? Cell::kUnknown
+                                                           : g.cells[static_cast<size_t>(y) * g.width + x];
+  };
+  // Only the free space connected to the robot (4-neighbours): a ray that
+  // leaked through a gap in a wall leaves free cells outside that no robot
+  // can reach, and no frontier.
+  std::vector<uint8_t> reach(g.cells.size(), 0);
+  {
+    int rx = 0, ry = 0;
+    std::vector<int> stack;
+    if (g.cellOf(base, &rx, &ry) && cell(rx, ry) == Cell::kFree) {
+      stack.push_back(ry * g.width + rx);
+      reach[stack.back()] = 1;
+    }
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      const int x = i % g.width, y = i / g.width;
+      for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+        const int nx = x + dx, ny = y + dy;
+        if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
+        const int j = ny * g.width + nx;
+        if (!reach[j] && g.cells[j] == Cell::kFree) {
+          reach[j] = 1;
+          stack.push_back(j);
+        }
+      }
+    }
+  }
+  std::vector<uint8_t> mark(g.cells.size(), 0);
+  for (int y = by0; y <= by1; ++y)
+    for (int x = bx0; x <= bx1; ++x) {
+      const size_t i = static_cast<size_t>(y) * g.width + x;
+      if (cell(x, y) != Cell::kFree || !reach[i] || unexplored(i)) continue;
+      // (Most free cells border nothing explorable: that test first.)
+      if (!(explorable(x - 1, y) || explorable(x + 1, y) || explorable(x, y - 1) || explorable(x, y + 1))) continue;
+      bool near_occupied = false;
+      for (int dy = -1; dy <= 1 && !near_occupied; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if (cell(x + dx, y + dy) == Cell::kOccupied) {
+            near_occupied = true;
+            break;
+          }
+      if (!near_occupied) mark[static_cast<size_t>(y) * g.width + x] = 1;
+    }
+  // 8-connected clusters, in scan order (deterministic); shorter than
+  // min_length end to end: dropped.
+  const int min_cells = std::max(1, static_cast<int>(std::ceil(o.frontiers.min_length / res)));
+  std::vector<FrontierCluster> found = clusterMarkedCells(std::move(mark), g, min_cells);
+  found.erase(
+      std::remove_if(found.begin(), found.end(),
+                     [&](const FrontierCluster& c) { return extentOf(c.cells) + res < o.frontiers.min_length; }),
+      found.end());
+  const std::vector<FrontierCluster> clusters = splitFrontiers(found, o.frontiers.split_length);
+  for (const FrontierCluster& c : clusters) {
+    Frontier f;
+    f.cells = c.cells;
+    f.target = c.centroid;
+    f.room = map_.roomAt(f.target);
+    map_.frontiers.push_back(std::move(f));
+  }
+}
+
+/// One layout update (paper Sec. III-B) on the grids and obstacle layer of
+/// `map`: its room labels, rooms (ids from `mem`, frozen rooms kept), wall
+/// segments and frontiers, `mem` updated. Reads nothing else: it may run on
+/// another thread.
+void runLayout(const WorldModelOptions& o, const std::vector<uint8_t>& near, const Vec2& base, LayoutMemory* mem,
+               HybridMap* map, double* layout_ms, double* frontiers_ms) {
   const auto t0 = std::chrono::steady_clock::now();
-  impl_->since_layout = 0;
-  refreshMap();  // grids current, old labels moved onto them
-  Impl& m = *impl_;
+  LayoutMemory& m = *mem;
+  HybridMap& map_ = *map;
   const OccupancyGrid2D& g = map_.walls;
   const size_t n = g.cells.size();
   // Labels exist only on free cells, inside the box of the known ones: the
@@ -411,7 +605,7 @@ void HybridMapper::updateLayout() {
       for (size_t i = row + bx0; i <= row + static_cast<size_t>(bx1); ++i) f(i);
     }
   };
-  const RoomSegmentation seg = segmentRoomsCoarse(g, options_.mapper.layout_coarsening, options_.rooms);
+  const RoomSegmentation seg = segmentRoomsCoarse(g, o.mapper.layout_coarsening, o.rooms);
   // Per-id tables (ids below next_room_id, segments 1..seg.rooms) instead of
   // maps: this runs over every cell of the grid.
   const size_t ids = static_cast<size_t>(m.next_room_id) + static_cast<size_t>(seg.rooms) + 1;
@@ -456,7 +650,7 @@ void HybridMapper::updateLayout() {
     });
     flush();
   }
-  const int min_cells = static_cast<int>(std::ceil(options_.rooms.min_room_area / (g.resolution * g.resolution)));
+  const int min_cells = static_cast<int>(std::ceil(o.rooms.min_room_area / (g.resolution * g.resolution)));
   std::vector<int> id_of(seg.rooms + 1, 0);
   struct Match {
     int count, segment, old;
@@ -519,7 +713,7 @@ void HybridMapper::updateLayout() {
     if (r.cells == 0) continue;
     r.centroid /= static_cast<double>(r.cells);
     r.neighbours = static_cast<int>(adjacent[id].size());
-    r.corridor = r.neighbours > options_.rooms.corridor_min_neighbours;
+    r.corridor = r.neighbours > o.rooms.corridor_min_neighbours;
     map_.rooms.push_back(r);
   }
   // The layout's geometry: room polygons from the cells, wall segments from
@@ -530,11 +724,11 @@ void HybridMapper::updateLayout() {
   for (size_t k = 0; k < map_.rooms.size(); ++k) map_.rooms[k].polygon = std::move(outlines[k]);
   m.wall_layout.update(g);
   map_.wall_segments = m.wall_layout.segments();
-  times_.layout_ms = msSince(t0);
+  *layout_ms = msSince(t0);
 
   const auto t1 = std::chrono::steady_clock::now();
-  computeFrontiers();
-  times_.frontiers_ms = msSince(t1);
+  computeFrontiers(o, near, base, map);
+  *frontiers_ms = msSince(t1);
 
   // Completeness: no frontier in the room, a stable area and fully seen —
   // few of its cells border unknown space larger than furniture (a long
@@ -546,155 +740,85 @@ void HybridMapper::updateLayout() {
   for (MapRoom& r : map_.rooms) {
     const auto prev = m.previous_cells.find(r.id);
     if (!m.frozen.count(r.id) && prev != m.previous_cells.end() && !with_frontier.count(r.id) &&
-        std::abs(r.cells - prev->second) <= options_.mapper.complete_area_change * r.cells &&
-        r.cells * g.resolution * g.resolution >= options_.mapper.complete_min_area) {
-      if (unknown_edge.empty()) unknown_edge = unknownEdgeCells(g, out, bx0, by0, bx1, by1, cells_of.size());
+        std::abs(r.cells - prev->second) <= o.mapper.complete_area_change * r.cells &&
+        r.cells * g.resolution * g.resolution >= o.mapper.complete_min_area) {
+      if (unknown_edge.empty()) unknown_edge = unknownEdgeCells(g, out, bx0, by0, bx1, by1, cells_of.size(), o.rooms);
       const int edge = static_cast<size_t>(r.id) < unknown_edge.size() ? unknown_edge[r.id] : 0;
-      if (edge <= options_.mapper.complete_unknown_edge * r.cells) m.frozen.insert(r.id);
+      if (edge <= o.mapper.complete_unknown_edge * r.cells) m.frozen.insert(r.id);
     }
     r.complete = m.frozen.count(r.id) > 0;
   }
   m.previous_cells.clear();
   for (const MapRoom& r : map_.rooms) m.previous_cells[r.id] = r.cells;
+}
+
+}  // namespace
+
+void HybridMapper::refreshMap() {
+  map_.band = impl_->layers.band();
+  map_.walls = impl_->layers.walls();
+  map_.proposals = impl_->tracker.tracks();
+  // The layout's labels follow the grid when it grew: the memory's, or
+  // while a layout runs on the worker (it holds the memory) the published.
+  Impl& m = *impl_;
+  if (m.pending.valid()) {
+    moveLabels(map_.walls, &map_.room_label, &m.pub_origin, &m.pub_width, &m.pub_height);
+    return;
+  }
+  LayoutMemory& mem = m.mem;
+  moveLabels(map_.walls, &mem.labels, &mem.label_origin, &mem.label_width, &mem.label_height);
+  map_.room_label = mem.labels;
+  m.pub_origin = mem.label_origin;
+  m.pub_width = mem.label_width;
+  m.pub_height = mem.label_height;
+}
+
+void HybridMapper::updateLayout() {
+  finishLayout();
+  Impl& m = *impl_;
+  times_.layout_ran = times_.layout_applied = true;
+  m.since_layout = 0;
+  refreshMap();  // grids current, old labels moved onto them
+  runLayout(options_, m.layers.nearSeen(), m.last_base, &m.mem, &map_, &times_.layout_ms, &times_.frontiers_ms);
   ++map_.layout_updates;
 }
 
-void HybridMapper::computeFrontiers() {
-  map_.frontiers.clear();
-  const OccupancyGrid2D& g = map_.band;
-  if (g.width <= 0 || g.height <= 0) return;
-  const double res = g.resolution;
-  const int k = std::max(1, static_cast<int>(std::lround(options_.frontiers.min_unknown_width / res)));
-  const int pad = k + 1;
-  // Unknown cells, the outside of the grid counted unknown — and for an
-  // object search (near_only) free cells seen only from far.
-  const std::vector<uint8_t>& near = impl_->layers.nearSeen();
-  const bool near_only = options_.frontiers.near_only && near.size() == g.cells.size();
-  // So are obstacles (occupied in the band, not walls) seen only from far: a
-  // trolley in a corner seen from 4.5 m was too thin for a proposal and
-  // became an obstacle that no frontier led to (held-out office seed 7).
-  const bool walls_known = map_.walls.cells.size() == g.cells.size();
-  auto unexplored = [&](size_t i) {
-    if (g.cells[i] == Cell::kUnknown) return true;
-    if (!near_only || near[i]) return false;
-    return g.cells[i] == Cell::kFree ||
-           (g.cells[i] == Cell::kOccupied && walls_known && map_.walls.cells[i] != Cell::kOccupied);
-  };
-  // Only the box of the known cells matters: outside it everything is
-  // unknown and joined to the outside, as the padding is (the opening, the
-  // components and the growing below give the same inside the box as on the
-  // whole grid). A growing map is mostly unknown margin.
-  int bx0 = 0, by0 = 0, bx1 = -1, by1 = -1;
-  cellBox(
-      g, [](Cell c) { return c != Cell::kUnknown; }, &bx0, &by0, &bx1, &by1);
-  if (bx1 < 0) return;  // nothing known
-  const int bw = bx1 - bx0 + 1, bh = by1 - by0 + 1;
-  std::vector<uint8_t> unseen_wall;
-  if (options_.frontiers.close_unseen_wall_gaps && walls_known)
-    unseen_wall = unseenWallGaps(map_.walls, options_.rooms);
-  cv::Mat unknown(bh + 2 * pad, bw + 2 * pad, CV_8U, cv::Scalar(255));
-  for (int y = by0; y <= by1; ++y)
-    for (int x = bx0; x <= bx1; ++x) {
-      const size_t i = static_cast<size_t>(y) * g.width + x;
-      unknown.at<uint8_t>(y - by0 + pad, x - bx0 + pad) =
-          unexplored(i) && (unseen_wall.empty() || !unseen_wall[i]) ? 255 : 0;
-    }
-  cv::Mat opened = unknown.clone();  // not a view: `unknown` is read below
-  if (k > 1) {
-    const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, {k, k});
-    cv::morphologyEx(unknown, opened, cv::MORPH_OPEN, disc);
-  }
-  // Keep the unknown space that reaches the outside, and enclosed pockets
-  // large enough to be part of a room (a small one is a shadow or the
-  // inside of a solid thing).
-  cv::Mat components, stats, centroids;
-  const int nc = cv::connectedComponentsWithStats(opened, components, stats, centroids, 8, CV_32S);
-  std::vector<uint8_t> open_component(nc, 0);
-  const int min_pocket = static_cast<int>(std::ceil(options_.frontiers.min_pocket_area / (res * res)));
-  for (int i = 1; i < nc; ++i) open_component[i] = stats.at<int>(i, cv::CC_STAT_AREA) >= min_pocket;
-  for (int x = 0; x < components.cols; ++x) {
-    open_component[components.at<int>(0, x)] = 1;
-    open_component[components.at<int>(components.rows - 1, x)] = 1;
-  }
-  for (int y = 0; y < components.rows; ++y) {
-    open_component[components.at<int>(y, 0)] = 1;
-    open_component[components.at<int>(y, components.cols - 1)] = 1;
-  }
-  open_component[0] = 0;  // the background (not unknown)
-  // The kept space grown back by two cells onto the unknown cells: the
-  // opening also trims the staircase of a diagonal boundary, which is where
-  // the free cells touch the unknown.
-  cv::Mat kept(opened.size(), CV_8U, cv::Scalar(0));
-  for (int y = 0; y < kept.rows; ++y)
-    for (int x = 0; x < kept.cols; ++x)
-      if (opened.at<uint8_t>(y, x) && open_component[components.at<int>(y, x)]) kept.at<uint8_t>(y, x) = 255;
-  cv::dilate(kept, kept, cv::Mat(), cv::Point(-1, -1), 2);
-  auto explorable = [&](int x, int y) {  // grid coordinates
-    const int ux = x - bx0 + pad, uy = y - by0 + pad;
-    return kept.at<uint8_t>(uy, ux) != 0 && unknown.at<uint8_t>(uy, ux) != 0;
-  };
-  auto cell = [&](int x, int y) {
-    return x < 0 || y < 0 || x >= g.width || y >= g.height ? Cell::kUnknown
-                                                           : g.cells[static_cast<size_t>(y) * g.width + x];
-  };
-  // Only the free space connected to the robot (4-neighbours): a ray that
-  // leaked through a gap in a wall leaves free cells outside that no robot
-  // can reach, and no frontier.
-  std::vector<uint8_t> reach(g.cells.size(), 0);
-  {
-    int rx = 0, ry = 0;
-    std::vector<int> stack;
-    if (g.cellOf(impl_->last_base, &rx, &ry) && cell(rx, ry) == Cell::kFree) {
-      stack.push_back(ry * g.width + rx);
-      reach[stack.back()] = 1;
-    }
-    while (!stack.empty()) {
-      const int i = stack.back();
-      stack.pop_back();
-      const int x = i % g.width, y = i / g.width;
-      for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
-        const int nx = x + dx, ny = y + dy;
-        if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
-        const int j = ny * g.width + nx;
-        if (!reach[j] && g.cells[j] == Cell::kFree) {
-          reach[j] = 1;
-          stack.push_back(j);
-        }
-      }
-    }
-  }
-  std::vector<uint8_t> mark(g.cells.size(), 0);
-  for (int y = by0; y <= by1; ++y)
-    for (int x = bx0; x <= bx1; ++x) {
-      const size_t i = static_cast<size_t>(y) * g.width + x;
-      if (cell(x, y) != Cell::kFree || !reach[i] || unexplored(i)) continue;
-      // (Most free cells border nothing explorable: that test first.)
-      if (!(explorable(x - 1, y) || explorable(x + 1, y) || explorable(x, y - 1) || explorable(x, y + 1))) continue;
-      bool near_occupied = false;
-      for (int dy = -1; dy <= 1 && !near_occupied; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
-          if (cell(x + dx, y + dy) == Cell::kOccupied) {
-            near_occupied = true;
-            break;
-          }
-      if (!near_occupied) mark[static_cast<size_t>(y) * g.width + x] = 1;
-    }
-  // 8-connected clusters, in scan order (deterministic); shorter than
-  // min_length end to end: dropped.
-  const int min_cells = std::max(1, static_cast<int>(std::ceil(options_.frontiers.min_length / res)));
-  std::vector<FrontierCluster> found = clusterMarkedCells(std::move(mark), g, min_cells);
-  found.erase(
-      std::remove_if(found.begin(), found.end(),
-                     [&](const FrontierCluster& c) { return extentOf(c.cells) + res < options_.frontiers.min_length; }),
-      found.end());
-  const std::vector<FrontierCluster> clusters = splitFrontiers(found, options_.frontiers.split_length);
-  for (const FrontierCluster& c : clusters) {
-    Frontier f;
-    f.cells = c.cells;
-    f.target = c.centroid;
-    f.room = map_.roomAt(f.target);
-    map_.frontiers.push_back(std::move(f));
-  }
+void HybridMapper::launchLayout() {
+  Impl& m = *impl_;
+  times_.layout_ran = true;
+  m.since_layout = 0;
+  refreshMap();
+  LayoutJob job(std::move(m.mem));
+  job.map.band = map_.band;
+  job.map.walls = map_.walls;
+  job.map.obstacle_layer = map_.obstacle_layer;
+  job.near = m.layers.nearSeen();
+  job.base = m.last_base;
+  m.pending = std::async(std::launch::async, [o = options_, job = std::move(job)]() mutable {
+    runLayout(o, job.near, job.base, &job.mem, &job.map, &job.layout_ms, &job.frontiers_ms);
+    return std::move(job);
+  });
+  m.apply_at = map_.scans + options_.mapper.layout_lag;
+}
+
+void HybridMapper::applyLayout() {
+  Impl& m = *impl_;
+  const auto t = std::chrono::steady_clock::now();
+  LayoutJob job = m.pending.get();
+  times_.layout_wait_ms = msSince(t);
+  m.mem = std::move(job.mem);
+  map_.rooms = std::move(job.map.rooms);
+  map_.wall_segments = std::move(job.map.wall_segments);
+  map_.frontiers = std::move(job.map.frontiers);
+  ++map_.layout_updates;
+  times_.layout_applied = true;
+  times_.layout_ms = job.layout_ms;
+  times_.frontiers_ms = job.frontiers_ms;
+  refreshMap();  // its labels published, both moved onto the grid as it is now
+}
+
+void HybridMapper::finishLayout() {
+  if (impl_->pending.valid()) applyLayout();
 }
 
 bool HybridMapper::judgeProposal(int id, ProposalState state) {
@@ -757,7 +881,8 @@ void writePolygon(std::ostream& os, const Polygon2& p) {
 
 }  // namespace
 
-void HybridMapper::save(const std::string& dir) const {
+void HybridMapper::save(const std::string& dir) {
+  finishLayout();  // the memory back from the worker, its layout applied
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -770,7 +895,7 @@ void HybridMapper::save(const std::string& dir) const {
     writeBlob(os, s.walls);
     writeBlob(os, s.seen);
     writeBlob(os, s.near);
-    writeBlob(os, m.labels);
+    writeBlob(os, m.mem.labels);
     writeBlob(os, s.top);  // version 2
   }
   std::ofstream os(fs::path(dir) / "hybrid_map.txt");
@@ -778,16 +903,16 @@ void HybridMapper::save(const std::string& dir) const {
   os << "trolleybot-hybrid-map 2\n";
   os << "grid " << hex(s.origin.x()) << ' ' << hex(s.origin.y()) << ' ' << s.width << ' ' << s.height << ' ' << s.scans
      << '\n';
-  os << "labels " << hex(m.label_origin.x()) << ' ' << hex(m.label_origin.y()) << ' ' << m.label_width << ' '
-     << m.label_height << '\n';
-  os << "counters " << map_.scans << ' ' << map_.layout_updates << ' ' << hex(map_.stamp) << ' ' << m.next_room_id
+  os << "labels " << hex(m.mem.label_origin.x()) << ' ' << hex(m.mem.label_origin.y()) << ' ' << m.mem.label_width
+     << ' ' << m.mem.label_height << '\n';
+  os << "counters " << map_.scans << ' ' << map_.layout_updates << ' ' << hex(map_.stamp) << ' ' << m.mem.next_room_id
      << ' ' << m.since_layout << ' ' << warnings_ << ' ' << m.tracker.nextId() << ' ' << hex(m.last_base.x()) << ' '
      << hex(m.last_base.y()) << '\n';
-  os << "frozen " << m.frozen.size();
-  for (int id : m.frozen) os << ' ' << id;
+  os << "frozen " << m.mem.frozen.size();
+  for (int id : m.mem.frozen) os << ' ' << id;
   os << '\n';
-  os << "previous " << m.previous_cells.size();
-  for (const auto& [id, cells] : m.previous_cells) os << ' ' << id << ' ' << cells;
+  os << "previous " << m.mem.previous_cells.size();
+  for (const auto& [id, cells] : m.mem.previous_cells) os << ' ' << id << ' ' << cells;
   os << '\n';
   for (const MapRoom& r : map_.rooms) {
     os << "room " << r.id << ' ' << r.corridor << ' ' << r.neighbours << ' ' << r.cells << ' ' << hex(r.centroid.x())
@@ -795,7 +920,7 @@ void HybridMapper::save(const std::string& dir) const {
     writePolygon(os, r.polygon);
     os << '\n';
   }
-  for (const WallSegment& w : m.wall_layout.segments())
+  for (const WallSegment& w : m.mem.wall_layout.segments())
     os << "wall " << w.id << ' ' << hex(w.a.x()) << ' ' << hex(w.a.y()) << ' ' << hex(w.b.x()) << ' ' << hex(w.b.y())
        << '\n';
   for (const TrackedProposal& t : m.tracker.tracks()) {
@@ -893,10 +1018,11 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
   {
     auto ls = next();
     expect(ls, "labels");
-    m.label_origin = {real(ls), real(ls)};
-    m.label_width = static_cast<int>(integer(ls));
-    m.label_height = static_cast<int>(integer(ls));
-    if (m.label_width < 0 || m.label_height < 0 || static_cast<int64_t>(m.label_width) * m.label_height > 400000000)
+    m.mem.label_origin = {real(ls), real(ls)};
+    m.mem.label_width = static_cast<int>(integer(ls));
+    m.mem.label_height = static_cast<int>(integer(ls));
+    if (m.mem.label_width < 0 || m.mem.label_height < 0 ||
+        static_cast<int64_t>(m.mem.label_width) * m.mem.label_height > 400000000)
       fail("bad label grid size");
   }
   int next_proposal = 0;
@@ -906,7 +1032,7 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
     mapper.map_.scans = static_cast<int>(integer(ls));
     mapper.map_.layout_updates = static_cast<int>(integer(ls));
     mapper.map_.stamp = real(ls);
-    m.next_room_id = static_cast<int>(integer(ls));
+    m.mem.next_room_id = static_cast<int>(integer(ls));
     m.since_layout = static_cast<int>(integer(ls));
     mapper.warnings_ = static_cast<int>(integer(ls));
     next_proposal = static_cast<int>(integer(ls));
@@ -916,7 +1042,7 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
     auto ls = next();
     expect(ls, "frozen");
     const long long k = integer(ls);
-    for (long long i = 0; i < k; ++i) m.frozen.insert(static_cast<int>(integer(ls)));
+    for (long long i = 0; i < k; ++i) m.mem.frozen.insert(static_cast<int>(integer(ls)));
   }
   {
     auto ls = next();
@@ -924,7 +1050,7 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
     const long long k = integer(ls);
     for (long long i = 0; i < k; ++i) {
       const int id = static_cast<int>(integer(ls));
-      m.previous_cells[id] = static_cast<int>(integer(ls));
+      m.mem.previous_cells[id] = static_cast<int>(integer(ls));
     }
   }
   std::vector<TrackedProposal> tracks;
@@ -998,7 +1124,7 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
     }
   }
   m.tracker.restore(std::move(tracks), next_proposal);
-  m.wall_layout.restore(walls);
+  m.mem.wall_layout.restore(walls);
   mapper.map_.wall_segments = std::move(walls);
   if (!m.obstacle_layer.restore(std::move(layer), next_obstacle))
     fail("an obstacle of the layer is degenerate or its id is not below the next id");
@@ -1008,7 +1134,7 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
   const uint64_t cells = static_cast<uint64_t>(s.width) * s.height;
   if (!readBlob(bs, &s.band, cells) || !readBlob(bs, &s.walls, cells) || !readBlob(bs, &s.seen, cells) ||
       !readBlob(bs, &s.near, cells) ||
-      !readBlob(bs, &m.labels, static_cast<uint64_t>(m.label_width) * m.label_height) ||
+      !readBlob(bs, &m.mem.labels, static_cast<uint64_t>(m.mem.label_width) * m.mem.label_height) ||
       (has_heights && !readBlob(bs, &s.top, cells)))
     throw InputError(bin, "truncated or does not match hybrid_map.txt's grid");
   if (!m.layers.restore(std::move(s))) throw InputError(bin, "layer sizes do not match");

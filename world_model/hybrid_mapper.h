@@ -90,9 +90,11 @@ struct MapperStageTimes {
   double mask_ms = 0, segmentation_ms = 0, occupancy_ms = 0, objects_ms = 0, obstacles_ms = 0, layout_ms = 0,
          frontiers_ms = 0, total_ms = 0;
   int env_points = 0;
-  int polygons = 0;       ///< P_non_arch polygons (proposals + obstacles) of the scan
-  int masked_points = 0;  ///< returns of the robot and its load removed
-  bool layout_ran = false;
+  int polygons = 0;             ///< P_non_arch polygons (proposals + obstacles) of the scan
+  int masked_points = 0;        ///< returns of the robot and its load removed
+  bool layout_ran = false;      ///< the layout update started on this scan (here or on the worker)
+  bool layout_applied = false;  ///< a layout update came into the map on this scan (layout_ms, frontiers_ms: its)
+  double layout_wait_ms = 0;    ///< waiting for the worker's layout on this scan
 };
 
 /// A scan's update up to what reads the map (HybridMapper::prepare):
@@ -128,8 +130,11 @@ class HybridMapper {
   PreparedScan prepare(const Scan& scan, bool holding = false) const;
   const HybridMap& integrate(PreparedScan prepared);
   /// Recomputes the room layout and frontiers now (also done every
-  /// layout_every-th scan).
+  /// layout_every-th scan), after applying one still on the worker.
   void updateLayout();
+  /// Applies the layout update running on the worker thread, if any (it is
+  /// otherwise applied mapper.layout_lag scans after it started).
+  void finishLayout();
   const HybridMap& map() const { return map_; }
   const MapperStageTimes& lastTimes() const { return times_; }
 
@@ -144,8 +149,9 @@ class HybridMapper {
 
   /// Saves to / loads from a directory (hybrid_map.txt + layers); a loaded
   /// mapper gives the same map and continues identically. Throws
-  /// InputError naming the file and line for a malformed save.
-  void save(const std::string& dir) const;
+  /// InputError naming the file and line for a malformed save. Saving
+  /// applies a layout update still on the worker first (finishLayout).
+  void save(const std::string& dir);
   static HybridMapper load(const std::string& dir, const WorldModelOptions& options, const RobotModel& robot);
 
   int warnings() const { return warnings_; }
@@ -154,9 +160,8 @@ class HybridMapper {
  private:
   struct Impl;
   void refreshMap();
-  std::vector<int> unknownEdgeCells(const OccupancyGrid2D& g, const std::vector<int32_t>& label, int bx0, int by0,
-                                    int bx1, int by1, size_t ids) const;
-  void computeFrontiers();
+  void launchLayout();
+  void applyLayout();
   void updateObstacleLayer(const Scan& scan, const Pose2& base, const ObjectExtraction& tracked,
                            const std::vector<int>& ids, const std::vector<Polygon2>& in_view);
   /// [m] an obstacle footprint whose centre lies this near a pending or

@@ -127,7 +127,9 @@ const OptionTable<FrontierOptions>& frontierOptionTable() {
                 "free space and obstacles seen only from beyond occupancy.near_range are still to be explored (object "
                 "search)")
           .flag("close_unseen_wall_gaps", &O::close_unseen_wall_gaps,
-                "unknown gaps along a wall's line (behind furniture against it) count as wall for the frontiers");
+                "unknown gaps along a wall's line (behind furniture against it) count as wall for the frontiers")
+          .flag("obstacle_insides_known", &O::obstacle_insides_known,
+                "unknown cells inside the obstacle layer's polygons (the inside of a counter) give no frontier");
   return t;
 }
 
@@ -169,6 +171,10 @@ const OptionTable<MapperOptions>& mapperOptionTable() {
                   "... and it is at least this large (smaller pieces are often fragments of a partly seen room)")
           .integer("layout_coarsening", &O::layout_coarsening, 1, 8,
                    "the layout segments a grid this many times coarser than the walls layer (1: the layer itself)")
+          .flag("layout_thread", &O::layout_thread,
+                "the layout runs on a worker thread on a copy of the grids, applied layout_lag scans later")
+          .integer("layout_lag", &O::layout_lag, 1, 100,
+                   "with layout_thread: the layout comes into the map this many scans after the scan that started it")
           .integer("latency_periods", &O::latency_periods, 0, 10,
                    "the executive integrates a scan this many control periods after it arrives (0: at once)")
           .flag("prepare_thread", &O::prepare_thread,

@@ -131,6 +131,16 @@ struct FrontierOptions {
   /// a frontier only as a pocket of min_pocket_area. Off by default until
   /// the mission's acceptance runs are repeated with it (docs/rooms.md).
   bool close_unseen_wall_gaps = false;
+  /// Unknown cells inside a polygon of the obstacle layer are the inside of
+  /// a solid thing, not space to explore: a check-in counter taller than the
+  /// LiDAR is never seen into, and beams grazing its face clear cells of it
+  /// (the face cell also holds free floor before the face), so the unknown
+  /// inside met the free floor through the gaps and gave frontiers on the
+  /// face that no view could close (terminal seed 3, stop 26: the robot came
+  /// back to the same counter faces for 2000 s). Cells seen only from far
+  /// stay unexplored (near_only): a trolley seen from afar is an obstacle
+  /// too.
+  bool obstacle_insides_known = true;
   bool isValid(std::string* why) const;
 };
 
@@ -171,6 +181,14 @@ struct MapperOptions {
   /// The layout segments a grid this many times coarser than the walls
   /// layer (segmentRoomsCoarse): 1 segments the layer itself.
   int layout_coarsening = 1;
+  /// The layout update (segmentation, ids, polygons, frontiers: 40–70 ms on
+  /// a whole terminal) runs on a worker thread on a copy of the grids, and
+  /// comes into the map `layout_lag` scans after the scan that started it —
+  /// a fixed number of scans, so the map stays a function of the scans. The
+  /// scan that starts it only copies the grids; the one that applies it
+  /// waits if the worker is not done. False: on the scan itself.
+  bool layout_thread = false;
+  int layout_lag = 5;  ///< [scans] (0.5 s at the LiDAR's 10 Hz)
   /// The executive integrates a scan this many control periods after it
   /// arrives (0: in the same period). With 1 or more, the part of the
   /// update that reads no map (HybridMapper::prepare: masking, segmentation,

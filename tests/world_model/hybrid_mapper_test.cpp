@@ -203,24 +203,101 @@ TEST(HybridMapper, AnObstacleSeenOnlyFromFarIsStillToBeExplored) {
   }
 }
 
-TEST(HybridMapper, SaveAndLoadGiveTheSameMapAndContinueIdentically) {
+// A check-in counter taller than the LiDAR (1.1 m against 1.0 m) is never
+// seen into. Over a mission, beams grazing its faces cleared stretches of
+// them (a face cell also holds free floor before the face: 7–8 cells of a
+// counter's face in terminal seed 3's map, stop 26), and the unknown inside
+// met the free floor there: frontiers on the counter that no view closes
+// (the robot came back to the same faces for 2000 s). Here one stretch of
+// a face is cleared as those were; the obstacle layer holds the counter's
+// outline with its inside filled (fillPockets), and the unknown inside it
+// is no frontier.
+TEST(HybridMapper, TheInsideOfACounterTallerThanTheLidarIsNoFrontier) {
+  hw::sim::World w;
+  w.default_ceiling = 4.0;
+  for (const auto& [a, b] : {std::pair<Vec2, Vec2>{{-0.1, 0}, {16.1, 0}},
+                             {{16, -0.1}, {16, 9.1}},
+                             {{16.1, 9}, {-0.1, 9}},
+                             {{0, 9.1}, {0, -0.1}}})
+    w.solids.push_back(hw::sim::Prism::wall(a, b, 0.2));
+  const Vec2 counter{8.0, 4.63}, size{9.0, 2.0};  // faces mid-cell, as they mostly are
+  w.solids.push_back(hw::sim::Prism::box(counter, size, 0.0, 0.0, 1.1, hw::sim::PointClass::kObstacle));
+  w.start = {1.5, 1.5, 0.0};
+  w.dock = {{1.0, 1.0, 0.0}, 0.5};
+  w.fitBounds(0.5);
+  // Round the counter 1.4 m from its faces (placed, not driven).
+  const double x0 = counter.x() - size.x() / 2 - 1.4, x1 = counter.x() + size.x() / 2 + 1.4;
+  const double y0 = counter.y() - size.y() / 2 - 1.4, y1 = counter.y() + size.y() / 2 + 1.4;
+  const std::vector<Vec2> route{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}, {x0, y0}};
+  const double north = counter.y() + size.y() / 2;
+  const Polygon2 gap{{7.0, north - 0.12}, {8.2, north - 0.12}, {8.2, north + 0.15}, {7.0, north + 0.15}};
+  auto onTheCounter = [&](const HybridMap& map) {
+    int n = 0;
+    for (const Frontier& f : map.frontiers)
+      n += std::abs(f.target.x() - counter.x()) < size.x() / 2 + 0.3 &&
+           std::abs(f.target.y() - counter.y()) < size.y() / 2 + 0.3;
+    return n;
+  };
+  hw::sim::Simulator sim(w, simOptions(), 1);
+  HybridMapper m({}, RobotModel{});
+  ASSERT_TRUE(m.options().frontiers.obstacle_insides_known) << "the default";
+  for (size_t k = 1; k < route.size(); ++k) {
+    const Vec2 d = route[k] - route[k - 1];
+    const double yaw = std::atan2(d.y(), d.x());
+    for (double s = 0.0; s <= d.norm(); s += 0.05) {
+      const Vec2 p = route[k - 1] + d * (s / d.norm());
+      sim.stepTo({p.x(), p.y(), yaw});
+      while (auto scan = sim.pollScan()) m.update(*scan);
+    }
+  }
+  m.updateLayout();
+  int unknown_inside = 0;
+  for (double x = counter.x() - size.x() / 2 + 0.05; x < counter.x() + size.x() / 2; x += 0.1)
+    unknown_inside += m.map().band.at({x, counter.y()}) == Cell::kUnknown;
+  EXPECT_GT(unknown_inside, 80) << "the LiDAR does not see into the counter";
+  bool covered = false;
+  for (const MapObstacle& ob : m.map().obstacle_layer) covered = covered || pointInPolygon(ob.polygon, counter);
+  EXPECT_TRUE(covered) << "the obstacle layer holds the counter, its inside filled";
+  EXPECT_EQ(onTheCounter(m.map()), 0) << "the faces seen whole";
+  m.clearArea(gap);
+  m.updateLayout();
+  EXPECT_EQ(onTheCounter(m.map()), 0);
+  // The same map without the rule: the unknown inside meets the floor
+  // through the gap.
+  testsupport::TempDir dir;
+  m.save(dir.path().string());
+  WorldModelOptions without;
+  without.frontiers.obstacle_insides_known = false;
+  HybridMapper l = HybridMapper::load(dir.path().string(), without, RobotModel{});
+  l.updateLayout();
+  EXPECT_GT(onTheCounter(l.map()), 0);
+}
+
+// Also with the layout on the worker thread, saved while a layout update
+// is still on it (started on scan 10, due on scan 15, saved after 12).
+class SaveAndLoad : public ::testing::TestWithParam<bool> {};
+
+TEST_P(SaveAndLoad, GiveTheSameMapAndContinueIdentically) {
   testsupport::TempDir dir;
   hw::sim::World w = testing::walledRoom([](hw::sim::World& room) {
     room.trolleys.push_back({{2.0, 6.0, 0.3}});
     room.solids.push_back(hw::sim::Prism::box({8.0, 2.5}, {0.8, 0.6}, 0.3, 0.0, 1.0, hw::sim::PointClass::kObstacle));
   });
   hw::sim::Simulator sim(w, simOptions(), 3);
-  HybridMapper m({}, RobotModel{});
+  WorldModelOptions o;
+  o.mapper.layout_thread = GetParam();
+  HybridMapper m(o, RobotModel{});
   std::vector<Scan> scans;
-  for (int i = 0; i < 30; ++i) {
+  for (int i = 0; i < 60; ++i) {
     sim.command({0.8, 0.2});
     sim.step();
     while (auto scan = sim.pollScan()) scans.push_back(*scan);
   }
-  const size_t half = scans.size() / 2;
+  ASSERT_GE(scans.size(), 25u);
+  const size_t half = 12;
   for (size_t i = 0; i < half; ++i) m.update(scans[i]);
   m.save(dir.path().string());
-  HybridMapper l = HybridMapper::load(dir.path().string(), {}, RobotModel{});
+  HybridMapper l = HybridMapper::load(dir.path().string(), o, RobotModel{});
   auto same = [](const HybridMap& a, const HybridMap& b) {
     EXPECT_EQ(a.band.cells, b.band.cells);
     EXPECT_EQ(a.walls.cells, b.walls.cells);
@@ -258,6 +335,89 @@ TEST(HybridMapper, SaveAndLoadGiveTheSameMapAndContinueIdentically) {
     l.update(scans[i]);
   }
   same(m.map(), l.map());
+  EXPECT_GE(m.map().layout_updates, 3);
+}
+
+INSTANTIATE_TEST_SUITE_P(HybridMapper, SaveAndLoad, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& i) {
+                           return i.param ? std::string("LayoutOnTheWorker") : std::string("LayoutOnTheScan");
+                         });
+
+// mapper.layout_thread: the layout started on scan k comes into the map on
+// scan k + layout_lag, and it is the layout the mapper without the thread
+// computes on scan k — the same rooms (ids, polygons), labels, frontiers
+// and wall segments. Never a function of how long the thread took.
+TEST(HybridMapper, TheLayoutOnTheWorkerIsTheLayoutOfItsScanAppliedLagScansLater) {
+  hw::sim::World w;
+  w.default_ceiling = 3.0;
+  for (const auto& [a, b] : {std::pair<Vec2, Vec2>{{-0.1, 0}, {12.1, 0}},
+                             {{12, -0.1}, {12, 8.1}},
+                             {{12.1, 8}, {-0.1, 8}},
+                             {{0, 8.1}, {0, -0.1}},
+                             {{6, 0}, {6, 3.4}},
+                             {{6, 4.6}, {6, 8}}})
+    w.solids.push_back(hw::sim::Prism::wall(a, b, 0.2));
+  w.start = {2.0, 4.0, 0.0};
+  w.dock = {{1.0, 1.0, 0.0}, 0.5};
+  w.fitBounds(0.5);
+  hw::sim::Simulator sim(w, simOptions(), 1);
+  std::vector<Scan> scans;
+  const std::vector<Vec2> route{{2.0, 4.0}, {4.5, 2.0}, {4.0, 4.0}, {8.0, 4.0}, {10.5, 6.0}, {9.0, 2.0}};
+  for (size_t k = 1; k < route.size(); ++k) {
+    const Vec2 d = route[k] - route[k - 1];
+    for (double s = 0.0; s <= d.norm(); s += 0.1) {
+      const Vec2 p = route[k - 1] + d * (s / d.norm());
+      sim.stepTo({p.x(), p.y(), std::atan2(d.y(), d.x())});
+      while (auto scan = sim.pollScan()) scans.push_back(*scan);
+    }
+  }
+  ASSERT_GE(scans.size(), 60u);
+  WorldModelOptions threaded;
+  threaded.mapper.layout_thread = true;
+  threaded.mapper.layout_lag = 3;
+  HybridMapper here({}, RobotModel{}), worker(threaded, RobotModel{});
+  struct Layout {
+    std::vector<MapRoom> rooms;
+    std::vector<WallSegment> walls;
+    std::vector<Vec2> frontiers;
+    std::vector<int> at_probes;
+  };
+  std::vector<Vec2> probes;
+  for (double x = 0.5; x < 12.0; x += 0.7)
+    for (double y = 0.5; y < 8.0; y += 0.7) probes.push_back({x, y});
+  auto layoutOf = [&](const HybridMap& map) {
+    Layout l{map.rooms, map.wall_segments, {}, {}};
+    for (const Frontier& f : map.frontiers) l.frontiers.push_back(f.target);
+    for (const Vec2& p : probes) l.at_probes.push_back(map.roomAt(p));
+    return l;
+  };
+  std::map<int, Layout> computed;  // scan count -> the layout the mapper without the thread computed on it
+  int compared = 0;
+  for (const Scan& scan : scans) {
+    here.update(scan);
+    worker.update(scan);
+    const int k = here.map().scans;
+    ASSERT_EQ(worker.map().scans, k);
+    if (here.lastTimes().layout_ran) computed.emplace(k, layoutOf(here.map()));
+    if (k == 1) continue;  // the first layout runs on its scan in both
+    EXPECT_EQ(worker.lastTimes().layout_applied, k - 3 > 1 && computed.count(k - 3) > 0) << "scan " << k;
+    if (!worker.lastTimes().layout_applied) continue;
+    const Layout& want = computed.at(k - 3);
+    const Layout got = layoutOf(worker.map());
+    ASSERT_EQ(got.rooms.size(), want.rooms.size()) << "scan " << k;
+    for (size_t i = 0; i < got.rooms.size(); ++i) {
+      EXPECT_EQ(got.rooms[i].id, want.rooms[i].id);
+      EXPECT_EQ(got.rooms[i].polygon, want.rooms[i].polygon);
+      EXPECT_EQ(got.rooms[i].complete, want.rooms[i].complete);
+    }
+    ASSERT_EQ(got.walls.size(), want.walls.size());
+    for (size_t i = 0; i < got.walls.size(); ++i) EXPECT_EQ(got.walls[i].a, want.walls[i].a);
+    EXPECT_EQ(got.frontiers, want.frontiers) << "scan " << k;
+    EXPECT_EQ(got.at_probes, want.at_probes) << "scan " << k;
+    ++compared;
+  }
+  EXPECT_GE(compared, 4);
+  EXPECT_EQ(here.map().band.cells, worker.map().band.cells) << "the grids do not depend on the layout";
 }
 
 TEST(HybridMapper, MalformedSaveIsRejectedWithItsLine) {
