@@ -112,7 +112,7 @@ world_model:
     complete_unknown_edge: 0.02 # ... and at most this share of its cells border unknown space larger than furniture
     complete_min_area: 6.0     # [m²] ... and it is at least this large (smaller pieces are often fragments of a partly seen room)
     layout_coarsening: 1       # the layout segments a grid this many times coarser than the walls layer (1: the layer itself)
-    layout_thread: false       # the layout runs on a worker thread on a copy of the grids, applied layout_lag scans later
+    layout_thread: true        # the layout runs on a worker thread on a copy of the grids, applied layout_lag scans later
     layout_lag: 5              # with layout_thread: the layout comes into the map this many scans after the scan that started it
     latency_periods: 2         # the executive integrates a scan this many control periods after it arrives (0: at once)
     prepare_thread: true       # with latency_periods >= 1: segment the next scan on a second core meanwhile (the same map)

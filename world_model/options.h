@@ -187,7 +187,7 @@ struct MapperOptions {
   /// a fixed number of scans, so the map stays a function of the scans. The
   /// scan that starts it only copies the grids; the one that applies it
   /// waits if the worker is not done. False: on the scan itself.
-  bool layout_thread = false;
+  bool layout_thread = true;
   int layout_lag = 5;  ///< [scans] (0.5 s at the LiDAR's 10 Hz)
   /// The executive integrates a scan this many control periods after it
   /// arrives (0: in the same period). With 1 or more, the part of the

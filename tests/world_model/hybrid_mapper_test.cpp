@@ -20,6 +20,24 @@ namespace {
 
 hw::sim::SimOptions simOptions() { return {}; }
 
+/// Two 6 x 8 m rooms joined by a 1.2 m door at x = 6; the walls overlap at
+/// the corners (a closed building); the robot starts in the first.
+hw::sim::World twoRoomsAndADoor() {
+  hw::sim::World w;
+  w.default_ceiling = 3.0;
+  for (const auto& [a, b] : {std::pair<Vec2, Vec2>{{-0.1, 0}, {12.1, 0}},
+                             {{12, -0.1}, {12, 8.1}},
+                             {{12.1, 8}, {-0.1, 8}},
+                             {{0, 8.1}, {0, -0.1}},
+                             {{6, 0}, {6, 3.4}},
+                             {{6, 4.6}, {6, 8}}})
+    w.solids.push_back(hw::sim::Prism::wall(a, b, 0.2));
+  w.start = {2.0, 4.0, 0.0};
+  w.dock = {{1.0, 1.0, 0.0}, 0.5};
+  w.fitBounds(0.5);
+  return w;
+}
+
 TEST(HybridMapper, MasksTheRobotsBodyAndItsLoad) {
   RobotModel robot;
   Scan s;
@@ -63,19 +81,7 @@ TEST(HybridMapper, ProposalsInTheCamerasViewAreLeftToTheCamera) {
 
 TEST(HybridMapper, FrontiersOnAHalfSeenRoomAndNoneOnceItIsSeen) {
   // Two rooms joined by a door; from the first, the second is half seen.
-  // The walls overlap at the corners: a closed building.
-  hw::sim::World w;
-  w.default_ceiling = 3.0;
-  for (const auto& [a, b] : {std::pair<Vec2, Vec2>{{-0.1, 0}, {12.1, 0}},
-                             {{12, -0.1}, {12, 8.1}},
-                             {{12.1, 8}, {-0.1, 8}},
-                             {{0, 8.1}, {0, -0.1}},
-                             {{6, 0}, {6, 3.4}},
-                             {{6, 4.6}, {6, 8}}})
-    w.solids.push_back(hw::sim::Prism::wall(a, b, 0.2));
-  w.start = {2.0, 4.0, 0.0};
-  w.dock = {{1.0, 1.0, 0.0}, 0.5};
-  w.fitBounds(0.5);
+  const hw::sim::World w = twoRoomsAndADoor();
   hw::sim::Simulator sim(w, simOptions(), 1);
   HybridMapper m({}, RobotModel{});
   for (int i = 0; i < 4; ++i) {
@@ -348,18 +354,7 @@ INSTANTIATE_TEST_SUITE_P(HybridMapper, SaveAndLoad, ::testing::Values(false, tru
 // computes on scan k — the same rooms (ids, polygons), labels, frontiers
 // and wall segments. Never a function of how long the thread took.
 TEST(HybridMapper, TheLayoutOnTheWorkerIsTheLayoutOfItsScanAppliedLagScansLater) {
-  hw::sim::World w;
-  w.default_ceiling = 3.0;
-  for (const auto& [a, b] : {std::pair<Vec2, Vec2>{{-0.1, 0}, {12.1, 0}},
-                             {{12, -0.1}, {12, 8.1}},
-                             {{12.1, 8}, {-0.1, 8}},
-                             {{0, 8.1}, {0, -0.1}},
-                             {{6, 0}, {6, 3.4}},
-                             {{6, 4.6}, {6, 8}}})
-    w.solids.push_back(hw::sim::Prism::wall(a, b, 0.2));
-  w.start = {2.0, 4.0, 0.0};
-  w.dock = {{1.0, 1.0, 0.0}, 0.5};
-  w.fitBounds(0.5);
+  const hw::sim::World w = twoRoomsAndADoor();
   hw::sim::Simulator sim(w, simOptions(), 1);
   std::vector<Scan> scans;
   const std::vector<Vec2> route{{2.0, 4.0}, {4.5, 2.0}, {4.0, 4.0}, {8.0, 4.0}, {10.5, 6.0}, {9.0, 2.0}};
@@ -372,10 +367,11 @@ TEST(HybridMapper, TheLayoutOnTheWorkerIsTheLayoutOfItsScanAppliedLagScansLater)
     }
   }
   ASSERT_GE(scans.size(), 60u);
-  WorldModelOptions threaded;
+  WorldModelOptions on_the_scan, threaded;
+  on_the_scan.mapper.layout_thread = false;
   threaded.mapper.layout_thread = true;
   threaded.mapper.layout_lag = 3;
-  HybridMapper here({}, RobotModel{}), worker(threaded, RobotModel{});
+  HybridMapper here(on_the_scan, RobotModel{}), worker(threaded, RobotModel{});
   struct Layout {
     std::vector<MapRoom> rooms;
     std::vector<WallSegment> walls;
