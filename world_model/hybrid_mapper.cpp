@@ -386,10 +386,6 @@ void moveLabels(const OccupancyGrid2D& g, std::vector<int32_t>* labels, Vec2* or
   *height = g.height;
 }
 
-}  // namespace
-
-namespace {
-
 /// Per room id (labels `label` on the grid `g`, ids below `ids`): its cells
 /// with a 4-neighbour in an unknown piece larger than furniture (a
 /// connected unknown region over `rooms_.max_furniture_area` or

@@ -38,6 +38,22 @@ hw::sim::World twoRoomsAndADoor() {
   return w;
 }
 
+/// Places the simulated robot along `route` (straight legs, facing along
+/// each, every `step` metres: placed, not driven) and hands each scan to
+/// `on_scan`.
+template <typename OnScan>
+void placeAlong(hw::sim::Simulator& sim, const std::vector<Vec2>& route, double step, OnScan&& on_scan) {
+  for (size_t k = 1; k < route.size(); ++k) {
+    const Vec2 d = route[k] - route[k - 1];
+    const double yaw = std::atan2(d.y(), d.x());
+    for (double s = 0.0; s <= d.norm(); s += step) {
+      const Vec2 p = route[k - 1] + d * (s / d.norm());
+      sim.stepTo({p.x(), p.y(), yaw});
+      while (auto scan = sim.pollScan()) on_scan(*scan);
+    }
+  }
+}
+
 TEST(HybridMapper, MasksTheRobotsBodyAndItsLoad) {
   RobotModel robot;
   Scan s;
@@ -105,23 +121,17 @@ TEST(HybridMapper, FrontiersOnAHalfSeenRoomAndNoneOnceItIsSeen) {
   // Through both rooms along a scripted route (placed, not driven).
   const std::vector<Vec2> route{{2.0, 4.0}, {2.0, 2.0}, {4.5, 2.0},  {4.5, 6.0},  {2.0, 6.0}, {4.0, 4.0},
                                 {8.0, 4.0}, {8.0, 2.0}, {10.5, 2.0}, {10.5, 6.0}, {8.0, 6.0}, {9.0, 4.0}};
-  for (size_t k = 1; k < route.size(); ++k) {
-    const Vec2 d = route[k] - route[k - 1];
-    const double yaw = std::atan2(d.y(), d.x());
-    for (double s = 0.0; s <= d.norm(); s += 0.05) {
-      const Vec2 p = route[k - 1] + d * (s / d.norm());
-      sim.stepTo({p.x(), p.y(), yaw});
-      while (auto scan = sim.pollScan()) m.update(*scan);
-      for (const MapRoom& r : m.map().rooms) {
-        if (!r.complete) continue;
-        const auto it = frozen_cells.find(r.id);
-        if (it == frozen_cells.end())
-          frozen_cells[r.id] = r.cells;
-        else
-          id_changes += it->second != r.cells;  // a complete room keeps its cells
-      }
+  placeAlong(sim, route, 0.05, [&](const Scan& scan) {
+    m.update(scan);
+    for (const MapRoom& r : m.map().rooms) {
+      if (!r.complete) continue;
+      const auto it = frozen_cells.find(r.id);
+      if (it == frozen_cells.end())
+        frozen_cells[r.id] = r.cells;
+      else
+        id_changes += it->second != r.cells;  // a complete room keeps its cells
     }
-  }
+  });
   m.updateLayout();
   if (std::getenv("DUMP_MAP")) m.save(std::getenv("DUMP_MAP"));
   EXPECT_TRUE(m.map().frontiers.empty()) << m.map().frontiers.size() << " left, first at ("
@@ -247,15 +257,7 @@ TEST(HybridMapper, TheInsideOfACounterTallerThanTheLidarIsNoFrontier) {
   hw::sim::Simulator sim(w, simOptions(), 1);
   HybridMapper m({}, RobotModel{});
   ASSERT_TRUE(m.options().frontiers.obstacle_insides_known) << "the default";
-  for (size_t k = 1; k < route.size(); ++k) {
-    const Vec2 d = route[k] - route[k - 1];
-    const double yaw = std::atan2(d.y(), d.x());
-    for (double s = 0.0; s <= d.norm(); s += 0.05) {
-      const Vec2 p = route[k - 1] + d * (s / d.norm());
-      sim.stepTo({p.x(), p.y(), yaw});
-      while (auto scan = sim.pollScan()) m.update(*scan);
-    }
-  }
+  placeAlong(sim, route, 0.05, [&](const Scan& scan) { m.update(scan); });
   m.updateLayout();
   int unknown_inside = 0;
   for (double x = counter.x() - size.x() / 2 + 0.05; x < counter.x() + size.x() / 2; x += 0.1)
@@ -358,14 +360,7 @@ TEST(HybridMapper, TheLayoutOnTheWorkerIsTheLayoutOfItsScanAppliedLagScansLater)
   hw::sim::Simulator sim(w, simOptions(), 1);
   std::vector<Scan> scans;
   const std::vector<Vec2> route{{2.0, 4.0}, {4.5, 2.0}, {4.0, 4.0}, {8.0, 4.0}, {10.5, 6.0}, {9.0, 2.0}};
-  for (size_t k = 1; k < route.size(); ++k) {
-    const Vec2 d = route[k] - route[k - 1];
-    for (double s = 0.0; s <= d.norm(); s += 0.1) {
-      const Vec2 p = route[k - 1] + d * (s / d.norm());
-      sim.stepTo({p.x(), p.y(), std::atan2(d.y(), d.x())});
-      while (auto scan = sim.pollScan()) scans.push_back(*scan);
-    }
-  }
+  placeAlong(sim, route, 0.1, [&](const Scan& scan) { scans.push_back(scan); });
   ASSERT_GE(scans.size(), 60u);
   WorldModelOptions on_the_scan, threaded;
   on_the_scan.mapper.layout_thread = false;
