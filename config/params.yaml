@@ -70,11 +70,14 @@ world_model:
   rooms:                       # room segmentation (Sec. III-B; docs/rooms.md)
     max_furniture_area: 4.0    # [m²] obstacle islands up to this are furniture (ignored for the partition)
     max_furniture_extent: 3.0  # [m] ... and no longer than this
+    wall_piece_min_length: 1.0 # [m] an island at least this long (its box's diagonal) ... (0 = every furniture-sized island is furniture)
+    wall_piece_max_thickness: 0.3 # [m] ... and at most this thick on average (area / length) is a piece of wall, not furniture
     min_core_area: 0.5         # [m²] smaller regions always merge where they meet
     min_room_area: 3.0         # [m²] smaller segments join a neighbour
     max_door_width: 2.0        # [m] wider narrowings are no door
     door_ratio: 0.7            # a narrowing is a door below this share of the smaller room's peak distance
     corridor_min_neighbours: 3 # the paper's rule: more neighbours than this make a corridor
+    min_shared_border: 0.3     # [m] rooms are neighbours when their border is at least this long (0 = any touch)
     max_wall_gap: 3.5          # [m] a gap along a wall's line up to this wide is a door (0 = off)
     max_corner_gap: 3.5        # [m] ... up to this wide when the wall met runs across the line (a door beside a corner)
     refit_wall_direction: false # refit a wall end's direction on four radii of the wall (for gaps of metres)

@@ -682,9 +682,9 @@ void runLayout(const WorldModelOptions& o, const std::vector<uint8_t>& near, con
   m.labels = out;
   map_.room_label = out;
 
-  // Rooms: cells, centroids, neighbours (8-touching), the paper's label.
+  // Rooms: cells, centroids, neighbours (a shared border of at least
+  // rooms.min_shared_border), the paper's label.
   std::vector<MapRoom> rooms(cells_of.size());
-  std::vector<std::set<int>> adjacent(cells_of.size());
   for (int y = by0; y <= by1; ++y)
     for (int x = bx0; x <= bx1; ++x) {
       const int a = out[static_cast<size_t>(y) * g.width + x];
@@ -693,22 +693,17 @@ void runLayout(const WorldModelOptions& o, const std::vector<uint8_t>& near, con
       r.id = a;
       ++r.cells;
       r.centroid += g.center(x, y);
-      for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}, std::pair{1, 1}, std::pair{-1, 1}}) {
-        const int nx = x + dx, ny = y + dy;
-        if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
-        const int b = out[static_cast<size_t>(ny) * g.width + nx];
-        if (b > 0 && b != a) {
-          adjacent[a].insert(b);
-          adjacent[b].insert(a);
-        }
-      }
     }
+  const std::vector<int> neighbours =
+      bx1 >= bx0 ? roomNeighbourCounts(out.data(), g.width, bx0, by0, bx1, by1, static_cast<int>(rooms.size()) - 1,
+                                       o.rooms.min_shared_border / g.resolution)
+                 : std::vector<int>(rooms.size(), 0);
   map_.rooms.clear();
   for (size_t id = 1; id < rooms.size(); ++id) {
     MapRoom& r = rooms[id];
     if (r.cells == 0) continue;
     r.centroid /= static_cast<double>(r.cells);
-    r.neighbours = static_cast<int>(adjacent[id].size());
+    r.neighbours = neighbours[id];
     r.corridor = r.neighbours > o.rooms.corridor_min_neighbours;
     map_.rooms.push_back(r);
   }

@@ -78,6 +78,11 @@ const OptionTable<RoomSegmentationOptions>& roomSegmentationOptionTable() {
           .number("max_furniture_area", &O::max_furniture_area, 0.0, 100.0, "m²",
                   "obstacle islands up to this are furniture (ignored for the partition)")
           .number("max_furniture_extent", &O::max_furniture_extent, 0.0, 100.0, "m", "... and no longer than this")
+          .number(
+              "wall_piece_min_length", &O::wall_piece_min_length, 0.0, 100.0, "m",
+              "an island at least this long (its box's diagonal) ... (0 = every furniture-sized island is furniture)")
+          .number("wall_piece_max_thickness", &O::wall_piece_max_thickness, 0.0, 10.0, "m",
+                  "... and at most this thick on average (area / length) is a piece of wall, not furniture")
           .number("min_core_area", &O::min_core_area, 0.0, 100.0, "m²", "smaller regions always merge where they meet")
           .number("min_room_area", &O::min_room_area, 0.0, 1000.0, "m²", "smaller segments join a neighbour")
           .number("max_door_width", &O::max_door_width, 0.1, 20.0, "m", "wider narrowings are no door")
@@ -85,6 +90,8 @@ const OptionTable<RoomSegmentationOptions>& roomSegmentationOptionTable() {
                   "a narrowing is a door below this share of the smaller room's peak distance")
           .integer("corridor_min_neighbours", &O::corridor_min_neighbours, 0, 100,
                    "the paper's rule: more neighbours than this make a corridor")
+          .number("min_shared_border", &O::min_shared_border, 0.0, 10.0, "m",
+                  "rooms are neighbours when their border is at least this long (0 = any touch)")
           .number("max_wall_gap", &O::max_wall_gap, 0.0, 20.0, "m",
                   "a gap along a wall's line up to this wide is a door (0 = off)")
           .number("max_corner_gap", &O::max_corner_gap, 0.0, 20.0, "m",

@@ -7,7 +7,6 @@
 #include <cstring>
 #include <map>
 #include <queue>
-#include <set>
 
 #include "common/errors.h"
 
@@ -16,7 +15,8 @@ namespace trolleybot::world_model {
 bool RoomSegmentationOptions::isValid(std::string* why) const {
   if (max_furniture_area >= 0 && max_furniture_extent >= 0 && min_core_area >= 0 && min_room_area >= 0 &&
       max_door_width > 0 && door_ratio > 0 && door_ratio <= 1 && corridor_min_neighbours >= 0 && max_wall_gap >= 0 &&
-      max_corner_gap >= 0 && min_wall_gap >= 0 && wall_end_radius > 0)
+      max_corner_gap >= 0 && min_wall_gap >= 0 && wall_end_radius > 0 && wall_piece_min_length >= 0 &&
+      wall_piece_max_thickness >= 0 && min_shared_border >= 0)
     return true;
   if (why)
     *why = "areas, extents and wall gaps must be >= 0, max_door_width and wall_end_radius > 0 and door_ratio in (0, 1]";
@@ -283,6 +283,38 @@ bool furnitureSized(int64_t area, int box_w, int box_h, bool touches_border, dou
          std::max(box_w, box_h) * resolution <= o.max_furniture_extent;
 }
 
+bool wallPieceShaped(int64_t area, int box_w, int box_h, double resolution, const RoomSegmentationOptions& o) {
+  if (o.wall_piece_min_length <= 0.0) return false;
+  const double length = std::hypot(box_w, box_h) * resolution;
+  return length >= o.wall_piece_min_length &&
+         static_cast<double>(area) * resolution * resolution <= o.wall_piece_max_thickness * length;
+}
+
+std::vector<int> roomNeighbourCounts(const int32_t* label, int width, int x0, int y0, int x1, int y1, int max_id,
+                                     double min_border_cells) {
+  // 8-neighbour pairs per (smaller id, larger id): a straight border gives
+  // three per cell of its length.
+  std::map<std::pair<int, int>, int> pairs;
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      const int a = label[static_cast<size_t>(y) * width + x];
+      if (a <= 0) continue;
+      for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}, std::pair{1, 1}, std::pair{-1, 1}}) {
+        const int nx = x + dx, ny = y + dy;
+        if (nx < x0 || nx > x1 || ny > y1) continue;
+        const int b = label[static_cast<size_t>(ny) * width + nx];
+        if (b > 0 && b != a) ++pairs[{std::min(a, b), std::max(a, b)}];
+      }
+    }
+  std::vector<int> count(static_cast<size_t>(std::max(0, max_id)) + 1, 0);
+  for (const auto& [ab, n] : pairs)
+    if (n >= 3.0 * min_border_cells && ab.second <= max_id) {
+      ++count[ab.first];
+      ++count[ab.second];
+    }
+  return count;
+}
+
 std::vector<uint8_t> unseenWallGaps(const OccupancyGrid2D& grid, const RoomSegmentationOptions& o) {
   std::vector<uint8_t> out(grid.cells.size(), 0);
   if (grid.width <= 0 || grid.height <= 0 || o.max_wall_gap <= 0.0) return out;
@@ -384,15 +416,25 @@ RoomSegmentation segmentWholeGrid(const OccupancyGrid2D& grid, const RoomSegment
       free.at<uint8_t>(y, x) = grid.cells[static_cast<size_t>(y) * grid.width + x] == Cell::kFree ? 255 : 0;
   if (cv::countNonZero(free) == 0) return out;
 
-  // 1. Furniture islands become free for the partition.
+  // 1. Furniture islands become free for the partition; pieces of wall
+  //    (long and thin, seen: nine tenths of their cells occupied — a
+  //    LiDAR shadow is long and thin too) stay.
   cv::Mat blocked = 255 - free, islands, stats, centroids;
   const int n_blocked = cv::connectedComponentsWithStats(blocked, islands, stats, centroids, 8, CV_32S);
   std::vector<uint8_t> furniture(n_blocked, 0);
+  std::vector<int64_t> occupied(n_blocked, 0);
+  for (int y = 0; y < grid.height; ++y) {
+    const int* row = islands.ptr<int>(y);
+    for (int x = 0; x < grid.width; ++x)
+      if (row[x] > 0 && grid.cells[static_cast<size_t>(y) * grid.width + x] == Cell::kOccupied) ++occupied[row[x]];
+  }
   for (int i = 1; i < n_blocked; ++i) {
     const int bx = stats.at<int>(i, cv::CC_STAT_LEFT), by = stats.at<int>(i, cv::CC_STAT_TOP);
     const int bw = stats.at<int>(i, cv::CC_STAT_WIDTH), bh = stats.at<int>(i, cv::CC_STAT_HEIGHT);
     const bool border = bx == 0 || by == 0 || bx + bw == grid.width || by + bh == grid.height;
-    if (furnitureSized(stats.at<int>(i, cv::CC_STAT_AREA), bw, bh, border, res, o)) {
+    const int64_t cells = stats.at<int>(i, cv::CC_STAT_AREA);
+    const bool wall_piece = 10 * occupied[i] >= 9 * cells && wallPieceShaped(cells, bw, bh, res, o);
+    if (furnitureSized(cells, bw, bh, border, res, o) && !wall_piece) {
       furniture[i] = 1;
       ++out.furniture_islands;
     }
@@ -595,29 +637,13 @@ RoomSegmentation segmentWholeGrid(const OccupancyGrid2D& grid, const RoomSegment
   std::vector<int> room_of(best_count + 1, 0);  // per marker
   for (int a = 1; a <= best_count; ++a) room_of[a] = room_number[rt[a]];
   // Labels, the paper's rule (Sec. III-B): a room adjacent to more than
-  // three others is a corridor. Adjacent: touching (8-neighbours) across
-  // free cells of the partition.
-  std::vector<std::set<int>> adjacent(out.rooms + 1);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const int a = room_of[M[y * w + x]];
-      if (!a) continue;
-      for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}, std::pair{1, 1}, std::pair{-1, 1}}) {
-        const int nx = x + dx, ny = y + dy;
-        if (nx < 0 || nx >= w || ny >= h) continue;
-        const int b = room_of[M[ny * w + nx]];
-        if (b && a != b) {
-          adjacent[a].insert(b);
-          adjacent[b].insert(a);
-        }
-      }
-    }
+  // three others is a corridor. Adjacent: sharing a border of at least
+  // min_shared_border (8-neighbours across free cells of the partition).
+  std::vector<int32_t> rooms_of(static_cast<size_t>(w) * h);
+  for (int i = 0; i < w * h; ++i) rooms_of[i] = room_of[M[i]];
+  out.neighbours = roomNeighbourCounts(rooms_of.data(), w, 0, 0, w - 1, h - 1, out.rooms, o.min_shared_border / res);
   out.corridor.assign(out.rooms + 1, false);
-  out.neighbours.assign(out.rooms + 1, 0);
-  for (int k = 1; k <= out.rooms; ++k) {
-    out.neighbours[k] = static_cast<int>(adjacent[k].size());
-    out.corridor[k] = out.neighbours[k] > o.corridor_min_neighbours;
-  }
+  for (int k = 1; k <= out.rooms; ++k) out.corridor[k] = out.neighbours[k] > o.corridor_min_neighbours;
   return out;
 }
 

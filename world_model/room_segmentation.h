@@ -34,11 +34,24 @@ namespace trolleybot::world_model {
 struct RoomSegmentationOptions {
   double max_furniture_area = 4.0;    ///< [m²] obstacle islands up to this are furniture
   double max_furniture_extent = 3.0;  ///< [m] ... and no longer than this (a free-standing wall is structure)
-  double min_core_area = 0.5;         ///< [m²] regions smaller than this when they meet always merge
-  double min_room_area = 3.0;         ///< [m²] smaller segments merge into a neighbour
-  double max_door_width = 2.0;        ///< [m] wider narrowings are no door
-  double door_ratio = 0.7;            ///< a narrowing is a door below this share of the smaller room's peak distance
-  int corridor_min_neighbours = 3;    ///< the paper's rule: more neighbours than this make a corridor
+  /// A free-standing piece of wall is structure even when it is no larger
+  /// than furniture: an island at least `wall_piece_min_length` long (its
+  /// box's diagonal) and at most `wall_piece_max_thickness` thick on
+  /// average (area / length) — a door's jamb cut off from its wall, the
+  /// short wall between two passages; nine tenths of its cells must be
+  /// occupied (seen), as a LiDAR shadow's unknown cells are long and thin
+  /// too. 0 = off (every furniture-sized island is furniture).
+  double wall_piece_min_length = 1.0;     ///< [m]
+  double wall_piece_max_thickness = 0.3;  ///< [m]
+  double min_core_area = 0.5;             ///< [m²] regions smaller than this when they meet always merge
+  double min_room_area = 3.0;             ///< [m²] smaller segments merge into a neighbour
+  double max_door_width = 2.0;            ///< [m] wider narrowings are no door
+  double door_ratio = 0.7;          ///< a narrowing is a door below this share of the smaller room's peak distance
+  int corridor_min_neighbours = 3;  ///< the paper's rule: more neighbours than this make a corridor
+  /// Two rooms are neighbours (the paper's "shares edges") when their
+  /// border is at least this long: a hole of a cell or two in a wall
+  /// layer's wall is no shared edge. 0 = any touch.
+  double min_shared_border = 0.3;  ///< [m]
   /// Doors from the wall geometry: a gap from a straight wall's end, along
   /// its line, to the next wall, at least `min_wall_gap` wide and at most
   /// `max_wall_gap` (the wall met runs on along the line) or
@@ -74,6 +87,11 @@ struct RoomSegmentation {
 bool furnitureSized(int64_t area, int box_w, int box_h, bool touches_border, double resolution,
                     const RoomSegmentationOptions& options);
 
+/// Whether an obstacle island — `area` cells in a `box_w` x `box_h` cell
+/// box — is shaped like a piece of wall (`wall_piece_min_length`,
+/// `wall_piece_max_thickness`): long and thin, structure however small.
+bool wallPieceShaped(int64_t area, int box_w, int box_h, double resolution, const RoomSegmentationOptions& options);
+
 /// The unseen parts of walls: gaps along a straight wall's line (the rule of
 /// `max_wall_gap`, pieces of the same wall met along the line only) that
 /// run through unknown cells, as a mask over the grid's cells (1 = on such
@@ -81,6 +99,13 @@ bool furnitureSized(int64_t area, int box_w, int box_h, bool touches_border, dou
 /// shadow there joins the unknown outside through the gap and looks like a
 /// frontier (HybridMapper, `frontiers.close_unseen_wall_gaps`).
 std::vector<uint8_t> unseenWallGaps(const OccupancyGrid2D& grid, const RoomSegmentationOptions& options = {});
+
+/// Per room id 0..max_id: how many other rooms it shares a border with of
+/// at least `min_border_cells` cells (8-neighbour pairs across the border,
+/// a third per cell of border), over the box [x0, x1] x [y0, y1] of a
+/// `width`-wide row-major label grid (0 = no room).
+std::vector<int> roomNeighbourCounts(const int32_t* label, int width, int x0, int y0, int x1, int y1, int max_id,
+                                     double min_border_cells);
 
 /// Free cells are partitioned; occupied and unknown cells get label 0.
 /// Throws InputError for invalid options.

@@ -108,6 +108,72 @@ TEST(RoomSegmentation, ATableInTheMiddleDoesNotSplitARoom) {
   EXPECT_EQ(s.furniture_islands, 1);
 }
 
+// A side room below a corridor, its 1.8 m door between two jambs: the right
+// jamb (2.6 m) is cut off from the side wall by a 0.3 m gap, as a walls
+// layer leaves it at a corner. No larger than furniture (≤ 4 m², ≤ 3 m), it
+// is a piece of wall all the same; a pillar in the room stays furniture.
+TEST(RoomSegmentation, AJambCutOffFromItsWallIsStructureNotFurniture) {
+  const OccupancyGrid2D g =
+      walledGrid(8.5, 10, {{{0, 5.95}, {3.5, 6.05}}, {{5.3, 5.95}, {7.9, 6.05}}, {{2, 2}, {2.5, 2.5}}});
+  const RoomSegmentation s = segmentRooms(g);
+  EXPECT_EQ(s.furniture_islands, 1);  // the pillar
+  EXPECT_EQ(s.rooms, 2);
+  const int room = labelAt(s, g, {4, 3}), corridor = labelAt(s, g, {4, 8});
+  EXPECT_GT(room, 0);
+  EXPECT_GT(corridor, 0);
+  EXPECT_NE(room, corridor);
+  EXPECT_EQ(labelAt(s, g, {7, 2}), room);
+  EXPECT_EQ(labelAt(s, g, {7, 9}), corridor);
+  // Without the rule the jamb is furniture and the 4.7 m opening joins the
+  // room to the corridor.
+  RoomSegmentationOptions o;
+  o.wall_piece_min_length = 0.0;
+  const RoomSegmentation without = segmentRooms(g, o);
+  EXPECT_EQ(without.furniture_islands, 2);
+  EXPECT_EQ(labelAt(without, g, {4, 3}), labelAt(without, g, {4, 8}));
+}
+
+TEST(RoomSegmentation, AWallPieceIsLongAndThin) {
+  RoomSegmentationOptions o;  // at least 1 m long, at most 0.3 m thick
+  const double res = 0.05;
+  EXPECT_TRUE(wallPieceShaped(52 * 2, 52, 2, res, o));     // 2.6 x 0.1 m
+  EXPECT_TRUE(wallPieceShaped(20 * 4, 20, 4, res, o));     // 1.0 x 0.2 m
+  EXPECT_FALSE(wallPieceShaped(10 * 10, 10, 10, res, o));  // a 0.5 m pillar: too short
+  EXPECT_FALSE(wallPieceShaped(40 * 10, 40, 10, res, o));  // a 2 x 0.5 m bench: too thick
+  EXPECT_FALSE(wallPieceShaped(40 * 30, 40, 30, res, o));  // a 2 x 1.5 m table
+  // A thin diagonal piece: its box is square, its length the diagonal.
+  EXPECT_TRUE(wallPieceShaped(30 * 3, 30, 30, res, o));
+  o.wall_piece_min_length = 0.0;  // off
+  EXPECT_FALSE(wallPieceShaped(52 * 2, 52, 2, res, o));
+}
+
+// Rooms 1 and 2 share a 10-cell border; room 3 touches room 2 through one
+// cell (a hole in a wall layer's wall): no shared edge at 0.3 m (3 cells).
+TEST(RoomSegmentation, NeighboursShareABorderNotAPoint) {
+  const int w = 20, h = 10;
+  std::vector<int32_t> label(w * h, 0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      if (x < 8)
+        label[y * w + x] = 1;
+      else if (x < 14)
+        label[y * w + x] = 2;
+      else if (x > 14)
+        label[y * w + x] = 3;  // a wall at x = 14 ...
+    }
+  label[5 * w + 14] = 3;  // ... with a hole of one cell
+  const std::vector<int> border = roomNeighbourCounts(label.data(), w, 0, 0, w - 1, h - 1, 3, 3.0);
+  ASSERT_EQ(border.size(), 4u);
+  EXPECT_EQ(border[1], 1);
+  EXPECT_EQ(border[2], 1);
+  EXPECT_EQ(border[3], 0);
+  const std::vector<int> touch = roomNeighbourCounts(label.data(), w, 0, 0, w - 1, h - 1, 3, 0.0);
+  EXPECT_EQ(touch[2], 2);
+  EXPECT_EQ(touch[3], 1);
+  // Only the box is read: without the columns of room 1 it has none.
+  EXPECT_EQ(roomNeighbourCounts(label.data(), w, 8, 0, w - 1, h - 1, 3, 3.0)[2], 0);
+}
+
 TEST(RoomSegmentation, AnLShapedCorridorWithSideRooms) {
   // A 2 m corridor along the bottom (y < 2) and up the right side
   // (x > 14); three 4 x 4 m rooms above the bottom one, each with a 1 m
