@@ -220,7 +220,9 @@ int runEvalCommand(const std::vector<std::string>& args) {
                     "prints 'rooms matched: M/N' (GT rooms whose best map room has IoU >= 0.7 over the map's\n"
                     "free cells), 'label accuracy: A' (room/corridor, the paper's rule), 'id changes: K'\n"
                     "(a fully seen room's id changing over the sweep) and 'frontiers left: F', then the\n"
-                    "per-room table and every frontier left.",
+                    "per-room table and every frontier left. The sweep covers the floor as the frontiers\n"
+                    "count it seen: with world_model.frontiers.near_only (the default), within\n"
+                    "occupancy.near_range of the LiDAR (--set sim.coverage_range=R for another range).",
                     1, 1, layoutOptions()},
         &evalLayout},
        {CommandSpec{"eval objects", "WORLD", "proposals and the obstacle layer after a sweep against the ground truth",

@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "apps/params.h"
+#include "common/text.h"
 #include "eval/layout_eval.h"
 #include "eval/object_eval.h"
 #include "eval/segmentation_eval.h"
@@ -164,7 +165,12 @@ std::vector<OptionDoc> layoutOptions() {
 
 int evalLayout(const CliArgs& a) {
   if (a.positional().empty()) throw InputError("eval layout", "needs a WORLD");
-  const Params p = loadParams(a.get("--params"), a.all("--set"));
+  Params p = loadParams(a.get("--params"), a.all("--set"));
+  // A full sweep is one that sees all the floor as the frontiers count it
+  // seen: with frontiers.near_only, within occupancy.near_range (unless
+  // sim.coverage_range is set).
+  if (p.world_model.frontiers.near_only && p.sim.coverage_range <= 0.0)
+    p.sim.coverage_range = p.world_model.occupancy.near_range;
   const std::string spec = a.positional()[0];
   const hw::sim::World world = hw::sim::loadWorld(spec);
   if (world.rooms.empty()) throw InputError(spec, "the world has no ground-truth rooms (the generators' worlds do)");
@@ -183,7 +189,9 @@ int evalLayout(const CliArgs& a) {
   const eval::LayoutScore s = eval::scoreLayout(mapper.map(), world);
   std::printf("rooms matched: %d/%d\nlabel accuracy: %.4f\nid changes: %d\nfrontiers left: %zu\n", s.matched, s.rooms,
               s.label_accuracy, monitor.changes(), mapper.map().frontiers.size());
-  std::printf("coverage: %.4f\nscans: %d\nmap rooms: %zu\n", st.coverage, st.scans, mapper.map().rooms.size());
+  std::printf("coverage: %.4f (floor within %s of the LiDAR)\nscans: %d\nmap rooms: %zu\n", st.coverage,
+              p.sim.coverage_range > 0.0 ? (fixed(p.sim.coverage_range, 1) + " m").c_str() : "the reach", st.scans,
+              mapper.map().rooms.size());
   std::printf("%-6s %-9s %8s %7s %6s %-9s %s\n", "gt", "kind", "cells", "map_id", "iou", "map_kind", "complete");
   for (const eval::LayoutRoomRow& r : s.rows)
     std::printf("%-6d %-9s %8d %7d %6.3f %-9s %s\n", r.gt, r.gt_corridor ? "corridor" : "room", r.gt_cells, r.map_id,

@@ -197,6 +197,7 @@ sim:
   lidar_rate: 10.0             # [Hz]
   control_rate: 20.0           # [Hz]
   coverage_resolution: 0.1     # [m] ground-truth coverage grid
+  coverage_range: 0.0          # [m] floor counts as covered within this of the LiDAR (0 = as far as its rays reach)
   lidar:                       # Ouster OS1-64-like
     rows: 64                   # beams
     cols: 1024                 # columns of one revolution

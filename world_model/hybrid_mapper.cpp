@@ -679,6 +679,37 @@ void runLayout(const WorldModelOptions& o, const std::vector<uint8_t>& near, con
   forBox([&](size_t i) {
     if (out[i] > 0 && cells_of[out[i]] < min_cells && !is_frozen(out[i])) out[i] = 0;
   });
+  // The segmented cells left without a room that touch an unfrozen room
+  // join it (4-neighbours, breadth first from the rooms' cells in row
+  // order): what is left of a segment that is mostly a frozen room — the
+  // cells of its door line, the corridor's when the room froze and the
+  // room's segment's now — was dropped and left a gap between the frozen
+  // room and its neighbours (no shared border: a corridor counted as a
+  // room).
+  {
+    auto open = [&](int x, int y) {
+      if (x < bx0 || y < by0 || x > bx1 || y > by1) return false;
+      const size_t j = static_cast<size_t>(y) * g.width + x;
+      return out[j] == 0 && seg.label[j] > 0;
+    };
+    std::vector<size_t> queue;
+    forBox([&](size_t i) {
+      if (out[i] <= 0 || is_frozen(out[i])) return;
+      const int x = static_cast<int>(i % g.width), y = static_cast<int>(i / g.width);
+      if (open(x + 1, y) || open(x - 1, y) || open(x, y + 1) || open(x, y - 1)) queue.push_back(i);
+    });
+    for (size_t head = 0; head < queue.size(); ++head) {
+      const size_t i = queue[head];
+      const int x = static_cast<int>(i % g.width), y = static_cast<int>(i / g.width);
+      for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+        if (!open(x + dx, y + dy)) continue;
+        const size_t j = static_cast<size_t>(y + dy) * g.width + (x + dx);
+        out[j] = out[i];
+        ++cells_of[out[j]];
+        queue.push_back(j);
+      }
+    }
+  }
   m.labels = out;
   map_.room_label = out;
 
@@ -694,8 +725,33 @@ void runLayout(const WorldModelOptions& o, const std::vector<uint8_t>& near, con
       ++r.cells;
       r.centroid += g.center(x, y);
     }
+  // Two frozen rooms keep the cells they froze with: a door's line may be
+  // in neither. The border is counted across up to two free cells without a
+  // room (each side's cells grown into them, breadth first, two steps).
+  std::vector<int32_t> bridged = out;
+  {
+    std::vector<size_t> front, next;
+    forBox([&](size_t i) {
+      if (bridged[i] > 0) front.push_back(i);
+    });
+    for (int step = 0; step < 2 && !front.empty(); ++step) {
+      next.clear();
+      for (size_t i : front) {
+        const int x = static_cast<int>(i % g.width), y = static_cast<int>(i / g.width);
+        for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+          const int nx = x + dx, ny = y + dy;
+          if (nx < bx0 || ny < by0 || nx > bx1 || ny > by1) continue;
+          const size_t j = static_cast<size_t>(ny) * g.width + nx;
+          if (bridged[j] != 0 || g.cells[j] != Cell::kFree) continue;
+          bridged[j] = bridged[i];
+          next.push_back(j);
+        }
+      }
+      front.swap(next);
+    }
+  }
   const std::vector<int> neighbours =
-      bx1 >= bx0 ? roomNeighbourCounts(out.data(), g.width, bx0, by0, bx1, by1, static_cast<int>(rooms.size()) - 1,
+      bx1 >= bx0 ? roomNeighbourCounts(bridged.data(), g.width, bx0, by0, bx1, by1, static_cast<int>(rooms.size()) - 1,
                                        o.rooms.min_shared_border / g.resolution)
                  : std::vector<int>(rooms.size(), 0);
   map_.rooms.clear();

@@ -36,6 +36,8 @@ const OptionTable<SimOptions>& simOptionTable() {
           .number("lidar_rate", &O::lidar_rate, 0.1, 100.0, "Hz", "")
           .number("control_rate", &O::control_rate, 0.1, 1000.0, "Hz", "")
           .number("coverage_resolution", &O::coverage_resolution, 0.01, 2.0, "m", "ground-truth coverage grid")
+          .number("coverage_range", &O::coverage_range, 0.0, 1000.0, "m",
+                  "floor counts as covered within this of the LiDAR (0 = as far as its rays reach)")
           .section<LidarOptions>(
               "lidar", [](O& o) -> LidarOptions& { return o.lidar; }, lidarOptionTable(), "Ouster OS1-64-like")
           .section<CameraOptions>(

@@ -43,6 +43,11 @@ struct SimOptions {
   double lidar_rate = 10.0;          ///< [Hz]
   double control_rate = 20.0;        ///< [Hz]
   double coverage_resolution = 0.1;  ///< [m] of the ground-truth coverage grid
+  /// [m] floor counts as covered within this of the LiDAR (0: as far as
+  /// its rays reach). `eval layout` sets it to the world model's
+  /// occupancy.near_range when frontiers.near_only: the sweep then covers
+  /// the floor as the mission's frontiers count it seen.
+  double coverage_range = 0.0;
   bool isValid(std::string* why) const;
 };
 

@@ -182,7 +182,13 @@ void Simulator::takeScan() {
   ++scans_;
   const Pose2 sensor = scan->scan.sensor_pose;
   // The coverage's line of sight comes with the scan (the same rays).
-  coverage_->observeReaches(sensor.position(), sensor.yaw, scan->horizontal_reach, clock_.now());
+  if (options_.coverage_range > 0.0) {
+    std::vector<float> reach = scan->horizontal_reach;
+    for (float& r : reach) r = std::min(r, static_cast<float>(options_.coverage_range));
+    coverage_->observeReaches(sensor.position(), sensor.yaw, reach, clock_.now());
+  } else {
+    coverage_->observeReaches(sensor.position(), sensor.yaw, scan->horizontal_reach, clock_.now());
+  }
   last_scan_ = std::move(scan);
   scan_pending_ = true;
 }

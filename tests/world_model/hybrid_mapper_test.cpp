@@ -142,6 +142,10 @@ TEST(HybridMapper, FrontiersOnAHalfSeenRoomAndNoneOnceItIsSeen) {
   EXPECT_FALSE(frozen_cells.empty()) << "rooms become complete";
   // Each room's id at its centre stays the one it had when it became complete.
   EXPECT_NE(m.map().roomAt({3.0, 4.0}), m.map().roomAt({9.0, 4.0}));
+  // The two rooms share the door's border (the paper's "shares edges"):
+  // each has the other as its neighbour, though both froze with the door's
+  // line in neither.
+  for (const MapRoom& r : m.map().rooms) EXPECT_EQ(r.neighbours, 1) << "room " << r.id;
   // The layout's geometry: each room's polygon holds its centre and traces
   // its cells (through the border cells' centres: a little less than their
   // area), most of the 5.8 x 7.8 m inside the walls; the wall segments lie
