@@ -78,9 +78,9 @@ world_model:
     door_ratio: 0.7            # a narrowing is a door below this share of the smaller room's peak distance
     corridor_min_neighbours: 3 # the paper's rule: more neighbours than this make a corridor
     min_shared_border: 0.3     # [m] rooms are neighbours when their border is at least this long (0 = any touch)
-    max_wall_gap: 3.5          # [m] a gap along a wall's line up to this wide is a door (0 = off)
+    max_wall_gap: 5.5          # [m] a gap along a wall's line up to this wide is a door (0 = off)
     max_corner_gap: 3.5        # [m] ... up to this wide when the wall met runs across the line (a door beside a corner)
-    refit_wall_direction: false # refit a wall end's direction on four radii of the wall (for gaps of metres)
+    refit_wall_direction: true # refit a wall end's direction on four radii of the wall (for gaps of metres)
     min_wall_gap: 0.3          # [m] ... and at least this wide
     wall_end_radius: 0.5       # [m] the neighbourhood that tells a wall's end and its direction
   wall_layout:                 # wall line segments of the layout (Sec. III-B, M_layout^wall)

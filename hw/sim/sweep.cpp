@@ -88,7 +88,21 @@ SweepResult runCoverageSweep(Simulator& sim, double max_time, double target,
     }
     if (!std::isfinite(best)) break;  // everything reachable is seen (or given up on)
     const int goal_cell = cov_grid.cellIndex(goal);
-    const auto path = router.path(p, goal);
+    // The path starts at the centre, or where the centre has left the
+    // router's free space (the player ends a path within a step of its
+    // end, beside an obstacle: a sweep of near coverage goes there) at the
+    // nearest reachable cell; else every goal failed from there on and the
+    // sweep ended with the floor left unseen.
+    Vec2 start = p;
+    if (!router.reachable(p)) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const Vec2& c : cells)
+        if ((c - p).squaredNorm() < nearest) {
+          nearest = (c - p).squaredNorm();
+          start = c;
+        }
+    }
+    const auto path = router.path(start, goal);
     if (path.empty()) {
       abandoned[goal_cell] = 1;
       continue;
