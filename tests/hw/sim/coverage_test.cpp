@@ -50,5 +50,32 @@ TEST(Coverage, MonotoneAndNearlyCompleteOnAFullSweepOfASmallWorld) {
   EXPECT_EQ(r.collisions, 0);
 }
 
+// sim.coverage_range: floor counts as covered only within that range of the
+// LiDAR (eval layout's sweep for the object search's frontiers). The first
+// scan covers only the floor within 2 m; a sweep with it still covers the
+// room, on a longer route than the sweep of the LiDAR's whole reach.
+TEST(Coverage, ACoverageRangeCountsOnlyTheFloorWithinIt) {
+  World w = testing::boxRoom(12.0, 6.0);
+  w.start = {2.0, 3.0, 0.0};
+  SimOptions o;
+  o.coverage_range = 2.0;
+  Simulator near(w, o, 1), far(w, SimOptions{}, 1);
+  near.step();
+  far.step();
+  ASSERT_GT(near.coverage().fraction(), 0.0);
+  const FloorGrid& g = near.coverage().grid();
+  const Vec2 lidar = near.pose().transform({RobotModel{}.lidar.x, 0.0});
+  for (int k = 0; k < static_cast<int>(g.size()); ++k)
+    if (near.coverage().seen()[k]) {
+      EXPECT_LE((g.cellCenter(k) - lidar).norm(), 2.0 + g.resolution());
+    }
+  EXPECT_GT(far.coverage().fraction(), 2.0 * near.coverage().fraction());
+  const SweepResult rn = runCoverageSweep(near, 900.0, 0.95), rf = runCoverageSweep(far, 900.0, 0.95);
+  EXPECT_TRUE(rn.reached_target) << rn.coverage;
+  EXPECT_TRUE(rf.reached_target) << rf.coverage;
+  EXPECT_GT(rn.time, rf.time);
+  EXPECT_EQ(rn.collisions, 0);
+}
+
 }  // namespace
 }  // namespace trolleybot::hw::sim
