@@ -221,6 +221,23 @@ int wallGapLines(const cv::Mat& wall, const cv::Mat& space, double res, const Ro
         const double c = std::abs(vx * sx + vy * sy);
         if (c < kAligned && c > std::sqrt(1.0 - kAligned * kAligned)) continue;
         along = c >= kAligned;
+      } else {
+        // No line fits the cells round the wall met (a ragged end: the
+        // walls layer's two faces offset, stray cells) — it still runs on
+        // along the ray if there is wall within a cell of the ray's line
+        // at every step of the next radius beyond it; a wall across the
+        // ray (a corner, a junction) is a cell or two thick.
+        int on = 0;
+        for (int k = 1; k <= R; ++k) {
+          const double px = hx + k * sx, py = hy + k * sy;
+          bool hit = false;
+          for (int d = -1; d <= 1 && !hit; ++d) {
+            const int cx = static_cast<int>(std::lround(px - d * sy)), cy = static_cast<int>(std::lround(py + d * sx));
+            hit = cx >= 0 && cy >= 0 && cx < w && cy < h && wall.at<uint8_t>(cy, cx);
+          }
+          on += hit;
+        }
+        along = on == R;
       }
       if (!along && (unseen || gap > max_across)) continue;
       cv::line(*lines, {x, y}, {hx, hy}, 255, 1, cv::LINE_4);

@@ -330,6 +330,26 @@ TEST(RoomSegmentation, AGapAlongAWallsLineIsADoor) {
   EXPECT_EQ(labelAt(segmentRooms(g, o), g, {6, 3}), labelAt(segmentRooms(g, o), g, {2, 1}));
 }
 
+// Two halls and a 4.5 m passage in the wall between them (wider than a
+// wall across the ray may close, max_corner_gap 3.5 m). The far piece's end
+// is ragged — a block of stray cells beside it — so no line fits round it;
+// it still runs on along the ray, and the passage is closed.
+TEST(RoomSegmentation, AWallWithARaggedEndClosesAWidePassage) {
+  const OccupancyGrid2D g =
+      walledGrid(12, 10, {{{5.95, 0}, {6.05, 3.0}}, {{5.95, 7.5}, {6.05, 10}}, {{6.05, 7.5}, {6.3, 7.75}}});
+  const RoomSegmentation s = segmentRooms(g);  // max_wall_gap 5.5 m, refit on: the defaults
+  EXPECT_EQ(s.rooms, 2);
+  const int left = labelAt(s, g, {3, 5}), right = labelAt(s, g, {9, 5});
+  EXPECT_GT(left, 0);
+  EXPECT_GT(right, 0);
+  EXPECT_NE(left, right);
+  // A blob met that does not run on along the ray (a block at the end of
+  // a wall across it) is a wall across: 4.5 m is too wide for that.
+  const OccupancyGrid2D t =
+      walledGrid(12, 10, {{{5.95, 0}, {6.05, 3.0}}, {{5.8, 7.5}, {6.2, 7.9}}, {{6.2, 7.8}, {12, 7.9}}});
+  EXPECT_EQ(labelAt(segmentRooms(t), t, {3, 5}), labelAt(segmentRooms(t), t, {9, 5}));
+}
+
 // On a partial map the bay's far stub is not seen yet: the gap runs into
 // unknown space and is no door.
 TEST(RoomSegmentation, AGapIntoUnknownSpaceIsNoDoor) {
