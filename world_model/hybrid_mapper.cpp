@@ -730,9 +730,17 @@ void runLayout(const WorldModelOptions& o, const std::vector<uint8_t>& near, con
   // room (each side's cells grown into them, breadth first, two steps).
   std::vector<int32_t> bridged = out;
   {
+    // Only the rooms' cells beside a free cell without a room can grow.
+    auto growsInto = [&](int x, int y) {
+      if (x < bx0 || y < by0 || x > bx1 || y > by1) return false;
+      const size_t j = static_cast<size_t>(y) * g.width + x;
+      return bridged[j] == 0 && g.cells[j] == Cell::kFree;
+    };
     std::vector<size_t> front, next;
     forBox([&](size_t i) {
-      if (bridged[i] > 0) front.push_back(i);
+      if (bridged[i] <= 0) return;
+      const int x = static_cast<int>(i % g.width), y = static_cast<int>(i / g.width);
+      if (growsInto(x + 1, y) || growsInto(x - 1, y) || growsInto(x, y + 1) || growsInto(x, y - 1)) front.push_back(i);
     });
     for (int step = 0; step < 2 && !front.empty(); ++step) {
       next.clear();
@@ -740,9 +748,8 @@ void runLayout(const WorldModelOptions& o, const std::vector<uint8_t>& near, con
         const int x = static_cast<int>(i % g.width), y = static_cast<int>(i / g.width);
         for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
           const int nx = x + dx, ny = y + dy;
-          if (nx < bx0 || ny < by0 || nx > bx1 || ny > by1) continue;
+          if (!growsInto(nx, ny)) continue;
           const size_t j = static_cast<size_t>(ny) * g.width + nx;
-          if (bridged[j] != 0 || g.cells[j] != Cell::kFree) continue;
           bridged[j] = bridged[i];
           next.push_back(j);
         }

@@ -19,7 +19,9 @@ bool RoomSegmentationOptions::isValid(std::string* why) const {
       wall_piece_max_thickness >= 0 && min_shared_border >= 0)
     return true;
   if (why)
-    *why = "areas, extents and wall gaps must be >= 0, max_door_width and wall_end_radius > 0 and door_ratio in (0, 1]";
+    *why =
+        "areas, extents, wall gaps, wall-piece sizes and min_shared_border must be >= 0, max_door_width and "
+        "wall_end_radius > 0 and door_ratio in (0, 1]";
   return false;
 }
 
