@@ -1,7 +1,9 @@
 #include "apps/run_command.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -46,13 +48,42 @@ std::string jsonString(const std::string& s) {
   return out + "\"";
 }
 
+/// Set by SIGINT / SIGTERM: the mission ends as `aborted`, its report written.
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void onStopSignal(int sig) { g_stop_signal = sig; }
+
+/// The report files `run` writes into its directory (a used directory is
+/// refused unless --force, which removes these first).
+const char* const kReportFiles[] = {"summary.json",  "coverage.csv",      "coverage.png", "map.png",
+                                    "mission.btlog", "mission_state.txt", "map"};
+
+void prepareOutputDirectory(const std::string& out, bool force) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> found;
+  for (const char* f : kReportFiles)
+    if (fs::exists(fs::path(out) / f)) found.push_back(f);
+  if (!found.empty() && !force)
+    throw InputError("--out", "'" + out + "' holds an earlier mission's report (" + found.front() +
+                                  (found.size() > 1 ? ", ..." : "") +
+                                  "): choose another directory or pass --force to replace it");
+  for (const std::string& f : found) fs::remove_all(fs::path(out) / f);
+  fs::create_directories(out);
+}
+
+std::string formatBox(const Vec2& lo, const Vec2& hi) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%.1f,%.1f,%.1f,%.1f", lo.x(), lo.y(), hi.x(), hi.y());
+  return buf;
+}
+
 double maxOf(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
 
 struct TrolleyFate {
   int world_index = -1;
   Pose2 pose;
-  int mission_id = -1;  ///< the mission's trolley matched to it
-  std::string fate;     ///< collected | failed | seen | never_seen
+  int mission_id = -1;    ///< the mission's trolley matched to it
+  std::string fate;       ///< collected | failed | seen | never_seen
+  bool fetchable = true;  ///< the base can fetch it from the start (ground truth, at load)
   std::string reason;
   double first_seen = -1.0, collected_at = -1.0;
 };
@@ -65,12 +96,18 @@ int run(const CliArgs& a) {
   const std::string out = a.get("--out", "out/mission");
   const uint64_t seed = static_cast<uint64_t>(a.getInt("--seed", 1, 0, 1 << 30));
   nodes::ExecutiveOptions eo;
-  eo.max_sim_time = a.getDouble("--max-sim-time", 1800.0, 1.0, 1e7);
   eo.tick_rate = a.getDouble("--tick-rate", 10.0, 0.1, 1000.0);
   eo.progress_period = a.flag("--quiet") ? 0.0 : a.getDouble("--progress", 10.0, 0.1, 1e6);
 
   const hw::sim::World world = hw::sim::loadWorld(spec);
   hw::sim::Simulator sim(world, p.sim, seed);
+  // The default time limit fits the world: kSecondsPerSquareMetre of the
+  // reachable floor (the terminal needs about 1.2 s/m² when it goes well),
+  // at least kMinTimeLimit.
+  constexpr double kSecondsPerSquareMetre = 2.0, kMinTimeLimit = 1800.0;
+  const double default_limit =
+      std::max(kMinTimeLimit, std::ceil(kSecondsPerSquareMetre * sim.coverage().reachableArea() / 100.0) * 100.0);
+  eo.max_sim_time = a.getDouble("--max-sim-time", default_limit, 1.0, 1e7);
   nodes::MissionInputs inputs;
   inputs.dock = world.dock.pose;
   inputs.dock_radius = world.dock.radius;
@@ -88,6 +125,10 @@ int run(const CliArgs& a) {
         throw InputError("--area", "expects XMIN,YMIN,XMAX,YMAX with XMAX > XMIN and YMAX > YMIN, got '" + text + "'");
       lo = {v[0], v[1]};
       hi = {v[2], v[3]};
+      if (hi.x() <= world.bounds_min.x() || lo.x() >= world.bounds_max.x() || hi.y() <= world.bounds_min.y() ||
+          lo.y() >= world.bounds_max.y())
+        throw InputError("--area", "the box '" + text + "' misses the world, whose bounds are " +
+                                       formatBox(world.bounds_min, world.bounds_max));
     }
     inputs.area = rectanglePolygon(lo, hi);
   }
@@ -95,15 +136,32 @@ int run(const CliArgs& a) {
   bt::BehaviorTreeFactory factory;
   nodes::registerMissionNodes(factory, &ctx);
   // The tree is checked before the robot moves (a load error exits 2).
-  bt::Tree tree = factory.createTreeFromFile(tree_file, "", nullptr, &sim.clock());
-  std::filesystem::create_directories(out);
+  bt::Tree tree = factory.createTreeFromFile(tree_file, "", nodes::missionBlackboard(inputs), &sim.clock());
+  prepareOutputDirectory(out, a.flag("--force"));
   bt::FileLogger2 btlog(tree, out + "/mission.btlog");
+  // What the robot cannot fetch from its start, said before it moves.
+  const hw::sim::Fetchability fetchable = hw::sim::fetchability(world, p.robot.base);
 
   std::printf("trolleybot run: %s, seed %llu, tree %s\n", spec.c_str(), static_cast<unsigned long long>(seed),
               tree_file.c_str());
   std::printf("world %.0f m x %.0f m, %zu trolleys, reachable floor %.0f m², dock (%.2f, %.2f)\n",
               (world.bounds_max - world.bounds_min).x(), (world.bounds_max - world.bounds_min).y(),
               world.trolleys.size(), sim.coverage().reachableArea(), world.dock.pose.x, world.dock.pose.y);
+  std::printf("time limit %.0f s of simulated time%s\n", eo.max_sim_time,
+              a.has("--max-sim-time") ? "" : " (2 s per m² of reachable floor, at least 1800 s; --max-sim-time)");
+  if (!fetchable.dock)
+    std::printf("warning: from its start the robot cannot reach the dock: no trolley can be delivered\n");
+  for (size_t i = 0; i < fetchable.trolleys.size(); ++i)
+    if (!fetchable.trolleys[i])
+      std::printf(
+          "warning: trolley %zu at (%.1f, %.1f) cannot be fetched from the start (no way to its handle, or "
+          "back to the dock with it)\n",
+          i, world.trolleys[i].pose.x, world.trolleys[i].pose.y);
+  std::fflush(stdout);
+  g_stop_signal = 0;
+  std::signal(SIGINT, onStopSignal);
+  std::signal(SIGTERM, onStopSignal);
+  eo.stop_requested = [] { return g_stop_signal != 0; };
   std::vector<std::pair<double, double>> coverage{{0.0, sim.coverage().fraction()}};
   double next_sample = 1.0;
   nodes::Executive exec(ctx, tree, eo);
@@ -119,6 +177,8 @@ int run(const CliArgs& a) {
         std::snprintf(cov_text, sizeof cov_text, "coverage %5.1f %%", 100.0 * sim.coverage().fraction());
         return std::string(cov_text);
       });
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
   btlog.flush();
   coverage.push_back({sim.clock().now(), sim.coverage().fraction()});
 
@@ -129,6 +189,7 @@ int run(const CliArgs& a) {
     TrolleyFate f;
     f.world_index = static_cast<int>(i);
     f.pose = world.trolleys[i].pose;
+    f.fetchable = fetchable.dock && fetchable.trolleys[i];
     // The mission's trolley first seen nearest to where this one stood
     // (a confirmed trolley's estimate is its sightings' mean, before it moved).
     double best = 1.5;
@@ -155,6 +216,9 @@ int run(const CliArgs& a) {
       f.fate = "never_seen";
       f.reason = "the camera never confirmed it";
     }
+    if (!f.fetchable && f.fate != "collected")
+      f.reason += std::string(f.reason.empty() ? "" : "; ") +
+                  (fetchable.dock ? "the robot cannot fetch it from its start" : "the robot cannot reach the dock");
     if (kt) {
       f.first_seen = kt->first_seen;
       f.collected_at = kt->collected_at;
@@ -178,6 +242,9 @@ int run(const CliArgs& a) {
     std::ofstream js(out + "/summary.json");
     js << "{\n";
     js << "  \"outcome\": " << jsonString(r.outcome) << ",\n";
+    js << "  \"reason\": " << jsonString(r.reason) << ",\n";
+    js << "  \"max_sim_time_s\": " << eo.max_sim_time << ",\n";
+    js << "  \"dock_reachable\": " << (fetchable.dock ? "true" : "false") << ",\n";
     js << "  \"world\": " << jsonString(spec) << ",\n  \"seed\": " << seed << ",\n";
     js << "  \"tree\": " << jsonString(tree_file) << ",\n";
     js << "  \"sim_time_s\": " << r.sim_time << ",\n  \"wall_time_s\": " << r.wall_time << ",\n";
@@ -194,7 +261,7 @@ int run(const CliArgs& a) {
     js << "  \"safety_stop_episodes\": " << r.safety_stop_episodes << ",\n";
     // Frontiers given up as unreachable (their reasons are in the events): a
     // mission can end complete with parts of the building it could not reach.
-    js << "  \"frontiers_abandoned\": " << ctx.blacklist.size() << ",\n";
+    js << "  \"frontiers_abandoned\": " << ctx.memory.givenUpFrontiers().size() << ",\n";
     js << "  \"collision_events\": [";
     for (size_t i = 0; i < sim.collisions().size(); ++i) {
       const hw::sim::CollisionEvent& e = sim.collisions()[i];
@@ -224,8 +291,9 @@ int run(const CliArgs& a) {
       const TrolleyFate& f = fates[i];
       js << "    {\"world_index\": " << f.world_index << ", \"x\": " << f.pose.x << ", \"y\": " << f.pose.y
          << ", \"mission_id\": " << f.mission_id << ", \"fate\": " << jsonString(f.fate)
-         << ", \"first_seen_s\": " << f.first_seen << ", \"collected_at_s\": " << f.collected_at
-         << ", \"reason\": " << jsonString(f.reason) << "}" << (i + 1 < fates.size() ? "," : "") << "\n";
+         << ", \"fetchable\": " << (f.fetchable ? "true" : "false") << ", \"first_seen_s\": " << f.first_seen
+         << ", \"collected_at_s\": " << f.collected_at << ", \"reason\": " << jsonString(f.reason) << "}"
+         << (i + 1 < fates.size() ? "," : "") << "\n";
     }
     js << "  ],\n  \"events\": [\n";
     for (size_t i = 0; i < ctx.events.size(); ++i)
@@ -255,17 +323,17 @@ int run(const CliArgs& a) {
       st << "trolley " << k.id << ' ' << skills::toString(k.state) << ' ' << k.pose.x << ' ' << k.pose.y << ' '
          << k.pose.yaw << ' ' << k.first_seen << ' ' << k.collected_at << ' ' << k.proposal << " \"" << k.reason
          << "\"\n";
-    for (const Vec2& b : ctx.blacklist) st << "blacklist " << b.x() << ' ' << b.y() << '\n';
-    for (const Vec2& b : ctx.proposal_blacklist) st << "proposal_blacklist " << b.x() << ' ' << b.y() << '\n';
+    for (const Vec2& b : ctx.memory.givenUpFrontiers()) st << "blacklist " << b.x() << ' ' << b.y() << '\n';
   }
-  std::printf("outcome: %s\n", r.outcome.c_str());
+  std::printf("outcome: %s%s%s\n", r.outcome.c_str(), r.reason.empty() ? "" : " — ", r.reason.c_str());
   std::printf("trolleys collected: %d/%zu\n", collected, world.trolleys.size());
   std::printf("coverage: %.4f (of the floor the body can drive to: %.4f, %.0f of %.0f m²)\n", sim.coverage().fraction(),
               coverage_drivable, drivable_area, sim.coverage().reachableArea());
   std::printf("collisions: %zu\nsafety stops: %d (in %d episodes)\n", sim.collisions().size(), r.safety_stops,
               r.safety_stop_episodes);
-  if (!ctx.blacklist.empty())
-    std::printf("frontiers abandoned: %zu (no path for the robot; see the events)\n", ctx.blacklist.size());
+  if (!ctx.memory.givenUpFrontiers().empty())
+    std::printf("frontiers abandoned: %zu (no path for the robot; see the events)\n",
+                ctx.memory.givenUpFrontiers().size());
   std::printf("sim time: %.1f s, wall time: %.1f s (%.1fx real time), distance %.1f m\n", r.sim_time, r.wall_time,
               r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0, r.distance);
   for (const TrolleyFate& f : fates)
@@ -273,6 +341,7 @@ int run(const CliArgs& a) {
                 f.reason.empty() ? "" : " — ", f.reason.c_str());
   std::printf("wrote %s/summary.json, coverage.csv, coverage.png, map.png, mission.btlog, map/, mission_state.txt\n",
               out.c_str());
+  if (r.outcome == "aborted") return 130;
   return r.outcome == "complete" ? 0 : 1;
 }
 
@@ -285,7 +354,9 @@ int runMission(const std::vector<std::string>& args) {
       {"--config", "FILE", "parameter file (same as --params)"},
       {"--seed", "K", "simulator seed (default 1)"},
       {"--out", "DIR", "output directory (default out/mission)"},
-      {"--max-sim-time", "S", "the mission ends (timeout) after S simulated seconds (default 1800)"},
+      {"--max-sim-time", "S",
+       "the mission ends (timeout) after S simulated seconds (default: 2 s per m² of reachable floor, at least 1800)"},
+      {"--force", "", "replace the report of an earlier mission in --out (refused otherwise)"},
       {"--area", "X0,Y0,X1,Y1", "the area to explore, a box in the world frame [m] (default the world's bounds)"},
       {"--tick-rate", "HZ", "BT ticks per simulated second (default 10)"},
       {"--progress", "S", "a progress line every S simulated seconds (default 10)"},
@@ -299,12 +370,14 @@ int runMission(const std::vector<std::string>& args) {
                   "control 20 Hz, the tree at --tick-rate, all on simulated time): explore, inspect\n"
                   "proposals, collect every trolley to the dock, until exploration is complete. The mission\n"
                   "sees the world only through the robot's sensors; ground truth scores the summary. Prints\n"
-                  "progress lines and the outcome; writes DIR/summary.json (outcome complete|gave_up|timeout,\n"
+                  "progress lines and the outcome; writes DIR/summary.json (outcome complete|incomplete|\n"
+                  "gave_up|timeout|error|aborted with its reason — always, also after a node error or Ctrl-C —\n"
                   "times, distance, coverage, trolleys and what became of each, collisions, safety stops,\n"
                   "stage times), coverage.csv and coverage.png, map.png (the final hybrid map with the\n"
                   "trajectory), mission.btlog (Groot2), the saved hybrid map in map/ and mission_state.txt.\n"
-                  "Exit 0 when complete, 1 otherwise, 2 for bad input (a tree that does not load is\n"
-                  "rejected before the robot moves).\n\n") +
+                  "Exit 0 when complete, 1 otherwise, 130 when aborted, 2 for bad input (a tree that does\n"
+                  "not load, an --area that misses the world, a --out holding an earlier report without\n"
+                  "--force: all rejected before the robot moves).\n\n") +
           kWorldForms,
       0,
       0,

@@ -135,7 +135,7 @@ skills:
     max_deferrals: 2           # a failed approach puts the trolley off this often (the map may show a way later), then it is given up
     defer_time: 60.0           # [s] for this long
     stall_time: 5.0            # [s] no progress this long while driving: re-plan (a straight move fails)
-    stuck_time: 180.0          # [s] the robot has not moved 0.3 m for this long: the mission gives up (no retrying until the timeout)
+    drops_to_put_off: 3        # a proposal or trolley the selection finds no way to this often in a row is put off
     tsp_iterations: 300        # TSP-PC kicks per selection (no clock)
     max_frontier_targets: 60   # the nearest frontier pieces enter the TSP
     safety_margin: 0.03        # [m] the safety check stops a command bringing the footprint this near a return

@@ -30,6 +30,13 @@ struct GraspResult {
   std::string reason;  ///< why it failed (tolerances, nothing in reach)
 };
 
+/// Where a gripper action (startGrasp / startRelease) stands.
+struct GripperStatus {
+  enum class State { kIdle, kRunning, kSucceeded, kFailed };
+  State state = State::kIdle;
+  std::string reason;  ///< why it failed
+};
+
 class Robot {
  public:
   virtual ~Robot() = default;
@@ -48,8 +55,28 @@ class Robot {
   /// Releases a held trolley; false when nothing is held.
   virtual bool release() = 0;
   virtual bool holdingTrolley() const = 0;
+  /// The gripper as an action that takes time (a real gripper closes in
+  /// seconds): start it, poll it every control period until it has
+  /// succeeded or failed, cancel it when the mission's node is halted. The
+  /// defaults run grasp() and release() at once (the simulator's gripper);
+  /// a robot whose gripper takes time overrides all four.
+  virtual void startGrasp() {
+    const GraspResult r = grasp();
+    gripper_ = {r.success ? GripperStatus::State::kSucceeded : GripperStatus::State::kFailed, r.reason};
+  }
+  virtual void startRelease() {
+    gripper_ = release() ? GripperStatus{GripperStatus::State::kSucceeded, ""}
+                         : GripperStatus{GripperStatus::State::kFailed, "nothing is held"};
+  }
+  virtual GripperStatus pollGripper() { return gripper_; }
+  virtual void cancelGripper() {
+    if (gripper_.state == GripperStatus::State::kRunning) gripper_ = {};
+  }
   /// Advances one control period: the simulator integrates, ROS spins and sleeps.
   virtual void step() = 0;
+
+ private:
+  GripperStatus gripper_;
 };
 
 }  // namespace trolleybot::hw

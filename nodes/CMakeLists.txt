@@ -1,4 +1,27 @@
-# The mission's BT leaves and the executive: skills bound to the BT engine
-# and to the robot interface (DESIGN.md: apps -> nodes -> skills, bt, hw).
-add_library(trolleybot_nodes mission_context.cpp mission_nodes.cpp executive.cpp safety_check.cpp)
+# The mission's BT nodes (one per file), their context and the executive:
+# skills bound to the BT engine and to the robot interface (DESIGN.md:
+# apps -> nodes -> skills, bt, hw).
+add_library(trolleybot_nodes
+  mission_context.cpp
+  mission_nodes.cpp
+  node_support.cpp
+  executive.cpp
+  safety_check.cpp
+  actions/approach_trolley.cpp
+  actions/back_up.cpp
+  actions/gripper_nodes.cpp
+  actions/inspect_proposal.cpp
+  actions/log_event.cpp
+  actions/mark_trolley_failed.cpp
+  actions/navigate_to.cpp
+  actions/navigate_to_pose.cpp
+  actions/return_to_dock.cpp
+  actions/select_next_target.cpp
+  conditions/exploration_complete.cpp
+  conditions/is_holding.cpp
+  conditions/is_stuck.cpp
+  conditions/is_target_kind.cpp
+  conditions/mission_time_elapsed.cpp
+  conditions/trolley_confirmed.cpp
+  conditions/trolley_in_view.cpp)
 target_link_libraries(trolleybot_nodes PUBLIC trolleybot_skills trolleybot_bt trolleybot_hw trolleybot_world_model trolleybot_common)

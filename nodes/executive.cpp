@@ -92,7 +92,7 @@ Executive::Executive(MissionContext& context, bt::Tree& tree, const ExecutiveOpt
   if (!(options_.tick_rate > 0.0) || !(options_.max_sim_time > 0.0))
     throw InputError("executive", "tick_rate and max_sim_time must be positive");
   tree_.subscribe([this](double, const bt::TreeNode& node, bt::NodeStatus, bt::NodeStatus next) {
-    if (next == bt::NodeStatus::RUNNING && node.type() == bt::NodeType::ACTION) ctx_.active_node = node.name();
+    if (next == bt::NodeStatus::RUNNING && node.type() == bt::NodeType::ACTION) ctx_.active_node = node.fullPath();
   });
   const world_model::MapperOptions& mo = ctx_.mapper.options().mapper;
   if (mo.latency_periods > 0) pipeline_ = std::make_unique<Pipeline>(ctx_.mapper, mo.prepare_thread);
@@ -169,24 +169,24 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
   Vec2 last_position = robot.pose().position();
   bt::NodeStatus status = bt::NodeStatus::IDLE;
   double last_now = t0;
+  ctx_.start_time = t0;
   for (;;) {
     ctx_.now = robot.clock().now();
     if (ctx_.now > last_now + 1e-9) period_ = ctx_.now - last_now;  // the safety check's look-ahead
     last_now = ctx_.now;
     ctx_.state = {robot.pose(), robot.speed(), robot.steeringAngle()};
-    // The stuck guard's anchor follows the robot every period (SelectNextTarget
-    // only checks it): a robot that drove off to collect a trolley and came
-    // back to where the selection last ran has moved, it is not stuck (the
-    // anchor updated only at selections took terminal seed 2's return to the
-    // dock for 232 s without motion and ended the mission at 4/8).
-    if ((ctx_.state.pose.position() - ctx_.moved_from).norm() > 0.3 || ctx_.moved_at <= 0.0) {
-      ctx_.moved_from = ctx_.state.pose.position();
-      ctx_.moved_at = ctx_.now;
-    }
+    ctx_.motion.add(ctx_.now, ctx_.state.pose.position());  // IsStuck reads it
     res.distance += (ctx_.state.pose.position() - last_position).norm();
     last_position = ctx_.state.pose.position();
     if (ctx_.now - t0 >= options_.max_sim_time) {
       res.outcome = "timeout";
+      res.reason =
+          "the mission's time limit of " + std::to_string(static_cast<long>(options_.max_sim_time)) + " s ran out";
+      break;
+    }
+    if (options_.stop_requested && options_.stop_requested()) {
+      res.outcome = "aborted";
+      res.reason = "stopped on request (a signal or the operator)";
       break;
     }
     // Sensing.
@@ -212,11 +212,35 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
     if (ctx_.now + 1e-9 >= next_tick && (!pipeline_ || ctx_.mapper.map().scans > 0)) {
       next_tick += 1.0 / options_.tick_rate;
       const auto t = std::chrono::steady_clock::now();
-      status = tree_.tickOnce();
+      try {
+        status = tree_.tickOnce();
+      } catch (const std::exception& e) {  // the tree has halted itself
+        status = bt::NodeStatus::IDLE;
+        res.outcome = "error";
+        res.reason = e.what();
+        ctx_.log(std::string("error: ") + e.what());
+        break;
+      }
       res.times.tick.push_back(msSince(t));
       ++res.ticks;
-      if (status == bt::NodeStatus::SUCCESS || status == bt::NodeStatus::FAILURE) {
-        res.outcome = status == bt::NodeStatus::SUCCESS ? "complete" : "gave_up";
+      if (status == bt::NodeStatus::SUCCESS) {
+        const bool finished = ctx_.explorationFinished();
+        res.outcome = finished ? "complete" : "incomplete";
+        if (!finished) {
+          char buf[200];
+          std::snprintf(buf, sizeof buf,
+                        "the tree succeeded with exploration unfinished: %d open frontiers, %d pending proposals, "
+                        "%d trolleys left%s",
+                        ctx_.openFrontiers(), ctx_.pendingProposals(), ctx_.trolleysLeft(),
+                        ctx_.holding() ? ", one held" : "");
+          res.reason = buf;
+        }
+        break;
+      }
+      if (status == bt::NodeStatus::FAILURE) {
+        res.outcome = "gave_up";
+        res.reason =
+            "the tree failed" + (ctx_.events.empty() ? std::string() : "; last event: " + ctx_.events.back().what);
         break;
       }
     }

@@ -27,6 +27,9 @@ struct ExecutiveOptions {
   double tick_rate = 10.0;        ///< [Hz] BT ticks (on the robot's clock)
   double max_sim_time = 1800.0;   ///< [s] the mission ends (timeout) here
   double progress_period = 10.0;  ///< [s] of simulated time between progress lines (0: none)
+  /// Asked every control period: true ends the mission as `aborted` (SIGINT,
+  /// SIGTERM, an operator's abort). Optional.
+  std::function<bool()> stop_requested;
 };
 
 /// Wall-clock milliseconds per stage, one entry per event.
@@ -35,7 +38,11 @@ struct MissionTimes {
 };
 
 struct MissionResult {
-  std::string outcome;  ///< complete | gave_up | timeout
+  /// complete (the tree succeeded and exploration is finished), incomplete
+  /// (the tree succeeded before that), gave_up (the tree failed), timeout
+  /// (max_sim_time), error (a node threw: `reason`), aborted (stop_requested).
+  std::string outcome;
+  std::string reason;  ///< what ended it, in words
   double sim_time = 0.0, wall_time = 0.0, distance = 0.0;
   int scans = 0, ticks = 0;
   int safety_stops = 0;          ///< control periods whose command the safety check replaced by a stop

@@ -1,6 +1,7 @@
 add_library(trolleybot_skills
   navigator.cpp
   sop_problem.cpp
+  target_memory.cpp
   target_selector.cpp
   trolley_registry.cpp
   target_options.cpp

@@ -35,8 +35,8 @@ const OptionTable<MissionOptions>& missionOptionTable() {
           .number("defer_time", &O::defer_time, 0.0, 3600.0, "s", "for this long")
           .number("stall_time", &O::stall_time, 0.5, 600.0, "s",
                   "no progress this long while driving: re-plan (a straight move fails)")
-          .number("stuck_time", &O::stuck_time, 1.0, 1e6, "s",
-                  "the robot has not moved 0.3 m for this long: the mission gives up (no retrying until the timeout)")
+          .integer("drops_to_put_off", &O::drops_to_put_off, 1, 1000,
+                   "a proposal or trolley the selection finds no way to this often in a row is put off")
           .integer("tsp_iterations", &O::tsp_iterations, 0, 1000000, "TSP-PC kicks per selection (no clock)")
           .integer("max_frontier_targets", &O::max_frontier_targets, 1, 1000,
                    "the nearest frontier pieces enter the TSP")

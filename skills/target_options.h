@@ -29,10 +29,9 @@ struct MissionOptions {
   int max_deferrals = 2;     ///< an approach failing on unseen space puts the trolley off this often, then gives up
   double defer_time = 60.0;  ///< [s] for this long
   double stall_time = 5.0;   ///< [s] no progress this long while driving: re-plan (a straight move fails)
-  /// [s] the robot has not moved 0.3 m for this long: stuck (every way out
-  /// failed); the selection ends the mission (gave_up) instead of retrying
-  /// until the time runs out.
-  double stuck_time = 180.0;
+  /// A proposal or trolley the selection found no way to this many times in
+  /// a row is put off (max_deferrals times), then given up.
+  int drops_to_put_off = 3;
   int tsp_iterations = 300;       ///< kicks of the TSP-PC local search per selection (no clock)
   int max_frontier_targets = 60;  ///< the nearest frontier pieces (straight line) enter the TSP
   double safety_margin = 0.03;    ///< [m] the safety check stops a command bringing the footprint this near a return

@@ -75,12 +75,7 @@ Target TargetSelector::select(const SelectionInput& in, const Navigator& geometr
       return t;
     }
   }
-  auto near = [&](const std::vector<Vec2>& list, const Vec2& p) {
-    for (const Vec2& b : list)
-      if ((b - p).norm() < options_.mission.blacklist_radius) return true;
-    return false;
-  };
-  auto blacklisted = [&](const Vec2& p) { return near(in.blacklist, p); };
+  auto blacklisted = [&](const Vec2& p) { return in.memory && in.memory->frontierGivenUp(p); };
   struct Candidate {
     Target target;
     std::string key;
@@ -91,9 +86,8 @@ Target TargetSelector::select(const SelectionInput& in, const Navigator& geometr
   for (const world_model::TrackedProposal& p : map.proposals) {
     if (!in.proposals) break;
     if (p.state != world_model::ProposalState::kNew && p.state != world_model::ProposalState::kInspected) continue;
-    if (std::find(in.proposals_put_off.begin(), in.proposals_put_off.end(), p.id) != in.proposals_put_off.end())
-      continue;
-    if (near(in.proposal_blacklist, p.centroid)) {
+    if (in.memory && in.memory->proposalPutOff(p.id, in.now)) continue;
+    if (in.memory && in.memory->proposalGivenUp(p.centroid)) {
       ++stats_.dropped_blacklisted;
       continue;
     }

@@ -23,6 +23,7 @@
 #include "skills/mission_types.h"
 #include "skills/navigator.h"
 #include "skills/planning/path_cost_oracle.h"
+#include "skills/target_memory.h"
 #include "skills/target_options.h"
 #include "skills/tsp_pc_solver.h"
 #include "world_model/hybrid_mapper.h"
@@ -35,14 +36,10 @@ struct SelectionInput {
   const world_model::HybridMap* map = nullptr;
   const std::vector<KnownTrolley>* trolleys = nullptr;
   std::vector<int> trolleys_in_view;  ///< ids the camera sees now
-  std::vector<Vec2> blacklist;        ///< frontier targets given up (reached and still open, unreachable)
-  /// Proposals the robot failed to drive to twice. Apart from the frontiers'
-  /// list: a frontier given up beside a trolley (its shadow, reached and
-  /// still open) hid the trolley's proposal for the rest of the mission
-  /// (office seed 5, fast profile, stop 21: never inspected, 3/4).
-  std::vector<Vec2> proposal_blacklist;
-  std::vector<int> proposals_put_off;  ///< proposal ids skipped for now (the mission's deferrals)
-  const Polygon2* area = nullptr;      ///< frontiers outside it are skipped (MissionInputs::area); null or empty: none
+  /// The targets given up, failed and put off (frontiers given up are skipped, proposals given up or put off
+  /// are skipped); null: none.
+  const TargetMemory* memory = nullptr;
+  const Polygon2* area = nullptr;  ///< frontiers outside it are skipped (MissionInputs::area); null or empty: none
   bool frontiers = true, proposals = true, trolleys_wanted = true;  ///< the kinds to consider
 };
 

@@ -65,7 +65,7 @@ add_dependencies(apps_test trolleybot)
 
 trolleybot_test(skills_test
   SOURCES skills/tsp_pc_solver_test.cpp skills/hybrid_astar_test.cpp skills/nmpc_test.cpp skills/path_cost_oracle_test.cpp
-    skills/topological_graph_test.cpp skills/path_smoother_test.cpp
+    skills/topological_graph_test.cpp skills/path_smoother_test.cpp skills/target_memory_test.cpp
   LIBS trolleybot_skills)
 
 # The path follower drives the simulator: a skills test that needs hw/sim.
@@ -92,5 +92,5 @@ target_include_directories(world_model_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS
 
 # The mission: nodes, trees and the executive on the simulator.
 trolleybot_test(mission_test
-  SOURCES nodes/mission_test.cpp skills/mission_skills_test.cpp nodes/safety_check_test.cpp
+  SOURCES nodes/mission_test.cpp nodes/mission_nodes_test.cpp skills/mission_skills_test.cpp nodes/safety_check_test.cpp
   LIBS trolleybot_nodes trolleybot_sim)

@@ -5,6 +5,9 @@
   <include path="subtrees/collect_trolley.xml"/>
   <BehaviorTree ID="ExploreThenCollect">
     <Sequence>
+      <ReactiveSequence>
+      <Inverter><IsStuck radius="0.3" duration="180"/></Inverter>
+      <Sequence>
       <!-- 1. explore: only frontiers and proposals are selected -->
       <ForceSuccess>
         <KeepRunningUntilFailure>
@@ -31,6 +34,8 @@
           </Sequence>
         </KeepRunningUntilFailure>
       </ForceSuccess>
+      </Sequence>
+      </ReactiveSequence>
       <ExplorationComplete/>
     </Sequence>
   </BehaviorTree>

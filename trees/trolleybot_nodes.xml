@@ -1,13 +1,18 @@
 <root BTCPP_format="4">
     <TreeNodesModel>
         <Action ID="ApproachTrolley">
+            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: unknown_trolley | no_room_behind | no_path | goal_blocked | start_blocked | safety_stop | following_failed (none on success)</output_port>
+            <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
             <input_port name="target" type="trolleybot::skills::Target" default="{target}">a trolley target</input_port>
             <MetadataFields>
                 <Metadata description="coarse-to-fine: the pre-grasp pose, then straight to the handle"/>
             </MetadataFields>
         </Action>
         <Action ID="BackUp">
+            <input_port name="clearance" type="double" default="0.05">[m] kept behind the body while reversing</input_port>
             <input_port name="distance" type="double" default="1.0">[m] how far to reverse</input_port>
+            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: no_room | following_failed (none on success)</output_port>
+            <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
             <MetadataFields>
                 <Metadata description="reverse in a straight line, as far as there is room"/>
             </MetadataFields>
@@ -18,48 +23,98 @@
             </MetadataFields>
         </Condition>
         <Action ID="Grasp">
+            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: unknown_trolley | grasp_failed (none on success)</output_port>
+            <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
             <input_port name="target" type="trolleybot::skills::Target" default="{target}">the trolley to take</input_port>
             <MetadataFields>
-                <Metadata description="take the trolley&apos;s handle"/>
+                <Metadata description="take the trolley&apos;s handle (the gripper: start, poll, cancel)"/>
             </MetadataFields>
         </Action>
         <Action ID="InspectProposal">
+            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: no_path | goal_blocked | start_blocked | safety_stop | following_failed (none on success)</output_port>
+            <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
+            <input_port name="give_up_after" type="int" default="2">failed drives to its viewpoint before the proposal is rejected</input_port>
             <input_port name="target" type="trolleybot::skills::Target" default="{target}">a proposal target</input_port>
             <MetadataFields>
                 <Metadata description="drive to the proposal&apos;s viewpoint and look; two looks without a trolley reject it"/>
             </MetadataFields>
         </Action>
+        <Condition ID="IsHolding">
+            <MetadataFields>
+                <Metadata description="a trolley is in the gripper"/>
+            </MetadataFields>
+        </Condition>
+        <Condition ID="IsStuck">
+            <input_port name="duration" type="double" default="180">[s] no progress this long is stuck</input_port>
+            <input_port name="radius" type="double" default="0.3">[m] moving less than this from here is no progress</input_port>
+            <MetadataFields>
+                <Metadata description="the robot has not moved radius from here for duration (the mission&apos;s progress check)"/>
+            </MetadataFields>
+        </Condition>
         <Condition ID="IsTargetKind">
-            <input_port name="kind" type="std::string">frontier | proposal | trolley</input_port>
+            <input_port name="kind" type="std::string">the kind to match</input_port>
             <input_port name="target_kind" type="std::string" default="{target_kind}">the kind SelectNextTarget gave</input_port>
             <MetadataFields>
                 <Metadata description="SUCCESS when target_kind is kind"/>
             </MetadataFields>
         </Condition>
+        <Action ID="LogEvent">
+            <input_port name="message" type="std::string">what happened (literal text or a blackboard entry)</input_port>
+            <MetadataFields>
+                <Metadata description="add a line to the mission&apos;s events"/>
+            </MetadataFields>
+        </Action>
         <Action ID="MarkTrolleyFailed">
+            <input_port name="put_off_failed_approach" type="bool" default="true">a trolley whose approach failed is put off (mission.max_deferrals) before it is given up</input_port>
             <input_port name="target" type="trolleybot::skills::Target" default="{target}">the trolley given up</input_port>
             <MetadataFields>
                 <Metadata description="give up on the trolley (dropping it if held), with its reason"/>
             </MetadataFields>
         </Action>
+        <Condition ID="MissionTimeElapsed">
+            <input_port name="seconds" type="double">[s] of mission time (the robot's clock, from the start)</input_port>
+            <MetadataFields>
+                <Metadata description="the mission has run for the given time"/>
+            </MetadataFields>
+        </Condition>
         <Action ID="NavigateTo">
-            <input_port name="target" type="trolleybot::skills::Target" default="{target}">where to go</input_port>
+            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: no_path | goal_blocked | start_blocked | safety_stop | following_failed (docs/trees.md) (none on success)</output_port>
+            <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
+            <input_port name="give_up_after" type="int" default="2">navigations to one place that fail before its target is not selected again</input_port>
+            <input_port name="target" type="trolleybot::skills::Target" default="{target}">where to go (from SelectNextTarget)</input_port>
+            <input_port name="viewpoint" type="bool" default="true">a frontier whose goal cannot be driven to is looked at once from a viewpoint</input_port>
             <MetadataFields>
                 <Metadata description="plan (Hybrid A*) and follow (NMPC) to the target&apos;s goal; a frontier is done when explored"/>
             </MetadataFields>
         </Action>
+        <Action ID="NavigateToPose">
+            <input_port name="any_heading" type="bool" default="false">the drive may end with any heading</input_port>
+            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: no_free_pose | no_path | goal_blocked | start_blocked | safety_stop | following_failed (docs/trees.md) (none on success)</output_port>
+            <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
+            <input_port name="goal" type="trolleybot::Pose2">the pose: "x;y;yaw" [m, m, rad] or a blackboard entry such as {dock}</input_port>
+            <input_port name="radius" type="double" default="0.0">[m] when the goal itself is blocked, a free pose up to this far from it</input_port>
+            <MetadataFields>
+                <Metadata description="plan and follow to a pose (&quot;x;y;yaw&quot; or {dock}), with or without a trolley"/>
+            </MetadataFields>
+        </Action>
         <Action ID="Release">
+            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: not_holding | release_failed | away_from_dock (none on success)</output_port>
+            <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
             <MetadataFields>
                 <Metadata description="let go of the trolley (SUCCESS when at the dock)"/>
             </MetadataFields>
         </Action>
         <Action ID="ReturnToDock">
+            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: not_holding | no_path | goal_blocked | start_blocked | safety_stop | following_failed (none on success)</output_port>
+            <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
             <MetadataFields>
-                <Metadata description="carry the held trolley to the dock"/>
+                <Metadata description="carry the held trolley to the dock (FAILURE not_holding when nothing is held)"/>
             </MetadataFields>
         </Action>
         <Action ID="SelectNextTarget">
-            <input_port name="kinds" type="std::string" default="frontier,proposal,trolley">the kinds of target to consider</input_port>
+            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: nothing_left (nothing reachable is left: the frontiers left are given up) (none on success)</output_port>
+            <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
+            <input_port name="kinds" type="std::string" default="frontier,proposal,trolley">the kinds of target to consider, comma-separated</input_port>
             <output_port name="target" type="trolleybot::skills::Target">the next target (goal pose, point, id, room, group)</output_port>
             <output_port name="target_kind" type="std::string">frontier | proposal | trolley</output_port>
             <MetadataFields>

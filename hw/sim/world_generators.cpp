@@ -413,7 +413,8 @@ namespace {
 class FetchReachability {
  public:
   FetchReachability(const FloorGrid& grid, const World& w, const BaseOptions& base)
-      : base_(base),
+      : world_(w),
+        base_(base),
         bare_(grid, bodyRectangle(base), turningRadius(base), {w.start}),
         held_(grid,
               {base.rear_overhang, base.front_overhang + TrolleyModel::kHandleBehind + TrolleyModel::kLength,
@@ -429,7 +430,6 @@ class FetchReachability {
            held_.reached({grasp.x(), grasp.y(), handle.yaw}, kTolerance);
   }
 
- private:
   static std::vector<Pose2> dockPoses(const World& w, const BaseOptions& base) {
     // The load's centre (the handle half a frame and the handle's offset
     // ahead of the bumper) on the dock.
@@ -442,12 +442,30 @@ class FetchReachability {
     return poses;
   }
 
+  /// Whether the base reaches, from the start, a pose that puts the load on the dock.
+  bool dockReached() const {
+    for (const Pose2& p : dockPoses(world_, base_))
+      if (bare_.reached(p, 0.35)) return true;
+    return false;
+  }
+
+ private:
+  World world_;
   BaseOptions base_;
   CarReachability bare_;
   CarReachability held_;
 };
 
 }  // namespace
+
+Fetchability fetchability(const World& w, const BaseOptions& base) {
+  const FloorGrid grid(w, 0.1, false);
+  const FetchReachability fetch(grid, w, base);
+  Fetchability f;
+  f.dock = fetch.dockReached();
+  for (const auto& t : w.trolleys) f.trolleys.push_back(fetch.canFetch(TrolleyModel::handlePose(t.pose)));
+  return f;
+}
 
 void placeTrolleys(World& w, int n, uint64_t seed, const BaseOptions& base, const std::vector<Polygon2>& rooms) {
   if (n <= 0) return;

@@ -74,6 +74,17 @@ void placeStartAndDock(World& world, const BaseOptions& base);
 void placeTrolleys(World& world, int n, uint64_t seed, const BaseOptions& base,
                    const std::vector<Polygon2>& rooms = {});
 
+/// What the robot can fetch in a world, on its ground truth (the same test
+/// placeTrolleys keeps generated trolleys to): whether the base reaches from
+/// the start a pose that puts the load on the dock, and for each trolley
+/// whether the base reaches its approach lane and can drive from its grasp
+/// pose back to the dock holding it.
+struct Fetchability {
+  bool dock = false;
+  std::vector<bool> trolleys;
+};
+Fetchability fetchability(const World& world, const BaseOptions& base);
+
 /// Every coordinate of a world lies within this of its origin [m]: larger
 /// worlds (or a wall to 1e12 m) are rejected where they are loaded.
 constexpr double kMaxWorldExtent = 2000.0;

@@ -571,4 +571,95 @@ TEST(Cli, RunWritesTheMissionReport) {
                      "nothing/hybrid_map.txt");
 }
 
+// Every ending has a report: a tree that succeeds before exploring is
+// `incomplete`, a node that throws is `error` with its reason, SIGINT is
+// `aborted` — each with summary.json. A used --out is refused unless
+// --force, and an --area that misses the world is bad input.
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+std::string writeTree(const TempDir& dir, const std::string& name, const std::string& body) {
+  const std::string path = (dir.path() / name).string();
+  std::ofstream(path) << "<root BTCPP_format=\"4\"><BehaviorTree ID=\"T\">" << body << "</BehaviorTree></root>\n";
+  return path;
+}
+
+TEST(CliRun, ATreeThatSucceedsAtOnceIsIncompleteAndAUsedDirectoryIsRefused) {
+  TempDir dir;
+  const std::string out = (dir.path() / "m").string();
+  const std::string tree = writeTree(dir, "nothing.xml", "<AlwaysSuccess/>");
+  const CmdResult r = run("run --tree " + tree + " --max-sim-time 30 --quiet --out " + out);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("outcome: incomplete"), std::string::npos) << r.out;
+  const std::string summary = readFile(out + "/summary.json");
+  EXPECT_NE(summary.find("\"outcome\": \"incomplete\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("exploration unfinished"), std::string::npos) << summary;
+  // The same directory again: refused, the report left as it was.
+  const CmdResult again = run("run --tree " + tree + " --max-sim-time 30 --quiet --out " + out);
+  EXPECT_EQ(again.code, 2) << again.out;
+  EXPECT_NE(again.out.find("--force"), std::string::npos) << again.out;
+  EXPECT_EQ(readFile(out + "/summary.json"), summary);
+  EXPECT_EQ(run("run --tree " + tree + " --max-sim-time 30 --quiet --force --out " + out).code, 1);
+}
+
+TEST(CliRun, ANodeErrorEndsTheMissionWithAReport) {
+  TempDir dir;
+  const std::string out = (dir.path() / "m").string();
+  const std::string tree = writeTree(
+      dir, "bad_goal.xml", R"(<Sequence><Script code="g := 'the dock'"/><NavigateToPose goal="{g}"/></Sequence>)");
+  const CmdResult r = run("run --tree " + tree + " --max-sim-time 30 --quiet --out " + out);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("outcome: error"), std::string::npos) << r.out;
+  const std::string summary = readFile(out + "/summary.json");
+  EXPECT_NE(summary.find("\"outcome\": \"error\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("x;y;yaw"), std::string::npos) << "the reason names what was wrong: " << summary;
+  EXPECT_TRUE(std::filesystem::exists(out + "/map.png"));
+}
+
+TEST(CliRun, SigintAbortsWithAReport) {
+  TempDir dir;
+  const std::string out = (dir.path() / "m").string();
+  // The mission runs in the background; SIGINT after a second of wall time.
+  const std::string cmd = std::string(TROLLEYBOT_BIN) + " run --quiet --out " + out + " > " + out +
+                          ".log 2>&1 & pid=$!; " + "sleep 2; kill -INT $pid; wait $pid; echo $? > " + out + ".rc";
+  ASSERT_EQ(std::system(("bash -c '" + cmd + "'").c_str()), 0);
+  EXPECT_EQ(readFile(out + ".rc"), "130\n") << readFile(out + ".log");
+  const std::string summary = readFile(out + "/summary.json");
+  EXPECT_NE(summary.find("\"outcome\": \"aborted\""), std::string::npos) << summary << readFile(out + ".log");
+}
+
+TEST(CliRun, AnAreaThatMissesTheWorldIsBadInput) {
+  TempDir dir;
+  const CmdResult r = run("run --area 100,100,120,120 --quiet --out " + (dir.path() / "m").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("misses the world"), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "m" / "summary.json"));
+}
+
+TEST(CliRun, ATrolleyTheRobotCannotFetchIsReportedAtLoad) {
+  TempDir dir;
+  // A world whose one trolley stands in a closed room.
+  const std::string world = (dir.path() / "closed.yaml").string();
+  std::ofstream(world) << R"(name: closed_room
+ceiling: {height: 3.0}
+start: [2.0, 4.0, 0.0]
+dock: {pose: [1.5, 6.5, 3.14159], radius: 0.8}
+walls:
+  - {from: [0, 0], to: [16, 0], thickness: 0.2}
+  - {from: [16, 0], to: [16, 8], thickness: 0.2}
+  - {from: [16, 8], to: [0, 8], thickness: 0.2}
+  - {from: [0, 8], to: [0, 0], thickness: 0.2}
+  - {from: [9, 0], to: [9, 8], thickness: 0.2}
+trolleys:
+  - {pose: [12.5, 4.0, 0.0]}
+)";
+  const CmdResult r = run("run --world " + world + " --max-sim-time 20 --quiet --out " + (dir.path() / "m").string());
+  EXPECT_NE(r.out.find("warning: trolley 0 at (12.5, 4.0) cannot be fetched"), std::string::npos) << r.out;
+  const std::string summary = readFile((dir.path() / "m" / "summary.json").string());
+  EXPECT_NE(summary.find("\"fetchable\": false"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("cannot fetch it from its start"), std::string::npos) << summary;
+}
+
 }  // namespace

@@ -138,7 +138,8 @@ TEST(Mission, AGraspDoesNotStopTheRobotOnItsOwnTrolley) {
       <Release/>
     </Sequence></BehaviorTree></root>)",
                                 60.0);
-  EXPECT_EQ(r.outcome, "complete") << f.eventsText();
+  // The tree succeeded before the room was all explored.
+  EXPECT_EQ(r.outcome, "incomplete") << f.eventsText();
   EXPECT_EQ(f.sim.collectedCount(), 1);
   EXPECT_EQ(r.safety_stops, 0) << f.eventsText();
   EXPECT_TRUE(f.sim.collisions().empty());
@@ -190,11 +191,12 @@ TEST(Mission, TheStuckGuardFollowsTheRobotBetweenSelections) {
     </Sequence></BehaviorTree></root>)";
   const Pose2 start = f.sim.pose();
   const MissionResult r = f.run(xml, 120.0);
-  EXPECT_EQ(r.outcome, "complete") << f.eventsText();
+  // The tree succeeded before the room was all explored.
+  EXPECT_EQ(r.outcome, "incomplete") << f.eventsText();
   ASSERT_GT((f.sim.pose().position() - start.position()).norm(), 1.0) << "the robot drove somewhere";
-  EXPECT_LE((f.ctx.moved_from - f.sim.pose().position()).norm(), 0.3 + 1e-9);
-  EXPECT_GE(f.ctx.moved_at, f.ctx.now - r.sim_time);
-  EXPECT_GT(f.ctx.moved_at, 0.5);
+  // Still since it arrived, not since the start: the history follows the robot.
+  EXPECT_GT(f.ctx.motion.stillSince(0.3), 0.5);
+  EXPECT_LE(f.ctx.motion.stillSince(0.3), f.ctx.now);
 }
 
 // A mission is a function of (world, seed, tree, params): the same mission
@@ -260,17 +262,18 @@ TEST(Mission, ThePipelinedMapperMapsTheSameOnASecondCore) {
 
 // A robot that never gets anywhere (here: a tree that selects targets and
 // never drives to them) ends the mission as given up once it has not moved
-// for skills.mission.stuck_time, with the reason, instead of retrying until
+// for IsStuck's duration, with the reason, instead of retrying until
 // the time runs out.
 TEST(Mission, AStuckRobotGivesUpWithItsReasonBeforeTheTimeout) {
-  skills::SkillsOptions options;
-  options.mission.stuck_time = 5.0;
-  MissionFixture f(oneRoom({{6.5, 2.0, 0.0}}), options);
+  MissionFixture f(oneRoom({{6.5, 2.0, 0.0}}));
   const std::string xml = R"(<root BTCPP_format="4"><BehaviorTree ID="Main"><Sequence>
-      <ForceSuccess><KeepRunningUntilFailure><Sequence>
-        <SelectNextTarget target="{target}" target_kind="{target_kind}"/>
-        <AlwaysSuccess/>
-      </Sequence></KeepRunningUntilFailure></ForceSuccess>
+      <ReactiveSequence>
+        <Inverter><IsStuck radius="0.3" duration="5"/></Inverter>
+        <ForceSuccess><KeepRunningUntilFailure><Sequence>
+          <SelectNextTarget target="{target}" target_kind="{target_kind}"/>
+          <AlwaysSuccess/>
+        </Sequence></KeepRunningUntilFailure></ForceSuccess>
+      </ReactiveSequence>
       <ExplorationComplete/>
     </Sequence></BehaviorTree></root>)";
   const MissionResult r = f.run(xml, 60.0);
@@ -295,7 +298,8 @@ TEST(MissionNodes, ATrolleyGivenUpWhileHeldIsKnownWhereItWasPutDown) {
       <Sleep msec="3000"/>
     </Sequence></BehaviorTree></root>)",
                                 60.0);
-  EXPECT_EQ(r.outcome, "complete") << f.eventsText();
+  // The tree succeeded before the room was all explored.
+  EXPECT_EQ(r.outcome, "incomplete") << f.eventsText();
   ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u) << "seen again as a new trolley: " << f.eventsText();
   const skills::KnownTrolley& k = f.ctx.trolleys.trolleys()[0];
   EXPECT_EQ(k.state, skills::KnownTrolley::State::kFailed);
@@ -318,7 +322,6 @@ TEST(Mission, StoppedByTheSafetyCheckTheNavigationFailsAfterItsPatience) {
   w.solids.push_back(hw::sim::Prism::cylinder({4.5, 3.0}, 0.3, 0.0, 3.0, hw::sim::PointClass::kPillar));
   skills::SkillsOptions options;
   options.mission.safety_margin = 0.6;
-  options.mission.stuck_time = 60.0;
   MissionFixture f(std::move(w), options);
   const MissionResult r = f.runFile(kTrees + "/explore_only.xml", 150.0);
   EXPECT_TRUE(f.sim.collisions().empty()) << f.eventsText();
@@ -402,8 +405,8 @@ TEST(MissionNodes, AProposalWithoutAReachableViewpointIsPutOffBeforeItIsRejected
       ASSERT_NE(f.ctx.selector.lastStats().targets, 0) << "a frontier keeps the selection going";
     }
     EXPECT_EQ(state(), world_model::ProposalState::kNew) << f.eventsText();
-    EXPECT_EQ(f.ctx.proposals_put_off[id].deferrals, k + 1);
-    EXPECT_GT(f.ctx.proposals_put_off[id].retry_after, f.ctx.now);
+    EXPECT_EQ(f.ctx.memory.proposalDeferrals(id), k + 1);
+    EXPECT_TRUE(f.ctx.memory.proposalPutOff(id, f.ctx.now));
     // Put off: not a candidate until its time.
     EXPECT_FALSE(selectOnce()) << f.eventsText();
     f.look(f.skills.mission.defer_time);
@@ -434,32 +437,28 @@ TEST(MissionNodes, AFrontierGivenUpAfterFailedNavigationsIsTriedAgainWhenNothing
     return std::any_cast<skills::Target>(got->raw());
   };
   // Every frontier given up as reached and still open: none comes back.
-  for (const world_model::Frontier& fr : map.frontiers) f.ctx.blacklist.push_back(fr.target);
+  for (const world_model::Frontier& fr : map.frontiers) f.ctx.memory.giveUpFrontier(fr.target, false);
   EXPECT_FALSE(selectOnce(f).has_value()) << f.eventsText();
   EXPECT_EQ(f.eventsText().find("tried again"), std::string::npos) << f.eventsText();
   // The east room's given up after failed navigations: it comes back once.
-  f.ctx.failed_frontiers.push_back(failed);
-  f.ctx.recordFailure(failed);
-  f.ctx.recordFailure(failed);
+  f.ctx.memory.giveUpFrontier(failed, true);
+  f.ctx.memory.recordFailure(failed);
+  f.ctx.memory.recordFailure(failed);
   const std::optional<skills::Target> t = selectOnce(f);
   ASSERT_TRUE(t.has_value()) << f.eventsText();
   EXPECT_EQ(t->kind, skills::TargetKind::kFrontier);
   EXPECT_LT((t->point - failed).norm(), f.skills.mission.blacklist_radius);
   EXPECT_NE(f.eventsText().find("given up earlier: tried again"), std::string::npos) << f.eventsText();
-  EXPECT_EQ(f.ctx.recordFailure(failed), 1) << "its failures are counted afresh";
+  EXPECT_EQ(f.ctx.memory.recordFailure(failed), 1) << "its failures are counted afresh";
   // Given up a second time: final, the exploration ends.
-  f.ctx.blacklist.push_back(failed);
-  f.ctx.failed_frontiers.push_back(failed);
+  f.ctx.memory.giveUpFrontier(failed, true);
   EXPECT_FALSE(selectOnce(f).has_value()) << f.eventsText();
   // Off: no retry at all.
   skills::SkillsOptions off;
   off.mission.frontier_retries = 0;
   MissionFixture g(twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}), off);
   g.look(0.3);
-  for (const world_model::Frontier& fr : g.ctx.mapper.map().frontiers) {
-    g.ctx.blacklist.push_back(fr.target);
-    g.ctx.failed_frontiers.push_back(fr.target);
-  }
+  for (const world_model::Frontier& fr : g.ctx.mapper.map().frontiers) g.ctx.memory.giveUpFrontier(fr.target, true);
   EXPECT_FALSE(selectOnce(g).has_value()) << g.eventsText();
 }
 
@@ -490,12 +489,12 @@ TEST(MissionNodes, AFrontierDoneAgainAndAgainAtOnePlaceIsNotSelectedAgain) {
     return f;
   };
   const auto on = visits(2);
-  ASSERT_EQ(on->ctx.blacklist.size(), 1u) << on->eventsText();
-  EXPECT_LT((on->ctx.blacklist[0] - Vec2(3.8, 2.2)).norm(), 1e-9);
+  ASSERT_EQ(on->ctx.memory.givenUpFrontiers().size(), 1u) << on->eventsText();
+  EXPECT_LT((on->ctx.memory.givenUpFrontiers()[0] - Vec2(3.8, 2.2)).norm(), 1e-9);
   EXPECT_NE(on->eventsText().find("done 2 times and back again: not selected again"), std::string::npos)
       << on->eventsText();
   const auto off = visits(0);
-  EXPECT_TRUE(off->ctx.blacklist.empty()) << off->eventsText();
+  EXPECT_TRUE(off->ctx.memory.givenUpFrontiers().empty()) << off->eventsText();
 }
 
 TEST(MissionNodes, AFailedApproachPutsTheTrolleyOffThenGivesItUp) {

@@ -79,11 +79,11 @@ TEST(TargetSelector, AFrontierGivenUpBesideAProposalDoesNotHideIt) {
   for (const auto& p : f.ctx.mapper.map().proposals)
     if (p.state == world_model::ProposalState::kNew) pending = &p;
   ASSERT_NE(pending, nullptr);
-  f.ctx.blacklist.push_back(pending->centroid + Vec2(0.3, 0.0));
+  f.ctx.memory.giveUpFrontier(pending->centroid + Vec2(0.3, 0.0), false);
   Target t = f.select();
   EXPECT_EQ(t.kind, TargetKind::kProposal);
   EXPECT_EQ(t.id, pending->id);
-  f.ctx.proposal_blacklist.push_back(pending->centroid + Vec2(0.3, 0.0));
+  f.ctx.memory.giveUpProposal(pending->centroid + Vec2(0.3, 0.0));
   t = f.select();
   EXPECT_TRUE(t.kind != TargetKind::kProposal || t.id != pending->id);
   EXPECT_GE(f.ctx.selector.lastStats().dropped_blacklisted, 1);

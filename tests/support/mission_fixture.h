@@ -102,18 +102,21 @@ class MissionFixture {
     in.map = &ctx.mapper.map();
     in.trolleys = &ctx.trolleys.trolleys();
     in.trolleys_in_view = ctx.trolleys_in_view;
-    in.blacklist = ctx.blacklist;
-    in.proposal_blacklist = ctx.proposal_blacklist;
+    in.memory = &ctx.memory;
     in.area = &ctx.inputs.area;
     return ctx.selector.select(in, ctx.navigator);
   }
   /// Runs a tree (XML text) through the executive for at most `seconds`.
   nodes::MissionResult run(const std::string& xml, double seconds) {
-    return execute(std::make_unique<bt::Tree>(factory.createTreeFromText(xml, "", nullptr, &sim.clock())), seconds);
+    return execute(std::make_unique<bt::Tree>(
+                       factory.createTreeFromText(xml, "", nodes::missionBlackboard(ctx.inputs), &sim.clock())),
+                   seconds);
   }
   /// Runs a tree file (e.g. one of trees/) for at most `seconds`.
   nodes::MissionResult runFile(const std::string& path, double seconds) {
-    return execute(std::make_unique<bt::Tree>(factory.createTreeFromFile(path, "", nullptr, &sim.clock())), seconds);
+    return execute(std::make_unique<bt::Tree>(
+                       factory.createTreeFromFile(path, "", nodes::missionBlackboard(ctx.inputs), &sim.clock())),
+                   seconds);
   }
   nodes::MissionResult execute(std::unique_ptr<bt::Tree> t, double seconds) {
     tree = std::move(t);

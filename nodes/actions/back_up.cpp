@@ -1,0 +1,69 @@
+// BackUp: reverse in a straight line, as far as the footprint stays clear
+// behind (up to `distance`).
+
+#include <cmath>
+
+#include "bt/builtin_nodes.h"
+#include "nodes/node_support.h"
+
+namespace trolleybot::nodes {
+
+namespace {
+
+using bt::NodeStatus;
+using skills::Navigator;
+
+class BackUp : public Driving {
+ public:
+  using Driving::Driving;
+  static bt::PortsList providedPorts() {
+    bt::PortsList p = errorPorts("no_room | following_failed");
+    p.insert(bt::InputPort<double>("distance", "1.0", "[m] how far to reverse"));
+    p.insert(bt::InputPort<double>("clearance", "0.05", "[m] kept behind the body while reversing"));
+    return p;
+  }
+  static std::string loadCheck(const bt::NodeConfig& cfg, int) {
+    const auto d = bt::builtin::literalPort<double>(cfg, "distance");
+    if (d && !(*d >= 0.0 && *d <= 10.0)) return "distance must be in [0, 10] m, got " + cfg.ports.at("distance");
+    return "";
+  }
+  NodeStatus onStart() override {
+    MissionContext& c = ctx(*this);
+    clearError(*this);
+    const double d = requireInput<double>("distance");
+    const double keep = requireInput<double>("clearance");
+    if (!(d > 0.0)) return NodeStatus::SUCCESS;
+    const Pose2& r = c.state.pose;
+    double ok = 0.0;
+    for (double s = 0.1; s <= d + 1e-9; s += 0.1) {
+      const Pose2 p{r.x - s * std::cos(r.yaw), r.y - s * std::sin(r.yaw), r.yaw};
+      if (c.navigator.bodyClearance(c.mapper.map(), p, c.holding()) < keep) break;
+      ok = s;
+    }
+    if (ok < 0.1) {
+      setError(*this, "no_room", "no room behind the robot");
+      c.log("back-up: no room behind the robot");
+      return NodeStatus::FAILURE;
+    }
+    straight(-ok, c.holding());
+    return NodeStatus::RUNNING;
+  }
+  NodeStatus onRunning() override {
+    switch (navStatus()) {
+      case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
+      case Navigator::Status::kReached: started_ = false; return NodeStatus::SUCCESS;
+      default:
+        started_ = false;
+        setError(*this, "following_failed", ctx(*this).navigator.reason());
+        return NodeStatus::FAILURE;
+    }
+  }
+};
+
+}  // namespace
+
+void registerBackUp(bt::BehaviorTreeFactory& f, MissionContext* c) {
+  addNode<BackUp>(f, "BackUp", bt::NodeType::ACTION, "reverse in a straight line, as far as there is room", c);
+}
+
+}  // namespace trolleybot::nodes

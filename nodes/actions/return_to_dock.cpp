@@ -1,0 +1,75 @@
+// ReturnToDock: carry the held trolley to the dock — the base pose that puts
+// the load's centre on the dock, for headings from the dock's own around the
+// circle, the first that has a path.
+
+#include <cmath>
+
+#include "nodes/node_support.h"
+
+namespace trolleybot::nodes {
+
+namespace {
+
+using bt::NodeStatus;
+using skills::Navigator;
+
+class ReturnToDock : public Driving {
+ public:
+  using Driving::Driving;
+  static bt::PortsList providedPorts() {
+    return errorPorts("not_holding | no_path | goal_blocked | start_blocked | safety_stop | following_failed");
+  }
+  NodeStatus onStart() override {
+    MissionContext& c = ctx(*this);
+    clearError(*this);
+    if (!c.holding()) {
+      setError(*this, "not_holding", "no trolley is held (NavigateToPose goal=\"{dock}\" drives there empty)");
+      return NodeStatus::FAILURE;
+    }
+    const GripperModel& g = c.model.gripper;
+    const double reach = g.offset + g.handle_to_centre;
+    std::string last, last_code;
+    bool last_blocked = true;
+    for (int k = 0; k < 8; ++k) {
+      const int j = (k % 2 == 0) ? k / 2 : -(k + 1) / 2;
+      const double yaw = wrapAngle(c.inputs.dock.yaw + j * M_PI / 4);
+      const Pose2 goal{c.inputs.dock.x - reach * std::cos(yaw), c.inputs.dock.y - reach * std::sin(yaw), yaw};
+      if (drive(goal, true)) return NodeStatus::RUNNING;
+      // The reason to report: a search that failed says more than a dock
+      // heading whose pose is blocked.
+      if (last_blocked) {
+        last = why_;
+        last_code = code_;
+        last_blocked = c.navigator.lastPlanStatus() == skills::PlanResult::Status::kGoalBlocked;
+      }
+    }
+    return fail(last_code, "no path to the dock holding the trolley: " + last);
+  }
+  NodeStatus onRunning() override {
+    MissionContext& c = ctx(*this);
+    switch (navStatus()) {
+      case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
+      case Navigator::Status::kReached: started_ = false; return NodeStatus::SUCCESS;
+      default: return fail(navigationErrorCode(), c.navigator.reason());
+    }
+  }
+
+ private:
+  NodeStatus fail(const std::string& code, const std::string& why) {
+    MissionContext& c = ctx(*this);
+    started_ = false;
+    setError(*this, code, why);
+    if (skills::KnownTrolley* k = c.trolleys.find(c.held_trolley)) k->reason = why;
+    c.log("return to the dock failed: " + why);
+    return NodeStatus::FAILURE;
+  }
+};
+
+}  // namespace
+
+void registerReturnToDock(bt::BehaviorTreeFactory& f, MissionContext* c) {
+  addNode<ReturnToDock>(f, "ReturnToDock", bt::NodeType::ACTION,
+                        "carry the held trolley to the dock (FAILURE not_holding when nothing is held)", c);
+}
+
+}  // namespace trolleybot::nodes

@@ -1,0 +1,164 @@
+// SelectNextTarget: the paper's target selection (Sec. IV-A–C, TSP-PC) as a
+// node. Writes {target} and {target_kind}; FAILURE when nothing reachable
+// is left. What the selection found it could not reach is remembered
+// (TargetMemory) and put off or given up here, with its reason.
+
+#include <cstdio>
+#include <sstream>
+
+#include "nodes/node_support.h"
+
+namespace trolleybot::nodes {
+
+namespace {
+
+using bt::NodeStatus;
+using skills::KnownTrolley;
+using skills::Target;
+using skills::TargetKind;
+
+/// The kinds in a `kinds` port value ("frontier,proposal"); throws naming a
+/// kind that is none of them (the enum check rejects it at load already
+/// when it is written in the XML).
+void parseKinds(const std::string& text, skills::SelectionInput* in) {
+  in->frontiers = in->proposals = in->trolleys_wanted = false;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const size_t a = item.find_first_not_of(" \t"), b = item.find_last_not_of(" \t");
+    const std::string k = a == std::string::npos ? "" : item.substr(a, b - a + 1);
+    if (k == "frontier")
+      in->frontiers = true;
+    else if (k == "proposal")
+      in->proposals = true;
+    else if (k == "trolley")
+      in->trolleys_wanted = true;
+    else
+      throw bt::RuntimeError("kinds: '" + k + "' is not frontier, proposal or trolley (in '" + text + "')");
+  }
+}
+
+class SelectNextTarget : public bt::SyncActionNode, WithContext {
+ public:
+  SelectNextTarget(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+      : SyncActionNode(name, config), WithContext(c) {}
+  static bt::PortsList providedPorts() {
+    bt::PortsList p = errorPorts("nothing_left (nothing reachable is left: the frontiers left are given up)");
+    p.insert(bt::OutputPort<Target>("target", "the next target (goal pose, point, id, room, group)"));
+    p.insert(bt::OutputPort<std::string>("target_kind", "frontier | proposal | trolley"));
+    p.insert(bt::EnumListInputPort("kinds", {"frontier", "proposal", "trolley"}, "frontier,proposal,trolley",
+                                   "the kinds of target to consider, comma-separated"));
+    return p;
+  }
+  NodeStatus tick() override {
+    MissionContext& c = ctx(*this);
+    skills::SelectionInput in;
+    in.robot = c.state.pose;
+    in.now = c.now;
+    in.map = &c.mapper.map();
+    in.trolleys = &c.trolleys.trolleys();
+    in.trolleys_in_view = c.trolleys_in_view;
+    in.memory = &c.memory;
+    in.area = &c.inputs.area;
+    parseKinds(requireInput<std::string>("kinds"), &in);
+    Target t = select(c, in);
+    // Nothing else left: what was put off is due now, and frontiers given
+    // up after failed navigations are tried once more (the map and the
+    // robot's place have changed since). One more selection for each.
+    if (t.kind == TargetKind::kNone && endPutOffs(c)) t = select(c, in);
+    if (t.kind == TargetKind::kNone && in.frontiers && retryFailedFrontiers(c)) t = select(c, in);
+    // What the last selection could not get to.
+    rememberDropped(c);
+    if (t.kind == TargetKind::kNone) return nothingLeft(c);
+    clearError(*this);
+    setOutput("target", t);
+    setOutput("target_kind", std::string(skills::toString(t.kind)));
+    return NodeStatus::SUCCESS;
+  }
+
+ private:
+  static Target select(MissionContext& c, const skills::SelectionInput& in) {
+    const Target t = c.selector.select(in, c.navigator);
+    c.selection_ms.push_back(c.selector.lastStats().ms);
+    return t;
+  }
+  static bool endPutOffs(MissionContext& c) {
+    bool any = c.memory.endProposalPutOffs(c.now);
+    for (const KnownTrolley& k : c.trolleys.trolleys())
+      if (k.state == KnownTrolley::State::kSeen && k.retry_after > c.now) {
+        c.trolleys.find(k.id)->retry_after = c.now;
+        any = true;
+      }
+    return any;
+  }
+  static bool retryFailedFrontiers(MissionContext& c) {
+    const skills::MissionOptions& o = c.skills.mission;
+    const std::vector<Vec2> back = c.memory.retryFailedFrontiers(
+        [&](const Vec2& p) { return c.frontierNear(p, o.frontier_done_radius); }, o.frontier_retries);
+    for (const Vec2& p : back)
+      c.log("frontier at " + describe(p) + " given up earlier: tried again, nothing else is left");
+    return !back.empty();
+  }
+  /// Targets the selection could not get to: a proposal or a trolley dropped
+  /// drops_to_put_off (3) times in a row is put off (its surroundings may be
+  /// mapped later), then given up when its deferrals are used up.
+  static void rememberDropped(MissionContext& c) {
+    const skills::SelectionStats& st = c.selector.lastStats();
+    const skills::MissionOptions& o = c.skills.mission;
+    for (int id : st.dropped_proposals)
+      if (c.memory.recordProposalFailure(id) >= o.drops_to_put_off) {
+        c.memory.clearProposalFailures(id);
+        if (c.memory.putOffProposal(id, c.now, o.max_deferrals, o.defer_time)) {
+          char buf[96];
+          std::snprintf(buf, sizeof buf, "proposal %d put off for %.0f s: no viewpoint the robot can reach", id,
+                        o.defer_time);
+          c.log(buf);
+          continue;
+        }
+        c.mapper.judgeProposal(id, world_model::ProposalState::kRejected);
+        c.log("proposal " + std::to_string(id) + ": no viewpoint the robot can reach, rejected");
+      }
+    for (int id : st.dropped_trolleys)
+      if (c.memory.recordTrolleyDrop(id) >= o.drops_to_put_off) {
+        c.memory.clearTrolleyDrops(id);
+        KnownTrolley* k = c.trolleys.find(id);
+        if (k && putOffTrolley(c, k, "no path to its pre-grasp pose")) continue;
+        c.trolleys.setState(id, KnownTrolley::State::kFailed, c.now, "no path to its pre-grasp pose");
+        c.log("trolley " + std::to_string(id) + ": no path to its pre-grasp pose, given up");
+      }
+  }
+  /// Nothing at all is reachable: every frontier left is given up and every
+  /// pending proposal rejected (the building is explored as far as the
+  /// robot can go).
+  NodeStatus nothingLeft(MissionContext& c) {
+    const skills::SelectionStats& st = c.selector.lastStats();
+    for (const Vec2& f : st.dropped_frontiers) c.memory.giveUpFrontier(f, false);
+    std::string msg = "no target left";
+    if (!st.dropped_frontiers.empty()) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "%zu frontier targets unreachable from (%.2f, %.2f) (%d without a goal pose, %d without a path, "
+                    "%d given up): exploration ends",
+                    st.dropped_frontiers.size(), c.state.pose.x, c.state.pose.y, st.dropped_no_goal,
+                    st.dropped_unreachable, st.dropped_blacklisted);
+      msg = buf;
+      c.log(msg);
+    }
+    for (const auto& p : c.mapper.map().proposals)
+      if (p.state == world_model::ProposalState::kNew || p.state == world_model::ProposalState::kInspected) {
+        c.mapper.judgeProposal(p.id, world_model::ProposalState::kRejected);
+        c.log("proposal " + std::to_string(p.id) + ": unreachable, rejected");
+      }
+    setError(*this, "nothing_left", msg);
+    return NodeStatus::FAILURE;
+  }
+};
+
+}  // namespace
+
+void registerSelectNextTarget(bt::BehaviorTreeFactory& f, MissionContext* c) {
+  addNode<SelectNextTarget>(f, "SelectNextTarget", bt::NodeType::ACTION,
+                            "TSP-PC target selection (paper Sec. IV); FAILURE when no target is left", c);
+}
+
+}  // namespace trolleybot::nodes

@@ -1,0 +1,30 @@
+// TrolleyInView: the camera sees a confirmed trolley not yet collected, and
+// the gripper is empty (a trolley put off until later does not count).
+
+#include "nodes/node_support.h"
+
+namespace trolleybot::nodes {
+
+namespace {
+
+using bt::NodeStatus;
+
+class TrolleyInView : public bt::ConditionNode, WithContext {
+ public:
+  TrolleyInView(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+      : ConditionNode(name, config), WithContext(c) {}
+  static bt::PortsList providedPorts() { return {}; }
+  NodeStatus tick() override {
+    const MissionContext& c = ctx(*this);
+    return !c.holding() && !c.trolleys_in_view.empty() ? NodeStatus::SUCCESS : NodeStatus::FAILURE;
+  }
+};
+
+}  // namespace
+
+void registerTrolleyInView(bt::BehaviorTreeFactory& f, MissionContext* c) {
+  addNode<TrolleyInView>(f, "TrolleyInView", bt::NodeType::CONDITION,
+                         "the camera sees a confirmed trolley not yet collected (and the gripper is empty)", c);
+}
+
+}  // namespace trolleybot::nodes

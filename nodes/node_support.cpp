@@ -1,0 +1,93 @@
+#include "nodes/node_support.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace trolleybot::nodes {
+
+std::string describe(const skills::Target& t) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%s %d at (%.2f, %.2f)", skills::toString(t.kind), t.id, t.point.x(), t.point.y());
+  return buf;
+}
+
+std::string describe(const Vec2& p) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "(%.2f, %.2f)", p.x(), p.y());
+  return buf;
+}
+
+bt::PortsList errorPorts(const std::string& codes) {
+  return {bt::makePort<std::string>(bt::PortDirection::OUTPUT, "error_code", "{error_code}",
+                                    "why it failed: " + codes + " (none on success)"),
+          bt::makePort<std::string>(bt::PortDirection::OUTPUT, "error_msg", "{error_msg}", "why it failed, in words")};
+}
+
+void setError(bt::TreeNode& node, const std::string& code, const std::string& msg) {
+  node.setOutput("error_code", bt::Any(code));
+  node.setOutput("error_msg", bt::Any(msg));
+}
+
+void clearError(bt::TreeNode& node) { setError(node, "none", ""); }
+
+skills::Target targetInput(const bt::TreeNode& node) { return node.requireInput<skills::Target>("target"); }
+
+void Driving::onHalted() {
+  if (started_) ctx(*this).navigator.cancel();
+  started_ = false;
+}
+
+bool Driving::drive(const Pose2& goal, bool holding, std::vector<Polygon2> passable, bool any_heading,
+                    bool tight_goal) {
+  MissionContext& c = ctx(*this);
+  skills::NavigationGoal g;
+  g.pose = goal;
+  g.holding = holding;
+  g.passable = std::move(passable);
+  g.any_heading = any_heading;
+  g.tight_goal = tight_goal;
+  started_ = true;
+  c.active_node = fullPath();
+  if (!c.navigator.start(c.mapper.map(), c.state.pose, g, c.now)) {
+    why_ = c.navigator.reason();
+    code_ = navigationErrorCode();
+    return false;
+  }
+  return true;
+}
+
+void Driving::straight(double distance, bool holding) {
+  MissionContext& c = ctx(*this);
+  started_ = true;
+  c.active_node = fullPath();
+  c.navigator.startStraight(c.state.pose, distance, holding);
+}
+
+std::string Driving::navigationErrorCode() const {
+  const skills::Navigator& n = ctx(*this).navigator;
+  if (n.reason().rfind("stopped by the safety check", 0) == 0) return "safety_stop";
+  if (n.lastPlanTrapped()) return "start_blocked";
+  if (n.reason().rfind("no path", 0) != 0) return "following_failed";
+  return n.lastPlanStatus() == skills::PlanResult::Status::kGoalBlocked ? "goal_blocked" : "no_path";
+}
+
+void putDownHeld(MissionContext& c) {
+  if (skills::KnownTrolley* k = c.trolleys.find(c.held_trolley)) {
+    const Vec2 centre = c.state.pose.transform({c.model.gripper.offset + c.model.gripper.handle_to_centre, 0.0});
+    if (!k->found_at) k->found_at = k->pose;
+    k->pose = {centre.x(), centre.y(), c.state.pose.yaw};
+  }
+  c.held_trolley = -1;
+}
+
+bool putOffTrolley(MissionContext& c, skills::KnownTrolley* k, const std::string& why) {
+  if (k->deferrals >= c.skills.mission.max_deferrals) return false;
+  ++k->deferrals;
+  k->retry_after = c.now + c.skills.mission.defer_time;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, " put off for %.0f s: ", c.skills.mission.defer_time);
+  c.log("trolley " + std::to_string(k->id) + buf + why);
+  return true;
+}
+
+}  // namespace trolleybot::nodes

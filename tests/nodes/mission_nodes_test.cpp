@@ -1,0 +1,331 @@
+// Every mission node alone (nodes/actions/, nodes/conditions/): its ports in
+// and out, each failure reason in error_code, and that halting stops what
+// it started — each on a tiny world through the fixture library.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "bt/factory.h"
+#include "nodes/executive.h"
+#include "nodes/mission_nodes.h"
+#include "tests/support/mission_fixture.h"
+
+namespace trolleybot::nodes {
+namespace {
+
+using testsupport::MissionFixture;
+using testsupport::oneRoom;
+
+/// A one-node tree (the body of <BehaviorTree>) run on `f` for at most
+/// `seconds`, with the mission's inputs and `extra` entries on its
+/// blackboard; returns the blackboard to read the outputs from.
+bt::Blackboard::Ptr runTree(MissionFixture& f, const std::string& body, double seconds, MissionResult* result,
+                            const std::function<void(bt::Blackboard&)>& extra = {}) {
+  bt::Blackboard::Ptr bb = missionBlackboard(f.ctx.inputs);
+  if (extra) extra(*bb);
+  const std::string xml = "<root BTCPP_format=\"4\"><BehaviorTree ID=\"T\">" + body + "</BehaviorTree></root>";
+  *result = f.execute(std::make_unique<bt::Tree>(f.factory.createTreeFromText(xml, "", bb, &f.sim.clock())), seconds);
+  return bb;
+}
+
+std::string stringEntry(const bt::Blackboard& bb, const std::string& key) {
+  const std::optional<bt::Any> v = bb.get(key);
+  return v ? std::any_cast<std::string>(v->raw()) : "<unset>";
+}
+
+skills::Target frontierTarget(const Vec2& point, const Pose2& goal) {
+  skills::Target t;
+  t.kind = skills::TargetKind::kFrontier;
+  t.point = point;
+  t.goal = goal;
+  return t;
+}
+
+// ------------------------------------------------------------ SelectNextTarget
+
+TEST(SelectNextTarget, WritesTheTargetAndItsKind) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(0.3);
+  MissionResult r;
+  const auto bb = runTree(f, R"(<SelectNextTarget kinds="frontier" target="{t}" target_kind="{k}"/>)", 1.0, &r);
+  EXPECT_EQ(r.outcome, "incomplete") << f.eventsText();
+  EXPECT_EQ(stringEntry(*bb, "k"), "frontier");
+  ASSERT_TRUE(bb->get("t").has_value());
+  EXPECT_EQ(std::any_cast<skills::Target>(bb->get("t")->raw()).kind, skills::TargetKind::kFrontier);
+  EXPECT_EQ(stringEntry(*bb, "error_code"), "none");
+}
+
+TEST(SelectNextTarget, NothingLeftIsAFailureWithItsCode) {
+  MissionFixture f(oneRoom({}, 5.0, 4.0));
+  f.look(0.5);
+  ASSERT_TRUE(f.ctx.mapper.map().frontiers.empty()) << "a small room is seen whole at once";
+  MissionResult r;
+  const auto bb = runTree(f, R"(<SelectNextTarget target="{t}" target_kind="{k}"/>)", 1.0, &r);
+  EXPECT_EQ(r.outcome, "gave_up");
+  EXPECT_EQ(stringEntry(*bb, "error_code"), "nothing_left");
+  EXPECT_FALSE(bb->get("t").has_value());
+}
+
+TEST(SelectNextTarget, AKindsValueFromTheBlackboardIsCheckedWhenTicked) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(0.3);
+  MissionResult r;
+  runTree(f, R"(<SelectNextTarget kinds="{kinds}" target="{t}" target_kind="{k}"/>)", 1.0, &r,
+          [](bt::Blackboard& bb) { bb.set("kinds", bt::Any(std::string("frontier,trolly"))); });
+  EXPECT_EQ(r.outcome, "error");
+  EXPECT_NE(r.reason.find("'trolly' is not frontier, proposal or trolley"), std::string::npos) << r.reason;
+}
+
+// ------------------------------------------------------------ NavigateTo
+
+TEST(NavigateTo, AGoalInsideAWallFailsWithItsCodeAndIsGivenUpAfterGiveUpAfter) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(0.3);
+  // A frontier still open, its goal pose on the far wall: blocked.
+  ASSERT_FALSE(f.ctx.mapper.map().frontiers.empty());
+  const skills::Target t = frontierTarget(f.ctx.mapper.map().frontiers[0].target, {12.0, 3.0, 0.0});
+  MissionResult r;
+  auto bb = runTree(f, R"(<NavigateTo target="{target}" give_up_after="1" viewpoint="false"/>)", 5.0, &r,
+                    [&](bt::Blackboard& b) { b.set("target", bt::Any(t)); });
+  EXPECT_EQ(r.outcome, "gave_up") << f.eventsText();
+  const std::string code = stringEntry(*bb, "error_code");
+  EXPECT_TRUE(code == "goal_blocked" || code == "no_path") << code;
+  EXPECT_FALSE(stringEntry(*bb, "error_msg").empty());
+  EXPECT_TRUE(f.ctx.memory.frontierGivenUp(t.point)) << "give_up_after=1: the first failure gives it up";
+}
+
+TEST(NavigateTo, AFrontierTargetIsDoneWhenItIsExplored) {
+  MissionFixture f(oneRoom({}, 5.0, 4.0));
+  f.look(0.5);
+  // No frontier near the point: explored already.
+  MissionResult r;
+  auto bb = runTree(f, R"(<NavigateTo target="{target}"/>)", 1.0, &r, [](bt::Blackboard& b) {
+    b.set("target", bt::Any(frontierTarget({3.0, 2.0}, {2.0, 2.0, 0.0})));
+  });
+  EXPECT_EQ(r.outcome, "complete") << f.eventsText();
+  EXPECT_EQ(stringEntry(*bb, "error_code"), "none");
+}
+
+// ------------------------------------------------------------ NavigateToPose
+
+TEST(NavigateToPose, DrivesToAPoseWrittenInTheTree) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(0.3);
+  MissionResult r;
+  runTree(f, R"(<NavigateToPose goal="4.5;3.0;0.0"/>)", 60.0, &r);
+  EXPECT_NE(r.outcome, "gave_up") << f.eventsText();
+  EXPECT_NE(r.outcome, "timeout") << f.eventsText();
+  EXPECT_LT((f.sim.pose().position() - Vec2(4.5, 3.0)).norm(), 0.3) << f.eventsText();
+}
+
+TEST(NavigateToPose, DrivesToTheDockEmptyHanded) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0, Pose2{6.0, 3.0, 0.0}));
+  f.look(0.3);
+  MissionResult r;
+  runTree(f, R"(<NavigateToPose goal="{dock}" radius="1.5" any_heading="true"/>)", 90.0, &r);
+  EXPECT_NE(r.outcome, "gave_up") << f.eventsText();
+  EXPECT_LT((f.sim.pose().position() - f.ctx.inputs.dock.position()).norm(), 1.6) << f.eventsText();
+}
+
+TEST(NavigateToPose, APoseThatIsNotXYYawIsRejectedAtLoad) {
+  MissionFixture f(oneRoom());
+  const std::string xml = R"(<root BTCPP_format="4"><BehaviorTree ID="T">
+      <NavigateToPose goal="4.5;3.0"/></BehaviorTree></root>)";
+  try {
+    f.factory.createTreeFromText(xml, "", missionBlackboard(f.ctx.inputs), &f.sim.clock(), "pose.xml");
+    ADD_FAILURE() << "loaded";
+  } catch (const bt::TreeLoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("x;y;yaw"), std::string::npos) << e.what();
+    EXPECT_EQ(e.line, 2);
+  }
+}
+
+// ------------------------------------------------------------ ReturnToDock, Release
+
+TEST(ReturnToDock, EmptyHandedItFailsWithNotHolding) {
+  MissionFixture f(oneRoom());
+  f.look(0.2);
+  MissionResult r;
+  auto bb = runTree(f, "<ReturnToDock/>", 1.0, &r);
+  EXPECT_EQ(r.outcome, "gave_up");
+  EXPECT_EQ(stringEntry(*bb, "error_code"), "not_holding");
+  bb = runTree(f, "<Release/>", 1.0, &r);
+  EXPECT_EQ(stringEntry(*bb, "error_code"), "not_holding");
+}
+
+// ------------------------------------------------------------ BackUp
+
+TEST(BackUp, AgainstAWallThereIsNoRoom) {
+  MissionFixture f(oneRoom({}, 9.0, 6.0, Pose2{0.45, 3.0, 0.0}));  // the rear overhang at the wall
+  f.look(0.3);
+  MissionResult r;
+  auto bb = runTree(f, R"(<BackUp distance="1.0"/>)", 5.0, &r);
+  EXPECT_EQ(r.outcome, "gave_up") << f.eventsText();
+  EXPECT_EQ(stringEntry(*bb, "error_code"), "no_room");
+}
+
+TEST(BackUp, ReversesAsFarAsAsked) {
+  MissionFixture f(oneRoom({}, 9.0, 6.0, Pose2{4.0, 3.0, 0.0}));
+  f.look(0.3);
+  MissionResult r;
+  runTree(f, R"(<BackUp distance="1.0"/>)", 20.0, &r);
+  EXPECT_NEAR(f.sim.pose().x, 3.0, 0.15) << f.eventsText();
+  EXPECT_NEAR(f.sim.pose().y, 3.0, 0.1);
+}
+
+// ------------------------------------------------------------ conditions
+
+TEST(IsStuck, SucceedsOnlyAfterDurationWithinRadius) {
+  MissionFixture f(oneRoom());
+  MissionResult r;
+  // Standing still: stuck after 2 s, not after 0.5 s of a 1 s run.
+  runTree(f, R"(<Sequence><Sleep msec="1000"/><IsStuck radius="0.3" duration="2"/></Sequence>)", 5.0, &r);
+  EXPECT_EQ(r.outcome, "gave_up") << f.eventsText();
+  runTree(f, R"(<Sequence><Sleep msec="3000"/><IsStuck radius="0.3" duration="2"/></Sequence>)", 10.0, &r);
+  EXPECT_NE(r.outcome, "gave_up") << f.eventsText();
+  EXPECT_NE(f.eventsText().find("stuck: not moved 0.3 m"), std::string::npos) << f.eventsText();
+}
+
+TEST(MotionHistory, StillSinceIsTheLastTimeTheRobotWasFartherThanTheRadius) {
+  MotionHistory m;
+  EXPECT_LT(m.stillSince(0.3), 0.0);
+  m.add(0.0, {0, 0});
+  m.add(1.0, {1, 0});
+  m.add(2.0, {1.1, 0});
+  m.add(3.0, {1.2, 0});
+  EXPECT_EQ(m.stillSince(0.3), 0.0) << "at t=0 it was 1.2 m away";
+  EXPECT_EQ(m.stillSince(2.0), 0.0) << "never farther than 2 m: since the first sample";
+  EXPECT_EQ(m.stillSince(0.15), 1.0);
+}
+
+TEST(MissionTimeElapsed, SucceedsOnceTheMissionHasRunThatLong) {
+  MissionFixture f(oneRoom());
+  MissionResult r;
+  runTree(f, R"(<Sequence><Sleep msec="1500"/><MissionTimeElapsed seconds="1.0"/></Sequence>)", 5.0, &r);
+  EXPECT_NE(r.outcome, "gave_up");
+  runTree(f, R"(<Sequence><Sleep msec="500"/><MissionTimeElapsed seconds="1.0"/></Sequence>)", 5.0, &r);
+  EXPECT_EQ(r.outcome, "gave_up") << "the time counts from each mission's own start";
+}
+
+TEST(LogEvent, AddsItsMessageToTheEvents) {
+  MissionFixture f(oneRoom());
+  MissionResult r;
+  runTree(f, R"(<LogEvent message="budget used up"/>)", 1.0, &r);
+  EXPECT_NE(f.eventsText().find("budget used up"), std::string::npos) << f.eventsText();
+}
+
+TEST(IsTargetKind, MatchesTheKindGiven) {
+  MissionFixture f(oneRoom());
+  MissionResult r;
+  auto kind = [](const char* k) { return [k](bt::Blackboard& b) { b.set("target_kind", bt::Any(std::string(k))); }; };
+  runTree(f, R"(<IsTargetKind kind="proposal"/>)", 1.0, &r, kind("proposal"));
+  EXPECT_NE(r.outcome, "gave_up");
+  runTree(f, R"(<IsTargetKind kind="proposal"/>)", 1.0, &r, kind("frontier"));
+  EXPECT_EQ(r.outcome, "gave_up");
+}
+
+TEST(IsHolding, FollowsTheGripper) {
+  MissionFixture f(oneRoom());
+  MissionResult r;
+  runTree(f, "<IsHolding/>", 1.0, &r);
+  EXPECT_EQ(r.outcome, "gave_up");
+  f.ctx.held_trolley = 0;
+  runTree(f, "<Inverter><IsHolding/></Inverter>", 1.0, &r);
+  EXPECT_EQ(r.outcome, "gave_up");
+}
+
+// ------------------------------------------------------------ the gripper as an action
+
+/// The simulator with a gripper that takes `polls` control periods: what a
+/// real gripper does, through hw::Robot's start / poll / cancel.
+class SlowGripper : public hw::Robot {
+ public:
+  SlowGripper(hw::sim::Simulator& sim, int polls) : sim_(sim), polls_(polls) {}
+  const Clock& clock() const override { return sim_.clock(); }
+  Pose2 pose() const override { return sim_.pose(); }
+  double speed() const override { return sim_.speed(); }
+  double steeringAngle() const override { return sim_.steeringAngle(); }
+  std::optional<Scan> pollScan() override { return sim_.pollScan(); }
+  std::vector<hw::TrolleyDetection> detections() override { return sim_.detections(); }
+  void command(const hw::Command& c) override { sim_.command(c); }
+  hw::GraspResult grasp() override { return sim_.grasp(); }
+  bool release() override { return sim_.release(); }
+  bool holdingTrolley() const override { return sim_.holdingTrolley(); }
+  void step() override { sim_.step(); }
+  void startGrasp() override {
+    left_ = polls_;
+    state_ = {hw::GripperStatus::State::kRunning, ""};
+  }
+  hw::GripperStatus pollGripper() override {
+    if (state_.state == hw::GripperStatus::State::kRunning && --left_ <= 0) {
+      const hw::GraspResult r = sim_.grasp();
+      state_ = {r.success ? hw::GripperStatus::State::kSucceeded : hw::GripperStatus::State::kFailed, r.reason};
+    }
+    return state_;
+  }
+  void cancelGripper() override {
+    ++cancels;
+    state_ = {};
+  }
+  int cancels = 0;
+
+ private:
+  hw::sim::Simulator& sim_;
+  int polls_;
+  int left_ = 0;
+  hw::GripperStatus state_;
+};
+
+/// The robot at the grasp pose of a trolley, with a gripper of `polls` periods.
+struct SlowGripperMission {
+  explicit SlowGripperMission(int polls)
+      : f(oneRoom({{8.0, 3.0, 0.0}}, 12.0, 6.0,
+                  Pose2{8.0 - RobotModel().gripper.offset - RobotModel().gripper.handle_to_centre, 3.0, 0.0})),
+        robot(f.sim, polls),
+        ctx(robot, f.robot, f.world_model, f.skills, f.ctx.inputs) {
+    registerMissionNodes(factory, &ctx);
+  }
+  MissionResult run(const std::string& body, double seconds) {
+    const std::string xml =
+        "<root BTCPP_format=\"4\"><BehaviorTree ID=\"T\"><Sequence>"
+        "<SelectNextTarget kinds=\"trolley\" target=\"{target}\" target_kind=\"{k}\"/>" +
+        body + "</Sequence></BehaviorTree></root>";
+    tree =
+        std::make_unique<bt::Tree>(factory.createTreeFromText(xml, "", missionBlackboard(ctx.inputs), &f.sim.clock()));
+    ExecutiveOptions o;
+    o.max_sim_time = seconds;
+    o.progress_period = 0.0;
+    Executive exec(ctx, *tree, o);
+    return exec.run();
+  }
+  MissionFixture f;
+  SlowGripper robot;
+  MissionContext ctx;
+  bt::BehaviorTreeFactory factory;
+  std::unique_ptr<bt::Tree> tree;
+};
+
+TEST(Grasp, RunsUntilTheGripperIsDone) {
+  SlowGripperMission m(20);  // one second at 20 Hz
+  const double t0 = m.f.sim.clock().now();
+  const MissionResult r = m.run("<Grasp target=\"{target}\"/>", 10.0);
+  EXPECT_EQ(r.outcome, "incomplete");
+  EXPECT_TRUE(m.ctx.holding());
+  EXPECT_TRUE(m.f.sim.holdingTrolley());
+  EXPECT_GE(r.sim_time, 0.9) << "the tree waited for the gripper";
+  EXPECT_GE(m.f.sim.clock().now() - t0, 0.9);
+  EXPECT_EQ(m.robot.cancels, 0);
+}
+
+TEST(Grasp, HaltedItCancelsTheGripper) {
+  SlowGripperMission m(200);  // ten seconds
+  const MissionResult r = m.run("<Timeout msec=\"1000\"><Grasp target=\"{target}\"/></Timeout>", 10.0);
+  EXPECT_EQ(r.outcome, "gave_up");
+  EXPECT_EQ(m.robot.cancels, 1);
+  EXPECT_FALSE(m.ctx.holding());
+  EXPECT_FALSE(m.f.sim.holdingTrolley());
+}
+
+}  // namespace
+}  // namespace trolleybot::nodes
