@@ -11,18 +11,6 @@
 #include "bt/factory.h"
 #include "nodes/mission_context.h"
 
-// TEMP-SHIM until bt-engine merges (EnumInputPort lands in bt/basic_types.h).
-namespace trolleybot::bt {
-inline std::pair<std::string, PortInfo> EnumInputPort(const std::string& name, std::vector<std::string>,
-                                                      std::optional<std::string> def, const std::string& d) {
-  return makePort<std::string>(PortDirection::INPUT, name, def, d);
-}
-inline std::pair<std::string, PortInfo> EnumListInputPort(const std::string& name, std::vector<std::string>,
-                                                          std::optional<std::string> def, const std::string& d) {
-  return makePort<std::string>(PortDirection::INPUT, name, def, d);
-}
-}  // namespace trolleybot::bt
-
 namespace trolleybot::nodes {
 
 /// "frontier 3 at (1.00, 2.00)".
