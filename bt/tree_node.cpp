@@ -78,6 +78,7 @@ NodeStatus TreeNode::executeTick() {
   } else {
     setStatus(next);
   }
+  afterTick();
   return next;
 }
 
@@ -171,6 +172,10 @@ void DecoratorNode::resetChild() {
   if (!child_) return;
   if (child_->status() == NodeStatus::RUNNING) child_->haltNode();
   child_->resetStatus();
+}
+
+void DecoratorNode::afterTick() {
+  if (child_ && isStatusCompleted(child_->status())) child_->resetStatus();
 }
 
 void DecoratorNode::halt() {

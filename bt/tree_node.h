@@ -97,6 +97,10 @@ class TreeNode {
 
  protected:
   virtual NodeStatus tick() = 0;
+  /// Called by executeTick() once this node's new status is set (not when
+  /// tick() or a condition threw): where a kind of node applies a rule to
+  /// every node of that kind (DecoratorNode resets a finished child).
+  virtual void afterTick() {}
   void setStatus(NodeStatus s);
   void notify(NodeStatus prev, NodeStatus next) const;
 
@@ -170,6 +174,10 @@ class ControlNode : public TreeNode {
   std::vector<TreeNode*> children_;
 };
 
+/// A node with one child. As BT.CPP v4's DecoratorNode::executeTick(), a
+/// child that has finished (SUCCESS or FAILURE) is reset to IDLE after every
+/// tick, so that the next tick starts it afresh: a decorator never sees a
+/// stateful child's old result again, whether or not its tick() resets it.
 class DecoratorNode : public TreeNode {
  public:
   using TreeNode::TreeNode;
@@ -180,6 +188,8 @@ class DecoratorNode : public TreeNode {
   void resetChild();
 
  protected:
+  void afterTick() override;
+
   TreeNode* child_ = nullptr;
 };
 

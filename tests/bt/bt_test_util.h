@@ -2,8 +2,10 @@
 // Helpers for behavior-tree tests: test nodes and a ticking harness on a
 // simulated clock.
 
+#include <algorithm>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "bt/factory.h"
 #include "common/clock.h"
@@ -42,6 +44,50 @@ class AsyncAction : public StatefulActionNode {
   int left_ = 0;
 };
 
+/// Returns the statuses of its `statuses` port in turn, one a tick, the last
+/// one again once they run out ("SUCCESS,RUNNING"): a child whose answers a
+/// test dictates, RUNNING included. Counts ticks and halts while RUNNING.
+class Replay : public LeafNode {
+ public:
+  using LeafNode::LeafNode;
+  static PortsList providedPorts() { return {InputPort<std::string>("statuses", "SUCCESS", "")}; }
+  NodeType type() const override { return NodeType::ACTION; }
+  void halt() override {
+    if (status() == NodeStatus::RUNNING) ++calls().halted[name()];
+    resetStatus();
+  }
+
+ protected:
+  NodeStatus tick() override {
+    ++calls().ticks[name()];
+    const std::string all = requireInput<std::string>("statuses");
+    std::vector<std::string> items;
+    for (size_t begin = 0;;) {
+      const size_t comma = all.find(',', begin);
+      items.push_back(all.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin));
+      if (comma == std::string::npos) break;
+      begin = comma + 1;
+    }
+    const std::string& next = items[std::min(next_, items.size() - 1)];
+    ++next_;
+    return convertFromString<NodeStatus>(next);
+  }
+
+ private:
+  size_t next_ = 0;
+};
+
+/// A decorator that only passes its child's status on, resetting nothing:
+/// what the engine does to every decorator's child is all it gets.
+class PassThrough : public DecoratorNode {
+ public:
+  using DecoratorNode::DecoratorNode;
+  static PortsList providedPorts() { return {}; }
+
+ protected:
+  NodeStatus tick() override { return child_->executeTick(); }
+};
+
 /// Throws from its tick.
 class Thrower : public SyncActionNode {
  public:
@@ -57,6 +103,8 @@ inline BehaviorTreeFactory& factory() {
     BehaviorTreeFactory f;
     f.registerNodeType<AsyncAction>("AsyncAction");
     f.registerNodeType<Thrower>("Thrower");
+    f.registerNodeType<Replay>("Replay");
+    f.registerNodeType<PassThrough>("PassThrough");
     f.registerSimpleAction("Count", [](TreeNode& n) {
       ++calls().ticks[n.name()];
       return NodeStatus::SUCCESS;
@@ -73,12 +121,13 @@ inline BehaviorTreeFactory& factory() {
 struct Harness {
   SimClock clock;
   Tree tree;
-  explicit Harness(const std::string& body, const std::string& extra_trees = "") {
+  /// `blackboard`: the root blackboard, pre-filled with the tree's inputs.
+  explicit Harness(const std::string& body, const std::string& extra_trees = "", Blackboard::Ptr blackboard = nullptr) {
     calls().clear();
     tree = factory().createTreeFromText(
         "<root BTCPP_format=\"4\" main_tree_to_execute=\"Main\"><BehaviorTree ID=\"Main\">" + body + "</BehaviorTree>" +
             extra_trees + "</root>",
-        "", nullptr, &clock, "test.xml");
+        "", std::move(blackboard), &clock, "test.xml");
   }
   NodeStatus tick(double dt = 0.01) {
     const NodeStatus s = tree.tickOnce();

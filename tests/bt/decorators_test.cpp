@@ -19,6 +19,23 @@ TEST(Decorators, InverterAndForce) {
   EXPECT_EQ(Harness(R"(<ForceSuccess><AsyncAction duration="2"/></ForceSuccess>)").tick(), S::RUNNING);
 }
 
+TEST(Decorators, EveryDecoratorResetsAFinishedChild) {
+  // PassThrough resets nothing itself: the engine resets its finished child
+  // after each tick (BT.CPP v4's DecoratorNode::executeTick).
+  Harness h(R"(<PassThrough><AlwaysSuccess name="leaf"/></PassThrough>)");
+  EXPECT_EQ(h.tick(), S::SUCCESS);
+  for (const auto& n : h.tree.nodes()) EXPECT_EQ(n->status(), S::IDLE) << n->fullPath();
+  // So a stateful child is started again on the next cycle, not left at
+  // its old SUCCESS.
+  Harness r(R"(<Repeat num_cycles="2"><PassThrough><AsyncAction name="a" duration="1"/></PassThrough></Repeat>)");
+  EXPECT_EQ(r.run(), S::SUCCESS);
+  EXPECT_EQ(calls().start["a"], 2);
+  Harness f(
+      R"(<Repeat num_cycles="2"><Inverter><PassThrough><AsyncAction name="a" duration="1" result="FAILURE"/></PassThrough></Inverter></Repeat>)");
+  EXPECT_EQ(f.run(), S::SUCCESS);
+  EXPECT_EQ(calls().start["a"], 2);
+}
+
 TEST(Repeat, RepeatsSuccessesAndStopsAtAFailure) {
   Harness h(R"(<Repeat num_cycles="4"><Script code="n += 1"/></Repeat>)");
   h.tree.rootBlackboard()->set("n", Any(0));
