@@ -5,6 +5,8 @@
 #include <mutex>
 #include <sstream>
 
+#include "common/yaml_node.h"  // closestMatch
+
 namespace trolleybot::bt {
 
 const char* toStr(NodeStatus s) {
@@ -197,6 +199,53 @@ NodeStatus convertFromString<NodeStatus>(const std::string& s) {
        {NodeStatus::IDLE, NodeStatus::RUNNING, NodeStatus::SUCCESS, NodeStatus::FAILURE, NodeStatus::SKIPPED})
     if (s == toStr(st)) return st;
   throw RuntimeError("'" + s + "' is not a NodeStatus (expected SUCCESS, FAILURE, RUNNING, SKIPPED or IDLE)");
+}
+
+std::string checkAllowedValue(const PortInfo& port, const std::string& value) {
+  if (port.allowed_values.empty()) return "";
+  auto check = [&](const std::string& item) -> std::string {
+    for (const auto& a : port.allowed_values)
+      if (item == a) return "";
+    std::string all;
+    for (const auto& a : port.allowed_values) all += (all.empty() ? "" : " | ") + a;
+    const std::string guess = closestMatch(item, port.allowed_values);
+    return "'" + item + "' is not one of " + all + (guess.empty() ? "" : " (did you mean '" + guess + "'?)");
+  };
+  if (!port.allowed_list) return check(value);
+  size_t begin = 0;
+  for (;;) {
+    const size_t comma = value.find(',', begin);
+    const std::string why = check(value.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin));
+    if (!why.empty()) return why;
+    if (comma == std::string::npos) return "";
+    begin = comma + 1;
+  }
+}
+
+namespace {
+std::pair<std::string, PortInfo> enumPort(const std::string& name, std::vector<std::string> allowed, bool list,
+                                          std::optional<std::string> def, const std::string& description) {
+  auto port = makePort<std::string>(PortDirection::INPUT, name, std::move(def), description);
+  if (allowed.empty()) throw LogicError("enumerated port '" + name + "' allows no value");
+  port.second.allowed_values = std::move(allowed);
+  port.second.allowed_list = list;
+  const auto& d = port.second.default_value;
+  if (d && !blackboardKey(*d, name)) {
+    const std::string why = checkAllowedValue(port.second, *d);
+    if (!why.empty()) throw LogicError("the default of port '" + name + "': " + why);
+  }
+  return port;
+}
+}  // namespace
+
+std::pair<std::string, PortInfo> EnumInputPort(const std::string& name, std::vector<std::string> allowed,
+                                               std::optional<std::string> def, const std::string& description) {
+  return enumPort(name, std::move(allowed), false, std::move(def), description);
+}
+
+std::pair<std::string, PortInfo> EnumListInputPort(const std::string& name, std::vector<std::string> allowed,
+                                                   std::optional<std::string> def, const std::string& description) {
+  return enumPort(name, std::move(allowed), true, std::move(def), description);
 }
 
 std::optional<std::string> blackboardKey(const std::string& value, const std::string& port_name) {

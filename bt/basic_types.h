@@ -151,8 +151,17 @@ struct PortInfo {
   std::string description;
   /// Checks (and converts) a literal value; empty for strings and any-type ports.
   std::function<Any(const std::string&)> parse;
+  /// The values the port accepts (EnumInputPort); empty: any value of its type.
+  std::vector<std::string> allowed_values;
+  /// The value is a comma-separated list of allowed values (EnumListInputPort).
+  bool allowed_list = false;
 };
 using PortsList = std::map<std::string, PortInfo>;
+
+/// "" when `value` is one the port allows (every item of it, for a list
+/// port), otherwise what is wrong: "'fronteir' is not one of frontier |
+/// proposal | trolley (did you mean 'frontier'?)".
+std::string checkAllowedValue(const PortInfo& port, const std::string& value);
 
 template <typename T = void>
 std::pair<std::string, PortInfo> makePort(PortDirection dir, const std::string& name, std::optional<std::string> def,
@@ -189,6 +198,18 @@ template <typename T = void>
 std::pair<std::string, PortInfo> BidirectionalPort(const std::string& name, const std::string& description = "") {
   return makePort<T>(PortDirection::INOUT, name, std::nullopt, description);
 }
+
+/// A string input port that accepts only the `allowed` values (a literal
+/// elsewhere is a load error; a "{key}" value is checked when read), e.g.
+/// EnumInputPort("kind", {"frontier", "proposal", "trolley"}).
+std::pair<std::string, PortInfo> EnumInputPort(const std::string& name, std::vector<std::string> allowed,
+                                               std::optional<std::string> def = std::nullopt,
+                                               const std::string& description = "");
+/// As EnumInputPort, for a comma-separated list of allowed values
+/// ("frontier,proposal").
+std::pair<std::string, PortInfo> EnumListInputPort(const std::string& name, std::vector<std::string> allowed,
+                                                   std::optional<std::string> def = std::nullopt,
+                                                   const std::string& description = "");
 
 /// "{key}" → key; "{=}" → the port's own name; otherwise nullopt (a literal).
 std::optional<std::string> blackboardKey(const std::string& value, const std::string& port_name);

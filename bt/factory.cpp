@@ -386,6 +386,8 @@ struct BehaviorTreeFactory::Impl {
             fail(file, e, el.path, "port '" + key + "' expects " + info.type_name + ": " + ex.what());
           }
         }
+        const std::string why = checkAllowedValue(info, value);
+        if (!why.empty()) fail(file, e, el.path, "port '" + key + "': " + why);
       }
       cfg->ports[key] = value;
     }
@@ -549,7 +551,14 @@ std::string BehaviorTreeFactory::treeNodesModelXml(bool include_builtins) const 
       pe->SetAttribute("name", pname.c_str());
       pe->SetAttribute("type", p.type_name.c_str());
       if (p.default_value) pe->SetAttribute("default", p.default_value->c_str());
-      if (!p.description.empty()) pe->SetText(p.description.c_str());
+      std::string text = p.description;
+      if (!p.allowed_values.empty()) {
+        std::string all;
+        for (const auto& a : p.allowed_values) all += (all.empty() ? "" : " | ") + a;
+        text += (text.empty() ? "" : " ") +
+                std::string(p.allowed_list ? "(comma-separated, each one of: " : "(one of: ") + all + ")";
+      }
+      if (!text.empty()) pe->SetText(text.c_str());
       el->InsertEndChild(pe);
     }
     if (!m.description.empty()) {

@@ -93,16 +93,16 @@ std::optional<Any> TreeNode::getInputAny(const std::string& port, std::string* e
     if (error) *error = why;
     return std::nullopt;
   };
+  const PortInfo* info = nullptr;
+  if (config_.manifest) {
+    auto m = config_.manifest->find(port);
+    if (m != config_.manifest->end()) info = &m->second;
+  }
   std::string value;
   auto it = config_.ports.find(port);
   if (it != config_.ports.end()) {
     value = it->second;
   } else {
-    const PortInfo* info = nullptr;
-    if (config_.manifest) {
-      auto m = config_.manifest->find(port);
-      if (m != config_.manifest->end()) info = &m->second;
-    }
     if (!info) return fail("port '" + port + "' is not declared by " + registrationID());
     if (!info->default_value) return fail("port '" + port + "' has no value and no default");
     value = *info->default_value;
@@ -110,6 +110,11 @@ std::optional<Any> TreeNode::getInputAny(const std::string& port, std::string* e
   if (auto key = blackboardKey(value, port)) {
     auto v = config_.blackboard->get(*key);
     if (!v) return fail("port '" + port + "': blackboard entry '" + *key + "' not found");
+    // A literal was checked at load; what the blackboard holds is checked now.
+    if (info && !info->allowed_values.empty()) {
+      const std::string why = checkAllowedValue(*info, v->toString());
+      if (!why.empty()) return fail("port '" + port + "': " + why + " (from blackboard entry '" + *key + "')");
+    }
     return v;
   }
   return Any(value);
