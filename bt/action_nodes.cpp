@@ -27,7 +27,9 @@ class ScriptNode : public SyncActionNode {
   ScriptNode(const std::string& name, const NodeConfig& cfg) : SyncActionNode(name, cfg) {
     script_ = literalScript(cfg, "code");
   }
-  static PortsList providedPorts() { return {InputPort<std::string>("code", "Piece of code that can be parsed")}; }
+  static PortsList providedPorts() {
+    return {scriptPort(InputPort<std::string>("code", "Piece of code that can be parsed"))};
+  }
 
  protected:
   NodeStatus tick() override {
@@ -46,7 +48,7 @@ class ScriptCondition : public ConditionNode {
     script_ = literalScript(cfg, "code");
   }
   static PortsList providedPorts() {
-    return {InputPort<std::string>("code", "Piece of code that can be parsed. Must return false or true")};
+    return {scriptPort(InputPort<std::string>("code", "Piece of code that can be parsed. Must return false or true"))};
   }
 
  protected:
@@ -65,7 +67,8 @@ class SetBlackboard : public SyncActionNode {
   using SyncActionNode::SyncActionNode;
   static PortsList providedPorts() {
     return {InputPort("value", "Value to be written into the output_key"),
-            BidirectionalPort("output_key", "Name of the blackboard entry where the value should be written")};
+            writtenKeyPort(
+                BidirectionalPort("output_key", "Name of the blackboard entry where the value should be written"))};
   }
 
  protected:

@@ -155,6 +155,12 @@ struct PortInfo {
   std::vector<std::string> allowed_values;
   /// The value is a comma-separated list of allowed values (EnumListInputPort).
   bool allowed_list = false;
+  /// The value is a script (Script's code): what it assigns with `:=` is
+  /// written to the blackboard, for the load-time data-flow check.
+  bool is_script = false;
+  /// The value names, literally or as "{key}", the entry the node writes
+  /// whatever it held before (SetBlackboard's output_key): a write, not a read.
+  bool names_written_key = false;
 };
 using PortsList = std::map<std::string, PortInfo>;
 

@@ -13,17 +13,49 @@ Blackboard* Blackboard::root() {
   return b;
 }
 
-std::pair<const Blackboard*, std::string> Blackboard::resolve(const std::string& key) const {
+const Blackboard* Blackboard::next(const std::string& key, std::string* next_key, bool* terminal) const {
+  *terminal = false;
   if (!key.empty() && key[0] == '@') {
     const Blackboard* b = this;
     while (b->parent_) b = b->parent_.get();
-    return {b, key.substr(1)};
+    *next_key = key.substr(1);
+    *terminal = true;
+    return b;
   }
-  if (storage_.count(key)) return {this, key};
+  if (storage_.count(key) || !parent_) return nullptr;
   auto it = remap_.find(key);
-  if (it != remap_.end() && parent_) return parent_->resolve(it->second);
-  if (autoremap_ && parent_ && !(key.size() > 0 && key[0] == '_')) return parent_->resolve(key);
-  return {this, key};
+  if (it != remap_.end()) {
+    *next_key = it->second;
+    return parent_.get();
+  }
+  if (autoremap_ && !(key.size() > 0 && key[0] == '_')) {
+    *next_key = key;
+    return parent_.get();
+  }
+  return nullptr;
+}
+
+std::pair<const Blackboard*, std::string> Blackboard::resolve(const std::string& key) const {
+  const Blackboard* b = this;
+  std::string k = key, next_key;
+  bool terminal = false;
+  while (const Blackboard* n = b->next(k, &next_key, &terminal)) {
+    b = n;
+    k = std::move(next_key);
+    if (terminal) break;
+  }
+  return {b, k};
+}
+
+std::vector<std::pair<const Blackboard*, std::string>> Blackboard::resolutionPath(const std::string& key) const {
+  std::vector<std::pair<const Blackboard*, std::string>> path{{this, key}};
+  std::string next_key;
+  bool terminal = false;
+  while (const Blackboard* n = path.back().first->next(path.back().second, &next_key, &terminal)) {
+    path.emplace_back(n, std::move(next_key));
+    if (terminal) break;
+  }
+  return path;
 }
 
 std::optional<Any> Blackboard::get(const std::string& key) const {

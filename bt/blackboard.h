@@ -28,6 +28,11 @@ class Blackboard {
 
   void addSubtreeRemapping(const std::string& internal, const std::string& external);
   void enableAutoRemapping(bool on) { autoremap_ = on; }
+  bool autoRemapping() const { return autoremap_; }
+  /// Every (blackboard, key) `key` passes through on its way to where it
+  /// lives, this one first, that one last (a remapped key: here, then the
+  /// parent under its outer name...). For load-time checks.
+  std::vector<std::pair<const Blackboard*, std::string>> resolutionPath(const std::string& key) const;
   Blackboard* root();
   Ptr parent() const { return parent_; }
 
@@ -40,6 +45,10 @@ class Blackboard {
   explicit Blackboard(Ptr parent) : parent_(std::move(parent)) {}
   /// Where `key` lives: this blackboard or an ancestor, and the key there.
   std::pair<const Blackboard*, std::string> resolve(const std::string& key) const;
+  /// One step of resolve(): where `key` goes from here (the root for
+  /// "@key", the parent when remapped or autoremapped), or nullptr when it
+  /// lives here. `terminal`: the step ends the resolution ("@key").
+  const Blackboard* next(const std::string& key, std::string* next_key, bool* terminal) const;
 
   Ptr parent_;
   bool autoremap_ = false;

@@ -33,6 +33,19 @@ std::optional<T> literalPort(const NodeConfig& cfg, const std::string& port) {
   return convertFromString<T>(text);
 }
 
+/// `port`, marked as holding a script (Script's code): its `key := ...`
+/// count as writes in the load-time data-flow check.
+inline std::pair<std::string, PortInfo> scriptPort(std::pair<std::string, PortInfo> port) {
+  port.second.is_script = true;
+  return port;
+}
+/// `port`, marked as naming the entry the node writes (SetBlackboard's
+/// output_key, literal or "{key}"): a write, not a read, for that check.
+inline std::pair<std::string, PortInfo> writtenKeyPort(std::pair<std::string, PortInfo> port) {
+  port.second.names_written_key = true;
+  return port;
+}
+
 /// Registers a control node type with its bounds on the number of children.
 template <typename T>
 void registerControl(BehaviorTreeFactory& f, const std::string& id, int min_children, int max_children,

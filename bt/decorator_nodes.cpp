@@ -243,7 +243,7 @@ class Precondition : public DecoratorNode {
     script_ = literalScript(cfg, "if");
   }
   static PortsList providedPorts() {
-    return {InputPort<std::string>("if"),
+    return {scriptPort(InputPort<std::string>("if")),
             InputPort<NodeStatus>("else", "FAILURE", "Return status if condition is false")};
   }
 

@@ -19,7 +19,22 @@ TreeLoadError::TreeLoadError(const std::string& f, int l, const std::string& p, 
     : std::runtime_error((l > 0 ? f + ":" + std::to_string(l) : f) + (p.empty() ? "" : ": " + p) + ": " + what),
       file(f),
       line(l),
-      node_path(p) {}
+      node_path(p),
+      defects{std::runtime_error::what()} {}
+
+namespace {
+std::string joinDefects(const std::vector<TreeLoadError>& all) {
+  if (all.empty()) throw LogicError("a TreeLoadError needs at least one defect");
+  std::string out;
+  for (const auto& d : all) out += (out.empty() ? "" : "\n") + std::string(d.what());
+  return out;
+}
+}  // namespace
+
+TreeLoadError::TreeLoadError(const std::vector<TreeLoadError>& all)
+    : std::runtime_error(joinDefects(all)), file(all[0].file), line(all[0].line), node_path(all[0].node_path) {
+  for (const auto& d : all) defects.push_back(d.what());
+}
 
 Tree::Tree() : context_(std::make_unique<TreeContext>()) {}
 Tree::~Tree() {
@@ -99,6 +114,7 @@ struct BehaviorTreeFactory::Impl {
   std::string main_from_xml;
   Tree* tree = nullptr;
   uint16_t next_uid = 1;
+  std::map<const TreeNode*, std::pair<std::string, int>> where;  ///< each node's file and line
 
   [[noreturn]] void fail(const std::string& file, const XMLElement* e, const std::string& path,
                          const std::string& what) {
@@ -263,6 +279,7 @@ struct BehaviorTreeFactory::Impl {
       if (!why.empty()) fail(file, e, el.path, why);
     }
     TreeNode* raw = instantiate(e, el, file, cfg, std::move(attrs));
+    where[raw] = {file, e->GetLineNum()};
     for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
       TreeNode* child = build(c, file, el.path, bb, subtree_stack, depth + 1);
       if (auto* ctrl = dynamic_cast<ControlNode*>(raw))
@@ -320,6 +337,7 @@ struct BehaviorTreeFactory::Impl {
     raw->setSubtreeID(sub_id);
     tree->nodes_.push_back(std::move(node));
     tree->attributes_[raw] = attrs;
+    where[raw] = {file, e->GetLineNum()};
     subtree_stack.push_back(sub_id);
     const XMLElement* sub_root = def->second.element->FirstChildElement();
     raw->setChild(build(sub_root, def->second.file, el.path, child_bb, subtree_stack, depth + 1));
@@ -424,6 +442,144 @@ struct BehaviorTreeFactory::Impl {
     tree->nodes_.push_back(std::move(node));
     tree->attributes_[raw] = std::move(attrs);
     return raw;
+  }
+
+  // ------------------------------------------------------ data-flow check
+
+  /// Where a key lives: a blackboard and the key there.
+  using Location = std::pair<const Blackboard*, std::string>;
+  struct Flow {
+    std::set<Location> written;
+    std::set<Location> used;      ///< every step of every named key's resolution
+    std::set<std::string> names;  ///< every key named, for the messages
+    std::vector<TreeLoadError> defects;
+  };
+
+  void use(Flow& f, const Blackboard& bb, const std::string& key) const {
+    for (auto& step : bb.resolutionPath(key)) f.used.insert(std::move(step));
+    if (!key.empty() && key[0] != '@') f.names.insert(key);
+  }
+  static bool isWritten(const Flow& f, const Blackboard& bb, const std::string& key) {
+    return f.written.count(bb.resolutionPath(key).back()) || bb.get(key).has_value();
+  }
+  void write(Flow& f, const Blackboard& bb, const std::string& key) const {
+    use(f, bb, key);
+    f.written.insert(bb.resolutionPath(key).back());
+  }
+  void scriptFlow(Flow& f, const Blackboard& bb, const Script& script) const {
+    for (const auto& name : script.names())
+      if (!tree->context_->enums.count(name)) use(f, bb, name);
+    for (const auto& key : script.createdKeys()) write(f, bb, key);
+  }
+  TreeLoadError defect(const TreeNode& n, const std::string& what) const {
+    auto w = where.find(&n);
+    return w == where.end() ? TreeLoadError("", 0, n.fullPath(), what)
+                            : TreeLoadError(w->second.first, w->second.second, n.fullPath(), what);
+  }
+
+  /// The keys written so far as `bb` sees them, sorted.
+  static std::vector<std::string> writtenNames(const Flow& f, const Blackboard& bb) {
+    std::vector<std::string> out;
+    for (const auto& name : f.names)
+      if (isWritten(f, bb, name)) out.push_back(name);
+    return out;
+  }
+  static std::string joined(const std::vector<std::string>& v) {
+    std::string out;
+    for (const auto& s : v) out += (out.empty() ? "" : ", ") + s;
+    return out;
+  }
+
+  /// Visits `n` and its descendants as a first tick reaches them: its
+  /// pre-conditions, its input ports (which must find their entry written),
+  /// its writes (output ports, scripts), its children, its post-conditions.
+  void visit(Flow& f, const TreeNode& n) const {
+    const NodeConfig& cfg = n.config();
+    const Blackboard& bb = *cfg.blackboard;
+    for (const auto& s : cfg.pre)
+      if (s) scriptFlow(f, bb, *s);
+    if (n.type() == NodeType::SUBTREE) {
+      visitSubTree(f, static_cast<const SubTreeNode&>(n));
+    } else {
+      std::vector<std::string> writes;
+      std::vector<Script> scripts;
+      if (cfg.manifest) {
+        for (const auto& [port, info] : *cfg.manifest) {
+          auto it = cfg.ports.find(port);
+          if (it == cfg.ports.end() && !info.default_value) continue;
+          const std::string& value = it != cfg.ports.end() ? it->second : *info.default_value;
+          const auto key = blackboardKey(value, port);
+          if (info.names_written_key) {
+            writes.push_back(key ? *key : value);
+            continue;
+          }
+          if (!key) {
+            if (info.is_script) {
+              try {
+                scripts.push_back(Script::parse(value));
+              } catch (const ScriptError&) {  // reported by the node itself when ticked
+              }
+            }
+            continue;
+          }
+          if (info.direction != PortDirection::OUTPUT) {
+            use(f, bb, *key);
+            if (!isWritten(f, bb, *key)) {
+              const auto written = writtenNames(f, bb);
+              const std::string guess = closestMatch(*key, written);
+              f.defects.push_back(defect(
+                  n, "port '" + port + "' reads blackboard entry '" + *key +
+                         "', which nothing writes before it (written: " + (written.empty() ? "none" : joined(written)) +
+                         (guess.empty() ? "" : "; did you mean '" + guess + "'?") + ")"));
+            }
+          }
+          if (info.direction != PortDirection::INPUT) writes.push_back(*key);
+        }
+      }
+      for (const auto& s : scripts) scriptFlow(f, bb, s);
+      for (const auto& key : writes) write(f, bb, key);
+      if (const auto* ctrl = dynamic_cast<const ControlNode*>(&n)) {
+        for (const TreeNode* c : ctrl->children()) visit(f, *c);
+      } else if (const auto* deco = dynamic_cast<const DecoratorNode*>(&n)) {
+        if (deco->child()) visit(f, *deco->child());
+      }
+    }
+    for (const auto& s : cfg.post)
+      if (s) scriptFlow(f, bb, *s);
+  }
+
+  /// The subtree, then its remaps: each must name a key the subtree uses
+  /// (reported before what the subtree's nodes then miss).
+  void visitSubTree(Flow& f, const SubTreeNode& n) const {
+    if (!n.child()) return;
+    const size_t first_inner_defect = f.defects.size();
+    visit(f, *n.child());
+    const Blackboard& inner = *n.child()->config().blackboard;
+    if (inner.autoRemapping()) return;
+    auto attrs = tree->attributes_.find(&n);
+    if (attrs == tree->attributes_.end()) return;
+    std::vector<std::string> keys;  // the subtree's own keys
+    for (const auto& [bb, key] : f.used)
+      if (bb == &inner && !key.empty() && key[0] != '@') keys.push_back(key);
+    std::vector<TreeLoadError> unused;
+    for (const auto& [name, value] : attrs->second) {
+      if (name == "ID" || name == "name" || name.empty() || name[0] == '_') continue;
+      if (f.used.count({&inner, name})) continue;
+      const std::string guess = closestMatch(name, keys);
+      unused.push_back(defect(n, "remap '" + name + "' is not a port of SubTree '" + n.subtreeID() + "' (" +
+                                     (keys.empty() ? "it uses no blackboard entry" : "its keys: " + joined(keys)) +
+                                     (guess.empty() ? "" : "; did you mean '" + guess + "'?") + ")"));
+    }
+    f.defects.insert(f.defects.begin() + static_cast<std::ptrdiff_t>(first_inner_defect), unused.begin(), unused.end());
+  }
+
+  /// Every data-flow defect of the built tree, in the order a tick meets them.
+  std::vector<TreeLoadError> checkDataFlow() const {
+    Flow f;
+    for (const auto& bb : tree->blackboards_)
+      for (const auto& key : bb->localKeys()) f.names.insert(key);
+    if (tree->root_) visit(f, *tree->root_);
+    return f.defects;
   }
 };
 
@@ -531,6 +687,8 @@ Tree BehaviorTreeFactory::createTreeFromText(const std::string& xml, const std::
   std::vector<std::string> subtree_stack{main};
   tree.root_ = impl.build(def->second.element->FirstChildElement(), def->second.file, main, tree.root_blackboard_,
                           subtree_stack, 1);
+  const std::vector<TreeLoadError> defects = impl.checkDataFlow();
+  if (!defects.empty()) throw TreeLoadError(defects);
   tree.models_xml_ = treeNodesModelXml(true);
   return tree;
 }

@@ -15,13 +15,20 @@
 
 namespace trolleybot::bt {
 
-/// A malformed tree: XML syntax, unknown node, bad port, wrong children...
+/// A malformed tree: XML syntax, unknown node, bad port, wrong children, a
+/// port reading an entry nothing wrote...
 class TreeLoadError : public std::runtime_error {
  public:
   TreeLoadError(const std::string& file, int line, const std::string& path, const std::string& what);
+  /// Several defects found by one check (the data-flow check reports every
+  /// one): what() lists them one a line; file, line and node_path are the
+  /// first one's.
+  explicit TreeLoadError(const std::vector<TreeLoadError>& all);
   std::string file;
   int line;
   std::string node_path;
+  /// Each defect as "file:line: path: what" (one, unless several were found).
+  std::vector<std::string> defects;
 };
 
 /// Checks a node's configuration when the tree is loaded (literal port values
@@ -115,7 +122,13 @@ class BehaviorTreeFactory {
   std::string treeNodesModelXml(bool include_builtins) const;
   bool isBuiltin(const std::string& id) const { return builtins_.count(id) > 0; }
 
-  /// Loads a tree. `main_tree` overrides main_tree_to_execute. The clock
+  /// Loads a tree. `main_tree` overrides main_tree_to_execute. Besides each
+  /// element, the load checks the data flow: visiting the nodes in the order
+  /// a first tick reaches them, every input port naming "{key}" must find it
+  /// written before (by an output port, a script's `key := ...`, a SubTree
+  /// remap of a written outer key) or already in `blackboard` (a mission's
+  /// inputs), and every SubTree remap must name a key the subtree uses
+  /// (unless _autoremap). The clock
   /// drives Timeout, Delay, Sleep and RateController (a steady clock when
   /// null); it is not copied and must outlive the tree.
   Tree createTreeFromFile(const std::string& path, const std::string& main_tree = "",

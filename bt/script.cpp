@@ -446,6 +446,28 @@ Script Script::parse(const std::string& source) {
   return s;
 }
 
+std::vector<std::string> Script::createdKeys() const {
+  std::vector<std::string> out;
+  for (const auto& st : statements_)
+    if (st->kind == Node::Kind::kAssign && st->name == ":=") out.push_back(st->literal.toString());
+  return out;
+}
+
+namespace {
+void collectNames(const Script::Node& n, std::vector<std::string>* out) {
+  if (n.kind == Script::Node::Kind::kVar) out->push_back(n.name);
+  if (n.kind == Script::Node::Kind::kAssign) out->push_back(n.literal.toString());
+  for (const NodePtr* child : {&n.a, &n.b, &n.c})
+    if (*child) collectNames(**child, out);
+}
+}  // namespace
+
+std::vector<std::string> Script::names() const {
+  std::vector<std::string> out;
+  for (const auto& st : statements_) collectNames(*st, &out);
+  return out;
+}
+
 Any Script::evaluate(Blackboard& bb, const ScriptingEnums* enums) const {
   Any last;
   for (const auto& st : statements_) last = eval(*st, bb, enums);

@@ -35,6 +35,11 @@ class Script {
   /// RuntimeError for a missing variable, a type mismatch, division by zero.
   Any evaluate(Blackboard& bb, const ScriptingEnums* enums) const;
   const std::string& source() const { return source_; }
+  /// The keys its `key := ...` statements create, in order (for the
+  /// load-time data-flow check; `=` and `+=` need an existing entry).
+  std::vector<std::string> createdKeys() const;
+  /// Every name it reads or assigns (keys, and enums if it names any).
+  std::vector<std::string> names() const;
   bool empty() const { return statements_.empty(); }
 
  private:

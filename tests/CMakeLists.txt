@@ -75,7 +75,7 @@ trolleybot_test(control_test
 
 trolleybot_test(bt_test
   SOURCES bt/controls_test.cpp bt/decorators_test.cpp bt/blackboard_script_test.cpp bt/xml_loading_test.cpp
-    bt/nav2_nodes_test.cpp bt/ports_test.cpp
+    bt/nav2_nodes_test.cpp bt/ports_test.cpp bt/data_flow_test.cpp
   LIBS trolleybot_bt)
 
 trolleybot_test(world_model_test

@@ -143,8 +143,9 @@ TEST(Switch, MatchesStringsNumbersAndEnums) {
       <Script code="r := 1"/><Script code="r := 2"/><Script code="r := 3"/><Script code="r := 0"/></Switch3>)";
   for (const auto& [value, expected] : std::vector<std::pair<Any, int>>{
            {Any("a"), 1}, {Any(2), 2}, {Any("2.0"), 2}, {Any(3), 3}, {Any("BLUE"), 3}, {Any("zzz"), 0}}) {
-    Harness h(body);
-    h.tree.rootBlackboard()->set("v", value);
+    auto bb = Blackboard::create();
+    bb->set("v", value);  // the tree's input
+    Harness h(body, "", bb);
     EXPECT_EQ(h.tick(), S::SUCCESS);
     EXPECT_EQ(h.bb("r").toInt(), expected) << value.toString();
   }

@@ -186,8 +186,10 @@ TEST(XmlErrors, ImpossibleLiteralPortsAreLoadErrors) {
             {"number_of_retries must be at least 0"});
   // Blackboard ports are checked when ticked, not at load.
   SimClock clock;
+  auto bb = Blackboard::create();
+  bb->set("rate", Any(0.0));
   EXPECT_NO_THROW(testing::factory().createTreeFromText(
-      wrap("<RateController hz=\"{rate}\"><AlwaysSuccess/></RateController>"), "", nullptr, &clock));
+      wrap("<RateController hz=\"{rate}\"><AlwaysSuccess/></RateController>"), "", bb, &clock));
 }
 
 TEST(XmlErrors, SyntaxErrorsInOurWords) {
