@@ -19,19 +19,28 @@ int btModels(const CliArgs& a) {
   return 0;
 }
 
-/// Loads a tree against the mission's palette (built-in and mission nodes)
-/// without running it: unknown nodes, missing or misspelt ports, bad remaps
-/// and missing subtrees are load errors with the file and line (exit 2).
+/// Loads each tree against the mission's palette (built-in and mission
+/// nodes) without running it: unknown nodes, missing or misspelt ports, bad
+/// remaps, missing subtrees and ports reading entries nothing wrote are load
+/// errors with the file and line, one line each (exit 2 when any tree has one).
 int btCheck(const CliArgs& a) {
   bt::BehaviorTreeFactory factory;
   nodes::registerMissionNodes(factory, nullptr);
-  int ok = 0;
+  bool failed = false;
   for (const std::string& path : a.positional()) {
-    bt::Tree tree = factory.createTreeFromFile(path, a.get("--tree"));
-    std::printf("ok: %s (main tree %s, %zu nodes)\n", path.c_str(), tree.mainTreeID().c_str(), tree.nodes().size());
-    ++ok;
+    // What the caller provides: a mission's inputs, a subtree's remapped ports.
+    auto inputs = bt::Blackboard::create();
+    for (const std::string& key : a.all("--input")) inputs->set(bt::blackboardKey(key, "").value_or(key), bt::Any(""));
+    try {
+      bt::Tree tree = factory.createTreeFromFile(path, a.get("--tree"), inputs);
+      std::printf("ok: %s (main tree %s, %zu nodes)\n", path.c_str(), tree.mainTreeID().c_str(), tree.nodes().size());
+      std::fflush(stdout);  // in order with the errors on stderr
+    } catch (const bt::TreeLoadError& e) {
+      for (const std::string& d : e.defects) std::fprintf(stderr, "trolleybot bt check: error: %s\n", d.c_str());
+      failed = true;
+    }
   }
-  return ok > 0 ? 0 : 2;
+  return failed ? 2 : 0;
 }
 
 int btRun(const CliArgs& a) {
@@ -114,12 +123,19 @@ int runBtCommand(const std::vector<std::string>& args) {
                     "TREE.xml...",
                     "validate trees against the mission's node palette without moving a robot",
                     "Loads each tree with every built-in and mission node registered and reports the first\n"
-                    "problem of each — an unknown node, a missing or misspelt port, a bad remap, a missing\n"
-                    "subtree or include — as 'file:line: node path: what' (exit 2). Prints 'ok: FILE\n"
-                    "(main tree ID, N nodes)' for a tree that loads.",
+                    "problem of each — an unknown node, a missing or misspelt port, a value its port does\n"
+                    "not allow, a missing subtree or include — as 'file:line: node path: what' (exit 2);\n"
+                    "then every port reading a blackboard entry nothing writes before it and every SubTree\n"
+                    "remap the subtree does not use, one line each. Prints 'ok: FILE (main tree ID, N\n"
+                    "nodes)' for a tree that loads. A subtree file checked alone reads its ports from\n"
+                    "the caller: name them with --input (bt check subtrees/x.xml --input target).",
                     1,
                     100,
-                    {{"--tree", "ID", "the tree to check (default: main_tree_to_execute, or the only tree)"}}},
+                    {{"--tree", "ID", "the tree to check (default: main_tree_to_execute, or the only tree)"},
+                     {"--input", "KEY",
+                      "a blackboard entry the caller fills before the tree runs (a mission's input; a subtree's "
+                      "remapped port, to check a subtree file alone; repeatable)",
+                      true}}},
         &btCheck}},
       ""};
   return group.run(args);

@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: error: %s\n", name.c_str(), e.what());
     return 2;
   } catch (const trolleybot::bt::TreeLoadError& e) {
-    std::fprintf(stderr, "%s: error: %s\n", name.c_str(), e.what());
+    for (const std::string& d : e.defects) std::fprintf(stderr, "%s: error: %s\n", name.c_str(), d.c_str());
     return 2;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "%s: error: out of memory\n", name.c_str());

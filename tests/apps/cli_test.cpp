@@ -503,7 +503,8 @@ namespace {
 
 TEST(Cli, BtCheckValidatesTreesAgainstTheMissionPalette) {
   const std::string trees = std::string(TROLLEYBOT_SOURCE_DIR) + "/trees";
-  const CmdResult ok = run("bt check " + trees + "/find_and_fetch.xml " + trees + "/explore_only.xml");
+  const CmdResult ok = run("bt check " + trees + "/find_and_fetch.xml " + trees + "/explore_only.xml " + trees +
+                           "/explore_then_collect.xml");
   EXPECT_EQ(ok.code, 0) << ok.out;
   EXPECT_NE(ok.out.find("ok: " + trees + "/find_and_fetch.xml (main tree FindAndFetch"), std::string::npos) << ok.out;
   TempDir dir;
@@ -522,6 +523,58 @@ TEST(Cli, BtCheckValidatesTreesAgainstTheMissionPalette) {
   const std::string out = (dir.path() / "mission").string();
   const CmdResult m = run("run --tree " + bad + " --quiet --out " + out);
   EXPECT_EQ(m.code, 2) << m.out;
+  EXPECT_FALSE(std::filesystem::exists(out + "/summary.json"));
+}
+
+TEST(Cli, BtCheckReportsEveryDataFlowDefectOnItsLine) {
+  const std::string trees = std::string(TROLLEYBOT_SOURCE_DIR) + "/trees";
+  TempDir dir;
+  auto write = [&](const std::string& name, const std::string& body, const std::string& head = "") {
+    const std::string path = (dir.path() / name).string();
+    std::ofstream(path) << "<root BTCPP_format=\"4\" main_tree_to_execute=\"T\">\n"
+                        << head << "<BehaviorTree ID=\"T\">\n<Sequence>\n"
+                        << body << "\n</Sequence>\n</BehaviorTree>\n</root>\n";
+    return path;
+  };
+  // A port reading {goal}, which nothing writes.
+  const std::string goal = write("goal.xml",
+                                 "<SelectNextTarget target=\"{target}\" target_kind=\"{target_kind}\"/>\n"
+                                 "<NavigateTo target=\"{goal}\"/>");
+  // A misspelt SubTree remap.
+  const std::string remap = write("remap.xml",
+                                  "<SelectNextTarget target=\"{target}\" target_kind=\"{target_kind}\"/>\n"
+                                  "<SubTree ID=\"CollectTrolley\" targte=\"{target}\"/>",
+                                  "<include path=\"" + trees + "/subtrees/collect_trolley.xml\"/>\n");
+  const CmdResult r = run("bt check " + goal + " " + trees + "/explore_only.xml " + remap);
+  EXPECT_EQ(r.code, 2) << r.out;
+  // Every tree is checked; each defect is one 'file:line: path: what' line.
+  EXPECT_NE(r.out.find("ok: " + trees + "/explore_only.xml"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("trolleybot bt check: error: " + goal +
+                       ":5: T/Sequence/NavigateTo: port 'target' reads blackboard entry 'goal', which nothing "
+                       "writes before it (written: target, target_kind"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("trolleybot bt check: error: " + remap +
+                       ":6: T/Sequence/CollectTrolley: remap 'targte' is not a port of SubTree 'CollectTrolley' "
+                       "(its keys: "),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("did you mean 'target'?)"), std::string::npos) << r.out;
+  // The subtree's own reads of {target}, left unwritten, come on their lines.
+  EXPECT_NE(r.out.find("CollectTrolley/Fallback/MarkTrolleyFailed: port 'target' reads blackboard entry 'target'"),
+            std::string::npos)
+      << r.out;
+  // A mission input, or a subtree file checked alone, names what its caller provides.
+  EXPECT_EQ(run("bt check " + goal + " --input goal").code, 0);
+  EXPECT_EQ(run("bt check " + trees + "/subtrees/collect_trolley.xml").code, 2);
+  const CmdResult sub = run("bt check " + trees + "/subtrees/collect_trolley.xml " + trees +
+                            "/subtrees/explore_target.xml --input target");
+  EXPECT_EQ(sub.code, 0) << sub.out;
+  // `run` rejects the tree before the robot moves.
+  const std::string out = (dir.path() / "mission").string();
+  const CmdResult m = run("run --tree " + goal + " --quiet --out " + out);
+  EXPECT_EQ(m.code, 2) << m.out;
+  EXPECT_NE(m.out.find("reads blackboard entry 'goal'"), std::string::npos) << m.out;
   EXPECT_FALSE(std::filesystem::exists(out + "/summary.json"));
 }
 
