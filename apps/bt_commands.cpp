@@ -29,7 +29,7 @@ int btCheck(const CliArgs& a) {
   bool failed = false;
   for (const std::string& path : a.positional()) {
     // What the caller provides: a mission's inputs, a subtree's remapped ports.
-    auto inputs = bt::Blackboard::create();
+    auto inputs = nodes::missionBlackboard(nodes::MissionInputs{});  // {dock}
     for (const std::string& key : a.all("--input")) inputs->set(bt::blackboardKey(key, "").value_or(key), bt::Any(""));
     try {
       bt::Tree tree = factory.createTreeFromFile(path, a.get("--tree"), inputs);
@@ -127,8 +127,9 @@ int runBtCommand(const std::vector<std::string>& args) {
                     "not allow, a missing subtree or include — as 'file:line: node path: what' (exit 2);\n"
                     "then every port reading a blackboard entry nothing writes before it and every SubTree\n"
                     "remap the subtree does not use, one line each. Prints 'ok: FILE (main tree ID, N\n"
-                    "nodes)' for a tree that loads. A subtree file checked alone reads its ports from\n"
-                    "the caller: name them with --input (bt check subtrees/x.xml --input target).",
+                    "nodes)' for a tree that loads. The mission's own inputs ({dock}) count as written;\n"
+                    "a subtree file checked alone reads its ports from the caller: name them with\n"
+                    "--input (bt check subtrees/x.xml --input target).",
                     1,
                     100,
                     {{"--tree", "ID", "the tree to check (default: main_tree_to_execute, or the only tree)"},

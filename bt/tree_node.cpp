@@ -69,7 +69,9 @@ NodeStatus TreeNode::executeTick() {
   } catch (const NodeExecutionError&) {
     throw;
   } catch (const std::exception& e) {
-    throw NodeExecutionError(fullPath(), e.what());
+    // Named once: requireInput's message already starts with the path.
+    const std::string what = e.what(), prefix = fullPath() + ": ";
+    throw NodeExecutionError(fullPath(), what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what);
   }
   // A skipped node stays IDLE; the observers still hear of the skip.
   if (next == NodeStatus::SKIPPED) {

@@ -52,7 +52,7 @@
             </MetadataFields>
         </Condition>
         <Condition ID="IsTargetKind">
-            <input_port name="kind" type="std::string">the kind to match</input_port>
+            <input_port name="kind" type="std::string">the kind to match (one of: frontier | proposal | trolley)</input_port>
             <input_port name="target_kind" type="std::string" default="{target_kind}">the kind SelectNextTarget gave</input_port>
             <MetadataFields>
                 <Metadata description="SUCCESS when target_kind is kind"/>
@@ -114,7 +114,7 @@
         <Action ID="SelectNextTarget">
             <output_port name="error_code" type="std::string" default="{error_code}">why it failed: nothing_left (nothing reachable is left: the frontiers left are given up) (none on success)</output_port>
             <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
-            <input_port name="kinds" type="std::string" default="frontier,proposal,trolley">the kinds of target to consider, comma-separated</input_port>
+            <input_port name="kinds" type="std::string" default="frontier,proposal,trolley">the kinds of target to consider, comma-separated (comma-separated, each one of: frontier | proposal | trolley)</input_port>
             <output_port name="target" type="trolleybot::skills::Target">the next target (goal pose, point, id, room, group)</output_port>
             <output_port name="target_kind" type="std::string">frontier | proposal | trolley</output_port>
             <MetadataFields>

@@ -74,7 +74,8 @@ TEST(SelectNextTarget, AKindsValueFromTheBlackboardIsCheckedWhenTicked) {
   runTree(f, R"(<SelectNextTarget kinds="{kinds}" target="{t}" target_kind="{k}"/>)", 1.0, &r,
           [](bt::Blackboard& bb) { bb.set("kinds", bt::Any(std::string("frontier,trolly"))); });
   EXPECT_EQ(r.outcome, "error");
-  EXPECT_NE(r.reason.find("'trolly' is not frontier, proposal or trolley"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("'trolly' is not one of frontier | proposal | trolley"), std::string::npos) << r.reason;
+  EXPECT_EQ(r.reason.find("T/SelectNextTarget: T/SelectNextTarget"), std::string::npos) << "the path once: " << r.reason;
 }
 
 // ------------------------------------------------------------ NavigateTo
