@@ -271,6 +271,19 @@ int run(const CliArgs& a) {
     }
     js << "],\n";
     js << "  \"scans\": " << r.scans << ",\n  \"ticks\": " << r.ticks << ",\n";
+    js << "  \"replans\": " << ctx.navigator.totalReplans() << ",\n";
+    // Per node type: how often it ran and how it ended (retries, waits, back-ups).
+    js << "  \"nodes\": {";
+    {
+      bool first = true;
+      for (const auto& [id, n] : r.node_counts) {
+        if (id.empty()) continue;
+        js << (first ? "" : ", ") << jsonString(id) << ": {\"started\": " << n.started
+           << ", \"succeeded\": " << n.succeeded << ", \"failed\": " << n.failed << ", \"halted\": " << n.halted << "}";
+        first = false;
+      }
+    }
+    js << "},\n";
     // Wall-clock statistics (never decided with): median, max, how many and
     // their total in seconds (where the time goes; a tick's total holds the
     // selection and planning it ran).

@@ -9,6 +9,9 @@ add_library(trolleybot_nodes
   safety_check.cpp
   actions/approach_trolley.cpp
   actions/back_up.cpp
+  actions/compute_path_to_pose.cpp
+  actions/follow_path.cpp
+  actions/give_up_target.cpp
   actions/gripper_nodes.cpp
   actions/inspect_proposal.cpp
   actions/log_event.cpp
@@ -22,6 +25,7 @@ add_library(trolleybot_nodes
   conditions/is_stuck.cpp
   conditions/is_target_kind.cpp
   conditions/mission_time_elapsed.cpp
+  conditions/target_explored.cpp
   conditions/trolley_confirmed.cpp
   conditions/trolley_in_view.cpp)
 target_link_libraries(trolleybot_nodes PUBLIC trolleybot_skills trolleybot_bt trolleybot_hw trolleybot_world_model trolleybot_common)

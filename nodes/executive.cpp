@@ -91,8 +91,15 @@ Executive::Executive(MissionContext& context, bt::Tree& tree, const ExecutiveOpt
   trace_ = std::getenv("TROLLEYBOT_TRACE") != nullptr;  // debugging output only
   if (!(options_.tick_rate > 0.0) || !(options_.max_sim_time > 0.0))
     throw InputError("executive", "tick_rate and max_sim_time must be positive");
-  tree_.subscribe([this](double, const bt::TreeNode& node, bt::NodeStatus, bt::NodeStatus next) {
+  tree_.subscribe([this](double, const bt::TreeNode& node, bt::NodeStatus prev, bt::NodeStatus next) {
     if (next == bt::NodeStatus::RUNNING && node.type() == bt::NodeType::ACTION) ctx_.active_node = node.fullPath();
+    // Leaves only: a control node that halts itself on finishing passes through IDLE.
+    if (node.type() != bt::NodeType::ACTION && node.type() != bt::NodeType::CONDITION) return;
+    NodeCounts& n = node_counts_[node.registrationID()];
+    if (prev == bt::NodeStatus::IDLE && next != bt::NodeStatus::IDLE && next != bt::NodeStatus::SKIPPED) ++n.started;
+    if (next == bt::NodeStatus::SUCCESS) ++n.succeeded;
+    if (next == bt::NodeStatus::FAILURE) ++n.failed;
+    if (prev == bt::NodeStatus::RUNNING && next == bt::NodeStatus::IDLE) ++n.halted;
   });
   const world_model::MapperOptions& mo = ctx_.mapper.options().mapper;
   if (mo.latency_periods > 0) pipeline_ = std::make_unique<Pipeline>(ctx_.mapper, mo.prepare_thread);
@@ -224,13 +231,15 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
       res.times.tick.push_back(msSince(t));
       ++res.ticks;
       if (status == bt::NodeStatus::SUCCESS) {
-        const bool finished = ctx_.explorationFinished();
+        // Exploration is finished when no open frontier is left; what else the
+        // tree leaves (proposals, trolleys) is its own choice (explore_only).
+        const bool finished = ctx_.openFrontiers() == 0;
         res.outcome = finished ? "complete" : "incomplete";
         if (!finished) {
           char buf[200];
           std::snprintf(buf, sizeof buf,
-                        "the tree succeeded with exploration unfinished: %d open frontiers, %d pending proposals, "
-                        "%d trolleys left%s",
+                        "the tree succeeded with exploration unfinished: %d open frontiers (%d pending proposals, "
+                        "%d trolleys left%s)",
                         ctx_.openFrontiers(), ctx_.pendingProposals(), ctx_.trolleysLeft(),
                         ctx_.holding() ? ", one held" : "");
           res.reason = buf;
@@ -314,6 +323,7 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
   if (status == bt::NodeStatus::RUNNING) tree_.haltTree();
   robot.command({0.0, 0.0});
   res.sim_time = robot.clock().now() - t0;
+  res.node_counts = node_counts_;
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return res;
 }

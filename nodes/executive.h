@@ -12,6 +12,7 @@
 /// statistics.
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -37,9 +38,15 @@ struct MissionTimes {
   std::vector<double> mapping, tick, control, robot_step;
 };
 
+/// How often leaves (actions, conditions) of one type ran and how they ended (from the tree's
+/// transitions): retries, waits, back-ups and failures, for the summary.
+struct NodeCounts {
+  int started = 0, succeeded = 0, failed = 0, halted = 0;
+};
+
 struct MissionResult {
-  /// complete (the tree succeeded and exploration is finished), incomplete
-  /// (the tree succeeded before that), gave_up (the tree failed), timeout
+  /// complete (the tree succeeded and exploration is finished: no open
+  /// frontier left), incomplete (the tree succeeded before that), gave_up (the tree failed), timeout
   /// (max_sim_time), error (a node threw: `reason`), aborted (stop_requested).
   std::string outcome;
   std::string reason;  ///< what ended it, in words
@@ -48,6 +55,7 @@ struct MissionResult {
   int safety_stops = 0;          ///< control periods whose command the safety check replaced by a stop
   int safety_stop_episodes = 0;  ///< runs of such periods without a break
   MissionTimes times;
+  std::map<std::string, NodeCounts> node_counts;  ///< by node type (registration ID)
 };
 
 class Executive {
@@ -85,6 +93,7 @@ class Executive {
   long trace_count_ = 0;
   double last_stop_log_ = -1e9;  ///< [s] when a safety stop was last logged
   SafetyStopPatience stops_;     ///< episodes and patience (skills.mission.safety_stop_patience)
+  std::map<std::string, NodeCounts> node_counts_;
 };
 
 }  // namespace trolleybot::nodes

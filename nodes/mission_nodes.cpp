@@ -36,11 +36,36 @@ void registerMissionNodes(bt::BehaviorTreeFactory& f, MissionContext* c) {
       },
       [](const skills::Target& t) { return describe(t); });
   bt::registerConverter<Pose2>("trolleybot::Pose2", poseFromText, poseToText);
-  for (auto reg : {registerSelectNextTarget, registerNavigateTo, registerNavigateToPose, registerInspectProposal,
-                   registerApproachTrolley, registerGrasp, registerRelease, registerReturnToDock, registerBackUp,
-                   registerMarkTrolleyFailed, registerLogEvent, registerIsTargetKind, registerTrolleyInView,
-                   registerTrolleyConfirmed, registerIsHolding, registerExplorationComplete, registerIsStuck,
-                   registerMissionTimeElapsed})
+  bt::registerConverter<skills::PlannedPath>(
+      "trolleybot::skills::PlannedPath",
+      [](const std::string& s) -> skills::PlannedPath {
+        throw bt::RuntimeError("a path cannot be written in XML ('" + s + "'); it comes from ComputePathToPose");
+      },
+      [](const skills::PlannedPath& p) {
+        return "path " + std::to_string(p.id) + " of " + std::to_string(p.poses.size()) + " poses";
+      });
+  for (auto reg : {registerSelectNextTarget,
+                   registerNavigateTo,
+                   registerNavigateToPose,
+                   registerInspectProposal,
+                   registerApproachTrolley,
+                   registerGrasp,
+                   registerRelease,
+                   registerReturnToDock,
+                   registerBackUp,
+                   registerMarkTrolleyFailed,
+                   registerLogEvent,
+                   registerIsTargetKind,
+                   registerTrolleyInView,
+                   registerTrolleyConfirmed,
+                   registerIsHolding,
+                   registerExplorationComplete,
+                   registerIsStuck,
+                   registerMissionTimeElapsed,
+                   registerComputePathToPose,
+                   registerFollowPath,
+                   registerTargetExplored,
+                   registerGiveUpTarget})
     reg(f, c);
 }
 

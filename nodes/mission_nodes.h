@@ -5,11 +5,11 @@
 /// the skills to ports. Long-running ones are stateful and stop what they
 /// started when halted; failing ones write error_code / error_msg.
 ///
-/// Actions:    SelectNextTarget, NavigateTo, NavigateToPose, InspectProposal,
-///             ApproachTrolley, Grasp, Release, ReturnToDock, BackUp,
-///             MarkTrolleyFailed, LogEvent
+/// Actions:    SelectNextTarget, NavigateTo, NavigateToPose, ComputePathToPose,
+///             FollowPath, InspectProposal, ApproachTrolley, Grasp, Release,
+///             ReturnToDock, BackUp, MarkTrolleyFailed, GiveUpTarget, LogEvent
 /// Conditions: IsTargetKind, TrolleyInView, TrolleyConfirmed, IsHolding,
-///             ExplorationComplete, IsStuck, MissionTimeElapsed
+///             TargetExplored, ExplorationComplete, IsStuck, MissionTimeElapsed
 
 #include "bt/blackboard.h"
 #include "bt/factory.h"

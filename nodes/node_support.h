@@ -106,5 +106,9 @@ void registerIsHolding(bt::BehaviorTreeFactory& f, MissionContext* c);
 void registerExplorationComplete(bt::BehaviorTreeFactory& f, MissionContext* c);
 void registerIsStuck(bt::BehaviorTreeFactory& f, MissionContext* c);
 void registerMissionTimeElapsed(bt::BehaviorTreeFactory& f, MissionContext* c);
+void registerComputePathToPose(bt::BehaviorTreeFactory& f, MissionContext* c);
+void registerFollowPath(bt::BehaviorTreeFactory& f, MissionContext* c);
+void registerTargetExplored(bt::BehaviorTreeFactory& f, MissionContext* c);
+void registerGiveUpTarget(bt::BehaviorTreeFactory& f, MissionContext* c);
 
 }  // namespace trolleybot::nodes

@@ -54,10 +54,11 @@ std::unique_ptr<HybridAStar> Navigator::plannerFor(const world_model::HybridMap&
   return std::make_unique<HybridAStar>(grid, vehicleGeometryOf(robot_, goal.holding), o);
 }
 
-bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
+bool Navigator::planPath(const world_model::HybridMap& map, const Pose2& from, const NavigationGoal& goal,
+                         PlannedPath* out) {
   const auto t0 = std::chrono::steady_clock::now();
-  std::unique_ptr<HybridAStar> planner = plannerFor(map, goal_, options_.planning.clearance_margin);
-  PlanResult r = planner->plan(from, goal_.pose, goal_.any_heading);
+  std::unique_ptr<HybridAStar> planner = plannerFor(map, goal, options_.planning.clearance_margin);
+  PlanResult r = planner->plan(from, goal.pose, goal.any_heading);
   // Too near something to keep the margin where it stands (after an
   // approach, beside a wall, holding a trolley just taken from beside a
   // table): leave no nearer to anything than it is, within escape_radius,
@@ -65,39 +66,39 @@ bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
   // held trolley through a door at 1 mm: office seed 1, 53 safety stops.)
   bool escaping = false;  // the narrower margins below leave the start the same way
   if (r.status == PlanResult::Status::kStartBlocked) {
-    planner = plannerFor(map, goal_, options_.planning.clearance_margin, true);
-    r = planner->plan(from, goal_.pose, goal_.any_heading);
+    planner = plannerFor(map, goal, options_.planning.clearance_margin, true);
+    r = planner->plan(from, goal.pose, goal.any_heading);
     escaping = r.status != PlanResult::Status::kStartBlocked;
   }
   // The body itself touches something in the map (a return at the
   // footprint's edge): with no margin, then with the cells within 10 cm of
   // where the robot stands taken as free — it stands there, so they are.
   auto withoutMargin = [&] {
-    planner = plannerFor(map, goal_, 0.0);
-    r = planner->plan(from, goal_.pose, goal_.any_heading);
+    planner = plannerFor(map, goal, 0.0);
+    r = planner->plan(from, goal.pose, goal.any_heading);
     if (r.status != PlanResult::Status::kStartBlocked) return;
-    NavigationGoal g = goal_;
-    const VehicleGeometry v = vehicleGeometryOf(robot_, goal_.holding);
+    NavigationGoal g = goal;
+    const VehicleGeometry v = vehicleGeometryOf(robot_, goal.holding);
     g.passable.push_back(transformPolygon(from, rectanglePolygon({-v.rear_overhang - 0.1, -v.width / 2 - 0.1},
                                                                  {v.front_overhang + 0.1, v.width / 2 + 0.1})));
     planner = plannerFor(map, g, 0.0);
-    r = planner->plan(from, goal_.pose, goal_.any_heading);
+    r = planner->plan(from, goal.pose, goal.any_heading);
   };
   if (r.status == PlanResult::Status::kStartBlocked) withoutMargin();
   if (r.status == PlanResult::Status::kNoPath || r.status == PlanResult::Status::kBudgetExhausted ||
-      (r.status == PlanResult::Status::kGoalBlocked && goal_.tight_goal)) {
+      (r.status == PlanResult::Status::kGoalBlocked && goal.tight_goal)) {
     // A passage the path-cost oracle (at a fifth of the margin) saw but the full
     // margin does not fit, or a goal the caller chose nearer something than
     // the margin (a pre-grasp pose beside furniture, 1.4 mm short in the
     // terminal): once more with half of it (the follower keeps within a few
     // centimetres; the executive's safety check stays).
-    std::unique_ptr<HybridAStar> narrow = plannerFor(map, goal_, 0.5 * options_.planning.clearance_margin, escaping);
-    PlanResult n = narrow->plan(from, goal_.pose, goal_.any_heading);
+    std::unique_ptr<HybridAStar> narrow = plannerFor(map, goal, 0.5 * options_.planning.clearance_margin, escaping);
+    PlanResult n = narrow->plan(from, goal.pose, goal.any_heading);
     if (!n.found() && r.status != PlanResult::Status::kGoalBlocked) {
       // A door the robot drove in through can look narrower from inside
       // (its jambs seen up close): a fifth of the margin, the last try.
-      narrow = plannerFor(map, goal_, 0.2 * options_.planning.clearance_margin, escaping);
-      n = narrow->plan(from, goal_.pose, goal_.any_heading);
+      narrow = plannerFor(map, goal, 0.2 * options_.planning.clearance_margin, escaping);
+      n = narrow->plan(from, goal.pose, goal.any_heading);
     }
     if (n.found()) {
       r = n;
@@ -115,17 +116,54 @@ bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
     reason_ = std::string("no path (") + toString(r.status) + "): " + r.reason;
     return false;
   }
-  path_ = r.path;
+  out->goal = goal;
+  out->poses = r.path;
   // The body's clearance along the path, on the grid it was planned on: the
   // follower slows down where the path passes near something.
-  std::vector<double> clearance(path_.size());
-  for (size_t i = 0; i < path_.size(); ++i) clearance[i] = planner->bodyClearance(path_[i].pose);
-  active_->setPath(path_, clearance);
-  stall_reset_ = true;
+  out->clearance.resize(r.path.size());
+  for (size_t i = 0; i < r.path.size(); ++i) out->clearance[i] = planner->bodyClearance(r.path[i].pose);
+  out->id = ++paths_planned_;
   return true;
 }
 
+bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
+  PlannedPath p;
+  if (!planPath(map, from, goal_, &p)) return false;
+  adopt(p);
+  return true;
+}
+
+void Navigator::adopt(const PlannedPath& p) {
+  path_ = p.poses;
+  active_->setPath(path_, p.clearance);
+  stall_reset_ = true;
+}
+
+std::optional<PlannedPath> Navigator::computePath(const world_model::HybridMap& map, const Pose2& robot,
+                                                  const NavigationGoal& goal) {
+  PlannedPath p;
+  if (!planPath(map, robot, goal, &p)) return std::nullopt;
+  return p;
+}
+
+void Navigator::follow(const PlannedPath& path, double now) {
+  const bool same_navigation = status_ == Status::kFollowing && planned_ && following_id_ > 0;
+  if (!same_navigation) {
+    goal_ = path.goal;
+    active_ = goal_.holding ? &holding_follower_ : &follower_;
+    replans_ = 0;
+    reason_.clear();
+    planned_ = true;
+    next_check_ = now + options_.mission.replan_period;
+  }
+  if (same_navigation) ++replans_total_;
+  following_id_ = path.id;
+  adopt(path);
+  status_ = Status::kFollowing;
+}
+
 bool Navigator::start(const world_model::HybridMap& map, const Pose2& robot, const NavigationGoal& goal, double now) {
+  following_id_ = 0;
   goal_ = goal;
   active_ = goal.holding ? &holding_follower_ : &follower_;
   replans_ = 0;
@@ -187,6 +225,7 @@ void Navigator::abort(const std::string& why) {
 }
 
 void Navigator::cancel() {
+  following_id_ = 0;
   status_ = Status::kIdle;
   path_.clear();
 }
@@ -221,6 +260,7 @@ Navigator::Status Navigator::step(const world_model::HybridMap& map, const Vehic
       return false;
     }
     ++replans_;
+    ++replans_total_;
     if (!plan(map, state.pose)) {
       reason_ = why + "; " + reason_;
       status_ = Status::kFailed;

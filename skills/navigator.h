@@ -36,6 +36,16 @@ struct NavigationGoal {
   bool tight_goal = false;
 };
 
+/// A path planned for a goal, not yet followed (ComputePathToPose's output,
+/// FollowPath's input): the poses, the body's clearance along them on the
+/// map it was planned on, and an id that tells one plan from the next.
+struct PlannedPath {
+  NavigationGoal goal;
+  std::vector<PathPose> poses;
+  std::vector<double> clearance;
+  int64_t id = 0;
+};
+
 class Navigator {
  public:
   enum class Status { kIdle, kFollowing, kReached, kFailed };
@@ -45,6 +55,18 @@ class Navigator {
   /// Plans from `robot` to the goal on `map`; false (and `reason()`) when
   /// no path is found. `now` [s] starts the re-planning clock.
   bool start(const world_model::HybridMap& map, const Pose2& robot, const NavigationGoal& goal, double now);
+  /// Plans from `robot` to the goal on `map` without following it: what
+  /// start() plans, for a tree that plans and follows in two nodes. Nothing
+  /// (and `reason()`) when no path is found.
+  std::optional<PlannedPath> computePath(const world_model::HybridMap& map, const Pose2& robot,
+                                         const NavigationGoal& goal);
+  /// Follows `path` from now on. While a planned navigation is being
+  /// followed (a path given before, not cancelled), the new path replaces
+  /// the old one in the same navigation — a re-plan, its re-plan count and
+  /// checks going on; otherwise a new navigation starts with it.
+  void follow(const PlannedPath& path, double now);
+  /// The id of the path being followed (0: none given through follow()).
+  int64_t followingId() const { return following_id_; }
   /// A straight move of `distance` [m] (negative: backwards) from `robot`,
   /// without planning and without a map check (the caller knows it is free).
   void startStraight(const Pose2& robot, double distance, bool holding);
@@ -63,6 +85,9 @@ class Navigator {
   const std::string& reason() const { return reason_; }
   const std::vector<PathPose>& path() const { return path_; }
   int replans() const { return replans_; }
+  /// Re-plans over the whole mission: the navigator's own (a blocked path,
+  /// a stall) and new paths given to follow() during a navigation.
+  int totalReplans() const { return replans_total_; }
   /// The status of the last search (kStartBlocked: the robot stands too near something to leave).
   PlanResult::Status lastPlanStatus() const { return last_plan_status_; }
   /// The expansions of the last search.
@@ -101,6 +126,8 @@ class Navigator {
   std::unique_ptr<HybridAStar> plannerFor(const world_model::HybridMap& map, const NavigationGoal& goal, double margin,
                                           bool escape = false) const;
   bool plan(const world_model::HybridMap& map, const Pose2& from);
+  bool planPath(const world_model::HybridMap& map, const Pose2& from, const NavigationGoal& goal, PlannedPath* out);
+  void adopt(const PlannedPath& path);
   const HybridAStar& cachedPlanner(const world_model::HybridMap& map, bool holding) const;
   bool pathBlocked(const world_model::HybridMap& map, const Pose2& now) const;
   /// The (rear-axle) pose heading `yaw` whose footprint's middle is at `p`.
@@ -124,6 +151,9 @@ class Navigator {
   double stall_since_ = 0.0;
   bool stall_reset_ = true;  ///< a planned path (re-planned when blocked), not a straight move
   std::vector<double> plan_ms_;
+  int64_t paths_planned_ = 0;
+  int64_t following_id_ = 0;
+  int replans_total_ = 0;
   // Cache of the planner for the map it was built on.
   mutable std::unique_ptr<HybridAStar> cached_;
   mutable int cached_scans_ = -1;

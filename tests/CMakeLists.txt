@@ -93,5 +93,5 @@ target_include_directories(world_model_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS
 
 # The mission: nodes, trees and the executive on the simulator.
 trolleybot_test(mission_test
-  SOURCES nodes/mission_test.cpp nodes/mission_nodes_test.cpp skills/mission_skills_test.cpp nodes/safety_check_test.cpp
+  SOURCES nodes/mission_test.cpp nodes/mission_nodes_test.cpp nodes/tree_edits_test.cpp skills/mission_skills_test.cpp nodes/safety_check_test.cpp
   LIBS trolleybot_nodes trolleybot_sim)

@@ -17,11 +17,37 @@
                 <Metadata description="reverse in a straight line, as far as there is room"/>
             </MetadataFields>
         </Action>
+        <Action ID="ComputePathToPose">
+            <input_port name="any_heading" type="bool" default="false">the path may end with any heading (a place to look from)</input_port>
+            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: no_path | goal_blocked | start_blocked (none on success)</output_port>
+            <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
+            <input_port name="goal" type="trolleybot::Pose2">the pose: "x;y;yaw" or a blackboard entry ({goal}, {dock})</input_port>
+            <output_port name="path" type="trolleybot::skills::PlannedPath">the path, for FollowPath</output_port>
+            <MetadataFields>
+                <Metadata description="plan (Hybrid A*) from the robot to a pose; the path for FollowPath"/>
+            </MetadataFields>
+        </Action>
         <Condition ID="ExplorationComplete">
             <MetadataFields>
                 <Metadata description="no open frontier, pending proposal or confirmed trolley is left"/>
             </MetadataFields>
         </Condition>
+        <Action ID="FollowPath">
+            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: safety_stop | following_failed (none on success)</output_port>
+            <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
+            <input_port name="path" type="trolleybot::skills::PlannedPath" default="{path}">from ComputePathToPose</input_port>
+            <MetadataFields>
+                <Metadata description="follow (NMPC) the path from ComputePathToPose; a new path while following replaces it"/>
+            </MetadataFields>
+        </Action>
+        <Action ID="GiveUpTarget">
+            <input_port name="reason" type="std::string" default="given up by the tree">for the events</input_port>
+            <input_port name="retry_later" type="bool" default="true">a frontier may come back once when nothing else is left (mission.frontier_retries)</input_port>
+            <input_port name="target" type="trolleybot::skills::Target" default="{target}">a frontier or proposal target</input_port>
+            <MetadataFields>
+                <Metadata description="the selection skips this frontier or proposal from now on"/>
+            </MetadataFields>
+        </Action>
         <Action ID="Grasp">
             <output_port name="error_code" type="std::string" default="{error_code}">why it failed: unknown_trolley | grasp_failed (none on success)</output_port>
             <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
@@ -114,6 +140,7 @@
         <Action ID="SelectNextTarget">
             <output_port name="error_code" type="std::string" default="{error_code}">why it failed: nothing_left (nothing reachable is left: the frontiers left are given up) (none on success)</output_port>
             <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
+            <output_port name="goal" type="trolleybot::Pose2">the target's goal pose (for ComputePathToPose / NavigateToPose)</output_port>
             <input_port name="kinds" type="std::string" default="frontier,proposal,trolley">the kinds of target to consider, comma-separated (comma-separated, each one of: frontier | proposal | trolley)</input_port>
             <output_port name="target" type="trolleybot::skills::Target">the next target (goal pose, point, id, room, group)</output_port>
             <output_port name="target_kind" type="std::string">frontier | proposal | trolley</output_port>
@@ -121,6 +148,12 @@
                 <Metadata description="TSP-PC target selection (paper Sec. IV); FAILURE when no target is left"/>
             </MetadataFields>
         </Action>
+        <Condition ID="TargetExplored">
+            <input_port name="target" type="trolleybot::skills::Target" default="{target}">a frontier target</input_port>
+            <MetadataFields>
+                <Metadata description="the frontier target is explored (no frontier near it)"/>
+            </MetadataFields>
+        </Condition>
         <Condition ID="TrolleyConfirmed">
             <input_port name="target" type="trolleybot::skills::Target" default="{target}">a proposal or trolley target</input_port>
             <MetadataFields>

@@ -46,6 +46,7 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
     bt::PortsList p = errorPorts("nothing_left (nothing reachable is left: the frontiers left are given up)");
     p.insert(bt::OutputPort<Target>("target", "the next target (goal pose, point, id, room, group)"));
     p.insert(bt::OutputPort<std::string>("target_kind", "frontier | proposal | trolley"));
+    p.insert(bt::OutputPort<Pose2>("goal", "the target's goal pose (for ComputePathToPose / NavigateToPose)"));
     p.insert(bt::EnumListInputPort("kinds", {"frontier", "proposal", "trolley"}, "frontier,proposal,trolley",
                                    "the kinds of target to consider, comma-separated"));
     return p;
@@ -69,10 +70,11 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
     if (t.kind == TargetKind::kNone && in.frontiers && retryFailedFrontiers(c)) t = select(c, in);
     // What the last selection could not get to.
     rememberDropped(c);
-    if (t.kind == TargetKind::kNone) return nothingLeft(c);
+    if (t.kind == TargetKind::kNone) return nothingLeft(c, in);
     clearError(*this);
     setOutput("target", t);
     setOutput("target_kind", std::string(skills::toString(t.kind)));
+    setOutput("goal", t.goal);
     return NodeStatus::SUCCESS;
   }
 
@@ -129,8 +131,10 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
   }
   /// Nothing at all is reachable: every frontier left is given up and every
   /// pending proposal rejected (the building is explored as far as the
-  /// robot can go).
-  NodeStatus nothingLeft(MissionContext& c) {
+  /// robot can go) — of the kinds this selection considered: a tree that
+  /// never selects proposals leaves them pending, and ExplorationComplete
+  /// says so.
+  NodeStatus nothingLeft(MissionContext& c, const skills::SelectionInput& in) {
     const skills::SelectionStats& st = c.selector.lastStats();
     for (const Vec2& f : st.dropped_frontiers) c.memory.giveUpFrontier(f, false);
     std::string msg = "no target left";
@@ -145,7 +149,8 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
       c.log(msg);
     }
     for (const auto& p : c.mapper.map().proposals)
-      if (p.state == world_model::ProposalState::kNew || p.state == world_model::ProposalState::kInspected) {
+      if (in.proposals &&
+          (p.state == world_model::ProposalState::kNew || p.state == world_model::ProposalState::kInspected)) {
         c.mapper.judgeProposal(p.id, world_model::ProposalState::kRejected);
         c.log("proposal " + std::to_string(p.id) + ": unreachable, rejected");
       }

@@ -15,7 +15,20 @@ class ExplorationComplete : public bt::ConditionNode, WithContext {
   ExplorationComplete(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
       : ConditionNode(name, config), WithContext(c) {}
   static bt::PortsList providedPorts() { return {}; }
-  NodeStatus tick() override { return ctx(*this).explorationFinished() ? NodeStatus::SUCCESS : NodeStatus::FAILURE; }
+  NodeStatus tick() override {
+    MissionContext& c = ctx(*this);
+    if (c.explorationFinished()) return NodeStatus::SUCCESS;
+    // What is left, in the events (once while it stays the same).
+    const std::string why = "not complete: " + std::to_string(c.openFrontiers()) + " open frontiers, " +
+                            std::to_string(c.pendingProposals()) + " pending proposals, " +
+                            std::to_string(c.trolleysLeft()) + " trolleys left" + (c.holding() ? ", one held" : "");
+    if (why != last_) c.log(why);
+    last_ = why;
+    return NodeStatus::FAILURE;
+  }
+
+ private:
+  std::string last_;
 };
 
 }  // namespace

@@ -75,7 +75,8 @@ TEST(SelectNextTarget, AKindsValueFromTheBlackboardIsCheckedWhenTicked) {
           [](bt::Blackboard& bb) { bb.set("kinds", bt::Any(std::string("frontier,trolly"))); });
   EXPECT_EQ(r.outcome, "error");
   EXPECT_NE(r.reason.find("'trolly' is not one of frontier | proposal | trolley"), std::string::npos) << r.reason;
-  EXPECT_EQ(r.reason.find("T/SelectNextTarget: T/SelectNextTarget"), std::string::npos) << "the path once: " << r.reason;
+  EXPECT_EQ(r.reason.find("T/SelectNextTarget: T/SelectNextTarget"), std::string::npos)
+      << "the path once: " << r.reason;
 }
 
 // ------------------------------------------------------------ NavigateTo

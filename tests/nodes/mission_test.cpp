@@ -56,7 +56,8 @@ TEST(MissionTrees, BrokenTreesAreRejectedWithTheirLine) {
       {"<IsTargetKind target_kind=\"{k}\"/>", "missing required port 'kind'"},
       {"<SubTree ID=\"NoSuchTree\"/>", "NoSuchTree"},
       // What the user tried: each fails at load now, not when ticked.
-      {"<IsTargetKind target_kind=\"{k}\" kind=\"fronteir\"/>", "'fronteir' is not one of frontier | proposal | trolley"},
+      {"<IsTargetKind target_kind=\"{k}\" kind=\"fronteir\"/>",
+       "'fronteir' is not one of frontier | proposal | trolley"},
       {"<SelectNextTarget kinds=\"frontier,trolly\" target=\"{t}\" target_kind=\"{k}\"/>", "'trolly'"},
       {"<NavigateTo target=\"{goal}\"/>", "'goal', which nothing writes before it"},
       {"<BackUp distance=\"-1\"/>", "distance must be in [0, 10] m"},
@@ -64,9 +65,10 @@ TEST(MissionTrees, BrokenTreesAreRejectedWithTheirLine) {
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.body);
-    const std::string xml = std::string("<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"T\">\n<Sequence>\n"
-                                        "<SelectNextTarget target=\"{t}\" target_kind=\"{k}\"/>") + c.body +
-                            "\n</Sequence>\n</BehaviorTree>\n</root>\n";
+    const std::string xml = std::string(
+                                "<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"T\">\n<Sequence>\n"
+                                "<SelectNextTarget target=\"{t}\" target_kind=\"{k}\"/>") +
+                            c.body + "\n</Sequence>\n</BehaviorTree>\n</root>\n";
     try {
       f.createTreeFromText(xml, "", nullptr, nullptr, "broken.xml");
       ADD_FAILURE() << "loaded";

@@ -1,0 +1,56 @@
+// ComputePathToPose: Hybrid A* from where the robot stands to `goal`, the
+// path written to `path` for FollowPath (Nav2's split of planning from
+// following, so that a tree decides when to re-plan: a RateController
+// around this node in a PipelineSequence beside FollowPath re-plans at its
+// rate while the robot follows the last path).
+
+#include "nodes/node_support.h"
+
+namespace trolleybot::nodes {
+
+namespace {
+
+using bt::NodeStatus;
+
+class ComputePathToPose : public bt::SyncActionNode, WithContext {
+ public:
+  ComputePathToPose(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+      : SyncActionNode(name, config), WithContext(c) {}
+  static bt::PortsList providedPorts() {
+    bt::PortsList p = errorPorts("no_path | goal_blocked | start_blocked");
+    p.insert(bt::InputPort<Pose2>("goal", "the pose: \"x;y;yaw\" or a blackboard entry ({goal}, {dock})"));
+    p.insert(bt::InputPort<bool>("any_heading", "false", "the path may end with any heading (a place to look from)"));
+    p.insert(bt::OutputPort<skills::PlannedPath>("path", "the path, for FollowPath"));
+    return p;
+  }
+  NodeStatus tick() override {
+    MissionContext& c = ctx(*this);
+    skills::NavigationGoal g;
+    g.pose = requireInput<Pose2>("goal");
+    g.any_heading = requireInput<bool>("any_heading");
+    g.holding = c.holding();
+    const std::optional<skills::PlannedPath> path = c.navigator.computePath(c.mapper.map(), c.state.pose, g);
+    if (!path) {
+      const skills::Navigator& n = c.navigator;
+      setError(*this,
+               n.lastPlanTrapped()                                              ? "start_blocked"
+               : n.lastPlanStatus() == skills::PlanResult::Status::kGoalBlocked ? "goal_blocked"
+                                                                                : "no_path",
+               n.reason());
+      c.log("no path to " + describe(g.pose.position()) + ": " + n.reason());
+      return NodeStatus::FAILURE;
+    }
+    clearError(*this);
+    setOutput("path", *path);
+    return NodeStatus::SUCCESS;
+  }
+};
+
+}  // namespace
+
+void registerComputePathToPose(bt::BehaviorTreeFactory& f, MissionContext* c) {
+  addNode<ComputePathToPose>(f, "ComputePathToPose", bt::NodeType::ACTION,
+                             "plan (Hybrid A*) from the robot to a pose; the path for FollowPath", c);
+}
+
+}  // namespace trolleybot::nodes

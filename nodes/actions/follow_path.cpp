@@ -1,0 +1,61 @@
+// FollowPath: the NMPC along the path ComputePathToPose gave. A new path on
+// the port while it runs (a re-plan) replaces the old one in the same
+// navigation; the navigator's own checks (a blocked path, a stall) stay on.
+
+#include "nodes/node_support.h"
+
+namespace trolleybot::nodes {
+
+namespace {
+
+using bt::NodeStatus;
+using skills::Navigator;
+
+class FollowPath : public Driving {
+ public:
+  using Driving::Driving;
+  static bt::PortsList providedPorts() {
+    bt::PortsList p = errorPorts("safety_stop | following_failed");
+    p.insert(bt::InputPort<skills::PlannedPath>("path", "{path}", "from ComputePathToPose"));
+    return p;
+  }
+  NodeStatus onStart() override {
+    clearError(*this);
+    MissionContext& c = ctx(*this);
+    const skills::PlannedPath path = requireInput<skills::PlannedPath>("path");
+    started_ = true;
+    c.active_node = fullPath();
+    c.navigator.follow(path, c.now);
+    return NodeStatus::RUNNING;
+  }
+  NodeStatus onRunning() override {
+    MissionContext& c = ctx(*this);
+    const skills::PlannedPath path = requireInput<skills::PlannedPath>("path");
+    if (path.id != c.navigator.followingId() && navStatus() == Navigator::Status::kFollowing) {
+      c.navigator.follow(path, c.now);
+      ++replans_;
+    }
+    switch (navStatus()) {
+      case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
+      case Navigator::Status::kReached: started_ = false; return NodeStatus::SUCCESS;
+      default:
+        started_ = false;
+        setError(*this, navigationErrorCode() == "safety_stop" ? "safety_stop" : "following_failed",
+                 c.navigator.reason());
+        c.log("following the path failed: " + c.navigator.reason());
+        return NodeStatus::FAILURE;
+    }
+  }
+
+ private:
+  int replans_ = 0;
+};
+
+}  // namespace
+
+void registerFollowPath(bt::BehaviorTreeFactory& f, MissionContext* c) {
+  addNode<FollowPath>(f, "FollowPath", bt::NodeType::ACTION,
+                      "follow (NMPC) the path from ComputePathToPose; a new path while following replaces it", c);
+}
+
+}  // namespace trolleybot::nodes

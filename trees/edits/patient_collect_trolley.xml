@@ -1,0 +1,31 @@
+<?xml version="1.0"?>
+<!-- Edit 1 (docs/trees.md): subtrees/collect_trolley.xml with a more patient
+     return — five more tries (six attempts; Nav2's rule: retries = attempts
+     - 1), each after a back-up and a 5 s wait, before the trolley is given up. -->
+<root BTCPP_format="4">
+  <BehaviorTree ID="CollectTrolley">
+    <Fallback>
+      <Sequence name="collect">
+        <RetryUntilSuccessful num_attempts="3">
+          <Fallback>
+            <Sequence name="take">
+              <ApproachTrolley target="{target}"/>
+              <Grasp target="{target}"/>
+            </Sequence>
+            <ForceFailure><BackUp distance="1.0"/></ForceFailure>
+          </Fallback>
+        </RetryUntilSuccessful>
+        <RecoveryNode number_of_retries="5">
+          <ReturnToDock/>
+          <Sequence name="clear_and_wait">
+            <ForceSuccess><BackUp distance="0.5"/></ForceSuccess>
+            <Sleep msec="5000"/>
+          </Sequence>
+        </RecoveryNode>
+        <Release/>
+        <ForceSuccess><BackUp distance="1.0"/></ForceSuccess>
+      </Sequence>
+      <MarkTrolleyFailed target="{target}"/>
+    </Fallback>
+  </BehaviorTree>
+</root>
