@@ -12,12 +12,13 @@ add_library(trolleybot_nodes
   actions/compute_path_to_pose.cpp
   actions/follow_path.cpp
   actions/give_up_target.cpp
-  actions/gripper_nodes.cpp
+  actions/grasp.cpp
   actions/inspect_proposal.cpp
   actions/log_event.cpp
   actions/mark_trolley_failed.cpp
   actions/navigate_to.cpp
   actions/navigate_to_pose.cpp
+  actions/release.cpp
   actions/return_to_dock.cpp
   actions/select_next_target.cpp
   conditions/exploration_complete.cpp

@@ -71,6 +71,15 @@ std::string Driving::navigationErrorCode() const {
   return n.lastPlanStatus() == skills::PlanResult::Status::kGoalBlocked ? "goal_blocked" : "no_path";
 }
 
+bt::NodeStatus GripperAction::poll() {
+  const hw::GripperStatus s = ctx(*this).robot.pollGripper();
+  switch (s.state) {
+    case hw::GripperStatus::State::kRunning: return bt::NodeStatus::RUNNING;
+    case hw::GripperStatus::State::kSucceeded: return succeeded();
+    default: return failed(s.reason.empty() ? "the gripper did not start" : s.reason);
+  }
+}
+
 void putDownHeld(MissionContext& c) {
   if (skills::KnownTrolley* k = c.trolleys.find(c.held_trolley)) {
     const Vec2 centre = c.state.pose.transform({c.model.gripper.offset + c.model.gripper.handle_to_centre, 0.0});

@@ -64,6 +64,25 @@ class Driving : public bt::StatefulActionNode, protected WithContext {
   std::string why_, code_;
 };
 
+/// Base of the gripper nodes (Grasp, Release): the gripper as an action —
+/// hw::Robot::startGrasp / startRelease in onStart, polled every tick until
+/// done, cancelled when halted. The simulator's gripper is done at once, so
+/// they finish in the tick that starts them there; a real gripper keeps
+/// them RUNNING for its seconds.
+class GripperAction : public bt::StatefulActionNode, protected WithContext {
+ public:
+  GripperAction(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+      : StatefulActionNode(name, config), WithContext(c) {}
+  bt::NodeStatus onRunning() override { return poll(); }
+  void onHalted() override { ctx(*this).robot.cancelGripper(); }
+
+ protected:
+  /// The gripper's state as the node's: RUNNING, or succeeded() / failed().
+  bt::NodeStatus poll();
+  virtual bt::NodeStatus succeeded() = 0;
+  virtual bt::NodeStatus failed(const std::string& why) = 0;
+};
+
 /// Registers T (constructor (name, config, MissionContext*)) under `id`.
 template <typename T>
 void addNode(bt::BehaviorTreeFactory& f, const std::string& id, bt::NodeType type, const std::string& doc,

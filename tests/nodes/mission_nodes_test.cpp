@@ -143,6 +143,147 @@ TEST(NavigateToPose, APoseThatIsNotXYYawIsRejectedAtLoad) {
   }
 }
 
+// ------------------------------------------------------------ ComputePathToPose, FollowPath
+
+TEST(ComputePathToPose, WritesAPathThatFollowPathDrives) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(0.3);
+  MissionResult r;
+  auto bb = runTree(f,
+                    R"(<Sequence><ComputePathToPose goal="5.0;3.0;0.0" path="{path}"/>
+                       <FollowPath path="{path}"/></Sequence>)",
+                    60.0, &r);
+  ASSERT_TRUE(bb->get("path").has_value()) << f.eventsText();
+  const auto path = std::any_cast<skills::PlannedPath>(bb->get("path")->raw());
+  EXPECT_GT(path.poses.size(), 2u);
+  EXPECT_GT(path.id, 0);
+  EXPECT_LT((f.sim.pose().position() - Vec2(5.0, 3.0)).norm(), 0.3) << f.eventsText();
+  EXPECT_EQ(r.node_counts["FollowPath"].succeeded, 1);
+}
+
+TEST(ComputePathToPose, AGoalInAWallFailsWithItsCode) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(0.3);
+  MissionResult r;
+  auto bb = runTree(f, R"(<ComputePathToPose goal="12.0;3.0;0.0" path="{path}"/>)", 1.0, &r);
+  EXPECT_EQ(r.outcome, "gave_up");
+  EXPECT_EQ(stringEntry(*bb, "error_code"), "goal_blocked");
+  EXPECT_FALSE(bb->get("path").has_value());
+}
+
+TEST(FollowPath, HaltedItStopsTheRobot) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(0.3);
+  MissionResult r;
+  runTree(f,
+          R"(<Sequence><ComputePathToPose goal="6.5;3.0;0.0" path="{path}"/>
+               <Timeout msec="1500"><FollowPath path="{path}"/></Timeout></Sequence>)",
+          10.0, &r);
+  EXPECT_EQ(r.outcome, "gave_up");
+  EXPECT_EQ(r.node_counts["FollowPath"].halted, 1);
+  EXPECT_EQ(f.ctx.navigator.status(), skills::Navigator::Status::kIdle);
+  EXPECT_LT(f.sim.pose().x, 6.0) << "stopped on the way";
+}
+
+TEST(FollowPath, ANewPathWhileFollowingIsAReplan) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(0.3);
+  MissionResult r;
+  runTree(f,
+          R"(<PipelineSequence>
+               <RateController hz="1.0"><ComputePathToPose goal="7.0;3.0;0.0" path="{path}"/></RateController>
+               <FollowPath path="{path}"/>
+             </PipelineSequence>)",
+          60.0, &r);
+  EXPECT_NE(r.outcome, "gave_up") << f.eventsText();
+  EXPECT_GE(r.node_counts["ComputePathToPose"].started, 3) << "re-planned at 1 Hz over a drive of seconds";
+  EXPECT_EQ(r.node_counts["FollowPath"].started, 1) << "one navigation, its path replaced";
+  EXPECT_GE(f.ctx.navigator.totalReplans(), 2);
+  EXPECT_LT((f.sim.pose().position() - Vec2(7.0, 3.0)).norm(), 0.3);
+}
+
+// ------------------------------------------------------------ TargetExplored, GiveUpTarget
+
+TEST(TargetExplored, FollowsTheFrontiersNearTheTarget) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(0.3);
+  ASSERT_FALSE(f.ctx.mapper.map().frontiers.empty());
+  const Vec2 open = f.ctx.mapper.map().frontiers[0].target;
+  MissionResult r;
+  runTree(f, "<TargetExplored/>", 1.0, &r,
+          [&](bt::Blackboard& b) { b.set("target", bt::Any(frontierTarget(open, {1.5, 3.0, 0.0}))); });
+  EXPECT_EQ(r.outcome, "gave_up") << "a frontier is still there";
+  runTree(f, "<TargetExplored/>", 1.0, &r,
+          [&](bt::Blackboard& b) { b.set("target", bt::Any(frontierTarget({2.0, 3.0}, {1.5, 3.0, 0.0}))); });
+  EXPECT_NE(r.outcome, "gave_up") << "no frontier near the robot's own spot";
+}
+
+TEST(GiveUpTarget, TheSelectionSkipsItFromThenOn) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(0.3);
+  const skills::Target t = f.select();
+  ASSERT_EQ(t.kind, skills::TargetKind::kFrontier);
+  MissionResult r;
+  runTree(f, R"(<GiveUpTarget reason="tested"/>)", 1.0, &r, [&](bt::Blackboard& b) { b.set("target", bt::Any(t)); });
+  EXPECT_TRUE(f.ctx.memory.frontierGivenUp(t.point));
+  EXPECT_NE(f.eventsText().find("tested, not selected again"), std::string::npos) << f.eventsText();
+  const skills::Target next = f.select();
+  EXPECT_TRUE(next.kind == skills::TargetKind::kNone || (next.point - t.point).norm() >= 1.0);
+}
+
+// ------------------------------------------------------------ trolleys: in view, confirmed, given up
+
+TEST(TrolleyInView, OnlyWithAnEmptyGripper) {
+  MissionFixture f(oneRoom());
+  MissionResult r;
+  runTree(f, "<TrolleyInView/>", 1.0, &r);
+  EXPECT_EQ(r.outcome, "gave_up");
+  f.ctx.trolleys_in_view = {0};
+  runTree(f, "<Inverter><TrolleyInView/></Inverter>", 0.06, &r);
+  // The executive refreshes the view every period: with no trolley in the
+  // world it is empty again at the first tick.
+  EXPECT_NE(r.outcome, "gave_up");
+}
+
+TEST(MarkTrolleyFailed, PutsAFailedApproachOffThenGivesItUp) {
+  MissionFixture f(oneRoom());
+  f.look(0.2);
+  f.ctx.trolleys.observe({{6.0, 3.0, 0.0}}, f.ctx.now, {});
+  ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u);
+  skills::KnownTrolley* k = f.ctx.trolleys.find(f.ctx.trolleys.trolleys()[0].id);
+  skills::Target t;
+  t.kind = skills::TargetKind::kTrolley;
+  t.id = k->id;
+  for (int i = 0; i <= f.skills.mission.max_deferrals; ++i) {
+    k->reason = "approach failed: tested";
+    MissionResult r;
+    runTree(f, "<MarkTrolleyFailed/>", 1.0, &r, [&](bt::Blackboard& b) { b.set("target", bt::Any(t)); });
+    EXPECT_EQ(k->state == skills::KnownTrolley::State::kFailed, i == f.skills.mission.max_deferrals) << i;
+  }
+  // A grasp that failed is given up at once, without putting it off.
+  f.ctx.trolleys.observe({{3.0, 1.5, 0.0}}, f.ctx.now, {});
+  skills::KnownTrolley* g = f.ctx.trolleys.find(f.ctx.trolleys.trolleys().back().id);
+  g->reason = "grasp failed: tested";
+  t.id = g->id;
+  MissionResult r;
+  runTree(f, "<MarkTrolleyFailed/>", 1.0, &r, [&](bt::Blackboard& b) { b.set("target", bt::Any(t)); });
+  EXPECT_EQ(g->state, skills::KnownTrolley::State::kFailed);
+  EXPECT_EQ(g->deferrals, 0);
+}
+
+TEST(ExplorationComplete, SaysWhatIsLeft) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(0.3);
+  MissionResult r;
+  runTree(f, "<ExplorationComplete/>", 1.0, &r);
+  EXPECT_EQ(r.outcome, "gave_up");
+  EXPECT_NE(f.eventsText().find("not complete: "), std::string::npos) << f.eventsText();
+  MissionFixture g(oneRoom({}, 5.0, 4.0));
+  g.look(0.5);
+  runTree(g, "<ExplorationComplete/>", 1.0, &r);
+  EXPECT_EQ(r.outcome, "complete") << g.eventsText();
+}
+
 // ------------------------------------------------------------ ReturnToDock, Release
 
 TEST(ReturnToDock, EmptyHandedItFailsWithNotHolding) {

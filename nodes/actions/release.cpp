@@ -1,0 +1,56 @@
+// Release: let go of the held trolley (the gripper: start, poll, cancel);
+// SUCCESS, and the trolley collected, only at the dock.
+
+#include "nodes/node_support.h"
+
+namespace trolleybot::nodes {
+
+namespace {
+
+using bt::NodeStatus;
+using skills::KnownTrolley;
+
+class Release : public GripperAction {
+ public:
+  using GripperAction::GripperAction;
+  static bt::PortsList providedPorts() { return errorPorts("not_holding | release_failed | away_from_dock"); }
+  NodeStatus onStart() override {
+    MissionContext& c = ctx(*this);
+    clearError(*this);
+    if (!c.holding()) {
+      setError(*this, "not_holding", "no trolley is held");
+      return NodeStatus::FAILURE;
+    }
+    c.robot.startRelease();
+    return poll();
+  }
+
+ private:
+  NodeStatus succeeded() override {
+    MissionContext& c = ctx(*this);
+    const bool at_dock = (c.state.pose.transform({c.model.gripper.offset + c.model.gripper.handle_to_centre, 0.0}) -
+                          c.inputs.dock.position())
+                             .norm() <= c.inputs.dock_radius;
+    c.trolleys.setState(c.held_trolley, at_dock ? KnownTrolley::State::kCollected : KnownTrolley::State::kFailed, c.now,
+                        at_dock ? "" : "released away from the dock");
+    c.log(std::string("released trolley ") + std::to_string(c.held_trolley) +
+          (at_dock ? " at the dock" : " away from the dock"));
+    putDownHeld(c);
+    if (at_dock) return NodeStatus::SUCCESS;
+    setError(*this, "away_from_dock", "released away from the dock");
+    return NodeStatus::FAILURE;
+  }
+  NodeStatus failed(const std::string& why) override {
+    setError(*this, "release_failed", why);
+    ctx(*this).log("release failed: " + why);
+    return NodeStatus::FAILURE;
+  }
+};
+
+}  // namespace
+
+void registerRelease(bt::BehaviorTreeFactory& f, MissionContext* c) {
+  addNode<Release>(f, "Release", bt::NodeType::ACTION, "let go of the trolley (SUCCESS when at the dock)", c);
+}
+
+}  // namespace trolleybot::nodes
