@@ -1,5 +1,7 @@
 #include "nodes/mission_context.h"
 
+#include "nodes/node_services.h"
+
 namespace trolleybot::nodes {
 
 double MotionHistory::stillSince(double radius) const {
@@ -52,5 +54,26 @@ Polygon2 MissionContext::trolleyFootprint(const Pose2& pose, double margin) cons
   return transformPolygon(pose,
                           rectanglePolygon({-back, -g.load_width / 2 - margin}, {front, g.load_width / 2 + margin}));
 }
+
+NodeServices::NodeServices(MissionContext& c)
+    : now(c.now),
+      start_time(c.start_time),
+      state(c.state),
+      trolleys_in_view(c.trolleys_in_view),
+      motion(c.motion),
+      model(c.model),
+      skills(c.skills),
+      inputs(c.inputs),
+      mapper(c.mapper),
+      trolleys(c.trolleys),
+      selector(c.selector),
+      memory(c.memory),
+      navigator(c.navigator),
+      gripper(c.robot),
+      held_trolley(c.held_trolley),
+      safety_ignore(c.safety_ignore),
+      active_node(c.active_node),
+      selection_ms(c.selection_ms),
+      context_(c) {}
 
 }  // namespace trolleybot::nodes

@@ -1,11 +1,13 @@
 #pragma once
-/// The world state a mission's BT nodes share (DESIGN.md: the hybrid map is
-/// shared world state owned by the executive, not copied through the
-/// blackboard): the mapper, the confirmed trolleys, the target selector and
-/// the target memory it reads, the navigator that drives every control
-/// period, the robot's gripper, and what the executive measured this period.
-/// Data between nodes travels through ports (docs/trees.md); this holds what
-/// outlives a node: the map, the trolleys, what was given up and why.
+/// The mission's state, owned by the executive (DESIGN.md: the hybrid map is
+/// shared world state, not copied through the blackboard): the robot, the
+/// mapper, the confirmed trolleys, the target selector and the target
+/// memory it reads, the navigator that drives every control period, and
+/// what the executive measured this period. Data between nodes travels
+/// through ports (docs/trees.md); this holds what outlives a node. The
+/// nodes do not see it whole: each gets NodeServices (nodes/node_services.h),
+/// a read-only view of the period, the map with its three edits, the
+/// bookkeeping, the navigator and the gripper client.
 
 #include <string>
 #include <utility>
@@ -60,7 +62,7 @@ class MissionContext {
   MissionContext(hw::Robot& robot, const RobotModel& model, const world_model::WorldModelOptions& world_model,
                  const skills::SkillsOptions& skills, const MissionInputs& inputs);
 
-  hw::Robot& robot;  ///< the gripper only (Grasp, Release, MarkTrolleyFailed); the executive senses and drives
+  hw::Robot& robot;  ///< the executive senses and drives through it; the nodes see only its gripper
   const RobotModel model;
   const skills::SkillsOptions skills;
   const MissionInputs inputs;

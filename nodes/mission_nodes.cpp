@@ -44,6 +44,8 @@ void registerMissionNodes(bt::BehaviorTreeFactory& f, MissionContext* c) {
       [](const skills::PlannedPath& p) {
         return "path " + std::to_string(p.id) + " of " + std::to_string(p.poses.size()) + " poses";
       });
+  // One set of services shared by the nodes built (none when loading only to check).
+  const ServicesPtr services = c ? std::make_shared<NodeServices>(*c) : nullptr;
   for (auto reg : {registerSelectNextTarget,
                    registerNavigateTo,
                    registerNavigateToPose,
@@ -66,7 +68,7 @@ void registerMissionNodes(bt::BehaviorTreeFactory& f, MissionContext* c) {
                    registerFollowPath,
                    registerTargetExplored,
                    registerGiveUpTarget})
-    reg(f, c);
+    reg(f, services);
 }
 
 bt::Blackboard::Ptr missionBlackboard(const MissionInputs& inputs) {

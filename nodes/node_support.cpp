@@ -39,7 +39,7 @@ void Driving::onHalted() {
 
 bool Driving::drive(const Pose2& goal, bool holding, std::vector<Polygon2> passable, bool any_heading,
                     bool tight_goal) {
-  MissionContext& c = ctx(*this);
+  NodeServices& c = ctx(*this);
   skills::NavigationGoal g;
   g.pose = goal;
   g.holding = holding;
@@ -57,7 +57,7 @@ bool Driving::drive(const Pose2& goal, bool holding, std::vector<Polygon2> passa
 }
 
 void Driving::straight(double distance, bool holding) {
-  MissionContext& c = ctx(*this);
+  NodeServices& c = ctx(*this);
   started_ = true;
   c.active_node = fullPath();
   c.navigator.startStraight(c.state.pose, distance, holding);
@@ -72,7 +72,7 @@ std::string Driving::navigationErrorCode() const {
 }
 
 bt::NodeStatus GripperAction::poll() {
-  const hw::GripperStatus s = ctx(*this).robot.pollGripper();
+  const hw::GripperStatus s = ctx(*this).gripper.poll();
   switch (s.state) {
     case hw::GripperStatus::State::kRunning: return bt::NodeStatus::RUNNING;
     case hw::GripperStatus::State::kSucceeded: return succeeded();
@@ -80,7 +80,7 @@ bt::NodeStatus GripperAction::poll() {
   }
 }
 
-void putDownHeld(MissionContext& c) {
+void putDownHeld(NodeServices& c) {
   if (skills::KnownTrolley* k = c.trolleys.find(c.held_trolley)) {
     const Vec2 centre = c.state.pose.transform({c.model.gripper.offset + c.model.gripper.handle_to_centre, 0.0});
     if (!k->found_at) k->found_at = k->pose;
@@ -89,7 +89,7 @@ void putDownHeld(MissionContext& c) {
   c.held_trolley = -1;
 }
 
-bool putOffTrolley(MissionContext& c, skills::KnownTrolley* k, const std::string& why) {
+bool putOffTrolley(NodeServices& c, skills::KnownTrolley* k, const std::string& why) {
   if (k->deferrals >= c.skills.mission.max_deferrals) return false;
   ++k->deferrals;
   k->retry_after = c.now + c.skills.mission.defer_time;

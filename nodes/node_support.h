@@ -9,7 +9,7 @@
 #include <string>
 
 #include "bt/factory.h"
-#include "nodes/mission_context.h"
+#include "nodes/node_services.h"
 
 namespace trolleybot::nodes {
 
@@ -18,19 +18,21 @@ std::string describe(const skills::Target& t);
 /// "(1.00, 2.00)".
 std::string describe(const Vec2& p);
 
-/// The shared context of a mission node; throws when there is none (a tree
-/// loaded only to be checked).
+/// The services of a mission node (NodeServices: not the whole mission
+/// context); throws when there are none (a tree loaded only to be checked).
+using ServicesPtr = std::shared_ptr<NodeServices>;
+
 class WithContext {
  public:
-  explicit WithContext(MissionContext* c) : context_(c) {}
-  MissionContext& ctx(const bt::TreeNode& self) const {
-    if (!context_)
+  explicit WithContext(ServicesPtr s) : services_(std::move(s)) {}
+  NodeServices& ctx(const bt::TreeNode& self) const {
+    if (!services_)
       throw bt::NodeExecutionError(self.fullPath(), "no mission context (the tree was loaded for checking)");
-    return *context_;
+    return *services_;
   }
 
  private:
-  MissionContext* context_;
+  ServicesPtr services_;  ///< shared by the nodes of a mission's trees
 };
 
 /// The `error_code` and `error_msg` output ports (defaults {error_code},
@@ -47,7 +49,7 @@ skills::Target targetInput(const bt::TreeNode& node);
 /// robot); a failed navigation gives its error code (navigationErrorCode).
 class Driving : public bt::StatefulActionNode, protected WithContext {
  public:
-  Driving(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+  Driving(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
       : StatefulActionNode(name, config), WithContext(c) {}
   void onHalted() override;
 
@@ -71,10 +73,10 @@ class Driving : public bt::StatefulActionNode, protected WithContext {
 /// them RUNNING for its seconds.
 class GripperAction : public bt::StatefulActionNode, protected WithContext {
  public:
-  GripperAction(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+  GripperAction(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
       : StatefulActionNode(name, config), WithContext(c) {}
   bt::NodeStatus onRunning() override { return poll(); }
-  void onHalted() override { ctx(*this).robot.cancelGripper(); }
+  void onHalted() override { ctx(*this).gripper.cancel(); }
 
  protected:
   /// The gripper's state as the node's: RUNNING, or succeeded() / failed().
@@ -83,10 +85,10 @@ class GripperAction : public bt::StatefulActionNode, protected WithContext {
   virtual bt::NodeStatus failed(const std::string& why) = 0;
 };
 
-/// Registers T (constructor (name, config, MissionContext*)) under `id`.
+/// Registers T (constructor (name, config, NodeServices*)) under `id`.
 template <typename T>
 void addNode(bt::BehaviorTreeFactory& f, const std::string& id, bt::NodeType type, const std::string& doc,
-             MissionContext* c) {
+             const ServicesPtr& c) {
   bt::NodeManifest m;
   m.id = id;
   m.type = type;
@@ -100,34 +102,34 @@ void addNode(bt::BehaviorTreeFactory& f, const std::string& id, bt::NodeType typ
 /// A trolley put down away from where it was grasped is known there from
 /// then on: the camera's next look at it is the same trolley (given up or
 /// released), not a new one to approach.
-void putDownHeld(MissionContext& c);
+void putDownHeld(NodeServices& c);
 
 /// Puts trolley `k` off for mission.defer_time while it has deferrals left
 /// (mission.max_deferrals); false when none is left (the caller gives it up).
-bool putOffTrolley(MissionContext& c, skills::KnownTrolley* k, const std::string& why);
+bool putOffTrolley(NodeServices& c, skills::KnownTrolley* k, const std::string& why);
 
 // One registration function per node file.
-void registerSelectNextTarget(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerNavigateTo(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerNavigateToPose(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerInspectProposal(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerApproachTrolley(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerGrasp(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerRelease(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerReturnToDock(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerBackUp(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerMarkTrolleyFailed(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerLogEvent(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerIsTargetKind(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerTrolleyInView(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerTrolleyConfirmed(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerIsHolding(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerExplorationComplete(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerIsStuck(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerMissionTimeElapsed(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerComputePathToPose(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerFollowPath(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerTargetExplored(bt::BehaviorTreeFactory& f, MissionContext* c);
-void registerGiveUpTarget(bt::BehaviorTreeFactory& f, MissionContext* c);
+void registerSelectNextTarget(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerNavigateTo(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerNavigateToPose(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerInspectProposal(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerApproachTrolley(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerGrasp(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerRelease(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerReturnToDock(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerBackUp(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerMarkTrolleyFailed(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerLogEvent(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerIsTargetKind(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerTrolleyInView(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerTrolleyConfirmed(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerIsHolding(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerExplorationComplete(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerIsStuck(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerMissionTimeElapsed(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerComputePathToPose(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerFollowPath(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerTargetExplored(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerGiveUpTarget(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 
 }  // namespace trolleybot::nodes

@@ -29,7 +29,7 @@ class ApproachTrolley : public Driving {
     return p;
   }
   NodeStatus onStart() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     target_ = targetInput(*this);
     clearError(*this);
     const KnownTrolley* k = trolley();
@@ -43,7 +43,7 @@ class ApproachTrolley : public Driving {
     return startCoarse();
   }
   NodeStatus onRunning() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     switch (navStatus()) {
       case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
       case Navigator::Status::kReached:
@@ -72,7 +72,7 @@ class ApproachTrolley : public Driving {
   /// in the way behind the trolley; when the space there is not known yet
   /// (the trolley hides it), first to a free pose that looks at it.
   NodeStatus startCoarse() {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     const KnownTrolley* k = trolley();
     if (!k) return fail("unknown_trolley", "the target is no known trolley");
     const Pose2 grasp = c.selector.graspPose(k->pose);
@@ -106,7 +106,7 @@ class ApproachTrolley : public Driving {
     return fail(code, why);
   }
   bool lined_up(const Pose2& pre) {
-    const MissionContext& c = ctx(*this);
+    const NodeServices& c = ctx(*this);
     const Pose2& r = c.state.pose;
     const Vec2 along(std::cos(pre.yaw), std::sin(pre.yaw));
     const Vec2 d = r.position() - pre.position();
@@ -116,7 +116,7 @@ class ApproachTrolley : public Driving {
            ahead < c.skills.mission.pre_grasp_distance;
   }
   NodeStatus startFinal() {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     KnownTrolley* k = trolley();
     if (!k) return fail("unknown_trolley", "the trolley is no longer known");
     final_ = true;
@@ -140,7 +140,7 @@ class ApproachTrolley : public Driving {
     return NodeStatus::RUNNING;
   }
   NodeStatus fail(const std::string& code, const std::string& why) {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     started_ = false;
     setError(*this, code, why);
     if (KnownTrolley* k = trolley()) k->reason = "approach failed: " + why;
@@ -154,7 +154,7 @@ class ApproachTrolley : public Driving {
 
 }  // namespace
 
-void registerApproachTrolley(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerApproachTrolley(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<ApproachTrolley>(f, "ApproachTrolley", bt::NodeType::ACTION,
                            "coarse-to-fine: the pre-grasp pose, then straight to the handle", c);
 }

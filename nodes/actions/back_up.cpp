@@ -28,7 +28,7 @@ class BackUp : public Driving {
     return "";
   }
   NodeStatus onStart() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     clearError(*this);
     const double d = requireInput<double>("distance");
     const double keep = requireInput<double>("clearance");
@@ -62,7 +62,7 @@ class BackUp : public Driving {
 
 }  // namespace
 
-void registerBackUp(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerBackUp(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<BackUp>(f, "BackUp", bt::NodeType::ACTION, "reverse in a straight line, as far as there is room", c);
 }
 

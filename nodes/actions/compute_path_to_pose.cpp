@@ -14,7 +14,7 @@ using bt::NodeStatus;
 
 class ComputePathToPose : public bt::SyncActionNode, WithContext {
  public:
-  ComputePathToPose(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+  ComputePathToPose(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
       : SyncActionNode(name, config), WithContext(c) {}
   static bt::PortsList providedPorts() {
     bt::PortsList p = errorPorts("no_path | goal_blocked | start_blocked");
@@ -24,7 +24,7 @@ class ComputePathToPose : public bt::SyncActionNode, WithContext {
     return p;
   }
   NodeStatus tick() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     skills::NavigationGoal g;
     g.pose = requireInput<Pose2>("goal");
     g.any_heading = requireInput<bool>("any_heading");
@@ -48,7 +48,7 @@ class ComputePathToPose : public bt::SyncActionNode, WithContext {
 
 }  // namespace
 
-void registerComputePathToPose(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerComputePathToPose(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<ComputePathToPose>(f, "ComputePathToPose", bt::NodeType::ACTION,
                              "plan (Hybrid A*) from the robot to a pose; the path for FollowPath", c);
 }

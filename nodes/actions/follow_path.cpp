@@ -21,7 +21,7 @@ class FollowPath : public Driving {
   }
   NodeStatus onStart() override {
     clearError(*this);
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     const skills::PlannedPath path = requireInput<skills::PlannedPath>("path");
     started_ = true;
     c.active_node = fullPath();
@@ -29,7 +29,7 @@ class FollowPath : public Driving {
     return NodeStatus::RUNNING;
   }
   NodeStatus onRunning() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     const skills::PlannedPath path = requireInput<skills::PlannedPath>("path");
     if (path.id != c.navigator.followingId() && navStatus() == Navigator::Status::kFollowing) {
       c.navigator.follow(path, c.now);
@@ -53,7 +53,7 @@ class FollowPath : public Driving {
 
 }  // namespace
 
-void registerFollowPath(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerFollowPath(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<FollowPath>(f, "FollowPath", bt::NodeType::ACTION,
                       "follow (NMPC) the path from ComputePathToPose; a new path while following replaces it", c);
 }

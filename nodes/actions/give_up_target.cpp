@@ -12,7 +12,7 @@ using bt::NodeStatus;
 
 class GiveUpTarget : public bt::SyncActionNode, WithContext {
  public:
-  GiveUpTarget(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+  GiveUpTarget(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
       : SyncActionNode(name, config), WithContext(c) {}
   static bt::PortsList providedPorts() {
     return {bt::InputPort<skills::Target>("target", "{target}", "a frontier or proposal target"),
@@ -21,7 +21,7 @@ class GiveUpTarget : public bt::SyncActionNode, WithContext {
             bt::InputPort<std::string>("reason", "given up by the tree", "for the events")};
   }
   NodeStatus tick() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     const skills::Target t = targetInput(*this);
     switch (t.kind) {
       case skills::TargetKind::kFrontier: c.memory.giveUpFrontier(t.point, requireInput<bool>("retry_later")); break;
@@ -37,7 +37,7 @@ class GiveUpTarget : public bt::SyncActionNode, WithContext {
 
 }  // namespace
 
-void registerGiveUpTarget(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerGiveUpTarget(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<GiveUpTarget>(f, "GiveUpTarget", bt::NodeType::ACTION,
                         "the selection skips this frontier or proposal from now on", c);
 }

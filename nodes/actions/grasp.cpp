@@ -20,7 +20,7 @@ class Grasp : public GripperAction {
     return p;
   }
   NodeStatus onStart() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     target_ = targetInput(*this);
     clearError(*this);
     KnownTrolley* k = c.trolleys.find(target_.id);
@@ -29,13 +29,13 @@ class Grasp : public GripperAction {
       return NodeStatus::FAILURE;
     }
     ++k->grasp_attempts;
-    c.robot.startGrasp();
+    c.gripper.startGrasp();
     return poll();
   }
 
  private:
   NodeStatus succeeded() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     KnownTrolley* k = c.trolleys.find(target_.id);
     if (!k) return failed("the trolley is no longer known");
     c.held_trolley = k->id;
@@ -52,7 +52,7 @@ class Grasp : public GripperAction {
     return NodeStatus::SUCCESS;
   }
   NodeStatus failed(const std::string& why) override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     if (KnownTrolley* k = c.trolleys.find(target_.id)) k->reason = "grasp failed: " + why;
     setError(*this, "grasp_failed", why);
     c.log("grasp of " + describe(target_) + " failed: " + why);
@@ -63,7 +63,7 @@ class Grasp : public GripperAction {
 
 }  // namespace
 
-void registerGrasp(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerGrasp(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<Grasp>(f, "Grasp", bt::NodeType::ACTION, "take the trolley's handle (the gripper: start, poll, cancel)", c);
 }
 

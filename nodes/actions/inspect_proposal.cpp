@@ -42,7 +42,7 @@ class InspectProposal : public Driving {
     return NodeStatus::RUNNING;
   }
   NodeStatus onRunning() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     if (confirmed()) {
       c.navigator.cancel();
       started_ = false;
@@ -76,7 +76,7 @@ class InspectProposal : public Driving {
   }
   bool confirmed() const { return state() == world_model::ProposalState::kTrolley; }
   NodeStatus failed(const std::string& code, const std::string& why) {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     started_ = false;
     setError(*this, code, why);
     if (c.memory.recordProposalFailure(target_.id) >= requireInput<int>("give_up_after")) {
@@ -94,7 +94,7 @@ class InspectProposal : public Driving {
 
 }  // namespace
 
-void registerInspectProposal(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerInspectProposal(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<InspectProposal>(f, "InspectProposal", bt::NodeType::ACTION,
                            "drive to the proposal's viewpoint and look; two looks without a trolley reject it", c);
 }

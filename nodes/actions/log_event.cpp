@@ -9,7 +9,7 @@ namespace {
 
 class LogEvent : public bt::SyncActionNode, WithContext {
  public:
-  LogEvent(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+  LogEvent(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
       : SyncActionNode(name, config), WithContext(c) {}
   static bt::PortsList providedPorts() {
     return {bt::InputPort<std::string>("message", "what happened (literal text or a blackboard entry)")};
@@ -22,7 +22,7 @@ class LogEvent : public bt::SyncActionNode, WithContext {
 
 }  // namespace
 
-void registerLogEvent(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerLogEvent(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<LogEvent>(f, "LogEvent", bt::NodeType::ACTION, "add a line to the mission's events", c);
 }
 

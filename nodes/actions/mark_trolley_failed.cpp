@@ -14,7 +14,7 @@ using skills::Target;
 
 class MarkTrolleyFailed : public bt::SyncActionNode, WithContext {
  public:
-  MarkTrolleyFailed(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+  MarkTrolleyFailed(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
       : SyncActionNode(name, config), WithContext(c) {}
   static bt::PortsList providedPorts() {
     return {bt::InputPort<Target>("target", "{target}", "the trolley given up"),
@@ -23,11 +23,11 @@ class MarkTrolleyFailed : public bt::SyncActionNode, WithContext {
                                 "given up")};
   }
   NodeStatus tick() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     const Target t = targetInput(*this);
     const int id = c.holding() ? c.held_trolley : t.id;
     if (c.holding()) {
-      c.robot.startRelease();  // put down where it is (a failed release leaves it held: the gripper says so)
+      c.gripper.startRelease();  // put down where it is (a failed release leaves it held: the gripper says so)
       putDownHeld(c);
     }
     KnownTrolley* k = c.trolleys.find(id);
@@ -43,7 +43,7 @@ class MarkTrolleyFailed : public bt::SyncActionNode, WithContext {
 
 }  // namespace
 
-void registerMarkTrolleyFailed(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerMarkTrolleyFailed(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<MarkTrolleyFailed>(f, "MarkTrolleyFailed", bt::NodeType::ACTION,
                              "give up on the trolley (dropping it if held), with its reason", c);
 }

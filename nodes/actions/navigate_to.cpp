@@ -55,7 +55,7 @@ class NavigateTo : public Driving {
     return NodeStatus::RUNNING;
   }
   NodeStatus onRunning() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     if (explored()) {
       c.navigator.cancel();
       started_ = false;
@@ -84,7 +84,7 @@ class NavigateTo : public Driving {
 
  private:
   NodeStatus reached() {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     started_ = false;
     if (target_.kind != TargetKind::kFrontier ||
         !c.frontierNear(target_.point, c.skills.mission.frontier_done_radius)) {
@@ -105,7 +105,7 @@ class NavigateTo : public Driving {
   /// selected again — a frontier that comes back there each time (the face
   /// of a counter seen, then lost) would otherwise hold the robot for good.
   void countVisit() {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     const int most = c.skills.mission.max_frontier_visits;
     if (target_.kind != TargetKind::kFrontier || most <= 0 || c.memory.recordFrontierVisit(target_.point) < most)
       return;
@@ -118,7 +118,7 @@ class NavigateTo : public Driving {
   /// known, which the car-like base may not turn into; from the door the
   /// LiDAR maps the room and the next goals lie in open space.
   bool lookFromViewpoint(const std::string& why) {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     const double range = c.skills.mission.viewpoint_range;
     const std::string first = why;
     why_ = why;  // the reason when there is no viewpoint
@@ -138,12 +138,12 @@ class NavigateTo : public Driving {
     return true;
   }
   bool explored() const {
-    const MissionContext& c = ctx(*this);
+    const NodeServices& c = ctx(*this);
     return target_.kind == TargetKind::kFrontier &&
            !c.frontierNear(target_.point, c.skills.mission.frontier_done_radius);
   }
   NodeStatus fail(const std::string& code, const std::string& why) {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     started_ = false;
     setError(*this, code, why);
     // A robot that cannot leave where it stands is no fault of the target.
@@ -165,7 +165,7 @@ class NavigateTo : public Driving {
 
 }  // namespace
 
-void registerNavigateTo(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerNavigateTo(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<NavigateTo>(f, "NavigateTo", bt::NodeType::ACTION,
                       "plan (Hybrid A*) and follow (NMPC) to the target's goal; a frontier is done when explored", c);
 }

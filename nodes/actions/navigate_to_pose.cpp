@@ -30,7 +30,7 @@ class NavigateToPose : public Driving {
     return "";
   }
   NodeStatus onStart() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     clearError(*this);
     const Pose2 goal = requireInput<Pose2>("goal");
     const double radius = requireInput<double>("radius");
@@ -62,7 +62,7 @@ class NavigateToPose : public Driving {
 
 }  // namespace
 
-void registerNavigateToPose(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerNavigateToPose(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<NavigateToPose>(f, "NavigateToPose", bt::NodeType::ACTION,
                           "plan and follow to a pose (\"x;y;yaw\" or {dock}), with or without a trolley", c);
 }

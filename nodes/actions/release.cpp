@@ -15,19 +15,19 @@ class Release : public GripperAction {
   using GripperAction::GripperAction;
   static bt::PortsList providedPorts() { return errorPorts("not_holding | release_failed | away_from_dock"); }
   NodeStatus onStart() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     clearError(*this);
     if (!c.holding()) {
       setError(*this, "not_holding", "no trolley is held");
       return NodeStatus::FAILURE;
     }
-    c.robot.startRelease();
+    c.gripper.startRelease();
     return poll();
   }
 
  private:
   NodeStatus succeeded() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     const bool at_dock = (c.state.pose.transform({c.model.gripper.offset + c.model.gripper.handle_to_centre, 0.0}) -
                           c.inputs.dock.position())
                              .norm() <= c.inputs.dock_radius;
@@ -49,7 +49,7 @@ class Release : public GripperAction {
 
 }  // namespace
 
-void registerRelease(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerRelease(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<Release>(f, "Release", bt::NodeType::ACTION, "let go of the trolley (SUCCESS when at the dock)", c);
 }
 

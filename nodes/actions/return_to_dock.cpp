@@ -20,7 +20,7 @@ class ReturnToDock : public Driving {
     return errorPorts("not_holding | no_path | goal_blocked | start_blocked | safety_stop | following_failed");
   }
   NodeStatus onStart() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     clearError(*this);
     if (!c.holding()) {
       setError(*this, "not_holding", "no trolley is held (NavigateToPose goal=\"{dock}\" drives there empty)");
@@ -46,7 +46,7 @@ class ReturnToDock : public Driving {
     return fail(last_code, "no path to the dock holding the trolley: " + last);
   }
   NodeStatus onRunning() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     switch (navStatus()) {
       case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
       case Navigator::Status::kReached: started_ = false; return NodeStatus::SUCCESS;
@@ -56,7 +56,7 @@ class ReturnToDock : public Driving {
 
  private:
   NodeStatus fail(const std::string& code, const std::string& why) {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     started_ = false;
     setError(*this, code, why);
     if (skills::KnownTrolley* k = c.trolleys.find(c.held_trolley)) k->reason = why;
@@ -67,7 +67,7 @@ class ReturnToDock : public Driving {
 
 }  // namespace
 
-void registerReturnToDock(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerReturnToDock(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<ReturnToDock>(f, "ReturnToDock", bt::NodeType::ACTION,
                         "carry the held trolley to the dock (FAILURE not_holding when nothing is held)", c);
 }

@@ -40,7 +40,7 @@ void parseKinds(const std::string& text, skills::SelectionInput* in) {
 
 class SelectNextTarget : public bt::SyncActionNode, WithContext {
  public:
-  SelectNextTarget(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+  SelectNextTarget(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
       : SyncActionNode(name, config), WithContext(c) {}
   static bt::PortsList providedPorts() {
     bt::PortsList p = errorPorts("nothing_left (nothing reachable is left: the frontiers left are given up)");
@@ -52,7 +52,7 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
     return p;
   }
   NodeStatus tick() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     skills::SelectionInput in;
     in.robot = c.state.pose;
     in.now = c.now;
@@ -79,12 +79,12 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
   }
 
  private:
-  static Target select(MissionContext& c, const skills::SelectionInput& in) {
+  static Target select(NodeServices& c, const skills::SelectionInput& in) {
     const Target t = c.selector.select(in, c.navigator);
     c.selection_ms.push_back(c.selector.lastStats().ms);
     return t;
   }
-  static bool endPutOffs(MissionContext& c) {
+  static bool endPutOffs(NodeServices& c) {
     bool any = c.memory.endProposalPutOffs(c.now);
     for (const KnownTrolley& k : c.trolleys.trolleys())
       if (k.state == KnownTrolley::State::kSeen && k.retry_after > c.now) {
@@ -93,7 +93,7 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
       }
     return any;
   }
-  static bool retryFailedFrontiers(MissionContext& c) {
+  static bool retryFailedFrontiers(NodeServices& c) {
     const skills::MissionOptions& o = c.skills.mission;
     const std::vector<Vec2> back = c.memory.retryFailedFrontiers(
         [&](const Vec2& p) { return c.frontierNear(p, o.frontier_done_radius); }, o.frontier_retries);
@@ -104,7 +104,7 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
   /// Targets the selection could not get to: a proposal or a trolley dropped
   /// drops_to_put_off (3) times in a row is put off (its surroundings may be
   /// mapped later), then given up when its deferrals are used up.
-  static void rememberDropped(MissionContext& c) {
+  static void rememberDropped(NodeServices& c) {
     const skills::SelectionStats& st = c.selector.lastStats();
     const skills::MissionOptions& o = c.skills.mission;
     for (int id : st.dropped_proposals)
@@ -134,7 +134,7 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
   /// robot can go) — of the kinds this selection considered: a tree that
   /// never selects proposals leaves them pending, and ExplorationComplete
   /// says so.
-  NodeStatus nothingLeft(MissionContext& c, const skills::SelectionInput& in) {
+  NodeStatus nothingLeft(NodeServices& c, const skills::SelectionInput& in) {
     const skills::SelectionStats& st = c.selector.lastStats();
     for (const Vec2& f : st.dropped_frontiers) c.memory.giveUpFrontier(f, false);
     std::string msg = "no target left";
@@ -161,7 +161,7 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
 
 }  // namespace
 
-void registerSelectNextTarget(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerSelectNextTarget(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<SelectNextTarget>(f, "SelectNextTarget", bt::NodeType::ACTION,
                             "TSP-PC target selection (paper Sec. IV); FAILURE when no target is left", c);
 }

@@ -12,11 +12,11 @@ using bt::NodeStatus;
 
 class ExplorationComplete : public bt::ConditionNode, WithContext {
  public:
-  ExplorationComplete(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+  ExplorationComplete(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
       : ConditionNode(name, config), WithContext(c) {}
   static bt::PortsList providedPorts() { return {}; }
   NodeStatus tick() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     if (c.explorationFinished()) return NodeStatus::SUCCESS;
     // What is left, in the events (once while it stays the same).
     const std::string why = "not complete: " + std::to_string(c.openFrontiers()) + " open frontiers, " +
@@ -33,7 +33,7 @@ class ExplorationComplete : public bt::ConditionNode, WithContext {
 
 }  // namespace
 
-void registerExplorationComplete(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerExplorationComplete(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<ExplorationComplete>(f, "ExplorationComplete", bt::NodeType::CONDITION,
                                "no open frontier, pending proposal or confirmed trolley is left", c);
 }

@@ -10,7 +10,7 @@ using bt::NodeStatus;
 
 class IsHolding : public bt::ConditionNode, WithContext {
  public:
-  IsHolding(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+  IsHolding(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
       : ConditionNode(name, config), WithContext(c) {}
   static bt::PortsList providedPorts() { return {}; }
   NodeStatus tick() override { return ctx(*this).holding() ? NodeStatus::SUCCESS : NodeStatus::FAILURE; }
@@ -18,7 +18,7 @@ class IsHolding : public bt::ConditionNode, WithContext {
 
 }  // namespace
 
-void registerIsHolding(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerIsHolding(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<IsHolding>(f, "IsHolding", bt::NodeType::CONDITION, "a trolley is in the gripper", c);
 }
 

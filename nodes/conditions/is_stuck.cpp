@@ -16,7 +16,7 @@ using bt::NodeStatus;
 
 class IsStuck : public bt::ConditionNode, WithContext {
  public:
-  IsStuck(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+  IsStuck(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
       : ConditionNode(name, config), WithContext(c) {}
   static bt::PortsList providedPorts() {
     return {bt::InputPort<double>("radius", "0.3", "[m] moving less than this from here is no progress"),
@@ -30,7 +30,7 @@ class IsStuck : public bt::ConditionNode, WithContext {
     return "";
   }
   NodeStatus tick() override {
-    MissionContext& c = ctx(*this);
+    NodeServices& c = ctx(*this);
     const double radius = requireInput<double>("radius"), duration = requireInput<double>("duration");
     const double since = c.motion.stillSince(radius);
     if (since < 0.0 || c.now - since <= duration) {
@@ -53,7 +53,7 @@ class IsStuck : public bt::ConditionNode, WithContext {
 
 }  // namespace
 
-void registerIsStuck(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerIsStuck(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<IsStuck>(f, "IsStuck", bt::NodeType::CONDITION,
                    "the robot has not moved radius from here for duration (the mission's progress check)", c);
 }

@@ -10,7 +10,8 @@ using bt::NodeStatus;
 
 class IsTargetKind : public bt::ConditionNode {
  public:
-  IsTargetKind(const std::string& name, const bt::NodeConfig& config, MissionContext*) : ConditionNode(name, config) {}
+  IsTargetKind(const std::string& name, const bt::NodeConfig& config, const ServicesPtr&)
+      : ConditionNode(name, config) {}
   static bt::PortsList providedPorts() {
     return {bt::InputPort<std::string>("target_kind", "{target_kind}", "the kind SelectNextTarget gave"),
             bt::EnumInputPort("kind", {"frontier", "proposal", "trolley"}, std::nullopt, "the kind to match")};
@@ -26,7 +27,7 @@ class IsTargetKind : public bt::ConditionNode {
 
 }  // namespace
 
-void registerIsTargetKind(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerIsTargetKind(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<IsTargetKind>(f, "IsTargetKind", bt::NodeType::CONDITION, "SUCCESS when target_kind is kind", c);
 }
 

@@ -12,7 +12,7 @@ using bt::NodeStatus;
 
 class MissionTimeElapsed : public bt::ConditionNode, WithContext {
  public:
-  MissionTimeElapsed(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+  MissionTimeElapsed(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
       : ConditionNode(name, config), WithContext(c) {}
   static bt::PortsList providedPorts() {
     return {bt::InputPort<double>("seconds", "[s] of mission time (the robot's clock, from the start)")};
@@ -23,14 +23,14 @@ class MissionTimeElapsed : public bt::ConditionNode, WithContext {
     return "";
   }
   NodeStatus tick() override {
-    const MissionContext& c = ctx(*this);
+    const NodeServices& c = ctx(*this);
     return c.now - c.start_time >= requireInput<double>("seconds") ? NodeStatus::SUCCESS : NodeStatus::FAILURE;
   }
 };
 
 }  // namespace
 
-void registerMissionTimeElapsed(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerMissionTimeElapsed(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<MissionTimeElapsed>(f, "MissionTimeElapsed", bt::NodeType::CONDITION,
                               "the mission has run for the given time", c);
 }

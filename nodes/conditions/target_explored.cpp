@@ -11,13 +11,13 @@ using bt::NodeStatus;
 
 class TargetExplored : public bt::ConditionNode, WithContext {
  public:
-  TargetExplored(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+  TargetExplored(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
       : ConditionNode(name, config), WithContext(c) {}
   static bt::PortsList providedPorts() {
     return {bt::InputPort<skills::Target>("target", "{target}", "a frontier target")};
   }
   NodeStatus tick() override {
-    const MissionContext& c = ctx(*this);
+    const NodeServices& c = ctx(*this);
     const skills::Target t = targetInput(*this);
     if (t.kind != skills::TargetKind::kFrontier) return NodeStatus::FAILURE;
     return c.frontierNear(t.point, c.skills.mission.frontier_done_radius) ? NodeStatus::FAILURE : NodeStatus::SUCCESS;
@@ -26,7 +26,7 @@ class TargetExplored : public bt::ConditionNode, WithContext {
 
 }  // namespace
 
-void registerTargetExplored(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerTargetExplored(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<TargetExplored>(f, "TargetExplored", bt::NodeType::CONDITION,
                           "the frontier target is explored (no frontier near it)", c);
 }

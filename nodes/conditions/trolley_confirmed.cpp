@@ -10,13 +10,13 @@ using bt::NodeStatus;
 
 class TrolleyConfirmed : public bt::ConditionNode, WithContext {
  public:
-  TrolleyConfirmed(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+  TrolleyConfirmed(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
       : ConditionNode(name, config), WithContext(c) {}
   static bt::PortsList providedPorts() {
     return {bt::InputPort<skills::Target>("target", "{target}", "a proposal or trolley target")};
   }
   NodeStatus tick() override {
-    const MissionContext& c = ctx(*this);
+    const NodeServices& c = ctx(*this);
     const skills::Target t = targetInput(*this);
     if (t.kind == skills::TargetKind::kTrolley) return NodeStatus::SUCCESS;
     for (const auto& p : c.mapper.map().proposals)
@@ -28,7 +28,7 @@ class TrolleyConfirmed : public bt::ConditionNode, WithContext {
 
 }  // namespace
 
-void registerTrolleyConfirmed(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerTrolleyConfirmed(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<TrolleyConfirmed>(f, "TrolleyConfirmed", bt::NodeType::CONDITION, "the target is a confirmed trolley", c);
 }
 

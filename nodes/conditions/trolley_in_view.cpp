@@ -11,18 +11,18 @@ using bt::NodeStatus;
 
 class TrolleyInView : public bt::ConditionNode, WithContext {
  public:
-  TrolleyInView(const std::string& name, const bt::NodeConfig& config, MissionContext* c)
+  TrolleyInView(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
       : ConditionNode(name, config), WithContext(c) {}
   static bt::PortsList providedPorts() { return {}; }
   NodeStatus tick() override {
-    const MissionContext& c = ctx(*this);
+    const NodeServices& c = ctx(*this);
     return !c.holding() && !c.trolleys_in_view.empty() ? NodeStatus::SUCCESS : NodeStatus::FAILURE;
   }
 };
 
 }  // namespace
 
-void registerTrolleyInView(bt::BehaviorTreeFactory& f, MissionContext* c) {
+void registerTrolleyInView(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
   addNode<TrolleyInView>(f, "TrolleyInView", bt::NodeType::CONDITION,
                          "the camera sees a confirmed trolley not yet collected (and the gripper is empty)", c);
 }

@@ -210,11 +210,13 @@ TEST(TargetExplored, FollowsTheFrontiersNearTheTarget) {
   ASSERT_FALSE(f.ctx.mapper.map().frontiers.empty());
   const Vec2 open = f.ctx.mapper.map().frontiers[0].target;
   MissionResult r;
-  runTree(f, "<TargetExplored/>", 1.0, &r,
-          [&](bt::Blackboard& b) { b.set("target", bt::Any(frontierTarget(open, {1.5, 3.0, 0.0}))); });
+  runTree(f, "<TargetExplored/>", 1.0, &r, [&](bt::Blackboard& b) {
+    b.set("target", bt::Any(frontierTarget(open, {1.5, 3.0, 0.0})));
+  });
   EXPECT_EQ(r.outcome, "gave_up") << "a frontier is still there";
-  runTree(f, "<TargetExplored/>", 1.0, &r,
-          [&](bt::Blackboard& b) { b.set("target", bt::Any(frontierTarget({2.0, 3.0}, {1.5, 3.0, 0.0}))); });
+  runTree(f, "<TargetExplored/>", 1.0, &r, [&](bt::Blackboard& b) {
+    b.set("target", bt::Any(frontierTarget({2.0, 3.0}, {1.5, 3.0, 0.0})));
+  });
   EXPECT_NE(r.outcome, "gave_up") << "no frontier near the robot's own spot";
 }
 
