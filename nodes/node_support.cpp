@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "bt/builtin_nodes.h"
+
 namespace trolleybot::nodes {
 
 std::string describe(const skills::Target& t) {
@@ -21,6 +23,12 @@ bt::PortsList errorPorts(const std::string& codes) {
   return {bt::makePort<std::string>(bt::PortDirection::OUTPUT, "error_code", "{error_code}",
                                     "why it failed: " + codes + " (none on success)"),
           bt::makePort<std::string>(bt::PortDirection::OUTPUT, "error_msg", "{error_msg}", "why it failed, in words")};
+}
+
+std::string checkIntAtLeast(const bt::NodeConfig& cfg, const std::string& port, int least) {
+  const auto n = bt::builtin::literalPort<int>(cfg, port);
+  if (n && *n < least) return port + " must be at least " + std::to_string(least) + ", got " + std::to_string(*n);
+  return "";
 }
 
 void setError(bt::TreeNode& node, const std::string& code, const std::string& msg) {

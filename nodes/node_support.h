@@ -38,6 +38,9 @@ class WithContext {
 /// The `error_code` and `error_msg` output ports (defaults {error_code},
 /// {error_msg}); `codes` lists the node's codes for the palette.
 bt::PortsList errorPorts(const std::string& codes);
+/// A load check: the literal integer on `port`, if any, is at least `least`
+/// ("" when fine, otherwise what is wrong).
+std::string checkIntAtLeast(const bt::NodeConfig& cfg, const std::string& port, int least);
 /// Writes error_code / error_msg ("none" / "" on success).
 void setError(bt::TreeNode& node, const std::string& code, const std::string& msg);
 void clearError(bt::TreeNode& node);

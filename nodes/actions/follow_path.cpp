@@ -32,8 +32,7 @@ class FollowPath : public Driving {
     NodeServices& c = ctx(*this);
     const skills::PlannedPath path = requireInput<skills::PlannedPath>("path");
     if (path.id != c.navigator.followingId() && navStatus() == Navigator::Status::kFollowing) {
-      c.navigator.follow(path, c.now);
-      ++replans_;
+      c.navigator.follow(path, c.now);  // a re-plan (Navigator::totalReplans counts it)
     }
     switch (navStatus()) {
       case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
@@ -46,9 +45,6 @@ class FollowPath : public Driving {
         return NodeStatus::FAILURE;
     }
   }
-
- private:
-  int replans_ = 0;
 };
 
 }  // namespace

@@ -3,7 +3,6 @@
 // look without a trolley leaves the proposal inspected, a second (from
 // another viewpoint) rejects it; `give_up_after` failed drives reject it too.
 
-#include "bt/builtin_nodes.h"
 #include "nodes/node_support.h"
 
 namespace trolleybot::nodes {
@@ -25,11 +24,7 @@ class InspectProposal : public Driving {
         bt::InputPort<int>("give_up_after", "2", "failed drives to its viewpoint before the proposal is rejected"));
     return p;
   }
-  static std::string loadCheck(const bt::NodeConfig& cfg, int) {
-    const auto n = bt::builtin::literalPort<int>(cfg, "give_up_after");
-    if (n && *n < 1) return "give_up_after must be at least 1, got " + std::to_string(*n);
-    return "";
-  }
+  static std::string loadCheck(const bt::NodeConfig& cfg, int) { return checkIntAtLeast(cfg, "give_up_after", 1); }
   NodeStatus onStart() override {
     target_ = targetInput(*this);
     if (target_.kind != TargetKind::kProposal)

@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "bt/builtin_nodes.h"
 #include "nodes/node_support.h"
 
 namespace trolleybot::nodes {
@@ -32,11 +31,7 @@ class NavigateTo : public Driving {
                                  "a frontier whose goal cannot be driven to is looked at once from a viewpoint"));
     return p;
   }
-  static std::string loadCheck(const bt::NodeConfig& cfg, int) {
-    const auto n = bt::builtin::literalPort<int>(cfg, "give_up_after");
-    if (n && *n < 1) return "give_up_after must be at least 1, got " + std::to_string(*n);
-    return "";
-  }
+  static std::string loadCheck(const bt::NodeConfig& cfg, int) { return checkIntAtLeast(cfg, "give_up_after", 1); }
   NodeStatus onStart() override {
     target_ = targetInput(*this);
     regoaled_ = false;

@@ -551,7 +551,7 @@ TEST(Cli, BtCheckReportsEveryDataFlowDefectOnItsLine) {
   EXPECT_NE(r.out.find("ok: " + trees + "/explore_only.xml"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("trolleybot bt check: error: " + goal +
                        ":5: T/Sequence/NavigateTo: port 'target' reads blackboard entry 'goal', which nothing "
-                       "writes before it (written: target, target_kind"),
+                       "writes before it (written: dock, error_code, error_msg, target, target_kind"),
             std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("trolleybot bt check: error: " + remap +
@@ -564,6 +564,18 @@ TEST(Cli, BtCheckReportsEveryDataFlowDefectOnItsLine) {
   EXPECT_NE(r.out.find("CollectTrolley/Fallback/MarkTrolleyFailed: port 'target' reads blackboard entry 'target'"),
             std::string::npos)
       << r.out;
+  // A value its port does not allow, on its line; the mission's own input {dock} counts as written.
+  const std::string kind = write("kind.xml",
+                                 "<SelectNextTarget target=\"{target}\" target_kind=\"{target_kind}\"/>\n"
+                                 "<IsTargetKind kind=\"fronteir\"/>\n<NavigateToPose goal=\"{dock}\"/>");
+  const CmdResult k = run("bt check " + kind);
+  EXPECT_EQ(k.code, 2) << k.out;
+  EXPECT_NE(
+      k.out.find(kind + ":5: T/Sequence/IsTargetKind: port 'kind': 'fronteir' is not one of frontier | proposal | "
+                        "trolley (did you mean 'frontier'?)"),
+      std::string::npos)
+      << k.out;
+  EXPECT_EQ(k.out.find("dock"), std::string::npos) << "{dock} is the mission's input: " << k.out;
   // A mission input, or a subtree file checked alone, names what its caller provides.
   EXPECT_EQ(run("bt check " + goal + " --input goal").code, 0);
   EXPECT_EQ(run("bt check " + trees + "/subtrees/collect_trolley.xml").code, 2);
