@@ -144,6 +144,8 @@ skills:
     viewpoint_range: 3.0       # [m] a frontier the robot could not drive to is looked at once from a viewpoint this near (0 = off)
     frontier_retries: 1        # frontiers given up after failed navigations are tried again this often when nothing else is left
     max_frontier_visits: 3     # a frontier done this often at one place and back again is not selected again (0 = off)
+    approach_ignore_margin: 0.15 # [m] the trolley's footprint grown by this is ignored by the safety check on the final approach
+    grasp_clear_margin: 0.2    # [m] a grasped trolley's footprint grown by this is cleared in the map
     approach_position_tolerance: 0.06 # [m] the final approach ends this near the grasp pose
     approach_heading_tolerance: 0.06 # [rad]
   planning:                    # Hybrid A*, Sec. IV-D

@@ -189,11 +189,13 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
       res.outcome = "timeout";
       res.reason =
           "the mission's time limit of " + std::to_string(static_cast<long>(options_.max_sim_time)) + " s ran out";
+      ctx_.log(res.reason);
       break;
     }
     if (options_.stop_requested && options_.stop_requested()) {
       res.outcome = "aborted";
       res.reason = "stopped on request (a signal or the operator)";
+      ctx_.log(res.reason);
       break;
     }
     // Sensing.

@@ -53,6 +53,10 @@ const OptionTable<MissionOptions>& missionOptionTable() {
                    "frontiers given up after failed navigations are tried again this often when nothing else is left")
           .integer("max_frontier_visits", &O::max_frontier_visits, 0, 1000,
                    "a frontier done this often at one place and back again is not selected again (0 = off)")
+          .number("approach_ignore_margin", &O::approach_ignore_margin, 0.0, 1.0, "m",
+                  "the trolley's footprint grown by this is ignored by the safety check on the final approach")
+          .number("grasp_clear_margin", &O::grasp_clear_margin, 0.0, 1.0, "m",
+                  "a grasped trolley's footprint grown by this is cleared in the map")
           .number("approach_position_tolerance", &O::approach_position_tolerance, 0.005, 1.0, "m",
                   "the final approach ends this near the grasp pose")
           .number("approach_heading_tolerance", &O::approach_heading_tolerance, 0.005, 1.0, "rad", "");

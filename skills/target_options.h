@@ -57,6 +57,10 @@ struct MissionOptions {
   /// selected again: it keeps coming back (wide terminal seed 1 spent its
   /// last 650 s on 83 such targets along check-in counters); 0 = off.
   int max_frontier_visits = 3;
+  /// [m] the trolley's footprint grown by this is ignored by the safety check on the final approach
+  double approach_ignore_margin = 0.15;
+  /// [m] a grasped trolley's footprint grown by this is cleared in the map (it moves with the robot)
+  double grasp_clear_margin = 0.2;
   double approach_position_tolerance = 0.06;  ///< [m] the final approach ends this near the grasp pose
   double approach_heading_tolerance = 0.06;   ///< [rad]
   bool isValid(std::string* why) const;

@@ -129,7 +129,7 @@ class ApproachTrolley : public Driving {
       started_ = false;
       return NodeStatus::SUCCESS;
     }
-    c.safety_ignore = {c.trolleyFootprint(k->pose, 0.15)};
+    c.safety_ignore = {c.trolleyFootprint(k->pose, c.skills.mission.approach_ignore_margin)};
     char buf[200];
     std::snprintf(buf, sizeof buf, "final approach to trolley %d at (%.2f, %.2f, %.2f): %.2f m from (%.2f, %.2f, %.2f)",
                   k->id, k->pose.x, k->pose.y, k->pose.yaw, distance, c.state.pose.x, c.state.pose.y, c.state.pose.yaw);

@@ -41,7 +41,7 @@ class Grasp : public GripperAction {
     c.held_trolley = k->id;
     c.trolleys.setState(k->id, KnownTrolley::State::kHeld);
     // Where it stood is free now: it moves with the robot.
-    c.mapper.clearArea(c.trolleyFootprint(k->pose, 0.2));
+    c.mapper.clearArea(c.trolleyFootprint(k->pose, c.skills.mission.grasp_clear_margin));
     if (k->proposal >= 0) c.mapper.removeProposal(k->proposal);
     for (const auto& p : c.mapper.map().proposals)
       if ((p.centroid - k->pose.position()).norm() < c.skills.mission.proposal_match_distance) {
