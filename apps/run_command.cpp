@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 
 #include "apps/cli_args.h"
 #include "apps/params.h"
@@ -75,6 +76,27 @@ std::string formatBox(const Vec2& lo, const Vec2& hi) {
   std::snprintf(buf, sizeof buf, "%.1f,%.1f,%.1f,%.1f", lo.x(), lo.y(), hi.x(), hi.y());
   return buf;
 }
+
+/// The terminal and, with --trace FILE, a file: progress lines on standard
+/// output; events and traces in the trace file (as they happen).
+class TerminalSink : public nodes::EventSink {
+ public:
+  explicit TerminalSink(std::FILE* trace) : trace_(trace) {}
+  void event(double t, const std::string& what) override {
+    if (trace_) std::fprintf(trace_, "event t=%.2f %s\n", t, what.c_str());
+  }
+  void progress(const std::string& line) override {
+    std::printf("  %s\n", line.c_str());
+    std::fflush(stdout);
+  }
+  bool tracing() const override { return trace_ != nullptr; }
+  void trace(const std::string& line) override {
+    if (trace_) std::fprintf(trace_, "%s\n", line.c_str());
+  }
+
+ private:
+  std::FILE* trace_;
+};
 
 double maxOf(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
 
@@ -162,6 +184,19 @@ int run(const CliArgs& a) {
   std::signal(SIGINT, onStopSignal);
   std::signal(SIGTERM, onStopSignal);
   eo.stop_requested = [] { return g_stop_signal != 0; };
+  // --trace FILE (or TROLLEYBOT_TRACE=1: standard output): the robot's state
+  // every second, each safety-stop episode and target selection, the events.
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> trace_file(nullptr, std::fclose);
+  std::FILE* trace = nullptr;
+  if (a.has("--trace")) {
+    trace_file.reset(std::fopen(a.get("--trace").c_str(), "w"));
+    if (!trace_file) throw InputError("--trace", "cannot write '" + a.get("--trace") + "'");
+    trace = trace_file.get();
+  } else if (std::getenv("TROLLEYBOT_TRACE")) {
+    trace = stdout;
+  }
+  TerminalSink sink(trace);
+  eo.sink = &sink;
   std::vector<std::pair<double, double>> coverage{{0.0, sim.coverage().fraction()}};
   double next_sample = 1.0;
   nodes::Executive exec(ctx, tree, eo);
@@ -370,6 +405,9 @@ int runMission(const std::vector<std::string>& args) {
       {"--max-sim-time", "S",
        "the mission ends (timeout) after S simulated seconds (default: 2 s per m² of reachable floor, at least 1800)"},
       {"--force", "", "replace the report of an earlier mission in --out (refused otherwise)"},
+      {"--trace", "FILE",
+       "write the robot's state every second, each safety-stop episode and target selection, and the events "
+       "to FILE (TROLLEYBOT_TRACE=1: to standard output)"},
       {"--area", "X0,Y0,X1,Y1", "the area to explore, a box in the world frame [m] (default the world's bounds)"},
       {"--tick-rate", "HZ", "BT ticks per simulated second (default 10)"},
       {"--progress", "S", "a progress line every S simulated seconds (default 10)"},

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
-#include <cstdlib>
 #include <deque>
 #include <future>
 #include <mutex>
@@ -88,7 +87,7 @@ Executive::~Executive() = default;
 
 Executive::Executive(MissionContext& context, bt::Tree& tree, const ExecutiveOptions& options)
     : ctx_(context), tree_(tree), options_(options), stops_(ctx_.skills.mission.safety_stop_patience) {
-  trace_ = std::getenv("TROLLEYBOT_TRACE") != nullptr;  // debugging output only
+  ctx_.sink = options_.sink;
   if (!(options_.tick_rate > 0.0) || !(options_.max_sim_time > 0.0))
     throw InputError("executive", "tick_rate and max_sim_time must be positive");
   tree_.subscribe([this](double, const bt::TreeNode& node, bt::NodeStatus prev, bt::NodeStatus next) {
@@ -272,17 +271,20 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
       ++res.safety_stops;
       const bool give_up = stops_.stop(ctx_.now, period_);
       res.safety_stop_episodes = stops_.episodes();
-      if (trace_ && stops_.newEpisode()) {
+      if (ctx_.tracing() && stops_.newEpisode()) {
         const Polygon2 footprint =
             transformPolygon(ctx_.state.pose, skills::vehicleGeometryOf(ctx_.model, ctx_.holding()).footprint());
         // The return nearest the footprint: what the map may lack.
         Vec2 nearest(std::nan(""), std::nan(""));
         const double best = footprintDistance(footprint, safety_points_, &ctx_.safety_ignore, 1.0, &nearest);
-        std::printf(
-            "    stop t=%.2f pose (%.2f, %.2f, %.2f) v %.2f steer %.2f cmd (%.2f, %.2f) clearance %.3f to (%.2f, "
-            "%.2f) node %s\n",
-            ctx_.now, ctx_.state.pose.x, ctx_.state.pose.y, ctx_.state.pose.yaw, ctx_.state.speed, ctx_.state.steer,
-            wanted_speed, cmd.steer, best, nearest.x(), nearest.y(), ctx_.active_node.c_str());
+        char line[320];
+        std::snprintf(line, sizeof line,
+                      "stop t=%.2f pose (%.2f, %.2f, %.2f) v %.2f steer %.2f cmd (%.2f, %.2f) clearance %.3f to (%.2f, "
+                      "%.2f) node %s",
+                      ctx_.now, ctx_.state.pose.x, ctx_.state.pose.y, ctx_.state.pose.yaw, ctx_.state.speed,
+                      ctx_.state.steer, wanted_speed, cmd.steer, best, nearest.x(), nearest.y(),
+                      ctx_.active_node.c_str());
+        ctx_.trace(line);
       }
       // Waiting longer helps nothing (the stall timer used to re-plan into
       // the same return after 5 s, four times): the navigation fails, and
@@ -297,29 +299,34 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
       }
     }
     res.times.control.push_back(msSince(tc));
-    if (trace_ && (trace_count_++ % 20) == 0)
-      std::printf(
-          "    trace t=%.2f pose (%.2f, %.2f, %.2f) v %.2f steer %.2f nav %s cmd (%.2f, %.2f) node %s path %zu\n",
-          ctx_.now, ctx_.state.pose.x, ctx_.state.pose.y, ctx_.state.pose.yaw, ctx_.state.speed, ctx_.state.steer,
-          skills::toString(ctx_.navigator.status()), cmd.speed, cmd.steer, ctx_.active_node.c_str(),
-          ctx_.navigator.path().size());
+    if (ctx_.tracing() && (trace_count_++ % 20) == 0) {
+      char line[320];
+      std::snprintf(line, sizeof line,
+                    "state t=%.2f pose (%.2f, %.2f, %.2f) v %.2f steer %.2f nav %s cmd (%.2f, %.2f) node %s path %zu",
+                    ctx_.now, ctx_.state.pose.x, ctx_.state.pose.y, ctx_.state.pose.yaw, ctx_.state.speed,
+                    ctx_.state.steer, skills::toString(ctx_.navigator.status()), cmd.speed, cmd.steer,
+                    ctx_.active_node.c_str(), ctx_.navigator.path().size());
+      ctx_.trace(line);
+    }
     robot.command({cmd.speed, cmd.steer});
     const auto ts = std::chrono::steady_clock::now();
     robot.step();
     ++period_index_;
     res.times.robot_step.push_back(msSince(ts));
     if (after_period) after_period(ctx_);
-    if (options_.progress_period > 0.0 && ctx_.now >= next_progress) {
+    if (options_.progress_period > 0.0 && ctx_.now >= next_progress && options_.sink) {
       next_progress += options_.progress_period;
       int seen_n = 0, collected = 0;
       for (const auto& k : ctx_.trolleys.trolleys()) {
         ++seen_n;
         collected += k.state == skills::KnownTrolley::State::kCollected;
       }
-      std::printf("  t = %6.0f s  %s  trolleys seen %d collected %d  frontiers %d  proposals %d  [%s]\n", ctx_.now - t0,
-                  progress ? progress().c_str() : "", seen_n, collected, ctx_.openFrontiers(), ctx_.pendingProposals(),
-                  ctx_.active_node.c_str());
-      std::fflush(stdout);
+      char line[400];
+      std::snprintf(line, sizeof line,
+                    "t = %6.0f s  %s  trolleys seen %d collected %d  frontiers %d  proposals %d  [%s]", ctx_.now - t0,
+                    progress ? progress().c_str() : "", seen_n, collected, ctx_.openFrontiers(),
+                    ctx_.pendingProposals(), ctx_.active_node.c_str());
+      options_.sink->progress(line);
     }
   }
   if (status == bt::NodeStatus::RUNNING) tree_.haltTree();

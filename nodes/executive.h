@@ -31,6 +31,8 @@ struct ExecutiveOptions {
   /// Asked every control period: true ends the mission as `aborted` (SIGINT,
   /// SIGTERM, an operator's abort). Optional.
   std::function<bool()> stop_requested;
+  /// Events, progress lines and traces as they happen (not owned; null: none).
+  EventSink* sink = nullptr;
 };
 
 /// Wall-clock milliseconds per stage, one entry per event.
@@ -89,7 +91,6 @@ class Executive {
   double period_ = 0.05;  ///< [s] the control period, from the simulated clock
   std::unique_ptr<Pipeline> pipeline_;
   long period_index_ = 0;  ///< control periods so far (the mapping latency counts them)
-  bool trace_ = false;
   long trace_count_ = 0;
   double last_stop_log_ = -1e9;  ///< [s] when a safety stop was last logged
   SafetyStopPatience stops_;     ///< episodes and patience (skills.mission.safety_stop_patience)

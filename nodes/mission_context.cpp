@@ -45,7 +45,10 @@ bool MissionContext::explorationFinished() const {
   return openFrontiers() == 0 && pendingProposals() == 0 && trolleysLeft() == 0 && !holding();
 }
 
-void MissionContext::log(const std::string& what) { events.push_back({now, what}); }
+void MissionContext::log(const std::string& what) {
+  events.push_back({now, what});
+  if (sink) sink->event(now, what);
+}
 
 Polygon2 MissionContext::trolleyFootprint(const Pose2& pose, double margin) const {
   // The load's box: from the handle forward load_length, load_width wide.

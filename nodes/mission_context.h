@@ -15,6 +15,7 @@
 
 #include "common/robot_model.h"
 #include "hw/robot.h"
+#include "nodes/event_sink.h"
 #include "skills/mission_types.h"
 #include "skills/navigator.h"
 #include "skills/target_memory.h"
@@ -85,6 +86,7 @@ class MissionContext {
   std::vector<MissionEvent> events;
   std::vector<double> selection_ms;  ///< wall clock, statistics only
   std::string active_node;           ///< the running leaf's path (for the terminal)
+  EventSink* sink = nullptr;         ///< where events and traces go as they happen (null: kept only)
 
   bool holding() const { return held_trolley >= 0; }
   /// Whether any frontier cell lies within r of p.
@@ -97,7 +99,13 @@ class MissionContext {
   int trolleysLeft() const;
   /// Nothing left to explore, inspect or collect, and the gripper empty.
   bool explorationFinished() const;
+  /// Records an event (and tells the sink).
   void log(const std::string& what);
+  /// Whether the sink wants traces; trace() sends one.
+  bool tracing() const { return sink && sink->tracing(); }
+  void trace(const std::string& line) {
+    if (sink) sink->trace(line);
+  }
   /// The footprint of a trolley at `pose` (centre, heading), grown by `margin`.
   Polygon2 trolleyFootprint(const Pose2& pose, double margin) const;
 };

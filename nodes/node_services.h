@@ -78,6 +78,8 @@ class NodeServices {
   int trolleysLeft() const { return context_.trolleysLeft(); }
   bool explorationFinished() const { return context_.explorationFinished(); }
   void log(const std::string& what) { context_.log(what); }
+  bool tracing() const { return context_.tracing(); }
+  void trace(const std::string& line) { context_.trace(line); }
   Polygon2 trolleyFootprint(const Pose2& pose, double margin) const { return context_.trolleyFootprint(pose, margin); }
 
  private:

@@ -71,6 +71,16 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
     // What the last selection could not get to.
     rememberDropped(c);
     if (t.kind == TargetKind::kNone) return nothingLeft(c, in);
+    if (c.tracing()) {
+      const skills::SelectionStats& st = c.selector.lastStats();
+      char buf[320];
+      std::snprintf(buf, sizeof buf,
+                    "select t=%.2f robot (%.2f, %.2f) -> %s (%.2f, %.2f) goal (%.2f, %.2f) room %d group %d of "
+                    "T1..T4 %d/%d/%d/%d, tour cost %.1f",
+                    c.now, c.state.pose.x, c.state.pose.y, skills::toString(t.kind), t.point.x(), t.point.y(), t.goal.x,
+                    t.goal.y, t.room, t.group, st.groups[1], st.groups[2], st.groups[3], st.groups[4], st.tour_cost);
+      c.trace(buf);
+    }
     clearError(*this);
     setOutput("target", t);
     setOutput("target_kind", std::string(skills::toString(t.kind)));

@@ -474,3 +474,56 @@ TEST(Grasp, HaltedItCancelsTheGripper) {
 
 }  // namespace
 }  // namespace trolleybot::nodes
+
+namespace trolleybot::nodes {
+namespace {
+
+// ------------------------------------------------------------ the executive's sink
+
+/// Records what the executive and the nodes say.
+struct RecordingSink : EventSink {
+  void event(double, const std::string& what) override { events.push_back(what); }
+  void progress(const std::string& line) override { progress_lines.push_back(line); }
+  bool tracing() const override { return true; }
+  void trace(const std::string& line) override { traces.push_back(line); }
+  std::vector<std::string> events, progress_lines, traces;
+};
+
+TEST(Executive, SaysNothingWithoutASinkAndEverythingThroughOne) {
+  const std::string xml = R"(<root BTCPP_format="4"><BehaviorTree ID="T"><Sequence>
+      <SelectNextTarget kinds="frontier" target="{target}" target_kind="{k}"/>
+      <NavigateTo target="{target}"/><LogEvent message="arrived"/></Sequence></BehaviorTree></root>)";
+  auto once = [&](EventSink* sink, std::string* out) {
+    MissionFixture f(oneRoom({}, 12.0, 6.0));
+    auto tree = std::make_unique<bt::Tree>(
+        f.factory.createTreeFromText(xml, "", missionBlackboard(f.ctx.inputs), &f.sim.clock()));
+    ExecutiveOptions o;
+    o.max_sim_time = 60.0;
+    o.progress_period = 1.0;
+    o.sink = sink;
+    testing::internal::CaptureStdout();
+    testing::internal::CaptureStderr();
+    Executive exec(f.ctx, *tree, o);
+    const MissionResult r = exec.run();
+    *out = testing::internal::GetCapturedStdout() + testing::internal::GetCapturedStderr();
+    return r;
+  };
+  std::string quiet, loud;
+  const MissionResult a = once(nullptr, &quiet);
+  RecordingSink sink;
+  const MissionResult b = once(&sink, &loud);
+  EXPECT_EQ(quiet, "") << "library code printed without a sink";
+  EXPECT_EQ(loud, "") << "the sink gets it all, nothing goes to the terminal";
+  EXPECT_EQ(a.sim_time, b.sim_time) << "a sink changes nothing the mission decides";
+  EXPECT_NE(std::find(sink.events.begin(), sink.events.end(), "arrived"), sink.events.end());
+  EXPECT_GE(sink.progress_lines.size(), 1u);
+  bool selected = false, state = false;
+  for (const std::string& t : sink.traces) {
+    selected = selected || t.rfind("select t=", 0) == 0;
+    state = state || t.rfind("state t=", 0) == 0;
+  }
+  EXPECT_TRUE(selected && state) << sink.traces.size() << " traces";
+}
+
+}  // namespace
+}  // namespace trolleybot::nodes
