@@ -72,14 +72,7 @@ int evalSegmentation(const CliArgs& a) {
 eval::RoomScores scoreMap(const std::string& map, const std::string& gt, double resolution, const std::string& png,
                           const std::string& labels, const world_model::RoomSegmentationOptions& options,
                           world_model::RoomSegmentation* seg_out = nullptr) {
-  const OccupancyGrid2D grid = eval::occupancyFromImage(map, resolution);
-  // Ground-truth regions under 0.5 m² are specks, not rooms.
-  const std::vector<int32_t> truth =
-      eval::roomsFromImage(gt, grid.width, grid.height, static_cast<int>(std::ceil(0.5 / (resolution * resolution))));
-  const world_model::RoomSegmentation seg = world_model::segmentRooms(grid, options);
-  eval::writeRoomImages(seg, png, labels);
-  if (seg_out) *seg_out = seg;
-  return eval::scoreRooms(seg.label, truth);
+  return eval::scoreRoomMap(map, gt, resolution, options, png, labels, seg_out);
 }
 
 /// A world with ground-truth rooms (the generators'): its complete map
@@ -121,38 +114,22 @@ int evalRooms(const CliArgs& a) {
   const world_model::RoomSegmentationOptions rooms = loadParams(a.get("--params"), a.all("--set")).world_model.rooms;
   if (a.has("--dataset")) {
     // Every NAME.png with a NAME_gt_segmentation.png: plain and furnished.
-    const std::string dir = a.get("--dataset");
-    if (!std::filesystem::is_directory(dir)) throw InputError("--dataset", "'" + dir + "' is not a folder");
-    std::vector<std::string> names;
-    for (const auto& e : std::filesystem::directory_iterator(dir)) {
-      const std::string f = e.path().filename().string();
-      const std::string suffix = "_gt_segmentation.png";
-      if (f.size() > suffix.size() && f.compare(f.size() - suffix.size(), suffix.size(), suffix) == 0)
-        names.push_back(f.substr(0, f.size() - suffix.size()));
-    }
-    std::sort(names.begin(), names.end());
-    if (names.empty()) throw InputError("--dataset", "'" + dir + "' holds no NAME_gt_segmentation.png");
-    std::string out_dir = a.has("--png") ? a.get("--png") : "";
-    if (!out_dir.empty()) std::filesystem::create_directories(out_dir);
     std::printf("%-22s %-10s %9s %9s %9s %9s %11s\n", "map", "variant", "precision", "recall", "P (area)", "R (area)",
                 "rooms/gt");
-    for (const char* variant : {"plain", "furnished"}) {
-      double p = 0, r = 0;
-      int n = 0;
-      for (const auto& name : names) {
-        const std::string map = dir + "/" + name + (std::string(variant) == "plain" ? ".png" : "_furnitures.png");
-        if (!std::filesystem::exists(map)) continue;
-        const std::string png = out_dir.empty() ? "" : out_dir + "/" + name + "_" + variant + "_rooms.png";
-        const eval::RoomScores s = scoreMap(map, dir + "/" + name + "_gt_segmentation.png", res, png, "", rooms);
-        std::printf("%-22s %-10s %9.3f %9.3f %9.3f %9.3f %5d/%-5d\n", name.c_str(), variant, s.precision, s.recall,
-                    s.precision_area, s.recall_area, s.rooms_found, s.rooms_gt);
-        std::fflush(stdout);
-        p += s.precision;
-        r += s.recall;
-        ++n;
-      }
-      if (n) std::printf("%-22s %-10s %9.4f %9.4f   (mean of %d maps)\n", "mean", variant, p / n, r / n, n);
-    }
+    const eval::RoomDatasetScores d = eval::scoreRoomDataset(
+        a.get("--dataset"), res, rooms, a.has("--png") ? a.get("--png") : "",
+        [](const eval::RoomDatasetScores::Row& row) {
+          const eval::RoomScores& s = row.scores;
+          std::printf("%-22s %-10s %9.3f %9.3f %9.3f %9.3f %5d/%-5d\n", row.name.c_str(), row.variant.c_str(),
+                      s.precision, s.recall, s.precision_area, s.recall_area, s.rooms_found, s.rooms_gt);
+          std::fflush(stdout);
+        });
+    if (d.plain_maps)
+      std::printf("%-22s %-10s %9.4f %9.4f   (mean of %d maps)\n", "mean", "plain", d.plain_precision, d.plain_recall,
+                  d.plain_maps);
+    if (d.furnished_maps)
+      std::printf("%-22s %-10s %9.4f %9.4f   (mean of %d maps)\n", "mean", "furnished", d.furnished_precision,
+                  d.furnished_recall, d.furnished_maps);
     return 0;
   }
   if (a.positional().size() != 1) throw InputError("eval rooms", "expects one MAP.png (or --dataset DIR)");

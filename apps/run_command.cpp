@@ -60,6 +60,7 @@ const char* const kReportFiles[] = {"summary.json",  "coverage.csv",      "cover
 
 void prepareOutputDirectory(const std::string& out, bool force) {
   namespace fs = std::filesystem;
+  if (fs::exists(out) && !fs::is_directory(out)) throw InputError("--out", "'" + out + "' is a file, not a directory");
   std::vector<std::string> found;
   for (const char* f : kReportFiles)
     if (fs::exists(fs::path(out) / f)) found.push_back(f);
@@ -212,8 +213,8 @@ int run(const CliArgs& a) {
         std::snprintf(cov_text, sizeof cov_text, "coverage %5.1f %%", 100.0 * sim.coverage().fraction());
         return std::string(cov_text);
       });
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  // The handlers stay until the report is written: a second Ctrl-C while it
+  // is written does not cut it short (the mission has ended already).
   btlog.flush();
   coverage.push_back({sim.clock().now(), sim.coverage().fraction()});
 
@@ -250,6 +251,10 @@ int run(const CliArgs& a) {
     } else {
       f.fate = "never_seen";
       f.reason = "the camera never confirmed it";
+    }
+    if (kt && kt->state == skills::KnownTrolley::State::kHeld) {
+      f.fate = "held";
+      f.reason = "in the gripper when the mission ended (" + r.outcome + ")";
     }
     if (!f.fetchable && f.fate != "collected")
       f.reason += std::string(f.reason.empty() ? "" : "; ") +
@@ -389,6 +394,8 @@ int run(const CliArgs& a) {
                 f.reason.empty() ? "" : " — ", f.reason.c_str());
   std::printf("wrote %s/summary.json, coverage.csv, coverage.png, map.png, mission.btlog, map/, mission_state.txt\n",
               out.c_str());
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
   if (r.outcome == "aborted") return 130;
   return r.outcome == "complete" ? 0 : 1;
 }

@@ -5,8 +5,11 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <optional>
 #include <set>
 #include <sstream>
+#include <typeindex>
 
 #include "common/text.h"
 #include "common/yaml_node.h"  // closestMatch
@@ -452,6 +455,13 @@ struct BehaviorTreeFactory::Impl {
     std::set<Location> written;
     std::set<Location> used;      ///< every step of every named key's resolution
     std::set<std::string> names;  ///< every key named, for the messages
+    /// The type an output port of a known type last wrote to a location
+    /// (a script's write forgets it: scripts write what they compute).
+    std::map<Location, std::type_index> types;
+    /// The SubTree instance whose subtree blackboard is the key (for
+    /// blaming a caller's remap, not the subtree's node).
+    std::map<const Blackboard*, const SubTreeNode*> subtree_of;
+    std::set<std::pair<const SubTreeNode*, std::string>> blamed;  ///< remaps reported already
     std::vector<TreeLoadError> defects;
   };
 
@@ -462,14 +472,68 @@ struct BehaviorTreeFactory::Impl {
   static bool isWritten(const Flow& f, const Blackboard& bb, const std::string& key) {
     return f.written.count(bb.resolutionPath(key).back()) || bb.get(key).has_value();
   }
-  void write(Flow& f, const Blackboard& bb, const std::string& key) const {
+  void write(Flow& f, const Blackboard& bb, const std::string& key,
+             std::type_index type = std::type_index(typeid(void))) const {
     use(f, bb, key);
-    f.written.insert(bb.resolutionPath(key).back());
+    const Location at = bb.resolutionPath(key).back();
+    f.written.insert(at);
+    if (type == std::type_index(typeid(void)))
+      f.types.erase(at);
+    else
+      f.types.insert_or_assign(at, type);
   }
   void scriptFlow(Flow& f, const Blackboard& bb, const Script& script) const {
     for (const auto& name : script.names())
       if (!tree->context_->enums.count(name)) use(f, bb, name);
     for (const auto& key : script.createdKeys()) write(f, bb, key);
+  }
+  /// What port `port` (of `info`'s type) would get from `key` as far as the
+  /// load knows it: a value of another type written by an output port or
+  /// given by the caller, or a literal (a SubTree attribute) its type does
+  /// not parse. "" when fine or unknown.
+  std::string typeDefect(const Flow& f, const Blackboard& bb, const std::string& port, const PortInfo& info,
+                         const std::string& key) const {
+    if (info.type == std::type_index(typeid(void)) || info.type == std::type_index(typeid(std::string))) return "";
+    const Location at = bb.resolutionPath(key).back();
+    std::optional<std::type_index> have;
+    if (auto t = f.types.find(at); t != f.types.end()) {
+      have = t->second;
+    } else if (!f.written.count(at)) {
+      if (const std::optional<Any> v = bb.get(key)) {
+        if (v->isString() && info.parse) {
+          try {
+            info.parse(std::any_cast<std::string>(v->raw()));
+          } catch (const std::exception& e) {
+            return "port '" + port + "' reads blackboard entry '" + key + "' = '" +
+                   std::any_cast<std::string>(v->raw()) + "': " + e.what();
+          }
+          return "";
+        }
+        if (!v->isString() && !v->isNumber()) have = v->type();
+      }
+    }
+    if (!have || *have == info.type || *have == std::type_index(typeid(std::string))) return "";
+    return "port '" + port + "' expects a " + info.type_name + " but blackboard entry '" + key + "' holds a " +
+           Converters::name(*have);
+  }
+  /// A read of an unwritten key that reaches it through SubTree remaps is
+  /// the caller's: blamed on the SubTree instance that remapped it last
+  /// (once per remap); true when it was.
+  bool blameRemap(Flow& f, const Blackboard& bb, const std::string& key) const {
+    const auto path = bb.resolutionPath(key);
+    if (path.size() < 2) return false;
+    const auto& [inner_bb, inner_key] = path[path.size() - 2];
+    auto sub = f.subtree_of.find(inner_bb);
+    if (sub == f.subtree_of.end()) return false;
+    const auto& [outer_bb, outer_key] = path.back();
+    if (!f.blamed.insert({sub->second, inner_key}).second) return true;
+    const auto written = writtenNames(f, *outer_bb);
+    const std::string guess = closestMatch(outer_key, written);
+    f.defects.push_back(defect(*sub->second, "remap '" + inner_key + "' reads blackboard entry '" + outer_key +
+                                                 "', which nothing writes before it (written: " +
+                                                 (written.empty() ? "none" : joined(written)) +
+                                                 (guess.empty() ? "" : "; did you mean '" + guess + "'?") + ")"));
+    return true;
   }
   TreeLoadError defect(const TreeNode& n, const std::string& what) const {
     auto w = where.find(&n);
@@ -502,6 +566,7 @@ struct BehaviorTreeFactory::Impl {
       visitSubTree(f, static_cast<const SubTreeNode&>(n));
     } else {
       std::vector<std::string> writes;
+      std::vector<std::type_index> write_types;  ///< of the output ports' writes (void: unknown)
       std::vector<Script> scripts;
       if (cfg.manifest) {
         for (const auto& [port, info] : *cfg.manifest) {
@@ -511,6 +576,7 @@ struct BehaviorTreeFactory::Impl {
           const auto key = blackboardKey(value, port);
           if (info.names_written_key) {
             writes.push_back(key ? *key : value);
+            write_types.push_back(typeid(void));
             continue;
           }
           if (!key) {
@@ -524,7 +590,10 @@ struct BehaviorTreeFactory::Impl {
           }
           if (info.direction != PortDirection::OUTPUT) {
             use(f, bb, *key);
-            if (!isWritten(f, bb, *key)) {
+            if (isWritten(f, bb, *key)) {
+              const std::string why = typeDefect(f, bb, port, info, *key);
+              if (!why.empty()) f.defects.push_back(defect(n, why));
+            } else if (!blameRemap(f, bb, *key)) {
               const auto written = writtenNames(f, bb);
               const std::string guess = closestMatch(*key, written);
               f.defects.push_back(defect(
@@ -533,11 +602,15 @@ struct BehaviorTreeFactory::Impl {
                          (guess.empty() ? "" : "; did you mean '" + guess + "'?") + ")"));
             }
           }
-          if (info.direction != PortDirection::INPUT) writes.push_back(*key);
+          if (info.direction != PortDirection::INPUT) {
+            writes.push_back(*key);
+            write_types.push_back(info.type);
+          }
         }
       }
       for (const auto& s : scripts) scriptFlow(f, bb, s);
-      for (const auto& key : writes) write(f, bb, key);
+      for (size_t i = 0; i < writes.size(); ++i)
+        write(f, bb, writes[i], i < write_types.size() ? write_types[i] : std::type_index(typeid(void)));
       if (const auto* ctrl = dynamic_cast<const ControlNode*>(&n)) {
         for (const TreeNode* c : ctrl->children()) visit(f, *c);
       } else if (const auto* deco = dynamic_cast<const DecoratorNode*>(&n)) {
@@ -578,6 +651,11 @@ struct BehaviorTreeFactory::Impl {
     Flow f;
     for (const auto& bb : tree->blackboards_)
       for (const auto& key : bb->localKeys()) f.names.insert(key);
+    for (const auto& node : tree->nodes_)
+      if (node->type() == NodeType::SUBTREE) {
+        const auto* sub = static_cast<const SubTreeNode*>(node.get());
+        if (sub->child()) f.subtree_of[sub->child()->config().blackboard.get()] = sub;
+      }
     if (tree->root_) visit(f, *tree->root_);
     return f.defects;
   }

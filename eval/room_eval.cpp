@@ -4,6 +4,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <filesystem>
 #include <map>
 
 #include "common/errors.h"
@@ -146,6 +148,62 @@ void writeRoomImages(const world_model::RoomSegmentation& seg, const std::string
             static_cast<uint16_t>(std::min(65535, seg.label[static_cast<size_t>(h - 1 - r) * w + c]));
     if (!cv::imwrite(labels16, img)) throw InputError(labels16, "cannot write the label image");
   }
+}
+
+RoomScores scoreRoomMap(const std::string& map, const std::string& gt, double resolution,
+                        const world_model::RoomSegmentationOptions& options, const std::string& png,
+                        const std::string& labels16, world_model::RoomSegmentation* seg_out) {
+  const OccupancyGrid2D grid = occupancyFromImage(map, resolution);
+  // Ground-truth regions under 0.5 m² are specks, not rooms.
+  const std::vector<int32_t> truth =
+      roomsFromImage(gt, grid.width, grid.height, static_cast<int>(std::ceil(0.5 / (resolution * resolution))));
+  const world_model::RoomSegmentation seg = world_model::segmentRooms(grid, options);
+  writeRoomImages(seg, png, labels16);
+  if (seg_out) *seg_out = seg;
+  return scoreRooms(seg.label, truth);
+}
+
+RoomDatasetScores scoreRoomDataset(const std::string& dir, double resolution,
+                                   const world_model::RoomSegmentationOptions& options, const std::string& png_dir,
+                                   const std::function<void(const RoomDatasetScores::Row&)>& on_row) {
+  if (!std::filesystem::is_directory(dir)) throw InputError("--dataset", "'" + dir + "' is not a folder");
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string f = e.path().filename().string();
+    const std::string suffix = "_gt_segmentation.png";
+    if (f.size() > suffix.size() && f.compare(f.size() - suffix.size(), suffix.size(), suffix) == 0)
+      names.push_back(f.substr(0, f.size() - suffix.size()));
+  }
+  std::sort(names.begin(), names.end());
+  if (names.empty()) throw InputError("--dataset", "'" + dir + "' holds no NAME_gt_segmentation.png");
+  if (!png_dir.empty()) std::filesystem::create_directories(png_dir);
+  RoomDatasetScores out;
+  for (const std::string variant : {"plain", "furnished"}) {
+    double p = 0, r = 0;
+    int n = 0;
+    for (const auto& name : names) {
+      const std::string map = dir + "/" + name + (variant == "plain" ? ".png" : "_furnitures.png");
+      if (!std::filesystem::exists(map)) continue;
+      const std::string png = png_dir.empty() ? "" : png_dir + "/" + name + "_" + variant + "_rooms.png";
+      RoomDatasetScores::Row row{
+          name, variant, scoreRoomMap(map, dir + "/" + name + "_gt_segmentation.png", resolution, options, png)};
+      if (on_row) on_row(row);
+      p += row.scores.precision;
+      r += row.scores.recall;
+      ++n;
+      out.rows.push_back(std::move(row));
+    }
+    if (variant == "plain") {
+      out.plain_maps = n;
+      out.plain_precision = n ? p / n : 0.0;
+      out.plain_recall = n ? r / n : 0.0;
+    } else {
+      out.furnished_maps = n;
+      out.furnished_precision = n ? p / n : 0.0;
+      out.furnished_recall = n ? r / n : 0.0;
+    }
+  }
+  return out;
 }
 
 }  // namespace trolleybot::eval

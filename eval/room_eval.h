@@ -7,6 +7,7 @@
 /// occupied; ground truth: white regions separated by black lines.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -47,5 +48,29 @@ std::vector<int32_t> roomsFromImage(const std::string& path, int width, int heig
 /// black); `labels16`: a 16-bit label image (0 = not free, k = room k), in
 /// the image's orientation. Either path may be empty.
 void writeRoomImages(const world_model::RoomSegmentation& seg, const std::string& png, const std::string& labels16);
+
+/// One plan of a dataset scored: a NAME.png (or NAME_furnitures.png) with its
+/// NAME_gt_segmentation.png, segmented at `resolution` [m/pixel].
+RoomScores scoreRoomMap(const std::string& map, const std::string& gt, double resolution,
+                        const world_model::RoomSegmentationOptions& options, const std::string& png = "",
+                        const std::string& labels16 = "", world_model::RoomSegmentation* seg_out = nullptr);
+
+/// A dataset folder of ipa plans (`trolleybot eval rooms --dataset`): every
+/// NAME with a NAME_gt_segmentation.png, its plain and its furnished plan.
+struct RoomDatasetScores {
+  struct Row {
+    std::string name, variant;  ///< variant: plain | furnished
+    RoomScores scores;
+  };
+  std::vector<Row> rows;
+  double plain_precision = 0.0, plain_recall = 0.0, furnished_precision = 0.0, furnished_recall = 0.0;  ///< means
+  int plain_maps = 0, furnished_maps = 0;
+};
+/// InputError when `dir` is no folder or holds no ground truth. `png_dir`:
+/// where to draw each segmentation (empty: nowhere); `on_row` is told each
+/// row as it is scored (progress).
+RoomDatasetScores scoreRoomDataset(const std::string& dir, double resolution,
+                                   const world_model::RoomSegmentationOptions& options, const std::string& png_dir = "",
+                                   const std::function<void(const RoomDatasetScores::Row&)>& on_row = {});
 
 }  // namespace trolleybot::eval

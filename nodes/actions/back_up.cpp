@@ -25,6 +25,8 @@ class BackUp : public Driving {
   static std::string loadCheck(const bt::NodeConfig& cfg, int) {
     const auto d = bt::builtin::literalPort<double>(cfg, "distance");
     if (d && !(*d >= 0.0 && *d <= 10.0)) return "distance must be in [0, 10] m, got " + cfg.ports.at("distance");
+    const auto k = bt::builtin::literalPort<double>(cfg, "clearance");
+    if (k && !(*k >= 0.0 && *k <= 1.0)) return "clearance must be in [0, 1] m, got " + cfg.ports.at("clearance");
     return "";
   }
   NodeStatus onStart() override {

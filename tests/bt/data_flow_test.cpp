@@ -129,10 +129,11 @@ const char* kCollect = R"(<BehaviorTree ID="Collect">
 
 TEST(DataFlow, SubTreesReadThroughTheirRemaps) {
   EXPECT_EQ(loadError(mainTree("<Select target=\"{t}\"/>\n<SubTree ID=\"Collect\" target=\"{t}\"/>", kCollect)), "");
-  // Remapped from an outer key nothing wrote: reported where it is read.
+  // Remapped from an outer key nothing wrote: the caller's remap is blamed, on
+  // its line, with the outer key (not the subtree's node and its own name).
   EXPECT_EQ(loadError(mainTree("<Select target=\"{t}\"/>\n<SubTree ID=\"Collect\" target=\"{u}\"/>", kCollect)),
-            "flow.xml:10: Main/Sequence/Collect/Sequence/Approach: port 'target' reads blackboard entry 'target', "
-            "which nothing writes before it (written: none)");
+            "flow.xml:5: Main/Sequence/Collect: remap 'target' reads blackboard entry 'u', which nothing writes "
+            "before it (written: t; did you mean 't'?)");
   // A literal on a SubTree port is written.
   EXPECT_EQ(loadError(mainTree("<SubTree ID=\"Collect\" target=\"t7\"/>", kCollect)), "");
   // _autoremap sees the outer keys, through nested subtrees.

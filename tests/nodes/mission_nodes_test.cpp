@@ -286,6 +286,55 @@ TEST(ExplorationComplete, SaysWhatIsLeft) {
   EXPECT_EQ(r.outcome, "complete") << g.eventsText();
 }
 
+// ------------------------------------------------------------ types across the blackboard, at load
+
+/// The load error of `xml` against the mission's palette and inputs ("" when it loads).
+std::string loadError(const std::string& xml) {
+  MissionFixture f(oneRoom());
+  try {
+    f.factory.createTreeFromText(xml, "", missionBlackboard(f.ctx.inputs), &f.sim.clock(), "types.xml");
+  } catch (const bt::TreeLoadError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(MissionTrees, AnEntryOfTheWrongTypeIsALoadError) {
+  // {dock} is a pose, not a target.
+  EXPECT_NE(loadError(R"(<root BTCPP_format="4"><BehaviorTree ID="T">
+      <NavigateTo target="{dock}"/></BehaviorTree></root>)")
+                .find("port 'target' expects a trolleybot::skills::Target but blackboard entry 'dock' holds a "
+                      "trolleybot::Pose2"),
+            std::string::npos);
+  // SelectNextTarget's {target} is a target, not a pose; its {goal} is.
+  EXPECT_NE(loadError(R"(<root BTCPP_format="4"><BehaviorTree ID="T"><Sequence>
+      <SelectNextTarget target="{t}" target_kind="{k}"/><NavigateToPose goal="{t}"/></Sequence></BehaviorTree></root>)")
+                .find("expects a trolleybot::Pose2 but blackboard entry 't' holds a trolleybot::skills::Target"),
+            std::string::npos);
+  EXPECT_EQ(loadError(R"(<root BTCPP_format="4"><BehaviorTree ID="T"><Sequence>
+      <SelectNextTarget target="{t}" target_kind="{k}" goal="{g}"/><NavigateToPose goal="{g}"/></Sequence>
+      </BehaviorTree></root>)"),
+            "");
+  // A literal on a SubTree port is parsed for the port that reads it.
+  const std::string sub = R"(<root BTCPP_format="4" main_tree_to_execute="T">
+      <BehaviorTree ID="Go"><NavigateToPose goal="{p}"/></BehaviorTree>
+      <BehaviorTree ID="T"><SubTree ID="Go" p="1;2"/></BehaviorTree></root>)";
+  EXPECT_NE(loadError(sub).find("reads blackboard entry 'p' = '1;2': a pose is \"x;y;yaw\""), std::string::npos)
+      << loadError(sub);
+}
+
+TEST(MissionTrees, AnUnwrittenKeyBehindASubTreeRemapIsTheCallersLine) {
+  const std::string xml = R"(<root BTCPP_format="4" main_tree_to_execute="T">
+      <BehaviorTree ID="Go"><NavigateToPose goal="{p}"/></BehaviorTree>
+      <BehaviorTree ID="T">
+        <SubTree ID="Go" p="{goal}"/>
+      </BehaviorTree></root>)";
+  const std::string e = loadError(xml);
+  EXPECT_NE(e.find("types.xml:4: T/Go: remap 'p' reads blackboard entry 'goal', which nothing writes before it"),
+            std::string::npos)
+      << e;
+}
+
 // ------------------------------------------------------------ ReturnToDock, Release
 
 TEST(ReturnToDock, EmptyHandedItFailsWithNotHolding) {

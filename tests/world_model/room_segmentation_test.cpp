@@ -9,6 +9,7 @@
 #include <set>
 
 #include "common/errors.h"
+#include "eval/room_eval.h"
 
 namespace trolleybot::world_model {
 namespace {
@@ -413,6 +414,27 @@ TEST(RoomSegmentation, DegenerateGridsAndBadOptions) {
   RoomSegmentationOptions negative_gap;
   negative_gap.max_wall_gap = -1;
   EXPECT_THROW(segmentRooms(all_free, negative_gap), InputError);
+}
+
+}  // namespace
+}  // namespace trolleybot::world_model
+
+namespace trolleybot::world_model {
+namespace {
+
+// The room segmentation on the twelve ipa plans of ../shared/data (the
+// `eval rooms --dataset` means, plain and furnished): no change to the
+// segmentation or the mapper may lose more than 0.01 of the shipped
+// scores (plain P 0.963 / R 0.967, furnished 0.961 / 0.963 at stop 28).
+TEST(RoomSegmentationIpa, TheDatasetMeansDoNotDropBelowTheShippedScores) {
+  const std::string dir = std::string(TROLLEYBOT_SHARED_DATA) + "/floorplans/ipa";
+  const eval::RoomDatasetScores d = eval::scoreRoomDataset(dir, 0.05, RoomSegmentationOptions{});
+  ASSERT_EQ(d.plain_maps, 12);
+  ASSERT_EQ(d.furnished_maps, 12);
+  EXPECT_GE(d.plain_precision, 0.963 - 0.01);
+  EXPECT_GE(d.plain_recall, 0.967 - 0.01);
+  EXPECT_GE(d.furnished_precision, 0.961 - 0.01);
+  EXPECT_GE(d.furnished_recall, 0.963 - 0.01);
 }
 
 }  // namespace
