@@ -3,6 +3,7 @@
 // solve warm-started from the last, as the controller runs at 10 Hz.
 //
 //   taskset -c 0 build/bench/control_bench --benchmark_repetitions=5
+//   build/bench/control_bench --warm-duals --warm-mu 1e-4   # the dual warm start, its barrier parameter
 
 #include <benchmark/benchmark.h>
 
@@ -10,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <vector>
 
 #include "skills/control/nmpc.h"
@@ -18,12 +20,16 @@ using namespace trolleybot::skills;
 
 namespace {
 
+// --warm-duals and --warm-mu MU (before Google Benchmark's own flags).
+bool g_warm_duals = false;
+double g_warm_mu = 0.0;
+
 void BM_NmpcCircle(benchmark::State& st) {
   const VehicleGeometry v;
   NmpcOptions o;
   o.horizon = static_cast<int>(st.range(0));
-  o.warm_start_duals = std::getenv("WARM_DUALS") != nullptr;
-  if (const char* mu = std::getenv("WARM_MU")) o.warm_mu_init = std::atof(mu);
+  o.warm_start_duals = g_warm_duals;
+  if (g_warm_mu > 0.0) o.warm_mu_init = g_warm_mu;
   Nmpc nmpc(v, o);
   const double R = 3.0, w = 1.0 / R;
   VehicleState s{{0.0, -0.3, 0.0}, 1.0, 0.0};
@@ -60,4 +66,21 @@ BENCHMARK(BM_NmpcCircle)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecon
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  // Our flags first; the rest are Google Benchmark's.
+  std::vector<char*> rest{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--warm-duals"))
+      g_warm_duals = true;
+    else if (!std::strcmp(argv[i], "--warm-mu") && i + 1 < argc)
+      g_warm_mu = std::atof(argv[++i]);
+    else
+      rest.push_back(argv[i]);
+  }
+  int n = static_cast<int>(rest.size());
+  benchmark::Initialize(&n, rest.data());
+  if (benchmark::ReportUnrecognizedArguments(n, rest.data())) return 2;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -6,8 +6,10 @@
 // pursuit does not control the final heading), RMS and worst cross-track
 // error, time to goal, collisions.
 //
+//   build/bench/follow_bench [--paths N] [--world SUBSTRING] [--debug] [--trace N] [--pursuit-trace]
+//
 //   build/bench/follow_bench [--paths N] [--data DIR] [--world SUBSTRING]
-//   FOLLOW_DEBUG=1 prints why a follower run ended early; FOLLOW_TRACE=K its state every K control periods.
+//   --debug prints why a follower run ended early; --trace K its state every K control periods.
 
 #include <algorithm>
 #include <chrono>
@@ -106,11 +108,31 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
   int paths = 8;
   std::string data = TROLLEYBOT_SHARED_DATA;
-  std::string only;  // a substring of the worlds to run
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--paths")) paths = std::atoi(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--data")) data = argv[i + 1];
-    if (!std::strcmp(argv[i], "--world")) only = argv[i + 1];
+  std::string only;            // a substring of the worlds to run
+  bool debug = false;          // --debug: why an NMPC run ended short
+  int trace = 0;               // --trace N: the NMPC's state every N control periods
+  bool pursuit_trace = false;  // --pursuit-trace: pure pursuit's state every 10 periods
+  for (int i = 1; i < argc; ++i) {
+    const bool has_value = i + 1 < argc;
+    if (!std::strcmp(argv[i], "--debug")) {
+      debug = true;
+    } else if (!std::strcmp(argv[i], "--pursuit-trace")) {
+      pursuit_trace = true;
+    } else if (has_value && !std::strcmp(argv[i], "--paths")) {
+      paths = std::atoi(argv[++i]);
+    } else if (has_value && !std::strcmp(argv[i], "--data")) {
+      data = argv[++i];
+    } else if (has_value && !std::strcmp(argv[i], "--world")) {
+      only = argv[++i];
+    } else if (has_value && !std::strcmp(argv[i], "--trace")) {
+      trace = std::atoi(argv[++i]);
+    } else {
+      std::fprintf(stderr,
+                   "follow_bench: unknown option '%s' (--paths N, --data DIR, --world SUBSTRING, --debug, --trace N, "
+                   "--pursuit-trace)\n",
+                   argv[i]);
+      return 2;
+    }
   }
   std::vector<std::string> worlds{"gen:office?seed=1&trolleys=0", "gen:terminal?seed=1&trolleys=0"};
   for (const char* plan : {"office_a_furnitures.png", "lab_ipa_furnitures.png"}) {
@@ -158,14 +180,14 @@ int main(int argc, char** argv) {
             const skills::FollowResult r = follower.update({sim.pose(), sim.speed(), sim.baseState().steer});
             if (r.status == skills::FollowResult::Status::kReached) reached = true;
             if (r.status != skills::FollowResult::Status::kFollowing) {
-              if (!reached && getenv("FOLLOW_DEBUG"))
+              if (!reached && debug)
                 std::fprintf(stderr, "nmpc ended %s after %.1f s: %s (remaining %.2f m)\n", skills::toString(r.status),
                              n / so.control_rate, r.reason.c_str(), r.remaining);
               break;
             }
             c = r.command;
             cte = r.cross_track;
-            if (getenv("FOLLOW_TRACE") && i % std::max(1, std::atoi(getenv("FOLLOW_TRACE"))) == 0)
+            if (trace > 0 && i % trace == 0)
               std::fprintf(
                   stderr,
                   "t=%.0f pose=(%.2f,%.2f,%.2f) v=%.2f st=%.2f prog=%.2f rem=%.2f cte=%.3f cmd=(%.2f,%.2f) %s\n",
@@ -177,7 +199,7 @@ int main(int argc, char** argv) {
               break;
             }
             c = pursuit.update(sim.pose(), sim.speed(), &cte);
-            if (getenv("PURSUIT_TRACE") && i % 10 == 0)
+            if (pursuit_trace && i % 10 == 0)
               std::fprintf(stderr, "pp t=%.1f pose=(%.2f,%.2f,%.2f) v=%.2f st=%.2f cte=%.3f cmd=(%.2f,%.2f) %s\n",
                            i / so.control_rate, sim.pose().x, sim.pose().y, sim.pose().yaw, sim.speed(),
                            sim.baseState().steer, cte, c.speed, c.steer, pursuit.where().c_str());
@@ -188,7 +210,7 @@ int main(int argc, char** argv) {
           worst = std::max(worst, cte);
           ++n;
         }
-        if (!reached && which == 0 && getenv("FOLLOW_DEBUG") && n == steps)
+        if (!reached && which == 0 && debug && n == steps)
           std::fprintf(stderr, "nmpc ran out of time after %.1f s at (%.2f,%.2f,%.2f), path %.1f m\n",
                        n / so.control_rate, sim.pose().x, sim.pose().y, sim.pose().yaw, plan.length);
         ++st.runs;
