@@ -8,6 +8,9 @@ add_library(trolleybot_world_model
   occupancy_map.cpp
   occupancy_layers.cpp
   hybrid_mapper.cpp
+  hybrid_mapper_frontiers.cpp
+  hybrid_mapper_io.cpp
+  hybrid_mapper_layout.cpp
   obstacle_layer.cpp
   room_segmentation.cpp
   room_layout.cpp
