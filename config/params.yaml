@@ -158,9 +158,15 @@ skills:
     reverse_penalty: 2.0       # cost factor of reversing
     switch_penalty: 2.0        # [m] added at a change of direction
     clearance_margin: 0.1      # [m] kept between the footprint and obstacles
+    steer_penalty: 0.1         # [m/rad] per metre driven with the wheel turned
+    steer_change_penalty: 0.2  # [m/rad] per change of the steering angle
     unknown_blocks: true       # unknown cells are obstacles
     heuristic_weight: 1.5      # f = g + w·h (weighted A*)
+    analytic_every: 4          # try the Reeds–Shepp shot every N expansions
+    analytic_heuristic_radius: 8.0 # [m] within this of the goal the heuristic also takes the Reeds–Shepp length
     max_expansions: 200000     # the search budget (no clock)
+    escape_margin: 0.02        # [m] a blocked start may be left by states whose body keeps this clear
+    escape_radius: 2.0         # [m] ... within this of the start
     smoother:                  # Dolgov et al. 2010, every path found
       iterations: 0            # gradient iterations (0: off)
       smooth_weight: 0.25      # the pull towards straight

@@ -89,9 +89,18 @@ const OptionTable<HybridAStarOptions>& planningOptionTable() {
           .number("reverse_penalty", &O::reverse_penalty, 1.0, 100.0, "", "cost factor of reversing")
           .number("switch_penalty", &O::switch_penalty, 0.0, 100.0, "m", "added at a change of direction")
           .number("clearance_margin", &O::clearance_margin, 0.0, 2.0, "m", "kept between the footprint and obstacles")
+          .number("steer_penalty", &O::steer_penalty, 0.0, 100.0, "m/rad", "per metre driven with the wheel turned")
+          .number("steer_change_penalty", &O::steer_change_penalty, 0.0, 100.0, "m/rad",
+                  "per change of the steering angle")
           .flag("unknown_blocks", &O::unknown_blocks, "unknown cells are obstacles")
           .number("heuristic_weight", &O::heuristic_weight, 1.0, 10.0, "", "f = g + w·h (weighted A*)")
-          .integer("max_expansions", &O::max_expansions, 100, 100000000, "the search budget (no clock)")
+          .integer("analytic_every", &O::analytic_every, 1, 1000, "try the Reeds–Shepp shot every N expansions")
+          .number("analytic_heuristic_radius", &O::analytic_heuristic_radius, 0.0, 1e6, "m",
+                  "within this of the goal the heuristic also takes the Reeds–Shepp length")
+          .integer("max_expansions", &O::max_expansions, 1, 100000000, "the search budget (no clock)")
+          .number("escape_margin", &O::escape_margin, 0.0, 1.0, "m",
+                  "a blocked start may be left by states whose body keeps this clear")
+          .number("escape_radius", &O::escape_radius, 0.0, 20.0, "m", "... within this of the start")
           .section<PathSmootherOptions>(
               "smoother", [](O& o) -> PathSmootherOptions& { return o.smoother; }, smootherOptionTable(),
               "Dolgov et al. 2010, every path found")
@@ -174,5 +183,7 @@ SkillsOptions loadSkillsOptions(const YamlNode& section) {
   skillsOptionTable().read(section, &o);
   return o;
 }
+
+const OptionTable<HybridAStarOptions>& skillsPlanningOptionTable() { return planningOptionTable(); }
 
 }  // namespace trolleybot::skills

@@ -76,6 +76,8 @@ struct SkillsOptions {
 };
 
 const OptionTable<SkillsOptions>& skillsOptionTable();
+/// The `skills.planning` section's table (HybridAStarOptions::isValid checks with it).
+const OptionTable<HybridAStarOptions>& skillsPlanningOptionTable();
 
 SkillsOptions loadSkillsOptions(const YamlNode& section);
 

@@ -1,5 +1,7 @@
 #include "skills/planning/hybrid_astar.h"
 
+#include "skills/target_options.h"
+
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/spaces/DubinsStateSpace.h>
 #include <ompl/base/spaces/ReedsSheppStateSpace.h>
@@ -34,25 +36,8 @@ const char* toString(PlanResult::Status s) {
 }
 
 bool HybridAStarOptions::isValid(std::string* why) const {
-  auto fail = [&](const char* w) {
-    if (why) *why = w;
-    return false;
-  };
-  if (!(xy_resolution >= 0.02 && xy_resolution <= 2.0)) return fail("xy_resolution must be in [0.02, 2] m");
-  if (heading_bins < 8 || heading_bins > 720) return fail("heading_bins must be in [8, 720]");
-  if (!(step > 0.0 && step <= 5.0)) return fail("step must be in (0, 5] m");
-  if (steer_samples < 3 || steer_samples % 2 == 0) return fail("steer_samples must be odd and at least 3");
-  if (!(reverse_penalty >= 1.0) || !(switch_penalty >= 0.0) || !(steer_penalty >= 0.0) ||
-      !(steer_change_penalty >= 0.0))
-    return fail("penalties must be >= 0 (reverse_penalty >= 1)");
-  if (!(clearance_margin >= 0.0)) return fail("clearance_margin must be >= 0");
-  if (analytic_every < 1) return fail("analytic_every must be >= 1");
-  if (max_expansions < 1) return fail("max_expansions must be >= 1");
-  if (!(steer_fraction > 0.1 && steer_fraction <= 1.0)) return fail("steer_fraction must be in (0.1, 1]");
-  if (!(heuristic_weight >= 1.0 && heuristic_weight <= 10.0)) return fail("heuristic_weight must be in [1, 10]");
-  if (!(escape_margin >= 0.0) || !(escape_radius >= 0.0)) return fail("escape_margin and escape_radius must be >= 0");
-  if (!smoother.isValid(why)) return false;
-  return true;
+  // The option table is the one range check (skills/target_options.cpp).
+  return skillsPlanningOptionTable().check(*this, why);
 }
 
 namespace {
