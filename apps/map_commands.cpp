@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 
@@ -244,6 +245,8 @@ int evalObjects(const CliArgs& a) {
   std::printf("obstacle recall: %.4f (%.2f of %.2f m2 of %d/%d obstacles seen)\n", s.obstacle_recall,
               s.truth_covered_m2, s.truth_m2, s.obstacles_counted, s.obstacles_total);
   std::printf("layer polygons: %d\ncoverage: %.4f\nscans: %d\n", s.layer_polygons, st.coverage, st.scans);
+  if (std::getenv("TROLLEYBOT_TRACE"))
+    for (const std::string& line : s.false_obstacles) std::printf("trace: %s\n", line.c_str());
   std::printf("obstacle layer ms: median %.3f, p95 %.3f\n", eval::median(obstacle_ms), percentile(obstacle_ms, 0.95));
   std::printf("%-8s %8s %8s %10s %8s %9s %8s\n", "trolley", "x", "y", "points", "outside", "proposal", "dist");
   for (const eval::TrolleyProposalRow& r : s.rows)

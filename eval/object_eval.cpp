@@ -165,17 +165,21 @@ ObjectScore scoreObjects(const world_model::HybridMap& map, const ObjectVisibili
     cv::fillPoly(layer, poly, cv::Scalar(255));
   }
   score.layer_polygons = static_cast<int>(map.obstacle_layer.size());
-  if (std::getenv("TROLLEYBOT_TRACE")) {
+  {
     cv::Mat1b tg = grow(r.truth);
     for (const auto& ob : map.obstacle_layer) {
       cv::Mat1b one = cv::Mat1b::zeros(r.ids.rows, r.ids.cols);
       const std::vector<std::vector<cv::Point>> poly{r.pixels(ob.polygon)};
       cv::fillPoly(one, poly, cv::Scalar(255));
       const int all = cv::countNonZero(one), bad = cv::countNonZero(one & ~tg);
-      if (bad * r.res * r.res > 0.1)
-        std::printf("trace: obstacle %d at (%.2f,%.2f) area %.2f false %.2f sightings %d first %.1f last %.1f nv %zu\n",
-                    ob.id, (ob.lo.x() + ob.hi.x()) / 2, (ob.lo.y() + ob.hi.y()) / 2, all * r.res * r.res,
-                    bad * r.res * r.res, ob.sightings, ob.first_seen, ob.last_seen, ob.polygon.size());
+      if (bad * r.res * r.res > 0.1) {
+        char line[200];
+        std::snprintf(line, sizeof line,
+                      "obstacle %d at (%.2f,%.2f) area %.2f false %.2f sightings %d first %.1f last %.1f nv %zu", ob.id,
+                      (ob.lo.x() + ob.hi.x()) / 2, (ob.lo.y() + ob.hi.y()) / 2, all * r.res * r.res,
+                      bad * r.res * r.res, ob.sightings, ob.first_seen, ob.last_seen, ob.polygon.size());
+        score.false_obstacles.push_back(line);
+      }
     }
   }
   // Trolleys are obstacles too (a trolley seen only in part fails Eq. 4).

@@ -92,6 +92,9 @@ struct ObjectScore {
   double obstacle_precision = 1.0, obstacle_recall = 1.0;
   int obstacles_counted = 0, obstacles_total = 0, layer_polygons = 0;
   std::vector<TrolleyProposalRow> rows;
+  /// The layer's polygons with more than 0.1 m² off every true obstacle, one
+  /// line each (id, centre, area, false area, sightings, first/last seen).
+  std::vector<std::string> false_obstacles;
 };
 
 /// Scores the map at the end of the sweep the monitor watched; `trolleys`:
