@@ -30,7 +30,8 @@ int btCheck(const CliArgs& a) {
   for (const std::string& path : a.positional()) {
     // What the caller provides: a mission's inputs, a subtree's remapped ports.
     auto inputs = nodes::missionBlackboard(nodes::MissionInputs{});  // {dock}
-    for (const std::string& key : a.all("--input")) inputs->set(bt::blackboardKey(key, "").value_or(key), bt::Any(""));
+    for (const std::string& key : a.all("--input"))
+      inputs->set(bt::blackboardKey(key, "").value_or(key), bt::Any());  // of no known type
     try {
       bt::Tree tree = factory.createTreeFromFile(path, a.get("--tree"), inputs);
       std::printf("ok: %s (main tree %s, %zu nodes)\n", path.c_str(), tree.mainTreeID().c_str(), tree.nodes().size());

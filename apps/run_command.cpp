@@ -389,9 +389,11 @@ int run(const CliArgs& a) {
                 ctx.memory.givenUpFrontiers().size());
   std::printf("sim time: %.1f s, wall time: %.1f s (%.1fx real time), distance %.1f m\n", r.sim_time, r.wall_time,
               r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0, r.distance);
+  // The world's trolleys by index; the events name the mission's ids.
   for (const TrolleyFate& f : fates)
-    std::printf("  trolley %d at (%.1f, %.1f): %s%s%s\n", f.world_index, f.pose.x, f.pose.y, f.fate.c_str(),
-                f.reason.empty() ? "" : " — ", f.reason.c_str());
+    std::printf("  trolley %d at (%.1f, %.1f)%s: %s%s%s\n", f.world_index, f.pose.x, f.pose.y,
+                f.mission_id >= 0 ? (" (the events' trolley " + std::to_string(f.mission_id) + ")").c_str() : "",
+                f.fate.c_str(), f.reason.empty() ? "" : " — ", f.reason.c_str());
   std::printf("wrote %s/summary.json, coverage.csv, coverage.png, map.png, mission.btlog, map/, mission_state.txt\n",
               out.c_str());
   std::signal(SIGINT, SIG_DFL);

@@ -482,10 +482,22 @@ struct BehaviorTreeFactory::Impl {
     else
       f.types.insert_or_assign(at, type);
   }
-  void scriptFlow(Flow& f, const Blackboard& bb, const Script& script) const {
-    for (const auto& name : script.names())
-      if (!tree->context_->enums.count(name)) use(f, bb, name);
-    for (const auto& key : script.createdKeys()) write(f, bb, key);
+  /// A script reads every name it uses that it does not create with `:=`
+  /// (an enum is no entry): each must be written before it, as a port's.
+  void scriptFlow(Flow& f, const Blackboard& bb, const Script& script, const TreeNode& n) const {
+    const std::vector<std::string> created = script.createdKeys();
+    for (const auto& name : script.names()) {
+      if (tree->context_->enums.count(name)) continue;
+      use(f, bb, name);
+      if (std::find(created.begin(), created.end(), name) != created.end() || isWritten(f, bb, name)) continue;
+      if (blameRemap(f, bb, name)) continue;
+      const auto written = writtenNames(f, bb);
+      const std::string guess = closestMatch(name, written);
+      f.defects.push_back(defect(n, "the script reads '" + name + "', which nothing writes before it (written: " +
+                                        (written.empty() ? "none" : joined(written)) +
+                                        (guess.empty() ? "" : "; did you mean '" + guess + "'?") + ")"));
+    }
+    for (const auto& key : created) write(f, bb, key);
   }
   /// What port `port` (of `info`'s type) would get from `key` as far as the
   /// load knows it: a value of another type written by an output port or
@@ -499,7 +511,7 @@ struct BehaviorTreeFactory::Impl {
     if (auto t = f.types.find(at); t != f.types.end()) {
       have = t->second;
     } else if (!f.written.count(at)) {
-      if (const std::optional<Any> v = bb.get(key)) {
+      if (const std::optional<Any> v = bb.get(key); v && !v->empty()) {
         if (v->isString() && info.parse) {
           try {
             info.parse(std::any_cast<std::string>(v->raw()));
@@ -561,7 +573,7 @@ struct BehaviorTreeFactory::Impl {
     const NodeConfig& cfg = n.config();
     const Blackboard& bb = *cfg.blackboard;
     for (const auto& s : cfg.pre)
-      if (s) scriptFlow(f, bb, *s);
+      if (s) scriptFlow(f, bb, *s, n);
     if (n.type() == NodeType::SUBTREE) {
       visitSubTree(f, static_cast<const SubTreeNode&>(n));
     } else {
@@ -608,7 +620,7 @@ struct BehaviorTreeFactory::Impl {
           }
         }
       }
-      for (const auto& s : scripts) scriptFlow(f, bb, s);
+      for (const auto& s : scripts) scriptFlow(f, bb, s, n);
       for (size_t i = 0; i < writes.size(); ++i)
         write(f, bb, writes[i], i < write_types.size() ? write_types[i] : std::type_index(typeid(void)));
       if (const auto* ctrl = dynamic_cast<const ControlNode*>(&n)) {
@@ -618,7 +630,7 @@ struct BehaviorTreeFactory::Impl {
       }
     }
     for (const auto& s : cfg.post)
-      if (s) scriptFlow(f, bb, *s);
+      if (s) scriptFlow(f, bb, *s, n);
   }
 
   /// The subtree, then its remaps: each must name a key the subtree uses

@@ -12,33 +12,52 @@ using bt::NodeStatus;
 using skills::KnownTrolley;
 using skills::Target;
 
-class MarkTrolleyFailed : public bt::SyncActionNode, WithContext {
+/// A held trolley is put down first (the gripper: start, poll, cancel), then
+/// the trolley is given up or put off; always SUCCESS once it is no longer
+/// held (a release that fails leaves it held: FAILURE release_failed).
+class MarkTrolleyFailed : public GripperAction {
  public:
-  MarkTrolleyFailed(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
-      : SyncActionNode(name, config), WithContext(c) {}
+  using GripperAction::GripperAction;
   static bt::PortsList providedPorts() {
-    return {bt::InputPort<Target>("target", "{target}", "the trolley given up"),
-            bt::InputPort<bool>("put_off_failed_approach", "true",
-                                "a trolley whose approach failed is put off (mission.max_deferrals) before it is "
-                                "given up")};
+    bt::PortsList p = errorPorts("release_failed");
+    p.insert(bt::InputPort<Target>("target", "{target}", "the trolley given up"));
+    p.insert(bt::InputPort<bool>("put_off_failed_approach", "true",
+                                 "a trolley whose approach failed is put off (mission.max_deferrals) before it is "
+                                 "given up"));
+    return p;
   }
-  NodeStatus tick() override {
+  NodeStatus onStart() override {
     NodeServices& c = ctx(*this);
-    const Target t = targetInput(*this);
-    const int id = c.holding() ? c.held_trolley : t.id;
-    if (c.holding()) {
-      c.gripper.startRelease();  // put down where it is (a failed release leaves it held: the gripper says so)
-      putDownHeld(c);
-    }
-    KnownTrolley* k = c.trolleys.find(id);
+    clearError(*this);
+    id_ = c.holding() ? c.held_trolley : targetInput(*this).id;
+    if (!c.holding()) return markFailed();
+    c.gripper.startRelease();  // put it down where it is
+    return poll();
+  }
+
+ private:
+  NodeStatus succeeded() override {
+    putDownHeld(ctx(*this));
+    return markFailed();
+  }
+  NodeStatus failed(const std::string& why) override {
+    NodeServices& c = ctx(*this);
+    setError(*this, "release_failed", why);
+    c.log("giving up on trolley " + std::to_string(id_) + ": the release failed (" + why + "), still held");
+    return NodeStatus::FAILURE;
+  }
+  NodeStatus markFailed() {
+    NodeServices& c = ctx(*this);
+    KnownTrolley* k = c.trolleys.find(id_);
     if (!k) return NodeStatus::SUCCESS;
     if (requireInput<bool>("put_off_failed_approach") && k->reason.rfind("approach failed", 0) == 0 &&
         putOffTrolley(c, k, k->reason))
       return NodeStatus::SUCCESS;
-    c.trolleys.setState(id, KnownTrolley::State::kFailed, c.now, k->reason.empty() ? "given up" : k->reason);
-    c.log("gave up on trolley " + std::to_string(id) + ": " + (k->reason.empty() ? "given up" : k->reason));
+    c.trolleys.setState(id_, KnownTrolley::State::kFailed, c.now, k->reason.empty() ? "given up" : k->reason);
+    c.log("gave up on trolley " + std::to_string(id_) + ": " + (k->reason.empty() ? "given up" : k->reason));
     return NodeStatus::SUCCESS;
   }
+  int id_ = -1;
 };
 
 }  // namespace

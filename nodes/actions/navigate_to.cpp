@@ -44,8 +44,9 @@ class NavigateTo : public Driving {
     // A frontier is a place to look from: the 360° LiDAR does not care
     // which way the robot faces there.
     if (!drive(target_.goal, ctx(*this).holding(), {}, target_.kind == TargetKind::kFrontier)) {
+      const std::string code = code_;  // the goal's, not its viewpoint's
       if (lookFromViewpoint(why_)) return NodeStatus::RUNNING;
-      return fail(code_, why_);
+      return fail(code, why_);
     }
     return NodeStatus::RUNNING;
   }

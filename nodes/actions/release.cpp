@@ -41,6 +41,8 @@ class Release : public GripperAction {
     return NodeStatus::FAILURE;
   }
   NodeStatus failed(const std::string& why) override {
+    NodeServices& c = ctx(*this);
+    if (KnownTrolley* k = c.trolleys.find(c.held_trolley)) k->reason = "release failed: " + why;
     setError(*this, "release_failed", why);
     ctx(*this).log("release failed: " + why);
     return NodeStatus::FAILURE;

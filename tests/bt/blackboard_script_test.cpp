@@ -12,6 +12,7 @@ namespace {
 
 using testing::calls;
 using testing::Harness;
+using testing::inputs;
 using S = NodeStatus;
 
 Any eval(const std::string& code, Blackboard::Ptr bb = Blackboard::create()) {
@@ -133,8 +134,8 @@ TEST(PrePostConditions, SkipFailSucceedAndWhile) {
 }
 
 TEST(PrePostConditions, WhileHaltsARunningNodeAndOnHaltedRuns) {
-  Harness h(R"(<AsyncAction name="w" duration="9" _while="go" _onHalted="halted := 1"/>)");
-  h.tree.rootBlackboard()->set("go", Any(true));
+  Harness h(R"(<AsyncAction name="w" duration="9" _while="go" _onHalted="halted := 1"/>)", "",
+            inputs({{"go", Any(true)}}));
   EXPECT_EQ(h.tick(), S::RUNNING);
   h.tree.rootBlackboard()->set("go", Any(false));
   EXPECT_EQ(h.tick(), S::SKIPPED);

@@ -117,6 +117,14 @@ inline BehaviorTreeFactory& factory() {
   return shared;
 }
 
+/// A root blackboard holding the tree's inputs (the entries its scripts and
+/// ports read that nothing in the tree writes): the load checks the data flow.
+inline Blackboard::Ptr inputs(std::initializer_list<std::pair<std::string, Any>> entries) {
+  Blackboard::Ptr bb = Blackboard::create();
+  for (const auto& [key, value] : entries) bb->set(key, value);
+  return bb;
+}
+
 /// A loaded tree and its clock.
 struct Harness {
   SimClock clock;

@@ -9,6 +9,7 @@ namespace {
 
 using testing::calls;
 using testing::Harness;
+using testing::inputs;
 using S = NodeStatus;
 
 TEST(Sequence, RunsChildrenInOrderAndRestartsAfterFailure) {
@@ -35,8 +36,8 @@ TEST(Sequence, AllChildrenSkippedIsSkipped) {
 
 TEST(SequenceWithMemory, ResumesAtTheFailedChild) {
   Harness h(
-      R"(<SequenceWithMemory><Count name="a"/><ScriptCondition code="ok"/><Count name="c"/></SequenceWithMemory>)");
-  h.tree.rootBlackboard()->set("ok", Any(false));
+      R"(<SequenceWithMemory><Count name="a"/><ScriptCondition code="ok"/><Count name="c"/></SequenceWithMemory>)", "",
+      inputs({{"ok", Any(false)}}));
   EXPECT_NE(h.run(), S::SUCCESS);
   h.tree.rootBlackboard()->set("ok", Any(true));
   EXPECT_EQ(h.run(), S::SUCCESS);
@@ -46,8 +47,8 @@ TEST(SequenceWithMemory, ResumesAtTheFailedChild) {
 
 TEST(ReactiveSequence, HaltsTheRunningChildWhenAConditionFails) {
   Harness h(
-      R"(<ReactiveSequence><ScriptCondition code="go"/><AsyncAction name="move" duration="5"/></ReactiveSequence>)");
-  h.tree.rootBlackboard()->set("go", Any(true));
+      R"(<ReactiveSequence><ScriptCondition code="go"/><AsyncAction name="move" duration="5"/></ReactiveSequence>)", "",
+      inputs({{"go", Any(true)}}));
   EXPECT_EQ(h.tick(), S::RUNNING);
   EXPECT_EQ(h.tick(), S::RUNNING);
   h.tree.rootBlackboard()->set("go", Any(false));
@@ -66,8 +67,8 @@ TEST(ReactiveSequence, AnEarlierRunningChildHaltsALaterOne) {
 
 TEST(ReactiveFallback, HaltsTheRunningChildWhenAConditionSucceeds) {
   Harness h(
-      R"(<ReactiveFallback><ScriptCondition code="done"/><AsyncAction name="work" duration="5"/></ReactiveFallback>)");
-  h.tree.rootBlackboard()->set("done", Any(false));
+      R"(<ReactiveFallback><ScriptCondition code="done"/><AsyncAction name="work" duration="5"/></ReactiveFallback>)",
+      "", inputs({{"done", Any(false)}}));
   EXPECT_EQ(h.tick(), S::RUNNING);
   h.tree.rootBlackboard()->set("done", Any(true));
   EXPECT_EQ(h.tick(), S::SUCCESS);
@@ -116,8 +117,8 @@ TEST(ParallelAll, WaitsForAllAndCountsFailures) {
 
 TEST(IfThenElse, BranchesOnTheCondition) {
   Harness h(
-      R"(<IfThenElse><ScriptCondition code="x > 1"/><Script code="r := 'then'"/><Script code="r := 'else'"/></IfThenElse>)");
-  h.tree.rootBlackboard()->set("x", Any(2));
+      R"(<IfThenElse><ScriptCondition code="x > 1"/><Script code="r := 'then'"/><Script code="r := 'else'"/></IfThenElse>)",
+      "", inputs({{"x", Any(2)}}));
   EXPECT_EQ(h.tick(), S::SUCCESS);
   EXPECT_EQ(h.bb("r").toString(), "then");
   h.tree.rootBlackboard()->set("x", Any(0));
@@ -129,8 +130,8 @@ TEST(IfThenElse, BranchesOnTheCondition) {
 
 TEST(WhileDoElse, ReevaluatesTheConditionAndHaltsTheOtherBranch) {
   Harness h(
-      R"(<WhileDoElse><ScriptCondition code="c"/><AsyncAction name="do" duration="9"/><AsyncAction name="else" duration="9"/></WhileDoElse>)");
-  h.tree.rootBlackboard()->set("c", Any(true));
+      R"(<WhileDoElse><ScriptCondition code="c"/><AsyncAction name="do" duration="9"/><AsyncAction name="else" duration="9"/></WhileDoElse>)",
+      "", inputs({{"c", Any(true)}}));
   EXPECT_EQ(h.tick(), S::RUNNING);
   h.tree.rootBlackboard()->set("c", Any(false));
   EXPECT_EQ(h.tick(), S::RUNNING);
@@ -154,8 +155,8 @@ TEST(Switch, MatchesStringsNumbersAndEnums) {
 TEST(RecoveryNode, RetriesAfterASuccessfulRecovery) {
   // The action fails until the recovery has run twice.
   Harness h(R"(<RecoveryNode number_of_retries="3">
-      <ScriptCondition code="fixed >= 2"/><Script code="fixed += 1"/></RecoveryNode>)");
-  h.tree.rootBlackboard()->set("fixed", Any(0));
+      <ScriptCondition code="fixed >= 2"/><Script code="fixed += 1"/></RecoveryNode>)",
+            "", inputs({{"fixed", Any(0)}}));
   EXPECT_EQ(h.run(), S::SUCCESS);
   EXPECT_EQ(h.bb("fixed").toInt(), 2);
   Harness g(R"(<RecoveryNode number_of_retries="1"><AlwaysFailure/><Script code="n := 1"/></RecoveryNode>)");

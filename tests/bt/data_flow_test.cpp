@@ -110,8 +110,13 @@ TEST(DataFlow, DefaultsThatNameAnEntryAreChecked) {
             "flow.xml:4: Main/Sequence/Approach: port 'target' reads blackboard entry 'target', which nothing writes "
             "before it (written: none)");
   EXPECT_EQ(loadError(mainTree("<Select target=\"{target}\"/><Approach/>")), "");
-  // Literal values and script ports read nothing.
-  EXPECT_EQ(loadError(mainTree("<NavigateTo goal=\"1;2;0\"/><ScriptCondition code=\"x == 1\"/>")), "");
+  // Literal values read nothing; a script reads what it names and does not create.
+  EXPECT_EQ(
+      loadError(mainTree("<NavigateTo goal=\"1;2;0\"/><Script code=\"x := 1\"/><ScriptCondition code=\"x == 1\"/>")),
+      "");
+  EXPECT_EQ(loadError(mainTree("<ScriptCondition code=\"eror_code == 'no_path'\"/>")),
+            "flow.xml:4: Main/Sequence/ScriptCondition: the script reads 'eror_code', which nothing writes before it "
+            "(written: none)");
 }
 
 TEST(DataFlow, SetBlackboardReadsItsValue) {

@@ -9,6 +9,7 @@ namespace {
 
 using testing::calls;
 using testing::Harness;
+using testing::inputs;
 using S = NodeStatus;
 
 TEST(Decorators, InverterAndForce) {
@@ -37,43 +38,42 @@ TEST(Decorators, EveryDecoratorResetsAFinishedChild) {
 }
 
 TEST(Repeat, RepeatsSuccessesAndStopsAtAFailure) {
-  Harness h(R"(<Repeat num_cycles="4"><Script code="n += 1"/></Repeat>)");
-  h.tree.rootBlackboard()->set("n", Any(0));
+  Harness h(R"(<Repeat num_cycles="4"><Script code="n += 1"/></Repeat>)", "", inputs({{"n", Any(0)}}));
   EXPECT_EQ(h.run(), S::SUCCESS);
   EXPECT_EQ(h.bb("n").toInt(), 4);
   Harness f(
-      R"(<Repeat num_cycles="4"><Sequence><Script code="n += 1"/><ScriptCondition code="n &lt; 2"/></Sequence></Repeat>)");
-  f.tree.rootBlackboard()->set("n", Any(0));
+      R"(<Repeat num_cycles="4"><Sequence><Script code="n += 1"/><ScriptCondition code="n &lt; 2"/></Sequence></Repeat>)",
+      "", inputs({{"n", Any(0)}}));
   EXPECT_EQ(f.run(), S::FAILURE);
   EXPECT_EQ(f.bb("n").toInt(), 2);
 }
 
 TEST(RetryUntilSuccessful, RetriesUpToTheAttempts) {
   Harness h(
-      R"(<RetryUntilSuccessful num_attempts="5"><Sequence><Script code="n += 1"/><ScriptCondition code="n == 3"/></Sequence></RetryUntilSuccessful>)");
-  h.tree.rootBlackboard()->set("n", Any(0));
+      R"(<RetryUntilSuccessful num_attempts="5"><Sequence><Script code="n += 1"/><ScriptCondition code="n == 3"/></Sequence></RetryUntilSuccessful>)",
+      "", inputs({{"n", Any(0)}}));
   EXPECT_EQ(h.run(), S::SUCCESS);
   EXPECT_EQ(h.bb("n").toInt(), 3);
   // A child failed by its _failureIf is never ticked, but every attempt
   // counts: three attempts, three failures, no tick.
   Harness f(
-      R"(<RetryUntilSuccessful num_attempts="3"><Count name="c" _failureIf="true" _onFailure="tries += 1"/></RetryUntilSuccessful>)");
-  f.tree.rootBlackboard()->set("tries", Any(0));
+      R"(<RetryUntilSuccessful num_attempts="3"><Count name="c" _failureIf="true" _onFailure="tries += 1"/></RetryUntilSuccessful>)",
+      "", inputs({{"tries", Any(0)}}));
   EXPECT_EQ(f.run(), S::FAILURE);
   EXPECT_EQ(f.bb("tries").toInt(), 3);
   EXPECT_EQ(calls().ticks["c"], 0);
   // Failing until the third attempt succeeds.
   Harness g(
-      R"(<RetryUntilSuccessful num_attempts="5"><Sequence><Script code="n += 1"/><Count name="d" _failureIf="n < 3"/></Sequence></RetryUntilSuccessful>)");
-  g.tree.rootBlackboard()->set("n", Any(0));
+      R"(<RetryUntilSuccessful num_attempts="5"><Sequence><Script code="n += 1"/><Count name="d" _failureIf="n < 3"/></Sequence></RetryUntilSuccessful>)",
+      "", inputs({{"n", Any(0)}}));
   EXPECT_EQ(g.run(), S::SUCCESS);
   EXPECT_EQ(g.bb("n").toInt(), 3);
   EXPECT_EQ(calls().ticks["d"], 1);
 }
 
 TEST(KeepRunningUntilFailure, TurnsSuccessIntoRunning) {
-  Harness h(R"(<KeepRunningUntilFailure><ScriptCondition code="ok"/></KeepRunningUntilFailure>)");
-  h.tree.rootBlackboard()->set("ok", Any(true));
+  Harness h(R"(<KeepRunningUntilFailure><ScriptCondition code="ok"/></KeepRunningUntilFailure>)", "",
+            inputs({{"ok", Any(true)}}));
   EXPECT_EQ(h.tick(), S::RUNNING);
   EXPECT_EQ(h.tick(), S::RUNNING);
   h.tree.rootBlackboard()->set("ok", Any(false));
@@ -135,8 +135,8 @@ TEST(RunOnce, RunsOnceThenSkipsOrRepeatsTheResult) {
 }
 
 TEST(Precondition, GuardsTheChild) {
-  Harness h(R"(<Precondition if="battery > 20" else="SKIPPED"><Count name="c"/></Precondition>)");
-  h.tree.rootBlackboard()->set("battery", Any(10));
+  Harness h(R"(<Precondition if="battery > 20" else="SKIPPED"><Count name="c"/></Precondition>)", "",
+            inputs({{"battery", Any(10)}}));
   EXPECT_EQ(h.tick(), S::SKIPPED);
   h.tree.rootBlackboard()->set("battery", Any(50));
   EXPECT_EQ(h.tick(), S::SUCCESS);

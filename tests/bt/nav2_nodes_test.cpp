@@ -12,6 +12,7 @@ namespace {
 
 using testing::calls;
 using testing::Harness;
+using testing::inputs;
 using S = NodeStatus;
 
 // Ticks of 1/64 s and rates of 8 Hz are exact in binary: no rounding

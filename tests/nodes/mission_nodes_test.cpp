@@ -236,15 +236,15 @@ TEST(GiveUpTarget, TheSelectionSkipsItFromThenOn) {
 // ------------------------------------------------------------ trolleys: in view, confirmed, given up
 
 TEST(TrolleyInView, OnlyWithAnEmptyGripper) {
-  MissionFixture f(oneRoom());
+  // A trolley straight ahead: the camera confirms it at the first period.
+  MissionFixture f(oneRoom({{5.0, 3.0, 0.0}}, 12.0, 6.0));
   MissionResult r;
-  runTree(f, "<TrolleyInView/>", 1.0, &r);
+  runTree(f, "<Sequence><Sleep msec=\"200\"/><TrolleyInView/></Sequence>", 2.0, &r);
+  EXPECT_NE(r.outcome, "gave_up") << f.eventsText();
+  // Holding one, the camera's view is blocked by it: nothing is in view.
+  f.ctx.held_trolley = 0;
+  runTree(f, "<Sequence><Sleep msec=\"200\"/><TrolleyInView/></Sequence>", 2.0, &r);
   EXPECT_EQ(r.outcome, "gave_up");
-  f.ctx.trolleys_in_view = {0};
-  runTree(f, "<Inverter><TrolleyInView/></Inverter>", 0.06, &r);
-  // The executive refreshes the view every period: with no trolley in the
-  // world it is empty again at the first tick.
-  EXPECT_NE(r.outcome, "gave_up");
 }
 
 TEST(MarkTrolleyFailed, PutsAFailedApproachOffThenGivesItUp) {

@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- Edit 1 (docs/trees.md): subtrees/collect_trolley.xml with a more patient
-     return — five more tries (six attempts; Nav2's rule: retries = attempts
-     - 1), each after a back-up and a 5 s wait, before the trolley is given up. -->
+     return — five tries (Nav2's rule: number_of_retries = tries - 1 = 4), each
+     after a back-up and a 5 s wait, before the trolley is given up. -->
 <root BTCPP_format="4">
   <BehaviorTree ID="CollectTrolley">
     <Fallback>
@@ -15,7 +15,7 @@
             <ForceFailure><BackUp distance="1.0"/></ForceFailure>
           </Fallback>
         </RetryUntilSuccessful>
-        <RecoveryNode number_of_retries="5">
+        <RecoveryNode number_of_retries="4">
           <ReturnToDock/>
           <Sequence name="clear_and_wait">
             <ForceSuccess><BackUp distance="0.5"/></ForceSuccess>

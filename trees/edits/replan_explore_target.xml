@@ -14,12 +14,16 @@
         <ReactiveFallback>
           <TargetExplored target="{target}"/>
           <Sequence>
-            <PipelineSequence>
-              <RateController hz="0.5">
-                <ComputePathToPose goal="{goal}" any_heading="true" path="{path}"/>
-              </RateController>
-              <FollowPath path="{path}"/>
-            </PipelineSequence>
+            <!-- A plan or a drive that fails: back up a little and try once more (Nav2's recovery). -->
+            <RecoveryNode number_of_retries="1">
+              <PipelineSequence>
+                <RateController hz="0.5">
+                  <ComputePathToPose goal="{goal}" any_heading="true" path="{path}"/>
+                </RateController>
+                <FollowPath path="{path}"/>
+              </PipelineSequence>
+              <ForceSuccess><BackUp distance="0.5"/></ForceSuccess>
+            </RecoveryNode>
             <TargetExplored target="{target}"/>
           </Sequence>
         </ReactiveFallback>
