@@ -214,8 +214,7 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
           ctx_.log("trolley " + std::to_string(k.id) + " seen by the camera");
       ctx_.trolleys_in_view.clear();
       for (int id : obs.in_view)  // a trolley put off until later does not interrupt the mission
-        if (const skills::KnownTrolley* k = ctx_.trolleys.find(id); k && ctx_.now >= k->retry_after)
-          ctx_.trolleys_in_view.push_back(id);
+        if (ctx_.trolleys.find(id) && !ctx_.memory.trolleyPutOff(id, ctx_.now)) ctx_.trolleys_in_view.push_back(id);
       // Deciding.
       // (With a mapping latency the first scan is mapped a period late: the
       // tree waits for it, the nodes plan on the map.)

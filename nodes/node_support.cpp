@@ -98,9 +98,7 @@ void putDownHeld(NodeServices& c) {
 }
 
 bool putOffTrolley(NodeServices& c, skills::KnownTrolley* k, const std::string& why) {
-  if (k->deferrals >= c.skills.mission.max_deferrals) return false;
-  ++k->deferrals;
-  k->retry_after = c.now + c.skills.mission.defer_time;
+  if (!c.memory.putOffTrolley(k->id, c.now, c.skills.mission.max_deferrals, c.skills.mission.defer_time)) return false;
   char buf[64];
   std::snprintf(buf, sizeof buf, " put off for %.0f s: ", c.skills.mission.defer_time);
   c.log("trolley " + std::to_string(k->id) + buf + why);

@@ -37,10 +37,8 @@ struct KnownTrolley {
   double first_seen = 0.0, last_seen = 0.0;  ///< [s]
   double collected_at = -1.0;                ///< [s]
   int grasp_attempts = 0;
-  int deferrals = 0;          ///< times the mission put it off (to come back after exploring more)
-  double retry_after = -1.0;  ///< [s] not selected before this
-  int proposal = -1;          ///< the proposal track it confirmed (-1: seen directly)
-  std::string reason;         ///< why it failed
+  int proposal = -1;   ///< the proposal track it confirmed (-1: seen directly)
+  std::string reason;  ///< why it failed
 };
 const char* toString(KnownTrolley::State s);
 

@@ -91,32 +91,46 @@ int TargetMemory::recordProposalFailure(int id) { return ++proposal_failures_[id
 
 void TargetMemory::clearProposalFailures(int id) { proposal_failures_[id] = 0; }
 
-bool TargetMemory::putOffProposal(int id, double now, int max_deferrals, double defer_time) {
-  PutOff& off = put_off_[id];
+bool TargetMemory::putOff(std::map<int, PutOff>* table, int id, double now, int max_deferrals, double defer_time) {
+  PutOff& off = (*table)[id];
   if (off.deferrals >= max_deferrals) return false;
   ++off.deferrals;
   off.retry_after = now + defer_time;
   return true;
 }
 
-bool TargetMemory::proposalPutOff(int id, double now) const {
-  const auto it = put_off_.find(id);
-  return it != put_off_.end() && it->second.retry_after > now;
+bool TargetMemory::isPutOff(const std::map<int, PutOff>& table, int id, double now) {
+  const auto it = table.find(id);
+  return it != table.end() && it->second.retry_after > now;
 }
 
-int TargetMemory::proposalDeferrals(int id) const {
-  const auto it = put_off_.find(id);
-  return it == put_off_.end() ? 0 : it->second.deferrals;
+int TargetMemory::deferralsOf(const std::map<int, PutOff>& table, int id) {
+  const auto it = table.find(id);
+  return it == table.end() ? 0 : it->second.deferrals;
 }
 
-bool TargetMemory::endProposalPutOffs(double now) {
+bool TargetMemory::endPutOffs(std::map<int, PutOff>* table, double now) {
   bool any = false;
-  for (auto& [id, off] : put_off_)
+  for (auto& [id, off] : *table)
     if (off.retry_after > now) {
       off.retry_after = now;
       any = true;
     }
   return any;
 }
+
+bool TargetMemory::putOffProposal(int id, double now, int max_deferrals, double defer_time) {
+  return putOff(&put_off_, id, now, max_deferrals, defer_time);
+}
+bool TargetMemory::proposalPutOff(int id, double now) const { return isPutOff(put_off_, id, now); }
+int TargetMemory::proposalDeferrals(int id) const { return deferralsOf(put_off_, id); }
+bool TargetMemory::endProposalPutOffs(double now) { return endPutOffs(&put_off_, now); }
+
+bool TargetMemory::putOffTrolley(int id, double now, int max_deferrals, double defer_time) {
+  return putOff(&trolleys_put_off_, id, now, max_deferrals, defer_time);
+}
+bool TargetMemory::trolleyPutOff(int id, double now) const { return isPutOff(trolleys_put_off_, id, now); }
+int TargetMemory::trolleyDeferrals(int id) const { return deferralsOf(trolleys_put_off_, id); }
+bool TargetMemory::endTrolleyPutOffs(double now) { return endPutOffs(&trolleys_put_off_, now); }
 
 }  // namespace trolleybot::skills

@@ -78,6 +78,13 @@ class TargetMemory {
 
   // ---------------------------------------------------------------- trolleys
 
+  /// As for proposals: trolley `id` put off until now + `defer_time` while it
+  /// has deferrals left; false when none is left.
+  bool putOffTrolley(int id, double now, int max_deferrals, double defer_time);
+  bool trolleyPutOff(int id, double now) const;
+  int trolleyDeferrals(int id) const;
+  /// Every trolley put off is due now; true when any was waiting.
+  bool endTrolleyPutOffs(double now);
   /// Counts a selection that found no path to trolley `id`; returns the count.
   int recordTrolleyDrop(int id) { return ++trolley_drops_[id]; }
   void clearTrolleyDrops(int id) { trolley_drops_[id] = 0; }
@@ -95,7 +102,11 @@ class TargetMemory {
   std::vector<std::pair<Vec2, int>> retries_, failures_, visits_;
   std::vector<Vec2> proposals_given_up_;
   std::map<int, int> proposal_failures_, trolley_drops_;
-  std::map<int, PutOff> put_off_;
+  std::map<int, PutOff> put_off_, trolleys_put_off_;
+  static bool putOff(std::map<int, PutOff>* table, int id, double now, int max_deferrals, double defer_time);
+  static bool isPutOff(const std::map<int, PutOff>& table, int id, double now);
+  static int deferralsOf(const std::map<int, PutOff>& table, int id);
+  static bool endPutOffs(std::map<int, PutOff>* table, double now);
 };
 
 }  // namespace trolleybot::skills

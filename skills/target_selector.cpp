@@ -58,7 +58,7 @@ Target TargetSelector::select(const SelectionInput& in, const Navigator& geometr
   if (in.trolleys && in.trolleys_wanted && !in.trolleys_in_view.empty()) {
     const KnownTrolley* best = nullptr;
     for (const KnownTrolley& k : *in.trolleys) {
-      if (k.state != KnownTrolley::State::kSeen || in.now < k.retry_after) continue;
+      if (k.state != KnownTrolley::State::kSeen || (in.memory && in.memory->trolleyPutOff(k.id, in.now))) continue;
       if (std::find(in.trolleys_in_view.begin(), in.trolleys_in_view.end(), k.id) == in.trolleys_in_view.end())
         continue;
       if (!best ||
@@ -138,7 +138,7 @@ Target TargetSelector::select(const SelectionInput& in, const Navigator& geometr
   }
   if (in.trolleys && in.trolleys_wanted)
     for (const KnownTrolley& k : *in.trolleys) {
-      if (k.state != KnownTrolley::State::kSeen || in.now < k.retry_after) continue;
+      if (k.state != KnownTrolley::State::kSeen || (in.memory && in.memory->trolleyPutOff(k.id, in.now))) continue;
       Candidate c;
       c.target.kind = TargetKind::kTrolley;
       c.target.point = k.pose.position();

@@ -95,13 +95,12 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
     return t;
   }
   static bool endPutOffs(NodeServices& c) {
-    bool any = c.memory.endProposalPutOffs(c.now);
+    // Only a confirmed trolley still to collect counts as waiting.
+    bool any = false;
     for (const KnownTrolley& k : c.trolleys.trolleys())
-      if (k.state == KnownTrolley::State::kSeen && k.retry_after > c.now) {
-        c.trolleys.find(k.id)->retry_after = c.now;
-        any = true;
-      }
-    return any;
+      any = any || (k.state == KnownTrolley::State::kSeen && c.memory.trolleyPutOff(k.id, c.now));
+    c.memory.endTrolleyPutOffs(c.now);
+    return c.memory.endProposalPutOffs(c.now) || any;
   }
   static bool retryFailedFrontiers(NodeServices& c) {
     const skills::MissionOptions& o = c.skills.mission;

@@ -270,7 +270,7 @@ TEST(MarkTrolleyFailed, PutsAFailedApproachOffThenGivesItUp) {
   MissionResult r;
   runTree(f, "<MarkTrolleyFailed/>", 1.0, &r, [&](bt::Blackboard& b) { b.set("target", bt::Any(t)); });
   EXPECT_EQ(g->state, skills::KnownTrolley::State::kFailed);
-  EXPECT_EQ(g->deferrals, 0);
+  EXPECT_EQ(f.ctx.memory.trolleyDeferrals(g->id), 0);
 }
 
 TEST(ExplorationComplete, SaysWhatIsLeft) {

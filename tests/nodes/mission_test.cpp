@@ -371,7 +371,7 @@ TEST(MissionNodes, ATrolleyTheSelectionCannotReachIsPutOffBeforeItIsGivenUp) {
   int selections = 0;
   while (selectOnce() == skills::KnownTrolley::State::kSeen && selections < 50) ++selections;
   EXPECT_EQ(f.ctx.trolleys.find(id)->state, skills::KnownTrolley::State::kFailed) << f.eventsText();
-  EXPECT_EQ(f.ctx.trolleys.find(id)->deferrals, deferrals) << f.eventsText();
+  EXPECT_EQ(f.ctx.memory.trolleyDeferrals(id), deferrals) << f.eventsText();
   EXPECT_EQ(f.ctx.trolleys.find(id)->reason, "no path to its pre-grasp pose");
   // Three drops per deferral and three more before it is given up.
   EXPECT_EQ(selections + 1, 3 * (deferrals + 1)) << f.eventsText();
@@ -529,7 +529,7 @@ TEST(MissionNodes, AFailedApproachPutsTheTrolleyOffThenGivesItUp) {
     EXPECT_EQ(mark(a, "approach failed: no path (no_path): every reachable state was explored"),
               skills::KnownTrolley::State::kSeen)
         << f.eventsText();
-    EXPECT_GT(f.ctx.trolleys.find(a)->retry_after, f.sim.clock().now());
+    EXPECT_TRUE(f.ctx.memory.trolleyPutOff(a, f.sim.clock().now()));
   }
   EXPECT_EQ(mark(a, "approach failed: the path became blocked"), skills::KnownTrolley::State::kFailed)
       << f.eventsText();

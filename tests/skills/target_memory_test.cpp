@@ -111,6 +111,17 @@ TEST(TargetMemory, AProposalIsPutOffUntilItsTimeAsOftenAsAllowed) {
   EXPECT_FALSE(m.endProposalPutOffs(100.0)) << "none was waiting any more";
 }
 
+TEST(TargetMemory, TrolleysArePutOffApartFromProposals) {
+  TargetMemory m(1.0);
+  EXPECT_TRUE(m.putOffTrolley(3, 0.0, 1, 60.0));
+  EXPECT_TRUE(m.trolleyPutOff(3, 30.0));
+  EXPECT_FALSE(m.proposalPutOff(3, 30.0)) << "proposal 3 is another target";
+  EXPECT_FALSE(m.putOffTrolley(3, 100.0, 1, 60.0));
+  EXPECT_EQ(m.trolleyDeferrals(3), 1);
+  EXPECT_TRUE(m.endTrolleyPutOffs(30.0));
+  EXPECT_FALSE(m.trolleyPutOff(3, 30.0));
+}
+
 TEST(TargetMemory, FailuresOfProposalsAndDropsOfTrolleysCountPerId) {
   TargetMemory m(1.0);
   EXPECT_EQ(m.recordProposalFailure(1), 1);
