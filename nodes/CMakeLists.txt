@@ -10,6 +10,7 @@ add_library(trolleybot_nodes
   actions/approach_trolley.cpp
   actions/back_up.cpp
   actions/compute_path_to_pose.cpp
+  actions/compute_viewpoint.cpp
   actions/follow_path.cpp
   actions/give_up_target.cpp
   actions/grasp.cpp

@@ -67,7 +67,8 @@ void registerMissionNodes(bt::BehaviorTreeFactory& f, MissionContext* c) {
                    registerComputePathToPose,
                    registerFollowPath,
                    registerTargetExplored,
-                   registerGiveUpTarget})
+                   registerGiveUpTarget,
+                   registerComputeViewpoint})
     reg(f, services);
 }
 

@@ -5,7 +5,7 @@
 /// the skills to ports. Long-running ones are stateful and stop what they
 /// started when halted; failing ones write error_code / error_msg.
 ///
-/// Actions:    SelectNextTarget, NavigateTo, NavigateToPose, ComputePathToPose,
+/// Actions:    SelectNextTarget, NavigateTo, NavigateToPose, ComputePathToPose, ComputeViewpoint,
 ///             FollowPath, InspectProposal, ApproachTrolley, Grasp, Release,
 ///             ReturnToDock, BackUp, MarkTrolleyFailed, GiveUpTarget, LogEvent
 /// Conditions: IsTargetKind, TrolleyInView, TrolleyConfirmed, IsHolding,

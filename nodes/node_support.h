@@ -134,5 +134,6 @@ void registerComputePathToPose(bt::BehaviorTreeFactory& f, const ServicesPtr& c)
 void registerFollowPath(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 void registerTargetExplored(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 void registerGiveUpTarget(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerComputeViewpoint(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 
 }  // namespace trolleybot::nodes

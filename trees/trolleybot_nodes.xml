@@ -27,6 +27,15 @@
                 <Metadata description="plan (Hybrid A*) from the robot to a pose; the path for FollowPath"/>
             </MetadataFields>
         </Action>
+        <Action ID="ComputeViewpoint">
+            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: no_viewpoint (none on success)</output_port>
+            <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
+            <input_port name="target" type="trolleybot::skills::Target" default="{target}">a frontier or proposal target</input_port>
+            <output_port name="viewpoint" type="trolleybot::Pose2">the pose to look from (for NavigateToPose)</output_port>
+            <MetadataFields>
+                <Metadata description="a pose to look at a frontier or proposal from (for NavigateToPose)"/>
+            </MetadataFields>
+        </Action>
         <Condition ID="ExplorationComplete">
             <MetadataFields>
                 <Metadata description="no open frontier, pending proposal or confirmed trolley is left"/>

@@ -202,6 +202,32 @@ TEST(FollowPath, ANewPathWhileFollowingIsAReplan) {
   EXPECT_LT((f.sim.pose().position() - Vec2(7.0, 3.0)).norm(), 0.3);
 }
 
+// ------------------------------------------------------------ ComputeViewpoint
+
+TEST(ComputeViewpoint, AFrontierBehindADoorIsSeenFromAnOpenPose) {
+  MissionFixture f(testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}));
+  f.look(0.3);
+  const world_model::Frontier* behind = testsupport::frontierBeyond(f.ctx.mapper.map(), 6.6);
+  ASSERT_NE(behind, nullptr);
+  const Vec2 point = behind->target;  // the map changes as the robot drives
+  MissionResult r;
+  auto bb = runTree(f, R"(<Sequence><ComputeViewpoint viewpoint="{v}"/><NavigateToPose goal="{v}"/></Sequence>)", 60.0,
+                    &r, [&](bt::Blackboard& b) { b.set("target", bt::Any(frontierTarget(point, {}))); });
+  ASSERT_TRUE(bb->get("v").has_value()) << f.eventsText();
+  const Pose2 v = std::any_cast<Pose2>(bb->get("v")->raw());
+  // Within range of the footprint's middle; the pose is the rear axle's (up to half a body behind).
+  EXPECT_LE((v.position() - point).norm(), f.skills.mission.viewpoint_range + 0.6);
+  EXPECT_LT((f.sim.pose().position() - v.position()).norm(), 0.3) << "NavigateToPose drove there: " << f.eventsText();
+  // Off (viewpoint_range 0): no viewpoint, with its code.
+  skills::SkillsOptions off;
+  off.mission.viewpoint_range = 0.0;
+  MissionFixture g(testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}), off);
+  g.look(0.3);
+  bb = runTree(g, "<ComputeViewpoint viewpoint=\"{v}\"/>", 1.0, &r,
+               [&](bt::Blackboard& b) { b.set("target", bt::Any(frontierTarget(point, {}))); });
+  EXPECT_EQ(stringEntry(*bb, "error_code"), "no_viewpoint");
+}
+
 // ------------------------------------------------------------ TargetExplored, GiveUpTarget
 
 TEST(TargetExplored, FollowsTheFrontiersNearTheTarget) {
