@@ -71,8 +71,7 @@ void Driving::straight(double distance, bool holding) {
   c.navigator.startStraight(c.state.pose, distance, holding);
 }
 
-std::string Driving::navigationErrorCode() const {
-  const skills::Navigator& n = ctx(*this).navigator;
+std::string navigationErrorCode(const skills::Navigator& n) {
   if (n.reason().rfind("stopped by the safety check", 0) == 0) return "safety_stop";
   if (n.lastPlanTrapped()) return "start_blocked";
   if (n.reason().rfind("no path", 0) != 0) return "following_failed";

@@ -48,6 +48,10 @@ void clearError(bt::TreeNode& node);
 /// The target a node reads from its `target` port.
 skills::Target targetInput(const bt::TreeNode& node);
 
+/// The navigator's last failure (a search or a navigation) as an error
+/// code: start_blocked, goal_blocked, no_path, safety_stop or following_failed.
+std::string navigationErrorCode(const skills::Navigator& navigator);
+
 /// Base of the nodes that drive: halting stops the navigator (and so the
 /// robot); a failed navigation gives its error code (navigationErrorCode).
 class Driving : public bt::StatefulActionNode, protected WithContext {
@@ -62,9 +66,7 @@ class Driving : public bt::StatefulActionNode, protected WithContext {
              bool tight_goal = false);
   void straight(double distance, bool holding);
   skills::Navigator::Status navStatus() { return ctx(*this).navigator.status(); }
-  /// The navigator's failure as an error code: start_blocked, goal_blocked,
-  /// no_path, safety_stop or following_failed.
-  std::string navigationErrorCode() const;
+  std::string navigationErrorCode() const { return nodes::navigationErrorCode(ctx(*this).navigator); }
   bool started_ = false;
   std::string why_, code_;
 };

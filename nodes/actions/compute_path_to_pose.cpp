@@ -31,13 +31,8 @@ class ComputePathToPose : public bt::SyncActionNode, WithContext {
     g.holding = c.holding();
     const std::optional<skills::PlannedPath> path = c.navigator.computePath(c.mapper.map(), c.state.pose, g);
     if (!path) {
-      const skills::Navigator& n = c.navigator;
-      setError(*this,
-               n.lastPlanTrapped()                                              ? "start_blocked"
-               : n.lastPlanStatus() == skills::PlanResult::Status::kGoalBlocked ? "goal_blocked"
-                                                                                : "no_path",
-               n.reason());
-      c.log("no path to " + describe(g.pose.position()) + ": " + n.reason());
+      setError(*this, navigationErrorCode(c.navigator), c.navigator.reason());
+      c.log("no path to " + describe(g.pose.position()) + ": " + c.navigator.reason());
       return NodeStatus::FAILURE;
     }
     clearError(*this);
