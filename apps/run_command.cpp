@@ -339,6 +339,37 @@ int run(const CliArgs& a) {
     timing("control_ms", r.times.control);
     timing("tick_ms", r.times.tick);
     timing("simulation_ms", r.times.robot_step);
+    // A period's own work on the loop's thread (sense with mapping's share
+    // there, decide, act; not the robot's step, not waits for workers): what
+    // a robot's control period must fit.
+    {
+      std::vector<double> v = r.times.period;
+      std::sort(v.begin(), v.end());
+      auto pct = [&](double q) {
+        return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<size_t>(std::ceil(q * v.size())) - 1)];
+      };
+      js << "  \"period_ms\": {\"median\": " << pct(0.5) << ", \"p99\": " << pct(0.99) << ", \"p99_9\": " << pct(0.999)
+         << ", \"max\": " << (v.empty() ? 0.0 : v.back()) << ", \"count\": " << v.size() << "},\n";
+    }
+    js << "  \"wait_ms\": " << r.times.wait_ms << ",\n";
+    js << "  \"worker_jobs\": " << r.jobs << ",\n";
+    js << "  \"stale_results\": " << r.stale_results << ",\n";
+    {
+      // The planning work's units against its wall clock: W's calibration
+      // (skills.workers.planning_per_period is units per 50 ms period).
+      int64_t work = 0;
+      for (int64_t w : ctx.navigator.planningWork()) work += w;
+      double ms = 0.0;
+      for (double x : planning) ms += x;
+      js << "  \"planning_work\": {\"units\": " << work << ", \"units_per_ms\": " << (ms > 0 ? work / ms : 0.0)
+         << "},\n";
+      int64_t swork = 0;
+      for (int64_t w : ctx.selection_work) swork += w;
+      double sms = 0.0;
+      for (size_t i = 0; i < ctx.selection_work.size() && i < selection.size(); ++i) sms += selection[i];
+      js << "  \"selection_work\": {\"units\": " << swork << ", \"units_per_ms\": " << (sms > 0 ? swork / sms : 0.0)
+         << "},\n";
+    }
     js << "  \"trolleys\": [\n";
     for (size_t i = 0; i < fates.size(); ++i) {
       const TrolleyFate& f = fates[i];

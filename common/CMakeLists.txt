@@ -4,7 +4,9 @@ add_library(trolleybot_common
   option_table.cpp
   robot_model.cpp
   text.cpp
+  workers.cpp
   geometry.cpp
   yaml_node.cpp)
 target_include_directories(trolleybot_common PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(trolleybot_common PUBLIC Eigen3::Eigen PRIVATE yaml-cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(trolleybot_common PUBLIC Eigen3::Eigen Threads::Threads PRIVATE yaml-cpp)

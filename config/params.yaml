@@ -148,6 +148,10 @@ skills:
     grasp_clear_margin: 0.2    # [m] a grasped trolley's footprint grown by this is cleared in the map
     approach_position_tolerance: 0.06 # [m] the final approach ends this near the grasp pose
     approach_heading_tolerance: 0.06 # [rad]
+  workers:                     # the worker model: threads, and the work one control period buys
+    threads: 2                 # threads that plan and select for the control loop (0: on the loop's thread; the same mission)
+    planning_per_period: 6000.0 # [units] search expansions (and checker builds, grid cells / 200) one control period buys
+    selection_per_period: 40000.0 # [units] target selection's work (oracle cells settled, footprint checks) one control period buys
   planning:                    # Hybrid A*, Sec. IV-D
     xy_resolution: 0.2         # [m] search cells
     heading_bins: 72

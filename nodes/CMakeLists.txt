@@ -7,6 +7,7 @@ add_library(trolleybot_nodes
   node_support.cpp
   executive.cpp
   safety_check.cpp
+  safety_guard.cpp
   actions/approach_trolley.cpp
   actions/back_up.cpp
   actions/compute_path_to_pose.cpp

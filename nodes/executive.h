@@ -1,15 +1,19 @@
 #pragma once
 /// The mission executive (DESIGN.md "The mission loop"): one deterministic
-/// loop on the robot's clock. Every control period it maps each new scan
-/// (HybridMapper, the robot's body and load masked), matches the camera's
-/// detections to the confirmed trolleys (a detection on a proposal confirms
-/// it), ticks the tree at its own rate, steps the navigator (the NMPC) and
-/// sends its command through a safety check — a command that would bring
-/// the footprint within `safety_margin` of a return in the newest raw scan
-/// (nearer than it already is: nodes/safety_check.h) is replaced by a stop
-/// and counted — then steps the robot. Nothing it
-/// decides with reads a wall clock; the wall-clock times it records are
-/// statistics.
+/// loop on the robot's clock, in four stages every control period —
+///  - sense: the clock, odometry, the scans (each taken in for mapping and
+///    for the safety guard; mapped latency_periods later), the camera's
+///    detections matched to the confirmed trolleys;
+///  - decide: the tree, ticked at its own rate;
+///  - act: the navigator's step (the NMPC's command) through the SafetyGuard
+///    to the robot;
+///  - report: traces, progress lines, the caller's bookkeeping.
+/// What takes long — planning, target selection, a scan's preparation —
+/// runs on the workers (common/workers.h) and the stages never wait for it:
+/// a result is used in the period it is due (simulated timing: the loop
+/// waits there for a worker that is late, counted as wait_ms; wall-clock
+/// timing: whenever it arrives). Nothing it decides with reads a wall
+/// clock; the wall-clock times it records are statistics.
 
 #include <functional>
 #include <map>
@@ -19,8 +23,9 @@
 #include <vector>
 
 #include "bt/factory.h"
+#include "common/workers.h"
 #include "nodes/mission_context.h"
-#include "nodes/safety_check.h"
+#include "nodes/safety_guard.h"
 
 namespace trolleybot::nodes {
 
@@ -33,11 +38,17 @@ struct ExecutiveOptions {
   std::function<bool()> stop_requested;
   /// Events, progress lines and traces as they happen (not owned; null: none).
   EventSink* sink = nullptr;
+  /// Simulated (the clock waits for late workers: reproducible) or wall clock (a robot).
+  WorkTiming timing = WorkTiming::kSimulated;
 };
 
 /// Wall-clock milliseconds per stage, one entry per event.
 struct MissionTimes {
   std::vector<double> mapping, tick, control, robot_step;
+  /// A period's own work on the loop's thread: sense (with mapping's share
+  /// there), decide and act — not the robot's step, not waits for workers.
+  std::vector<double> period;
+  double wait_ms = 0.0;  ///< waiting for late workers in all (simulated timing)
 };
 
 /// How often leaves (actions, conditions) of one type ran and how they ended (from the tree's
@@ -58,6 +69,8 @@ struct MissionResult {
   int safety_stop_episodes = 0;  ///< runs of such periods without a break
   MissionTimes times;
   std::map<std::string, NodeCounts> node_counts;  ///< by node type (registration ID)
+  int64_t jobs = 0;                               ///< handed to the workers
+  int stale_results = 0;  ///< plans computed on an older map, blocked on the newer one, planned again
 };
 
 class Executive {
@@ -71,29 +84,31 @@ class Executive {
                     const std::function<std::string()>& progress = {});
 
  private:
-  struct Pipeline;
-  /// Maps the scans due this period (world_model.mapper.latency_periods
-  /// after they arrived) and takes in the new ones; returns the scans mapped.
-  int mapScans(hw::Robot& robot, MissionTimes* times);
-  bool unsafe(const skills::ControlCommand& cmd) const;
-  void prepareSafetyPoints(const Scan& scan);
+  /// Sense: false when the mission ends here (time limit, stop request).
+  bool sense(MissionResult* res);
+  /// Decide: false when the tree ended the mission.
+  bool decide(MissionResult* res);
+  /// Act: the command sent.
+  skills::ControlCommand act();
+  void report(const skills::ControlCommand& cmd, const std::function<void(const MissionContext&)>& after_period,
+              const std::function<std::string()>& progress);
+  /// Maps the scans due this period and takes in the new ones; the scans mapped.
+  int mapScans(MissionTimes* times);
+  void observeTrolleys();
 
   MissionContext& ctx_;
   bt::Tree& tree_;
   ExecutiveOptions options_;
-  std::vector<Vec2> safety_points_;  ///< band-height returns of the newest scan, map frame
-  /// The scan they came from and whether the load was masked out of it: a
-  /// grasp or a release between scans changes the mask (right after a grasp
-  /// the trolley's own returns lay inside the footprint with the load and
-  /// stopped the robot; right after a release they were missing).
-  std::optional<Scan> safety_scan_;
-  bool safety_holding_ = false;
-  double period_ = 0.05;  ///< [s] the control period, from the simulated clock
-  std::unique_ptr<Pipeline> pipeline_;
-  long period_index_ = 0;  ///< control periods so far (the mapping latency counts them)
+  Workers workers_;
+  SafetyGuard guard_;
+  struct PendingScan;
+  std::vector<std::unique_ptr<PendingScan>> pending_scans_;  ///< oldest first
+  double period_ = 0.05;                                     ///< [s] the control period, from the simulated clock
+  long period_index_ = 0;                                    ///< control periods so far
+  double t0_ = 0.0, last_now_ = 0.0, next_tick_ = 0.0, next_progress_ = 0.0;
+  Vec2 last_position_{0.0, 0.0};
+  bt::NodeStatus status_ = bt::NodeStatus::IDLE;
   long trace_count_ = 0;
-  double last_stop_log_ = -1e9;  ///< [s] when a safety stop was last logged
-  SafetyStopPatience stops_;     ///< episodes and patience (skills.mission.safety_stop_patience)
   std::map<std::string, NodeCounts> node_counts_;
 };
 

@@ -77,6 +77,8 @@ NodeServices::NodeServices(MissionContext& c)
       safety_ignore(c.safety_ignore),
       active_node(c.active_node),
       selection_ms(c.selection_ms),
+      selection_work(c.selection_work),
+      workers(c.workers),
       context_(c) {}
 
 }  // namespace trolleybot::nodes

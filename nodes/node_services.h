@@ -70,6 +70,10 @@ class NodeServices {
   std::vector<Polygon2>& safety_ignore;
   std::string& active_node;
   std::vector<double>& selection_ms;
+  std::vector<int64_t>& selection_work;
+  /// The mission loop's workers (null without an executive: the nodes
+  /// select and plan within their tick).
+  Workers* const& workers;
 
   bool holding() const { return context_.holding(); }
   bool frontierNear(const Vec2& p, double r) const { return context_.frontierNear(p, r); }

@@ -45,23 +45,34 @@ void Driving::onHalted() {
   started_ = false;
 }
 
-bool Driving::drive(const Pose2& goal, bool holding, std::vector<Polygon2> passable, bool any_heading,
-                    bool tight_goal) {
+bool Driving::drive(const std::vector<skills::GoalCandidate>& candidates) {
   NodeServices& c = ctx(*this);
-  skills::NavigationGoal g;
-  g.pose = goal;
-  g.holding = holding;
-  g.passable = std::move(passable);
-  g.any_heading = any_heading;
-  g.tight_goal = tight_goal;
   started_ = true;
   c.active_node = fullPath();
-  if (!c.navigator.start(c.mapper.map(), c.state.pose, g, c.now)) {
-    why_ = c.navigator.reason();
-    code_ = navigationErrorCode();
+  if (!c.navigator.start(c.mapper.map(), c.state.pose, candidates, c.now)) {
+    planFailed();
     return false;
   }
   return true;
+}
+
+void Driving::planFailed() {
+  why_ = ctx(*this).navigator.reason();
+  code_ = navigationErrorCode();
+}
+
+skills::GoalCandidate poseCandidate(const Pose2& pose, bool holding, bool any_heading, bool tight_goal) {
+  skills::GoalCandidate c;
+  c.goal.pose = pose;
+  c.goal.holding = holding;
+  c.goal.any_heading = any_heading;
+  c.goal.tight_goal = tight_goal;
+  return c;
+}
+
+std::string planErrorCode(const skills::PlanAttempt& a) {
+  if (a.trapped()) return "start_blocked";
+  return a.status == skills::PlanResult::Status::kGoalBlocked ? "goal_blocked" : "no_path";
 }
 
 void Driving::straight(double distance, bool holding) {

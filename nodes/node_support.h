@@ -51,6 +51,11 @@ skills::Target targetInput(const bt::TreeNode& node);
 /// The navigator's last failure (a search or a navigation) as an error
 /// code: start_blocked, goal_blocked, no_path, safety_stop or following_failed.
 std::string navigationErrorCode(const skills::Navigator& navigator);
+/// One search's failure as an error code: start_blocked, goal_blocked or no_path.
+std::string planErrorCode(const skills::PlanAttempt& attempt);
+
+/// A goal pose as a navigation request's candidate.
+skills::GoalCandidate poseCandidate(const Pose2& pose, bool holding, bool any_heading = false, bool tight_goal = false);
 
 /// Base of the nodes that drive: halting stops the navigator (and so the
 /// robot); a failed navigation gives its error code (navigationErrorCode).
@@ -61,9 +66,16 @@ class Driving : public bt::StatefulActionNode, protected WithContext {
   void onHalted() override;
 
  protected:
-  /// Starts a planned drive; false (reason in `why_`, code in `code_`) when no path.
-  bool drive(const Pose2& goal, bool holding, std::vector<Polygon2> passable = {}, bool any_heading = false,
-             bool tight_goal = false);
+  /// Starts a planned drive to the first of `candidates` with a path. With
+  /// workers the search runs on them (navStatus() kPlanning until it is
+  /// due; a failure comes as kFailed with failedPlanning()); without, false
+  /// (reason in `why_`, code in `code_`) when no candidate has a path.
+  bool drive(const std::vector<skills::GoalCandidate>& candidates);
+  bool drive(const Pose2& goal, bool holding, bool any_heading = false, bool tight_goal = false) {
+    return drive({poseCandidate(goal, holding, any_heading, tight_goal)});
+  }
+  /// After a request failed (drive() false, or kFailed with failedPlanning()): `why_`, `code_`.
+  void planFailed();
   void straight(double distance, bool holding);
   skills::Navigator::Status navStatus() { return ctx(*this).navigator.status(); }
   std::string navigationErrorCode() const { return nodes::navigationErrorCode(ctx(*this).navigator); }

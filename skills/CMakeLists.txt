@@ -1,5 +1,6 @@
 add_library(trolleybot_skills
   navigator.cpp
+  free_space.cpp
   sop_problem.cpp
   target_memory.cpp
   target_selector.cpp

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <utility>
 
 namespace trolleybot::skills {
 
 const char* toString(Navigator::Status s) {
   switch (s) {
     case Navigator::Status::kIdle: return "idle";
+    case Navigator::Status::kPlanning: return "planning";
     case Navigator::Status::kFollowing: return "following";
     case Navigator::Status::kReached: return "reached";
     case Navigator::Status::kFailed: return "failed";
@@ -16,18 +18,10 @@ const char* toString(Navigator::Status s) {
   return "?";
 }
 
-VehicleGeometry vehicleGeometryOf(const RobotModel& robot, bool holding) {
-  VehicleGeometry v = vehicleGeometryOf(robot.base);
-  if (holding) {
-    v.front_overhang = std::max(v.front_overhang, robot.gripper.offset + robot.gripper.load_length);
-    v.width = std::max(v.width, robot.gripper.load_width);
-  }
-  return v;
-}
-
 Navigator::Navigator(const RobotModel& robot, const SkillsOptions& options)
     : robot_(robot),
       options_(options),
+      free_space_(robot, options.planning),
       follower_(vehicleGeometryOf(robot, false), nmpcOptionsFor(robot.base, options.nmpc), options.follower),
       holding_follower_(vehicleGeometryOf(robot, true), nmpcOptionsFor(robot.base, options.nmpc), options.follower),
       approach_follower_(vehicleGeometryOf(robot, false), nmpcOptionsFor(robot.base, options.nmpc), [&] {
@@ -37,8 +31,19 @@ Navigator::Navigator(const RobotModel& robot, const SkillsOptions& options)
         return o;
       }()) {}
 
+Navigator::~Navigator() {
+  // A job reads this navigator's options: it must have stopped first.
+  ticket_.cancelAndWait();
+}
+
+void Navigator::setWorkers(Workers* workers) {
+  ticket_.cancelAndWait();
+  pending_ = Pending::kNone;
+  workers_ = workers;
+}
+
 std::unique_ptr<HybridAStar> Navigator::plannerFor(const world_model::HybridMap& map, const NavigationGoal& goal,
-                                                   double margin, bool escape) const {
+                                                   double margin, bool escape, WorkMeter* meter) const {
   OccupancyGrid2D grid = map.band;
   for (const Polygon2& area : goal.passable) {
     if (area.size() < 3) continue;
@@ -51,54 +56,55 @@ std::unique_ptr<HybridAStar> Navigator::plannerFor(const world_model::HybridMap&
   HybridAStarOptions o = options_.planning;
   o.clearance_margin = margin;
   o.escape_blocked_start = escape;
+  if (meter) meter->add(checkerWork(grid));
   return std::make_unique<HybridAStar>(grid, vehicleGeometryOf(robot_, goal.holding), o);
 }
 
-bool Navigator::planPath(const world_model::HybridMap& map, const Pose2& from, const NavigationGoal& goal,
-                         PlannedPath* out) {
-  const auto t0 = std::chrono::steady_clock::now();
-  std::unique_ptr<HybridAStar> planner = plannerFor(map, goal, options_.planning.clearance_margin);
-  PlanResult r = planner->plan(from, goal.pose, goal.any_heading);
+PlanAttempt Navigator::planTo(const world_model::HybridMap& map, const Pose2& from, const NavigationGoal& goal,
+                              WorkMeter* meter, PlannedPath* out) const {
+  const double margin = options_.planning.clearance_margin;
+  std::unique_ptr<HybridAStar> planner = plannerFor(map, goal, margin, false, meter);
+  PlanResult r = planner->plan(from, goal.pose, goal.any_heading, meter);
   // Too near something to keep the margin where it stands (after an
   // approach, beside a wall, holding a trolley just taken from beside a
   // table): leave no nearer to anything than it is, within escape_radius,
   // then with the full margin. (Planning the whole way with no margin took a
-  // held trolley through a door at 1 mm: office seed 1, 53 safety stops.)
+  // held trolley through a door at 1 mm.)
   bool escaping = false;  // the narrower margins below leave the start the same way
   if (r.status == PlanResult::Status::kStartBlocked) {
-    planner = plannerFor(map, goal, options_.planning.clearance_margin, true);
-    r = planner->plan(from, goal.pose, goal.any_heading);
+    planner = plannerFor(map, goal, margin, true, meter);
+    r = planner->plan(from, goal.pose, goal.any_heading, meter);
     escaping = r.status != PlanResult::Status::kStartBlocked;
   }
   // The body itself touches something in the map (a return at the
   // footprint's edge): with no margin, then with the cells within 10 cm of
   // where the robot stands taken as free — it stands there, so they are.
   auto withoutMargin = [&] {
-    planner = plannerFor(map, goal, 0.0);
-    r = planner->plan(from, goal.pose, goal.any_heading);
+    planner = plannerFor(map, goal, 0.0, false, meter);
+    r = planner->plan(from, goal.pose, goal.any_heading, meter);
     if (r.status != PlanResult::Status::kStartBlocked) return;
     NavigationGoal g = goal;
     const VehicleGeometry v = vehicleGeometryOf(robot_, goal.holding);
     g.passable.push_back(transformPolygon(from, rectanglePolygon({-v.rear_overhang - 0.1, -v.width / 2 - 0.1},
                                                                  {v.front_overhang + 0.1, v.width / 2 + 0.1})));
-    planner = plannerFor(map, g, 0.0);
-    r = planner->plan(from, goal.pose, goal.any_heading);
+    planner = plannerFor(map, g, 0.0, false, meter);
+    r = planner->plan(from, goal.pose, goal.any_heading, meter);
   };
   if (r.status == PlanResult::Status::kStartBlocked) withoutMargin();
   if (r.status == PlanResult::Status::kNoPath || r.status == PlanResult::Status::kBudgetExhausted ||
       (r.status == PlanResult::Status::kGoalBlocked && goal.tight_goal)) {
-    // A passage the path-cost oracle (at a fifth of the margin) saw but the full
-    // margin does not fit, or a goal the caller chose nearer something than
-    // the margin (a pre-grasp pose beside furniture, 1.4 mm short in the
-    // terminal): once more with half of it (the follower keeps within a few
-    // centimetres; the executive's safety check stays).
-    std::unique_ptr<HybridAStar> narrow = plannerFor(map, goal, 0.5 * options_.planning.clearance_margin, escaping);
-    PlanResult n = narrow->plan(from, goal.pose, goal.any_heading);
+    // A passage the path-cost oracle (at a fifth of the margin) saw but the
+    // full margin does not fit, or a goal the caller chose nearer something
+    // than the margin (a pre-grasp pose beside furniture): once more with
+    // half of it (the follower keeps within a few centimetres; the
+    // executive's safety check stays).
+    std::unique_ptr<HybridAStar> narrow = plannerFor(map, goal, 0.5 * margin, escaping, meter);
+    PlanResult n = narrow->plan(from, goal.pose, goal.any_heading, meter);
     if (!n.found() && r.status != PlanResult::Status::kGoalBlocked) {
       // A door the robot drove in through can look narrower from inside
       // (its jambs seen up close): a fifth of the margin, the last try.
-      narrow = plannerFor(map, goal, 0.2 * options_.planning.clearance_margin, escaping);
-      n = narrow->plan(from, goal.pose, goal.any_heading);
+      narrow = plannerFor(map, goal, 0.2 * margin, escaping, meter);
+      n = narrow->plan(from, goal.pose, goal.any_heading, meter);
     }
     if (n.found()) {
       r = n;
@@ -108,29 +114,206 @@ bool Navigator::planPath(const world_model::HybridMap& map, const Pose2& from, c
   // An escape that found no way on with any margin: no margin at all, the
   // last resort (the follower slows down near things; the safety check stays).
   if (escaping && !r.found() && r.status != PlanResult::Status::kGoalBlocked) withoutMargin();
-  last_plan_status_ = r.status;
-  last_plan_expansions_ = r.expansions;
-  last_plan_boxed_in_ = r.start_boxed_in;
-  plan_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  if (!r.found()) {
-    reason_ = std::string("no path (") + toString(r.status) + "): " + r.reason;
-    return false;
-  }
+  PlanAttempt a;
+  a.status = r.status;
+  a.reason = r.reason;
+  a.expansions = r.expansions;
+  a.boxed_in = r.start_boxed_in;
+  if (!r.found()) return a;
   out->goal = goal;
   out->poses = r.path;
   // The body's clearance along the path, on the grid it was planned on: the
   // follower slows down where the path passes near something.
   out->clearance.resize(r.path.size());
   for (size_t i = 0; i < r.path.size(); ++i) out->clearance[i] = planner->bodyClearance(r.path[i].pose);
-  out->id = ++paths_planned_;
-  return true;
+  out->map_version = map.version;
+  return a;
 }
 
-bool Navigator::plan(const world_model::HybridMap& map, const Pose2& from) {
-  PlannedPath p;
-  if (!planPath(map, from, goal_, &p)) return false;
+RequestOutcome Navigator::planRequest(const world_model::HybridMap& map, const Pose2& from,
+                                      const std::vector<GoalCandidate>& candidates, WorkMeter* meter) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  RequestOutcome out;
+  FreeSpace space(free_space_);  // this job's own checker, on this map
+  space.setMeter(meter);
+  const PlanAttempt* before = nullptr;  // the last search tried
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    if (meter && meter->cancelled()) break;
+    const GoalCandidate& c = candidates[i];
+    PlanAttempt skip;
+    skip.skipped = true;
+    NavigationGoal g = c.goal;
+    if (c.unless_trapped && before && before->trapped()) {
+      skip.reason = "the robot could not leave where it stands";
+    } else if (c.only_if_goal_blocked && !(before && before->status == PlanResult::Status::kGoalBlocked)) {
+      skip.reason = "the goal before it was not blocked";
+    } else if (c.kind == GoalCandidate::Kind::kPose) {
+      if (std::isfinite(c.min_clearance) && space.clearance(map, g.pose, g.holding) < c.min_clearance)
+        skip.reason = "less clearance than " + std::to_string(c.min_clearance) + " m there";
+    } else if (c.kind == GoalCandidate::Kind::kFreePoseNear) {
+      const std::optional<Pose2> p = space.freePoseNear(map, c.point, c.r_min, c.r_max, g.holding, c.heading);
+      if (p)
+        g.pose = *p;
+      else
+        skip.reason = "no free pose within " + std::to_string(c.r_max) + " m";
+    } else {
+      const std::optional<Pose2> v = space.viewpointNear(map, c.point, c.from, c.r_min, c.r_max, g.holding);
+      if (v && (v->position() - c.avoid).norm() >= c.avoid_radius)
+        g.pose = *v;
+      else
+        skip.reason = "no viewpoint";
+    }
+    if (!skip.reason.empty()) {
+      out.attempts.push_back(skip);
+      continue;
+    }
+    PlannedPath path;
+    out.attempts.push_back(planTo(map, from, g, meter, &path));
+    before = &out.attempts.back();
+    if (before->status == PlanResult::Status::kFound) {
+      out.chosen = static_cast<int>(i);
+      out.path = std::move(path);
+      break;
+    }
+  }
+  out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+std::shared_ptr<const world_model::HybridMap> Navigator::snapshot(const world_model::HybridMap& map) {
+  // What a search reads: the band layer and the version (FreeSpace's key).
+  if (!snapshot_ || snapshot_->version != map.version || snapshot_->layout_updates != map.layout_updates) {
+    auto s = std::make_shared<world_model::HybridMap>();
+    s->band = map.band;
+    s->version = map.version;
+    s->layout_updates = map.layout_updates;
+    s->scans = map.scans;
+    snapshot_ = std::move(s);
+  }
+  return snapshot_;
+}
+
+void Navigator::record(const RequestOutcome& r, int64_t work) {
+  plan_ms_.push_back(r.ms);
+  plan_work_.push_back(work);
+  // The try to report: a search that failed says more than a goal whose
+  // pose is blocked (a dock heading against a wall).
+  const PlanAttempt* report = nullptr;
+  for (const PlanAttempt& a : r.attempts) {
+    if (a.skipped) continue;
+    if (a.status == PlanResult::Status::kFound) {
+      report = &a;
+      break;
+    }
+    if (!report || report->status == PlanResult::Status::kGoalBlocked) report = &a;
+  }
+  if (report) {
+    last_ = *report;
+  } else {
+    last_ = {};
+    last_.skipped = true;
+    last_.reason = r.attempts.empty() ? "no goal to plan to" : r.attempts.back().reason;
+  }
+  if (r.chosen < 0) reason_ = std::string("no path (") + toString(last_.status) + "): " + last_.reason;
+}
+
+void Navigator::submit(Pending kind, const world_model::HybridMap& map, const Pose2& from,
+                       std::vector<GoalCandidate> candidates) {
+  if (!workers_) {
+    WorkMeter meter;
+    RequestOutcome r = planRequest(map, from, candidates, &meter);
+    pending_candidates_ = std::move(candidates);
+    record(r, meter.done());
+    apply(kind, std::move(r), map, from);
+    return;
+  }
+  pending_candidates_ = candidates;
+  ticket_ = workers_->submit<RequestOutcome>(options_.workers.planning_per_period,
+                                             [this, snap = snapshot(map), from, cands = std::move(candidates)](
+                                                 WorkMeter& m) { return planRequest(*snap, from, cands, &m); });
+  pending_ = kind;
+  if (kind == Pending::kStart) status_ = Status::kPlanning;
+}
+
+void Navigator::apply(Pending kind, RequestOutcome r, const world_model::HybridMap& map, const Pose2& robot) {
+  // Planned on an older map and blocked on this one: planned again, now.
+  if (r.chosen >= 0 && r.path.map_version != map.version &&
+      free_space_.pathBlocked(map, r.path.poses, robot, r.path.goal.holding)) {
+    ++stale_results_;
+    std::vector<GoalCandidate> again = pending_candidates_;
+    submit(kind, map, robot, std::move(again));
+    return;
+  }
+  attempts_ = r.attempts;
+  chosen_ = r.chosen;
+  if (r.chosen < 0) {
+    if (kind == Pending::kReplan) reason_ = replan_why_ + "; " + reason_;
+    failed_planning_ = kind == Pending::kStart;
+    status_ = Status::kFailed;
+    return;
+  }
+  PlannedPath p = std::move(r.path);
+  p.id = ++paths_planned_;
+  goal_ = p.goal;  // the candidate's pose: re-plans go there
   adopt(p);
-  return true;
+  status_ = Status::kFollowing;
+}
+
+bool Navigator::start(const world_model::HybridMap& map, const Pose2& robot,
+                      const std::vector<GoalCandidate>& candidates, double now) {
+  ticket_.cancel();
+  pending_ = Pending::kNone;
+  following_id_ = 0;
+  goal_ = candidates.empty() ? NavigationGoal{} : candidates.front().goal;
+  active_ = goal_.holding ? &holding_follower_ : &follower_;
+  replans_ = 0;
+  reason_.clear();
+  failed_planning_ = false;
+  chosen_ = -1;
+  attempts_.clear();
+  path_.clear();
+  planned_ = true;
+  next_check_ = now + options_.mission.replan_period;
+  status_ = Status::kPlanning;
+  submit(Pending::kStart, map, robot, candidates);
+  return status_ != Status::kFailed;
+}
+
+bool Navigator::start(const world_model::HybridMap& map, const Pose2& robot, const NavigationGoal& goal, double now) {
+  GoalCandidate c;
+  c.goal = goal;
+  return start(map, robot, std::vector<GoalCandidate>{c}, now);
+}
+
+std::optional<PlannedPath> Navigator::computePath(const world_model::HybridMap& map, const Pose2& robot,
+                                                  const NavigationGoal& goal) {
+  GoalCandidate c;
+  c.goal = goal;
+  WorkMeter meter;
+  RequestOutcome r = planRequest(map, robot, {c}, &meter);
+  record(r, meter.done());
+  if (r.chosen < 0) return std::nullopt;
+  r.path.id = ++paths_planned_;
+  return r.path;
+}
+
+Workers::Ticket<RequestOutcome> Navigator::requestPath(const world_model::HybridMap& map, const Pose2& robot,
+                                                       const NavigationGoal& goal) {
+  if (!workers_) throw std::logic_error("Navigator::requestPath needs workers (setWorkers)");
+  GoalCandidate c;
+  c.goal = goal;
+  return workers_->submit<RequestOutcome>(options_.workers.planning_per_period,
+                                          [this, snap = snapshot(map), robot, cands = std::vector<GoalCandidate>{c}](
+                                              WorkMeter& m) { return planRequest(*snap, robot, cands, &m); });
+}
+
+std::optional<PlannedPath> Navigator::takePath(Workers::Ticket<RequestOutcome>& ticket) {
+  const int64_t work = ticket.work();
+  RequestOutcome r = ticket.take();
+  record(r, work);
+  if (r.chosen < 0) return std::nullopt;
+  r.path.id = ++paths_planned_;
+  return r.path;
 }
 
 void Navigator::adopt(const PlannedPath& p) {
@@ -139,15 +322,15 @@ void Navigator::adopt(const PlannedPath& p) {
   stall_reset_ = true;
 }
 
-std::optional<PlannedPath> Navigator::computePath(const world_model::HybridMap& map, const Pose2& robot,
-                                                  const NavigationGoal& goal) {
-  PlannedPath p;
-  if (!planPath(map, robot, goal, &p)) return std::nullopt;
-  return p;
-}
-
-void Navigator::follow(const PlannedPath& path, double now) {
+bool Navigator::follow(const world_model::HybridMap& map, const PlannedPath& path, const Pose2& robot, double now) {
+  if (path.map_version != map.version && free_space_.pathBlocked(map, path.poses, robot, path.goal.holding)) {
+    ++stale_results_;
+    reason_ = "the path was planned on an older map and is blocked on the current one";
+    return false;
+  }
   const bool same_navigation = status_ == Status::kFollowing && planned_ && following_id_ > 0;
+  ticket_.cancel();  // the new path replaces a re-plan in flight
+  pending_ = Pending::kNone;
   if (!same_navigation) {
     goal_ = path.goal;
     active_ = goal_.holding ? &holding_follower_ : &follower_;
@@ -160,25 +343,12 @@ void Navigator::follow(const PlannedPath& path, double now) {
   following_id_ = path.id;
   adopt(path);
   status_ = Status::kFollowing;
-}
-
-bool Navigator::start(const world_model::HybridMap& map, const Pose2& robot, const NavigationGoal& goal, double now) {
-  following_id_ = 0;
-  goal_ = goal;
-  active_ = goal.holding ? &holding_follower_ : &follower_;
-  replans_ = 0;
-  reason_.clear();
-  planned_ = true;
-  next_check_ = now + options_.mission.replan_period;
-  if (!plan(map, robot)) {
-    status_ = Status::kFailed;
-    return false;
-  }
-  status_ = Status::kFollowing;
   return true;
 }
 
 void Navigator::startStraight(const Pose2& robot, double distance, bool holding) {
+  ticket_.cancel();
+  pending_ = Pending::kNone;
   stall_reset_ = true;
   goal_ = {};
   goal_.holding = holding;
@@ -199,6 +369,8 @@ void Navigator::startStraight(const Pose2& robot, double distance, bool holding)
 }
 
 void Navigator::startApproach(const Pose2& robot, const Pose2& goal) {
+  ticket_.cancel();
+  pending_ = Pending::kNone;
   stall_reset_ = true;
   goal_ = {};
   goal_.pose = goal;
@@ -219,55 +391,52 @@ void Navigator::startApproach(const Pose2& robot, const Pose2& goal) {
 }
 
 void Navigator::abort(const std::string& why) {
-  if (status_ != Status::kFollowing) return;
+  if (!active()) return;
+  ticket_.cancel();
+  pending_ = Pending::kNone;
   status_ = Status::kFailed;
+  failed_planning_ = false;
   reason_ = why;
 }
 
 void Navigator::cancel() {
+  ticket_.cancel();
+  pending_ = Pending::kNone;
   following_id_ = 0;
   status_ = Status::kIdle;
   path_.clear();
 }
 
-bool Navigator::pathBlocked(const world_model::HybridMap& map, const Pose2& now) const {
-  if (path_.empty()) return false;
-  std::unique_ptr<HybridAStar> checker = plannerFor(map, goal_, 0.0);
-  // From the path point nearest the robot on: a footprint that now touches
-  // an obstacle (the margin is the planner's; touching is the check here).
-  size_t nearest = 0;
-  double best = 1e18;
-  for (size_t i = 0; i < path_.size(); ++i) {
-    const double d = (path_[i].pose.position() - now.position()).squaredNorm();
-    if (d < best) {
-      best = d;
-      nearest = i;
-    }
+bool Navigator::replan(const world_model::HybridMap& map, const Pose2& robot, const std::string& why) {
+  if (replans_ >= options_.mission.max_replans) {
+    reason_ = why + "; gave up after " + std::to_string(replans_) + " re-plans";
+    status_ = Status::kFailed;
+    failed_planning_ = false;
+    return false;
   }
-  for (size_t i = nearest + 3; i < path_.size(); i += 2)
-    if (checker->footprintClearance(path_[i].pose) < 0.0) return true;
-  return false;
+  ++replans_;
+  ++replans_total_;
+  replan_why_ = why;
+  GoalCandidate c;
+  c.goal = goal_;
+  submit(Pending::kReplan, map, robot, {c});
+  return status_ != Status::kFailed;
 }
 
 Navigator::Status Navigator::step(const world_model::HybridMap& map, const VehicleState& state, double now,
                                   ControlCommand* command) {
   *command = {};
-  if (status_ != Status::kFollowing) return status_;
-  auto replan = [&](const std::string& why) {
-    if (replans_ >= options_.mission.max_replans) {
-      reason_ = why + "; gave up after " + std::to_string(replans_) + " re-plans";
-      status_ = Status::kFailed;
-      return false;
-    }
-    ++replans_;
-    ++replans_total_;
-    if (!plan(map, state.pose)) {
-      reason_ = why + "; " + reason_;
-      status_ = Status::kFailed;
-      return false;
-    }
-    return true;
-  };
+  // Results that are due.
+  if (pending_ != Pending::kNone && ticket_.due()) {
+    const Pending kind = pending_;
+    pending_ = Pending::kNone;
+    const int64_t work = ticket_.work();
+    RequestOutcome r = ticket_.take();
+    record(r, work);
+    apply(kind, std::move(r), map, state.pose);
+  }
+  // Planning the first path, or re-planning: the robot holds still.
+  if (status_ != Status::kFollowing || pending_ != Pending::kNone) return status_;
   // No progress for stall_time while commanding motion: stuck (in contact,
   // or creeping at a speed the base does not move at).
   if (stall_reset_ || (state.pose.position() - stall_from_).norm() > 0.05) {
@@ -279,13 +448,17 @@ Navigator::Status Navigator::step(const world_model::HybridMap& map, const Vehic
     if (!planned_) {
       reason_ = "no progress for " + std::to_string(options_.mission.stall_time) + " s";
       status_ = Status::kFailed;
+      failed_planning_ = false;
       return status_;
     }
-    if (!replan("no progress")) return status_;
+    if (!replan(map, state.pose, "no progress") || pending_ != Pending::kNone) return status_;
   }
   if (planned_ && now >= next_check_) {
+    // On this thread: a search around the path's footprints (no checker is built).
     next_check_ = now + options_.mission.replan_period;
-    if (pathBlocked(map, state.pose) && !replan("the path became blocked")) return status_;
+    if (free_space_.pathBlocked(map, path_, state.pose, goal_.holding) &&
+        (!replan(map, state.pose, "the path became blocked") || pending_ != Pending::kNone))
+      return status_;
   }
   FollowResult f = active_->update(state);
   switch (f.status) {
@@ -295,105 +468,15 @@ Navigator::Status Navigator::step(const world_model::HybridMap& map, const Vehic
       if (!planned_) {
         reason_ = std::string("straight move ") + toString(f.status) + ": " + f.reason;
         status_ = Status::kFailed;
+        failed_planning_ = false;
         return status_;
       }
-      if (!replan(std::string("follower ") + toString(f.status) + ": " + f.reason)) return status_;
+      if (!replan(map, state.pose, std::string("follower ") + toString(f.status) + ": " + f.reason)) return status_;
+      if (pending_ != Pending::kNone) return status_;  // holds still until the new path is due
       f = active_->update(state);
       *command = f.command;
       return status_;
   }
-}
-
-const HybridAStar& Navigator::cachedPlanner(const world_model::HybridMap& map, bool holding) const {
-  if (!cached_ || cached_scans_ != map.version || cached_layouts_ != map.layout_updates || cached_holding_ != holding) {
-    NavigationGoal g;
-    g.holding = holding;
-    cached_ = plannerFor(map, g, options_.planning.clearance_margin);
-    cached_scans_ = map.version;
-    cached_layouts_ = map.layout_updates;
-    cached_holding_ = holding;
-  }
-  return *cached_;
-}
-
-double Navigator::clearance(const world_model::HybridMap& map, const Pose2& pose, bool holding) const {
-  return cachedPlanner(map, holding).footprintClearance(pose);
-}
-
-double Navigator::bodyClearance(const world_model::HybridMap& map, const Pose2& pose, bool holding) const {
-  return cachedPlanner(map, holding).bodyClearance(pose);
-}
-
-Pose2 Navigator::poseWithMiddleAt(const Vec2& p, double yaw, bool holding) const {
-  // The pose is of the rear axle: the footprint's middle is at p.
-  const VehicleGeometry v = vehicleGeometryOf(robot_, holding);
-  const double mid = 0.5 * (v.front_overhang - v.rear_overhang);
-  return {p.x() - mid * std::cos(yaw), p.y() - mid * std::sin(yaw), yaw};
-}
-
-std::optional<Pose2> Navigator::freePoseNear(const world_model::HybridMap& map, const Vec2& target, double r_min,
-                                             double r_max, bool holding, const std::optional<double>& heading) const {
-  const double margin = options_.planning.clearance_margin;
-  const double step = std::max(0.1, map.band.resolution * 2);
-  for (double r = r_min; r <= r_max + 1e-9; r += step) {
-    const int n = std::max(8, static_cast<int>(std::ceil(2 * M_PI * r / step)));
-    for (int k = 0; k < n; ++k) {
-      // Alternate sides from angle 0 so that the order is symmetric.
-      const int j = (k % 2 == 0) ? k / 2 : -(k + 1) / 2;
-      const double a = 2 * M_PI * j / n;
-      const Vec2 p = target + r * Vec2(std::cos(a), std::sin(a));
-      const double yaw = heading ? *heading : std::atan2(target.y() - p.y(), target.x() - p.x());
-      const Pose2 pose = poseWithMiddleAt(p, yaw, holding);
-      if (clearance(map, pose, holding) >= margin) return pose;
-    }
-  }
-  return std::nullopt;
-}
-
-namespace {
-
-/// Every cell on a–b is known free on `grid` (sampled every half cell),
-/// but for the last `end_slack` metres before b (a frontier point borders
-/// unknown space), where only occupied cells block.
-bool clearSight(const OccupancyGrid2D& grid, const Vec2& a, const Vec2& b, double end_slack) {
-  const double len = (b - a).norm();
-  const int n = std::max(1, static_cast<int>(std::ceil(len / (0.5 * grid.resolution))));
-  for (int i = 0; i <= n; ++i) {
-    const double s = static_cast<double>(i) / n;
-    const Cell c = grid.at(a + (b - a) * s);
-    if (c == Cell::kOccupied || (c == Cell::kUnknown && (1.0 - s) * len > end_slack)) return false;
-  }
-  return true;
-}
-
-}  // namespace
-
-std::optional<Pose2> Navigator::viewpointNear(const world_model::HybridMap& map, const Vec2& target, const Vec2& from,
-                                              double r_min, double r_max, bool holding) const {
-  const double margin = options_.planning.clearance_margin;
-  const double step = std::max(0.1, map.band.resolution * 2);
-  std::optional<Pose2> best;
-  int best_open = -1;
-  double best_dist = 0.0;
-  for (double r = r_min; r <= r_max + 1e-9; r += step) {
-    const int n = std::max(8, static_cast<int>(std::ceil(2 * M_PI * r / step)));
-    for (int k = 0; k < n; ++k) {
-      const double a = 2 * M_PI * k / n;
-      const Vec2 p = target + r * Vec2(std::cos(a), std::sin(a));
-      if (map.band.at(p) != Cell::kFree) continue;
-      const Pose2 pose = poseWithMiddleAt(p, std::atan2(target.y() - p.y(), target.x() - p.x()), holding);
-      const double c = clearance(map, pose, holding);
-      if (c < margin) continue;
-      const int open = static_cast<int>(std::floor(std::min(c, 0.6) / 0.1 + 1e-9));
-      const double dist = (p - from).norm();
-      if (open < best_open || (open == best_open && dist >= best_dist)) continue;
-      if (!clearSight(map.band, p, target, 0.3)) continue;
-      best = pose;
-      best_open = open;
-      best_dist = dist;
-    }
-  }
-  return best;
 }
 
 }  // namespace trolleybot::skills

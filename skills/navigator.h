@@ -7,23 +7,35 @@
 /// navigation fails with the reason). Holding a trolley, the footprint
 /// reaches over the load. Deterministic: no clocks, only the map and the
 /// state given. Also straight moves without planning (the final approach to
-/// a handle, backing up), and the search for a free goal pose near a point.
+/// a handle, backing up).
+///
+/// With workers (setWorkers: the mission loop), every search runs on them,
+/// on a snapshot of the map, and step() never waits for one: while the first
+/// plan of a navigation is computed the navigation is kPlanning and the robot
+/// holds still; while a re-plan is computed it holds still too (the path it
+/// had is blocked, or it stalled, or it left it). A result is checked
+/// against the current map before it is used: a path computed on an older
+/// map that is blocked on this one is discarded and planned again. The
+/// re-plan check itself is a search around the path's footprints on the
+/// loop's thread (FreeSpace::pathBlocked: no checker is built).
+/// Without workers (tools, tests of the skills) the same searches run inside
+/// start() and step().
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "common/robot_model.h"
+#include "common/workers.h"
 #include "skills/control/path_follower.h"
+#include "skills/free_space.h"
 #include "skills/planning/hybrid_astar.h"
 #include "skills/target_options.h"
 #include "world_model/hybrid_mapper.h"
 
 namespace trolleybot::skills {
-
-/// The footprint geometry of the robot, with the held load when `holding`.
-VehicleGeometry vehicleGeometryOf(const RobotModel& robot, bool holding);
 
 struct NavigationGoal {
   Pose2 pose;
@@ -44,27 +56,90 @@ struct PlannedPath {
   std::vector<PathPose> poses;
   std::vector<double> clearance;
   int64_t id = 0;
+  int map_version = -1;  ///< the map it was planned on (HybridMap::version)
+};
+
+/// One try of a search (of a request's candidates, or a re-plan).
+struct PlanAttempt {
+  PlanResult::Status status = PlanResult::Status::kNoPath;
+  std::string reason;
+  int64_t expansions = 0;
+  bool boxed_in = false;
+  bool skipped = false;  ///< the candidate had no pose to try (no free pose, no viewpoint, too little clearance)
+  /// Could not leave the start: blocked there, or boxed in (its corridor
+  /// smaller than the goal's, or no path after a handful of expansions).
+  /// No fault of the goal.
+  bool trapped() const {
+    return status == PlanResult::Status::kStartBlocked ||
+           (status == PlanResult::Status::kNoPath && (boxed_in || (expansions > 0 && expansions < 100)));
+  }
+};
+
+/// A goal of a navigation request. A request's candidates are tried in
+/// order, off the control period; the first with a path is followed.
+struct GoalCandidate {
+  enum class Kind {
+    kPose,          ///< goal.pose
+    kFreePoseNear,  ///< the nearest free pose within [r_min, r_max] of `point` (FreeSpace::freePoseNear)
+    kViewpoint,     ///< a pose that sees `point` (FreeSpace::viewpointNear)
+  };
+  Kind kind = Kind::kPose;
+  NavigationGoal goal;  ///< the pose (kPose) and, for every kind, holding / any_heading / tight_goal / passable
+  /// kPose: skipped when the footprint's clearance there is below this [m].
+  double min_clearance = -std::numeric_limits<double>::infinity();
+  Vec2 point{0.0, 0.0};
+  double r_min = 0.0, r_max = 0.0;
+  std::optional<double> heading;  ///< kFreePoseNear: the pose's heading (default: facing `point`)
+  Vec2 from{0.0, 0.0};            ///< kViewpoint: the nearest to this among equally open ones
+  /// kViewpoint: skipped when it lies within this of `avoid` [m] (the goal that failed).
+  double avoid_radius = 0.0;
+  Vec2 avoid{0.0, 0.0};
+  bool unless_trapped = false;        ///< skipped when the try before it could not leave the start
+  bool only_if_goal_blocked = false;  ///< tried only when the try before it found its goal blocked
+};
+
+/// What a request came to: the candidate followed (or -1) and every try.
+struct RequestOutcome {
+  int chosen = -1;
+  PlannedPath path;                   ///< when chosen >= 0
+  std::vector<PlanAttempt> attempts;  ///< per candidate, in order (skipped ones marked)
+  double ms = 0.0;                    ///< wall clock of the job (statistics only)
 };
 
 class Navigator {
  public:
-  enum class Status { kIdle, kFollowing, kReached, kFailed };
+  enum class Status { kIdle, kPlanning, kFollowing, kReached, kFailed };
 
   Navigator(const RobotModel& robot, const SkillsOptions& options);
+  ~Navigator();
+  /// Searches run on `workers` from now on (null: inside the calls).
+  void setWorkers(Workers* workers);
+  bool async() const { return workers_ != nullptr; }
 
-  /// Plans from `robot` to the goal on `map`; false (and `reason()`) when
-  /// no path is found. `now` [s] starts the re-planning clock.
+  /// A navigation to the first of `candidates` with a path, planned from
+  /// `robot` on `map`; `now` [s] starts the re-planning clock. With workers
+  /// the navigation is kPlanning until the search is due and true is
+  /// returned; without, false (and `reason()`) when no candidate has a path.
+  bool start(const world_model::HybridMap& map, const Pose2& robot, const std::vector<GoalCandidate>& candidates,
+             double now);
+  /// start() with one goal pose.
   bool start(const world_model::HybridMap& map, const Pose2& robot, const NavigationGoal& goal, double now);
-  /// Plans from `robot` to the goal on `map` without following it: what
-  /// start() plans, for a tree that plans and follows in two nodes. Nothing
-  /// (and `reason()`) when no path is found.
+  /// Plans from `robot` to the goal on `map` without following it (on this
+  /// thread): nothing (and `reason()`) when no path is found.
   std::optional<PlannedPath> computePath(const world_model::HybridMap& map, const Pose2& robot,
                                          const NavigationGoal& goal);
-  /// Follows `path` from now on. While a planned navigation is being
-  /// followed (a path given before, not cancelled), the new path replaces
-  /// the old one in the same navigation — a re-plan, its re-plan count and
-  /// checks going on; otherwise a new navigation starts with it.
-  void follow(const PlannedPath& path, double now);
+  /// computePath() on the workers (or at once without): take the result
+  /// with takePath() when the ticket is due.
+  Workers::Ticket<RequestOutcome> requestPath(const world_model::HybridMap& map, const Pose2& robot,
+                                              const NavigationGoal& goal);
+  /// The path of a request that is due (its id given here), or nothing and `reason()`.
+  std::optional<PlannedPath> takePath(Workers::Ticket<RequestOutcome>& ticket);
+  /// Follows `path` from now on; false (and `reason()`) when it was planned
+  /// on an older map and is blocked on `map`. While a planned navigation is
+  /// being followed (a path given before, not cancelled), the new path
+  /// replaces the old one in the same navigation — a re-plan, its re-plan
+  /// count and checks going on; otherwise a new navigation starts with it.
+  bool follow(const world_model::HybridMap& map, const PlannedPath& path, const Pose2& robot, double now);
   /// The id of the path being followed (0: none given through follow()).
   int64_t followingId() const { return following_id_; }
   /// A straight move of `distance` [m] (negative: backwards) from `robot`,
@@ -74,67 +149,84 @@ class Navigator {
   /// the robot's projection on that line, with the tight tolerances a
   /// grasp needs (approach_position_tolerance), without a map check.
   void startApproach(const Pose2& robot, const Pose2& goal);
-  /// One control period.
+  /// One control period: takes in the results that are due, then the
+  /// follower's command (zero while planning or re-planning).
   Status step(const world_model::HybridMap& map, const VehicleState& state, double now, ControlCommand* command);
+  /// Stops the navigation and cancels its search in flight.
   void cancel();
   /// Ends a navigation that is following with kFailed and `why` (the
   /// executive's safety check stopped it for too long).
   void abort(const std::string& why);
 
   Status status() const { return status_; }
+  /// Planning or following: step() has work to do.
+  bool active() const { return status_ == Status::kPlanning || status_ == Status::kFollowing; }
   const std::string& reason() const { return reason_; }
   const std::vector<PathPose>& path() const { return path_; }
   int replans() const { return replans_; }
   /// Re-plans over the whole mission: the navigator's own (a blocked path,
   /// a stall) and new paths given to follow() during a navigation.
   int totalReplans() const { return replans_total_; }
+  /// Results computed on an older map and discarded (blocked on the newer one).
+  int staleResults() const { return stale_results_; }
   /// The status of the last search (kStartBlocked: the robot stands too near something to leave).
-  PlanResult::Status lastPlanStatus() const { return last_plan_status_; }
+  PlanResult::Status lastPlanStatus() const { return last_.status; }
   /// The expansions of the last search.
-  int64_t lastPlanExpansions() const { return last_plan_expansions_; }
-  /// The last search could not leave the start: blocked there, or boxed in
-  /// (its corridor smaller than the goal's, or no path after a handful of
-  /// expansions). No fault of the goal.
-  bool lastPlanTrapped() const {
-    return last_plan_status_ == PlanResult::Status::kStartBlocked ||
-           (last_plan_status_ == PlanResult::Status::kNoPath &&
-            (last_plan_boxed_in_ || (last_plan_expansions_ > 0 && last_plan_expansions_ < 100)));
-  }
+  int64_t lastPlanExpansions() const { return last_.expansions; }
+  /// The last search could not leave the start (PlanAttempt::trapped).
+  bool lastPlanTrapped() const { return last_.trapped(); }
+  /// The navigation failed before it had a path (its request found none).
+  bool failedPlanning() const { return status_ == Status::kFailed && failed_planning_; }
+  /// The candidate of the last request that is followed (-1: none, or
+  /// still planning), and the request's tries.
+  int chosenCandidate() const { return chosen_; }
+  const std::vector<PlanAttempt>& attempts() const { return attempts_; }
   const NavigationGoal& goal() const { return goal_; }
   /// Wall-clock milliseconds of each plan (statistics only; nothing depends on it).
   const std::vector<double>& planningTimes() const { return plan_ms_; }
+  /// Work units (expansions and checker builds) of each plan.
+  const std::vector<int64_t>& planningWork() const { return plan_work_; }
 
-  /// The nearest pose to `target` within [r_min, r_max] whose footprint
-  /// keeps the margin on `map`, facing `target` (or `heading` when given);
-  /// nothing when none is free.
+  /// The geometry queries on `map` (FreeSpace), on this thread.
+  const FreeSpace& freeSpace() const { return free_space_; }
   std::optional<Pose2> freePoseNear(const world_model::HybridMap& map, const Vec2& target, double r_min, double r_max,
-                                    bool holding, const std::optional<double>& heading = std::nullopt) const;
-  /// A pose to look at `target` from (a frontier the robot could not drive
-  /// to): within [r_min, r_max] of it, keeping the margin, facing it, with a
-  /// line of sight to it over known free cells of the band layer. The most
-  /// open such pose (clearance in 0.1 m steps, up to 0.6 m), the nearest to
-  /// `from` among equally open ones; nothing when there is none.
+                                    bool holding, const std::optional<double>& heading = std::nullopt) const {
+    return free_space_.freePoseNear(map, target, r_min, r_max, holding, heading);
+  }
   std::optional<Pose2> viewpointNear(const world_model::HybridMap& map, const Vec2& target, const Vec2& from,
-                                     double r_min, double r_max, bool holding) const;
-  /// The footprint's clearance at `pose` on `map` (negative: inside).
-  double clearance(const world_model::HybridMap& map, const Pose2& pose, bool holding) const;
-  /// The body rectangle's own clearance (HybridAStar::bodyClearance): what
-  /// a straight move near obstacles checks, where the circles bulge.
-  double bodyClearance(const world_model::HybridMap& map, const Pose2& pose, bool holding) const;
+                                     double r_min, double r_max, bool holding) const {
+    return free_space_.viewpointNear(map, target, from, r_min, r_max, holding);
+  }
+  double clearance(const world_model::HybridMap& map, const Pose2& pose, bool holding) const {
+    return free_space_.clearance(map, pose, holding);
+  }
+  double bodyClearance(const world_model::HybridMap& map, const Pose2& pose, bool holding) const {
+    return free_space_.bodyClearance(map, pose, holding);
+  }
 
  private:
+  enum class Pending { kNone, kStart, kReplan };
+  /// The searches of one request on `map` (any thread: reads only what
+  /// the constructor set).
+  RequestOutcome planRequest(const world_model::HybridMap& map, const Pose2& from,
+                             const std::vector<GoalCandidate>& candidates, WorkMeter* meter) const;
+  PlanAttempt planTo(const world_model::HybridMap& map, const Pose2& from, const NavigationGoal& goal, WorkMeter* meter,
+                     PlannedPath* out) const;
   std::unique_ptr<HybridAStar> plannerFor(const world_model::HybridMap& map, const NavigationGoal& goal, double margin,
-                                          bool escape = false) const;
-  bool plan(const world_model::HybridMap& map, const Pose2& from);
-  bool planPath(const world_model::HybridMap& map, const Pose2& from, const NavigationGoal& goal, PlannedPath* out);
+                                          bool escape, WorkMeter* meter) const;
+  /// Runs a request now (without workers) or submits it.
+  void submit(Pending kind, const world_model::HybridMap& map, const Pose2& from,
+              std::vector<GoalCandidate> candidates);
+  /// A request's result: followed, failed, or (stale and blocked) planned again.
+  void apply(Pending kind, RequestOutcome r, const world_model::HybridMap& map, const Pose2& robot);
+  void record(const RequestOutcome& r, int64_t work);
+  bool replan(const world_model::HybridMap& map, const Pose2& robot, const std::string& why);
+  std::shared_ptr<const world_model::HybridMap> snapshot(const world_model::HybridMap& map);
   void adopt(const PlannedPath& path);
-  const HybridAStar& cachedPlanner(const world_model::HybridMap& map, bool holding) const;
-  bool pathBlocked(const world_model::HybridMap& map, const Pose2& now) const;
-  /// The (rear-axle) pose heading `yaw` whose footprint's middle is at `p`.
-  Pose2 poseWithMiddleAt(const Vec2& p, double yaw, bool holding) const;
 
   RobotModel robot_;
   SkillsOptions options_;
+  FreeSpace free_space_;
   PathFollower follower_, holding_follower_, approach_follower_;
   PathFollower* active_ = nullptr;
   NavigationGoal goal_;
@@ -142,23 +234,28 @@ class Navigator {
   Status status_ = Status::kIdle;
   std::string reason_;
   int replans_ = 0;
-  PlanResult::Status last_plan_status_ = PlanResult::Status::kFound;
-  int64_t last_plan_expansions_ = 0;
-  bool last_plan_boxed_in_ = false;
+  PlanAttempt last_;
+  bool failed_planning_ = false;
+  int chosen_ = -1;
+  std::vector<PlanAttempt> attempts_;
   double next_check_ = 0.0;
   bool planned_ = false;
   Vec2 stall_from_{0, 0};
   double stall_since_ = 0.0;
   bool stall_reset_ = true;  ///< a planned path (re-planned when blocked), not a straight move
   std::vector<double> plan_ms_;
+  std::vector<int64_t> plan_work_;
   int64_t paths_planned_ = 0;
   int64_t following_id_ = 0;
   int replans_total_ = 0;
-  // Cache of the planner for the map it was built on.
-  mutable std::unique_ptr<HybridAStar> cached_;
-  mutable int cached_scans_ = -1;
-  mutable int cached_layouts_ = -1;
-  mutable bool cached_holding_ = false;
+  int stale_results_ = 0;
+  // The search in flight (with workers).
+  Workers* workers_ = nullptr;
+  Pending pending_ = Pending::kNone;
+  Workers::Ticket<RequestOutcome> ticket_;
+  std::vector<GoalCandidate> pending_candidates_;
+  std::string replan_why_;
+  std::shared_ptr<const world_model::HybridMap> snapshot_;
 };
 
 const char* toString(Navigator::Status s);

@@ -152,6 +152,19 @@ const OptionTable<PathFollowerOptions>& followerOptionTable() {
   return t;
 }
 
+const OptionTable<WorkerOptions>& workerOptionTable() {
+  using O = WorkerOptions;
+  static const auto t =
+      OptionTable<O>()
+          .integer("threads", &O::threads, 0, 16,
+                   "threads that plan and select for the control loop (0: on the loop's thread; the same mission)")
+          .number("planning_per_period", &O::planning_per_period, 1.0, 1e8, "units",
+                  "search expansions (and checker builds, grid cells / 200) one control period buys")
+          .number("selection_per_period", &O::selection_per_period, 1.0, 1e8, "units",
+                  "target selection's work (oracle cells settled, footprint checks) one control period buys");
+  return t;
+}
+
 }  // namespace
 
 const OptionTable<SkillsOptions>& skillsOptionTable() {
@@ -163,6 +176,9 @@ const OptionTable<SkillsOptions>& skillsOptionTable() {
           .section<MissionOptions>(
               "mission", [](O& o) -> MissionOptions& { return o.mission; }, missionOptionTable(),
               "inspect, approach, return; the executive's safety check")
+          .section<WorkerOptions>(
+              "workers", [](O& o) -> WorkerOptions& { return o.workers; }, workerOptionTable(),
+              "the worker model: threads, and the work one control period buys")
           .section<HybridAStarOptions>(
               "planning", [](O& o) -> HybridAStarOptions& { return o.planning; }, planningOptionTable(),
               "Hybrid A*, Sec. IV-D")
@@ -177,6 +193,7 @@ const OptionTable<SkillsOptions>& skillsOptionTable() {
 
 bool TargetOptions::isValid(std::string* why) const { return targetOptionTable().check(*this, why); }
 bool MissionOptions::isValid(std::string* why) const { return missionOptionTable().check(*this, why); }
+bool WorkerOptions::isValid(std::string* why) const { return workerOptionTable().check(*this, why); }
 
 SkillsOptions loadSkillsOptions(const YamlNode& section) {
   SkillsOptions o;

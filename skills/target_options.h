@@ -66,9 +66,24 @@ struct MissionOptions {
   bool isValid(std::string* why) const;
 };
 
+/// The worker model (common/workers.h): how many threads think for the
+/// control loop, and how much of each kind of work one control period buys
+/// on the reference machine (a job asked in period k is due at
+/// k + ⌈work / W⌉). Larger W: results come sooner in simulated time (and the
+/// loop waits longer for them on a slower machine).
+struct WorkerOptions {
+  int threads = 2;  ///< 0: every job runs on the loop's thread when asked for (the same results)
+  /// W of planning: search expansions (and checker builds: grid cells / 200) per period.
+  double planning_per_period = 6000;
+  /// W of target selection: its units (cells settled by the path-cost oracle, footprint checks) per period.
+  double selection_per_period = 40000;
+  bool isValid(std::string* why) const;
+};
+
 struct SkillsOptions {
   TargetOptions targets;
   MissionOptions mission;
+  WorkerOptions workers;
   HybridAStarOptions planning;
   /// The controller's tuning; its limits come from robot.base (nmpcOptionsFor).
   NmpcOptions nmpc;

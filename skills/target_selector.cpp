@@ -50,7 +50,7 @@ Pose2 TargetSelector::preGraspPose(const Pose2& trolley) const {
   return {g.x - d * std::cos(g.yaw), g.y - d * std::sin(g.yaw), g.yaw};
 }
 
-Target TargetSelector::select(const SelectionInput& in, const Navigator& geometry) {
+Target TargetSelector::select(const SelectionInput& in, const FreeSpace& geometry, WorkMeter* meter) {
   const auto t0 = std::chrono::steady_clock::now();
   stats_ = {};
   const world_model::HybridMap& map = *in.map;
@@ -202,7 +202,8 @@ Target TargetSelector::select(const SelectionInput& in, const Navigator& geometr
   }
   std::vector<Vec2> points{in.robot.position()};
   for (const Candidate& c : cands) points.push_back(c.target.goal.position());
-  std::vector<double> cost = oracle_.costMatrix(points);
+  std::vector<double> cost = oracle_.costMatrix(points, meter);
+  if (meter && meter->cancelled()) return {};
   const size_t n0 = points.size();
   // Unreachable goals are dropped.
   std::vector<size_t> keep;

@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "skills/free_space.h"
 #include "skills/mission_types.h"
-#include "skills/navigator.h"
 #include "skills/planning/path_cost_oracle.h"
 #include "skills/target_memory.h"
 #include "skills/target_options.h"
@@ -61,7 +61,10 @@ class TargetSelector {
  public:
   TargetSelector(const RobotModel& robot, const SkillsOptions& options);
   /// The next target; kind kNone when nothing is left to do.
-  Target select(const SelectionInput& in, const Navigator& geometry);
+  /// `geometry` answers the footprint queries on in.map; `meter` (optional)
+  /// counts the work (the oracle's settled cells, footprint checks) and
+  /// stops the selection early when cancelled (nothing selected).
+  Target select(const SelectionInput& in, const FreeSpace& geometry, WorkMeter* meter = nullptr);
   /// The pre-grasp pose of a trolley (the gripper `pre_grasp_distance`
   /// behind its handle, facing along the trolley) and the grasp pose.
   Pose2 preGraspPose(const Pose2& trolley) const;

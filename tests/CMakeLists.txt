@@ -39,7 +39,7 @@ trolleybot_test(layering_test
 target_compile_definitions(layering_test PRIVATE TROLLEYBOT_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 trolleybot_test(common_test
-  SOURCES common/geometry_test.cpp common/yaml_node_test.cpp common/occupancy_grid_test.cpp
+  SOURCES common/geometry_test.cpp common/yaml_node_test.cpp common/occupancy_grid_test.cpp common/workers_test.cpp
   LIBS trolleybot_common)
 
 trolleybot_test(sim_test
@@ -94,4 +94,5 @@ target_include_directories(world_model_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS
 # The mission: nodes, trees and the executive on the simulator.
 trolleybot_test(mission_test
   SOURCES nodes/mission_test.cpp nodes/mission_nodes_test.cpp nodes/tree_edits_test.cpp skills/mission_skills_test.cpp nodes/safety_check_test.cpp
+    nodes/loop_test.cpp
   LIBS trolleybot_nodes trolleybot_sim)

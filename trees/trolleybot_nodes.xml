@@ -42,7 +42,7 @@
             </MetadataFields>
         </Condition>
         <Action ID="FollowPath">
-            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: safety_stop | following_failed (none on success)</output_port>
+            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: path_blocked | safety_stop | following_failed (none on success)</output_port>
             <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
             <input_port name="path" type="trolleybot::skills::PlannedPath" default="{path}">from ComputePathToPose</input_port>
             <MetadataFields>

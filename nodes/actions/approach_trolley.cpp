@@ -37,6 +37,7 @@ class ApproachTrolley : public Driving {
     final_ = false;
     looking_ = false;
     looked_ = false;
+    coarse_ = false;
     const Pose2 pre = c.selector.preGraspPose(k->pose);
     // Near and lined up already (a retry): straight to the handle.
     if (lined_up(pre)) return startFinal();
@@ -45,8 +46,12 @@ class ApproachTrolley : public Driving {
   NodeStatus onRunning() override {
     NodeServices& c = ctx(*this);
     switch (navStatus()) {
-      case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
+      case Navigator::Status::kPlanning: return NodeStatus::RUNNING;
+      case Navigator::Status::kFollowing:
+        if (coarse_ && !announced_) announce();
+        return NodeStatus::RUNNING;
       case Navigator::Status::kReached:
+        if (coarse_ && !announced_) announce();
         if (looking_) {  // seen the space behind the trolley: now to the pre-grasp pose
           looking_ = false;
           return startCoarse();
@@ -57,6 +62,7 @@ class ApproachTrolley : public Driving {
         return NodeStatus::SUCCESS;
       default: {
         c.safety_ignore.clear();
+        if (coarse_ && c.navigator.failedPlanning()) return coarseFailed();
         return fail(navigationErrorCode(), c.navigator.reason());
       }
     }
@@ -76,34 +82,55 @@ class ApproachTrolley : public Driving {
     const KnownTrolley* k = trolley();
     if (!k) return fail("unknown_trolley", "the target is no known trolley");
     const Pose2 grasp = c.selector.graspPose(k->pose);
-    std::string why = "no room behind the trolley for the pre-grasp pose", code = "no_room_behind";
     // Farther first, on the handle's line first; then up to 8 cm beside it
     // (the final approach steers back onto the line, the gripper takes
-    // 15 cm); then with half the margin.
+    // 15 cm); then with half the margin. Each is tried only where the
+    // footprint keeps that margin; then, once, a pose that looks at the
+    // space behind the trolley. One request, off the control period.
     const double margin = c.skills.planning.clearance_margin;
+    std::vector<skills::GoalCandidate> goals;
     for (double need : {margin, 0.5 * margin})
       for (double f : {1.0, 0.7, 0.4})
         for (double side : {0.0, 0.08, -0.08}) {
           const double d = f * c.skills.mission.pre_grasp_distance;
           const double cy = std::cos(grasp.yaw), sy = std::sin(grasp.yaw);
-          const Pose2 p{grasp.x - d * cy - side * sy, grasp.y - d * sy + side * cy, grasp.yaw};
-          if (c.navigator.clearance(c.mapper.map(), p, false) < need) continue;
-          if (drive(p, false, {}, false, need < margin)) return NodeStatus::RUNNING;
-          why = why_;
-          code = code_;
+          goals.push_back(poseCandidate({grasp.x - d * cy - side * sy, grasp.y - d * sy + side * cy, grasp.yaw}, false,
+                                        false, need < margin));
+          goals.back().min_clearance = need;
         }
+    look_index_ = -1;
     if (!looked_) {
       looked_ = true;
-      const Pose2 pre = c.selector.preGraspPose(k->pose);
-      if (const std::optional<Pose2> look = c.navigator.freePoseNear(c.mapper.map(), pre.position(), 0.8, 3.0, false)) {
-        if (drive(*look, false)) {
-          looking_ = true;
-          c.log("approach to " + describe(target_) + ": looking at the space behind it first");
-          return NodeStatus::RUNNING;
-        }
-      }
+      skills::GoalCandidate look;
+      look.kind = skills::GoalCandidate::Kind::kFreePoseNear;
+      look.point = c.selector.preGraspPose(k->pose).position();
+      look.r_min = 0.8;
+      look.r_max = 3.0;
+      look_index_ = static_cast<int>(goals.size());
+      goals.push_back(look);
     }
-    return fail(code, why);
+    coarse_ = true;
+    announced_ = false;
+    if (drive(goals)) return NodeStatus::RUNNING;
+    return coarseFailed();
+  }
+  /// The coarse request is followed: to the space behind first, when it is the look.
+  void announce() {
+    announced_ = true;
+    if (look_index_ < 0 || ctx(*this).navigator.chosenCandidate() != look_index_) return;
+    looking_ = true;
+    ctx(*this).log("approach to " + describe(target_) + ": looking at the space behind it first");
+  }
+  /// No pre-grasp pose had a path (or room), nor the look behind.
+  NodeStatus coarseFailed() {
+    planFailed();
+    // The last pre-grasp pose searched says why (the look is a last resort).
+    const std::vector<skills::PlanAttempt>& tries = ctx(*this).navigator.attempts();
+    const skills::PlanAttempt* last = nullptr;
+    for (size_t i = 0; i < tries.size(); ++i)
+      if (!tries[i].skipped && static_cast<int>(i) != look_index_) last = &tries[i];
+    if (!last) return fail("no_room_behind", "no room behind the trolley for the pre-grasp pose");
+    return fail(planErrorCode(*last), std::string("no path (") + skills::toString(last->status) + "): " + last->reason);
   }
   bool lined_up(const Pose2& pre) {
     const NodeServices& c = ctx(*this);
@@ -120,6 +147,7 @@ class ApproachTrolley : public Driving {
     KnownTrolley* k = trolley();
     if (!k) return fail("unknown_trolley", "the trolley is no longer known");
     final_ = true;
+    coarse_ = false;
     // From the newest estimate: straight along the trolley's heading to the
     // grasp pose (the trolley's own returns do not stop the robot now).
     const Pose2 grasp = c.selector.graspPose(k->pose);
@@ -150,6 +178,9 @@ class ApproachTrolley : public Driving {
   Target target_;
   bool final_ = false;
   bool looking_ = false, looked_ = false;
+  bool coarse_ = false;     ///< the coarse request (pre-grasp poses, the look) is the navigation
+  bool announced_ = false;  ///< its result has been looked at
+  int look_index_ = -1;     ///< the look's place among its candidates (-1: none)
 };
 
 }  // namespace

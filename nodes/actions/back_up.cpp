@@ -52,6 +52,7 @@ class BackUp : public Driving {
   }
   NodeStatus onRunning() override {
     switch (navStatus()) {
+      case Navigator::Status::kPlanning:
       case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
       case Navigator::Status::kReached: started_ = false; return NodeStatus::SUCCESS;
       default:

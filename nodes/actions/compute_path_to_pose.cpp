@@ -12,10 +12,10 @@ namespace {
 
 using bt::NodeStatus;
 
-class ComputePathToPose : public bt::SyncActionNode, WithContext {
+class ComputePathToPose : public bt::StatefulActionNode, WithContext {
  public:
   ComputePathToPose(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
-      : SyncActionNode(name, config), WithContext(c) {}
+      : StatefulActionNode(name, config), WithContext(c) {}
   static bt::PortsList providedPorts() {
     bt::PortsList p = errorPorts("no_path | goal_blocked | start_blocked");
     p.insert(bt::InputPort<Pose2>("goal", "the pose: \"x;y;yaw\" or a blackboard entry ({goal}, {dock})"));
@@ -23,22 +23,38 @@ class ComputePathToPose : public bt::SyncActionNode, WithContext {
     p.insert(bt::OutputPort<skills::PlannedPath>("path", "the path, for FollowPath"));
     return p;
   }
-  NodeStatus tick() override {
+  // With workers the search runs on one (RUNNING until it is due; halting
+  // cancels it); without, in the tick.
+  NodeStatus onStart() override {
     NodeServices& c = ctx(*this);
-    skills::NavigationGoal g;
-    g.pose = requireInput<Pose2>("goal");
-    g.any_heading = requireInput<bool>("any_heading");
-    g.holding = c.holding();
-    const std::optional<skills::PlannedPath> path = c.navigator.computePath(c.mapper.map(), c.state.pose, g);
+    goal_ = {};
+    goal_.pose = requireInput<Pose2>("goal");
+    goal_.any_heading = requireInput<bool>("any_heading");
+    goal_.holding = c.holding();
+    if (!c.navigator.async()) return finish(c.navigator.computePath(c.mapper.map(), c.state.pose, goal_));
+    ticket_ = c.navigator.requestPath(c.mapper.map(), c.state.pose, goal_);
+    return NodeStatus::RUNNING;
+  }
+  NodeStatus onRunning() override {
+    if (!ticket_.due()) return NodeStatus::RUNNING;
+    return finish(ctx(*this).navigator.takePath(ticket_));
+  }
+  void onHalted() override { ticket_.cancel(); }
+
+ private:
+  NodeStatus finish(const std::optional<skills::PlannedPath>& path) {
+    NodeServices& c = ctx(*this);
     if (!path) {
       setError(*this, navigationErrorCode(c.navigator), c.navigator.reason());
-      c.log("no path to " + describe(g.pose.position()) + ": " + c.navigator.reason());
+      c.log("no path to " + describe(goal_.pose.position()) + ": " + c.navigator.reason());
       return NodeStatus::FAILURE;
     }
     clearError(*this);
     setOutput("path", *path);
     return NodeStatus::SUCCESS;
   }
+  skills::NavigationGoal goal_;
+  Workers::Ticket<skills::RequestOutcome> ticket_;
 };
 
 }  // namespace

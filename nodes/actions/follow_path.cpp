@@ -15,7 +15,7 @@ class FollowPath : public Driving {
  public:
   using Driving::Driving;
   static bt::PortsList providedPorts() {
-    bt::PortsList p = errorPorts("safety_stop | following_failed");
+    bt::PortsList p = errorPorts("path_blocked | safety_stop | following_failed");
     p.insert(bt::InputPort<skills::PlannedPath>("path", "{path}", "from ComputePathToPose"));
     return p;
   }
@@ -25,16 +25,18 @@ class FollowPath : public Driving {
     const skills::PlannedPath path = requireInput<skills::PlannedPath>("path");
     started_ = true;
     c.active_node = fullPath();
-    c.navigator.follow(path, c.now);
+    if (!c.navigator.follow(c.mapper.map(), path, c.state.pose, c.now)) return stale();
     return NodeStatus::RUNNING;
   }
   NodeStatus onRunning() override {
     NodeServices& c = ctx(*this);
     const skills::PlannedPath path = requireInput<skills::PlannedPath>("path");
     if (path.id != c.navigator.followingId() && navStatus() == Navigator::Status::kFollowing) {
-      c.navigator.follow(path, c.now);  // a re-plan (Navigator::totalReplans counts it)
+      // A re-plan (Navigator::totalReplans counts it).
+      if (!c.navigator.follow(c.mapper.map(), path, c.state.pose, c.now)) return stale();
     }
     switch (navStatus()) {
+      case Navigator::Status::kPlanning:
       case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
       case Navigator::Status::kReached: started_ = false; return NodeStatus::SUCCESS;
       default:
@@ -44,6 +46,17 @@ class FollowPath : public Driving {
         c.log("following the path failed: " + c.navigator.reason());
         return NodeStatus::FAILURE;
     }
+  }
+
+ private:
+  /// A path planned on an older map, blocked on the current one.
+  NodeStatus stale() {
+    NodeServices& c = ctx(*this);
+    c.navigator.cancel();
+    started_ = false;
+    setError(*this, "path_blocked", c.navigator.reason());
+    c.log("the path to follow is blocked on the current map: " + c.navigator.reason());
+    return NodeStatus::FAILURE;
   }
 };
 

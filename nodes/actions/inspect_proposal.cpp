@@ -45,6 +45,7 @@ class InspectProposal : public Driving {
     }
     if (!looking_) {
       switch (navStatus()) {
+        case Navigator::Status::kPlanning:
         case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
         case Navigator::Status::kReached:
           looking_ = true;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <vector>
 
 #include "nodes/node_support.h"
 
@@ -33,22 +34,29 @@ class NavigateTo : public Driving {
   }
   static std::string loadCheck(const bt::NodeConfig& cfg, int) { return checkIntAtLeast(cfg, "give_up_after", 1); }
   NodeStatus onStart() override {
+    NodeServices& c = ctx(*this);
     target_ = targetInput(*this);
     regoaled_ = false;
     viewpoint_ = false;
+    fallback_ = false;
+    announced_ = false;
     clearError(*this);
     if (explored()) {
       countVisit();
       return NodeStatus::SUCCESS;
     }
     // A frontier is a place to look from: the 360° LiDAR does not care
-    // which way the robot faces there.
-    if (!drive(target_.goal, ctx(*this).holding(), {}, target_.kind == TargetKind::kFrontier)) {
-      const std::string code = code_;  // the goal's, not its viewpoint's
-      if (lookFromViewpoint(why_)) return NodeStatus::RUNNING;
-      return fail(code, why_);
+    // which way the robot faces there. Then, should its goal have no path,
+    // a viewpoint of it (one request, off the control period).
+    std::vector<skills::GoalCandidate> goals{
+        poseCandidate(target_.goal, c.holding(), target_.kind == TargetKind::kFrontier)};
+    viewpoint_index_ = -1;
+    if (viewpointAllowed()) {
+      viewpoint_index_ = static_cast<int>(goals.size());
+      goals.push_back(viewpointCandidate());
     }
-    return NodeStatus::RUNNING;
+    if (drive(goals)) return NodeStatus::RUNNING;
+    return requestFailed();
   }
   NodeStatus onRunning() override {
     NodeServices& c = ctx(*this);
@@ -59,27 +67,45 @@ class NavigateTo : public Driving {
       return NodeStatus::SUCCESS;
     }
     switch (navStatus()) {
+      case Navigator::Status::kPlanning: return NodeStatus::RUNNING;
       case Navigator::Status::kReached: return reached();
-      case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
+      case Navigator::Status::kFollowing: announce(); return NodeStatus::RUNNING;
       default: {
-        // The goal pose itself became blocked (the map filled in around
-        // it): once, a new one near the same target point.
+        if (c.navigator.failedPlanning()) return requestFailed();
+        // Failed on the way. The goal pose itself became blocked (the map
+        // filled in around it): once, a new one near the same target point;
+        // then (or else) a viewpoint, once.
+        first_code_ = navigationErrorCode();
+        first_why_ = c.navigator.reason();
+        std::vector<skills::GoalCandidate> goals;
         if (c.navigator.lastPlanStatus() == skills::PlanResult::Status::kGoalBlocked && !regoaled_ &&
             target_.kind == TargetKind::kFrontier) {
           regoaled_ = true;
-          if (const auto g = c.navigator.freePoseNear(c.mapper.map(), target_.point, 0.6,
-                                                      c.skills.mission.goal_search_radius, c.holding()))
-            if (drive(*g, c.holding(), {}, true)) return NodeStatus::RUNNING;
+          skills::GoalCandidate near;
+          near.kind = skills::GoalCandidate::Kind::kFreePoseNear;
+          near.goal = poseCandidate({}, c.holding(), true).goal;
+          near.point = target_.point;
+          near.r_min = 0.6;
+          near.r_max = c.skills.mission.goal_search_radius;
+          goals.push_back(near);
         }
-        const std::string code = navigationErrorCode();
-        if (lookFromViewpoint(c.navigator.reason())) return NodeStatus::RUNNING;
-        return fail(code, why_);
+        viewpoint_index_ = -1;
+        if (viewpointAllowed() && (!goals.empty() || !c.navigator.lastPlanTrapped())) {
+          viewpoint_index_ = static_cast<int>(goals.size());
+          goals.push_back(viewpointCandidate());
+        }
+        if (goals.empty()) return fail(first_code_, first_why_);
+        fallback_ = true;
+        announced_ = false;
+        if (drive(goals)) return NodeStatus::RUNNING;
+        return requestFailed();
       }
     }
   }
 
  private:
   NodeStatus reached() {
+    announce();
     NodeServices& c = ctx(*this);
     started_ = false;
     if (target_.kind != TargetKind::kFrontier ||
@@ -109,29 +135,57 @@ class NavigateTo : public Driving {
     c.log(describe(target_) + " done " + std::to_string(most) + " times and back again: not selected again");
   }
   /// Once per frontier target, after its goal pose failed: a drive to a
-  /// pose in open space that sees it (Navigator::viewpointNear). A room seen
+  /// pose in open space that sees it (FreeSpace::viewpointNear). A room seen
   /// only through its door has its goal poses in the little of it that is
   /// known, which the car-like base may not turn into; from the door the
   /// LiDAR maps the room and the next goals lie in open space.
-  bool lookFromViewpoint(const std::string& why) {
-    NodeServices& c = ctx(*this);
+  bool viewpointAllowed() {
+    const double range = ctx(*this).skills.mission.viewpoint_range;
+    return target_.kind == TargetKind::kFrontier && !viewpoint_ && range > 0.0 && requireInput<bool>("viewpoint");
+  }
+  skills::GoalCandidate viewpointCandidate() {
+    const NodeServices& c = ctx(*this);
     const double range = c.skills.mission.viewpoint_range;
-    const std::string first = why;
-    why_ = why;  // the reason when there is no viewpoint
-    if (target_.kind != TargetKind::kFrontier || viewpoint_ || range <= 0.0 || c.navigator.lastPlanTrapped() ||
-        !requireInput<bool>("viewpoint"))
-      return false;
+    skills::GoalCandidate v;
+    v.kind = skills::GoalCandidate::Kind::kViewpoint;
+    v.goal = poseCandidate({}, c.holding(), true).goal;
+    v.point = target_.point;
+    v.from = c.state.pose.position();
+    v.r_min = std::min(1.0, range);
+    v.r_max = range;
+    v.avoid = target_.goal.position();  // not where the goal that failed was
+    v.avoid_radius = 0.3;
+    v.unless_trapped = true;
+    return v;
+  }
+  /// The request's result is followed: say so when it is the viewpoint.
+  void announce() {
+    if (announced_) return;
+    announced_ = true;
+    NodeServices& c = ctx(*this);
+    if (viewpoint_index_ < 0 || c.navigator.chosenCandidate() != viewpoint_index_) return;
     viewpoint_ = true;
-    const std::optional<Pose2> v = c.navigator.viewpointNear(c.mapper.map(), target_.point, c.state.pose.position(),
-                                                             std::min(1.0, range), range, c.holding());
-    if (!v || (v->position() - target_.goal.position()).norm() < 0.3) return false;
-    if (!drive(*v, c.holding(), {}, true)) {
-      why_ = first + "; its viewpoint: " + why_;
-      return false;
+    const std::vector<skills::PlanAttempt>& tries = c.navigator.attempts();
+    const std::string why = fallback_ ? first_why_ : tries.front().reason;
+    c.log("navigation to " + describe(target_) + " failed: " + why + "; looking at it from " +
+          describe(c.navigator.goal().pose.position()));
+  }
+  /// The request found no path for any of its candidates.
+  NodeStatus requestFailed() {
+    NodeServices& c = ctx(*this);
+    planFailed();
+    const std::vector<skills::PlanAttempt>& tries = c.navigator.attempts();
+    if (fallback_) {
+      // The failure on the way is the one to report; what the fallback found, after it.
+      return fail(first_code_, first_why_ + "; then: " + why_);
     }
-    c.log("navigation to " + describe(target_) + " failed: " + first + "; looking at it from " +
-          describe(v->position()));
-    return true;
+    // The goal's own search, not its viewpoint's.
+    if (tries.empty()) return fail(code_, why_);
+    std::string why = tries.front().reason.empty() ? why_
+                                                   : "no path (" + std::string(skills::toString(tries.front().status)) +
+                                                         "): " + tries.front().reason;
+    if (tries.size() > 1 && !tries.back().skipped) why += "; its viewpoint: " + tries.back().reason;
+    return fail(planErrorCode(tries.front()), why);
   }
   bool explored() const {
     const NodeServices& c = ctx(*this);
@@ -156,7 +210,11 @@ class NavigateTo : public Driving {
   }
   Target target_;
   bool regoaled_ = false;
-  bool viewpoint_ = false;  ///< driving to a viewpoint of the frontier, not to its goal pose
+  bool viewpoint_ = false;              ///< driving to a viewpoint of the frontier, not to its goal pose
+  bool fallback_ = false;               ///< the request after a failure on the way (a new goal near it, a viewpoint)
+  bool announced_ = false;              ///< the request's result has been looked at
+  int viewpoint_index_ = -1;            ///< the viewpoint's place among the request's candidates (-1: none)
+  std::string first_code_, first_why_;  ///< the failure on the way
 };
 
 }  // namespace

@@ -2,7 +2,9 @@
 // the blackboard ({dock}, a mission input): the way to drive somewhere with
 // or without a trolley, e.g. back to the dock when the mission's time is up.
 
+#include <vector>
 #include "bt/builtin_nodes.h"
+
 #include "nodes/node_support.h"
 
 namespace trolleybot::nodes {
@@ -35,23 +37,39 @@ class NavigateToPose : public Driving {
     const Pose2 goal = requireInput<Pose2>("goal");
     const double radius = requireInput<double>("radius");
     const bool any_heading = requireInput<bool>("any_heading");
-    if (drive(goal, c.holding(), {}, any_heading)) return NodeStatus::RUNNING;
-    if (code_ != "goal_blocked" || radius <= 0.0) return fail(code_, why_);
-    const std::optional<Pose2> near =
-        c.navigator.freePoseNear(c.mapper.map(), goal.position(), 0.0, radius, c.holding(), goal.yaw);
-    if (!near) return fail("no_free_pose", "the goal is blocked and no free pose lies within the radius");
-    if (drive(*near, c.holding(), {}, any_heading)) return NodeStatus::RUNNING;
-    return fail(code_, why_);
+    // The goal, then (when it is blocked) a free pose near it: one request.
+    std::vector<skills::GoalCandidate> goals{poseCandidate(goal, c.holding(), any_heading)};
+    if (radius > 0.0) {
+      skills::GoalCandidate near = goals.front();
+      near.kind = skills::GoalCandidate::Kind::kFreePoseNear;
+      near.point = goal.position();
+      near.r_max = radius;
+      near.heading = goal.yaw;
+      near.only_if_goal_blocked = true;
+      goals.push_back(near);
+    }
+    if (drive(goals)) return NodeStatus::RUNNING;
+    return requestFailed();
   }
   NodeStatus onRunning() override {
     switch (navStatus()) {
+      case Navigator::Status::kPlanning:
       case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
       case Navigator::Status::kReached: started_ = false; return NodeStatus::SUCCESS;
-      default: return fail(navigationErrorCode(), ctx(*this).navigator.reason());
+      default:
+        if (ctx(*this).navigator.failedPlanning()) return requestFailed();
+        return fail(navigationErrorCode(), ctx(*this).navigator.reason());
     }
   }
 
  private:
+  NodeStatus requestFailed() {
+    planFailed();
+    const std::vector<skills::PlanAttempt>& tries = ctx(*this).navigator.attempts();
+    if (tries.size() == 2 && tries.back().skipped && tries.front().status == skills::PlanResult::Status::kGoalBlocked)
+      return fail("no_free_pose", "the goal is blocked and no free pose lies within the radius");
+    return fail(code_, why_);
+  }
   NodeStatus fail(const std::string& code, const std::string& why) {
     started_ = false;
     setError(*this, code, why);

@@ -1,8 +1,10 @@
 // ReturnToDock: carry the held trolley to the dock — the base pose that puts
 // the load's centre on the dock, for headings from the dock's own around the
-// circle, the first that has a path.
+// circle, the first that has a path (one navigation request: the searches
+// run off the control period).
 
 #include <cmath>
+#include <vector>
 
 #include "nodes/node_support.h"
 
@@ -26,35 +28,38 @@ class ReturnToDock : public Driving {
       setError(*this, "not_holding", "no trolley is held (NavigateToPose goal=\"{dock}\" drives there empty)");
       return NodeStatus::FAILURE;
     }
+    // Every heading as one request, tried in order off the control period.
     const GripperModel& g = c.model.gripper;
     const double reach = g.offset + g.handle_to_centre;
-    std::string last, last_code;
-    bool last_blocked = true;
+    std::vector<skills::GoalCandidate> headings;
     for (int k = 0; k < 8; ++k) {
       const int j = (k % 2 == 0) ? k / 2 : -(k + 1) / 2;
       const double yaw = wrapAngle(c.inputs.dock.yaw + j * M_PI / 4);
-      const Pose2 goal{c.inputs.dock.x - reach * std::cos(yaw), c.inputs.dock.y - reach * std::sin(yaw), yaw};
-      if (drive(goal, true)) return NodeStatus::RUNNING;
-      // The reason to report: a search that failed says more than a dock
-      // heading whose pose is blocked.
-      if (last_blocked) {
-        last = why_;
-        last_code = code_;
-        last_blocked = c.navigator.lastPlanStatus() == skills::PlanResult::Status::kGoalBlocked;
-      }
+      headings.push_back(
+          poseCandidate({c.inputs.dock.x - reach * std::cos(yaw), c.inputs.dock.y - reach * std::sin(yaw), yaw}, true));
     }
-    return fail(last_code, "no path to the dock holding the trolley: " + last);
+    if (drive(headings)) return NodeStatus::RUNNING;
+    return noPath();
   }
   NodeStatus onRunning() override {
     NodeServices& c = ctx(*this);
     switch (navStatus()) {
+      case Navigator::Status::kPlanning:
       case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
       case Navigator::Status::kReached: started_ = false; return NodeStatus::SUCCESS;
-      default: return fail(navigationErrorCode(), c.navigator.reason());
+      default:
+        if (c.navigator.failedPlanning()) {
+          planFailed();
+          return noPath();
+        }
+        return fail(navigationErrorCode(), c.navigator.reason());
     }
   }
 
  private:
+  // The navigator reports the first search that failed for want of a path
+  // (not a heading whose pose is blocked), when there is one.
+  NodeStatus noPath() { return fail(code_, "no path to the dock holding the trolley: " + why_); }
   NodeStatus fail(const std::string& code, const std::string& why) {
     NodeServices& c = ctx(*this);
     started_ = false;

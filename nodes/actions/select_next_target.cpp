@@ -4,6 +4,7 @@
 // (TargetMemory) and put off or given up here, with its reason.
 
 #include <cstdio>
+#include <memory>
 #include <sstream>
 
 #include "nodes/node_support.h"
@@ -38,10 +39,19 @@ void parseKinds(const std::string& text, skills::SelectionInput* in) {
   }
 }
 
-class SelectNextTarget : public bt::SyncActionNode, WithContext {
+/// What a selection on a worker reads: its own copies, taken when it was asked for.
+struct SelectionSnapshot {
+  world_model::HybridMap map;
+  std::vector<KnownTrolley> trolleys;
+  skills::TargetMemory memory;
+  Polygon2 area;
+  skills::SelectionInput input;
+};
+
+class SelectNextTarget : public bt::StatefulActionNode, WithContext {
  public:
   SelectNextTarget(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
-      : SyncActionNode(name, config), WithContext(c) {}
+      : StatefulActionNode(name, config), WithContext(c) {}
   static bt::PortsList providedPorts() {
     bt::PortsList p = errorPorts("nothing_left (nothing reachable is left: the frontiers left are given up)");
     p.insert(bt::OutputPort<Target>("target", "the next target (goal pose, point, id, room, group)"));
@@ -51,26 +61,93 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
                                    "the kinds of target to consider, comma-separated"));
     return p;
   }
-  NodeStatus tick() override {
+  // With workers (the mission loop) the selection runs on one, on a copy of
+  // what it reads, and the node is RUNNING until it is due; without, in the tick.
+  NodeStatus onStart() override {
     NodeServices& c = ctx(*this);
-    skills::SelectionInput in;
-    in.robot = c.state.pose;
-    in.now = c.now;
+    in_ = skills::SelectionInput{};
+    parseKinds(requireInput<std::string>("kinds"), &in_);
+    round_ = 0;
+    if (!c.workers) {
+      Target t = selectNow(c);
+      while (!retry(c, t)) t = selectNow(c);
+      return finish(c, t);
+    }
+    submit(c);
+    return NodeStatus::RUNNING;
+  }
+  NodeStatus onRunning() override {
+    NodeServices& c = ctx(*this);
+    if (!ticket_.due()) return NodeStatus::RUNNING;
+    c.selection_work.push_back(ticket_.work());
+    const Target t = ticket_.take();
+    c.selection_ms.push_back(c.selector.lastStats().ms);
+    if (!retry(c, t)) {
+      submit(c);
+      return NodeStatus::RUNNING;
+    }
+    return finish(c, t);
+  }
+  // The selector is the job's until it has stopped.
+  void onHalted() override { ticket_.cancelAndWait(); }
+
+ private:
+  void fillInput(NodeServices& c, skills::SelectionInput* in) {
+    in->robot = c.state.pose;
+    in->now = c.now;
+    in->trolleys_in_view = c.trolleys_in_view;
+  }
+  Target selectNow(NodeServices& c) {
+    skills::SelectionInput in = in_;
+    fillInput(c, &in);
     in.map = &c.mapper.map();
     in.trolleys = &c.trolleys.trolleys();
-    in.trolleys_in_view = c.trolleys_in_view;
     in.memory = &c.memory;
     in.area = &c.inputs.area;
-    parseKinds(requireInput<std::string>("kinds"), &in);
-    Target t = select(c, in);
-    // Nothing else left: what was put off is due now, and frontiers given
-    // up after failed navigations are tried once more (the map and the
-    // robot's place have changed since). One more selection for each.
-    if (t.kind == TargetKind::kNone && endPutOffs(c)) t = select(c, in);
-    if (t.kind == TargetKind::kNone && in.frontiers && retryFailedFrontiers(c)) t = select(c, in);
+    const Target t = c.selector.select(in, c.navigator.freeSpace());
+    c.selection_ms.push_back(c.selector.lastStats().ms);
+    return t;
+  }
+  void submit(NodeServices& c) {
+    auto snap = std::make_shared<SelectionSnapshot>();
+    snap->map = c.mapper.map();
+    snap->trolleys = c.trolleys.trolleys();
+    snap->memory = c.memory;
+    snap->area = c.inputs.area;
+    snap->input = in_;
+    fillInput(c, &snap->input);
+    ticket_ = c.workers->submit<Target>(
+        c.skills.workers.selection_per_period,
+        [&selector = c.selector, space = skills::FreeSpace(c.navigator.freeSpace()), snap](WorkMeter& m) mutable {
+          space.setMeter(&m);
+          skills::SelectionInput in = snap->input;
+          in.map = &snap->map;
+          in.trolleys = &snap->trolleys;
+          in.memory = &snap->memory;
+          in.area = &snap->area;
+          return selector.select(in, space, &m);
+        });
+  }
+  /// After a selection found nothing: what was put off is due now, and
+  /// frontiers given up after failed navigations are tried once more (the
+  /// map and the robot's place have changed since), one more selection for
+  /// each. False: select again.
+  bool retry(NodeServices& c, const Target& t) {
+    if (t.kind != TargetKind::kNone) return true;
+    if (round_ == 0) {
+      round_ = 1;
+      if (endPutOffs(c)) return false;
+    }
+    if (round_ == 1) {
+      round_ = 2;
+      if (in_.frontiers && retryFailedFrontiers(c)) return false;
+    }
+    return true;
+  }
+  NodeStatus finish(NodeServices& c, const Target& t) {
     // What the last selection could not get to.
     rememberDropped(c);
-    if (t.kind == TargetKind::kNone) return nothingLeft(c, in);
+    if (t.kind == TargetKind::kNone) return nothingLeft(c, in_);
     if (c.tracing()) {
       const skills::SelectionStats& st = c.selector.lastStats();
       char buf[320];
@@ -86,13 +163,6 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
     setOutput("target_kind", std::string(skills::toString(t.kind)));
     setOutput("goal", t.goal);
     return NodeStatus::SUCCESS;
-  }
-
- private:
-  static Target select(NodeServices& c, const skills::SelectionInput& in) {
-    const Target t = c.selector.select(in, c.navigator);
-    c.selection_ms.push_back(c.selector.lastStats().ms);
-    return t;
   }
   static bool endPutOffs(NodeServices& c) {
     // Only a confirmed trolley still to collect counts as waiting.
@@ -166,6 +236,9 @@ class SelectNextTarget : public bt::SyncActionNode, WithContext {
     setError(*this, "nothing_left", msg);
     return NodeStatus::FAILURE;
   }
+  skills::SelectionInput in_;  ///< the kinds; the rest is filled per selection
+  int round_ = 0;              ///< 0: first selection, 1: after ending put-offs, 2: after retrying frontiers
+  Workers::Ticket<Target> ticket_;
 };
 
 }  // namespace

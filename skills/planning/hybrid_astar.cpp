@@ -167,8 +167,27 @@ double HybridAStar::bodyClearance(const Pose2& pose, double inset) const {
   return worst;
 }
 
-PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal_in, bool any_heading) const {
+namespace {
+
+/// Adds a search's expansions to its meter as it goes (every 64) and when it returns.
+struct MeterFlush {
+  WorkMeter* meter;
+  const int64_t* count;
+  int64_t flushed = 0;
+  void flush() {
+    if (meter && *count > flushed) {
+      meter->add(*count - flushed);
+      flushed = *count;
+    }
+  }
+  ~MeterFlush() { flush(); }
+};
+
+}  // namespace
+
+PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal_in, bool any_heading, WorkMeter* meter) const {
   PlanResult r;
+  MeterFlush metered{meter, &r.expansions};
   Pose2 goal = goal_in;
   Impl& im = *impl_;
   const double margin = options_.clearance_margin;
@@ -402,6 +421,14 @@ PlanResult HybridAStar::plan(const Pose2& start, const Pose2& goal_in, bool any_
     if (closed[top.node]) continue;
     closed[top.node] = 1;
     const Node cur = nodes[top.node];
+    if ((r.expansions & 63) == 0 && meter) {
+      metered.flush();
+      if (meter->cancelled()) {
+        r.status = PlanResult::Status::kBudgetExhausted;
+        r.reason = "cancelled";
+        return r;
+      }
+    }
     if (++r.expansions > options_.max_expansions) {
       r.status = PlanResult::Status::kBudgetExhausted;
       r.reason = "no path within " + std::to_string(options_.max_expansions) + " expansions";

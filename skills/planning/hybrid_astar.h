@@ -15,6 +15,7 @@
 
 #include "common/geometry.h"
 #include "common/occupancy_grid.h"
+#include "common/work_meter.h"
 #include "skills/planning/distance_field.h"
 #include "skills/planning/path.h"
 #include "skills/planning/path_smoother.h"
@@ -94,7 +95,9 @@ class HybridAStar {
   /// where a 360° LiDAR does not care), the analytic shot aims at it
   /// straight from each node, and the goal's own yaw only says which
   /// footprint is checked there first.
-  PlanResult plan(const Pose2& start, const Pose2& goal, bool any_heading = false) const;
+  /// `meter` (optional) counts the expansions as they happen and stops the
+  /// search when cancelled (kBudgetExhausted, "cancelled").
+  PlanResult plan(const Pose2& start, const Pose2& goal, bool any_heading = false, WorkMeter* meter = nullptr) const;
 
   /// [m] between the footprint at `pose` and the nearest obstacle (negative
   /// when it overlaps one), from the covering circles.

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <queue>
 #include <set>
-#include <thread>
 
 #include "skills/planning/distance_field.h"
 
@@ -148,19 +147,18 @@ PathCostOracle::Row PathCostOracle::computeRow(int source, const std::vector<int
   Row r;
   r.dist = std::move(dist);
   r.complete = complete;
+  for (uint8_t v : settled) r.settled += v;
   return r;
 }
 
-std::vector<double> PathCostOracle::costMatrix(const std::vector<Vec2>& points) {
+std::vector<double> PathCostOracle::costMatrix(const std::vector<Vec2>& points, WorkMeter* meter) {
   const size_t n = points.size();
   const double inf = std::numeric_limits<double>::infinity();
   std::vector<double> costs(n * n, inf);
   std::vector<int> cells(n);
   for (size_t i = 0; i < n; ++i) cells[i] = cellOf(points[i]);
   // The grid graph is undirected: row i only has to reach the targets after
-  // it, and the matrix is filled symmetrically. The rows not cached are
-  // computed on up to `threads` threads, each row by one of them start to
-  // finish: the matrix does not depend on their timing.
+  // it, and the matrix is filled symmetrically.
   std::vector<std::vector<int>> later(n);
   std::vector<const Row*> rows(n, nullptr);
   std::vector<size_t> todo;
@@ -171,18 +169,12 @@ std::vector<double> PathCostOracle::costMatrix(const std::vector<Vec2>& points) 
     rows[i] = cached(cells[i], later[i]);
     if (!rows[i] && queued_cells.insert(cells[i]).second) todo.push_back(i);
   }
+  // Row by row, start to finish (a selection runs on a worker already).
   std::vector<Row> fresh(todo.size());
-  const size_t workers = std::min<size_t>(std::max(1, options_.threads), todo.size());
-  auto work = [&](size_t w) {
-    for (size_t k = w; k < todo.size(); k += workers) fresh[k] = computeRow(cells[todo[k]], later[todo[k]]);
-  };
-  if (workers <= 1) {
-    if (!todo.empty()) work(0);
-  } else {
-    std::vector<std::thread> pool;
-    for (size_t w = 1; w < workers; ++w) pool.emplace_back(work, w);
-    work(0);
-    for (auto& t : pool) t.join();
+  for (size_t k = 0; k < todo.size(); ++k) {
+    if (meter && meter->cancelled()) break;
+    fresh[k] = computeRow(cells[todo[k]], later[todo[k]]);
+    if (meter) meter->add(fresh[k].settled);
   }
   rows_computed_ += static_cast<int64_t>(todo.size());
   for (size_t k = 0; k < todo.size(); ++k) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/occupancy_grid.h"
+#include "common/work_meter.h"
 #include "skills/planning/vehicle.h"
 
 namespace trolleybot::skills {
@@ -21,7 +22,6 @@ struct PathCostOptions {
   double clearance_margin = 0.10;  ///< [m] as the planner's
   double snap_radius = 1.0;        ///< [m] a target off the passable cells is moved to the nearest within this
   bool unknown_blocks = true;
-  int threads = 2;  ///< rows computed in parallel (the result does not depend on it)
 };
 
 class PathCostOracle {
@@ -32,7 +32,8 @@ class PathCostOracle {
   /// costs[i * n + j]: the path length [m] from points[i] to points[j]
   /// (symmetric); infinity when no path joins them or a point has no passable
   /// cell near it.
-  std::vector<double> costMatrix(const std::vector<Vec2>& points);
+  /// `meter` (optional) counts the cells the searches settle.
+  std::vector<double> costMatrix(const std::vector<Vec2>& points, WorkMeter* meter = nullptr);
   /// Rows computed since the last setGrid (the rest came from the cache).
   int64_t rowsComputed() const { return rows_computed_; }
 
@@ -52,6 +53,7 @@ class PathCostOracle {
   struct Row {
     std::vector<float> dist;  ///< [m] per cell; inf where not settled
     bool complete = false;    ///< the search ran out: inf means unreachable
+    int64_t settled = 0;      ///< cells settled (the search's work)
   };
   std::map<int, Row> rows_;  ///< by source cell
   int64_t rows_computed_ = 0;

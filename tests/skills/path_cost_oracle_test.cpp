@@ -62,25 +62,23 @@ TEST(PathCostOracle, RowsAreCachedUntilTheMapChanges) {
   EXPECT_EQ(oracle.rowsComputed(), 2);  // counted afresh after setGrid
 }
 
-TEST(PathCostOracle, TheMatrixDoesNotDependOnThreadsAndSharedCells) {
+TEST(PathCostOracle, TargetsSharingACellShareTheirRowAndTheMeterCountsTheWork) {
   // Two rooms and a door; 30 targets, two of them in one cell.
   const OccupancyGrid2D grid = scene(24, 12, 0.1, {{{11.9, 0}, {12.1, 5.0}}, {{11.9, 6.2}, {12.1, 12}}});
   std::vector<Vec2> pts;
   for (int i = 0; i < 30; ++i) pts.push_back({1.0 + std::fmod(i * 7.3, 22.0), 1.0 + std::fmod(i * 3.7, 10.0)});
   pts.push_back(pts[3] + Vec2(0.01, 0.01));
-  std::vector<double> reference;
-  for (int threads : {1, 2, 3}) {
-    PathCostOptions o;
-    o.threads = threads;
-    PathCostOracle oracle(VehicleGeometry{}, o);
-    oracle.setGrid(grid);
-    const std::vector<double> c = oracle.costMatrix(pts);
-    if (reference.empty()) {
-      reference = c;
-    } else {
-      EXPECT_EQ(c, reference) << threads << " threads";
-    }
-  }
+  PathCostOracle oracle(VehicleGeometry{}, PathCostOptions{});
+  oracle.setGrid(grid);
+  WorkMeter meter;
+  const std::vector<double> reference = oracle.costMatrix(pts, &meter);
+  // Every row settles at least its own cell; the whole grid bounds each row.
+  EXPECT_GE(meter.done(), oracle.rowsComputed());
+  EXPECT_LE(meter.done(), oracle.rowsComputed() * 120 * 60);
+  // Cached rows cost nothing the second time.
+  WorkMeter again;
+  EXPECT_EQ(oracle.costMatrix(pts, &again), reference);
+  EXPECT_EQ(again.done(), 0);
   const size_t n = pts.size();
   for (size_t j = 0; j < n; ++j) EXPECT_EQ(reference[(n - 1) * n + j], j == n - 1 ? 0.0 : reference[3 * n + j]) << j;
 }

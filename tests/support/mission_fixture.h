@@ -104,7 +104,7 @@ class MissionFixture {
     in.trolleys_in_view = ctx.trolleys_in_view;
     in.memory = &ctx.memory;
     in.area = &ctx.inputs.area;
-    return ctx.selector.select(in, ctx.navigator);
+    return ctx.selector.select(in, ctx.navigator.freeSpace());
   }
   /// Runs a tree (XML text) through the executive for at most `seconds`.
   nodes::MissionResult run(const std::string& xml, double seconds) {

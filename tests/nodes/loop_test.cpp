@@ -1,0 +1,267 @@
+// The mission loop's stages with the worker model (issue #31): a search
+// never holds up a command, a result comes in at its due period, a result
+// planned on an older map that the newer one blocks is planned again, a
+// cancelled navigation stays cancelled, the control loop's own checks give
+// the whole distance field's answers, the safety guard stops what it must,
+// and a mission is the same with 0, 1 or 2 worker threads.
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <random>
+#include <thread>
+
+#include "tests/support/mission_fixture.h"
+
+namespace trolleybot {
+namespace {
+
+using skills::Navigator;
+using skills::PathPose;
+using testsupport::MissionFixture;
+using testsupport::oneRoom;
+
+const std::string kTrees = std::string(TROLLEYBOT_SOURCE_DIR) + "/trees";
+
+skills::NavigationGoal goalAt(const Pose2& p) {
+  skills::NavigationGoal g;
+  g.pose = p;
+  return g;
+}
+
+/// Marks the band cells in [lo, hi] occupied and counts it as a new map.
+void block(world_model::HybridMap* map, const Vec2& lo, const Vec2& hi) {
+  OccupancyGrid2D& g = map->band;
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
+      const Vec2 c = g.center(x, y);
+      if (c.x() >= lo.x() && c.x() <= hi.x() && c.y() >= lo.y() && c.y() <= hi.y())
+        g.cells[static_cast<size_t>(y) * g.width + x] = Cell::kOccupied;
+    }
+  ++map->version;
+}
+
+/// A job that holds the only worker until `go` (a planner slower than any period).
+Workers::Ticket<int> holdTheWorker(Workers* w, std::atomic<bool>* go) {
+  return w->submit<int>(1.0, [go](WorkMeter& m) {
+    while (!*go && !m.cancelled()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return 0;
+  });
+}
+
+TEST(MissionLoop, APlannerSlowerThanAPeriodNeverDelaysACommand) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(1.0);
+  const world_model::HybridMap& map = f.ctx.mapper.map();
+  Workers w(1, WorkTiming::kWallClock);
+  std::atomic<bool> go{false};
+  Workers::Ticket<int> blocker = holdTheWorker(&w, &go);
+  Navigator nav(f.robot, f.skills);
+  nav.setWorkers(&w);
+  const skills::VehicleState state{f.sim.pose(), 0.0, 0.0};
+  ASSERT_TRUE(nav.start(map, state.pose, goalAt({8.0, 3.0, 0.0}), 0.0));
+  // Forty periods while the search cannot even start: each step returns at
+  // once (had it waited, this test would never end) with a stop.
+  for (int k = 0; k < 40; ++k) {
+    w.setPeriod(k);
+    skills::ControlCommand cmd{1.0, 0.3};
+    EXPECT_EQ(nav.step(map, state, 0.05 * k, &cmd), Navigator::Status::kPlanning);
+    EXPECT_EQ(cmd.speed, 0.0);
+  }
+  go = true;
+  skills::ControlCommand cmd;
+  Navigator::Status s = Navigator::Status::kPlanning;
+  for (int k = 40; k < 40000 && s == Navigator::Status::kPlanning; ++k) {
+    w.setPeriod(k);
+    s = nav.step(map, state, 0.05 * k, &cmd);
+    if (s == Navigator::Status::kPlanning) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_EQ(s, Navigator::Status::kFollowing) << nav.reason();
+  EXPECT_GT(cmd.speed, 0.0);  // the first command of the path
+}
+
+TEST(MissionLoop, APlanComesInAtItsDuePeriod) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(1.0);
+  const world_model::HybridMap& map = f.ctx.mapper.map();
+  for (int threads : {0, 2}) {
+    Workers w(threads, WorkTiming::kSimulated);
+    Navigator nav(f.robot, f.skills);
+    nav.setWorkers(&w);
+    const skills::VehicleState state{f.sim.pose(), 0.0, 0.0};
+    w.setPeriod(0);
+    ASSERT_TRUE(nav.start(map, state.pose, goalAt({9.0, 4.0, 0.5}), 0.0));
+    long first = -1;
+    for (long k = 0; k < 5000 && first < 0; ++k) {
+      w.setPeriod(k);
+      skills::ControlCommand cmd;
+      if (nav.step(map, state, 0.05 * k, &cmd) != Navigator::Status::kPlanning) first = k;
+    }
+    ASSERT_EQ(nav.status(), Navigator::Status::kFollowing) << nav.reason();
+    ASSERT_EQ(nav.planningWork().size(), 1u);
+    const double work = static_cast<double>(nav.planningWork()[0]);
+    EXPECT_GT(work, 0.0);
+    const long due = std::max(1L, static_cast<long>(std::ceil(work / f.skills.workers.planning_per_period - 1e-9)));
+    EXPECT_EQ(first, due) << threads << " threads, " << work << " units";
+  }
+}
+
+TEST(MissionLoop, APlanTheNewerMapBlocksIsPlannedAgain) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(1.0);
+  world_model::HybridMap map = f.ctx.mapper.map();
+  Workers w(1, WorkTiming::kSimulated);
+  Navigator nav(f.robot, f.skills);
+  nav.setWorkers(&w);
+  const skills::VehicleState state{f.sim.pose(), 0.0, 0.0};
+  w.setPeriod(0);
+  ASSERT_TRUE(nav.start(map, state.pose, goalAt({8.0, 3.0, 0.0}), 0.0));
+  // Before it is due, the map fills in across the straight way (a person
+  // stepped in): the path planned on the old map is blocked on this one.
+  block(&map, {4.5, 1.6}, {4.8, 4.4});
+  for (long k = 0; k < 5000 && nav.status() == Navigator::Status::kPlanning; ++k) {
+    w.setPeriod(k);
+    skills::ControlCommand cmd;
+    nav.step(map, state, 0.05 * k, &cmd);
+  }
+  EXPECT_EQ(nav.staleResults(), 1) << nav.reason();
+  ASSERT_EQ(nav.status(), Navigator::Status::kFollowing) << nav.reason();
+  EXPECT_EQ(nav.planningWork().size(), 2u);  // the first plan, then the one on the new map
+  EXPECT_FALSE(nav.freeSpace().pathBlocked(map, nav.path(), state.pose, false));
+  // It goes around: beyond the block's ends.
+  bool around = false;
+  for (const PathPose& p : nav.path())
+    around = around || (std::abs(p.pose.x - 4.65) < 0.3 && (p.pose.y < 1.6 || p.pose.y > 4.4));
+  EXPECT_TRUE(around);
+}
+
+TEST(MissionLoop, ACancelledNavigationStaysCancelled) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(1.0);
+  const world_model::HybridMap& map = f.ctx.mapper.map();
+  Workers w(1, WorkTiming::kWallClock);
+  std::atomic<bool> go{false};
+  Workers::Ticket<int> blocker = holdTheWorker(&w, &go);
+  Navigator nav(f.robot, f.skills);
+  nav.setWorkers(&w);
+  const skills::VehicleState state{f.sim.pose(), 0.0, 0.0};
+  ASSERT_TRUE(nav.start(map, state.pose, goalAt({8.0, 3.0, 0.0}), 0.0));
+  nav.cancel();  // the node that asked was halted
+  go = true;
+  for (int k = 0; k < 200; ++k) {
+    w.setPeriod(k);
+    skills::ControlCommand cmd;
+    EXPECT_EQ(nav.step(map, state, 0.05 * k, &cmd), Navigator::Status::kIdle);
+    EXPECT_EQ(cmd.speed, 0.0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_TRUE(nav.path().empty());
+  EXPECT_TRUE(nav.planningWork().empty());  // its result was never taken in
+}
+
+TEST(MissionLoop, TheLoopsOwnChecksGiveTheDistanceFieldsAnswers) {
+  // FreeSpace::bodyClearance and pathBlocked search around the footprint
+  // instead of building a distance field; up to their reach they are the
+  // field's numbers, to the bit.
+  MissionFixture f(oneRoom({{6.0, 2.0, 0.4}}, 9.0, 6.0));
+  f.look(1.0);
+  const world_model::HybridMap& map = f.ctx.mapper.map();
+  const skills::FreeSpace& space = f.ctx.navigator.freeSpace();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> ux(0.3, 8.7), uy(0.3, 5.7), uyaw(-M_PI, M_PI);
+  int compared = 0, blocked_paths = 0;
+  for (bool holding : {false, true}) {
+    const skills::HybridAStar field(map.band, skills::vehicleGeometryOf(f.robot, holding), f.skills.planning);
+    for (int i = 0; i < 300; ++i) {
+      const Pose2 p{ux(rng), uy(rng), uyaw(rng)};
+      const double want = field.bodyClearance(p);
+      if (want < skills::kLocalReach - 0.05) {
+        EXPECT_DOUBLE_EQ(space.bodyClearance(map, p, holding), want) << p.x << ", " << p.y;
+        ++compared;
+      } else {
+        EXPECT_GE(space.bodyClearance(map, p, holding), skills::kLocalReach - 0.1);
+      }
+      // A straight path from p: blocked exactly when a footprint on it touches.
+      std::vector<PathPose> path;
+      for (int j = 0; j < 30; ++j)
+        path.push_back({{p.x + 0.1 * j * std::cos(p.yaw), p.y + 0.1 * j * std::sin(p.yaw), p.yaw}, false});
+      bool touches = false;
+      for (size_t j = 3; j < path.size(); j += 2) touches = touches || field.footprintClearance(path[j].pose) < 0.0;
+      EXPECT_EQ(space.pathBlocked(map, path, p, holding), touches) << p.x << ", " << p.y;
+      blocked_paths += touches;
+    }
+  }
+  EXPECT_GT(compared, 100);
+  EXPECT_GT(blocked_paths, 20);
+}
+
+TEST(MissionLoop, TheSafetyGuardStopsACommandTowardsAReturnOnly) {
+  // The robot 0.45 m from the east wall, facing it.
+  const RobotModel model;
+  MissionFixture f(oneRoom({}, 9.0, 6.0, Pose2{9.0 - 0.1 - model.base.front_overhang - 0.45, 3.0, 0.0}));
+  std::optional<Scan> scan;
+  for (int i = 0; i < 20 && !scan; ++i) {
+    f.sim.command({0.0, 0.0});
+    f.sim.step();
+    scan = f.sim.pollScan();
+  }
+  ASSERT_TRUE(scan.has_value());
+  f.ctx.now = f.sim.clock().now();
+  f.ctx.state = {f.sim.pose(), 0.0, 0.0};
+  nodes::SafetyGuard guard(f.ctx);
+  // No scan yet: nothing to stop for.
+  EXPECT_EQ(guard.filter({1.0, 0.0}, 0.05).speed, 1.0);
+  guard.takeScan(*scan);
+  EXPECT_FALSE(guard.points().empty());
+  EXPECT_EQ(guard.filter({0.3, 0.0}, 0.05).speed, 0.3);    // stops 0.45 m short: passes
+  EXPECT_EQ(guard.filter({2.0, 0.0}, 0.05).speed, 0.0);    // would not stop in time
+  EXPECT_EQ(guard.filter({-0.5, 0.0}, 0.05).speed, -0.5);  // away from it
+  EXPECT_EQ(guard.stops(), 1);
+  EXPECT_EQ(guard.episodes(), 1);
+}
+
+TEST(MissionLoop, AMissionIsTheSameWithZeroOneOrTwoWorkerThreads) {
+  struct Run {
+    nodes::MissionResult result;
+    std::string events;
+    Pose2 end;
+    int map_version = 0;
+    size_t frontiers = 0;
+  };
+  auto once = [](int threads) {
+    skills::SkillsOptions o;
+    o.workers.threads = threads;
+    MissionFixture f(oneRoom({{6.5, 4.0, 0.3}}), o, 7);
+    Run r;
+    r.result = f.runFile(kTrees + "/find_and_fetch.xml", 400.0);
+    r.events = f.eventsText();
+    r.end = f.sim.pose();
+    r.map_version = f.ctx.mapper.map().version;
+    r.frontiers = f.ctx.mapper.map().frontiers.size();
+    EXPECT_EQ(f.sim.collectedCount(), 1) << r.events;
+    return r;
+  };
+  const Run a = once(0), b = once(1), c = once(2);
+  EXPECT_EQ(a.result.outcome, "complete") << a.events;
+  EXPECT_GT(a.result.jobs, 100);  // scans, selections and plans went through the workers
+  for (const Run* r : {&b, &c}) {
+    EXPECT_EQ(r->result.outcome, a.result.outcome);
+    EXPECT_EQ(r->result.sim_time, a.result.sim_time);
+    EXPECT_EQ(r->result.distance, a.result.distance);
+    EXPECT_EQ(r->result.scans, a.result.scans);
+    EXPECT_EQ(r->result.ticks, a.result.ticks);
+    EXPECT_EQ(r->result.jobs, a.result.jobs);
+    EXPECT_EQ(r->result.safety_stops, a.result.safety_stops);
+    EXPECT_EQ(r->events, a.events);
+    EXPECT_EQ(r->end.x, a.end.x);
+    EXPECT_EQ(r->end.y, a.end.y);
+    EXPECT_EQ(r->end.yaw, a.end.yaw);
+    EXPECT_EQ(r->map_version, a.map_version);
+    EXPECT_EQ(r->frontiers, a.frontiers);
+  }
+}
+
+}  // namespace
+}  // namespace trolleybot
