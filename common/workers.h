@@ -17,6 +17,7 @@
 /// With 0 threads every job runs on the caller's thread when submitted
 /// (the same results, for tests and single-threaded tools).
 
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -73,6 +74,15 @@ class Workers {
       std::shared_ptr<JobState> s = std::move(state_);
       if (s->error) std::rethrow_exception(s->error);
       return std::move(**result_);
+    }
+    /// Waits until the job has finished (the wait counted as waitedMs) and
+    /// takes its result: for a result whose use is fixed by the caller's own
+    /// deterministic rule (the mapper's layout, applied layout_lag scans on).
+    R waitAndTake() {
+      const auto t0 = std::chrono::steady_clock::now();
+      Workers::waitFinished(*state_);
+      workers_->waited_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      return take();
     }
     /// The period it was asked in.
     long asked() const { return state_ ? state_->asked : -1; }

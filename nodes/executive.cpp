@@ -29,6 +29,7 @@ struct Executive::PendingScan {
 Executive::~Executive() {
   // Nothing in flight may outlive what it reads.
   ctx_.navigator.setWorkers(nullptr);
+  ctx_.mapper.setWorkers(nullptr);
   ctx_.workers = nullptr;
 }
 
@@ -52,6 +53,7 @@ Executive::Executive(MissionContext& context, bt::Tree& tree, const ExecutiveOpt
     if (prev == bt::NodeStatus::RUNNING && next == bt::NodeStatus::IDLE) ++n.halted;
   });
   ctx_.navigator.setWorkers(&workers_);
+  ctx_.mapper.setWorkers(&workers_);
   ctx_.workers = &workers_;
 }
 

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <future>
 #include <map>
 #include <set>
 
@@ -341,9 +340,18 @@ void HybridMapper::launchLayout() {
   job.map.obstacle_layer = map_.obstacle_layer;
   job.near = m.layers.nearSeen();
   job.base = m.last_base;
-  m.pending = std::async(std::launch::async, [o = options_, job = std::move(job)]() mutable {
-    runLayout(o, job.near, job.base, &job.mem, &job.map, &job.layout_ms, &job.frontiers_ms);
-    return std::move(job);
+  Workers* w = m.workers;
+  if (!w) {
+    if (!m.own_workers) m.own_workers = std::make_unique<Workers>(1, WorkTiming::kSimulated);
+    w = m.own_workers.get();
+  }
+  auto shared = std::make_shared<LayoutJob>(std::move(job));
+  // One unit of work: its use is fixed by layout_lag (in scans), not by W.
+  m.pending = w->submit<LayoutJob>(1.0, [o = options_, shared](WorkMeter& meter) {
+    LayoutJob& j = *shared;
+    runLayout(o, j.near, j.base, &j.mem, &j.map, &j.layout_ms, &j.frontiers_ms);
+    meter.add(1);
+    return std::move(j);
   });
   m.apply_at = map_.scans + options_.mapper.layout_lag;
 }
@@ -351,7 +359,7 @@ void HybridMapper::launchLayout() {
 void HybridMapper::applyLayout() {
   Impl& m = *impl_;
   const auto t = std::chrono::steady_clock::now();
-  LayoutJob job = m.pending.get();
+  LayoutJob job = m.pending.waitAndTake();
   times_.layout_wait_ms = msSince(t);
   m.mem = std::move(job.mem);
   map_.rooms = std::move(job.map.rooms);
@@ -362,6 +370,11 @@ void HybridMapper::applyLayout() {
   times_.layout_ms = job.layout_ms;
   times_.frontiers_ms = job.frontiers_ms;
   refreshMap();  // its labels published, both moved onto the grid as it is now
+}
+
+void HybridMapper::setWorkers(Workers* workers) {
+  finishLayout();
+  impl_->workers = workers;
 }
 
 void HybridMapper::finishLayout() {

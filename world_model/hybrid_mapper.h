@@ -44,6 +44,10 @@
 #include "world_model/obstacle_layer.h"
 #include "world_model/options.h"
 
+namespace trolleybot {
+class Workers;
+}
+
 namespace trolleybot::world_model {
 
 struct MapRoom {
@@ -135,6 +139,9 @@ class HybridMapper {
   /// Applies the layout update running on the worker thread, if any (it is
   /// otherwise applied mapper.layout_lag scans after it started).
   void finishLayout();
+  /// Layout updates run on `workers` from now on (null: the mapper's own
+  /// thread); one still running is applied first.
+  void setWorkers(Workers* workers);
   const HybridMap& map() const { return map_; }
   const MapperStageTimes& lastTimes() const { return times_; }
 

@@ -5,10 +5,12 @@
 // (the frontiers), hybrid_mapper_io.cpp (save / load).
 
 #include <chrono>
-#include <future>
+#include <memory>
+
 #include <map>
 #include <set>
 #include <vector>
+#include "common/workers.h"
 
 #include "world_model/cloud_segmenter.h"
 #include "world_model/hybrid_mapper.h"
@@ -65,9 +67,12 @@ struct HybridMapper::Impl {
   /// layout runs on the worker, the last applied one's meanwhile.
   Vec2 pub_origin{0, 0};
   int pub_width = 0, pub_height = 0;
-  /// The layout on the worker thread (mapper.layout_thread) and the scan
-  /// count at which it is applied.
-  std::future<LayoutJob> pending;
+  /// The workers the layout runs on (mapper.layout_thread): the mission
+  /// loop's, or the mapper's own when it has none; the layout running there
+  /// and the scan count at which it is applied.
+  Workers* workers = nullptr;
+  std::unique_ptr<Workers> own_workers;
+  Workers::Ticket<LayoutJob> pending;
   int apply_at = 0;
 };
 
