@@ -118,9 +118,11 @@ int run(const CliArgs& a) {
   const std::string tree_file = a.get("--tree", treesDir() + "/find_and_fetch.xml");
   const std::string out = a.get("--out", "out/mission");
   const uint64_t seed = static_cast<uint64_t>(a.getInt("--seed", 1, 0, 1 << 30));
+  // The defaults and ranges are ExecutiveOptions' and its table's.
   nodes::ExecutiveOptions eo;
-  eo.tick_rate = a.getDouble("--tick-rate", 10.0, 0.1, 1000.0);
-  eo.progress_period = a.flag("--quiet") ? 0.0 : a.getDouble("--progress", 10.0, 0.1, 1e6);
+  constexpr double kAny = 1e300;
+  eo.tick_rate = a.getDouble("--tick-rate", eo.tick_rate, -kAny, kAny);
+  eo.progress_period = a.flag("--quiet") ? 0.0 : a.getDouble("--progress", eo.progress_period, -kAny, kAny);
 
   const hw::sim::World world = hw::sim::loadWorld(spec);
   hw::sim::Simulator sim(world, p.sim, seed);
@@ -130,7 +132,18 @@ int run(const CliArgs& a) {
   constexpr double kSecondsPerSquareMetre = 2.0, kMinTimeLimit = 1800.0;
   const double default_limit =
       std::max(kMinTimeLimit, std::ceil(kSecondsPerSquareMetre * sim.coverage().reachableArea() / 100.0) * 100.0);
-  eo.max_sim_time = a.getDouble("--max-sim-time", default_limit, 1.0, 1e7);
+  eo.max_sim_time = a.getDouble("--max-sim-time", default_limit, -kAny, kAny);
+  {
+    std::string why;
+    if (!nodes::executiveOptionTable().check(eo, &why)) {
+      // The table's keys are the flags' names: tick_rate is --tick-rate.
+      const std::string key = why.substr(0, why.find(' '));
+      std::string flag = "--" + key;
+      std::replace(flag.begin(), flag.end(), '_', '-');
+      if (flag == "--progress-period") flag = "--progress";
+      throw InputError(flag, why);
+    }
+  }
   nodes::MissionInputs inputs;
   inputs.dock = world.dock.pose;
   inputs.dock_radius = world.dock.radius;

@@ -86,10 +86,9 @@ int main(int argc, char** argv) {
   // The allocator keeps what it has: the mapper's layout allocates and
   // frees grids of a million cells every second, and glibc gave them back
   // to the kernel each time (large blocks mmapped, a thread's arena
-  // trimmed), so the next layout faulted every page in again — on a worker
-  // thread 70 ms of CPU a terminal layout instead of 33 (stop 27,
-  // `trolleybot map` with mapper.layout_thread). Peak memory stays
-  // resident instead (a few hundred MB at most).
+  // trimmed), so the next layout faulted every page in again (twice the CPU
+  // of a terminal's layout on a worker). Peak memory stays resident
+  // instead (a few hundred MB at most).
   mallopt(M_MMAP_THRESHOLD, 256 << 20);
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
   std::vector<std::string> args(argv + 1, argv + argc);

@@ -26,6 +26,16 @@ struct Executive::PendingScan {
   long due = 0;
 };
 
+const OptionTable<ExecutiveOptions>& executiveOptionTable() {
+  using O = ExecutiveOptions;
+  static const auto t =
+      OptionTable<O>()
+          .number("tick_rate", &O::tick_rate, 0.1, 1000.0, "Hz", "BT ticks per second of the robot's clock")
+          .number("max_sim_time", &O::max_sim_time, 1.0, 1e7, "s", "the mission ends (timeout) here")
+          .number("progress_period", &O::progress_period, 0.0, 1e6, "s", "between progress lines (0: none)");
+  return t;
+}
+
 Executive::~Executive() {
   // Nothing in flight may outlive what it reads.
   ctx_.navigator.setWorkers(nullptr);
@@ -40,8 +50,8 @@ Executive::Executive(MissionContext& context, bt::Tree& tree, const ExecutiveOpt
       workers_(context.skills.workers.threads, options.timing),
       guard_(context) {
   ctx_.sink = options_.sink;
-  if (!(options_.tick_rate > 0.0) || !(options_.max_sim_time > 0.0))
-    throw InputError("executive", "tick_rate and max_sim_time must be positive");
+  std::string why;
+  if (!executiveOptionTable().check(options_, &why)) throw InputError("executive", why);
   tree_.subscribe([this](double, const bt::TreeNode& node, bt::NodeStatus prev, bt::NodeStatus next) {
     if (next == bt::NodeStatus::RUNNING && node.type() == bt::NodeType::ACTION) ctx_.active_node = node.fullPath();
     // Leaves only: a control node that halts itself on finishing passes through IDLE.

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "bt/factory.h"
+#include "common/option_table.h"
 #include "common/workers.h"
 #include "nodes/mission_context.h"
 #include "nodes/safety_guard.h"
@@ -41,6 +42,9 @@ struct ExecutiveOptions {
   /// Simulated (the clock waits for late workers: reproducible) or wall clock (a robot).
   WorkTiming timing = WorkTiming::kSimulated;
 };
+/// The numbers' table (the one range check; `trolleybot run`'s --tick-rate,
+/// --max-sim-time and --progress are these keys).
+const OptionTable<ExecutiveOptions>& executiveOptionTable();
 
 /// Wall-clock milliseconds per stage, one entry per event.
 struct MissionTimes {

@@ -44,8 +44,8 @@ bool commandUnsafe(const RobotBase& base, const skills::VehicleGeometry& geometr
 /// Counts the safety check's stops and says when waiting longer helps
 /// nothing: stopped for `patience` [s] within twice that span (a robot
 /// creeping along a return alternates a stopped period and one that passes,
-/// so "without a break" never came: office seed 8 crept 10 s at 3 cm from a
-/// table). An episode is a stretch of stops less than half a second apart.
+/// so "without a break" would never come). An episode is a stretch of stops
+/// less than half a second apart.
 class SafetyStopPatience {
  public:
   explicit SafetyStopPatience(double patience) : patience_(patience) {}

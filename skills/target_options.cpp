@@ -202,5 +202,8 @@ SkillsOptions loadSkillsOptions(const YamlNode& section) {
 }
 
 const OptionTable<HybridAStarOptions>& skillsPlanningOptionTable() { return planningOptionTable(); }
+const OptionTable<PathSmootherOptions>& skillsSmootherOptionTable() { return smootherOptionTable(); }
+const OptionTable<NmpcOptions>& skillsNmpcOptionTable() { return nmpcOptionTable(); }
+const OptionTable<PathFollowerOptions>& skillsFollowerOptionTable() { return followerOptionTable(); }
 
 }  // namespace trolleybot::skills

@@ -48,14 +48,13 @@ struct MissionOptions {
   double viewpoint_range = 3.0;
   /// Frontiers given up after failed navigations (not those reached and
   /// still open) are tried again this often, when nothing else is left:
-  /// the map and the robot's start have changed since (office seed 4 on a
-  /// wider door setting ended "complete" at 0.923 coverage, a room's two
-  /// frontiers given up early).
+  /// the map and the robot's start have changed since, and a room whose
+  /// frontiers were given up early would otherwise never be explored.
   int frontier_retries = 1;
   /// A frontier target done (reached, or no longer a frontier) this often
   /// within blacklist_radius of one place, and selected there again, is not
-  /// selected again: it keeps coming back (wide terminal seed 1 spent its
-  /// last 650 s on 83 such targets along check-in counters); 0 = off.
+  /// selected again: it keeps coming back (the face of a counter seen, then
+  /// lost, can hold the robot for hundreds of seconds); 0 = off.
   int max_frontier_visits = 3;
   /// [m] the trolley's footprint grown by this is ignored by the safety check on the final approach
   double approach_ignore_margin = 0.15;
@@ -93,6 +92,10 @@ struct SkillsOptions {
 const OptionTable<SkillsOptions>& skillsOptionTable();
 /// The `skills.planning` section's table (HybridAStarOptions::isValid checks with it).
 const OptionTable<HybridAStarOptions>& skillsPlanningOptionTable();
+/// The tables PathSmootherOptions, NmpcOptions and PathFollowerOptions check with.
+const OptionTable<PathSmootherOptions>& skillsSmootherOptionTable();
+const OptionTable<NmpcOptions>& skillsNmpcOptionTable();
+const OptionTable<PathFollowerOptions>& skillsFollowerOptionTable();
 
 SkillsOptions loadSkillsOptions(const YamlNode& section);
 

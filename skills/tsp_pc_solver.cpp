@@ -1,5 +1,7 @@
 #include "skills/tsp_pc_solver.h"
 
+#include "common/option_table.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -270,19 +272,21 @@ std::vector<int> stripDummy(const Instance& in, std::vector<int> seq) {
 
 }  // namespace
 
-bool TspPcOptions::isValid(std::string* why) const {
-  auto fail = [&](const char* w) {
-    if (why) *why = w;
-    return false;
-  };
-  if (!(time_limit >= 0.0) || !std::isfinite(time_limit)) return fail("time_limit must be a finite number >= 0");
-  if (max_iterations < 0 && time_limit == 0.0)
-    return fail("an unbounded search: give max_iterations >= 0 or a time_limit > 0");
-  if (exact_max_nodes < 0 || exact_max_nodes > 24) return fail("exact_max_nodes must be in [0, 24]");
-  if (max_segment < 0) return fail("max_segment must be >= 0");
-  if (max_iterations < -1) return fail("max_iterations must be >= -1");
-  return true;
+const OptionTable<TspPcOptions>& tspPcOptionTable() {
+  using O = TspPcOptions;
+  static const auto t =
+      OptionTable<O>()
+          .integer("max_iterations", &O::max_iterations, -1, int64_t{1} << 40,
+                   "kicks of the local search (-1: no limit, then time_limit bounds it)")
+          .number("time_limit", &O::time_limit, 0.0, 1e6, "s", "a wall-clock budget (0: none; never in a mission)")
+          .integer("exact_max_nodes", &O::exact_max_nodes, 0, 24, "Held-Karp up to this many nodes")
+          .integer("max_segment", &O::max_segment, 0, 1 << 20, "longest segment in a 3-exchange (0: no limit)")
+          .require([](const O& o) { return o.max_iterations >= 0 || o.time_limit > 0.0; },
+                   "an unbounded search: give max_iterations >= 0 or a time_limit > 0");
+  return t;
 }
+
+bool TspPcOptions::isValid(std::string* why) const { return tspPcOptionTable().check(*this, why); }
 
 TspPcSolver::TspPcSolver(const TspPcOptions& options) : options_(options) {
   std::string why;

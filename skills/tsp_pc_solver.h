@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "common/option_table.h"
 #include "skills/sop_problem.h"
 
 namespace trolleybot::skills {
@@ -32,6 +33,8 @@ struct TspPcOptions {
   int max_segment = 0;       ///< longest segment in a 3-exchange (0 = no limit)
   bool isValid(std::string* why) const;
 };
+/// Its option table (the one range check).
+const OptionTable<TspPcOptions>& tspPcOptionTable();
 
 struct TspPcResult {
   enum class Status { kOptimal, kFeasible, kInfeasible };

@@ -174,8 +174,8 @@ const HybridMap& HybridMapper::integrate(PreparedScan p) {
   ObjectExtraction tracked;
   // Footprints for the obstacle layer: the obstacles, and the proposals
   // left to the camera (obstacles unless they lie on a trolley candidate).
-  // (Traced outlines of the clusters' cells instead of hulls were tried:
-  // office seed 1, precision 0.81 and recall 0.78 against 0.82 / 0.85.)
+  // Convex hulls, not traced outlines of the clusters' cells: the outlines
+  // scored lower on both precision and recall (trolleybot eval objects).
   std::vector<Polygon2> outlines;
   for (const ObjectCandidate& c : objects.obstacles) outlines.push_back(c.shape.footprint);
   for (ObjectCandidate& c : objects.proposals) {

@@ -25,8 +25,8 @@ void computeFrontiers(const WorldModelOptions& o, const std::vector<uint8_t>& ne
   // object search (near_only) free cells seen only from far.
   const bool near_only = o.frontiers.near_only && near.size() == g.cells.size();
   // So are obstacles (occupied in the band, not walls) seen only from far: a
-  // trolley in a corner seen from 4.5 m was too thin for a proposal and
-  // became an obstacle that no frontier led to (held-out office seed 7).
+  // trolley seen from afar can be too thin for a proposal, and as an
+  // obstacle no frontier would lead the robot nearer to look again.
   const bool walls_known = map_.walls.cells.size() == g.cells.size();
   auto unexplored = [&](size_t i) {
     if (g.cells[i] == Cell::kUnknown) return true;

@@ -136,8 +136,8 @@ struct FrontierOptions {
   /// LiDAR is never seen into, and beams grazing its face clear cells of it
   /// (the face cell also holds free floor before the face), so the unknown
   /// inside met the free floor through the gaps and gave frontiers on the
-  /// face that no view could close (terminal seed 3, stop 26: the robot came
-  /// back to the same counter faces for 2000 s). Cells seen only from far
+  /// face that no view could close (the robot came back to the same faces
+  /// again and again). Cells seen only from far
   /// stay unexplored (near_only): a trolley seen from afar is an obstacle
   /// too.
   bool obstacle_insides_known = true;
@@ -196,10 +196,10 @@ struct MapperOptions {
   /// map is the same either way, as it lags by whole periods, never by
   /// however long a thread took. The default, 2 periods at 20 Hz, maps a
   /// scan when the next one arrives (0.1 s; a real mapper lags too): its
-  /// preparation overlaps a whole scan interval of control, 25 % of the
-  /// wall time of a mission (office seed 1, first 200 s, stop 21; 1 period
-  /// saves 5 %: the period after a scan holds little of the main thread's
-  /// work).
+  /// preparation overlaps a whole scan interval of control (1 period
+  /// overlaps little: the period after a scan holds little of the loop's
+  /// work). The preparation runs on the mission loop's workers
+  /// (docs/mission_loop.md).
   int latency_periods = 2;
   bool prepare_thread = true;  ///< prepare on a worker thread (only with latency_periods >= 1)
   bool isValid(std::string* why) const;
@@ -223,6 +223,9 @@ const OptionTable<WallSeparatorOptions>& wallSeparatorOptionTable();
 const OptionTable<ObjectProposalOptions>& objectProposalOptionTable();
 const OptionTable<OccupancyOptions>& occupancyOptionTable();
 const OptionTable<WorldModelOptions>& worldModelOptionTable();
+/// The tables RoomSegmentationOptions::isValid and WallLayoutOptions::isValid check with.
+const OptionTable<RoomSegmentationOptions>& roomSegmentationOptionTable();
+const OptionTable<WallLayoutOptions>& wallLayoutOptionTable();
 
 /// Fills the options from the `world_model` section of params.yaml; unknown
 /// keys and out-of-range values throw InputError naming the key.

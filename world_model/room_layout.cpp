@@ -1,5 +1,7 @@
 #include "world_model/room_layout.h"
 
+#include "world_model/options.h"
+
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -11,11 +13,8 @@
 namespace trolleybot::world_model {
 
 bool WallLayoutOptions::isValid(std::string* why) const {
-  if (min_length > 0 && simplify_tolerance > 0 && association_distance >= 0 && association_angle >= 0 &&
-      association_angle < M_PI / 2 && association_gap >= 0)
-    return true;
-  if (why) *why = "min_length and simplify_tolerance must be > 0, the association limits >= 0 (angle below pi/2)";
-  return false;
+  // The option table is the one range check (world_model/options.cpp).
+  return wallLayoutOptionTable().check(*this, why);
 }
 
 WallLayout::WallLayout(const WallLayoutOptions& options) : options_(options) {

@@ -1,5 +1,7 @@
 #include "world_model/room_segmentation.h"
 
+#include "world_model/options.h"
+
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -13,16 +15,8 @@
 namespace trolleybot::world_model {
 
 bool RoomSegmentationOptions::isValid(std::string* why) const {
-  if (max_furniture_area >= 0 && max_furniture_extent >= 0 && min_core_area >= 0 && min_room_area >= 0 &&
-      max_door_width > 0 && door_ratio > 0 && door_ratio <= 1 && corridor_min_neighbours >= 0 && max_wall_gap >= 0 &&
-      max_corner_gap >= 0 && min_wall_gap >= 0 && wall_end_radius > 0 && wall_piece_min_length >= 0 &&
-      wall_piece_max_thickness >= 0 && min_shared_border >= 0)
-    return true;
-  if (why)
-    *why =
-        "areas, extents, wall gaps, wall-piece sizes and min_shared_border must be >= 0, max_door_width and "
-        "wall_end_radius > 0 and door_ratio in (0, 1]";
-  return false;
+  // The option table is the one range check (world_model/options.cpp).
+  return roomSegmentationOptionTable().check(*this, why);
 }
 
 namespace {

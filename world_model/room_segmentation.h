@@ -56,17 +56,14 @@ struct RoomSegmentationOptions {
   /// its line, to the next wall, at least `min_wall_gap` wide and at most
   /// `max_wall_gap` (the wall met runs on along the line) or
   /// `max_corner_gap` (it runs across), is closed before the partition.
-  /// max_wall_gap 0 = off.
-  /// 5.5 m since stop 28 (3.5 before): the terminal's halls open onto each
-  /// other through 5 m passages.
+  /// max_wall_gap 0 = off. 5.5 m: a terminal's halls open onto each other
+  /// through passages of about 5 m.
   double max_wall_gap = 5.5;    ///< [m] to the next piece of the same wall (along the line)
   double max_corner_gap = 3.5;  ///< [m] to a wall across the line (a door beside a corner)
   /// Refit a wall end's direction on four radii of the wall (three passes):
   /// needed for gaps of metres (the 0.5 m fit can be 6° off on a ragged
-  /// wall). With it and max_wall_gap 5.5 m the terminal's halls split; at
-  /// stop 25 the terminal missions fell to 7/8 and 6/8 with them, at stop
-  /// 28 (with the wall-piece rule and the mission's later fixes) they
-  /// complete, and they are the default.
+  /// wall). With it and max_wall_gap 5.5 m a terminal's halls split into
+  /// rooms (docs/rooms.md).
   bool refit_wall_direction = true;
   double min_wall_gap = 0.3;     ///< [m]
   double wall_end_radius = 0.5;  ///< [m] the neighbourhood that tells a wall's end and direction

@@ -1,5 +1,7 @@
 #include "skills/control/nmpc.h"
 
+#include "skills/target_options.h"
+
 #include <coin/IpIpoptApplication.hpp>
 #include <coin/IpSolveStatistics.hpp>
 #include <coin/IpTNLP.hpp>
@@ -26,14 +28,11 @@ bool NmpcOptions::isValid(std::string* why) const {
     if (why) *why = w;
     return false;
   };
-  if (horizon < 2 || horizon > 200) return fail("horizon must be in [2, 200]");
-  if (!(dt > 0.0 && dt <= 1.0)) return fail("dt must be in (0, 1] s");
+  // The tuning's ranges are its option table's (skills/target_options.cpp);
+  // the limits come from robot.base (nmpcOptionsFor), checked here.
+  if (!skillsNmpcOptionTable().check(*this, why)) return false;
   if (!(max_speed > 0.0 && max_reverse_speed >= 0.0 && max_accel > 0.0 && max_decel > 0.0 && max_steer_rate > 0.0))
     return fail("speed, acceleration and steering-rate limits must be positive");
-  for (double w : {w_position, w_heading, w_speed, w_accel, w_steer, w_accel_rate, w_steer_rate, terminal_factor})
-    if (!(w >= 0.0)) return fail("weights must be >= 0");
-  if (max_iterations < 1) return fail("max_iterations must be >= 1");
-  if (!(warm_mu_init > 0.0 && warm_mu_init <= 1.0)) return fail("warm_mu_init must be in (0, 1]");
   return true;
 }
 

@@ -1,5 +1,7 @@
 #include "skills/control/path_follower.h"
 
+#include "skills/target_options.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -21,13 +23,8 @@ const char* toString(FollowResult::Status s) {
 }
 
 bool PathFollowerOptions::isValid(std::string* why) const {
-  if (max_lateral_accel > 0 && stop_decel > 0 && start_accel > 0 && goal_position_tolerance > 0 &&
-      goal_heading_tolerance > 0 && cusp_tolerance > 0 && max_cross_track > 0 && steer_rate_fraction > 0 &&
-      min_turn_speed > 0 && steer_rate_fraction <= 1 && clearance_slow_speed > 0 && clearance_full_speed > 0 &&
-      solve_every >= 1)
-    return true;
-  if (why) *why = "every path-follower option must be positive (steer_rate_fraction at most 1, solve_every at least 1)";
-  return false;
+  // The option table is the one range check (skills/target_options.cpp).
+  return skillsFollowerOptionTable().check(*this, why);
 }
 
 PathFollower::PathFollower(const VehicleGeometry& vehicle, const NmpcOptions& nmpc, const PathFollowerOptions& options)

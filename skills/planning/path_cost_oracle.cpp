@@ -5,12 +5,29 @@
 #include <queue>
 #include <set>
 
+#include "common/errors.h"
 #include "skills/planning/distance_field.h"
 
 namespace trolleybot::skills {
 
+const OptionTable<PathCostOptions>& pathCostOptionTable() {
+  using O = PathCostOptions;
+  static const auto t = OptionTable<O>()
+                            .number("resolution", &O::resolution, 0.01, 5.0, "m", "of the oracle's grid")
+                            .number("clearance_margin", &O::clearance_margin, 0.0, 2.0, "m", "as the planner's")
+                            .number("snap_radius", &O::snap_radius, 0.0, 10.0, "m",
+                                    "a target off the passable cells is moved to the nearest within this")
+                            .flag("unknown_blocks", &O::unknown_blocks, "unknown cells block");
+  return t;
+}
+
+bool PathCostOptions::isValid(std::string* why) const { return pathCostOptionTable().check(*this, why); }
+
 PathCostOracle::PathCostOracle(const VehicleGeometry& vehicle, const PathCostOptions& options)
-    : vehicle_(vehicle), options_(options) {}
+    : vehicle_(vehicle), options_(options) {
+  std::string why;
+  if (!options_.isValid(&why)) throw InputError("PathCostOptions", why);
+}
 
 void PathCostOracle::setGrid(const OccupancyGrid2D& grid) {
   rows_.clear();

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/occupancy_grid.h"
+#include "common/option_table.h"
 #include "common/work_meter.h"
 #include "skills/planning/vehicle.h"
 
@@ -22,7 +23,10 @@ struct PathCostOptions {
   double clearance_margin = 0.10;  ///< [m] as the planner's
   double snap_radius = 1.0;        ///< [m] a target off the passable cells is moved to the nearest within this
   bool unknown_blocks = true;
+  bool isValid(std::string* why) const;
 };
+/// Its option table (the one range check; PathCostOracle throws InputError otherwise).
+const OptionTable<PathCostOptions>& pathCostOptionTable();
 
 class PathCostOracle {
  public:

@@ -1,5 +1,7 @@
 #include "skills/planning/path_smoother.h"
 
+#include "skills/target_options.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -8,11 +10,8 @@
 namespace trolleybot::skills {
 
 bool PathSmootherOptions::isValid(std::string* why) const {
-  if (iterations >= 0 && smooth_weight >= 0 && smooth_weight <= 0.5 && obstacle_weight >= 0 && push_clearance >= 0 &&
-      curvature_slack >= 1.0)
-    return true;
-  if (why) *why = "iterations >= 0, smooth_weight in [0, 0.5], weights and push_clearance >= 0, curvature_slack >= 1";
-  return false;
+  // The option table is the one range check (skills/target_options.cpp).
+  return skillsSmootherOptionTable().check(*this, why);
 }
 
 namespace {

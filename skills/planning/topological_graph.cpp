@@ -1,5 +1,7 @@
 #include "skills/planning/topological_graph.h"
 
+#include "common/option_table.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -10,15 +12,22 @@
 
 namespace trolleybot::skills {
 
+const OptionTable<TopologicalGraphOptions>& topologicalGraphOptionTable() {
+  using O = TopologicalGraphOptions;
+  static const auto t =
+      OptionTable<O>()
+          .number("spacing", &O::spacing, 0.05, 100.0, "m", "between candidate nodes")
+          .number("clearance", &O::clearance, 0.0, 10.0, "m", "nodes and edges keep this from every obstacle")
+          .number("connect_radius", &O::connect_radius, 0.05, 1000.0, "m", "nodes nearer than this are joined")
+          .integer("push_iterations", &O::push_iterations, 1, 1000, "push-outs per node")
+          .number("max_gap", &O::max_gap, 0.0, 1000.0, "m", "gaps up to this get a node at their middle")
+          .require([](const O& o) { return o.connect_radius > o.spacing; }, "connect_radius must exceed spacing")
+          .require([](const O& o) { return o.max_gap <= o.connect_radius; }, "max_gap must not exceed connect_radius");
+  return t;
+}
+
 bool TopologicalGraphOptions::isValid(std::string* why) const {
-  if (spacing >= 0.05 && clearance >= 0.0 && connect_radius > spacing && push_iterations >= 1 && max_gap >= 0.0 &&
-      max_gap <= connect_radius)
-    return true;
-  if (why)
-    *why =
-        "spacing >= 0.05 m, clearance >= 0, connect_radius > spacing, 0 <= max_gap <= connect_radius and "
-        "push_iterations >= 1";
-  return false;
+  return topologicalGraphOptionTable().check(*this, why);
 }
 
 namespace {

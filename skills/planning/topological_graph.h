@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common/geometry.h"
+#include "common/option_table.h"
 #include "skills/planning/hybrid_astar.h"
 
 namespace trolleybot::skills {
@@ -27,6 +28,8 @@ struct TopologicalGraphOptions {
   double max_gap = 2.0;         ///< [m] gaps between obstacles up to this (doors) get a node at their middle
   bool isValid(std::string* why) const;
 };
+/// Its option table (the one range check).
+const OptionTable<TopologicalGraphOptions>& topologicalGraphOptionTable();
 
 class TopologicalGraph {
  public:

@@ -706,6 +706,20 @@ TEST(CliRun, AnAreaThatMissesTheWorldIsBadInput) {
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "m" / "summary.json"));
 }
 
+TEST(CliRun, ExecutiveFlagsAreCheckedByTheirTable) {
+  // --tick-rate, --max-sim-time and --progress are ExecutiveOptions' keys:
+  // the table's range, the flag's name in the error.
+  TempDir dir;
+  for (const auto& [flag, value] : std::vector<std::pair<std::string, std::string>>{
+           {"--tick-rate", "0"}, {"--max-sim-time", "0.5"}, {"--progress", "-3"}}) {
+    const CmdResult r = run("run " + flag + " " + value + " --out " + (dir.path() / "m").string());
+    EXPECT_EQ(r.code, 2) << flag << ": " << r.out;
+    EXPECT_NE(r.out.find(flag), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("must be in"), std::string::npos) << r.out;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "m" / "summary.json"));
+}
+
 TEST(CliRun, ATrolleyTheRobotCannotFetchIsReportedAtLoad) {
   TempDir dir;
   // A world whose one trolley stands in a closed room.
