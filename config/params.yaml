@@ -123,27 +123,30 @@ world_model:
 skills:
   targets:                     # Sec. IV-A
     lambda2: 0.8               # λ2: viewpoint at λ2·min(d_range, |c r|) from a proposal
-  mission:                     # inspect, approach, return; the executive's safety check
+  selection:                   # what target selection considers and remembers, Sec. IV-A-C
+    frontier_done_radius: 1.0  # [m] exploring is done when no frontier point is this near the target
+    blacklist_radius: 1.0      # [m] targets this near one that failed are not selected again
+    max_deferrals: 2           # a failed approach puts the trolley off this often (the map may show a way later), then it is given up
+    defer_time: 60.0           # [s] for this long
+    drops_to_put_off: 3        # a proposal or trolley the selection finds no way to this often in a row is put off
+    tsp_iterations: 300        # TSP-PC kicks per selection (no clock)
+    max_frontier_targets: 60   # the nearest frontier pieces enter the TSP
+    goal_search_radius: 2.0    # [m] around a frontier point, where a goal pose is looked for
+    frontier_retries: 1        # frontiers given up after failed navigations are tried again this often when nothing else is left
+    max_frontier_visits: 3     # a frontier done this often at one place and back again is not selected again (0 = off)
+  navigation:                  # re-planning, viewpoints
+    replan_period: 1.0         # [s] the path is checked against the map this often
+    max_replans: 4             # per navigation, before it fails
+    stall_time: 5.0            # [s] no progress this long while driving: re-plan (a straight move fails)
+    viewpoint_range: 3.0       # [m] a frontier the robot could not drive to is looked at once from a viewpoint this near (0 = off)
+  safety:                      # the act stage's safety guard
+    margin: 0.03               # [m] the safety check stops a command bringing the footprint this near a return
+    stop_patience: 1.0         # [s] stopped by the safety check this long within twice this span: the navigation fails (the tree recovers)
+  manipulation:                # inspecting, matching detections, approaching and grasping
     pre_grasp_distance: 1.0    # [m] the coarse approach stops this far behind the handle
     inspect_dwell: 1.0         # [s] a look at a proposal lasts this long
     trolley_match_distance: 0.8 # [m] a detection this near a known trolley is that trolley
     proposal_match_distance: 1.0 # [m] a detection this near a proposal confirms it
-    frontier_done_radius: 1.0  # [m] exploring is done when no frontier point is this near the target
-    blacklist_radius: 1.0      # [m] targets this near one that failed are not selected again
-    replan_period: 1.0         # [s] the path is checked against the map this often
-    max_replans: 4             # per navigation, before it fails
-    max_deferrals: 2           # a failed approach puts the trolley off this often (the map may show a way later), then it is given up
-    defer_time: 60.0           # [s] for this long
-    stall_time: 5.0            # [s] no progress this long while driving: re-plan (a straight move fails)
-    drops_to_put_off: 3        # a proposal or trolley the selection finds no way to this often in a row is put off
-    tsp_iterations: 300        # TSP-PC kicks per selection (no clock)
-    max_frontier_targets: 60   # the nearest frontier pieces enter the TSP
-    safety_margin: 0.03        # [m] the safety check stops a command bringing the footprint this near a return
-    safety_stop_patience: 1.0  # [s] stopped by the safety check this long within twice this span: the navigation fails (the tree recovers)
-    goal_search_radius: 2.0    # [m] around a frontier point, where a goal pose is looked for
-    viewpoint_range: 3.0       # [m] a frontier the robot could not drive to is looked at once from a viewpoint this near (0 = off)
-    frontier_retries: 1        # frontiers given up after failed navigations are tried again this often when nothing else is left
-    max_frontier_visits: 3     # a frontier done this often at one place and back again is not selected again (0 = off)
     approach_ignore_margin: 0.15 # [m] the trolley's footprint grown by this is ignored by the safety check on the final approach
     grasp_clear_margin: 0.2    # [m] a grasped trolley's footprint grown by this is cleared in the map
     approach_position_tolerance: 0.06 # [m] the final approach ends this near the grasp pose
@@ -151,7 +154,7 @@ skills:
   workers:                     # the worker model: threads, and the work one control period buys
     threads: 2                 # threads that plan and select for the control loop (0: on the loop's thread; the same mission)
     planning_per_period: 6000.0 # [units] search expansions (and checker builds, grid cells / 200) one control period buys
-    selection_per_period: 40000.0 # [units] target selection's work (oracle cells settled, footprint checks) one control period buys
+    selection_per_period: 200000.0 # [units] target selection's work (oracle cells settled, footprint checks) one control period buys
   planning:                    # Hybrid A*, Sec. IV-D
     xy_resolution: 0.2         # [m] search cells
     heading_bins: 72

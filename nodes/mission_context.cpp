@@ -19,9 +19,9 @@ MissionContext::MissionContext(hw::Robot& r, const RobotModel& m, const world_mo
       skills(s),
       inputs(in),
       mapper(wm, m),
-      trolleys(s.mission),
+      trolleys(s.manipulation),
       selector(m, s),
-      memory(s.mission.blacklist_radius),
+      memory(s.selection.blacklist_radius),
       navigator(m, s) {}
 
 bool MissionContext::frontierNear(const Vec2& p, double r) const {

@@ -108,9 +108,10 @@ void putDownHeld(NodeServices& c) {
 }
 
 bool putOffTrolley(NodeServices& c, skills::KnownTrolley* k, const std::string& why) {
-  if (!c.memory.putOffTrolley(k->id, c.now, c.skills.mission.max_deferrals, c.skills.mission.defer_time)) return false;
+  if (!c.memory.putOffTrolley(k->id, c.now, c.skills.selection.max_deferrals, c.skills.selection.defer_time))
+    return false;
   char buf[64];
-  std::snprintf(buf, sizeof buf, " put off for %.0f s: ", c.skills.mission.defer_time);
+  std::snprintf(buf, sizeof buf, " put off for %.0f s: ", c.skills.selection.defer_time);
   c.log("trolley " + std::to_string(k->id) + buf + why);
   return true;
 }

@@ -121,8 +121,8 @@ void addNode(bt::BehaviorTreeFactory& f, const std::string& id, bt::NodeType typ
 /// released), not a new one to approach.
 void putDownHeld(NodeServices& c);
 
-/// Puts trolley `k` off for mission.defer_time while it has deferrals left
-/// (mission.max_deferrals); false when none is left (the caller gives it up).
+/// Puts trolley `k` off for selection.defer_time while it has deferrals left
+/// (selection.max_deferrals); false when none is left (the caller gives it up).
 bool putOffTrolley(NodeServices& c, skills::KnownTrolley* k, const std::string& why);
 
 // One registration function per node file.

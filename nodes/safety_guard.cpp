@@ -7,8 +7,7 @@
 
 namespace trolleybot::nodes {
 
-SafetyGuard::SafetyGuard(MissionContext& context)
-    : ctx_(context), patience_(context.skills.mission.safety_stop_patience) {}
+SafetyGuard::SafetyGuard(MissionContext& context) : ctx_(context), patience_(context.skills.safety.stop_patience) {}
 
 void SafetyGuard::takeScan(const Scan& raw) {
   prepare(raw);
@@ -38,7 +37,7 @@ skills::ControlCommand SafetyGuard::filter(const skills::ControlCommand& cmd, do
   SafetyCheckInput in;
   in.pose = ctx_.state.pose;
   in.period = period;
-  in.margin = ctx_.skills.mission.safety_margin;
+  in.margin = ctx_.skills.safety.margin;
   in.points = &points_;
   in.ignore = &ctx_.safety_ignore;
   const skills::VehicleGeometry geometry = skills::vehicleGeometryOf(ctx_.model, ctx_.holding());
@@ -69,9 +68,9 @@ skills::ControlCommand SafetyGuard::filter(const skills::ControlCommand& cmd, do
   // the same return): the navigation fails, and the tree backs up or
   // re-plans from here.
   if (give_up && ctx_.navigator.status() == skills::Navigator::Status::kFollowing) {
-    const double p = ctx_.skills.mission.safety_stop_patience;
+    const double p = ctx_.skills.safety.stop_patience;
     std::snprintf(buf, sizeof buf, "stopped by the safety check for %.1f s of %.1f s: a return within %.0f cm ahead", p,
-                  2.0 * p, 100.0 * ctx_.skills.mission.safety_margin);
+                  2.0 * p, 100.0 * ctx_.skills.safety.margin);
     ctx_.navigator.abort(buf);
     ctx_.log(std::string(buf) + ", in " + ctx_.active_node);
   }

@@ -26,8 +26,8 @@ Navigator::Navigator(const RobotModel& robot, const SkillsOptions& options)
       holding_follower_(vehicleGeometryOf(robot, true), nmpcOptionsFor(robot.base, options.nmpc), options.follower),
       approach_follower_(vehicleGeometryOf(robot, false), nmpcOptionsFor(robot.base, options.nmpc), [&] {
         PathFollowerOptions o = options.follower;
-        o.goal_position_tolerance = options.mission.approach_position_tolerance;
-        o.goal_heading_tolerance = options.mission.approach_heading_tolerance;
+        o.goal_position_tolerance = options.manipulation.approach_position_tolerance;
+        o.goal_heading_tolerance = options.manipulation.approach_heading_tolerance;
         return o;
       }()) {}
 
@@ -172,6 +172,7 @@ RequestOutcome Navigator::planRequest(const world_model::HybridMap& map, const P
     before = &out.attempts.back();
     if (before->status == PlanResult::Status::kFound) {
       out.chosen = static_cast<int>(i);
+      path.blocked_when_planned = space.pathBlocked(map, path.poses, from, g.holding);
       out.path = std::move(path);
       break;
     }
@@ -236,10 +237,14 @@ void Navigator::submit(Pending kind, const world_model::HybridMap& map, const Po
 }
 
 void Navigator::apply(Pending kind, RequestOutcome r, const world_model::HybridMap& map, const Pose2& robot) {
-  // Planned on an older map and blocked on this one: planned again, now.
-  if (r.chosen >= 0 && r.path.map_version != map.version &&
-      free_space_.pathBlocked(map, r.path.poses, robot, r.path.goal.holding)) {
+  // Planned on an older map and blocked on this one (not on its own):
+  // planned again, now — twice in a row at most (a map that changes faster
+  // than a plan is computed then gets the re-plan checks on the way).
+  constexpr int kMaxStaleInRow = 2;
+  if (r.chosen >= 0 && r.path.map_version != map.version && !r.path.blocked_when_planned &&
+      stale_in_row_ < kMaxStaleInRow && free_space_.pathBlocked(map, r.path.poses, robot, r.path.goal.holding)) {
     ++stale_results_;
+    ++stale_in_row_;
     std::vector<GoalCandidate> again = pending_candidates_;
     submit(kind, map, robot, std::move(again));
     return;
@@ -252,6 +257,7 @@ void Navigator::apply(Pending kind, RequestOutcome r, const world_model::HybridM
     status_ = Status::kFailed;
     return;
   }
+  stale_in_row_ = 0;
   PlannedPath p = std::move(r.path);
   p.id = ++paths_planned_;
   goal_ = p.goal;  // the candidate's pose: re-plans go there
@@ -273,8 +279,9 @@ bool Navigator::start(const world_model::HybridMap& map, const Pose2& robot,
   attempts_.clear();
   path_.clear();
   planned_ = true;
-  next_check_ = now + options_.mission.replan_period;
+  next_check_ = now + options_.navigation.replan_period;
   status_ = Status::kPlanning;
+  stale_in_row_ = 0;
   submit(Pending::kStart, map, robot, candidates);
   return status_ != Status::kFailed;
 }
@@ -323,7 +330,8 @@ void Navigator::adopt(const PlannedPath& p) {
 }
 
 bool Navigator::follow(const world_model::HybridMap& map, const PlannedPath& path, const Pose2& robot, double now) {
-  if (path.map_version != map.version && free_space_.pathBlocked(map, path.poses, robot, path.goal.holding)) {
+  if (path.map_version != map.version && !path.blocked_when_planned &&
+      free_space_.pathBlocked(map, path.poses, robot, path.goal.holding)) {
     ++stale_results_;
     reason_ = "the path was planned on an older map and is blocked on the current one";
     return false;
@@ -337,7 +345,7 @@ bool Navigator::follow(const world_model::HybridMap& map, const PlannedPath& pat
     replans_ = 0;
     reason_.clear();
     planned_ = true;
-    next_check_ = now + options_.mission.replan_period;
+    next_check_ = now + options_.navigation.replan_period;
   }
   if (same_navigation) ++replans_total_;
   following_id_ = path.id;
@@ -408,7 +416,7 @@ void Navigator::cancel() {
 }
 
 bool Navigator::replan(const world_model::HybridMap& map, const Pose2& robot, const std::string& why) {
-  if (replans_ >= options_.mission.max_replans) {
+  if (replans_ >= options_.navigation.max_replans) {
     reason_ = why + "; gave up after " + std::to_string(replans_) + " re-plans";
     status_ = Status::kFailed;
     failed_planning_ = false;
@@ -443,10 +451,10 @@ Navigator::Status Navigator::step(const world_model::HybridMap& map, const Vehic
     stall_reset_ = false;
     stall_from_ = state.pose.position();
     stall_since_ = now;
-  } else if (now - stall_since_ > options_.mission.stall_time) {
+  } else if (now - stall_since_ > options_.navigation.stall_time) {
     stall_since_ = now;
     if (!planned_) {
-      reason_ = "no progress for " + std::to_string(options_.mission.stall_time) + " s";
+      reason_ = "no progress for " + std::to_string(options_.navigation.stall_time) + " s";
       status_ = Status::kFailed;
       failed_planning_ = false;
       return status_;
@@ -455,7 +463,7 @@ Navigator::Status Navigator::step(const world_model::HybridMap& map, const Vehic
   }
   if (planned_ && now >= next_check_) {
     // On this thread: a search around the path's footprints (no checker is built).
-    next_check_ = now + options_.mission.replan_period;
+    next_check_ = now + options_.navigation.replan_period;
     if (free_space_.pathBlocked(map, path_, state.pose, goal_.holding) &&
         (!replan(map, state.pose, "the path became blocked") || pending_ != Pending::kNone))
       return status_;

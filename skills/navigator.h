@@ -57,6 +57,10 @@ struct PlannedPath {
   std::vector<double> clearance;
   int64_t id = 0;
   int map_version = -1;  ///< the map it was planned on (HybridMap::version)
+  /// It touches something on that map already (a plan without margin, or
+  /// through the cells round a robot standing in contact): no newer map is
+  /// to blame for that, so it is not discarded as stale.
+  bool blocked_when_planned = false;
 };
 
 /// One try of a search (of a request's candidates, or a re-plan).
@@ -103,7 +107,8 @@ struct RequestOutcome {
   int chosen = -1;
   PlannedPath path;                   ///< when chosen >= 0
   std::vector<PlanAttempt> attempts;  ///< per candidate, in order (skipped ones marked)
-  double ms = 0.0;                    ///< wall clock of the job (statistics only)
+
+  double ms = 0.0;  ///< wall clock of the job (statistics only)
 };
 
 class Navigator {
@@ -249,6 +254,7 @@ class Navigator {
   int64_t following_id_ = 0;
   int replans_total_ = 0;
   int stale_results_ = 0;
+  int stale_in_row_ = 0;  ///< results discarded as stale one after the other (at most kMaxStaleInRow)
   // The search in flight (with workers).
   Workers* workers_ = nullptr;
   Pending pending_ = Pending::kNone;

@@ -7,7 +7,7 @@
 /// proposal not yet judged and not given up — read by the target selector
 /// (SelectionInput::memory), by ExplorationComplete and by the report.
 ///
-/// Places are compared within `radius` (mission.blacklist_radius): targets
+/// Places are compared within `radius` (selection.blacklist_radius): targets
 /// that near one another are one place. Pure bookkeeping: no map, no clock
 /// of its own (the caller passes `now`), so it is unit-tested alone.
 

@@ -12,8 +12,59 @@ const OptionTable<TargetOptions>& targetOptionTable() {
   return t;
 }
 
-const OptionTable<MissionOptions>& missionOptionTable() {
-  using O = MissionOptions;
+const OptionTable<SelectionOptions>& selectionOptionTable() {
+  using O = SelectionOptions;
+  static const auto t =
+      OptionTable<O>()
+          .number("frontier_done_radius", &O::frontier_done_radius, 0.1, 10.0, "m",
+                  "exploring is done when no frontier point is this near the target")
+          .number("blacklist_radius", &O::blacklist_radius, 0.0, 10.0, "m",
+                  "targets this near one that failed are not selected again")
+          .integer(
+              "max_deferrals", &O::max_deferrals, 0, 100,
+              "a failed approach puts the trolley off this often (the map may show a way later), then it is given up")
+          .number("defer_time", &O::defer_time, 0.0, 3600.0, "s", "for this long")
+          .integer("drops_to_put_off", &O::drops_to_put_off, 1, 1000,
+                   "a proposal or trolley the selection finds no way to this often in a row is put off")
+          .integer("tsp_iterations", &O::tsp_iterations, 0, 1000000, "TSP-PC kicks per selection (no clock)")
+          .integer("max_frontier_targets", &O::max_frontier_targets, 1, 1000,
+                   "the nearest frontier pieces enter the TSP")
+          .number("goal_search_radius", &O::goal_search_radius, 0.2, 10.0, "m",
+                  "around a frontier point, where a goal pose is looked for")
+          .integer("frontier_retries", &O::frontier_retries, 0, 100,
+                   "frontiers given up after failed navigations are tried again this often when nothing else is left")
+          .integer("max_frontier_visits", &O::max_frontier_visits, 0, 1000,
+                   "a frontier done this often at one place and back again is not selected again (0 = off)");
+  return t;
+}
+
+const OptionTable<NavigationOptions>& navigationOptionTable() {
+  using O = NavigationOptions;
+  static const auto t =
+      OptionTable<O>()
+          .number("replan_period", &O::replan_period, 0.1, 60.0, "s", "the path is checked against the map this often")
+          .integer("max_replans", &O::max_replans, 0, 100, "per navigation, before it fails")
+          .number("stall_time", &O::stall_time, 0.5, 600.0, "s",
+                  "no progress this long while driving: re-plan (a straight move fails)")
+          .number("viewpoint_range", &O::viewpoint_range, 0.0, 20.0, "m",
+                  "a frontier the robot could not drive to is looked at once from a viewpoint this near (0 = off)");
+  return t;
+}
+
+const OptionTable<SafetyOptions>& safetyOptionTable() {
+  using O = SafetyOptions;
+  static const auto t =
+      OptionTable<O>()
+          .number("margin", &O::margin, 0.0, 1.0, "m",
+                  "the safety check stops a command bringing the footprint this near a return")
+          .number(
+              "stop_patience", &O::stop_patience, 0.05, 600.0, "s",
+              "stopped by the safety check this long within twice this span: the navigation fails (the tree recovers)");
+  return t;
+}
+
+const OptionTable<ManipulationOptions>& manipulationOptionTable() {
+  using O = ManipulationOptions;
   static const auto t =
       OptionTable<O>()
           .number("pre_grasp_distance", &O::pre_grasp_distance, 0.2, 5.0, "m",
@@ -23,36 +74,6 @@ const OptionTable<MissionOptions>& missionOptionTable() {
                   "a detection this near a known trolley is that trolley")
           .number("proposal_match_distance", &O::proposal_match_distance, 0.05, 5.0, "m",
                   "a detection this near a proposal confirms it")
-          .number("frontier_done_radius", &O::frontier_done_radius, 0.1, 10.0, "m",
-                  "exploring is done when no frontier point is this near the target")
-          .number("blacklist_radius", &O::blacklist_radius, 0.0, 10.0, "m",
-                  "targets this near one that failed are not selected again")
-          .number("replan_period", &O::replan_period, 0.1, 60.0, "s", "the path is checked against the map this often")
-          .integer("max_replans", &O::max_replans, 0, 100, "per navigation, before it fails")
-          .integer(
-              "max_deferrals", &O::max_deferrals, 0, 100,
-              "a failed approach puts the trolley off this often (the map may show a way later), then it is given up")
-          .number("defer_time", &O::defer_time, 0.0, 3600.0, "s", "for this long")
-          .number("stall_time", &O::stall_time, 0.5, 600.0, "s",
-                  "no progress this long while driving: re-plan (a straight move fails)")
-          .integer("drops_to_put_off", &O::drops_to_put_off, 1, 1000,
-                   "a proposal or trolley the selection finds no way to this often in a row is put off")
-          .integer("tsp_iterations", &O::tsp_iterations, 0, 1000000, "TSP-PC kicks per selection (no clock)")
-          .integer("max_frontier_targets", &O::max_frontier_targets, 1, 1000,
-                   "the nearest frontier pieces enter the TSP")
-          .number("safety_margin", &O::safety_margin, 0.0, 1.0, "m",
-                  "the safety check stops a command bringing the footprint this near a return")
-          .number(
-              "safety_stop_patience", &O::safety_stop_patience, 0.05, 600.0, "s",
-              "stopped by the safety check this long within twice this span: the navigation fails (the tree recovers)")
-          .number("goal_search_radius", &O::goal_search_radius, 0.2, 10.0, "m",
-                  "around a frontier point, where a goal pose is looked for")
-          .number("viewpoint_range", &O::viewpoint_range, 0.0, 20.0, "m",
-                  "a frontier the robot could not drive to is looked at once from a viewpoint this near (0 = off)")
-          .integer("frontier_retries", &O::frontier_retries, 0, 100,
-                   "frontiers given up after failed navigations are tried again this often when nothing else is left")
-          .integer("max_frontier_visits", &O::max_frontier_visits, 0, 1000,
-                   "a frontier done this often at one place and back again is not selected again (0 = off)")
           .number("approach_ignore_margin", &O::approach_ignore_margin, 0.0, 1.0, "m",
                   "the trolley's footprint grown by this is ignored by the safety check on the final approach")
           .number("grasp_clear_margin", &O::grasp_clear_margin, 0.0, 1.0, "m",
@@ -173,9 +194,18 @@ const OptionTable<SkillsOptions>& skillsOptionTable() {
       OptionTable<O>()
           .section<TargetOptions>(
               "targets", [](O& o) -> TargetOptions& { return o.targets; }, targetOptionTable(), "Sec. IV-A")
-          .section<MissionOptions>(
-              "mission", [](O& o) -> MissionOptions& { return o.mission; }, missionOptionTable(),
-              "inspect, approach, return; the executive's safety check")
+          .section<SelectionOptions>(
+              "selection", [](O& o) -> SelectionOptions& { return o.selection; }, selectionOptionTable(),
+              "what target selection considers and remembers, Sec. IV-A-C")
+          .section<NavigationOptions>(
+              "navigation", [](O& o) -> NavigationOptions& { return o.navigation; }, navigationOptionTable(),
+              "re-planning, viewpoints")
+          .section<SafetyOptions>(
+              "safety", [](O& o) -> SafetyOptions& { return o.safety; }, safetyOptionTable(),
+              "the act stage's safety guard")
+          .section<ManipulationOptions>(
+              "manipulation", [](O& o) -> ManipulationOptions& { return o.manipulation; }, manipulationOptionTable(),
+              "inspecting, matching detections, approaching and grasping")
           .section<WorkerOptions>(
               "workers", [](O& o) -> WorkerOptions& { return o.workers; }, workerOptionTable(),
               "the worker model: threads, and the work one control period buys")
@@ -192,7 +222,10 @@ const OptionTable<SkillsOptions>& skillsOptionTable() {
 }
 
 bool TargetOptions::isValid(std::string* why) const { return targetOptionTable().check(*this, why); }
-bool MissionOptions::isValid(std::string* why) const { return missionOptionTable().check(*this, why); }
+bool SelectionOptions::isValid(std::string* why) const { return selectionOptionTable().check(*this, why); }
+bool NavigationOptions::isValid(std::string* why) const { return navigationOptionTable().check(*this, why); }
+bool SafetyOptions::isValid(std::string* why) const { return safetyOptionTable().check(*this, why); }
+bool ManipulationOptions::isValid(std::string* why) const { return manipulationOptionTable().check(*this, why); }
 bool WorkerOptions::isValid(std::string* why) const { return workerOptionTable().check(*this, why); }
 
 SkillsOptions loadSkillsOptions(const YamlNode& section) {

@@ -16,36 +16,18 @@ struct TargetOptions {
   bool isValid(std::string* why) const;
 };
 
-/// The mission's skills (inspect, approach, return) and the executive's safety check.
-struct MissionOptions {
-  double pre_grasp_distance = 1.0;       ///< [m] the coarse approach stops this far behind the handle
-  double inspect_dwell = 1.0;            ///< [s] a look at a proposal lasts this long
-  double trolley_match_distance = 0.8;   ///< [m] a detection this near a known trolley is that trolley
-  double proposal_match_distance = 1.0;  ///< [m] a detection this near a proposal confirms it
-  double frontier_done_radius = 1.0;     ///< [m] exploring a target is done when no frontier point is this near
-  double blacklist_radius = 1.0;         ///< [m] targets this near one that failed are not selected again
-  double replan_period = 1.0;            ///< [s] the path is checked against the map this often
-  int max_replans = 4;                   ///< per navigation, before it fails
+/// What target selection considers and what it remembers (paper Sec. IV-A–C; skills::TargetMemory).
+struct SelectionOptions {
+  double frontier_done_radius = 1.0;  ///< [m] exploring a target is done when no frontier point is this near
+  double blacklist_radius = 1.0;      ///< [m] targets this near one that failed are not selected again
   int max_deferrals = 2;     ///< an approach failing on unseen space puts the trolley off this often, then gives up
   double defer_time = 60.0;  ///< [s] for this long
-  double stall_time = 5.0;   ///< [s] no progress this long while driving: re-plan (a straight move fails)
   /// A proposal or trolley the selection found no way to this many times in
   /// a row is put off (max_deferrals times), then given up.
   int drops_to_put_off = 3;
-  int tsp_iterations = 300;       ///< kicks of the TSP-PC local search per selection (no clock)
-  int max_frontier_targets = 60;  ///< the nearest frontier pieces (straight line) enter the TSP
-  double safety_margin = 0.03;    ///< [m] the safety check stops a command bringing the footprint this near a return
-  /// [s] stopped by the safety check this long within twice this span: the
-  /// navigation fails with that reason (the tree backs up or re-plans)
-  /// instead of waiting for the stall timer to re-plan into the same return
-  /// (or creeping along it between single stopped periods).
-  double safety_stop_patience = 1.0;
+  int tsp_iterations = 300;         ///< kicks of the TSP-PC local search per selection (no clock)
+  int max_frontier_targets = 60;    ///< the nearest frontier pieces (straight line) enter the TSP
   double goal_search_radius = 2.0;  ///< [m] around a frontier point, where a goal pose is looked for
-  /// [m] a frontier the robot could not drive to is looked at once from a
-  /// viewpoint up to this far (a pose in open space with a line of sight
-  /// to it: a room seen only through its door is looked into from the
-  /// door); 0 = off.
-  double viewpoint_range = 3.0;
   /// Frontiers given up after failed navigations (not those reached and
   /// still open) are tried again this often, when nothing else is left:
   /// the map and the robot's start have changed since, and a room whose
@@ -56,6 +38,39 @@ struct MissionOptions {
   /// selected again: it keeps coming back (the face of a counter seen, then
   /// lost, can hold the robot for hundreds of seconds); 0 = off.
   int max_frontier_visits = 3;
+  bool isValid(std::string* why) const;
+};
+
+/// Driving to a goal: re-planning and looking from a viewpoint (skills::Navigator, NavigateTo).
+struct NavigationOptions {
+  double replan_period = 1.0;  ///< [s] the path is checked against the map this often
+  int max_replans = 4;         ///< per navigation, before it fails
+  double stall_time = 5.0;     ///< [s] no progress this long while driving: re-plan (a straight move fails)
+  /// [m] a frontier the robot could not drive to is looked at once from a
+  /// viewpoint up to this far (a pose in open space with a line of sight
+  /// to it: a room seen only through its door is looked into from the
+  /// door); 0 = off.
+  double viewpoint_range = 3.0;
+  bool isValid(std::string* why) const;
+};
+
+/// The act stage's safety guard (nodes/safety_guard.h).
+struct SafetyOptions {
+  double margin = 0.03;  ///< [m] the safety check stops a command bringing the footprint this near a return
+  /// [s] stopped by the safety check this long within twice this span: the
+  /// navigation fails with that reason (the tree backs up or re-plans)
+  /// instead of waiting for the stall timer to re-plan into the same return
+  /// (or creeping along it between single stopped periods).
+  double stop_patience = 1.0;
+  bool isValid(std::string* why) const;
+};
+
+/// Inspecting proposals, matching detections, approaching and grasping a trolley.
+struct ManipulationOptions {
+  double pre_grasp_distance = 1.0;       ///< [m] the coarse approach stops this far behind the handle
+  double inspect_dwell = 1.0;            ///< [s] a look at a proposal lasts this long
+  double trolley_match_distance = 0.8;   ///< [m] a detection this near a known trolley is that trolley
+  double proposal_match_distance = 1.0;  ///< [m] a detection this near a proposal confirms it
   /// [m] the trolley's footprint grown by this is ignored by the safety check on the final approach
   double approach_ignore_margin = 0.15;
   /// [m] a grasped trolley's footprint grown by this is cleared in the map (it moves with the robot)
@@ -75,13 +90,16 @@ struct WorkerOptions {
   /// W of planning: search expansions (and checker builds: grid cells / 200) per period.
   double planning_per_period = 6000;
   /// W of target selection: its units (cells settled by the path-cost oracle, footprint checks) per period.
-  double selection_per_period = 40000;
+  double selection_per_period = 200000;
   bool isValid(std::string* why) const;
 };
 
 struct SkillsOptions {
   TargetOptions targets;
-  MissionOptions mission;
+  SelectionOptions selection;
+  NavigationOptions navigation;
+  SafetyOptions safety;
+  ManipulationOptions manipulation;
   WorkerOptions workers;
   HybridAStarOptions planning;
   /// The controller's tuning; its limits come from robot.base (nmpcOptionsFor).

@@ -23,7 +23,7 @@ PathCostOptions oracleOptions(const SkillsOptions& o) {
 
 TspPcOptions solverOptions(const SkillsOptions& o) {
   TspPcOptions t;
-  t.max_iterations = o.mission.tsp_iterations;
+  t.max_iterations = o.selection.tsp_iterations;
   t.time_limit = 0.0;  // reproducible: a kick count, never a clock
   t.seed = 1;
   return t;
@@ -46,7 +46,7 @@ Pose2 TargetSelector::graspPose(const Pose2& trolley) const {
 
 Pose2 TargetSelector::preGraspPose(const Pose2& trolley) const {
   const Pose2 g = graspPose(trolley);
-  const double d = options_.mission.pre_grasp_distance;
+  const double d = options_.manipulation.pre_grasp_distance;
   return {g.x - d * std::cos(g.yaw), g.y - d * std::sin(g.yaw), g.yaw};
 }
 
@@ -159,7 +159,7 @@ Target TargetSelector::select(const SelectionInput& in, const FreeSpace& geometr
   std::sort(order.begin(), order.end());
   int taken = 0;
   for (const auto& [dist, i] : order) {
-    if (taken >= options_.mission.max_frontier_targets) break;
+    if (taken >= options_.selection.max_frontier_targets) break;
     const world_model::Frontier& f = map.frontiers[i];
     if (in.area && !in.area->empty() && !pointInPolygon(*in.area, f.target)) {
       ++stats_.outside_area;
@@ -170,7 +170,7 @@ Target TargetSelector::select(const SelectionInput& in, const FreeSpace& geometr
       continue;
     }
     const std::optional<Pose2> goal =
-        geometry.freePoseNear(map, f.target, 0.6, options_.mission.goal_search_radius, false);
+        geometry.freePoseNear(map, f.target, 0.6, options_.selection.goal_search_radius, false);
     if (!goal) {
       ++stats_.dropped_no_goal;
       stats_.dropped_frontiers.push_back(f.target);

@@ -34,7 +34,7 @@ const char* toString(KnownTrolley::State s) {
   return "?";
 }
 
-TrolleyRegistry::TrolleyRegistry(const MissionOptions& options) : options_(options) {}
+TrolleyRegistry::TrolleyRegistry(const ManipulationOptions& options) : options_(options) {}
 
 TrolleyRegistry::Observation TrolleyRegistry::observe(const std::vector<Pose2>& detections, double t,
                                                       const std::vector<world_model::TrackedProposal>& proposals) {

@@ -16,7 +16,7 @@ namespace trolleybot::skills {
 
 class TrolleyRegistry {
  public:
-  explicit TrolleyRegistry(const MissionOptions& options = {});
+  explicit TrolleyRegistry(const ManipulationOptions& options = {});
 
   struct Observation {
     std::vector<int> in_view;                    ///< trolleys (state kSeen) seen by this call
@@ -34,7 +34,7 @@ class TrolleyRegistry {
   void restore(std::vector<KnownTrolley> trolleys);
 
  private:
-  MissionOptions options_;
+  ManipulationOptions options_;
   std::vector<KnownTrolley> trolleys_;
   int next_id_ = 0;
 };

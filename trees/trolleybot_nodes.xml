@@ -51,7 +51,7 @@
         </Action>
         <Action ID="GiveUpTarget">
             <input_port name="reason" type="std::string" default="given up by the tree">for the events</input_port>
-            <input_port name="retry_later" type="bool" default="true">a frontier may come back once when nothing else is left (mission.frontier_retries)</input_port>
+            <input_port name="retry_later" type="bool" default="true">a frontier may come back once when nothing else is left (selection.frontier_retries)</input_port>
             <input_port name="target" type="trolleybot::skills::Target" default="{target}">a frontier or proposal target</input_port>
             <MetadataFields>
                 <Metadata description="the selection skips this frontier or proposal from now on"/>
@@ -102,7 +102,7 @@
         <Action ID="MarkTrolleyFailed">
             <output_port name="error_code" type="std::string" default="{error_code}">why it failed: release_failed (none on success)</output_port>
             <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
-            <input_port name="put_off_failed_approach" type="bool" default="true">a trolley whose approach failed is put off (mission.max_deferrals) before it is given up</input_port>
+            <input_port name="put_off_failed_approach" type="bool" default="true">a trolley whose approach failed is put off (selection.max_deferrals) before it is given up</input_port>
             <input_port name="target" type="trolleybot::skills::Target" default="{target}">the trolley given up</input_port>
             <MetadataFields>
                 <Metadata description="give up on the trolley (dropping it if held), with its reason"/>

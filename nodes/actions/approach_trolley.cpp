@@ -92,7 +92,7 @@ class ApproachTrolley : public Driving {
     for (double need : {margin, 0.5 * margin})
       for (double f : {1.0, 0.7, 0.4})
         for (double side : {0.0, 0.08, -0.08}) {
-          const double d = f * c.skills.mission.pre_grasp_distance;
+          const double d = f * c.skills.manipulation.pre_grasp_distance;
           const double cy = std::cos(grasp.yaw), sy = std::sin(grasp.yaw);
           goals.push_back(poseCandidate({grasp.x - d * cy - side * sy, grasp.y - d * sy + side * cy, grasp.yaw}, false,
                                         false, need < margin));
@@ -140,7 +140,7 @@ class ApproachTrolley : public Driving {
     const double lateral = std::abs(along.x() * d.y() - along.y() * d.x());
     const double ahead = along.dot(d);
     return lateral < 0.1 && std::abs(wrapAngle(r.yaw - pre.yaw)) < 0.1 && ahead > -0.3 &&
-           ahead < c.skills.mission.pre_grasp_distance;
+           ahead < c.skills.manipulation.pre_grasp_distance;
   }
   NodeStatus startFinal() {
     NodeServices& c = ctx(*this);
@@ -157,7 +157,7 @@ class ApproachTrolley : public Driving {
       started_ = false;
       return NodeStatus::SUCCESS;
     }
-    c.safety_ignore = {c.trolleyFootprint(k->pose, c.skills.mission.approach_ignore_margin)};
+    c.safety_ignore = {c.trolleyFootprint(k->pose, c.skills.manipulation.approach_ignore_margin)};
     char buf[200];
     std::snprintf(buf, sizeof buf, "final approach to trolley %d at (%.2f, %.2f, %.2f): %.2f m from (%.2f, %.2f, %.2f)",
                   k->id, k->pose.x, k->pose.y, k->pose.yaw, distance, c.state.pose.x, c.state.pose.y, c.state.pose.yaw);

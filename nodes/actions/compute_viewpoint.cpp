@@ -1,6 +1,6 @@
 // ComputeViewpoint: a pose to look at a target from, for NavigateToPose —
 // a proposal's viewpoint (Eq. 6, as the selection gave it), or for a
-// frontier the most open pose within mission.viewpoint_range that sees it
+// frontier the most open pose within navigation.viewpoint_range that sees it
 // over known floor (Navigator::viewpointNear: a room seen only through its
 // door is looked into from the door).
 
@@ -33,13 +33,13 @@ class ComputeViewpoint : public bt::SyncActionNode, WithContext {
     if (t.kind == TargetKind::kProposal) {
       v = t.goal;
     } else if (t.kind == TargetKind::kFrontier) {
-      const double range = c.skills.mission.viewpoint_range;
+      const double range = c.skills.navigation.viewpoint_range;
       if (range > 0.0)
         v = c.navigator.viewpointNear(c.mapper.map(), t.point, c.state.pose.position(), std::min(1.0, range), range,
                                       c.holding());
     }
     if (!v) {
-      setError(*this, "no_viewpoint", "no open pose within mission.viewpoint_range sees " + describe(t));
+      setError(*this, "no_viewpoint", "no open pose within navigation.viewpoint_range sees " + describe(t));
       return NodeStatus::FAILURE;
     }
     clearError(*this);

@@ -17,7 +17,7 @@ class GiveUpTarget : public bt::SyncActionNode, WithContext {
   static bt::PortsList providedPorts() {
     return {bt::InputPort<skills::Target>("target", "{target}", "a frontier or proposal target"),
             bt::InputPort<bool>("retry_later", "true",
-                                "a frontier may come back once when nothing else is left (mission.frontier_retries)"),
+                                "a frontier may come back once when nothing else is left (selection.frontier_retries)"),
             bt::InputPort<std::string>("reason", "given up by the tree", "for the events")};
   }
   NodeStatus tick() override {

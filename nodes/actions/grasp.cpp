@@ -41,10 +41,10 @@ class Grasp : public GripperAction {
     c.held_trolley = k->id;
     c.trolleys.setState(k->id, KnownTrolley::State::kHeld);
     // Where it stood is free now: it moves with the robot.
-    c.mapper.clearArea(c.trolleyFootprint(k->pose, c.skills.mission.grasp_clear_margin));
+    c.mapper.clearArea(c.trolleyFootprint(k->pose, c.skills.manipulation.grasp_clear_margin));
     if (k->proposal >= 0) c.mapper.removeProposal(k->proposal);
     for (const auto& p : c.mapper.map().proposals)
-      if ((p.centroid - k->pose.position()).norm() < c.skills.mission.proposal_match_distance) {
+      if ((p.centroid - k->pose.position()).norm() < c.skills.manipulation.proposal_match_distance) {
         c.mapper.removeProposal(p.id);
         break;
       }

@@ -49,7 +49,7 @@ class InspectProposal : public Driving {
         case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
         case Navigator::Status::kReached:
           looking_ = true;
-          look_until_ = c.now + c.skills.mission.inspect_dwell;
+          look_until_ = c.now + c.skills.manipulation.inspect_dwell;
           return NodeStatus::RUNNING;
         default: return failed(navigationErrorCode(), c.navigator.reason());
       }

@@ -22,7 +22,7 @@ class MarkTrolleyFailed : public GripperAction {
     bt::PortsList p = errorPorts("release_failed");
     p.insert(bt::InputPort<Target>("target", "{target}", "the trolley given up"));
     p.insert(bt::InputPort<bool>("put_off_failed_approach", "true",
-                                 "a trolley whose approach failed is put off (mission.max_deferrals) before it is "
+                                 "a trolley whose approach failed is put off (selection.max_deferrals) before it is "
                                  "given up"));
     return p;
   }

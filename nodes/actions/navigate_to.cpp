@@ -86,7 +86,7 @@ class NavigateTo : public Driving {
           near.goal = poseCandidate({}, c.holding(), true).goal;
           near.point = target_.point;
           near.r_min = 0.6;
-          near.r_max = c.skills.mission.goal_search_radius;
+          near.r_max = c.skills.selection.goal_search_radius;
           goals.push_back(near);
         }
         viewpoint_index_ = -1;
@@ -109,7 +109,7 @@ class NavigateTo : public Driving {
     NodeServices& c = ctx(*this);
     started_ = false;
     if (target_.kind != TargetKind::kFrontier ||
-        !c.frontierNear(target_.point, c.skills.mission.frontier_done_radius)) {
+        !c.frontierNear(target_.point, c.skills.selection.frontier_done_radius)) {
       countVisit();
       return NodeStatus::SUCCESS;
     }
@@ -123,12 +123,12 @@ class NavigateTo : public Driving {
     return NodeStatus::SUCCESS;
   }
   /// A frontier target done (reached, or no longer a frontier): the
-  /// mission.max_frontier_visits-th time at one place, that place is not
+  /// selection.max_frontier_visits-th time at one place, that place is not
   /// selected again — a frontier that comes back there each time (the face
   /// of a counter seen, then lost) would otherwise hold the robot for good.
   void countVisit() {
     NodeServices& c = ctx(*this);
-    const int most = c.skills.mission.max_frontier_visits;
+    const int most = c.skills.selection.max_frontier_visits;
     if (target_.kind != TargetKind::kFrontier || most <= 0 || c.memory.recordFrontierVisit(target_.point) < most)
       return;
     c.memory.giveUpFrontier(target_.point, false);
@@ -140,12 +140,12 @@ class NavigateTo : public Driving {
   /// known, which the car-like base may not turn into; from the door the
   /// LiDAR maps the room and the next goals lie in open space.
   bool viewpointAllowed() {
-    const double range = ctx(*this).skills.mission.viewpoint_range;
+    const double range = ctx(*this).skills.navigation.viewpoint_range;
     return target_.kind == TargetKind::kFrontier && !viewpoint_ && range > 0.0 && requireInput<bool>("viewpoint");
   }
   skills::GoalCandidate viewpointCandidate() {
     const NodeServices& c = ctx(*this);
-    const double range = c.skills.mission.viewpoint_range;
+    const double range = c.skills.navigation.viewpoint_range;
     skills::GoalCandidate v;
     v.kind = skills::GoalCandidate::Kind::kViewpoint;
     v.goal = poseCandidate({}, c.holding(), true).goal;
@@ -190,7 +190,7 @@ class NavigateTo : public Driving {
   bool explored() const {
     const NodeServices& c = ctx(*this);
     return target_.kind == TargetKind::kFrontier &&
-           !c.frontierNear(target_.point, c.skills.mission.frontier_done_radius);
+           !c.frontierNear(target_.point, c.skills.selection.frontier_done_radius);
   }
   NodeStatus fail(const std::string& code, const std::string& why) {
     NodeServices& c = ctx(*this);

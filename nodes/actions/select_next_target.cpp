@@ -173,7 +173,7 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
     return c.memory.endProposalPutOffs(c.now) || any;
   }
   static bool retryFailedFrontiers(NodeServices& c) {
-    const skills::MissionOptions& o = c.skills.mission;
+    const skills::SelectionOptions& o = c.skills.selection;
     const std::vector<Vec2> back = c.memory.retryFailedFrontiers(
         [&](const Vec2& p) { return c.frontierNear(p, o.frontier_done_radius); }, o.frontier_retries);
     for (const Vec2& p : back)
@@ -185,7 +185,7 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
   /// mapped later), then given up when its deferrals are used up.
   static void rememberDropped(NodeServices& c) {
     const skills::SelectionStats& st = c.selector.lastStats();
-    const skills::MissionOptions& o = c.skills.mission;
+    const skills::SelectionOptions& o = c.skills.selection;
     for (int id : st.dropped_proposals)
       if (c.memory.recordProposalFailure(id) >= o.drops_to_put_off) {
         c.memory.clearProposalFailures(id);

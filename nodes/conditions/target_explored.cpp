@@ -1,5 +1,5 @@
 // TargetExplored: the frontier target is explored (no frontier cell within
-// mission.frontier_done_radius of it) — what ends a drive to it.
+// selection.frontier_done_radius of it) — what ends a drive to it.
 
 #include "nodes/node_support.h"
 
@@ -20,7 +20,7 @@ class TargetExplored : public bt::ConditionNode, WithContext {
     const NodeServices& c = ctx(*this);
     const skills::Target t = targetInput(*this);
     if (t.kind != skills::TargetKind::kFrontier) return NodeStatus::FAILURE;
-    return c.frontierNear(t.point, c.skills.mission.frontier_done_radius) ? NodeStatus::FAILURE : NodeStatus::SUCCESS;
+    return c.frontierNear(t.point, c.skills.selection.frontier_done_radius) ? NodeStatus::FAILURE : NodeStatus::SUCCESS;
   }
 };
 

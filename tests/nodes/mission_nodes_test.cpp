@@ -216,11 +216,11 @@ TEST(ComputeViewpoint, AFrontierBehindADoorIsSeenFromAnOpenPose) {
   ASSERT_TRUE(bb->get("v").has_value()) << f.eventsText();
   const Pose2 v = std::any_cast<Pose2>(bb->get("v")->raw());
   // Within range of the footprint's middle; the pose is the rear axle's (up to half a body behind).
-  EXPECT_LE((v.position() - point).norm(), f.skills.mission.viewpoint_range + 0.6);
+  EXPECT_LE((v.position() - point).norm(), f.skills.navigation.viewpoint_range + 0.6);
   EXPECT_LT((f.sim.pose().position() - v.position()).norm(), 0.3) << "NavigateToPose drove there: " << f.eventsText();
   // Off (viewpoint_range 0): no viewpoint, with its code.
   skills::SkillsOptions off;
-  off.mission.viewpoint_range = 0.0;
+  off.navigation.viewpoint_range = 0.0;
   MissionFixture g(testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}), off);
   g.look(0.3);
   bb = runTree(g, "<ComputeViewpoint viewpoint=\"{v}\"/>", 1.0, &r,
@@ -282,11 +282,11 @@ TEST(MarkTrolleyFailed, PutsAFailedApproachOffThenGivesItUp) {
   skills::Target t;
   t.kind = skills::TargetKind::kTrolley;
   t.id = k->id;
-  for (int i = 0; i <= f.skills.mission.max_deferrals; ++i) {
+  for (int i = 0; i <= f.skills.selection.max_deferrals; ++i) {
     k->reason = "approach failed: tested";
     MissionResult r;
     runTree(f, "<MarkTrolleyFailed/>", 1.0, &r, [&](bt::Blackboard& b) { b.set("target", bt::Any(t)); });
-    EXPECT_EQ(k->state == skills::KnownTrolley::State::kFailed, i == f.skills.mission.max_deferrals) << i;
+    EXPECT_EQ(k->state == skills::KnownTrolley::State::kFailed, i == f.skills.selection.max_deferrals) << i;
   }
   // A grasp that failed is given up at once, without putting it off.
   f.ctx.trolleys.observe({{3.0, 1.5, 0.0}}, f.ctx.now, {});

@@ -321,7 +321,7 @@ TEST(MissionNodes, ATrolleyGivenUpWhileHeldIsKnownWhereItWasPutDown) {
 // A safety check stricter than the planner (a 0.6 m margin against the
 // planner's 0.1 m: every path past the pillar trips it, as a return the map
 // does not hold would) stops the robot; after
-// skills.mission.safety_stop_patience of stops (within twice that span) the
+// skills.safety.stop_patience of stops (within twice that span) the
 // navigation fails with that reason and the tree recovers (backs up, tries
 // again, gives the target up) instead of standing there until the stall
 // timer re-plans into the same spot. No collision.
@@ -330,7 +330,7 @@ TEST(Mission, StoppedByTheSafetyCheckTheNavigationFailsAfterItsPatience) {
   // A pillar on the way: every path passes it nearer than 0.6 m.
   w.solids.push_back(hw::sim::Prism::cylinder({4.5, 3.0}, 0.3, 0.0, 3.0, hw::sim::PointClass::kPillar));
   skills::SkillsOptions options;
-  options.mission.safety_margin = 0.6;
+  options.safety.margin = 0.6;
   MissionFixture f(std::move(w), options);
   const MissionResult r = f.runFile(kTrees + "/explore_only.xml", 150.0);
   EXPECT_TRUE(f.sim.collisions().empty()) << f.eventsText();
@@ -366,7 +366,7 @@ TEST(MissionNodes, ATrolleyTheSelectionCannotReachIsPutOffBeforeItIsGivenUp) {
     f.execute(std::make_unique<bt::Tree>(f.factory.createTreeFromText(xml, "", nullptr, &f.sim.clock())), 1.0);
     return f.ctx.trolleys.find(id)->state;
   };
-  const int deferrals = f.skills.mission.max_deferrals;
+  const int deferrals = f.skills.selection.max_deferrals;
   ASSERT_GE(deferrals, 1);
   int selections = 0;
   while (selectOnce() == skills::KnownTrolley::State::kSeen && selections < 50) ++selections;
@@ -386,7 +386,7 @@ TEST(MissionNodes, AProposalWithoutAReachableViewpointIsPutOffBeforeItIsRejected
   hw::sim::World w = oneRoom({{9.2, 3.0, 0.0}}, 12.0, 6.0, Pose2{5.5, 3.0, M_PI});
   w.solids.push_back(hw::sim::Prism::box({7.5, 3.0}, {0.3, 6.0}, 0.0, 0.0, 0.4, hw::sim::PointClass::kObstacle));
   skills::SkillsOptions options;
-  options.mission.defer_time = 5.0;
+  options.selection.defer_time = 5.0;
   MissionFixture f(std::move(w), options);
   f.look(0.5);
   int id = -1;
@@ -406,7 +406,7 @@ TEST(MissionNodes, AProposalWithoutAReachableViewpointIsPutOffBeforeItIsRejected
     const skills::SelectionStats& st = f.ctx.selector.lastStats();
     return std::count(st.dropped_proposals.begin(), st.dropped_proposals.end(), id) > 0;
   };
-  const int deferrals = f.skills.mission.max_deferrals;
+  const int deferrals = f.skills.selection.max_deferrals;
   ASSERT_GE(deferrals, 1);
   for (int k = 0; k < deferrals; ++k) {
     for (int drop = 0; drop < 3; ++drop) {
@@ -418,7 +418,7 @@ TEST(MissionNodes, AProposalWithoutAReachableViewpointIsPutOffBeforeItIsRejected
     EXPECT_TRUE(f.ctx.memory.proposalPutOff(id, f.ctx.now));
     // Put off: not a candidate until its time.
     EXPECT_FALSE(selectOnce()) << f.eventsText();
-    f.look(f.skills.mission.defer_time);
+    f.look(f.skills.selection.defer_time);
   }
   for (int drop = 0; drop < 3; ++drop) ASSERT_TRUE(selectOnce()) << f.eventsText();
   EXPECT_EQ(state(), world_model::ProposalState::kRejected) << f.eventsText();
@@ -456,7 +456,7 @@ TEST(MissionNodes, AFrontierGivenUpAfterFailedNavigationsIsTriedAgainWhenNothing
   const std::optional<skills::Target> t = selectOnce(f);
   ASSERT_TRUE(t.has_value()) << f.eventsText();
   EXPECT_EQ(t->kind, skills::TargetKind::kFrontier);
-  EXPECT_LT((t->point - failed).norm(), f.skills.mission.blacklist_radius);
+  EXPECT_LT((t->point - failed).norm(), f.skills.selection.blacklist_radius);
   EXPECT_NE(f.eventsText().find("given up earlier: tried again"), std::string::npos) << f.eventsText();
   EXPECT_EQ(f.ctx.memory.recordFailure(failed), 1) << "its failures are counted afresh";
   // Given up a second time: final, the exploration ends.
@@ -464,7 +464,7 @@ TEST(MissionNodes, AFrontierGivenUpAfterFailedNavigationsIsTriedAgainWhenNothing
   EXPECT_FALSE(selectOnce(f).has_value()) << f.eventsText();
   // Off: no retry at all.
   skills::SkillsOptions off;
-  off.mission.frontier_retries = 0;
+  off.selection.frontier_retries = 0;
   MissionFixture g(twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}), off);
   g.look(0.3);
   for (const world_model::Frontier& fr : g.ctx.mapper.map().frontiers) g.ctx.memory.giveUpFrontier(fr.target, true);
@@ -477,7 +477,7 @@ TEST(MissionNodes, AFrontierGivenUpAfterFailedNavigationsIsTriedAgainWhenNothing
 TEST(MissionNodes, AFrontierDoneAgainAndAgainAtOnePlaceIsNotSelectedAgain) {
   auto visits = [](int most) {
     skills::SkillsOptions o;
-    o.mission.max_frontier_visits = most;
+    o.selection.max_frontier_visits = most;
     auto f = std::make_unique<MissionFixture>(oneRoom({}, 5.0, 4.0), o);
     f->look(0.5);
     EXPECT_TRUE(f->ctx.mapper.map().frontiers.empty()) << "a fully seen room: every frontier target is done at once";
@@ -523,7 +523,7 @@ TEST(MissionNodes, AFailedApproachPutsTheTrolleyOffThenGivesItUp) {
     f.execute(std::make_unique<bt::Tree>(f.factory.createTreeFromText(xml, "", bb, &f.sim.clock())), 1.0);
     return f.ctx.trolleys.find(id)->state;
   };
-  const int deferrals = f.skills.mission.max_deferrals;
+  const int deferrals = f.skills.selection.max_deferrals;
   ASSERT_GE(deferrals, 1);
   for (int k = 0; k < deferrals; ++k) {
     EXPECT_EQ(mark(a, "approach failed: no path (no_path): every reachable state was explored"),

@@ -47,7 +47,7 @@ TEST(TargetSelector, GraspPosePutsTheGripperOnTheHandle) {
   EXPECT_NEAR((gripper - handle).norm(), 0.0, 1e-9);
   EXPECT_NEAR(g.yaw, trolley.yaw, 1e-12);
   const Pose2 pre = f.ctx.selector.preGraspPose(trolley);
-  EXPECT_NEAR((pre.position() - g.position()).norm(), f.skills.mission.pre_grasp_distance, 1e-9);
+  EXPECT_NEAR((pre.position() - g.position()).norm(), f.skills.manipulation.pre_grasp_distance, 1e-9);
 }
 
 TEST(TargetSelector, ProposalsComeBeforeFrontiers) {
