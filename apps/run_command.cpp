@@ -111,6 +111,92 @@ struct TrolleyFate {
   double first_seen = -1.0, collected_at = -1.0;
 };
 
+/// The exploration area: --area, else the world's bounds (an SDF house with
+/// an open outside door would otherwise be explored into the street).
+Polygon2 explorationArea(const CliArgs& a, const hw::sim::World& world) {
+  Vec2 lo = world.bounds_min, hi = world.bounds_max;
+  if (a.has("--area")) {
+    const std::string text = a.get("--area");
+    double v[4];
+    char tail = 0;
+    if (std::sscanf(text.c_str(), "%lf,%lf,%lf,%lf%c", &v[0], &v[1], &v[2], &v[3], &tail) != 4 ||
+        !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]) || !std::isfinite(v[3]) ||
+        !(v[2] > v[0]) || !(v[3] > v[1]))
+      throw InputError("--area", "expects XMIN,YMIN,XMAX,YMAX with XMAX > XMIN and YMAX > YMIN, got '" + text + "'");
+    lo = {v[0], v[1]};
+    hi = {v[2], v[3]};
+    if (hi.x() <= world.bounds_min.x() || lo.x() >= world.bounds_max.x() || hi.y() <= world.bounds_min.y() ||
+        lo.y() >= world.bounds_max.y())
+      throw InputError("--area", "the box '" + text + "' misses the world, whose bounds are " +
+                                     formatBox(world.bounds_min, world.bounds_max));
+  }
+  return rectanglePolygon(lo, hi);
+}
+
+/// What became of every trolley: the world's, matched to the mission's.
+std::vector<TrolleyFate> trolleyFates(const hw::sim::World& world, const hw::sim::Simulator& sim,
+                                      const nodes::MissionContext& ctx, const hw::sim::Fetchability& fetchable,
+                                      const nodes::MissionResult& r) {
+  std::vector<TrolleyFate> fates;
+  std::vector<bool> used(ctx.trolleys.trolleys().size(), false);
+  for (size_t i = 0; i < world.trolleys.size(); ++i) {
+    TrolleyFate f;
+    f.world_index = static_cast<int>(i);
+    f.pose = world.trolleys[i].pose;
+    f.fetchable = fetchable.dock && fetchable.trolleys[i];
+    // The mission's trolley first seen nearest to where this one stood
+    // (a confirmed trolley's estimate is its sightings' mean, before it moved).
+    double best = 1.5;
+    for (size_t k = 0; k < ctx.trolleys.trolleys().size(); ++k) {
+      const skills::KnownTrolley& kt = ctx.trolleys.trolleys()[k];
+      const double d = (kt.found_at.value_or(kt.pose).position() - f.pose.position()).norm();
+      if (!used[k] && d < best) {
+        best = d;
+        f.mission_id = kt.id;
+      }
+    }
+    if (f.mission_id >= 0)
+      for (size_t k = 0; k < ctx.trolleys.trolleys().size(); ++k)
+        if (ctx.trolleys.trolleys()[k].id == f.mission_id) used[k] = true;
+    const skills::KnownTrolley* kt = f.mission_id >= 0 ? ctx.trolleys.find(f.mission_id) : nullptr;
+    if (sim.trolleys()[i].collected) {
+      f.fate = "collected";
+    } else if (kt) {
+      f.fate = kt->state == skills::KnownTrolley::State::kFailed ? "failed" : "seen";
+      f.reason = kt->reason.empty()
+                     ? (kt->state == skills::KnownTrolley::State::kSeen ? "not collected before the end" : "")
+                     : kt->reason;
+    } else {
+      f.fate = "never_seen";
+      f.reason = "the camera never confirmed it";
+    }
+    if (kt && kt->state == skills::KnownTrolley::State::kHeld) {
+      f.fate = "held";
+      f.reason = "in the gripper when the mission ended (" + r.outcome + ")";
+    }
+    if (!f.fetchable && f.fate != "collected")
+      f.reason += std::string(f.reason.empty() ? "" : "; ") +
+                  (fetchable.dock ? "the robot cannot fetch it from its start" : "the robot cannot reach the dock");
+    if (kt) {
+      f.first_seen = kt->first_seen;
+      f.collected_at = kt->collected_at;
+    }
+    fates.push_back(f);
+  }
+  return fates;
+}
+
+/// The trolleys and the frontiers given up, for a later look (and resume).
+void writeMissionState(const std::string& file, const nodes::MissionContext& ctx) {
+  std::ofstream st(file);
+  st << "trolleybot-mission-state 1\n";
+  for (const skills::KnownTrolley& k : ctx.trolleys.trolleys())
+    st << "trolley " << k.id << ' ' << skills::toString(k.state) << ' ' << k.pose.x << ' ' << k.pose.y << ' '
+       << k.pose.yaw << ' ' << k.first_seen << ' ' << k.collected_at << ' ' << k.proposal << " \"" << k.reason
+       << "\"\n";
+  for (const Vec2& b : ctx.memory.givenUpFrontiers()) st << "blacklist " << b.x() << ' ' << b.y() << '\n';
+}
+
 int run(const CliArgs& a) {
   const std::string params_file = a.has("--config") ? a.get("--config") : a.get("--params");
   const Params p = loadParams(params_file, a.all("--set"));
@@ -147,27 +233,7 @@ int run(const CliArgs& a) {
   nodes::MissionInputs inputs;
   inputs.dock = world.dock.pose;
   inputs.dock_radius = world.dock.radius;
-  // The exploration area: --area, else the world's bounds (an SDF house with
-  // an open outside door would otherwise be explored into the street).
-  {
-    Vec2 lo = world.bounds_min, hi = world.bounds_max;
-    if (a.has("--area")) {
-      const std::string text = a.get("--area");
-      double v[4];
-      char tail = 0;
-      if (std::sscanf(text.c_str(), "%lf,%lf,%lf,%lf%c", &v[0], &v[1], &v[2], &v[3], &tail) != 4 ||
-          !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]) || !std::isfinite(v[3]) ||
-          !(v[2] > v[0]) || !(v[3] > v[1]))
-        throw InputError("--area", "expects XMIN,YMIN,XMAX,YMAX with XMAX > XMIN and YMAX > YMIN, got '" + text + "'");
-      lo = {v[0], v[1]};
-      hi = {v[2], v[3]};
-      if (hi.x() <= world.bounds_min.x() || lo.x() >= world.bounds_max.x() || hi.y() <= world.bounds_min.y() ||
-          lo.y() >= world.bounds_max.y())
-        throw InputError("--area", "the box '" + text + "' misses the world, whose bounds are " +
-                                       formatBox(world.bounds_min, world.bounds_max));
-    }
-    inputs.area = rectanglePolygon(lo, hi);
-  }
+  inputs.area = explorationArea(a, world);
   nodes::MissionContext ctx(sim, p.robot, p.world_model, p.skills, inputs);
   bt::BehaviorTreeFactory factory;
   nodes::registerMissionNodes(factory, &ctx);
@@ -231,53 +297,7 @@ int run(const CliArgs& a) {
   btlog.flush();
   coverage.push_back({sim.clock().now(), sim.coverage().fraction()});
 
-  // What became of every trolley: the world's, matched to the mission's.
-  std::vector<TrolleyFate> fates;
-  std::vector<bool> used(ctx.trolleys.trolleys().size(), false);
-  for (size_t i = 0; i < world.trolleys.size(); ++i) {
-    TrolleyFate f;
-    f.world_index = static_cast<int>(i);
-    f.pose = world.trolleys[i].pose;
-    f.fetchable = fetchable.dock && fetchable.trolleys[i];
-    // The mission's trolley first seen nearest to where this one stood
-    // (a confirmed trolley's estimate is its sightings' mean, before it moved).
-    double best = 1.5;
-    for (size_t k = 0; k < ctx.trolleys.trolleys().size(); ++k) {
-      const skills::KnownTrolley& kt = ctx.trolleys.trolleys()[k];
-      const double d = (kt.found_at.value_or(kt.pose).position() - f.pose.position()).norm();
-      if (!used[k] && d < best) {
-        best = d;
-        f.mission_id = kt.id;
-      }
-    }
-    if (f.mission_id >= 0)
-      for (size_t k = 0; k < ctx.trolleys.trolleys().size(); ++k)
-        if (ctx.trolleys.trolleys()[k].id == f.mission_id) used[k] = true;
-    const skills::KnownTrolley* kt = f.mission_id >= 0 ? ctx.trolleys.find(f.mission_id) : nullptr;
-    if (sim.trolleys()[i].collected) {
-      f.fate = "collected";
-    } else if (kt) {
-      f.fate = kt->state == skills::KnownTrolley::State::kFailed ? "failed" : "seen";
-      f.reason = kt->reason.empty()
-                     ? (kt->state == skills::KnownTrolley::State::kSeen ? "not collected before the end" : "")
-                     : kt->reason;
-    } else {
-      f.fate = "never_seen";
-      f.reason = "the camera never confirmed it";
-    }
-    if (kt && kt->state == skills::KnownTrolley::State::kHeld) {
-      f.fate = "held";
-      f.reason = "in the gripper when the mission ended (" + r.outcome + ")";
-    }
-    if (!f.fetchable && f.fate != "collected")
-      f.reason += std::string(f.reason.empty() ? "" : "; ") +
-                  (fetchable.dock ? "the robot cannot fetch it from its start" : "the robot cannot reach the dock");
-    if (kt) {
-      f.first_seen = kt->first_seen;
-      f.collected_at = kt->collected_at;
-    }
-    fates.push_back(f);
-  }
+  const std::vector<TrolleyFate> fates = trolleyFates(world, sim, ctx, fetchable, r);
   const int collected = sim.collectedCount();
   std::vector<double> planning = ctx.navigator.planningTimes();
   std::vector<double> selection = ctx.selection_ms;
@@ -413,15 +433,7 @@ int run(const CliArgs& a) {
                             out + "/map.png", &sim.trajectory(), &p.robot.base, nullptr, 0.0, &notes);
   }
   ctx.mapper.save(out + "/map");
-  {
-    std::ofstream st(out + "/mission_state.txt");
-    st << "trolleybot-mission-state 1\n";
-    for (const skills::KnownTrolley& k : ctx.trolleys.trolleys())
-      st << "trolley " << k.id << ' ' << skills::toString(k.state) << ' ' << k.pose.x << ' ' << k.pose.y << ' '
-         << k.pose.yaw << ' ' << k.first_seen << ' ' << k.collected_at << ' ' << k.proposal << " \"" << k.reason
-         << "\"\n";
-    for (const Vec2& b : ctx.memory.givenUpFrontiers()) st << "blacklist " << b.x() << ' ' << b.y() << '\n';
-  }
+  writeMissionState(out + "/mission_state.txt", ctx);
   std::printf("outcome: %s%s%s\n", r.outcome.c_str(), r.reason.empty() ? "" : " — ", r.reason.c_str());
   std::printf("trolleys collected: %d/%zu\n", collected, world.trolleys.size());
   std::printf("coverage: %.4f (of the floor the body can drive to: %.4f, %.0f of %.0f m²)\n", sim.coverage().fraction(),

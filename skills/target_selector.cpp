@@ -50,12 +50,11 @@ Pose2 TargetSelector::preGraspPose(const Pose2& trolley) const {
   return {g.x - d * std::cos(g.yaw), g.y - d * std::sin(g.yaw), g.yaw};
 }
 
-Target TargetSelector::select(const SelectionInput& in, const FreeSpace& geometry, WorkMeter* meter) {
-  const auto t0 = std::chrono::steady_clock::now();
-  stats_ = {};
+std::optional<Target> TargetSelector::trolleyInView(const SelectionInput& in) const {
   const world_model::HybridMap& map = *in.map;
   // A trolley in view: the goal at once (the nearest).
-  if (in.trolleys && in.trolleys_wanted && !in.trolleys_in_view.empty()) {
+  if (!in.trolleys || !in.trolleys_wanted || in.trolleys_in_view.empty()) return std::nullopt;
+  {
     const KnownTrolley* best = nullptr;
     for (const KnownTrolley& k : *in.trolleys) {
       if (k.state != KnownTrolley::State::kSeen || (in.memory && in.memory->trolleyPutOff(k.id, in.now))) continue;
@@ -75,12 +74,13 @@ Target TargetSelector::select(const SelectionInput& in, const FreeSpace& geometr
       return t;
     }
   }
-  auto blacklisted = [&](const Vec2& p) { return in.memory && in.memory->frontierGivenUp(p); };
-  struct Candidate {
-    Target target;
-    std::string key;
-  };
-  std::vector<Candidate> cands;
+  return std::nullopt;
+}
+
+void TargetSelector::proposalCandidates(const SelectionInput& in, const FreeSpace& geometry,
+                                        std::vector<Candidate>* out) {
+  const world_model::HybridMap& map = *in.map;
+  std::vector<Candidate>& cands = *out;
   // T1: proposals and confirmed trolleys not in view.
   const double d_range = robot_.camera.range;
   for (const world_model::TrackedProposal& p : map.proposals) {
@@ -136,6 +136,11 @@ Target TargetSelector::select(const SelectionInput& in, const FreeSpace& geometr
     c.key = "p" + std::to_string(p.id);
     cands.push_back(c);
   }
+}
+
+void TargetSelector::trolleyCandidates(const SelectionInput& in, std::vector<Candidate>* out) const {
+  const world_model::HybridMap& map = *in.map;
+  std::vector<Candidate>& cands = *out;
   if (in.trolleys && in.trolleys_wanted)
     for (const KnownTrolley& k : *in.trolleys) {
       if (k.state != KnownTrolley::State::kSeen || (in.memory && in.memory->trolleyPutOff(k.id, in.now))) continue;
@@ -149,6 +154,13 @@ Target TargetSelector::select(const SelectionInput& in, const FreeSpace& geometr
       c.key = "t" + std::to_string(k.id);
       cands.push_back(c);
     }
+}
+
+void TargetSelector::frontierCandidates(const SelectionInput& in, const FreeSpace& geometry,
+                                        std::vector<Candidate>* out) {
+  const world_model::HybridMap& map = *in.map;
+  std::vector<Candidate>& cands = *out;
+  auto blacklisted = [&](const Vec2& p) { return in.memory && in.memory->frontierGivenUp(p); };
   // T2-T4: frontier pieces, the nearest first (straight line), up to the cap.
   const int robot_room = map.roomAt(in.robot.position());
   const world_model::MapRoom* here = map.room(robot_room);
@@ -191,10 +203,11 @@ Target TargetSelector::select(const SelectionInput& in, const FreeSpace& geometr
     cands.push_back(c);
     ++taken;
   }
-  if (cands.empty()) {
-    stats_.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    return {};
-  }
+}
+
+Target TargetSelector::firstOfTour(const SelectionInput& in, const std::vector<Candidate>& cands, WorkMeter* meter,
+                                   std::chrono::steady_clock::time_point t0) {
+  const world_model::HybridMap& map = *in.map;
   // Costs between the robot and the goals (the goals' footprint middles).
   if (oracle_version_ != map.version) {
     oracle_.setGrid(map.band);
@@ -276,6 +289,24 @@ Target TargetSelector::select(const SelectionInput& in, const FreeSpace& geometr
   stats_.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (first < 0) return {};
   return cands[keep[first - 1] - 1].target;
+}
+
+Target TargetSelector::select(const SelectionInput& in, const FreeSpace& geometry, WorkMeter* meter) {
+  const auto t0 = std::chrono::steady_clock::now();
+  stats_ = {};
+  // A trolley in view: the goal at once (the nearest).
+  if (std::optional<Target> t = trolleyInView(in)) return *t;
+  // T1: proposals and confirmed trolleys not in view; T2-T4: frontier pieces.
+  std::vector<Candidate> cands;
+  proposalCandidates(in, geometry, &cands);
+  trolleyCandidates(in, &cands);
+  frontierCandidates(in, geometry, &cands);
+  if (cands.empty()) {
+    stats_.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return {};
+  }
+  // The first of the TSP-PC tour over them.
+  return firstOfTour(in, cands, meter, t0);
 }
 
 }  // namespace trolleybot::skills

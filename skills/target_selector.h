@@ -15,6 +15,7 @@
 /// before every T_j (i < j), warm-started from the previous tour. The
 /// first target of the tour is the next goal.
 
+#include <chrono>
 #include <map>
 #include <optional>
 #include <string>
@@ -72,6 +73,23 @@ class TargetSelector {
   const SelectionStats& lastStats() const { return stats_; }
 
  private:
+  /// A target and the key that tells it from one selection to the next.
+  struct Candidate {
+    Target target;
+    std::string key;
+  };
+  /// The nearest confirmed trolley the camera sees now, if wanted.
+  std::optional<Target> trolleyInView(const SelectionInput& in) const;
+  /// T1: proposals at their Eq. 6 viewpoints (or a free one near), with a line of sight.
+  void proposalCandidates(const SelectionInput& in, const FreeSpace& geometry, std::vector<Candidate>* out);
+  /// T1: confirmed trolleys at their pre-grasp poses.
+  void trolleyCandidates(const SelectionInput& in, std::vector<Candidate>* out) const;
+  /// T2-T4: frontier pieces by room, the nearest first, up to max_frontier_targets.
+  void frontierCandidates(const SelectionInput& in, const FreeSpace& geometry, std::vector<Candidate>* out);
+  /// The first target of the TSP-PC tour over `cands` (costs from the oracle; warm-started).
+  Target firstOfTour(const SelectionInput& in, const std::vector<Candidate>& cands, WorkMeter* meter,
+                     std::chrono::steady_clock::time_point t0);
+
   RobotModel robot_;
   SkillsOptions options_;
   PathCostOracle oracle_;
