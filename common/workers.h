@@ -79,9 +79,17 @@ class Workers {
     /// takes its result: for a result whose use is fixed by the caller's own
     /// deterministic rule (the mapper's layout, applied layout_lag scans on).
     R waitAndTake() {
-      const auto t0 = std::chrono::steady_clock::now();
-      Workers::waitFinished(*state_);
-      workers_->waited_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      bool finished;
+      {
+        std::lock_guard<std::mutex> lock(state_->mutex);
+        finished = state_->finished;
+      }
+      if (!finished) {
+        const auto t0 = std::chrono::steady_clock::now();
+        Workers::waitFinished(*state_);
+        workers_->waited_ms_ +=
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      }
       return take();
     }
     /// The period it was asked in.

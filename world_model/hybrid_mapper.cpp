@@ -199,11 +199,15 @@ const HybridMap& HybridMapper::integrate(PreparedScan p) {
   // here: a mission starts with frontiers.
   Impl& m = *impl_;
   const bool due = ++m.since_layout >= options_.mapper.layout_every || map_.layout_updates == 0;
-  const bool apply = m.pending.valid() && (map_.scans >= m.apply_at || due);
+  bool apply = m.pending.valid() && (map_.scans >= m.apply_at || due);
+  // On the wall clock (a robot) a layout is applied when it has arrived,
+  // never waited for; the next one starts after that.
+  if (apply && m.workers && m.workers->timing() == WorkTiming::kWallClock && !m.pending.due()) apply = false;
   if (apply) applyLayout();
-  if (due && options_.mapper.layout_thread && map_.layout_updates > 0)
+  const bool busy = m.pending.valid();
+  if (due && !busy && options_.mapper.layout_thread && map_.layout_updates > 0)
     launchLayout();
-  else if (due)
+  else if (due && !busy)
     updateLayout();
   else if (!apply)
     refreshMap();

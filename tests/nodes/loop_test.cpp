@@ -263,5 +263,24 @@ TEST(MissionLoop, AMissionIsTheSameWithZeroOneOrTwoWorkerThreads) {
   }
 }
 
+TEST(MissionLoop, OnTheWallClockTheMissionStillCompletes) {
+  // As on a robot (the ROS bridge): results are used whenever they arrive,
+  // the loop never waits for a worker. Not reproducible, but the same
+  // small mission ends the same way.
+  MissionFixture f(oneRoom({{6.5, 4.0, 0.3}}), skills::SkillsOptions{}, 7);
+  f.tree = std::make_unique<bt::Tree>(f.factory.createTreeFromFile(
+      kTrees + "/find_and_fetch.xml", "", nodes::missionBlackboard(f.ctx.inputs), &f.sim.clock()));
+  nodes::ExecutiveOptions o;
+  o.max_sim_time = 400.0;
+  o.progress_period = 0.0;
+  o.timing = WorkTiming::kWallClock;
+  nodes::Executive exec(f.ctx, *f.tree, o);
+  const nodes::MissionResult r = exec.run();
+  EXPECT_EQ(r.outcome, "complete") << f.eventsText();
+  EXPECT_EQ(f.sim.collectedCount(), 1);
+  EXPECT_EQ(r.times.wait_ms, 0.0);  // never waited for a worker
+  EXPECT_TRUE(f.sim.collisions().empty());
+}
+
 }  // namespace
 }  // namespace trolleybot
