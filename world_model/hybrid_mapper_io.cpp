@@ -115,35 +115,36 @@ void HybridMapper::save(const std::string& dir) {
   if (!os) throw InputError(dir + "/hybrid_map.txt", "write failed");
 }
 
-HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions& options, const RobotModel& robot) {
-  namespace fs = std::filesystem;
-  HybridMapper mapper(options, robot);
-  Impl& m = *mapper.impl_;
-  const std::string txt = (fs::path(dir) / "hybrid_map.txt").string();
-  std::ifstream is(txt);
-  if (!is) throw InputError(txt, "cannot open");
-  std::string line;
-  int line_no = 0;
-  auto fail = [&](const std::string& what) -> void { throw InputError(txt + ":" + std::to_string(line_no), what); };
-  auto next = [&]() -> std::istringstream {
-    if (!std::getline(is, line)) fail("unexpected end of file");
-    ++line_no;
-    return std::istringstream(line);
-  };
-  auto real = [&](std::istringstream& ls) {
+namespace {
+
+/// hybrid_map.txt, line by line: every error names the file and the line.
+class MapTextReader {
+ public:
+  explicit MapTextReader(const std::string& file) : file_(file), is_(file) {
+    if (!is_) throw InputError(file, "cannot open");
+  }
+  [[noreturn]] void fail(const std::string& what) const {
+    throw InputError(file_ + ":" + std::to_string(line_no_), what);
+  }
+  std::istringstream next() {
+    if (!std::getline(is_, line_)) fail("unexpected end of file");
+    ++line_no_;
+    return std::istringstream(line_);
+  }
+  double real(std::istringstream& ls) const {
     std::string tok;
     ls >> tok;
     char* end = nullptr;
     const double v = std::strtod(tok.c_str(), &end);
     if (tok.empty() || *end != '\0') fail("expected a number, got '" + tok + "'");
     return v;
-  };
-  auto integer = [&](std::istringstream& ls) {
+  }
+  long long integer(std::istringstream& ls) const {
     long long v = 0;
     if (!(ls >> v)) fail("expected an integer");
     return v;
-  };
-  auto polygon = [&](std::istringstream& ls) {
+  }
+  Polygon2 polygon(std::istringstream& ls) const {
     const long long k = integer(ls);
     if (k < 0 || k > 100000) fail("bad vertex count");
     Polygon2 p;
@@ -152,145 +153,180 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
       p.emplace_back(x, y);
     }
     return p;
-  };
-  bool has_heights = false;  // version 2 saves each cell's highest band return
-  auto expect = [&](std::istringstream& ls, const char* word) {
+  }
+  void expect(std::istringstream& ls, const char* word) const {
     std::string w;
     ls >> w;
     if (w != word) fail(std::string("expected '") + word + "', got '" + w + "'");
-  };
-  {
-    auto ls = next();
-    std::string magic;
-    int version = 0;
-    ls >> magic >> version;
-    if (magic != "trolleybot-hybrid-map" || (version != 1 && version != 2))
-      fail("not a trolleybot hybrid map (version 1 or 2)");
-    has_heights = version >= 2;
   }
-  OccupancyLayers::State s;
-  {
-    auto ls = next();
-    expect(ls, "grid");
-    s.origin = {real(ls), real(ls)};
-    s.width = static_cast<int>(integer(ls));
-    s.height = static_cast<int>(integer(ls));
-    s.scans = static_cast<int>(integer(ls));
-    if (s.width < 0 || s.height < 0 || static_cast<int64_t>(s.width) * s.height > 400000000) fail("bad grid size");
-  }
-  {
-    auto ls = next();
-    expect(ls, "labels");
-    m.mem.label_origin = {real(ls), real(ls)};
-    m.mem.label_width = static_cast<int>(integer(ls));
-    m.mem.label_height = static_cast<int>(integer(ls));
-    if (m.mem.label_width < 0 || m.mem.label_height < 0 ||
-        static_cast<int64_t>(m.mem.label_width) * m.mem.label_height > 400000000)
-      fail("bad label grid size");
-  }
-  int next_proposal = 0;
-  {
-    auto ls = next();
-    expect(ls, "counters");
-    mapper.map_.scans = static_cast<int>(integer(ls));
-    mapper.map_.layout_updates = static_cast<int>(integer(ls));
-    mapper.map_.stamp = real(ls);
-    m.mem.next_room_id = static_cast<int>(integer(ls));
-    m.since_layout = static_cast<int>(integer(ls));
-    mapper.warnings_ = static_cast<int>(integer(ls));
-    next_proposal = static_cast<int>(integer(ls));
-    m.last_base = {real(ls), real(ls)};
-  }
-  {
-    auto ls = next();
-    expect(ls, "frozen");
-    const long long k = integer(ls);
-    for (long long i = 0; i < k; ++i) m.mem.frozen.insert(static_cast<int>(integer(ls)));
-  }
-  {
-    auto ls = next();
-    expect(ls, "previous");
-    const long long k = integer(ls);
-    for (long long i = 0; i < k; ++i) {
-      const int id = static_cast<int>(integer(ls));
-      m.mem.previous_cells[id] = static_cast<int>(integer(ls));
-    }
-  }
+
+ private:
+  std::string file_;
+  std::ifstream is_;
+  std::string line_;
+  int line_no_ = 0;
+};
+
+/// The records after the header, up to "end".
+struct MapRecords {
+  std::vector<MapRoom> rooms;
   std::vector<TrackedProposal> tracks;
   std::vector<Frontier> frontiers;
+  std::vector<Polygon2> obstacles;
   std::vector<MapObstacle> layer;
   std::vector<WallSegment> walls;
   int next_obstacle = 1;
+  int since_prune = 0;
+};
+
+TrackedProposal readProposal(const MapTextReader& r, std::istringstream& ls) {
+  TrackedProposal t;
+  t.id = static_cast<int>(r.integer(ls));
+  const long long st = r.integer(ls);
+  if (st < 0 || st > 3) r.fail("bad proposal state");
+  t.state = static_cast<ProposalState>(st);
+  t.centroid = {r.real(ls), r.real(ls)};
+  t.sightings = static_cast<int>(r.integer(ls));
+  t.first_seen = r.real(ls);
+  t.last_seen = r.real(ls);
+  ShapeFeatures& f = t.last;
+  f.points = static_cast<int>(r.integer(ls));
+  f.area = r.real(ls);
+  f.volume = r.real(ls);
+  f.i1 = r.real(ls);
+  f.i2 = r.real(ls);
+  f.centroid = {r.real(ls), r.real(ls), r.real(ls)};
+  f.footprint = r.polygon(ls);
+  return t;
+}
+
+MapRecords readRecords(MapTextReader& r) {
+  MapRecords out;
   for (;;) {
-    auto ls = next();
+    auto ls = r.next();
     std::string kind;
     ls >> kind;
     if (kind == "end") break;
     if (kind == "room") {
-      MapRoom r;
-      r.id = static_cast<int>(integer(ls));
-      r.corridor = integer(ls) != 0;
-      r.neighbours = static_cast<int>(integer(ls));
-      r.cells = static_cast<int>(integer(ls));
-      r.centroid = {real(ls), real(ls)};
-      r.complete = integer(ls) != 0;
+      MapRoom room;
+      room.id = static_cast<int>(r.integer(ls));
+      room.corridor = r.integer(ls) != 0;
+      room.neighbours = static_cast<int>(r.integer(ls));
+      room.cells = static_cast<int>(r.integer(ls));
+      room.centroid = {r.real(ls), r.real(ls)};
+      room.complete = r.integer(ls) != 0;
       ls >> std::ws;
-      if (!ls.eof()) r.polygon = polygon(ls);  // saves before the layout's geometry have none
-      mapper.map_.rooms.push_back(r);
+      if (!ls.eof()) room.polygon = r.polygon(ls);  // saves before the layout's geometry have none
+      out.rooms.push_back(room);
     } else if (kind == "wall") {
       WallSegment w;
-      w.id = static_cast<int>(integer(ls));
-      w.a = {real(ls), real(ls)};
-      w.b = {real(ls), real(ls)};
-      if (w.id <= 0) fail("bad wall segment id");
-      walls.push_back(w);
+      w.id = static_cast<int>(r.integer(ls));
+      w.a = {r.real(ls), r.real(ls)};
+      w.b = {r.real(ls), r.real(ls)};
+      if (w.id <= 0) r.fail("bad wall segment id");
+      out.walls.push_back(w);
     } else if (kind == "proposal") {
-      TrackedProposal t;
-      t.id = static_cast<int>(integer(ls));
-      const long long st = integer(ls);
-      if (st < 0 || st > 3) fail("bad proposal state");
-      t.state = static_cast<ProposalState>(st);
-      t.centroid = {real(ls), real(ls)};
-      t.sightings = static_cast<int>(integer(ls));
-      t.first_seen = real(ls);
-      t.last_seen = real(ls);
-      ShapeFeatures& f = t.last;
-      f.points = static_cast<int>(integer(ls));
-      f.area = real(ls);
-      f.volume = real(ls);
-      f.i1 = real(ls);
-      f.i2 = real(ls);
-      f.centroid = {real(ls), real(ls), real(ls)};
-      f.footprint = polygon(ls);
-      tracks.push_back(std::move(t));
+      out.tracks.push_back(readProposal(r, ls));
     } else if (kind == "frontier") {
       Frontier f;
-      f.room = static_cast<int>(integer(ls));
-      f.target = {real(ls), real(ls)};
-      f.cells = polygon(ls);
-      frontiers.push_back(std::move(f));
+      f.room = static_cast<int>(r.integer(ls));
+      f.target = {r.real(ls), r.real(ls)};
+      f.cells = r.polygon(ls);
+      out.frontiers.push_back(std::move(f));
     } else if (kind == "obstacle") {
-      mapper.map_.obstacles.push_back(polygon(ls));
+      out.obstacles.push_back(r.polygon(ls));
     } else if (kind == "obstacle_layer") {
-      next_obstacle = static_cast<int>(integer(ls));
-      m.since_prune = static_cast<int>(integer(ls));
+      out.next_obstacle = static_cast<int>(r.integer(ls));
+      out.since_prune = static_cast<int>(r.integer(ls));
     } else if (kind == "map_obstacle") {
       MapObstacle o;
-      o.id = static_cast<int>(integer(ls));
-      o.sightings = static_cast<int>(integer(ls));
-      o.first_seen = real(ls);
-      o.last_seen = real(ls);
-      o.polygon = polygon(ls);
-      layer.push_back(std::move(o));
+      o.id = static_cast<int>(r.integer(ls));
+      o.sightings = static_cast<int>(r.integer(ls));
+      o.first_seen = r.real(ls);
+      o.last_seen = r.real(ls);
+      o.polygon = r.polygon(ls);
+      out.layer.push_back(std::move(o));
     } else {
-      fail("unknown record '" + kind + "'");
+      r.fail("unknown record '" + kind + "'");
     }
   }
-  m.tracker.restore(std::move(tracks), next_proposal);
-  m.mem.wall_layout.restore(walls);
-  mapper.map_.wall_segments = std::move(walls);
-  if (!m.obstacle_layer.restore(std::move(layer), next_obstacle))
-    fail("an obstacle of the layer is degenerate or its id is not below the next id");
+  return out;
+}
+
+}  // namespace
+
+HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions& options, const RobotModel& robot) {
+  namespace fs = std::filesystem;
+  HybridMapper mapper(options, robot);
+  Impl& m = *mapper.impl_;
+  MapTextReader r((fs::path(dir) / "hybrid_map.txt").string());
+  bool has_heights = false;  // version 2 saves each cell's highest band return
+  {
+    auto ls = r.next();
+    std::string magic;
+    int version = 0;
+    ls >> magic >> version;
+    if (magic != "trolleybot-hybrid-map" || (version != 1 && version != 2))
+      r.fail("not a trolleybot hybrid map (version 1 or 2)");
+    has_heights = version >= 2;
+  }
+  OccupancyLayers::State s;
+  {
+    auto ls = r.next();
+    r.expect(ls, "grid");
+    s.origin = {r.real(ls), r.real(ls)};
+    s.width = static_cast<int>(r.integer(ls));
+    s.height = static_cast<int>(r.integer(ls));
+    s.scans = static_cast<int>(r.integer(ls));
+    if (s.width < 0 || s.height < 0 || static_cast<int64_t>(s.width) * s.height > 400000000) r.fail("bad grid size");
+  }
+  {
+    auto ls = r.next();
+    r.expect(ls, "labels");
+    m.mem.label_origin = {r.real(ls), r.real(ls)};
+    m.mem.label_width = static_cast<int>(r.integer(ls));
+    m.mem.label_height = static_cast<int>(r.integer(ls));
+    if (m.mem.label_width < 0 || m.mem.label_height < 0 ||
+        static_cast<int64_t>(m.mem.label_width) * m.mem.label_height > 400000000)
+      r.fail("bad label grid size");
+  }
+  int next_proposal = 0;
+  {
+    auto ls = r.next();
+    r.expect(ls, "counters");
+    mapper.map_.scans = static_cast<int>(r.integer(ls));
+    mapper.map_.layout_updates = static_cast<int>(r.integer(ls));
+    mapper.map_.stamp = r.real(ls);
+    m.mem.next_room_id = static_cast<int>(r.integer(ls));
+    m.since_layout = static_cast<int>(r.integer(ls));
+    mapper.warnings_ = static_cast<int>(r.integer(ls));
+    next_proposal = static_cast<int>(r.integer(ls));
+    m.last_base = {r.real(ls), r.real(ls)};
+  }
+  {
+    auto ls = r.next();
+    r.expect(ls, "frozen");
+    const long long k = r.integer(ls);
+    for (long long i = 0; i < k; ++i) m.mem.frozen.insert(static_cast<int>(r.integer(ls)));
+  }
+  {
+    auto ls = r.next();
+    r.expect(ls, "previous");
+    const long long k = r.integer(ls);
+    for (long long i = 0; i < k; ++i) {
+      const int id = static_cast<int>(r.integer(ls));
+      m.mem.previous_cells[id] = static_cast<int>(r.integer(ls));
+    }
+  }
+  MapRecords rec = readRecords(r);
+  mapper.map_.rooms = std::move(rec.rooms);
+  mapper.map_.obstacles = std::move(rec.obstacles);
+  m.since_prune = rec.since_prune;
+  m.tracker.restore(std::move(rec.tracks), next_proposal);
+  m.mem.wall_layout.restore(rec.walls);
+  mapper.map_.wall_segments = std::move(rec.walls);
+  if (!m.obstacle_layer.restore(std::move(rec.layer), rec.next_obstacle))
+    r.fail("an obstacle of the layer is degenerate or its id is not below the next id");
   const std::string bin = (fs::path(dir) / "layers.bin").string();
   std::ifstream bs(bin, std::ios::binary);
   if (!bs) throw InputError(bin, "cannot open");
@@ -304,7 +340,7 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
   std::vector<MapRoom> rooms = mapper.map_.rooms;
   mapper.refreshMap();
   mapper.map_.rooms = rooms;
-  mapper.map_.frontiers = std::move(frontiers);  // as of the last layout update, like the saved mapper's
+  mapper.map_.frontiers = std::move(rec.frontiers);  // as of the last layout update, like the saved mapper's
   mapper.map_.obstacle_layer = m.obstacle_layer.obstacles();
   return mapper;
 }
