@@ -26,6 +26,10 @@ namespace {
 
 int evalSegmentation(const CliArgs& a) {
   SegmentationEvalOptions o;
+  o.progress = [](const std::string& line) {
+    std::printf("%s\n", line.c_str());
+    std::fflush(stdout);
+  };
   o.scans_per_world = a.getInt("--scans", 60, 1, 100000);
   o.seed = static_cast<uint64_t>(a.getInt("--seed", 1, 0, 1 << 30));
   o.scan_period = a.getDouble("--every", o.scan_period, 0.1, 100.0);

@@ -134,10 +134,11 @@ SegmentationCounts evaluateSegmentation(const SegmentationEvalOptions& options,
     take(sim);
     hw::sim::runCoverageSweep(sim, 4000.0, 0.99, take, options.scan_period,
                               [&](const hw::sim::Simulator&) { return here.scans < options.scans_per_world; });
-    if (options.verbose) {
-      std::printf("%s: %d scans along %.0f s of the route (coverage %.1f %%)\n", spec.c_str(), here.scans,
-                  sim.clock().now(), 100.0 * sim.coverage().fraction());
-      std::fflush(stdout);
+    if (options.progress) {
+      char line[256];
+      std::snprintf(line, sizeof line, "%s: %d scans along %.0f s of the route (coverage %.1f %%)", spec.c_str(),
+                    here.scans, sim.clock().now(), 100.0 * sim.coverage().fraction());
+      options.progress(line);
     }
     total.add(here);
   }

@@ -2,6 +2,7 @@
 /// Quality of the cloud segmentation against the simulator's per-point labels
 /// (the first stages of the hybrid map): ground+ceiling removal, walls, pillars, trolleys.
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -38,7 +39,8 @@ struct SegmentationEvalOptions {
   int scans_per_world = 60;
   double scan_period = 2.0;  ///< [s] of simulated route between two segmented scans
   uint64_t seed = 1;
-  bool verbose = true;
+  /// A line per world as it is done (null: none).
+  std::function<void(const std::string&)> progress;
   /// When set, writes <dir>/segmentation_<world>.png: one scan of each
   /// world's route (the 13th, or the middle one of fewer), segmented, over
   /// the world map.

@@ -392,7 +392,6 @@ TEST(SegmentationQuality, FixedSeedRoutesMeetTheTargets) {
   o.scans_per_world = 12;
   o.scan_period = 4.0;
   o.seed = 1;
-  o.verbose = false;
   const eval::SegmentationCounts c = eval::evaluateSegmentation(o, CloudSegmenterOptions{});
   EXPECT_EQ(c.scans, 24);
   ASSERT_GT(c.pillar_truth, 1000);
