@@ -84,7 +84,9 @@ int Executive::mapScans(MissionTimes* times) {
   while (!pending_scans_.empty() && pending_scans_.front()->due <= period_index_) {
     PendingScan& p = *pending_scans_.front();
     if (!p.ready) {
-      if (!p.ticket.due()) break;  // cannot happen: one unit is due at latency_periods
+      // Simulated: one unit is due at latency_periods, exactly. Wall clock:
+      // not there yet, mapped (with the scans after it) when it is.
+      if (!p.ticket.due()) break;
       p.ready = p.ticket.take();
     }
     world_model::PreparedScan prepared = std::move(*p.ready);

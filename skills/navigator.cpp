@@ -36,6 +36,11 @@ Navigator::~Navigator() {
   ticket_.cancelAndWait();
 }
 
+void Navigator::dropSearch() {
+  ticket_.cancel();
+  pending_ = Pending::kNone;
+}
+
 void Navigator::setWorkers(Workers* workers) {
   ticket_.cancelAndWait();
   pending_ = Pending::kNone;
@@ -229,9 +234,7 @@ void Navigator::submit(Pending kind, const world_model::HybridMap& map, const Po
     return;
   }
   pending_candidates_ = candidates;
-  ticket_ = workers_->submit<RequestOutcome>(options_.workers.planning_per_period,
-                                             [this, snap = snapshot(map), from, cands = std::move(candidates)](
-                                                 WorkMeter& m) { return planRequest(*snap, from, cands, &m); });
+  ticket_ = submitJob(map, from, std::move(candidates));
   pending_ = kind;
   if (kind == Pending::kStart) status_ = Status::kPlanning;
 }
@@ -267,8 +270,7 @@ void Navigator::apply(Pending kind, RequestOutcome r, const world_model::HybridM
 
 bool Navigator::start(const world_model::HybridMap& map, const Pose2& robot,
                       const std::vector<GoalCandidate>& candidates, double now) {
-  ticket_.cancel();
-  pending_ = Pending::kNone;
+  dropSearch();
   following_id_ = 0;
   goal_ = candidates.empty() ? NavigationGoal{} : candidates.front().goal;
   active_ = goal_.holding ? &holding_follower_ : &follower_;
@@ -297,11 +299,7 @@ std::optional<PlannedPath> Navigator::computePath(const world_model::HybridMap& 
   GoalCandidate c;
   c.goal = goal;
   WorkMeter meter;
-  RequestOutcome r = planRequest(map, robot, {c}, &meter);
-  record(r, meter.done());
-  if (r.chosen < 0) return std::nullopt;
-  r.path.id = ++paths_planned_;
-  return r.path;
+  return pathOf(planRequest(map, robot, {c}, &meter), meter.done());
 }
 
 Workers::Ticket<RequestOutcome> Navigator::requestPath(const world_model::HybridMap& map, const Pose2& robot,
@@ -309,14 +307,22 @@ Workers::Ticket<RequestOutcome> Navigator::requestPath(const world_model::Hybrid
   if (!workers_) throw std::logic_error("Navigator::requestPath needs workers (setWorkers)");
   GoalCandidate c;
   c.goal = goal;
+  return submitJob(map, robot, {c});
+}
+
+Workers::Ticket<RequestOutcome> Navigator::submitJob(const world_model::HybridMap& map, const Pose2& from,
+                                                     std::vector<GoalCandidate> candidates) {
   return workers_->submit<RequestOutcome>(options_.workers.planning_per_period,
-                                          [this, snap = snapshot(map), robot, cands = std::vector<GoalCandidate>{c}](
-                                              WorkMeter& m) { return planRequest(*snap, robot, cands, &m); });
+                                          [this, snap = snapshot(map), from, cands = std::move(candidates)](
+                                              WorkMeter& m) { return planRequest(*snap, from, cands, &m); });
 }
 
 std::optional<PlannedPath> Navigator::takePath(Workers::Ticket<RequestOutcome>& ticket) {
   const int64_t work = ticket.work();
-  RequestOutcome r = ticket.take();
+  return pathOf(ticket.take(), work);
+}
+
+std::optional<PlannedPath> Navigator::pathOf(RequestOutcome r, int64_t work) {
   record(r, work);
   if (r.chosen < 0) return std::nullopt;
   r.path.id = ++paths_planned_;
@@ -337,8 +343,7 @@ bool Navigator::follow(const world_model::HybridMap& map, const PlannedPath& pat
     return false;
   }
   const bool same_navigation = status_ == Status::kFollowing && planned_ && following_id_ > 0;
-  ticket_.cancel();  // the new path replaces a re-plan in flight
-  pending_ = Pending::kNone;
+  dropSearch();  // the new path replaces a re-plan in flight
   if (!same_navigation) {
     goal_ = path.goal;
     active_ = goal_.holding ? &holding_follower_ : &follower_;
@@ -355,8 +360,7 @@ bool Navigator::follow(const world_model::HybridMap& map, const PlannedPath& pat
 }
 
 void Navigator::startStraight(const Pose2& robot, double distance, bool holding) {
-  ticket_.cancel();
-  pending_ = Pending::kNone;
+  dropSearch();
   stall_reset_ = true;
   goal_ = {};
   goal_.holding = holding;
@@ -377,8 +381,7 @@ void Navigator::startStraight(const Pose2& robot, double distance, bool holding)
 }
 
 void Navigator::startApproach(const Pose2& robot, const Pose2& goal) {
-  ticket_.cancel();
-  pending_ = Pending::kNone;
+  dropSearch();
   stall_reset_ = true;
   goal_ = {};
   goal_.pose = goal;
@@ -400,16 +403,14 @@ void Navigator::startApproach(const Pose2& robot, const Pose2& goal) {
 
 void Navigator::abort(const std::string& why) {
   if (!active()) return;
-  ticket_.cancel();
-  pending_ = Pending::kNone;
+  dropSearch();
   status_ = Status::kFailed;
   failed_planning_ = false;
   reason_ = why;
 }
 
 void Navigator::cancel() {
-  ticket_.cancel();
-  pending_ = Pending::kNone;
+  dropSearch();
   following_id_ = 0;
   status_ = Status::kIdle;
   path_.clear();

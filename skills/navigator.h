@@ -219,6 +219,13 @@ class Navigator {
                      PlannedPath* out) const;
   std::unique_ptr<HybridAStar> plannerFor(const world_model::HybridMap& map, const NavigationGoal& goal, double margin,
                                           bool escape, WorkMeter* meter) const;
+  /// The request as a job on the workers, on a snapshot of `map`.
+  Workers::Ticket<RequestOutcome> submitJob(const world_model::HybridMap& map, const Pose2& from,
+                                            std::vector<GoalCandidate> candidates);
+  /// A request's path (its id given) or nothing, recorded.
+  std::optional<PlannedPath> pathOf(RequestOutcome r, int64_t work);
+  /// Cancels the search in flight, if any: its result is never taken.
+  void dropSearch();
   /// Runs a request now (without workers) or submits it.
   void submit(Pending kind, const world_model::HybridMap& map, const Pose2& from,
               std::vector<GoalCandidate> candidates);

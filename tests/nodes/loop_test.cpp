@@ -51,16 +51,31 @@ Workers::Ticket<int> holdTheWorker(Workers* w, std::atomic<bool>* go) {
   });
 }
 
-TEST(MissionLoop, APlannerSlowerThanAPeriodNeverDelaysACommand) {
-  MissionFixture f(oneRoom({}, 12.0, 6.0));
-  f.look(1.0);
-  const world_model::HybridMap& map = f.ctx.mapper.map();
-  Workers w(1, WorkTiming::kWallClock);
+/// A navigator on the wall clock whose one worker is held (until `go`) by
+/// a job queued before its first search: a planner slower than any period.
+struct HeldNavigation {
+  HeldNavigation() : f(oneRoom({}, 12.0, 6.0)), w(1, WorkTiming::kWallClock), nav(f.robot, f.skills) {
+    f.look(1.0);
+    blocker = holdTheWorker(&w, &go);
+    nav.setWorkers(&w);
+    state = {f.sim.pose(), 0.0, 0.0};
+  }
+  ~HeldNavigation() { go = true; }  // a failed assertion must not leave the navigator waiting on its worker
+  MissionFixture f;
+  Workers w;
   std::atomic<bool> go{false};
-  Workers::Ticket<int> blocker = holdTheWorker(&w, &go);
-  Navigator nav(f.robot, f.skills);
-  nav.setWorkers(&w);
-  const skills::VehicleState state{f.sim.pose(), 0.0, 0.0};
+  Workers::Ticket<int> blocker;
+  Navigator nav;
+  skills::VehicleState state;
+};
+
+TEST(MissionLoop, APlannerSlowerThanAPeriodNeverDelaysACommand) {
+  HeldNavigation h;
+  const world_model::HybridMap& map = h.f.ctx.mapper.map();
+  Navigator& nav = h.nav;
+  const skills::VehicleState& state = h.state;
+  Workers& w = h.w;
+  std::atomic<bool>& go = h.go;
   ASSERT_TRUE(nav.start(map, state.pose, goalAt({8.0, 3.0, 0.0}), 0.0));
   // Forty periods while the search cannot even start: each step returns at
   // once (had it waited, this test would never end) with a stop.
@@ -138,15 +153,12 @@ TEST(MissionLoop, APlanTheNewerMapBlocksIsPlannedAgain) {
 }
 
 TEST(MissionLoop, ACancelledNavigationStaysCancelled) {
-  MissionFixture f(oneRoom({}, 12.0, 6.0));
-  f.look(1.0);
-  const world_model::HybridMap& map = f.ctx.mapper.map();
-  Workers w(1, WorkTiming::kWallClock);
-  std::atomic<bool> go{false};
-  Workers::Ticket<int> blocker = holdTheWorker(&w, &go);
-  Navigator nav(f.robot, f.skills);
-  nav.setWorkers(&w);
-  const skills::VehicleState state{f.sim.pose(), 0.0, 0.0};
+  HeldNavigation h;
+  const world_model::HybridMap& map = h.f.ctx.mapper.map();
+  Navigator& nav = h.nav;
+  const skills::VehicleState& state = h.state;
+  Workers& w = h.w;
+  std::atomic<bool>& go = h.go;
   ASSERT_TRUE(nav.start(map, state.pose, goalAt({8.0, 3.0, 0.0}), 0.0));
   nav.cancel();  // the node that asked was halted
   go = true;
