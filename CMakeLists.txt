@@ -50,6 +50,59 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 # CGAL 5.5 (libcgal-dev, header-only with GMP/MPFR): the obstacle layer's polygon booleans, in one .cpp.
 find_package(CGAL REQUIRED)
 
+# The ROS 1 bridge (hw/ros, apps/ros): TROLLEYBOT_ROS=AUTO (built when Debian's
+# ROS 1 packages are found), ON (required) or OFF. Found through pkg-config and
+# plain find_path/find_library: no catkin, no Python at configure time.
+set(TROLLEYBOT_ROS AUTO CACHE STRING "Build the ROS 1 bridge: AUTO, ON or OFF")
+set_property(CACHE TROLLEYBOT_ROS PROPERTY STRINGS AUTO ON OFF)
+set(TROLLEYBOT_HAS_ROS OFF)
+if(NOT TROLLEYBOT_ROS STREQUAL "OFF")
+  pkg_check_modules(ROS1 QUIET IMPORTED_TARGET roscpp tf2_ros std_msgs std_srvs sensor_msgs nav_msgs
+    geometry_msgs visualization_msgs diagnostic_msgs rosgraph_msgs)
+  # rosbag's own .pc asks for a pluginlib.pc that Debian does not ship: its
+  # headers and libraries are found directly.
+  find_path(ROSBAG_INCLUDE_DIR rosbag/bag.h)
+  find_path(PLUGINLIB_INCLUDE_DIR pluginlib/class_loader.hpp PATH_SUFFIXES pluginlib)
+  find_path(CLASS_LOADER_INCLUDE_DIR class_loader/multi_library_class_loader.hpp PATH_SUFFIXES class_loader)
+  find_path(RCPPUTILS_INCLUDE_DIR rcpputils/shared_library.hpp PATH_SUFFIXES rcpputils)
+  find_path(RCUTILS_INCLUDE_DIR rcutils/types.h PATH_SUFFIXES rcutils)
+  find_path(AMENT_INDEX_INCLUDE_DIR ament_index_cpp/get_resource.hpp PATH_SUFFIXES ament_index_cpp)
+  find_library(ROSBAG_LIBRARY rosbag)
+  find_library(ROSBAG_STORAGE_LIBRARY rosbag_storage)
+  find_library(ROSLZ4_LIBRARY roslz4)
+  find_library(CLASS_LOADER_LIBRARY class_loader)
+  find_program(ROSCORE_PROGRAM roscore)
+  set(_ros_missing "")
+  if(NOT ROS1_FOUND)
+    list(APPEND _ros_missing "roscpp/tf2_ros/messages (pkg-config)")
+  endif()
+  foreach(v ROSBAG_INCLUDE_DIR PLUGINLIB_INCLUDE_DIR CLASS_LOADER_INCLUDE_DIR RCPPUTILS_INCLUDE_DIR RCUTILS_INCLUDE_DIR
+            AMENT_INDEX_INCLUDE_DIR ROSBAG_LIBRARY ROSBAG_STORAGE_LIBRARY ROSLZ4_LIBRARY CLASS_LOADER_LIBRARY ROSCORE_PROGRAM)
+    if(NOT ${v})
+      list(APPEND _ros_missing ${v})
+    endif()
+  endforeach()
+  if(_ros_missing STREQUAL "")
+    set(TROLLEYBOT_HAS_ROS ON)
+    add_library(ros1_libraries INTERFACE)
+    target_link_libraries(ros1_libraries INTERFACE PkgConfig::ROS1 ${ROSBAG_LIBRARY} ${ROSBAG_STORAGE_LIBRARY}
+      ${ROSLZ4_LIBRARY} ${CLASS_LOADER_LIBRARY})
+    target_include_directories(ros1_libraries SYSTEM INTERFACE ${ROSBAG_INCLUDE_DIR} ${PLUGINLIB_INCLUDE_DIR}
+      ${CLASS_LOADER_INCLUDE_DIR} ${RCPPUTILS_INCLUDE_DIR} ${RCUTILS_INCLUDE_DIR} ${AMENT_INDEX_INCLUDE_DIR})
+  elseif(TROLLEYBOT_ROS STREQUAL "ON")
+    message(FATAL_ERROR "TROLLEYBOT_ROS=ON but ROS 1 is incomplete, missing: ${_ros_missing} (scripts/setup installs it)")
+  endif()
+endif()
+if(TROLLEYBOT_HAS_ROS)
+  message(STATUS "trolleybot: ROS 1 bridge ON (TROLLEYBOT_ROS=${TROLLEYBOT_ROS}): hw/ros, trolleybot_node, trolleybot_sim_node, map --bag, ROS tests")
+else()
+  set(_why "")
+  if(NOT "${_ros_missing}" STREQUAL "")
+    set(_why ", missing: ${_ros_missing}")
+  endif()
+  message(STATUS "trolleybot: ROS 1 bridge OFF (TROLLEYBOT_ROS=${TROLLEYBOT_ROS}${_why}): no hw/ros, map --bag says so")
+endif()
+
 # Where tests and benchmarks find the shared, read-only test data (../shared/data).
 set(TROLLEYBOT_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test data")
 

@@ -7,6 +7,9 @@
 #include <functional>
 
 #include "apps/params.h"
+#ifdef TROLLEYBOT_HAS_ROS
+#include "apps/ros/bag_map.h"
+#endif
 #include "common/text.h"
 #include "eval/layout_eval.h"
 #include "eval/object_eval.h"
@@ -264,7 +267,10 @@ int evalObjects(const CliArgs& a) {
 
 int runMapCommand(const std::vector<std::string>& args) {
   std::vector<OptionDoc> options{
-      {"--sweep", "", "drive the simulator's oracle coverage sweep (the only mode so far)"},
+      {"--sweep", "", "drive the simulator's oracle coverage sweep (the default without --bag)"},
+      {"--bag", "FILE.bag", "map a recorded bag instead of a WORLD (a build with ROS)"},
+      {"--cloud-topic", "T", "the bag's PointCloud2 topic (default /ouster/points)"},
+      {"--odom-topic", "T", "the bag's nav_msgs/Odometry topic (default /Odometry)"},
       {"-o", "DIR", "output directory (default out/map)"},
       {"--snapshot", "S", "a picture every S simulated seconds (default 60)"},
       {"--seed", "K", "simulator seed (default 1)"},
@@ -275,20 +281,33 @@ int runMapCommand(const std::vector<std::string>& args) {
   for (auto& o : parameterOptions()) options.push_back(o);
   static const CommandSpec spec{
       "map",
-      "WORLD",
+      "WORLD | --bag FILE.bag",
       "build the hybrid map along the oracle sweep and draw every layer",
       std::string("Drives the simulated robot along its ground-truth coverage sweep and maps every scan with\n"
                   "the HybridMapper (segmentation, 2D occupancy, objects, room layout, frontiers). Writes\n"
                   "DIR/snapshot_NNN.png every --snapshot seconds and DIR/map.png at the end (rooms tinted by\n"
                   "id, corridors yellow, ids at their centroids, '?' while not complete; frontiers red;\n"
                   "proposals by state), and the saved map in DIR/map/. Prints the counts and the update\n"
-                  "times.\n\n") +
+                  "times. With --bag FILE.bag it maps a recorded bag instead (the clouds through the ROS\n"
+                  "bridge's ingest, with the bag's odometry): the same map.png and map/, no ground truth.\n\n") +
           kWorldForms,
-      1,
+      0,
       1,
       options};
   if (printHelpIfAsked(spec, args)) return 0;
-  return mapCommand(CliArgs(spec, args));
+  const CliArgs a(spec, args);
+  if (a.has("--bag")) {
+    if (!a.positional().empty()) throw InputError("map", "give a WORLD or --bag FILE.bag, not both");
+#ifdef TROLLEYBOT_HAS_ROS
+    return mapFromBag(a);
+#else
+    throw InputError("--bag",
+                     "this trolleybot was built without ROS (TROLLEYBOT_ROS=OFF, or the ROS 1 packages were "
+                     "missing at configure time): rebuild with them to read bags (scripts/setup installs them)");
+#endif
+  }
+  if (a.positional().empty()) throw InputError("map", "needs a WORLD (or --bag FILE.bag)");
+  return mapCommand(a);
 }
 
 }  // namespace trolleybot::apps

@@ -186,17 +186,6 @@ std::vector<TrolleyFate> trolleyFates(const hw::sim::World& world, const hw::sim
   return fates;
 }
 
-/// The trolleys and the frontiers given up, for a later look (and resume).
-void writeMissionState(const std::string& file, const nodes::MissionContext& ctx) {
-  std::ofstream st(file);
-  st << "trolleybot-mission-state 1\n";
-  for (const skills::KnownTrolley& k : ctx.trolleys.trolleys())
-    st << "trolley " << k.id << ' ' << skills::toString(k.state) << ' ' << k.pose.x << ' ' << k.pose.y << ' '
-       << k.pose.yaw << ' ' << k.first_seen << ' ' << k.collected_at << ' ' << k.proposal << " \"" << k.reason
-       << "\"\n";
-  for (const Vec2& b : ctx.memory.givenUpFrontiers()) st << "blacklist " << b.x() << ' ' << b.y() << '\n';
-}
-
 int run(const CliArgs& a) {
   const std::string params_file = a.has("--config") ? a.get("--config") : a.get("--params");
   const Params p = loadParams(params_file, a.all("--set"));
@@ -459,6 +448,16 @@ int run(const CliArgs& a) {
 }
 
 }  // namespace
+
+void writeMissionState(const std::string& file, const nodes::MissionContext& ctx) {
+  std::ofstream st(file);
+  st << "trolleybot-mission-state 1\n";
+  for (const skills::KnownTrolley& k : ctx.trolleys.trolleys())
+    st << "trolley " << k.id << ' ' << skills::toString(k.state) << ' ' << k.pose.x << ' ' << k.pose.y << ' '
+       << k.pose.yaw << ' ' << k.first_seen << ' ' << k.collected_at << ' ' << k.proposal << " \"" << k.reason
+       << "\"\n";
+  for (const Vec2& b : ctx.memory.givenUpFrontiers()) st << "blacklist " << b.x() << ' ' << b.y() << '\n';
+}
 
 int runMission(const std::vector<std::string>& args) {
   std::vector<OptionDoc> options{

@@ -1,3 +1,6 @@
 add_library(trolleybot_hw INTERFACE)
 target_link_libraries(trolleybot_hw INTERFACE trolleybot_common)
 add_subdirectory(sim)
+if(TROLLEYBOT_HAS_ROS)
+  add_subdirectory(ros)
+endif()

@@ -45,14 +45,22 @@ Executive::~Executive() {
 
 Executive::Executive(MissionContext& context, bt::Tree& tree, const ExecutiveOptions& options)
     : ctx_(context),
-      tree_(tree),
+      tree_(&tree),
       options_(options),
       workers_(context.skills.workers.threads, options.timing),
       guard_(context) {
   ctx_.sink = options_.sink;
   std::string why;
   if (!executiveOptionTable().check(options_, &why)) throw InputError("executive", why);
-  tree_.subscribe([this](double, const bt::TreeNode& node, bt::NodeStatus prev, bt::NodeStatus next) {
+  subscribe(tree);
+  if (options_.home_tree) subscribe(*options_.home_tree);
+  ctx_.navigator.setWorkers(&workers_);
+  ctx_.mapper.setWorkers(&workers_);
+  ctx_.workers = &workers_;
+}
+
+void Executive::subscribe(bt::Tree& tree) {
+  tree.subscribe([this](double, const bt::TreeNode& node, bt::NodeStatus prev, bt::NodeStatus next) {
     if (next == bt::NodeStatus::RUNNING && node.type() == bt::NodeType::ACTION) ctx_.active_node = node.fullPath();
     // Leaves only: a control node that halts itself on finishing passes through IDLE.
     if (node.type() != bt::NodeType::ACTION && node.type() != bt::NodeType::CONDITION) return;
@@ -62,9 +70,6 @@ Executive::Executive(MissionContext& context, bt::Tree& tree, const ExecutiveOpt
     if (next == bt::NodeStatus::FAILURE) ++n.failed;
     if (prev == bt::NodeStatus::RUNNING && next == bt::NodeStatus::IDLE) ++n.halted;
   });
-  ctx_.navigator.setWorkers(&workers_);
-  ctx_.mapper.setWorkers(&workers_);
-  ctx_.workers = &workers_;
 }
 
 int Executive::mapScans(MissionTimes* times) {
@@ -165,7 +170,42 @@ bool Executive::sense(MissionResult* res) {
   return true;
 }
 
+bool Executive::holdIfAsked(MissionResult* res) {
+  const std::string why = options_.hold ? options_.hold() : std::string();
+  if (!why.empty()) {
+    if (hold_.empty()) {
+      ++res->holds;
+      hold_since_ = ctx_.now;
+      ctx_.log("holding: " + why);
+      if (status_ == bt::NodeStatus::RUNNING) tree_->haltTree();
+      status_ = bt::NodeStatus::IDLE;
+      if (ctx_.navigator.active()) ctx_.navigator.cancel();
+    }
+    hold_ = why;
+    return false;
+  }
+  if (!hold_.empty()) {
+    ctx_.log("resumed after holding " + std::to_string(static_cast<long>(std::lround(ctx_.now - hold_since_))) +
+             " s (" + hold_ + ")");
+    res->held_s += ctx_.now - hold_since_;
+    hold_.clear();
+    ctx_.motion = MotionHistory();  // a pause is not being stuck
+    next_tick_ = ctx_.now;
+  }
+  if (!going_home_ && options_.home_tree && options_.return_home && options_.return_home()) {
+    going_home_ = true;
+    ctx_.log("return home requested: the mission's tree is halted, the home tree runs");
+    if (status_ == bt::NodeStatus::RUNNING) tree_->haltTree();
+    status_ = bt::NodeStatus::IDLE;
+    if (ctx_.navigator.active()) ctx_.navigator.cancel();
+    tree_ = options_.home_tree;
+    next_tick_ = ctx_.now;
+  }
+  return true;
+}
+
 bool Executive::decide(MissionResult* res) {
+  if (!holdIfAsked(res)) return true;
   // With a mapping latency the first scan is mapped a period late: the tree
   // waits for it, the nodes plan on the map.
   const bool first_mapped = ctx_.mapper.options().mapper.latency_periods <= 0 || ctx_.mapper.map().scans > 0;
@@ -173,7 +213,7 @@ bool Executive::decide(MissionResult* res) {
   next_tick_ += 1.0 / options_.tick_rate;
   const auto t = std::chrono::steady_clock::now();
   try {
-    status_ = tree_.tickOnce();
+    status_ = tree_->tickOnce();
   } catch (const std::exception& e) {  // the tree has halted itself
     status_ = bt::NodeStatus::IDLE;
     res->outcome = "error";
@@ -183,6 +223,11 @@ bool Executive::decide(MissionResult* res) {
   }
   res->times.tick.push_back(msSince(t));
   ++res->ticks;
+  if (status_ == bt::NodeStatus::SUCCESS && going_home_) {
+    res->outcome = "returned_home";
+    res->reason = "the operator asked the robot home; the home tree succeeded";
+    return false;
+  }
   if (status_ == bt::NodeStatus::SUCCESS) {
     // Exploration is finished when no open frontier is left; what else the
     // tree leaves (proposals, trolleys) is its own choice (explore_only).
@@ -211,6 +256,7 @@ bool Executive::decide(MissionResult* res) {
 skills::ControlCommand Executive::act() {
   skills::ControlCommand cmd;
   if (ctx_.navigator.active()) ctx_.navigator.step(ctx_.mapper.map(), ctx_.state, ctx_.now, &cmd);
+  if (!hold_.empty()) cmd = {};  // holding: stop, whatever is left of a navigation
   cmd = guard_.filter(cmd, period_);
   ctx_.robot.command({cmd.speed, cmd.steer});
   return cmd;
@@ -277,7 +323,8 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
     res.reason = e.what();
     ctx_.log(std::string("error: ") + e.what());
   }
-  if (status_ == bt::NodeStatus::RUNNING) tree_.haltTree();
+  if (status_ == bt::NodeStatus::RUNNING) tree_->haltTree();
+  if (!hold_.empty()) res.held_s += robot.clock().now() - hold_since_;
   robot.command({0.0, 0.0});
   res.sim_time = robot.clock().now() - t0_;
   res.node_counts = node_counts_;

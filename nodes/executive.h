@@ -41,6 +41,18 @@ struct ExecutiveOptions {
   EventSink* sink = nullptr;
   /// Simulated (the clock waits for late workers: reproducible) or wall clock (a robot).
   WorkTiming timing = WorkTiming::kSimulated;
+  /// Asked every control period: non-empty, the mission holds for that
+  /// reason (paused by the operator, an e-stop, a silent sensor): the tree
+  /// is halted at once (its nodes cancel their navigation and gripper
+  /// actions), the robot is commanded to stop, nothing ticks; sensing and
+  /// mapping go on. When it is empty again the tree starts over from its
+  /// root (the mission's trees re-select their target every cycle). Optional.
+  std::function<std::string()> hold;
+  /// Asked every control period: true, the running tree is halted and
+  /// `home_tree` ticked instead from then on (the operator's "return home";
+  /// it ends the mission as `returned_home` when it succeeds). Optional.
+  std::function<bool()> return_home;
+  bt::Tree* home_tree = nullptr;
 };
 /// The numbers' table (the one range check; `trolleybot run`'s --tick-rate,
 /// --max-sim-time and --progress are these keys).
@@ -64,7 +76,8 @@ struct NodeCounts {
 struct MissionResult {
   /// complete (the tree succeeded and exploration is finished: no open
   /// frontier left), incomplete (the tree succeeded before that), gave_up (the tree failed), timeout
-  /// (max_sim_time), error (a node threw: `reason`), aborted (stop_requested).
+  /// (max_sim_time), error (a node threw: `reason`), aborted (stop_requested),
+  /// returned_home (the home tree succeeded after return_home).
   std::string outcome;
   std::string reason;  ///< what ended it, in words
   double sim_time = 0.0, wall_time = 0.0, distance = 0.0;
@@ -75,6 +88,8 @@ struct MissionResult {
   std::map<std::string, NodeCounts> node_counts;  ///< by node type (registration ID)
   int64_t jobs = 0;                               ///< handed to the workers
   int stale_results = 0;  ///< plans computed on an older map, blocked on the newer one, planned again
+  int holds = 0;          ///< episodes in which the mission held (ExecutiveOptions::hold)
+  double held_s = 0.0;    ///< [s] of the robot's clock spent holding
 };
 
 class Executive {
@@ -101,7 +116,14 @@ class Executive {
   void observeTrolleys();
 
   MissionContext& ctx_;
-  bt::Tree& tree_;
+  /// Starts holding (halts the tree) or stops; false while the mission holds.
+  bool holdIfAsked(MissionResult* res);
+  void subscribe(bt::Tree& tree);
+
+  bt::Tree* tree_;  ///< the tree ticked: the mission's, or the home tree after return_home
+  bool going_home_ = false;
+  std::string hold_;  ///< why the mission holds now ("": it does not)
+  double hold_since_ = 0.0;
   ExecutiveOptions options_;
   Workers workers_;
   SafetyGuard guard_;

@@ -78,6 +78,7 @@ NodeServices::NodeServices(MissionContext& c)
       active_node(c.active_node),
       selection_ms(c.selection_ms),
       selection_work(c.selection_work),
+      last_tour(c.last_tour),
       workers(c.workers),
       context_(c) {}
 

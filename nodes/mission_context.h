@@ -84,11 +84,12 @@ class MissionContext {
   int held_trolley = -1;                ///< the trolley in the gripper
   std::vector<Polygon2> safety_ignore;  ///< returns inside these do not stop the robot (the trolley approached)
   std::vector<MissionEvent> events;
-  std::vector<double> selection_ms;     ///< wall clock, statistics only
-  std::vector<int64_t> selection_work;  ///< work units of each selection on the workers (W's calibration)
-  std::string active_node;              ///< the running leaf's path (for the terminal)
-  EventSink* sink = nullptr;            ///< where events and traces go as they happen (null: kept only)
-  Workers* workers = nullptr;           ///< the executive's, while it runs (null: nodes select and plan in their tick)
+  std::vector<double> selection_ms;       ///< wall clock, statistics only
+  std::vector<int64_t> selection_work;    ///< work units of each selection on the workers (W's calibration)
+  std::vector<skills::Target> last_tour;  ///< the newest selection's TSP-PC tour, in order (the ROS views)
+  std::string active_node;                ///< the running leaf's path (for the terminal)
+  EventSink* sink = nullptr;              ///< where events and traces go as they happen (null: kept only)
+  Workers* workers = nullptr;  ///< the executive's, while it runs (null: nodes select and plan in their tick)
 
   bool holding() const { return held_trolley >= 0; }
   /// Whether any frontier cell lies within r of p.

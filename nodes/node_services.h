@@ -71,6 +71,7 @@ class NodeServices {
   std::string& active_node;
   std::vector<double>& selection_ms;
   std::vector<int64_t>& selection_work;
+  std::vector<skills::Target>& last_tour;  ///< the newest selection's TSP-PC tour (for the operator's views)
   /// The mission loop's workers (null without an executive: the nodes
   /// select and plan within their tick).
   Workers* const& workers;

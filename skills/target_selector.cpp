@@ -279,7 +279,10 @@ Target TargetSelector::firstOfTour(const SelectionInput& in, const std::vector<C
   stats_.tour_cost = r.cost;
   last_tour_.clear();
   for (int node : tour)
-    if (node > 0 && node <= static_cast<int>(m)) last_tour_.push_back(cands[keep[node - 1] - 1].key);
+    if (node > 0 && node <= static_cast<int>(m)) {
+      last_tour_.push_back(cands[keep[node - 1] - 1].key);
+      stats_.tour.push_back(cands[keep[node - 1] - 1].target);
+    }
   int first = -1;
   for (int node : tour)
     if (node > 0 && node <= static_cast<int>(m)) {

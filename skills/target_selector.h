@@ -56,6 +56,7 @@ struct SelectionStats {
   std::vector<Vec2> dropped_frontiers;  ///< frontier targets without a goal pose or a path
   double ms = 0.0;                      ///< wall clock (statistics only)
   double tour_cost = 0.0;
+  std::vector<Target> tour;  ///< the TSP-PC tour's targets in order (empty: a trolley in view, or nothing)
 };
 
 class TargetSelector {

@@ -82,6 +82,7 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
     c.selection_work.push_back(ticket_.work());
     const Target t = ticket_.take();
     c.selection_ms.push_back(c.selector.lastStats().ms);
+    c.last_tour = c.selector.lastStats().tour;
     if (!retry(c, t)) {
       submit(c);
       return NodeStatus::RUNNING;
@@ -106,6 +107,7 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
     in.area = &c.inputs.area;
     const Target t = c.selector.select(in, c.navigator.freeSpace());
     c.selection_ms.push_back(c.selector.lastStats().ms);
+    c.last_tour = c.selector.lastStats().tour;
     return t;
   }
   void submit(NodeServices& c) {

@@ -1,0 +1,342 @@
+// trolleybot_node: the mission executive on a robot over ROS 1 (docs/ros.md).
+// The same trees, parameters and executive as `trolleybot run`, with
+// hw::ros::RosRobot for the robot. Services (std_srvs/Trigger, private):
+// start, pause, resume, abort, return_home. Writes its report (summary.json,
+// the saved map, mission_state.txt, map.png) on every ending.
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <geometry_msgs/TransformStamped.h>
+#include <ros/ros.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+
+#include "apps/params.h"
+#include "apps/ros/mission_views.h"
+#include "apps/ros/ros_params.h"
+#include "apps/run_command.h"
+#include "bt/loggers.h"
+#include "common/errors.h"
+#include "eval/layout_eval.h"
+#include "hw/ros/ros_robot.h"
+#include "hw/sim/world.h"
+#include "nodes/executive.h"
+#include "nodes/mission_nodes.h"
+
+#ifndef TROLLEYBOT_CONFIG_DIR
+#define TROLLEYBOT_CONFIG_DIR "config"
+#endif
+
+namespace trolleybot::apps::ros {
+namespace {
+
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void onSignal(int sig) { g_signal = sig; }
+
+/// The operator's requests, from the services.
+struct Requests {
+  bool started = false, paused = false, aborted = false, home = false;
+};
+
+/// Events and progress lines on rosout.
+class RosoutSink : public nodes::EventSink {
+ public:
+  void event(double t, const std::string& what) override { ROS_INFO("trolleybot event t=%.2f: %s", t, what.c_str()); }
+  void progress(const std::string& line) override { ROS_INFO("trolleybot: %s", line.c_str()); }
+};
+
+geometry_msgs::TransformStamped staticTransform(const std::string& parent, const std::string& child,
+                                                const Eigen::Isometry3d& T) {
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = ::ros::Time::now();
+  t.header.frame_id = parent;
+  t.child_frame_id = child;
+  t.transform.translation.x = T.translation().x();
+  t.transform.translation.y = T.translation().y();
+  t.transform.translation.z = T.translation().z();
+  const Eigen::Quaterniond q(T.rotation());
+  t.transform.rotation.x = q.x();
+  t.transform.rotation.y = q.y();
+  t.transform.rotation.z = q.z();
+  t.transform.rotation.w = q.w();
+  return t;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(std::ceil(q * v.size())) - 1)];
+}
+
+std::string json(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (c == '\n') {
+      o += "\\n";
+      continue;
+    }
+    o += c;
+  }
+  return o + "\"";
+}
+
+int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
+  const std::string params_file = stringParam(pnh, "params_file", std::string(TROLLEYBOT_CONFIG_DIR) + "/params.yaml");
+  const Params p = loadParams(params_file, parameterOverrides(pnh));
+  const hw::ros::RosRobotOptions ro = robotOptions(pnh, p.robot);
+  const std::string tree_file = stringParam(pnh, "tree", treesDir() + "/find_and_fetch.xml");
+  const std::string home_file = stringParam(pnh, "home_tree", treesDir() + "/return_home.xml");
+  const std::string out = stringParam(pnh, "out", "out/ros_mission");
+  const bool autostart = boolParam(pnh, "autostart", false);
+  nodes::MissionInputs inputs;
+  const std::vector<double> dock = listParam(pnh, "dock", {0.0, 0.0, 0.0}, 3);
+  inputs.dock = {dock[0], dock[1], dock[2]};
+  inputs.dock_radius = doubleParam(pnh, "dock_radius", inputs.dock_radius);
+  const std::vector<double> area = listParam(pnh, "area", {}, 4);
+  if (!area.empty()) {
+    if (!(area[2] > area[0] && area[3] > area[1]))
+      throw InputError(pnh.getNamespace() + "/area", "expects [xmin, ymin, xmax, ymax] with max > min");
+    inputs.area = rectanglePolygon({area[0], area[1]}, {area[2], area[3]});
+  }
+  nodes::ExecutiveOptions eo;
+  eo.tick_rate = doubleParam(pnh, "tick_rate", eo.tick_rate);
+  eo.max_sim_time = doubleParam(pnh, "max_time", 1e6);
+  eo.progress_period = doubleParam(pnh, "progress", eo.progress_period);
+  const std::string timing = stringParam(pnh, "timing", ro.pace == hw::ros::Pace::kLockstep ? "simulated" : "wall");
+  if (timing != "simulated" && timing != "wall")
+    throw InputError(pnh.getNamespace() + "/timing", "expects simulated or wall, got '" + timing + "'");
+  eo.timing = timing == "wall" ? WorkTiming::kWallClock : WorkTiming::kSimulated;
+  {
+    std::string why;
+    if (!nodes::executiveOptionTable().check(eo, &why)) throw InputError(pnh.getNamespace(), why);
+  }
+
+  hw::ros::RosRobot robot(nh, p.robot, ro);
+  tf2_ros::StaticTransformBroadcaster static_tf;
+  {
+    std::vector<geometry_msgs::TransformStamped> st;
+    // Only what is missing: FAST-LIO publishes camera_init -> body itself.
+    if (boolParam(pnh, "publish_map_to_odom", true))
+      st.push_back(staticTransform(ro.frames.map, ro.frames.odom, Eigen::Isometry3d::Identity()));
+    if (boolParam(pnh, "publish_body_to_base", true))
+      st.push_back(staticTransform(ro.frames.body, ro.frames.base, ro.frames.body_to_base));
+    if (boolParam(pnh, "publish_body_to_lidar", false))
+      st.push_back(staticTransform(ro.frames.body, ro.frames.lidar, ro.frames.body_to_lidar));
+    if (!st.empty()) static_tf.sendTransform(st);
+  }
+  Requests req;
+  req.started = autostart;
+  auto service = [&](const char* name, std::function<std::string()> act) {
+    return pnh.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
+        name, [act](std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+          const std::string refused = act();
+          res.success = refused.empty();
+          res.message = refused.empty() ? "ok" : refused;
+          return true;
+        });
+  };
+  bool ended = false;
+  const auto s_start = service("start", [&]() -> std::string {
+    if (ended) return "the mission has ended";
+    if (req.started) return "already started";
+    req.started = true;
+    return "";
+  });
+  const auto s_pause = service("pause", [&]() -> std::string {
+    if (ended) return "the mission has ended";
+    if (!req.started) return "not started";
+    if (req.paused) return "already paused";
+    req.paused = true;
+    return "";
+  });
+  const auto s_resume = service("resume", [&]() -> std::string {
+    if (!req.paused) return "not paused";
+    req.paused = false;
+    return "";
+  });
+  const auto s_abort = service("abort", [&]() -> std::string {
+    if (ended) return "the mission has ended";
+    req.aborted = true;
+    return "";
+  });
+  const auto s_home = service("return_home", [&]() -> std::string {
+    if (ended) return "the mission has ended";
+    if (!req.started) return "not started";
+    req.home = true;
+    return "";
+  });
+
+  MissionViews views(pnh, ro.frames.map);
+  MissionStatus status;
+  status.state = "waiting";
+  ROS_INFO("trolleybot_node: %s pace, %s timing, tree %s, parameters %s",
+           ro.pace == hw::ros::Pace::kLockstep ? "lockstep" : "realtime", timing.c_str(), tree_file.c_str(),
+           params_file.c_str());
+  while (::ros::ok() && !g_signal && !robot.waitForData(1.0)) {
+    status.hold = "waiting for odometry on " + ro.topics.odometry;
+    views.publishStatus(nullptr, status);
+    ROS_INFO_THROTTLE(10, "trolleybot_node: waiting for odometry on %s", ro.topics.odometry.c_str());
+  }
+  // The tree is checked before the robot moves.
+  nodes::MissionContext ctx(robot, p.robot, p.world_model, p.skills, inputs);
+  bt::BehaviorTreeFactory factory;
+  nodes::registerMissionNodes(factory, &ctx);
+  bt::Tree tree = factory.createTreeFromFile(tree_file, "", nodes::missionBlackboard(inputs), &robot.clock());
+  bt::Tree home = factory.createTreeFromFile(home_file, "", nodes::missionBlackboard(inputs), &robot.clock());
+  if (!req.started) ROS_INFO("trolleybot_node: ready; call %s/start to begin", pnh.getNamespace().c_str());
+  while (::ros::ok() && !g_signal && !req.started && !req.aborted) {
+    robot.command({});
+    robot.step();
+    for (const std::string& n : robot.takeNotices()) ctx.log(n);
+    status.hold = "not started (call start)";
+    views.publishStatus(nullptr, status);
+  }
+  std::filesystem::create_directories(out);
+  bt::FileLogger2 btlog(tree, out + "/mission.btlog");
+  RosoutSink sink;
+  eo.sink = &sink;
+  eo.stop_requested = [&] { return req.aborted || g_signal != 0 || !::ros::ok(); };
+  eo.hold = [&]() -> std::string {
+    if (req.paused) return "paused by the operator";
+    return robot.holdReason();
+  };
+  eo.return_home = [&] { return req.home; };
+  eo.home_tree = &home;
+  std::vector<double> latency_ms;
+  int last_scans = 0;
+  long periods = 0;
+  nodes::Executive exec(ctx, tree, eo);
+  const auto on_period = [&](const nodes::MissionContext& c) {
+    ++periods;
+    for (const std::string& n : robot.takeNotices()) ctx.log(n);
+    const world_model::HybridMap& map = c.mapper.map();
+    if (map.scans != last_scans) {
+      last_scans = map.scans;
+      // The first command computed with this scan's map went out in this period's act.
+      if (ro.pace == hw::ros::Pace::kRealtime) latency_ms.push_back(1000.0 * (::ros::Time::now().toSec() - map.stamp));
+    }
+    const std::string hold = req.paused ? "paused by the operator" : robot.holdReason();
+    status.state = !hold.empty() ? (req.paused ? "paused" : "holding") : req.home ? "returning" : "running";
+    status.hold = hold;
+    status.periods = periods;
+    status.overruns = robot.stats().overruns;
+    status.clouds = robot.stats().clouds;
+    status.jumps = robot.stats().jumps;
+    status.holds = robot.stats().holds;
+    long dropped = 0;
+    for (const auto& [k, n] : robot.stats().dropped) dropped += n;
+    status.dropped = dropped;
+    views.publish(c, status, c.now);
+  };
+  nodes::MissionResult r;
+  if (req.started && !req.aborted) {
+    r = exec.run(on_period);
+  } else {
+    r.outcome = "aborted";
+    r.reason = "aborted before it started";
+  }
+  ended = true;
+  robot.command({});
+  btlog.flush();
+  // An abort with a trolley in the gripper puts it down where the robot stands.
+  std::string put_down;
+  if (r.outcome == "aborted" && robot.holdingTrolley()) {
+    const bool ok = robot.release();
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "aborted holding trolley %d: %s at (%.2f, %.2f)", ctx.held_trolley,
+                  ok ? "put down" : "the release failed", robot.pose().x, robot.pose().y);
+    put_down = buf;
+    ctx.log(put_down);
+  }
+  for (const std::string& n : robot.takeNotices()) ctx.log(n);
+
+  int seen = 0, collected = 0;
+  for (const auto& k : ctx.trolleys.trolleys()) {
+    ++seen;
+    collected += k.state == skills::KnownTrolley::State::kCollected;
+  }
+  {
+    std::ofstream js(out + "/summary.json");
+    js << "{\n  \"outcome\": " << json(r.outcome) << ",\n  \"reason\": " << json(r.reason) << ",\n";
+    js << "  \"put_down\": " << json(put_down) << ",\n";
+    js << "  \"tree\": " << json(tree_file)
+       << ",\n  \"pace\": " << json(ro.pace == hw::ros::Pace::kLockstep ? "lockstep" : "realtime") << ",\n";
+    js << "  \"sim_time_s\": " << r.sim_time << ",\n  \"wall_time_s\": " << r.wall_time << ",\n";
+    js << "  \"distance_m\": " << r.distance << ",\n  \"scans\": " << r.scans << ",\n  \"ticks\": " << r.ticks << ",\n";
+    js << "  \"trolleys_seen\": " << seen << ",\n  \"trolleys_collected\": " << collected << ",\n";
+    js << "  \"holds\": " << r.holds << ",\n  \"held_s\": " << r.held_s << ",\n";
+    js << "  \"safety_stops\": " << r.safety_stops << ",\n";
+    js << "  \"period_ms\": {\"median\": " << percentile(r.times.period, 0.5)
+       << ", \"p99\": " << percentile(r.times.period, 0.99) << ", \"max\": " << percentile(r.times.period, 1.0)
+       << ", \"count\": " << r.times.period.size() << "},\n";
+    js << "  \"overruns\": " << robot.stats().overruns << ",\n";
+    js << "  \"cloud_to_command_ms\": {\"median\": " << percentile(latency_ms, 0.5)
+       << ", \"p99\": " << percentile(latency_ms, 0.99) << ", \"max\": " << percentile(latency_ms, 1.0)
+       << ", \"count\": " << latency_ms.size() << "},\n";
+    js << "  \"clouds\": " << robot.stats().clouds << ",\n  \"odometry\": " << robot.stats().odometry << ",\n";
+    js << "  \"odometry_jumps\": " << robot.stats().jumps << ",\n  \"cloud_layout\": " << json(robot.stats().layout)
+       << ",\n  \"dropped\": {";
+    bool first = true;
+    for (const auto& [k, n] : robot.stats().dropped) {
+      js << (first ? "" : ", ") << json(k) << ": " << n;
+      first = false;
+    }
+    js << "},\n  \"events\": [\n";
+    for (size_t i = 0; i < ctx.events.size(); ++i)
+      js << "    {\"t\": " << ctx.events[i].t - ctx.start_time << ", \"what\": " << json(ctx.events[i].what) << "}"
+         << (i + 1 < ctx.events.size() ? "," : "") << "\n";
+    js << "  ]\n}\n";
+  }
+  ctx.mapper.save(out + "/map");
+  writeMissionState(out + "/mission_state.txt", ctx);
+  {
+    hw::sim::World none;  // no ground truth on a robot: the map alone
+    const OccupancyGrid2D& g = ctx.mapper.map().band;
+    none.bounds_min = g.origin;
+    none.bounds_max = g.origin + Vec2(g.width * g.resolution, g.height * g.resolution);
+    if (g.width > 0 && g.height > 0)
+      eval::writeHybridMapPng(ctx.mapper.map(), none, "the hybrid map over ROS: " + r.outcome, out + "/map.png");
+  }
+  status.state = "ended";
+  status.outcome = r.outcome;
+  status.hold.clear();
+  views.publish(ctx, status, ctx.now, true);
+  ROS_INFO("trolleybot_node: %s%s%s; %d/%d trolleys collected; wrote %s/summary.json, map/, mission_state.txt, map.png",
+           r.outcome.c_str(), r.reason.empty() ? "" : " — ", r.reason.c_str(), collected, seen, out.c_str());
+  // Stay up (the status and map stay latched) until shut down, unless asked to exit.
+  if (!boolParam(pnh, "exit_on_end", true))
+    while (::ros::ok() && !g_signal) {
+      robot.command({});
+      robot.step();
+    }
+  return r.outcome == "complete" || r.outcome == "returned_home" ? 0 : r.outcome == "aborted" ? 130 : 1;
+}
+
+}  // namespace
+}  // namespace trolleybot::apps::ros
+
+int main(int argc, char** argv) {
+  ::ros::init(argc, argv, "trolleybot_node", ::ros::init_options::NoSigintHandler);
+  std::signal(SIGINT, trolleybot::apps::ros::onSignal);
+  std::signal(SIGTERM, trolleybot::apps::ros::onSignal);
+  ::ros::NodeHandle nh, pnh("~");
+  int rc = 1;
+  try {
+    rc = trolleybot::apps::ros::runNode(nh, pnh);
+  } catch (const trolleybot::InputError& e) {
+    ROS_FATAL("trolleybot_node: %s", e.what());
+    std::fprintf(stderr, "trolleybot_node: %s\n", e.what());
+    rc = 2;
+  } catch (const std::exception& e) {
+    ROS_FATAL("trolleybot_node: %s", e.what());
+    std::fprintf(stderr, "trolleybot_node: %s\n", e.what());
+    rc = 1;
+  }
+  ::ros::shutdown();
+  return rc;
+}
