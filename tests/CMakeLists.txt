@@ -15,7 +15,7 @@ endfunction()
 
 # The layering test reads every target's direct links from this file.
 set(_graph "")
-foreach(t trolleybot_common trolleybot_bt trolleybot_world_model trolleybot_skills trolleybot_hw trolleybot_sim trolleybot_eval trolleybot_nodes trolleybot_app)
+foreach(t trolleybot_common trolleybot_bt trolleybot_world_model trolleybot_skills trolleybot_hw trolleybot_sim trolleybot_ros trolleybot_eval trolleybot_nodes trolleybot_app)
   if(TARGET ${t})
     get_target_property(_type ${t} TYPE)
     if(_type STREQUAL "INTERFACE_LIBRARY")
@@ -96,3 +96,22 @@ trolleybot_test(mission_test
   SOURCES nodes/mission_test.cpp nodes/mission_nodes_test.cpp nodes/tree_edits_test.cpp skills/mission_skills_test.cpp nodes/safety_check_test.cpp
     nodes/loop_test.cpp
   LIBS trolleybot_nodes trolleybot_sim)
+
+# The ROS 1 bridge (registered only when it is built).
+if(TROLLEYBOT_HAS_ROS)
+  trolleybot_test(ros_test
+    SOURCES hw/ros/cloud_ingest_test.cpp
+    LIBS trolleybot_ros trolleybot_sim)
+  # Against a real roscore (each test starts its own on a free port) and the
+  # nodes as processes: their own main (the roscore environment).
+  add_executable(ros_node_test hw/ros/ros_test_main.cpp hw/ros/ros_mission_test.cpp hw/ros/ros_faults_test.cpp hw/ros/ros_bag_test.cpp)
+  target_link_libraries(ros_node_test PRIVATE trolleybot_app trolleybot_ros trolleybot_sim GTest::gtest)
+  target_include_directories(ros_node_test PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(ros_node_test PRIVATE
+    TROLLEYBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    TROLLEYBOT_BIN="$<TARGET_FILE:trolleybot>"
+    TROLLEYBOT_NODE_BIN="$<TARGET_FILE:trolleybot_node>"
+    TROLLEYBOT_SIM_NODE_BIN="$<TARGET_FILE:trolleybot_sim_node>")
+  add_dependencies(ros_node_test trolleybot trolleybot_node trolleybot_sim_node)
+  gtest_discover_tests(ros_node_test DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE TIMEOUT 400)
+endif()

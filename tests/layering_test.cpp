@@ -63,6 +63,7 @@ const std::map<std::string, std::set<std::string>>& allowedLinks() {
       {"trolleybot_world_model", {"trolleybot_common"}},
       {"trolleybot_skills", {"trolleybot_world_model", "trolleybot_common"}},
       {"trolleybot_hw", {"trolleybot_common"}},
+      {"trolleybot_ros", {"trolleybot_hw", "trolleybot_common"}},
       {"trolleybot_sim", {"trolleybot_hw", "trolleybot_common"}},
       {"trolleybot_eval",
        {"trolleybot_world_model", "trolleybot_skills", "trolleybot_sim", "trolleybot_hw", "trolleybot_common"}},
@@ -104,6 +105,37 @@ std::vector<std::string> includeViolations(const fs::path& root) {
           out.push_back(rel + ":" + std::to_string(line_no) + ": includes " + target + " (" + module +
                         " may not include " + to + ")");
       }
+    }
+  }
+  return out;
+}
+
+/// ROS headers (<ros/...>, <sensor_msgs/...>, ...) outside hw/ros, apps and
+/// the ROS tests (tests/hw/ros), as "file:line: includes <x>": the core builds
+/// and runs without ROS, and a ROS 2 port replaces those folders only.
+std::vector<std::string> rosHeaderViolations(const fs::path& root) {
+  static const std::set<std::string> ros_packages{
+      "ros",      "sensor_msgs", "nav_msgs",           "geometry_msgs",   "std_msgs", "std_srvs",      "tf2",
+      "tf2_ros",  "tf2_msgs",    "visualization_msgs", "diagnostic_msgs", "rosbag",   "rosgraph_msgs", "xmlrpcpp",
+      "XmlRpc.h", "roscpp",      "message_filters",    "rosconsole"};
+  const std::regex include_re(R"re(^\s*#\s*include\s*[<"]([^>"/]+)(/|>|"))re");
+  std::vector<std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(root)) {
+    const std::string ext = e.path().extension().string();
+    if (!e.is_regular_file() || (ext != ".h" && ext != ".cpp" && ext != ".hpp")) continue;
+    const std::string rel = fs::relative(e.path(), root).generic_string();
+    if (rel.rfind("build", 0) == 0 || rel.rfind("hw/ros/", 0) == 0 || rel.rfind("apps/", 0) == 0 ||
+        rel.rfind("tests/hw/ros/", 0) == 0 || rel.find('/') == std::string::npos)
+      continue;
+    std::ifstream f(e.path());
+    std::string line;
+    int line_no = 0;
+    while (std::getline(f, line)) {
+      ++line_no;
+      std::smatch m;
+      if (std::regex_search(line, m, include_re) && ros_packages.count(m[1]))
+        out.push_back(rel + ":" + std::to_string(line_no) + ": includes a ROS header (" + m[1].str() +
+                      "/...): only hw/ros, apps and tests/hw/ros may");
     }
   }
   return out;
@@ -158,6 +190,32 @@ TEST(Layering, TheCheckerFindsForbiddenIncludes) {
     EXPECT_NE(all.find(expected), std::string::npos) << expected << " not in:" << all;
 }
 
+TEST(Layering, TheCheckerFindsRosHeadersOutsideTheBridge) {
+  const testsupport::TempDir tmp;
+  const auto write = [&](const std::string& rel, const std::string& text) {
+    fs::create_directories((tmp.path() / rel).parent_path());
+    std::ofstream(tmp.path() / rel) << text;
+  };
+  write("nodes/a.cpp", "#include <vector>\n#include <ros/ros.h>\n");
+  write("world_model/b.h", "#include <sensor_msgs/PointCloud2.h>\n");
+  write("hw/sim/c.cpp", "#include \"tf2_ros/buffer.h\"\n");
+  write("hw/ros/ok.cpp", "#include <ros/ros.h>\n");
+  write("apps/ros/ok.cpp", "#include <nav_msgs/Odometry.h>\n");
+  write("tests/hw/ros/ok.cpp", "#include <ros/ros.h>\n");
+  write("skills/fine.cpp", "#include <rosy/thing.h>\n#include \"common/scan.h\"\n");
+  const auto v = rosHeaderViolations(tmp.path());
+  const std::string all = joined(v);
+  EXPECT_EQ(v.size(), 3u) << all;
+  for (const char* expected : {"nodes/a.cpp:2: includes a ROS header (ros/...)", "world_model/b.h:1",
+                               "hw/sim/c.cpp:1: includes a ROS header (tf2_ros/...)"})
+    EXPECT_NE(all.find(expected), std::string::npos) << expected << " not in:" << all;
+}
+
+TEST(Layering, RosHeadersStayInTheBridge) {
+  const auto v = rosHeaderViolations(TROLLEYBOT_SOURCE_DIR);
+  EXPECT_TRUE(v.empty()) << "ROS headers outside hw/ros, apps and tests/hw/ros:" << joined(v);
+}
+
 TEST(Layering, TheCheckerFindsForbiddenLinks) {
   const auto v = linkViolations(
       "trolleybot_bt: trolleybot_common;PkgConfig::TINYXML2\n"
@@ -177,8 +235,11 @@ TEST(Layering, TargetLinksFollowTheArchitecture) {
   std::stringstream ss;
   ss << f.rdbuf();
   // Every library target is in the file.
-  for (const auto& [target, allowed] : allowedLinks())
+  // (trolleybot_ros only in a build with ROS: TROLLEYBOT_ROS=OFF has none.)
+  for (const auto& [target, allowed] : allowedLinks()) {
+    if (target == "trolleybot_ros") continue;
     EXPECT_NE(ss.str().find(target + ":"), std::string::npos) << target;
+  }
   const auto v = linkViolations(ss.str());
   EXPECT_TRUE(v.empty()) << "forbidden links:" << joined(v);
 }

@@ -108,7 +108,8 @@ void MissionViews::publishStatus(const nodes::MissionContext* ctx, const Mission
      << ", \"trolleys_seen\": " << seen << ", \"trolleys_collected\": " << collected
      << ", \"holding\": " << (ctx && ctx->holding() ? "true" : "false") << ", \"frontiers\": " << frontiers
      << ", \"proposals\": " << proposals << ", \"explored_m2\": " << explored << ", \"overruns\": " << st.overruns
-     << ", \"periods\": " << st.periods << ", \"dropped\": " << st.dropped << "}";
+     << ", \"periods\": " << st.periods << ", \"dropped\": " << st.dropped << ", \"jumps\": " << st.jumps
+     << ", \"holds\": " << st.holds << "}";
   std_msgs::String m;
   m.data = js.str();
   impl_->status.publish(m);

@@ -128,21 +128,23 @@ int runSim(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   ROS_INFO("trolleybot_sim_node: %s, seed %llu, %s pace%s", spec.c_str(), static_cast<unsigned long long>(seed),
            pace.c_str(), bag ? (", recording " + bag_file).c_str() : "");
 
-  // Simulated time 0 is 1000 s of ROS time (ros::Time 0 means "unset").
+  // Simulated time 0 is 1000 s of ROS time in lockstep (ros::Time 0 means "unset").
   constexpr double kEpoch = 1000.0;
   uint64_t period = 0, cloud_ns = 0;
   double next_wall = ::ros::WallTime::now().toSec();
   const double mount_z = p.robot.lidar.height;
   while (::ros::ok() && !g_signal && sim.clock().now() < max_time) {
     const double now = sim.clock().now();
-    const ::ros::Time stamp(kEpoch + now);
+    // Lockstep: simulated time (also on /clock); realtime: the wall clock's
+    // ROS time, as a robot's drivers stamp.
+    const ::ros::Time stamp = lockstep ? ::ros::Time(kEpoch + now) : ::ros::Time::now();
     rosgraph_msgs::Clock clk;
     clk.clock = stamp;
     clock_pub.publish(clk);
     // FAST-LIO's frames: camera_init (here the world frame) -> body (at the LiDAR).
     const Eigen::Isometry3d body = planar(sim.lidar().sensorPose(sim.pose()), mount_z);
     if (std::optional<Scan> scan = sim.pollScan()) {
-      scan->stamp = kEpoch + scan->stamp;
+      scan->stamp = lockstep ? kEpoch + scan->stamp : stamp.toSec();
       sensor_msgs::PointCloud2 c = hw::ros::scanToCloud(*scan, hw::ros::CloudFormat::kOuster, f.lidar);
       cloud_pub.publish(c);
       if (bag) bag->write(t.cloud, c.header.stamp, c);

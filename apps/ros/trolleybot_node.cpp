@@ -267,6 +267,7 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
     js << "  \"tree\": " << json(tree_file)
        << ",\n  \"pace\": " << json(ro.pace == hw::ros::Pace::kLockstep ? "lockstep" : "realtime") << ",\n";
     js << "  \"sim_time_s\": " << r.sim_time << ",\n  \"wall_time_s\": " << r.wall_time << ",\n";
+    js << "  \"pose\": [" << robot.pose().x << ", " << robot.pose().y << ", " << robot.pose().yaw << "],\n";
     js << "  \"distance_m\": " << r.distance << ",\n  \"scans\": " << r.scans << ",\n  \"ticks\": " << r.ticks << ",\n";
     js << "  \"trolleys_seen\": " << seen << ",\n  \"trolleys_collected\": " << collected << ",\n";
     js << "  \"holds\": " << r.holds << ",\n  \"held_s\": " << r.held_s << ",\n";
@@ -275,6 +276,10 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
        << ", \"p99\": " << percentile(r.times.period, 0.99) << ", \"max\": " << percentile(r.times.period, 1.0)
        << ", \"count\": " << r.times.period.size() << "},\n";
     js << "  \"overruns\": " << robot.stats().overruns << ",\n";
+    // Realtime: the wall time from one period's start to the next (nominally 1 / control_rate).
+    const std::vector<double>& pw = robot.stats().period_wall_ms;
+    js << "  \"period_wall_ms\": {\"median\": " << percentile(pw, 0.5) << ", \"p99\": " << percentile(pw, 0.99)
+       << ", \"max\": " << percentile(pw, 1.0) << ", \"count\": " << pw.size() << "},\n";
     js << "  \"cloud_to_command_ms\": {\"median\": " << percentile(latency_ms, 0.5)
        << ", \"p99\": " << percentile(latency_ms, 0.99) << ", \"max\": " << percentile(latency_ms, 1.0)
        << ", \"count\": " << latency_ms.size() << "},\n";

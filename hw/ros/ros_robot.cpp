@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 #include <geometry_msgs/PoseArray.h>
 #include <geometry_msgs/Twist.h>
@@ -40,6 +41,25 @@ Eigen::Isometry3d toIsometry(const geometry_msgs::Transform& t) {
 
 double wallNow() { return ::ros::WallTime::now().toSec(); }
 
+/// [s] the latest per-point time `t` (uint32 ns) of a cloud, 0 without one
+/// (or a malformed one: the ingest says why).
+double latestPointTime(const sensor_msgs::PointCloud2& c) {
+  const sensor_msgs::PointField* ft = nullptr;
+  for (const auto& f : c.fields)
+    if (f.name == "t" && f.datatype == sensor_msgs::PointField::UINT32) ft = &f;
+  if (!ft || c.point_step < ft->offset + 4) return 0.0;
+  uint32_t latest = 0;
+  for (uint32_t r = 0; r < c.height; ++r)
+    for (uint32_t col = 0; col < c.width; ++col) {
+      const size_t at = static_cast<size_t>(r) * c.row_step + static_cast<size_t>(col) * c.point_step + ft->offset;
+      if (at + 4 > c.data.size()) return latest * 1e-9;
+      uint32_t t;
+      std::memcpy(&t, c.data.data() + at, 4);
+      latest = std::max(latest, t);
+    }
+  return std::min(latest * 1e-9, 1.0);
+}
+
 }  // namespace
 
 bool RosRobotOptions::isValid(std::string* why) const {
@@ -50,6 +70,7 @@ bool RosRobotOptions::isValid(std::string* why) const {
   if (!(control_rate >= 1.0 && control_rate <= 1000.0)) return fail("control_rate must be in [1, 1000] Hz");
   if (!(sensor_timeout > 0.0 && sensor_timeout <= 60.0)) return fail("sensor_timeout must be in (0, 60] s");
   if (!(max_future >= 0.0)) return fail("max_future must be non-negative");
+
   if (!(sweep_duration >= 0.0 && sweep_duration <= 1.0)) return fail("sweep_duration must be in [0, 1] s");
   if (!(deskew_wait >= 0.0 && deskew_wait <= 5.0)) return fail("deskew_wait must be in [0, 5] s");
   if (topics.cloud.empty() || topics.odometry.empty() || topics.cmd_vel.empty())
@@ -98,7 +119,7 @@ RosRobot::RosRobot(::ros::NodeHandle& nh, const RobotModel& model, const RosRobo
         if (stamp <= last_cloud_stamp_) return drop("out of order", "cloud older than the one before");
         last_cloud_stamp_ = stamp;
         cloud_arrived_ = true;
-        clouds_.emplace_back(msg, wallNow());
+        clouds_.push_back({msg, wallNow(), stamp + latestPointTime(*msg)});
       },
       ::ros::VoidConstPtr(), nodelay);
 
@@ -248,10 +269,13 @@ std::optional<Eigen::Isometry3d> RosRobot::lidarPoseAt(double t) const {
 void RosRobot::processClouds() {
   const double wall = wallNow();
   while (!clouds_.empty()) {
-    const auto& [msg, arrived] = clouds_.front();
+    const PendingCloud& front = clouds_.front();
+    const sensor_msgs::PointCloud2ConstPtr msg = front.msg;
     const double stamp = msg->header.stamp.toSec();
-    const bool covered = odom_.newestTime() >= stamp + options_.sweep_duration;
-    if (!covered && wall - arrived < options_.deskew_wait && options_.pace == Pace::kRealtime) break;
+    // De-skewing needs the odometry up to the sweep's last point (a little
+    // extrapolation allowed); the cloud waits for it at most deskew_wait.
+    const bool covered = odom_.newestTime() + options_.odometry.max_extrapolation >= front.sweep_end;
+    if (!covered && wall - front.arrived < options_.deskew_wait && options_.pace == Pace::kRealtime) break;
     if (odom_.lastJump() >= stamp - options_.sweep_duration &&
         odom_.lastJump() <= stamp + 2 * options_.sweep_duration && odom_.jumps() > 0) {
       drop("across an odometry jump", "a cloud taken while the odometry jumped");
@@ -425,6 +449,9 @@ void RosRobot::step() {
     } else {
       ::ros::WallDuration(next_deadline_ - now).sleep();
     }
+    const double start = wallNow();
+    if (last_period_start_ > 0.0) stats_.period_wall_ms.push_back(1000.0 * (start - last_period_start_));
+    last_period_start_ = start;
     q.callAvailable();
   }
   refreshClock();

@@ -68,10 +68,12 @@ struct RosRobotOptions {
   double sensor_timeout = 0.5;            ///< [s] without a cloud or odometry the robot holds
   bool cmd_angle_instead_rotvel = false;  ///< angular.z is the steering angle, not v·tan(δ)/L
   double max_future = 0.5;                ///< [s] a stamp later than now + this is refused
-  double sweep_duration = 0.1;            ///< [s] a cloud waits until the odometry covers its sweep...
-  double deskew_wait = 0.25;              ///< [s] ...at most this long, then is mapped without de-skewing
-  double warn_period = 5.0;               ///< [s] of wall time between two warnings of one kind
-  double lockstep_timeout = 5.0;          ///< [s] of wall time a lockstep period waits before it says so
+  /// [s] a cloud waits until the odometry covers its sweep (its latest
+  /// point's time) at most this long, then is mapped without de-skewing.
+  double deskew_wait = 0.25;
+  double sweep_duration = 0.1;    ///< [s] a cloud stamped this close to an odometry jump is not mapped
+  double warn_period = 5.0;       ///< [s] of wall time between two warnings of one kind
+  double lockstep_timeout = 5.0;  ///< [s] of wall time a lockstep period waits before it says so
   CloudIngestOptions ingest;
   PoseBufferOptions odometry;
   bool isValid(std::string* why) const;
@@ -82,6 +84,7 @@ struct RosRobotStats {
   long clouds = 0, scans = 0, odometry = 0, detections = 0;
   std::map<std::string, long> dropped;  ///< by reason
   long overruns = 0;                    ///< control periods that ended late (realtime pace)
+  std::vector<double> period_wall_ms;   ///< wall time between the starts of successive periods (realtime pace)
   long holds = 0;                       ///< sensor timeouts and e-stops
   int jumps = 0;
   std::string layout;  ///< the first cloud's layout
@@ -144,7 +147,12 @@ class RosRobot : public Robot {
   bool odom_arrived_ = false, cloud_arrived_ = false;  ///< since the last step (the timeouts run on the robot's clock)
   bool clock_started_ = false;
   double last_odom_ = -1e300, last_cloud_ = -1e300, started_ = 0.0;
-  std::deque<std::pair<sensor_msgs::PointCloud2ConstPtr, double>> clouds_;  ///< with their arrival time
+  struct PendingCloud {
+    sensor_msgs::PointCloud2ConstPtr msg;
+    double arrived = 0.0;    ///< [s] wall clock
+    double sweep_end = 0.0;  ///< [s] the stamp plus its latest point's time: the odometry must reach it
+  };
+  std::deque<PendingCloud> clouds_;
   std::deque<Scan> scans_;
   std::vector<TrolleyDetection> detections_;
   double last_cloud_stamp_ = -1e300;
@@ -156,7 +164,7 @@ class RosRobot : public Robot {
   std::future<std::pair<bool, std::string>> gripper_call_;
   bool gripper_grasping_ = false;
   Command last_cmd_;
-  double next_deadline_ = 0.0;
+  double next_deadline_ = 0.0, last_period_start_ = -1.0;
   // Lockstep: the newest period announced and the stamps of the cloud,
   // odometry and detections it published last (received ones: the same
   // stamps, dropped or not).

@@ -1,0 +1,258 @@
+// trolleybot_node against a robot this test plays itself at realtime pace
+// (docs/ros.md "Real time, safety and bad input"): a real simulated scan and
+// odometry of the two-room world published by the test, then the odometry
+// cut (the robot holds, zero velocity), the e-stop, malformed messages of
+// every kind (dropped and counted; the node keeps its state) and an odometry
+// jump (detected). Each test has its own roscore (ros_support.h).
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <fstream>
+#include <limits>
+#include <mutex>
+
+#include <geometry_msgs/Twist.h>
+#include <nav_msgs/Odometry.h>
+#include <std_msgs/Bool.h>
+#include <std_msgs/String.h>
+
+#include "hw/ros/cloud_ingest.h"
+#include "hw/sim/simulator.h"
+#include "hw/sim/world_io.h"
+#include "tests/hw/ros/ros_support.h"
+#include "tests/support/temp_dir.h"
+
+namespace trolleybot {
+namespace {
+
+using testsupport::Process;
+using testsupport::waitFor;
+
+std::string jsonField(const std::string& js, const std::string& key) {
+  const size_t k = js.find("\"" + key + "\": ");
+  if (k == std::string::npos) return "";
+  size_t b = k + key.size() + 4;
+  if (js[b] == '"') return js.substr(b + 1, js.find('"', b + 1) - b - 1);
+  return js.substr(b, js.find_first_of(",}\n", b) - b);
+}
+
+class RosFaults : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    hw::sim::Simulator sim(hw::sim::loadWorld(std::string(TROLLEYBOT_SOURCE_DIR) + "/worlds/two_rooms.yaml"), {}, 5);
+    sim.step();
+    sim.step();
+    scan_ = *sim.pollScan();
+    body_ = sim.lidar().sensorPose(sim.pose());
+    cloud_pub_ = nh_.advertise<sensor_msgs::PointCloud2>("/ouster/points", 10);
+    odom_pub_ = nh_.advertise<nav_msgs::Odometry>("/Odometry", 10);
+    estop_pub_ = nh_.advertise<std_msgs::Bool>("/trolleybot/estop", 2, true);
+    cmd_sub_ = nh_.subscribe<geometry_msgs::Twist>("/cmd_vel", 100, [this](const geometry_msgs::TwistConstPtr& m) {
+      std::lock_guard<std::mutex> l(mu_);
+      ++cmds_;
+      last_v_ = m->linear.x;
+      if (std::abs(m->linear.x) > 1e-9) ++moving_cmds_;
+    });
+    status_sub_ =
+        nh_.subscribe<std_msgs::String>("/trolleybot_node/status", 10, [this](const std_msgs::StringConstPtr& m) {
+          std::lock_guard<std::mutex> l(mu_);
+          status_ = m->data;
+        });
+    player_ = std::thread([this] { play(); });
+    node_ = std::make_unique<Process>(
+        std::vector<std::string>{TROLLEYBOT_NODE_BIN, "_pace:=realtime", "_autostart:=true",
+                                 "_tree:=" + std::string(TROLLEYBOT_SOURCE_DIR) + "/trees/explore_only.xml",
+                                 "_sensor_timeout:=0.5", "_cloud/max_points:=100000", "_progress:=0", "_out:=" + out()},
+        dir_.path() / "node.log");
+  }
+  void TearDown() override {
+    stop_ = true;
+    player_.join();
+  }
+  /// The robot: a cloud at 10 Hz and odometry at 20 Hz, stamped now, standing still.
+  void play() {
+    ::ros::WallRate rate(20.0);
+    long k = 0;
+    while (!stop_ && ::ros::ok()) {
+      const ::ros::Time now = ::ros::Time::now();
+      if (odom_on_) {
+        nav_msgs::Odometry o;
+        o.header.stamp = now;
+        o.header.frame_id = "camera_init";
+        o.child_frame_id = "body";
+        o.pose.pose.position.x = body_.x + jump_;
+        o.pose.pose.position.y = body_.y;
+        o.pose.pose.position.z = 1.0;
+        o.pose.pose.orientation.z = std::sin(body_.yaw / 2);
+        o.pose.pose.orientation.w = std::cos(body_.yaw / 2);
+        odom_pub_.publish(o);
+      }
+      if (cloud_on_ && k % 2 == 0) {
+        Scan s = scan_;
+        s.stamp = now.toSec();
+        cloud_pub_.publish(hw::ros::scanToCloud(s, hw::ros::CloudFormat::kOuster, "os_lidar"));
+      }
+      ++k;
+      rate.sleep();
+    }
+  }
+  std::string out() const { return (dir_.path() / "mission").string(); }
+  std::string status(const std::string& key) {
+    std::lock_guard<std::mutex> l(mu_);
+    return jsonField(status_, key);
+  }
+  long cmds() {
+    std::lock_guard<std::mutex> l(mu_);
+    return cmds_;
+  }
+  double lastV() {
+    std::lock_guard<std::mutex> l(mu_);
+    return last_v_;
+  }
+  long movingCmds() {
+    std::lock_guard<std::mutex> l(mu_);
+    return moving_cmds_;
+  }
+  /// Commands sent over the next `periods` are all zero.
+  void expectZeroCommands(int periods, const char* why) {
+    const long c0 = cmds(), m0 = movingCmds();
+    waitFor([&] { return cmds() >= c0 + periods; }, 30.0);
+    EXPECT_EQ(movingCmds(), m0) << why << ": a moving command while holding";
+  }
+
+  testsupport::TempDir dir_;
+  ::ros::NodeHandle nh_;
+  Scan scan_;
+  Pose2 body_;
+  ::ros::Publisher cloud_pub_, odom_pub_, estop_pub_;
+  ::ros::Subscriber cmd_sub_, status_sub_;
+  std::thread player_;
+  std::atomic<bool> stop_{false}, odom_on_{true}, cloud_on_{true};
+  std::atomic<double> jump_{0.0};
+  std::unique_ptr<Process> node_;
+  std::mutex mu_;
+  long cmds_ = 0, moving_cmds_ = 0;
+  double last_v_ = 0.0;
+  std::string status_;
+};
+
+TEST_F(RosFaults, SilentSensorsAndTheEStopHoldTheRobotBadMessagesAreDropped) {
+  ASSERT_TRUE(waitFor([&] { return status("state") == "running" && movingCmds() > 0; }, 60.0)) << node_->output();
+  // The odometry stops: the robot holds, every command is zero, until it returns.
+  odom_on_ = false;
+  ASSERT_TRUE(waitFor([&] { return status("hold").find("no odometry") != std::string::npos; }, 30.0))
+      << node_->output();
+  EXPECT_EQ(lastV(), 0.0);
+  expectZeroCommands(10, "no odometry");
+  odom_on_ = true;
+  ASSERT_TRUE(waitFor([&] { return status("state") == "running"; }, 30.0)) << node_->output();
+  // The e-stop.
+  std_msgs::Bool on;
+  on.data = true;
+  estop_pub_.publish(on);
+  ASSERT_TRUE(waitFor([&] { return status("hold") == "e-stop pressed"; }, 30.0)) << node_->output();
+  expectZeroCommands(10, "e-stop");
+  std_msgs::Bool off;
+  off.data = false;
+  estop_pub_.publish(off);
+  ASSERT_TRUE(waitFor([&] { return status("state") == "running"; }, 30.0)) << node_->output();
+
+  // Malformed messages: each dropped and counted, the node goes on.
+  const double explored = std::atof(status("explored_m2").c_str());
+  EXPECT_GT(explored, 5.0);
+  const long dropped0 = std::atol(status("dropped").c_str());
+  std::vector<sensor_msgs::PointCloud2> bad;
+  auto good = [&] {
+    Scan s = scan_;
+    s.stamp = ::ros::Time::now().toSec();
+    return hw::ros::scanToCloud(s, hw::ros::CloudFormat::kOuster, "os_lidar");
+  };
+  {
+    sensor_msgs::PointCloud2 c = good();  // every point NaN
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (size_t i = 0; i < c.width * c.height; ++i) std::memcpy(c.data.data() + i * c.point_step, &nan, 4);
+    bad.push_back(c);
+  }
+  {
+    sensor_msgs::PointCloud2 c = good();  // empty
+    c.width = 0;
+    c.data.clear();
+    bad.push_back(c);
+  }
+  bad.push_back(good());  // larger than ~cloud/max_points (65 536 > 100 000? no: made larger below)
+  {
+    sensor_msgs::PointCloud2& c = bad.back();
+    c.height *= 2;
+    c.data.resize(static_cast<size_t>(c.row_step) * c.height);
+  }
+  {
+    sensor_msgs::PointCloud2 c = good();  // no z
+    c.fields.erase(c.fields.begin() + 2);
+    bad.push_back(c);
+  }
+  {
+    sensor_msgs::PointCloud2 c = good();  // x as float64
+    c.fields[0].datatype = sensor_msgs::PointField::FLOAT64;
+    bad.push_back(c);
+  }
+  {
+    sensor_msgs::PointCloud2 c = good();  // an unknown frame
+    c.header.frame_id = "velodyne";
+    bad.push_back(c);
+  }
+  {
+    sensor_msgs::PointCloud2 c = good();  // from the future
+    c.header.stamp = ::ros::Time::now() + ::ros::Duration(30.0);
+    bad.push_back(c);
+  }
+  {
+    sensor_msgs::PointCloud2 c = good();  // out of order
+    c.header.stamp = ::ros::Time::now() - ::ros::Duration(20.0);
+    bad.push_back(c);
+  }
+  for (const auto& c : bad) {
+    cloud_pub_.publish(c);
+    std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  }
+  {
+    nav_msgs::Odometry o;  // a NaN pose
+    o.header.stamp = ::ros::Time::now();
+    o.header.frame_id = "camera_init";
+    o.pose.pose.position.x = std::numeric_limits<double>::quiet_NaN();
+    o.pose.pose.orientation.w = 1.0;
+    odom_pub_.publish(o);
+    o.header.frame_id = "odom";  // an unknown frame
+    o.pose.pose.position.x = 0.0;
+    odom_pub_.publish(o);
+  }
+  const long expected = dropped0 + static_cast<long>(bad.size()) + 2;
+  ASSERT_TRUE(waitFor([&] { return std::atol(status("dropped").c_str()) >= expected; }, 30.0))
+      << "dropped " << status("dropped") << ", expected at least " << expected << "\n"
+      << node_->output();
+  EXPECT_TRUE(node_->running());
+  ASSERT_TRUE(waitFor([&] { return status("state") == "running"; }, 10.0));
+  EXPECT_GE(std::atof(status("explored_m2").c_str()), explored - 1.0);  // the map is kept
+
+  // A relocalisation: the odometry jumps 3 m.
+  jump_ = 3.0;
+  ASSERT_TRUE(waitFor([&] { return status("jumps") == "1"; }, 30.0)) << node_->output();
+  EXPECT_TRUE(node_->running());
+
+  EXPECT_EQ(node_->stop(10.0), 130);  // SIGINT: aborted, with its report
+  std::ifstream f(out() + "/summary.json");
+  std::stringstream s;
+  s << f.rdbuf();
+  const std::string summary = s.str();
+  EXPECT_EQ(jsonField(summary, "outcome"), "aborted") << summary;
+  EXPECT_EQ(jsonField(summary, "odometry_jumps"), "1") << summary;
+  for (const char* reason : {"malformed cloud", "unknown frame", "from the future", "out of order", "not finite"})
+    EXPECT_NE(summary.find(std::string("\"") + reason + "\""), std::string::npos) << reason << "\n" << summary;
+  // The hold came within the timeout and a period of the last odometry (the node's own clock).
+  const size_t h = summary.find("holding: no odometry for ");
+  ASSERT_NE(h, std::string::npos) << summary;
+  EXPECT_LE(std::atoi(summary.c_str() + h + std::strlen("holding: no odometry for ")), 650) << summary;
+}
+
+}  // namespace
+}  // namespace trolleybot

@@ -1,0 +1,180 @@
+// The mission over ROS (docs/ros.md): trolleybot_sim_node in lockstep behind
+// the robot's topics and trolleybot_node with the default tree, in the
+// two-room world whose one trolley is out of view from the start; started,
+// paused, resumed, aborted and sent home over its services, with the robot's
+// measured speed checked. Each test has its own roscore (ros_support.h).
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <fstream>
+#include <mutex>
+
+#include <nav_msgs/Odometry.h>
+#include <std_msgs/String.h>
+#include <std_srvs/Trigger.h>
+
+#include "tests/hw/ros/ros_support.h"
+#include "tests/support/temp_dir.h"
+
+namespace trolleybot {
+namespace {
+
+using testsupport::Process;
+using testsupport::waitFor;
+
+const std::string kWorld = std::string(TROLLEYBOT_SOURCE_DIR) + "/worlds/two_rooms.yaml";
+
+std::string readFile(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+/// The value of "key" in a flat JSON object (a string without its quotes, or a number).
+std::string jsonField(const std::string& js, const std::string& key) {
+  const size_t k = js.find("\"" + key + "\": ");
+  if (k == std::string::npos) return "";
+  size_t b = k + key.size() + 4;
+  if (js[b] == '"') {
+    const size_t e = js.find('"', b + 1);
+    return js.substr(b + 1, e - b - 1);
+  }
+  const size_t e = js.find_first_of(",}\n", b);
+  return js.substr(b, e - b);
+}
+
+/// The sim node and the mission node in lockstep, and what the test watches.
+class RosMission : public ::testing::Test {
+ protected:
+  void launch(const std::vector<std::string>& node_args, const std::vector<std::string>& sim_args = {}) {
+    std::vector<std::string> sim{TROLLEYBOT_SIM_NODE_BIN, "_world:=" + kWorld, "_pace:=lockstep",
+                                 "_cmd_angle_instead_rotvel:=true"};
+    sim.insert(sim.end(), sim_args.begin(), sim_args.end());
+    sim_ = std::make_unique<Process>(sim, dir_.path() / "sim.log");
+    std::vector<std::string> node{TROLLEYBOT_NODE_BIN,
+                                  "_pace:=lockstep",
+                                  "_cmd_angle_instead_rotvel:=true",
+                                  "_topics/joint_states:=/joint_states",
+                                  "_dock:=[1.6, 4.6, 3.14159]",
+                                  "_progress:=0",
+                                  "_out:=" + out()};
+    node.insert(node.end(), node_args.begin(), node_args.end());
+    node_ = std::make_unique<Process>(node, dir_.path() / "node.log");
+    odom_ = nh_.subscribe<nav_msgs::Odometry>("/Odometry", 100, [this](const nav_msgs::OdometryConstPtr& m) {
+      std::lock_guard<std::mutex> l(mu_);
+      speed_ = m->twist.twist.linear.x;
+      sim_time_ = m->header.stamp.toSec();
+      max_speed_ = std::max(max_speed_, std::abs(speed_));
+    });
+    status_ = nh_.subscribe<std_msgs::String>("/trolleybot_node/status", 10, [this](const std_msgs::StringConstPtr& m) {
+      std::lock_guard<std::mutex> l(mu_);
+      status_text_ = m->data;
+    });
+  }
+  std::string out() const { return (dir_.path() / "mission").string(); }
+  std::string status(const std::string& key) {
+    std::lock_guard<std::mutex> l(mu_);
+    return jsonField(status_text_, key);
+  }
+  double speed() {
+    std::lock_guard<std::mutex> l(mu_);
+    return speed_;
+  }
+  double simTime() {
+    std::lock_guard<std::mutex> l(mu_);
+    return sim_time_;
+  }
+  /// Calls a Trigger service of the node; its answer.
+  std_srvs::Trigger::Response call(const std::string& name) {
+    const std::string srv = "/trolleybot_node/" + name;
+    EXPECT_TRUE(::ros::service::waitForService(srv, ::ros::Duration(30.0))) << srv;
+    std_srvs::Trigger t;
+    EXPECT_TRUE(::ros::service::call(srv, t)) << srv;
+    return t.response;
+  }
+  std::string logs() { return "--- node:\n" + node_->output() + "\n--- sim:\n" + sim_->output(); }
+  /// Sim time over which the speed stays zero after the robot was told to stop.
+  void expectStopsAndHolds(const char* why) {
+    const double t0 = simTime();
+    // Decelerating at max_decel 2 m/s² from at most 1.5 m/s: 0.75 s; a period of latency.
+    ASSERT_TRUE(waitFor([&] { return std::abs(speed()) < 1e-6 && simTime() > t0; }, 30.0))
+        << why << ": still moving at " << speed() << "\n"
+        << logs();
+    EXPECT_LT(simTime() - t0, 1.0) << why << ": took this long to stop";
+    const double t1 = simTime();
+    ASSERT_TRUE(waitFor([&] { return simTime() > t1 + 3.0 || std::abs(speed()) > 1e-6; }, 30.0));
+    EXPECT_LT(std::abs(speed()), 1e-6) << why << ": moved while it should hold";
+  }
+
+  testsupport::TempDir dir_;
+  ::ros::NodeHandle nh_;
+  std::unique_ptr<Process> sim_, node_;
+  ::ros::Subscriber odom_, status_;
+  std::mutex mu_;
+  double speed_ = 0.0, sim_time_ = 0.0, max_speed_ = 0.0;
+  std::string status_text_;
+};
+
+TEST_F(RosMission, FindAndFetchIsStartedPausedAndResumedOverRos) {
+  launch({});
+  // Not started: it waits, the robot does not move.
+  ASSERT_TRUE(waitFor([&] { return status("state") == "waiting" && simTime() > 1000.5; }, 60.0)) << logs();
+  EXPECT_EQ(std::abs(speed()), 0.0);
+  EXPECT_TRUE(call("resume").message.find("not paused") != std::string::npos);
+  ASSERT_TRUE(call("start").success);
+  EXPECT_FALSE(call("start").success);  // already started
+  ASSERT_TRUE(waitFor([&] { return std::abs(speed()) > 0.3; }, 60.0)) << logs();
+  ASSERT_TRUE(call("pause").success);
+  expectStopsAndHolds("paused");
+  EXPECT_EQ(status("state"), "paused");
+  ASSERT_TRUE(call("resume").success);
+  ASSERT_TRUE(waitFor([&] { return std::abs(speed()) > 0.3; }, 60.0)) << "did not move again\n" << logs();
+  const int rc = node_->wait(240.0);
+  ASSERT_GE(rc, 0) << "the mission did not end\n" << logs();
+  const std::string summary = readFile(out() + "/summary.json");
+  EXPECT_EQ(jsonField(summary, "outcome"), "complete") << summary << logs();
+  EXPECT_EQ(rc, 0);
+  EXPECT_EQ(jsonField(summary, "trolleys_collected"), "1") << summary;
+  EXPECT_EQ(jsonField(summary, "holds"), "1") << summary;
+  EXPECT_NE(summary.find("holding: paused by the operator"), std::string::npos);
+  EXPECT_NE(summary.find("released trolley 0 at the dock"), std::string::npos) << summary;
+  EXPECT_EQ(jsonField(summary, "cloud_layout").rfind("organized 64 x 1024", 0), 0u) << summary;
+  EXPECT_TRUE(std::filesystem::exists(out() + "/map/meta.txt") || std::filesystem::exists(out() + "/map"));
+  EXPECT_TRUE(std::filesystem::exists(out() + "/map.png"));
+}
+
+TEST_F(RosMission, AbortWhileHoldingPutsTheTrolleyDownAndSaysSo) {
+  launch({"_autostart:=true"});
+  ASSERT_TRUE(waitFor([&] { return status("holding") == "true"; }, 180.0)) << "never grasped\n" << logs();
+  ASSERT_TRUE(call("abort").success);
+  const int rc = node_->wait(60.0);
+  EXPECT_EQ(rc, 130) << logs();
+  const std::string summary = readFile(out() + "/summary.json");
+  EXPECT_EQ(jsonField(summary, "outcome"), "aborted") << summary;
+  EXPECT_NE(jsonField(summary, "put_down").find("put down at"), std::string::npos) << summary;
+  // The base was told to stop: the last odometry the simulator sends is still.
+  const double t = simTime();
+  EXPECT_TRUE(waitFor([&] { return std::abs(speed()) < 1e-6 && simTime() >= t; }, 10.0) || !sim_->running());
+}
+
+TEST_F(RosMission, ReturnHomeHaltsTheMissionAndDrivesToTheDock) {
+  launch({"_autostart:=true"});
+  ASSERT_TRUE(waitFor([&] { return simTime() > 1005.0; }, 120.0)) << logs();
+  ASSERT_TRUE(call("return_home").success);
+  const int rc = node_->wait(180.0);
+  const std::string summary = readFile(out() + "/summary.json");
+  EXPECT_EQ(jsonField(summary, "outcome"), "returned_home") << summary << logs();
+  EXPECT_EQ(rc, 0);
+  EXPECT_NE(summary.find("return home requested"), std::string::npos);
+  // Within a metre of the dock (1.6, 4.6).
+  const size_t at = summary.find("\"pose\": [");
+  ASSERT_NE(at, std::string::npos);
+  double x = 0, y = 0;
+  ASSERT_EQ(std::sscanf(summary.c_str() + at, "\"pose\": [%lf, %lf", &x, &y), 2);
+  EXPECT_LT(std::hypot(x - 1.6, y - 4.6), 1.2) << summary;
+}
+
+}  // namespace
+}  // namespace trolleybot
