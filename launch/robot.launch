@@ -34,6 +34,6 @@
     <param name="publish_map_to_odom" value="$(arg publish_map_to_odom)"/>
     <param name="cmd_angle_instead_rotvel" value="$(arg cmd_angle_instead_rotvel)"/>
     <!-- Any parameter of config/params.yaml, by its path, e.g.: -->
-    <!-- <param name="skills/navigation/margin" value="0.15"/> -->
+    <!-- <param name="skills/safety/margin" value="0.15"/> -->
   </node>
 </launch>

@@ -137,6 +137,13 @@ hw::ros::RosRobotOptions robotOptions(const ::ros::NodeHandle& pnh, const RobotM
   t.cmd_vel = stringParam(pnh, "topics/cmd_vel", t.cmd_vel);
   t.estop = stringParam(pnh, "topics/estop", t.estop);
   t.gripper_state = stringParam(pnh, "topics/gripper_state", t.gripper_state);
+  {
+    const std::string type = stringParam(pnh, "topics/gripper_state_type", "string");
+    if (type != "string" && type != "int8")
+      throw InputError(pnh.getNamespace() + "/topics/gripper_state_type", "expects string or int8, got '" + type + "'");
+    t.gripper_state_int8 = type == "int8";
+  }
+  t.lidar_metadata = stringParam(pnh, "topics/lidar_metadata", t.lidar_metadata);
   t.grasp_service = stringParam(pnh, "topics/grasp_service", t.grasp_service);
   t.release_service = stringParam(pnh, "topics/release_service", t.release_service);
   t.joint_states = stringParam(pnh, "topics/joint_states", t.joint_states);

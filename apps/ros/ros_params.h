@@ -1,6 +1,6 @@
 #pragma once
 /// The nodes' private ROS parameters: the parameter file's keys
-/// (`~skills/navigation/margin` is `skills.navigation.margin`), checked by the
+/// (`~skills/safety/margin` is `skills.safety.margin`), checked by the
 /// same option tables as `--set`, and the bridge's own (topics, frames,
 /// pace). A wrong type or value is an InputError naming the parameter.
 

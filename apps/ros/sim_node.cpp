@@ -138,9 +138,11 @@ int runSim(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
     // Lockstep: simulated time (also on /clock); realtime: the wall clock's
     // ROS time, as a robot's drivers stamp.
     const ::ros::Time stamp = lockstep ? ::ros::Time(kEpoch + now) : ::ros::Time::now();
-    rosgraph_msgs::Clock clk;
-    clk.clock = stamp;
-    clock_pub.publish(clk);
+    if (lockstep) {  // simulated time for nodes with use_sim_time (realtime: the wall clock is the time)
+      rosgraph_msgs::Clock clk;
+      clk.clock = stamp;
+      clock_pub.publish(clk);
+    }
     // FAST-LIO's frames: camera_init (here the world frame) -> body (at the LiDAR).
     const Eigen::Isometry3d body = planar(sim.lidar().sensorPose(sim.pose()), mount_z);
     if (std::optional<Scan> scan = sim.pollScan()) {

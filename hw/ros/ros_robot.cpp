@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include <geometry_msgs/PoseArray.h>
@@ -9,6 +10,7 @@
 #include <nav_msgs/Odometry.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/Bool.h>
+#include <std_msgs/Int8.h>
 #include <std_msgs/String.h>
 #include <std_msgs/UInt64MultiArray.h>
 #include <std_srvs/Trigger.h>
@@ -40,6 +42,34 @@ Eigen::Isometry3d toIsometry(const geometry_msgs::Transform& t) {
 }
 
 double wallNow() { return ::ros::WallTime::now().toSec(); }
+
+}  // namespace
+
+std::vector<float> beamAltitudeAngles(const std::string& json) {
+  std::vector<float> out;
+  const size_t key = json.find("\"beam_altitude_angles\"");
+  if (key == std::string::npos) return out;
+  const size_t open = json.find('[', key);
+  if (open == std::string::npos) return out;
+  const size_t close = json.find(']', open);
+  if (close == std::string::npos) return out;
+  const char* p = json.c_str() + open + 1;
+  const char* end = json.c_str() + close;
+  while (p < end) {
+    char* next = nullptr;
+    const double v = std::strtod(p, &next);
+    if (next == p) {
+      ++p;
+      continue;
+    }
+    if (!std::isfinite(v) || std::abs(v) > 90.0) return {};
+    out.push_back(static_cast<float>(v));
+    p = next;
+  }
+  return out;
+}
+
+namespace {
 
 /// [s] the latest per-point time `t` (uint32 ns) of a cloud, 0 without one
 /// (or a malformed one: the ingest says why).
@@ -85,7 +115,7 @@ bool RosRobotOptions::isValid(std::string* why) const {
 /// The ROS handles.
 class RosRobot::Impl {
  public:
-  ::ros::Subscriber cloud, odom, detections, estop, gripper_state, joints, lockstep;
+  ::ros::Subscriber cloud, odom, detections, estop, gripper_state, joints, lockstep, metadata;
   ::ros::Publisher cmd_vel;
   ::ros::ServiceClient grasp, release;
   std::unique_ptr<tf2_ros::Buffer> tf;
@@ -190,11 +220,25 @@ RosRobot::RosRobot(::ros::NodeHandle& nh, const RobotModel& model, const RosRobo
     estop_ = msg->data;
     updateHold();
   });
-  h.gripper_state = nh.subscribe<std_msgs::String>(t.gripper_state, 10, [this](const std_msgs::StringConstPtr& msg) {
-    // Lockstep: the Trigger answers say it, in order (this topic's messages
-    // may arrive after the next period's).
-    if (options_.pace != Pace::kLockstep) holding_ = msg->data == "holding";
-  });
+  // Lockstep: the Trigger answers say whether a trolley is held, in order
+  // (this topic's messages may arrive after the next period's).
+  if (t.gripper_state_int8)
+    h.gripper_state = nh.subscribe<std_msgs::Int8>(t.gripper_state, 10, [this](const std_msgs::Int8ConstPtr& msg) {
+      if (options_.pace != Pace::kLockstep) holding_ = msg->data == 1;
+    });
+  else
+    h.gripper_state = nh.subscribe<std_msgs::String>(t.gripper_state, 10, [this](const std_msgs::StringConstPtr& msg) {
+      if (options_.pace != Pace::kLockstep) holding_ = msg->data == "holding";
+    });
+  if (!t.lidar_metadata.empty())
+    h.metadata = nh.subscribe<std_msgs::String>(t.lidar_metadata, 1, [this](const std_msgs::StringConstPtr& msg) {
+      const std::vector<float> deg = beamAltitudeAngles(msg->data);
+      if (deg.empty()) return drop("malformed", "LiDAR metadata without a beam_altitude_angles list");
+      options_.ingest.beam_elevation.clear();
+      for (float d : deg) options_.ingest.beam_elevation.push_back(d * static_cast<float>(M_PI / 180.0));
+      notice("beam angles from the LiDAR's metadata: " + std::to_string(deg.size()) + " beams, " +
+             std::to_string(deg.front()) + " to " + std::to_string(deg.back()) + " deg");
+    });
   if (!t.joint_states.empty())
     h.joints =
         nh.subscribe<sensor_msgs::JointState>(t.joint_states, 10, [this](const sensor_msgs::JointStateConstPtr& m) {

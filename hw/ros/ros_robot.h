@@ -38,7 +38,11 @@ struct RosTopics {
   std::string detections = "/trolleybot/detections";  ///< geometry_msgs/PoseArray, any frame
   std::string cmd_vel = "/cmd_vel";
   std::string estop = "/trolleybot/estop";       ///< std_msgs/Bool, true: halted
-  std::string gripper_state = "/gripper/state";  ///< std_msgs/String: "holding" or anything else
+  std::string gripper_state = "/gripper/state";  ///< std_msgs/String "holding" (or Int8 1) = a trolley is held
+  bool gripper_state_int8 = false;               ///< the state topic is std_msgs/Int8 codes (1 holding, else not)
+  /// ouster-ros's metadata (std_msgs/String, JSON): its beam_altitude_angles
+  /// [deg] become the rows' elevations. Empty: not read.
+  std::string lidar_metadata = "/ouster/metadata";
   std::string grasp_service = "/gripper/grasp";  ///< std_srvs/Trigger
   std::string release_service = "/gripper/release";
   std::string joint_states;  ///< sensor_msgs/JointState with the steering joint; empty: from the odometry
@@ -89,6 +93,10 @@ struct RosRobotStats {
   int jumps = 0;
   std::string layout;  ///< the first cloud's layout
 };
+
+/// The `beam_altitude_angles` list [deg] of ouster-ros's metadata JSON
+/// (empty when it has none or a value is out of [-90, 90]).
+std::vector<float> beamAltitudeAngles(const std::string& json);
 
 class RosRobot : public Robot {
  public:

@@ -294,5 +294,61 @@ TEST(MissionLoop, OnTheWallClockTheMissionStillCompletes) {
   EXPECT_TRUE(f.sim.collisions().empty());
 }
 
+TEST(MissionLoop, AHoldHaltsTheTreeStopsTheRobotAndTheMissionGoesOnAfter) {
+  // The operator's pause (and an e-stop, a silent sensor: ExecutiveOptions::hold).
+  MissionFixture f(oneRoom({{6.5, 4.0, 0.3}}), skills::SkillsOptions{}, 7);
+  f.tree = std::make_unique<bt::Tree>(f.factory.createTreeFromFile(
+      kTrees + "/find_and_fetch.xml", "", nodes::missionBlackboard(f.ctx.inputs), &f.sim.clock()));
+  nodes::ExecutiveOptions o;
+  o.max_sim_time = 600.0;
+  o.progress_period = 0.0;
+  double moving_at = -1.0;
+  double max_speed_held = 0.0, held_from = -1.0;
+  o.hold = [&]() -> std::string {
+    const double t = f.sim.clock().now();
+    if (moving_at < 0.0 && std::abs(f.sim.speed()) > 0.3) moving_at = t;
+    // Held for 20 s from 2 s after it first drove fast, 1 s allowed to stop.
+    if (moving_at >= 0.0 && t >= moving_at + 2.0 && t < moving_at + 22.0) {
+      if (held_from < 0.0) held_from = t;
+      if (t > held_from + 1.0) max_speed_held = std::max(max_speed_held, std::abs(f.sim.speed()));
+      return "paused by the test";
+    }
+    return "";
+  };
+  nodes::Executive exec(f.ctx, *f.tree, o);
+  const nodes::MissionResult r = exec.run();
+  ASSERT_GT(moving_at, 0.0) << f.eventsText();
+  EXPECT_EQ(max_speed_held, 0.0) << "moved while held";
+  EXPECT_EQ(r.holds, 1);
+  EXPECT_NEAR(r.held_s, 20.0, 0.1);
+  EXPECT_EQ(r.outcome, "complete") << f.eventsText();
+  EXPECT_EQ(f.sim.collectedCount(), 1);
+  EXPECT_NE(f.eventsText().find("holding: paused by the test"), std::string::npos);
+  EXPECT_NE(f.eventsText().find("resumed after holding 20 s"), std::string::npos) << f.eventsText();
+  // The tree was halted: the running leaf was halted once by the hold.
+  int halted = 0;
+  for (const auto& [id, n] : r.node_counts) halted += n.halted;
+  EXPECT_GE(halted, 1);
+}
+
+TEST(MissionLoop, ReturnHomeRunsTheHomeTreeInsteadAndEndsReturnedHome) {
+  MissionFixture f(oneRoom({{6.5, 4.0, 0.3}}), skills::SkillsOptions{}, 7);
+  f.tree = std::make_unique<bt::Tree>(f.factory.createTreeFromFile(
+      kTrees + "/find_and_fetch.xml", "", nodes::missionBlackboard(f.ctx.inputs), &f.sim.clock()));
+  bt::Tree home = f.factory.createTreeFromFile(kTrees + "/return_home.xml", "", nodes::missionBlackboard(f.ctx.inputs),
+                                               &f.sim.clock());
+  nodes::ExecutiveOptions o;
+  o.max_sim_time = 600.0;
+  o.progress_period = 0.0;
+  o.home_tree = &home;
+  o.return_home = [&] { return f.ctx.holding(); };  // as soon as it holds the trolley
+  nodes::Executive exec(f.ctx, *f.tree, o);
+  const nodes::MissionResult r = exec.run();
+  EXPECT_EQ(r.outcome, "returned_home") << f.eventsText();
+  EXPECT_EQ(f.sim.collectedCount(), 1) << "the home tree carries a held trolley to the dock";
+  EXPECT_NE(f.eventsText().find("return home requested"), std::string::npos);
+  EXPECT_LT((f.sim.pose().position() - f.sim.world().dock.pose.position()).norm(), 2.5);
+}
+
 }  // namespace
 }  // namespace trolleybot

@@ -11,6 +11,7 @@
 
 #include "hw/ros/cloud_ingest.h"
 #include "hw/ros/pose_buffer.h"
+#include "hw/ros/ros_robot.h"
 #include "hw/sim/simulator.h"
 #include "hw/sim/world_io.h"
 
@@ -255,6 +256,26 @@ TEST(CloudIngest, MalformedCloudsAreRefusedWithTheirReason) {
   const CloudIngestResult r = cloudToScan(c, at, o);
   ASSERT_TRUE(r.scan) << r.error;
   EXPECT_EQ(r.non_finite, 2);
+}
+
+TEST(CloudIngest, TheDriversBeamAnglesOrderTheRows) {
+  // ouster-ros's metadata names each beam's altitude; with them the rows
+  // need no estimate (a beam with no return keeps its place).
+  const std::vector<float> deg =
+      beamAltitudeAngles(R"({"lidar_mode": "1024x10", "beam_altitude_angles": [5.7, 1.9, -1.9, -5.7], "x": [1]})");
+  ASSERT_EQ(deg.size(), 4u);
+  EXPECT_FLOAT_EQ(deg[0], 5.7f);
+  EXPECT_FLOAT_EQ(deg[3], -5.7f);
+  EXPECT_TRUE(beamAltitudeAngles(R"({"beam_altitude_angles": [5.7, 190]})").empty());
+  EXPECT_TRUE(beamAltitudeAngles(R"({"lidar_mode": "1024x10"})").empty());
+  CloudIngestOptions o;
+  for (float d : {-5.7f, -1.9f, 1.9f, 5.7f}) o.beam_elevation.push_back(d * static_cast<float>(M_PI / 180.0));
+  // smallCloud's rows as rings in reverse (ring 0 the lowest, as Velodyne numbers them).
+  const CloudIngestResult r = cloudToScan(smallCloud(), fixedAt(Eigen::Isometry3d::Identity()), o);
+  ASSERT_TRUE(r.scan) << r.error;
+  EXPECT_FLOAT_EQ(r.scan->row_elevation[0], 5.7f * static_cast<float>(M_PI / 180.0));
+  // The cloud's row 3 (the given -> sorted order reverses it) is now row 0.
+  EXPECT_NEAR(r.scan->points[r.scan->index(0, 0)].z(), 3 * std::sin(0.1 - 0.05 * 3), 1e-5);
 }
 
 TEST(PoseBuffer, InterpolatesByStampAndNeverAcrossAJump) {

@@ -145,6 +145,22 @@ TEST_F(RosMission, FindAndFetchIsStartedPausedAndResumedOverRos) {
   EXPECT_TRUE(std::filesystem::exists(out() + "/map.png"));
 }
 
+TEST_F(RosMission, ABadParameterIsRefusedWithItsNameBeforeAnythingMoves) {
+  struct Case {
+    std::string arg, expected;
+  };
+  for (const Case& c : {Case{"_skills/safety/margin:=-2", "skills.safety.margin"},
+                        Case{"_skills/navigation/margin:=0.1", "unknown key 'skills.navigation.margin'"},
+                        Case{"_pace:=warp", "/trolleybot_node/pace: expects realtime or lockstep, got 'warp'"},
+                        Case{"_dock:=[1, 2]", "/trolleybot_node/dock: expects 3 numbers, got 2"},
+                        Case{"_robot/base/wheelbase:=fast", "robot.base.wheelbase"}}) {
+    Process node({TROLLEYBOT_NODE_BIN, c.arg, "_out:=" + out()}, dir_.path() / "bad.log");
+    EXPECT_EQ(node.wait(60.0), 2) << c.arg << "\n" << node.output();
+    EXPECT_NE(node.output().find(c.expected), std::string::npos) << c.arg << "\n" << node.output();
+    ::ros::param::del("/trolleybot_node");  // private parameters outlive the node on the parameter server
+  }
+}
+
 TEST_F(RosMission, AbortWhileHoldingPutsTheTrolleyDownAndSaysSo) {
   launch({"_autostart:=true"});
   ASSERT_TRUE(waitFor([&] { return status("holding") == "true"; }, 180.0)) << "never grasped\n" << logs();
