@@ -14,6 +14,7 @@
 #include "apps/cli_args.h"
 #include "apps/params.h"
 #include "bt/loggers.h"
+#include "common/text.h"
 #include "eval/layout_eval.h"
 #include "eval/segmentation_eval.h"
 #include "hw/sim/reachability.h"
@@ -35,19 +36,6 @@ std::string treesDir() {
 }
 
 namespace {
-
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (c == '\n') {
-      out += "\\n";
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
 
 /// Set by SIGINT / SIGTERM: the mission ends as `aborted`, its report written.
 volatile std::sig_atomic_t g_stop_signal = 0;

@@ -16,4 +16,7 @@ std::string countOf(long long n, const std::string& singular, const std::string&
 /// `x` with `digits` digits after the point ("98.99", "5.56").
 std::string fixed(double x, int digits);
 
+/// `s` as a JSON string literal, quotes included (`"` and `\` escaped, newlines as \n).
+std::string jsonString(const std::string& s);
+
 }  // namespace trolleybot

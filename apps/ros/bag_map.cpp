@@ -13,23 +13,11 @@
 #include "eval/layout_eval.h"
 #include "hw/ros/cloud_ingest.h"
 #include "hw/ros/pose_buffer.h"
+#include "hw/ros/ros_robot.h"
 #include "hw/sim/world.h"
 #include "world_model/hybrid_mapper.h"
 
 namespace trolleybot::apps {
-
-namespace {
-
-Eigen::Isometry3d toIsometry(const geometry_msgs::Pose& p) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
-  Eigen::Quaterniond q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
-  if (q.norm() < 1e-9) q = Eigen::Quaterniond::Identity();
-  T.linear() = q.normalized().toRotationMatrix();
-  return T;
-}
-
-}  // namespace
 
 int mapFromBag(const CliArgs& a) {
   const Params p = loadParams(a.get("--params"), a.all("--set"));
@@ -52,7 +40,7 @@ int mapFromBag(const CliArgs& a) {
   for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery(odom_topic))) {
     const nav_msgs::Odometry::ConstPtr o = m.instantiate<nav_msgs::Odometry>();
     if (!o) throw InputError("--odom-topic", odom_topic + " does not hold nav_msgs/Odometry in " + file);
-    odometry += odom.add(o->header.stamp.toSec(), toIsometry(o->pose.pose)) == hw::ros::PoseBuffer::Added::kOk;
+    odometry += odom.add(o->header.stamp.toSec(), hw::ros::isometryOf(o->pose.pose)) == hw::ros::PoseBuffer::Added::kOk;
     refused_odometry += odom.empty() ? 1 : 0;
   }
   if (odometry == 0) throw InputError("--odom-topic", "no odometry on " + odom_topic + " in " + file);

@@ -12,6 +12,8 @@
 #include <std_msgs/String.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include "common/text.h"
+
 namespace trolleybot::apps::ros {
 
 namespace {
@@ -54,19 +56,6 @@ const char* kindName(skills::TargetKind k) {
   }
 }
 
-std::string jsonEscape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (c == '\n') {
-      o += "\\n";
-      continue;
-    }
-    o += c;
-  }
-  return o;
-}
-
 }  // namespace
 
 struct MissionViews::Impl {
@@ -103,8 +92,10 @@ void MissionViews::publishStatus(const nodes::MissionContext* ctx, const Mission
     explored = g.count(Cell::kFree) * g.resolution * g.resolution;
   }
   std::ostringstream js;
-  js << "{\"state\": \"" << st.state << "\", \"hold\": \"" << jsonEscape(st.hold) << "\", \"outcome\": \""
-     << jsonEscape(st.outcome) << "\", \"node\": \"" << jsonEscape(node) << "\", \"t\": " << (ctx ? ctx->now : 0.0)
+  js << "{\"state\": " << jsonString(st.state) << ", \"hold\": " << jsonString(st.hold)
+     << ", \"outcome\": " << jsonString(st.outcome) << ", \"node\": " << jsonString(node)
+     << ", \"t\": " << (ctx ? ctx->now : 0.0) << ", \"x\": " << (ctx ? ctx->state.pose.x : 0.0)
+     << ", \"y\": " << (ctx ? ctx->state.pose.y : 0.0) << ", \"yaw\": " << (ctx ? ctx->state.pose.yaw : 0.0)
      << ", \"trolleys_seen\": " << seen << ", \"trolleys_collected\": " << collected
      << ", \"holding\": " << (ctx && ctx->holding() ? "true" : "false") << ", \"frontiers\": " << frontiers
      << ", \"proposals\": " << proposals << ", \"explored_m2\": " << explored << ", \"overruns\": " << st.overruns

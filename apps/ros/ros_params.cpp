@@ -167,6 +167,9 @@ hw::ros::RosRobotOptions robotOptions(const ::ros::NodeHandle& pnh, const RobotM
   else
     throw InputError(where(pnh, "pace"), "expects realtime or lockstep, got '" + pace + "'");
   o.control_rate = doubleParam(pnh, "control_rate", o.control_rate);
+  o.publish_map_to_odom = boolParam(pnh, "publish_map_to_odom", o.publish_map_to_odom);
+  o.publish_body_to_base = boolParam(pnh, "publish_body_to_base", o.publish_body_to_base);
+  o.publish_body_to_lidar = boolParam(pnh, "publish_body_to_lidar", o.publish_body_to_lidar);
   o.sensor_timeout = doubleParam(pnh, "sensor_timeout", o.sensor_timeout);
   o.cmd_angle_instead_rotvel = boolParam(pnh, "cmd_angle_instead_rotvel", o.cmd_angle_instead_rotvel);
   o.max_future = doubleParam(pnh, "max_future", o.max_future);

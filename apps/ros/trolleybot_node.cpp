@@ -10,10 +10,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include <geometry_msgs/TransformStamped.h>
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
-#include <tf2_ros/static_transform_broadcaster.h>
 
 #include "apps/params.h"
 #include "apps/ros/mission_views.h"
@@ -21,6 +19,7 @@
 #include "apps/run_command.h"
 #include "bt/loggers.h"
 #include "common/errors.h"
+#include "common/text.h"
 #include "eval/layout_eval.h"
 #include "hw/ros/ros_robot.h"
 #include "hw/sim/world.h"
@@ -49,40 +48,10 @@ class RosoutSink : public nodes::EventSink {
   void progress(const std::string& line) override { ROS_INFO("trolleybot: %s", line.c_str()); }
 };
 
-geometry_msgs::TransformStamped staticTransform(const std::string& parent, const std::string& child,
-                                                const Eigen::Isometry3d& T) {
-  geometry_msgs::TransformStamped t;
-  t.header.stamp = ::ros::Time::now();
-  t.header.frame_id = parent;
-  t.child_frame_id = child;
-  t.transform.translation.x = T.translation().x();
-  t.transform.translation.y = T.translation().y();
-  t.transform.translation.z = T.translation().z();
-  const Eigen::Quaterniond q(T.rotation());
-  t.transform.rotation.x = q.x();
-  t.transform.rotation.y = q.y();
-  t.transform.rotation.z = q.z();
-  t.transform.rotation.w = q.w();
-  return t;
-}
-
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, static_cast<size_t>(std::ceil(q * v.size())) - 1)];
-}
-
-std::string json(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (c == '\n') {
-      o += "\\n";
-      continue;
-    }
-    o += c;
-  }
-  return o + "\"";
 }
 
 int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
@@ -117,18 +86,6 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   }
 
   hw::ros::RosRobot robot(nh, p.robot, ro);
-  tf2_ros::StaticTransformBroadcaster static_tf;
-  {
-    std::vector<geometry_msgs::TransformStamped> st;
-    // Only what is missing: FAST-LIO publishes camera_init -> body itself.
-    if (boolParam(pnh, "publish_map_to_odom", true))
-      st.push_back(staticTransform(ro.frames.map, ro.frames.odom, Eigen::Isometry3d::Identity()));
-    if (boolParam(pnh, "publish_body_to_base", true))
-      st.push_back(staticTransform(ro.frames.body, ro.frames.base, ro.frames.body_to_base));
-    if (boolParam(pnh, "publish_body_to_lidar", false))
-      st.push_back(staticTransform(ro.frames.body, ro.frames.lidar, ro.frames.body_to_lidar));
-    if (!st.empty()) static_tf.sendTransform(st);
-  }
   Requests req;
   req.started = autostart;
   auto service = [&](const char* name, std::function<std::string()> act) {
@@ -218,7 +175,7 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
     if (map.scans != last_scans) {
       last_scans = map.scans;
       // The first command computed with this scan's map went out in this period's act.
-      if (ro.pace == hw::ros::Pace::kRealtime) latency_ms.push_back(1000.0 * (::ros::Time::now().toSec() - map.stamp));
+      if (ro.pace == hw::ros::Pace::kRealtime) latency_ms.push_back(1000.0 * (robot.lastCommandTime() - map.stamp));
     }
     const std::string hold = req.paused ? "paused by the operator" : robot.holdReason();
     status.state = !hold.empty() ? (req.paused ? "paused" : "holding") : req.home ? "returning" : "running";
@@ -262,10 +219,10 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   }
   {
     std::ofstream js(out + "/summary.json");
-    js << "{\n  \"outcome\": " << json(r.outcome) << ",\n  \"reason\": " << json(r.reason) << ",\n";
-    js << "  \"put_down\": " << json(put_down) << ",\n";
-    js << "  \"tree\": " << json(tree_file)
-       << ",\n  \"pace\": " << json(ro.pace == hw::ros::Pace::kLockstep ? "lockstep" : "realtime") << ",\n";
+    js << "{\n  \"outcome\": " << jsonString(r.outcome) << ",\n  \"reason\": " << jsonString(r.reason) << ",\n";
+    js << "  \"put_down\": " << jsonString(put_down) << ",\n";
+    js << "  \"tree\": " << jsonString(tree_file)
+       << ",\n  \"pace\": " << jsonString(ro.pace == hw::ros::Pace::kLockstep ? "lockstep" : "realtime") << ",\n";
     js << "  \"sim_time_s\": " << r.sim_time << ",\n  \"wall_time_s\": " << r.wall_time << ",\n";
     js << "  \"pose\": [" << robot.pose().x << ", " << robot.pose().y << ", " << robot.pose().yaw << "],\n";
     js << "  \"distance_m\": " << r.distance << ",\n  \"scans\": " << r.scans << ",\n  \"ticks\": " << r.ticks << ",\n";
@@ -284,17 +241,17 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
        << ", \"p99\": " << percentile(latency_ms, 0.99) << ", \"max\": " << percentile(latency_ms, 1.0)
        << ", \"count\": " << latency_ms.size() << "},\n";
     js << "  \"clouds\": " << robot.stats().clouds << ",\n  \"odometry\": " << robot.stats().odometry << ",\n";
-    js << "  \"odometry_jumps\": " << robot.stats().jumps << ",\n  \"cloud_layout\": " << json(robot.stats().layout)
-       << ",\n  \"dropped\": {";
+    js << "  \"odometry_jumps\": " << robot.stats().jumps
+       << ",\n  \"cloud_layout\": " << jsonString(robot.stats().layout) << ",\n  \"dropped\": {";
     bool first = true;
     for (const auto& [k, n] : robot.stats().dropped) {
-      js << (first ? "" : ", ") << json(k) << ": " << n;
+      js << (first ? "" : ", ") << jsonString(k) << ": " << n;
       first = false;
     }
     js << "},\n  \"events\": [\n";
     for (size_t i = 0; i < ctx.events.size(); ++i)
-      js << "    {\"t\": " << ctx.events[i].t - ctx.start_time << ", \"what\": " << json(ctx.events[i].what) << "}"
-         << (i + 1 < ctx.events.size() ? "," : "") << "\n";
+      js << "    {\"t\": " << ctx.events[i].t - ctx.start_time << ", \"what\": " << jsonString(ctx.events[i].what)
+         << "}" << (i + 1 < ctx.events.size() ? "," : "") << "\n";
     js << "  ]\n}\n";
   }
   ctx.mapper.save(out + "/map");

@@ -14,8 +14,9 @@ Eigen::Isometry3d interpolate(const Eigen::Isometry3d& a, const Eigen::Isometry3
   return out;
 }
 
-PoseBuffer::Added PoseBuffer::add(double t, const Eigen::Isometry3d& pose) {
-  if (!std::isfinite(t) || !pose.matrix().allFinite()) return Added::kNotFinite;
+PoseBuffer::Added PoseBuffer::add(double t, const Eigen::Isometry3d& received) {
+  if (!std::isfinite(t) || !received.matrix().allFinite()) return Added::kNotFinite;
+  Eigen::Isometry3d pose = correction_ * received;
   if (!poses_.empty() && t <= poses_.back().t) return Added::kOutOfOrder;
   Added result = Added::kOk;
   if (!poses_.empty()) {
@@ -29,10 +30,14 @@ PoseBuffer::Added PoseBuffer::add(double t, const Eigen::Isometry3d& pose) {
       ++jumps_;
       last_jump_ = t;
       char buf[160];
-      std::snprintf(buf, sizeof buf, "odometry jumped %.2f m and %.1f deg in %.3f s at t=%.3f", moved,
-                    turned * 180.0 / M_PI, dt, t);
+      std::snprintf(buf, sizeof buf, "odometry jumped %.2f m and %.1f deg in %.3f s at t=%.3f%s", moved,
+                    turned * 180.0 / M_PI, dt, t, options_.absorb_jumps ? " (absorbed: the map frame continues)" : "");
       jump_text_ = buf;
       result = Added::kJump;
+      if (options_.absorb_jumps) {
+        correction_ = prev.pose * received.inverse();
+        pose = prev.pose;
+      }
     }
   }
   poses_.push_back({t, pose, segment_});

@@ -3,7 +3,10 @@
 /// received (a cloud is mapped with the pose at its stamp and de-skewed with
 /// the poses over its sweep, not with the newest pose), with jumps —
 /// a relocalisation, a restarted odometry — detected and never interpolated
-/// across.
+/// across. A jump is absorbed (REP 105: odometry is continuous, corrections
+/// belong in map -> odom): the poses after it are expressed in the frame
+/// that continues the poses before it, through `correction()`, so that the
+/// map built so far stays consistent with the scans that follow.
 
 #include <Eigen/Geometry>
 #include <deque>
@@ -23,6 +26,7 @@ struct PoseBufferOptions {
   /// [s] how far past the newest pose a query may extrapolate at constant
   /// velocity (a sweep's last columns arrive before the odometry of its end).
   double max_extrapolation = 0.06;
+  bool absorb_jumps = true;  ///< false: poses are kept as received (a jump moves the robot on the map)
 };
 
 class PoseBuffer {
@@ -30,9 +34,10 @@ class PoseBuffer {
   explicit PoseBuffer(const PoseBufferOptions& options = {}) : options_(options) {}
 
   enum class Added { kOk, kJump, kOutOfOrder, kNotFinite };
-  /// Adds a pose at `t`. kOutOfOrder (not newer than the newest) and
-  /// kNotFinite are refused; kJump is kept and starts a new segment: no
-  /// query interpolates across it.
+  /// Adds the odometry's pose at `t`. kOutOfOrder (not newer than the
+  /// newest) and kNotFinite are refused; kJump is kept (absorbed: stored as
+  /// the pose before it, the correction updated) and starts a new segment:
+  /// no query interpolates across it.
   Added add(double t, const Eigen::Isometry3d& pose);
   /// The pose at t, interpolated (slerp) between its neighbours of one
   /// segment; nullopt before the first pose, across a jump, or more than
@@ -46,6 +51,9 @@ class PoseBuffer {
   int jumps() const { return jumps_; }
   /// What the last kJump moved, in words.
   const std::string& lastJumpText() const { return jump_text_; }
+  /// The continuous frame's pose of the odometry's frame: identity until a
+  /// jump is absorbed (stored poses = correction() * received poses).
+  const Eigen::Isometry3d& correction() const { return correction_; }
   void clear() { poses_.clear(); }
 
  private:
@@ -59,6 +67,7 @@ class PoseBuffer {
   int segment_ = 0, jumps_ = 0;
   double last_jump_ = -1e300;
   std::string jump_text_;
+  Eigen::Isometry3d correction_ = Eigen::Isometry3d::Identity();
 };
 
 /// Interpolates between two poses: translation linearly, rotation by slerp.

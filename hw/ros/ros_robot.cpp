@@ -15,6 +15,7 @@
 #include <std_msgs/UInt64MultiArray.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
+#include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
 #include "common/errors.h"
@@ -23,7 +24,20 @@ namespace trolleybot::hw::ros {
 
 namespace {
 
-Eigen::Isometry3d toIsometry(const geometry_msgs::Pose& p) {
+Eigen::Isometry3d toIsometry(const geometry_msgs::Transform& t) {
+  geometry_msgs::Pose p;
+  p.position.x = t.translation.x;
+  p.position.y = t.translation.y;
+  p.position.z = t.translation.z;
+  p.orientation = t.rotation;
+  return isometryOf(p);
+}
+
+double wallNow() { return ::ros::WallTime::now().toSec(); }
+
+}  // namespace
+
+Eigen::Isometry3d isometryOf(const geometry_msgs::Pose& p) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
   Eigen::Quaterniond q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
@@ -31,19 +45,6 @@ Eigen::Isometry3d toIsometry(const geometry_msgs::Pose& p) {
   T.linear() = q.normalized().toRotationMatrix();
   return T;
 }
-
-Eigen::Isometry3d toIsometry(const geometry_msgs::Transform& t) {
-  geometry_msgs::Pose p;
-  p.position.x = t.translation.x;
-  p.position.y = t.translation.y;
-  p.position.z = t.translation.z;
-  p.orientation = t.rotation;
-  return toIsometry(p);
-}
-
-double wallNow() { return ::ros::WallTime::now().toSec(); }
-
-}  // namespace
 
 std::vector<float> beamAltitudeAngles(const std::string& json) {
   std::vector<float> out;
@@ -120,6 +121,7 @@ class RosRobot::Impl {
   ::ros::ServiceClient grasp, release;
   std::unique_ptr<tf2_ros::Buffer> tf;
   std::unique_ptr<tf2_ros::TransformListener> listener;
+  tf2_ros::StaticTransformBroadcaster static_tf;
 };
 
 RosRobot::RosRobot(::ros::NodeHandle& nh, const RobotModel& model, const RosRobotOptions& options)
@@ -134,6 +136,7 @@ RosRobot::RosRobot(::ros::NodeHandle& nh, const RobotModel& model, const RosRobo
   h.grasp = nh.serviceClient<std_srvs::Trigger>(t.grasp_service);
   h.release = nh.serviceClient<std_srvs::Trigger>(t.release_service);
   const auto nodelay = ::ros::TransportHints().tcpNoDelay();
+  publishStaticTransforms();
 
   h.cloud = nh.subscribe<sensor_msgs::PointCloud2>(
       t.cloud, 4,
@@ -164,17 +167,18 @@ RosRobot::RosRobot(::ros::NodeHandle& nh, const RobotModel& model, const RosRobo
         const double stamp = msg->header.stamp.toSec();
         if (clock_started_ && stamp > clock_.now() + options_.max_future)
           return drop("from the future", "odometry stamped " + std::to_string(stamp - clock_.now()) + " s ahead");
-        const Eigen::Isometry3d T = toIsometry(msg->pose.pose);
+        const Eigen::Isometry3d T = isometryOf(msg->pose.pose);
         switch (odom_.add(stamp, T)) {
           case PoseBuffer::Added::kNotFinite: return drop("not finite", "odometry with a NaN or inf pose");
           case PoseBuffer::Added::kOutOfOrder: return drop("out of order", "odometry older than the one before");
           case PoseBuffer::Added::kJump:
             ++stats_.jumps;
             notice(odom_.lastJumpText() + ": scans across it are not mapped");
+            publishStaticTransforms();
             break;
           case PoseBuffer::Added::kOk: break;
         }
-        const Eigen::Isometry3d base = T * options_.frames.body_to_base;
+        const Eigen::Isometry3d base = odom_.correction() * T * options_.frames.body_to_base;
         pose_ = {base.translation().x(), base.translation().y(), yawOf(base.rotation())};
         const double v = msg->twist.twist.linear.x, w = msg->twist.twist.angular.z;
         if (std::isfinite(v)) speed_ = v;
@@ -200,7 +204,7 @@ RosRobot::RosRobot(::ros::NodeHandle& nh, const RobotModel& model, const RosRobo
           }
         }
         for (const geometry_msgs::Pose& p : msg->poses) {
-          const Eigen::Isometry3d T = to_map * toIsometry(p);
+          const Eigen::Isometry3d T = to_map * isometryOf(p);
           if (!T.matrix().allFinite()) {
             drop("not finite", "a detection with a NaN or inf pose");
             continue;
@@ -365,6 +369,7 @@ void RosRobot::command(const Command& cmd) {
   tw.angular.z = options_.cmd_angle_instead_rotvel ? last_cmd_.steer
                                                    : last_cmd_.v * std::tan(last_cmd_.steer) / model_.base.wheelbase;
   impl_->cmd_vel.publish(tw);
+  last_command_time_ = ::ros::Time::now().toSec();
 }
 
 GraspResult RosRobot::grasp() {
@@ -501,6 +506,31 @@ void RosRobot::step() {
   refreshClock();
   processClouds();
   updateHold();
+}
+
+void RosRobot::publishStaticTransforms() {
+  auto stamped = [](const std::string& parent, const std::string& child, const Eigen::Isometry3d& T) {
+    geometry_msgs::TransformStamped t;
+    t.header.stamp = ::ros::Time::now();
+    t.header.frame_id = parent;
+    t.child_frame_id = child;
+    t.transform.translation.x = T.translation().x();
+    t.transform.translation.y = T.translation().y();
+    t.transform.translation.z = T.translation().z();
+    const Eigen::Quaterniond q(T.rotation());
+    t.transform.rotation.x = q.x();
+    t.transform.rotation.y = q.y();
+    t.transform.rotation.z = q.z();
+    t.transform.rotation.w = q.w();
+    return t;
+  };
+  // All in one message: /tf_static is latched per publisher, the newest message only.
+  std::vector<geometry_msgs::TransformStamped> all;
+  const RosFrames& f = options_.frames;
+  if (options_.publish_map_to_odom) all.push_back(stamped(f.map, f.odom, odom_.correction()));
+  if (options_.publish_body_to_base) all.push_back(stamped(f.body, f.base, f.body_to_base));
+  if (options_.publish_body_to_lidar) all.push_back(stamped(f.body, f.lidar, f.body_to_lidar));
+  if (!all.empty()) impl_->static_tf.sendTransform(all);
 }
 
 }  // namespace trolleybot::hw::ros

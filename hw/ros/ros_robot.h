@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include <geometry_msgs/Pose.h>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
 
@@ -78,6 +79,10 @@ struct RosRobotOptions {
   double sweep_duration = 0.1;    ///< [s] a cloud stamped this close to an odometry jump is not mapped
   double warn_period = 5.0;       ///< [s] of wall time between two warnings of one kind
   double lockstep_timeout = 5.0;  ///< [s] of wall time a lockstep period waits before it says so
+  /// The static transforms the robot lacks (FAST-LIO publishes odom -> body
+  /// itself): map -> odom (identity, then the jumps absorbed; off when a
+  /// localiser publishes it), body -> base_link, body -> the LiDAR's frame.
+  bool publish_map_to_odom = true, publish_body_to_base = true, publish_body_to_lidar = false;
   CloudIngestOptions ingest;
   PoseBufferOptions odometry;
   bool isValid(std::string* why) const;
@@ -93,6 +98,9 @@ struct RosRobotStats {
   int jumps = 0;
   std::string layout;  ///< the first cloud's layout
 };
+
+/// A pose message as a transform (an unset, all-zero orientation is the identity).
+Eigen::Isometry3d isometryOf(const geometry_msgs::Pose& p);
 
 /// The `beam_altitude_angles` list [deg] of ouster-ros's metadata JSON
 /// (empty when it has none or a value is out of [-90, 90]).
@@ -131,6 +139,8 @@ class RosRobot : public Robot {
   /// What happened that the mission should log (jumps, layouts, timeouts), oldest first; cleared.
   std::vector<std::string> takeNotices();
   const RosRobotStats& stats() const { return stats_; }
+  /// [s] ROS time when the newest command was published.
+  double lastCommandTime() const { return last_command_time_; }
   const RosRobotOptions& options() const { return options_; }
   /// The lidar's pose in the map frame at t (the odometry through the fixed transforms).
   std::optional<Eigen::Isometry3d> lidarPoseAt(double t) const;
@@ -143,6 +153,7 @@ class RosRobot : public Robot {
   void refreshClock();
   void processClouds();
   void updateHold();
+  void publishStaticTransforms();
 
   RosRobotOptions options_;
   RobotModel model_;
@@ -172,6 +183,7 @@ class RosRobot : public Robot {
   std::future<std::pair<bool, std::string>> gripper_call_;
   bool gripper_grasping_ = false;
   Command last_cmd_;
+  double last_command_time_ = 0.0;
   double next_deadline_ = 0.0, last_period_start_ = -1.0;
   // Lockstep: the newest period announced and the stamps of the cloud,
   // odometry and detections it published last (received ones: the same

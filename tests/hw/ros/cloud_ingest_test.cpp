@@ -294,13 +294,26 @@ TEST(PoseBuffer, InterpolatesByStampAndNeverAcrossAJump) {
   Eigen::Isometry3d nan = planarPose(0, 0, 0, 0);
   nan.translation().x() = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(b.add(1.15, nan), PoseBuffer::Added::kNotFinite);
-  // A relocalisation: 2 m in 0.1 s.
+  // A relocalisation: 2 m in 0.1 s. Absorbed: the pose stays where it was,
+  // what follows moves on from there.
   EXPECT_EQ(b.add(1.2, planarPose(2.1, 0, 0, 0.2)), PoseBuffer::Added::kJump);
   EXPECT_EQ(b.jumps(), 1);
   EXPECT_FALSE(b.at(1.15));  // across the jump
+  ASSERT_TRUE(b.at(1.2));
+  EXPECT_NEAR(b.at(1.2)->translation().x(), 0.1, 1e-9);
+  EXPECT_NEAR(yawOf(b.at(1.2)->rotation()), 0.1, 1e-9);
   EXPECT_EQ(b.add(1.3, planarPose(2.2, 0, 0, 0.3)), PoseBuffer::Added::kOk);
-  ASSERT_TRUE(b.at(1.25));
-  EXPECT_NEAR(b.at(1.25)->translation().x(), 2.15, 1e-9);
+  ASSERT_TRUE(b.at(1.3));
+  EXPECT_NEAR((b.at(1.3)->translation() - b.at(1.2)->translation()).norm(), 0.1, 1e-9);
+  EXPECT_NEAR(yawOf(b.at(1.3)->rotation()), 0.2, 1e-9);
+  EXPECT_NEAR(b.correction().translation().norm(), 2.0, 0.05);
+  // Kept as received, the jump moves the pose.
+  PoseBufferOptions raw;
+  raw.absorb_jumps = false;
+  PoseBuffer k(raw);
+  k.add(1.0, planarPose(0, 0, 0, 0));
+  EXPECT_EQ(k.add(1.1, planarPose(3, 0, 0, 0)), PoseBuffer::Added::kJump);
+  EXPECT_NEAR(k.at(1.1)->translation().x(), 3.0, 1e-9);
 }
 
 }  // namespace

@@ -26,16 +26,9 @@
 namespace trolleybot {
 namespace {
 
+using testsupport::jsonField;
 using testsupport::Process;
 using testsupport::waitFor;
-
-std::string jsonField(const std::string& js, const std::string& key) {
-  const size_t k = js.find("\"" + key + "\": ");
-  if (k == std::string::npos) return "";
-  size_t b = k + key.size() + 4;
-  if (js[b] == '"') return js.substr(b + 1, js.find('"', b + 1) - b - 1);
-  return js.substr(b, js.find_first_of(",}\n", b) - b);
-}
 
 class RosFaults : public ::testing::Test {
  protected:
@@ -234,9 +227,14 @@ TEST_F(RosFaults, SilentSensorsAndTheEStopHoldTheRobotBadMessagesAreDropped) {
   ASSERT_TRUE(waitFor([&] { return status("state") == "running"; }, 10.0));
   EXPECT_GE(std::atof(status("explored_m2").c_str()), explored - 1.0);  // the map is kept
 
-  // A relocalisation: the odometry jumps 3 m.
+  // A relocalisation: the odometry jumps 3 m. Absorbed into map -> odom: the
+  // robot stays where the map has it (the scans after it land on the map).
+  const double x_before = std::atof(status("x").c_str());
+  EXPECT_NEAR(x_before, body_.x - 0.3, 0.05);  // base_link 0.3 m behind the LiDAR
   jump_ = 3.0;
   ASSERT_TRUE(waitFor([&] { return status("jumps") == "1"; }, 30.0)) << node_->output();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_NEAR(std::atof(status("x").c_str()), x_before, 0.2) << "the jump moved the robot on the map";
   EXPECT_TRUE(node_->running());
 
   EXPECT_EQ(node_->stop(10.0), 130);  // SIGINT: aborted, with its report

@@ -20,6 +20,7 @@
 namespace trolleybot {
 namespace {
 
+using testsupport::jsonField;
 using testsupport::Process;
 using testsupport::waitFor;
 
@@ -30,19 +31,6 @@ std::string readFile(const std::string& path) {
   std::stringstream s;
   s << f.rdbuf();
   return s.str();
-}
-
-/// The value of "key" in a flat JSON object (a string without its quotes, or a number).
-std::string jsonField(const std::string& js, const std::string& key) {
-  const size_t k = js.find("\"" + key + "\": ");
-  if (k == std::string::npos) return "";
-  size_t b = k + key.size() + 4;
-  if (js[b] == '"') {
-    const size_t e = js.find('"', b + 1);
-    return js.substr(b + 1, e - b - 1);
-  }
-  const size_t e = js.find_first_of(",}\n", b);
-  return js.substr(b, e - b);
 }
 
 /// The sim node and the mission node in lockstep, and what the test watches.

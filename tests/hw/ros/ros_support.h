@@ -41,6 +41,16 @@ inline int freePort() {
   return port;
 }
 
+/// The value of "key" in a flat JSON object: a string without its quotes, or
+/// a number's text ("" when absent).
+inline std::string jsonField(const std::string& js, const std::string& key) {
+  const size_t k = js.find("\"" + key + "\": ");
+  if (k == std::string::npos) return "";
+  const size_t b = k + key.size() + 4;
+  if (js[b] == '"') return js.substr(b + 1, js.find('"', b + 1) - b - 1);
+  return js.substr(b, js.find_first_of(",}\n", b) - b);
+}
+
 /// A child process, its output in `log`; stopped (SIGINT, then SIGKILL) when destroyed.
 class Process {
  public:
