@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "apps/params.h"
 #include "tests/hw/ros/ros_support.h"
 #include "tests/support/temp_dir.h"
@@ -63,6 +65,27 @@ TEST(RosBag, TheMapRebuiltFromARecordedBagIsTheOnlineMap) {
               mb.scans);
   ASSERT_GT(both, 5000);
   EXPECT_GE(agree, 0.99 * both) << agree << " of " << both;
+}
+
+TEST(RosBag, ABadBagIsRefusedWithWhatIsWrong) {
+  testsupport::TempDir dir;
+  const std::string junk = (dir.path() / "junk.bag").string();
+  std::ofstream(junk) << "not a bag\n";
+  struct Case {
+    std::vector<std::string> args;
+    std::string expected;
+  };
+  for (const Case& c : {Case{{"--bag", (dir.path() / "missing.bag").string()}, "is not a file"},
+                        Case{{"--bag", junk}, "is not a readable bag"},
+                        Case{{"--bag", junk, "gen:office"}, "give a WORLD or --bag FILE.bag, not both"}}) {
+    std::vector<std::string> argv{TROLLEYBOT_BIN, "map"};
+    argv.insert(argv.end(), c.args.begin(), c.args.end());
+    argv.push_back("-o");
+    argv.push_back((dir.path() / "out").string());
+    Process p(argv, dir.path() / "map.log");
+    EXPECT_EQ(p.wait(60.0), 2) << p.output();
+    EXPECT_NE(p.output().find(c.expected), std::string::npos) << p.output();
+  }
 }
 
 }  // namespace
