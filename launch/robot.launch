@@ -33,6 +33,9 @@
     <param name="topics/odometry" value="$(arg odometry_topic)"/>
     <param name="publish_map_to_odom" value="$(arg publish_map_to_odom)"/>
     <param name="cmd_angle_instead_rotvel" value="$(arg cmd_angle_instead_rotvel)"/>
+    <!-- One period of mapping latency on the wall clock: a cloud's command
+         110 ms after its stamp at the median instead of 152 (docs/ros.md). -->
+    <param name="world_model/mapper/latency_periods" value="1"/>
     <!-- Any parameter of config/params.yaml, by its path, e.g.: -->
     <!-- <param name="skills/safety/margin" value="0.15"/> -->
   </node>

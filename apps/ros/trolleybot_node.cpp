@@ -41,10 +41,13 @@ struct Requests {
   bool started = false, paused = false, aborted = false, home = false;
 };
 
-/// Events and progress lines on rosout.
+/// Events and progress lines on rosout (event times from the mission's start).
 class RosoutSink : public nodes::EventSink {
  public:
-  void event(double t, const std::string& what) override { ROS_INFO("trolleybot event t=%.2f: %s", t, what.c_str()); }
+  double t0 = 0.0;
+  void event(double t, const std::string& what) override {
+    ROS_INFO("trolleybot event t=%.2f: %s", t - t0, what.c_str());
+  }
   void progress(const std::string& line) override { ROS_INFO("trolleybot: %s", line.c_str()); }
 };
 
@@ -156,6 +159,7 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   std::filesystem::create_directories(out);
   bt::FileLogger2 btlog(tree, out + "/mission.btlog");
   RosoutSink sink;
+  sink.t0 = robot.clock().now();
   eo.sink = &sink;
   eo.stop_requested = [&] { return req.aborted || g_signal != 0 || !::ros::ok(); };
   eo.hold = [&]() -> std::string {
