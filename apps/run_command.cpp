@@ -41,25 +41,6 @@ namespace {
 volatile std::sig_atomic_t g_stop_signal = 0;
 extern "C" void onStopSignal(int sig) { g_stop_signal = sig; }
 
-/// The report files `run` writes into its directory (a used directory is
-/// refused unless --force, which removes these first).
-const char* const kReportFiles[] = {"summary.json",  "coverage.csv",      "coverage.png", "map.png",
-                                    "mission.btlog", "mission_state.txt", "map"};
-
-void prepareOutputDirectory(const std::string& out, bool force) {
-  namespace fs = std::filesystem;
-  if (fs::exists(out) && !fs::is_directory(out)) throw InputError("--out", "'" + out + "' is a file, not a directory");
-  std::vector<std::string> found;
-  for (const char* f : kReportFiles)
-    if (fs::exists(fs::path(out) / f)) found.push_back(f);
-  if (!found.empty() && !force)
-    throw InputError("--out", "'" + out + "' holds an earlier mission's report (" + found.front() +
-                                  (found.size() > 1 ? ", ..." : "") +
-                                  "): choose another directory or pass --force to replace it");
-  for (const std::string& f : found) fs::remove_all(fs::path(out) / f);
-  fs::create_directories(out);
-}
-
 std::string formatBox(const Vec2& lo, const Vec2& hi) {
   char buf[96];
   std::snprintf(buf, sizeof buf, "%.1f,%.1f,%.1f,%.1f", lo.x(), lo.y(), hi.x(), hi.y());
@@ -216,7 +197,7 @@ int run(const CliArgs& a) {
   nodes::registerMissionNodes(factory, &ctx);
   // The tree is checked before the robot moves (a load error exits 2).
   bt::Tree tree = factory.createTreeFromFile(tree_file, "", nodes::missionBlackboard(inputs), &sim.clock());
-  prepareOutputDirectory(out, a.flag("--force"));
+  prepareOutputDirectory(out, a.flag("--force"), "--out");
   bt::FileLogger2 btlog(tree, out + "/mission.btlog");
   // What the robot cannot fetch from its start, said before it moves.
   const hw::sim::Fetchability fetchable = hw::sim::fetchability(world, p.robot.base);
@@ -436,6 +417,32 @@ int run(const CliArgs& a) {
 }
 
 }  // namespace
+
+/// The report files `run` writes into its directory (a used directory is
+/// refused unless --force, which removes these first).
+const char* const kReportFiles[] = {"summary.json",  "coverage.csv",      "coverage.png", "map.png",
+                                    "mission.btlog", "mission_state.txt", "map"};
+
+namespace {
+/// --force for --out; a ROS node's ~force (/node/force) for its /node/out.
+std::string forceName(const std::string& flag) {
+  return flag == "--out" ? "--force" : flag.substr(0, flag.rfind('/') + 1) + "force";
+}
+}  // namespace
+
+void prepareOutputDirectory(const std::string& out, bool force, const std::string& flag) {
+  namespace fs = std::filesystem;
+  if (fs::exists(out) && !fs::is_directory(out)) throw InputError(flag, "'" + out + "' is a file, not a directory");
+  std::vector<std::string> found;
+  for (const char* f : kReportFiles)
+    if (fs::exists(fs::path(out) / f)) found.push_back(f);
+  if (!found.empty() && !force)
+    throw InputError(flag, "'" + out + "' holds an earlier mission's report (" + found.front() +
+                               (found.size() > 1 ? ", ..." : "") + "): choose another directory or pass " +
+                               forceName(flag) + " to replace it");
+  for (const std::string& f : found) fs::remove_all(fs::path(out) / f);
+  fs::create_directories(out);
+}
 
 void writeMissionState(const std::string& file, const nodes::MissionContext& ctx) {
   std::ofstream st(file);

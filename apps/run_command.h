@@ -17,6 +17,11 @@ int runMission(const std::vector<std::string>& args);
 /// $TROLLEYBOT_TREES).
 std::string treesDir();
 
+/// Makes `out` ready for a mission's report: created if need be; one that
+/// holds an earlier report is refused (InputError on `flag`, naming the file
+/// found) unless `force`, which removes that report's files first.
+void prepareOutputDirectory(const std::string& out, bool force, const std::string& flag);
+
 /// The mission's trolleys and the frontiers given up, as text
 /// (mission_state.txt: for a later look, and for resuming).
 void writeMissionState(const std::string& file, const nodes::MissionContext& ctx);

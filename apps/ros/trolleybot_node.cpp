@@ -65,6 +65,8 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   const std::string home_file = stringParam(pnh, "home_tree", treesDir() + "/return_home.xml");
   const std::string out = stringParam(pnh, "out", "out/ros_mission");
   const bool autostart = boolParam(pnh, "autostart", false);
+  // An earlier mission's report is not overwritten unless ~force.
+  prepareOutputDirectory(out, boolParam(pnh, "force", false), pnh.getNamespace() + "/out");
   nodes::MissionInputs inputs;
   const std::vector<double> dock = listParam(pnh, "dock", {0.0, 0.0, 0.0}, 3);
   inputs.dock = {dock[0], dock[1], dock[2]};
@@ -156,7 +158,6 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
     status.hold = "not started (call start)";
     views.publishStatus(nullptr, status);
   }
-  std::filesystem::create_directories(out);
   bt::FileLogger2 btlog(tree, out + "/mission.btlog");
   RosoutSink sink;
   sink.t0 = robot.clock().now();

@@ -147,6 +147,14 @@ TEST_F(RosMission, ABadParameterIsRefusedWithItsNameBeforeAnythingMoves) {
     EXPECT_NE(node.output().find(c.expected), std::string::npos) << c.arg << "\n" << node.output();
     ::ros::param::del("/trolleybot_node");  // private parameters outlive the node on the parameter server
   }
+  // An earlier mission's report is not overwritten (unless ~force).
+  std::filesystem::create_directories(out());
+  std::ofstream(out() + "/summary.json") << "{}\n";
+  Process node({TROLLEYBOT_NODE_BIN, "_out:=" + out()}, dir_.path() / "bad.log");
+  EXPECT_EQ(node.wait(60.0), 2) << node.output();
+  EXPECT_NE(node.output().find("holds an earlier mission's report (summary.json)"), std::string::npos) << node.output();
+  EXPECT_NE(node.output().find("/trolleybot_node/force"), std::string::npos) << node.output();
+  EXPECT_EQ(readFile(out() + "/summary.json"), "{}\n");
 }
 
 TEST_F(RosMission, AbortWhileHoldingPutsTheTrolleyDownAndSaysSo) {
