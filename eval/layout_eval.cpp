@@ -141,4 +141,16 @@ void writeHybridMapPng(const world_model::HybridMap& map, const hw::sim::World& 
   r.save(path);
 }
 
+void writeHybridMapPng(const world_model::HybridMap& map, const std::string& title, const std::string& path) {
+  hw::sim::World view;  // no ground truth: bounds only
+  const OccupancyGrid2D& g = map.band;
+  int x0 = 0, y0 = 0, x1 = g.width - 1, y1 = g.height - 1;
+  cellBox(
+      g, [](Cell c) { return c != Cell::kUnknown; }, &x0, &y0, &x1, &y1);
+  const Vec2 margin(1.0, 1.0);
+  view.bounds_min = g.origin + Vec2(x0 * g.resolution, y0 * g.resolution) - margin;
+  view.bounds_max = g.origin + Vec2((x1 + 1) * g.resolution, (y1 + 1) * g.resolution) + margin;
+  writeHybridMapPng(map, view, title, path);
+}
+
 }  // namespace trolleybot::eval

@@ -60,4 +60,8 @@ void writeHybridMapPng(const world_model::HybridMap& map, const hw::sim::World& 
                        double zoom_size = 0.0, const std::vector<std::pair<Vec2, std::string>>* notes = nullptr,
                        const std::vector<Polygon2>* truth_outlines = nullptr);
 
+/// The same picture without ground truth (a robot's map, a bag's): the view
+/// is the known cells of the band layer with a 1 m margin.
+void writeHybridMapPng(const world_model::HybridMap& map, const std::string& title, const std::string& path);
+
 }  // namespace trolleybot::eval

@@ -14,7 +14,6 @@
 #include "hw/ros/cloud_ingest.h"
 #include "hw/ros/pose_buffer.h"
 #include "hw/ros/ros_robot.h"
-#include "hw/sim/world.h"
 #include "world_model/hybrid_mapper.h"
 
 namespace trolleybot::apps {
@@ -78,11 +77,8 @@ int mapFromBag(const CliArgs& a) {
   if (clouds == 0) throw InputError("--cloud-topic", "no cloud on " + cloud_topic + " in " + file);
   mapper.updateLayout();
   const world_model::HybridMap& map = mapper.map();
-  hw::sim::World none;  // no ground truth: the map alone
-  none.bounds_min = map.band.origin;
-  none.bounds_max = map.band.origin + Vec2(map.band.width * map.band.resolution, map.band.height * map.band.resolution);
-  eval::writeHybridMapPng(map, none, "the hybrid map from " + std::filesystem::path(file).filename().string(),
-                          out + "/map.png");
+  eval::writeHybridMapPng(map, "the hybrid map from " + std::filesystem::path(file).filename().string(),
+                          out + "/map.png");  // no ground truth: the map alone
   mapper.save(out + "/map");
   std::printf("bag: %s\ncloud layout: %s\nclouds: %ld (%ld refused%s%s)\nodometry: %ld\n", file.c_str(), layout.c_str(),
               clouds, refused, first_error.empty() ? "" : ", the first: ", first_error.c_str(), odometry);

@@ -22,7 +22,6 @@
 #include "common/text.h"
 #include "eval/layout_eval.h"
 #include "hw/ros/ros_robot.h"
-#include "hw/sim/world.h"
 #include "nodes/executive.h"
 #include "nodes/mission_nodes.h"
 
@@ -261,14 +260,8 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   }
   ctx.mapper.save(out + "/map");
   writeMissionState(out + "/mission_state.txt", ctx);
-  {
-    hw::sim::World none;  // no ground truth on a robot: the map alone
-    const OccupancyGrid2D& g = ctx.mapper.map().band;
-    none.bounds_min = g.origin;
-    none.bounds_max = g.origin + Vec2(g.width * g.resolution, g.height * g.resolution);
-    if (g.width > 0 && g.height > 0)
-      eval::writeHybridMapPng(ctx.mapper.map(), none, "the hybrid map over ROS: " + r.outcome, out + "/map.png");
-  }
+  if (ctx.mapper.map().band.width > 0)  // no ground truth on a robot: the map alone
+    eval::writeHybridMapPng(ctx.mapper.map(), "the hybrid map over ROS: " + r.outcome, out + "/map.png");
   status.state = "ended";
   status.outcome = r.outcome;
   status.hold.clear();
