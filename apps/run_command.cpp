@@ -334,13 +334,10 @@ int run(const CliArgs& a) {
     // there, decide, act; not the robot's step, not waits for workers): what
     // a robot's control period must fit.
     {
-      std::vector<double> v = r.times.period;
-      std::sort(v.begin(), v.end());
-      auto pct = [&](double q) {
-        return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<size_t>(std::ceil(q * v.size())) - 1)];
-      };
-      js << "  \"period_ms\": {\"median\": " << pct(0.5) << ", \"p99\": " << pct(0.99) << ", \"p99_9\": " << pct(0.999)
-         << ", \"max\": " << (v.empty() ? 0.0 : v.back()) << ", \"count\": " << v.size() << "},\n";
+      const std::vector<double>& v = r.times.period;
+      js << "  \"period_ms\": {\"median\": " << eval::percentile(v, 0.5) << ", \"p99\": " << eval::percentile(v, 0.99)
+         << ", \"p99_9\": " << eval::percentile(v, 0.999) << ", \"max\": " << eval::percentile(v, 1.0)
+         << ", \"count\": " << v.size() << "},\n";
     }
     js << "  \"wait_ms\": " << r.times.wait_ms << ",\n";
     js << "  \"worker_jobs\": " << r.jobs << ",\n";

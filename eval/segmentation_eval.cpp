@@ -1,6 +1,7 @@
 #include "eval/segmentation_eval.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -85,6 +86,13 @@ double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t rank = static_cast<size_t>(std::max(1.0, std::ceil(q * v.size())));
+  return v[std::min(v.size(), rank) - 1];
 }
 
 void writeSegmentationPng(const hw::sim::Simulator& sim, const world_model::SegmentedScan& result,

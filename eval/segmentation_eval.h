@@ -49,6 +49,8 @@ struct SegmentationEvalOptions {
 
 /// The median the reports quote (the upper one of an even count; 0 when empty).
 double median(std::vector<double> values);
+/// The nearest-rank q-quantile (q in (0, 1]: 1 is the max); 0 for none.
+double percentile(std::vector<double> values, double q);
 
 /// Draws one segmented scan over its world: P_walls blue, P_non_arch green,
 /// W_contour outlines, ground-truth trolleys and the robot.

@@ -30,6 +30,7 @@
 #include "apps/ros/ros_params.h"
 #include "common/errors.h"
 #include "hw/ros/cloud_ingest.h"
+#include "hw/ros/ros_robot.h"
 #include "hw/sim/simulator.h"
 #include "hw/sim/world_io.h"
 
@@ -42,19 +43,6 @@ namespace {
 
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void onSignal(int sig) { g_signal = sig; }
-
-geometry_msgs::Pose toPose(const Eigen::Isometry3d& T) {
-  geometry_msgs::Pose p;
-  p.position.x = T.translation().x();
-  p.position.y = T.translation().y();
-  p.position.z = T.translation().z();
-  const Eigen::Quaterniond q(T.rotation());
-  p.orientation.x = q.x();
-  p.orientation.y = q.y();
-  p.orientation.z = q.z();
-  p.orientation.w = q.w();
-  return p;
-}
 
 Eigen::Isometry3d planar(const Pose2& p, double z) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -156,7 +144,7 @@ int runSim(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
     o.header.stamp = stamp;
     o.header.frame_id = f.odom;
     o.child_frame_id = f.body;
-    o.pose.pose = toPose(body);
+    o.pose.pose = hw::ros::poseOf(body);
     o.twist.twist.linear.x = sim.speed();
     o.twist.twist.angular.z = sim.speed() * std::tan(sim.steeringAngle()) / p.robot.base.wheelbase;
     odom_pub.publish(o);
@@ -177,7 +165,7 @@ int runSim(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
     geometry_msgs::PoseArray d;
     d.header.stamp = stamp;
     d.header.frame_id = f.odom;  // the world frame: transformed by the mission with tf
-    for (const hw::TrolleyDetection& det : sim.detections()) d.poses.push_back(toPose(planar(det.pose, 0.0)));
+    for (const hw::TrolleyDetection& det : sim.detections()) d.poses.push_back(hw::ros::poseOf(planar(det.pose, 0.0)));
     det_pub.publish(d);
     sensor_msgs::JointState js;
     js.header.stamp = stamp;

@@ -21,6 +21,7 @@
 #include "common/errors.h"
 #include "common/text.h"
 #include "eval/layout_eval.h"
+#include "eval/segmentation_eval.h"
 #include "hw/ros/ros_robot.h"
 #include "nodes/executive.h"
 #include "nodes/mission_nodes.h"
@@ -49,12 +50,6 @@ class RosoutSink : public nodes::EventSink {
   }
   void progress(const std::string& line) override { ROS_INFO("trolleybot: %s", line.c_str()); }
 };
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(std::ceil(q * v.size())) - 1)];
-}
 
 int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   const std::string params_file = stringParam(pnh, "params_file", std::string(TROLLEYBOT_CONFIG_DIR) + "/params.yaml");
@@ -233,16 +228,17 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
     js << "  \"trolleys_seen\": " << seen << ",\n  \"trolleys_collected\": " << collected << ",\n";
     js << "  \"holds\": " << r.holds << ",\n  \"held_s\": " << r.held_s << ",\n";
     js << "  \"safety_stops\": " << r.safety_stops << ",\n";
-    js << "  \"period_ms\": {\"median\": " << percentile(r.times.period, 0.5)
-       << ", \"p99\": " << percentile(r.times.period, 0.99) << ", \"max\": " << percentile(r.times.period, 1.0)
-       << ", \"count\": " << r.times.period.size() << "},\n";
+    js << "  \"period_ms\": {\"median\": " << eval::percentile(r.times.period, 0.5)
+       << ", \"p99\": " << eval::percentile(r.times.period, 0.99)
+       << ", \"max\": " << eval::percentile(r.times.period, 1.0) << ", \"count\": " << r.times.period.size() << "},\n";
     js << "  \"overruns\": " << robot.stats().overruns << ",\n";
     // Realtime: the wall time from one period's start to the next (nominally 1 / control_rate).
     const std::vector<double>& pw = robot.stats().period_wall_ms;
-    js << "  \"period_wall_ms\": {\"median\": " << percentile(pw, 0.5) << ", \"p99\": " << percentile(pw, 0.99)
-       << ", \"max\": " << percentile(pw, 1.0) << ", \"count\": " << pw.size() << "},\n";
-    js << "  \"cloud_to_command_ms\": {\"median\": " << percentile(latency_ms, 0.5)
-       << ", \"p99\": " << percentile(latency_ms, 0.99) << ", \"max\": " << percentile(latency_ms, 1.0)
+    js << "  \"period_wall_ms\": {\"median\": " << eval::percentile(pw, 0.5)
+       << ", \"p99\": " << eval::percentile(pw, 0.99) << ", \"max\": " << eval::percentile(pw, 1.0)
+       << ", \"count\": " << pw.size() << "},\n";
+    js << "  \"cloud_to_command_ms\": {\"median\": " << eval::percentile(latency_ms, 0.5)
+       << ", \"p99\": " << eval::percentile(latency_ms, 0.99) << ", \"max\": " << eval::percentile(latency_ms, 1.0)
        << ", \"count\": " << latency_ms.size() << "},\n";
     js << "  \"clouds\": " << robot.stats().clouds << ",\n  \"odometry\": " << robot.stats().odometry << ",\n";
     js << "  \"odometry_jumps\": " << robot.stats().jumps

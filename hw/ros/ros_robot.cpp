@@ -46,6 +46,19 @@ Eigen::Isometry3d isometryOf(const geometry_msgs::Pose& p) {
   return T;
 }
 
+geometry_msgs::Pose poseOf(const Eigen::Isometry3d& T) {
+  geometry_msgs::Pose p;
+  p.position.x = T.translation().x();
+  p.position.y = T.translation().y();
+  p.position.z = T.translation().z();
+  const Eigen::Quaterniond q(T.rotation());
+  p.orientation.x = q.x();
+  p.orientation.y = q.y();
+  p.orientation.z = q.z();
+  p.orientation.w = q.w();
+  return p;
+}
+
 std::vector<float> beamAltitudeAngles(const std::string& json) {
   std::vector<float> out;
   const size_t key = json.find("\"beam_altitude_angles\"");
@@ -514,14 +527,11 @@ void RosRobot::publishStaticTransforms() {
     t.header.stamp = ::ros::Time::now();
     t.header.frame_id = parent;
     t.child_frame_id = child;
-    t.transform.translation.x = T.translation().x();
-    t.transform.translation.y = T.translation().y();
-    t.transform.translation.z = T.translation().z();
-    const Eigen::Quaterniond q(T.rotation());
-    t.transform.rotation.x = q.x();
-    t.transform.rotation.y = q.y();
-    t.transform.rotation.z = q.z();
-    t.transform.rotation.w = q.w();
+    const geometry_msgs::Pose p = poseOf(T);
+    t.transform.translation.x = p.position.x;
+    t.transform.translation.y = p.position.y;
+    t.transform.translation.z = p.position.z;
+    t.transform.rotation = p.orientation;
     return t;
   };
   // All in one message: /tf_static is latched per publisher, the newest message only.

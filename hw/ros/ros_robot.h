@@ -101,6 +101,8 @@ struct RosRobotStats {
 
 /// A pose message as a transform (an unset, all-zero orientation is the identity).
 Eigen::Isometry3d isometryOf(const geometry_msgs::Pose& p);
+/// A transform as a pose message.
+geometry_msgs::Pose poseOf(const Eigen::Isometry3d& T);
 
 /// The `beam_altitude_angles` list [deg] of ouster-ros's metadata JSON
 /// (empty when it has none or a value is out of [-90, 90]).
