@@ -1,5 +1,6 @@
 include(GNUInstallDirs)
 add_library(trolleybot_app
+  bench_commands.cpp
   bt_commands.cpp
   cli_args.cpp
   eval_commands.cpp
@@ -12,7 +13,8 @@ add_library(trolleybot_app
 target_link_libraries(trolleybot_app PUBLIC trolleybot_nodes trolleybot_eval trolleybot_bt trolleybot_sim trolleybot_skills trolleybot_world_model trolleybot_common)
 
 
-target_compile_definitions(trolleybot_app PRIVATE TROLLEYBOT_TREES_DIR="${PROJECT_SOURCE_DIR}/trees")
+target_compile_definitions(trolleybot_app PRIVATE TROLLEYBOT_TREES_DIR="${PROJECT_SOURCE_DIR}/trees"
+  TROLLEYBOT_DATA_DIR="${TROLLEYBOT_SHARED_DATA}")
 
 # The ROS 1 nodes and `map --bag` (docs/ros.md), when the bridge is built.
 if(TROLLEYBOT_HAS_ROS)

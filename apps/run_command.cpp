@@ -15,6 +15,7 @@
 #include "apps/params.h"
 #include "bt/loggers.h"
 #include "common/text.h"
+#include "eval/exploration_eval.h"
 #include "eval/layout_eval.h"
 #include "eval/segmentation_eval.h"
 #include "hw/sim/reachability.h"
@@ -237,12 +238,15 @@ int run(const CliArgs& a) {
   eo.sink = &sink;
   std::vector<std::pair<double, double>> coverage{{0.0, sim.coverage().fraction()}};
   double next_sample = 1.0;
+  // Room revisits (the exploration benchmark's measure), from the ground-truth rooms at 1 Hz.
+  eval::RoomVisitCounter room_visits(world, sim.coverage());
   nodes::Executive exec(ctx, tree, eo);
   char cov_text[64];
   const nodes::MissionResult r = exec.run(
       [&](const nodes::MissionContext& c) {
         if (c.now >= next_sample) {
           coverage.push_back({c.now, sim.coverage().fraction()});
+          room_visits.observe(sim.pose().position());
           next_sample += 1.0;
         }
       },
@@ -281,6 +285,11 @@ int run(const CliArgs& a) {
     js << "  \"sim_time_s\": " << r.sim_time << ",\n  \"wall_time_s\": " << r.wall_time << ",\n";
     js << "  \"realtime_factor\": " << (r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0) << ",\n";
     js << "  \"distance_m\": " << r.distance << ",\n";
+    js << "  \"strategy\": " << jsonString(p.skills.targets.strategy) << ",\n";
+    // Entries into a ground-truth room left before with unseen floor (docs/exploration.md).
+    js << "  \"room_entries\": " << room_visits.entries() << ",\n";
+    js << "  \"room_revisits\": " << room_visits.revisits() << ",\n";
+    js << "  \"rooms_counted\": " << room_visits.rooms() << ",\n";
     js << "  \"coverage\": " << sim.coverage().fraction() << ",\n";
     js << "  \"coverage_drivable\": " << coverage_drivable << ",\n";
     js << "  \"reachable_floor_m2\": " << sim.coverage().reachableArea() << ",\n";

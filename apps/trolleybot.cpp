@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/bench_commands.h"
 #include "apps/bt_commands.h"
 #include "apps/cli_args.h"
 #include "apps/eval_commands.h"
@@ -47,6 +48,7 @@ const char* kHelp =
     "  plan                plan one path (Hybrid A*) on a world's ground-truth obstacles\n"
     "  map                 the hybrid map along the simulator's oracle sweep, every layer drawn\n"
     "  params              print the built-in parameters as a commented parameter file\n"
+    "  bench               benchmarks of whole missions: explore (strategies against the baselines, Fig. 7)\n"
     "\n"
     "options:\n"
     "  --help, -h          print this help\n"
@@ -75,7 +77,7 @@ std::string commandName(const std::vector<std::string>& args) {
   std::string name = "trolleybot";
   if (args.empty()) return name;
   name += " " + args[0];
-  const bool group = args[0] == "sim" || args[0] == "bt" || args[0] == "tsp" || args[0] == "eval";
+  const bool group = args[0] == "sim" || args[0] == "bt" || args[0] == "tsp" || args[0] == "eval" || args[0] == "bench";
   if (group && args.size() > 1 && !args[1].empty() && args[1][0] != '-') name += " " + args[1];
   return name;
 }
@@ -117,6 +119,7 @@ int main(int argc, char** argv) {
     if (cmd == "plan") return trolleybot::apps::runPlanCommand(rest);
     if (cmd == "map") return trolleybot::apps::runMapCommand(rest);
     if (cmd == "run") return trolleybot::apps::runMission(rest);
+    if (cmd == "bench") return trolleybot::apps::runBenchCommand(rest);
     std::fprintf(stderr, "trolleybot: error: unknown command '%s'; see trolleybot --help\n", cmd.c_str());
     return 2;
   } catch (const trolleybot::InputError& e) {

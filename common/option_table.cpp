@@ -36,6 +36,7 @@ void failNode(const YamlNode& node, const std::string& what) { node.fail(what); 
 double readNumber(const YamlNode& map, const char* key) { return map[key].asDouble(); }
 int readInteger(const YamlNode& map, const char* key) { return map[key].asInt(); }
 bool readFlag(const YamlNode& map, const char* key) { return map[key].asBool(); }
+std::string readString(const YamlNode& map, const char* key) { return map[key].asString(); }
 std::vector<double> readPair(const YamlNode& map, const char* key) {
   const YamlNode n = map[key];
   const std::vector<double> v = n.asDoubles();

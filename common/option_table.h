@@ -27,6 +27,7 @@ namespace option_table_detail {
 double readNumber(const YamlNode& map, const char* key);
 int readInteger(const YamlNode& map, const char* key);
 bool readFlag(const YamlNode& map, const char* key);
+std::string readString(const YamlNode& map, const char* key);
 std::vector<double> readPair(const YamlNode& map, const char* key);
 bool hasKey(const YamlNode& map, const char* key);
 YamlNode child(const YamlNode& map, const char* key);
@@ -72,6 +73,31 @@ class OptionTable {
     return add(
         key, "", doc, [=](const YamlNode& m, S& s) { s.*member = option_table_detail::readFlag(m, key); },
         [](const S&) { return std::string(); }, [=](const S& s) { return std::string(s.*member ? "true" : "false"); });
+  }
+  /// One of a fixed set of names (an enum written as its name).
+  OptionTable& choice(const char* key, std::string S::*member, std::vector<std::string> names, const char* doc) {
+    auto known = [names](const std::string& v) {
+      for (const std::string& n : names)
+        if (n == v) return true;
+      return false;
+    };
+    auto listed = [names] {
+      std::string t;
+      for (const std::string& n : names) t += (t.empty() ? "" : " | ") + n;
+      return t;
+    };
+    return add(
+        key, "", doc,
+        [=](const YamlNode& m, S& s) {
+          const std::string v = option_table_detail::readString(m, key);
+          if (!known(v)) option_table_detail::failAt(m, key, "'" + v + "' is not one of " + listed());
+          s.*member = v;
+        },
+        [=](const S& s) {
+          return known(s.*member) ? std::string()
+                                  : std::string(key) + " must be one of " + listed() + ", got '" + s.*member + "'";
+        },
+        [=](const S& s) { return s.*member; });
   }
   /// An angle written in degrees (the key ends in _deg), held in radians.
   OptionTable& degrees(const char* key, double S::*member, double lo_deg, double hi_deg, const char* doc) {

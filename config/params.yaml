@@ -123,6 +123,21 @@ world_model:
 skills:
   targets:                     # Sec. IV-A
     lambda2: 0.8               # λ2: viewpoint at λ2·min(d_range, |c r|) from a proposal
+    strategy: tsppc            # frontier target selection: tsppc (the paper's) or a baseline (docs/exploration.md)
+    rooms_before_corridors: true # tsppc: frontiers in other rooms (T3) before those in corridors (T4); false: one group
+    room_first: true           # tsppc: frontiers in the robot's room (T2) before every other frontier
+    corridor_first: false      # tsppc: T2 also holds the robot's corridor's frontiers when it stands in one
+    explore_lite:              # strategy explore_lite: m-explore's frontier cost
+      potential_scale: 3.0     # weight of the distance
+      gain_scale: 1.0          # weight of the frontier's size
+      resolution: 0.05         # [m] the costmap resolution its costs are scaled with
+      min_frontier_size: 0.75  # [m] shorter frontiers are ignored
+      progress_timeout: 30.0   # [s] a goal the robot got no nearer to for this long is blacklisted
+    fael:                      # strategy fael: the FAEL-style gain tour
+      lambda: 0.1              # [1/s] λ of gain·exp(−λ·t), t the travel time to a viewpoint
+      gain_range: 8.0          # [m] a viewpoint's gain counts unknown cells this near
+      gain_rays: 72            # rays per viewpoint counting its gain
+      two_opt_passes: 8        # 2-opt passes over the greedy tour
   selection:                   # what target selection considers and remembers, Sec. IV-A-C
     frontier_done_radius: 1.0  # [m] exploring is done when no frontier point is this near the target
     blacklist_radius: 1.0      # [m] targets this near one that failed are not selected again

@@ -4,11 +4,54 @@
 
 namespace trolleybot::skills {
 
+const std::vector<std::string>& selectionStrategies() {
+  static const std::vector<std::string> names{"tsppc", "frontier", "explore_lite", "greedy_seg", "fael"};
+  return names;
+}
+
 namespace {
+const OptionTable<ExploreLiteOptions>& exploreLiteOptionTable() {
+  using O = ExploreLiteOptions;
+  static const auto t =
+      OptionTable<O>()
+          .number("potential_scale", &O::potential_scale, 0.0, 1000.0, "", "weight of the distance")
+          .number("gain_scale", &O::gain_scale, 0.0, 1000.0, "", "weight of the frontier's size")
+          .number("resolution", &O::resolution, 0.01, 1.0, "m", "the costmap resolution its costs are scaled with")
+          .number("min_frontier_size", &O::min_frontier_size, 0.0, 100.0, "m", "shorter frontiers are ignored")
+          .number("progress_timeout", &O::progress_timeout, 1.0, 3600.0, "s",
+                  "a goal the robot got no nearer to for this long is blacklisted");
+  return t;
+}
+
+const OptionTable<FaelOptions>& faelOptionTable() {
+  using O = FaelOptions;
+  static const auto t =
+      OptionTable<O>()
+          .number("lambda", &O::lambda, 0.0, 100.0, "1/s", "λ of gain·exp(−λ·t), t the travel time to a viewpoint")
+          .number("gain_range", &O::gain_range, 0.5, 100.0, "m", "a viewpoint's gain counts unknown cells this near")
+          .integer("gain_rays", &O::gain_rays, 4, 3600, "rays per viewpoint counting its gain")
+          .integer("two_opt_passes", &O::two_opt_passes, 0, 1000, "2-opt passes over the greedy tour");
+  return t;
+}
+
 const OptionTable<TargetOptions>& targetOptionTable() {
   using O = TargetOptions;
-  static const auto t = OptionTable<O>().number("lambda2", &O::lambda2, 0.01, 0.99, "",
-                                                "λ2: viewpoint at λ2·min(d_range, |c r|) from a proposal");
+  static const auto t =
+      OptionTable<O>()
+          .number("lambda2", &O::lambda2, 0.01, 0.99, "", "λ2: viewpoint at λ2·min(d_range, |c r|) from a proposal")
+          .choice("strategy", &O::strategy, selectionStrategies(),
+                  "frontier target selection: tsppc (the paper's) or a baseline (docs/exploration.md)")
+          .flag("rooms_before_corridors", &O::rooms_before_corridors,
+                "tsppc: frontiers in other rooms (T3) before those in corridors (T4); false: one group")
+          .flag("room_first", &O::room_first, "tsppc: frontiers in the robot's room (T2) before every other frontier")
+          .flag("corridor_first", &O::corridor_first,
+                "tsppc: T2 also holds the robot's corridor's frontiers when it stands in one")
+          .section<ExploreLiteOptions>(
+              "explore_lite", [](O& o) -> ExploreLiteOptions& { return o.explore_lite; }, exploreLiteOptionTable(),
+              "strategy explore_lite: m-explore's frontier cost")
+          .section<FaelOptions>(
+              "fael", [](O& o) -> FaelOptions& { return o.fael; }, faelOptionTable(),
+              "strategy fael: the FAEL-style gain tour");
   return t;
 }
 

@@ -4,6 +4,7 @@
 /// params.yaml. The robot's limits are not here: they are robot.base.
 
 #include <string>
+#include <vector>
 
 #include "common/option_table.h"
 #include "skills/control/path_follower.h"
@@ -11,10 +12,56 @@
 
 namespace trolleybot::skills {
 
+/// explore_lite's frontier choice (m-explore, explore.launch's values):
+/// cost = potential_scale · d · resolution − gain_scale · size · resolution,
+/// d the straight-line distance [m] from the robot to the frontier's nearest
+/// cell, size its cells at `resolution` (its code scales both terms by the
+/// costmap's resolution; the map it is run on has 0.05 m).
+struct ExploreLiteOptions {
+  double potential_scale = 3.0;
+  double gain_scale = 1.0;
+  double resolution = 0.05;         ///< [m] of the costmap its costs are scaled with
+  double min_frontier_size = 0.75;  ///< [m] shorter frontiers are ignored
+  double progress_timeout = 30.0;   ///< [s] a goal the robot got no nearer to for this long is blacklisted
+};
+
+/// FAEL-style tour (Huang et al. 2023): the frontier viewpoints ordered to
+/// maximise Σ gainᵢ·exp(−λ·tᵢ), tᵢ the travel time to viewpoint i along the
+/// tour (path length / the base's speed; on the first leg the turn to face
+/// it, at the base's yaw rate, when that takes longer), gain the unknown
+/// cells a viewpoint would see.
+struct FaelOptions {
+  double lambda = 0.1;      ///< [1/s]
+  double gain_range = 8.0;  ///< [m] the rays counting a viewpoint's unknown cells end here
+  int gain_rays = 72;
+  int two_opt_passes = 8;  ///< passes of 2-opt over the greedy tour
+};
+
 struct TargetOptions {
   double lambda2 = 0.8;  ///< λ2 of Eq. 6: viewpoint distance factor
+  /// The frontier strategy (docs/exploration.md): tsppc (the paper's), frontier
+  /// (nearest by path, Yamauchi 1997), explore_lite (m-explore's cost),
+  /// greedy_seg (the robot's room first, then the nearest; Holz et al. 2010),
+  /// fael (FAEL-style gain tour, Huang et al. 2023).
+  std::string strategy = "tsppc";
+  /// tsppc: frontiers in other separate rooms (T3) before those in corridors
+  /// (T4), as in the paper; false: T3 and T4 are one group, ordered by the
+  /// tour alone (docs/exploration.md).
+  bool rooms_before_corridors = true;
+  /// tsppc: frontiers in the robot's room (T2) before every other frontier,
+  /// as in the paper; false: with the others.
+  bool room_first = true;
+  /// tsppc: T2 holds the frontiers of the robot's room also when that room
+  /// is a corridor (the paper: only a separate room); a corridor driven to
+  /// its end shows most rooms through their doors (docs/exploration.md).
+  bool corridor_first = false;
+  ExploreLiteOptions explore_lite;
+  FaelOptions fael;
   bool isValid(std::string* why) const;
 };
+
+/// The strategies' names, in the order the bench reports them.
+const std::vector<std::string>& selectionStrategies();
 
 /// What target selection considers and what it remembers (paper Sec. IV-A–C; skills::TargetMemory).
 struct SelectionOptions {

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <map>
+#include <set>
 
 #include "skills/sop_problem.h"
 
@@ -164,7 +167,7 @@ void TargetSelector::frontierCandidates(const SelectionInput& in, const FreeSpac
   // T2-T4: frontier pieces, the nearest first (straight line), up to the cap.
   const int robot_room = map.roomAt(in.robot.position());
   const world_model::MapRoom* here = map.room(robot_room);
-  const bool in_separate_room = here && !here->corridor;
+  const bool in_separate_room = here && (!here->corridor || options_.targets.corridor_first);
   std::vector<std::pair<double, int>> order;
   for (size_t i = 0; i < map.frontiers.size() && in.frontiers; ++i)
     order.push_back({(map.frontiers[i].target - in.robot.position()).norm(), static_cast<int>(i)});
@@ -196,7 +199,9 @@ void TargetSelector::frontierCandidates(const SelectionInput& in, const FreeSpac
     c.target.room = f.room;
     const world_model::MapRoom* room = map.room(f.room);
     const bool separate = room && !room->corridor;
-    c.target.group = !separate ? 4 : (in_separate_room && f.room == robot_room) ? 2 : 3;
+    c.target.group = (in_separate_room && f.room == robot_room) ? 2 : !separate ? 4 : 3;
+    if (!options_.targets.rooms_before_corridors && c.target.group == 4) c.target.group = 3;
+    if (!options_.targets.room_first && c.target.group == 2) c.target.group = 3;
     // Frontier keys: their cell (stable while the frontier stays).
     c.key = "f" + std::to_string(static_cast<long long>(std::floor(f.target.x() / 0.5))) + "," +
             std::to_string(static_cast<long long>(std::floor(f.target.y() / 0.5)));
@@ -308,8 +313,272 @@ Target TargetSelector::select(const SelectionInput& in, const FreeSpace& geometr
     stats_.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return {};
   }
-  // The first of the TSP-PC tour over them.
-  return firstOfTour(in, cands, meter, t0);
+  // The first of the TSP-PC tour over them, or a baseline's choice.
+  if (options_.targets.strategy == "tsppc") return firstOfTour(in, cands, meter, t0);
+  return baselineChoice(in, cands, meter, t0);
+}
+
+void TargetSelector::updateOracle(const world_model::HybridMap& map) {
+  if (oracle_version_ != map.version) {
+    oracle_.setGrid(map.band);
+    oracle_version_ = map.version;
+  }
+}
+
+void TargetSelector::recordUnreachable(const Candidate& c) {
+  ++stats_.dropped_unreachable;
+  const Target& t = c.target;
+  if (t.kind == TargetKind::kProposal) stats_.dropped_proposals.push_back(t.id);
+  if (t.kind == TargetKind::kTrolley) stats_.dropped_trolleys.push_back(t.id);
+  if (t.kind == TargetKind::kFrontier) stats_.dropped_frontiers.push_back(t.point);
+}
+
+Target TargetSelector::baselineChoice(const SelectionInput& in, const std::vector<Candidate>& cands, WorkMeter* meter,
+                                      std::chrono::steady_clock::time_point t0) {
+  const world_model::HybridMap& map = *in.map;
+  const std::string& strategy = options_.targets.strategy;
+  updateOracle(map);
+  std::vector<Vec2> goals;
+  for (const Candidate& c : cands) goals.push_back(c.target.goal.position());
+  // One search from the robot gives every baseline its path costs (fael's
+  // tour asks for the rest of the matrix itself).
+  const std::vector<double> from_robot = oracle_.costsFrom(in.robot.position(), goals, meter);
+  if (meter && meter->cancelled()) return {};
+  std::vector<size_t> reach_t1, reach_frontier;
+  for (size_t i = 0; i < cands.size(); ++i) {
+    if (!std::isfinite(from_robot[i])) {
+      recordUnreachable(cands[i]);
+      continue;
+    }
+    (cands[i].target.group == 1 ? reach_t1 : reach_frontier).push_back(i);
+    ++stats_.groups[cands[i].target.group];
+  }
+  stats_.targets = static_cast<int>(reach_t1.size() + reach_frontier.size());
+  auto nearest = [&](const std::vector<size_t>& among) {
+    int best = -1;
+    for (size_t i : among)
+      if (best < 0 || from_robot[i] < from_robot[static_cast<size_t>(best)]) best = static_cast<int>(i);
+    return best;
+  };
+  int pick = -1;
+  if (!reach_t1.empty()) {
+    // The baselines know no proposals: pending ones and trolleys, the nearest first.
+    pick = nearest(reach_t1);
+  } else if (strategy == "frontier") {
+    pick = nearest(reach_frontier);
+  } else if (strategy == "greedy_seg") {
+    // The segment the robot is in first (Holz et al.: finish the room), then the nearest anywhere.
+    const int here = map.roomAt(in.robot.position());
+    std::vector<size_t> mine;
+    for (size_t i : reach_frontier)
+      if (here != 0 && cands[i].target.room == here) mine.push_back(i);
+    pick = nearest(mine.empty() ? reach_frontier : mine);
+  } else if (strategy == "explore_lite") {
+    pick = exploreLiteChoice(in, cands, reach_frontier);
+  } else if (strategy == "fael") {
+    pick = faelChoice(in, cands, reach_frontier, from_robot, meter);
+    if (meter && meter->cancelled()) return {};
+  }
+  if (pick >= 0) stats_.tour_cost = from_robot[static_cast<size_t>(pick)];
+  if (pick >= 0 && stats_.tour.empty()) stats_.tour.push_back(cands[static_cast<size_t>(pick)].target);
+  stats_.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (pick < 0) return {};
+  return cands[static_cast<size_t>(pick)].target;
+}
+
+int TargetSelector::exploreLiteChoice(const SelectionInput& in, const std::vector<Candidate>& cands,
+                                      const std::vector<size_t>& frontier_idx) {
+  const world_model::HybridMap& map = *in.map;
+  const ExploreLiteOptions& o = options_.targets.explore_lite;
+  // Its frontiers are whole 8-connected clusters: the map's pieces (split
+  // at split_length) joined again where their cells touch.
+  const size_t n = map.frontiers.size();
+  std::vector<size_t> parent(n);
+  for (size_t i = 0; i < n; ++i) parent[i] = i;
+  std::function<size_t(size_t)> root = [&](size_t i) { return parent[i] == i ? i : parent[i] = root(parent[i]); };
+  {
+    std::map<std::pair<int, int>, size_t> owner;
+    const double res = map.band.resolution;
+    for (size_t i = 0; i < n; ++i)
+      for (const Vec2& c : map.frontiers[i].cells) {
+        const int cx = static_cast<int>(std::floor((c.x() - map.band.origin.x()) / res));
+        const int cy = static_cast<int>(std::floor((c.y() - map.band.origin.y()) / res));
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            auto it = owner.find({cx + dx, cy + dy});
+            if (it != owner.end()) parent[root(it->second)] = root(i);
+          }
+        owner[{cx, cy}] = i;
+      }
+  }
+  struct Cluster {
+    int cells = 0;
+    double min_distance = std::numeric_limits<double>::infinity();
+    Vec2 sum{0.0, 0.0};
+  };
+  std::map<size_t, Cluster> clusters;
+  for (size_t i = 0; i < n; ++i) {
+    Cluster& k = clusters[root(i)];
+    for (const Vec2& c : map.frontiers[i].cells) {
+      ++k.cells;
+      k.sum += c;
+      k.min_distance = std::min(k.min_distance, (c - in.robot.position()).norm());
+    }
+  }
+  const double band_res = map.band.resolution;
+  const double ratio = band_res / o.resolution;  // its cells per cell of ours
+  for (;;) {
+    // Per cluster, the candidate piece whose target is nearest the cluster's centroid (explore_lite drives to the
+    // centroid; ours must be a frontier cell with a free goal pose).
+    int best = -1;
+    double best_cost = std::numeric_limits<double>::infinity(), best_distance = 0.0;
+    std::map<size_t, std::pair<int, double>> representative;  // cluster -> (candidate, distance to centroid)
+    for (size_t i : frontier_idx) {
+      const Target& t = cands[i].target;
+      if (t.id < 0 || static_cast<size_t>(t.id) >= n) continue;
+      const size_t r = root(static_cast<size_t>(t.id));
+      const Cluster& k = clusters[r];
+      if (k.cells * band_res < o.min_frontier_size) continue;
+      bool black = false;
+      for (const Vec2& b : lite_blacklist_) black = black || (b - t.point).norm() < options_.selection.blacklist_radius;
+      if (black) continue;
+      const Vec2 centroid = k.sum / std::max(1, k.cells);
+      const double d = (t.point - centroid).norm();
+      auto it = representative.find(r);
+      if (it == representative.end() || d < it->second.second) representative[r] = {static_cast<int>(i), d};
+    }
+    for (const auto& [r, rep] : representative) {
+      const Cluster& k = clusters[r];
+      const double size = k.cells * ratio;
+      const double cost = o.potential_scale * k.min_distance * o.resolution - o.gain_scale * size * o.resolution;
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = rep.first;
+        best_distance = k.min_distance;
+      }
+    }
+    if (best < 0) return -1;
+    // Its progress timeout: the same goal, no nearer for progress_timeout: blacklisted, choose again.
+    const Vec2 goal = cands[static_cast<size_t>(best)].target.point;
+    const bool same = lite_has_goal_ && (goal - lite_goal_).norm() < options_.selection.blacklist_radius;
+    if (!same || best_distance < lite_best_distance_) {
+      lite_last_progress_ = in.now;
+      lite_best_distance_ = best_distance;
+    }
+    lite_goal_ = goal;
+    lite_has_goal_ = true;
+    if (in.now - lite_last_progress_ <= o.progress_timeout) return best;
+    lite_blacklist_.push_back(goal);
+    lite_has_goal_ = false;
+  }
+}
+
+int TargetSelector::viewpointGain(const world_model::HybridMap& map, const Vec2& p, WorkMeter* meter) const {
+  const OccupancyGrid2D& g = map.band;
+  const FaelOptions& o = options_.targets.fael;
+  std::set<int64_t> seen;
+  int64_t steps = 0;
+  for (int k = 0; k < o.gain_rays; ++k) {
+    const double a = 2.0 * M_PI * k / o.gain_rays;
+    const Vec2 d(std::cos(a), std::sin(a));
+    for (double r = 0.5 * g.resolution; r < o.gain_range; r += g.resolution) {
+      ++steps;
+      int ix = 0, iy = 0;
+      if (!g.cellOf(p + r * d, &ix, &iy)) break;
+      const Cell c = g.cells[static_cast<size_t>(iy) * g.width + ix];
+      if (c == Cell::kOccupied) break;
+      if (c == Cell::kUnknown) seen.insert(static_cast<int64_t>(iy) * g.width + ix);
+    }
+  }
+  if (meter) meter->add(steps);
+  return static_cast<int>(seen.size());
+}
+
+int TargetSelector::faelChoice(const SelectionInput& in, const std::vector<Candidate>& cands,
+                               const std::vector<size_t>& frontier_idx, const std::vector<double>& from_robot,
+                               WorkMeter* meter) {
+  if (frontier_idx.empty()) return -1;
+  const world_model::HybridMap& map = *in.map;
+  const FaelOptions& o = options_.targets.fael;
+  const size_t m = frontier_idx.size();
+  std::vector<double> gain(m);
+  // At least 1: a viewpoint that sees no unknown cell still has its frontier (nearer ones first, then).
+  for (size_t k = 0; k < m; ++k)
+    gain[k] = std::max(1, viewpointGain(map, cands[frontier_idx[k]].target.goal.position(), meter));
+  // Travel times: the robot (node 0) and the viewpoints (1..m).
+  std::vector<Vec2> points{in.robot.position()};
+  for (size_t i : frontier_idx) points.push_back(cands[i].target.goal.position());
+  std::vector<double> cost = oracle_.costMatrix(points, meter);
+  if (meter && meter->cancelled()) return -1;
+  const size_t n = m + 1;
+  const double v = robot_.base.max_speed;
+  const double yaw_rate = v * std::tan(robot_.base.max_steer) / robot_.base.wheelbase;
+  auto time = [&](size_t a, size_t b) {
+    double c = a == 0 ? from_robot[frontier_idx[b - 1]] : cost[a * n + b];
+    if (!std::isfinite(c)) c = 1e4;  // reachable from the robot, not from each other: costly
+    double t = c / v;
+    if (a == 0) {
+      // The heading term of the first leg: the turn to face the viewpoint.
+      const Vec2 to = points[b] - points[0];
+      const double turn = std::abs(std::remainder(std::atan2(to.y(), to.x()) - in.robot.yaw, 2.0 * M_PI));
+      t = std::max(t, turn / yaw_rate);
+    }
+    return t;
+  };
+  auto value = [&](const std::vector<size_t>& tour) {
+    double t = 0.0, sum = 0.0;
+    size_t at = 0;
+    for (size_t node : tour) {
+      t += time(at, node);
+      sum += gain[node - 1] * std::exp(-o.lambda * t);
+      at = node;
+    }
+    return sum;
+  };
+  // Greedy: the next viewpoint adding the most, then 2-opt on the whole value.
+  std::vector<size_t> tour;
+  {
+    std::vector<bool> used(n, false);
+    size_t at = 0;
+    double t = 0.0;
+    for (size_t step = 0; step < m; ++step) {
+      size_t best = 0;
+      double best_gain = -1.0, best_t = 0.0;
+      for (size_t b = 1; b < n; ++b) {
+        if (used[b]) continue;
+        const double tb = t + time(at, b);
+        const double g = gain[b - 1] * std::exp(-o.lambda * tb);
+        if (g > best_gain) {
+          best_gain = g;
+          best = b;
+          best_t = tb;
+        }
+      }
+      used[best] = true;
+      tour.push_back(best);
+      at = best;
+      t = best_t;
+    }
+  }
+  double best_value = value(tour);
+  for (int pass = 0; pass < o.two_opt_passes; ++pass) {
+    bool improved = false;
+    for (size_t i = 0; i + 1 < tour.size(); ++i)
+      for (size_t j = i + 1; j < tour.size(); ++j) {
+        std::reverse(tour.begin() + static_cast<long>(i), tour.begin() + static_cast<long>(j) + 1);
+        const double val = value(tour);
+        if (val > best_value + 1e-9) {
+          best_value = val;
+          improved = true;
+        } else {
+          std::reverse(tour.begin() + static_cast<long>(i), tour.begin() + static_cast<long>(j) + 1);
+        }
+      }
+    if (meter) meter->add(static_cast<int64_t>(tour.size() * tour.size() * tour.size()));
+    if (!improved) break;
+  }
+  for (size_t node : tour) stats_.tour.push_back(cands[frontier_idx[node - 1]].target);
+  return static_cast<int>(frontier_idx[tour.front() - 1]);
 }
 
 }  // namespace trolleybot::skills

@@ -14,6 +14,15 @@
 /// robot costs 0: an open tour), and the TSP-PC solved with every T_i
 /// before every T_j (i < j), warm-started from the previous tour. The
 /// first target of the tour is the next goal.
+///
+/// That is strategy `tsppc` (skills.targets.strategy). The baselines of the
+/// exploration benchmark (docs/exploration.md) take the same candidates —
+/// the same pre-filter, goal poses and path costs — and choose otherwise:
+/// T1 the nearest by path first (they know no proposals), then among the
+/// frontier pieces `frontier` the nearest by path, `greedy_seg` the nearest
+/// in the robot's room while it has any, `explore_lite` the least
+/// potential·distance − gain·size over whole frontiers, `fael` the first of
+/// a tour maximising Σ gain·exp(−λ·t).
 
 #include <chrono>
 #include <map>
@@ -91,8 +100,29 @@ class TargetSelector {
   Target firstOfTour(const SelectionInput& in, const std::vector<Candidate>& cands, WorkMeter* meter,
                      std::chrono::steady_clock::time_point t0);
 
+  /// A baseline strategy's choice among `cands` (every strategy but tsppc).
+  Target baselineChoice(const SelectionInput& in, const std::vector<Candidate>& cands, WorkMeter* meter,
+                        std::chrono::steady_clock::time_point t0);
+  /// explore_lite: the candidate of the frontier (8-connected pieces joined)
+  /// of least cost; -1 when none.
+  int exploreLiteChoice(const SelectionInput& in, const std::vector<Candidate>& cands,
+                        const std::vector<size_t>& frontier_idx);
+  /// fael: the first of the gain tour over the frontier candidates; fills stats_.tour.
+  int faelChoice(const SelectionInput& in, const std::vector<Candidate>& cands, const std::vector<size_t>& frontier_idx,
+                 const std::vector<double>& from_robot, WorkMeter* meter);
+  /// Unknown cells within fael.gain_range of `p` that rays from it reach before a wall.
+  int viewpointGain(const world_model::HybridMap& map, const Vec2& p, WorkMeter* meter) const;
+  /// A candidate the oracle cannot reach, recorded in stats_.
+  void recordUnreachable(const Candidate& c);
+  void updateOracle(const world_model::HybridMap& map);
+
   RobotModel robot_;
   SkillsOptions options_;
+  // explore_lite's goal bookkeeping (its progress timeout and blacklist).
+  Vec2 lite_goal_{0.0, 0.0};
+  bool lite_has_goal_ = false;
+  double lite_best_distance_ = 0.0, lite_last_progress_ = 0.0;
+  std::vector<Vec2> lite_blacklist_;
   PathCostOracle oracle_;
   int oracle_version_ = -1;
   TspPcSolver solver_;

@@ -211,4 +211,24 @@ std::vector<double> PathCostOracle::costMatrix(const std::vector<Vec2>& points, 
   return costs;
 }
 
+std::vector<double> PathCostOracle::costsFrom(const Vec2& from, const std::vector<Vec2>& points, WorkMeter* meter) {
+  std::vector<double> costs(points.size(), std::numeric_limits<double>::infinity());
+  const int source = cellOf(from);
+  if (source < 0) return costs;
+  std::vector<int> cells(points.size());
+  for (size_t i = 0; i < points.size(); ++i) cells[i] = cellOf(points[i]);
+  const Row* row = cached(source, cells);
+  if (!row) {
+    if (meter && meter->cancelled()) return costs;
+    Row fresh = computeRow(source, cells);
+    if (meter) meter->add(fresh.settled);
+    ++rows_computed_;
+    rows_[source] = std::move(fresh);
+    row = &rows_.at(source);
+  }
+  for (size_t i = 0; i < points.size(); ++i)
+    if (cells[i] >= 0 && std::isfinite(row->dist[cells[i]])) costs[i] = row->dist[cells[i]];
+  return costs;
+}
+
 }  // namespace trolleybot::skills

@@ -38,6 +38,9 @@ class PathCostOracle {
   /// cell near it.
   /// `meter` (optional) counts the cells the searches settle.
   std::vector<double> costMatrix(const std::vector<Vec2>& points, WorkMeter* meter = nullptr);
+  /// The path lengths [m] from `from` to each of `points` (one search: a
+  /// greedy choice needs no matrix); infinity as in costMatrix.
+  std::vector<double> costsFrom(const Vec2& from, const std::vector<Vec2>& points, WorkMeter* meter = nullptr);
   /// Rows computed since the last setGrid (the rest came from the cache).
   int64_t rowsComputed() const { return rows_computed_; }
 

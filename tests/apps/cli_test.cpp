@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -745,3 +746,97 @@ trolleys:
 }
 
 }  // namespace
+
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+// The exploration benchmark end to end on the two-room world: one seed, two
+// strategies, two jobs. Its files exist and parse, every curve is
+// monotone, and a second call skips the finished runs; other settings on
+// the same directory are refused.
+TEST(Cli, BenchExploreRunsResumesAndRefusesOtherSettings) {
+  const std::string out = tmp("bench");
+  const std::string world = std::string(TROLLEYBOT_SOURCE_DIR) + "/worlds/two_rooms.yaml";
+  const std::string args = "bench explore --worlds " + world +
+                           " --seeds 1 --strategies tsppc,frontier --profile fast --jobs 2 --max-sim-time 300 --out " +
+                           out;
+  const CmdResult r = run(args);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("2 runs, 0 done before, 2 to run"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("[2/2]"), std::string::npos) << r.out;
+  // The curves: the header, then time,coverage,strategy,seed rows, each run's coverage never falling.
+  std::ifstream csv(out + "/coverage_two_rooms.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(csv, line));
+  EXPECT_EQ(line, "time,coverage,strategy,seed");
+  std::map<std::string, std::pair<int, double>> last;  // strategy -> (time, coverage)
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    std::smatch m;
+    ASSERT_TRUE(std::regex_match(line, m, std::regex(R"(([0-9]+),([0-9.e+-]+),([a-z_]+),1)"))) << line;
+    const int t = std::stoi(m[1]);
+    const double c = std::stod(m[2]);
+    EXPECT_GE(c, 0.0);
+    EXPECT_LE(c, 1.0);
+    auto it = last.find(m[3]);
+    if (it != last.end()) {
+      EXPECT_EQ(t, it->second.first + 1) << line;
+      EXPECT_GE(c, it->second.second) << line;
+    } else {
+      EXPECT_EQ(t, 0) << line;
+    }
+    last[m[3]] = {t, c};
+    ++rows;
+  }
+  EXPECT_EQ(last.size(), 2u);
+  EXPECT_GT(rows, 4);
+  // Both explored the two rooms (95 % reached).
+  for (const auto& [s, tc] : last) EXPECT_GE(tc.second, 0.95) << s;
+  EXPECT_GT(pngSize(out + "/coverage_two_rooms.png").first, 0);
+  const std::string md = slurp(out + "/results.md");
+  EXPECT_NE(md.find("| tsppc | 1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| frontier | 1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("tsppc − baseline"), std::string::npos) << md;
+  // Each run's own report.
+  for (const char* s : {"tsppc", "frontier"}) {
+    const std::string dir = out + "/runs/two_rooms/" + s + "/seed_1";
+    EXPECT_TRUE(std::filesystem::exists(dir + "/summary.json")) << dir;
+    EXPECT_NE(slurp(dir + "/summary.json").find(std::string("\"strategy\": \"") + s + "\""), std::string::npos);
+    EXPECT_TRUE(std::filesystem::exists(dir + "/bench_done")) << dir;
+  }
+  // Resumed: nothing is run again, the same results are written.
+  const std::string summary_before = slurp(out + "/runs/two_rooms/tsppc/seed_1/summary.json");
+  const CmdResult again = run(args);
+  ASSERT_EQ(again.code, 0) << again.out;
+  EXPECT_NE(again.out.find("2 runs, 2 done before, 0 to run"), std::string::npos) << again.out;
+  EXPECT_EQ(slurp(out + "/runs/two_rooms/tsppc/seed_1/summary.json"), summary_before);
+  EXPECT_EQ(slurp(out + "/results.md"), md);
+  // A run removed is the only one run again.
+  std::filesystem::remove(out + "/runs/two_rooms/frontier/seed_1/bench_done");
+  const CmdResult third = run(args);
+  ASSERT_EQ(third.code, 0) << third.out;
+  EXPECT_NE(third.out.find("2 runs, 1 done before, 1 to run"), std::string::npos) << third.out;
+  // Other settings on the same directory: refused.
+  expectOneErrorLine(
+      run("bench explore --worlds " + world + " --seeds 1 --strategies tsppc --profile default --out " + out),
+      "trolleybot bench explore", "holds a bench run with other settings");
+  // Bad input.
+  expectOneErrorLine(run("bench explore --strategies tsppc,nearest --out " + out + "x"), "trolleybot bench explore",
+                     "'nearest' is not");
+  expectOneErrorLine(run("bench explore --seeds 3-1 --out " + out + "x"), "trolleybot bench explore",
+                     "'3-1' is not a range");
+  expectOneErrorLine(run("bench explore --worlds ipa:no_such_plan --out " + out + "x"), "trolleybot bench explore",
+                     "no floor plan");
+}
+
+// The strategy parameter is checked where it enters.
+TEST(Cli, UnknownStrategyIsBadInput) {
+  expectOneErrorLine(run("run --set skills.targets.strategy=nearest --out " + tmp("s")), "trolleybot run",
+                     "'nearest' is not one of tsppc | frontier | explore_lite | greedy_seg | fael");
+}

@@ -1,0 +1,169 @@
+// The frontier strategies of the exploration benchmark (docs/exploration.md)
+// on one handmade hybrid map: the robot stands in room A with a frontier in
+// its own room, a nearer one (by path) in the corridor through A's door, and
+// a long one in room B, farther again. Each strategy must choose as its
+// paper or code says.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "skills/target_selector.h"
+#include "tests/skills/grid_scenes.h"
+
+namespace trolleybot::skills {
+namespace {
+
+// 30 m x 12 m: rooms A (x < 10) and B (x > 10) below y = 8, the corridor
+// above; A's door at x 1–2.6, B's at x 12–13.6; A and B share a solid wall.
+world_model::HybridMap handmadeMap(bool long_room_b_frontier) {
+  world_model::HybridMap map;
+  map.band = testing::scene(
+      30.0, 12.0, 0.1,
+      {{{0.0, 7.9}, {1.0, 8.1}}, {{2.6, 7.9}, {12.0, 8.1}}, {{13.6, 7.9}, {30.0, 8.1}}, {{9.9, 0.0}, {10.1, 8.0}}});
+  // Unknown space behind each frontier (what FAEL's gain counts).
+  auto unknown = [&](Vec2 lo, Vec2 hi) {
+    for (int y = 0; y < map.band.height; ++y)
+      for (int x = 0; x < map.band.width; ++x) {
+        const Vec2 c = map.band.center(x, y);
+        if (c.x() >= lo.x() && c.x() <= hi.x() && c.y() >= lo.y() && c.y() <= hi.y())
+          map.band.cells[static_cast<size_t>(y) * map.band.width + x] = Cell::kUnknown;
+      }
+  };
+  unknown({8.6, 0.2}, {9.8, 2.0});    // room A's corner
+  unknown({2.0, 11.0}, {4.0, 12.0});  // the corridor's end
+  unknown({12.0, 0.2}, {19.0, 1.4});  // along room B's far wall
+  map.walls = map.band;
+  map.room_label.assign(map.walls.cells.size(), 0);
+  for (int y = 0; y < map.walls.height; ++y)
+    for (int x = 0; x < map.walls.width; ++x) {
+      const Vec2 c = map.walls.center(x, y);
+      map.room_label[static_cast<size_t>(y) * map.walls.width + x] = c.y() > 8.0 ? 3 : (c.x() < 10.0 ? 1 : 2);
+    }
+  for (int id : {1, 2, 3}) {
+    world_model::MapRoom r;
+    r.id = id;
+    r.corridor = id == 3;
+    map.rooms.push_back(r);
+  }
+  auto frontier = [&](Vec2 a, Vec2 b, int room) {
+    world_model::Frontier f;
+    const int n = static_cast<int>(std::round((b - a).norm() / 0.1));
+    for (int k = 0; k <= n; ++k) f.cells.push_back(a + (b - a) * (static_cast<double>(k) / std::max(1, n)));
+    f.target = f.cells[f.cells.size() / 2];
+    f.room = room;
+    map.frontiers.push_back(f);
+  };
+  frontier({8.5, 0.6}, {8.5, 1.4}, 1);    // in the robot's room, ~8 m away
+  frontier({3.0, 10.7}, {3.8, 10.7}, 3);  // the corridor, ~4.5 m by path through A's door
+  if (long_room_b_frontier)
+    frontier({12.5, 1.5}, {18.5, 1.5}, 2);  // room B: 6 m long, ~23 m by path
+  else
+    frontier({12.5, 1.5}, {13.3, 1.5}, 2);
+  map.version = 1;
+  return map;
+}
+
+Target choose(const std::string& strategy, const world_model::HybridMap& map, const Pose2& robot,
+              SelectionStats* stats = nullptr) {
+  const RobotModel model;
+  SkillsOptions options;
+  options.targets.strategy = strategy;
+  TargetSelector selector(model, options);
+  const FreeSpace geometry(model, options.planning);
+  SelectionInput in;
+  in.robot = robot;
+  in.map = &map;
+  in.proposals = in.trolleys_wanted = false;
+  const Target t = selector.select(in, geometry);
+  if (stats) *stats = selector.lastStats();
+  return t;
+}
+
+const Pose2 kRobot{2.0, 6.5, 0.0};  // in room A, 1.5 m from its door
+
+TEST(TargetStrategy, TheMapIsAsDescribed) {
+  const world_model::HybridMap map = handmadeMap(true);
+  ASSERT_EQ(map.roomAt(kRobot.position()), 1);
+  SelectionStats st;
+  choose("frontier", map, kRobot, &st);
+  // All three frontiers have goal poses and paths.
+  std::string dropped;
+  for (const Vec2& f : st.dropped_frontiers)
+    dropped += " (" + std::to_string(f.x()) + ", " + std::to_string(f.y()) + ")";
+  EXPECT_EQ(st.targets, 3) << st.dropped_no_goal << " without a goal, " << st.dropped_unreachable
+                           << " unreachable:" << dropped;
+}
+
+TEST(TargetStrategy, FrontierTakesTheNearestByPathOutsideTheRoom) {
+  const world_model::HybridMap map = handmadeMap(true);
+  const Target t = choose("frontier", map, kRobot);
+  ASSERT_EQ(t.kind, TargetKind::kFrontier);
+  EXPECT_EQ(t.room, 3) << "(" << t.point.x() << ", " << t.point.y() << ")";
+}
+
+TEST(TargetStrategy, GreedySegAndTsppcFinishTheRobotsRoomFirst) {
+  const world_model::HybridMap map = handmadeMap(true);
+  for (const char* s : {"greedy_seg", "tsppc"}) {
+    const Target t = choose(s, map, kRobot);
+    ASSERT_EQ(t.kind, TargetKind::kFrontier) << s;
+    EXPECT_EQ(t.room, 1) << s << ": (" << t.point.x() << ", " << t.point.y() << ")";
+  }
+  // Out in the corridor, greedy_seg takes the corridor's frontier (its segment), not room A's.
+  const Target t = choose("greedy_seg", map, {2.0, 9.5, 0.0});
+  EXPECT_EQ(t.room, 3);
+}
+
+TEST(TargetStrategy, ExploreLiteTradesSizeAgainstDistance) {
+  // The long frontier in room B outweighs its distance (3·0.05·d − 1·L, L in metres)...
+  const Target far = choose("explore_lite", handmadeMap(true), kRobot);
+  EXPECT_EQ(far.room, 2) << "(" << far.point.x() << ", " << far.point.y() << ")";
+  // ...a short one there does not: then the nearest in a straight line (the corridor's, 4.3 m, before room A's 8.3 m).
+  const Target near = choose("explore_lite", handmadeMap(false), kRobot);
+  EXPECT_EQ(near.room, 3) << "(" << near.point.x() << ", " << near.point.y() << ")";
+}
+
+TEST(TargetStrategy, ExploreLiteIgnoresFrontiersBelowItsMinimumSize) {
+  world_model::HybridMap map = handmadeMap(false);
+  // Only short pieces (0.5 m < min_frontier_size 0.75 m): nothing to choose.
+  for (world_model::Frontier& f : map.frontiers) f.cells.resize(5);
+  const Target t = choose("explore_lite", map, kRobot);
+  EXPECT_EQ(t.kind, TargetKind::kNone);
+}
+
+TEST(TargetStrategy, FaelToursByGainAndTravelTime) {
+  SelectionStats st;
+  const Target t = choose("fael", handmadeMap(true), kRobot, &st);
+  ASSERT_EQ(t.kind, TargetKind::kFrontier);
+  // Its tour holds every frontier, the first is its choice.
+  ASSERT_EQ(st.tour.size(), 3u);
+  EXPECT_EQ((st.tour.front().point - t.point).norm(), 0.0);
+  // Room B's large unknown strip is worth the long way only later: first one
+  // of the near ones (no room information: the corridor may come first).
+  EXPECT_NE(t.room, 2);
+  // With λ = 0 (no discount), the largest gain comes first.
+  const RobotModel model;
+  SkillsOptions options;
+  options.targets.strategy = "fael";
+  options.targets.fael.lambda = 0.0;
+  TargetSelector selector(model, options);
+  const FreeSpace geometry(model, options.planning);
+  const world_model::HybridMap map = handmadeMap(true);
+  SelectionInput in;
+  in.robot = kRobot;
+  in.map = &map;
+  in.proposals = in.trolleys_wanted = false;
+  EXPECT_EQ(selector.select(in, geometry).room, 2);
+}
+
+TEST(TargetStrategy, UnknownStrategyIsRejectedByTheOptions) {
+  TargetOptions o;
+  o.strategy = "nearest";
+  std::string why;
+  EXPECT_FALSE(o.isValid(&why));
+  EXPECT_NE(why.find("tsppc | frontier | explore_lite | greedy_seg | fael"), std::string::npos) << why;
+}
+
+}  // namespace
+}  // namespace trolleybot::skills
