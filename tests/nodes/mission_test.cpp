@@ -25,7 +25,7 @@ const std::string kTrees = std::string(TROLLEYBOT_SOURCE_DIR) + "/trees";
 TEST(MissionTrees, ShippedTreesLoadAgainstThePalette) {
   bt::BehaviorTreeFactory f;
   registerMissionNodes(f, nullptr);
-  for (const char* name : {"find_and_fetch.xml", "explore_only.xml", "explore_then_collect.xml"}) {
+  for (const char* name : {"find_and_fetch.xml", "explore_only.xml", "explore_then_collect.xml", "explore_lite.xml"}) {
     SCOPED_TRACE(name);
     const bt::Tree t = f.createTreeFromFile(kTrees + "/" + name);
     EXPECT_GT(t.nodes().size(), 4u);
@@ -184,6 +184,30 @@ TEST(Mission, AnOpenOutsideDoorDoesNotSendTheRobotIntoTheStreet) {
     // the door (a metre past the wall's outer face).
     EXPECT_NE(r.outcome, "complete");
     EXPECT_GT(farthest(f.sim.trajectory()), 9.1 + 1.0) << "without an area it explores outside\n" << f.eventsText();
+  }
+}
+
+// Every strategy of the exploration benchmark explores the two rooms to the
+// end with its tree (explore_lite with trees/explore_lite.xml: re-selecting
+// at 0.33 Hz while it drives), without a collision.
+TEST(Mission, EveryExplorationStrategyExploresTwoRooms) {
+  double tsppc_coverage = 0.0;  // the first strategy's (the paper's): what the others must see too
+  for (const std::string& strategy : skills::selectionStrategies()) {
+    SCOPED_TRACE(strategy);
+    skills::SkillsOptions o;
+    o.targets.strategy = strategy;
+    MissionFixture f(twoRooms(), o);
+    const std::string tree = strategy == "explore_lite" ? "/explore_lite.xml" : "/explore_only.xml";
+    const MissionResult r = f.runFile(kTrees + tree, 400.0);
+    const double coverage = f.sim.coverage().fraction();
+    if (strategy == "tsppc") tsppc_coverage = coverage;
+    // explore_lite ignores frontiers under 0.75 m and may end with some open, having seen less.
+    if (strategy != "explore_lite") {
+      EXPECT_EQ(r.outcome, "complete") << f.eventsText();
+      EXPECT_GE(coverage, 0.97 * tsppc_coverage) << f.eventsText();
+    }
+    EXPECT_GT(coverage, 0.5) << f.eventsText();
+    EXPECT_TRUE(f.sim.collisions().empty());
   }
 }
 
