@@ -92,13 +92,13 @@ SopProblem groupedTargetsProblem(const std::vector<double>& cost, const std::vec
   p.end = -1;
   // Each target is preceded by every target of the nearest lower non-empty
   // group; the rest of "T_i before T_j" follows by transitivity.
-  std::vector<std::vector<int>> members(5);
+  std::vector<std::vector<int>> members(6);
   for (size_t k = 0; k < group.size(); ++k) {
-    if (group[k] < 1 || group[k] > 4) throw InputError(p.name, "target group must be 1..4");
+    if (group[k] < 1 || group[k] > 5) throw InputError(p.name, "target group must be 1..5");
     members[group[k]].push_back(static_cast<int>(k) + 1);
   }
   int lower = 0;
-  for (int g = 1; g <= 4; ++g) {
+  for (int g = 1; g <= 5; ++g) {
     if (members[g].empty()) continue;
     if (lower > 0)
       for (int a : members[lower])

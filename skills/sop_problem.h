@@ -42,7 +42,7 @@ bool isFeasibleTour(const SopProblem& p, const std::vector<int>& tour, std::stri
 
 /// The mission's instance (paper Sec. IV-B/C): node 0 is the robot, nodes
 /// 1..m the targets with `cost` an (m+1)x(m+1) row-major matrix of path
-/// lengths; `group[k]` in 1..4 is target k+1's group T1..T4, and every target
+/// lengths; `group[k]` in 1..5 is target k+1's group T1..T5, and every target
 /// of T_i precedes every target of T_j for i < j. The path is open: the cost
 /// from any target back to the robot is 0.
 SopProblem groupedTargetsProblem(const std::vector<double>& cost, const std::vector<int>& group);

@@ -46,6 +46,8 @@ const OptionTable<TargetOptions>& targetOptionTable() {
           .flag("room_first", &O::room_first, "tsppc: frontiers in the robot's room (T2) before every other frontier")
           .flag("corridor_first", &O::corridor_first,
                 "tsppc: T2 also holds the robot's corridor's frontiers when it stands in one")
+          .number("pocket_area", &O::pocket_area, 0.0, 10000.0, "m²",
+                  "tsppc: frontiers beside an enclosed unknown pocket smaller than this come last (T5); 0 = off")
           .section<ExploreLiteOptions>(
               "explore_lite", [](O& o) -> ExploreLiteOptions& { return o.explore_lite; }, exploreLiteOptionTable(),
               "strategy explore_lite: m-explore's frontier cost")

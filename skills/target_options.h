@@ -55,6 +55,11 @@ struct TargetOptions {
   /// is a corridor (the paper: only a separate room); a corridor driven to
   /// its end shows most rooms through their doors (docs/exploration.md).
   bool corridor_first = false;
+  /// [m²] tsppc: frontier pieces beside an enclosed unknown pocket smaller
+  /// than this (furniture shadows; the paper's frontiers lie on the outer
+  /// contour of the known space and have none) form a last group T5, after
+  /// the corridors; 0 = off (docs/exploration.md).
+  double pocket_area = 0.0;
   ExploreLiteOptions explore_lite;
   FaelOptions fael;
   bool isValid(std::string* why) const;

@@ -202,6 +202,7 @@ void TargetSelector::frontierCandidates(const SelectionInput& in, const FreeSpac
     c.target.group = (in_separate_room && f.room == robot_room) ? 2 : !separate ? 4 : 3;
     if (!options_.targets.rooms_before_corridors && c.target.group == 4) c.target.group = 3;
     if (!options_.targets.room_first && c.target.group == 2) c.target.group = 3;
+    if (f.pocket_area >= 0.0 && f.pocket_area < options_.targets.pocket_area) c.target.group = 5;
     // Frontier keys: their cell (stable while the frontier stays).
     c.key = "f" + std::to_string(static_cast<long long>(std::floor(f.target.x() / 0.5))) + "," +
             std::to_string(static_cast<long long>(std::floor(f.target.y() / 0.5)));

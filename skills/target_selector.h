@@ -59,7 +59,7 @@ struct SelectionStats {
   int dropped_unreachable = 0;  ///< the oracle found no path
   int dropped_blacklisted = 0;
   int outside_area = 0;                 ///< frontier pieces outside the exploration area
-  int groups[5] = {0, 0, 0, 0, 0};      ///< per group T1..T4
+  int groups[6] = {0, 0, 0, 0, 0, 0};   ///< per group T1..T5 (T5: small pockets, targets.pocket_area)
   std::vector<int> dropped_proposals;   ///< ids without a free viewpoint or a path to it
   std::vector<int> dropped_trolleys;    ///< ids without a path to the pre-grasp pose
   std::vector<Vec2> dropped_frontiers;  ///< frontier targets without a goal pose or a path

@@ -64,7 +64,12 @@ struct Frontier {
   Vec2 target{0, 0};        ///< a frontier cell near the piece's middle
   std::vector<Vec2> cells;  ///< cell centres
   int room = 0;             ///< id of the room at the target (0: none)
-  double length() const;    ///< [m] about cells x resolution
+  /// [m²] the unknown beside it is a pocket enclosed by known cells of this
+  /// area (the shadow of furniture, the unseen part of a room); negative: it
+  /// reaches the unknown outside of the map. Not saved (a loaded map's
+  /// frontiers say -1 until the next layout update).
+  double pocket_area = -1.0;
+  double length() const;  ///< [m] about cells x resolution
 };
 
 struct HybridMap {

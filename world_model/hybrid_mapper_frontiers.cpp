@@ -91,6 +91,12 @@ void computeFrontiers(const WorldModelOptions& o, const std::vector<uint8_t>& ne
     open_component[components.at<int>(y, components.cols - 1)] = 1;
   }
   open_component[0] = 0;  // the background (not unknown)
+  // Which kept components reach the outside (the rest are pockets).
+  std::vector<uint8_t> outside(nc, 0);
+  for (int x = 0; x < components.cols; ++x)
+    outside[components.at<int>(0, x)] = outside[components.at<int>(components.rows - 1, x)] = 1;
+  for (int y = 0; y < components.rows; ++y)
+    outside[components.at<int>(y, 0)] = outside[components.at<int>(y, components.cols - 1)] = 1;
   // The kept space grown back by two cells onto the unknown cells: the
   // opening also trims the staircase of a diagonal boundary, which is where
   // the free cells touch the unknown.
@@ -163,6 +169,27 @@ void computeFrontiers(const WorldModelOptions& o, const std::vector<uint8_t>& ne
     f.cells = c.cells;
     f.target = c.centroid;
     f.room = map_.roomAt(f.target);
+    // The unknown it borders (within three cells): the outside, or pockets.
+    int pocket_cells = 0;
+    bool reaches_outside = false;
+    for (const Vec2& p : c.cells) {
+      const int cx = static_cast<int>(std::floor((p.x() - g.origin.x()) / res)) - bx0 + pad;
+      const int cy = static_cast<int>(std::floor((p.y() - g.origin.y()) / res)) - by0 + pad;
+      for (int dy = -3; dy <= 3 && !reaches_outside; ++dy)
+        for (int dx = -3; dx <= 3; ++dx) {
+          const int x = cx + dx, y = cy + dy;
+          if (x < 0 || y < 0 || x >= components.cols || y >= components.rows) continue;
+          const int l = components.at<int>(y, x);
+          if (l <= 0 || !open_component[l]) continue;
+          if (outside[l]) {
+            reaches_outside = true;
+            break;
+          }
+          pocket_cells = std::max(pocket_cells, stats.at<int>(l, cv::CC_STAT_AREA));
+        }
+      if (reaches_outside) break;
+    }
+    f.pocket_area = reaches_outside || pocket_cells == 0 ? -1.0 : pocket_cells * res * res;
     map_.frontiers.push_back(std::move(f));
   }
 }

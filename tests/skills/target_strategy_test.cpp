@@ -157,6 +157,31 @@ TEST(TargetStrategy, FaelToursByGainAndTravelTime) {
   EXPECT_EQ(selector.select(in, geometry).room, 2);
 }
 
+TEST(TargetStrategy, TsppcLeavesSmallPocketsForLastWhenAsked) {
+  world_model::HybridMap map = handmadeMap(true);
+  // Room A's frontier borders a 2 m² pocket (a shadow behind furniture).
+  map.frontiers[0].pocket_area = 2.0;
+  SelectionStats st;
+  EXPECT_EQ(choose("tsppc", map, kRobot, &st).room, 1);  // off by default: T2 first
+  const RobotModel model;
+  SkillsOptions options;
+  options.targets.pocket_area = 4.0;
+  TargetSelector selector(model, options);
+  const FreeSpace geometry(model, options.planning);
+  SelectionInput in;
+  in.robot = kRobot;
+  in.map = &map;
+  in.proposals = in.trolleys_wanted = false;
+  const Target t = selector.select(in, geometry);
+  EXPECT_NE(t.room, 1);
+  EXPECT_EQ(selector.lastStats().groups[5], 1);
+  ASSERT_FALSE(selector.lastStats().tour.empty());
+  EXPECT_EQ(selector.lastStats().tour.back().room, 1) << "the pocket comes last";
+  // A larger pocket (the unseen part of a room) is a frontier like any other.
+  map.frontiers[0].pocket_area = 6.0;
+  EXPECT_EQ(selector.select(in, geometry).room, 1);
+}
+
 TEST(TargetStrategy, UnknownStrategyIsRejectedByTheOptions) {
   TargetOptions o;
   o.strategy = "nearest";

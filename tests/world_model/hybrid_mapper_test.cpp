@@ -109,6 +109,10 @@ TEST(HybridMapper, FrontiersOnAHalfSeenRoomAndNoneOnceItIsSeen) {
   bool beyond_door = false;
   for (const Frontier& f : m.map().frontiers) beyond_door = beyond_door || f.target.x() > 6.0;
   EXPECT_TRUE(beyond_door) << "the second room is to be explored";
+  // The unknown beyond the door is not a small pocket: the outside, or the
+  // unseen part of a room (several m²).
+  for (const Frontier& f : m.map().frontiers)
+    if (f.target.x() > 6.0) EXPECT_TRUE(f.pocket_area < 0.0 || f.pocket_area > 4.0) << f.pocket_area;
   // No frontier cell touches an occupied cell.
   for (const Frontier& f : m.map().frontiers)
     for (const Vec2& c : f.cells)
@@ -169,6 +173,40 @@ TEST(HybridMapper, FrontiersOnAHalfSeenRoomAndNoneOnceItIsSeen) {
     along_walls += ws.length();
   }
   EXPECT_GT(along_walls, 2 * 12.0 + 2 * 8.0);  // every wall covered (both faces count)
+}
+
+// The shadow of a tall cabinet in a closed room, seen past on both sides, is
+// an enclosed pocket of a few m² (Frontier::pocket_area): target selection
+// may leave it for last (skills.targets.pocket_area).
+TEST(HybridMapper, TheShadowOfACabinetIsASmallPocket) {
+  hw::sim::World w;
+  w.default_ceiling = 3.0;
+  for (const auto& [a, b] : {std::pair<Vec2, Vec2>{{-0.1, 0}, {10.1, 0}},
+                             {{10, -0.1}, {10, 8.1}},
+                             {{10.1, 8}, {-0.1, 8}},
+                             {{0, 8.1}, {0, -0.1}}})
+    w.solids.push_back(hw::sim::Prism::wall(a, b, 0.2));
+  // 2.0 x 0.6 m, 2 m tall, across the room from the robot.
+  w.solids.push_back(hw::sim::Prism::box({6.0, 4.0}, {0.6, 2.0}, 0.0, 0.0, 2.0, hw::sim::PointClass::kObstacle));
+  w.start = {2.0, 4.0, 0.0};
+  w.dock = {{1.0, 1.0, 0.0}, 0.5};
+  w.fitBounds(0.5);
+  WorldModelOptions o;
+  o.frontiers.near_only = false;
+  hw::sim::Simulator sim(w, simOptions(), 1);
+  HybridMapper m(o, RobotModel{});
+  // Along the near wall, so that the far wall is seen past both sides of
+  // the cabinet: what none of the places saw is a triangle behind it (about 2 m²).
+  placeAlong(sim, {{2.0, 1.0}, {2.0, 7.0}}, 0.25, [&](const Scan& scan) { m.update(scan); });
+  m.updateLayout();
+  bool behind = false;
+  for (const Frontier& f : m.map().frontiers) {
+    if (f.target.x() < 6.0) continue;
+    behind = true;
+    EXPECT_GT(f.pocket_area, 0.5) << "(" << f.target.x() << ", " << f.target.y() << ")";
+    EXPECT_LT(f.pocket_area, 8.0) << "(" << f.target.x() << ", " << f.target.y() << ")";
+  }
+  EXPECT_TRUE(behind) << "the shadow behind the cabinet is to be explored";
 }
 
 // The object search (frontiers.near_only): an obstacle the LiDAR saw only
