@@ -200,8 +200,9 @@ RunResult readRun(const BenchRun& run) {
   r.coverage = jsonNumber(js, "coverage");
   r.selection_median_ms = jsonNumber(js, "median", "selection_ms");
   r.selection_max_ms = jsonNumber(js, "max", "selection_ms");
-  r.revisits = static_cast<int>(jsonNumber(js, "room_revisits"));
-  r.entries = static_cast<int>(jsonNumber(js, "room_entries"));
+  const double revisits = jsonNumber(js, "room_revisits"), entries = jsonNumber(js, "room_entries");
+  r.revisits = std::isfinite(revisits) ? static_cast<int>(revisits) : 0;
+  r.entries = std::isfinite(entries) ? static_cast<int>(entries) : 0;
   std::string line;
   int line_no = 0;
   while (std::getline(csv, line)) {
@@ -252,7 +253,10 @@ void executeRuns(const std::vector<BenchRun>& runs, const std::vector<BenchWorld
     }
     std::fflush(stdout);
     const pid_t pid = fork();
-    if (pid < 0) throw std::runtime_error("fork failed");
+    if (pid < 0) {
+      stop = "cannot start a run (fork failed)";
+      return;
+    }
     if (pid == 0) {
       const int fd = open((run.dir + "/run.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       if (fd >= 0) {
@@ -280,7 +284,11 @@ void executeRuns(const std::vector<BenchRun>& runs, const std::vector<BenchWorld
     ++finished;
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     const std::string what = worlds[run.world].name + " seed " + std::to_string(run.seed) + " " + run.strategy;
-    if (code == 0 || code == 1) {
+    // A mission that ended (complete or not) has its report; exit 1 without
+    // one is a failure of the run itself (an error, out of memory).
+    const bool reported = fs::exists(run.dir + "/summary.json") && fs::exists(run.dir + "/coverage.csv") &&
+                          !jsonText(readText(run.dir + "/summary.json"), "outcome").empty();
+    if ((code == 0 || code == 1) && reported) {
       std::ofstream(run.dir + "/bench_done") << "exit " << code << "\n";
       if (!quiet) {
         const RunResult r = readRun(run);
@@ -298,7 +306,7 @@ void executeRuns(const std::vector<BenchRun>& runs, const std::vector<BenchWorld
     } else if (code == 130) {
       stop = "interrupted";
     } else {
-      std::printf("[%zu/%zu] %s: exit %d (see %s/run.log); not marked done, a rerun tries it again\n",
+      std::printf("[%zu/%zu] %s: exit %d without a report (see %s/run.log); not marked done, a rerun tries it again\n",
                   skipped + finished, runs.size(), what.c_str(), code, run.dir.c_str());
     }
     std::fflush(stdout);

@@ -283,10 +283,10 @@ Target TargetSelector::firstOfTour(const SelectionInput& in, const std::vector<C
   std::vector<int> tour = r.tour;
   if (!r.feasible() || tour.size() < 2) tour = warm;
   stats_.tour_cost = r.cost;
-  last_tour_.clear();
+  next_tour_.clear();
   for (int node : tour)
     if (node > 0 && node <= static_cast<int>(m)) {
-      last_tour_.push_back(cands[keep[node - 1] - 1].key);
+      next_tour_.push_back(cands[keep[node - 1] - 1].key);
       stats_.tour.push_back(cands[keep[node - 1] - 1].target);
     }
   int first = -1;
@@ -300,9 +300,17 @@ Target TargetSelector::firstOfTour(const SelectionInput& in, const std::vector<C
   return cands[keep[first - 1] - 1].target;
 }
 
+void TargetSelector::commit() {
+  last_tour_ = next_tour_;
+  lite_ = lite_next_;
+}
+
 Target TargetSelector::select(const SelectionInput& in, const FreeSpace& geometry, WorkMeter* meter) {
   const auto t0 = std::chrono::steady_clock::now();
   stats_ = {};
+  // Until commit(), nothing carries over: the committed state, unchanged.
+  next_tour_ = last_tour_;
+  lite_next_ = lite_;
   // A trolley in view: the goal at once (the nearest).
   if (std::optional<Target> t = trolleyInView(in)) return *t;
   // T1: proposals and confirmed trolleys not in view; T2-T4: frontier pieces.
@@ -441,7 +449,8 @@ int TargetSelector::exploreLiteChoice(const SelectionInput& in, const std::vecto
       const Cluster& k = clusters[r];
       if (k.cells * band_res < o.min_frontier_size) continue;
       bool black = false;
-      for (const Vec2& b : lite_blacklist_) black = black || (b - t.point).norm() < options_.selection.blacklist_radius;
+      for (const Vec2& b : lite_next_.blacklist)
+        black = black || (b - t.point).norm() < options_.selection.blacklist_radius;
       if (black) continue;
       const Vec2 centroid = k.sum / std::max(1, k.cells);
       const double d = (t.point - centroid).norm();
@@ -461,16 +470,17 @@ int TargetSelector::exploreLiteChoice(const SelectionInput& in, const std::vecto
     if (best < 0) return -1;
     // Its progress timeout: the same goal, no nearer for progress_timeout: blacklisted, choose again.
     const Vec2 goal = cands[static_cast<size_t>(best)].target.point;
-    const bool same = lite_has_goal_ && (goal - lite_goal_).norm() < options_.selection.blacklist_radius;
-    if (!same || best_distance < lite_best_distance_) {
-      lite_last_progress_ = in.now;
-      lite_best_distance_ = best_distance;
+    LiteState& st = lite_next_;
+    const bool same = st.has_goal && (goal - st.goal).norm() < options_.selection.blacklist_radius;
+    if (!same || best_distance < st.best_distance) {
+      st.last_progress = in.now;
+      st.best_distance = best_distance;
     }
-    lite_goal_ = goal;
-    lite_has_goal_ = true;
-    if (in.now - lite_last_progress_ <= o.progress_timeout) return best;
-    lite_blacklist_.push_back(goal);
-    lite_has_goal_ = false;
+    st.goal = goal;
+    st.has_goal = true;
+    if (in.now - st.last_progress <= o.progress_timeout) return best;
+    st.blacklist.push_back(goal);
+    st.has_goal = false;
   }
 }
 

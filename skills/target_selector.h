@@ -81,6 +81,12 @@ class TargetSelector {
   Pose2 preGraspPose(const Pose2& trolley) const;
   Pose2 graspPose(const Pose2& trolley) const;
   const SelectionStats& lastStats() const { return stats_; }
+  /// What the last select() would carry over to the next selections (the
+  /// warm-start tour, explore_lite's goal bookkeeping) takes effect: the
+  /// caller calls this when it takes the result, on its own thread. A
+  /// selection cancelled on a worker is never committed, however far it got,
+  /// so the next selection does not depend on thread timing.
+  void commit();
 
  private:
   /// A target and the key that tells it from one selection to the next.
@@ -119,10 +125,14 @@ class TargetSelector {
   RobotModel robot_;
   SkillsOptions options_;
   // explore_lite's goal bookkeeping (its progress timeout and blacklist).
-  Vec2 lite_goal_{0.0, 0.0};
-  bool lite_has_goal_ = false;
-  double lite_best_distance_ = 0.0, lite_last_progress_ = 0.0;
-  std::vector<Vec2> lite_blacklist_;
+  struct LiteState {
+    Vec2 goal{0.0, 0.0};
+    bool has_goal = false;
+    double best_distance = 0.0, last_progress = 0.0;
+    std::vector<Vec2> blacklist;
+  };
+  LiteState lite_, lite_next_;  ///< committed; the last selection's (commit())
+  std::vector<std::string> next_tour_;
   PathCostOracle oracle_;
   int oracle_version_ = -1;
   TspPcSolver solver_;

@@ -17,12 +17,19 @@
         <KeepRunningUntilFailure>
           <Sequence>
             <SelectNextTarget kinds="frontier" target="{target}" goal="{goal}"/>
+            <Script code="reselect := false"/>
             <ForceSuccess>
               <Fallback>
                 <PipelineSequence>
                   <RateController hz="0.33">
                     <Sequence>
-                      <SelectNextTarget kinds="frontier" target="{target}" goal="{goal}"/>
+                      <!-- The first tick plans to the target just selected; every later one
+                           (3 s apart) selects again first. -->
+                      <Fallback>
+                        <ScriptCondition code="!reselect"/>
+                        <SelectNextTarget kinds="frontier" target="{target}" goal="{goal}"/>
+                      </Fallback>
+                      <Script code="reselect = true"/>
                       <ComputePathToPose goal="{goal}" any_heading="true" path="{path}"/>
                     </Sequence>
                   </RateController>

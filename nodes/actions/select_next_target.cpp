@@ -81,6 +81,7 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
     if (!ticket_.due()) return NodeStatus::RUNNING;
     c.selection_work.push_back(ticket_.work());
     const Target t = ticket_.take();
+    c.selector.commit();
     c.selection_ms.push_back(c.selector.lastStats().ms);
     c.last_tour = c.selector.lastStats().tour;
     if (!retry(c, t)) {
@@ -106,6 +107,7 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
     in.memory = &c.memory;
     in.area = &c.inputs.area;
     const Target t = c.selector.select(in, c.navigator.freeSpace());
+    c.selector.commit();
     c.selection_ms.push_back(c.selector.lastStats().ms);
     c.last_tour = c.selector.lastStats().tour;
     return t;

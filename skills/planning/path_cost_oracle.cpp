@@ -188,16 +188,19 @@ std::vector<double> PathCostOracle::costMatrix(const std::vector<Vec2>& points, 
   }
   // Row by row, start to finish (a selection runs on a worker already).
   std::vector<Row> fresh(todo.size());
-  for (size_t k = 0; k < todo.size(); ++k) {
+  size_t done = 0;
+  for (; done < todo.size(); ++done) {
     if (meter && meter->cancelled()) break;
-    fresh[k] = computeRow(cells[todo[k]], later[todo[k]]);
-    if (meter) meter->add(fresh[k].settled);
+    fresh[done] = computeRow(cells[todo[done]], later[todo[done]]);
+    if (meter) meter->add(fresh[done].settled);
   }
-  rows_computed_ += static_cast<int64_t>(todo.size());
-  for (size_t k = 0; k < todo.size(); ++k) {
+  rows_computed_ += static_cast<int64_t>(done);
+  for (size_t k = 0; k < done; ++k) {
     Row& slot = rows_[cells[todo[k]]];
     slot = std::move(fresh[k]);
   }
+  // Cancelled: the rows not computed are not cached (nor read), the result is not used.
+  if (done < todo.size()) return costs;
   // Pointers into the map after every insertion (std::map keeps them valid).
   for (size_t i = 0; i + 1 < n; ++i)
     if (cells[i] >= 0 && !rows[i]) rows[i] = &rows_.at(cells[i]);

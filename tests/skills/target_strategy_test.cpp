@@ -17,7 +17,7 @@ namespace {
 
 // 30 m x 12 m: rooms A (x < 10) and B (x > 10) below y = 8, the corridor
 // above; A's door at x 1–2.6, B's at x 12–13.6; A and B share a solid wall.
-world_model::HybridMap handmadeMap(bool long_room_b_frontier) {
+world_model::HybridMap handmadeMap(bool long_room_b_frontier, bool b_beside_the_wall = false) {
   world_model::HybridMap map;
   map.band = testing::scene(
       30.0, 12.0, 0.1,
@@ -34,6 +34,7 @@ world_model::HybridMap handmadeMap(bool long_room_b_frontier) {
   unknown({8.6, 0.2}, {9.8, 2.0});    // room A's corner
   unknown({2.0, 11.0}, {4.0, 12.0});  // the corridor's end
   unknown({12.0, 0.2}, {19.0, 1.4});  // along room B's far wall
+  if (b_beside_the_wall) unknown({10.2, 4.6}, {10.9, 6.2});
   map.walls = map.band;
   map.room_label.assign(map.walls.cells.size(), 0);
   for (int y = 0; y < map.walls.height; ++y)
@@ -61,6 +62,7 @@ world_model::HybridMap handmadeMap(bool long_room_b_frontier) {
     frontier({12.5, 1.5}, {18.5, 1.5}, 2);  // room B: 6 m long, ~23 m by path
   else
     frontier({12.5, 1.5}, {13.3, 1.5}, 2);
+  if (b_beside_the_wall) frontier({11.0, 5.0}, {11.0, 5.8}, 2);  // 1.8 m from A through the wall, ~22 m by path
   map.version = 1;
   return map;
 }
@@ -103,6 +105,15 @@ TEST(TargetStrategy, FrontierTakesTheNearestByPathOutsideTheRoom) {
   EXPECT_EQ(t.room, 3) << "(" << t.point.x() << ", " << t.point.y() << ")";
 }
 
+TEST(TargetStrategy, FrontierMeasuresByPathNotByStraightLine) {
+  // Beside the wall between A and B: room B's new frontier is the nearest in
+  // a straight line (1.8 m), room A's by path (4.5 m against ~22 m).
+  const world_model::HybridMap map = handmadeMap(false, true);
+  const Pose2 by_the_wall{9.2, 5.4, -M_PI / 2};
+  const Target t = choose("frontier", map, by_the_wall);
+  EXPECT_EQ(t.room, 1) << "(" << t.point.x() << ", " << t.point.y() << ")";
+}
+
 TEST(TargetStrategy, GreedySegAndTsppcFinishTheRobotsRoomFirst) {
   const world_model::HybridMap map = handmadeMap(true);
   for (const char* s : {"greedy_seg", "tsppc"}) {
@@ -110,9 +121,13 @@ TEST(TargetStrategy, GreedySegAndTsppcFinishTheRobotsRoomFirst) {
     ASSERT_EQ(t.kind, TargetKind::kFrontier) << s;
     EXPECT_EQ(t.room, 1) << s << ": (" << t.point.x() << ", " << t.point.y() << ")";
   }
-  // Out in the corridor, greedy_seg takes the corridor's frontier (its segment), not room A's.
-  const Target t = choose("greedy_seg", map, {2.0, 9.5, 0.0});
-  EXPECT_EQ(t.room, 3);
+  // In the corridor by room B's door, room B's frontier is the nearest
+  // (~7.5 m by path, the corridor's ~9.5 m): frontier takes it, greedy_seg
+  // finishes its segment, the corridor, first.
+  const world_model::HybridMap short_b = handmadeMap(false);
+  const Pose2 by_b_door{12.8, 9.2, M_PI};
+  EXPECT_EQ(choose("frontier", short_b, by_b_door).room, 2);
+  EXPECT_EQ(choose("greedy_seg", short_b, by_b_door).room, 3);
 }
 
 TEST(TargetStrategy, ExploreLiteTradesSizeAgainstDistance) {
@@ -122,6 +137,39 @@ TEST(TargetStrategy, ExploreLiteTradesSizeAgainstDistance) {
   // ...a short one there does not: then the nearest in a straight line (the corridor's, 4.3 m, before room A's 8.3 m).
   const Target near = choose("explore_lite", handmadeMap(false), kRobot);
   EXPECT_EQ(near.room, 3) << "(" << near.point.x() << ", " << near.point.y() << ")";
+}
+
+TEST(TargetStrategy, ExploreLiteBlacklistsAGoalWithoutProgressAfterItsTimeout) {
+  const world_model::HybridMap map = handmadeMap(true);
+  const RobotModel model;
+  SkillsOptions options;
+  options.targets.strategy = "explore_lite";
+  TargetSelector selector(model, options);
+  const FreeSpace geometry(model, options.planning);
+  SelectionInput in;
+  in.robot = kRobot;
+  in.map = &map;
+  in.proposals = in.trolleys_wanted = false;
+  // The robot does not move: the same goal, no nearer, every 3 s.
+  int first_room = -1, changed_at = -1;
+  for (int k = 0; k <= 15; ++k) {
+    in.now = 3.0 * k;
+    const Target t = selector.select(in, geometry);
+    selector.commit();
+    if (k == 0) first_room = t.room;
+    if (changed_at < 0 && t.room != first_room) changed_at = k;
+  }
+  EXPECT_EQ(first_room, 2);
+  // Blacklisted once more than progress_timeout (30 s) has passed without progress.
+  EXPECT_EQ(changed_at, 11);
+  // A selection not committed (cancelled on a worker) changes nothing.
+  TargetSelector fresh(model, options);
+  for (int k = 0; k <= 15; ++k) {
+    in.now = 3.0 * k;
+    fresh.select(in, geometry);
+  }
+  in.now = 48.0;
+  EXPECT_EQ(fresh.select(in, geometry).room, 2);
 }
 
 TEST(TargetStrategy, ExploreLiteIgnoresFrontiersBelowItsMinimumSize) {
@@ -142,6 +190,22 @@ TEST(TargetStrategy, FaelToursByGainAndTravelTime) {
   // Room B's large unknown strip is worth the long way only later: first one
   // of the near ones (no room information: the corridor may come first).
   EXPECT_NE(t.room, 2);
+  // A steep discount (λ = 2 /s): the viewpoint reached soonest comes first
+  // whatever its gain — the corridor's, by travel time with the turn towards it.
+  {
+    const RobotModel model;
+    SkillsOptions options;
+    options.targets.strategy = "fael";
+    options.targets.fael.lambda = 2.0;
+    TargetSelector steep(model, options);
+    const FreeSpace geometry(model, options.planning);
+    const world_model::HybridMap map = handmadeMap(true);
+    SelectionInput in;
+    in.robot = kRobot;
+    in.map = &map;
+    in.proposals = in.trolleys_wanted = false;
+    EXPECT_EQ(steep.select(in, geometry).room, 3);
+  }
   // With λ = 0 (no discount), the largest gain comes first.
   const RobotModel model;
   SkillsOptions options;
