@@ -386,7 +386,7 @@ int benchExplore(const CliArgs& a) {
     for (int seed : worlds[w].seeds)
       for (const std::string& s : strategies)
         runs.push_back({w, s, seed, out + "/runs/" + worlds[w].file_key + "/" + s + "/seed_" + std::to_string(seed)});
-  executeRuns(runs, worlds, common, trees, jobs, max_sim_time, a.flag("--quiet"));
+  if (!a.flag("--no-run")) executeRuns(runs, worlds, common, trees, jobs, max_sim_time, a.flag("--quiet"));
 
   // The curves and the tables.
   std::map<std::tuple<size_t, std::string, int>, RunResult> results;
@@ -408,8 +408,8 @@ int benchExplore(const CliArgs& a) {
     for (const auto& [key, r] : results)
       if (std::get<0>(key) == w && r.present)
         horizon = std::max(horizon, static_cast<int>(std::ceil(r.curve.back().first)));
-    md << "## " << world.name << " (seeds " << world.seeds.front() << "–" << world.seeds.back() << ", "
-       << world.seeds.size() << " per strategy)\n\n";
+    md << "## " << world.name << " (seeds " << world.seeds.front() << "–" << world.seeds.back()
+       << "; the runs column says how many are done)\n\n";
     md << "| strategy | runs | 50 % [s] | 80 % [s] | 90 % [s] | 95 % [s] | 99 % [s] | path [m] | mean speed [m/s] | "
           "completed | room revisits | decision [ms] median / max |\n";
     md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -556,7 +556,8 @@ int runBenchCommand(const std::vector<std::string>& args) {
              {"--max-sim-time", "S", "each mission's time limit (default: run's)"},
              {"--tree", "FILE.xml", "one tree for every strategy (default: each strategy's, docs/exploration.md)"},
              {"--set", "KEY=VALUE", "a parameter for every run (repeatable)", true},
-             {"--quiet", "", "no line per finished run"}}},
+             {"--quiet", "", "no line per finished run"},
+             {"--no-run", "", "run nothing: the tables and curves of the runs done so far"}}},
         &benchExplore}},
       ""};
   return group.run(args);

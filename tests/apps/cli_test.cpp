@@ -822,6 +822,12 @@ TEST(Cli, BenchExploreRunsResumesAndRefusesOtherSettings) {
   const CmdResult third = run(args);
   ASSERT_EQ(third.code, 0) << third.out;
   EXPECT_NE(third.out.find("2 runs, 1 done before, 1 to run"), std::string::npos) << third.out;
+  // --no-run: only the tables, from the runs there (none is started).
+  std::filesystem::remove(out + "/results.md");
+  const CmdResult tables = run(args + " --no-run");
+  ASSERT_EQ(tables.code, 0) << tables.out;
+  EXPECT_EQ(tables.out.find("to run"), std::string::npos) << tables.out;
+  EXPECT_NE(slurp(out + "/results.md").find("| frontier | 1 |"), std::string::npos);
   // Other settings on the same directory: refused.
   expectOneErrorLine(
       run("bench explore --worlds " + world + " --seeds 1 --strategies tsppc --profile default --out " + out),
