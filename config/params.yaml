@@ -127,6 +127,7 @@ skills:
     rooms_before_corridors: true # tsppc: frontiers in other rooms (T3) before those in corridors (T4); false: one group
     room_first: true           # tsppc: frontiers in the robot's room (T2) before every other frontier
     corridor_first: false      # tsppc: T2 also holds the robot's corridor's frontiers when it stands in one
+    pocket_area: 0.0           # [m²] tsppc: frontiers beside an enclosed unknown pocket smaller than this come last (T5); 0 = off
     explore_lite:              # strategy explore_lite: m-explore's frontier cost
       potential_scale: 3.0     # weight of the distance
       gain_scale: 1.0          # weight of the frontier's size
