@@ -291,7 +291,15 @@ void executeRuns(const std::vector<BenchRun>& runs, const std::vector<BenchWorld
     if ((code == 0 || code == 1) && reported) {
       std::ofstream(run.dir + "/bench_done") << "exit " << code << "\n";
       if (!quiet) {
-        const RunResult r = readRun(run);
+        RunResult r;
+        try {
+          r = readRun(run);
+        } catch (const InputError& e) {
+          // A report that does not parse: not done, a rerun tries it again.
+          fs::remove(run.dir + "/bench_done");
+          std::printf("[%zu/%zu] %s: %s; not marked done\n", skipped + finished, runs.size(), what.c_str(), e.what());
+          continue;
+        }
         const double t95 = eval::timeToReach(r.curve, 0.95);
         const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const double left = elapsed / finished * static_cast<double>(todo.size() - finished);
