@@ -215,10 +215,7 @@ Target TargetSelector::firstOfTour(const SelectionInput& in, const std::vector<C
                                    std::chrono::steady_clock::time_point t0) {
   const world_model::HybridMap& map = *in.map;
   // Costs between the robot and the goals (the goals' footprint middles).
-  if (oracle_version_ != map.version) {
-    oracle_.setGrid(map.band);
-    oracle_version_ = map.version;
-  }
+  updateOracle(map);
   std::vector<Vec2> points{in.robot.position()};
   for (const Candidate& c : cands) points.push_back(c.target.goal.position());
   std::vector<double> cost = oracle_.costMatrix(points, meter);
@@ -231,11 +228,7 @@ Target TargetSelector::firstOfTour(const SelectionInput& in, const std::vector<C
       keep.push_back(i);
       continue;
     }
-    ++stats_.dropped_unreachable;
-    const Target& t = cands[i - 1].target;
-    if (t.kind == TargetKind::kProposal) stats_.dropped_proposals.push_back(t.id);
-    if (t.kind == TargetKind::kTrolley) stats_.dropped_trolleys.push_back(t.id);
-    if (t.kind == TargetKind::kFrontier) stats_.dropped_frontiers.push_back(t.point);
+    recordUnreachable(cands[i - 1]);
   }
   if (keep.empty()) {
     stats_.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

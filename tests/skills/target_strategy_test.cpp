@@ -67,19 +67,31 @@ world_model::HybridMap handmadeMap(bool long_room_b_frontier, bool b_beside_the_
   return map;
 }
 
-Target choose(const std::string& strategy, const world_model::HybridMap& map, const Pose2& robot,
-              SelectionStats* stats = nullptr) {
-  const RobotModel model;
+/// A selector with `options` on `map`, frontiers only, the robot at `robot`.
+struct Chooser {
+  Chooser(const SkillsOptions& options, const world_model::HybridMap& map, const Pose2& robot)
+      : selector(RobotModel{}, options), geometry(RobotModel{}, options.planning) {
+    in.robot = robot;
+    in.map = &map;
+    in.proposals = in.trolleys_wanted = false;
+  }
+  Target select() { return selector.select(in, geometry); }
+  TargetSelector selector;
+  const FreeSpace geometry;
+  SelectionInput in;
+};
+
+SkillsOptions withStrategy(const std::string& strategy) {
   SkillsOptions options;
   options.targets.strategy = strategy;
-  TargetSelector selector(model, options);
-  const FreeSpace geometry(model, options.planning);
-  SelectionInput in;
-  in.robot = robot;
-  in.map = &map;
-  in.proposals = in.trolleys_wanted = false;
-  const Target t = selector.select(in, geometry);
-  if (stats) *stats = selector.lastStats();
+  return options;
+}
+
+Target choose(const std::string& strategy, const world_model::HybridMap& map, const Pose2& robot,
+              SelectionStats* stats = nullptr) {
+  Chooser c(withStrategy(strategy), map, robot);
+  const Target t = c.select();
+  if (stats) *stats = c.selector.lastStats();
   return t;
 }
 
@@ -141,21 +153,13 @@ TEST(TargetStrategy, ExploreLiteTradesSizeAgainstDistance) {
 
 TEST(TargetStrategy, ExploreLiteBlacklistsAGoalWithoutProgressAfterItsTimeout) {
   const world_model::HybridMap map = handmadeMap(true);
-  const RobotModel model;
-  SkillsOptions options;
-  options.targets.strategy = "explore_lite";
-  TargetSelector selector(model, options);
-  const FreeSpace geometry(model, options.planning);
-  SelectionInput in;
-  in.robot = kRobot;
-  in.map = &map;
-  in.proposals = in.trolleys_wanted = false;
+  Chooser c(withStrategy("explore_lite"), map, kRobot);
   // The robot does not move: the same goal, no nearer, every 3 s.
   int first_room = -1, changed_at = -1;
   for (int k = 0; k <= 15; ++k) {
-    in.now = 3.0 * k;
-    const Target t = selector.select(in, geometry);
-    selector.commit();
+    c.in.now = 3.0 * k;
+    const Target t = c.select();
+    c.selector.commit();
     if (k == 0) first_room = t.room;
     if (changed_at < 0 && t.room != first_room) changed_at = k;
   }
@@ -163,13 +167,13 @@ TEST(TargetStrategy, ExploreLiteBlacklistsAGoalWithoutProgressAfterItsTimeout) {
   // Blacklisted once more than progress_timeout (30 s) has passed without progress.
   EXPECT_EQ(changed_at, 11);
   // A selection not committed (cancelled on a worker) changes nothing.
-  TargetSelector fresh(model, options);
+  Chooser fresh(withStrategy("explore_lite"), map, kRobot);
   for (int k = 0; k <= 15; ++k) {
-    in.now = 3.0 * k;
-    fresh.select(in, geometry);
+    fresh.in.now = 3.0 * k;
+    fresh.select();
   }
-  in.now = 48.0;
-  EXPECT_EQ(fresh.select(in, geometry).room, 2);
+  fresh.in.now = 48.0;
+  EXPECT_EQ(fresh.select().room, 2);
 }
 
 TEST(TargetStrategy, ExploreLiteIgnoresFrontiersBelowItsMinimumSize) {
@@ -192,33 +196,13 @@ TEST(TargetStrategy, FaelToursByGainAndTravelTime) {
   EXPECT_NE(t.room, 2);
   // A steep discount (λ = 2 /s): the viewpoint reached soonest comes first
   // whatever its gain — the corridor's, by travel time with the turn towards it.
-  {
-    const RobotModel model;
-    SkillsOptions options;
-    options.targets.strategy = "fael";
-    options.targets.fael.lambda = 2.0;
-    TargetSelector steep(model, options);
-    const FreeSpace geometry(model, options.planning);
-    const world_model::HybridMap map = handmadeMap(true);
-    SelectionInput in;
-    in.robot = kRobot;
-    in.map = &map;
-    in.proposals = in.trolleys_wanted = false;
-    EXPECT_EQ(steep.select(in, geometry).room, 3);
-  }
-  // With λ = 0 (no discount), the largest gain comes first.
-  const RobotModel model;
-  SkillsOptions options;
-  options.targets.strategy = "fael";
-  options.targets.fael.lambda = 0.0;
-  TargetSelector selector(model, options);
-  const FreeSpace geometry(model, options.planning);
   const world_model::HybridMap map = handmadeMap(true);
-  SelectionInput in;
-  in.robot = kRobot;
-  in.map = &map;
-  in.proposals = in.trolleys_wanted = false;
-  EXPECT_EQ(selector.select(in, geometry).room, 2);
+  SkillsOptions options = withStrategy("fael");
+  options.targets.fael.lambda = 2.0;
+  EXPECT_EQ(Chooser(options, map, kRobot).select().room, 3);
+  // With λ = 0 (no discount), the largest gain comes first.
+  options.targets.fael.lambda = 0.0;
+  EXPECT_EQ(Chooser(options, map, kRobot).select().room, 2);
 }
 
 TEST(TargetStrategy, TsppcLeavesSmallPocketsForLastWhenAsked) {
@@ -227,23 +211,17 @@ TEST(TargetStrategy, TsppcLeavesSmallPocketsForLastWhenAsked) {
   map.frontiers[0].pocket_area = 2.0;
   SelectionStats st;
   EXPECT_EQ(choose("tsppc", map, kRobot, &st).room, 1);  // off by default: T2 first
-  const RobotModel model;
   SkillsOptions options;
   options.targets.pocket_area = 4.0;
-  TargetSelector selector(model, options);
-  const FreeSpace geometry(model, options.planning);
-  SelectionInput in;
-  in.robot = kRobot;
-  in.map = &map;
-  in.proposals = in.trolleys_wanted = false;
-  const Target t = selector.select(in, geometry);
+  Chooser c(options, map, kRobot);
+  const Target t = c.select();
   EXPECT_NE(t.room, 1);
-  EXPECT_EQ(selector.lastStats().groups[5], 1);
-  ASSERT_FALSE(selector.lastStats().tour.empty());
-  EXPECT_EQ(selector.lastStats().tour.back().room, 1) << "the pocket comes last";
+  EXPECT_EQ(c.selector.lastStats().groups[5], 1);
+  ASSERT_FALSE(c.selector.lastStats().tour.empty());
+  EXPECT_EQ(c.selector.lastStats().tour.back().room, 1) << "the pocket comes last";
   // A larger pocket (the unseen part of a room) is a frontier like any other.
   map.frontiers[0].pocket_area = 6.0;
-  EXPECT_EQ(selector.select(in, geometry).room, 1);
+  EXPECT_EQ(c.select().room, 1);
 }
 
 TEST(TargetStrategy, UnknownStrategyIsRejectedByTheOptions) {
