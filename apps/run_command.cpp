@@ -299,6 +299,19 @@ int run(const CliArgs& a) {
     js << "  \"collisions\": " << sim.collisions().size() << ",\n";
     js << "  \"safety_stops\": " << r.safety_stops << ",\n";
     js << "  \"safety_stop_episodes\": " << r.safety_stop_episodes << ",\n";
+    js << "  \"blind_stops\": " << r.blind_stops << ",\n";
+    js << "  \"frames_repeated\": " << r.frames_repeated << ",\n";
+    {
+      const hw::sim::FaultCounts& f = sim.faultCounts();
+      // The robot's pose as its odometry reports it, against the truth.
+      const Pose2 said = sim.pose(), truth = sim.baseState().pose;
+      js << "  \"faults\": {\"frames_dropped\": " << f.frames_dropped << ", \"bursts\": " << f.bursts
+         << ", \"frames_frozen\": " << f.frames_frozen << ", \"false_positives\": " << f.false_positives
+         << ", \"grasps_failed\": " << f.grasps_failed << ", \"slips\": " << f.slips
+         << ", \"odometry_jumped\": " << (f.jumped ? "true" : "false")
+         << ", \"odometry_error_m\": " << (said.position() - truth.position()).norm()
+         << ", \"odometry_error_deg\": " << std::abs(wrapAngle(said.yaw - truth.yaw)) * 180.0 / M_PI << "},\n";
+    }
     // Frontiers given up as unreachable (their reasons are in the events): a
     // mission can end complete with parts of the building it could not reach.
     js << "  \"frontiers_abandoned\": " << ctx.memory.givenUpFrontiers().size() << ",\n";

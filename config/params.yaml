@@ -126,8 +126,9 @@ skills:
     strategy: tsppc            # frontier target selection: tsppc (the paper's) or a baseline (docs/exploration.md)
     rooms_before_corridors: true # tsppc: frontiers in other rooms (T3) before those in corridors (T4); false: one group
     room_first: true           # tsppc: frontiers in the robot's room (T2) before every other frontier
-    corridor_first: false      # tsppc: T2 also holds the robot's corridor's frontiers when it stands in one
+    corridor_first: true       # tsppc: T2 also holds the robot's corridor's frontiers when it stands in one
     pocket_area: 0.0           # [m²] tsppc: frontiers beside an enclosed unknown pocket smaller than this come last (T5); 0 = off
+    later_groups_in_tour: false # tsppc: the tour runs through every group; false: through the first group with a target only
     explore_lite:              # strategy explore_lite: m-explore's frontier cost
       potential_scale: 3.0     # weight of the distance
       gain_scale: 1.0          # weight of the frontier's size
@@ -147,6 +148,7 @@ skills:
     drops_to_put_off: 3        # a proposal or trolley the selection finds no way to this often in a row is put off
     tsp_iterations: 300        # TSP-PC kicks per selection (no clock)
     max_frontier_targets: 60   # the nearest frontier pieces enter the TSP
+    tour_through_unknown: false # the costs between targets may cross unknown cells (the robot's own leg stays in known space)
     goal_search_radius: 2.0    # [m] around a frontier point, where a goal pose is looked for
     frontier_retries: 1        # frontiers given up after failed navigations are tried again this often when nothing else is left
     max_frontier_visits: 3     # a frontier done this often at one place and back again is not selected again (0 = off)
@@ -158,10 +160,13 @@ skills:
   safety:                      # the act stage's safety guard
     margin: 0.03               # [m] the safety check stops a command bringing the footprint this near a return
     stop_patience: 1.0         # [s] stopped by the safety check this long within twice this span: the navigation fails (the tree recovers)
+    scan_timeout: 0.5          # [s] no LiDAR frame for this long: the robot stops until one arrives
   manipulation:                # inspecting, matching detections, approaching and grasping
     pre_grasp_distance: 1.0    # [m] the coarse approach stops this far behind the handle
     inspect_dwell: 1.0         # [s] a look at a proposal lasts this long
     trolley_match_distance: 0.8 # [m] a detection this near a known trolley is that trolley
+    min_sightings: 3           # a detection of nothing known becomes a known trolley once seen this often
+    confirm_window: 0.25       # [s] each of those sightings within this of the one before
     proposal_match_distance: 1.0 # [m] a detection this near a proposal confirms it
     approach_ignore_margin: 0.15 # [m] the trolley's footprint grown by this is ignored by the safety check on the final approach
     grasp_clear_margin: 0.2    # [m] a grasped trolley's footprint grown by this is cleared in the map
@@ -241,3 +246,16 @@ sim:
     position_noise: 0.03       # [m] std-dev of the reported position
     heading_noise: 0.03        # [rad] std-dev of the reported heading
     miss_rate: 0.0             # probability that a visible trolley is missed
+  faults:                      # injected faults (docs/RELIABILITY.md), all off by default
+    odometry_drift: 0.0        # the odometry's translation is off by this fraction of the distance driven
+    yaw_drift: 0.0             # [deg/min] the odometry's heading turns away from the truth this fast while the base moves
+    jump_time: -1.0            # [s] the odometry jumps once at this simulated time (a relocalisation); negative = never
+    jump_distance: 0.5         # [m] the jump's length, in a random direction
+    jump_yaw: 5.0              # [deg] and its turn, of a random sign
+    lidar_burst_interval: 0.0  # [s] LiDAR frames are lost in bursts starting on average this often; 0 = never
+    lidar_burst_min: 0.5       # [s] a burst lasts at least this
+    lidar_burst_max: 2.0       # [s] and at most this
+    lidar_frozen_rate: 0.0     # probability that a frame repeats the previous one (a frozen driver)
+    camera_false_positive: 0.0 # probability per camera frame of a trolley reported where there is none
+    grasp_failure: 0.0         # probability that a grasp that would have held fails
+    slip_interval: 0.0         # [s] a held trolley slips out after this long on average; 0 = never

@@ -25,6 +25,7 @@ add_library(trolleybot_nodes
   actions/select_next_target.cpp
   conditions/exploration_complete.cpp
   conditions/is_holding.cpp
+  conditions/trolley_slipped.cpp
   conditions/is_stuck.cpp
   conditions/is_target_kind.cpp
   conditions/mission_time_elapsed.cpp

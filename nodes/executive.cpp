@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 #include "common/errors.h"
 
@@ -77,6 +78,7 @@ int Executive::mapScans(MissionTimes* times) {
   int mapped = 0;
   if (mo.latency_periods <= 0) {
     while (std::optional<Scan> scan = ctx_.robot.pollScan()) {
+      if (repeatedFrame(*scan)) continue;
       const auto t = std::chrono::steady_clock::now();
       ctx_.mapper.update(*scan, ctx_.holding());
       times->mapping.push_back(msSince(t));
@@ -106,6 +108,7 @@ int Executive::mapScans(MissionTimes* times) {
   }
   // New scans: the safety guard reads them at once; the map later.
   while (std::optional<Scan> scan = ctx_.robot.pollScan()) {
+    if (repeatedFrame(*scan)) continue;
     guard_.takeScan(*scan);
     auto p = std::make_unique<PendingScan>();
     p->due = period_index_ + mo.latency_periods;
@@ -135,9 +138,9 @@ void Executive::observeTrolleys() {
     ctx_.mapper.judgeProposal(proposal, world_model::ProposalState::kTrolley);
     ctx_.log("proposal " + std::to_string(proposal) + " confirmed: trolley " + std::to_string(trolley));
   }
-  for (const auto& k : ctx_.trolleys.trolleys())
-    if (k.sightings == 1 && k.last_seen == ctx_.now && k.proposal < 0)
-      ctx_.log("trolley " + std::to_string(k.id) + " seen by the camera");
+  for (int id : obs.created)
+    if (const skills::KnownTrolley* k = ctx_.trolleys.find(id); k && k->proposal < 0)
+      ctx_.log("trolley " + std::to_string(id) + " seen by the camera");
   ctx_.trolleys_in_view.clear();
   for (int id : obs.in_view)  // a trolley put off until later does not interrupt the mission
     if (ctx_.trolleys.find(id) && !ctx_.memory.trolleyPutOff(id, ctx_.now)) ctx_.trolleys_in_view.push_back(id);
@@ -165,8 +168,55 @@ bool Executive::sense(MissionResult* res) {
     ctx_.log(res->reason);
     return false;
   }
+  noticeSlip();
   res->scans += mapScans(&res->times);
   observeTrolleys();
+  return true;
+}
+
+void Executive::noticeSlip() {
+  hw::Robot& robot = ctx_.robot;
+  if (!ctx_.holding() || robot.holdingTrolley() || robot.pollGripper().state == hw::GripperStatus::State::kRunning)
+    return;
+  // The gripper is empty with no gripper action under way: the trolley
+  // slipped out. It lies about where the gripper held it (the camera and the
+  // LiDAR will say where exactly); a seen trolley again.
+  skills::KnownTrolley* k = ctx_.trolleys.find(ctx_.held_trolley);
+  if (!k || k->state != skills::KnownTrolley::State::kHeld) return;  // not a grasp of ours
+  ctx_.held_trolley = -1;
+  const GripperModel& g = ctx_.model.gripper;
+  const Vec2 centre = ctx_.state.pose.transform({g.offset + g.handle_to_centre, 0.0});
+  if (!k->found_at) k->found_at = k->pose;
+  k->pose = {centre.x(), centre.y(), ctx_.state.pose.yaw};
+  ctx_.trolleys.setState(k->id, skills::KnownTrolley::State::kSeen, ctx_.now);
+  ++k->slips;
+  k->slipped = true;
+  k->sightings = 0;  // where it rolled to: the next detections say, not the mean of those before
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "trolley %d slipped out of the gripper at (%.2f, %.2f) (slip %d): seen again", k->id,
+                centre.x(), centre.y(), k->slips);
+  ctx_.log(buf);
+}
+
+bool Executive::repeatedFrame(const Scan& scan) {
+  // FNV-1a over the ranges: the noise of a real return makes two frames
+  // alike point for point only when a driver sent the same one twice.
+  uint64_t h = 1469598103934665603ULL;
+  for (float r : scan.range) {
+    uint32_t bits = 0;
+    std::memcpy(&bits, &r, sizeof bits);
+    h = (h ^ bits) * 1099511628211ULL;
+  }
+  const bool same = h == last_frame_hash_ && scan.range.size() == last_frame_size_ && !scan.range.empty();
+  last_frame_hash_ = h;
+  last_frame_size_ = scan.range.size();
+  if (!same) {
+    repeating_ = false;
+    return false;
+  }
+  ++frames_repeated_;
+  if (!repeating_) ctx_.log("a LiDAR frame repeats the one before point for point: not used (a frozen driver)");
+  repeating_ = true;
   return true;
 }
 
@@ -329,6 +379,8 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
   res.sim_time = robot.clock().now() - t0_;
   res.node_counts = node_counts_;
   res.safety_stops = guard_.stops();
+  res.blind_stops = guard_.blindStops();
+  res.frames_repeated = frames_repeated_;
   res.safety_stop_episodes = guard_.episodes();
   res.times.wait_ms = workers_.waitedMs();
   res.jobs = workers_.submitted();

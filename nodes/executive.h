@@ -83,6 +83,8 @@ struct MissionResult {
   double sim_time = 0.0, wall_time = 0.0, distance = 0.0;
   int scans = 0, ticks = 0;
   int safety_stops = 0;          ///< control periods whose command the safety check replaced by a stop
+  int blind_stops = 0;           ///< control periods stopped for want of a LiDAR frame (safety.scan_timeout)
+  int frames_repeated = 0;       ///< LiDAR frames not used: they repeated the one before (a frozen driver)
   int safety_stop_episodes = 0;  ///< runs of such periods without a break
   MissionTimes times;
   std::map<std::string, NodeCounts> node_counts;  ///< by node type (registration ID)
@@ -114,6 +116,10 @@ class Executive {
   /// Maps the scans due this period and takes in the new ones; the scans mapped.
   int mapScans(MissionTimes* times);
   void observeTrolleys();
+  /// A held trolley the gripper no longer holds: slipped out (logged, a seen trolley again).
+  void noticeSlip();
+  /// Whether `scan` repeats the frame before it point for point (a frozen driver): then it is not used.
+  bool repeatedFrame(const Scan& scan);
 
   MissionContext& ctx_;
   /// Starts holding (halts the tree) or stops; false while the mission holds.
@@ -136,6 +142,10 @@ class Executive {
   bt::NodeStatus status_ = bt::NodeStatus::IDLE;
   long trace_count_ = 0;
   std::map<std::string, NodeCounts> node_counts_;
+  uint64_t last_frame_hash_ = 0;
+  size_t last_frame_size_ = 0;
+  bool repeating_ = false;
+  int frames_repeated_ = 0;
 };
 
 }  // namespace trolleybot::nodes

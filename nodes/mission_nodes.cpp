@@ -61,6 +61,7 @@ void registerMissionNodes(bt::BehaviorTreeFactory& f, MissionContext* c) {
                    registerTrolleyInView,
                    registerTrolleyConfirmed,
                    registerIsHolding,
+                   registerTrolleySlipped,
                    registerExplorationComplete,
                    registerIsStuck,
                    registerMissionTimeElapsed,

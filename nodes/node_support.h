@@ -141,6 +141,7 @@ void registerIsTargetKind(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 void registerTrolleyInView(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 void registerTrolleyConfirmed(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 void registerIsHolding(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerTrolleySlipped(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 void registerExplorationComplete(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 void registerIsStuck(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 void registerMissionTimeElapsed(bt::BehaviorTreeFactory& f, const ServicesPtr& c);

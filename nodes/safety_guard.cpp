@@ -34,6 +34,20 @@ void SafetyGuard::prepare(const Scan& raw) {
 
 skills::ControlCommand SafetyGuard::filter(const skills::ControlCommand& cmd, double period) {
   if (scan_ && holding_ != ctx_.holding()) prepare(*scan_);
+  // Blind: no frame for scan_timeout. A stop, not an obstacle (patience untouched).
+  const double timeout = ctx_.skills.safety.scan_timeout;
+  if (scan_ && ctx_.now - scan_->stamp > timeout && std::abs(cmd.speed) > 0.0) {
+    if (!blind_) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "no LiDAR frame for %.1f s: stopped until one arrives, in %s", timeout,
+                    ctx_.active_node.c_str());
+      ctx_.log(buf);
+    }
+    blind_ = true;
+    ++blind_stops_;
+    return {0.0, cmd.steer};
+  }
+  blind_ = false;
   SafetyCheckInput in;
   in.pose = ctx_.state.pose;
   in.period = period;

@@ -28,6 +28,8 @@ class SafetyGuard {
   skills::ControlCommand filter(const skills::ControlCommand& cmd, double period);
 
   int stops() const { return stops_; }
+  /// Periods stopped because no LiDAR frame had come for safety.scan_timeout.
+  int blindStops() const { return blind_stops_; }
   int episodes() const { return patience_.episodes(); }
   /// The returns checked against (map frame).
   const std::vector<Vec2>& points() const { return points_; }
@@ -45,6 +47,8 @@ class SafetyGuard {
   bool holding_ = false;
   SafetyStopPatience patience_;
   int stops_ = 0;
+  bool blind_ = false;  ///< stopped for want of a frame now
+  int blind_stops_ = 0;
   double last_log_ = -1e9;  ///< [s] when a stop was last logged
 };
 

@@ -37,8 +37,10 @@ struct KnownTrolley {
   double first_seen = 0.0, last_seen = 0.0;  ///< [s]
   double collected_at = -1.0;                ///< [s]
   int grasp_attempts = 0;
-  int proposal = -1;   ///< the proposal track it confirmed (-1: seen directly)
-  std::string reason;  ///< why it failed
+  int slips = 0;         ///< times it slipped out of the gripper on the way to the dock
+  bool slipped = false;  ///< it slipped and the tree has not asked yet (TrolleySlipped)
+  int proposal = -1;     ///< the proposal track it confirmed (-1: seen directly)
+  std::string reason;    ///< why it failed
 };
 const char* toString(KnownTrolley::State s);
 

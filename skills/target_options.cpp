@@ -48,6 +48,8 @@ const OptionTable<TargetOptions>& targetOptionTable() {
                 "tsppc: T2 also holds the robot's corridor's frontiers when it stands in one")
           .number("pocket_area", &O::pocket_area, 0.0, 10000.0, "m²",
                   "tsppc: frontiers beside an enclosed unknown pocket smaller than this come last (T5); 0 = off")
+          .flag("later_groups_in_tour", &O::later_groups_in_tour,
+                "tsppc: the tour runs through every group; false: through the first group with a target only")
           .section<ExploreLiteOptions>(
               "explore_lite", [](O& o) -> ExploreLiteOptions& { return o.explore_lite; }, exploreLiteOptionTable(),
               "strategy explore_lite: m-explore's frontier cost")
@@ -74,6 +76,8 @@ const OptionTable<SelectionOptions>& selectionOptionTable() {
           .integer("tsp_iterations", &O::tsp_iterations, 0, 1000000, "TSP-PC kicks per selection (no clock)")
           .integer("max_frontier_targets", &O::max_frontier_targets, 1, 1000,
                    "the nearest frontier pieces enter the TSP")
+          .flag("tour_through_unknown", &O::tour_through_unknown,
+                "the costs between targets may cross unknown cells (the robot's own leg stays in known space)")
           .number("goal_search_radius", &O::goal_search_radius, 0.2, 10.0, "m",
                   "around a frontier point, where a goal pose is looked for")
           .integer("frontier_retries", &O::frontier_retries, 0, 100,
@@ -104,7 +108,9 @@ const OptionTable<SafetyOptions>& safetyOptionTable() {
                   "the safety check stops a command bringing the footprint this near a return")
           .number(
               "stop_patience", &O::stop_patience, 0.05, 600.0, "s",
-              "stopped by the safety check this long within twice this span: the navigation fails (the tree recovers)");
+              "stopped by the safety check this long within twice this span: the navigation fails (the tree recovers)")
+          .number("scan_timeout", &O::scan_timeout, 0.05, 60.0, "s",
+                  "no LiDAR frame for this long: the robot stops until one arrives");
   return t;
 }
 
@@ -117,6 +123,10 @@ const OptionTable<ManipulationOptions>& manipulationOptionTable() {
           .number("inspect_dwell", &O::inspect_dwell, 0.0, 60.0, "s", "a look at a proposal lasts this long")
           .number("trolley_match_distance", &O::trolley_match_distance, 0.05, 5.0, "m",
                   "a detection this near a known trolley is that trolley")
+          .integer("min_sightings", &O::min_sightings, 1, 1000,
+                   "a detection of nothing known becomes a known trolley once seen this often")
+          .number("confirm_window", &O::confirm_window, 0.0, 600.0, "s",
+                  "each of those sightings within this of the one before")
           .number("proposal_match_distance", &O::proposal_match_distance, 0.05, 5.0, "m",
                   "a detection this near a proposal confirms it")
           .number("approach_ignore_margin", &O::approach_ignore_margin, 0.0, 1.0, "m",

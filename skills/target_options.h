@@ -52,14 +52,25 @@ struct TargetOptions {
   /// as in the paper; false: with the others.
   bool room_first = true;
   /// tsppc: T2 holds the frontiers of the robot's room also when that room
-  /// is a corridor (the paper: only a separate room); a corridor driven to
-  /// its end shows most rooms through their doors (docs/exploration.md).
-  bool corridor_first = false;
+  /// is a corridor (the paper: only a separate room). The default departs
+  /// from the paper: a corridor driven to its end shows most rooms through
+  /// their doors, and a hall the layout calls a corridor for a while (it
+  /// borders many rooms) is finished before the robot leaves it
+  /// (docs/exploration.md, measured there).
+  bool corridor_first = true;
   /// [m²] tsppc: frontier pieces beside an enclosed unknown pocket smaller
   /// than this (furniture shadows; the paper's frontiers lie on the outer
   /// contour of the known space and have none) form a last group T5, after
   /// the corridors; 0 = off (docs/exploration.md).
   double pocket_area = 0.0;
+  /// tsppc: true: the tour runs through every group, T1 to T5, as in the
+  /// paper; false (the default, a departure): through the first group that
+  /// has a target only, the later ones planned when it is done. With the
+  /// later groups in it, the open path must end among them: when they lie
+  /// near the robot (the corridor it stands in), the tour enters the group
+  /// it must finish first at its far end and sweeps back towards them
+  /// (docs/exploration.md, measured there).
+  bool later_groups_in_tour = false;
   ExploreLiteOptions explore_lite;
   FaelOptions fael;
   bool isValid(std::string* why) const;
@@ -77,8 +88,14 @@ struct SelectionOptions {
   /// A proposal or trolley the selection found no way to this many times in
   /// a row is put off (max_deferrals times), then given up.
   int drops_to_put_off = 3;
-  int tsp_iterations = 300;         ///< kicks of the TSP-PC local search per selection (no clock)
-  int max_frontier_targets = 60;    ///< the nearest frontier pieces (straight line) enter the TSP
+  int tsp_iterations = 300;       ///< kicks of the TSP-PC local search per selection (no clock)
+  int max_frontier_targets = 60;  ///< the nearest frontier pieces (straight line) enter the TSP
+  /// The costs between targets (a tour's legs after the first) may cross
+  /// unknown cells: two frontiers with unseen floor between them are near,
+  /// not a detour through the known space apart. The robot's own leg stays
+  /// in the known space (it decides what is reachable). Used by the tours
+  /// (tsppc, fael).
+  bool tour_through_unknown = false;
   double goal_search_radius = 2.0;  ///< [m] around a frontier point, where a goal pose is looked for
   /// Frontiers given up after failed navigations (not those reached and
   /// still open) are tried again this often, when nothing else is left:
@@ -114,6 +131,10 @@ struct SafetyOptions {
   /// instead of waiting for the stall timer to re-plan into the same return
   /// (or creeping along it between single stopped periods).
   double stop_patience = 1.0;
+  /// [s] no LiDAR frame for this long: the robot stops until one arrives (it
+  /// does not drive blind through a burst of lost frames). Such a stop is not
+  /// an obstacle ahead: it does not count towards stop_patience.
+  double scan_timeout = 0.5;
   bool isValid(std::string* why) const;
 };
 
@@ -123,6 +144,13 @@ struct ManipulationOptions {
   double inspect_dwell = 1.0;            ///< [s] a look at a proposal lasts this long
   double trolley_match_distance = 0.8;   ///< [m] a detection this near a known trolley is that trolley
   double proposal_match_distance = 1.0;  ///< [m] a detection this near a proposal confirms it
+  /// A detection of nothing known starts a tentative trolley; it becomes a
+  /// known one (a target, a proposal confirmed) once seen this often, each
+  /// sighting within confirm_window of the one before. A detector's false
+  /// positive is a single frame somewhere; a trolley in view is seen frame
+  /// after frame.
+  int min_sightings = 3;
+  double confirm_window = 0.25;  ///< [s]
   /// [m] the trolley's footprint grown by this is ignored by the safety check on the final approach
   double approach_ignore_margin = 0.15;
   /// [m] a grasped trolley's footprint grown by this is cleared in the map (it moves with the robot)

@@ -24,6 +24,12 @@ PathCostOptions oracleOptions(const SkillsOptions& o) {
   return p;
 }
 
+PathCostOptions tourOracleOptions(const SkillsOptions& o) {
+  PathCostOptions p = oracleOptions(o);
+  p.unknown_blocks = false;
+  return p;
+}
+
 TspPcOptions solverOptions(const SkillsOptions& o) {
   TspPcOptions t;
   t.max_iterations = o.selection.tsp_iterations;
@@ -38,6 +44,7 @@ TargetSelector::TargetSelector(const RobotModel& robot, const SkillsOptions& opt
     : robot_(robot),
       options_(options),
       oracle_(vehicleGeometryOf(robot.base), oracleOptions(options)),
+      tour_oracle_(vehicleGeometryOf(robot.base), tourOracleOptions(options)),
       solver_(solverOptions(options)) {}
 
 Pose2 TargetSelector::graspPose(const Pose2& trolley) const {
@@ -218,7 +225,7 @@ Target TargetSelector::firstOfTour(const SelectionInput& in, const std::vector<C
   updateOracle(map);
   std::vector<Vec2> points{in.robot.position()};
   for (const Candidate& c : cands) points.push_back(c.target.goal.position());
-  std::vector<double> cost = oracle_.costMatrix(points, meter);
+  std::vector<double> cost = tourCosts(points, meter);
   if (meter && meter->cancelled()) return {};
   const size_t n0 = points.size();
   // Unreachable goals are dropped.
@@ -229,6 +236,16 @@ Target TargetSelector::firstOfTour(const SelectionInput& in, const std::vector<C
       continue;
     }
     recordUnreachable(cands[i - 1]);
+  }
+  // Without the later groups: the first group with a reachable target only.
+  if (!options_.targets.later_groups_in_tour && !keep.empty()) {
+    int first_group = 6;
+    for (size_t i : keep) first_group = std::min(first_group, cands[i - 1].target.group);
+    for (size_t i : keep)
+      if (cands[i - 1].target.group != first_group) ++stats_.groups[cands[i - 1].target.group];
+    keep.erase(
+        std::remove_if(keep.begin(), keep.end(), [&](size_t i) { return cands[i - 1].target.group != first_group; }),
+        keep.end());
   }
   if (keep.empty()) {
     stats_.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -323,8 +340,25 @@ Target TargetSelector::select(const SelectionInput& in, const FreeSpace& geometr
 void TargetSelector::updateOracle(const world_model::HybridMap& map) {
   if (oracle_version_ != map.version) {
     oracle_.setGrid(map.band);
+    if (options_.selection.tour_through_unknown) tour_oracle_.setGrid(map.band);
     oracle_version_ = map.version;
   }
+}
+
+std::vector<double> TargetSelector::tourCosts(const std::vector<Vec2>& points, WorkMeter* meter) {
+  if (!options_.selection.tour_through_unknown) return oracle_.costMatrix(points, meter);
+  // The robot's row in the known space (what it can reach, and how far);
+  // between targets, across the unknown too.
+  std::vector<double> cost = tour_oracle_.costMatrix(points, meter);
+  if (meter && meter->cancelled()) return cost;
+  const std::vector<Vec2> targets(points.begin() + 1, points.end());
+  const std::vector<double> from_robot = oracle_.costsFrom(points[0], targets, meter);
+  const size_t n = points.size();
+  for (size_t j = 1; j < n; ++j) {
+    cost[j] = from_robot[j - 1];
+    cost[j * n] = from_robot[j - 1];
+  }
+  return cost;
 }
 
 void TargetSelector::recordUnreachable(const Candidate& c) {
@@ -512,7 +546,7 @@ int TargetSelector::faelChoice(const SelectionInput& in, const std::vector<Candi
   // Travel times: the robot (node 0) and the viewpoints (1..m).
   std::vector<Vec2> points{in.robot.position()};
   for (size_t i : frontier_idx) points.push_back(cands[i].target.goal.position());
-  std::vector<double> cost = oracle_.costMatrix(points, meter);
+  std::vector<double> cost = tourCosts(points, meter);
   if (meter && meter->cancelled()) return -1;
   const size_t n = m + 1;
   const double v = robot_.base.max_speed;

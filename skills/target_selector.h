@@ -120,6 +120,8 @@ class TargetSelector {
   int viewpointGain(const world_model::HybridMap& map, const Vec2& p, WorkMeter* meter) const;
   /// A candidate the oracle cannot reach, recorded in stats_.
   void recordUnreachable(const Candidate& c);
+  /// The cost matrix of a tour over points (0 = the robot), by selection.tour_through_unknown.
+  std::vector<double> tourCosts(const std::vector<Vec2>& points, WorkMeter* meter);
   void updateOracle(const world_model::HybridMap& map);
 
   RobotModel robot_;
@@ -134,6 +136,8 @@ class TargetSelector {
   LiteState lite_, lite_next_;  ///< committed; the last selection's (commit())
   std::vector<std::string> next_tour_;
   PathCostOracle oracle_;
+  /// The costs between targets when selection.tour_through_unknown (unknown cells passable).
+  PathCostOracle tour_oracle_;
   int oracle_version_ = -1;
   TspPcSolver solver_;
   std::vector<std::string> last_tour_;  ///< target keys of the previous tour, in order (warm start)

@@ -1,5 +1,6 @@
 #include "skills/trolley_registry.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -39,6 +40,10 @@ TrolleyRegistry::TrolleyRegistry(const ManipulationOptions& options) : options_(
 TrolleyRegistry::Observation TrolleyRegistry::observe(const std::vector<Pose2>& detections, double t,
                                                       const std::vector<world_model::TrackedProposal>& proposals) {
   Observation out;
+  // Tentative trolleys not seen again in time are dropped.
+  tentative_.erase(std::remove_if(tentative_.begin(), tentative_.end(),
+                                  [&](const Tentative& c) { return t - c.last_seen > options_.confirm_window; }),
+                   tentative_.end());
   for (const Pose2& d : detections) {
     if (!d.isFinite()) continue;
     KnownTrolley* best = nullptr;
@@ -51,11 +56,35 @@ TrolleyRegistry::Observation TrolleyRegistry::observe(const std::vector<Pose2>& 
         best = &k;
       }
     }
+    std::vector<Pose2> earlier;  // a tentative trolley's sightings before this one
     if (!best) {
+      // Tentative until seen often enough.
+      Tentative* cand = nullptr;
+      double cd = options_.trolley_match_distance;
+      for (Tentative& c : tentative_) {
+        const double dist = (c.sightings.back().position() - d.position()).norm();
+        if (dist < cd && c.last_seen < t) {  // one sighting per frame
+          cd = dist;
+          cand = &c;
+        }
+      }
+      if (!cand && options_.min_sightings > 1) {
+        tentative_.push_back({d, {d}, t, t});
+        continue;
+      }
+      double first_seen = t;
+      if (cand) {
+        cand->sightings.push_back(d);
+        cand->last_seen = t;
+        if (static_cast<int>(cand->sightings.size()) < options_.min_sightings) continue;
+        earlier.assign(cand->sightings.begin(), cand->sightings.end() - 1);
+        first_seen = cand->first_seen;
+        tentative_.erase(tentative_.begin() + (cand - tentative_.data()));
+      }
       KnownTrolley k;
       k.id = next_id_++;
-      k.pose = d;
-      k.first_seen = t;
+      k.pose = earlier.empty() ? d : earlier.front();
+      k.first_seen = first_seen;
       trolleys_.push_back(k);
       best = &trolleys_.back();
       // The proposal it stands on, if any.
@@ -70,14 +99,19 @@ TrolleyRegistry::Observation TrolleyRegistry::observe(const std::vector<Pose2>& 
         }
       }
       if (best->proposal >= 0) out.confirmed.push_back({best->id, best->proposal});
+      out.created.push_back(best->id);
     }
     if (best->state != KnownTrolley::State::kSeen) continue;
     // Running mean of the sightings (positions; headings on the circle).
-    const double n = best->sightings;
-    const Vec2 p = (best->pose.position() * n + d.position()) / (n + 1.0);
-    const double c = std::cos(best->pose.yaw) * n + std::cos(d.yaw), s = std::sin(best->pose.yaw) * n + std::sin(d.yaw);
-    best->pose = {p.x(), p.y(), std::atan2(s, c)};
-    ++best->sightings;
+    earlier.push_back(d);
+    for (const Pose2& e : earlier) {
+      const double n = best->sightings;
+      const Vec2 p = (best->pose.position() * n + e.position()) / (n + 1.0);
+      const double c = std::cos(best->pose.yaw) * n + std::cos(e.yaw),
+                   s = std::sin(best->pose.yaw) * n + std::sin(e.yaw);
+      best->pose = {p.x(), p.y(), std::atan2(s, c)};
+      ++best->sightings;
+    }
     best->last_seen = t;
     bool listed = false;
     for (int id : out.in_view) listed = listed || id == best->id;

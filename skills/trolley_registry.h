@@ -4,7 +4,10 @@
 /// is matched to the nearest known trolley within `trolley_match_distance`
 /// — held ones excepted — or starts a new one; a new trolley near a pending
 /// proposal confirms that proposal. A detection of a collected or failed
-/// trolley is recognised as such and changes nothing.
+/// trolley is recognised as such and changes nothing. A detection of nothing
+/// known is tentative until seen `min_sightings` times (each within
+/// `confirm_window` of the one before): a detector's false positive is one
+/// frame somewhere, a trolley in view is seen frame after frame.
 
 #include <vector>
 
@@ -21,6 +24,7 @@ class TrolleyRegistry {
   struct Observation {
     std::vector<int> in_view;                    ///< trolleys (state kSeen) seen by this call
     std::vector<std::pair<int, int>> confirmed;  ///< (trolley, proposal) pairs newly confirmed
+    std::vector<int> created;                    ///< trolleys newly known
   };
   /// Camera detections (trolley centre poses, map frame) at time `t`.
   Observation observe(const std::vector<Pose2>& detections, double t,
@@ -36,6 +40,13 @@ class TrolleyRegistry {
  private:
   ManipulationOptions options_;
   std::vector<KnownTrolley> trolleys_;
+  /// Detections of nothing known, not yet seen min_sightings times.
+  struct Tentative {
+    Pose2 pose;  ///< the first sighting
+    std::vector<Pose2> sightings;
+    double first_seen = 0.0, last_seen = 0.0;
+  };
+  std::vector<Tentative> tentative_;
   int next_id_ = 0;
 };
 

@@ -50,6 +50,7 @@ trolleybot_test(sim_test
     hw/sim/world_import_test.cpp
     hw/sim/world_generators_test.cpp
     hw/sim/simulator_test.cpp
+    hw/sim/faults_test.cpp
     hw/sim/coverage_test.cpp
     hw/sim/reachability_test.cpp
     hw/sim/trolley_model_test.cpp
@@ -95,7 +96,7 @@ target_include_directories(world_model_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS
 # The mission: nodes, trees and the executive on the simulator.
 trolleybot_test(mission_test
   SOURCES nodes/mission_test.cpp nodes/mission_nodes_test.cpp nodes/tree_edits_test.cpp skills/mission_skills_test.cpp nodes/safety_check_test.cpp
-    nodes/loop_test.cpp
+    nodes/loop_test.cpp nodes/faults_mission_test.cpp
   LIBS trolleybot_nodes trolleybot_sim)
 
 # The ROS 1 bridge (registered only when it is built).

@@ -176,5 +176,12 @@
                 <Metadata description="the camera sees a confirmed trolley not yet collected (and the gripper is empty)"/>
             </MetadataFields>
         </Condition>
+        <Condition ID="TrolleySlipped">
+            <input_port name="max_slips" type="int" default="3">slips of one trolley gone back for; one more and it is failed</input_port>
+            <input_port name="target" type="trolleybot::skills::Target" default="{target}">the trolley target being collected</input_port>
+            <MetadataFields>
+                <Metadata description="the target trolley slipped out on its way to the dock (once per slip, up to max_slips)"/>
+            </MetadataFields>
+        </Condition>
     </TreeNodesModel>
 </root>

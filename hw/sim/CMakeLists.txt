@@ -1,5 +1,6 @@
 add_library(trolleybot_sim
   coverage.cpp
+  faults.cpp
   floor_grid.cpp
   lidar.cpp
   ray_caster.cpp

@@ -43,6 +43,9 @@ const OptionTable<SimOptions>& simOptionTable() {
           .section<CameraOptions>(
               "camera", [](O& o) -> CameraOptions& { return o.camera; }, cameraOptionTable(),
               "the trolley detector's errors")
+          .section<FaultOptions>(
+              "faults", [](O& o) -> FaultOptions& { return o.faults; }, faultOptionTable(),
+              "injected faults (docs/RELIABILITY.md), all off by default")
           .require([](const O& o) { return o.control_rate >= o.lidar_rate; },
                    "control_rate must be at least lidar_rate");
   return t;

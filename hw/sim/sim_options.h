@@ -9,6 +9,7 @@
 #include "common/geometry.h"
 #include "common/option_table.h"
 #include "common/robot_model.h"
+#include "hw/sim/faults.h"
 
 namespace trolleybot::hw::sim {
 
@@ -40,6 +41,7 @@ struct SimOptions {
   RobotModel robot;
   LidarOptions lidar;                ///< the sensor's own properties (the mount is robot.lidar)
   CameraOptions camera;              ///< the detector's errors (the camera's geometry is robot.camera)
+  FaultOptions faults;               ///< injected faults, all off by default (hw/sim/faults.h)
   double lidar_rate = 10.0;          ///< [Hz]
   double control_rate = 20.0;        ///< [Hz]
   double coverage_resolution = 0.1;  ///< [m] of the ground-truth coverage grid

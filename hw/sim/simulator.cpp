@@ -18,7 +18,8 @@ Simulator::Simulator(World world, SimOptions options, uint64_t seed)
       options_(options),
       seed_(seed),
       lidar_(options.lidar, options.robot.lidar),
-      camera_rng_(Rng::mix(seed, 0xca3e7a)) {
+      camera_rng_(Rng::mix(seed, 0xca3e7a)),
+      fault_rng_(Rng::mix(seed, 0xfa017)) {
   std::string why;
   if (!options_.isValid(&why)) throw InputError("sim options", why);
   // The LiDAR must fit under every ceiling the robot may drive under.
@@ -41,6 +42,12 @@ Simulator::Simulator(World world, SimOptions options, uint64_t seed)
     throw InputError(world_->source, std::string("the start pose collides with ") + withArticle(toString(hit.with)));
   }
   steps_per_scan_ = std::max(1, static_cast<int>(std::lround(options_.control_rate / options_.lidar_rate)));
+  const FaultOptions& f = options_.faults;
+  odometry_on_ = f.odometry_drift > 0.0 || f.yaw_drift != 0.0 || f.jump_time >= 0.0;
+  if (f.lidar_burst_interval > 0.0) {
+    burst_start_ = -f.lidar_burst_interval * std::log(1.0 - fault_rng_.uniform());
+    burst_end_ = burst_start_ + fault_rng_.uniform(f.lidar_burst_min, f.lidar_burst_max);
+  }
   trajectory_.push_back(base_.pose);
   takeScan();
 }
@@ -57,6 +64,29 @@ void Simulator::refreshMovable() {
 
 int Simulator::collectedCount() const {
   return static_cast<int>(std::count_if(trolleys_.begin(), trolleys_.end(), [](const auto& t) { return t.collected; }));
+}
+
+bool Simulator::trolleyFits(int i, const Pose2& pose) const {
+  const Polygon2 fp = TrolleyModel::footprint(pose);
+  if (convexPolygonsOverlap(fp, transformPolygon(base_.pose, options_.robot.base.footprint()))) return false;
+  Vec2 lo = fp[0], hi = fp[0];
+  for (const Vec2& v : fp) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  std::vector<const Prism*> candidates;
+  caster_->query(lo, hi, &candidates);
+  for (const Prism* p : candidates) {
+    if (p->trolley >= 0 || p->z_max <= 0.02) continue;
+    const bool overlap = p->shape == Prism::Shape::kCylinder ? convexPolygonIntersectsDisc(fp, p->center, p->radius)
+                                                             : convexPolygonsOverlap(fp, p->footprint());
+    if (overlap) return false;
+  }
+  for (size_t k = 0; k < trolleys_.size(); ++k)
+    if (static_cast<int>(k) != i && !trolleys_[k].collected &&
+        convexPolygonsOverlap(fp, TrolleyModel::footprint(trolleys_[k].pose)))
+      return false;
+  return true;
 }
 
 Vec2 Simulator::gripperPoint() const { return base_.pose.transform({options_.robot.gripper.offset, 0.0}); }
@@ -112,6 +142,7 @@ BaseState Simulator::propagate(const BaseState& s, const Command& cmd, double dt
 }
 
 void Simulator::integrate(double dt) {
+  const Pose2 before = base_.pose;
   const int n = std::max(1, static_cast<int>(std::ceil(dt / kMaxSubstep)));
   const double h = dt / n;
   for (int i = 0; i < n; ++i) {
@@ -145,6 +176,7 @@ void Simulator::integrate(double dt) {
     trolleys_[held_].pose = base_.pose.compose(held_offset_);
     refreshMovable();
   }
+  if (odometry_on_) drift_.advance(options_.faults, before, base_.pose, dt);
 }
 
 void Simulator::step() {
@@ -155,6 +187,7 @@ void Simulator::step() {
 bool Simulator::stepTo(const Pose2& pose) {
   const double dt = 1.0 / options_.control_rate;
   const bool free = pose.isFinite() && !collidesAt(pose);
+  if (free && odometry_on_) drift_.advance(options_.faults, base_.pose, pose, dt);
   if (free) {
     base_.v = (pose.position() - base_.pose.position()).norm() / dt;
     base_.pose = pose;
@@ -173,10 +206,66 @@ void Simulator::finishStep() {
   clock_.advance(1.0 / options_.control_rate);
   ++steps_;
   trajectory_.push_back(base_.pose);
+  stepFaults();
   if (steps_ % steps_per_scan_ == 0) takeScan();
 }
 
+void Simulator::stepFaults() {
+  const FaultOptions& f = options_.faults;
+  const double now = clock_.now();
+  if (f.jump_time >= 0.0 && !fault_counts_.jumped && now >= f.jump_time) {
+    const double angle = fault_rng_.uniform(-M_PI, M_PI);
+    const double sign = fault_rng_.bernoulli(0.5) ? 1.0 : -1.0;
+    drift_.jump(base_.pose, f.jump_distance, angle, sign * f.jump_yaw * M_PI / 180.0);
+    fault_counts_.jumped = true;
+  }
+  if (held_ >= 0 && f.slip_interval > 0.0 && now >= slip_at_) {
+    // It rolls on ahead of the gripper, where there is room (else it stays put).
+    TrolleyState& t = trolleys_[held_];
+    t.held = false;
+    const int slipped = held_;
+    held_ = -1;
+    const Pose2 at = t.pose;
+    const Vec2 ahead = at.position() + 0.6 * Vec2(std::cos(base_.pose.yaw), std::sin(base_.pose.yaw));
+    const Pose2 rolled{ahead.x(), ahead.y(), at.yaw};
+    if (trolleyFits(slipped, rolled)) t.pose = rolled;
+    refreshMovable();
+    ++fault_counts_.slips;
+  }
+}
+
 void Simulator::takeScan() {
+  const FaultOptions& f = options_.faults;
+  const double now = clock_.now();
+  if (f.lidar_burst_interval > 0.0) {
+    while (now >= burst_end_) {  // the next burst, after a gap drawn from the end of this one
+      burst_start_ = burst_end_ - f.lidar_burst_interval * std::log(1.0 - fault_rng_.uniform());
+      burst_end_ = burst_start_ + fault_rng_.uniform(f.lidar_burst_min, f.lidar_burst_max);
+    }
+    if (now >= burst_start_) {
+      // Lost: the mission gets nothing, and nothing counts as seen.
+      if (fault_counts_.frames_dropped == 0 || scan_lost_last_ == false) ++fault_counts_.bursts;
+      ++fault_counts_.frames_dropped;
+      scan_lost_last_ = true;
+      ++scans_;
+      return;
+    }
+    scan_lost_last_ = false;
+  }
+  if (f.lidar_frozen_rate > 0.0 && last_frame_ && fault_rng_.bernoulli(f.lidar_frozen_rate)) {
+    // A frozen driver: the previous frame's points again, stamped now, at
+    // the pose the odometry reports now. Nothing new is seen.
+    Scan again = *last_frame_;
+    again.stamp = now;
+    const Pose2 sensor = lidar_.sensorPose(base_.pose);
+    again.sensor_pose = odometry_on_ ? drift_.reported(sensor) : sensor;
+    ++fault_counts_.frames_frozen;
+    ++scans_;
+    frozen_ = std::move(again);
+    scan_pending_ = true;
+    return;
+  }
+  frozen_.reset();
   auto scan = std::make_unique<SimScan>(
       lidar_.scan(*caster_, base_.pose, clock_.now(), Rng::mix(seed_, static_cast<uint64_t>(scans_))));
   ++scans_;
@@ -189,6 +278,8 @@ void Simulator::takeScan() {
   } else {
     coverage_->observeReaches(sensor.position(), sensor.yaw, scan->horizontal_reach, clock_.now());
   }
+  if (odometry_on_) scan->scan.sensor_pose = drift_.reported(scan->scan.sensor_pose);
+  if (f.lidar_frozen_rate > 0.0) last_frame_ = scan->scan;
   last_scan_ = std::move(scan);
   scan_pending_ = true;
 }
@@ -196,6 +287,7 @@ void Simulator::takeScan() {
 std::optional<Scan> Simulator::pollScan() {
   if (!scan_pending_ || !last_scan_) return std::nullopt;
   scan_pending_ = false;
+  if (frozen_) return *frozen_;
   return last_scan_->scan;
 }
 
@@ -235,7 +327,38 @@ std::vector<TrolleyDetection> Simulator::detections() {
     d.bearing = bearing;
     out.push_back(d);
   }
+  if (std::optional<TrolleyDetection> phantom = falsePositive()) out.push_back(*phantom);
+  // In the frame of the odometry the mission reads (the camera is on the robot).
+  if (odometry_on_)
+    for (TrolleyDetection& d : out) d.pose = drift_.error().compose(d.pose);
   return out;
+}
+
+std::optional<TrolleyDetection> Simulator::falsePositive() {
+  const double p = options_.faults.camera_false_positive;
+  if (p <= 0.0 || !fault_rng_.bernoulli(p)) return std::nullopt;
+  // Somewhere on the floor in view, short of the first thing the ray meets.
+  const CameraModel& cam = options_.robot.camera;
+  const double bearing = fault_rng_.uniform(-cam.horizontal_fov / 2, cam.horizontal_fov / 2);
+  const double yaw = fault_rng_.uniform(-M_PI, M_PI);
+  double range = fault_rng_.uniform(1.0, cam.range);
+  const Vec2 origin = gripperPoint();
+  const double a = base_.pose.yaw + bearing;
+  const Vec2 dir(std::cos(a), std::sin(a));
+  std::vector<RayInterval> iv;
+  std::vector<CeilingSpan> cs;
+  caster_->intervals(origin, dir, range, &iv);
+  caster_->ceilingSpans(origin, dir, range, &cs);
+  const RayHit hit = RayCaster::firstHit(iv, cs, cam.mount_height, (0.5 - cam.mount_height) / range, range, -1);
+  if (hit.hit) range = hit.distance - 0.5;
+  if (range < 1.0) return std::nullopt;
+  ++fault_counts_.false_positives;
+  TrolleyDetection d;
+  const Vec2 at = origin + range * dir;
+  d.pose = {at.x(), at.y(), yaw};
+  d.range = range;
+  d.bearing = bearing;
+  return d;
 }
 
 GraspResult Simulator::grasp() {
@@ -262,8 +385,14 @@ GraspResult Simulator::grasp() {
     return {false, "heading error " + std::to_string(yaw_err) + " rad exceeds tolerance " +
                        std::to_string(options_.robot.gripper.heading_tolerance) + " rad"};
   }
+  if (options_.faults.grasp_failure > 0.0 && fault_rng_.bernoulli(options_.faults.grasp_failure)) {
+    ++fault_counts_.grasps_failed;
+    return {false, "the gripper closed but lost the handle (injected fault)"};
+  }
   held_ = best;
   trolleys_[best].held = true;
+  if (options_.faults.slip_interval > 0.0)
+    slip_at_ = clock_.now() - options_.faults.slip_interval * std::log(1.0 - fault_rng_.uniform());
   // Pose of the trolley in the base frame, kept rigid while held.
   const Vec2 p = base_.pose.inverseTransform(trolleys_[best].pose.position());
   held_offset_ = {p.x(), p.y(), wrapAngle(trolleys_[best].pose.yaw - base_.pose.yaw)};

@@ -25,6 +25,17 @@ struct TrolleyState {
   bool collected = false;  ///< released at the dock; removed from the floor
 };
 
+/// What the fault injection did (sim.faults), counted for the report and tests.
+struct FaultCounts {
+  int frames_dropped = 0;   ///< LiDAR frames lost in bursts
+  int bursts = 0;           ///< bursts begun
+  int frames_frozen = 0;    ///< frames that repeated the previous one
+  int false_positives = 0;  ///< camera detections of nothing
+  int grasps_failed = 0;    ///< grasps that would have held and failed
+  int slips = 0;            ///< held trolleys that slipped out
+  bool jumped = false;      ///< the odometry's jump happened
+};
+
 /// The robot touched something; it stopped at the contact.
 struct CollisionEvent {
   double stamp = 0.0;
@@ -47,7 +58,8 @@ class Simulator : public Robot {
 
   // hw::Robot
   const Clock& clock() const override { return clock_; }
-  Pose2 pose() const override { return base_.pose; }
+  /// The odometry: ground truth, or with sim.faults its drifting report.
+  Pose2 pose() const override { return odometry_on_ ? drift_.reported(base_.pose) : base_.pose; }
   double speed() const override { return base_.v; }
   double steeringAngle() const override { return base_.steer; }
   std::optional<Scan> pollScan() override;
@@ -65,6 +77,10 @@ class Simulator : public Robot {
   const std::vector<TrolleyState>& trolleys() const { return trolleys_; }
   int collectedCount() const;
   const std::vector<CollisionEvent>& collisions() const { return collisions_; }
+  const FaultCounts& faultCounts() const { return fault_counts_; }
+  /// The odometry's error now: the transform from the true map frame to the
+  /// frame the mission's pose is in (identity without odometry faults).
+  Pose2 odometryError() const { return drift_.error(); }
   const CoverageTracker& coverage() const { return *coverage_; }
   const std::vector<Pose2>& trajectory() const { return trajectory_; }
   /// The labelled scan behind the newest pollScan() result (nullptr before the first).
@@ -88,6 +104,12 @@ class Simulator : public Robot {
   void refreshMovable();
   void takeScan();
   void finishStep();
+  /// The faults of one step's end: the odometry's jump, a held trolley's slip.
+  void stepFaults();
+  /// A phantom detection in the camera's view (sim.faults.camera_false_positive), if one is drawn.
+  std::optional<TrolleyDetection> falsePositive();
+  /// Whether trolley `i` at `pose` would touch nothing (walls, furniture, the robot, other trolleys).
+  bool trolleyFits(int i, const Pose2& pose) const;
 
   std::unique_ptr<World> world_;
   SimOptions options_;
@@ -110,6 +132,17 @@ class Simulator : public Robot {
   std::unique_ptr<SimScan> last_scan_;
   bool scan_pending_ = false;
   Rng camera_rng_;
+  // Fault injection (sim.faults): its own stream, so that switching a fault
+  // on changes nothing else.
+  Rng fault_rng_;
+  bool odometry_on_ = false;
+  OdometryDrift drift_;
+  double burst_start_ = 0.0, burst_end_ = 0.0;  ///< [s] the next (or current) LiDAR burst
+  std::optional<Scan> last_frame_;              ///< the last frame delivered (a frozen driver repeats it)
+  std::optional<Scan> frozen_;                  ///< the repeat pollScan() returns now
+  bool scan_lost_last_ = false;                 ///< the frame before was lost (a burst goes on)
+  double slip_at_ = 0.0;                        ///< [s] when the held trolley slips out
+  FaultCounts fault_counts_;
 };
 
 }  // namespace trolleybot::hw::sim

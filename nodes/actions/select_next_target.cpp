@@ -155,11 +155,13 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
     if (c.tracing()) {
       const skills::SelectionStats& st = c.selector.lastStats();
       char buf[320];
-      std::snprintf(buf, sizeof buf,
-                    "select t=%.2f robot (%.2f, %.2f) -> %s (%.2f, %.2f) goal (%.2f, %.2f) room %d group %d of "
-                    "T1..T4 %d/%d/%d/%d, tour cost %.1f",
-                    c.now, c.state.pose.x, c.state.pose.y, skills::toString(t.kind), t.point.x(), t.point.y(), t.goal.x,
-                    t.goal.y, t.room, t.group, st.groups[1], st.groups[2], st.groups[3], st.groups[4], st.tour_cost);
+      std::snprintf(
+          buf, sizeof buf,
+          "select t=%.2f robot (%.2f, %.2f) in room %d -> %s (%.2f, %.2f) goal (%.2f, %.2f) room %d group %d of "
+          "T1..T4 %d/%d/%d/%d, tour cost %.1f",
+          c.now, c.state.pose.x, c.state.pose.y, c.mapper.map().roomAt(c.state.pose.position()),
+          skills::toString(t.kind), t.point.x(), t.point.y(), t.goal.x, t.goal.y, t.room, t.group, st.groups[1],
+          st.groups[2], st.groups[3], st.groups[4], st.tour_cost);
       c.trace(buf);
     }
     clearError(*this);

@@ -276,7 +276,7 @@ TEST(TrolleyInView, OnlyWithAnEmptyGripper) {
 TEST(MarkTrolleyFailed, PutsAFailedApproachOffThenGivesItUp) {
   MissionFixture f(oneRoom());
   f.look(0.2);
-  f.ctx.trolleys.observe({{6.0, 3.0, 0.0}}, f.ctx.now, {});
+  f.see({{6.0, 3.0, 0.0}});
   ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u);
   skills::KnownTrolley* k = f.ctx.trolleys.find(f.ctx.trolleys.trolleys()[0].id);
   skills::Target t;
@@ -289,7 +289,7 @@ TEST(MarkTrolleyFailed, PutsAFailedApproachOffThenGivesItUp) {
     EXPECT_EQ(k->state == skills::KnownTrolley::State::kFailed, i == f.skills.selection.max_deferrals) << i;
   }
   // A grasp that failed is given up at once, without putting it off.
-  f.ctx.trolleys.observe({{3.0, 1.5, 0.0}}, f.ctx.now, {});
+  f.see({{3.0, 1.5, 0.0}});
   skills::KnownTrolley* g = f.ctx.trolleys.find(f.ctx.trolleys.trolleys().back().id);
   g->reason = "grasp failed: tested";
   t.id = g->id;

@@ -381,7 +381,7 @@ TEST(MissionNodes, ATrolleyTheSelectionCannotReachIsPutOffBeforeItIsGivenUp) {
   MissionFixture f(oneRoom({}, 9.0, 6.0));
   f.look(0.5);
   // Its handle faces the left wall: the pre-grasp pose lies beyond it.
-  f.ctx.trolleys.observe({{1.0, 3.0, 0.0}}, f.ctx.now, {});
+  f.see({{1.0, 3.0, 0.0}});
   ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u);
   const int id = f.ctx.trolleys.trolleys()[0].id;
   const std::string xml = R"(<root BTCPP_format="4"><BehaviorTree ID="Main">
@@ -532,7 +532,7 @@ TEST(MissionNodes, AFrontierDoneAgainAndAgainAtOnePlaceIsNotSelectedAgain) {
 
 TEST(MissionNodes, AFailedApproachPutsTheTrolleyOffThenGivesItUp) {
   MissionFixture f(oneRoom({{6.5, 2.0, 0.0}}));
-  f.ctx.trolleys.observe({{6.5, 2.0, 0.0}, {4.0, 4.5, 0.0}}, 0.0, {});
+  f.see({{6.5, 2.0, 0.0}, {4.0, 4.5, 0.0}});
   ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 2u);
   const int a = f.ctx.trolleys.trolleys()[0].id, b = f.ctx.trolleys.trolleys()[1].id;
   const std::string xml = R"(<root BTCPP_format="4"><BehaviorTree ID="Main">

@@ -16,7 +16,9 @@ using testsupport::oneRoom;
 using testsupport::twoRooms;
 
 TEST(TrolleyRegistry, MatchesDetectionsAndConfirmsTheProposalUnderThem) {
-  TrolleyRegistry reg;
+  ManipulationOptions one;
+  one.min_sightings = 1;
+  TrolleyRegistry reg(one);
   world_model::TrackedProposal p;
   p.id = 7;
   p.centroid = {3.1, 2.0};
@@ -36,6 +38,39 @@ TEST(TrolleyRegistry, MatchesDetectionsAndConfirmsTheProposalUnderThem) {
   o = reg.observe({{3.0, 2.0, 0.0}}, 4.0, {});
   EXPECT_EQ(reg.trolleys().size(), 2u);
   EXPECT_TRUE(o.in_view.empty());
+}
+
+TEST(TrolleyRegistry, ADetectionOfNothingKnownIsTentativeUntilSeenFrameAfterFrame) {
+  TrolleyRegistry reg;  // min_sightings 3 within 1 s of each other
+  world_model::TrackedProposal p;
+  p.id = 4;
+  p.centroid = {3.0, 2.0};
+  // A detector's false positive: one frame here, one there.
+  reg.observe({{8.0, 1.0, 0.0}}, 0.0, {p});
+  reg.observe({{1.0, 5.0, 0.0}}, 0.05, {p});
+  EXPECT_TRUE(reg.trolleys().empty());
+  // Two frames, then a gap longer than the window: still nothing.
+  reg.observe({{3.0, 2.0, 0.1}}, 1.0, {p});
+  reg.observe({{3.02, 2.0, 0.1}}, 1.05, {p});
+  auto o = reg.observe({{3.01, 2.0, 0.1}}, 2.5, {p});
+  EXPECT_TRUE(reg.trolleys().empty());
+  EXPECT_TRUE(o.in_view.empty());
+  // Three frames in a row: known, its pose the mean of all three, the
+  // proposal under it confirmed, in view.
+  reg.observe({{3.0, 2.0, 0.1}}, 2.55, {p});
+  o = reg.observe({{3.04, 2.0, 0.1}}, 2.6, {p});
+  ASSERT_EQ(reg.trolleys().size(), 1u);
+  EXPECT_NEAR(reg.trolleys()[0].pose.x, (3.01 + 3.0 + 3.04) / 3.0, 1e-9);
+  EXPECT_EQ(reg.trolleys()[0].sightings, 3);
+  EXPECT_EQ(reg.trolleys()[0].proposal, 4);
+  ASSERT_EQ(o.confirmed.size(), 1u);
+  ASSERT_EQ(o.created.size(), 1u);
+  EXPECT_EQ(o.in_view.size(), 1u);
+  // Known now: one more frame is one more sighting, no new trolley.
+  o = reg.observe({{3.0, 2.0, 0.1}}, 2.65, {p});
+  EXPECT_EQ(reg.trolleys().size(), 1u);
+  EXPECT_EQ(reg.trolleys()[0].sightings, 4);
+  EXPECT_TRUE(o.created.empty());
 }
 
 TEST(TargetSelector, GraspPosePutsTheGripperOnTheHandle) {
@@ -95,7 +130,7 @@ TEST(TargetSelector, ATrolleyInViewIsTheGoalAtOnce) {
   std::vector<Pose2> seen;
   for (const auto& d : f.sim.detections()) seen.push_back(d.pose);
   ASSERT_EQ(seen.size(), 1u);
-  f.ctx.trolleys_in_view = f.ctx.trolleys.observe(seen, f.ctx.now, f.ctx.mapper.map().proposals).in_view;
+  f.ctx.trolleys_in_view = f.see(seen);
   const Target t = f.select();
   EXPECT_EQ(t.kind, TargetKind::kTrolley);
   EXPECT_EQ(t.group, 0) << "chosen without the TSP";

@@ -140,6 +140,14 @@ TEST(TargetStrategy, GreedySegAndTsppcFinishTheRobotsRoomFirst) {
   const Pose2 by_b_door{12.8, 9.2, M_PI};
   EXPECT_EQ(choose("frontier", short_b, by_b_door).room, 2);
   EXPECT_EQ(choose("greedy_seg", short_b, by_b_door).room, 3);
+  // tsppc too, by default (corridor_first: T2 is the segment the robot
+  // stands in, corridor or not); as in the paper (the corridor last, T4)
+  // it goes into room B or room A first.
+  EXPECT_EQ(choose("tsppc", short_b, by_b_door).room, 3);
+  SkillsOptions paper;
+  paper.targets.corridor_first = false;
+  Chooser c(paper, short_b, by_b_door);
+  EXPECT_NE(c.select().room, 3);
 }
 
 TEST(TargetStrategy, ExploreLiteTradesSizeAgainstDistance) {
@@ -213,6 +221,7 @@ TEST(TargetStrategy, TsppcLeavesSmallPocketsForLastWhenAsked) {
   EXPECT_EQ(choose("tsppc", map, kRobot, &st).room, 1);  // off by default: T2 first
   SkillsOptions options;
   options.targets.pocket_area = 4.0;
+  options.targets.later_groups_in_tour = true;  // to see where the pocket goes in the tour
   Chooser c(options, map, kRobot);
   const Target t = c.select();
   EXPECT_NE(t.room, 1);
@@ -222,6 +231,26 @@ TEST(TargetStrategy, TsppcLeavesSmallPocketsForLastWhenAsked) {
   // A larger pocket (the unseen part of a room) is a frontier like any other.
   map.frontiers[0].pocket_area = 6.0;
   EXPECT_EQ(c.select().room, 1);
+}
+
+// By default the tour runs through the first group with a target only (the
+// robot's room here); with later_groups_in_tour, as in the paper, through
+// every group in their order.
+TEST(TargetStrategy, TsppcToursTheFirstGroupOnlyUnlessAskedForAll) {
+  const world_model::HybridMap map = handmadeMap(true);
+  SkillsOptions options;
+  Chooser first(options, map, kRobot);
+  EXPECT_EQ(first.select().room, 1);
+  const SelectionStats& a = first.selector.lastStats();
+  ASSERT_FALSE(a.tour.empty());
+  for (const Target& t : a.tour) EXPECT_EQ(t.group, 2) << "room " << t.room;
+  EXPECT_GT(a.groups[3] + a.groups[4], 0) << "the other groups are counted, not toured";
+  options.targets.later_groups_in_tour = true;
+  Chooser all(options, map, kRobot);
+  EXPECT_EQ(all.select().room, 1);
+  const SelectionStats& b = all.selector.lastStats();
+  EXPECT_EQ(static_cast<int>(b.tour.size()), b.groups[2] + b.groups[3] + b.groups[4]);
+  for (size_t i = 1; i < b.tour.size(); ++i) EXPECT_LE(b.tour[i - 1].group, b.tour[i].group) << i;
 }
 
 TEST(TargetStrategy, UnknownStrategyIsRejectedByTheOptions) {

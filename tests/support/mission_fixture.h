@@ -74,11 +74,13 @@ class MissionFixture {
   /// With the skills' options changed (e.g. a shorter stuck_time).
   /// `bounded`: the world's bounds are the exploration area (as in `trolleybot run`).
   /// `world_model_options`: the mapper's (e.g. its latency).
+  /// `faults`: the simulator's injected faults (sim.faults).
   MissionFixture(hw::sim::World world, const skills::SkillsOptions& skill_options, uint64_t seed = 1,
-                 bool bounded = true, const world_model::WorldModelOptions& world_model_options = {})
+                 bool bounded = true, const world_model::WorldModelOptions& world_model_options = {},
+                 const hw::sim::FaultOptions& faults = {})
       : world_model(world_model_options),
         skills(skill_options),
-        sim(std::move(world), simOptions(robot), seed),
+        sim(std::move(world), simOptions(robot, faults), seed),
         ctx(sim, robot, world_model, skills, inputsOf(sim.world(), bounded)) {
     nodes::registerMissionNodes(factory, &ctx);
   }
@@ -94,6 +96,16 @@ class MissionFixture {
     ctx.now = sim.clock().now();
     ctx.state = {sim.pose(), sim.speed(), sim.steeringAngle()};
     ctx.mapper.updateLayout();
+  }
+  /// The camera sees these trolleys for as many frames as a known trolley
+  /// needs (manipulation.min_sightings, 0.05 s apart, the last at now);
+  /// the trolleys in view after the last.
+  std::vector<int> see(const std::vector<Pose2>& trolleys) {
+    std::vector<int> in_view;
+    const int n = skills.manipulation.min_sightings;
+    for (int i = 0; i < n; ++i)
+      in_view = ctx.trolleys.observe(trolleys, ctx.now - 0.05 * (n - 1 - i), ctx.mapper.map().proposals).in_view;
+    return in_view;
   }
   /// The target selection as SelectNextTarget calls it.
   skills::Target select() {
@@ -143,9 +155,10 @@ class MissionFixture {
   std::unique_ptr<bt::Tree> tree;
 
  private:
-  static hw::sim::SimOptions simOptions(const RobotModel& r) {
+  static hw::sim::SimOptions simOptions(const RobotModel& r, const hw::sim::FaultOptions& faults) {
     hw::sim::SimOptions o;
     o.robot = r;
+    o.faults = faults;
     return o;
   }
   /// As `trolleybot run` passes them: the dock, and the world's bounds as

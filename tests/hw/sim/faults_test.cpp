@@ -1,0 +1,245 @@
+// sim.faults: each injected fault does what it says, reproducibly, and
+// leaves a clean simulation untouched when off.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/errors.h"
+#include "hw/sim/simulator.h"
+#include "hw/sim/trolley_model.h"
+#include "test_worlds.h"
+
+namespace trolleybot::hw::sim {
+namespace {
+
+using testing::boxRoom;
+
+void drive(Simulator& sim, Command cmd, double seconds) {
+  sim.command(cmd);
+  const int n = static_cast<int>(seconds * sim.options().control_rate + 0.5);
+  for (int i = 0; i < n; ++i) sim.step();
+}
+
+/// Options with a small LiDAR (these tests count frames, not points).
+SimOptions small() {
+  SimOptions o;
+  o.lidar.rows = 8;
+  o.lidar.cols = 64;
+  return o;
+}
+
+World longRoom() {
+  World w = boxRoom(60.0, 20.0);
+  w.start = {3.0, 10.0, 0.0};
+  return w;
+}
+
+World trolleyWorld() {
+  World w = boxRoom(12.0, 6.0);
+  w.trolleys.push_back({{6.0, 3.0, 0.0}});
+  w.dock = {{10.5, 3.0, 0.0}, 1.2};
+  return w;
+}
+
+/// The base pose that puts the gripper on the handle of the world's first trolley.
+Pose2 graspPose(const World& w, const SimOptions& o) {
+  const Pose2 h = TrolleyModel::handlePose(w.trolleys[0].pose);
+  return {h.x - o.robot.gripper.offset * std::cos(h.yaw), h.y - o.robot.gripper.offset * std::sin(h.yaw), h.yaw};
+}
+
+TEST(SimFaults, OffByDefaultTheOdometryIsTheTruthAndEveryFrameArrives) {
+  SimOptions o = small();
+  EXPECT_FALSE(o.faults.any());
+  Simulator sim(longRoom(), o, 3);
+  int frames = 0;
+  for (int i = 0; i < 200; ++i) {
+    sim.command({1.0, 0.1});
+    sim.step();
+    const Pose2 p = sim.pose(), t = sim.baseState().pose;
+    ASSERT_EQ(p.x, t.x);
+    ASSERT_EQ(p.yaw, t.yaw);
+    if (sim.pollScan()) ++frames;
+  }
+  EXPECT_EQ(frames, 101);  // 10 Hz for 10 s, and the one at the start
+  EXPECT_EQ(sim.faultCounts().frames_dropped, 0);
+}
+
+TEST(SimFaults, OdometryDriftGrowsWithTheDistanceAndTheScansComeInItsFrame) {
+  SimOptions o = small();
+  o.faults.odometry_drift = 0.02;
+  Simulator sim(longRoom(), o, 3);
+  drive(sim, {1.5, 0.0}, 30.0);
+  const Pose2 truth = sim.baseState().pose;
+  const double driven = truth.x - 3.0;
+  ASSERT_GT(driven, 40.0);
+  // A 2 % scale error: 2 cm per metre, along the way.
+  EXPECT_NEAR(sim.pose().x - 3.0, 1.02 * driven, 0.01);
+  EXPECT_NEAR(sim.pose().y, truth.y, 1e-6);
+  // The newest scan's sensor pose is the drifting one, not the truth.
+  sim.step();
+  sim.step();
+  const std::optional<Scan> s = sim.pollScan();
+  ASSERT_TRUE(s);
+  EXPECT_GT(s->sensor_pose.x - sim.lidar().sensorPose(sim.baseState().pose).x, 0.5);
+}
+
+TEST(SimFaults, YawDriftTurnsTheReportedHeadingOnlyWhileMoving) {
+  SimOptions o = small();
+  o.faults.yaw_drift = 6.0;  // deg/min
+  Simulator sim(longRoom(), o, 3);
+  drive(sim, {0.0, 0.0}, 30.0);
+  EXPECT_NEAR(sim.pose().yaw, sim.baseState().pose.yaw, 1e-9);  // standing still
+  drive(sim, {1.0, 0.0}, 30.0);
+  // 6 °/min for the ~29 s it moved (it accelerates for the first second).
+  const double err = wrapAngle(sim.pose().yaw - sim.baseState().pose.yaw) * 180.0 / M_PI;
+  EXPECT_GT(err, 2.8);
+  EXPECT_LT(err, 3.05);
+}
+
+TEST(SimFaults, TheOdometryJumpsOnceAtItsTime) {
+  SimOptions o = small();
+  o.faults.jump_time = 2.0;
+  o.faults.jump_distance = 0.7;
+  o.faults.jump_yaw = 4.0;
+  Simulator sim(longRoom(), o, 3);
+  drive(sim, {0.0, 0.0}, 1.9);
+  EXPECT_FALSE(sim.faultCounts().jumped);
+  EXPECT_NEAR((sim.pose().position() - sim.baseState().pose.position()).norm(), 0.0, 1e-9);
+  drive(sim, {0.0, 0.0}, 0.2);
+  EXPECT_TRUE(sim.faultCounts().jumped);
+  EXPECT_NEAR((sim.pose().position() - sim.baseState().pose.position()).norm(), 0.7, 1e-6);
+  EXPECT_NEAR(std::abs(wrapAngle(sim.pose().yaw - sim.baseState().pose.yaw)), 4.0 * M_PI / 180.0, 1e-6);
+  drive(sim, {0.0, 0.0}, 5.0);  // once
+  EXPECT_NEAR((sim.pose().position() - sim.baseState().pose.position()).norm(), 0.7, 1e-6);
+}
+
+TEST(SimFaults, LidarBurstsLoseWholeStretchesOfFramesAndNothingIsSeenInThem) {
+  SimOptions o = small();
+  o.faults.lidar_burst_interval = 20.0;
+  o.faults.lidar_burst_min = 0.5;
+  o.faults.lidar_burst_max = 2.0;
+  Simulator sim(longRoom(), o, 5);
+  std::vector<double> stamps;
+  for (int i = 0; i < 20 * 600; ++i) {  // 600 s
+    sim.step();
+    if (std::optional<Scan> s = sim.pollScan()) stamps.push_back(s->stamp);
+  }
+  const FaultCounts& f = sim.faultCounts();
+  // About 600 / 21 bursts, each 0.5-2 s of lost frames.
+  EXPECT_GT(f.bursts, 15);
+  EXPECT_LT(f.bursts, 50);
+  EXPECT_EQ(static_cast<int>(stamps.size()) + f.frames_dropped, 6001);  // and the one at the start
+  double longest = 0.0;
+  for (size_t i = 1; i < stamps.size(); ++i) longest = std::max(longest, stamps[i] - stamps[i - 1]);
+  EXPECT_GT(longest, 1.0);
+  EXPECT_LE(longest, 2.0 + 0.1 + 1e-6);
+  // Reproducible: the same seed loses the same frames.
+  Simulator again(longRoom(), o, 5);
+  for (int i = 0; i < 20 * 600; ++i) again.step();
+  EXPECT_EQ(again.faultCounts().frames_dropped, f.frames_dropped);
+}
+
+TEST(SimFaults, AFrozenDriverRepeatsThePreviousFrameWithANewStamp) {
+  SimOptions o = small();
+  o.faults.lidar_frozen_rate = 0.2;
+  Simulator sim(longRoom(), o, 5);
+  std::optional<Scan> previous;
+  int repeats = 0, frames = 0;
+  for (int i = 0; i < 2000; ++i) {
+    sim.command({0.5, 0.0});
+    sim.step();
+    std::optional<Scan> s = sim.pollScan();
+    if (!s) continue;
+    ++frames;
+    if (previous && s->range == previous->range) {
+      ++repeats;
+      EXPECT_GT(s->stamp, previous->stamp);
+    }
+    previous = s;
+  }
+  EXPECT_EQ(repeats, sim.faultCounts().frames_frozen);
+  EXPECT_GT(repeats, frames / 10);
+  EXPECT_LT(repeats, frames * 3 / 10);
+}
+
+TEST(SimFaults, TheCameraReportsTrolleysThatAreNotThere) {
+  SimOptions o = small();
+  o.faults.camera_false_positive = 0.1;
+  World w = longRoom();
+  Simulator sim(w, o, 5);
+  int phantoms = 0;
+  for (int i = 0; i < 1000; ++i) {
+    for (const TrolleyDetection& d : sim.detections()) {
+      ++phantoms;
+      // In front of the camera, within its range, inside the room.
+      EXPECT_LE(d.range, o.robot.camera.range);
+      EXPECT_LE(std::abs(d.bearing), o.robot.camera.horizontal_fov / 2);
+      EXPECT_GT(d.pose.x, 0.0);
+    }
+    sim.step();
+  }
+  EXPECT_EQ(phantoms, sim.faultCounts().false_positives);
+  EXPECT_GT(phantoms, 60);
+  EXPECT_LT(phantoms, 140);
+}
+
+TEST(SimFaults, GraspsFailAtTheirRateWhenTheyWouldHaveHeld) {
+  SimOptions o = small();
+  o.faults.grasp_failure = 0.3;
+  World w = trolleyWorld();
+  w.start = graspPose(w, o);
+  int failed = 0;
+  for (uint64_t seed = 1; seed <= 200; ++seed) {
+    Simulator sim(w, o, seed);
+    const GraspResult r = sim.grasp();
+    if (!r.success) {
+      ++failed;
+      EXPECT_NE(r.reason.find("injected"), std::string::npos) << r.reason;
+      EXPECT_FALSE(sim.holdingTrolley());
+    }
+  }
+  EXPECT_GT(failed, 40);
+  EXPECT_LT(failed, 80);
+}
+
+TEST(SimFaults, AHeldTrolleySlipsOutAndStaysOnTheFloorClearOfTheRobot) {
+  SimOptions o = small();
+  o.faults.slip_interval = 2.0;
+  World w = trolleyWorld();
+  w.start = graspPose(w, o);
+  Simulator sim(w, o, 7);
+  ASSERT_TRUE(sim.grasp().success);
+  drive(sim, {0.3, 0.0}, 10.0);
+  EXPECT_FALSE(sim.holdingTrolley());
+  EXPECT_EQ(sim.faultCounts().slips, 1);
+  EXPECT_FALSE(sim.trolleys()[0].held);
+  EXPECT_FALSE(sim.trolleys()[0].collected);
+  // The robot drove on into it (nothing stops it here), but did not start inside it.
+  const Vec2 left = sim.trolleys()[0].pose.position();
+  drive(sim, {0.0, 0.0}, 1.0);
+  EXPECT_EQ((sim.trolleys()[0].pose.position() - left).norm(), 0.0);
+}
+
+TEST(SimFaults, BadFaultOptionsAreRejectedWithTheKey) {
+  SimOptions o = small();
+  o.faults.lidar_burst_min = 3.0;
+  o.faults.lidar_burst_max = 1.0;
+  try {
+    Simulator sim(longRoom(), o, 1);
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("lidar_burst_min"), std::string::npos) << e.what();
+  }
+  o = SimOptions();
+  o.faults.grasp_failure = 1.5;
+  try {
+    Simulator sim(longRoom(), o, 1);
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("grasp_failure"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace trolleybot::hw::sim
