@@ -252,7 +252,7 @@ sim:
     jump_time: -1.0            # [s] the odometry jumps once at this simulated time (a relocalisation); negative = never
     jump_distance: 0.5         # [m] the jump's length, in a random direction
     jump_yaw: 5.0              # [deg] and its turn, of a random sign
-    lidar_burst_interval: 0.0  # [s] LiDAR frames are lost in bursts starting on average this often; 0 = never
+    lidar_burst_interval: 0.0  # [s] LiDAR frames are lost in bursts starting on average this often (0 = never, else at least 1 s)
     lidar_burst_min: 0.5       # [s] a burst lasts at least this
     lidar_burst_max: 2.0       # [s] and at most this
     lidar_frozen_rate: 0.0     # probability that a frame repeats the previous one (a frozen driver)

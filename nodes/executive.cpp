@@ -176,8 +176,14 @@ bool Executive::sense(MissionResult* res) {
 
 void Executive::noticeSlip() {
   hw::Robot& robot = ctx_.robot;
-  if (!ctx_.holding() || robot.holdingTrolley() || robot.pollGripper().state == hw::GripperStatus::State::kRunning)
+  if (!ctx_.holding() || robot.holdingTrolley() || robot.pollGripper().state == hw::GripperStatus::State::kRunning) {
+    empty_periods_ = 0;
     return;
+  }
+  // Empty for a few periods in a row: a gripper state that arrives late
+  // (a robot's gripper topic) is not taken for a slip.
+  if (++empty_periods_ < kSlipPeriods) return;
+  empty_periods_ = 0;
   // The gripper is empty with no gripper action under way: the trolley
   // slipped out. It lies about where the gripper held it (the camera and the
   // LiDAR will say where exactly); a seen trolley again.
@@ -207,9 +213,16 @@ bool Executive::repeatedFrame(const Scan& scan) {
     std::memcpy(&bits, &r, sizeof bits);
     h = (h ^ bits) * 1099511628211ULL;
   }
-  const bool same = h == last_frame_hash_ && scan.range.size() == last_frame_size_ && !scan.range.empty();
+  // The same points at another pose would paint old returns in new places;
+  // at the same pose (a robot standing still without range noise) they are
+  // the truth again, and used.
+  const Pose2& at = scan.sensor_pose;
+  const bool moved = (at.position() - last_frame_pose_.position()).norm() > 0.01 ||
+                     std::abs(wrapAngle(at.yaw - last_frame_pose_.yaw)) > 0.005;
+  const bool same = h == last_frame_hash_ && scan.range.size() == last_frame_size_ && !scan.range.empty() && moved;
   last_frame_hash_ = h;
   last_frame_size_ = scan.range.size();
+  if (!same) last_frame_pose_ = at;
   if (!same) {
     repeating_ = false;
     return false;

@@ -146,6 +146,9 @@ class Executive {
   size_t last_frame_size_ = 0;
   bool repeating_ = false;
   int frames_repeated_ = 0;
+  Pose2 last_frame_pose_;
+  int empty_periods_ = 0;  ///< control periods the gripper has been empty while a trolley is held
+  static constexpr int kSlipPeriods = 3;
 };
 
 }  // namespace trolleybot::nodes

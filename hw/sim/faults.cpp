@@ -26,8 +26,8 @@ const OptionTable<FaultOptions>& faultOptionTable() {
           .number("jump_distance", &O::jump_distance, 0.0, 100.0, "m", "the jump's length, in a random direction")
           .number("jump_yaw", &O::jump_yaw, 0.0, 180.0, "deg", "and its turn, of a random sign")
           .number("lidar_burst_interval", &O::lidar_burst_interval, 0.0, 1e7, "s",
-                  "LiDAR frames are lost in bursts starting on average this often; 0 = never")
-          .number("lidar_burst_min", &O::lidar_burst_min, 0.0, 600.0, "s", "a burst lasts at least this")
+                  "LiDAR frames are lost in bursts starting on average this often (0 = never, else at least 1 s)")
+          .number("lidar_burst_min", &O::lidar_burst_min, 0.05, 600.0, "s", "a burst lasts at least this")
           .number("lidar_burst_max", &O::lidar_burst_max, 0.0, 600.0, "s", "and at most this")
           .number("lidar_frozen_rate", &O::lidar_frozen_rate, 0.0, 1.0, "",
                   "probability that a frame repeats the previous one (a frozen driver)")
@@ -38,7 +38,9 @@ const OptionTable<FaultOptions>& faultOptionTable() {
           .number("slip_interval", &O::slip_interval, 0.0, 1e7, "s",
                   "a held trolley slips out after this long on average; 0 = never")
           .require([](const O& o) { return o.lidar_burst_min <= o.lidar_burst_max; },
-                   "lidar_burst_min must not exceed lidar_burst_max");
+                   "lidar_burst_min must not exceed lidar_burst_max")
+          .require([](const O& o) { return o.lidar_burst_interval == 0.0 || o.lidar_burst_interval >= 1.0; },
+                   "lidar_burst_interval must be 0 (never) or at least 1 s");
   return t;
 }
 

@@ -4,10 +4,10 @@
 /// odometry's and jumps when it relocalises, LiDAR frames lost in bursts or
 /// repeated by a frozen driver, a camera that sees trolleys that are not
 /// there, a gripper that misses, a trolley that slips out on the way. All off
-/// by default. The faults draw from their own random stream, seeded from the
+/// by default. Each fault draws from its own random stream, seeded from the
 /// mission seed: a faulty mission is as reproducible as a clean one, and
 /// switching a fault on changes none of the other streams (range noise,
-/// dropout, the camera's noise).
+/// dropout, the camera's noise, the other faults).
 
 #include <string>
 

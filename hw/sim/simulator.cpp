@@ -19,7 +19,12 @@ Simulator::Simulator(World world, SimOptions options, uint64_t seed)
       seed_(seed),
       lidar_(options.lidar, options.robot.lidar),
       camera_rng_(Rng::mix(seed, 0xca3e7a)),
-      fault_rng_(Rng::mix(seed, 0xfa017)) {
+      jump_rng_(Rng::mix(seed, 0xfa0170)),
+      burst_rng_(Rng::mix(seed, 0xfa0171)),
+      frozen_rng_(Rng::mix(seed, 0xfa0172)),
+      phantom_rng_(Rng::mix(seed, 0xfa0173)),
+      grasp_rng_(Rng::mix(seed, 0xfa0174)),
+      slip_rng_(Rng::mix(seed, 0xfa0175)) {
   std::string why;
   if (!options_.isValid(&why)) throw InputError("sim options", why);
   // The LiDAR must fit under every ceiling the robot may drive under.
@@ -45,8 +50,8 @@ Simulator::Simulator(World world, SimOptions options, uint64_t seed)
   const FaultOptions& f = options_.faults;
   odometry_on_ = f.odometry_drift > 0.0 || f.yaw_drift != 0.0 || f.jump_time >= 0.0;
   if (f.lidar_burst_interval > 0.0) {
-    burst_start_ = -f.lidar_burst_interval * std::log(1.0 - fault_rng_.uniform());
-    burst_end_ = burst_start_ + fault_rng_.uniform(f.lidar_burst_min, f.lidar_burst_max);
+    burst_start_ = -f.lidar_burst_interval * std::log(1.0 - burst_rng_.uniform());
+    burst_end_ = burst_start_ + burst_rng_.uniform(f.lidar_burst_min, f.lidar_burst_max);
   }
   trajectory_.push_back(base_.pose);
   takeScan();
@@ -214,8 +219,8 @@ void Simulator::stepFaults() {
   const FaultOptions& f = options_.faults;
   const double now = clock_.now();
   if (f.jump_time >= 0.0 && !fault_counts_.jumped && now >= f.jump_time) {
-    const double angle = fault_rng_.uniform(-M_PI, M_PI);
-    const double sign = fault_rng_.bernoulli(0.5) ? 1.0 : -1.0;
+    const double angle = jump_rng_.uniform(-M_PI, M_PI);
+    const double sign = jump_rng_.bernoulli(0.5) ? 1.0 : -1.0;
     drift_.jump(base_.pose, f.jump_distance, angle, sign * f.jump_yaw * M_PI / 180.0);
     fault_counts_.jumped = true;
   }
@@ -239,12 +244,12 @@ void Simulator::takeScan() {
   const double now = clock_.now();
   if (f.lidar_burst_interval > 0.0) {
     while (now >= burst_end_) {  // the next burst, after a gap drawn from the end of this one
-      burst_start_ = burst_end_ - f.lidar_burst_interval * std::log(1.0 - fault_rng_.uniform());
-      burst_end_ = burst_start_ + fault_rng_.uniform(f.lidar_burst_min, f.lidar_burst_max);
+      burst_start_ = burst_end_ - f.lidar_burst_interval * std::log(1.0 - burst_rng_.uniform());
+      burst_end_ = burst_start_ + burst_rng_.uniform(f.lidar_burst_min, f.lidar_burst_max);
     }
     if (now >= burst_start_) {
       // Lost: the mission gets nothing, and nothing counts as seen.
-      if (fault_counts_.frames_dropped == 0 || scan_lost_last_ == false) ++fault_counts_.bursts;
+      if (!scan_lost_last_) ++fault_counts_.bursts;
       ++fault_counts_.frames_dropped;
       scan_lost_last_ = true;
       ++scans_;
@@ -252,7 +257,7 @@ void Simulator::takeScan() {
     }
     scan_lost_last_ = false;
   }
-  if (f.lidar_frozen_rate > 0.0 && last_frame_ && fault_rng_.bernoulli(f.lidar_frozen_rate)) {
+  if (f.lidar_frozen_rate > 0.0 && last_frame_ && frozen_rng_.bernoulli(f.lidar_frozen_rate)) {
     // A frozen driver: the previous frame's points again, stamped now, at
     // the pose the odometry reports now. Nothing new is seen.
     Scan again = *last_frame_;
@@ -336,12 +341,12 @@ std::vector<TrolleyDetection> Simulator::detections() {
 
 std::optional<TrolleyDetection> Simulator::falsePositive() {
   const double p = options_.faults.camera_false_positive;
-  if (p <= 0.0 || !fault_rng_.bernoulli(p)) return std::nullopt;
+  if (p <= 0.0 || !phantom_rng_.bernoulli(p)) return std::nullopt;
   // Somewhere on the floor in view, short of the first thing the ray meets.
   const CameraModel& cam = options_.robot.camera;
-  const double bearing = fault_rng_.uniform(-cam.horizontal_fov / 2, cam.horizontal_fov / 2);
-  const double yaw = fault_rng_.uniform(-M_PI, M_PI);
-  double range = fault_rng_.uniform(1.0, cam.range);
+  const double bearing = phantom_rng_.uniform(-cam.horizontal_fov / 2, cam.horizontal_fov / 2);
+  const double yaw = phantom_rng_.uniform(-M_PI, M_PI);
+  double range = phantom_rng_.uniform(1.0, cam.range);
   const Vec2 origin = gripperPoint();
   const double a = base_.pose.yaw + bearing;
   const Vec2 dir(std::cos(a), std::sin(a));
@@ -385,14 +390,14 @@ GraspResult Simulator::grasp() {
     return {false, "heading error " + std::to_string(yaw_err) + " rad exceeds tolerance " +
                        std::to_string(options_.robot.gripper.heading_tolerance) + " rad"};
   }
-  if (options_.faults.grasp_failure > 0.0 && fault_rng_.bernoulli(options_.faults.grasp_failure)) {
+  if (options_.faults.grasp_failure > 0.0 && grasp_rng_.bernoulli(options_.faults.grasp_failure)) {
     ++fault_counts_.grasps_failed;
     return {false, "the gripper closed but lost the handle (injected fault)"};
   }
   held_ = best;
   trolleys_[best].held = true;
   if (options_.faults.slip_interval > 0.0)
-    slip_at_ = clock_.now() - options_.faults.slip_interval * std::log(1.0 - fault_rng_.uniform());
+    slip_at_ = clock_.now() - options_.faults.slip_interval * std::log(1.0 - slip_rng_.uniform());
   // Pose of the trolley in the base frame, kept rigid while held.
   const Vec2 p = base_.pose.inverseTransform(trolleys_[best].pose.position());
   held_offset_ = {p.x(), p.y(), wrapAngle(trolleys_[best].pose.yaw - base_.pose.yaw)};

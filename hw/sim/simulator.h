@@ -132,9 +132,9 @@ class Simulator : public Robot {
   std::unique_ptr<SimScan> last_scan_;
   bool scan_pending_ = false;
   Rng camera_rng_;
-  // Fault injection (sim.faults): its own stream, so that switching a fault
-  // on changes nothing else.
-  Rng fault_rng_;
+  // Fault injection (sim.faults): a stream per fault, so that switching one
+  // on changes nothing else (not the sensors' noise, not the other faults).
+  Rng jump_rng_, burst_rng_, frozen_rng_, phantom_rng_, grasp_rng_, slip_rng_;
   bool odometry_on_ = false;
   OdometryDrift drift_;
   double burst_start_ = 0.0, burst_end_ = 0.0;  ///< [s] the next (or current) LiDAR burst

@@ -32,7 +32,7 @@ double cleanCoverage(const std::string& tree) {
 TEST(FaultyMission, AGraspThatFailsIsTriedAgainByTheTree) {
   hw::sim::FaultOptions faults;
   faults.grasp_failure = 0.5;
-  auto f = faulty(oneRoom({{6.5, 2.0, 0.0}}), faults, 3);
+  auto f = faulty(oneRoom({{6.5, 2.0, 0.0}}), faults, 5);
   const MissionResult r = f->runFile(kTrees + "/find_and_fetch.xml", 600.0);
   EXPECT_EQ(r.outcome, "complete") << f->eventsText();
   ASSERT_GE(f->sim.faultCounts().grasps_failed, 1) << "this seed's first grasp holds: pick another";
@@ -61,6 +61,7 @@ TEST(FaultyMission, ATrolleyThatSlipsOutOnTheWayIsGoneBackForAndCollected) {
   ASSERT_EQ(f->ctx.trolleys.trolleys().size(), 1u) << events;
   EXPECT_EQ(f->ctx.trolleys.trolleys()[0].slips, slips);
   EXPECT_EQ(f->ctx.trolleys.trolleys()[0].state, skills::KnownTrolley::State::kCollected);
+  EXPECT_TRUE(f->sim.collisions().empty());
 }
 
 TEST(FaultyMission, ThroughBurstsOfLostLidarFramesTheRobotStopsAndCarriesOn) {
@@ -81,12 +82,15 @@ TEST(FaultyMission, ThroughBurstsOfLostLidarFramesTheRobotStopsAndCarriesOn) {
 
 TEST(FaultyMission, FramesAFrozenDriverRepeatsAreNotMapped) {
   hw::sim::FaultOptions faults;
-  faults.lidar_frozen_rate = 0.1;
+  faults.lidar_frozen_rate = 0.2;
   auto f = faulty(twoRooms(), faults, 3);
   const MissionResult r = f->runFile(kTrees + "/explore_only.xml", 600.0);
   EXPECT_EQ(r.outcome, "complete") << f->eventsText();
   ASSERT_GT(f->sim.faultCounts().frames_frozen, 10);
-  EXPECT_EQ(r.frames_repeated, f->sim.faultCounts().frames_frozen);
+  // Each repeat at another pose is dropped (one while standing still is the truth again, and used).
+  const int frozen = f->sim.faultCounts().frames_frozen;
+  EXPECT_LE(r.frames_repeated, frozen);
+  EXPECT_GE(r.frames_repeated, frozen * 3 / 4);
   EXPECT_TRUE(f->sim.collisions().empty());
   EXPECT_GE(f->sim.coverage().fraction(), 0.97 * cleanCoverage("/explore_only.xml")) << f->eventsText();
 }

@@ -41,7 +41,7 @@ TEST(TrolleyRegistry, MatchesDetectionsAndConfirmsTheProposalUnderThem) {
 }
 
 TEST(TrolleyRegistry, ADetectionOfNothingKnownIsTentativeUntilSeenFrameAfterFrame) {
-  TrolleyRegistry reg;  // min_sightings 3 within 1 s of each other
+  TrolleyRegistry reg;  // min_sightings 3, each within 0.25 s of the one before
   world_model::TrackedProposal p;
   p.id = 4;
   p.centroid = {3.0, 2.0};

@@ -253,6 +253,57 @@ TEST(TargetStrategy, TsppcToursTheFirstGroupOnlyUnlessAskedForAll) {
   for (size_t i = 1; i < b.tour.size(); ++i) EXPECT_LE(b.tour[i - 1].group, b.tour[i].group) << i;
 }
 
+// tour_through_unknown: the legs between targets may cross unknown cells
+// (the rooms' unseen parts lie between their frontiers), so the same tour
+// costs less; the robot's own leg, and what is reachable, stay as they were.
+TEST(TargetStrategy, TourCostsThroughTheUnknownAreShorterBetweenTargetsOnly) {
+  // A 12 m x 12 m room, its middle (3..9 m) unseen; the robot south of it,
+  // a frontier on its west face and one on its east face: 6 m apart across
+  // the unknown, about 12 m around it through the known floor. In the
+  // unknown's middle a seen pocket (4.4..7.6 m) with a frontier: reachable
+  // only through the unknown.
+  world_model::HybridMap map;
+  map.band = testing::scene(12.0, 12.0, 0.1, {});
+  for (int y = 0; y < map.band.height; ++y)
+    for (int x = 0; x < map.band.width; ++x) {
+      const Vec2 c = map.band.center(x, y);
+      const bool pocket = c.x() > 4.4 && c.x() < 7.6 && c.y() > 4.4 && c.y() < 7.6;
+      if (c.x() > 3.0 && c.x() < 9.0 && c.y() > 3.0 && c.y() < 9.0 && !pocket)
+        map.band.cells[static_cast<size_t>(y) * map.band.width + x] = Cell::kUnknown;
+    }
+  map.walls = map.band;
+  map.room_label.assign(map.walls.cells.size(), 1);
+  world_model::MapRoom r;
+  r.id = 1;
+  map.rooms.push_back(r);
+  for (double fx : {2.9, 9.1, 4.5}) {
+    world_model::Frontier f;
+    for (double y = 5.6; y <= 6.4; y += 0.1) f.cells.push_back({fx, y});
+    f.target = {fx, 6.0};
+    f.room = 1;
+    map.frontiers.push_back(f);
+  }
+  map.version = 1;
+  const Pose2 robot{6.0, 1.5, M_PI};
+  SkillsOptions options;
+  Chooser known(options, map, robot);
+  known.select();
+  options.selection.tour_through_unknown = true;
+  Chooser open(options, map, robot);
+  open.select();
+  const SelectionStats& k = known.selector.lastStats();
+  const SelectionStats& o = open.selector.lastStats();
+  ASSERT_EQ(k.targets, 2) << k.dropped_no_goal << " without a goal, " << k.dropped_unreachable << " unreachable";
+  EXPECT_EQ(o.targets, 2);
+  // The pocket's frontier: no way there for the robot, either way.
+  EXPECT_EQ(k.dropped_unreachable, 1);
+  EXPECT_EQ(o.dropped_unreachable, 1);
+  // The same first leg (the robot's, in the known space); the second leg
+  // across the unknown instead of around it.
+  EXPECT_LT(o.tour_cost, k.tour_cost - 3.0) << "known " << k.tour_cost << ", through the unknown " << o.tour_cost;
+  EXPECT_GT(o.tour_cost, 5.0 + 5.5);
+}
+
 TEST(TargetStrategy, UnknownStrategyIsRejectedByTheOptions) {
   TargetOptions o;
   o.strategy = "nearest";

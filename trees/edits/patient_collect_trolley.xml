@@ -15,16 +15,20 @@
             <ForceFailure><BackUp distance="1.0"/></ForceFailure>
           </Fallback>
         </RetryUntilSuccessful>
-        <RecoveryNode number_of_retries="4">
-          <ReturnToDock/>
-          <Sequence name="clear_and_wait">
-            <ForceSuccess><BackUp distance="0.5"/></ForceSuccess>
-            <Sleep msec="5000"/>
-          </Sequence>
-        </RecoveryNode>
+        <ReactiveSequence name="carry">
+          <IsHolding/>
+          <RecoveryNode number_of_retries="4">
+            <ReturnToDock/>
+            <Sequence name="clear_and_wait">
+              <ForceSuccess><BackUp distance="0.5"/></ForceSuccess>
+              <Sleep msec="5000"/>
+            </Sequence>
+          </RecoveryNode>
+        </ReactiveSequence>
         <Release/>
         <ForceSuccess><BackUp distance="1.0"/></ForceSuccess>
       </Sequence>
+      <TrolleySlipped target="{target}" max_slips="3"/>
       <MarkTrolleyFailed target="{target}"/>
     </Fallback>
   </BehaviorTree>

@@ -176,6 +176,9 @@ TEST(SimFaults, TheCameraReportsTrolleysThatAreNotThere) {
       EXPECT_LE(d.range, o.robot.camera.range);
       EXPECT_LE(std::abs(d.bearing), o.robot.camera.horizontal_fov / 2);
       EXPECT_GT(d.pose.x, 0.0);
+      EXPECT_LT(d.pose.x, 60.0);
+      EXPECT_GT(d.pose.y, 0.0);
+      EXPECT_LT(d.pose.y, 20.0);
     }
     sim.step();
   }
@@ -210,13 +213,23 @@ TEST(SimFaults, AHeldTrolleySlipsOutAndStaysOnTheFloorClearOfTheRobot) {
   w.start = graspPose(w, o);
   Simulator sim(w, o, 7);
   ASSERT_TRUE(sim.grasp().success);
-  drive(sim, {0.3, 0.0}, 10.0);
-  EXPECT_FALSE(sim.holdingTrolley());
+  // Driving slowly towards the dock until it slips.
+  Vec2 held_at{0.0, 0.0};
+  sim.command({0.3, 0.0});
+  for (int i = 0; i < 200 && sim.holdingTrolley(); ++i) {
+    held_at = sim.trolleys()[0].pose.position();
+    sim.step();
+  }
+  ASSERT_FALSE(sim.holdingTrolley()) << "no slip in 10 s with a mean of 2 s";
   EXPECT_EQ(sim.faultCounts().slips, 1);
   EXPECT_FALSE(sim.trolleys()[0].held);
   EXPECT_FALSE(sim.trolleys()[0].collected);
-  // The robot drove on into it (nothing stops it here), but did not start inside it.
+  // It rolled 0.6 m on (less the last step's move), clear of the robot.
   const Vec2 left = sim.trolleys()[0].pose.position();
+  EXPECT_NEAR(left.x() - held_at.x(), 0.6, 0.03);
+  EXPECT_NEAR(left.y(), held_at.y(), 1e-9);
+  EXPECT_FALSE(sim.collidesAt(sim.baseState().pose));
+  // And it stays there.
   drive(sim, {0.0, 0.0}, 1.0);
   EXPECT_EQ((sim.trolleys()[0].pose.position() - left).norm(), 0.0);
 }
