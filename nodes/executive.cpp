@@ -187,13 +187,10 @@ void Executive::noticeSlip() {
   // The gripper is empty with no gripper action under way: the trolley
   // slipped out. It lies about where the gripper held it (the camera and the
   // LiDAR will say where exactly); a seen trolley again.
-  skills::KnownTrolley* k = ctx_.trolleys.find(ctx_.held_trolley);
-  if (!k || k->state != skills::KnownTrolley::State::kHeld) return;  // not a grasp of ours
-  ctx_.held_trolley = -1;
-  const GripperModel& g = ctx_.model.gripper;
-  const Vec2 centre = ctx_.state.pose.transform({g.offset + g.handle_to_centre, 0.0});
-  if (!k->found_at) k->found_at = k->pose;
-  k->pose = {centre.x(), centre.y(), ctx_.state.pose.yaw};
+  const skills::KnownTrolley* held = ctx_.trolleys.find(ctx_.held_trolley);
+  if (!held || held->state != skills::KnownTrolley::State::kHeld) return;  // not a grasp of ours
+  skills::KnownTrolley* k = ctx_.putDownHeld();
+  const Vec2 centre = k->pose.position();
   ctx_.trolleys.setState(k->id, skills::KnownTrolley::State::kSeen, ctx_.now);
   ++k->slips;
   k->slipped = true;

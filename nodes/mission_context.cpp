@@ -45,6 +45,17 @@ bool MissionContext::explorationFinished() const {
   return openFrontiers() == 0 && pendingProposals() == 0 && trolleysLeft() == 0 && !holding();
 }
 
+skills::KnownTrolley* MissionContext::putDownHeld() {
+  skills::KnownTrolley* k = trolleys.find(held_trolley);
+  if (k) {
+    const Vec2 centre = state.pose.transform({model.gripper.offset + model.gripper.handle_to_centre, 0.0});
+    if (!k->found_at) k->found_at = k->pose;
+    k->pose = {centre.x(), centre.y(), state.pose.yaw};
+  }
+  held_trolley = -1;
+  return k;
+}
+
 void MissionContext::log(const std::string& what) {
   events.push_back({now, what});
   if (sink) sink->event(now, what);

@@ -92,6 +92,10 @@ class MissionContext {
   Workers* workers = nullptr;  ///< the executive's, while it runs (null: nodes select and plan in their tick)
 
   bool holding() const { return held_trolley >= 0; }
+  /// The held trolley is put down where the gripper holds it: known there
+  /// from then on (and where it was found, kept for the report); the
+  /// gripper's trolley is none. Returns it (null when it is not known).
+  skills::KnownTrolley* putDownHeld();
   /// Whether any frontier cell lies within r of p.
   bool frontierNear(const Vec2& p, double r) const;
   /// Frontier pieces that are still exploration targets (inside the area, not given up).

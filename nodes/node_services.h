@@ -77,6 +77,7 @@ class NodeServices {
   Workers* const& workers;
 
   bool holding() const { return context_.holding(); }
+  skills::KnownTrolley* putDownHeld() { return context_.putDownHeld(); }
   bool frontierNear(const Vec2& p, double r) const { return context_.frontierNear(p, r); }
   int openFrontiers() const { return context_.openFrontiers(); }
   int pendingProposals() const { return context_.pendingProposals(); }

@@ -98,15 +98,6 @@ bt::NodeStatus GripperAction::poll() {
   }
 }
 
-void putDownHeld(NodeServices& c) {
-  if (skills::KnownTrolley* k = c.trolleys.find(c.held_trolley)) {
-    const Vec2 centre = c.state.pose.transform({c.model.gripper.offset + c.model.gripper.handle_to_centre, 0.0});
-    if (!k->found_at) k->found_at = k->pose;
-    k->pose = {centre.x(), centre.y(), c.state.pose.yaw};
-  }
-  c.held_trolley = -1;
-}
-
 bool putOffTrolley(NodeServices& c, skills::KnownTrolley* k, const std::string& why) {
   if (!c.memory.putOffTrolley(k->id, c.now, c.skills.selection.max_deferrals, c.skills.selection.defer_time))
     return false;

@@ -116,11 +116,6 @@ void addNode(bt::BehaviorTreeFactory& f, const std::string& id, bt::NodeType typ
       m, [c](const std::string& name, const bt::NodeConfig& config) { return std::make_unique<T>(name, config, c); });
 }
 
-/// A trolley put down away from where it was grasped is known there from
-/// then on: the camera's next look at it is the same trolley (given up or
-/// released), not a new one to approach.
-void putDownHeld(NodeServices& c);
-
 /// Puts trolley `k` off for selection.defer_time while it has deferrals left
 /// (selection.max_deferrals); false when none is left (the caller gives it up).
 bool putOffTrolley(NodeServices& c, skills::KnownTrolley* k, const std::string& why);

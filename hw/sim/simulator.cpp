@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "common/errors.h"
 #include "common/text.h"
@@ -49,10 +50,7 @@ Simulator::Simulator(World world, SimOptions options, uint64_t seed)
   steps_per_scan_ = std::max(1, static_cast<int>(std::lround(options_.control_rate / options_.lidar_rate)));
   const FaultOptions& f = options_.faults;
   odometry_on_ = f.odometry_drift > 0.0 || f.yaw_drift != 0.0 || f.jump_time >= 0.0;
-  if (f.lidar_burst_interval > 0.0) {
-    burst_start_ = -f.lidar_burst_interval * std::log(1.0 - burst_rng_.uniform());
-    burst_end_ = burst_start_ + burst_rng_.uniform(f.lidar_burst_min, f.lidar_burst_max);
-  }
+  if (f.lidar_burst_interval > 0.0) drawBurst(0.0);
   trajectory_.push_back(base_.pose);
   takeScan();
 }
@@ -74,24 +72,45 @@ int Simulator::collectedCount() const {
 bool Simulator::trolleyFits(int i, const Pose2& pose) const {
   const Polygon2 fp = TrolleyModel::footprint(pose);
   if (convexPolygonsOverlap(fp, transformPolygon(base_.pose, options_.robot.base.footprint()))) return false;
-  Vec2 lo = fp[0], hi = fp[0];
-  for (const Vec2& v : fp) {
-    lo = lo.cwiseMin(v);
-    hi = hi.cwiseMax(v);
-  }
+  PointClass with = PointClass::kNone;
+  int trolley = -1;
+  return !partsTouch({fp}, std::numeric_limits<double>::infinity(), i, &with, &trolley);
+}
+
+bool Simulator::partsTouch(const std::vector<Polygon2>& parts, double top, int skip, PointClass* with,
+                           int* trolley) const {
+  Vec2 lo = parts[0][0], hi = parts[0][0];
+  for (const auto& part : parts)
+    for (const auto& v : part) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
   std::vector<const Prism*> candidates;
   caster_->query(lo, hi, &candidates);
   for (const Prism* p : candidates) {
-    if (p->trolley >= 0 || p->z_max <= 0.02) continue;
-    const bool overlap = p->shape == Prism::Shape::kCylinder ? convexPolygonIntersectsDisc(fp, p->center, p->radius)
-                                                             : convexPolygonsOverlap(fp, p->footprint());
-    if (overlap) return false;
+    if (p->trolley >= 0) continue;  // trolleys collide with their solid footprint below
+    if (p->z_min >= top || p->z_max <= 0.02) continue;
+    for (const auto& part : parts) {
+      const bool overlap = p->shape == Prism::Shape::kCylinder ? convexPolygonIntersectsDisc(part, p->center, p->radius)
+                                                               : convexPolygonsOverlap(part, p->footprint());
+      if (overlap) {
+        *with = p->label;
+        *trolley = -1;
+        return true;
+      }
+    }
   }
-  for (size_t k = 0; k < trolleys_.size(); ++k)
-    if (static_cast<int>(k) != i && !trolleys_[k].collected &&
-        convexPolygonsOverlap(fp, TrolleyModel::footprint(trolleys_[k].pose)))
-      return false;
-  return true;
+  for (size_t i = 0; i < trolleys_.size(); ++i) {
+    if (trolleys_[i].collected || static_cast<int>(i) == skip) continue;
+    const Polygon2 fp = TrolleyModel::footprint(trolleys_[i].pose);
+    for (const auto& part : parts)
+      if (convexPolygonsOverlap(part, fp)) {
+        *with = PointClass::kTrolley;
+        *trolley = static_cast<int>(i);
+        return true;
+      }
+  }
+  return false;
 }
 
 Vec2 Simulator::gripperPoint() const { return base_.pose.transform({options_.robot.gripper.offset, 0.0}); }
@@ -99,34 +118,11 @@ Vec2 Simulator::gripperPoint() const { return base_.pose.transform({options_.rob
 bool Simulator::collidesAt(const Pose2& base_pose, CollisionEvent* what) const {
   std::vector<Polygon2> body{transformPolygon(base_pose, options_.robot.base.footprint())};
   if (held_ >= 0) body.push_back(TrolleyModel::footprint(base_pose.compose(held_offset_)));
-  Vec2 lo = body[0][0], hi = body[0][0];
-  for (const auto& part : body)
-    for (const auto& v : part) {
-      lo = lo.cwiseMin(v);
-      hi = hi.cwiseMax(v);
-    }
-  std::vector<const Prism*> candidates;
-  caster_->query(lo, hi, &candidates);
-  auto report = [&](PointClass with, int trolley) {
-    if (what) *what = {clock_.now(), base_pose, with, trolley};
-    return true;
-  };
-  for (const Prism* p : candidates) {
-    if (p->trolley >= 0) continue;  // trolleys collide with their solid footprint below
-    if (p->z_min >= options_.robot.base.body_height || p->z_max <= 0.02) continue;
-    for (const auto& part : body) {
-      const bool overlap = p->shape == Prism::Shape::kCylinder ? convexPolygonIntersectsDisc(part, p->center, p->radius)
-                                                               : convexPolygonsOverlap(part, p->footprint());
-      if (overlap) return report(p->label, -1);
-    }
-  }
-  for (size_t i = 0; i < trolleys_.size(); ++i) {
-    if (trolleys_[i].collected || static_cast<int>(i) == held_) continue;
-    const Polygon2 fp = TrolleyModel::footprint(trolleys_[i].pose);
-    for (const auto& part : body)
-      if (convexPolygonsOverlap(part, fp)) return report(PointClass::kTrolley, static_cast<int>(i));
-  }
-  return false;
+  PointClass with = PointClass::kNone;
+  int trolley = -1;
+  if (!partsTouch(body, options_.robot.base.body_height, held_, &with, &trolley)) return false;
+  if (what) *what = {clock_.now(), base_pose, with, trolley};
+  return true;
 }
 
 BaseState Simulator::propagate(const BaseState& s, const Command& cmd, double dt) const {
@@ -239,14 +235,17 @@ void Simulator::stepFaults() {
   }
 }
 
+void Simulator::drawBurst(double after) {
+  const FaultOptions& f = options_.faults;
+  burst_start_ = after - f.lidar_burst_interval * std::log(1.0 - burst_rng_.uniform());
+  burst_end_ = burst_start_ + burst_rng_.uniform(f.lidar_burst_min, f.lidar_burst_max);
+}
+
 void Simulator::takeScan() {
   const FaultOptions& f = options_.faults;
   const double now = clock_.now();
   if (f.lidar_burst_interval > 0.0) {
-    while (now >= burst_end_) {  // the next burst, after a gap drawn from the end of this one
-      burst_start_ = burst_end_ - f.lidar_burst_interval * std::log(1.0 - burst_rng_.uniform());
-      burst_end_ = burst_start_ + burst_rng_.uniform(f.lidar_burst_min, f.lidar_burst_max);
-    }
+    while (now >= burst_end_) drawBurst(burst_end_);  // the next burst, after a gap from the end of this one
     if (now >= burst_start_) {
       // Lost: the mission gets nothing, and nothing counts as seen.
       if (!scan_lost_last_) ++fault_counts_.bursts;

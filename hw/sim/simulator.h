@@ -110,6 +110,12 @@ class Simulator : public Robot {
   std::optional<TrolleyDetection> falsePositive();
   /// Whether trolley `i` at `pose` would touch nothing (walls, furniture, the robot, other trolleys).
   bool trolleyFits(int i, const Pose2& pose) const;
+  /// Whether any of `parts` touches a solid prism of the world below `top`
+  /// (above the floor's 2 cm) or a trolley on the floor other than `skip`;
+  /// `with` and `trolley` say what (collidesAt and trolleyFits).
+  bool partsTouch(const std::vector<Polygon2>& parts, double top, int skip, PointClass* with, int* trolley) const;
+  /// The next LiDAR burst, starting an exponential gap after `after` [s].
+  void drawBurst(double after);
 
   std::unique_ptr<World> world_;
   SimOptions options_;

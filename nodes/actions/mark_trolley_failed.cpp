@@ -37,7 +37,7 @@ class MarkTrolleyFailed : public GripperAction {
 
  private:
   NodeStatus succeeded() override {
-    putDownHeld(ctx(*this));
+    ctx(*this).putDownHeld();
     return markFailed();
   }
   NodeStatus failed(const std::string& why) override {

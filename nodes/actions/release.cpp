@@ -35,7 +35,7 @@ class Release : public GripperAction {
                         at_dock ? "" : "released away from the dock");
     c.log(std::string("released trolley ") + std::to_string(c.held_trolley) +
           (at_dock ? " at the dock" : " away from the dock"));
-    putDownHeld(c);
+    c.putDownHeld();
     if (at_dock) return NodeStatus::SUCCESS;
     setError(*this, "away_from_dock", "released away from the dock");
     return NodeStatus::FAILURE;
