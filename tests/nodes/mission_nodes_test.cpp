@@ -445,6 +445,37 @@ TEST(IsTargetKind, MatchesTheKindGiven) {
   EXPECT_EQ(r.outcome, "gave_up");
 }
 
+TEST(TrolleySlipped, OncePerSlipUpToMaxSlips) {
+  MissionFixture f(oneRoom());
+  f.look(0.2);
+  f.see({{6.0, 3.0, 0.0}});
+  ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u);
+  skills::KnownTrolley* k = f.ctx.trolleys.find(f.ctx.trolleys.trolleys()[0].id);
+  skills::Target t;
+  t.kind = skills::TargetKind::kTrolley;
+  t.id = k->id;
+  auto put = [&](bt::Blackboard& b) { b.set("target", bt::Any(t)); };
+  const std::string node = "<TrolleySlipped max_slips=\"2\"/>";
+  MissionResult r;
+  // No slip: FAILURE.
+  runTree(f, node, 1.0, &r, put);
+  EXPECT_EQ(r.outcome, "gave_up");
+  // A slip (as the executive marks it): SUCCESS once, then FAILURE again.
+  k->slips = 1;
+  k->slipped = true;
+  runTree(f, node, 1.0, &r, put);
+  EXPECT_NE(r.outcome, "gave_up") << f.eventsText();
+  EXPECT_FALSE(k->slipped);
+  runTree(f, node, 1.0, &r, put);
+  EXPECT_EQ(r.outcome, "gave_up");
+  // One slip more than max_slips: FAILURE, and the trolley's reason says why.
+  k->slips = 3;
+  k->slipped = true;
+  runTree(f, node, 1.0, &r, put);
+  EXPECT_EQ(r.outcome, "gave_up");
+  EXPECT_NE(k->reason.find("slipped out of the gripper 3 times"), std::string::npos) << k->reason;
+}
+
 TEST(IsHolding, FollowsTheGripper) {
   MissionFixture f(oneRoom());
   MissionResult r;
