@@ -74,9 +74,10 @@ double maxOf(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_
 struct TrolleyFate {
   int world_index = -1;
   Pose2 pose;
-  int mission_id = -1;    ///< the mission's trolley matched to it
-  std::string fate;       ///< collected | failed | seen | never_seen
-  bool fetchable = true;  ///< the base can fetch it from the start (ground truth, at load)
+  int mission_id = -1;  ///< the mission's trolley matched to it
+  std::string fate;     ///< collected | failed | seen | gone | held | never_seen
+  /// The base can fetch it from the start (ground truth, at load), and no door closed on it.
+  bool fetchable = true;
   std::string reason;
   double first_seen = -1.0, collected_at = -1.0;
 };
@@ -128,6 +129,22 @@ std::vector<TrolleyFate> trolleyFates(const hw::sim::World& world, const hw::sim
     if (f.mission_id >= 0)
       for (size_t k = 0; k < ctx.trolleys.trolleys().size(); ++k)
         if (ctx.trolleys.trolleys()[k].id == f.mission_id) used[k] = true;
+    // Moved by someone (sim.faults.trolleys_moved): the mission's trolley seen at its new place, if any.
+    const hw::sim::FaultCounts& faults = sim.faultCounts();
+    std::string moved;
+    for (const hw::sim::FaultCounts::Move& m : faults.moves) {
+      if (m.trolley != static_cast<int>(i)) continue;
+      char buf[120];
+      std::snprintf(buf, sizeof buf, "moved at %.0f s to (%.1f, %.1f)", m.t, m.to.x, m.to.y);
+      moved = buf;
+      for (size_t k = 0; k < ctx.trolleys.trolleys().size(); ++k) {
+        const skills::KnownTrolley& kt = ctx.trolleys.trolleys()[k];
+        if (!used[k] && (kt.found_at.value_or(kt.pose).position() - m.to.position()).norm() < 1.5) {
+          f.mission_id = kt.id;
+          used[k] = true;
+        }
+      }
+    }
     const skills::KnownTrolley* kt = f.mission_id >= 0 ? ctx.trolleys.find(f.mission_id) : nullptr;
     if (sim.trolleys()[i].collected) {
       f.fate = "collected";
@@ -144,7 +161,15 @@ std::vector<TrolleyFate> trolleyFates(const hw::sim::World& world, const hw::sim
       f.fate = "held";
       f.reason = "in the gripper when the mission ended (" + r.outcome + ")";
     }
-    if (!f.fetchable && f.fate != "collected")
+    if (kt && kt->state == skills::KnownTrolley::State::kGone) f.fate = "gone";
+    if (!moved.empty()) f.reason += std::string(f.reason.empty() ? "" : "; ") + moved;
+    const std::vector<int>& cut = faults.trolleys_cut_off;
+    if (std::find(cut.begin(), cut.end(), static_cast<int>(i)) != cut.end()) {
+      f.fetchable = false;
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "behind the door that closed at %.0f s", faults.door_closed_at);
+      f.reason += std::string(f.reason.empty() ? "" : "; ") + buf;
+    } else if (!f.fetchable && f.fate != "collected")
       f.reason += std::string(f.reason.empty() ? "" : "; ") +
                   (fetchable.dock ? "the robot cannot fetch it from its start" : "the robot cannot reach the dock");
     if (kt) {
@@ -296,6 +321,9 @@ int run(const CliArgs& a) {
     js << "  \"drivable_floor_m2\": " << drivable_area << ",\n";
     js << "  \"trolleys_total\": " << world.trolleys.size() << ",\n";
     js << "  \"trolleys_collected\": " << collected << ",\n";
+    // Those the robot could still fetch at the end (not behind a closed door, not beyond its reach).
+    js << "  \"trolleys_reachable\": "
+       << std::count_if(fates.begin(), fates.end(), [](const TrolleyFate& f) { return f.fetchable; }) << ",\n";
     js << "  \"collisions\": " << sim.collisions().size() << ",\n";
     js << "  \"safety_stops\": " << r.safety_stops << ",\n";
     js << "  \"safety_stop_episodes\": " << r.safety_stop_episodes << ",\n";
@@ -308,7 +336,10 @@ int run(const CliArgs& a) {
       js << "  \"faults\": {\"frames_dropped\": " << f.frames_dropped << ", \"bursts\": " << f.bursts
          << ", \"frames_frozen\": " << f.frames_frozen << ", \"false_positives\": " << f.false_positives
          << ", \"grasps_failed\": " << f.grasps_failed << ", \"slips\": " << f.slips
-         << ", \"odometry_jumped\": " << (f.jumped ? "true" : "false")
+         << ", \"odometry_jumped\": " << (f.jumped ? "true" : "false") << ", \"people\": " << p.sim.faults.people
+         << ", \"person_waits\": " << f.person_waits << ", \"door_closed_at\": " << f.door_closed_at
+         << ", \"door\": " << f.door << ", \"door_note\": " << jsonString(f.door_note)
+         << ", \"trolleys_cut_off\": " << f.trolleys_cut_off.size() << ", \"trolleys_moved\": " << f.moves.size()
          << ", \"odometry_error_m\": " << (said.position() - truth.position()).norm()
          << ", \"odometry_error_deg\": " << std::abs(wrapAngle(said.yaw - truth.yaw)) * 180.0 / M_PI << "},\n";
     }
@@ -404,7 +435,7 @@ int run(const CliArgs& a) {
   {
     std::vector<std::pair<Vec2, std::string>> notes;
     for (const TrolleyFate& f : fates) notes.push_back({f.pose.position(), f.fate});
-    eval::writeHybridMapPng(ctx.mapper.map(), world,
+    eval::writeHybridMapPng(ctx.mapper.map(), sim.world(),  // with the door that closed, if one did
                             "the final hybrid map: " + r.outcome + ", " + std::to_string(collected) + "/" +
                                 std::to_string(world.trolleys.size()) + " trolleys collected",
                             out + "/map.png", &sim.trajectory(), &p.robot.base, nullptr, 0.0, &notes);
@@ -417,6 +448,20 @@ int run(const CliArgs& a) {
               coverage_drivable, drivable_area, sim.coverage().reachableArea());
   std::printf("collisions: %zu\nsafety stops: %d (in %d episodes)\n", sim.collisions().size(), r.safety_stops,
               r.safety_stop_episodes);
+  {
+    const hw::sim::FaultCounts& f = sim.faultCounts();
+    if (p.sim.faults.people > 0)
+      std::printf("people walking: %d (they waited for the robot %.0f s in all)\n", p.sim.faults.people,
+                  static_cast<double>(f.person_waits) / p.sim.control_rate);
+    if (f.door_closed_at >= 0.0)
+      std::printf("door %d closed at %.0f s, %zu trolley(s) behind it\n", f.door, f.door_closed_at,
+                  f.trolleys_cut_off.size());
+    else if (!f.door_note.empty())
+      std::printf("%s\n", f.door_note.c_str());
+    for (const hw::sim::FaultCounts::Move& m : f.moves)
+      std::printf("trolley %d moved at %.0f s from (%.1f, %.1f) to (%.1f, %.1f)\n", m.trolley, m.t, m.from.x, m.from.y,
+                  m.to.x, m.to.y);
+  }
   if (!ctx.memory.givenUpFrontiers().empty())
     std::printf("frontiers abandoned: %zu (no path for the robot; see the events)\n",
                 ctx.memory.givenUpFrontiers().size());

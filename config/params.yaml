@@ -103,7 +103,7 @@ world_model:
     min_area: 0.005            # [m²] smaller footprints and pieces are dropped
     wall_distance: 0.15        # [m] a footprint with every vertex this near an occupied wall cell is wall residue, no obstacle
     prune_margin: 0.15         # [m] the scan's free space is shortened by this before it cuts obstacles
-    prune_range: 6.0           # [m] free space is trusted up to this range
+    prune_range: 10.0          # [m] free space is trusted up to this range
     prune_min_range: 0.8       # [m] obstacles nearer the sensor are not pruned (low ones may lie under every beam)
     prune_bins: 720            # azimuth bins of the scan's free space
     prune_every: 5             # prune on every N-th scan
@@ -167,6 +167,8 @@ skills:
     trolley_match_distance: 0.8 # [m] a detection this near a known trolley is that trolley
     min_sightings: 3           # a detection of nothing known becomes a known trolley once seen this often
     confirm_window: 0.25       # [s] each of those sightings within this of the one before
+    gone_after: 20             # camera frames a seen trolley in clear view goes undetected before it counts as gone (0: never)
+    gone_range: 4.0            # [m] clear view: up to this far from the camera
     proposal_match_distance: 1.0 # [m] a detection this near a proposal confirms it
     approach_ignore_margin: 0.15 # [m] the trolley's footprint grown by this is ignored by the safety check on the final approach
     grasp_clear_margin: 0.2    # [m] a grasped trolley's footprint grown by this is cleared in the map
@@ -259,3 +261,9 @@ sim:
     camera_false_positive: 0.0 # probability per camera frame of a trolley reported where there is none
     grasp_failure: 0.0         # probability that a grasp that would have held fails
     slip_interval: 0.0         # [s] a held trolley slips out after this long on average; 0 = never
+    people: 0                  # people walking through the building (they wait for the robot)
+    people_speed_min: 1.0      # [m/s] each walks at a speed between this
+    people_speed_max: 1.5      # [m/s] and this
+    door_close_time: -1.0      # [s] one of the world's doors closes at this simulated time; negative = never
+    trolleys_moved: 0          # trolleys moved by someone after the camera first saw them
+    move_delay: 30.0           # [s] each moves this long after it was first seen

@@ -53,14 +53,14 @@ void SegmentationCounts::add(const SegmentationCounts& o) {
   trolley_truth += o.trolley_truth;
   trolley_in_non_arch += o.trolley_in_non_arch;
   scans += o.scans;
-  for (int i = 0; i < 7; ++i)
+  for (int i = 0; i < 8; ++i)
     for (int j = 0; j < 5; ++j) confusion[i][j] += o.confusion[i][j];
 }
 
 std::string SegmentationCounts::confusionTable() const {
   std::ostringstream os;
   os << "| truth \\ result | invalid | ground | ceiling | wall | non-arch |\n|---|---|---|---|---|---|\n";
-  for (int i = 1; i < 7; ++i) {
+  for (int i = 1; i < 8; ++i) {
     os << "| " << hw::sim::toString(static_cast<PointClass>(i));
     for (int j = 0; j < 5; ++j) os << " | " << confusion[i][j];
     os << " |\n";

@@ -19,7 +19,7 @@ struct SegmentationCounts {
   long trolley_truth = 0, trolley_in_non_arch = 0;
   int scans = 0;
   /// Points by ground-truth class (PointClass) and result (SegmentClass).
-  long confusion[7][5] = {};
+  long confusion[8][5] = {};  ///< [truth PointClass][SegmentClass]
   void add(const hw::sim::SimScan& truth, const world_model::SegmentedScan& result);
   void add(const SegmentationCounts& other);
   double removalRecall() const { return floor_ceiling_truth ? double(removed_correct) / floor_ceiling_truth : 1.0; }

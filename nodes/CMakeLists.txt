@@ -10,6 +10,7 @@ add_library(trolleybot_nodes
   safety_guard.cpp
   actions/approach_trolley.cpp
   actions/back_up.cpp
+  actions/clear_map_around.cpp
   actions/compute_path_to_pose.cpp
   actions/compute_viewpoint.cpp
   actions/follow_path.cpp
@@ -25,6 +26,7 @@ add_library(trolleybot_nodes
   actions/select_next_target.cpp
   conditions/exploration_complete.cpp
   conditions/is_holding.cpp
+  conditions/trolley_gone.cpp
   conditions/trolley_slipped.cpp
   conditions/is_stuck.cpp
   conditions/is_target_kind.cpp

@@ -1,5 +1,6 @@
 #include "nodes/executive.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -141,6 +142,7 @@ void Executive::observeTrolleys() {
   for (int id : obs.created)
     if (const skills::KnownTrolley* k = ctx_.trolleys.find(id); k && k->proposal < 0)
       ctx_.log("trolley " + std::to_string(id) + " seen by the camera");
+  if (!ctx_.holding()) noticeGone(obs.in_view);
   ctx_.trolleys_in_view.clear();
   for (int id : obs.in_view)  // a trolley put off until later does not interrupt the mission
     if (ctx_.trolleys.find(id) && !ctx_.memory.trolleyPutOff(id, ctx_.now)) ctx_.trolleys_in_view.push_back(id);
@@ -199,6 +201,36 @@ void Executive::noticeSlip() {
   std::snprintf(buf, sizeof buf, "trolley %d slipped out of the gripper at (%.2f, %.2f) (slip %d): seen again", k->id,
                 centre.x(), centre.y(), k->slips);
   ctx_.log(buf);
+}
+
+void Executive::noticeGone(const std::vector<int>& detected) {
+  const skills::ManipulationOptions& m = ctx_.skills.manipulation;
+  if (m.gone_after <= 0) return;
+  const CameraModel& cam = ctx_.model.camera;
+  const Pose2& pose = ctx_.state.pose;
+  const Vec2 eye = pose.transform({ctx_.model.gripper.offset, 0.0});
+  const double half_fov = cam.horizontal_fov / 2 - 5.0 * M_PI / 180.0;
+  const double range = std::min(m.gone_range, cam.range);
+  const world_model::HybridMap& map = ctx_.mapper.map();
+  for (const skills::KnownTrolley& seen : ctx_.trolleys.trolleys()) {
+    if (seen.state != skills::KnownTrolley::State::kSeen) continue;
+    if (std::find(detected.begin(), detected.end(), seen.id) != detected.end()) continue;  // there (missed reset)
+    const Vec2 rel = seen.pose.position() - eye;
+    const double dist = rel.norm();
+    if (dist < 1.0 || dist > range) continue;
+    if (std::abs(wrapAngle(std::atan2(rel.y(), rel.x()) - pose.yaw)) > half_fov) continue;
+    // Nothing the map knows between the camera and the trolley's near side.
+    if (!lineOfSight(map.band, eye, eye + rel * ((dist - 0.6) / dist))) continue;
+    skills::KnownTrolley* k = ctx_.trolleys.find(seen.id);
+    if (++k->missed < m.gone_after) continue;
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "not at (%.2f, %.2f) where it was seen: in clear view %.1f m away for %d camera frames and not "
+                  "detected (moved?)",
+                  k->pose.x, k->pose.y, dist, k->missed);
+    ctx_.trolleys.setState(k->id, skills::KnownTrolley::State::kGone, ctx_.now, buf);
+    ctx_.log("trolley " + std::to_string(k->id) + " gone: " + buf);
+  }
 }
 
 bool Executive::repeatedFrame(const Scan& scan) {

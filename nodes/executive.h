@@ -118,6 +118,9 @@ class Executive {
   void observeTrolleys();
   /// A held trolley the gripper no longer holds: slipped out (logged, a seen trolley again).
   void noticeSlip();
+  /// Seen trolleys in clear view that the camera has not detected for
+  /// manipulation.gone_after frames: gone (logged; someone moved them).
+  void noticeGone(const std::vector<int>& detected);
   /// Whether `scan` repeats the frame before it point for point (a frozen driver): then it is not used.
   bool repeatedFrame(const Scan& scan);
 

@@ -1,13 +1,14 @@
 #pragma once
 /// What a mission node may use (issue #30's narrow services): handed to each
 /// node instead of the whole MissionContext — a read-only view of the robot
-/// and the period, the map to read with the three edits a node makes, the
+/// and the period, the map to read with the four edits a node makes, the
 /// mission's bookkeeping (trolleys, target memory), the target selector,
 /// the navigation client and the gripper client. No node senses, maps a scan
 /// or commands the base: only the executive does (it holds the robot and the
 /// mapper's update).
 ///
-/// The map's edits (judge a proposal, remove one, clear an area) take effect
+/// The map's edits (judge a proposal, remove one, clear an area, clear what
+/// the newest scan sees through) take effect
 /// at once rather than as requests applied after the tick: a grasp clears
 /// the trolley's cells, and ReturnToDock plans from there in the same tick.
 
@@ -26,6 +27,7 @@ class MapAccess {
   void judgeProposal(int id, world_model::ProposalState state) { mapper_.judgeProposal(id, state); }
   void removeProposal(int id) { mapper_.removeProposal(id); }
   void clearArea(const Polygon2& area) { mapper_.clearArea(area); }
+  int clearSeenFree(const Vec2& centre, double radius) { return mapper_.clearSeenFree(centre, radius); }
 
  private:
   world_model::HybridMapper& mapper_;

@@ -26,7 +26,10 @@ struct Target {
 
 /// A trolley the camera confirmed, and what became of it.
 struct KnownTrolley {
-  enum class State { kSeen, kHeld, kCollected, kFailed };
+  /// kGone: not where it was seen (in view and not detected for
+  /// manipulation.gone_after camera frames): someone moved it; if the camera
+  /// finds it elsewhere, that is a new trolley.
+  enum class State { kSeen, kHeld, kCollected, kFailed, kGone };
   int id = -1;
   Pose2 pose;  ///< centre and heading (handle at -x), the latest detections' mean
   /// Where it stood before the robot first put it down somewhere else (the
@@ -39,6 +42,7 @@ struct KnownTrolley {
   int grasp_attempts = 0;
   int slips = 0;         ///< times it slipped out of the gripper on the way to the dock
   bool slipped = false;  ///< it slipped and the tree has not asked yet (TrolleySlipped)
+  int missed = 0;        ///< camera frames in a row it was in clear view and not detected
   int proposal = -1;     ///< the proposal track it confirmed (-1: seen directly)
   std::string reason;    ///< why it failed
 };

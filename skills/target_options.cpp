@@ -127,6 +127,9 @@ const OptionTable<ManipulationOptions>& manipulationOptionTable() {
                    "a detection of nothing known becomes a known trolley once seen this often")
           .number("confirm_window", &O::confirm_window, 0.0, 600.0, "s",
                   "each of those sightings within this of the one before")
+          .integer("gone_after", &O::gone_after, 0, 100000,
+                   "camera frames a seen trolley in clear view goes undetected before it counts as gone (0: never)")
+          .number("gone_range", &O::gone_range, 1.0, 100.0, "m", "clear view: up to this far from the camera")
           .number("proposal_match_distance", &O::proposal_match_distance, 0.05, 5.0, "m",
                   "a detection this near a proposal confirms it")
           .number("approach_ignore_margin", &O::approach_ignore_margin, 0.0, 1.0, "m",

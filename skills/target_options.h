@@ -151,6 +151,13 @@ struct ManipulationOptions {
   /// after frame.
   int min_sightings = 3;
   double confirm_window = 0.25;  ///< [s]
+  /// A seen trolley in clear view — 1 m to gone_range from the camera,
+  /// inside its field of view less 5° a side, no occupied map cell between
+  /// — and not detected for this many camera frames in a row is gone
+  /// (someone moved it): it is no target any more, and a detection
+  /// elsewhere is a new trolley. 0: never.
+  int gone_after = 20;
+  double gone_range = 4.0;  ///< [m]
   /// [m] the trolley's footprint grown by this is ignored by the safety check on the final approach
   double approach_ignore_margin = 0.15;
   /// [m] a grasped trolley's footprint grown by this is cleared in the map (it moves with the robot)

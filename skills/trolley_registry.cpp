@@ -31,6 +31,7 @@ const char* toString(KnownTrolley::State s) {
     case KnownTrolley::State::kHeld: return "held";
     case KnownTrolley::State::kCollected: return "collected";
     case KnownTrolley::State::kFailed: return "failed";
+    case KnownTrolley::State::kGone: return "gone";
   }
   return "?";
 }
@@ -49,7 +50,8 @@ TrolleyRegistry::Observation TrolleyRegistry::observe(const std::vector<Pose2>& 
     KnownTrolley* best = nullptr;
     double best_d = options_.trolley_match_distance;
     for (KnownTrolley& k : trolleys_) {
-      if (k.state == KnownTrolley::State::kHeld) continue;
+      // Not the held one (it is in the gripper), not one gone (it is not there).
+      if (k.state == KnownTrolley::State::kHeld || k.state == KnownTrolley::State::kGone) continue;
       const double dist = (k.pose.position() - d.position()).norm();
       if (dist < best_d) {
         best_d = dist;
@@ -113,6 +115,7 @@ TrolleyRegistry::Observation TrolleyRegistry::observe(const std::vector<Pose2>& 
       ++best->sightings;
     }
     best->last_seen = t;
+    best->missed = 0;
     bool listed = false;
     for (int id : out.in_view) listed = listed || id == best->id;
     if (!listed) out.in_view.push_back(best->id);

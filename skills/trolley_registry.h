@@ -7,7 +7,8 @@
 /// trolley is recognised as such and changes nothing. A detection of nothing
 /// known is tentative until seen `min_sightings` times (each within
 /// `confirm_window` of the one before): a detector's false positive is one
-/// frame somewhere, a trolley in view is seen frame after frame.
+/// frame somewhere, a trolley in view is seen frame after frame. A trolley
+/// gone (kGone: not where it was seen) matches no detection.
 
 #include <vector>
 

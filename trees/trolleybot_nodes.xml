@@ -1,7 +1,7 @@
 <root BTCPP_format="4">
     <TreeNodesModel>
         <Action ID="ApproachTrolley">
-            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: unknown_trolley | no_room_behind | no_path | goal_blocked | start_blocked | safety_stop | following_failed (none on success)</output_port>
+            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: unknown_trolley | trolley_gone | no_room_behind | no_path | goal_blocked | start_blocked | safety_stop | following_failed (none on success)</output_port>
             <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
             <input_port name="target" type="trolleybot::skills::Target" default="{target}">a trolley target</input_port>
             <MetadataFields>
@@ -15,6 +15,13 @@
             <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
             <MetadataFields>
                 <Metadata description="reverse in a straight line, as far as there is room"/>
+            </MetadataFields>
+        </Action>
+        <Action ID="ClearMapAround">
+            <output_port name="cleared" type="int">map cells cleared</output_port>
+            <input_port name="radius" type="double" default="3.0">[m] around the robot's rear axle</input_port>
+            <MetadataFields>
+                <Metadata description="recovery: forget what the map holds near the robot and the newest scan sees through"/>
             </MetadataFields>
         </Action>
         <Action ID="ComputePathToPose">
@@ -149,6 +156,7 @@
             </MetadataFields>
         </Action>
         <Action ID="SelectNextTarget">
+            <input_port name="blocked_wait" type="double" default="10">[s] when nothing is reachable because the robot's own place is blocked in the map (someone beside it), select again every second for this long before the targets are given up</input_port>
             <output_port name="error_code" type="std::string" default="{error_code}">why it failed: nothing_left (nothing reachable is left: the frontiers left are given up) (none on success)</output_port>
             <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
             <output_port name="goal" type="trolleybot::Pose2">the target's goal pose (for ComputePathToPose / NavigateToPose)</output_port>
@@ -169,6 +177,12 @@
             <input_port name="target" type="trolleybot::skills::Target" default="{target}">a proposal or trolley target</input_port>
             <MetadataFields>
                 <Metadata description="the target is a confirmed trolley"/>
+            </MetadataFields>
+        </Condition>
+        <Condition ID="TrolleyGone">
+            <input_port name="target" type="trolleybot::skills::Target" default="{target}">the trolley target being collected</input_port>
+            <MetadataFields>
+                <Metadata description="the target trolley is not where it was seen (in clear view and not detected: moved)"/>
             </MetadataFields>
         </Condition>
         <Condition ID="TrolleyInView">

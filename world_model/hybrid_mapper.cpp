@@ -297,9 +297,10 @@ void HybridMapper::updateObstacleLayer(const Scan& scan, const Pose2& base, cons
       xy.emplace_back(q.x(), q.y());
       z.push_back(q.z());
     }
-    m.obstacle_layer.prune(scanFreeSpace(scan.sensor_pose.position(), xy, z, options_.occupancy.band_low,
-                                         options_.occupancy.band_high, options_.obstacles.prune_range,
-                                         options_.obstacles.prune_bins));
+    m.last_free =
+        scanFreeSpace(scan.sensor_pose.position(), xy, z, options_.occupancy.band_low, options_.occupancy.band_high,
+                      options_.obstacles.prune_range, options_.obstacles.prune_bins);
+    m.obstacle_layer.prune(m.last_free);
   }
   map_.obstacle_layer = m.obstacle_layer.obstacles();
 }
@@ -402,6 +403,27 @@ bool HybridMapper::removeProposal(int id) {
   const bool ok = impl_->tracker.remove(id);
   map_.proposals = impl_->tracker.tracks();
   return ok;
+}
+
+int HybridMapper::clearSeenFree(const Vec2& centre, double radius) {
+  const ScanFreeSpace& fs = impl_->last_free;
+  const int bins = static_cast<int>(fs.free_range.size());
+  if (bins == 0) return 0;
+  const double margin = options_.occupancy.resolution;     // a cell short of the return: not the return's own cell
+  const double near = options_.obstacles.prune_min_range;  // nearer, low things may lie under every beam
+  const int cleared = impl_->layers.clearOccupied(centre, radius, [&](const Vec2& c) {
+    const Vec2 d = c - fs.sensor;
+    if (d.norm() < near) return false;
+    const int bin =
+        std::clamp(static_cast<int>(std::floor((std::atan2(d.y(), d.x()) + M_PI) / (2 * M_PI) * bins)), 0, bins - 1);
+    return d.norm() + margin < fs.free_range[static_cast<size_t>(bin)];
+  });
+  impl_->obstacle_layer.prune(fs);
+  map_.obstacle_layer = impl_->obstacle_layer.obstacles();
+  ++map_.version;
+  map_.band = impl_->layers.band();
+  map_.walls = impl_->layers.walls();
+  return cleared;
 }
 
 void HybridMapper::clearArea(const Polygon2& area) {

@@ -158,6 +158,16 @@ class HybridMapper {
   /// Marks the cells inside `area` free in both layers (the place a grasped
   /// trolley stood: it moves with the robot now).
   void clearArea(const Polygon2& area);
+  /// Clears what the map holds and the newest scan no longer sees (Nav2's
+  /// clear-costmap recovery, kept to evidence): within `radius` of
+  /// `centre` and beyond obstacles.prune_min_range of the sensor, the band
+  /// layer's occupied cells and the obstacle-layer polygons that lie
+  /// short of the first band-height return of that scan's beams (its free
+  /// space, seen from its sensor; the newest scan the obstacle layer was
+  /// pruned with, at most obstacles.prune_every scans old) — a person who
+  /// stood there, a trolley pushed away. Returns the cells cleared (0
+  /// before the first such scan).
+  int clearSeenFree(const Vec2& centre, double radius);
 
   /// Saves to / loads from a directory (hybrid_map.txt + layers); a loaded
   /// mapper gives the same map and continues identically. Throws

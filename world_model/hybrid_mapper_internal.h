@@ -60,6 +60,7 @@ struct HybridMapper::Impl {
   ProposalTracker tracker;
   ObstacleLayer obstacle_layer;
   int since_prune = 0;
+  ScanFreeSpace last_free;  ///< the newest pruning scan's free space (clearSeenFree; not saved)
   LayoutMemory mem;
   int since_layout = 0;
   Vec2 last_base{0, 0};  ///< the robot's rear axle at the last scan (frontiers: the free space it is in)

@@ -471,19 +471,27 @@ ScanFreeSpace scanFreeSpace(const Vec2& sensor, const std::vector<Vec2>& points,
   out.sensor = sensor;
   if (bins < 1 || points.size() != z.size()) return out;
   out.free_range.assign(bins, 0.0);
-  std::vector<char> hit(bins, 0);
+  std::vector<char> hit(bins, 0), other(bins, 0);
   const double width = 2.0 * M_PI / bins;
   for (size_t i = 0; i < points.size(); ++i) {
-    if (!points[i].allFinite() || !std::isfinite(z[i]) || z[i] < band_low || z[i] > band_high) continue;
+    if (!points[i].allFinite() || !std::isfinite(z[i])) continue;
     const Vec2 d = points[i] - sensor;
     const double range = d.norm();
     if (range < 1e-6) continue;
     int b = static_cast<int>(std::floor((std::atan2(d.y(), d.x()) + M_PI) / width));
     b = ((b % bins) + bins) % bins;
+    if (z[i] < band_low || z[i] > band_high) {
+      other[b] = 1;
+      continue;
+    }
     if (!hit[b] || range < out.free_range[b]) out.free_range[b] = range;
     hit[b] = 1;
   }
-  for (int b = 0; b < bins; ++b) out.free_range[b] = hit[b] ? std::min(out.free_range[b], max_range) : 0.0;
+  // A bin whose band-height beams returned nothing while its floor or
+  // ceiling beams did: the sensor sees there, and the band is free out to
+  // the LiDAR's range (a hall longer than it), so to max_range.
+  for (int b = 0; b < bins; ++b)
+    out.free_range[b] = hit[b] ? std::min(out.free_range[b], max_range) : other[b] ? max_range : 0.0;
   return out;
 }
 

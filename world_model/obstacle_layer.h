@@ -118,7 +118,10 @@ double clearanceTo(const std::vector<MapObstacle>& obstacles, const Vec2& p, dou
 /// The free space of `points` (map frame; `z` their heights above the floor)
 /// seen from `sensor`: per bin the distance to the nearest return whose
 /// height lies in [band_low, band_high], capped at `max_range`; a bin with
-/// no such return is 0 (nothing known free there). Beams that pass over a
+/// no such return is `max_range` when it has a return below or above the
+/// band (the floor, the ceiling: the band's beams went beyond the LiDAR's
+/// range, down a long hall) and 0 (nothing known free there) when it has
+/// none at all. Beams that pass over a
 /// low obstacle to a wall behind it count as free up to the wall, as in the
 /// band layer's ray casting; ObstacleLayer::prune therefore leaves
 /// obstacles nearer than `prune_min_range`, where low things can lie under

@@ -203,6 +203,26 @@ void OccupancyLayers::clearArea(const Polygon2& area) {
     }
 }
 
+int OccupancyLayers::clearOccupied(const Vec2& centre, double radius, const std::function<bool(const Vec2&)>& free) {
+  if (width_ <= 0 || !(radius > 0.0)) return 0;
+  const double res = options_.resolution;
+  const int x0 = std::max(0, static_cast<int>(std::floor((centre.x() - radius - origin_.x()) / res)));
+  const int y0 = std::max(0, static_cast<int>(std::floor((centre.y() - radius - origin_.y()) / res)));
+  const int x1 = std::min(width_ - 1, static_cast<int>(std::floor((centre.x() + radius - origin_.x()) / res)));
+  const int y1 = std::min(height_ - 1, static_cast<int>(std::floor((centre.y() + radius - origin_.y()) / res)));
+  int cleared = 0;
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      const Vec2 c = origin_ + Vec2((x + 0.5) * res, (y + 0.5) * res);
+      const size_t i = static_cast<size_t>(y) * width_ + x;
+      if ((c - centre).norm() > radius || band_[i] <= 0.0f || !free(c)) continue;
+      band_[i] = kMin;
+      top_[i] = -std::numeric_limits<float>::infinity();
+      ++cleared;
+    }
+  return cleared;
+}
+
 OccupancyLayers::State OccupancyLayers::state() const {
   return {origin_, width_, height_, scans_, band_, walls_, seen_, near_, top_};
 }

@@ -21,6 +21,7 @@
 /// Deterministic: a function of the scans in order.
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "common/occupancy_grid.h"
@@ -47,6 +48,11 @@ class OccupancyLayers {
   /// Marks the cells whose centres lie inside `area` known and free in both
   /// layers (where a grasped trolley stood; the robot's own place).
   void clearArea(const Polygon2& area);
+  /// Marks the band layer's occupied cells within `radius` of `centre`
+  /// whose centres `free` accepts free (ClearMapAround: what a scan saw
+  /// through at band height; the walls layer keeps what lies above the
+  /// band, a lintel over a door); returns how many.
+  int clearOccupied(const Vec2& centre, double radius, const std::function<bool(const Vec2&)>& free);
 
   /// The whole state, for saving and restoring (restore checks the sizes).
   struct State {

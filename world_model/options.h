@@ -151,7 +151,7 @@ struct ObstacleLayerOptions {
   double min_area = 0.005;           ///< [m²] smaller footprints and pieces are dropped
   double wall_distance = 0.15;       ///< [m] a footprint with every vertex this near a wall is wall residue
   double prune_margin = 0.15;        ///< [m] the scan's free space is shortened by this before cutting
-  double prune_range = 6.0;          ///< [m] free space is trusted up to this range
+  double prune_range = 10.0;         ///< [m] free space is trusted up to this range (the LiDAR's)
   double prune_min_range = 0.8;  ///< [m] obstacles nearer the sensor are not pruned (low ones may be under every beam)
   int prune_bins = 720;          ///< azimuth bins of the scan's free space
   int prune_every = 5;           ///< prune on every N-th scan

@@ -6,6 +6,7 @@ add_library(trolleybot_sim
   ray_caster.cpp
   reachability.cpp
   render.cpp
+  people.cpp
   route.cpp
   sweep.cpp
   scan_pcd.cpp

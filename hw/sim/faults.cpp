@@ -37,6 +37,16 @@ const OptionTable<FaultOptions>& faultOptionTable() {
                   "probability that a grasp that would have held fails")
           .number("slip_interval", &O::slip_interval, 0.0, 1e7, "s",
                   "a held trolley slips out after this long on average; 0 = never")
+          .integer("people", &O::people, 0, 100, "people walking through the building (they wait for the robot)")
+          .number("people_speed_min", &O::people_speed_min, 0.1, 3.0, "m/s", "each walks at a speed between this")
+          .number("people_speed_max", &O::people_speed_max, 0.1, 3.0, "m/s", "and this")
+          .number("door_close_time", &O::door_close_time, -1.0, 1e7, "s",
+                  "one of the world's doors closes at this simulated time; negative = never")
+          .integer("trolleys_moved", &O::trolleys_moved, 0, 1000,
+                   "trolleys moved by someone after the camera first saw them")
+          .number("move_delay", &O::move_delay, 0.0, 1e7, "s", "each moves this long after it was first seen")
+          .require([](const O& o) { return o.people_speed_min <= o.people_speed_max; },
+                   "people_speed_min must not exceed people_speed_max")
           .require([](const O& o) { return o.lidar_burst_min <= o.lidar_burst_max; },
                    "lidar_burst_min must not exceed lidar_burst_max")
           .require([](const O& o) { return o.lidar_burst_interval == 0.0 || o.lidar_burst_interval >= 1.0; },
@@ -48,7 +58,8 @@ bool FaultOptions::isValid(std::string* why) const { return faultOptionTable().c
 
 bool FaultOptions::any() const {
   return odometry_drift > 0.0 || yaw_drift != 0.0 || jump_time >= 0.0 || lidar_burst_interval > 0.0 ||
-         lidar_frozen_rate > 0.0 || camera_false_positive > 0.0 || grasp_failure > 0.0 || slip_interval > 0.0;
+         lidar_frozen_rate > 0.0 || camera_false_positive > 0.0 || grasp_failure > 0.0 || slip_interval > 0.0 ||
+         people > 0 || door_close_time >= 0.0 || trolleys_moved > 0;
 }
 
 void OdometryDrift::advance(const FaultOptions& o, const Pose2& before, const Pose2& after, double dt) {

@@ -44,6 +44,23 @@ struct FaultOptions {
   /// [s] a held trolley slips out after this long on average (exponential);
   /// 0 = never. It stays where it slipped, on the floor.
   double slip_interval = 0.0;
+  /// People walking through the building (LiDAR-visible cylinders, 0.25 m
+  /// radius, 1.75 m tall) from one random reachable place to the next, the
+  /// corridors' and halls' floor preferred where the world names them; they
+  /// wait for the robot rather than walk into it.
+  int people = 0;
+  double people_speed_min = 1.0;  ///< [m/s] each walks at a speed drawn between this
+  double people_speed_max = 1.5;  ///< [m/s] and this
+  /// [s] one door closes at this simulated time (negative = never): one of
+  /// the world's doorways (World::doors) that leaves the robot a way to the
+  /// dock, at least 3 m from it, preferring one that cuts a part of the
+  /// building off.
+  double door_close_time = -1.0;
+  /// Trolleys moved by someone after the camera first saw them: each moves
+  /// `move_delay` after it was first seen, once the robot is 3 m away, to
+  /// open floor 3–12 m from where it stood.
+  int trolleys_moved = 0;
+  double move_delay = 30.0;  ///< [s]
   bool isValid(std::string* why) const;
   /// Whether any fault is on.
   bool any() const;

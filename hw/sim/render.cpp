@@ -28,6 +28,7 @@ cv::Scalar classColor(PointClass c) {
     case PointClass::kObstacle: return {40, 160, 40};
     case PointClass::kPillar: return {180, 40, 160};
     case PointClass::kTrolley: return {0, 120, 255};
+    case PointClass::kPerson: return {0, 200, 255};
     default: return {0, 0, 0};
   }
 }

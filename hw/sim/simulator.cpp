@@ -6,6 +6,7 @@
 
 #include "common/errors.h"
 #include "common/text.h"
+#include "hw/sim/floor_grid.h"
 #include "hw/sim/trolley_model.h"
 
 namespace trolleybot::hw::sim {
@@ -25,7 +26,9 @@ Simulator::Simulator(World world, SimOptions options, uint64_t seed)
       frozen_rng_(Rng::mix(seed, 0xfa0172)),
       phantom_rng_(Rng::mix(seed, 0xfa0173)),
       grasp_rng_(Rng::mix(seed, 0xfa0174)),
-      slip_rng_(Rng::mix(seed, 0xfa0175)) {
+      slip_rng_(Rng::mix(seed, 0xfa0175)),
+      door_rng_(Rng::mix(seed, 0xfa0177)),
+      move_rng_(Rng::mix(seed, 0xfa0178)) {
   std::string why;
   if (!options_.isValid(&why)) throw InputError("sim options", why);
   // The LiDAR must fit under every ceiling the robot may drive under.
@@ -41,6 +44,16 @@ Simulator::Simulator(World world, SimOptions options, uint64_t seed)
   caster_ = std::make_unique<RayCaster>(*world_, 1.0);
   coverage_ = std::make_unique<CoverageTracker>(*world_, options_.coverage_resolution);
   for (const auto& t : world_->trolleys) trolleys_.push_back({t.pose, false, false});
+  first_seen_.assign(trolleys_.size(), -1.0);
+  moved_.assign(trolleys_.size(), false);
+  const FaultOptions& f = options_.faults;
+  if (f.door_close_time >= 0.0 && world_->doors.empty())
+    throw InputError(world_->source,
+                     "sim.faults.door_close_time: the world names no doorways (generated worlds do; a world file "
+                     "lists them under doors:)");
+  if (f.people > 0)
+    crowd_ = std::make_unique<Crowd>(*world_, f, seed,
+                                     std::vector<Vec2>{world_->start.position(), world_->dock.pose.position()});
   refreshMovable();
   base_.pose = world_->start;
   CollisionEvent hit;
@@ -48,7 +61,6 @@ Simulator::Simulator(World world, SimOptions options, uint64_t seed)
     throw InputError(world_->source, std::string("the start pose collides with ") + withArticle(toString(hit.with)));
   }
   steps_per_scan_ = std::max(1, static_cast<int>(std::lround(options_.control_rate / options_.lidar_rate)));
-  const FaultOptions& f = options_.faults;
   odometry_on_ = f.odometry_drift > 0.0 || f.yaw_drift != 0.0 || f.jump_time >= 0.0;
   if (f.lidar_burst_interval > 0.0) drawBurst(0.0);
   trajectory_.push_back(base_.pose);
@@ -61,6 +73,10 @@ void Simulator::refreshMovable() {
     if (trolleys_[i].collected) continue;
     auto p = TrolleyModel::parts(trolleys_[i].pose, static_cast<int>(i));
     parts.insert(parts.end(), p.begin(), p.end());
+  }
+  if (crowd_) {
+    const std::vector<Prism> people = crowd_->bodies();
+    parts.insert(parts.end(), people.begin(), people.end());
   }
   caster_->setMovable(std::move(parts));
 }
@@ -114,6 +130,12 @@ bool Simulator::partsTouch(const std::vector<Polygon2>& parts, double top, int s
 }
 
 Vec2 Simulator::gripperPoint() const { return base_.pose.transform({options_.robot.gripper.offset, 0.0}); }
+
+std::vector<Polygon2> Simulator::bodyParts() const {
+  std::vector<Polygon2> body{transformPolygon(base_.pose, options_.robot.base.footprint())};
+  if (held_ >= 0) body.push_back(TrolleyModel::footprint(base_.pose.compose(held_offset_)));
+  return body;
+}
 
 bool Simulator::collidesAt(const Pose2& base_pose, CollisionEvent* what) const {
   std::vector<Polygon2> body{transformPolygon(base_pose, options_.robot.base.footprint())};
@@ -207,8 +229,130 @@ void Simulator::finishStep() {
   clock_.advance(1.0 / options_.control_rate);
   ++steps_;
   trajectory_.push_back(base_.pose);
+  stepWorld();
   stepFaults();
   if (steps_ % steps_per_scan_ == 0) takeScan();
+}
+
+void Simulator::stepWorld() {
+  const FaultOptions& f = options_.faults;
+  const double now = clock_.now();
+  bool changed = false;
+  if (crowd_) {
+    crowd_->step(now, 1.0 / options_.control_rate, bodyParts());
+    fault_counts_.person_waits = crowd_->waits();
+    changed = true;
+  }
+  if (f.door_close_time >= 0.0 && now >= f.door_close_time && fault_counts_.door_closed_at < 0.0 &&
+      fault_counts_.door_note.empty())
+    closeDoor();
+  if (f.trolleys_moved > static_cast<int>(fault_counts_.moves.size()))
+    for (size_t i = 0; i < trolleys_.size(); ++i) {
+      const TrolleyState& t = trolleys_[i];
+      if (moved_[i] || first_seen_[i] < 0.0 || t.held || t.collected || now < first_seen_[i] + f.move_delay) continue;
+      if ((t.pose.position() - base_.pose.position()).norm() < 3.0) continue;  // not under the robot's nose
+      moved_[i] = true;  // tried once: a trolley with no open floor near it stays
+      changed = moveTrolley(static_cast<int>(i)) || changed;
+      if (f.trolleys_moved <= static_cast<int>(fault_counts_.moves.size())) break;
+    }
+  if (changed) refreshMovable();
+}
+
+const GroundTruthRouter& Simulator::baseRouter() {
+  if (!router_) router_ = std::make_unique<GroundTruthRouter>(*world_, 0.5 * options_.robot.base.width + 0.05, 0.2);
+  return *router_;
+}
+
+void Simulator::closeDoor() {
+  // The doors in a random order; the first that is 3 m from the robot, free
+  // of the robot, trolleys and people, and leaves the robot a way to the
+  // dock, preferring one that cuts some of the floor off.
+  std::vector<int> order(world_->doors.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  for (size_t i = order.size(); i > 1; --i)
+    std::swap(order[i - 1], order[static_cast<size_t>(door_rng_.uniformInt(0, static_cast<int>(i) - 1))]);
+  constexpr double kCell = 0.1;
+  const FloorGrid open(*world_, kCell, false);
+  const Vec2 robot = base_.pose.position(), dock = world_->dock.pose.position();
+  const auto countOf = [](const std::vector<uint8_t>& mask) { return std::count(mask.begin(), mask.end(), 1); };
+  const long before = countOf(open.componentOf(robot));
+  const std::vector<Polygon2> body = bodyParts();
+  int chosen = -1;
+  long best_cut = -1;
+  for (int d : order) {
+    const Doorway& door = world_->doors[static_cast<size_t>(d)];
+    if (distanceToSegment(robot, {door.a, door.b}) < 3.0) continue;
+    const Prism solid = door.closed();
+    const Polygon2 fp = solid.footprint();
+    bool blocked = false;
+    for (const Polygon2& part : body) blocked = blocked || convexPolygonsOverlap(part, fp);
+    for (const TrolleyState& t : trolleys_)
+      blocked = blocked || (!t.collected && convexPolygonsOverlap(TrolleyModel::footprint(t.pose), fp));
+    if (crowd_)
+      for (const Person& p : crowd_->people())
+        blocked = blocked || convexPolygonIntersectsDisc(fp, p.position, Crowd::kRadius);
+    if (blocked) continue;
+    FloorGrid closed = open;
+    closed.occupy(fp);
+    const std::vector<uint8_t> reach = closed.componentOf(robot);
+    const int dock_cell = closed.cellIndex(dock);
+    if (dock_cell < 0 || !reach[static_cast<size_t>(dock_cell)]) continue;  // it would shut the robot out of the dock
+    const long cut = before - countOf(reach);
+    if (cut > best_cut + 100) {  // 1 m² more cut off
+      best_cut = cut;
+      chosen = d;
+    }
+  }
+  if (chosen < 0) {
+    fault_counts_.door_note = "no door could close: each was within 3 m of the robot, blocked, or the dock's only way";
+    return;
+  }
+  const Doorway& door = world_->doors[static_cast<size_t>(chosen)];
+  FloorGrid closed = open;
+  closed.occupy(door.closed().footprint());
+  const std::vector<uint8_t> reach = closed.componentOf(robot);
+  for (size_t i = 0; i < trolleys_.size(); ++i) {
+    const int c = closed.cellIndex(trolleys_[i].pose.position());
+    if (!trolleys_[i].collected && (c < 0 || !reach[static_cast<size_t>(c)]))
+      fault_counts_.trolleys_cut_off.push_back(static_cast<int>(i));
+  }
+  // The world's solids change: the caster (which points into them) and the routes are built again.
+  world_->solids.push_back(door.closed());
+  caster_ = std::make_unique<RayCaster>(*world_, 1.0);
+  router_.reset();
+  if (crowd_) crowd_->rebuild(*world_);
+  fault_counts_.door_closed_at = clock_.now();
+  fault_counts_.door = chosen;
+}
+
+bool Simulator::moveTrolley(int i) {
+  TrolleyState& t = trolleys_[static_cast<size_t>(i)];
+  const GroundTruthRouter& router = baseRouter();
+  const BaseOptions& base = options_.robot.base;
+  const double lane = 2.0;  // [m] of free floor behind the handle, for the approach
+  for (int attempt = 0; attempt < 60; ++attempt) {
+    const double r = move_rng_.uniform(3.0, 12.0), a = move_rng_.uniform(-M_PI, M_PI);
+    const Pose2 to{t.pose.x + r * std::cos(a), t.pose.y + r * std::sin(a), move_rng_.uniform(-M_PI, M_PI)};
+    if (to.x < world_->bounds_min.x() || to.y < world_->bounds_min.y() || to.x > world_->bounds_max.x() ||
+        to.y > world_->bounds_max.y())
+      continue;
+    // Open floor: the trolley, half a metre around it and its approach lane touch nothing below the body's top.
+    const Polygon2 room =
+        transformPolygon(to, rectanglePolygon({-TrolleyModel::kLength / 2 - lane, -TrolleyModel::kWidth / 2 - 0.5},
+                                              {TrolleyModel::kLength / 2 + 0.5, TrolleyModel::kWidth / 2 + 0.5}));
+    PointClass with = PointClass::kNone;
+    int other = -1;
+    if (partsTouch({room}, base.body_height, i, &with, &other) || !trolleyFits(i, to)) continue;
+    bool near_robot = false;
+    for (const Polygon2& part : bodyParts()) near_robot = near_robot || convexPolygonsOverlap(part, room);
+    if (near_robot) continue;
+    const Vec2 pre = to.transform({-TrolleyModel::kLength / 2 - 1.2, 0.0});
+    if (!router.reachable(pre) || router.path(base_.pose.position(), pre).empty()) continue;
+    fault_counts_.moves.push_back({i, clock_.now(), t.pose, to});
+    t.pose = to;
+    return true;
+  }
+  return false;
 }
 
 void Simulator::stepFaults() {
@@ -330,6 +474,7 @@ std::vector<TrolleyDetection> Simulator::detections() {
     d.range = dist;
     d.bearing = bearing;
     out.push_back(d);
+    if (first_seen_[i] < 0.0) first_seen_[i] = clock_.now();
   }
   if (std::optional<TrolleyDetection> phantom = falsePositive()) out.push_back(*phantom);
   // In the frame of the odometry the mission reads (the camera is on the robot).

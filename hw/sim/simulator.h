@@ -7,11 +7,13 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "hw/robot.h"
 #include "hw/sim/coverage.h"
 #include "hw/sim/lidar.h"
+#include "hw/sim/people.h"
 #include "hw/sim/ray_caster.h"
 #include "hw/sim/rng.h"
 #include "hw/sim/sim_options.h"
@@ -27,13 +29,24 @@ struct TrolleyState {
 
 /// What the fault injection did (sim.faults), counted for the report and tests.
 struct FaultCounts {
-  int frames_dropped = 0;   ///< LiDAR frames lost in bursts
-  int bursts = 0;           ///< bursts begun
-  int frames_frozen = 0;    ///< frames that repeated the previous one
-  int false_positives = 0;  ///< camera detections of nothing
-  int grasps_failed = 0;    ///< grasps that would have held and failed
-  int slips = 0;            ///< held trolleys that slipped out
-  bool jumped = false;      ///< the odometry's jump happened
+  int frames_dropped = 0;             ///< LiDAR frames lost in bursts
+  int bursts = 0;                     ///< bursts begun
+  int frames_frozen = 0;              ///< frames that repeated the previous one
+  int false_positives = 0;            ///< camera detections of nothing
+  int grasps_failed = 0;              ///< grasps that would have held and failed
+  int slips = 0;                      ///< held trolleys that slipped out
+  bool jumped = false;                ///< the odometry's jump happened
+  double door_closed_at = -1.0;       ///< [s] when the door closed (-1: none closed)
+  int door = -1;                      ///< which of World::doors closed
+  std::string door_note;              ///< why none closed when one was due
+  std::vector<int> trolleys_cut_off;  ///< trolleys the closed door left out of the robot's reach
+  struct Move {
+    int trolley = -1;
+    double t = 0.0;
+    Pose2 from, to;
+  };
+  std::vector<Move> moves;  ///< trolleys moved after they were seen
+  long person_waits = 0;    ///< control steps someone waited for the robot
 };
 
 /// The robot touched something; it stopped at the contact.
@@ -75,6 +88,8 @@ class Simulator : public Robot {
   const SimOptions& options() const { return options_; }
   const BaseState& baseState() const { return base_; }
   const std::vector<TrolleyState>& trolleys() const { return trolleys_; }
+  /// The people walking through (sim.faults.people); empty without.
+  std::vector<Person> people() const { return crowd_ ? crowd_->people() : std::vector<Person>{}; }
   int collectedCount() const;
   const std::vector<CollisionEvent>& collisions() const { return collisions_; }
   const FaultCounts& faultCounts() const { return fault_counts_; }
@@ -116,6 +131,16 @@ class Simulator : public Robot {
   bool partsTouch(const std::vector<Polygon2>& parts, double top, int skip, PointClass* with, int* trolley) const;
   /// The next LiDAR burst, starting an exponential gap after `after` [s].
   void drawBurst(double after);
+  /// The world's changes of one step: people walk, the door closes, a trolley seen a while ago is moved.
+  void stepWorld();
+  /// Closes one of the world's doors (sim.faults.door_close_time).
+  void closeDoor();
+  /// Moves trolley `i` to open floor 3–12 m away that the robot can reach; false when none was found.
+  bool moveTrolley(int i);
+  /// The robot's body and load now, as floor polygons.
+  std::vector<Polygon2> bodyParts() const;
+  /// Ground-truth routes for the base (moved trolleys' new places), built when first needed.
+  const GroundTruthRouter& baseRouter();
 
   std::unique_ptr<World> world_;
   SimOptions options_;
@@ -140,7 +165,11 @@ class Simulator : public Robot {
   Rng camera_rng_;
   // Fault injection (sim.faults): a stream per fault, so that switching one
   // on changes nothing else (not the sensors' noise, not the other faults).
-  Rng jump_rng_, burst_rng_, frozen_rng_, phantom_rng_, grasp_rng_, slip_rng_;
+  Rng jump_rng_, burst_rng_, frozen_rng_, phantom_rng_, grasp_rng_, slip_rng_, door_rng_, move_rng_;
+  std::unique_ptr<Crowd> crowd_;               ///< people walking (sim.faults.people)
+  std::unique_ptr<GroundTruthRouter> router_;  ///< the base's ground-truth routes (moveTrolley)
+  std::vector<double> first_seen_;             ///< [s] per trolley: when the camera first saw it (-1: never)
+  std::vector<bool> moved_;                    ///< per trolley: moved already
   bool odometry_on_ = false;
   OdometryDrift drift_;
   double burst_start_ = 0.0, burst_end_ = 0.0;  ///< [s] the next (or current) LiDAR burst

@@ -14,6 +14,7 @@ const char* toString(PointClass c) {
     case PointClass::kObstacle: return "obstacle";
     case PointClass::kPillar: return "pillar";
     case PointClass::kTrolley: return "trolley";
+    case PointClass::kPerson: return "person";
   }
   return "none";
 }
@@ -28,6 +29,13 @@ bool parseSolidClass(const std::string& s, PointClass* out) {
   else
     return false;
   return true;
+}
+
+Prism Doorway::closed() const {
+  Prism door = Prism::wall(a, b, thickness);
+  door.z_min = 0.0;
+  door.z_max = height;
+  return door;
 }
 
 Prism Prism::box(const Vec2& center, const Vec2& size, double yaw, double z_min, double z_max, PointClass label) {

@@ -21,7 +21,8 @@ enum class PointClass : uint8_t {
   kWall = 3,
   kObstacle = 4,
   kPillar = 5,
-  kTrolley = 6
+  kTrolley = 6,
+  kPerson = 7  ///< someone walking through (sim.faults.people); never a solid of a world file
 };
 const char* toString(PointClass c);
 /// Parses "wall", "obstacle", "pillar" (the classes a world file may give a solid).
@@ -81,6 +82,19 @@ struct GroundTruthRoom {
   Kind kind = Kind::kRoom;
 };
 
+/// A doorway: the gap in a wall between `a` and `b` that a door would
+/// close (floor to `height`, `thickness` thick). Generated worlds record
+/// theirs; a world file may list them (`doors:`). The simulator closes one
+/// for sim.faults.door_close_time.
+struct Doorway {
+  Vec2 a{0.0, 0.0}, b{0.0, 0.0};
+  double thickness = 0.15;  ///< [m]
+  double height = 2.1;      ///< [m] the door's top
+  /// The closed door as a solid (a wall prism across the gap).
+  Prism closed() const;
+  double width() const { return (b - a).norm(); }
+};
+
 struct World {
   std::string name;
   std::string source;  ///< file or generator spec it came from
@@ -93,6 +107,7 @@ struct World {
   Vec2 bounds_min{0.0, 0.0};
   Vec2 bounds_max{0.0, 0.0};
   std::vector<GroundTruthRoom> rooms;  ///< empty when the source gives none
+  std::vector<Doorway> doors;          ///< empty when the source gives none
 
   double ceilingAt(const Vec2& p) const;
   double maxCeiling() const;

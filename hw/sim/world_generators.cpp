@@ -36,6 +36,7 @@ void addWall(World& w, const Vec2& a, const Vec2& b, std::vector<std::pair<doubl
     lintel.half_extent.x() -= kWallThickness / 2;  // spans the gap only
     lintel.z_min = door_height;
     w.solids.push_back(lintel);
+    w.doors.push_back({a + e * dir, a + (c + width / 2) * dir, kWallThickness, door_height});
     s = c + width / 2;
   }
   if (len - s > 0.05) w.solids.push_back(Prism::wall(a + s * dir, a + len * dir, kWallThickness));

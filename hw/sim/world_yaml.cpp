@@ -78,7 +78,7 @@ Prism readSolid(const YamlNode& n) {
 
 World parseWorldYamlNode(const YamlNode& root) {
   if (!root.isMap()) root.fail("a world file must be a mapping");
-  root.allowOnly({"name", "bounds", "ceiling", "walls", "obstacles", "trolleys", "dock", "start"});
+  root.allowOnly({"name", "bounds", "ceiling", "walls", "obstacles", "doors", "trolleys", "dock", "start"});
   World w;
   w.source = root.file();
   w.name = root.has("name") ? root["name"].asString() : root.file();
@@ -109,6 +109,22 @@ World parseWorldYamlNode(const YamlNode& root) {
     for (size_t i = 0; i < obstacles->size(); ++i) w.solids.push_back(readSolid(obstacles->at(i)));
   }
   if (w.solids.empty()) root.fail("the world has no walls and no obstacles");
+  if (auto doors = root.find("doors")) {
+    // Doorways a door may close (sim.faults.door_close_time): the gap's two ends.
+    for (size_t i = 0; i < doors->size(); ++i) {
+      const YamlNode dn = doors->at(i);
+      dn.allowOnly({"from", "to", "thickness", "height"});
+      Doorway d;
+      d.a = dn["from"].asVec2();
+      d.b = dn["to"].asVec2();
+      checkExtent(dn["from"], d.a);
+      checkExtent(dn["to"], d.b);
+      if (d.width() < 0.3) dn.fail("a doorway must be at least 0.3 m wide");
+      if (dn.has("thickness")) d.thickness = readPositive(dn["thickness"], "thickness");
+      if (dn.has("height")) d.height = readPositive(dn["height"], "door height");
+      w.doors.push_back(d);
+    }
+  }
   if (auto d = root.find("dock")) {
     d->allowOnly({"pose", "radius"});
     w.dock.pose = (*d)["pose"].asPose2();
@@ -217,6 +233,12 @@ void saveWorldYaml(const World& w, const std::string& path) {
       out << ", shape: box, size: " << vec(2.0 * s.half_extent) << ", yaw: " << num(s.yaw) << "}\n";
     else
       out << ", shape: cylinder, radius: " << num(s.radius) << "}\n";
+  }
+  if (!w.doors.empty()) {
+    out << "doors:\n";
+    for (const auto& d : w.doors)
+      out << "  - {from: " << vec(d.a) << ", to: " << vec(d.b) << ", thickness: " << num(d.thickness)
+          << ", height: " << num(d.height) << "}\n";
   }
   out << "trolleys:\n";
   for (const auto& t : w.trolleys) out << "  - {pose: " << pose(t.pose) << "}\n";

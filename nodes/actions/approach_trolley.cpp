@@ -24,7 +24,8 @@ class ApproachTrolley : public Driving {
   using Driving::Driving;
   static bt::PortsList providedPorts() {
     bt::PortsList p = errorPorts(
-        "unknown_trolley | no_room_behind | no_path | goal_blocked | start_blocked | safety_stop | following_failed");
+        "unknown_trolley | trolley_gone | no_room_behind | no_path | goal_blocked | start_blocked | safety_stop | "
+        "following_failed");
     p.insert(bt::InputPort<Target>("target", "{target}", "a trolley target"));
     return p;
   }
@@ -34,6 +35,7 @@ class ApproachTrolley : public Driving {
     clearError(*this);
     const KnownTrolley* k = trolley();
     if (!k) return fail("unknown_trolley", "the target is no known trolley");
+    if (k->state == KnownTrolley::State::kGone) return gone();
     final_ = false;
     looking_ = false;
     looked_ = false;
@@ -45,6 +47,11 @@ class ApproachTrolley : public Driving {
   }
   NodeStatus onRunning() override {
     NodeServices& c = ctx(*this);
+    if (const KnownTrolley* k = trolley(); k && k->state == KnownTrolley::State::kGone) {
+      c.navigator.cancel();
+      c.safety_ignore.clear();
+      return gone();
+    }
     switch (navStatus()) {
       case Navigator::Status::kPlanning: return NodeStatus::RUNNING;
       case Navigator::Status::kFollowing:
@@ -166,6 +173,13 @@ class ApproachTrolley : public Driving {
     c.active_node = fullPath();
     c.navigator.startApproach(c.state.pose, grasp);
     return NodeStatus::RUNNING;
+  }
+  /// The trolley is not where it was seen: nothing to approach (its reason says why).
+  NodeStatus gone() {
+    started_ = false;
+    setError(*this, "trolley_gone", trolley()->reason);
+    ctx(*this).log("approach to " + describe(target_) + " ended: the trolley is gone");
+    return NodeStatus::FAILURE;
   }
   NodeStatus fail(const std::string& code, const std::string& why) {
     NodeServices& c = ctx(*this);

@@ -7,6 +7,7 @@
 #include <memory>
 #include <sstream>
 
+#include "bt/builtin_nodes.h"
 #include "nodes/node_support.h"
 
 namespace trolleybot::nodes {
@@ -59,7 +60,17 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
     p.insert(bt::OutputPort<Pose2>("goal", "the target's goal pose (for ComputePathToPose / NavigateToPose)"));
     p.insert(bt::EnumListInputPort("kinds", {"frontier", "proposal", "trolley"}, "frontier,proposal,trolley",
                                    "the kinds of target to consider, comma-separated"));
+    p.insert(bt::InputPort<double>("blocked_wait", "10",
+                                   "[s] when nothing is reachable because the robot's own place is blocked in the map "
+                                   "(someone beside it), select again every second for this long before the "
+                                   "targets are given up"));
     return p;
+  }
+  static std::string loadCheck(const bt::NodeConfig& cfg, int) {
+    const auto w = bt::builtin::literalPort<double>(cfg, "blocked_wait");
+    if (w && !(*w >= 0.0 && *w <= 3600.0))
+      return "blocked_wait must be in [0, 3600] s, got " + cfg.ports.at("blocked_wait");
+    return "";
   }
   // With workers (the mission loop) the selection runs on one, on a copy of
   // what it reads, and the node is RUNNING until it is due; without, in the tick.
@@ -68,6 +79,8 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
     in_ = skills::SelectionInput{};
     parseKinds(requireInput<std::string>("kinds"), &in_);
     round_ = 0;
+    blocked_since_ = -1.0;
+    retry_at_ = -1.0;
     if (!c.workers) {
       Target t = selectNow(c);
       while (!retry(c, t)) t = selectNow(c);
@@ -78,6 +91,13 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
   }
   NodeStatus onRunning() override {
     NodeServices& c = ctx(*this);
+    if (retry_at_ >= 0.0) {  // waiting for the robot's place to clear
+      if (c.now < retry_at_) return NodeStatus::RUNNING;
+      retry_at_ = -1.0;
+      round_ = 0;
+      submit(c);
+      return NodeStatus::RUNNING;
+    }
     if (!ticket_.due()) return NodeStatus::RUNNING;
     c.selection_work.push_back(ticket_.work());
     const Target t = ticket_.take();
@@ -149,6 +169,7 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
     return true;
   }
   NodeStatus finish(NodeServices& c, const Target& t) {
+    if (t.kind == TargetKind::kNone && waitForRoom(c)) return NodeStatus::RUNNING;
     // What the last selection could not get to.
     rememberDropped(c);
     if (t.kind == TargetKind::kNone) return nothingLeft(c, in_);
@@ -219,6 +240,31 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
   /// robot can go) — of the kinds this selection considered: a tree that
   /// never selects proposals leaves them pending, and ExplorationComplete
   /// says so.
+  /// Nothing was reachable and the robot's own footprint touches something
+  /// in the map: the selection says nothing about the building (someone
+  /// stands beside the robot, mapped). True while blocked_wait lasts: select
+  /// again in a second (with workers; without, the tick selects no more).
+  bool waitForRoom(NodeServices& c) {
+    const skills::SelectionStats& st = c.selector.lastStats();
+    if (!c.workers || (st.dropped_frontiers.empty() && st.dropped_proposals.empty() && st.dropped_trolleys.empty()))
+      return false;
+    if (c.navigator.bodyClearance(c.mapper.map(), c.state.pose, c.holding()) > 0.0) return false;
+    const double wait = requireInput<double>("blocked_wait");
+    if (blocked_since_ < 0.0) {
+      blocked_since_ = c.now;
+      if (wait > 0.0) {
+        char buf[200];
+        std::snprintf(buf, sizeof buf,
+                      "nothing reachable from (%.2f, %.2f), whose footprint is blocked in the map (someone beside the "
+                      "robot?): selecting again for up to %.0f s",
+                      c.state.pose.x, c.state.pose.y, wait);
+        c.log(buf);
+      }
+    }
+    if (c.now - blocked_since_ >= wait) return false;
+    retry_at_ = c.now + 1.0;
+    return true;
+  }
   NodeStatus nothingLeft(NodeServices& c, const skills::SelectionInput& in) {
     const skills::SelectionStats& st = c.selector.lastStats();
     for (const Vec2& f : st.dropped_frontiers) c.memory.giveUpFrontier(f, false);
@@ -242,8 +288,10 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
     setError(*this, "nothing_left", msg);
     return NodeStatus::FAILURE;
   }
-  skills::SelectionInput in_;  ///< the kinds; the rest is filled per selection
-  int round_ = 0;              ///< 0: first selection, 1: after ending put-offs, 2: after retrying frontiers
+  skills::SelectionInput in_;    ///< the kinds; the rest is filled per selection
+  int round_ = 0;                ///< 0: first selection, 1: after ending put-offs, 2: after retrying frontiers
+  double blocked_since_ = -1.0;  ///< [s] nothing reachable with the robot's place blocked since then (-1: not)
+  double retry_at_ = -1.0;       ///< [s] waiting to select again until then (-1: not waiting)
   Workers::Ticket<Target> ticket_;
 };
 

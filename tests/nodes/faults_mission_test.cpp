@@ -4,8 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "nodes/mission_nodes.h"
 #include "tests/support/mission_fixture.h"
+#include "world_model/obstacle_layer.h"
 
 namespace trolleybot::nodes {
 namespace {
@@ -105,6 +108,104 @@ TEST(FaultyMission, TheCamerasFalsePositivesNeverBecomeTrolleys) {
   // The one real trolley is known, and collected; no phantom is.
   EXPECT_EQ(f->ctx.trolleys.trolleys().size(), 1u) << f->eventsText();
   EXPECT_EQ(f->sim.collectedCount(), 1);
+}
+
+/// Of the map cells within 0.3 m of where `walked` says people were — out
+/// to `range` of `from`, more than 0.6 m from every solid and more than 1 m
+/// from the people now — how many the map holds occupied (band layer or
+/// obstacle layer): what the people left behind. `*cells` the cells counted.
+int ghosts(const world_model::HybridMap& map, const std::vector<Vec2>& walked, const hw::sim::Simulator& sim,
+           const Vec2& from, double range, int* cells) {
+  int n = 0;
+  *cells = 0;
+  const OccupancyGrid2D& band = map.band;
+  for (int y = 0; y < band.height; ++y)
+    for (int x = 0; x < band.width; ++x) {
+      const Vec2 c = band.center(x, y);
+      if ((c - from).norm() > range) continue;
+      bool near_walk = false, near_now = false, near_solid = false;
+      for (const Vec2& w : walked) near_walk = near_walk || (w - c).norm() < 0.3;
+      if (!near_walk) continue;
+      for (const hw::sim::Person& p : sim.people()) near_now = near_now || (p.position - c).norm() < 1.0;
+      for (const hw::sim::Prism& s : sim.world().solids)
+        near_solid =
+            near_solid || distanceToPolygonBoundary(s.footprint(), c) < 0.6 || pointInPolygon(s.footprint(), c);
+      if (near_now || near_solid) continue;
+      ++*cells;
+      n += band.cells[static_cast<size_t>(y) * band.width + x] == Cell::kOccupied ||
+           world_model::clearanceTo(map.obstacle_layer, c, 1.0) <= 0.0;
+    }
+  return n;
+}
+
+TEST(FaultyMission, PeopleWalkingPastLeaveNoGhostInTheMap) {
+  // Two people walk about a 14 m x 8 m room for a minute while the robot
+  // stands and maps. Where they walked, within 8 m of the robot (its
+  // LiDAR's 10 m less the room to see past them), the map holds nothing
+  // once they have gone on: their returns were cleared by the beams that
+  // passed there after them (the band layer's misses, the obstacle layer's
+  // pruning).
+  hw::sim::FaultOptions faults;
+  faults.people = 2;
+  auto f = faulty(oneRoom({}, 14.0, 8.0), faults, 2);
+  std::vector<Vec2> walked;
+  for (int i = 0; i < 600; ++i) {  // 60 s
+    f->look(0.1);
+    for (const hw::sim::Person& p : f->sim.people()) walked.push_back(p.position);
+  }
+  int cells = 0;
+  const int left = ghosts(f->ctx.mapper.map(), walked, f->sim, f->sim.pose().position(), 8.0, &cells);
+  ASSERT_GT(cells, 500) << "the people hardly walked near the robot: pick another seed";
+  EXPECT_LE(left, cells / 100) << left << " of " << cells << " cells people walked over are still occupied";
+}
+
+TEST(FaultyMission, AmongPeopleTheRobotStopsForThemAndTouchesNoOne) {
+  hw::sim::FaultOptions faults;
+  faults.people = 3;
+  auto f = faulty(oneRoom({}, 14.0, 8.0), faults, 3);
+  const MissionResult r = f->runFile(kTrees + "/explore_only.xml", 900.0);
+  EXPECT_EQ(r.outcome, "complete") << f->eventsText();
+  EXPECT_TRUE(f->sim.collisions().empty()) << f->eventsText();
+  EXPECT_GT(r.safety_stops + static_cast<int>(f->sim.faultCounts().person_waits), 0)
+      << "nobody came near: pick another seed";
+  EXPECT_GE(f->sim.coverage().fraction(), 0.95) << f->eventsText();
+}
+
+TEST(FaultyMission, ATrolleyMovedAfterItWasSeenIsMarkedGoneAndCollectedWhereItIs) {
+  // Two trolleys in one long room: half a second after
+  // the camera first saw one, someone moves it elsewhere.
+  hw::sim::FaultOptions faults;
+  faults.trolleys_moved = 1;
+  faults.move_delay = 0.5;
+  auto f = faulty(oneRoom({{4.0, 2.0, 0.0}, {6.5, 5.0, 0.0}}, 14.0, 7.0), faults, 1);
+  const MissionResult r = f->runFile(kTrees + "/find_and_fetch.xml", 900.0);
+  ASSERT_EQ(f->sim.faultCounts().moves.size(), 1u) << "nothing moved with this seed: pick another\n" << f->eventsText();
+  EXPECT_EQ(r.outcome, "complete") << f->eventsText();
+  EXPECT_EQ(f->sim.collectedCount(), 2) << f->eventsText();
+  int gone = 0;
+  for (const skills::KnownTrolley& k : f->ctx.trolleys.trolleys())
+    gone += k.state == skills::KnownTrolley::State::kGone;
+  EXPECT_EQ(gone, 1) << f->eventsText();
+  EXPECT_NE(f->eventsText().find("gone: not at"), std::string::npos) << f->eventsText();
+  EXPECT_TRUE(f->sim.collisions().empty());
+}
+
+TEST(FaultyMission, ADoorThatClosesLeavesTheRoomBehindItGivenUpNotRetriedForever) {
+  // twoRooms with its door recorded; it closes at 2 s, before the robot
+  // has been through (it has seen into the east room through it). The mission ends (not at its time limit) with the
+  // east room's frontiers given up and nothing touched.
+  hw::sim::World w = twoRooms(14.0, 8.0, 1.2);
+  w.doors.push_back({{7.0, 3.4}, {7.0, 4.6}, 0.2, 2.1});
+  hw::sim::FaultOptions faults;
+  faults.door_close_time = 2.0;
+  auto f = faulty(std::move(w), faults, 1);
+  const MissionResult r = f->runFile(kTrees + "/explore_only.xml", 900.0);
+  ASSERT_GE(f->sim.faultCounts().door_closed_at, 0.0) << f->sim.faultCounts().door_note;
+  EXPECT_EQ(r.outcome, "complete") << f->eventsText();
+  EXPECT_LT(r.sim_time, 600.0) << f->eventsText();
+  EXPECT_TRUE(f->sim.collisions().empty());
+  // The robot never got into the east room.
+  for (const Pose2& p : f->sim.trajectory()) ASSERT_LT(p.x, 7.0) << f->eventsText();
 }
 
 }  // namespace

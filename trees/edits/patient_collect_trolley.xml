@@ -6,15 +6,18 @@
   <BehaviorTree ID="CollectTrolley">
     <Fallback>
       <Sequence name="collect">
-        <RetryUntilSuccessful num_attempts="3">
-          <Fallback>
-            <Sequence name="take">
-              <ApproachTrolley target="{target}"/>
-              <Grasp target="{target}"/>
-            </Sequence>
-            <ForceFailure><BackUp distance="1.0"/></ForceFailure>
-          </Fallback>
-        </RetryUntilSuccessful>
+        <ReactiveSequence name="take_unless_gone">
+          <Inverter><TrolleyGone target="{target}"/></Inverter>
+          <RetryUntilSuccessful num_attempts="3">
+            <Fallback>
+              <Sequence name="take">
+                <ApproachTrolley target="{target}"/>
+                <Grasp target="{target}"/>
+              </Sequence>
+              <ForceFailure><BackUp distance="1.0"/></ForceFailure>
+            </Fallback>
+          </RetryUntilSuccessful>
+        </ReactiveSequence>
         <ReactiveSequence name="carry">
           <IsHolding/>
           <RecoveryNode number_of_retries="4">
@@ -22,6 +25,7 @@
             <Sequence name="clear_and_wait">
               <ForceSuccess><BackUp distance="0.5"/></ForceSuccess>
               <Sleep msec="5000"/>
+              <ClearMapAround radius="3.0"/>
             </Sequence>
           </RecoveryNode>
         </ReactiveSequence>
@@ -29,6 +33,7 @@
         <ForceSuccess><BackUp distance="1.0"/></ForceSuccess>
       </Sequence>
       <TrolleySlipped target="{target}" max_slips="3"/>
+      <TrolleyGone target="{target}"/>
       <MarkTrolleyFailed target="{target}"/>
     </Fallback>
   </BehaviorTree>

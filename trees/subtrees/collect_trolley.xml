@@ -1,25 +1,33 @@
 <?xml version="1.0"?>
 <!-- Approach, grasp, return to the dock and release one trolley. A failed
      approach or grasp backs up and retries (three attempts in all); a
-     failed return backs up, waits and re-plans (three more tries). A trolley
+     failed return backs up, waits, forgets what the map holds nearby that
+     the newest scan sees through (someone who stood in the way) and
+     re-plans (three more tries). A trolley
      that slips out of the gripper on the way (IsHolding turns false: the
      executive put it down where it fell, a seen trolley again) ends the
-     cycle, and the next selection goes back for it, up to three slips. When
+     cycle, and the next selection goes back for it, up to three slips. A
+     trolley that is not where it was seen (TrolleyGone: in clear view and
+     not detected; someone moved it) ends the approach and the cycle without
+     failing it; found elsewhere, it is a new trolley. When
      all that fails the trolley is marked failed with its reason (and dropped
      if held), and the mission moves on. -->
 <root BTCPP_format="4">
   <BehaviorTree ID="CollectTrolley">
     <Fallback>
       <Sequence name="collect">
-        <RetryUntilSuccessful num_attempts="3">
-          <Fallback>
-            <Sequence name="take">
-              <ApproachTrolley target="{target}"/>
-              <Grasp target="{target}"/>
-            </Sequence>
-            <ForceFailure><BackUp distance="1.0"/></ForceFailure>
-          </Fallback>
-        </RetryUntilSuccessful>
+        <ReactiveSequence name="take_unless_gone">
+          <Inverter><TrolleyGone target="{target}"/></Inverter>
+          <RetryUntilSuccessful num_attempts="3">
+            <Fallback>
+              <Sequence name="take">
+                <ApproachTrolley target="{target}"/>
+                <Grasp target="{target}"/>
+              </Sequence>
+              <ForceFailure><BackUp distance="1.0"/></ForceFailure>
+            </Fallback>
+          </RetryUntilSuccessful>
+        </ReactiveSequence>
         <ReactiveSequence name="carry">
           <IsHolding/>
           <RecoveryNode number_of_retries="3">
@@ -27,6 +35,7 @@
             <Sequence name="clear_and_wait">
               <ForceSuccess><BackUp distance="0.5"/></ForceSuccess>
               <Sleep msec="1000"/>
+              <ClearMapAround radius="3.0"/>
             </Sequence>
           </RecoveryNode>
         </ReactiveSequence>
@@ -34,6 +43,7 @@
         <ForceSuccess><BackUp distance="1.0"/></ForceSuccess>
       </Sequence>
       <TrolleySlipped target="{target}" max_slips="3"/>
+      <TrolleyGone target="{target}"/>
       <MarkTrolleyFailed target="{target}"/>
     </Fallback>
   </BehaviorTree>

@@ -8,6 +8,7 @@
 #include "common/errors.h"
 #include "hw/sim/simulator.h"
 #include "hw/sim/trolley_model.h"
+#include "hw/sim/world_io.h"
 #include "test_worlds.h"
 
 namespace trolleybot::hw::sim {
@@ -252,6 +253,96 @@ TEST(SimFaults, BadFaultOptionsAreRejectedWithTheKey) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("grasp_failure"), std::string::npos) << e.what();
   }
+}
+
+TEST(SimFaults, PeopleWalkAtTheirSpeedSeenByTheLidarAndWaitForTheRobot) {
+  SimOptions o = small();
+  o.lidar.rows = 16;
+  o.lidar.cols = 256;
+  o.faults.people = 3;
+  Simulator sim(longRoom(), o, 4);
+  ASSERT_EQ(sim.people().size(), 3u);
+  const std::vector<Person> before = sim.people();
+  int person_points = 0;
+  double closest = 1e9;
+  for (int i = 0; i < 20 * 60; ++i) {  // a minute, the robot standing
+    sim.command({0.0, 0.0});
+    sim.step();
+    if (sim.pollScan() && sim.lastScan())
+      for (PointClass c : sim.lastScan()->labels) person_points += c == PointClass::kPerson;
+    for (const Person& p : sim.people()) {
+      closest = std::min(closest, (p.position - sim.baseState().pose.position()).norm());
+      EXPECT_GE(p.speed, o.faults.people_speed_min);
+      EXPECT_LE(p.speed, o.faults.people_speed_max);
+    }
+  }
+  double walked = 0.0;
+  for (size_t i = 0; i < before.size(); ++i) walked += (sim.people()[i].position - before[i].position).norm();
+  EXPECT_GT(walked, 10.0) << "they walk";
+  EXPECT_GT(person_points, 0) << "the LiDAR sees them";
+  EXPECT_TRUE(sim.collisions().empty()) << "nobody walks into the robot";
+  EXPECT_GT(closest, Crowd::kRadius) << "nobody walks through it either";
+  // Reproducible.
+  Simulator again(longRoom(), o, 4);
+  for (int i = 0; i < 20 * 60; ++i) {
+    again.command({0.0, 0.0});
+    again.step();
+  }
+  for (size_t i = 0; i < 3; ++i) EXPECT_EQ(again.people()[i].position, sim.people()[i].position);
+}
+
+TEST(SimFaults, ADoorClosesOnceBlockingTheDoorwayButNeverTheRobotsWayToTheDock) {
+  // A 12 m x 6 m room split at x = 6 by a wall with a 1.2 m doorway.
+  World w = boxRoom(12.0, 6.0);
+  w.solids.push_back(Prism::wall({6.0, 0.0}, {6.0, 2.4}, 0.2));
+  w.solids.push_back(Prism::wall({6.0, 3.6}, {6.0, 6.0}, 0.2));
+  w.doors.push_back({{6.0, 2.4}, {6.0, 3.6}, 0.2, 2.1});
+  w.trolleys.push_back({{9.0, 3.0, 0.0}});
+  w.start = {1.5, 3.0, 0.0};
+  w.dock = {{1.5, 5.0, 0.0}, 0.8};
+  SimOptions o = small();
+  o.faults.door_close_time = 1.0;
+  Simulator sim(w, o, 1);
+  EXPECT_FALSE(sim.collidesAt({6.0, 3.0, 0.0}));
+  drive(sim, {0.0, 0.0}, 1.5);
+  ASSERT_GE(sim.faultCounts().door_closed_at, 1.0);
+  EXPECT_EQ(sim.faultCounts().door, 0);
+  EXPECT_TRUE(sim.collidesAt({6.0, 3.0, 0.0})) << "the doorway is shut";
+  EXPECT_EQ(sim.faultCounts().trolleys_cut_off, std::vector<int>{0});
+  // The dock's side is the robot's: a door the robot is beside does not close.
+  World beside = w;
+  beside.start = {5.0, 3.0, 0.0};
+  Simulator near(beside, o, 1);
+  drive(near, {0.0, 0.0}, 1.5);
+  EXPECT_LT(near.faultCounts().door_closed_at, 0.0);
+  EXPECT_FALSE(near.faultCounts().door_note.empty());
+  // A world without doorways cannot have one close: said where it is loaded.
+  World none = boxRoom(12.0, 6.0);
+  EXPECT_THROW(Simulator(none, o, 1), InputError);
+}
+
+TEST(SimFaults, ATrolleySeenIsMovedOnceToOpenFloorTheRobotCanReach) {
+  World w = boxRoom(16.0, 8.0);
+  w.start = {1.5, 4.0, 0.0};
+  w.trolleys.push_back({{6.0, 4.0, 0.0}});
+  w.dock = {{1.5, 6.5, 0.0}, 0.8};
+  SimOptions o = small();
+  o.faults.trolleys_moved = 1;
+  o.faults.move_delay = 2.0;
+  Simulator sim(w, o, 3);
+  ASSERT_FALSE(sim.detections().empty()) << "the camera sees it from the start";
+  drive(sim, {0.0, 0.0}, 1.0);
+  EXPECT_TRUE(sim.faultCounts().moves.empty()) << "not before move_delay";
+  drive(sim, {0.0, 0.0}, 2.0);
+  ASSERT_EQ(sim.faultCounts().moves.size(), 1u);
+  const FaultCounts::Move& m = sim.faultCounts().moves[0];
+  const double d = (m.to.position() - m.from.position()).norm();
+  EXPECT_GE(d, 3.0);
+  EXPECT_LE(d, 12.0);
+  EXPECT_EQ(sim.trolleys()[0].pose.position(), m.to.position());
+  EXPECT_EQ(trolleyPlacementProblem(sim.world(), m.to), "");
+  drive(sim, {0.0, 0.0}, 10.0);
+  EXPECT_EQ(sim.faultCounts().moves.size(), 1u) << "once";
 }
 
 }  // namespace

@@ -1,0 +1,129 @@
+#include "hw/sim/people.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/errors.h"
+
+namespace trolleybot::hw::sim {
+
+namespace {
+constexpr double kRouteClearance = 0.35;  // [m] a person's radius and a little
+constexpr double kRouteResolution = 0.2;  // [m]
+constexpr double kKeepAway = 4.0;         // [m] from the start and the dock, at first
+}  // namespace
+
+Crowd::Crowd(const World& world, const FaultOptions& options, uint64_t seed, const std::vector<Vec2>& keep_away)
+    : options_(options), rng_(Rng::mix(seed, 0xfa0176)) {
+  rebuild(world);
+  std::vector<Vec2> starts;
+  for (const Vec2& c : floor_) {
+    bool far = true;
+    for (const Vec2& k : keep_away) far = far && (c - k).norm() >= kKeepAway;
+    if (far) starts.push_back(c);
+  }
+  if (starts.empty())
+    throw InputError(world.source, "sim.faults.people: no reachable floor at least 4 m from the start and the dock");
+  for (int i = 0; i < options_.people; ++i) {
+    Person p;
+    p.position = starts[static_cast<size_t>(rng_.uniformInt(0, static_cast<int>(starts.size()) - 1))];
+    p.speed = rng_.uniform(options_.people_speed_min, options_.people_speed_max);
+    people_.push_back(p);
+  }
+  for (Person& p : people_) newGoal(p, 0.0);
+}
+
+Crowd::~Crowd() = default;
+
+void Crowd::rebuild(const World& world) {
+  router_ = std::make_unique<GroundTruthRouter>(world, kRouteClearance, kRouteResolution);
+  floor_ = router_->reachableCells(world.start.position());
+  corridors_.clear();
+  for (const Vec2& c : floor_)
+    for (const GroundTruthRoom& r : world.rooms)
+      if (r.kind == GroundTruthRoom::Kind::kCorridor && pointInPolygon(r.polygon, c)) {
+        corridors_.push_back(c);
+        break;
+      }
+  for (Person& p : people_) {  // the routes walked so far may pass where the world changed
+    p.path.clear();
+    p.next = 0;
+  }
+}
+
+Vec2 Crowd::drawGoal() {
+  const std::vector<Vec2>& from = !corridors_.empty() && rng_.bernoulli(0.8) ? corridors_ : floor_;
+  return from[static_cast<size_t>(rng_.uniformInt(0, static_cast<int>(from.size()) - 1))];
+}
+
+void Crowd::newGoal(Person& p, double now) {
+  p.path.clear();
+  p.next = 0;
+  p.waiting_since = -1.0;
+  if (floor_.empty()) return;
+  for (int attempt = 0; attempt < 8 && p.path.empty(); ++attempt) {
+    const Vec2 goal = drawGoal();
+    if ((goal - p.position).norm() < 3.0) continue;
+    p.path = router_->path(p.position, goal);  // empty when the goal lies beyond a closed door
+  }
+  if (p.path.empty()) p.pause_until = now + 1.0;
+}
+
+double Crowd::robotDistance(const Vec2& at, const std::vector<Polygon2>& robot) {
+  double d = 1e9;
+  for (const Polygon2& part : robot)
+    d = std::min(d, pointInPolygon(part, at) ? 0.0 : distanceToPolygonBoundary(part, at));
+  return d;
+}
+
+void Crowd::step(double now, double dt, const std::vector<Polygon2>& robot) {
+  for (Person& p : people_) {
+    if (now < p.pause_until) continue;
+    if (p.next >= p.path.size()) {
+      if (!p.path.empty()) {  // arrived: stand a while, then on to the next goal
+        p.path.clear();
+        p.pause_until = now + rng_.uniform(0.0, 4.0);
+        continue;
+      }
+      newGoal(p, now);
+      continue;
+    }
+    // Walk towards the next waypoint, through as many as this step reaches.
+    Vec2 at = p.position;
+    double left = p.speed * dt;
+    size_t next = p.next;
+    while (left > 1e-9 && next < p.path.size()) {
+      const Vec2 d = p.path[next] - at;
+      const double n = d.norm();
+      if (n <= left) {
+        at = p.path[next++];
+        left -= n;
+      } else {
+        at += d * (left / n);
+        left = 0.0;
+      }
+    }
+    // A step that comes within the gap of the robot and not away from it waits.
+    const double ahead = robotDistance(at, robot);
+    if (ahead < kRadius + kGap && ahead <= robotDistance(p.position, robot)) {
+      // Wait for the robot; after a while, go somewhere else.
+      ++waits_;
+      if (p.waiting_since < 0.0) p.waiting_since = now;
+      if (now - p.waiting_since >= kGiveWay) newGoal(p, now);
+      continue;
+    }
+    p.waiting_since = -1.0;
+    p.position = at;
+    p.next = next;
+  }
+}
+
+std::vector<Prism> Crowd::bodies() const {
+  std::vector<Prism> out;
+  out.reserve(people_.size());
+  for (const Person& p : people_)
+    out.push_back(Prism::cylinder(p.position, kRadius, 0.0, kHeight, PointClass::kPerson));
+  return out;
+}
+
+}  // namespace trolleybot::hw::sim
