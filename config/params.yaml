@@ -107,6 +107,7 @@ world_model:
     prune_min_range: 0.8       # [m] obstacles nearer the sensor are not pruned (low ones may lie under every beam)
     prune_bins: 720            # azimuth bins of the scan's free space
     prune_every: 5             # prune on every N-th scan
+    confirm_time: 1.0          # [s] a footprint joins the layer when one of a scan this to twice this long ago lies where it lies (what stands still, not someone walking by); 0: at once
   mapper:                      # the hybrid mapper
     layout_every: 10           # the room layout and frontiers run every N-th scan
     self_mask_margin: 0.15     # [m] returns this near the held load are masked out

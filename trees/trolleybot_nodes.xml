@@ -156,11 +156,11 @@
             </MetadataFields>
         </Action>
         <Action ID="SelectNextTarget">
-            <input_port name="blocked_wait" type="double" default="10">[s] when nothing is reachable because the robot's own place is blocked in the map (someone beside it), select again every second for this long before the targets are given up</input_port>
             <output_port name="error_code" type="std::string" default="{error_code}">why it failed: nothing_left (nothing reachable is left: the frontiers left are given up) (none on success)</output_port>
             <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
             <output_port name="goal" type="trolleybot::Pose2">the target's goal pose (for ComputePathToPose / NavigateToPose)</output_port>
             <input_port name="kinds" type="std::string" default="frontier,proposal,trolley">the kinds of target to consider, comma-separated (comma-separated, each one of: frontier | proposal | trolley)</input_port>
+            <input_port name="recheck_wait" type="double" default="10">[s] when targets are left but none is reachable, select again every second for this long before they are given up (someone may stand in the way for a while)</input_port>
             <output_port name="target" type="trolleybot::skills::Target">the next target (goal pose, point, id, room, group)</output_port>
             <output_port name="target_kind" type="std::string">frontier | proposal | trolley</output_port>
             <MetadataFields>

@@ -218,6 +218,46 @@ const HybridMap& HybridMapper::integrate(PreparedScan p) {
   return map_;
 }
 
+std::vector<Polygon2> HybridMapper::confirmedFootprints(std::vector<Polygon2> footprints, double stamp) {
+  const double confirm = options_.obstacles.confirm_time;
+  if (!(confirm > 0.0)) return footprints;
+  auto& recent = impl_->recent_footprints;
+  while (!recent.empty() && recent.front().first < stamp - 2.0 * confirm) recent.pop_front();
+  struct Box {
+    Vec2 lo, hi;
+  };
+  auto boxOf = [](const Polygon2& p) {
+    Box b{p.front(), p.front()};
+    for (const Vec2& v : p) {
+      b.lo = b.lo.cwiseMin(v);
+      b.hi = b.hi.cwiseMax(v);
+    }
+    return b;
+  };
+  auto area = [](const Box& b) { return std::max(0.0, b.hi.x() - b.lo.x()) * std::max(0.0, b.hi.y() - b.lo.y()); };
+  std::vector<Polygon2> kept;
+  for (const Polygon2& f : footprints) {
+    if (f.empty()) continue;
+    const Box a = boxOf(f);
+    bool stays = false;
+    for (const auto& [t, earlier] : recent) {
+      if (t > stamp - confirm) break;  // too recent to tell standing from walking
+      for (const Polygon2& g : earlier) {
+        const Box b = boxOf(g);
+        const Box both{a.lo.cwiseMax(b.lo), a.hi.cwiseMin(b.hi)};
+        // Thin footprints (a wall's edge) have little area: at least a
+        // 5 cm square counts.
+        const double smaller = std::max(std::min(area(a), area(b)), 0.0025);
+        if (both.hi.x() >= both.lo.x() && both.hi.y() >= both.lo.y() && area(both) >= smaller / 3.0) stays = true;
+      }
+      if (stays) break;
+    }
+    if (stays) kept.push_back(f);
+  }
+  recent.emplace_back(stamp, std::move(footprints));
+  return kept;
+}
+
 void HybridMapper::updateObstacleLayer(const Scan& scan, const Pose2& base, const ObjectExtraction& tracked,
                                        const std::vector<int>& ids, const std::vector<Polygon2>& outlines) {
   Impl& m = *impl_;
@@ -258,7 +298,7 @@ void HybridMapper::updateObstacleLayer(const Scan& scan, const Pose2& base, cons
     for (const TrackedProposal& t : tracks)
       if (t.id == ids[i] && t.state == ProposalState::kRejected)
         footprints.push_back(tracked.proposals[i].shape.footprint);
-  m.obstacle_layer.insert(footprints, scan.stamp);
+  m.obstacle_layer.insert(confirmedFootprints(std::move(footprints), scan.stamp), scan.stamp);
   // Pockets of an obstacle's hull that the band layer never saw free join it.
   const OccupancyGrid2D& band = map_.band;
   m.obstacle_layer.fillPockets([&](const Polygon2& pocket) {

@@ -184,6 +184,8 @@ class HybridMapper {
   void refreshMap();
   void launchLayout();
   void applyLayout();
+  /// Of a scan's obstacle footprints, those that stood still (obstacles.confirm_time).
+  std::vector<Polygon2> confirmedFootprints(std::vector<Polygon2> footprints, double stamp);
   void updateObstacleLayer(const Scan& scan, const Pose2& base, const ObjectExtraction& tracked,
                            const std::vector<int>& ids, const std::vector<Polygon2>& in_view);
   /// [m] an obstacle footprint whose centre lies this near a pending or

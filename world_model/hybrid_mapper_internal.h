@@ -5,6 +5,7 @@
 // (the frontiers), hybrid_mapper_io.cpp (save / load).
 
 #include <chrono>
+#include <deque>
 #include <memory>
 
 #include <map>
@@ -60,6 +61,9 @@ struct HybridMapper::Impl {
   ProposalTracker tracker;
   ObstacleLayer obstacle_layer;
   int since_prune = 0;
+  /// Recent scans' obstacle footprints (stamp, footprints), for
+  /// obstacles.confirm_time; not saved (a loaded map confirms anew).
+  std::deque<std::pair<double, std::vector<Polygon2>>> recent_footprints;
   ScanFreeSpace last_free;  ///< the newest pruning scan's free space (clearSeenFree; not saved)
   LayoutMemory mem;
   int since_layout = 0;

@@ -157,7 +157,10 @@ const OptionTable<ObstacleLayerOptions>& obstacleLayerOptionTable() {
           .number("prune_min_range", &O::prune_min_range, 0.0, 100.0, "m",
                   "obstacles nearer the sensor are not pruned (low ones may lie under every beam)")
           .integer("prune_bins", &O::prune_bins, 8, 100000, "azimuth bins of the scan's free space")
-          .integer("prune_every", &O::prune_every, 1, 1000, "prune on every N-th scan");
+          .integer("prune_every", &O::prune_every, 1, 1000, "prune on every N-th scan")
+          .number("confirm_time", &O::confirm_time, 0.0, 60.0, "s",
+                  "a footprint joins the layer when one of a scan this to twice this long ago lies where it lies "
+                  "(what stands still, not someone walking by); 0: at once");
   return t;
 }
 

@@ -155,6 +155,13 @@ struct ObstacleLayerOptions {
   double prune_min_range = 0.8;  ///< [m] obstacles nearer the sensor are not pruned (low ones may be under every beam)
   int prune_bins = 720;          ///< azimuth bins of the scan's free space
   int prune_every = 5;           ///< prune on every N-th scan
+  /// [s] a scan's footprint joins the layer only when a footprint of a scan
+  /// between this and twice this long ago lies where it lies (bounding
+  /// boxes overlapping by at least a third of the smaller): what stands
+  /// still, not someone walking by (at 1 m/s a person is a body length on
+  /// in half a second). The band layer maps everything at once. 0: every
+  /// footprint joins at once.
+  double confirm_time = 1.0;
   bool isValid(std::string* why) const;
 };
 

@@ -105,10 +105,27 @@ void Crowd::step(double now, double dt, const std::vector<Polygon2>& robot) {
     }
     // A step that comes within the gap of the robot and not away from it waits.
     const double ahead = robotDistance(at, robot);
-    if (ahead < kRadius + kGap && ahead <= robotDistance(p.position, robot)) {
-      // Wait for the robot; after a while, go somewhere else.
+    const double here = robotDistance(p.position, robot);
+    if (ahead < kRadius + kGap && ahead <= here) {
+      // Wait for the robot, stepping back from it when it is closer than
+      // the gap (someone beside a robot that stopped makes room for it);
+      // after a while, go somewhere else.
       ++waits_;
       if (p.waiting_since < 0.0) p.waiting_since = now;
+      if (here < kRadius + kGap) {
+        Vec2 best = p.position;
+        double best_d = here;
+        for (int k = 0; k < 8; ++k) {
+          const double a = k * M_PI / 4;
+          const Vec2 to = p.position + 0.5 * p.speed * dt * Vec2(std::cos(a), std::sin(a));
+          const double d = robotDistance(to, robot);
+          if (d > best_d && router_->reachable(to)) {
+            best_d = d;
+            best = to;
+          }
+        }
+        p.position = best;
+      }
       if (now - p.waiting_since >= kGiveWay) newGoal(p, now);
       continue;
     }

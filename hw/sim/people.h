@@ -6,7 +6,9 @@
 /// ground-truth route (GroundTruthRouter, kept to the middle of the floor),
 /// pauses there, and goes on. Goals lie on the corridors' and halls' floor
 /// four times in five where the world names its rooms. Nobody steps within
-/// `kGap` of the robot or its load: a person waits for the robot, and after
+/// `kGap` of the robot or its load, or of where they will be in a second
+/// (the simulator passes both): a person waits for the robot, steps back
+/// from it when nearer than that (the robot stopped beside them), and after
 /// `kGiveWay` of waiting turns to another goal. Deterministic: a function of
 /// the world, the options, the seed and the robot's poses.
 
@@ -35,7 +37,7 @@ class Crowd {
  public:
   static constexpr double kRadius = 0.25;  ///< [m]
   static constexpr double kHeight = 1.75;  ///< [m]
-  static constexpr double kGap = 0.4;      ///< [m] kept between a person and the robot's body or load
+  static constexpr double kGap = 0.3;      ///< [m] kept between a person and the robot's body or load
   static constexpr double kGiveWay = 3.0;  ///< [s] of waiting before a person turns to another goal
 
   /// `options.people` people, each placed at least 4 m from every point of

@@ -239,7 +239,16 @@ void Simulator::stepWorld() {
   const double now = clock_.now();
   bool changed = false;
   if (crowd_) {
-    crowd_->step(now, 1.0 / options_.control_rate, bodyParts());
+    // People keep clear of the robot and of where it will be in a second.
+    std::vector<Polygon2> keep = bodyParts();
+    if (std::abs(base_.v) > 0.05) {
+      const double ahead = base_.v * 1.0;
+      const Pose2 soon{base_.pose.x + ahead * std::cos(base_.pose.yaw), base_.pose.y + ahead * std::sin(base_.pose.yaw),
+                       base_.pose.yaw};
+      keep.push_back(transformPolygon(soon, options_.robot.base.footprint()));
+      if (held_ >= 0) keep.push_back(TrolleyModel::footprint(soon.compose(held_offset_)));
+    }
+    crowd_->step(now, 1.0 / options_.control_rate, keep);
     fault_counts_.person_waits = crowd_->waits();
     changed = true;
   }
@@ -408,6 +417,10 @@ void Simulator::takeScan() {
     const Pose2 sensor = lidar_.sensorPose(base_.pose);
     again.sensor_pose = odometry_on_ ? drift_.reported(sensor) : sensor;
     ++fault_counts_.frames_frozen;
+    const Pose2& was = last_frame_->sensor_pose;
+    if ((again.sensor_pose.position() - was.position()).norm() > 1e-6 ||
+        std::abs(wrapAngle(again.sensor_pose.yaw - was.yaw)) > 1e-6)
+      ++fault_counts_.frames_frozen_moved;
     ++scans_;
     frozen_ = std::move(again);
     scan_pending_ = true;

@@ -32,6 +32,7 @@ struct FaultCounts {
   int frames_dropped = 0;             ///< LiDAR frames lost in bursts
   int bursts = 0;                     ///< bursts begun
   int frames_frozen = 0;              ///< frames that repeated the previous one
+  int frames_frozen_moved = 0;        ///< of those, the ones at another pose than the frame they repeat
   int false_positives = 0;            ///< camera detections of nothing
   int grasps_failed = 0;              ///< grasps that would have held and failed
   int slips = 0;                      ///< held trolleys that slipped out

@@ -2,8 +2,9 @@
 // evidence): within `radius` of the robot, forgets the occupied cells and
 // obstacles that the newest scan sees through — a person who stood in the
 // way, a trolley pushed off — so that the next plan uses what is there now.
-// What the scan still sees stays. SUCCESS, with the cells cleared in the
-// events and on `cleared`.
+// What the scan still sees stays; the robot's own footprint, and its load's
+// when it holds one, is cleared outright (it stands there). SUCCESS, with
+// the cells cleared in the events and on `cleared`.
 
 #include <cstdio>
 
@@ -30,7 +31,16 @@ class ClearMapAround : public bt::SyncActionNode, WithContext {
   bt::NodeStatus tick() override {
     NodeServices& c = ctx(*this);
     const double radius = requireInput<double>("radius");
-    const int cleared = c.mapper.clearSeenFree(c.state.pose.position(), radius);
+    const Pose2& pose = c.state.pose;
+    const int cleared = c.mapper.clearSeenFree(pose.position(), radius);
+    // Where the robot and its load stand is free, whatever the map says:
+    // someone who stood beside them left cells there that no beam can clear
+    // (the load shadows them, the sensor's near zone passes over them).
+    c.mapper.clearArea(transformPolygon(pose, c.model.base.footprint()));
+    if (c.holding()) {
+      const Vec2 centre = pose.transform({c.model.gripper.offset + c.model.gripper.handle_to_centre, 0.0});
+      c.mapper.clearArea(c.trolleyFootprint({centre.x(), centre.y(), pose.yaw}, 0.0));
+    }
     setOutput("cleared", cleared);
     char buf[120];
     std::snprintf(buf, sizeof buf, "cleared %d map cells within %.1f m that the newest scan sees through", cleared,

@@ -60,16 +60,15 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
     p.insert(bt::OutputPort<Pose2>("goal", "the target's goal pose (for ComputePathToPose / NavigateToPose)"));
     p.insert(bt::EnumListInputPort("kinds", {"frontier", "proposal", "trolley"}, "frontier,proposal,trolley",
                                    "the kinds of target to consider, comma-separated"));
-    p.insert(bt::InputPort<double>("blocked_wait", "10",
-                                   "[s] when nothing is reachable because the robot's own place is blocked in the map "
-                                   "(someone beside it), select again every second for this long before the "
-                                   "targets are given up"));
+    p.insert(bt::InputPort<double>("recheck_wait", "10",
+                                   "[s] when targets are left but none is reachable, select again every second for "
+                                   "this long before they are given up (someone may stand in the way for a while)"));
     return p;
   }
   static std::string loadCheck(const bt::NodeConfig& cfg, int) {
-    const auto w = bt::builtin::literalPort<double>(cfg, "blocked_wait");
+    const auto w = bt::builtin::literalPort<double>(cfg, "recheck_wait");
     if (w && !(*w >= 0.0 && *w <= 3600.0))
-      return "blocked_wait must be in [0, 3600] s, got " + cfg.ports.at("blocked_wait");
+      return "recheck_wait must be in [0, 3600] s, got " + cfg.ports.at("recheck_wait");
     return "";
   }
   // With workers (the mission loop) the selection runs on one, on a copy of
@@ -235,28 +234,23 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
         c.log("trolley " + std::to_string(id) + ": no path to its pre-grasp pose, given up");
       }
   }
-  /// Nothing at all is reachable: every frontier left is given up and every
-  /// pending proposal rejected (the building is explored as far as the
-  /// robot can go) — of the kinds this selection considered: a tree that
-  /// never selects proposals leaves them pending, and ExplorationComplete
-  /// says so.
-  /// Nothing was reachable and the robot's own footprint touches something
-  /// in the map: the selection says nothing about the building (someone
-  /// stands beside the robot, mapped). True while blocked_wait lasts: select
-  /// again in a second (with workers; without, the tick selects no more).
+  /// Targets are left and none was reachable: before they are given up
+  /// (and the exploration ends), the map is given recheck_wait to change —
+  /// someone standing in a doorway or beside the robot is mapped like a
+  /// wall while there. True while it lasts: select again in a second (with
+  /// workers; without, the tick selects no more).
   bool waitForRoom(NodeServices& c) {
     const skills::SelectionStats& st = c.selector.lastStats();
     if (!c.workers || (st.dropped_frontiers.empty() && st.dropped_proposals.empty() && st.dropped_trolleys.empty()))
       return false;
-    if (c.navigator.bodyClearance(c.mapper.map(), c.state.pose, c.holding()) > 0.0) return false;
-    const double wait = requireInput<double>("blocked_wait");
+    const double wait = requireInput<double>("recheck_wait");
     if (blocked_since_ < 0.0) {
       blocked_since_ = c.now;
       if (wait > 0.0) {
         char buf[200];
         std::snprintf(buf, sizeof buf,
-                      "nothing reachable from (%.2f, %.2f), whose footprint is blocked in the map (someone beside the "
-                      "robot?): selecting again for up to %.0f s",
+                      "no target left is reachable from (%.2f, %.2f): selecting again every second for up to %.0f s "
+                      "before giving them up",
                       c.state.pose.x, c.state.pose.y, wait);
         c.log(buf);
       }
@@ -265,6 +259,11 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
     retry_at_ = c.now + 1.0;
     return true;
   }
+  /// Nothing at all is reachable: every frontier left is given up and every
+  /// pending proposal rejected (the building is explored as far as the
+  /// robot can go) — of the kinds this selection considered: a tree that
+  /// never selects proposals leaves them pending, and ExplorationComplete
+  /// says so.
   NodeStatus nothingLeft(NodeServices& c, const skills::SelectionInput& in) {
     const skills::SelectionStats& st = c.selector.lastStats();
     for (const Vec2& f : st.dropped_frontiers) c.memory.giveUpFrontier(f, false);
@@ -290,7 +289,7 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
   }
   skills::SelectionInput in_;    ///< the kinds; the rest is filled per selection
   int round_ = 0;                ///< 0: first selection, 1: after ending put-offs, 2: after retrying frontiers
-  double blocked_since_ = -1.0;  ///< [s] nothing reachable with the robot's place blocked since then (-1: not)
+  double blocked_since_ = -1.0;  ///< [s] nothing reachable since then (-1: not)
   double retry_at_ = -1.0;       ///< [s] waiting to select again until then (-1: not waiting)
   Workers::Ticket<Target> ticket_;
 };

@@ -562,8 +562,9 @@ TEST(Cli, BtCheckReportsEveryDataFlowDefectOnItsLine) {
       << r.out;
   EXPECT_NE(r.out.find("did you mean 'target'?)"), std::string::npos) << r.out;
   // The subtree's own reads of {target}, left unwritten, come on their lines.
-  EXPECT_NE(r.out.find("CollectTrolley/Fallback/MarkTrolleyFailed: port 'target' reads blackboard entry 'target'"),
-            std::string::npos)
+  EXPECT_NE(
+      r.out.find("CollectTrolley/Fallback/give_up/MarkTrolleyFailed: port 'target' reads blackboard entry 'target'"),
+      std::string::npos)
       << r.out;
   // A value its port does not allow, on its line; the mission's own input {dock} counts as written.
   const std::string kind = write("kind.xml",

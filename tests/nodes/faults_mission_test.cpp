@@ -91,9 +91,10 @@ TEST(FaultyMission, FramesAFrozenDriverRepeatsAreNotMapped) {
   EXPECT_EQ(r.outcome, "complete") << f->eventsText();
   ASSERT_GT(f->sim.faultCounts().frames_frozen, 10);
   // Each repeat at another pose is dropped (one while standing still is the truth again, and used).
-  const int frozen = f->sim.faultCounts().frames_frozen;
+  const int frozen = f->sim.faultCounts().frames_frozen, moved = f->sim.faultCounts().frames_frozen_moved;
+  ASSERT_GT(moved, 10);
   EXPECT_LE(r.frames_repeated, frozen);
-  EXPECT_GE(r.frames_repeated, frozen * 3 / 4);
+  EXPECT_GE(r.frames_repeated, moved * 3 / 4);
   EXPECT_TRUE(f->sim.collisions().empty());
   EXPECT_GE(f->sim.coverage().fraction(), 0.97 * cleanCoverage("/explore_only.xml")) << f->eventsText();
 }

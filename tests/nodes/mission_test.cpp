@@ -385,7 +385,7 @@ TEST(MissionNodes, ATrolleyTheSelectionCannotReachIsPutOffBeforeItIsGivenUp) {
   ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u);
   const int id = f.ctx.trolleys.trolleys()[0].id;
   const std::string xml = R"(<root BTCPP_format="4"><BehaviorTree ID="Main">
-      <SelectNextTarget kinds="trolley" target="{target}" target_kind="{target_kind}"/></BehaviorTree></root>)";
+      <SelectNextTarget kinds="trolley" recheck_wait="0" target="{target}" target_kind="{target_kind}"/></BehaviorTree></root>)";
   auto selectOnce = [&] {
     f.execute(std::make_unique<bt::Tree>(f.factory.createTreeFromText(xml, "", nullptr, &f.sim.clock())), 1.0);
     return f.ctx.trolleys.find(id)->state;

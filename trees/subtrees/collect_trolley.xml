@@ -44,7 +44,11 @@
       </Sequence>
       <TrolleySlipped target="{target}" max_slips="3"/>
       <TrolleyGone target="{target}"/>
-      <MarkTrolleyFailed target="{target}"/>
+      <Sequence name="give_up">
+        <MarkTrolleyFailed target="{target}"/>
+        <!-- A held trolley was put down at the bumper: room to plan from. -->
+        <ForceSuccess><BackUp distance="1.0"/></ForceSuccess>
+      </Sequence>
     </Fallback>
   </BehaviorTree>
 </root>
