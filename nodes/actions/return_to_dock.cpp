@@ -1,7 +1,9 @@
 // ReturnToDock: carry the held trolley to the dock — the base pose that puts
 // the load's centre on the dock, for headings from the dock's own around the
 // circle, the first that has a path (one navigation request: the searches
-// run off the control period).
+// run off the control period). When every one of them is blocked in the map
+// (someone stood on the dock when it was last seen), first to a free pose
+// 1.5–4 m from the dock, then to the dock again from there.
 
 #include <cmath>
 #include <vector>
@@ -38,6 +40,21 @@ class ReturnToDock : public Driving {
       headings.push_back(
           poseCandidate({c.inputs.dock.x - reach * std::cos(yaw), c.inputs.dock.y - reach * std::sin(yaw), yaw}, true));
     }
+    // The dock's place blocked in the map (someone stood there when it was
+    // last seen, and the map has not seen them go): first to a free pose
+    // near it, that looks at it; from there, the dock again.
+    skills::GoalCandidate near;
+    near.kind = skills::GoalCandidate::Kind::kFreePoseNear;
+    near.goal.holding = true;
+    near.point = c.inputs.dock.position();
+    near.r_min = 1.5;
+    near.r_max = 4.0;
+    near.only_if_goal_blocked = true;
+    near_index_ = static_cast<int>(headings.size());
+    headings.push_back(near);
+    headings_ = headings;
+    headings_.pop_back();
+    went_near_ = false;
     if (drive(headings)) return NodeStatus::RUNNING;
     return noPath();
   }
@@ -46,7 +63,15 @@ class ReturnToDock : public Driving {
     switch (navStatus()) {
       case Navigator::Status::kPlanning:
       case Navigator::Status::kFollowing: return NodeStatus::RUNNING;
-      case Navigator::Status::kReached: started_ = false; return NodeStatus::SUCCESS;
+      case Navigator::Status::kReached:
+        if (!went_near_ && c.navigator.chosenCandidate() == near_index_) {
+          went_near_ = true;  // near the dock, which it sees now: the dock itself
+          c.log("near the dock, whose place was blocked in the map: to the dock again");
+          if (drive(headings_)) return NodeStatus::RUNNING;
+          return noPath();
+        }
+        started_ = false;
+        return NodeStatus::SUCCESS;
       default:
         if (c.navigator.failedPlanning()) {
           planFailed();
@@ -57,6 +82,9 @@ class ReturnToDock : public Driving {
   }
 
  private:
+  std::vector<skills::GoalCandidate> headings_;  ///< the dock's poses, without the one near it
+  int near_index_ = -1;                          ///< the candidate near the dock
+  bool went_near_ = false;
   // The navigator reports the first search that failed for want of a path
   // (not a heading whose pose is blocked), when there is one.
   NodeStatus noPath() { return fail(code_, "no path to the dock holding the trolley: " + why_); }

@@ -155,6 +155,12 @@ void expectSameWorld(const World& a, const World& b) {
   EXPECT_EQ(a.start.yaw, b.start.yaw);
   EXPECT_EQ(a.dock.pose.y, b.dock.pose.y);
   EXPECT_EQ(a.dock.radius, b.dock.radius);
+  ASSERT_EQ(a.doors.size(), b.doors.size());
+  for (size_t i = 0; i < a.doors.size(); ++i) {
+    EXPECT_EQ(a.doors[i].a, b.doors[i].a) << i;
+    EXPECT_EQ(a.doors[i].b, b.doors[i].b) << i;
+    EXPECT_EQ(a.doors[i].height, b.doors[i].height) << i;
+  }
 }
 
 TEST(WorldYaml, ExportedWorldsSimulateExactlyLikeTheOriginal) {
@@ -169,6 +175,22 @@ TEST(WorldYaml, ExportedWorldsSimulateExactlyLikeTheOriginal) {
     EXPECT_EQ(sa.coverage().reachableArea(), sb.coverage().reachableArea()) << spec;
     EXPECT_EQ(sa.lastScan()->scan.range, sb.lastScan()->scan.range) << spec;
   }
+}
+
+TEST(WorldYaml, DoorwaysAreReadRecordedByTheGeneratorsAndCheckedAtTheirKey) {
+  std::string text = kRoom;
+  text += "doors:\n  - {from: [5, 2.5], to: [5, 3.7]}\n";
+  const World w = parseWorldYaml(text, "w.yaml");
+  ASSERT_EQ(w.doors.size(), 1u);
+  EXPECT_NEAR(w.doors[0].width(), 1.2, 1e-9);
+  EXPECT_EQ(w.doors[0].height, 2.1);
+  // The generators record the gaps they leave in their walls.
+  EXPECT_GE(loadWorld("gen:office?seed=2&trolleys=3").doors.size(), 4u);
+  EXPECT_GE(loadWorld("gen:terminal?seed=1&trolleys=2").doors.size(), 4u);
+  // Too narrow to be a doorway: refused at its key and line.
+  const std::string bad = expectError(kRoom + std::string("doors:\n  - {from: [5, 2.5], to: [5, 2.6]}\n"));
+  EXPECT_NE(bad.find("doorway must be at least 0.3 m wide"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("w.yaml:21: key 'doors[0]'"), std::string::npos) << bad;
 }
 
 TEST(WorldYaml, NamesWithControlCharactersAreQuoted) {
