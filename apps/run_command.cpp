@@ -340,6 +340,11 @@ int run(const CliArgs& a) {
          << ", \"person_waits\": " << f.person_waits << ", \"door_closed_at\": " << f.door_closed_at
          << ", \"door\": " << f.door << ", \"door_note\": " << jsonString(f.door_note)
          << ", \"trolleys_cut_off\": " << f.trolleys_cut_off.size() << ", \"trolleys_moved\": " << f.moves.size()
+         << ", \"people_at_end\": [";
+      const std::vector<hw::sim::Person> people = sim.people();
+      for (size_t i = 0; i < people.size(); ++i)
+        js << (i ? ", " : "") << "[" << people[i].position.x() << ", " << people[i].position.y() << "]";
+      js << "]"
          << ", \"odometry_error_m\": " << (said.position() - truth.position()).norm()
          << ", \"odometry_error_deg\": " << std::abs(wrapAngle(said.yaw - truth.yaw)) * 180.0 / M_PI << "},\n";
     }
