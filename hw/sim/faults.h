@@ -58,7 +58,8 @@ struct FaultOptions {
   double door_close_time = -1.0;
   /// Trolleys moved by someone after the camera first saw them: each moves
   /// `move_delay` after it was first seen, once the robot is 3 m away, to
-  /// open floor 3–12 m from where it stood.
+  /// open floor 3–12 m from where it stood (not within 2.5 m of the dock's
+  /// radius).
   int trolleys_moved = 0;
   double move_delay = 30.0;  ///< [s]
   bool isValid(std::string* why) const;

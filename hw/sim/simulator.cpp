@@ -345,6 +345,8 @@ bool Simulator::moveTrolley(int i) {
     if (to.x < world_->bounds_min.x() || to.y < world_->bounds_min.y() || to.x > world_->bounds_max.x() ||
         to.y > world_->bounds_max.y())
       continue;
+    // Not onto the dock or the way the robot takes to put a load on it.
+    if ((to.position() - world_->dock.pose.position()).norm() < world_->dock.radius + 2.5) continue;
     // Open floor: the trolley, half a metre around it and its approach lane touch nothing below the body's top.
     const Polygon2 room =
         transformPolygon(to, rectanglePolygon({-TrolleyModel::kLength / 2 - lane, -TrolleyModel::kWidth / 2 - 0.5},
