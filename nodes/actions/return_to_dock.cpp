@@ -6,6 +6,8 @@
 // 1.5–4 m from the dock, then to the dock again from there.
 
 #include <cmath>
+#include <map>
+#include <string>
 #include <vector>
 
 #include "nodes/node_support.h"
@@ -87,7 +89,27 @@ class ReturnToDock : public Driving {
   bool went_near_ = false;
   // The navigator reports the first search that failed for want of a path
   // (not a heading whose pose is blocked), when there is one.
-  NodeStatus noPath() { return fail(code_, "no path to the dock holding the trolley: " + why_); }
+  NodeStatus noPath() { return fail(code_, "no path to the dock holding the trolley: " + why_ + attemptsSummary()); }
+  /// What each of the request's candidates came to, counted by error code
+  /// (the reason above names only the first failure): " (dock poses: 6
+  /// goal_blocked, 2 no_path; near the dock: skipped)".
+  std::string attemptsSummary() const {
+    const std::vector<skills::PlanAttempt>& attempts = ctx(*this).navigator.attempts();
+    if (attempts.empty()) return "";
+    std::map<std::string, int> dock, near;
+    for (size_t i = 0; i < attempts.size(); ++i) {
+      const skills::PlanAttempt& a = attempts[i];
+      ++(static_cast<int>(i) < near_index_ ? dock : near)[a.skipped ? "skipped" : planErrorCode(a)];
+    }
+    auto list = [](const std::map<std::string, int>& m) {
+      std::string out;
+      for (const auto& [code, n] : m) out += (out.empty() ? "" : ", ") + std::to_string(n) + " " + code;
+      return out;
+    };
+    std::string out = " (dock poses: " + list(dock);
+    if (!near.empty()) out += "; near the dock: " + list(near);
+    return out + ")";
+  }
   NodeStatus fail(const std::string& code, const std::string& why) {
     NodeServices& c = ctx(*this);
     started_ = false;
