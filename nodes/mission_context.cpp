@@ -48,12 +48,16 @@ bool MissionContext::explorationFinished() const {
 skills::KnownTrolley* MissionContext::putDownHeld() {
   skills::KnownTrolley* k = trolleys.find(held_trolley);
   if (k) {
-    const Vec2 centre = state.pose.transform({model.gripper.offset + model.gripper.handle_to_centre, 0.0});
     if (!k->found_at) k->found_at = k->pose;
-    k->pose = {centre.x(), centre.y(), state.pose.yaw};
+    k->pose = heldLoadPose();
   }
   held_trolley = -1;
   return k;
+}
+
+Pose2 MissionContext::heldLoadPose() const {
+  const Vec2 centre = state.pose.transform({model.gripper.offset + model.gripper.handle_to_centre, 0.0});
+  return {centre.x(), centre.y(), state.pose.yaw};
 }
 
 void MissionContext::log(const std::string& what) {

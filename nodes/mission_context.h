@@ -96,6 +96,8 @@ class MissionContext {
   /// from then on (and where it was found, kept for the report); the
   /// gripper's trolley is none. Returns it (null when it is not known).
   skills::KnownTrolley* putDownHeld();
+  /// Where the gripper holds a load now: its centre, heading with the robot.
+  Pose2 heldLoadPose() const;
   /// Whether any frontier cell lies within r of p.
   bool frontierNear(const Vec2& p, double r) const;
   /// Frontier pieces that are still exploration targets (inside the area, not given up).

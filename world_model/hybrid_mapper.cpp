@@ -223,9 +223,7 @@ std::vector<Polygon2> HybridMapper::confirmedFootprints(std::vector<Polygon2> fo
   if (!(confirm > 0.0)) return footprints;
   auto& recent = impl_->recent_footprints;
   while (!recent.empty() && recent.front().first < stamp - 2.0 * confirm) recent.pop_front();
-  struct Box {
-    Vec2 lo, hi;
-  };
+  using Box = Impl::FootprintBox;
   auto boxOf = [](const Polygon2& p) {
     Box b{p.front(), p.front()};
     for (const Vec2& v : p) {
@@ -236,14 +234,15 @@ std::vector<Polygon2> HybridMapper::confirmedFootprints(std::vector<Polygon2> fo
   };
   auto area = [](const Box& b) { return std::max(0.0, b.hi.x() - b.lo.x()) * std::max(0.0, b.hi.y() - b.lo.y()); };
   std::vector<Polygon2> kept;
+  std::vector<Box> boxes;
   for (const Polygon2& f : footprints) {
     if (f.empty()) continue;
     const Box a = boxOf(f);
+    boxes.push_back(a);
     bool stays = false;
     for (const auto& [t, earlier] : recent) {
       if (t > stamp - confirm) break;  // too recent to tell standing from walking
-      for (const Polygon2& g : earlier) {
-        const Box b = boxOf(g);
+      for (const Box& b : earlier) {
         const Box both{a.lo.cwiseMax(b.lo), a.hi.cwiseMin(b.hi)};
         // Thin footprints (a wall's edge) have little area: at least a
         // 5 cm square counts.
@@ -254,7 +253,7 @@ std::vector<Polygon2> HybridMapper::confirmedFootprints(std::vector<Polygon2> fo
     }
     if (stays) kept.push_back(f);
   }
-  recent.emplace_back(stamp, std::move(footprints));
+  recent.emplace_back(stamp, std::move(boxes));
   return kept;
 }
 

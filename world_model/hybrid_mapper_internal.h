@@ -61,9 +61,13 @@ struct HybridMapper::Impl {
   ProposalTracker tracker;
   ObstacleLayer obstacle_layer;
   int since_prune = 0;
-  /// Recent scans' obstacle footprints (stamp, footprints), for
+  /// A footprint's bounding box (obstacles.confirm_time compares boxes).
+  struct FootprintBox {
+    Vec2 lo, hi;
+  };
+  /// Recent scans' obstacle footprints' boxes (stamp, boxes), for
   /// obstacles.confirm_time; not saved (a loaded map confirms anew).
-  std::deque<std::pair<double, std::vector<Polygon2>>> recent_footprints;
+  std::deque<std::pair<double, std::vector<FootprintBox>>> recent_footprints;
   ScanFreeSpace last_free;  ///< the newest pruning scan's free space (clearSeenFree; not saved)
   LayoutMemory mem;
   int since_layout = 0;

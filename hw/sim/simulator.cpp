@@ -131,15 +131,14 @@ bool Simulator::partsTouch(const std::vector<Polygon2>& parts, double top, int s
 
 Vec2 Simulator::gripperPoint() const { return base_.pose.transform({options_.robot.gripper.offset, 0.0}); }
 
-std::vector<Polygon2> Simulator::bodyParts() const {
-  std::vector<Polygon2> body{transformPolygon(base_.pose, options_.robot.base.footprint())};
-  if (held_ >= 0) body.push_back(TrolleyModel::footprint(base_.pose.compose(held_offset_)));
+std::vector<Polygon2> Simulator::bodyAt(const Pose2& base_pose) const {
+  std::vector<Polygon2> body{transformPolygon(base_pose, options_.robot.base.footprint())};
+  if (held_ >= 0) body.push_back(TrolleyModel::footprint(base_pose.compose(held_offset_)));
   return body;
 }
 
 bool Simulator::collidesAt(const Pose2& base_pose, CollisionEvent* what) const {
-  std::vector<Polygon2> body{transformPolygon(base_pose, options_.robot.base.footprint())};
-  if (held_ >= 0) body.push_back(TrolleyModel::footprint(base_pose.compose(held_offset_)));
+  const std::vector<Polygon2> body = bodyAt(base_pose);
   PointClass with = PointClass::kNone;
   int trolley = -1;
   if (!partsTouch(body, options_.robot.base.body_height, held_, &with, &trolley)) return false;
@@ -240,13 +239,13 @@ void Simulator::stepWorld() {
   bool changed = false;
   if (crowd_) {
     // People keep clear of the robot and of where it will be in a second.
-    std::vector<Polygon2> keep = bodyParts();
+    std::vector<Polygon2> keep = bodyAt(base_.pose);
     if (std::abs(base_.v) > 0.05) {
       const double ahead = base_.v * 1.0;
       const Pose2 soon{base_.pose.x + ahead * std::cos(base_.pose.yaw), base_.pose.y + ahead * std::sin(base_.pose.yaw),
                        base_.pose.yaw};
-      keep.push_back(transformPolygon(soon, options_.robot.base.footprint()));
-      if (held_ >= 0) keep.push_back(TrolleyModel::footprint(soon.compose(held_offset_)));
+      const std::vector<Polygon2> later = bodyAt(soon);
+      keep.insert(keep.end(), later.begin(), later.end());
     }
     crowd_->step(now, 1.0 / options_.control_rate, keep);
     fault_counts_.person_waits = crowd_->waits();
@@ -285,9 +284,10 @@ void Simulator::closeDoor() {
   const Vec2 robot = base_.pose.position(), dock = world_->dock.pose.position();
   const auto countOf = [](const std::vector<uint8_t>& mask) { return std::count(mask.begin(), mask.end(), 1); };
   const long before = countOf(open.componentOf(robot));
-  const std::vector<Polygon2> body = bodyParts();
+  const std::vector<Polygon2> body = bodyAt(base_.pose);
   int chosen = -1;
   long best_cut = -1;
+  std::vector<uint8_t> chosen_reach;  ///< the robot's floor with the chosen door closed
   for (int d : order) {
     const Doorway& door = world_->doors[static_cast<size_t>(d)];
     if (distanceToSegment(robot, {door.a, door.b}) < 3.0) continue;
@@ -310,6 +310,7 @@ void Simulator::closeDoor() {
     if (cut > best_cut + 100) {  // 1 m² more cut off
       best_cut = cut;
       chosen = d;
+      chosen_reach = reach;
     }
   }
   if (chosen < 0) {
@@ -317,12 +318,9 @@ void Simulator::closeDoor() {
     return;
   }
   const Doorway& door = world_->doors[static_cast<size_t>(chosen)];
-  FloorGrid closed = open;
-  closed.occupy(door.closed().footprint());
-  const std::vector<uint8_t> reach = closed.componentOf(robot);
   for (size_t i = 0; i < trolleys_.size(); ++i) {
-    const int c = closed.cellIndex(trolleys_[i].pose.position());
-    if (!trolleys_[i].collected && (c < 0 || !reach[static_cast<size_t>(c)]))
+    const int c = open.cellIndex(trolleys_[i].pose.position());  // the same raster, one door less
+    if (!trolleys_[i].collected && (c < 0 || !chosen_reach[static_cast<size_t>(c)]))
       fault_counts_.trolleys_cut_off.push_back(static_cast<int>(i));
   }
   // The world's solids change: the caster (which points into them) and the routes are built again.
@@ -339,6 +337,7 @@ bool Simulator::moveTrolley(int i) {
   const GroundTruthRouter& router = baseRouter();
   const BaseOptions& base = options_.robot.base;
   const double lane = 2.0;  // [m] of free floor behind the handle, for the approach
+  const std::vector<Polygon2> body = bodyAt(base_.pose);
   for (int attempt = 0; attempt < 60; ++attempt) {
     const double r = move_rng_.uniform(3.0, 12.0), a = move_rng_.uniform(-M_PI, M_PI);
     const Pose2 to{t.pose.x + r * std::cos(a), t.pose.y + r * std::sin(a), move_rng_.uniform(-M_PI, M_PI)};
@@ -355,7 +354,7 @@ bool Simulator::moveTrolley(int i) {
     int other = -1;
     if (partsTouch({room}, base.body_height, i, &with, &other) || !trolleyFits(i, to)) continue;
     bool near_robot = false;
-    for (const Polygon2& part : bodyParts()) near_robot = near_robot || convexPolygonsOverlap(part, room);
+    for (const Polygon2& part : body) near_robot = near_robot || convexPolygonsOverlap(part, room);
     if (near_robot) continue;
     const Vec2 pre = to.transform({-TrolleyModel::kLength / 2 - 1.2, 0.0});
     if (!router.reachable(pre) || router.path(base_.pose.position(), pre).empty()) continue;

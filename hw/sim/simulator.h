@@ -138,8 +138,8 @@ class Simulator : public Robot {
   void closeDoor();
   /// Moves trolley `i` to open floor 3–12 m away that the robot can reach; false when none was found.
   bool moveTrolley(int i);
-  /// The robot's body and load now, as floor polygons.
-  std::vector<Polygon2> bodyParts() const;
+  /// The robot's body and its load (when it holds one) with the base at `base_pose`, as floor polygons.
+  std::vector<Polygon2> bodyAt(const Pose2& base_pose) const;
   /// Ground-truth routes for the base (moved trolleys' new places), built when first needed.
   const GroundTruthRouter& baseRouter();
 

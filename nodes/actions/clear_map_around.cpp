@@ -37,10 +37,7 @@ class ClearMapAround : public bt::SyncActionNode, WithContext {
     // someone who stood beside them left cells there that no beam can clear
     // (the load shadows them, the sensor's near zone passes over them).
     c.mapper.clearArea(transformPolygon(pose, c.model.base.footprint()));
-    if (c.holding()) {
-      const Vec2 centre = pose.transform({c.model.gripper.offset + c.model.gripper.handle_to_centre, 0.0});
-      c.mapper.clearArea(c.trolleyFootprint({centre.x(), centre.y(), pose.yaw}, 0.0));
-    }
+    if (c.holding()) c.mapper.clearArea(c.trolleyFootprint(c.heldLoadPose(), 0.0));
     setOutput("cleared", cleared);
     char buf[120];
     std::snprintf(buf, sizeof buf, "cleared %d map cells within %.1f m that the newest scan sees through", cleared,

@@ -28,9 +28,7 @@ class Release : public GripperAction {
  private:
   NodeStatus succeeded() override {
     NodeServices& c = ctx(*this);
-    const bool at_dock = (c.state.pose.transform({c.model.gripper.offset + c.model.gripper.handle_to_centre, 0.0}) -
-                          c.inputs.dock.position())
-                             .norm() <= c.inputs.dock_radius;
+    const bool at_dock = (c.heldLoadPose().position() - c.inputs.dock.position()).norm() <= c.inputs.dock_radius;
     c.trolleys.setState(c.held_trolley, at_dock ? KnownTrolley::State::kCollected : KnownTrolley::State::kFailed, c.now,
                         at_dock ? "" : "released away from the dock");
     c.log(std::string("released trolley ") + std::to_string(c.held_trolley) +
