@@ -1,5 +1,6 @@
 #include "apps/run_command.h"
 
+#include <unistd.h>
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -10,6 +11,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <sstream>
 
 #include "apps/cli_args.h"
 #include "apps/params.h"
@@ -23,6 +25,7 @@
 #include "hw/sim/simulator.h"
 #include "hw/sim/world_io.h"
 #include "nodes/executive.h"
+#include "nodes/journal.h"
 #include "nodes/mission_nodes.h"
 
 #ifndef TROLLEYBOT_TREES_DIR
@@ -30,6 +33,8 @@
 #endif
 
 namespace trolleybot::apps {
+
+extern const char* const kReportFiles[8];
 
 std::string treesDir() {
   if (const char* env = std::getenv("TROLLEYBOT_TREES")) return env;
@@ -181,7 +186,78 @@ std::vector<TrolleyFate> trolleyFates(const hw::sim::World& world, const hw::sim
   return fates;
 }
 
-int run(const CliArgs& a) {
+/// A mission continued from its journal (run --resume).
+struct Resume {
+  std::string dir;                                 ///< the mission's directory
+  std::optional<nodes::JournalSnapshot> snapshot;  ///< none: the journal has only its header
+};
+
+constexpr const char* kHeaderMagic = "trolleybot-journal 1";
+constexpr uint32_t kRunVersion = 1;
+
+/// The journal's header: the mission's arguments, one per line ("arg VALUE"),
+/// with the paths made absolute and the parameter file copied beside it.
+void writeJournalHeader(const std::string& journal, const std::vector<std::string>& args,
+                        const std::string& params_file, double max_sim_time) {
+  namespace fs = std::filesystem;
+  std::ostringstream os;
+  os << kHeaderMagic << '\n';
+  bool has_limit = false;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& k = args[i];
+    if (k == "--out" || k == "--resume") {
+      ++i;
+      continue;
+    }
+    if (k == "--force" || k == "--fresh" || k == "--quiet") continue;
+    if ((k == "--config" || k == "--params") && i + 1 < args.size()) {
+      ++i;
+      if (!args[i].empty()) {
+        writeFileAtomically((fs::path(journal) / "params.yaml").string(), readFile(params_file));
+        os << "arg --config\narg " << (fs::absolute(fs::path(journal) / "params.yaml")).string() << '\n';
+      }
+      continue;
+    }
+    os << "arg " << k << '\n';
+    if ((k == "--tree" || k == "--trace" || k == "--world") && i + 1 < args.size()) {
+      ++i;
+      const bool file = k != "--world" || fs::exists(args[i]);
+      os << "arg " << (file ? fs::absolute(args[i]).string() : args[i]) << '\n';
+    }
+    has_limit = has_limit || k == "--max-sim-time";
+  }
+  if (!has_limit) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", max_sim_time);
+    os << "arg --max-sim-time\narg " << buf << '\n';
+  }
+  os << "end\n";
+  writeFileAtomically((fs::path(journal) / "header.txt").string(), os.str());
+}
+
+/// The arguments a journal's header holds; InputError naming its line.
+std::vector<std::string> readJournalHeader(const std::string& journal) {
+  const std::string file = journal + "/header.txt";
+  std::istringstream is(readFile(file));
+  std::string line;
+  int n = 0;
+  std::vector<std::string> args;
+  if (!std::getline(is, line) || line != kHeaderMagic)
+    throw InputError(sourceLocation(file, 1),
+                     "not a trolleybot journal header (expected '" + std::string(kHeaderMagic) + "')");
+  ++n;
+  for (;;) {
+    if (!std::getline(is, line)) throw InputError(sourceLocation(file, n + 1), "truncated: no 'end' line");
+    ++n;
+    if (line == "end") break;
+    if (line.compare(0, 4, "arg ") != 0)
+      throw InputError(sourceLocation(file, n), "expected 'arg VALUE' or 'end', got '" + line + "'");
+    args.push_back(line.substr(4));
+  }
+  return args;
+}
+
+int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume* resume) {
   const std::string params_file = a.has("--config") ? a.get("--config") : a.get("--params");
   const Params p = loadParams(params_file, a.all("--set"));
   const std::string spec = a.get("--world", "gen:office?seed=1&trolleys=4");
@@ -196,6 +272,8 @@ int run(const CliArgs& a) {
 
   const hw::sim::World world = hw::sim::loadWorld(spec);
   hw::sim::Simulator sim(world, p.sim, seed);
+  const bool journal_on = !a.flag("--no-journal");
+  const double journal_period = a.getDouble("--journal-period", 10.0, 0.5, 3600.0);
   // The default time limit fits the world: kSecondsPerSquareMetre of the
   // reachable floor (the terminal needs about 1.2 s/m² when it goes well),
   // at least kMinTimeLimit.
@@ -219,11 +297,49 @@ int run(const CliArgs& a) {
   inputs.dock_radius = world.dock.radius;
   inputs.area = explorationArea(a, world);
   nodes::MissionContext ctx(sim, p.robot, p.world_model, p.skills, inputs);
+  // A resumed mission: the simulator, the map and the mission as the newest snapshot has them.
+  nodes::ResumedState resumed;
+  const nodes::JournalSnapshot* snap = resume && resume->snapshot ? &*resume->snapshot : nullptr;
+  if (snap) {
+    {
+      ArchiveReader r(snap->file("sim.bin"), snap->dir + "/sim.bin", "simulator", 1);
+      sim.loadState(r);
+      r.end();
+    }
+    {
+      std::istringstream text(snap->file("hybrid_map.txt")), bin(snap->file("layers.bin"));
+      ctx.mapper = world_model::HybridMapper::read(text, snap->dir + "/hybrid_map.txt", bin, snap->dir + "/layers.bin",
+                                                   p.world_model, p.robot);
+    }
+    ArchiveReader r(snap->file("mission.bin"), snap->dir + "/mission.bin", "mission", 1);
+    resumed = nodes::loadMissionState(ctx, r);
+    if (std::abs(resumed.saved_at - sim.clock().now()) > 1e-6)
+      throw InputError(snap->dir, "the mission's state and the simulator's were saved at different times");
+  }
   bt::BehaviorTreeFactory factory;
   nodes::registerMissionNodes(factory, &ctx);
   // The tree is checked before the robot moves (a load error exits 2).
   bt::Tree tree = factory.createTreeFromFile(tree_file, "", nodes::missionBlackboard(inputs), &sim.clock());
-  prepareOutputDirectory(out, a.flag("--force"), "--out");
+  if (resume) {
+    // The report files of the run before (if it wrote any) make way; the journal stays.
+    for (const char* f : kReportFiles)
+      if (std::string(f) != "journal") std::filesystem::remove_all(std::filesystem::path(out) / f);
+  } else {
+    prepareOutputDirectory(out, a.flag("--force"), "--out");
+  }
+  const std::string journal_dir = out + "/journal";
+  std::unique_ptr<nodes::JournalWriter> journal;
+  if (journal_on) {
+    if (!resume) {
+      // The header is whole before the journal is there.
+      std::filesystem::remove_all(journal_dir + ".new");
+      std::filesystem::create_directories(journal_dir + ".new");
+      writeJournalHeader(journal_dir + ".new", raw_args, params_file, eo.max_sim_time);
+      std::filesystem::rename(journal_dir + ".new", journal_dir);
+      syncDirectory(out);
+    }
+    journal = std::make_unique<nodes::JournalWriter>(journal_dir);
+  }
   bt::FileLogger2 btlog(tree, out + "/mission.btlog");
   // What the robot cannot fetch from its start, said before it moves.
   const hw::sim::Fetchability fetchable = hw::sim::fetchability(world, p.robot.base);
@@ -265,6 +381,74 @@ int run(const CliArgs& a) {
   double next_sample = 1.0;
   // Room revisits (the exploration benchmark's measure), from the ground-truth rooms at 1 Hz.
   eval::RoomVisitCounter room_visits(world, sim.coverage());
+  if (snap) {
+    ArchiveReader r(snap->file("run.bin"), snap->dir + "/run.bin", "run", kRunVersion);
+    r.section("report");
+    const uint64_t n = r.count("coverage samples", 16);
+    coverage.clear();
+    for (uint64_t i = 0; i < n; ++i) {
+      const double t = r.finite("sample time"), c = r.finite("sample coverage");
+      coverage.push_back({t, c});
+    }
+    next_sample = r.finite("next sample");
+    room_visits.load(r);
+    r.end();
+    eo.mission_start = resumed.start_time;
+    eo.carried = resumed.tally;
+    ctx.log("resumed from the journal's snapshot " + std::to_string(snap->sequence) + " (saved at " +
+            fixed(resumed.saved_at, 1) + " s)");
+    std::printf("resumed from %s at %.1f s of the mission: %d trolleys collected so far\n", snap->dir.c_str(),
+                resumed.saved_at - resumed.start_time, sim.collectedCount());
+  } else if (resume) {
+    std::printf("the journal holds no snapshot yet: the mission starts from the beginning\n");
+  }
+  // The journal: a snapshot every journal_period of the robot's clock, taken
+  // between layout updates (serialising changes nothing the mission decides with).
+  double next_snapshot = sim.clock().now() + journal_period;
+  const char* kill_env = std::getenv("TROLLEYBOT_KILL_AT");
+  const double kill_at = kill_env ? std::atof(kill_env) : -1.0;
+  if (journal)
+    eo.checkpoint = [&](const std::function<nodes::MissionTally()>& tally) {
+      const double now = sim.clock().now();
+      if (now >= next_snapshot && !ctx.mapper.layoutPending()) {
+        next_snapshot = now + journal_period;
+        nodes::SnapshotFiles files;
+        {
+          ArchiveWriter w("mission", 1);
+          nodes::saveMissionState(ctx, tally(), w);
+          files.push_back({"mission.bin", w.finish()});
+        }
+        {
+          ArchiveWriter w("simulator", 1);
+          sim.saveState(w);
+          files.push_back({"sim.bin", w.finish()});
+        }
+        {
+          ArchiveWriter w("run", kRunVersion);
+          w.section("report");
+          w.u64(coverage.size());
+          for (const auto& [t, c] : coverage) {
+            w.f64(t);
+            w.f64(c);
+          }
+          w.f64(next_sample);
+          room_visits.save(w);
+          files.push_back({"run.bin", w.finish()});
+        }
+        std::ostringstream text, bin;
+        ctx.mapper.write(text, bin);
+        files.push_back({"hybrid_map.txt", text.str()});
+        files.push_back({"layers.bin", bin.str()});
+        journal->submit(std::move(files), now);
+      }
+      // The test hook of the kill-and-resume tests: SIGKILL at a moment of the
+      // robot's clock, once the newest snapshot is on the disk (a reproducible kill).
+      if (kill_at >= 0.0 && now >= kill_at) {
+        journal->flush();
+        std::fflush(stdout);
+        ::kill(::getpid(), SIGKILL);
+      }
+    };
   nodes::Executive exec(ctx, tree, eo);
   char cov_text[64];
   const nodes::MissionResult r = exec.run(
@@ -283,6 +467,19 @@ int run(const CliArgs& a) {
   // is written does not cut it short (the mission has ended already).
   btlog.flush();
   coverage.push_back({sim.clock().now(), sim.coverage().fraction()});
+  // The journal's last snapshot on the disk, then its end marked: a mission
+  // that ended is not resumed.
+  nodes::JournalWriter::Stats journal_stats;
+  if (journal) {
+    try {
+      journal->flush();
+    } catch (const InputError& e) {
+      std::printf("warning: the journal could not be written: %s\n", e.what());
+    }
+    journal_stats = journal->stats();
+    journal.reset();
+    writeFileAtomically(journal_dir + "/ENDED", r.outcome + "\n");
+  }
 
   const std::vector<TrolleyFate> fates = trolleyFates(world, sim, ctx, fetchable, r);
   const int collected = sim.collectedCount();
@@ -319,6 +516,11 @@ int run(const CliArgs& a) {
     js << "  \"coverage_drivable\": " << coverage_drivable << ",\n";
     js << "  \"reachable_floor_m2\": " << sim.coverage().reachableArea() << ",\n";
     js << "  \"drivable_floor_m2\": " << drivable_area << ",\n";
+    js << "  \"resumed_from_s\": " << (snap ? resumed.saved_at - resumed.start_time : -1.0) << ",\n";
+    js << "  \"journal\": {\"on\": " << (journal_on ? "true" : "false") << ", \"snapshots\": " << journal_stats.written
+       << ", \"replaced\": " << journal_stats.replaced << ", \"bytes\": " << journal_stats.bytes
+       << ", \"write_ms_median\": " << eval::median(journal_stats.write_ms)
+       << ", \"error\": " << jsonString(journal_stats.error) << "},\n";
     js << "  \"trolleys_total\": " << world.trolleys.size() << ",\n";
     js << "  \"trolleys_collected\": " << collected << ",\n";
     // Those the robot could still fetch at the end (not behind a closed door, not beyond its reach).
@@ -489,8 +691,8 @@ int run(const CliArgs& a) {
 
 /// The report files `run` writes into its directory (a used directory is
 /// refused unless --force, which removes these first).
-const char* const kReportFiles[] = {"summary.json",  "coverage.csv",      "coverage.png", "map.png",
-                                    "mission.btlog", "mission_state.txt", "map"};
+const char* const kReportFiles[8] = {"summary.json",  "coverage.csv",      "coverage.png", "map.png",
+                                     "mission.btlog", "mission_state.txt", "map",          "journal"};
 
 namespace {
 /// --force for --out; a ROS node's ~force (/node/force) for its /node/out.
@@ -539,7 +741,13 @@ int runMission(const std::vector<std::string>& args) {
       {"--area", "X0,Y0,X1,Y1", "the area to explore, a box in the world frame [m] (default the world's bounds)"},
       {"--tick-rate", "HZ", "BT ticks per simulated second (default 10)"},
       {"--progress", "S", "a progress line every S simulated seconds (default 10)"},
-      {"--quiet", "", "no progress lines"}};
+      {"--quiet", "", "no progress lines"},
+      {"--resume", "DIR",
+       "continue the mission in DIR from its journal (DIR/journal: its world, seed, tree and parameters; no other "
+       "option is needed)"},
+      {"--fresh", "", "with --resume: start the journal's mission anew (the old journal is kept as journal.old-N)"},
+      {"--no-journal", "", "do not journal the mission (it cannot be resumed)"},
+      {"--journal-period", "S", "a journal snapshot every S simulated seconds (default 10)"}};
   for (auto& o : parameterOptions()) options.push_back(o);
   static const CommandSpec spec{
       "run",
@@ -562,7 +770,54 @@ int runMission(const std::vector<std::string>& args) {
       0,
       options};
   if (printHelpIfAsked(spec, args)) return 0;
-  return run(CliArgs(spec, args));
+  const CliArgs given(spec, args);
+  if (!given.has("--resume")) {
+    if (given.flag("--fresh")) throw InputError("--fresh", "goes with --resume DIR");
+    return run(given, args, nullptr);
+  }
+  // run --resume DIR [--fresh]: the mission's arguments are the journal's.
+  namespace fs = std::filesystem;
+  for (const std::string& k : args)
+    if (k.compare(0, 2, "--") == 0 && k != "--resume" && k != "--fresh" && k != "--quiet")
+      throw InputError(k, "run --resume takes its options from the journal (only --fresh and --quiet go with it)");
+  Resume resume;
+  resume.dir = given.get("--resume");
+  const std::string journal = resume.dir + "/journal";
+  if (!fs::is_directory(journal))
+    throw InputError("--resume", "'" + resume.dir + "' holds no mission journal (no " + journal + "/)");
+  std::vector<std::string> margs = readJournalHeader(journal);
+  if (fs::exists(journal + "/ENDED")) {
+    const std::string outcome = readFile(journal + "/ENDED");
+    throw InputError("--resume", "the mission in '" + resume.dir + "' has ended (" +
+                                     outcome.substr(0, outcome.find('\n')) + "); its report is " + resume.dir +
+                                     "/summary.json");
+  }
+  if (given.flag("--fresh")) {
+    // A new mission with the journal's arguments; the old journal is kept.
+    int k = 1;
+    while (fs::exists(journal + ".old-" + std::to_string(k))) ++k;
+    const std::string kept = journal + ".old-" + std::to_string(k);
+    std::vector<std::string> fresh = margs;
+    fs::rename(journal, kept);
+    // The parameter file the header names was inside the journal that moved.
+    for (std::string& v : fresh)
+      if (v == fs::absolute(fs::path(journal) / "params.yaml").string())
+        v = fs::absolute(fs::path(kept) / "params.yaml").string();
+    std::printf("starting the mission in %s anew; the old journal is %s\n", resume.dir.c_str(), kept.c_str());
+    for (const char* f : kReportFiles) {
+      const fs::path old = fs::path(resume.dir) / f;
+      if (std::string(f) != "journal" && fs::exists(old)) fs::rename(old, fs::path(kept) / f);
+    }
+    fresh.push_back("--out");
+    fresh.push_back(resume.dir);
+    if (given.flag("--quiet")) fresh.push_back("--quiet");
+    return run(CliArgs(spec, fresh), fresh, nullptr);
+  }
+  resume.snapshot = nodes::readNewestSnapshot(journal);
+  margs.push_back("--out");
+  margs.push_back(resume.dir);
+  if (given.flag("--quiet")) margs.push_back("--quiet");
+  return run(CliArgs(spec, margs), margs, &resume);
 }
 
 }  // namespace trolleybot::apps

@@ -1,4 +1,5 @@
 add_library(trolleybot_common
+  archive.cpp
   errors.cpp
   occupancy_grid.cpp
   option_table.cpp

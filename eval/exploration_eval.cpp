@@ -39,6 +39,27 @@ RoomVisitCounter::RoomVisitCounter(const hw::sim::World& world, const hw::sim::C
   left_unfinished_.assign(cells_.size(), false);
 }
 
+void RoomVisitCounter::save(ArchiveWriter& w) const {
+  w.section("room visits");
+  std::vector<uint8_t> left(left_unfinished_.begin(), left_unfinished_.end());
+  w.pods(left);
+  for (int v : {current_, candidate_, candidate_samples_, entries_, revisits_}) w.i32(v);
+}
+
+void RoomVisitCounter::load(ArchiveReader& r) {
+  r.section("room visits");
+  const std::vector<uint8_t> left = r.pods<uint8_t>("rooms left unfinished");
+  if (left.size() != left_unfinished_.size()) r.fail("saved for another number of rooms");
+  left_unfinished_.assign(left.begin(), left.end());
+  const int rooms = static_cast<int>(left.size());
+  current_ = static_cast<int>(r.i32("current room"));
+  candidate_ = static_cast<int>(r.i32("candidate room"));
+  if (current_ < -1 || current_ >= rooms || candidate_ < -1 || candidate_ >= rooms) r.fail("no such room");
+  candidate_samples_ = r.i32("candidate samples");
+  entries_ = r.i32("room entries");
+  revisits_ = r.i32("room revisits");
+}
+
 int RoomVisitCounter::roomAt(const Vec2& p) const {
   for (size_t i = 0; i < polygons_.size(); ++i)
     if (pointInPolygon(polygons_[i], p)) return static_cast<int>(i);

@@ -33,6 +33,9 @@ class RoomVisitCounter {
   int revisits() const { return revisits_; }
   /// Rooms with reachable floor (the ones counted).
   int rooms() const { return static_cast<int>(cells_.size()); }
+  /// The counts and where the robot is (a resumed mission's journal).
+  void save(ArchiveWriter& w) const;
+  void load(ArchiveReader& r);
 
  private:
   int roomAt(const Vec2& p) const;

@@ -6,6 +6,7 @@ add_library(trolleybot_nodes
   mission_nodes.cpp
   node_support.cpp
   executive.cpp
+  journal.cpp
   safety_check.cpp
   safety_guard.cpp
   actions/approach_trolley.cpp

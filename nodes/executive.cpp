@@ -387,8 +387,9 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
   MissionResult res;
   const auto wall0 = std::chrono::steady_clock::now();
   hw::Robot& robot = ctx_.robot;
-  t0_ = last_now_ = next_tick_ = robot.clock().now();
-  next_progress_ = t0_ + options_.progress_period;
+  last_now_ = next_tick_ = robot.clock().now();
+  t0_ = std::isfinite(options_.mission_start) ? options_.mission_start : last_now_;
+  next_progress_ = last_now_ + options_.progress_period;
   last_position_ = robot.pose().position();
   ctx_.start_time = t0_;
   try {
@@ -407,6 +408,7 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
       res.times.robot_step.push_back(msSince(ts));
       ++period_index_;
       report(cmd, after_period, progress);
+      if (options_.checkpoint) options_.checkpoint([&] { return tally(res); });
     }
   } catch (const std::exception& e) {
     // Outside the tree (the navigator's step, the mapper, a worker's job):
@@ -428,7 +430,46 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
   res.jobs = workers_.submitted();
   res.stale_results = ctx_.navigator.staleResults();
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  // A resumed mission's counts cover the whole mission.
+  const MissionTally& c = options_.carried;
+  res.distance += c.distance;
+  res.scans += c.scans;
+  res.ticks += c.ticks;
+  res.safety_stops += c.safety_stops;
+  res.safety_stop_episodes += c.safety_stop_episodes;
+  res.blind_stops += c.blind_stops;
+  res.frames_repeated += c.frames_repeated;
+  res.holds += c.holds;
+  res.held_s += c.held_s;
+  for (const auto& [id, n] : c.node_counts) {
+    NodeCounts& m = res.node_counts[id];
+    m.started += n.started;
+    m.succeeded += n.succeeded;
+    m.failed += n.failed;
+    m.halted += n.halted;
+  }
   return res;
+}
+
+MissionTally Executive::tally(const MissionResult& res) const {
+  MissionTally t = options_.carried;
+  t.distance += res.distance;
+  t.scans += res.scans;
+  t.ticks += res.ticks;
+  t.safety_stops += guard_.stops();
+  t.safety_stop_episodes += guard_.episodes();
+  t.blind_stops += guard_.blindStops();
+  t.frames_repeated += frames_repeated_;
+  t.holds += res.holds;
+  t.held_s += res.held_s;
+  for (const auto& [id, n] : node_counts_) {
+    NodeCounts& m = t.node_counts[id];
+    m.started += n.started;
+    m.succeeded += n.succeeded;
+    m.failed += n.failed;
+    m.halted += n.halted;
+  }
+  return t;
 }
 
 }  // namespace trolleybot::nodes

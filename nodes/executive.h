@@ -16,6 +16,7 @@
 /// clock; the wall-clock times it records are statistics.
 
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -29,6 +30,22 @@
 #include "nodes/safety_guard.h"
 
 namespace trolleybot::nodes {
+
+/// How often leaves (actions, conditions) of one type ran and how they ended (from the tree's
+/// transitions): retries, waits, back-ups and failures, for the summary.
+struct NodeCounts {
+  int started = 0, succeeded = 0, failed = 0, halted = 0;
+};
+
+/// The mission's running counts (the journal carries them across a restart).
+struct MissionTally {
+  double distance = 0.0;
+  int scans = 0, ticks = 0;
+  int safety_stops = 0, safety_stop_episodes = 0, blind_stops = 0, frames_repeated = 0;
+  int holds = 0;
+  double held_s = 0.0;
+  std::map<std::string, NodeCounts> node_counts;
+};
 
 struct ExecutiveOptions {
   double tick_rate = 10.0;        ///< [Hz] BT ticks (on the robot's clock)
@@ -53,6 +70,15 @@ struct ExecutiveOptions {
   /// it ends the mission as `returned_home` when it succeeds). Optional.
   std::function<bool()> return_home;
   bt::Tree* home_tree = nullptr;
+  /// Called at the end of every control period with what gives the counts
+  /// so far (the mission journal decides there whether a snapshot is due,
+  /// and asks for the counts only then). Optional.
+  std::function<void(const std::function<MissionTally()>&)> checkpoint;
+  /// A resumed mission: when it started (ctx.start_time, the time limit and
+  /// the progress lines count from it; NaN: now) and the counts of the run
+  /// before, added to this run's.
+  double mission_start = std::numeric_limits<double>::quiet_NaN();
+  MissionTally carried;
 };
 /// The numbers' table (the one range check; `trolleybot run`'s --tick-rate,
 /// --max-sim-time and --progress are these keys).
@@ -65,12 +91,6 @@ struct MissionTimes {
   /// there), decide and act — not the robot's step, not waits for workers.
   std::vector<double> period;
   double wait_ms = 0.0;  ///< waiting for late workers in all (simulated timing)
-};
-
-/// How often leaves (actions, conditions) of one type ran and how they ended (from the tree's
-/// transitions): retries, waits, back-ups and failures, for the summary.
-struct NodeCounts {
-  int started = 0, succeeded = 0, failed = 0, halted = 0;
 };
 
 struct MissionResult {
@@ -118,6 +138,8 @@ class Executive {
   void observeTrolleys();
   /// A held trolley the gripper no longer holds: slipped out (logged, a seen trolley again).
   void noticeSlip();
+  /// The counts so far, the carried ones included.
+  MissionTally tally(const MissionResult& res) const;
   /// Seen trolleys in clear view that the camera has not detected for
   /// manipulation.gone_after frames: gone (logged; someone moved them).
   void noticeGone(const std::vector<int>& detected);

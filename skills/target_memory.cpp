@@ -133,4 +133,92 @@ bool TargetMemory::trolleyPutOff(int id, double now) const { return isPutOff(tro
 int TargetMemory::trolleyDeferrals(int id) const { return deferralsOf(trolleys_put_off_, id); }
 bool TargetMemory::endTrolleyPutOffs(double now) { return endPutOffs(&trolleys_put_off_, now); }
 
+namespace {
+void savePlaces(ArchiveWriter& w, const std::vector<Vec2>& v) {
+  w.u64(v.size());
+  for (const Vec2& p : v) w.vec2(p);
+}
+std::vector<Vec2> loadPlaces(ArchiveReader& r, const char* what) {
+  const uint64_t n = r.count(what, 16);
+  std::vector<Vec2> v;
+  for (uint64_t i = 0; i < n; ++i) v.push_back(r.vec2(what));
+  return v;
+}
+void saveCounted(ArchiveWriter& w, const std::vector<std::pair<Vec2, int>>& v) {
+  w.u64(v.size());
+  for (const auto& [p, k] : v) {
+    w.vec2(p);
+    w.i32(k);
+  }
+}
+std::vector<std::pair<Vec2, int>> loadCounted(ArchiveReader& r, const char* what) {
+  const uint64_t n = r.count(what, 20);
+  std::vector<std::pair<Vec2, int>> v;
+  for (uint64_t i = 0; i < n; ++i) {
+    const Vec2 p = r.vec2(what);
+    v.push_back({p, r.i32(what)});
+  }
+  return v;
+}
+void saveCounts(ArchiveWriter& w, const std::map<int, int>& m) {
+  w.u64(m.size());
+  for (const auto& [id, k] : m) {
+    w.i32(id);
+    w.i32(k);
+  }
+}
+std::map<int, int> loadCounts(ArchiveReader& r, const char* what) {
+  const uint64_t n = r.count(what, 8);
+  std::map<int, int> m;
+  for (uint64_t i = 0; i < n; ++i) {
+    const int id = r.i32(what);
+    m[id] = r.i32(what);
+  }
+  return m;
+}
+}  // namespace
+
+void TargetMemory::save(ArchiveWriter& w) const {
+  w.section("target memory");
+  savePlaces(w, given_up_);
+  savePlaces(w, failed_);
+  saveCounted(w, retries_);
+  saveCounted(w, failures_);
+  saveCounted(w, visits_);
+  savePlaces(w, proposals_given_up_);
+  saveCounts(w, proposal_failures_);
+  saveCounts(w, trolley_drops_);
+  for (const std::map<int, PutOff>* table : {&put_off_, &trolleys_put_off_}) {
+    w.u64(table->size());
+    for (const auto& [id, p] : *table) {
+      w.i32(id);
+      w.i32(p.deferrals);
+      w.f64(p.retry_after);
+    }
+  }
+}
+
+void TargetMemory::load(ArchiveReader& r) {
+  r.section("target memory");
+  given_up_ = loadPlaces(r, "frontiers given up");
+  failed_ = loadPlaces(r, "frontiers failed");
+  retries_ = loadCounted(r, "frontier retries");
+  failures_ = loadCounted(r, "navigation failures");
+  visits_ = loadCounted(r, "frontier visits");
+  proposals_given_up_ = loadPlaces(r, "proposals given up");
+  proposal_failures_ = loadCounts(r, "proposal failures");
+  trolley_drops_ = loadCounts(r, "trolley drops");
+  for (std::map<int, PutOff>* table : {&put_off_, &trolleys_put_off_}) {
+    const uint64_t n = r.count("put-offs", 16);
+    table->clear();
+    for (uint64_t i = 0; i < n; ++i) {
+      const int id = r.i32("put-off id");
+      PutOff p;
+      p.deferrals = r.i32("put-off deferrals");
+      p.retry_after = r.finite("put-off until");
+      (*table)[id] = p;
+    }
+  }
+}
+
 }  // namespace trolleybot::skills

@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/archive.h"
 #include "common/geometry.h"
 
 namespace trolleybot::world_model {
@@ -88,6 +89,10 @@ class TargetMemory {
   /// Counts a selection that found no path to trolley `id`; returns the count.
   int recordTrolleyDrop(int id) { return ++trolley_drops_[id]; }
   void clearTrolleyDrops(int id) { trolley_drops_[id] = 0; }
+
+  /// All of it (the journal); load() keeps this memory's radius.
+  void save(ArchiveWriter& w) const;
+  void load(ArchiveReader& r);
 
  private:
   struct PutOff {

@@ -150,4 +150,74 @@ void TrolleyRegistry::restore(std::vector<KnownTrolley> trolleys) {
   for (const KnownTrolley& k : trolleys_) next_id_ = std::max(next_id_, k.id + 1);
 }
 
+void TrolleyRegistry::save(ArchiveWriter& w) const {
+  w.section("trolleys");
+  w.i64(next_id_);
+  w.u64(trolleys_.size());
+  for (const KnownTrolley& k : trolleys_) {
+    w.i32(k.id);
+    w.pose(k.pose);
+    w.boolean(k.found_at.has_value());
+    if (k.found_at) w.pose(*k.found_at);
+    w.u8(static_cast<uint8_t>(k.state));
+    w.i32(k.sightings);
+    w.f64(k.first_seen);
+    w.f64(k.last_seen);
+    w.f64(k.collected_at);
+    w.i32(k.grasp_attempts);
+    w.i32(k.slips);
+    w.boolean(k.slipped);
+    w.i32(k.missed);
+    w.i32(k.proposal);
+    w.str(k.reason);
+  }
+  w.u64(tentative_.size());
+  for (const Tentative& t : tentative_) {
+    w.pose(t.pose);
+    w.u64(t.sightings.size());
+    for (const Pose2& p : t.sightings) w.pose(p);
+    w.f64(t.first_seen);
+    w.f64(t.last_seen);
+  }
+}
+
+void TrolleyRegistry::load(ArchiveReader& r) {
+  r.section("trolleys");
+  next_id_ = static_cast<int>(r.range("next trolley id", 0, 1 << 30));
+  const uint64_t n = r.count("trolleys", 60);
+  trolleys_.clear();
+  for (uint64_t i = 0; i < n; ++i) {
+    KnownTrolley k;
+    k.id = r.i32("trolley id");
+    if (k.id < 0 || k.id >= next_id_) r.fail("trolley id " + std::to_string(k.id) + " is not below the next id");
+    k.pose = r.pose("trolley pose");
+    if (r.boolean("trolley moved flag")) k.found_at = r.pose("trolley found at");
+    const uint8_t st = r.u8("trolley state");
+    if (st > static_cast<uint8_t>(KnownTrolley::State::kGone)) r.fail("an unknown trolley state");
+    k.state = static_cast<KnownTrolley::State>(st);
+    k.sightings = r.i32("trolley sightings");
+    k.first_seen = r.finite("trolley first seen");
+    k.last_seen = r.finite("trolley last seen");
+    k.collected_at = r.finite("trolley collected at");
+    k.grasp_attempts = r.i32("grasp attempts");
+    k.slips = r.i32("slips");
+    k.slipped = r.boolean("slipped");
+    k.missed = r.i32("missed");
+    k.proposal = r.i32("trolley proposal");
+    k.reason = r.str("trolley reason");
+    trolleys_.push_back(std::move(k));
+  }
+  const uint64_t m = r.count("tentative trolleys", 48);
+  tentative_.clear();
+  for (uint64_t i = 0; i < m; ++i) {
+    Tentative t;
+    t.pose = r.pose("tentative pose");
+    const uint64_t k = r.count("tentative sightings", 24);
+    for (uint64_t j = 0; j < k; ++j) t.sightings.push_back(r.pose("tentative sighting"));
+    t.first_seen = r.finite("tentative first seen");
+    t.last_seen = r.finite("tentative last seen");
+    tentative_.push_back(std::move(t));
+  }
+}
+
 }  // namespace trolleybot::skills

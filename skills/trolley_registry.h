@@ -12,6 +12,8 @@
 
 #include <vector>
 
+#include "common/archive.h"
+
 #include "skills/mission_types.h"
 #include "skills/target_options.h"
 #include "world_model/object_proposals.h"
@@ -37,6 +39,9 @@ class TrolleyRegistry {
   /// Marks a trolley; false for an unknown id.
   bool setState(int id, KnownTrolley::State state, double t = -1.0, const std::string& reason = "");
   void restore(std::vector<KnownTrolley> trolleys);
+  /// Everything, tentative sightings and the next id included (the journal).
+  void save(ArchiveWriter& w) const;
+  void load(ArchiveReader& r);
 
  private:
   ManipulationOptions options_;

@@ -421,6 +421,8 @@ void HybridMapper::setWorkers(Workers* workers) {
   impl_->workers = workers;
 }
 
+bool HybridMapper::layoutPending() const { return impl_->pending.valid(); }
+
 void HybridMapper::finishLayout() {
   if (impl_->pending.valid()) applyLayout();
 }

@@ -32,6 +32,7 @@
 /// its door does; the shadow behind a cabinet does not).
 
 #include <cstdint>
+#include <iosfwd>
 #include <memory>
 #include <string>
 #include <vector>
@@ -175,6 +176,15 @@ class HybridMapper {
   /// applies a layout update still on the worker first (finishLayout).
   void save(const std::string& dir);
   static HybridMapper load(const std::string& dir, const WorldModelOptions& options, const RobotModel& robot);
+  /// save() and load() on streams (hybrid_map.txt's text, layers.bin's
+  /// bytes; the names are for the errors). write() changes nothing: it
+  /// needs no layout update on the worker (layoutPending() false), so that
+  /// a mission journalled as it goes decides as one that is not.
+  void write(std::ostream& text, std::ostream& bin) const;
+  static HybridMapper read(std::istream& text, const std::string& text_name, std::istream& bin,
+                           const std::string& bin_name, const WorldModelOptions& options, const RobotModel& robot);
+  /// A layout update is running on the worker (write() must wait for a later scan).
+  bool layoutPending() const;
 
   int warnings() const { return warnings_; }
   const WorldModelOptions& options() const { return options_; }

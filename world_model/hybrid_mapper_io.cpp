@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include "common/errors.h"
 
@@ -23,14 +24,14 @@ std::string hex(double v) {
 }
 
 template <typename T>
-void writeBlob(std::ofstream& os, const std::vector<T>& v) {
+void writeBlob(std::ostream& os, const std::vector<T>& v) {
   const uint64_t n = v.size();
   os.write(reinterpret_cast<const char*>(&n), sizeof n);
   os.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
 }
 
 template <typename T>
-bool readBlob(std::ifstream& is, std::vector<T>* v, uint64_t expected) {
+bool readBlob(std::istream& is, std::vector<T>* v, uint64_t expected) {
   uint64_t n = 0;
   if (!is.read(reinterpret_cast<char*>(&n), sizeof n) || n != expected) return false;
   v->resize(n);
@@ -49,11 +50,22 @@ void HybridMapper::save(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
+  std::ofstream bin(fs::path(dir) / "layers.bin", std::ios::binary);
+  if (!bin) throw InputError(dir + "/layers.bin", "cannot write");
+  std::ofstream text(fs::path(dir) / "hybrid_map.txt");
+  if (!text) throw InputError(dir + "/hybrid_map.txt", "cannot write");
+  write(text, bin);
+  if (!bin) throw InputError(dir + "/layers.bin", "write failed");
+  if (!text) throw InputError(dir + "/hybrid_map.txt", "write failed");
+}
+
+void HybridMapper::write(std::ostream& os, std::ostream& bin) const {
+  if (impl_->pending.valid())
+    throw std::logic_error("HybridMapper::write with a layout update on the worker (finishLayout() first)");
   const Impl& m = *impl_;
   const OccupancyLayers::State s = m.layers.state();
   {
-    std::ofstream os(fs::path(dir) / "layers.bin", std::ios::binary);
-    if (!os) throw InputError(dir + "/layers.bin", "cannot write");
+    std::ostream& os = bin;
     writeBlob(os, s.band);
     writeBlob(os, s.walls);
     writeBlob(os, s.seen);
@@ -61,8 +73,6 @@ void HybridMapper::save(const std::string& dir) {
     writeBlob(os, m.mem.labels);
     writeBlob(os, s.top);  // version 2
   }
-  std::ofstream os(fs::path(dir) / "hybrid_map.txt");
-  if (!os) throw InputError(dir + "/hybrid_map.txt", "cannot write");
   os << "trolleybot-hybrid-map 2\n";
   os << "grid " << hex(s.origin.x()) << ' ' << hex(s.origin.y()) << ' ' << s.width << ' ' << s.height << ' ' << s.scans
      << '\n';
@@ -112,7 +122,6 @@ void HybridMapper::save(const std::string& dir) {
     os << '\n';
   }
   os << "end\n";
-  if (!os) throw InputError(dir + "/hybrid_map.txt", "write failed");
 }
 
 namespace {
@@ -120,9 +129,7 @@ namespace {
 /// hybrid_map.txt, line by line: every error names the file and the line.
 class MapTextReader {
  public:
-  explicit MapTextReader(const std::string& file) : file_(file), is_(file) {
-    if (!is_) throw InputError(file, "cannot open");
-  }
+  MapTextReader(std::istream& is, const std::string& file) : file_(file), is_(is) {}
   [[noreturn]] void fail(const std::string& what) const {
     throw InputError(file_ + ":" + std::to_string(line_no_), what);
   }
@@ -162,7 +169,7 @@ class MapTextReader {
 
  private:
   std::string file_;
-  std::ifstream is_;
+  std::istream& is_;
   std::string line_;
   int line_no_ = 0;
 };
@@ -257,9 +264,20 @@ MapRecords readRecords(MapTextReader& r) {
 
 HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions& options, const RobotModel& robot) {
   namespace fs = std::filesystem;
+  const std::string text_file = (fs::path(dir) / "hybrid_map.txt").string();
+  std::ifstream text(text_file);
+  if (!text) throw InputError(text_file, "cannot open");
+  const std::string bin_file = (fs::path(dir) / "layers.bin").string();
+  std::ifstream bin(bin_file, std::ios::binary);
+  if (!bin) throw InputError(bin_file, "cannot open");
+  return read(text, text_file, bin, bin_file, options, robot);
+}
+
+HybridMapper HybridMapper::read(std::istream& text, const std::string& text_name, std::istream& bs,
+                                const std::string& bin, const WorldModelOptions& options, const RobotModel& robot) {
   HybridMapper mapper(options, robot);
   Impl& m = *mapper.impl_;
-  MapTextReader r((fs::path(dir) / "hybrid_map.txt").string());
+  MapTextReader r(text, text_name);
   bool has_heights = false;  // version 2 saves each cell's highest band return
   {
     auto ls = r.next();
@@ -327,9 +345,6 @@ HybridMapper HybridMapper::load(const std::string& dir, const WorldModelOptions&
   mapper.map_.wall_segments = std::move(rec.walls);
   if (!m.obstacle_layer.restore(std::move(rec.layer), rec.next_obstacle))
     r.fail("an obstacle of the layer is degenerate or its id is not below the next id");
-  const std::string bin = (fs::path(dir) / "layers.bin").string();
-  std::ifstream bs(bin, std::ios::binary);
-  if (!bs) throw InputError(bin, "cannot open");
   const uint64_t cells = static_cast<uint64_t>(s.width) * s.height;
   if (!readBlob(bs, &s.band, cells) || !readBlob(bs, &s.walls, cells) || !readBlob(bs, &s.seen, cells) ||
       !readBlob(bs, &s.near, cells) ||

@@ -81,4 +81,33 @@ void CoverageTracker::markRay(const Vec2& o, const Vec2& d, double reach) {
   }
 }
 
+void CoverageTracker::save(ArchiveWriter& w) const {
+  w.section("coverage");
+  w.pods(seen_);
+  w.u64(series_.size());
+  for (const auto& [t, f] : series_) {
+    w.f64(t);
+    w.f64(f);
+  }
+}
+
+void CoverageTracker::load(ArchiveReader& r) {
+  r.section("coverage");
+  std::vector<uint8_t> seen = r.pods<uint8_t>("seen cells");
+  if (seen.size() != seen_.size())
+    r.fail(std::to_string(seen.size()) + " coverage cells saved, the world has " + std::to_string(seen_.size()));
+  seen_cells_ = 0;
+  for (size_t i = 0; i < seen.size(); ++i) {
+    seen[i] = seen[i] && reachable_[i] ? 1 : 0;
+    seen_cells_ += seen[i];
+  }
+  seen_ = std::move(seen);
+  const uint64_t n = r.count("coverage series", 16);
+  series_.clear();
+  for (uint64_t i = 0; i < n; ++i) {
+    const double t = r.finite("coverage time"), f = r.finite("coverage fraction");
+    series_.push_back({t, f});
+  }
+}
+
 }  // namespace trolleybot::hw::sim

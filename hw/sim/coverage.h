@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/archive.h"
 #include "hw/sim/floor_grid.h"
 #include "hw/sim/ray_caster.h"
 
@@ -36,6 +37,9 @@ class CoverageTracker {
   const FloorGrid& grid() const { return grid_; }
   const std::vector<uint8_t>& reachable() const { return reachable_; }
   const std::vector<uint8_t>& seen() const { return seen_; }
+  /// What was seen and when (the journal); load() expects the same world and resolution.
+  void save(ArchiveWriter& w) const;
+  void load(ArchiveReader& r);
 
  private:
   FloorGrid grid_;

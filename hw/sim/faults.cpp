@@ -86,4 +86,18 @@ void OdometryDrift::jump(const Pose2& truth, double distance, double angle, doub
   error_ = odom_.compose(inverse(truth));
 }
 
+void OdometryDrift::save(ArchiveWriter& w) const {
+  w.section("odometry drift");
+  w.pose(odom_);
+  w.boolean(started_);
+  w.pose(error_);
+}
+
+void OdometryDrift::load(ArchiveReader& r) {
+  r.section("odometry drift");
+  odom_ = r.pose("odometry pose");
+  started_ = r.boolean("odometry started");
+  error_ = r.pose("odometry error");
+}
+
 }  // namespace trolleybot::hw::sim

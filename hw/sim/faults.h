@@ -11,6 +11,7 @@
 
 #include <string>
 
+#include "common/archive.h"
 #include "common/geometry.h"
 #include "common/option_table.h"
 
@@ -83,6 +84,8 @@ class OdometryDrift {
   Pose2 reported(const Pose2& truth) const { return error_.compose(truth); }
   /// The error transform (identity without drift).
   const Pose2& error() const { return error_; }
+  void save(ArchiveWriter& w) const;
+  void load(ArchiveReader& r);
 
  private:
   Pose2 odom_{0.0, 0.0, 0.0};  ///< the reported pose (valid once started)

@@ -143,4 +143,39 @@ std::vector<Prism> Crowd::bodies() const {
   return out;
 }
 
+void Crowd::save(ArchiveWriter& w) const {
+  w.section("crowd");
+  rng_.save(w);
+  w.i64(waits_);
+  w.u64(people_.size());
+  for (const Person& p : people_) {
+    w.vec2(p.position);
+    w.f64(p.speed);
+    w.u64(p.path.size());
+    for (const Vec2& v : p.path) w.vec2(v);
+    w.u64(p.next);
+    w.f64(p.pause_until);
+    w.f64(p.waiting_since);
+  }
+}
+
+void Crowd::load(ArchiveReader& r) {
+  r.section("crowd");
+  rng_.load(r);
+  waits_ = r.range("person waits", 0, INT64_MAX);
+  const uint64_t n = r.count("people", 8);
+  if (n != people_.size())
+    r.fail(std::to_string(n) + " people saved, " + std::to_string(people_.size()) + " in sim.faults.people");
+  for (Person& p : people_) {
+    p.position = r.vec2("person position");
+    p.speed = r.finite("person speed");
+    const uint64_t k = r.count("person path", 16);
+    p.path.clear();
+    for (uint64_t i = 0; i < k; ++i) p.path.push_back(r.vec2("person waypoint"));
+    p.next = static_cast<size_t>(r.range("person next waypoint", 0, static_cast<int64_t>(k)));
+    p.pause_until = r.finite("person pause");
+    p.waiting_since = r.finite("person waiting since");
+  }
+}
+
 }  // namespace trolleybot::hw::sim

@@ -58,6 +58,11 @@ class Crowd {
   const std::vector<Person>& people() const { return people_; }
   /// Control steps someone spent waiting for the robot.
   long waits() const { return waits_; }
+  /// Everyone's state and the random stream (the journal). load() expects
+  /// a crowd built from the same world, options and seed (its routes on the
+  /// world as it is then: rebuild() first after a door closed).
+  void save(ArchiveWriter& w) const;
+  void load(ArchiveReader& r);
 
  private:
   /// A new goal and a route to it for `p` (stands still a second when none is found).

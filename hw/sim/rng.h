@@ -6,6 +6,10 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <sstream>
+#include <string>
+
+#include "common/archive.h"
 
 namespace trolleybot::hw::sim {
 
@@ -25,6 +29,21 @@ class Rng {
   /// Uniform integer in [lo, hi].
   int uniformInt(int lo, int hi) { return lo + static_cast<int>(uniform() * (hi - lo + 1)); }
   bool bernoulli(double p) { return uniform() < p; }
+  /// The stream's state (the journal): the engine's, and a spare variate.
+  void save(ArchiveWriter& w) const {
+    std::ostringstream os;
+    os << engine_;
+    w.str(os.str());
+    w.f64(spare_);
+    w.boolean(has_spare_);
+  }
+  void load(ArchiveReader& r) {
+    std::istringstream is(r.str("random stream"));
+    is >> engine_;
+    if (!is) r.fail("a random stream's state does not parse");
+    spare_ = r.f64("random stream spare");
+    has_spare_ = r.boolean("random stream spare flag");
+  }
   /// Standard normal (Box–Muller; each pair of uniforms gives two variates).
   double gaussian() {
     if (has_spare_) {

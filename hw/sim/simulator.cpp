@@ -572,4 +572,184 @@ bool Simulator::release() {
   return true;
 }
 
+namespace {
+void savePoses(ArchiveWriter& w, const std::vector<Pose2>& v) {
+  w.u64(v.size());
+  for (const Pose2& p : v) w.pose(p);
+}
+std::vector<Pose2> loadPoses(ArchiveReader& r, const char* what) {
+  const uint64_t n = r.count(what, 24);
+  std::vector<Pose2> v;
+  v.reserve(n);
+  for (uint64_t i = 0; i < n; ++i) v.push_back(r.pose(what));
+  return v;
+}
+}  // namespace
+
+void Simulator::saveState(ArchiveWriter& w) const {
+  w.section("simulator");
+  w.u64(seed_);
+  w.str(world_->source);
+  w.u64(trolleys_.size());
+  w.u64(world_->doors.size());
+  w.i32(options_.faults.people);
+  w.f64(clock_.now());
+  w.i64(steps_);
+  w.i64(scans_);
+  w.pose(base_.pose);
+  w.f64(base_.v);
+  w.f64(base_.steer);
+  w.f64(command_.v);
+  w.f64(command_.steer);
+  for (const TrolleyState& t : trolleys_) {
+    w.pose(t.pose);
+    w.boolean(t.held);
+    w.boolean(t.collected);
+  }
+  w.i32(held_);
+  w.pose(held_offset_);
+  w.u64(collisions_.size());
+  for (const CollisionEvent& e : collisions_) {
+    w.f64(e.stamp);
+    w.pose(e.pose);
+    w.u8(static_cast<uint8_t>(e.with));
+    w.i32(e.trolley);
+  }
+  w.boolean(in_contact_);
+  savePoses(w, trajectory_);
+  w.section("random streams");
+  for (const Rng* rng : {&camera_rng_, &jump_rng_, &burst_rng_, &frozen_rng_, &phantom_rng_, &grasp_rng_, &slip_rng_,
+                         &door_rng_, &move_rng_})
+    rng->save(w);
+  w.section("faults");
+  w.pods(first_seen_);
+  std::vector<uint8_t> moved(moved_.begin(), moved_.end());
+  w.pods(moved);
+  drift_.save(w);
+  w.f64(burst_start_);
+  w.f64(burst_end_);
+  w.boolean(scan_lost_last_);
+  w.f64(slip_at_);
+  const FaultCounts& f = fault_counts_;
+  for (int v : {f.frames_dropped, f.bursts, f.frames_frozen, f.frames_frozen_moved, f.false_positives, f.grasps_failed,
+                f.slips})
+    w.i32(v);
+  w.boolean(f.jumped);
+  w.f64(f.door_closed_at);
+  w.i32(f.door);
+  w.str(f.door_note);
+  w.pods(f.trolleys_cut_off);
+  w.u64(f.moves.size());
+  for (const FaultCounts::Move& m : f.moves) {
+    w.i32(m.trolley);
+    w.f64(m.t);
+    w.pose(m.from);
+    w.pose(m.to);
+  }
+  w.i64(f.person_waits);
+  coverage_->save(w);
+  w.boolean(crowd_ != nullptr);
+  if (crowd_) crowd_->save(w);
+}
+
+void Simulator::loadState(ArchiveReader& r) {
+  r.section("simulator");
+  const uint64_t seed = r.u64("seed");
+  if (seed != seed_)
+    r.fail("saved with seed " + std::to_string(seed) + ", this simulator has " + std::to_string(seed_));
+  const std::string source = r.str("world");
+  if (source != world_->source) r.fail("saved in the world '" + source + "', this one is '" + world_->source + "'");
+  const uint64_t n_trolleys = r.u64("trolley count"), n_doors = r.u64("door count");
+  if (n_trolleys != trolleys_.size() || n_doors != world_->doors.size())
+    r.fail("saved with " + std::to_string(n_trolleys) + " trolleys and " + std::to_string(n_doors) +
+           " doors, the world has " + std::to_string(trolleys_.size()) + " and " +
+           std::to_string(world_->doors.size()));
+  if (r.i32("people") != options_.faults.people) r.fail("saved with another sim.faults.people");
+  const double t = r.finite("clock");
+  if (t < 0.0) r.fail("a negative clock");
+  clock_.set(t);
+  steps_ = r.range("steps", 0, INT64_MAX);
+  scans_ = r.range("scans", 0, INT64_MAX);
+  base_.pose = r.pose("base pose");
+  base_.v = r.finite("base speed");
+  base_.steer = r.finite("base steering");
+  command_.v = r.finite("command speed");
+  command_.steer = r.finite("command steering");
+  for (TrolleyState& tr : trolleys_) {
+    tr.pose = r.pose("trolley pose");
+    tr.held = r.boolean("trolley held");
+    tr.collected = r.boolean("trolley collected");
+  }
+  held_ = r.i32("held trolley");
+  if (held_ < -1 || held_ >= static_cast<int>(trolleys_.size()) || (held_ >= 0 && !trolleys_[held_].held))
+    r.fail("the held trolley " + std::to_string(held_) + " is not one of the world's held trolleys");
+  held_offset_ = r.pose("held offset");
+  const uint64_t n_coll = r.count("collisions", 37);
+  collisions_.clear();
+  for (uint64_t i = 0; i < n_coll; ++i) {
+    CollisionEvent e;
+    e.stamp = r.finite("collision time");
+    e.pose = r.pose("collision pose");
+    const uint8_t with = r.u8("collision class");
+    if (with > static_cast<uint8_t>(PointClass::kPerson)) r.fail("an unknown collision class");
+    e.with = static_cast<PointClass>(with);
+    e.trolley = r.i32("collision trolley");
+    collisions_.push_back(e);
+  }
+  in_contact_ = r.boolean("in contact");
+  trajectory_ = loadPoses(r, "trajectory");
+  r.section("random streams");
+  for (Rng* rng : {&camera_rng_, &jump_rng_, &burst_rng_, &frozen_rng_, &phantom_rng_, &grasp_rng_, &slip_rng_,
+                   &door_rng_, &move_rng_})
+    rng->load(r);
+  r.section("faults");
+  first_seen_ = r.pods<double>("first seen");
+  const std::vector<uint8_t> moved = r.pods<uint8_t>("moved");
+  if (first_seen_.size() != trolleys_.size() || moved.size() != trolleys_.size())
+    r.fail("per-trolley fault state for another number of trolleys");
+  moved_.assign(moved.begin(), moved.end());
+  drift_.load(r);
+  burst_start_ = r.f64("burst start");
+  burst_end_ = r.f64("burst end");
+  scan_lost_last_ = r.boolean("scan lost");
+  slip_at_ = r.f64("slip time");
+  FaultCounts f;
+  for (int* v : {&f.frames_dropped, &f.bursts, &f.frames_frozen, &f.frames_frozen_moved, &f.false_positives,
+                 &f.grasps_failed, &f.slips})
+    *v = r.i32("fault count");
+  f.jumped = r.boolean("jumped");
+  f.door_closed_at = r.f64("door closed at");
+  f.door = r.i32("door");
+  if (f.door < -1 || f.door >= static_cast<int>(world_->doors.size())) r.fail("no such door");
+  if (f.door >= 0 && fault_counts_.door >= 0) r.fail("the door closed already in this simulator");
+  f.door_note = r.str("door note");
+  f.trolleys_cut_off = r.pods<int>("trolleys cut off");
+  const uint64_t n_moves = r.count("moves", 60);
+  for (uint64_t i = 0; i < n_moves; ++i) {
+    FaultCounts::Move m;
+    m.trolley = r.i32("moved trolley");
+    m.t = r.finite("move time");
+    m.from = r.pose("moved from");
+    m.to = r.pose("moved to");
+    f.moves.push_back(m);
+  }
+  f.person_waits = r.range("person waits", 0, INT64_MAX);
+  fault_counts_ = f;
+  coverage_->load(r);
+  if (f.door >= 0) {  // the world as it is with the door closed
+    world_->solids.push_back(world_->doors[static_cast<size_t>(f.door)].closed());
+    caster_ = std::make_unique<RayCaster>(*world_, 1.0);
+    router_.reset();
+    if (crowd_) crowd_->rebuild(*world_);
+  }
+  const bool crowd = r.boolean("crowd");
+  if (crowd != (crowd_ != nullptr)) r.fail("saved with another sim.faults.people");
+  if (crowd_) crowd_->load(r);
+  refreshMovable();
+  frozen_.reset();
+  last_frame_.reset();
+  scan_pending_ = false;
+  last_scan_ = std::make_unique<SimScan>(scanFrom(base_.pose));
+}
+
 }  // namespace trolleybot::hw::sim

@@ -114,6 +114,18 @@ class Simulator : public Robot {
   /// Gripper point in the world for the current pose.
   Vec2 gripperPoint() const;
 
+  /// The simulator's whole state (the mission journal): the clock, the base,
+  /// the trolleys and the gripper, coverage, the trajectory and collisions,
+  /// every random stream, the people, the door that closed, the faults'
+  /// schedules and counts. loadState() expects a simulator built from the
+  /// same world, options and seed (checked) and continues as the saved one
+  /// would have, but for the scan in flight: the next one comes at the next
+  /// LiDAR period (and a frozen driver has no frame to repeat yet).
+  /// Throws InputError, naming the record and the field, for a state that
+  /// does not fit.
+  void saveState(ArchiveWriter& w) const;
+  void loadState(ArchiveReader& r);
+
  private:
   void integrate(double dt);
   BaseState propagate(const BaseState& s, const Command& cmd, double dt) const;

@@ -80,6 +80,9 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
     round_ = 0;
     blocked_since_ = -1.0;
     retry_at_ = -1.0;
+    // A trolley in the gripper when the tree starts over (after a hold, or a
+    // mission resumed from its journal) is the target: it is taken to the dock first.
+    if (c.holding() && in_.trolleys_wanted) return heldTrolley(c);
     if (!c.workers) {
       Target t = selectNow(c);
       while (!retry(c, t)) t = selectNow(c);
@@ -184,6 +187,20 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
           st.groups[2], st.groups[3], st.groups[4], st.tour_cost);
       c.trace(buf);
     }
+    clearError(*this);
+    setOutput("target", t);
+    setOutput("target_kind", std::string(skills::toString(t.kind)));
+    setOutput("goal", t.goal);
+    return NodeStatus::SUCCESS;
+  }
+  NodeStatus heldTrolley(NodeServices& c) {
+    Target t;
+    t.kind = TargetKind::kTrolley;
+    t.id = c.held_trolley;
+    t.point = c.heldLoadPose().position();
+    t.goal = c.state.pose;
+    t.room = c.mapper.map().roomAt(t.point);
+    c.log("trolley " + std::to_string(t.id) + " is in the gripper: the target is the dock");
     clearError(*this);
     setOutput("target", t);
     setOutput("target_kind", std::string(skills::toString(t.kind)));

@@ -8,15 +8,19 @@
       <Sequence name="collect">
         <ReactiveSequence name="take_unless_gone">
           <Inverter><TrolleyGone target="{target}"/></Inverter>
-          <RetryUntilSuccessful num_attempts="3">
-            <Fallback>
-              <Sequence name="take">
-                <ApproachTrolley target="{target}"/>
-                <Grasp target="{target}"/>
-              </Sequence>
-              <ForceFailure><BackUp distance="1.0"/></ForceFailure>
-            </Fallback>
-          </RetryUntilSuccessful>
+          <!-- Held already (the tree started over with it in the gripper): straight to the dock. -->
+          <Fallback name="held_or_take">
+            <IsHolding/>
+            <RetryUntilSuccessful num_attempts="3">
+              <Fallback>
+                <Sequence name="take">
+                  <ApproachTrolley target="{target}"/>
+                  <Grasp target="{target}"/>
+                </Sequence>
+                <ForceFailure><BackUp distance="1.0"/></ForceFailure>
+              </Fallback>
+            </RetryUntilSuccessful>
+          </Fallback>
         </ReactiveSequence>
         <ReactiveSequence name="carry">
           <IsHolding/>
