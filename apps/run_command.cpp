@@ -395,6 +395,7 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
     r.end();
     eo.mission_start = resumed.start_time;
     eo.carried = resumed.tally;
+    ctx.now = resumed.saved_at;
     ctx.log("resumed from the journal's snapshot " + std::to_string(snap->sequence) + " (saved at " +
             fixed(resumed.saved_at, 1) + " s)");
     std::printf("resumed from %s at %.1f s of the mission: %d trolleys collected so far\n", snap->dir.c_str(),

@@ -847,3 +847,84 @@ TEST(Cli, UnknownStrategyIsBadInput) {
   expectOneErrorLine(run("run --set skills.targets.strategy=nearest --out " + tmp("s")), "trolleybot run",
                      "'nearest' is not one of tsppc | frontier | explore_lite | greedy_seg | fael");
 }
+
+// Restart without loss (#34): a mission killed with SIGKILL at three fixed
+// moments — while it explores, while it carries the trolley, after it
+// released it — and resumed with `run --resume DIR` (nothing else on the
+// command line) collects what the uninterrupted mission collects, covers
+// as much within 2 %, and its summary covers the whole mission.
+double summaryNumber(const std::string& summary, const std::string& key) {
+  const size_t at = summary.find("\"" + key + "\": ");
+  if (at == std::string::npos) return -1e9;
+  return std::atof(summary.c_str() + at + key.size() + 4);
+}
+
+TEST(CliRun, AMissionKilledAtThreeMomentsResumesAndLosesNothing) {
+  TempDir dir;
+  const std::string world = std::string(TROLLEYBOT_SOURCE_DIR) + "/worlds/two_rooms.yaml";
+  const std::string base = "run --world " + world + " --quiet --journal-period 2 --out ";
+  const CmdResult whole = run(base + (dir.path() / "whole").string());
+  ASSERT_EQ(whole.code, 0) << whole.out;
+  const std::string ref = readFile((dir.path() / "whole/summary.json").string());
+  const double ref_coverage = summaryNumber(ref, "coverage");
+  ASSERT_EQ(summaryNumber(ref, "trolleys_collected"), 1);
+  // The moments (s): the robot on its way to the trolley (grasped at 18 s), carrying it, back from the dock (35 s).
+  for (const char* at : {"10", "25", "37"}) {
+    const std::string out = (dir.path() / (std::string("killed_") + at)).string();
+    ::setenv("TROLLEYBOT_KILL_AT", at, 1);
+    const CmdResult killed = run(base + out);
+    ::unsetenv("TROLLEYBOT_KILL_AT");
+    EXPECT_EQ(killed.code, 128 + 9) << "SIGKILL (the shell's status for it)";
+    ASSERT_FALSE(std::filesystem::exists(out + "/summary.json")) << "killed at " << at << " s before its report";
+    ASSERT_TRUE(std::filesystem::exists(out + "/journal/CURRENT")) << at;
+    const CmdResult resumed = run("run --resume " + out + " --quiet");
+    EXPECT_EQ(resumed.code, 0) << at << ": " << resumed.out;
+    EXPECT_NE(resumed.out.find("resumed from"), std::string::npos) << resumed.out;
+    const std::string s = readFile(out + "/summary.json");
+    EXPECT_EQ(summaryNumber(s, "trolleys_collected"), 1) << at << ": " << s;
+    EXPECT_NEAR(summaryNumber(s, "coverage"), ref_coverage, 0.02) << at;
+    EXPECT_EQ(summaryNumber(s, "collisions"), 0) << at;
+    const double from = summaryNumber(s, "resumed_from_s");
+    EXPECT_GT(from, std::atof(at) - 2.5) << "the newest snapshot, at most a journal period old";
+    EXPECT_LE(from, std::atof(at));
+    // The summary covers the whole mission: its time and distance from the start.
+    EXPECT_NEAR(summaryNumber(s, "sim_time_s"), summaryNumber(ref, "sim_time_s"), 10.0) << at;
+    EXPECT_NEAR(summaryNumber(s, "distance_m"), summaryNumber(ref, "distance_m"), 5.0) << at;
+    EXPECT_NE(s.find("grasped trolley 0"), std::string::npos) << "events before the kill are kept" << s;
+    // A mission that ended is not resumed again.
+    expectOneErrorLine(run("run --resume " + out), "trolleybot run", "has ended (complete)");
+  }
+}
+
+TEST(CliRun, ACorruptJournalIsBadInputAndFreshStartsAnewKeepingIt) {
+  TempDir dir;
+  const std::string out = (dir.path() / "m").string();
+  const std::string world = std::string(TROLLEYBOT_SOURCE_DIR) + "/worlds/two_rooms.yaml";
+  ::setenv("TROLLEYBOT_KILL_AT", "9", 1);
+  run("run --world " + world + " --quiet --journal-period 2 --set sim.lidar.range_noise=0.01 --out " + out);
+  ::unsetenv("TROLLEYBOT_KILL_AT");
+  ASSERT_TRUE(std::filesystem::exists(out + "/journal/CURRENT"));
+  std::string snap;
+  for (const auto& e : std::filesystem::directory_iterator(out + "/journal"))
+    if (e.path().filename().string().rfind("snap-", 0) == 0) snap = e.path().string();
+  ASSERT_FALSE(snap.empty());
+  // The simulator's record cut short.
+  const std::string sim = readFile(snap + "/sim.bin");
+  std::ofstream(snap + "/sim.bin", std::ios::binary) << sim.substr(0, sim.size() / 2);
+  expectOneErrorLine(run("run --resume " + out), "trolleybot run", "sim.bin: truncated or replaced");
+  // Other options go with the journal's, not the command line's.
+  expectOneErrorLine(run("run --resume " + out + " --seed 3"), "trolleybot run", "--seed: run --resume takes");
+  expectOneErrorLine(run("run --resume " + dir.file("none")), "trolleybot run", "holds no mission journal");
+  expectOneErrorLine(run("run --fresh --out " + out), "trolleybot run", "--fresh: goes with --resume");
+  // --fresh: the journal's mission from its start; the broken journal kept beside it.
+  const CmdResult fresh = run("run --resume " + out + " --fresh --quiet");
+  EXPECT_EQ(fresh.code, 0) << fresh.out;
+  EXPECT_TRUE(std::filesystem::exists(out + "/journal.old-1/header.txt"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/journal.old-1/CURRENT")) << "nothing is overwritten";
+  EXPECT_TRUE(std::filesystem::exists(out + "/journal.old-1/mission.btlog")) << "the old run's files move with it";
+  const std::string s = readFile(out + "/summary.json");
+  EXPECT_EQ(summaryNumber(s, "resumed_from_s"), -1) << s;
+  EXPECT_EQ(summaryNumber(s, "trolleys_collected"), 1) << s;
+  // The --set of the first run came along (the journal's parameter overrides).
+  EXPECT_NE(readFile(out + "/journal/header.txt").find("sim.lidar.range_noise=0.01"), std::string::npos);
+}

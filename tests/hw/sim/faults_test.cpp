@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 #include "common/errors.h"
 #include "hw/sim/simulator.h"
@@ -343,6 +344,91 @@ TEST(SimFaults, ATrolleySeenIsMovedOnceToOpenFloorTheRobotCanReach) {
   EXPECT_EQ(trolleyPlacementProblem(sim.world(), m.to), "");
   drive(sim, {0.0, 0.0}, 10.0);
   EXPECT_EQ(sim.faultCounts().moves.size(), 1u) << "once";
+}
+
+bool samePose(const Pose2& p, const Pose2& q) { return p.x == q.x && p.y == q.y && p.yaw == q.yaw; }
+
+// The journal's simulator state: a simulator loaded from another's saved
+// state (same world, options and seed) continues exactly as that one does —
+// the same poses, odometry, scans, detections, people and fault counts —
+// with every fault on, a door already closed and a trolley held.
+TEST(SimState, ALoadedSimulatorContinuesAsTheSavedOneWould) {
+  World w = boxRoom(12.0, 6.0);
+  w.solids.push_back(Prism::wall({6.0, 0.0}, {6.0, 2.4}, 0.2));
+  w.solids.push_back(Prism::wall({6.0, 3.6}, {6.0, 6.0}, 0.2));
+  w.doors.push_back({{6.0, 2.4}, {6.0, 3.6}, 0.2, 2.1});
+  w.trolleys.push_back({{3.0, 3.0, 0.0}});
+  w.trolleys.push_back({{9.0, 3.0, 0.0}});
+  w.start = {1.5, 3.0, 0.0};
+  w.dock = {{1.5, 5.0, 0.0}, 0.8};
+  SimOptions o = small();
+  o.faults.people = 2;
+  o.faults.odometry_drift = 0.02;
+  o.faults.yaw_drift = 1.0;
+  o.faults.lidar_burst_interval = 1.0;
+  o.faults.camera_false_positive = 0.2;
+  o.faults.door_close_time = 0.5;
+  o.faults.slip_interval = 5.0;
+  o.camera.miss_rate = 0.1;
+  Simulator a(w, o, 9);
+  // The robot stands with the first trolley in its gripper (placed there).
+  ASSERT_TRUE(a.stepTo(graspPose(w, o)));
+  ASSERT_TRUE(a.grasp().success);
+  auto period = [](Simulator& s, int i) {
+    s.command({0.3 * std::sin(0.05 * i), 0.2});
+    s.step();
+    std::optional<Scan> scan = s.pollScan();
+    return std::make_pair(scan, s.detections());
+  };
+  for (int i = 0; i < 40; ++i) period(a, i);
+  ASSERT_GE(a.faultCounts().door_closed_at, 0.0);
+  ASSERT_TRUE(a.holdingTrolley());
+  ArchiveWriter out("simulator", 1);
+  a.saveState(out);
+  const std::string saved = out.finish();
+
+  Simulator b(w, o, 9);
+  ArchiveReader in(saved, "sim.bin", "simulator", 1);
+  b.loadState(in);
+  in.end();
+  EXPECT_EQ(b.clock().now(), a.clock().now());
+  EXPECT_TRUE(b.holdingTrolley());
+  EXPECT_TRUE(b.collidesAt({6.0, 3.0, 0.0})) << "the door is closed in the loaded world too";
+  int scans = 0, detections = 0;
+  for (int i = 40; i < 140; ++i) {
+    const auto [sa, da] = period(a, i);
+    const auto [sb, db] = period(b, i);
+    ASSERT_TRUE(samePose(a.pose(), b.pose())) << "step " << i;
+    ASSERT_TRUE(samePose(a.baseState().pose, b.baseState().pose)) << "step " << i;
+    ASSERT_EQ(sa.has_value(), sb.has_value()) << "step " << i;
+    if (sa) {
+      ++scans;
+      EXPECT_EQ(sa->range, sb->range) << "step " << i;
+    }
+    ASSERT_EQ(da.size(), db.size()) << "step " << i;
+    for (size_t k = 0; k < da.size(); ++k) EXPECT_TRUE(samePose(da[k].pose, db[k].pose));
+    detections += static_cast<int>(da.size());
+    ASSERT_EQ(a.people().size(), b.people().size());
+    for (size_t k = 0; k < a.people().size(); ++k) ASSERT_EQ(a.people()[k].position, b.people()[k].position);
+  }
+  EXPECT_GT(scans, 10);
+  EXPECT_GT(detections, 0);
+  EXPECT_EQ(a.holdingTrolley(), b.holdingTrolley());
+  EXPECT_EQ(a.coverage().fraction(), b.coverage().fraction());
+  EXPECT_EQ(a.faultCounts().frames_dropped, b.faultCounts().frames_dropped);
+  EXPECT_EQ(a.faultCounts().false_positives, b.faultCounts().false_positives);
+  EXPECT_EQ(a.faultCounts().slips, b.faultCounts().slips);
+  EXPECT_EQ(a.trajectory().size(), b.trajectory().size());
+
+  // Into another simulator it does not fit: said, with the field.
+  Simulator other(w, o, 10);
+  ArchiveReader again(saved, "sim.bin", "simulator", 1);
+  try {
+    other.loadState(again);
+    FAIL() << "a state saved with another seed was loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("seed"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
