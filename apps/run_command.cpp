@@ -551,6 +551,18 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
          << ", \"odometry_error_m\": " << (said.position() - truth.position()).norm()
          << ", \"odometry_error_deg\": " << std::abs(wrapAngle(said.yaw - truth.yaw)) * 180.0 / M_PI << "},\n";
     }
+    {
+      // Scan-to-map matching against the drift: the mission's pose (the
+      // odometry's, corrected) against the truth.
+      const nodes::Localizer::Stats& l = ctx.localizer.stats();
+      const Pose2 est = ctx.localizer.correct(sim.pose()), truth = sim.baseState().pose;
+      js << "  \"localization\": {\"enabled\": " << (p.world_model.localization.enabled ? "true" : "false")
+         << ", \"matches\": " << l.matches << ", \"accepted\": " << l.accepted << ", \"applied\": " << l.applied
+         << ", \"largest_offset_m\": " << l.largest_offset
+         << ", \"pose_error_m\": " << (est.position() - truth.position()).norm()
+         << ", \"pose_error_deg\": " << std::abs(wrapAngle(est.yaw - truth.yaw)) * 180.0 / M_PI
+         << ", \"last_rejection\": " << jsonString(l.last_rejection) << "},\n";
+    }
     // Frontiers given up as unreachable (their reasons are in the events): a
     // mission can end complete with parts of the building it could not reach.
     js << "  \"frontiers_abandoned\": " << ctx.memory.givenUpFrontiers().size() << ",\n";
@@ -669,6 +681,13 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
     for (const hw::sim::FaultCounts::Move& m : f.moves)
       std::printf("trolley %d moved at %.0f s from (%.1f, %.1f) to (%.1f, %.1f)\n", m.trolley, m.t, m.from.x, m.from.y,
                   m.to.x, m.to.y);
+  }
+  if (p.sim.faults.odometry_drift > 0.0 || p.sim.faults.yaw_drift != 0.0 || p.sim.faults.jump_time >= 0.0) {
+    const Pose2 est = ctx.localizer.correct(sim.pose()), said = sim.pose(), truth = sim.baseState().pose;
+    std::printf(
+        "odometry off by %.2f m at the end; the mission's pose (scan matching: %d of %d matches applied) by %.2f m\n",
+        (said.position() - truth.position()).norm(), ctx.localizer.stats().applied, ctx.localizer.stats().matches,
+        (est.position() - truth.position()).norm());
   }
   if (!ctx.memory.givenUpFrontiers().empty())
     std::printf("frontiers abandoned: %zu (no path for the robot; see the events)\n",

@@ -120,6 +120,17 @@ world_model:
     layout_lag: 5              # with layout_thread: the layout comes into the map this many scans after the scan that started it
     latency_periods: 2         # the executive integrates a scan this many control periods after it arrives (0: at once)
     prepare_thread: true       # with latency_periods >= 1: segment the next scan on a second core meanwhile (the same map)
+  localization:                # scan-to-map matching against the odometry's drift
+    enabled: false             # match scans against the walls layer and correct the odometry's drift
+    every: 5                   # match every N-th scan
+    min_map_scans: 20          # the map needs this many scans before the first match
+    gain: 1.0                  # of the offset two agreeing matches found, applied
+    min_offset: 0.1            # [m] a match's offset smaller than this and min_offset_deg is noise, not applied
+    min_offset_deg: 1.0        # [°] (with min_offset)
+    search_xy: 0.5             # [m] the search's half-width around the odometry's pose
+    search_yaw_deg: 3.0        # [°] the search's half-width in heading
+    sigma: 0.1                 # [m] the likelihood field's fall-off from a wall
+    min_inliers: 0.45          # a match needs this share of its wall-height returns near a wall
 
 skills:
   targets:                     # Sec. IV-A

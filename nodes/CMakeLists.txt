@@ -7,6 +7,7 @@ add_library(trolleybot_nodes
   node_support.cpp
   executive.cpp
   journal.cpp
+  localizer.cpp
   safety_check.cpp
   safety_guard.cpp
   actions/approach_trolley.cpp

@@ -80,6 +80,7 @@ int Executive::mapScans(MissionTimes* times) {
   if (mo.latency_periods <= 0) {
     while (std::optional<Scan> scan = ctx_.robot.pollScan()) {
       if (repeatedFrame(*scan)) continue;
+      ctx_.localizer.observe(&*scan, ctx_.mapper.map());
       const auto t = std::chrono::steady_clock::now();
       ctx_.mapper.update(*scan, ctx_.holding());
       times->mapping.push_back(msSince(t));
@@ -110,6 +111,7 @@ int Executive::mapScans(MissionTimes* times) {
   // New scans: the safety guard reads them at once; the map later.
   while (std::optional<Scan> scan = ctx_.robot.pollScan()) {
     if (repeatedFrame(*scan)) continue;
+    ctx_.localizer.observe(&*scan, ctx_.mapper.map());  // into the map frame (matched against the drift)
     guard_.takeScan(*scan);
     auto p = std::make_unique<PendingScan>();
     p->due = period_index_ + mo.latency_periods;
@@ -133,7 +135,7 @@ int Executive::mapScans(MissionTimes* times) {
 void Executive::observeTrolleys() {
   std::vector<Pose2> seen;
   if (!ctx_.holding())  // a held trolley blocks the camera: its silence means nothing
-    for (const hw::TrolleyDetection& d : ctx_.robot.detections()) seen.push_back(d.pose);
+    for (const hw::TrolleyDetection& d : ctx_.robot.detections()) seen.push_back(ctx_.localizer.correct(d.pose));
   const skills::TrolleyRegistry::Observation obs = ctx_.trolleys.observe(seen, ctx_.now, ctx_.mapper.map().proposals);
   for (const auto& [trolley, proposal] : obs.confirmed) {
     ctx_.mapper.judgeProposal(proposal, world_model::ProposalState::kTrolley);
@@ -153,7 +155,7 @@ bool Executive::sense(MissionResult* res) {
   ctx_.now = robot.clock().now();
   if (ctx_.now > last_now_ + 1e-9) period_ = ctx_.now - last_now_;  // the safety check's look-ahead
   last_now_ = ctx_.now;
-  ctx_.state = {robot.pose(), robot.speed(), robot.steeringAngle()};
+  ctx_.state = {ctx_.localizer.correct(robot.pose()), robot.speed(), robot.steeringAngle()};
   ctx_.motion.add(ctx_.now, ctx_.state.pose.position());  // IsStuck reads it
   res->distance += (ctx_.state.pose.position() - last_position_).norm();
   last_position_ = ctx_.state.pose.position();
@@ -390,7 +392,7 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
   last_now_ = next_tick_ = robot.clock().now();
   t0_ = std::isfinite(options_.mission_start) ? options_.mission_start : last_now_;
   next_progress_ = last_now_ + options_.progress_period;
-  last_position_ = robot.pose().position();
+  last_position_ = ctx_.localizer.correct(robot.pose()).position();
   ctx_.start_time = t0_;
   try {
     for (;;) {

@@ -69,6 +69,7 @@ void saveMissionState(const MissionContext& ctx, const MissionTally& tally, Arch
   saveCounts(w, tally);
   ctx.trolleys.save(w);
   ctx.memory.save(w);
+  ctx.localizer.save(w);
   w.section("events");
   w.u64(ctx.events.size());
   for (const MissionEvent& e : ctx.events) {
@@ -86,6 +87,7 @@ ResumedState loadMissionState(MissionContext& ctx, ArchiveReader& r) {
   s.tally = loadCounts(r);
   ctx.trolleys.load(r);
   ctx.memory.load(r);
+  ctx.localizer.load(r);
   if (held >= 0) {
     const skills::KnownTrolley* k = ctx.trolleys.find(held);
     if (!k || k->state != skills::KnownTrolley::State::kHeld)

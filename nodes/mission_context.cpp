@@ -22,7 +22,8 @@ MissionContext::MissionContext(hw::Robot& r, const RobotModel& m, const world_mo
       trolleys(s.manipulation),
       selector(m, s),
       memory(s.selection.blacklist_radius),
-      navigator(m, s) {}
+      navigator(m, s),
+      localizer(wm.localization) {}
 
 bool MissionContext::frontierNear(const Vec2& p, double r) const {
   for (const world_model::Frontier& f : mapper.map().frontiers)

@@ -16,6 +16,7 @@
 #include "common/robot_model.h"
 #include "hw/robot.h"
 #include "nodes/event_sink.h"
+#include "nodes/localizer.h"
 #include "skills/mission_types.h"
 #include "skills/navigator.h"
 #include "skills/target_memory.h"
@@ -72,6 +73,8 @@ class MissionContext {
   skills::TargetSelector selector;
   skills::TargetMemory memory;  ///< given up, failed, visited, put off: what the selector skips
   skills::Navigator navigator;
+  /// The odometry's frame to the map's (scan matching against the drift): the executive reads every pose through it.
+  Localizer localizer;
 
   // Set by the executive every control period.
   double now = 0.0;

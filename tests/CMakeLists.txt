@@ -97,7 +97,7 @@ target_include_directories(world_model_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS
 # The mission: nodes, trees and the executive on the simulator.
 trolleybot_test(mission_test
   SOURCES nodes/mission_test.cpp nodes/mission_nodes_test.cpp nodes/tree_edits_test.cpp skills/mission_skills_test.cpp nodes/safety_check_test.cpp
-    nodes/loop_test.cpp nodes/faults_mission_test.cpp nodes/journal_test.cpp
+    nodes/loop_test.cpp nodes/faults_mission_test.cpp nodes/journal_test.cpp nodes/localizer_test.cpp
   LIBS trolleybot_nodes trolleybot_sim)
 
 # The ROS 1 bridge (registered only when it is built).

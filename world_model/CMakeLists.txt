@@ -14,6 +14,7 @@ add_library(trolleybot_world_model
   obstacle_layer.cpp
   room_segmentation.cpp
   room_layout.cpp
+  scan_matcher.cpp
   options.cpp)
 target_link_libraries(trolleybot_world_model
   PUBLIC trolleybot_common

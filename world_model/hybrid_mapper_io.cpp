@@ -65,13 +65,12 @@ void HybridMapper::write(std::ostream& os, std::ostream& bin) const {
   const Impl& m = *impl_;
   const OccupancyLayers::State s = m.layers.state();
   {
-    std::ostream& os = bin;
-    writeBlob(os, s.band);
-    writeBlob(os, s.walls);
-    writeBlob(os, s.seen);
-    writeBlob(os, s.near);
-    writeBlob(os, m.mem.labels);
-    writeBlob(os, s.top);  // version 2
+    writeBlob(bin, s.band);
+    writeBlob(bin, s.walls);
+    writeBlob(bin, s.seen);
+    writeBlob(bin, s.near);
+    writeBlob(bin, m.mem.labels);
+    writeBlob(bin, s.top);  // version 2
   }
   os << "trolleybot-hybrid-map 2\n";
   os << "grid " << hex(s.origin.x()) << ' ' << hex(s.origin.y()) << ' ' << s.width << ' ' << s.height << ' ' << s.scans

@@ -192,6 +192,26 @@ const OptionTable<MapperOptions>& mapperOptionTable() {
   return t;
 }
 
+const OptionTable<LocalizationOptions>& localizationOptionTable() {
+  using O = LocalizationOptions;
+  static const auto t =
+      OptionTable<O>()
+          .flag("enabled", &O::enabled, "match scans against the walls layer and correct the odometry's drift")
+          .integer("every", &O::every, 1, 1000, "match every N-th scan")
+          .integer("min_map_scans", &O::min_map_scans, 1, 100000,
+                   "the map needs this many scans before the first match")
+          .number("gain", &O::gain, 0.01, 1.0, "", "of the offset two agreeing matches found, applied")
+          .number("min_offset", &O::min_offset, 0.0, 1.0, "m",
+                  "a match's offset smaller than this and min_offset_deg is noise, not applied")
+          .number("min_offset_deg", &O::min_offset_deg, 0.0, 10.0, "°", "(with min_offset)")
+          .number("search_xy", &O::search_xy, 0.05, 3.0, "m", "the search's half-width around the odometry's pose")
+          .number("search_yaw_deg", &O::search_yaw_deg, 0.25, 30.0, "°", "the search's half-width in heading")
+          .number("sigma", &O::sigma, 0.02, 1.0, "m", "the likelihood field's fall-off from a wall")
+          .number("min_inliers", &O::min_inliers, 0.0, 1.0, "",
+                  "a match needs this share of its wall-height returns near a wall");
+  return t;
+}
+
 const OptionTable<WorldModelOptions>& worldModelOptionTable() {
   using O = WorldModelOptions;
   static const auto t =
@@ -227,7 +247,10 @@ const OptionTable<WorldModelOptions>& worldModelOptionTable() {
               "obstacles", [](O& o) -> ObstacleLayerOptions& { return o.obstacles; }, obstacleLayerOptionTable(),
               "the global polygonal obstacle layer")
           .section<MapperOptions>(
-              "mapper", [](O& o) -> MapperOptions& { return o.mapper; }, mapperOptionTable(), "the hybrid mapper");
+              "mapper", [](O& o) -> MapperOptions& { return o.mapper; }, mapperOptionTable(), "the hybrid mapper")
+          .section<LocalizationOptions>(
+              "localization", [](O& o) -> LocalizationOptions& { return o.localization; }, localizationOptionTable(),
+              "scan-to-map matching against the odometry's drift");
   return t;
 }
 
@@ -237,6 +260,7 @@ bool ObjectProposalOptions::isValid(std::string* why) const { return objectPropo
 bool OccupancyOptions::isValid(std::string* why) const { return occupancyOptionTable().check(*this, why); }
 bool FrontierOptions::isValid(std::string* why) const { return frontierOptionTable().check(*this, why); }
 bool MapperOptions::isValid(std::string* why) const { return mapperOptionTable().check(*this, why); }
+bool LocalizationOptions::isValid(std::string* why) const { return localizationOptionTable().check(*this, why); }
 bool ObstacleLayerOptions::isValid(std::string* why) const { return obstacleLayerOptionTable().check(*this, why); }
 bool CloudSegmenterOptions::isValid(std::string* why) const {
   return ground_ceiling.isValid(why) && wall_separator.isValid(why);

@@ -212,6 +212,31 @@ struct MapperOptions {
   bool isValid(std::string* why) const;
 };
 
+/// Scan-to-map localisation (ScanMatcher, docs/RELIABILITY.md "Drift"):
+/// the executive matches every `every`-th scan against the walls layer and,
+/// when two matches in a row find the same offset beyond the dead band
+/// (min_offset, min_offset_deg), corrects the odometry by `gain` of it. Off by
+/// default: against the 0.1 m walls layer a perfect odometry is moved too
+/// (17 corrections of up to 0.22 m in a 700 s office mission); on for an
+/// odometry that drifts (a robot's LiDAR-inertial odometry over hours).
+struct LocalizationOptions {
+  bool enabled = false;
+  int every = 5;           ///< [scans] match every N-th scan (2 Hz at the LiDAR's 10 Hz)
+  int min_map_scans = 20;  ///< the map needs this many scans before the first match
+  double gain = 1.0;       ///< of the offset two agreeing matches found, applied
+  /// [m] and [°]: a match's offset smaller than both is within what a
+  /// match against a 0.1 m walls layer is off by with a perfect odometry
+  /// (the layer's cells put each wall up to half a cell off: 5 cm, 0.75°
+  /// in tests/nodes/localizer_test.cpp): not applied.
+  double min_offset = 0.1;
+  double min_offset_deg = 1.0;
+  double search_xy = 0.5;       ///< [m] the search's half-width around the odometry's pose
+  double search_yaw_deg = 3.0;  ///< [°]
+  double sigma = 0.1;           ///< [m] the likelihood field's fall-off
+  double min_inliers = 0.45;    ///< of the wall-height returns, near a wall at the match
+  bool isValid(std::string* why) const;
+};
+
 struct WorldModelOptions {
   CloudSegmenterOptions segmentation;  ///< its sections sit directly under world_model: in params.yaml
   ObjectProposalOptions proposals;
@@ -221,6 +246,7 @@ struct WorldModelOptions {
   FrontierOptions frontiers;
   ObstacleLayerOptions obstacles;
   MapperOptions mapper;
+  LocalizationOptions localization;
   bool isValid(std::string* why) const;
 };
 

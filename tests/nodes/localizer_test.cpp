@@ -1,0 +1,153 @@
+// Scan-to-map matching (world_model::ScanMatcher) and the executive's
+// correction against the odometry's drift (nodes::Localizer).
+
+#include "nodes/localizer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "tests/support/mission_fixture.h"
+
+namespace trolleybot::nodes {
+namespace {
+
+using testsupport::MissionFixture;
+using testsupport::twoRooms;
+
+/// A mapped room and a fresh scan from the robot's true place.
+struct Mapped {
+  MissionFixture f;
+  Scan scan;
+  explicit Mapped(const hw::sim::World& w) : f(w) {
+    f.look(2.0);
+    f.sim.command({0.0, 0.0});
+    for (int i = 0; i < 4; ++i) f.sim.step();
+    std::optional<Scan> s;
+    while (!s) {
+      f.sim.step();
+      s = f.sim.pollScan();
+    }
+    scan = *s;
+  }
+};
+
+TEST(ScanMatcher, RecoversAnOffsetPoseAndStaysPutAtTheTrueOne) {
+  Mapped m(twoRooms(12.0, 6.0, 1.0, Pose2{2.0, 2.0, 0.3}));
+  world_model::ScanMatcher matcher;
+  matcher.setMap(m.f.ctx.mapper.map().walls);
+  const Pose2 truth = m.scan.sensor_pose;
+  const world_model::ScanMatch at = matcher.match(m.scan, truth);
+  ASSERT_TRUE(at.ok) << at.why;
+  EXPECT_LT((at.pose.position() - truth.position()).norm(), 0.05);
+  // Within what the localizer leaves alone (min_offset, min_offset_deg): a
+  // perfect odometry is not corrected.
+  const world_model::LocalizationOptions defaults;
+  EXPECT_LT((at.pose.position() - truth.position()).norm(), defaults.min_offset);
+  EXPECT_LT(std::abs(wrapAngle(at.pose.yaw - truth.yaw)), defaults.min_offset_deg * M_PI / 180);
+  for (const Pose2& off : {Pose2{0.15, -0.1, 0.02}, Pose2{-0.2, 0.05, -0.025}, Pose2{0.0, 0.2, 0.0}}) {
+    const Pose2 guess{truth.x + off.x, truth.y + off.y, truth.yaw + off.yaw};
+    const world_model::ScanMatch r = matcher.match(m.scan, guess);
+    ASSERT_TRUE(r.ok) << r.why;
+    EXPECT_GT(r.score, r.guess_score);
+    // The same place whatever the guess (the match's own bias in this room is the same each time).
+    EXPECT_LT((r.pose.position() - at.pose.position()).norm(), 0.02);
+    EXPECT_LT(std::abs(wrapAngle(r.pose.yaw - at.pose.yaw)), 0.2 * M_PI / 180);
+    EXPECT_LT((r.pose.position() - truth.position()).norm(), 0.06) << off.x << ", " << off.y;
+    EXPECT_LT(std::abs(wrapAngle(r.pose.yaw - truth.yaw)), defaults.min_offset_deg * M_PI / 180) << off.yaw;
+  }
+}
+
+TEST(ScanMatcher, AScanOfSomewhereElseIsRefused) {
+  Mapped m(twoRooms(12.0, 6.0, 1.0, Pose2{2.0, 2.0, 0.3}));
+  world_model::ScanMatcher matcher;
+  matcher.setMap(m.f.ctx.mapper.map().walls);
+  // The same scan 2.5 m and 40° away: nothing it sees lies on the map's walls there.
+  const Pose2 far{m.scan.sensor_pose.x + 1.5, m.scan.sensor_pose.y + 1.0, m.scan.sensor_pose.yaw + 0.7};
+  const world_model::ScanMatch r = matcher.match(m.scan, far);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.why.find("walls"), std::string::npos) << r.why;
+  world_model::ScanMatcher empty;
+  EXPECT_FALSE(empty.match(m.scan, m.scan.sensor_pose).ok);
+}
+
+TEST(ScanMatcher, AlongACorridorOnlyTheCrossDirectionIsCorrected) {
+  // A 30 m x 2.4 m corridor: featureless along x within the LiDAR's range.
+  hw::sim::World w = testsupport::oneRoom({}, 30.0, 2.4, Pose2{15.0, 1.2, 0.0});
+  Mapped m(w);
+  world_model::ScanMatcher matcher;
+  matcher.setMap(m.f.ctx.mapper.map().walls);
+  const Pose2 truth = m.scan.sensor_pose;
+  const world_model::ScanMatch r = matcher.match(m.scan, {truth.x + 0.2, truth.y + 0.15, truth.yaw});
+  ASSERT_TRUE(r.ok) << r.why;
+  EXPECT_FALSE(r.constrained_x) << "nothing along the corridor says where along it";
+  EXPECT_TRUE(r.constrained_y);
+  EXPECT_NEAR(r.pose.x, truth.x + 0.2, 0.01) << "the unconstrained direction is left as the guess";
+  EXPECT_NEAR(r.pose.y, truth.y, 0.05);
+}
+
+/// The mission's pose error [m] at the end of a find-and-fetch mission in
+/// a 16 m x 6 m two-room world whose odometry jumps 0.2 m and 1.5° at 25 s
+/// (a LiDAR-inertial odometry's relocalisation), once the room it is in is
+/// mapped, with the localizer on or off; the trolleys delivered in *collected.
+double jumpingMission(bool localize, int* collected, std::string* events) {
+  hw::sim::FaultOptions faults;
+  faults.jump_time = 25.0;
+  faults.jump_distance = 0.2;
+  faults.jump_yaw = 1.5;
+  world_model::WorldModelOptions wm;
+  wm.localization.enabled = localize;
+  hw::sim::World w = twoRooms(16.0, 6.0, 1.2);
+  w.trolleys.push_back({{12.5, 3.0, 0.0}});
+  MissionFixture f(w, skills::SkillsOptions{}, 2, true, wm, faults);
+  f.runFile(std::string(TROLLEYBOT_SOURCE_DIR) + "/trees/find_and_fetch.xml", 600.0);
+  *collected = f.sim.collectedCount();
+  *events = f.eventsText();
+  EXPECT_TRUE(f.sim.faultCounts().jumped);
+  EXPECT_GT((f.sim.pose().position() - f.sim.baseState().pose.position()).norm(), 0.15) << "the odometry is off";
+  if (localize)
+    EXPECT_GT(f.ctx.localizer.stats().applied, 0)
+        << f.ctx.localizer.stats().matches << " matches, " << f.ctx.localizer.stats().accepted << " accepted; "
+        << f.ctx.localizer.stats().last_rejection;
+  return (f.ctx.localizer.correct(f.sim.pose()).position() - f.sim.baseState().pose.position()).norm();
+}
+
+TEST(Localizer, AnOdometryJumpIsCorrectedByMatchingScansToTheMap) {
+  int with = 0, without = 0;
+  std::string events_with, events_without;
+  const double on = jumpingMission(true, &with, &events_with);
+  const double off = jumpingMission(false, &without, &events_without);
+  EXPECT_LT(on, 0.1) << events_with;
+  EXPECT_LT(on, 0.5 * off) << "off: " << off << " m";
+  EXPECT_EQ(with, 1) << events_with;
+}
+
+TEST(Localizer, ACorrectionRoundTripsThroughTheJournal) {
+  world_model::LocalizationOptions o;
+  o.enabled = true;
+  Localizer a(o);
+  Mapped m(twoRooms(12.0, 6.0, 1.0, Pose2{2.0, 2.0, 0.3}));
+  // Scans whose odometry is 0.2 m and 1.5° off: matched every `every`-th, the correction grows towards it.
+  Pose2 off = m.scan.sensor_pose;
+  off.x += 0.2;
+  off.yaw += 0.026;
+  for (int i = 0; i < 40; ++i) {
+    Scan s = m.scan;
+    s.sensor_pose = off;
+    a.observe(&s, m.f.ctx.mapper.map());
+  }
+  EXPECT_GT(a.stats().applied, 0);
+  EXPECT_LT((a.correct(off).position() - m.scan.sensor_pose.position()).norm(), 0.1);
+  ArchiveWriter w("mission", 1);
+  a.save(w);
+  Localizer b(o);
+  ArchiveReader r(w.finish(), "mission.bin", "mission", 1);
+  b.load(r);
+  r.end();
+  EXPECT_EQ(b.correction().x, a.correction().x);
+  EXPECT_EQ(b.correction().yaw, a.correction().yaw);
+  EXPECT_EQ(b.stats().applied, a.stats().applied);
+}
+
+}  // namespace
+}  // namespace trolleybot::nodes
