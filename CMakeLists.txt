@@ -34,6 +34,23 @@ if(TROLLEYBOT_SANITIZE)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
+# libFuzzer targets (fuzz/, docs/RELIABILITY.md "Fuzzed inputs"): with clang,
+# cmake -DTROLLEYBOT_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14
+# (scripts/setup with TROLLEYBOT_FUZZ=ON; bench/fuzz builds and runs them).
+# Everything is instrumented for coverage and built with ASan and UBSan.
+# Without it the targets' kept corpora and crash reproducers still run as
+# tests (fuzz/regression_main.cpp).
+option(TROLLEYBOT_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(TROLLEYBOT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TROLLEYBOT_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -O1 -g)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -119,6 +136,9 @@ if(TROLLEYBOT_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+if(TROLLEYBOT_BUILD_TESTS OR TROLLEYBOT_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(TROLLEYBOT_BUILD_BENCH)
   find_package(benchmark REQUIRED)

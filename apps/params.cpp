@@ -1,5 +1,7 @@
 #include "apps/params.h"
 
+#include <optional>
+
 #include <sstream>
 
 #include "common/yaml_node.h"
@@ -58,16 +60,16 @@ void overlay(const YamlNode& file, const std::string& prefix, YamlNode* base) {
 
 }  // namespace
 
-Params loadParams(const std::string& path, const std::vector<std::string>& overrides) {
+namespace {
+Params withOverrides(const std::optional<YamlNode>& file, const std::vector<std::string>& overrides) {
   YamlNode root = builtInParams();
-  if (!path.empty()) {
+  if (file) {
     // A file may give only some keys (config/fast.yaml): it is checked on
     // its own first (its errors name its lines), then written over the
     // built-in parameters, so that --set reaches every key, not only the
     // file's.
-    const YamlNode file = YamlNode::loadFile(path);
-    parseParams(file);
-    overlay(file, "", &root);
+    parseParams(*file);
+    overlay(*file, "", &root);
   }
   for (const auto& o : overrides) {
     const size_t eq = o.find('=');
@@ -75,6 +77,15 @@ Params loadParams(const std::string& path, const std::vector<std::string>& overr
     root.setPath(o.substr(0, eq), o.substr(eq + 1), "--set " + o);
   }
   return parseParams(root);
+}
+}  // namespace
+
+Params loadParams(const std::string& path, const std::vector<std::string>& overrides) {
+  return withOverrides(path.empty() ? std::nullopt : std::optional<YamlNode>(YamlNode::loadFile(path)), overrides);
+}
+
+Params parseParamsText(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
+  return withOverrides(YamlNode::loadString(text, source), overrides);
 }
 
 }  // namespace trolleybot::apps

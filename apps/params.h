@@ -27,6 +27,10 @@ struct Params {
 /// argument) of anything unknown or out of range.
 Params loadParams(const std::string& path, const std::vector<std::string>& overrides = {});
 
+/// loadParams on a parameter file's text (`source` names it in the errors).
+Params parseParamsText(const std::string& text, const std::string& source,
+                       const std::vector<std::string>& overrides = {});
+
 /// The defaults as a commented parameter file (config/params.yaml is this
 /// text; `trolleybot params` prints it).
 void writeDefaultParams(std::ostream& os);

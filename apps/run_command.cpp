@@ -3,6 +3,7 @@
 #include <unistd.h>
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -406,12 +407,14 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
   // The journal: a snapshot every journal_period of the robot's clock, taken
   // between layout updates (serialising changes nothing the mission decides with).
   double next_snapshot = sim.clock().now() + journal_period;
+  std::vector<double> serialize_ms;  // wall clock, statistics only
   const char* kill_env = std::getenv("TROLLEYBOT_KILL_AT");
   const double kill_at = kill_env ? std::atof(kill_env) : -1.0;
   if (journal)
     eo.checkpoint = [&](const std::function<nodes::MissionTally()>& tally) {
       const double now = sim.clock().now();
       if (now >= next_snapshot && !ctx.mapper.layoutPending()) {
+        const auto t_snap = std::chrono::steady_clock::now();
         next_snapshot = now + journal_period;
         nodes::SnapshotFiles files;
         {
@@ -441,6 +444,9 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
         files.push_back({"hybrid_map.txt", text.str()});
         files.push_back({"layers.bin", bin.str()});
         journal->submit(std::move(files), now);
+        // The loop's share of a snapshot (the copy; the writing is the writer's thread's).
+        serialize_ms.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_snap).count());
       }
       // The test hook of the kill-and-resume tests: SIGKILL at a moment of the
       // robot's clock, once the newest snapshot is on the disk (a reproducible kill).
@@ -521,7 +527,9 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
     js << "  \"journal\": {\"on\": " << (journal_on ? "true" : "false") << ", \"snapshots\": " << journal_stats.written
        << ", \"replaced\": " << journal_stats.replaced << ", \"bytes\": " << journal_stats.bytes
        << ", \"write_ms_median\": " << eval::median(journal_stats.write_ms)
-       << ", \"error\": " << jsonString(journal_stats.error) << "},\n";
+       << ", \"serialize_ms_median\": " << eval::median(serialize_ms)
+       << ", \"serialize_ms_max\": " << maxOf(serialize_ms) << ", \"error\": " << jsonString(journal_stats.error)
+       << "},\n";
     js << "  \"trolleys_total\": " << world.trolleys.size() << ",\n";
     js << "  \"trolleys_collected\": " << collected << ",\n";
     // Those the robot could still fetch at the end (not behind a closed door, not beyond its reach).
@@ -558,7 +566,8 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
       const Pose2 est = ctx.localizer.correct(sim.pose()), truth = sim.baseState().pose;
       js << "  \"localization\": {\"enabled\": " << (p.world_model.localization.enabled ? "true" : "false")
          << ", \"matches\": " << l.matches << ", \"accepted\": " << l.accepted << ", \"applied\": " << l.applied
-         << ", \"largest_offset_m\": " << l.largest_offset
+         << ", \"largest_offset_m\": " << l.largest_offset << ", \"match_ms_median\": " << eval::median(l.match_ms)
+         << ", \"match_ms_max\": " << maxOf(l.match_ms)
          << ", \"pose_error_m\": " << (est.position() - truth.position()).norm()
          << ", \"pose_error_deg\": " << std::abs(wrapAngle(est.yaw - truth.yaw)) * 180.0 / M_PI
          << ", \"last_rejection\": " << jsonString(l.last_rejection) << "},\n";

@@ -44,6 +44,10 @@ std::vector<double> readPair(const YamlNode& map, const char* key) {
   return v;
 }
 
+void readChild(const YamlNode& map, const char* key, const std::function<void(const YamlNode&)>& read) {
+  read(child(map, key));
+}
+
 std::string rangeText(double lo, double hi) { return "[" + formatExact(lo) + ", " + formatExact(hi) + "]"; }
 
 void writeLine(std::ostream& os, int indent, const std::string& key, const std::string& value, const std::string& unit,

@@ -31,6 +31,8 @@ std::string readString(const YamlNode& map, const char* key);
 std::vector<double> readPair(const YamlNode& map, const char* key);
 bool hasKey(const YamlNode& map, const char* key);
 YamlNode child(const YamlNode& map, const char* key);
+/// `read` on `map[key]` (a call through the complete type: this header only declares YamlNode).
+void readChild(const YamlNode& map, const char* key, const std::function<void(const YamlNode&)>& read);
 void allowOnly(const YamlNode& map, const std::vector<std::string>& keys);
 [[noreturn]] void failAt(const YamlNode& map, const char* key, const std::string& what);
 [[noreturn]] void failNode(const YamlNode& node, const std::string& what);
@@ -141,7 +143,9 @@ class OptionTable {
     Entry e;
     e.key = key;
     e.doc = doc;
-    e.read = [=](const YamlNode& m, S& s) { sub->read(option_table_detail::child(m, key), &get(s)); };
+    e.read = [=](const YamlNode& m, S& s) {
+      option_table_detail::readChild(m, key, [&](const YamlNode& c) { sub->read(c, &get(s)); });
+    };
     e.check = [=](const S& s) {
       std::string why;
       return sub->check(get(const_cast<S&>(s)), &why) ? std::string() : std::string(key) + "." + why;

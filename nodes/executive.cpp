@@ -423,33 +423,22 @@ MissionResult Executive::run(const std::function<void(const MissionContext&)>& a
   if (!hold_.empty()) res.held_s += robot.clock().now() - hold_since_;
   robot.command({0.0, 0.0});
   res.sim_time = robot.clock().now() - t0_;
-  res.node_counts = node_counts_;
-  res.safety_stops = guard_.stops();
-  res.blind_stops = guard_.blindStops();
-  res.frames_repeated = frames_repeated_;
-  res.safety_stop_episodes = guard_.episodes();
   res.times.wait_ms = workers_.waitedMs();
   res.jobs = workers_.submitted();
   res.stale_results = ctx_.navigator.staleResults();
   res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  // A resumed mission's counts cover the whole mission.
-  const MissionTally& c = options_.carried;
-  res.distance += c.distance;
-  res.scans += c.scans;
-  res.ticks += c.ticks;
-  res.safety_stops += c.safety_stops;
-  res.safety_stop_episodes += c.safety_stop_episodes;
-  res.blind_stops += c.blind_stops;
-  res.frames_repeated += c.frames_repeated;
-  res.holds += c.holds;
-  res.held_s += c.held_s;
-  for (const auto& [id, n] : c.node_counts) {
-    NodeCounts& m = res.node_counts[id];
-    m.started += n.started;
-    m.succeeded += n.succeeded;
-    m.failed += n.failed;
-    m.halted += n.halted;
-  }
+  // The counts of the whole mission (a resumed one's: with the run before).
+  const MissionTally t = tally(res);
+  res.distance = t.distance;
+  res.scans = t.scans;
+  res.ticks = t.ticks;
+  res.safety_stops = t.safety_stops;
+  res.safety_stop_episodes = t.safety_stop_episodes;
+  res.blind_stops = t.blind_stops;
+  res.frames_repeated = t.frames_repeated;
+  res.holds = t.holds;
+  res.held_s = t.held_s;
+  res.node_counts = t.node_counts;
   return res;
 }
 

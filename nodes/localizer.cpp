@@ -1,5 +1,6 @@
 #include "nodes/localizer.h"
 
+#include <chrono>
 #include <cmath>
 
 namespace trolleybot::nodes {
@@ -27,12 +28,14 @@ Localizer::Localizer(const world_model::LocalizationOptions& options)
 void Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
   const Pose2 odom = scan->sensor_pose;
   if (options_.enabled && odom.isFinite() && map.scans >= options_.min_map_scans && (scans_++ % options_.every) == 0) {
+    const auto t0 = std::chrono::steady_clock::now();
     if (field_scans_ != map.scans) {
       matcher_.setMap(map.walls);
       field_scans_ = map.scans;
     }
     ++stats_.matches;
     const world_model::ScanMatch m = matcher_.match(*scan, correct(odom));
+    stats_.match_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     if (m.ok) {
       ++stats_.accepted;
       // The correction that would put this scan where it matched.

@@ -11,6 +11,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "common/archive.h"
 #include "common/geometry.h"
@@ -31,11 +32,12 @@ class Localizer {
   void observe(Scan* scan, const world_model::HybridMap& map);
 
   struct Stats {
-    int matches = 0;              ///< tried
-    int accepted = 0;             ///< good enough to use
-    int applied = 0;              ///< that moved the correction (an offset above min_offset)
-    double largest_offset = 0.0;  ///< [m] the largest accepted offset
-    std::string last_rejection;   ///< why the newest rejected match was
+    int matches = 0;               ///< tried
+    int accepted = 0;              ///< good enough to use
+    int applied = 0;               ///< that moved the correction (an offset above min_offset)
+    double largest_offset = 0.0;   ///< [m] the largest accepted offset
+    std::string last_rejection;    ///< why the newest rejected match was
+    std::vector<double> match_ms;  ///< wall clock per match, the field's rebuild included (statistics only)
   };
   const Stats& stats() const { return stats_; }
 

@@ -283,7 +283,9 @@ std::vector<Vec2> TopologicalGraph::route(const Vec2& start, const Vec2& goal) c
   dist[n] = 0.0;
   open.push({0.0, n});
   while (!open.empty()) {
-    const auto [d, u] = open.top();
+    // Plain locals, not structured bindings: the lambda below captures them (C++17).
+    const double d = open.top().first;
+    const int u = open.top().second;
     open.pop();
     if (d > dist[u]) continue;
     if (u == n + 1) break;

@@ -105,10 +105,11 @@ double jumpingMission(bool localize, int* collected, std::string* events) {
   *events = f.eventsText();
   EXPECT_TRUE(f.sim.faultCounts().jumped);
   EXPECT_GT((f.sim.pose().position() - f.sim.baseState().pose.position()).norm(), 0.15) << "the odometry is off";
-  if (localize)
+  if (localize) {
     EXPECT_GT(f.ctx.localizer.stats().applied, 0)
         << f.ctx.localizer.stats().matches << " matches, " << f.ctx.localizer.stats().accepted << " accepted; "
         << f.ctx.localizer.stats().last_rejection;
+  }
   return (f.ctx.localizer.correct(f.sim.pose()).position() - f.sim.baseState().pose.position()).norm();
 }
 

@@ -1,0 +1,20 @@
+<?xml version="1.0"?>
+<!-- Drive towards a frontier target until it is explored; a trolley in view
+     ends it (the next cycle selects the trolley). A blocked path is
+     re-planned by NavigateTo itself; when that fails, forget what the map
+     holds nearby that the newest scan sees through (someone who stood in
+     the way), back up a little and try once more. -->
+<root BTCPP_format="4">
+  <BehaviorTree ID="ExploreTarget">
+    <ReactiveSequence>
+      <Inverter><TrolleyInView/></Inverter>
+      <RecoveryNode number_of_retries="1">
+        <NavigateTo target="{target}"/>
+        <Sequence name="clear_and_back_up">
+          <ClearMapAround radius="3.0"/>
+          <ForceSuccess><BackUp distance="0.5"/></ForceSuccess>
+        </Sequence>
+      </RecoveryNode>
+    </ReactiveSequence>
+  </BehaviorTree>
+</root>

@@ -1,0 +1,54 @@
+<?xml version="1.0"?>
+<!-- The default mission (paper Sec. IV, V-C): explore an unknown building,
+     inspect proposals, collect every trolley to the dock, resume exploring,
+     until no frontier, proposal or confirmed trolley is left.
+     Every cycle re-selects the next target through the TSP-PC (an
+     interrupted goal is not remembered: it is selected again if it is still
+     the best). A trolley that comes into view interrupts exploring and
+     inspecting at once. A cycle that fails (its target could not be reached,
+     inspected or collected: the node says why in {error_code}) is not the
+     mission's failure: the next cycle selects again, the failed target put
+     off or given up by its node. The mission gives up when the robot has
+     not moved 0.3 m for 180 s (IsStuck, checked every tick).
+     Node reference: docs/trees.md. -->
+<root BTCPP_format="4" main_tree_to_execute="FindAndFetch">
+  <include path="subtrees/collect_trolley.xml"/>
+  <include path="subtrees/explore_target.xml"/>
+
+  <BehaviorTree ID="FindAndFetch">
+    <Sequence name="mission">
+      <ReactiveSequence name="unless_stuck">
+        <Inverter><IsStuck radius="0.3" duration="180"/></Inverter>
+        <!-- The loop ends when SelectNextTarget finds nothing left (FAILURE): that is its normal end. -->
+        <ForceSuccess>
+          <KeepRunningUntilFailure name="cycles">
+            <Sequence name="cycle">
+              <SelectNextTarget target="{target}" target_kind="{target_kind}"/>
+              <!-- A failed cycle is retried by the next selection (see above). -->
+              <ForceSuccess>
+                <Fallback name="by_kind">
+                  <Sequence>
+                    <IsTargetKind target_kind="{target_kind}" kind="trolley"/>
+                    <SubTree ID="CollectTrolley" target="{target}"/>
+                  </Sequence>
+                  <Sequence>
+                    <IsTargetKind target_kind="{target_kind}" kind="proposal"/>
+                    <ReactiveSequence>
+                      <Inverter><TrolleyInView/></Inverter>
+                      <InspectProposal target="{target}"/>
+                    </ReactiveSequence>
+                  </Sequence>
+                  <Sequence>
+                    <IsTargetKind target_kind="{target_kind}" kind="frontier"/>
+                    <SubTree ID="ExploreTarget" target="{target}"/>
+                  </Sequence>
+                </Fallback>
+              </ForceSuccess>
+            </Sequence>
+          </KeepRunningUntilFailure>
+        </ForceSuccess>
+      </ReactiveSequence>
+      <ExplorationComplete/>
+    </Sequence>
+  </BehaviorTree>
+</root>
