@@ -59,6 +59,8 @@ int64_t Any::toInt() const {
   if (kind_ == Kind::kInt) return std::any_cast<int64_t>(value_);
   const double d = toDouble();
   if (d != std::floor(d)) throw RuntimeError(toString() + " is not an integer");
+  // Found by fuzz_script: 21.5e33 (or inf) cast to int64_t is undefined.
+  if (!(d >= -9.2e18 && d <= 9.2e18)) throw RuntimeError(toString() + " is outside the integer range");
   return static_cast<int64_t>(d);
 }
 

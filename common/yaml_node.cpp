@@ -43,6 +43,12 @@ void rejectDuplicateKeys(const YAML::Node& n, const std::string& file, const std
   if (n.IsMap()) {
     std::map<std::string, int> seen;
     for (const auto& kv : n) {
+      // Found by fuzz_world_yaml: `{ [12, 0], to: ... }` has a sequence
+      // for a key, which every later key lookup would throw on (yaml-cpp's
+      // bad conversion, not ours).
+      if (!kv.first.IsScalar())
+        throw InputError(sourceLocation(file, lineOf(kv.first)) + (path.empty() ? "" : ": in '" + path + "'"),
+                         "a key must be a plain word, not a sequence or a mapping (a missing 'key:' before it?)");
       const std::string key = kv.first.Scalar();
       const std::string child = path.empty() ? key : path + "." + key;
       auto [it, fresh] = seen.insert({key, lineOf(kv.first)});

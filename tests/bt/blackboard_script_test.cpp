@@ -39,6 +39,14 @@ TEST(Script, ArithmeticPrecedenceAndTypes) {
   EXPECT_EQ(eval("~0").toInt(), -1);
 }
 
+// Found by fuzz_script (fuzz/crashes/script): `~21.5e33` asks for the bits
+// of a number no integer holds (undefined behaviour before the check).
+TEST(Script, ANumberBeyondTheIntegerRangeIsAnErrorNotUndefinedBehaviour) {
+  EXPECT_THROW(eval("~21.5e33"), RuntimeError);
+  EXPECT_THROW(Any(1e300).toInt(), RuntimeError);
+  EXPECT_EQ(eval("~0").toInt(), -1);
+}
+
 TEST(Script, ComparisonsLogicStringsTernaryEnums) {
   EXPECT_TRUE(eval("1 < 2 && 2 <= 2 && !(3 > 4) || false").truthy());
   EXPECT_TRUE(eval("1 < 2 < 3").truthy());

@@ -69,3 +69,16 @@ TEST(YamlNode, PolygonNeedsThreeVerticesAndArea) {
 
 }  // namespace
 }  // namespace trolleybot
+
+// Found by fuzz_world_yaml (fuzz/crashes/world_yaml): a sequence where a
+// key belongs is refused at load with its line, not left for a lookup to
+// throw yaml-cpp's own error on.
+TEST(YamlNode, AKeyThatIsASequenceIsRefusedAtLoadWithItsLine) {
+  try {
+    trolleybot::YamlNode::loadString("walls:\n  - {from: [0, 0], to: [1, 0]}\n  - { [12, 0], to: [12, 6]}\n", "w.yaml");
+    FAIL() << "loaded";
+  } catch (const trolleybot::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("w.yaml:3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("a key must be a plain word"), std::string::npos) << e.what();
+  }
+}
