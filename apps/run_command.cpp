@@ -196,17 +196,27 @@ struct Resume {
 constexpr const char* kHeaderMagic = "trolleybot-journal 1";
 constexpr uint32_t kRunVersion = 1;
 
-/// The journal's header: the mission's arguments, one per line ("arg VALUE"),
-/// with the paths made absolute and the parameter file copied beside it.
+/// "@journal/" in a header stands for the journal's own directory (the
+/// parameter file's copy), so that a mission's directory may be moved.
+constexpr const char* kJournalRef = "@journal/";
+
+/// The journal's header: the mission's arguments, one per line ("arg
+/// VALUE"), with the paths made absolute and the parameter file copied
+/// beside it; then a "check PATH CRC32" line for each input file (the world,
+/// the tree, the parameters' copy), so that a resume refuses inputs that
+/// changed since the mission started.
 void writeJournalHeader(const std::string& journal, const std::vector<std::string>& args,
                         const std::string& params_file, double max_sim_time) {
   namespace fs = std::filesystem;
   std::ostringstream os;
+  std::vector<std::pair<std::string, std::string>> checks;  // (as written, on the disk)
   os << kHeaderMagic << '\n';
   bool has_limit = false;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& k = args[i];
-    if (k == "--out" || k == "--resume") {
+    // Not the mission's: where it writes, and the trace file (a resumed run
+    // would write it anew over the first run's).
+    if (k == "--out" || k == "--resume" || k == "--trace") {
       ++i;
       continue;
     }
@@ -214,16 +224,20 @@ void writeJournalHeader(const std::string& journal, const std::vector<std::strin
     if ((k == "--config" || k == "--params") && i + 1 < args.size()) {
       ++i;
       if (!args[i].empty()) {
-        writeFileAtomically((fs::path(journal) / "params.yaml").string(), readFile(params_file));
-        os << "arg --config\narg " << (fs::absolute(fs::path(journal) / "params.yaml")).string() << '\n';
+        const std::string copy = (fs::path(journal) / "params.yaml").string();
+        writeFileAtomically(copy, readFile(params_file));
+        os << "arg --config\narg " << kJournalRef << "params.yaml\n";
+        checks.push_back({std::string(kJournalRef) + "params.yaml", copy});
       }
       continue;
     }
     os << "arg " << k << '\n';
-    if ((k == "--tree" || k == "--trace" || k == "--world") && i + 1 < args.size()) {
+    if ((k == "--tree" || k == "--world") && i + 1 < args.size()) {
       ++i;
-      const bool file = k != "--world" || fs::exists(args[i]);
-      os << "arg " << (file ? fs::absolute(args[i]).string() : args[i]) << '\n';
+      const bool file = fs::is_regular_file(args[i]);
+      const std::string value = file ? fs::absolute(args[i]).string() : args[i];
+      os << "arg " << value << '\n';
+      if (file) checks.push_back({value, value});
     }
     has_limit = has_limit || k == "--max-sim-time";
   }
@@ -232,17 +246,27 @@ void writeJournalHeader(const std::string& journal, const std::vector<std::strin
     std::snprintf(buf, sizeof buf, "%.17g", max_sim_time);
     os << "arg --max-sim-time\narg " << buf << '\n';
   }
+  for (const auto& [name, path] : checks) {
+    const std::string data = readFile(path);
+    os << "check " << name << ' ' << crc32(data.data(), data.size()) << '\n';
+  }
   os << "end\n";
   writeFileAtomically((fs::path(journal) / "header.txt").string(), os.str());
 }
 
-/// The arguments a journal's header holds; InputError naming its line.
-std::vector<std::string> readJournalHeader(const std::string& journal) {
+/// The arguments a journal's header holds ("@journal/" resolved); InputError
+/// naming its line, also when an input file it checks has changed or gone.
+std::vector<std::string> readJournalHeader(const std::string& journal, bool check_inputs) {
+  namespace fs = std::filesystem;
   const std::string file = journal + "/header.txt";
   std::istringstream is(readFile(file));
   std::string line;
   int n = 0;
   std::vector<std::string> args;
+  const std::string ref = kJournalRef;
+  auto resolve = [&](const std::string& v) {
+    return v.compare(0, ref.size(), ref) == 0 ? (fs::absolute(journal) / v.substr(ref.size())).string() : v;
+  };
   if (!std::getline(is, line) || line != kHeaderMagic)
     throw InputError(sourceLocation(file, 1),
                      "not a trolleybot journal header (expected '" + std::string(kHeaderMagic) + "')");
@@ -251,17 +275,39 @@ std::vector<std::string> readJournalHeader(const std::string& journal) {
     if (!std::getline(is, line)) throw InputError(sourceLocation(file, n + 1), "truncated: no 'end' line");
     ++n;
     if (line == "end") break;
+    if (line.compare(0, 6, "check ") == 0) {
+      const size_t sp = line.rfind(' ');
+      const std::string path = resolve(line.substr(6, sp - 6));
+      char* end = nullptr;
+      const unsigned long crc = std::strtoul(line.c_str() + sp + 1, &end, 10);
+      if (sp <= 6 || *end != '\0') throw InputError(sourceLocation(file, n), "expected 'check PATH CRC32'");
+      if (!check_inputs) continue;
+      if (!fs::is_regular_file(path))
+        throw InputError(sourceLocation(file, n), "the mission's input " + path + " is gone");
+      const std::string data = readFile(path);
+      if (crc32(data.data(), data.size()) != crc)
+        throw InputError(sourceLocation(file, n),
+                         "the mission's input " + path +
+                             " changed since the mission started: a resume needs its inputs as they were "
+                             "(--fresh starts the mission anew with them as they are)");
+      continue;
+    }
     if (line.compare(0, 4, "arg ") != 0)
-      throw InputError(sourceLocation(file, n), "expected 'arg VALUE' or 'end', got '" + line + "'");
-    args.push_back(line.substr(4));
+      throw InputError(sourceLocation(file, n),
+                       "expected 'arg VALUE', 'check PATH CRC32' or 'end', got '" + line + "'");
+    args.push_back(resolve(line.substr(4)));
   }
+  std::string rest;
+  if (std::getline(is, rest)) throw InputError(sourceLocation(file, n + 1), "text after the 'end' line");
   return args;
 }
 
 int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume* resume) {
   const std::string params_file = a.has("--config") ? a.get("--config") : a.get("--params");
   const Params p = loadParams(params_file, a.all("--set"));
-  const std::string spec = a.get("--world", "gen:office?seed=1&trolleys=4");
+  // A world file by its absolute path (the journal's simulator state names its world).
+  std::string spec = a.get("--world", "gen:office?seed=1&trolleys=4");
+  if (std::filesystem::is_regular_file(spec)) spec = std::filesystem::absolute(spec).string();
   const std::string tree_file = a.get("--tree", treesDir() + "/find_and_fetch.xml");
   const std::string out = a.get("--out", "out/mission");
   const uint64_t seed = static_cast<uint64_t>(a.getInt("--seed", 1, 0, 1 << 30));
@@ -314,8 +360,8 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
     }
     ArchiveReader r(snap->file("mission.bin"), snap->dir + "/mission.bin", "mission", 1);
     resumed = nodes::loadMissionState(ctx, r);
-    if (std::abs(resumed.saved_at - sim.clock().now()) > 1e-6)
-      throw InputError(snap->dir, "the mission's state and the simulator's were saved at different times");
+    if (std::abs(resumed.saved_at - sim.clock().now()) > 1e-6 || std::abs(resumed.saved_at - snap->stamp) > 1e-6)
+      throw InputError(snap->dir, "the mission's state, the simulator's and CURRENT's stamp disagree on the time");
   }
   bt::BehaviorTreeFactory factory;
   nodes::registerMissionNodes(factory, &ctx);
@@ -814,7 +860,8 @@ int runMission(const std::vector<std::string>& args) {
   const std::string journal = resume.dir + "/journal";
   if (!fs::is_directory(journal))
     throw InputError("--resume", "'" + resume.dir + "' holds no mission journal (no " + journal + "/)");
-  std::vector<std::string> margs = readJournalHeader(journal);
+  // --fresh takes the inputs as they are now; a resume, only as they were.
+  std::vector<std::string> margs = readJournalHeader(journal, !given.flag("--fresh"));
   if (fs::exists(journal + "/ENDED")) {
     const std::string outcome = readFile(journal + "/ENDED");
     throw InputError("--resume", "the mission in '" + resume.dir + "' has ended (" +
@@ -830,8 +877,7 @@ int runMission(const std::vector<std::string>& args) {
     fs::rename(journal, kept);
     // The parameter file the header names was inside the journal that moved.
     for (std::string& v : fresh)
-      if (v == fs::absolute(fs::path(journal) / "params.yaml").string())
-        v = fs::absolute(fs::path(kept) / "params.yaml").string();
+      if (v == (fs::absolute(journal) / "params.yaml").string()) v = (fs::absolute(kept) / "params.yaml").string();
     std::printf("starting the mission in %s anew; the old journal is %s\n", resume.dir.c_str(), kept.c_str());
     for (const char* f : kReportFiles) {
       const fs::path old = fs::path(resume.dir) / f;
@@ -846,7 +892,13 @@ int runMission(const std::vector<std::string>& args) {
   margs.push_back("--out");
   margs.push_back(resume.dir);
   if (given.flag("--quiet")) margs.push_back("--quiet");
-  return run(CliArgs(spec, margs), margs, &resume);
+  std::optional<CliArgs> parsed;
+  try {
+    parsed.emplace(spec, margs);
+  } catch (const InputError& e) {  // the header's arguments, not the command line's
+    throw InputError(journal + "/header.txt", e.what());
+  }
+  return run(*parsed, margs, &resume);
 }
 
 }  // namespace trolleybot::apps

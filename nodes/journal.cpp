@@ -225,7 +225,16 @@ const std::string& JournalSnapshot::file(const std::string& name) const {
 
 std::optional<JournalSnapshot> readNewestSnapshot(const std::string& dir) {
   const fs::path current = fs::path(dir) / "CURRENT";
-  if (!fs::exists(current)) return std::nullopt;
+  if (!fs::exists(current)) {
+    // None yet, or CURRENT lost: a whole snapshot without it is not read on a guess.
+    if (fs::is_directory(dir))
+      for (const auto& e : fs::directory_iterator(dir))
+        if (sequenceOf(e.path().filename().string()) >= 0)
+          throw InputError(current.string(), "missing, while the snapshot " + e.path().filename().string() +
+                                                 " is there: the journal is damaged (--fresh starts anew)");
+    return std::nullopt;
+  }
+  if (!fs::is_regular_file(current)) throw InputError(current.string(), "is not a file");
   std::istringstream is(readFile(current.string()));
   std::string line;
   int line_no = 0;
@@ -266,20 +275,26 @@ std::optional<JournalSnapshot> readNewestSnapshot(const std::string& dir) {
     ls >> key;
     if (key == "end") break;
     std::string name;
-    unsigned long long size = 0;
-    unsigned long crc = 0;
-    if (key != "file" || !(ls >> name >> size >> crc) || name.find('/') != std::string::npos || name.empty() ||
-        name == "." || name == "..")
+    long long size = 0;
+    long long crc = 0;
+    if (key != "file" || !(ls >> name >> size >> crc) || size < 0 || crc < 0 || crc > 0xFFFFFFFFLL ||
+        name.find('/') != std::string::npos || name.empty() || name == "." || name == "..")
       fail("expected 'file NAME SIZE CRC32', got '" + line + "'");
+    if (snap.files.count(name)) fail("names " + name + " twice");
     const std::string path = (fs::path(snap.dir) / name).string();
     if (!fs::exists(path)) fail("names " + path + ", which is missing");
     std::string data = readFile(path);
-    if (data.size() != size)
+    if (data.size() != static_cast<size_t>(size))
       throw InputError(path, "truncated or replaced: " + std::to_string(data.size()) + " bytes, CURRENT (line " +
                                  std::to_string(line_no) + ") says " + std::to_string(size));
-    if (crc32(data.data(), data.size()) != crc)
+    if (crc32(data.data(), data.size()) != static_cast<uint32_t>(crc))
       throw InputError(path, "corrupt: its CRC-32 does not match CURRENT's (line " + std::to_string(line_no) + ")");
     snap.files[name] = std::move(data);
+  }
+  std::string rest;
+  if (std::getline(is, rest)) {
+    ++line_no;
+    fail("text after the 'end' line");
   }
   return snap;
 }

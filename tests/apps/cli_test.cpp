@@ -928,3 +928,39 @@ TEST(CliRun, ACorruptJournalIsBadInputAndFreshStartsAnewKeepingIt) {
   // The --set of the first run came along (the journal's parameter overrides).
   EXPECT_NE(readFile(out + "/journal/header.txt").find("sim.lidar.range_noise=0.01"), std::string::npos);
 }
+
+// A resume takes the mission's inputs as they were: a relative world path
+// and a parameter file work from anywhere (the header names the world by
+// its absolute path and the parameters by their copy in the journal); a
+// world file changed since, or a journal whose CURRENT is gone, is refused.
+TEST(CliRun, AResumeTakesTheMissionsInputsAsTheyWereOrRefuses) {
+  TempDir dir;
+  namespace fs = std::filesystem;
+  fs::copy_file(std::string(TROLLEYBOT_SOURCE_DIR) + "/worlds/two_rooms.yaml", dir.file("w.yaml"));
+  std::ofstream(dir.file("p.yaml")) << "robot:\n  base:\n    max_speed: 1.2\n";
+  const fs::path was = fs::current_path();
+  fs::current_path(dir.path());
+  ::setenv("TROLLEYBOT_KILL_AT", "12", 1);
+  run("run --world w.yaml --params p.yaml --quiet --journal-period 2 --out m");
+  ::unsetenv("TROLLEYBOT_KILL_AT");
+  fs::current_path(was);
+  const std::string out = dir.file("m");
+  ASSERT_TRUE(fs::exists(out + "/journal/CURRENT"));
+  EXPECT_EQ(readFile(out + "/journal/header.txt").find("journal.new"), std::string::npos);
+  // Moved elsewhere, the mission still resumes (after the checks below).
+  fs::rename(out, dir.file("moved"));
+  const std::string moved = dir.file("moved");
+  // The world file edited since: refused with the header's line.
+  const std::string world = readFile(dir.file("w.yaml"));
+  std::ofstream(dir.file("w.yaml")) << world << "# edited\n";
+  expectOneErrorLine(run("run --resume " + moved), "trolleybot run", "changed since the mission started");
+  std::ofstream(dir.file("w.yaml")) << world;
+  // CURRENT lost with a snapshot there: refused, not started over.
+  fs::rename(moved + "/journal/CURRENT", dir.file("CURRENT.kept"));
+  expectOneErrorLine(run("run --resume " + moved), "trolleybot run", "CURRENT: missing, while the snapshot");
+  fs::rename(dir.file("CURRENT.kept"), moved + "/journal/CURRENT");
+  const CmdResult r = run("run --resume " + moved + " --quiet");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("resumed from"), std::string::npos) << r.out;
+  EXPECT_EQ(summaryNumber(readFile(moved + "/summary.json"), "trolleys_collected"), 1);
+}
