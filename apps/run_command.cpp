@@ -191,6 +191,9 @@ std::vector<TrolleyFate> trolleyFates(const hw::sim::World& world, const hw::sim
 struct Resume {
   std::string dir;                                 ///< the mission's directory
   std::optional<nodes::JournalSnapshot> snapshot;  ///< none: the journal has only its header
+  /// The odometry restarted with the process (a robot's): it reports the
+  /// origin where the robot stands, and the first scans re-align it.
+  bool odometry_restarted = false;
 };
 
 constexpr const char* kHeaderMagic = "trolleybot-journal 1";
@@ -220,7 +223,7 @@ void writeJournalHeader(const std::string& journal, const std::vector<std::strin
       ++i;
       continue;
     }
-    if (k == "--force" || k == "--fresh" || k == "--quiet") continue;
+    if (k == "--force" || k == "--fresh" || k == "--quiet" || k == "--odometry-restarted") continue;
     if ((k == "--config" || k == "--params") && i + 1 < args.size()) {
       ++i;
       if (!args[i].empty()) {
@@ -362,6 +365,13 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
     resumed = nodes::loadMissionState(ctx, r);
     if (std::abs(resumed.saved_at - sim.clock().now()) > 1e-6 || std::abs(resumed.saved_at - snap->stamp) > 1e-6)
       throw InputError(snap->dir, "the mission's state, the simulator's and CURRENT's stamp disagree on the time");
+    if (resume->odometry_restarted) {
+      // Where the mission last had the robot (the journal's pose), and the
+      // restarted odometry's origin there: the first scans must agree.
+      const Pose2 prior = ctx.localizer.correct(sim.pose());
+      sim.restartOdometry();
+      ctx.localizer.beginRealignment(prior, sim.pose());
+    }
   }
   bt::BehaviorTreeFactory factory;
   nodes::registerMissionNodes(factory, &ctx);
@@ -616,7 +626,9 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
          << ", \"match_ms_max\": " << maxOf(l.match_ms)
          << ", \"pose_error_m\": " << (est.position() - truth.position()).norm()
          << ", \"pose_error_deg\": " << std::abs(wrapAngle(est.yaw - truth.yaw)) * 180.0 / M_PI
-         << ", \"last_rejection\": " << jsonString(l.last_rejection) << "},\n";
+         << ", \"last_rejection\": " << jsonString(l.last_rejection) << ", \"realign\": " << jsonString(l.realign)
+         << ", \"realign_scans\": " << l.realign_scans << ", \"realign_offset_m\": " << l.realign_offset
+         << ", \"realign_offset_deg\": " << l.realign_offset_deg << "},\n";
     }
     // Frontiers given up as unreachable (their reasons are in the events): a
     // mission can end complete with parts of the building it could not reach.
@@ -821,6 +833,9 @@ int runMission(const std::vector<std::string>& args) {
        "continue the mission in DIR from its journal (DIR/journal: its world, seed, tree and parameters; no other "
        "option is needed)"},
       {"--fresh", "", "with --resume: start the journal's mission anew (the old journal is kept as journal.old-N)"},
+      {"--odometry-restarted", "",
+       "with --resume: the odometry restarted at the origin where the robot stands (as a robot's does with its "
+       "process); the first scans re-align it with the saved map before the robot moves, or the mission gives up"},
       {"--no-journal", "", "do not journal the mission (it cannot be resumed)"},
       {"--journal-period", "S", "a journal snapshot every S simulated seconds (default 10)"}};
   for (auto& o : parameterOptions()) options.push_back(o);
@@ -848,15 +863,22 @@ int runMission(const std::vector<std::string>& args) {
   const CliArgs given(spec, args);
   if (!given.has("--resume")) {
     if (given.flag("--fresh")) throw InputError("--fresh", "goes with --resume DIR");
+    if (given.flag("--odometry-restarted")) throw InputError("--odometry-restarted", "goes with --resume DIR");
     return run(given, args, nullptr);
   }
   // run --resume DIR [--fresh]: the mission's arguments are the journal's.
   namespace fs = std::filesystem;
   for (const std::string& k : args)
-    if (k.compare(0, 2, "--") == 0 && k != "--resume" && k != "--fresh" && k != "--quiet")
-      throw InputError(k, "run --resume takes its options from the journal (only --fresh and --quiet go with it)");
+    if (k.compare(0, 2, "--") == 0 && k != "--resume" && k != "--fresh" && k != "--quiet" &&
+        k != "--odometry-restarted")
+      throw InputError(k,
+                       "run --resume takes its options from the journal (only --fresh, --quiet and "
+                       "--odometry-restarted go with it)");
+  if (given.flag("--fresh") && given.flag("--odometry-restarted"))
+    throw InputError("--odometry-restarted", "a mission started anew (--fresh) has no saved map to re-align with");
   Resume resume;
   resume.dir = given.get("--resume");
+  resume.odometry_restarted = given.flag("--odometry-restarted");
   const std::string journal = resume.dir + "/journal";
   if (!fs::is_directory(journal))
     throw InputError("--resume", "'" + resume.dir + "' holds no mission journal (no " + journal + "/)");

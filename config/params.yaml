@@ -131,6 +131,9 @@ world_model:
     search_yaw_deg: 3.0        # [°] the search's half-width in heading
     sigma: 0.1                 # [m] the likelihood field's fall-off from a wall
     min_inliers: 0.45          # a match needs this share of its wall-height returns near a wall
+    realign_xy: 1.0            # [m] after the odometry restarted: the first scans are matched this far around the journal's pose
+    realign_yaw_deg: 15.0      # [°] (with realign_xy) and this far in heading
+    realign_scans: 20          # after the odometry restarted: scans to fix the pose in before the mission gives up
 
 skills:
   targets:                     # Sec. IV-A
@@ -141,6 +144,8 @@ skills:
     corridor_first: true       # tsppc: T2 also holds the robot's corridor's frontiers when it stands in one
     pocket_area: 0.0           # [m²] tsppc: frontiers beside an enclosed unknown pocket smaller than this come last (T5); 0 = off
     later_groups_in_tour: false # tsppc: the tour runs through every group; false: through the first group with a target only
+    tour_horizon: 0.0          # [m] tsppc: the tour runs through the targets at most this much farther by path than the nearest; 0 = all
+    first_leg_turn: 0.0        # tsppc: the robot's leg to a target also costs this times what a forward turn towards it adds; 0 = path length only
     explore_lite:              # strategy explore_lite: m-explore's frontier cost
       potential_scale: 3.0     # weight of the distance
       gain_scale: 1.0          # weight of the frontier's size

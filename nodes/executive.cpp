@@ -80,7 +80,7 @@ int Executive::mapScans(MissionTimes* times) {
   if (mo.latency_periods <= 0) {
     while (std::optional<Scan> scan = ctx_.robot.pollScan()) {
       if (repeatedFrame(*scan)) continue;
-      ctx_.localizer.observe(&*scan, ctx_.mapper.map());
+      if (!ctx_.localizer.observe(&*scan, ctx_.mapper.map())) continue;  // its pose not known yet: not mapped
       const auto t = std::chrono::steady_clock::now();
       ctx_.mapper.update(*scan, ctx_.holding());
       times->mapping.push_back(msSince(t));
@@ -111,7 +111,9 @@ int Executive::mapScans(MissionTimes* times) {
   // New scans: the safety guard reads them at once; the map later.
   while (std::optional<Scan> scan = ctx_.robot.pollScan()) {
     if (repeatedFrame(*scan)) continue;
-    ctx_.localizer.observe(&*scan, ctx_.mapper.map());  // into the map frame (matched against the drift)
+    // Into the map frame (matched against the drift); a scan whose pose is
+    // not known yet (re-aligning) is not mapped.
+    if (!ctx_.localizer.observe(&*scan, ctx_.mapper.map())) continue;
     guard_.takeScan(*scan);
     auto p = std::make_unique<PendingScan>();
     p->due = period_index_ + mo.latency_periods;
@@ -174,6 +176,12 @@ bool Executive::sense(MissionResult* res) {
   }
   noticeSlip();
   res->scans += mapScans(&res->times);
+  if (!ctx_.localizer.realignFailure().empty()) {
+    res->outcome = "gave_up";
+    res->reason = ctx_.localizer.realignFailure() + "; the robot did not move";
+    ctx_.log(res->reason);
+    return false;
+  }
   observeTrolleys();
   return true;
 }
@@ -265,7 +273,11 @@ bool Executive::repeatedFrame(const Scan& scan) {
 }
 
 bool Executive::holdIfAsked(MissionResult* res) {
-  const std::string why = options_.hold ? options_.hold() : std::string();
+  // Until the restarted odometry is re-aligned with the map, the robot stays where it is.
+  const std::string why = ctx_.localizer.realigning()
+                              ? std::string("re-aligning the restarted odometry with the saved map")
+                          : options_.hold ? options_.hold()
+                                          : std::string();
   if (!why.empty()) {
     if (hold_.empty()) {
       ++res->holds;

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 
 namespace trolleybot::nodes {
 
@@ -20,13 +21,72 @@ world_model::ScanMatchOptions matchOptions(const world_model::LocalizationOption
   m.min_inliers = o.min_inliers;
   return m;
 }
+
+/// The re-alignment's search: wider, on a coarser grid (the fine stage
+/// refines it as for every match).
+world_model::ScanMatchOptions wideOptions(const world_model::LocalizationOptions& o) {
+  world_model::ScanMatchOptions m = matchOptions(o);
+  m.search_xy = o.realign_xy;
+  m.search_yaw = o.realign_yaw_deg * M_PI / 180.0;
+  m.step_xy = 0.1;
+  m.step_yaw = 0.5 * M_PI / 180.0;
+  return m;
+}
 }  // namespace
 
 Localizer::Localizer(const world_model::LocalizationOptions& options)
-    : options_(options), matcher_(matchOptions(options)) {}
+    : options_(options), matcher_(matchOptions(options)), wide_(wideOptions(options)) {}
 
-void Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
+void Localizer::beginRealignment(const Pose2& prior, const Pose2& odom) {
+  prior_ = prior;
+  correction_ = prior.compose(inversePose(odom));
+  pending_.reset();
+  realign_left_ = options_.realign_scans;
+  realign_failure_.clear();
+  stats_.realign.clear();
+  stats_.realign_scans = 0;
+}
+
+bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
   const Pose2 odom = scan->sensor_pose;
+  if (realign_left_ > 0) {
+    scan->sensor_pose = correct(odom);
+    if (!odom.isFinite()) return false;
+    const auto t0 = std::chrono::steady_clock::now();
+    if (field_scans_ != map.scans) {
+      wide_.setMap(map.walls);
+      matcher_.setMap(map.walls);
+      field_scans_ = map.scans;
+    }
+    ++stats_.realign_scans;
+    const world_model::ScanMatch m = wide_.match(*scan, correct(odom));
+    stats_.match_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    if (m.ok && m.constrained_x && m.constrained_y) {
+      // Where the robot is: the pose found, the scan's sensor there.
+      const Pose2 before = correct(odom);
+      correction_ = m.pose.compose(inversePose(odom));
+      const Pose2 after = correct(odom);
+      stats_.realign = "done";
+      stats_.realign_offset = (after.position() - before.position()).norm();
+      stats_.realign_offset_deg = std::abs(wrapAngle(after.yaw - before.yaw)) * 180.0 / M_PI;
+      realign_left_ = 0;
+      scan->sensor_pose = after;
+      return true;
+    }
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "score %.2f, %.0f %% of %d returns near a wall", m.score, 100.0 * m.inliers,
+                  m.points);
+    const std::string why = !m.ok ? m.why + " (" + buf + ")"
+                                  : std::string("the scan does not fix the pose ") +
+                                        (m.constrained_x ? "along y" : "along x") + " (" + buf + ")";
+    stats_.last_rejection = why;
+    if (--realign_left_ == 0) {
+      stats_.realign = "failed";
+      realign_failure_ = "cannot re-align the restarted odometry with the saved map within " +
+                         std::to_string(options_.realign_scans) + " scans: " + why;
+    }
+    return false;
+  }
   if (options_.enabled && odom.isFinite() && map.scans >= options_.min_map_scans && (scans_++ % options_.every) == 0) {
     const auto t0 = std::chrono::steady_clock::now();
     if (field_scans_ != map.scans) {
@@ -69,6 +129,7 @@ void Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
     }
   }
   scan->sensor_pose = correct(odom);
+  return true;
 }
 
 void Localizer::save(ArchiveWriter& w) const {

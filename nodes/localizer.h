@@ -28,8 +28,22 @@ class Localizer {
   Pose2 correct(const Pose2& odom) const { return correction_.compose(odom); }
   const Pose2& correction() const { return correction_; }
   /// A new scan, its sensor pose the odometry's: matched against `map` when
-  /// one is due, and its pose put into the map frame.
-  void observe(Scan* scan, const world_model::HybridMap& map);
+  /// one is due, and its pose put into the map frame. False while the
+  /// scan's pose is not known (re-aligning): it must not be mapped.
+  bool observe(Scan* scan, const world_model::HybridMap& map);
+
+  /// The odometry restarted (a robot's FAST-LIO after the process was
+  /// killed): `prior` is where the mission last had the robot, in the map
+  /// frame (the journal's), and `odom` the new odometry's pose now. The
+  /// next scans are matched against the map around the prior
+  /// (LocalizationOptions::realign_xy, realign_yaw_deg), whether matching
+  /// is enabled or not, until one fixes the pose in both directions; the
+  /// correction is then that match's. After realign_scans scans without
+  /// such a match it has failed, and says why.
+  void beginRealignment(const Pose2& prior, const Pose2& odom);
+  bool realigning() const { return realign_left_ > 0; }
+  /// Why the re-alignment failed; empty while it has not.
+  const std::string& realignFailure() const { return realign_failure_; }
 
   struct Stats {
     int matches = 0;               ///< tried
@@ -38,6 +52,11 @@ class Localizer {
     double largest_offset = 0.0;   ///< [m] the largest accepted offset
     std::string last_rejection;    ///< why the newest rejected match was
     std::vector<double> match_ms;  ///< wall clock per match, the field's rebuild included (statistics only)
+    /// The re-alignment after an odometry restart: "" (none), "done", "failed".
+    std::string realign;
+    int realign_scans = 0;        ///< scans it took
+    double realign_offset = 0.0;  ///< [m] how far from the prior it put the robot
+    double realign_offset_deg = 0.0;
   };
   const Stats& stats() const { return stats_; }
 
@@ -47,6 +66,10 @@ class Localizer {
  private:
   world_model::LocalizationOptions options_;
   world_model::ScanMatcher matcher_;
+  world_model::ScanMatcher wide_;  ///< the re-alignment's, realign_xy and realign_yaw_deg wide
+  int realign_left_ = 0;           ///< scans the re-alignment may still take
+  Pose2 prior_{0.0, 0.0, 0.0};
+  std::string realign_failure_;
   Pose2 correction_{0.0, 0.0, 0.0};
   std::optional<Pose2> pending_;  ///< the last match's correction, waiting for one that agrees
   long scans_ = 0;

@@ -50,6 +50,12 @@ const OptionTable<TargetOptions>& targetOptionTable() {
                   "tsppc: frontiers beside an enclosed unknown pocket smaller than this come last (T5); 0 = off")
           .flag("later_groups_in_tour", &O::later_groups_in_tour,
                 "tsppc: the tour runs through every group; false: through the first group with a target only")
+          .number("tour_horizon", &O::tour_horizon, 0.0, 10000.0, "m",
+                  "tsppc: the tour runs through the targets at most this much farther by path than the nearest; "
+                  "0 = all")
+          .number("first_leg_turn", &O::first_leg_turn, 0.0, 100.0, "",
+                  "tsppc: the robot's leg to a target also costs this times what a forward turn towards it adds; "
+                  "0 = path length only")
           .section<ExploreLiteOptions>(
               "explore_lite", [](O& o) -> ExploreLiteOptions& { return o.explore_lite; }, exploreLiteOptionTable(),
               "strategy explore_lite: m-explore's frontier cost")

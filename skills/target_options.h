@@ -71,6 +71,18 @@ struct TargetOptions {
   /// it must finish first at its far end and sweeps back towards them
   /// (docs/exploration.md, measured there).
   bool later_groups_in_tour = false;
+  /// tsppc: the robot's own leg to each target costs its path length plus
+  /// this times what turning towards the target adds for a car-like base
+  /// (forwardTurnLength less the straight distance: about π·R for a target
+  /// behind). The paper's costs are path lengths only (0); a grid path has
+  /// no heading, and a target behind the robot is driven to in reverse at a
+  /// third of the speed, or after a turn (docs/exploration.md, measured
+  /// there).
+  double first_leg_turn = 0.0;
+  /// [m] tsppc: the tour runs through the targets whose path from the robot
+  /// is at most this longer than the nearest's (a receding horizon: farther
+  /// pieces change before the robot gets there); 0 = all (the paper).
+  double tour_horizon = 0.0;
   ExploreLiteOptions explore_lite;
   FaelOptions fael;
   bool isValid(std::string* why) const;

@@ -8,6 +8,7 @@
 #include <map>
 #include <set>
 
+#include "skills/planning/vehicle.h"
 #include "skills/sop_problem.h"
 
 namespace trolleybot::skills {
@@ -247,6 +248,14 @@ Target TargetSelector::firstOfTour(const SelectionInput& in, const std::vector<C
         std::remove_if(keep.begin(), keep.end(), [&](size_t i) { return cands[i - 1].target.group != first_group; }),
         keep.end());
   }
+  // A receding horizon (targets.tour_horizon): the targets near the nearest only.
+  if (options_.targets.tour_horizon > 0.0 && !keep.empty()) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (size_t i : keep) nearest = std::min(nearest, cost[i]);
+    keep.erase(std::remove_if(keep.begin(), keep.end(),
+                              [&](size_t i) { return cost[i] > nearest + options_.targets.tour_horizon; }),
+               keep.end());
+  }
   if (keep.empty()) {
     stats_.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return {};
@@ -260,6 +269,18 @@ Target TargetSelector::firstOfTour(const SelectionInput& in, const std::vector<C
       const double c = cost[idx[a] * n0 + idx[b]];
       sub[a * (m + 1) + b] = std::isfinite(c) ? c : 1e6;  // reachable from the robot, not from each other: costly
     }
+  // The robot's own leg: what turning towards each target adds (a car-like
+  // base; targets.first_leg_turn). The grid path knows no heading.
+  if (options_.targets.first_leg_turn > 0.0) {
+    // The planner's turning radius (its paths use steer_fraction of the limit).
+    const VehicleGeometry v = vehicleGeometryOf(robot_.base);
+    const double radius = v.wheelbase / std::tan(v.max_steer * options_.planning.steer_fraction);
+    for (size_t b = 1; b <= m; ++b) {
+      const Vec2 goal = points[idx[b]];
+      const double extra = forwardTurnLength(in.robot, goal, radius) - (goal - in.robot.position()).norm();
+      sub[b] += options_.targets.first_leg_turn * extra;
+    }
+  }
   std::vector<int> group(m);
   for (size_t k = 0; k < m; ++k) {
     group[k] = cands[keep[k] - 1].target.group;

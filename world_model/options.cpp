@@ -208,7 +208,12 @@ const OptionTable<LocalizationOptions>& localizationOptionTable() {
           .number("search_yaw_deg", &O::search_yaw_deg, 0.25, 30.0, "°", "the search's half-width in heading")
           .number("sigma", &O::sigma, 0.02, 1.0, "m", "the likelihood field's fall-off from a wall")
           .number("min_inliers", &O::min_inliers, 0.0, 1.0, "",
-                  "a match needs this share of its wall-height returns near a wall");
+                  "a match needs this share of its wall-height returns near a wall")
+          .number("realign_xy", &O::realign_xy, 0.05, 5.0, "m",
+                  "after the odometry restarted: the first scans are matched this far around the journal's pose")
+          .number("realign_yaw_deg", &O::realign_yaw_deg, 0.25, 45.0, "°", "(with realign_xy) and this far in heading")
+          .integer("realign_scans", &O::realign_scans, 1, 10000,
+                   "after the odometry restarted: scans to fix the pose in before the mission gives up");
   return t;
 }
 

@@ -234,6 +234,15 @@ struct LocalizationOptions {
   double search_yaw_deg = 3.0;  ///< [°]
   double sigma = 0.1;           ///< [m] the likelihood field's fall-off
   double min_inliers = 0.45;    ///< of the wall-height returns, near a wall at the match
+  /// Re-alignment after the odometry restarted (run --resume
+  /// --odometry-restarted; on a robot, a restarted FAST-LIO starts at
+  /// identity): the first scans are matched around the pose the journal
+  /// last held, this wide, whether `enabled` or not; the robot stays where
+  /// it is until one match fixes both directions, and the mission gives up
+  /// when `realign_scans` scans did not.
+  double realign_xy = 1.0;        ///< [m]
+  double realign_yaw_deg = 15.0;  ///< [°]
+  int realign_scans = 20;
   bool isValid(std::string* why) const;
 };
 

@@ -86,6 +86,12 @@ void OdometryDrift::jump(const Pose2& truth, double distance, double angle, doub
   error_ = odom_.compose(inverse(truth));
 }
 
+void OdometryDrift::restart(const Pose2& truth) {
+  odom_ = {0.0, 0.0, 0.0};
+  started_ = true;
+  error_ = odom_.compose(inverse(truth));
+}
+
 void OdometryDrift::save(ArchiveWriter& w) const {
   w.section("odometry drift");
   w.pose(odom_);

@@ -80,6 +80,9 @@ class OdometryDrift {
   void advance(const FaultOptions& o, const Pose2& before, const Pose2& after, double dt);
   /// Applies a jump of `distance` towards `angle` and a turn of `yaw`.
   void jump(const Pose2& truth, double distance, double angle, double yaw);
+  /// The odometry starts again at identity where the base is now (a
+  /// restarted LiDAR odometry): reported(truth) is the origin.
+  void restart(const Pose2& truth);
   /// The reported pose of a true one.
   Pose2 reported(const Pose2& truth) const { return error_.compose(truth); }
   /// The error transform (identity without drift).

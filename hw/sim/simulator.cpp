@@ -626,6 +626,7 @@ void Simulator::saveState(ArchiveWriter& w) const {
   std::vector<uint8_t> moved(moved_.begin(), moved_.end());
   w.pods(moved);
   drift_.save(w);
+  w.boolean(odometry_on_);  // a restarted odometry reports its own frame, drift or not
   w.f64(burst_start_);
   w.f64(burst_end_);
   w.boolean(scan_lost_last_);
@@ -709,6 +710,7 @@ void Simulator::loadState(ArchiveReader& r) {
     r.fail("per-trolley fault state for another number of trolleys");
   moved_.assign(moved.begin(), moved.end());
   drift_.load(r);
+  odometry_on_ = r.boolean("odometry on");
   burst_start_ = r.f64("burst start");
   burst_end_ = r.f64("burst end");
   scan_lost_last_ = r.boolean("scan lost");

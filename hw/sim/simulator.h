@@ -97,6 +97,13 @@ class Simulator : public Robot {
   /// The odometry's error now: the transform from the true map frame to the
   /// frame the mission's pose is in (identity without odometry faults).
   Pose2 odometryError() const { return drift_.error(); }
+  /// The odometry starts again at identity where the base stands (a robot's
+  /// odometry after a restart, run --resume --odometry-restarted): pose()
+  /// reports the origin there, and drifts on from it with sim.faults.
+  void restartOdometry() {
+    drift_.restart(base_.pose);
+    odometry_on_ = true;
+  }
   const CoverageTracker& coverage() const { return *coverage_; }
   const std::vector<Pose2>& trajectory() const { return trajectory_; }
   /// The labelled scan behind the newest pollScan() result (nullptr before the first).

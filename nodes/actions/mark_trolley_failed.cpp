@@ -1,6 +1,7 @@
 // MarkTrolleyFailed: give up on the trolley (putting it down if held). An
 // approach that failed puts it off instead while it has deferrals left:
-// exploring on may show a way to its handle.
+// exploring on may show a way to its handle. So does a grasp that failed:
+// a gripper's failure is often not the trolley's (a handle caught askew).
 
 #include "nodes/node_support.h"
 
@@ -24,6 +25,9 @@ class MarkTrolleyFailed : public GripperAction {
     p.insert(bt::InputPort<bool>("put_off_failed_approach", "true",
                                  "a trolley whose approach failed is put off (selection.max_deferrals) before it is "
                                  "given up"));
+    p.insert(bt::InputPort<bool>("put_off_failed_grasp", "true",
+                                 "a trolley whose grasp failed (its three attempts used) is put off "
+                                 "(selection.max_deferrals) before it is given up"));
     return p;
   }
   NodeStatus onStart() override {
@@ -50,7 +54,10 @@ class MarkTrolleyFailed : public GripperAction {
     NodeServices& c = ctx(*this);
     KnownTrolley* k = c.trolleys.find(id_);
     if (!k) return NodeStatus::SUCCESS;
-    if (requireInput<bool>("put_off_failed_approach") && k->reason.rfind("approach failed", 0) == 0 &&
+    const bool approach = k->reason.rfind("approach failed", 0) == 0;
+    const bool grasp = k->reason.rfind("grasp failed", 0) == 0;
+    if (((approach && requireInput<bool>("put_off_failed_approach")) ||
+         (grasp && requireInput<bool>("put_off_failed_grasp"))) &&
         putOffTrolley(c, k, k->reason))
       return NodeStatus::SUCCESS;
     c.trolleys.setState(id_, KnownTrolley::State::kFailed, c.now, k->reason.empty() ? "given up" : k->reason);

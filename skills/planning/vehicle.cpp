@@ -1,6 +1,7 @@
 #include "skills/planning/vehicle.h"
 
 #include <algorithm>
+#include <limits>
 
 namespace trolleybot::skills {
 
@@ -13,6 +14,28 @@ bool VehicleGeometry::isValid(std::string* why) const {
   if (!(max_steer > 0.0 && max_steer < M_PI / 2)) return fail("max_steer must be in (0, 90) deg");
   if (!(width > 0.0 && front_overhang + rear_overhang > 0.0)) return fail("the footprint must have a positive size");
   return true;
+}
+
+double forwardTurnLength(const Pose2& from, const Vec2& to, double radius) {
+  // The point in the robot's frame (x forward, y left).
+  const double c = std::cos(from.yaw), s = std::sin(from.yaw);
+  const double dx = to.x() - from.x, dy = to.y() - from.y;
+  const double x = c * dx + s * dy, y = -s * dx + c * dy;
+  const double straight = std::hypot(x, y);
+  if (!(radius > 0.0)) return straight;
+  // A left turn: the circle's centre at (0, r); the path leaves the circle
+  // on the tangent through the point. A right turn is the mirror image.
+  auto turnThenStraight = [&](double side_y) {
+    const double ty = side_y - radius;
+    const double d = std::hypot(x, ty);
+    if (d < radius) return std::numeric_limits<double>::infinity();  // inside this circle
+    const double leave = std::atan2(ty, x) - std::acos(radius / d);  // the tangent point's angle on the circle
+    double arc = std::fmod(leave + M_PI / 2, 2.0 * M_PI);            // from the start's angle, −π/2
+    if (arc < 0.0) arc += 2.0 * M_PI;
+    if (arc > 2.0 * M_PI - 1e-9) arc = 0.0;
+    return radius * arc + std::sqrt(d * d - radius * radius);
+  };
+  return std::max(straight, std::min(turnThenStraight(y), turnThenStraight(-y)));
 }
 
 CoveringCircles CoveringCircles::of(const VehicleGeometry& v, double inflation) {

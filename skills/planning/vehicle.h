@@ -27,6 +27,14 @@ struct VehicleGeometry {
 /// The planning geometry of the robot's base (robot.base).
 VehicleGeometry vehicleGeometryOf(const RobotBase& base);
 
+/// The length of the shortest forward-only path of a car with turning
+/// radius `radius` from `from` to the point `to`, its final heading free: a
+/// turn at the full radius, left or right, then a straight line to the point
+/// (the CS paths of Dubins 1957; a point inside one turning circle is
+/// reached round the other). At least the straight distance; a point ahead
+/// costs that, one behind about π·radius more.
+double forwardTurnLength(const Pose2& from, const Vec2& to, double radius);
+
 /// Circles along the footprint's axis whose union covers the rectangle; each
 /// radius is at most `inflation` × half the width.
 struct CoveringCircles {

@@ -896,6 +896,31 @@ TEST(CliRun, AMissionKilledAtThreeMomentsResumesAndLosesNothing) {
   }
 }
 
+// On a robot the odometry restarts at the origin with the process: resumed
+// with --odometry-restarted, the mission re-aligns its first scan with the
+// saved map before the robot moves, and delivers the trolley it carried.
+TEST(CliRun, AResumeAfterTheOdometryRestartedReAlignsWithTheSavedMap) {
+  TempDir dir;
+  const std::string out = (dir.path() / "m").string();
+  const std::string world = std::string(TROLLEYBOT_SOURCE_DIR) + "/worlds/two_rooms.yaml";
+  ::setenv("TROLLEYBOT_KILL_AT", "25", 1);  // carrying the trolley
+  run("run --world " + world + " --quiet --journal-period 2 --out " + out);
+  ::unsetenv("TROLLEYBOT_KILL_AT");
+  ASSERT_TRUE(std::filesystem::exists(out + "/journal/CURRENT"));
+  const CmdResult resumed = run("run --resume " + out + " --odometry-restarted --quiet");
+  EXPECT_EQ(resumed.code, 0) << resumed.out;
+  const std::string s = readFile(out + "/summary.json");
+  EXPECT_NE(s.find("\"realign\": \"done\""), std::string::npos) << s;
+  EXPECT_GE(summaryNumber(s, "realign_scans"), 1);
+  EXPECT_EQ(summaryNumber(s, "trolleys_collected"), 1) << s;
+  EXPECT_EQ(summaryNumber(s, "collisions"), 0);
+  // The mission's pose (the restarted odometry's, corrected) against the truth.
+  EXPECT_LT(summaryNumber(s, "pose_error_m"), 0.15) << s;
+  EXPECT_NE(s.find("holding: re-aligning the restarted odometry with the saved map"), std::string::npos) << s;
+  expectOneErrorLine(run("run --odometry-restarted --out " + out + "x"), "trolleybot run",
+                     "--odometry-restarted: goes with --resume");
+}
+
 TEST(CliRun, ACorruptJournalIsBadInputAndFreshStartsAnewKeepingIt) {
   TempDir dir;
   const std::string out = (dir.path() / "m").string();

@@ -150,5 +150,47 @@ TEST(Localizer, ACorrectionRoundTripsThroughTheJournal) {
   EXPECT_EQ(b.stats().applied, a.stats().applied);
 }
 
+// After a restart the odometry reports the origin where the robot stands.
+// The first scan, matched around the journal's pose, puts the robot back
+// where it was when that pose is within realign_xy / realign_yaw_deg of
+// the truth, with matching off; from 3 m away it cannot, says so, and keeps
+// the scans out of the map (observe false) until it gives up.
+TEST(Localizer, ARestartedOdometryIsReAlignedWithTheSavedMapOrSaysItCannot) {
+  Mapped m(twoRooms(12.0, 6.0, 1.0, Pose2{2.0, 2.0, 0.3}));
+  const world_model::HybridMap& map = m.f.ctx.mapper.map();
+  const Pose2 truth = m.scan.sensor_pose;
+  const Pose2 origin{0.0, 0.0, 0.0};
+  world_model::LocalizationOptions o;
+  ASSERT_FALSE(o.enabled);
+  for (const Pose2& off : {Pose2{0.0, 0.0, 0.0}, Pose2{0.6, -0.4, 0.08}, Pose2{-0.3, 0.5, -0.15}}) {
+    Localizer l(o);
+    // The journal's pose: off by `off` from where the robot is.
+    l.beginRealignment({truth.x + off.x, truth.y + off.y, truth.yaw + off.yaw}, origin);
+    ASSERT_TRUE(l.realigning());
+    Scan s = m.scan;
+    s.sensor_pose = origin;  // the restarted odometry's
+    EXPECT_TRUE(l.observe(&s, map)) << l.stats().last_rejection;
+    EXPECT_FALSE(l.realigning());
+    EXPECT_EQ(l.stats().realign, "done");
+    EXPECT_LT((s.sensor_pose.position() - truth.position()).norm(), 0.06) << off.x << ", " << off.y;
+    // Within what a match against the 0.1 m walls layer is off by (min_offset_deg).
+    EXPECT_LT(std::abs(wrapAngle(s.sensor_pose.yaw - truth.yaw)), o.min_offset_deg * M_PI / 180) << off.yaw;
+    EXPECT_LT((l.correct(origin).position() - truth.position()).norm(), 0.06);
+  }
+  o.realign_scans = 3;
+  Localizer far(o);
+  far.beginRealignment({truth.x + 3.0, truth.y + 1.5, truth.yaw}, origin);
+  for (int i = 0; i < 3; ++i) {
+    Scan s = m.scan;
+    s.sensor_pose = origin;
+    EXPECT_FALSE(far.observe(&s, map)) << "scan " << i << ": its pose is not known, it must not be mapped";
+  }
+  EXPECT_FALSE(far.realigning());
+  EXPECT_EQ(far.stats().realign, "failed");
+  EXPECT_NE(far.realignFailure().find("cannot re-align the restarted odometry with the saved map within 3 scans"),
+            std::string::npos)
+      << far.realignFailure();
+}
+
 }  // namespace
 }  // namespace trolleybot::nodes

@@ -288,15 +288,25 @@ TEST(MarkTrolleyFailed, PutsAFailedApproachOffThenGivesItUp) {
     runTree(f, "<MarkTrolleyFailed/>", 1.0, &r, [&](bt::Blackboard& b) { b.set("target", bt::Any(t)); });
     EXPECT_EQ(k->state == skills::KnownTrolley::State::kFailed, i == f.skills.selection.max_deferrals) << i;
   }
-  // A grasp that failed is given up at once, without putting it off.
+  // A grasp that failed is put off too (put_off_failed_grasp, by default);
+  // with the port false it is given up at once.
   f.see({{3.0, 1.5, 0.0}});
   skills::KnownTrolley* g = f.ctx.trolleys.find(f.ctx.trolleys.trolleys().back().id);
   g->reason = "grasp failed: tested";
   t.id = g->id;
   MissionResult r;
   runTree(f, "<MarkTrolleyFailed/>", 1.0, &r, [&](bt::Blackboard& b) { b.set("target", bt::Any(t)); });
-  EXPECT_EQ(g->state, skills::KnownTrolley::State::kFailed);
-  EXPECT_EQ(f.ctx.memory.trolleyDeferrals(g->id), 0);
+  EXPECT_EQ(g->state, skills::KnownTrolley::State::kSeen);
+  EXPECT_EQ(f.ctx.memory.trolleyDeferrals(g->id), 1);
+  f.see({{8.0, 4.5, 0.0}});
+  skills::KnownTrolley* h = f.ctx.trolleys.find(f.ctx.trolleys.trolleys().back().id);
+  ASSERT_NE(h, g);
+  h->reason = "grasp failed: tested";
+  t.id = h->id;
+  runTree(f, "<MarkTrolleyFailed put_off_failed_grasp=\"false\"/>", 1.0, &r,
+          [&](bt::Blackboard& b) { b.set("target", bt::Any(t)); });
+  EXPECT_EQ(h->state, skills::KnownTrolley::State::kFailed);
+  EXPECT_EQ(f.ctx.memory.trolleyDeferrals(h->id), 0);
 }
 
 TEST(ExplorationComplete, SaysWhatIsLeft) {

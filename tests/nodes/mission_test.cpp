@@ -557,7 +557,9 @@ TEST(MissionNodes, AFailedApproachPutsTheTrolleyOffThenGivesItUp) {
   }
   EXPECT_EQ(mark(a, "approach failed: the path became blocked"), skills::KnownTrolley::State::kFailed)
       << f.eventsText();
-  EXPECT_EQ(mark(b, "grasp failed: the handle is not within reach"), skills::KnownTrolley::State::kFailed);
+  // A failed grasp is put off like a failed approach (put_off_failed_grasp).
+  EXPECT_EQ(mark(b, "grasp failed: the handle is not within reach"), skills::KnownTrolley::State::kSeen);
+  EXPECT_TRUE(f.ctx.memory.trolleyPutOff(b, f.sim.clock().now()));
 }
 
 // The paper's Fig. 9: a trolley the camera cannot see (behind the robot,

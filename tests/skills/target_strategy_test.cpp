@@ -7,8 +7,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
+#include "skills/planning/vehicle.h"
 #include "skills/target_selector.h"
 #include "tests/skills/grid_scenes.h"
 
@@ -302,6 +304,78 @@ TEST(TargetStrategy, TourCostsThroughTheUnknownAreShorterBetweenTargetsOnly) {
   // across the unknown instead of around it.
   EXPECT_LT(o.tour_cost, k.tour_cost - 3.0) << "known " << k.tour_cost << ", through the unknown " << o.tour_cost;
   EXPECT_GT(o.tour_cost, 5.0 + 5.5);
+}
+
+// forwardTurnLength against a brute-force search: turn left or right at the
+// radius in small steps until the heading points at the target, then drive
+// straight; the shortest of those.
+TEST(TargetStrategy, ForwardTurnLengthIsTheShortestTurnThenStraight) {
+  const double r = 1.43;
+  auto brute = [&](const Pose2& from, const Vec2& to) {
+    double best = std::numeric_limits<double>::infinity();
+    for (double side : {1.0, -1.0}) {
+      const Vec2 centre = from.transform({0.0, side * r});
+      for (double a = 0.0; a < 2.0 * M_PI; a += 1e-5) {
+        const double yaw = from.yaw + side * a;
+        const Vec2 p = centre + r * Vec2(std::sin(yaw) * side, -std::cos(yaw) * side);
+        const Vec2 to_target = to - p;
+        const double along = to_target.x() * std::cos(yaw) + to_target.y() * std::sin(yaw);
+        const double across = -to_target.x() * std::sin(yaw) + to_target.y() * std::cos(yaw);
+        if (along >= 0.0 && std::abs(across) < 2e-4) {
+          best = std::min(best, r * a + to_target.norm());
+          break;
+        }
+      }
+    }
+    return best;
+  };
+  const Pose2 from{1.0, -2.0, 0.7};
+  // Ahead: the straight distance; behind: about π·r more; beside, on the
+  // circle's top: half a circle.
+  EXPECT_NEAR(forwardTurnLength(from, from.transform({5.0, 0.0}), r), 5.0, 1e-9);
+  EXPECT_NEAR(forwardTurnLength(from, from.transform({0.0, 2.0 * r}), r), M_PI * r, 1e-6);
+  const double behind = forwardTurnLength(from, from.transform({-10.0, 0.0}), r);
+  EXPECT_GT(behind, 10.0 + M_PI * r - 0.01);
+  EXPECT_LT(behind, 10.0 + M_PI * r + 0.5);
+  // Points all round, near (inside a turning circle too) and far.
+  for (const Vec2& local : {Vec2(3.0, 1.0), Vec2(-2.0, 0.5), Vec2(0.5, 1.0), Vec2(0.2, -2.0), Vec2(-6.0, -4.0),
+                            Vec2(1.0, -0.3), Vec2(-0.5, 2.5)}) {
+    const Vec2 to = from.transform(local);
+    EXPECT_NEAR(forwardTurnLength(from, to, r), brute(from, to), 2e-3) << local.x() << ", " << local.y();
+    EXPECT_GE(forwardTurnLength(from, to, r), (to - from.position()).norm() - 1e-9);
+  }
+}
+
+// targets.first_leg_turn: in a room with a frontier 2.5 m behind the robot
+// and one 3.5 m ahead, the paper's path lengths send it to the one behind
+// first (2.5 + 6 < 3.5 + 6); what the car-like base pays to turn round makes
+// the one ahead first.
+TEST(TargetStrategy, TsppcWithTheFirstLegsTurnTakesTheTargetAheadFirst) {
+  world_model::HybridMap map;
+  map.band = testing::scene(14.0, 6.0, 0.1, {});
+  map.walls = map.band;
+  map.room_label.assign(map.walls.cells.size(), 1);
+  world_model::MapRoom r;
+  r.id = 1;
+  map.rooms.push_back(r);
+  for (double fx : {3.5, 9.5}) {
+    world_model::Frontier f;
+    for (double y = 2.6; y <= 3.4; y += 0.1) f.cells.push_back({fx, y});
+    f.target = {fx, 3.0};
+    f.room = 1;
+    map.frontiers.push_back(f);
+  }
+  map.version = 1;
+  const Pose2 robot{6.0, 3.0, 0.0};
+  SkillsOptions options;
+  options.targets.first_leg_turn = 0.0;
+  EXPECT_LT(Chooser(options, map, robot).select().point.x(), 6.0) << "path lengths only: the one behind";
+  options.targets.first_leg_turn = 1.0;
+  Chooser turn(options, map, robot);
+  EXPECT_GT(turn.select().point.x(), 6.0) << "with the turn: the one ahead";
+  ASSERT_EQ(turn.selector.lastStats().tour.size(), 2u);
+  // Facing the other way, the one behind is now ahead.
+  EXPECT_LT(Chooser(options, map, Pose2{6.0, 3.0, M_PI}).select().point.x(), 6.0);
 }
 
 TEST(TargetStrategy, UnknownStrategyIsRejectedByTheOptions) {
