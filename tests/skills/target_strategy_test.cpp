@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "skills/planning/vehicle.h"
 #include "skills/target_selector.h"
@@ -98,6 +99,27 @@ Target choose(const std::string& strategy, const world_model::HybridMap& map, co
 }
 
 const Pose2 kRobot{2.0, 6.5, 0.0};  // in room A, 1.5 m from its door
+
+/// One room (id 1, not a corridor) over all of `band`, with a 0.8 m frontier
+/// across y at each of `xs`, centred on `y`.
+world_model::HybridMap oneRoomMap(const OccupancyGrid2D& band, const std::vector<double>& xs, double y) {
+  world_model::HybridMap map;
+  map.band = band;
+  map.walls = map.band;
+  map.room_label.assign(map.walls.cells.size(), 1);
+  world_model::MapRoom r;
+  r.id = 1;
+  map.rooms.push_back(r);
+  for (double fx : xs) {
+    world_model::Frontier f;
+    for (double fy = y - 0.4; fy <= y + 0.4 + 1e-9; fy += 0.1) f.cells.push_back({fx, fy});
+    f.target = {fx, y};
+    f.room = 1;
+    map.frontiers.push_back(f);
+  }
+  map.version = 1;
+  return map;
+}
 
 TEST(TargetStrategy, TheMapIsAsDescribed) {
   const world_model::HybridMap map = handmadeMap(true);
@@ -264,28 +286,15 @@ TEST(TargetStrategy, TourCostsThroughTheUnknownAreShorterBetweenTargetsOnly) {
   // the unknown, about 12 m around it through the known floor. In the
   // unknown's middle a seen pocket (4.4..7.6 m) with a frontier: reachable
   // only through the unknown.
-  world_model::HybridMap map;
-  map.band = testing::scene(12.0, 12.0, 0.1, {});
-  for (int y = 0; y < map.band.height; ++y)
-    for (int x = 0; x < map.band.width; ++x) {
-      const Vec2 c = map.band.center(x, y);
+  OccupancyGrid2D band = testing::scene(12.0, 12.0, 0.1, {});
+  for (int y = 0; y < band.height; ++y)
+    for (int x = 0; x < band.width; ++x) {
+      const Vec2 c = band.center(x, y);
       const bool pocket = c.x() > 4.4 && c.x() < 7.6 && c.y() > 4.4 && c.y() < 7.6;
       if (c.x() > 3.0 && c.x() < 9.0 && c.y() > 3.0 && c.y() < 9.0 && !pocket)
-        map.band.cells[static_cast<size_t>(y) * map.band.width + x] = Cell::kUnknown;
+        band.cells[static_cast<size_t>(y) * band.width + x] = Cell::kUnknown;
     }
-  map.walls = map.band;
-  map.room_label.assign(map.walls.cells.size(), 1);
-  world_model::MapRoom r;
-  r.id = 1;
-  map.rooms.push_back(r);
-  for (double fx : {2.9, 9.1, 4.5}) {
-    world_model::Frontier f;
-    for (double y = 5.6; y <= 6.4; y += 0.1) f.cells.push_back({fx, y});
-    f.target = {fx, 6.0};
-    f.room = 1;
-    map.frontiers.push_back(f);
-  }
-  map.version = 1;
+  const world_model::HybridMap map = oneRoomMap(band, {2.9, 9.1, 4.5}, 6.0);
   const Pose2 robot{6.0, 1.5, M_PI};
   SkillsOptions options;
   Chooser known(options, map, robot);
@@ -351,21 +360,7 @@ TEST(TargetStrategy, ForwardTurnLengthIsTheShortestTurnThenStraight) {
 // first (2.5 + 6 < 3.5 + 6); what the car-like base pays to turn round makes
 // the one ahead first.
 TEST(TargetStrategy, TsppcWithTheFirstLegsTurnTakesTheTargetAheadFirst) {
-  world_model::HybridMap map;
-  map.band = testing::scene(14.0, 6.0, 0.1, {});
-  map.walls = map.band;
-  map.room_label.assign(map.walls.cells.size(), 1);
-  world_model::MapRoom r;
-  r.id = 1;
-  map.rooms.push_back(r);
-  for (double fx : {3.5, 9.5}) {
-    world_model::Frontier f;
-    for (double y = 2.6; y <= 3.4; y += 0.1) f.cells.push_back({fx, y});
-    f.target = {fx, 3.0};
-    f.room = 1;
-    map.frontiers.push_back(f);
-  }
-  map.version = 1;
+  const world_model::HybridMap map = oneRoomMap(testing::scene(14.0, 6.0, 0.1, {}), {3.5, 9.5}, 3.0);
   const Pose2 robot{6.0, 3.0, 0.0};
   SkillsOptions options;
   options.targets.first_leg_turn = 0.0;
@@ -376,6 +371,22 @@ TEST(TargetStrategy, TsppcWithTheFirstLegsTurnTakesTheTargetAheadFirst) {
   ASSERT_EQ(turn.selector.lastStats().tour.size(), 2u);
   // Facing the other way, the one behind is now ahead.
   EXPECT_LT(Chooser(options, map, Pose2{6.0, 3.0, M_PI}).select().point.x(), 6.0);
+}
+
+// targets.tour_horizon: the tour runs through the targets at most this much
+// farther by path than the nearest; 0 (the paper's) tours them all.
+TEST(TargetStrategy, TsppcWithAHorizonToursOnlyTheTargetsNearTheNearest) {
+  const world_model::HybridMap map = oneRoomMap(testing::scene(16.0, 6.0, 0.1, {}), {4.5, 6.0, 13.5}, 3.0);
+  const Pose2 robot{2.0, 3.0, 0.0};
+  SkillsOptions options;
+  Chooser all(options, map, robot);
+  all.select();
+  EXPECT_EQ(all.selector.lastStats().tour.size(), 3u);
+  options.targets.tour_horizon = 4.0;
+  Chooser near(options, map, robot);
+  EXPECT_LT(near.select().point.x(), 7.0);
+  ASSERT_EQ(near.selector.lastStats().tour.size(), 2u);
+  for (const Target& t : near.selector.lastStats().tour) EXPECT_LT(t.point.x(), 7.0);
 }
 
 TEST(TargetStrategy, UnknownStrategyIsRejectedByTheOptions) {

@@ -111,8 +111,11 @@ TEST(HybridMapper, FrontiersOnAHalfSeenRoomAndNoneOnceItIsSeen) {
   EXPECT_TRUE(beyond_door) << "the second room is to be explored";
   // The unknown beyond the door is not a small pocket: the outside, or the
   // unseen part of a room (several m²).
-  for (const Frontier& f : m.map().frontiers)
-    if (f.target.x() > 6.0) EXPECT_TRUE(f.pocket_area < 0.0 || f.pocket_area > 4.0) << f.pocket_area;
+  for (const Frontier& f : m.map().frontiers) {
+    if (f.target.x() > 6.0) {
+      EXPECT_TRUE(f.pocket_area < 0.0 || f.pocket_area > 4.0) << f.pocket_area;
+    }
+  }
   // No frontier cell touches an occupied cell.
   for (const Frontier& f : m.map().frontiers)
     for (const Vec2& c : f.cells)
