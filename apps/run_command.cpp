@@ -541,7 +541,13 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
     }
     journal_stats = journal->stats();
     journal.reset();
-    writeFileAtomically(journal_dir + "/ENDED", r.outcome + "\n");
+    // A re-alignment that failed ended nothing: the robot did not move, and
+    // put back where the journal has it, the mission may be resumed again.
+    if (ctx.localizer.stats().realign == "failed")
+      std::printf("the journal stays open: with the robot back where it was, run --resume %s --odometry-restarted\n",
+                  out.c_str());
+    else
+      writeFileAtomically(journal_dir + "/ENDED", r.outcome + "\n");
   }
 
   const std::vector<TrolleyFate> fates = trolleyFates(world, sim, ctx, fetchable, r);

@@ -38,7 +38,6 @@ Localizer::Localizer(const world_model::LocalizationOptions& options)
     : options_(options), matcher_(matchOptions(options)), wide_(wideOptions(options)) {}
 
 void Localizer::beginRealignment(const Pose2& prior, const Pose2& odom) {
-  prior_ = prior;
   correction_ = prior.compose(inversePose(odom));
   pending_.reset();
   realign_left_ = options_.realign_scans;

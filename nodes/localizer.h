@@ -68,7 +68,6 @@ class Localizer {
   world_model::ScanMatcher matcher_;
   world_model::ScanMatcher wide_;  ///< the re-alignment's, realign_xy and realign_yaw_deg wide
   int realign_left_ = 0;           ///< scans the re-alignment may still take
-  Pose2 prior_{0.0, 0.0, 0.0};
   std::string realign_failure_;
   Pose2 correction_{0.0, 0.0, 0.0};
   std::optional<Pose2> pending_;  ///< the last match's correction, waiting for one that agrees

@@ -919,6 +919,23 @@ TEST(CliRun, AResumeAfterTheOdometryRestartedReAlignsWithTheSavedMap) {
   EXPECT_NE(s.find("holding: re-aligning the restarted odometry with the saved map"), std::string::npos) << s;
   expectOneErrorLine(run("run --odometry-restarted --out " + out + "x"), "trolleybot run",
                      "--odometry-restarted: goes with --resume");
+  // A re-alignment that cannot succeed (a LiDAR that sees 0.6 m: no wall in
+  // range to match): the mission gives up before the robot moves, says
+  // why, and leaves its journal open to be resumed again.
+  const std::string strict = (dir.path() / "strict").string();
+  ::setenv("TROLLEYBOT_KILL_AT", "9", 1);
+  run("run --world " + world + " --quiet --journal-period 2 --set sim.lidar.max_range=0.6 --out " + strict);
+  ::unsetenv("TROLLEYBOT_KILL_AT");
+  const CmdResult refused = run("run --resume " + strict + " --odometry-restarted --quiet");
+  EXPECT_EQ(refused.code, 1) << refused.out;
+  const std::string r = readFile(strict + "/summary.json");
+  EXPECT_NE(r.find("cannot re-align the restarted odometry with the saved map within 20 scans"), std::string::npos)
+      << r;
+  EXPECT_NE(r.find("\"realign\": \"failed\""), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(strict + "/journal/ENDED"));
+  EXPECT_NE(run("run --resume " + strict + " --odometry-restarted --quiet").out.find("cannot re-align"),
+            std::string::npos)
+      << "resumed again";
 }
 
 TEST(CliRun, ACorruptJournalIsBadInputAndFreshStartsAnewKeepingIt) {
