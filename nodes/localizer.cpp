@@ -52,9 +52,10 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
     scan->sensor_pose = correct(odom);
     if (!odom.isFinite()) return false;
     const auto t0 = std::chrono::steady_clock::now();
+    // While re-aligning, field_scans_ is the wide matcher's field; the
+    // usual matcher builds its own once the re-alignment has ended.
     if (field_scans_ != map.scans) {
       wide_.setMap(map.walls);
-      matcher_.setMap(map.walls);
       field_scans_ = map.scans;
     }
     ++stats_.realign_scans;
@@ -69,6 +70,7 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
       stats_.realign_offset = (after.position() - before.position()).norm();
       stats_.realign_offset_deg = std::abs(wrapAngle(after.yaw - before.yaw)) * 180.0 / M_PI;
       realign_left_ = 0;
+      field_scans_ = -1;
       scan->sensor_pose = after;
       return true;
     }
@@ -80,6 +82,7 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
                                         (m.constrained_x ? "along y" : "along x") + " (" + buf + ")";
     stats_.last_rejection = why;
     if (--realign_left_ == 0) {
+      field_scans_ = -1;
       stats_.realign = "failed";
       realign_failure_ = "cannot re-align the restarted odometry with the saved map within " +
                          std::to_string(options_.realign_scans) + " scans: " + why;
