@@ -520,6 +520,21 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
           coverage.push_back({c.now, sim.coverage().fraction()});
           room_visits.observe(sim.pose().position());
           next_sample += 1.0;
+          if (sink.tracing()) {
+            // The pose the mission holds and the odometry's, against the truth.
+            const nodes::Localizer::Stats& l = c.localizer.stats();
+            const Pose2 est = c.localizer.correct(sim.pose()), truth = sim.baseState().pose, odom = sim.pose();
+            char line[400];
+            std::snprintf(line, sizeof line,
+                          "localization t=%.2f error %.3f m %.2f deg odometry %.3f m %.2f deg matches %d accepted %d "
+                          "applied %d tracked %d applied %d last_rejection %s",
+                          c.now, (est.position() - truth.position()).norm(),
+                          std::abs(wrapAngle(est.yaw - truth.yaw)) * 180.0 / M_PI,
+                          (odom.position() - truth.position()).norm(),
+                          std::abs(wrapAngle(odom.yaw - truth.yaw)) * 180.0 / M_PI, l.matches, l.accepted, l.applied,
+                          l.tracked, l.track_applied, l.last_rejection.c_str());
+            sink.trace(line);
+          }
         }
       },
       [&] {
@@ -628,6 +643,9 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
       const Pose2 est = ctx.localizer.correct(sim.pose()), truth = sim.baseState().pose;
       js << "  \"localization\": {\"enabled\": " << (p.world_model.localization.enabled ? "true" : "false")
          << ", \"matches\": " << l.matches << ", \"accepted\": " << l.accepted << ", \"applied\": " << l.applied
+         << ", \"tracked\": " << l.tracked << ", \"track_applied\": " << l.track_applied
+         << ", \"track_lost\": " << l.track_lost << ", \"jumps\": " << l.jumps
+         << ", \"track_ms_median\": " << eval::median(l.track_ms) << ", \"track_ms_max\": " << maxOf(l.track_ms)
          << ", \"largest_offset_m\": " << l.largest_offset << ", \"match_ms_median\": " << eval::median(l.match_ms)
          << ", \"match_ms_max\": " << maxOf(l.match_ms)
          << ", \"pose_error_m\": " << (est.position() - truth.position()).norm()

@@ -131,6 +131,15 @@ world_model:
     search_yaw_deg: 3.0        # [°] the search's half-width in heading
     sigma: 0.1                 # [m] the likelihood field's fall-off from a wall
     min_inliers: 0.45          # a match needs this share of its wall-height returns near a wall
+    track: true                # fit every scan to the wall distributions between the matches (when enabled)
+    ndt_resolution: 0.3        # [m] the tracking's wall distributions' cell size
+    ndt_wall_gate: 0.1         # [m] a return this near a wall of the walls layer goes into the tracking's map
+    lost_scans: 5              # refused tracking fits in a row that count as the tracking lost
+    track_gain: 0.5            # of a refined scan's offset, applied
+    track_prior: 0.005         # [m] the odometry's step's spread against which a fit's direction is weighed
+    track_max_step: 0.1        # [m] a refined scan's offset beyond this is a wrong fit: refused
+    track_max_step_deg: 1.0    # [°] (with track_max_step)
+    field_radius: 14.0         # [m] the likelihood field is built this far around the robot
     realign_xy: 1.0            # [m] after the odometry restarted: the first scans are matched this far around the journal's pose
     realign_yaw_deg: 15.0      # [°] (with realign_xy) and this far in heading
     realign_scans: 20          # after the odometry restarted: scans to fix the pose in before the mission gives up

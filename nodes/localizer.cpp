@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include <Eigen/Eigenvalues>
+
 namespace trolleybot::nodes {
 
 namespace {
@@ -32,10 +34,19 @@ world_model::ScanMatchOptions wideOptions(const world_model::LocalizationOptions
   m.step_yaw = 0.5 * M_PI / 180.0;
   return m;
 }
+world_model::NdtOptions ndtOptions(const world_model::LocalizationOptions& o) {
+  world_model::NdtOptions n;
+  n.resolution = o.ndt_resolution;
+  return n;
+}
 }  // namespace
 
 Localizer::Localizer(const world_model::LocalizationOptions& options)
-    : options_(options), matcher_(matchOptions(options)), wide_(wideOptions(options)) {}
+    : options_(options),
+      matcher_(matchOptions(options)),
+      wide_(wideOptions(options)),
+      ndt_(ndtOptions(options)),
+      lost_(options.lost_scans) {}
 
 void Localizer::beginRealignment(const Pose2& prior, const Pose2& odom) {
   correction_ = prior.compose(inversePose(odom));
@@ -55,7 +66,7 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
     // While re-aligning, field_scans_ is the wide matcher's field; the
     // usual matcher builds its own once the re-alignment has ended.
     if (field_scans_ != map.scans) {
-      wide_.setMap(map.walls);
+      wide_.setMap(map.walls, correct(odom).position(), options_.field_radius + options_.realign_xy);
       field_scans_ = map.scans;
     }
     ++stats_.realign_scans;
@@ -71,6 +82,7 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
       stats_.realign_offset_deg = std::abs(wrapAngle(after.yaw - before.yaw)) * 180.0 / M_PI;
       realign_left_ = 0;
       field_scans_ = -1;
+      lost_ = 0;  // the pose is known: the tracking resumes from it
       scan->sensor_pose = after;
       return true;
     }
@@ -89,14 +101,133 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
     }
     return false;
   }
-  if (options_.enabled && odom.isFinite() && map.scans >= options_.min_map_scans && (scans_++ % options_.every) == 0) {
-    const auto t0 = std::chrono::steady_clock::now();
-    if (field_scans_ != map.scans) {
-      matcher_.setMap(map.walls);
-      field_scans_ = map.scans;
+  if (options_.enabled && odom.isFinite() && map.scans >= options_.min_map_scans) {
+    // The correlative search (wide, on the walls layer) every `every`
+    // scans while the tracking is not holding the pose: before it starts
+    // (its first match confirms the pose the tracking starts from) and
+    // after it lost the walls. Not beside it: its own fit is off by up to
+    // a cell (see world_model/ndt_map.h) and would pull against it.
+    if ((scans_++ % options_.every) == 0 && (!options_.track || lost_ > 0)) matchScan(*scan, odom, map);
+    if (options_.track) trackScan(scan, odom, map);
+  }
+  scan->sensor_pose = correct(odom);
+  return true;
+}
+
+void Localizer::ensureField(const world_model::HybridMap& map, const Vec2& at) {
+  // Rebuilt when the map changed, or the robot has gone a quarter of the
+  // window's margin beyond the LiDAR's reach from its middle.
+  if (field_scans_ == map.scans && (at - field_centre_).norm() < 1.0) return;
+  matcher_.setMap(map.walls, at, options_.field_radius);
+  field_scans_ = map.scans;
+  field_centre_ = at;
+}
+
+void Localizer::trackScan(Scan* scan, const Pose2& odom, const world_model::HybridMap& map) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Pose2 guess = correct(odom);
+  ensureField(map, guess.position());
+  const std::vector<Vec2> returns = matcher_.wallReturns(*scan);
+  if (ndt_.cells() > 0) {
+    // A few hundred returns evenly by bearing are enough to fit.
+    std::vector<Vec2> pts;
+    const size_t step = std::max<size_t>(1, returns.size() / 360);
+    for (size_t k = 0; k < returns.size(); k += step) pts.push_back(returns[k]);
+    ++stats_.tracked;
+    const double max_yaw = options_.track_max_step_deg * M_PI / 180.0;
+    const world_model::NdtFit m = ndt_.fit(pts, guess);
+    const double dxy = (m.pose.position() - guess.position()).norm();
+    const double dyaw = wrapAngle(m.pose.yaw - guess.yaw);
+    const bool within = dxy <= options_.track_max_step && std::abs(dyaw) <= max_yaw;
+    if (m.ok && within && m.inliers >= options_.min_inliers) {
+      // Part of the way (a scan's fit is noisy; the drift is steady), and
+      // in each of the fit's eigen-directions by how sharply it fixes that
+      // direction against the odometry's own step (track_prior): a
+      // corridor's axis, which a few door frames barely fix, follows the
+      // odometry, not the noise of those few returns.
+      const double lever = ndt_.options().yaw_lever;
+      const Eigen::Vector3d d(m.pose.x - guess.x, m.pose.y - guess.y, lever * dyaw);
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(m.information);
+      const double prior = 1.0 / (options_.track_prior * options_.track_prior);
+      Eigen::Vector3d move = Eigen::Vector3d::Zero();
+      for (int k = 0; k < 3; ++k) {
+        const double lambda = std::max(0.0, es.eigenvalues()(k));
+        const Eigen::Vector3d v = es.eigenvectors().col(k);
+        move += v * (v.dot(d) * options_.track_gain * lambda / (lambda + prior));
+      }
+      const Pose2 to{guess.x + move(0), guess.y + move(1), wrapAngle(guess.yaw + move(2) / lever)};
+      correction_ = to.compose(inversePose(odom));
+      ++stats_.track_applied;
+      lost_ = 0;
+      pending_jump_.reset();
+    } else {
+      // The guess does not fit (a relocalising odometry's jump, or a wrong
+      // fit): a wide fit. Taken whole when it puts many more of the returns
+      // on the walls than the guess does, within the correlative window,
+      // and the next scan's agrees with it.
+      bool jumped = false;
+      if (!m.ok || m.guess_inliers < options_.min_inliers) {
+        const world_model::NdtFit w = ndt_.fit(pts, guess, true);
+        const double wxy = (w.pose.position() - guess.position()).norm();
+        const double wyaw = std::abs(wrapAngle(w.pose.yaw - guess.yaw));
+        if (w.ok && w.constrained_x && w.constrained_y && w.inliers >= options_.min_inliers &&
+            w.inliers >= w.guess_inliers + 0.2 && wxy <= options_.search_xy &&
+            wyaw <= options_.search_yaw_deg * M_PI / 180.0) {
+          const Pose2 target = w.pose.compose(inversePose(odom));
+          if (pending_jump_ && (pending_jump_->position() - target.position()).norm() < 0.5 * options_.min_offset &&
+              std::abs(wrapAngle(pending_jump_->yaw - target.yaw)) < 0.5 * options_.min_offset_deg * M_PI / 180.0) {
+            correction_ = target;
+            ++stats_.jumps;
+            pending_jump_.reset();
+            lost_ = 0;
+            jumped = true;
+          } else {
+            pending_jump_ = target;
+          }
+        } else {
+          pending_jump_.reset();
+        }
+      }
+      if (!jumped) {
+        // Nothing moves, and nothing goes into the map until a fit is
+        // accepted or a correlative match confirms the pose (matchScan).
+        if (lost_++ == options_.lost_scans) ++stats_.track_lost;
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.0f %% of the returns on the walls", 100.0 * m.inliers);
+        stats_.last_rejection = !m.ok     ? "tracking: " + m.why
+                                : !within ? std::string("tracking: a fit too far from the odometry's pose")
+                                          : std::string("tracking: only ") + buf;
+      }
     }
+  }
+  // Not while lost: the pose may be wrong, and what it saw would go into
+  // the distributions where it is not.
+  if (lost_ > 0) {
+    stats_.track_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    return;
+  }
+  // The returns that lie on the walls layer's walls (not people, trolleys
+  // or furniture), at the pose now held, into the distributions.
+  const Pose2 at = correct(odom);
+  const double c = std::cos(at.yaw), s = std::sin(at.yaw);
+  std::vector<Vec2> on_walls;
+  on_walls.reserve(returns.size());
+  for (const Vec2& q : returns) {
+    const Vec2 p(at.x + c * q.x() - s * q.y(), at.y + s * q.x() + c * q.y());
+    if (matcher_.wallDistance(p) <= options_.ndt_wall_gate) on_walls.push_back(p);
+  }
+  // A scan mostly off the layer's walls is held at a wrong pose (or sees
+  // mostly what is not a wall): none of it goes in.
+  if (on_walls.size() >= options_.min_inliers * returns.size()) ndt_.insert(on_walls);
+  stats_.track_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+}
+
+void Localizer::matchScan(const Scan& scan, const Pose2& odom, const world_model::HybridMap& map) {
+  {
+    const auto t0 = std::chrono::steady_clock::now();
+    ensureField(map, correct(odom).position());
     ++stats_.matches;
-    const world_model::ScanMatch m = matcher_.match(*scan, correct(odom));
+    const world_model::ScanMatch m = matcher_.match(scan, correct(odom));
     stats_.match_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     if (m.ok) {
       ++stats_.accepted;
@@ -119,35 +250,49 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
                          wrapAngle(correction_.yaw + g * wrapAngle(mean.yaw - correction_.yaw))};
           ++stats_.applied;
           pending_.reset();
+          lost_ = 0;  // the pose is held again: the tracking resumes from it
         } else {
           pending_ = target;
         }
       } else {
         pending_.reset();
+        // The pose agrees with the walls layer: the tracking may start from
+        // it. Only before it has a map of its own: once it has one, the
+        // walls layer follows a wrong pose within a second of mapping, and
+        // only the tracking's own fit (or a correction above) ends a loss.
+        if (ndt_.cells() == 0) lost_ = 0;
       }
     } else {
       stats_.last_rejection = m.why;
       pending_.reset();
     }
   }
-  scan->sensor_pose = correct(odom);
-  return true;
 }
 
 void Localizer::save(ArchiveWriter& w) const {
   w.section("localizer");
   w.pose(correction_);
   w.i64(scans_);
-  for (int v : {stats_.matches, stats_.accepted, stats_.applied}) w.i32(v);
+  for (int v : {stats_.matches, stats_.accepted, stats_.applied, stats_.tracked, stats_.track_applied}) w.i32(v);
   w.f64(stats_.largest_offset);
+  w.i32(lost_);
+  w.i32(stats_.track_lost);
+  w.i32(stats_.jumps);
+  ndt_.save(w);
 }
 
 void Localizer::load(ArchiveReader& r) {
   r.section("localizer");
   correction_ = r.pose("odometry correction");
   scans_ = r.range("localizer scans", 0, INT64_MAX);
-  for (int* v : {&stats_.matches, &stats_.accepted, &stats_.applied}) *v = r.i32("localizer count");
+  for (int* v : {&stats_.matches, &stats_.accepted, &stats_.applied, &stats_.tracked, &stats_.track_applied})
+    *v = r.i32("localizer count");
   stats_.largest_offset = r.finite("largest offset");
+  lost_ = r.i32("scans the tracking was lost for");
+  stats_.track_lost = r.i32("times the tracking was lost");
+  stats_.jumps = r.i32("jumps the tracking took");
+  if (lost_ < 0 || stats_.track_lost < 0) r.fail("a negative count of lost tracking");
+  ndt_.load(r);
   field_scans_ = -1;
 }
 

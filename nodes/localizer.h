@@ -7,7 +7,8 @@
 /// detection — so that the map, the dock and the trolleys stay in one frame
 /// while the odometry drifts. Starts at identity (the odometry's start is
 /// the map's), and moves by LocalizationOptions::gain of each accepted
-/// match's offset. Deterministic: a function of the scans and the map.
+/// match's offset, and between the matches every scan is refined
+/// (tracking) and part of its small offset applied. Deterministic: a function of the scans and the map.
 
 #include <optional>
 #include <string>
@@ -17,6 +18,7 @@
 #include "common/geometry.h"
 #include "common/scan.h"
 #include "world_model/hybrid_mapper.h"
+#include "world_model/ndt_map.h"
 #include "world_model/scan_matcher.h"
 
 namespace trolleybot::nodes {
@@ -50,8 +52,13 @@ class Localizer {
     int accepted = 0;              ///< good enough to use
     int applied = 0;               ///< that moved the correction (an offset above min_offset)
     double largest_offset = 0.0;   ///< [m] the largest accepted offset
+    int tracked = 0;               ///< scans refined between the matches (LocalizationOptions::track)
+    int track_applied = 0;         ///< of those, applied
+    int track_lost = 0;            ///< times the tracking lost the walls (the correlative search took over)
+    int jumps = 0;                 ///< jumps the tracking took whole (two agreeing fits beyond a scan's drift)
     std::string last_rejection;    ///< why the newest rejected match was
     std::vector<double> match_ms;  ///< wall clock per match, the field's rebuild included (statistics only)
+    std::vector<double> track_ms;  ///< wall clock per refined scan, the field's rebuild included
     /// The re-alignment after an odometry restart: "" (none), "done", "failed".
     std::string realign;
     int realign_scans = 0;        ///< scans it took
@@ -66,13 +73,25 @@ class Localizer {
  private:
   world_model::LocalizationOptions options_;
   world_model::ScanMatcher matcher_;
-  world_model::ScanMatcher wide_;  ///< the re-alignment's, realign_xy and realign_yaw_deg wide
-  int realign_left_ = 0;           ///< scans the re-alignment may still take
+  world_model::ScanMatcher wide_;
+  world_model::NdtMap ndt_;  ///< the tracking's map of the walls (its returns' distributions)
+  /// Scans in a row whose tracking fit was refused. It starts lost: the
+  /// tracking begins (and its map is filled) once a correlative match has
+  /// confirmed the pose.
+  int lost_ = 0;          ///< the re-alignment's, realign_xy and realign_yaw_deg wide
+  int realign_left_ = 0;  ///< scans the re-alignment may still take
   std::string realign_failure_;
   Pose2 correction_{0.0, 0.0, 0.0};
-  std::optional<Pose2> pending_;  ///< the last match's correction, waiting for one that agrees
+  std::optional<Pose2> pending_;       ///< the last match's correction, waiting for one that agrees
+  std::optional<Pose2> pending_jump_;  ///< the tracking's, likewise
   long scans_ = 0;
+  /// The matcher's field is rebuilt when the map has new scans or the
+  /// robot left its window's middle.
+  void matchScan(const Scan& scan, const Pose2& odom, const world_model::HybridMap& map);
+  void trackScan(Scan* scan, const Pose2& odom, const world_model::HybridMap& map);
+  void ensureField(const world_model::HybridMap& map, const Vec2& at);
   int field_scans_ = -1;  ///< the map's scan count the matcher's field was built at
+  Vec2 field_centre_{0.0, 0.0};
   Stats stats_;
 };
 

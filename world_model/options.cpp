@@ -209,6 +209,20 @@ const OptionTable<LocalizationOptions>& localizationOptionTable() {
           .number("sigma", &O::sigma, 0.02, 1.0, "m", "the likelihood field's fall-off from a wall")
           .number("min_inliers", &O::min_inliers, 0.0, 1.0, "",
                   "a match needs this share of its wall-height returns near a wall")
+          .flag("track", &O::track, "fit every scan to the wall distributions between the matches (when enabled)")
+          .number("ndt_resolution", &O::ndt_resolution, 0.05, 2.0, "m", "the tracking's wall distributions' cell size")
+          .number("ndt_wall_gate", &O::ndt_wall_gate, 0.0, 1.0, "m",
+                  "a return this near a wall of the walls layer goes into the tracking's map")
+          .integer("lost_scans", &O::lost_scans, 1, 1000,
+                   "refused tracking fits in a row that count as the tracking lost")
+          .number("track_gain", &O::track_gain, 0.01, 1.0, "", "of a refined scan's offset, applied")
+          .number("track_prior", &O::track_prior, 1e-4, 1.0, "m",
+                  "the odometry's step's spread against which a fit's direction is weighed")
+          .number("track_max_step", &O::track_max_step, 0.0, 1.0, "m",
+                  "a refined scan's offset beyond this is a wrong fit: refused")
+          .number("track_max_step_deg", &O::track_max_step_deg, 0.0, 10.0, "°", "(with track_max_step)")
+          .number("field_radius", &O::field_radius, 1.0, 100.0, "m",
+                  "the likelihood field is built this far around the robot")
           .number("realign_xy", &O::realign_xy, 0.05, 5.0, "m",
                   "after the odometry restarted: the first scans are matched this far around the journal's pose")
           .number("realign_yaw_deg", &O::realign_yaw_deg, 0.25, 45.0, "°", "(with realign_xy) and this far in heading")

@@ -234,6 +234,31 @@ struct LocalizationOptions {
   double search_yaw_deg = 3.0;  ///< [°]
   double sigma = 0.1;           ///< [m] the likelihood field's fall-off
   double min_inliers = 0.45;    ///< of the wall-height returns, near a wall at the match
+  /// Tracking between the matches: every scan is fitted to the localiser's
+  /// own map of the walls (world_model::NdtMap, the returns that lay on the
+  /// walls layer, as normal distributions) by Gauss-Newton, and track_gain
+  /// of its offset applied, no dead band: the odometry's drift is taken out
+  /// scan by scan, before it is mapped. A step beyond track_max_step or
+  /// track_max_step_deg is a wrong fit, not drift: refused.
+  bool track = true;
+  double ndt_resolution = 0.3;  ///< [m] its cells
+  /// After this many refused fits in a row the tracking counts as lost
+  /// (summary.json's track_lost); from the first refused fit until a
+  /// correlative match (every `every` scans, above) confirms or moves the
+  /// pose, nothing goes into the tracking's map.
+  int lost_scans = 5;
+  double ndt_wall_gate = 0.1;  ///< [m] a return this near a wall cell of the walls layer goes into it
+  double track_gain = 0.5;
+  /// [m] the odometry's own step's spread: a fit's offset is taken in each
+  /// of its eigen-directions by λ / (λ + 1/track_prior²) (λ its
+  /// information there), so a direction the scan barely fixes follows the
+  /// odometry.
+  double track_prior = 0.005;
+  double track_max_step = 0.1;      ///< [m]
+  double track_max_step_deg = 1.0;  ///< [°]
+  /// [m] the likelihood field is built this far around the robot (the
+  /// LiDAR's reach and the search's).
+  double field_radius = 14.0;
   /// Re-alignment after the odometry restarted (run --resume
   /// --odometry-restarted; on a robot, a restarted FAST-LIO starts at
   /// identity): the first scans are matched around the pose the journal

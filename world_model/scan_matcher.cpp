@@ -7,22 +7,41 @@
 
 namespace trolleybot::world_model {
 
-void ScanMatcher::setMap(const OccupancyGrid2D& walls) {
-  origin_ = walls.origin;
+void ScanMatcher::setMap(const OccupancyGrid2D& walls) { buildField(walls, 0, 0, walls.width, walls.height); }
+
+void ScanMatcher::setMap(const OccupancyGrid2D& walls, const Vec2& centre, double radius) {
+  const double r = std::max(0.0, radius) / walls.resolution;
+  const double cx = (centre.x() - walls.origin.x()) / walls.resolution,
+               cy = (centre.y() - walls.origin.y()) / walls.resolution;
+  if (!std::isfinite(cx) || !std::isfinite(cy)) {
+    buildField(walls, 0, 0, 0, 0);
+    return;
+  }
+  const int x0 = std::clamp(static_cast<int>(std::floor(cx - r)), 0, walls.width);
+  const int y0 = std::clamp(static_cast<int>(std::floor(cy - r)), 0, walls.height);
+  const int x1 = std::clamp(static_cast<int>(std::ceil(cx + r)), 0, walls.width);
+  const int y1 = std::clamp(static_cast<int>(std::ceil(cy + r)), 0, walls.height);
+  buildField(walls, x0, y0, x1 - x0, y1 - y0);
+}
+
+void ScanMatcher::buildField(const OccupancyGrid2D& walls, int x0, int y0, int w, int h) {
+  origin_ = walls.origin + Vec2(x0, y0) * walls.resolution;
   resolution_ = walls.resolution;
-  width_ = walls.width;
-  height_ = walls.height;
+  width_ = w;
+  height_ = h;
   const size_t n = static_cast<size_t>(width_) * height_;
   // Distance to the nearest wall cell: two chamfer passes (3-4 weights, in thirds of a cell).
   constexpr float kFar = 1e6f;
   std::vector<float> d(n, kFar);
-  for (size_t i = 0; i < n; ++i)
-    if (walls.cells[i] == Cell::kOccupied) d[i] = 0.0f;
-  auto relax = [&](int x, int y, int dx, int dy, float w) {
+  for (int y = 0; y < height_; ++y)
+    for (int x = 0; x < width_; ++x)
+      if (walls.cells[static_cast<size_t>(y + y0) * walls.width + (x + x0)] == Cell::kOccupied)
+        d[static_cast<size_t>(y) * width_ + x] = 0.0f;
+  auto relax = [&](int x, int y, int dx, int dy, float weight) {
     const int nx = x + dx, ny = y + dy;
     if (nx < 0 || ny < 0 || nx >= width_ || ny >= height_) return;
     float& here = d[static_cast<size_t>(y) * width_ + x];
-    here = std::min(here, d[static_cast<size_t>(ny) * width_ + nx] + w);
+    here = std::min(here, d[static_cast<size_t>(ny) * width_ + nx] + weight);
   };
   for (int y = 0; y < height_; ++y)
     for (int x = 0; x < width_; ++x) {
@@ -70,13 +89,13 @@ double ScanMatcher::scoreAt(const std::vector<Vec2>& pts, const Pose2& p, int* i
   return pts.empty() ? 0.0 : sum / static_cast<double>(pts.size());
 }
 
-ScanMatch ScanMatcher::match(const Scan& scan, const Pose2& guess) const {
-  ScanMatch m;
-  m.pose = m.best = guess;
-  if (!hasMap()) {
-    m.why = "no map yet";
-    return m;
-  }
+double ScanMatcher::wallDistance(const Vec2& p) const {
+  const double gx = (p.x() - origin_.x()) / resolution_, gy = (p.y() - origin_.y()) / resolution_;
+  if (!(gx >= 0.0 && gy >= 0.0 && gx < width_ && gy < height_)) return std::numeric_limits<double>::infinity();
+  return dist_[static_cast<size_t>(gy) * width_ + static_cast<size_t>(gx)] * resolution_;
+}
+
+std::vector<Vec2> ScanMatcher::wallReturns(const Scan& scan) const {
   // The wall-height returns on the floor plane, in the sensor frame, evenly by column.
   std::vector<Vec2> all;
   const double z_lo = options_.min_height - scan.sensor_height, z_hi = options_.max_height - scan.sensor_height;
@@ -89,9 +108,25 @@ ScanMatch ScanMatcher::match(const Scan& scan, const Pose2& guess) const {
       all.emplace_back(q.x(), q.y());
       break;  // the highest such return of the column (a wall over low clutter)
     }
+  return all;
+}
+
+std::vector<Vec2> ScanMatcher::wallPoints(const Scan& scan) const {
+  const std::vector<Vec2> all = wallReturns(scan);
   std::vector<Vec2> pts;
   const size_t keep = static_cast<size_t>(std::max(1, options_.max_points));
   for (size_t k = 0; k < all.size(); k += std::max<size_t>(1, all.size() / keep)) pts.push_back(all[k]);
+  return pts;
+}
+
+ScanMatch ScanMatcher::match(const Scan& scan, const Pose2& guess) const {
+  ScanMatch m;
+  m.pose = m.best = guess;
+  if (!hasMap()) {
+    m.why = "no map yet";
+    return m;
+  }
+  const std::vector<Vec2> pts = wallPoints(scan);
   m.points = static_cast<int>(pts.size());
   if (pts.size() < 30) {
     m.why = "too few wall-height returns (" + std::to_string(pts.size()) + ")";

@@ -59,10 +59,23 @@ class ScanMatcher {
   /// Rebuilds the likelihood field from `walls` (the map's walls layer).
   void setMap(const OccupancyGrid2D& walls);
   bool hasMap() const { return width_ > 0; }
+  /// Only the cells within `radius` of `centre` (the LiDAR's reach around
+  /// the robot, with a margin): the field's cost is the window's, not the
+  /// building's. Points outside the window score nothing.
+  void setMap(const OccupancyGrid2D& walls, const Vec2& centre, double radius);
   /// Matches `scan` around `guess` (its sensor's pose in the map frame).
   ScanMatch match(const Scan& scan, const Pose2& guess) const;
+  /// The highest return between min_height and max_height of each column,
+  /// on the floor plane, in the sensor's frame (a wall over low clutter).
+  std::vector<Vec2> wallReturns(const Scan& scan) const;
+  /// [m] from `p` (map frame) to the nearest wall cell of the field's
+  /// window; infinity outside it.
+  double wallDistance(const Vec2& p) const;
 
  private:
+  /// wallReturns(), max_points of them evenly by bearing.
+  std::vector<Vec2> wallPoints(const Scan& scan) const;
+  void buildField(const OccupancyGrid2D& walls, int x0, int y0, int w, int h);
   double scoreAt(const std::vector<Vec2>& pts, const Pose2& p, int* inliers) const;
   ScanMatchOptions options_;
   Vec2 origin_{0.0, 0.0};

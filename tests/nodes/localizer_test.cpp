@@ -58,6 +58,51 @@ TEST(ScanMatcher, RecoversAnOffsetPoseAndStaysPutAtTheTrueOne) {
   }
 }
 
+TEST(NdtMap, AFitPullsASmallOffsetBackAndLeavesTheTruthAlone) {
+  Mapped m(twoRooms(12.0, 6.0, 1.0, Pose2{2.0, 2.0, 0.3}));
+  const Pose2 truth = m.scan.sensor_pose;
+  world_model::ScanMatcher matcher;
+  matcher.setMap(m.f.ctx.mapper.map().walls, truth.position(), 14.0);
+  // The walls layer's own best fit of this scan is off in heading: its
+  // cells are where the rays that graze a wall left them.
+  const world_model::ScanMatch layer = matcher.match(m.scan, truth);
+  ASSERT_TRUE(layer.ok) << layer.why;
+  // The distributions of the returns that lie on the layer's walls.
+  const std::vector<Vec2> returns = matcher.wallReturns(m.scan);
+  ASSERT_GT(returns.size(), 300u);
+  std::vector<Vec2> on_walls;
+  const double c = std::cos(truth.yaw), s = std::sin(truth.yaw);
+  for (const Vec2& q : returns) {
+    const Vec2 p(truth.x + c * q.x() - s * q.y(), truth.y + s * q.x() + c * q.y());
+    if (matcher.wallDistance(p) <= 0.1) on_walls.push_back(p);
+  }
+  EXPECT_GT(on_walls.size(), returns.size() * 8 / 10);
+  world_model::NdtMap ndt;
+  ndt.insert(on_walls);
+  const world_model::NdtFit at = ndt.fit(returns, truth);
+  ASSERT_TRUE(at.ok) << at.why;
+  EXPECT_TRUE(at.constrained_x && at.constrained_y);
+  EXPECT_GT(at.inliers, 0.8);
+  EXPECT_LT((at.pose.position() - truth.position()).norm(), 0.01);
+  EXPECT_LT(std::abs(wrapAngle(at.pose.yaw - truth.yaw)), 0.1 * M_PI / 180)
+      << "the layer's fit: " << wrapAngle(layer.pose.yaw - truth.yaw) * 180 / M_PI << " deg";
+  for (const Pose2& off : {Pose2{0.04, -0.03, 0.008}, Pose2{-0.03, 0.04, -0.01}, Pose2{0.0, 0.06, 0.0}}) {
+    const world_model::NdtFit r = ndt.fit(returns, {truth.x + off.x, truth.y + off.y, truth.yaw + off.yaw});
+    ASSERT_TRUE(r.ok) << r.why;
+    EXPECT_LT((r.pose.position() - truth.position()).norm(), 0.01) << off.x << ", " << off.y;
+    EXPECT_LT(std::abs(wrapAngle(r.pose.yaw - truth.yaw)), 0.1 * M_PI / 180) << off.yaw;
+  }
+  // The same map, saved and loaded, fits the same.
+  ArchiveWriter w("test", 1);
+  ndt.save(w);
+  ArchiveReader rd(w.finish(), "ndt.bin", "test", 1);
+  world_model::NdtMap loaded;
+  loaded.load(rd);
+  EXPECT_EQ(loaded.cells(), ndt.cells());
+  const world_model::NdtFit again = loaded.fit(returns, {truth.x + 0.04, truth.y - 0.03, truth.yaw + 0.008});
+  EXPECT_DOUBLE_EQ(again.pose.x, ndt.fit(returns, {truth.x + 0.04, truth.y - 0.03, truth.yaw + 0.008}).pose.x);
+}
+
 TEST(ScanMatcher, AScanOfSomewhereElseIsRefused) {
   Mapped m(twoRooms(12.0, 6.0, 1.0, Pose2{2.0, 2.0, 0.3}));
   world_model::ScanMatcher matcher;
@@ -106,8 +151,12 @@ double jumpingMission(bool localize, int* collected, std::string* events) {
   EXPECT_TRUE(f.sim.faultCounts().jumped);
   EXPECT_GT((f.sim.pose().position() - f.sim.baseState().pose.position()).norm(), 0.15) << "the odometry is off";
   if (localize) {
-    EXPECT_GT(f.ctx.localizer.stats().applied, 0)
+    // The tracking takes the jump whole (two agreeing fits beyond a scan's
+    // drift), or the correlative search does once the tracking lost it.
+    EXPECT_GT(f.ctx.localizer.stats().jumps + f.ctx.localizer.stats().applied, 0)
         << f.ctx.localizer.stats().matches << " matches, " << f.ctx.localizer.stats().accepted << " accepted; "
+        << f.ctx.localizer.stats().tracked << " tracked, " << f.ctx.localizer.stats().track_applied << " applied, lost "
+        << f.ctx.localizer.stats().track_lost << " times, " << f.ctx.localizer.stats().jumps << " jumps; "
         << f.ctx.localizer.stats().last_rejection;
   }
   return (f.ctx.localizer.correct(f.sim.pose()).position() - f.sim.baseState().pose.position()).norm();
@@ -121,6 +170,32 @@ TEST(Localizer, AnOdometryJumpIsCorrectedByMatchingScansToTheMap) {
   EXPECT_LT(on, 0.1) << events_with;
   EXPECT_LT(on, 0.5 * off) << "off: " << off << " m";
   EXPECT_EQ(with, 1) << events_with;
+}
+
+// A LiDAR-inertial odometry's drift, twice the rates so that a
+// short mission shows it: 2 % of the distance and 1°/min. The tracker fits
+// every scan to its wall distributions and takes the drift out before the
+// scan is mapped, so the map is built in the true frame.
+TEST(Localizer, ADriftingOdometryIsHeldToTheMapScanByScan) {
+  hw::sim::FaultOptions faults;
+  faults.odometry_drift = 0.02;
+  faults.yaw_drift = 1.0;
+  world_model::WorldModelOptions wm;
+  wm.localization.enabled = true;
+  hw::sim::World w = twoRooms(16.0, 6.0, 1.2);
+  w.trolleys.push_back({{12.5, 3.0, 0.0}});
+  MissionFixture f(w, skills::SkillsOptions{}, 2, true, wm, faults);
+  f.runFile(std::string(TROLLEYBOT_SOURCE_DIR) + "/trees/find_and_fetch.xml", 600.0);
+  const Pose2 truth = f.sim.baseState().pose, odom = f.sim.pose(), held = f.ctx.localizer.correct(odom);
+  const double odom_error = (odom.position() - truth.position()).norm();
+  const double error = (held.position() - truth.position()).norm();
+  const Localizer::Stats& st = f.ctx.localizer.stats();
+  EXPECT_GT(odom_error, 0.2) << "the odometry has drifted";
+  EXPECT_LT(error, 0.05) << "odometry " << odom_error << " m; " << st.tracked << " tracked, " << st.track_applied
+                         << " applied; " << st.last_rejection;
+  EXPECT_LT(std::abs(wrapAngle(held.yaw - truth.yaw)), 0.5 * M_PI / 180);
+  EXPECT_GT(st.track_applied, st.tracked * 9 / 10) << "nearly every scan's fit is taken";
+  EXPECT_EQ(f.sim.collectedCount(), 1) << f.eventsText();
 }
 
 TEST(Localizer, ACorrectionRoundTripsThroughTheJournal) {
