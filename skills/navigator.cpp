@@ -253,7 +253,11 @@ void Navigator::apply(Pending kind, RequestOutcome r, const world_model::HybridM
     return;
   }
   attempts_ = r.attempts;
-  chosen_ = r.chosen;
+  // A re-plan asks for one candidate, the goal of the one chosen before:
+  // its index in that request (0) is not the navigation's. The navigation
+  // still goes to the candidate it chose (callers tell by it which goal
+  // they reached: the dock or the pose near it, a viewpoint or the target).
+  if (kind != Pending::kReplan) chosen_ = r.chosen;
   if (r.chosen < 0) {
     if (kind == Pending::kReplan) reason_ = replan_why_ + "; " + reason_;
     failed_planning_ = kind == Pending::kStart;

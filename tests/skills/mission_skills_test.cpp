@@ -222,6 +222,38 @@ TEST(Navigator, DrivesToAFreePoseOnTheMap) {
   EXPECT_TRUE(f.sim.collisions().empty());
 }
 
+// A navigation to the second of two candidates (the first is in the wall)
+// that re-plans on the way (the robot held still: no progress) still
+// reports the second as the one it reached: ReturnToDock and the viewpoint
+// and look-around nodes tell by it which goal they stand at. (The re-plan's
+// own request has one candidate; its index 0 once replaced the
+// navigation's, and a robot that reached the pose near a blocked dock
+// counted as at the dock.)
+TEST(Navigator, AReplanKeepsTheCandidateTheNavigationChose) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(0.5);
+  const Pose2 goal{6.0, 2.0, -M_PI / 2};
+  GoalCandidate in_wall, free;
+  in_wall.goal.pose = {0.02, 3.0, M_PI};
+  free.goal.pose = goal;
+  ASSERT_TRUE(f.ctx.navigator.start(f.ctx.mapper.map(), f.sim.pose(), {in_wall, free}, f.sim.clock().now()))
+      << f.ctx.navigator.reason();
+  Navigator::Status s = f.ctx.navigator.status();
+  for (int i = 0; i < 20 * 90 && (s == Navigator::Status::kFollowing || s == Navigator::Status::kPlanning); ++i) {
+    while (std::optional<Scan> scan = f.sim.pollScan()) f.ctx.mapper.update(*scan);
+    ControlCommand cmd;
+    s = f.ctx.navigator.step(f.ctx.mapper.map(), {f.sim.pose(), f.sim.speed(), f.sim.steeringAngle()},
+                             f.sim.clock().now(), &cmd);
+    // Held still until the navigator has re-planned for want of progress.
+    f.sim.command(f.ctx.navigator.replans() == 0 ? hw::Command{0.0, 0.0} : hw::Command{cmd.speed, cmd.steer});
+    f.sim.step();
+  }
+  EXPECT_EQ(s, Navigator::Status::kReached) << f.ctx.navigator.reason();
+  EXPECT_GE(f.ctx.navigator.replans(), 1);
+  EXPECT_EQ(f.ctx.navigator.chosenCandidate(), 1);
+  EXPECT_LT((f.sim.pose().position() - goal.position()).norm(), 0.25);
+}
+
 // A room seen only through its door: the frontier inside it has a goal
 // pose in the little that is known of the room; its viewpoint is a pose in
 // open space that sees the frontier over known free floor, through the door.
