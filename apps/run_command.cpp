@@ -527,7 +527,7 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
             char line[400];
             std::snprintf(line, sizeof line,
                           "localization t=%.2f error %.3f m %.2f deg odometry %.3f m %.2f deg matches %d accepted %d "
-                          "applied %d tracked %d applied %d last_rejection %s",
+                          "applied %d tracked %d track_applied %d last_rejection %s",
                           c.now, (est.position() - truth.position()).norm(),
                           std::abs(wrapAngle(est.yaw - truth.yaw)) * 180.0 / M_PI,
                           (odom.position() - truth.position()).norm(),

@@ -34,6 +34,13 @@ world_model::ScanMatchOptions wideOptions(const world_model::LocalizationOptions
   m.step_yaw = 0.5 * M_PI / 180.0;
   return m;
 }
+/// Two corrections that agree within half the dead band (min_offset,
+/// min_offset_deg): one alone may be a wrong match.
+bool agree(const Pose2& a, const Pose2& b, const world_model::LocalizationOptions& o) {
+  return (a.position() - b.position()).norm() < 0.5 * o.min_offset &&
+         std::abs(wrapAngle(a.yaw - b.yaw)) < 0.5 * o.min_offset_deg * M_PI / 180.0;
+}
+
 world_model::NdtOptions ndtOptions(const world_model::LocalizationOptions& o) {
   world_model::NdtOptions n;
   n.resolution = o.ndt_resolution;
@@ -108,26 +115,24 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
     // after it lost the walls. Not beside it: its own fit is off by up to
     // a cell (see world_model/ndt_map.h) and would pull against it.
     if ((scans_++ % options_.every) == 0 && (!options_.track || lost_ > 0)) matchScan(*scan, odom, map);
-    if (options_.track) trackScan(scan, odom, map);
+    if (options_.track) trackScan(*scan, odom, map);
   }
   scan->sensor_pose = correct(odom);
   return true;
 }
 
 void Localizer::ensureField(const world_model::HybridMap& map, const Vec2& at) {
-  // Rebuilt when the map changed, or the robot has gone a quarter of the
-  // window's margin beyond the LiDAR's reach from its middle.
   if (field_scans_ == map.scans && (at - field_centre_).norm() < 1.0) return;
   matcher_.setMap(map.walls, at, options_.field_radius);
   field_scans_ = map.scans;
   field_centre_ = at;
 }
 
-void Localizer::trackScan(Scan* scan, const Pose2& odom, const world_model::HybridMap& map) {
+void Localizer::trackScan(const Scan& scan, const Pose2& odom, const world_model::HybridMap& map) {
   const auto t0 = std::chrono::steady_clock::now();
   const Pose2 guess = correct(odom);
   ensureField(map, guess.position());
-  const std::vector<Vec2> returns = matcher_.wallReturns(*scan);
+  const std::vector<Vec2> returns = matcher_.wallReturns(scan);
   if (ndt_.cells() > 0) {
     // A few hundred returns evenly by bearing are enough to fit.
     std::vector<Vec2> pts;
@@ -174,8 +179,7 @@ void Localizer::trackScan(Scan* scan, const Pose2& odom, const world_model::Hybr
             w.inliers >= w.guess_inliers + 0.2 && wxy <= options_.search_xy &&
             wyaw <= options_.search_yaw_deg * M_PI / 180.0) {
           const Pose2 target = w.pose.compose(inversePose(odom));
-          if (pending_jump_ && (pending_jump_->position() - target.position()).norm() < 0.5 * options_.min_offset &&
-              std::abs(wrapAngle(pending_jump_->yaw - target.yaw)) < 0.5 * options_.min_offset_deg * M_PI / 180.0) {
+          if (pending_jump_ && agree(*pending_jump_, target, options_)) {
             correction_ = target;
             ++stats_.jumps;
             pending_jump_.reset();
@@ -200,72 +204,63 @@ void Localizer::trackScan(Scan* scan, const Pose2& odom, const world_model::Hybr
       }
     }
   }
-  // Not while lost: the pose may be wrong, and what it saw would go into
-  // the distributions where it is not.
-  if (lost_ > 0) {
-    stats_.track_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    return;
-  }
   // The returns that lie on the walls layer's walls (not people, trolleys
-  // or furniture), at the pose now held, into the distributions.
-  const Pose2 at = correct(odom);
-  const double c = std::cos(at.yaw), s = std::sin(at.yaw);
-  std::vector<Vec2> on_walls;
-  on_walls.reserve(returns.size());
-  for (const Vec2& q : returns) {
-    const Vec2 p(at.x + c * q.x() - s * q.y(), at.y + s * q.x() + c * q.y());
-    if (matcher_.wallDistance(p) <= options_.ndt_wall_gate) on_walls.push_back(p);
+  // or furniture), at the pose now held, into the distributions. Not while
+  // lost: the pose may be wrong, and what it saw would go in where it is not.
+  if (lost_ == 0) {
+    const Pose2 at = correct(odom);
+    std::vector<Vec2> on_walls;
+    on_walls.reserve(returns.size());
+    for (const Vec2& q : returns) {
+      const Vec2 p = at.transform(q);
+      if (matcher_.wallDistance(p) <= options_.ndt_wall_gate) on_walls.push_back(p);
+    }
+    // A scan mostly off the layer's walls is held at a wrong pose (or sees
+    // mostly what is not a wall): none of it goes in.
+    if (on_walls.size() >= options_.min_inliers * returns.size()) ndt_.insert(on_walls);
   }
-  // A scan mostly off the layer's walls is held at a wrong pose (or sees
-  // mostly what is not a wall): none of it goes in.
-  if (on_walls.size() >= options_.min_inliers * returns.size()) ndt_.insert(on_walls);
   stats_.track_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
 }
 
 void Localizer::matchScan(const Scan& scan, const Pose2& odom, const world_model::HybridMap& map) {
-  {
-    const auto t0 = std::chrono::steady_clock::now();
-    ensureField(map, correct(odom).position());
-    ++stats_.matches;
-    const world_model::ScanMatch m = matcher_.match(scan, correct(odom));
-    stats_.match_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    if (m.ok) {
-      ++stats_.accepted;
-      // The correction that would put this scan where it matched.
-      const Pose2 target = m.pose.compose(inversePose(odom));
-      const double dxy = (target.position() - correction_.position()).norm();
-      const double dyaw = wrapAngle(target.yaw - correction_.yaw);
-      stats_.largest_offset = std::max(stats_.largest_offset, dxy);
-      if (dxy > options_.min_offset || std::abs(dyaw) > options_.min_offset_deg * M_PI / 180.0) {
-        // Two matches in a row that agree (within half the dead band): one
-        // match alone may be a wrong one (a glass wall, a crowd).
-        const bool agrees =
-            pending_ && (pending_->position() - target.position()).norm() < 0.5 * options_.min_offset &&
-            std::abs(wrapAngle(pending_->yaw - target.yaw)) < 0.5 * options_.min_offset_deg * M_PI / 180.0;
-        if (agrees) {
-          const Pose2 mean{0.5 * (pending_->x + target.x), 0.5 * (pending_->y + target.y),
-                           wrapAngle(pending_->yaw + 0.5 * wrapAngle(target.yaw - pending_->yaw))};
-          const double g = options_.gain;
-          correction_ = {correction_.x + g * (mean.x - correction_.x), correction_.y + g * (mean.y - correction_.y),
-                         wrapAngle(correction_.yaw + g * wrapAngle(mean.yaw - correction_.yaw))};
-          ++stats_.applied;
-          pending_.reset();
-          lost_ = 0;  // the pose is held again: the tracking resumes from it
-        } else {
-          pending_ = target;
-        }
-      } else {
+  const auto t0 = std::chrono::steady_clock::now();
+  ensureField(map, correct(odom).position());
+  ++stats_.matches;
+  const world_model::ScanMatch m = matcher_.match(scan, correct(odom));
+  stats_.match_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  if (m.ok) {
+    ++stats_.accepted;
+    // The correction that would put this scan where it matched.
+    const Pose2 target = m.pose.compose(inversePose(odom));
+    const double dxy = (target.position() - correction_.position()).norm();
+    const double dyaw = wrapAngle(target.yaw - correction_.yaw);
+    stats_.largest_offset = std::max(stats_.largest_offset, dxy);
+    if (dxy > options_.min_offset || std::abs(dyaw) > options_.min_offset_deg * M_PI / 180.0) {
+      // Two matches in a row that agree (within half the dead band): one
+      // match alone may be a wrong one (a glass wall, a crowd).
+      if (pending_ && agree(*pending_, target, options_)) {
+        const Pose2 mean{0.5 * (pending_->x + target.x), 0.5 * (pending_->y + target.y),
+                         wrapAngle(pending_->yaw + 0.5 * wrapAngle(target.yaw - pending_->yaw))};
+        const double g = options_.gain;
+        correction_ = {correction_.x + g * (mean.x - correction_.x), correction_.y + g * (mean.y - correction_.y),
+                       wrapAngle(correction_.yaw + g * wrapAngle(mean.yaw - correction_.yaw))};
+        ++stats_.applied;
         pending_.reset();
-        // The pose agrees with the walls layer: the tracking may start from
-        // it. Only before it has a map of its own: once it has one, the
-        // walls layer follows a wrong pose within a second of mapping, and
-        // only the tracking's own fit (or a correction above) ends a loss.
-        if (ndt_.cells() == 0) lost_ = 0;
+        lost_ = 0;  // the pose is held again: the tracking resumes from it
+      } else {
+        pending_ = target;
       }
     } else {
-      stats_.last_rejection = m.why;
       pending_.reset();
+      // The pose agrees with the walls layer: the tracking may start from
+      // it. Only before it has a map of its own: once it has one, the
+      // walls layer follows a wrong pose within a second of mapping, and
+      // only the tracking's own fit (or a correction above) ends a loss.
+      if (ndt_.cells() == 0) lost_ = 0;
     }
+  } else {
+    stats_.last_rejection = m.why;
+    pending_.reset();
   }
 }
 

@@ -8,7 +8,8 @@
 /// while the odometry drifts. Starts at identity (the odometry's start is
 /// the map's), and moves by LocalizationOptions::gain of each accepted
 /// match's offset, and between the matches every scan is refined
-/// (tracking) and part of its small offset applied. Deterministic: a function of the scans and the map.
+/// (tracking) and part of its small offset applied. Deterministic: a
+/// function of the scans and the map.
 
 #include <optional>
 #include <string>
@@ -73,22 +74,22 @@ class Localizer {
  private:
   world_model::LocalizationOptions options_;
   world_model::ScanMatcher matcher_;
-  world_model::ScanMatcher wide_;
-  world_model::NdtMap ndt_;  ///< the tracking's map of the walls (its returns' distributions)
+  world_model::ScanMatcher wide_;  ///< the re-alignment's, realign_xy and realign_yaw_deg wide
+  world_model::NdtMap ndt_;        ///< the tracking's map of the walls (its returns' distributions)
   /// Scans in a row whose tracking fit was refused. It starts lost: the
   /// tracking begins (and its map is filled) once a correlative match has
   /// confirmed the pose.
-  int lost_ = 0;          ///< the re-alignment's, realign_xy and realign_yaw_deg wide
+  int lost_ = 0;
   int realign_left_ = 0;  ///< scans the re-alignment may still take
   std::string realign_failure_;
   Pose2 correction_{0.0, 0.0, 0.0};
   std::optional<Pose2> pending_;       ///< the last match's correction, waiting for one that agrees
   std::optional<Pose2> pending_jump_;  ///< the tracking's, likewise
   long scans_ = 0;
-  /// The matcher's field is rebuilt when the map has new scans or the
-  /// robot left its window's middle.
   void matchScan(const Scan& scan, const Pose2& odom, const world_model::HybridMap& map);
-  void trackScan(Scan* scan, const Pose2& odom, const world_model::HybridMap& map);
+  void trackScan(const Scan& scan, const Pose2& odom, const world_model::HybridMap& map);
+  /// The matcher's field is rebuilt when the map has new scans or the
+  /// robot is 1 m from the window's middle.
   void ensureField(const world_model::HybridMap& map, const Vec2& at);
   int field_scans_ = -1;  ///< the map's scan count the matcher's field was built at
   Vec2 field_centre_{0.0, 0.0};
