@@ -62,6 +62,33 @@ double localClearance(const OccupancyGrid2D& g, bool unknown_blocks, const Vec2&
   return (1 - ty) * ((1 - tx) * a + tx * b) + ty * ((1 - tx) * c + tx * d);
 }
 
+/// The blocked cell nearest p within `cap` cells (ring by ring, as
+/// localCellClearance searches), and whether it is unknown rather than
+/// occupied: what a blocked path reports.
+std::optional<std::pair<Vec2, bool>> nearestBlockedCell(const OccupancyGrid2D& g, bool unknown_blocks, const Vec2& p,
+                                                        int cap) {
+  if (g.width == 0 || !std::isfinite(p.x()) || !std::isfinite(p.y())) return std::nullopt;
+  const int x = static_cast<int>(std::floor((p.x() - g.origin.x()) / g.resolution)),
+            y = static_cast<int>(std::floor((p.y() - g.origin.y()) / g.resolution));
+  std::optional<std::pair<Vec2, bool>> found;
+  int64_t best = std::numeric_limits<int64_t>::max();
+  for (int r = 0; r <= cap && static_cast<int64_t>(r) * r < best; ++r)
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; dx += (std::abs(dy) == r ? 1 : 2 * r)) {
+        const int cx = x + dx, cy = y + dy;
+        if (cx < 0 || cy < 0 || cx >= g.width || cy >= g.height) continue;
+        const Cell c = g.cells[static_cast<size_t>(cy) * g.width + cx];
+        if (!(c == Cell::kOccupied || (unknown_blocks && c == Cell::kUnknown))) continue;
+        const int64_t d = static_cast<int64_t>(dx) * dx + static_cast<int64_t>(dy) * dy;
+        if (d >= best) continue;
+        best = d;
+        found = {{g.origin.x() + (cx + 0.5) * g.resolution, g.origin.y() + (cy + 0.5) * g.resolution},
+                 c == Cell::kUnknown};
+        if (r == 0) break;
+      }
+  return found;
+}
+
 }  // namespace
 
 int64_t checkerWork(const OccupancyGrid2D& grid) {
@@ -106,19 +133,29 @@ double FreeSpace::bodyClearance(const world_model::HybridMap& map, const Pose2& 
   return worst;
 }
 
-bool FreeSpace::pathBlocked(const world_model::HybridMap& map, const std::vector<PathPose>& path, const Pose2& robot,
-                            bool holding) const {
-  if (path.empty()) return false;
+std::optional<FreeSpace::Block> FreeSpace::pathBlocked(const world_model::HybridMap& map,
+                                                       const std::vector<PathPose>& path, const Pose2& robot,
+                                                       bool holding) const {
+  if (path.empty()) return std::nullopt;
   // The covering circles against a local search just past their radius:
   // the same answer as the whole distance field's, without building one.
   const CoveringCircles circles = CoveringCircles::of(vehicleGeometryOf(robot_, holding));
   const int cap = static_cast<int>(std::ceil(circles.radius / map.band.resolution)) + 2;
-  auto touches = [&](const Pose2& p) {
+  auto touches = [&](const Pose2& p, Block* b) {
     const double c = std::cos(p.yaw), s = std::sin(p.yaw);
-    for (double off : circles.offsets)
-      if (localClearance(map.band, planning_.unknown_blocks, {p.x + off * c, p.y + off * s}, cap) - circles.radius <
-          0.0)
+    for (double off : circles.offsets) {
+      const Vec2 centre{p.x + off * c, p.y + off * s};
+      const double gap = localClearance(map.band, planning_.unknown_blocks, centre, cap) - circles.radius;
+      if (gap < 0.0) {
+        b->circle = centre;
+        b->overlap_m = -gap;
+        if (const auto cell = nearestBlockedCell(map.band, planning_.unknown_blocks, centre, cap)) {
+          b->obstacle = cell->first;
+          b->unknown = cell->second;
+        }
         return true;
+      }
+    }
     return false;
   };
   // From the path point nearest the robot on: a footprint that now touches
@@ -132,9 +169,16 @@ bool FreeSpace::pathBlocked(const world_model::HybridMap& map, const std::vector
       nearest = i;
     }
   }
+  Block b;
   for (size_t i = nearest + 3; i < path.size(); i += 2)
-    if (touches(path[i].pose)) return true;
-  return false;
+    if (touches(path[i].pose, &b)) {
+      b.index = i;
+      b.pose = path[i].pose;
+      for (size_t j = nearest + 1; j <= i; ++j)
+        b.ahead_m += (path[j].pose.position() - path[j - 1].pose.position()).norm();
+      return b;
+    }
+  return std::nullopt;
 }
 
 Pose2 FreeSpace::poseWithMiddleAt(const Vec2& p, double yaw, bool holding) const {

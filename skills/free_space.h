@@ -60,8 +60,19 @@ class FreeSpace {
   /// footprint that now touches something on `map`: the re-plan check, and a
   /// result's check against a newer map. From searches around the covering
   /// circles (no checker is built: the control loop's thread asks).
-  bool pathBlocked(const world_model::HybridMap& map, const std::vector<PathPose>& path, const Pose2& robot,
-                   bool holding) const;
+  /// Where: the first such pose, how far along the path from the robot's
+  /// nearest pose, and the covering circle that touches.
+  struct Block {
+    size_t index = 0;      ///< into the path
+    Pose2 pose;            ///< the path's pose there
+    double ahead_m = 0;    ///< along the path from the pose nearest the robot
+    Vec2 circle;           ///< the touching circle's centre
+    double overlap_m = 0;  ///< how far into it the nearest obstacle reaches
+    Vec2 obstacle;         ///< the nearest blocking cell's centre
+    bool unknown = false;  ///< that cell is unknown (not occupied)
+  };
+  std::optional<Block> pathBlocked(const world_model::HybridMap& map, const std::vector<PathPose>& path,
+                                   const Pose2& robot, bool holding) const;
   /// The (rear-axle) pose heading `yaw` whose footprint's middle is at `p`.
   Pose2 poseWithMiddleAt(const Vec2& p, double yaw, bool holding) const;
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <utility>
 
 namespace trolleybot::skills {
@@ -177,7 +178,7 @@ RequestOutcome Navigator::planRequest(const world_model::HybridMap& map, const P
     before = &out.attempts.back();
     if (before->status == PlanResult::Status::kFound) {
       out.chosen = static_cast<int>(i);
-      path.blocked_when_planned = space.pathBlocked(map, path.poses, from, g.holding);
+      path.blocked_when_planned = space.pathBlocked(map, path.poses, from, g.holding).has_value();
       out.path = std::move(path);
       break;
     }
@@ -469,9 +470,15 @@ Navigator::Status Navigator::step(const world_model::HybridMap& map, const Vehic
   if (planned_ && now >= next_check_) {
     // On this thread: a search around the path's footprints (no checker is built).
     next_check_ = now + options_.navigation.replan_period;
-    if (free_space_.pathBlocked(map, path_, state.pose, goal_.holding) &&
-        (!replan(map, state.pose, "the path became blocked") || pending_ != Pending::kNone))
-      return status_;
+    if (const auto b = free_space_.pathBlocked(map, path_, state.pose, goal_.holding)) {
+      char where[200];
+      std::snprintf(
+          where, sizeof where,
+          "the path became blocked %.1f m ahead (the footprint at (%.2f, %.2f) %.2f m into an %s cell at (%.2f, %.2f))",
+          b->ahead_m, b->circle.x(), b->circle.y(), b->overlap_m, b->unknown ? "unknown" : "occupied", b->obstacle.x(),
+          b->obstacle.y());
+      if (!replan(map, state.pose, where) || pending_ != Pending::kNone) return status_;
+    }
   }
   FollowResult f = active_->update(state);
   switch (f.status) {

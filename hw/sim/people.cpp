@@ -69,15 +69,37 @@ void Crowd::newGoal(Person& p, double now) {
   if (p.path.empty()) p.pause_until = now + 1.0;
 }
 
-double Crowd::robotDistance(const Vec2& at, const std::vector<Polygon2>& robot) {
+double Crowd::clearance(const Vec2& at, const std::vector<Polygon2>& parts, double gap) {
   double d = 1e9;
-  for (const Polygon2& part : robot)
-    d = std::min(d, pointInPolygon(part, at) ? 0.0 : distanceToPolygonBoundary(part, at));
-  return d;
+  for (const Polygon2& part : parts) {
+    const double edge = distanceToPolygonBoundary(part, at);
+    d = std::min(d, pointInPolygon(part, at) ? -edge : edge);
+  }
+  return d - gap;
 }
 
-void Crowd::step(double now, double dt, const std::vector<Polygon2>& robot) {
+void Crowd::step(double now, double dt, const std::vector<Polygon2>& robot, const std::vector<Polygon2>& trolleys) {
+  // Room to stand at `q`: the nearer of the robot (with its gap) and the
+  // standing trolleys (with theirs).
+  auto room = [&](const Vec2& q) { return std::min(clearance(q, robot, kGap), clearance(q, trolleys, kTrolleyGap)); };
   for (Person& p : people_) {
+    const double here = room(p.position);
+    if (here < kRadius) {
+      // Too near (the robot stopped beside them, or a trolley was put down
+      // over them): a step to where there is most room, whatever else.
+      Vec2 best = p.position;
+      double best_room = here;
+      for (int k = 0; k < 8; ++k) {
+        const double a = k * M_PI / 4;
+        const Vec2 to = p.position + p.speed * dt * Vec2(std::cos(a), std::sin(a));
+        const double r = room(to);
+        if (r > best_room && router_->reachable(to)) {
+          best_room = r;
+          best = to;
+        }
+      }
+      p.position = best;
+    }
     if (now < p.pause_until) continue;
     if (p.next >= p.path.size()) {
       if (!p.path.empty()) {  // arrived: stand a while, then on to the next goal
@@ -103,29 +125,12 @@ void Crowd::step(double now, double dt, const std::vector<Polygon2>& robot) {
         left = 0.0;
       }
     }
-    // A step that comes within the gap of the robot and not away from it waits.
-    const double ahead = robotDistance(at, robot);
-    const double here = robotDistance(p.position, robot);
-    if (ahead < kRadius + kGap && ahead <= here) {
-      // Wait for the robot, stepping back from it when it is closer than
-      // the gap (someone beside a robot that stopped makes room for it);
-      // after a while, go somewhere else.
-      ++waits_;
+    // A step that comes too near the robot or a trolley, and not away from
+    // it, waits; after a while the person goes somewhere else.
+    const double ahead = room(at);
+    if (ahead < kRadius && ahead <= room(p.position)) {
+      if (clearance(at, robot, kGap) < kRadius) ++waits_;
       if (p.waiting_since < 0.0) p.waiting_since = now;
-      if (here < kRadius + kGap) {
-        Vec2 best = p.position;
-        double best_d = here;
-        for (int k = 0; k < 8; ++k) {
-          const double a = k * M_PI / 4;
-          const Vec2 to = p.position + 0.5 * p.speed * dt * Vec2(std::cos(a), std::sin(a));
-          const double d = robotDistance(to, robot);
-          if (d > best_d && router_->reachable(to)) {
-            best_d = d;
-            best = to;
-          }
-        }
-        p.position = best;
-      }
       if (now - p.waiting_since >= kGiveWay) newGoal(p, now);
       continue;
     }

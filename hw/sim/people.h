@@ -9,7 +9,10 @@
 /// `kGap` of the robot or its load, or of where they will be in a second
 /// (the simulator passes both): a person waits for the robot, steps back
 /// from it when nearer than that (the robot stopped beside them), and after
-/// `kGiveWay` of waiting turns to another goal. Deterministic: a function of
+/// `kGiveWay` of waiting turns to another goal. Nobody walks into a
+/// standing trolley either (within `kTrolleyGap`; routes do not know
+/// them): they wait and turn the same way. Someone inside any of these
+/// shapes (a trolley put down over them) steps out of it first. Deterministic: a function of
 /// the world, the options, the seed and the robot's poses.
 
 #include <cstdint>
@@ -35,10 +38,11 @@ struct Person {
 
 class Crowd {
  public:
-  static constexpr double kRadius = 0.25;  ///< [m]
-  static constexpr double kHeight = 1.75;  ///< [m]
-  static constexpr double kGap = 0.3;      ///< [m] kept between a person and the robot's body or load
-  static constexpr double kGiveWay = 3.0;  ///< [s] of waiting before a person turns to another goal
+  static constexpr double kRadius = 0.25;      ///< [m]
+  static constexpr double kHeight = 1.75;      ///< [m]
+  static constexpr double kGap = 0.3;          ///< [m] kept between a person and the robot's body or load
+  static constexpr double kGiveWay = 3.0;      ///< [s] of waiting before a person turns to another goal
+  static constexpr double kTrolleyGap = 0.05;  ///< [m] kept from a standing trolley
 
   /// `options.people` people, each placed at least 4 m from every point of
   /// `keep_away` (the robot's start, the dock). Throws InputError when the
@@ -49,8 +53,9 @@ class Crowd {
   ~Crowd();
 
   /// Moves everyone on by `dt` at simulated time `now`; `robot` is the
-  /// robot's body and load now.
-  void step(double now, double dt, const std::vector<Polygon2>& robot);
+  /// robot's body and load now, `trolleys` the footprints of the trolleys
+  /// standing on the floor.
+  void step(double now, double dt, const std::vector<Polygon2>& robot, const std::vector<Polygon2>& trolleys = {});
   /// The world changed (a door closed): routes on it from now on.
   void rebuild(const World& world);
   /// Everyone as a solid, for the ray caster and the collision test.
@@ -68,8 +73,10 @@ class Crowd {
   /// A new goal and a route to it for `p` (stands still a second when none is found).
   void newGoal(Person& p, double now);
   Vec2 drawGoal();
-  /// [m] from `at` to the nearest of `robot`'s parts (0 inside one).
-  static double robotDistance(const Vec2& at, const std::vector<Polygon2>& robot);
+  /// [m] from `at` to the nearest of `parts` less `gap` (negative inside
+  /// one: by how far): where a person may stand is where this is at least
+  /// the person's radius.
+  static double clearance(const Vec2& at, const std::vector<Polygon2>& parts, double gap);
 
   FaultOptions options_;
   Rng rng_;

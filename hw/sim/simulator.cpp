@@ -247,7 +247,11 @@ void Simulator::stepWorld() {
       const std::vector<Polygon2> later = bodyAt(soon);
       keep.insert(keep.end(), later.begin(), later.end());
     }
-    crowd_->step(now, 1.0 / options_.control_rate, keep);
+    // ... and walk around the trolleys standing on the floor.
+    std::vector<Polygon2> standing;
+    for (const TrolleyState& t : trolleys_)
+      if (!t.held && !t.collected) standing.push_back(TrolleyModel::footprint(t.pose));
+    crowd_->step(now, 1.0 / options_.control_rate, keep, standing);
     fault_counts_.person_waits = crowd_->waits();
     changed = true;
   }

@@ -201,7 +201,7 @@ TEST(MissionLoop, TheLoopsOwnChecksGiveTheDistanceFieldsAnswers) {
         path.push_back({{p.x + 0.1 * j * std::cos(p.yaw), p.y + 0.1 * j * std::sin(p.yaw), p.yaw}, false});
       bool touches = false;
       for (size_t j = 3; j < path.size(); j += 2) touches = touches || field.footprintClearance(path[j].pose) < 0.0;
-      EXPECT_EQ(space.pathBlocked(map, path, p, holding), touches) << p.x << ", " << p.y;
+      EXPECT_EQ(space.pathBlocked(map, path, p, holding).has_value(), touches) << p.x << ", " << p.y;
       blocked_paths += touches;
     }
   }

@@ -292,6 +292,49 @@ TEST(SimFaults, PeopleWalkAtTheirSpeedSeenByTheLidarAndWaitForTheRobot) {
   for (size_t i = 0; i < 3; ++i) EXPECT_EQ(again.people()[i].position, sim.people()[i].position);
 }
 
+TEST(SimFaults, PeopleWalkAroundStandingTrolleysAndOutOfOneLeftOverThem) {
+  // A row of trolleys across a hall that people cross, where the routes do
+  // not know them (a trolley someone moved, or one put down: routes are
+  // planned on the world as it was built). Someone who stood in a trolley
+  // would be inside the basket of one the robot then picks up, and be
+  // mapped as an obstacle in its load for ever (office seed 10 with every
+  // fault, before this).
+  std::vector<Polygon2> row;
+  for (double y = 2.0; y <= 18.0; y += 2.0) row.push_back(TrolleyModel::footprint({30.0, y, M_PI / 2}));
+  FaultOptions f;
+  f.people = 5;
+  Crowd crowd(longRoom(), f, 7, {{3.0, 10.0}});
+  double nearest = 1e9;
+  int crossings = 0;
+  std::vector<bool> east;
+  for (const Person& p : crowd.people()) east.push_back(p.position.x() > 30.0);
+  for (int i = 0; i < 20 * 240; ++i) {
+    crowd.step(i * 0.05, 0.05, {}, row);
+    for (size_t k = 0; k < crowd.people().size(); ++k) {
+      const Vec2 at = crowd.people()[k].position;
+      for (const Polygon2& t : row)
+        nearest = std::min(nearest, pointInPolygon(t, at) ? 0.0 : distanceToPolygonBoundary(t, at));
+      if ((at.x() > 30.0) != east[k]) {
+        ++crossings;
+        east[k] = at.x() > 30.0;
+      }
+    }
+  }
+  EXPECT_GE(nearest, Crowd::kRadius - 1e-9) << "somebody walked into a trolley";
+  EXPECT_GT(crossings, 5) << "they still cross the hall between the trolleys";
+
+  // A trolley put down over someone: they step out of it within two seconds.
+  FaultOptions one;
+  one.people = 1;
+  Crowd alone(longRoom(), one, 3, {{3.0, 10.0}});
+  const Vec2 at = alone.people()[0].position;
+  const Polygon2 over = TrolleyModel::footprint({at.x(), at.y(), 0.0});
+  for (int i = 0; i < 40; ++i) alone.step(i * 0.05, 0.05, {}, {over});
+  const Vec2 now = alone.people()[0].position;
+  EXPECT_FALSE(pointInPolygon(over, now)) << now.transpose();
+  EXPECT_GE(distanceToPolygonBoundary(over, now), Crowd::kRadius - 1e-9);
+}
+
 TEST(SimFaults, ADoorClosesOnceBlockingTheDoorwayButNeverTheRobotsWayToTheDock) {
   // A 12 m x 6 m room split at x = 6 by a wall with a 1.2 m doorway.
   World w = boxRoom(12.0, 6.0);
