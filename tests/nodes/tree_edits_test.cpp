@@ -41,16 +41,16 @@ hw::sim::World walledInDock() {
   return w;
 }
 
-// Edit 1: a more patient return — five tries (four retries, each after a
-// back-up and a 5 s wait) instead of four tries with 1 s waits.
-TEST(TreeEdits, APatientReturnTriesFiveTimesAndWaitsLonger) {
+// Edit 1: a more patient return — nine tries (eight retries, each after a
+// back-up and an 8 s wait) instead of the shipped six tries with 4 s waits.
+TEST(TreeEdits, APatientReturnTriesNineTimesAndWaitsLonger) {
   MissionFixture shipped(walledInDock()), patient(walledInDock());
-  const MissionResult a = shipped.runFile(kTrees + "/find_and_fetch.xml", 300.0);
-  const MissionResult b = patient.runFile(kTrees + "/edits/patient_return.xml", 300.0);
-  EXPECT_EQ(countEvents(shipped, "return to the dock failed"), 4) << shipped.eventsText();
-  EXPECT_EQ(countEvents(patient, "return to the dock failed"), 5) << patient.eventsText();
-  EXPECT_EQ(started(a, "Sleep"), 3);
-  EXPECT_EQ(started(b, "Sleep"), 4);
+  const MissionResult a = shipped.runFile(kTrees + "/find_and_fetch.xml", 400.0);
+  const MissionResult b = patient.runFile(kTrees + "/edits/patient_return.xml", 400.0);
+  EXPECT_EQ(countEvents(shipped, "return to the dock failed"), 6) << shipped.eventsText();
+  EXPECT_EQ(countEvents(patient, "return to the dock failed"), 9) << patient.eventsText();
+  EXPECT_EQ(started(a, "Sleep"), 5);
+  EXPECT_EQ(started(b, "Sleep"), 8);
   // Given up in the end either way, after a longer wait.
   EXPECT_EQ(countEvents(shipped, "gave up on trolley 0"), 1) << shipped.eventsText();
   EXPECT_EQ(countEvents(patient, "gave up on trolley 0"), 1) << patient.eventsText();
@@ -59,7 +59,7 @@ TEST(TreeEdits, APatientReturnTriesFiveTimesAndWaitsLonger) {
       if (e.what.find("gave up on trolley 0") != std::string::npos) return e.t;
     return -1.0;
   };
-  EXPECT_GT(givenUpAt(patient), givenUpAt(shipped) + 15.0);  // 4 x 5 s of waits against 3 x 1 s
+  EXPECT_GT(givenUpAt(patient), givenUpAt(shipped) + 40.0);  // 8 x 8 s of waits against 5 x 4 s
 }
 
 // Edit 2: re-plan every 2 s while exploring (RateController around

@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- Edit 1 (docs/trees.md): subtrees/collect_trolley.xml with a more patient
-     return — five tries (Nav2's rule: number_of_retries = tries - 1 = 4), each
-     after a back-up and a 5 s wait, before the trolley is given up. -->
+     return — nine tries (Nav2's rule: number_of_retries = tries - 1 = 8), each
+     after a back-up and an 8 s wait, before the trolley is given up. -->
 <root BTCPP_format="4">
   <BehaviorTree ID="CollectTrolley">
     <Fallback>
@@ -24,11 +24,11 @@
         </ReactiveSequence>
         <ReactiveSequence name="carry">
           <IsHolding/>
-          <RecoveryNode number_of_retries="4">
+          <RecoveryNode number_of_retries="8">
             <ReturnToDock/>
             <Sequence name="clear_and_wait">
               <ForceSuccess><BackUp distance="0.5"/></ForceSuccess>
-              <Sleep msec="5000"/>
+              <Sleep msec="8000"/>
               <ClearMapAround radius="3.0"/>
             </Sequence>
           </RecoveryNode>

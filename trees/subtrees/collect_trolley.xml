@@ -1,9 +1,10 @@
 <?xml version="1.0"?>
 <!-- Approach, grasp, return to the dock and release one trolley. A failed
      approach or grasp backs up and retries (three attempts in all); a
-     failed return backs up, waits, forgets what the map holds nearby that
-     the newest scan sees through (someone who stood in the way) and
-     re-plans (three more tries). A trolley
+     failed return backs up, waits 4 s (someone in the way gives way within
+     about that), forgets what the map holds nearby that the newest scan
+     sees through (someone who stood there) and re-plans (five more tries).
+     A trolley
      that slips out of the gripper on the way (IsHolding turns false: the
      executive put it down where it fell, a seen trolley again) ends the
      cycle, and the next selection goes back for it, up to three slips. A
@@ -34,11 +35,11 @@
         </ReactiveSequence>
         <ReactiveSequence name="carry">
           <IsHolding/>
-          <RecoveryNode number_of_retries="3">
+          <RecoveryNode number_of_retries="5">
             <ReturnToDock/>
             <Sequence name="clear_and_wait">
               <ForceSuccess><BackUp distance="0.5"/></ForceSuccess>
-              <Sleep msec="1000"/>
+              <Sleep msec="4000"/>
               <ClearMapAround radius="3.0"/>
             </Sequence>
           </RecoveryNode>
