@@ -15,13 +15,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "apps/cli_args.h"
 #include "apps/run_command.h"
@@ -529,6 +532,195 @@ int benchExplore(const CliArgs& a) {
 
 }  // namespace
 
+/// This process's resident and peak resident memory [MB] (/proc/self/status).
+std::pair<double, double> residentMb() {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  double rss = std::nan(""), hwm = std::nan("");
+  while (std::getline(f, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) rss = std::strtod(line.c_str() + 6, nullptr) / 1024.0;
+    if (line.rfind("VmHWM:", 0) == 0) hwm = std::strtod(line.c_str() + 6, nullptr) / 1024.0;
+  }
+  return {rss, hwm};
+}
+
+/// Bytes under `dir` (0 when absent).
+double directoryBytes(const std::string& dir) {
+  std::error_code ec;
+  double n = 0.0;
+  if (!fs::exists(dir, ec)) return 0.0;
+  for (const auto& e : fs::recursive_directory_iterator(dir, ec))
+    if (e.is_regular_file(ec)) n += static_cast<double>(e.file_size(ec));
+  return n;
+}
+
+/// `bench soak`: find-and-fetch missions back to back in this one process
+/// (issue #34's soak), until --hours of simulated time have passed. A
+/// sampler thread reads this process's resident memory once a second of
+/// wall time; it only observes (the missions decide on simulated time).
+int benchSoak(const CliArgs& a) {
+  const double hours = a.getDouble("--hours", 6.0, 1e-3, 1000.0);
+  const std::string world = a.get("--world", "office");
+  const std::string out = a.get("--out", "out/soak");
+  const bool keep = a.flag("--keep-reports");
+  const int first_seed = a.getInt("--first-seed", 1, 0, 1 << 29);
+  fs::create_directories(out);
+  auto specFor = [&](int seed) {
+    if (world == "office" || world == "terminal")
+      return "gen:" + world + "?seed=" + std::to_string(seed) + "&trolleys=4";
+    return world;
+  };
+  std::vector<std::string> extra;
+  for (const std::string& kv : a.all("--set")) {
+    extra.push_back("--set");
+    extra.push_back(kv);
+  }
+  if (a.has("--tree")) {
+    extra.push_back("--tree");
+    extra.push_back(a.get("--tree"));
+  }
+  std::ofstream csv(out + "/soak.csv");
+  std::ofstream samples_csv(out + "/soak_memory.csv");
+  if (!csv || !samples_csv) throw InputError(out, "cannot write soak.csv / soak_memory.csv");
+  csv << "mission,seed,outcome,trolleys_collected,trolleys_reachable,trolleys_total,collisions,mission_sim_s,sim_hours,"
+         "wall_s,rss_mb,peak_in_mission_mb,hwm_mb,map_mb,journal_mb\n";
+  samples_csv << "wall_s,mission,rss_mb\n";
+
+  // The sampler: once a second, the resident memory, into soak_memory.csv.
+  const auto t0 = std::chrono::steady_clock::now();
+  auto wallNow = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  std::mutex mu;
+  std::condition_variable cv;
+  bool stop = false;
+  int mission_now = 0;
+  double peak_now = 0.0;
+  std::vector<std::pair<double, double>> sampled;  // (wall s, rss MB)
+  std::thread sampler([&] {
+    std::unique_lock<std::mutex> lock(mu);
+    while (!stop) {
+      const double rss = residentMb().first;
+      peak_now = std::max(peak_now, rss);
+      sampled.push_back({wallNow(), rss});
+      samples_csv << fmt("%.1f", wallNow()) << "," << mission_now << "," << fmt("%.1f", rss) << "\n";
+      cv.wait_for(lock, std::chrono::seconds(1), [&] { return stop; });
+    }
+  });
+  struct Row {
+    double sim_hours, rss, peak, map_mb;
+  };
+  std::vector<Row> rows;
+  double sim_total = 0.0;
+  int k = 0, failed = 0;
+  std::printf("bench soak: %s missions back to back in one process until %.2f h of simulated time; writing %s\n",
+              world.c_str(), hours, out.c_str());
+  const auto start_mem = residentMb();
+  std::printf("  before the first mission: %.0f MB resident\n", start_mem.first);
+  try {
+    while (sim_total < hours * 3600.0) {
+      ++k;
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        mission_now = k;
+        peak_now = 0.0;
+      }
+      const int seed = first_seed + k - 1;
+      const std::string dir = out + "/missions/" + std::to_string(k);
+      std::vector<std::string> args{"--world", specFor(seed), "--seed",  std::to_string(seed),
+                                    "--out",   dir,           "--quiet", "--force"};
+      args.insert(args.end(), extra.begin(), extra.end());
+      int rc = 0;
+      {
+        // The mission's own lines go to standard output as usual; the soak's
+        // line per mission follows them.
+        rc = runMission(args);
+      }
+      const std::string js = readText(dir + "/summary.json");
+      if (js.empty()) throw InputError(dir, "the mission wrote no summary.json (exit " + std::to_string(rc) + ")");
+      const std::string outcome = jsonText(js, "outcome");
+      const double sim = jsonNumber(js, "sim_time_s");
+      if (!(sim > 0.0)) throw InputError(dir + "/summary.json", "no sim_time_s");
+      if (outcome == "aborted") {
+        std::printf("bench soak: stopped (the mission was interrupted)\n");
+        break;
+      }
+      failed += outcome != "complete";
+      sim_total += sim;
+      const auto [rss, hwm] = residentMb();
+      double peak;
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        peak = std::max(peak_now, rss);
+      }
+      const double map_mb = directoryBytes(dir + "/map") / 1e6, journal_mb = directoryBytes(dir + "/journal") / 1e6;
+      csv << k << "," << seed << "," << outcome << "," << jsonNumber(js, "trolleys_collected") << ","
+          << jsonNumber(js, "trolleys_reachable") << "," << jsonNumber(js, "trolleys_total") << ","
+          << jsonNumber(js, "collisions") << "," << fmt("%.1f", sim) << "," << fmt("%.3f", sim_total / 3600.0) << ","
+          << fmt("%.1f", wallNow()) << "," << fmt("%.1f", rss) << "," << fmt("%.1f", peak) << "," << fmt("%.1f", hwm)
+          << "," << fmt("%.2f", map_mb) << "," << fmt("%.2f", journal_mb) << "\n";
+      csv.flush();
+      rows.push_back({sim_total / 3600.0, rss, peak, map_mb});
+      std::printf(
+          "[soak %d] seed %d: %s, %d/%d trolleys (%d reachable), %.0f s simulated; %.2f of %.2f h; %.0f MB "
+          "resident after it (%.0f MB at most during it, %.0f MB peak so far); map %.1f MB; %.0f s wall\n",
+          k, seed, outcome.c_str(), static_cast<int>(jsonNumber(js, "trolleys_collected")),
+          static_cast<int>(jsonNumber(js, "trolleys_total")), static_cast<int>(jsonNumber(js, "trolleys_reachable")),
+          sim, sim_total / 3600.0, hours, rss, peak, hwm, map_mb, wallNow());
+      std::fflush(stdout);
+      // The first and the last mission's reports are kept (--keep-reports: all).
+      if (!keep && k > 1) {
+        std::error_code ec;
+        if (k > 2) fs::remove_all(out + "/missions/" + std::to_string(k - 1), ec);
+      }
+    }
+  } catch (...) {
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      stop = true;
+    }
+    cv.notify_all();
+    sampler.join();
+    throw;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    stop = true;
+  }
+  cv.notify_all();
+  sampler.join();
+  if (rows.empty()) return 1;
+  // The growth: resident memory after each mission, in MB per simulated
+  // hour over the second half of the missions (least squares).
+  auto slope = [&](size_t from) {
+    double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (size_t i = from; i < rows.size(); ++i) {
+      n += 1;
+      sx += rows[i].sim_hours;
+      sy += rows[i].rss;
+      sxx += rows[i].sim_hours * rows[i].sim_hours;
+      sxy += rows[i].sim_hours * rows[i].rss;
+    }
+    const double d = n * sxx - sx * sx;
+    return n >= 2 && d > 0 ? (n * sxy - sx * sy) / d : std::nan("");
+  };
+  const double first_half = slope(0), second_half = slope(rows.size() / 2);
+  eval::LineSeries after{"after a mission", {}}, during{"most during one", {}}, map{"saved map", {}};
+  for (const Row& r : rows) {
+    after.points.push_back({r.sim_hours, r.rss});
+    during.points.push_back({r.sim_hours, r.peak});
+    map.points.push_back({r.sim_hours, r.map_mb});
+  }
+  eval::writeLinePlot({after, during, map},
+                      "bench soak: " + world + ", " + std::to_string(rows.size()) + " missions in one process",
+                      "simulated time [h]", "memory [MB]", out + "/soak.png");
+  std::printf(
+      "bench soak: %zu missions (%d not complete), %.2f h simulated in %.0f s wall; resident %.0f MB before, %.0f MB "
+      "after the first, %.0f MB at the end, peak %.0f MB; growth %.1f MB/h over all missions, %.1f MB/h over the "
+      "second half\nwrote %s/soak.csv, soak_memory.csv, soak.png\n",
+      rows.size(), failed, sim_total / 3600.0, wallNow(), start_mem.first, rows.front().rss, rows.back().rss,
+      residentMb().second, first_half, second_half, out.c_str());
+  return 0;
+}
+
 int runBenchCommand(const std::vector<std::string>& args) {
   static const CommandGroup group{
       "bench",
@@ -566,7 +758,28 @@ int runBenchCommand(const std::vector<std::string>& args) {
              {"--set", "KEY=VALUE", "a parameter for every run (repeatable)", true},
              {"--quiet", "", "no line per finished run"},
              {"--no-run", "", "run nothing: the tables and curves of the runs done so far"}}},
-        &benchExplore}},
+        &benchExplore},
+       {CommandSpec{"bench soak",
+                    "",
+                    "find-and-fetch missions back to back in one process: memory and map size over time",
+                    "Runs `trolleybot run` missions one after the other in this process (seeds --first-seed, +1,\n"
+                    "each in DIR/missions/K; the first and the last reports are kept) until --hours of\n"
+                    "simulated time have passed: issue #34's soak. Writes DIR/soak.csv (per mission: outcome,\n"
+                    "trolleys, simulated time, resident memory after it and at most during it, the peak so\n"
+                    "far, the saved map's and the journal's size), DIR/soak_memory.csv (the resident memory\n"
+                    "once a second of wall time) and DIR/soak.png, and prints the memory's growth per\n"
+                    "simulated hour over all missions and over the second half. WORLD: office or terminal\n"
+                    "(generated with each mission's seed) or one world for every mission.",
+                    0,
+                    0,
+                    {{"--hours", "H", "simulated hours to run (default 6)"},
+                     {"--world", "WORLD", "office (default), terminal, or a world"},
+                     {"--out", "DIR", "output directory (default out/soak)"},
+                     {"--tree", "FILE.xml", "the mission tree (default run's)"},
+                     {"--set", "KEY=VALUE", "a parameter for every mission (repeatable)", true},
+                     {"--first-seed", "K", "the first mission's seed (default 1)"},
+                     {"--keep-reports", "", "keep every mission's report"}}},
+        &benchSoak}},
       ""};
   return group.run(args);
 }

@@ -213,4 +213,55 @@ void writeCoverageBands(const std::vector<CoverageBand>& bands, const std::strin
   if (!cv::imwrite(path, img)) throw InputError(path, "cannot write image");
 }
 
+void writeLinePlot(const std::vector<LineSeries>& series, const std::string& title, const std::string& x_label,
+                   const std::string& y_label, const std::string& path) {
+  const int W = 900, H = 520, L = 80, R = 190, T = 45, B = 60;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  double xmax = 0.0, ymax = 0.0;
+  for (const LineSeries& s : series)
+    for (const auto& [x, y] : s.points) {
+      if (std::isfinite(x)) xmax = std::max(xmax, x);
+      if (std::isfinite(y)) ymax = std::max(ymax, y);
+    }
+  const double xstep = roundTickStep(xmax > 0 ? xmax : 1.0), ystep = roundTickStep(ymax > 0 ? ymax : 1.0, 5);
+  const double xtop = std::max(xstep, std::ceil(xmax / xstep) * xstep),
+               ytop = std::max(ystep, std::ceil(ymax / ystep) * ystep);
+  auto px = [&](double x, double y) {
+    return cv::Point(L + static_cast<int>(std::lround((W - L - R) * x / xtop)),
+                     H - B - static_cast<int>(std::lround((H - T - B) * std::clamp(y / ytop, 0.0, 1.0))));
+  };
+  auto label = [](double v, double step) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, step < 1.0 ? "%.2g" : "%.0f", v);
+    return std::string(buf);
+  };
+  for (double y = 0.0; y <= ytop + 1e-9; y += ystep) {
+    cv::line(img, px(0, y), px(xtop, y), {230, 230, 230}, 1);
+    cv::putText(img, label(y, ystep), px(0, y) + cv::Point(-55, 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1,
+                cv::LINE_AA);
+  }
+  for (double x = 0.0; x <= xtop + 1e-9; x += xstep) {
+    cv::line(img, px(x, 0), px(x, ytop), {235, 235, 235}, 1);
+    cv::putText(img, label(x, xstep), px(x, 0) + cv::Point(-12, 20), cv::FONT_HERSHEY_SIMPLEX, 0.4, {0, 0, 0}, 1,
+                cv::LINE_AA);
+  }
+  cv::rectangle(img, px(0, ytop), px(xtop, 0), {0, 0, 0}, 1);
+  cv::putText(img, x_label, {L + (W - L - R) / 2 - 40, H - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1,
+              cv::LINE_AA);
+  cv::putText(img, title, {L, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::putText(img, y_label, {5, T - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1, cv::LINE_AA);
+  const cv::Scalar palette[] = {{40, 40, 220}, {200, 90, 0}, {0, 150, 0}, {0, 140, 230}, {160, 0, 160}};
+  for (size_t i = 0; i < series.size(); ++i) {
+    const cv::Scalar col = palette[i % 5];
+    const auto& pts = series[i].points;
+    for (size_t k = 1; k < pts.size(); ++k)
+      cv::line(img, px(pts[k - 1].first, pts[k - 1].second), px(pts[k].first, pts[k].second), col, 2, cv::LINE_AA);
+    if (pts.size() == 1) cv::circle(img, px(pts[0].first, pts[0].second), 3, col, -1, cv::LINE_AA);
+    const cv::Point at(W - R + 12, T + 20 + 22 * static_cast<int>(i));
+    cv::line(img, at + cv::Point(0, -4), at + cv::Point(22, -4), col, 3, cv::LINE_AA);
+    cv::putText(img, series[i].name, at + cv::Point(28, 0), cv::FONT_HERSHEY_SIMPLEX, 0.42, col, 1, cv::LINE_AA);
+  }
+  if (!cv::imwrite(path, img)) throw InputError(path, "cannot write image");
+}
+
 }  // namespace trolleybot::eval

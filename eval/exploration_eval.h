@@ -89,6 +89,17 @@ struct CoverageBand {
 /// when the file cannot be written.
 void writeCoverageBands(const std::vector<CoverageBand>& bands, const std::string& title, const std::string& path);
 
+/// One named series of (x, y) points for writeLinePlot.
+struct LineSeries {
+  std::string name;
+  std::vector<std::pair<double, double>> points;
+};
+/// A line plot of `series` against round ticks on both axes (y from 0), a
+/// legend, the axes' labels: what a soak's memory over time is drawn with.
+/// Throws InputError when the file cannot be written.
+void writeLinePlot(const std::vector<LineSeries>& series, const std::string& title, const std::string& x_label,
+                   const std::string& y_label, const std::string& path);
+
 /// A round tick step (1, 2 or 5 times a power of ten) giving about `ticks` ticks over `span`.
 double roundTickStep(double span, int ticks = 6);
 

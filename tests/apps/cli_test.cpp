@@ -757,6 +757,44 @@ std::string slurp(const std::string& path) {
 
 }  // namespace
 
+// The soak end to end on the two-room world: three short missions in one
+// process (0.03 h of simulated time), a row each with the memory it
+// measured, the plot, and the first and the last reports kept.
+TEST(Cli, BenchSoakRunsMissionsBackToBackInOneProcess) {
+  const std::string out = tmp("soak");
+  const std::string world = std::string(TROLLEYBOT_SOURCE_DIR) + "/worlds/two_rooms.yaml";
+  const CmdResult r = run("bench soak --hours 0.03 --world " + world + " --first-seed 4 --out " + out +
+                          " --set sim.lidar.rows=16 --set sim.lidar.cols=256");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream csv(out + "/soak.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(csv, line));
+  EXPECT_EQ(line.rfind("mission,seed,outcome,trolleys_collected,trolleys_reachable,", 0), 0u) << line;
+  int rows = 0;
+  double hours = 0.0;
+  while (std::getline(csv, line)) {
+    std::smatch m;
+    ASSERT_TRUE(std::regex_match(
+        line, m, std::regex(R"(([0-9]+),([0-9]+),complete,1,1,1,0,([0-9.]+),([0-9.]+),[0-9.]+,([0-9.]+),.*)")))
+        << line;
+    ++rows;
+    EXPECT_EQ(std::stoi(m[1]), rows);
+    EXPECT_EQ(std::stoi(m[2]), rows + 3) << "seeds from --first-seed on";
+    EXPECT_GT(std::stod(m[4]), hours) << "simulated time adds up";
+    hours = std::stod(m[4]);
+    EXPECT_GT(std::stod(m[5]), 10.0) << "resident memory [MB]";
+  }
+  EXPECT_GE(rows, 2);
+  EXPECT_GE(hours, 0.03);
+  EXPECT_NE(r.out.find("bench soak: " + std::to_string(rows) + " missions (0 not complete)"), std::string::npos)
+      << r.out;
+  EXPECT_TRUE(std::filesystem::exists(out + "/soak.png"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/soak_memory.csv"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/missions/1/summary.json"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/missions/" + std::to_string(rows) + "/summary.json"));
+  if (rows > 2) EXPECT_FALSE(std::filesystem::exists(out + "/missions/2")) << "only the first and last are kept";
+}
+
 // The exploration benchmark end to end on the two-room world: one seed, two
 // strategies, two jobs. Its files exist and parse, every curve is
 // monotone, and a second call skips the finished runs; other settings on
