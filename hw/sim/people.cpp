@@ -56,16 +56,42 @@ Vec2 Crowd::drawGoal() {
   return from[static_cast<size_t>(rng_.uniformInt(0, static_cast<int>(from.size()) - 1))];
 }
 
-void Crowd::newGoal(Person& p, double now) {
+void Crowd::newGoal(Person& p, double now, const std::vector<Polygon2>& away_from) {
   p.path.clear();
   p.next = 0;
   p.waiting_since = -1.0;
   if (floor_.empty()) return;
+  // Giving way: a route whose first 1.5 m lead away from what was in the
+  // way (someone who waited for a robot in a corridor walks off the other
+  // way, not back into it); any route when none of the draws does.
+  auto leadsAway = [&](const std::vector<Vec2>& route) {
+    if (away_from.empty() || route.empty()) return true;
+    Vec2 at = p.position;
+    double left = 1.5;
+    for (const Vec2& w : route) {
+      const double n = (w - at).norm();
+      if (n >= left) {
+        at += (w - at) * (left / n);
+        left = 0.0;
+        break;
+      }
+      left -= n;
+      at = w;
+    }
+    return clearance(at, away_from, 0.0) > clearance(p.position, away_from, 0.0);
+  };
+  std::vector<Vec2> fallback;
   for (int attempt = 0; attempt < 8 && p.path.empty(); ++attempt) {
     const Vec2 goal = drawGoal();
     if ((goal - p.position).norm() < 3.0) continue;
-    p.path = router_->path(p.position, goal);  // empty when the goal lies beyond a closed door
+    std::vector<Vec2> route = router_->path(p.position, goal);  // empty when the goal lies beyond a closed door
+    if (route.empty()) continue;
+    if (leadsAway(route))
+      p.path = std::move(route);
+    else if (fallback.empty())
+      fallback = std::move(route);
   }
+  if (p.path.empty()) p.path = std::move(fallback);
   if (p.path.empty()) p.pause_until = now + 1.0;
 }
 
@@ -131,7 +157,11 @@ void Crowd::step(double now, double dt, const std::vector<Polygon2>& robot, cons
     if (ahead < kRadius && ahead <= room(p.position)) {
       if (clearance(at, robot, kGap) < kRadius) ++waits_;
       if (p.waiting_since < 0.0) p.waiting_since = now;
-      if (now - p.waiting_since >= kGiveWay) newGoal(p, now);
+      if (now - p.waiting_since >= kGiveWay) {
+        std::vector<Polygon2> in_the_way = robot;
+        in_the_way.insert(in_the_way.end(), trolleys.begin(), trolleys.end());
+        newGoal(p, now, in_the_way);
+      }
       continue;
     }
     p.waiting_since = -1.0;

@@ -9,7 +9,8 @@
 /// `kGap` of the robot or its load, or of where they will be in a second
 /// (the simulator passes both): a person waits for the robot, steps back
 /// from it when nearer than that (the robot stopped beside them), and after
-/// `kGiveWay` of waiting turns to another goal. Nobody walks into a
+/// `kGiveWay` of waiting turns to another goal, one whose route leads
+/// away from the robot if one can be found. Nobody walks into a
 /// standing trolley either (within `kTrolleyGap`; routes do not know
 /// them): they wait and turn the same way. Someone inside any of these
 /// shapes (a trolley put down over them) steps out of it first. Deterministic: a function of
@@ -70,8 +71,10 @@ class Crowd {
   void load(ArchiveReader& r);
 
  private:
-  /// A new goal and a route to it for `p` (stands still a second when none is found).
-  void newGoal(Person& p, double now);
+  /// A new goal and a route to it for `p` (stands still a second when none
+  /// is found); when giving way, one whose route leads away from
+  /// `away_from` if any of the draws does.
+  void newGoal(Person& p, double now, const std::vector<Polygon2>& away_from = {});
   Vec2 drawGoal();
   /// [m] from `at` to the nearest of `parts` less `gap` (negative inside
   /// one: by how far): where a person may stand is where this is at least

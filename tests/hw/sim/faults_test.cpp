@@ -335,6 +335,30 @@ TEST(SimFaults, PeopleWalkAroundStandingTrolleysAndOutOfOneLeftOverThem) {
   EXPECT_GE(distanceToPolygonBoundary(over, now), Crowd::kRadius - 1e-9);
 }
 
+TEST(SimFaults, SomeoneWhoGivesWayToTheRobotWalksOffTheOtherWay) {
+  // A corridor the robot stands across (office seed 4 with every fault: a
+  // person who waited behind the robot turned to goal after goal past it,
+  // stayed in the way, and the robot could not back up for 180 s).
+  World w = boxRoom(40.0, 3.0);
+  w.start = {2.0, 1.5, 0.0};
+  const std::vector<Polygon2> robot{rectanglePolygon({19.5, 0.0}, {20.5, 3.0})};
+  FaultOptions f;
+  f.people = 3;
+  Crowd crowd(w, f, 5, {{2.0, 1.5}});
+  int near = 0, steps = 0;
+  for (int i = 0; i < 20 * 120; ++i) {
+    crowd.step(i * 0.05, 0.05, robot);
+    for (const Person& p : crowd.people()) {
+      ++steps;
+      near += std::abs(p.position.x() - 20.0) < 1.5;
+    }
+  }
+  const double share = static_cast<double>(near) / steps;
+  // 0.127 of the time within 1.5 m of it; 0.204 when a new goal after
+  // giving way is any goal (deterministic: this seed).
+  EXPECT_LT(share, 0.16) << "people stay by a robot that stands in their way";
+}
+
 TEST(SimFaults, ADoorClosesOnceBlockingTheDoorwayButNeverTheRobotsWayToTheDock) {
   // A 12 m x 6 m room split at x = 6 by a wall with a 1.2 m doorway.
   World w = boxRoom(12.0, 6.0);
