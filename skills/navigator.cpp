@@ -470,7 +470,9 @@ Navigator::Status Navigator::step(const world_model::HybridMap& map, const Vehic
   if (planned_ && now >= next_check_) {
     // On this thread: a search around the path's footprints (no checker is built).
     next_check_ = now + options_.navigation.replan_period;
-    if (const auto b = free_space_.pathBlocked(map, path_, state.pose, goal_.holding)) {
+    const auto b = free_space_.pathBlocked(map, path_, state.pose, goal_.holding);
+    const double horizon = options_.navigation.block_horizon;
+    if (b && (horizon <= 0.0 || b->ahead_m <= horizon)) {
       char where[200];
       std::snprintf(
           where, sizeof where,

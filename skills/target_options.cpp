@@ -99,6 +99,9 @@ const OptionTable<NavigationOptions>& navigationOptionTable() {
       OptionTable<O>()
           .number("replan_period", &O::replan_period, 0.1, 60.0, "s", "the path is checked against the map this often")
           .integer("max_replans", &O::max_replans, 0, 100, "per navigation, before it fails")
+          .number("block_horizon", &O::block_horizon, 0.0, 1000.0, "m",
+                  "a block further along the path than this is checked again next period, not re-planned for yet "
+                  "(0 = the whole path)")
           .number("stall_time", &O::stall_time, 0.5, 600.0, "s",
                   "no progress this long while driving: re-plan (a straight move fails)")
           .number("viewpoint_range", &O::viewpoint_range, 0.0, 20.0, "m",

@@ -126,7 +126,12 @@ struct SelectionOptions {
 struct NavigationOptions {
   double replan_period = 1.0;  ///< [s] the path is checked against the map this often
   int max_replans = 4;         ///< per navigation, before it fails
-  double stall_time = 5.0;     ///< [s] no progress this long while driving: re-plan (a straight move fails)
+  /// [m] a block further along the path than this does not re-plan yet: it
+  /// is checked again next period (someone walking across a corridor far
+  /// ahead has usually gone by the time the robot gets there); a block that
+  /// stays comes within it as the robot drives on. 0 = the whole path.
+  double block_horizon = 0.0;
+  double stall_time = 5.0;  ///< [s] no progress this long while driving: re-plan (a straight move fails)
   /// [m] a frontier the robot could not drive to is looked at once from a
   /// viewpoint up to this far (a pose in open space with a line of sight
   /// to it: a room seen only through its door is looked into from the

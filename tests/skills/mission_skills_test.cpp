@@ -254,6 +254,53 @@ TEST(Navigator, AReplanKeepsTheCandidateTheNavigationChose) {
   EXPECT_LT((f.sim.pose().position() - goal.position()).norm(), 0.25);
 }
 
+// skills.navigation.block_horizon: a block far along the path (someone
+// crossing a corridor ahead) is checked again next period, not re-planned
+// for; the same block re-plans once the robot comes within the horizon.
+// Without a horizon (the default) it re-plans at the first check.
+TEST(Navigator, ABlockBeyondTheHorizonWaitsUntilTheRobotComesNear) {
+  auto firstReplanAt = [](double horizon, double* robot_x) {
+    skills::SkillsOptions o;
+    o.navigation.block_horizon = horizon;
+    MissionFixture f(oneRoom({}, 12.0, 6.0, Pose2{2.0, 3.0, 0.0}), o);
+    f.look(1.0);
+    GoalCandidate c;
+    c.goal.pose = {10.0, 3.0, 0.0};
+    EXPECT_TRUE(f.ctx.navigator.start(f.ctx.mapper.map(), f.sim.pose(), {c}, f.sim.clock().now()))
+        << f.ctx.navigator.reason() << " "
+        << (f.ctx.navigator.attempts().empty() ? "" : f.ctx.navigator.attempts()[0].reason);
+    for (int i = 0; i < 20 * 60; ++i) {
+      while (std::optional<Scan> scan = f.sim.pollScan()) f.ctx.mapper.update(*scan);
+      // A block across the path at x = 7.5 that only this
+      // map copy holds (the LiDAR never clears it).
+      world_model::HybridMap m = f.ctx.mapper.map();
+      for (int y = 0; y < m.band.height; ++y)
+        for (int x = 0; x < m.band.width; ++x) {
+          const Vec2 c = m.band.center(x, y);
+          if (std::abs(c.x() - 7.5) < 0.15 && std::abs(c.y() - 3.0) < 0.8)
+            m.band.cells[static_cast<size_t>(y) * m.band.width + x] = Cell::kOccupied;
+        }
+      m.version += 100000;
+      ControlCommand cmd;
+      f.ctx.navigator.step(m, {f.sim.pose(), f.sim.speed(), f.sim.steeringAngle()}, f.sim.clock().now(), &cmd);
+      if (f.ctx.navigator.replans() > 0) {
+        *robot_x = f.sim.pose().x;
+        return f.sim.clock().now();
+      }
+      f.sim.command({cmd.speed, cmd.steer});
+      f.sim.step();
+    }
+    return -1.0;
+  };
+  double x_whole = 0.0, x_near = 0.0;
+  const double t_whole = firstReplanAt(0.0, &x_whole), t_near = firstReplanAt(2.0, &x_near);
+  ASSERT_GT(t_whole, 0.0) << "the block re-plans at once without a horizon";
+  ASSERT_GT(t_near, 0.0) << "and within the horizon with one";
+  EXPECT_LT(x_whole, 3.0) << "at the first check, 4.5 m short of it";
+  EXPECT_GT(t_near, t_whole + 1.0);
+  EXPECT_GT(x_near, 3.5) << "not before the block came within about 2 m of the footprint's path";
+}
+
 // A room seen only through its door: the frontier inside it has a goal
 // pose in the little that is known of the room; its viewpoint is a pose in
 // open space that sees the frontier over known free floor, through the door.
