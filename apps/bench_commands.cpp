@@ -594,17 +594,30 @@ int benchSoak(const CliArgs& a) {
   bool stop = false;
   int mission_now = 0;
   double peak_now = 0.0;
-  std::vector<std::pair<double, double>> sampled;  // (wall s, rss MB)
   std::thread sampler([&] {
     std::unique_lock<std::mutex> lock(mu);
     while (!stop) {
       const double rss = residentMb().first;
       peak_now = std::max(peak_now, rss);
-      sampled.push_back({wallNow(), rss});
       samples_csv << fmt("%.1f", wallNow()) << "," << mission_now << "," << fmt("%.1f", rss) << "\n";
       cv.wait_for(lock, std::chrono::seconds(1), [&] { return stop; });
     }
   });
+  // Stopped and joined however this function leaves (a mission's bad input throws).
+  struct StopSampler {
+    std::mutex& mu;
+    std::condition_variable& cv;
+    bool& stop;
+    std::thread& sampler;
+    ~StopSampler() {
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        stop = true;
+      }
+      cv.notify_all();
+      sampler.join();
+    }
+  } stop_sampler{mu, cv, stop, sampler};
   struct Row {
     double sim_hours, rss, peak, map_mb;
   };
@@ -615,78 +628,59 @@ int benchSoak(const CliArgs& a) {
               world.c_str(), hours, out.c_str());
   const auto start_mem = residentMb();
   std::printf("  before the first mission: %.0f MB resident\n", start_mem.first);
-  try {
-    while (sim_total < hours * 3600.0) {
-      ++k;
-      {
-        std::lock_guard<std::mutex> lock(mu);
-        mission_now = k;
-        peak_now = 0.0;
-      }
-      const int seed = first_seed + k - 1;
-      const std::string dir = out + "/missions/" + std::to_string(k);
-      std::vector<std::string> args{"--world", specFor(seed), "--seed",  std::to_string(seed),
-                                    "--out",   dir,           "--quiet", "--force"};
-      args.insert(args.end(), extra.begin(), extra.end());
-      int rc = 0;
-      {
-        // The mission's own lines go to standard output as usual; the soak's
-        // line per mission follows them.
-        rc = runMission(args);
-      }
-      const std::string js = readText(dir + "/summary.json");
-      if (js.empty()) throw InputError(dir, "the mission wrote no summary.json (exit " + std::to_string(rc) + ")");
-      const std::string outcome = jsonText(js, "outcome");
-      const double sim = jsonNumber(js, "sim_time_s");
-      if (!(sim > 0.0)) throw InputError(dir + "/summary.json", "no sim_time_s");
-      if (outcome == "aborted") {
-        std::printf("bench soak: stopped (the mission was interrupted)\n");
-        break;
-      }
-      failed += outcome != "complete";
-      sim_total += sim;
-      const auto [rss, hwm] = residentMb();
-      double peak;
-      {
-        std::lock_guard<std::mutex> lock(mu);
-        peak = std::max(peak_now, rss);
-      }
-      const double map_mb = directoryBytes(dir + "/map") / 1e6, journal_mb = directoryBytes(dir + "/journal") / 1e6;
-      csv << k << "," << seed << "," << outcome << "," << jsonNumber(js, "trolleys_collected") << ","
-          << jsonNumber(js, "trolleys_reachable") << "," << jsonNumber(js, "trolleys_total") << ","
-          << jsonNumber(js, "collisions") << "," << fmt("%.1f", sim) << "," << fmt("%.3f", sim_total / 3600.0) << ","
-          << fmt("%.1f", wallNow()) << "," << fmt("%.1f", rss) << "," << fmt("%.1f", peak) << "," << fmt("%.1f", hwm)
-          << "," << fmt("%.2f", map_mb) << "," << fmt("%.2f", journal_mb) << "\n";
-      csv.flush();
-      rows.push_back({sim_total / 3600.0, rss, peak, map_mb});
-      std::printf(
-          "[soak %d] seed %d: %s, %d/%d trolleys (%d reachable), %.0f s simulated; %.2f of %.2f h; %.0f MB "
-          "resident after it (%.0f MB at most during it, %.0f MB peak so far); map %.1f MB; %.0f s wall\n",
-          k, seed, outcome.c_str(), static_cast<int>(jsonNumber(js, "trolleys_collected")),
-          static_cast<int>(jsonNumber(js, "trolleys_total")), static_cast<int>(jsonNumber(js, "trolleys_reachable")),
-          sim, sim_total / 3600.0, hours, rss, peak, hwm, map_mb, wallNow());
-      std::fflush(stdout);
-      // The first and the last mission's reports are kept (--keep-reports: all).
-      if (!keep && k > 1) {
-        std::error_code ec;
-        if (k > 2) fs::remove_all(out + "/missions/" + std::to_string(k - 1), ec);
-      }
-    }
-  } catch (...) {
+  while (sim_total < hours * 3600.0) {
+    ++k;
     {
       std::lock_guard<std::mutex> lock(mu);
-      stop = true;
+      mission_now = k;
+      peak_now = 0.0;
     }
-    cv.notify_all();
-    sampler.join();
-    throw;
+    const int seed = first_seed + k - 1;
+    const std::string dir = out + "/missions/" + std::to_string(k);
+    std::vector<std::string> args{"--world", specFor(seed), "--seed",  std::to_string(seed),
+                                  "--out",   dir,           "--quiet", "--force"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    // The mission's own lines go to standard output as usual; the soak's
+    // line per mission follows them.
+    const int rc = runMission(args);
+    const std::string js = readText(dir + "/summary.json");
+    if (js.empty()) throw InputError(dir, "the mission wrote no summary.json (exit " + std::to_string(rc) + ")");
+    const std::string outcome = jsonText(js, "outcome");
+    const double sim = jsonNumber(js, "sim_time_s");
+    if (!(sim > 0.0)) throw InputError(dir + "/summary.json", "no sim_time_s");
+    if (outcome == "aborted") {
+      std::printf("bench soak: stopped (the mission was interrupted)\n");
+      break;
+    }
+    failed += outcome != "complete";
+    sim_total += sim;
+    const auto [rss, hwm] = residentMb();
+    double peak;
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      peak = std::max(peak_now, rss);
+    }
+    const double map_mb = directoryBytes(dir + "/map") / 1e6, journal_mb = directoryBytes(dir + "/journal") / 1e6;
+    const double collected = jsonNumber(js, "trolleys_collected"), reachable = jsonNumber(js, "trolleys_reachable"),
+                 total = jsonNumber(js, "trolleys_total");
+    csv << k << "," << seed << "," << outcome << "," << collected << "," << reachable << "," << total << ","
+        << jsonNumber(js, "collisions") << "," << fmt("%.1f", sim) << "," << fmt("%.3f", sim_total / 3600.0) << ","
+        << fmt("%.1f", wallNow()) << "," << fmt("%.1f", rss) << "," << fmt("%.1f", peak) << "," << fmt("%.1f", hwm)
+        << "," << fmt("%.2f", map_mb) << "," << fmt("%.2f", journal_mb) << "\n";
+    csv.flush();
+    rows.push_back({sim_total / 3600.0, rss, peak, map_mb});
+    std::printf(
+        "[soak %d] seed %d: %s, %d/%d trolleys (%d reachable), %.0f s simulated; %.2f of %.2f h; %.0f MB "
+        "resident after it (%.0f MB at most during it, %.0f MB peak so far); map %.1f MB; %.0f s wall\n",
+        k, seed, outcome.c_str(), static_cast<int>(collected), static_cast<int>(total), static_cast<int>(reachable),
+        sim, sim_total / 3600.0, hours, rss, peak, hwm, map_mb, wallNow());
+    std::fflush(stdout);
+    // The first and the last mission's reports are kept (--keep-reports: all).
+    if (!keep && k > 2) {
+      std::error_code ec;
+      fs::remove_all(out + "/missions/" + std::to_string(k - 1), ec);
+    }
   }
-  {
-    std::lock_guard<std::mutex> lock(mu);
-    stop = true;
-  }
-  cv.notify_all();
-  sampler.join();
   if (rows.empty()) return 1;
   // The growth: resident memory after each mission, in MB per simulated
   // hour over the second half of the missions (least squares).

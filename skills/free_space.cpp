@@ -22,8 +22,11 @@ namespace {
 /// the cells around it ring by ring up to `cap` cells away (the grid's
 /// outside is blocked), and `cap` cells' worth when none is that near: the
 /// same number as the whole field's wherever it is below that, without
-/// building one (what the control loop's own checks need).
-float localCellClearance(const OccupancyGrid2D& g, bool unknown_blocks, int x, int y, int cap) {
+/// building one (what the control loop's own checks need). `nearest`, when
+/// given, gets the offset of the blocked cell found nearest (untouched
+/// when none is nearer than `cap`).
+float localCellClearance(const OccupancyGrid2D& g, bool unknown_blocks, int x, int y, int cap,
+                         std::pair<int, int>* nearest = nullptr) {
   auto blocked = [&](int cx, int cy) {
     if (cx < 0 || cy < 0 || cx >= g.width || cy >= g.height) return true;
     const Cell c = g.cells[static_cast<size_t>(cy) * g.width + cx];
@@ -34,7 +37,11 @@ float localCellClearance(const OccupancyGrid2D& g, bool unknown_blocks, int x, i
     for (int dy = -r; dy <= r; ++dy)
       for (int dx = -r; dx <= r; dx += (std::abs(dy) == r ? 1 : 2 * r)) {
         if (!blocked(x + dx, y + dy)) continue;
-        best = std::min<int64_t>(best, static_cast<int64_t>(dx) * dx + static_cast<int64_t>(dy) * dy);
+        const int64_t d = static_cast<int64_t>(dx) * dx + static_cast<int64_t>(dy) * dy;
+        if (d < best) {
+          best = d;
+          if (nearest) *nearest = {dx, dy};
+        }
         if (r == 0) break;
       }
   const double d = std::sqrt(static_cast<double>(best)) * g.resolution;
@@ -62,31 +69,21 @@ double localClearance(const OccupancyGrid2D& g, bool unknown_blocks, const Vec2&
   return (1 - ty) * ((1 - tx) * a + tx * b) + ty * ((1 - tx) * c + tx * d);
 }
 
-/// The blocked cell nearest p within `cap` cells (ring by ring, as
-/// localCellClearance searches), and whether it is unknown rather than
-/// occupied: what a blocked path reports.
+/// The blocked cell nearest p within `cap` cells (localCellClearance's
+/// search from p's cell), and whether it is unknown (or outside the grid)
+/// rather than occupied: what a blocked path reports.
 std::optional<std::pair<Vec2, bool>> nearestBlockedCell(const OccupancyGrid2D& g, bool unknown_blocks, const Vec2& p,
                                                         int cap) {
   if (g.width == 0 || !std::isfinite(p.x()) || !std::isfinite(p.y())) return std::nullopt;
   const int x = static_cast<int>(std::floor((p.x() - g.origin.x()) / g.resolution)),
             y = static_cast<int>(std::floor((p.y() - g.origin.y()) / g.resolution));
-  std::optional<std::pair<Vec2, bool>> found;
-  int64_t best = std::numeric_limits<int64_t>::max();
-  for (int r = 0; r <= cap && static_cast<int64_t>(r) * r < best; ++r)
-    for (int dy = -r; dy <= r; ++dy)
-      for (int dx = -r; dx <= r; dx += (std::abs(dy) == r ? 1 : 2 * r)) {
-        const int cx = x + dx, cy = y + dy;
-        if (cx < 0 || cy < 0 || cx >= g.width || cy >= g.height) continue;
-        const Cell c = g.cells[static_cast<size_t>(cy) * g.width + cx];
-        if (!(c == Cell::kOccupied || (unknown_blocks && c == Cell::kUnknown))) continue;
-        const int64_t d = static_cast<int64_t>(dx) * dx + static_cast<int64_t>(dy) * dy;
-        if (d >= best) continue;
-        best = d;
-        found = {{g.origin.x() + (cx + 0.5) * g.resolution, g.origin.y() + (cy + 0.5) * g.resolution},
-                 c == Cell::kUnknown};
-        if (r == 0) break;
-      }
-  return found;
+  constexpr int kNone = std::numeric_limits<int>::min();
+  std::pair<int, int> d{kNone, kNone};
+  localCellClearance(g, unknown_blocks, x, y, cap, &d);
+  if (d.first == kNone) return std::nullopt;
+  const int cx = x + d.first, cy = y + d.second;
+  const bool inside = cx >= 0 && cy >= 0 && cx < g.width && cy < g.height;
+  return std::pair{g.center(cx, cy), !inside || g.cells[static_cast<size_t>(cy) * g.width + cx] == Cell::kUnknown};
 }
 
 }  // namespace

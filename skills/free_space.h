@@ -63,13 +63,13 @@ class FreeSpace {
   /// Where: the first such pose, how far along the path from the robot's
   /// nearest pose, and the covering circle that touches.
   struct Block {
-    size_t index = 0;      ///< into the path
-    Pose2 pose;            ///< the path's pose there
-    double ahead_m = 0;    ///< along the path from the pose nearest the robot
-    Vec2 circle;           ///< the touching circle's centre
-    double overlap_m = 0;  ///< how far into it the nearest obstacle reaches
-    Vec2 obstacle;         ///< the nearest blocking cell's centre
-    bool unknown = false;  ///< that cell is unknown (not occupied)
+    size_t index = 0;         ///< into the path
+    Pose2 pose;               ///< the path's pose there
+    double ahead_m = 0;       ///< along the path from the pose nearest the robot
+    Vec2 circle{0.0, 0.0};    ///< the touching circle's centre
+    double overlap_m = 0;     ///< how far into it the nearest obstacle reaches
+    Vec2 obstacle{0.0, 0.0};  ///< the nearest blocking cell's centre
+    bool unknown = false;     ///< that cell is unknown or outside the grid (not occupied)
   };
   std::optional<Block> pathBlocked(const world_model::HybridMap& map, const std::vector<PathPose>& path,
                                    const Pose2& robot, bool holding) const;

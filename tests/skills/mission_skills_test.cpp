@@ -276,8 +276,8 @@ TEST(Navigator, ABlockBeyondTheHorizonWaitsUntilTheRobotComesNear) {
       world_model::HybridMap m = f.ctx.mapper.map();
       for (int y = 0; y < m.band.height; ++y)
         for (int x = 0; x < m.band.width; ++x) {
-          const Vec2 c = m.band.center(x, y);
-          if (std::abs(c.x() - 7.5) < 0.15 && std::abs(c.y() - 3.0) < 0.8)
+          const Vec2 at = m.band.center(x, y);
+          if (std::abs(at.x() - 7.5) < 0.15 && std::abs(at.y() - 3.0) < 0.8)
             m.band.cells[static_cast<size_t>(y) * m.band.width + x] = Cell::kOccupied;
         }
       m.version += 100000;
