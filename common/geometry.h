@@ -30,6 +30,11 @@ struct Pose2 {
     const double dx = p.x() - x, dy = p.y() - y;
     return {c * dx + s * dy, -s * dx + c * dy};
   }
+  /// The pose that composed with this one gives the identity.
+  Pose2 inverse() const {
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    return {-c * x - s * y, s * x - c * y, wrapAngle(-yaw)};
+  }
   /// this ∘ other (other expressed in this frame).
   Pose2 compose(const Pose2& other) const {
     const Vec2 p = transform(other.position());

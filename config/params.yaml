@@ -188,6 +188,7 @@ skills:
     margin: 0.03               # [m] the safety check stops a command bringing the footprint this near a return
     stop_patience: 1.0         # [s] stopped by the safety check this long within twice this span: the navigation fails (the tree recovers)
     scan_timeout: 0.5          # [s] no LiDAR frame for this long: the robot stops until one arrives
+    load_allowance: 0.02       # [m] a held load's outline, where the grasp put it, grown by this for the check (returns within it are the load's)
   manipulation:                # inspecting, matching detections, approaching and grasping
     pre_grasp_distance: 1.0    # [m] the coarse approach stops this far behind the handle
     inspect_dwell: 1.0         # [s] a look at a proposal lasts this long

@@ -66,6 +66,7 @@ void saveMissionState(const MissionContext& ctx, const MissionTally& tally, Arch
   w.f64(ctx.robot.clock().now());  // after the period's step: the robot's time of the snapshot
   w.f64(ctx.start_time);
   w.i32(ctx.held_trolley);
+  w.pose(ctx.held_load);
   saveCounts(w, tally);
   ctx.trolleys.save(w);
   ctx.memory.save(w);
@@ -84,6 +85,7 @@ ResumedState loadMissionState(MissionContext& ctx, ArchiveReader& r) {
   s.saved_at = r.finite("time");
   s.start_time = r.finite("start time");
   const int held = r.i32("held trolley");
+  const Pose2 held_load = r.pose("held load");
   s.tally = loadCounts(r);
   ctx.trolleys.load(r);
   ctx.memory.load(r);
@@ -94,6 +96,7 @@ ResumedState loadMissionState(MissionContext& ctx, ArchiveReader& r) {
       r.fail("the held trolley " + std::to_string(held) + " is not a known trolley in the gripper");
   }
   ctx.held_trolley = held;
+  ctx.held_load = held_load;
   r.section("events");
   const uint64_t n = r.count("events", 16);
   ctx.events.clear();

@@ -9,12 +9,6 @@
 namespace trolleybot::nodes {
 
 namespace {
-/// The inverse transform of `p`.
-Pose2 inversePose(const Pose2& p) {
-  const double c = std::cos(p.yaw), s = std::sin(p.yaw);
-  return {-(c * p.x + s * p.y), -(-s * p.x + c * p.y), wrapAngle(-p.yaw)};
-}
-
 world_model::ScanMatchOptions matchOptions(const world_model::LocalizationOptions& o) {
   world_model::ScanMatchOptions m;
   m.search_xy = o.search_xy;
@@ -56,7 +50,7 @@ Localizer::Localizer(const world_model::LocalizationOptions& options)
       lost_(options.lost_scans) {}
 
 void Localizer::beginRealignment(const Pose2& prior, const Pose2& odom) {
-  correction_ = prior.compose(inversePose(odom));
+  correction_ = prior.compose(odom.inverse());
   pending_.reset();
   realign_left_ = options_.realign_scans;
   realign_failure_.clear();
@@ -82,7 +76,7 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
     if (m.ok && m.constrained_x && m.constrained_y) {
       // Where the robot is: the pose found, the scan's sensor there.
       const Pose2 before = correct(odom);
-      correction_ = m.pose.compose(inversePose(odom));
+      correction_ = m.pose.compose(odom.inverse());
       const Pose2 after = correct(odom);
       stats_.realign = "done";
       stats_.realign_offset = (after.position() - before.position()).norm();
@@ -161,7 +155,7 @@ void Localizer::trackScan(const Scan& scan, const Pose2& odom, const world_model
         move += v * (v.dot(d) * options_.track_gain * lambda / (lambda + prior));
       }
       const Pose2 to{guess.x + move(0), guess.y + move(1), wrapAngle(guess.yaw + move(2) / lever)};
-      correction_ = to.compose(inversePose(odom));
+      correction_ = to.compose(odom.inverse());
       ++stats_.track_applied;
       lost_ = 0;
       pending_jump_.reset();
@@ -178,7 +172,7 @@ void Localizer::trackScan(const Scan& scan, const Pose2& odom, const world_model
         if (w.ok && w.constrained_x && w.constrained_y && w.inliers >= options_.min_inliers &&
             w.inliers >= w.guess_inliers + 0.2 && wxy <= options_.search_xy &&
             wyaw <= options_.search_yaw_deg * M_PI / 180.0) {
-          const Pose2 target = w.pose.compose(inversePose(odom));
+          const Pose2 target = w.pose.compose(odom.inverse());
           if (pending_jump_ && agree(*pending_jump_, target, options_)) {
             correction_ = target;
             ++stats_.jumps;
@@ -231,7 +225,7 @@ void Localizer::matchScan(const Scan& scan, const Pose2& odom, const world_model
   if (m.ok) {
     ++stats_.accepted;
     // The correction that would put this scan where it matched.
-    const Pose2 target = m.pose.compose(inversePose(odom));
+    const Pose2 target = m.pose.compose(odom.inverse());
     const double dxy = (target.position() - correction_.position()).norm();
     const double dyaw = wrapAngle(target.yaw - correction_.yaw);
     stats_.largest_offset = std::max(stats_.largest_offset, dxy);

@@ -23,7 +23,22 @@ MissionContext::MissionContext(hw::Robot& r, const RobotModel& m, const world_mo
       selector(m, s),
       memory(s.selection.blacklist_radius),
       navigator(m, s),
-      localizer(wm.localization) {}
+      localizer(wm.localization),
+      held_load(nominalHeldLoad()) {}
+
+Pose2 MissionContext::nominalHeldLoad() const {
+  return {model.gripper.offset + model.gripper.handle_to_centre, 0.0, 0.0};
+}
+
+void MissionContext::takeHeld(int id, const Pose2& pose) {
+  held_trolley = id;
+  const Pose2 load = state.pose.inverse().compose(pose);
+  const Pose2 nominal = nominalHeldLoad();
+  const Vec2 handle = load.transform({-model.gripper.handle_to_centre, 0.0});
+  const bool plausible = (handle - Vec2(model.gripper.offset, 0.0)).norm() <= model.gripper.position_tolerance &&
+                         std::abs(load.yaw) <= model.gripper.heading_tolerance;
+  held_load = plausible ? load : nominal;
+}
 
 bool MissionContext::frontierNear(const Vec2& p, double r) const {
   for (const world_model::Frontier& f : mapper.map().frontiers)
@@ -56,10 +71,7 @@ skills::KnownTrolley* MissionContext::putDownHeld() {
   return k;
 }
 
-Pose2 MissionContext::heldLoadPose() const {
-  const Vec2 centre = state.pose.transform({model.gripper.offset + model.gripper.handle_to_centre, 0.0});
-  return {centre.x(), centre.y(), state.pose.yaw};
-}
+Pose2 MissionContext::heldLoadPose() const { return state.pose.compose(held_load); }
 
 void MissionContext::log(const std::string& what) {
   events.push_back({now, what});

@@ -84,7 +84,11 @@ class MissionContext {
   MotionHistory motion;
 
   // Kept by the nodes.
-  int held_trolley = -1;                ///< the trolley in the gripper
+  int held_trolley = -1;  ///< the trolley in the gripper
+  /// The held trolley's centre in the base frame: where the grasp put it by
+  /// the estimates of the trolley and the robot at that moment (nominal:
+  /// the handle at the gripper, heading with the robot).
+  Pose2 held_load;
   std::vector<Polygon2> safety_ignore;  ///< returns inside these do not stop the robot (the trolley approached)
   std::vector<MissionEvent> events;
   std::vector<double> selection_ms;       ///< wall clock, statistics only
@@ -95,11 +99,19 @@ class MissionContext {
   Workers* workers = nullptr;  ///< the executive's, while it runs (null: nodes select and plan in their tick)
 
   bool holding() const { return held_trolley >= 0; }
+  /// The gripper holds trolley `id`, estimated at `pose` (map frame) when it
+  /// closed: held_load from it, or the nominal one when the estimate puts
+  /// the handle farther from the gripper than the gripper's tolerances (an
+  /// estimate that wrong says nothing about where the load is).
+  void takeHeld(int id, const Pose2& pose);
+  /// The nominal held_load: the handle at the gripper, heading with the robot.
+  Pose2 nominalHeldLoad() const;
   /// The held trolley is put down where the gripper holds it: known there
   /// from then on (and where it was found, kept for the report); the
   /// gripper's trolley is none. Returns it (null when it is not known).
   skills::KnownTrolley* putDownHeld();
-  /// Where the gripper holds a load now: its centre, heading with the robot.
+  /// Where the gripper holds a load now: its centre and heading (held_load
+  /// from the robot's pose).
   Pose2 heldLoadPose() const;
   /// Whether any frontier cell lies within r of p.
   bool frontierNear(const Vec2& p, double r) const;

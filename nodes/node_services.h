@@ -80,6 +80,7 @@ class NodeServices {
 
   bool holding() const { return context_.holding(); }
   skills::KnownTrolley* putDownHeld() { return context_.putDownHeld(); }
+  void takeHeld(int id, const Pose2& pose) { context_.takeHeld(id, pose); }
   Pose2 heldLoadPose() const { return context_.heldLoadPose(); }
   bool frontierNear(const Vec2& p, double r) const { return context_.frontierNear(p, r); }
   int openFrontiers() const { return context_.openFrontiers(); }

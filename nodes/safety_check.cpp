@@ -32,27 +32,46 @@ double footprintDistance(const Polygon2& footprint, const std::vector<Vec2>& poi
   return best;
 }
 
+double bodyDistance(const std::vector<Polygon2>& parts, const Pose2& pose, const std::vector<Vec2>& points,
+                    const std::vector<Polygon2>* ignore, double reach, Vec2* nearest) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Polygon2& part : parts) {
+    Vec2 p;
+    const double d = footprintDistance(transformPolygon(pose, part), points, ignore, reach, &p);
+    if (d < best) {
+      best = d;
+      if (nearest) *nearest = p;
+    }
+  }
+  return best;
+}
+
 bool commandUnsafe(const RobotBase& base, const skills::VehicleGeometry& g, const SafetyCheckInput& in,
                    const skills::ControlCommand& cmd) {
+  return commandUnsafe(base, std::vector<Polygon2>{g.footprint()}, in, cmd);
+}
+
+bool commandUnsafe(const RobotBase& base, const std::vector<Polygon2>& parts, const SafetyCheckInput& in,
+                   const skills::ControlCommand& cmd) {
   if (std::abs(cmd.speed) < 1e-3 || !in.points || in.points->empty()) return false;
-  // Where the footprint would be after this period and a stop from the
-  // commanded speed, along the arc of the commanded steering angle (a
-  // bicycle at constant curvature), in steps of 5 cm.
+  // The footprint along the arc of the commanded steering angle (a bicycle
+  // at constant curvature) over this period and a stop from the commanded
+  // speed, in steps of 5 cm: the nearest it comes.
   const double v = cmd.speed;
   const double reach = std::abs(v) * in.period + v * v / (2.0 * base.max_decel);
   Pose2 ahead = in.pose;
   const double sign = v > 0 ? 1.0 : -1.0;
   const double kappa = std::tan(std::clamp(cmd.steer, -base.max_steer, base.max_steer)) / base.wheelbase;
+  double d_ahead = std::numeric_limits<double>::infinity();
   for (double s = 0.0; s < reach; s += 0.05) {
     const double ds = sign * std::min(0.05, reach - s);
     ahead = {ahead.x + ds * std::cos(ahead.yaw + 0.5 * ds * kappa),
              ahead.y + ds * std::sin(ahead.yaw + 0.5 * ds * kappa), ahead.yaw + ds * kappa};
+    d_ahead = std::min(d_ahead, bodyDistance(parts, ahead, *in.points, in.ignore, in.margin));
   }
-  const Polygon2 body = g.footprint();
-  const double d_ahead = footprintDistance(transformPolygon(ahead, body), *in.points, in.ignore, in.margin);
   if (d_ahead >= in.margin) return false;
   // Within the margin there: unsafe unless the robot is already as near now.
-  const double d_now = footprintDistance(transformPolygon(in.pose, body), *in.points, in.ignore, in.margin);
+  const double d_now = bodyDistance(parts, in.pose, *in.points, in.ignore, in.margin);
   if (d_ahead < 0.5 * in.margin) return !(d_ahead > d_now);
   return d_ahead < d_now - 1e-4;
 }

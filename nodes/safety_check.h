@@ -36,8 +36,19 @@ struct SafetyCheckInput {
 double footprintDistance(const Polygon2& footprint, const std::vector<Vec2>& points,
                          const std::vector<Polygon2>* ignore, double reach, Vec2* nearest = nullptr);
 
-/// Whether `cmd` must be replaced by a stop (the rule above). `geometry`
-/// is the footprint with the load when one is held.
+/// The smallest footprintDistance over the parts of a body (each a polygon
+/// placed at `pose`, given in the base frame).
+double bodyDistance(const std::vector<Polygon2>& parts, const Pose2& pose, const std::vector<Vec2>& points,
+                    const std::vector<Polygon2>* ignore, double reach, Vec2* nearest = nullptr);
+
+/// Whether `cmd` must be replaced by a stop (the rule above). `parts` is
+/// the body in the base frame: the base's footprint and, when one is held,
+/// the load's outline where the grasp put it. The footprint is checked at
+/// every 5 cm along the arc to the stop, not only at its end: while
+/// turning, a corner of a long load swings out and back.
+bool commandUnsafe(const RobotBase& base, const std::vector<Polygon2>& parts, const SafetyCheckInput& in,
+                   const skills::ControlCommand& cmd);
+/// The same for a body that is one rectangle (`geometry`'s footprint).
 bool commandUnsafe(const RobotBase& base, const skills::VehicleGeometry& geometry, const SafetyCheckInput& in,
                    const skills::ControlCommand& cmd);
 

@@ -18,16 +18,30 @@ void SafetyGuard::prepare(const Scan& raw) {
   holding_ = ctx_.holding();
   Scan scan = raw;
   const world_model::MapperOptions& mo = ctx_.mapper.options().mapper;
-  world_model::maskSelf(&scan, ctx_.model, holding_, mo.self_mask_margin, mo.body_mask_margin);
+  // The body by its box; the load by its outline where the grasp put it,
+  // grown by the allowance and 1 cm (not by the mapper's self_mask_margin:
+  // a wall that near the load is what the check is for).
+  world_model::maskSelf(&scan, ctx_.model, false, 0.0, mo.body_mask_margin);
+  parts_ = {ctx_.model.base.footprint()};
+  Polygon2 load_mask;
+  if (holding_) {
+    const double allowance = ctx_.skills.safety.load_allowance;
+    parts_.push_back(ctx_.trolleyFootprint(ctx_.held_load, allowance));
+    load_mask = ctx_.trolleyFootprint(ctx_.held_load, allowance + 0.01);
+  }
   points_.clear();
   const world_model::ScanToMap to_map(scan);
   const double top = ctx_.model.base.body_height;
+  const double load_top = ctx_.model.gripper.load_height + 0.03;
+  const double lidar_x = ctx_.model.lidar.x;
   // Within 3 m (what one period and a stop can reach), above the floor's
   // 8 cm and below the body's top.
   for (size_t i = 0; i < scan.points.size(); ++i) {
     if (!(scan.range[i] > 0.0f) || scan.range[i] > 3.0f) continue;
-    const Eigen::Vector3d m = to_map(scan.points[i]);
+    const Eigen::Vector3f& p = scan.points[i];
+    const Eigen::Vector3d m = to_map(p);
     if (m.z() < 0.08 || m.z() > top) continue;
+    if (holding_ && m.z() <= load_top && pointInPolygon(load_mask, Vec2(p.x() + lidar_x, p.y()))) continue;
     points_.push_back(m.head<2>());
   }
 }
@@ -54,8 +68,7 @@ skills::ControlCommand SafetyGuard::filter(const skills::ControlCommand& cmd, do
   in.margin = ctx_.skills.safety.margin;
   in.points = &points_;
   in.ignore = &ctx_.safety_ignore;
-  const skills::VehicleGeometry geometry = skills::vehicleGeometryOf(ctx_.model, ctx_.holding());
-  if (!commandUnsafe(ctx_.model.base, geometry, in, cmd)) return cmd;
+  if (!commandUnsafe(ctx_.model.base, parts_, in, cmd)) return cmd;
   const skills::VehicleState& s = ctx_.state;
   char buf[160];
   std::snprintf(buf, sizeof buf, "safety stop at (%.2f, %.2f, %.2f), command %.2f m/s, in %s", s.pose.x, s.pose.y,
@@ -66,10 +79,9 @@ skills::ControlCommand SafetyGuard::filter(const skills::ControlCommand& cmd, do
   ++stops_;
   const bool give_up = patience_.stop(ctx_.now, period);
   if (ctx_.tracing() && patience_.newEpisode()) {
-    const Polygon2 footprint = transformPolygon(s.pose, geometry.footprint());
     // The return nearest the footprint: what the map may lack.
     Vec2 nearest(std::nan(""), std::nan(""));
-    const double best = footprintDistance(footprint, points_, &ctx_.safety_ignore, 1.0, &nearest);
+    const double best = bodyDistance(parts_, s.pose, points_, &ctx_.safety_ignore, 1.0, &nearest);
     char line[320];
     std::snprintf(line, sizeof line,
                   "stop t=%.2f pose (%.2f, %.2f, %.2f) v %.2f steer %.2f cmd (%.2f, %.2f) clearance %.3f to (%.2f, "

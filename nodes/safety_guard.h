@@ -3,10 +3,9 @@
 /// every command the follower gives passes through a SafetyGuard before it
 /// reaches the base. It keeps the band-height returns of the newest raw scan
 /// (the body and load masked, re-masked when a grasp or a release changes the
-/// load), replaces a command that would bring the footprint within
-/// `safety_margin` of one by a stop, counts the stops and their episodes, and
-/// fails the navigation when stopped for `safety_stop_patience` — the tree
-/// then backs up or re-plans from where the robot stands.
+/// load; the load where the grasp put it, MissionContext::held_load), replaces a command that would bring the footprint
+/// within `safety_margin` of one by a stop, counts the stops and their episodes, and fails the navigation when stopped
+/// for `safety_stop_patience` — the tree then backs up or re-plans from where the robot stands.
 
 #include <optional>
 #include <vector>
@@ -39,6 +38,9 @@ class SafetyGuard {
 
   MissionContext& ctx_;
   std::vector<Vec2> points_;  ///< band-height returns of the newest scan, map frame
+  /// The body checked, base frame: the base's footprint and the held load's
+  /// outline grown by safety.load_allowance.
+  std::vector<Polygon2> parts_;
   /// The scan they came from and whether the load was masked out of it: a
   /// grasp or a release between scans changes the mask (right after a grasp
   /// the trolley's own returns lay inside the footprint with the load and

@@ -119,7 +119,10 @@ const OptionTable<SafetyOptions>& safetyOptionTable() {
               "stop_patience", &O::stop_patience, 0.05, 600.0, "s",
               "stopped by the safety check this long within twice this span: the navigation fails (the tree recovers)")
           .number("scan_timeout", &O::scan_timeout, 0.05, 60.0, "s",
-                  "no LiDAR frame for this long: the robot stops until one arrives");
+                  "no LiDAR frame for this long: the robot stops until one arrives")
+          .number("load_allowance", &O::load_allowance, 0.0, 0.15, "m",
+                  "a held load's outline, where the grasp put it, grown by this for the check (returns within it are "
+                  "the load's)");
   return t;
 }
 

@@ -152,6 +152,12 @@ struct SafetyOptions {
   /// does not drive blind through a burst of lost frames). Such a stop is not
   /// an obstacle ahead: it does not count towards stop_patience.
   double scan_timeout = 0.5;
+  /// [m] a held load's outline, where the grasp put it, is grown by this
+  /// for the check (what its estimate may be off by); returns within it,
+  /// and 1 cm beyond, are the load's own and masked out. The mapper's
+  /// wider mask (world_model.mapper.self_mask_margin) hid a wall beside the
+  /// load from the check until the load touched it.
+  double load_allowance = 0.02;
   bool isValid(std::string* why) const;
 };
 

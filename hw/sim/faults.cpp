@@ -4,15 +4,6 @@
 
 namespace trolleybot::hw::sim {
 
-namespace {
-
-Pose2 inverse(const Pose2& p) {
-  const double c = std::cos(p.yaw), s = std::sin(p.yaw);
-  return {-(c * p.x + s * p.y), -(-s * p.x + c * p.y), wrapAngle(-p.yaw)};
-}
-
-}  // namespace
-
 const OptionTable<FaultOptions>& faultOptionTable() {
   using O = FaultOptions;
   static const auto t =
@@ -74,7 +65,7 @@ void OdometryDrift::advance(const FaultOptions& o, const Pose2& before, const Po
   const double scale = 1.0 + o.odometry_drift;
   const double yaw_error = moved ? o.yaw_drift * M_PI / 180.0 / 60.0 * dt : 0.0;
   odom_ = odom_.compose({scale * d.x(), scale * d.y(), turn + yaw_error});
-  error_ = odom_.compose(inverse(after));
+  error_ = odom_.compose(after.inverse());
 }
 
 void OdometryDrift::jump(const Pose2& truth, double distance, double angle, double yaw) {
@@ -83,13 +74,13 @@ void OdometryDrift::jump(const Pose2& truth, double distance, double angle, doub
     started_ = true;
   }
   odom_ = {odom_.x + distance * std::cos(angle), odom_.y + distance * std::sin(angle), wrapAngle(odom_.yaw + yaw)};
-  error_ = odom_.compose(inverse(truth));
+  error_ = odom_.compose(truth.inverse());
 }
 
 void OdometryDrift::restart(const Pose2& truth) {
   odom_ = {0.0, 0.0, 0.0};
   started_ = true;
-  error_ = odom_.compose(inverse(truth));
+  error_ = odom_.compose(truth.inverse());
 }
 
 void OdometryDrift::save(ArchiveWriter& w) const {

@@ -38,7 +38,7 @@ class Grasp : public GripperAction {
     NodeServices& c = ctx(*this);
     KnownTrolley* k = c.trolleys.find(target_.id);
     if (!k) return failed("the trolley is no longer known");
-    c.held_trolley = k->id;
+    c.takeHeld(k->id, k->pose);
     c.trolleys.setState(k->id, KnownTrolley::State::kHeld);
     // Where it stood is free now: it moves with the robot.
     c.mapper.clearArea(c.trolleyFootprint(k->pose, c.skills.manipulation.grasp_clear_margin));

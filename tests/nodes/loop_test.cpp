@@ -234,6 +234,75 @@ TEST(MissionLoop, TheSafetyGuardStopsACommandTowardsAReturnOnly) {
   EXPECT_EQ(guard.episodes(), 1);
 }
 
+TEST(MissionLoop, TheSafetyGuardSeesAWallJustAheadOfAHeldLoad) {
+  // The robot holds a trolley the grasp took 3 cm further out than the
+  // nominal hold; the load's front stands 7 cm from the east wall's
+  // returns (its face at x = 8.9, the returns' noise reaching 8.87). The
+  // mapper's self mask (15 cm) hid that wall from the check: the load
+  // touched a wall on office seed 1 that way.
+  const RobotModel model;
+  const double reach = model.gripper.offset + model.gripper.handle_to_centre + 0.03;  // axle to the load's centre
+  const double front = reach + model.gripper.load_length - model.gripper.handle_to_centre;
+  const Pose2 robot{8.9 - 0.10 - front, 3.0, 0.0};
+  const Pose2 trolley{robot.x + reach, robot.y, 0.0};
+  MissionFixture f(oneRoom({trolley}, 9.0, 6.0, robot));
+  ASSERT_TRUE(f.sim.grasp().success);
+  std::optional<Scan> scan;
+  for (int i = 0; i < 20 && !scan; ++i) {
+    f.sim.command({0.0, 0.0});
+    f.sim.step();
+    scan = f.sim.pollScan();
+  }
+  ASSERT_TRUE(scan.has_value());
+  f.ctx.now = f.sim.clock().now();
+  f.ctx.state = {f.sim.pose(), 0.0, 0.0};
+  f.ctx.takeHeld(0, trolley);  // the registry's estimate of it, exact here
+  EXPECT_NEAR(f.ctx.held_load.x, reach, 1e-9);
+  nodes::SafetyGuard guard(f.ctx);
+  guard.takeScan(*scan);
+  // The wall's returns beside the load are kept (the mapper's mask hid
+  // them); the load's own are not.
+  int wall = 0, load = 0;
+  const Polygon2 outline = f.ctx.trolleyFootprint(f.ctx.heldLoadPose(), 0.0);
+  for (const Vec2& p : guard.points()) {
+    wall += p.x() > 8.85 && std::abs(p.y() - 3.0) < 0.3;
+    load += pointInPolygon(outline, p);
+  }
+  EXPECT_GT(wall, 5);
+  EXPECT_EQ(load, 0);
+  EXPECT_EQ(guard.filter({0.3, 0.0}, 0.05).speed, 0.0);    // would bring the load within the margin
+  EXPECT_EQ(guard.filter({-0.3, 0.0}, 0.05).speed, -0.3);  // away from it
+  EXPECT_EQ(guard.filter({0.1, 0.0}, 0.05).speed, 0.1);    // stops 1.5 cm outside the margin
+}
+
+TEST(MissionLoop, ASafetyCheckLooksAlongTheWholeArcToTheStop) {
+  // A post that the footprint sweeps past on the way to the stop, clear of
+  // the footprint at both ends of the arc: a check of the end pose alone
+  // lets the command through.
+  RobotBase base;
+  skills::VehicleGeometry g = skills::vehicleGeometryOf(base);
+  nodes::SafetyCheckInput in;
+  in.pose = {0.0, 0.0, 0.0};
+  in.period = 0.05;
+  in.margin = 0.03;
+  // At 1.5 m/s in a hard right turn the stop takes 0.64 m of arc; the post
+  // stands 1 cm off the front left corner halfway along it, the corner that
+  // swings out.
+  std::vector<Vec2> post;
+  const skills::ControlCommand cmd{1.5, -base.max_steer};
+  const double kappa = std::tan(-base.max_steer) / base.wheelbase;
+  const double reach = 1.5 * in.period + 1.5 * 1.5 / (2.0 * base.max_decel);
+  const double s_mid = 0.5 * reach;
+  const Pose2 mid{std::sin(kappa * s_mid) / kappa, (1.0 - std::cos(kappa * s_mid)) / kappa, kappa * s_mid};
+  post.push_back(mid.transform({base.front_overhang + 0.01, base.width / 2 - 0.01}));
+  in.points = &post;
+  const Pose2 end{std::sin(kappa * reach) / kappa, (1.0 - std::cos(kappa * reach)) / kappa, kappa * reach};
+  ASSERT_GT(nodes::footprintDistance(transformPolygon(end, g.footprint()), post, nullptr, 1.0), in.margin);
+  ASSERT_GT(nodes::footprintDistance(transformPolygon(in.pose, g.footprint()), post, nullptr, 1.0), in.margin);
+  EXPECT_TRUE(nodes::commandUnsafe(base, g, in, cmd));
+  EXPECT_FALSE(nodes::commandUnsafe(base, g, in, {-0.5, 0.0}));  // backing away
+}
+
 TEST(MissionLoop, AMissionIsTheSameWithZeroOneOrTwoWorkerThreads) {
   struct Run {
     nodes::MissionResult result;
