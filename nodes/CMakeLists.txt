@@ -26,6 +26,7 @@ add_library(trolleybot_nodes
   actions/release.cpp
   actions/return_to_dock.cpp
   actions/select_next_target.cpp
+  actions/select_search_viewpoint.cpp
   conditions/exploration_complete.cpp
   conditions/is_holding.cpp
   conditions/trolley_gone.cpp

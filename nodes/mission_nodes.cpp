@@ -71,7 +71,8 @@ void registerMissionNodes(bt::BehaviorTreeFactory& f, MissionContext* c) {
                    registerFollowPath,
                    registerTargetExplored,
                    registerGiveUpTarget,
-                   registerComputeViewpoint})
+                   registerComputeViewpoint,
+                   registerSelectSearchViewpoint})
     reg(f, services);
 }
 

@@ -147,5 +147,6 @@ void registerFollowPath(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 void registerTargetExplored(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 void registerGiveUpTarget(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 void registerComputeViewpoint(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerSelectSearchViewpoint(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 
 }  // namespace trolleybot::nodes

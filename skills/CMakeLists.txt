@@ -2,6 +2,7 @@ add_library(trolleybot_skills
   navigator.cpp
   free_space.cpp
   sop_problem.cpp
+  search_viewpoints.cpp
   target_memory.cpp
   target_selector.cpp
   trolley_registry.cpp

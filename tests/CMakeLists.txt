@@ -68,7 +68,7 @@ add_dependencies(apps_test trolleybot)
 trolleybot_test(skills_test
   SOURCES skills/tsp_pc_solver_test.cpp skills/hybrid_astar_test.cpp skills/nmpc_test.cpp skills/path_cost_oracle_test.cpp
     skills/topological_graph_test.cpp skills/path_smoother_test.cpp skills/target_memory_test.cpp
-    skills/target_strategy_test.cpp
+    skills/target_strategy_test.cpp skills/search_viewpoints_test.cpp
   LIBS trolleybot_skills)
 
 # The path follower drives the simulator: a skills test that needs hw/sim.

@@ -1,7 +1,9 @@
 <?xml version="1.0"?>
 <!-- The default mission (paper Sec. IV, V-C): explore an unknown building,
      inspect proposals, collect every trolley to the dock, resume exploring,
-     until no frontier, proposal or confirmed trolley is left.
+     until no frontier, proposal or confirmed trolley is left; then, when
+     a trolley someone moved was not found again, look for it from
+     viewpoints that see the explored floor.
      Every cycle re-selects the next target through the TSP-PC (an
      interrupted goal is not remembered: it is selected again if it is still
      the best). A trolley that comes into view interrupts exploring and
@@ -19,30 +21,48 @@
     <Sequence name="mission">
       <ReactiveSequence name="unless_stuck">
         <Inverter><IsStuck radius="0.3" duration="180"/></Inverter>
-        <!-- The loop ends when SelectNextTarget finds nothing left (FAILURE): that is its normal end. -->
+        <!-- Rounds: the cycles until nothing is left to select, then one
+             look from a search viewpoint when a trolley someone moved has
+             not been found again (a new proposal on the way starts the
+             next round's cycles); the rounds end when SelectSearchViewpoint
+             finds nothing missing or every viewpoint looked from. -->
         <ForceSuccess>
-          <KeepRunningUntilFailure name="cycles">
-            <Sequence name="cycle">
-              <SelectNextTarget target="{target}" target_kind="{target_kind}"/>
-              <!-- A failed cycle is retried by the next selection (see above). -->
+          <KeepRunningUntilFailure name="rounds">
+            <Sequence name="round">
+              <!-- The loop ends when SelectNextTarget finds nothing left (FAILURE): that is its normal end. -->
               <ForceSuccess>
-                <Fallback name="by_kind">
-                  <Sequence>
-                    <IsTargetKind target_kind="{target_kind}" kind="trolley"/>
-                    <SubTree ID="CollectTrolley" target="{target}"/>
+                <KeepRunningUntilFailure name="cycles">
+                  <Sequence name="cycle">
+                    <SelectNextTarget target="{target}" target_kind="{target_kind}"/>
+                    <!-- A failed cycle is retried by the next selection (see above). -->
+                    <ForceSuccess>
+                      <Fallback name="by_kind">
+                        <Sequence>
+                          <IsTargetKind target_kind="{target_kind}" kind="trolley"/>
+                          <SubTree ID="CollectTrolley" target="{target}"/>
+                        </Sequence>
+                        <Sequence>
+                          <IsTargetKind target_kind="{target_kind}" kind="proposal"/>
+                          <ReactiveSequence>
+                            <Inverter><TrolleyInView/></Inverter>
+                            <InspectProposal target="{target}"/>
+                          </ReactiveSequence>
+                        </Sequence>
+                        <Sequence>
+                          <IsTargetKind target_kind="{target_kind}" kind="frontier"/>
+                          <SubTree ID="ExploreTarget" target="{target}"/>
+                        </Sequence>
+                      </Fallback>
+                    </ForceSuccess>
                   </Sequence>
-                  <Sequence>
-                    <IsTargetKind target_kind="{target_kind}" kind="proposal"/>
-                    <ReactiveSequence>
-                      <Inverter><TrolleyInView/></Inverter>
-                      <InspectProposal target="{target}"/>
-                    </ReactiveSequence>
-                  </Sequence>
-                  <Sequence>
-                    <IsTargetKind target_kind="{target_kind}" kind="frontier"/>
-                    <SubTree ID="ExploreTarget" target="{target}"/>
-                  </Sequence>
-                </Fallback>
+                </KeepRunningUntilFailure>
+              </ForceSuccess>
+              <SelectSearchViewpoint goal="{search_goal}"/>
+              <ForceSuccess>
+                <ReactiveSequence name="search">
+                  <Inverter><TrolleyInView/></Inverter>
+                  <NavigateToPose goal="{search_goal}" radius="1.5" any_heading="true"/>
+                </ReactiveSequence>
               </ForceSuccess>
             </Sequence>
           </KeepRunningUntilFailure>

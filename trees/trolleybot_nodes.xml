@@ -168,6 +168,15 @@
                 <Metadata description="TSP-PC target selection (paper Sec. IV); FAILURE when no target is left"/>
             </MetadataFields>
         </Action>
+        <Action ID="SelectSearchViewpoint">
+            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: nothing_missing | searched (every viewpoint looked from) (none on success)</output_port>
+            <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
+            <output_port name="goal" type="trolleybot::Pose2">the viewpoint, heading from the robot towards it (for NavigateToPose)</output_port>
+            <input_port name="range" type="double" default="6.0">[m] a trolley within this of a viewpoint, in line of sight, becomes a proposal</input_port>
+            <MetadataFields>
+                <Metadata description="the next place to look from for trolleys someone moved and the mission has not found again"/>
+            </MetadataFields>
+        </Action>
         <Condition ID="TargetExplored">
             <input_port name="target" type="trolleybot::skills::Target" default="{target}">a frontier target</input_port>
             <MetadataFields>

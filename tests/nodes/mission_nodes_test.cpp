@@ -202,6 +202,44 @@ TEST(FollowPath, ANewPathWhileFollowingIsAReplan) {
   EXPECT_LT((f.sim.pose().position() - Vec2(7.0, 3.0)).norm(), 0.3);
 }
 
+// ------------------------------------------------------------ SelectSearchViewpoint
+
+TEST(SelectSearchViewpoint, LooksFromEveryViewpointForAGoneTrolleyThenSaysSearched) {
+  MissionFixture f(testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}));
+  f.look(0.3);
+  const std::string search = R"(
+    <KeepRunningUntilFailure>
+      <Sequence>
+        <SelectSearchViewpoint goal="{g}"/>
+        <ForceSuccess><NavigateToPose goal="{g}" radius="1.5" any_heading="true"/></ForceSuccess>
+      </Sequence>
+    </KeepRunningUntilFailure>)";
+  // Nothing gone: nothing to look for, and the robot stays.
+  MissionResult r;
+  auto bb = runTree(f, search, 60.0, &r);
+  EXPECT_EQ(stringEntry(*bb, "error_code"), "nothing_missing");
+  EXPECT_LT((f.sim.pose().position() - Vec2(3.0, 3.0)).norm(), 0.05);
+  // A trolley seen, then gone: the robot looks from each viewpoint once.
+  const std::vector<int> seen = f.see({{4.5, 4.5, 0.0}});
+  ASSERT_EQ(seen.size(), 1u);
+  f.ctx.trolleys.setState(seen[0], skills::KnownTrolley::State::kGone, f.ctx.now, "tested");
+  bb = runTree(f, search, 300.0, &r);
+  EXPECT_EQ(stringEntry(*bb, "error_code"), "searched") << f.eventsText();
+  const std::string events = f.eventsText();
+  const size_t at = events.find("searching from ");
+  ASSERT_NE(at, std::string::npos) << events;
+  const int planned = std::stoi(events.substr(at + 15));
+  EXPECT_GE(planned, 1);
+  EXPECT_NE(events.find("searched from all " + std::to_string(planned) + " viewpoints"), std::string::npos) << events;
+  EXPECT_GE(r.node_counts["NavigateToPose"].started, 1) << events;
+  EXPECT_LE(r.node_counts["NavigateToPose"].started, planned) << "one look from each, at most" << events;
+  EXPECT_GT(r.distance, 1.0);
+  // A trolley confirmed since: the one moved, found again under a new id.
+  f.see({{9.0, 4.0, 0.0}});
+  bb = runTree(f, search, 60.0, &r);
+  EXPECT_EQ(stringEntry(*bb, "error_code"), "nothing_missing");
+}
+
 // ------------------------------------------------------------ ComputeViewpoint
 
 TEST(ComputeViewpoint, AFrontierBehindADoorIsSeenFromAnOpenPose) {

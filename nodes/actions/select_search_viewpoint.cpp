@@ -1,0 +1,144 @@
+// SelectSearchViewpoint: the next place to look from for trolleys that
+// someone moved after they were seen (gone, docs/RELIABILITY.md) and that
+// the mission has not found again. Such a trolley stands on floor the map
+// already calls free, where no frontier takes the robot back; the 360°
+// LiDAR turns it into an object proposal once it is within `range` and in
+// line of sight. The viewpoints cover the free floor
+// (skills::searchViewpoints, computed on a worker when a trolley goes gone);
+// each call gives the nearest one not looked from yet. FAILURE when nothing
+// is missing (no trolley gone, or as many confirmed since the first went
+// gone as are gone: found again under a new id) or every viewpoint was
+// looked from. The viewpoints are not journaled: a resumed mission plans
+// the search again.
+
+#include <cstdio>
+#include <limits>
+#include <memory>
+
+#include "bt/builtin_nodes.h"
+#include "nodes/node_support.h"
+#include "skills/search_viewpoints.h"
+
+namespace trolleybot::nodes {
+
+namespace {
+
+using bt::NodeStatus;
+using skills::KnownTrolley;
+
+class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
+ public:
+  SelectSearchViewpoint(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
+      : StatefulActionNode(name, config), WithContext(c) {}
+  static bt::PortsList providedPorts() {
+    bt::PortsList p = errorPorts("nothing_missing | searched (every viewpoint looked from)");
+    p.insert(bt::OutputPort<Pose2>("goal", "the viewpoint, heading from the robot towards it (for NavigateToPose)"));
+    p.insert(bt::InputPort<double>("range", "6.0",
+                                   "[m] a trolley within this of a viewpoint, in line of sight, becomes a proposal"));
+    return p;
+  }
+  static std::string loadCheck(const bt::NodeConfig& cfg, int) {
+    const auto r = bt::builtin::literalPort<double>(cfg, "range");
+    if (r && !(*r >= 1.0 && *r <= 50.0)) return "range must be in [1, 50] m, got " + cfg.ports.at("range");
+    return "";
+  }
+  NodeStatus onStart() override {
+    NodeServices& c = ctx(*this);
+    clearError(*this);
+    int gone = 0, found_since = 0;
+    double first_gone = std::numeric_limits<double>::infinity();
+    for (const KnownTrolley& k : c.trolleys.trolleys())
+      if (k.state == KnownTrolley::State::kGone) {
+        ++gone;
+        first_gone = std::min(first_gone, k.last_seen);
+      }
+    for (const KnownTrolley& k : c.trolleys.trolleys())
+      found_since += k.state != KnownTrolley::State::kGone && k.first_seen > first_gone;
+    if (gone == 0 || found_since >= gone) {
+      setError(*this, "nothing_missing",
+               gone == 0 ? "no trolley is gone" : "as many trolleys were confirmed since the first went gone");
+      return NodeStatus::FAILURE;
+    }
+    missing_ = gone - found_since;
+    if (gone == planned_for_) return pick(c);
+    // A trolley newly gone: plan the search over the map as it is now.
+    planned_for_ = gone;
+    viewpoints_.clear();
+    looked_.clear();
+    skills::SearchViewpointOptions o;
+    o.range = requireInput<double>("range");
+    if (!c.workers) {
+      viewpoints_ = skills::searchViewpoints(c.mapper.map().band, c.inputs.area, o);
+      return planned(c);
+    }
+    auto band = std::make_shared<OccupancyGrid2D>(c.mapper.map().band);
+    ticket_ = c.workers->submit<std::vector<Vec2>>(
+        c.skills.workers.selection_per_period,
+        [band, area = c.inputs.area, o](WorkMeter& m) { return skills::searchViewpoints(*band, area, o, &m); });
+    return NodeStatus::RUNNING;
+  }
+  NodeStatus onRunning() override {
+    if (!ticket_.due()) return NodeStatus::RUNNING;
+    viewpoints_ = ticket_.take();
+    return planned(ctx(*this));
+  }
+  void onHalted() override {
+    // A plan cut short is planned again next time.
+    if (ticket_.valid()) planned_for_ = -1;
+    ticket_.cancelAndWait();
+  }
+
+ private:
+  NodeStatus planned(NodeServices& c) {
+    looked_.assign(viewpoints_.size(), 0);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%d trolley(s) gone and not found again: searching from %zu viewpoints", missing_,
+                  viewpoints_.size());
+    c.log(buf);
+    return pick(c);
+  }
+  NodeStatus pick(NodeServices& c) {
+    const Vec2 robot = c.state.pose.position();
+    int best = -1;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < viewpoints_.size(); ++i) {
+      if (looked_[i]) continue;
+      const double d = (viewpoints_[i] - robot).norm();
+      if (d < 1.0) {
+        looked_[i] = 1;  // standing there now
+        continue;
+      }
+      if (d < best_d) {
+        best_d = d;
+        best = static_cast<int>(i);
+      }
+    }
+    if (best < 0) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "searched from all %zu viewpoints: %d gone trolley(s) not found again",
+                    viewpoints_.size(), missing_);
+      setError(*this, "searched", buf);
+      c.log(buf);
+      return NodeStatus::FAILURE;
+    }
+    looked_[static_cast<size_t>(best)] = 1;
+    const Vec2 v = viewpoints_[static_cast<size_t>(best)];
+    setOutput("goal", Pose2{v.x(), v.y(), std::atan2(v.y() - robot.y(), v.x() - robot.x())});
+    return NodeStatus::SUCCESS;
+  }
+  int planned_for_ = -1;  ///< the number of gone trolleys the viewpoints were planned for
+  int missing_ = 0;
+  std::vector<Vec2> viewpoints_;
+  std::vector<char> looked_;
+  Workers::Ticket<std::vector<Vec2>> ticket_;
+};
+
+}  // namespace
+
+void registerSelectSearchViewpoint(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
+  addNode<SelectSearchViewpoint>(
+      f, "SelectSearchViewpoint", bt::NodeType::ACTION,
+      "the next place to look from for trolleys someone moved and the mission has not found again", c);
+}
+
+}  // namespace trolleybot::nodes

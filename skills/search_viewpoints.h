@@ -1,0 +1,35 @@
+#pragma once
+/// Where to look from for something that moved within the explored floor:
+/// a trolley someone moved after it was seen is somewhere on floor the map
+/// already calls free, where no frontier takes the robot again. The 360°
+/// LiDAR turns a trolley it sees into an object proposal, so the search
+/// only has to bring the LiDAR within `range` and in line of sight of every
+/// free place once. This is a greedy set cover (Chvátal 1979) over a lattice
+/// of free places, with candidate viewpoints on the same lattice where the
+/// robot has room to stand.
+
+#include <vector>
+
+#include "common/geometry.h"
+#include "common/occupancy_grid.h"
+#include "common/work_meter.h"
+
+namespace trolleybot::skills {
+
+struct SearchViewpointOptions {
+  double range = 6.0;      ///< [m] a place counts as seen from a viewpoint this near in line of sight
+  double spacing = 1.0;    ///< [m] the lattice of places and candidates
+  double clearance = 0.6;  ///< [m] a candidate has free cells all round to this distance
+  double cover = 0.95;     ///< the share of the places the viewpoints must see (the cover stops there)
+};
+
+/// Viewpoints that together see at least `cover` of the free places of
+/// `grid` inside `area` (empty: everywhere), in the order the greedy cover
+/// picked them (most newly seen first). Unknown and occupied cells block
+/// the line of sight. Deterministic: ties go to the lower cell index.
+/// `meter`, when given, counts a unit per line of sight drawn (and an empty
+/// result when it is cancelled).
+std::vector<Vec2> searchViewpoints(const OccupancyGrid2D& grid, const Polygon2& area,
+                                   const SearchViewpointOptions& options, WorkMeter* meter = nullptr);
+
+}  // namespace trolleybot::skills
