@@ -181,7 +181,7 @@ skills:
   navigation:                  # re-planning, viewpoints
     replan_period: 1.0         # [s] the path is checked against the map this often
     max_replans: 4             # per navigation, before it fails
-    block_horizon: 0.0         # [m] a block further along the path than this is checked again next period, not re-planned for yet (0 = the whole path)
+    block_horizon: 3.0         # [m] a block further along the path than this is checked again next period, not re-planned for yet (0 = the whole path)
     stall_time: 5.0            # [s] no progress this long while driving: re-plan (a straight move fails)
     viewpoint_range: 3.0       # [m] a frontier the robot could not drive to is looked at once from a viewpoint this near (0 = off)
   safety:                      # the act stage's safety guard

@@ -130,7 +130,10 @@ struct NavigationOptions {
   /// is checked again next period (someone walking across a corridor far
   /// ahead has usually gone by the time the robot gets there); a block that
   /// stays comes within it as the robot drives on. 0 = the whole path.
-  double block_horizon = 0.0;
+  /// 3 m since stop 45: ten faulty office missions lost two trolleys to
+  /// navigations that used up their re-plans on blocks up to 11 m ahead
+  /// (docs/RELIABILITY.md).
+  double block_horizon = 3.0;
   double stall_time = 5.0;  ///< [s] no progress this long while driving: re-plan (a straight move fails)
   /// [m] a frontier the robot could not drive to is looked at once from a
   /// viewpoint up to this far (a pose in open space with a line of sight

@@ -257,7 +257,7 @@ TEST(Navigator, AReplanKeepsTheCandidateTheNavigationChose) {
 // skills.navigation.block_horizon: a block far along the path (someone
 // crossing a corridor ahead) is checked again next period, not re-planned
 // for; the same block re-plans once the robot comes within the horizon.
-// Without a horizon (the default) it re-plans at the first check.
+// Without a horizon (0) it re-plans at the first check.
 TEST(Navigator, ABlockBeyondTheHorizonWaitsUntilTheRobotComesNear) {
   auto firstReplanAt = [](double horizon, double* robot_x) {
     skills::SkillsOptions o;
