@@ -40,6 +40,7 @@ TEST(Journal, TheMissionsStateRoundTrips) {
   f.ctx.memory.giveUpFrontier({4.0, 1.0}, true);
   f.ctx.memory.putOffProposal(3, 1.0, 2, 30.0);
   f.ctx.log("something happened");
+  f.ctx.held_load = {1.38, 0.01, -0.005};  // where the last grasp put its load
   MissionTally tally;
   tally.distance = 12.5;
   tally.ticks = 40;
@@ -66,6 +67,9 @@ TEST(Journal, TheMissionsStateRoundTrips) {
   EXPECT_EQ(g.ctx.memory.failedFrontiers().size(), 1u);
   EXPECT_TRUE(g.ctx.memory.proposalPutOff(3, 10.0));
   EXPECT_EQ(g.ctx.events.back().what, "something happened");
+  EXPECT_EQ(g.ctx.held_load.x, 1.38);
+  EXPECT_EQ(g.ctx.held_load.y, 0.01);
+  EXPECT_EQ(g.ctx.held_load.yaw, -0.005);
   // The map: what the mission saw, read back as it was written.
   std::istringstream t2(text.str()), b2(bin.str());
   const world_model::HybridMapper m =

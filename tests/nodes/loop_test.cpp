@@ -273,6 +273,12 @@ TEST(MissionLoop, TheSafetyGuardSeesAWallJustAheadOfAHeldLoad) {
   EXPECT_EQ(guard.filter({0.3, 0.0}, 0.05).speed, 0.0);    // would bring the load within the margin
   EXPECT_EQ(guard.filter({-0.3, 0.0}, 0.05).speed, -0.3);  // away from it
   EXPECT_EQ(guard.filter({0.1, 0.0}, 0.05).speed, 0.1);    // stops 1.5 cm outside the margin
+  // An estimate that puts the handle beyond the gripper's tolerances says
+  // nothing of where the load is: the nominal hold then.
+  f.ctx.takeHeld(0, {trolley.x + 0.5, trolley.y, 0.0});
+  EXPECT_EQ(f.ctx.held_load.x, f.ctx.nominalHeldLoad().x);
+  f.ctx.takeHeld(0, {trolley.x, trolley.y, 0.5});
+  EXPECT_EQ(f.ctx.held_load.yaw, 0.0);
 }
 
 TEST(MissionLoop, ASafetyCheckLooksAlongTheWholeArcToTheStop) {
