@@ -98,6 +98,14 @@ bt::NodeStatus GripperAction::poll() {
   }
 }
 
+bt::NodeStatus GripperAction::releaseWhenStill() {
+  NodeServices& c = ctx(*this);
+  release_pending_ = std::abs(c.state.speed) > 0.02;
+  if (release_pending_) return bt::NodeStatus::RUNNING;
+  c.gripper.startRelease();
+  return poll();
+}
+
 bool putOffTrolley(NodeServices& c, skills::KnownTrolley* k, const std::string& why) {
   if (!c.memory.putOffTrolley(k->id, c.now, c.skills.selection.max_deferrals, c.skills.selection.defer_time))
     return false;

@@ -92,12 +92,23 @@ class GripperAction : public bt::StatefulActionNode, protected WithContext {
  public:
   GripperAction(const std::string& name, const bt::NodeConfig& config, const ServicesPtr& c)
       : StatefulActionNode(name, config), WithContext(c) {}
-  bt::NodeStatus onRunning() override { return poll(); }
-  void onHalted() override { ctx(*this).gripper.cancel(); }
+  bt::NodeStatus onRunning() override { return release_pending_ ? releaseWhenStill() : poll(); }
+  void onHalted() override {
+    release_pending_ = false;
+    ctx(*this).gripper.cancel();
+  }
 
  protected:
   /// The gripper's state as the node's: RUNNING, or succeeded() / failed().
   bt::NodeStatus poll();
+  /// Opens the gripper once the robot stands still, RUNNING until then (the
+  /// executive stops a robot no navigation drives). A load let go of while
+  /// the robot still rolls is run into: a return given up at 0.71 m/s on
+  /// office seed 3 put its trolley down at the bumper, and the bumper hit it.
+  bt::NodeStatus releaseWhenStill();
+
+ private:
+  bool release_pending_ = false;
   virtual bt::NodeStatus succeeded() = 0;
   virtual bt::NodeStatus failed(const std::string& why) = 0;
 };

@@ -35,8 +35,7 @@ class MarkTrolleyFailed : public GripperAction {
     clearError(*this);
     id_ = c.holding() ? c.held_trolley : targetInput(*this).id;
     if (!c.holding()) return markFailed();
-    c.gripper.startRelease();  // put it down where it is
-    return poll();
+    return releaseWhenStill();  // put it down where it is, once the robot stands
   }
 
  private:

@@ -21,8 +21,7 @@ class Release : public GripperAction {
       setError(*this, "not_holding", "no trolley is held");
       return NodeStatus::FAILURE;
     }
-    c.gripper.startRelease();
-    return poll();
+    return releaseWhenStill();
   }
 
  private:

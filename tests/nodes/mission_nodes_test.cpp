@@ -347,6 +347,37 @@ TEST(MarkTrolleyFailed, PutsAFailedApproachOffThenGivesItUp) {
   EXPECT_EQ(f.ctx.memory.trolleyDeferrals(h->id), 0);
 }
 
+TEST(MarkTrolleyFailed, AHeldTrolleyIsPutDownOnlyOnceTheRobotStandsStill) {
+  // Holding a trolley at 0.7 m/s when the return is given up (office seed 3
+  // with every fault): let go of at once, the trolley stood at the bumper
+  // and the rolling robot hit it.
+  const RobotModel model;
+  const Pose2 start{2.0, 3.0, 0.0};
+  const Pose2 trolley{start.x + model.gripper.offset + model.gripper.handle_to_centre, start.y, 0.0};
+  MissionFixture f(oneRoom({trolley}, 14.0, 6.0, start));
+  ASSERT_TRUE(f.sim.grasp().success);
+  f.see({trolley});
+  ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u);
+  const int id = f.ctx.trolleys.trolleys()[0].id;
+  f.ctx.trolleys.setState(id, skills::KnownTrolley::State::kHeld, f.ctx.now, "return failed: tested");
+  f.ctx.takeHeld(id, trolley);
+  for (int i = 0; i < 40; ++i) {  // 2 s at up to 0.7 m/s
+    f.sim.command({0.7, 0.0});
+    f.sim.step();
+  }
+  ASSERT_GT(f.sim.speed(), 0.6);
+  f.ctx.state = {f.sim.pose(), f.sim.speed(), f.sim.steeringAngle()};
+  skills::Target t;
+  t.kind = skills::TargetKind::kTrolley;
+  t.id = id;
+  MissionResult r;
+  runTree(f, "<MarkTrolleyFailed/>", 5.0, &r, [&](bt::Blackboard& b) { b.set("target", bt::Any(t)); });
+  EXPECT_FALSE(f.ctx.holding());
+  EXPECT_EQ(f.ctx.trolleys.find(id)->state, skills::KnownTrolley::State::kFailed);
+  EXPECT_TRUE(f.sim.collisions().empty()) << "the robot ran into the trolley it let go of";
+  EXPECT_LT(std::abs(f.sim.speed()), 0.05);
+}
+
 TEST(ExplorationComplete, SaysWhatIsLeft) {
   MissionFixture f(oneRoom({}, 12.0, 6.0));
   f.look(0.3);
