@@ -6,10 +6,11 @@
 // line of sight. The viewpoints cover the free floor
 // (skills::searchViewpoints, computed on a worker when a trolley goes gone);
 // each call gives the nearest one not looked from yet. FAILURE when nothing
-// is missing (no trolley gone, or as many confirmed since the first went
-// gone as are gone: found again under a new id) or every viewpoint was
-// looked from. The viewpoints are not journaled: a resumed mission plans
-// the search again.
+// is missing (no trolley gone, or as many confirmed since the search began
+// as are gone: found again under a new id) or every viewpoint was looked
+// from. Trolleys confirmed between the going and the search do not count:
+// on office seed 6 two others were, and the moved one was never looked for. The viewpoints are not journaled: a resumed
+// mission plans the search again.
 
 #include <cstdio>
 #include <limits>
@@ -46,23 +47,21 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     NodeServices& c = ctx(*this);
     clearError(*this);
     int gone = 0, found_since = 0;
-    double first_gone = std::numeric_limits<double>::infinity();
-    for (const KnownTrolley& k : c.trolleys.trolleys())
-      if (k.state == KnownTrolley::State::kGone) {
-        ++gone;
-        first_gone = std::min(first_gone, k.last_seen);
-      }
-    for (const KnownTrolley& k : c.trolleys.trolleys())
-      found_since += k.state != KnownTrolley::State::kGone && k.first_seen > first_gone;
+    for (const KnownTrolley& k : c.trolleys.trolleys()) gone += k.state == KnownTrolley::State::kGone;
+    const bool same_round = gone == planned_for_;
+    if (same_round)
+      for (const KnownTrolley& k : c.trolleys.trolleys())
+        found_since += k.state != KnownTrolley::State::kGone && k.first_seen > planned_at_;
     if (gone == 0 || found_since >= gone) {
       setError(*this, "nothing_missing",
-               gone == 0 ? "no trolley is gone" : "as many trolleys were confirmed since the first went gone");
+               gone == 0 ? "no trolley is gone" : "as many trolleys were confirmed since the search began");
       return NodeStatus::FAILURE;
     }
     missing_ = gone - found_since;
-    if (gone == planned_for_) return pick(c);
+    if (same_round) return pick(c);
     // A trolley newly gone: plan the search over the map as it is now.
     planned_for_ = gone;
+    planned_at_ = c.now;
     viewpoints_.clear();
     looked_.clear();
     skills::SearchViewpointOptions o;
@@ -126,7 +125,8 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     setOutput("goal", Pose2{v.x(), v.y(), std::atan2(v.y() - robot.y(), v.x() - robot.x())});
     return NodeStatus::SUCCESS;
   }
-  int planned_for_ = -1;  ///< the number of gone trolleys the viewpoints were planned for
+  int planned_for_ = -1;     ///< the number of gone trolleys the viewpoints were planned for
+  double planned_at_ = 0.0;  ///< [s] when
   int missing_ = 0;
   std::vector<Vec2> viewpoints_;
   std::vector<char> looked_;

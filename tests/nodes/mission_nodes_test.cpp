@@ -234,10 +234,21 @@ TEST(SelectSearchViewpoint, LooksFromEveryViewpointForAGoneTrolleyThenSaysSearch
   EXPECT_GE(r.node_counts["NavigateToPose"].started, 1) << events;
   EXPECT_LE(r.node_counts["NavigateToPose"].started, planned) << "one look from each, at most" << events;
   EXPECT_GT(r.distance, 1.0);
-  // A trolley confirmed since: the one moved, found again under a new id.
-  f.see({{9.0, 4.0, 0.0}});
-  bb = runTree(f, search, 60.0, &r);
-  EXPECT_EQ(stringEntry(*bb, "error_code"), "nothing_missing");
+  // A trolley the camera confirms during the search (one stands in the east
+  // room, out of the camera's range from the start): the one moved, found
+  // again under a new id; the search ends there.
+  hw::sim::World w = testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0});
+  w.trolleys.push_back({{10.0, 1.5, M_PI / 2}});
+  MissionFixture g(std::move(w));
+  g.look(0.3);
+  const std::vector<int> gone = g.see({{4.5, 4.5, 0.0}});
+  ASSERT_EQ(gone.size(), 1u);
+  g.ctx.trolleys.setState(gone[0], skills::KnownTrolley::State::kGone, g.ctx.now, "tested");
+  bb = runTree(g, search, 300.0, &r);
+  EXPECT_EQ(stringEntry(*bb, "error_code"), "nothing_missing") << g.eventsText();
+  ASSERT_EQ(g.ctx.trolleys.trolleys().size(), 2u) << g.eventsText();
+  EXPECT_LT((g.ctx.trolleys.trolleys()[1].pose.position() - Vec2(10.0, 1.5)).norm(), 0.5);
+  EXPECT_EQ(g.eventsText().find("searched from all"), std::string::npos) << g.eventsText();
 }
 
 // ------------------------------------------------------------ ComputeViewpoint
