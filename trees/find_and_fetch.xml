@@ -61,7 +61,16 @@
               <ForceSuccess>
                 <ReactiveSequence name="search">
                   <Inverter><TrolleyInView/></Inverter>
-                  <NavigateToPose goal="{search_goal}" radius="1.5" any_heading="true"/>
+                  <!-- A blocked start (someone beside the robot) is cleared and
+                       backed out of once, as in ExploreTarget: failing at once
+                       spent all 16 viewpoints of office seed 6 in 4 s. -->
+                  <RecoveryNode number_of_retries="1">
+                    <NavigateToPose goal="{search_goal}" radius="1.5" any_heading="true"/>
+                    <Sequence name="clear_and_back_up">
+                      <ClearMapAround radius="3.0"/>
+                      <ForceSuccess><BackUp distance="0.5"/></ForceSuccess>
+                    </Sequence>
+                  </RecoveryNode>
                 </ReactiveSequence>
               </ForceSuccess>
             </Sequence>
