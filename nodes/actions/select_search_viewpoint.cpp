@@ -8,7 +8,7 @@
 // each call gives the nearest one not looked from yet. FAILURE when nothing
 // is missing (no trolley gone, or as many confirmed since the search began
 // as are gone: found again under a new id) or every viewpoint was looked
-// from. Trolleys confirmed between the going and the search do not count:
+// from, or max_time after the search began. Trolleys confirmed between the going and the search do not count:
 // on office seed 6 two others were, and the moved one was never looked for. The viewpoints are not journaled: a resumed
 // mission plans the search again.
 
@@ -36,11 +36,16 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     p.insert(bt::OutputPort<Pose2>("goal", "the viewpoint, heading from the robot towards it (for NavigateToPose)"));
     p.insert(bt::InputPort<double>("range", "6.0",
                                    "[m] a trolley within this of a viewpoint, in line of sight, becomes a proposal"));
+    p.insert(bt::InputPort<double>("max_time", "300",
+                                   "[s] a search ends this long after it began, viewpoints left or not (the mission "
+                                   "has a time limit, and a trolley wrongly taken for gone is searched for in vain)"));
     return p;
   }
   static std::string loadCheck(const bt::NodeConfig& cfg, int) {
     const auto r = bt::builtin::literalPort<double>(cfg, "range");
     if (r && !(*r >= 1.0 && *r <= 50.0)) return "range must be in [1, 50] m, got " + cfg.ports.at("range");
+    const auto t = bt::builtin::literalPort<double>(cfg, "max_time");
+    if (t && !(*t >= 0.0 && *t <= 86400.0)) return "max_time must be in [0, 86400] s, got " + cfg.ports.at("max_time");
     return "";
   }
   NodeStatus onStart() override {
@@ -89,6 +94,7 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
 
  private:
   NodeStatus planned(NodeServices& c) {
+    planned_at_ = c.now;  // the search begins with its plan
     looked_.assign(viewpoints_.size(), 0);
     char buf[160];
     std::snprintf(buf, sizeof buf, "%d trolley(s) gone and not found again: searching from %zu viewpoints", missing_,
@@ -97,6 +103,18 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     return pick(c);
   }
   NodeStatus pick(NodeServices& c) {
+    const double max_time = requireInput<double>("max_time");
+    if (c.now - planned_at_ > max_time) {
+      int looked = 0;
+      for (char l : looked_) looked += l;
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "searched for %.0f s from %d of %zu viewpoints: %d gone trolley(s) not found again", max_time,
+                    looked, viewpoints_.size(), missing_);
+      setError(*this, "searched", buf);
+      c.log(buf);
+      return NodeStatus::FAILURE;
+    }
     const Vec2 robot = c.state.pose.position();
     int best = -1;
     double best_d = std::numeric_limits<double>::infinity();

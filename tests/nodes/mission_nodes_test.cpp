@@ -234,6 +234,12 @@ TEST(SelectSearchViewpoint, LooksFromEveryViewpointForAGoneTrolleyThenSaysSearch
   EXPECT_GE(r.node_counts["NavigateToPose"].started, 1) << events;
   EXPECT_LE(r.node_counts["NavigateToPose"].started, planned) << "one look from each, at most" << events;
   EXPECT_GT(r.distance, 1.0);
+  // max_time: the search ends that long after it began, viewpoints left.
+  std::string brief = search;
+  brief.replace(brief.find("goal=\"{g}\"/>"), 13, "goal=\"{g}\" max_time=\"0\"/>");
+  bb = runTree(f, brief, 300.0, &r);
+  EXPECT_EQ(stringEntry(*bb, "error_code"), "searched");
+  EXPECT_NE(f.eventsText().find("searched for 0 s from 1 of"), std::string::npos) << f.eventsText();
   // A trolley the camera confirms during the search (one stands in the east
   // room, out of the camera's range from the start): the one moved, found
   // again under a new id; the search ends there.
