@@ -209,19 +209,26 @@ TEST(MissionLoop, TheLoopsOwnChecksGiveTheDistanceFieldsAnswers) {
   EXPECT_GT(blocked_paths, 20);
 }
 
-TEST(MissionLoop, TheSafetyGuardStopsACommandTowardsAReturnOnly) {
-  // The robot 0.45 m from the east wall, facing it.
-  const RobotModel model;
-  MissionFixture f(oneRoom({}, 9.0, 6.0, Pose2{9.0 - 0.1 - model.base.front_overhang - 0.45, 3.0, 0.0}));
+/// Steps the robot standing still until its first scan (at most 20 periods)
+/// and sets the period's clock and state from the simulator.
+std::optional<Scan> firstScanStanding(MissionFixture& f) {
   std::optional<Scan> scan;
   for (int i = 0; i < 20 && !scan; ++i) {
     f.sim.command({0.0, 0.0});
     f.sim.step();
     scan = f.sim.pollScan();
   }
-  ASSERT_TRUE(scan.has_value());
   f.ctx.now = f.sim.clock().now();
   f.ctx.state = {f.sim.pose(), 0.0, 0.0};
+  return scan;
+}
+
+TEST(MissionLoop, TheSafetyGuardStopsACommandTowardsAReturnOnly) {
+  // The robot 0.45 m from the east wall, facing it.
+  const RobotModel model;
+  MissionFixture f(oneRoom({}, 9.0, 6.0, Pose2{9.0 - 0.1 - model.base.front_overhang - 0.45, 3.0, 0.0}));
+  const std::optional<Scan> scan = firstScanStanding(f);
+  ASSERT_TRUE(scan.has_value());
   nodes::SafetyGuard guard(f.ctx);
   // No scan yet: nothing to stop for.
   EXPECT_EQ(guard.filter({1.0, 0.0}, 0.05).speed, 1.0);
@@ -247,15 +254,8 @@ TEST(MissionLoop, TheSafetyGuardSeesAWallJustAheadOfAHeldLoad) {
   const Pose2 trolley{robot.x + reach, robot.y, 0.0};
   MissionFixture f(oneRoom({trolley}, 9.0, 6.0, robot));
   ASSERT_TRUE(f.sim.grasp().success);
-  std::optional<Scan> scan;
-  for (int i = 0; i < 20 && !scan; ++i) {
-    f.sim.command({0.0, 0.0});
-    f.sim.step();
-    scan = f.sim.pollScan();
-  }
+  const std::optional<Scan> scan = firstScanStanding(f);
   ASSERT_TRUE(scan.has_value());
-  f.ctx.now = f.sim.clock().now();
-  f.ctx.state = {f.sim.pose(), 0.0, 0.0};
   f.ctx.takeHeld(0, trolley);  // the registry's estimate of it, exact here
   EXPECT_NEAR(f.ctx.held_load.x, reach, 1e-9);
   nodes::SafetyGuard guard(f.ctx);
