@@ -5,7 +5,9 @@
 // prints median solve time and the gap to the reference. The "warm" rows
 // start from the previous cycle's tour as the mission does: the tour a
 // 1000-kick solve found for the same targets with every cost changed by up
-// to ±10 % (the map and the robot moved in between).
+// to ±10 % (the map and the robot moved in between). "evals/ms" is the
+// solver's work count (TspPcResult::work) per millisecond, median over the
+// seeds: what calibrates the simulated time a mission charges for a solve.
 //
 //   build/bench/tsp_bench [--seeds N] [--reference-seconds S]
 
@@ -49,9 +51,9 @@ int main(int argc, char** argv) {
   const std::vector<Config> configs{{"4 ms", 0.004, -1, 0},          {"1000 kicks", 0.0, 1000, 0},
                                     {"100 kicks", 0.0, 100, 0},      {"300 kicks", 0.0, 300, 0},
                                     {"100 warm", 0.0, 100, 0, true}, {"300 warm", 0.0, 300, 0, true}};
-  std::printf("%-8s %-12s %12s %12s %12s %10s\n", "targets", "config", "median ms", "mean gap %", "max gap %",
-              "at ref");
-  for (int m : {20, 40, 60, 80}) {
+  std::printf("%-8s %-12s %12s %12s %12s %10s %12s\n", "targets", "config", "median ms", "mean gap %", "max gap %",
+              "at ref", "evals/ms");
+  for (int m : {12, 17, 20, 40, 60, 80}) {
     std::vector<double> ref_cost(seeds);
     std::vector<SopProblem> problems;
     std::vector<std::vector<int>> previous(seeds);
@@ -78,7 +80,7 @@ int main(int argc, char** argv) {
       ref_cost[s] = TspPcSolver(o).solve(problems[s]).cost;
     }
     for (const auto& c : configs) {
-      std::vector<double> ms, gaps;
+      std::vector<double> ms, gaps, rate;
       int at_ref = 0;
       for (int s = 0; s < seeds; ++s) {
         TspPcOptions o;
@@ -89,6 +91,7 @@ int main(int argc, char** argv) {
         const auto t0 = std::chrono::steady_clock::now();
         const TspPcResult r = TspPcSolver(o).solve(problems[s], c.warm ? &previous[s] : nullptr);
         ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        rate.push_back(static_cast<double>(r.work) / std::max(1e-6, ms.back()));
         const double gap = 100.0 * (r.cost - ref_cost[s]) / ref_cost[s];
         gaps.push_back(gap);
         at_ref += gap <= 1e-9;
@@ -96,8 +99,8 @@ int main(int argc, char** argv) {
       double mean = 0.0;
       for (double g : gaps) mean += g;
       mean /= gaps.size();
-      std::printf("%-8d %-12s %12.2f %12.3f %12.3f %7d/%d\n", m, c.name, median(ms), mean,
-                  *std::max_element(gaps.begin(), gaps.end()), at_ref, seeds);
+      std::printf("%-8d %-12s %12.2f %12.3f %12.3f %7d/%d %12.0f\n", m, c.name, median(ms), mean,
+                  *std::max_element(gaps.begin(), gaps.end()), at_ref, seeds, median(rate));
       std::fflush(stdout);
     }
   }

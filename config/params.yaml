@@ -155,6 +155,7 @@ skills:
     later_groups_in_tour: false # tsppc: the tour runs through every group; false: through the first group with a target only
     tour_horizon: 0.0          # [m] tsppc: the tour runs through the targets at most this much farther by path than the nearest; 0 = all
     first_leg_turn: 0.0        # tsppc: the robot's leg to a target also costs this times what a forward turn towards it adds; 0 = path length only
+    later_legs_weight: 1.0     # tsppc: the tour's legs between targets count this much of their length, the robot's own leg all of it; 1 = the paper's TSP, 0 = the nearest target
     explore_lite:              # strategy explore_lite: m-explore's frontier cost
       potential_scale: 3.0     # weight of the distance
       gain_scale: 1.0          # weight of the frontier's size

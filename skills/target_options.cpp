@@ -56,6 +56,9 @@ const OptionTable<TargetOptions>& targetOptionTable() {
           .number("first_leg_turn", &O::first_leg_turn, 0.0, 100.0, "",
                   "tsppc: the robot's leg to a target also costs this times what a forward turn towards it adds; "
                   "0 = path length only")
+          .number("later_legs_weight", &O::later_legs_weight, 0.0, 1.0, "",
+                  "tsppc: the tour's legs between targets count this much of their length, the robot's own leg all "
+                  "of it; 1 = the paper's TSP, 0 = the nearest target")
           .section<ExploreLiteOptions>(
               "explore_lite", [](O& o) -> ExploreLiteOptions& { return o.explore_lite; }, exploreLiteOptionTable(),
               "strategy explore_lite: m-explore's frontier cost")

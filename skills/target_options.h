@@ -83,6 +83,12 @@ struct TargetOptions {
   /// is at most this longer than the nearest's (a receding horizon: farther
   /// pieces change before the robot gets there); 0 = all (the paper).
   double tour_horizon = 0.0;
+  /// tsppc: the tour's legs between targets count this much of their path
+  /// length, the robot's own leg all of it: 1 is the paper's TSP (every leg
+  /// alike), 0 the nearest target. The legs after the first are never driven
+  /// as planned (each piece reached changes the pieces), so they are worth
+  /// less than the one that is (docs/exploration.md, measured there).
+  double later_legs_weight = 1.0;
   ExploreLiteOptions explore_lite;
   FaelOptions fael;
   bool isValid(std::string* why) const;

@@ -15,6 +15,12 @@ namespace trolleybot::skills {
 
 namespace {
 
+/// TSP-PC move evaluations per selection unit: the solver does 0.8–2.5·10⁵
+/// evaluations a millisecond on this machine (bench/tsp_bench's evals/ms, 12
+/// to 80 targets, Held–Karp and local search), the oracle ~1.6·10³ units
+/// (docs/mission_loop.md), so about 100 evaluations cost what one unit does.
+constexpr int64_t kSolverEvaluationsPerUnit = 100;
+
 PathCostOptions oracleOptions(const SkillsOptions& o) {
   PathCostOptions p;
   // The planner's narrowest try (a fifth of its margin): the oracle's cells
@@ -268,6 +274,7 @@ Target TargetSelector::firstOfTour(const SelectionInput& in, const std::vector<C
     for (size_t b = 0; b <= m; ++b) {
       const double c = cost[idx[a] * n0 + idx[b]];
       sub[a * (m + 1) + b] = std::isfinite(c) ? c : 1e6;  // reachable from the robot, not from each other: costly
+      if (a > 0 && std::isfinite(c)) sub[a * (m + 1) + b] *= options_.targets.later_legs_weight;
     }
   // The robot's own leg: what turning towards each target adds (a car-like
   // base; targets.first_leg_turn). The grid path knows no heading.
@@ -311,6 +318,9 @@ Target TargetSelector::firstOfTour(const SelectionInput& in, const std::vector<C
   }
   std::string why;
   const TspPcResult r = solver_.solve(problem, isFeasibleTour(problem, warm, &why) ? &warm : nullptr);
+  // The solve costs simulated time like the oracle's search: one selection
+  // unit per kSolverEvaluationsPerUnit of its move evaluations.
+  if (meter) meter->add(r.work / kSolverEvaluationsPerUnit);
   std::vector<int> tour = r.tour;
   if (!r.feasible() || tour.size() < 2) tour = warm;
   stats_.tour_cost = r.cost;

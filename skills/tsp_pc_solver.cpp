@@ -131,6 +131,8 @@ class LocalSearch {
   }
   const std::vector<int>& tour() const { return seq_; }
   double cost() const { return cost_; }
+  /// Move evaluations so far (TspPcResult::work).
+  int64_t evaluations() const { return evaluations_; }
 
   void activateAll() {
     queue_.clear();
@@ -161,6 +163,7 @@ class LocalSearch {
     const int n = in_.n;
     if (n < 5) return false;
     for (int attempt = 0; attempt < 50; ++attempt) {
+      ++evaluations_;
       const int a = static_cast<int>(rng() % static_cast<uint64_t>(n - 3));
       const int b = a + 1 + static_cast<int>(rng() % static_cast<uint64_t>(max_len));
       const int c = b + 1 + static_cast<int>(rng() % static_cast<uint64_t>(max_len));
@@ -216,6 +219,7 @@ class LocalSearch {
       orInto(succ_bits_, seq_[b]);
       for (int c = b + 1; c <= n - 2 && c - b <= max_seg_; ++c) {
         if (inAcc(seq_[c])) break;
+        ++evaluations_;
         if (delta(a, b, c) < -kEps) {
           apply(a, b, c);
           return true;
@@ -238,6 +242,7 @@ class LocalSearch {
     const double before = in_.at(s[i - 1], s[i]);
     for (int j = i + 1; j <= n - 2 && j - i <= max_seg_; ++j) {
       if (intersects(pred_bits_, s[j])) break;
+      ++evaluations_;
       acc_[s[j] >> 6] |= uint64_t{1} << (s[j] & 63);
       inner += in_.at(s[j], s[j - 1]) - in_.at(s[j - 1], s[j]);
       const double d = in_.at(s[i - 1], s[j]) + in_.at(s[i], s[j + 1]) - before - in_.at(s[j], s[j + 1]) + inner;
@@ -263,6 +268,7 @@ class LocalSearch {
   unsigned stamp_ = 0;
   std::vector<char> active_;
   std::vector<int> queue_;
+  int64_t evaluations_ = 0;
 };
 
 std::vector<int> stripDummy(const Instance& in, std::vector<int> seq) {
@@ -327,10 +333,12 @@ TspPcResult TspPcSolver::solveExact(const SopProblem& p) {
   for (int j = 0; j < m; ++j)
     if (need[j] == 0) dp[(size_t{1} << j) * m + j] = arc(p.start, mid[j]);
   const uint32_t full = (m == 32) ? 0xffffffffu : ((1u << m) - 1u);
+  r.work += static_cast<int64_t>(states);  // filling the table, and the scan over every state
   for (uint32_t S = 1; S <= full; ++S) {
     const double* row = &dp[static_cast<size_t>(S) * m];
     for (int i = 0; i < m; ++i) {
       if (!(S & (1u << i)) || !std::isfinite(row[i])) continue;
+      r.work += m;  // the relaxations out of a reached state
       for (int j = 0; j < m; ++j) {
         if ((S & (1u << j)) || (need[j] & ~S)) continue;
         const double v = row[i] + arc(mid[i], mid[j]);
@@ -460,6 +468,7 @@ TspPcResult TspPcSolver::solve(const SopProblem& p, const std::vector<int>* warm
     }
   }
   r.seconds = seconds(t0);
+  r.work = ls.evaluations() + r.iterations * in.n;  // and each iteration's tour copy and cost
   r.tour = stripDummy(in, best);
   r.cost = tourCost(p, r.tour);
   if (best_cost >= kPenalty || !std::isfinite(r.cost)) {

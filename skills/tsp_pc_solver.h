@@ -43,6 +43,10 @@ struct TspPcResult {
   double cost = 0.0;
   double seconds = 0.0;
   int64_t iterations = 0;
+  /// The work done, in move evaluations (a 3-exchange or reversal delta, a
+  /// kick's attempt, a Held–Karp relaxation): a count, not a clock, so that a
+  /// mission can charge the solve to simulated time (TargetSelector).
+  int64_t work = 0;
   std::string reason;  ///< why infeasible, or notes (warm start ignored, ...)
   bool provenOptimal() const { return status == Status::kOptimal; }
   bool feasible() const { return status != Status::kInfeasible; }

@@ -389,6 +389,26 @@ TEST(TargetStrategy, TsppcWithAHorizonToursOnlyTheTargetsNearTheNearest) {
   for (const Target& t : near.selector.lastStats().tour) EXPECT_LT(t.point.x(), 7.0);
 }
 
+// targets.later_legs_weight: frontiers at x = 3, 7, 9 and 11 (their goals
+// 0.95 m on), the robot at x = 6.5. The paper's open tour starts at the far
+// one behind (2.55 + 8 m against 1.45 + 12 m from the nearest); with the
+// legs between targets at a tenth of their length the nearest comes first
+// (1.45 + 1.2 against 2.55 + 0.8).
+TEST(TargetStrategy, TsppcWithLighterLaterLegsTakesTheNearestFirst) {
+  const world_model::HybridMap map = oneRoomMap(testing::scene(14.0, 6.0, 0.1, {}), {3.0, 7.0, 9.0, 11.0}, 3.0);
+  const Pose2 robot{6.5, 3.0, 0.0};
+  SkillsOptions options;
+  EXPECT_LT(Chooser(options, map, robot).select().point.x(), 4.0) << "the paper's tour: the far end behind";
+  options.targets.later_legs_weight = 0.1;
+  Chooser light(options, map, robot);
+  EXPECT_NEAR(light.select().point.x(), 7.0, 0.5) << "lighter later legs: the nearest";
+  EXPECT_EQ(light.selector.lastStats().tour.size(), 4u);
+  options.targets.later_legs_weight = 1.5;
+  std::string why;
+  EXPECT_FALSE(options.targets.isValid(&why));
+  EXPECT_NE(why.find("later_legs_weight"), std::string::npos) << why;
+}
+
 TEST(TargetStrategy, UnknownStrategyIsRejectedByTheOptions) {
   TargetOptions o;
   o.strategy = "nearest";

@@ -305,6 +305,24 @@ TEST(TspPcSolver, SameSeedSameTour) {
   EXPECT_EQ(TspPcSolver(o).solve(p).tour, TspPcSolver(o).solve(p).tour);
 }
 
+TEST(TspPcSolver, CountsItsWorkTheSameWayEveryTime) {
+  // A mission charges a solve to simulated time by its work count: more
+  // kicks count more, the same solve counts the same, and the exact solver
+  // counts at least one unit per state of its table.
+  const SopProblem p = groupedTargetsProblem(testing::euclideanLikeCosts(41, 3), testing::randomGroups(40, 3));
+  TspPcOptions few, many;
+  few.max_iterations = 30;
+  many.max_iterations = 300;
+  const TspPcResult a = TspPcSolver(few).solve(p), a2 = TspPcSolver(few).solve(p), b = TspPcSolver(many).solve(p);
+  EXPECT_GT(a.work, 30 * 41);
+  EXPECT_EQ(a.work, a2.work);
+  EXPECT_GT(b.work, 5 * a.work);
+  const SopProblem small = groupedTargetsProblem(testing::euclideanLikeCosts(13, 3), testing::randomGroups(12, 3));
+  const TspPcResult exact = TspPcSolver().solve(small);
+  ASSERT_TRUE(exact.provenOptimal());
+  EXPECT_GE(exact.work, (int64_t{1} << 12) * 12);
+}
+
 TEST(TspPcErrors, CyclicPrecedenceIsAnInputError) {
   SopProblem p = randomProblem(6, 1, false, 0);
   p.precedences = {{1, 2}, {2, 3}, {3, 1}};
