@@ -361,7 +361,7 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
       ctx.mapper = world_model::HybridMapper::read(text, snap->dir + "/hybrid_map.txt", bin, snap->dir + "/layers.bin",
                                                    p.world_model, p.robot);
     }
-    ArchiveReader r(snap->file("mission.bin"), snap->dir + "/mission.bin", "mission", 1);
+    ArchiveReader r(snap->file("mission.bin"), snap->dir + "/mission.bin", "mission", nodes::kMissionStateVersion);
     resumed = nodes::loadMissionState(ctx, r);
     if (std::abs(resumed.saved_at - sim.clock().now()) > 1e-6 || std::abs(resumed.saved_at - snap->stamp) > 1e-6)
       throw InputError(snap->dir, "the mission's state, the simulator's and CURRENT's stamp disagree on the time");
@@ -474,7 +474,7 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
         next_snapshot = now + journal_period;
         nodes::SnapshotFiles files;
         {
-          ArchiveWriter w("mission", 1);
+          ArchiveWriter w("mission", nodes::kMissionStateVersion);
           nodes::saveMissionState(ctx, tally(), w);
           files.push_back({"mission.bin", w.finish()});
         }

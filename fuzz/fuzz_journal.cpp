@@ -58,7 +58,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   trolleybot::nodes::MissionContext ctx(sim, sim.options().robot, {}, {}, {});
   ctx.log("a seed event");
   ctx.memory.giveUpFrontier({2.0, 2.0}, true);
-  trolleybot::ArchiveWriter m("mission", 1);
+  trolleybot::ArchiveWriter m("mission", trolleybot::nodes::kMissionStateVersion);
   trolleybot::nodes::saveMissionState(ctx, {}, m);
   std::ofstream(std::string(dir) + "/mission_state", std::ios::binary) << '\1' << m.finish();
   return 0;
@@ -76,7 +76,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       sim.step();  // and it runs on
     } else {
       trolleybot::nodes::MissionContext ctx(sim, sim.options().robot, {}, {}, {});
-      trolleybot::ArchiveReader r(record, "mission.bin", "mission", 1);
+      trolleybot::ArchiveReader r(record, "mission.bin", "mission", trolleybot::nodes::kMissionStateVersion);
       trolleybot::nodes::loadMissionState(ctx, r);
     }
   } catch (const trolleybot::InputError&) {

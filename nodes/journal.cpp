@@ -77,6 +77,16 @@ void saveMissionState(const MissionContext& ctx, const MissionTally& tally, Arch
     w.f64(e.t);
     w.str(e.what);
   }
+  w.section("search");
+  const TrolleySearch& s = ctx.search;
+  w.i64(s.planned_for);
+  w.f64(s.planned_at);
+  w.i64(s.missing);
+  w.u64(s.viewpoints.size());
+  for (size_t i = 0; i < s.viewpoints.size(); ++i) {
+    w.vec2(s.viewpoints[i]);
+    w.boolean(i < s.looked.size() && s.looked[i]);
+  }
 }
 
 ResumedState loadMissionState(MissionContext& ctx, ArchiveReader& r) {
@@ -105,6 +115,19 @@ ResumedState loadMissionState(MissionContext& ctx, ArchiveReader& r) {
     e.t = r.finite("event time");
     e.what = r.str("event");
     ctx.events.push_back(std::move(e));
+  }
+  ctx.search = TrolleySearch{};
+  if (r.version() >= 2) {
+    r.section("search");
+    TrolleySearch& search = ctx.search;
+    search.planned_for = static_cast<int>(r.range("search's gone count", -1, 1 << 20));
+    search.planned_at = r.finite("search's start");
+    search.missing = static_cast<int>(r.range("search's missing count", 0, 1 << 20));
+    const uint64_t viewpoints = r.count("search viewpoints", 17);
+    for (uint64_t i = 0; i < viewpoints; ++i) {
+      search.viewpoints.push_back(r.vec2("search viewpoint"));
+      search.looked.push_back(r.boolean("search viewpoint looked from") ? 1 : 0);
+    }
   }
   r.end();
   return s;

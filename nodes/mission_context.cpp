@@ -107,6 +107,7 @@ NodeServices::NodeServices(MissionContext& c)
       selection_ms(c.selection_ms),
       selection_work(c.selection_work),
       last_tour(c.last_tour),
+      search(c.search),
       workers(c.workers),
       context_(c) {}
 

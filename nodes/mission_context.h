@@ -44,6 +44,16 @@ struct MissionEvent {
   std::string what;
 };
 
+/// The search for trolleys moved after they were seen (SelectSearchViewpoint):
+/// the mission's, so that the journal carries it across a restart.
+struct TrolleySearch {
+  int planned_for = -1;          ///< the number of gone trolleys the viewpoints were planned for (-1: none)
+  double planned_at = 0.0;       ///< [s] when the search began
+  int missing = 0;               ///< gone trolleys not found again, when last counted
+  std::vector<Vec2> viewpoints;  ///< where to look from (map frame)
+  std::vector<char> looked;      ///< per viewpoint: looked from, or driven to
+};
+
 /// Where the robot was, one sample per control period (IsStuck reads it).
 class MotionHistory {
  public:
@@ -91,6 +101,7 @@ class MissionContext {
   Pose2 held_load;
   std::vector<Polygon2> safety_ignore;  ///< returns inside these do not stop the robot (the trolley approached)
   std::vector<MissionEvent> events;
+  TrolleySearch search;                   ///< the search for moved trolleys
   std::vector<double> selection_ms;       ///< wall clock, statistics only
   std::vector<int64_t> selection_work;    ///< work units of each selection on the workers (W's calibration)
   std::vector<skills::Target> last_tour;  ///< the newest selection's TSP-PC tour, in order (the ROS views)

@@ -74,6 +74,7 @@ class NodeServices {
   std::vector<double>& selection_ms;
   std::vector<int64_t>& selection_work;
   std::vector<skills::Target>& last_tour;  ///< the newest selection's TSP-PC tour (for the operator's views)
+  TrolleySearch& search;                   ///< the search for moved trolleys (SelectSearchViewpoint's, journaled)
   /// The mission loop's workers (null without an executive: the nodes
   /// select and plan within their tick).
   Workers* const& workers;

@@ -9,12 +9,14 @@
 // is missing (no trolley gone, or as many confirmed since the search began
 // as are gone: found again under a new id) or every viewpoint was looked
 // from, or max_time after the search began. Trolleys confirmed between the going and the search do not count:
-// on office seed 6 two others were, and the moved one was never looked for. The viewpoints are not journaled: a resumed
-// mission plans the search again.
+// on office seed 6 two others were, and the moved one was never looked for. The search (its viewpoints, those looked
+// from, when it began) is the mission's (MissionContext::search): the journal carries it, and a resumed mission goes
+// on with it.
 
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <utility>
 
 #include "bt/builtin_nodes.h"
 #include "nodes/node_support.h"
@@ -53,27 +55,26 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     clearError(*this);
     int gone = 0, found_since = 0;
     for (const KnownTrolley& k : c.trolleys.trolleys()) gone += k.state == KnownTrolley::State::kGone;
-    const bool same_round = gone == planned_for_;
+    TrolleySearch& s = c.search;
+    const bool same_round = gone == s.planned_for;
     if (same_round)
       for (const KnownTrolley& k : c.trolleys.trolleys())
-        found_since += k.state != KnownTrolley::State::kGone && k.first_seen > planned_at_;
+        found_since += k.state != KnownTrolley::State::kGone && k.first_seen > s.planned_at;
     if (gone == 0 || found_since >= gone) {
       setError(*this, "nothing_missing",
                gone == 0 ? "no trolley is gone" : "as many trolleys were confirmed since the search began");
       return NodeStatus::FAILURE;
     }
-    missing_ = gone - found_since;
+    s.missing = gone - found_since;
     if (same_round) return pick(c);
-    // A trolley newly gone: plan the search over the map as it is now.
-    planned_for_ = gone;
-    planned_at_ = c.now;
-    viewpoints_.clear();
-    looked_.clear();
+    // A trolley newly gone: plan the search over the map as it is now. The
+    // search is the mission's only once its plan is in (a snapshot taken
+    // meanwhile keeps the one before, and a resumed mission plans again).
+    planning_for_ = gone;
     skills::SearchViewpointOptions o;
     o.range = requireInput<double>("range");
     if (!c.workers) {
-      viewpoints_ = skills::searchViewpoints(c.mapper.map().band, c.inputs.area, o);
-      return planned(c);
+      return planned(c, skills::searchViewpoints(c.mapper.map().band, c.inputs.area, o));
     }
     auto band = std::make_shared<OccupancyGrid2D>(c.mapper.map().band);
     ticket_ = c.workers->submit<std::vector<Vec2>>(
@@ -83,34 +84,33 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
   }
   NodeStatus onRunning() override {
     if (!ticket_.due()) return NodeStatus::RUNNING;
-    viewpoints_ = ticket_.take();
-    return planned(ctx(*this));
+    return planned(ctx(*this), ticket_.take());
   }
-  void onHalted() override {
-    // A plan cut short is planned again next time.
-    if (ticket_.valid()) planned_for_ = -1;
-    ticket_.cancelAndWait();
-  }
+  void onHalted() override { ticket_.cancelAndWait(); }  // a plan cut short is planned again next time
 
  private:
-  NodeStatus planned(NodeServices& c) {
-    planned_at_ = c.now;  // the search begins with its plan
-    looked_.assign(viewpoints_.size(), 0);
+  NodeStatus planned(NodeServices& c, std::vector<Vec2> viewpoints) {
+    TrolleySearch& s = c.search;
+    s.planned_for = planning_for_;
+    s.planned_at = c.now;  // the search begins with its plan
+    s.viewpoints = std::move(viewpoints);
+    s.looked.assign(s.viewpoints.size(), 0);
     char buf[160];
-    std::snprintf(buf, sizeof buf, "%d trolley(s) gone and not found again: searching from %zu viewpoints", missing_,
-                  viewpoints_.size());
+    std::snprintf(buf, sizeof buf, "%d trolley(s) gone and not found again: searching from %zu viewpoints", s.missing,
+                  s.viewpoints.size());
     c.log(buf);
     return pick(c);
   }
   NodeStatus pick(NodeServices& c) {
+    TrolleySearch& s = c.search;
     const double max_time = requireInput<double>("max_time");
-    if (c.now - planned_at_ > max_time) {
+    if (c.now - s.planned_at > max_time) {
       int looked = 0;
-      for (char l : looked_) looked += l;
+      for (char l : s.looked) looked += l;
       char buf[200];
       std::snprintf(buf, sizeof buf,
                     "searched for %.0f s from %d of %zu viewpoints: %d gone trolley(s) not found again", max_time,
-                    looked, viewpoints_.size(), missing_);
+                    looked, s.viewpoints.size(), s.missing);
       setError(*this, "searched", buf);
       c.log(buf);
       return NodeStatus::FAILURE;
@@ -118,11 +118,11 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     const Vec2 robot = c.state.pose.position();
     int best = -1;
     double best_d = std::numeric_limits<double>::infinity();
-    for (size_t i = 0; i < viewpoints_.size(); ++i) {
-      if (looked_[i]) continue;
-      const double d = (viewpoints_[i] - robot).norm();
+    for (size_t i = 0; i < s.viewpoints.size(); ++i) {
+      if (s.looked[i]) continue;
+      const double d = (s.viewpoints[i] - robot).norm();
       if (d < 1.0) {
-        looked_[i] = 1;  // standing there now
+        s.looked[i] = 1;  // standing there now
         continue;
       }
       if (d < best_d) {
@@ -133,21 +133,17 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     if (best < 0) {
       char buf[160];
       std::snprintf(buf, sizeof buf, "searched from all %zu viewpoints: %d gone trolley(s) not found again",
-                    viewpoints_.size(), missing_);
+                    s.viewpoints.size(), s.missing);
       setError(*this, "searched", buf);
       c.log(buf);
       return NodeStatus::FAILURE;
     }
-    looked_[static_cast<size_t>(best)] = 1;
-    const Vec2 v = viewpoints_[static_cast<size_t>(best)];
+    s.looked[static_cast<size_t>(best)] = 1;
+    const Vec2 v = s.viewpoints[static_cast<size_t>(best)];
     setOutput("goal", Pose2{v.x(), v.y(), std::atan2(v.y() - robot.y(), v.x() - robot.x())});
     return NodeStatus::SUCCESS;
   }
-  int planned_for_ = -1;     ///< the number of gone trolleys the viewpoints were planned for
-  double planned_at_ = 0.0;  ///< [s] when
-  int missing_ = 0;
-  std::vector<Vec2> viewpoints_;
-  std::vector<char> looked_;
+  int planning_for_ = -1;  ///< the gone count of the plan on the worker
   Workers::Ticket<std::vector<Vec2>> ticket_;
 };
 

@@ -41,11 +41,16 @@ TEST(Journal, TheMissionsStateRoundTrips) {
   f.ctx.memory.putOffProposal(3, 1.0, 2, 30.0);
   f.ctx.log("something happened");
   f.ctx.held_load = {1.38, 0.01, -0.005};  // where the last grasp put its load
+  f.ctx.search.planned_for = 1;            // a search for one moved trolley, half done
+  f.ctx.search.planned_at = 412.5;
+  f.ctx.search.missing = 1;
+  f.ctx.search.viewpoints = {{2.0, 3.0}, {7.5, 3.0}, {12.0, 4.5}};
+  f.ctx.search.looked = {1, 0, 1};
   MissionTally tally;
   tally.distance = 12.5;
   tally.ticks = 40;
   tally.node_counts["Grasp"].failed = 3;
-  ArchiveWriter w("mission", 1);
+  ArchiveWriter w("mission", kMissionStateVersion);
   saveMissionState(f.ctx, tally, w);
   std::ostringstream text, bin;
   f.ctx.mapper.finishLayout();
@@ -53,7 +58,7 @@ TEST(Journal, TheMissionsStateRoundTrips) {
   const std::string saved = w.finish();
 
   MissionFixture g(oneRoom({{6.0, 3.0, 0.0}}));
-  ArchiveReader r(saved, "mission.bin", "mission", 1);
+  ArchiveReader r(saved, "mission.bin", "mission", kMissionStateVersion);
   const ResumedState s = loadMissionState(g.ctx, r);
   EXPECT_EQ(s.tally.distance, 12.5);
   EXPECT_EQ(s.tally.ticks, 40);
@@ -70,6 +75,12 @@ TEST(Journal, TheMissionsStateRoundTrips) {
   EXPECT_EQ(g.ctx.held_load.x, 1.38);
   EXPECT_EQ(g.ctx.held_load.y, 0.01);
   EXPECT_EQ(g.ctx.held_load.yaw, -0.005);
+  EXPECT_EQ(g.ctx.search.planned_for, 1);
+  EXPECT_EQ(g.ctx.search.planned_at, 412.5);
+  EXPECT_EQ(g.ctx.search.missing, 1);
+  ASSERT_EQ(g.ctx.search.viewpoints.size(), 3u);
+  EXPECT_EQ(g.ctx.search.viewpoints[1].x(), 7.5);
+  EXPECT_EQ(g.ctx.search.looked, (std::vector<char>{1, 0, 1}));
   // The map: what the mission saw, read back as it was written.
   std::istringstream t2(text.str()), b2(bin.str());
   const world_model::HybridMapper m =

@@ -234,7 +234,12 @@ TEST(SelectSearchViewpoint, LooksFromEveryViewpointForAGoneTrolleyThenSaysSearch
   EXPECT_GE(r.node_counts["NavigateToPose"].started, 1) << events;
   EXPECT_LE(r.node_counts["NavigateToPose"].started, planned) << "one look from each, at most" << events;
   EXPECT_GT(r.distance, 1.0);
+  // A search done is not done again while no other trolley goes.
+  bb = runTree(f, search, 300.0, &r);
+  EXPECT_EQ(stringEntry(*bb, "error_code"), "searched");
+  EXPECT_EQ(r.node_counts["NavigateToPose"].started, 0);
   // max_time: the search ends that long after it began, viewpoints left.
+  f.ctx.search = TrolleySearch{};  // a new search
   std::string brief = search;
   brief.replace(brief.find("goal=\"{g}\"/>"), 13, "goal=\"{g}\" max_time=\"0\"/>");
   bb = runTree(f, brief, 300.0, &r);
@@ -255,6 +260,30 @@ TEST(SelectSearchViewpoint, LooksFromEveryViewpointForAGoneTrolleyThenSaysSearch
   ASSERT_EQ(g.ctx.trolleys.trolleys().size(), 2u) << g.eventsText();
   EXPECT_LT((g.ctx.trolleys.trolleys()[1].pose.position() - Vec2(10.0, 1.5)).norm(), 0.5);
   EXPECT_EQ(g.eventsText().find("searched from all"), std::string::npos) << g.eventsText();
+}
+
+// A resumed mission (its search restored by the journal) goes on with the
+// search: the viewpoints not yet looked from, no new plan.
+TEST(SelectSearchViewpoint, ASearchTheMissionCarriesGoesOnWhereItStopped) {
+  MissionFixture f(testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}));
+  f.look(0.3);
+  const std::vector<int> seen = f.see({{4.5, 4.5, 0.0}});
+  ASSERT_EQ(seen.size(), 1u);
+  f.ctx.trolleys.setState(seen[0], skills::KnownTrolley::State::kGone, f.ctx.now, "tested");
+  f.ctx.search.planned_for = 1;
+  f.ctx.search.planned_at = f.ctx.now;
+  f.ctx.search.missing = 1;
+  f.ctx.search.viewpoints = {{5.0, 3.0}, {9.0, 3.0}, {10.0, 4.0}};
+  f.ctx.search.looked = {1, 0, 1};
+  MissionResult r;
+  auto bb = runTree(f, R"(<SelectSearchViewpoint goal="{g}"/>)", 1.0, &r);
+  ASSERT_TRUE(bb->get("g").has_value()) << f.eventsText();
+  EXPECT_EQ(std::any_cast<Pose2>(bb->get("g")->raw()).position(), Vec2(9.0, 3.0));
+  EXPECT_EQ(f.eventsText().find("searching from"), std::string::npos) << "not planned again: " << f.eventsText();
+  EXPECT_EQ(f.ctx.search.looked, (std::vector<char>{1, 1, 1}));
+  bb = runTree(f, R"(<SelectSearchViewpoint goal="{g}"/>)", 1.0, &r);
+  EXPECT_EQ(stringEntry(*bb, "error_code"), "searched");
+  EXPECT_NE(f.eventsText().find("searched from all 3 viewpoints"), std::string::npos) << f.eventsText();
 }
 
 // ------------------------------------------------------------ ComputeViewpoint
