@@ -130,6 +130,7 @@ void Crowd::step(double now, double dt, const std::vector<Polygon2>& robot, cons
     if (p.next >= p.path.size()) {
       if (!p.path.empty()) {  // arrived: stand a while, then on to the next goal
         p.path.clear();
+        p.next = 0;  // (a saved state's next waypoint lies within its path)
         p.pause_until = now + rng_.uniform(0.0, 4.0);
         continue;
       }

@@ -292,6 +292,31 @@ TEST(SimFaults, PeopleWalkAtTheirSpeedSeenByTheLidarAndWaitForTheRobot) {
   for (size_t i = 0; i < 3; ++i) EXPECT_EQ(again.people()[i].position, sim.people()[i].position);
 }
 
+// A person who arrived stands with no path; the state saved then must load
+// (it did not: its next waypoint still counted the old path's, and a
+// mission with people killed at such a moment could not resume).
+TEST(SimFaults, ACrowdSavedAtAnyMomentLoadsAgain) {
+  SimOptions o = small();
+  o.lidar.rows = 16;
+  o.lidar.cols = 256;
+  o.faults.people = 3;
+  Simulator a(longRoom(), o, 4), b(longRoom(), o, 4);
+  int standing = 0;
+  for (int i = 0; i < 20 * 180; ++i) {  // three minutes, the robot standing
+    a.command({0.0, 0.0});
+    a.step();
+    a.pollScan();
+    if (i % 10) continue;
+    for (const Person& p : a.people()) standing += p.path.empty();
+    ArchiveWriter out("simulator", 1);
+    a.saveState(out);
+    ArchiveReader in(out.finish(), "sim.bin", "simulator", 1);
+    ASSERT_NO_THROW(b.loadState(in)) << "at " << a.clock().now() << " s";
+    for (size_t k = 0; k < a.people().size(); ++k) ASSERT_EQ(b.people()[k].position, a.people()[k].position);
+  }
+  EXPECT_GT(standing, 0) << "someone arrived and stood in the three minutes";
+}
+
 TEST(SimFaults, PeopleWalkAroundStandingTrolleysAndOutOfOneLeftOverThem) {
   // A row of trolleys across a hall that people cross, where the routes do
   // not know them (a trolley someone moved, or one put down: routes are
