@@ -198,6 +198,8 @@ skills:
     confirm_window: 0.25       # [s] each of those sightings within this of the one before
     gone_after: 20             # camera frames a seen trolley in clear view goes undetected before it counts as gone (0: never)
     gone_range: 4.0            # [m] clear view: up to this far from the camera
+    gone_returns: 3            # a frame without a detection counts only with fewer LiDAR returns than this in the trolley's footprint and none in front of it (0: the camera alone)
+    gone_margin: 0.15          # [m] that footprint grown by this
     proposal_match_distance: 1.0 # [m] a detection this near a proposal confirms it
     approach_ignore_margin: 0.15 # [m] the trolley's footprint grown by this is ignored by the safety check on the final approach
     grasp_clear_margin: 0.2    # [m] a grasped trolley's footprint grown by this is cleared in the map

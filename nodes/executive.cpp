@@ -213,6 +213,26 @@ void Executive::noticeSlip() {
   ctx_.log(buf);
 }
 
+Executive::LidarView Executive::lidarAt(const Pose2& trolley, const Vec2& eye, const Vec2& near_side) const {
+  LidarView v;
+  const skills::ManipulationOptions& m = ctx_.skills.manipulation;
+  const Polygon2 where = ctx_.trolleyFootprint(trolley, m.gone_margin);
+  const OccupancyGrid2D& walls = ctx_.mapper.map().walls;
+  const Vec2 line = near_side - eye;
+  const double length = line.norm();
+  for (const Vec2& p : guard_.points()) {
+    if (pointInPolygon(where, p)) {
+      v.inside += walls.at(p) != Cell::kOccupied;  // a wall beside the trolley is no trolley
+      continue;
+    }
+    // Within 0.25 m of the camera's line to the trolley's near side, past the body.
+    const double along = length > 1e-9 ? (p - eye).dot(line) / length : 0.0;
+    if (along < 0.5 || along > length) continue;
+    v.in_front += (p - eye - line * (along / length)).norm() < 0.25;
+  }
+  return v;
+}
+
 void Executive::noticeGone(const std::vector<int>& detected) {
   const skills::ManipulationOptions& m = ctx_.skills.manipulation;
   if (m.gone_after <= 0) return;
@@ -230,8 +250,19 @@ void Executive::noticeGone(const std::vector<int>& detected) {
     if (dist < 1.0 || dist > range) continue;
     if (std::abs(wrapAngle(std::atan2(rel.y(), rel.x()) - pose.yaw)) > half_fov) continue;
     // Nothing the map knows between the camera and the trolley's near side.
-    if (!lineOfSight(map.band, eye, eye + rel * ((dist - 0.6) / dist))) continue;
+    const Vec2 near_side = eye + rel * ((dist - 0.6) / dist);
+    if (!lineOfSight(map.band, eye, near_side)) continue;
     skills::KnownTrolley* k = ctx_.trolleys.find(seen.id);
+    if (m.gone_returns > 0) {
+      // The LiDAR's say: something still stands where the trolley stood (a
+      // trolley the camera missed), or in front of it (a person): no miss.
+      const LidarView v = lidarAt(seen.pose, eye, near_side);
+      if (v.inside >= m.gone_returns) {
+        k->missed = 0;
+        continue;
+      }
+      if (v.in_front > 0) continue;
+    }
     if (++k->missed < m.gone_after) continue;
     char buf[200];
     std::snprintf(buf, sizeof buf,

@@ -143,6 +143,14 @@ class Executive {
   /// Seen trolleys in clear view that the camera has not detected for
   /// manipulation.gone_after frames: gone (logged; someone moved them).
   void noticeGone(const std::vector<int>& detected);
+  /// The newest scan's band-height returns about a seen trolley: inside its
+  /// footprint (grown by manipulation.gone_margin, off the map's walls),
+  /// and near the camera's line to its near side.
+  struct LidarView {
+    int inside = 0;
+    int in_front = 0;
+  };
+  LidarView lidarAt(const Pose2& trolley, const Vec2& eye, const Vec2& near_side) const;
   /// Whether `scan` repeats the frame before it point for point (a frozen driver): then it is not used.
   bool repeatedFrame(const Scan& scan);
 

@@ -145,6 +145,10 @@ const OptionTable<ManipulationOptions>& manipulationOptionTable() {
           .integer("gone_after", &O::gone_after, 0, 100000,
                    "camera frames a seen trolley in clear view goes undetected before it counts as gone (0: never)")
           .number("gone_range", &O::gone_range, 1.0, 100.0, "m", "clear view: up to this far from the camera")
+          .integer("gone_returns", &O::gone_returns, 0, 100000,
+                   "a frame without a detection counts only with fewer LiDAR returns than this in the trolley's "
+                   "footprint and none in front of it (0: the camera alone)")
+          .number("gone_margin", &O::gone_margin, 0.0, 2.0, "m", "that footprint grown by this")
           .number("proposal_match_distance", &O::proposal_match_distance, 0.05, 5.0, "m",
                   "a detection this near a proposal confirms it")
           .number("approach_ignore_margin", &O::approach_ignore_margin, 0.0, 1.0, "m",

@@ -190,6 +190,14 @@ struct ManipulationOptions {
   /// elsewhere is a new trolley. 0: never.
   int gone_after = 20;
   double gone_range = 4.0;  ///< [m]
+  /// The LiDAR's say: a frame without a detection counts only when the
+  /// newest scan has fewer than gone_returns band-height returns inside
+  /// the trolley's footprint grown by gone_margin (off the map's walls),
+  /// and none in front of it on the camera's line (a person between). A
+  /// trolley the camera misses is still there for the LiDAR; a moved one
+  /// leaves floor. 0: the camera alone.
+  int gone_returns = 3;
+  double gone_margin = 0.15;  ///< [m]
   /// [m] the trolley's footprint grown by this is ignored by the safety check on the final approach
   double approach_ignore_margin = 0.15;
   /// [m] a grasped trolley's footprint grown by this is cleared in the map (it moves with the robot)
