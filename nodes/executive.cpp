@@ -244,8 +244,14 @@ void Executive::noticeGone(const std::vector<int>& detected) {
   const world_model::HybridMap& map = ctx_.mapper.map();
   for (const skills::KnownTrolley& seen : ctx_.trolleys.trolleys()) {
     if (seen.state != skills::KnownTrolley::State::kSeen) continue;
-    if (std::find(detected.begin(), detected.end(), seen.id) != detected.end()) continue;  // there (missed reset)
     const Vec2 rel = seen.pose.position() - eye;
+    if (std::find(detected.begin(), detected.end(), seen.id) != detected.end()) {  // there (missed reset)
+      // Seen by the camera: does the LiDAR see something there too?
+      if (m.gone_returns > 0 && !seen.lidar_seen && rel.norm() <= cam.range &&
+          lidarAt(seen.pose, eye, eye).inside >= m.gone_returns)
+        ctx_.trolleys.find(seen.id)->lidar_seen = true;
+      continue;
+    }
     const double dist = rel.norm();
     if (dist < 1.0 || dist > range) continue;
     if (std::abs(wrapAngle(std::atan2(rel.y(), rel.x()) - pose.yaw)) > half_fov) continue;
@@ -264,7 +270,20 @@ void Executive::noticeGone(const std::vector<int>& detected) {
       if (v.in_front > 0) continue;
     }
     if (++k->missed < m.gone_after) continue;
-    char buf[200];
+    char buf[240];
+    if (m.gone_returns > 0 && !k->lidar_seen) {
+      // The camera saw it and no longer does, and the LiDAR never saw
+      // anything there: more likely a false detection than a trolley
+      // someone moved. Gone all the same (no target), but not searched for
+      // (SelectSearchViewpoint).
+      std::snprintf(buf, sizeof buf,
+                    "not at (%.2f, %.2f) where it was seen: in clear view %.1f m away for %d camera frames and not "
+                    "detected, and the LiDAR never saw anything there (a false detection?)",
+                    k->pose.x, k->pose.y, dist, k->missed);
+      ctx_.trolleys.setState(k->id, skills::KnownTrolley::State::kGone, ctx_.now, buf);
+      ctx_.log("trolley " + std::to_string(k->id) + " gone: " + buf);
+      continue;
+    }
     std::snprintf(buf, sizeof buf,
                   "not at (%.2f, %.2f) where it was seen: in clear view %.1f m away for %d camera frames and not "
                   "detected (moved?)",

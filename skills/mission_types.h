@@ -44,7 +44,10 @@ struct KnownTrolley {
   bool slipped = false;  ///< it slipped and the tree has not asked yet (TrolleySlipped)
   int missed = 0;        ///< camera frames in a row it was in clear view and not detected
   int proposal = -1;     ///< the proposal track it confirmed (-1: seen directly)
-  std::string reason;    ///< why it failed
+  /// The LiDAR had returns in its footprint while the camera saw it
+  /// (manipulation.gone_returns): a trolley, not a false detection.
+  bool lidar_seen = false;
+  std::string reason;  ///< why it failed
 };
 const char* toString(KnownTrolley::State s);
 

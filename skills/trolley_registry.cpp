@@ -169,6 +169,7 @@ void TrolleyRegistry::save(ArchiveWriter& w) const {
     w.boolean(k.slipped);
     w.i32(k.missed);
     w.i32(k.proposal);
+    w.boolean(k.lidar_seen);
     w.str(k.reason);
   }
   w.u64(tentative_.size());
@@ -204,6 +205,7 @@ void TrolleyRegistry::load(ArchiveReader& r) {
     k.slipped = r.boolean("slipped");
     k.missed = r.i32("missed");
     k.proposal = r.i32("trolley proposal");
+    k.lidar_seen = r.version() >= 3 ? r.boolean("trolley seen by the LiDAR") : true;  // before: as it was
     k.reason = r.str("trolley reason");
     trolleys_.push_back(std::move(k));
   }

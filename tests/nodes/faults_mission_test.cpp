@@ -191,39 +191,46 @@ TEST(FaultyMission, ATrolleyMovedAfterItWasSeenIsMarkedGoneAndCollectedWhereItIs
   EXPECT_TRUE(f->sim.collisions().empty());
 }
 
-// Two trolleys the mission has seen, in clear view of the camera, which
-// detects neither for three seconds: one where the LiDAR still sees
+// Three trolleys the mission has seen, in clear view of the camera, which
+// detects none of them for three seconds: one where the LiDAR still sees
 // something (a low box the camera does not take for a trolley: a trolley it
-// misses), one on empty floor (moved). Only the second is gone.
-TEST(FaultyMission, ATrolleyTheCameraMissesButTheLidarSeesIsNotTakenForGone) {
+// misses), one on empty floor that the LiDAR saw while the camera did
+// (moved), one on empty floor the LiDAR never saw (a false detection).
+// The second and third are gone; the third says why it may not have been a
+// trolley (the search for moved trolleys skips it).
+TEST(FaultyMission, TheLidarTellsATrolleyMissedAMovedOneAndAFalseDetectionApart) {
   const std::string kStand =
       R"(<root BTCPP_format="4"><BehaviorTree ID="T"><Sleep msec="3000"/></BehaviorTree></root>)";
-  hw::sim::World w = oneRoom({}, 9.0, 6.0, Pose2{1.5, 3.0, 0.0});
   hw::sim::Prism box;
   box.center = {5.0, 3.8};
   box.half_extent = {0.3, 0.25};
   box.z_max = 0.6;
-  w.solids.push_back(box);
-  MissionFixture f(std::move(w));
+  auto world = [&] {
+    hw::sim::World w = oneRoom({}, 9.0, 6.0, Pose2{1.5, 3.0, 0.0});
+    w.solids.push_back(box);
+    return w;
+  };
+  const std::vector<Pose2> seen{{5.0, 3.8, 0.0}, {5.0, 2.2, 0.0}, {6.0, 1.3, 0.0}};
+  MissionFixture f(world());
   f.look(0.5);
-  f.see({{5.0, 3.8, 0.0}, {5.0, 2.2, 0.0}});
-  ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 2u);
+  f.see(seen);
+  ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 3u);
+  f.ctx.trolleys.find(1)->lidar_seen = true;  // seen by the LiDAR before someone moved it
   f.run(kStand, 10.0);
-  const skills::KnownTrolley& standing = f.ctx.trolleys.trolleys()[0];
-  const skills::KnownTrolley& moved = f.ctx.trolleys.trolleys()[1];
-  EXPECT_EQ(moved.state, skills::KnownTrolley::State::kGone) << f.eventsText();
-  EXPECT_EQ(standing.state, skills::KnownTrolley::State::kSeen) << f.eventsText();
-  // The camera alone (gone_returns 0) takes both for gone.
+  using State = skills::KnownTrolley::State;
+  EXPECT_EQ(f.ctx.trolleys.find(0)->state, State::kSeen) << f.eventsText();
+  EXPECT_EQ(f.ctx.trolleys.find(1)->state, State::kGone) << f.eventsText();
+  EXPECT_EQ(f.ctx.trolleys.find(2)->state, State::kGone) << f.eventsText();
+  EXPECT_EQ(f.ctx.trolleys.find(1)->reason.find("false detection"), std::string::npos) << f.eventsText();
+  EXPECT_NE(f.ctx.trolleys.find(2)->reason.find("false detection"), std::string::npos) << f.eventsText();
+  // The camera alone (gone_returns 0) takes all three for gone.
   skills::SkillsOptions camera_only;
   camera_only.manipulation.gone_returns = 0;
-  hw::sim::World w2 = oneRoom({}, 9.0, 6.0, Pose2{1.5, 3.0, 0.0});
-  w2.solids.push_back(box);
-  MissionFixture g(std::move(w2), camera_only);
+  MissionFixture g(world(), camera_only);
   g.look(0.5);
-  g.see({{5.0, 3.8, 0.0}, {5.0, 2.2, 0.0}});
+  g.see(seen);
   g.run(kStand, 10.0);
-  for (const skills::KnownTrolley& k : g.ctx.trolleys.trolleys())
-    EXPECT_EQ(k.state, skills::KnownTrolley::State::kGone) << g.eventsText();
+  for (const skills::KnownTrolley& k : g.ctx.trolleys.trolleys()) EXPECT_EQ(k.state, State::kGone) << g.eventsText();
 }
 
 TEST(FaultyMission, ADoorThatClosesLeavesTheRoomBehindItGivenUpNotRetriedForever) {

@@ -219,10 +219,22 @@ TEST(SelectSearchViewpoint, LooksFromEveryViewpointForAGoneTrolleyThenSaysSearch
   auto bb = runTree(f, search, 60.0, &r);
   EXPECT_EQ(stringEntry(*bb, "error_code"), "nothing_missing");
   EXPECT_LT((f.sim.pose().position() - Vec2(3.0, 3.0)).norm(), 0.05);
+  // Gone, but the LiDAR never saw it (a false detection?): not looked for.
+  {
+    MissionFixture h(testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}));
+    h.look(0.3);
+    const std::vector<int> phantom = h.see({{4.5, 4.5, 0.0}});
+    ASSERT_EQ(phantom.size(), 1u);
+    h.ctx.trolleys.setState(phantom[0], skills::KnownTrolley::State::kGone, h.ctx.now, "tested");
+    bb = runTree(h, search, 60.0, &r);
+    EXPECT_EQ(stringEntry(*bb, "error_code"), "nothing_missing");
+    EXPECT_EQ(r.node_counts["NavigateToPose"].started, 0);
+  }
   // A trolley seen, then gone: the robot looks from each viewpoint once.
   const std::vector<int> seen = f.see({{4.5, 4.5, 0.0}});
   ASSERT_EQ(seen.size(), 1u);
   f.ctx.trolleys.setState(seen[0], skills::KnownTrolley::State::kGone, f.ctx.now, "tested");
+  f.ctx.trolleys.find(seen[0])->lidar_seen = true;  // the LiDAR saw it while the camera did: moved
   bb = runTree(f, search, 300.0, &r);
   EXPECT_EQ(stringEntry(*bb, "error_code"), "searched") << f.eventsText();
   const std::string events = f.eventsText();
@@ -255,6 +267,7 @@ TEST(SelectSearchViewpoint, LooksFromEveryViewpointForAGoneTrolleyThenSaysSearch
   const std::vector<int> gone = g.see({{4.5, 4.5, 0.0}});
   ASSERT_EQ(gone.size(), 1u);
   g.ctx.trolleys.setState(gone[0], skills::KnownTrolley::State::kGone, g.ctx.now, "tested");
+  g.ctx.trolleys.find(gone[0])->lidar_seen = true;
   bb = runTree(g, search, 300.0, &r);
   EXPECT_EQ(stringEntry(*bb, "error_code"), "nothing_missing") << g.eventsText();
   ASSERT_EQ(g.ctx.trolleys.trolleys().size(), 2u) << g.eventsText();
@@ -270,6 +283,7 @@ TEST(SelectSearchViewpoint, ASearchTheMissionCarriesGoesOnWhereItStopped) {
   const std::vector<int> seen = f.see({{4.5, 4.5, 0.0}});
   ASSERT_EQ(seen.size(), 1u);
   f.ctx.trolleys.setState(seen[0], skills::KnownTrolley::State::kGone, f.ctx.now, "tested");
+  f.ctx.trolleys.find(seen[0])->lidar_seen = true;  // the LiDAR saw it while the camera did: moved
   f.ctx.search.planned_for = 1;
   f.ctx.search.planned_at = f.ctx.now;
   f.ctx.search.missing = 1;
