@@ -270,24 +270,17 @@ void Executive::noticeGone(const std::vector<int>& detected) {
       if (v.in_front > 0) continue;
     }
     if (++k->missed < m.gone_after) continue;
+    // The camera saw it and no longer does. If the LiDAR never saw anything
+    // there either, it is more likely a false detection than a trolley
+    // someone moved: gone all the same (no target), but not searched for
+    // (SelectSearchViewpoint counts lidar_seen trolleys only).
+    const bool phantom = m.gone_returns > 0 && !k->lidar_seen;
     char buf[240];
-    if (m.gone_returns > 0 && !k->lidar_seen) {
-      // The camera saw it and no longer does, and the LiDAR never saw
-      // anything there: more likely a false detection than a trolley
-      // someone moved. Gone all the same (no target), but not searched for
-      // (SelectSearchViewpoint).
-      std::snprintf(buf, sizeof buf,
-                    "not at (%.2f, %.2f) where it was seen: in clear view %.1f m away for %d camera frames and not "
-                    "detected, and the LiDAR never saw anything there (a false detection?)",
-                    k->pose.x, k->pose.y, dist, k->missed);
-      ctx_.trolleys.setState(k->id, skills::KnownTrolley::State::kGone, ctx_.now, buf);
-      ctx_.log("trolley " + std::to_string(k->id) + " gone: " + buf);
-      continue;
-    }
     std::snprintf(buf, sizeof buf,
                   "not at (%.2f, %.2f) where it was seen: in clear view %.1f m away for %d camera frames and not "
-                  "detected (moved?)",
-                  k->pose.x, k->pose.y, dist, k->missed);
+                  "detected%s",
+                  k->pose.x, k->pose.y, dist, k->missed,
+                  phantom ? ", and the LiDAR never saw anything there (a false detection?)" : " (moved?)");
     ctx_.trolleys.setState(k->id, skills::KnownTrolley::State::kGone, ctx_.now, buf);
     ctx_.log("trolley " + std::to_string(k->id) + " gone: " + buf);
   }
