@@ -9,7 +9,8 @@
 // is missing (no trolley gone, or as many confirmed since the search began
 // as are gone: found again under a new id) or every viewpoint was looked
 // from, or max_time after the search began. Trolleys confirmed between the going and the search do not count:
-// on office seed 6 two others were, and the moved one was never looked for. The search (its viewpoints, those looked
+// on office seed 6 two others were, and the moved one was never looked for. A gone trolley the LiDAR never saw
+// (KnownTrolley::lidar_seen) is not looked for: more likely a false detection. The search (its viewpoints, those looked
 // from, when it began) is the mission's (MissionContext::search): the journal carries it, and a resumed mission goes
 // on with it.
 
