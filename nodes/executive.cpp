@@ -274,7 +274,7 @@ void Executive::noticeGone(const std::vector<int>& detected) {
     // there either, it is more likely a false detection than a trolley
     // someone moved: gone all the same (no target), but not searched for
     // (SelectSearchViewpoint counts lidar_seen trolleys only).
-    const bool phantom = m.gone_returns > 0 && !k->lidar_seen;
+    const bool phantom = !ctx_.trolleys.corroborated(*k);
     char buf[240];
     std::snprintf(buf, sizeof buf,
                   "not at (%.2f, %.2f) where it was seen: in clear view %.1f m away for %d camera frames and not "

@@ -15,10 +15,11 @@ namespace trolleybot::skills {
 
 namespace {
 
-/// TSP-PC move evaluations per selection unit: the solver does 0.8–2.5·10⁵
+/// TSP-PC move evaluations per selection unit: the solver does 0.8–3.7·10⁵
 /// evaluations a millisecond on this machine (bench/tsp_bench's evals/ms, 12
-/// to 80 targets, Held–Karp and local search), the oracle ~1.6·10³ units
-/// (docs/mission_loop.md), so about 100 evaluations cost what one unit does.
+/// to 80 targets, Held–Karp and local search; docs/PERFORMANCE.md), the
+/// oracle ~1.6·10³ units (docs/mission_loop.md), so about 100 evaluations
+/// cost what one unit does, within a factor of two either way.
 constexpr int64_t kSolverEvaluationsPerUnit = 100;
 
 PathCostOptions oracleOptions(const SkillsOptions& o) {

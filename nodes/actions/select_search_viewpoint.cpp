@@ -57,7 +57,7 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     int gone = 0, found_since = 0;
     // Gone trolleys the LiDAR saw while the camera did: moved, not a false detection.
     for (const KnownTrolley& k : c.trolleys.trolleys())
-      gone += k.state == KnownTrolley::State::kGone && (k.lidar_seen || c.skills.manipulation.gone_returns == 0);
+      gone += k.state == KnownTrolley::State::kGone && c.trolleys.corroborated(k);
     TrolleySearch& s = c.search;
     const bool same_round = gone == s.planned_for;
     if (same_round)
