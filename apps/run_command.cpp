@@ -323,6 +323,8 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
   const hw::sim::World world = hw::sim::loadWorld(spec);
   hw::sim::Simulator sim(world, p.sim, seed);
   const bool journal_on = !a.flag("--no-journal");
+  nodes::JournalOptions journal_options;
+  if (a.flag("--journal-whole")) journal_options.max_chain = 0;  // every file whole (to compare)
   const double journal_period = a.getDouble("--journal-period", 10.0, 0.5, 3600.0);
   // The default time limit fits the world: kSecondsPerSquareMetre of the
   // reachable floor (the terminal needs about 1.2 s/m² when it goes well),
@@ -395,7 +397,7 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
       std::filesystem::rename(journal_dir + ".new", journal_dir);
       syncDirectory(out);
     }
-    journal = std::make_unique<nodes::JournalWriter>(journal_dir);
+    journal = std::make_unique<nodes::JournalWriter>(journal_dir, journal_options);
   }
   bt::FileLogger2 btlog(tree, out + "/mission.btlog");
   // What the robot cannot fetch from its start, said before it moves.
@@ -601,8 +603,13 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
     js << "  \"reachable_floor_m2\": " << sim.coverage().reachableArea() << ",\n";
     js << "  \"drivable_floor_m2\": " << drivable_area << ",\n";
     js << "  \"resumed_from_s\": " << (snap ? resumed.saved_at - resumed.start_time : -1.0) << ",\n";
+    std::vector<double> written_bytes(journal_stats.written_bytes.begin(), journal_stats.written_bytes.end());
+    int64_t written_total = 0;
+    for (int64_t b : journal_stats.written_bytes) written_total += b;
     js << "  \"journal\": {\"on\": " << (journal_on ? "true" : "false") << ", \"snapshots\": " << journal_stats.written
        << ", \"replaced\": " << journal_stats.replaced << ", \"bytes\": " << journal_stats.bytes
+       << ", \"written_bytes_median\": " << eval::median(written_bytes)
+       << ", \"written_bytes_total\": " << written_total << ", \"deltas\": " << journal_stats.deltas
        << ", \"write_ms_median\": " << eval::median(journal_stats.write_ms)
        << ", \"serialize_ms_median\": " << eval::median(serialize_ms)
        << ", \"serialize_ms_max\": " << maxOf(serialize_ms) << ", \"error\": " << jsonString(journal_stats.error)
@@ -861,7 +868,10 @@ int runMission(const std::vector<std::string>& args) {
        "with --resume: the odometry restarted at the origin where the robot stands (as a robot's does with its "
        "process); the first scans re-align it with the saved map before the robot moves, or the mission gives up"},
       {"--no-journal", "", "do not journal the mission (it cannot be resumed)"},
-      {"--journal-period", "S", "a journal snapshot every S simulated seconds (default 10)"}};
+      {"--journal-period", "S", "a journal snapshot every S simulated seconds (default 10)"},
+      {"--journal-whole", "",
+       "write every journal snapshot whole (by default a large file is written as its changes since the last "
+       "snapshot)"}};
   for (auto& o : parameterOptions()) options.push_back(o);
   static const CommandSpec spec{
       "run",

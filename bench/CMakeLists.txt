@@ -20,3 +20,6 @@ target_compile_definitions(planner_bench PRIVATE TROLLEYBOT_SHARED_DATA="${TROLL
 add_executable(follow_bench follow_bench.cpp)
 target_link_libraries(follow_bench PRIVATE trolleybot_eval trolleybot_skills trolleybot_sim)
 target_compile_definitions(follow_bench PRIVATE TROLLEYBOT_SHARED_DATA="${TROLLEYBOT_SHARED_DATA}")
+
+add_executable(journal_bench journal_bench.cpp)
+target_link_libraries(journal_bench PRIVATE trolleybot_nodes benchmark::benchmark)

@@ -16,22 +16,47 @@ namespace trolleybot {
 namespace {
 constexpr char kMagic[4] = {'T', 'B', 'J', 'R'};
 
-std::array<uint32_t, 256> crcTable() {
-  std::array<uint32_t, 256> t{};
+/// The CRC-32 tables for slicing by eight (Kounavis and Berry, "A
+/// systematic approach to building high performance software-based CRC
+/// generators", 2005): t[0] is the bytewise table of the reflected
+/// polynomial 0xEDB88320; t[k][i] is the CRC of byte i followed by k zero
+/// bytes, so that eight bytes are folded in with eight lookups.
+using CrcTables = std::array<std::array<uint32_t, 256>, 8>;
+CrcTables crcTables() {
+  CrcTables t{};
   for (uint32_t i = 0; i < 256; ++i) {
     uint32_t c = i;
     for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    t[i] = c;
+    t[0][i] = c;
   }
+  for (int k = 1; k < 8; ++k)
+    for (uint32_t i = 0; i < 256; ++i) t[k][i] = (t[k - 1][i] >> 8) ^ t[0][t[k - 1][i] & 0xFF];
   return t;
+}
+
+bool littleEndian() {
+  const uint32_t one = 1;
+  unsigned char first = 0;
+  std::memcpy(&first, &one, 1);
+  return first == 1;
 }
 }  // namespace
 
 uint32_t crc32(const void* data, size_t size, uint32_t crc) {
-  static const std::array<uint32_t, 256> table = crcTable();
+  static const CrcTables t = crcTables();
+  static const bool sliced = littleEndian();  // the eight-byte step reads words as little-endian
   const auto* p = static_cast<const unsigned char*>(data);
   crc = ~crc;
-  for (size_t i = 0; i < size; ++i) crc = table[(crc ^ p[i]) & 0xFF] ^ (crc >> 8);
+  if (sliced)
+    for (; size >= 8; size -= 8, p += 8) {
+      uint32_t lo = 0, hi = 0;
+      std::memcpy(&lo, p, 4);
+      std::memcpy(&hi, p + 4, 4);
+      lo ^= crc;
+      crc = t[7][lo & 0xFF] ^ t[6][(lo >> 8) & 0xFF] ^ t[5][(lo >> 16) & 0xFF] ^ t[4][lo >> 24] ^ t[3][hi & 0xFF] ^
+            t[2][(hi >> 8) & 0xFF] ^ t[1][(hi >> 16) & 0xFF] ^ t[0][hi >> 24];
+    }
+  for (; size > 0; --size, ++p) crc = t[0][(crc ^ *p) & 0xFF] ^ (crc >> 8);
   return ~crc;
 }
 

@@ -1,8 +1,10 @@
 // libFuzzer target: the mission journal's records (common/archive.h): the
 // simulator's state (Simulator::loadState) and the mission's
-// (nodes::loadMissionState), read into a small world. The first byte picks
-// the record; the rest is the record. A record is read or refused with an
-// InputError.
+// (nodes::loadMissionState), read into a small world, and a snapshot's
+// delta record (nodes::readJournalDelta) applied to a fixed base. The first
+// byte picks the record (0xF0 and above: a delta; else even: the
+// simulator's, odd: the mission's); the rest is the record. A record is
+// read or refused with an InputError.
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
@@ -31,6 +33,12 @@ trolleybot::hw::sim::World room() {
   w.dock = {{1.5, 4.0, 0.0}, 0.8};
   w.fitBounds(0.5);
   return w;
+}
+/// The file a fuzzed delta applies to.
+std::string deltaBase() {
+  std::string s(3000, '\0');
+  for (size_t i = 0; i < s.size(); ++i) s[i] = static_cast<char>(i * 7 + 3);
+  return s;
 }
 trolleybot::hw::sim::SimOptions options() {
   trolleybot::hw::sim::SimOptions o;
@@ -61,6 +69,13 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   trolleybot::ArchiveWriter m("mission", trolleybot::nodes::kMissionStateVersion);
   trolleybot::nodes::saveMissionState(ctx, {}, m);
   std::ofstream(std::string(dir) + "/mission_state", std::ios::binary) << '\1' << m.finish();
+  std::string next = deltaBase();
+  next[1000] ^= 1;
+  next += "grown";
+  std::ofstream(std::string(dir) + "/delta", std::ios::binary)
+      << '\xF0'
+      << trolleybot::nodes::writeJournalDelta(trolleybot::nodes::makeJournalDelta(
+             "snap-000001", deltaBase(), trolleybot::crc32(deltaBase().data(), 3000), next, 512));
   return 0;
 }
 
@@ -68,6 +83,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const std::string record(reinterpret_cast<const char*>(data) + 1, size - 1);
   try {
+    if (data[0] >= 0xF0) {
+      const trolleybot::nodes::JournalDelta d = trolleybot::nodes::readJournalDelta(record, "layers.bin.delta");
+      trolleybot::nodes::applyJournalDelta(d, deltaBase(), "snap-000001/layers.bin");
+      return 0;
+    }
     trolleybot::hw::sim::Simulator sim(room(), options(), 1);
     if (data[0] % 2 == 0) {
       trolleybot::ArchiveReader r(record, "sim.bin", "simulator", 1);

@@ -8,7 +8,8 @@
 ///   header.txt         what the mission is (the caller's: world, seed, tree, parameters)
 ///   snap-NNNNNN/       one snapshot: mission.bin (saveMissionState), the hybrid
 ///                      map (hybrid_map.txt, layers.bin) and the caller's records
-///                      (the simulator's state, the report's bookkeeping)
+///                      (the simulator's state, the report's bookkeeping); a large
+///                      file as NAME.delta, its changes since the snapshot before
 ///   CURRENT            names the newest complete snapshot with each file's size
 ///                      and CRC-32
 /// A snapshot's files are serialised on the mission loop's thread (a copy,
@@ -19,6 +20,19 @@
 /// at any moment leaves CURRENT naming a snapshot that is whole on the disk.
 /// While one snapshot is being written the next waits, and a newer one
 /// replaces a waiting one (the writer never holds the loop up).
+///
+/// Snapshots are incremental: a file of at least JournalOptions::min_delta_file
+/// bytes that the previous snapshot also had is written as NAME.delta, the
+/// chunks of JournalOptions::chunk bytes in which it differs from that
+/// snapshot's NAME (the map's layers change in a few thousand bytes of their
+/// 3.7 MB between two snapshots of the office). A delta builds on the
+/// previous snapshot, whose NAME may be a delta in turn; the chain is cut
+/// (the whole file written) once it is max_chain deltas long or a delta
+/// would be more than max_delta_fraction of the file. A snapshot is removed
+/// only when neither CURRENT's snapshot nor its chains need it. CURRENT
+/// names each file's rebuilt size and CRC-32; a reader rebuilds and checks
+/// every file (readNewestSnapshot), naming the snapshot and the file where
+/// a chain is broken.
 
 #include <condition_variable>
 #include <map>
@@ -54,11 +68,45 @@ ResumedState loadMissionState(MissionContext& ctx, ArchiveReader& r);
 /// One snapshot's files, by name.
 using SnapshotFiles = std::vector<std::pair<std::string, std::string>>;
 
+/// How snapshots are made incremental (above).
+struct JournalOptions {
+  size_t chunk = 512;                 ///< [bytes] a delta's unit
+  size_t min_delta_file = 64 * 1024;  ///< [bytes] smaller files are written whole
+  int max_chain = 16;                 ///< deltas in a row before a file is written whole again
+  double max_delta_fraction = 0.5;    ///< a delta larger than this part of its file: whole instead
+};
+
+/// A delta record (NAME.delta): the file `size` bytes long that is the
+/// `base` snapshot's file (`base_size` bytes, CRC-32 `base_crc`) with
+/// `chunks` (index, bytes) written over it, chunk i at i·chunk.
+struct JournalDelta {
+  std::string base;  ///< snap-NNNNNN
+  uint64_t base_size = 0;
+  uint32_t base_crc = 0;
+  uint64_t size = 0;
+  uint32_t chunk = 0;
+  std::vector<std::pair<uint64_t, std::string>> chunks;
+};
+/// The delta that turns `base` (the file in snapshot `base_name`, whose
+/// CRC-32 is `base_crc`) into `next`: every chunk that differs or reaches
+/// past the end of `base`.
+JournalDelta makeJournalDelta(const std::string& base_name, const std::string& base, uint32_t base_crc,
+                              const std::string& next, size_t chunk);
+/// Its record ("journal-delta", version 1).
+std::string writeJournalDelta(const JournalDelta& d);
+/// Reads a delta record from `file`; InputError for a record that is
+/// corrupt or whose chunks do not tile its size (out of order, out of range,
+/// of the wrong length, or missing where the base ends).
+JournalDelta readJournalDelta(std::string record, const std::string& file);
+/// `base` with the delta applied; InputError naming `base_file` when the
+/// base is not the file the delta was made from (its size or CRC-32).
+std::string applyJournalDelta(const JournalDelta& d, const std::string& base, const std::string& base_file);
+
 class JournalWriter {
  public:
   /// Writes into `dir` (created); snapshots are numbered from the newest one
   /// already there plus one.
-  explicit JournalWriter(const std::string& dir);
+  explicit JournalWriter(const std::string& dir, const JournalOptions& options = {});
   ~JournalWriter();  ///< writes the snapshot still waiting, then stops
   JournalWriter(const JournalWriter&) = delete;
   JournalWriter& operator=(const JournalWriter&) = delete;
@@ -71,20 +119,33 @@ class JournalWriter {
   void flush();
 
   struct Stats {
-    int written = 0;               ///< snapshots on the disk
-    int replaced = 0;              ///< snapshots that a newer one replaced before they were written
-    int64_t bytes = 0;             ///< of the last snapshot
-    std::vector<double> write_ms;  ///< wall clock per snapshot written (statistics only)
-    std::string error;             ///< the writer's first failure ("" none)
+    int written = 0;                     ///< snapshots on the disk
+    int replaced = 0;                    ///< snapshots that a newer one replaced before they were written
+    int64_t bytes = 0;                   ///< of the last snapshot (its files rebuilt)
+    std::vector<int64_t> written_bytes;  ///< per snapshot: what reached the disk (deltas as written)
+    int deltas = 0;                      ///< files written as deltas, over all snapshots
+    std::vector<double> write_ms;        ///< wall clock per snapshot written (statistics only)
+    std::string error;                   ///< the writer's first failure ("" none)
   };
   Stats stats() const;
   const std::string& dir() const { return dir_; }
 
  private:
   void loop();
-  void write(const SnapshotFiles& files, double stamp, int sequence);
+  /// Writes the snapshot; returns the bytes that reached the disk.
+  int64_t write(const SnapshotFiles& files, double stamp, int sequence);
 
   std::string dir_;
+  JournalOptions options_;
+  /// The last snapshot on the disk (the writer thread's alone): each file's
+  /// content, and the snapshots its rebuilding reads (empty: written whole).
+  struct Written {
+    std::string content;
+    uint32_t crc = 0;
+    std::vector<int> chain;
+  };
+  int last_sequence_ = -1;
+  std::map<std::string, Written> last_;
   int next_sequence_ = 1;
   mutable std::mutex mu_;
   std::condition_variable cv_;

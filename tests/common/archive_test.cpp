@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include "tests/support/temp_dir.h"
 
@@ -118,6 +119,26 @@ TEST(Archive, AnAtomicWriteReplacesTheFileWhole) {
 TEST(Archive, Crc32IsTheStandardOne) {
   // The check value of CRC-32/ISO-HDLC.
   EXPECT_EQ(crc32("123456789", 9), 0xCBF43926u);
+  // Eight bytes at a time gives the bytewise CRC at every length, offset
+  // and continuation (a CRC carried on over two calls).
+  auto bytewise = [](const unsigned char* p, size_t n, uint32_t crc) {
+    crc = ~crc;
+    for (size_t i = 0; i < n; ++i) {
+      crc ^= p[i];
+      for (int k = 0; k < 8; ++k) crc = (crc & 1) ? 0xEDB88320u ^ (crc >> 1) : crc >> 1;
+    }
+    return ~crc;
+  };
+  std::vector<unsigned char> data(300);
+  uint32_t seed = 11;
+  for (unsigned char& c : data) c = static_cast<unsigned char>((seed = seed * 1664525u + 1013904223u) >> 24);
+  for (size_t offset = 0; offset < 9; ++offset)
+    for (size_t n = 0; n + offset <= data.size(); n += 7) {
+      const uint32_t whole = crc32(data.data() + offset, n);
+      ASSERT_EQ(whole, bytewise(data.data() + offset, n, 0)) << "offset " << offset << ", " << n << " bytes";
+      const size_t half = n / 3;
+      ASSERT_EQ(crc32(data.data() + offset + half, n - half, crc32(data.data() + offset, half)), whole);
+    }
 }
 
 }  // namespace

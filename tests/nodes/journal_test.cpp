@@ -185,5 +185,168 @@ TEST(Journal, ATruncatedOrCorruptJournalIsRefusedWhereItIsWrong) {
   EXPECT_NE(e.find("truncated"), std::string::npos) << e;
 }
 
+// ---------------------------------------------------------------- deltas
+
+/// A map-like file: `size` bytes of a fixed pseudo-random pattern.
+std::string patterned(size_t size, uint32_t seed) {
+  std::string s(size, '\0');
+  for (char& c : s) {
+    seed = seed * 1664525u + 1013904223u;
+    c = static_cast<char>(seed >> 24);
+  }
+  return s;
+}
+
+JournalOptions smallDeltas() {
+  JournalOptions o;
+  o.chunk = 512;
+  o.min_delta_file = 4096;
+  o.max_chain = 4;
+  return o;
+}
+
+int snapshotsIn(const std::string& j) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(j)) n += e.path().filename().string().rfind("snap-", 0) == 0;
+  return n;
+}
+
+TEST(Journal, ALargeFileIsWrittenAsItsChangesAndReadBackWhole) {
+  TempDir dir;
+  const std::string j = dir.file("journal");
+  std::string layers = patterned(64 * 1024, 7);
+  std::vector<std::string> versions;
+  JournalWriter w(j, smallDeltas());
+  for (int i = 0; i < 4; ++i) {
+    // A few cells change (a scan's worth), and once the grid grows and once
+    // it shrinks (the map's bounds).
+    layers[1000 + 3000 * i] ^= 0x5a;
+    layers[40000 + 77 * i] ^= 0x11;
+    if (i == 2) layers += patterned(700, 9);
+    if (i == 3) layers.resize(layers.size() - 300);
+    versions.push_back(layers);
+    w.submit({{"mission.bin", "mission " + std::to_string(i)}, {"layers.bin", layers}}, i * 10.0);
+    w.flush();
+    std::optional<JournalSnapshot> s = readNewestSnapshot(j);
+    ASSERT_TRUE(s);
+    EXPECT_EQ(s->file("layers.bin"), layers) << "snapshot " << i << " reads back as it was handed over";
+    EXPECT_EQ(s->file("mission.bin"), "mission " + std::to_string(i));
+  }
+  const JournalWriter::Stats st = w.stats();
+  ASSERT_EQ(st.written_bytes.size(), 4u);
+  EXPECT_GT(st.written_bytes[0], 64 * 1024) << "the first snapshot is whole";
+  for (size_t i = 1; i < 4; ++i)
+    EXPECT_LT(st.written_bytes[i], 4 * 1024) << "snapshot " << i << ": two or three changed chunks of 512 bytes";
+  EXPECT_EQ(st.deltas, 3);
+  EXPECT_TRUE(fs::exists(j + "/snap-000004/layers.bin.delta"));
+  EXPECT_FALSE(fs::exists(j + "/snap-000004/layers.bin"));
+  EXPECT_TRUE(fs::exists(j + "/snap-000001/layers.bin")) << "the chain's base stays";
+  EXPECT_FALSE(fs::exists(j + "/snap-000001/mission.bin")) << "what no chain reads goes";
+  EXPECT_EQ(snapshotsIn(j), 4);
+}
+
+TEST(Journal, AChainIsCutWhenItIsLongOrADeltaIsLarge) {
+  TempDir dir;
+  const std::string j = dir.file("journal");
+  std::string layers = patterned(16 * 1024, 3);
+  JournalWriter w(j, smallDeltas());  // max_chain 4
+  for (int i = 0; i < 6; ++i) {
+    layers[100 * i] ^= 1;
+    w.submit({{"layers.bin", layers}}, i);
+    w.flush();
+  }
+  // Whole, four deltas, whole again: the older chain is gone.
+  EXPECT_TRUE(fs::exists(j + "/snap-000006/layers.bin"));
+  EXPECT_EQ(snapshotsIn(j), 1);
+  EXPECT_EQ(w.stats().deltas, 4);
+  // More than half the file changed: whole, though the chain is short.
+  layers = patterned(16 * 1024, 4);
+  w.submit({{"layers.bin", layers}}, 7);
+  w.flush();
+  EXPECT_TRUE(fs::exists(j + "/snap-000007/layers.bin"));
+  EXPECT_EQ(readNewestSnapshot(j)->file("layers.bin"), layers);
+  // A small file is always whole.
+  w.submit({{"layers.bin", layers}, {"small.bin", std::string(100, 's')}}, 8);
+  w.flush();
+  EXPECT_TRUE(fs::exists(j + "/snap-000008/small.bin"));
+  EXPECT_TRUE(fs::exists(j + "/snap-000008/layers.bin.delta")) << "nothing changed: an empty delta";
+  // A writer on the journal again (a resumed mission) starts its chain whole.
+  JournalWriter again(j, smallDeltas());
+  again.submit({{"layers.bin", layers}}, 9);
+  again.flush();
+  EXPECT_TRUE(fs::exists(j + "/snap-000009/layers.bin"));
+  EXPECT_EQ(snapshotsIn(j), 1);
+}
+
+TEST(Journal, ABrokenChainOfDeltasIsRefusedNamingTheFile) {
+  TempDir dir;
+  const std::string j = dir.file("journal");
+  std::string layers = patterned(16 * 1024, 5);
+  {
+    JournalWriter w(j, smallDeltas());
+    for (int i = 0; i < 3; ++i) {
+      layers[5000 + i] ^= 1;
+      w.submit({{"layers.bin", layers}}, i);
+      w.flush();
+    }
+  }
+  ASSERT_EQ(readNewestSnapshot(j)->file("layers.bin"), layers);
+  const std::string base = j + "/snap-000001/layers.bin";
+  const std::string original = readFile(base);
+  // The base changed under the chain: named, with what the delta expected.
+  std::string flipped = original;
+  flipped[9] ^= 1;
+  std::ofstream(base, std::ios::binary) << flipped;
+  std::string e = errorOf([&] { readNewestSnapshot(j); });
+  EXPECT_NE(e.find("snap-000001/layers.bin"), std::string::npos) << e;
+  EXPECT_NE(e.find("is not the file its delta was made from"), std::string::npos) << e;
+  // The base gone.
+  fs::remove(base);
+  e = errorOf([&] { readNewestSnapshot(j); });
+  EXPECT_NE(e.find("snap-000001/layers.bin"), std::string::npos) << e;
+  EXPECT_NE(e.find("missing"), std::string::npos) << e;
+  EXPECT_NE(e.find("snap-000002/layers.bin.delta"), std::string::npos) << "who needs it: " << e;
+  std::ofstream(base, std::ios::binary) << original;
+  // A delta in the middle of the chain corrupt: its record's checksum.
+  const std::string middle = j + "/snap-000002/layers.bin.delta";
+  std::string d = readFile(middle);
+  d[d.size() / 2] ^= 1;
+  std::ofstream(middle, std::ios::binary) << d;
+  e = errorOf([&] { readNewestSnapshot(j); });
+  EXPECT_NE(e.find("snap-000002/layers.bin.delta"), std::string::npos) << e;
+}
+
+TEST(Journal, ADeltaRecordWhoseChunksDoNotTileItsFileIsRefused) {
+  const std::string base = patterned(2000, 1);
+  std::string next = base;
+  next[600] ^= 1;
+  next += "tail";
+  const JournalDelta good = makeJournalDelta("snap-000001", base, crc32(base.data(), base.size()), next, 512);
+  ASSERT_EQ(good.chunks.size(), 2u) << "chunk 1 changed, chunk 3 reaches past the base's end";
+  EXPECT_EQ(applyJournalDelta(readJournalDelta(writeJournalDelta(good), "d"), base, "b"), next);
+  auto refused = [](JournalDelta d) { return errorOf([&] { readJournalDelta(writeJournalDelta(d), "x.delta"); }); };
+  JournalDelta d = good;
+  std::swap(d.chunks[0], d.chunks[1]);
+  EXPECT_NE(refused(d).find("out of order"), std::string::npos) << refused(d);
+  d = good;
+  d.chunks.pop_back();
+  EXPECT_NE(refused(d).find("chunk 3 reaches past the base's end and is missing"), std::string::npos) << refused(d);
+  d = good;
+  d.chunks[0].second.pop_back();
+  EXPECT_NE(refused(d).find("has 511 bytes, expected 512"), std::string::npos) << refused(d);
+  d = good;
+  d.chunks[1].first = 9;
+  EXPECT_NE(refused(d).find("past the file's 4 chunks"), std::string::npos) << refused(d);
+  d = good;
+  d.base = "layers";
+  EXPECT_NE(refused(d).find("not a snapshot's name"), std::string::npos) << refused(d);
+  d = good;
+  d.chunk = 0;
+  EXPECT_NE(refused(d).find("chunk size 0"), std::string::npos) << refused(d);
+  // Applied to another base: refused naming it.
+  const std::string e = errorOf([&] { applyJournalDelta(good, base + "x", "snap-000001/layers.bin"); });
+  EXPECT_NE(e.find("snap-000001/layers.bin"), std::string::npos) << e;
+}
+
 }  // namespace
 }  // namespace trolleybot::nodes
