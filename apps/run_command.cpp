@@ -35,8 +35,6 @@
 
 namespace trolleybot::apps {
 
-extern const char* const kReportFiles[8];
-
 std::string treesDir() {
   if (const char* env = std::getenv("TROLLEYBOT_TREES")) return env;
   return TROLLEYBOT_TREES_DIR;
@@ -358,13 +356,7 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
       sim.loadState(r);
       r.end();
     }
-    {
-      std::istringstream text(snap->file("hybrid_map.txt")), bin(snap->file("layers.bin"));
-      ctx.mapper = world_model::HybridMapper::read(text, snap->dir + "/hybrid_map.txt", bin, snap->dir + "/layers.bin",
-                                                   p.world_model, p.robot);
-    }
-    ArchiveReader r(snap->file("mission.bin"), snap->dir + "/mission.bin", "mission", nodes::kMissionStateVersion);
-    resumed = nodes::loadMissionState(ctx, r);
+    resumed = nodes::restoreMission(ctx, *snap, p.world_model);
     if (std::abs(resumed.saved_at - sim.clock().now()) > 1e-6 || std::abs(resumed.saved_at - snap->stamp) > 1e-6)
       throw InputError(snap->dir, "the mission's state, the simulator's and CURRENT's stamp disagree on the time");
     if (resume->odometry_restarted) {
@@ -474,12 +466,7 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
       if (now >= next_snapshot && !ctx.mapper.layoutPending()) {
         const auto t_snap = std::chrono::steady_clock::now();
         next_snapshot = now + journal_period;
-        nodes::SnapshotFiles files;
-        {
-          ArchiveWriter w("mission", nodes::kMissionStateVersion);
-          nodes::saveMissionState(ctx, tally(), w);
-          files.push_back({"mission.bin", w.finish()});
-        }
+        nodes::SnapshotFiles files = nodes::missionSnapshot(ctx, tally());
         {
           ArchiveWriter w("simulator", 1);
           sim.saveState(w);
@@ -497,10 +484,6 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
           room_visits.save(w);
           files.push_back({"run.bin", w.finish()});
         }
-        std::ostringstream text, bin;
-        ctx.mapper.write(text, bin);
-        files.push_back({"hybrid_map.txt", text.str()});
-        files.push_back({"layers.bin", bin.str()});
         journal->submit(std::move(files), now);
         // The loop's share of a snapshot (the copy; the writing is the writer's thread's).
         serialize_ms.push_back(

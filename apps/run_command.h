@@ -17,6 +17,10 @@ int runMission(const std::vector<std::string>& args);
 /// $TROLLEYBOT_TREES).
 std::string treesDir();
 
+/// The files and folders of a mission's report in its output directory
+/// (the journal among them).
+extern const char* const kReportFiles[8];
+
 /// Makes `out` ready for a mission's report: created if need be; one that
 /// holds an earlier report is refused (InputError on `flag`, naming the file
 /// found) unless `force`, which removes that report's files first.

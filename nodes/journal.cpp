@@ -140,6 +140,29 @@ ResumedState loadMissionState(MissionContext& ctx, ArchiveReader& r) {
   return s;
 }
 
+SnapshotFiles missionSnapshot(const MissionContext& ctx, const MissionTally& tally) {
+  SnapshotFiles files;
+  ArchiveWriter w("mission", kMissionStateVersion);
+  saveMissionState(ctx, tally, w);
+  files.push_back({"mission.bin", w.finish()});
+  std::ostringstream text, bin;
+  ctx.mapper.write(text, bin);
+  files.push_back({"hybrid_map.txt", text.str()});
+  files.push_back({"layers.bin", bin.str()});
+  return files;
+}
+
+ResumedState restoreMission(MissionContext& ctx, const JournalSnapshot& snap,
+                            const world_model::WorldModelOptions& world_model) {
+  {
+    std::istringstream text(snap.file("hybrid_map.txt")), bin(snap.file("layers.bin"));
+    ctx.mapper = world_model::HybridMapper::read(text, snap.dir + "/hybrid_map.txt", bin, snap.dir + "/layers.bin",
+                                                 world_model, ctx.model);
+  }
+  ArchiveReader r(snap.file("mission.bin"), snap.dir + "/mission.bin", "mission", kMissionStateVersion);
+  return loadMissionState(ctx, r);
+}
+
 // ------------------------------------------------------------------ deltas
 
 JournalDelta makeJournalDelta(const std::string& base_name, const std::string& base, uint32_t base_crc,

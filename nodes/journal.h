@@ -68,6 +68,18 @@ ResumedState loadMissionState(MissionContext& ctx, ArchiveReader& r);
 /// One snapshot's files, by name.
 using SnapshotFiles = std::vector<std::pair<std::string, std::string>>;
 
+/// The mission's part of a snapshot, on any robot: mission.bin and the
+/// hybrid map (hybrid_map.txt, layers.bin). The caller adds its own records
+/// (the simulator's state) and must not call it while a layout update is on
+/// the mapper's worker (HybridMapper::layoutPending()).
+SnapshotFiles missionSnapshot(const MissionContext& ctx, const MissionTally& tally);
+struct JournalSnapshot;
+/// Restores the mission's part of `snap` into `ctx` (a fresh context with
+/// the mission's parameters): the hybrid map, then the mission's state.
+/// Throws InputError naming the snapshot's file.
+ResumedState restoreMission(MissionContext& ctx, const JournalSnapshot& snap,
+                            const world_model::WorldModelOptions& world_model);
+
 /// How snapshots are made incremental (above).
 struct JournalOptions {
   size_t chunk = 512;                 ///< [bytes] a delta's unit

@@ -2,13 +2,20 @@
 // The same trees, parameters and executive as `trolleybot run`, with
 // hw::ros::RosRobot for the robot. Services (std_srvs/Trigger, private):
 // start, pause, resume, abort, return_home. Writes its report (summary.json,
-// the saved map, mission_state.txt, map.png) on every ending.
+// the saved map, mission_state.txt, map.png) on every ending. Journals the
+// mission into ~out/journal as `trolleybot run` does (nodes/journal.h); with
+// ~resume a new process continues the journal's mission (docs/ros.md).
 
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
+#include <sstream>
+
+#include <unistd.h>
 
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
@@ -18,12 +25,14 @@
 #include "apps/ros/ros_params.h"
 #include "apps/run_command.h"
 #include "bt/loggers.h"
+#include "common/archive.h"
 #include "common/errors.h"
 #include "common/text.h"
 #include "eval/layout_eval.h"
 #include "eval/segmentation_eval.h"
 #include "hw/ros/ros_robot.h"
 #include "nodes/executive.h"
+#include "nodes/journal.h"
 #include "nodes/mission_nodes.h"
 
 #ifndef TROLLEYBOT_CONFIG_DIR
@@ -51,6 +60,35 @@ class RosoutSink : public nodes::EventSink {
   void progress(const std::string& line) override { ROS_INFO("trolleybot: %s", line.c_str()); }
 };
 
+/// The node's journal header: the files the mission runs with and their
+/// CRC-32 (a resume refuses a tree or parameter file that changed since).
+constexpr const char* kRosJournalMagic = "trolleybot-ros-journal 1";
+std::string journalHeader(const std::vector<std::pair<std::string, std::string>>& inputs) {
+  std::ostringstream os;
+  os << kRosJournalMagic << '\n';
+  for (const auto& [key, file] : inputs) {
+    const std::string data = readFile(file);
+    os << key << ' ' << crc32(data.data(), data.size()) << ' ' << file << '\n';
+  }
+  return os.str();
+}
+/// Checks the header in `journal` against the inputs now; InputError naming
+/// the header's line of the first that differs.
+void checkJournalHeader(const std::string& journal, const std::vector<std::pair<std::string, std::string>>& inputs) {
+  const std::string file = journal + "/header.txt";
+  if (!std::filesystem::exists(file))
+    throw InputError(file, "missing: ~resume needs the journal of a mission this node started (~out)");
+  std::istringstream saved(readFile(file)), now(journalHeader(inputs));
+  std::string a, b;
+  for (int line = 1; std::getline(now, b); ++line) {
+    if (!std::getline(saved, a) || a != b)
+      throw InputError(sourceLocation(file, line),
+                       line == 1 ? "not a trolleybot_node journal (expected '" + std::string(kRosJournalMagic) + "')"
+                                 : "the mission ran with '" + a + "', now '" + b +
+                                       "': a resumed mission runs with the same tree and parameters");
+  }
+}
+
 int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   const std::string params_file = stringParam(pnh, "params_file", std::string(TROLLEYBOT_CONFIG_DIR) + "/params.yaml");
   const Params p = loadParams(params_file, parameterOverrides(pnh));
@@ -59,8 +97,30 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   const std::string home_file = stringParam(pnh, "home_tree", treesDir() + "/return_home.xml");
   const std::string out = stringParam(pnh, "out", "out/ros_mission");
   const bool autostart = boolParam(pnh, "autostart", false);
-  // An earlier mission's report is not overwritten unless ~force.
-  prepareOutputDirectory(out, boolParam(pnh, "force", false), pnh.getNamespace() + "/out");
+  const bool journal_on = boolParam(pnh, "journal", true);
+  const double journal_period = doubleParam(pnh, "journal_period", 10.0);
+  if (!(journal_period >= 0.5 && journal_period <= 3600.0))
+    throw InputError(pnh.getNamespace() + "/journal_period", "expects seconds in [0.5, 3600]");
+  const bool resume = boolParam(pnh, "resume", false);
+  const bool odometry_restarted = boolParam(pnh, "odometry_restarted", false);
+  if (odometry_restarted && !resume) throw InputError(pnh.getNamespace() + "/odometry_restarted", "goes with ~resume");
+  const std::string journal_dir = out + "/journal";
+  const std::vector<std::pair<std::string, std::string>> journal_inputs{
+      {"tree", tree_file}, {"home_tree", home_file}, {"params", params_file}};
+  std::optional<nodes::JournalSnapshot> snap;
+  if (resume) {
+    // The journal's mission: the same inputs, and a snapshot that reads
+    // whole (or none yet: the mission starts from the beginning).
+    checkJournalHeader(journal_dir, journal_inputs);
+    snap = nodes::readNewestSnapshot(journal_dir);
+    if (std::filesystem::exists(journal_dir + "/ENDED"))
+      throw InputError(journal_dir + "/ENDED", "the journal's mission has ended: nothing to resume");
+    for (const char* f : kReportFiles)
+      if (std::string(f) != "journal") std::filesystem::remove_all(std::filesystem::path(out) / f);
+  } else {
+    // An earlier mission's report is not overwritten unless ~force.
+    prepareOutputDirectory(out, boolParam(pnh, "force", false), pnh.getNamespace() + "/out");
+  }
   nodes::MissionInputs inputs;
   const std::vector<double> dock = listParam(pnh, "dock", {0.0, 0.0, 0.0}, 3);
   inputs.dock = {dock[0], dock[1], dock[2]};
@@ -140,6 +200,40 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   }
   // The tree is checked before the robot moves.
   nodes::MissionContext ctx(robot, p.robot, p.world_model, p.skills, inputs);
+  nodes::ResumedState resumed;
+  if (snap) {
+    resumed = nodes::restoreMission(ctx, *snap, p.world_model);
+    ArchiveReader r(snap->file("robot.bin"), snap->dir + "/robot.bin", "ros robot", 1);
+    r.section("pose");
+    const Pose2 odometry = r.pose("odometry pose"), corrected = r.pose("the mission's pose");
+    r.end();
+    if (odometry_restarted) {
+      // The odometry began again where the robot stands: the first scans
+      // must agree with the saved map around the journal's pose.
+      ctx.localizer.beginRealignment(corrected, robot.pose());
+    } else if ((robot.pose().position() - odometry.position()).norm() > 2.0) {
+      ctx.log("warning: the odometry is " + fixed((robot.pose().position() - odometry.position()).norm(), 1) +
+              " m from where the journal left it (restarted? then resume with ~odometry_restarted)");
+    }
+    ctx.log("resumed from the journal's snapshot " + std::to_string(snap->sequence) + " (saved at " +
+            fixed(resumed.saved_at - resumed.start_time, 1) + " s of the mission)");
+    ROS_INFO("trolleybot_node: resumed from %s at %.1f s of the mission", snap->dir.c_str(),
+             resumed.saved_at - resumed.start_time);
+  } else if (resume) {
+    ROS_INFO("trolleybot_node: the journal holds no snapshot yet: the mission starts from the beginning");
+  }
+  std::unique_ptr<nodes::JournalWriter> journal;
+  if (journal_on) {
+    if (!resume) {
+      // The header is whole before the journal is there.
+      std::filesystem::remove_all(journal_dir + ".new");
+      std::filesystem::create_directories(journal_dir + ".new");
+      writeFileAtomically(journal_dir + ".new/header.txt", journalHeader(journal_inputs));
+      std::filesystem::rename(journal_dir + ".new", journal_dir);
+      syncDirectory(out);
+    }
+    journal = std::make_unique<nodes::JournalWriter>(journal_dir);
+  }
   bt::BehaviorTreeFactory factory;
   nodes::registerMissionNodes(factory, &ctx);
   bt::Tree tree = factory.createTreeFromFile(tree_file, "", nodes::missionBlackboard(inputs), &robot.clock());
@@ -163,6 +257,35 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   };
   eo.return_home = [&] { return req.home; };
   eo.home_tree = &home;
+  if (snap) {
+    eo.mission_start = resumed.start_time;
+    eo.carried = resumed.tally;
+  }
+  // The journal: a snapshot every journal_period of the robot's clock,
+  // between layout updates; the writer's thread writes it.
+  double next_snapshot = robot.clock().now() + journal_period;
+  // The kill-and-resume test's hook (as `trolleybot run`'s): SIGKILL once the
+  // mission's time passes TROLLEYBOT_KILL_AT and its newest snapshot is on the disk.
+  const char* kill_env = std::getenv("TROLLEYBOT_KILL_AT");
+  const double kill_at = kill_env ? std::atof(kill_env) : -1.0;
+  const double mission_start = snap ? resumed.start_time : sink.t0;
+  if (journal)
+    eo.checkpoint = [&](const std::function<nodes::MissionTally()>& tally) {
+      const double now = robot.clock().now();
+      if (kill_at >= 0.0 && now - mission_start >= kill_at) {
+        journal->flush();
+        ::kill(::getpid(), SIGKILL);
+      }
+      if (now < next_snapshot || ctx.mapper.layoutPending()) return;
+      next_snapshot = now + journal_period;
+      nodes::SnapshotFiles files = nodes::missionSnapshot(ctx, tally());
+      ArchiveWriter w("ros robot", 1);
+      w.section("pose");
+      w.pose(robot.pose());
+      w.pose(ctx.localizer.correct(robot.pose()));
+      files.push_back({"robot.bin", w.finish()});
+      journal->submit(std::move(files), now);
+    };
   std::vector<double> latency_ms;
   int last_scans = 0;
   long periods = 0;
@@ -199,6 +322,23 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   ended = true;
   robot.command({});
   btlog.flush();
+  std::string journal_error;
+  if (journal) {
+    try {
+      journal->flush();
+      // Ended, unless the process was told to stop (a shutdown, Ctrl-C) or
+      // the re-alignment failed: then the mission may be resumed. The
+      // operator's abort ends it.
+      const bool stopped = (g_signal != 0 || !::ros::ok()) && !req.aborted;
+      if (!stopped && ctx.localizer.stats().realign != "failed")
+        writeFileAtomically(journal_dir + "/ENDED", r.outcome + "\n");
+      else
+        ROS_INFO("trolleybot_node: the journal stays open: ~resume:=true continues the mission");
+    } catch (const InputError& e) {
+      journal_error = e.what();
+      ROS_WARN("trolleybot_node: the journal: %s", e.what());
+    }
+  }
   // An abort with a trolley in the gripper puts it down where the robot stands.
   std::string put_down;
   if (r.outcome == "aborted" && robot.holdingTrolley()) {
@@ -223,6 +363,11 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
     js << "  \"tree\": " << jsonString(tree_file)
        << ",\n  \"pace\": " << jsonString(ro.pace == hw::ros::Pace::kLockstep ? "lockstep" : "realtime") << ",\n";
     js << "  \"sim_time_s\": " << r.sim_time << ",\n  \"wall_time_s\": " << r.wall_time << ",\n";
+    js << "  \"resumed_from_s\": " << (snap ? resumed.saved_at - resumed.start_time : -1.0) << ",\n";
+    const nodes::JournalWriter::Stats jst = journal ? journal->stats() : nodes::JournalWriter::Stats{};
+    js << "  \"journal\": {\"on\": " << (journal ? "true" : "false") << ", \"snapshots\": " << jst.written
+       << ", \"deltas\": " << jst.deltas
+       << ", \"error\": " << jsonString(journal_error.empty() ? jst.error : journal_error) << "},\n";
     js << "  \"pose\": [" << robot.pose().x << ", " << robot.pose().y << ", " << robot.pose().yaw << "],\n";
     js << "  \"distance_m\": " << r.distance << ",\n  \"scans\": " << r.scans << ",\n  \"ticks\": " << r.ticks << ",\n";
     js << "  \"trolleys_seen\": " << seen << ",\n  \"trolleys_collected\": " << collected << ",\n";

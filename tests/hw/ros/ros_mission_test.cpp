@@ -7,6 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 
@@ -49,6 +52,7 @@ class RosMission : public ::testing::Test {
                                   "_progress:=0",
                                   "_out:=" + out()};
     node.insert(node.end(), node_args.begin(), node_args.end());
+    node_args_ = node;
     node_ = std::make_unique<Process>(node, dir_.path() / "node.log");
     odom_ = nh_.subscribe<nav_msgs::Odometry>("/Odometry", 100, [this](const nav_msgs::OdometryConstPtr& m) {
       std::lock_guard<std::mutex> l(mu_);
@@ -96,8 +100,16 @@ class RosMission : public ::testing::Test {
     EXPECT_LT(std::abs(speed()), 1e-6) << why << ": moved while it should hold";
   }
 
+  /// The mission node again, as launched with `extra` arguments more.
+  std::unique_ptr<Process> nodeAgain(const std::vector<std::string>& extra, const std::string& log) {
+    std::vector<std::string> args = node_args_;
+    args.insert(args.end(), extra.begin(), extra.end());
+    return std::make_unique<Process>(args, dir_.path() / log);
+  }
+
   testsupport::TempDir dir_;
   ::ros::NodeHandle nh_;
+  std::vector<std::string> node_args_;
   std::unique_ptr<Process> sim_, node_;
   ::ros::Subscriber odom_, status_;
   std::mutex mu_;
@@ -186,6 +198,51 @@ TEST_F(RosMission, ReturnHomeHaltsTheMissionAndDrivesToTheDock) {
   double x = 0, y = 0;
   ASSERT_EQ(std::sscanf(summary.c_str() + at, "\"pose\": [%lf, %lf", &x, &y), 2);
   EXPECT_LT(std::hypot(x - 1.6, y - 4.6), 1.2) << summary;
+}
+
+// The node journals its mission; killed (SIGKILL, at a fixed moment of the
+// mission through the test hook), a new node with ~resume continues it from
+// the journal while the simulator (the robot) stays up: the trolley is
+// collected once, the summary says where it resumed. A resume with another
+// tree, or of a mission that ended, is refused with the file and line.
+TEST_F(RosMission, AKilledNodeIsResumedFromItsJournalByANewOne) {
+  // "_name:=" parameters stay on the parameter server that the tests share:
+  // the resume's are taken off again whatever the outcome.
+  struct TakeOff {
+    ~TakeOff() {
+      for (const char* key : {"resume", "tree", "journal_period"})
+        ::ros::param::del(std::string("/trolleybot_node/") + key);
+    }
+  } take_off;
+  ::setenv("TROLLEYBOT_KILL_AT", "12", 1);
+  launch({"_autostart:=true", "_journal_period:=2"});
+  ::unsetenv("TROLLEYBOT_KILL_AT");
+  const int killed = node_->wait(120.0);
+  ASSERT_EQ(killed, 128 + SIGKILL) << logs();
+  ASSERT_TRUE(std::filesystem::exists(out() + "/journal/CURRENT")) << logs();
+  EXPECT_FALSE(std::filesystem::exists(out() + "/summary.json")) << "killed: no report";
+  {
+    Process other({node_args_[0], "_out:=" + out(), "_resume:=true",
+                   "_tree:=" + std::string(TROLLEYBOT_SOURCE_DIR) + "/trees/explore_only.xml"},
+                  (dir_.path() / "other.log").string());
+    EXPECT_EQ(other.wait(60.0), 2);
+    EXPECT_NE(other.output().find("journal/header.txt:2"), std::string::npos) << other.output();
+    ::ros::param::del("/trolleybot_node/tree");
+  }
+  node_ = nodeAgain({"_resume:=true"}, "resumed.log");
+  const int rc = node_->wait(240.0);
+  ASSERT_GE(rc, 0) << "the resumed mission did not end\n" << logs();
+  const std::string summary = readFile(out() + "/summary.json");
+  EXPECT_EQ(rc, 0) << summary << logs();
+  EXPECT_EQ(jsonField(summary, "outcome"), "complete") << summary;
+  EXPECT_EQ(jsonField(summary, "trolleys_collected"), "1") << summary;
+  EXPECT_GT(std::stod(jsonField(summary, "resumed_from_s")), 5.0) << summary;
+  EXPECT_LE(std::stod(jsonField(summary, "resumed_from_s")), 12.0) << summary;
+  EXPECT_NE(summary.find("resumed from the journal's snapshot"), std::string::npos) << summary;
+  EXPECT_TRUE(std::filesystem::exists(out() + "/journal/ENDED"));
+  std::unique_ptr<Process> again = nodeAgain({"_resume:=true"}, "again.log");
+  EXPECT_EQ(again->wait(60.0), 2);
+  EXPECT_NE(again->output().find("has ended"), std::string::npos) << again->output();
 }
 
 }  // namespace
