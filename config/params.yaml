@@ -143,6 +143,9 @@ world_model:
     realign_xy: 1.0            # [m] after the odometry restarted: the first scans are matched this far around the journal's pose
     realign_yaw_deg: 15.0      # [°] (with realign_xy) and this far in heading
     realign_scans: 20          # after the odometry restarted: scans to fix the pose in before the mission gives up
+    realign_global: true       # after the odometry restarted and no fix near the journal's pose: search the whole map
+    realign_global_ratio: 0.9  # the whole map's best pose is taken only when no pose far from it scores more than this of it
+    realign_global_separation: 2.0 # [m] (with realign_global_ratio) that far
 
 skills:
   targets:                     # Sec. IV-A

@@ -4,13 +4,18 @@
      the transforms that are missing (map -> camera_init identity until a
      localiser provides one, body -> base_link), never a second parent.
        roslaunch trolleybot robot.launch dock:="[2.0, 1.0, 3.14]"
-       rosservice call /trolleybot_node/start -->
+       rosservice call /trolleybot_node/start
+     After a crash or a restart, the same launch with resume:=true continues
+     the mission from out/journal (odometry_restarted:=true when FAST-LIO
+     restarted too). -->
 <launch>
   <arg name="params_file" default="$(find trolleybot)/config/params.yaml"/>
   <arg name="tree" default="$(find trolleybot)/trees/find_and_fetch.xml"/>
   <arg name="out" default="$(env PWD)/out/robot_mission"/>
   <arg name="dock" default="[0.0, 0.0, 0.0]"/>
   <arg name="autostart" default="false"/>
+  <arg name="resume" default="false"/>
+  <arg name="odometry_restarted" default="false"/>
   <!-- ouster-ros's default; the legacy driver publishes /os_cloud_node/points. -->
   <arg name="cloud_topic" default="/ouster/points"/>
   <arg name="odometry_topic" default="/Odometry"/>
@@ -27,6 +32,8 @@
     <param name="tree" value="$(arg tree)"/>
     <param name="out" value="$(arg out)"/>
     <param name="autostart" value="$(arg autostart)"/>
+    <param name="resume" value="$(arg resume)"/>
+    <param name="odometry_restarted" value="$(arg odometry_restarted)"/>
     <rosparam param="dock" subst_value="true">$(arg dock)</rosparam>
     <rosparam param="frames/body_to_base" subst_value="true">$(arg body_to_base)</rosparam>
     <param name="topics/cloud" value="$(arg cloud_topic)"/>

@@ -254,6 +254,8 @@ std::string applyJournalDelta(const JournalDelta& d, const std::string& base, co
 // ------------------------------------------------------------------ writer
 
 JournalWriter::JournalWriter(const std::string& dir, const JournalOptions& options) : dir_(dir), options_(options) {
+  if (options_.chunk < 1 || options_.chunk > (size_t{1} << 24))
+    throw InputError(dir_, "the journal's delta chunk must be 1 to 2^24 bytes, not " + std::to_string(options_.chunk));
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (ec) throw InputError(dir_, "cannot create the journal directory: " + ec.message());

@@ -90,9 +90,32 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "score %.2f, %.0f %% of %d returns near a wall", m.score, 100.0 * m.inliers,
                   m.points);
-    const std::string why = !m.ok ? m.why + " (" + buf + ")"
-                                  : std::string("the scan does not fix the pose ") +
-                                        (m.constrained_x ? "along y" : "along x") + " (" + buf + ")";
+    std::string why = !m.ok ? m.why + " (" + buf + ")"
+                            : std::string("the scan does not fix the pose ") +
+                                  (m.constrained_x ? "along y" : "along x") + " (" + buf + ")";
+    // Not near the journal's pose: anywhere in the map, if only one place fits.
+    if (options_.realign_global) {
+      const auto t1 = std::chrono::steady_clock::now();
+      std::string global_why;
+      const std::optional<Pose2> found = realignGlobally(*scan, map, &global_why);
+      stats_.match_ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count());
+      if (found) {
+        const Pose2 before = correct(odom);
+        correction_ = found->compose(odom.inverse());
+        const Pose2 after = correct(odom);
+        stats_.realign = "done";
+        stats_.realign_global = true;
+        stats_.realign_offset = (after.position() - before.position()).norm();
+        stats_.realign_offset_deg = std::abs(wrapAngle(after.yaw - before.yaw)) * 180.0 / M_PI;
+        realign_left_ = 0;
+        field_scans_ = -1;
+        lost_ = 0;
+        scan->sensor_pose = after;
+        return true;
+      }
+      why += "; the whole map: " + global_why;
+    }
     stats_.last_rejection = why;
     if (--realign_left_ == 0) {
       field_scans_ = -1;
@@ -113,6 +136,41 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
   }
   scan->sensor_pose = correct(odom);
   return true;
+}
+
+std::optional<Pose2> Localizer::realignGlobally(const Scan& scan, const world_model::HybridMap& map, std::string* why) {
+  world_model::ScanMatcher whole(wideOptions(options_));
+  whole.setMap(map.walls);
+  // The heading step: a cell at the LiDAR's reach of the matched returns.
+  const double yaw_step = map.walls.resolution / std::max(1.0, options_.field_radius);
+  const world_model::GlobalScanMatch g = whole.matchGlobally(scan, yaw_step, options_.realign_global_separation);
+  stats_.realign_global_score = g.score;
+  stats_.realign_global_runner_up = g.runner_up_score;
+  if (!g.ok) {
+    *why = g.why;
+    return std::nullopt;
+  }
+  char buf[240];
+  if (g.runner_up_score > options_.realign_global_ratio * g.score) {
+    std::snprintf(buf, sizeof buf,
+                  "two places fit as well: (%.2f, %.2f, %.0f°) scores %.2f and (%.2f, %.2f, %.0f°) %.2f (a symmetric "
+                  "building: not guessed)",
+                  g.best.x, g.best.y, g.best.yaw * 180.0 / M_PI, g.score, g.runner_up.x, g.runner_up.y,
+                  g.runner_up.yaw * 180.0 / M_PI, g.runner_up_score);
+    *why = buf;
+    return std::nullopt;
+  }
+  // Refined around the best, as a re-alignment near the journal's pose is.
+  wide_.setMap(map.walls, g.best.position(), options_.field_radius + options_.realign_xy);
+  field_scans_ = -1;  // the wide matcher's field is this one's now
+  const world_model::ScanMatch m = wide_.match(scan, g.best);
+  if (!m.ok || !m.constrained_x || !m.constrained_y) {
+    std::snprintf(buf, sizeof buf, "its best pose (%.2f, %.2f) does not hold: %s", g.best.x, g.best.y,
+                  m.ok ? "not fixed in both directions" : m.why.c_str());
+    *why = buf;
+    return std::nullopt;
+  }
+  return m.pose;
 }
 
 void Localizer::ensureField(const world_model::HybridMap& map, const Vec2& at) {

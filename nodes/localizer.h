@@ -65,6 +65,9 @@ class Localizer {
     int realign_scans = 0;        ///< scans it took
     double realign_offset = 0.0;  ///< [m] how far from the prior it put the robot
     double realign_offset_deg = 0.0;
+    bool realign_global = false;            ///< found by the search of the whole map
+    double realign_global_score = 0.0;      ///< that search's best score (its last)
+    double realign_global_runner_up = 0.0;  ///< and the best far from it
   };
   const Stats& stats() const { return stats_; }
 
@@ -72,6 +75,9 @@ class Localizer {
   void load(ArchiveReader& r);
 
  private:
+  /// The re-alignment's search of the whole map: the pose, refined, when
+  /// one place alone fits; else nullopt and why.
+  std::optional<Pose2> realignGlobally(const Scan& scan, const world_model::HybridMap& map, std::string* why);
   world_model::LocalizationOptions options_;
   world_model::ScanMatcher matcher_;
   world_model::ScanMatcher wide_;  ///< the re-alignment's, realign_xy and realign_yaw_deg wide

@@ -15,6 +15,7 @@ add_library(trolleybot_world_model
   room_segmentation.cpp
   room_layout.cpp
   scan_matcher.cpp
+  scan_matcher_global.cpp
   ndt_map.cpp
   options.cpp)
 target_link_libraries(trolleybot_world_model

@@ -227,7 +227,13 @@ const OptionTable<LocalizationOptions>& localizationOptionTable() {
                   "after the odometry restarted: the first scans are matched this far around the journal's pose")
           .number("realign_yaw_deg", &O::realign_yaw_deg, 0.25, 45.0, "°", "(with realign_xy) and this far in heading")
           .integer("realign_scans", &O::realign_scans, 1, 10000,
-                   "after the odometry restarted: scans to fix the pose in before the mission gives up");
+                   "after the odometry restarted: scans to fix the pose in before the mission gives up")
+          .flag("realign_global", &O::realign_global,
+                "after the odometry restarted and no fix near the journal's pose: search the whole map")
+          .number("realign_global_ratio", &O::realign_global_ratio, 0.0, 1.0, "",
+                  "the whole map's best pose is taken only when no pose far from it scores more than this of it")
+          .number("realign_global_separation", &O::realign_global_separation, 0.1, 100.0, "m",
+                  "(with realign_global_ratio) that far");
   return t;
 }
 

@@ -268,6 +268,14 @@ struct LocalizationOptions {
   double realign_xy = 1.0;        ///< [m]
   double realign_yaw_deg = 15.0;  ///< [°]
   int realign_scans = 20;
+  /// When that window does not hold the robot (it was pushed while the
+  /// process was down): the whole map is searched (ScanMatcher::
+  /// matchGlobally), and its best pose is taken only when no pose at least
+  /// realign_global_separation from it scores more than
+  /// realign_global_ratio of it (a symmetric building is refused, not guessed).
+  bool realign_global = true;
+  double realign_global_ratio = 0.9;
+  double realign_global_separation = 2.0;  ///< [m]
   bool isValid(std::string* why) const;
 };
 

@@ -53,6 +53,18 @@ struct ScanMatch {
   std::string why;                                    ///< why not ok
 };
 
+/// The result of a search over the whole field (ScanMatcher::matchGlobally).
+struct GlobalScanMatch {
+  bool ok = false;
+  Pose2 best;                    ///< the best-scoring sensor pose, on the field's cells and the heading step
+  double score = 0.0;            ///< its mean likelihood (each return at its nearest cell), in [0, 1]
+  Pose2 runner_up;               ///< the best pose at least `separation` from `best`
+  double runner_up_score = 0.0;  ///< 0 when there is none
+  int points = 0;
+  int64_t evaluations = 0;  ///< returns looked up in a field (the search's work)
+  std::string why;          ///< why not ok
+};
+
 class ScanMatcher {
  public:
   explicit ScanMatcher(const ScanMatchOptions& options = {}) : options_(options) {}
@@ -65,6 +77,17 @@ class ScanMatcher {
   void setMap(const OccupancyGrid2D& walls, const Vec2& centre, double radius);
   /// Matches `scan` around `guess` (its sensor's pose in the map frame).
   ScanMatch match(const Scan& scan, const Pose2& guess) const;
+  /// Where in the whole field's window the scan fits best, with no guess
+  /// (a robot put down anywhere in its own map): every heading `yaw_step`
+  /// apart, every cell for the sensor, by branch and bound over max-pooled
+  /// copies of the likelihood field (Hess, Kohler, Rapp and Andor,
+  /// "Real-Time Loop Closure in 2D LIDAR SLAM", ICRA 2016, Sec. V: a node
+  /// covering 2^k × 2^k cells is bounded by the field's maximum over each
+  /// return's 2^k × 2^k window). Then the same search for the best pose at
+  /// least `separation` [m] from it: when that one scores nearly as well,
+  /// the building looks the same from both (a symmetric room) and the fix
+  /// is not unique. Refine `best` with match().
+  GlobalScanMatch matchGlobally(const Scan& scan, double yaw_step, double separation) const;
   /// The highest return between min_height and max_height of each column,
   /// on the floor plane, in the sensor's frame (a wall over low clutter).
   std::vector<Vec2> wallReturns(const Scan& scan) const;

@@ -6,6 +6,7 @@
 // mission into ~out/journal as `trolleybot run` does (nodes/journal.h); with
 // ~resume a new process continues the journal's mission (docs/ros.md).
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -63,30 +64,37 @@ class RosoutSink : public nodes::EventSink {
 /// The node's journal header: the files the mission runs with and their
 /// CRC-32 (a resume refuses a tree or parameter file that changed since).
 constexpr const char* kRosJournalMagic = "trolleybot-ros-journal 1";
-std::string journalHeader(const std::vector<std::pair<std::string, std::string>>& inputs) {
+std::string journalHeader(const std::vector<std::pair<std::string, std::string>>& inputs,
+                          const std::vector<std::string>& settings) {
   std::ostringstream os;
   os << kRosJournalMagic << '\n';
   for (const auto& [key, file] : inputs) {
     const std::string data = readFile(file);
     os << key << ' ' << crc32(data.data(), data.size()) << ' ' << file << '\n';
   }
+  for (const std::string& s : settings) os << "setting " << s << '\n';
   return os.str();
 }
 /// Checks the header in `journal` against the inputs now; InputError naming
 /// the header's line of the first that differs.
-void checkJournalHeader(const std::string& journal, const std::vector<std::pair<std::string, std::string>>& inputs) {
+void checkJournalHeader(const std::string& journal, const std::vector<std::pair<std::string, std::string>>& inputs,
+                        const std::vector<std::string>& settings) {
   const std::string file = journal + "/header.txt";
   if (!std::filesystem::exists(file))
     throw InputError(file, "missing: ~resume needs the journal of a mission this node started (~out)");
-  std::istringstream saved(readFile(file)), now(journalHeader(inputs));
+  std::istringstream saved(readFile(file)), now(journalHeader(inputs, settings));
   std::string a, b;
-  for (int line = 1; std::getline(now, b); ++line) {
-    if (!std::getline(saved, a) || a != b)
+  int line = 1;
+  for (; std::getline(now, b); ++line) {
+    if (!std::getline(saved, a)) a = "(nothing)";
+    if (a != b)
       throw InputError(sourceLocation(file, line),
                        line == 1 ? "not a trolleybot_node journal (expected '" + std::string(kRosJournalMagic) + "')"
                                  : "the mission ran with '" + a + "', now '" + b +
-                                       "': a resumed mission runs with the same tree and parameters");
+                                       "': a resumed mission runs with the same tree, parameters and inputs");
   }
+  if (std::getline(saved, a))
+    throw InputError(sourceLocation(file, line), "the mission ran with '" + a + "', which is not set now");
 }
 
 int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
@@ -101,26 +109,6 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   const double journal_period = doubleParam(pnh, "journal_period", 10.0);
   if (!(journal_period >= 0.5 && journal_period <= 3600.0))
     throw InputError(pnh.getNamespace() + "/journal_period", "expects seconds in [0.5, 3600]");
-  const bool resume = boolParam(pnh, "resume", false);
-  const bool odometry_restarted = boolParam(pnh, "odometry_restarted", false);
-  if (odometry_restarted && !resume) throw InputError(pnh.getNamespace() + "/odometry_restarted", "goes with ~resume");
-  const std::string journal_dir = out + "/journal";
-  const std::vector<std::pair<std::string, std::string>> journal_inputs{
-      {"tree", tree_file}, {"home_tree", home_file}, {"params", params_file}};
-  std::optional<nodes::JournalSnapshot> snap;
-  if (resume) {
-    // The journal's mission: the same inputs, and a snapshot that reads
-    // whole (or none yet: the mission starts from the beginning).
-    checkJournalHeader(journal_dir, journal_inputs);
-    snap = nodes::readNewestSnapshot(journal_dir);
-    if (std::filesystem::exists(journal_dir + "/ENDED"))
-      throw InputError(journal_dir + "/ENDED", "the journal's mission has ended: nothing to resume");
-    for (const char* f : kReportFiles)
-      if (std::string(f) != "journal") std::filesystem::remove_all(std::filesystem::path(out) / f);
-  } else {
-    // An earlier mission's report is not overwritten unless ~force.
-    prepareOutputDirectory(out, boolParam(pnh, "force", false), pnh.getNamespace() + "/out");
-  }
   nodes::MissionInputs inputs;
   const std::vector<double> dock = listParam(pnh, "dock", {0.0, 0.0, 0.0}, 3);
   inputs.dock = {dock[0], dock[1], dock[2]};
@@ -142,6 +130,42 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   {
     std::string why;
     if (!nodes::executiveOptionTable().check(eo, &why)) throw InputError(pnh.getNamespace(), why);
+  }
+  // The flags of one start: taken off the parameter server once read, so
+  // that the next plain start of the node does not inherit them.
+  const bool resume = boolParam(pnh, "resume", false);
+  const bool odometry_restarted = boolParam(pnh, "odometry_restarted", false);
+  const bool force = boolParam(pnh, "force", false);
+  for (const char* key : {"resume", "odometry_restarted", "force"}) pnh.deleteParam(key);
+  if (odometry_restarted && !resume) throw InputError(pnh.getNamespace() + "/odometry_restarted", "goes with ~resume");
+  if (resume && !journal_on)
+    throw InputError(pnh.getNamespace() + "/resume", "goes with the journal on (~journal:=true): it would go stale");
+  const std::string journal_dir = out + "/journal";
+  const std::vector<std::pair<std::string, std::string>> journal_inputs{
+      {"tree", tree_file}, {"home_tree", home_file}, {"params", params_file}};
+  // What else the mission decides with: the parameter overrides and its inputs.
+  std::vector<std::string> journal_settings = parameterOverrides(pnh);
+  std::sort(journal_settings.begin(), journal_settings.end());
+  {
+    std::ostringstream os;
+    os << "dock " << dock[0] << ' ' << dock[1] << ' ' << dock[2] << " radius " << inputs.dock_radius << " area";
+    for (double v : area) os << ' ' << v;
+    os << " max_time " << eo.max_sim_time;
+    journal_settings.push_back(os.str());
+  }
+  std::optional<nodes::JournalSnapshot> snap;
+  if (resume) {
+    // The journal's mission: not ended, the same inputs, and a snapshot
+    // that reads whole (or none yet: the mission starts from the beginning).
+    if (std::filesystem::exists(journal_dir + "/ENDED"))
+      throw InputError(journal_dir + "/ENDED", "the journal's mission has ended: nothing to resume");
+    checkJournalHeader(journal_dir, journal_inputs, journal_settings);
+    snap = nodes::readNewestSnapshot(journal_dir);
+    for (const char* f : kReportFiles)
+      if (std::string(f) != "journal") std::filesystem::remove_all(std::filesystem::path(out) / f);
+  } else {
+    // An earlier mission's report is not overwritten unless ~force.
+    prepareOutputDirectory(out, force, pnh.getNamespace() + "/out");
   }
 
   hw::ros::RosRobot robot(nh, p.robot, ro);
@@ -207,13 +231,30 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
     r.section("pose");
     const Pose2 odometry = r.pose("odometry pose"), corrected = r.pose("the mission's pose");
     r.end();
+    if (robot.clock().now() < resumed.saved_at)
+      throw InputError(snap->dir, "the robot's clock (" + fixed(robot.clock().now(), 1) +
+                                      " s) is behind the snapshot's (" + fixed(resumed.saved_at, 1) +
+                                      " s): a restarted simulator's clock? the mission cannot go on from it");
+    if (robot.holdingTrolley() && ctx.held_trolley < 0)
+      throw InputError(snap->dir,
+                       "the gripper holds a load that the journal does not know of (grasped after its last "
+                       "snapshot): put it down, then resume");
     if (odometry_restarted) {
       // The odometry began again where the robot stands: the first scans
       // must agree with the saved map around the journal's pose.
       ctx.localizer.beginRealignment(corrected, robot.pose());
-    } else if ((robot.pose().position() - odometry.position()).norm() > 2.0) {
-      ctx.log("warning: the odometry is " + fixed((robot.pose().position() - odometry.position()).norm(), 1) +
-              " m from where the journal left it (restarted? then resume with ~odometry_restarted)");
+    } else {
+      // A restarted odometry taken for one that kept running would put the
+      // map's correction on another frame. The robot may have moved since
+      // the snapshot (up to a journal period of driving, and coasting), so
+      // only the unmistakable case is refused: an odometry at its origin
+      // while the journal's was far from it.
+      const Pose2 now = robot.pose();
+      const bool at_origin = now.position().norm() < 0.5 && std::abs(wrapAngle(now.yaw)) < 5.0 * M_PI / 180.0;
+      if (at_origin && odometry.position().norm() > 3.0)
+        throw InputError(pnh.getNamespace() + "/odometry_restarted",
+                         "the odometry is at its origin, the journal left it " + fixed(odometry.position().norm(), 1) +
+                             " m from there: it restarted; resume with ~odometry_restarted:=true");
     }
     ctx.log("resumed from the journal's snapshot " + std::to_string(snap->sequence) + " (saved at " +
             fixed(resumed.saved_at - resumed.start_time, 1) + " s of the mission)");
@@ -228,7 +269,7 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
       // The header is whole before the journal is there.
       std::filesystem::remove_all(journal_dir + ".new");
       std::filesystem::create_directories(journal_dir + ".new");
-      writeFileAtomically(journal_dir + ".new/header.txt", journalHeader(journal_inputs));
+      writeFileAtomically(journal_dir + ".new/header.txt", journalHeader(journal_inputs, journal_settings));
       std::filesystem::rename(journal_dir + ".new", journal_dir);
       syncDirectory(out);
     }
@@ -323,25 +364,27 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   robot.command({});
   btlog.flush();
   std::string journal_error;
+  // Stopped, not ended: the process was told to stop (a shutdown, Ctrl-C)
+  // before the mission ended, or the re-alignment failed; then the journal
+  // stays open to be resumed. The operator's abort ends the mission.
+  const bool stopped =
+      (r.outcome == "aborted" && !req.aborted && req.started) || ctx.localizer.stats().realign == "failed";
   if (journal) {
     try {
       journal->flush();
-      // Ended, unless the process was told to stop (a shutdown, Ctrl-C) or
-      // the re-alignment failed: then the mission may be resumed. The
-      // operator's abort ends it.
-      const bool stopped = (g_signal != 0 || !::ros::ok()) && !req.aborted;
-      if (!stopped && ctx.localizer.stats().realign != "failed")
-        writeFileAtomically(journal_dir + "/ENDED", r.outcome + "\n");
-      else
-        ROS_INFO("trolleybot_node: the journal stays open: ~resume:=true continues the mission");
     } catch (const InputError& e) {
       journal_error = e.what();
       ROS_WARN("trolleybot_node: the journal: %s", e.what());
     }
+    if (!stopped)
+      writeFileAtomically(journal_dir + "/ENDED", r.outcome + "\n");
+    else
+      ROS_INFO("trolleybot_node: the journal stays open: ~resume:=true continues the mission");
   }
-  // An abort with a trolley in the gripper puts it down where the robot stands.
+  // The operator's abort with a trolley in the gripper puts it down where the
+  // robot stands (a stop to be resumed keeps it).
   std::string put_down;
-  if (r.outcome == "aborted" && robot.holdingTrolley()) {
+  if (r.outcome == "aborted" && req.aborted && robot.holdingTrolley()) {
     const bool ok = robot.release();
     char buf[160];
     std::snprintf(buf, sizeof buf, "aborted holding trolley %d: %s at (%.2f, %.2f)", ctx.held_trolley,

@@ -253,6 +253,7 @@ TEST(Localizer, ARestartedOdometryIsReAlignedWithTheSavedMapOrSaysItCannot) {
     EXPECT_LT((l.correct(origin).position() - truth.position()).norm(), 0.06);
   }
   o.realign_scans = 3;
+  o.realign_global = false;  // the window alone: 3.4 m off is out of it
   Localizer far(o);
   far.beginRealignment({truth.x + 3.0, truth.y + 1.5, truth.yaw}, origin);
   for (int i = 0; i < 3; ++i) {
@@ -265,6 +266,73 @@ TEST(Localizer, ARestartedOdometryIsReAlignedWithTheSavedMapOrSaysItCannot) {
   EXPECT_NE(far.realignFailure().find("cannot re-align the restarted odometry with the saved map within 3 scans"),
             std::string::npos)
       << far.realignFailure();
+}
+
+// A robot pushed far while the process was down: the window about the
+// journal's pose does not hold it, the search of the whole map finds it —
+// unless the building looks the same from elsewhere (a plain room, the same
+// under a half turn), which is refused with both places named.
+TEST(Localizer, ARobotPushedFarIsFoundInTheWholeMapUnlessTwoPlacesFit) {
+  // twoRooms' west room is a square with a door in the middle of a side:
+  // nearly the same under a half turn (the search says so, below). A wall
+  // stub in its north-west corner makes it one of a kind.
+  hw::sim::World w = twoRooms(12.0, 6.0, 1.0, Pose2{2.0, 2.0, 0.3});
+  w.solids.push_back(hw::sim::Prism::wall({1.0, 6.0}, {1.0, 4.2}, 0.2));
+  Mapped m(w);
+  const world_model::HybridMap& map = m.f.ctx.mapper.map();
+  const Pose2 truth = m.scan.sensor_pose;
+  const Pose2 origin{0.0, 0.0, 0.0};
+  world_model::LocalizationOptions o;
+  o.realign_scans = 2;
+  ASSERT_TRUE(o.realign_global);
+  for (const Pose2& off : {Pose2{3.0, 1.5, 0.0}, Pose2{6.5, 1.0, 1.4}, Pose2{-1.0, 2.5, -2.5}}) {
+    Localizer l(o);
+    l.beginRealignment({truth.x + off.x, truth.y + off.y, truth.yaw + off.yaw}, origin);
+    Scan s = m.scan;
+    s.sensor_pose = origin;
+    EXPECT_TRUE(l.observe(&s, map)) << l.stats().last_rejection;
+    EXPECT_EQ(l.stats().realign, "done") << off.x << ", " << off.y;
+    EXPECT_TRUE(l.stats().realign_global);
+    EXPECT_LT((s.sensor_pose.position() - truth.position()).norm(), 0.06) << off.x << ", " << off.y;
+    EXPECT_LT(std::abs(wrapAngle(s.sensor_pose.yaw - truth.yaw)), o.min_offset_deg * M_PI / 180) << off.yaw;
+    EXPECT_LT(l.stats().realign_global_runner_up, o.realign_global_ratio * l.stats().realign_global_score);
+  }
+  // Without the stub: the robot at (2, 2) looks nearly as it would at (4, 4)
+  // turned round.
+  Mapped plain(twoRooms(12.0, 6.0, 1.0, Pose2{2.0, 2.0, 0.3}));
+  Localizer l(o);
+  const Pose2 t = plain.scan.sensor_pose;
+  l.beginRealignment({t.x + 3.0, t.y + 1.0, t.yaw}, origin);
+  for (int i = 0; i < 2; ++i) {
+    Scan s = plain.scan;
+    s.sensor_pose = origin;
+    EXPECT_FALSE(l.observe(&s, plain.f.ctx.mapper.map()));
+  }
+  EXPECT_EQ(l.stats().realign, "failed");
+  EXPECT_NE(l.realignFailure().find("two places fit as well"), std::string::npos) << l.realignFailure();
+  EXPECT_GT(l.stats().realign_global_runner_up, o.realign_global_ratio * l.stats().realign_global_score);
+}
+
+TEST(ScanMatcher, TheWholeMapSearchFindsTheTruePoseAndPrunes) {
+  // No guess at all, a coarse heading step (4°, the true heading 0.5 rad
+  // between two steps): the true pose's cell, within a step's heading, and
+  // far fewer lookups than every cell at every heading would take.
+  Mapped m(twoRooms(6.0, 4.0, 1.0, Pose2{1.5, 1.5, 0.5}));
+  world_model::ScanMatcher matcher;
+  const OccupancyGrid2D& walls = m.f.ctx.mapper.map().walls;
+  matcher.setMap(walls);
+  const double step = 4.0 * M_PI / 180.0;
+  const world_model::GlobalScanMatch g = matcher.matchGlobally(m.scan, step, 1.0);
+  ASSERT_TRUE(g.ok) << g.why;
+  const Pose2 truth = m.scan.sensor_pose;
+  EXPECT_LT((g.best.position() - truth.position()).norm(), 0.15);
+  EXPECT_LE(std::abs(wrapAngle(g.best.yaw - truth.yaw)), step);
+  EXPECT_GE(g.score, g.runner_up_score);
+  const int64_t exhaustive = static_cast<int64_t>(g.points) * walls.width * walls.height * 90;
+  EXPECT_LT(g.evaluations, exhaustive / 10) << "branch and bound prunes";
+  // Without walls there is nothing to find.
+  world_model::ScanMatcher empty;
+  EXPECT_FALSE(empty.matchGlobally(m.scan, step, 1.0).ok);
 }
 
 }  // namespace
