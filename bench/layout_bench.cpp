@@ -3,7 +3,9 @@
 // every scan of the world's oracle sweep once (about a minute for the
 // terminal), saves it, and each benchmark loads it with its options and
 // times HybridMapper::updateLayout(). Compare the variants in one run; CPU
-// time is the column to read on a shared machine.
+// time is the column to read on a shared machine. The same maps time the
+// re-alignment's searches (nodes/localizer.h): the whole map's walls
+// (ScanMatcher::matchGlobally) against the window about a known pose.
 //
 //   build/bench/layout_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 
@@ -11,6 +13,7 @@
 
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 
 #include <unistd.h>
@@ -19,6 +22,7 @@
 #include "hw/sim/sweep.h"
 #include "hw/sim/world_io.h"
 #include "world_model/hybrid_mapper.h"
+#include "world_model/scan_matcher.h"
 
 namespace {
 
@@ -92,8 +96,64 @@ void BM_LayoutTerminal_Coarse2(benchmark::State& s) { layout(s, "terminal", 2); 
 void BM_LayoutOffice_NoWallGaps(benchmark::State& s) { layout(s, "office", 1, false); }
 void BM_LayoutTerminal_NoWallGaps(benchmark::State& s) { layout(s, "terminal", 1, false); }
 
+/// A scan at the world's start (the robot as the sweep's map knows it).
+Scan startScan(const std::string& kind) {
+  const hw::sim::World w = hw::sim::loadWorld("gen:" + kind + "?seed=1&trolleys=8");
+  hw::sim::Simulator sim(w, hw::sim::SimOptions{}, 1);
+  std::optional<Scan> scan;
+  while (!scan) {
+    sim.command({0.0, 0.0});
+    sim.step();
+    scan = sim.pollScan();
+  }
+  return *scan;
+}
+
+/// `global`: the whole map, every heading (the localizer's step: a cell at
+/// its 14 m field radius); else the window of realign_xy 1 m and 15° about
+/// the true pose, on the localizer's wide grid (0.1 m, 0.5°).
+void realign(benchmark::State& state, const std::string& kind, bool global) {
+  world_model::HybridMapper m = world_model::HybridMapper::load(sweptMap(kind), {}, RobotModel{});
+  const Scan scan = startScan(kind);
+  world_model::ScanMatchOptions o;
+  o.search_xy = 1.0;
+  o.search_yaw = 15.0 * M_PI / 180.0;
+  o.step_xy = 0.1;
+  o.step_yaw = 0.5 * M_PI / 180.0;
+  world_model::ScanMatcher matcher(o);
+  const OccupancyGrid2D& walls = m.map().walls;
+  double error = 0.0, evaluations = 0.0, ratio = 0.0;
+  for (auto _ : state) {
+    if (global) {
+      matcher.setMap(walls);
+      const world_model::GlobalScanMatch g = matcher.matchGlobally(scan, walls.resolution / 14.0, 2.0);
+      error = (g.best.position() - scan.sensor_pose.position()).norm();
+      evaluations = static_cast<double>(g.evaluations);
+      ratio = g.score > 0.0 ? g.runner_up_score / g.score : 0.0;
+    } else {
+      matcher.setMap(walls, scan.sensor_pose.position(), 15.0);
+      const world_model::ScanMatch r = matcher.match(scan, scan.sensor_pose);
+      error = (r.pose.position() - scan.sensor_pose.position()).norm();
+    }
+  }
+  state.counters["error_m"] = error;
+  if (global) {
+    state.counters["lookups"] = evaluations;
+    state.counters["runner_up_ratio"] = ratio;
+  }
+  state.counters["cells"] = static_cast<double>(walls.cells.size());
+}
+void BM_RealignWindowOffice(benchmark::State& s) { realign(s, "office", false); }
+void BM_RealignWholeMapOffice(benchmark::State& s) { realign(s, "office", true); }
+void BM_RealignWindowTerminal(benchmark::State& s) { realign(s, "terminal", false); }
+void BM_RealignWholeMapTerminal(benchmark::State& s) { realign(s, "terminal", true); }
+
 }  // namespace
 
+BENCHMARK(BM_RealignWindowOffice)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RealignWholeMapOffice)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RealignWindowTerminal)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RealignWholeMapTerminal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LayoutOffice)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LayoutTerminal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LayoutTerminal_Coarse2)->Unit(benchmark::kMillisecond);
