@@ -458,8 +458,7 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
   // between layout updates (serialising changes nothing the mission decides with).
   double next_snapshot = sim.clock().now() + journal_period;
   std::vector<double> serialize_ms;  // wall clock, statistics only
-  const char* kill_env = std::getenv("TROLLEYBOT_KILL_AT");
-  const double kill_at = kill_env ? std::atof(kill_env) : -1.0;
+  const double kill_at = killAtFromEnvironment();
   if (journal)
     eo.checkpoint = [&](const std::function<nodes::MissionTally()>& tally) {
       const double now = sim.clock().now();
@@ -792,6 +791,17 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
 
 /// The report files `run` writes into its directory (a used directory is
 /// refused unless --force, which removes these first).
+double killAtFromEnvironment() {
+  const char* env = std::getenv("TROLLEYBOT_KILL_AT");
+  if (!env) return -1.0;
+  char* end = nullptr;
+  const double t = std::strtod(env, &end);
+  if (end == env || *end != '\0' || !std::isfinite(t) || t < 0.0)
+    throw InputError("TROLLEYBOT_KILL_AT",
+                     "expects the mission's time in seconds (>= 0), got '" + std::string(env) + "'");
+  return t;
+}
+
 const char* const kReportFiles[8] = {"summary.json",  "coverage.csv",      "coverage.png", "map.png",
                                      "mission.btlog", "mission_state.txt", "map",          "journal"};
 

@@ -21,6 +21,12 @@ std::string treesDir();
 /// (the journal among them).
 extern const char* const kReportFiles[8];
 
+/// The kill-and-resume tests' hook: TROLLEYBOT_KILL_AT=T makes a mission
+/// SIGKILL itself at T s of mission time once its newest snapshot is on the
+/// disk. -1 when unset; InputError naming the variable when it is not a
+/// time.
+double killAtFromEnvironment();
+
 /// Makes `out` ready for a mission's report: created if need be; one that
 /// holds an earlier report is refused (InputError on `flag`, naming the file
 /// found) unless `force`, which removes that report's files first.

@@ -307,8 +307,7 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   double next_snapshot = robot.clock().now() + journal_period;
   // The kill-and-resume test's hook (as `trolleybot run`'s): SIGKILL once the
   // mission's time passes TROLLEYBOT_KILL_AT and its newest snapshot is on the disk.
-  const char* kill_env = std::getenv("TROLLEYBOT_KILL_AT");
-  const double kill_at = kill_env ? std::atof(kill_env) : -1.0;
+  const double kill_at = killAtFromEnvironment();
   const double mission_start = snap ? resumed.start_time : sink.t0;
   if (journal)
     eo.checkpoint = [&](const std::function<nodes::MissionTally()>& tally) {
