@@ -316,6 +316,30 @@ TEST(Journal, ABrokenChainOfDeltasIsRefusedNamingTheFile) {
   EXPECT_NE(e.find("snap-000002/layers.bin.delta"), std::string::npos) << e;
 }
 
+TEST(Journal, AJournalOfTheFirstFormatIsStillRead) {
+  // Written before snapshots were incremental: every file whole, and no
+  // "delta" lines allowed in it.
+  TempDir dir;
+  const std::string j = dir.file("journal");
+  fs::create_directories(j + "/snap-000007");
+  const std::string data = "mission v1";
+  std::ofstream(j + "/snap-000007/mission.bin", std::ios::binary) << data;
+  std::ofstream(j + "/CURRENT")
+      << "trolleybot-journal-current 1\nsnapshot snap-000007\nstamp 0x1.4p+3\nfile mission.bin " << data.size() << ' '
+      << crc32(data.data(), data.size()) << "\nend\n";
+  std::optional<JournalSnapshot> s = readNewestSnapshot(j);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->sequence, 7);
+  EXPECT_EQ(s->stamp, 10.0);
+  EXPECT_EQ(s->file("mission.bin"), data);
+  std::ofstream(j + "/CURRENT")
+      << "trolleybot-journal-current 1\nsnapshot snap-000007\nstamp 0x1.4p+3\ndelta mission.bin " << data.size() << ' '
+      << crc32(data.data(), data.size()) << " 1 1\nend\n";
+  const std::string e = errorOf([&] { readNewestSnapshot(j); });
+  EXPECT_NE(e.find("CURRENT:4"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected 'file NAME SIZE CRC32'"), std::string::npos) << e;
+}
+
 TEST(Journal, ADeltaRecordWhoseChunksDoNotTileItsFileIsRefused) {
   const std::string base = patterned(2000, 1);
   std::string next = base;
