@@ -633,7 +633,7 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
       js << "  \"localization\": {\"enabled\": " << (p.world_model.localization.enabled ? "true" : "false")
          << ", \"matches\": " << l.matches << ", \"accepted\": " << l.accepted << ", \"applied\": " << l.applied
          << ", \"tracked\": " << l.tracked << ", \"track_applied\": " << l.track_applied
-         << ", \"track_lost\": " << l.track_lost << ", \"jumps\": " << l.jumps
+         << ", \"track_lost\": " << l.track_lost << ", \"jumps\": " << l.jumps << ", \"over_budget\": " << l.over_budget
          << ", \"track_ms_median\": " << eval::median(l.track_ms) << ", \"track_ms_max\": " << maxOf(l.track_ms)
          << ", \"largest_offset_m\": " << l.largest_offset << ", \"match_ms_median\": " << eval::median(l.match_ms)
          << ", \"match_ms_max\": " << maxOf(l.match_ms)

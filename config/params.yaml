@@ -139,6 +139,8 @@ world_model:
     track_prior: 0.005         # [m] the odometry's step's spread against which a fit's direction is weighed
     track_max_step: 0.1        # [m] a refined scan's offset beyond this is a wrong fit: refused
     track_max_step_deg: 1.0    # [°] (with track_max_step)
+    max_drift: 0.03            # a correction beyond this share of the distance driven since the last fix (and the odometry's jumps) is a wrong match: refused
+    max_yaw_drift_deg: 1.5     # [°/min] (with max_drift) in heading
     field_radius: 14.0         # [m] the likelihood field is built this far around the robot
     realign_xy: 1.0            # [m] after the odometry restarted: the first scans are matched this far around the journal's pose
     realign_yaw_deg: 15.0      # [°] (with realign_xy) and this far in heading

@@ -84,6 +84,7 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
       realign_left_ = 0;
       field_scans_ = -1;
       lost_ = 0;  // the pose is known: the tracking resumes from it
+      fixed();
       scan->sensor_pose = after;
       return true;
     }
@@ -111,6 +112,7 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
         realign_left_ = 0;
         field_scans_ = -1;
         lost_ = 0;
+        fixed();
         scan->sensor_pose = after;
         return true;
       }
@@ -125,6 +127,23 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
     }
     return false;
   }
+  // The odometry's steps grow what it can have drifted since the last fix;
+  // a step no base drives between two scans is a jump of its own, all of it.
+  if (odom.isFinite()) {
+    if (last_odom_) {
+      const double step = (odom.position() - last_odom_->position()).norm();
+      const double turn = std::abs(wrapAngle(odom.yaw - last_odom_->yaw));
+      const double dt = std::max(0.0, scan->stamp - last_stamp_);
+      // [m/s] beyond the base's 1.5 m/s: the odometry jumped (a
+      // relocalisation), and may have turned with it by up to kJumpYaw.
+      constexpr double kJumpSpeed = 1.8, kJumpYaw = 5.0 * M_PI / 180.0;
+      const bool jump = step > kJumpSpeed * std::max(dt, 0.05);
+      drift_budget_ += jump ? step : options_.max_drift * step;
+      yaw_budget_ += (jump ? kJumpYaw + turn : 0.0) + options_.max_yaw_drift_deg * M_PI / 180.0 * dt / 60.0;
+    }
+    last_odom_ = odom;
+    last_stamp_ = scan->stamp;
+  }
   if (options_.enabled && odom.isFinite() && map.scans >= options_.min_map_scans) {
     // The correlative search (wide, on the walls layer) every `every`
     // scans while the tracking is not holding the pose: before it starts
@@ -136,6 +155,22 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
   }
   scan->sensor_pose = correct(odom);
   return true;
+}
+
+bool Localizer::withinBudget(const Pose2& target, std::string* why) const {
+  if (!has_fix_) return true;  // nothing fixed the pose yet: the search's window alone bounds it
+  const double dxy = (target.position() - correction_.position()).norm();
+  const double dyaw = std::abs(wrapAngle(target.yaw - correction_.yaw));
+  const double xy_limit = options_.min_offset + drift_budget_;
+  const double yaw_limit = options_.min_offset_deg * M_PI / 180.0 + yaw_budget_;
+  if (dxy <= xy_limit && dyaw <= yaw_limit) return true;
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "a correction of %.2f m and %.1f° is more than the odometry can have drifted since the last fix "
+                "(%.2f m, %.1f°)",
+                dxy, dyaw * 180.0 / M_PI, xy_limit, yaw_limit * 180.0 / M_PI);
+  *why = buf;
+  return false;
 }
 
 std::optional<Pose2> Localizer::realignGlobally(const Scan& scan, const world_model::HybridMap& map, std::string* why) {
@@ -217,6 +252,7 @@ void Localizer::trackScan(const Scan& scan, const Pose2& odom, const world_model
       ++stats_.track_applied;
       lost_ = 0;
       pending_jump_.reset();
+      fixed();
     } else {
       // The guess does not fit (a relocalising odometry's jump, or a wrong
       // fit): a wide fit. Taken whole when it puts many more of the returns
@@ -231,12 +267,18 @@ void Localizer::trackScan(const Scan& scan, const Pose2& odom, const world_model
             w.inliers >= w.guess_inliers + 0.2 && wxy <= options_.search_xy &&
             wyaw <= options_.search_yaw_deg * M_PI / 180.0) {
           const Pose2 target = w.pose.compose(odom.inverse());
-          if (pending_jump_ && agree(*pending_jump_, target, options_)) {
+          std::string over;
+          if (!withinBudget(target, &over)) {
+            ++stats_.over_budget;
+            stats_.last_rejection = "tracking: " + over;
+            pending_jump_.reset();
+          } else if (pending_jump_ && agree(*pending_jump_, target, options_)) {
             correction_ = target;
             ++stats_.jumps;
             pending_jump_.reset();
             lost_ = 0;
             jumped = true;
+            fixed();
           } else {
             pending_jump_ = target;
           }
@@ -287,7 +329,13 @@ void Localizer::matchScan(const Scan& scan, const Pose2& odom, const world_model
     const double dxy = (target.position() - correction_.position()).norm();
     const double dyaw = wrapAngle(target.yaw - correction_.yaw);
     stats_.largest_offset = std::max(stats_.largest_offset, dxy);
-    if (dxy > options_.min_offset || std::abs(dyaw) > options_.min_offset_deg * M_PI / 180.0) {
+    std::string over;
+    if ((dxy > options_.min_offset || std::abs(dyaw) > options_.min_offset_deg * M_PI / 180.0) &&
+        !withinBudget(target, &over)) {
+      ++stats_.over_budget;
+      stats_.last_rejection = over;
+      pending_.reset();
+    } else if (dxy > options_.min_offset || std::abs(dyaw) > options_.min_offset_deg * M_PI / 180.0) {
       // Two matches in a row that agree (within half the dead band): one
       // match alone may be a wrong one (a glass wall, a crowd).
       if (pending_ && agree(*pending_, target, options_)) {
@@ -299,6 +347,7 @@ void Localizer::matchScan(const Scan& scan, const Pose2& odom, const world_model
         ++stats_.applied;
         pending_.reset();
         lost_ = 0;  // the pose is held again: the tracking resumes from it
+        fixed();
       } else {
         pending_ = target;
       }

@@ -57,6 +57,7 @@ class Localizer {
     int track_applied = 0;         ///< of those, applied
     int track_lost = 0;            ///< times the tracking lost the walls (the correlative search took over)
     int jumps = 0;                 ///< jumps the tracking took whole (two agreeing fits beyond a scan's drift)
+    int over_budget = 0;           ///< corrections refused as beyond what the odometry can have drifted
     std::string last_rejection;    ///< why the newest rejected match was
     std::vector<double> match_ms;  ///< wall clock per match, the field's rebuild included (statistics only)
     std::vector<double> track_ms;  ///< wall clock per refined scan, the field's rebuild included
@@ -91,6 +92,18 @@ class Localizer {
   Pose2 correction_{0.0, 0.0, 0.0};
   std::optional<Pose2> pending_;       ///< the last match's correction, waiting for one that agrees
   std::optional<Pose2> pending_jump_;  ///< the tracking's, likewise
+  /// What the odometry can have drifted since the pose was last fixed
+  /// (LocalizationOptions::max_drift): [m], [rad]; from the odometry's steps.
+  double drift_budget_ = 0.0, yaw_budget_ = 0.0;
+  std::optional<Pose2> last_odom_;
+  double last_stamp_ = 0.0;
+  /// Spends the budget (a fix), or says why a correction to `target` exceeds it.
+  bool withinBudget(const Pose2& target, std::string* why) const;
+  void fixed() {
+    drift_budget_ = yaw_budget_ = 0.0;
+    has_fix_ = true;
+  }
+  bool has_fix_ = false;  ///< a fix since the start (or the resume): the budget bounds corrections
   long scans_ = 0;
   void matchScan(const Scan& scan, const Pose2& odom, const world_model::HybridMap& map);
   void trackScan(const Scan& scan, const Pose2& odom, const world_model::HybridMap& map);

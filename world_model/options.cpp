@@ -221,6 +221,10 @@ const OptionTable<LocalizationOptions>& localizationOptionTable() {
           .number("track_max_step", &O::track_max_step, 0.0, 1.0, "m",
                   "a refined scan's offset beyond this is a wrong fit: refused")
           .number("track_max_step_deg", &O::track_max_step_deg, 0.0, 10.0, "°", "(with track_max_step)")
+          .number("max_drift", &O::max_drift, 0.0, 1.0, "",
+                  "a correction beyond this share of the distance driven since the last fix (and the odometry's "
+                  "jumps) is a wrong match: refused")
+          .number("max_yaw_drift_deg", &O::max_yaw_drift_deg, 0.0, 360.0, "°/min", "(with max_drift) in heading")
           .number("field_radius", &O::field_radius, 1.0, 100.0, "m",
                   "the likelihood field is built this far around the robot")
           .number("realign_xy", &O::realign_xy, 0.05, 5.0, "m",

@@ -256,6 +256,15 @@ struct LocalizationOptions {
   double track_prior = 0.005;
   double track_max_step = 0.1;      ///< [m]
   double track_max_step_deg = 1.0;  ///< [°]
+  /// What the odometry can have drifted since the pose was last fixed (a
+  /// fit the tracking applied, a correction applied): max_drift of the
+  /// distance driven since, max_yaw_drift_deg a minute, and every jump of
+  /// the odometry itself (a step between two scans no base can drive). A
+  /// correlative correction or a tracking jump beyond that budget (plus
+  /// min_offset) is a wrong match — a hall of look-alike islands, a
+  /// corridor's repeated doors — and refused.
+  double max_drift = 0.03;
+  double max_yaw_drift_deg = 1.5;  ///< [° a minute]
   /// [m] the likelihood field is built this far around the robot (the
   /// LiDAR's reach and the search's).
   double field_radius = 14.0;

@@ -268,6 +268,54 @@ TEST(Localizer, ARestartedOdometryIsReAlignedWithTheSavedMapOrSaysItCannot) {
       << far.realignFailure();
 }
 
+// A correlative correction larger than what the odometry can have drifted
+// since the last fix is a wrong match (a hall of look-alike islands): here
+// the odometry creeps 0.3 m while the robot stands still — below a jump's
+// speed, far beyond 3 % of the distance — and the correction that would
+// follow it is refused; with a budget that allows it, it is applied.
+TEST(Localizer, ACorrectionBeyondWhatTheOdometryCanHaveDriftedIsRefused) {
+  Mapped m(twoRooms(12.0, 6.0, 1.0, Pose2{2.0, 2.0, 0.3}));
+  const world_model::HybridMap& map = m.f.ctx.mapper.map();
+  for (const double max_drift : {0.03, 1.0}) {
+    world_model::LocalizationOptions o;
+    o.enabled = true;
+    o.track = false;  // the correlative matches alone, every 5th scan
+    o.max_drift = max_drift;
+    Localizer l(o);
+    Pose2 odom = m.scan.sensor_pose;
+    double t = m.scan.stamp;
+    auto feed = [&](int scans, double creep) {
+      for (int i = 0; i < scans; ++i) {
+        Scan s = m.scan;
+        odom.x += creep;
+        t += 0.1;
+        s.stamp = t;
+        s.sensor_pose = odom;
+        l.observe(&s, map);
+      }
+    };
+    feed(10, 0.0);  // at the truth: the first match fixes nothing (no offset)
+    // A fix: a jump of 0.4 m (no base drives that in 0.1 s) taken by two
+    // agreeing matches.
+    odom.x += 0.4;
+    feed(10, 0.0);
+    ASSERT_EQ(l.stats().applied, 1) << l.stats().last_rejection;
+    // Then a creep of 0.3 m at 0.2 m/s, standing still.
+    feed(15, 0.02);
+    feed(10, 0.0);
+    const double error = (l.correct(odom).position() - m.scan.sensor_pose.position()).norm();
+    if (max_drift < 0.5) {
+      EXPECT_GT(l.stats().over_budget, 0);
+      EXPECT_NE(l.stats().last_rejection.find("more than the odometry can have drifted"), std::string::npos)
+          << l.stats().last_rejection;
+      EXPECT_GT(error, 0.25) << "the creep stays uncorrected";
+    } else {
+      EXPECT_EQ(l.stats().over_budget, 0);
+      EXPECT_LT(error, 0.1) << l.stats().last_rejection;
+    }
+  }
+}
+
 // A robot pushed far while the process was down: the window about the
 // journal's pose does not hold it, the search of the whole map finds it —
 // unless the building looks the same from elsewhere (a plain room, the same
