@@ -372,23 +372,16 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
   // The tree is checked before the robot moves (a load error exits 2).
   bt::Tree tree = factory.createTreeFromFile(tree_file, "", nodes::missionBlackboard(inputs), &sim.clock());
   if (resume) {
-    // The report files of the run before (if it wrote any) make way; the journal stays.
-    for (const char* f : kReportFiles)
-      if (std::string(f) != "journal") std::filesystem::remove_all(std::filesystem::path(out) / f);
+    removeReportKeepingJournal(out);
   } else {
     prepareOutputDirectory(out, a.flag("--force"), "--out");
   }
   const std::string journal_dir = out + "/journal";
   std::unique_ptr<nodes::JournalWriter> journal;
   if (journal_on) {
-    if (!resume) {
-      // The header is whole before the journal is there.
-      std::filesystem::remove_all(journal_dir + ".new");
-      std::filesystem::create_directories(journal_dir + ".new");
-      writeJournalHeader(journal_dir + ".new", raw_args, params_file, eo.max_sim_time);
-      std::filesystem::rename(journal_dir + ".new", journal_dir);
-      syncDirectory(out);
-    }
+    if (!resume)
+      createJournalDirectory(
+          out, [&](const std::string& dir) { writeJournalHeader(dir, raw_args, params_file, eo.max_sim_time); });
     journal = std::make_unique<nodes::JournalWriter>(journal_dir, journal_options);
   }
   bt::FileLogger2 btlog(tree, out + "/mission.btlog");
@@ -800,6 +793,20 @@ double killAtFromEnvironment() {
     throw InputError("TROLLEYBOT_KILL_AT",
                      "expects the mission's time in seconds (>= 0), got '" + std::string(env) + "'");
   return t;
+}
+
+void removeReportKeepingJournal(const std::string& out) {
+  for (const char* f : kReportFiles)
+    if (std::string(f) != "journal") std::filesystem::remove_all(std::filesystem::path(out) / f);
+}
+
+void createJournalDirectory(const std::string& out, const std::function<void(const std::string& dir)>& write_header) {
+  const std::string journal_dir = out + "/journal";
+  std::filesystem::remove_all(journal_dir + ".new");
+  std::filesystem::create_directories(journal_dir + ".new");
+  write_header(journal_dir + ".new");
+  std::filesystem::rename(journal_dir + ".new", journal_dir);
+  syncDirectory(out);
 }
 
 const char* const kReportFiles[8] = {"summary.json",  "coverage.csv",      "coverage.png", "map.png",

@@ -2,6 +2,7 @@
 /// `trolleybot run`: the find-and-fetch mission in the built-in simulator,
 /// with its report (summary.json, coverage, pictures, the BT log, the saved map).
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,15 @@ extern const char* const kReportFiles[8];
 /// disk. -1 when unset; InputError naming the variable when it is not a
 /// time.
 double killAtFromEnvironment();
+
+/// A resumed mission's `out`: the report files of the run before (if it
+/// wrote any) make way; the journal stays.
+void removeReportKeepingJournal(const std::string& out);
+
+/// Creates the journal directory `out`/journal whole: `write_header` fills
+/// a temporary directory (its header), which is then renamed into place
+/// and `out` synced, so that a journal without its header is never seen.
+void createJournalDirectory(const std::string& out, const std::function<void(const std::string& dir)>& write_header);
 
 /// Makes `out` ready for a mission's report: created if need be; one that
 /// holds an earlier report is refused (InputError on `flag`, naming the file

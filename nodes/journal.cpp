@@ -429,24 +429,36 @@ const std::string& JournalSnapshot::file(const std::string& name) const {
 
 namespace {
 
-/// The file `name` of the snapshot `snap` as a delta of a later one builds
-/// on it: whole, or rebuilt from its own delta (and so on down the chain,
-/// to ever older snapshots). `for_whom` names what needs it, for errors.
 std::string rebuiltFile(const std::string& journal, int snap, const std::string& name, const std::string& for_whom,
-                        int depth = 1) {
-  const fs::path dir = fs::path(journal) / snapshotName(snap);
-  const std::string whole = (dir / name).string();
-  if (fs::exists(whole)) return readFile(whole);
-  const std::string delta_file = whole + kDeltaSuffix;
-  if (!fs::exists(delta_file))
-    throw InputError(whole, "missing (" + for_whom + " builds on it): the journal is damaged (--fresh starts anew)");
-  const JournalDelta d = readJournalDelta(readFile(delta_file), delta_file);
+                        int depth);
+
+/// `name` of the snapshot `snap` from its delta `record` (read from
+/// `delta_file`): the record applied to the same file of the snapshot it
+/// builds on, rebuilt in turn (and so on down the chain, to ever older
+/// snapshots).
+std::string applyChain(const std::string& journal, int snap, const std::string& name, std::string record,
+                       const std::string& delta_file, int depth) {
+  const JournalDelta d = readJournalDelta(std::move(record), delta_file);
   const int base = sequenceOf(d.base);
   if (base >= snap) throw InputError(delta_file, "builds on " + d.base + ", which is not older than its snapshot");
   // The writer cuts its chains far shorter (JournalOptions::max_chain).
   if (depth > 1000) throw InputError(delta_file, "its chain of deltas is more than 1000 long");
   const std::string base_file = (fs::path(journal) / d.base / name).string();
   return applyJournalDelta(d, rebuiltFile(journal, base, name, delta_file, depth + 1), base_file);
+}
+
+/// The file `name` of the snapshot `snap` as a delta of a later one builds
+/// on it: whole, or rebuilt from its own delta. `for_whom` names what needs
+/// it, for errors.
+std::string rebuiltFile(const std::string& journal, int snap, const std::string& name, const std::string& for_whom,
+                        int depth) {
+  const fs::path dir = fs::path(journal) / snapshotName(snap);
+  const std::string whole = (dir / name).string();
+  if (fs::exists(whole)) return readFile(whole);
+  const std::string delta_file = whole + kDeltaSuffix;
+  if (!fs::exists(delta_file))
+    throw InputError(whole, "missing (" + for_whom + " builds on it): the journal is damaged (--fresh starts anew)");
+  return applyChain(journal, snap, name, readFile(delta_file), delta_file, depth);
 }
 
 }  // namespace
@@ -527,14 +539,9 @@ std::optional<JournalSnapshot> readNewestSnapshot(const std::string& dir) {
     if (crc32(data.data(), data.size()) != static_cast<uint32_t>(want_crc))
       throw InputError(path, "corrupt: its CRC-32 does not match CURRENT's (line " + std::to_string(line_no) + ")");
     if (delta) {
-      const JournalDelta d = readJournalDelta(std::move(data), path);
-      const int base = sequenceOf(d.base);
-      if (base >= snap.sequence)
-        throw InputError(path, "builds on " + d.base + ", which is not older than its snapshot");
-      const std::string base_file = (fs::path(dir) / d.base / name).string();
-      data = applyJournalDelta(d, rebuiltFile(dir, base, name, path), base_file);
+      data = applyChain(dir, snap.sequence, name, std::move(data), path, 1);
       if (data.size() != static_cast<size_t>(size) || crc32(data.data(), data.size()) != static_cast<uint32_t>(crc))
-        throw InputError(path, "rebuilt from " + d.base + ", it does not match CURRENT's size and CRC-32 (line " +
+        throw InputError(path, "rebuilt down its chain, it does not match CURRENT's size and CRC-32 (line " +
                                    std::to_string(line_no) + ")");
     }
     snap.files[name] = std::move(data);

@@ -46,6 +46,7 @@ Localizer::Localizer(const world_model::LocalizationOptions& options)
     : options_(options),
       matcher_(matchOptions(options)),
       wide_(wideOptions(options)),
+      whole_(wideOptions(options)),
       ndt_(ndtOptions(options)),
       lost_(options.lost_scans) {}
 
@@ -74,18 +75,7 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
     const world_model::ScanMatch m = wide_.match(*scan, correct(odom));
     stats_.match_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     if (m.ok && m.constrained_x && m.constrained_y) {
-      // Where the robot is: the pose found, the scan's sensor there.
-      const Pose2 before = correct(odom);
-      correction_ = m.pose.compose(odom.inverse());
-      const Pose2 after = correct(odom);
-      stats_.realign = "done";
-      stats_.realign_offset = (after.position() - before.position()).norm();
-      stats_.realign_offset_deg = std::abs(wrapAngle(after.yaw - before.yaw)) * 180.0 / M_PI;
-      realign_left_ = 0;
-      field_scans_ = -1;
-      lost_ = 0;  // the pose is known: the tracking resumes from it
-      fixed();
-      scan->sensor_pose = after;
+      realigned(m.pose, odom, scan, false);
       return true;
     }
     char buf[160];
@@ -102,18 +92,7 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
       stats_.match_ms.push_back(
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count());
       if (found) {
-        const Pose2 before = correct(odom);
-        correction_ = found->compose(odom.inverse());
-        const Pose2 after = correct(odom);
-        stats_.realign = "done";
-        stats_.realign_global = true;
-        stats_.realign_offset = (after.position() - before.position()).norm();
-        stats_.realign_offset_deg = std::abs(wrapAngle(after.yaw - before.yaw)) * 180.0 / M_PI;
-        realign_left_ = 0;
-        field_scans_ = -1;
-        lost_ = 0;
-        fixed();
-        scan->sensor_pose = after;
+        realigned(*found, odom, scan, true);
         return true;
       }
       why += "; the whole map: " + global_why;
@@ -157,6 +136,22 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
   return true;
 }
 
+void Localizer::realigned(const Pose2& pose, const Pose2& odom, Scan* scan, bool global) {
+  // Where the robot is: the pose found, the scan's sensor there.
+  const Pose2 before = correct(odom);
+  correction_ = pose.compose(odom.inverse());
+  const Pose2 after = correct(odom);
+  stats_.realign = "done";
+  stats_.realign_global = global;
+  stats_.realign_offset = (after.position() - before.position()).norm();
+  stats_.realign_offset_deg = std::abs(wrapAngle(after.yaw - before.yaw)) * 180.0 / M_PI;
+  realign_left_ = 0;
+  field_scans_ = -1;
+  lost_ = 0;  // the pose is known: the tracking resumes from it
+  fixed();
+  scan->sensor_pose = after;
+}
+
 bool Localizer::withinBudget(const Pose2& target, std::string* why) const {
   if (!has_fix_) return true;  // nothing fixed the pose yet: the search's window alone bounds it
   const double dxy = (target.position() - correction_.position()).norm();
@@ -174,11 +169,15 @@ bool Localizer::withinBudget(const Pose2& target, std::string* why) const {
 }
 
 std::optional<Pose2> Localizer::realignGlobally(const Scan& scan, const world_model::HybridMap& map, std::string* why) {
-  world_model::ScanMatcher whole(wideOptions(options_));
-  whole.setMap(map.walls);
+  // The whole map's field, built once while the map stays (the robot holds
+  // still and maps nothing while it re-aligns).
+  if (whole_scans_ != map.scans) {
+    whole_.setMap(map.walls);
+    whole_scans_ = map.scans;
+  }
   // The heading step: a cell at the LiDAR's reach of the matched returns.
   const double yaw_step = map.walls.resolution / std::max(1.0, options_.field_radius);
-  const world_model::GlobalScanMatch g = whole.matchGlobally(scan, yaw_step, options_.realign_global_separation);
+  const world_model::GlobalScanMatch g = whole_.matchGlobally(scan, yaw_step, options_.realign_global_separation);
   stats_.realign_global_score = g.score;
   stats_.realign_global_runner_up = g.runner_up_score;
   if (!g.ok) {

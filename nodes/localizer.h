@@ -76,13 +76,18 @@ class Localizer {
   void load(ArchiveReader& r);
 
  private:
+  /// The re-alignment found the sensor at `pose` for the odometry's `odom`:
+  /// the correction set, the re-alignment ended, `scan` put there.
+  void realigned(const Pose2& pose, const Pose2& odom, Scan* scan, bool global);
   /// The re-alignment's search of the whole map: the pose, refined, when
   /// one place alone fits; else nullopt and why.
   std::optional<Pose2> realignGlobally(const Scan& scan, const world_model::HybridMap& map, std::string* why);
   world_model::LocalizationOptions options_;
   world_model::ScanMatcher matcher_;
-  world_model::ScanMatcher wide_;  ///< the re-alignment's, realign_xy and realign_yaw_deg wide
-  world_model::NdtMap ndt_;        ///< the tracking's map of the walls (its returns' distributions)
+  world_model::ScanMatcher wide_;   ///< the re-alignment's, realign_xy and realign_yaw_deg wide
+  world_model::ScanMatcher whole_;  ///< the re-alignment's search of the whole map (realign_global)
+  int whole_scans_ = -1;            ///< the map's scan count its field was built from
+  world_model::NdtMap ndt_;         ///< the tracking's map of the walls (its returns' distributions)
   /// Scans in a row whose tracking fit was refused. It starts lost: the
   /// tracking begins (and its map is filled) once a correlative match has
   /// confirmed the pose.

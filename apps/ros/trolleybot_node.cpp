@@ -161,8 +161,7 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
       throw InputError(journal_dir + "/ENDED", "the journal's mission has ended: nothing to resume");
     checkJournalHeader(journal_dir, journal_inputs, journal_settings);
     snap = nodes::readNewestSnapshot(journal_dir);
-    for (const char* f : kReportFiles)
-      if (std::string(f) != "journal") std::filesystem::remove_all(std::filesystem::path(out) / f);
+    removeReportKeepingJournal(out);
   } else {
     // An earlier mission's report is not overwritten unless ~force.
     prepareOutputDirectory(out, force, pnh.getNamespace() + "/out");
@@ -265,14 +264,10 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   }
   std::unique_ptr<nodes::JournalWriter> journal;
   if (journal_on) {
-    if (!resume) {
-      // The header is whole before the journal is there.
-      std::filesystem::remove_all(journal_dir + ".new");
-      std::filesystem::create_directories(journal_dir + ".new");
-      writeFileAtomically(journal_dir + ".new/header.txt", journalHeader(journal_inputs, journal_settings));
-      std::filesystem::rename(journal_dir + ".new", journal_dir);
-      syncDirectory(out);
-    }
+    if (!resume)
+      createJournalDirectory(out, [&](const std::string& dir) {
+        writeFileAtomically(dir + "/header.txt", journalHeader(journal_inputs, journal_settings));
+      });
     journal = std::make_unique<nodes::JournalWriter>(journal_dir);
   }
   bt::BehaviorTreeFactory factory;
