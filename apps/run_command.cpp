@@ -166,6 +166,19 @@ std::vector<TrolleyFate> trolleyFates(const hw::sim::World& world, const hw::sim
       f.reason = "in the gripper when the mission ended (" + r.outcome + ")";
     }
     if (kt && kt->state == skills::KnownTrolley::State::kGone) f.fate = "gone";
+    if (kt && kt->state == skills::KnownTrolley::State::kCollected && !sim.trolleys()[i].collected) {
+      // Released where the mission held the dock to be, outside the dock:
+      // its pose was off (the odometry's drift).
+      char buf[160];
+      if (moved.empty())
+        std::snprintf(buf, sizeof buf, "released %.2f m from the dock's centre (its radius %.2f m)",
+                      (sim.trolleys()[i].pose.position() - sim.world().dock.pose.position()).norm(),
+                      sim.world().dock.radius);
+      else
+        std::snprintf(buf, sizeof buf, "released outside the dock (its radius %.2f m)", sim.world().dock.radius);
+      f.fate = "missed_dock";
+      f.reason = buf;
+    }
     if (!moved.empty()) f.reason += std::string(f.reason.empty() ? "" : "; ") + moved;
     const std::vector<int>& cut = faults.trolleys_cut_off;
     if (std::find(cut.begin(), cut.end(), static_cast<int>(i)) != cut.end()) {
@@ -627,6 +640,8 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
          << ", \"matches\": " << l.matches << ", \"accepted\": " << l.accepted << ", \"applied\": " << l.applied
          << ", \"tracked\": " << l.tracked << ", \"track_applied\": " << l.track_applied
          << ", \"track_lost\": " << l.track_lost << ", \"jumps\": " << l.jumps << ", \"over_budget\": " << l.over_budget
+         << ", \"new_ground\": " << l.new_ground << ", \"dock_sightings\": " << l.dock_sightings
+         << ", \"dock_refused\": " << l.dock_refused << ", \"dock_largest_offset_m\": " << l.dock_largest_offset
          << ", \"track_ms_median\": " << eval::median(l.track_ms) << ", \"track_ms_max\": " << maxOf(l.track_ms)
          << ", \"largest_offset_m\": " << l.largest_offset << ", \"match_ms_median\": " << eval::median(l.match_ms)
          << ", \"match_ms_max\": " << maxOf(l.match_ms)

@@ -137,10 +137,14 @@ world_model:
     lost_scans: 5              # refused tracking fits in a row that count as the tracking lost
     track_gain: 0.5            # of a refined scan's offset, applied
     track_prior: 0.005         # [m] the odometry's step's spread against which a fit's direction is weighed
+    track_new_ground: 0.3      # a scan with less than this share of its wall returns within 1 m of the tracking's map is new ground: tracked on from the pose held, and added (0 = off)
     track_max_step: 0.1        # [m] a refined scan's offset beyond this is a wrong fit: refused
     track_max_step_deg: 1.0    # [°] (with track_max_step)
     max_drift: 0.03            # a correction beyond this share of the distance driven since the last fix (and the odometry's jumps) is a wrong match: refused
     max_yaw_drift_deg: 1.5     # [°/min] (with max_drift) in heading
+    dock_marker: true          # while enabled: the dock's marker, when the camera sees it, fixes the pose (the dock's is known)
+    dock_gain: 0.1             # of the way to a sighting's pose, applied per sighting
+    dock_max_offset: 6.0       # [m] a sighting that puts the robot farther than this from the mission's pose is refused
     field_radius: 14.0         # [m] the likelihood field is built this far around the robot
     realign_xy: 1.0            # [m] after the odometry restarted: the first scans are matched this far around the journal's pose
     realign_yaw_deg: 15.0      # [°] (with realign_xy) and this far in heading
@@ -195,6 +199,7 @@ skills:
     stop_patience: 1.0         # [s] stopped by the safety check this long within twice this span: the navigation fails (the tree recovers)
     scan_timeout: 0.5          # [s] no LiDAR frame for this long: the robot stops until one arrives
     load_allowance: 0.02       # [m] a held load's outline, where the grasp put it, grown by this for the check (returns within it are the load's)
+    fit_load: true             # the held load's pose fitted to its own returns once per grasp
   manipulation:                # inspecting, matching detections, approaching and grasping
     pre_grasp_distance: 1.0    # [m] the coarse approach stops this far behind the handle
     inspect_dwell: 1.0         # [s] a look at a proposal lasts this long
@@ -284,6 +289,8 @@ sim:
     position_noise: 0.03       # [m] std-dev of the reported position
     heading_noise: 0.03        # [rad] std-dev of the reported heading
     miss_rate: 0.0             # probability that a visible trolley is missed
+    dock_marker_height: 2.5    # [m] the dock's marker stands this high over the dock (0 = no marker)
+    dock_marker_range: 6.0     # [m] the camera sees the marker this far
   faults:                      # injected faults (docs/RELIABILITY.md), all off by default
     odometry_drift: 0.0        # the odometry's translation is off by this fraction of the distance driven
     yaw_drift: 0.0             # [deg/min] the odometry's heading turns away from the truth this fast while the base moves

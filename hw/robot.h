@@ -25,6 +25,14 @@ struct TrolleyDetection {
   double bearing = 0.0;  ///< [rad] in the camera frame
 };
 
+/// The dock's marker (a fiducial on a mast over the dock, seen over a held
+/// trolley) as the camera sees it: the dock's pose in the base frame. Not
+/// in the map frame, as detections are: it is what fixes the map frame.
+struct DockSighting {
+  Pose2 dock_in_base;  ///< the dock's pose (the release point, its heading) relative to the base
+  double range = 0.0;  ///< [m] from the camera
+};
+
 struct GraspResult {
   bool success = false;
   std::string reason;  ///< why it failed (tolerances, nothing in reach)
@@ -50,6 +58,9 @@ class Robot {
   virtual std::optional<Scan> pollScan() = 0;
   /// Trolleys the camera sees now.
   virtual std::vector<TrolleyDetection> detections() = 0;
+  /// The dock's marker, when the camera sees it now; a robot without one
+  /// never does.
+  virtual std::optional<DockSighting> dockSighting() { return std::nullopt; }
   virtual void command(const Command& cmd) = 0;
   virtual GraspResult grasp() = 0;
   /// Releases a held trolley; false when nothing is held.

@@ -157,6 +157,22 @@ bool Executive::sense(MissionResult* res) {
   ctx_.now = robot.clock().now();
   if (ctx_.now > last_now_ + 1e-9) period_ = ctx_.now - last_now_;  // the safety check's look-ahead
   last_now_ = ctx_.now;
+  // The dock's marker fixes the pose near the dock, where a release must
+  // be within the dock's radius (the odometry's drift does not reach it).
+  if (ctx_.localizer.usesDockMarker())
+    if (const std::optional<hw::DockSighting> d = robot.dockSighting()) {
+      const Pose2 before = ctx_.localizer.correct(robot.pose());
+      if (ctx_.localizer.sightDock(d->dock_in_base, ctx_.inputs.dock, robot.pose())) {
+        if (ctx_.now - last_dock_sighting_ > 30.0) {
+          const Pose2 base = ctx_.inputs.dock.compose(d->dock_in_base.inverse());
+          char buf[160];
+          std::snprintf(buf, sizeof buf, "the dock's marker seen %.1f m away: the pose was %.2f m off", d->range,
+                        (base.position() - before.position()).norm());
+          ctx_.log(buf);
+        }
+        last_dock_sighting_ = ctx_.now;
+      }
+    }
   ctx_.state = {ctx_.localizer.correct(robot.pose()), robot.speed(), robot.steeringAngle()};
   ctx_.motion.add(ctx_.now, ctx_.state.pose.position());  // IsStuck reads it
   res->distance += (ctx_.state.pose.position() - last_position_).norm();

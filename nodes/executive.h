@@ -172,6 +172,7 @@ class Executive {
   long period_index_ = 0;                                    ///< control periods so far
   double t0_ = 0.0, last_now_ = 0.0, next_tick_ = 0.0, next_progress_ = 0.0;
   Vec2 last_position_{0.0, 0.0};
+  double last_dock_sighting_ = -1e9;  ///< [s] the dock's marker last seen (the log's)
   bt::NodeStatus status_ = bt::NodeStatus::IDLE;
   long trace_count_ = 0;
   std::map<std::string, NodeCounts> node_counts_;

@@ -136,6 +136,34 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
   return true;
 }
 
+bool Localizer::sightDock(const Pose2& dock_in_base, const Pose2& dock, const Pose2& odom) {
+  if (!options_.enabled || !options_.dock_marker || realign_left_ > 0 || !odom.isFinite() || !dock_in_base.isFinite())
+    return false;
+  // Where the marker puts the base, and the correction that would put it there.
+  const Pose2 base = dock.compose(dock_in_base.inverse());
+  const Pose2 held = correct(odom);
+  const double offset = (base.position() - held.position()).norm();
+  if (offset > options_.dock_max_offset) {
+    ++stats_.dock_refused;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "the dock's marker puts the robot %.2f m from its pose (more than %.2f m)", offset,
+                  options_.dock_max_offset);
+    stats_.last_rejection = buf;
+    return false;
+  }
+  const Pose2 target = base.compose(odom.inverse());
+  const double g = options_.dock_gain;
+  correction_ = {correction_.x + g * (target.x - correction_.x), correction_.y + g * (target.y - correction_.y),
+                 wrapAngle(correction_.yaw + g * wrapAngle(target.yaw - correction_.yaw))};
+  ++stats_.dock_sightings;
+  stats_.dock_largest_offset = std::max(stats_.dock_largest_offset, offset);
+  pending_.reset();
+  pending_jump_.reset();
+  lost_ = 0;  // the pose is known: the tracking goes on from it
+  fixed();
+  return true;
+}
+
 void Localizer::realigned(const Pose2& pose, const Pose2& odom, Scan* scan, bool global) {
   // Where the robot is: the pose found, the scan's sensor there.
   const Pose2 before = correct(odom);
@@ -285,7 +313,16 @@ void Localizer::trackScan(const Scan& scan, const Pose2& odom, const world_model
           pending_jump_.reset();
         }
       }
-      if (!jumped) {
+      // New ground: the tracking's map holds almost nothing of what the
+      // scan sees, so there is nothing to fit. It goes on from the pose
+      // held and maps the scan (below), as the walls layer does.
+      const bool new_ground = !jumped && options_.track_new_ground > 0.0 && pts.size() >= 30 &&
+                              ndt_.covered(pts, guess, 1.0) < options_.track_new_ground;
+      if (new_ground) {
+        if (lost_ > 0) ++stats_.new_ground;
+        lost_ = 0;
+        pending_jump_.reset();
+      } else if (!jumped) {
         // Nothing moves, and nothing goes into the map until a fit is
         // accepted or a correlative match confirms the pose (matchScan).
         if (lost_++ == options_.lost_scans) ++stats_.track_lost;
@@ -374,6 +411,15 @@ void Localizer::save(ArchiveWriter& w) const {
   w.i32(stats_.track_lost);
   w.i32(stats_.jumps);
   ndt_.save(w);
+  // Version 4: the drift budget, the dock's sightings, new ground.
+  w.f64(drift_budget_);
+  w.f64(yaw_budget_);
+  w.boolean(has_fix_);
+  w.boolean(last_odom_.has_value());
+  w.pose(last_odom_.value_or(Pose2{0.0, 0.0, 0.0}));
+  w.f64(last_stamp_);
+  for (int v : {stats_.over_budget, stats_.dock_sightings, stats_.dock_refused, stats_.new_ground}) w.i32(v);
+  w.f64(stats_.dock_largest_offset);
 }
 
 void Localizer::load(ArchiveReader& r) {
@@ -389,6 +435,22 @@ void Localizer::load(ArchiveReader& r) {
   if (lost_ < 0 || stats_.track_lost < 0) r.fail("a negative count of lost tracking");
   ndt_.load(r);
   field_scans_ = -1;
+  if (r.version() >= 4) {
+    drift_budget_ = r.finite("drift budget");
+    yaw_budget_ = r.finite("heading drift budget");
+    if (drift_budget_ < 0.0 || yaw_budget_ < 0.0) r.fail("a negative drift budget");
+    has_fix_ = r.boolean("pose fixed since the start");
+    const bool has_odom = r.boolean("last odometry pose known");
+    const Pose2 odom = r.pose("last odometry pose");
+    last_odom_.reset();
+    if (has_odom) last_odom_ = odom;
+    last_stamp_ = r.finite("last scan's stamp");
+    for (int* v : {&stats_.over_budget, &stats_.dock_sightings, &stats_.dock_refused, &stats_.new_ground}) {
+      *v = r.i32("localizer count");
+      if (*v < 0) r.fail("a negative localizer count");
+    }
+    stats_.dock_largest_offset = r.finite("largest dock offset");
+  }
 }
 
 }  // namespace trolleybot::nodes

@@ -35,6 +35,16 @@ class Localizer {
   /// scan's pose is not known (re-aligning): it must not be mapped.
   bool observe(Scan* scan, const world_model::HybridMap& map);
 
+  /// The dock's marker seen (hw::DockSighting): the dock `dock_in_base`
+  /// from the base, whose odometry pose is `odom`; the dock at `dock` in the
+  /// map. While enabled with LocalizationOptions::dock_marker: moves the
+  /// correction by dock_gain of the way to the pose the sighting gives, and
+  /// the pose counts as fixed; a sighting more than dock_max_offset from the
+  /// mission's pose is refused. Ignored while re-aligning. True when applied.
+  bool sightDock(const Pose2& dock_in_base, const Pose2& dock, const Pose2& odom);
+  /// Whether sightDock would use a sighting (the caller need not look).
+  bool usesDockMarker() const { return options_.enabled && options_.dock_marker && realign_left_ == 0; }
+
   /// The odometry restarted (a robot's FAST-LIO after the process was
   /// killed): `prior` is where the mission last had the robot, in the map
   /// frame (the journal's), and `odom` the new odometry's pose now. The
@@ -49,18 +59,22 @@ class Localizer {
   const std::string& realignFailure() const { return realign_failure_; }
 
   struct Stats {
-    int matches = 0;               ///< tried
-    int accepted = 0;              ///< good enough to use
-    int applied = 0;               ///< that moved the correction (an offset above min_offset)
-    double largest_offset = 0.0;   ///< [m] the largest accepted offset
-    int tracked = 0;               ///< scans refined between the matches (LocalizationOptions::track)
-    int track_applied = 0;         ///< of those, applied
-    int track_lost = 0;            ///< times the tracking lost the walls (the correlative search took over)
-    int jumps = 0;                 ///< jumps the tracking took whole (two agreeing fits beyond a scan's drift)
-    int over_budget = 0;           ///< corrections refused as beyond what the odometry can have drifted
-    std::string last_rejection;    ///< why the newest rejected match was
-    std::vector<double> match_ms;  ///< wall clock per match, the field's rebuild included (statistics only)
-    std::vector<double> track_ms;  ///< wall clock per refined scan, the field's rebuild included
+    int matches = 0;                   ///< tried
+    int accepted = 0;                  ///< good enough to use
+    int applied = 0;                   ///< that moved the correction (an offset above min_offset)
+    double largest_offset = 0.0;       ///< [m] the largest accepted offset
+    int tracked = 0;                   ///< scans refined between the matches (LocalizationOptions::track)
+    int track_applied = 0;             ///< of those, applied
+    int track_lost = 0;                ///< times the tracking lost the walls (the correlative search took over)
+    int jumps = 0;                     ///< jumps the tracking took whole (two agreeing fits beyond a scan's drift)
+    int new_ground = 0;                ///< losses ended on new ground (LocalizationOptions::track_new_ground)
+    int over_budget = 0;               ///< corrections refused as beyond what the odometry can have drifted
+    int dock_sightings = 0;            ///< of the dock's marker, applied (sightDock)
+    int dock_refused = 0;              ///< of the dock's marker, refused as too far from the mission's pose
+    double dock_largest_offset = 0.0;  ///< [m] the largest offset an applied sighting showed
+    std::string last_rejection;        ///< why the newest rejected match was
+    std::vector<double> match_ms;      ///< wall clock per match, the field's rebuild included (statistics only)
+    std::vector<double> track_ms;      ///< wall clock per refined scan, the field's rebuild included
     /// The re-alignment after an odometry restart: "" (none), "done", "failed".
     std::string realign;
     int realign_scans = 0;        ///< scans it took
@@ -73,6 +87,9 @@ class Localizer {
   const Stats& stats() const { return stats_; }
 
   void save(ArchiveWriter& w) const;
+  /// Reads what save wrote; a mission record before version 4 holds no
+  /// drift budget (the first correction after the resume is unbounded) and
+  /// no dock sightings.
   void load(ArchiveReader& r);
 
  private:

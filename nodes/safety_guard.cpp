@@ -24,6 +24,39 @@ void SafetyGuard::prepare(const Scan& raw) {
   world_model::maskSelf(&scan, ctx_.model, false, 0.0, mo.body_mask_margin);
   parts_ = {ctx_.model.base.footprint()};
   Polygon2 load_mask;
+  if (!holding_) load_fitted_ = false;
+  const double top = ctx_.model.base.body_height;
+  const double load_top = ctx_.model.gripper.load_height + 0.03;
+  const double lidar_x = ctx_.model.lidar.x;
+  if (holding_ && !load_fitted_ && ctx_.skills.safety.fit_load) {
+    // The load where its own returns put it, once per grasp (the grasp's
+    // estimate is the camera's, in the drifting frame).
+    load_fitted_ = true;
+    const world_model::ScanToMap to_map(scan);
+    const GripperModel& g = ctx_.model.gripper;
+    const Polygon2 near = ctx_.trolleyFootprint(ctx_.held_load, 0.3);
+    std::vector<Vec2> returns;
+    for (size_t i = 0; i < scan.points.size(); ++i) {
+      if (!(scan.range[i] > 0.0f) || scan.range[i] > 3.0f) continue;
+      const Eigen::Vector3f& p = scan.points[i];
+      const double z = to_map(p).z();
+      if (z < 0.08 || z > load_top) continue;
+      const Vec2 q(p.x() + lidar_x, p.y());
+      if (pointInPolygon(near, q)) returns.push_back(q);
+    }
+    const double margin = ctx_.skills.safety.load_allowance + 0.01;
+    const Pose2 fitted =
+        fitHeldLoad(returns, ctx_.held_load, g.position_tolerance + 0.05, g.heading_tolerance + 2.0 * M_PI / 180.0, 15,
+                    [&](const Pose2& at) { return ctx_.trolleyFootprint(at, margin); });
+    if ((fitted.position() - ctx_.held_load.position()).norm() > 0.01) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "the held load fitted to its returns: %.2f m and %.1f° from the grasp's estimate",
+                    (fitted.position() - ctx_.held_load.position()).norm(),
+                    std::abs(wrapAngle(fitted.yaw - ctx_.held_load.yaw)) * 180.0 / M_PI);
+      ctx_.log(buf);
+    }
+    ctx_.held_load = fitted;
+  }
   if (holding_) {
     const double allowance = ctx_.skills.safety.load_allowance;
     parts_.push_back(ctx_.trolleyFootprint(ctx_.held_load, allowance));
@@ -31,9 +64,6 @@ void SafetyGuard::prepare(const Scan& raw) {
   }
   points_.clear();
   const world_model::ScanToMap to_map(scan);
-  const double top = ctx_.model.base.body_height;
-  const double load_top = ctx_.model.gripper.load_height + 0.03;
-  const double lidar_x = ctx_.model.lidar.x;
   // Within 3 m (what one period and a stop can reach), above the floor's
   // 8 cm and below the body's top.
   for (size_t i = 0; i < scan.points.size(); ++i) {

@@ -7,6 +7,7 @@
 /// within `safety_margin` of one by a stop, counts the stops and their episodes, and fails the navigation when stopped
 /// for `safety_stop_patience` — the tree then backs up or re-plans from where the robot stands.
 
+#include <cmath>
 #include <optional>
 #include <vector>
 
@@ -15,6 +16,19 @@
 #include "nodes/safety_check.h"
 
 namespace trolleybot::nodes {
+
+/// Where a held load sits on the robot (base frame), from its own returns:
+/// the outline `footprint(pose, margin)` holding the most of `returns`
+/// (band-height returns, base frame) within `max_shift` [m] and
+/// `max_turn` [rad] of `estimate`; of equals, the nearest. The estimate
+/// (the camera's mean pose of the trolley, taken where the grasp was) can
+/// be a few centimetres off under a drifting odometry, and the load's own
+/// returns outside its outline then stop the robot "a return within 3 cm
+/// ahead". Returns `estimate` when it holds as many, or fewer than
+/// `min_returns` lie near it.
+template <typename Footprint>
+Pose2 fitHeldLoad(const std::vector<Vec2>& returns, const Pose2& estimate, double max_shift, double max_turn,
+                  int min_returns, Footprint&& footprint);
 
 class SafetyGuard {
  public:
@@ -47,11 +61,52 @@ class SafetyGuard {
   /// stopped the robot; right after a release they were missing).
   std::optional<Scan> scan_;
   bool holding_ = false;
+  bool load_fitted_ = false;  ///< the held load's pose fitted to its own returns (fitHeldLoad) since the grasp
   SafetyStopPatience patience_;
   int stops_ = 0;
   bool blind_ = false;  ///< stopped for want of a frame now
   int blind_stops_ = 0;
   double last_log_ = -1e9;  ///< [s] when a stop was last logged
 };
+
+template <typename Footprint>
+Pose2 fitHeldLoad(const std::vector<Vec2>& returns, const Pose2& estimate, double max_shift, double max_turn,
+                  int min_returns, Footprint&& footprint) {
+  if (static_cast<int>(returns.size()) < min_returns) return estimate;
+  auto count = [&](const Pose2& at) {
+    const Polygon2 outline = footprint(at);
+    int n = 0;
+    for (const Vec2& q : returns) n += pointInPolygon(outline, q);
+    return n;
+  };
+  const int at_estimate = count(estimate);
+  Pose2 best = estimate;
+  int best_n = at_estimate;
+  double best_shift = 0.0;
+  // Coarse, then fine about the coarse best (the outline's counts change
+  // by the cell, not smoothly).
+  auto search = [&](const Pose2& centre, double reach, double step, double turn_reach, double turn_step) {
+    const int nx = static_cast<int>(std::round(reach / step)), ny = nx;
+    const int nt = turn_step > 0.0 ? static_cast<int>(std::round(turn_reach / turn_step)) : 0;
+    const Pose2 c = centre;
+    for (int it = -nt; it <= nt; ++it)
+      for (int iy = -ny; iy <= ny; ++iy)
+        for (int ix = -nx; ix <= nx; ++ix) {
+          const Pose2 p{c.x + ix * step, c.y + iy * step, wrapAngle(c.yaw + it * turn_step)};
+          const double dx = p.x - estimate.x, dy = p.y - estimate.y, dt = wrapAngle(p.yaw - estimate.yaw);
+          if (std::hypot(dx, dy) > max_shift + 1e-9 || std::abs(dt) > max_turn + 1e-9) continue;
+          const double shift = dx * dx + dy * dy + 0.25 * dt * dt;  // a radian weighs as half a metre
+          const int n = count(p);
+          if (n > best_n || (n == best_n && shift < best_shift)) {
+            best = p;
+            best_n = n;
+            best_shift = shift;
+          }
+        }
+  };
+  search(estimate, max_shift, 0.04, max_turn, 4.0 * M_PI / 180.0);
+  search(best, 0.04, 0.01, 4.0 * M_PI / 180.0, 1.0 * M_PI / 180.0);
+  return best_n > at_estimate ? best : estimate;
+}
 
 }  // namespace trolleybot::nodes

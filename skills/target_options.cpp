@@ -125,7 +125,8 @@ const OptionTable<SafetyOptions>& safetyOptionTable() {
                   "no LiDAR frame for this long: the robot stops until one arrives")
           .number("load_allowance", &O::load_allowance, 0.0, 0.15, "m",
                   "a held load's outline, where the grasp put it, grown by this for the check (returns within it are "
-                  "the load's)");
+                  "the load's)")
+          .flag("fit_load", &O::fit_load, "the held load's pose fitted to its own returns once per grasp");
   return t;
 }
 

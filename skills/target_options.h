@@ -167,6 +167,11 @@ struct SafetyOptions {
   /// wider mask (world_model.mapper.self_mask_margin) hid a wall beside the
   /// load from the check until the load touched it.
   double load_allowance = 0.02;
+  /// The held load's pose fitted to its own returns once per grasp
+  /// (nodes::fitHeldLoad), not taken from the camera's estimate alone: under
+  /// a drifting odometry that estimate was a few centimetres off and the
+  /// load's own rails stopped the robot "a return within 3 cm ahead".
+  bool fit_load = true;
   bool isValid(std::string* why) const;
 };
 

@@ -58,6 +58,26 @@ bool NdtMap::gaussian(int ix, int iy, double min_sigma, Gaussian* g) const {
   return true;
 }
 
+double NdtMap::covered(const std::vector<Vec2>& points, const Pose2& pose, double radius) const {
+  if (points.empty()) return 0.0;
+  const double r = options_.resolution;
+  const int k = static_cast<int>(std::ceil(radius / r));
+  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+  int n = 0;
+  for (const Vec2& q : points) {
+    const double x = pose.x + c * q.x() - s * q.y(), y = pose.y + s * q.x() + c * q.y();
+    const int ix = static_cast<int>(std::floor(x / r)), iy = static_cast<int>(std::floor(y / r));
+    bool near = false;
+    for (int dy = -k; dy <= k && !near; ++dy)
+      for (int dx = -k; dx <= k && !near; ++dx) {
+        const auto it = cells_.find(key(ix + dx, iy + dy));
+        near = it != cells_.end() && it->second.n >= options_.min_points;
+      }
+    n += near;
+  }
+  return static_cast<double>(n) / points.size();
+}
+
 NdtFit NdtMap::fit(const std::vector<Vec2>& points, const Pose2& guess, bool wide) const {
   NdtFit fit;
   fit.pose = guess;

@@ -68,6 +68,10 @@ class NdtMap {
   /// the map frame). `wide`: starts on distributions coarse_sigma wide
   /// (finds a jump of a few decimetres; a tracking step does not need it).
   NdtFit fit(const std::vector<Vec2>& points, const Pose2& guess, bool wide = false) const;
+  /// The share of `points` (the sensor's frame, at `pose`) with a usable
+  /// cell within `radius`: how much of what the sensor sees this map holds
+  /// at all (low: new ground, not a bad fit).
+  double covered(const std::vector<Vec2>& points, const Pose2& pose, double radius) const;
   size_t cells() const { return cells_.size(); }
   const NdtOptions& options() const { return options_; }
   void clear() { cells_.clear(); }

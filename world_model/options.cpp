@@ -218,6 +218,9 @@ const OptionTable<LocalizationOptions>& localizationOptionTable() {
           .number("track_gain", &O::track_gain, 0.01, 1.0, "", "of a refined scan's offset, applied")
           .number("track_prior", &O::track_prior, 1e-4, 1.0, "m",
                   "the odometry's step's spread against which a fit's direction is weighed")
+          .number("track_new_ground", &O::track_new_ground, 0.0, 1.0, "",
+                  "a scan with less than this share of its wall returns within 1 m of the tracking's map is new "
+                  "ground: tracked on from the pose held, and added (0 = off)")
           .number("track_max_step", &O::track_max_step, 0.0, 1.0, "m",
                   "a refined scan's offset beyond this is a wrong fit: refused")
           .number("track_max_step_deg", &O::track_max_step_deg, 0.0, 10.0, "°", "(with track_max_step)")
@@ -225,6 +228,11 @@ const OptionTable<LocalizationOptions>& localizationOptionTable() {
                   "a correction beyond this share of the distance driven since the last fix (and the odometry's "
                   "jumps) is a wrong match: refused")
           .number("max_yaw_drift_deg", &O::max_yaw_drift_deg, 0.0, 360.0, "°/min", "(with max_drift) in heading")
+          .flag("dock_marker", &O::dock_marker,
+                "while enabled: the dock's marker, when the camera sees it, fixes the pose (the dock's is known)")
+          .number("dock_gain", &O::dock_gain, 0.01, 1.0, "", "of the way to a sighting's pose, applied per sighting")
+          .number("dock_max_offset", &O::dock_max_offset, 0.0, 100.0, "m",
+                  "a sighting that puts the robot farther than this from the mission's pose is refused")
           .number("field_radius", &O::field_radius, 1.0, 100.0, "m",
                   "the likelihood field is built this far around the robot")
           .number("realign_xy", &O::realign_xy, 0.05, 5.0, "m",

@@ -254,6 +254,14 @@ struct LocalizationOptions {
   /// information there), so a direction the scan barely fixes follows the
   /// odometry.
   double track_prior = 0.005;
+  /// New ground: a scan whose wall returns lie mostly (all but this share)
+  /// more than 1 m from any distribution of the tracking's map is not a bad
+  /// fit but a place that map does not hold yet. The tracking goes on from
+  /// the pose held (not a fix: the drift budget keeps growing) and adds the
+  /// scan, instead of staying lost until a correlative correction (without
+  /// this, a loss in a large building lasted until the end: the map never
+  /// grew past where it was lost). 0: off.
+  double track_new_ground = 0.3;
   double track_max_step = 0.1;      ///< [m]
   double track_max_step_deg = 1.0;  ///< [°]
   /// What the odometry can have drifted since the pose was last fixed (a
@@ -265,6 +273,15 @@ struct LocalizationOptions {
   /// corridor's repeated doors — and refused.
   double max_drift = 0.03;
   double max_yaw_drift_deg = 1.5;  ///< [° a minute]
+  /// The dock's marker (a fiducial over the dock, hw::Robot::dockSighting):
+  /// while `enabled`, each sighting moves the correction by dock_gain of the
+  /// way to the pose it gives (the dock's pose in the map is the
+  /// operator's), and fixes the pose (the drift budget starts again). A
+  /// sighting that puts the robot more than dock_max_offset from where the
+  /// mission holds it is refused: another marker, or a wrong detection.
+  bool dock_marker = true;
+  double dock_gain = 0.1;
+  double dock_max_offset = 6.0;  ///< [m]
   /// [m] the likelihood field is built this far around the robot (the
   /// LiDAR's reach and the search's).
   double field_radius = 14.0;

@@ -134,6 +134,7 @@ hw::ros::RosRobotOptions robotOptions(const ::ros::NodeHandle& pnh, const RobotM
   t.cloud = stringParam(pnh, "topics/cloud", t.cloud);
   t.odometry = stringParam(pnh, "topics/odometry", t.odometry);
   t.detections = stringParam(pnh, "topics/detections", t.detections);
+  t.dock_marker = stringParam(pnh, "topics/dock_marker", t.dock_marker);
   t.cmd_vel = stringParam(pnh, "topics/cmd_vel", t.cmd_vel);
   t.estop = stringParam(pnh, "topics/estop", t.estop);
   t.gripper_state = stringParam(pnh, "topics/gripper_state", t.gripper_state);

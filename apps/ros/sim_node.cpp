@@ -12,6 +12,7 @@
 #include <memory>
 
 #include <geometry_msgs/PoseArray.h>
+#include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
@@ -74,6 +75,8 @@ int runSim(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
   ::ros::Publisher cloud_pub = nh.advertise<sensor_msgs::PointCloud2>(t.cloud, 4);
   ::ros::Publisher odom_pub = nh.advertise<nav_msgs::Odometry>(t.odometry, 50);
   ::ros::Publisher det_pub = nh.advertise<geometry_msgs::PoseArray>(t.detections, 10);
+  ::ros::Publisher dock_pub;
+  if (!t.dock_marker.empty()) dock_pub = nh.advertise<geometry_msgs::PoseStamped>(t.dock_marker, 10);
   ::ros::Publisher grip_pub = nh.advertise<std_msgs::String>(t.gripper_state, 10);
   ::ros::Publisher step_pub = nh.advertise<std_msgs::UInt64MultiArray>(t.lockstep, 100);
   ::ros::Publisher clock_pub = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
@@ -167,6 +170,16 @@ int runSim(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
     d.header.frame_id = f.odom;  // the world frame: transformed by the mission with tf
     for (const hw::TrolleyDetection& det : sim.detections()) d.poses.push_back(hw::ros::poseOf(planar(det.pose, 0.0)));
     det_pub.publish(d);
+    // The dock's marker, when the camera sees it, in base_link (not waited
+    // for by the lockstep: a sighting is used only with matching on).
+    if (dock_pub)
+      if (const std::optional<hw::DockSighting> ds = sim.dockSighting()) {
+        geometry_msgs::PoseStamped m;
+        m.header.stamp = stamp;
+        m.header.frame_id = f.base;
+        m.pose = hw::ros::poseOf(planar(ds->dock_in_base, 0.0));
+        dock_pub.publish(m);
+      }
     sensor_msgs::JointState js;
     js.header.stamp = stamp;
     js.name = {t.steering_joint};

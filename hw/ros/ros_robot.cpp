@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include <geometry_msgs/PoseArray.h>
+#include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
 #include <sensor_msgs/JointState.h>
@@ -129,7 +130,7 @@ bool RosRobotOptions::isValid(std::string* why) const {
 /// The ROS handles.
 class RosRobot::Impl {
  public:
-  ::ros::Subscriber cloud, odom, detections, estop, gripper_state, joints, lockstep, metadata;
+  ::ros::Subscriber cloud, odom, detections, dock_marker, estop, gripper_state, joints, lockstep, metadata;
   ::ros::Publisher cmd_vel;
   ::ros::ServiceClient grasp, release;
   std::unique_ptr<tf2_ros::Buffer> tf;
@@ -231,6 +232,30 @@ RosRobot::RosRobot(::ros::NodeHandle& nh, const RobotModel& model, const RosRobo
         }
       },
       ::ros::VoidConstPtr(), nodelay);
+
+  if (!t.dock_marker.empty())
+    h.dock_marker = nh.subscribe<geometry_msgs::PoseStamped>(
+        t.dock_marker, 4,
+        [this](const geometry_msgs::PoseStampedConstPtr& msg) {
+          Eigen::Isometry3d to_base = Eigen::Isometry3d::Identity();
+          if (!msg->header.frame_id.empty() && msg->header.frame_id != options_.frames.base) {
+            try {
+              to_base = toIsometry(
+                  impl_->tf->lookupTransform(options_.frames.base, msg->header.frame_id, msg->header.stamp).transform);
+            } catch (const std::exception& e) {
+              return drop("unknown frame", std::string("dock marker: ") + e.what());
+            }
+          }
+          const Eigen::Isometry3d T = to_base * isometryOf(msg->pose);
+          if (!T.matrix().allFinite()) return drop("not finite", "a dock marker with a NaN or inf pose");
+          ++stats_.dock_sightings;
+          DockSighting d;
+          d.dock_in_base = {T.translation().x(), T.translation().y(), yawOf(T.rotation())};
+          d.range = T.translation().norm();
+          dock_sighting_ = d;
+          dock_sighting_stamp_ = msg->header.stamp.toSec();
+        },
+        ::ros::VoidConstPtr(), nodelay);
 
   h.estop = nh.subscribe<std_msgs::Bool>(t.estop, 2, [this](const std_msgs::BoolConstPtr& msg) {
     if (msg->data != estop_) notice(msg->data ? "e-stop pressed: the mission holds" : "e-stop released");
@@ -372,6 +397,13 @@ std::optional<Scan> RosRobot::pollScan() {
 std::vector<TrolleyDetection> RosRobot::detections() {
   std::vector<TrolleyDetection> out;
   out.swap(detections_);
+  return out;
+}
+
+std::optional<DockSighting> RosRobot::dockSighting() {
+  std::optional<DockSighting> out;
+  out.swap(dock_sighting_);
+  if (out && clock_.now() - dock_sighting_stamp_ > options_.sensor_timeout) return std::nullopt;  // stale
   return out;
 }
 

@@ -37,6 +37,10 @@ struct RosTopics {
   std::string cloud = "/ouster/points";
   std::string odometry = "/Odometry";
   std::string detections = "/trolleybot/detections";  ///< geometry_msgs/PoseArray, any frame
+  /// geometry_msgs/PoseStamped: the dock's pose as the dock's marker
+  /// detector (e.g. apriltag_ros) sees it, in any frame on the robot
+  /// (transformed to base_link with tf at the stamp). Empty: not read.
+  std::string dock_marker = "/trolleybot/dock_marker";
   std::string cmd_vel = "/cmd_vel";
   std::string estop = "/trolleybot/estop";       ///< std_msgs/Bool, true: halted
   std::string gripper_state = "/gripper/state";  ///< std_msgs/String "holding" (or Int8 1) = a trolley is held
@@ -90,7 +94,7 @@ struct RosRobotOptions {
 
 /// What the bridge counted (the node's diagnostics and summary).
 struct RosRobotStats {
-  long clouds = 0, scans = 0, odometry = 0, detections = 0;
+  long clouds = 0, scans = 0, odometry = 0, detections = 0, dock_sightings = 0;
   std::map<std::string, long> dropped;  ///< by reason
   long overruns = 0;                    ///< control periods that ended late (realtime pace)
   std::vector<double> period_wall_ms;   ///< wall time between the starts of successive periods (realtime pace)
@@ -121,6 +125,9 @@ class RosRobot : public Robot {
   double steeringAngle() const override { return steer_; }
   std::optional<Scan> pollScan() override;
   std::vector<TrolleyDetection> detections() override;
+  /// The newest dock marker sighting not yet returned, if it is not older
+  /// than sensor_timeout.
+  std::optional<DockSighting> dockSighting() override;
   void command(const Command& cmd) override;
   GraspResult grasp() override;
   bool release() override;
@@ -176,6 +183,8 @@ class RosRobot : public Robot {
   std::deque<PendingCloud> clouds_;
   std::deque<Scan> scans_;
   std::vector<TrolleyDetection> detections_;
+  std::optional<DockSighting> dock_sighting_;
+  double dock_sighting_stamp_ = 0.0;  ///< [s]
   double last_cloud_stamp_ = -1e300;
   std::string hold_, last_hold_;
   std::vector<std::string> notices_;

@@ -25,7 +25,10 @@ const OptionTable<CameraOptions>& cameraOptionTable() {
       OptionTable<O>()
           .number("position_noise", &O::position_noise, 0.0, 5.0, "m", "std-dev of the reported position")
           .number("heading_noise", &O::heading_noise, 0.0, 3.0, "rad", "std-dev of the reported heading")
-          .number("miss_rate", &O::miss_rate, 0.0, 1.0, "", "probability that a visible trolley is missed");
+          .number("miss_rate", &O::miss_rate, 0.0, 1.0, "", "probability that a visible trolley is missed")
+          .number("dock_marker_height", &O::dock_marker_height, 0.0, 20.0, "m",
+                  "the dock's marker stands this high over the dock (0 = no marker)")
+          .number("dock_marker_range", &O::dock_marker_range, 0.0, 100.0, "m", "the camera sees the marker this far");
   return t;
 }
 

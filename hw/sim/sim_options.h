@@ -32,6 +32,12 @@ struct CameraOptions {
   double position_noise = 0.03;  ///< [m] std-dev of the reported position
   double heading_noise = 0.03;   ///< [rad] std-dev of the reported heading
   double miss_rate = 0.0;        ///< probability that a visible trolley is missed
+  /// The dock's marker (hw::DockSighting): a fiducial this high over the
+  /// dock's pose (0: none), seen within dock_marker_range and the camera's
+  /// field of view when nothing but a held trolley's open basket stands in
+  /// the line of sight, with the position and heading noise above.
+  double dock_marker_height = 2.5;  ///< [m]
+  double dock_marker_range = 6.0;   ///< [m]
   bool isValid(std::string* why) const;
 };
 

@@ -501,6 +501,47 @@ std::vector<TrolleyDetection> Simulator::detections() {
   return out;
 }
 
+std::optional<DockSighting> Simulator::dockSighting() {
+  const CameraOptions& c = options_.camera;
+  if (c.dock_marker_height <= 0.0) return std::nullopt;
+  const CameraModel& cam = options_.robot.camera;
+  const Vec2 origin = gripperPoint();
+  const Vec2 rel = world_->dock.pose.position() - origin;
+  const double dist = rel.norm();
+  if (dist > c.dock_marker_range || dist < 1e-6) return std::nullopt;
+  if (std::abs(wrapAngle(std::atan2(rel.y(), rel.x()) - base_.pose.yaw)) > cam.horizontal_fov / 2) return std::nullopt;
+  // The marker is a plate (0.3 m), not a point: seen when the lines of
+  // sight to at least three of its centre and four edges are clear of
+  // whatever stands in them (walls, ceilings, people, other trolleys). A
+  // held trolley is passed through: its basket is open wire right in front
+  // of the camera, whose slats hide a line of sight but not the plate.
+  constexpr double kHalfPlate = 0.15;
+  const Vec2 side = Vec2(-rel.y(), rel.x()) / dist;
+  int clear = 0;
+  std::vector<RayInterval> iv;
+  std::vector<CeilingSpan> cs;
+  for (const auto& [lateral, up] :
+       {std::pair{0.0, 0.0}, {kHalfPlate, 0.0}, {-kHalfPlate, 0.0}, {0.0, kHalfPlate}, {0.0, -kHalfPlate}}) {
+    const Vec2 to = rel + lateral * side;
+    const double d = to.norm();
+    caster_->intervals(origin, to / d, d, &iv);
+    caster_->ceilingSpans(origin, to / d, d, &cs);
+    const double slope = (c.dock_marker_height + up - cam.mount_height) / d;
+    const RayHit hit = RayCaster::firstHit(iv, cs, cam.mount_height, slope, d, held_);
+    clear += !(hit.hit && hit.distance < d - 1e-6);
+  }
+  if (clear < 3) return std::nullopt;
+  // Its noise from a stream of its own, drawn afresh from the seed and the
+  // step: nothing to journal, and no other stream's draws move.
+  Rng rng(Rng::mix(seed_ ^ 0xd0c3a11e5ULL, static_cast<uint64_t>(steps_)));
+  const Pose2 truth = base_.pose.inverse().compose(world_->dock.pose);
+  DockSighting s;
+  s.dock_in_base = {truth.x + c.position_noise * rng.gaussian(), truth.y + c.position_noise * rng.gaussian(),
+                    wrapAngle(truth.yaw + c.heading_noise * rng.gaussian())};
+  s.range = dist;
+  return s;
+}
+
 std::optional<TrolleyDetection> Simulator::falsePositive() {
   const double p = options_.faults.camera_false_positive;
   if (p <= 0.0 || !phantom_rng_.bernoulli(p)) return std::nullopt;

@@ -78,6 +78,7 @@ class Simulator : public Robot {
   double steeringAngle() const override { return base_.steer; }
   std::optional<Scan> pollScan() override;
   std::vector<TrolleyDetection> detections() override;
+  std::optional<DockSighting> dockSighting() override;
   void command(const Command& cmd) override { command_ = cmd; }
   GraspResult grasp() override;
   bool release() override;

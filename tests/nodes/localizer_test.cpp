@@ -214,10 +214,10 @@ TEST(Localizer, ACorrectionRoundTripsThroughTheJournal) {
   }
   EXPECT_GT(a.stats().applied, 0);
   EXPECT_LT((a.correct(off).position() - m.scan.sensor_pose.position()).norm(), 0.1);
-  ArchiveWriter w("mission", 1);
+  ArchiveWriter w("mission", 4);  // the mission record's version that holds the drift budget
   a.save(w);
   Localizer b(o);
-  ArchiveReader r(w.finish(), "mission.bin", "mission", 1);
+  ArchiveReader r(w.finish(), "mission.bin", "mission", 4);
   b.load(r);
   r.end();
   EXPECT_EQ(b.correction().x, a.correction().x);
@@ -381,6 +381,119 @@ TEST(ScanMatcher, TheWholeMapSearchFindsTheTruePoseAndPrunes) {
   // Without walls there is nothing to find.
   world_model::ScanMatcher empty;
   EXPECT_FALSE(empty.matchGlobally(m.scan, step, 1.0).ok);
+}
+
+TEST(Localizer, TheDocksMarkerPullsThePoseToWhereItPutsTheRobotUnlessItIsFar) {
+  world_model::LocalizationOptions o;
+  o.enabled = true;
+  const Pose2 dock{2.0, 1.0, M_PI / 2};
+  const Pose2 truth{4.0, 3.0, 0.4};                  // where the robot stands
+  const Pose2 seen = truth.inverse().compose(dock);  // the dock from it
+  const Pose2 odom{4.6, 2.7, 0.45};                  // the odometry: 0.67 m and 3° off
+  {
+    Localizer l(o);
+    EXPECT_TRUE(l.usesDockMarker());
+    double last = (l.correct(odom).position() - truth.position()).norm();
+    for (int i = 0; i < 60; ++i) {
+      ASSERT_TRUE(l.sightDock(seen, dock, odom));
+      const double err = (l.correct(odom).position() - truth.position()).norm();
+      EXPECT_LT(err, last + 1e-12);
+      last = err;
+    }
+    EXPECT_LT(last, 0.01);
+    EXPECT_LT(std::abs(wrapAngle(l.correct(odom).yaw - truth.yaw)), 0.2 * M_PI / 180);
+    EXPECT_EQ(l.stats().dock_sightings, 60);
+    EXPECT_NEAR(l.stats().dock_largest_offset, (odom.position() - truth.position()).norm(), 1e-9);
+    // Round trip through the journal: the count and the correction.
+    ArchiveWriter w("mission", 4);
+    l.save(w);
+    const std::string data = w.finish();
+    ArchiveReader r(data, "test", "mission", 4);
+    Localizer back(o);
+    back.load(r);
+    r.end();
+    EXPECT_EQ(back.stats().dock_sightings, 60);
+    EXPECT_NEAR(back.correct(odom).x, l.correct(odom).x, 1e-12);
+  }
+  {
+    // Seven metres off: another marker, or a wrong detection.
+    Localizer l(o);
+    const Pose2 far_odom{11.0, 3.0, 0.4};
+    EXPECT_FALSE(l.sightDock(seen, dock, far_odom));
+    EXPECT_EQ(l.stats().dock_refused, 1);
+    EXPECT_NE(l.stats().last_rejection.find("the dock's marker puts the robot 7.00 m"), std::string::npos)
+        << l.stats().last_rejection;
+    EXPECT_NEAR(l.correct(far_odom).x, far_odom.x, 1e-12);
+  }
+  {
+    // Off with matching (the simulator's perfect odometry), or by its own switch.
+    world_model::LocalizationOptions off = o;
+    off.enabled = false;
+    Localizer a(off);
+    EXPECT_FALSE(a.usesDockMarker());
+    EXPECT_FALSE(a.sightDock(seen, dock, odom));
+    off = o;
+    off.dock_marker = false;
+    Localizer b(off);
+    EXPECT_FALSE(b.sightDock(seen, dock, odom));
+    EXPECT_NEAR(b.correct(odom).x, odom.x, 1e-12);
+  }
+}
+
+// A tracking lost (a run of scans with nothing to fit) while the robot goes
+// on into a room its map never held: with track_new_ground, the first scan
+// there is new ground, the tracking goes on from the pose held and maps it,
+// and the next scans fit again; without it, it stays lost (before stop 48
+// a loss in the terminal lasted to the end of the mission).
+TEST(Localizer, ATrackingLostOnNewGroundGoesOnFromThePoseHeldAndMapsIt) {
+  const hw::sim::World west = twoRooms(24.0, 6.0, 1.2, Pose2{2.0, 3.0, 0.0});
+  const hw::sim::World east = twoRooms(24.0, 6.0, 1.2, Pose2{20.0, 3.0, 0.0});
+  auto scans = [](MissionFixture& f, int n) {
+    std::vector<Scan> out;
+    f.sim.command({0.0, 0.0});
+    while (static_cast<int>(out.size()) < n) {
+      f.sim.step();
+      if (std::optional<Scan> s = f.sim.pollScan()) out.push_back(*s);
+    }
+    return out;
+  };
+  MissionFixture in_west(west), in_east(east);
+  const std::vector<Scan> west_scans = scans(in_west, 30), east_scans = scans(in_east, 20);
+  auto run = [&](double new_ground) {
+    world_model::LocalizationOptions o;
+    o.enabled = true;
+    o.track_new_ground = new_ground;
+    Localizer l(o);
+    MissionFixture f(west);
+    f.look(2.0);
+    for (Scan s : west_scans) {
+      l.observe(&s, f.ctx.mapper.map());
+      f.ctx.mapper.update(s, false);
+    }
+    EXPECT_GT(l.stats().track_applied, 20) << l.stats().last_rejection;
+    // Lost: scans with no returns (a blinded sensor), more than lost_scans.
+    Scan blind = west_scans.back();
+    std::fill(blind.points.begin(), blind.points.end(), Eigen::Vector3f::Constant(NAN));
+    std::fill(blind.range.begin(), blind.range.end(), 0.0f);
+    for (int i = 0; i <= o.lost_scans + 1; ++i) {
+      Scan s = blind;
+      s.stamp += 0.1 * (i + 1);
+      l.observe(&s, f.ctx.mapper.map());
+    }
+    EXPECT_EQ(l.stats().track_lost, 1) << l.stats().last_rejection;
+    // In the east room (the odometry is perfect: the pose held is right).
+    const int applied = l.stats().track_applied;
+    for (Scan s : east_scans) {
+      s.stamp += 10.0;
+      l.observe(&s, f.ctx.mapper.map());
+      f.ctx.mapper.update(s, false);
+    }
+    return l.stats().track_applied - applied;
+  };
+  const int with = run(world_model::LocalizationOptions{}.track_new_ground);
+  const int without = run(0.0);
+  EXPECT_GE(with, 15) << "the east room's scans fit once it is mapped";
+  EXPECT_EQ(without, 0) << "lost, it never maps the east room";
 }
 
 }  // namespace

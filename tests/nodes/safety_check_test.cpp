@@ -5,6 +5,7 @@
 // afar stops before the margin, and returns in an ignored area never stop.
 
 #include "nodes/safety_check.h"
+#include "nodes/safety_guard.h"
 
 #include <gtest/gtest.h>
 
@@ -118,6 +119,37 @@ TEST(SafetyStopPatience, StopsFarApartAreEpisodesThatNeverUseIt) {
     EXPECT_LE(p.stoppedInWindow(), 0.45 + 1e-9);
   }
   EXPECT_EQ(p.episodes(), 100);
+}
+
+// A held trolley's returns (its outline's rails every 3 cm, as the LiDAR
+// sees its near half) where the gripper really holds it, and an estimate
+// 8 cm and 4° off (the camera's mean pose under a drifting odometry): the
+// fit finds the outline that holds them, within a centimetre and a degree.
+TEST(HeldLoad, TheLoadIsFittedToItsOwnReturnsNotTheCamerasEstimate) {
+  const double back = 0.42, front = 0.37, half = 0.32;  // the outline grown by the margin
+  auto outline = [&](const Pose2& at) { return transformPolygon(at, rectanglePolygon({-back, -half}, {front, half})); };
+  const Pose2 truth{1.37, 0.03, 0.02};
+  std::vector<Vec2> returns;
+  // The rails, 1 cm inside the outline: the rear (handle) and the two sides.
+  for (double y = -half + 0.01; y <= half - 0.01; y += 0.03) returns.push_back(truth.transform({-back + 0.01, y}));
+  for (double x = -back + 0.01; x <= front - 0.01; x += 0.03) {
+    returns.push_back(truth.transform({x, -half + 0.01}));
+    returns.push_back(truth.transform({x, half - 0.01}));
+  }
+  const Pose2 estimate{truth.x + 0.05, truth.y - 0.06, truth.yaw + 4.0 * M_PI / 180};
+  const Pose2 fitted = fitHeldLoad(returns, estimate, 0.2, 12.0 * M_PI / 180, 15, outline);
+  EXPECT_LT((fitted.position() - truth.position()).norm(), 0.015);
+  EXPECT_LT(std::abs(wrapAngle(fitted.yaw - truth.yaw)), 1.5 * M_PI / 180);
+  int inside = 0;
+  for (const Vec2& q : returns) inside += pointInPolygon(outline(fitted), q);
+  EXPECT_EQ(inside, static_cast<int>(returns.size()));
+  // Too few returns, or an estimate that already holds them all: the estimate.
+  const std::vector<Vec2> few(returns.begin(), returns.begin() + 10);
+  const Pose2 kept = fitHeldLoad(few, estimate, 0.2, 0.2, 15, outline);
+  EXPECT_EQ(kept.x, estimate.x);
+  const Pose2 same = fitHeldLoad(returns, truth, 0.2, 0.2, 15, outline);
+  EXPECT_EQ(same.x, truth.x);
+  EXPECT_EQ(same.yaw, truth.yaw);
 }
 
 }  // namespace

@@ -181,6 +181,74 @@ TEST(Simulator, CameraSeesTrolleysInItsFrustumWithLineOfSight) {
   }
 }
 
+TEST(Simulator, TheDocksMarkerIsSeenInViewOverAHeldTrolleyAndNotThroughAWall) {
+  const SimOptions o = quiet();
+  World w = trolleyWorld();
+  w.start = graspPose(w, o, 0.0, 0.0);  // the dock 4.9 m ahead, the trolley between
+  {
+    Simulator sim(w, o, 1);
+    ASSERT_TRUE(sim.grasp().success);
+    const std::optional<DockSighting> s = sim.dockSighting();
+    ASSERT_TRUE(s) << "the 2.5 m marker is seen over (and through) the held trolley's basket";
+    const Pose2 truth = sim.baseState().pose.inverse().compose(w.dock.pose);
+    EXPECT_NEAR(s->dock_in_base.x, truth.x, 1e-9);
+    EXPECT_NEAR(s->dock_in_base.y, truth.y, 1e-9);
+    EXPECT_NEAR(wrapAngle(s->dock_in_base.yaw - truth.yaw), 0.0, 1e-9);
+    EXPECT_NEAR(s->range, (w.dock.pose.position() - sim.gripperPoint()).norm(), 1e-9);
+  }
+  {
+    World cabinet = w;  // a cabinet 2 m high just ahead of the held trolley hides the plate
+    cabinet.solids.push_back(Prism::box({7.6, 3.0}, {0.4, 1.0}, 0.0, 0.0, 2.0, PointClass::kObstacle));
+    Simulator sim(cabinet, o, 1);
+    ASSERT_TRUE(sim.grasp().success);
+    EXPECT_FALSE(sim.dockSighting());
+  }
+  {
+    SimOptions none = o;
+    none.camera.dock_marker_height = 0.0;
+    Simulator sim(w, none, 1);
+    EXPECT_FALSE(sim.dockSighting());
+  }
+  {
+    SimOptions near = o;
+    near.camera.dock_marker_range = 4.0;
+    Simulator sim(w, near, 1);
+    EXPECT_FALSE(sim.dockSighting());
+  }
+  {
+    World turned = w;
+    turned.start.yaw += M_PI / 2;
+    Simulator sim(turned, o, 1);
+    EXPECT_FALSE(sim.dockSighting());
+  }
+  {
+    World walled = w;  // a wall to the ceiling between the trolley and the dock
+    walled.solids.push_back(Prism::wall({8.5, 0.0}, {8.5, 6.0}, 0.2));
+    Simulator sim(walled, o, 1);
+    EXPECT_FALSE(sim.dockSighting());
+  }
+  {
+    // With the camera's noise: about the truth, and the same for the same seed and step.
+    SimOptions noisy = o;
+    noisy.camera.position_noise = 0.03;
+    noisy.camera.heading_noise = 0.03;
+    Simulator a(w, noisy, 7), b(w, noisy, 7);
+    ASSERT_TRUE(a.grasp().success && b.grasp().success);  // else the standing trolley hides the plate
+    const Pose2 truth = a.baseState().pose.inverse().compose(w.dock.pose);
+    double sum = 0.0;
+    for (int i = 0; i < 40; ++i) {
+      const std::optional<DockSighting> sa = a.dockSighting(), sb = b.dockSighting();
+      ASSERT_TRUE(sa && sb);
+      EXPECT_EQ(sa->dock_in_base.x, sb->dock_in_base.x);
+      sum += (sa->dock_in_base.position() - truth.position()).norm();
+      a.step();
+      b.step();
+    }
+    EXPECT_GT(sum / 40, 0.005);
+    EXPECT_LT(sum / 40, 0.1);
+  }
+}
+
 TEST(Simulator, SameSeedAndCommandsGiveIdenticalScansAndTrajectory) {
   const World w = loadWorld("gen:office?seed=3&trolleys=4");
   SimOptions o;
