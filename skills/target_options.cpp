@@ -126,7 +126,9 @@ const OptionTable<SafetyOptions>& safetyOptionTable() {
           .number("load_allowance", &O::load_allowance, 0.0, 0.15, "m",
                   "a held load's outline, where the grasp put it, grown by this for the check (returns within it are "
                   "the load's)")
-          .flag("fit_load", &O::fit_load, "the held load's pose fitted to its own returns once per grasp");
+          .flag("fit_load", &O::fit_load,
+                "the held load's pose fitted to its own returns once per grasp (off: it can take a wall just ahead "
+                "of the load for the load)");
   return t;
 }
 

@@ -170,8 +170,12 @@ struct SafetyOptions {
   /// The held load's pose fitted to its own returns once per grasp
   /// (nodes::fitHeldLoad), not taken from the camera's estimate alone: under
   /// a drifting odometry that estimate was a few centimetres off and the
-  /// load's own rails stopped the robot "a return within 3 cm ahead".
-  bool fit_load = true;
+  /// load's own rails stopped the robot "a return within 3 cm ahead". Off by
+  /// default: the fit cannot tell the load's rails from a wall just ahead
+  /// of it, and pulled such a wall into the load's mask (the test
+  /// MissionLoop.TheSafetyGuardSeesAWallJustAheadOfAHeldLoad), which hides
+  /// it from the safety check.
+  bool fit_load = false;
   bool isValid(std::string* why) const;
 };
 
