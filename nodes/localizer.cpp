@@ -35,6 +35,12 @@ bool agree(const Pose2& a, const Pose2& b, const world_model::LocalizationOption
          std::abs(wrapAngle(a.yaw - b.yaw)) < 0.5 * o.min_offset_deg * M_PI / 180.0;
 }
 
+/// `g` of the way from `from` to `to`, in each of x, y and the heading.
+Pose2 partWay(const Pose2& from, const Pose2& to, double g) {
+  return {from.x + g * (to.x - from.x), from.y + g * (to.y - from.y),
+          wrapAngle(from.yaw + g * wrapAngle(to.yaw - from.yaw))};
+}
+
 world_model::NdtOptions ndtOptions(const world_model::LocalizationOptions& o) {
   world_model::NdtOptions n;
   n.resolution = o.ndt_resolution;
@@ -152,9 +158,7 @@ bool Localizer::sightDock(const Pose2& dock_in_base, const Pose2& dock, const Po
     return false;
   }
   const Pose2 target = base.compose(odom.inverse());
-  const double g = options_.dock_gain;
-  correction_ = {correction_.x + g * (target.x - correction_.x), correction_.y + g * (target.y - correction_.y),
-                 wrapAngle(correction_.yaw + g * wrapAngle(target.yaw - correction_.yaw))};
+  correction_ = partWay(correction_, target, options_.dock_gain);
   ++stats_.dock_sightings;
   stats_.dock_largest_offset = std::max(stats_.dock_largest_offset, offset);
   pending_.reset();
@@ -377,9 +381,7 @@ void Localizer::matchScan(const Scan& scan, const Pose2& odom, const world_model
       if (pending_ && agree(*pending_, target, options_)) {
         const Pose2 mean{0.5 * (pending_->x + target.x), 0.5 * (pending_->y + target.y),
                          wrapAngle(pending_->yaw + 0.5 * wrapAngle(target.yaw - pending_->yaw))};
-        const double g = options_.gain;
-        correction_ = {correction_.x + g * (mean.x - correction_.x), correction_.y + g * (mean.y - correction_.y),
-                       wrapAngle(correction_.yaw + g * wrapAngle(mean.yaw - correction_.yaw))};
+        correction_ = partWay(correction_, mean, options_.gain);
         ++stats_.applied;
         pending_.reset();
         lost_ = 0;  // the pose is held again: the tracking resumes from it
