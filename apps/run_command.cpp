@@ -634,22 +634,10 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
     {
       // Scan-to-map matching against the drift: the mission's pose (the
       // odometry's, corrected) against the truth.
-      const nodes::Localizer::Stats& l = ctx.localizer.stats();
       const Pose2 est = ctx.localizer.correct(sim.pose()), truth = sim.baseState().pose;
-      js << "  \"localization\": {\"enabled\": " << (p.world_model.localization.enabled ? "true" : "false")
-         << ", \"matches\": " << l.matches << ", \"accepted\": " << l.accepted << ", \"applied\": " << l.applied
-         << ", \"tracked\": " << l.tracked << ", \"track_applied\": " << l.track_applied
-         << ", \"track_lost\": " << l.track_lost << ", \"jumps\": " << l.jumps << ", \"over_budget\": " << l.over_budget
-         << ", \"new_ground\": " << l.new_ground << ", \"dock_sightings\": " << l.dock_sightings
-         << ", \"dock_refused\": " << l.dock_refused << ", \"dock_largest_offset_m\": " << l.dock_largest_offset
-         << ", \"track_ms_median\": " << eval::median(l.track_ms) << ", \"track_ms_max\": " << maxOf(l.track_ms)
-         << ", \"largest_offset_m\": " << l.largest_offset << ", \"match_ms_median\": " << eval::median(l.match_ms)
-         << ", \"match_ms_max\": " << maxOf(l.match_ms)
+      js << "  \"localization\": {" << localizationJsonFields(ctx.localizer, p.world_model.localization.enabled)
          << ", \"pose_error_m\": " << (est.position() - truth.position()).norm()
-         << ", \"pose_error_deg\": " << std::abs(wrapAngle(est.yaw - truth.yaw)) * 180.0 / M_PI
-         << ", \"last_rejection\": " << jsonString(l.last_rejection) << ", \"realign\": " << jsonString(l.realign)
-         << ", \"realign_scans\": " << l.realign_scans << ", \"realign_offset_m\": " << l.realign_offset
-         << ", \"realign_offset_deg\": " << l.realign_offset_deg << "},\n";
+         << ", \"pose_error_deg\": " << std::abs(wrapAngle(est.yaw - truth.yaw)) * 180.0 / M_PI << "},\n";
     }
     // Frontiers given up as unreachable (their reasons are in the events): a
     // mission can end complete with parts of the building it could not reach.
@@ -846,6 +834,23 @@ void prepareOutputDirectory(const std::string& out, bool force, const std::strin
                                forceName(flag) + " to replace it");
   for (const std::string& f : found) fs::remove_all(fs::path(out) / f);
   fs::create_directories(out);
+}
+
+std::string localizationJsonFields(const nodes::Localizer& localizer, bool enabled) {
+  const nodes::Localizer::Stats& l = localizer.stats();
+  std::ostringstream js;
+  js << "\"enabled\": " << (enabled ? "true" : "false") << ", \"matches\": " << l.matches
+     << ", \"accepted\": " << l.accepted << ", \"applied\": " << l.applied << ", \"tracked\": " << l.tracked
+     << ", \"track_applied\": " << l.track_applied << ", \"track_lost\": " << l.track_lost << ", \"jumps\": " << l.jumps
+     << ", \"over_budget\": " << l.over_budget << ", \"new_ground\": " << l.new_ground
+     << ", \"dock_sightings\": " << l.dock_sightings << ", \"dock_refused\": " << l.dock_refused
+     << ", \"dock_largest_offset_m\": " << l.dock_largest_offset
+     << ", \"track_ms_median\": " << eval::median(l.track_ms) << ", \"track_ms_max\": " << maxOf(l.track_ms)
+     << ", \"largest_offset_m\": " << l.largest_offset << ", \"match_ms_median\": " << eval::median(l.match_ms)
+     << ", \"match_ms_max\": " << maxOf(l.match_ms) << ", \"last_rejection\": " << jsonString(l.last_rejection)
+     << ", \"realign\": " << jsonString(l.realign) << ", \"realign_scans\": " << l.realign_scans
+     << ", \"realign_offset_m\": " << l.realign_offset << ", \"realign_offset_deg\": " << l.realign_offset_deg;
+  return js.str();
 }
 
 void writeMissionState(const std::string& file, const nodes::MissionContext& ctx) {

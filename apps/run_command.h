@@ -8,7 +8,8 @@
 
 namespace trolleybot::nodes {
 class MissionContext;
-}
+class Localizer;
+}  // namespace trolleybot::nodes
 
 namespace trolleybot::apps {
 
@@ -41,6 +42,11 @@ void createJournalDirectory(const std::string& out, const std::function<void(con
 /// holds an earlier report is refused (InputError on `flag`, naming the file
 /// found) unless `force`, which removes that report's files first.
 void prepareOutputDirectory(const std::string& out, bool force, const std::string& flag);
+
+/// The scan-to-map matching's counts as the fields of a JSON object
+/// (`"enabled": …, "matches": …, …`, no braces): summary.json's
+/// "localization" in the simulator and over ROS.
+std::string localizationJsonFields(const nodes::Localizer& localizer, bool enabled);
 
 /// The mission's trolleys and the frontiers given up, as text
 /// (mission_state.txt: for a later look, and for resuming).

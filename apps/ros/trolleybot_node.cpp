@@ -423,6 +423,9 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
        << ", \"p99\": " << eval::percentile(latency_ms, 0.99) << ", \"max\": " << eval::percentile(latency_ms, 1.0)
        << ", \"count\": " << latency_ms.size() << "},\n";
     js << "  \"clouds\": " << robot.stats().clouds << ",\n  \"odometry\": " << robot.stats().odometry << ",\n";
+    js << "  \"dock_markers\": " << robot.stats().dock_sightings << ",\n";
+    js << "  \"localization\": {" << localizationJsonFields(ctx.localizer, p.world_model.localization.enabled)
+       << "},\n";
     js << "  \"odometry_jumps\": " << robot.stats().jumps
        << ",\n  \"cloud_layout\": " << jsonString(robot.stats().layout) << ",\n  \"dropped\": {";
     bool first = true;

@@ -12,12 +12,16 @@
 #include <limits>
 #include <mutex>
 
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
 #include <std_msgs/Bool.h>
 #include <std_msgs/String.h>
+#include <tf2_ros/static_transform_broadcaster.h>
 
 #include "hw/ros/cloud_ingest.h"
+#include "hw/ros/ros_robot.h"
 #include "hw/sim/simulator.h"
 #include "hw/sim/world_io.h"
 #include "tests/hw/ros/ros_support.h"
@@ -53,12 +57,17 @@ class RosFaults : public ::testing::Test {
           status_ = m->data;
         });
     player_ = std::thread([this] { play(); });
-    node_ = std::make_unique<Process>(
-        std::vector<std::string>{TROLLEYBOT_NODE_BIN, "_pace:=realtime", "_autostart:=true",
-                                 "_tree:=" + std::string(TROLLEYBOT_SOURCE_DIR) + "/trees/explore_only.xml",
-                                 "_sensor_timeout:=0.5", "_cloud/max_points:=100000", "_progress:=0", "_out:=" + out()},
-        dir_.path() / "node.log");
+    base_ = sim.pose();
+    std::vector<std::string> args{
+        TROLLEYBOT_NODE_BIN,    "_pace:=realtime",
+        "_autostart:=true",     "_tree:=" + std::string(TROLLEYBOT_SOURCE_DIR) + "/trees/explore_only.xml",
+        "_sensor_timeout:=0.5", "_cloud/max_points:=100000",
+        "_progress:=0",         "_out:=" + out()};
+    for (const std::string& a : extraNodeArgs()) args.push_back(a);
+    node_ = std::make_unique<Process>(args, dir_.path() / "node.log");
   }
+  /// The node's arguments beyond the fixture's.
+  virtual std::vector<std::string> extraNodeArgs() const { return {}; }
   void TearDown() override {
     stop_ = true;
     player_.join();
@@ -117,7 +126,7 @@ class RosFaults : public ::testing::Test {
   testsupport::TempDir dir_;
   ::ros::NodeHandle nh_;
   Scan scan_;
-  Pose2 body_;
+  Pose2 body_, base_;  ///< the LiDAR's and the base's pose, standing
   ::ros::Publisher cloud_pub_, odom_pub_, estop_pub_;
   ::ros::Subscriber cmd_sub_, status_sub_;
   std::thread player_;
@@ -250,6 +259,83 @@ TEST_F(RosFaults, SilentSensorsAndTheEStopHoldTheRobotBadMessagesAreDropped) {
   const size_t h = summary.find("holding: no odometry for ");
   ASSERT_NE(h, std::string::npos) << summary;
   EXPECT_LE(std::atoi(summary.c_str() + h + std::strlen("holding: no odometry for ")), 650) << summary;
+}
+
+/// The robot as above with scan matching on and the two-room world's dock.
+class RosDockMarker : public RosFaults {
+ protected:
+  std::vector<std::string> extraNodeArgs() const override {
+    return {"_world_model/localization/enabled:=true", "_dock:=[1.6, 4.6, 3.14159]"};
+  }
+};
+
+// The dock's marker over ROS (docs/ros.md): a detector on a camera that
+// is not at base_link publishes the dock's pose in the camera's frame; the
+// bridge takes it to base_link with tf, so the localizer finds the robot
+// where it stands (offset ~0). Were the camera's frame taken for
+// base_link, the marker would put the robot about 1.2 m away. A marker in
+// an unknown frame and one with a NaN pose are dropped with their reasons.
+TEST_F(RosDockMarker, TheMarkerIsTakenToTheBaseWithTfAndBadOnesAreDropped) {
+  ASSERT_TRUE(waitFor([&] { return status("state") == "running"; }, 60.0)) << node_->output();
+  // The node's pose is the base's in the simulator (the odometry starts there).
+  ASSERT_NEAR(std::atof(status("x").c_str()), base_.x, 0.05) << node_->output();
+  ASSERT_NEAR(std::atof(status("y").c_str()), base_.y, 0.05);
+  // The camera: 0.9 m ahead of base_link, 0.6 m to the left, 1.4 m up, turned 30° left.
+  const Eigen::Isometry3d camera_in_base =
+      Eigen::Translation3d(0.9, 0.6, 1.4) * Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ());
+  tf2_ros::StaticTransformBroadcaster static_tf;
+  geometry_msgs::TransformStamped ct;
+  ct.header.stamp = ::ros::Time::now();
+  ct.header.frame_id = "base_link";
+  ct.child_frame_id = "dock_camera";
+  const geometry_msgs::Pose cp = hw::ros::poseOf(camera_in_base);
+  ct.transform.translation.x = cp.position.x;
+  ct.transform.translation.y = cp.position.y;
+  ct.transform.translation.z = cp.position.z;
+  ct.transform.rotation = cp.orientation;
+  static_tf.sendTransform(ct);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the node's listener has it
+  // The dock, as the camera sees it from where the robot stands.
+  const Pose2 dock{1.6, 4.6, 3.14159};
+  const Pose2 dock_in_base = base_.inverse().compose(dock);
+  const Eigen::Isometry3d dock3 = Eigen::Translation3d(dock_in_base.x, dock_in_base.y, 2.5) *
+                                  Eigen::AngleAxisd(dock_in_base.yaw, Eigen::Vector3d::UnitZ());
+  ::ros::Publisher pub = nh_.advertise<geometry_msgs::PoseStamped>("/trolleybot/dock_marker", 10);
+  ASSERT_TRUE(waitFor([&] { return pub.getNumSubscribers() > 0; }, 30.0));
+  const long dropped0 = std::atol(status("dropped").c_str());
+  geometry_msgs::PoseStamped m;
+  m.header.frame_id = "dock_camera";
+  m.pose = hw::ros::poseOf(camera_in_base.inverse() * dock3);
+  const int kGood = 30;
+  for (int i = 0; i < kGood; ++i) {
+    m.header.stamp = ::ros::Time::now();
+    pub.publish(m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  geometry_msgs::PoseStamped bad = m;  // an unknown frame
+  bad.header.stamp = ::ros::Time::now();
+  bad.header.frame_id = "nowhere";
+  pub.publish(bad);
+  bad.header.frame_id = "dock_camera";  // a NaN pose
+  bad.pose.position.x = std::numeric_limits<double>::quiet_NaN();
+  pub.publish(bad);
+  ASSERT_TRUE(waitFor([&] { return std::atol(status("dropped").c_str()) >= dropped0 + 2; }, 30.0))
+      << "dropped " << status("dropped") << "\n"
+      << node_->output();
+  EXPECT_TRUE(node_->running());
+
+  EXPECT_EQ(node_->stop(10.0), 130);  // SIGINT: aborted, with its report
+  std::ifstream f(out() + "/summary.json");
+  std::stringstream s;
+  s << f.rdbuf();
+  const std::string summary = s.str();
+  EXPECT_EQ(std::atol(jsonField(summary, "dock_markers").c_str()), kGood) << summary;
+  // The loop takes the newest sighting of a period; at 10 Hz against 20 Hz most are taken.
+  EXPECT_GE(std::atol(jsonField(summary, "dock_sightings").c_str()), kGood / 2) << summary;
+  EXPECT_EQ(jsonField(summary, "dock_refused"), "0") << summary;
+  EXPECT_LT(std::atof(jsonField(summary, "dock_largest_offset_m").c_str()), 0.1) << summary;
+  EXPECT_NE(summary.find("\"not finite\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"unknown frame\""), std::string::npos) << summary;
 }
 
 }  // namespace
