@@ -22,6 +22,7 @@
 #include "hw/sim/sweep.h"
 #include "hw/sim/world_io.h"
 #include "world_model/hybrid_mapper.h"
+#include "world_model/ndt_map.h"
 #include "world_model/scan_matcher.h"
 
 namespace {
@@ -143,6 +144,68 @@ void realign(benchmark::State& state, const std::string& kind, bool global) {
   }
   state.counters["cells"] = static_cast<double>(walls.cells.size());
 }
+/// The tracking's NDT map of `kind` from the whole sweep's scans (as the
+/// localizer builds it: each scan's wall returns at its pose), built once.
+const world_model::NdtMap& sweptNdt(const std::string& kind) {
+  static std::map<std::string, world_model::NdtMap> built;
+  auto it = built.find(kind);
+  if (it != built.end()) return it->second;
+  const hw::sim::World w = hw::sim::loadWorld("gen:" + kind + "?seed=1&trolleys=8");
+  hw::sim::Simulator sim(w, hw::sim::SimOptions{}, 1);
+  const world_model::ScanMatcher matcher{world_model::ScanMatchOptions{}};
+  world_model::NdtMap ndt;
+  double last = -1.0;
+  hw::sim::runCoverageSweep(
+      sim, 3000.0, 0.99,
+      [&](const hw::sim::Simulator& s) {
+        const hw::sim::SimScan* scan = s.lastScan();
+        if (!scan || scan->scan.stamp <= last) return;
+        last = scan->scan.stamp;
+        std::vector<Vec2> pts = matcher.wallReturns(scan->scan);
+        for (Vec2& q : pts) q = scan->scan.sensor_pose.transform(q);
+        ndt.insert(pts);
+      },
+      0.1);
+  return built.emplace(kind, std::move(ndt)).first->second;
+}
+
+/// One tracking step's NDT work on the start scan, thinned as the localizer
+/// thins it (about 360 returns): `what` = "fit" (the Gauss-Newton fit at
+/// the true pose), "covered" (the new-ground check there: each return finds
+/// a cell at once) or "covered_new" (the same scan 500 m off the map: no
+/// return finds a cell, the check's worst case).
+void ndtStep(benchmark::State& state, const std::string& kind, const std::string& what) {
+  const world_model::NdtMap& ndt = sweptNdt(kind);
+  const Scan scan = startScan(kind);
+  const std::vector<Vec2> returns = world_model::ScanMatcher{world_model::ScanMatchOptions{}}.wallReturns(scan);
+  std::vector<Vec2> pts;
+  const size_t step = std::max<size_t>(1, returns.size() / 360);
+  for (size_t k = 0; k < returns.size(); k += step) pts.push_back(returns[k]);
+  const Pose2 far{scan.sensor_pose.x + 500.0, scan.sensor_pose.y, scan.sensor_pose.yaw};
+  double value = 0.0;
+  world_model::NdtFit f;
+  for (auto _ : state) {
+    if (what == "fit") {
+      f = ndt.fit(pts, scan.sensor_pose);
+      value = (f.pose.position() - scan.sensor_pose.position()).norm();
+    } else {
+      value = ndt.covered(pts, what == "covered" ? scan.sensor_pose : far, 1.0);
+    }
+    benchmark::DoNotOptimize(value);
+  }
+  state.counters[what == "fit" ? "error_m" : "covered"] = value;
+  if (what == "fit") {
+    state.counters["ok"] = f.ok;
+    state.counters["inliers"] = f.inliers;
+    state.counters["guess_inliers"] = f.guess_inliers;
+  }
+  state.counters["points"] = static_cast<double>(pts.size());
+  state.counters["cells"] = static_cast<double>(ndt.cells());
+}
+void BM_NdtFitTerminal(benchmark::State& s) { ndtStep(s, "terminal", "fit"); }
+void BM_NdtCoveredTerminal(benchmark::State& s) { ndtStep(s, "terminal", "covered"); }
+void BM_NdtCoveredNewGroundTerminal(benchmark::State& s) { ndtStep(s, "terminal", "covered_new"); }
+
 void BM_RealignWindowOffice(benchmark::State& s) { realign(s, "office", false); }
 void BM_RealignWholeMapOffice(benchmark::State& s) { realign(s, "office", true); }
 void BM_RealignWindowTerminal(benchmark::State& s) { realign(s, "terminal", false); }
@@ -159,4 +222,7 @@ BENCHMARK(BM_LayoutTerminal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LayoutTerminal_Coarse2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LayoutOffice_NoWallGaps)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LayoutTerminal_NoWallGaps)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NdtFitTerminal)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NdtCoveredTerminal)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NdtCoveredNewGroundTerminal)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();
