@@ -199,7 +199,7 @@ skills:
     stop_patience: 1.0         # [s] stopped by the safety check this long within twice this span: the navigation fails (the tree recovers)
     scan_timeout: 0.5          # [s] no LiDAR frame for this long: the robot stops until one arrives
     load_allowance: 0.02       # [m] a held load's outline, where the grasp put it, grown by this for the check (returns within it are the load's)
-    fit_load: false            # the held load's pose fitted to its own returns once per grasp (off: it can take a wall just ahead of the load for the load)
+    fit_load: false            # the held load's pose fitted to its own returns once per grasp, after the base turned 10° (the returns that stayed put: a wall ahead moves in the base frame, the load does not)
   manipulation:                # inspecting, matching detections, approaching and grasping
     pre_grasp_distance: 1.0    # [m] the coarse approach stops this far behind the handle
     inspect_dwell: 1.0         # [s] a look at a proposal lasts this long

@@ -2,10 +2,48 @@
 
 #include <cmath>
 #include <cstdio>
+#include <unordered_map>
 
 #include "world_model/cloud_segmenter.h"
 
 namespace trolleybot::nodes {
+
+namespace {
+/// [rad] the base turns this much after a grasp before the held load is
+/// fitted to the returns that stayed put: at 1 m from the axle a wall's
+/// return moves 17 cm in the base frame, far beyond the 3 cm it is matched
+/// within.
+constexpr double kFitTurn = 10.0 * M_PI / 180.0;
+}  // namespace
+
+std::vector<Vec2> persistentReturns(const std::vector<Vec2>& before, const std::vector<Vec2>& now, double radius) {
+  // A hash of `before` by cells of `radius`: a match lies in the 3 × 3 cells about a return.
+  std::unordered_map<uint64_t, std::vector<Vec2>> cells;
+  auto key = [](int64_t ix, int64_t iy) {
+    return (static_cast<uint64_t>(static_cast<uint32_t>(ix)) << 32) | static_cast<uint32_t>(iy);
+  };
+  for (const Vec2& b : before)
+    cells[key(static_cast<int64_t>(std::floor(b.x() / radius)), static_cast<int64_t>(std::floor(b.y() / radius)))]
+        .push_back(b);
+  std::vector<Vec2> out;
+  for (const Vec2& q : now) {
+    const int64_t ix = static_cast<int64_t>(std::floor(q.x() / radius)),
+                  iy = static_cast<int64_t>(std::floor(q.y() / radius));
+    bool kept = false;
+    for (int64_t dy = -1; dy <= 1 && !kept; ++dy)
+      for (int64_t dx = -1; dx <= 1 && !kept; ++dx) {
+        const auto it = cells.find(key(ix + dx, iy + dy));
+        if (it == cells.end()) continue;
+        for (const Vec2& b : it->second)
+          if ((b - q).squaredNorm() <= radius * radius) {
+            kept = true;
+            break;
+          }
+      }
+    if (kept) out.push_back(q);
+  }
+  return out;
+}
 
 SafetyGuard::SafetyGuard(MissionContext& context) : ctx_(context), patience_(context.skills.safety.stop_patience) {}
 
@@ -24,14 +62,18 @@ void SafetyGuard::prepare(const Scan& raw) {
   world_model::maskSelf(&scan, ctx_.model, false, 0.0, mo.body_mask_margin);
   parts_ = {ctx_.model.base.footprint()};
   Polygon2 load_mask;
-  if (!holding_) load_fitted_ = false;
+  if (!holding_) {
+    load_fitted_ = false;
+    load_first_.reset();
+  }
   const double top = ctx_.model.base.body_height;
   const double load_top = ctx_.model.gripper.load_height + 0.03;
   const double lidar_x = ctx_.model.lidar.x;
   if (holding_ && !load_fitted_ && ctx_.skills.safety.fit_load) {
     // The load where its own returns put it, once per grasp (the grasp's
-    // estimate is the camera's, in the drifting frame).
-    load_fitted_ = true;
+    // estimate is the camera's, in the drifting frame). A wall just ahead
+    // of the load looks like its front rail in one scan; across a turn of
+    // the base it moves and the load does not, so the fit waits for one.
     const world_model::ScanToMap to_map(scan);
     const GripperModel& g = ctx_.model.gripper;
     const Polygon2 near = ctx_.trolleyFootprint(ctx_.held_load, 0.3);
@@ -44,18 +86,28 @@ void SafetyGuard::prepare(const Scan& raw) {
       const Vec2 q(p.x() + lidar_x, p.y());
       if (pointInPolygon(near, q)) returns.push_back(q);
     }
-    const double margin = ctx_.skills.safety.load_allowance + 0.01;
-    const Pose2 fitted =
-        fitHeldLoad(returns, ctx_.held_load, g.position_tolerance + 0.05, g.heading_tolerance + 2.0 * M_PI / 180.0, 15,
-                    [&](const Pose2& at) { return ctx_.trolleyFootprint(at, margin); });
-    if ((fitted.position() - ctx_.held_load.position()).norm() > 0.01) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "the held load fitted to its returns: %.2f m and %.1f° from the grasp's estimate",
-                    (fitted.position() - ctx_.held_load.position()).norm(),
-                    std::abs(wrapAngle(fitted.yaw - ctx_.held_load.yaw)) * 180.0 / M_PI);
-      ctx_.log(buf);
+    if (!load_first_) {
+      load_first_ = std::move(returns);
+      load_first_yaw_ = scan.sensor_pose.yaw;
+    } else if (std::abs(wrapAngle(scan.sensor_pose.yaw - load_first_yaw_)) >= kFitTurn) {
+      load_fitted_ = true;
+      // 3 cm: the returns' range noise on both scans, and the load's sway in the gripper.
+      const std::vector<Vec2> own = persistentReturns(*load_first_, returns, 0.03);
+      load_first_.reset();
+      const double margin = ctx_.skills.safety.load_allowance + 0.01;
+      const Pose2 fitted =
+          fitHeldLoad(own, ctx_.held_load, g.position_tolerance + 0.05, g.heading_tolerance + 2.0 * M_PI / 180.0, 15,
+                      [&](const Pose2& at) { return ctx_.trolleyFootprint(at, margin); });
+      if ((fitted.position() - ctx_.held_load.position()).norm() > 0.01) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf,
+                      "the held load fitted to its returns: %.2f m and %.1f° from the grasp's estimate",
+                      (fitted.position() - ctx_.held_load.position()).norm(),
+                      std::abs(wrapAngle(fitted.yaw - ctx_.held_load.yaw)) * 180.0 / M_PI);
+        ctx_.log(buf);
+      }
+      ctx_.held_load = fitted;
     }
-    ctx_.held_load = fitted;
   }
   if (holding_) {
     const double allowance = ctx_.skills.safety.load_allowance;

@@ -30,6 +30,14 @@ template <typename Footprint>
 Pose2 fitHeldLoad(const std::vector<Vec2>& returns, const Pose2& estimate, double max_shift, double max_turn,
                   int min_returns, Footprint&& footprint);
 
+/// The returns of `now` with a return of `before` within `radius` [m]
+/// (both in the base frame): what stayed where it was on the robot. Taken
+/// across a turn of the base, that is the held load's own returns, not a
+/// wall's (a wall moves in the base frame as the base turns; a straight
+/// wall crosses where it was at one point at most). Across a straight
+/// drive it is not: a wall along the way stays on its line.
+std::vector<Vec2> persistentReturns(const std::vector<Vec2>& before, const std::vector<Vec2>& now, double radius);
+
 class SafetyGuard {
  public:
   explicit SafetyGuard(MissionContext& context);
@@ -44,6 +52,8 @@ class SafetyGuard {
   /// Periods stopped because no LiDAR frame had come for safety.scan_timeout.
   int blindStops() const { return blind_stops_; }
   int episodes() const { return patience_.episodes(); }
+  /// Whether the held load has been fitted to its returns since the grasp.
+  bool loadFitted() const { return load_fitted_; }
   /// The returns checked against (map frame).
   const std::vector<Vec2>& points() const { return points_; }
 
@@ -62,6 +72,11 @@ class SafetyGuard {
   std::optional<Scan> scan_;
   bool holding_ = false;
   bool load_fitted_ = false;  ///< the held load's pose fitted to its own returns (fitHeldLoad) since the grasp
+  /// The first scan's returns about the held load since the grasp (base
+  /// frame) and the base's heading then: the fit waits for a turn
+  /// (kFitTurn) and takes only the returns that stayed put across it.
+  std::optional<std::vector<Vec2>> load_first_;
+  double load_first_yaw_ = 0.0;
   SafetyStopPatience patience_;
   int stops_ = 0;
   bool blind_ = false;  ///< stopped for want of a frame now

@@ -127,8 +127,8 @@ const OptionTable<SafetyOptions>& safetyOptionTable() {
                   "a held load's outline, where the grasp put it, grown by this for the check (returns within it are "
                   "the load's)")
           .flag("fit_load", &O::fit_load,
-                "the held load's pose fitted to its own returns once per grasp (off: it can take a wall just ahead "
-                "of the load for the load)");
+                "the held load's pose fitted to its own returns once per grasp, after the base turned 10° (the "
+                "returns that stayed put: a wall ahead moves in the base frame, the load does not)");
   return t;
 }
 

@@ -170,11 +170,13 @@ struct SafetyOptions {
   /// The held load's pose fitted to its own returns once per grasp
   /// (nodes::fitHeldLoad), not taken from the camera's estimate alone: under
   /// a drifting odometry that estimate was a few centimetres off and the
-  /// load's own rails stopped the robot "a return within 3 cm ahead". Off by
-  /// default: the fit cannot tell the load's rails from a wall just ahead
-  /// of it, and pulled such a wall into the load's mask (the test
-  /// MissionLoop.TheSafetyGuardSeesAWallJustAheadOfAHeldLoad), which hides
-  /// it from the safety check.
+  /// load's own rails stopped the robot "a return within 3 cm ahead". Fitted
+  /// to one scan, it took a wall just ahead of the load for the load's front
+  /// and pulled it into the load's mask, which hid it from the safety check
+  /// (MissionLoop.TheSafetyGuardSeesAWallJustAheadOfAHeldLoad). So it waits
+  /// until the base has turned 10° since the grasp and fits only the
+  /// returns that stayed put in the base frame (nodes::persistentReturns).
+  /// Off by default until a bench shows what it does to whole missions.
   bool fit_load = false;
   bool isValid(std::string* why) const;
 };

@@ -281,6 +281,63 @@ TEST(MissionLoop, TheSafetyGuardSeesAWallJustAheadOfAHeldLoad) {
   EXPECT_EQ(f.ctx.held_load.yaw, 0.0);
 }
 
+TEST(MissionLoop, TheHeldLoadIsFittedAcrossATurnAndAWallJustAheadStaysAWall) {
+  // As above (the load's front 7 cm from the east wall's returns), with
+  // skills.safety.fit_load on and the camera's estimate of the load 4 cm to
+  // the left of where the gripper holds it. Standing, the fit waits: in one
+  // scan the wall looks like the load's front rail. Backing out with the
+  // wheels turned, the load stays put in the base frame and the wall does
+  // not: the fit then puts the load back on its rails.
+  const RobotModel model;
+  const double reach = model.gripper.offset + model.gripper.handle_to_centre + 0.03;
+  const double front = reach + model.gripper.load_length - model.gripper.handle_to_centre;
+  const Pose2 robot{8.9 - 0.10 - front, 3.0, 0.0};
+  const Pose2 trolley{robot.x + reach, robot.y, 0.0};
+  skills::SkillsOptions o;
+  o.safety.fit_load = true;
+  MissionFixture f(oneRoom({trolley}, 9.0, 6.0, robot), o);
+  ASSERT_TRUE(f.sim.grasp().success);
+  const std::optional<Scan> scan = firstScanStanding(f);
+  ASSERT_TRUE(scan.has_value());
+  f.ctx.takeHeld(0, {trolley.x, trolley.y + 0.04, 0.0});
+  ASSERT_NEAR(f.ctx.held_load.y, 0.04, 1e-9);
+  nodes::SafetyGuard guard(f.ctx);
+  guard.takeScan(*scan);
+  EXPECT_FALSE(guard.loadFitted());
+  int wall = 0;
+  for (const Vec2& p : guard.points()) wall += p.x() > 8.85 && std::abs(p.y() - 3.0) < 0.3;
+  EXPECT_GT(wall, 5);
+  EXPECT_EQ(guard.filter({0.3, 0.0}, 0.05).speed, 0.0);
+  // The load's own returns the mask misses, 4 cm off (within the load's true outline).
+  auto ownReturnsKept = [&] {
+    const Polygon2 truth = f.ctx.trolleyFootprint(f.sim.pose().compose({reach, 0.0, 0.0}), 0.0);
+    int n = 0;
+    for (const Vec2& p : guard.points()) n += pointInPolygon(truth, p);
+    return n;
+  };
+  EXPECT_GT(ownReturnsKept(), 0);
+  // Back out, wheels hard right, until the base has turned 15°.
+  for (int i = 0; i < 400 && std::abs(wrapAngle(f.sim.pose().yaw)) < 15.0 * M_PI / 180; ++i) {
+    f.sim.command({-0.3, -model.base.max_steer});
+    f.sim.step();
+    while (std::optional<Scan> s = f.sim.pollScan()) guard.takeScan(*s);
+  }
+  ASSERT_GE(std::abs(wrapAngle(f.sim.pose().yaw)), 15.0 * M_PI / 180);
+  EXPECT_TRUE(guard.loadFitted());
+  EXPECT_NE(f.ctx.events.back().what.find("the held load fitted to its returns"), std::string::npos);
+  // Towards where the gripper holds it (on the axis, at the nominal reach),
+  // as far as the mask's 3 cm of slack needs: the nearest pose that holds
+  // every return of the load.
+  EXPECT_LT(std::abs(f.ctx.held_load.y), 0.03);
+  EXPECT_NEAR(f.ctx.held_load.x, reach, 0.03);
+  for (int i = 0; i < 10; ++i) {  // standing: the scans' pose is the base's
+    f.sim.command({0.0, 0.0});
+    f.sim.step();
+    while (std::optional<Scan> s = f.sim.pollScan()) guard.takeScan(*s);
+  }
+  EXPECT_EQ(ownReturnsKept(), 0);
+}
+
 TEST(MissionLoop, ASafetyCheckLooksAlongTheWholeArcToTheStop) {
   // A post that the footprint sweeps past on the way to the stop, clear of
   // the footprint at both ends of the arc: a check of the end pose alone

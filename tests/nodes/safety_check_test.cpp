@@ -152,5 +152,59 @@ TEST(HeldLoad, TheLoadIsFittedToItsOwnReturnsNotTheCamerasEstimate) {
   EXPECT_EQ(same.yaw, truth.yaw);
 }
 
+TEST(HeldLoad, AWallJustAheadIsNotTakenForTheLoadAcrossATurn) {
+  // The load's rails (base frame) and a wall across the way 7 cm ahead of
+  // the outline, in a scan before and one after the base turned 15° about
+  // its axle. The wall is static in the world, so in the base frame it
+  // turns by −15°; the load turns with the base and stays put.
+  const double back = 0.42, front = 0.37, half = 0.32;
+  auto outline = [&](const Pose2& at) { return transformPolygon(at, rectanglePolygon({-back, -half}, {front, half})); };
+  const Pose2 truth{1.37, 0.0, 0.0};
+  std::vector<Vec2> rails;
+  for (double y = -half + 0.01; y <= half - 0.01; y += 0.03) rails.push_back(truth.transform({-back + 0.01, y}));
+  for (double x = -back + 0.01; x <= front - 0.01; x += 0.03) {
+    rails.push_back(truth.transform({x, -half + 0.01}));
+    rails.push_back(truth.transform({x, half - 0.01}));
+  }
+  auto wallSeen = [&](double turn) {  // the wall x = truth.x + front + 0.07 (world = base before the turn)
+    std::vector<Vec2> w;
+    const Pose2 base{0.0, 0.0, turn};
+    for (double y = -1.5; y <= 1.5; y += 0.02) w.push_back(base.inverseTransform({truth.x + front + 0.07, y}));
+    return w;
+  };
+  std::vector<Vec2> before = rails, after;
+  for (size_t k = 0; k < rails.size(); ++k)  // the second scan's range noise, up to 1.4 cm
+    after.push_back(rails[k] + 0.01 * Vec2(std::sin(1.7 * k), std::cos(2.3 * k)));
+  for (const Vec2& q : wallSeen(0.0)) before.push_back(q);
+  for (const Vec2& q : wallSeen(15.0 * M_PI / 180)) after.push_back(q);
+  // One scan alone: the fit takes the wall for the load's front and moves the load into it.
+  const Pose2 one = fitHeldLoad(before, truth, 0.2, 12.0 * M_PI / 180, 15, outline);
+  EXPECT_GT(one.x - truth.x, 0.03) << "the single-scan fit no longer reaches the wall: the test shows nothing";
+  // What stayed put across the turn: the rails, and of the wall only what
+  // lies where the two lines cross (within 3 cm of a line crossing at 15°:
+  // 0.03 / sin 15° = 12 cm either side, a dozen returns 2 cm apart).
+  const std::vector<Vec2> own = persistentReturns(before, after, 0.03);
+  EXPECT_GE(own.size(), rails.size());
+  EXPECT_LE(own.size(), rails.size() + 12);
+  const Pose2 kept = fitHeldLoad(own, truth, 0.2, 12.0 * M_PI / 180, 15, outline);
+  EXPECT_LT((kept.position() - truth.position()).norm(), 0.01);
+  // And an estimate 5 cm and 3° off is still pulled back to the rails.
+  const Pose2 off{truth.x - 0.03, truth.y + 0.04, 3.0 * M_PI / 180};
+  const Pose2 back_on = fitHeldLoad(own, off, 0.2, 12.0 * M_PI / 180, 15, outline);
+  EXPECT_LT((back_on.position() - truth.position()).norm(), 0.025);
+  EXPECT_LT(std::abs(wrapAngle(back_on.yaw - truth.yaw)), 1.5 * M_PI / 180);
+  int inside = 0;  // every rail return of the second scan is the load's again
+  for (size_t k = 0; k < rails.size(); ++k) inside += pointInPolygon(outline(back_on), after[k]);
+  EXPECT_EQ(inside, static_cast<int>(rails.size()));
+  int off_inside = 0;  // which the estimate was not
+  for (size_t k = 0; k < rails.size(); ++k) off_inside += pointInPolygon(outline(off), after[k]);
+  EXPECT_LT(off_inside, static_cast<int>(rails.size()));
+  // Straight back along the way instead of a turn: the wall across stays
+  // out of the persistent set too (it moved 0.3 m in the base frame).
+  std::vector<Vec2> reversed = rails;
+  for (const Vec2& q : wallSeen(0.0)) reversed.push_back(q + Vec2(0.3, 0.0));
+  EXPECT_EQ(persistentReturns(before, reversed, 0.03).size(), rails.size());
+}
+
 }  // namespace
 }  // namespace trolleybot::nodes
