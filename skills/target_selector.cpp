@@ -229,17 +229,19 @@ void TargetSelector::frontierCandidates(const SelectionInput& in, const FreeSpac
 Target TargetSelector::firstOfTour(const SelectionInput& in, const std::vector<Candidate>& cands, WorkMeter* meter,
                                    std::chrono::steady_clock::time_point t0) {
   const world_model::HybridMap& map = *in.map;
-  // Costs between the robot and the goals (the goals' footprint middles).
+  // The robot's costs to every goal (the goals' footprint middles) first:
+  // which are reachable, and so which group comes first.
   updateOracle(map);
-  std::vector<Vec2> points{in.robot.position()};
-  for (const Candidate& c : cands) points.push_back(c.target.goal.position());
-  std::vector<double> cost = tourCosts(points, meter);
+  const int64_t rows_before = oracle_.rowsComputed() + tour_oracle_.rowsComputed();
+  std::vector<Vec2> goals;
+  goals.reserve(cands.size());
+  for (const Candidate& c : cands) goals.push_back(c.target.goal.position());
+  const std::vector<double> from_robot = oracle_.costsFrom(in.robot.position(), goals, meter);
   if (meter && meter->cancelled()) return {};
-  const size_t n0 = points.size();
-  // Unreachable goals are dropped.
+  // Unreachable goals are dropped. `keep` holds indices into cands, plus one.
   std::vector<size_t> keep;
-  for (size_t i = 1; i < n0; ++i) {
-    if (std::isfinite(cost[i])) {
+  for (size_t i = 1; i <= cands.size(); ++i) {
+    if (std::isfinite(from_robot[i - 1])) {
       keep.push_back(i);
       continue;
     }
@@ -258,22 +260,28 @@ Target TargetSelector::firstOfTour(const SelectionInput& in, const std::vector<C
   // A receding horizon (targets.tour_horizon): the targets near the nearest only.
   if (options_.targets.tour_horizon > 0.0 && !keep.empty()) {
     double nearest = std::numeric_limits<double>::infinity();
-    for (size_t i : keep) nearest = std::min(nearest, cost[i]);
+    for (size_t i : keep) nearest = std::min(nearest, from_robot[i - 1]);
     keep.erase(std::remove_if(keep.begin(), keep.end(),
-                              [&](size_t i) { return cost[i] > nearest + options_.targets.tour_horizon; }),
+                              [&](size_t i) { return from_robot[i - 1] > nearest + options_.targets.tour_horizon; }),
                keep.end());
   }
   if (keep.empty()) {
     stats_.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return {};
   }
+  // The costs between the robot and the targets the tour runs through, and
+  // only those: the later groups' rows were most of the work when every
+  // candidate's were computed (the same numbers: the grid's shortest paths).
   const size_t m = keep.size();
+  std::vector<Vec2> points{in.robot.position()};
+  for (size_t i : keep) points.push_back(goals[i - 1]);
+  const std::vector<double> cost = tourCosts(points, meter);
+  if (meter && meter->cancelled()) return {};
+  stats_.oracle_rows = static_cast<int>(oracle_.rowsComputed() + tour_oracle_.rowsComputed() - rows_before);
   std::vector<double> sub((m + 1) * (m + 1), 0.0);
-  std::vector<size_t> idx{0};
-  idx.insert(idx.end(), keep.begin(), keep.end());
   for (size_t a = 0; a <= m; ++a)
     for (size_t b = 0; b <= m; ++b) {
-      const double c = cost[idx[a] * n0 + idx[b]];
+      const double c = cost[a * (m + 1) + b];
       sub[a * (m + 1) + b] = std::isfinite(c) ? c : 1e6;  // reachable from the robot, not from each other: costly
       if (a > 0 && std::isfinite(c)) sub[a * (m + 1) + b] *= options_.targets.later_legs_weight;
     }
@@ -284,7 +292,7 @@ Target TargetSelector::firstOfTour(const SelectionInput& in, const std::vector<C
     const VehicleGeometry v = vehicleGeometryOf(robot_.base);
     const double radius = v.wheelbase / std::tan(v.max_steer * options_.planning.steer_fraction);
     for (size_t b = 1; b <= m; ++b) {
-      const Vec2 goal = points[idx[b]];
+      const Vec2 goal = points[b];
       const double extra = forwardTurnLength(in.robot, goal, radius) - (goal - in.robot.position()).norm();
       sub[b] += options_.targets.first_leg_turn * extra;
     }

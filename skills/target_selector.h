@@ -66,6 +66,7 @@ struct SelectionStats {
   double ms = 0.0;                      ///< wall clock (statistics only)
   double tour_cost = 0.0;
   std::vector<Target> tour;  ///< the TSP-PC tour's targets in order (empty: a trolley in view, or nothing)
+  int oracle_rows = 0;       ///< tsppc: the path-cost searches this selection ran (cached rows not counted)
 };
 
 class TargetSelector {

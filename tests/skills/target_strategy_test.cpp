@@ -269,11 +269,14 @@ TEST(TargetStrategy, TsppcToursTheFirstGroupOnlyUnlessAskedForAll) {
   ASSERT_FALSE(a.tour.empty());
   for (const Target& t : a.tour) EXPECT_EQ(t.group, 2) << "room " << t.room;
   EXPECT_GT(a.groups[3] + a.groups[4], 0) << "the other groups are counted, not toured";
+  // Nor searched from: the robot's row and the toured targets' rows only.
+  EXPECT_LE(a.oracle_rows, static_cast<int>(a.tour.size()) + 1);
   options.targets.later_groups_in_tour = true;
   Chooser all(options, map, kRobot);
   EXPECT_EQ(all.select().room, 1);
   const SelectionStats& b = all.selector.lastStats();
   EXPECT_EQ(static_cast<int>(b.tour.size()), b.groups[2] + b.groups[3] + b.groups[4]);
+  EXPECT_GT(b.oracle_rows, a.oracle_rows);
   for (size_t i = 1; i < b.tour.size(); ++i) EXPECT_LE(b.tour[i - 1].group, b.tour[i].group) << i;
 }
 
