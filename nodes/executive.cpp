@@ -262,6 +262,9 @@ void Executive::noticeGone(const std::vector<int>& detected) {
     if (seen.state != skills::KnownTrolley::State::kSeen) continue;
     const Vec2 rel = seen.pose.position() - eye;
     if (std::find(detected.begin(), detected.end(), seen.id) != detected.end()) {  // there (missed reset)
+      // Seen near: from here the LiDAR's returns are dense enough to miss nothing there.
+      if (m.gone_returns > 0 && !seen.lidar_looked && rel.norm() <= range)
+        ctx_.trolleys.find(seen.id)->lidar_looked = true;
       // Seen by the camera: does the LiDAR see something there too?
       if (m.gone_returns > 0 && !seen.lidar_seen && rel.norm() <= cam.range &&
           lidarAt(seen.pose, eye, eye).inside >= m.gone_returns)

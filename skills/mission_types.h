@@ -47,6 +47,10 @@ struct KnownTrolley {
   /// The LiDAR had returns in its footprint while the camera saw it
   /// (manipulation.gone_returns): a trolley, not a false detection.
   bool lidar_seen = false;
+  /// The camera saw it within manipulation.gone_range, where the LiDAR's
+  /// returns are dense enough that finding none says something. A trolley
+  /// seen only from farther (then moved) was taken for a false detection.
+  bool lidar_looked = false;
   std::string reason;  ///< why it failed
 };
 const char* toString(KnownTrolley::State s);

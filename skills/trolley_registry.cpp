@@ -170,6 +170,7 @@ void TrolleyRegistry::save(ArchiveWriter& w) const {
     w.i32(k.missed);
     w.i32(k.proposal);
     w.boolean(k.lidar_seen);
+    w.boolean(k.lidar_looked);
     w.str(k.reason);
   }
   w.u64(tentative_.size());
@@ -206,6 +207,8 @@ void TrolleyRegistry::load(ArchiveReader& r) {
     k.missed = r.i32("missed");
     k.proposal = r.i32("trolley proposal");
     k.lidar_seen = r.version() >= 3 ? r.boolean("trolley seen by the LiDAR") : true;  // before: as it was
+    // Before version 5 the LiDAR's silence counted however far the camera saw it from.
+    k.lidar_looked = r.version() >= 5 ? r.boolean("trolley seen near") : true;
     k.reason = r.str("trolley reason");
     trolleys_.push_back(std::move(k));
   }

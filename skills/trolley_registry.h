@@ -37,10 +37,14 @@ class TrolleyRegistry {
   const KnownTrolley* find(int id) const;
   const std::vector<KnownTrolley>& trolleys() const { return trolleys_; }
   /// Whether `k` is more than the camera's word: the LiDAR had returns in
-  /// its footprint while the camera saw it (KnownTrolley::lidar_seen), or
-  /// the gone rule does not ask the LiDAR (manipulation.gone_returns 0).
-  /// A gone trolley that is not may have been a false detection.
-  bool corroborated(const KnownTrolley& k) const { return k.lidar_seen || options_.gone_returns <= 0; }
+  /// its footprint while the camera saw it (KnownTrolley::lidar_seen), the
+  /// camera never saw it near enough for the LiDAR's silence to count
+  /// (KnownTrolley::lidar_looked), or the gone rule does not ask the LiDAR
+  /// (manipulation.gone_returns 0). A gone trolley that is not may have
+  /// been a false detection.
+  bool corroborated(const KnownTrolley& k) const {
+    return k.lidar_seen || !k.lidar_looked || options_.gone_returns <= 0;
+  }
   /// Marks a trolley; false for an unknown id.
   bool setState(int id, KnownTrolley::State state, double t = -1.0, const std::string& reason = "");
   void restore(std::vector<KnownTrolley> trolleys);

@@ -191,13 +191,14 @@ TEST(FaultyMission, ATrolleyMovedAfterItWasSeenIsMarkedGoneAndCollectedWhereItIs
   EXPECT_TRUE(f->sim.collisions().empty());
 }
 
-// Three trolleys the mission has seen, in clear view of the camera, which
+// Four trolleys the mission has seen, in clear view of the camera, which
 // detects none of them for three seconds: one where the LiDAR still sees
 // something (a low box the camera does not take for a trolley: a trolley it
 // misses), one on empty floor that the LiDAR saw while the camera did
-// (moved), one on empty floor the LiDAR never saw (a false detection).
-// The second and third are gone; the third says why it may not have been a
-// trolley (the search for moved trolleys skips it).
+// (moved), one on empty floor the LiDAR never saw though the camera saw it
+// near (a false detection), one the camera saw only from afar (moved, for
+// all the LiDAR knows). The last three are gone; the third says why it may
+// not have been a trolley (the search for moved trolleys skips it).
 TEST(FaultyMission, TheLidarTellsATrolleyMissedAMovedOneAndAFalseDetectionApart) {
   const std::string kStand =
       R"(<root BTCPP_format="4"><BehaviorTree ID="T"><Sleep msec="3000"/></BehaviorTree></root>)";
@@ -210,19 +211,26 @@ TEST(FaultyMission, TheLidarTellsATrolleyMissedAMovedOneAndAFalseDetectionApart)
     w.solids.push_back(box);
     return w;
   };
-  const std::vector<Pose2> seen{{5.0, 3.8, 0.0}, {5.0, 2.2, 0.0}, {6.0, 1.3, 0.0}};
+  const std::vector<Pose2> seen{{5.0, 3.8, 0.0}, {5.0, 2.2, 0.0}, {6.0, 1.3, 0.0}, {4.2, 3.0, 0.0}};
   MissionFixture f(world());
   f.look(0.5);
   f.see(seen);
-  ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 3u);
+  ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 4u);
   f.ctx.trolleys.find(1)->lidar_seen = true;  // seen by the LiDAR before someone moved it
+  // Trolley 2 the camera saw near (where the LiDAR's returns are dense):
+  // its silence there says a false detection. Trolley 3 it saw only from
+  // afar, where a trolley's rails can fall between the LiDAR's rows: gone
+  // for all that, but not taken for a false detection (it is searched for).
+  f.ctx.trolleys.find(2)->lidar_looked = true;
   f.run(kStand, 10.0);
   using State = skills::KnownTrolley::State;
   EXPECT_EQ(f.ctx.trolleys.find(0)->state, State::kSeen) << f.eventsText();
-  EXPECT_EQ(f.ctx.trolleys.find(1)->state, State::kGone) << f.eventsText();
-  EXPECT_EQ(f.ctx.trolleys.find(2)->state, State::kGone) << f.eventsText();
+  for (int id : {1, 2, 3}) EXPECT_EQ(f.ctx.trolleys.find(id)->state, State::kGone) << id << "\n" << f.eventsText();
   EXPECT_EQ(f.ctx.trolleys.find(1)->reason.find("false detection"), std::string::npos) << f.eventsText();
   EXPECT_NE(f.ctx.trolleys.find(2)->reason.find("false detection"), std::string::npos) << f.eventsText();
+  EXPECT_EQ(f.ctx.trolleys.find(3)->reason.find("false detection"), std::string::npos) << f.eventsText();
+  EXPECT_TRUE(f.ctx.trolleys.corroborated(*f.ctx.trolleys.find(3)));
+  EXPECT_FALSE(f.ctx.trolleys.corroborated(*f.ctx.trolleys.find(2)));
   // The camera alone (gone_returns 0) takes all three for gone.
   skills::SkillsOptions camera_only;
   camera_only.manipulation.gone_returns = 0;

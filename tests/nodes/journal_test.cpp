@@ -38,6 +38,7 @@ TEST(Journal, TheMissionsStateRoundTrips) {
   ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u);
   f.ctx.trolleys.setState(0, skills::KnownTrolley::State::kFailed, 2.0, "three grasps failed");
   f.ctx.trolleys.find(0)->lidar_seen = true;
+  f.ctx.trolleys.find(0)->lidar_looked = true;
   f.ctx.memory.giveUpFrontier({4.0, 1.0}, true);
   f.ctx.memory.putOffProposal(3, 1.0, 2, 30.0);
   f.ctx.log("something happened");
@@ -69,6 +70,7 @@ TEST(Journal, TheMissionsStateRoundTrips) {
   EXPECT_EQ(k.state, skills::KnownTrolley::State::kFailed);
   EXPECT_EQ(k.reason, "three grasps failed");
   EXPECT_TRUE(k.lidar_seen);
+  EXPECT_TRUE(k.lidar_looked);
   EXPECT_NEAR(k.pose.x, 6.0, 0.3);
   EXPECT_TRUE(g.ctx.memory.frontierGivenUp({4.0, 1.0}));
   EXPECT_EQ(g.ctx.memory.failedFrontiers().size(), 1u);

@@ -219,13 +219,15 @@ TEST(SelectSearchViewpoint, LooksFromEveryViewpointForAGoneTrolleyThenSaysSearch
   auto bb = runTree(f, search, 60.0, &r);
   EXPECT_EQ(stringEntry(*bb, "error_code"), "nothing_missing");
   EXPECT_LT((f.sim.pose().position() - Vec2(3.0, 3.0)).norm(), 0.05);
-  // Gone, but the LiDAR never saw it (a false detection?): not looked for.
+  // Gone, but the LiDAR never saw it though the camera saw it near (a
+  // false detection?): not looked for.
   {
     MissionFixture h(testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}));
     h.look(0.3);
     const std::vector<int> phantom = h.see({{4.5, 4.5, 0.0}});
     ASSERT_EQ(phantom.size(), 1u);
     h.ctx.trolleys.setState(phantom[0], skills::KnownTrolley::State::kGone, h.ctx.now, "tested");
+    h.ctx.trolleys.find(phantom[0])->lidar_looked = true;
     bb = runTree(h, search, 60.0, &r);
     EXPECT_EQ(stringEntry(*bb, "error_code"), "nothing_missing");
     EXPECT_EQ(r.node_counts["NavigateToPose"].started, 0);
