@@ -12,6 +12,7 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -38,6 +39,22 @@ struct SavedMaps {
   }
 };
 
+/// Each new scan of the whole-coverage sweep of `kind` (seed 1), in order.
+void forEachSweepScan(const std::string& kind, const std::function<void(const Scan&)>& take) {
+  const hw::sim::World w = hw::sim::loadWorld("gen:" + kind + "?seed=1&trolleys=8");
+  hw::sim::Simulator sim(w, hw::sim::SimOptions{}, 1);
+  double last = -1.0;
+  hw::sim::runCoverageSweep(
+      sim, 3000.0, 0.99,
+      [&](const hw::sim::Simulator& s) {
+        const hw::sim::SimScan* scan = s.lastScan();
+        if (!scan || scan->scan.stamp <= last) return;
+        last = scan->scan.stamp;
+        take(scan->scan);
+      },
+      0.1);
+}
+
 /// The directory of the saved whole-sweep map of `kind` (built on first use).
 std::string sweptMap(const std::string& kind) {
   static SavedMaps saved;
@@ -47,19 +64,8 @@ std::string sweptMap(const std::string& kind) {
   const std::string dir =
       (std::filesystem::temp_directory_path() / ("trolleybot_layout_bench_" + kind + "_" + std::to_string(::getpid())))
           .string();
-  const hw::sim::World w = hw::sim::loadWorld("gen:" + kind + "?seed=1&trolleys=8");
-  hw::sim::Simulator sim(w, hw::sim::SimOptions{}, 1);
   world_model::HybridMapper mapper({}, RobotModel{});
-  double last = -1.0;
-  hw::sim::runCoverageSweep(
-      sim, 3000.0, 0.99,
-      [&](const hw::sim::Simulator& s) {
-        const hw::sim::SimScan* scan = s.lastScan();
-        if (!scan || scan->scan.stamp <= last) return;
-        last = scan->scan.stamp;
-        mapper.update(scan->scan);
-      },
-      0.1);
+  forEachSweepScan(kind, [&](const Scan& scan) { mapper.update(scan); });
   mapper.updateLayout();
   mapper.save(dir);
   done[kind] = dir;
@@ -150,22 +156,13 @@ const world_model::NdtMap& sweptNdt(const std::string& kind) {
   static std::map<std::string, world_model::NdtMap> built;
   auto it = built.find(kind);
   if (it != built.end()) return it->second;
-  const hw::sim::World w = hw::sim::loadWorld("gen:" + kind + "?seed=1&trolleys=8");
-  hw::sim::Simulator sim(w, hw::sim::SimOptions{}, 1);
   const world_model::ScanMatcher matcher{world_model::ScanMatchOptions{}};
   world_model::NdtMap ndt;
-  double last = -1.0;
-  hw::sim::runCoverageSweep(
-      sim, 3000.0, 0.99,
-      [&](const hw::sim::Simulator& s) {
-        const hw::sim::SimScan* scan = s.lastScan();
-        if (!scan || scan->scan.stamp <= last) return;
-        last = scan->scan.stamp;
-        std::vector<Vec2> pts = matcher.wallReturns(scan->scan);
-        for (Vec2& q : pts) q = scan->scan.sensor_pose.transform(q);
-        ndt.insert(pts);
-      },
-      0.1);
+  forEachSweepScan(kind, [&](const Scan& scan) {
+    std::vector<Vec2> pts = matcher.wallReturns(scan);
+    for (Vec2& q : pts) q = scan.sensor_pose.transform(q);
+    ndt.insert(pts);
+  });
   return built.emplace(kind, std::move(ndt)).first->second;
 }
 

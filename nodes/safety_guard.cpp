@@ -69,12 +69,12 @@ void SafetyGuard::prepare(const Scan& raw) {
   const double top = ctx_.model.base.body_height;
   const double load_top = ctx_.model.gripper.load_height + 0.03;
   const double lidar_x = ctx_.model.lidar.x;
+  const world_model::ScanToMap to_map(scan);
   if (holding_ && !load_fitted_ && ctx_.skills.safety.fit_load) {
     // The load where its own returns put it, once per grasp (the grasp's
     // estimate is the camera's, in the drifting frame). A wall just ahead
     // of the load looks like its front rail in one scan; across a turn of
     // the base it moves and the load does not, so the fit waits for one.
-    const world_model::ScanToMap to_map(scan);
     const GripperModel& g = ctx_.model.gripper;
     const Polygon2 near = ctx_.trolleyFootprint(ctx_.held_load, 0.3);
     std::vector<Vec2> returns;
@@ -115,7 +115,6 @@ void SafetyGuard::prepare(const Scan& raw) {
     load_mask = ctx_.trolleyFootprint(ctx_.held_load, allowance + 0.01);
   }
   points_.clear();
-  const world_model::ScanToMap to_map(scan);
   // Within 3 m (what one period and a stop can reach), above the floor's
   // 8 cm and below the body's top.
   for (size_t i = 0; i < scan.points.size(); ++i) {

@@ -125,17 +125,23 @@ TEST(SafetyStopPatience, StopsFarApartAreEpisodesThatNeverUseIt) {
 // sees its near half) where the gripper really holds it, and an estimate
 // 8 cm and 4° off (the camera's mean pose under a drifting odometry): the
 // fit finds the outline that holds them, within a centimetre and a degree.
+/// A held load's rails at `at`, 1 cm inside its outline (`back`, `front`,
+/// `half` from its centre): the rear (handle) and the two sides, 3 cm apart.
+std::vector<Vec2> railReturns(const Pose2& at, double back, double front, double half) {
+  std::vector<Vec2> rails;
+  for (double y = -half + 0.01; y <= half - 0.01; y += 0.03) rails.push_back(at.transform({-back + 0.01, y}));
+  for (double x = -back + 0.01; x <= front - 0.01; x += 0.03) {
+    rails.push_back(at.transform({x, -half + 0.01}));
+    rails.push_back(at.transform({x, half - 0.01}));
+  }
+  return rails;
+}
+
 TEST(HeldLoad, TheLoadIsFittedToItsOwnReturnsNotTheCamerasEstimate) {
   const double back = 0.42, front = 0.37, half = 0.32;  // the outline grown by the margin
   auto outline = [&](const Pose2& at) { return transformPolygon(at, rectanglePolygon({-back, -half}, {front, half})); };
   const Pose2 truth{1.37, 0.03, 0.02};
-  std::vector<Vec2> returns;
-  // The rails, 1 cm inside the outline: the rear (handle) and the two sides.
-  for (double y = -half + 0.01; y <= half - 0.01; y += 0.03) returns.push_back(truth.transform({-back + 0.01, y}));
-  for (double x = -back + 0.01; x <= front - 0.01; x += 0.03) {
-    returns.push_back(truth.transform({x, -half + 0.01}));
-    returns.push_back(truth.transform({x, half - 0.01}));
-  }
+  const std::vector<Vec2> returns = railReturns(truth, back, front, half);
   const Pose2 estimate{truth.x + 0.05, truth.y - 0.06, truth.yaw + 4.0 * M_PI / 180};
   const Pose2 fitted = fitHeldLoad(returns, estimate, 0.2, 12.0 * M_PI / 180, 15, outline);
   EXPECT_LT((fitted.position() - truth.position()).norm(), 0.015);
@@ -160,12 +166,7 @@ TEST(HeldLoad, AWallJustAheadIsNotTakenForTheLoadAcrossATurn) {
   const double back = 0.42, front = 0.37, half = 0.32;
   auto outline = [&](const Pose2& at) { return transformPolygon(at, rectanglePolygon({-back, -half}, {front, half})); };
   const Pose2 truth{1.37, 0.0, 0.0};
-  std::vector<Vec2> rails;
-  for (double y = -half + 0.01; y <= half - 0.01; y += 0.03) rails.push_back(truth.transform({-back + 0.01, y}));
-  for (double x = -back + 0.01; x <= front - 0.01; x += 0.03) {
-    rails.push_back(truth.transform({x, -half + 0.01}));
-    rails.push_back(truth.transform({x, half - 0.01}));
-  }
+  const std::vector<Vec2> rails = railReturns(truth, back, front, half);
   auto wallSeen = [&](double turn) {  // the wall x = truth.x + front + 0.07 (world = base before the turn)
     std::vector<Vec2> w;
     const Pose2 base{0.0, 0.0, turn};

@@ -100,6 +100,13 @@ class RosFaults : public ::testing::Test {
     }
   }
   std::string out() const { return (dir_.path() / "mission").string(); }
+  /// The node's summary.json, once it has ended ("" when it wrote none).
+  std::string summaryText() const {
+    std::ifstream f(out() + "/summary.json");
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  }
   std::string status(const std::string& key) {
     std::lock_guard<std::mutex> l(mu_);
     return jsonField(status_, key);
@@ -247,10 +254,7 @@ TEST_F(RosFaults, SilentSensorsAndTheEStopHoldTheRobotBadMessagesAreDropped) {
   EXPECT_TRUE(node_->running());
 
   EXPECT_EQ(node_->stop(10.0), 130);  // SIGINT: aborted, with its report
-  std::ifstream f(out() + "/summary.json");
-  std::stringstream s;
-  s << f.rdbuf();
-  const std::string summary = s.str();
+  const std::string summary = summaryText();
   EXPECT_EQ(jsonField(summary, "outcome"), "aborted") << summary;
   EXPECT_EQ(jsonField(summary, "odometry_jumps"), "1") << summary;
   for (const char* reason : {"malformed cloud", "unknown frame", "from the future", "out of order", "not finite"})
@@ -331,10 +335,7 @@ TEST_F(RosDockMarker, DISABLED_TheMarkerIsTakenToTheBaseWithTfAndBadOnesAreDropp
   EXPECT_TRUE(node_->running());
 
   EXPECT_EQ(node_->stop(10.0), 130);  // SIGINT: aborted, with its report
-  std::ifstream f(out() + "/summary.json");
-  std::stringstream s;
-  s << f.rdbuf();
-  const std::string summary = s.str();
+  const std::string summary = summaryText();
   // Received and taken to base_link: the good ones (a loaded machine may drop some from the queue), none of the bad.
   EXPECT_LE(std::atol(jsonField(summary, "dock_markers").c_str()), kGood) << summary;
   EXPECT_GE(std::atol(jsonField(summary, "dock_markers").c_str()), kGood / 2) << summary;
