@@ -5,7 +5,13 @@
 // LiDAR turns it into an object proposal once it is within `range` and in
 // line of sight. The viewpoints cover the free floor
 // (skills::searchViewpoints, computed on a worker when a trolley goes gone);
-// each call gives the nearest one not looked from yet. FAILURE when nothing
+// each call gives the one not looked from yet that is cheapest by
+// `distance from the robot + near_seen_weight × distance from where a gone
+// trolley was seen`: a greedy tour that trades driving against the prior
+// that someone who moves a trolley leaves it near where it stood. On office
+// seed 1 (stop 49) the nearest-first order looked from 10 of 13 viewpoints
+// in its 300 s and not from the room next door, where the trolley stood
+// 3.7 m from where it had been seen. FAILURE when nothing
 // is missing (no trolley gone, or as many confirmed since the search began
 // as are gone: found again under a new id) or every viewpoint was looked
 // from, or max_time after the search began. Trolleys confirmed between the going and the search do not count:
@@ -14,6 +20,7 @@
 // from, when it began) is the mission's (MissionContext::search): the journal carries it, and a resumed mission goes
 // on with it.
 
+#include <algorithm>
 #include <cstdio>
 #include <limits>
 #include <memory>
@@ -39,6 +46,9 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     p.insert(bt::OutputPort<Pose2>("goal", "the viewpoint, heading from the robot towards it (for NavigateToPose)"));
     p.insert(bt::InputPort<double>("range", "6.0",
                                    "[m] a trolley within this of a viewpoint, in line of sight, becomes a proposal"));
+    p.insert(bt::InputPort<double>("near_seen_weight", "2.0",
+                                   "metres of driving one metre nearer to where a gone trolley was seen is worth (0: "
+                                   "the viewpoint nearest the robot first)"));
     p.insert(bt::InputPort<double>("max_time", "300",
                                    "[s] a search ends this long after it began, viewpoints left or not (the mission "
                                    "has a time limit, and a trolley wrongly taken for gone is searched for in vain)"));
@@ -49,6 +59,9 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     if (r && !(*r >= 1.0 && *r <= 50.0)) return "range must be in [1, 50] m, got " + cfg.ports.at("range");
     const auto t = bt::builtin::literalPort<double>(cfg, "max_time");
     if (t && !(*t >= 0.0 && *t <= 86400.0)) return "max_time must be in [0, 86400] s, got " + cfg.ports.at("max_time");
+    const auto w = bt::builtin::literalPort<double>(cfg, "near_seen_weight");
+    if (w && !(*w >= 0.0 && *w <= 100.0))
+      return "near_seen_weight must be in [0, 100], got " + cfg.ports.at("near_seen_weight");
     return "";
   }
   NodeStatus onStart() override {
@@ -119,8 +132,12 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
       return NodeStatus::FAILURE;
     }
     const Vec2 robot = c.state.pose.position();
+    const double weight = requireInput<double>("near_seen_weight");
+    std::vector<Vec2> seen_at;  // where the gone trolleys looked for were seen
+    for (const KnownTrolley& k : c.trolleys.trolleys())
+      if (k.state == KnownTrolley::State::kGone && c.trolleys.corroborated(k)) seen_at.push_back(k.pose.position());
     int best = -1;
-    double best_d = std::numeric_limits<double>::infinity();
+    double best_cost = std::numeric_limits<double>::infinity();
     for (size_t i = 0; i < s.viewpoints.size(); ++i) {
       if (s.looked[i]) continue;
       const double d = (s.viewpoints[i] - robot).norm();
@@ -128,8 +145,11 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
         s.looked[i] = 1;  // standing there now
         continue;
       }
-      if (d < best_d) {
-        best_d = d;
+      double near = seen_at.empty() ? 0.0 : std::numeric_limits<double>::infinity();
+      for (const Vec2& g : seen_at) near = std::min(near, (s.viewpoints[i] - g).norm());
+      const double cost = d + weight * near;
+      if (cost < best_cost) {
+        best_cost = cost;
         best = static_cast<int>(i);
       }
     }

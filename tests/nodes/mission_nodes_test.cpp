@@ -302,6 +302,42 @@ TEST(SelectSearchViewpoint, ASearchTheMissionCarriesGoesOnWhereItStopped) {
   EXPECT_NE(f.eventsText().find("searched from all 3 viewpoints"), std::string::npos) << f.eventsText();
 }
 
+// The viewpoints are taken by driving plus near_seen_weight × distance from
+// where the gone trolley was seen: one by the robot but far from it waits.
+TEST(SelectSearchViewpoint, LooksNearWhereTheGoneTrolleyWasSeenFirst) {
+  for (const double weight : {0.0, 2.0}) {
+    MissionFixture f(testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}));
+    f.look(0.3);
+    const std::vector<int> seen = f.see({{4.5, 4.5, 0.0}});
+    ASSERT_EQ(seen.size(), 1u);
+    f.ctx.trolleys.setState(seen[0], skills::KnownTrolley::State::kGone, f.ctx.now, "tested");
+    f.ctx.trolleys.find(seen[0])->lidar_seen = true;
+    f.ctx.search.planned_for = 1;
+    f.ctx.search.planned_at = f.ctx.now;
+    f.ctx.search.missing = 1;
+    // 2.1 m from the robot and 4.2 m from where the trolley was; 3.4 m and 1.5 m.
+    f.ctx.search.viewpoints = {{1.5, 1.5}, {6.0, 4.5}};
+    f.ctx.search.looked = {0, 0};
+    MissionResult r;
+    const std::string node =
+        "<SelectSearchViewpoint goal=\"{g}\" near_seen_weight=\"" + std::to_string(weight) + "\"/>";
+    auto bb = runTree(f, node, 1.0, &r);
+    ASSERT_TRUE(bb->get("g").has_value()) << f.eventsText();
+    EXPECT_EQ(std::any_cast<Pose2>(bb->get("g")->raw()).position(), weight == 0.0 ? Vec2(1.5, 1.5) : Vec2(6.0, 4.5))
+        << "weight " << weight;
+  }
+  MissionFixture f(oneRoom());
+  try {
+    f.factory.createTreeFromText(R"(<root BTCPP_format="4"><BehaviorTree ID="T">
+        <SelectSearchViewpoint goal="{g}" near_seen_weight="-1"/></BehaviorTree></root>)",
+                                 "", missionBlackboard(f.ctx.inputs), &f.sim.clock(), "search.xml");
+    ADD_FAILURE() << "loaded";
+  } catch (const bt::TreeLoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("near_seen_weight must be in [0, 100], got -1"), std::string::npos)
+        << e.what();
+  }
+}
+
 // ------------------------------------------------------------ ComputeViewpoint
 
 TEST(ComputeViewpoint, AFrontierBehindADoorIsSeenFromAnOpenPose) {
