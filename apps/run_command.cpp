@@ -524,6 +524,20 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
                           std::abs(wrapAngle(odom.yaw - truth.yaw)) * 180.0 / M_PI, l.matches, l.accepted, l.applied,
                           l.tracked, l.track_applied, l.last_rejection.c_str());
             sink.trace(line);
+            // Where the simulator's people stand (ground truth: what the map may keep of them).
+            const std::vector<hw::sim::Person> people = sim.people();
+            if (!people.empty()) {
+              std::snprintf(line, sizeof line, "people t=%.2f", c.now);
+              std::string text = line;
+              for (const hw::sim::Person& person : people) {
+                std::snprintf(line, sizeof line, " (%.2f, %.2f)%s", person.position.x(), person.position.y(),
+                              person.waiting_since >= 0.0  ? " waiting"
+                              : person.pause_until > c.now ? " standing"
+                                                           : "");
+                text += line;
+              }
+              sink.trace(text);
+            }
           }
         }
       },
@@ -874,8 +888,8 @@ int runMission(const std::vector<std::string>& args) {
        "the mission ends (timeout) after S simulated seconds (default: 2 s per m² of reachable floor, at least 1800)"},
       {"--force", "", "replace the report of an earlier mission in --out (refused otherwise)"},
       {"--trace", "FILE",
-       "write the robot's state every second, each safety-stop episode and target selection, and the events "
-       "to FILE (TROLLEYBOT_TRACE=1: to standard output)"},
+       "write the robot's state (and where the simulator's people stand) every second, each safety-stop "
+       "episode and target selection, and the events to FILE (TROLLEYBOT_TRACE=1: to standard output)"},
       {"--area", "X0,Y0,X1,Y1", "the area to explore, a box in the world frame [m] (default the world's bounds)"},
       {"--tick-rate", "HZ", "BT ticks per simulated second (default 10)"},
       {"--progress", "S", "a progress line every S simulated seconds (default 10)"},

@@ -11,6 +11,7 @@
 #include <iterator>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include <unistd.h>
@@ -651,6 +652,38 @@ std::string writeTree(const TempDir& dir, const std::string& name, const std::st
   const std::string path = (dir.path() / name).string();
   std::ofstream(path) << "<root BTCPP_format=\"4\"><BehaviorTree ID=\"T\">" << body << "</BehaviorTree></root>\n";
   return path;
+}
+
+// --trace writes, each second, the robot's state, the pose error and where
+// the simulator's people stand (what a ghost in the map can be checked against).
+TEST(CliRun, TheTraceHasTheRobotAndThePeopleEverySecond) {
+  TempDir dir;
+  const std::string trace = (dir.path() / "mission.trace").string();
+  const CmdResult r =
+      run("run --world 'gen:office?seed=2&trolleys=1' --max-sim-time 5 --quiet --set sim.faults.people=2 "
+          "--trace " +
+          trace + " --out " + (dir.path() / "m").string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  std::istringstream in(readFile(trace));
+  int states = 0, seconds = 0, people = 0;
+  for (std::string line; std::getline(in, line);) {
+    states += line.rfind("state t=", 0) == 0;
+    seconds += line.rfind("localization t=", 0) == 0;
+    if (line.rfind("people t=", 0) != 0) continue;
+    ++people;
+    // Two people, each "(x, y)" inside the 20 m office (and "waiting" or "standing" when they are).
+    static const std::regex kAt(R"(\((-?[0-9.]+), (-?[0-9.]+)\))");
+    int here = 0;
+    for (std::sregex_iterator m(line.begin(), line.end(), kAt), end; m != end; ++m, ++here)
+      for (int k : {1, 2}) {
+        const double v = std::stod((*m)[k].str());
+        EXPECT_TRUE(v >= 0.0 && v <= 20.5) << line;
+      }
+    EXPECT_EQ(here, 2) << line;
+  }
+  EXPECT_GE(states, 4);
+  EXPECT_GE(seconds, 4);
+  EXPECT_EQ(people, seconds) << "one line of people with each second's pose error";
 }
 
 TEST(CliRun, ATreeThatSucceedsAtOnceIsIncompleteAndAUsedDirectoryIsRefused) {
