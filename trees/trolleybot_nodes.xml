@@ -111,6 +111,7 @@
             <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
             <input_port name="put_off_failed_approach" type="bool" default="true">a trolley whose approach failed is put off (selection.max_deferrals) before it is given up</input_port>
             <input_port name="put_off_failed_grasp" type="bool" default="true">a trolley whose grasp failed (its three attempts used) is put off (selection.max_deferrals) before it is given up</input_port>
+            <input_port name="put_off_failed_return" type="bool" default="true">a held trolley whose return to the dock failed is put down and put off (selection.max_deferrals) before it is given up</input_port>
             <input_port name="target" type="trolleybot::skills::Target" default="{target}">the trolley given up</input_port>
             <MetadataFields>
                 <Metadata description="give up on the trolley (dropping it if held), with its reason"/>

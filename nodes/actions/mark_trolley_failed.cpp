@@ -2,6 +2,12 @@
 // approach that failed puts it off instead while it has deferrals left:
 // exploring on may show a way to its handle. So does a grasp that failed:
 // a gripper's failure is often not the trolley's (a handle caught askew).
+// So does a return that failed, the trolley put down where the robot
+// stands: held, the load hides the floor ahead of it from the LiDAR, and
+// what someone who stood there left in the map stays until the robot,
+// empty, looks again (office seed 1 with every fault, stop 50: a person
+// who waited in front of the load walled the robot in, and the trolley was
+// given up in the corridor).
 
 #include "nodes/node_support.h"
 
@@ -25,6 +31,9 @@ class MarkTrolleyFailed : public GripperAction {
     p.insert(bt::InputPort<bool>("put_off_failed_approach", "true",
                                  "a trolley whose approach failed is put off (selection.max_deferrals) before it is "
                                  "given up"));
+    p.insert(bt::InputPort<bool>("put_off_failed_return", "true",
+                                 "a held trolley whose return to the dock failed is put down and put off "
+                                 "(selection.max_deferrals) before it is given up"));
     p.insert(bt::InputPort<bool>("put_off_failed_grasp", "true",
                                  "a trolley whose grasp failed (its three attempts used) is put off "
                                  "(selection.max_deferrals) before it is given up"));
@@ -55,10 +64,18 @@ class MarkTrolleyFailed : public GripperAction {
     if (!k) return NodeStatus::SUCCESS;
     const bool approach = k->reason.rfind("approach failed", 0) == 0;
     const bool grasp = k->reason.rfind("grasp failed", 0) == 0;
+    const bool ret = k->reason.rfind("return failed", 0) == 0;
     if (((approach && requireInput<bool>("put_off_failed_approach")) ||
-         (grasp && requireInput<bool>("put_off_failed_grasp"))) &&
-        putOffTrolley(c, k, k->reason))
+         (grasp && requireInput<bool>("put_off_failed_grasp")) ||
+         (ret && requireInput<bool>("put_off_failed_return"))) &&
+        putOffTrolley(c, k, k->reason)) {
+      if (k->state == KnownTrolley::State::kHeld) {
+        // Put down: a seen trolley where it stands (the next detections say where exactly).
+        c.trolleys.setState(id_, KnownTrolley::State::kSeen, c.now);
+        k->sightings = 0;
+      }
       return NodeStatus::SUCCESS;
+    }
     c.trolleys.setState(id_, KnownTrolley::State::kFailed, c.now, k->reason.empty() ? "given up" : k->reason);
     c.log("gave up on trolley " + std::to_string(id_) + ": " + (k->reason.empty() ? "given up" : k->reason));
     return NodeStatus::SUCCESS;

@@ -114,7 +114,7 @@ class ReturnToDock : public Driving {
     NodeServices& c = ctx(*this);
     started_ = false;
     setError(*this, code, why);
-    if (skills::KnownTrolley* k = c.trolleys.find(c.held_trolley)) k->reason = why;
+    if (skills::KnownTrolley* k = c.trolleys.find(c.held_trolley)) k->reason = "return failed: " + why;
     c.log("return to the dock failed: " + why);
     return NodeStatus::FAILURE;
   }

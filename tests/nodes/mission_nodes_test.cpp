@@ -448,32 +448,44 @@ TEST(MarkTrolleyFailed, PutsAFailedApproachOffThenGivesItUp) {
 TEST(MarkTrolleyFailed, AHeldTrolleyIsPutDownOnlyOnceTheRobotStandsStill) {
   // Holding a trolley at 0.7 m/s when the return is given up (office seed 3
   // with every fault): let go of at once, the trolley stood at the bumper
-  // and the rolling robot hit it.
-  const RobotModel model;
-  const Pose2 start{2.0, 3.0, 0.0};
-  const Pose2 trolley{start.x + model.gripper.offset + model.gripper.handle_to_centre, start.y, 0.0};
-  MissionFixture f(oneRoom({trolley}, 14.0, 6.0, start));
-  ASSERT_TRUE(f.sim.grasp().success);
-  f.see({trolley});
-  ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u);
-  const int id = f.ctx.trolleys.trolleys()[0].id;
-  f.ctx.trolleys.setState(id, skills::KnownTrolley::State::kHeld, f.ctx.now, "return failed: tested");
-  f.ctx.takeHeld(id, trolley);
-  for (int i = 0; i < 40; ++i) {  // 2 s at up to 0.7 m/s
-    f.sim.command({0.7, 0.0});
-    f.sim.step();
+  // and the rolling robot hit it. A return that failed puts the trolley off
+  // (put down, a seen trolley again, gone back for later: the load hid the
+  // floor ahead); with put_off_failed_return="false" it is given up.
+  for (const bool put_off : {true, false}) {
+    const RobotModel model;
+    const Pose2 start{2.0, 3.0, 0.0};
+    const Pose2 trolley{start.x + model.gripper.offset + model.gripper.handle_to_centre, start.y, 0.0};
+    MissionFixture f(oneRoom({trolley}, 14.0, 6.0, start));
+    ASSERT_TRUE(f.sim.grasp().success);
+    f.see({trolley});
+    ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u);
+    const int id = f.ctx.trolleys.trolleys()[0].id;
+    f.ctx.trolleys.setState(id, skills::KnownTrolley::State::kHeld, f.ctx.now, "return failed: tested");
+    f.ctx.takeHeld(id, trolley);
+    for (int i = 0; i < 40; ++i) {  // 2 s at up to 0.7 m/s
+      f.sim.command({0.7, 0.0});
+      f.sim.step();
+    }
+    ASSERT_GT(f.sim.speed(), 0.6);
+    f.ctx.state = {f.sim.pose(), f.sim.speed(), f.sim.steeringAngle()};
+    skills::Target t;
+    t.kind = skills::TargetKind::kTrolley;
+    t.id = id;
+    MissionResult r;
+    runTree(f, std::string("<MarkTrolleyFailed put_off_failed_return=\"") + (put_off ? "true" : "false") + "\"/>", 5.0,
+            &r, [&](bt::Blackboard& b) { b.set("target", bt::Any(t)); });
+    EXPECT_FALSE(f.ctx.holding());
+    EXPECT_FALSE(f.sim.holdingTrolley());
+    EXPECT_EQ(f.ctx.trolleys.find(id)->state,
+              put_off ? skills::KnownTrolley::State::kSeen : skills::KnownTrolley::State::kFailed)
+        << f.eventsText();
+    EXPECT_EQ(f.ctx.memory.trolleyDeferrals(id), put_off ? 1 : 0);
+    if (put_off) {
+      EXPECT_NE(f.eventsText().find("put off for 60 s: return failed: tested"), std::string::npos);
+    }
+    EXPECT_TRUE(f.sim.collisions().empty()) << "the robot ran into the trolley it let go of";
+    EXPECT_LT(std::abs(f.sim.speed()), 0.05);
   }
-  ASSERT_GT(f.sim.speed(), 0.6);
-  f.ctx.state = {f.sim.pose(), f.sim.speed(), f.sim.steeringAngle()};
-  skills::Target t;
-  t.kind = skills::TargetKind::kTrolley;
-  t.id = id;
-  MissionResult r;
-  runTree(f, "<MarkTrolleyFailed/>", 5.0, &r, [&](bt::Blackboard& b) { b.set("target", bt::Any(t)); });
-  EXPECT_FALSE(f.ctx.holding());
-  EXPECT_EQ(f.ctx.trolleys.find(id)->state, skills::KnownTrolley::State::kFailed);
-  EXPECT_TRUE(f.sim.collisions().empty()) << "the robot ran into the trolley it let go of";
-  EXPECT_LT(std::abs(f.sim.speed()), 0.05);
 }
 
 TEST(ExplorationComplete, SaysWhatIsLeft) {

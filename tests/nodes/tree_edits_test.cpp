@@ -43,8 +43,12 @@ hw::sim::World walledInDock() {
 
 // Edit 1: a more patient return — nine tries (eight retries, each after a
 // back-up and an 8 s wait) instead of the shipped six tries with 4 s waits.
+// (No deferrals here: the trolley is given up after its first round of
+// tries; the test below has the rounds.)
 TEST(TreeEdits, APatientReturnTriesNineTimesAndWaitsLonger) {
-  MissionFixture shipped(walledInDock()), patient(walledInDock());
+  skills::SkillsOptions once;
+  once.selection.max_deferrals = 0;
+  MissionFixture shipped(walledInDock(), once), patient(walledInDock(), once);
   const MissionResult a = shipped.runFile(kTrees + "/find_and_fetch.xml", 400.0);
   const MissionResult b = patient.runFile(kTrees + "/edits/patient_return.xml", 400.0);
   EXPECT_EQ(countEvents(shipped, "return to the dock failed"), 6) << shipped.eventsText();
@@ -60,6 +64,25 @@ TEST(TreeEdits, APatientReturnTriesNineTimesAndWaitsLonger) {
     return -1.0;
   };
   EXPECT_GT(givenUpAt(patient), givenUpAt(shipped) + 40.0);  // 8 x 8 s of waits against 5 x 4 s
+}
+
+// The shipped tree puts a trolley whose return failed down and off
+// (MarkTrolleyFailed's put_off_failed_return: the load hides the floor
+// ahead, and the map may hold someone who stood there), goes back for it,
+// and gives it up once its deferrals are spent (one here).
+TEST(TreeEdits, AFailedReturnPutsTheTrolleyDownAndGoesBackForIt) {
+  skills::SkillsOptions twice;
+  twice.selection.max_deferrals = 1;
+  MissionFixture f(walledInDock(), twice);
+  const MissionResult r = f.runFile(kTrees + "/find_and_fetch.xml", 600.0);
+  EXPECT_EQ(countEvents(f, "return to the dock failed"), 2 * 6) << f.eventsText();
+  EXPECT_EQ(countEvents(f, "trolley 0 put off for 60 s: return failed: "), 1) << f.eventsText();
+  EXPECT_EQ(countEvents(f, "grasped trolley 0"), 2) << f.eventsText();
+  EXPECT_EQ(countEvents(f, "gave up on trolley 0"), 1) << f.eventsText();
+  EXPECT_EQ(f.ctx.trolleys.find(0)->state, skills::KnownTrolley::State::kFailed);
+  EXPECT_FALSE(f.sim.holdingTrolley());
+  EXPECT_TRUE(f.sim.collisions().empty());
+  EXPECT_NE(r.outcome, "error") << r.reason;
 }
 
 // Edit 2: re-plan every 2 s while exploring (RateController around

@@ -11,8 +11,10 @@
      trolley that is not where it was seen (TrolleyGone: in clear view and
      not detected; someone moved it) ends the approach and the cycle without
      failing it; found elsewhere, it is a new trolley. When
-     all that fails the trolley is marked failed with its reason (and dropped
-     if held), and the mission moves on. -->
+     all that fails the trolley is put off (MarkTrolleyFailed: put down where
+     the robot stands if held, and gone back for later, at most
+     selection.max_deferrals times: empty, the robot sees the floor the load
+     hid) and then marked failed with its reason, and the mission moves on. -->
 <root BTCPP_format="4">
   <BehaviorTree ID="CollectTrolley">
     <Fallback>
