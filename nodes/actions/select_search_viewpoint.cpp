@@ -13,7 +13,7 @@
 // in its 300 s and not from the room next door, where the trolley stood
 // 3.7 m from where it had been seen. FAILURE when nothing
 // is missing (no trolley gone, or as many confirmed since the search began
-// as are gone: found again under a new id) or every viewpoint was looked
+// as are gone, each seen by the LiDAR too: found again under a new id) or every viewpoint was looked
 // from, or max_time after the search began. Trolleys confirmed between the going and the search do not count:
 // on office seed 6 two others were, and the moved one was never looked for. A gone trolley the LiDAR never saw
 // (KnownTrolley::lidar_seen) is not looked for: more likely a false detection. The search (its viewpoints, those looked
@@ -73,9 +73,15 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
       gone += k.state == KnownTrolley::State::kGone && c.trolleys.corroborated(k);
     TrolleySearch& s = c.search;
     const bool same_round = gone == s.planned_for;
+    // Found since: confirmed after the search began, and a trolley for the
+    // LiDAR too (or held, or delivered). A camera's false positive against a
+    // wall, confirmed during the search, ended it on office seed 6 (stop 50),
+    // the moved trolley not found.
     if (same_round)
       for (const KnownTrolley& k : c.trolleys.trolleys())
-        found_since += k.state != KnownTrolley::State::kGone && k.first_seen > s.planned_at;
+        found_since +=
+            k.state != KnownTrolley::State::kGone && k.first_seen > s.planned_at &&
+            (k.lidar_seen || k.state == KnownTrolley::State::kHeld || k.state == KnownTrolley::State::kCollected);
     if (gone == 0 || found_since >= gone) {
       setError(*this, "nothing_missing",
                gone == 0 ? "no trolley is gone" : "as many trolleys were confirmed since the search began");

@@ -220,10 +220,26 @@ TEST_F(RosFaults, SilentSensorsAndTheEStopHoldTheRobotBadMessagesAreDropped) {
     c.header.stamp = ::ros::Time::now() - ::ros::Duration(20.0);
     bad.push_back(c);
   }
-  for (const auto& c : bad) {
-    cloud_pub_.publish(c);
-    std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  // Each bad cloud is sent, stamped now unless its stamp is its fault, until
+  // the node has counted one more drop. The player's good clouds pause
+  // meanwhile (the robot holds for want of a LiDAR frame): the node keeps
+  // the newest 4 clouds (a sensor's queue), and on a loaded machine the
+  // good ones pushed the bad ones out before the node read them (CI at
+  // f98eecf, and each time with one busy loop beside the test).
+  cloud_on_ = false;
+  for (size_t i = 0; i < bad.size(); ++i) {
+    const bool stamp_is_the_fault = i + 2 >= bad.size();  // the last two: from the future, out of order
+    const long before = std::atol(status("dropped").c_str());
+    bool counted = false;
+    for (int attempt = 0; attempt < 10 && !counted; ++attempt) {
+      sensor_msgs::PointCloud2 c = bad[i];
+      if (!stamp_is_the_fault) c.header.stamp = ::ros::Time::now();
+      cloud_pub_.publish(c);
+      counted = waitFor([&] { return std::atol(status("dropped").c_str()) > before; }, 3.0);
+    }
+    EXPECT_TRUE(counted) << "bad cloud " << i << " was not counted dropped\n" << node_->output();
   }
+  cloud_on_ = true;
   {
     nav_msgs::Odometry o;  // a NaN pose
     o.header.stamp = ::ros::Time::now();
@@ -240,7 +256,7 @@ TEST_F(RosFaults, SilentSensorsAndTheEStopHoldTheRobotBadMessagesAreDropped) {
       << "dropped " << status("dropped") << ", expected at least " << expected << "\n"
       << node_->output();
   EXPECT_TRUE(node_->running());
-  ASSERT_TRUE(waitFor([&] { return status("state") == "running"; }, 10.0));
+  ASSERT_TRUE(waitFor([&] { return status("state") == "running"; }, 30.0));
   EXPECT_GE(std::atof(status("explored_m2").c_str()), explored - 1.0);  // the map is kept
 
   // A relocalisation: the odometry jumps 3 m. Absorbed into map -> odom: the
@@ -259,10 +275,15 @@ TEST_F(RosFaults, SilentSensorsAndTheEStopHoldTheRobotBadMessagesAreDropped) {
   EXPECT_EQ(jsonField(summary, "odometry_jumps"), "1") << summary;
   for (const char* reason : {"malformed cloud", "unknown frame", "from the future", "out of order", "not finite"})
     EXPECT_NE(summary.find(std::string("\"") + reason + "\""), std::string::npos) << reason << "\n" << summary;
-  // The hold came within the timeout and a period of the last odometry (the node's own clock).
+  // The hold came once the odometry had been silent for the timeout (500 ms,
+  // the node's own wall clock), not before. How soon after is the machine's
+  // load: 693 ms with one busy loop beside the test (650 was asserted until
+  // stop 50); the bound here only catches a hold that never came in time.
   const size_t h = summary.find("holding: no odometry for ");
   ASSERT_NE(h, std::string::npos) << summary;
-  EXPECT_LE(std::atoi(summary.c_str() + h + std::strlen("holding: no odometry for ")), 650) << summary;
+  const int held_after = std::atoi(summary.c_str() + h + std::strlen("holding: no odometry for "));
+  EXPECT_GE(held_after, 500) << summary;
+  EXPECT_LE(held_after, 3000) << summary;
 }
 
 /// The robot as above with scan matching on and the two-room world's dock.
