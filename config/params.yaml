@@ -179,7 +179,7 @@ skills:
   selection:                   # what target selection considers and remembers, Sec. IV-A-C
     frontier_done_radius: 1.0  # [m] exploring is done when no frontier point is this near the target
     blacklist_radius: 1.0      # [m] targets this near one that failed are not selected again
-    max_deferrals: 2           # a failed approach puts the trolley off this often (the map may show a way later), then it is given up
+    max_deferrals: 2           # a failed approach, grasp or return (or no path to its pre-grasp pose) puts the trolley off this often, then it is given up
     defer_time: 60.0           # [s] for this long
     drops_to_put_off: 3        # a proposal or trolley the selection finds no way to this often in a row is put off
     tsp_iterations: 300        # TSP-PC kicks per selection (no clock)

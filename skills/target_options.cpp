@@ -78,7 +78,8 @@ const OptionTable<SelectionOptions>& selectionOptionTable() {
                   "targets this near one that failed are not selected again")
           .integer(
               "max_deferrals", &O::max_deferrals, 0, 100,
-              "a failed approach puts the trolley off this often (the map may show a way later), then it is given up")
+              "a failed approach, grasp or return (or no path to its pre-grasp pose) puts the trolley off this often, "
+              "then it is given up")
           .number("defer_time", &O::defer_time, 0.0, 3600.0, "s", "for this long")
           .integer("drops_to_put_off", &O::drops_to_put_off, 1, 1000,
                    "a proposal or trolley the selection finds no way to this often in a row is put off")

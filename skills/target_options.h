@@ -101,7 +101,7 @@ const std::vector<std::string>& selectionStrategies();
 struct SelectionOptions {
   double frontier_done_radius = 1.0;  ///< [m] exploring a target is done when no frontier point is this near
   double blacklist_radius = 1.0;      ///< [m] targets this near one that failed are not selected again
-  int max_deferrals = 2;     ///< an approach failing on unseen space puts the trolley off this often, then gives up
+  int max_deferrals = 2;     ///< a failed approach, grasp or return puts the trolley off this often, then gives up
   double defer_time = 60.0;  ///< [s] for this long
   /// A proposal or trolley the selection found no way to this many times in
   /// a row is put off (max_deferrals times), then given up.

@@ -76,12 +76,14 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     // Found since: confirmed after the search began, and a trolley for the
     // LiDAR too (or held, or delivered). A camera's false positive against a
     // wall, confirmed during the search, ended it on office seed 6 (stop 50),
-    // the moved trolley not found.
+    // the moved trolley not found. With manipulation.gone_returns 0 (the
+    // camera alone) the LiDAR is not asked, and every confirmed one counts.
+    const bool camera_only = c.skills.manipulation.gone_returns <= 0;
     if (same_round)
       for (const KnownTrolley& k : c.trolleys.trolleys())
-        found_since +=
-            k.state != KnownTrolley::State::kGone && k.first_seen > s.planned_at &&
-            (k.lidar_seen || k.state == KnownTrolley::State::kHeld || k.state == KnownTrolley::State::kCollected);
+        found_since += k.state != KnownTrolley::State::kGone && k.first_seen > s.planned_at &&
+                       (k.lidar_seen || camera_only || k.state == KnownTrolley::State::kHeld ||
+                        k.state == KnownTrolley::State::kCollected);
     if (gone == 0 || found_since >= gone) {
       setError(*this, "nothing_missing",
                gone == 0 ? "no trolley is gone" : "as many trolleys were confirmed since the search began");

@@ -306,28 +306,43 @@ TEST(SelectSearchViewpoint, ASearchTheMissionCarriesGoesOnWhereItStopped) {
 // again only when the LiDAR saw it too: a camera's false positive against a
 // wall (office seed 6 with every fault) does not.
 TEST(SelectSearchViewpoint, OnlyATrolleyTheLidarSawEndsTheSearch) {
-  MissionFixture f(testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}));
-  f.look(0.3);
-  const std::vector<int> seen = f.see({{4.5, 4.5, 0.0}});
-  ASSERT_EQ(seen.size(), 1u);
-  f.ctx.trolleys.setState(seen[0], skills::KnownTrolley::State::kGone, f.ctx.now, "tested");
-  f.ctx.trolleys.find(seen[0])->lidar_seen = true;
-  f.ctx.search.planned_for = 1;
-  f.ctx.search.planned_at = f.ctx.now - 1.0;
-  f.ctx.search.missing = 1;
-  f.ctx.search.viewpoints = {{9.0, 3.0}, {10.0, 4.0}};
-  f.ctx.search.looked = {0, 0};
-  const std::vector<int> later = f.see({{2.0, 1.5, 0.0}});
-  ASSERT_EQ(later.size(), 1u);
-  skills::KnownTrolley* k = f.ctx.trolleys.find(later[0]);
-  ASSERT_GT(k->first_seen, f.ctx.search.planned_at);
-  k->lidar_seen = false;
-  MissionResult r;
-  auto bb = runTree(f, R"(<SelectSearchViewpoint goal="{g}"/>)", 1.0, &r);
-  EXPECT_TRUE(bb->get("g").has_value()) << "the search goes on: " << f.eventsText();
-  k->lidar_seen = true;
-  bb = runTree(f, R"(<SelectSearchViewpoint goal="{g}"/>)", 1.0, &r);
-  EXPECT_EQ(stringEntry(*bb, "error_code"), "nothing_missing") << f.eventsText();
+  for (const bool camera_only : {false, true}) {
+    // With the camera alone (manipulation.gone_returns 0) the LiDAR is not
+    // asked: every trolley confirmed counts.
+    skills::SkillsOptions o;
+    if (camera_only) o.manipulation.gone_returns = 0;
+    MissionFixture f(testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}), o);
+    f.look(0.3);
+    const std::vector<int> seen = f.see({{4.5, 4.5, 0.0}});
+    ASSERT_EQ(seen.size(), 1u);
+    f.ctx.trolleys.setState(seen[0], skills::KnownTrolley::State::kGone, f.ctx.now, "tested");
+    f.ctx.trolleys.find(seen[0])->lidar_seen = true;
+    f.ctx.search.planned_for = 1;
+    f.ctx.search.planned_at = f.ctx.now - 1.0;
+    f.ctx.search.missing = 1;
+    f.ctx.search.viewpoints = {{9.0, 3.0}, {10.0, 4.0}};
+    f.ctx.search.looked = {0, 0};
+    const std::vector<int> later = f.see({{2.0, 1.5, 0.0}});
+    ASSERT_EQ(later.size(), 1u);
+    skills::KnownTrolley* k = f.ctx.trolleys.find(later[0]);
+    ASSERT_GT(k->first_seen, f.ctx.search.planned_at);
+    k->lidar_seen = false;
+    MissionResult r;
+    auto bb = runTree(f, R"(<SelectSearchViewpoint goal="{g}"/>)", 1.0, &r);
+    if (camera_only) {
+      EXPECT_EQ(stringEntry(*bb, "error_code"), "nothing_missing") << f.eventsText();
+      continue;
+    }
+    EXPECT_TRUE(bb->get("g").has_value()) << "the search goes on: " << f.eventsText();
+    k->lidar_seen = true;
+    bb = runTree(f, R"(<SelectSearchViewpoint goal="{g}"/>)", 1.0, &r);
+    EXPECT_EQ(stringEntry(*bb, "error_code"), "nothing_missing") << f.eventsText();
+    // Delivered (the LiDAR's word aside) it counts too.
+    k->lidar_seen = false;
+    f.ctx.trolleys.setState(k->id, skills::KnownTrolley::State::kCollected, f.ctx.now);
+    bb = runTree(f, R"(<SelectSearchViewpoint goal="{g}"/>)", 1.0, &r);
+    EXPECT_EQ(stringEntry(*bb, "error_code"), "nothing_missing") << f.eventsText();
+  }
 }
 
 // The viewpoints are taken by driving plus near_seen_weight × distance from

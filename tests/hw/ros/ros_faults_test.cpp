@@ -226,16 +226,20 @@ TEST_F(RosFaults, SilentSensorsAndTheEStopHoldTheRobotBadMessagesAreDropped) {
   // the newest 4 clouds (a sensor's queue), and on a loaded machine the
   // good ones pushed the bad ones out before the node read them (CI at
   // f98eecf, and each time with one busy loop beside the test).
+  // One count for the whole run: a cloud sent again and counted late is not
+  // credited to the next.
   cloud_on_ = false;
+  const long before = std::atol(status("dropped").c_str());
   for (size_t i = 0; i < bad.size(); ++i) {
-    const bool stamp_is_the_fault = i + 2 >= bad.size();  // the last two: from the future, out of order
-    const long before = std::atol(status("dropped").c_str());
+    // Stamped as it is sent: now, 30 s ahead (from the future), 20 s back (out of order).
+    const double offset = i + 2 == bad.size() ? 30.0 : i + 1 == bad.size() ? -20.0 : 0.0;
+    const long want = before + static_cast<long>(i) + 1;
     bool counted = false;
     for (int attempt = 0; attempt < 10 && !counted; ++attempt) {
       sensor_msgs::PointCloud2 c = bad[i];
-      if (!stamp_is_the_fault) c.header.stamp = ::ros::Time::now();
+      c.header.stamp = ::ros::Time::now() + ::ros::Duration(offset);
       cloud_pub_.publish(c);
-      counted = waitFor([&] { return std::atol(status("dropped").c_str()) > before; }, 3.0);
+      counted = waitFor([&] { return std::atol(status("dropped").c_str()) >= want; }, 3.0);
     }
     EXPECT_TRUE(counted) << "bad cloud " << i << " was not counted dropped\n" << node_->output();
   }
