@@ -277,20 +277,28 @@ TEST(SelectSearchViewpoint, LooksFromEveryViewpointForAGoneTrolleyThenSaysSearch
   EXPECT_EQ(g.eventsText().find("searched from all"), std::string::npos) << g.eventsText();
 }
 
-// A resumed mission (its search restored by the journal) goes on with the
-// search: the viewpoints not yet looked from, no new plan.
-TEST(SelectSearchViewpoint, ASearchTheMissionCarriesGoesOnWhereItStopped) {
-  MissionFixture f(testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}));
+/// A trolley seen at (4.5, 4.5) that the LiDAR saw too, then gone, and the
+/// mission's search for it planned `ago` seconds before now with these
+/// viewpoints (as a resumed mission has it from its journal).
+void searchPlannedFor(MissionFixture& f, std::vector<Vec2> viewpoints, std::vector<char> looked, double ago = 0.0) {
   f.look(0.3);
   const std::vector<int> seen = f.see({{4.5, 4.5, 0.0}});
   ASSERT_EQ(seen.size(), 1u);
   f.ctx.trolleys.setState(seen[0], skills::KnownTrolley::State::kGone, f.ctx.now, "tested");
   f.ctx.trolleys.find(seen[0])->lidar_seen = true;  // the LiDAR saw it while the camera did: moved
   f.ctx.search.planned_for = 1;
-  f.ctx.search.planned_at = f.ctx.now;
+  f.ctx.search.planned_at = f.ctx.now - ago;
   f.ctx.search.missing = 1;
-  f.ctx.search.viewpoints = {{5.0, 3.0}, {9.0, 3.0}, {10.0, 4.0}};
-  f.ctx.search.looked = {1, 0, 1};
+  f.ctx.search.viewpoints = std::move(viewpoints);
+  f.ctx.search.looked = std::move(looked);
+}
+
+// A resumed mission (its search restored by the journal) goes on with the
+// search: the viewpoints not yet looked from, no new plan.
+TEST(SelectSearchViewpoint, ASearchTheMissionCarriesGoesOnWhereItStopped) {
+  MissionFixture f(testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}));
+  searchPlannedFor(f, {{5.0, 3.0}, {9.0, 3.0}, {10.0, 4.0}}, {1, 0, 1});
+  if (HasFatalFailure()) return;
   MissionResult r;
   auto bb = runTree(f, R"(<SelectSearchViewpoint goal="{g}"/>)", 1.0, &r);
   ASSERT_TRUE(bb->get("g").has_value()) << f.eventsText();
@@ -312,16 +320,8 @@ TEST(SelectSearchViewpoint, OnlyATrolleyTheLidarSawEndsTheSearch) {
     skills::SkillsOptions o;
     if (camera_only) o.manipulation.gone_returns = 0;
     MissionFixture f(testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}), o);
-    f.look(0.3);
-    const std::vector<int> seen = f.see({{4.5, 4.5, 0.0}});
-    ASSERT_EQ(seen.size(), 1u);
-    f.ctx.trolleys.setState(seen[0], skills::KnownTrolley::State::kGone, f.ctx.now, "tested");
-    f.ctx.trolleys.find(seen[0])->lidar_seen = true;
-    f.ctx.search.planned_for = 1;
-    f.ctx.search.planned_at = f.ctx.now - 1.0;
-    f.ctx.search.missing = 1;
-    f.ctx.search.viewpoints = {{9.0, 3.0}, {10.0, 4.0}};
-    f.ctx.search.looked = {0, 0};
+    searchPlannedFor(f, {{9.0, 3.0}, {10.0, 4.0}}, {0, 0}, 1.0);
+    if (HasFatalFailure()) return;
     const std::vector<int> later = f.see({{2.0, 1.5, 0.0}});
     ASSERT_EQ(later.size(), 1u);
     skills::KnownTrolley* k = f.ctx.trolleys.find(later[0]);
@@ -350,17 +350,9 @@ TEST(SelectSearchViewpoint, OnlyATrolleyTheLidarSawEndsTheSearch) {
 TEST(SelectSearchViewpoint, LooksNearWhereTheGoneTrolleyWasSeenFirst) {
   for (const double weight : {0.0, 2.0}) {
     MissionFixture f(testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}));
-    f.look(0.3);
-    const std::vector<int> seen = f.see({{4.5, 4.5, 0.0}});
-    ASSERT_EQ(seen.size(), 1u);
-    f.ctx.trolleys.setState(seen[0], skills::KnownTrolley::State::kGone, f.ctx.now, "tested");
-    f.ctx.trolleys.find(seen[0])->lidar_seen = true;
-    f.ctx.search.planned_for = 1;
-    f.ctx.search.planned_at = f.ctx.now;
-    f.ctx.search.missing = 1;
     // 2.1 m from the robot and 4.2 m from where the trolley was; 3.4 m and 1.5 m.
-    f.ctx.search.viewpoints = {{1.5, 1.5}, {6.0, 4.5}};
-    f.ctx.search.looked = {0, 0};
+    searchPlannedFor(f, {{1.5, 1.5}, {6.0, 4.5}}, {0, 0});
+    if (HasFatalFailure()) return;
     MissionResult r;
     const std::string node =
         "<SelectSearchViewpoint goal=\"{g}\" near_seen_weight=\"" + std::to_string(weight) + "\"/>";
