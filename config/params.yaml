@@ -67,6 +67,7 @@ world_model:
     max_range: 10.0            # [m] beams are cut here
     near_range: 4.0            # [m] cells seen within this are seen near (object search)
     pass_over_margin: 0.03     # [m] a beam this far above a cell's highest return passes over it: no miss
+    forget_moved_after: 20.0   # [s] a band cell hit where it was free, then unhit this long, is free again (0: never)
   rooms:                       # room segmentation (Sec. III-B; docs/rooms.md)
     max_furniture_area: 4.0    # [m²] obstacle islands up to this are furniture (ignored for the partition)
     max_furniture_extent: 3.0  # [m] ... and no longer than this

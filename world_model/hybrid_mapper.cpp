@@ -34,6 +34,49 @@ double extentOf(const std::vector<Vec2>& cells) {
 
 }  // namespace mapper_internal
 
+namespace {
+
+/// Calls `f(cell, inside)` for each cell of `band` in `poly`'s bounding box
+/// grown by `grow`; `inside`: its centre lies in `poly` or within `grow` of it.
+template <typename F>
+void forCellsOf(const OccupancyGrid2D& band, const Polygon2& poly, double grow, F&& f) {
+  Vec2 lo = poly.front(), hi = poly.front();
+  for (const Vec2& v : poly) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const double res = band.resolution;
+  const int x0 = static_cast<int>(std::floor((lo.x() - grow - band.origin.x()) / res));
+  const int y0 = static_cast<int>(std::floor((lo.y() - grow - band.origin.y()) / res));
+  const int x1 = static_cast<int>(std::floor((hi.x() + grow - band.origin.x()) / res));
+  const int y1 = static_cast<int>(std::floor((hi.y() + grow - band.origin.y()) / res));
+  for (int y = std::max(0, y0); y <= std::min(band.height - 1, y1); ++y)
+    for (int x = std::max(0, x0); x <= std::min(band.width - 1, x1); ++x) {
+      const Vec2 c = band.center(x, y);
+      const bool inside = pointInPolygon(poly, c) || (grow > 0.0 && distanceToPolygonBoundary(poly, c) <= grow);
+      if (inside) f(band.cells[static_cast<size_t>(y) * band.width + x]);
+    }
+}
+
+/// The share of `poly`'s cells (centres inside) the band holds free; 0 for none.
+double freeShare(const OccupancyGrid2D& band, const Polygon2& poly) {
+  int inside = 0, free = 0;
+  forCellsOf(band, poly, 0.0, [&](Cell c) {
+    ++inside;
+    free += c == Cell::kFree;
+  });
+  return inside ? static_cast<double>(free) / inside : 0.0;
+}
+
+/// How many cells the band holds occupied in `poly` or within half a cell of it.
+int occupiedCells(const OccupancyGrid2D& band, const Polygon2& poly) {
+  int n = 0;
+  forCellsOf(band, poly, 0.5 * band.resolution, [&](Cell c) { n += c == Cell::kOccupied; });
+  return n;
+}
+
+}  // namespace
+
 double Frontier::length() const { return extentOf(cells); }
 
 double HybridMap::clearance(const Vec2& p, double max_range) const {
@@ -300,26 +343,7 @@ void HybridMapper::updateObstacleLayer(const Scan& scan, const Pose2& base, cons
   m.obstacle_layer.insert(confirmedFootprints(std::move(footprints), scan.stamp), scan.stamp);
   // Pockets of an obstacle's hull that the band layer never saw free join it.
   const OccupancyGrid2D& band = map_.band;
-  m.obstacle_layer.fillPockets([&](const Polygon2& pocket) {
-    Vec2 lo = pocket.front(), hi = pocket.front();
-    for (const Vec2& v : pocket) {
-      lo = lo.cwiseMin(v);
-      hi = hi.cwiseMax(v);
-    }
-    const double res = band.resolution;
-    const int x0 = static_cast<int>(std::floor((lo.x() - band.origin.x()) / res));
-    const int y0 = static_cast<int>(std::floor((lo.y() - band.origin.y()) / res));
-    const int x1 = static_cast<int>(std::floor((hi.x() - band.origin.x()) / res));
-    const int y1 = static_cast<int>(std::floor((hi.y() - band.origin.y()) / res));
-    int inside = 0, free = 0;
-    for (int y = std::max(0, y0); y <= std::min(band.height - 1, y1); ++y)
-      for (int x = std::max(0, x0); x <= std::min(band.width - 1, x1); ++x) {
-        if (!pointInPolygon(pocket, band.center(x, y))) continue;
-        ++inside;
-        free += band.cells[static_cast<size_t>(y) * band.width + x] == Cell::kFree;
-      }
-    return inside ? static_cast<double>(free) / inside : 0.0;
-  });
+  m.obstacle_layer.fillPockets([&](const Polygon2& pocket) { return freeShare(band, pocket); });
   // The robot stands where it is.
   m.obstacle_layer.subtract(transformPolygon(base, robot_.base.footprint()));
   if (++m.since_prune >= options_.obstacles.prune_every) {
@@ -340,6 +364,12 @@ void HybridMapper::updateObstacleLayer(const Scan& scan, const Pose2& base, cons
         scanFreeSpace(scan.sensor_pose.position(), xy, z, options_.occupancy.band_low, options_.occupancy.band_high,
                       options_.obstacles.prune_range, options_.obstacles.prune_bins);
     m.obstacle_layer.prune(m.last_free);
+    // What moved away out of every scan's sight: the band layer forgot its
+    // cells (occupancy.forget_moved_after); the obstacle goes with them.
+    const double forget = options_.occupancy.forget_moved_after;
+    if (forget > 0.0)
+      m.obstacle_layer.forget(scan.stamp - forget,
+                              [&](const MapObstacle& o) { return occupiedCells(band, o.polygon) == 0; });
   }
   map_.obstacle_layer = m.obstacle_layer.obstacles();
 }

@@ -70,16 +70,17 @@ void HybridMapper::write(std::ostream& os, std::ostream& bin) const {
     writeBlob(bin, s.seen);
     writeBlob(bin, s.near);
     writeBlob(bin, m.mem.labels);
-    writeBlob(bin, s.top);  // version 2
+    writeBlob(bin, s.top);    // version 2
+    writeBlob(bin, s.moved);  // version 3
   }
-  os << "trolleybot-hybrid-map 2\n";
+  os << "trolleybot-hybrid-map 3\n";
   os << "grid " << hex(s.origin.x()) << ' ' << hex(s.origin.y()) << ' ' << s.width << ' ' << s.height << ' ' << s.scans
      << '\n';
   os << "labels " << hex(m.mem.label_origin.x()) << ' ' << hex(m.mem.label_origin.y()) << ' ' << m.mem.label_width
      << ' ' << m.mem.label_height << '\n';
   os << "counters " << map_.scans << ' ' << map_.layout_updates << ' ' << hex(map_.stamp) << ' ' << m.mem.next_room_id
      << ' ' << m.since_layout << ' ' << warnings_ << ' ' << m.tracker.nextId() << ' ' << hex(m.last_base.x()) << ' '
-     << hex(m.last_base.y()) << '\n';
+     << hex(m.last_base.y()) << ' ' << s.forgotten << '\n';
   os << "frozen " << m.mem.frozen.size();
   for (int id : m.mem.frozen) os << ' ' << id;
   os << '\n';
@@ -278,14 +279,16 @@ HybridMapper HybridMapper::read(std::istream& text, const std::string& text_name
   Impl& m = *mapper.impl_;
   MapTextReader r(text, text_name);
   bool has_heights = false;  // version 2 saves each cell's highest band return
+  bool has_moved = false;    // version 3 its moved stamp, and the count forgotten
   {
     auto ls = r.next();
     std::string magic;
     int version = 0;
     ls >> magic >> version;
-    if (magic != "trolleybot-hybrid-map" || (version != 1 && version != 2))
-      r.fail("not a trolleybot hybrid map (version 1 or 2)");
+    if (magic != "trolleybot-hybrid-map" || version < 1 || version > 3)
+      r.fail("not a trolleybot hybrid map (version 1, 2 or 3)");
     has_heights = version >= 2;
+    has_moved = version >= 3;
   }
   OccupancyLayers::State s;
   {
@@ -319,6 +322,7 @@ HybridMapper HybridMapper::read(std::istream& text, const std::string& text_name
     mapper.warnings_ = static_cast<int>(r.integer(ls));
     next_proposal = static_cast<int>(r.integer(ls));
     m.last_base = {r.real(ls), r.real(ls)};
+    if (has_moved) s.forgotten = static_cast<long>(r.integer(ls));
   }
   {
     auto ls = r.next();
@@ -348,7 +352,7 @@ HybridMapper HybridMapper::read(std::istream& text, const std::string& text_name
   if (!readBlob(bs, &s.band, cells) || !readBlob(bs, &s.walls, cells) || !readBlob(bs, &s.seen, cells) ||
       !readBlob(bs, &s.near, cells) ||
       !readBlob(bs, &m.mem.labels, static_cast<uint64_t>(m.mem.label_width) * m.mem.label_height) ||
-      (has_heights && !readBlob(bs, &s.top, cells)))
+      (has_heights && !readBlob(bs, &s.top, cells)) || (has_moved && !readBlob(bs, &s.moved, cells)))
     throw InputError(bin, "truncated or does not match hybrid_map.txt's grid");
   if (!m.layers.restore(std::move(s))) throw InputError(bin, "layer sizes do not match");
   std::vector<MapRoom> rooms = mapper.map_.rooms;

@@ -435,6 +435,17 @@ ObstacleLayerStats ObstacleLayer::subtract(const Polygon2& area) {
   });
 }
 
+ObstacleLayerStats ObstacleLayer::forget(double seen_before, const std::function<bool(const MapObstacle&)>& gone) {
+  ObstacleLayerStats stats;
+  const auto end = std::remove_if(obstacles_.begin(), obstacles_.end(), [&](const MapObstacle& o) {
+    const bool forget = o.last_seen < seen_before && gone(o);
+    stats.removed += forget;
+    return forget;
+  });
+  obstacles_.erase(end, obstacles_.end());
+  return stats;
+}
+
 double clearanceTo(const std::vector<MapObstacle>& obstacles, const Vec2& p, double max_range) {
   double best = max_range;
   for (const MapObstacle& o : obstacles) {

@@ -90,6 +90,10 @@ class ObstacleLayer {
   ObstacleLayerStats fillPockets(const std::function<double(const Polygon2&)>& free_share, double max_free_share = 0.2);
   /// Removes `area` from every obstacle (where a grasped trolley stood).
   ObstacleLayerStats subtract(const Polygon2& area);
+  /// Removes the obstacles last seen before `seen_before` that `gone`
+  /// accepts (the occupancy layer holds their place free again: what was
+  /// there moved away where no scan could prune it); counted as removed.
+  ObstacleLayerStats forget(double seen_before, const std::function<bool(const MapObstacle&)>& gone);
 
   const std::vector<MapObstacle>& obstacles() const { return obstacles_; }
   /// Distance from p to the nearest obstacle (0 inside one), or `max_range`

@@ -11,6 +11,9 @@ namespace trolleybot::world_model {
 namespace {
 // OctoMap's defaults: P(hit) 0.7, P(miss) 0.4, clamping 0.1192 / 0.971.
 constexpr float kHit = 0.847298f, kMiss = -0.405465f, kMin = -1.99243f, kMax = 3.50656f;
+// A band hit on a cell below this marks it moved: two misses' worth free.
+constexpr float kHeldFree = 2.0f * kMiss;
+constexpr float kNotMoved = -std::numeric_limits<float>::infinity();
 constexpr uint8_t kFreeMark = 1, kBandHit = 2, kWallHit = 4, kNear = 8;
 }  // namespace
 
@@ -39,6 +42,7 @@ void OccupancyLayers::ensure(const Vec2& lo, const Vec2& hi) {
   std::vector<uint8_t> seen(band.size(), 0), mark(band.size(), 0), near(band.size(), 0);
   std::vector<float> top(band.size(), -std::numeric_limits<float>::infinity());
   std::vector<int32_t> stamp(band.size(), -1), end_stamp(band.size(), -1), end_index(band.size(), 0);
+  std::vector<float> moved(band.size(), kNotMoved);
   const int dx = static_cast<int>(std::lround((origin_.x() - o.x()) / res));
   const int dy = static_cast<int>(std::lround((origin_.y() - o.y()) / res));
   for (int y = 0; y < height_; ++y)
@@ -49,7 +53,9 @@ void OccupancyLayers::ensure(const Vec2& lo, const Vec2& hi) {
       seen[to] = seen_[from];
       near[to] = near_[from];
       top[to] = top_[from];
+      moved[to] = moved_[from];
     }
+  for (int32_t& i : moved_cells_) i = static_cast<int32_t>((i / width_ + dy) * w + (i % width_ + dx));
   origin_ = o;
   width_ = w;
   height_ = h;
@@ -58,6 +64,7 @@ void OccupancyLayers::ensure(const Vec2& lo, const Vec2& hi) {
   seen_.swap(seen);
   near_.swap(near);
   top_.swap(top);
+  moved_.swap(moved);
   stamp_.swap(stamp);
   mark_.swap(mark);
   end_stamp_.swap(end_stamp);
@@ -167,18 +174,61 @@ bool OccupancyLayers::insert(const Scan& scan, const SegmentedScan& seg) {
     }
     markCell(ex, ey, (end_hits[e] ? end_hits[e] : kFreeMark) | (len <= options_.near_range ? kNear : 0));
   }
+  // A hit on a free cell is a moved one only where its eight neighbours are
+  // known and free or moved themselves. A wall's face fails: the cells
+  // behind it are unknown or hit, never seen free. (Beams grazing a wall
+  // cross its face's cells in 2D: those seen far along a wall are free
+  // before a nearer view hits them. Forgotten out of view, they would open
+  // the wall to the planners.)
+  auto openAround = [&](int i) {
+    const int x = i % width_, y = i / width_;
+    if (x <= 0 || y <= 0 || x >= width_ - 1 || y >= height_ - 1) return false;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const size_t n = static_cast<size_t>(y + dy) * width_ + (x + dx);
+        if (n == static_cast<size_t>(i)) continue;
+        if (!seen_[n] || (band_[n] > 0.0f && !std::isfinite(moved_[n]))) return false;
+      }
+    return true;
+  };
   // Apply: a hit in a cell this scan wins over its misses (OctoMap's
   // discretized insertion does the same per voxel).
   for (int i : touched) {
     const uint8_t m = mark_[i];
     if (!(m & (kBandHit | kWallHit | kFreeMark))) continue;  // only passed over: not seen
+    if (m & kBandHit) {
+      if (std::isfinite(moved_[i])) {
+        moved_[i] = static_cast<float>(scan.stamp);
+      } else if (seen_[i] && band_[i] < kHeldFree && openAround(i)) {
+        moved_[i] = static_cast<float>(scan.stamp);
+        moved_cells_.push_back(i);
+      }
+    }
     seen_[i] = 1;
     if (m & kNear) near_[i] = 1;
     band_[i] = std::clamp(band_[i] + ((m & kBandHit) ? kHit : kMiss), kMin, kMax);
+    if (!(m & kBandHit) && band_[i] < kHeldFree) moved_[i] = kNotMoved;  // seen free again
     walls_[i] = std::clamp(walls_[i] + ((m & kWallHit) ? kHit : kMiss), kMin, kMax);
   }
+  forgetMoved(scan.stamp);
   ++scans_;
   return true;
+}
+
+void OccupancyLayers::forgetMoved(double now) {
+  const double after = options_.forget_moved_after;
+  size_t kept = 0;
+  for (const int32_t i : moved_cells_) {
+    if (!std::isfinite(moved_[i])) continue;  // seen free again, or cleared
+    if (after > 0.0 && now - moved_[i] >= after) {
+      band_[i] = std::min(band_[i], kMiss);
+      moved_[i] = kNotMoved;
+      ++forgotten_;
+      continue;
+    }
+    moved_cells_[kept++] = i;
+  }
+  moved_cells_.resize(kept);
 }
 
 void OccupancyLayers::clearArea(const Polygon2& area) {
@@ -200,7 +250,9 @@ void OccupancyLayers::clearArea(const Polygon2& area) {
       seen_[i] = near_[i] = 1;
       band_[i] = walls_[i] = kMin;
       top_[i] = -std::numeric_limits<float>::infinity();
+      moved_[i] = kNotMoved;
     }
+  forgetMoved(-std::numeric_limits<double>::infinity());  // only drops the cells cleared
 }
 
 int OccupancyLayers::clearOccupied(const Vec2& centre, double radius, const std::function<bool(const Vec2&)>& free) {
@@ -218,20 +270,23 @@ int OccupancyLayers::clearOccupied(const Vec2& centre, double radius, const std:
       if ((c - centre).norm() > radius || band_[i] <= 0.0f || !free(c)) continue;
       band_[i] = kMin;
       top_[i] = -std::numeric_limits<float>::infinity();
+      moved_[i] = kNotMoved;
       ++cleared;
     }
+  forgetMoved(-std::numeric_limits<double>::infinity());
   return cleared;
 }
 
 OccupancyLayers::State OccupancyLayers::state() const {
-  return {origin_, width_, height_, scans_, band_, walls_, seen_, near_, top_};
+  return {origin_, width_, height_, scans_, band_, walls_, seen_, near_, top_, moved_, forgotten_};
 }
 
 bool OccupancyLayers::restore(State s) {
   const size_t n = static_cast<size_t>(std::max(0, s.width)) * std::max(0, s.height);
   if (s.top.empty()) s.top.assign(n, -std::numeric_limits<float>::infinity());  // saved before the heights
+  if (s.moved.empty()) s.moved.assign(n, kNotMoved);                            // saved before moved cells
   if (s.width < 0 || s.height < 0 || s.band.size() != n || s.walls.size() != n || s.seen.size() != n ||
-      s.near.size() != n || s.top.size() != n)
+      s.near.size() != n || s.top.size() != n || s.moved.size() != n)
     return false;
   origin_ = s.origin;
   width_ = s.width;
@@ -242,6 +297,11 @@ bool OccupancyLayers::restore(State s) {
   seen_ = std::move(s.seen);
   near_ = std::move(s.near);
   top_ = std::move(s.top);
+  moved_ = std::move(s.moved);
+  forgotten_ = s.forgotten;
+  moved_cells_.clear();
+  for (size_t i = 0; i < n; ++i)
+    if (std::isfinite(moved_[i])) moved_cells_.push_back(static_cast<int32_t>(i));
   stamp_.assign(n, -1);
   mark_.assign(n, 0);
   end_stamp_.assign(n, -1);

@@ -18,6 +18,17 @@
 /// and a cell never hit none from a beam more than that above the sensor
 /// (rising, it passed over whatever is lower). A cell is occupied above
 /// probability 0.5, free below, unknown if no beam gave it a hit or a miss.
+/// A band hit on a cell the layer held free (two misses' worth below 0.5),
+/// whose eight neighbours are known and free or moved, marks the cell moved,
+/// stamped with the scan's time; each later hit
+/// renews the stamp, and a cell the beams clear again (to two misses' worth
+/// below 0.5: a moving edge's cells see hits and misses by turns) is no
+/// longer moved. A
+/// moved cell whose stamp is `forget_moved_after` old is forgotten: free by
+/// one miss (at most). A person who waited in a held load's shadow, or walked where
+/// the robot then left beyond range, leaves nothing behind for long. A
+/// wall's face is never moved (the cells behind it are never seen free),
+/// nor what stands against one.
 /// Deterministic: a function of the scans in order.
 
 #include <cstdint>
@@ -53,6 +64,9 @@ class OccupancyLayers {
   /// through at band height; the walls layer keeps what lies above the
   /// band, a lintel over a door); returns how many.
   int clearOccupied(const Vec2& centre, double radius, const std::function<bool(const Vec2&)>& free);
+  /// Band cells marked moved now, and forgotten so far.
+  int movedCells() const { return static_cast<int>(moved_cells_.size()); }
+  long forgotten() const { return forgotten_; }
 
   /// The whole state, for saving and restoring (restore checks the sizes).
   struct State {
@@ -60,7 +74,9 @@ class OccupancyLayers {
     int width = 0, height = 0, scans = 0;
     std::vector<float> band, walls;
     std::vector<uint8_t> seen, near;
-    std::vector<float> top;  ///< [m] the highest band return per cell (-inf: none); empty: none anywhere
+    std::vector<float> top;    ///< [m] the highest band return per cell (-inf: none); empty: none anywhere
+    std::vector<float> moved;  ///< [s] per cell: its moved stamp (-inf: not moved); empty: none anywhere
+    long forgotten = 0;
   };
   State state() const;
   /// False (nothing changes) when the sizes do not match width x height.
@@ -70,6 +86,8 @@ class OccupancyLayers {
   OccupancyGrid2D layer(const std::vector<float>& logodds) const;
   /// Grows the grid (keeping what it holds) to contain [lo, hi].
   void ensure(const Vec2& lo, const Vec2& hi);
+  /// Forgets the moved cells whose stamp is older than `now` less forget_moved_after.
+  void forgetMoved(double now);
 
   OccupancyOptions options_;
   Vec2 origin_{0.0, 0.0};
@@ -81,6 +99,9 @@ class OccupancyLayers {
   std::vector<int32_t> stamp_;                  ///< per cell: the scan that last marked it (de-duplication)
   std::vector<uint8_t> mark_;                   ///< per cell, this scan: 1 free, 2 band hit, 4 wall hit
   std::vector<int32_t> end_stamp_, end_index_;  ///< per cell: the scan whose endpoint it is, and which
+  std::vector<float> moved_;                    ///< [s] per cell: its moved stamp (-inf: not moved)
+  std::vector<int32_t> moved_cells_;            ///< the moved cells, by index, in the order they were marked
+  long forgotten_ = 0;
   int scans_ = 0;
 };
 

@@ -67,7 +67,9 @@ const OptionTable<OccupancyOptions>& occupancyOptionTable() {
           .number("max_range", &O::max_range, 0.1, 200.0, "m", "beams are cut here")
           .number("near_range", &O::near_range, 0.0, 200.0, "m", "cells seen within this are seen near (object search)")
           .number("pass_over_margin", &O::pass_over_margin, 0.0, 10.0, "m",
-                  "a beam this far above a cell's highest return passes over it: no miss");
+                  "a beam this far above a cell's highest return passes over it: no miss")
+          .number("forget_moved_after", &O::forget_moved_after, 0.0, 1e6, "s",
+                  "a band cell hit where it was free, then unhit this long, is free again (0: never)");
   return t;
 }
 

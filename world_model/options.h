@@ -90,6 +90,14 @@ struct OccupancyOptions {
   /// over its sides, was free; with its sides speckled free the same way, a
   /// frontier no robot could see).
   double pass_over_margin = 0.03;
+  /// [s] a band cell that turned occupied where the layer held it free
+  /// (someone walked there, a trolley was moved or put down, a door closed)
+  /// and has had no hit for this long is forgotten: free again until a beam
+  /// hits it. What the LiDAR still sees keeps its hits; what it cannot see
+  /// (beyond max_range, in a held load's shadow) is otherwise held for ever:
+  /// the people of office seed 1 walled a robot in after they had gone.
+  /// The walls layer keeps it (layout, frontiers). 0: never forgotten.
+  double forget_moved_after = 20.0;
   bool isValid(std::string* why) const;
 };
 

@@ -160,6 +160,42 @@ TEST(FaultyMission, PeopleWalkingPastLeaveNoGhostInTheMap) {
   EXPECT_LE(left, cells / 100) << left << " of " << cells << " cells people walked over are still occupied";
 }
 
+// Three people walk about the west end of a 30 m hall for a minute while
+// the robot maps there; then it drives 24 m east and stays. What
+// they left where the LiDAR then cannot see (more than 10 m away, or in
+// each other's shadow when they moved on) the map forgets once nothing has
+// hit it for occupancy.forget_moved_after (20 s); without forgetting it
+// holds some for ever (office seed 1's dock, walled in by people who had
+// walked there while the robot was 14 m away).
+TEST(FaultyMission, WhatPeopleLeftWhereTheLidarCannotSeeIsForgotten) {
+  int kept[2] = {0, 0};
+  for (const int forgetting : {1, 0}) {
+    SCOPED_TRACE(forgetting);
+    hw::sim::FaultOptions faults;
+    faults.people = 3;
+    world_model::WorldModelOptions wm;
+    wm.occupancy.forget_moved_after = forgetting ? 20.0 : 0.0;
+    MissionFixture f(oneRoom({}, 30.0, 8.0), skills::SkillsOptions{}, 2, true, wm, faults);
+    std::vector<Vec2> walked;
+    for (int i = 0; i < 600; ++i) {  // 60 s
+      f.look(0.1);
+      for (const hw::sim::Person& p : f.sim.people())
+        if (p.position.x() < 15.0) walked.push_back(p.position);
+    }
+    const MissionResult r = f.run(R"(<root BTCPP_format="4"><BehaviorTree ID="T"><Sequence>
+        <NavigateToPose goal="10.0;4.0;0.0" radius="1.0"/><NavigateToPose goal="18.0;4.0;0.0" radius="1.0"/>
+        <NavigateToPose goal="25.5;4.0;0.0" radius="1.5"/><Sleep msec="40000"/></Sequence></BehaviorTree></root>)",
+                                  400.0);
+    ASSERT_EQ(r.outcome, "incomplete") << f.eventsText();  // the tree succeeded; the hall is not all explored
+    ASSERT_GT(f.sim.pose().x, 24.0);
+    int cells = 0;
+    kept[forgetting] = ghosts(f.ctx.mapper.map(), walked, f.sim, {7.5, 4.0}, 7.5, &cells);
+    ASSERT_GT(cells, 500) << "the people hardly walked in the west end: pick another seed";
+    if (forgetting) EXPECT_LE(kept[1], cells / 100) << kept[1] << " of " << cells << " cells still occupied";
+  }
+  EXPECT_GT(kept[0], kept[1] + 3) << "without forgetting, no more ghosts: the test shows nothing";
+}
+
 TEST(FaultyMission, AmongPeopleTheRobotStopsForThemAndTouchesNoOne) {
   hw::sim::FaultOptions faults;
   faults.people = 3;

@@ -118,6 +118,91 @@ TEST(OccupancyLayers, BeamsRisingOverAnIslandDoNotClearItsInside) {
   for (double x : {3.55, 4.55, 5.55}) EXPECT_EQ(band.at({x, 0.0}), Cell::kUnknown) << x;
 }
 
+// A person who stood where the floor was seen free, seen for 25 s, then
+// left while the robot was more than 10 m away (the LiDAR's range): their
+// cells stay occupied while the LiDAR sees them, and are forgotten
+// forget_moved_after (20 s) after the last hit; the walls, as far out of
+// range, are kept. Without forgetting the person is held for ever (office
+// seed 1's dock, walled in by people who had walked there).
+TEST(OccupancyLayers, WhatTurnedOccupiedWhereItWasFreeIsForgottenOnceNoBeamHitsIt) {
+  auto hall = [](bool person) {
+    hw::sim::World w;
+    w.source = "test";
+    w.default_ceiling = 3.0;
+    w.solids.push_back(hw::sim::Prism::wall({0, 0}, {24, 0}, 0.2));
+    w.solids.push_back(hw::sim::Prism::wall({24, 0}, {24, 8}, 0.2));
+    w.solids.push_back(hw::sim::Prism::wall({24, 8}, {0, 8}, 0.2));
+    w.solids.push_back(hw::sim::Prism::wall({0, 8}, {0, 0}, 0.2));
+    if (person) w.solids.push_back(hw::sim::Prism::cylinder({6.0, 4.0}, 0.25, 0.0, 1.75, hw::sim::PointClass::kPerson));
+    w.start = {3.0, 4.0, 0.0};
+    w.dock = {{1.0, 1.0, 0.0}, 0.5};
+    w.fitBounds(0.5);
+    return w;
+  };
+  const hw::sim::Simulator empty(hall(false), hw::sim::SimOptions{}, 1), with(hall(true), hw::sim::SimOptions{}, 1);
+  const CloudSegmenter segmenter(CloudSegmenterOptions{});
+  const Vec2 person(6.0, 4.0);
+  // The occupied cells on and around the person (0.25 m radius): those of the side the LiDAR saw.
+  auto personCells = [&](const OccupancyGrid2D& band) {
+    int n = 0;
+    for (double y = 3.55; y < 4.5; y += 0.1)
+      for (double x = 5.55; x < 6.5; x += 0.1)
+        n += (Vec2(x, y) - person).norm() < 0.4 && band.at({x, y}) == Cell::kOccupied;
+    return n;
+  };
+  // The occupied cells of the west wall's inner side (x < 0.5 m), 20 m from where the robot ends.
+  auto westWall = [](const OccupancyGrid2D& band) {
+    int n = 0;
+    for (double y = 0.5; y < 7.5; y += 0.1)
+      for (double x = 0.05; x < 0.5; x += 0.1) n += band.at({x, y}) == Cell::kOccupied;
+    return n;
+  };
+  for (const double forget : {20.0, 0.0}) {
+    SCOPED_TRACE(forget);
+    OccupancyOptions o;
+    o.forget_moved_after = forget;
+    OccupancyLayers flat(o);
+    double t = 0.0;
+    auto scanAt = [&](const hw::sim::Simulator& sim, const Pose2& pose) {
+      Scan scan = sim.scanFrom(pose).scan;
+      scan.stamp = t;
+      ASSERT_TRUE(flat.insert(scan, segmenter.segment(scan)));
+      t += 0.5;
+    };
+    for (; t < 2.0;) scanAt(empty, {3.0, 2.0, 0.0});
+    ASSERT_EQ(personCells(flat.band()), 0);
+    const int wall_cells = westWall(flat.band());
+    ASSERT_GT(wall_cells, 50);
+    for (; t < 27.0;) scanAt(with, {3.0, 2.0, 0.0});  // seen all along: each hit renews the stamp
+    EXPECT_GT(personCells(flat.band()), 2);
+    EXPECT_GT(flat.movedCells(), 0);
+    EXPECT_EQ(flat.forgotten(), 0);
+    // Drives away with the person still there; they leave once 10 m behind.
+    for (double x = 3.0; x <= 20.0; x += 0.5)
+      scanAt((Vec2(x, 2.0) - person).norm() < 10.5 ? with : empty, {x, 2.0, 0.0});
+    const double gone = t;  // no hit on them after this
+    EXPECT_GT(personCells(flat.band()), 2);
+    while (t < gone + 25.0) {
+      scanAt(empty, {20.0, 2.0, 0.0});
+      if (forget > 0.0 && t < gone + 10.0) EXPECT_GT(personCells(flat.band()), 2) << t;
+    }
+    EXPECT_GE(westWall(flat.band()), wall_cells);  // more seen since, none forgotten
+    if (forget > 0.0) {
+      EXPECT_EQ(personCells(flat.band()), 0);
+      EXPECT_GT(flat.forgotten(), 0);
+      EXPECT_EQ(flat.movedCells(), 0);
+    } else {
+      EXPECT_GT(personCells(flat.band()), 2);
+      EXPECT_EQ(flat.forgotten(), 0);
+    }
+    // The state round trip keeps the moved cells.
+    OccupancyLayers copy(o);
+    ASSERT_TRUE(copy.restore(flat.state()));
+    EXPECT_EQ(copy.movedCells(), flat.movedCells());
+    EXPECT_EQ(copy.forgotten(), flat.forgotten());
+  }
+}
+
 TEST(OccupancyLayers, BadScansAreIgnoredAndOptionsChecked) {
   OccupancyLayers flat(OccupancyOptions{});
   Scan scan;
