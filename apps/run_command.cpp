@@ -626,6 +626,7 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
     js << "  \"safety_stop_episodes\": " << r.safety_stop_episodes << ",\n";
     js << "  \"blind_stops\": " << r.blind_stops << ",\n";
     js << "  \"frames_repeated\": " << r.frames_repeated << ",\n";
+    js << "  \"map_cells_forgotten\": " << ctx.mapper.forgottenCells() << ",\n";
     {
       const hw::sim::FaultCounts& f = sim.faultCounts();
       // The robot's pose as its odometry reports it, against the truth.
@@ -758,6 +759,8 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
               coverage_drivable, drivable_area, sim.coverage().reachableArea());
   std::printf("collisions: %zu\nsafety stops: %d (in %d episodes)\n", sim.collisions().size(), r.safety_stops,
               r.safety_stop_episodes);
+  std::printf("map: %ld cells forgotten (occupied where they had been free, then unhit %.0f s)\n",
+              ctx.mapper.forgottenCells(), p.world_model.occupancy.forget_moved_after);
   {
     const hw::sim::FaultCounts& f = sim.faultCounts();
     if (p.sim.faults.people > 0)

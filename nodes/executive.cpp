@@ -236,7 +236,7 @@ Executive::LidarView Executive::lidarAt(const Pose2& trolley, const Vec2& eye, c
   const OccupancyGrid2D& walls = ctx_.mapper.map().walls;
   const Vec2 line = near_side - eye;
   const double length = line.norm();
-  for (const Vec2& p : guard_.points()) {
+  for (const Vec2& p : guard_.viewPoints()) {  // not points(): those end 3 m out, short of the camera's 5 m
     if (pointInPolygon(where, p)) {
       v.inside += walls.at(p) != Cell::kOccupied;  // a wall beside the trolley is no trolley
       continue;

@@ -115,15 +115,20 @@ void SafetyGuard::prepare(const Scan& raw) {
     load_mask = ctx_.trolleyFootprint(ctx_.held_load, allowance + 0.01);
   }
   points_.clear();
+  view_points_.clear();
   // Within 3 m (what one period and a stop can reach), above the floor's
-  // 8 cm and below the body's top.
+  // 8 cm and below the body's top; the view's out to the camera's range
+  // from where it sits, and a metre for the trolley's far end.
+  const float view =
+      static_cast<float>(ctx_.model.camera.range + std::abs(ctx_.model.gripper.offset - ctx_.model.lidar.x) + 1.0);
   for (size_t i = 0; i < scan.points.size(); ++i) {
-    if (!(scan.range[i] > 0.0f) || scan.range[i] > 3.0f) continue;
+    if (!(scan.range[i] > 0.0f) || scan.range[i] > std::max(view, 3.0f)) continue;
     const Eigen::Vector3f& p = scan.points[i];
     const Eigen::Vector3d m = to_map(p);
     if (m.z() < 0.08 || m.z() > top) continue;
     if (holding_ && m.z() <= load_top && pointInPolygon(load_mask, Vec2(p.x() + lidar_x, p.y()))) continue;
-    points_.push_back(m.head<2>());
+    view_points_.push_back(m.head<2>());
+    if (scan.range[i] <= 3.0f) points_.push_back(m.head<2>());
   }
 }
 

@@ -54,14 +54,19 @@ class SafetyGuard {
   int episodes() const { return patience_.episodes(); }
   /// Whether the held load has been fitted to its returns since the grasp.
   bool loadFitted() const { return load_fitted_; }
-  /// The returns checked against (map frame).
+  /// The returns checked against (map frame): those within 3 m.
   const std::vector<Vec2>& points() const { return points_; }
+  /// The same returns out to the camera's range from its place, and a
+  /// metre (map frame): what the LiDAR says where the camera sees, or no
+  /// longer sees, a trolley.
+  const std::vector<Vec2>& viewPoints() const { return view_points_; }
 
  private:
   void prepare(const Scan& raw);
 
   MissionContext& ctx_;
-  std::vector<Vec2> points_;  ///< band-height returns of the newest scan, map frame
+  std::vector<Vec2> points_;       ///< band-height returns of the newest scan within 3 m, map frame
+  std::vector<Vec2> view_points_;  ///< and out to the camera's view (viewPoints)
   /// The body checked, base frame: the base's footprint and the held load's
   /// outline grown by safety.load_allowance.
   std::vector<Polygon2> parts_;

@@ -452,6 +452,8 @@ void HybridMapper::setWorkers(Workers* workers) {
 }
 
 bool HybridMapper::layoutPending() const { return impl_->pending.valid(); }
+long HybridMapper::forgottenCells() const { return impl_->layers.forgotten(); }
+int HybridMapper::movedCells() const { return impl_->layers.movedCells(); }
 
 void HybridMapper::finishLayout() {
   if (impl_->pending.valid()) applyLayout();

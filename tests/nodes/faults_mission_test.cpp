@@ -277,6 +277,24 @@ TEST(FaultyMission, TheLidarTellsATrolleyMissedAMovedOneAndAFalseDetectionApart)
   for (const skills::KnownTrolley& k : g.ctx.trolleys.trolleys()) EXPECT_EQ(k.state, State::kGone) << g.eventsText();
 }
 
+// A trolley the camera sees 3.5 m ahead, its near end 3.8 m from the
+// LiDAR: the LiDAR vouches for it (lidar_seen), so that if it were moved it
+// would be searched for, not taken for a false detection. Until stop 51
+// the check read the safety guard's returns, which end 3 m out: every
+// trolley moved within a few seconds of its first sighting from farther
+// was taken for a false detection and never searched for (office seeds 2,
+// 4, 6 and 8; on seed 6 it was not found again).
+TEST(FaultyMission, TheLidarVouchesForATrolleyOutToTheCamerasRange) {
+  MissionFixture f(oneRoom({{6.0, 3.0, 0.0}}, 9.0, 6.0));
+  f.run(R"(<root BTCPP_format="4"><BehaviorTree ID="T"><Sleep msec="2000"/></BehaviorTree></root>)", 10.0);
+  ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u) << f.eventsText();
+  const skills::KnownTrolley& k = f.ctx.trolleys.trolleys().front();
+  EXPECT_GT((k.pose.position() - f.sim.pose().position()).norm(), 3.4);
+  EXPECT_TRUE(k.lidar_looked);
+  EXPECT_TRUE(k.lidar_seen) << f.eventsText();
+  EXPECT_TRUE(f.ctx.trolleys.corroborated(k));
+}
+
 TEST(FaultyMission, ADoorThatClosesLeavesTheRoomBehindItGivenUpNotRetriedForever) {
   // twoRooms with its door recorded; it closes at 2 s, before the robot
   // has been through (it has seen into the east room through it). The mission ends (not at its time limit) with the
