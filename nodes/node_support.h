@@ -140,7 +140,7 @@ void registerApproachTrolley(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 void registerGrasp(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 void registerRelease(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 void registerReturnToDock(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
-void registerBackUp(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
+void registerBackUp(bt::BehaviorTreeFactory& f, const ServicesPtr& c);  // and DriveOnHeading
 void registerMarkTrolleyFailed(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 void registerLogEvent(bt::BehaviorTreeFactory& f, const ServicesPtr& c);
 void registerClearMapAround(bt::BehaviorTreeFactory& f, const ServicesPtr& c);

@@ -57,7 +57,10 @@
                   </Sequence>
                 </KeepRunningUntilFailure>
               </ForceSuccess>
-              <SelectSearchViewpoint goal="{search_goal}"/>
+              <!-- 600 s, not the node's 300: on office seed 9 (stop 51) the
+                   search had looked from 6 of 12 viewpoints at 300 s, the
+                   moved trolley in the room next door. -->
+              <SelectSearchViewpoint goal="{search_goal}" max_time="600"/>
               <ForceSuccess>
                 <ReactiveSequence name="search">
                   <Inverter><TrolleyInView/></Inverter>
@@ -68,7 +71,9 @@
                     <NavigateToPose goal="{search_goal}" radius="1.5" any_heading="true"/>
                     <Sequence name="clear_and_back_up">
                       <ClearMapAround radius="3.0"/>
-                      <ForceSuccess><BackUp distance="0.5"/></ForceSuccess>
+                      <ForceSuccess>
+                        <Fallback><BackUp distance="0.5"/><DriveOnHeading distance="0.5"/></Fallback>
+                      </ForceSuccess>
                     </Sequence>
                   </RecoveryNode>
                 </ReactiveSequence>

@@ -43,6 +43,15 @@
                 <Metadata description="a pose to look at a frontier or proposal from (for NavigateToPose)"/>
             </MetadataFields>
         </Action>
+        <Action ID="DriveOnHeading">
+            <input_port name="clearance" type="double" default="0.05">[m] kept ahead of the body while driving</input_port>
+            <input_port name="distance" type="double" default="1.0">[m] how far to drive</input_port>
+            <output_port name="error_code" type="std::string" default="{error_code}">why it failed: no_room | following_failed (none on success)</output_port>
+            <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
+            <MetadataFields>
+                <Metadata description="drive forwards in a straight line, as far as there is room"/>
+            </MetadataFields>
+        </Action>
         <Condition ID="ExplorationComplete">
             <MetadataFields>
                 <Metadata description="no open frontier, pending proposal or confirmed trolley is left"/>

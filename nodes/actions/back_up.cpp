@@ -1,5 +1,9 @@
 // BackUp: reverse in a straight line, as far as the footprint stays clear
-// behind (up to `distance`).
+// behind (up to `distance`). DriveOnHeading (Nav2's behaviour of that
+// name): the same forwards. A robot wedged with its back against a door
+// jamb has no room behind and plans nothing from where it stands (its
+// footprint 2 cm into the jamb's cell); ahead there is room (office seed
+// 10, stop 51: stuck 180 s in a doorway, BackUp failing every time).
 
 #include <cmath>
 
@@ -13,13 +17,17 @@ namespace {
 using bt::NodeStatus;
 using skills::Navigator;
 
-class BackUp : public Driving {
+/// `kSign` -1: BackUp, +1: DriveOnHeading.
+template <int kSign>
+class StraightMove : public Driving {
  public:
   using Driving::Driving;
   static bt::PortsList providedPorts() {
     bt::PortsList p = errorPorts("no_room | following_failed");
-    p.insert(bt::InputPort<double>("distance", "1.0", "[m] how far to reverse"));
-    p.insert(bt::InputPort<double>("clearance", "0.05", "[m] kept behind the body while reversing"));
+    p.insert(bt::InputPort<double>("distance", "1.0", kSign < 0 ? "[m] how far to reverse" : "[m] how far to drive"));
+    p.insert(bt::InputPort<double>(
+        "clearance", "0.05",
+        kSign < 0 ? "[m] kept behind the body while reversing" : "[m] kept ahead of the body while driving"));
     return p;
   }
   static std::string loadCheck(const bt::NodeConfig& cfg, int) {
@@ -38,16 +46,17 @@ class BackUp : public Driving {
     const Pose2& r = c.state.pose;
     double ok = 0.0;
     for (double s = 0.1; s <= d + 1e-9; s += 0.1) {
-      const Pose2 p{r.x - s * std::cos(r.yaw), r.y - s * std::sin(r.yaw), r.yaw};
+      const Pose2 p{r.x + kSign * s * std::cos(r.yaw), r.y + kSign * s * std::sin(r.yaw), r.yaw};
       if (c.navigator.bodyClearance(c.mapper.map(), p, c.holding()) < keep) break;
       ok = s;
     }
     if (ok < 0.1) {
-      setError(*this, "no_room", "no room behind the robot");
-      c.log("back-up: no room behind the robot");
+      const char* why = kSign < 0 ? "no room behind the robot" : "no room ahead of the robot";
+      setError(*this, "no_room", why);
+      c.log(std::string(kSign < 0 ? "back-up: " : "drive on heading: ") + why);
       return NodeStatus::FAILURE;
     }
-    straight(-ok, c.holding());
+    straight(kSign * ok, c.holding());
     return NodeStatus::RUNNING;
   }
   NodeStatus onRunning() override {
@@ -66,7 +75,10 @@ class BackUp : public Driving {
 }  // namespace
 
 void registerBackUp(bt::BehaviorTreeFactory& f, const ServicesPtr& c) {
-  addNode<BackUp>(f, "BackUp", bt::NodeType::ACTION, "reverse in a straight line, as far as there is room", c);
+  addNode<StraightMove<-1>>(f, "BackUp", bt::NodeType::ACTION, "reverse in a straight line, as far as there is room",
+                            c);
+  addNode<StraightMove<+1>>(f, "DriveOnHeading", bt::NodeType::ACTION,
+                            "drive forwards in a straight line, as far as there is room", c);
 }
 
 }  // namespace trolleybot::nodes

@@ -618,6 +618,25 @@ TEST(BackUp, ReversesAsFarAsAsked) {
   EXPECT_NEAR(f.sim.pose().y, 3.0, 0.1);
 }
 
+// With its back to the wall the robot drives on instead (the trees'
+// recoveries: BackUp, else DriveOnHeading), as far as asked; facing the
+// wall it has no room ahead.
+TEST(DriveOnHeading, WithNoRoomBehindTheRecoveryDrivesOn) {
+  MissionFixture f(oneRoom({}, 9.0, 6.0, Pose2{0.45, 3.0, 0.0}));
+  f.look(0.3);
+  MissionResult r;
+  runTree(f, R"(<Fallback><BackUp distance="0.5"/><DriveOnHeading distance="0.5"/></Fallback>)", 20.0, &r);
+  EXPECT_NE(r.outcome, "gave_up") << f.eventsText();
+  EXPECT_NEAR(f.sim.pose().x, 0.95, 0.15) << f.eventsText();
+  EXPECT_NEAR(f.sim.pose().y, 3.0, 0.1);
+  EXPECT_NE(f.eventsText().find("back-up: no room behind the robot"), std::string::npos) << f.eventsText();
+  MissionFixture g(oneRoom({}, 9.0, 6.0, Pose2{7.8, 3.0, 0.0}));  // the bumper at the east wall
+  g.look(0.3);
+  auto bb = runTree(g, R"(<DriveOnHeading distance="1.0"/>)", 5.0, &r);
+  EXPECT_EQ(r.outcome, "gave_up") << g.eventsText();
+  EXPECT_EQ(stringEntry(*bb, "error_code"), "no_room");
+}
+
 // ------------------------------------------------------------ conditions
 
 TEST(IsStuck, SucceedsOnlyAfterDurationWithinRadius) {

@@ -40,7 +40,9 @@
           <RecoveryNode number_of_retries="5">
             <ReturnToDock/>
             <Sequence name="clear_and_wait">
-              <ForceSuccess><BackUp distance="0.5"/></ForceSuccess>
+              <ForceSuccess>
+                <Fallback><BackUp distance="0.5"/><DriveOnHeading distance="0.5"/></Fallback>
+              </ForceSuccess>
               <Sleep msec="4000"/>
               <ClearMapAround radius="3.0"/>
             </Sequence>

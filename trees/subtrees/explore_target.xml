@@ -3,7 +3,8 @@
      ends it (the next cycle selects the trolley). A blocked path is
      re-planned by NavigateTo itself; when that fails, forget what the map
      holds nearby that the newest scan sees through (someone who stood in
-     the way), back up a little and try once more. -->
+     the way), back up a little (or drive on, when there is no room
+     behind) and try once more. -->
 <root BTCPP_format="4">
   <BehaviorTree ID="ExploreTarget">
     <ReactiveSequence>
@@ -12,7 +13,11 @@
         <NavigateTo target="{target}"/>
         <Sequence name="clear_and_back_up">
           <ClearMapAround radius="3.0"/>
-          <ForceSuccess><BackUp distance="0.5"/></ForceSuccess>
+          <!-- Backwards, or forwards when the robot stands with its
+               back to a door jamb (office seed 10, stop 51). -->
+          <ForceSuccess>
+            <Fallback><BackUp distance="0.5"/><DriveOnHeading distance="0.5"/></Fallback>
+          </ForceSuccess>
         </Sequence>
       </RecoveryNode>
     </ReactiveSequence>
