@@ -410,6 +410,7 @@ int runNode(::ros::NodeHandle& nh, ::ros::NodeHandle& pnh) {
     js << "  \"trolleys_seen\": " << seen << ",\n  \"trolleys_collected\": " << collected << ",\n";
     js << "  \"holds\": " << r.holds << ",\n  \"held_s\": " << r.held_s << ",\n";
     js << "  \"safety_stops\": " << r.safety_stops << ",\n";
+    js << "  \"map_cells_forgotten\": " << ctx.mapper.forgottenCells() << ",\n";
     js << "  \"period_ms\": {\"median\": " << eval::percentile(r.times.period, 0.5)
        << ", \"p99\": " << eval::percentile(r.times.period, 0.99)
        << ", \"max\": " << eval::percentile(r.times.period, 1.0) << ", \"count\": " << r.times.period.size() << "},\n";
