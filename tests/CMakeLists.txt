@@ -103,7 +103,7 @@ trolleybot_test(mission_test
 # The ROS 1 bridge (registered only when it is built).
 if(TROLLEYBOT_HAS_ROS)
   trolleybot_test(ros_test
-    SOURCES hw/ros/cloud_ingest_test.cpp
+    SOURCES hw/ros/cloud_ingest_test.cpp hw/ros/pace_test.cpp
     LIBS trolleybot_ros trolleybot_sim)
   # Against a real roscore (each test starts its own on a free port) and the
   # nodes as processes: their own main (the roscore environment).

@@ -1,5 +1,6 @@
 #include "hw/ros/ros_robot.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -516,6 +517,22 @@ bool RosRobot::waitForData(double timeout) {
   return false;
 }
 
+PeriodPace pacePeriod(double deadline, double period, double now) {
+  PeriodPace p;
+  p.deadline = deadline + period;
+  if (now > p.deadline + 1e-3) {
+    p.overrun = true;
+    p.deadline = now;
+  }
+  // Up to 1 ms late is no overrun, and no sleep either: a negative
+  // ros::WallDuration sleeps for 136 years (its seconds go to
+  // ros_wallsleep unsigned). Stop 51: the node stalled in that sleep and
+  // ignored SIGINT whenever a period ended within a millisecond after its
+  // deadline (RosDockMarker, one run in two on a loaded machine).
+  p.sleep = std::max(0.0, p.deadline - now);
+  return p;
+}
+
 void RosRobot::step() {
   ::ros::CallbackQueue& q = *::ros::getGlobalCallbackQueue();
   if (options_.pace == Pace::kLockstep) {
@@ -535,14 +552,10 @@ void RosRobot::step() {
   } else {
     // The period's deadline on the wall clock; a late period is counted, and
     // the next one starts now (never silently stretched).
-    next_deadline_ += 1.0 / options_.control_rate;
-    const double now = wallNow();
-    if (now > next_deadline_ + 1e-3) {
-      ++stats_.overruns;
-      next_deadline_ = now;
-    } else {
-      ::ros::WallDuration(next_deadline_ - now).sleep();
-    }
+    const PeriodPace pace = pacePeriod(next_deadline_, 1.0 / options_.control_rate, wallNow());
+    next_deadline_ = pace.deadline;
+    if (pace.overrun) ++stats_.overruns;
+    if (pace.sleep > 0.0) ::ros::WallDuration(pace.sleep).sleep();
     const double start = wallNow();
     if (last_period_start_ > 0.0) stats_.period_wall_ms.push_back(1000.0 * (start - last_period_start_));
     last_period_start_ = start;

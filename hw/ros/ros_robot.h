@@ -108,6 +108,16 @@ Eigen::Isometry3d isometryOf(const geometry_msgs::Pose& p);
 /// A transform as a pose message.
 geometry_msgs::Pose poseOf(const Eigen::Isometry3d& T);
 
+/// The realtime pace's period (RosRobot::step): from the deadline just
+/// passed and the wall clock now, the next deadline, how long to sleep until
+/// it (never negative) and whether the period ran late (more than 1 ms past
+/// its deadline: the next one starts now).
+struct PeriodPace {
+  double deadline = 0.0, sleep = 0.0;
+  bool overrun = false;
+};
+PeriodPace pacePeriod(double deadline, double period, double now);
+
 /// The `beam_altitude_angles` list [deg] of ouster-ros's metadata JSON
 /// (empty when it has none or a value is out of [-90, 90]).
 std::vector<float> beamAltitudeAngles(const std::string& json);

@@ -304,12 +304,12 @@ class RosDockMarker : public RosFaults {
 // where it stands (offset ~0). Were the camera's frame taken for
 // base_link, the marker would put the robot about 1.2 m away. A marker in
 // an unknown frame and one with a NaN pose are dropped with their reasons.
-// DISABLED: flaky. It passed alone here, but failed in the fresh-clone CI
-// run of stop 49 (status "dropped" stayed 0 for 30 s) and in one of four
-// runs alone (the node did not stop within 10 s of SIGINT: exit 137, no
-// summary). The node seems to stall with matching on in this fixture; the
-// cause is not found. Run it with --gtest_also_run_disabled_tests.
-TEST_F(RosDockMarker, DISABLED_TheMarkerIsTakenToTheBaseWithTfAndBadOnesAreDropped) {
+// Disabled from stop 49 to 51 as flaky: the node stalled (status
+// "dropped" stayed 0 for 30 s; it did not stop within 10 s of SIGINT). The
+// cause was the realtime pace's sleep, not the marker: a period that ended
+// less than a millisecond after its deadline slept a negative duration,
+// 136 years to ros_wallsleep (PacePeriod.SleepsUntilTheNextDeadline...).
+TEST_F(RosDockMarker, TheMarkerIsTakenToTheBaseWithTfAndBadOnesAreDropped) {
   ASSERT_TRUE(waitFor([&] { return status("state") == "running"; }, 60.0)) << node_->output();
   // The node's pose is the base's in the simulator (the odometry starts there).
   ASSERT_NEAR(std::atof(status("x").c_str()), base_.x, 0.05) << node_->output();
@@ -359,7 +359,7 @@ TEST_F(RosDockMarker, DISABLED_TheMarkerIsTakenToTheBaseWithTfAndBadOnesAreDropp
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));
   EXPECT_TRUE(node_->running());
 
-  EXPECT_EQ(node_->stop(10.0), 130);  // SIGINT: aborted, with its report
+  EXPECT_EQ(node_->stop(10.0), 130) << node_->output();  // SIGINT: aborted, with its report
   const std::string summary = summaryText();
   // Received and taken to base_link: the good ones (a loaded machine may drop some from the queue), none of the bad.
   EXPECT_LE(std::atol(jsonField(summary, "dock_markers").c_str()), kGood) << summary;
