@@ -8,6 +8,7 @@
 #include "common/errors.h"
 #include "hw/sim/simulator.h"
 #include "hw/sim/world_io.h"
+#include "tests/world_model/test_rooms.h"
 #include "world_model/occupancy_map.h"
 
 namespace trolleybot::world_model {
@@ -126,18 +127,13 @@ TEST(OccupancyLayers, BeamsRisingOverAnIslandDoNotClearItsInside) {
 // seed 1's dock, walled in by people who had walked there).
 TEST(OccupancyLayers, WhatTurnedOccupiedWhereItWasFreeIsForgottenOnceNoBeamHitsIt) {
   auto hall = [](bool person) {
-    hw::sim::World w;
-    w.source = "test";
-    w.default_ceiling = 3.0;
-    w.solids.push_back(hw::sim::Prism::wall({0, 0}, {24, 0}, 0.2));
-    w.solids.push_back(hw::sim::Prism::wall({24, 0}, {24, 8}, 0.2));
-    w.solids.push_back(hw::sim::Prism::wall({24, 8}, {0, 8}, 0.2));
-    w.solids.push_back(hw::sim::Prism::wall({0, 8}, {0, 0}, 0.2));
-    if (person) w.solids.push_back(hw::sim::Prism::cylinder({6.0, 4.0}, 0.25, 0.0, 1.75, hw::sim::PointClass::kPerson));
-    w.start = {3.0, 4.0, 0.0};
-    w.dock = {{1.0, 1.0, 0.0}, 0.5};
-    w.fitBounds(0.5);
-    return w;
+    return testing::walledRoom(
+        [&](hw::sim::World& w) {
+          if (person)
+            w.solids.push_back(hw::sim::Prism::cylinder({6.0, 4.0}, 0.25, 0.0, 1.75, hw::sim::PointClass::kPerson));
+          w.start = {3.0, 4.0, 0.0};
+        },
+        24.0, 8.0);
   };
   const hw::sim::Simulator empty(hall(false), hw::sim::SimOptions{}, 1), with(hall(true), hw::sim::SimOptions{}, 1);
   const CloudSegmenter segmenter(CloudSegmenterOptions{});
