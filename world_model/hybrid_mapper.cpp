@@ -36,8 +36,8 @@ double extentOf(const std::vector<Vec2>& cells) {
 
 namespace {
 
-/// Calls `f(cell, inside)` for each cell of `band` in `poly`'s bounding box
-/// grown by `grow`; `inside`: its centre lies in `poly` or within `grow` of it.
+/// Calls `f(cell)` for each cell of `band` whose centre lies in `poly` or
+/// within `grow` of it.
 template <typename F>
 void forCellsOf(const OccupancyGrid2D& band, const Polygon2& poly, double grow, F&& f) {
   Vec2 lo = poly.front(), hi = poly.front();
@@ -453,7 +453,6 @@ void HybridMapper::setWorkers(Workers* workers) {
 
 bool HybridMapper::layoutPending() const { return impl_->pending.valid(); }
 long HybridMapper::forgottenCells() const { return impl_->layers.forgotten(); }
-int HybridMapper::movedCells() const { return impl_->layers.movedCells(); }
 
 void HybridMapper::finishLayout() {
   if (impl_->pending.valid()) applyLayout();

@@ -185,9 +185,8 @@ class HybridMapper {
                            const std::string& bin_name, const WorldModelOptions& options, const RobotModel& robot);
   /// A layout update is running on the worker (write() must wait for a later scan).
   bool layoutPending() const;
-  /// Band cells forgotten so far (occupancy.forget_moved_after), and those moved now.
+  /// Band cells forgotten so far (occupancy.forget_moved_after).
   long forgottenCells() const;
-  int movedCells() const;
 
   int warnings() const { return warnings_; }
   const WorldModelOptions& options() const { return options_; }
