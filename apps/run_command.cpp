@@ -644,7 +644,15 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
         js << (i ? ", " : "") << "[" << people[i].position.x() << ", " << people[i].position.y() << "]";
       js << "]"
          << ", \"odometry_error_m\": " << (said.position() - truth.position()).norm()
-         << ", \"odometry_error_deg\": " << std::abs(wrapAngle(said.yaw - truth.yaw)) * 180.0 / M_PI << "},\n";
+         << ", \"odometry_error_deg\": " << std::abs(wrapAngle(said.yaw - truth.yaw)) * 180.0 / M_PI
+         << ", \"settings\": {";
+      // The sim.faults options the mission ran with (a bench's record).
+      bool first = true;
+      hw::sim::faultOptionTable().forEachValue(p.sim.faults, [&](const std::string& key, const std::string& value) {
+        js << (first ? "" : ", ") << jsonString(key) << ": " << jsonString(value);
+        first = false;
+      });
+      js << "}},\n";
     }
     {
       // Scan-to-map matching against the drift: the mission's pose (the

@@ -180,6 +180,12 @@ class OptionTable {
       if (!r.holds(s)) return explain(why, r.what);
     return true;
   }
+  /// Calls `fn` with each option's key and its value as written, sections
+  /// left out (a report's record of the settings).
+  void forEachValue(const S& s, const std::function<void(const std::string&, const std::string&)>& fn) const {
+    for (const auto& e : entries_)
+      if (!e.write_section) fn(e.key, e.value(s));
+  }
   /// `s` as YAML at `indent`, each key with its unit and description.
   void write(const S& s, std::ostream& os, int indent) const {
     for (const auto& e : entries_) {

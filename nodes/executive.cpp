@@ -269,6 +269,8 @@ void Executive::noticeGone(const std::vector<int>& detected) {
       if (m.gone_returns > 0 && !seen.lidar_seen && rel.norm() <= cam.range &&
           lidarAt(seen.pose, eye, eye).inside >= m.gone_returns)
         ctx_.trolleys.find(seen.id)->lidar_seen = true;
+      // Seen near: did it stand there when the robot first saw that floor?
+      if (seen.arrival == skills::KnownTrolley::Arrival::kUnknown && rel.norm() <= cam.range) judgeArrival(seen.id);
       continue;
     }
     const double dist = rel.norm();
@@ -303,6 +305,30 @@ void Executive::noticeGone(const std::vector<int>& detected) {
     ctx_.trolleys.setState(k->id, skills::KnownTrolley::State::kGone, ctx_.now, buf);
     ctx_.log("trolley " + std::to_string(k->id) + " gone: " + buf);
   }
+}
+
+void Executive::judgeArrival(int id) {
+  // Office seed 8 with every fault (stop 52), occupied / appeared cells of
+  // the footprint: two trolleys that stood there all along 14 / 2 and
+  // 44 / 16 when first judged (the LiDAR sees floor through their frames
+  // now and then before it hits them), two that someone had moved there
+  // 18 / 18 and 41 / 37. A handful of cells says nothing yet.
+  constexpr int kMinCells = 8;
+  constexpr double kPutFraction = 0.7;
+  constexpr double kAfter = 5.0;  // [s] seen bare this long before hit: not the same sweep
+  skills::KnownTrolley* k = ctx_.trolleys.find(id);
+  if (!k) return;
+  const world_model::HybridMapper::Appearance a = ctx_.mapper.appearedIn(ctx_.trolleyFootprint(k->pose, 0.0), kAfter);
+  if (a.occupied < kMinCells) return;
+  const bool put = a.appeared >= kPutFraction * a.occupied;
+  k->arrival = put ? skills::KnownTrolley::Arrival::kPut : skills::KnownTrolley::Arrival::kStood;
+  if (!put) return;
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "trolley %d stands on floor the LiDAR had seen bare: %d of the %d cells it occupies were seen free "
+                "before (someone put it there)",
+                id, a.appeared, a.occupied);
+  ctx_.log(buf);
 }
 
 bool Executive::repeatedFrame(const Scan& scan) {

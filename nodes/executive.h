@@ -151,6 +151,10 @@ class Executive {
     int in_front = 0;
   };
   LidarView lidarAt(const Pose2& trolley, const Vec2& eye, const Vec2& near_side) const;
+  /// Judges, once the map holds enough of its footprint, whether seen
+  /// trolley `id` stood where it is when the robot first saw that floor, or
+  /// was put there since (KnownTrolley::arrival, logged).
+  void judgeArrival(int id);
   /// Whether `scan` repeats the frame before it point for point (a frozen driver): then it is not used.
   bool repeatedFrame(const Scan& scan);
 

@@ -2,6 +2,7 @@
 /// The value types the mission's skills exchange (paper Sec. IV): a target
 /// for the next cycle, and the trolleys the camera has confirmed.
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -51,6 +52,12 @@ struct KnownTrolley {
   /// returns are dense enough that finding none says something. A trolley
   /// seen only from farther (then moved) was taken for a false detection.
   bool lidar_looked = false;
+  /// Whether it stood where it is when the robot first saw that floor
+  /// (kStood), or the map had seen the floor under it bare and someone put
+  /// it there since (kPut: a trolley moved, when one is gone); kUnknown
+  /// until the LiDAR has seen enough of it from near.
+  enum class Arrival : uint8_t { kUnknown, kStood, kPut };
+  Arrival arrival = Arrival::kUnknown;
   std::string reason;  ///< why it failed
 };
 const char* toString(KnownTrolley::State s);

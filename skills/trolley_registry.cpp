@@ -171,6 +171,7 @@ void TrolleyRegistry::save(ArchiveWriter& w) const {
     w.i32(k.proposal);
     w.boolean(k.lidar_seen);
     w.boolean(k.lidar_looked);
+    w.u8(static_cast<uint8_t>(k.arrival));
     w.str(k.reason);
   }
   w.u64(tentative_.size());
@@ -209,6 +210,11 @@ void TrolleyRegistry::load(ArchiveReader& r) {
     k.lidar_seen = r.version() >= 3 ? r.boolean("trolley seen by the LiDAR") : true;  // before: as it was
     // Before version 5 the LiDAR's silence counted however far the camera saw it from.
     k.lidar_looked = r.version() >= 5 ? r.boolean("trolley seen near") : true;
+    if (r.version() >= 6) {  // before: not judged
+      const uint8_t a = r.u8("trolley arrival");
+      if (a > static_cast<uint8_t>(KnownTrolley::Arrival::kPut)) r.fail("an unknown trolley arrival");
+      k.arrival = static_cast<KnownTrolley::Arrival>(a);
+    }
     k.reason = r.str("trolley reason");
     trolleys_.push_back(std::move(k));
   }

@@ -453,6 +453,10 @@ void HybridMapper::setWorkers(Workers* workers) {
 
 bool HybridMapper::layoutPending() const { return impl_->pending.valid(); }
 long HybridMapper::forgottenCells() const { return impl_->layers.forgotten(); }
+HybridMapper::Appearance HybridMapper::appearedIn(const Polygon2& area, double after) const {
+  const OccupancyLayers::Appearance a = impl_->layers.appearedInside(area, after);
+  return {a.occupied, a.appeared};
+}
 
 void HybridMapper::finishLayout() {
   if (impl_->pending.valid()) applyLayout();

@@ -187,6 +187,12 @@ class HybridMapper {
   bool layoutPending() const;
   /// Band cells forgotten so far (occupancy.forget_moved_after).
   long forgottenCells() const;
+  /// The occupied cells inside `area`, and those hit `after` seconds or more
+  /// after they were seen free from near (OccupancyLayers::appearedInside).
+  struct Appearance {
+    int occupied = 0, appeared = 0;
+  };
+  Appearance appearedIn(const Polygon2& area, double after) const;
 
   int warnings() const { return warnings_; }
   const WorldModelOptions& options() const { return options_; }

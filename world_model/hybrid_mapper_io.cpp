@@ -70,10 +70,12 @@ void HybridMapper::write(std::ostream& os, std::ostream& bin) const {
     writeBlob(bin, s.seen);
     writeBlob(bin, s.near);
     writeBlob(bin, m.mem.labels);
-    writeBlob(bin, s.top);    // version 2
-    writeBlob(bin, s.moved);  // version 3
+    writeBlob(bin, s.top);         // version 2
+    writeBlob(bin, s.moved);       // version 3
+    writeBlob(bin, s.free_since);  // version 4
+    writeBlob(bin, s.first_hit);   // version 4
   }
-  os << "trolleybot-hybrid-map 3\n";
+  os << "trolleybot-hybrid-map 4\n";
   os << "grid " << hex(s.origin.x()) << ' ' << hex(s.origin.y()) << ' ' << s.width << ' ' << s.height << ' ' << s.scans
      << '\n';
   os << "labels " << hex(m.mem.label_origin.x()) << ' ' << hex(m.mem.label_origin.y()) << ' ' << m.mem.label_width
@@ -278,17 +280,19 @@ HybridMapper HybridMapper::read(std::istream& text, const std::string& text_name
   HybridMapper mapper(options, robot);
   Impl& m = *mapper.impl_;
   MapTextReader r(text, text_name);
-  bool has_heights = false;  // version 2 saves each cell's highest band return
-  bool has_moved = false;    // version 3 its moved stamp, and the count forgotten
+  bool has_heights = false;     // version 2 saves each cell's highest band return
+  bool has_moved = false;       // version 3 its moved stamp, and the count forgotten
+  bool has_free_since = false;  // version 4 when it was first seen free from near, and first hit
   {
     auto ls = r.next();
     std::string magic;
     int version = 0;
     ls >> magic >> version;
-    if (magic != "trolleybot-hybrid-map" || version < 1 || version > 3)
-      r.fail("not a trolleybot hybrid map (version 1, 2 or 3)");
+    if (magic != "trolleybot-hybrid-map" || version < 1 || version > 4)
+      r.fail("not a trolleybot hybrid map (version 1 to 4)");
     has_heights = version >= 2;
     has_moved = version >= 3;
+    has_free_since = version >= 4;
   }
   OccupancyLayers::State s;
   {
@@ -323,6 +327,7 @@ HybridMapper HybridMapper::read(std::istream& text, const std::string& text_name
     next_proposal = static_cast<int>(r.integer(ls));
     m.last_base = {r.real(ls), r.real(ls)};
     if (has_moved) s.forgotten = static_cast<long>(r.integer(ls));
+    s.last_stamp = mapper.map_.stamp;
   }
   {
     auto ls = r.next();
@@ -352,7 +357,8 @@ HybridMapper HybridMapper::read(std::istream& text, const std::string& text_name
   if (!readBlob(bs, &s.band, cells) || !readBlob(bs, &s.walls, cells) || !readBlob(bs, &s.seen, cells) ||
       !readBlob(bs, &s.near, cells) ||
       !readBlob(bs, &m.mem.labels, static_cast<uint64_t>(m.mem.label_width) * m.mem.label_height) ||
-      (has_heights && !readBlob(bs, &s.top, cells)) || (has_moved && !readBlob(bs, &s.moved, cells)))
+      (has_heights && !readBlob(bs, &s.top, cells)) || (has_moved && !readBlob(bs, &s.moved, cells)) ||
+      (has_free_since && (!readBlob(bs, &s.free_since, cells) || !readBlob(bs, &s.first_hit, cells))))
     throw InputError(bin, "truncated or does not match hybrid_map.txt's grid");
   if (!m.layers.restore(std::move(s))) throw InputError(bin, "layer sizes do not match");
   std::vector<MapRoom> rooms = mapper.map_.rooms;

@@ -14,6 +14,7 @@ constexpr float kHit = 0.847298f, kMiss = -0.405465f, kMin = -1.99243f, kMax = 3
 // A band hit on a cell below this marks it moved: two misses' worth free.
 constexpr float kHeldFree = 2.0f * kMiss;
 constexpr float kNotMoved = -std::numeric_limits<float>::infinity();
+constexpr float kNever = std::numeric_limits<float>::infinity();  ///< free_since_ of a cell never seen free from near
 constexpr uint8_t kFreeMark = 1, kBandHit = 2, kWallHit = 4, kNear = 8;
 }  // namespace
 
@@ -42,7 +43,7 @@ void OccupancyLayers::ensure(const Vec2& lo, const Vec2& hi) {
   std::vector<uint8_t> seen(band.size(), 0), mark(band.size(), 0), near(band.size(), 0);
   std::vector<float> top(band.size(), -std::numeric_limits<float>::infinity());
   std::vector<int32_t> stamp(band.size(), -1), end_stamp(band.size(), -1), end_index(band.size(), 0);
-  std::vector<float> moved(band.size(), kNotMoved);
+  std::vector<float> moved(band.size(), kNotMoved), free_since(band.size(), kNever), first_hit(band.size(), kNever);
   const int dx = static_cast<int>(std::lround((origin_.x() - o.x()) / res));
   const int dy = static_cast<int>(std::lround((origin_.y() - o.y()) / res));
   for (int y = 0; y < height_; ++y)
@@ -54,6 +55,8 @@ void OccupancyLayers::ensure(const Vec2& lo, const Vec2& hi) {
       near[to] = near_[from];
       top[to] = top_[from];
       moved[to] = moved_[from];
+      free_since[to] = free_since_[from];
+      first_hit[to] = first_hit_[from];
     }
   for (int32_t& i : moved_cells_) i = static_cast<int32_t>((i / width_ + dy) * w + (i % width_ + dx));
   origin_ = o;
@@ -65,6 +68,8 @@ void OccupancyLayers::ensure(const Vec2& lo, const Vec2& hi) {
   near_.swap(near);
   top_.swap(top);
   moved_.swap(moved);
+  free_since_.swap(free_since);
+  first_hit_.swap(first_hit);
   stamp_.swap(stamp);
   mark_.swap(mark);
   end_stamp_.swap(end_stamp);
@@ -206,11 +211,14 @@ bool OccupancyLayers::insert(const Scan& scan, const SegmentedScan& seg) {
     }
     seen_[i] = 1;
     if (m & kNear) near_[i] = 1;
+    if ((m & kNear) && !(m & kBandHit) && free_since_[i] == kNever) free_since_[i] = static_cast<float>(scan.stamp);
+    if ((m & kBandHit) && first_hit_[i] == kNever) first_hit_[i] = static_cast<float>(scan.stamp);
     band_[i] = std::clamp(band_[i] + ((m & kBandHit) ? kHit : kMiss), kMin, kMax);
     if (!(m & kBandHit) && band_[i] < kHeldFree) moved_[i] = kNotMoved;  // seen free again
     walls_[i] = std::clamp(walls_[i] + ((m & kWallHit) ? kHit : kMiss), kMin, kMax);
   }
   forgetMoved(scan.stamp);
+  last_stamp_ = scan.stamp;
   ++scans_;
   return true;
 }
@@ -223,6 +231,7 @@ void OccupancyLayers::forgetMoved(double now) {
     if (after > 0.0 && now - moved_[i] >= after) {
       band_[i] = std::min(band_[i], kMiss);
       moved_[i] = kNotMoved;
+      first_hit_[i] = kNever;  // what stood there is gone: the next hit is something new
       ++forgotten_;
       continue;
     }
@@ -231,7 +240,7 @@ void OccupancyLayers::forgetMoved(double now) {
   moved_cells_.resize(kept);
 }
 
-void OccupancyLayers::clearArea(const Polygon2& area) {
+void OccupancyLayers::forCellsInside(const Polygon2& area, const std::function<void(size_t)>& fn) const {
   if (area.size() < 3 || width_ <= 0) return;
   Vec2 lo = area[0], hi = area[0];
   for (const Vec2& p : area) {
@@ -244,15 +253,31 @@ void OccupancyLayers::clearArea(const Polygon2& area) {
   const int x1 = std::min(width_ - 1, static_cast<int>(std::floor((hi.x() - origin_.x()) / res)));
   const int y1 = std::min(height_ - 1, static_cast<int>(std::floor((hi.y() - origin_.y()) / res)));
   for (int y = y0; y <= y1; ++y)
-    for (int x = x0; x <= x1; ++x) {
-      if (!pointInPolygon(area, origin_ + Vec2((x + 0.5) * res, (y + 0.5) * res))) continue;
-      const size_t i = static_cast<size_t>(y) * width_ + x;
-      seen_[i] = near_[i] = 1;
-      band_[i] = walls_[i] = kMin;
-      top_[i] = -std::numeric_limits<float>::infinity();
-      moved_[i] = kNotMoved;
-    }
+    for (int x = x0; x <= x1; ++x)
+      if (pointInPolygon(area, origin_ + Vec2((x + 0.5) * res, (y + 0.5) * res)))
+        fn(static_cast<size_t>(y) * width_ + x);
+}
+
+void OccupancyLayers::clearArea(const Polygon2& area) {
+  forCellsInside(area, [&](size_t i) {
+    seen_[i] = near_[i] = 1;
+    band_[i] = walls_[i] = kMin;
+    top_[i] = -std::numeric_limits<float>::infinity();
+    moved_[i] = kNotMoved;
+    first_hit_[i] = kNever;
+    if (free_since_[i] == kNever) free_since_[i] = static_cast<float>(last_stamp_);
+  });
   forgetMoved(-std::numeric_limits<double>::infinity());  // only drops the cells cleared
+}
+
+OccupancyLayers::Appearance OccupancyLayers::appearedInside(const Polygon2& area, double after) const {
+  Appearance a;
+  forCellsInside(area, [&](size_t i) {
+    if (band_[i] <= 0.0f || first_hit_[i] == kNever) return;
+    ++a.occupied;
+    a.appeared += free_since_[i] != kNever && first_hit_[i] - free_since_[i] >= after;
+  });
+  return a;
 }
 
 int OccupancyLayers::clearOccupied(const Vec2& centre, double radius, const std::function<bool(const Vec2&)>& free) {
@@ -271,6 +296,7 @@ int OccupancyLayers::clearOccupied(const Vec2& centre, double radius, const std:
       band_[i] = kMin;
       top_[i] = -std::numeric_limits<float>::infinity();
       moved_[i] = kNotMoved;
+      first_hit_[i] = kNever;
       ++cleared;
     }
   forgetMoved(-std::numeric_limits<double>::infinity());
@@ -278,15 +304,19 @@ int OccupancyLayers::clearOccupied(const Vec2& centre, double radius, const std:
 }
 
 OccupancyLayers::State OccupancyLayers::state() const {
-  return {origin_, width_, height_, scans_, band_, walls_, seen_, near_, top_, moved_, forgotten_};
+  return {origin_, width_, height_, scans_,      band_,      walls_,      seen_,
+          near_,   top_,   moved_,  free_since_, first_hit_, last_stamp_, forgotten_};
 }
 
 bool OccupancyLayers::restore(State s) {
   const size_t n = static_cast<size_t>(std::max(0, s.width)) * std::max(0, s.height);
   if (s.top.empty()) s.top.assign(n, -std::numeric_limits<float>::infinity());  // saved before the heights
   if (s.moved.empty()) s.moved.assign(n, kNotMoved);                            // saved before moved cells
+  if (s.free_since.empty()) s.free_since.assign(n, kNever);                     // saved before free_since
+  if (s.first_hit.empty()) s.first_hit.assign(n, kNever);                       // and first_hit
   if (s.width < 0 || s.height < 0 || s.band.size() != n || s.walls.size() != n || s.seen.size() != n ||
-      s.near.size() != n || s.top.size() != n || s.moved.size() != n)
+      s.near.size() != n || s.top.size() != n || s.moved.size() != n || s.free_since.size() != n ||
+      s.first_hit.size() != n)
     return false;
   origin_ = s.origin;
   width_ = s.width;
@@ -298,6 +328,9 @@ bool OccupancyLayers::restore(State s) {
   near_ = std::move(s.near);
   top_ = std::move(s.top);
   moved_ = std::move(s.moved);
+  free_since_ = std::move(s.free_since);
+  first_hit_ = std::move(s.first_hit);
+  last_stamp_ = s.last_stamp;
   forgotten_ = s.forgotten;
   moved_cells_.clear();
   for (size_t i = 0; i < n; ++i)

@@ -64,6 +64,17 @@ class OccupancyLayers {
   /// through at band height; the walls layer keeps what lies above the
   /// band, a lintel over a door); returns how many.
   int clearOccupied(const Vec2& centre, double radius, const std::function<bool(const Vec2&)>& free);
+  /// The band's occupied cells whose centres lie inside `area`, and those of
+  /// them that a beam had found free within `near_range` at least `after`
+  /// seconds before their first hit: something was put there on floor the
+  /// robot had seen bare (a trolley someone moved). A trolley that stood
+  /// there all along is hit when first seen free, or before (the scans that
+  /// pass through its frame see it too). A cell forgotten or cleared is hit
+  /// anew.
+  struct Appearance {
+    int occupied = 0, appeared = 0;
+  };
+  Appearance appearedInside(const Polygon2& area, double after) const;
   /// Band cells marked moved now, and forgotten so far.
   int movedCells() const { return static_cast<int>(moved_cells_.size()); }
   long forgotten() const { return forgotten_; }
@@ -74,8 +85,11 @@ class OccupancyLayers {
     int width = 0, height = 0, scans = 0;
     std::vector<float> band, walls;
     std::vector<uint8_t> seen, near;
-    std::vector<float> top;    ///< [m] the highest band return per cell (-inf: none); empty: none anywhere
-    std::vector<float> moved;  ///< [s] per cell: its moved stamp (-inf: not moved); empty: none anywhere
+    std::vector<float> top;         ///< [m] the highest band return per cell (-inf: none); empty: none anywhere
+    std::vector<float> moved;       ///< [s] per cell: its moved stamp (-inf: not moved); empty: none anywhere
+    std::vector<float> free_since;  ///< [s] per cell: first seen free from near (+inf: never); empty: unknown
+    std::vector<float> first_hit;   ///< [s] per cell: first band hit since cleared (+inf: none); empty: unknown
+    double last_stamp = 0.0;        ///< [s] the last scan's
     long forgotten = 0;
   };
   State state() const;
@@ -84,6 +98,8 @@ class OccupancyLayers {
 
  private:
   OccupancyGrid2D layer(const std::vector<float>& logodds) const;
+  /// Calls `fn` with the index of each cell whose centre lies inside `area`.
+  void forCellsInside(const Polygon2& area, const std::function<void(size_t)>& fn) const;
   /// Grows the grid (keeping what it holds) to contain [lo, hi].
   void ensure(const Vec2& lo, const Vec2& hi);
   /// Forgets the moved cells whose stamp is older than `now` less forget_moved_after.
@@ -101,6 +117,9 @@ class OccupancyLayers {
   std::vector<int32_t> end_stamp_, end_index_;  ///< per cell: the scan whose endpoint it is, and which
   std::vector<float> moved_;                    ///< [s] per cell: its moved stamp (-inf: not moved)
   std::vector<int32_t> moved_cells_;            ///< the moved cells, by index, in the order they were marked
+  std::vector<float> free_since_;               ///< [s] per cell: first seen free within near_range (+inf: never)
+  std::vector<float> first_hit_;  ///< [s] per cell: first band hit since forgotten or cleared (+inf: none)
+  double last_stamp_ = 0.0;       ///< [s] the last scan's (clearArea's cells are free since then)
   long forgotten_ = 0;
   int scans_ = 0;
 };

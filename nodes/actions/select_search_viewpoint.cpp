@@ -14,11 +14,12 @@
 // 3.7 m from where it had been seen. FAILURE when nothing
 // is missing (no trolley gone, or as many confirmed since the search began
 // as are gone, each seen by the LiDAR too: found again under a new id) or every viewpoint was looked
-// from, or max_time after the search began. Trolleys confirmed between the going and the search do not count:
-// on office seed 6 two others were, and the moved one was never looked for. A gone trolley the LiDAR never saw
-// (KnownTrolley::lidar_seen) is not looked for: more likely a false detection. The search (its viewpoints, those looked
-// from, when it began) is the mission's (MissionContext::search): the journal carries it, and a resumed mission goes
-// on with it.
+// from, or max_time after the search began. Trolleys confirmed between the going and the search count only if put
+// on floor the map had seen bare (below): on office seed 6 two new ones were, and the moved one was never looked for. A
+// gone trolley the LiDAR never saw (KnownTrolley::lidar_seen) is not looked for: more likely a false detection. The
+// search (its viewpoints, those looked from, when it began) is the mission's (MissionContext::search): the journal
+// carries it, and a resumed mission goes on with it. A gone trolley is found again, too, by one confirmed after it was
+// last seen on floor the map had seen bare (KnownTrolley::Arrival::kPut, judged by the Executive): no search for it.
 
 #include <algorithm>
 #include <cstdio>
@@ -36,6 +37,51 @@ namespace {
 
 using bt::NodeStatus;
 using skills::KnownTrolley;
+
+/// A trolley, not a false detection: the LiDAR saw it too (or it is held or
+/// delivered). With manipulation.gone_returns 0 (the camera alone) the
+/// LiDAR is not asked, and every one counts.
+bool aTrolley(const NodeServices& c, const KnownTrolley& k) {
+  return k.lidar_seen || c.skills.manipulation.gone_returns <= 0 || k.state == KnownTrolley::State::kHeld ||
+         k.state == KnownTrolley::State::kCollected;
+}
+
+/// The gone trolleys to look for: moved (the LiDAR saw them while the
+/// camera did: not false detections), less those found again. A gone
+/// trolley is found again by a trolley confirmed after it was last seen,
+/// standing on floor the map had seen bare (KnownTrolley::Arrival::kPut:
+/// someone put it there), one for each (office seed 8, stop 51: the moved
+/// trolley found 13 s after it went, the 600 s search for it in vain). A
+/// trolley new to the map does not count: on office seed 6 (stop 50) two
+/// were confirmed between the going and the search, and the moved one was
+/// never looked for. `put_for` gets the ids of the trolleys that did count.
+std::vector<const KnownTrolley*> missingTrolleys(const NodeServices& c, std::vector<int>* put_for) {
+  std::vector<const KnownTrolley*> gone, put;
+  for (const KnownTrolley& k : c.trolleys.trolleys()) {
+    if (k.state == KnownTrolley::State::kGone) {
+      if (c.trolleys.corroborated(k)) gone.push_back(&k);
+    } else if (k.arrival == KnownTrolley::Arrival::kPut && aTrolley(c, k)) {
+      put.push_back(&k);
+    }
+  }
+  // Each put trolley, earliest first, finds the gone one last seen earliest
+  // before it was first seen: a greedy matching, the largest there is
+  // (those a later one can match include those an earlier one can).
+  std::sort(gone.begin(), gone.end(), [](auto* a, auto* b) { return a->last_seen < b->last_seen; });
+  std::sort(put.begin(), put.end(), [](auto* a, auto* b) { return a->first_seen < b->first_seen; });
+  std::vector<char> found(gone.size(), 0);
+  for (const KnownTrolley* p : put)
+    for (size_t g = 0; g < gone.size() && gone[g]->last_seen < p->first_seen; ++g)
+      if (!found[g]) {
+        found[g] = 1;
+        put_for->push_back(p->id);
+        break;
+      }
+  std::vector<const KnownTrolley*> missing;
+  for (size_t g = 0; g < gone.size(); ++g)
+    if (!found[g]) missing.push_back(gone[g]);
+  return missing;
+}
 
 class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
  public:
@@ -67,29 +113,30 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
   NodeStatus onStart() override {
     NodeServices& c = ctx(*this);
     clearError(*this);
-    int gone = 0, found_since = 0;
-    // Gone trolleys the LiDAR saw while the camera did: moved, not a false detection.
-    for (const KnownTrolley& k : c.trolleys.trolleys())
-      gone += k.state == KnownTrolley::State::kGone && c.trolleys.corroborated(k);
+    std::vector<int> put_for;
+    const int missing = static_cast<int>(missingTrolleys(c, &put_for).size());
+    // A round is planned for the moved trolleys gone so far, found again or not.
+    const int gone = missing + static_cast<int>(put_for.size());
     TrolleySearch& s = c.search;
     const bool same_round = gone == s.planned_for;
-    // Found since: confirmed after the search began, and a trolley for the
-    // LiDAR too (or held, or delivered). A camera's false positive against a
-    // wall, confirmed during the search, ended it on office seed 6 (stop 50),
-    // the moved trolley not found. With manipulation.gone_returns 0 (the
-    // camera alone) the LiDAR is not asked, and every confirmed one counts.
-    const bool camera_only = c.skills.manipulation.gone_returns <= 0;
+    // Found since: any other trolley confirmed after the search began (it
+    // looks where a trolley new to the map is rare by then), if a trolley
+    // for the LiDAR too. A camera's false positive against a wall, confirmed
+    // during the search, ended it on office seed 6 (stop 50), the moved
+    // trolley not found.
+    int found_since = 0;
     if (same_round)
       for (const KnownTrolley& k : c.trolleys.trolleys())
-        found_since += k.state != KnownTrolley::State::kGone && k.first_seen > s.planned_at &&
-                       (k.lidar_seen || camera_only || k.state == KnownTrolley::State::kHeld ||
-                        k.state == KnownTrolley::State::kCollected);
-    if (gone == 0 || found_since >= gone) {
+        found_since += k.state != KnownTrolley::State::kGone && k.first_seen > s.planned_at && aTrolley(c, k) &&
+                       std::find(put_for.begin(), put_for.end(), k.id) == put_for.end();
+    if (missing == 0 || found_since >= missing) {
       setError(*this, "nothing_missing",
-               gone == 0 ? "no trolley is gone" : "as many trolleys were confirmed since the search began");
+               gone == 0      ? "no trolley is gone"
+               : missing == 0 ? "every gone trolley was found again, put on floor the map had seen bare"
+                              : "as many trolleys were confirmed since the search began");
       return NodeStatus::FAILURE;
     }
-    s.missing = gone - found_since;
+    s.missing = missing - found_since;
     if (same_round) return pick(c);
     // A trolley newly gone: plan the search over the map as it is now. The
     // search is the mission's only once its plan is in (a snapshot taken
@@ -142,8 +189,8 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     const Vec2 robot = c.state.pose.position();
     const double weight = requireInput<double>("near_seen_weight");
     std::vector<Vec2> seen_at;  // where the gone trolleys looked for were seen
-    for (const KnownTrolley& k : c.trolleys.trolleys())
-      if (k.state == KnownTrolley::State::kGone && c.trolleys.corroborated(k)) seen_at.push_back(k.pose.position());
+    std::vector<int> put_for;
+    for (const KnownTrolley* k : missingTrolleys(c, &put_for)) seen_at.push_back(k->pose.position());
     int best = -1;
     double best_cost = std::numeric_limits<double>::infinity();
     for (size_t i = 0; i < s.viewpoints.size(); ++i) {

@@ -684,6 +684,10 @@ TEST(CliRun, TheTraceHasTheRobotAndThePeopleEverySecond) {
   EXPECT_GE(states, 4);
   EXPECT_GE(seconds, 4);
   EXPECT_EQ(people, seconds) << "one line of people with each second's pose error";
+  // The summary records the fault settings the mission ran with.
+  const std::string summary = readFile((dir.path() / "m" / "summary.json").string());
+  EXPECT_NE(summary.find("\"settings\": {\"odometry_drift\": \"0.0\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"people\": \"2\""), std::string::npos) << summary;
 }
 
 TEST(CliRun, ATreeThatSucceedsAtOnceIsIncompleteAndAUsedDirectoryIsRefused) {

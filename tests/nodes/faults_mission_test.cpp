@@ -191,7 +191,9 @@ TEST(FaultyMission, WhatPeopleLeftWhereTheLidarCannotSeeIsForgotten) {
     int cells = 0;
     kept[forgetting] = ghosts(f.ctx.mapper.map(), walked, f.sim, {7.5, 4.0}, 7.5, &cells);
     ASSERT_GT(cells, 500) << "the people hardly walked in the west end: pick another seed";
-    if (forgetting) EXPECT_LE(kept[1], cells / 100) << kept[1] << " of " << cells << " cells still occupied";
+    if (forgetting) {
+      EXPECT_LE(kept[1], cells / 100) << kept[1] << " of " << cells << " cells still occupied";
+    }
   }
   EXPECT_GT(kept[0], kept[1] + 3) << "without forgetting, no more ghosts: the test shows nothing";
 }

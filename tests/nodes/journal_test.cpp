@@ -39,6 +39,7 @@ TEST(Journal, TheMissionsStateRoundTrips) {
   f.ctx.trolleys.setState(0, skills::KnownTrolley::State::kFailed, 2.0, "three grasps failed");
   f.ctx.trolleys.find(0)->lidar_seen = true;
   f.ctx.trolleys.find(0)->lidar_looked = true;
+  f.ctx.trolleys.find(0)->arrival = skills::KnownTrolley::Arrival::kPut;
   f.ctx.memory.giveUpFrontier({4.0, 1.0}, true);
   f.ctx.memory.putOffProposal(3, 1.0, 2, 30.0);
   f.ctx.log("something happened");
@@ -71,6 +72,7 @@ TEST(Journal, TheMissionsStateRoundTrips) {
   EXPECT_EQ(k.reason, "three grasps failed");
   EXPECT_TRUE(k.lidar_seen);
   EXPECT_TRUE(k.lidar_looked);
+  EXPECT_EQ(k.arrival, skills::KnownTrolley::Arrival::kPut);
   EXPECT_NEAR(k.pose.x, 6.0, 0.3);
   EXPECT_TRUE(g.ctx.memory.frontierGivenUp({4.0, 1.0}));
   EXPECT_EQ(g.ctx.memory.failedFrontiers().size(), 1u);

@@ -345,6 +345,44 @@ TEST(SelectSearchViewpoint, OnlyATrolleyTheLidarSawEndsTheSearch) {
   }
 }
 
+// A trolley confirmed after the gone one was last seen, standing on floor
+// the map had seen bare (someone put it there), is the gone one found again
+// under a new id, search or no search: office seed 8 (stop 51) searched 600 s
+// for a trolley found again 13 s after it went. One that stood where it is
+// all along is not, nor one put there but seen before the gone one was last.
+TEST(SelectSearchViewpoint, ATrolleyPutOnFloorSeenBareIsTheGoneOneFoundAgain) {
+  using Arrival = skills::KnownTrolley::Arrival;
+  for (const int variant : {0, 1, 2}) {
+    SCOPED_TRACE(variant);
+    MissionFixture f(testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}));
+    f.look(0.3);
+    const std::vector<int> gone = f.see({{4.5, 4.5, 0.0}});
+    ASSERT_EQ(gone.size(), 1u);
+    f.ctx.trolleys.setState(gone[0], skills::KnownTrolley::State::kGone, f.ctx.now, "tested");
+    f.ctx.trolleys.find(gone[0])->lidar_seen = true;  // moved, not a false detection
+    const double last_seen = f.ctx.trolleys.find(gone[0])->last_seen;
+    f.look(0.3);
+    const std::vector<int> later = f.see({{2.0, 1.5, 0.0}});
+    ASSERT_EQ(later.size(), 1u);
+    skills::KnownTrolley* k = f.ctx.trolleys.find(later[0]);
+    ASSERT_GT(k->first_seen, last_seen);
+    k->lidar_seen = true;
+    k->arrival = variant == 1 ? Arrival::kStood : Arrival::kPut;
+    if (variant == 2) k->first_seen = last_seen - 1.0;  // there before the gone one went
+    MissionResult r;
+    auto bb = runTree(f, R"(<SelectSearchViewpoint goal="{g}"/>)", 30.0, &r);
+    if (variant == 0) {
+      EXPECT_EQ(stringEntry(*bb, "error_code"), "nothing_missing") << f.eventsText();
+      EXPECT_NE(stringEntry(*bb, "error_msg").find("found again"), std::string::npos);
+      EXPECT_EQ(f.eventsText().find("searching from"), std::string::npos) << f.eventsText();
+    } else {
+      EXPECT_TRUE(bb->get("g").has_value()) << f.eventsText();
+      EXPECT_NE(f.eventsText().find("1 trolley(s) gone and not found again: searching from"), std::string::npos)
+          << f.eventsText();
+    }
+  }
+}
+
 // The viewpoints are taken by driving plus near_seen_weight × distance from
 // where the gone trolley was seen: one by the robot but far from it waits.
 TEST(SelectSearchViewpoint, LooksNearWhereTheGoneTrolleyWasSeenFirst) {

@@ -7,6 +7,7 @@
 
 #include "common/errors.h"
 #include "hw/sim/simulator.h"
+#include "hw/sim/trolley_model.h"
 #include "hw/sim/world_io.h"
 #include "tests/world_model/test_rooms.h"
 #include "world_model/occupancy_map.h"
@@ -180,7 +181,9 @@ TEST(OccupancyLayers, WhatTurnedOccupiedWhereItWasFreeIsForgottenOnceNoBeamHitsI
     EXPECT_GT(personCells(flat.band()), 2);
     while (t < gone + 25.0) {
       scanAt(empty, {20.0, 2.0, 0.0});
-      if (forget > 0.0 && t < gone + 10.0) EXPECT_GT(personCells(flat.band()), 2) << t;
+      if (forget > 0.0 && t < gone + 10.0) {
+        EXPECT_GT(personCells(flat.band()), 2) << t;
+      }
     }
     EXPECT_GE(westWall(flat.band()), wall_cells);  // more seen since, none forgotten
     if (forget > 0.0) {
@@ -197,6 +200,56 @@ TEST(OccupancyLayers, WhatTurnedOccupiedWhereItWasFreeIsForgottenOnceNoBeamHitsI
     EXPECT_EQ(copy.movedCells(), flat.movedCells());
     EXPECT_EQ(copy.forgotten(), flat.forgotten());
   }
+}
+
+TEST(OccupancyLayers, ATrolleyPutOnFloorSeenBareIsToldFromOneThatStoodThere) {
+  const Pose2 trolley{8.0, 4.0, 0.3};
+  auto hall = [&](bool with_trolley) {
+    return testing::walledRoom(
+        [&](hw::sim::World& w) {
+          if (with_trolley) w.trolleys.push_back({trolley});
+          w.start = {3.0, 4.0, 0.0};
+        },
+        16.0, 8.0);
+  };
+  const hw::sim::Simulator empty(hall(false), hw::sim::SimOptions{}, 1), with(hall(true), hw::sim::SimOptions{}, 1);
+  const CloudSegmenter segmenter(CloudSegmenterOptions{});
+  const Polygon2 footprint = hw::sim::TrolleyModel::footprint(trolley);
+  // The robot drives past it along y = 2 m and back, within 4 m (near_range) of it.
+  auto drive = [&](OccupancyLayers& layers, double& t, const hw::sim::Simulator& sim) {
+    for (double x = 4.0; x <= 12.0; x += 0.25) {
+      Scan scan = sim.scanFrom({x, 2.0, 0.0}).scan;
+      scan.stamp = t;
+      ASSERT_TRUE(layers.insert(scan, segmenter.segment(scan)));
+      t += 0.25;
+    }
+  };
+  // There all along: the LiDAR hits its frame when it first sees the floor about it.
+  OccupancyLayers stood{OccupancyOptions{}};
+  double t = 0.0;
+  drive(stood, t, with);
+  drive(stood, t, with);
+  const OccupancyLayers::Appearance a = stood.appearedInside(footprint, 5.0);
+  EXPECT_GE(a.occupied, 8);
+  EXPECT_LT(a.appeared, 0.7 * a.occupied) << a.appeared << " of " << a.occupied;
+  // Put there after the robot drove past the bare floor.
+  OccupancyLayers put{OccupancyOptions{}};
+  t = 0.0;
+  drive(put, t, empty);
+  EXPECT_EQ(put.appearedInside(footprint, 5.0).occupied, 0);
+  drive(put, t, with);
+  const OccupancyLayers::Appearance b = put.appearedInside(footprint, 5.0);
+  EXPECT_GE(b.occupied, 8);
+  EXPECT_GE(b.appeared, 0.7 * b.occupied) << b.appeared << " of " << b.occupied;
+  // Hit within `after` of being seen bare: the same sweep, not something put there.
+  EXPECT_EQ(put.appearedInside(footprint, 1e4).appeared, 0);
+  // The state round trip keeps both stamps.
+  OccupancyLayers copy{OccupancyOptions{}};
+  ASSERT_TRUE(copy.restore(put.state()));
+  EXPECT_EQ(copy.appearedInside(footprint, 5.0).appeared, b.appeared);
+  // Cleared (a grasped trolley's place): nothing there, and what comes next is new.
+  copy.clearArea(footprint);
+  EXPECT_EQ(copy.appearedInside(footprint, 5.0).occupied, 0);
 }
 
 TEST(OccupancyLayers, BadScansAreIgnoredAndOptionsChecked) {
