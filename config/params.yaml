@@ -213,6 +213,8 @@ skills:
     gone_margin: 0.15          # [m] that footprint grown by this
     proposal_match_distance: 1.0 # [m] a detection this near a proposal confirms it
     approach_ignore_margin: 0.15 # [m] the trolley's footprint grown by this is ignored by the safety check on the final approach
+    approach_contact: 0.02     # [m] ... but the final approach stops there (arrived) once the footprint would come this near one of its returns below approach_contact_below: the trolley's frame, where the estimate put it too deep (0: off)
+    approach_contact_below: 0.8 # [m] returns below this height are the trolley's frame (its handle bar, higher, passes over the bumper)
     grasp_clear_margin: 0.2    # [m] a grasped trolley's footprint grown by this is cleared in the map
     approach_position_tolerance: 0.06 # [m] the final approach ends this near the grasp pose
     approach_heading_tolerance: 0.06 # [rad]

@@ -103,6 +103,7 @@ NodeServices::NodeServices(MissionContext& c)
       gripper(c.robot),
       held_trolley(c.held_trolley),
       safety_ignore(c.safety_ignore),
+      approach_touch(c.approach_touch),
       active_node(c.active_node),
       selection_ms(c.selection_ms),
       selection_work(c.selection_work),

@@ -100,6 +100,9 @@ class MissionContext {
   /// the handle at the gripper, heading with the robot).
   Pose2 held_load;
   std::vector<Polygon2> safety_ignore;  ///< returns inside these do not stop the robot (the trolley approached)
+  /// The safety guard stopped the final approach with the approached
+  /// trolley's frame manipulation.approach_contact ahead (ApproachTrolley: arrived).
+  bool approach_touch = false;
   std::vector<MissionEvent> events;
   TrolleySearch search;                   ///< the search for moved trolleys
   std::vector<double> selection_ms;       ///< wall clock, statistics only

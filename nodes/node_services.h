@@ -70,6 +70,7 @@ class NodeServices {
   // What the nodes keep between them.
   int& held_trolley;
   std::vector<Polygon2>& safety_ignore;
+  bool& approach_touch;  ///< MissionContext::approach_touch
   std::string& active_node;
   std::vector<double>& selection_ms;
   std::vector<int64_t>& selection_work;

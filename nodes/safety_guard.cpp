@@ -116,6 +116,8 @@ void SafetyGuard::prepare(const Scan& raw) {
   }
   points_.clear();
   view_points_.clear();
+  low_points_.clear();
+  const double low = ctx_.skills.manipulation.approach_contact_below;
   // Within 3 m (what one period and a stop can reach), above the floor's
   // 8 cm and below the body's top; the view's out to the camera's range
   // from where it sits, and a metre for the trolley's far end.
@@ -128,7 +130,9 @@ void SafetyGuard::prepare(const Scan& raw) {
     if (m.z() < 0.08 || m.z() > top) continue;
     if (holding_ && m.z() <= load_top && pointInPolygon(load_mask, Vec2(p.x() + lidar_x, p.y()))) continue;
     view_points_.push_back(m.head<2>());
-    if (scan.range[i] <= 3.0f) points_.push_back(m.head<2>());
+    if (scan.range[i] > 3.0f) continue;
+    points_.push_back(m.head<2>());
+    if (m.z() < low) low_points_.push_back(m.head<2>());
   }
 }
 
@@ -154,6 +158,27 @@ skills::ControlCommand SafetyGuard::filter(const skills::ControlCommand& cmd, do
   in.margin = ctx_.skills.safety.margin;
   in.points = &points_;
   in.ignore = &ctx_.safety_ignore;
+  // The final approach ignores the approached trolley (the gripper goes to
+  // its handle), but not its frame once the bumper is nearly on it: a
+  // guarded move that ends there, arrived (ApproachTrolley).
+  const double contact = ctx_.skills.manipulation.approach_contact;
+  if (!ctx_.safety_ignore.empty() && contact > 0.0 && cmd.speed > 0.0) {
+    std::vector<Vec2> frame;
+    for (const Vec2& p : low_points_)
+      for (const Polygon2& area : ctx_.safety_ignore)
+        if (pointInPolygon(area, p)) {
+          frame.push_back(p);
+          break;
+        }
+    SafetyCheckInput touch = in;
+    touch.margin = contact;
+    touch.points = &frame;
+    touch.ignore = nullptr;
+    if (!frame.empty() && commandUnsafe(ctx_.model.base, parts_, touch, cmd)) {
+      ctx_.approach_touch = true;
+      return {0.0, cmd.steer};
+    }
+  }
   if (!commandUnsafe(ctx_.model.base, parts_, in, cmd)) return cmd;
   const skills::VehicleState& s = ctx_.state;
   char buf[160];

@@ -67,6 +67,7 @@ class SafetyGuard {
   MissionContext& ctx_;
   std::vector<Vec2> points_;       ///< band-height returns of the newest scan within 3 m, map frame
   std::vector<Vec2> view_points_;  ///< and out to the camera's view (viewPoints)
+  std::vector<Vec2> low_points_;   ///< points_ below manipulation.approach_contact_below (a trolley's frame)
   /// The body checked, base frame: the base's footprint and the held load's
   /// outline grown by safety.load_allowance.
   std::vector<Polygon2> parts_;

@@ -157,6 +157,12 @@ const OptionTable<ManipulationOptions>& manipulationOptionTable() {
                   "a detection this near a proposal confirms it")
           .number("approach_ignore_margin", &O::approach_ignore_margin, 0.0, 1.0, "m",
                   "the trolley's footprint grown by this is ignored by the safety check on the final approach")
+          .number("approach_contact", &O::approach_contact, 0.0, 0.2, "m",
+                  "... but the final approach stops there (arrived) once the footprint would come this near one of "
+                  "its returns below approach_contact_below: the trolley's frame, where the estimate put it too deep "
+                  "(0: off)")
+          .number("approach_contact_below", &O::approach_contact_below, 0.1, 2.0, "m",
+                  "returns below this height are the trolley's frame (its handle bar, higher, passes over the bumper)")
           .number("grasp_clear_margin", &O::grasp_clear_margin, 0.0, 1.0, "m",
                   "a grasped trolley's footprint grown by this is cleared in the map")
           .number("approach_position_tolerance", &O::approach_position_tolerance, 0.005, 1.0, "m",

@@ -211,6 +211,13 @@ struct ManipulationOptions {
   double gone_margin = 0.15;  ///< [m]
   /// [m] the trolley's footprint grown by this is ignored by the safety check on the final approach
   double approach_ignore_margin = 0.15;
+  /// [m] ... but the final approach stops, arrived, once the base's footprint
+  /// would come this near one of those returns below approach_contact_below:
+  /// the trolley's frame, not its handle bar (which passes over the bumper).
+  /// At the grasp pose the bumper stands 5 cm from the frame; an estimate
+  /// too deep drove it into the frame (terminal seed 1, stop 52). 0: off.
+  double approach_contact = 0.02;
+  double approach_contact_below = 0.8;  ///< [m] above the floor
   /// [m] a grasped trolley's footprint grown by this is cleared in the map (it moves with the robot)
   double grasp_clear_margin = 0.2;
   double approach_position_tolerance = 0.06;  ///< [m] the final approach ends this near the grasp pose

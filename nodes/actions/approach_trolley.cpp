@@ -52,6 +52,7 @@ class ApproachTrolley : public Driving {
       c.safety_ignore.clear();
       return gone();
     }
+    if (final_ && c.approach_touch) return touched();
     switch (navStatus()) {
       case Navigator::Status::kPlanning: return NodeStatus::RUNNING;
       case Navigator::Status::kFollowing:
@@ -76,6 +77,7 @@ class ApproachTrolley : public Driving {
   }
   void onHalted() override {
     ctx(*this).safety_ignore.clear();
+    ctx(*this).approach_touch = false;
     Driving::onHalted();
   }
 
@@ -165,6 +167,7 @@ class ApproachTrolley : public Driving {
       return NodeStatus::SUCCESS;
     }
     c.safety_ignore = {c.trolleyFootprint(k->pose, c.skills.manipulation.approach_ignore_margin)};
+    c.approach_touch = false;
     char buf[200];
     std::snprintf(buf, sizeof buf, "final approach to trolley %d at (%.2f, %.2f, %.2f): %.2f m from (%.2f, %.2f, %.2f)",
                   k->id, k->pose.x, k->pose.y, k->pose.yaw, distance, c.state.pose.x, c.state.pose.y, c.state.pose.yaw);
@@ -173,6 +176,26 @@ class ApproachTrolley : public Driving {
     c.active_node = fullPath();
     c.navigator.startApproach(c.state.pose, grasp);
     return NodeStatus::RUNNING;
+  }
+  /// The safety guard stopped the final approach with the trolley's frame
+  /// just ahead: the estimate was too deep, and the handle is at the gripper.
+  NodeStatus touched() {
+    NodeServices& c = ctx(*this);
+    c.navigator.cancel();
+    c.safety_ignore.clear();
+    c.approach_touch = false;
+    started_ = false;
+    const KnownTrolley* k = trolley();
+    const Pose2 grasp = c.selector.graspPose(k ? k->pose : c.state.pose);
+    const double short_by =
+        Vec2(std::cos(grasp.yaw), std::sin(grasp.yaw)).dot(grasp.position() - c.state.pose.position());
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "final approach to %s stopped with the trolley's frame %.0f cm ahead, %.2f m short of the grasp "
+                  "pose: there",
+                  describe(target_).c_str(), 100.0 * c.skills.manipulation.approach_contact, short_by);
+    c.log(buf);
+    return NodeStatus::SUCCESS;
   }
   /// The trolley is not where it was seen: nothing to approach (its reason says why).
   NodeStatus gone() {

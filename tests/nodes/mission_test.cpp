@@ -154,6 +154,45 @@ TEST(Mission, AGraspDoesNotStopTheRobotOnItsOwnTrolley) {
   EXPECT_TRUE(f.sim.collisions().empty());
 }
 
+// The final approach drives straight to the grasp pose of the trolley's
+// estimate, its returns ignored, and the bumper stands 5 cm from the frame
+// there. An estimate 8 cm too deep drives the base into the frame (terminal
+// seed 1 with every fault, stop 52: a moved trolley); the guard now stops
+// the approach 2 cm before the frame, arrived, and the grasp takes the
+// handle from there. With manipulation.approach_contact 0, the contact.
+TEST(Mission, AFinalApproachToAnEstimateTooDeepStopsAtTheFrame) {
+  const Pose2 trolley{8.0, 3.0, 0.0};
+  const RobotModel model;
+  const double back = model.gripper.offset + model.gripper.handle_to_centre;
+  for (const double contact : {0.02, 0.0}) {
+    SCOPED_TRACE(contact);
+    // Lined up 0.6 m behind the grasp pose.
+    skills::SkillsOptions o;
+    o.manipulation.approach_contact = contact;
+    MissionFixture f(oneRoom({trolley}, 12.0, 6.0, Pose2{trolley.x - back - 0.6, trolley.y, 0.0}), o);
+    f.look(0.3);
+    const std::vector<int> seen = f.see({{trolley.x + 0.08, trolley.y, 0.0}});
+    ASSERT_EQ(seen.size(), 1u);
+    f.ctx.trolleys.find(seen[0])->sightings = 1000;  // a mean of many: the camera's next frames hardly move it
+    const MissionResult r = f.run(R"(
+      <root BTCPP_format="4"><BehaviorTree ID="Take"><Sequence>
+        <SelectNextTarget kinds="trolley" target="{target}" target_kind="{target_kind}"/>
+        <ApproachTrolley target="{target}"/>
+        <Grasp target="{target}"/>
+      </Sequence></BehaviorTree></root>)",
+                                  30.0);
+    if (contact > 0.0) {
+      EXPECT_TRUE(f.sim.collisions().empty()) << f.eventsText();
+      EXPECT_NE(f.eventsText().find("stopped with the trolley's frame 2 cm ahead"), std::string::npos)
+          << f.eventsText();
+      EXPECT_TRUE(f.sim.holdingTrolley()) << f.eventsText();
+    } else {
+      EXPECT_FALSE(f.sim.collisions().empty())
+          << "the estimate is not deep enough to show anything: " << f.eventsText();
+    }
+  }
+}
+
 // A building with an open outside door: the exploration area (the world's
 // bounds, as `trolleybot run` passes them) keeps the robot from exploring
 // the street; without it the frontiers outside never run out.
