@@ -185,10 +185,16 @@ class ApproachTrolley : public Driving {
     c.safety_ignore.clear();
     c.approach_touch = false;
     started_ = false;
-    const KnownTrolley* k = trolley();
-    const Pose2 grasp = c.selector.graspPose(k ? k->pose : c.state.pose);
-    const double short_by =
-        Vec2(std::cos(grasp.yaw), std::sin(grasp.yaw)).dot(grasp.position() - c.state.pose.position());
+    KnownTrolley* k = trolley();
+    if (!k) return fail("unknown_trolley", "the trolley is no longer known");
+    const Pose2 grasp = c.selector.graspPose(k->pose);
+    const Vec2 along(std::cos(grasp.yaw), std::sin(grasp.yaw));
+    const double short_by = along.dot(grasp.position() - c.state.pose.position());
+    // The trolley stands that much nearer than its estimate: so the grasp
+    // takes it, and the held load's outline covers its returns (left where
+    // the estimate was, its near rail stopped the return at once).
+    const Vec2 nearer = k->pose.position() - along * short_by;
+    k->pose = {nearer.x(), nearer.y(), k->pose.yaw};
     char buf[200];
     std::snprintf(buf, sizeof buf,
                   "final approach to %s stopped with the trolley's frame %.0f cm ahead, %.2f m short of the grasp "

@@ -57,10 +57,18 @@ bool aTrolley(const NodeServices& c, const KnownTrolley& k) {
 /// never looked for. `put_for` gets the ids of the trolleys that did count.
 std::vector<const KnownTrolley*> missingTrolleys(const NodeServices& c, std::vector<int>* put_for) {
   std::vector<const KnownTrolley*> gone, put;
+  // Put there by the robot: a trolley it gave up is put down where it
+  // stands, and seen again it may be a new one on floor seen bare (terminal
+  // seed 2, stop 52: given up at 1085 s, confirmed anew 0.9 m off at 1697 s).
+  auto putDownByUs = [&](const KnownTrolley& n) {
+    for (const KnownTrolley& f : c.trolleys.trolleys())
+      if (f.state == KnownTrolley::State::kFailed && (f.pose.position() - n.pose.position()).norm() < 1.5) return true;
+    return false;
+  };
   for (const KnownTrolley& k : c.trolleys.trolleys()) {
     if (k.state == KnownTrolley::State::kGone) {
       if (c.trolleys.corroborated(k)) gone.push_back(&k);
-    } else if (k.arrival == KnownTrolley::Arrival::kPut && aTrolley(c, k)) {
+    } else if (k.arrival == KnownTrolley::Arrival::kPut && aTrolley(c, k) && !putDownByUs(k)) {
       put.push_back(&k);
     }
   }

@@ -349,10 +349,11 @@ TEST(SelectSearchViewpoint, OnlyATrolleyTheLidarSawEndsTheSearch) {
 // the map had seen bare (someone put it there), is the gone one found again
 // under a new id, search or no search: office seed 8 (stop 51) searched 600 s
 // for a trolley found again 13 s after it went. One that stood where it is
-// all along is not, nor one put there but seen before the gone one was last.
+// all along is not, nor one put there but seen before the gone one was last,
+// nor one that stands by a trolley the robot gave up (and put down itself).
 TEST(SelectSearchViewpoint, ATrolleyPutOnFloorSeenBareIsTheGoneOneFoundAgain) {
   using Arrival = skills::KnownTrolley::Arrival;
-  for (const int variant : {0, 1, 2}) {
+  for (const int variant : {0, 1, 2, 3}) {
     SCOPED_TRACE(variant);
     MissionFixture f(testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}));
     f.look(0.3);
@@ -369,6 +370,12 @@ TEST(SelectSearchViewpoint, ATrolleyPutOnFloorSeenBareIsTheGoneOneFoundAgain) {
     k->lidar_seen = true;
     k->arrival = variant == 1 ? Arrival::kStood : Arrival::kPut;
     if (variant == 2) k->first_seen = last_seen - 1.0;  // there before the gone one went
+    if (variant == 3) {  // beside a trolley the robot gave up, and so put down there itself
+      const std::vector<int> given_up = f.see({{3.2, 1.5, 0.0}});  // 1.2 m off
+      ASSERT_EQ(given_up.size(), 1u);
+      ASSERT_NE(given_up[0], later[0]);
+      f.ctx.trolleys.setState(given_up[0], skills::KnownTrolley::State::kFailed, f.ctx.now, "tested");
+    }
     MissionResult r;
     auto bb = runTree(f, R"(<SelectSearchViewpoint goal="{g}"/>)", 30.0, &r);
     if (variant == 0) {

@@ -169,7 +169,9 @@ TEST(Mission, AFinalApproachToAnEstimateTooDeepStopsAtTheFrame) {
     // Lined up 0.6 m behind the grasp pose.
     skills::SkillsOptions o;
     o.manipulation.approach_contact = contact;
-    MissionFixture f(oneRoom({trolley}, 12.0, 6.0, Pose2{trolley.x - back - 0.6, trolley.y, 0.0}), o);
+    hw::sim::World w = oneRoom({trolley}, 12.0, 6.0, Pose2{trolley.x - back - 0.6, trolley.y, 0.0});
+    w.dock = {{3.0, 3.0, 0.0}, 0.8};
+    MissionFixture f(w, o);
     f.look(0.3);
     const std::vector<int> seen = f.see({{trolley.x + 0.08, trolley.y, 0.0}});
     ASSERT_EQ(seen.size(), 1u);
@@ -179,13 +181,17 @@ TEST(Mission, AFinalApproachToAnEstimateTooDeepStopsAtTheFrame) {
         <SelectNextTarget kinds="trolley" target="{target}" target_kind="{target_kind}"/>
         <ApproachTrolley target="{target}"/>
         <Grasp target="{target}"/>
+        <ReturnToDock/>
+        <Release/>
       </Sequence></BehaviorTree></root>)",
-                                  30.0);
+                                  60.0);
     if (contact > 0.0) {
       EXPECT_TRUE(f.sim.collisions().empty()) << f.eventsText();
       EXPECT_NE(f.eventsText().find("stopped with the trolley's frame 2 cm ahead"), std::string::npos)
           << f.eventsText();
-      EXPECT_TRUE(f.sim.holdingTrolley()) << f.eventsText();
+      // Held nearer than the estimate put it: the load's outline still covers its returns.
+      EXPECT_EQ(f.sim.collectedCount(), 1) << f.eventsText();
+      EXPECT_EQ(r.safety_stops, 0) << f.eventsText();
     } else {
       EXPECT_FALSE(f.sim.collisions().empty())
           << "the estimate is not deep enough to show anything: " << f.eventsText();
