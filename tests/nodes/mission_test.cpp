@@ -128,6 +128,16 @@ hw::sim::World roomWithTheRobotAtTheGraspPose(const Pose2& trolley) {
   return oneRoom({trolley}, 12.0, 6.0, Pose2{trolley.x - back, trolley.y, 0.0});
 }
 
+/// The nearest trolley taken to the dock, and nothing else.
+const char* const kGraspAndReturn = R"(
+    <root BTCPP_format="4"><BehaviorTree ID="GraspAndReturn"><Sequence>
+      <SelectNextTarget kinds="trolley" target="{target}" target_kind="{target_kind}"/>
+      <ApproachTrolley target="{target}"/>
+      <Grasp target="{target}"/>
+      <ReturnToDock/>
+      <Release/>
+    </Sequence></BehaviorTree></root>)";
+
 // Right after a grasp the scan before it still holds the trolley's own
 // returns, now inside the footprint with the load: the safety check must
 // take the load's mask at once (it stopped the robot on the first reverse
@@ -138,15 +148,7 @@ TEST(Mission, AGraspDoesNotStopTheRobotOnItsOwnTrolley) {
   hw::sim::World w = roomWithTheRobotAtTheGraspPose(trolley);
   w.dock = {{3.5, 3.0, 0.0}, 0.8};
   MissionFixture f(w);
-  const MissionResult r = f.run(R"(
-    <root BTCPP_format="4"><BehaviorTree ID="GraspAndReturn"><Sequence>
-      <SelectNextTarget kinds="trolley" target="{target}" target_kind="{target_kind}"/>
-      <ApproachTrolley target="{target}"/>
-      <Grasp target="{target}"/>
-      <ReturnToDock/>
-      <Release/>
-    </Sequence></BehaviorTree></root>)",
-                                60.0);
+  const MissionResult r = f.run(kGraspAndReturn, 60.0);
   // The tree succeeded before the room was all explored.
   EXPECT_EQ(r.outcome, "incomplete") << f.eventsText();
   EXPECT_EQ(f.sim.collectedCount(), 1);
@@ -176,15 +178,7 @@ TEST(Mission, AFinalApproachToAnEstimateTooDeepStopsAtTheFrame) {
     const std::vector<int> seen = f.see({{trolley.x + 0.08, trolley.y, 0.0}});
     ASSERT_EQ(seen.size(), 1u);
     f.ctx.trolleys.find(seen[0])->sightings = 1000;  // a mean of many: the camera's next frames hardly move it
-    const MissionResult r = f.run(R"(
-      <root BTCPP_format="4"><BehaviorTree ID="Take"><Sequence>
-        <SelectNextTarget kinds="trolley" target="{target}" target_kind="{target_kind}"/>
-        <ApproachTrolley target="{target}"/>
-        <Grasp target="{target}"/>
-        <ReturnToDock/>
-        <Release/>
-      </Sequence></BehaviorTree></root>)",
-                                  60.0);
+    const MissionResult r = f.run(kGraspAndReturn, 60.0);
     if (contact > 0.0) {
       EXPECT_TRUE(f.sim.collisions().empty()) << f.eventsText();
       EXPECT_NE(f.eventsText().find("stopped with the trolley's frame 2 cm ahead"), std::string::npos)
