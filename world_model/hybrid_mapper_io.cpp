@@ -82,7 +82,7 @@ void HybridMapper::write(std::ostream& os, std::ostream& bin) const {
      << ' ' << m.mem.label_height << '\n';
   os << "counters " << map_.scans << ' ' << map_.layout_updates << ' ' << hex(map_.stamp) << ' ' << m.mem.next_room_id
      << ' ' << m.since_layout << ' ' << warnings_ << ' ' << m.tracker.nextId() << ' ' << hex(m.last_base.x()) << ' '
-     << hex(m.last_base.y()) << ' ' << s.forgotten << '\n';
+     << hex(m.last_base.y()) << ' ' << s.forgotten << ' ' << hex(s.epoch) << '\n';
   os << "frozen " << m.mem.frozen.size();
   for (int id : m.mem.frozen) os << ' ' << id;
   os << '\n';
@@ -327,6 +327,7 @@ HybridMapper HybridMapper::read(std::istream& text, const std::string& text_name
     next_proposal = static_cast<int>(r.integer(ls));
     m.last_base = {r.real(ls), r.real(ls)};
     if (has_moved) s.forgotten = static_cast<long>(r.integer(ls));
+    if (has_free_since) s.epoch = r.real(ls);
     s.last_stamp = mapper.map_.stamp;
   }
   {

@@ -198,21 +198,28 @@ bool OccupancyLayers::insert(const Scan& scan, const SegmentedScan& seg) {
   };
   // Apply: a hit in a cell this scan wins over its misses (OctoMap's
   // discretized insertion does the same per voxel).
+  // Stamps are kept as floats from the first scan's time: a ROS stamp (s
+  // since 1970, 1.7e9) as a float has steps of 128 s.
+  if (!epoch_set_) {
+    epoch_ = scan.stamp;
+    epoch_set_ = true;
+  }
+  const float t = static_cast<float>(scan.stamp - epoch_);
   for (int i : touched) {
     const uint8_t m = mark_[i];
     if (!(m & (kBandHit | kWallHit | kFreeMark))) continue;  // only passed over: not seen
     if (m & kBandHit) {
       if (std::isfinite(moved_[i])) {
-        moved_[i] = static_cast<float>(scan.stamp);
+        moved_[i] = t;
       } else if (seen_[i] && band_[i] < kHeldFree && openAround(i)) {
-        moved_[i] = static_cast<float>(scan.stamp);
+        moved_[i] = t;
         moved_cells_.push_back(i);
       }
     }
     seen_[i] = 1;
     if (m & kNear) near_[i] = 1;
-    if ((m & kNear) && !(m & kBandHit) && free_since_[i] == kNever) free_since_[i] = static_cast<float>(scan.stamp);
-    if ((m & kBandHit) && first_hit_[i] == kNever) first_hit_[i] = static_cast<float>(scan.stamp);
+    if ((m & kNear) && !(m & kBandHit) && free_since_[i] == kNever) free_since_[i] = t;
+    if ((m & kBandHit) && first_hit_[i] == kNever) first_hit_[i] = t;
     band_[i] = std::clamp(band_[i] + ((m & kBandHit) ? kHit : kMiss), kMin, kMax);
     if (!(m & kBandHit) && band_[i] < kHeldFree) moved_[i] = kNotMoved;  // seen free again
     walls_[i] = std::clamp(walls_[i] + ((m & kWallHit) ? kHit : kMiss), kMin, kMax);
@@ -228,7 +235,7 @@ void OccupancyLayers::forgetMoved(double now) {
   size_t kept = 0;
   for (const int32_t i : moved_cells_) {
     if (!std::isfinite(moved_[i])) continue;  // seen free again, or cleared
-    if (after > 0.0 && now - moved_[i] >= after) {
+    if (after > 0.0 && now - epoch_ - moved_[i] >= after) {
       band_[i] = std::min(band_[i], kMiss);
       moved_[i] = kNotMoved;
       first_hit_[i] = kNever;  // what stood there is gone: the next hit is something new
@@ -265,7 +272,7 @@ void OccupancyLayers::clearArea(const Polygon2& area) {
     top_[i] = -std::numeric_limits<float>::infinity();
     moved_[i] = kNotMoved;
     first_hit_[i] = kNever;
-    if (free_since_[i] == kNever) free_since_[i] = static_cast<float>(last_stamp_);
+    if (free_since_[i] == kNever) free_since_[i] = static_cast<float>(last_stamp_ - epoch_);
   });
   forgetMoved(-std::numeric_limits<double>::infinity());  // only drops the cells cleared
 }
@@ -304,8 +311,8 @@ int OccupancyLayers::clearOccupied(const Vec2& centre, double radius, const std:
 }
 
 OccupancyLayers::State OccupancyLayers::state() const {
-  return {origin_, width_, height_, scans_,      band_,      walls_,      seen_,
-          near_,   top_,   moved_,  free_since_, first_hit_, last_stamp_, forgotten_};
+  return {origin_, width_, height_,     scans_,     band_,       walls_, seen_,     near_,
+          top_,    moved_, free_since_, first_hit_, last_stamp_, epoch_, forgotten_};
 }
 
 bool OccupancyLayers::restore(State s) {
@@ -313,7 +320,11 @@ bool OccupancyLayers::restore(State s) {
   if (s.top.empty()) s.top.assign(n, -std::numeric_limits<float>::infinity());  // saved before the heights
   if (s.moved.empty()) s.moved.assign(n, kNotMoved);                            // saved before moved cells
   if (s.free_since.empty()) s.free_since.assign(n, kNever);                     // saved before free_since
-  if (s.first_hit.empty()) s.first_hit.assign(n, kNever);                       // and first_hit
+  if (s.first_hit.empty()) {  // saved before first_hit: what is occupied was hit long ago
+    s.first_hit.assign(n, kNever);
+    for (size_t i = 0; i < std::min(n, s.band.size()); ++i)
+      if (s.band[i] > 0.0f) s.first_hit[i] = -std::numeric_limits<float>::infinity();
+  }
   if (s.width < 0 || s.height < 0 || s.band.size() != n || s.walls.size() != n || s.seen.size() != n ||
       s.near.size() != n || s.top.size() != n || s.moved.size() != n || s.free_since.size() != n ||
       s.first_hit.size() != n)
@@ -331,6 +342,8 @@ bool OccupancyLayers::restore(State s) {
   free_since_ = std::move(s.free_since);
   first_hit_ = std::move(s.first_hit);
   last_stamp_ = s.last_stamp;
+  epoch_ = s.epoch;  // 0 before version 4: the stamps were the scans' own
+  epoch_set_ = s.scans > 0 || s.epoch != 0.0;
   forgotten_ = s.forgotten;
   moved_cells_.clear();
   for (size_t i = 0; i < n; ++i)

@@ -90,6 +90,7 @@ class OccupancyLayers {
     std::vector<float> free_since;  ///< [s] per cell: first seen free from near (+inf: never); empty: unknown
     std::vector<float> first_hit;   ///< [s] per cell: first band hit since cleared (+inf: none); empty: unknown
     double last_stamp = 0.0;        ///< [s] the last scan's
+    double epoch = 0.0;             ///< [s] the stamps per cell are from this (the first scan's stamp)
     long forgotten = 0;
   };
   State state() const;
@@ -120,6 +121,8 @@ class OccupancyLayers {
   std::vector<float> free_since_;               ///< [s] per cell: first seen free within near_range (+inf: never)
   std::vector<float> first_hit_;  ///< [s] per cell: first band hit since forgotten or cleared (+inf: none)
   double last_stamp_ = 0.0;       ///< [s] the last scan's (clearArea's cells are free since then)
+  double epoch_ = 0.0;            ///< [s] the per-cell stamps count from this: the first scan's
+  bool epoch_set_ = false;
   long forgotten_ = 0;
   int scans_ = 0;
 };

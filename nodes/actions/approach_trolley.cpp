@@ -190,6 +190,15 @@ class ApproachTrolley : public Driving {
     const Pose2 grasp = c.selector.graspPose(k->pose);
     const Vec2 along(std::cos(grasp.yaw), std::sin(grasp.yaw));
     const double short_by = along.dot(grasp.position() - c.state.pose.position());
+    const double most = c.skills.manipulation.approach_ignore_margin;
+    if (short_by > most) {  // something low in front of the trolley, not its frame where it could be
+      char why[200];
+      std::snprintf(why, sizeof why,
+                    "stopped %.2f m short of the grasp pose by a low return in the trolley's outline (more than "
+                    "%.2f m: not its frame)",
+                    short_by, most);
+      return fail("safety_stop", why);
+    }
     // The trolley stands that much nearer than its estimate: so the grasp
     // takes it, and the held load's outline covers its returns (left where
     // the estimate was, its near rail stopped the return at once).

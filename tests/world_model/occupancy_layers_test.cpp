@@ -224,32 +224,36 @@ TEST(OccupancyLayers, ATrolleyPutOnFloorSeenBareIsToldFromOneThatStoodThere) {
       t += 0.25;
     }
   };
-  // There all along: the LiDAR hits its frame when it first sees the floor about it.
-  OccupancyLayers stood{OccupancyOptions{}};
-  double t = 0.0;
-  drive(stood, t, with);
-  drive(stood, t, with);
-  const OccupancyLayers::Appearance a = stood.appearedInside(footprint, 5.0);
-  EXPECT_GE(a.occupied, 8);
-  EXPECT_LT(a.appeared, 0.7 * a.occupied) << a.appeared << " of " << a.occupied;
-  // Put there after the robot drove past the bare floor.
-  OccupancyLayers put{OccupancyOptions{}};
-  t = 0.0;
-  drive(put, t, empty);
-  EXPECT_EQ(put.appearedInside(footprint, 5.0).occupied, 0);
-  drive(put, t, with);
-  const OccupancyLayers::Appearance b = put.appearedInside(footprint, 5.0);
-  EXPECT_GE(b.occupied, 8);
-  EXPECT_GE(b.appeared, 0.7 * b.occupied) << b.appeared << " of " << b.occupied;
-  // Hit within `after` of being seen bare: the same sweep, not something put there.
-  EXPECT_EQ(put.appearedInside(footprint, 1e4).appeared, 0);
-  // The state round trip keeps both stamps.
-  OccupancyLayers copy{OccupancyOptions{}};
-  ASSERT_TRUE(copy.restore(put.state()));
-  EXPECT_EQ(copy.appearedInside(footprint, 5.0).appeared, b.appeared);
-  // Cleared (a grasped trolley's place): nothing there, and what comes next is new.
-  copy.clearArea(footprint);
-  EXPECT_EQ(copy.appearedInside(footprint, 5.0).occupied, 0);
+  // From 0 s, and from a ROS stamp (s since 1970: a float of it has steps of 128 s).
+  for (const double t0 : {0.0, 1.7e9}) {
+    SCOPED_TRACE(t0);
+    // There all along: the LiDAR hits its frame when it first sees the floor about it.
+    OccupancyLayers stood{OccupancyOptions{}};
+    double t = t0;
+    drive(stood, t, with);
+    drive(stood, t, with);
+    const OccupancyLayers::Appearance a = stood.appearedInside(footprint, 5.0);
+    EXPECT_GE(a.occupied, 8);
+    EXPECT_LT(a.appeared, 0.7 * a.occupied) << a.appeared << " of " << a.occupied;
+    // Put there after the robot drove past the bare floor.
+    OccupancyLayers put{OccupancyOptions{}};
+    t = t0;
+    drive(put, t, empty);
+    EXPECT_EQ(put.appearedInside(footprint, 5.0).occupied, 0);
+    drive(put, t, with);
+    const OccupancyLayers::Appearance b = put.appearedInside(footprint, 5.0);
+    EXPECT_GE(b.occupied, 8);
+    EXPECT_GE(b.appeared, 0.7 * b.occupied) << b.appeared << " of " << b.occupied;
+    // Hit within `after` of being seen bare: the same sweep, not something put there.
+    EXPECT_EQ(put.appearedInside(footprint, 1e4).appeared, 0);
+    // The state round trip keeps both stamps.
+    OccupancyLayers copy{OccupancyOptions{}};
+    ASSERT_TRUE(copy.restore(put.state()));
+    EXPECT_EQ(copy.appearedInside(footprint, 5.0).appeared, b.appeared);
+    // Cleared (a grasped trolley's place): nothing there, and what comes next is new.
+    copy.clearArea(footprint);
+    EXPECT_EQ(copy.appearedInside(footprint, 5.0).occupied, 0);
+  }
 }
 
 TEST(OccupancyLayers, BadScansAreIgnoredAndOptionsChecked) {
