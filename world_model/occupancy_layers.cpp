@@ -200,10 +200,7 @@ bool OccupancyLayers::insert(const Scan& scan, const SegmentedScan& seg) {
   // discretized insertion does the same per voxel).
   // Stamps are kept as floats from the first scan's time: a ROS stamp (s
   // since 1970, 1.7e9) as a float has steps of 128 s.
-  if (!epoch_set_) {
-    epoch_ = scan.stamp;
-    epoch_set_ = true;
-  }
+  if (scans_ == 0) epoch_ = scan.stamp;
   const float t = static_cast<float>(scan.stamp - epoch_);
   for (int i : touched) {
     const uint8_t m = mark_[i];
@@ -343,7 +340,6 @@ bool OccupancyLayers::restore(State s) {
   first_hit_ = std::move(s.first_hit);
   last_stamp_ = s.last_stamp;
   epoch_ = s.epoch;  // 0 before version 4: the stamps were the scans' own
-  epoch_set_ = s.scans > 0 || s.epoch != 0.0;
   forgotten_ = s.forgotten;
   moved_cells_.clear();
   for (size_t i = 0; i < n; ++i)

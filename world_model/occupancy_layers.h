@@ -122,7 +122,6 @@ class OccupancyLayers {
   std::vector<float> first_hit_;  ///< [s] per cell: first band hit since forgotten or cleared (+inf: none)
   double last_stamp_ = 0.0;       ///< [s] the last scan's (clearArea's cells are free since then)
   double epoch_ = 0.0;            ///< [s] the per-cell stamps count from this: the first scan's
-  bool epoch_set_ = false;
   long forgotten_ = 0;
   int scans_ = 0;
 };
