@@ -9,6 +9,7 @@ add_library(trolleybot_app
   plan_commands.cpp
   run_command.cpp
   sim_commands.cpp
+  trolley_fates.cpp
   tsp_commands.cpp)
 target_link_libraries(trolleybot_app PUBLIC trolleybot_nodes trolleybot_eval trolleybot_bt trolleybot_sim trolleybot_skills trolleybot_world_model trolleybot_common)
 

@@ -16,6 +16,7 @@
 
 #include "apps/cli_args.h"
 #include "apps/params.h"
+#include "apps/trolley_fates.h"
 #include "bt/loggers.h"
 #include "common/text.h"
 #include "eval/exploration_eval.h"
@@ -75,17 +76,6 @@ class TerminalSink : public nodes::EventSink {
 
 double maxOf(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
 
-struct TrolleyFate {
-  int world_index = -1;
-  Pose2 pose;
-  int mission_id = -1;  ///< the mission's trolley matched to it
-  std::string fate;     ///< collected | failed | seen | gone | held | never_seen
-  /// The base can fetch it from the start (ground truth, at load), and no door closed on it.
-  bool fetchable = true;
-  std::string reason;
-  double first_seen = -1.0, collected_at = -1.0;
-};
-
 /// The exploration area: --area, else the world's bounds (an SDF house with
 /// an open outside door would otherwise be explored into the street).
 Polygon2 explorationArea(const CliArgs& a, const hw::sim::World& world) {
@@ -109,93 +99,31 @@ Polygon2 explorationArea(const CliArgs& a, const hw::sim::World& world) {
 }
 
 /// What became of every trolley: the world's, matched to the mission's.
-std::vector<TrolleyFate> trolleyFates(const hw::sim::World& world, const hw::sim::Simulator& sim,
-                                      const nodes::MissionContext& ctx, const hw::sim::Fetchability& fetchable,
-                                      const nodes::MissionResult& r) {
-  std::vector<TrolleyFate> fates;
-  std::vector<bool> used(ctx.trolleys.trolleys().size(), false);
+std::vector<TrolleyFate> fatesOf(const hw::sim::World& world, const hw::sim::Simulator& sim,
+                                 const nodes::MissionContext& ctx, const hw::sim::Fetchability& fetchable,
+                                 const nodes::MissionResult& r) {
+  FateInputs in;
+  const hw::sim::FaultCounts& faults = sim.faultCounts();
   for (size_t i = 0; i < world.trolleys.size(); ++i) {
-    TrolleyFate f;
-    f.world_index = static_cast<int>(i);
-    f.pose = world.trolleys[i].pose;
-    f.fetchable = fetchable.dock && fetchable.trolleys[i];
-    // The mission's trolley first seen nearest to where this one stood
-    // (a confirmed trolley's estimate is its sightings' mean, before it moved).
-    double best = 1.5;
-    for (size_t k = 0; k < ctx.trolleys.trolleys().size(); ++k) {
-      const skills::KnownTrolley& kt = ctx.trolleys.trolleys()[k];
-      const double d = (kt.found_at.value_or(kt.pose).position() - f.pose.position()).norm();
-      if (!used[k] && d < best) {
-        best = d;
-        f.mission_id = kt.id;
-      }
-    }
-    if (f.mission_id >= 0)
-      for (size_t k = 0; k < ctx.trolleys.trolleys().size(); ++k)
-        if (ctx.trolleys.trolleys()[k].id == f.mission_id) used[k] = true;
-    // Moved by someone (sim.faults.trolleys_moved): the mission's trolley seen at its new place, if any.
-    const hw::sim::FaultCounts& faults = sim.faultCounts();
-    std::string moved;
-    for (const hw::sim::FaultCounts::Move& m : faults.moves) {
-      if (m.trolley != static_cast<int>(i)) continue;
-      char buf[120];
-      std::snprintf(buf, sizeof buf, "moved at %.0f s to (%.1f, %.1f)", m.t, m.to.x, m.to.y);
-      moved = buf;
-      for (size_t k = 0; k < ctx.trolleys.trolleys().size(); ++k) {
-        const skills::KnownTrolley& kt = ctx.trolleys.trolleys()[k];
-        if (!used[k] && (kt.found_at.value_or(kt.pose).position() - m.to.position()).norm() < 1.5) {
-          f.mission_id = kt.id;
-          used[k] = true;
-        }
-      }
-    }
-    const skills::KnownTrolley* kt = f.mission_id >= 0 ? ctx.trolleys.find(f.mission_id) : nullptr;
-    if (sim.trolleys()[i].collected) {
-      f.fate = "collected";
-    } else if (kt) {
-      f.fate = kt->state == skills::KnownTrolley::State::kFailed ? "failed" : "seen";
-      f.reason = kt->reason.empty()
-                     ? (kt->state == skills::KnownTrolley::State::kSeen ? "not collected before the end" : "")
-                     : kt->reason;
-    } else {
-      f.fate = "never_seen";
-      f.reason = "the camera never confirmed it";
-    }
-    if (kt && kt->state == skills::KnownTrolley::State::kHeld) {
-      f.fate = "held";
-      f.reason = "in the gripper when the mission ended (" + r.outcome + ")";
-    }
-    if (kt && kt->state == skills::KnownTrolley::State::kGone) f.fate = "gone";
-    if (kt && kt->state == skills::KnownTrolley::State::kCollected && !sim.trolleys()[i].collected) {
-      // Released where the mission held the dock to be, outside the dock:
-      // its pose was off (the odometry's drift).
-      char buf[160];
-      if (moved.empty())
-        std::snprintf(buf, sizeof buf, "released %.2f m from the dock's centre (its radius %.2f m)",
-                      (sim.trolleys()[i].pose.position() - sim.world().dock.pose.position()).norm(),
-                      sim.world().dock.radius);
-      else
-        std::snprintf(buf, sizeof buf, "released outside the dock (its radius %.2f m)", sim.world().dock.radius);
-      f.fate = "missed_dock";
-      f.reason = buf;
-    }
-    if (!moved.empty()) f.reason += std::string(f.reason.empty() ? "" : "; ") + moved;
+    WorldTrolley w;
+    w.start = world.trolleys[i].pose;
+    w.now = sim.trolleys()[i].pose;
+    w.held = sim.trolleys()[i].held;
+    w.collected = sim.trolleys()[i].collected;
+    w.fetchable = i < fetchable.trolleys.size() && fetchable.trolleys[i];
     const std::vector<int>& cut = faults.trolleys_cut_off;
-    if (std::find(cut.begin(), cut.end(), static_cast<int>(i)) != cut.end()) {
-      f.fetchable = false;
-      char buf[96];
-      std::snprintf(buf, sizeof buf, "behind the door that closed at %.0f s", faults.door_closed_at);
-      f.reason += std::string(f.reason.empty() ? "" : "; ") + buf;
-    } else if (!f.fetchable && f.fate != "collected")
-      f.reason += std::string(f.reason.empty() ? "" : "; ") +
-                  (fetchable.dock ? "the robot cannot fetch it from its start" : "the robot cannot reach the dock");
-    if (kt) {
-      f.first_seen = kt->first_seen;
-      f.collected_at = kt->collected_at;
-    }
-    fates.push_back(f);
+    w.cut_off = std::find(cut.begin(), cut.end(), static_cast<int>(i)) != cut.end();
+    for (const hw::sim::FaultCounts::Move& m : faults.moves)
+      if (m.trolley == static_cast<int>(i)) w.moves.push_back({m.t, m.to});
+    in.world.push_back(std::move(w));
   }
-  return fates;
+  in.mission = ctx.trolleys.trolleys();
+  in.dock = sim.world().dock.pose;
+  in.dock_radius = sim.world().dock.radius;
+  in.dock_reachable = fetchable.dock;
+  in.door_closed_at = faults.door_closed_at;
+  in.outcome = r.outcome;
+  return trolleyFates(in);
 }
 
 /// A mission continued from its journal (run --resume).
@@ -569,7 +497,7 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
       writeFileAtomically(journal_dir + "/ENDED", r.outcome + "\n");
   }
 
-  const std::vector<TrolleyFate> fates = trolleyFates(world, sim, ctx, fetchable, r);
+  const std::vector<TrolleyFate> fates = fatesOf(world, sim, ctx, fetchable, r);
   const int collected = sim.collectedCount();
   std::vector<double> planning = ctx.navigator.planningTimes();
   std::vector<double> selection = ctx.selection_ms;

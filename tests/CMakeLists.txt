@@ -59,7 +59,7 @@ trolleybot_test(sim_test
 target_include_directories(sim_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 
 trolleybot_test(apps_test
-  SOURCES apps/params_test.cpp apps/cli_test.cpp
+  SOURCES apps/params_test.cpp apps/cli_test.cpp apps/trolley_fates_test.cpp
   LIBS trolleybot_app ${PCL_LIBRARIES})
 target_include_directories(apps_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(apps_test PRIVATE TROLLEYBOT_BIN="$<TARGET_FILE:trolleybot>")
