@@ -207,6 +207,7 @@ skills:
     trolley_match_distance: 0.8 # [m] a detection this near a known trolley is that trolley
     min_sightings: 3           # a detection of nothing known becomes a known trolley once seen this often
     confirm_window: 0.25       # [s] each of those sightings within this of the one before
+    sighting_memory: 20        # a seen trolley's estimate is an exponential mean over about this many sightings, so that it follows the localisation's corrections (0: the mean of all)
     gone_after: 20             # camera frames a seen trolley in clear view goes undetected before it counts as gone (0: never)
     gone_range: 4.0            # [m] clear view: up to this far from the camera
     gone_returns: 3            # a frame without a detection counts only with fewer LiDAR returns than this in the trolley's footprint and none in front of it (0: the camera alone)

@@ -146,6 +146,9 @@ const OptionTable<ManipulationOptions>& manipulationOptionTable() {
                    "a detection of nothing known becomes a known trolley once seen this often")
           .number("confirm_window", &O::confirm_window, 0.0, 600.0, "s",
                   "each of those sightings within this of the one before")
+          .integer("sighting_memory", &O::sighting_memory, 0, 1000000,
+                   "a seen trolley's estimate is an exponential mean over about this many sightings, so that it "
+                   "follows the localisation's corrections (0: the mean of all)")
           .integer("gone_after", &O::gone_after, 0, 100000,
                    "camera frames a seen trolley in clear view goes undetected before it counts as gone (0: never)")
           .number("gone_range", &O::gone_range, 1.0, 100.0, "m", "clear view: up to this far from the camera")

@@ -194,6 +194,15 @@ struct ManipulationOptions {
   /// after frame.
   int min_sightings = 3;
   double confirm_window = 0.25;  ///< [s]
+  /// A seen trolley's estimate is the mean of its sightings, but once it
+  /// has more than this many each new one counts as much as the newest
+  /// sighting_memory of them together (an exponential mean over about that
+  /// many camera frames). The map frame moves under the trolley when the
+  /// localisation corrects the pose: detections from before a correction
+  /// are in the old frame, and a plain mean of a hundred of them kept the
+  /// estimate 0.2 m from where the newest put it, so that three grasps
+  /// missed the handle (terminal seed 4, stop 52). 0: the mean of all.
+  int sighting_memory = 20;
   /// A seen trolley in clear view — 1 m to gone_range from the camera,
   /// inside its field of view less 5° a side, no occupied map cell between
   /// — and not detected for this many camera frames in a row is gone

@@ -104,10 +104,12 @@ TrolleyRegistry::Observation TrolleyRegistry::observe(const std::vector<Pose2>& 
       out.created.push_back(best->id);
     }
     if (best->state != KnownTrolley::State::kSeen) continue;
-    // Running mean of the sightings (positions; headings on the circle).
+    // Running mean of the sightings (positions; headings on the circle),
+    // exponential past sighting_memory of them.
     earlier.push_back(d);
     for (const Pose2& e : earlier) {
-      const double n = best->sightings;
+      const int memory = options_.sighting_memory;
+      const double n = memory > 0 ? std::min(best->sightings, memory) : best->sightings;
       const Vec2 p = (best->pose.position() * n + e.position()) / (n + 1.0);
       const double c = std::cos(best->pose.yaw) * n + std::cos(e.yaw),
                    s = std::sin(best->pose.yaw) * n + std::sin(e.yaw);

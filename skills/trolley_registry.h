@@ -3,7 +3,9 @@
 /// camera identifies becomes the goal at once). Each detection (map frame)
 /// is matched to the nearest known trolley within `trolley_match_distance`
 /// — held ones excepted — or starts a new one; a new trolley near a pending
-/// proposal confirms that proposal. A detection of a collected or failed
+/// proposal confirms that proposal. Its estimate is the mean of its
+/// sightings, exponential past `sighting_memory` of them (it follows the
+/// map frame when the localisation corrects the pose). A detection of a collected or failed
 /// trolley is recognised as such and changes nothing. A detection of nothing
 /// known is tentative until seen `min_sightings` times (each within
 /// `confirm_window` of the one before): a detector's false positive is one

@@ -171,6 +171,9 @@ TEST(Mission, AFinalApproachToAnEstimateTooDeepStopsAtTheFrame) {
     // Lined up 0.6 m behind the grasp pose.
     skills::SkillsOptions o;
     o.manipulation.approach_contact = contact;
+    // The plain mean of the sightings: the 1000 below keep the estimate
+    // where it is (as a camera whose estimate is biased would).
+    o.manipulation.sighting_memory = 0;
     hw::sim::World w = oneRoom({trolley}, 12.0, 6.0, Pose2{trolley.x - back - 0.6, trolley.y, 0.0});
     w.dock = {{3.0, 3.0, 0.0}, 0.8};
     MissionFixture f(w, o);

@@ -40,6 +40,34 @@ TEST(TrolleyRegistry, MatchesDetectionsAndConfirmsTheProposalUnderThem) {
   EXPECT_TRUE(o.in_view.empty());
 }
 
+// Terminal seed 4 (stop 52): a trolley seen for 5 s (100 camera frames),
+// then the localisation corrected the pose by 0.2 m, and the newest frames,
+// from the grasp's approach, put it there. The plain mean of all stays
+// within 4 cm of the old place; the estimate follows the newest frames.
+TEST(TrolleyRegistry, TheEstimateFollowsTheNewestSightingsAfterTheMapFrameMoved) {
+  for (const int memory : {0, 20}) {
+    ManipulationOptions o;
+    o.min_sightings = 1;
+    o.sighting_memory = memory;
+    TrolleyRegistry reg(o);
+    double t = 0.0;
+    for (int i = 0; i < 100; ++i, t += 0.05) reg.observe({{12.0 + (i % 2 ? 0.03 : -0.03), 27.0, 0.0}}, t, {});
+    for (int i = 0; i < 40; ++i, t += 0.05) reg.observe({{12.2, 27.0, 0.0}}, t, {});
+    ASSERT_EQ(reg.trolleys().size(), 1u);
+    const double x = reg.trolleys()[0].pose.x;
+    if (memory == 0) {
+      EXPECT_NEAR(x, 12.0 + 0.2 * 40 / 140, 1e-9) << "the mean of all";
+    } else {
+      // (20/21)^40: 14 % of the old place left.
+      EXPECT_NEAR(x, 12.2, 0.03);
+      EXPECT_GT(x, 12.17);
+    }
+    // Frame-to-frame noise averages out either way: 0.03 m each, alternating.
+    for (int i = 0; i < 40; ++i, t += 0.05) reg.observe({{12.2 + (i % 2 ? 0.03 : -0.03), 27.0, 0.0}}, t, {});
+    if (memory > 0) EXPECT_NEAR(reg.trolleys()[0].pose.x, 12.2, 0.01);
+  }
+}
+
 TEST(TrolleyRegistry, ADetectionOfNothingKnownIsTentativeUntilSeenFrameAfterFrame) {
   TrolleyRegistry reg;  // min_sightings 3, each within 0.25 s of the one before
   world_model::TrackedProposal p;
