@@ -797,7 +797,7 @@ std::string localizationJsonFields(const nodes::Localizer& localizer, bool enabl
      << ", \"track_applied\": " << l.track_applied << ", \"track_lost\": " << l.track_lost << ", \"jumps\": " << l.jumps
      << ", \"over_budget\": " << l.over_budget << ", \"new_ground\": " << l.new_ground
      << ", \"dock_sightings\": " << l.dock_sightings << ", \"dock_refused\": " << l.dock_refused
-     << ", \"dock_largest_offset_m\": " << l.dock_largest_offset
+     << ", \"dock_jumps\": " << l.dock_jumps << ", \"dock_largest_offset_m\": " << l.dock_largest_offset
      << ", \"track_ms_median\": " << eval::median(l.track_ms) << ", \"track_ms_max\": " << maxOf(l.track_ms)
      << ", \"largest_offset_m\": " << l.largest_offset << ", \"match_ms_median\": " << eval::median(l.match_ms)
      << ", \"match_ms_max\": " << maxOf(l.match_ms) << ", \"last_rejection\": " << jsonString(l.last_rejection)

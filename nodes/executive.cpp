@@ -162,8 +162,17 @@ bool Executive::sense(MissionResult* res) {
   if (ctx_.localizer.usesDockMarker())
     if (const std::optional<hw::DockSighting> d = robot.dockSighting()) {
       const Pose2 before = ctx_.localizer.correct(robot.pose());
+      const int jumps = ctx_.localizer.stats().dock_jumps;
       if (ctx_.localizer.sightDock(d->dock_in_base, ctx_.inputs.dock, robot.pose())) {
-        if (ctx_.now - last_dock_sighting_ > 30.0) {
+        if (ctx_.localizer.stats().dock_jumps > jumps) {
+          char buf[200];
+          std::snprintf(buf, sizeof buf,
+                        "the dock's marker, %d sightings in a row, puts the robot %.2f m from the pose held: the pose "
+                        "jumps there",
+                        ctx_.localizer.options().dock_jump_after,
+                        (ctx_.localizer.correct(robot.pose()).position() - before.position()).norm());
+          ctx_.log(buf);
+        } else if (ctx_.now - last_dock_sighting_ > 30.0) {
           const Pose2 base = ctx_.inputs.dock.compose(d->dock_in_base.inverse());
           char buf[160];
           std::snprintf(buf, sizeof buf, "the dock's marker seen %.1f m away: the pose was %.2f m off", d->range,

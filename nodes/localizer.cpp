@@ -149,16 +149,29 @@ bool Localizer::sightDock(const Pose2& dock_in_base, const Pose2& dock, const Po
   const Pose2 base = dock.compose(dock_in_base.inverse());
   const Pose2 held = correct(odom);
   const double offset = (base.position() - held.position()).norm();
-  if (offset > options_.dock_max_offset) {
-    ++stats_.dock_refused;
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "the dock's marker puts the robot %.2f m from its pose (more than %.2f m)", offset,
-                  options_.dock_max_offset);
-    stats_.last_rejection = buf;
-    return false;
-  }
   const Pose2 target = base.compose(odom.inverse());
-  correction_ = partWay(correction_, target, options_.dock_gain);
+  if (offset > options_.dock_max_offset) {
+    // The same correction, sighting after sighting, while the robot moves:
+    // the marker, not a wrong detection.
+    const bool agrees = dock_far_run_ > 0 &&
+                        (target.position() - dock_far_target_.position()).norm() <= options_.dock_jump_agree &&
+                        std::abs(wrapAngle(target.yaw - dock_far_target_.yaw)) <= 3.0 * M_PI / 180.0;
+    if (!agrees) dock_far_target_ = target;
+    dock_far_run_ = agrees ? dock_far_run_ + 1 : 1;
+    if (options_.dock_jump_after <= 0 || dock_far_run_ < options_.dock_jump_after) {
+      ++stats_.dock_refused;
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "the dock's marker puts the robot %.2f m from its pose (more than %.2f m)", offset,
+                    options_.dock_max_offset);
+      stats_.last_rejection = buf;
+      return false;
+    }
+    correction_ = target;
+    ++stats_.dock_jumps;
+  } else {
+    correction_ = partWay(correction_, target, options_.dock_gain);
+  }
+  dock_far_run_ = 0;
   ++stats_.dock_sightings;
   stats_.dock_largest_offset = std::max(stats_.dock_largest_offset, offset);
   pending_.reset();
@@ -422,6 +435,10 @@ void Localizer::save(ArchiveWriter& w) const {
   w.f64(last_stamp_);
   for (int v : {stats_.over_budget, stats_.dock_sightings, stats_.dock_refused, stats_.new_ground}) w.i32(v);
   w.f64(stats_.dock_largest_offset);
+  // Version 7: the dock's jumps.
+  w.i32(stats_.dock_jumps);
+  w.i32(dock_far_run_);
+  w.pose(dock_far_target_);
 }
 
 void Localizer::load(ArchiveReader& r) {
@@ -452,6 +469,12 @@ void Localizer::load(ArchiveReader& r) {
       if (*v < 0) r.fail("a negative localizer count");
     }
     stats_.dock_largest_offset = r.finite("largest dock offset");
+  }
+  if (r.version() >= 7) {
+    stats_.dock_jumps = r.i32("the dock's jumps");
+    dock_far_run_ = r.i32("refused dock sightings in a row");
+    if (stats_.dock_jumps < 0 || dock_far_run_ < 0) r.fail("a negative count of the dock's sightings");
+    dock_far_target_ = r.pose("the correction they agree on");
   }
 }
 

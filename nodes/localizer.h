@@ -30,6 +30,7 @@ class Localizer {
   /// The odometry's pose `odom` in the map frame.
   Pose2 correct(const Pose2& odom) const { return correction_.compose(odom); }
   const Pose2& correction() const { return correction_; }
+  const world_model::LocalizationOptions& options() const { return options_; }
   /// A new scan, its sensor pose the odometry's: matched against `map` when
   /// one is due, and its pose put into the map frame. False while the
   /// scan's pose is not known (re-aligning): it must not be mapped.
@@ -71,6 +72,7 @@ class Localizer {
     int over_budget = 0;               ///< corrections refused as beyond what the odometry can have drifted
     int dock_sightings = 0;            ///< of the dock's marker, applied (sightDock)
     int dock_refused = 0;              ///< of the dock's marker, refused as too far from the mission's pose
+    int dock_jumps = 0;                ///< runs of refused sightings that agreed, and made the pose jump
     double dock_largest_offset = 0.0;  ///< [m] the largest offset an applied sighting showed
     std::string last_rejection;        ///< why the newest rejected match was
     std::vector<double> match_ms;      ///< wall clock per match, the field's rebuild included (statistics only)
@@ -114,6 +116,10 @@ class Localizer {
   Pose2 correction_{0.0, 0.0, 0.0};
   std::optional<Pose2> pending_;       ///< the last match's correction, waiting for one that agrees
   std::optional<Pose2> pending_jump_;  ///< the tracking's, likewise
+  /// Refused sightings of the dock's marker in a row, and the correction
+  /// the first of them gave (dock_jump_after).
+  int dock_far_run_ = 0;
+  Pose2 dock_far_target_;
   /// What the odometry can have drifted since the pose was last fixed
   /// (LocalizationOptions::max_drift): [m], [rad]; from the odometry's steps.
   double drift_budget_ = 0.0, yaw_budget_ = 0.0;

@@ -235,6 +235,9 @@ const OptionTable<LocalizationOptions>& localizationOptionTable() {
           .number("dock_gain", &O::dock_gain, 0.01, 1.0, "", "of the way to a sighting's pose, applied per sighting")
           .number("dock_max_offset", &O::dock_max_offset, 0.0, 100.0, "m",
                   "a sighting that puts the robot farther than this from the mission's pose is refused")
+          .integer("dock_jump_after", &O::dock_jump_after, 0, 100000,
+                   "... but this many such sightings in a row that agree on the pose make it jump there (0: never)")
+          .number("dock_jump_agree", &O::dock_jump_agree, 0.01, 5.0, "m", "agree: within this and 3°")
           .number("field_radius", &O::field_radius, 1.0, 100.0, "m",
                   "the likelihood field is built this far around the robot")
           .number("realign_xy", &O::realign_xy, 0.05, 5.0, "m",

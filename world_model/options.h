@@ -287,9 +287,17 @@ struct LocalizationOptions {
   /// operator's), and fixes the pose (the drift budget starts again). A
   /// sighting that puts the robot more than dock_max_offset from where the
   /// mission holds it is refused: another marker, or a wrong detection.
+  /// But dock_jump_after such sightings in a row that agree on the pose
+  /// (within dock_jump_agree, and 3°) are the marker, and the pose the
+  /// mission holds is lost: the pose jumps to theirs at once. The map about
+  /// the dock was built at the start, from a pose the dock fixed; without
+  /// the jump a pose that had drifted 10 m off released trolleys beside the
+  /// dock again and again (terminal seed 4, stop 53). 0: never.
   bool dock_marker = true;
   double dock_gain = 0.1;
   double dock_max_offset = 6.0;  ///< [m]
+  int dock_jump_after = 20;
+  double dock_jump_agree = 0.3;  ///< [m]
   /// [m] the likelihood field is built this far around the robot (the
   /// LiDAR's reach and the search's).
   double field_radius = 14.0;

@@ -214,10 +214,10 @@ TEST(Localizer, ACorrectionRoundTripsThroughTheJournal) {
   }
   EXPECT_GT(a.stats().applied, 0);
   EXPECT_LT((a.correct(off).position() - m.scan.sensor_pose.position()).norm(), 0.1);
-  ArchiveWriter w("mission", 4);  // the mission record's version that holds the drift budget
+  ArchiveWriter w("mission", 7);  // the mission record's version that holds the dock's jumps
   a.save(w);
   Localizer b(o);
-  ArchiveReader r(w.finish(), "mission.bin", "mission", 4);
+  ArchiveReader r(w.finish(), "mission.bin", "mission", 7);
   b.load(r);
   r.end();
   EXPECT_EQ(b.correction().x, a.correction().x);
@@ -405,10 +405,10 @@ TEST(Localizer, TheDocksMarkerPullsThePoseToWhereItPutsTheRobotUnlessItIsFar) {
     EXPECT_EQ(l.stats().dock_sightings, 60);
     EXPECT_NEAR(l.stats().dock_largest_offset, (odom.position() - truth.position()).norm(), 1e-9);
     // Round trip through the journal: the count and the correction.
-    ArchiveWriter w("mission", 4);
+    ArchiveWriter w("mission", 7);
     l.save(w);
     const std::string data = w.finish();
-    ArchiveReader r(data, "test", "mission", 4);
+    ArchiveReader r(data, "test", "mission", 7);
     Localizer back(o);
     back.load(r);
     r.end();
@@ -424,6 +424,43 @@ TEST(Localizer, TheDocksMarkerPullsThePoseToWhereItPutsTheRobotUnlessItIsFar) {
     EXPECT_NE(l.stats().last_rejection.find("the dock's marker puts the robot 7.00 m"), std::string::npos)
         << l.stats().last_rejection;
     EXPECT_NEAR(l.correct(far_odom).x, far_odom.x, 1e-12);
+  }
+  {
+    // Seven metres off, sighting after sighting while the robot drives
+    // on: the marker, and the pose held is lost (terminal seed 4, stop 53).
+    // A wrong detection in between restarts the count; the
+    // dock_jump_after-th that agrees makes the pose jump to the truth.
+    o.dock_jump_after = 20;
+    Localizer l(o);
+    const Pose2 drift{7.0, 0.0, 0.0};  // the correction the odometry needs, 7 m
+    auto sight = [&](double along, const Pose2& shown) {
+      const Pose2 at{truth.x + along * std::cos(truth.yaw), truth.y + along * std::sin(truth.yaw), truth.yaw};
+      return l.sightDock(at.inverse().compose(shown), dock, drift.compose(at));
+    };
+    for (int i = 0; i < 19; ++i) EXPECT_FALSE(sight(0.05 * i, dock)) << i;
+    EXPECT_FALSE(sight(1.0, {dock.x + 1.0, dock.y, dock.yaw}));  // one that disagrees by 1 m
+    for (int i = 0; i < 19; ++i) EXPECT_FALSE(sight(1.0 + 0.05 * i, dock)) << i;
+    EXPECT_EQ(l.stats().dock_jumps, 0);
+    // Through the journal, the run of 19 goes on.
+    ArchiveWriter w("mission", 7);
+    l.save(w);
+    const std::string data = w.finish();
+    ArchiveReader r(data, "test", "mission", 7);
+    Localizer back(o);
+    back.load(r);
+    r.end();
+    const Pose2 at{truth.x + 2.0 * std::cos(truth.yaw), truth.y + 2.0 * std::sin(truth.yaw), truth.yaw};
+    const Pose2 odom_at = drift.compose(at);
+    EXPECT_TRUE(back.sightDock(at.inverse().compose(dock), dock, odom_at));
+    EXPECT_EQ(back.stats().dock_jumps, 1);
+    EXPECT_EQ(back.stats().dock_refused, 39);
+    EXPECT_LT((back.correct(odom_at).position() - at.position()).norm(), 1e-9);
+    EXPECT_LT(std::abs(wrapAngle(back.correct(odom_at).yaw - at.yaw)), 1e-9);
+    // Off: refused however often.
+    o.dock_jump_after = 0;
+    Localizer never(o);
+    for (int i = 0; i < 100; ++i) EXPECT_FALSE(never.sightDock(at.inverse().compose(dock), dock, odom_at));
+    o.dock_jump_after = 20;
   }
   {
     // Off with matching (the simulator's perfect odometry), or by its own switch.
