@@ -383,6 +383,18 @@ TEST(ScanMatcher, TheWholeMapSearchFindsTheTruePoseAndPrunes) {
   EXPECT_FALSE(empty.matchGlobally(m.scan, step, 1.0).ok);
 }
 
+/// `l` saved in the mission record's version and loaded into a new one.
+Localizer throughTheJournal(const Localizer& l, const world_model::LocalizationOptions& o) {
+  ArchiveWriter w("mission", 7);
+  l.save(w);
+  const std::string data = w.finish();
+  ArchiveReader r(data, "test", "mission", 7);
+  Localizer back(o);
+  back.load(r);
+  r.end();
+  return back;
+}
+
 TEST(Localizer, TheDocksMarkerPullsThePoseToWhereItPutsTheRobotUnlessItIsFar) {
   world_model::LocalizationOptions o;
   o.enabled = true;
@@ -405,13 +417,7 @@ TEST(Localizer, TheDocksMarkerPullsThePoseToWhereItPutsTheRobotUnlessItIsFar) {
     EXPECT_EQ(l.stats().dock_sightings, 60);
     EXPECT_NEAR(l.stats().dock_largest_offset, (odom.position() - truth.position()).norm(), 1e-9);
     // Round trip through the journal: the count and the correction.
-    ArchiveWriter w("mission", 7);
-    l.save(w);
-    const std::string data = w.finish();
-    ArchiveReader r(data, "test", "mission", 7);
-    Localizer back(o);
-    back.load(r);
-    r.end();
+    Localizer back = throughTheJournal(l, o);
     EXPECT_EQ(back.stats().dock_sightings, 60);
     EXPECT_NEAR(back.correct(odom).x, l.correct(odom).x, 1e-12);
   }
@@ -442,13 +448,7 @@ TEST(Localizer, TheDocksMarkerPullsThePoseToWhereItPutsTheRobotUnlessItIsFar) {
     for (int i = 0; i < 19; ++i) EXPECT_FALSE(sight(1.0 + 0.05 * i, dock)) << i;
     EXPECT_EQ(l.stats().dock_jumps, 0);
     // Through the journal, the run of 19 goes on.
-    ArchiveWriter w("mission", 7);
-    l.save(w);
-    const std::string data = w.finish();
-    ArchiveReader r(data, "test", "mission", 7);
-    Localizer back(o);
-    back.load(r);
-    r.end();
+    Localizer back = throughTheJournal(l, o);
     const Pose2 at{truth.x + 2.0 * std::cos(truth.yaw), truth.y + 2.0 * std::sin(truth.yaw), truth.yaw};
     const Pose2 odom_at = drift.compose(at);
     EXPECT_TRUE(back.sightDock(at.inverse().compose(dock), dock, odom_at));
