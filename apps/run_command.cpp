@@ -108,7 +108,6 @@ std::vector<TrolleyFate> fatesOf(const hw::sim::World& world, const hw::sim::Sim
     WorldTrolley w;
     w.start = world.trolleys[i].pose;
     w.now = sim.trolleys()[i].pose;
-    w.held = sim.trolleys()[i].held;
     w.collected = sim.trolleys()[i].collected;
     w.fetchable = i < fetchable.trolleys.size() && fetchable.trolleys[i];
     const std::vector<int>& cut = faults.trolleys_cut_off;

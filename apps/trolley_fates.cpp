@@ -29,7 +29,7 @@ std::vector<TrolleyFate> trolleyFates(const FateInputs& in) {
   for (size_t i = 0; i < in.world.size(); ++i) {
     const WorldTrolley& w = in.world[i];
     // The mission's trolley first seen nearest to where this one stood
-    // (a confirmed trolley's estimate is its sightings' mean, before it moved).
+    // (found_at: where it stood before the robot first put it down elsewhere).
     double best = kMatchRadius;
     for (size_t k = 0; k < mission.size(); ++k) {
       const double d = (firstPlace(mission[k]) - w.start.position()).norm();

@@ -14,7 +14,6 @@ namespace trolleybot::apps {
 struct WorldTrolley {
   Pose2 start;             ///< where it stood when the mission began
   Pose2 now;               ///< where it is at the end
-  bool held = false;       ///< in the gripper at the end
   bool collected = false;  ///< released within the dock's radius
   bool fetchable = true;   ///< the base could fetch it from its start (ground truth, at load)
   bool cut_off = false;    ///< behind the door that closed

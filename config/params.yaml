@@ -147,7 +147,7 @@ world_model:
     dock_gain: 0.1             # of the way to a sighting's pose, applied per sighting
     dock_max_offset: 6.0       # [m] a sighting that puts the robot farther than this from the mission's pose is refused
     dock_jump_after: 20        # ... but this many such sightings in a row that agree on the pose make it jump there (0: never)
-    dock_jump_agree: 0.3       # [m] agree: within this and 3°
+    dock_jump_agree: 0.3       # [m] agree: each puts the dock, in the odometry's frame, within this (and 7°) of the mean of those before
     field_radius: 14.0         # [m] the likelihood field is built this far around the robot
     realign_xy: 1.0            # [m] after the odometry restarted: the first scans are matched this far around the journal's pose
     realign_yaw_deg: 15.0      # [°] (with realign_xy) and this far in heading

@@ -59,6 +59,7 @@ Localizer::Localizer(const world_model::LocalizationOptions& options)
 void Localizer::beginRealignment(const Pose2& prior, const Pose2& odom) {
   correction_ = prior.compose(odom.inverse());
   pending_.reset();
+  dock_far_run_ = 0;  // their poses are in the odometry's frame before the restart
   realign_left_ = options_.realign_scans;
   realign_failure_.clear();
   stats_.realign.clear();
@@ -149,15 +150,31 @@ bool Localizer::sightDock(const Pose2& dock_in_base, const Pose2& dock, const Po
   const Pose2 base = dock.compose(dock_in_base.inverse());
   const Pose2 held = correct(odom);
   const double offset = (base.position() - held.position()).norm();
-  const Pose2 target = base.compose(odom.inverse());
+  Pose2 target = base.compose(odom.inverse());
   if (offset > options_.dock_max_offset) {
-    // The same correction, sighting after sighting, while the robot moves:
-    // the marker, not a wrong detection.
-    const bool agrees = dock_far_run_ > 0 &&
-                        (target.position() - dock_far_target_.position()).norm() <= options_.dock_jump_agree &&
-                        std::abs(wrapAngle(target.yaw - dock_far_target_.yaw)) <= 3.0 * M_PI / 180.0;
-    if (!agrees) dock_far_target_ = target;
-    dock_far_run_ = agrees ? dock_far_run_ + 1 : 1;
+    // The dock where the odometry has it, sighting after sighting while
+    // the robot moves: the marker, not a wrong detection. (Not the
+    // correction itself: the camera's heading noise swings it about the
+    // map's origin, 0.45 m a sighting at 15 m.) The heading within 7°: the
+    // camera's 1.7° noise, three sigmas, between two sightings.
+    const Pose2 seen = odom.compose(dock_in_base);
+    bool agrees = false;
+    if (dock_far_run_ > 0) {
+      const double n = dock_far_run_;
+      const Vec2 mean(dock_far_sum_[0] / n, dock_far_sum_[1] / n);
+      const double mean_yaw = std::atan2(dock_far_sum_[3], dock_far_sum_[2]);
+      agrees = (seen.position() - mean).norm() <= options_.dock_jump_agree &&
+               std::abs(wrapAngle(seen.yaw - mean_yaw)) <= 7.0 * M_PI / 180.0;
+    }
+    if (!agrees) {
+      dock_far_run_ = 0;
+      for (double& v : dock_far_sum_) v = 0.0;
+    }
+    ++dock_far_run_;
+    dock_far_sum_[0] += seen.x;
+    dock_far_sum_[1] += seen.y;
+    dock_far_sum_[2] += std::cos(seen.yaw);
+    dock_far_sum_[3] += std::sin(seen.yaw);
     if (options_.dock_jump_after <= 0 || dock_far_run_ < options_.dock_jump_after) {
       ++stats_.dock_refused;
       char buf[160];
@@ -166,6 +183,10 @@ bool Localizer::sightDock(const Pose2& dock_in_base, const Pose2& dock, const Po
       stats_.last_rejection = buf;
       return false;
     }
+    // To the pose their mean gives: the dock, in the map, where they put it.
+    const double n = dock_far_run_;
+    const Pose2 mean_seen{dock_far_sum_[0] / n, dock_far_sum_[1] / n, std::atan2(dock_far_sum_[3], dock_far_sum_[2])};
+    target = dock.compose(mean_seen.inverse());
     correction_ = target;
     ++stats_.dock_jumps;
   } else {
@@ -438,7 +459,7 @@ void Localizer::save(ArchiveWriter& w) const {
   // Version 7: the dock's jumps.
   w.i32(stats_.dock_jumps);
   w.i32(dock_far_run_);
-  w.pose(dock_far_target_);
+  for (double v : dock_far_sum_) w.f64(v);
 }
 
 void Localizer::load(ArchiveReader& r) {
@@ -474,7 +495,7 @@ void Localizer::load(ArchiveReader& r) {
     stats_.dock_jumps = r.i32("the dock's jumps");
     dock_far_run_ = r.i32("refused dock sightings in a row");
     if (stats_.dock_jumps < 0 || dock_far_run_ < 0) r.fail("a negative count of the dock's sightings");
-    dock_far_target_ = r.pose("the correction they agree on");
+    for (double& v : dock_far_sum_) v = r.finite("the far sightings' sum");
   }
 }
 

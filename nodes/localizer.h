@@ -41,7 +41,10 @@ class Localizer {
   /// map. While enabled with LocalizationOptions::dock_marker: moves the
   /// correction by dock_gain of the way to the pose the sighting gives, and
   /// the pose counts as fixed; a sighting more than dock_max_offset from the
-  /// mission's pose is refused. Ignored while re-aligning. True when applied.
+  /// mission's pose is refused, unless it is the dock_jump_after-th in a row
+  /// whose dock, in the odometry's frame, agrees with their mean: then the
+  /// pose jumps to the one their mean gives. Ignored while re-aligning. True
+  /// when applied.
   bool sightDock(const Pose2& dock_in_base, const Pose2& dock, const Pose2& odom);
   /// Whether sightDock would use a sighting (the caller need not look).
   bool usesDockMarker() const { return options_.enabled && options_.dock_marker && realign_left_ == 0; }
@@ -70,10 +73,10 @@ class Localizer {
     int jumps = 0;                     ///< jumps the tracking took whole (two agreeing fits beyond a scan's drift)
     int new_ground = 0;                ///< losses ended on new ground (LocalizationOptions::track_new_ground)
     int over_budget = 0;               ///< corrections refused as beyond what the odometry can have drifted
-    int dock_sightings = 0;            ///< of the dock's marker, applied (sightDock)
+    int dock_sightings = 0;            ///< of the dock's marker, applied (sightDock; the jumps among them)
     int dock_refused = 0;              ///< of the dock's marker, refused as too far from the mission's pose
     int dock_jumps = 0;                ///< runs of refused sightings that agreed, and made the pose jump
-    double dock_largest_offset = 0.0;  ///< [m] the largest offset an applied sighting showed
+    double dock_largest_offset = 0.0;  ///< [m] the largest offset an applied sighting showed (a jump's too)
     std::string last_rejection;        ///< why the newest rejected match was
     std::vector<double> match_ms;      ///< wall clock per match, the field's rebuild included (statistics only)
     std::vector<double> track_ms;      ///< wall clock per refined scan, the field's rebuild included
@@ -116,10 +119,11 @@ class Localizer {
   Pose2 correction_{0.0, 0.0, 0.0};
   std::optional<Pose2> pending_;       ///< the last match's correction, waiting for one that agrees
   std::optional<Pose2> pending_jump_;  ///< the tracking's, likewise
-  /// Refused sightings of the dock's marker in a row, and the correction
-  /// the first of them gave (dock_jump_after).
+  /// Far sightings of the dock's marker in a row (dock_jump_after): how
+  /// many, and the sums of the dock's pose in the odometry's frame they gave
+  /// (x, y, cos and sin of the heading), whose mean the next must agree with.
   int dock_far_run_ = 0;
-  Pose2 dock_far_target_;
+  double dock_far_sum_[4] = {0.0, 0.0, 0.0, 0.0};
   /// What the odometry can have drifted since the pose was last fixed
   /// (LocalizationOptions::max_drift): [m], [rad]; from the odometry's steps.
   double drift_budget_ = 0.0, yaw_budget_ = 0.0;

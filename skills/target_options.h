@@ -195,9 +195,9 @@ struct ManipulationOptions {
   int min_sightings = 3;
   double confirm_window = 0.25;  ///< [s]
   /// A seen trolley's estimate is the mean of its sightings, but once it
-  /// has more than this many each new one counts as much as the newest
-  /// sighting_memory of them together (an exponential mean over about that
-  /// many camera frames). The map frame moves under the trolley when the
+  /// has this many each new one weighs 1 / (sighting_memory + 1) and the
+  /// estimate so far the rest (an exponential mean over about that many
+  /// camera frames). The map frame moves under the trolley when the
   /// localisation corrects the pose: detections from before a correction
   /// are in the old frame, and a plain mean of a hundred of them kept the
   /// estimate 0.2 m from where the newest put it, so that three grasps

@@ -237,7 +237,9 @@ const OptionTable<LocalizationOptions>& localizationOptionTable() {
                   "a sighting that puts the robot farther than this from the mission's pose is refused")
           .integer("dock_jump_after", &O::dock_jump_after, 0, 100000,
                    "... but this many such sightings in a row that agree on the pose make it jump there (0: never)")
-          .number("dock_jump_agree", &O::dock_jump_agree, 0.01, 5.0, "m", "agree: within this and 3°")
+          .number(
+              "dock_jump_agree", &O::dock_jump_agree, 0.01, 5.0, "m",
+              "agree: each puts the dock, in the odometry's frame, within this (and 7°) of the mean of those before")
           .number("field_radius", &O::field_radius, 1.0, 100.0, "m",
                   "the likelihood field is built this far around the robot")
           .number("realign_xy", &O::realign_xy, 0.05, 5.0, "m",

@@ -286,13 +286,16 @@ struct LocalizationOptions {
   /// way to the pose it gives (the dock's pose in the map is the
   /// operator's), and fixes the pose (the drift budget starts again). A
   /// sighting that puts the robot more than dock_max_offset from where the
-  /// mission holds it is refused: another marker, or a wrong detection.
-  /// But dock_jump_after such sightings in a row that agree on the pose
-  /// (within dock_jump_agree, and 3°) are the marker, and the pose the
-  /// mission holds is lost: the pose jumps to theirs at once. The map about
-  /// the dock was built at the start, from a pose the dock fixed; without
-  /// the jump a pose that had drifted 10 m off released trolleys beside the
-  /// dock again and again (terminal seed 4, stop 53). 0: never.
+  /// mission holds it is refused: a wrong detection, one frame. But
+  /// dock_jump_after such sightings in a row that agree (each puts the dock,
+  /// in the odometry's frame, within dock_jump_agree and 7° of the mean of
+  /// those before it) are the marker, and the pose the mission holds is
+  /// lost: the last of them makes the pose jump to the one their mean gives.
+  /// The map about the dock was built at the start, from a pose the dock
+  /// fixed; without the jump a pose that had drifted 10 m off released
+  /// trolleys beside the dock again and again (terminal seed 4, stop 53).
+  /// 0: never. (A second marker of the same id, seen steadily, would make
+  /// it jump: one dock, one marker.)
   bool dock_marker = true;
   double dock_gain = 0.1;
   double dock_max_offset = 6.0;  ///< [m]

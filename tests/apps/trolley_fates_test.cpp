@@ -86,9 +86,7 @@ TEST(TrolleyFates, TheOtherFatesSayWhatBecameOfEachTrolley) {
   in.outcome = "timeout";
   in.world.push_back(atStart({10, 10, 0}, false));
   in.world.push_back(atStart({20, 10, 0}, false));
-  WorldTrolley held = atStart({30, 10, 0}, false);
-  held.held = true;
-  in.world.push_back(held);
+  in.world.push_back(atStart({30, 10, 0}, false));  // in the gripper
   WorldTrolley outside = atStart({40, 10, 0}, false);
   outside.now = {4.5, 15, 0};
   in.world.push_back(outside);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "tests/support/mission_fixture.h"
 
@@ -432,34 +433,51 @@ TEST(Localizer, TheDocksMarkerPullsThePoseToWhereItPutsTheRobotUnlessItIsFar) {
     EXPECT_NEAR(l.correct(far_odom).x, far_odom.x, 1e-12);
   }
   {
-    // Seven metres off, sighting after sighting while the robot drives
-    // on: the marker, and the pose held is lost (terminal seed 4, stop 53).
-    // A wrong detection in between restarts the count; the
-    // dock_jump_after-th that agrees makes the pose jump to the truth.
+    // Nine metres and 4° off, sighting after sighting while the robot
+    // drives on: the marker, and the pose held is lost (terminal seed 4,
+    // stop 53). The terminal's dock, 15 m from the map's origin, with the
+    // simulator's camera noise (0.03 m, 0.03 rad): each sighting's
+    // correction swings 0.45 m about the origin, the dock where the
+    // odometry has it 3 cm. A wrong detection in between restarts the count;
+    // the dock_jump_after-th that agrees makes the pose jump, to within a
+    // few centimetres of the truth.
+    const Pose2 terminal_dock{2.0, 15.0, M_PI / 2};
     o.dock_jump_after = 20;
     Localizer l(o);
-    const Pose2 drift{7.0, 0.0, 0.0};  // the correction the odometry needs, 7 m
-    auto sight = [&](double along, const Pose2& shown) {
-      const Pose2 at{truth.x + along * std::cos(truth.yaw), truth.y + along * std::sin(truth.yaw), truth.yaw};
-      return l.sightDock(at.inverse().compose(shown), dock, drift.compose(at));
+    const Pose2 drift{9.0, 0.5, 4.0 * M_PI / 180};  // the odometry's frame in the map's
+    std::mt19937 gen(7);
+    auto gaussian = [&]() {  // Box-Muller: the same draws on every platform
+      const double u1 = (gen() + 1.0) / 4294967297.0, u2 = gen() / 4294967296.0;
+      return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
     };
-    for (int i = 0; i < 19; ++i) EXPECT_FALSE(sight(0.05 * i, dock)) << i;
-    EXPECT_FALSE(sight(1.0, {dock.x + 1.0, dock.y, dock.yaw}));  // one that disagrees by 1 m
-    for (int i = 0; i < 19; ++i) EXPECT_FALSE(sight(1.0 + 0.05 * i, dock)) << i;
+    auto at = [&](double along) { return Pose2{2.0 + along, 12.0, M_PI / 2}; };
+    auto shownFrom = [&](const Pose2& robot, const Pose2& marker) {
+      const Pose2 t = robot.inverse().compose(marker);
+      return Pose2{t.x + 0.03 * gaussian(), t.y + 0.03 * gaussian(), t.yaw + 0.03 * gaussian()};
+    };
+    auto sight = [&](Localizer& loc, double along, const Pose2& marker) {
+      const Pose2 robot = at(along);
+      return loc.sightDock(shownFrom(robot, marker), terminal_dock, drift.inverse().compose(robot));
+    };
+    for (int i = 0; i < 19; ++i) EXPECT_FALSE(sight(l, 0.05 * i, terminal_dock)) << i;
+    // One that disagrees by 1 m: the count starts again from it.
+    EXPECT_FALSE(sight(l, 1.0, {terminal_dock.x + 1.0, terminal_dock.y, terminal_dock.yaw}));
+    for (int i = 0; i < 19; ++i) EXPECT_FALSE(sight(l, 1.0 + 0.05 * i, terminal_dock)) << i;
     EXPECT_EQ(l.stats().dock_jumps, 0);
-    // Through the journal, the run of 19 goes on.
+    EXPECT_EQ(l.stats().dock_refused, 39);
+    // Through the journal, the run goes on: its 20th sighting jumps.
     Localizer back = throughTheJournal(l, o);
-    const Pose2 at{truth.x + 2.0 * std::cos(truth.yaw), truth.y + 2.0 * std::sin(truth.yaw), truth.yaw};
-    const Pose2 odom_at = drift.compose(at);
-    EXPECT_TRUE(back.sightDock(at.inverse().compose(dock), dock, odom_at));
+    const Pose2 robot = at(2.0), odom_at = drift.inverse().compose(robot);
+    EXPECT_TRUE(back.sightDock(shownFrom(robot, terminal_dock), terminal_dock, odom_at));
     EXPECT_EQ(back.stats().dock_jumps, 1);
     EXPECT_EQ(back.stats().dock_refused, 39);
-    EXPECT_LT((back.correct(odom_at).position() - at.position()).norm(), 1e-9);
-    EXPECT_LT(std::abs(wrapAngle(back.correct(odom_at).yaw - at.yaw)), 1e-9);
+    EXPECT_LT((back.correct(odom_at).position() - robot.position()).norm(), 0.05);
+    EXPECT_LT(std::abs(wrapAngle(back.correct(odom_at).yaw - robot.yaw)), 1.0 * M_PI / 180);
     // Off: refused however often.
     o.dock_jump_after = 0;
     Localizer never(o);
-    for (int i = 0; i < 100; ++i) EXPECT_FALSE(never.sightDock(at.inverse().compose(dock), dock, odom_at));
+    for (int i = 0; i < 100; ++i) EXPECT_FALSE(sight(never, 0.01 * i, terminal_dock));
+    EXPECT_EQ(never.stats().dock_jumps, 0);
     o.dock_jump_after = 20;
   }
   {

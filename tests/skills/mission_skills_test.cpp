@@ -43,7 +43,7 @@ TEST(TrolleyRegistry, MatchesDetectionsAndConfirmsTheProposalUnderThem) {
 // Terminal seed 4 (stop 52): a trolley seen for 5 s (100 camera frames),
 // then the localisation corrected the pose by 0.2 m, and the newest frames,
 // from the grasp's approach, put it there. The plain mean of all stays
-// within 4 cm of the old place; the estimate follows the newest frames.
+// within 6 cm of the old place; the estimate follows the newest frames.
 TEST(TrolleyRegistry, TheEstimateFollowsTheNewestSightingsAfterTheMapFrameMoved) {
   for (const int memory : {0, 20}) {
     ManipulationOptions o;
