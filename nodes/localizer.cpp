@@ -150,7 +150,11 @@ bool Localizer::sightDock(const Pose2& dock_in_base, const Pose2& dock, const Po
   const Pose2 base = dock.compose(dock_in_base.inverse());
   const Pose2 held = correct(odom);
   const double offset = (base.position() - held.position()).norm();
-  Pose2 target = base.compose(odom.inverse());
+  // The mean of the run of far sightings: the dock in the odometry's frame.
+  auto farMean = [this]() {
+    const double n = dock_far_run_;
+    return Pose2{dock_far_sum_[0] / n, dock_far_sum_[1] / n, std::atan2(dock_far_sum_[3], dock_far_sum_[2])};
+  };
   if (offset > options_.dock_max_offset) {
     // The dock where the odometry has it, sighting after sighting while
     // the robot moves: the marker, not a wrong detection. (Not the
@@ -160,11 +164,9 @@ bool Localizer::sightDock(const Pose2& dock_in_base, const Pose2& dock, const Po
     const Pose2 seen = odom.compose(dock_in_base);
     bool agrees = false;
     if (dock_far_run_ > 0) {
-      const double n = dock_far_run_;
-      const Vec2 mean(dock_far_sum_[0] / n, dock_far_sum_[1] / n);
-      const double mean_yaw = std::atan2(dock_far_sum_[3], dock_far_sum_[2]);
-      agrees = (seen.position() - mean).norm() <= options_.dock_jump_agree &&
-               std::abs(wrapAngle(seen.yaw - mean_yaw)) <= 7.0 * M_PI / 180.0;
+      const Pose2 mean = farMean();
+      agrees = (seen.position() - mean.position()).norm() <= options_.dock_jump_agree &&
+               std::abs(wrapAngle(seen.yaw - mean.yaw)) <= 7.0 * M_PI / 180.0;
     }
     if (!agrees) {
       dock_far_run_ = 0;
@@ -184,13 +186,10 @@ bool Localizer::sightDock(const Pose2& dock_in_base, const Pose2& dock, const Po
       return false;
     }
     // To the pose their mean gives: the dock, in the map, where they put it.
-    const double n = dock_far_run_;
-    const Pose2 mean_seen{dock_far_sum_[0] / n, dock_far_sum_[1] / n, std::atan2(dock_far_sum_[3], dock_far_sum_[2])};
-    target = dock.compose(mean_seen.inverse());
-    correction_ = target;
+    correction_ = dock.compose(farMean().inverse());
     ++stats_.dock_jumps;
   } else {
-    correction_ = partWay(correction_, target, options_.dock_gain);
+    correction_ = partWay(correction_, base.compose(odom.inverse()), options_.dock_gain);
   }
   dock_far_run_ = 0;
   ++stats_.dock_sightings;
