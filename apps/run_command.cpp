@@ -489,9 +489,13 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
     journal.reset();
     // A re-alignment that failed ended nothing: the robot did not move, and
     // put back where the journal has it, the mission may be resumed again.
+    // Nor does a stop on request (Ctrl-C, SIGTERM: as the ROS node's
+    // shutdown): the mission goes on from its last snapshot.
     if (ctx.localizer.stats().realign == "failed")
       std::printf("the journal stays open: with the robot back where it was, run --resume %s --odometry-restarted\n",
                   out.c_str());
+    else if (r.outcome == "aborted")
+      std::printf("the journal stays open: run --resume %s continues the mission\n", out.c_str());
     else
       writeFileAtomically(journal_dir + "/ENDED", r.outcome + "\n");
   }

@@ -722,12 +722,15 @@ TEST(CliRun, ANodeErrorEndsTheMissionWithAReport) {
   EXPECT_TRUE(std::filesystem::exists(out + "/map.png"));
 }
 
-TEST(CliRun, SigintAbortsWithAReport) {
+// A stop on request does not end the mission: its journal stays open, and
+// `run --resume` goes on to the time limit (not from the beginning).
+TEST(CliRun, SigintAbortsWithAReportAndTheMissionGoesOnWhenResumed) {
   TempDir dir;
   const std::string out = (dir.path() / "m").string();
   // The mission runs in the background; SIGINT once it has started (its
   // header printed, however slow the machine) and a second after that.
-  const std::string cmd = std::string(TROLLEYBOT_BIN) + " run --quiet --out " + out + " > " + out +
+  const std::string cmd = std::string(TROLLEYBOT_BIN) + " run --quiet --max-sim-time 60 --journal-period 1 --out " +
+                          out + " > " + out +
                           ".log 2>&1 & pid=$!; for i in $(seq 600); do grep -q \"time limit\" " + out +
                           ".log && break; sleep 0.1; done; sleep 1; kill -INT $pid; wait $pid; echo $? > " + out +
                           ".rc";
@@ -735,6 +738,17 @@ TEST(CliRun, SigintAbortsWithAReport) {
   EXPECT_EQ(readFile(out + ".rc"), "130\n") << readFile(out + ".log");
   const std::string summary = readFile(out + "/summary.json");
   EXPECT_NE(summary.find("\"outcome\": \"aborted\""), std::string::npos) << summary << readFile(out + ".log");
+  EXPECT_NE(readFile(out + ".log").find("the journal stays open: run --resume"), std::string::npos)
+      << readFile(out + ".log");
+  EXPECT_FALSE(std::filesystem::exists(out + "/journal/ENDED"));
+  const CmdResult resumed = run("run --resume " + out + " --quiet");
+  EXPECT_EQ(resumed.code, 1) << resumed.out;  // the time limit, exploration unfinished
+  EXPECT_NE(resumed.out.find("resumed from"), std::string::npos) << resumed.out;
+  const std::string whole = readFile(out + "/summary.json");
+  EXPECT_NE(whole.find("\"outcome\": \"timeout\""), std::string::npos) << whole;
+  EXPECT_TRUE(std::filesystem::exists(out + "/journal/ENDED"));
+  // Ended now: a second resume is refused.
+  EXPECT_EQ(run("run --resume " + out + " --quiet").code, 2);
 }
 
 TEST(CliRun, AnAreaThatMissesTheWorldIsBadInput) {
