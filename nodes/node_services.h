@@ -28,6 +28,9 @@ class MapAccess {
   void removeProposal(int id) { mapper_.removeProposal(id); }
   void clearArea(const Polygon2& area) { mapper_.clearArea(area); }
   int clearSeenFree(const Vec2& centre, double radius) { return mapper_.clearSeenFree(centre, radius); }
+  std::vector<uint8_t> notSeenNearSince(double since, const OccupancyGrid2D& like) const {
+    return mapper_.notSeenNearSince(since, like);
+  }
 
  private:
   world_model::HybridMapper& mapper_;

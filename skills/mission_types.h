@@ -40,6 +40,9 @@ struct KnownTrolley {
   int sightings = 0;
   double first_seen = 0.0, last_seen = 0.0;  ///< [s]
   double collected_at = -1.0;                ///< [s]
+  /// [s] when it was found gone (-1: it is not; records before version 8:
+  /// its last sighting). Someone moved it between last_seen and then.
+  double gone_at = -1.0;
   int grasp_attempts = 0;
   int slips = 0;         ///< times it slipped out of the gripper on the way to the dock
   bool slipped = false;  ///< it slipped and the tree has not asked yet (TrolleySlipped)

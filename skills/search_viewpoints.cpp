@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace trolleybot::skills {
 
@@ -31,9 +33,12 @@ bool lineOfSight(const OccupancyGrid2D& g, int x0, int y0, int x1, int y1) {
 }  // namespace
 
 std::vector<Vec2> searchViewpoints(const OccupancyGrid2D& g, const Polygon2& area, const SearchViewpointOptions& o,
-                                   WorkMeter* meter) {
+                                   WorkMeter* meter, const std::vector<uint8_t>& look_for) {
   std::vector<Vec2> chosen;
   if (g.width <= 0 || g.height <= 0 || g.resolution <= 0.0) return chosen;
+  if (!look_for.empty() && look_for.size() != g.cells.size())
+    throw std::invalid_argument("searchViewpoints: look_for has " + std::to_string(look_for.size()) +
+                                " cells, the grid " + std::to_string(g.cells.size()));
   const int step = std::max(1, static_cast<int>(std::lround(o.spacing / g.resolution)));
   const int clear = static_cast<int>(std::ceil(o.clearance / g.resolution));
   const auto freeAt = [&](int x, int y) {
@@ -52,8 +57,10 @@ std::vector<Vec2> searchViewpoints(const OccupancyGrid2D& g, const Polygon2& are
     for (int i = 0; i < nx; ++i) {
       const int x = step / 2 + i * step, y = step / 2 + j * step;
       if (!freeAt(x, y) || (!area.empty() && !pointInPolygon(area, g.center(x, y)))) continue;
-      index[static_cast<size_t>(j) * nx + i] = static_cast<int>(places.size());
-      places.push_back({x, y});
+      if (look_for.empty() || look_for[static_cast<size_t>(y) * g.width + x]) {
+        index[static_cast<size_t>(j) * nx + i] = static_cast<int>(places.size());
+        places.push_back({x, y});
+      }
       bool room = true;
       for (int dy = -clear; dy <= clear && room; ++dy)
         for (int dx = -clear; dx <= clear && room; ++dx)

@@ -8,6 +8,7 @@
 /// of free places, with candidate viewpoints on the same lattice where the
 /// robot has room to stand.
 
+#include <cstdint>
 #include <vector>
 
 #include "common/geometry.h"
@@ -24,12 +25,16 @@ struct SearchViewpointOptions {
 };
 
 /// Viewpoints that together see at least `cover` of the free places of
-/// `grid` inside `area` (empty: everywhere), in the order the greedy cover
-/// picked them (most newly seen first). Unknown and occupied cells block
-/// the line of sight. Deterministic: ties go to the lower cell index.
-/// `meter`, when given, counts a unit per line of sight drawn (and an empty
-/// result when it is cancelled).
+/// `grid` inside `area` (empty: everywhere) and, when `look_for` is not
+/// empty (one byte per cell of `grid`), where it is 1, in the order the
+/// greedy cover picked them (most newly seen first); std::invalid_argument
+/// when `look_for` is of another size. Every free cell may be
+/// a viewpoint. Unknown and occupied cells block the line of sight.
+/// Deterministic: ties go to the lower cell index. `meter`, when given,
+/// counts a unit per line of sight drawn (and an empty result when it is
+/// cancelled).
 std::vector<Vec2> searchViewpoints(const OccupancyGrid2D& grid, const Polygon2& area,
-                                   const SearchViewpointOptions& options, WorkMeter* meter = nullptr);
+                                   const SearchViewpointOptions& options, WorkMeter* meter = nullptr,
+                                   const std::vector<uint8_t>& look_for = {});
 
 }  // namespace trolleybot::skills

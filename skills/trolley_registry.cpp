@@ -142,6 +142,7 @@ bool TrolleyRegistry::setState(int id, KnownTrolley::State state, double t, cons
   if (!k) return false;
   k->state = state;
   if (state == KnownTrolley::State::kCollected) k->collected_at = t;
+  k->gone_at = state == KnownTrolley::State::kGone ? t : -1.0;
   if (!reason.empty()) k->reason = reason;
   return true;
 }
@@ -174,6 +175,7 @@ void TrolleyRegistry::save(ArchiveWriter& w) const {
     w.boolean(k.lidar_seen);
     w.boolean(k.lidar_looked);
     w.u8(static_cast<uint8_t>(k.arrival));
+    w.f64(k.gone_at);
     w.str(k.reason);
   }
   w.u64(tentative_.size());
@@ -217,6 +219,10 @@ void TrolleyRegistry::load(ArchiveReader& r) {
       if (a > static_cast<uint8_t>(KnownTrolley::Arrival::kPut)) r.fail("an unknown trolley arrival");
       k.arrival = static_cast<KnownTrolley::Arrival>(a);
     }
+    if (r.version() >= 8)
+      k.gone_at = r.finite("trolley gone at");
+    else if (k.state == KnownTrolley::State::kGone)
+      k.gone_at = k.last_seen;  // before: not kept (moved after its last sighting)
     k.reason = r.str("trolley reason");
     trolleys_.push_back(std::move(k));
   }

@@ -458,6 +458,10 @@ HybridMapper::Appearance HybridMapper::appearedIn(const Polygon2& area, double a
   return {a.occupied, a.appeared};
 }
 
+std::vector<uint8_t> HybridMapper::notSeenNearSince(double since, const OccupancyGrid2D& like) const {
+  return impl_->layers.notSeenNearSince(since, like);
+}
+
 void HybridMapper::finishLayout() {
   if (impl_->pending.valid()) applyLayout();
 }

@@ -193,6 +193,9 @@ class HybridMapper {
     int occupied = 0, appeared = 0;
   };
   Appearance appearedIn(const Polygon2& area, double after) const;
+  /// Per cell of `like`: 1 where the LiDAR has not seen it from near since
+  /// the scan stamp `since` (OccupancyLayers::notSeenNearSince).
+  std::vector<uint8_t> notSeenNearSince(double since, const OccupancyGrid2D& like) const;
 
   int warnings() const { return warnings_; }
   const WorldModelOptions& options() const { return options_; }

@@ -74,8 +74,9 @@ void HybridMapper::write(std::ostream& os, std::ostream& bin) const {
     writeBlob(bin, s.moved);       // version 3
     writeBlob(bin, s.free_since);  // version 4
     writeBlob(bin, s.first_hit);   // version 4
+    writeBlob(bin, s.near_last);   // version 5
   }
-  os << "trolleybot-hybrid-map 4\n";
+  os << "trolleybot-hybrid-map 5\n";
   os << "grid " << hex(s.origin.x()) << ' ' << hex(s.origin.y()) << ' ' << s.width << ' ' << s.height << ' ' << s.scans
      << '\n';
   os << "labels " << hex(m.mem.label_origin.x()) << ' ' << hex(m.mem.label_origin.y()) << ' ' << m.mem.label_width
@@ -283,16 +284,18 @@ HybridMapper HybridMapper::read(std::istream& text, const std::string& text_name
   bool has_heights = false;     // version 2 saves each cell's highest band return
   bool has_moved = false;       // version 3 its moved stamp, and the count forgotten
   bool has_free_since = false;  // version 4 when it was first seen free from near, and first hit
+  bool has_near_last = false;   // version 5 when it was last seen from near
   {
     auto ls = r.next();
     std::string magic;
     int version = 0;
     ls >> magic >> version;
-    if (magic != "trolleybot-hybrid-map" || version < 1 || version > 4)
-      r.fail("not a trolleybot hybrid map (version 1 to 4)");
+    if (magic != "trolleybot-hybrid-map" || version < 1 || version > 5)
+      r.fail("not a trolleybot hybrid map (version 1 to 5)");
     has_heights = version >= 2;
     has_moved = version >= 3;
     has_free_since = version >= 4;
+    has_near_last = version >= 5;
   }
   OccupancyLayers::State s;
   {
@@ -359,7 +362,8 @@ HybridMapper HybridMapper::read(std::istream& text, const std::string& text_name
       !readBlob(bs, &s.near, cells) ||
       !readBlob(bs, &m.mem.labels, static_cast<uint64_t>(m.mem.label_width) * m.mem.label_height) ||
       (has_heights && !readBlob(bs, &s.top, cells)) || (has_moved && !readBlob(bs, &s.moved, cells)) ||
-      (has_free_since && (!readBlob(bs, &s.free_since, cells) || !readBlob(bs, &s.first_hit, cells))))
+      (has_free_since && (!readBlob(bs, &s.free_since, cells) || !readBlob(bs, &s.first_hit, cells))) ||
+      (has_near_last && !readBlob(bs, &s.near_last, cells)))
     throw InputError(bin, "truncated or does not match hybrid_map.txt's grid");
   if (!m.layers.restore(std::move(s))) throw InputError(bin, "layer sizes do not match");
   std::vector<MapRoom> rooms = mapper.map_.rooms;

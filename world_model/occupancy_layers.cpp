@@ -15,6 +15,7 @@ constexpr float kHit = 0.847298f, kMiss = -0.405465f, kMin = -1.99243f, kMax = 3
 constexpr float kHeldFree = 2.0f * kMiss;
 constexpr float kNotMoved = -std::numeric_limits<float>::infinity();
 constexpr float kNever = std::numeric_limits<float>::infinity();  ///< free_since_ of a cell never seen free from near
+constexpr float kNotSeen = -std::numeric_limits<float>::infinity();  ///< near_last_ of a cell never seen from near
 constexpr uint8_t kFreeMark = 1, kBandHit = 2, kWallHit = 4, kNear = 8;
 }  // namespace
 
@@ -44,6 +45,7 @@ void OccupancyLayers::ensure(const Vec2& lo, const Vec2& hi) {
   std::vector<float> top(band.size(), -std::numeric_limits<float>::infinity());
   std::vector<int32_t> stamp(band.size(), -1), end_stamp(band.size(), -1), end_index(band.size(), 0);
   std::vector<float> moved(band.size(), kNotMoved), free_since(band.size(), kNever), first_hit(band.size(), kNever);
+  std::vector<float> near_last(band.size(), kNotSeen);
   const int dx = static_cast<int>(std::lround((origin_.x() - o.x()) / res));
   const int dy = static_cast<int>(std::lround((origin_.y() - o.y()) / res));
   for (int y = 0; y < height_; ++y)
@@ -57,6 +59,7 @@ void OccupancyLayers::ensure(const Vec2& lo, const Vec2& hi) {
       moved[to] = moved_[from];
       free_since[to] = free_since_[from];
       first_hit[to] = first_hit_[from];
+      near_last[to] = near_last_[from];
     }
   for (int32_t& i : moved_cells_) i = static_cast<int32_t>((i / width_ + dy) * w + (i % width_ + dx));
   origin_ = o;
@@ -70,6 +73,7 @@ void OccupancyLayers::ensure(const Vec2& lo, const Vec2& hi) {
   moved_.swap(moved);
   free_since_.swap(free_since);
   first_hit_.swap(first_hit);
+  near_last_.swap(near_last);
   stamp_.swap(stamp);
   mark_.swap(mark);
   end_stamp_.swap(end_stamp);
@@ -214,7 +218,10 @@ bool OccupancyLayers::insert(const Scan& scan, const SegmentedScan& seg) {
       }
     }
     seen_[i] = 1;
-    if (m & kNear) near_[i] = 1;
+    if (m & kNear) {
+      near_[i] = 1;
+      near_last_[i] = t;
+    }
     if ((m & kNear) && !(m & kBandHit) && free_since_[i] == kNever) free_since_[i] = t;
     if ((m & kBandHit) && first_hit_[i] == kNever) first_hit_[i] = t;
     band_[i] = std::clamp(band_[i] + ((m & kBandHit) ? kHit : kMiss), kMin, kMax);
@@ -270,6 +277,7 @@ void OccupancyLayers::clearArea(const Polygon2& area) {
     moved_[i] = kNotMoved;
     first_hit_[i] = kNever;
     if (free_since_[i] == kNever) free_since_[i] = static_cast<float>(last_stamp_ - epoch_);
+    near_last_[i] = static_cast<float>(last_stamp_ - epoch_);
   });
   forgetMoved(-std::numeric_limits<double>::infinity());  // only drops the cells cleared
 }
@@ -282,6 +290,22 @@ OccupancyLayers::Appearance OccupancyLayers::appearedInside(const Polygon2& area
     a.appeared += free_since_[i] != kNever && first_hit_[i] - free_since_[i] >= after;
   });
   return a;
+}
+
+std::vector<uint8_t> OccupancyLayers::notSeenNearSince(double since, const OccupancyGrid2D& like) const {
+  std::vector<uint8_t> stale(static_cast<size_t>(std::max(0, like.width)) * std::max(0, like.height), 1);
+  if (width_ <= 0 || stale.empty()) return stale;
+  const float t = static_cast<float>(since - epoch_);
+  const double res = options_.resolution;
+  for (int y = 0; y < like.height; ++y)
+    for (int x = 0; x < like.width; ++x) {
+      const Vec2 c = like.center(x, y);
+      const int ix = static_cast<int>(std::floor((c.x() - origin_.x()) / res));
+      const int iy = static_cast<int>(std::floor((c.y() - origin_.y()) / res));
+      if (ix < 0 || iy < 0 || ix >= width_ || iy >= height_) continue;
+      stale[static_cast<size_t>(y) * like.width + x] = near_last_[static_cast<size_t>(iy) * width_ + ix] < t;
+    }
+  return stale;
 }
 
 int OccupancyLayers::clearOccupied(const Vec2& centre, double radius, const std::function<bool(const Vec2&)>& free) {
@@ -308,8 +332,8 @@ int OccupancyLayers::clearOccupied(const Vec2& centre, double radius, const std:
 }
 
 OccupancyLayers::State OccupancyLayers::state() const {
-  return {origin_, width_, height_,     scans_,     band_,       walls_, seen_,     near_,
-          top_,    moved_, free_since_, first_hit_, last_stamp_, epoch_, forgotten_};
+  return {origin_, width_, height_,     scans_,     band_,      walls_,      seen_,  near_,
+          top_,    moved_, free_since_, first_hit_, near_last_, last_stamp_, epoch_, forgotten_};
 }
 
 bool OccupancyLayers::restore(State s) {
@@ -317,6 +341,7 @@ bool OccupancyLayers::restore(State s) {
   if (s.top.empty()) s.top.assign(n, -std::numeric_limits<float>::infinity());  // saved before the heights
   if (s.moved.empty()) s.moved.assign(n, kNotMoved);                            // saved before moved cells
   if (s.free_since.empty()) s.free_since.assign(n, kNever);                     // saved before free_since
+  if (s.near_last.empty()) s.near_last.assign(n, kNotSeen);                     // saved before near_last
   if (s.first_hit.empty()) {  // saved before first_hit: what is occupied was hit long ago
     s.first_hit.assign(n, kNever);
     for (size_t i = 0; i < std::min(n, s.band.size()); ++i)
@@ -324,7 +349,7 @@ bool OccupancyLayers::restore(State s) {
   }
   if (s.width < 0 || s.height < 0 || s.band.size() != n || s.walls.size() != n || s.seen.size() != n ||
       s.near.size() != n || s.top.size() != n || s.moved.size() != n || s.free_since.size() != n ||
-      s.first_hit.size() != n)
+      s.first_hit.size() != n || s.near_last.size() != n)
     return false;
   origin_ = s.origin;
   width_ = s.width;
@@ -338,6 +363,7 @@ bool OccupancyLayers::restore(State s) {
   moved_ = std::move(s.moved);
   free_since_ = std::move(s.free_since);
   first_hit_ = std::move(s.first_hit);
+  near_last_ = std::move(s.near_last);
   last_stamp_ = s.last_stamp;
   epoch_ = s.epoch;  // 0 before version 4: the stamps were the scans' own
   forgotten_ = s.forgotten;

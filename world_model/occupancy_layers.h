@@ -75,6 +75,12 @@ class OccupancyLayers {
     int occupied = 0, appeared = 0;
   };
   Appearance appearedInside(const Polygon2& area, double after) const;
+  /// Per cell of `like` (any grid; a cell outside the layers counts as not
+  /// seen): 1 where no beam passed or ended within `near_range` of the
+  /// sensor at or after the scan stamp `since`. A trolley someone moved
+  /// before `since` stands nowhere else: on floor seen from near since, the
+  /// LiDAR would have hit it and made it a proposal.
+  std::vector<uint8_t> notSeenNearSince(double since, const OccupancyGrid2D& like) const;
   /// Band cells marked moved now, and forgotten so far.
   int movedCells() const { return static_cast<int>(moved_cells_.size()); }
   long forgotten() const { return forgotten_; }
@@ -89,6 +95,7 @@ class OccupancyLayers {
     std::vector<float> moved;       ///< [s] per cell: its moved stamp (-inf: not moved); empty: none anywhere
     std::vector<float> free_since;  ///< [s] per cell: first seen free from near (+inf: never); empty: unknown
     std::vector<float> first_hit;   ///< [s] per cell: first band hit since cleared (+inf: none); empty: unknown
+    std::vector<float> near_last;   ///< [s] per cell: last seen from near (-inf: never); empty: unknown
     double last_stamp = 0.0;        ///< [s] the last scan's
     double epoch = 0.0;             ///< [s] the stamps per cell are from this (the first scan's stamp)
     long forgotten = 0;
@@ -120,6 +127,7 @@ class OccupancyLayers {
   std::vector<int32_t> moved_cells_;            ///< the moved cells, by index, in the order they were marked
   std::vector<float> free_since_;               ///< [s] per cell: first seen free within near_range (+inf: never)
   std::vector<float> first_hit_;  ///< [s] per cell: first band hit since forgotten or cleared (+inf: none)
+  std::vector<float> near_last_;  ///< [s] per cell: the last scan that saw it within near_range (-inf: never)
   double last_stamp_ = 0.0;       ///< [s] the last scan's (clearArea's cells are free since then)
   double epoch_ = 0.0;            ///< [s] the per-cell stamps count from this: the first scan's
   long forgotten_ = 0;

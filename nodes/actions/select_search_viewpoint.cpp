@@ -3,8 +3,12 @@
 // the mission has not found again. Such a trolley stands on floor the map
 // already calls free, where no frontier takes the robot back; the 360°
 // LiDAR turns it into an object proposal once it is within `range` and in
-// line of sight. The viewpoints cover the free floor
-// (skills::searchViewpoints, computed on a worker when a trolley goes gone);
+// line of sight. It stands, too, where the LiDAR has not seen the floor from
+// near (occupancy.near_range) since the trolley went (KnownTrolley::gone_at):
+// on floor seen since, a trolley would have been hit and made a proposal.
+// The viewpoints cover that floor (skills::searchViewpoints, computed on a
+// worker when a trolley goes gone; none when it is all seen since: the
+// search ends as `searched`, with nowhere left to look);
 // each call gives the one not looked from yet that is cheapest by
 // `distance from the robot + near_seen_weight × distance from where a gone
 // trolley was seen`: a greedy tour that trades driving against the prior
@@ -150,15 +154,24 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     // search is the mission's only once its plan is in (a snapshot taken
     // meanwhile keeps the one before, and a resumed mission plans again).
     planning_for_ = gone;
+    // Where to look: the floor the LiDAR has not seen from near since the
+    // last of them went. Floor seen since would have shown a trolley moved
+    // there before (a proposal); terminal seeds 1, 3, 9 and 10 (stop 53)
+    // searched the whole explored floor for 600 s for moved trolleys
+    // already delivered under new ids, every place of it seen since.
+    planning_since_ = -std::numeric_limits<double>::infinity();
+    std::vector<int> unused;
+    for (const KnownTrolley* k : missingTrolleys(c, &unused))
+      planning_since_ = std::max(planning_since_, k->gone_at >= 0.0 ? k->gone_at : k->last_seen);
     skills::SearchViewpointOptions o;
     o.range = requireInput<double>("range");
-    if (!c.workers) {
-      return planned(c, skills::searchViewpoints(c.mapper.map().band, c.inputs.area, o));
-    }
     auto band = std::make_shared<OccupancyGrid2D>(c.mapper.map().band);
-    ticket_ = c.workers->submit<std::vector<Vec2>>(
-        c.skills.workers.selection_per_period,
-        [band, area = c.inputs.area, o](WorkMeter& m) { return skills::searchViewpoints(*band, area, o, &m); });
+    auto look_for = std::make_shared<std::vector<uint8_t>>(c.mapper.notSeenNearSince(planning_since_, *band));
+    if (!c.workers) return planned(c, skills::searchViewpoints(*band, c.inputs.area, o, nullptr, *look_for));
+    ticket_ = c.workers->submit<std::vector<Vec2>>(c.skills.workers.selection_per_period,
+                                                   [band, look_for, area = c.inputs.area, o](WorkMeter& m) {
+                                                     return skills::searchViewpoints(*band, area, o, &m, *look_for);
+                                                   });
     return NodeStatus::RUNNING;
   }
   NodeStatus onRunning() override {
@@ -174,9 +187,20 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     s.planned_at = c.now;  // the search begins with its plan
     s.viewpoints = std::move(viewpoints);
     s.looked.assign(s.viewpoints.size(), 0);
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%d trolley(s) gone and not found again: searching from %zu viewpoints", s.missing,
-                  s.viewpoints.size());
+    char buf[240];
+    if (s.viewpoints.empty()) {
+      std::snprintf(buf, sizeof buf,
+                    "%d trolley(s) gone and not found again, and the LiDAR has seen all the floor from near since "
+                    "%.1f s: nowhere left to search (found again under a new id, or taken out of reach)",
+                    s.missing, planning_since_);
+      setError(*this, "searched", buf);
+      c.log(buf);
+      return NodeStatus::FAILURE;
+    }
+    std::snprintf(buf, sizeof buf,
+                  "%d trolley(s) gone and not found again: searching from %zu viewpoints the floor not seen from "
+                  "near since %.1f s",
+                  s.missing, s.viewpoints.size(), planning_since_);
     c.log(buf);
     return pick(c);
   }
@@ -229,7 +253,8 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     setOutput("goal", Pose2{v.x(), v.y(), std::atan2(v.y() - robot.y(), v.x() - robot.x())});
     return NodeStatus::SUCCESS;
   }
-  int planning_for_ = -1;  ///< the gone count of the plan on the worker
+  int planning_for_ = -1;        ///< the gone count of the plan on the worker
+  double planning_since_ = 0.0;  ///< [s] its floor: not seen from near since then
   Workers::Ticket<std::vector<Vec2>> ticket_;
 };
 

@@ -253,7 +253,8 @@ TEST(SelectSearchViewpoint, LooksFromEveryViewpointForAGoneTrolleyThenSaysSearch
   EXPECT_EQ(stringEntry(*bb, "error_code"), "searched");
   EXPECT_EQ(r.node_counts["NavigateToPose"].started, 0);
   // max_time: the search ends that long after it began, viewpoints left.
-  f.ctx.search = TrolleySearch{};  // a new search
+  f.ctx.search = TrolleySearch{};  // a new search, for a trolley gone after the last scan (all the floor to search)
+  f.ctx.trolleys.find(seen[0])->gone_at = f.ctx.now + 1.0;
   std::string brief = search;
   brief.replace(brief.find("goal=\"{g}\"/>"), 13, "goal=\"{g}\" max_time=\"0\"/>");
   bb = runTree(f, brief, 300.0, &r);
@@ -388,6 +389,51 @@ TEST(SelectSearchViewpoint, ATrolleyPutOnFloorSeenBareIsTheGoneOneFoundAgain) {
           << f.eventsText();
     }
   }
+}
+
+// The search looks only where the LiDAR has not seen the floor from near
+// since the trolley went: floor seen since would have shown it (terminal
+// seeds 1, 3, 9 and 10, stop 53: 600 s searches over floor seen since, for
+// trolleys delivered under new ids). Three variants after the trolley in the
+// west room went gone: no scan since (both rooms to search), a look around
+// the west room (the east room left), a look from each room (nowhere left).
+TEST(SelectSearchViewpoint, SearchesOnlyTheFloorTheLidarHasNotSeenFromNearSinceTheTrolleyWent) {
+  std::vector<size_t> counts;
+  for (const int looks : {0, 1, 2}) {
+    SCOPED_TRACE(looks);
+    MissionFixture f(testsupport::twoRooms(12.0, 6.0, 1.2, Pose2{3.0, 3.0, 0.0}));
+    // Placed there (twice: the second leaves the base at rest), then a look.
+    auto lookFrom = [&](const Pose2& p) {
+      ASSERT_TRUE(f.sim.stepTo(p));
+      ASSERT_TRUE(f.sim.stepTo(p));
+      f.look(0.3);
+    };
+    lookFrom({9.0, 3.0, 0.0});
+    lookFrom({3.0, 3.0, 0.0});
+    const std::vector<int> seen = f.see({{4.5, 4.5, 0.0}});
+    ASSERT_EQ(seen.size(), 1u);
+    f.ctx.trolleys.find(seen[0])->lidar_seen = true;  // moved, not a false detection
+    f.ctx.trolleys.setState(seen[0], skills::KnownTrolley::State::kGone, f.ctx.now, "tested");
+    EXPECT_EQ(f.ctx.trolleys.find(seen[0])->gone_at, f.ctx.now);
+    f.look(1.0);                                                        // scans from the west room since the going...
+    if (looks == 0) f.ctx.trolleys.find(seen[0])->gone_at = f.ctx.now;  // ...before it here: none since
+    if (looks == 2) lookFrom({9.0, 3.0, 0.0});
+    MissionResult r;
+    auto bb = runTree(f, R"(<SelectSearchViewpoint goal="{g}"/>)", 30.0, &r);
+    if (looks == 2) {
+      EXPECT_EQ(stringEntry(*bb, "error_code"), "searched") << f.eventsText();
+      EXPECT_NE(f.eventsText().find("nowhere left to search"), std::string::npos) << f.eventsText();
+      EXPECT_FALSE(bb->get("g").has_value());
+      continue;
+    }
+    ASSERT_TRUE(bb->get("g").has_value()) << f.eventsText();
+    EXPECT_NE(f.eventsText().find("searching from"), std::string::npos) << f.eventsText();
+    counts.push_back(f.ctx.search.viewpoints.size());
+    if (looks == 1)  // the west room seen since: from the east room or its door
+      for (const Vec2& v : f.ctx.search.viewpoints) EXPECT_GT(v.x(), 4.5) << v.transpose();
+  }
+  ASSERT_EQ(counts.size(), 2u);
+  EXPECT_LT(counts[1], counts[0]) << "the west room seen since needs no viewpoint of its own";
 }
 
 // The viewpoints are taken by driving plus near_seen_weight × distance from

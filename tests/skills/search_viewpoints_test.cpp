@@ -62,6 +62,27 @@ TEST(SearchViewpoints, TwoRoomsJoinedByADoorNeedOneEachAndStandWithRoomAround) {
   for (const Vec2& p : w) EXPECT_LT(p.x(), 8.0);
 }
 
+// Only the places `look_for` marks need seeing: the east room of two, from
+// viewpoints in it or at its door; none when nothing is marked. Viewpoints
+// may stand anywhere free.
+TEST(SearchViewpoints, OnlyThePlacesAskedForNeedSeeing) {
+  OccupancyGrid2D g = room(16.0, 5.0);
+  wallAt(&g, 8.0, 8.2, Cell::kOccupied, 2.0, 3.0);  // a 1 m door
+  std::vector<uint8_t> east(g.cells.size(), 0);
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) east[static_cast<size_t>(y) * g.width + x] = g.center(x, y).x() > 8.2;
+  const std::vector<Vec2> all = searchViewpoints(g, {}, SearchViewpointOptions{});
+  const std::vector<Vec2> v = searchViewpoints(g, {}, SearchViewpointOptions{}, nullptr, east);
+  ASSERT_FALSE(v.empty());
+  EXPECT_LT(v.size(), all.size());
+  for (const Vec2& p : v) EXPECT_GT(p.x(), 7.0) << "sees into the east room: " << p.transpose();
+  EXPECT_TRUE(
+      searchViewpoints(g, {}, SearchViewpointOptions{}, nullptr, std::vector<uint8_t>(g.cells.size(), 0)).empty());
+  // A mask of another size is no mask of this grid.
+  EXPECT_THROW(searchViewpoints(g, {}, SearchViewpointOptions{}, nullptr, std::vector<uint8_t>(3, 1)),
+               std::invalid_argument);
+}
+
 TEST(SearchViewpoints, WhatTheMapDoesNotKnowBlocksTheView) {
   OccupancyGrid2D g = room(6.0, 5.0);
   wallAt(&g, 2.9, 3.1, Cell::kUnknown, 4.4, 5.0);  // an unknown strip with a gap at the top

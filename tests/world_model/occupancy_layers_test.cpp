@@ -256,6 +256,74 @@ TEST(OccupancyLayers, ATrolleyPutOnFloorSeenBareIsToldFromOneThatStoodThere) {
   }
 }
 
+// What the LiDAR has not seen from near since a moment: where a trolley
+// moved before it could stand (SelectSearchViewpoint). The robot drives the
+// west half of a 16 m hall, then (later) the east half: since the east
+// drive began, the west end is stale and the east end is not.
+TEST(OccupancyLayers, TellWhereTheLidarHasNotSeenFromNearSinceAMoment) {
+  const hw::sim::Simulator sim(testing::walledRoom(
+                                   [](hw::sim::World& w) {
+                                     w.start = {2.0, 4.0, 0.0};
+                                   },
+                                   16.0, 8.0),
+                               hw::sim::SimOptions{}, 1);
+  const CloudSegmenter segmenter(CloudSegmenterOptions{});
+  for (const double t0 : {0.0, 1.7e9}) {  // from 0 s, and from a ROS stamp
+    SCOPED_TRACE(t0);
+    OccupancyLayers layers{OccupancyOptions{}};
+    double t = t0;
+    auto drive = [&](double x0, double x1) {
+      for (double x = x0; x <= x1; x += 0.5) {
+        Scan scan = sim.scanFrom({x, 4.0, 0.0}).scan;
+        scan.stamp = t;
+        ASSERT_TRUE(layers.insert(scan, segmenter.segment(scan)));
+        t += 0.5;
+      }
+    };
+    drive(2.0, 5.0);
+    const double east_from = t + 100.0;
+    t = east_from;
+    drive(11.0, 14.0);
+    const OccupancyGrid2D band = layers.band();
+    auto staleIn = [](const std::vector<uint8_t>& m, const OccupancyGrid2D& g, const Vec2& p) {
+      int ix = 0, iy = 0;
+      if (!g.cellOf(p, &ix, &iy)) {
+        ADD_FAILURE() << "outside the grid: " << p.transpose();
+        return false;
+      }
+      return m[static_cast<size_t>(iy) * g.width + ix] != 0;
+    };
+    auto staleAt = [&](const std::vector<uint8_t>& m, const Vec2& p) { return staleIn(m, band, p); };
+    const std::vector<uint8_t> since_east = layers.notSeenNearSince(east_from, band);
+    ASSERT_EQ(since_east.size(), band.cells.size());
+    EXPECT_TRUE(staleAt(since_east, {1.5, 4.0})) << "seen only before";
+    EXPECT_FALSE(staleAt(since_east, {13.0, 4.0})) << "seen since";
+    EXPECT_FALSE(staleAt(since_east, {13.0, 6.5}));
+    // Since the start, nothing the robot drove by; after the last scan, all.
+    const std::vector<uint8_t> since_start = layers.notSeenNearSince(t0, band);
+    EXPECT_FALSE(staleAt(since_start, {1.5, 4.0}));
+    EXPECT_FALSE(staleAt(since_start, {13.0, 4.0}));
+    const std::vector<uint8_t> after_all = layers.notSeenNearSince(t + 1.0, band);
+    EXPECT_TRUE(staleAt(after_all, {13.0, 4.0}));
+    // A grid other than the layers': cells outside them count as not seen.
+    OccupancyGrid2D wider = band;
+    wider.origin -= Vec2(5.0, 0.0);
+    const std::vector<uint8_t> shifted = layers.notSeenNearSince(t0, wider);
+    EXPECT_TRUE(staleIn(shifted, wider, {band.origin.x() - 1.0, 4.0}));
+    EXPECT_FALSE(staleIn(shifted, wider, {1.5, 4.0}));
+    // The state round trip keeps the stamps.
+    OccupancyLayers copy{OccupancyOptions{}};
+    ASSERT_TRUE(copy.restore(layers.state()));
+    EXPECT_EQ(copy.notSeenNearSince(east_from, band), since_east);
+    // A state saved before the stamps (map version 4): everything counts as not seen.
+    OccupancyLayers::State old = layers.state();
+    old.near_last.clear();
+    OccupancyLayers before{OccupancyOptions{}};
+    ASSERT_TRUE(before.restore(old));
+    EXPECT_TRUE(staleAt(before.notSeenNearSince(t0, band), {13.0, 4.0}));
+  }
+}
+
 TEST(OccupancyLayers, BadScansAreIgnoredAndOptionsChecked) {
   OccupancyLayers flat(OccupancyOptions{});
   Scan scan;
