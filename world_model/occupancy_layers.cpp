@@ -297,6 +297,10 @@ std::vector<uint8_t> OccupancyLayers::notSeenNearSince(double since, const Occup
   if (width_ <= 0 || stale.empty()) return stale;
   const float t = static_cast<float>(since - epoch_);
   const double res = options_.resolution;
+  if (like.width == width_ && like.height == height_ && like.resolution == res && like.origin == origin_) {
+    for (size_t i = 0; i < stale.size(); ++i) stale[i] = near_last_[i] < t;  // the layers' own geometry
+    return stale;
+  }
   for (int y = 0; y < like.height; ++y)
     for (int x = 0; x < like.width; ++x) {
       const Vec2 c = like.center(x, y);
