@@ -155,6 +155,8 @@ world_model:
     realign_global: true       # after the odometry restarted and no fix near the journal's pose: search the whole map
     realign_global_ratio: 0.9  # the whole map's best pose is taken only when no pose far from it scores more than this of it
     realign_global_separation: 2.0 # [m] (with realign_global_ratio) that far
+    realign_jump: 1.0          # [m] an odometry that jumps more than this in one control period (beyond what the base can drive) is re-aligned with the map as after a restart (0 = never)
+    realign_jump_deg: 10.0     # [°] (with realign_jump) or turns more than this
 
 skills:
   targets:                     # Sec. IV-A

@@ -157,6 +157,7 @@ bool Executive::sense(MissionResult* res) {
   ctx_.now = robot.clock().now();
   if (ctx_.now > last_now_ + 1e-9) period_ = ctx_.now - last_now_;  // the safety check's look-ahead
   last_now_ = ctx_.now;
+  noticeOdometryJump(robot.pose());
   // The dock's marker fixes the pose near the dock, where a release must
   // be within the dock's radius (the odometry's drift does not reach it).
   if (ctx_.localizer.usesDockMarker())
@@ -337,6 +338,30 @@ void Executive::judgeArrival(int id) {
                 "trolley %d stands on floor the LiDAR had seen bare: %d of the %d cells it occupies were seen free "
                 "before (someone put it there)",
                 id, a.appeared, a.occupied);
+  ctx_.log(buf);
+}
+
+void Executive::noticeOdometryJump(const Pose2& odom) {
+  const std::optional<Pose2> before = last_odom_;
+  last_odom_ = odom;
+  const world_model::LocalizationOptions& o = ctx_.localizer.options();
+  if (!before || ctx_.localizer.realigning() || !(o.realign_jump > 0.0)) return;
+  // What the base can do in a period: its top speed, and its tightest turn at it.
+  const RobotBase& b = ctx_.model.base;
+  const double step = (odom.position() - before->position()).norm();
+  const double turn = std::abs(wrapAngle(odom.yaw - before->yaw));
+  const double reach = b.max_speed * period_;
+  const double reach_turn = reach * std::tan(b.max_steer) / b.wheelbase;
+  if (step <= o.realign_jump + reach && turn <= o.realign_jump_deg * M_PI / 180.0 + reach_turn) return;
+  // The base moved at most `reach` since the period before: the mission's
+  // pose then is the prior, well within the re-alignment's window.
+  const Pose2 prior = ctx_.state.pose;
+  ctx_.localizer.beginRealignment(prior, odom);
+  char buf[240];
+  std::snprintf(buf, sizeof buf,
+                "the odometry jumped %.2f m and %.1f° in one control period (a relocalisation?): the robot holds while "
+                "the scans are re-aligned with the map around (%.2f, %.2f)",
+                step, turn * 180.0 / M_PI, prior.x, prior.y);
   ctx_.log(buf);
 }
 

@@ -157,6 +157,10 @@ class Executive {
   void judgeArrival(int id);
   /// Whether `scan` repeats the frame before it point for point (a frozen driver): then it is not used.
   bool repeatedFrame(const Scan& scan);
+  /// The odometry moved more in one period than the base can drive
+  /// (localization.realign_jump): a relocalisation. The localizer re-aligns
+  /// around the mission's pose of the period before, as after a restart.
+  void noticeOdometryJump(const Pose2& odom);
 
   MissionContext& ctx_;
   /// Starts holding (halts the tree) or stops; false while the mission holds.
@@ -176,6 +180,9 @@ class Executive {
   long period_index_ = 0;                                    ///< control periods so far
   double t0_ = 0.0, last_now_ = 0.0, next_tick_ = 0.0, next_progress_ = 0.0;
   Vec2 last_position_{0.0, 0.0};
+  /// The odometry's pose of the period before (a jump beyond the base's
+  /// reach is re-aligned: noticeOdometryJump).
+  std::optional<Pose2> last_odom_;
   double last_dock_sighting_ = -1e9;  ///< [s] the dock's marker last seen (the log's)
   bt::NodeStatus status_ = bt::NodeStatus::IDLE;
   long trace_count_ = 0;

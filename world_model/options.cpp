@@ -252,7 +252,12 @@ const OptionTable<LocalizationOptions>& localizationOptionTable() {
           .number("realign_global_ratio", &O::realign_global_ratio, 0.0, 1.0, "",
                   "the whole map's best pose is taken only when no pose far from it scores more than this of it")
           .number("realign_global_separation", &O::realign_global_separation, 0.1, 100.0, "m",
-                  "(with realign_global_ratio) that far");
+                  "(with realign_global_ratio) that far")
+          .number("realign_jump", &O::realign_jump, 0.0, 1000.0, "m",
+                  "an odometry that jumps more than this in one control period (beyond what the base can drive) is "
+                  "re-aligned with the map as after a restart (0 = never)")
+          .number("realign_jump_deg", &O::realign_jump_deg, 0.0, 180.0, "°",
+                  "(with realign_jump) or turns more than this");
   return t;
 }
 

@@ -321,6 +321,13 @@ struct LocalizationOptions {
   bool realign_global = true;
   double realign_global_ratio = 0.9;
   double realign_global_separation = 2.0;  ///< [m]
+  /// An odometry that jumps (a LiDAR odometry's relocalisation) by more
+  /// than this in one control period, beyond what the base can drive in it,
+  /// is re-aligned as after a restart: the prior is the mission's pose of
+  /// the period before. Smaller jumps are the tracking's (its window is
+  /// search_xy). 0: never (the jump is believed).
+  double realign_jump = 1.0;       ///< [m]
+  double realign_jump_deg = 10.0;  ///< [°]
   bool isValid(std::string* why) const;
 };
 

@@ -136,22 +136,27 @@ TEST(ScanMatcher, AlongACorridorOnlyTheCrossDirectionIsCorrected) {
 /// a 16 m x 6 m two-room world whose odometry jumps 0.2 m and 1.5° at 25 s
 /// (a LiDAR-inertial odometry's relocalisation), once the room it is in is
 /// mapped, with the localizer on or off; the trolleys delivered in *collected.
-double jumpingMission(bool localize, int* collected, std::string* events) {
+/// `distance` and `yaw` [°] change the jump; `realign_jump` the
+/// localizer's option of that name (negative: its default).
+double jumpingMission(bool localize, int* collected, std::string* events, double distance = 0.2, double yaw = 1.5,
+                      double realign_jump = -1.0, nodes::Localizer::Stats* stats = nullptr) {
   hw::sim::FaultOptions faults;
   faults.jump_time = 25.0;
-  faults.jump_distance = 0.2;
-  faults.jump_yaw = 1.5;
+  faults.jump_distance = distance;
+  faults.jump_yaw = yaw;
   world_model::WorldModelOptions wm;
   wm.localization.enabled = localize;
+  if (realign_jump >= 0.0) wm.localization.realign_jump = realign_jump;
   hw::sim::World w = twoRooms(16.0, 6.0, 1.2);
   w.trolleys.push_back({{12.5, 3.0, 0.0}});
   MissionFixture f(w, skills::SkillsOptions{}, 2, true, wm, faults);
   f.runFile(std::string(TROLLEYBOT_SOURCE_DIR) + "/trees/find_and_fetch.xml", 600.0);
   *collected = f.sim.collectedCount();
   *events = f.eventsText();
+  if (stats) *stats = f.ctx.localizer.stats();
   EXPECT_TRUE(f.sim.faultCounts().jumped);
   EXPECT_GT((f.sim.pose().position() - f.sim.baseState().pose.position()).norm(), 0.15) << "the odometry is off";
-  if (localize) {
+  if (localize && distance < 0.5) {
     // The tracking takes the jump whole (two agreeing fits beyond a scan's
     // drift), or the correlative search does once the tracking lost it.
     EXPECT_GT(f.ctx.localizer.stats().jumps + f.ctx.localizer.stats().applied, 0)
@@ -171,6 +176,27 @@ TEST(Localizer, AnOdometryJumpIsCorrectedByMatchingScansToTheMap) {
   EXPECT_LT(on, 0.1) << events_with;
   EXPECT_LT(on, 0.5 * off) << "off: " << off << " m";
   EXPECT_EQ(with, 1) << events_with;
+}
+
+// A jump beyond the tracking's reach (4 m and 30°: a relocalisation gone
+// wrong) is taken for what it is, not believed: the robot holds while its
+// scans are re-aligned with the map around the pose of the period before,
+// as after a restart. Office seed 1 with an 8 m jump at 300 s (stop 54)
+// shows what believing it did: the pose put the robot outside the
+// building, and the mission ended "complete" 2 s later with one trolley of
+// four and 92 % of the floor (docs/RELIABILITY.md, section "Stop 54").
+TEST(Localizer, AnOdometryJumpBeyondTheTrackingsReachIsReAlignedAsAfterARestart) {
+  int collected = 0;
+  std::string events;
+  nodes::Localizer::Stats st;
+  const double error = jumpingMission(true, &collected, &events, 4.0, 30.0, -1.0, &st);
+  const size_t at = events.find("the odometry jumped ");
+  ASSERT_NE(at, std::string::npos) << events;
+  EXPECT_NEAR(std::stod(events.substr(at + 20)), 4.0, 0.1) << events;  // less what the base drove in the period
+  EXPECT_NE(events.find("30.0° in one control period", at), std::string::npos) << events;
+  EXPECT_EQ(st.realign, "done") << events;
+  EXPECT_LT(error, 0.15) << events;
+  EXPECT_EQ(collected, 1) << events;
 }
 
 // A LiDAR-inertial odometry's drift, twice the rates so that a
