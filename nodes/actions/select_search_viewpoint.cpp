@@ -126,7 +126,8 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     NodeServices& c = ctx(*this);
     clearError(*this);
     std::vector<int> put_for;
-    const int missing = static_cast<int>(missingTrolleys(c, &put_for).size());
+    const std::vector<const KnownTrolley*> missing_ones = missingTrolleys(c, &put_for);
+    const int missing = static_cast<int>(missing_ones.size());
     // A round is planned for the moved trolleys gone so far, found again or not.
     const int gone = missing + static_cast<int>(put_for.size());
     TrolleySearch& s = c.search;
@@ -160,8 +161,7 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     // searched the whole explored floor for 600 s for moved trolleys
     // already delivered under new ids, every place of it seen since.
     planning_since_ = -std::numeric_limits<double>::infinity();
-    std::vector<int> unused;
-    for (const KnownTrolley* k : missingTrolleys(c, &unused))
+    for (const KnownTrolley* k : missing_ones)
       planning_since_ = std::max(planning_since_, k->gone_at >= 0.0 ? k->gone_at : k->last_seen);
     skills::SearchViewpointOptions o;
     o.range = requireInput<double>("range");
