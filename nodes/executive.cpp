@@ -342,6 +342,21 @@ void Executive::judgeArrival(int id) {
 }
 
 void Executive::noticeOdometryJump(const Pose2& odom) {
+  if (jump_realigning_ && !ctx_.localizer.realigning()) {  // how the re-alignment after a jump ended
+    jump_realigning_ = false;
+    const Localizer::Stats& st = ctx_.localizer.stats();
+    char buf[200];
+    if (st.realign == "done")
+      std::snprintf(buf, sizeof buf,
+                    "re-aligned after the odometry's jump in %d scans, %.2f m and %.1f° from the pose before",
+                    st.realign_scans, st.realign_offset, st.realign_offset_deg);
+    else
+      std::snprintf(buf, sizeof buf,
+                    "no scan fixed the pose after the odometry's jump (%d scans): the pose before it is kept (%s)",
+                    st.realign_scans, st.last_rejection.c_str());
+    ctx_.log(buf);
+  }
+  if (!odom.isFinite()) return;  // the robot's own check refuses it; no step to measure
   const std::optional<Pose2> before = last_odom_;
   last_odom_ = odom;
   const world_model::LocalizationOptions& o = ctx_.localizer.options();
@@ -356,7 +371,8 @@ void Executive::noticeOdometryJump(const Pose2& odom) {
   // The base moved at most `reach` since the period before: the mission's
   // pose then is the prior, well within the re-alignment's window.
   const Pose2 prior = ctx_.state.pose;
-  ctx_.localizer.beginRealignment(prior, odom);
+  ctx_.localizer.beginRealignment(prior, odom, /*keep_prior=*/true);
+  jump_realigning_ = true;
   char buf[240];
   std::snprintf(buf, sizeof buf,
                 "the odometry jumped %.2f m and %.1f° in one control period (a relocalisation?): the robot holds while "

@@ -159,7 +159,9 @@ class Executive {
   bool repeatedFrame(const Scan& scan);
   /// The odometry moved more in one period than the base can drive
   /// (localization.realign_jump): a relocalisation. The localizer re-aligns
-  /// around the mission's pose of the period before, as after a restart.
+  /// around the mission's pose of the period before, as after a restart,
+  /// and keeps that pose if no scan fixes it (it is good to a period's
+  /// driving). Logs how the re-alignment ended.
   void noticeOdometryJump(const Pose2& odom);
 
   MissionContext& ctx_;
@@ -183,6 +185,7 @@ class Executive {
   /// The odometry's pose of the period before (a jump beyond the base's
   /// reach is re-aligned: noticeOdometryJump).
   std::optional<Pose2> last_odom_;
+  bool jump_realigning_ = false;      ///< the localizer re-aligns after a jump (its end is logged)
   double last_dock_sighting_ = -1e9;  ///< [s] the dock's marker last seen (the log's)
   bt::NodeStatus status_ = bt::NodeStatus::IDLE;
   long trace_count_ = 0;

@@ -56,8 +56,10 @@ Localizer::Localizer(const world_model::LocalizationOptions& options)
       ndt_(ndtOptions(options)),
       lost_(options.lost_scans) {}
 
-void Localizer::beginRealignment(const Pose2& prior, const Pose2& odom) {
+void Localizer::beginRealignment(const Pose2& prior, const Pose2& odom, bool keep_prior) {
   correction_ = prior.compose(odom.inverse());
+  realign_keeps_prior_ = keep_prior;
+  field_scans_ = -1;  // the wide matcher's field, built anew about the prior
   pending_.reset();
   dock_far_run_ = 0;  // their poses are in the odometry's frame before the restart
   realign_left_ = options_.realign_scans;
@@ -105,7 +107,15 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
       why += "; the whole map: " + global_why;
     }
     stats_.last_rejection = why;
-    if (--realign_left_ == 0) {
+    if (--realign_left_ == 0 && realign_keeps_prior_) {
+      // The prior is good to a period's driving (an odometry jump): it stays.
+      field_scans_ = -1;
+      stats_.realign = "kept";
+      last_odom_ = odom;
+      last_stamp_ = scan->stamp;
+      lost_ = 0;
+      fixed();
+    } else if (realign_left_ == 0) {
       field_scans_ = -1;
       stats_.realign = "failed";
       realign_failure_ = "cannot re-align the restarted odometry with the saved map within " +
@@ -214,6 +224,10 @@ void Localizer::realigned(const Pose2& pose, const Pose2& odom, Scan* scan, bool
   field_scans_ = -1;
   lost_ = 0;  // the pose is known: the tracking resumes from it
   fixed();
+  // The drift budget counts the odometry's steps from here, not the jump
+  // (or the restart) the re-alignment took out.
+  last_odom_ = odom;
+  last_stamp_ = scan->stamp;
   scan->sensor_pose = after;
 }
 

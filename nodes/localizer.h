@@ -56,8 +56,10 @@ class Localizer {
   /// (LocalizationOptions::realign_xy, realign_yaw_deg), whether matching
   /// is enabled or not, until one fixes the pose in both directions; the
   /// correction is then that match's. After realign_scans scans without
-  /// such a match it has failed, and says why.
-  void beginRealignment(const Pose2& prior, const Pose2& odom);
+  /// such a match it has failed, and says why — unless `keep_prior` (the
+  /// prior is good to a control period's driving: an odometry that jumped):
+  /// then the prior's correction stays, and stats().realign says "kept".
+  void beginRealignment(const Pose2& prior, const Pose2& odom, bool keep_prior = false);
   bool realigning() const { return realign_left_ > 0; }
   /// Why the re-alignment failed; empty while it has not.
   const std::string& realignFailure() const { return realign_failure_; }
@@ -80,7 +82,8 @@ class Localizer {
     std::string last_rejection;        ///< why the newest rejected match was
     std::vector<double> match_ms;      ///< wall clock per match, the field's rebuild included (statistics only)
     std::vector<double> track_ms;      ///< wall clock per refined scan, the field's rebuild included
-    /// The re-alignment after an odometry restart: "" (none), "done", "failed".
+    /// The re-alignment after an odometry restart or jump: "" (none), "done",
+    /// "failed", "kept" (a jump's: no fix, the pose before it kept).
     std::string realign;
     int realign_scans = 0;        ///< scans it took
     double realign_offset = 0.0;  ///< [m] how far from the prior it put the robot
@@ -114,7 +117,8 @@ class Localizer {
   /// tracking begins (and its map is filled) once a correlative match has
   /// confirmed the pose.
   int lost_ = 0;
-  int realign_left_ = 0;  ///< scans the re-alignment may still take
+  int realign_left_ = 0;              ///< scans the re-alignment may still take
+  bool realign_keeps_prior_ = false;  ///< it ends keeping the prior rather than failing
   std::string realign_failure_;
   Pose2 correction_{0.0, 0.0, 0.0};
   std::optional<Pose2> pending_;       ///< the last match's correction, waiting for one that agrees

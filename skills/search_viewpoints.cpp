@@ -48,6 +48,18 @@ std::vector<Vec2> searchViewpoints(const OccupancyGrid2D& g, const Polygon2& are
   struct Place {
     int x, y;
   };
+  // A lattice point stands for the step x step cells about it: wanted when
+  // any free one of them is asked for (a strip along a wall, a corner
+  // behind a cabinet, narrower than the lattice).
+  const auto wanted = [&](int x, int y) {
+    if (look_for.empty()) return true;
+    for (int cy = std::max(0, y - step / 2); cy < std::min(g.height, y - step / 2 + step); ++cy)
+      for (int cx = std::max(0, x - step / 2); cx < std::min(g.width, x - step / 2 + step); ++cx) {
+        const size_t i = static_cast<size_t>(cy) * g.width + cx;
+        if (look_for[i] && g.cells[i] == Cell::kFree) return true;
+      }
+    return false;
+  };
   // The places on a lattice of `step` cells; index[j * nx + i] is the
   // place at lattice point (i, j), or -1.
   const int nx = (g.width - step / 2 + step - 1) / step, ny = (g.height - step / 2 + step - 1) / step;
@@ -57,7 +69,7 @@ std::vector<Vec2> searchViewpoints(const OccupancyGrid2D& g, const Polygon2& are
     for (int i = 0; i < nx; ++i) {
       const int x = step / 2 + i * step, y = step / 2 + j * step;
       if (!freeAt(x, y) || (!area.empty() && !pointInPolygon(area, g.center(x, y)))) continue;
-      if (look_for.empty() || look_for[static_cast<size_t>(y) * g.width + x]) {
+      if (wanted(x, y)) {
         index[static_cast<size_t>(j) * nx + i] = static_cast<int>(places.size());
         places.push_back({x, y});
       }

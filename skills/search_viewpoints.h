@@ -26,7 +26,8 @@ struct SearchViewpointOptions {
 
 /// Viewpoints that together see at least `cover` of the free places of
 /// `grid` inside `area` (empty: everywhere) and, when `look_for` is not
-/// empty (one byte per cell of `grid`), where it is 1, in the order the
+/// empty (one byte per cell of `grid`), those with a free cell marked 1
+/// within the lattice's step about them, in the order the
 /// greedy cover picked them (most newly seen first); std::invalid_argument
 /// when `look_for` is of another size. Every free cell may be
 /// a viewpoint. Unknown and occupied cells block the line of sight.

@@ -185,6 +185,7 @@
             <input_port name="max_time" type="double" default="300">[s] a search ends this long after it began, viewpoints left or not (the mission has a time limit, and a trolley wrongly taken for gone is searched for in vain)</input_port>
             <input_port name="near_seen_weight" type="double" default="2.0">metres of driving one metre nearer to where a gone trolley was seen is worth (0: the viewpoint nearest the robot first)</input_port>
             <input_port name="range" type="double" default="6.0">[m] a trolley within this of a viewpoint, in line of sight, becomes a proposal</input_port>
+            <input_port name="settle_time" type="double" default="30">[s] someone moving a trolley may still be pushing it this long after it was found gone: floor seen from near only before then is searched too</input_port>
             <MetadataFields>
                 <Metadata description="the next place to look from for trolleys someone moved and the mission has not found again"/>
             </MetadataFields>

@@ -4,8 +4,9 @@
 // already calls free, where no frontier takes the robot back; the 360°
 // LiDAR turns it into an object proposal once it is within `range` and in
 // line of sight. It stands, too, where the LiDAR has not seen the floor from
-// near (occupancy.near_range) since the trolley went (KnownTrolley::gone_at):
-// on floor seen since, a trolley would have been hit and made a proposal.
+// near (occupancy.near_range) since the trolley went (KnownTrolley::gone_at)
+// and `settle_time` more (someone may still be pushing it): on floor seen
+// since, a trolley would have been hit and made a proposal.
 // The viewpoints cover that floor (skills::searchViewpoints, computed on a
 // worker when a trolley goes gone; none when it is all seen since: the
 // search ends as `searched`, with nowhere left to look);
@@ -107,6 +108,9 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     p.insert(bt::InputPort<double>("near_seen_weight", "2.0",
                                    "metres of driving one metre nearer to where a gone trolley was seen is worth (0: "
                                    "the viewpoint nearest the robot first)"));
+    p.insert(bt::InputPort<double>("settle_time", "30",
+                                   "[s] someone moving a trolley may still be pushing it this long after it was found "
+                                   "gone: floor seen from near only before then is searched too"));
     p.insert(bt::InputPort<double>("max_time", "300",
                                    "[s] a search ends this long after it began, viewpoints left or not (the mission "
                                    "has a time limit, and a trolley wrongly taken for gone is searched for in vain)"));
@@ -117,6 +121,9 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     if (r && !(*r >= 1.0 && *r <= 50.0)) return "range must be in [1, 50] m, got " + cfg.ports.at("range");
     const auto t = bt::builtin::literalPort<double>(cfg, "max_time");
     if (t && !(*t >= 0.0 && *t <= 86400.0)) return "max_time must be in [0, 86400] s, got " + cfg.ports.at("max_time");
+    const auto st = bt::builtin::literalPort<double>(cfg, "settle_time");
+    if (st && !(*st >= 0.0 && *st <= 86400.0))
+      return "settle_time must be in [0, 86400] s, got " + cfg.ports.at("settle_time");
     const auto w = bt::builtin::literalPort<double>(cfg, "near_seen_weight");
     if (w && !(*w >= 0.0 && *w <= 100.0))
       return "near_seen_weight must be in [0, 100], got " + cfg.ports.at("near_seen_weight");
@@ -163,6 +170,7 @@ class SelectSearchViewpoint : public bt::StatefulActionNode, WithContext {
     planning_since_ = -std::numeric_limits<double>::infinity();
     for (const KnownTrolley* k : missing_ones)
       planning_since_ = std::max(planning_since_, k->gone_at >= 0.0 ? k->gone_at : k->last_seen);
+    planning_since_ += requireInput<double>("settle_time");
     skills::SearchViewpointOptions o;
     o.range = requireInput<double>("range");
     auto band = std::make_shared<OccupancyGrid2D>(c.mapper.map().band);

@@ -728,11 +728,12 @@ TEST(CliRun, SigintAbortsWithAReportAndTheMissionGoesOnWhenResumed) {
   TempDir dir;
   const std::string out = (dir.path() / "m").string();
   // The mission runs in the background; SIGINT once it has started (its
-  // header printed, however slow the machine) and a second after that.
-  const std::string cmd = std::string(TROLLEYBOT_BIN) + " run --quiet --max-sim-time 60 --journal-period 1 --out " +
-                          out + " > " + out + ".log 2>&1 & pid=$!; for i in $(seq 600); do grep -q \"time limit\" " +
-                          out + ".log && break; sleep 0.1; done; sleep 1; kill -INT $pid; wait $pid; echo $? > " + out +
-                          ".rc";
+  // header printed and a snapshot journaled, however slow the machine) and
+  // a second after that.
+  const std::string cmd =
+      std::string(TROLLEYBOT_BIN) + " run --quiet --max-sim-time 60 --journal-period 1 --out " + out + " > " + out +
+      ".log 2>&1 & pid=$!; for i in $(seq 600); do grep -q \"time limit\" " + out + ".log && test -f " + out +
+      "/journal/CURRENT && break; sleep 0.1; done; sleep 1; kill -INT $pid; wait $pid; echo $? > " + out + ".rc";
   ASSERT_EQ(std::system(("bash -c '" + cmd + "'").c_str()), 0);
   EXPECT_EQ(readFile(out + ".rc"), "130\n") << readFile(out + ".log");
   const std::string summary = readFile(out + "/summary.json");

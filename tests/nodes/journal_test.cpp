@@ -40,6 +40,7 @@ TEST(Journal, TheMissionsStateRoundTrips) {
   f.ctx.trolleys.find(0)->lidar_seen = true;
   f.ctx.trolleys.find(0)->lidar_looked = true;
   f.ctx.trolleys.find(0)->arrival = skills::KnownTrolley::Arrival::kPut;
+  f.ctx.trolleys.find(0)->gone_at = 7.25;  // round-trips as it is (version 8)
   f.ctx.memory.giveUpFrontier({4.0, 1.0}, true);
   f.ctx.memory.putOffProposal(3, 1.0, 2, 30.0);
   f.ctx.log("something happened");
@@ -73,6 +74,7 @@ TEST(Journal, TheMissionsStateRoundTrips) {
   EXPECT_TRUE(k.lidar_seen);
   EXPECT_TRUE(k.lidar_looked);
   EXPECT_EQ(k.arrival, skills::KnownTrolley::Arrival::kPut);
+  EXPECT_EQ(k.gone_at, 7.25);
   EXPECT_NEAR(k.pose.x, 6.0, 0.3);
   EXPECT_TRUE(g.ctx.memory.frontierGivenUp({4.0, 1.0}));
   EXPECT_EQ(g.ctx.memory.failedFrontiers().size(), 1u);

@@ -175,6 +175,8 @@ TEST(Localizer, AnOdometryJumpIsCorrectedByMatchingScansToTheMap) {
   const double off = jumpingMission(false, &without, &events_without);
   EXPECT_LT(on, 0.1) << events_with;
   EXPECT_LT(on, 0.5 * off) << "off: " << off << " m";
+  // A jump within the tracking's reach is the tracking's: no re-alignment.
+  EXPECT_EQ(events_with.find("the odometry jumped"), std::string::npos) << events_with;
   EXPECT_EQ(with, 1) << events_with;
 }
 
@@ -195,6 +197,7 @@ TEST(Localizer, AnOdometryJumpBeyondTheTrackingsReachIsReAlignedAsAfterARestart)
   EXPECT_NEAR(std::stod(events.substr(at + 20)), 4.0, 0.1) << events;  // less what the base drove in the period
   EXPECT_NE(events.find("30.0° in one control period", at), std::string::npos) << events;
   EXPECT_EQ(st.realign, "done") << events;
+  EXPECT_NE(events.find("re-aligned after the odometry's jump in"), std::string::npos) << events;
   EXPECT_LT(error, 0.15) << events;
   EXPECT_EQ(collected, 1) << events;
 }
@@ -293,6 +296,20 @@ TEST(Localizer, ARestartedOdometryIsReAlignedWithTheSavedMapOrSaysItCannot) {
   EXPECT_NE(far.realignFailure().find("cannot re-align the restarted odometry with the saved map within 3 scans"),
             std::string::npos)
       << far.realignFailure();
+  // After an odometry jump the prior is good to a period's driving: the
+  // same scans end the re-alignment keeping it, not failing.
+  Localizer kept(o);
+  const Pose2 prior{truth.x + 3.0, truth.y + 1.5, truth.yaw};
+  kept.beginRealignment(prior, origin, /*keep_prior=*/true);
+  for (int i = 0; i < 3; ++i) {
+    Scan s = m.scan;
+    s.sensor_pose = origin;
+    EXPECT_FALSE(kept.observe(&s, map)) << "scan " << i << ": not mapped while re-aligning";
+  }
+  EXPECT_FALSE(kept.realigning());
+  EXPECT_EQ(kept.stats().realign, "kept");
+  EXPECT_TRUE(kept.realignFailure().empty()) << kept.realignFailure();
+  EXPECT_LT((kept.correct(origin).position() - prior.position()).norm(), 1e-9);
 }
 
 // A correlative correction larger than what the odometry can have drifted

@@ -415,11 +415,18 @@ TEST(SelectSearchViewpoint, SearchesOnlyTheFloorTheLidarHasNotSeenFromNearSinceT
     f.ctx.trolleys.find(seen[0])->lidar_seen = true;  // moved, not a false detection
     f.ctx.trolleys.setState(seen[0], skills::KnownTrolley::State::kGone, f.ctx.now, "tested");
     EXPECT_EQ(f.ctx.trolleys.find(seen[0])->gone_at, f.ctx.now);
-    f.look(1.0);                                                        // scans from the west room since the going...
-    if (looks == 0) f.ctx.trolleys.find(seen[0])->gone_at = f.ctx.now;  // ...before it here: none since
+    f.look(1.0);  // scans from the west room since the going...
+    if (looks == 0) f.ctx.trolleys.find(seen[0])->gone_at = f.ctx.now + 0.01;  // ...before it here: none since
     if (looks == 2) lookFrom({9.0, 3.0, 0.0});
     MissionResult r;
-    auto bb = runTree(f, R"(<SelectSearchViewpoint goal="{g}"/>)", 30.0, &r);
+    if (looks == 2) {
+      // Within settle_time (30 s) of the going: someone may still have been
+      // pushing it, and the floor is searched all the same.
+      auto settling = runTree(f, R"(<SelectSearchViewpoint goal="{g}"/>)", 1.0, &r);
+      EXPECT_TRUE(settling->get("g").has_value()) << f.eventsText();
+      f.ctx.search = TrolleySearch{};
+    }
+    auto bb = runTree(f, R"(<SelectSearchViewpoint goal="{g}" settle_time="0"/>)", 30.0, &r);
     if (looks == 2) {
       EXPECT_EQ(stringEntry(*bb, "error_code"), "searched") << f.eventsText();
       EXPECT_NE(f.eventsText().find("nowhere left to search"), std::string::npos) << f.eventsText();

@@ -78,6 +78,12 @@ TEST(SearchViewpoints, OnlyThePlacesAskedForNeedSeeing) {
   for (const Vec2& p : v) EXPECT_GT(p.x(), 7.0) << "sees into the east room: " << p.transpose();
   EXPECT_TRUE(
       searchViewpoints(g, {}, SearchViewpointOptions{}, nullptr, std::vector<uint8_t>(g.cells.size(), 0)).empty());
+  // A strip narrower than the lattice (0.2 m along the north wall, no
+  // lattice point in it) is still looked at.
+  std::vector<uint8_t> strip(g.cells.size(), 0);
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) strip[static_cast<size_t>(y) * g.width + x] = g.center(x, y).y() > 4.6;
+  EXPECT_FALSE(searchViewpoints(g, {}, SearchViewpointOptions{}, nullptr, strip).empty());
   // A mask of another size is no mask of this grid.
   EXPECT_THROW(searchViewpoints(g, {}, SearchViewpointOptions{}, nullptr, std::vector<uint8_t>(3, 1)),
                std::invalid_argument);
