@@ -49,16 +49,18 @@ std::vector<Vec2> searchViewpoints(const OccupancyGrid2D& g, const Polygon2& are
     int x, y;
   };
   // A lattice point stands for the step x step cells about it: wanted when
-  // any free one of them is asked for (a strip along a wall, a corner
-  // behind a cabinet, narrower than the lattice).
+  // min_area of free ones are asked for (a strip along a wall, a corner
+  // behind a cabinet, narrower than the lattice; not a stray cell).
+  const int min_cells = std::max(1, static_cast<int>(std::ceil(o.min_area / (g.resolution * g.resolution))));
   const auto wanted = [&](int x, int y) {
     if (look_for.empty()) return true;
+    int n = 0;
     for (int cy = std::max(0, y - step / 2); cy < std::min(g.height, y - step / 2 + step); ++cy)
       for (int cx = std::max(0, x - step / 2); cx < std::min(g.width, x - step / 2 + step); ++cx) {
         const size_t i = static_cast<size_t>(cy) * g.width + cx;
-        if (look_for[i] && g.cells[i] == Cell::kFree) return true;
+        n += look_for[i] && g.cells[i] == Cell::kFree;
       }
-    return false;
+    return n >= min_cells;
   };
   // The places on a lattice of `step` cells; index[j * nx + i] is the
   // place at lattice point (i, j), or -1.

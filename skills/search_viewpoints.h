@@ -22,12 +22,17 @@ struct SearchViewpointOptions {
   double spacing = 1.0;    ///< [m] the lattice of places and candidates
   double clearance = 0.6;  ///< [m] a candidate has free cells all round to this distance
   double cover = 0.95;     ///< the share of the places the viewpoints must see (the cover stops there)
+  /// [m²] with a `look_for` mask: a place is wanted when this much of the
+  /// free floor about it is asked for. A trolley (0.6 x 0.7 m) that stands
+  /// only on such floor puts at least a quarter of its 0.42 m² in one
+  /// lattice square: 0.1 m² of it.
+  double min_area = 0.1;
 };
 
 /// Viewpoints that together see at least `cover` of the free places of
 /// `grid` inside `area` (empty: everywhere) and, when `look_for` is not
-/// empty (one byte per cell of `grid`), those with a free cell marked 1
-/// within the lattice's step about them, in the order the
+/// empty (one byte per cell of `grid`), those with min_area of free cells
+/// marked 1 within the lattice's step about them, in the order the
 /// greedy cover picked them (most newly seen first); std::invalid_argument
 /// when `look_for` is of another size. Every free cell may be
 /// a viewpoint. Unknown and occupied cells block the line of sight.

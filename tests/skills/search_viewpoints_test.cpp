@@ -84,6 +84,12 @@ TEST(SearchViewpoints, OnlyThePlacesAskedForNeedSeeing) {
   for (int y = 0; y < g.height; ++y)
     for (int x = 0; x < g.width; ++x) strip[static_cast<size_t>(y) * g.width + x] = g.center(x, y).y() > 4.6;
   EXPECT_FALSE(searchViewpoints(g, {}, SearchViewpointOptions{}, nullptr, strip).empty());
+  // Stray cells (one in each lattice square of the east room) are no
+  // floor a trolley could stand on unseen.
+  std::vector<uint8_t> stray(g.cells.size(), 0);
+  for (int y = 7; y < g.height; y += 10)
+    for (int x = 87; x < g.width - 2; x += 10) stray[static_cast<size_t>(y) * g.width + x] = 1;
+  EXPECT_TRUE(searchViewpoints(g, {}, SearchViewpointOptions{}, nullptr, stray).empty());
   // A mask of another size is no mask of this grid.
   EXPECT_THROW(searchViewpoints(g, {}, SearchViewpointOptions{}, nullptr, std::vector<uint8_t>(3, 1)),
                std::invalid_argument);
