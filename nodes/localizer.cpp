@@ -109,12 +109,8 @@ bool Localizer::observe(Scan* scan, const world_model::HybridMap& map) {
     stats_.last_rejection = why;
     if (--realign_left_ == 0 && realign_keeps_prior_) {
       // The prior is good to a period's driving (an odometry jump): it stays.
-      field_scans_ = -1;
       stats_.realign = "kept";
-      last_odom_ = odom;
-      last_stamp_ = scan->stamp;
-      lost_ = 0;
-      fixed();
+      endRealignment(odom, scan->stamp);
     } else if (realign_left_ == 0) {
       field_scans_ = -1;
       stats_.realign = "failed";
@@ -220,6 +216,11 @@ void Localizer::realigned(const Pose2& pose, const Pose2& odom, Scan* scan, bool
   stats_.realign_global = global;
   stats_.realign_offset = (after.position() - before.position()).norm();
   stats_.realign_offset_deg = std::abs(wrapAngle(after.yaw - before.yaw)) * 180.0 / M_PI;
+  endRealignment(odom, scan->stamp);
+  scan->sensor_pose = after;
+}
+
+void Localizer::endRealignment(const Pose2& odom, double stamp) {
   realign_left_ = 0;
   field_scans_ = -1;
   lost_ = 0;  // the pose is known: the tracking resumes from it
@@ -227,8 +228,7 @@ void Localizer::realigned(const Pose2& pose, const Pose2& odom, Scan* scan, bool
   // The drift budget counts the odometry's steps from here, not the jump
   // (or the restart) the re-alignment took out.
   last_odom_ = odom;
-  last_stamp_ = scan->stamp;
-  scan->sensor_pose = after;
+  last_stamp_ = stamp;
 }
 
 bool Localizer::withinBudget(const Pose2& target, std::string* why) const {

@@ -104,6 +104,10 @@ class Localizer {
   /// The re-alignment found the sensor at `pose` for the odometry's `odom`:
   /// the correction set, the re-alignment ended, `scan` put there.
   void realigned(const Pose2& pose, const Pose2& odom, Scan* scan, bool global);
+  /// The re-alignment is over, the pose known (found or kept) at the
+  /// odometry's `odom` of the scan at `stamp`: tracking and drift budget go
+  /// on from there.
+  void endRealignment(const Pose2& odom, double stamp);
   /// The re-alignment's search of the whole map: the pose, refined, when
   /// one place alone fits; else nullopt and why.
   std::optional<Pose2> realignGlobally(const Scan& scan, const world_model::HybridMap& map, std::string* why);

@@ -284,13 +284,17 @@ TEST(Localizer, ARestartedOdometryIsReAlignedWithTheSavedMapOrSaysItCannot) {
   }
   o.realign_scans = 3;
   o.realign_global = false;  // the window alone: 3.4 m off is out of it
+  // Three scans at the restarted odometry's origin, none of which may be mapped.
+  auto threeScans = [&](Localizer& l) {
+    for (int i = 0; i < 3; ++i) {
+      Scan s = m.scan;
+      s.sensor_pose = origin;
+      EXPECT_FALSE(l.observe(&s, map)) << "scan " << i << ": its pose is not known, it must not be mapped";
+    }
+  };
   Localizer far(o);
   far.beginRealignment({truth.x + 3.0, truth.y + 1.5, truth.yaw}, origin);
-  for (int i = 0; i < 3; ++i) {
-    Scan s = m.scan;
-    s.sensor_pose = origin;
-    EXPECT_FALSE(far.observe(&s, map)) << "scan " << i << ": its pose is not known, it must not be mapped";
-  }
+  threeScans(far);
   EXPECT_FALSE(far.realigning());
   EXPECT_EQ(far.stats().realign, "failed");
   EXPECT_NE(far.realignFailure().find("cannot re-align the restarted odometry with the saved map within 3 scans"),
@@ -301,11 +305,7 @@ TEST(Localizer, ARestartedOdometryIsReAlignedWithTheSavedMapOrSaysItCannot) {
   Localizer kept(o);
   const Pose2 prior{truth.x + 3.0, truth.y + 1.5, truth.yaw};
   kept.beginRealignment(prior, origin, /*keep_prior=*/true);
-  for (int i = 0; i < 3; ++i) {
-    Scan s = m.scan;
-    s.sensor_pose = origin;
-    EXPECT_FALSE(kept.observe(&s, map)) << "scan " << i << ": not mapped while re-aligning";
-  }
+  threeScans(kept);
   EXPECT_FALSE(kept.realigning());
   EXPECT_EQ(kept.stats().realign, "kept");
   EXPECT_TRUE(kept.realignFailure().empty()) << kept.realignFailure();
