@@ -65,15 +65,18 @@
                 <ReactiveSequence name="search">
                   <Inverter><TrolleyInView/></Inverter>
                   <!-- A blocked start (someone beside the robot) is cleared and
-                       backed out of once, as in ExploreTarget: failing at once
-                       spent all 16 viewpoints of office seed 6 in 4 s. -->
+                       backed out of (or waited for) once, as in ExploreTarget:
+                       failing at once spent all 16 viewpoints of office seed 6
+                       in 4 s. -->
                   <RecoveryNode number_of_retries="1">
                     <NavigateToPose goal="{search_goal}" radius="1.5" any_heading="true"/>
                     <Sequence name="clear_and_back_up">
                       <ClearMapAround radius="3.0"/>
-                      <ForceSuccess>
-                        <Fallback><BackUp distance="0.5"/><DriveOnHeading distance="0.5"/></Fallback>
-                      </ForceSuccess>
+                      <Fallback>
+                        <BackUp distance="0.5"/>
+                        <DriveOnHeading distance="0.5"/>
+                        <Sleep msec="2000"/>
+                      </Fallback>
                     </Sequence>
                   </RecoveryNode>
                 </ReactiveSequence>

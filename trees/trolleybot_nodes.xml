@@ -84,7 +84,7 @@
         <Action ID="InspectProposal">
             <output_port name="error_code" type="std::string" default="{error_code}">why it failed: no_path | goal_blocked | start_blocked | safety_stop | following_failed (none on success)</output_port>
             <output_port name="error_msg" type="std::string" default="{error_msg}">why it failed, in words</output_port>
-            <input_port name="give_up_after" type="int" default="2">failed drives to its viewpoint before the proposal is rejected</input_port>
+            <input_port name="give_up_after" type="int" default="2">failed drives to its viewpoint before the proposal is put off (selection.defer_time), or rejected when its selection.max_deferrals are used up</input_port>
             <input_port name="target" type="trolleybot::skills::Target" default="{target}">a proposal target</input_port>
             <MetadataFields>
                 <Metadata description="drive to the proposal&apos;s viewpoint and look; two looks without a trolley reject it"/>

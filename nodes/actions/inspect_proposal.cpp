@@ -1,7 +1,11 @@
 // InspectProposal: drive to a proposal's viewpoint (Eq. 6) and look for
 // inspect_dwell; the camera confirms a trolley on the way or there. A first
 // look without a trolley leaves the proposal inspected, a second (from
-// another viewpoint) rejects it; `give_up_after` failed drives reject it too.
+// another viewpoint) rejects it. `give_up_after` failed drives put it off
+// for selection.defer_time (someone standing in the way has gone by then),
+// and when its selection.max_deferrals are used up, reject it.
+
+#include <cstdio>
 
 #include "nodes/node_support.h"
 
@@ -20,8 +24,9 @@ class InspectProposal : public Driving {
   static bt::PortsList providedPorts() {
     bt::PortsList p = errorPorts("no_path | goal_blocked | start_blocked | safety_stop | following_failed");
     p.insert(bt::InputPort<Target>("target", "{target}", "a proposal target"));
-    p.insert(
-        bt::InputPort<int>("give_up_after", "2", "failed drives to its viewpoint before the proposal is rejected"));
+    p.insert(bt::InputPort<int>("give_up_after", "2",
+                                "failed drives to its viewpoint before the proposal is put off (selection.defer_time), "
+                                "or rejected when its selection.max_deferrals are used up"));
     return p;
   }
   static std::string loadCheck(const bt::NodeConfig& cfg, int) { return checkIntAtLeast(cfg, "give_up_after", 1); }
@@ -75,7 +80,20 @@ class InspectProposal : public Driving {
     NodeServices& c = ctx(*this);
     started_ = false;
     setError(*this, code, why);
-    if (c.memory.recordProposalFailure(target_.id) >= requireInput<int>("give_up_after")) {
+    const int failures = c.memory.recordProposalFailure(target_.id);
+    if (failures >= requireInput<int>("give_up_after")) {
+      // A drive that failed may have met someone standing in the way, or a
+      // trolley being pushed past (office seed 6: a person at the viewpoint
+      // rejected a trolley for good): put off first, as a trolley is.
+      const skills::SelectionOptions& o = c.skills.selection;
+      c.memory.clearProposalFailures(target_.id);
+      if (c.memory.putOffProposal(target_.id, c.now, o.max_deferrals, o.defer_time)) {
+        char buf[96];
+        std::snprintf(buf, sizeof buf, ": %d failed drive%s to its viewpoint, put off for %.0f s: ", failures,
+                      failures == 1 ? "" : "s", o.defer_time);
+        c.log(describe(target_) + buf + why);
+        return NodeStatus::FAILURE;
+      }
       c.mapper.judgeProposal(target_.id, world_model::ProposalState::kRejected);
       c.log(describe(target_) + " unreachable, rejected: " + why);
     } else {

@@ -436,8 +436,9 @@ TEST(SelectSearchViewpoint, SearchesOnlyTheFloorTheLidarHasNotSeenFromNearSinceT
     ASSERT_TRUE(bb->get("g").has_value()) << f.eventsText();
     EXPECT_NE(f.eventsText().find("searching from"), std::string::npos) << f.eventsText();
     counts.push_back(f.ctx.search.viewpoints.size());
-    if (looks == 1)  // the west room seen since: from the east room or its door
+    if (looks == 1) {  // the west room seen since: from the east room or its door
       for (const Vec2& v : f.ctx.search.viewpoints) EXPECT_GT(v.x(), 4.5) << v.transpose();
+    }
   }
   ASSERT_EQ(counts.size(), 2u);
   EXPECT_LT(counts[1], counts[0]) << "the west room seen since needs no viewpoint of its own";
@@ -683,6 +684,36 @@ TEST(MissionTrees, AnUnwrittenKeyBehindASubTreeRemapIsTheCallersLine) {
       << e;
 }
 
+// ------------------------------------------------------------ InspectProposal
+
+// A drive to a proposal's viewpoint that fails give_up_after times puts the
+// proposal off (someone may stand in the way for a while: office seed 6
+// rejected a trolley for good when a person stood at its viewpoint); it is
+// rejected only when its selection.max_deferrals (2) are used up.
+TEST(InspectProposal, FailedDrivesPutTheProposalOffBeforeTheyRejectIt) {
+  MissionFixture f(oneRoom({}, 12.0, 6.0));
+  f.look(0.3);
+  skills::Target t;
+  t.kind = skills::TargetKind::kProposal;
+  t.id = 7;
+  t.point = {11.0, 3.0};
+  t.goal = {12.0, 3.0, 0.0};  // the viewpoint inside the east wall: no drive gets there
+  const std::string tree = R"(<InspectProposal target="{target}" give_up_after="1"/>)";
+  auto set = [&](bt::Blackboard& b) { b.set("target", bt::Any(t)); };
+  MissionResult r;
+  for (int k = 1; k <= 2; ++k) {
+    runTree(f, tree, 5.0, &r, set);
+    EXPECT_EQ(r.outcome, "gave_up") << f.eventsText();
+    EXPECT_EQ(f.ctx.memory.proposalDeferrals(t.id), k) << f.eventsText();
+    EXPECT_TRUE(f.ctx.memory.proposalPutOff(t.id, f.ctx.now)) << "put off for selection.defer_time (60 s)";
+  }
+  EXPECT_NE(f.eventsText().find("1 failed drive to its viewpoint, put off for 60 s"), std::string::npos)
+      << f.eventsText();
+  EXPECT_EQ(f.eventsText().find("unreachable, rejected"), std::string::npos) << f.eventsText();
+  runTree(f, tree, 5.0, &r, set);
+  EXPECT_NE(f.eventsText().find("unreachable, rejected"), std::string::npos) << f.eventsText();
+}
+
 // ------------------------------------------------------------ ReturnToDock, Release
 
 TEST(ReturnToDock, EmptyHandedItFailsWithNotHolding) {
@@ -733,6 +764,32 @@ TEST(DriveOnHeading, WithNoRoomBehindTheRecoveryDrivesOn) {
   auto bb = runTree(g, R"(<DriveOnHeading distance="1.0"/>)", 5.0, &r);
   EXPECT_EQ(r.outcome, "gave_up") << g.eventsText();
   EXPECT_EQ(stringEntry(*bb, "error_code"), "no_room");
+}
+
+// Boxed in (its back 0.1 m from a wall, a box 0.15 m ahead of the bumper,
+// as when someone stands close behind it in a narrow place), ExploreTarget
+// neither backs up nor drives on: it waits 2 s before it plans once more,
+// instead of failing at once and being selected again at 4 Hz (office
+// seed 6, stop 54: 55 failed navigations in 16 s until the person left).
+TEST(ExploreTarget, BoxedInTheRecoveryWaitsBeforeItTriesAgain) {
+  hw::sim::World w = oneRoom({}, 12.0, 6.0, Pose2{0.45, 3.0, 0.0});
+  w.solids.push_back(hw::sim::Prism::box({1.75, 3.0}, {0.4, 2.0}, 0.0, 0.0, 1.0, hw::sim::PointClass::kObstacle));
+  MissionFixture f(w);
+  f.look(0.3);
+  const std::string xml = std::string(R"(<root BTCPP_format="4" main_tree_to_execute="T"><include path=")") +
+                          TROLLEYBOT_SOURCE_DIR +
+                          R"(/trees/subtrees/explore_target.xml"/><BehaviorTree ID="T">
+      <SubTree ID="ExploreTarget" target="{target}"/></BehaviorTree></root>)";
+  bt::Blackboard::Ptr bb = missionBlackboard(f.ctx.inputs);
+  ASSERT_FALSE(f.ctx.mapper.map().frontiers.empty()) << "the box hides the room's east end";
+  bb->set("target", bt::Any(frontierTarget(f.ctx.mapper.map().frontiers[0].target, {8.0, 3.0, 0.0})));
+  const double t0 = f.sim.clock().now();
+  const MissionResult r =
+      f.execute(std::make_unique<bt::Tree>(f.factory.createTreeFromText(xml, "", bb, &f.sim.clock())), 10.0);
+  EXPECT_EQ(r.outcome, "gave_up") << r.reason << "\n" << f.eventsText();
+  EXPECT_NE(f.eventsText().find("back-up: no room behind the robot"), std::string::npos) << f.eventsText();
+  EXPECT_GE(f.sim.clock().now() - t0, 2.0) << "waited before the second try\n" << f.eventsText();
+  EXPECT_LT((f.sim.pose().position() - Vec2(0.45, 3.0)).norm(), 0.05) << "it did not move";
 }
 
 // ------------------------------------------------------------ conditions
