@@ -101,15 +101,28 @@ Polygon2 explorationArea(const CliArgs& a, const hw::sim::World& world) {
 /// What became of every trolley: the world's, matched to the mission's.
 std::vector<TrolleyFate> fatesOf(const hw::sim::World& world, const hw::sim::Simulator& sim,
                                  const nodes::MissionContext& ctx, const hw::sim::Fetchability& fetchable,
-                                 const nodes::MissionResult& r) {
+                                 const hw::sim::BaseOptions& base, const nodes::MissionResult& r) {
   FateInputs in;
   const hw::sim::FaultCounts& faults = sim.faultCounts();
+  // Where the trolleys someone moved were left, and whether the base could fetch them there.
+  std::vector<int> moved;
+  std::vector<Pose2> left_at;
+  for (size_t i = 0; i < world.trolleys.size(); ++i)
+    if (!sim.trolleys()[i].collected &&
+        std::any_of(faults.moves.begin(), faults.moves.end(),
+                    [&](const hw::sim::FaultCounts::Move& m) { return m.trolley == static_cast<int>(i); })) {
+      moved.push_back(static_cast<int>(i));
+      left_at.push_back(sim.trolleys()[i].pose);
+    }
+  const std::vector<bool> fetchable_left = hw::sim::fetchableAt(world, base, left_at);
   for (size_t i = 0; i < world.trolleys.size(); ++i) {
     WorldTrolley w;
     w.start = world.trolleys[i].pose;
     w.now = sim.trolleys()[i].pose;
     w.collected = sim.trolleys()[i].collected;
     w.fetchable = i < fetchable.trolleys.size() && fetchable.trolleys[i];
+    for (size_t k = 0; k < moved.size(); ++k)
+      if (moved[k] == static_cast<int>(i)) w.fetchable_where_left = fetchable_left[k];
     const std::vector<int>& cut = faults.trolleys_cut_off;
     w.cut_off = std::find(cut.begin(), cut.end(), static_cast<int>(i)) != cut.end();
     for (const hw::sim::FaultCounts::Move& m : faults.moves)
@@ -500,7 +513,7 @@ int run(const CliArgs& a, const std::vector<std::string>& raw_args, const Resume
       writeFileAtomically(journal_dir + "/ENDED", r.outcome + "\n");
   }
 
-  const std::vector<TrolleyFate> fates = fatesOf(world, sim, ctx, fetchable, r);
+  const std::vector<TrolleyFate> fates = fatesOf(world, sim, ctx, fetchable, p.robot.base, r);
   const int collected = sim.collectedCount();
   std::vector<double> planning = ctx.navigator.planningTimes();
   std::vector<double> selection = ctx.selection_ms;

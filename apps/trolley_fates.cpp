@@ -144,6 +144,9 @@ std::vector<TrolleyFate> trolleyFates(const FateInputs& in) {
       char buf[96];
       std::snprintf(buf, sizeof buf, "behind the door that closed at %.0f s", in.door_closed_at);
       append(f.reason, buf);
+    } else if (!w.collected && !w.moves.empty() && !w.fetchable_where_left) {
+      f.fetchable = false;
+      append(f.reason, "moved to where the robot cannot fetch it");
     } else if (!f.fetchable && f.fate != "collected") {
       append(f.reason,
              in.dock_reachable ? "the robot cannot fetch it from its start" : "the robot cannot reach the dock");

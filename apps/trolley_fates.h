@@ -16,7 +16,11 @@ struct WorldTrolley {
   Pose2 now;               ///< where it is at the end
   bool collected = false;  ///< released within the dock's radius
   bool fetchable = true;   ///< the base could fetch it from its start (ground truth, at load)
-  bool cut_off = false;    ///< behind the door that closed
+  /// Moved by someone: the base could fetch it where it was left (the same
+  /// ground-truth test at `now`); a trolley moved out of reach does not
+  /// count as reachable.
+  bool fetchable_where_left = true;
+  bool cut_off = false;  ///< behind the door that closed
   struct Move {
     double t = 0.0;
     Pose2 to;

@@ -468,6 +468,15 @@ Fetchability fetchability(const World& w, const BaseOptions& base) {
   return f;
 }
 
+std::vector<bool> fetchableAt(const World& w, const BaseOptions& base, const std::vector<Pose2>& poses) {
+  std::vector<bool> out;
+  if (poses.empty()) return out;
+  const FloorGrid grid(w, 0.1, false);
+  const FetchReachability fetch(grid, w, base);
+  for (const Pose2& p : poses) out.push_back(fetch.canFetch(TrolleyModel::handlePose(p)));
+  return out;
+}
+
 void placeTrolleys(World& w, int n, uint64_t seed, const BaseOptions& base, const std::vector<Polygon2>& rooms) {
   if (n <= 0) return;
   Rng rng(seed);

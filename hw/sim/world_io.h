@@ -84,6 +84,9 @@ struct Fetchability {
   std::vector<bool> trolleys;
 };
 Fetchability fetchability(const World& world, const BaseOptions& base);
+/// The same test for trolleys standing at `poses` in `world` (someone moved
+/// them there): whether the base could fetch each from there.
+std::vector<bool> fetchableAt(const World& world, const BaseOptions& base, const std::vector<Pose2>& poses);
 
 /// Every coordinate of a world lies within this of its origin [m]: larger
 /// worlds (or a wall to 1e12 m) are rejected where they are loaded.

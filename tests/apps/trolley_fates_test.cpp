@@ -81,6 +81,31 @@ TEST(TrolleyFates, ATrolleyDeliveredUnderAnotherIdIsCollectedAndNamesBoth) {
 // The other fates as before: one the camera never confirmed, one given up,
 // one still in the gripper, one released outside the dock, and a moved one
 // whose only track went gone.
+// Office seed 8 resumed (stop 54): a trolley moved to where the robot
+// could not take it from was given up. One left where the base cannot
+// fetch it is not counted reachable, and the reason says so; one moved to
+// open floor still counts.
+TEST(TrolleyFates, ATrolleyMovedOutOfTheBasesReachIsNotCountedReachable) {
+  FateInputs in = base();
+  WorldTrolley stuck = atStart({10, 14, 0}, false);
+  stuck.moves.push_back({753.0, {9.8, 3.0, 0}});
+  stuck.now = {9.8, 3.0, 0};
+  stuck.fetchable_where_left = false;
+  WorldTrolley open = stuck;
+  open.start = {4, 4, 0};
+  open.moves = {{300.0, {5, 8, 0}}};
+  open.now = {5, 8, 0};
+  open.fetchable_where_left = true;
+  in.world = {stuck, open};
+  in.mission = {known(3, KnownTrolley::State::kFailed, {9.8, 3.0, 0}, "approach failed")};
+  in.mission[0].found_at = Pose2{9.8, 3.0, 0};
+  const std::vector<TrolleyFate> f = trolleyFates(in);
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_FALSE(f[0].fetchable);
+  EXPECT_NE(f[0].reason.find("moved to where the robot cannot fetch it"), std::string::npos) << f[0].reason;
+  EXPECT_TRUE(f[1].fetchable) << f[1].reason;
+}
+
 TEST(TrolleyFates, TheOtherFatesSayWhatBecameOfEachTrolley) {
   FateInputs in = base();
   in.outcome = "timeout";

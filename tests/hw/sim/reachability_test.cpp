@@ -127,5 +127,24 @@ TEST(CarReachability, NoTrolleyIsParkedWhereItCutsOffATrolleysApproach) {
   }
 }
 
+// A trolley someone moved is judged where it was left: in the open it can
+// be fetched; across the 1 m strip, with its handle against a wall or
+// beyond a wall it cannot. The report counts only the former as
+// reachable (the fault benches' "every trolley that stays reachable").
+TEST(CarReachability, AMovedTrolleyIsFetchableOnlyWhereTheBaseCanTakeItFrom) {
+  const World w = doorWorld(2.0, true);
+  const std::vector<bool> f = fetchableAt(w, RobotBase{},
+                                          {{4.0, 6.0, 0.0},            // open floor, handle to the start
+                                           {6.6, 1.0, M_PI / 2},       // in the strip, across it
+                                           {0.5 + 0.35, 6.0, 0.0},     // its handle at the west wall
+                                           {11.0 - 0.35, 6.0, 0.0}});  // beyond the strip's wall, closed off
+  ASSERT_EQ(f.size(), 4u);
+  EXPECT_TRUE(f[0]);
+  EXPECT_FALSE(f[1]);
+  EXPECT_FALSE(f[2]);
+  EXPECT_FALSE(f[3]);
+  EXPECT_TRUE(fetchableAt(w, RobotBase{}, {}).empty());
+}
+
 }  // namespace
 }  // namespace trolleybot::hw::sim
