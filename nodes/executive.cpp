@@ -59,6 +59,8 @@ Executive::Executive(MissionContext& context, bt::Tree& tree, const ExecutiveOpt
   ctx_.navigator.setWorkers(&workers_);
   ctx_.mapper.setWorkers(&workers_);
   ctx_.workers = &workers_;
+  // A journal resumed in the middle of a re-alignment after a jump: its end is logged as if never stopped.
+  jump_realigning_ = ctx_.localizer.realigning() && ctx_.localizer.realignKeepsPrior();
 }
 
 void Executive::subscribe(bt::Tree& tree) {

@@ -55,9 +55,9 @@ namespace trolleybot::nodes {
 /// HybridMapper::write.) Its record is "mission" in this version; versions 1
 /// (no search), 2 (no trolley's lidar_seen), 3 (no localizer's drift
 /// budget nor dock sightings), 4 (no trolley's lidar_looked), 5 (no
-/// trolley's arrival), 6 (no localizer's dock jumps) and 7 (no trolley's
-/// gone_at) are still read.
-constexpr uint32_t kMissionStateVersion = 8;
+/// trolley's arrival), 6 (no localizer's dock jumps), 7 (no trolley's
+/// gone_at) and 8 (no localizer's re-alignment under way) are still read.
+constexpr uint32_t kMissionStateVersion = 9;
 void saveMissionState(const MissionContext& ctx, const MissionTally& tally, ArchiveWriter& w);
 struct ResumedState {
   double start_time = 0.0;  ///< [s] on the robot's clock, when the mission first started

@@ -473,6 +473,12 @@ void Localizer::save(ArchiveWriter& w) const {
   w.i32(stats_.dock_jumps);
   w.i32(dock_far_run_);
   for (double v : dock_far_sum_) w.f64(v);
+  // Version 9: a re-alignment under way (a kill between an odometry jump
+  // and its fix must not resume believing the jump).
+  w.i32(realign_left_);
+  w.boolean(realign_keeps_prior_);
+  w.i32(stats_.realign_scans);
+  w.str(stats_.realign);
 }
 
 void Localizer::load(ArchiveReader& r) {
@@ -509,6 +515,15 @@ void Localizer::load(ArchiveReader& r) {
     dock_far_run_ = r.i32("refused dock sightings in a row");
     if (stats_.dock_jumps < 0 || dock_far_run_ < 0) r.fail("a negative count of the dock's sightings");
     for (double& v : dock_far_sum_) v = r.finite("the far sightings' sum");
+  }
+  realign_left_ = 0;
+  realign_keeps_prior_ = false;
+  if (r.version() >= 9) {
+    realign_left_ = r.i32("re-alignment's scans left");
+    realign_keeps_prior_ = r.boolean("re-alignment keeps its prior");
+    stats_.realign_scans = r.i32("re-alignment's scans");
+    if (realign_left_ < 0 || stats_.realign_scans < 0) r.fail("a negative count of re-alignment scans");
+    stats_.realign = r.str("re-alignment's outcome");
   }
 }
 

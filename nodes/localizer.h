@@ -63,6 +63,9 @@ class Localizer {
   bool realigning() const { return realign_left_ > 0; }
   /// Why the re-alignment failed; empty while it has not.
   const std::string& realignFailure() const { return realign_failure_; }
+  /// The re-alignment under way keeps its prior when no scan fixes the pose
+  /// (one after an odometry jump, not after a restart).
+  bool realignKeepsPrior() const { return realign_keeps_prior_; }
 
   struct Stats {
     int matches = 0;                   ///< tried

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <random>
 
+#include "nodes/journal.h"
 #include "tests/support/mission_fixture.h"
 
 namespace trolleybot::nodes {
@@ -244,10 +245,10 @@ TEST(Localizer, ACorrectionRoundTripsThroughTheJournal) {
   }
   EXPECT_GT(a.stats().applied, 0);
   EXPECT_LT((a.correct(off).position() - m.scan.sensor_pose.position()).norm(), 0.1);
-  ArchiveWriter w("mission", 7);  // the mission record's version that holds the dock's jumps
+  ArchiveWriter w("mission", kMissionStateVersion);
   a.save(w);
   Localizer b(o);
-  ArchiveReader r(w.finish(), "mission.bin", "mission", 7);
+  ArchiveReader r(w.finish(), "mission.bin", "mission", kMissionStateVersion);
   b.load(r);
   r.end();
   EXPECT_EQ(b.correction().x, a.correction().x);
@@ -429,14 +430,42 @@ TEST(ScanMatcher, TheWholeMapSearchFindsTheTruePoseAndPrunes) {
 
 /// `l` saved in the mission record's version and loaded into a new one.
 Localizer throughTheJournal(const Localizer& l, const world_model::LocalizationOptions& o) {
-  ArchiveWriter w("mission", 7);
+  ArchiveWriter w("mission", kMissionStateVersion);
   l.save(w);
   const std::string data = w.finish();
-  ArchiveReader r(data, "test", "mission", 7);
+  ArchiveReader r(data, "test", "mission", kMissionStateVersion);
   Localizer back(o);
   back.load(r);
   r.end();
   return back;
+}
+
+// A re-alignment under way (after an odometry jump: the robot holds until
+// a scan fixes the pose) is part of the journal: a mission killed during it
+// goes on re-aligning when resumed, rather than driving on the prior alone.
+TEST(Localizer, AReAlignmentUnderWayGoesOnAfterTheJournal) {
+  Mapped m(twoRooms(12.0, 6.0, 1.0, Pose2{2.0, 2.0, 0.3}));
+  const Pose2 truth = m.scan.sensor_pose;
+  const Pose2 odom{5.0, -3.0, 1.0};  // where the jumped odometry has the sensor
+  world_model::LocalizationOptions o;
+  Localizer l(o);
+  l.beginRealignment({truth.x + 0.6, truth.y - 0.4, truth.yaw + 0.08}, odom, /*keep_prior=*/true);
+  Localizer back = throughTheJournal(l, o);
+  ASSERT_TRUE(back.realigning());
+  EXPECT_TRUE(back.realignKeepsPrior());
+  Scan s = m.scan;
+  s.sensor_pose = odom;
+  EXPECT_TRUE(back.observe(&s, m.f.ctx.mapper.map())) << back.stats().last_rejection;
+  EXPECT_EQ(back.stats().realign, "done");
+  EXPECT_LT((back.correct(odom).position() - truth.position()).norm(), 0.06);
+  // A record of version 8 holds none: read, it re-aligns no more.
+  ArchiveWriter w("mission", 8);
+  l.save(w);
+  const std::string data = w.finish();
+  ArchiveReader r(data, "test", "mission", 8);
+  Localizer old(o);
+  old.load(r);
+  EXPECT_FALSE(old.realigning());
 }
 
 TEST(Localizer, TheDocksMarkerPullsThePoseToWhereItPutsTheRobotUnlessItIsFar) {
