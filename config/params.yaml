@@ -199,6 +199,7 @@ skills:
     block_horizon: 3.0         # [m] a block further along the path than this is checked again next period, not re-planned for yet (0 = the whole path)
     stall_time: 5.0            # [s] no progress this long while driving: re-plan (a straight move fails)
     viewpoint_range: 3.0       # [m] a frontier the robot could not drive to is looked at once from a viewpoint this near (0 = off)
+    request_budget: 4.0        # Hybrid A* expansions one navigation request may spend over all its goal candidates, in planning.max_expansions; the candidates left are skipped (0 = no limit)
   safety:                      # the act stage's safety guard
     margin: 0.03               # [m] the safety check stops a command bringing the footprint this near a return
     stop_patience: 1.0         # [s] stopped by the safety check this long within twice this span: the navigation fails (the tree recovers)

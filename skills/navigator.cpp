@@ -69,8 +69,14 @@ std::unique_ptr<HybridAStar> Navigator::plannerFor(const world_model::HybridMap&
 PlanAttempt Navigator::planTo(const world_model::HybridMap& map, const Pose2& from, const NavigationGoal& goal,
                               WorkMeter* meter, PlannedPath* out) const {
   const double margin = options_.planning.clearance_margin;
+  int64_t searched = 0;  // over every search below (the request's budget)
+  auto search = [&](const HybridAStar& p) {
+    PlanResult x = p.plan(from, goal.pose, goal.any_heading, meter);
+    searched += x.expansions;
+    return x;
+  };
   std::unique_ptr<HybridAStar> planner = plannerFor(map, goal, margin, false, meter);
-  PlanResult r = planner->plan(from, goal.pose, goal.any_heading, meter);
+  PlanResult r = search(*planner);
   // Too near something to keep the margin where it stands (after an
   // approach, beside a wall, holding a trolley just taken from beside a
   // table): leave no nearer to anything than it is, within escape_radius,
@@ -79,7 +85,7 @@ PlanAttempt Navigator::planTo(const world_model::HybridMap& map, const Pose2& fr
   bool escaping = false;  // the narrower margins below leave the start the same way
   if (r.status == PlanResult::Status::kStartBlocked) {
     planner = plannerFor(map, goal, margin, true, meter);
-    r = planner->plan(from, goal.pose, goal.any_heading, meter);
+    r = search(*planner);
     escaping = r.status != PlanResult::Status::kStartBlocked;
   }
   // The body itself touches something in the map (a return at the
@@ -87,14 +93,14 @@ PlanAttempt Navigator::planTo(const world_model::HybridMap& map, const Pose2& fr
   // where the robot stands taken as free — it stands there, so they are.
   auto withoutMargin = [&] {
     planner = plannerFor(map, goal, 0.0, false, meter);
-    r = planner->plan(from, goal.pose, goal.any_heading, meter);
+    r = search(*planner);
     if (r.status != PlanResult::Status::kStartBlocked) return;
     NavigationGoal g = goal;
     const VehicleGeometry v = vehicleGeometryOf(robot_, goal.holding);
     g.passable.push_back(transformPolygon(from, rectanglePolygon({-v.rear_overhang - 0.1, -v.width / 2 - 0.1},
                                                                  {v.front_overhang + 0.1, v.width / 2 + 0.1})));
     planner = plannerFor(map, g, 0.0, false, meter);
-    r = planner->plan(from, goal.pose, goal.any_heading, meter);
+    r = search(*planner);
   };
   if (r.status == PlanResult::Status::kStartBlocked) withoutMargin();
   if (r.status == PlanResult::Status::kNoPath || r.status == PlanResult::Status::kBudgetExhausted ||
@@ -105,12 +111,12 @@ PlanAttempt Navigator::planTo(const world_model::HybridMap& map, const Pose2& fr
     // half of it (the follower keeps within a few centimetres; the
     // executive's safety check stays).
     std::unique_ptr<HybridAStar> narrow = plannerFor(map, goal, 0.5 * margin, escaping, meter);
-    PlanResult n = narrow->plan(from, goal.pose, goal.any_heading, meter);
+    PlanResult n = search(*narrow);
     if (!n.found() && r.status != PlanResult::Status::kGoalBlocked) {
       // A door the robot drove in through can look narrower from inside
       // (its jambs seen up close): a fifth of the margin, the last try.
       narrow = plannerFor(map, goal, 0.2 * margin, escaping, meter);
-      n = narrow->plan(from, goal.pose, goal.any_heading, meter);
+      n = search(*narrow);
     }
     if (n.found()) {
       r = n;
@@ -124,6 +130,7 @@ PlanAttempt Navigator::planTo(const world_model::HybridMap& map, const Pose2& fr
   a.status = r.status;
   a.reason = r.reason;
   a.expansions = r.expansions;
+  a.searched = searched;
   a.boxed_in = r.start_boxed_in;
   if (!r.found()) return a;
   out->goal = goal;
@@ -143,13 +150,20 @@ RequestOutcome Navigator::planRequest(const world_model::HybridMap& map, const P
   FreeSpace space(free_space_);  // this job's own checker, on this map
   space.setMeter(meter);
   const PlanAttempt* before = nullptr;  // the last search tried
+  const double budget = options_.navigation.request_budget * static_cast<double>(options_.planning.max_expansions);
+  int64_t searched = 0;
   for (size_t i = 0; i < candidates.size(); ++i) {
     if (meter && meter->cancelled()) break;
     const GoalCandidate& c = candidates[i];
     PlanAttempt skip;
     skip.skipped = true;
     NavigationGoal g = c.goal;
-    if (c.unless_trapped && before && before->trapped()) {
+    // Past the budget only the candidates that are not a search to a given
+    // pose are tried (a free pose near the goal, a viewpoint: cheap to find,
+    // mostly near).
+    if (c.kind == GoalCandidate::Kind::kPose && budget > 0.0 && static_cast<double>(searched) >= budget) {
+      skip.reason = "the request's search budget is spent (" + std::to_string(searched) + " expansions)";
+    } else if (c.unless_trapped && before && before->trapped()) {
       skip.reason = "the robot could not leave where it stands";
     } else if (c.only_if_goal_blocked && !(before && before->status == PlanResult::Status::kGoalBlocked)) {
       skip.reason = "the goal before it was not blocked";
@@ -176,6 +190,7 @@ RequestOutcome Navigator::planRequest(const world_model::HybridMap& map, const P
     PlannedPath path;
     out.attempts.push_back(planTo(map, from, g, meter, &path));
     before = &out.attempts.back();
+    searched += before->searched;
     if (before->status == PlanResult::Status::kFound) {
       out.chosen = static_cast<int>(i);
       path.blocked_when_planned = space.pathBlocked(map, path.poses, from, g.holding).has_value();

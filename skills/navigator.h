@@ -68,6 +68,7 @@ struct PlanAttempt {
   PlanResult::Status status = PlanResult::Status::kNoPath;
   std::string reason;
   int64_t expansions = 0;
+  int64_t searched = 0;  ///< expansions of every search the attempt ran (up to four: the margins, none)
   bool boxed_in = false;
   bool skipped = false;  ///< the candidate had no pose to try (no free pose, no viewpoint, too little clearance)
   /// Could not leave the start: blocked there, or boxed in (its corridor

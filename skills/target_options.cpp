@@ -109,7 +109,10 @@ const OptionTable<NavigationOptions>& navigationOptionTable() {
           .number("stall_time", &O::stall_time, 0.5, 600.0, "s",
                   "no progress this long while driving: re-plan (a straight move fails)")
           .number("viewpoint_range", &O::viewpoint_range, 0.0, 20.0, "m",
-                  "a frontier the robot could not drive to is looked at once from a viewpoint this near (0 = off)");
+                  "a frontier the robot could not drive to is looked at once from a viewpoint this near (0 = off)")
+          .number("request_budget", &O::request_budget, 0.0, 1000.0, "",
+                  "Hybrid A* expansions one navigation request may spend over all its goal candidates, in "
+                  "planning.max_expansions; the candidates left are skipped (0 = no limit)");
   return t;
 }
 

@@ -45,7 +45,21 @@
                           <IsTargetKind target_kind="{target_kind}" kind="proposal"/>
                           <ReactiveSequence>
                             <Inverter><TrolleyInView/></Inverter>
-                            <InspectProposal target="{target}"/>
+                            <!-- As in ExploreTarget: a failed drive is retried once
+                                 after clearing what the scan sees through and
+                                 backing up (or waiting, boxed in: such a failure
+                                 does not count against the proposal). -->
+                            <RecoveryNode number_of_retries="1">
+                              <InspectProposal target="{target}"/>
+                              <Sequence name="clear_and_back_up">
+                                <ClearMapAround radius="3.0"/>
+                                <Fallback>
+                                  <BackUp distance="0.5"/>
+                                  <DriveOnHeading distance="0.5"/>
+                                  <Sleep msec="2000"/>
+                                </Fallback>
+                              </Sequence>
+                            </RecoveryNode>
                           </ReactiveSequence>
                         </Sequence>
                         <Sequence>

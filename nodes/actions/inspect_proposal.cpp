@@ -3,7 +3,8 @@
 // look without a trolley leaves the proposal inspected, a second (from
 // another viewpoint) rejects it. `give_up_after` failed drives put it off
 // for selection.defer_time (someone standing in the way has gone by then),
-// and when its selection.max_deferrals are used up, reject it.
+// and when its selection.max_deferrals are used up, reject it. A drive that
+// failed because the robot could not leave where it stands does not count.
 
 #include <cstdio>
 
@@ -80,6 +81,14 @@ class InspectProposal : public Driving {
     NodeServices& c = ctx(*this);
     started_ = false;
     setError(*this, code, why);
+    // A robot that cannot leave where it stands is no fault of the
+    // proposal (office seed 5, stop 55: boxed in, five proposals took two
+    // failures each in 2 s, one of them a trolley); the tree's recovery
+    // backs up or waits.
+    if (c.navigator.lastPlanTrapped()) {
+      c.log(describe(target_) + ": viewpoint not reached: " + why + " (the robot's start: not counted against it)");
+      return NodeStatus::FAILURE;
+    }
     const int failures = c.memory.recordProposalFailure(target_.id);
     if (failures >= requireInput<int>("give_up_after")) {
       // A drive that failed may have met someone standing in the way, or a

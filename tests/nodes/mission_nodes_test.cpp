@@ -714,6 +714,39 @@ TEST(InspectProposal, FailedDrivesPutTheProposalOffBeforeTheyRejectIt) {
   EXPECT_NE(f.eventsText().find("unreachable, rejected"), std::string::npos) << f.eventsText();
 }
 
+// Boxed in (as in ExploreTarget.BoxedInTheRecoveryWaitsBeforeItTriesAgain),
+// a failed drive is the robot's, not the proposal's: not counted against
+// it (office seed 5, stop 55: five proposals took two failures each in 2 s,
+// one of them a trolley).
+TEST(InspectProposal, ADriveTheBoxedInRobotCannotStartIsNotCountedAgainstIt) {
+  hw::sim::World w = oneRoom({}, 12.0, 6.0, Pose2{0.45, 3.0, 0.0});
+  w.solids.push_back(hw::sim::Prism::box({1.75, 3.0}, {0.4, 2.0}, 0.0, 0.0, 1.0, hw::sim::PointClass::kObstacle));
+  MissionFixture f(w);
+  f.look(0.3);
+  // The goal: the first pose on the known floor beside the box (the box
+  // hides the rest) whose footprint keeps the margin and more.
+  std::optional<Pose2> goal;
+  for (double x = 0.6; x < 3.0 && !goal; x += 0.1)
+    for (double y = 0.6; y < 5.4 && !goal; y += 0.1)
+      if (std::abs(y - 3.0) > 1.0 &&
+          f.ctx.navigator.freeSpace().clearance(f.ctx.mapper.map(), {x, y, 0.0}, false) > 0.15)
+        goal = Pose2{x, y, 0.0};
+  ASSERT_TRUE(goal.has_value());
+  skills::Target t;
+  t.kind = skills::TargetKind::kProposal;
+  t.id = 7;
+  t.point = goal->transform({1.0, 0.0});
+  t.goal = *goal;
+  MissionResult r;
+  for (int k = 0; k < 3; ++k)
+    runTree(f, R"(<InspectProposal target="{target}" give_up_after="1"/>)", 2.0, &r,
+            [&](bt::Blackboard& b) { b.set("target", bt::Any(t)); });
+  EXPECT_EQ(r.outcome, "gave_up") << f.eventsText();
+  EXPECT_NE(f.eventsText().find("not counted against it"), std::string::npos) << f.eventsText();
+  EXPECT_EQ(f.ctx.memory.proposalDeferrals(t.id), 0) << f.eventsText();
+  EXPECT_EQ(f.eventsText().find("unreachable, rejected"), std::string::npos) << f.eventsText();
+}
+
 // ------------------------------------------------------------ ReturnToDock, Release
 
 TEST(ReturnToDock, EmptyHandedItFailsWithNotHolding) {

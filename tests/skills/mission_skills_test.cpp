@@ -282,6 +282,49 @@ TEST(Navigator, AReplanKeepsTheCandidateTheNavigationChose) {
   EXPECT_LT((f.sim.pose().position() - goal.position()).norm(), 0.25);
 }
 
+// skills.navigation.request_budget: one request's searches stop once they
+// have spent its budget; the pose candidates left are skipped and say why,
+// a free pose near a point is still looked for. Office seed 19 (stop 55):
+// 19 pre-grasp candidates that each ran out of expansions planned for 95 s
+// of simulated time while the robot stood.
+TEST(Navigator, ARequestsSearchesStopWhenTheyHaveSpentItsBudget) {
+  auto attemptsWith = [](double budget) {
+    skills::SkillsOptions o;
+    o.planning.max_expansions = 5;      // too few to find the way round the wall
+    o.planning.unknown_blocks = false;  // the goals behind the wall are not blocked for being unseen
+    o.navigation.request_budget = budget;
+    hw::sim::World w = oneRoom({}, 12.0, 6.0, Pose2{2.0, 3.0, 0.0});
+    w.solids.push_back(hw::sim::Prism::wall({6.0, 0.0}, {6.0, 4.5}, 0.2));  // a way round it at y > 4.6
+    MissionFixture f(w, o);
+    f.look(1.0);
+    std::vector<GoalCandidate> g;
+    for (double y : {1.0, 1.5, 2.0, 2.5, 3.0}) {
+      GoalCandidate c;
+      c.goal.pose = {9.0, y, M_PI};  // facing back: a turn the robot has to search for
+      g.push_back(c);
+    }
+    GoalCandidate near;
+    near.kind = GoalCandidate::Kind::kFreePoseNear;
+    near.point = {9.0, 2.0};
+    near.r_min = 0.0;
+    near.r_max = 1.0;
+    g.push_back(near);
+    EXPECT_FALSE(f.ctx.navigator.start(f.ctx.mapper.map(), f.sim.pose(), g, f.sim.clock().now()))
+        << f.ctx.navigator.chosenCandidate();
+    return f.ctx.navigator.attempts();
+  };
+  const std::vector<PlanAttempt> capped = attemptsWith(2.0), all = attemptsWith(0.0);
+  ASSERT_EQ(capped.size(), 6u);
+  ASSERT_EQ(all.size(), 6u);
+  int skipped = 0;
+  for (const PlanAttempt& a : capped)
+    if (a.skipped && a.reason.find("the request's search budget is spent") != std::string::npos) ++skipped;
+  EXPECT_GE(skipped, 3) << "the first search or two spend 2 x 5 expansions";
+  EXPECT_FALSE(capped.back().skipped) << "the free pose near the point is still tried";
+  for (const PlanAttempt& a : all) EXPECT_FALSE(a.skipped) << a.reason;
+  EXPECT_EQ(all.front().status, PlanResult::Status::kBudgetExhausted);
+}
+
 // skills.navigation.block_horizon: a block far along the path (someone
 // crossing a corridor ahead) is checked again next period, not re-planned
 // for; the same block re-plans once the robot comes within the horizon.
