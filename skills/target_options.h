@@ -150,7 +150,7 @@ struct NavigationOptions {
   /// goal candidates (each may search three times: at the margin, at half
   /// and at a fifth of it), as a multiple of planning.max_expansions; the
   /// pose candidates left are then skipped (0 = no limit). Office seed 19 (stop
-  /// 55): an approach whose 19 pre-grasp candidates all ran out of budget
+  /// 55): an approach whose pre-grasp candidates all ran out of budget
   /// planned for 95 s of simulated time while the robot stood, three times
   /// over, until the progress check ended the mission.
   double request_budget = 4.0;

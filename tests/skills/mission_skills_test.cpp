@@ -285,7 +285,7 @@ TEST(Navigator, AReplanKeepsTheCandidateTheNavigationChose) {
 // skills.navigation.request_budget: one request's searches stop once they
 // have spent its budget; the pose candidates left are skipped and say why,
 // a free pose near a point is still looked for. Office seed 19 (stop 55):
-// 19 pre-grasp candidates that each ran out of expansions planned for 95 s
+// pre-grasp candidates that each ran out of expansions planned for 95 s
 // of simulated time while the robot stood.
 TEST(Navigator, ARequestsSearchesStopWhenTheyHaveSpentItsBudget) {
   auto attemptsWith = [](double budget) {
