@@ -18,7 +18,19 @@
                   <Fallback>
                     <Sequence>
                       <IsTargetKind target_kind="{target_kind}" kind="proposal"/>
-                      <InspectProposal target="{target}"/>
+                      <!-- As in find_and_fetch.xml: a failed drive is retried once after
+                           clearing and backing up (or waiting, boxed in). -->
+                      <RecoveryNode number_of_retries="1">
+                        <InspectProposal target="{target}"/>
+                        <Sequence>
+                          <ClearMapAround radius="3.0"/>
+                          <Fallback>
+                            <BackUp distance="0.5"/>
+                            <DriveOnHeading distance="0.5"/>
+                            <Sleep msec="2000"/>
+                          </Fallback>
+                        </Sequence>
+                      </RecoveryNode>
                     </Sequence>
                     <NavigateTo target="{target}"/>
                   </Fallback>
