@@ -276,10 +276,9 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
     retry_at_ = c.now + 1.0;
     return true;
   }
-  /// Nothing at all is reachable: every frontier left is given up, every
-  /// pending proposal rejected and every confirmed trolley without a way to
-  /// it given up (the building is explored as far as the robot can go) — of
-  /// the kinds this selection considered: a tree that
+  /// Nothing at all is reachable: every frontier left is given up and every
+  /// pending proposal rejected (the building is explored as far as the
+  /// robot can go) — of the kinds this selection considered: a tree that
   /// never selects proposals leaves them pending, and ExplorationComplete
   /// says so.
   NodeStatus nothingLeft(NodeServices& c, const skills::SelectionInput& in) {
@@ -302,19 +301,6 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
         c.mapper.judgeProposal(p.id, world_model::ProposalState::kRejected);
         c.log("proposal " + std::to_string(p.id) + ": unreachable, rejected");
       }
-    // A confirmed trolley no way leads to (office seed 3, stop 55: seen at
-    // 667 s, the mission "not complete" with one trolley left): given up
-    // with the reason, as the frontiers are.
-    for (int id : st.dropped_trolleys) {
-      const skills::KnownTrolley* k = c.trolleys.find(id);
-      if (!in.trolleys_wanted || !k || k->state != skills::KnownTrolley::State::kSeen) continue;
-      char buf[160];
-      std::snprintf(buf, sizeof buf,
-                    "unreachable: no path to its pre-grasp pose from (%.2f, %.2f) with nothing else left",
-                    c.state.pose.x, c.state.pose.y);
-      c.trolleys.setState(id, skills::KnownTrolley::State::kFailed, c.now, buf);
-      c.log("gave up on trolley " + std::to_string(id) + ": " + buf);
-    }
     setError(*this, "nothing_left", msg);
     return NodeStatus::FAILURE;
   }

@@ -67,25 +67,6 @@ TEST(SelectNextTarget, NothingLeftIsAFailureWithItsCode) {
   EXPECT_FALSE(bb->get("t").has_value());
 }
 
-// A confirmed trolley no path leads to (here walled off) is given up with
-// the reason once nothing else is left: the mission ends complete, not "1
-// trolleys left" (office seed 3, stop 55).
-TEST(SelectNextTarget, WithNothingElseLeftATrolleyNoWayLeadsToIsGivenUp) {
-  const Pose2 trolley{1.2, 2.0, 0.0};
-  hw::sim::World w = oneRoom({trolley}, 8.0, 4.0, Pose2{5.5, 2.0, 0.0});
-  w.solids.push_back(hw::sim::Prism::wall({2.5, 0.0}, {2.5, 4.0}, 0.2));  // no door
-  MissionFixture f(w);
-  f.look(0.5);
-  ASSERT_FALSE(f.see({trolley}).empty()) << "confirmed in view";
-  MissionResult r;
-  const auto bb = runTree(f, R"(<SelectNextTarget target="{t}" target_kind="{k}"/>)", 20.0, &r);
-  EXPECT_EQ(stringEntry(*bb, "error_code"), "nothing_left") << stringEntry(*bb, "k") << "\n" << f.eventsText();
-  ASSERT_EQ(f.ctx.trolleys.trolleys().size(), 1u);
-  EXPECT_EQ(f.ctx.trolleys.trolleys()[0].state, skills::KnownTrolley::State::kFailed) << f.eventsText();
-  EXPECT_NE(f.ctx.trolleys.trolleys()[0].reason.find("no path to its pre-grasp pose"), std::string::npos)
-      << f.ctx.trolleys.trolleys()[0].reason;
-}
-
 TEST(SelectNextTarget, AKindsValueFromTheBlackboardIsCheckedWhenTicked) {
   MissionFixture f(oneRoom({}, 12.0, 6.0));
   f.look(0.3);
