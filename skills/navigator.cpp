@@ -149,6 +149,9 @@ RequestOutcome Navigator::planRequest(const world_model::HybridMap& map, const P
   RequestOutcome out;
   FreeSpace space(free_space_);  // this job's own checker, on this map
   space.setMeter(meter);
+  // At most one attempt per candidate: `before` points into it, so it must
+  // not reallocate.
+  out.attempts.reserve(candidates.size());
   const PlanAttempt* before = nullptr;  // the last search tried
   const double budget = options_.navigation.request_budget * static_cast<double>(options_.planning.max_expansions);
   int64_t searched = 0;
