@@ -104,16 +104,17 @@ std::vector<TrolleyFate> fatesOf(const hw::sim::World& world, const hw::sim::Sim
                                  const hw::sim::BaseOptions& base, const nodes::MissionResult& r) {
   FateInputs in;
   const hw::sim::FaultCounts& faults = sim.faultCounts();
-  // Where the trolleys someone moved were left, and whether the base could fetch them there.
-  std::vector<int> moved;
+  // Where the trolleys someone moved were left (left_index: each one's place
+  // in left_at, or -1), and whether the base could fetch them there.
+  std::vector<int> left_index(world.trolleys.size(), -1);
   std::vector<Pose2> left_at;
-  for (size_t i = 0; i < world.trolleys.size(); ++i)
-    if (!sim.trolleys()[i].collected &&
-        std::any_of(faults.moves.begin(), faults.moves.end(),
-                    [&](const hw::sim::FaultCounts::Move& m) { return m.trolley == static_cast<int>(i); })) {
-      moved.push_back(static_cast<int>(i));
+  for (const hw::sim::FaultCounts::Move& m : faults.moves) {
+    const size_t i = static_cast<size_t>(m.trolley);
+    if (i < left_index.size() && left_index[i] < 0 && !sim.trolleys()[i].collected) {
+      left_index[i] = static_cast<int>(left_at.size());
       left_at.push_back(sim.trolleys()[i].pose);
     }
+  }
   const std::vector<bool> fetchable_left = hw::sim::fetchableAt(world, base, left_at);
   for (size_t i = 0; i < world.trolleys.size(); ++i) {
     WorldTrolley w;
@@ -121,8 +122,7 @@ std::vector<TrolleyFate> fatesOf(const hw::sim::World& world, const hw::sim::Sim
     w.now = sim.trolleys()[i].pose;
     w.collected = sim.trolleys()[i].collected;
     w.fetchable = i < fetchable.trolleys.size() && fetchable.trolleys[i];
-    for (size_t k = 0; k < moved.size(); ++k)
-      if (moved[k] == static_cast<int>(i)) w.fetchable_where_left = fetchable_left[k];
+    if (left_index[i] >= 0) w.fetchable_where_left = fetchable_left[static_cast<size_t>(left_index[i])];
     const std::vector<int>& cut = faults.trolleys_cut_off;
     w.cut_off = std::find(cut.begin(), cut.end(), static_cast<int>(i)) != cut.end();
     for (const hw::sim::FaultCounts::Move& m : faults.moves)

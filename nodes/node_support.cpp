@@ -106,12 +106,25 @@ bt::NodeStatus GripperAction::releaseWhenStill() {
   return poll();
 }
 
+namespace {
+void logPutOff(NodeServices& c, const std::string& who, const std::string& why) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, " put off for %.0f s: ", c.skills.selection.defer_time);
+  c.log(who + buf + why);
+}
+}  // namespace
+
 bool putOffTrolley(NodeServices& c, skills::KnownTrolley* k, const std::string& why) {
   if (!c.memory.putOffTrolley(k->id, c.now, c.skills.selection.max_deferrals, c.skills.selection.defer_time))
     return false;
-  char buf[64];
-  std::snprintf(buf, sizeof buf, " put off for %.0f s: ", c.skills.selection.defer_time);
-  c.log("trolley " + std::to_string(k->id) + buf + why);
+  logPutOff(c, "trolley " + std::to_string(k->id), why);
+  return true;
+}
+
+bool putOffProposal(NodeServices& c, int id, const std::string& who, const std::string& why) {
+  if (!c.memory.putOffProposal(id, c.now, c.skills.selection.max_deferrals, c.skills.selection.defer_time))
+    return false;
+  logPutOff(c, who, why);
   return true;
 }
 

@@ -130,6 +130,8 @@ void addNode(bt::BehaviorTreeFactory& f, const std::string& id, bt::NodeType typ
 /// Puts trolley `k` off for selection.defer_time while it has deferrals left
 /// (selection.max_deferrals); false when none is left (the caller gives it up).
 bool putOffTrolley(NodeServices& c, skills::KnownTrolley* k, const std::string& why);
+/// The same for proposal `id`; the log says `who` + " put off for T s: " + `why`.
+bool putOffProposal(NodeServices& c, int id, const std::string& who, const std::string& why);
 
 // One registration function per node file.
 void registerSelectNextTarget(bt::BehaviorTreeFactory& f, const ServicesPtr& c);

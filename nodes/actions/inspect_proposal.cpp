@@ -6,8 +6,6 @@
 // and when its selection.max_deferrals are used up, reject it. A drive that
 // failed because the robot could not leave where it stands does not count.
 
-#include <cstdio>
-
 #include "nodes/node_support.h"
 
 namespace trolleybot::nodes {
@@ -94,15 +92,10 @@ class InspectProposal : public Driving {
       // A drive that failed may have met someone standing in the way, or a
       // trolley being pushed past (office seed 6: a person at the viewpoint
       // rejected a trolley for good): put off first, as a trolley is.
-      const skills::SelectionOptions& o = c.skills.selection;
       c.memory.clearProposalFailures(target_.id);
-      if (c.memory.putOffProposal(target_.id, c.now, o.max_deferrals, o.defer_time)) {
-        char buf[96];
-        std::snprintf(buf, sizeof buf, ": %d failed drive%s to its viewpoint, put off for %.0f s: ", failures,
-                      failures == 1 ? "" : "s", o.defer_time);
-        c.log(describe(target_) + buf + why);
-        return NodeStatus::FAILURE;
-      }
+      const std::string who = describe(target_) + ": " + std::to_string(failures) + " failed drive" +
+                              (failures == 1 ? "" : "s") + " to its viewpoint,";
+      if (putOffProposal(c, target_.id, who, why)) return NodeStatus::FAILURE;
       c.mapper.judgeProposal(target_.id, world_model::ProposalState::kRejected);
       c.log(describe(target_) + " unreachable, rejected: " + why);
     } else {

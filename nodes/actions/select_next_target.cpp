@@ -232,13 +232,7 @@ class SelectNextTarget : public bt::StatefulActionNode, WithContext {
     for (int id : st.dropped_proposals)
       if (c.memory.recordProposalFailure(id) >= o.drops_to_put_off) {
         c.memory.clearProposalFailures(id);
-        if (c.memory.putOffProposal(id, c.now, o.max_deferrals, o.defer_time)) {
-          char buf[96];
-          std::snprintf(buf, sizeof buf, "proposal %d put off for %.0f s: no viewpoint the robot can reach", id,
-                        o.defer_time);
-          c.log(buf);
-          continue;
-        }
+        if (putOffProposal(c, id, "proposal " + std::to_string(id), "no viewpoint the robot can reach")) continue;
         c.mapper.judgeProposal(id, world_model::ProposalState::kRejected);
         c.log("proposal " + std::to_string(id) + ": no viewpoint the robot can reach, rejected");
       }
